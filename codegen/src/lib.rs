@@ -1,2 +1,20 @@
-//! stub
+//! vdcgen's core: the model file, the virtual decomposition control (VDC) recursion of a
+//! parallel–serial hydraulic manipulator written once over a generic scalar, and the generic
+//! evaluator that runs it in `f64`.
+//!
+//! ```
+//! use vdcgen_codegen::{model::Model, eval::Evaluator};
+//! let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+//! let home = model.home();
+//! let zeros = vec![0.0; home.len()];
+//! let mut ev = Evaluator::new(model);
+//! ev.evaluate(&home, &zeros, &zeros, &[0.0; 6]).unwrap();
+//! let forces = ev.actuator_forces(); // N, lift, tilt, extension
+//! assert_eq!(forces.len(), 3);
+//! ```
+
+pub mod eval;
 pub mod model;
+pub mod scalar;
+pub mod spatial;
+pub mod vdc;

@@ -1,1 +1,307 @@
+//! The manipulator model: the file format ([`schema`]), its constant expressions ([`expr`]),
+//! and the resolved, checked [`Model`] that the recursion reads.
+//!
+//! A [`Model`] is immutable after loading. Frames are stored in topological order (every
+//! parent before its children) so the forward (velocity) pass is a plain loop and the backward
+//! (force) pass the same loop reversed.
+
+pub mod error;
 pub mod expr;
+mod locate;
+mod resolve;
+pub mod schema;
+
+pub use error::{ModelError, ModelErrors};
+
+use nalgebra::{Matrix3, Vector3};
+use std::path::Path;
+
+/// Index of a frame in [`Model::frames`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct FrameId(pub usize);
+
+/// Index of a joint variable (an angle or a stroke that changes with the configuration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct VarId(pub usize);
+
+/// How a frame moves relative to its parent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Joint {
+    /// Constant translation and rotation.
+    Fixed,
+    /// Constant translation, then rotation `Rz(q)` about the new frame's z axis
+    /// (the constant rotation of [`Frame::rotation`] is the identity).
+    Revolute(VarId),
+    /// Translation `translation + x·e_x` along the parent's x axis, no rotation.
+    Prismatic(VarId),
+}
+
+/// A coordinate frame of the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Name as written in the model file.
+    pub name: String,
+    /// Parent frame; `None` for the base, whose parent is the world frame `W`.
+    pub parent: Option<FrameId>,
+    /// Constant part of `ᴾr_PF`, the origin in the parent frame.
+    pub translation: Vector3<f64>,
+    /// Constant rotation parent→frame `ᴾR_F` (identity for moving joints).
+    pub rotation: Matrix3<f64>,
+    /// How the frame moves.
+    pub joint: Joint,
+}
+
+/// A rigid body attached to a frame `{A}`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// Name of the body.
+    pub name: String,
+    /// Frame `{A}` the inertial data are expressed in.
+    pub frame: FrameId,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in `{A}`, m.
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass, in `{A}`'s axes, kg·m².
+    pub inertia: Matrix3<f64>,
+}
+
+/// A linear hydraulic cylinder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cylinder {
+    /// Name of the cylinder.
+    pub name: String,
+    /// Piston diameter, m.
+    pub bore: f64,
+    /// Rod diameter, m.
+    pub rod: f64,
+    /// Stroke, m.
+    pub stroke: f64,
+    /// Hose volumes of the A and B sides, m³, when given.
+    pub hose_volumes: Option<[f64; 2]>,
+    /// Valve nominal flow, m³/s, when given.
+    pub valve_nominal_flow: Option<f64>,
+}
+
+/// Supply and oil data (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hydraulics {
+    /// Supply pressure, Pa.
+    pub supply_pressure: f64,
+    /// Return pressure, Pa.
+    pub return_pressure: f64,
+    /// Oil bulk modulus, Pa.
+    pub bulk_modulus: f64,
+    /// Pressure drop of the valves' nominal flows, Pa.
+    pub valve_nominal_pressure_drop: f64,
+    /// Valve spool natural frequency, Hz.
+    pub valve_bandwidth: f64,
+    /// Valve spool damping ratio.
+    pub valve_damping: f64,
+}
+
+/// One coordinate's part of the reference motion: `home + amplitude·sin(2π f t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sinusoid {
+    /// Index into [`Model::coordinates`].
+    pub coordinate: usize,
+    /// Amplitude, rad or m.
+    pub amplitude: f64,
+    /// Frequency, Hz.
+    pub frequency: f64,
+}
+
+impl Cylinder {
+    /// Piston-side (A chamber) area, m².
+    pub fn piston_area(&self) -> f64 {
+        std::f64::consts::FRAC_PI_4 * self.bore * self.bore
+    }
+
+    /// Rod-side (B chamber, annulus) area, m².
+    pub fn annulus_area(&self) -> f64 {
+        std::f64::consts::FRAC_PI_4 * (self.bore * self.bore - self.rod * self.rod)
+    }
+}
+
+/// Whether an independent coordinate is an angle or a length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoordinateKind {
+    /// An encoder angle θ, rad.
+    Angle,
+    /// A stroke, m.
+    Length,
+}
+
+/// An independent (generalized) coordinate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coordinate {
+    /// Name as written in the model file.
+    pub name: String,
+    /// Angle or length.
+    pub kind: CoordinateKind,
+    /// Value at the home configuration.
+    pub home: f64,
+}
+
+/// A revolute segment: link on a passive joint turned by a cylinder, the triangle
+/// pivot `Bci` – joint `Bi1` – rod tip `Tci` (seed, "Manipulator structure 1").
+#[derive(Debug, Clone, PartialEq)]
+pub struct RevoluteSegment {
+    /// Index into [`Model::coordinates`] of θ.
+    pub coordinate: usize,
+    /// `q = offset + sign·θ`.
+    pub offset: f64,
+    /// +1 or −1.
+    pub sign: f64,
+    /// Pivot to joint, `Li`.
+    pub pivot_to_joint: f64,
+    /// Joint to rod tip, `Li1`.
+    pub joint_to_tip: f64,
+    /// Pivot to rod tip at zero stroke, `xi0`.
+    pub dead_length: f64,
+    /// Pivot to rod frame at zero stroke, `lc0i`.
+    pub rod_offset: f64,
+    /// Index into [`Model::cylinders`].
+    pub cylinder: usize,
+    /// `Bci`, at the pivot.
+    pub base: FrameId,
+    /// `Bi1`, the link joint.
+    pub joint: FrameId,
+    /// `Tci`, the rod-tip pivot on the link.
+    pub tip: FrameId,
+    /// `Bi3`, the cylinder body.
+    pub cylinder_frame: FrameId,
+    /// `Bi4`, the rod body.
+    pub rod_frame: FrameId,
+    /// Joint variables `qi`, `qi1`, `qi2`, `xi`.
+    pub q: VarId,
+    /// `qi1`, the cylinder's angle at the pivot.
+    pub q_cylinder: VarId,
+    /// `qi2`, the rod's angle to the link at the tip.
+    pub q_tip: VarId,
+    /// `xi`, the cylinder stroke.
+    pub stroke: VarId,
+}
+
+/// A prismatic segment: telescopic member pushed by a cylinder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrismaticSegment {
+    /// Index into [`Model::coordinates`] of the stroke.
+    pub coordinate: usize,
+    /// Index into [`Model::cylinders`].
+    pub cylinder: usize,
+    /// `Pi2`, the cylinder body.
+    pub cylinder_frame: FrameId,
+    /// `Bi5`, the rod body.
+    pub rod_frame: FrameId,
+    /// The stroke variable.
+    pub stroke: VarId,
+}
+
+/// One structure of the series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Structure {
+    /// Display name.
+    pub name: String,
+    /// The revolute segment.
+    pub revolute: RevoluteSegment,
+    /// The optional prismatic segment.
+    pub prismatic: Option<PrismaticSegment>,
+}
+
+/// A resolved, checked model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Name of the manipulator.
+    pub name: String,
+    /// Stable 64-bit hash of everything that affects the numbers (not comments or layout).
+    pub fingerprint: u64,
+    /// Physical gravitational acceleration in the world frame, m/s².
+    pub gravity: Vector3<f64>,
+    /// Frames, parents first.
+    pub frames: Vec<Frame>,
+    /// Bodies.
+    pub bodies: Vec<Body>,
+    /// Cylinders in model order (the order of the reported forces).
+    pub cylinders: Vec<Cylinder>,
+    /// Structures, base outwards.
+    pub structures: Vec<Structure>,
+    /// Independent coordinates in state-vector order.
+    pub coordinates: Vec<Coordinate>,
+    /// Number of joint variables ([`VarId`] range).
+    pub var_count: usize,
+    /// Frame of the end-effector wrench.
+    pub end_effector: FrameId,
+    /// Supply and oil data, when given.
+    pub hydraulics: Option<Hydraulics>,
+    /// The reference motion (coordinates not listed stay at home).
+    pub reference_motion: Vec<Sinusoid>,
+}
+
+impl Model {
+    /// Reads and resolves a model file.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelErrors::single(ModelError::io(path.display().to_string(), e.to_string())))?;
+        Model::from_str_named(&text, &path.display().to_string())
+    }
+
+    /// Resolves model text; `file` names it in error messages.
+    pub fn from_str_named(text: &str, file: &str) -> Result<Model, ModelErrors> {
+        resolve::resolve(text, file)
+    }
+
+    /// Looks a frame up by name.
+    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
+        self.frames.iter().position(|f| f.name == name).map(FrameId)
+    }
+
+    /// The frame with this id.
+    pub fn frame(&self, id: FrameId) -> &Frame {
+        &self.frames[id.0]
+    }
+
+    /// Home configuration, one value per coordinate.
+    pub fn home(&self) -> Vec<f64> {
+        self.coordinates.iter().map(|c| c.home).collect()
+    }
+
+    /// The cylinder driving each coordinate, in coordinate order (index into `cylinders`).
+    pub fn coordinate_cylinders(&self) -> Vec<usize> {
+        let mut out = vec![0; self.coordinates.len()];
+        for s in &self.structures {
+            out[s.revolute.coordinate] = s.revolute.cylinder;
+            if let Some(p) = &s.prismatic {
+                out[p.coordinate] = p.cylinder;
+            }
+        }
+        out
+    }
+
+    /// The range of each coordinate over which every cylinder stays inside its stroke,
+    /// on the assembly branch of the home configuration.
+    pub fn coordinate_ranges(&self) -> Vec<(f64, f64)> {
+        let mut out = vec![(0.0, 0.0); self.coordinates.len()];
+        for s in &self.structures {
+            let r = &s.revolute;
+            let cyl = &self.cylinders[r.cylinder];
+            let (l, lt) = (r.pivot_to_joint, r.joint_to_tip);
+            let home_q = r.offset + r.sign * self.coordinates[r.coordinate].home;
+            let branch = if home_q.sin() < 0.0 { -1.0 } else { 1.0 };
+            // Law of cosines (seed eq. 1 inverted): cos q = (d² − L² − Lt²)/(2 L Lt).
+            let q_at = |stroke: f64| {
+                let d = stroke + r.dead_length;
+                let c = ((d * d - l * l - lt * lt) / (2.0 * l * lt)).clamp(-1.0, 1.0);
+                branch * c.acos()
+            };
+            let (qa, qb) = (q_at(0.0), q_at(cyl.stroke));
+            let (ta, tb) = ((qa - r.offset) * r.sign, (qb - r.offset) * r.sign);
+            out[r.coordinate] = (ta.min(tb), ta.max(tb));
+            if let Some(p) = &s.prismatic {
+                out[p.coordinate] = (0.0, self.cylinders[p.cylinder].stroke);
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,334 @@
+//! The model file as written: the serde mirror of `model.yaml`.
+//!
+//! Nothing here is checked beyond its YAML shape; [`super::resolve`] turns it into a
+//! [`super::Model`], evaluating expressions and checking references. Every struct rejects
+//! unknown fields so that a misspelt key is an error, not a silently ignored value.
+//! Fields added later (new segment kinds, options) must be optional, so existing files keep
+//! working.
+
+use serde::Deserialize;
+
+/// A scalar as written: a YAML number or an expression string such as `"atan2(374.261, 935)"`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Num {
+    /// A plain YAML number.
+    Value(f64),
+    /// An arithmetic expression over constants (see [`super::expr`]).
+    Expr(String),
+}
+
+/// A 3-vector of scalars, `[x, y, z]`.
+pub type Vec3 = [Num; 3];
+
+/// A rotation: a 3×3 matrix given by rows, or one elementary rotation about an axis.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Rotation {
+    /// Rows of the rotation matrix parent→child (columns are the child's axes in the parent).
+    Matrix([Vec3; 3]),
+    /// One elementary rotation, e.g. `{ z: alpha1 }`.
+    Axis(AxisRotation),
+}
+
+/// An elementary rotation about one coordinate axis of the parent frame, in radians.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisRotation {
+    /// Rotation about x.
+    pub x: Option<Num>,
+    /// Rotation about y.
+    pub y: Option<Num>,
+    /// Rotation about z.
+    pub z: Option<Num>,
+}
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// A short name of the manipulator (shown in outputs and generated headers).
+    pub name: String,
+    /// Free text describing the model and its sources.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Named constants, evaluated in dependency order.
+    #[serde(default)]
+    pub constants: indexmap_like::OrderedMap,
+    /// Gravitational acceleration in the world frame, m/s² (physical direction).
+    pub gravity: Vec3,
+    /// The fixed base: the first structure's base frame and its pose in the world.
+    pub base: Base,
+    /// Hydraulic cylinders, in the order their forces are reported.
+    pub cylinders: Vec<Cylinder>,
+    /// Structures in series, from the base outwards.
+    pub structures: Vec<Structure>,
+    /// Frames with a constant transform from a parent frame.
+    #[serde(default)]
+    pub frames: Vec<Frame>,
+    /// Rigid bodies attached to frames.
+    #[serde(default)]
+    pub bodies: Vec<Body>,
+    /// The frame where the end-effector wrench acts.
+    pub end_effector: String,
+    /// Supply and oil data for actuator-level work (pressures from forces).
+    #[serde(default)]
+    pub hydraulics: Option<Hydraulics>,
+    /// The demonstration motion: a sinusoid about home per coordinate.
+    #[serde(default)]
+    pub reference_motion: Vec<Sinusoid>,
+}
+
+/// Supply, return and oil properties, and the servo valves' dynamics.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hydraulics {
+    /// Supply pressure, Pa.
+    pub supply_pressure: Num,
+    /// Return (tank) pressure, Pa.
+    pub return_pressure: Num,
+    /// Effective bulk modulus of the oil, Pa.
+    pub bulk_modulus: Num,
+    /// Pressure drop at which valve nominal flows are given, Pa.
+    pub valve_nominal_pressure_drop: Num,
+    /// Valve spool bandwidth (2nd-order natural frequency), Hz.
+    pub valve_bandwidth: Num,
+    /// Valve spool damping ratio.
+    pub valve_damping: Num,
+}
+
+/// `θ(t) = home + amplitude·sin(2π·frequency·t)` for one coordinate.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sinusoid {
+    /// Name of the coordinate.
+    pub coordinate: String,
+    /// Amplitude, rad or m.
+    pub amplitude: Num,
+    /// Frequency, Hz.
+    pub frequency: Num,
+}
+
+/// The base frame, fixed in the world.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Base {
+    /// Name of the base frame (the first structure's cylinder pivot, `Bc1` in the seed).
+    pub frame: String,
+    /// Origin of the base frame in the world, m.
+    #[serde(default = "zero3")]
+    pub translation: Vec3,
+    /// Rotation world→base.
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+}
+
+/// A linear hydraulic cylinder.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cylinder {
+    /// Name used by segments to refer to it.
+    pub name: String,
+    /// Piston (bore) diameter, m.
+    pub bore: Num,
+    /// Rod diameter, m.
+    pub rod: Num,
+    /// Usable stroke, m: the stroke coordinate stays in `[0, stroke]`.
+    pub stroke: Num,
+    /// Pivot to rod-tip pivot distance at zero stroke, m (`x_i0` of the seed); only for a
+    /// cylinder in a revolute segment's triangle.
+    #[serde(default)]
+    pub dead_length: Option<Num>,
+    /// Cylinder pivot to the rod frame at zero stroke, m (`lc0i`); only in a triangle.
+    #[serde(default)]
+    pub rod_offset: Option<Num>,
+    /// Hose volumes of the A (piston) and B (rod) side, m³.
+    #[serde(default)]
+    pub hose_volumes: Option<[Num; 2]>,
+    /// Valve nominal flow at the nominal pressure drop, m³/s.
+    #[serde(default)]
+    pub valve_nominal_flow: Option<Num>,
+}
+
+/// One structure: a revolute segment and optionally a prismatic segment after it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Structure {
+    /// Optional display name.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// The link on a passive joint, turned by a cylinder (a closed triangle).
+    pub revolute: Revolute,
+    /// A telescopic member pushed by a cylinder.
+    #[serde(default)]
+    pub prismatic: Option<Prismatic>,
+}
+
+/// A revolute segment: the cylinder triangle pivot (`Bci`) – joint (`Bi1`) – rod tip (`Tci`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Revolute {
+    /// Name of the independent coordinate (the encoder angle θ, rad).
+    pub coordinate: String,
+    /// Model joint angle from the encoder angle: `q = offset + sign·θ`.
+    pub joint_angle: JointAngle,
+    /// θ at the home configuration, rad.
+    pub home: Num,
+    /// Cylinder pivot to link joint, m (`Li`, along x of the base frame).
+    pub pivot_to_joint: Num,
+    /// Link joint to rod-tip pivot, m (`Li1`, along x of the joint frame).
+    pub joint_to_tip: Num,
+    /// Name of the cylinder in `cylinders`.
+    pub cylinder: String,
+    /// Names of the segment's frames.
+    pub frames: RevoluteFrames,
+}
+
+/// `q = offset + sign·θ`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointAngle {
+    /// Offset, rad.
+    pub offset: Num,
+    /// +1 or −1.
+    #[serde(default = "one")]
+    pub sign: Num,
+}
+
+/// Frame names of a revolute segment.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RevoluteFrames {
+    /// Existing frame at the cylinder pivot, x axis towards the joint (`Bci`).
+    pub base: String,
+    /// New frame at the link joint, rotated by q (`Bi1`).
+    pub joint: String,
+    /// New frame on the link at the rod-tip pivot (`Tci`).
+    pub tip: String,
+    /// New frame of the cylinder body at the pivot, rotated by `qi1` (`Bi3`).
+    pub cylinder: String,
+    /// New frame of the rod body, `rod_offset + xi` along the cylinder axis (`Bi4`).
+    pub rod: String,
+}
+
+/// A prismatic segment: a cylinder fixed on the link pushing a rod along its x axis.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Prismatic {
+    /// Name of the independent coordinate (the stroke, m).
+    pub coordinate: String,
+    /// Stroke at the home configuration, m.
+    pub home: Num,
+    /// Name of the cylinder in `cylinders`.
+    pub cylinder: String,
+    /// Cylinder frame to rod frame at zero stroke, m.
+    #[serde(default = "zero")]
+    pub stroke_offset: Num,
+    /// Where the cylinder frame sits.
+    pub mount: Mount,
+    /// Names of the segment's frames.
+    pub frames: PrismaticFrames,
+}
+
+/// A constant transform from an existing parent frame.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mount {
+    /// Existing frame the new frame is fixed to.
+    pub parent: String,
+    /// Origin of the new frame in the parent frame, m.
+    #[serde(default = "zero3")]
+    pub translation: Vec3,
+    /// Rotation parent→new frame.
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+}
+
+/// Frame names of a prismatic segment.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrismaticFrames {
+    /// New frame of the cylinder body (`Pi2`), placed by `mount`.
+    pub cylinder: String,
+    /// New frame of the rod body (`Bi5`), `stroke_offset + x` along the cylinder's x axis.
+    pub rod: String,
+}
+
+/// A frame with a constant transform from its parent.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frame {
+    /// Name of the new frame.
+    pub name: String,
+    /// Existing frame it is fixed to.
+    pub parent: String,
+    /// Origin in the parent frame, m.
+    #[serde(default = "zero3")]
+    pub translation: Vec3,
+    /// Rotation parent→frame.
+    #[serde(default)]
+    pub rotation: Option<Rotation>,
+}
+
+/// A rigid body attached to a frame.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Name of the body.
+    pub name: String,
+    /// Frame the body is described in (`{A}` of the seed's eqs. 13–15).
+    pub frame: String,
+    /// Mass, kg.
+    pub mass: Num,
+    /// Centre of mass in the frame, m (`ᴬr_AB`).
+    pub com: Vec3,
+    /// Inertia tensor about the centre of mass, in the frame's axes, kg·m² (`[ᴬI]`).
+    pub inertia: [Vec3; 3],
+}
+
+fn zero() -> Num {
+    Num::Value(0.0)
+}
+
+fn one() -> Num {
+    Num::Value(1.0)
+}
+
+fn zero3() -> Vec3 {
+    [zero(), zero(), zero()]
+}
+
+/// An insertion-ordered map of constant definitions (YAML mapping order kept).
+pub mod indexmap_like {
+    use super::Num;
+    use serde::de::{MapAccess, Visitor};
+    use serde::{Deserialize, Deserializer};
+    use std::fmt;
+
+    /// Constant definitions in the order they are written.
+    #[derive(Debug, Clone, PartialEq, Default)]
+    pub struct OrderedMap(pub Vec<(String, Num)>);
+
+    impl<'de> Deserialize<'de> for OrderedMap {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> Visitor<'de> for V {
+                type Value = OrderedMap;
+                fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                    f.write_str("a mapping of constant names to numbers or expressions")
+                }
+                fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<OrderedMap, A::Error> {
+                    let mut out = Vec::new();
+                    while let Some((k, v)) = map.next_entry::<String, Num>()? {
+                        if out.iter().any(|(name, _): &(String, Num)| *name == k) {
+                            return Err(serde::de::Error::custom(format!("constant `{k}` is defined twice")));
+                        }
+                        out.push((k, v));
+                    }
+                    Ok(OrderedMap(out))
+                }
+            }
+            d.deserialize_map(V)
+        }
+    }
+}

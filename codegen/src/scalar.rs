@@ -1,0 +1,58 @@
+//! The scalar the recursion is written over.
+//!
+//! The VDC recursion is written once, generic over [`Scalar`]: with `f64` it is the generic
+//! evaluator; with the code generator's symbolic expression it records the arithmetic as a graph
+//! that is then simplified and emitted as Rust. The trait therefore asks only for what a symbolic
+//! value can provide (arithmetic, a few elementary functions, literals): no comparisons, no
+//! branching on values.
+
+use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign};
+use num_traits::{One, Zero};
+use std::ops::Neg;
+
+/// A number the recursion can compute with.
+pub trait Scalar:
+    nalgebra::Scalar
+    + Copy
+    + Zero
+    + One
+    + ClosedAddAssign
+    + ClosedSubAssign
+    + ClosedMulAssign
+    + ClosedDivAssign
+    + Neg<Output = Self>
+{
+    /// A model constant or a literal.
+    fn lit(value: f64) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// Four-quadrant arc tangent of `self / x`.
+    fn atan2(self, x: Self) -> Self;
+}
+
+impl Scalar for f64 {
+    #[inline]
+    fn lit(value: f64) -> Self {
+        value
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        f64::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        f64::cos(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        f64::atan2(self, x)
+    }
+}

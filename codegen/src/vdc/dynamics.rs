@@ -1,0 +1,110 @@
+//! Net forces of the bodies and the force recursion from the end effector to the base.
+
+use super::{Mechanism, Workspace};
+use crate::scalar::Scalar;
+use crate::spatial::{Force, Motion};
+use nalgebra::Vector3;
+
+/// `ᴬF* = M_A d/dt(ᴬV_r) + C_A(ᴬω) ᴬV_r + G_A` (seed eqs. 13–15, 17) for one body.
+///
+/// Multiplied out on 3-vectors, with `c = ᴬr_AB` the centre of mass, `I` the inertia about it
+/// and `g = ᴬR_W ᵂg`:
+/// `f = m (v̇_r + ω̇_r × c + ω × v_r + ω × (ω_r × c) + g)`,
+/// `n = c × f + I (ω̇_r + ω × ω_r) + ω × (I ω_r)`.
+/// Row by row this is eq. 13 times `V̇_r` plus eq. 14 times `V_r` plus eq. 15; with `V_r = V` it
+/// is the Newton–Euler equation of the body written at `{A}`.
+pub fn net_force<S: Scalar>(
+    mass: S,
+    com: &Vector3<S>,
+    inertia: &nalgebra::Matrix3<S>,
+    omega: &Vector3<S>,
+    required: &Motion<S>,
+    required_dot: &Motion<S>,
+    gravity: &Vector3<S>,
+) -> Force<S> {
+    let (vr, wr) = (&required.lin, &required.ang);
+    let (vr_dot, wr_dot) = (&required_dot.lin, &required_dot.ang);
+    let lin = (vr_dot + wr_dot.cross(com) + omega.cross(vr) + omega.cross(&wr.cross(com)) + gravity) * mass;
+    let ang = com.cross(&lin) + inertia * (wr_dot + omega.cross(wr)) + omega.cross(&(inertia * wr));
+    Force { lin, ang }
+}
+
+/// Fills `body_net` for every body, with the required velocity `V_r` (and its derivative) of
+/// every frame when given, else the measured one.
+pub fn net_forces<S: Scalar>(
+    mech: &Mechanism<S>,
+    ws: &mut Workspace<S>,
+    required: Option<(&[Motion<S>], &[Motion<S>])>,
+) {
+    for (k, b) in mech.bodies.iter().enumerate() {
+        let f = b.frame;
+        let (vr, vr_dot) = match required {
+            Some((v, a)) => (v[f], a[f]),
+            None => (ws.vel[f], ws.acc[f]),
+        };
+        ws.body_net[k] = net_force(b.mass, &b.com, &b.inertia, &ws.vel[f].ang, &vr, &vr_dot, &ws.gravity[f]);
+    }
+}
+
+/// The force recursion: `ᴬF = ᴬF* + Σ_children ᴬU_C ᶜF` from the end effector (where the
+/// wrench enters, as `ᴾ³²F = ᴾ³²F* + ᴾ³²U_D22 ᴰ²²F` in the seed) down to the base, then the
+/// cylinder forces.
+///
+/// Every cylinder triangle is a closed loop; its three pins carry no moment about their z
+/// axes. The tree sum above treats link, cylinder and rod as if each hung from its parent
+/// alone, which is exact for every frame outside the triangle (the force between rod and link
+/// is internal there and cancels). Inside, the rod pushes the link at the tip with an in-plane
+/// force `(fx, fy)` in rod axes, found from two moment balances about z:
+/// - cylinder + rod about the pivot: `M_cyl + d·fy = 0`, `M_cyl = z_τᵀ ᴮ³F*_tree`;
+/// - the link about its joint: `M_link = Li1 (−sin qi2·fx + cos qi2·fy)`, `M_link = z_τᵀ ᴮ¹F_tree`;
+///
+/// and the cylinder force is the rod's axial balance, `f_c = x_fᵀ ᴮ⁴F = x_fᵀ ᴮ⁴F* + fx`. This is
+/// the seed's closed form for `f_c1`, `f_c2` (its last display), derived again from the two
+/// balances; out-of-plane loads go through the link joint. For a prismatic segment
+/// `f_c = x_fᵀ ᴮ⁵F`.
+pub fn backward<S: Scalar>(mech: &Mechanism<S>, wrench: Force<S>, ws: &mut Workspace<S>) {
+    for f in ws.force.iter_mut() {
+        *f = Force::zero();
+    }
+    for (k, b) in mech.bodies.iter().enumerate() {
+        ws.force[b.frame] = ws.force[b.frame] + ws.body_net[k];
+    }
+    ws.force[mech.end_effector] = ws.force[mech.end_effector] + wrench;
+    for i in (0..mech.frames.len()).rev() {
+        if let Some(p) = mech.frames[i].parent {
+            let up = ws.force[i].to_parent(&ws.rot[i], &ws.trans[i]);
+            ws.force[p] = ws.force[p] + up;
+        }
+    }
+
+    let zero = S::zero();
+    for t in &mech.triangles {
+        let tip = ws.vars[t.vars[2].0];
+        let d = ws.length[t.cylinder];
+        let m_cyl = ws.force[t.cylinder_frame].ang.z;
+        let m_link = ws.force[t.joint].ang.z;
+        let fy = -m_cyl / d;
+        let fx = (t.joint_to_tip * tip.cos * fy - m_link) / (t.joint_to_tip * tip.sin);
+
+        // The rod's push on the link, in rod axes at the tip, taken to the rod frame Bi4 …
+        let lc = t.dead_length - mech.frames[t.rod_frame].translation.x;
+        let push = Force { lin: Vector3::new(fx, fy, zero), ang: Vector3::new(zero, zero, lc * fy) };
+        ws.force[t.rod_frame] = ws.force[t.rod_frame] + push;
+        let up = push.to_parent(&ws.rot[t.rod_frame], &ws.trans[t.rod_frame]);
+        ws.force[t.cylinder_frame] = ws.force[t.cylinder_frame] + up;
+
+        // … and, in link axes (Rz(qi2)ᵀ), taken off the link at Tci and at Bi1.
+        let on_link = Force {
+            lin: Vector3::new(tip.cos * fx + tip.sin * fy, tip.cos * fy - tip.sin * fx, zero),
+            ang: Vector3::zeros(),
+        };
+        ws.force[t.tip] = ws.force[t.tip] - on_link;
+        let up = on_link.to_parent(&ws.rot[t.tip], &ws.trans[t.tip]);
+        ws.force[t.joint] = ws.force[t.joint] - up;
+
+        ws.actuator[t.cylinder] = ws.force[t.rod_frame].lin.x;
+    }
+    for p in &mech.slides {
+        ws.actuator[p.cylinder] = ws.force[p.rod_frame].lin.x;
+    }
+}

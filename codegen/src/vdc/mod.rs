@@ -1,0 +1,284 @@
+//! The VDC recursion of the seed notes, written once over any [`Scalar`].
+//!
+//! [`solve`] runs, in order:
+//! 1. [`closure`]: the loop closure of every cylinder triangle (seed eqs. 1–7, 27–33 and their
+//!    second derivatives), giving strokes and passive joint angles;
+//! 2. [`kinematics`]: the velocity `V` of every frame and its time derivative, forward from the
+//!    base (eqs. 18–21, 24, 34–35, 38–39, 41–42, 45), with gravity carried into every frame;
+//! 3. [`dynamics`]: the net force `F*` of every body (eqs. 13–17, 22–23, 25–26, 36–37, 40, 43–44,
+//!    46), the force recursion from the end effector to the base, the cylinder forces.
+//!
+//! [`Mechanism`] holds the model's numbers in the scalar type (literals for the generator,
+//! precomputed `f64` for the evaluator); [`Workspace`] holds every intermediate and result, sized
+//! once per model so an evaluation allocates nothing.
+
+pub mod closure;
+pub mod dynamics;
+pub mod kinematics;
+
+use crate::model::{Joint, Model, VarId};
+use crate::scalar::Scalar;
+use crate::spatial::{Force, Motion};
+use nalgebra::{Matrix3, Vector3};
+
+/// A frame's constant data in the scalar type.
+#[derive(Debug, Clone)]
+pub struct FrameData<S: Scalar> {
+    /// Parent index; `None` for the base (parent: the world).
+    pub parent: Option<usize>,
+    /// Constant translation in the parent.
+    pub translation: Vector3<S>,
+    /// Constant rotation parent→frame.
+    pub rotation: Matrix3<S>,
+    /// How it moves.
+    pub joint: Joint,
+}
+
+/// A body's inertial data in the scalar type.
+#[derive(Debug, Clone)]
+pub struct BodyData<S: Scalar> {
+    /// Frame index.
+    pub frame: usize,
+    /// Mass.
+    pub mass: S,
+    /// Centre of mass in the frame.
+    pub com: Vector3<S>,
+    /// Inertia about the centre of mass, frame axes.
+    pub inertia: Matrix3<S>,
+}
+
+/// A cylinder triangle's constants in the scalar type.
+#[derive(Debug, Clone)]
+pub struct TriangleData<S: Scalar> {
+    /// Coordinate index of θ.
+    pub coordinate: usize,
+    /// `q = offset + sign·θ`.
+    pub offset: S,
+    /// +1 or −1.
+    pub sign: S,
+    /// `Li`.
+    pub pivot_to_joint: S,
+    /// `Li1`.
+    pub joint_to_tip: S,
+    /// `xi0`.
+    pub dead_length: S,
+    /// Cylinder index (of the reported force).
+    pub cylinder: usize,
+    /// `Bi1`, `Tci`, `Bi3`, `Bi4` frame indices.
+    pub joint: usize,
+    /// `Tci`.
+    pub tip: usize,
+    /// `Bi3`.
+    pub cylinder_frame: usize,
+    /// `Bi4`.
+    pub rod_frame: usize,
+    /// Variables `qi`, `qi1`, `qi2`, `xi`.
+    pub vars: [VarId; 4],
+}
+
+/// A prismatic segment's indices.
+#[derive(Debug, Clone)]
+pub struct SlideData {
+    /// Coordinate index of the stroke.
+    pub coordinate: usize,
+    /// Cylinder index.
+    pub cylinder: usize,
+    /// `Bi5` frame index.
+    pub rod_frame: usize,
+    /// Stroke variable.
+    pub var: VarId,
+}
+
+/// The model's numbers in the scalar `S`, in the order the recursion visits them.
+#[derive(Debug, Clone)]
+pub struct Mechanism<S: Scalar> {
+    /// Frames, parents first.
+    pub frames: Vec<FrameData<S>>,
+    /// Bodies.
+    pub bodies: Vec<BodyData<S>>,
+    /// Cylinder triangles, base outwards.
+    pub triangles: Vec<TriangleData<S>>,
+    /// Prismatic segments.
+    pub slides: Vec<SlideData>,
+    /// The seed's `ᵂg` (eq. 16): minus the physical gravity, on the forcing side.
+    pub gravity_w: Vector3<S>,
+    /// End-effector frame index.
+    pub end_effector: usize,
+    /// Number of joint variables.
+    pub var_count: usize,
+    /// Number of coordinates.
+    pub coordinate_count: usize,
+    /// Number of cylinders.
+    pub cylinder_count: usize,
+}
+
+impl<S: Scalar> Mechanism<S> {
+    /// The model's numbers as `S`, each through `lit` (so the generator can decide which become
+    /// literals and which runtime parameters).
+    pub fn new(model: &Model, lit: &mut dyn FnMut(f64) -> S) -> Self {
+        let v3 = |v: &Vector3<f64>, lit: &mut dyn FnMut(f64) -> S| Vector3::new(lit(v.x), lit(v.y), lit(v.z));
+        let m3 = |m: &Matrix3<f64>, lit: &mut dyn FnMut(f64) -> S| Matrix3::from_fn(|i, j| lit(m[(i, j)]));
+        let frames = model
+            .frames
+            .iter()
+            .map(|f| FrameData {
+                parent: f.parent.map(|p| p.0),
+                translation: v3(&f.translation, lit),
+                rotation: m3(&f.rotation, lit),
+                joint: f.joint,
+            })
+            .collect();
+        let bodies = model
+            .bodies
+            .iter()
+            .map(|b| BodyData {
+                frame: b.frame.0,
+                mass: lit(b.mass),
+                com: v3(&b.com, lit),
+                inertia: m3(&b.inertia, lit),
+            })
+            .collect();
+        let triangles = model
+            .structures
+            .iter()
+            .map(|s| {
+                let r = &s.revolute;
+                TriangleData {
+                    coordinate: r.coordinate,
+                    offset: lit(r.offset),
+                    sign: lit(r.sign),
+                    pivot_to_joint: lit(r.pivot_to_joint),
+                    joint_to_tip: lit(r.joint_to_tip),
+                    dead_length: lit(r.dead_length),
+                    cylinder: r.cylinder,
+                    joint: r.joint.0,
+                    tip: r.tip.0,
+                    cylinder_frame: r.cylinder_frame.0,
+                    rod_frame: r.rod_frame.0,
+                    vars: [r.q, r.q_cylinder, r.q_tip, r.stroke],
+                }
+            })
+            .collect();
+        let slides = model
+            .structures
+            .iter()
+            .filter_map(|s| s.prismatic.as_ref())
+            .map(|p| SlideData {
+                coordinate: p.coordinate,
+                cylinder: p.cylinder,
+                rod_frame: p.rod_frame.0,
+                var: p.stroke,
+            })
+            .collect();
+        let g = -model.gravity;
+        Mechanism {
+            frames,
+            bodies,
+            triangles,
+            slides,
+            gravity_w: v3(&g, lit),
+            end_effector: model.end_effector.0,
+            var_count: model.var_count,
+            coordinate_count: model.coordinates.len(),
+            cylinder_count: model.cylinders.len(),
+        }
+    }
+}
+
+/// Position, rate and acceleration of one joint variable, with the cosine and sine of an angle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointState<S: Scalar> {
+    /// Value (rad or m).
+    pub pos: S,
+    /// First time derivative.
+    pub vel: S,
+    /// Second time derivative.
+    pub acc: S,
+    /// `cos(pos)` for angles (one for strokes).
+    pub cos: S,
+    /// `sin(pos)` for angles (zero for strokes).
+    pub sin: S,
+}
+
+impl<S: Scalar> JointState<S> {
+    fn zero() -> Self {
+        JointState { pos: S::zero(), vel: S::zero(), acc: S::zero(), cos: S::one(), sin: S::zero() }
+    }
+}
+
+/// The inputs of one evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct Input<'a, S: Scalar> {
+    /// Independent coordinates θ (rad, m), in model order.
+    pub theta: &'a [S],
+    /// Their rates.
+    pub theta_dot: &'a [S],
+    /// Their accelerations.
+    pub theta_ddot: &'a [S],
+    /// Wrench the end effector exerts on its environment, at and in the end-effector frame.
+    pub wrench: Force<S>,
+}
+
+/// Every intermediate and result of [`solve`], indexed like the model.
+#[derive(Debug, Clone)]
+pub struct Workspace<S: Scalar> {
+    /// Joint variables.
+    pub vars: Vec<JointState<S>>,
+    /// `ᴾR_F` of every frame at this configuration.
+    pub rot: Vec<Matrix3<S>>,
+    /// `ᴾr_PF` of every frame at this configuration.
+    pub trans: Vec<Vector3<S>>,
+    /// `ᴬR_W ᵂg` of every frame (eq. 15's gravity term before the mass).
+    pub gravity: Vec<Vector3<S>>,
+    /// `ᴬV` of every frame.
+    pub vel: Vec<Motion<S>>,
+    /// `d/dt ᴬV` of every frame.
+    pub acc: Vec<Motion<S>>,
+    /// World rotation `ᵂR_A` of every frame.
+    pub world_rot: Vec<Matrix3<S>>,
+    /// World position of every frame's origin.
+    pub world_pos: Vec<Vector3<S>>,
+    /// `ᴬF*` of every body.
+    pub body_net: Vec<Force<S>>,
+    /// `ᴬF` of every frame: the force its parent side exerts on it (the base's is the reaction).
+    pub force: Vec<Force<S>>,
+    /// Cylinder forces in model order, N (positive pushes the rod out).
+    pub actuator: Vec<S>,
+    /// Cylinder strokes in model order: value, rate, acceleration.
+    pub stroke: Vec<JointState<S>>,
+    /// Pivot-to-tip length `xi + xi0` of triangle cylinders, in model order (zero for others).
+    pub length: Vec<S>,
+}
+
+impl<S: Scalar> Workspace<S> {
+    /// A workspace sized for `mech`.
+    pub fn new(mech: &Mechanism<S>) -> Self {
+        let n = mech.frames.len();
+        Workspace {
+            vars: vec![JointState::zero(); mech.var_count],
+            rot: vec![Matrix3::identity(); n],
+            trans: vec![Vector3::zeros(); n],
+            gravity: vec![Vector3::zeros(); n],
+            vel: vec![Motion::zero(); n],
+            acc: vec![Motion::zero(); n],
+            world_rot: vec![Matrix3::identity(); n],
+            world_pos: vec![Vector3::zeros(); n],
+            body_net: vec![Force::zero(); mech.bodies.len()],
+            force: vec![Force::zero(); n],
+            actuator: vec![S::zero(); mech.cylinder_count],
+            stroke: vec![JointState::zero(); mech.cylinder_count],
+            length: vec![S::zero(); mech.cylinder_count],
+        }
+    }
+}
+
+/// Runs the whole recursion: closure, kinematics, net forces, force recursion.
+///
+/// The required velocity of VDC equals the measured one here; [`dynamics::net_forces`] takes
+/// them separately for control laws that need `M V̇_r + C(ω) V_r + G`.
+pub fn solve<S: Scalar>(mech: &Mechanism<S>, input: &Input<'_, S>, ws: &mut Workspace<S>) {
+    closure::close_loops(mech, input, ws);
+    kinematics::forward(mech, ws);
+    dynamics::net_forces(mech, ws, None);
+    dynamics::backward(mech, input.wrench, ws);
+}
