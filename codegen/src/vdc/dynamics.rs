@@ -29,17 +29,22 @@ pub fn net_force<S: Scalar>(
     Force { lin, ang }
 }
 
+/// Required velocities `V_r` of every frame and their time derivatives (VDC control).
+#[derive(Debug, Clone, Copy)]
+pub struct Required<'a, S: Scalar> {
+    /// `ᴬV_r` per frame.
+    pub vel: &'a [Motion<S>],
+    /// `d/dt ᴬV_r` per frame.
+    pub acc: &'a [Motion<S>],
+}
+
 /// Fills `body_net` for every body, with the required velocity `V_r` (and its derivative) of
 /// every frame when given, else the measured one.
-pub fn net_forces<S: Scalar>(
-    mech: &Mechanism<S>,
-    ws: &mut Workspace<S>,
-    required: Option<(&[Motion<S>], &[Motion<S>])>,
-) {
+pub fn net_forces<S: Scalar>(mech: &Mechanism<S>, ws: &mut Workspace<S>, required: Option<Required<'_, S>>) {
     for (k, b) in mech.bodies.iter().enumerate() {
         let f = b.frame;
         let (vr, vr_dot) = match required {
-            Some((v, a)) => (v[f], a[f]),
+            Some(r) => (r.vel[f], r.acc[f]),
             None => (ws.vel[f], ws.acc[f]),
         };
         ws.body_net[k] = net_force(b.mass, &b.com, &b.inertia, &ws.vel[f].ang, &vr, &vr_dot, &ws.gravity[f]);
