@@ -13,8 +13,11 @@
 //! assert_eq!(forces.len(), 3);
 //! ```
 
+pub mod emit;
 pub mod eval;
 pub mod model;
 pub mod scalar;
 pub mod spatial;
+pub mod symbolic;
+pub mod trace;
 pub mod vdc;

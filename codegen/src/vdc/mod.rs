@@ -282,3 +282,10 @@ pub fn solve<S: Scalar>(mech: &Mechanism<S>, input: &Input<'_, S>, ws: &mut Work
     dynamics::net_forces(mech, ws, None);
     dynamics::backward(mech, input.wrench, ws);
 }
+
+/// The ground's reaction on the base, in world coordinates about the world origin
+/// (`ᵂU_Bc ᴮᶜF` of the base frame's force).
+pub fn base_reaction<S: Scalar>(mech: &Mechanism<S>, ws: &Workspace<S>) -> Force<S> {
+    let base = mech.frames.iter().position(|f| f.parent.is_none()).unwrap_or(0);
+    ws.force[base].to_parent(&ws.rot[base], &ws.trans[base])
+}

@@ -1,0 +1,178 @@
+//! What the generated code computes, in which commented block, under which names.
+//!
+//! The plan walks the traced workspace in the recursion's order (loop closure, forward pass per
+//! frame, net force per body, force recursion tip to base, cylinder forces) and labels each
+//! quantity with a name after the seed's frame notation (`v_b31_x`, `fstar_p32_rz`, `f_b41_x`).
+//! The emitter gives a node the first label it gets; the rest are temporaries.
+
+use super::sanitize;
+use crate::model::{Joint, Model};
+use crate::symbolic::Sym;
+use crate::trace::Traced;
+
+/// Component suffixes of a spatial vector: linear part first, as in the seed.
+pub const SPATIAL: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+const VEC: [&str; 3] = ["x", "y", "z"];
+
+/// One commented block of statements.
+pub struct Block {
+    /// The comment heading the block.
+    pub title: String,
+    /// Named quantities, in emission order.
+    pub items: Vec<(String, Sym)>,
+}
+
+/// Identifiers for the model's names: sanitized, unique, with numbered fallbacks.
+pub struct Names {
+    /// Per frame.
+    pub frames: Vec<String>,
+    /// Per body.
+    pub bodies: Vec<String>,
+    /// Per cylinder.
+    pub cylinders: Vec<String>,
+    /// Per coordinate.
+    pub coordinates: Vec<String>,
+}
+
+fn unique(raw: impl Iterator<Item = String>, fallback: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (i, name) in raw.enumerate() {
+        let mut n = sanitize::ident(&name).unwrap_or_else(|| format!("{fallback}{i}"));
+        if out.contains(&n) {
+            n = format!("{n}_{i}");
+        }
+        out.push(n);
+    }
+    out
+}
+
+impl Names {
+    /// Names for `model`.
+    pub fn new(model: &Model) -> Names {
+        Names {
+            frames: unique(model.frames.iter().map(|f| f.name.clone()), "frame"),
+            bodies: unique(model.bodies.iter().map(|b| b.name.clone()), "body"),
+            cylinders: unique(model.cylinders.iter().map(|c| c.name.clone()), "cylinder"),
+            coordinates: unique(model.coordinates.iter().map(|c| c.name.clone()), "coordinate"),
+        }
+    }
+}
+
+/// The closure blocks (one per structure), then the rest; `closure_blocks` tells where the
+/// domain checks go.
+pub struct Plan {
+    /// All blocks in order.
+    pub blocks: Vec<Block>,
+    /// How many leading blocks are loop closure (domain checks follow them).
+    pub closure_blocks: usize,
+}
+
+/// Builds the plan of `t`.
+pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
+    let ws = &t.ws;
+    let fname = |i: usize| &names.frames[i];
+    let mut blocks = Vec::new();
+
+    for (k, s) in model.structures.iter().enumerate() {
+        let r = &s.revolute;
+        let c = &names.cylinders[r.cylinder];
+        let mut items = Vec::new();
+        let angle = |frame: usize, var: usize, items: &mut Vec<(String, Sym)>| {
+            let j = ws.vars[var];
+            let f = fname(frame);
+            items.extend([
+                (format!("q_{f}"), j.pos),
+                (format!("qd_{f}"), j.vel),
+                (format!("qdd_{f}"), j.acc),
+                (format!("c_{f}"), j.cos),
+                (format!("s_{f}"), j.sin),
+            ]);
+        };
+        angle(r.joint.0, r.q.0, &mut items);
+        let st = ws.vars[r.stroke.0];
+        items.extend([
+            (format!("len_{c}"), ws.length[r.cylinder]),
+            (format!("x_{c}"), st.pos),
+            (format!("xd_{c}"), st.vel),
+            (format!("xdd_{c}"), st.acc),
+        ]);
+        angle(r.cylinder_frame.0, r.q_cylinder.0, &mut items);
+        angle(r.tip.0, r.q_tip.0, &mut items);
+        blocks.push(Block {
+            title: format!(
+                "Structure {} ({}), revolute segment: loop closure of cylinder {c}, seed eqs. 1-7 and their derivatives",
+                k + 1,
+                sanitize::comment_text(&names.cylinders[r.cylinder]),
+            ),
+            items,
+        });
+    }
+    let closure_blocks = blocks.len();
+
+    for (i, f) in model.frames.iter().enumerate() {
+        let n = fname(i);
+        let mut items = Vec::new();
+        let rot = ws.rot[i];
+        for a in 0..3 {
+            for b in 0..3 {
+                items.push((format!("rot_{n}_{a}{b}"), rot[(a, b)]));
+            }
+        }
+        for (a, s) in VEC.iter().enumerate() {
+            items.push((format!("pos_{n}_{s}"), ws.trans[i][a]));
+        }
+        for (a, s) in VEC.iter().enumerate() {
+            items.push((format!("g_{n}_{s}"), ws.gravity[i][a]));
+        }
+        for (a, s) in SPATIAL.iter().enumerate() {
+            items.push((format!("v_{n}_{s}"), ws.vel[i].to_array()[a]));
+        }
+        for (a, s) in SPATIAL.iter().enumerate() {
+            items.push((format!("vd_{n}_{s}"), ws.acc[i].to_array()[a]));
+        }
+        for a in 0..3 {
+            for b in 0..3 {
+                items.push((format!("wrot_{n}_{a}{b}"), ws.world_rot[i][(a, b)]));
+            }
+        }
+        for (a, s) in VEC.iter().enumerate() {
+            items.push((format!("wpos_{n}_{s}"), ws.world_pos[i][a]));
+        }
+        let how = match (f.parent, f.joint) {
+            (None, _) => "the base, fixed in the world".to_string(),
+            (Some(p), Joint::Fixed) => format!("fixed on {}", fname(p.0)),
+            (Some(p), Joint::Revolute(_)) => format!("revolute joint on {}", fname(p.0)),
+            (Some(p), Joint::Prismatic(_)) => format!("prismatic joint on {}", fname(p.0)),
+        };
+        blocks.push(Block { title: format!("Frame {n} ({how}): transform, velocity V and dV/dt"), items });
+    }
+
+    for (k, b) in model.bodies.iter().enumerate() {
+        let n = &names.bodies[k];
+        let items = SPATIAL
+            .iter()
+            .zip(ws.body_net[k].to_array())
+            .map(|(s, v)| (format!("fstar_{n}_{s}"), v))
+            .collect();
+        blocks.push(Block {
+            title: format!("Body {n} on frame {}: net force F*, seed eqs. 13-15", fname(b.frame.0)),
+            items,
+        });
+    }
+
+    for i in (0..model.frames.len()).rev() {
+        let n = fname(i);
+        let items = SPATIAL.iter().zip(ws.force[i].to_array()).map(|(s, v)| (format!("f_{n}_{s}"), v)).collect();
+        blocks.push(Block { title: format!("Force recursion, tip to base: force F at frame {n}"), items });
+    }
+
+    let items = names.cylinders.iter().zip(&ws.actuator).map(|(c, &v)| (format!("fc_{c}"), v)).collect();
+    blocks.push(Block { title: "Cylinder forces (positive pushes the rod out)".into(), items });
+    let items = SPATIAL
+        .iter()
+        .zip(t.base_reaction.to_array())
+        .map(|(s, v)| (format!("base_reaction_{s}"), v))
+        .collect();
+    blocks.push(Block { title: "Base reaction in world coordinates, about the world origin".into(), items });
+    Plan { blocks, closure_blocks }
+}

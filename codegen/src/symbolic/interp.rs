@@ -1,0 +1,30 @@
+//! An interpreter of the expression graph: what the generated code will compute, without
+//! compiling it, so code-generation bugs show up in unit tests.
+
+use super::{Graph, Node};
+
+impl Graph {
+    /// Values of every node for these runtime inputs (indexed like [`Node::Input`]), into `out`
+    /// (resized to the node count).
+    pub fn eval_into(&self, inputs: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        out.reserve(self.nodes().len());
+        for n in self.nodes() {
+            let v = |k: u32| out[k as usize];
+            let x = match *n {
+                Node::Const(bits) => f64::from_bits(bits),
+                Node::Input(k) => inputs[k as usize],
+                Node::Add(a, b) => v(a) + v(b),
+                Node::Sub(a, b) => v(a) - v(b),
+                Node::Mul(a, b) => v(a) * v(b),
+                Node::Div(a, b) => v(a) / v(b),
+                Node::Neg(a) => -v(a),
+                Node::Sin(a) => v(a).sin(),
+                Node::Cos(a) => v(a).cos(),
+                Node::Sqrt(a) => v(a).sqrt(),
+                Node::Atan2(a, b) => v(a).atan2(v(b)),
+            };
+            out.push(x);
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! The recursion of [`crate::vdc`] run on symbolic scalars: the expression graph of one model.
+
+use crate::model::Model;
+use crate::spatial::Force;
+use crate::symbolic::{self, Graph, Sym};
+use crate::vdc::{self, Input, Mechanism, Workspace};
+
+/// Where each runtime input sits in the graph's input numbering.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InputLayout {
+    /// Number of coordinates `n`: θ are inputs `0..n`, θ̇ `n..2n`, θ̈ `2n..3n`, the wrench
+    /// `3n..3n+6`.
+    pub coordinates: usize,
+}
+
+impl InputLayout {
+    /// Total number of inputs.
+    pub fn len(&self) -> usize {
+        3 * self.coordinates + 6
+    }
+
+    /// Whether there are no inputs (never: the wrench is always one).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Flattens a state in this layout.
+    pub fn flatten(&self, theta: &[f64], theta_dot: &[f64], theta_ddot: &[f64], wrench: &[f64; 6]) -> Vec<f64> {
+        theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).copied().collect()
+    }
+}
+
+/// The traced recursion: the graph and, in the workspace, the node of every quantity.
+#[derive(Debug, Clone)]
+pub struct Traced {
+    /// All operations.
+    pub graph: Graph,
+    /// Inputs' numbering.
+    pub inputs: InputLayout,
+    /// Symbolic results, indexed like the generic evaluator's workspace.
+    pub ws: Workspace<Sym>,
+    /// The symbolic mechanism (model constants as graph literals).
+    pub mech: Mechanism<Sym>,
+    /// Base reaction in world coordinates, about the world origin.
+    pub base_reaction: Force<Sym>,
+}
+
+/// Runs [`vdc::solve`] on symbolic inputs, with every model number a literal.
+pub fn trace(model: &Model) -> Traced {
+    let inputs = InputLayout { coordinates: model.coordinates.len() };
+    let n = inputs.coordinates;
+    let (graph, (ws, mech, base_reaction)) = symbolic::trace(|| {
+        let mech = Mechanism::new(model, &mut <Sym as crate::scalar::Scalar>::lit);
+        let mut ws = Workspace::new(&mech);
+        let inp = |k: usize| Sym::input(k as u32);
+        let theta: Vec<Sym> = (0..n).map(inp).collect();
+        let theta_dot: Vec<Sym> = (n..2 * n).map(inp).collect();
+        let theta_ddot: Vec<Sym> = (2 * n..3 * n).map(inp).collect();
+        let w: Vec<Sym> = (3 * n..3 * n + 6).map(inp).collect();
+        let wrench = Force::from_array([w[0], w[1], w[2], w[3], w[4], w[5]]);
+        let input = Input { theta: &theta, theta_dot: &theta_dot, theta_ddot: &theta_ddot, wrench };
+        vdc::solve(&mech, &input, &mut ws);
+        let base = vdc::base_reaction(&mech, &ws);
+        (ws, mech, base)
+    });
+    Traced { graph, inputs, ws, mech, base_reaction }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::Evaluator;
+
+    /// The interpreted graph computes what the generic evaluator computes (codegen bugs found
+    /// without compiling anything).
+    #[test]
+    fn graph_interpreter_equals_generic_evaluator() {
+        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        let t = trace(&model);
+        let mut ev = Evaluator::new(model.clone());
+        let mut values = Vec::new();
+        let ranges = model.coordinate_ranges();
+        for k in 0..50 {
+            let f = (k as f64 + 0.5) / 50.0;
+            let theta: Vec<f64> = ranges.iter().map(|(a, b)| a + (b - a) * (0.05 + 0.9 * f)).collect();
+            let theta_dot: Vec<f64> = (0..theta.len()).map(|i| (i as f64 - 1.0) * f).collect();
+            let theta_ddot: Vec<f64> = (0..theta.len()).map(|i| (1.5 - i as f64) * (1.0 - f)).collect();
+            let wrench = [100.0 * f, -50.0, 20.0, 5.0, -3.0 * f, 1.0];
+            ev.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).unwrap();
+            t.graph.eval_into(&t.inputs.flatten(&theta, &theta_dot, &theta_ddot, &wrench), &mut values);
+            let ws = ev.workspace();
+            for (c, s) in ws.actuator.iter().zip(&t.ws.actuator) {
+                assert!((c - values[s.0 as usize]).abs() <= 1e-12 * c.abs().max(1.0), "{c} vs {}", values[s.0 as usize]);
+            }
+            for (fr, fs) in ws.force.iter().zip(&t.ws.force) {
+                for (a, s) in fr.to_array().iter().zip(fs.to_array()) {
+                    assert!((a - values[s.0 as usize]).abs() <= 1e-12 * a.abs().max(1.0));
+                }
+            }
+        }
+    }
+}

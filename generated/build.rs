@@ -1,0 +1,22 @@
+//! Generates `$OUT_DIR/model.rs` from `../model.yaml`, or from the file named by the
+//! `VDCGEN_MODEL` environment variable (relative to this crate's directory).
+
+use std::path::PathBuf;
+use vdcgen_codegen::emit::{Config, Math};
+
+fn main() {
+    println!("cargo:rerun-if-env-changed=VDCGEN_MODEL");
+    let dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let model = match std::env::var("VDCGEN_MODEL") {
+        Ok(p) => dir.join(p),
+        Err(_) => dir.join("../model.yaml"),
+    };
+    println!("cargo:rerun-if-changed={}", model.display());
+    let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
+    let math = if std::env::var_os("CARGO_FEATURE_STD").is_some() { Math::Std } else { Math::Libm };
+    if let Err(e) = Config::new().math(math).compile(&model, out) {
+        // A build script reports by failing: the message is the model error, file and line.
+        eprintln!("{e}");
+        std::process::exit(1);
+    }
+}
