@@ -626,6 +626,22 @@ impl Emitter<'_> {
                 pub base_reaction: [f64; 6],
             }
 
+            impl Solution {
+                /// All zeros: a placeholder before the first evaluation.
+                pub const ZERO: Solution = Solution {
+                    actuator_forces: [0.0; #nc_l],
+                    strokes: [0.0; #nc_l],
+                    stroke_rates: [0.0; #nc_l],
+                    stroke_accelerations: [0.0; #nc_l],
+                    velocity: [[0.0; 6]; #nf_l],
+                    acceleration: [[0.0; 6]; #nf_l],
+                    force: [[0.0; 6]; #nf_l],
+                    position: [[0.0; 3]; #nf_l],
+                    rotation: [[[0.0; 3]; 3]; #nf_l],
+                    base_reaction: [0.0; 6],
+                };
+            }
+
             /// Why a state cannot be evaluated.
             #[derive(Debug, Clone, Copy, PartialEq)]
             pub enum DomainError {
@@ -687,11 +703,19 @@ impl Emitter<'_> {
 
             /// Everything: strokes, frame velocities and their derivatives, frame forces, world
             /// poses, cylinder forces and the base reaction.
-            #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::nonminimal_bool)]
             pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
+                let mut out = Solution::ZERO;
+                evaluate_into(state, &mut out)?;
+                Ok(out)
+            }
+
+            /// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
+            /// unchanged).
+            #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::nonminimal_bool)]
+            pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
                 check_finite(state)?;
                 #ebody
-                Ok(Solution {
+                *out = Solution {
                     actuator_forces: [#(#actuator),*],
                     strokes: [#(#strokes),*],
                     stroke_rates: [#(#rates),*],
@@ -702,7 +726,8 @@ impl Emitter<'_> {
                     position: [#(#pos),*],
                     rotation: [#(#rot),*],
                     base_reaction: [#(#base),*],
-                })
+                };
+                Ok(())
             }
         }
     }

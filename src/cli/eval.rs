@@ -1,0 +1,57 @@
+//! `vdcgen eval`: one state through one engine.
+
+use super::{default_model, engine, load, report, EngineKind, Failure};
+use std::path::PathBuf;
+
+/// Arguments of `vdcgen eval`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file.
+    #[arg(long, default_value_os_t = default_model())]
+    model: PathBuf,
+    /// Coordinates θ1,θ2,… (rad for angles, m for strokes).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    theta: Vec<f64>,
+    /// Coordinate rates (default zeros).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    theta_dot: Option<Vec<f64>>,
+    /// Coordinate accelerations (default zeros).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    theta_ddot: Option<Vec<f64>>,
+    /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    wrench: Option<Vec<f64>>,
+    /// Engine (default: generated if it was built from this model, else generic).
+    #[arg(long, value_enum)]
+    engine: Option<EngineKind>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn values(name: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>, Failure> {
+    let v = v.unwrap_or_else(|| vec![0.0; n]);
+    if v.len() != n {
+        return Err(Failure::usage(format!("--{name} has {} values, expected {n}", v.len())));
+    }
+    Ok(v)
+}
+
+/// Runs `vdcgen eval`.
+pub fn run(a: Args) -> Result<(), Failure> {
+    let model = load(&a.model)?;
+    let n = model.coordinates.len();
+    let theta = values("theta", Some(a.theta), n)?;
+    let theta_dot = values("theta-dot", a.theta_dot, n)?;
+    let theta_ddot = values("theta-ddot", a.theta_ddot, n)?;
+    let w = values("wrench", a.wrench, 6)?;
+    let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
+    let mut e = engine(&model, a.engine)?;
+    e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).map_err(|e| Failure::Domain(e.to_string()))?;
+    if a.json {
+        println!("{}", report::json(&model, e.as_ref()));
+    } else {
+        print!("{}", report::table(&model, e.as_ref(), &theta));
+    }
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! `vdcgen generate` and `vdcgen check`.
+
+use super::{load, Failure};
+use std::path::PathBuf;
+use std::time::Instant;
+use vdcgen::codegen::emit::{Config, Math};
+use vdcgen::codegen::model::CoordinateKind;
+
+/// Arguments of `vdcgen generate`.
+#[derive(clap::Args)]
+pub struct GenerateArgs {
+    /// Model file.
+    model: PathBuf,
+    /// Output file (default: standard output).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Call std's f64 math instead of libm.
+    #[arg(long)]
+    std_math: bool,
+}
+
+/// Arguments of `vdcgen check`.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// Model file.
+    model: PathBuf,
+}
+
+/// Runs `vdcgen generate`.
+pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
+    let model = load(&a.model)?;
+    let mut cfg = Config::new();
+    if a.std_math {
+        cfg.math(Math::Std);
+    }
+    let g = cfg.generate(&model).map_err(Failure::usage)?;
+    match a.output {
+        Some(p) => std::fs::write(&p, g.code).map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display()))),
+        None => {
+            print!("{}", g.code);
+            Ok(())
+        }
+    }
+}
+
+/// Runs `vdcgen check`.
+pub fn check(a: CheckArgs) -> Result<(), Failure> {
+    let model = load(&a.model)?;
+    let start = Instant::now();
+    let g = Config::new().generate(&model).map_err(Failure::usage)?;
+    let took = start.elapsed();
+    println!("model `{}` ({}): fingerprint {:#018x}", model.name, a.model.display(), model.fingerprint);
+    println!("  {} structures, {} frames, {} bodies, {} cylinders", model.structures.len(), model.frames.len(), model.bodies.len(), model.cylinders.len());
+    let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
+    println!("  total mass {mass:.3} kg");
+    let ranges = model.coordinate_ranges();
+    for (c, (lo, hi)) in model.coordinates.iter().zip(ranges) {
+        match c.kind {
+            CoordinateKind::Angle => println!(
+                "  coordinate {:<8} home {:>9.3}°, strokes inside their cylinders for [{:.3}°, {:.3}°]",
+                c.name,
+                c.home.to_degrees(),
+                lo.to_degrees(),
+                hi.to_degrees()
+            ),
+            CoordinateKind::Length => {
+                println!("  coordinate {:<8} home {:>9.4} m, stroke range [{lo:.4}, {hi:.4}] m", c.name, c.home)
+            }
+        }
+    }
+    for c in &model.cylinders {
+        println!(
+            "  cylinder {:<10} bore {:.0} mm, rod {:.0} mm, stroke {:.0} mm, areas A {:.1} cm², B {:.1} cm²",
+            c.name,
+            c.bore * 1e3,
+            c.rod * 1e3,
+            c.stroke * 1e3,
+            c.piston_area() * 1e4,
+            c.annulus_area() * 1e4
+        );
+    }
+    println!("generated code: {} bytes, {} lines, generated in {:.1} ms ({} graph nodes before pruning)", g.code.len(), g.code.lines().count(), took.as_secs_f64() * 1e3, g.graph_nodes);
+    println!("  cylinder_forces: {}", g.forces_ops);
+    println!("  evaluate:        {}", g.evaluate_ops);
+    Ok(())
+}

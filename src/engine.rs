@@ -1,0 +1,297 @@
+//! One interface over the two ways vdcgen evaluates a model: the generic evaluator (reads the
+//! model at run time) and the generated code (compiled for one model).
+//!
+//! Callers and tests hold a `dyn Engine` and switch with `--engine`.
+
+use vdcgen_codegen::eval::{EvalError, Evaluator};
+use vdcgen_codegen::model::Model;
+
+/// Why an evaluation failed, whichever engine ran it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum EngineError {
+    /// The state is outside the model's domain (or malformed), reported by the generic evaluator.
+    #[error(transparent)]
+    Generic(#[from] EvalError),
+    /// The state is outside the model's domain, reported by generated code.
+    #[error("{0}")]
+    Generated(String),
+    /// The model given is not the one the generated code was built from.
+    #[error(
+        "model `{given}` (fingerprint {given_fp:#018x}) is not the model compiled into the generated \
+         engine (`{compiled}`, {compiled_fp:#018x}); rebuild with VDCGEN_MODEL set to it, or use --engine generic"
+    )]
+    ModelMismatch {
+        /// Name of the model given.
+        given: String,
+        /// Its fingerprint.
+        given_fp: u64,
+        /// Name of the compiled model.
+        compiled: String,
+        /// Its fingerprint.
+        compiled_fp: u64,
+    },
+    /// An input has the wrong number of values.
+    #[error("{what} has {got} values, expected {expected}")]
+    Length {
+        /// Which input.
+        what: &'static str,
+        /// How many were given.
+        got: usize,
+        /// How many the model has.
+        expected: usize,
+    },
+}
+
+/// An evaluator of one model's VDC recursion.
+pub trait Engine {
+    /// `"generic"` or `"generated"`.
+    fn name(&self) -> &'static str;
+    /// Evaluates everything at a state (coordinates, rates, accelerations in model order; the
+    /// wrench the end effector exerts on its environment, in its frame).
+    fn evaluate(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        theta_ddot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<(), EngineError>;
+    /// Evaluates only what the cylinder forces need (other outputs are then stale).
+    fn evaluate_forces(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        theta_ddot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<(), EngineError>;
+    /// Cylinder forces, N, model order.
+    fn actuator_forces(&self) -> &[f64];
+    /// Cylinder strokes, m.
+    fn strokes(&self) -> &[f64];
+    /// Stroke rates, m/s.
+    fn stroke_rates(&self) -> &[f64];
+    /// Velocity `[v; ω]` of a frame in its coordinates.
+    fn velocity(&self, frame: usize) -> [f64; 6];
+    /// Time derivative of a frame's velocity coordinates.
+    fn acceleration(&self, frame: usize) -> [f64; 6];
+    /// Force `[f; m]` the parent side exerts on a frame, in its coordinates.
+    fn force(&self, frame: usize) -> [f64; 6];
+    /// World position of a frame's origin.
+    fn position(&self, frame: usize) -> [f64; 3];
+    /// World rotation of a frame (frame to world), by rows.
+    fn rotation(&self, frame: usize) -> [[f64; 3]; 3];
+    /// The ground's reaction on the base, world coordinates, about the world origin.
+    fn base_reaction(&self) -> [f64; 6];
+}
+
+/// The generic evaluator behind [`Engine`].
+#[derive(Debug, Clone)]
+pub struct GenericEngine {
+    ev: Evaluator,
+    strokes: Vec<f64>,
+    rates: Vec<f64>,
+}
+
+impl GenericEngine {
+    /// An engine for `model`.
+    pub fn new(model: Model) -> Self {
+        let n = model.cylinders.len();
+        GenericEngine { ev: Evaluator::new(model), strokes: vec![0.0; n], rates: vec![0.0; n] }
+    }
+
+    /// The underlying evaluator.
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.ev
+    }
+}
+
+impl Engine for GenericEngine {
+    fn name(&self) -> &'static str {
+        "generic"
+    }
+
+    fn evaluate(&mut self, t: &[f64], td: &[f64], tdd: &[f64], w: &[f64; 6]) -> Result<(), EngineError> {
+        self.ev.evaluate(t, td, tdd, w)?;
+        for (i, s) in self.ev.workspace().stroke.iter().enumerate() {
+            self.strokes[i] = s.pos;
+            self.rates[i] = s.vel;
+        }
+        Ok(())
+    }
+
+    fn evaluate_forces(&mut self, t: &[f64], td: &[f64], tdd: &[f64], w: &[f64; 6]) -> Result<(), EngineError> {
+        // The generic evaluator has no cheaper path: it always runs the whole recursion.
+        self.evaluate(t, td, tdd, w)
+    }
+
+    fn actuator_forces(&self) -> &[f64] {
+        self.ev.actuator_forces()
+    }
+
+    fn strokes(&self) -> &[f64] {
+        &self.strokes
+    }
+
+    fn stroke_rates(&self) -> &[f64] {
+        &self.rates
+    }
+
+    fn velocity(&self, frame: usize) -> [f64; 6] {
+        self.ev.workspace().vel[frame].to_array()
+    }
+
+    fn acceleration(&self, frame: usize) -> [f64; 6] {
+        self.ev.workspace().acc[frame].to_array()
+    }
+
+    fn force(&self, frame: usize) -> [f64; 6] {
+        self.ev.workspace().force[frame].to_array()
+    }
+
+    fn position(&self, frame: usize) -> [f64; 3] {
+        self.ev.workspace().world_pos[frame].into()
+    }
+
+    fn rotation(&self, frame: usize) -> [[f64; 3]; 3] {
+        let r = self.ev.workspace().world_rot[frame];
+        [[r[(0, 0)], r[(0, 1)], r[(0, 2)]], [r[(1, 0)], r[(1, 1)], r[(1, 2)]], [r[(2, 0)], r[(2, 1)], r[(2, 2)]]]
+    }
+
+    fn base_reaction(&self) -> [f64; 6] {
+        vdcgen_codegen::vdc::base_reaction(self.ev.mechanism(), self.ev.workspace()).to_array()
+    }
+}
+
+/// Implements [`Engine`] for the code generated from one model.
+///
+/// `generated_engine!(Name, module)` defines `pub struct Name` over the generated items in
+/// `module` (the `vdcgen_generated` crate, or a module that `include!`s generated code).
+#[macro_export]
+macro_rules! generated_engine {
+    ($name:ident, $m:ident) => {
+        /// The generated code of one model behind [`Engine`]($crate::engine::Engine).
+        #[derive(Debug, Clone)]
+        pub struct $name {
+            state: $m::State,
+            solution: $m::Solution,
+        }
+
+        impl $name {
+            /// An engine for the compiled model.
+            pub fn new() -> Self {
+                $name { state: $m::State::default(), solution: $m::Solution::ZERO }
+            }
+
+            /// Checks that `model` is the compiled one.
+            pub fn for_model(model: &$crate::codegen::model::Model) -> Result<Self, $crate::engine::EngineError> {
+                if model.fingerprint != $m::MODEL_FINGERPRINT {
+                    return Err($crate::engine::EngineError::ModelMismatch {
+                        given: model.name.clone(),
+                        given_fp: model.fingerprint,
+                        compiled: $m::MODEL_NAME.to_string(),
+                        compiled_fp: $m::MODEL_FINGERPRINT,
+                    });
+                }
+                Ok(Self::new())
+            }
+
+            fn load(
+                &mut self,
+                t: &[f64],
+                td: &[f64],
+                tdd: &[f64],
+                w: &[f64; 6],
+            ) -> Result<(), $crate::engine::EngineError> {
+                for (what, v) in [("theta", t), ("theta_dot", td), ("theta_ddot", tdd)] {
+                    if v.len() != $m::COORDINATES {
+                        return Err($crate::engine::EngineError::Length {
+                            what,
+                            got: v.len(),
+                            expected: $m::COORDINATES,
+                        });
+                    }
+                }
+                self.state.theta.copy_from_slice(t);
+                self.state.theta_dot.copy_from_slice(td);
+                self.state.theta_ddot.copy_from_slice(tdd);
+                self.state.wrench = *w;
+                Ok(())
+            }
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self::new()
+            }
+        }
+
+        impl $crate::engine::Engine for $name {
+            fn name(&self) -> &'static str {
+                "generated"
+            }
+
+            fn evaluate(
+                &mut self,
+                t: &[f64],
+                td: &[f64],
+                tdd: &[f64],
+                w: &[f64; 6],
+            ) -> Result<(), $crate::engine::EngineError> {
+                self.load(t, td, tdd, w)?;
+                $m::evaluate_into(&self.state, &mut self.solution)
+                    .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))
+            }
+
+            fn evaluate_forces(
+                &mut self,
+                t: &[f64],
+                td: &[f64],
+                tdd: &[f64],
+                w: &[f64; 6],
+            ) -> Result<(), $crate::engine::EngineError> {
+                self.load(t, td, tdd, w)?;
+                self.solution.actuator_forces = $m::cylinder_forces(&self.state)
+                    .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))?;
+                Ok(())
+            }
+
+            fn actuator_forces(&self) -> &[f64] {
+                &self.solution.actuator_forces
+            }
+
+            fn strokes(&self) -> &[f64] {
+                &self.solution.strokes
+            }
+
+            fn stroke_rates(&self) -> &[f64] {
+                &self.solution.stroke_rates
+            }
+
+            fn velocity(&self, frame: usize) -> [f64; 6] {
+                self.solution.velocity[frame]
+            }
+
+            fn acceleration(&self, frame: usize) -> [f64; 6] {
+                self.solution.acceleration[frame]
+            }
+
+            fn force(&self, frame: usize) -> [f64; 6] {
+                self.solution.force[frame]
+            }
+
+            fn position(&self, frame: usize) -> [f64; 3] {
+                self.solution.position[frame]
+            }
+
+            fn rotation(&self, frame: usize) -> [[f64; 3]; 3] {
+                self.solution.rotation[frame]
+            }
+
+            fn base_reaction(&self) -> [f64; 6] {
+                self.solution.base_reaction
+            }
+        }
+    };
+}
+
+generated_engine!(GeneratedEngine, vdcgen_generated);
