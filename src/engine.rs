@@ -119,7 +119,13 @@ impl Engine for GenericEngine {
         Ok(())
     }
 
-    fn evaluate_forces(&mut self, t: &[f64], td: &[f64], tdd: &[f64], w: &[f64; 6]) -> Result<(), EngineError> {
+    fn evaluate_forces(
+        &mut self,
+        t: &[f64],
+        td: &[f64],
+        tdd: &[f64],
+        w: &[f64; 6],
+    ) -> Result<(), EngineError> {
         // The generic evaluator has no cheaper path: it always runs the whole recursion.
         self.evaluate(t, td, tdd, w)
     }
@@ -154,7 +160,11 @@ impl Engine for GenericEngine {
 
     fn rotation(&self, frame: usize) -> [[f64; 3]; 3] {
         let r = self.ev.workspace().world_rot[frame];
-        [[r[(0, 0)], r[(0, 1)], r[(0, 2)]], [r[(1, 0)], r[(1, 1)], r[(1, 2)]], [r[(2, 0)], r[(2, 1)], r[(2, 2)]]]
+        [
+            [r[(0, 0)], r[(0, 1)], r[(0, 2)]],
+            [r[(1, 0)], r[(1, 1)], r[(1, 2)]],
+            [r[(2, 0)], r[(2, 1)], r[(2, 2)]],
+        ]
     }
 
     fn base_reaction(&self) -> [f64; 6] {
@@ -183,7 +193,9 @@ macro_rules! generated_engine {
             }
 
             /// Checks that `model` is the compiled one.
-            pub fn for_model(model: &$crate::codegen::model::Model) -> Result<Self, $crate::engine::EngineError> {
+            pub fn for_model(
+                model: &$crate::codegen::model::Model,
+            ) -> Result<Self, $crate::engine::EngineError> {
                 if model.fingerprint != $m::MODEL_FINGERPRINT {
                     return Err($crate::engine::EngineError::ModelMismatch {
                         given: model.name.clone(),

@@ -7,6 +7,7 @@
 //!   of the default model (`vdcgen-generated`).
 
 pub mod engine;
+pub mod sampling;
 
 pub use vdcgen_codegen as codegen;
 pub use vdcgen_generated as generated;

@@ -25,7 +25,13 @@ impl InputLayout {
     }
 
     /// Flattens a state in this layout.
-    pub fn flatten(&self, theta: &[f64], theta_dot: &[f64], theta_ddot: &[f64], wrench: &[f64; 6]) -> Vec<f64> {
+    pub fn flatten(
+        &self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        theta_ddot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Vec<f64> {
         theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).copied().collect()
     }
 }
@@ -90,7 +96,11 @@ mod tests {
             t.graph.eval_into(&t.inputs.flatten(&theta, &theta_dot, &theta_ddot, &wrench), &mut values);
             let ws = ev.workspace();
             for (c, s) in ws.actuator.iter().zip(&t.ws.actuator) {
-                assert!((c - values[s.0 as usize]).abs() <= 1e-12 * c.abs().max(1.0), "{c} vs {}", values[s.0 as usize]);
+                assert!(
+                    (c - values[s.0 as usize]).abs() <= 1e-12 * c.abs().max(1.0),
+                    "{c} vs {}",
+                    values[s.0 as usize]
+                );
             }
             for (fr, fs) in ws.force.iter().zip(&t.ws.force) {
                 for (a, s) in fr.to_array().iter().zip(fs.to_array()) {

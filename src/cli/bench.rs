@@ -1,11 +1,12 @@
 //! `vdcgen bench`: both engines, one process, the same pseudo-random states.
 
-use super::{default_model, load, sampling, Failure};
+use super::{default_model, load, Failure};
 use serde_json::json;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
+use vdcgen::sampling::{self, Spread};
 
 /// Arguments of `vdcgen bench`.
 #[derive(clap::Args)]
@@ -54,16 +55,18 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if a.states == 0 || a.batches == 0 {
         return Err(Failure::usage("--states and --batches must be at least 1"));
     }
-    let states = sampling::states(&model, a.states, 0x5eed);
+    let states = sampling::states(&model, a.states, 0x5eed, Spread::default());
     let mut generic = GenericEngine::new(model.clone());
     let generic_ns = time(&mut generic, &states, a.batches, false)?;
     let generated = GeneratedEngine::for_model(&model).ok();
     let (gen_all, gen_forces) = match generated {
-        Some(mut g) => (Some(time(&mut g, &states, a.batches, false)?), Some(time(&mut g, &states, a.batches, true)?)),
+        Some(mut g) => {
+            (Some(time(&mut g, &states, a.batches, false)?), Some(time(&mut g, &states, a.batches, true)?))
+        }
         None => (None, None),
     };
     if a.json {
-        println!(
+        outln!(
             "{}",
             json!({
                 "model": model.name,
@@ -77,14 +80,22 @@ pub fn run(a: Args) -> Result<(), Failure> {
         );
         return Ok(());
     }
-    println!("model `{}`: {} states per batch, median of {} batches", model.name, a.states, a.batches);
-    println!("  generic evaluator (everything):   {generic_ns:>9.1} ns/eval");
+    outln!("model `{}`: {} states per batch, median of {} batches", model.name, a.states, a.batches);
+    outln!("  generic evaluator (everything):   {generic_ns:>9.1} ns/eval");
     match (gen_all, gen_forces) {
         (Some(all), Some(forces)) => {
-            println!("  generated, everything (evaluate): {all:>9.1} ns/eval   {:.1}× faster", generic_ns / all);
-            println!("  generated, cylinder forces only:  {forces:>9.1} ns/eval   {:.1}× faster", generic_ns / forces);
+            outln!(
+                "  generated, everything (evaluate): {all:>9.1} ns/eval   {:.1}× faster",
+                generic_ns / all
+            );
+            outln!(
+                "  generated, cylinder forces only:  {forces:>9.1} ns/eval   {:.1}× faster",
+                generic_ns / forces
+            );
         }
-        _ => println!("  generated: not built from this model (rebuild with VDCGEN_MODEL={})", a.model.display()),
+        _ => {
+            outln!("  generated: not built from this model (rebuild with VDCGEN_MODEL={})", a.model.display())
+        }
     }
     Ok(())
 }

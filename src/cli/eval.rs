@@ -49,9 +49,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let mut e = engine(&model, a.engine)?;
     e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).map_err(|e| Failure::Domain(e.to_string()))?;
     if a.json {
-        println!("{}", report::json(&model, e.as_ref()));
+        outln!("{}", report::json(&model, e.as_ref()));
     } else {
-        print!("{}", report::table(&model, e.as_ref(), &theta));
+        outp!("{}", report::table(&model, e.as_ref(), &theta));
     }
     Ok(())
 }

@@ -35,9 +35,10 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
     }
     let g = cfg.generate(&model).map_err(Failure::usage)?;
     match a.output {
-        Some(p) => std::fs::write(&p, g.code).map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display()))),
+        Some(p) => std::fs::write(&p, g.code)
+            .map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display()))),
         None => {
-            print!("{}", g.code);
+            outp!("{}", g.code);
             Ok(())
         }
     }
@@ -49,14 +50,20 @@ pub fn check(a: CheckArgs) -> Result<(), Failure> {
     let start = Instant::now();
     let g = Config::new().generate(&model).map_err(Failure::usage)?;
     let took = start.elapsed();
-    println!("model `{}` ({}): fingerprint {:#018x}", model.name, a.model.display(), model.fingerprint);
-    println!("  {} structures, {} frames, {} bodies, {} cylinders", model.structures.len(), model.frames.len(), model.bodies.len(), model.cylinders.len());
+    outln!("model `{}` ({}): fingerprint {:#018x}", model.name, a.model.display(), model.fingerprint);
+    outln!(
+        "  {} structures, {} frames, {} bodies, {} cylinders",
+        model.structures.len(),
+        model.frames.len(),
+        model.bodies.len(),
+        model.cylinders.len()
+    );
     let mass: f64 = model.bodies.iter().map(|b| b.mass).sum();
-    println!("  total mass {mass:.3} kg");
+    outln!("  total mass {mass:.3} kg");
     let ranges = model.coordinate_ranges();
     for (c, (lo, hi)) in model.coordinates.iter().zip(ranges) {
         match c.kind {
-            CoordinateKind::Angle => println!(
+            CoordinateKind::Angle => outln!(
                 "  coordinate {:<8} home {:>9.3}°, strokes inside their cylinders for [{:.3}°, {:.3}°]",
                 c.name,
                 c.home.to_degrees(),
@@ -64,12 +71,12 @@ pub fn check(a: CheckArgs) -> Result<(), Failure> {
                 hi.to_degrees()
             ),
             CoordinateKind::Length => {
-                println!("  coordinate {:<8} home {:>9.4} m, stroke range [{lo:.4}, {hi:.4}] m", c.name, c.home)
+                outln!("  coordinate {:<8} home {:>9.4} m, stroke range [{lo:.4}, {hi:.4}] m", c.name, c.home)
             }
         }
     }
     for c in &model.cylinders {
-        println!(
+        outln!(
             "  cylinder {:<10} bore {:.0} mm, rod {:.0} mm, stroke {:.0} mm, areas A {:.1} cm², B {:.1} cm²",
             c.name,
             c.bore * 1e3,
@@ -79,8 +86,14 @@ pub fn check(a: CheckArgs) -> Result<(), Failure> {
             c.annulus_area() * 1e4
         );
     }
-    println!("generated code: {} bytes, {} lines, generated in {:.1} ms ({} graph nodes before pruning)", g.code.len(), g.code.lines().count(), took.as_secs_f64() * 1e3, g.graph_nodes);
-    println!("  cylinder_forces: {}", g.forces_ops);
-    println!("  evaluate:        {}", g.evaluate_ops);
+    outln!(
+        "generated code: {} bytes, {} lines, generated in {:.1} ms ({} graph nodes before pruning)",
+        g.code.len(),
+        g.code.lines().count(),
+        took.as_secs_f64() * 1e3,
+        g.graph_nodes
+    );
+    outln!("  cylinder_forces: {}", g.forces_ops);
+    outln!("  evaluate:        {}", g.evaluate_ops);
     Ok(())
 }

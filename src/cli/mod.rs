@@ -1,10 +1,19 @@
 //! Command-line arguments and their dispatch.
 
+/// `println!` that ends quietly on a closed pipe (see [`out`]).
+macro_rules! outln {
+    ($($t:tt)*) => { $crate::cli::out(format_args!("{}\n", format_args!($($t)*))) };
+}
+
+/// `print!` that ends quietly on a closed pipe (see [`out`]).
+macro_rules! outp {
+    ($($t:tt)*) => { $crate::cli::out(format_args!($($t)*)) };
+}
+
 mod bench;
 mod eval;
 mod generate;
 mod report;
-mod sampling;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::fmt;
@@ -87,6 +96,13 @@ fn load(path: &Path) -> Result<Model, Failure> {
     Model::from_path(path).map_err(|e| Failure::Usage(e.to_string()))
 }
 
+/// Writes to standard output; a closed pipe (`vdcgen … | head`) ends the output quietly
+/// instead of panicking as `println!` would.
+pub fn out(text: impl fmt::Display) {
+    use std::io::Write;
+    let _ = write!(std::io::stdout().lock(), "{text}");
+}
+
 /// The default model file: `model.yaml` in the working directory.
 fn default_model() -> PathBuf {
     PathBuf::from("model.yaml")
@@ -96,9 +112,9 @@ fn default_model() -> PathBuf {
 fn engine(model: &Model, kind: Option<EngineKind>) -> Result<Box<dyn Engine>, Failure> {
     match kind {
         Some(EngineKind::Generic) => Ok(Box::new(GenericEngine::new(model.clone()))),
-        Some(EngineKind::Generated) => GeneratedEngine::for_model(model)
-            .map(|e| Box::new(e) as Box<dyn Engine>)
-            .map_err(Failure::usage),
+        Some(EngineKind::Generated) => {
+            GeneratedEngine::for_model(model).map(|e| Box::new(e) as Box<dyn Engine>).map_err(Failure::usage)
+        }
         None => match GeneratedEngine::for_model(model) {
             Ok(e) => Ok(Box::new(e)),
             Err(_) => Ok(Box::new(GenericEngine::new(model.clone()))),

@@ -39,11 +39,14 @@ pub fn table(m: &Model, e: &dyn Engine, theta: &[f64]) -> String {
     let _ = writeln!(s, "model {} ({} engine)", m.name, e.name());
     for (c, v) in m.coordinates.iter().zip(theta) {
         let _ = match c.kind {
-            CoordinateKind::Angle => writeln!(s, "  {:<10} {:>10.4} rad  ({:.3}°)", c.name, v, v.to_degrees()),
+            CoordinateKind::Angle => {
+                writeln!(s, "  {:<10} {:>10.4} rad  ({:.3}°)", c.name, v, v.to_degrees())
+            }
             CoordinateKind::Length => writeln!(s, "  {:<10} {:>10.4} m", c.name, v),
         };
     }
-    let _ = writeln!(s, "\n{:<12} {:>12} {:>12} {:>12}", "cylinder", "force [kN]", "stroke [mm]", "rate [mm/s]");
+    let _ =
+        writeln!(s, "\n{:<12} {:>12} {:>12} {:>12}", "cylinder", "force [kN]", "stroke [mm]", "rate [mm/s]");
     for (i, c) in m.cylinders.iter().enumerate() {
         let _ = writeln!(
             s,

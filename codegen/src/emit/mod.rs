@@ -164,7 +164,12 @@ impl Config {
         let items = e.items(forces_body, eval_body);
         let file = syn::parse2::<syn::File>(items).map_err(|err| GenerateError::Parse(err.to_string()))?;
         let pretty = prettyplease::unparse(&file);
-        Ok(Generated { code: e.header() + &comments(&pretty), forces_ops, evaluate_ops, graph_nodes: t.graph.nodes().len() })
+        Ok(Generated {
+            code: e.header() + &comments(&pretty),
+            forces_ops,
+            evaluate_ops,
+            graph_nodes: t.graph.nodes().len(),
+        })
     }
 }
 
@@ -321,7 +326,9 @@ impl Body<'_> {
                 };
                 let arg = a(self, x)?;
                 // sin and cos of one angle: one `sin_cos` call when both are needed.
-                if let Some(p) = self.graph.find(partner).filter(|&p| self.needed[p as usize] && !self.done[p as usize]) {
+                if let Some(p) =
+                    self.graph.find(partner).filter(|&p| self.needed[p as usize] && !self.done[p as usize])
+                {
                     self.ops.trig += 1;
                     let (s, c) = if matches!(node, Node::Sin(_)) { (id, p) } else { (p, id) };
                     let (sn, cn) = (self.name(s), self.name(c));
@@ -358,7 +365,14 @@ impl Emitter<'_> {
             v.extend([s.pos.0, s.vel.0, s.acc.0]);
         }
         for i in 0..self.model.frames.len() {
-            v.extend(ws.vel[i].to_array().iter().chain(&ws.acc[i].to_array()).chain(&ws.force[i].to_array()).map(|s| s.0));
+            v.extend(
+                ws.vel[i]
+                    .to_array()
+                    .iter()
+                    .chain(&ws.acc[i].to_array())
+                    .chain(&ws.force[i].to_array())
+                    .map(|s| s.0),
+            );
             v.extend(ws.world_pos[i].iter().chain(ws.world_rot[i].iter()).map(|s| s.0));
         }
         v.extend(self.t.base_reaction.to_array().iter().map(|s| s.0));
@@ -393,7 +407,10 @@ impl Emitter<'_> {
 
     /// The body of a function computing `outputs` (after the domain checks): statements and
     /// the tokens of each output, plus the operation count.
-    fn function(&self, outputs: &[u32]) -> Result<((TokenStream, Vec<TokenStream>), OpCounts), GenerateError> {
+    fn function(
+        &self,
+        outputs: &[u32],
+    ) -> Result<((TokenStream, Vec<TokenStream>), OpCounts), GenerateError> {
         let graph = &self.t.graph;
         let checks = self.check_nodes();
         let mut needed = vec![false; graph.nodes().len()];
@@ -424,7 +441,10 @@ impl Emitter<'_> {
         for b in &self.plan.blocks {
             for (label, s) in &b.items {
                 let n = graph.nodes()[s.0 as usize];
-                if body.needed[s.0 as usize] && !matches!(n, Node::Const(_) | Node::Input(_)) && !body.names.contains_key(&s.0) {
+                if body.needed[s.0 as usize]
+                    && !matches!(n, Node::Const(_) | Node::Input(_))
+                    && !body.names.contains_key(&s.0)
+                {
                     let mut l = label.clone();
                     if taken.contains(&l) {
                         l = format!("{l}_{}", s.0);
@@ -459,14 +479,16 @@ impl Emitter<'_> {
 
     fn domain_checks(&self, body: &Body<'_>) -> Result<TokenStream, GenerateError> {
         let ws = &self.t.ws;
-        let mut out = vec![quote!(__vdcgen_comment!("Domain: every stroke inside its cylinder, no rod aligned with its link");)];
+        let mut out = vec![
+            quote!(__vdcgen_comment!("Domain: every stroke inside its cylinder, no rod aligned with its link");),
+        ];
         for (c, (cyl, s)) in self.model.cylinders.iter().zip(&ws.stroke).enumerate() {
             let x = body.tok(s.pos.0)?;
             let lo = literal(-crate::eval::STROKE_TOLERANCE)?;
             let hi = literal(cyl.stroke + crate::eval::STROKE_TOLERANCE)?;
             let ci = Literal::usize_unsuffixed(c);
             out.push(quote! {
-                if !(#x >= #lo && #x <= #hi) {
+                if !(#lo..=#hi).contains(&#x) {
                     return Err(DomainError::StrokeOutOfRange { cylinder: #ci, stroke: #x });
                 }
             });
@@ -496,7 +518,11 @@ impl Emitter<'_> {
         )
     }
 
-    fn items(&self, forces: (TokenStream, Vec<TokenStream>), eval: (TokenStream, Vec<TokenStream>)) -> TokenStream {
+    fn items(
+        &self,
+        forces: (TokenStream, Vec<TokenStream>),
+        eval: (TokenStream, Vec<TokenStream>),
+    ) -> TokenStream {
         let m = self.model;
         let (n, nc, nf) = (m.coordinates.len(), self.nc(), m.frames.len());
         let fp: TokenStream = format!("{:#018x}", m.fingerprint).parse().unwrap_or_default();
@@ -537,7 +563,8 @@ impl Emitter<'_> {
             rates.push(s[1].clone());
             accs.push(s[2].clone());
         }
-        let (mut vel, mut acc, mut force, mut pos, mut rot) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut vel, mut acc, mut force, mut pos, mut rot) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for _ in 0..nf {
             let v = take(6);
             vel.push(quote!([#(#v),*]));

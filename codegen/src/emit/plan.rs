@@ -162,7 +162,8 @@ pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
 
     for i in (0..model.frames.len()).rev() {
         let n = fname(i);
-        let items = SPATIAL.iter().zip(ws.force[i].to_array()).map(|(s, v)| (format!("f_{n}_{s}"), v)).collect();
+        let items =
+            SPATIAL.iter().zip(ws.force[i].to_array()).map(|(s, v)| (format!("f_{n}_{s}"), v)).collect();
         blocks.push(Block { title: format!("Force recursion, tip to base: force F at frame {n}"), items });
     }
 

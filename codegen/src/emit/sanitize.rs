@@ -7,11 +7,11 @@
 /// Rust's strict and reserved keywords (2021 edition and later), which a generated name must not
 /// be.
 const KEYWORDS: &[&str] = &[
-    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for", "if", "impl",
-    "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static", "struct",
-    "super", "trait", "true", "type", "unsafe", "use", "where", "while", "async", "await", "dyn", "abstract",
-    "become", "box", "do", "final", "macro", "override", "priv", "typeof", "unsized", "virtual", "yield", "try",
-    "gen", "union",
+    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for", "if",
+    "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static",
+    "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while", "async", "await", "dyn",
+    "abstract", "become", "box", "do", "final", "macro", "override", "priv", "typeof", "unsized", "virtual",
+    "yield", "try", "gen", "union",
 ];
 
 /// A snake_case identifier for a model name, or `None` when the name is not one.
@@ -61,8 +61,8 @@ mod tests {
     #[test]
     fn refuses_anything_that_could_inject_code() {
         for bad in [
-            "", "1abc", "_", "a b", "a\"b", "a}b", "a//b", "a*/b", "a\nb", "fn", "Self", "self", "r#x", "é", "ä1",
-            "a-b", "a::b",
+            "", "1abc", "_", "a b", "a\"b", "a}b", "a//b", "a*/b", "a\nb", "fn", "Self", "self", "r#x", "é",
+            "ä1", "a-b", "a::b",
         ] {
             assert_eq!(ident(bad), None, "{bad:?}");
         }

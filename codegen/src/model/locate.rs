@@ -119,7 +119,8 @@ mod tests {
         assert_eq!(l.find("name"), Some((1, 7)));
         assert_eq!(l.find("bodies[0].mass"), Some((4, 11)));
         assert_eq!(l.find("bodies[1].mass"), Some((5, 22)));
-        assert_eq!(l.find("list[1][0]"), Some((6, 11)));
+        assert_eq!(l.find("list[1][0]"), Some((6, 12)));
+        assert_eq!(l.find("list[1]"), Some((6, 11)));
         // Missing leaf: falls back to the enclosing field.
         assert_eq!(l.find("bodies[1].com[2]"), Some((5, 5)));
     }

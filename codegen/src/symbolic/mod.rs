@@ -123,8 +123,8 @@ impl Graph {
         match n {
             Node::Add(a, b) => match (c(self, a), c(self, b)) {
                 (Some(x), Some(y)) => self.lit(x + y),
-                (Some(z), _) if z == 0.0 => b,
-                (_, Some(z)) if z == 0.0 => a,
+                (Some(0.0), _) => b,
+                (_, Some(0.0)) => a,
                 _ => {
                     if let Some(nb) = self.neg_of(b) {
                         return self.make(Node::Sub(a, nb));
@@ -138,8 +138,8 @@ impl Graph {
             },
             Node::Sub(a, b) => match (c(self, a), c(self, b)) {
                 (Some(x), Some(y)) => self.lit(x - y),
-                (_, Some(z)) if z == 0.0 => a,
-                (Some(z), _) if z == 0.0 => self.make(Node::Neg(b)),
+                (_, Some(0.0)) => a,
+                (Some(0.0), _) => self.make(Node::Neg(b)),
                 _ if a == b => self.lit(0.0),
                 _ => match self.neg_of(b) {
                     Some(nb) => self.make(Node::Add(a, nb)),
@@ -148,11 +148,11 @@ impl Graph {
             },
             Node::Mul(a, b) => match (c(self, a), c(self, b)) {
                 (Some(x), Some(y)) => self.lit(x * y),
-                (Some(z), _) | (_, Some(z)) if z == 0.0 => self.lit(0.0),
-                (Some(o), _) if o == 1.0 => b,
-                (_, Some(o)) if o == 1.0 => a,
-                (Some(m), _) if m == -1.0 => self.make(Node::Neg(b)),
-                (_, Some(m)) if m == -1.0 => self.make(Node::Neg(a)),
+                (Some(0.0), _) | (_, Some(0.0)) => self.lit(0.0),
+                (Some(1.0), _) => b,
+                (_, Some(1.0)) => a,
+                (Some(-1.0), _) => self.make(Node::Neg(b)),
+                (_, Some(-1.0)) => self.make(Node::Neg(a)),
                 _ => match (self.neg_of(a), self.neg_of(b)) {
                     (Some(x), Some(y)) => self.make(Node::Mul(x, y)),
                     (Some(x), None) => {
@@ -171,9 +171,9 @@ impl Graph {
             },
             Node::Div(a, b) => match (c(self, a), c(self, b)) {
                 (Some(x), Some(y)) => self.lit(x / y),
-                (Some(z), _) if z == 0.0 => self.lit(0.0),
-                (_, Some(o)) if o == 1.0 => a,
-                (_, Some(m)) if m == -1.0 => self.make(Node::Neg(a)),
+                (Some(0.0), _) => self.lit(0.0),
+                (_, Some(1.0)) => a,
+                (_, Some(-1.0)) => self.make(Node::Neg(a)),
                 _ => match (self.neg_of(a), self.neg_of(b)) {
                     (Some(x), Some(y)) => self.make(Node::Div(x, y)),
                     (Some(x), None) => {

@@ -1,0 +1,45 @@
+//! Criterion benchmarks: the generic evaluator against the generated code of the default model,
+//! on the same seeded pseudo-random states (`cargo bench --bench engines`).
+//! `vdcgen bench` measures the same comparison without criterion, in one process.
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use std::hint::black_box;
+use vdcgen::codegen::model::Model;
+use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
+use vdcgen::sampling::{self, Spread};
+
+fn bench(c: &mut Criterion) {
+    let model =
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).expect("default model loads");
+    let states = sampling::states(&model, 256, 0x5eed, Spread::default());
+    let mut group = c.benchmark_group("iha-manipulator");
+    let mut run = |name: &str, e: &mut dyn Engine, forces_only: bool| {
+        let mut k = 0;
+        group.bench_function(name, |b| {
+            b.iter_batched(
+                || {
+                    k = (k + 1) % states.len();
+                    &states[k]
+                },
+                |(t, td, tdd, w)| {
+                    let r = if forces_only {
+                        e.evaluate_forces(t, td, tdd, w)
+                    } else {
+                        e.evaluate(t, td, tdd, w)
+                    };
+                    black_box(r.is_ok());
+                    black_box(e.actuator_forces()[0])
+                },
+                BatchSize::SmallInput,
+            )
+        });
+    };
+    run("generic/evaluate", &mut GenericEngine::new(model.clone()), false);
+    let mut generated = GeneratedEngine::for_model(&model).expect("generated from model.yaml");
+    run("generated/evaluate", &mut generated, false);
+    run("generated/cylinder_forces", &mut generated, true);
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,137 @@
+//! Generated code against the generic evaluator, for the default model and every model in
+//! `tests/models/` (compiled into this test by build.rs), and the expression-graph interpreter
+//! against the generic evaluator (which finds code-generation bugs without compiling).
+//!
+//! The generated code and the evaluator run the same recursion, so this does not check the
+//! physics (tests/physics.rs does); it checks that tracing, simplification, pruning and
+//! emission change nothing.
+
+use vdcgen::codegen::model::Model;
+use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
+use vdcgen::sampling::{self, Spread};
+
+/// Wider than the benchmark's: rates ±2, accelerations ±5, wrench ±1 kN, 2 % margin.
+const SPREAD: Spread = Spread { margin: 0.02, rate: 2.0, acceleration: 5.0, wrench: 1000.0 };
+
+mod models {
+    include!(concat!(env!("OUT_DIR"), "/test_models.rs"));
+}
+
+fn load(path: &str) -> Model {
+    Model::from_path(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (a.abs().max(b.abs()) + 1.0)
+}
+
+/// Compares every output of two engines at `states`; returns how many states were compared.
+fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize, seed: u64) -> usize {
+    let mut compared = 0;
+    for (t, td, tdd, w) in sampling::states(model, states, seed, SPREAD) {
+        let ra = a.evaluate(&t, &td, &tdd, &w);
+        let rb = b.evaluate(&t, &td, &tdd, &w);
+        assert_eq!(
+            ra.is_ok(),
+            rb.is_ok(),
+            "{}: engines disagree on the domain at {t:?}: {ra:?} vs {rb:?}",
+            model.name
+        );
+        if ra.is_err() {
+            continue;
+        }
+        compared += 1;
+        let check = |what: &str, x: &[f64], y: &[f64]| {
+            for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                assert!(close(*p, *q), "{}: {what}[{k}] generic {p} vs generated {q} at {t:?}", model.name);
+            }
+        };
+        check("actuator_forces", a.actuator_forces(), b.actuator_forces());
+        check("strokes", a.strokes(), b.strokes());
+        check("stroke_rates", a.stroke_rates(), b.stroke_rates());
+        check("base_reaction", &a.base_reaction(), &b.base_reaction());
+        for i in 0..model.frames.len() {
+            let name = &model.frames[i].name;
+            check(&format!("velocity {name}"), &a.velocity(i), &b.velocity(i));
+            check(&format!("acceleration {name}"), &a.acceleration(i), &b.acceleration(i));
+            check(&format!("force {name}"), &a.force(i), &b.force(i));
+            check(&format!("position {name}"), &a.position(i), &b.position(i));
+            check(&format!("rotation {name}"), a.rotation(i).as_flattened(), b.rotation(i).as_flattened());
+        }
+        // The forces-only entry point gives the same forces.
+        b.evaluate_forces(&t, &td, &tdd, &w).unwrap();
+        check("cylinder_forces", a.actuator_forces(), b.actuator_forces());
+    }
+    compared
+}
+
+#[test]
+fn generated_equals_generic_on_the_default_model() {
+    let model = load("model.yaml");
+    let mut generic = GenericEngine::new(model.clone());
+    let mut generated = GeneratedEngine::for_model(&model).unwrap();
+    let n = compare(&model, &mut generic, &mut generated, 10_000, 1);
+    assert!(n >= 9_000, "only {n} of 10 000 states were inside the domain");
+}
+
+#[test]
+fn generated_equals_generic_on_every_test_model() {
+    assert!(models::ALL.len() >= 3, "expected at least three test models, found {}", models::ALL.len());
+    for (i, (path, make)) in models::ALL.iter().enumerate() {
+        let model = load(path);
+        let mut generic = GenericEngine::new(model.clone());
+        let mut generated = make();
+        let n = compare(&model, &mut generic, generated.as_mut(), 10_000, 100 + i as u64);
+        assert!(n >= 9_000, "{path}: only {n} of 10 000 states were inside the domain");
+    }
+}
+
+#[test]
+fn graph_interpreter_equals_generic_on_every_model() {
+    let mut paths = vec!["model.yaml"];
+    paths.extend(models::ALL.iter().map(|(p, _)| *p));
+    for path in paths {
+        let model = load(path);
+        let traced = vdcgen::codegen::trace::trace(&model);
+        let mut generic = GenericEngine::new(model.clone());
+        let mut values = Vec::new();
+        for (t, td, tdd, w) in sampling::states(&model, 500, 7, SPREAD) {
+            if generic.evaluate(&t, &td, &tdd, &w).is_err() {
+                continue;
+            }
+            traced.graph.eval_into(&traced.inputs.flatten(&t, &td, &tdd, &w), &mut values);
+            for (k, s) in traced.ws.actuator.iter().enumerate() {
+                let (p, q) = (generic.actuator_forces()[k], values[s.id() as usize]);
+                assert!(close(p, q), "{path}: cylinder {k}: generic {p} vs graph {q}");
+            }
+            for (i, f) in traced.ws.force.iter().enumerate() {
+                for (p, s) in generic.force(i).iter().zip(f.to_array()) {
+                    assert!(close(*p, values[s.id() as usize]), "{path}: force at frame {i}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn generated_engine_refuses_another_model() {
+    let other = load(models::ALL[0].0);
+    let err = GeneratedEngine::for_model(&other).unwrap_err().to_string();
+    assert!(err.contains("is not the model compiled into the generated engine"), "{err}");
+}
+
+/// The emitted code of the default model, compared with the committed snapshot. Run with
+/// `VDCGEN_BLESS=1` to rewrite the snapshot after an intended change of the generator.
+#[test]
+fn emitted_code_of_the_default_model_matches_its_snapshot() {
+    let model = load("model.yaml");
+    let code = vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code;
+    let path = format!("{}/tests/snapshots/iha_manipulator.rs", env!("CARGO_MANIFEST_DIR"));
+    if std::env::var_os("VDCGEN_BLESS").is_some() {
+        std::fs::write(&path, &code).unwrap();
+    }
+    let snapshot = std::fs::read_to_string(&path).expect("snapshot missing: run with VDCGEN_BLESS=1");
+    assert!(snapshot == code, "generated code differs from {path}; if intended, rerun with VDCGEN_BLESS=1");
+    // Generating twice gives the same text (no hash-map order leaks into the output).
+    assert_eq!(code, vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code);
+}

@@ -1,0 +1,615 @@
+//! Independent verification of the evaluator's rigid-body dynamics.
+//!
+//! The code under test ([`Evaluator`]) runs the virtual-decomposition recursion: closed-form
+//! loop closure, velocities propagated outwards frame by frame as spatial vectors in local
+//! coordinates, forces propagated inwards, cylinder forces read off the triangle force balance.
+//! These tests compare it with a formulation that has nothing in common with that except the
+//! model data (`tests/common/world.rs`):
+//!
+//! * world poses straight from the frame chain, each triangle closed by Newton's method on the
+//!   mismatch of its two tip paths (no law of cosines, no atan2 closed form);
+//! * velocities and accelerations by exact differentiation in time — every quantity is a
+//!   second-order Taylor jet (`tests/common/jet.rs`), the Newton iteration included — instead of
+//!   a velocity recursion;
+//! * Newton–Euler of each body in the world about its centre of mass, projected on the
+//!   independent coordinates by virtual power (partial velocities from the same jets seeded with
+//!   a unit rate), instead of a force recursion and a triangle force balance;
+//! * energies `T`, `U` for the static (`∂U/∂θ`) and power-balance (`dE/dt`) checks, which need
+//!   neither forces nor projections.
+//!
+//! Nothing here touches `vdcgen_codegen::vdc`, `vdcgen_codegen::spatial` or `Mechanism`; only
+//! the Evaluator's outputs are read. A shared error would have to be in `model.yaml`'s
+//! resolution itself (frame chain, body data), which both sides read.
+//!
+//! All random states come from a seeded SplitMix64, so failures reproduce exactly.
+
+mod common;
+
+use common::jet::Jet;
+use common::rng::SplitMix64;
+use common::world::{self, Configuration, CLOSURE_TOLERANCE};
+use common::{default_model, rel_err, rel_err_vec, shrunk_ranges};
+use std::f64::consts::TAU;
+use vdcgen_codegen::eval::Evaluator;
+use vdcgen_codegen::model::{CoordinateKind, Model};
+
+/// Relative agreement required of forces, |a − b| ≤ TOL·max(|b|, 1 N).
+const FORCE_TOL: f64 = 1e-6;
+/// Agreement required of poses (m, and rotation-matrix entries).
+const POSE_TOL: f64 = 1e-9;
+/// Relative agreement required of velocities and accelerations (floor 1 m/s, rad/s, …).
+const MOTION_TOL: f64 = 1e-9;
+/// Fraction of each coordinate range kept clear at both ends.
+const RANGE_SHRINK: f64 = 0.02;
+
+/// One state of the manipulator.
+#[derive(Debug, Clone)]
+struct State {
+    theta: Vec<f64>,
+    theta_dot: Vec<f64>,
+    theta_ddot: Vec<f64>,
+    wrench: [f64; 6],
+}
+
+/// A random state: `θ` uniform in `ranges`, `θ̇ ∈ ±rate`, `θ̈ ∈ ±accel` per coordinate, and
+/// optionally a wrench with forces in ±2 kN and moments in ±1 kN·m.
+fn random_state(rng: &mut SplitMix64, ranges: &[(f64, f64)], rate: f64, accel: f64, wrench: bool) -> State {
+    let theta = ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect();
+    let theta_dot = ranges.iter().map(|_| rng.symmetric(rate)).collect();
+    let theta_ddot = ranges.iter().map(|_| rng.symmetric(accel)).collect();
+    let mut w = [0.0; 6];
+    if wrench {
+        for (k, x) in w.iter_mut().enumerate() {
+            *x = rng.symmetric(if k < 3 { 2000.0 } else { 1000.0 });
+        }
+    }
+    State { theta, theta_dot, theta_ddot, wrench: w }
+}
+
+fn evaluate<'a>(ev: &'a mut Evaluator, s: &State) -> &'a [f64] {
+    ev.evaluate(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
+        .unwrap_or_else(|e| panic!("evaluator rejects {s:?}: {e}"));
+    ev.actuator_forces()
+}
+
+fn zeros(model: &Model) -> Vec<f64> {
+    vec![0.0; model.coordinates.len()]
+}
+
+/// A group of random states.
+struct Group {
+    name: &'static str,
+    count: usize,
+    rate: f64,
+    accel: f64,
+    seed: u64,
+}
+
+/// ≥ 200 random states in three groups; the Evaluator's cylinder forces must equal the
+/// virtual-power forces of the world Newton–Euler formulation.
+///
+/// Every other state carries a random end-effector wrench. So that agreement is not vacuous,
+/// the test also requires the motion-dependent part of the forces (state minus the static
+/// forces at the same configuration) to be far above the tolerance in each group.
+#[test]
+fn random_states_forces_match_virtual_power() {
+    let model = default_model();
+    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
+    let mut ev = Evaluator::new(model.clone());
+    let groups = [
+        Group { name: "mixed", count: 100, rate: 1.0, accel: 2.0, seed: 0x5EED_0001 },
+        Group { name: "velocity", count: 60, rate: 4.0, accel: 0.0, seed: 0x5EED_0002 },
+        Group { name: "acceleration", count: 60, rate: 0.0, accel: 30.0, seed: 0x5EED_0003 },
+    ];
+    let mut summary = Vec::new();
+    let mut failures = Vec::new();
+    let mut total = 0;
+    for g in &groups {
+        let mut rng = SplitMix64::new(g.seed);
+        let mut worst = 0.0f64;
+        // Per state, max_c |f_c − f_static,c| / max_c |f_static,c|: how much the motion matters.
+        let mut motion: Vec<f64> = Vec::with_capacity(g.count);
+        for i in 0..g.count {
+            let s = random_state(&mut rng, &ranges, g.rate, g.accel, i % 2 == 1);
+            let got = evaluate(&mut ev, &s).to_vec();
+            let still = State { theta_dot: zeros(&model), theta_ddot: zeros(&model), ..s.clone() };
+            let got_static = evaluate(&mut ev, &still).to_vec();
+            let vp = world::virtual_power_forces(&model, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
+                .unwrap_or_else(|e| panic!("world formulation rejects {s:?}: {e}"));
+            let largest_static = got_static.iter().fold(1.0f64, |m, f| m.max(f.abs()));
+            motion.push(
+                got.iter().zip(&got_static).map(|(f, f0)| (f - f0).abs()).fold(0.0, f64::max)
+                    / largest_static,
+            );
+            for (c, (&a, &b)) in got.iter().zip(&vp.forces).enumerate() {
+                let e = rel_err(a, b, 1.0);
+                worst = worst.max(e);
+                if e > FORCE_TOL {
+                    failures.push(format!(
+                        "{} #{i} cylinder {}: evaluator {a:.9e} N, virtual power {b:.9e} N (rel {e:.2e}) at {s:?}",
+                        g.name, model.cylinders[c].name
+                    ));
+                }
+            }
+            total += 1;
+        }
+        motion.sort_by(f64::total_cmp);
+        let median = motion[motion.len() / 2];
+        // The motion terms must be at least 100× the tolerance for the comparison to test them.
+        assert!(median > 1e2 * FORCE_TOL, "{}: motion barely changes the forces ({median:.2e})", g.name);
+        summary.push(format!("{} {worst:.2e} (motion share of forces: median {median:.1e})", g.name));
+    }
+    eprintln!("max relative disagreement, cylinder forces vs virtual power: {}", summary.join(", "));
+    assert!(total >= 200);
+    assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// Fourth-order central difference from samples at `x + k·h`, `k = −2, −1, 1, 2`:
+/// `f'(x) ≈ [f₋₂ − 8f₋₁ + 8f₁ − f₂] / 12h`. Truncation error `h⁴ f⁽⁵⁾/30`.
+fn central_difference(f_m2: f64, f_m1: f64, f_p1: f64, f_p2: f64, h: f64) -> f64 {
+    (f_m2 - 8.0 * f_m1 + 8.0 * f_p1 - f_p2) / (12.0 * h)
+}
+
+/// Static states (no motion, no wrench): each cylinder force equals `∂U/∂θ_j / (∂x/∂θ_j)` with
+/// `U = −Σ m g·p_com`, both derivatives by central differences of the world configuration
+/// solved at values only (no jets in the derivatives, no Newton–Euler, no projection).
+///
+/// Step: `h = 1e-3` (rad or m) in the fourth-order stencil. `U` and the strokes are smooth,
+/// slowly varying functions (lengths ~1 m, `|U| ~ 10⁴ J`), so the truncation error
+/// `h⁴|U⁽⁵⁾|/30 ~ 3e-13·10⁴ ≈ 3e-9 J/rad` and the rounding error `1.5ε|U|/h ≈ 3e-9 J/rad` stay
+/// far below the 1e-6 tolerance even where `∂U/∂θ` is only ~10 J/rad. The test measures that
+/// instead of trusting it: the estimate with `2h` (16× the truncation error) must agree to 1e-9.
+#[test]
+fn static_forces_match_potential_gradient() {
+    let model = default_model();
+    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
+    let mut ev = Evaluator::new(model.clone());
+    let mut rng = SplitMix64::new(0x57A7_1C00);
+    let n = model.coordinates.len();
+    let drivers = model.coordinate_cylinders();
+    let h = 1e-3;
+    let (mut worst, mut worst_step) = (0.0f64, 0.0f64);
+    let mut failures = Vec::new();
+    for i in 0..40 {
+        let s = random_state(&mut rng, &ranges, 0.0, 0.0, false);
+        let got = evaluate(&mut ev, &s).to_vec();
+        for j in 0..n {
+            let c = drivers[j];
+            // (U, x_c) at θ_j + k h for k = −4, −2, −1, 1, 2, 4.
+            let sample: Vec<(f64, f64)> = [-4.0, -2.0, -1.0, 1.0, 2.0, 4.0]
+                .iter()
+                .map(|k| {
+                    let mut th = s.theta.clone();
+                    th[j] += k * h;
+                    let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
+                    let cfg = world::solve(&model, &jets).unwrap_or_else(|e| panic!("{e} at {th:?}"));
+                    (cfg.potential_energy(&model), cfg.stroke(&model, c).v)
+                })
+                .collect();
+            let d = |pick: fn(&(f64, f64)) -> f64, idx: [usize; 4], step: f64| {
+                central_difference(
+                    pick(&sample[idx[0]]),
+                    pick(&sample[idx[1]]),
+                    pick(&sample[idx[2]]),
+                    pick(&sample[idx[3]]),
+                    step,
+                )
+            };
+            let (fine, coarse) = ([1, 2, 3, 4], [0, 1, 4, 5]);
+            let (du, du_2h) = (d(|p| p.0, fine, h), d(|p| p.0, coarse, 2.0 * h));
+            let (dx, dx_2h) = (d(|p| p.1, fine, h), d(|p| p.1, coarse, 2.0 * h));
+            worst_step = worst_step.max(rel_err(du, du_2h, 1.0)).max(rel_err(dx, dx_2h, 1e-3));
+            let expected = du / dx;
+            let e = rel_err(got[c], expected, 1.0);
+            worst = worst.max(e);
+            if e > FORCE_TOL {
+                failures.push(format!(
+                    "state {i} cylinder {}: evaluator {:.9e} N, ∂U/∂θ/(∂x/∂θ) {expected:.9e} N (rel {e:.2e}) at θ {:?}",
+                    model.cylinders[c].name, got[c], s.theta
+                ));
+            }
+        }
+    }
+    eprintln!(
+        "max relative disagreement, static forces vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} (difference step check {worst_step:.2e})"
+    );
+    assert!(worst_step < 1e-9, "central differences not converged: h vs 2h differ by {worst_step:e}");
+    assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// Angle difference reduced to (−π, π].
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(TAU);
+    if d > std::f64::consts::PI {
+        d - TAU
+    } else {
+        d
+    }
+}
+
+/// Kinematics: every frame's world pose, its velocity and acceleration in its own coordinates
+/// (`v_f = Rᵀṗ`, `ω_f = Rᵀω`, `acc.lin = Rᵀp̈ − ω_f × v_f`, `acc.ang = Rᵀω̇`), every joint
+/// variable (position, rate, acceleration; angles modulo 2π) and every stroke, against the
+/// numeric closure on jets. Also checks the closure itself: residual below 1e-12 m, derivative
+/// residuals at rounding level, rotation closure, positive cylinder lengths.
+#[test]
+fn kinematics_match_world_formulation() {
+    let model = default_model();
+    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
+    let mut ev = Evaluator::new(model.clone());
+    let mut rng = SplitMix64::new(0x00C1_05E5);
+    let (mut pose_err, mut motion_err, mut var_err, mut closure_worst) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut failures = Vec::new();
+    for i in 0..60 {
+        let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
+        let s = random_state(&mut rng, &ranges, rate, accel, false);
+        evaluate(&mut ev, &s);
+        let ws = ev.workspace();
+        let cfg = world::solve_state(&model, &s.theta, &s.theta_dot, &s.theta_ddot)
+            .unwrap_or_else(|e| panic!("world formulation rejects {s:?}: {e}"));
+        for c in &cfg.closures {
+            let scale = 1.0 + rate * rate + accel;
+            closure_worst = closure_worst.max(c.residual);
+            if c.residual >= CLOSURE_TOLERANCE
+                || c.residual_rate > 1e-12 * scale
+                || c.residual_accel > 1e-11 * scale
+                || c.rotation_residual > 1e-12
+                || c.length <= 0.0
+            {
+                failures.push(format!("state {i}: closure {c:?}"));
+            }
+        }
+        for (f, frame) in model.frames.iter().enumerate() {
+            let m = cfg.frame_motion(f);
+            let rt = m.rot.transpose();
+            let v = rt * m.vel;
+            let w = rt * m.omega;
+            let a = rt * m.acc - w.cross(&v);
+            let al = rt * m.alpha;
+            let dp = (ws.world_pos[f] - m.pos).norm();
+            let dr = (ws.world_rot[f] - m.rot).abs().max();
+            pose_err = pose_err.max(dp).max(dr);
+            if dp > POSE_TOL || dr > POSE_TOL {
+                failures.push(format!("state {i} frame {}: pose off by {dp:.2e} m / {dr:.2e}", frame.name));
+            }
+            let checks = [
+                ("vel.lin", ws.vel[f].lin, v),
+                ("vel.ang", ws.vel[f].ang, w),
+                ("acc.lin", ws.acc[f].lin, a),
+                ("acc.ang", ws.acc[f].ang, al),
+            ];
+            for (what, got, want) in checks {
+                let e = rel_err_vec(&got, &want, 1.0);
+                motion_err = motion_err.max(e);
+                if e > MOTION_TOL {
+                    failures.push(format!(
+                        "state {i} frame {} {what}: evaluator {:?}, world {:?} (rel {e:.2e})",
+                        frame.name,
+                        got.as_slice(),
+                        want.as_slice()
+                    ));
+                }
+            }
+        }
+        for (k, (got, want)) in ws.vars.iter().zip(&cfg.vars).enumerate() {
+            let parts = [angle_diff(got.pos, want.v), got.vel - want.d, got.acc - want.dd];
+            let e = parts[0].abs().max(rel_err(got.vel, want.d, 1.0)).max(rel_err(got.acc, want.dd, 1.0));
+            var_err = var_err.max(e);
+            if e > MOTION_TOL {
+                failures.push(format!(
+                    "state {i} var {k}: evaluator ({}, {}, {}), world {want:?}, differences {parts:?}",
+                    got.pos, got.vel, got.acc
+                ));
+            }
+        }
+        for c in 0..model.cylinders.len() {
+            let (got, want) = (ws.stroke[c], cfg.stroke(&model, c));
+            let e = rel_err(got.pos, want.v, 1.0)
+                .max(rel_err(got.vel, want.d, 1.0))
+                .max(rel_err(got.acc, want.dd, 1.0));
+            var_err = var_err.max(e);
+            if e > MOTION_TOL {
+                failures.push(format!(
+                    "state {i} stroke {}: evaluator ({}, {}, {}), world {want:?}",
+                    model.cylinders[c].name, got.pos, got.vel, got.acc
+                ));
+            }
+        }
+    }
+    eprintln!(
+        "max disagreement, kinematics: poses {pose_err:.2e}, frame vel/acc (rel) {motion_err:.2e}, \
+         joint variables and strokes (rel) {var_err:.2e}; largest closure residual {closure_worst:.2e} m"
+    );
+    assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// The base reaction the Evaluator reports (`force[0]`, in base coordinates) equals the sum of
+/// every body's momentum rate less gravity plus the end-effector wrench, with moments about the
+/// base origin — Newton's and Euler's laws for the whole machine, no projection on coordinates.
+#[test]
+fn base_reaction_balances_momentum_rates() {
+    let model = default_model();
+    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
+    let base = model.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
+    assert_eq!(base, 0, "the base is frame 0");
+    let mut ev = Evaluator::new(model.clone());
+    let mut rng = SplitMix64::new(0xBA5E_0000);
+    let mut worst = 0.0f64;
+    let mut failures = Vec::new();
+    for i in 0..60 {
+        let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
+        let s = random_state(&mut rng, &ranges, rate, accel, i % 2 == 0);
+        evaluate(&mut ev, &s);
+        let got = ev.workspace().force[base];
+        let cfg = world::solve_state(&model, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
+        let (f, m) = world::ground_reaction(&model, &cfg, &s.wrench);
+        let (ef, em) = (rel_err_vec(&got.lin, &f, 1.0), rel_err_vec(&got.ang, &m, 1.0));
+        worst = worst.max(ef).max(em);
+        if ef > FORCE_TOL || em > FORCE_TOL {
+            failures.push(format!(
+                "state {i}: evaluator F {:?} M {:?}, momentum rates F {:?} M {:?} at {s:?}",
+                got.lin.as_slice(),
+                got.ang.as_slice(),
+                f.as_slice(),
+                m.as_slice()
+            ));
+        }
+    }
+    eprintln!("max relative disagreement, base reaction vs Σ momentum rates: {worst:.2e}");
+    assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// The model's reference motion at time `t`: `θ = home + Σ A sin(2πft)` with its exact first
+/// and second time derivatives.
+fn reference(model: &Model, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut th = model.home();
+    let (mut td, mut tdd) = (zeros(model), zeros(model));
+    for s in &model.reference_motion {
+        let w = TAU * s.frequency;
+        let (sn, cs) = (w * t).sin_cos();
+        th[s.coordinate] += s.amplitude * sn;
+        td[s.coordinate] += s.amplitude * w * cs;
+        tdd[s.coordinate] -= s.amplitude * w * w * sn;
+    }
+    (th, td, tdd)
+}
+
+/// Sixth-order central difference of equally spaced samples: the derivative at `f[k]` with
+/// spacing `h·stride`, `[−f₋₃ + 9f₋₂ − 45f₋₁ + 45f₁ − 9f₂ + f₃] / 60h`. Truncation error
+/// `h⁶ f⁽⁷⁾/140`.
+fn grid_derivative(f: &[f64], k: usize, stride: usize, h: f64) -> f64 {
+    let at = |m: isize| f[(k as isize + m * stride as isize) as usize];
+    (-at(-3) + 9.0 * at(-2) - 45.0 * at(-1) + 45.0 * at(1) - 9.0 * at(2) + at(3)) / (60.0 * h * stride as f64)
+}
+
+/// Power balance along the reference motion (10 s, every 10 ms, no wrench): the cylinders'
+/// power `Σ f_i ẋ_i` (Evaluator forces, world-formulation stroke rates) equals `dE/dt`,
+/// `E = T + U` from the world formulation.
+///
+/// `dE/dt` is taken by central differences of `E(t)` in time — not from the jets, which keeps
+/// the check free of the Newton–Euler algebra — with the sixth-order stencil on the 10 ms
+/// sample grid itself. Step: the motion is slow (the highest combination frequency of the
+/// three sinusoids is 0.6 Hz, `ω ≈ 3.8 rad/s`; `E` swings by ~10⁴ J), so the truncation
+/// `h⁶|E⁽⁷⁾|/140 ≈ 7e-15·10⁴·3.8⁷ ≈ 1e-6 W` and the rounding `2ε|E|/h ≈ 4e-10 W` are ~1e-10 of the
+/// peak power (kW). Measured rather than trusted: the same stencil at `2h` (64× the truncation
+/// error) must agree to 1e-8 of the peak.
+#[test]
+fn power_balance_along_reference_motion() {
+    let model = default_model();
+    assert!(!model.reference_motion.is_empty(), "the model has a reference motion");
+    let mut ev = Evaluator::new(model.clone());
+    let (h, samples, pad) = (0.01, 1000usize, 6usize);
+    let mut energy = Vec::with_capacity(samples + 1 + 2 * pad);
+    let mut power = Vec::with_capacity(samples + 1);
+    for k in 0..samples + 1 + 2 * pad {
+        let t = (k as f64 - pad as f64) * h;
+        let (th, td, tdd) = reference(&model, t);
+        let cfg = world::solve_state(&model, &th, &td, &tdd).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+        energy.push(cfg.kinetic_energy(&model) + cfg.potential_energy(&model));
+        if (pad..=pad + samples).contains(&k) {
+            ev.evaluate(&th, &td, &tdd, &[0.0; 6]).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+            power.push(
+                (0..model.cylinders.len())
+                    .map(|c| ev.actuator_forces()[c] * cfg.stroke(&model, c).d)
+                    .sum::<f64>(),
+            );
+        }
+    }
+    let peak = power.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    let (mut worst, mut worst_step, mut worst_at) = (0.0f64, 0.0f64, 0.0);
+    let mut bad = Vec::new();
+    for (i, &p) in power.iter().enumerate() {
+        let t = i as f64 * h;
+        let de = grid_derivative(&energy, i + pad, 1, h);
+        let de_2h = grid_derivative(&energy, i + pad, 2, h);
+        worst_step = worst_step.max((de - de_2h).abs());
+        if (p - de).abs() > worst {
+            worst = (p - de).abs();
+            worst_at = t;
+        }
+        if (p - de).abs() > FORCE_TOL * peak {
+            bad.push((t, p, de));
+        }
+    }
+    eprintln!(
+        "max relative disagreement, power balance Σ f ẋ vs dE/dt: {:.2e} of peak power {peak:.1} W \
+         (at t = {worst_at:.2} s; difference step check {:.2e})",
+        worst / peak,
+        worst_step / peak
+    );
+    assert!(peak > 1.0, "the reference motion does work ({peak} W)");
+    assert!(worst_step < 1e-8 * peak, "time differences not converged: {worst_step:e} W");
+    assert!(
+        bad.is_empty(),
+        "power balance fails at {} samples, e.g. (t, Σfẋ, dE/dt) {:?}",
+        bad.len(),
+        &bad[..bad.len().min(5)]
+    );
+}
+
+/// Self-check of the jet machinery: the jets' rates and accelerations of every frame's world
+/// pose and every joint variable equal central differences of the configuration solved at
+/// values only along `θ(t) = θ0 + θ̇t + ½θ̈t²`. Guards the reference against a wrong chain rule.
+#[test]
+fn jets_match_finite_differences_of_the_configuration() {
+    let model = default_model();
+    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
+    let mut rng = SplitMix64::new(0x7E75_0000);
+    let h = 1e-3;
+    let mut worst = 0.0f64;
+    for _ in 0..10 {
+        let s = random_state(&mut rng, &ranges, 1.0, 2.0, false);
+        let jets = world::solve_state(&model, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
+        let at = |t: f64| -> Configuration {
+            let th: Vec<Jet> = (0..s.theta.len())
+                .map(|i| Jet::constant(s.theta[i] + s.theta_dot[i] * t + 0.5 * s.theta_ddot[i] * t * t))
+                .collect();
+            world::solve(&model, &th).expect("closes")
+        };
+        let samples: Vec<Configuration> = (-2..=2).map(|k| at(k as f64 * h)).collect();
+        // Fourth-order stencils for the first and second derivatives.
+        let d1 = |f: &dyn Fn(&Configuration) -> f64| {
+            (f(&samples[0]) - 8.0 * f(&samples[1]) + 8.0 * f(&samples[3]) - f(&samples[4])) / (12.0 * h)
+        };
+        let d2 = |f: &dyn Fn(&Configuration) -> f64| {
+            (-f(&samples[0]) + 16.0 * f(&samples[1]) - 30.0 * f(&samples[2]) + 16.0 * f(&samples[3])
+                - f(&samples[4]))
+                / (12.0 * h * h)
+        };
+        for f in 0..model.frames.len() {
+            for r in 0..3 {
+                let p = |c: &Configuration| c.pos[f].0[r].v;
+                worst = worst.max(rel_err(jets.pos[f].0[r].d, d1(&p), 1.0));
+                worst = worst.max(rel_err(jets.pos[f].0[r].dd, d2(&p), 1.0));
+                for col in 0..3 {
+                    let e = |c: &Configuration| c.rot[f].0[r][col].v;
+                    worst = worst.max(rel_err(jets.rot[f].0[r][col].d, d1(&e), 1.0));
+                    worst = worst.max(rel_err(jets.rot[f].0[r][col].dd, d2(&e), 1.0));
+                }
+            }
+        }
+        for k in 0..model.var_count {
+            let v = |c: &Configuration| c.vars[k].v;
+            worst = worst.max(rel_err(jets.vars[k].d, d1(&v), 1.0));
+            worst = worst.max(rel_err(jets.vars[k].dd, d2(&v), 1.0));
+        }
+    }
+    eprintln!("max relative disagreement, jets vs finite differences: {worst:.2e}");
+    // Second derivatives by differences at h = 1 ms carry ~ε/h² ≈ 2e-10 of rounding.
+    assert!(worst < 1e-7, "jets disagree with finite differences by {worst:e}");
+}
+
+/// The formulation reads only model data, so it must accept any model of the class; as a
+/// minimal guard, every coordinate's cylinder must be moved by that coordinate alone and with a
+/// non-zero gain (the division in the virtual-power projection relies on it), and a prismatic
+/// coordinate's gain is exactly one.
+#[test]
+fn stroke_gains_are_decoupled() {
+    let model = default_model();
+    let s = model.home();
+    let z = zeros(&model);
+    let vp = world::virtual_power_forces(&model, &s, &z, &z, &[0.0; 6]).expect("home closes");
+    let drivers = model.coordinate_cylinders();
+    for (j, gains) in vp.stroke_gain.iter().enumerate() {
+        assert!(gains[drivers[j]].abs() > 1e-3, "coordinate {j} hardly moves its cylinder: {gains:?}");
+        if model.coordinates[j].kind == CoordinateKind::Length {
+            assert!((gains[drivers[j]] - 1.0).abs() < 1e-15, "prismatic gain {gains:?}");
+        }
+    }
+}
+
+/// Negative control: the comparisons above must resolve errors far smaller than any plausible
+/// bug. The Evaluator is given a slightly wrong copy of the model while the world formulation
+/// keeps the true one; each perturbation must push the relevant disagreement over its
+/// tolerance. (A perturbed product of inertia about the plane normal's cross axes changes only
+/// the reaction moments: this manipulator moves in a plane, so out-of-plane inertia and the
+/// gyroscopic moment `ω × Iω` are perpendicular to every partial angular velocity and do no
+/// virtual work — the base-reaction test is what covers them.)
+#[test]
+fn comparisons_resolve_small_model_errors() {
+    let truth = default_model();
+    let ranges = shrunk_ranges(&truth, RANGE_SHRINK);
+    let mut rng = SplitMix64::new(0xC0_47_01);
+    let states: Vec<State> = (0..12)
+        .map(|i| {
+            let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
+            random_state(&mut rng, &ranges, rate, accel, i % 2 == 1)
+        })
+        .collect();
+    let base = truth.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
+    let moving: Vec<usize> = (0..truth.bodies.len()).filter(|&b| truth.bodies[b].frame.0 != base).collect();
+    let by = |key: &dyn Fn(usize) -> f64| {
+        *moving.iter().max_by(|&&a, &&b| key(a).total_cmp(&key(b))).expect("moving bodies")
+    };
+    let heaviest = by(&|b| truth.bodies[b].mass);
+    let largest_izz = by(&|b| truth.bodies[b].inertia[(2, 2)]);
+    let lightest = by(&|b| -truth.bodies[b].mass);
+    let fixed_frame = (0..truth.frames.len())
+        .find(|&f| f != base && matches!(truth.frames[f].joint, vdcgen_codegen::model::Joint::Fixed))
+        .expect("a fixed frame");
+
+    type Edit = Box<dyn Fn(&mut Model)>;
+    let cases: Vec<(&str, &str, Edit)> = vec![
+        (
+            "heaviest body's mass × (1 + 1e-5)",
+            "forces",
+            Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-5),
+        ),
+        (
+            "largest I_zz × (1 + 1e-4)",
+            "forces",
+            Box::new(move |m| m.bodies[largest_izz].inertia[(2, 2)] *= 1.0 + 1e-4),
+        ),
+        (
+            "lightest body's COM + 0.1 mm along y",
+            "forces",
+            Box::new(move |m| m.bodies[lightest].com.y += 1e-4),
+        ),
+        (
+            "heaviest body's I_xz + 0.05 kg·m²",
+            "reaction",
+            Box::new(move |m| {
+                m.bodies[heaviest].inertia[(0, 2)] += 0.05;
+                m.bodies[heaviest].inertia[(2, 0)] += 0.05;
+            }),
+        ),
+        (
+            "a fixed frame's translation + 10 nm along y",
+            "poses",
+            Box::new(move |m| m.frames[fixed_frame].translation.y += 1e-8),
+        ),
+    ];
+    let mut lines = Vec::new();
+    for (what, measure, edit) in &cases {
+        let mut wrong = truth.clone();
+        edit(&mut wrong);
+        let mut ev = Evaluator::new(wrong);
+        let mut worst = 0.0f64;
+        for s in &states {
+            evaluate(&mut ev, s);
+            let cfg = world::solve_state(&truth, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
+            let e = match *measure {
+                "forces" => {
+                    let vp =
+                        world::virtual_power_forces(&truth, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
+                            .expect("closes");
+                    (0..truth.cylinders.len())
+                        .map(|c| rel_err(ev.actuator_forces()[c], vp.forces[c], 1.0) / FORCE_TOL)
+                        .fold(0.0, f64::max)
+                }
+                "reaction" => {
+                    let (f, m) = world::ground_reaction(&truth, &cfg, &s.wrench);
+                    let got = ev.workspace().force[base];
+                    rel_err_vec(&got.lin, &f, 1.0).max(rel_err_vec(&got.ang, &m, 1.0)) / FORCE_TOL
+                }
+                _ => (0..truth.frames.len())
+                    .map(|f| (ev.workspace().world_pos[f] - cfg.pos[f].value()).norm() / POSE_TOL)
+                    .fold(0.0, f64::max),
+            };
+            worst = worst.max(e);
+        }
+        lines.push(format!("{what}: {measure} {worst:.1}× tolerance"));
+        assert!(worst > 1.0, "the {measure} comparison misses `{what}` ({worst:.2}× tolerance)");
+    }
+    eprintln!("negative control (wrong model in the evaluator): {}", lines.join("; "));
+}
