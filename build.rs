@@ -22,11 +22,7 @@ fn main() {
             panic!("test model file name {stem:?} is not usable as a module name");
         };
         let file = format!("{module}.rs");
-        if let Err(e) = vdcgen_codegen::emit::Config::new()
-            .math(vdcgen_codegen::emit::Math::Std)
-            .file_name(&file)
-            .compile(path, &out)
-        {
+        if let Err(e) = vdcgen_codegen::emit::Config::new().file_name(&file).compile(path, &out) {
             panic!("cannot generate {}:\n{e}", path.display());
         }
         let engine = format!("{}Engine", module.split('_').map(capitalize).collect::<String>());

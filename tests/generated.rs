@@ -21,13 +21,21 @@ fn load(path: &str) -> Model {
     Model::from_path(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
 
+/// `|a − b|` in units of `1e-12·(max(|a|, |b|) + 1)`: at most 1 passes.
+fn err(a: f64, b: f64) -> f64 {
+    (a - b).abs() / (1e-12 * (a.abs().max(b.abs()) + 1.0))
+}
+
 fn close(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-12 * (a.abs().max(b.abs()) + 1.0)
+    err(a, b) <= 1.0
 }
 
 /// Compares every output of two engines at `states`; returns how many states were compared.
+/// Prints the largest difference seen (both engines use libm and every rewrite of the generator
+/// is exact, so it is 0 today; the tolerance leaves room for inexact optimizations later).
 fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize, seed: u64) -> usize {
     let mut compared = 0;
+    let worst = std::cell::Cell::new(0.0f64);
     for (t, td, tdd, w) in sampling::states(model, states, seed, SPREAD) {
         let ra = a.evaluate(&t, &td, &tdd, &w);
         let rb = b.evaluate(&t, &td, &tdd, &w);
@@ -43,6 +51,7 @@ fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize,
         compared += 1;
         let check = |what: &str, x: &[f64], y: &[f64]| {
             for (k, (p, q)) in x.iter().zip(y).enumerate() {
+                worst.set(worst.get().max(err(*p, *q) * 1e-12));
                 assert!(close(*p, *q), "{}: {what}[{k}] generic {p} vs generated {q} at {t:?}", model.name);
             }
         };
@@ -62,6 +71,11 @@ fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize,
         b.evaluate_forces(&t, &td, &tdd, &w).unwrap();
         check("cylinder_forces", a.actuator_forces(), b.actuator_forces());
     }
+    eprintln!(
+        "{}: largest difference generic vs generated {:.1e} (relative, floor 1)",
+        model.name,
+        worst.get()
+    );
     compared
 }
 

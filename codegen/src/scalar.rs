@@ -34,6 +34,10 @@ pub trait Scalar:
     fn atan2(self, x: Self) -> Self;
 }
 
+/// `f64` computes its elementary functions with `libm`, as the generated code does by default,
+/// so the two engines agree to the last bit (every rewrite of the generator is exact). Sine and
+/// cosine both come from `libm::sincos`, which the generated code calls once per angle: its
+/// results are not always bit-identical to `libm::sin` and `libm::cos`.
 impl Scalar for f64 {
     #[inline]
     fn lit(value: f64) -> Self {
@@ -41,18 +45,18 @@ impl Scalar for f64 {
     }
     #[inline]
     fn sin(self) -> Self {
-        f64::sin(self)
+        libm::sincos(self).0
     }
     #[inline]
     fn cos(self) -> Self {
-        f64::cos(self)
+        libm::sincos(self).1
     }
     #[inline]
     fn sqrt(self) -> Self {
-        f64::sqrt(self)
+        libm::sqrt(self)
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
-        f64::atan2(self, x)
+        libm::atan2(self, x)
     }
 }

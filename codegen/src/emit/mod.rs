@@ -66,6 +66,9 @@ pub struct OpCounts {
     pub sqrt: usize,
     /// `sin`, `cos`, `atan2` (a `sin_cos` pair counts as two).
     pub trig: usize,
+    /// Longest chain of dependent operations: a lower bound on latency, whatever the core's
+    /// width.
+    pub critical_path: usize,
 }
 
 impl OpCounts {
@@ -79,14 +82,15 @@ impl fmt::Display for OpCounts {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} add, {} mul, {} div, {} neg, {} sqrt, {} trig ({} in all)",
+            "{} add, {} mul, {} div, {} neg, {} sqrt, {} trig ({} in all; longest dependent chain {})",
             self.add,
             self.mul,
             self.div,
             self.neg,
             self.sqrt,
             self.trig,
-            self.total()
+            self.total(),
+            self.critical_path
         )
     }
 }
@@ -341,7 +345,14 @@ impl Body<'_> {
                     self.done[c as usize] = true;
                     return Ok(());
                 }
-                self.call(if matches!(node, Node::Sin(_)) { "sin" } else { "cos" }, &[arg])
+                // A lone sine or cosine still goes through sincos (libm), so that it is the same
+                // number the generic evaluator computes (see `Scalar for f64`).
+                match (self.math, node) {
+                    (Math::Libm, Node::Sin(_)) => quote!(libm::sincos(#arg).0),
+                    (Math::Libm, _) => quote!(libm::sincos(#arg).1),
+                    (Math::Std, Node::Sin(_)) => quote!(f64::sin(#arg)),
+                    (Math::Std, _) => quote!(f64::cos(#arg)),
+                }
             }
             Node::Const(_) | Node::Input(_) => return Ok(()),
         };
@@ -420,13 +431,20 @@ impl Emitter<'_> {
                 stack.extend(graph.nodes()[id as usize].operands());
             }
         }
+        let mut depth = vec![0usize; graph.nodes().len()];
+        for (id, n) in graph.nodes().iter().enumerate() {
+            if needed[id] && !matches!(n, Node::Const(_) | Node::Input(_)) {
+                depth[id] = 1 + n.operands().map(|o| depth[o as usize]).max().unwrap_or(0);
+            }
+        }
+        let critical_path = outputs.iter().chain(&checks).map(|&o| depth[o as usize]).max().unwrap_or(0);
         let mut body = Body {
             graph,
             needed,
             done: vec![false; graph.nodes().len()],
             names: HashMap::new(),
             stmts: Vec::new(),
-            ops: OpCounts::default(),
+            ops: OpCounts { critical_path, ..OpCounts::default() },
             math: self.math,
         };
         // Inputs: a `let` for each one used.

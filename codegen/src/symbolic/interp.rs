@@ -1,7 +1,9 @@
 //! An interpreter of the expression graph: what the generated code will compute, without
-//! compiling it, so code-generation bugs show up in unit tests.
+//! compiling it, so code-generation bugs show up in unit tests. Elementary functions are the
+//! `f64` [`Scalar`] ones (libm), as in the generic evaluator and the generated code.
 
 use super::{Graph, Node};
+use crate::scalar::Scalar;
 
 impl Graph {
     /// Values of every node for these runtime inputs (indexed like [`Node::Input`]), into `out`
@@ -19,10 +21,10 @@ impl Graph {
                 Node::Mul(a, b) => v(a) * v(b),
                 Node::Div(a, b) => v(a) / v(b),
                 Node::Neg(a) => -v(a),
-                Node::Sin(a) => v(a).sin(),
-                Node::Cos(a) => v(a).cos(),
-                Node::Sqrt(a) => v(a).sqrt(),
-                Node::Atan2(a, b) => v(a).atan2(v(b)),
+                Node::Sin(a) => Scalar::sin(v(a)),
+                Node::Cos(a) => Scalar::cos(v(a)),
+                Node::Sqrt(a) => Scalar::sqrt(v(a)),
+                Node::Atan2(a, b) => Scalar::atan2(v(a), v(b)),
             };
             out.push(x);
         }

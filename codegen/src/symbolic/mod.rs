@@ -193,7 +193,7 @@ impl Graph {
                 _ => self.intern(Node::Neg(a)),
             },
             Node::Sin(a) => match (c(self, a), self.neg_of(a)) {
-                (Some(x), _) => self.lit(x.sin()),
+                (Some(x), _) => self.lit(Scalar::sin(x)),
                 (_, Some(x)) => {
                     let s = self.make(Node::Sin(x));
                     self.make(Node::Neg(s))
@@ -201,16 +201,16 @@ impl Graph {
                 _ => self.intern(Node::Sin(a)),
             },
             Node::Cos(a) => match (c(self, a), self.neg_of(a)) {
-                (Some(x), _) => self.lit(x.cos()),
+                (Some(x), _) => self.lit(Scalar::cos(x)),
                 (_, Some(x)) => self.make(Node::Cos(x)),
                 _ => self.intern(Node::Cos(a)),
             },
             Node::Sqrt(a) => match c(self, a) {
-                Some(x) => self.lit(x.sqrt()),
+                Some(x) => self.lit(Scalar::sqrt(x)),
                 None => self.intern(Node::Sqrt(a)),
             },
             Node::Atan2(a, b) => match (c(self, a), c(self, b)) {
-                (Some(y), Some(x)) => self.lit(y.atan2(x)),
+                (Some(y), Some(x)) => self.lit(Scalar::atan2(y, x)),
                 _ => self.intern(Node::Atan2(a, b)),
             },
             Node::Const(_) | Node::Input(_) => self.intern(n),
