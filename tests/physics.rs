@@ -21,6 +21,12 @@
 //! the Evaluator's outputs are read. A shared error would have to be in `model.yaml`'s
 //! resolution itself (frame chain, body data), which both sides read.
 //!
+//! Every test runs on the default model (`model.yaml`) and on every test model in
+//! `tests/models/` (found at run time, so a new model is picked up without touching this file).
+//! The default model moves in one plane — all its joint axes are parallel — so gyroscopic
+//! moments and out-of-plane products of inertia do no virtual work on its cylinders; the
+//! three-structure test model rotates about non-parallel axes, where they do.
+//!
 //! All random states come from a seeded SplitMix64, so failures reproduce exactly.
 
 mod common;
@@ -28,10 +34,11 @@ mod common;
 use common::jet::Jet;
 use common::rng::SplitMix64;
 use common::world::{self, Configuration, CLOSURE_TOLERANCE};
-use common::{default_model, rel_err, rel_err_vec, shrunk_ranges};
+use common::{all_models, rel_err, rel_err_vec, shrunk_ranges};
+use nalgebra::Vector3;
 use std::f64::consts::TAU;
 use vdcgen_codegen::eval::Evaluator;
-use vdcgen_codegen::model::{CoordinateKind, Model};
+use vdcgen_codegen::model::{CoordinateKind, Joint, Model, Sinusoid};
 
 /// Relative agreement required of forces, |a − b| ≤ TOL·max(|b|, 1 N).
 const FORCE_TOL: f64 = 1e-6;
@@ -68,8 +75,31 @@ fn random_state(rng: &mut SplitMix64, ranges: &[(f64, f64)], rate: f64, accel: f
 
 fn evaluate<'a>(ev: &'a mut Evaluator, s: &State) -> &'a [f64] {
     ev.evaluate(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
-        .unwrap_or_else(|e| panic!("evaluator rejects {s:?}: {e}"));
+        .unwrap_or_else(|e| panic!("{}: evaluator rejects {s:?}: {e}", ev.model().name));
     ev.actuator_forces()
+}
+
+/// The world z axes (turning axes) of every revolute frame at `theta`.
+fn revolute_axes(model: &Model, theta: &[f64]) -> Vec<(usize, Vector3<f64>)> {
+    let jets: Vec<Jet> = theta.iter().map(|&v| Jet::constant(v)).collect();
+    let cfg = world::solve(model, &jets).unwrap_or_else(|e| panic!("{}: {e} at {theta:?}", model.name));
+    (0..model.frames.len())
+        .filter(|&f| matches!(model.frames[f].joint, Joint::Revolute(_)))
+        .map(|f| (f, cfg.rot[f].value().column(2).into_owned()))
+        .collect()
+}
+
+/// Whether two unit axes are parallel (or antiparallel) to rounding.
+fn parallel(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    a.cross(b).norm() < 1e-9
+}
+
+/// Whether every revolute joint of the model turns about parallel axes (at home; the axes
+/// keep their directions if they are parallel anywhere): then the model moves in one plane, and
+/// out-of-plane inertia and gyroscopic moments do no virtual work.
+fn is_planar(model: &Model) -> bool {
+    let axes = revolute_axes(model, &model.home());
+    axes.iter().all(|(_, a)| parallel(a, &axes[0].1))
 }
 
 fn zeros(model: &Model) -> Vec<f64> {
@@ -85,63 +115,84 @@ struct Group {
     seed: u64,
 }
 
-/// ≥ 200 random states in three groups; the Evaluator's cylinder forces must equal the
-/// virtual-power forces of the world Newton–Euler formulation.
+/// Random states in three groups (≥ 200 on the default model, ≥ 60 on each test model); the
+/// Evaluator's cylinder forces must equal the virtual-power forces of the world Newton–Euler
+/// formulation.
 ///
 /// Every other state carries a random end-effector wrench. So that agreement is not vacuous,
 /// the test also requires the motion-dependent part of the forces (state minus the static
-/// forces at the same configuration) to be far above the tolerance in each group.
+/// forces at the same configuration) to be far above the tolerance in each group of each model.
+/// (The velocity group of `one_structure` clears that bar by a factor of about two only, and for
+/// a physical reason: its one moving link turns about a fixed axis, so its centrifugal force
+/// passes through the joint and only the cylinder barrel and rod — 9 kg of 89 — carry velocity
+/// terms; with those two bodies massless the velocity share is 1e-16.)
 #[test]
 fn random_states_forces_match_virtual_power() {
-    let model = default_model();
-    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
-    let mut ev = Evaluator::new(model.clone());
-    let groups = [
-        Group { name: "mixed", count: 100, rate: 1.0, accel: 2.0, seed: 0x5EED_0001 },
-        Group { name: "velocity", count: 60, rate: 4.0, accel: 0.0, seed: 0x5EED_0002 },
-        Group { name: "acceleration", count: 60, rate: 0.0, accel: 30.0, seed: 0x5EED_0003 },
-    ];
-    let mut summary = Vec::new();
-    let mut failures = Vec::new();
-    let mut total = 0;
-    for g in &groups {
-        let mut rng = SplitMix64::new(g.seed);
-        let mut worst = 0.0f64;
-        // Per state, max_c |f_c − f_static,c| / max_c |f_static,c|: how much the motion matters.
-        let mut motion: Vec<f64> = Vec::with_capacity(g.count);
-        for i in 0..g.count {
-            let s = random_state(&mut rng, &ranges, g.rate, g.accel, i % 2 == 1);
-            let got = evaluate(&mut ev, &s).to_vec();
-            let still = State { theta_dot: zeros(&model), theta_ddot: zeros(&model), ..s.clone() };
-            let got_static = evaluate(&mut ev, &still).to_vec();
-            let vp = world::virtual_power_forces(&model, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
-                .unwrap_or_else(|e| panic!("world formulation rejects {s:?}: {e}"));
-            let largest_static = got_static.iter().fold(1.0f64, |m, f| m.max(f.abs()));
-            motion.push(
-                got.iter().zip(&got_static).map(|(f, f0)| (f - f0).abs()).fold(0.0, f64::max)
-                    / largest_static,
-            );
-            for (c, (&a, &b)) in got.iter().zip(&vp.forces).enumerate() {
-                let e = rel_err(a, b, 1.0);
-                worst = worst.max(e);
-                if e > FORCE_TOL {
-                    failures.push(format!(
-                        "{} #{i} cylinder {}: evaluator {a:.9e} N, virtual power {b:.9e} N (rel {e:.2e}) at {s:?}",
-                        g.name, model.cylinders[c].name
-                    ));
+    let (mut failures, mut vacuous) = (Vec::new(), Vec::new());
+    for named in all_models() {
+        let model = &named.model;
+        let ranges = shrunk_ranges(model, RANGE_SHRINK);
+        let mut ev = Evaluator::new(model.clone());
+        // The test models get fewer states than the default one (the recursion is the same
+        // code for every model; what they add is topology and 3D geometry).
+        let k = if named.is_default() { 1 } else { 2 };
+        let groups = [
+            Group { name: "mixed", count: 100 / k, rate: 1.0, accel: 2.0, seed: 0x5EED_0001 },
+            Group { name: "velocity", count: 60 / k, rate: 4.0, accel: 0.0, seed: 0x5EED_0002 },
+            Group { name: "acceleration", count: 60 / k, rate: 0.0, accel: 30.0, seed: 0x5EED_0003 },
+        ];
+        let mut summary = Vec::new();
+        let mut total = 0;
+        for g in &groups {
+            let mut rng = SplitMix64::new(g.seed);
+            let mut worst = 0.0f64;
+            // Per state, max_c |f_c − f_static,c| / max_c |f_static,c|: how much the motion matters.
+            let mut motion: Vec<f64> = Vec::with_capacity(g.count);
+            for i in 0..g.count {
+                let s = random_state(&mut rng, &ranges, g.rate, g.accel, i % 2 == 1);
+                let got = evaluate(&mut ev, &s).to_vec();
+                let still = State { theta_dot: zeros(model), theta_ddot: zeros(model), ..s.clone() };
+                let got_static = evaluate(&mut ev, &still).to_vec();
+                let vp = world::virtual_power_forces(model, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
+                    .unwrap_or_else(|e| panic!("{}: world formulation rejects {s:?}: {e}", named.name));
+                let largest_static = got_static.iter().fold(1.0f64, |m, f| m.max(f.abs()));
+                motion.push(
+                    got.iter().zip(&got_static).map(|(f, f0)| (f - f0).abs()).fold(0.0, f64::max)
+                        / largest_static,
+                );
+                for (c, (&a, &b)) in got.iter().zip(&vp.forces).enumerate() {
+                    let e = rel_err(a, b, 1.0);
+                    worst = worst.max(e);
+                    if e > FORCE_TOL {
+                        failures.push(format!(
+                            "{} {} #{i} cylinder {}: evaluator {a:.9e} N, virtual power {b:.9e} N (rel {e:.2e}) at {s:?}",
+                            named.name, g.name, model.cylinders[c].name
+                        ));
+                    }
                 }
+                total += 1;
             }
-            total += 1;
+            motion.sort_by(f64::total_cmp);
+            let median = motion[motion.len() / 2];
+            // The motion terms must be at least 100× the tolerance for the comparison to test them.
+            if median <= 1e2 * FORCE_TOL {
+                vacuous.push(format!(
+                    "{} {}: motion barely changes the forces ({median:.2e})",
+                    named.name, g.name
+                ));
+            }
+            summary.push(format!("{} {worst:.2e} (motion share of forces: median {median:.1e})", g.name));
         }
-        motion.sort_by(f64::total_cmp);
-        let median = motion[motion.len() / 2];
-        // The motion terms must be at least 100× the tolerance for the comparison to test them.
-        assert!(median > 1e2 * FORCE_TOL, "{}: motion barely changes the forces ({median:.2e})", g.name);
-        summary.push(format!("{} {worst:.2e} (motion share of forces: median {median:.1e})", g.name));
+        eprintln!(
+            "{} ({total} states, {}): max relative disagreement, cylinder forces vs virtual power: {}",
+            named.name,
+            if is_planar(model) { "planar" } else { "joint axes not parallel" },
+            summary.join(", ")
+        );
+        assert!(total >= if named.is_default() { 200 } else { 60 }, "{}: only {total} states", named.name);
     }
-    eprintln!("max relative disagreement, cylinder forces vs virtual power: {}", summary.join(", "));
-    assert!(total >= 200);
     assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
+    assert!(vacuous.is_empty(), "{}", vacuous.join("\n"));
 }
 
 /// Fourth-order central difference from samples at `x + k·h`, `k = −2, −1, 1, 2`:
@@ -155,65 +206,76 @@ fn central_difference(f_m2: f64, f_m1: f64, f_p1: f64, f_p2: f64, h: f64) -> f64
 /// solved at values only (no jets in the derivatives, no Newton–Euler, no projection).
 ///
 /// Step: `h = 1e-3` (rad or m) in the fourth-order stencil. `U` and the strokes are smooth,
-/// slowly varying functions (lengths ~1 m, `|U| ~ 10⁴ J`), so the truncation error
-/// `h⁴|U⁽⁵⁾|/30 ~ 3e-13·10⁴ ≈ 3e-9 J/rad` and the rounding error `1.5ε|U|/h ≈ 3e-9 J/rad` stay
-/// far below the 1e-6 tolerance even where `∂U/∂θ` is only ~10 J/rad. The test measures that
-/// instead of trusting it: the estimate with `2h` (16× the truncation error) must agree to 1e-9.
+/// slowly varying functions (lengths ~1 m, `|U|` up to ~10⁴ J on these models), so the
+/// truncation error `h⁴|U⁽⁵⁾|/30 ~ 3e-13·10⁴ ≈ 3e-9 J/rad` and the rounding error
+/// `1.5ε|U|/h ≈ 3e-9 J/rad` stay far below the 1e-6 tolerance even where `∂U/∂θ` is only
+/// ~10 J/rad. The test measures that instead of trusting it: the estimate with `2h` (16× the
+/// truncation error) must agree to 1e-9, on every model.
 #[test]
 fn static_forces_match_potential_gradient() {
-    let model = default_model();
-    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
-    let mut ev = Evaluator::new(model.clone());
-    let mut rng = SplitMix64::new(0x57A7_1C00);
-    let n = model.coordinates.len();
-    let drivers = model.coordinate_cylinders();
-    let h = 1e-3;
-    let (mut worst, mut worst_step) = (0.0f64, 0.0f64);
     let mut failures = Vec::new();
-    for i in 0..40 {
-        let s = random_state(&mut rng, &ranges, 0.0, 0.0, false);
-        let got = evaluate(&mut ev, &s).to_vec();
-        for j in 0..n {
-            let c = drivers[j];
-            // (U, x_c) at θ_j + k h for k = −4, −2, −1, 1, 2, 4.
-            let sample: Vec<(f64, f64)> = [-4.0, -2.0, -1.0, 1.0, 2.0, 4.0]
-                .iter()
-                .map(|k| {
-                    let mut th = s.theta.clone();
-                    th[j] += k * h;
-                    let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
-                    let cfg = world::solve(&model, &jets).unwrap_or_else(|e| panic!("{e} at {th:?}"));
-                    (cfg.potential_energy(&model), cfg.stroke(&model, c).v)
-                })
-                .collect();
-            let d = |pick: fn(&(f64, f64)) -> f64, idx: [usize; 4], step: f64| {
-                central_difference(
-                    pick(&sample[idx[0]]),
-                    pick(&sample[idx[1]]),
-                    pick(&sample[idx[2]]),
-                    pick(&sample[idx[3]]),
-                    step,
-                )
-            };
-            let (fine, coarse) = ([1, 2, 3, 4], [0, 1, 4, 5]);
-            let (du, du_2h) = (d(|p| p.0, fine, h), d(|p| p.0, coarse, 2.0 * h));
-            let (dx, dx_2h) = (d(|p| p.1, fine, h), d(|p| p.1, coarse, 2.0 * h));
-            worst_step = worst_step.max(rel_err(du, du_2h, 1.0)).max(rel_err(dx, dx_2h, 1e-3));
-            let expected = du / dx;
-            let e = rel_err(got[c], expected, 1.0);
-            worst = worst.max(e);
-            if e > FORCE_TOL {
-                failures.push(format!(
-                    "state {i} cylinder {}: evaluator {:.9e} N, ∂U/∂θ/(∂x/∂θ) {expected:.9e} N (rel {e:.2e}) at θ {:?}",
-                    model.cylinders[c].name, got[c], s.theta
-                ));
+    for named in all_models() {
+        let model = &named.model;
+        let ranges = shrunk_ranges(model, RANGE_SHRINK);
+        let mut ev = Evaluator::new(model.clone());
+        let mut rng = SplitMix64::new(0x57A7_1C00);
+        let n = model.coordinates.len();
+        let drivers = model.coordinate_cylinders();
+        let h = 1e-3;
+        let (mut worst, mut worst_step) = (0.0f64, 0.0f64);
+        let states = if named.is_default() { 40 } else { 20 };
+        for i in 0..states {
+            let s = random_state(&mut rng, &ranges, 0.0, 0.0, false);
+            let got = evaluate(&mut ev, &s).to_vec();
+            for j in 0..n {
+                let c = drivers[j];
+                // (U, x_c) at θ_j + k h for k = −4, −2, −1, 1, 2, 4.
+                let sample: Vec<(f64, f64)> = [-4.0, -2.0, -1.0, 1.0, 2.0, 4.0]
+                    .iter()
+                    .map(|k| {
+                        let mut th = s.theta.clone();
+                        th[j] += k * h;
+                        let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
+                        let cfg = world::solve(model, &jets)
+                            .unwrap_or_else(|e| panic!("{}: {e} at {th:?}", named.name));
+                        (cfg.potential_energy(model), cfg.stroke(model, c).v)
+                    })
+                    .collect();
+                let d = |pick: fn(&(f64, f64)) -> f64, idx: [usize; 4], step: f64| {
+                    central_difference(
+                        pick(&sample[idx[0]]),
+                        pick(&sample[idx[1]]),
+                        pick(&sample[idx[2]]),
+                        pick(&sample[idx[3]]),
+                        step,
+                    )
+                };
+                let (fine, coarse) = ([1, 2, 3, 4], [0, 1, 4, 5]);
+                let (du, du_2h) = (d(|p| p.0, fine, h), d(|p| p.0, coarse, 2.0 * h));
+                let (dx, dx_2h) = (d(|p| p.1, fine, h), d(|p| p.1, coarse, 2.0 * h));
+                worst_step = worst_step.max(rel_err(du, du_2h, 1.0)).max(rel_err(dx, dx_2h, 1e-3));
+                let expected = du / dx;
+                let e = rel_err(got[c], expected, 1.0);
+                worst = worst.max(e);
+                if e > FORCE_TOL {
+                    failures.push(format!(
+                        "{} state {i} cylinder {}: evaluator {:.9e} N, ∂U/∂θ/(∂x/∂θ) {expected:.9e} N (rel {e:.2e}) at θ {:?}",
+                        named.name, model.cylinders[c].name, got[c], s.theta
+                    ));
+                }
             }
         }
+        eprintln!(
+            "{} ({states} states): max relative disagreement, static forces vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} \
+             (difference step check {worst_step:.2e})",
+            named.name
+        );
+        assert!(
+            worst_step < 1e-9,
+            "{}: central differences not converged: h vs 2h differ by {worst_step:e}",
+            named.name
+        );
     }
-    eprintln!(
-        "max relative disagreement, static forces vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} (difference step check {worst_step:.2e})"
-    );
-    assert!(worst_step < 1e-9, "central differences not converged: h vs 2h differ by {worst_step:e}");
     assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
 }
 
@@ -234,92 +296,99 @@ fn angle_diff(a: f64, b: f64) -> f64 {
 /// residuals at rounding level, rotation closure, positive cylinder lengths.
 #[test]
 fn kinematics_match_world_formulation() {
-    let model = default_model();
-    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
-    let mut ev = Evaluator::new(model.clone());
-    let mut rng = SplitMix64::new(0x00C1_05E5);
-    let (mut pose_err, mut motion_err, mut var_err, mut closure_worst) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut failures = Vec::new();
-    for i in 0..60 {
-        let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
-        let s = random_state(&mut rng, &ranges, rate, accel, false);
-        evaluate(&mut ev, &s);
-        let ws = ev.workspace();
-        let cfg = world::solve_state(&model, &s.theta, &s.theta_dot, &s.theta_ddot)
-            .unwrap_or_else(|e| panic!("world formulation rejects {s:?}: {e}"));
-        for c in &cfg.closures {
-            let scale = 1.0 + rate * rate + accel;
-            closure_worst = closure_worst.max(c.residual);
-            if c.residual >= CLOSURE_TOLERANCE
-                || c.residual_rate > 1e-12 * scale
-                || c.residual_accel > 1e-11 * scale
-                || c.rotation_residual > 1e-12
-                || c.length <= 0.0
-            {
-                failures.push(format!("state {i}: closure {c:?}"));
+    for named in all_models() {
+        let (name, model) = (&named.name, &named.model);
+        let ranges = shrunk_ranges(model, RANGE_SHRINK);
+        let mut ev = Evaluator::new(model.clone());
+        let mut rng = SplitMix64::new(0x00C1_05E5);
+        let (mut pose_err, mut motion_err, mut var_err, mut closure_worst) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let states = if named.is_default() { 60 } else { 30 };
+        for i in 0..states {
+            let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
+            let s = random_state(&mut rng, &ranges, rate, accel, false);
+            evaluate(&mut ev, &s);
+            let ws = ev.workspace();
+            let cfg = world::solve_state(model, &s.theta, &s.theta_dot, &s.theta_ddot)
+                .unwrap_or_else(|e| panic!("{name}: world formulation rejects {s:?}: {e}"));
+            for c in &cfg.closures {
+                let scale = 1.0 + rate * rate + accel;
+                closure_worst = closure_worst.max(c.residual);
+                if c.residual >= CLOSURE_TOLERANCE
+                    || c.residual_rate > 1e-12 * scale
+                    || c.residual_accel > 1e-11 * scale
+                    || c.rotation_residual > 1e-12
+                    || c.length <= 0.0
+                {
+                    failures.push(format!("{name} state {i}: closure {c:?}"));
+                }
             }
-        }
-        for (f, frame) in model.frames.iter().enumerate() {
-            let m = cfg.frame_motion(f);
-            let rt = m.rot.transpose();
-            let v = rt * m.vel;
-            let w = rt * m.omega;
-            let a = rt * m.acc - w.cross(&v);
-            let al = rt * m.alpha;
-            let dp = (ws.world_pos[f] - m.pos).norm();
-            let dr = (ws.world_rot[f] - m.rot).abs().max();
-            pose_err = pose_err.max(dp).max(dr);
-            if dp > POSE_TOL || dr > POSE_TOL {
-                failures.push(format!("state {i} frame {}: pose off by {dp:.2e} m / {dr:.2e}", frame.name));
+            for (f, frame) in model.frames.iter().enumerate() {
+                let m = cfg.frame_motion(f);
+                let rt = m.rot.transpose();
+                let v = rt * m.vel;
+                let w = rt * m.omega;
+                let a = rt * m.acc - w.cross(&v);
+                let al = rt * m.alpha;
+                let dp = (ws.world_pos[f] - m.pos).norm();
+                let dr = (ws.world_rot[f] - m.rot).abs().max();
+                pose_err = pose_err.max(dp).max(dr);
+                if dp > POSE_TOL || dr > POSE_TOL {
+                    failures.push(format!(
+                        "{name} state {i} frame {}: pose off by {dp:.2e} m / {dr:.2e}",
+                        frame.name
+                    ));
+                }
+                let checks = [
+                    ("vel.lin", ws.vel[f].lin, v),
+                    ("vel.ang", ws.vel[f].ang, w),
+                    ("acc.lin", ws.acc[f].lin, a),
+                    ("acc.ang", ws.acc[f].ang, al),
+                ];
+                for (what, got, want) in checks {
+                    let e = rel_err_vec(&got, &want, 1.0);
+                    motion_err = motion_err.max(e);
+                    if e > MOTION_TOL {
+                        failures.push(format!(
+                            "{name} state {i} frame {} {what}: evaluator {:?}, world {:?} (rel {e:.2e})",
+                            frame.name,
+                            got.as_slice(),
+                            want.as_slice()
+                        ));
+                    }
+                }
             }
-            let checks = [
-                ("vel.lin", ws.vel[f].lin, v),
-                ("vel.ang", ws.vel[f].ang, w),
-                ("acc.lin", ws.acc[f].lin, a),
-                ("acc.ang", ws.acc[f].ang, al),
-            ];
-            for (what, got, want) in checks {
-                let e = rel_err_vec(&got, &want, 1.0);
-                motion_err = motion_err.max(e);
+            for (k, (got, want)) in ws.vars.iter().zip(&cfg.vars).enumerate() {
+                let parts = [angle_diff(got.pos, want.v), got.vel - want.d, got.acc - want.dd];
+                let e = parts[0].abs().max(rel_err(got.vel, want.d, 1.0)).max(rel_err(got.acc, want.dd, 1.0));
+                var_err = var_err.max(e);
                 if e > MOTION_TOL {
                     failures.push(format!(
-                        "state {i} frame {} {what}: evaluator {:?}, world {:?} (rel {e:.2e})",
-                        frame.name,
-                        got.as_slice(),
-                        want.as_slice()
+                        "{name} state {i} var {k}: evaluator ({}, {}, {}), world {want:?}, differences {parts:?}",
+                        got.pos, got.vel, got.acc
+                    ));
+                }
+            }
+            for c in 0..model.cylinders.len() {
+                let (got, want) = (ws.stroke[c], cfg.stroke(model, c));
+                let e = rel_err(got.pos, want.v, 1.0)
+                    .max(rel_err(got.vel, want.d, 1.0))
+                    .max(rel_err(got.acc, want.dd, 1.0));
+                var_err = var_err.max(e);
+                if e > MOTION_TOL {
+                    failures.push(format!(
+                        "{name} state {i} stroke {}: evaluator ({}, {}, {}), world {want:?}",
+                        model.cylinders[c].name, got.pos, got.vel, got.acc
                     ));
                 }
             }
         }
-        for (k, (got, want)) in ws.vars.iter().zip(&cfg.vars).enumerate() {
-            let parts = [angle_diff(got.pos, want.v), got.vel - want.d, got.acc - want.dd];
-            let e = parts[0].abs().max(rel_err(got.vel, want.d, 1.0)).max(rel_err(got.acc, want.dd, 1.0));
-            var_err = var_err.max(e);
-            if e > MOTION_TOL {
-                failures.push(format!(
-                    "state {i} var {k}: evaluator ({}, {}, {}), world {want:?}, differences {parts:?}",
-                    got.pos, got.vel, got.acc
-                ));
-            }
-        }
-        for c in 0..model.cylinders.len() {
-            let (got, want) = (ws.stroke[c], cfg.stroke(&model, c));
-            let e = rel_err(got.pos, want.v, 1.0)
-                .max(rel_err(got.vel, want.d, 1.0))
-                .max(rel_err(got.acc, want.dd, 1.0));
-            var_err = var_err.max(e);
-            if e > MOTION_TOL {
-                failures.push(format!(
-                    "state {i} stroke {}: evaluator ({}, {}, {}), world {want:?}",
-                    model.cylinders[c].name, got.pos, got.vel, got.acc
-                ));
-            }
-        }
+        eprintln!(
+            "{name} ({states} states): max disagreement, kinematics: poses {pose_err:.2e}, frame vel/acc (rel) \
+             {motion_err:.2e}, joint variables and strokes (rel) {var_err:.2e}; largest closure residual \
+             {closure_worst:.2e} m"
+        );
     }
-    eprintln!(
-        "max disagreement, kinematics: poses {pose_err:.2e}, frame vel/acc (rel) {motion_err:.2e}, \
-         joint variables and strokes (rel) {var_err:.2e}; largest closure residual {closure_worst:.2e} m"
-    );
     assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
 }
 
@@ -328,43 +397,47 @@ fn kinematics_match_world_formulation() {
 /// base origin — Newton's and Euler's laws for the whole machine, no projection on coordinates.
 #[test]
 fn base_reaction_balances_momentum_rates() {
-    let model = default_model();
-    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
-    let base = model.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
-    assert_eq!(base, 0, "the base is frame 0");
-    let mut ev = Evaluator::new(model.clone());
-    let mut rng = SplitMix64::new(0xBA5E_0000);
-    let mut worst = 0.0f64;
     let mut failures = Vec::new();
-    for i in 0..60 {
-        let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
-        let s = random_state(&mut rng, &ranges, rate, accel, i % 2 == 0);
-        evaluate(&mut ev, &s);
-        let got = ev.workspace().force[base];
-        let cfg = world::solve_state(&model, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
-        let (f, m) = world::ground_reaction(&model, &cfg, &s.wrench);
-        let (ef, em) = (rel_err_vec(&got.lin, &f, 1.0), rel_err_vec(&got.ang, &m, 1.0));
-        worst = worst.max(ef).max(em);
-        if ef > FORCE_TOL || em > FORCE_TOL {
-            failures.push(format!(
-                "state {i}: evaluator F {:?} M {:?}, momentum rates F {:?} M {:?} at {s:?}",
-                got.lin.as_slice(),
-                got.ang.as_slice(),
-                f.as_slice(),
-                m.as_slice()
-            ));
+    for named in all_models() {
+        let (name, model) = (&named.name, &named.model);
+        let ranges = shrunk_ranges(model, RANGE_SHRINK);
+        let base = model.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
+        assert_eq!(base, 0, "{name}: the base is frame 0");
+        let mut ev = Evaluator::new(model.clone());
+        let mut rng = SplitMix64::new(0xBA5E_0000);
+        let mut worst = 0.0f64;
+        let states = if named.is_default() { 60 } else { 30 };
+        for i in 0..states {
+            let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
+            let s = random_state(&mut rng, &ranges, rate, accel, i % 2 == 0);
+            evaluate(&mut ev, &s);
+            let got = ev.workspace().force[base];
+            let cfg = world::solve_state(model, &s.theta, &s.theta_dot, &s.theta_ddot)
+                .unwrap_or_else(|e| panic!("{name}: world formulation rejects {s:?}: {e}"));
+            let (f, m) = world::ground_reaction(model, &cfg, &s.wrench);
+            let (ef, em) = (rel_err_vec(&got.lin, &f, 1.0), rel_err_vec(&got.ang, &m, 1.0));
+            worst = worst.max(ef).max(em);
+            if ef > FORCE_TOL || em > FORCE_TOL {
+                failures.push(format!(
+                    "{name} state {i}: evaluator F {:?} M {:?}, momentum rates F {:?} M {:?} at {s:?}",
+                    got.lin.as_slice(),
+                    got.ang.as_slice(),
+                    f.as_slice(),
+                    m.as_slice()
+                ));
+            }
         }
+        eprintln!("{name} ({states} states): max relative disagreement, base reaction vs Σ momentum rates: {worst:.2e}");
     }
-    eprintln!("max relative disagreement, base reaction vs Σ momentum rates: {worst:.2e}");
     assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
 }
 
-/// The model's reference motion at time `t`: `θ = home + Σ A sin(2πft)` with its exact first
-/// and second time derivatives.
-fn reference(model: &Model, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+/// The motion `θ = home + Σ A sin(2πft)` at time `t`, with its exact first and second time
+/// derivatives.
+fn reference(model: &Model, motion: &[Sinusoid], t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut th = model.home();
     let (mut td, mut tdd) = (zeros(model), zeros(model));
-    for s in &model.reference_motion {
+    for s in motion {
         let w = TAU * s.frequency;
         let (sn, cs) = (w * t).sin_cos();
         th[s.coordinate] += s.amplitude * sn;
@@ -372,6 +445,21 @@ fn reference(model: &Model, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         tdd[s.coordinate] -= s.amplitude * w * w * sn;
     }
     (th, td, tdd)
+}
+
+/// A motion for a model without a `reference_motion`: every coordinate swings about home with
+/// 20 % of its half-range ([`Model::coordinate_ranges`]), coordinate `j` at `0.15 + 0.05 j` Hz.
+fn synthetic_motion(model: &Model) -> Vec<Sinusoid> {
+    model
+        .coordinate_ranges()
+        .iter()
+        .enumerate()
+        .map(|(j, &(lo, hi))| Sinusoid {
+            coordinate: j,
+            amplitude: 0.2 * 0.5 * (hi - lo),
+            frequency: 0.15 + 0.05 * j as f64,
+        })
+        .collect()
 }
 
 /// Sixth-order central difference of equally spaced samples: the derivative at `f[k]` with
@@ -382,35 +470,24 @@ fn grid_derivative(f: &[f64], k: usize, stride: usize, h: f64) -> f64 {
     (-at(-3) + 9.0 * at(-2) - 45.0 * at(-1) + 45.0 * at(1) - 9.0 * at(2) + at(3)) / (60.0 * h * stride as f64)
 }
 
-/// Power balance along the reference motion (10 s, every 10 ms, no wrench): the cylinders'
-/// power `Σ f_i ẋ_i` (Evaluator forces, world-formulation stroke rates) equals `dE/dt`,
-/// `E = T + U` from the world formulation.
-///
-/// `dE/dt` is taken by central differences of `E(t)` in time — not from the jets, which keeps
-/// the check free of the Newton–Euler algebra — with the sixth-order stencil on the 10 ms
-/// sample grid itself. Step: the motion is slow (the highest combination frequency of the
-/// three sinusoids is 0.6 Hz, `ω ≈ 3.8 rad/s`; `E` swings by ~10⁴ J), so the truncation
-/// `h⁶|E⁽⁷⁾|/140 ≈ 7e-15·10⁴·3.8⁷ ≈ 1e-6 W` and the rounding `2ε|E|/h ≈ 4e-10 W` are ~1e-10 of the
-/// peak power (kW). Measured rather than trusted: the same stencil at `2h` (64× the truncation
-/// error) must agree to 1e-8 of the peak.
-#[test]
-fn power_balance_along_reference_motion() {
-    let model = default_model();
-    assert!(!model.reference_motion.is_empty(), "the model has a reference motion");
+/// The power balance of [`power_balance_along_reference_motion`] along one motion: the
+/// report line, or why it fails.
+fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), String> {
     let mut ev = Evaluator::new(model.clone());
     let (h, samples, pad) = (0.01, 1000usize, 6usize);
     let mut energy = Vec::with_capacity(samples + 1 + 2 * pad);
     let mut power = Vec::with_capacity(samples + 1);
     for k in 0..samples + 1 + 2 * pad {
         let t = (k as f64 - pad as f64) * h;
-        let (th, td, tdd) = reference(&model, t);
-        let cfg = world::solve_state(&model, &th, &td, &tdd).unwrap_or_else(|e| panic!("t = {t}: {e}"));
-        energy.push(cfg.kinetic_energy(&model) + cfg.potential_energy(&model));
+        let (th, td, tdd) = reference(model, motion, t);
+        let cfg =
+            world::solve_state(model, &th, &td, &tdd).unwrap_or_else(|e| panic!("{label}, t = {t}: {e}"));
+        energy.push(cfg.kinetic_energy(model) + cfg.potential_energy(model));
         if (pad..=pad + samples).contains(&k) {
-            ev.evaluate(&th, &td, &tdd, &[0.0; 6]).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+            ev.evaluate(&th, &td, &tdd, &[0.0; 6]).unwrap_or_else(|e| panic!("{label}, t = {t}: {e}"));
             power.push(
                 (0..model.cylinders.len())
-                    .map(|c| ev.actuator_forces()[c] * cfg.stroke(&model, c).d)
+                    .map(|c| ev.actuator_forces()[c] * cfg.stroke(model, c).d)
                     .sum::<f64>(),
             );
         }
@@ -432,88 +509,144 @@ fn power_balance_along_reference_motion() {
         }
     }
     eprintln!(
-        "max relative disagreement, power balance Σ f ẋ vs dE/dt: {:.2e} of peak power {peak:.1} W \
+        "{label}: max relative disagreement, power balance Σ f ẋ vs dE/dt: {:.2e} of peak power {peak:.1} W \
          (at t = {worst_at:.2} s; difference step check {:.2e})",
         worst / peak,
         worst_step / peak
     );
-    assert!(peak > 1.0, "the reference motion does work ({peak} W)");
-    assert!(worst_step < 1e-8 * peak, "time differences not converged: {worst_step:e} W");
-    assert!(
-        bad.is_empty(),
-        "power balance fails at {} samples, e.g. (t, Σfẋ, dE/dt) {:?}",
-        bad.len(),
-        &bad[..bad.len().min(5)]
-    );
+    if peak <= 1.0 {
+        return Err(format!("{label}: the motion does hardly any work ({peak} W)"));
+    }
+    if worst_step >= 1e-8 * peak {
+        return Err(format!("{label}: time differences not converged: {worst_step:e} W"));
+    }
+    if !bad.is_empty() {
+        return Err(format!(
+            "{label}: power balance fails at {} samples, e.g. (t, Σfẋ, dE/dt) {:?}",
+            bad.len(),
+            &bad[..bad.len().min(5)]
+        ));
+    }
+    Ok(())
+}
+
+/// Power balance along each model's reference motion (10 s, every 10 ms, no wrench): the
+/// cylinders' power `Σ f_i ẋ_i` (Evaluator forces, world-formulation stroke rates) equals
+/// `dE/dt`, `E = T + U` from the world formulation. A model without a `reference_motion` gets
+/// [`synthetic_motion`]; so that this fallback is itself exercised, the default model is also
+/// run along its synthetic motion.
+///
+/// `dE/dt` is taken by central differences of `E(t)` in time — not from the jets, which keeps
+/// the check free of the Newton–Euler algebra — with the sixth-order stencil on the 10 ms
+/// sample grid itself. Step: the motions are slow (sinusoids of 0.15–0.3 Hz, so `E` is dominated
+/// by combination frequencies below 1 Hz, `ω < 6.3 rad/s`; `E` swings by up to ~10⁴ J), so the
+/// truncation `h⁶|E⁽⁷⁾|/140` is below `7e-15·10⁴·6.3⁷ ≈ 3e-5 W` and the rounding
+/// `2ε|E|/h ≈ 4e-10 W`, both far below 1e-6 of a peak power of hundreds of watts. Measured
+/// rather than trusted: the same stencil at `2h` (64× the truncation error) must agree to 1e-8
+/// of the peak.
+#[test]
+fn power_balance_along_reference_motion() {
+    let mut runs = Vec::new();
+    for named in all_models() {
+        let model = &named.model;
+        if model.reference_motion.is_empty() {
+            runs.push((format!("{} (synthetic motion)", named.name), model.clone(), synthetic_motion(model)));
+        } else {
+            runs.push((
+                format!("{} (reference motion)", named.name),
+                model.clone(),
+                model.reference_motion.clone(),
+            ));
+        }
+        if named.is_default() {
+            assert!(!model.reference_motion.is_empty(), "the default model has a reference motion");
+            runs.push((format!("{} (synthetic motion)", named.name), model.clone(), synthetic_motion(model)));
+        }
+    }
+    let failures: Vec<String> =
+        runs.iter().filter_map(|(label, model, motion)| power_balance(label, model, motion).err()).collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// Self-check of the jet machinery: the jets' rates and accelerations of every frame's world
 /// pose and every joint variable equal central differences of the configuration solved at
-/// values only along `θ(t) = θ0 + θ̇t + ½θ̈t²`. Guards the reference against a wrong chain rule.
+/// values only along `θ(t) = θ0 + θ̇t + ½θ̈t²`. Guards the reference against a wrong chain rule
+/// — on every model, since the out-of-plane frames of the three-structure model are where a
+/// wrong product order would show.
 #[test]
 fn jets_match_finite_differences_of_the_configuration() {
-    let model = default_model();
-    let ranges = shrunk_ranges(&model, RANGE_SHRINK);
-    let mut rng = SplitMix64::new(0x7E75_0000);
-    let h = 1e-3;
-    let mut worst = 0.0f64;
-    for _ in 0..10 {
-        let s = random_state(&mut rng, &ranges, 1.0, 2.0, false);
-        let jets = world::solve_state(&model, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
-        let at = |t: f64| -> Configuration {
-            let th: Vec<Jet> = (0..s.theta.len())
-                .map(|i| Jet::constant(s.theta[i] + s.theta_dot[i] * t + 0.5 * s.theta_ddot[i] * t * t))
-                .collect();
-            world::solve(&model, &th).expect("closes")
-        };
-        let samples: Vec<Configuration> = (-2..=2).map(|k| at(k as f64 * h)).collect();
-        // Fourth-order stencils for the first and second derivatives.
-        let d1 = |f: &dyn Fn(&Configuration) -> f64| {
-            (f(&samples[0]) - 8.0 * f(&samples[1]) + 8.0 * f(&samples[3]) - f(&samples[4])) / (12.0 * h)
-        };
-        let d2 = |f: &dyn Fn(&Configuration) -> f64| {
-            (-f(&samples[0]) + 16.0 * f(&samples[1]) - 30.0 * f(&samples[2]) + 16.0 * f(&samples[3])
-                - f(&samples[4]))
-                / (12.0 * h * h)
-        };
-        for f in 0..model.frames.len() {
-            for r in 0..3 {
-                let p = |c: &Configuration| c.pos[f].0[r].v;
-                worst = worst.max(rel_err(jets.pos[f].0[r].d, d1(&p), 1.0));
-                worst = worst.max(rel_err(jets.pos[f].0[r].dd, d2(&p), 1.0));
-                for col in 0..3 {
-                    let e = |c: &Configuration| c.rot[f].0[r][col].v;
-                    worst = worst.max(rel_err(jets.rot[f].0[r][col].d, d1(&e), 1.0));
-                    worst = worst.max(rel_err(jets.rot[f].0[r][col].dd, d2(&e), 1.0));
+    for named in all_models() {
+        let model = &named.model;
+        let ranges = shrunk_ranges(model, RANGE_SHRINK);
+        let mut rng = SplitMix64::new(0x7E75_0000);
+        let h = 1e-3;
+        let mut worst = 0.0f64;
+        for _ in 0..10 {
+            let s = random_state(&mut rng, &ranges, 1.0, 2.0, false);
+            let jets = world::solve_state(model, &s.theta, &s.theta_dot, &s.theta_ddot)
+                .unwrap_or_else(|e| panic!("{}: {e} at {s:?}", named.name));
+            let at = |t: f64| -> Configuration {
+                let th: Vec<Jet> = (0..s.theta.len())
+                    .map(|i| Jet::constant(s.theta[i] + s.theta_dot[i] * t + 0.5 * s.theta_ddot[i] * t * t))
+                    .collect();
+                world::solve(model, &th).unwrap_or_else(|e| panic!("{}: {e} at {s:?}, t = {t}", named.name))
+            };
+            let samples: Vec<Configuration> = (-2..=2).map(|k| at(k as f64 * h)).collect();
+            // Fourth-order stencils for the first and second derivatives.
+            let d1 = |f: &dyn Fn(&Configuration) -> f64| {
+                (f(&samples[0]) - 8.0 * f(&samples[1]) + 8.0 * f(&samples[3]) - f(&samples[4])) / (12.0 * h)
+            };
+            let d2 = |f: &dyn Fn(&Configuration) -> f64| {
+                (-f(&samples[0]) + 16.0 * f(&samples[1]) - 30.0 * f(&samples[2]) + 16.0 * f(&samples[3])
+                    - f(&samples[4]))
+                    / (12.0 * h * h)
+            };
+            for f in 0..model.frames.len() {
+                for r in 0..3 {
+                    let p = |c: &Configuration| c.pos[f].0[r].v;
+                    worst = worst.max(rel_err(jets.pos[f].0[r].d, d1(&p), 1.0));
+                    worst = worst.max(rel_err(jets.pos[f].0[r].dd, d2(&p), 1.0));
+                    for col in 0..3 {
+                        let e = |c: &Configuration| c.rot[f].0[r][col].v;
+                        worst = worst.max(rel_err(jets.rot[f].0[r][col].d, d1(&e), 1.0));
+                        worst = worst.max(rel_err(jets.rot[f].0[r][col].dd, d2(&e), 1.0));
+                    }
                 }
             }
+            for k in 0..model.var_count {
+                let v = |c: &Configuration| c.vars[k].v;
+                worst = worst.max(rel_err(jets.vars[k].d, d1(&v), 1.0));
+                worst = worst.max(rel_err(jets.vars[k].dd, d2(&v), 1.0));
+            }
         }
-        for k in 0..model.var_count {
-            let v = |c: &Configuration| c.vars[k].v;
-            worst = worst.max(rel_err(jets.vars[k].d, d1(&v), 1.0));
-            worst = worst.max(rel_err(jets.vars[k].dd, d2(&v), 1.0));
-        }
+        eprintln!("{}: max relative disagreement, jets vs finite differences: {worst:.2e}", named.name);
+        // Second derivatives by differences at h = 1 ms carry ~ε/h² ≈ 2e-10 of rounding.
+        assert!(worst < 1e-7, "{}: jets disagree with finite differences by {worst:e}", named.name);
     }
-    eprintln!("max relative disagreement, jets vs finite differences: {worst:.2e}");
-    // Second derivatives by differences at h = 1 ms carry ~ε/h² ≈ 2e-10 of rounding.
-    assert!(worst < 1e-7, "jets disagree with finite differences by {worst:e}");
 }
 
 /// The formulation reads only model data, so it must accept any model of the class; as a
-/// minimal guard, every coordinate's cylinder must be moved by that coordinate alone and with a
-/// non-zero gain (the division in the virtual-power projection relies on it), and a prismatic
-/// coordinate's gain is exactly one.
+/// minimal guard, on every model, every coordinate's cylinder must be moved by that coordinate
+/// alone and with a non-zero gain (the division in the virtual-power projection relies on it),
+/// and a prismatic coordinate's gain is exactly one.
 #[test]
 fn stroke_gains_are_decoupled() {
-    let model = default_model();
-    let s = model.home();
-    let z = zeros(&model);
-    let vp = world::virtual_power_forces(&model, &s, &z, &z, &[0.0; 6]).expect("home closes");
-    let drivers = model.coordinate_cylinders();
-    for (j, gains) in vp.stroke_gain.iter().enumerate() {
-        assert!(gains[drivers[j]].abs() > 1e-3, "coordinate {j} hardly moves its cylinder: {gains:?}");
-        if model.coordinates[j].kind == CoordinateKind::Length {
-            assert!((gains[drivers[j]] - 1.0).abs() < 1e-15, "prismatic gain {gains:?}");
+    for named in all_models() {
+        let model = &named.model;
+        let s = model.home();
+        let z = zeros(model);
+        let vp = world::virtual_power_forces(model, &s, &z, &z, &[0.0; 6])
+            .unwrap_or_else(|e| panic!("{}: at home: {e}", named.name));
+        let drivers = model.coordinate_cylinders();
+        for (j, gains) in vp.stroke_gain.iter().enumerate() {
+            assert!(
+                gains[drivers[j]].abs() > 1e-3,
+                "{}: coordinate {j} hardly moves its cylinder: {gains:?}",
+                named.name
+            );
+            if model.coordinates[j].kind == CoordinateKind::Length {
+                assert!((gains[drivers[j]] - 1.0).abs() < 1e-15, "{}: prismatic gain {gains:?}", named.name);
+            }
         }
     }
 }
@@ -521,95 +654,148 @@ fn stroke_gains_are_decoupled() {
 /// Negative control: the comparisons above must resolve errors far smaller than any plausible
 /// bug. The Evaluator is given a slightly wrong copy of the model while the world formulation
 /// keeps the true one; each perturbation must push the relevant disagreement over its
-/// tolerance. (A perturbed product of inertia about the plane normal's cross axes changes only
-/// the reaction moments: this manipulator moves in a plane, so out-of-plane inertia and the
-/// gyroscopic moment `ω × Iω` are perpendicular to every partial angular velocity and do no
-/// virtual work — the base-reaction test is what covers them.)
+/// tolerance, on every model. The bodies are picked by rule (heaviest, largest `I_zz`,
+/// lightest moving body; the first fixed frame), the sizes were chosen on the default model.
+/// Should a future test model fail here, the suite cannot see an error of that size on it:
+/// a gap in coverage to look at, not necessarily a bug.
+///
+/// A perturbed product of inertia about the plane normal's cross axes changes only the
+/// reaction moments on a planar model: out-of-plane inertia and the gyroscopic moment `ω × Iω`
+/// are perpendicular to every partial angular velocity and do no virtual work, so there the
+/// base-reaction test is what covers them. On a model whose joint axes are not all parallel,
+/// the same kind of edit on the heaviest body that turns about two non-parallel axes must show
+/// in the cylinder forces themselves.
 #[test]
 fn comparisons_resolve_small_model_errors() {
-    let truth = default_model();
-    let ranges = shrunk_ranges(&truth, RANGE_SHRINK);
-    let mut rng = SplitMix64::new(0xC0_47_01);
-    let states: Vec<State> = (0..12)
-        .map(|i| {
-            let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
-            random_state(&mut rng, &ranges, rate, accel, i % 2 == 1)
-        })
-        .collect();
-    let base = truth.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
-    let moving: Vec<usize> = (0..truth.bodies.len()).filter(|&b| truth.bodies[b].frame.0 != base).collect();
-    let by = |key: &dyn Fn(usize) -> f64| {
-        *moving.iter().max_by(|&&a, &&b| key(a).total_cmp(&key(b))).expect("moving bodies")
-    };
-    let heaviest = by(&|b| truth.bodies[b].mass);
-    let largest_izz = by(&|b| truth.bodies[b].inertia[(2, 2)]);
-    let lightest = by(&|b| -truth.bodies[b].mass);
-    let fixed_frame = (0..truth.frames.len())
-        .find(|&f| f != base && matches!(truth.frames[f].joint, vdcgen_codegen::model::Joint::Fixed))
-        .expect("a fixed frame");
+    let (mut lines, mut missed) = (Vec::new(), Vec::new());
+    for named in all_models() {
+        let truth = &named.model;
+        let base = truth.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
+        let moving: Vec<usize> =
+            (0..truth.bodies.len()).filter(|&b| truth.bodies[b].frame.0 != base).collect();
+        let by = |candidates: &[usize], key: &dyn Fn(usize) -> f64| {
+            candidates.iter().copied().max_by(|&a, &b| key(a).total_cmp(&key(b)))
+        };
+        let heaviest = by(&moving, &|b| truth.bodies[b].mass).expect("moving bodies");
+        let largest_izz = by(&moving, &|b| truth.bodies[b].inertia[(2, 2)]).expect("moving bodies");
+        let lightest = by(&moving, &|b| -truth.bodies[b].mass).expect("moving bodies");
+        let fixed_frame = (0..truth.frames.len())
+            .find(|&f| f != base && matches!(truth.frames[f].joint, Joint::Fixed))
+            .expect("a fixed frame");
+        // Bodies whose frame hangs below two revolute joints with non-parallel axes.
+        let axes = revolute_axes(truth, &truth.home());
+        let spatial: Vec<usize> = moving
+            .iter()
+            .copied()
+            .filter(|&b| {
+                let mut chain = Vec::new();
+                let mut at = Some(truth.bodies[b].frame);
+                while let Some(f) = at {
+                    if let Some((_, a)) = axes.iter().find(|(g, _)| *g == f.0) {
+                        chain.push(*a);
+                    }
+                    at = truth.frames[f.0].parent;
+                }
+                chain.iter().any(|a| !parallel(a, &chain[0]))
+            })
+            .collect();
+        let heaviest_spatial = by(&spatial, &|b| truth.bodies[b].mass);
 
-    type Edit = Box<dyn Fn(&mut Model)>;
-    let cases: Vec<(&str, &str, Edit)> = vec![
-        (
-            "heaviest body's mass × (1 + 1e-5)",
-            "forces",
-            Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-5),
-        ),
-        (
-            "largest I_zz × (1 + 1e-4)",
-            "forces",
-            Box::new(move |m| m.bodies[largest_izz].inertia[(2, 2)] *= 1.0 + 1e-4),
-        ),
-        (
-            "lightest body's COM + 0.1 mm along y",
-            "forces",
-            Box::new(move |m| m.bodies[lightest].com.y += 1e-4),
-        ),
-        (
-            "heaviest body's I_xz + 0.05 kg·m²",
-            "reaction",
-            Box::new(move |m| {
-                m.bodies[heaviest].inertia[(0, 2)] += 0.05;
-                m.bodies[heaviest].inertia[(2, 0)] += 0.05;
-            }),
-        ),
-        (
-            "a fixed frame's translation + 10 nm along y",
-            "poses",
-            Box::new(move |m| m.frames[fixed_frame].translation.y += 1e-8),
-        ),
-    ];
-    let mut lines = Vec::new();
-    for (what, measure, edit) in &cases {
-        let mut wrong = truth.clone();
-        edit(&mut wrong);
-        let mut ev = Evaluator::new(wrong);
-        let mut worst = 0.0f64;
-        for s in &states {
-            evaluate(&mut ev, s);
-            let cfg = world::solve_state(&truth, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
-            let e = match *measure {
-                "forces" => {
-                    let vp =
-                        world::virtual_power_forces(&truth, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
-                            .expect("closes");
-                    (0..truth.cylinders.len())
-                        .map(|c| rel_err(ev.actuator_forces()[c], vp.forces[c], 1.0) / FORCE_TOL)
-                        .fold(0.0, f64::max)
-                }
-                "reaction" => {
-                    let (f, m) = world::ground_reaction(&truth, &cfg, &s.wrench);
-                    let got = ev.workspace().force[base];
-                    rel_err_vec(&got.lin, &f, 1.0).max(rel_err_vec(&got.ang, &m, 1.0)) / FORCE_TOL
-                }
-                _ => (0..truth.frames.len())
-                    .map(|f| (ev.workspace().world_pos[f] - cfg.pos[f].value()).norm() / POSE_TOL)
-                    .fold(0.0, f64::max),
-            };
-            worst = worst.max(e);
+        type Edit = Box<dyn Fn(&mut Model)>;
+        let mut cases: Vec<(String, &str, Edit)> = vec![
+            (
+                "heaviest body's mass × (1 + 1e-5)".to_string(),
+                "forces",
+                Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-5),
+            ),
+            (
+                "largest I_zz × (1 + 1e-4)".to_string(),
+                "forces",
+                Box::new(move |m| m.bodies[largest_izz].inertia[(2, 2)] *= 1.0 + 1e-4),
+            ),
+            (
+                "lightest body's COM + 0.1 mm along y".to_string(),
+                "forces",
+                Box::new(move |m| m.bodies[lightest].com.y += 1e-4),
+            ),
+            (
+                "heaviest body's I_xz + 0.05 kg·m²".to_string(),
+                "reaction",
+                Box::new(move |m| {
+                    m.bodies[heaviest].inertia[(0, 2)] += 0.05;
+                    m.bodies[heaviest].inertia[(2, 0)] += 0.05;
+                }),
+            ),
+            (
+                "a fixed frame's translation + 10 nm along y".to_string(),
+                "poses",
+                Box::new(move |m| m.frames[fixed_frame].translation.y += 1e-8),
+            ),
+        ];
+        if let Some(b) = heaviest_spatial {
+            cases.push((
+                format!("{}'s I_xz and I_yz + 0.05 kg·m²", truth.bodies[b].name),
+                "forces",
+                Box::new(move |m| {
+                    for k in [0, 1] {
+                        m.bodies[b].inertia[(k, 2)] += 0.05;
+                        m.bodies[b].inertia[(2, k)] += 0.05;
+                    }
+                }),
+            ));
         }
-        lines.push(format!("{what}: {measure} {worst:.1}× tolerance"));
-        assert!(worst > 1.0, "the {measure} comparison misses `{what}` ({worst:.2}× tolerance)");
+        let ranges = shrunk_ranges(truth, RANGE_SHRINK);
+        let mut rng = SplitMix64::new(0xC0_47_01);
+        let states: Vec<State> = (0..12)
+            .map(|i| {
+                let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];
+                random_state(&mut rng, &ranges, rate, accel, i % 2 == 1)
+            })
+            .collect();
+        let mut model_lines = Vec::new();
+        for (what, measure, edit) in &cases {
+            let mut wrong = truth.clone();
+            edit(&mut wrong);
+            let mut ev = Evaluator::new(wrong);
+            let mut worst = 0.0f64;
+            for s in &states {
+                evaluate(&mut ev, s);
+                let cfg = world::solve_state(truth, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
+                let e = match *measure {
+                    "forces" => {
+                        let vp = world::virtual_power_forces(
+                            truth,
+                            &s.theta,
+                            &s.theta_dot,
+                            &s.theta_ddot,
+                            &s.wrench,
+                        )
+                        .expect("closes");
+                        (0..truth.cylinders.len())
+                            .map(|c| rel_err(ev.actuator_forces()[c], vp.forces[c], 1.0) / FORCE_TOL)
+                            .fold(0.0, f64::max)
+                    }
+                    "reaction" => {
+                        let (f, m) = world::ground_reaction(truth, &cfg, &s.wrench);
+                        let got = ev.workspace().force[base];
+                        rel_err_vec(&got.lin, &f, 1.0).max(rel_err_vec(&got.ang, &m, 1.0)) / FORCE_TOL
+                    }
+                    _ => (0..truth.frames.len())
+                        .map(|f| (ev.workspace().world_pos[f] - cfg.pos[f].value()).norm() / POSE_TOL)
+                        .fold(0.0, f64::max),
+                };
+                worst = worst.max(e);
+            }
+            model_lines.push(format!("{what}: {measure} {worst:.1}× tolerance"));
+            if worst <= 1.0 {
+                missed.push(format!(
+                    "{}: the {measure} comparison misses `{what}` ({worst:.2}× tolerance)",
+                    named.name
+                ));
+            }
+        }
+        lines.push(format!("{}: {}", named.name, model_lines.join("; ")));
     }
-    eprintln!("negative control (wrong model in the evaluator): {}", lines.join("; "));
+    eprintln!("negative control (wrong model in the evaluator):\n  {}", lines.join("\n  "));
+    assert!(missed.is_empty(), "{}", missed.join("\n"));
 }

@@ -19,6 +19,52 @@ pub fn default_model() -> Model {
     Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).expect("model.yaml loads")
 }
 
+/// Name of the default model in [`all_models`].
+pub const DEFAULT_MODEL: &str = "model.yaml";
+
+/// A model the tests run on, with a short name for messages.
+#[derive(Debug, Clone)]
+pub struct NamedModel {
+    /// [`DEFAULT_MODEL`], or the file stem of a test model (`one_structure`, …).
+    pub name: String,
+    /// The resolved model.
+    pub model: Model,
+}
+
+impl NamedModel {
+    /// Whether this is the default model.
+    pub fn is_default(&self) -> bool {
+        self.name == DEFAULT_MODEL
+    }
+}
+
+/// The test models: every `tests/models/*.yaml`, found at run time and sorted by file name,
+/// so a model added there is picked up without touching the tests. At least three must exist.
+pub fn test_models() -> Vec<NamedModel> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/models");
+    let mut paths: Vec<std::path::PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
+        .map(|entry| entry.unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display())).path())
+        .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    paths.sort();
+    assert!(paths.len() >= 3, "expected at least 3 test models in {}, found {paths:?}", dir.display());
+    paths
+        .iter()
+        .map(|p| NamedModel {
+            name: p.file_stem().expect("a file name").to_string_lossy().into_owned(),
+            model: Model::from_path(p).unwrap_or_else(|e| panic!("{} does not load: {e}", p.display())),
+        })
+        .collect()
+}
+
+/// The default model followed by every test model ([`test_models`]).
+pub fn all_models() -> Vec<NamedModel> {
+    let mut out = vec![NamedModel { name: DEFAULT_MODEL.to_string(), model: default_model() }];
+    out.extend(test_models());
+    out
+}
+
 /// [`Model::coordinate_ranges`] shrunk by `fraction` of its width at each end, so random states
 /// keep off the stroke end stops (where the evaluator's domain check sits).
 pub fn shrunk_ranges(model: &Model, fraction: f64) -> Vec<(f64, f64)> {

@@ -601,7 +601,15 @@ impl Emitter<'_> {
             rot.push(quote!([#(#rows),*]));
         }
         let base = take(6);
-        let limits = m.cylinders.iter().map(|c| literal(c.stroke).unwrap_or_default());
+        let lits = |v: Vec<f64>| {
+            let l = v.into_iter().map(|x| literal(x).unwrap_or_default());
+            quote!([#(#l),*])
+        };
+        let limits = lits(m.cylinders.iter().map(|c| c.stroke).collect());
+        let piston = lits(m.cylinders.iter().map(|c| c.piston_area()).collect());
+        let annulus = lits(m.cylinders.iter().map(|c| c.annulus_area()).collect());
+        let home = lits(m.home());
+        let ranges = m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b]));
 
         quote! {
             /// Name of the model this code was generated from.
@@ -621,7 +629,15 @@ impl Emitter<'_> {
             /// Frame names, in the order of the per-frame arrays.
             pub const FRAME_NAMES: [&str; #nf_l] = #frame_names;
             /// Stroke of every cylinder, m.
-            pub const STROKE_LIMITS: [f64; #nc_l] = [#(#limits),*];
+            pub const STROKE_LIMITS: [f64; #nc_l] = #limits;
+            /// Piston-side (A chamber) area of every cylinder, m².
+            pub const PISTON_AREAS: [f64; #nc_l] = #piston;
+            /// Rod-side (B chamber, annulus) area of every cylinder, m².
+            pub const ANNULUS_AREAS: [f64; #nc_l] = #annulus;
+            /// The home configuration, in `COORDINATE_NAMES` order.
+            pub const HOME: [f64; #n_l] = #home;
+            /// Per coordinate, the range over which every stroke stays inside its cylinder.
+            pub const COORDINATE_RANGES: [[f64; 2]; #n_l] = [#(#ranges),*];
 
             /// Indices of the frames by name.
             pub mod frame {
