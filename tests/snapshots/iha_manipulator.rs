@@ -34,22 +34,27 @@ pub const FRAME_NAMES: [&str; 14] = [
     "D22",
 ];
 /// Stroke of every cylinder, m.
+#[allow(clippy::approx_constant)]
 pub const STROKE_LIMITS: [f64; 3] = [0.59, 0.59, 1.1];
 /// Piston-side (A chamber) area of every cylinder, m².
+#[allow(clippy::approx_constant)]
 pub const PISTON_AREAS: [f64; 3] = [
     0.00502654824574367,
     0.00502654824574367,
     0.001963495408493621,
 ];
 /// Rod-side (B chamber, annulus) area of every cylinder, m².
+#[allow(clippy::approx_constant)]
 pub const ANNULUS_AREAS: [f64; 3] = [
     0.0034361169648638367,
     0.0034361169648638367,
     0.0012566370614359177,
 ];
 /// The home configuration, in `COORDINATE_NAMES` order.
+#[allow(clippy::approx_constant)]
 pub const HOME: [f64; 3] = [0.7853981633974483, -1.5707963267948966, 0.5];
 /// Per coordinate, the range over which every stroke stays inside its cylinder.
+#[allow(clippy::approx_constant)]
 pub const COORDINATE_RANGES: [[f64; 2]; 3] = [
     [-0.1612623989798787, 2.0735050579281933],
     [-2.550184312702968, -0.007848534536909035],

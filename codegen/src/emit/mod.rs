@@ -629,14 +629,19 @@ impl Emitter<'_> {
             /// Frame names, in the order of the per-frame arrays.
             pub const FRAME_NAMES: [&str; #nf_l] = #frame_names;
             /// Stroke of every cylinder, m.
+            #[allow(clippy::approx_constant)]
             pub const STROKE_LIMITS: [f64; #nc_l] = #limits;
             /// Piston-side (A chamber) area of every cylinder, m².
+            #[allow(clippy::approx_constant)]
             pub const PISTON_AREAS: [f64; #nc_l] = #piston;
             /// Rod-side (B chamber, annulus) area of every cylinder, m².
+            #[allow(clippy::approx_constant)]
             pub const ANNULUS_AREAS: [f64; #nc_l] = #annulus;
             /// The home configuration, in `COORDINATE_NAMES` order.
+            #[allow(clippy::approx_constant)]
             pub const HOME: [f64; #n_l] = #home;
             /// Per coordinate, the range over which every stroke stays inside its cylinder.
+            #[allow(clippy::approx_constant)]
             pub const COORDINATE_RANGES: [[f64; 2]; #n_l] = [#(#ranges),*];
 
             /// Indices of the frames by name.
