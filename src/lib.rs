@@ -6,8 +6,11 @@
 //! - [`engine`]: one [`engine::Engine`] trait over the generic evaluator and the generated code
 //!   of the default model (`vdcgen-generated`).
 
+pub mod draw;
 pub mod engine;
+pub mod plot;
 pub mod sampling;
+pub mod trajectory;
 
 pub use vdcgen_codegen as codegen;
 pub use vdcgen_generated as generated;

@@ -41,6 +41,16 @@ pub enum EvalError {
         /// The cylinder's stroke.
         max: f64,
     },
+    /// The link has crossed the line from the cylinder pivot to its joint: the triangle is
+    /// assembled the other way round than at home (a configuration the machine cannot reach
+    /// without passing through a singular one).
+    #[error("cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle (sin q = {sin:.3e}, home has the opposite sign)")]
+    Branch {
+        /// Cylinder name.
+        cylinder: String,
+        /// Sine of the joint angle.
+        sin: f64,
+    },
     /// The rod is aligned with the link: the cylinder cannot turn it.
     #[error("cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {sin:.2e})")]
     Singular {
@@ -129,6 +139,15 @@ impl Evaluator {
                 });
             }
         }
+        for (t, s) in self.mech.triangles.iter().zip(&self.model.structures) {
+            let sin = self.ws.vars[t.vars[0].0].sin;
+            if sin * assembly_branch(&self.model, &s.revolute) <= 0.0 {
+                return Err(EvalError::Branch {
+                    cylinder: self.model.cylinders[t.cylinder].name.clone(),
+                    sin,
+                });
+            }
+        }
         for t in &self.mech.triangles {
             let sin = self.ws.vars[t.vars[2].0].sin;
             if sin.abs() < SINGULAR_SIN {
@@ -139,6 +158,16 @@ impl Evaluator {
             }
         }
         Ok(())
+    }
+}
+
+/// The sign of `sin q` at home for a triangle (+1 or −1): valid configurations keep it.
+pub fn assembly_branch(model: &Model, r: &crate::model::RevoluteSegment) -> f64 {
+    let q = r.offset + r.sign * model.coordinates[r.coordinate].home;
+    if q.sin() < 0.0 {
+        -1.0
+    } else {
+        1.0
     }
 }
 

@@ -14,6 +14,7 @@ mod bench;
 mod eval;
 mod generate;
 mod report;
+mod trajectory;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::fmt;
@@ -22,11 +23,14 @@ use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 
 /// VDC models of parallel–serial hydraulic manipulators: evaluate, generate, check, benchmark.
+///
+/// Without a command: the default model (model.yaml) along its reference motion, 10 s at 1 kHz,
+/// written to vdcgen-out/forces.csv, forces.png and manipulator.svg, with a summary.
 #[derive(Parser)]
 #[command(name = "vdcgen", version)]
 pub struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -39,6 +43,24 @@ enum Command {
     Check(generate::CheckArgs),
     /// Time the generic and the generated engine on the same pseudo-random states.
     Bench(bench::Args),
+    /// Evaluate a motion: CSV of strokes and cylinder forces, and a plot.
+    Trajectory(trajectory::Args),
+    /// Draw the manipulator at a configuration (SVG, world x-y plane).
+    Draw(DrawArgs),
+}
+
+/// Arguments of `vdcgen draw`.
+#[derive(clap::Args)]
+struct DrawArgs {
+    /// Model file.
+    #[arg(long, default_value_os_t = default_model())]
+    model: PathBuf,
+    /// Coordinates θ1,θ2,… (rad, m); default: home.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    theta: Option<Vec<f64>>,
+    /// Output SVG file.
+    #[arg(long, short, default_value = "vdcgen-out/manipulator.svg")]
+    output: PathBuf,
 }
 
 /// Which engine evaluates.
@@ -85,11 +107,39 @@ impl Failure {
 /// Runs the command.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        Command::Eval(a) => eval::run(a),
-        Command::Generate(a) => generate::generate(a),
-        Command::Check(a) => generate::check(a),
-        Command::Bench(a) => bench::run(a),
+        None => trajectory::run(trajectory::Args::default_run(), true),
+        Some(Command::Eval(a)) => eval::run(a),
+        Some(Command::Generate(a)) => generate::generate(a),
+        Some(Command::Check(a)) => generate::check(a),
+        Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Trajectory(a)) => trajectory::run(a, false),
+        Some(Command::Draw(a)) => draw(a),
     }
+}
+
+fn draw(a: DrawArgs) -> Result<(), Failure> {
+    let model = load(&a.model)?;
+    let theta = a.theta.unwrap_or_else(|| model.home());
+    if theta.len() != model.coordinates.len() {
+        return Err(Failure::usage(format!(
+            "--theta has {} values, expected {}",
+            theta.len(),
+            model.coordinates.len()
+        )));
+    }
+    let zeros = vec![0.0; theta.len()];
+    let mut e = GenericEngine::new(model.clone());
+    e.evaluate(&theta, &zeros, &zeros, &[0.0; 6]).map_err(|err| Failure::Domain(err.to_string()))?;
+    let values: Vec<String> = theta.iter().map(|v| format!("{v:.4}")).collect();
+    let text = vdcgen::draw::svg(&model, &e, &format!("{} at θ = ({})", model.name, values.join(", ")));
+    if let Some(dir) = a.output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Failure::usage(format!("cannot create {}: {e}", dir.display())))?;
+    }
+    std::fs::write(&a.output, text)
+        .map_err(|e| Failure::usage(format!("cannot write {}: {e}", a.output.display())))?;
+    outln!("wrote {}", a.output.display());
+    Ok(())
 }
 
 fn load(path: &Path) -> Result<Model, Failure> {

@@ -166,6 +166,13 @@ pub enum DomainError {
         /// The stroke it would need, m.
         stroke: f64,
     },
+    /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
+    Branch {
+        /// Cylinder index.
+        cylinder: usize,
+        /// Sine of the joint angle.
+        sin: f64,
+    },
     /// The rod of cylinder `cylinder` is aligned with its link.
     Singular {
         /// Cylinder index.
@@ -183,6 +190,13 @@ impl core::fmt::Display for DomainError {
                     f, "cylinder `{}` stroke {:.6} m is outside [0, {}] m",
                     CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), stroke, STROKE_LIMITS
                     .get(cylinder).unwrap_or(& f64::NAN)
+                )
+            }
+            DomainError::Branch { cylinder, sin } => {
+                write!(
+                    f,
+                    "cylinder `{}`: the configuration is on the other assembly branch of its triangle (sin q = {:.3e}, home has the opposite sign)",
+                    CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), sin
                 )
             }
             DomainError::Singular { cylinder, sin } => {
@@ -350,7 +364,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t237 = s_b12 * c_b32;
     let s_tc2 = t237 - t238;
 
-    // Domain: every stroke inside its cylinder, no rod aligned with its link
+    // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-1e-9..=0.5900000009999999).contains(&x_lift) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 0,
@@ -369,6 +383,18 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
             stroke: x3,
         });
     }
+    if s_b11 * -1.0 <= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: 0,
+            sin: s_b11,
+        });
+    }
+    if s_b12 * -1.0 <= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: 1,
+            sin: s_b12,
+        });
+    }
     if s_tc1 > -1e-6 && s_tc1 < 1e-6 {
         return Err(DomainError::Singular {
             cylinder: 0,
@@ -382,7 +408,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
         });
     }
 
-    // Frame b11 (revolute joint on bc1): transform, velocity V and dV dt
+    // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
     let t245 = s_b11 * -3.6442694827814868;
     let t244 = c_b11 * 9.104323340966507;
     let g_b11_x = t244 + t245;
@@ -390,11 +416,11 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t249 = c_b11 * -3.6442694827814868;
     let g_b11_y = t249 - t247;
 
-    // Frame tc1 (fixed on b11): transform, velocity V and dV dt
+    // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = 0.37610632101293 * theta1_dot;
     let vd_tc1_y = 0.37610632101293 * theta1_ddot;
 
-    // Frame b31 (revolute joint on bc1): transform, velocity V and dV dt
+    // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
     let t275 = s_b31 * -3.6442694827814868;
     let t274 = c_b31 * 9.104323340966507;
     let g_b31_x = t274 + t275;
@@ -402,14 +428,14 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t279 = c_b31 * -3.6442694827814868;
     let g_b31_y = t279 - t277;
 
-    // Frame b41 (prismatic joint on b31): transform, velocity V and dV dt
+    // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b41_x = 0.085 + x_lift;
     let v_b41_y = qd_b31 * pos_b41_x;
     let t300 = xd_lift * qd_b31;
     let t299 = qdd_b31 * pos_b41_x;
     let vd_b41_y = t299 + t300;
 
-    // Frame bc2 (fixed on tc1): transform, velocity V and dV dt
+    // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
     let t303 = 0.24302742658156715 * g_b11_y;
     let t302 = 0.9700194172949019 * g_b11_x;
     let g_bc2_x = t302 + t303;
@@ -435,7 +461,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t350 = 0.9700194172949019 * t335;
     let vd_bc2_y = t350 - t348;
 
-    // Frame b12 (revolute joint on bc2): transform, velocity V and dV dt
+    // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
     let t354 = s_b12 * g_bc2_y;
     let t353 = c_b12 * g_bc2_x;
     let g_b12_x = t353 + t354;
@@ -465,13 +491,13 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let vd_b12_y = t395 - t399;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
 
-    // Frame tc2 (fixed on b12): transform, velocity V and dV dt
+    // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
     let t407 = 0.30901132665325 * v_b12_rz;
     let v_tc2_y = v_b12_y + t407;
     let t409 = 0.30901132665325 * vd_b12_rz;
     let vd_tc2_y = vd_b12_y + t409;
 
-    // Frame b32 (revolute joint on bc2): transform, velocity V and dV dt
+    // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
     let t413 = s_b32 * g_bc2_y;
     let t412 = c_b32 * g_bc2_x;
     let g_b32_x = t412 + t413;
@@ -497,7 +523,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let vd_b32_y = t446 - t450;
     let vd_b32_rz = theta1_ddot + qdd_b32;
 
-    // Frame b42 (prismatic joint on b32): transform, velocity V and dV dt
+    // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b42_x = 0.085 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
     let t459 = v_b32_rz * pos_b42_x;
@@ -508,7 +534,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t462 = vd_b32_y + t461;
     let vd_b42_y = t462 + t464;
 
-    // Frame p22 (fixed on tc2): transform, velocity V and dV dt
+    // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
     let t468 = 0.28497614981675 * g_b12_y;
     let t467 = 0.95853460763586 * g_b12_x;
     let g_p22_x = t467 + t468;
@@ -549,7 +575,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
 
-    // Frame b52 (prismatic joint on p22): transform, velocity V and dV dt
+    // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
     let t539 = v_p22_rz * pos_b52_x;
@@ -566,7 +592,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t548 = vd_p22_z - t545;
     let vd_b52_z = t548 - t551;
 
-    // Frame p32 (fixed on b52): transform, velocity V and dV dt
+    // Frame p32 (fixed on b52): transform, velocity V and dV/dt
     let t560 = 1.2 * v_p22_rz;
     let v_p32_y = v_b52_y + t560;
     let t561 = 1.2 * v_p22_ry;
@@ -576,7 +602,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t566 = 1.2 * vd_p22_ry;
     let vd_p32_z = vd_b52_z - t566;
 
-    // Body lift_link_1 on frame b11: net force F , seed eqs. 13-15
+    // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
     let t662 = 0.23805608 * theta1_dot;
     let t663 = theta1_dot * t662;
     let t657 = 0.13201777 * theta1_ddot;
@@ -596,7 +622,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t675 = t673 - t674;
     let fstar_lift_link_1_rz = t675 + t676;
 
-    // Body lift_cylinder on frame b31: net force F , seed eqs. 13-15
+    // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
     let t679 = 0.3578121 * qdd_b31;
     let t684 = g_b31_y + t679;
     let fstar_lift_cylinder_y = 17.36281648 * t684;
@@ -604,7 +630,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t687 = 0.3578121 * fstar_lift_cylinder_y;
     let fstar_lift_cylinder_rz = t687 + t688;
 
-    // Body lift_rod on frame b41: net force F , seed eqs. 13-15
+    // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
     let t697 = 0.55785997 * qd_b31;
     let t698 = qd_b31 * t697;
     let t693 = qd_b31 * v_b41_y;
@@ -620,7 +646,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t705 = 0.55785997 * fstar_lift_rod_y;
     let fstar_lift_rod_rz = t691 + t705;
 
-    // Body lift_link_2 on frame bc2: net force F , seed eqs. 13-15
+    // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
     let t719 = 0.54319901 * theta1_dot;
     let t720 = theta1_dot * t719;
     let t712 = theta1_dot * v_bc2_y;
@@ -645,7 +671,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t732 = t730 - t731;
     let fstar_lift_link_2_rz = t732 + t733;
 
-    // Body tilt_link on frame b12: net force F , seed eqs. 13-15
+    // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
     let t748 = 0.60504569 * v_b12_rz;
     let t749 = v_b12_rz * t748;
     let t741 = v_b12_y * v_b12_rz;
@@ -670,7 +696,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t764 = t762 - t763;
     let fstar_tilt_link_rz = t764 + t767;
 
-    // Body tilt_cylinder on frame b32: net force F , seed eqs. 13-15
+    // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
     let t786 = 0.3578121 * v_b32_rz;
     let t787 = v_b32_rz * t786;
     let t781 = v_b32_y * v_b32_rz;
@@ -688,7 +714,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t794 = 0.3578121 * fstar_tilt_cylinder_y;
     let fstar_tilt_cylinder_rz = t794 + t795;
 
-    // Body tilt_rod on frame b42: net force F , seed eqs. 13-15
+    // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
     let t805 = 0.55785997 * v_b32_rz;
     let t806 = v_b32_rz * t805;
     let t800 = v_b32_rz * v_b42_y;
@@ -705,7 +731,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t813 = 0.55785997 * fstar_tilt_rod_y;
     let fstar_tilt_rod_rz = t798 + t813;
 
-    // Body extension_cylinder on frame p22: net force F , seed eqs. 13-15
+    // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
     let t829 = 0.62192523 * v_p22_rz;
     let t834 = v_p22_rz * t829;
     let t830 = 0.62192523 * v_p22_ry;
@@ -738,7 +764,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t845 = 0.62192523 * fstar_extension_cylinder_y;
     let fstar_extension_cylinder_rz = t845 + t848;
 
-    // Body extension_rod on frame b52: net force F , seed eqs. 13-15
+    // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
     let t859 = v_p22_rz * v_b52_y;
     let t858 = v_p22_ry * v_b52_z;
     let t860 = t858 - t859;
@@ -765,7 +791,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let fstar_extension_rod_ry = t881 + t882;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
-    // Body end_object on frame p32: net force F , seed eqs. 13-15
+    // Body end_object on frame p32: net force F*, seed eqs. 13-15
     let t909 = 0.25466704 * v_p22_rz;
     let t914 = v_p22_rz * t909;
     let t910 = 0.25466704 * v_p22_ry;
@@ -1107,7 +1133,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t237 = s_b12 * c_b32;
     let s_tc2 = t237 - t238;
 
-    // Domain: every stroke inside its cylinder, no rod aligned with its link
+    // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-1e-9..=0.5900000009999999).contains(&x_lift) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 0,
@@ -1126,6 +1152,18 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
             stroke: x3,
         });
     }
+    if s_b11 * -1.0 <= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: 0,
+            sin: s_b11,
+        });
+    }
+    if s_b12 * -1.0 <= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: 1,
+            sin: s_b12,
+        });
+    }
     if s_tc1 > -1e-6 && s_tc1 < 1e-6 {
         return Err(DomainError::Singular {
             cylinder: 0,
@@ -1139,7 +1177,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
         });
     }
 
-    // Frame b11 (revolute joint on bc1): transform, velocity V and dV dt
+    // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
     let t245 = s_b11 * -3.6442694827814868;
     let t244 = c_b11 * 9.104323340966507;
     let g_b11_x = t244 + t245;
@@ -1157,7 +1195,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t262 = 0.9283873453558326 * s_b11;
     let wrot_b11_11 = t255 - t262;
 
-    // Frame tc1 (fixed on b11): transform, velocity V and dV dt
+    // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = 0.37610632101293 * theta1_dot;
     let vd_tc1_y = 0.37610632101293 * theta1_ddot;
     let t267 = 0.37610632101293 * wrot_b11_00;
@@ -1165,7 +1203,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t268 = 0.37610632101293 * wrot_b11_10;
     let wpos_tc1_y = 0.8500000000000304 + t268;
 
-    // Frame b31 (revolute joint on bc1): transform, velocity V and dV dt
+    // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
     let t275 = s_b31 * -3.6442694827814868;
     let t274 = c_b31 * 9.104323340966507;
     let g_b31_x = t274 + t275;
@@ -1183,7 +1221,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t288 = 0.9283873453558326 * s_b31;
     let wrot_b31_11 = t281 - t288;
 
-    // Frame b41 (prismatic joint on b31): transform, velocity V and dV dt
+    // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b41_x = 0.085 + x_lift;
     let v_b41_y = qd_b31 * pos_b41_x;
     let t300 = xd_lift * qd_b31;
@@ -1194,7 +1232,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t295 = wrot_b31_10 * pos_b41_x;
     let wpos_b41_y = -0.085 + t295;
 
-    // Frame bc2 (fixed on tc1): transform, velocity V and dV dt
+    // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
     let t303 = 0.24302742658156715 * g_b11_y;
     let t302 = 0.9700194172949019 * g_b11_x;
     let g_bc2_x = t302 + t303;
@@ -1240,7 +1278,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t313 = t309 + t312;
     let wpos_bc2_y = wpos_tc1_y + t313;
 
-    // Frame b12 (revolute joint on bc2): transform, velocity V and dV dt
+    // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
     let t354 = s_b12 * g_bc2_y;
     let t353 = c_b12 * g_bc2_x;
     let g_b12_x = t353 + t354;
@@ -1286,7 +1324,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t361 = 1.132185817991 * wrot_bc2_10;
     let wpos_b12_y = wpos_bc2_y + t361;
 
-    // Frame tc2 (fixed on b12): transform, velocity V and dV dt
+    // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
     let t407 = 0.30901132665325 * v_b12_rz;
     let v_tc2_y = v_b12_y + t407;
     let t409 = 0.30901132665325 * vd_b12_rz;
@@ -1296,7 +1334,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t404 = 0.30901132665325 * wrot_b12_10;
     let wpos_tc2_y = wpos_b12_y + t404;
 
-    // Frame b32 (revolute joint on bc2): transform, velocity V and dV dt
+    // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
     let t413 = s_b32 * g_bc2_y;
     let t412 = c_b32 * g_bc2_x;
     let g_b32_x = t412 + t413;
@@ -1334,7 +1372,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t431 = c_b32 * wrot_bc2_11;
     let wrot_b32_11 = t431 - t427;
 
-    // Frame b42 (prismatic joint on b32): transform, velocity V and dV dt
+    // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b42_x = 0.085 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
     let t459 = v_b32_rz * pos_b42_x;
@@ -1349,7 +1387,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t456 = wrot_b32_10 * pos_b42_x;
     let wpos_b42_y = wpos_bc2_y + t456;
 
-    // Frame p22 (fixed on tc2): transform, velocity V and dV dt
+    // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
     let t468 = 0.28497614981675 * g_b12_y;
     let t467 = 0.95853460763586 * g_b12_x;
     let g_p22_x = t467 + t468;
@@ -1416,7 +1454,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t481 = t477 + t480;
     let wpos_p22_y = wpos_tc2_y + t481;
 
-    // Frame b52 (prismatic joint on p22): transform, velocity V and dV dt
+    // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
     let t539 = v_p22_rz * pos_b52_x;
@@ -1437,7 +1475,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t536 = wrot_p22_10 * pos_b52_x;
     let wpos_b52_y = wpos_p22_y + t536;
 
-    // Frame p32 (fixed on b52): transform, velocity V and dV dt
+    // Frame p32 (fixed on b52): transform, velocity V and dV/dt
     let t560 = 1.2 * v_p22_rz;
     let v_p32_y = v_b52_y + t560;
     let t561 = 1.2 * v_p22_ry;
@@ -1451,7 +1489,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t557 = 1.2 * wrot_p22_10;
     let wpos_p32_y = wpos_b52_y + t557;
 
-    // Frame d22 (fixed on p32): transform, velocity V and dV dt
+    // Frame d22 (fixed on p32): transform, velocity V and dV/dt
     let t611 = -0.13130517281345 * v_p22_rz;
     let t610 = -0.013385243295654 * v_p22_ry;
     let t612 = t610 - t611;
@@ -1517,7 +1555,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t586 = t581 + t585;
     let wpos_d22_y = wpos_p32_y + t586;
 
-    // Body lift_link_1 on frame b11: net force F , seed eqs. 13-15
+    // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
     let t662 = 0.23805608 * theta1_dot;
     let t663 = theta1_dot * t662;
     let t657 = 0.13201777 * theta1_ddot;
@@ -1537,7 +1575,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t675 = t673 - t674;
     let fstar_lift_link_1_rz = t675 + t676;
 
-    // Body lift_cylinder on frame b31: net force F , seed eqs. 13-15
+    // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
     let t680 = 0.3578121 * qd_b31;
     let t681 = qd_b31 * t680;
     let t683 = g_b31_x - t681;
@@ -1549,7 +1587,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t687 = 0.3578121 * fstar_lift_cylinder_y;
     let fstar_lift_cylinder_rz = t687 + t688;
 
-    // Body lift_rod on frame b41: net force F , seed eqs. 13-15
+    // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
     let t697 = 0.55785997 * qd_b31;
     let t698 = qd_b31 * t697;
     let t693 = qd_b31 * v_b41_y;
@@ -1565,7 +1603,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t705 = 0.55785997 * fstar_lift_rod_y;
     let fstar_lift_rod_rz = t691 + t705;
 
-    // Body lift_link_2 on frame bc2: net force F , seed eqs. 13-15
+    // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
     let t719 = 0.54319901 * theta1_dot;
     let t720 = theta1_dot * t719;
     let t712 = theta1_dot * v_bc2_y;
@@ -1590,7 +1628,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t732 = t730 - t731;
     let fstar_lift_link_2_rz = t732 + t733;
 
-    // Body tilt_link on frame b12: net force F , seed eqs. 13-15
+    // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
     let t748 = 0.60504569 * v_b12_rz;
     let t749 = v_b12_rz * t748;
     let t741 = v_b12_y * v_b12_rz;
@@ -1627,7 +1665,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t764 = t762 - t763;
     let fstar_tilt_link_rz = t764 + t767;
 
-    // Body tilt_cylinder on frame b32: net force F , seed eqs. 13-15
+    // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
     let t786 = 0.3578121 * v_b32_rz;
     let t787 = v_b32_rz * t786;
     let t781 = v_b32_y * v_b32_rz;
@@ -1645,7 +1683,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t794 = 0.3578121 * fstar_tilt_cylinder_y;
     let fstar_tilt_cylinder_rz = t794 + t795;
 
-    // Body tilt_rod on frame b42: net force F , seed eqs. 13-15
+    // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
     let t805 = 0.55785997 * v_b32_rz;
     let t806 = v_b32_rz * t805;
     let t800 = v_b32_rz * v_b42_y;
@@ -1662,7 +1700,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t813 = 0.55785997 * fstar_tilt_rod_y;
     let fstar_tilt_rod_rz = t798 + t813;
 
-    // Body extension_cylinder on frame p22: net force F , seed eqs. 13-15
+    // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
     let t829 = 0.62192523 * v_p22_rz;
     let t834 = v_p22_rz * t829;
     let t830 = 0.62192523 * v_p22_ry;
@@ -1700,7 +1738,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t845 = 0.62192523 * fstar_extension_cylinder_y;
     let fstar_extension_cylinder_rz = t845 + t848;
 
-    // Body extension_rod on frame b52: net force F , seed eqs. 13-15
+    // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
     let t859 = v_p22_rz * v_b52_y;
     let t858 = v_p22_ry * v_b52_z;
     let t860 = t858 - t859;
@@ -1734,7 +1772,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let fstar_extension_rod_ry = t881 + t882;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
-    // Body end_object on frame p32: net force F , seed eqs. 13-15
+    // Body end_object on frame p32: net force F*, seed eqs. 13-15
     let t909 = 0.25466704 * v_p22_rz;
     let t914 = v_p22_rz * t909;
     let t910 = 0.25466704 * v_p22_ry;

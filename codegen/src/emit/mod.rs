@@ -394,6 +394,7 @@ impl Emitter<'_> {
     fn check_nodes(&self) -> Vec<u32> {
         let ws = &self.t.ws;
         let mut v: Vec<u32> = ws.stroke.iter().map(|s| s.pos.0).collect();
+        v.extend(self.t.mech.triangles.iter().map(|t| ws.vars[t.vars[0].0].sin.0));
         v.extend(self.t.mech.triangles.iter().map(|t| ws.vars[t.vars[2].0].sin.0));
         v
     }
@@ -498,7 +499,7 @@ impl Emitter<'_> {
     fn domain_checks(&self, body: &Body<'_>) -> Result<TokenStream, GenerateError> {
         let ws = &self.t.ws;
         let mut out = vec![
-            quote!(__vdcgen_comment!("Domain: every stroke inside its cylinder, no rod aligned with its link");),
+            quote!(__vdcgen_comment!("Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link");),
         ];
         for (c, (cyl, s)) in self.model.cylinders.iter().zip(&ws.stroke).enumerate() {
             let x = body.tok(s.pos.0)?;
@@ -508,6 +509,16 @@ impl Emitter<'_> {
             out.push(quote! {
                 if !(#lo..=#hi).contains(&#x) {
                     return Err(DomainError::StrokeOutOfRange { cylinder: #ci, stroke: #x });
+                }
+            });
+        }
+        for (t, st) in self.t.mech.triangles.iter().zip(&self.model.structures) {
+            let s = body.tok(ws.vars[t.vars[0].0].sin.0)?;
+            let branch = literal(crate::eval::assembly_branch(self.model, &st.revolute))?;
+            let c = Literal::usize_unsuffixed(t.cylinder);
+            out.push(quote! {
+                if #s * #branch <= 0.0 {
+                    return Err(DomainError::Branch { cylinder: #c, sin: #s });
                 }
             });
         }
@@ -723,6 +734,13 @@ impl Emitter<'_> {
                     /// The stroke it would need, m.
                     stroke: f64,
                 },
+                /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
+                Branch {
+                    /// Cylinder index.
+                    cylinder: usize,
+                    /// Sine of the joint angle.
+                    sin: f64,
+                },
                 /// The rod of cylinder `cylinder` is aligned with its link.
                 Singular {
                     /// Cylinder index.
@@ -740,6 +758,10 @@ impl Emitter<'_> {
                             f, "cylinder `{}` stroke {:.6} m is outside [0, {}] m",
                             CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), stroke,
                             STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN)
+                        ),
+                        DomainError::Branch { cylinder, sin } => write!(
+                            f, "cylinder `{}`: the configuration is on the other assembly branch of its triangle (sin q = {:.3e}, home has the opposite sign)",
+                            CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), sin
                         ),
                         DomainError::Singular { cylinder, sin } => write!(
                             f, "cylinder `{}` is singular: its rod is aligned with the link (sin q = {:.2e})",

@@ -33,19 +33,20 @@ pub fn ident(name: &str) -> Option<String> {
 }
 
 /// Text safe inside a `//` comment and a string literal: model names through [`ident`] or a
-/// numbered fallback, plus the emitter's own ASCII prose. Anything else is replaced by `?`.
+/// numbered fallback, plus the emitter's own ASCII prose. Characters outside a small ASCII set
+/// become `?`; `//`, `/*` and `*/` are broken up, so the text can neither end the comment nor
+/// open a block comment.
 pub fn comment_text(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || " _-+.,:;()[]=<>'#".contains(c) {
-                c
-            } else if c == '/' || c == '*' {
-                ' '
-            } else {
-                '?'
-            }
-        })
-        .collect()
+    let mut out: String = text
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || " _-+.,:;()[]=<>'#/*".contains(c) { c } else { '?' })
+        .collect();
+    for (bad, good) in [("//", "/ /"), ("/*", "/ *"), ("*/", "* /")] {
+        while out.contains(bad) {
+            out = out.replace(bad, good);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -70,7 +71,11 @@ mod tests {
 
     #[test]
     fn comment_text_cannot_close_or_break_a_comment() {
-        let t = comment_text("x */ y // z\n\"w\"");
-        assert!(!t.contains("*/") && !t.contains("//") && !t.contains('\n') && !t.contains('"'));
+        for text in ["x */ y // z\n\"w\"", "a///b", "*/*/", "/*/", "\\n\r\u{2028}é"] {
+            let t = comment_text(text);
+            assert!(!t.contains("*/") && !t.contains("//") && !t.contains("/*"), "{t}");
+            assert!(t.chars().all(|c| c.is_ascii() && !c.is_ascii_control() && c != '"' && c != '\\'), "{t}");
+        }
+        assert_eq!(comment_text("V and dV/dt, F*"), "V and dV/dt, F*");
     }
 }

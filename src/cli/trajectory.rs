@@ -1,0 +1,298 @@
+//! `vdcgen trajectory` and the default run: a motion through an engine, to CSV, PNG and SVG.
+
+use super::{default_model, engine, load, EngineKind, Failure};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vdcgen::codegen::model::{CoordinateKind, Model};
+use vdcgen::engine::Engine;
+use vdcgen::trajectory::{self, Sampled, Sine};
+
+/// Arguments of `vdcgen trajectory`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file.
+    #[arg(long, default_value_os_t = default_model())]
+    model: PathBuf,
+    /// Engine (default: generated if it was built from this model, else generic).
+    #[arg(long, value_enum)]
+    engine: Option<EngineKind>,
+    /// Sample rate of sinusoidal motions, Hz.
+    #[arg(long, default_value_t = 1000.0)]
+    rate: f64,
+    /// Duration of sinusoidal motions, s.
+    #[arg(long, default_value_t = 10.0)]
+    duration: f64,
+    /// A sinusoid about home for one coordinate, `name:amplitude:frequency` (rad or m, Hz);
+    /// repeat for several. Without --sine and --input: the model's reference motion.
+    #[arg(long, value_name = "NAME:AMPLITUDE:HZ")]
+    sine: Vec<String>,
+    /// A CSV motion: columns `t` and one per coordinate, optionally `<name>_dot`, `<name>_ddot`.
+    #[arg(long)]
+    input: Option<PathBuf>,
+    /// Samples in the smoothing differentiator's window (CSV input without derivatives).
+    #[arg(long, default_value_t = 11)]
+    smooth: usize,
+    /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    wrench: Option<Vec<f64>>,
+    /// Output CSV file.
+    #[arg(long, short, default_value = "vdcgen-out/forces.csv")]
+    output: PathBuf,
+    /// Output plot (PNG); default: the CSV's path with `.png`.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Write no plot.
+    #[arg(long)]
+    no_plot: bool,
+}
+
+impl Args {
+    /// The arguments of the default run (`vdcgen` alone).
+    pub fn default_run() -> Self {
+        Args {
+            model: default_model(),
+            engine: None,
+            rate: 1000.0,
+            duration: 10.0,
+            sine: Vec::new(),
+            input: None,
+            smooth: 11,
+            wrench: None,
+            output: PathBuf::from("vdcgen-out/forces.csv"),
+            plot: None,
+            no_plot: false,
+        }
+    }
+}
+
+/// The evaluated motion; per-cylinder quantities flattened sample-major (`[i * nc + c]`).
+struct Results {
+    motion: Sampled,
+    cylinders: usize,
+    strokes: Vec<f64>,
+    rates: Vec<f64>,
+    forces: Vec<f64>,
+    base: Vec<[f64; 6]>,
+    seconds: f64,
+}
+
+impl Results {
+    fn row<'a>(&self, v: &'a [f64], i: usize) -> &'a [f64] {
+        &v[i * self.cylinders..(i + 1) * self.cylinders]
+    }
+
+    fn column(&self, v: &[f64], c: usize) -> Vec<f64> {
+        v.iter().skip(c).step_by(self.cylinders).copied().collect()
+    }
+}
+
+fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
+    if let Some(p) = &a.input {
+        let text = std::fs::read_to_string(p)
+            .map_err(|e| Failure::usage(format!("cannot read {}: {e}", p.display())))?;
+        if a.smooth < 3 || a.smooth % 2 == 0 {
+            return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
+        }
+        return trajectory::read_csv(&text, &p.display().to_string(), model, a.smooth)
+            .map_err(Failure::usage);
+    }
+    if !(a.rate > 0.0 && a.rate.is_finite() && a.duration > 0.0 && a.duration.is_finite()) {
+        return Err(Failure::usage("--rate and --duration must be positive"));
+    }
+    let mut sines = trajectory::reference(model);
+    if !a.sine.is_empty() {
+        for s in sines.iter_mut() {
+            s.amplitude = 0.0;
+        }
+        for spec in &a.sine {
+            let parts: Vec<&str> = spec.split(':').collect();
+            let bad = || {
+                Failure::usage(format!("--sine {spec}: expected NAME:AMPLITUDE:HZ, e.g. theta1:0.1745:0.15"))
+            };
+            let [name, amp, freq] = parts[..] else { return Err(bad()) };
+            let k = model.coordinates.iter().position(|c| c.name == name).ok_or_else(|| {
+                let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+                Failure::usage(format!(
+                    "--sine {spec}: no coordinate `{name}` (the model has {})",
+                    names.join(", ")
+                ))
+            })?;
+            let (amplitude, frequency) = (amp.parse().map_err(|_| bad())?, freq.parse().map_err(|_| bad())?);
+            sines[k] = Sine { centre: sines[k].centre, amplitude, frequency };
+        }
+    }
+    Ok(trajectory::sample_sines(&sines, a.rate, a.duration))
+}
+
+fn evaluate(
+    model: &Model,
+    e: &mut dyn Engine,
+    motion: Sampled,
+    wrench: [f64; 6],
+) -> Result<Results, Failure> {
+    let n = motion.time.len();
+    let nc = model.cylinders.len();
+    // Buffers sized up front: the timed loop below allocates nothing.
+    let mut r = Results {
+        cylinders: nc,
+        strokes: Vec::with_capacity(n * nc),
+        rates: Vec::with_capacity(n * nc),
+        forces: Vec::with_capacity(n * nc),
+        base: Vec::with_capacity(n),
+        seconds: 0.0,
+        motion,
+    };
+    let progress = n >= 200_000;
+    let start = Instant::now();
+    for i in 0..n {
+        let m = &r.motion;
+        e.evaluate(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &wrench)
+            .map_err(|err| Failure::Domain(format!("at t = {} s: {err}", m.time[i])))?;
+        r.strokes.extend_from_slice(&e.strokes()[..nc]);
+        r.rates.extend_from_slice(&e.stroke_rates()[..nc]);
+        r.forces.extend_from_slice(&e.actuator_forces()[..nc]);
+        r.base.push(e.base_reaction());
+        if progress && i % (n / 10) == 0 && i > 0 {
+            eprintln!("  {:>3} % ({i} of {n} samples)", 100 * i / n);
+        }
+    }
+    r.seconds = start.elapsed().as_secs_f64();
+    Ok(r)
+}
+
+fn unit(kind: CoordinateKind, order: usize) -> &'static str {
+    match (kind, order) {
+        (CoordinateKind::Angle, 0) => "rad",
+        (CoordinateKind::Angle, 1) => "rad_per_s",
+        (CoordinateKind::Angle, _) => "rad_per_s2",
+        (CoordinateKind::Length, 0) => "m",
+        (CoordinateKind::Length, 1) => "m_per_s",
+        (CoordinateKind::Length, _) => "m_per_s2",
+    }
+}
+
+fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(w, "# vdcgen trajectory: model {}, {} engine, {}", model.name, engine, r.motion.derivatives)?;
+    let mut head = vec!["time_s".to_string()];
+    for (order, suffix) in [(0, ""), (1, "_dot"), (2, "_ddot")] {
+        for c in &model.coordinates {
+            head.push(format!("{}{suffix}_{}", c.name, unit(c.kind, order)));
+        }
+    }
+    for c in &model.cylinders {
+        head.push(format!("stroke_{}_m", c.name));
+    }
+    for c in &model.cylinders {
+        head.push(format!("stroke_rate_{}_m_per_s", c.name));
+    }
+    for c in &model.cylinders {
+        head.push(format!("force_{}_N", c.name));
+    }
+    head.extend(
+        ["base_fx_N", "base_fy_N", "base_fz_N", "base_mx_Nm", "base_my_Nm", "base_mz_Nm"].map(String::from),
+    );
+    writeln!(w, "{}", head.join(","))?;
+    let m = &r.motion;
+    for i in 0..m.time.len() {
+        let row = std::iter::once(m.time[i])
+            .chain(m.theta[i].iter().copied())
+            .chain(m.theta_dot[i].iter().copied())
+            .chain(m.theta_ddot[i].iter().copied())
+            .chain(r.row(&r.strokes, i).iter().copied())
+            .chain(r.row(&r.rates, i).iter().copied())
+            .chain(r.row(&r.forces, i).iter().copied())
+            .chain(r.base[i].iter().copied())
+            .map(|v| format!("{}", if v == 0.0 { 0.0 } else { v }))
+            .collect::<Vec<_>>();
+        writeln!(w, "{}", row.join(","))?;
+    }
+    w.flush()
+}
+
+fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
+    let series: Vec<vdcgen::plot::Series> = model
+        .cylinders
+        .iter()
+        .enumerate()
+        .map(|(k, c)| vdcgen::plot::Series {
+            name: c.name.clone(),
+            force_n: r.column(&r.forces, k),
+            stroke_m: r.column(&r.strokes, k),
+        })
+        .collect();
+    let title = format!("{}: cylinder forces and strokes ({})", model.name, r.motion.derivatives);
+    vdcgen::plot::forces_png(path, &title, &r.motion.time, &series).map_err(Failure::usage)
+}
+
+/// Runs `vdcgen trajectory`; with `draw`, also the SVG of the model at home (the default run).
+pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
+    let model = load(&a.model)?;
+    let w = match &a.wrench {
+        None => [0.0; 6],
+        Some(w) if w.len() == 6 => [w[0], w[1], w[2], w[3], w[4], w[5]],
+        Some(w) => return Err(Failure::usage(format!("--wrench has {} values, expected 6", w.len()))),
+    };
+    let mut e = engine(&model, a.engine)?;
+    let m = motion(&model, &a)?;
+    let r = evaluate(&model, e.as_mut(), m, w)?;
+    write_csv(&a.output, &model, &r, e.name())
+        .map_err(|err| Failure::usage(format!("cannot write {}: {err}", a.output.display())))?;
+    let png = (!a.no_plot).then(|| a.plot.clone().unwrap_or_else(|| a.output.with_extension("png")));
+    if let Some(p) = &png {
+        plot(p, &model, &r)?;
+    }
+    let svg = if draw {
+        let home = model.home();
+        let zeros = vec![0.0; home.len()];
+        e.evaluate(&home, &zeros, &zeros, &[0.0; 6])
+            .map_err(|err| Failure::Domain(format!("at home: {err}")))?;
+        let p = a.output.with_file_name("manipulator.svg");
+        let text = vdcgen::draw::svg(&model, e.as_ref(), &format!("{} at home", model.name));
+        std::fs::write(&p, text)
+            .map_err(|err| Failure::usage(format!("cannot write {}: {err}", p.display())))?;
+        Some(p)
+    } else {
+        None
+    };
+    summary(&model, &r, e.name(), &a.output, png.as_deref(), svg.as_deref());
+    Ok(())
+}
+
+fn summary(model: &Model, r: &Results, engine: &str, csv: &Path, png: Option<&Path>, svg: Option<&Path>) {
+    let n = r.motion.time.len();
+    let span = r.motion.time.last().copied().unwrap_or(0.0) - r.motion.time.first().copied().unwrap_or(0.0);
+    outln!("model `{}`: {} samples over {:.3} s, {} engine", model.name, n, span, engine);
+    outln!("  motion: {}", r.motion.derivatives);
+    outln!(
+        "  evaluation: {:.1} ns per sample (engine call and copying its results), {:.0} samples/s",
+        r.seconds * 1e9 / n as f64,
+        n as f64 / r.seconds.max(1e-12)
+    );
+    outln!("  peak cylinder forces:");
+    for (k, c) in model.cylinders.iter().enumerate() {
+        let f = r.column(&r.forces, k);
+        let (i, peak) =
+            f.iter().copied().enumerate().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())).unwrap_or((0, 0.0));
+        let (lo, hi) = f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        outln!(
+            "    {:<10} {:>9.2} kN at t = {:.3} s   (range {:.2} … {:.2} kN)",
+            c.name,
+            peak / 1e3,
+            r.motion.time[i],
+            lo / 1e3,
+            hi / 1e3
+        );
+    }
+    outln!("  wrote {}", csv.display());
+    if let Some(p) = png {
+        outln!("  wrote {}", p.display());
+    }
+    if let Some(p) = svg {
+        outln!("  wrote {}", p.display());
+    }
+}

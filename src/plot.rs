@@ -1,0 +1,379 @@
+//! PNG figures of the hydraulic cylinders' forces and strokes over time.
+//!
+//! [`forces_png`] lays the figure out as a hydraulics paper does: one row per cylinder, the force
+//! in kN on the left and the stroke in mm on the right, both against time in s, with a title on
+//! top. The text is set in DejaVu Sans, embedded in the binary (the `dejavu` crate) and handed to
+//! plotters' `ab_glyph` renderer, so drawing needs no system font, fontconfig or freetype.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use image::ImageEncoder;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// Width of the figure in pixels.
+const WIDTH: u32 = 1400;
+/// Height of one cylinder's row in pixels.
+const ROW_HEIGHT: u32 = 350;
+/// Height of the band that holds the title, in pixels.
+const TITLE_HEIGHT: u32 = 50;
+/// Most cylinders one figure takes (the pixel buffer grows by 1.5 MB a row).
+pub const MAX_CYLINDERS: usize = 64;
+
+/// The family name the embedded font is registered under; plotters' own defaults use it too.
+const FONT: &str = "sans-serif";
+/// Line colour of the forces (Okabe–Ito blue, distinct for colour-blind readers).
+const FORCE_COLOR: RGBColor = RGBColor(0, 114, 178);
+/// Line colour of the strokes (Okabe–Ito vermillion).
+const STROKE_COLOR: RGBColor = RGBColor(213, 94, 0);
+
+/// One cylinder's time series, sampled at the times passed to [`forces_png`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Series {
+    /// The cylinder's name, shown in the caption of both its panels.
+    pub name: String,
+    /// The force the cylinder exerts, in N (plotted in kN).
+    pub force_n: Vec<f64>,
+    /// The cylinder's stroke, in m (plotted in mm).
+    pub stroke_m: Vec<f64>,
+}
+
+/// Why a figure could not be made; every message names the file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlotError {
+    /// The data cannot be plotted (no samples, mismatched lengths, non-finite values, ...).
+    #[error("cannot plot {}: {reason}", path.display())]
+    InvalidInput {
+        /// The PNG file that was asked for.
+        path: PathBuf,
+        /// What is wrong with the data.
+        reason: String,
+    },
+    /// plotters failed while drawing into the pixel buffer.
+    #[error("cannot draw {}: {message}", path.display())]
+    Draw {
+        /// The PNG file that was asked for.
+        path: PathBuf,
+        /// plotters' description of the failure.
+        message: String,
+    },
+    /// The pixels could not be encoded as PNG.
+    #[error("cannot encode {} as PNG: {message}", path.display())]
+    Encode {
+        /// The PNG file that was asked for.
+        path: PathBuf,
+        /// The encoder's description of the failure.
+        message: String,
+    },
+    /// The PNG file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        /// The PNG file that was asked for.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The size in pixels, `(width, height)`, of the figure [`forces_png`] draws for `n_cylinders`.
+pub fn figure_size(n_cylinders: usize) -> (u32, u32) {
+    let rows = u32::try_from(n_cylinders).unwrap_or(u32::MAX);
+    (WIDTH, TITLE_HEIGHT.saturating_add(ROW_HEIGHT.saturating_mul(rows)))
+}
+
+/// Draws the forces and strokes of `cylinders` against `time` (s) and writes them to `path` as PNG.
+///
+/// The figure is [`figure_size`]`(cylinders.len())` pixels: `title` on top, then one row per
+/// cylinder with two panels, force in kN (left) and stroke in mm (right) against time in s, each
+/// captioned with the cylinder's name, with labelled axes and a light grid.
+///
+/// Every series must have as many samples as `time`, all values must be finite, and there must
+/// be 1 to [`MAX_CYLINDERS`] cylinders; otherwise [`PlotError::InvalidInput`] is returned and no
+/// file is written.
+pub fn forces_png(path: &Path, title: &str, time: &[f64], cylinders: &[Series]) -> Result<(), PlotError> {
+    let invalid = |reason: String| PlotError::InvalidInput { path: path.to_path_buf(), reason };
+    validate(time, cylinders).map_err(invalid)?;
+
+    let (width, height) = figure_size(cylinders.len());
+    let mut pixels = vec![0u8; width as usize * height as usize * 3];
+    draw(&mut pixels, (width, height), title, time, cylinders)
+        .map_err(|message| PlotError::Draw { path: path.to_path_buf(), message })?;
+
+    let mut png = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png)
+        .write_image(&pixels, width, height, image::ColorType::Rgb8)
+        .map_err(|e| PlotError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
+    std::fs::write(path, png).map_err(|source| PlotError::Write { path: path.to_path_buf(), source })
+}
+
+/// Checks that the data can be plotted, or says why not.
+fn validate(time: &[f64], cylinders: &[Series]) -> Result<(), String> {
+    if time.is_empty() {
+        return Err("no time samples".into());
+    }
+    if cylinders.is_empty() {
+        return Err("no cylinders".into());
+    }
+    if cylinders.len() > MAX_CYLINDERS {
+        return Err(format!("{} cylinders, at most {MAX_CYLINDERS} fit in one figure", cylinders.len()));
+    }
+    if let Some(i) = time.iter().position(|t| !t.is_finite()) {
+        return Err(format!("time[{i}] is {}", time[i]));
+    }
+    for c in cylinders {
+        for (what, values) in [("force_n", &c.force_n), ("stroke_m", &c.stroke_m)] {
+            if values.len() != time.len() {
+                return Err(format!(
+                    "cylinder {:?} has {} {what} samples for {} times",
+                    c.name,
+                    values.len(),
+                    time.len()
+                ));
+            }
+            if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+                return Err(format!("cylinder {:?}: {what}[{i}] is {}", c.name, values[i]));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Registers the embedded DejaVu Sans as plotters' sans-serif font, once per process.
+fn register_font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+                .map_err(|_| "the embedded DejaVu Sans font could not be parsed".to_string())
+        })
+        .clone()
+}
+
+/// Draws the whole figure into `pixels` (RGB, row-major, `size.0 × size.1`).
+fn draw(
+    pixels: &mut [u8],
+    size: (u32, u32),
+    title: &str,
+    time: &[f64],
+    cylinders: &[Series],
+) -> Result<(), String> {
+    register_font()?;
+    let root = BitMapBackend::with_buffer(pixels, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (title_band, body) = root.split_vertically(TITLE_HEIGHT);
+    title_band.titled(title, (FONT, 28).into_font().color(&BLACK)).map_err(|e| e.to_string())?;
+
+    let panels = body.split_evenly((cylinders.len(), 2));
+    for (cylinder, row) in cylinders.iter().zip(panels.chunks(2)) {
+        let force_kn: Vec<f64> = cylinder.force_n.iter().map(|f| f / 1e3).collect();
+        let stroke_mm: Vec<f64> = cylinder.stroke_m.iter().map(|x| x * 1e3).collect();
+        let left =
+            Panel { caption: format!("{}: force", cylinder.name), y_desc: "Force [kN]", color: FORCE_COLOR };
+        let right = Panel {
+            caption: format!("{}: stroke", cylinder.name),
+            y_desc: "Stroke [mm]",
+            color: STROKE_COLOR,
+        };
+        left.draw(&row[0], time, &force_kn).map_err(|e| e.to_string())?;
+        right.draw(&row[1], time, &stroke_mm).map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// What differs between the two panels of a row.
+struct Panel {
+    caption: String,
+    y_desc: &'static str,
+    color: RGBColor,
+}
+
+impl Panel {
+    /// Draws `y` against `time` in `area`, with axes, grid and caption.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        time: &[f64],
+        y: &[f64],
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let (t0, t1) = span(time, 0.0);
+        let (y0, y1) = span(y, 0.05);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&self.caption, (FONT, 20))
+            .margin_top(4)
+            .margin_bottom(8)
+            .margin_left(12)
+            .margin_right(24)
+            .x_label_area_size(48)
+            .y_label_area_size(90)
+            .build_cartesian_2d(t0..t1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .bold_line_style(RGBColor(205, 205, 205))
+            .light_line_style(RGBColor(238, 238, 238))
+            .axis_style(BLACK)
+            .max_light_lines(4)
+            .x_labels(10)
+            .y_labels(7)
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .x_desc("Time [s]")
+            .y_desc(self.y_desc)
+            .draw()?;
+        chart.draw_series(LineSeries::new(
+            time.iter().copied().zip(y.iter().copied()),
+            self.color.stroke_width(2),
+        ))?;
+        Ok(())
+    }
+}
+
+/// A tick label as a paper prints it: no trailing zeros ("2", not "2.0") and a true minus sign.
+fn tick(v: &f64) -> String {
+    // Tick values are round numbers up to the float noise of their computation: six decimals keep
+    // them, and cut the noise ("0.30000000000000004" becomes "0.3").
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    match s.strip_prefix('-') {
+        Some("0") => "0".to_string(),
+        Some(magnitude) => format!("\u{2212}{magnitude}"),
+        None => s.to_string(),
+    }
+}
+
+/// The range `values` spans, widened by `pad` of its width on each side; a single value gets a
+/// range around it so that the axis still has ticks.
+fn span(values: &[f64], pad: f64) -> (f64, f64) {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if hi > lo {
+        let d = (hi - lo) * pad;
+        (lo - d, hi + d)
+    } else {
+        let d = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+        (lo - d, lo + d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three cylinders with sinusoidal forces (tens of kN) and strokes (around 0.2 m) over 10 s.
+    fn sinusoids() -> (Vec<f64>, Vec<Series>) {
+        let time: Vec<f64> = (0..=2000).map(|i| f64::from(i) * 0.005).collect();
+        let names = ["lift cylinder", "tilt cylinder", "telescope cylinder"];
+        let cylinders = names
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let k = k as f64;
+                let w = 2.0 * std::f64::consts::PI * (0.2 + 0.15 * k);
+                Series {
+                    name: (*name).to_string(),
+                    force_n: time.iter().map(|t| 15e3 * (k + 1.0) * (w * t).sin() + 5e3 * k).collect(),
+                    stroke_m: time.iter().map(|t| 0.2 + 0.05 * (k + 1.0) * (w * t + k).cos()).collect(),
+                }
+            })
+            .collect();
+        (time, cylinders)
+    }
+
+    /// A path in the temp directory that no other test (or concurrent run) uses.
+    fn scratch(name: &str) -> PathBuf {
+        std::env::temp_dir().join(format!("vdcgen-plot-{}-{name}", std::process::id()))
+    }
+
+    /// How many pixels of `img` inside columns `x0..x1` and rows `y0..y1` have exactly `color`.
+    fn count(img: &image::RgbImage, (x0, x1): (u32, u32), (y0, y1): (u32, u32), color: RGBColor) -> usize {
+        let want = image::Rgb([color.0, color.1, color.2]);
+        (y0..y1)
+            .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            .filter(|&(x, y)| *img.get_pixel(x, y) == want)
+            .count()
+    }
+
+    #[test]
+    fn three_cylinders_make_a_png_with_both_curves_in_every_row() {
+        let (time, cylinders) = sinusoids();
+        let path = scratch("three.png");
+        forces_png(&path, "Cylinder forces and strokes (synthetic)", &time, &cylinders).unwrap();
+        let img = image::open(&path).unwrap().to_rgb8();
+        std::fs::remove_file(&path).unwrap();
+
+        assert_eq!(img.dimensions(), figure_size(3));
+        assert_eq!(img.dimensions(), (1400, 50 + 3 * 350));
+        let white = image::Rgb([255, 255, 255]);
+        let ink = img.pixels().filter(|p| **p != white).count();
+        assert!(ink > 20_000, "only {ink} non-white pixels");
+        for row in 0..3 {
+            let rows = (TITLE_HEIGHT + row * ROW_HEIGHT, TITLE_HEIGHT + (row + 1) * ROW_HEIGHT);
+            let (left, right) = ((0, WIDTH / 2), (WIDTH / 2, WIDTH));
+            assert!(count(&img, left, rows, FORCE_COLOR) > 500, "no force curve in row {row}");
+            assert!(count(&img, right, rows, STROKE_COLOR) > 500, "no stroke curve in row {row}");
+            assert_eq!(count(&img, right, rows, FORCE_COLOR), 0, "force drawn in the stroke panel");
+            assert_eq!(count(&img, left, rows, STROKE_COLOR), 0, "stroke drawn in the force panel");
+        }
+
+        // To look at the figure: VDCGEN_PLOT_OUT=/tmp/forces_test.png cargo test -p vdcgen plot::
+        if let Some(out) = std::env::var_os("VDCGEN_PLOT_OUT") {
+            forces_png(Path::new(&out), "Cylinder forces and strokes (synthetic)", &time, &cylinders)
+                .unwrap();
+        }
+    }
+
+    #[test]
+    fn constant_single_sample_series_still_plot() {
+        let cylinders = [Series { name: "idle".into(), force_n: vec![0.0], stroke_m: vec![0.1] }];
+        let path = scratch("constant.png");
+        forces_png(&path, "constant", &[1.0], &cylinders).unwrap();
+        let img = image::open(&path).unwrap().to_rgb8();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(img.dimensions(), figure_size(1));
+    }
+
+    #[test]
+    fn tick_labels_drop_trailing_zeros_and_use_a_minus_sign() {
+        assert_eq!(tick(&2.0), "2");
+        assert_eq!(tick(&250.0), "250");
+        assert_eq!(tick(&0.30000000000000004), "0.3");
+        assert_eq!(tick(&-12.5), "\u{2212}12.5");
+        assert_eq!(tick(&-1e-12), "0");
+        assert_eq!(tick(&0.0), "0");
+    }
+
+    #[test]
+    fn unwritable_path_is_an_error_naming_the_path() {
+        let (time, cylinders) = sinusoids();
+        let path = scratch("no-such-dir").join("forces.png");
+        let err = forces_png(&path, "t", &time, &cylinders).unwrap_err();
+        assert!(matches!(err, PlotError::Write { .. }), "{err:?}");
+        let message = err.to_string();
+        assert!(message.contains(&path.display().to_string()), "{message}");
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn bad_input_is_an_error_naming_the_path_and_writes_nothing() {
+        let (time, mut cylinders) = sinusoids();
+        cylinders[1].stroke_m.pop();
+        let path = scratch("bad.png");
+        let err = forces_png(&path, "t", &time, &cylinders).unwrap_err();
+        assert!(matches!(err, PlotError::InvalidInput { .. }), "{err:?}");
+        let message = err.to_string();
+        assert!(message.contains(&path.display().to_string()), "{message}");
+        assert!(message.contains("tilt cylinder"), "{message}");
+        assert!(!path.exists());
+
+        cylinders[1].stroke_m.push(f64::NAN);
+        let message = forces_png(&path, "t", &time, &cylinders).unwrap_err().to_string();
+        assert!(message.contains("stroke_m[2000] is NaN"), "{message}");
+        assert!(forces_png(&path, "t", &[], &[]).is_err());
+        assert!(forces_png(&path, "t", &time, &[]).is_err());
+        assert!(!path.exists());
+    }
+}
