@@ -38,6 +38,35 @@ fn bench(c: &mut Criterion) {
     let mut generated = GeneratedEngine::for_model(&model).expect("generated from model.yaml");
     run("generated/evaluate", &mut generated, false);
     run("generated/cylinder_forces", &mut generated, true);
+    // The generated functions called directly (no trait, no input copies), checked and not.
+    let direct: Vec<vdcgen::generated::State> = states
+        .iter()
+        .map(|(t, td, tdd, w)| {
+            let mut s = vdcgen::generated::State { wrench: *w, ..Default::default() };
+            s.theta.copy_from_slice(t);
+            s.theta_dot.copy_from_slice(td);
+            s.theta_ddot.copy_from_slice(tdd);
+            s
+        })
+        .collect();
+    let mut k = 0;
+    let mut next = || {
+        k = (k + 1) % direct.len();
+        &direct[k]
+    };
+    group.bench_function("direct/cylinder_forces", |b| {
+        b.iter(|| black_box(vdcgen::generated::cylinder_forces(black_box(next()))))
+    });
+    group.bench_function("direct/cylinder_forces_unchecked", |b| {
+        b.iter(|| black_box(vdcgen::generated::cylinder_forces_unchecked(black_box(next()))))
+    });
+    let mut out = vdcgen::generated::Solution::ZERO;
+    group.bench_function("direct/evaluate_into", |b| {
+        b.iter(|| black_box(vdcgen::generated::evaluate_into(black_box(next()), &mut out)))
+    });
+    group.bench_function("direct/evaluate_into_unchecked", |b| {
+        b.iter(|| vdcgen::generated::evaluate_into_unchecked(black_box(next()), black_box(&mut out)))
+    });
     group.finish();
 }
 

@@ -14,7 +14,8 @@ fn main() {
     println!("cargo:rerun-if-changed={}", model.display());
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let math = if std::env::var_os("CARGO_FEATURE_STD").is_some() { Math::Std } else { Math::Libm };
-    if let Err(e) = Config::new().math(math).compile(&model, out) {
+    let unchecked = std::env::var_os("CARGO_FEATURE_UNCHECKED").is_some();
+    if let Err(e) = Config::new().math(math).unchecked(unchecked).compile(&model, out) {
         // A build script reports by failing: the message is the model error, file and line.
         eprintln!("{e}");
         std::process::exit(1);

@@ -149,3 +149,25 @@ fn emitted_code_of_the_default_model_matches_its_snapshot() {
     // Generating twice gives the same text (no hash-map order leaks into the output).
     assert_eq!(code, vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code);
 }
+
+/// The unchecked variants compute the same numbers as the checked ones inside the domain.
+#[test]
+fn unchecked_variants_equal_checked_ones_inside_the_domain() {
+    use vdcgen::generated as g;
+    let model = load("model.yaml");
+    let (mut a, mut b) = (g::Solution::ZERO, g::Solution::ZERO);
+    let mut n = 0;
+    for (t, td, tdd, w) in sampling::states(&model, 2000, 9, SPREAD) {
+        let mut s = g::State { wrench: w, ..Default::default() };
+        s.theta.copy_from_slice(&t);
+        s.theta_dot.copy_from_slice(&td);
+        s.theta_ddot.copy_from_slice(&tdd);
+        let Ok(f) = g::cylinder_forces(&s) else { continue };
+        n += 1;
+        assert_eq!(f, g::cylinder_forces_unchecked(&s));
+        g::evaluate_into(&s, &mut a).unwrap();
+        g::evaluate_into_unchecked(&s, &mut b);
+        assert_eq!(a, b);
+    }
+    assert!(n > 1500);
+}

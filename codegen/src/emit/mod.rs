@@ -120,6 +120,7 @@ pub struct Generated {
 pub struct Config {
     math: Math,
     file_name: Option<String>,
+    unchecked: bool,
 }
 
 impl Config {
@@ -131,6 +132,14 @@ impl Config {
     /// Chooses the math library.
     pub fn math(&mut self, math: Math) -> &mut Self {
         self.math = math;
+        self
+    }
+
+    /// Also emit `cylinder_forces_unchecked` and `evaluate_into_unchecked`, without the domain
+    /// checks (about 10 % faster on the default model; outside the domain they return
+    /// meaningless numbers instead of an error).
+    pub fn unchecked(&mut self, yes: bool) -> &mut Self {
+        self.unchecked = yes;
         self
     }
 
@@ -162,10 +171,15 @@ impl Config {
         let plan = plan::plan(model, &t, &names);
         let e = Emitter { model, t: &t, names: &names, plan: &plan, math: self.math };
         let forces_outputs: Vec<u32> = t.ws.actuator.iter().map(|s| s.0).collect();
-        let (forces_body, forces_ops) = e.function(&forces_outputs)?;
+        let (forces_body, forces_ops) = e.function(&forces_outputs, true)?;
         let all = e.all_outputs();
-        let (eval_body, evaluate_ops) = e.function(&all)?;
-        let items = e.items(forces_body, eval_body);
+        let (eval_body, evaluate_ops) = e.function(&all, true)?;
+        let unchecked = if self.unchecked {
+            Some((e.function(&forces_outputs, false)?.0, e.function(&all, false)?.0))
+        } else {
+            None
+        };
+        let items = e.items(forces_body, eval_body, unchecked);
         let file = syn::parse2::<syn::File>(items).map_err(|err| GenerateError::Parse(err.to_string()))?;
         let pretty = prettyplease::unparse(&file);
         Ok(Generated {
@@ -417,14 +431,15 @@ impl Emitter<'_> {
         out
     }
 
-    /// The body of a function computing `outputs` (after the domain checks): statements and
-    /// the tokens of each output, plus the operation count.
+    /// The body of a function computing `outputs` (with the domain checks when `checked`):
+    /// statements and the tokens of each output, plus the operation count.
     fn function(
         &self,
         outputs: &[u32],
+        checked: bool,
     ) -> Result<((TokenStream, Vec<TokenStream>), OpCounts), GenerateError> {
         let graph = &self.t.graph;
-        let checks = self.check_nodes();
+        let checks = if checked { self.check_nodes() } else { Vec::new() };
         let mut needed = vec![false; graph.nodes().len()];
         let mut stack: Vec<u32> = outputs.iter().chain(&checks).copied().collect();
         while let Some(id) = stack.pop() {
@@ -484,7 +499,7 @@ impl Emitter<'_> {
                 let title = sanitize::comment_text(&b.title);
                 body.stmts.insert(start, quote!(__vdcgen_comment!(#title);));
             }
-            if bi + 1 == self.plan.closure_blocks {
+            if checked && bi + 1 == self.plan.closure_blocks {
                 body.stmts.push(self.domain_checks(&body)?);
             }
         }
@@ -547,10 +562,60 @@ impl Emitter<'_> {
         )
     }
 
+    /// `Solution { … }` from the outputs of `evaluate`, in [`Emitter::all_outputs`] order.
+    fn solution(&self, outs: Vec<TokenStream>) -> TokenStream {
+        let (nc, nf) = (self.nc(), self.model.frames.len());
+        let mut it = outs.into_iter();
+        let mut take = |k: usize| (0..k).map(|_| it.next().unwrap_or_default()).collect::<Vec<_>>();
+        let actuator = take(nc);
+        let (mut strokes, mut rates, mut accs) = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..nc {
+            let s = take(3);
+            strokes.push(s[0].clone());
+            rates.push(s[1].clone());
+            accs.push(s[2].clone());
+        }
+        let (mut vel, mut acc, mut force, mut pos, mut rot) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..nf {
+            let v = take(6);
+            vel.push(quote!([#(#v),*]));
+            let a = take(6);
+            acc.push(quote!([#(#a),*]));
+            let f = take(6);
+            force.push(quote!([#(#f),*]));
+            let p = take(3);
+            pos.push(quote!([#(#p),*]));
+            // nalgebra stores column-major: element (r, c) is at c*3 + r.
+            let r = take(9);
+            let rows = (0..3).map(|row| {
+                let (a, b, c) = (&r[row], &r[3 + row], &r[6 + row]);
+                quote!([#a, #b, #c])
+            });
+            rot.push(quote!([#(#rows),*]));
+        }
+        let base = take(6);
+        quote! {
+            Solution {
+                actuator_forces: [#(#actuator),*],
+                strokes: [#(#strokes),*],
+                stroke_rates: [#(#rates),*],
+                stroke_accelerations: [#(#accs),*],
+                velocity: [#(#vel),*],
+                acceleration: [#(#acc),*],
+                force: [#(#force),*],
+                position: [#(#pos),*],
+                rotation: [#(#rot),*],
+                base_reaction: [#(#base),*],
+            }
+        }
+    }
+
     fn items(
         &self,
         forces: (TokenStream, Vec<TokenStream>),
         eval: (TokenStream, Vec<TokenStream>),
+        unchecked: Option<((TokenStream, Vec<TokenStream>), (TokenStream, Vec<TokenStream>))>,
     ) -> TokenStream {
         let m = self.model;
         let (n, nc, nf) = (m.coordinates.len(), self.nc(), m.frames.len());
@@ -580,38 +645,27 @@ impl Emitter<'_> {
 
         let (fbody, fouts) = forces;
         let (ebody, eouts) = eval;
-        let mut it = eouts.into_iter();
-        let mut take = |k: usize| (0..k).map(|_| it.next().unwrap_or_default()).collect::<Vec<_>>();
-        let actuator = take(nc);
-        let mut strokes = Vec::new();
-        let mut rates = Vec::new();
-        let mut accs = Vec::new();
-        for _ in 0..nc {
-            let s = take(3);
-            strokes.push(s[0].clone());
-            rates.push(s[1].clone());
-            accs.push(s[2].clone());
-        }
-        let (mut vel, mut acc, mut force, mut pos, mut rot) =
-            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        for _ in 0..nf {
-            let v = take(6);
-            vel.push(quote!([#(#v),*]));
-            let a = take(6);
-            acc.push(quote!([#(#a),*]));
-            let f = take(6);
-            force.push(quote!([#(#f),*]));
-            let p = take(3);
-            pos.push(quote!([#(#p),*]));
-            // nalgebra stores column-major: element (r, c) is at c*3 + r.
-            let r = take(9);
-            let rows = (0..3).map(|row| {
-                let (a, b, c) = (&r[row], &r[3 + row], &r[6 + row]);
-                quote!([#a, #b, #c])
-            });
-            rot.push(quote!([#(#rows),*]));
-        }
-        let base = take(6);
+        let solution = self.solution(eouts);
+        let unchecked = unchecked.map(|((ubody, uouts), (uebody, ueouts))| {
+            let usolution = self.solution(ueouts);
+            quote! {
+                /// [`cylinder_forces`] without the domain checks: about 10 % faster, for callers that
+                /// keep the state inside the domain themselves. Outside it the numbers are
+                /// meaningless (NaN or wrong), though nothing panics.
+                #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines)]
+                pub fn cylinder_forces_unchecked(state: &State) -> [f64; #nc_l] {
+                    #ubody
+                    [#(#uouts),*]
+                }
+
+                /// [`evaluate_into`] without the domain checks (see [`cylinder_forces_unchecked`]).
+                #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines)]
+                pub fn evaluate_into_unchecked(state: &State, out: &mut Solution) {
+                    #uebody
+                    *out = #usolution;
+                }
+            }
+        });
         let lits = |v: Vec<f64>| {
             let l = v.into_iter().map(|x| literal(x).unwrap_or_default());
             quote!([#(#l),*])
@@ -803,20 +857,11 @@ impl Emitter<'_> {
             pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
                 check_finite(state)?;
                 #ebody
-                *out = Solution {
-                    actuator_forces: [#(#actuator),*],
-                    strokes: [#(#strokes),*],
-                    stroke_rates: [#(#rates),*],
-                    stroke_accelerations: [#(#accs),*],
-                    velocity: [#(#vel),*],
-                    acceleration: [#(#acc),*],
-                    force: [#(#force),*],
-                    position: [#(#pos),*],
-                    rotation: [#(#rot),*],
-                    base_reaction: [#(#base),*],
-                };
+                *out = #solution;
                 Ok(())
             }
+
+            #unchecked
         }
     }
 }
