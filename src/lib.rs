@@ -5,6 +5,7 @@
 //!   generic scalar, the generic evaluator and the code generator (also usable from a build.rs).
 //! - [`engine`]: one [`engine::Engine`] trait over the generic evaluator and the generated code
 //!   of the default model (`vdcgen-generated`).
+#![warn(missing_docs)]
 
 pub mod draw;
 pub mod engine;

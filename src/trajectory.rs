@@ -287,9 +287,10 @@ mod tests {
         let s = Sine { centre: 0.0, amplitude: 1.0, frequency: 0.2 };
         let y: Vec<f64> = t.iter().map(|&t| s.at(t).0).collect();
         let (d1, d2) = smooth_derivatives(&t, &y, 11);
+        // A quadratic fit over ±5 samples has a bias of about y‴·(Σi⁴/Σi²)·h²/6 ≈ 6e-4 here.
         for (i, &t) in t.iter().enumerate().skip(5).take(190) {
             let (_, v, a) = s.at(t);
-            assert!((d1[i] - v).abs() < 1e-4 && (d2[i] - a).abs() < 1e-2, "{i}: {} {v} {} {a}", d1[i], d2[i]);
+            assert!((d1[i] - v).abs() < 1e-3 && (d2[i] - a).abs() < 2e-2, "{i}: {} {v} {} {a}", d1[i], d2[i]);
         }
     }
 }

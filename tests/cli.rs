@@ -138,7 +138,7 @@ fn generate_writes_code_that_matches_the_library() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots/iha_manipulator.rs"),
     )
     .unwrap();
-    assert_eq!(code, snapshot);
+    assert!(code == snapshot, "`vdcgen generate` output differs from tests/snapshots/iha_manipulator.rs");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -12,6 +12,7 @@
 //! let forces = ev.actuator_forces(); // N, lift, tilt, extension
 //! assert_eq!(forces.len(), 3);
 //! ```
+#![warn(missing_docs)]
 
 pub mod emit;
 pub mod eval;

@@ -383,13 +383,13 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
             stroke: x3,
         });
     }
-    if s_b11 * -1.0 <= 0.0 {
+    if s_b11 >= 0.0 {
         return Err(DomainError::Branch {
             cylinder: 0,
             sin: s_b11,
         });
     }
-    if s_b12 * -1.0 <= 0.0 {
+    if s_b12 >= 0.0 {
         return Err(DomainError::Branch {
             cylinder: 1,
             sin: s_b12,
@@ -1152,13 +1152,13 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
             stroke: x3,
         });
     }
-    if s_b11 * -1.0 <= 0.0 {
+    if s_b11 >= 0.0 {
         return Err(DomainError::Branch {
             cylinder: 0,
             sin: s_b11,
         });
     }
-    if s_b12 * -1.0 <= 0.0 {
+    if s_b12 >= 0.0 {
         return Err(DomainError::Branch {
             cylinder: 1,
             sin: s_b12,

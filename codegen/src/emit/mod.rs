@@ -15,7 +15,7 @@ use crate::trace::{self, Traced};
 use plan::{Names, Plan, SPATIAL};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 
 /// Which math library the generated code calls for `sin`, `cos`, `sqrt`, `atan2`.
@@ -229,6 +229,9 @@ fn literal(v: f64) -> Result<TokenStream, GenerateError> {
     Ok(if v < 0.0 { quote!(-#lit) } else { quote!(#lit) })
 }
 
+/// A function's statements and the tokens of its outputs.
+type FnBody = (TokenStream, Vec<TokenStream>);
+
 struct Emitter<'a> {
     model: &'a Model,
     t: &'a Traced,
@@ -413,31 +416,27 @@ impl Emitter<'_> {
         v
     }
 
-    fn input_names(&self) -> Vec<(Ident, TokenStream)> {
+    fn input_names(&self) -> Vec<(String, TokenStream)> {
         let n = self.model.coordinates.len();
         let mut out = Vec::new();
         for (group, suffix) in [("theta", ""), ("theta_dot", "_dot"), ("theta_ddot", "_ddot")] {
             let g = Ident::new(group, Span::call_site());
             for k in 0..n {
-                let name = format_ident!("{}{}", self.names.coordinates[k], suffix);
+                let name = format!("{}{}", self.names.coordinates[k], suffix);
                 let idx = Literal::usize_unsuffixed(k);
                 out.push((name, quote!(state.#g[#idx])));
             }
         }
         for (k, s) in SPATIAL.iter().enumerate() {
             let idx = Literal::usize_unsuffixed(k);
-            out.push((format_ident!("wrench_{}", s), quote!(state.wrench[#idx])));
+            out.push((format!("wrench_{s}"), quote!(state.wrench[#idx])));
         }
         out
     }
 
     /// The body of a function computing `outputs` (with the domain checks when `checked`):
     /// statements and the tokens of each output, plus the operation count.
-    fn function(
-        &self,
-        outputs: &[u32],
-        checked: bool,
-    ) -> Result<((TokenStream, Vec<TokenStream>), OpCounts), GenerateError> {
+    fn function(&self, outputs: &[u32], checked: bool) -> Result<(FnBody, OpCounts), GenerateError> {
         let graph = &self.t.graph;
         let checks = if checked { self.check_nodes() } else { Vec::new() };
         let mut needed = vec![false; graph.nodes().len()];
@@ -463,15 +462,32 @@ impl Emitter<'_> {
             ops: OpCounts { critical_path, ..OpCounts::default() },
             math: self.math,
         };
+        // Every name in the function is unique: the parameters and the generated items it
+        // calls are reserved, inputs and labels are claimed in order (a clash gets a numbered
+        // suffix), and only temporaries look like `t<digits>`.
+        let mut taken: HashSet<String> =
+            ["state", "out", "check_finite", "libm", "core"].into_iter().map(String::from).collect();
+        let is_temp =
+            |s: &str| s.len() > 1 && s.starts_with('t') && s[1..].bytes().all(|b| b.is_ascii_digit());
+        let mut claim = |base: &str| {
+            let mut name = base.to_string();
+            let mut k = 1;
+            while taken.contains(&name) || is_temp(&name) {
+                name = format!("{base}_{k}");
+                k += 1;
+            }
+            taken.insert(name.clone());
+            Ident::new(&name, Span::call_site())
+        };
         // Inputs: a `let` for each one used.
         for (k, (name, src)) in self.input_names().into_iter().enumerate() {
             if let Some(id) = graph.find(Node::Input(k as u32)).filter(|&id| body.needed[id as usize]) {
+                let name = claim(&name);
                 body.stmts.push(quote!(let #name = #src;));
                 body.names.insert(id, name);
             }
         }
         // Labels: first one wins; a label of a literal or input is not a name.
-        let mut taken: Vec<String> = Vec::new();
         for b in &self.plan.blocks {
             for (label, s) in &b.items {
                 let n = graph.nodes()[s.0 as usize];
@@ -479,12 +495,7 @@ impl Emitter<'_> {
                     && !matches!(n, Node::Const(_) | Node::Input(_))
                     && !body.names.contains_key(&s.0)
                 {
-                    let mut l = label.clone();
-                    if taken.contains(&l) {
-                        l = format!("{l}_{}", s.0);
-                    }
-                    taken.push(l.clone());
-                    body.names.insert(s.0, Ident::new(&l, Span::call_site()));
+                    body.names.insert(s.0, claim(label));
                 }
             }
         }
@@ -529,10 +540,15 @@ impl Emitter<'_> {
         }
         for (t, st) in self.t.mech.triangles.iter().zip(&self.model.structures) {
             let s = body.tok(ws.vars[t.vars[0].0].sin.0)?;
-            let branch = literal(crate::eval::assembly_branch(self.model, &st.revolute))?;
             let c = Literal::usize_unsuffixed(t.cylinder);
+            // The same test as the evaluator's `sin·branch <= 0`, written without the product.
+            let wrong_side = if crate::eval::assembly_branch(self.model, &st.revolute) > 0.0 {
+                quote!(#s <= 0.0)
+            } else {
+                quote!(#s >= 0.0)
+            };
             out.push(quote! {
-                if #s * #branch <= 0.0 {
+                if #wrong_side {
                     return Err(DomainError::Branch { cylinder: #c, sin: #s });
                 }
             });
@@ -611,12 +627,7 @@ impl Emitter<'_> {
         }
     }
 
-    fn items(
-        &self,
-        forces: (TokenStream, Vec<TokenStream>),
-        eval: (TokenStream, Vec<TokenStream>),
-        unchecked: Option<((TokenStream, Vec<TokenStream>), (TokenStream, Vec<TokenStream>))>,
-    ) -> TokenStream {
+    fn items(&self, forces: FnBody, eval: FnBody, unchecked: Option<(FnBody, FnBody)>) -> TokenStream {
         let m = self.model;
         let (n, nc, nf) = (m.coordinates.len(), self.nc(), m.frames.len());
         let fp: TokenStream = format!("{:#018x}", m.fingerprint).parse().unwrap_or_default();

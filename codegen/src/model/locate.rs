@@ -57,14 +57,38 @@ impl MarkedEventReceiver for Recorder {
             Event::Scalar(text, ..) => match self.value_path() {
                 None => {
                     if let Some((path, Container::Map { key })) = self.stack.last_mut() {
+                        let path = path.clone();
                         let full = if path.is_empty() { text.clone() } else { format!("{path}.{text}") };
                         *key = Some(text);
                         self.record(&full, mark);
+                        // A block mapping's start event is marked after its first key; the
+                        // mapping starts where that key does.
+                        let key_at = (mark.line(), mark.col() + 1);
+                        if let Some(start) = self.positions.get_mut(&path) {
+                            if key_at < *start {
+                                *start = key_at;
+                            }
+                        }
                     }
                 }
                 Some(p) => {
                     self.record(&p, mark);
                     self.value_done();
+                }
+            },
+            // An alias (`*name`) is a whole value; without this the next key would be taken
+            // for this key's value and every later path in the mapping would shift.
+            Event::Alias(_) => match self.value_path() {
+                Some(p) => {
+                    self.record(&p, mark);
+                    self.value_done();
+                }
+                None => {
+                    // An alias used as a key: its text is unknown here, so the value that
+                    // follows is not recorded.
+                    if let Some((_, Container::Map { key })) = self.stack.last_mut() {
+                        *key = Some(String::from("\u{0}alias"));
+                    }
                 }
             },
             Event::MappingStart(..) | Event::SequenceStart(..) => {
@@ -123,5 +147,16 @@ mod tests {
         assert_eq!(l.find("list[1]"), Some((6, 11)));
         // Missing leaf: falls back to the enclosing field.
         assert_eq!(l.find("bodies[1].com[2]"), Some((5, 5)));
+        // A block mapping starts at its first key.
+        assert_eq!(l.find("bodies[0]"), Some((3, 5)));
+    }
+
+    #[test]
+    fn an_alias_is_one_value() {
+        let text = "a: &m 3\nb: *m\nc: 4\nd: [*m, 5]\n";
+        let l = Locator::new(text);
+        assert_eq!(l.find("b"), Some((2, 4)));
+        assert_eq!(l.find("c"), Some((3, 4)));
+        assert_eq!(l.find("d[1]"), Some((4, 9)));
     }
 }

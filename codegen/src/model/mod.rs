@@ -141,6 +141,9 @@ pub struct Coordinate {
     pub kind: CoordinateKind,
     /// Value at the home configuration.
     pub home: f64,
+    /// The declared allowed range `(min, max)`, when the model file gives one (checked to
+    /// contain home and to keep the stroke inside the cylinder).
+    pub range: Option<(f64, f64)>,
 }
 
 /// A revolute segment: link on a passive joint turned by a cylinder, the triangle
@@ -181,6 +184,52 @@ pub struct RevoluteSegment {
     pub q_tip: VarId,
     /// `xi`, the cylinder stroke.
     pub stroke: VarId,
+}
+
+impl RevoluteSegment {
+    /// The model joint angle `q = offset + sign·θ` at the encoder angle θ.
+    pub fn joint_angle(&self, theta: f64) -> f64 {
+        self.offset + self.sign * theta
+    }
+
+    /// The cylinder's stroke at the encoder angle θ, from the triangle's law of cosines
+    /// (seed eq. 1): `x = √(L² + Lt² + 2 L Lt cos q) − x0`.
+    pub fn stroke_at(&self, theta: f64) -> f64 {
+        let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
+        let d2 = l * l + lt * lt + 2.0 * l * lt * self.joint_angle(theta).cos();
+        d2.max(0.0).sqrt() - self.dead_length
+    }
+
+    /// The encoder angles over which the stroke stays inside `[0, stroke]`, on the assembly
+    /// branch (the sign of `sin q`) and the turn of `q` of the angle `near` (usually home).
+    ///
+    /// Where the triangle cannot reach a stroke end, that end of the range is the flat
+    /// triangle (`q` a multiple of π) instead.
+    pub fn stroke_range(&self, stroke: f64, near: f64) -> (f64, f64) {
+        use std::f64::consts::{PI, TAU};
+        let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
+        let q_near = self.joint_angle(near);
+        let branch = if q_near.sin() < 0.0 { -1.0 } else { 1.0 };
+        // Whole turns between q_near and the principal range [−π, π) that acos works in.
+        let turn = TAU * ((q_near + PI) / TAU).floor();
+        // Law of cosines (seed eq. 1 inverted): cos q = (d² − L² − Lt²)/(2 L Lt).
+        let q_at = |x: f64| {
+            let d = x + self.dead_length;
+            let c = ((d * d - l * l - lt * lt) / (2.0 * l * lt)).clamp(-1.0, 1.0);
+            turn + branch * c.acos()
+        };
+        let (qa, qb) = (q_at(0.0), q_at(stroke));
+        let (ta, tb) = ((qa - self.offset) * self.sign, (qb - self.offset) * self.sign);
+        (ta.min(tb), ta.max(tb))
+    }
+}
+
+/// `a ∩ b` (just `a` without `b`).
+fn intersect(a: (f64, f64), b: Option<(f64, f64)>) -> (f64, f64) {
+    match b {
+        Some((lo, hi)) => (a.0.max(lo), a.1.min(hi)),
+        None => a,
+    }
 }
 
 /// A prismatic segment: telescopic member pushed by a cylinder.
@@ -279,27 +328,20 @@ impl Model {
         out
     }
 
-    /// The range of each coordinate over which every cylinder stays inside its stroke,
-    /// on the assembly branch of the home configuration.
+    /// The range of each coordinate over which every cylinder stays inside its stroke, on the
+    /// assembly branch of the home configuration, intersected with the coordinate's declared
+    /// `range` when the model gives one (loading checks that the declared range lies inside
+    /// the stroke-feasible one, so then it is exactly the declared range).
     pub fn coordinate_ranges(&self) -> Vec<(f64, f64)> {
         let mut out = vec![(0.0, 0.0); self.coordinates.len()];
         for s in &self.structures {
             let r = &s.revolute;
-            let cyl = &self.cylinders[r.cylinder];
-            let (l, lt) = (r.pivot_to_joint, r.joint_to_tip);
-            let home_q = r.offset + r.sign * self.coordinates[r.coordinate].home;
-            let branch = if home_q.sin() < 0.0 { -1.0 } else { 1.0 };
-            // Law of cosines (seed eq. 1 inverted): cos q = (d² − L² − Lt²)/(2 L Lt).
-            let q_at = |stroke: f64| {
-                let d = stroke + r.dead_length;
-                let c = ((d * d - l * l - lt * lt) / (2.0 * l * lt)).clamp(-1.0, 1.0);
-                branch * c.acos()
-            };
-            let (qa, qb) = (q_at(0.0), q_at(cyl.stroke));
-            let (ta, tb) = ((qa - r.offset) * r.sign, (qb - r.offset) * r.sign);
-            out[r.coordinate] = (ta.min(tb), ta.max(tb));
+            let c = &self.coordinates[r.coordinate];
+            let feasible = r.stroke_range(self.cylinders[r.cylinder].stroke, c.home);
+            out[r.coordinate] = intersect(feasible, c.range);
             if let Some(p) = &s.prismatic {
-                out[p.coordinate] = (0.0, self.cylinders[p.cylinder].stroke);
+                let c = &self.coordinates[p.coordinate];
+                out[p.coordinate] = intersect((0.0, self.cylinders[p.cylinder].stroke), c.range);
             }
         }
         out

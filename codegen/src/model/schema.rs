@@ -1,16 +1,28 @@
 //! The model file as written: the serde mirror of `model.yaml`.
 //!
-//! Nothing here is checked beyond its YAML shape; [`super::resolve`] turns it into a
+//! Nothing here is checked beyond its YAML shape; the resolver (`resolve.rs`) turns it into a
 //! [`super::Model`], evaluating expressions and checking references. Every struct rejects
 //! unknown fields so that a misspelt key is an error, not a silently ignored value.
 //! Fields added later (new segment kinds, options) must be optional, so existing files keep
 //! working.
+//!
+//! Names of frames, bodies, cylinders, coordinates and structures become identifiers of
+//! generated code: each must be accepted by [`crate::emit::sanitize::ident`] (an ASCII letter,
+//! then ASCII letters, digits and `_`, not a Rust keyword) and be unique within its kind ignoring
+//! ASCII case. The model's `name` appears in string literals and comments: at most 80
+//! characters, no control characters, quotes or backslashes.
 
-use serde::Deserialize;
+use serde::de::value::{MapAccessDeserializer, SeqAccessDeserializer};
+use serde::de::{MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+use std::fmt;
 
 /// A scalar as written: a YAML number or an expression string such as `"atan2(374.261, 935)"`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(untagged)]
+///
+/// Deserialized by hand rather than as an untagged enum, so that a wrong value (a list, a
+/// boolean) is reported at its own field and line instead of as "data did not match any
+/// variant" at the enclosing mapping.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Num {
     /// A plain YAML number.
     Value(f64),
@@ -21,14 +33,60 @@ pub enum Num {
 /// A 3-vector of scalars, `[x, y, z]`.
 pub type Vec3 = [Num; 3];
 
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Num;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an expression such as `45 * deg`")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Num, E> {
+                Ok(Num::Value(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Num, E> {
+                Ok(Num::Value(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Num, E> {
+                Ok(Num::Value(v as f64))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Num, E> {
+                Ok(Num::Expr(v.to_string()))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 /// A rotation: a 3×3 matrix given by rows, or one elementary rotation about an axis.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(untagged)]
+///
+/// Deserialized by hand (a list is a matrix, a mapping an axis rotation) so that errors inside
+/// either keep their field path and line.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Rotation {
     /// Rows of the rotation matrix parent→child (columns are the child's axes in the parent).
     Matrix([Vec3; 3]),
     /// One elementary rotation, e.g. `{ z: alpha1 }`.
     Axis(AxisRotation),
+}
+
+impl<'de> Deserialize<'de> for Rotation {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Rotation;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a rotation: `{ z: angle }` (or x or y), or a 3×3 matrix given by rows")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Rotation, A::Error> {
+                <[Vec3; 3]>::deserialize(SeqAccessDeserializer::new(seq)).map(Rotation::Matrix)
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Rotation, A::Error> {
+                AxisRotation::deserialize(MapAccessDeserializer::new(map)).map(Rotation::Axis)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// An elementary rotation about one coordinate axis of the parent frame, in radians.
@@ -174,6 +232,10 @@ pub struct Revolute {
     pub joint_angle: JointAngle,
     /// θ at the home configuration, rad.
     pub home: Num,
+    /// Optional allowed range `[min, max]` of θ, rad: must contain home, and keep the stroke
+    /// inside the cylinder on one assembly branch over all of it.
+    #[serde(default)]
+    pub range: Option<[Num; 2]>,
     /// Cylinder pivot to link joint, m (`Li`, along x of the base frame).
     pub pivot_to_joint: Num,
     /// Link joint to rod-tip pivot, m (`Li1`, along x of the joint frame).
@@ -219,6 +281,10 @@ pub struct Prismatic {
     pub coordinate: String,
     /// Stroke at the home configuration, m.
     pub home: Num,
+    /// Optional allowed range `[min, max]` of the stroke, m: inside `[0, stroke]`, containing
+    /// home.
+    #[serde(default)]
+    pub range: Option<[Num; 2]>,
     /// Name of the cylinder in `cylinders`.
     pub cylinder: String,
     /// Cylinder frame to rod frame at zero stroke, m.

@@ -1,0 +1,2 @@
+# Broken: nothing but comments.
+# The model file is empty.

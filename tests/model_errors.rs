@@ -1,0 +1,383 @@
+//! The broken-model corpus (`tests/broken/`, see its README): every mistake in a model file is
+//! refused with the file, line, field path and a message saying what is wrong, and a file with
+//! several independent mistakes reports all of them in one run. The project's own models must
+//! keep loading.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use vdcgen_codegen::model::{Model, ModelError};
+
+/// `(file, fragment, line, field)`: loading `tests/broken/<file>` fails with an error whose
+/// message contains `fragment`, located at `line`, naming `field` (`""`: no field, as for YAML
+/// syntax errors). A file listed `n` times must give exactly `n` errors, one per row.
+const CASES: &[(&str, &str, usize, &str)] = &[
+    // YAML syntax and shape (serde_yaml's errors, necessarily alone).
+    ("syntax_unclosed_list.yaml", "YAML syntax error: did not find expected ',' or ']'", 11, ""),
+    ("syntax_tab_indent.yaml", "YAML syntax error: found a tab character that violates indentation", 13, ""),
+    ("duplicate_key.yaml", "`mass` is given twice in the same mapping", 61, "bodies[1].mass"),
+    ("unknown_field.yaml", "unknown field `strok`", 20, "cylinders[0].strok"),
+    ("missing_field.yaml", "missing field `home`", 31, "structures[0].revolute.home"),
+    ("wrong_type.yaml", "wrong type: found sequence", 60, "bodies[1].mass"),
+    ("wrong_length.yaml", "wrong number of elements: found 2", 61, "bodies[1].com"),
+    ("empty_file.yaml", "the model file is empty", 1, ""),
+    // Expressions and constants.
+    (
+        "bad_expression.yaml",
+        "unexpected end of input at character 6 of `1.6 +`",
+        33,
+        "structures[0].revolute.home",
+    ),
+    ("undefined_constant.yaml", "undefined constant `L2`", 35, "structures[0].revolute.pivot_to_joint"),
+    ("constant_cycle.yaml", "constant `L` is defined through itself: L → Lt → L", 6, "constants.L"),
+    ("constant_cycle.yaml", "constant `Lt` is defined through itself: Lt → L → Lt", 7, "constants.Lt"),
+    ("not_finite.yaml", "value is NaN", 65, "bodies[2].mass"),
+    // Impossible numbers.
+    ("negative_mass.yaml", "mass must be positive, found -40", 60, "bodies[1].mass"),
+    ("zero_length.yaml", "length must be positive, found 0", 36, "structures[0].revolute.joint_to_tip"),
+    ("negative_stroke.yaml", "stroke must be positive, found -1", 26, "cylinders[1].stroke"),
+    ("zero_bore.yaml", "bore must be positive, found 0", 24, "cylinders[1].bore"),
+    (
+        "rod_not_below_bore.yaml",
+        "rod diameter 0.08 m is not smaller than the bore 0.08 m",
+        19,
+        "cylinders[0].rod",
+    ),
+    ("dead_length_negative.yaml", "dead length must be positive, found -0.5", 21, "cylinders[0].dead_length"),
+    (
+        "dead_length_missing.yaml",
+        "drives a revolute segment but has no dead length",
+        17,
+        "cylinders[0].dead_length",
+    ),
+    ("rod_offset_outside.yaml", "rod offset 0.6 m is not inside [0, 0.5) m", 22, "cylinders[0].rod_offset"),
+    (
+        "dead_length_on_prismatic.yaml",
+        "cylinder `extension` drives a prismatic segment, which has no triangle",
+        27,
+        "cylinders[1].dead_length",
+    ),
+    ("sign_invalid.yaml", "sign is 2", 32, "structures[0].revolute.joint_angle.sign"),
+    (
+        "return_pressure.yaml",
+        "return pressure 20000000 Pa is not inside [0, supply pressure",
+        73,
+        "hydraulics.return_pressure",
+    ),
+    ("alias_lines.yaml", "rod diameter 0.08 m is not smaller than the bore 0.08 m", 19, "cylinders[0].rod"),
+    ("alias_lines.yaml", "stroke must be positive, found -0.4", 20, "cylinders[0].stroke"),
+    // Inertia tensors and rotations.
+    (
+        "inertia_asymmetric.yaml",
+        "inertia tensor is not symmetric: row 0 column 1 is 0.1, row 1 column 0 is 0",
+        62,
+        "bodies[1].inertia[1][0]",
+    ),
+    ("inertia_not_positive.yaml", "inertia tensor is not positive definite", 57, "bodies[0].inertia"),
+    (
+        "inertia_triangle.yaml",
+        "violate the triangle inequality: 3.000000 > 0.100000 + 0.100000",
+        62,
+        "bodies[1].inertia",
+    ),
+    ("rotation_not_orthonormal.yaml", "rotation matrix is not orthonormal", 51, "frames[0].rotation"),
+    (
+        "rotation_reflection.yaml",
+        "rotation matrix has determinant -1.000000: a reflection",
+        51,
+        "frames[0].rotation",
+    ),
+    (
+        "rotation_two_axes.yaml",
+        "an axis rotation names exactly one axis, this one names 2",
+        14,
+        "base.rotation",
+    ),
+    // Frame references.
+    (
+        "undefined_parent.yaml",
+        "frame `D1` is fixed to frame `B5`, which is not declared",
+        49,
+        "frames[0].parent",
+    ),
+    ("duplicate_frame.yaml", "frame `B31` is declared twice (first at line 38", 48, "frames[0].name"),
+    ("frame_case_collision.yaml", "frame `b11` collides with frame `B11`", 48, "frames[0].name"),
+    ("frame_cycle.yaml", "frames form a cycle of parents: `E1` → `E2` → `E1`", 52, "frames[1].parent"),
+    (
+        "unknown_body_frame.yaml",
+        "body `boom` is attached to frame `B1`, which is not declared",
+        59,
+        "bodies[1].frame",
+    ),
+    (
+        "unknown_end_effector.yaml",
+        "the end effector is frame `D2`, which is not declared",
+        69,
+        "end_effector",
+    ),
+    (
+        "unknown_structure_base.yaml",
+        "structure `boom` is mounted on frame `Bc2`, which is not declared",
+        38,
+        "structures[0].revolute.frames.base",
+    ),
+    (
+        "structure_on_own_frame.yaml",
+        "structure `boom` is mounted on frame `B11`, one of the frames it creates",
+        38,
+        "structures[0].revolute.frames.base",
+    ),
+    ("world_frame_name.yaml", "`World` is the name of the world frame", 48, "frames[0].name"),
+    // Names that generated code could not use.
+    (
+        "bad_frame_name.yaml",
+        "frame name `D 1` is not usable as an identifier: it contains ` `",
+        48,
+        "frames[0].name",
+    ),
+    (
+        "keyword_body_name.yaml",
+        "body name `struct` is not usable as an identifier: it is a Rust keyword",
+        58,
+        "bodies[1].name",
+    ),
+    (
+        "bad_cylinder_name.yaml",
+        "cylinder name `2lift` is not usable as an identifier: it starts with `2`",
+        17,
+        "cylinders[0].name",
+    ),
+    (
+        "duplicate_coordinate.yaml",
+        "coordinate `Theta1` collides with coordinate `theta1`",
+        40,
+        "structures[0].prismatic.coordinate",
+    ),
+    ("duplicate_body.yaml", "body `boom` is declared twice (first at line 58", 63, "bodies[2].name"),
+    ("bad_model_name.yaml", "the model name contains `\"`", 3, "name"),
+    ("long_model_name.yaml", "the model name is 90 characters long", 3, "name"),
+    // Cylinders and segments.
+    ("unknown_cylinder.yaml", "no cylinder named `lfit`", 37, "structures[0].revolute.cylinder"),
+    ("unused_cylinder.yaml", "cylinder `spare` drives no segment", 27, "cylinders[2].name"),
+    (
+        "cylinder_twice.yaml",
+        "cylinder `lift` already drives the segment at line 37",
+        43,
+        "structures[0].prismatic.cylinder",
+    ),
+    ("cylinder_twice.yaml", "cylinder `extension` drives no segment", 23, "cylinders[1].name"),
+    // Triangle geometry, home and ranges.
+    (
+        "triangle_cannot_close.yaml",
+        "the triangle of cylinder `lift` cannot close anywhere in its stroke",
+        37,
+        "structures[0].revolute.cylinder",
+    ),
+    (
+        "home_outside_stroke.yaml",
+        "cylinder `lift` would be at stroke -0.1320 m, outside its stroke [0, 0.4] m",
+        33,
+        "structures[0].revolute.home",
+    ),
+    ("home_flat_triangle.yaml", "the triangle of cylinder `lift` is flat", 33, "structures[0].revolute.home"),
+    ("range_empty.yaml", "range [2, 1] rad is empty", 34, "structures[0].revolute.range"),
+    (
+        "range_excludes_home.yaml",
+        "home θ = 1.6000 rad (91.67°) is outside the declared range [1.7000, 2.0000] rad",
+        34,
+        "structures[0].revolute.range",
+    ),
+    (
+        "range_outside_stroke.yaml",
+        "at the range's minimum θ = 0.8000 rad (45.84°) cylinder `lift` would be at stroke 0.4243 m",
+        34,
+        "structures[0].revolute.range[0]",
+    ),
+    ("range_crosses_flat.yaml", "goes flat and changes assembly branch", 34, "structures[0].revolute.range"),
+    (
+        "prismatic_home_outside.yaml",
+        "home stroke 1.5 m is outside the stroke of cylinder `extension`, [0, 1] m",
+        41,
+        "structures[0].prismatic.home",
+    ),
+    (
+        "prismatic_range_outside.yaml",
+        "range end 1.2 m is outside the stroke of cylinder `extension`, [0, 1] m",
+        42,
+        "structures[0].prismatic.range[1]",
+    ),
+    // Reference motion.
+    ("reference_amplitude.yaml", "leaving its declared range", 80, "reference_motion[0].amplitude"),
+    (
+        "reference_amplitude_stroke.yaml",
+        "leaving the range where every stroke stays inside its cylinder, [0.9221, 2.1682] rad",
+        79,
+        "reference_motion[0].amplitude",
+    ),
+    (
+        "reference_negative_frequency.yaml",
+        "frequency is negative, -0.1 Hz",
+        81,
+        "reference_motion[1].frequency",
+    ),
+    ("reference_unknown_coordinate.yaml", "no coordinate named `x3`", 81, "reference_motion[1].coordinate"),
+    (
+        "reference_twice.yaml",
+        "coordinate `theta1` already has a reference motion",
+        81,
+        "reference_motion[1].coordinate",
+    ),
+    // Independent mistakes, all reported in one run.
+    ("many_errors.yaml", "rod diameter 0.09 m is not smaller than the bore 0.08 m", 19, "cylinders[0].rod"),
+    ("many_errors.yaml", "mass must be positive, found 0", 55, "bodies[0].mass"),
+    (
+        "many_errors.yaml",
+        "body `telescope` is attached to frame `B99`, which is not declared",
+        64,
+        "bodies[2].frame",
+    ),
+    ("many_errors.yaml", "frequency is negative, -0.2 Hz", 80, "reference_motion[0].frequency"),
+];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn broken(file: &str) -> PathBuf {
+    root().join("tests/broken").join(file)
+}
+
+/// The `.yaml` files of a directory, sorted.
+fn yaml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display()))
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Whether `e` is the error a row describes.
+fn matches(e: &ModelError, file: &str, fragment: &str, line: usize, field: &str) -> bool {
+    let text = e.to_string();
+    text.contains(&format!("{file}:{line}:"))
+        && text.contains(fragment)
+        && (field.is_empty()
+            || text.contains(&format!("= field: {field}\n"))
+            || text.ends_with(&format!("= field: {field}")))
+        && (!field.is_empty() || e.path.is_empty())
+}
+
+#[test]
+fn every_broken_model_is_refused_with_all_its_errors_located() {
+    let files: BTreeSet<&str> = CASES.iter().map(|c| c.0).collect();
+    let mut failures = Vec::new();
+    for file in &files {
+        let rows: Vec<_> = CASES.iter().filter(|c| c.0 == *file).collect();
+        let errors = match Model::from_path(broken(file)) {
+            Ok(_) => {
+                failures.push(format!("{file}: loaded without error"));
+                continue;
+            }
+            Err(e) => e,
+        };
+        let all = errors.to_string();
+        if errors.0.len() != rows.len() {
+            failures.push(format!("{file}: {} errors, expected {}:\n{all}", errors.0.len(), rows.len()));
+        }
+        // Every row matched by its own error.
+        let mut used = vec![false; errors.0.len()];
+        for (_, fragment, line, field) in rows {
+            match errors
+                .0
+                .iter()
+                .enumerate()
+                .position(|(i, e)| !used[i] && matches(e, file, fragment, *line, field))
+            {
+                Some(i) => used[i] = true,
+                None => failures.push(format!(
+                    "{file}: no error with `{fragment}` at line {line}, field `{field}`; got:\n{all}"
+                )),
+            }
+        }
+        if errors.0.len() > 1 && !all.contains(&format!("error: the model has {} errors", errors.0.len())) {
+            failures.push(format!("{file}: the summary line is missing:\n{all}"));
+        }
+    }
+    assert!(failures.is_empty(), "{} problems:\n\n{}", failures.len(), failures.join("\n\n"));
+}
+
+#[test]
+fn the_corpus_and_the_table_list_the_same_files() {
+    let on_disk: BTreeSet<String> = yaml_files(&root().join("tests/broken"))
+        .iter()
+        .map(|p| p.file_name().and_then(|n| n.to_str()).unwrap_or_default().to_string())
+        .filter(|n| n != "valid_baseline.yaml")
+        .collect();
+    let listed: BTreeSet<String> = CASES.iter().map(|c| c.0.to_string()).collect();
+    assert_eq!(on_disk, listed, "tests/broken/*.yaml and CASES differ");
+    assert!(on_disk.len() >= 30, "the corpus has only {} broken models", on_disk.len());
+}
+
+#[test]
+fn broken_models_are_small_described_copies_of_the_baseline() {
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let base_lines: BTreeSet<&str> = baseline.lines().skip(2).collect();
+    for (file, ..) in CASES {
+        let text = std::fs::read_to_string(broken(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(text.starts_with("# Broken: "), "{file} does not start with a `# Broken:` description");
+        assert!(text.lines().count() <= 100, "{file} is not small");
+        if text.lines().count() > 2 {
+            let lines: BTreeSet<&str> = text.lines().skip(2).collect();
+            let changed = lines.symmetric_difference(&base_lines).count();
+            assert!((1..=10).contains(&changed), "{file}: {changed} lines differ from the baseline");
+        }
+    }
+}
+
+#[test]
+fn a_file_with_independent_mistakes_reports_every_one() {
+    let errors = Model::from_path(broken("many_errors.yaml")).expect_err("many_errors.yaml must not load");
+    assert!(errors.0.len() >= 3, "only {} errors:\n{errors}", errors.0.len());
+    let lines: BTreeSet<Option<usize>> = errors.0.iter().map(|e| e.line).collect();
+    assert_eq!(lines.len(), errors.0.len(), "errors on distinct lines:\n{errors}");
+    // In file order.
+    let ordered: Vec<Option<usize>> = errors.0.iter().map(|e| e.line).collect();
+    assert!(ordered.windows(2).all(|w| w[0] <= w[1]), "errors not in file order:\n{errors}");
+}
+
+#[test]
+fn the_baseline_loads_and_its_declared_ranges_bound_the_coordinates() {
+    let model = Model::from_path(broken("valid_baseline.yaml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        model.coordinates.iter().map(|c| c.range).collect::<Vec<_>>(),
+        [Some((1.0, 2.0)), Some((0.1, 0.9))]
+    );
+    assert_eq!(model.coordinate_ranges(), [(1.0, 2.0), (0.1, 0.9)]);
+    // Without the declared ranges: the stroke-feasible ones.
+    let text = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let open: String =
+        text.lines().filter(|l| !l.trim_start().starts_with("range:")).map(|l| format!("{l}\n")).collect();
+    let model = Model::from_str_named(&open, "open.yaml").unwrap_or_else(|e| panic!("{e}"));
+    let r = model.coordinate_ranges();
+    assert!(model.coordinates.iter().all(|c| c.range.is_none()));
+    assert!((r[0].0 - 0.922_076_648).abs() < 1e-6 && (r[0].1 - 2.168_202_743).abs() < 1e-6, "{r:?}");
+    assert_eq!(r[1], (0.0, 1.0));
+    // The ends of the feasible range put the cylinder at its stroke ends.
+    let s = &model.structures[0].revolute;
+    let ends = [s.stroke_at(r[0].0), s.stroke_at(r[0].1)];
+    assert!((ends[0] - 0.4).abs() < 1e-9 && ends[1].abs() < 1e-9, "{ends:?}");
+}
+
+#[test]
+fn the_projects_models_stay_valid() {
+    let mut files = vec![root().join("model.yaml")];
+    let tests = yaml_files(&root().join("tests/models"));
+    assert!(!tests.is_empty(), "no test models found");
+    files.extend(tests);
+    for f in files {
+        if let Err(e) = Model::from_path(&f) {
+            panic!("{} must load:\n{e}", f.display());
+        }
+    }
+}
