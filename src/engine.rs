@@ -2,6 +2,23 @@
 //! model at run time) and the generated code (compiled for one model).
 //!
 //! Callers and tests hold a `dyn Engine` and switch with `--engine`.
+//!
+//! ```
+//! use vdcgen::codegen::model::Model;
+//! use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
+//!
+//! let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap();
+//! let mut engines: Vec<Box<dyn Engine>> = vec![
+//!     Box::new(GenericEngine::new(model.clone())),
+//!     Box::new(GeneratedEngine::for_model(&model).unwrap()),
+//! ];
+//! let (theta, rates) = (model.home(), [0.1, -0.2, 0.05]);
+//! for e in &mut engines {
+//!     e.evaluate(&theta, &rates, &[0.0; 3], &[0.0; 6]).unwrap();
+//! }
+//! // Same recursion, same libm: the two engines agree to the bit.
+//! assert_eq!(engines[0].actuator_forces(), engines[1].actuator_forces());
+//! ```
 
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;

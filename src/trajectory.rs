@@ -22,6 +22,13 @@ pub struct Sine {
 
 impl Sine {
     /// Value, rate and acceleration at `t`.
+    ///
+    /// ```
+    /// let s = vdcgen::trajectory::Sine { centre: 0.5, amplitude: 0.1, frequency: 0.2 };
+    /// let (x, v, a) = s.at(0.0);
+    /// assert_eq!((x, a), (0.5, 0.0));
+    /// assert!((v - 0.1 * std::f64::consts::TAU * 0.2).abs() < 1e-15);
+    /// ```
     pub fn at(&self, t: f64) -> (f64, f64, f64) {
         let w = TAU * self.frequency;
         let (s, c) = (w * t).sin_cos();

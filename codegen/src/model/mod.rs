@@ -297,6 +297,16 @@ impl Model {
     }
 
     /// Resolves model text; `file` names it in error messages.
+    ///
+    /// Every problem found is reported, with line, column, field and what was expected:
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+    /// let broken = text.replace("mass: 25.52660174", "mass: -25.52660174");
+    /// let err = vdcgen_codegen::model::Model::from_str_named(&broken, "model.yaml").unwrap_err();
+    /// let msg = err.to_string();
+    /// assert!(msg.contains("mass must be positive") && msg.contains("model.yaml:"), "{msg}");
+    /// ```
     pub fn from_str_named(text: &str, file: &str) -> Result<Model, ModelErrors> {
         resolve::resolve(text, file)
     }
