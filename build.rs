@@ -1,6 +1,9 @@
 //! Generates the code of every test model in `tests/models/` into `$OUT_DIR/test_models.rs`,
 //! so the test build compiles the generated code of several topologies (one module per model,
 //! with an [`Engine`](vdcgen::engine::Engine) for each). Normal builds never include it.
+//!
+//! It also generates two variants of the default model with runtime inertial parameters (the
+//! payload's, and every body's), to test and measure them against the fully folded code.
 
 use std::fmt::Write;
 use std::path::Path;
@@ -34,6 +37,37 @@ fn main() {
         let rel = Path::new("tests/models").join(path.file_name().unwrap_or_default());
         let _ = writeln!(table, "    (\"{}\", || Box::new({engine}::new())),", rel.display());
     }
+    // Runtime-parameter variants of the default model: model.yaml plus one more section.
+    println!("cargo:rerun-if-changed=model.yaml");
+    let base = std::fs::read_to_string("model.yaml").expect("model.yaml is readable");
+    let mut variants = String::new();
+    for (module, extra) in [
+        ("iha_runtime_payload", "runtime_parameters:\n  bodies: [end_object]\n"),
+        ("iha_runtime_all_bodies", "runtime_parameters:\n  all_bodies: true\n"),
+    ] {
+        let text = format!("{base}\n{extra}");
+        let model = vdcgen_codegen::model::Model::from_str_named(&text, module)
+            .unwrap_or_else(|e| panic!("cannot resolve the {module} variant of model.yaml:\n{e}"));
+        let code = vdcgen_codegen::emit::Config::new()
+            .generate(&model)
+            .unwrap_or_else(|e| panic!("cannot generate {module}:\n{e}"))
+            .code;
+        std::fs::write(Path::new(&out).join(format!("{module}.rs")), code).expect("OUT_DIR is writable");
+        let engine = format!("{}Engine", module.split('_').map(capitalize).collect::<String>());
+        let _ = writeln!(
+            index,
+            "#[allow(dead_code)]\npub mod {module} {{ include!(concat!(env!(\"OUT_DIR\"), \"/{module}.rs\")); }}\n\
+             vdcgen::generated_engine!({engine}, {module});"
+        );
+        let _ = writeln!(variants, "    ({extra:?}, || Box::new({engine}::new())),");
+    }
+    let _ = writeln!(
+        index,
+        "/// Variants of model.yaml with runtime parameters: the text appended to model.yaml, and the\n\
+         /// generated engine.\n\
+         #[allow(dead_code)]\n\
+         pub const RUNTIME_VARIANTS: &[(&str, MakeEngine)] = &[\n{variants}];"
+    );
     let _ = writeln!(
         index,
         "/// Makes a test model's generated engine.\n\

@@ -8,6 +8,10 @@ use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 use vdcgen::sampling::{self, Spread};
 
+mod models {
+    include!(concat!(env!("OUT_DIR"), "/test_models.rs"));
+}
+
 fn bench(c: &mut Criterion) {
     let model =
         Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).expect("default model loads");
@@ -38,6 +42,15 @@ fn bench(c: &mut Criterion) {
     let mut generated = GeneratedEngine::for_model(&model).expect("generated from model.yaml");
     run("generated/evaluate", &mut generated, false);
     run("generated/cylinder_forces", &mut generated, true);
+    // Runtime inertial parameters (payload only; every body) against the folded code above.
+    for ((extra, make), name) in
+        models::RUNTIME_VARIANTS.iter().zip(["runtime-payload", "runtime-all-bodies"])
+    {
+        let _ = extra;
+        let mut e = make();
+        run(&format!("{name}/evaluate"), e.as_mut(), false);
+        run(&format!("{name}/cylinder_forces"), e.as_mut(), true);
+    }
     // The generated functions called directly (no trait, no input copies), checked and not.
     let direct: Vec<vdcgen::generated::State> = states
         .iter()

@@ -81,6 +81,10 @@ pub trait Engine {
         theta_ddot: &[f64],
         wrench: &[f64; 6],
     ) -> Result<(), EngineError>;
+    /// Sets the runtime parameters (the model's `runtime_parameters`, 13 per body: mass, centre
+    /// of mass, inertia by rows, in `Model::parameter_names` order); the model's values until
+    /// then.
+    fn set_parameters(&mut self, values: &[f64]) -> Result<(), EngineError>;
     /// Cylinder forces, N, model order.
     fn actuator_forces(&self) -> &[f64];
     /// Cylinder strokes, m.
@@ -145,6 +149,10 @@ impl Engine for GenericEngine {
     ) -> Result<(), EngineError> {
         // The generic evaluator has no cheaper path: it always runs the whole recursion.
         self.evaluate(t, td, tdd, w)
+    }
+
+    fn set_parameters(&mut self, values: &[f64]) -> Result<(), EngineError> {
+        Ok(self.ev.set_parameters(values)?)
     }
 
     fn actuator_forces(&self) -> &[f64] {
@@ -281,6 +289,18 @@ macro_rules! generated_engine {
                 self.load(t, td, tdd, w)?;
                 self.solution.actuator_forces = $m::cylinder_forces(&self.state)
                     .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))?;
+                Ok(())
+            }
+
+            fn set_parameters(&mut self, values: &[f64]) -> Result<(), $crate::engine::EngineError> {
+                if values.len() != $m::PARAMETERS {
+                    return Err($crate::engine::EngineError::Length {
+                        what: "parameters",
+                        got: values.len(),
+                        expected: $m::PARAMETERS,
+                    });
+                }
+                self.state.parameters.copy_from_slice(values);
                 Ok(())
             }
 

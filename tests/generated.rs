@@ -113,7 +113,10 @@ fn graph_interpreter_equals_generic_on_every_model() {
             if generic.evaluate(&t, &td, &tdd, &w).is_err() {
                 continue;
             }
-            traced.graph.eval_into(&traced.inputs.flatten(&t, &td, &tdd, &w), &mut values);
+            traced.graph.eval_into(
+                &traced.inputs.flatten(&t, &td, &tdd, &w, &model.default_parameters()),
+                &mut values,
+            );
             for (k, s) in traced.ws.actuator.iter().enumerate() {
                 let (p, q) = (generic.actuator_forces()[k], values[s.id() as usize]);
                 assert!(close(p, q), "{path}: cylinder {k}: generic {p} vs graph {q}");
@@ -170,4 +173,62 @@ fn unchecked_variants_equal_checked_ones_inside_the_domain() {
         assert_eq!(a, b);
     }
     assert!(n > 1500);
+}
+
+/// Runtime inertial parameters: the generated code with the payload (or every body) as inputs
+/// equals the generic evaluator for random parameter values, equals the folded code to the bit at
+/// the model's values, and setting parameters at run time is the same as editing the model.
+#[test]
+fn runtime_parameters_match_the_generic_evaluator_and_the_folded_code() {
+    let text = std::fs::read_to_string(format!("{}/model.yaml", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let folded_model = load("model.yaml");
+    let mut folded = GeneratedEngine::for_model(&folded_model).unwrap();
+    for (i, (extra, make)) in models::RUNTIME_VARIANTS.iter().enumerate() {
+        let model = Model::from_str_named(&format!("{text}\n{extra}"), "variant").unwrap();
+        let defaults = model.default_parameters();
+        assert_eq!(defaults.len(), 13 * model.runtime_bodies.len());
+        let mut generic = GenericEngine::new(model.clone());
+        let mut generated = make();
+        // At the model's own values: bit-identical to the fully folded code.
+        for (t, td, tdd, w) in sampling::states(&model, 200, 40 + i as u64, SPREAD) {
+            if folded.evaluate(&t, &td, &tdd, &w).is_err() {
+                continue;
+            }
+            generated.evaluate(&t, &td, &tdd, &w).unwrap();
+            assert_eq!(folded.actuator_forces(), generated.actuator_forces(), "{extra}");
+        }
+        // Random parameters: a payload from empty to a tonne, anywhere near the end object.
+        let mut rng = vdcgen::sampling::Rng::new(77 + i as u64);
+        for round in 0..20 {
+            let mut p = defaults.clone();
+            for body in p.chunks_exact_mut(13) {
+                body[0] *= rng.range(0.0, 2.0);
+                for c in &mut body[1..4] {
+                    *c += rng.range(-0.2, 0.2);
+                }
+                let scale = rng.range(0.5, 2.0);
+                for v in &mut body[4..] {
+                    *v *= scale;
+                }
+            }
+            generic.set_parameters(&p).unwrap();
+            generated.set_parameters(&p).unwrap();
+            let n = compare(&model, &mut generic, generated.as_mut(), 100, 1000 * round + i as u64);
+            assert!(n > 80);
+            // The same numbers as a model whose bodies carry those values.
+            let mut edited = model.clone();
+            for (&k, b) in model.runtime_bodies.iter().zip(p.chunks_exact(13)) {
+                edited.bodies[k].mass = b[0];
+                edited.bodies[k].com = nalgebra::Vector3::new(b[1], b[2], b[3]);
+                edited.bodies[k].inertia = nalgebra::Matrix3::from_row_slice(&b[4..]);
+            }
+            let mut reference = GenericEngine::new(edited);
+            let home = model.home();
+            let z = vec![0.0; home.len()];
+            reference.evaluate(&home, &z, &z, &[0.0; 6]).unwrap();
+            generic.evaluate(&home, &z, &z, &[0.0; 6]).unwrap();
+            assert_eq!(reference.actuator_forces(), generic.actuator_forces());
+        }
+        assert!(generated.set_parameters(&[1.0]).is_err());
+    }
 }

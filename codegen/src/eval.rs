@@ -12,7 +12,7 @@ use crate::vdc::{self, Input, Mechanism, Workspace};
 #[non_exhaustive]
 pub enum EvalError {
     /// An input slice has the wrong length.
-    #[error("{what} has {got} values, the model has {expected} coordinates")]
+    #[error("{what} has {got} values, the model has {expected}")]
     Length {
         /// Which input.
         what: &'static str,
@@ -90,6 +90,18 @@ impl Evaluator {
     /// The model's numbers as the recursion reads them.
     pub fn mechanism(&self) -> &Mechanism<f64> {
         &self.mech
+    }
+
+    /// Sets the runtime parameters ([`Model::parameter_names`] order: per runtime body its mass,
+    /// centre of mass and inertia by rows); the model's values until then.
+    pub fn set_parameters(&mut self, values: &[f64]) -> Result<(), EvalError> {
+        let expected = crate::model::PARAMETERS_PER_BODY * self.model.runtime_bodies.len();
+        if values.len() != expected {
+            return Err(EvalError::Length { what: "parameters", got: values.len(), expected });
+        }
+        check_finite("parameters", values)?;
+        self.mech.set_body_parameters(&self.model.runtime_bodies, values);
+        Ok(())
     }
 
     /// Every intermediate and result of the last evaluation.

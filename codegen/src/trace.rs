@@ -9,14 +9,16 @@ use crate::vdc::{self, Input, Mechanism, Workspace};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct InputLayout {
     /// Number of coordinates `n`: θ are inputs `0..n`, θ̇ `n..2n`, θ̈ `2n..3n`, the wrench
-    /// `3n..3n+6`.
+    /// `3n..3n+6`, then the runtime parameters.
     pub coordinates: usize,
+    /// Number of runtime parameters (13 per runtime body).
+    pub parameters: usize,
 }
 
 impl InputLayout {
     /// Total number of inputs.
     pub fn len(&self) -> usize {
-        3 * self.coordinates + 6
+        3 * self.coordinates + 6 + self.parameters
     }
 
     /// Whether there are no inputs (never: the wrench is always one).
@@ -24,15 +26,16 @@ impl InputLayout {
         false
     }
 
-    /// Flattens a state in this layout.
+    /// Flattens a state in this layout (`parameters`: the runtime parameters' values).
     pub fn flatten(
         &self,
         theta: &[f64],
         theta_dot: &[f64],
         theta_ddot: &[f64],
         wrench: &[f64; 6],
+        parameters: &[f64],
     ) -> Vec<f64> {
-        theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).copied().collect()
+        theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).chain(parameters).copied().collect()
     }
 }
 
@@ -51,12 +54,17 @@ pub struct Traced {
     pub base_reaction: Force<Sym>,
 }
 
-/// Runs [`vdc::solve`] on symbolic inputs, with every model number a literal.
+/// Runs [`vdc::solve`] on symbolic inputs, with every model number a literal except the
+/// runtime parameters of `model.runtime_bodies`, which are inputs.
 pub fn trace(model: &Model) -> Traced {
-    let inputs = InputLayout { coordinates: model.coordinates.len() };
+    let parameters = crate::model::PARAMETERS_PER_BODY * model.runtime_bodies.len();
+    let inputs = InputLayout { coordinates: model.coordinates.len(), parameters };
     let n = inputs.coordinates;
     let (graph, (ws, mech, base_reaction)) = symbolic::trace(|| {
-        let mech = Mechanism::new(model, &mut <Sym as crate::scalar::Scalar>::lit);
+        let mut mech = Mechanism::new(model, &mut <Sym as crate::scalar::Scalar>::lit);
+        // Runtime parameters are inputs, so they stay out of constant folding.
+        let p: Vec<Sym> = (3 * n + 6..3 * n + 6 + parameters).map(|k| Sym::input(k as u32)).collect();
+        mech.set_body_parameters(&model.runtime_bodies, &p);
         let mut ws = Workspace::new(&mech);
         let inp = |k: usize| Sym::input(k as u32);
         let theta: Vec<Sym> = (0..n).map(inp).collect();
@@ -93,7 +101,10 @@ mod tests {
             let theta_ddot: Vec<f64> = (0..theta.len()).map(|i| (1.5 - i as f64) * (1.0 - f)).collect();
             let wrench = [100.0 * f, -50.0, 20.0, 5.0, -3.0 * f, 1.0];
             ev.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).unwrap();
-            t.graph.eval_into(&t.inputs.flatten(&theta, &theta_dot, &theta_ddot, &wrench), &mut values);
+            t.graph.eval_into(
+                &t.inputs.flatten(&theta, &theta_dot, &theta_ddot, &wrench, &model.default_parameters()),
+                &mut values,
+            );
             let ws = ev.workspace();
             for (c, s) in ws.actuator.iter().zip(&t.ws.actuator) {
                 assert!(

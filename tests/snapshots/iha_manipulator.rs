@@ -100,8 +100,16 @@ pub mod cylinder {
     /// Index of cylinder `extension` in the per-cylinder arrays.
     pub const EXTENSION: usize = 2;
 }
-/// The inputs of one evaluation (SI units: rad, m, N, N·m).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Number of runtime parameters (13 per runtime body: mass, centre of mass, inertia by
+/// rows; none when the model declares no `runtime_parameters`).
+pub const PARAMETERS: usize = 0;
+/// Names of the runtime parameters, in `State::parameters` order.
+pub const PARAMETER_NAMES: [&str; 0] = [];
+/// The model's values of the runtime parameters (the default in `State::default()`).
+#[allow(clippy::approx_constant)]
+pub const DEFAULT_PARAMETERS: [f64; 0] = [];
+/// The inputs of one evaluation (SI units: rad, m, N, N·m, kg, kg·m²).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
     /// Independent coordinates, in `COORDINATE_NAMES` order.
     pub theta: [f64; 3],
@@ -111,6 +119,20 @@ pub struct State {
     pub theta_ddot: [f64; 3],
     /// Wrench the end effector exerts on its environment, `[f; m]` in its frame.
     pub wrench: [f64; 6],
+    /// Runtime parameters, `PARAMETER_NAMES` order.
+    pub parameters: [f64; 0],
+}
+impl Default for State {
+    /// At rest at zero coordinates, no wrench, the model's parameter values.
+    fn default() -> Self {
+        State {
+            theta: [0.0; 3],
+            theta_dot: [0.0; 3],
+            theta_ddot: [0.0; 3],
+            wrench: [0.0; 6],
+            parameters: DEFAULT_PARAMETERS,
+        }
+    }
 }
 /// Everything the recursion computes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,7 +176,7 @@ impl Solution {
 /// Why a state cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DomainError {
-    /// Input `index` (θ, then θ̇, θ̈, wrench, flattened) is NaN or infinite.
+    /// Input `index` (θ, then θ̇, θ̈, wrench, parameters, flattened) is NaN or infinite.
     NonFinite {
         /// Flattened input index.
         index: usize,
@@ -215,7 +237,8 @@ fn check_finite(state: &State) -> Result<(), DomainError> {
         .iter()
         .chain(&state.theta_dot)
         .chain(&state.theta_ddot)
-        .chain(&state.wrench);
+        .chain(&state.wrench)
+        .chain(&state.parameters);
     for (index, v) in all.enumerate() {
         if !v.is_finite() {
             return Err(DomainError::NonFinite { index });

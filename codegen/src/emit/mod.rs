@@ -440,6 +440,15 @@ impl Emitter<'_> {
             let idx = Literal::usize_unsuffixed(k);
             out.push((format!("wrench_{s}"), quote!(state.wrench[#idx])));
         }
+        const PARAMETER: [&str; 13] = [
+            "mass", "com_x", "com_y", "com_z", "ixx", "ixy", "ixz", "iyx", "iyy", "iyz", "izx", "izy", "izz",
+        ];
+        for (j, &b) in self.model.runtime_bodies.iter().enumerate() {
+            for (k, what) in PARAMETER.iter().enumerate() {
+                let idx = Literal::usize_unsuffixed(13 * j + k);
+                out.push((format!("p_{}_{what}", self.names.bodies[b]), quote!(state.parameters[#idx])));
+            }
+        }
         out
     }
 
@@ -694,6 +703,9 @@ impl Emitter<'_> {
         let piston = lits(m.cylinders.iter().map(|c| c.piston_area()).collect());
         let annulus = lits(m.cylinders.iter().map(|c| c.annulus_area()).collect());
         let home = lits(m.home());
+        let np_l = Literal::usize_unsuffixed(m.default_parameters().len());
+        let param_defaults = lits(m.default_parameters());
+        let param_names = strs(m.parameter_names().iter().collect());
         let ranges = m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b]));
 
         quote! {
@@ -739,8 +751,17 @@ impl Emitter<'_> {
                 #(#cyl_consts)*
             }
 
-            /// The inputs of one evaluation (SI units: rad, m, N, N·m).
-            #[derive(Debug, Clone, Copy, PartialEq, Default)]
+            /// Number of runtime parameters (13 per runtime body: mass, centre of mass, inertia by
+            /// rows; none when the model declares no `runtime_parameters`).
+            pub const PARAMETERS: usize = #np_l;
+            /// Names of the runtime parameters, in `State::parameters` order.
+            pub const PARAMETER_NAMES: [&str; #np_l] = #param_names;
+            /// The model's values of the runtime parameters (the default in `State::default()`).
+            #[allow(clippy::approx_constant)]
+            pub const DEFAULT_PARAMETERS: [f64; #np_l] = #param_defaults;
+
+            /// The inputs of one evaluation (SI units: rad, m, N, N·m, kg, kg·m²).
+            #[derive(Debug, Clone, Copy, PartialEq)]
             pub struct State {
                 /// Independent coordinates, in `COORDINATE_NAMES` order.
                 pub theta: [f64; #n_l],
@@ -750,6 +771,21 @@ impl Emitter<'_> {
                 pub theta_ddot: [f64; #n_l],
                 /// Wrench the end effector exerts on its environment, `[f; m]` in its frame.
                 pub wrench: [f64; 6],
+                /// Runtime parameters, `PARAMETER_NAMES` order.
+                pub parameters: [f64; #np_l],
+            }
+
+            impl Default for State {
+                /// At rest at zero coordinates, no wrench, the model's parameter values.
+                fn default() -> Self {
+                    State {
+                        theta: [0.0; #n_l],
+                        theta_dot: [0.0; #n_l],
+                        theta_ddot: [0.0; #n_l],
+                        wrench: [0.0; 6],
+                        parameters: DEFAULT_PARAMETERS,
+                    }
+                }
             }
 
             /// Everything the recursion computes.
@@ -796,7 +832,7 @@ impl Emitter<'_> {
             /// Why a state cannot be evaluated.
             #[derive(Debug, Clone, Copy, PartialEq)]
             pub enum DomainError {
-                /// Input `index` (θ, then θ̇, θ̈, wrench, flattened) is NaN or infinite.
+                /// Input `index` (θ, then θ̇, θ̈, wrench, parameters, flattened) is NaN or infinite.
                 NonFinite {
                     /// Flattened input index.
                     index: usize,
@@ -846,7 +882,13 @@ impl Emitter<'_> {
             }
 
             fn check_finite(state: &State) -> Result<(), DomainError> {
-                let all = state.theta.iter().chain(&state.theta_dot).chain(&state.theta_ddot).chain(&state.wrench);
+                let all = state
+                    .theta
+                    .iter()
+                    .chain(&state.theta_dot)
+                    .chain(&state.theta_ddot)
+                    .chain(&state.wrench)
+                    .chain(&state.parameters);
                 for (index, v) in all.enumerate() {
                     if !v.is_finite() {
                         return Err(DomainError::NonFinite { index });

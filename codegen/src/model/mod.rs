@@ -285,6 +285,40 @@ pub struct Model {
     pub hydraulics: Option<Hydraulics>,
     /// The reference motion (coordinates not listed stay at home).
     pub reference_motion: Vec<Sinusoid>,
+    /// Bodies whose inertial parameters are runtime inputs (indices into `bodies`, in order).
+    pub runtime_bodies: Vec<usize>,
+}
+
+/// Runtime parameters per runtime body: mass, centre of mass (3), inertia by rows (9).
+pub const PARAMETERS_PER_BODY: usize = 13;
+
+impl Model {
+    /// The model's values of the runtime parameters, [`PARAMETERS_PER_BODY`] per runtime body:
+    /// mass, centre of mass x, y, z, inertia by rows.
+    pub fn default_parameters(&self) -> Vec<f64> {
+        let mut v = Vec::with_capacity(PARAMETERS_PER_BODY * self.runtime_bodies.len());
+        for &k in &self.runtime_bodies {
+            let b = &self.bodies[k];
+            v.push(b.mass);
+            v.extend(b.com.iter());
+            v.extend(b.inertia.transpose().iter());
+        }
+        v
+    }
+
+    /// Names of the runtime parameters, in [`Model::default_parameters`] order.
+    pub fn parameter_names(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        for &k in &self.runtime_bodies {
+            let n = &self.bodies[k].name;
+            v.push(format!("{n}.mass"));
+            v.extend(["x", "y", "z"].map(|a| format!("{n}.com.{a}")));
+            for r in ["x", "y", "z"] {
+                v.extend(["x", "y", "z"].map(|c| format!("{n}.inertia.{r}{c}")));
+            }
+        }
+        v
+    }
 }
 
 impl Model {

@@ -1374,6 +1374,30 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         reference_motion.push(Sinusoid { coordinate: k, amplitude, frequency });
     }
 
+    let mut runtime_bodies = Vec::new();
+    if let Some(rp) = &file.runtime_parameters {
+        if rp.all_bodies {
+            runtime_bodies.extend(0..bodies.len());
+        }
+        for (i, name) in rp.bodies.iter().enumerate() {
+            let path = format!("runtime_parameters.bodies[{i}]");
+            match file.bodies.iter().position(|b| b.name == *name) {
+                Some(k) if runtime_bodies.contains(&k) => ctx.error(
+                    ModelError::at(path, format!("body `{}` is listed twice", shown(name)))
+                        .expected("each body once (or `all_bodies: true` alone)"),
+                ),
+                Some(k) => runtime_bodies.push(k),
+                None => {
+                    let known: Vec<&str> = file.bodies.iter().map(|b| b.name.as_str()).collect();
+                    ctx.error(
+                        ModelError::at(path, format!("no body named `{}`", shown(name)))
+                            .expected(format!("one of: {}", known.join(", "))),
+                    );
+                }
+            }
+        }
+    }
+
     if !ctx.errors.is_empty() {
         return Err(finish(ctx, file_name));
     }
@@ -1390,6 +1414,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         end_effector,
         hydraulics,
         reference_motion,
+        runtime_bodies,
     };
     model.fingerprint = fingerprint(&model);
     Ok(model)
@@ -1669,5 +1694,10 @@ fn fingerprint(m: &Model) -> u64 {
         }
     }
     h.n(m.end_effector.0);
+    // Only when declared, so that models without runtime parameters keep their fingerprints.
+    if !m.runtime_bodies.is_empty() {
+        h.bytes(b"runtime");
+        m.runtime_bodies.iter().for_each(|&k| h.n(k));
+    }
     h.0
 }

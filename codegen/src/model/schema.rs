@@ -135,6 +135,22 @@ pub struct ModelFile {
     /// The demonstration motion: a sinusoid about home per coordinate.
     #[serde(default)]
     pub reference_motion: Vec<Sinusoid>,
+    /// Model values that become inputs of the generated code instead of folded constants.
+    #[serde(default)]
+    pub runtime_parameters: Option<RuntimeParameters>,
+}
+
+/// Which bodies' inertial parameters (mass, centre of mass, inertia) are runtime inputs of the
+/// generated code, with the model's values as defaults. The geometry stays folded in.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuntimeParameters {
+    /// Names of the bodies (typically the payload).
+    #[serde(default)]
+    pub bodies: Vec<String>,
+    /// Every body (adaptive control updating all inertial parameters online).
+    #[serde(default)]
+    pub all_bodies: bool,
 }
 
 /// Supply, return and oil properties, and the servo valves' dynamics.

@@ -185,6 +185,20 @@ impl<S: Scalar> Mechanism<S> {
     }
 }
 
+impl<S: Scalar> Mechanism<S> {
+    /// Replaces the inertial parameters of the model's runtime bodies (`bodies`, indices into
+    /// [`Mechanism::bodies`]) with `values`: [`crate::model::PARAMETERS_PER_BODY`] per body —
+    /// mass, centre of mass, inertia by rows.
+    pub fn set_body_parameters(&mut self, bodies: &[usize], values: &[S]) {
+        for (&k, p) in bodies.iter().zip(values.chunks_exact(crate::model::PARAMETERS_PER_BODY)) {
+            let b = &mut self.bodies[k];
+            b.mass = p[0];
+            b.com = Vector3::new(p[1], p[2], p[3]);
+            b.inertia = Matrix3::new(p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12]);
+        }
+    }
+}
+
 /// Position, rate and acceleration of one joint variable, with the cosine and sine of an angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointState<S: Scalar> {
