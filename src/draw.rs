@@ -449,17 +449,15 @@ impl Geometry {
         let base_frame = model.frames.iter().position(|f| f.parent.is_none()).unwrap_or(0);
 
         // Link names, from the structures.
-        let telescopes = model.structures.iter().filter(|s| s.prismatic.is_some()).count();
+        let telescopes: usize = model.structures.iter().map(|s| s.prismatic.len()).sum();
         let mut names: BTreeMap<usize, String> = BTreeMap::new();
         for st in &model.structures {
             names.entry(group[st.revolute.joint.0]).or_insert_with(|| format!("{} link", st.name));
-            if let Some(p) = &st.prismatic {
-                names.entry(group[p.rod_frame.0]).or_insert_with(|| {
-                    if telescopes == 1 {
-                        "telescope".to_string()
-                    } else {
-                        format!("{} telescope", st.name)
-                    }
+            for (j, p) in st.prismatic.iter().enumerate() {
+                names.entry(group[p.rod_frame.0]).or_insert_with(|| match (telescopes, st.prismatic.len()) {
+                    (1, _) => "telescope".to_string(),
+                    (_, 1) => format!("{} telescope", st.name),
+                    _ => format!("{} telescope {}", st.name, j + 1),
                 });
             }
         }
@@ -472,7 +470,7 @@ impl Geometry {
             rod[st.revolute.rod_frame.0] = true;
             swinging[st.revolute.cylinder_frame.0] =
                 !matches!(model.frames[st.revolute.cylinder_frame.0].joint, Joint::Fixed);
-            if let Some(p) = &st.prismatic {
+            for p in &st.prismatic {
                 rod[p.rod_frame.0] = true;
                 swinging[p.cylinder_frame.0] =
                     !matches!(model.frames[p.cylinder_frame.0].joint, Joint::Fixed);
@@ -551,7 +549,7 @@ impl Geometry {
                 barrel: (pos[r.cylinder_frame.0], along_x(r.cylinder_frame.0, barrel)),
                 rod: (pos[r.rod_frame.0], pos[r.tip.0]),
             });
-            if let Some(p) = &st.prismatic {
+            for p in &st.prismatic {
                 let stroke = model.cylinders[p.cylinder].stroke;
                 let offset = model.frames[p.rod_frame.0].translation.x.max(0.0);
                 let rod = p.rod_frame.0;

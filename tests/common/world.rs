@@ -279,7 +279,7 @@ pub fn solve(model: &Model, theta: &[Jet]) -> Result<Configuration, String> {
     for s in &model.structures {
         let r = &s.revolute;
         vars[r.q.0] = Some(Jet::constant(r.offset) + theta[r.coordinate] * r.sign);
-        if let Some(p) = &s.prismatic {
+        for p in &s.prismatic {
             // The stroke variable is the coordinate itself.
             vars[p.stroke.0] = Some(theta[p.coordinate]);
         }
@@ -373,7 +373,7 @@ impl Configuration {
             if s.revolute.cylinder == c {
                 return self.vars[s.revolute.stroke.0];
             }
-            if let Some(p) = s.prismatic.as_ref().filter(|p| p.cylinder == c) {
+            if let Some(p) = s.prismatic.iter().find(|p| p.cylinder == c) {
                 return self.vars[p.stroke.0];
             }
         }

@@ -254,8 +254,8 @@ pub struct Structure {
     pub name: String,
     /// The revolute segment.
     pub revolute: RevoluteSegment,
-    /// The optional prismatic segment.
-    pub prismatic: Option<PrismaticSegment>,
+    /// The prismatic segments (telescopic stages), in series; often none or one.
+    pub prismatic: Vec<PrismaticSegment>,
 }
 
 /// A resolved, checked model.
@@ -365,7 +365,7 @@ impl Model {
         let mut out = vec![0; self.coordinates.len()];
         for s in &self.structures {
             out[s.revolute.coordinate] = s.revolute.cylinder;
-            if let Some(p) = &s.prismatic {
+            for p in &s.prismatic {
                 out[p.coordinate] = p.cylinder;
             }
         }
@@ -383,7 +383,7 @@ impl Model {
             let c = &self.coordinates[r.coordinate];
             let feasible = r.stroke_range(self.cylinders[r.cylinder].stroke, c.home);
             out[r.coordinate] = intersect(feasible, c.range);
-            if let Some(p) = &s.prismatic {
+            for p in &s.prismatic {
                 let c = &self.coordinates[p.coordinate];
                 out[p.coordinate] = intersect((0.0, self.cylinders[p.cylinder].stroke), c.range);
             }

@@ -925,7 +925,8 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
     struct Pending {
         name: String,
         rev: (schema::Revolute, RevoluteSegment),
-        pri: Option<(schema::Prismatic, PrismaticSegment)>,
+        /// The stages with their field-path prefixes.
+        pri: Vec<(schema::Prismatic, PrismaticSegment, String)>,
     }
     let mut pending = Vec::new();
     for (i, s) in file.structures.iter().enumerate() {
@@ -1075,11 +1076,19 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
             path: format!("{fp}.rod"),
         });
 
-        let pri = s.prismatic.as_ref().map(|m| {
-            let p = format!("structures[{i}].prismatic");
+        let listed = s.prismatic.listed;
+        let mut pri = Vec::new();
+        for (j, m) in s.prismatic.stages.iter().enumerate() {
+            let p = if listed {
+                format!("structures[{i}].prismatic[{j}]")
+            } else {
+                format!("structures[{i}].prismatic")
+            };
             let cyl = cylinder_index(&mut ctx, &m.cylinder, format!("{p}.cylinder"));
             if let Some(c) = cyl {
-                for (given, field) in [(dead_lengths[c].is_some(), "dead_length"), (rod_offsets[c].is_some(), "rod_offset")] {
+                for (given, field) in
+                    [(dead_lengths[c].is_some(), "dead_length"), (rod_offsets[c].is_some(), "rod_offset")]
+                {
                     if given {
                         ctx.error(
                             ModelError::at(
@@ -1099,7 +1108,12 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
             let coordinate = coordinates.len();
             let home = ctx.num(&m.home, &format!("{p}.home"));
             let range = ctx.range(&m.range, &format!("{p}.range"), "m");
-            coordinates.push(Coordinate { name: m.coordinate.clone(), kind: CoordinateKind::Length, home, range });
+            coordinates.push(Coordinate {
+                name: m.coordinate.clone(),
+                kind: CoordinateKind::Length,
+                home,
+                range,
+            });
             let stroke = cyl.map_or(f64::NAN, |c| cylinders[c].stroke);
             let mut ok = home.is_finite() && stroke > 0.0;
             if ok && !(-COORD_TOL..=stroke + COORD_TOL).contains(&home) {
@@ -1191,8 +1205,8 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
                 joint: Joint::Prismatic(seg.stroke),
                 path: format!("{fp}.rod"),
             });
-            (m.clone(), seg)
-        });
+            pri.push((m.clone(), seg, p));
+        }
         pending.push(Pending { name: display, rev: (r.clone(), seg), pri });
     }
     // (After a misspelt cylinder name the cylinder meant would only be reported as unused.)
@@ -1252,13 +1266,14 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         seg.cylinder_frame =
             lookup(&mut ctx, &r.frames.cylinder, format!("{fp}.cylinder"), "the segment frame");
         seg.rod_frame = lookup(&mut ctx, &r.frames.rod, format!("{fp}.rod"), "the segment frame");
-        let prismatic = pri.map(|(m, mut ps)| {
-            let fp = format!("structures[{i}].prismatic.frames");
+        let mut prismatic = Vec::new();
+        for (m, mut ps, p) in pri {
+            let fp = format!("{p}.frames");
             ps.cylinder_frame =
                 lookup(&mut ctx, &m.frames.cylinder, format!("{fp}.cylinder"), "the segment frame");
             ps.rod_frame = lookup(&mut ctx, &m.frames.rod, format!("{fp}.rod"), "the segment frame");
-            ps
-        });
+            prismatic.push(ps);
+        }
         structures.push(Structure { name, revolute: seg, prismatic });
     }
 
@@ -1678,7 +1693,7 @@ fn fingerprint(m: &Model) -> u64 {
         [r.offset, r.sign, r.pivot_to_joint, r.joint_to_tip, r.dead_length, r.rod_offset]
             .iter()
             .for_each(|&v| h.f(v));
-        if let Some(p) = &s.prismatic {
+        for p in &s.prismatic {
             h.n(p.coordinate);
             h.n(p.cylinder);
         }

@@ -233,9 +233,43 @@ pub struct Structure {
     pub name: Option<String>,
     /// The link on a passive joint, turned by a cylinder (a closed triangle).
     pub revolute: Revolute,
-    /// A telescopic member pushed by a cylinder.
+    /// Telescopic members pushed by cylinders: one mapping, or a list of stages in series.
     #[serde(default)]
-    pub prismatic: Option<Prismatic>,
+    pub prismatic: Stages,
+}
+
+/// One prismatic segment (a mapping) or several in series (a list); each stage is mounted on a
+/// frame of the link or of an earlier stage.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Stages {
+    /// The stages, in order.
+    pub stages: Vec<Prismatic>,
+    /// Whether they were written as a list (field paths then carry an index).
+    pub listed: bool,
+}
+
+impl<'de> Deserialize<'de> for Stages {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Stages;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a prismatic segment (a mapping) or a list of them")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Stages, A::Error> {
+                let stages = Vec::<Prismatic>::deserialize(SeqAccessDeserializer::new(seq))?;
+                Ok(Stages { stages, listed: true })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Stages, A::Error> {
+                let one = Prismatic::deserialize(MapAccessDeserializer::new(map))?;
+                Ok(Stages { stages: vec![one], listed: false })
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> Result<Stages, E> {
+                Ok(Stages::default())
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// A revolute segment: the cylinder triangle pivot (`Bci`) – joint (`Bi1`) – rod tip (`Tci`).

@@ -162,7 +162,7 @@ impl<S: Scalar> Mechanism<S> {
         let slides = model
             .structures
             .iter()
-            .filter_map(|s| s.prismatic.as_ref())
+            .flat_map(|s| &s.prismatic)
             .map(|p| SlideData {
                 coordinate: p.coordinate,
                 cylinder: p.cylinder,
