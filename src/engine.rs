@@ -87,6 +87,8 @@ pub trait Engine {
     fn set_parameters(&mut self, values: &[f64]) -> Result<(), EngineError>;
     /// Cylinder forces, N, model order.
     fn actuator_forces(&self) -> &[f64];
+    /// Drive torques (directly driven joints), N·m, model order.
+    fn actuator_torques(&self) -> &[f64];
     /// Cylinder strokes, m.
     fn strokes(&self) -> &[f64];
     /// Stroke rates, m/s.
@@ -157,6 +159,10 @@ impl Engine for GenericEngine {
 
     fn actuator_forces(&self) -> &[f64] {
         self.ev.actuator_forces()
+    }
+
+    fn actuator_torques(&self) -> &[f64] {
+        self.ev.actuator_torques()
     }
 
     fn strokes(&self) -> &[f64] {
@@ -289,6 +295,10 @@ macro_rules! generated_engine {
                 self.load(t, td, tdd, w)?;
                 self.solution.actuator_forces = $m::cylinder_forces(&self.state)
                     .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))?;
+                if $m::DRIVES > 0 {
+                    self.solution.actuator_torques = $m::drive_torques(&self.state)
+                        .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))?;
+                }
                 Ok(())
             }
 
@@ -306,6 +316,10 @@ macro_rules! generated_engine {
 
             fn actuator_forces(&self) -> &[f64] {
                 &self.solution.actuator_forces
+            }
+
+            fn actuator_torques(&self) -> &[f64] {
+                &self.solution.actuator_torques
             }
 
             fn strokes(&self) -> &[f64] {

@@ -56,6 +56,7 @@ fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize,
             }
         };
         check("actuator_forces", a.actuator_forces(), b.actuator_forces());
+        check("actuator_torques", a.actuator_torques(), b.actuator_torques());
         check("strokes", a.strokes(), b.strokes());
         check("stroke_rates", a.stroke_rates(), b.stroke_rates());
         check("base_reaction", &a.base_reaction(), &b.base_reaction());

@@ -114,6 +114,11 @@ impl Evaluator {
         &self.ws.actuator
     }
 
+    /// Drive torques of the last evaluation, N·m, in model order.
+    pub fn actuator_torques(&self) -> &[f64] {
+        &self.ws.torque
+    }
+
     /// Evaluates a state: coordinates, rates, accelerations (model order, rad and m) and the
     /// wrench `[fx, fy, fz, mx, my, mz]` the end effector exerts on its environment, in the
     /// end-effector frame.

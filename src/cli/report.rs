@@ -26,6 +26,8 @@ pub fn json(m: &Model, e: &dyn Engine) -> Value {
         "engine": e.name(),
         "cylinders": m.cylinders.iter().map(|c| c.name.clone()).collect::<Vec<_>>(),
         "actuator_forces": e.actuator_forces(),
+        "drives": m.drives.iter().map(|d| d.name.clone()).collect::<Vec<_>>(),
+        "actuator_torques": e.actuator_torques(),
         "strokes": e.strokes(),
         "stroke_rates": e.stroke_rates(),
         "base_reaction": e.base_reaction(),
@@ -56,6 +58,12 @@ pub fn table(m: &Model, e: &dyn Engine, theta: &[f64]) -> String {
             e.strokes()[i] * 1e3,
             e.stroke_rates()[i] * 1e3
         );
+    }
+    if !m.drives.is_empty() {
+        let _ = writeln!(s, "\n{:<12} {:>13}", "drive", "torque [kN·m]");
+        for (i, d) in m.drives.iter().enumerate() {
+            let _ = writeln!(s, "{:<12} {:>13.4}", d.name, e.actuator_torques()[i] / 1e3);
+        }
     }
     let b = e.base_reaction();
     let _ = writeln!(

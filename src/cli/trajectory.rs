@@ -73,6 +73,8 @@ struct Results {
     strokes: Vec<f64>,
     rates: Vec<f64>,
     forces: Vec<f64>,
+    /// Drive torques, flattened sample-major (`[i * drives + d]`).
+    torques: Vec<f64>,
     base: Vec<[f64; 6]>,
     seconds: f64,
 }
@@ -139,6 +141,7 @@ fn evaluate(
         strokes: Vec::with_capacity(n * nc),
         rates: Vec::with_capacity(n * nc),
         forces: Vec::with_capacity(n * nc),
+        torques: Vec::with_capacity(n * model.drives.len()),
         base: Vec::with_capacity(n),
         seconds: 0.0,
         motion,
@@ -152,6 +155,7 @@ fn evaluate(
         r.strokes.extend_from_slice(&e.strokes()[..nc]);
         r.rates.extend_from_slice(&e.stroke_rates()[..nc]);
         r.forces.extend_from_slice(&e.actuator_forces()[..nc]);
+        r.torques.extend_from_slice(e.actuator_torques());
         r.base.push(e.base_reaction());
         if progress && i % (n / 10) == 0 && i > 0 {
             eprintln!("  {:>3} % ({i} of {n} samples)", 100 * i / n);
@@ -193,6 +197,9 @@ fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::
     for c in &model.cylinders {
         head.push(format!("force_{}_N", c.name));
     }
+    for d in &model.drives {
+        head.push(format!("torque_{}_Nm", d.name));
+    }
     head.extend(
         ["base_fx_N", "base_fy_N", "base_fz_N", "base_mx_Nm", "base_my_Nm", "base_mz_Nm"].map(String::from),
     );
@@ -206,6 +213,7 @@ fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::
             .chain(r.row(&r.strokes, i).iter().copied())
             .chain(r.row(&r.rates, i).iter().copied())
             .chain(r.row(&r.forces, i).iter().copied())
+            .chain(r.torques[i * model.drives.len()..(i + 1) * model.drives.len()].iter().copied())
             .chain(r.base[i].iter().copied())
             .map(|v| format!("{}", if v == 0.0 { 0.0 } else { v }))
             .collect::<Vec<_>>();

@@ -10,6 +10,10 @@ pub const MODEL_FINGERPRINT: u64 = 0x409d9f62931c2b50;
 pub const COORDINATES: usize = 3;
 /// Number of cylinders.
 pub const CYLINDERS: usize = 3;
+/// Number of directly driven joints.
+pub const DRIVES: usize = 0;
+/// Drive names, in torque order.
+pub const DRIVE_NAMES: [&str; 0] = [];
 /// Number of frames.
 pub const FRAMES: usize = 14;
 /// Coordinate names, in state order.
@@ -139,6 +143,8 @@ impl Default for State {
 pub struct Solution {
     /// Cylinder forces, N (positive pushes the rod out), in `CYLINDER_NAMES` order.
     pub actuator_forces: [f64; 3],
+    /// Drive torques, N·m, in `DRIVE_NAMES` order.
+    pub actuator_torques: [f64; 0],
     /// Cylinder strokes, m.
     pub strokes: [f64; 3],
     /// Stroke rates, m/s.
@@ -162,6 +168,7 @@ impl Solution {
     /// All zeros: a placeholder before the first evaluation.
     pub const ZERO: Solution = Solution {
         actuator_forces: [0.0; 3],
+        actuator_torques: [0.0; 0],
         strokes: [0.0; 3],
         stroke_rates: [0.0; 3],
         stroke_accelerations: [0.0; 3],
@@ -245,6 +252,18 @@ fn check_finite(state: &State) -> Result<(), DomainError> {
         }
     }
     Ok(())
+}
+/// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
+#[allow(
+    clippy::approx_constant,
+    clippy::excessive_precision,
+    clippy::unreadable_literal,
+    clippy::too_many_lines,
+    clippy::nonminimal_bool
+)]
+pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
+    check_finite(state)?;
+    Ok([])
 }
 /// The cylinder forces alone, N, in `CYLINDER_NAMES` order.
 #[allow(
@@ -2168,6 +2187,7 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let base_reaction_rz = f_bc1_rz + t1250;
     *out = Solution {
         actuator_forces: [f_b41_x, f_b42_x, f_b52_x],
+        actuator_torques: [],
         strokes: [x_lift, x_tilt, x3],
         stroke_rates: [xd_lift, xd_tilt, x3_dot],
         stroke_accelerations: [xdd_lift, xdd_tilt, x3_ddot],

@@ -183,12 +183,15 @@ impl Config {
         let (forces_body, forces_ops) = e.function(&forces_outputs, true)?;
         let all = e.all_outputs();
         let (eval_body, evaluate_ops) = e.function(&all, true)?;
+        let torque_outputs: Vec<u32> = t.ws.torque.iter().map(|s| s.0).collect();
+        // Without drives there is nothing to compute (and nothing to check) for the torques.
+        let (torque_body, _) = e.function(&torque_outputs, !torque_outputs.is_empty())?;
         let unchecked = if self.unchecked {
             Some((e.function(&forces_outputs, false)?.0, e.function(&all, false)?.0))
         } else {
             None
         };
-        let items = e.items(forces_body, eval_body, unchecked);
+        let items = e.items(forces_body, eval_body, torque_body, unchecked);
         let file = syn::parse2::<syn::File>(items).map_err(|err| GenerateError::Parse(err.to_string()))?;
         let pretty = prettyplease::unparse(&file);
         Ok(Generated {
@@ -398,6 +401,7 @@ impl Emitter<'_> {
     fn all_outputs(&self) -> Vec<u32> {
         let ws = &self.t.ws;
         let mut v: Vec<u32> = ws.actuator.iter().map(|s| s.0).collect();
+        v.extend(ws.torque.iter().map(|s| s.0));
         for s in &ws.stroke {
             v.extend([s.pos.0, s.vel.0, s.acc.0]);
         }
@@ -602,6 +606,7 @@ impl Emitter<'_> {
         let mut it = outs.into_iter();
         let mut take = |k: usize| (0..k).map(|_| it.next().unwrap_or_default()).collect::<Vec<_>>();
         let actuator = take(nc);
+        let torques = take(self.model.drives.len());
         let (mut strokes, mut rates, mut accs) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..nc {
             let s = take(3);
@@ -632,6 +637,7 @@ impl Emitter<'_> {
         quote! {
             Solution {
                 actuator_forces: [#(#actuator),*],
+                actuator_torques: [#(#torques),*],
                 strokes: [#(#strokes),*],
                 stroke_rates: [#(#rates),*],
                 stroke_accelerations: [#(#accs),*],
@@ -645,7 +651,14 @@ impl Emitter<'_> {
         }
     }
 
-    fn items(&self, forces: FnBody, eval: FnBody, unchecked: Option<(FnBody, FnBody)>) -> TokenStream {
+    fn items(
+        &self,
+        forces: FnBody,
+        eval: FnBody,
+        torques: FnBody,
+        unchecked: Option<(FnBody, FnBody)>,
+    ) -> TokenStream {
+        let (tbody, touts) = torques;
         let m = self.model;
         let (n, nc, nf) = (m.coordinates.len(), self.nc(), m.frames.len());
         let fp: TokenStream = format!("{:#018x}", m.fingerprint).parse().unwrap_or_default();
@@ -704,6 +717,8 @@ impl Emitter<'_> {
         let annulus = lits(m.cylinders.iter().map(|c| c.annulus_area()).collect());
         let home = lits(m.home());
         let np_l = Literal::usize_unsuffixed(m.default_parameters().len());
+        let nd_l = Literal::usize_unsuffixed(m.drives.len());
+        let drive_names = strs(m.drives.iter().map(|d| &d.name).collect());
         let param_defaults = lits(m.default_parameters());
         let param_names = strs(m.parameter_names().iter().collect());
         let ranges = m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b]));
@@ -717,6 +732,10 @@ impl Emitter<'_> {
             pub const COORDINATES: usize = #n_l;
             /// Number of cylinders.
             pub const CYLINDERS: usize = #nc_l;
+            /// Number of directly driven joints.
+            pub const DRIVES: usize = #nd_l;
+            /// Drive names, in torque order.
+            pub const DRIVE_NAMES: [&str; #nd_l] = #drive_names;
             /// Number of frames.
             pub const FRAMES: usize = #nf_l;
             /// Coordinate names, in state order.
@@ -793,6 +812,8 @@ impl Emitter<'_> {
             pub struct Solution {
                 /// Cylinder forces, N (positive pushes the rod out), in `CYLINDER_NAMES` order.
                 pub actuator_forces: [f64; #nc_l],
+                /// Drive torques, N·m, in `DRIVE_NAMES` order.
+                pub actuator_torques: [f64; #nd_l],
                 /// Cylinder strokes, m.
                 pub strokes: [f64; #nc_l],
                 /// Stroke rates, m/s.
@@ -817,6 +838,7 @@ impl Emitter<'_> {
                 /// All zeros: a placeholder before the first evaluation.
                 pub const ZERO: Solution = Solution {
                     actuator_forces: [0.0; #nc_l],
+                    actuator_torques: [0.0; #nd_l],
                     strokes: [0.0; #nc_l],
                     stroke_rates: [0.0; #nc_l],
                     stroke_accelerations: [0.0; #nc_l],
@@ -895,6 +917,14 @@ impl Emitter<'_> {
                     }
                 }
                 Ok(())
+            }
+
+            /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
+            #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::nonminimal_bool)]
+            pub fn drive_torques(state: &State) -> Result<[f64; #nd_l], DomainError> {
+                check_finite(state)?;
+                #tbody
+                Ok([#(#touts),*])
             }
 
             /// The cylinder forces alone, N, in `CYLINDER_NAMES` order.

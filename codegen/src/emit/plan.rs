@@ -32,6 +32,8 @@ pub struct Names {
     pub cylinders: Vec<String>,
     /// Per coordinate.
     pub coordinates: Vec<String>,
+    /// Per drive.
+    pub drives: Vec<String>,
 }
 
 fn unique(raw: impl Iterator<Item = String>, fallback: &str) -> Vec<String> {
@@ -54,6 +56,7 @@ impl Names {
             bodies: unique(model.bodies.iter().map(|b| b.name.clone()), "body"),
             cylinders: unique(model.cylinders.iter().map(|c| c.name.clone()), "cylinder"),
             coordinates: unique(model.coordinates.iter().map(|c| c.name.clone()), "coordinate"),
+            drives: unique(model.drives.iter().map(|d| d.name.clone()), "drive"),
         }
     }
 }
@@ -105,6 +108,20 @@ pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
                 sanitize::comment_text(&names.cylinders[r.cylinder]),
             ),
             items,
+        });
+    }
+    for (k, d) in model.drives.iter().enumerate() {
+        let j = ws.vars[d.var.0];
+        let f = fname(d.frame.0);
+        blocks.push(Block {
+            title: format!("Drive {} (frame {f}): joint angle q = offset + sign theta", names.drives[k]),
+            items: vec![
+                (format!("q_{f}"), j.pos),
+                (format!("qd_{f}"), j.vel),
+                (format!("qdd_{f}"), j.acc),
+                (format!("c_{f}"), j.cos),
+                (format!("s_{f}"), j.sin),
+            ],
         });
     }
     let closure_blocks = blocks.len();
@@ -169,6 +186,8 @@ pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
 
     let items = names.cylinders.iter().zip(&ws.actuator).map(|(c, &v)| (format!("fc_{c}"), v)).collect();
     blocks.push(Block { title: "Cylinder forces (positive pushes the rod out)".into(), items });
+    let items = names.drives.iter().zip(&ws.torque).map(|(d, &v)| (format!("tau_{d}"), v)).collect();
+    blocks.push(Block { title: "Drive torques about their joint axes".into(), items });
     let items = SPATIAL
         .iter()
         .zip(t.base_reaction.to_array())

@@ -29,8 +29,8 @@ pub struct VarId(pub usize);
 pub enum Joint {
     /// Constant translation and rotation.
     Fixed,
-    /// Constant translation, then rotation `Rz(q)` about the new frame's z axis
-    /// (the constant rotation of [`Frame::rotation`] is the identity).
+    /// Constant translation and rotation, then `Rz(q)` about the new frame's z axis:
+    /// `ᴾR_F = rotation·Rz(q)` (the constant rotation is the identity in cylinder triangles).
     Revolute(VarId),
     /// Translation `translation + x·e_x` along the parent's x axis, no rotation.
     Prismatic(VarId),
@@ -247,6 +247,23 @@ pub struct PrismaticSegment {
     pub stroke: VarId,
 }
 
+/// A directly driven revolute joint (slewing base, rotator).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveSegment {
+    /// Name of the drive.
+    pub name: String,
+    /// Index into [`Model::coordinates`].
+    pub coordinate: usize,
+    /// `q = offset + sign·θ`.
+    pub offset: f64,
+    /// +1 or −1.
+    pub sign: f64,
+    /// The joint frame (turned by `Rz(q)`).
+    pub frame: FrameId,
+    /// The joint variable q.
+    pub var: VarId,
+}
+
 /// One structure of the series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Structure {
@@ -273,6 +290,8 @@ pub struct Model {
     pub bodies: Vec<Body>,
     /// Cylinders in model order (the order of the reported forces).
     pub cylinders: Vec<Cylinder>,
+    /// Directly driven joints (torques reported in this order, after the cylinder forces).
+    pub drives: Vec<DriveSegment>,
     /// Structures, base outwards.
     pub structures: Vec<Structure>,
     /// Independent coordinates in state-vector order.

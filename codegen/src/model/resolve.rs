@@ -928,6 +928,73 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         /// The stages with their field-path prefixes.
         pri: Vec<(schema::Prismatic, PrismaticSegment, String)>,
     }
+    // Drives first: their coordinates lead the state vector.
+    let mut drives = Vec::new();
+    let mut drive_names = NameSet::new("drive");
+    for (i, d) in file.drives.iter().enumerate() {
+        let p = format!("drives[{i}]");
+        drive_names.add(&mut ctx, &d.name, &format!("{p}.name"));
+        coordinate_names.add(&mut ctx, &d.coordinate, &format!("{p}.coordinate"));
+        let (offset, sign) = match &d.joint_angle {
+            Some(j) => (
+                ctx.num(&j.offset, &format!("{p}.joint_angle.offset")),
+                ctx.num(&j.sign, &format!("{p}.joint_angle.sign")),
+            ),
+            None => (0.0, 1.0),
+        };
+        if sign.is_finite() && sign != 1.0 && sign != -1.0 {
+            ctx.error(
+                ModelError::at(format!("{p}.joint_angle.sign"), format!("sign is {sign}"))
+                    .expected("1 or -1"),
+            );
+        }
+        let home = ctx.num(&d.home, &format!("{p}.home"));
+        let range = ctx.range(&d.range, &format!("{p}.range"), "rad");
+        if let (Some((lo, hi)), true) = (range, home.is_finite()) {
+            if !(lo - COORD_TOL..=hi + COORD_TOL).contains(&home) {
+                ctx.error(
+                    ModelError::at(
+                        format!("{p}.range"),
+                        format!("home θ {home} rad is outside the declared range [{lo}, {hi}] rad"),
+                    )
+                    .expected("a range that contains home"),
+                );
+            }
+        }
+        let coordinate = coordinates.len();
+        coordinates.push(Coordinate { name: d.coordinate.clone(), kind: CoordinateKind::Angle, home, range });
+        allowed.push(Some(range.unwrap_or((f64::NEG_INFINITY, f64::INFINITY))));
+        let var = next_var();
+        let parent = if d.mount.parent == d.frame {
+            ctx.error(
+                ModelError::at(
+                    format!("{p}.mount.parent"),
+                    format!("drive `{}` is mounted on its own frame", shown(&d.name)),
+                )
+                .expected("an existing frame"),
+            );
+            Parent::Broken
+        } else {
+            Parent::Frame {
+                name: d.mount.parent.clone(),
+                path: format!("{p}.mount.parent"),
+                what: format!("drive `{}` is mounted on frame", shown(&d.name)),
+            }
+        };
+        decls.push(Decl {
+            name: d.frame.clone(),
+            parent,
+            translation: ctx.vec3(&d.mount.translation, &format!("{p}.mount.translation")),
+            rotation: ctx.rotation(&d.mount.rotation, &format!("{p}.mount.rotation")),
+            joint: Joint::Revolute(var),
+            path: format!("{p}.frame"),
+        });
+        drives.push((
+            d.frame.clone(),
+            format!("{p}.frame"),
+            DriveSegment { name: d.name.clone(), coordinate, offset, sign, frame: FrameId(usize::MAX), var },
+        ));
+    }
     let mut pending = Vec::new();
     for (i, s) in file.structures.iter().enumerate() {
         if let Some(name) = &s.name {
@@ -1277,6 +1344,14 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         structures.push(Structure { name, revolute: seg, prismatic });
     }
 
+    let drives: Vec<DriveSegment> = drives
+        .into_iter()
+        .map(|(frame, path, mut d)| {
+            d.frame = lookup(&mut ctx, &frame, path, "the drive frame");
+            d
+        })
+        .collect();
+
     let mut body_names = NameSet::new("body");
     let mut bodies = Vec::new();
     for (i, b) in file.bodies.iter().enumerate() {
@@ -1423,6 +1498,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         frames,
         bodies,
         cylinders,
+        drives,
         structures,
         coordinates,
         var_count,
@@ -1709,6 +1785,15 @@ fn fingerprint(m: &Model) -> u64 {
         }
     }
     h.n(m.end_effector.0);
+    // Only when declared, so that models without drives keep their fingerprints.
+    for d in &m.drives {
+        h.bytes(b"drive");
+        h.s(&d.name);
+        h.n(d.coordinate);
+        h.n(d.frame.0);
+        h.f(d.offset);
+        h.f(d.sign);
+    }
     // Only when declared, so that models without runtime parameters keep their fingerprints.
     if !m.runtime_bodies.is_empty() {
         h.bytes(b"runtime");

@@ -119,6 +119,10 @@ pub struct ModelFile {
     pub base: Base,
     /// Hydraulic cylinders, in the order their forces are reported.
     pub cylinders: Vec<Cylinder>,
+    /// Directly driven revolute joints (a slewing base, a rotator): a motor or a slewing
+    /// cylinder pair turns the joint, and its torque is an output like a cylinder force.
+    #[serde(default)]
+    pub drives: Vec<Drive>,
     /// Structures in series, from the base outwards.
     pub structures: Vec<Structure>,
     /// Frames with a constant transform from a parent frame.
@@ -294,6 +298,30 @@ pub struct Revolute {
     pub cylinder: String,
     /// Names of the segment's frames.
     pub frames: RevoluteFrames,
+}
+
+/// A directly driven revolute joint: a new frame on `mount`, rotated by `Rz(q)` about its z
+/// axis, `q = offset + sign·θ`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// Name of the drive (its torque is reported under it).
+    pub name: String,
+    /// Name of the independent coordinate (the joint angle θ, rad).
+    pub coordinate: String,
+    /// Joint angle from the coordinate: `q = offset + sign·θ` (default `q = θ`).
+    #[serde(default)]
+    pub joint_angle: Option<JointAngle>,
+    /// θ at the home configuration, rad.
+    pub home: Num,
+    /// Optional allowed range `[min, max]` of θ, rad.
+    #[serde(default)]
+    pub range: Option<[Num; 2]>,
+    /// Where the joint sits: parent frame, and translation and rotation to the joint frame at
+    /// `q = 0`.
+    pub mount: Mount,
+    /// Name of the new joint frame.
+    pub frame: String,
 }
 
 /// `q = offset + sign·θ`.

@@ -59,6 +59,19 @@ pub fn close_loops<S: Scalar>(mech: &Mechanism<S>, input: &Input<'_, S>, ws: &mu
         ws.stroke[t.cylinder] = stroke;
         ws.length[t.cylinder] = d;
     }
+    // Directly driven joints: q = offset + sign·θ, nothing to close.
+    for d in &mech.drives {
+        let k = d.coordinate;
+        let q = d.offset + d.sign * input.theta[k];
+        let (c, s) = (q.cos(), q.sin());
+        ws.vars[d.var.0] = JointState {
+            pos: q,
+            vel: d.sign * input.theta_dot[k],
+            acc: d.sign * input.theta_ddot[k],
+            cos: c,
+            sin: s,
+        };
+    }
     for p in &mech.slides {
         let k = p.coordinate;
         let stroke = JointState {

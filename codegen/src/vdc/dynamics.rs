@@ -112,4 +112,8 @@ pub fn backward<S: Scalar>(mech: &Mechanism<S>, wrench: Force<S>, ws: &mut Works
     for p in &mech.slides {
         ws.actuator[p.cylinder] = ws.force[p.rod_frame].lin.x;
     }
+    // A drive's torque is the moment about its axis that the parent side must exert.
+    for (k, d) in mech.drives.iter().enumerate() {
+        ws.torque[k] = ws.force[d.frame].ang.z;
+    }
 }

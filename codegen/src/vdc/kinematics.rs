@@ -5,7 +5,7 @@
 //! `ᴮV = ᴬU_Bᵀ ᴬV + x_f ẋ` (prismatic, eqs. 19, 35, 42),
 //! `ᴮV = ᴬU_Bᵀ ᴬV` (fixed, eqs. 21, 41, 45).
 //! The derivatives are those of the coordinate vectors (what eq. 17 multiplies by `M_A`):
-//! with `Ṙ = R (ω_rel×)`, `ω_rel = e_z q̇` and `ṙ = e_x ẋ`,
+//! with `R = R0·Rz(q)`, `Ṙ = R (ω_rel×)`, `ω_rel = e_z q̇` and `ṙ = e_x ẋ`,
 //! `ω̇_B = Rᵀ ω̇_A − ω_rel × Rᵀ ω_A + e_z q̈` and
 //! `v̇_B = Rᵀ (v̇_A + ω̇_A × r + ω_A × ṙ + r̈) − ω_rel × v_B`.
 
@@ -25,7 +25,11 @@ pub fn forward<S: Scalar>(mech: &Mechanism<S>, ws: &mut Workspace<S>) {
             Joint::Fixed => (f.rotation, f.translation, None, None, None, None),
             Joint::Revolute(v) => {
                 let j = ws.vars[v.0];
-                (rot_z(j.cos, j.sin), f.translation, None, None, Some(j.vel), Some(j.acc))
+                // ᴾR_F = R0·Rz(q): R0 is the identity in triangles (folded away), a mounting
+                // rotation for drives.
+                let rz = rot_z(j.cos, j.sin);
+                let rot = if f.identity { rz } else { f.rotation * rz };
+                (rot, f.translation, None, None, Some(j.vel), Some(j.acc))
             }
             Joint::Prismatic(v) => {
                 let j = ws.vars[v.0];

@@ -32,6 +32,8 @@ pub struct FrameData<S: Scalar> {
     pub rotation: Matrix3<S>,
     /// How it moves.
     pub joint: Joint,
+    /// Whether `rotation` is exactly the identity (a revolute frame then skips `R0·Rz(q)`).
+    pub identity: bool,
 }
 
 /// A body's inertial data in the scalar type.
@@ -89,6 +91,21 @@ pub struct SlideData {
     pub var: VarId,
 }
 
+/// A directly driven joint's constants in the scalar type.
+#[derive(Debug, Clone)]
+pub struct DriveData<S: Scalar> {
+    /// Coordinate index of θ.
+    pub coordinate: usize,
+    /// `q = offset + sign·θ`.
+    pub offset: S,
+    /// +1 or −1.
+    pub sign: S,
+    /// Joint frame index.
+    pub frame: usize,
+    /// Joint variable.
+    pub var: VarId,
+}
+
 /// The model's numbers in the scalar `S`, in the order the recursion visits them.
 #[derive(Debug, Clone)]
 pub struct Mechanism<S: Scalar> {
@@ -100,6 +117,8 @@ pub struct Mechanism<S: Scalar> {
     pub triangles: Vec<TriangleData<S>>,
     /// Prismatic segments.
     pub slides: Vec<SlideData>,
+    /// Directly driven joints.
+    pub drives: Vec<DriveData<S>>,
     /// The seed's `ᵂg` (eq. 16): minus the physical gravity, on the forcing side.
     pub gravity_w: Vector3<S>,
     /// End-effector frame index.
@@ -126,6 +145,7 @@ impl<S: Scalar> Mechanism<S> {
                 translation: v3(&f.translation, lit),
                 rotation: m3(&f.rotation, lit),
                 joint: f.joint,
+                identity: f.rotation == Matrix3::identity(),
             })
             .collect();
         let bodies = model
@@ -170,8 +190,20 @@ impl<S: Scalar> Mechanism<S> {
                 var: p.stroke,
             })
             .collect();
+        let drives = model
+            .drives
+            .iter()
+            .map(|d| DriveData {
+                coordinate: d.coordinate,
+                offset: lit(d.offset),
+                sign: lit(d.sign),
+                frame: d.frame.0,
+                var: d.var,
+            })
+            .collect();
         let g = -model.gravity;
         Mechanism {
+            drives,
             frames,
             bodies,
             triangles,
@@ -258,6 +290,9 @@ pub struct Workspace<S: Scalar> {
     pub force: Vec<Force<S>>,
     /// Cylinder forces in model order, N (positive pushes the rod out).
     pub actuator: Vec<S>,
+    /// Drive torques in model order, N·m (about the joint's z axis, what the drive exerts on
+    /// the frame it turns).
+    pub torque: Vec<S>,
     /// Cylinder strokes in model order: value, rate, acceleration.
     pub stroke: Vec<JointState<S>>,
     /// Pivot-to-tip length `xi + xi0` of triangle cylinders, in model order (zero for others).
@@ -280,6 +315,7 @@ impl<S: Scalar> Workspace<S> {
             body_net: vec![Force::zero(); mech.bodies.len()],
             force: vec![Force::zero(); n],
             actuator: vec![S::zero(); mech.cylinder_count],
+            torque: vec![S::zero(); mech.drives.len()],
             stroke: vec![JointState::zero(); mech.cylinder_count],
             length: vec![S::zero(); mech.cylinder_count],
         }
