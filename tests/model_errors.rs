@@ -34,6 +34,7 @@ const CASES: &[(&str, &str, usize, &str)] = &[
     // Impossible numbers.
     ("negative_mass.yaml", "mass must be positive, found -40", 60, "bodies[1].mass"),
     ("zero_length.yaml", "length must be positive, found 0", 36, "structures[0].revolute.joint_to_tip"),
+    ("tiny_length.yaml", "is too small to be a lever arm", 36, "structures[0].revolute.joint_to_tip"),
     ("negative_stroke.yaml", "stroke must be positive, found -1", 26, "cylinders[1].stroke"),
     ("zero_bore.yaml", "bore must be positive, found 0", 24, "cylinders[1].bore"),
     (

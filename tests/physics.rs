@@ -17,6 +17,11 @@
 //! * energies `T`, `U` for the static (`∂U/∂θ`) and power-balance (`dE/dt`) checks, which need
 //!   neither forces nor projections.
 //!
+//! The actuator outputs checked are the cylinder forces and the drive torques (a model's
+//! `drives:`, a slewing base or a rotator): everywhere a force is compared, the torques are too,
+//! a drive coordinate's generalized force divided by `∂q/∂θ` (`= sign`) as a cylinder's by
+//! `∂x/∂θ`.
+//!
 //! Nothing here touches `vdcgen_codegen::vdc`, `vdcgen_codegen::spatial` or `Mechanism`; only
 //! the Evaluator's outputs are read. A shared error would have to be in `model.yaml`'s
 //! resolution itself (frame chain, body data), which both sides read.
@@ -33,8 +38,8 @@ mod common;
 
 use common::jet::Jet;
 use common::rng::SplitMix64;
-use common::world::{self, Configuration, CLOSURE_TOLERANCE};
-use common::{all_models, rel_err, rel_err_vec, shrunk_ranges};
+use common::world::{self, Actuator, Configuration, CLOSURE_TOLERANCE};
+use common::{all_models, coordinate_ranges, rel_err, rel_err_vec, shrunk_ranges};
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 use vdcgen_codegen::eval::Evaluator;
@@ -79,6 +84,34 @@ fn evaluate<'a>(ev: &'a mut Evaluator, s: &State) -> &'a [f64] {
     ev.actuator_forces()
 }
 
+/// Every actuator output of a state: the cylinder forces (N, model order), then the drive
+/// torques (N·m, model order) — the order the evaluator reports them in.
+fn outputs(ev: &mut Evaluator, s: &State) -> Vec<f64> {
+    evaluate(ev, s);
+    ev.actuator_forces().iter().chain(ev.actuator_torques()).copied().collect()
+}
+
+/// The virtual-power counterpart of [`outputs`].
+fn vp_outputs(vp: &world::VirtualPower) -> Vec<f64> {
+    vp.forces.iter().chain(&vp.torques).copied().collect()
+}
+
+/// Index of an actuator in [`outputs`].
+fn output_index(model: &Model, a: Actuator) -> usize {
+    match a {
+        Actuator::Cylinder(c) => c,
+        Actuator::Drive(k) => model.cylinders.len() + k,
+    }
+}
+
+/// Name of output `k` of [`outputs`] for messages, with its unit.
+fn output_name(model: &Model, k: usize) -> (String, &'static str) {
+    match k.checked_sub(model.cylinders.len()) {
+        None => (format!("cylinder {}", model.cylinders[k].name), "N"),
+        Some(d) => (format!("drive {}", model.drives[d].name), "N·m"),
+    }
+}
+
 /// The world z axes (turning axes) of every revolute frame at `theta`.
 fn revolute_axes(model: &Model, theta: &[f64]) -> Vec<(usize, Vector3<f64>)> {
     let jets: Vec<Jet> = theta.iter().map(|&v| Jet::constant(v)).collect();
@@ -116,12 +149,14 @@ struct Group {
 }
 
 /// Random states in three groups (≥ 200 on the default model, ≥ 60 on each test model); the
-/// Evaluator's cylinder forces must equal the virtual-power forces of the world Newton–Euler
-/// formulation.
+/// Evaluator's cylinder forces and drive torques must equal the virtual-power forces and
+/// torques of the world Newton–Euler formulation.
 ///
 /// Every other state carries a random end-effector wrench. So that agreement is not vacuous,
 /// the test also requires the motion-dependent part of the forces (state minus the static
-/// forces at the same configuration) to be far above the tolerance in each group of each model.
+/// forces at the same configuration) to be far above the tolerance in each group of each model,
+/// and, on a model with drives, the same of the torques (floor 1 N·m: a slewing axis along
+/// gravity carries no static torque at all).
 /// (The velocity group of `one_structure` clears that bar by a factor of about two only, and for
 /// a physical reason: its one moving link turns about a fixed axis, so its centrifugal force
 /// passes through the joint and only the cylinder barrel and rod — 9 kg of 89 — carry velocity
@@ -141,53 +176,74 @@ fn random_states_forces_match_virtual_power() {
             Group { name: "velocity", count: 60 / k, rate: 4.0, accel: 0.0, seed: 0x5EED_0002 },
             Group { name: "acceleration", count: 60 / k, rate: 0.0, accel: 30.0, seed: 0x5EED_0003 },
         ];
+        let nc = model.cylinders.len();
         let mut summary = Vec::new();
         let mut total = 0;
         for g in &groups {
             let mut rng = SplitMix64::new(g.seed);
-            let mut worst = 0.0f64;
-            // Per state, max_c |f_c − f_static,c| / max_c |f_static,c|: how much the motion matters.
+            let (mut worst, mut worst_torque) = (0.0f64, 0.0f64);
+            // Per state, max_c |f_c − f_static,c| / max_c |f_static,c|: how much the motion
+            // matters; the same over the drive torques.
             let mut motion: Vec<f64> = Vec::with_capacity(g.count);
+            let mut motion_torque: Vec<f64> = Vec::with_capacity(g.count);
             for i in 0..g.count {
                 let s = random_state(&mut rng, &ranges, g.rate, g.accel, i % 2 == 1);
-                let got = evaluate(&mut ev, &s).to_vec();
+                let got = outputs(&mut ev, &s);
                 let still = State { theta_dot: zeros(model), theta_ddot: zeros(model), ..s.clone() };
-                let got_static = evaluate(&mut ev, &still).to_vec();
+                let got_static = outputs(&mut ev, &still);
                 let vp = world::virtual_power_forces(model, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
                     .unwrap_or_else(|e| panic!("{}: world formulation rejects {s:?}: {e}", named.name));
-                let largest_static = got_static.iter().fold(1.0f64, |m, f| m.max(f.abs()));
-                motion.push(
-                    got.iter().zip(&got_static).map(|(f, f0)| (f - f0).abs()).fold(0.0, f64::max)
-                        / largest_static,
-                );
-                for (c, (&a, &b)) in got.iter().zip(&vp.forces).enumerate() {
+                let share = |range: std::ops::Range<usize>| {
+                    let largest_static = got_static[range.clone()].iter().fold(1.0f64, |m, f| m.max(f.abs()));
+                    range.map(|k| (got[k] - got_static[k]).abs()).fold(0.0, f64::max) / largest_static
+                };
+                motion.push(share(0..nc));
+                if !model.drives.is_empty() {
+                    motion_torque.push(share(nc..got.len()));
+                }
+                for (k, (&a, &b)) in got.iter().zip(&vp_outputs(&vp)).enumerate() {
                     let e = rel_err(a, b, 1.0);
-                    worst = worst.max(e);
+                    if k < nc {
+                        worst = worst.max(e);
+                    } else {
+                        worst_torque = worst_torque.max(e);
+                    }
                     if e > FORCE_TOL {
+                        let (what, unit) = output_name(model, k);
                         failures.push(format!(
-                            "{} {} #{i} cylinder {}: evaluator {a:.9e} N, virtual power {b:.9e} N (rel {e:.2e}) at {s:?}",
-                            named.name, g.name, model.cylinders[c].name
+                            "{} {} #{i} {what}: evaluator {a:.9e} {unit}, virtual power {b:.9e} {unit} (rel {e:.2e}) at {s:?}",
+                            named.name, g.name
                         ));
                     }
                 }
                 total += 1;
             }
-            motion.sort_by(f64::total_cmp);
-            let median = motion[motion.len() / 2];
             // The motion terms must be at least 100× the tolerance for the comparison to test them.
-            if median <= 1e2 * FORCE_TOL {
-                vacuous.push(format!(
-                    "{} {}: motion barely changes the forces ({median:.2e})",
-                    named.name, g.name
-                ));
+            let mut median = |mut v: Vec<f64>, what: &str| {
+                v.sort_by(f64::total_cmp);
+                let m = v[v.len() / 2];
+                if m <= 1e2 * FORCE_TOL {
+                    vacuous.push(format!(
+                        "{} {}: motion barely changes the {what} ({m:.2e})",
+                        named.name, g.name
+                    ));
+                }
+                m
+            };
+            let m = median(motion, "forces");
+            let mut line = format!("{} {worst:.2e} (motion share of forces: median {m:.1e})", g.name);
+            if !model.drives.is_empty() {
+                let mt = median(motion_torque, "torques");
+                line += &format!(", torques {worst_torque:.2e} (motion share {mt:.1e})");
             }
-            summary.push(format!("{} {worst:.2e} (motion share of forces: median {median:.1e})", g.name));
+            summary.push(line);
         }
         eprintln!(
-            "{} ({total} states, {}): max relative disagreement, cylinder forces vs virtual power: {}",
+            "{} ({total} states, {}): max relative disagreement, {} vs virtual power: {}",
             named.name,
             if is_planar(model) { "planar" } else { "joint axes not parallel" },
-            summary.join(", ")
+            if model.drives.is_empty() { "cylinder forces" } else { "cylinder forces and drive torques" },
+            summary.join("; ")
         );
         assert!(total >= if named.is_default() { 200 } else { 60 }, "{}: only {total} states", named.name);
     }
@@ -203,14 +259,18 @@ fn central_difference(f_m2: f64, f_m1: f64, f_p1: f64, f_p2: f64, h: f64) -> f64
 
 /// Static states (no motion, no wrench): each cylinder force equals `∂U/∂θ_j / (∂x/∂θ_j)` with
 /// `U = −Σ m g·p_com`, both derivatives by central differences of the world configuration
-/// solved at values only (no jets in the derivatives, no Newton–Euler, no projection).
+/// solved at values only (no jets in the derivatives, no Newton–Euler, no projection); each
+/// drive torque likewise `∂U/∂θ_j / (∂q/∂θ_j)` with its joint angle `q`.
 ///
 /// Step: `h = 1e-3` (rad or m) in the fourth-order stencil. `U` and the strokes are smooth,
-/// slowly varying functions (lengths ~1 m, `|U|` up to ~10⁴ J on these models), so the
-/// truncation error `h⁴|U⁽⁵⁾|/30 ~ 3e-13·10⁴ ≈ 3e-9 J/rad` and the rounding error
-/// `1.5ε|U|/h ≈ 3e-9 J/rad` stay far below the 1e-6 tolerance even where `∂U/∂θ` is only
-/// ~10 J/rad. The test measures that instead of trusting it: the estimate with `2h` (16× the
-/// truncation error) must agree to 1e-9, on every model.
+/// slowly varying functions (lengths ~1 m, `|U|` up to ~10⁴ J on most of these models, ~1.5·10⁵ J
+/// on the excavator), so the truncation error `h⁴|U⁽⁵⁾|/30 ~ 3e-13·|U|` and the rounding error
+/// `1.5ε|U|/h` (5e-8 J/rad at 1.5·10⁵ J) stay far below the 1e-6 tolerance even where `∂U/∂θ` is
+/// only ~10 J/rad. The test measures that instead of trusting it: the estimate with `2h` (16×
+/// the truncation error) must agree to 1e-9 relative (floor 1 J/rad; 1 mm/rad for the strokes)
+/// beyond the two stencils' rounding `2.25ε|U|/h`, on every model. The allowance is needed
+/// where `∂U/∂θ` vanishes: the slew of a vertical slewing axis moves no centre of mass up or
+/// down, so both estimates are rounding alone (~1e-9 J/rad against `|U| ≈ 5·10⁴ J`).
 #[test]
 fn static_forces_match_potential_gradient() {
     let mut failures = Vec::new();
@@ -220,16 +280,17 @@ fn static_forces_match_potential_gradient() {
         let mut ev = Evaluator::new(model.clone());
         let mut rng = SplitMix64::new(0x57A7_1C00);
         let n = model.coordinates.len();
-        let drivers = model.coordinate_cylinders();
+        let actuators = world::coordinate_actuators(model);
         let h = 1e-3;
         let (mut worst, mut worst_step) = (0.0f64, 0.0f64);
         let states = if named.is_default() { 40 } else { 20 };
         for i in 0..states {
             let s = random_state(&mut rng, &ranges, 0.0, 0.0, false);
-            let got = evaluate(&mut ev, &s).to_vec();
+            let got = outputs(&mut ev, &s);
             for j in 0..n {
-                let c = drivers[j];
-                // (U, x_c) at θ_j + k h for k = −4, −2, −1, 1, 2, 4.
+                let a = actuators[j];
+                // (U, x) at θ_j + k h for k = −4, −2, −1, 1, 2, 4, x the actuator's stroke or
+                // drive angle.
                 let sample: Vec<(f64, f64)> = [-4.0, -2.0, -1.0, 1.0, 2.0, 4.0]
                     .iter()
                     .map(|k| {
@@ -238,7 +299,7 @@ fn static_forces_match_potential_gradient() {
                         let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
                         let cfg = world::solve(model, &jets)
                             .unwrap_or_else(|e| panic!("{}: {e} at {th:?}", named.name));
-                        (cfg.potential_energy(model), cfg.stroke(model, c).v)
+                        (cfg.potential_energy(model), cfg.actuator_displacement(model, a).v)
                     })
                     .collect();
                 let d = |pick: fn(&(f64, f64)) -> f64, idx: [usize; 4], step: f64| {
@@ -253,22 +314,30 @@ fn static_forces_match_potential_gradient() {
                 let (fine, coarse) = ([1, 2, 3, 4], [0, 1, 4, 5]);
                 let (du, du_2h) = (d(|p| p.0, fine, h), d(|p| p.0, coarse, 2.0 * h));
                 let (dx, dx_2h) = (d(|p| p.1, fine, h), d(|p| p.1, coarse, 2.0 * h));
-                worst_step = worst_step.max(rel_err(du, du_2h, 1.0)).max(rel_err(dx, dx_2h, 1e-3));
+                // Rounding of the two stencils: coefficient sums 18/12h and 18/24h on samples of
+                // U rounded to ~ε|U| each.
+                let u_max = sample.iter().fold(0.0f64, |m, p| m.max(p.0.abs()));
+                let rounding = 2.25 * f64::EPSILON * u_max / h;
+                let step_u = ((du - du_2h).abs() - rounding).max(0.0) / du_2h.abs().max(1.0);
+                worst_step = worst_step.max(step_u).max(rel_err(dx, dx_2h, 1e-3));
                 let expected = du / dx;
-                let e = rel_err(got[c], expected, 1.0);
+                let k = output_index(model, a);
+                let e = rel_err(got[k], expected, 1.0);
                 worst = worst.max(e);
                 if e > FORCE_TOL {
+                    let (what, unit) = output_name(model, k);
                     failures.push(format!(
-                        "{} state {i} cylinder {}: evaluator {:.9e} N, ∂U/∂θ/(∂x/∂θ) {expected:.9e} N (rel {e:.2e}) at θ {:?}",
-                        named.name, model.cylinders[c].name, got[c], s.theta
+                        "{} state {i} {what}: evaluator {:.9e} {unit}, ∂U/∂θ/(∂x/∂θ) {expected:.9e} {unit} (rel {e:.2e}) at θ {:?}",
+                        named.name, got[k], s.theta
                     ));
                 }
             }
         }
         eprintln!(
-            "{} ({states} states): max relative disagreement, static forces vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} \
-             (difference step check {worst_step:.2e})",
-            named.name
+            "{} ({states} states): max relative disagreement, static {} vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} \
+             (difference step check beyond rounding {worst_step:.2e})",
+            named.name,
+            if model.drives.is_empty() { "forces" } else { "forces and torques (∂q/∂θ for a drive)" }
         );
         assert!(
             worst_step < 1e-9,
@@ -448,10 +517,10 @@ fn reference(model: &Model, motion: &[Sinusoid], t: f64) -> (Vec<f64>, Vec<f64>,
 }
 
 /// A motion for a model without a `reference_motion`: every coordinate swings about home with
-/// 20 % of its half-range ([`Model::coordinate_ranges`]), coordinate `j` at `0.15 + 0.05 j` Hz.
+/// 20 % of its half-range ([`coordinate_ranges`]: a drive's too), coordinate `j` at
+/// `0.15 + 0.05 j` Hz.
 fn synthetic_motion(model: &Model) -> Vec<Sinusoid> {
-    model
-        .coordinate_ranges()
+    coordinate_ranges(model)
         .iter()
         .enumerate()
         .map(|(j, &(lo, hi))| Sinusoid {
@@ -485,11 +554,12 @@ fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), 
         energy.push(cfg.kinetic_energy(model) + cfg.potential_energy(model));
         if (pad..=pad + samples).contains(&k) {
             ev.evaluate(&th, &td, &tdd, &[0.0; 6]).unwrap_or_else(|e| panic!("{label}, t = {t}: {e}"));
-            power.push(
-                (0..model.cylinders.len())
-                    .map(|c| ev.actuator_forces()[c] * cfg.stroke(model, c).d)
-                    .sum::<f64>(),
-            );
+            // Σ fᵢ ẋᵢ over the cylinders + Σ τ_d q̇_d over the drives.
+            let cylinders: f64 =
+                (0..model.cylinders.len()).map(|c| ev.actuator_forces()[c] * cfg.stroke(model, c).d).sum();
+            let drives: f64 =
+                (0..model.drives.len()).map(|k| ev.actuator_torques()[k] * cfg.drive_angle(model, k).d).sum();
+            power.push(cylinders + drives);
         }
     }
     let peak = power.iter().fold(0.0f64, |m, p| m.max(p.abs()));
@@ -509,7 +579,7 @@ fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), 
         }
     }
     eprintln!(
-        "{label}: max relative disagreement, power balance Σ f ẋ vs dE/dt: {:.2e} of peak power {peak:.1} W \
+        "{label}: max relative disagreement, power balance Σ f ẋ + Σ τ q̇ vs dE/dt: {:.2e} of peak power {peak:.1} W \
          (at t = {worst_at:.2} s; difference step check {:.2e})",
         worst / peak,
         worst_step / peak
@@ -531,10 +601,10 @@ fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), 
 }
 
 /// Power balance along each model's reference motion (10 s, every 10 ms, no wrench): the
-/// cylinders' power `Σ f_i ẋ_i` (Evaluator forces, world-formulation stroke rates) equals
-/// `dE/dt`, `E = T + U` from the world formulation. A model without a `reference_motion` gets
-/// [`synthetic_motion`]; so that this fallback is itself exercised, the default model is also
-/// run along its synthetic motion.
+/// actuators' power `Σ f_i ẋ_i + Σ τ_d q̇_d` (Evaluator forces and torques, world-formulation
+/// stroke and drive-angle rates) equals `dE/dt`, `E = T + U` from the world formulation. A
+/// model without a `reference_motion` gets [`synthetic_motion`]; so that this fallback is itself
+/// exercised, the default model is also run along its synthetic motion.
 ///
 /// `dE/dt` is taken by central differences of `E(t)` in time — not from the jets, which keeps
 /// the check free of the Newton–Euler algebra — with the sixth-order stencil on the 10 ms
@@ -626,9 +696,12 @@ fn jets_match_finite_differences_of_the_configuration() {
 }
 
 /// The formulation reads only model data, so it must accept any model of the class; as a
-/// minimal guard, on every model, every coordinate's cylinder must be moved by that coordinate
-/// alone and with a non-zero gain (the division in the virtual-power projection relies on it),
-/// and a prismatic coordinate's gain is exactly one.
+/// minimal guard, on every model, every coordinate's actuator must be moved by that coordinate
+/// alone (checked inside the projection) and with a non-zero gain (the division in the
+/// virtual-power projection relies on it), a prismatic coordinate's gain is exactly one and a
+/// drive coordinate's exactly its `sign`. A drive's coordinate must also move no cylinder and
+/// no other drive at all, and the drive frame must turn about its own z axis relative to its
+/// parent at `q̇`.
 #[test]
 fn stroke_gains_are_decoupled() {
     for named in all_models() {
@@ -637,15 +710,67 @@ fn stroke_gains_are_decoupled() {
         let z = zeros(model);
         let vp = world::virtual_power_forces(model, &s, &z, &z, &[0.0; 6])
             .unwrap_or_else(|e| panic!("{}: at home: {e}", named.name));
-        let drivers = model.coordinate_cylinders();
-        for (j, gains) in vp.stroke_gain.iter().enumerate() {
-            assert!(
-                gains[drivers[j]].abs() > 1e-3,
-                "{}: coordinate {j} hardly moves its cylinder: {gains:?}",
-                named.name
-            );
-            if model.coordinates[j].kind == CoordinateKind::Length {
-                assert!((gains[drivers[j]] - 1.0).abs() < 1e-15, "{}: prismatic gain {gains:?}", named.name);
+        for (j, a) in world::coordinate_actuators(model).into_iter().enumerate() {
+            let (strokes, drives) = (&vp.stroke_gain[j], &vp.drive_gain[j]);
+            match a {
+                Actuator::Cylinder(c) => {
+                    assert!(
+                        strokes[c].abs() > 1e-3,
+                        "{}: coordinate {j} hardly moves its cylinder: {strokes:?}",
+                        named.name
+                    );
+                    if model.coordinates[j].kind == CoordinateKind::Length {
+                        assert!(
+                            (strokes[c] - 1.0).abs() < 1e-15,
+                            "{}: prismatic gain {strokes:?}",
+                            named.name
+                        );
+                    }
+                    assert!(
+                        drives.iter().all(|&g| g == 0.0),
+                        "{}: coordinate {j} turns a drive {drives:?}",
+                        named.name
+                    );
+                }
+                Actuator::Drive(k) => {
+                    let d = &model.drives[k];
+                    assert_eq!(
+                        model.coordinates[j].kind,
+                        CoordinateKind::Angle,
+                        "{}: drive {}",
+                        named.name,
+                        d.name
+                    );
+                    assert!(
+                        strokes.iter().all(|&g| g == 0.0),
+                        "{}: drive {} moves a cylinder {strokes:?}",
+                        named.name,
+                        d.name
+                    );
+                    for (other, &g) in drives.iter().enumerate() {
+                        let want = if other == k { d.sign } else { 0.0 };
+                        assert!(
+                            g == want,
+                            "{}: drive {} gains {drives:?}, expected {want} at {other}",
+                            named.name,
+                            d.name
+                        );
+                    }
+                    // Relative angular velocity of the drive frame in its own axes, for θ̇_j = 1.
+                    let mut unit = zeros(model);
+                    unit[j] = 1.0;
+                    let cfg = world::solve_state(model, &s, &unit, &z).expect("closes");
+                    let (f, p) = (d.frame.0, model.frames[d.frame.0].parent.expect("a drive has a parent").0);
+                    let (mf, mp) = (cfg.frame_motion(f), cfg.frame_motion(p));
+                    let rel = mf.rot.transpose() * (mf.omega - mp.omega);
+                    let want = Vector3::new(0.0, 0.0, d.sign);
+                    assert!(
+                        (rel - want).norm() < 1e-12,
+                        "{}: drive {} frame turns at {rel:?} relative to its parent, not {want:?}",
+                        named.name,
+                        d.name
+                    );
+                }
             }
         }
     }
@@ -655,7 +780,9 @@ fn stroke_gains_are_decoupled() {
 /// bug. The Evaluator is given a slightly wrong copy of the model while the world formulation
 /// keeps the true one; each perturbation must push the relevant disagreement over its
 /// tolerance, on every model. The bodies are picked by rule (heaviest, largest `I_zz`,
-/// lightest moving body; the first fixed frame), the sizes were chosen on the default model.
+/// lightest body carried by a cylinder; the first fixed frame), the sizes were chosen on the
+/// default model. On a model with drives, each drive's torque must also resolve a mass error
+/// of the body it carries with the largest `m·r²` about its axis.
 /// Should a future test model fail here, the suite cannot see an error of that size on it:
 /// a gap in coverage to look at, not necessarily a bug.
 ///
@@ -667,12 +794,44 @@ fn stroke_gains_are_decoupled() {
 /// in the cylinder forces themselves.
 #[test]
 fn comparisons_resolve_small_model_errors() {
+    /// Which comparison a perturbation must show in.
+    #[derive(Debug, Clone, Copy)]
+    enum Measure {
+        /// Every cylinder force and drive torque against virtual power.
+        Forces,
+        /// One drive's torque against virtual power.
+        Torque(usize),
+        /// The base reaction against the momentum rates.
+        Reaction,
+        /// Every frame's world position.
+        Poses,
+    }
     let (mut lines, mut missed) = (Vec::new(), Vec::new());
     for named in all_models() {
         let truth = &named.model;
         let base = truth.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
-        let moving: Vec<usize> =
-            (0..truth.bodies.len()).filter(|&b| truth.bodies[b].frame.0 != base).collect();
+        // Whether body b's frame is `frame` or hangs below it.
+        let below = |b: usize, frame: usize| {
+            let mut at = Some(truth.bodies[b].frame);
+            while let Some(f) = at {
+                if f.0 == frame {
+                    return true;
+                }
+                at = truth.frames[f.0].parent;
+            }
+            false
+        };
+        // The bodies some cylinder carries: a triangle's link, cylinder or rod, or anything
+        // below them. (A body carried by a drive alone, such as a slewing column, loads only
+        // that drive and the base.)
+        let moving: Vec<usize> = (0..truth.bodies.len())
+            .filter(|&b| {
+                truth
+                    .structures
+                    .iter()
+                    .any(|s| below(b, s.revolute.joint.0) || below(b, s.revolute.cylinder_frame.0))
+            })
+            .collect();
         let by = |candidates: &[usize], key: &dyn Fn(usize) -> f64| {
             candidates.iter().copied().max_by(|&a, &b| key(a).total_cmp(&key(b)))
         };
@@ -702,25 +861,25 @@ fn comparisons_resolve_small_model_errors() {
         let heaviest_spatial = by(&spatial, &|b| truth.bodies[b].mass);
 
         type Edit = Box<dyn Fn(&mut Model)>;
-        let mut cases: Vec<(String, &str, Edit)> = vec![
+        let mut cases: Vec<(String, Measure, Edit)> = vec![
             (
                 "heaviest body's mass × (1 + 1e-5)".to_string(),
-                "forces",
+                Measure::Forces,
                 Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-5),
             ),
             (
                 "largest I_zz × (1 + 1e-4)".to_string(),
-                "forces",
+                Measure::Forces,
                 Box::new(move |m| m.bodies[largest_izz].inertia[(2, 2)] *= 1.0 + 1e-4),
             ),
             (
                 "lightest body's COM + 0.1 mm along y".to_string(),
-                "forces",
+                Measure::Forces,
                 Box::new(move |m| m.bodies[lightest].com.y += 1e-4),
             ),
             (
                 "heaviest body's I_xz + 0.05 kg·m²".to_string(),
-                "reaction",
+                Measure::Reaction,
                 Box::new(move |m| {
                     m.bodies[heaviest].inertia[(0, 2)] += 0.05;
                     m.bodies[heaviest].inertia[(2, 0)] += 0.05;
@@ -728,20 +887,36 @@ fn comparisons_resolve_small_model_errors() {
             ),
             (
                 "a fixed frame's translation + 10 nm along y".to_string(),
-                "poses",
+                Measure::Poses,
                 Box::new(move |m| m.frames[fixed_frame].translation.y += 1e-8),
             ),
         ];
         if let Some(b) = heaviest_spatial {
             cases.push((
                 format!("{}'s I_xz and I_yz + 0.05 kg·m²", truth.bodies[b].name),
-                "forces",
+                Measure::Forces,
                 Box::new(move |m| {
                     for k in [0, 1] {
                         m.bodies[b].inertia[(k, 2)] += 0.05;
                         m.bodies[b].inertia[(2, k)] += 0.05;
                     }
                 }),
+            ));
+        }
+        // Per drive, measured on the drive torques alone: the mass of the body it carries with
+        // the largest `m·r²` about its axis at home (the body whose mass the torque feels most).
+        let home =
+            world::solve_state(truth, &truth.home(), &zeros(truth), &zeros(truth)).expect("home closes");
+        for (k, d) in truth.drives.iter().enumerate() {
+            let (axis, on_axis) =
+                (home.rot[d.frame.0].value().column(2).into_owned(), home.pos[d.frame.0].value());
+            let carried: Vec<usize> = (0..truth.bodies.len()).filter(|&b| below(b, d.frame.0)).collect();
+            let arm2 = |b: usize| (home.com(truth, b).value() - on_axis).cross(&axis).norm_squared();
+            let Some(b) = by(&carried, &|b| truth.bodies[b].mass * arm2(b)) else { continue };
+            cases.push((
+                format!("drive {}: {}'s mass × (1 + 1e-5)", d.name, truth.bodies[b].name),
+                Measure::Torque(k),
+                Box::new(move |m| m.bodies[b].mass *= 1.0 + 1e-5),
             ));
         }
         let ranges = shrunk_ranges(truth, RANGE_SHRINK);
@@ -762,7 +937,7 @@ fn comparisons_resolve_small_model_errors() {
                 evaluate(&mut ev, s);
                 let cfg = world::solve_state(truth, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
                 let e = match *measure {
-                    "forces" => {
+                    Measure::Forces => {
                         let vp = world::virtual_power_forces(
                             truth,
                             &s.theta,
@@ -771,21 +946,39 @@ fn comparisons_resolve_small_model_errors() {
                             &s.wrench,
                         )
                         .expect("closes");
-                        (0..truth.cylinders.len())
-                            .map(|c| rel_err(ev.actuator_forces()[c], vp.forces[c], 1.0) / FORCE_TOL)
+                        let got = ev.actuator_forces().iter().chain(ev.actuator_torques());
+                        got.zip(vp_outputs(&vp))
+                            .map(|(&a, b)| rel_err(a, b, 1.0) / FORCE_TOL)
                             .fold(0.0, f64::max)
                     }
-                    "reaction" => {
+                    Measure::Torque(k) => {
+                        let vp = world::virtual_power_forces(
+                            truth,
+                            &s.theta,
+                            &s.theta_dot,
+                            &s.theta_ddot,
+                            &s.wrench,
+                        )
+                        .expect("closes");
+                        rel_err(ev.actuator_torques()[k], vp.torques[k], 1.0) / FORCE_TOL
+                    }
+                    Measure::Reaction => {
                         let (f, m) = world::ground_reaction(truth, &cfg, &s.wrench);
                         let got = ev.workspace().force[base];
                         rel_err_vec(&got.lin, &f, 1.0).max(rel_err_vec(&got.ang, &m, 1.0)) / FORCE_TOL
                     }
-                    _ => (0..truth.frames.len())
+                    Measure::Poses => (0..truth.frames.len())
                         .map(|f| (ev.workspace().world_pos[f] - cfg.pos[f].value()).norm() / POSE_TOL)
                         .fold(0.0, f64::max),
                 };
                 worst = worst.max(e);
             }
+            let measure = match *measure {
+                Measure::Forces => "forces".to_string(),
+                Measure::Torque(k) => format!("{} torque", truth.drives[k].name),
+                Measure::Reaction => "reaction".to_string(),
+                Measure::Poses => "poses".to_string(),
+            };
             model_lines.push(format!("{what}: {measure} {worst:.1}× tolerance"));
             if worst <= 1.0 {
                 missed.push(format!(

@@ -65,11 +65,27 @@ pub fn all_models() -> Vec<NamedModel> {
     out
 }
 
-/// [`Model::coordinate_ranges`] shrunk by `fraction` of its width at each end, so random states
-/// keep off the stroke end stops (where the evaluator's domain check sits).
+/// Default range of a drive coordinate without a declared `range`, rad: one turn about zero.
+pub const DRIVE_RANGE: (f64, f64) = (-std::f64::consts::PI, std::f64::consts::PI);
+
+/// The range of every coordinate the tests sample: [`Model::coordinate_ranges`] for the
+/// structures' coordinates; for a drive's coordinate its declared `range`, or [`DRIVE_RANGE`].
+///
+/// Drives are taken from the model's coordinates directly because `coordinate_ranges` visits
+/// structures only: it reports `(0, 0)` for a drive's coordinate, declared range or not, and
+/// random states drawn from it would hold every drive at zero.
+pub fn coordinate_ranges(model: &Model) -> Vec<(f64, f64)> {
+    let mut out = model.coordinate_ranges();
+    for d in &model.drives {
+        out[d.coordinate] = model.coordinates[d.coordinate].range.unwrap_or(DRIVE_RANGE);
+    }
+    out
+}
+
+/// [`coordinate_ranges`] shrunk by `fraction` of its width at each end, so random states keep
+/// off the stroke end stops (where the evaluator's domain check sits).
 pub fn shrunk_ranges(model: &Model, fraction: f64) -> Vec<(f64, f64)> {
-    model
-        .coordinate_ranges()
+    coordinate_ranges(model)
         .into_iter()
         .map(|(lo, hi)| {
             let w = hi - lo;

@@ -1,7 +1,10 @@
 //! The independent world-frame formulation.
 //!
 //! * **Configuration.** Every frame's world pose is composed from the model's frame chain
-//!   (`p_child = p_parent + R_parent t`, `R_child = R_parent R_local`). Each triangle's loop is
+//!   (`p_child = p_parent + R_parent t`, `R_child = R_parent R_local`, a revolute frame's
+//!   `R_local = R0·Rz(q)` with its constant rotation `R0`: the identity in a triangle, the mount
+//!   rotation of a drive). A drive's joint variable is `q = offset + sign·θ` of its own
+//!   coordinate, a prismatic stage's the stroke coordinate itself. Each triangle's loop is
 //!   closed *numerically*: Gauss–Newton on the mismatch between the two paths from the triangle
 //!   base to the rod tip (link path `base → joint → tip`, cylinder path
 //!   `base → cylinder → rod → [x0 − lc0, 0, 0]`), unknowns the cylinder angle and the stroke. No
@@ -14,12 +17,47 @@
 //!   `[ω] = Ṙ R⁻¹`, `[ω̇] = R̈ R⁻¹ − [ω]²` — exact to rounding, with no velocity recursion.
 //! * **Dynamics.** Newton–Euler of every body in the world about its centre of mass, projected
 //!   on the independent coordinates by virtual power; partial velocities are the jets' rates
-//!   for a unit rate of one coordinate (velocities are linear in `θ̇`).
+//!   for a unit rate of one coordinate (velocities are linear in `θ̇`). Each coordinate is
+//!   moved by exactly one actuator ([`Actuator`]): a cylinder's force is `Q_j / (∂x/∂θ_j)`, a
+//!   drive's torque `Q_j / (∂q/∂θ_j) = Q_j·sign`.
 
 use super::jet::{Jet, M3, V3};
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 use vdcgen_codegen::model::{FrameId, Joint, Model, RevoluteSegment};
+
+/// What moves one coordinate: every coordinate of the model class has exactly one actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Actuator {
+    /// A cylinder (index into `Model::cylinders`): a triangle's angle or a prismatic stroke.
+    Cylinder(usize),
+    /// A directly driven joint (index into `Model::drives`).
+    Drive(usize),
+}
+
+/// The actuator of every coordinate, in coordinate order, read from the structures and drives
+/// themselves (not from `Model::coordinate_cylinders`, which has no entry for a drive).
+/// Panics unless every coordinate has exactly one.
+pub fn coordinate_actuators(model: &Model) -> Vec<Actuator> {
+    let mut out: Vec<Option<Actuator>> = vec![None; model.coordinates.len()];
+    let mut set = |j: usize, a: Actuator| {
+        assert!(out[j].is_none(), "coordinate {j} has two actuators: {:?} and {a:?}", out[j]);
+        out[j] = Some(a);
+    };
+    for s in &model.structures {
+        set(s.revolute.coordinate, Actuator::Cylinder(s.revolute.cylinder));
+        for p in &s.prismatic {
+            set(p.coordinate, Actuator::Cylinder(p.cylinder));
+        }
+    }
+    for (k, d) in model.drives.iter().enumerate() {
+        set(d.coordinate, Actuator::Drive(k));
+    }
+    out.into_iter()
+        .enumerate()
+        .map(|(j, a)| a.unwrap_or_else(|| panic!("coordinate {j} has no actuator")))
+        .collect()
+}
 
 /// Largest accepted loop-closure residual (tip-position mismatch), m.
 pub const CLOSURE_TOLERANCE: f64 = 1e-12;
@@ -127,7 +165,8 @@ fn local(model: &Model, vars: &[Option<Jet>], i: usize) -> (M3, V3) {
     let t = V3::constant(&f.translation);
     match f.joint {
         Joint::Fixed => (c, t),
-        // Translation, then the rotation about the new frame's z axis.
+        // Translation, then the constant rotation R0, then Rz(q) about the new z axis:
+        // R0·Rz(q) (R0 is the identity in a triangle, a drive's mount rotation otherwise).
         Joint::Revolute(v) => (c * M3::rz(var(vars, v.0, &f.name)), t),
         // Translation along the parent's x axis, no rotation.
         Joint::Prismatic(v) => (c, t + V3::along_x(var(vars, v.0, &f.name))),
@@ -276,6 +315,9 @@ fn close_triangle(model: &Model, structure: usize, vars: &mut [Option<Jet>]) -> 
 pub fn solve(model: &Model, theta: &[Jet]) -> Result<Configuration, String> {
     assert_eq!(theta.len(), model.coordinates.len(), "one jet per coordinate");
     let mut vars: Vec<Option<Jet>> = vec![None; model.var_count];
+    for d in &model.drives {
+        vars[d.var.0] = Some(Jet::constant(d.offset) + theta[d.coordinate] * d.sign);
+    }
     for s in &model.structures {
         let r = &s.revolute;
         vars[r.q.0] = Some(Jet::constant(r.offset) + theta[r.coordinate] * r.sign);
@@ -380,6 +422,20 @@ impl Configuration {
         panic!("cylinder {c} drives no segment")
     }
 
+    /// The joint angle `q` of drive `k` as a jet.
+    pub fn drive_angle(&self, model: &Model, k: usize) -> Jet {
+        self.vars[model.drives[k].var.0]
+    }
+
+    /// The displacement of an actuator as a jet: a cylinder's stroke (m) or a drive's angle
+    /// (rad), the quantity whose rate times the force or torque is the actuator's power.
+    pub fn actuator_displacement(&self, model: &Model, a: Actuator) -> Jet {
+        match a {
+            Actuator::Cylinder(c) => self.stroke(model, c),
+            Actuator::Drive(k) => self.drive_angle(model, k),
+        }
+    }
+
     /// Kinetic energy `Σ ½ m v_com² + ½ ωᵀ I_w ω`, J.
     pub fn kinetic_energy(&self, model: &Model) -> f64 {
         (0..model.bodies.len())
@@ -419,22 +475,29 @@ impl Configuration {
     }
 }
 
-/// The cylinder forces by virtual power, with the pieces they came from.
+/// The cylinder forces and drive torques by virtual power, with the pieces they came from.
 #[derive(Debug, Clone)]
 pub struct VirtualPower {
     /// Force per cylinder (model order), N, positive pushing the rod out.
     pub forces: Vec<f64>,
+    /// Torque per drive (model order), N·m, about the drive frame's z axis, positive in the
+    /// sense of increasing `q`.
+    pub torques: Vec<f64>,
     /// Generalized force per coordinate, `Q_j`.
     pub generalized: Vec<f64>,
     /// `∂x_c/∂θ_j`, indexed `[j][c]`.
     pub stroke_gain: Vec<Vec<f64>>,
+    /// `∂q_d/∂θ_j` of every drive angle, indexed `[j][d]`.
+    pub drive_gain: Vec<Vec<f64>>,
     /// The solved state.
     pub config: Configuration,
 }
 
-/// Cylinder forces of a state by virtual power:
-/// `Q_j = Σ_b (f_b·∂v_com/∂θ̇_j + n_b·∂ω/∂θ̇_j) + w·∂V_ee/∂θ̇_j` and `f = Q_j / (∂x/∂θ_j)`
-/// for the cylinder driven by coordinate `j`.
+/// Cylinder forces and drive torques of a state by virtual power:
+/// `Q_j = Σ_b (f_b·∂v_com/∂θ̇_j + n_b·∂ω/∂θ̇_j) + w·∂V_ee/∂θ̇_j`, then `f = Q_j / (∂x/∂θ_j)` for
+/// the cylinder moved by coordinate `j`, or `τ = Q_j / (∂q/∂θ_j)` (`= Q_j·sign`) for its drive.
+/// Either division needs coordinate `j` to move its own actuator and no other, which is
+/// checked on the partial velocities.
 pub fn virtual_power_forces(
     model: &Model,
     theta: &[f64],
@@ -446,10 +509,12 @@ pub fn virtual_power_forces(
     let config = solve_state(model, theta, theta_dot, theta_ddot)?;
     let wrenches = config.newton_euler(model);
     let (wf, wm) = config.wrench_in_world(model, wrench);
-    let drivers = model.coordinate_cylinders();
+    let actuators = coordinate_actuators(model);
     let mut forces = vec![f64::NAN; model.cylinders.len()];
+    let mut torques = vec![f64::NAN; model.drives.len()];
     let mut generalized = vec![0.0; n];
     let mut stroke_gain = vec![vec![0.0; model.cylinders.len()]; n];
+    let mut drive_gain = vec![vec![0.0; model.drives.len()]; n];
     for j in 0..n {
         // Partial velocities: the state's rates for θ̇ = e_j (velocities are linear in θ̇).
         let mut unit = vec![0.0; n];
@@ -466,17 +531,26 @@ pub fn virtual_power_forces(
         for (c, g) in stroke_gain[j].iter_mut().enumerate() {
             *g = partial.stroke(model, c).d;
         }
-        let c = drivers[j];
-        let gain = stroke_gain[j][c];
-        // The projection divides by ∂x/∂θ_j, so every other stroke must not move with θ_j.
-        for (other, g) in stroke_gain[j].iter().enumerate() {
-            if other != c && g.abs() > 1e-12 * gain.abs() {
-                return Err(format!("coordinate {j} moves cylinder {other} too (∂x/∂θ = {g:e})"));
+        for (k, g) in drive_gain[j].iter_mut().enumerate() {
+            *g = partial.drive_angle(model, k).d;
+        }
+        let own = actuators[j];
+        let gain = partial.actuator_displacement(model, own).d;
+        // The projection divides by the own gain, so no other actuator may move with θ_j.
+        let others = (0..model.cylinders.len())
+            .map(|c| (Actuator::Cylinder(c), stroke_gain[j][c]))
+            .chain((0..model.drives.len()).map(|k| (Actuator::Drive(k), drive_gain[j][k])));
+        for (other, g) in others {
+            if other != own && g.abs() > 1e-12 * gain.abs() {
+                return Err(format!("coordinate {j} moves {other:?} too (gain {g:e}, own {own:?} {gain:e})"));
             }
         }
-        forces[c] = q / gain;
+        match own {
+            Actuator::Cylinder(c) => forces[c] = q / gain,
+            Actuator::Drive(k) => torques[k] = q / gain,
+        }
     }
-    Ok(VirtualPower { forces, generalized, stroke_gain, config })
+    Ok(VirtualPower { forces, torques, generalized, stroke_gain, drive_gain, config })
 }
 
 /// The ground reaction on the base (force, moment about the base origin, both in base

@@ -14,6 +14,7 @@ pub mod schema;
 pub use error::{ModelError, ModelErrors};
 
 use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
 use std::path::Path;
 
 /// Index of a frame in [`Model::frames`].
@@ -379,13 +380,14 @@ impl Model {
         self.coordinates.iter().map(|c| c.home).collect()
     }
 
-    /// The cylinder driving each coordinate, in coordinate order (index into `cylinders`).
-    pub fn coordinate_cylinders(&self) -> Vec<usize> {
-        let mut out = vec![0; self.coordinates.len()];
+    /// The cylinder driving each coordinate, in coordinate order (index into `cylinders`);
+    /// `None` for a drive's coordinate.
+    pub fn coordinate_cylinders(&self) -> Vec<Option<usize>> {
+        let mut out = vec![None; self.coordinates.len()];
         for s in &self.structures {
-            out[s.revolute.coordinate] = s.revolute.cylinder;
+            out[s.revolute.coordinate] = Some(s.revolute.cylinder);
             for p in &s.prismatic {
-                out[p.coordinate] = p.cylinder;
+                out[p.coordinate] = Some(p.cylinder);
             }
         }
         out
@@ -395,8 +397,13 @@ impl Model {
     /// assembly branch of the home configuration, intersected with the coordinate's declared
     /// `range` when the model gives one (loading checks that the declared range lies inside
     /// the stroke-feasible one, so then it is exactly the declared range).
+    ///
+    /// A drive's coordinate has no stroke: its declared range, or a full turn `[−π, π]`.
     pub fn coordinate_ranges(&self) -> Vec<(f64, f64)> {
         let mut out = vec![(0.0, 0.0); self.coordinates.len()];
+        for d in &self.drives {
+            out[d.coordinate] = self.coordinates[d.coordinate].range.unwrap_or((-PI, PI));
+        }
         for s in &self.structures {
             let r = &s.revolute;
             let c = &self.coordinates[r.coordinate];

@@ -118,6 +118,12 @@ impl Ctx {
                 ModelError::at(path, format!("{what} must be positive, found {v}"))
                     .expected(format!("a {what} > 0")),
             );
+        } else if what == "length" && v.is_finite() && v < MIN_LENGTH {
+            // A sub-micrometre lever arm would divide forces by almost nothing.
+            self.error(
+                ModelError::at(path, format!("length {v} m is too small to be a lever arm"))
+                    .expected("a length of at least 1 µm"),
+            );
         }
         v
     }
@@ -784,7 +790,59 @@ fn check_triangle(ctx: &mut Ctx, t: &TriangleCheck) -> Option<(f64, f64)> {
     ok.then(|| intersect(feasible, range))
 }
 
+/// Smallest segment length accepted, m.
+const MIN_LENGTH: f64 = 1e-6;
+/// Largest model file accepted, bytes (real models are a few kB).
+const MAX_FILE_BYTES: usize = 1 << 20;
+/// Deepest nesting accepted (real models nest about 6 levels).
+const MAX_NESTING: usize = 64;
+
+/// Refuses inputs whose size or nesting would make the YAML parsers recurse too deep (a stack
+/// overflow cannot be caught) or take quadratic time, before any parser sees them.
+fn refuse_pathological(text: &str, file_name: &str) -> Result<(), ModelErrors> {
+    let at = |line: usize, msg: String, expected: &str| {
+        let mut e = ModelError::at("", msg).expected(expected);
+        (e.file, e.line, e.column) = (file_name.to_string(), Some(line), Some(1));
+        Err(ModelErrors::single(e))
+    };
+    if text.len() > MAX_FILE_BYTES {
+        return at(1, format!("the model file is {} bytes long", text.len()), "a model file under 1 MiB");
+    }
+    let mut flow = 0usize;
+    for (i, line) in text.lines().enumerate() {
+        let body = line.trim_start_matches(' ');
+        let indent = line.len() - body.len();
+        let mut dashes = 0;
+        let mut rest = body;
+        while let Some(r) = rest.strip_prefix("- ") {
+            dashes += 1;
+            rest = r.trim_start_matches(' ');
+        }
+        if indent / 2 + dashes > MAX_NESTING || dashes > MAX_NESTING {
+            return at(i + 1, "the YAML nests too deeply".into(), "at most 64 levels of nesting");
+        }
+        // Flow collections: count brackets outside quotes and comments.
+        let mut quote: Option<char> = None;
+        for c in body.chars() {
+            match (quote, c) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, '\'' | '"') => quote = Some(c),
+                (None, '#') => break,
+                (None, '[' | '{') => flow += 1,
+                (None, ']' | '}') => flow = flow.saturating_sub(1),
+                _ => {}
+            }
+            if flow > MAX_NESTING {
+                return at(i + 1, "the YAML nests too deeply".into(), "at most 64 levels of nesting");
+            }
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors> {
+    refuse_pathological(text, file_name)?;
     let locator = Locator::new(text);
     // Plain YAML first: a syntax error or a repeated key is reported as such, not as a
     // mismatch with the model's fields.

@@ -1,0 +1,214 @@
+# vdcgen model: the IHA heavy-duty hydraulic manipulator of Petrović & Mattila,
+# "Mathematical modelling and virtual decomposition control of heavy-duty parallel–serial
+# hydraulic manipulators", Mechanism and Machine Theory 170 (2022) 104680.
+#
+# Every value is the published one (the authors' MATLAB/Simulink initialization scripts, as
+# collected in shared/reference/iha-manipulator.md); the comment on each line names the row of
+# that reference so the file can be checked against it line by line.
+# Units: m, rad, kg, kg·m², m/s², Pa, m³, m³/s, Hz. Numbers may be expressions over the
+# constants below (built-ins: pi, tau, e, deg = pi/180; sin cos tan asin acos atan atan2 sqrt …).
+#
+# Spatial conventions (seed notes): a velocity is V = [v; ω], a force F = [f; m]; revolute joints
+# turn about the local z axis, prismatic joints slide along the local x axis.
+
+name: iha-manipulator
+description: >
+  Three-DOF parallel–serial hydraulic manipulator at the IHA laboratory, Tampere University:
+  lift and tilt links turned by cylinders in closed triangles, and a telescopic extension.
+  Structure 1 = lift (revolute segment only); structure 2 = tilt (revolute + prismatic).
+
+constants:
+  L1: 1.0071227324212        # Geometry, L1: Bc1 → B11 (lift cylinder pivot to lift joint)
+  L11: 0.37610632101293      # Geometry, L11: B11 → Tc1 (lift joint to lift-rod attachment)
+  L2: 1.132185817991         # Geometry, L2: Bc2 → B12 (tilt cylinder pivot to tilt joint)
+  L21: 0.30901132665325      # Geometry, L21: B12 → Tc2 (the seed also calls it L12)
+  x10: 0.83                  # Geometry, x10: lift cylinder length at zero stroke (= lc01 + lc1)
+  x20: 0.83                  # Geometry, x20: tilt cylinder length at zero stroke (= lc02 + lc2)
+  lc01: 0.085                # Geometry, lc01: B31 → B41 at zero stroke
+  lc02: 0.085                # Geometry, lc02: B32 → B42 at zero stroke
+  lc3: 1.2                   # Geometry, lc3: B52 → P32 (extension rod frame to end object)
+  alpha1: 1.9515432018109    # Geometry, α1: rotation of Bc1 in W about z
+  alpha2: 0.24548563270531   # Geometry, α2: rotation Tc1 → Bc2 about z
+  beta1: atan2(374.261, 935)       # Joint coordinates, β1
+  beta2: atan2(45.757, 373.313)    # Joint coordinates, β2
+  beta3: atan2(139.50, 1132.19)    # Joint coordinates, β3
+  beta4: atan2(88.061, 296.198)    # Joint coordinates, β4
+
+# Physical gravity in W: it points along −y. (The seed's eq. 16 writes ᵂg = [0, 9.8066, 0]
+# on the forcing side of the equations; vdcgen takes the physical vector and flips it itself.)
+gravity: [0, -9.8066, 0]
+
+base:
+  frame: Bc1                         # Frame chain, W → Bc1
+  translation: [0.185, -0.085, 0]    # W → Bc1 translation
+  rotation: { z: alpha1 }            # W → Bc1 rotation Rz(α1)
+
+cylinders:                           # Actuators and hydraulics; forces are reported in this order
+  - name: lift                       # lift (1), stroke x1
+    bore: 0.080                      # piston diameter
+    rod: 0.045                       # rod diameter
+    stroke: 0.59                     # stroke
+    dead_length: x10                 # x10 (lc01 + lc1 = 0.085 + 0.745)
+    rod_offset: lc01                 # lc01: B31 → B41 at zero stroke (so B41 → Tc1 = lc1 = 0.745)
+    hose_volumes: [3e-3, 3e-3]       # hose volume A / B side
+    valve_nominal_flow: 100e-3 / 60  # valve nominal flow 100 L/min at 70 bar
+  - name: tilt                       # tilt (2), stroke x2
+    bore: 0.080
+    rod: 0.045
+    stroke: 0.59
+    dead_length: x20                 # x20 (lc02 + lc2)
+    rod_offset: lc02                 # lc02 (so B42 → Tc2 = lc2 = 0.745)
+    hose_volumes: [4e-3, 4e-3]
+    valve_nominal_flow: 100e-3 / 60  # 100 L/min
+  - name: extension                  # extension (3), stroke x3 (xt2 in the published model)
+    bore: 0.050
+    rod: 0.030
+    stroke: 1.1
+    hose_volumes: [5e-3, 5e-3]
+    valve_nominal_flow: 40e-3 / 60   # 40 L/min
+
+structures:
+  - name: lift                       # structure 1: revolute segment only
+    revolute:
+      coordinate: theta1             # lift angle θ1 (encoder)
+      joint_angle:                   # Joint coordinates: q1 = θ1 − π/2 − β1 − β2
+        offset: -pi/2 - beta1 - beta2
+        sign: 1
+      home: 45 * deg                 # home θ1 = 45°
+      pivot_to_joint: L1             # Bc1 → B11: [L1, 0, 0], Rz(q1)
+      joint_to_tip: L11              # B11 → Tc1: [L11, 0, 0], I
+      cylinder: lift                 # Bc1 → B31: Rz(q11); B31 → B41: [lc01 + x1, 0, 0]; B41 → Tc1: [lc1, 0, 0], Rz(q12)
+      frames: { base: Bc1, joint: B11, tip: Tc1, cylinder: B31, rod: B41 }
+
+  - name: tilt                       # structure 2: revolute and prismatic segments
+    revolute:
+      coordinate: theta2             # tilt angle θ2 (encoder)
+      joint_angle:                   # Joint coordinates: q2 = θ2 − β3 − β4
+        offset: -beta3 - beta4
+        sign: 1
+      home: -90 * deg                # home θ2 = −90°
+      pivot_to_joint: L2             # Bc2 → B12: [L2, 0, 0], Rz(q2)
+      joint_to_tip: L21              # B12 → Tc2: [L21, 0, 0], I
+      cylinder: tilt                 # Bc2 → B32: Rz(q21); B32 → B42: [lc02 + x2, 0, 0]; B42 → Tc2: [lc2, 0, 0], Rz(q22)
+      frames: { base: Bc2, joint: B12, tip: Tc2, cylinder: B32, rod: B42 }
+    prismatic:
+      coordinate: x3                 # extension stroke x3
+      home: 0.5                      # home x3 = 0.5 m
+      cylinder: extension
+      stroke_offset: 0.041           # P22 → B52: [0.041 + x3, 0, 0], I
+      mount:                         # Tc2 → P22 (extension cylinder, on the tilt link)
+        parent: Tc2
+        translation: [-0.048858374920227, 0.36587359346146, 0.035276938723102]
+        rotation:                    # R_P22 (orthonormal to about 1e-9, as published)
+          - [0.95853460763586, -0.27664713597974, 0.0683942111482]
+          - [0.28497614981675, 0.93051946315663, -0.23004808784757]
+          - [0, 0.23999977258511, 0.9707729441837]
+      frames: { cylinder: P22, rod: B52 }
+
+frames:
+  - name: Bc2                        # Tc1 → Bc2 (virtual cut of the lift link)
+    parent: Tc1
+    translation: [0.098495302558553, 0.01838181329939, 0]
+    rotation: { z: alpha2 }          # Rz(α2)
+  - name: P32                        # B52 → P32 (end object)
+    parent: B52
+    translation: [lc3, 0, 0]
+  - name: D22                        # P32 → D22 (end effector)
+    parent: P32
+    translation: [0.40499744871392, -0.13130517281345, -0.013385243295654]
+    rotation:                        # R_D22
+      - [1, 0, 0]
+      - [0, 0.9707729441837, 0.23999977258512]
+      - [0, -0.23999977258512, 0.9707729441837]
+
+# Bodies: mass; centre of mass in the body frame; inertia tensor about the centre of mass in the
+# body frame, exactly as the published analytic model used them (off-diagonal terms as
+# published, "per SolidWorks convention without a minus sign").
+bodies:
+  - name: base                       # Bc1, base (fixed)
+    frame: Bc1
+    mass: 307.29601379
+    com: [0.14178771, 0.16555780, 0]
+    inertia:
+      - [5.892211080, 5.476111360, -0.000019630]
+      - [5.476111360, 28.66965601, -0.000024550]
+      - [-0.000019630, -0.000024550, 29.78955950]
+  - name: lift_link_1                # B11, lift link, structure-1 part
+    frame: B11
+    mass: 25.52660174
+    com: [0.23805608, 0.13201777, 0]
+    inertia:
+      - [0.28426000, -0.06487287, 0]
+      - [-0.06487287, 0.54237481, 0]
+      - [0, 0, 0.67891020]
+  - name: lift_cylinder              # B31, lift cylinder
+    frame: B31
+    mass: 17.36281648
+    com: [0.35781210, 0, 0]
+    inertia: [[0.03150902, 0, 0], [0, 0.90735702, 0], [0, 0, 0.90763033]]
+  - name: lift_rod                   # B41, lift rod with piston
+    frame: B41
+    mass: 10.34519231
+    com: [0.55785997, 0, 0]
+    inertia: [[0.00370720, 0, 0], [0, 0.55759812, 0], [0, 0, 0.55785997]]
+  - name: lift_link_2                # Bc2, lift link, structure-2 part
+    frame: Bc2
+    mass: 54.58702836
+    com: [0.54319901, 0.10543875, 0]
+    inertia:
+      - [0.48071390, 0.52924041, 0]
+      - [0.52924041, 5.80912352, 0]
+      - [0, 0, 5.97255351]
+  - name: tilt_link                  # B12, tilt link
+    frame: B12
+    mass: 33.92850233
+    com: [0.60504569, 0.27199376, 0.00002484]
+    inertia:
+      - [1.18803886, -2.36786418, 0.00280315]
+      - [-2.36786418, 6.31493281, 0.00022322]
+      - [0.00280315, 0.00022322, 7.40915161]
+  - name: tilt_cylinder              # B32, tilt cylinder
+    frame: B32
+    mass: 17.36281648
+    com: [0.35781210, 0, 0]
+    inertia: [[0.03150902, 0, 0], [0, 0.90735702, 0], [0, 0, 0.90763033]]
+  - name: tilt_rod                   # B42, tilt rod with piston
+    frame: B42
+    mass: 10.34519231
+    com: [0.55785997, 0, 0]
+    inertia: [[0.00370720, 0, 0], [0, 0.55759812, 0], [0, 0, 0.55785997]]
+  - name: extension_cylinder         # P22, extension cylinder
+    frame: P22
+    mass: 9.26136143
+    com: [0.62192523, 0, 0]
+    inertia: [[0.00662754, 0, 0], [0, 1.48387017, 0], [0, 0, 1.48398069]]
+  # B52: the published centre of mass and inertia look as if the rod axis were z, not x
+  # (com on z, smallest moment about z). Kept as published: the authors' model used them.
+  - name: extension_rod              # B52, extension rod with piston
+    frame: B52
+    mass: 6.73059863
+    com: [0, 0, 0.56802906]
+    inertia: [[0.91789884, 0, 0], [0, 0.91790043, 0], [0, 0, 0.00091463]]
+  - name: end_object                 # P32, end mass object (extension boom with load)
+    frame: P32
+    mass: 570.18877059
+    com: [0.25466704, -0.13034397, -0.01302248]
+    inertia:
+      - [46.81220713, 0.38607676, -0.00453819]
+      - [0.38607676, 71.92201786, -1.14320993]
+      - [-0.00453819, -1.14320993, 67.38128576]
+
+end_effector: D22                    # P32 → D22, where the end-effector wrench acts
+
+hydraulics:                          # Actuators and hydraulics (for actuator-level and control work)
+  supply_pressure: 190e5             # supply 190 bar
+  return_pressure: 10e5              # return 10 bar
+  bulk_modulus: 800e6                # oil bulk modulus 800 MPa
+  valve_nominal_pressure_drop: 70e5  # nominal flows are given at 70 bar
+  valve_bandwidth: 30                # spool dynamics 2nd order, 30 Hz
+  valve_damping: 0.707               # damping 0.707
+
+reference_motion:                    # Reference motion of the published model, about home
+  - { coordinate: theta1, amplitude: 10 * deg, frequency: 0.15 }
+  - { coordinate: theta2, amplitude: 15 * deg, frequency: 0.25 }
+  - { coordinate: x3, amplitude: 0.1, frequency: 0.20 }
