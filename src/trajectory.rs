@@ -6,7 +6,7 @@
 //! the `window` nearest samples (Savitzky–Golay when the spacing is uniform; the window slides
 //! inwards at the ends) and differentiated there.
 
-use crate::codegen::model::Model;
+use crate::codegen::model::{CoordinateKind, Model};
 use std::f64::consts::TAU;
 
 /// `centre + amplitude·sin(2π·frequency·t)` for one coordinate.
@@ -194,15 +194,25 @@ pub fn read_csv(text: &str, file: &str, model: &Model, window: usize) -> Result<
             message: "no time column: expected a column named `t`, `time` or `time_s`".into(),
         })?;
     let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    // A column is named `<name>` (`<name>_dot`, `<name>_ddot`), or with the unit suffix that
+    // vdcgen's own CSV output carries (`theta1_rad`, `theta1_dot_rad_per_s`), so an output file
+    // can be read back as a motion.
+    let column = |k: usize, suffix: &str, units: [&str; 2]| {
+        let n = names[k];
+        let unit = if model.coordinates[k].kind == CoordinateKind::Angle { units[0] } else { units[1] };
+        find(&format!("{n}{suffix}")).or_else(|| find(&format!("{n}{suffix}_{unit}")))
+    };
     let mut pos = Vec::new();
-    for n in &names {
-        pos.push(find(n).ok_or_else(|| MotionError::Header {
+    for (k, n) in names.iter().enumerate() {
+        pos.push(column(k, "", ["rad", "m"]).ok_or_else(|| MotionError::Header {
             file: file.into(),
             message: format!("no column `{n}`: expected one column per coordinate ({})", names.join(", ")),
         })?);
     }
-    let dots: Option<Vec<usize>> = names.iter().map(|n| find(&format!("{n}_dot"))).collect();
-    let ddots: Option<Vec<usize>> = names.iter().map(|n| find(&format!("{n}_ddot"))).collect();
+    let dots: Option<Vec<usize>> =
+        (0..names.len()).map(|k| column(k, "_dot", ["rad_per_s", "m_per_s"])).collect();
+    let ddots: Option<Vec<usize>> =
+        (0..names.len()).map(|k| column(k, "_ddot", ["rad_per_s2", "m_per_s2"])).collect();
     let given = match (&dots, &ddots) {
         (Some(_), Some(_)) => true,
         (None, None) => false,
@@ -270,6 +280,41 @@ pub fn read_csv(text: &str, file: &str, model: &Model, window: usize) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A CSV in vdcgen's own output format reads back as the same motion; without derivative
+    /// columns the smoothing differentiator recovers them closely.
+    #[test]
+    fn reads_its_own_output_format_back() {
+        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap();
+        let m = sample_sines(&reference(&model), 100.0, 5.0);
+        let mut full = String::from("# comment\ntime_s,theta1_rad,theta2_rad,x3_m,theta1_dot_rad_per_s,theta2_dot_rad_per_s,x3_dot_m_per_s,theta1_ddot_rad_per_s2,theta2_ddot_rad_per_s2,x3_ddot_m_per_s2\n");
+        let mut bare = String::from("t,theta1,theta2,x3\n");
+        for i in 0..m.time.len() {
+            let row: Vec<String> = std::iter::once(m.time[i])
+                .chain(m.theta[i].iter().copied())
+                .chain(m.theta_dot[i].iter().copied())
+                .chain(m.theta_ddot[i].iter().copied())
+                .map(|v| v.to_string())
+                .collect();
+            full.push_str(&(row.join(",") + "\n"));
+            bare.push_str(&(row[..4].join(",") + "\n"));
+        }
+        let back = read_csv(&full, "full.csv", &model, 11).unwrap();
+        assert_eq!(back.derivatives, Derivatives::Given);
+        assert_eq!(
+            (back.theta.clone(), back.theta_dot.clone(), back.theta_ddot.clone()),
+            (m.theta.clone(), m.theta_dot.clone(), m.theta_ddot.clone())
+        );
+        let smooth = read_csv(&bare, "bare.csv", &model, 11).unwrap();
+        assert_eq!(smooth.derivatives, Derivatives::Smoothed { window: 11 });
+        for i in 10..m.time.len() - 10 {
+            for k in 0..3 {
+                assert!((smooth.theta_dot[i][k] - m.theta_dot[i][k]).abs() < 1e-3, "{i} {k}");
+            }
+        }
+        let err = read_csv("t,theta1\n0,1\n", "x.csv", &model, 11).unwrap_err().to_string();
+        assert!(err.starts_with("x.csv:1:") && err.contains("no column `theta2`"), "{err}");
+    }
 
     #[test]
     fn sine_derivatives_are_analytic() {

@@ -296,6 +296,22 @@ fn summary(model: &Model, r: &Results, engine: &str, csv: &Path, png: Option<&Pa
             hi / 1e3
         );
     }
+    let nd = model.drives.len();
+    if nd > 0 {
+        outln!("  peak drive torques:");
+    }
+    for (k, d) in model.drives.iter().enumerate() {
+        let (i, peak) = r
+            .torques
+            .iter()
+            .skip(k)
+            .step_by(nd)
+            .copied()
+            .enumerate()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .unwrap_or((0, 0.0));
+        outln!("    {:<10} {:>9.3} kN·m at t = {:.3} s", d.name, peak / 1e3, r.motion.time[i]);
+    }
     outln!("  wrote {}", csv.display());
     if let Some(p) = png {
         outln!("  wrote {}", p.display());
