@@ -156,9 +156,9 @@ impl Evaluator {
                 });
             }
         }
-        for (t, s) in self.mech.triangles.iter().zip(&self.model.structures) {
+        for t in &self.mech.triangles {
             let sin = self.ws.vars[t.vars[0].0].sin;
-            if sin * assembly_branch(&self.model, &s.revolute) <= 0.0 {
+            if sin * t.branch <= 0.0 {
                 return Err(EvalError::Branch {
                     cylinder: self.model.cylinders[t.cylinder].name.clone(),
                     sin,
@@ -175,16 +175,6 @@ impl Evaluator {
             }
         }
         Ok(())
-    }
-}
-
-/// The sign of `sin q` at home for a triangle (+1 or −1): valid configurations keep it.
-pub fn assembly_branch(model: &Model, r: &crate::model::RevoluteSegment) -> f64 {
-    let q = r.offset + r.sign * model.coordinates[r.coordinate].home;
-    if q.sin() < 0.0 {
-        -1.0
-    } else {
-        1.0
     }
 }
 

@@ -560,15 +560,11 @@ impl Emitter<'_> {
                 }
             });
         }
-        for (t, st) in self.t.mech.triangles.iter().zip(&self.model.structures) {
+        for t in &self.t.mech.triangles {
             let s = body.tok(ws.vars[t.vars[0].0].sin.0)?;
             let c = Literal::usize_unsuffixed(t.cylinder);
             // The same test as the evaluator's `sin·branch <= 0`, written without the product.
-            let wrong_side = if crate::eval::assembly_branch(self.model, &st.revolute) > 0.0 {
-                quote!(#s <= 0.0)
-            } else {
-                quote!(#s >= 0.0)
-            };
+            let wrong_side = if t.branch > 0.0 { quote!(#s <= 0.0) } else { quote!(#s >= 0.0) };
             out.push(quote! {
                 if #wrong_side {
                     return Err(DomainError::Branch { cylinder: #c, sin: #s });

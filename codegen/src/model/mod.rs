@@ -201,6 +201,16 @@ impl RevoluteSegment {
         d2.max(0.0).sqrt() - self.dead_length
     }
 
+    /// The assembly branch at the encoder angle θ: the sign of `sin q` (+1 or −1). A valid
+    /// configuration is on the branch of home; crossing it passes a flat, singular triangle.
+    pub fn branch(&self, theta: f64) -> f64 {
+        if self.joint_angle(theta).sin() < 0.0 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
     /// The encoder angles over which the stroke stays inside `[0, stroke]`, on the assembly
     /// branch (the sign of `sin q`) and the turn of `q` of the angle `near` (usually home).
     ///
@@ -210,7 +220,7 @@ impl RevoluteSegment {
         use std::f64::consts::{PI, TAU};
         let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
         let q_near = self.joint_angle(near);
-        let branch = if q_near.sin() < 0.0 { -1.0 } else { 1.0 };
+        let branch = self.branch(near);
         // Whole turns between q_near and the principal range [−π, π) that acos works in.
         let turn = TAU * ((q_near + PI) / TAU).floor();
         // Law of cosines (seed eq. 1 inverted): cos q = (d² − L² − Lt²)/(2 L Lt).

@@ -76,6 +76,8 @@ pub struct TriangleData<S: Scalar> {
     pub rod_frame: usize,
     /// Variables `qi`, `qi1`, `qi2`, `xi`.
     pub vars: [VarId; 4],
+    /// The assembly branch of home, the sign of `sin qi` (a domain check, not arithmetic).
+    pub branch: f64,
 }
 
 /// A prismatic segment's indices.
@@ -123,6 +125,8 @@ pub struct Mechanism<S: Scalar> {
     pub gravity_w: Vector3<S>,
     /// End-effector frame index.
     pub end_effector: usize,
+    /// Base frame index (the one frame whose parent is the world).
+    pub base: usize,
     /// Number of joint variables.
     pub var_count: usize,
     /// Number of coordinates.
@@ -176,6 +180,7 @@ impl<S: Scalar> Mechanism<S> {
                     cylinder_frame: r.cylinder_frame.0,
                     rod_frame: r.rod_frame.0,
                     vars: [r.q, r.q_cylinder, r.q_tip, r.stroke],
+                    branch: r.branch(model.coordinates[r.coordinate].home),
                 }
             })
             .collect();
@@ -210,6 +215,7 @@ impl<S: Scalar> Mechanism<S> {
             slides,
             gravity_w: v3(&g, lit),
             end_effector: model.end_effector.0,
+            base: model.frames.iter().position(|f| f.parent.is_none()).unwrap_or(0),
             var_count: model.var_count,
             coordinate_count: model.coordinates.len(),
             cylinder_count: model.cylinders.len(),
@@ -336,6 +342,6 @@ pub fn solve<S: Scalar>(mech: &Mechanism<S>, input: &Input<'_, S>, ws: &mut Work
 /// The ground's reaction on the base, in world coordinates about the world origin
 /// (`ᵂU_Bc ᴮᶜF` of the base frame's force).
 pub fn base_reaction<S: Scalar>(mech: &Mechanism<S>, ws: &Workspace<S>) -> Force<S> {
-    let base = mech.frames.iter().position(|f| f.parent.is_none()).unwrap_or(0);
-    ws.force[base].to_parent(&ws.rot[base], &ws.trans[base])
+    let b = mech.base;
+    ws.force[b].to_parent(&ws.rot[b], &ws.trans[b])
 }
