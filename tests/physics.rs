@@ -936,32 +936,19 @@ fn comparisons_resolve_small_model_errors() {
             for s in &states {
                 evaluate(&mut ev, s);
                 let cfg = world::solve_state(truth, &s.theta, &s.theta_dot, &s.theta_ddot).expect("closes");
+                let vp = || {
+                    world::virtual_power_forces(truth, &s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench)
+                        .expect("closes")
+                };
                 let e = match *measure {
                     Measure::Forces => {
-                        let vp = world::virtual_power_forces(
-                            truth,
-                            &s.theta,
-                            &s.theta_dot,
-                            &s.theta_ddot,
-                            &s.wrench,
-                        )
-                        .expect("closes");
+                        let vp = vp();
                         let got = ev.actuator_forces().iter().chain(ev.actuator_torques());
                         got.zip(vp_outputs(&vp))
                             .map(|(&a, b)| rel_err(a, b, 1.0) / FORCE_TOL)
                             .fold(0.0, f64::max)
                     }
-                    Measure::Torque(k) => {
-                        let vp = world::virtual_power_forces(
-                            truth,
-                            &s.theta,
-                            &s.theta_dot,
-                            &s.theta_ddot,
-                            &s.wrench,
-                        )
-                        .expect("closes");
-                        rel_err(ev.actuator_torques()[k], vp.torques[k], 1.0) / FORCE_TOL
-                    }
+                    Measure::Torque(k) => rel_err(ev.actuator_torques()[k], vp().torques[k], 1.0) / FORCE_TOL,
                     Measure::Reaction => {
                         let (f, m) = world::ground_reaction(truth, &cfg, &s.wrench);
                         let got = ev.workspace().force[base];
