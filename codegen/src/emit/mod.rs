@@ -881,7 +881,18 @@ impl Emitter<'_> {
             impl core::fmt::Display for DomainError {
                 fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
                     match *self {
-                        DomainError::NonFinite { index } => write!(f, "input {index} is not finite"),
+                        DomainError::NonFinite { index } => {
+                            // The flattened index back to the field it came from.
+                            let n = COORDINATES;
+                            let (field, k) = match index {
+                                i if i < n => ("theta", i),
+                                i if i < 2 * n => ("theta_dot", i - n),
+                                i if i < 3 * n => ("theta_ddot", i - 2 * n),
+                                i if i < 3 * n + 6 => ("wrench", i - 3 * n),
+                                i => ("parameters", i - 3 * n - 6),
+                            };
+                            write!(f, "{field}[{k}] is not finite")
+                        }
                         DomainError::StrokeOutOfRange { cylinder, stroke } => write!(
                             f, "cylinder `{}` stroke {:.6} m is outside [0, {}] m",
                             CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), stroke,
