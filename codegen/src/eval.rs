@@ -61,10 +61,7 @@ pub enum EvalError {
     },
 }
 
-/// Tolerance on stroke limits, m (rounding of the loop closure at the end stops).
-pub const STROKE_TOLERANCE: f64 = 1e-9;
-/// Smallest |sin| of a rod-tip angle accepted.
-pub const SINGULAR_SIN: f64 = 1e-6;
+use crate::vdc::domain::{SINGULAR_SIN, STROKE_TOLERANCE};
 
 /// The generic evaluator of one model.
 #[derive(Debug, Clone)]

@@ -551,8 +551,8 @@ impl Emitter<'_> {
         ];
         for (c, (cyl, s)) in self.model.cylinders.iter().zip(&ws.stroke).enumerate() {
             let x = body.tok(s.pos.0)?;
-            let lo = literal(-crate::eval::STROKE_TOLERANCE)?;
-            let hi = literal(cyl.stroke + crate::eval::STROKE_TOLERANCE)?;
+            let lo = literal(-crate::vdc::domain::STROKE_TOLERANCE)?;
+            let hi = literal(cyl.stroke + crate::vdc::domain::STROKE_TOLERANCE)?;
             let ci = Literal::usize_unsuffixed(c);
             out.push(quote! {
                 if !(#lo..=#hi).contains(&#x) {
@@ -573,7 +573,8 @@ impl Emitter<'_> {
         }
         for t in &self.t.mech.triangles {
             let s = body.tok(ws.vars[t.vars[2].0].sin.0)?;
-            let (lo, hi) = (literal(-crate::eval::SINGULAR_SIN)?, literal(crate::eval::SINGULAR_SIN)?);
+            let (lo, hi) =
+                (literal(-crate::vdc::domain::SINGULAR_SIN)?, literal(crate::vdc::domain::SINGULAR_SIN)?);
             let c = Literal::usize_unsuffixed(t.cylinder);
             out.push(quote! {
                 if #s > #lo && #s < #hi {

@@ -16,15 +16,7 @@ use crate::emit::sanitize;
 use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
 
-/// Slack of length comparisons (stroke inside `[0, stroke]`, triangle closure), m: far below
-/// any manufacturing tolerance, far above rounding.
-const LENGTH_TOL: f64 = 1e-9;
-
-/// Slack of coordinate comparisons (a motion inside a range), rad or m.
-const COORD_TOL: f64 = 1e-9;
-
-/// `|sin q|` below which the triangle counts as flat: the cylinder has no lever arm.
-const FLAT_SIN: f64 = 1e-9;
+use crate::vdc::domain::{COORDINATE_TOLERANCE as COORD_TOL, FLAT_SIN, STROKE_TOLERANCE as LENGTH_TOL};
 
 /// Longest model name, characters.
 const MAX_MODEL_NAME: usize = 80;

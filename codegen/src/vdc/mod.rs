@@ -13,6 +13,7 @@
 //! once per model so an evaluation allocates nothing.
 
 pub mod closure;
+pub mod domain;
 pub mod dynamics;
 pub mod kinematics;
 
