@@ -8,9 +8,8 @@ use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 use vdcgen::sampling::{self, Spread};
 
-mod models {
-    include!(concat!(env!("OUT_DIR"), "/test_models.rs"));
-}
+#[path = "../tests/common/models.rs"]
+mod models;
 
 fn bench(c: &mut Criterion) {
     let model =

@@ -1,5 +1,5 @@
 //! Generated code against the generic evaluator, for the default model and every model in
-//! `tests/models/` (compiled into this test by build.rs), and the expression-graph interpreter
+//! `tests/models/` (compiled by the `vdcgen-test-models` crate), and the expression-graph interpreter
 //! against the generic evaluator (which finds code-generation bugs without compiling).
 //!
 //! The generated code and the evaluator run the same recursion, so this does not check the
@@ -13,9 +13,8 @@ use vdcgen::sampling::{self, Spread};
 /// Wider than the benchmark's: rates ±2, accelerations ±5, wrench ±1 kN, 2 % margin.
 const SPREAD: Spread = Spread { margin: 0.02, rate: 2.0, acceleration: 5.0, wrench: 1000.0 };
 
-mod models {
-    include!(concat!(env!("OUT_DIR"), "/test_models.rs"));
-}
+#[path = "common/models.rs"]
+mod models;
 
 fn load(path: &str) -> Model {
     Model::from_path(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
