@@ -5,10 +5,18 @@
 //!   generic scalar, the generic evaluator and the code generator (also usable from a build.rs).
 //! - [`engine`]: one [`engine::Engine`] trait over the generic evaluator and the generated code
 //!   of the default model (`vdcgen-generated`).
+//! - [`sampling`] (seeded random states), [`trajectory`] (motions with their derivatives) and
+//!   [`draw`] (an SVG sketch of a manipulator): plain Rust on the model, no further dependency.
+//! - `plot` (feature `plot`): PNG figures of forces and strokes (plotters, image, DejaVu Sans).
+//!
+//! Features: `cli` (default) builds the `vdcgen` program and turns on `plot`; it is what pulls
+//! clap, serde_json, plotters, image and dejavu. A program that links vdcgen as a library
+//! depends on it with `default-features = false` (and `features = ["plot"]` for the figures).
 #![warn(missing_docs)]
 
 pub mod draw;
 pub mod engine;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod sampling;
 pub mod trajectory;

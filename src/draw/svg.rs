@@ -1,38 +1,14 @@
-//! An SVG sketch of a manipulator at one configuration: links, cylinders, frames, centres of
-//! mass and the end effector, projected onto the world x–y plane.
-//!
-//! The drawing reads only the resolved [`Model`] and an [`Engine`]'s world positions,
-//! rotations and strokes, so it works for any model and either engine. Output is
-//! deterministic: elements follow the model's order and every coordinate is printed with two
-//! decimals.
+//! The SVG text of a drawing: colours, fonts and elements around what `geometry.rs` computes.
+//! Every text from the model or the title is XML-escaped; every coordinate has two decimals.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use crate::codegen::model::{Joint, Model};
-use crate::engine::Engine;
+use super::geometry::{
+    centroid, convex_hull, link_width, nice_length, strip, text_width, unit, BBox, Geometry, Labels, Scale,
+    AXIS_LEN, COM_R, CYL_WIDTH_FACTOR, EE_R, LABEL_FONT, MARGIN, P2, PIN_R,
+};
+use crate::codegen::model::Model;
 
-/// A point in drawing units (px, y down).
-type P2 = [f64; 2];
-
-/// Length of the drawn frame axes, px.
-const AXIS_LEN: f64 = 26.0;
-/// Font size of frame labels, px.
-const LABEL_FONT: f64 = 11.0;
-/// Radius of the centre-of-mass symbol, px.
-const COM_R: f64 = 6.5;
-/// Radius of a joint pin, px.
-const PIN_R: f64 = 4.5;
-/// Radius of the end-effector ring, px.
-const EE_R: f64 = 13.0;
-/// Drawn cylinder widths are this many times the real diameters.
-const CYL_WIDTH_FACTOR: f64 = 2.0;
-/// Thickness of a link plate, m (clamped to a readable number of px).
-const LINK_WIDTH: f64 = 0.07;
-/// Largest extent of the mechanism in the drawing, px.
-const TARGET_EXTENT: f64 = 1100.0;
-/// Margin around everything, px.
-const MARGIN: f64 = 18.0;
 /// Text font stack.
 const FONT: &str = "DejaVu Sans, Helvetica, Arial, sans-serif";
 
@@ -51,40 +27,13 @@ const EE_COLOR: &str = "#ff6a00";
 const INK: &str = "#222222";
 const MUTED: &str = "#555555";
 
-/// An SVG drawing of `model` at the configuration `engine` was last evaluated at.
-///
-/// The view is the world x–y plane (x right, y up); out-of-plane parts are projected onto it.
-/// The drawing shows
-/// - the base as a grounded plate over a hatched ground line at the base frame;
-/// - each rigid link as a rounded plate through its frames (each structure's base → joint →
-///   tip, and the chains of fixed frames such as `Tc1 → Bc2` and `Tc2 → P22`);
-/// - each cylinder's barrel from its cylinder frame along its x axis (revolute segment: rod
-///   offset + stroke long; prismatic segment: stroke offset + stroke) and its rod from the rod
-///   frame to the frame it pushes (the tip frame, or the frame the telescope carries), both
-///   drawn twice as wide as the real bore and rod diameters, with the piston marked;
-/// - every frame's x (red) and y (green) axes at a fixed length with its name, every body's
-///   centre of mass (body name and mass on hover), joint pins, and the end effector ringed;
-/// - `title` on top, the model name and cylinder strokes below it, a scale bar and a legend.
-///
-/// Every text taken from the model or `title` is XML-escaped. Call [`Engine::evaluate`]
-/// first: the output depends only on the model, the engine's last positions, rotations and
-/// strokes, and `title`, and is the same string for the same inputs.
-pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
-    let n = model.frames.len();
-    let pos: Vec<[f64; 3]> = (0..n).map(|i| engine.position(i)).collect();
-    let rot: Vec<[[f64; 3]; 3]> = (0..n).map(|i| engine.rotation(i)).collect();
-    let geo = Geometry::collect(model, &pos, &rot);
-
-    // Scale: the mechanism's largest extent becomes TARGET_EXTENT px.
-    let mut ext = BBox::default();
-    for p in geo.all_points() {
-        ext.add(p);
-    }
-    let extent = (ext.max[0] - ext.min[0]).max(ext.max[1] - ext.min[1]);
-    let extent = if extent.is_finite() && extent > 1e-9 { extent } else { 1.0 };
-    let s = TARGET_EXTENT / extent;
-    let px = |p: [f64; 2]| -> P2 { [p[0] * s, -p[1] * s] };
-    let px3 = |p: [f64; 3]| -> P2 { [p[0] * s, -p[1] * s] };
+/// The drawing of `model` with the parts `geo` computed at the configuration whose cylinder
+/// strokes are `strokes` (see [`super::svg`]).
+pub(super) fn document(model: &Model, geo: &Geometry, strokes: &[f64], title: &str) -> String {
+    let scale = Scale::fit(geo);
+    let (s, extent) = (scale.px_per_m, scale.extent);
+    let px = |p: [f64; 2]| scale.px(p);
+    let px3 = |p: [f64; 3]| scale.px([p[0], p[1]]);
 
     let mut out = Canvas::default();
     let mut labels = Labels::default();
@@ -139,7 +88,7 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
         let (b0, b1) = (px3(c.barrel.0), px3(c.barrel.1));
         let (r0, r1) = (px3(c.rod.0), px3(c.rod.1));
         let (bw, rw) = (cyl.bore * CYL_WIDTH_FACTOR * s, cyl.rod * CYL_WIDTH_FACTOR * s);
-        let stroke = engine.strokes().get(c.cylinder).map_or(String::new(), |x| format!(", stroke {x:.3} m"));
+        let stroke = strokes.get(c.cylinder).map_or(String::new(), |x| format!(", stroke {x:.3} m"));
         out.el(format!(
             "<g class=\"cylinder\"><title>cylinder {} (bore {:.3} m, rod {:.3} m{stroke} of {:.3} m)</title>",
             esc(&cyl.name),
@@ -192,7 +141,7 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
 
     // Joint pins.
     for &f in &geo.pins {
-        let p = px3(pos[f]);
+        let p = px(geo.frames[f].origin);
         out.el(circle(p, PIN_R, &format!(r#"fill="white" stroke="{INK}" stroke-width="1.5""#)));
         labels.obstacle_around(p, PIN_R);
     }
@@ -213,7 +162,7 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
 
     // End-effector ring, under the axes so they stay visible.
     let ee = model.end_effector.0;
-    let ee_p = px3(pos[ee]);
+    let ee_p = px(geo.frames[ee].origin);
     out.el(format!(
         "<g class=\"end-effector\"><title>end effector {}</title>{}</g>",
         esc(&model.frames[ee].name),
@@ -227,12 +176,11 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
     labels.obstacle_around(ee_p, EE_R);
 
     // Frame axes: world x and y of each frame's axes, projected (y flipped), fixed length.
-    for f in 0..n {
-        let o = px3(pos[f]);
-        let r = rot[f];
+    for (f, mark) in geo.frames.iter().enumerate() {
+        let o = px(mark.origin);
         let mut el = format!("<g class=\"frame\"><title>frame {}</title>", esc(&model.frames[f].name));
-        for (col, color, marker) in [(0, X_COLOR, "ax"), (1, Y_COLOR, "ay")] {
-            let d = [r[0][col] * AXIS_LEN, -r[1][col] * AXIS_LEN];
+        for (axis, color, marker) in [(mark.axes[0], X_COLOR, "ax"), (mark.axes[1], Y_COLOR, "ay")] {
+            let d = [axis[0] * AXIS_LEN, -axis[1] * AXIS_LEN];
             let tip = [o[0] + d[0], o[1] + d[1]];
             let attrs = format!(r#"stroke="{color}" stroke-width="1.6" marker-end="url(#{marker})""#);
             el.push_str(&line(o, tip, &attrs));
@@ -251,7 +199,7 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
     // Frame labels, placed greedily around each origin so that they do not overlap.
     for (f, frame) in model.frames.iter().enumerate() {
         let (w, h) = (text_width(&frame.name, LABEL_FONT), LABEL_FONT);
-        let tl = labels.place(px3(pos[f]), w, h, 3.0);
+        let tl = labels.place(px(geo.frames[f].origin), w, h, 3.0);
         out.text(tl, &frame.name, LABEL_FONT, INK, "");
     }
     {
@@ -275,7 +223,7 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
     let left = drawing.min[0];
     let mut header = Canvas::default();
     let mut sub = format!("model {} · world x–y (x right, y up)", model.name);
-    for (i, (c, x)) in model.cylinders.iter().zip(engine.strokes()).enumerate() {
+    for (i, (c, x)) in model.cylinders.iter().zip(strokes).enumerate() {
         let _ = write!(sub, "{} {} {:.3} m", if i == 0 { " · strokes" } else { "," }, c.name, x);
     }
     header.text([left, drawing.min[1] - 50.0], title, 17.0, INK, r#" font-weight="bold""#);
@@ -392,207 +340,42 @@ pub fn svg(model: &Model, engine: &dyn Engine, title: &str) -> String {
     svg
 }
 
-/// The ground line under the base, metres.
-struct Ground {
-    y: f64,
-    x0: f64,
-    x1: f64,
+/// SVG elements and the box they cover.
+#[derive(Default)]
+struct Canvas {
+    /// The elements, one a line.
+    body: String,
+    /// The box they cover, drawing units.
+    bbox: BBox,
 }
 
-/// A moving rigid link: its name, the frames it carries and the points its plate spans (m).
-struct Link {
-    name: String,
-    frames: Vec<usize>,
-    bodies: Vec<usize>,
-    points: Vec<[f64; 2]>,
-}
-
-/// One cylinder: barrel and rod as world segments.
-struct CylinderDraw {
-    cylinder: usize,
-    /// Swings on pins at both ends (a triangle cylinder): the rod is drawn with an eye.
-    pinned: bool,
-    barrel: ([f64; 3], [f64; 3]),
-    rod: ([f64; 3], [f64; 3]),
-}
-
-/// Everything drawn, in world coordinates (m).
-struct Geometry {
-    base_bodies: Vec<usize>,
-    ground: Ground,
-    base_plate: Vec<[f64; 2]>,
-    links: Vec<Link>,
-    cylinders: Vec<CylinderDraw>,
-    pins: Vec<usize>,
-    coms: Vec<[f64; 3]>,
-    origins: Vec<[f64; 2]>,
-}
-
-impl Geometry {
-    fn collect(model: &Model, pos: &[[f64; 3]], rot: &[[[f64; 3]; 3]]) -> Geometry {
-        let n = model.frames.len();
-        let xy = |f: usize| [pos[f][0], pos[f][1]];
-        // A point given in frame `f`, in world coordinates.
-        let world = |f: usize, l: [f64; 3]| -> [f64; 3] {
-            let (p, r) = (pos[f], rot[f]);
-            std::array::from_fn(|k| p[k] + r[k][0] * l[0] + r[k][1] * l[1] + r[k][2] * l[2])
-        };
-        let along_x = |f: usize, len: f64| world(f, [len, 0.0, 0.0]);
-
-        // Rigid groups: a frame fixed to its parent belongs to its parent's link.
-        let mut group: Vec<usize> = (0..n).collect();
-        for (i, f) in model.frames.iter().enumerate() {
-            if let (Joint::Fixed, Some(p)) = (f.joint, f.parent) {
-                group[i] = group[p.0];
-            }
-        }
-        let base_frame = model.frames.iter().position(|f| f.parent.is_none()).unwrap_or(0);
-
-        // Link names, from the structures.
-        let telescopes: usize = model.structures.iter().map(|s| s.prismatic.len()).sum();
-        let mut names: BTreeMap<usize, String> = BTreeMap::new();
-        for st in &model.structures {
-            names.entry(group[st.revolute.joint.0]).or_insert_with(|| format!("{} link", st.name));
-            for (j, p) in st.prismatic.iter().enumerate() {
-                names.entry(group[p.rod_frame.0]).or_insert_with(|| match (telescopes, st.prismatic.len()) {
-                    (1, _) => "telescope".to_string(),
-                    (_, 1) => format!("{} telescope", st.name),
-                    _ => format!("{} telescope {}", st.name, j + 1),
-                });
-            }
-        }
-
-        // Cylinder frames that swing on a pin and all rod frames are drawn as cylinders; a
-        // cylinder frame fixed to a link (a telescope barrel) is part of that link.
-        let mut rod = vec![false; n];
-        let mut swinging = vec![false; n];
-        for st in &model.structures {
-            rod[st.revolute.rod_frame.0] = true;
-            swinging[st.revolute.cylinder_frame.0] =
-                !matches!(model.frames[st.revolute.cylinder_frame.0].joint, Joint::Fixed);
-            for p in &st.prismatic {
-                rod[p.rod_frame.0] = true;
-                swinging[p.cylinder_frame.0] =
-                    !matches!(model.frames[p.cylinder_frame.0].joint, Joint::Fixed);
-            }
-        }
-
-        // Link segments (from, to); each is rigid in the link of `from`.
-        let mut segments: Vec<(usize, usize)> = Vec::new();
-        for st in &model.structures {
-            let r = &st.revolute;
-            segments.push((r.base.0, r.joint.0));
-            segments.push((r.joint.0, r.tip.0));
-        }
-        for (i, f) in model.frames.iter().enumerate() {
-            match f.parent {
-                Some(p) if !rod[i] && !swinging[i] && !rod[p.0] => segments.push((p.0, i)),
-                _ => {}
-            }
-        }
-        let mut seen = std::collections::BTreeSet::new();
-        let mut links: BTreeMap<usize, Link> = BTreeMap::new();
-        let mut base_points: Vec<[f64; 2]> = vec![xy(base_frame)];
-        for (a, b) in segments {
-            if !seen.insert((a, b)) {
-                continue;
-            }
-            let g = group[a];
-            if g == group[base_frame] {
-                base_points.extend([xy(a), xy(b)]);
-                continue;
-            }
-            let link = links.entry(g).or_insert_with(|| Link {
-                name: names.get(&g).cloned().unwrap_or_else(|| format!("link of {}", model.frames[g].name)),
-                frames: Vec::new(),
-                bodies: Vec::new(),
-                points: Vec::new(),
-            });
-            link.points.extend([xy(a), xy(b)]);
-        }
-        for (i, &g) in group.iter().enumerate() {
-            if let Some(link) = links.get_mut(&g) {
-                link.frames.push(i);
-            }
-        }
-        let mut base_bodies = Vec::new();
-        for (k, b) in model.bodies.iter().enumerate() {
-            let g = group[b.frame.0];
-            if g == group[base_frame] {
-                base_bodies.push(k);
-            } else if let Some(link) = links.get_mut(&g) {
-                link.bodies.push(k);
-            }
-        }
-        let links: Vec<Link> = links.into_values().collect();
-
-        // Ground at the base frame (or under the lowest base point); the base plate on it.
-        let (mut lo, mut hi, mut gy) = (f64::INFINITY, f64::NEG_INFINITY, pos[base_frame][1]);
-        for p in &base_points {
-            lo = lo.min(p[0]);
-            hi = hi.max(p[0]);
-            gy = gy.min(p[1]);
-        }
-        let foot = 0.2 * (hi - lo).max(0.3);
-        let mut base_plate = base_points;
-        base_plate.extend([[lo - foot, gy], [hi + foot, gy]]);
-        let ground = Ground { y: gy, x0: lo - 2.5 * foot, x1: hi + 2.5 * foot };
-
-        // Cylinders.
-        let mut cylinders = Vec::new();
-        for st in &model.structures {
-            let r = &st.revolute;
-            let barrel = r.rod_offset + model.cylinders[r.cylinder].stroke;
-            cylinders.push(CylinderDraw {
-                cylinder: r.cylinder,
-                pinned: true,
-                barrel: (pos[r.cylinder_frame.0], along_x(r.cylinder_frame.0, barrel)),
-                rod: (pos[r.rod_frame.0], pos[r.tip.0]),
-            });
-            for p in &st.prismatic {
-                let stroke = model.cylinders[p.cylinder].stroke;
-                let offset = model.frames[p.rod_frame.0].translation.x.max(0.0);
-                let rod = p.rod_frame.0;
-                let carried = model.frames.iter().position(|f| f.parent.map(|q| q.0) == Some(rod));
-                cylinders.push(CylinderDraw {
-                    cylinder: p.cylinder,
-                    pinned: false,
-                    barrel: (pos[p.cylinder_frame.0], along_x(p.cylinder_frame.0, offset + stroke)),
-                    rod: (pos[rod], carried.map_or_else(|| along_x(rod, stroke), |c| pos[c])),
-                });
-            }
-        }
-
-        // Pins: revolute joints and the rod-end pivots, one per place.
-        let tips: Vec<usize> = model.structures.iter().map(|s| s.revolute.tip.0).collect();
-        let mut pins: Vec<usize> = Vec::new();
-        for (i, f) in model.frames.iter().enumerate() {
-            if matches!(f.joint, Joint::Revolute(_)) || tips.contains(&i) {
-                let p = xy(i);
-                if !pins.iter().any(|&q| (xy(q)[0] - p[0]).abs() < 1e-6 && (xy(q)[1] - p[1]).abs() < 1e-6) {
-                    pins.push(i);
-                }
-            }
-        }
-
-        let coms = model.bodies.iter().map(|b| world(b.frame.0, [b.com.x, b.com.y, b.com.z])).collect();
-        let origins = (0..n).map(xy).collect();
-        Geometry { base_bodies, ground, base_plate, links, cylinders, pins, coms, origins }
+impl Canvas {
+    /// Appends one element.
+    fn el(&mut self, s: String) {
+        self.body.push_str(&s);
+        self.body.push('\n');
     }
 
-    /// Every point the drawing must contain, m.
-    fn all_points(&self) -> Vec<[f64; 2]> {
-        let mut v: Vec<[f64; 2]> = self.origins.clone();
-        v.extend(self.base_plate.iter().copied());
-        v.extend([[self.ground.x0, self.ground.y], [self.ground.x1, self.ground.y]]);
-        for l in &self.links {
-            v.extend(l.points.iter().copied());
+    /// A filled, outlined polygon.
+    fn polygon(&mut self, pts: &[P2], fill: &str, edge: &str, width: f64) {
+        self.el(format!(
+            r#"<polygon points="{}" fill="{fill}" stroke="{edge}" stroke-width="{width}" stroke-linejoin="round"/>"#,
+            points_attr(pts)
+        ));
+        for &p in pts {
+            self.bbox.add(p);
         }
-        for c in &self.cylinders {
-            v.extend([c.barrel.0, c.barrel.1, c.rod.0, c.rod.1].map(|p| [p[0], p[1]]));
-        }
-        v.extend(self.coms.iter().map(|c| [c[0], c[1]]));
-        v
+    }
+
+    /// Text whose box (one line of `size` px) has its top-left corner at `tl`, on a white halo.
+    fn text(&mut self, tl: P2, text: &str, size: f64, color: &str, extra: &str) {
+        self.el(format!(
+            r#"<text x="{}" y="{}" font-size="{size}" fill="{color}" stroke="white" stroke-width="3" stroke-linejoin="round" paint-order="stroke"{extra}>{}</text>"#,
+            num(tl[0]),
+            num(tl[1] + size * 0.82),
+            esc(text)
+        ));
+        self.bbox.add_box(tl, [tl[0] + text_width(text, size), tl[1] + size]);
     }
 }
 
@@ -630,29 +413,6 @@ fn link_plate(out: &mut Canvas, pts: &[P2], s: f64, fill: &str, edge: &str, hove
     Some(centroid(&hull))
 }
 
-/// Thickness of a link plate at `s` px/m, px.
-fn link_width(s: f64) -> f64 {
-    (LINK_WIDTH * s).clamp(8.0, 40.0)
-}
-
-/// Centroid of a convex polygon (of its vertices when it has no area).
-fn centroid(poly: &[P2]) -> P2 {
-    let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
-    for (i, p) in poly.iter().enumerate() {
-        let q = poly[(i + 1) % poly.len()];
-        let c = p[0] * q[1] - q[0] * p[1];
-        a += c;
-        cx += (p[0] + q[0]) * c;
-        cy += (p[1] + q[1]) * c;
-    }
-    if a.abs() > 1e-6 {
-        [cx / (3.0 * a), cy / (3.0 * a)]
-    } else {
-        let k = poly.len() as f64;
-        [poly.iter().map(|p| p[0]).sum::<f64>() / k, poly.iter().map(|p| p[1]).sum::<f64>() / k]
-    }
-}
-
 /// A `<line>` from `a` to `b` with extra attributes.
 fn line(a: P2, b: P2, attrs: &str) -> String {
     format!(r#"<line x1="{}" y1="{}" x2="{}" y2="{}" {attrs}/>"#, num(a[0]), num(a[1]), num(b[0]), num(b[1]))
@@ -673,49 +433,6 @@ fn com_symbol(c: P2, r: f64) -> String {
     )
 }
 
-/// The rectangle of width `w` along `a → b`, or `None` when the segment is degenerate.
-fn strip(a: P2, b: P2, w: f64) -> Option<[P2; 4]> {
-    let u = unit(a, b)?;
-    let h = [-u[1] * w * 0.5, u[0] * w * 0.5];
-    Some([
-        [a[0] + h[0], a[1] + h[1]],
-        [b[0] + h[0], b[1] + h[1]],
-        [b[0] - h[0], b[1] - h[1]],
-        [a[0] - h[0], a[1] - h[1]],
-    ])
-}
-
-/// The unit vector from `a` to `b`, unless they (nearly) coincide.
-fn unit(a: P2, b: P2) -> Option<P2> {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    (l > 1e-6).then(|| [d[0] / l, d[1] / l])
-}
-
-/// Convex hull (Andrew's monotone chain); one or two points when the input is degenerate.
-fn convex_hull(pts: &[P2]) -> Vec<P2> {
-    let mut p: Vec<P2> = pts.iter().copied().filter(|q| q[0].is_finite() && q[1].is_finite()).collect();
-    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    p.dedup_by(|a, b| (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6);
-    if p.len() < 3 {
-        return p;
-    }
-    let cross = |o: P2, a: P2, b: P2| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let mut hull: Vec<P2> = Vec::with_capacity(2 * p.len());
-    for pass in 0..2 {
-        let start = hull.len();
-        let order: Vec<P2> = if pass == 0 { p.clone() } else { p.iter().rev().copied().collect() };
-        for q in order {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 1e-9 {
-                hull.pop();
-            }
-            hull.push(q);
-        }
-        hull.pop();
-    }
-    hull
-}
-
 /// An arrow-head marker for the axes.
 fn marker(id: &str, color: &str) -> String {
     format!(
@@ -723,32 +440,10 @@ fn marker(id: &str, color: &str) -> String {
     )
 }
 
-/// The largest "nice" length (1, 2 or 5 × 10ⁿ) not above `max`.
-fn nice_length(max: f64) -> f64 {
-    if !(max.is_finite() && max > 0.0) {
-        return 1.0;
-    }
-    let base = 10f64.powf(max.log10().floor());
-    let m = max / base;
-    let f = if m >= 5.0 - 1e-9 {
-        5.0
-    } else if m >= 2.0 - 1e-9 {
-        2.0
-    } else {
-        1.0
-    };
-    f * base
-}
-
 /// A length with as few digits as it needs (at most four decimals).
 fn fmt_len(v: f64) -> String {
     let s = format!("{v:.4}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-/// Estimated width of `text` in the sans-serif font at `size` px.
-fn text_width(text: &str, size: f64) -> f64 {
-    text.chars().count() as f64 * size * 0.6
 }
 
 /// A coordinate of the drawing: two decimals, never `-0.00`.
@@ -781,129 +476,14 @@ fn esc(s: &str) -> String {
     }
     out
 }
-
-/// An axis-aligned box, drawing units; empty when `min > max`.
-#[derive(Debug, Clone, Copy)]
-struct BBox {
-    min: P2,
-    max: P2,
-}
-
-impl Default for BBox {
-    fn default() -> Self {
-        BBox { min: [f64::INFINITY; 2], max: [f64::NEG_INFINITY; 2] }
-    }
-}
-
-impl BBox {
-    fn add(&mut self, p: P2) {
-        if p[0].is_finite() && p[1].is_finite() {
-            self.min = [self.min[0].min(p[0]), self.min[1].min(p[1])];
-            self.max = [self.max[0].max(p[0]), self.max[1].max(p[1])];
-        }
-    }
-
-    fn add_box(&mut self, lo: P2, hi: P2) {
-        self.add(lo);
-        self.add(hi);
-    }
-
-    fn merge(&mut self, o: &BBox) {
-        if o.min[0] <= o.max[0] {
-            self.add_box(o.min, o.max);
-        }
-    }
-
-    fn overlaps(&self, o: &BBox) -> bool {
-        self.min[0] < o.max[0] && o.min[0] < self.max[0] && self.min[1] < o.max[1] && o.min[1] < self.max[1]
-    }
-}
-
-/// SVG elements and the box they cover.
-#[derive(Default)]
-struct Canvas {
-    body: String,
-    bbox: BBox,
-}
-
-impl Canvas {
-    fn el(&mut self, s: String) {
-        self.body.push_str(&s);
-        self.body.push('\n');
-    }
-
-    fn polygon(&mut self, pts: &[P2], fill: &str, edge: &str, width: f64) {
-        self.el(format!(
-            r#"<polygon points="{}" fill="{fill}" stroke="{edge}" stroke-width="{width}" stroke-linejoin="round"/>"#,
-            points_attr(pts)
-        ));
-        for &p in pts {
-            self.bbox.add(p);
-        }
-    }
-
-    /// Text whose box (one line of `size` px) has its top-left corner at `tl`, on a white halo.
-    fn text(&mut self, tl: P2, text: &str, size: f64, color: &str, extra: &str) {
-        self.el(format!(
-            r#"<text x="{}" y="{}" font-size="{size}" fill="{color}" stroke="white" stroke-width="3" stroke-linejoin="round" paint-order="stroke"{extra}>{}</text>"#,
-            num(tl[0]),
-            num(tl[1] + size * 0.82),
-            esc(text)
-        ));
-        self.bbox.add_box(tl, [tl[0] + text_width(text, size), tl[1] + size]);
-    }
-}
-
-/// Greedy label placement: the first candidate box around an anchor that overlaps nothing
-/// taken so far (labels and obstacles).
-#[derive(Default)]
-struct Labels {
-    taken: Vec<BBox>,
-}
-
-impl Labels {
-    fn obstacle_around(&mut self, p: P2, r: f64) {
-        self.taken.push(BBox { min: [p[0] - r, p[1] - r], max: [p[0] + r, p[1] + r] });
-    }
-
-    /// Top-left corner of a `w × h` box near `anchor`, at least `r0` from it.
-    fn place(&mut self, anchor: P2, w: f64, h: f64, r0: f64) -> P2 {
-        // Preferred sides: up-right, down-right, up-left, down-left, right, left, up, down.
-        const DIRS: [(i8, i8); 8] = [(1, -1), (1, 1), (-1, -1), (-1, 1), (1, 0), (-1, 0), (0, -1), (0, 1)];
-        let mut first = None;
-        for step in 0..10 {
-            let r = r0 + step as f64 * 6.0;
-            for &(dx, dy) in &DIRS {
-                let d = if dx != 0 && dy != 0 { r * std::f64::consts::FRAC_1_SQRT_2 } else { r };
-                let x = match dx {
-                    1 => anchor[0] + d,
-                    -1 => anchor[0] - d - w,
-                    _ => anchor[0] - w * 0.5,
-                };
-                let y = match dy {
-                    1 => anchor[1] + d,
-                    -1 => anchor[1] - d - h,
-                    _ => anchor[1] - h * 0.5,
-                };
-                let b = BBox { min: [x, y], max: [x + w, y + h] };
-                first.get_or_insert(b);
-                if !self.taken.iter().any(|t| t.overlaps(&b)) {
-                    self.taken.push(b);
-                    return b.min;
-                }
-            }
-        }
-        let b = first.unwrap_or(BBox { min: anchor, max: [anchor[0] + w, anchor[1] + h] });
-        self.taken.push(b);
-        b.min
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::codegen::model::CoordinateKind;
-    use crate::engine::{GeneratedEngine, GenericEngine};
+    use crate::draw::geometry::Scale;
+    use crate::engine::{Engine, GeneratedEngine, GenericEngine};
+
+    use super::super::svg;
 
     fn model() -> Model {
         Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
@@ -1011,13 +591,21 @@ mod tests {
         for c in &model.cylinders {
             assert!(svg.contains(&format!("<title>cylinder {} ", c.name)), "cylinder {} not drawn", c.name);
         }
-        for link in ["lift link", "tilt link", "telescope", "base (fixed)"] {
+        let (geo, _) = geometry_at(&model, &home);
+        assert_eq!(geo.links.len(), 3, "lift link, tilt link, telescope");
+        for link in geo.links.iter().map(|l| l.name.as_str()).chain(["base (fixed)"]) {
             assert!(svg.contains(&format!("<title>{link}")), "{link} not drawn");
         }
+        // The default model spans about 2.4 m: the scale bar is the largest of 1, 2, 5 × 10ⁿ m
+        // under a quarter of that.
         assert!(svg.contains(">0.5 m</text>"), "scale bar label");
         assert!(svg.contains("2× the bore and rod diameters"), "legend on cylinder widths");
-        assert!(svg.contains("<title>end effector D22</title>"));
-        assert!(svg.contains("theta1 = 45.00°, theta2 = -90.00°, x3 = 0.500 m"), "title line");
+        let ee = &model.frames[model.end_effector.0].name;
+        assert!(svg.contains(&format!("<title>end effector {ee}</title>")));
+        let title = title_at(&model, &home);
+        assert!(
+            svg.contains(&format!("<title>{title}</title>")) && svg.contains(&format!(">{title}</text>"))
+        );
         assert!(svg.contains(r#"fill="white"/>"#), "background");
         assert!(!svg.contains("NaN") && !svg.contains("inf"), "non-finite numbers");
         assert!(!svg.contains("-0.00"));
@@ -1057,6 +645,18 @@ mod tests {
         assert!(!svg.contains("<script") && !svg.contains("<base") && !svg.contains("<11>"));
     }
 
+    /// The parts of the drawing at `q`, and the engine's frame positions there.
+    fn geometry_at(model: &Model, q: &[f64]) -> (Geometry, Vec<[f64; 3]>) {
+        let mut engine = GenericEngine::new(model.clone());
+        evaluate(&mut engine, q);
+        let n = model.frames.len();
+        let pos: Vec<[f64; 3]> = (0..n).map(|f| engine.position(f)).collect();
+        let rot: Vec<[[f64; 3]; 3]> = (0..n).map(|f| engine.rotation(f)).collect();
+        (Geometry::collect(model, &pos, &rot), pos)
+    }
+
+    /// Every frame's origin dot sits at the engine's position of that frame, scaled; so does
+    /// the end-effector ring, at home and away from it.
     #[test]
     fn drawing_follows_the_configuration() {
         let model = model();
@@ -1067,25 +667,32 @@ mod tests {
             std::fs::write(format!("{path}.moved.svg"), &moved).unwrap();
         }
         check_well_formed(&moved).unwrap();
-        assert_ne!(moved, drawing_at(&model, &home, &title_at(&model, &q)));
+        let at_home = drawing_at(&model, &home, &title_at(&model, &q));
+        let dot = |p: P2| format!(r#"<circle cx="{}" cy="{}" r="1.80""#, num(p[0]), num(p[1]));
+        let ring = |p: P2| format!(r#"<circle cx="{}" cy="{}" r="{}""#, num(p[0]), num(p[1]), num(EE_R));
+        let ee = model.end_effector.0;
+        let mut ee_at = Vec::new();
+        for (config, drawing) in [(&home, &at_home), (&q, &moved)] {
+            let (geo, pos) = geometry_at(&model, config);
+            let scale = Scale::fit(&geo);
+            for (f, p) in pos.iter().enumerate() {
+                let d = dot(scale.px([p[0], p[1]]));
+                assert!(drawing.contains(&d), "frame {}: no `{d}`", model.frames[f].name);
+            }
+            ee_at.push(ring(scale.px([pos[ee][0], pos[ee][1]])));
+            assert!(drawing.contains(&ee_at[ee_at.len() - 1]), "end effector ring");
+        }
+        assert!(!at_home.contains(&ee_at[1]) && !moved.contains(&ee_at[0]), "the end effector moved");
     }
 
     #[test]
-    fn helpers() {
-        assert_eq!(nice_length(0.8), 0.5);
-        assert_eq!(nice_length(0.3), 0.2);
-        assert_eq!(nice_length(0.15), 0.1);
-        assert_eq!(nice_length(5.0), 5.0);
+    fn number_formats() {
         assert_eq!(fmt_len(0.5), "0.5");
         assert_eq!(fmt_len(2.0), "2");
+        assert_eq!(fmt_len(0.00012), "0.0001");
         assert_eq!(num(-0.001), "0.00");
         assert_eq!(num(1.005), "1.00");
-        let square = convex_hull(&[[0.0, 0.0], [1.0, 0.0], [0.5, 0.2], [1.0, 1.0], [0.0, 1.0]]);
-        assert_eq!(square.len(), 4);
-        assert_eq!(convex_hull(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]), vec![[0.0, 0.0], [2.0, 2.0]]);
-        let mut labels = Labels::default();
-        let a = labels.place([0.0, 0.0], 20.0, 10.0, 3.0);
-        let b = labels.place([0.0, 0.0], 20.0, 10.0, 3.0);
-        assert!(a != b, "coincident labels are offset");
+        assert_eq!(num(-2.5), "-2.50");
+        assert_eq!(points_attr(&[[1.0, -2.0], [0.125, 3.0]]), "1.00,-2.00 0.12,3.00");
     }
 }
