@@ -1,5 +1,5 @@
-//! Property tests over seeded random inputs (no dependency: the generator is
-//! [`vdcgen::sampling::Rng`], SplitMix64, so every run sees the same cases).
+//! Property tests over seeded random inputs (the generator is [`vdcgen::sampling::Rng`],
+//! SplitMix64, so every run sees the same cases).
 //!
 //! - **Random valid models** (`random_valid_models_0..3`, 200 seeds): 1–4 structures in series,
 //!   each base a fixed frame (or a chain of two) on the previous link with random offsets and
@@ -7,13 +7,13 @@
 //!   at 30–70 % of the stroke and |sin q_tip| > 0.1 over the whole stroke, optional prismatic
 //!   segments, random masses, centres of mass and SPD inertias `R·diag·Rᵀ` whose principal
 //!   moments satisfy the triangle inequality, optional runtime parameters, numbers written as
-//!   literals, constants or exact expressions, a random end effector. Every model must load,
-//!   `Config::generate` must return `Ok` without panicking (libm, and std math for every 8th),
-//!   the code must pass [`check_code`] (the root package cannot call `syn::parse_file`: `syn`
-//!   is a dependency of `vdcgen-codegen` only, so this is a lexical stand-in: tokens, nesting,
-//!   literals, expected items, unique `let` bindings), and the interpreted expression graph
-//!   must equal the generic evaluator (1e-12 relative, floor 1) at 20 random states inside
-//!   `coordinate_ranges()` shrunk 5 %, with the model's and with perturbed runtime parameters.
+//!   literals, constants or exact expressions, a random end effector. Every model must go
+//!   through the shared pipeline ([`pipeline::check_text`], the fuzz target's: load, generate,
+//!   interpreter equal to the evaluator at home) without panicking, generate with std math too
+//!   (every 8th), pass [`check_code`] (`syn` parses the code; finite literals, the API items,
+//!   no shadowed `let` bindings), and the interpreted expression graph must equal the generic
+//!   evaluator (1e-12 relative, floor 1) at 20 random states inside `coordinate_ranges()`
+//!   shrunk 5 %, with the model's and with perturbed runtime parameters.
 //! - **Hostile names** (`hostile_names_are_rejected_or_emitted_safely`, 40 seeds): the same
 //!   models with some names replaced by identifiers of the generated code itself (`state`,
 //!   `out`, `t7`, `len_c1`, `wrench_x`, …) or by non-identifiers; each either fails to load with
@@ -22,18 +22,23 @@
 //!   (deleted, duplicated, moved and swapped lines, random bytes, huge numbers, NaN spellings,
 //!   bad expressions, nesting up to 5 000 levels, truncation) and 300 random byte strings;
 //!   `Model::from_str_named` never panics and either loads or reports errors whose `Display`
-//!   starts with `error:`; the first mutants that still load go through the fuzz pipeline.
+//!   starts with `error:`; the first mutants that still load go through the shared pipeline.
 //!   Inputs that overflow the stack (they abort the process, which `catch_unwind` cannot stop)
 //!   are replayed in child processes instead, below.
 //! - **Fuzz regressions** (`fuzz_regressions_replay`): every file in `tests/fuzz_regressions/`
-//!   goes through the fuzz target's pipeline (fuzz/fuzz_targets/parse_validate_generate.rs) in
-//!   a child process, so a stack overflow or an abort is reported per file.
+//!   goes through the shared pipeline (as fuzz/fuzz_targets/parse_validate_generate.rs does) in
+//!   a child process, so a stack overflow or an abort is reported per file; a missing or empty
+//!   folder fails the test.
 
+use quote::ToTokens;
+use std::collections::HashSet;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use syn::visit::Visit;
 use vdcgen::codegen::emit::{Config, Math};
 use vdcgen::codegen::eval::Evaluator;
 use vdcgen::codegen::model::Model;
+use vdcgen::codegen::pipeline::{self, Checked, PipelineError};
 use vdcgen::codegen::trace;
 use vdcgen::codegen::vdc;
 use vdcgen::sampling::{self, Rng, Spread};
@@ -676,219 +681,224 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "(non-string panic payload)".into())
 }
 
-/// A lexical check of generated Rust, standing in for `syn::parse_file` (which the root
-/// package cannot call: `syn` is a dependency of `vdcgen-codegen` only). It checks that the
-/// text tokenizes as Rust (comments, string and char literals, lifetimes, numbers, identifiers,
-/// punctuation, nothing else), that `()[]{}` nest, that every float literal is finite, that no
-/// comment marker of the emitter is left, that the expected items are there, and that each
-/// function binds every `let` name once and never rebinds its parameters (`state`, `out`) and
-/// that `mod frame` / `mod cylinder` define each constant once. Returns a description of the
-/// first problem.
+/// Generated Rust checked with `syn`: it parses as a file; every float literal is finite and no
+/// raw identifier or raw string is emitted; outside string literals, no comment marker of the
+/// emitter is left and no block comment opens (comments are not tokens, so these two look at
+/// the text); the API items are there with their signatures, the model's counts and its
+/// fingerprint; `mod frame` and `mod cylinder` define each constant once; and no `let` rebinds
+/// a function's parameter or a name bound before it in the same or an enclosing block (a
+/// shadowed value is read from the wrong binding). Returns a description of the first problem.
 fn check_code(code: &str, model: &Model) -> Result<(), String> {
-    let b = code.as_bytes();
-    let mut i = 0;
-    let mut stack: Vec<(u8, usize)> = Vec::new();
-    let mut idents: Vec<(usize, &str)> = Vec::new();
-    let line_of = |at: usize| code[..at].matches('\n').count() + 1;
-    while i < b.len() {
-        let c = b[i];
-        match c {
-            b' ' | b'\n' | b'\t' | b'\r' => i += 1,
-            b'/' if b.get(i + 1) == Some(&b'/') => {
-                let end = code[i..].find('\n').map_or(b.len(), |k| i + k);
-                if code[i..end].contains("__vdcgen_comment") {
-                    return Err(format!("line {}: comment marker left in a comment", line_of(i)));
-                }
-                i = end;
-            }
-            b'/' if b.get(i + 1) == Some(&b'*') => {
-                return Err(format!("line {}: block comment in generated code", line_of(i)));
-            }
-            b'"' => {
-                i += 1;
-                loop {
-                    match b.get(i) {
-                        None => return Err("unterminated string literal".into()),
-                        Some(b'\\') => i += 2,
-                        Some(b'"') => {
-                            i += 1;
-                            break;
-                        }
-                        Some(_) => i += 1,
-                    }
-                }
-            }
-            b'\'' => {
-                // A char literal 'x' / '\n' or a lifetime 'a.
-                let rest = &code[i + 1..];
-                if let Some(stripped) = rest.strip_prefix('\\') {
-                    let close = stripped.find('\'').ok_or("unterminated char literal")?;
-                    i += 2 + close + 1;
-                } else {
-                    let ch = rest.chars().next().ok_or("stray quote at the end")?;
-                    if rest[ch.len_utf8()..].starts_with('\'') {
-                        i += 1 + ch.len_utf8() + 1;
-                    } else {
-                        let n = rest
-                            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
-                            .unwrap_or(rest.len());
-                        if n == 0 {
-                            return Err(format!("line {}: stray `'`", line_of(i)));
-                        }
-                        i += 1 + n;
-                    }
-                }
-            }
-            b'0'..=b'9' => {
-                let start = i;
-                while i < b.len()
-                    && (b[i].is_ascii_alphanumeric()
-                        || b[i] == b'_'
-                        || (b[i] == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit))
-                        || ((b[i] == b'-' || b[i] == b'+')
-                            && matches!(b[i - 1], b'e' | b'E')
-                            && !code[start..i].starts_with("0x")))
-                {
-                    i += 1;
-                }
-                // `1.` followed by a non-digit (e.g. `1.0` is handled above; `0.` alone is legal).
-                if i < b.len()
-                    && b[i] == b'.'
-                    && !b.get(i + 1).is_some_and(|c| c.is_ascii_alphabetic() || *c == b'.')
-                {
-                    i += 1;
-                }
-                let tok = &code[start..i];
-                let digits = tok.trim_end_matches("f64").trim_end_matches("usize").trim_end_matches("u64");
-                let ok = if let Some(hex) = digits.strip_prefix("0x") {
-                    u64::from_str_radix(&hex.replace('_', ""), 16).is_ok()
-                } else {
-                    digits.replace('_', "").parse::<f64>().is_ok_and(f64::is_finite)
-                };
-                if !ok {
-                    return Err(format!("line {}: bad number literal `{tok}`", line_of(start)));
-                }
-            }
-            c if c.is_ascii_alphabetic() || c == b'_' => {
-                let start = i;
-                while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
-                    i += 1;
-                }
-                // Raw identifiers and raw strings are never emitted.
-                if i < b.len() && b[i] == b'#' && &code[start..i] == "r" {
-                    return Err(format!("line {}: raw identifier or raw string", line_of(start)));
-                }
-                idents.push((start, &code[start..i]));
-            }
-            b'(' | b'[' | b'{' => {
-                stack.push((c, i));
-                i += 1;
-            }
-            b')' | b']' | b'}' => {
-                let want = match c {
-                    b')' => b'(',
-                    b']' => b'[',
-                    _ => b'{',
-                };
-                match stack.pop() {
-                    Some((open, _)) if open == want => {}
-                    Some((open, at)) => {
-                        return Err(format!(
-                            "line {}: `{}` closes `{}` of line {}",
-                            line_of(i),
-                            c as char,
-                            open as char,
-                            line_of(at)
-                        ))
-                    }
-                    None => return Err(format!("line {}: unmatched `{}`", line_of(i), c as char)),
-                }
-                i += 1;
-            }
-            c if b"+-*/%=<>!&|^,;:.?#@$~".contains(&c) => i += 1,
-            _ => {
-                let ch = code[i..].chars().next().unwrap_or('?');
-                return Err(format!(
-                    "line {}: unexpected character {ch:?} outside comments and strings",
-                    line_of(i)
-                ));
-            }
-        }
+    let file = syn::parse_file(code).map_err(|e| format!("does not parse as Rust: {e}"))?;
+    let mut lits = Literals::default();
+    lits.visit_file(&file);
+    if let Some(problem) = lits.problem {
+        return Err(problem);
     }
-    if let Some((open, at)) = stack.pop() {
-        return Err(format!("line {}: `{}` is never closed", line_of(at), open as char));
+    let mut outside = code.to_string();
+    lits.strings.sort_by_key(|s| std::cmp::Reverse(s.len()));
+    for s in &lits.strings {
+        outside = outside.replace(s.as_str(), "\"\"");
     }
-    for item in [
-        "pub fn cylinder_forces(state: &State) -> Result<[f64; ",
-        "pub fn evaluate(state: &State) -> Result<Solution, DomainError>",
-        "pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError>",
-        "pub struct State",
-        "pub struct Solution",
-        "pub mod frame",
-        "pub mod cylinder",
+    if outside.contains("__vdcgen_comment") {
+        return Err("a comment marker of the emitter is left".into());
+    }
+    if outside.contains("/*") {
+        return Err("a block comment in generated code".into());
+    }
+
+    let sig = |text: String| syn::parse_str::<syn::Signature>(&text).map(|s| s.to_token_stream().to_string());
+    let (nc, nd) = (model.cylinders.len(), model.drives.len());
+    for expected in [
+        format!("fn cylinder_forces(state: &State) -> Result<[f64; {nc}], DomainError>"),
+        format!("fn drive_torques(state: &State) -> Result<[f64; {nd}], DomainError>"),
+        "fn evaluate(state: &State) -> Result<Solution, DomainError>".to_string(),
+        "fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError>".to_string(),
     ] {
-        if !code.contains(item) {
-            return Err(format!("missing `{item}`"));
+        let want = sig(expected.clone()).map_err(|e| format!("bad expectation {expected}: {e}"))?;
+        let found = file.items.iter().any(|item| {
+            matches!(item, syn::Item::Fn(f) if matches!(f.vis, syn::Visibility::Public(_))
+                && f.sig.to_token_stream().to_string() == want)
+        });
+        if !found {
+            return Err(format!("missing `pub {expected}`"));
         }
     }
+    let public = |vis: &syn::Visibility| matches!(vis, syn::Visibility::Public(_));
+    for name in ["State", "Solution"] {
+        if !file.items.iter().any(|i| matches!(i, syn::Item::Struct(s) if public(&s.vis) && s.ident == name))
+        {
+            return Err(format!("missing `pub struct {name}`"));
+        }
+    }
+    let consts = |items: &[syn::Item]| -> Vec<(String, String)> {
+        items
+            .iter()
+            .filter_map(|i| match i {
+                syn::Item::Const(c) => Some((c.ident.to_string(), c.expr.to_token_stream().to_string())),
+                _ => None,
+            })
+            .collect()
+    };
+    let top = consts(&file.items);
+    let value = |name: &str| top.iter().find(|(n, _)| n == name).map(|(_, v)| v.replace('_', ""));
     let counts = [
-        ("COORDINATES", model.coordinates.len()),
-        ("CYLINDERS", model.cylinders.len()),
-        ("FRAMES", model.frames.len()),
+        ("COORDINATES", model.coordinates.len().to_string()),
+        ("CYLINDERS", nc.to_string()),
+        ("FRAMES", model.frames.len().to_string()),
+        ("MODEL_FINGERPRINT", format!("{:#018x}", model.fingerprint)),
     ];
     for (name, n) in counts {
-        if !code.contains(&format!("pub const {name}: usize = {n};")) {
-            return Err(format!("`{name}` is not {n}"));
+        let got = value(name);
+        if got.as_deref().map(|v| v.trim_end_matches("usize").trim_end_matches("u64")) != Some(n.as_str()) {
+            return Err(format!("`{name}` is {got:?}, not {n}"));
         }
     }
-    if !code.contains(&format!("pub const MODEL_FINGERPRINT: u64 = {:#018x};", model.fingerprint)) {
-        return Err("MODEL_FINGERPRINT differs from the model's".into());
+    for m in ["frame", "cylinder"] {
+        let items = file.items.iter().find_map(|i| match i {
+            syn::Item::Mod(md) if public(&md.vis) && md.ident == m => md.content.as_ref().map(|c| &c.1),
+            _ => None,
+        });
+        let items = items.ok_or(format!("missing `pub mod {m}`"))?;
+        let mut names: Vec<String> = consts(items).into_iter().map(|c| c.0).collect();
+        names.sort();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!("`mod {m}` defines `{}` twice", w[0]));
+        }
     }
-    // Bindings per function: the body of each `fn` item up to the next `fn`.
-    let fns: Vec<usize> =
-        idents.iter().enumerate().filter(|(_, (_, s))| *s == "fn").map(|(k, _)| k).collect();
-    for (n, &k) in fns.iter().enumerate() {
-        let end = fns.get(n + 1).copied().unwrap_or(idents.len());
-        let fname = idents.get(k + 1).map_or("?", |x| x.1);
-        let mut lets: std::collections::HashSet<&str> = std::collections::HashSet::new();
-        for w in idents[k..end].windows(2) {
-            if w[0].1 == "let" {
-                let name = if w[1].1 == "mut" { "" } else { w[1].1 };
-                if name.is_empty() {
-                    continue;
-                }
-                if ["state", "out"].contains(&name) {
-                    return Err(format!(
-                        "line {}: `fn {fname}` rebinds its parameter `{name}`",
-                        line_of(w[1].0)
-                    ));
-                }
-                if !lets.insert(name) {
-                    return Err(format!(
-                        "line {}: `fn {fname}` binds `{name}` twice (a shadowed value is read from the wrong \
-                         binding)",
-                        line_of(w[1].0)
-                    ));
-                }
+    let mut bindings = Bindings::default();
+    bindings.visit_file(&file);
+    bindings.problem.map_or(Ok(()), Err)
+}
+
+/// Every string literal's source text (for the text-level checks), and the first float literal
+/// that is not finite, raw identifier or raw string.
+#[derive(Default)]
+struct Literals {
+    strings: Vec<String>,
+    problem: Option<String>,
+}
+
+impl Literals {
+    fn literal(&mut self, text: String) {
+        if text.starts_with('r') || text.starts_with("br") {
+            self.problem.get_or_insert(format!("raw string {text}"));
+        }
+        if text.starts_with('"') || text.starts_with('\'') {
+            self.strings.push(text);
+        }
+    }
+
+    /// Macro arguments are tokens, not syntax: their literals are looked at one by one.
+    fn tokens(&mut self, tokens: proc_macro2::TokenStream) {
+        for t in tokens {
+            match t {
+                proc_macro2::TokenTree::Literal(l) => self.literal(l.to_string()),
+                proc_macro2::TokenTree::Group(g) => self.tokens(g.stream()),
+                proc_macro2::TokenTree::Ident(i) => self.visit_ident(&i),
+                proc_macro2::TokenTree::Punct(_) => {}
             }
         }
     }
-    // Constants of `mod frame` and `mod cylinder`: each defined once.
-    for m in ["pub mod frame {", "pub mod cylinder {"] {
-        let at = code.find(m).unwrap_or(0) + m.len();
-        let end = code[at..].find('}').map_or(code.len(), |k| at + k);
-        let mut seen: Vec<&str> = Vec::new();
-        for line in code[at..end].lines() {
-            if let Some(rest) = line.trim().strip_prefix("pub const ") {
-                let name = rest.split(':').next().unwrap_or("");
-                if seen.contains(&name) {
-                    return Err(format!("`{m}` defines `{name}` twice"));
-                }
-                seen.push(name);
+}
+
+impl<'ast> Visit<'ast> for Literals {
+    fn visit_lit_str(&mut self, l: &'ast syn::LitStr) {
+        self.literal(l.token().to_string());
+    }
+
+    fn visit_lit_char(&mut self, l: &'ast syn::LitChar) {
+        self.literal(l.token().to_string());
+    }
+
+    fn visit_lit_float(&mut self, l: &'ast syn::LitFloat) {
+        if !l.base10_parse::<f64>().is_ok_and(f64::is_finite) {
+            self.problem.get_or_insert(format!("float literal `{l}` is not finite"));
+        }
+    }
+
+    fn visit_ident(&mut self, i: &'ast proc_macro2::Ident) {
+        if i.to_string().starts_with("r#") {
+            self.problem.get_or_insert(format!("raw identifier `{i}`"));
+        }
+    }
+
+    fn visit_macro(&mut self, m: &'ast syn::Macro) {
+        syn::visit::visit_macro(self, m);
+        self.tokens(m.tokens.clone());
+    }
+}
+
+/// Per function, the names bound so far in each enclosing block (the outermost: parameters).
+#[derive(Default)]
+struct Bindings {
+    function: String,
+    scopes: Vec<HashSet<String>>,
+    problem: Option<String>,
+}
+
+impl Bindings {
+    fn function(&mut self, sig: &syn::Signature, block: &syn::Block) {
+        self.function = sig.ident.to_string();
+        let mut params = PatNames::default();
+        for arg in &sig.inputs {
+            if let syn::FnArg::Typed(t) = arg {
+                params.visit_pat(&t.pat);
+            }
+        }
+        self.scopes = vec![params.0.into_iter().collect()];
+        self.visit_block(block);
+        self.scopes.clear();
+    }
+}
+
+impl<'ast> Visit<'ast> for Bindings {
+    fn visit_item_fn(&mut self, f: &'ast syn::ItemFn) {
+        self.function(&f.sig, &f.block);
+    }
+
+    fn visit_impl_item_fn(&mut self, f: &'ast syn::ImplItemFn) {
+        self.function(&f.sig, &f.block);
+    }
+
+    fn visit_block(&mut self, b: &'ast syn::Block) {
+        self.scopes.push(HashSet::new());
+        syn::visit::visit_block(self, b);
+        self.scopes.pop();
+    }
+
+    fn visit_local(&mut self, l: &'ast syn::Local) {
+        // The initializer is evaluated before the pattern binds.
+        if let Some(init) = &l.init {
+            self.visit_local_init(init);
+        }
+        let mut names = PatNames::default();
+        names.visit_pat(&l.pat);
+        for name in names.0 {
+            if self.scopes.iter().any(|s| s.contains(&name)) {
+                let what =
+                    if self.scopes[0].contains(&name) { "rebinds its parameter" } else { "binds again" };
+                self.problem.get_or_insert(format!(
+                    "`fn {}` {what} `{name}` (a shadowed value is read from the wrong binding)",
+                    self.function
+                ));
+            }
+            if let Some(s) = self.scopes.last_mut() {
+                s.insert(name);
             }
         }
     }
-    Ok(())
+}
+
+/// The names a pattern binds.
+#[derive(Default)]
+struct PatNames(Vec<String>);
+
+impl<'ast> Visit<'ast> for PatNames {
+    fn visit_pat_ident(&mut self, p: &'ast syn::PatIdent) {
+        self.0.push(p.ident.to_string());
+        syn::visit::visit_pat_ident(self, p);
+    }
 }
 
 /// `|a − b| ≤ 1e-12·max(|a|, |b|, 1)`.
@@ -967,9 +977,10 @@ fn interpreter_equals_evaluator(model: &Model, states: usize, seed: u64, ctx: &s
     compared
 }
 
-/// Load → generate → check code → interpreter vs evaluator, for one random model.
+/// The shared pipeline (load → generate → interpreter vs evaluator at home) → check code →
+/// interpreter vs evaluator at random states, for one random model.
 /// `Err` when the model was rejected (only allowed for hostile names).
-/// Seconds spent per phase: load, generate (both maths), code check, interpreter vs evaluator.
+/// Seconds spent per phase: pipeline, std-math generation, code check, interpreter vs evaluator.
 type Phases = [f64; 4];
 
 fn run_model(seed: u64, hostile: f64) -> Result<(Spec, usize, Phases), String> {
@@ -982,35 +993,22 @@ fn run_model(seed: u64, hostile: f64) -> Result<(Spec, usize, Phases), String> {
     let spec = random_model(seed, hostile);
     let yaml = &spec.yaml;
     let ctx = format!("seed {seed}");
-    let model = match catch_unwind(|| Model::from_str_named(yaml, "random.yaml")) {
-        Ok(Ok(m)) => m,
-        Ok(Err(e)) => return Err(format!("{e}\n--- YAML ---\n{yaml}")),
-        Err(p) => {
-            panic!("{ctx}: Model::from_str_named panicked: {}\n--- YAML ---\n{yaml}", panic_message(&*p))
-        }
-    };
+    let Checked { model, generated, compared_at_home } =
+        match catch_unwind(|| pipeline::check_text(yaml, "random.yaml")) {
+            Ok(Ok(c)) => c,
+            Ok(Err(PipelineError::Model(e))) => return Err(format!("{e}\n--- YAML ---\n{yaml}")),
+            Ok(Err(e)) => panic!("{ctx}: a valid model fails the pipeline: {e}\n--- YAML ---\n{yaml}"),
+            Err(p) => panic!("{ctx}: the pipeline panicked: {}\n--- YAML ---\n{yaml}", panic_message(&*p)),
+        };
+    assert!(compared_at_home, "{ctx}: the evaluator refuses the home state\n{yaml}");
     assert_eq!(model.structures.len(), spec.structures, "{ctx}: structures\n{yaml}");
     assert_eq!(model.cylinders.len(), spec.cylinders, "{ctx}: cylinders\n{yaml}");
     assert_eq!(model.coordinates.len(), spec.structures + spec.prismatic, "{ctx}: coordinates\n{yaml}");
     assert_eq!(model.runtime_bodies.len(), spec.runtime, "{ctx}: runtime bodies\n{yaml}");
     lap(0);
-    let generated = match catch_unwind(AssertUnwindSafe(|| Config::new().generate(&model))) {
-        Ok(Ok(g)) => g,
-        Ok(Err(e)) => panic!("{ctx}: generate failed on a valid model: {e}\n--- YAML ---\n{yaml}"),
-        Err(p) => panic!("{ctx}: generate panicked: {}\n--- YAML ---\n{yaml}", panic_message(&*p)),
-    };
-    lap(1);
-    if let Err(e) = check_code(&generated.code, &model) {
-        panic!("{ctx}: generated code fails the check: {e}\n--- YAML ---\n{yaml}");
-    }
-    lap(2);
-    if seed % 8 == 0 {
+    let std_math = (seed % 8 == 0).then(|| {
         match catch_unwind(AssertUnwindSafe(|| Config::new().math(Math::Std).generate(&model))) {
-            Ok(Ok(g)) => {
-                if let Err(e) = check_code(&g.code, &model) {
-                    panic!("{ctx}: generated code (std math) fails the check: {e}\n--- YAML ---\n{yaml}");
-                }
-            }
+            Ok(Ok(g)) => g,
             Ok(Err(e)) => {
                 panic!("{ctx}: generate (std math) failed on a valid model: {e}\n--- YAML ---\n{yaml}")
             }
@@ -1018,7 +1016,15 @@ fn run_model(seed: u64, hostile: f64) -> Result<(Spec, usize, Phases), String> {
                 panic!("{ctx}: generate (std math) panicked: {}\n--- YAML ---\n{yaml}", panic_message(&*p))
             }
         }
+    });
+    lap(1);
+    if let Err(e) = check_code(&generated.code, &model) {
+        panic!("{ctx}: generated code fails the check: {e}\n--- YAML ---\n{yaml}");
     }
+    if let Some(Err(e)) = std_math.map(|g| check_code(&g.code, &model)) {
+        panic!("{ctx}: generated code (std math) fails the check: {e}\n--- YAML ---\n{yaml}");
+    }
+    lap(2);
     let compared =
         match catch_unwind(AssertUnwindSafe(|| interpreter_equals_evaluator(&model, 20, seed, &ctx))) {
             Ok(n) => n,
@@ -1050,7 +1056,7 @@ fn valid_models(from: u64, to: u64) {
     }
     eprintln!(
         "seeds {from}..{to}: {models} models (1/2/3/4 structures: {:?}, {prismatic} prismatic segments), \
-         {states} states compared, {:.1} s (load {:.1}, generate {:.1}, check {:.1}, compare {:.1})",
+         {states} states compared, {:.1} s (pipeline {:.1}, std-math generate {:.1}, check {:.1}, compare {:.1})",
         &by_n[1..],
         start.elapsed().as_secs_f64(),
         time[0],
@@ -1104,17 +1110,21 @@ fn generator_builds_what_it_promises() {
     }
 }
 
-/// The stand-in for `syn::parse_file` rejects what it is meant to reject.
+/// The code check rejects what it is meant to reject.
 #[test]
 fn code_check_catches_broken_code() {
     let spec = random_model(11, 0.0);
     let model = Model::from_str_named(&spec.yaml, "random.yaml").expect("a valid random model");
     let code = Config::new().generate(&model).expect("generate").code;
     check_code(&code, &model).expect("the real code passes");
+    // Comment openers inside string literals are text, not comments.
+    let names = code.replacen("pub const MODEL_NAME: &str = \"", "pub const MODEL_NAME: &str = \"/* // ", 1);
+    check_code(&names, &model).expect("comment openers inside a string literal pass");
     let at = code.find("pub fn evaluate_into").expect("evaluate_into");
     let body = at + code[at..].find("let ").expect("a let");
     let name_end = body + 4 + code[body + 4..].find(' ').expect("a name");
     let first_let = code[body..name_end].to_string();
+    let after = body + code[body..].find(";\n").expect("the first let ends") + 2;
     let broken = [
         ("a brace removed", code.replacen('}', "", 1)),
         ("a bracket added", code.replacen('[', "[[", 1)),
@@ -1125,6 +1135,13 @@ fn code_check_catches_broken_code() {
         ("a shadowed binding", format!("{}{first_let} = 0.0; {}", &code[..body], &code[body..])),
         ("a rebound parameter", format!("{}let state = 0.0; {}", &code[..body], &code[body..])),
         ("a missing item", code.replace("pub fn cylinder_forces", "pub fn forces")),
+        ("a block comment", code.replacen(";\n", "; /* x */\n", 1)),
+        ("a raw identifier", format!("{}let r#type = 0.0; {}", &code[..body], &code[body..])),
+        ("a wrong count", code.replace("pub const FRAMES: usize = ", "pub const FRAMES: usize = 1 + ")),
+        (
+            "a shadowing in a nested block",
+            format!("{}{{ {first_let} = 0.0; }} {}", &code[..after], &code[after..]),
+        ),
     ];
     for (what, text) in broken {
         assert!(check_code(&text, &model).is_err(), "the check misses {what}");
@@ -1438,35 +1455,11 @@ fn broken_inputs_never_panic() {
 // Fuzz regressions
 // ---------------------------------------------------------------------------------------------
 
-/// The pipeline of the fuzz target `parse_validate_generate` (fuzz/fuzz_targets/): parse,
-/// validate, generate, trace and interpret at home, and compare with the generic evaluator
-/// where it accepts home. Must not panic on any input.
+/// What the fuzz target `parse_validate_generate` (fuzz/fuzz_targets/) runs:
+/// [`pipeline::check_bytes`]. Panics on a finding, as the fuzz target does.
 fn fuzz_pipeline(bytes: &[u8]) {
-    let text = String::from_utf8_lossy(bytes);
-    let Ok(model) = Model::from_str_named(&text, "fuzz.yaml") else {
-        return;
-    };
-    if Config::new().generate(&model).is_err() {
-        return;
-    }
-    let t = trace::trace(&model);
-    let home = model.home();
-    let zeros = vec![0.0; home.len()];
-    let wrench = [0.0; 6];
-    let mut values = Vec::new();
-    t.graph.eval_into(
-        &t.inputs.flatten(&home, &zeros, &zeros, &wrench, &model.default_parameters()),
-        &mut values,
-    );
-    let mut ev = Evaluator::new(model);
-    if ev.evaluate(&home, &zeros, &zeros, &wrench).is_ok() {
-        for (c, s) in ev.actuator_forces().iter().zip(&t.ws.actuator) {
-            let v = values[s.0 as usize];
-            assert!(
-                *c == v || close(*c, v) || (c.is_nan() && v.is_nan()),
-                "generic evaluator {c} vs interpreted graph {v}"
-            );
-        }
+    if let Err(e) = pipeline::check_bytes(bytes, "fuzz.yaml") {
+        assert!(!e.is_finding(), "{e}");
     }
 }
 
@@ -1480,17 +1473,44 @@ fn fuzz_regression_child() {
     }
 }
 
+/// The inputs in `dir` (every file but `*.md`), sorted; an error when the folder cannot be read
+/// or holds none, so that a moved or emptied corpus fails the replay instead of passing it.
+fn regression_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+    let mut files = Vec::new();
+    for entry in entries {
+        let path = entry.map_err(|e| format!("cannot read {}: {e}", dir.display()))?.path();
+        if path.is_file() && !path.extension().is_some_and(|e| e == "md") {
+            files.push(path);
+        }
+    }
+    files.sort();
+    if files.is_empty() {
+        return Err(format!("{} holds no fuzz regression input", dir.display()));
+    }
+    Ok(files)
+}
+
+#[test]
+fn regression_files_refuse_a_missing_or_empty_folder() {
+    let scratch = std::env::temp_dir().join(format!("vdcgen-fuzz-regressions-{}", std::process::id()));
+    let missing = scratch.join("missing");
+    assert!(regression_files(&missing).unwrap_err().starts_with("cannot read"));
+    std::fs::create_dir_all(&scratch).expect("a scratch folder");
+    std::fs::write(scratch.join("README.md"), "not an input").expect("write");
+    assert!(regression_files(&scratch).unwrap_err().ends_with("holds no fuzz regression input"));
+    std::fs::write(scratch.join("case.yaml"), "x: 1").expect("write");
+    assert_eq!(regression_files(&scratch), Ok(vec![scratch.join("case.yaml")]));
+    std::fs::remove_dir_all(&scratch).ok();
+}
+
 #[test]
 fn fuzz_regressions_replay() {
     if std::env::var_os("VDCGEN_FUZZ_REPLAY").is_some() {
         return;
     }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map(|d| d.filter_map(Result::ok).map(|e| e.path()).collect())
-        .unwrap_or_default();
-    files.retain(|p| p.is_file() && !matches!(p.extension(), Some(e) if e == "md"));
-    files.sort();
+    let files = regression_files(&dir).unwrap_or_else(|e| panic!("{e}"));
     let exe = std::env::current_exe().expect("test binary");
     let mut failed = Vec::new();
     for f in &files {

@@ -17,6 +17,7 @@
 pub mod emit;
 pub mod eval;
 pub mod model;
+pub mod pipeline;
 pub mod scalar;
 pub mod spatial;
 pub mod symbolic;
