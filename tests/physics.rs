@@ -45,12 +45,40 @@ use std::f64::consts::TAU;
 use vdcgen_codegen::eval::Evaluator;
 use vdcgen_codegen::model::{CoordinateKind, Joint, Model, Sinusoid};
 
-/// Relative agreement required of forces, |a − b| ≤ TOL·max(|b|, 1 N).
-const FORCE_TOL: f64 = 1e-6;
-/// Agreement required of poses (m, and rotation-matrix entries).
-const POSE_TOL: f64 = 1e-9;
-/// Relative agreement required of velocities and accelerations (floor 1 m/s, rad/s, …).
-const MOTION_TOL: f64 = 1e-9;
+// Agreement required of each check: ten to a hundred times the worst disagreement measured over
+// every model (each test prints its own; the measured numbers below are from the run that set
+// the tolerances), so that an error much above rounding fails; `comparisons_resolve_small_model_errors`
+// shows that small errors of the model do. The step checks of the finite differences bound
+// their truncation well below the tolerance of the comparison they serve.
+
+/// Cylinder forces and drive torques against virtual power, `|a − b| ≤ TOL·max(|b|, 1 N)`
+/// (measured 4.7e-12, model.yaml).
+const VIRTUAL_POWER_TOL: f64 = 1e-10;
+/// Static forces and torques against the potential's gradient, relative (floor 1 N, 1 N·m) beyond
+/// what the central differences' rounding alone can be off by (measured 3.6e-12, model.yaml;
+/// 2.4e-9 without the allowance, where the slew of the forestry crane does no work against
+/// gravity and the difference is rounding alone).
+const POTENTIAL_TOL: f64 = 1e-10;
+/// The gradient's step check: `h` against `2h`, relative beyond rounding (measured 9.0e-12); the
+/// truncation at `h` is then below 1/15 of it.
+const GRADIENT_STEP_TOL: f64 = 1e-10;
+/// Frame poses, m and rotation-matrix entries (measured 5.4e-15, excavator).
+const POSE_TOL: f64 = 1e-13;
+/// Frame velocities and accelerations, relative (floor 1 m/s, rad/s, …; measured 2.7e-13).
+const MOTION_TOL: f64 = 1e-11;
+/// Joint variables and strokes with their rates and accelerations, relative (floor 1; angles
+/// absolute; measured 1.0e-14).
+const VARIABLE_TOL: f64 = 1e-12;
+/// The base reaction against the momentum rates, relative (floor 1 N, 1 N·m; measured 2.1e-13).
+const REACTION_TOL: f64 = 1e-11;
+/// The power balance, of the motion's peak power (measured 2.9e-12, three_structures).
+const POWER_TOL: f64 = 1e-10;
+/// The power balance's step check: `h` against `2h`, of the peak power (measured 1.8e-10); the
+/// truncation at `h` is then below 1/63 of it.
+const POWER_STEP_TOL: f64 = 1e-9;
+/// The jets against finite differences of the configuration, relative (floor 1; measured 5.2e-9,
+/// forestry_crane: second differences at 1 ms carry ~ε/h² ≈ 2e-10 of rounding and more).
+const JET_TOL: f64 = 5e-8;
 /// Fraction of each coordinate range kept clear at both ends.
 const RANGE_SHRINK: f64 = 0.02;
 
@@ -156,11 +184,11 @@ struct Group {
 /// the test also requires the motion-dependent part of the forces (state minus the static
 /// forces at the same configuration) to be far above the tolerance in each group of each model,
 /// and, on a model with drives, the same of the torques (floor 1 N·m: a slewing axis along
-/// gravity carries no static torque at all).
-/// (The velocity group of `one_structure` clears that bar by a factor of about two only, and for
-/// a physical reason: its one moving link turns about a fixed axis, so its centrifugal force
-/// passes through the joint and only the cylinder barrel and rod — 9 kg of 89 — carry velocity
-/// terms; with those two bodies massless the velocity share is 1e-16.)
+/// gravity carries no static torque at all): at least 100× the tolerance, in the median.
+/// (The smallest share, 2e-4 in the velocity group of `one_structure`, is small for a physical
+/// reason: its one moving link turns about a fixed axis, so its centrifugal force passes
+/// through the joint and only the cylinder barrel and rod — 9 kg of 89 — carry velocity terms;
+/// with those two bodies massless the velocity share is 1e-16.)
 #[test]
 fn random_states_forces_match_virtual_power() {
     let (mut failures, mut vacuous) = (Vec::new(), Vec::new());
@@ -208,7 +236,7 @@ fn random_states_forces_match_virtual_power() {
                     } else {
                         worst_torque = worst_torque.max(e);
                     }
-                    if e > FORCE_TOL {
+                    if e > VIRTUAL_POWER_TOL {
                         let (what, unit) = output_name(model, k);
                         failures.push(format!(
                             "{} {} #{i} {what}: evaluator {a:.9e} {unit}, virtual power {b:.9e} {unit} (rel {e:.2e}) at {s:?}",
@@ -222,7 +250,7 @@ fn random_states_forces_match_virtual_power() {
             let mut median = |mut v: Vec<f64>, what: &str| {
                 v.sort_by(f64::total_cmp);
                 let m = v[v.len() / 2];
-                if m <= 1e2 * FORCE_TOL {
+                if m <= 1e2 * VIRTUAL_POWER_TOL {
                     vacuous.push(format!(
                         "{} {}: motion barely changes the {what} ({m:.2e})",
                         named.name, g.name
@@ -257,20 +285,87 @@ fn central_difference(f_m2: f64, f_m1: f64, f_p1: f64, f_p2: f64, h: f64) -> f64
     (f_m2 - 8.0 * f_m1 + 8.0 * f_p1 - f_p2) / (12.0 * h)
 }
 
+/// The static actuator output of coordinate `j` by the potential's gradient at `theta`:
+/// `∂U/∂θ_j / (∂x/∂θ_j)`, both derivatives by the fourth-order stencil at [`GRADIENT_STEP`].
+struct Gradient {
+    /// Index of the coordinate's actuator in [`outputs`].
+    output: usize,
+    /// `∂U/∂θ_j / (∂x/∂θ_j)`, N or N·m.
+    value: f64,
+    /// What rounding alone can make `value` be off by: the stencil's coefficient sum
+    /// `18/12h` on samples of `U` rounded to `ε|U|` each, divided by `|∂x/∂θ_j|`.
+    rounding: f64,
+    /// `|h estimate − 2h estimate|` beyond the two stencils' rounding, relative (floor 1 J/rad
+    /// for `U`; 1 mm/rad for `x`): a measure of the truncation error.
+    step: f64,
+}
+
+/// Step of the potential's central differences, rad or m.
+const GRADIENT_STEP: f64 = 1e-3;
+
+/// [`Gradient`] of every coordinate at `theta` (no motion), from `world::solve` at values only.
+fn potential_gradient(model: &Model, theta: &[f64]) -> Vec<Gradient> {
+    let h = GRADIENT_STEP;
+    world::coordinate_actuators(model)
+        .into_iter()
+        .enumerate()
+        .map(|(j, a)| {
+            // (U, x) at θ_j + k h for k = −4, −2, −1, 1, 2, 4, x the actuator's stroke or drive
+            // angle.
+            let sample: Vec<(f64, f64)> = [-4.0, -2.0, -1.0, 1.0, 2.0, 4.0]
+                .iter()
+                .map(|k| {
+                    let mut th = theta.to_vec();
+                    th[j] += k * h;
+                    let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
+                    let cfg = world::solve(model, &jets)
+                        .unwrap_or_else(|e| panic!("{}: {e} at {th:?}", model.name));
+                    (cfg.potential_energy(model), cfg.actuator_displacement(model, a).v)
+                })
+                .collect();
+            let d = |pick: fn(&(f64, f64)) -> f64, idx: [usize; 4], step: f64| {
+                let f = |k: usize| pick(&sample[idx[k]]);
+                central_difference(f(0), f(1), f(2), f(3), step)
+            };
+            let (fine, coarse) = ([1, 2, 3, 4], [0, 1, 4, 5]);
+            let (du, du_2h) = (d(|p| p.0, fine, h), d(|p| p.0, coarse, 2.0 * h));
+            let (dx, dx_2h) = (d(|p| p.1, fine, h), d(|p| p.1, coarse, 2.0 * h));
+            let u_max = sample.iter().fold(0.0f64, |m, p| m.max(p.0.abs()));
+            let rounding_du = 1.5 * f64::EPSILON * u_max / h;
+            // The two stencils' rounding together: 18/12h and 18/24h.
+            let step_u = ((du - du_2h).abs() - 1.5 * rounding_du).max(0.0) / du_2h.abs().max(1.0);
+            Gradient {
+                output: output_index(model, a),
+                value: du / dx,
+                rounding: rounding_du / dx.abs(),
+                step: step_u.max(rel_err(dx, dx_2h, 1e-3)),
+            }
+        })
+        .collect()
+}
+
+/// How far `got` is from the gradient's value beyond its rounding, relative (floor 1 N, 1 N·m).
+fn gradient_err(got: f64, g: &Gradient) -> f64 {
+    ((got - g.value).abs() - g.rounding).max(0.0) / g.value.abs().max(1.0)
+}
+
 /// Static states (no motion, no wrench): each cylinder force equals `∂U/∂θ_j / (∂x/∂θ_j)` with
 /// `U = −Σ m g·p_com`, both derivatives by central differences of the world configuration
 /// solved at values only (no jets in the derivatives, no Newton–Euler, no projection); each
-/// drive torque likewise `∂U/∂θ_j / (∂q/∂θ_j)` with its joint angle `q`.
+/// drive torque likewise `∂U/∂θ_j / (∂q/∂θ_j)` with its joint angle `q`. Agreement:
+/// [`POTENTIAL_TOL`] beyond what the differences' rounding alone can be off by.
 ///
 /// Step: `h = 1e-3` (rad or m) in the fourth-order stencil. `U` and the strokes are smooth,
 /// slowly varying functions (lengths ~1 m, `|U|` up to ~10⁴ J on most of these models, ~1.5·10⁵ J
-/// on the excavator), so the truncation error `h⁴|U⁽⁵⁾|/30 ~ 3e-13·|U|` and the rounding error
-/// `1.5ε|U|/h` (5e-8 J/rad at 1.5·10⁵ J) stay far below the 1e-6 tolerance even where `∂U/∂θ` is
-/// only ~10 J/rad. The test measures that instead of trusting it: the estimate with `2h` (16×
-/// the truncation error) must agree to 1e-9 relative (floor 1 J/rad; 1 mm/rad for the strokes)
-/// beyond the two stencils' rounding `2.25ε|U|/h`, on every model. The allowance is needed
-/// where `∂U/∂θ` vanishes: the slew of a vertical slewing axis moves no centre of mass up or
-/// down, so both estimates are rounding alone (~1e-9 J/rad against `|U| ≈ 5·10⁴ J`).
+/// on the excavator), so the truncation error `h⁴|U⁽⁵⁾|/30 ~ 3e-13·|U|` stays below the
+/// tolerance even where `∂U/∂θ` is only ~10 J/rad. The rounding error `1.5ε|U|/h` (5e-8 J/rad at
+/// 1.5·10⁵ J) does not, where `∂U/∂θ` vanishes — the slew of a vertical slewing axis moves no
+/// centre of mass up or down, so the estimate is rounding alone (~1e-9 J/rad against
+/// `|U| ≈ 5·10⁴ J`) — which is why that bound is allowed for. The truncation is measured
+/// instead of trusted: the estimate with `2h` (16× the truncation error) must agree to
+/// [`GRADIENT_STEP_TOL`] relative (floor 1 J/rad; 1 mm/rad for the strokes) beyond the two
+/// stencils' rounding `2.25ε|U|/h`, on every model, so the estimate at `h` is within 1/15 of
+/// that of its truncation.
 #[test]
 fn static_forces_match_potential_gradient() {
     let mut failures = Vec::new();
@@ -279,68 +374,34 @@ fn static_forces_match_potential_gradient() {
         let ranges = shrunk_ranges(model, RANGE_SHRINK);
         let mut ev = Evaluator::new(model.clone());
         let mut rng = SplitMix64::new(0x57A7_1C00);
-        let n = model.coordinates.len();
-        let actuators = world::coordinate_actuators(model);
-        let h = 1e-3;
-        let (mut worst, mut worst_step) = (0.0f64, 0.0f64);
+        let (mut worst, mut worst_raw, mut worst_step) = (0.0f64, 0.0f64, 0.0f64);
         let states = if named.is_default() { 40 } else { 20 };
         for i in 0..states {
             let s = random_state(&mut rng, &ranges, 0.0, 0.0, false);
             let got = outputs(&mut ev, &s);
-            for j in 0..n {
-                let a = actuators[j];
-                // (U, x) at θ_j + k h for k = −4, −2, −1, 1, 2, 4, x the actuator's stroke or
-                // drive angle.
-                let sample: Vec<(f64, f64)> = [-4.0, -2.0, -1.0, 1.0, 2.0, 4.0]
-                    .iter()
-                    .map(|k| {
-                        let mut th = s.theta.clone();
-                        th[j] += k * h;
-                        let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
-                        let cfg = world::solve(model, &jets)
-                            .unwrap_or_else(|e| panic!("{}: {e} at {th:?}", named.name));
-                        (cfg.potential_energy(model), cfg.actuator_displacement(model, a).v)
-                    })
-                    .collect();
-                let d = |pick: fn(&(f64, f64)) -> f64, idx: [usize; 4], step: f64| {
-                    central_difference(
-                        pick(&sample[idx[0]]),
-                        pick(&sample[idx[1]]),
-                        pick(&sample[idx[2]]),
-                        pick(&sample[idx[3]]),
-                        step,
-                    )
-                };
-                let (fine, coarse) = ([1, 2, 3, 4], [0, 1, 4, 5]);
-                let (du, du_2h) = (d(|p| p.0, fine, h), d(|p| p.0, coarse, 2.0 * h));
-                let (dx, dx_2h) = (d(|p| p.1, fine, h), d(|p| p.1, coarse, 2.0 * h));
-                // Rounding of the two stencils: coefficient sums 18/12h and 18/24h on samples of
-                // U rounded to ~ε|U| each.
-                let u_max = sample.iter().fold(0.0f64, |m, p| m.max(p.0.abs()));
-                let rounding = 2.25 * f64::EPSILON * u_max / h;
-                let step_u = ((du - du_2h).abs() - rounding).max(0.0) / du_2h.abs().max(1.0);
-                worst_step = worst_step.max(step_u).max(rel_err(dx, dx_2h, 1e-3));
-                let expected = du / dx;
-                let k = output_index(model, a);
-                let e = rel_err(got[k], expected, 1.0);
+            for g in potential_gradient(model, &s.theta) {
+                worst_step = worst_step.max(g.step);
+                let k = g.output;
+                worst_raw = worst_raw.max(rel_err(got[k], g.value, 1.0));
+                let e = gradient_err(got[k], &g);
                 worst = worst.max(e);
-                if e > FORCE_TOL {
+                if e > POTENTIAL_TOL {
                     let (what, unit) = output_name(model, k);
                     failures.push(format!(
-                        "{} state {i} {what}: evaluator {:.9e} {unit}, ∂U/∂θ/(∂x/∂θ) {expected:.9e} {unit} (rel {e:.2e}) at θ {:?}",
-                        named.name, got[k], s.theta
+                        "{} state {i} {what}: evaluator {:.9e} {unit}, ∂U/∂θ/(∂x/∂θ) {:.9e} {unit} ± {:.1e} (rel {e:.2e} beyond rounding) at θ {:?}",
+                        named.name, got[k], g.value, g.rounding, s.theta
                     ));
                 }
             }
         }
         eprintln!(
-            "{} ({states} states): max relative disagreement, static {} vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} \
-             (difference step check beyond rounding {worst_step:.2e})",
+            "{} ({states} states): max relative disagreement, static {} vs ∂U/∂θ/(∂x/∂θ): {worst:.2e} beyond \
+             rounding ({worst_raw:.2e} in all; difference step check beyond rounding {worst_step:.2e})",
             named.name,
             if model.drives.is_empty() { "forces" } else { "forces and torques (∂q/∂θ for a drive)" }
         );
         assert!(
-            worst_step < 1e-9,
+            worst_step < GRADIENT_STEP_TOL,
             "{}: central differences not converged: h vs 2h differ by {worst_step:e}",
             named.name
         );
@@ -431,7 +492,7 @@ fn kinematics_match_world_formulation() {
                 let parts = [angle_diff(got.pos, want.v), got.vel - want.d, got.acc - want.dd];
                 let e = parts[0].abs().max(rel_err(got.vel, want.d, 1.0)).max(rel_err(got.acc, want.dd, 1.0));
                 var_err = var_err.max(e);
-                if e > MOTION_TOL {
+                if e > VARIABLE_TOL {
                     failures.push(format!(
                         "{name} state {i} var {k}: evaluator ({}, {}, {}), world {want:?}, differences {parts:?}",
                         got.pos, got.vel, got.acc
@@ -444,7 +505,7 @@ fn kinematics_match_world_formulation() {
                     .max(rel_err(got.vel, want.d, 1.0))
                     .max(rel_err(got.acc, want.dd, 1.0));
                 var_err = var_err.max(e);
-                if e > MOTION_TOL {
+                if e > VARIABLE_TOL {
                     failures.push(format!(
                         "{name} state {i} stroke {}: evaluator ({}, {}, {}), world {want:?}",
                         model.cylinders[c].name, got.pos, got.vel, got.acc
@@ -486,7 +547,7 @@ fn base_reaction_balances_momentum_rates() {
             let (f, m) = world::ground_reaction(model, &cfg, &s.wrench);
             let (ef, em) = (rel_err_vec(&got.lin, &f, 1.0), rel_err_vec(&got.ang, &m, 1.0));
             worst = worst.max(ef).max(em);
-            if ef > FORCE_TOL || em > FORCE_TOL {
+            if ef > REACTION_TOL || em > REACTION_TOL {
                 failures.push(format!(
                     "{name} state {i}: evaluator F {:?} M {:?}, momentum rates F {:?} M {:?} at {s:?}",
                     got.lin.as_slice(),
@@ -574,7 +635,7 @@ fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), 
             worst = (p - de).abs();
             worst_at = t;
         }
-        if (p - de).abs() > FORCE_TOL * peak {
+        if (p - de).abs() > POWER_TOL * peak {
             bad.push((t, p, de));
         }
     }
@@ -587,7 +648,7 @@ fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), 
     if peak <= 1.0 {
         return Err(format!("{label}: the motion does hardly any work ({peak} W)"));
     }
-    if worst_step >= 1e-8 * peak {
+    if worst_step >= POWER_STEP_TOL * peak {
         return Err(format!("{label}: time differences not converged: {worst_step:e} W"));
     }
     if !bad.is_empty() {
@@ -611,9 +672,10 @@ fn power_balance(label: &str, model: &Model, motion: &[Sinusoid]) -> Result<(), 
 /// sample grid itself. Step: the motions are slow (sinusoids of 0.15–0.3 Hz, so `E` is dominated
 /// by combination frequencies below 1 Hz, `ω < 6.3 rad/s`; `E` swings by up to ~10⁴ J), so the
 /// truncation `h⁶|E⁽⁷⁾|/140` is below `7e-15·10⁴·6.3⁷ ≈ 3e-5 W` and the rounding
-/// `2ε|E|/h ≈ 4e-10 W`, both far below 1e-6 of a peak power of hundreds of watts. Measured
-/// rather than trusted: the same stencil at `2h` (64× the truncation error) must agree to 1e-8
-/// of the peak.
+/// `2ε|E|/h ≈ 4e-10 W`. That bound on the truncation is loose, and above [`POWER_TOL`] of a
+/// peak power of hundreds of watts, so the truncation is measured rather than bounded: the same
+/// stencil at `2h` (64× the truncation error) must agree to [`POWER_STEP_TOL`] of the peak,
+/// which puts the truncation at `h` below 1/63 of that, well under the tolerance.
 #[test]
 fn power_balance_along_reference_motion() {
     let mut runs = Vec::new();
@@ -690,8 +752,7 @@ fn jets_match_finite_differences_of_the_configuration() {
             }
         }
         eprintln!("{}: max relative disagreement, jets vs finite differences: {worst:.2e}", named.name);
-        // Second derivatives by differences at h = 1 ms carry ~ε/h² ≈ 2e-10 of rounding.
-        assert!(worst < 1e-7, "{}: jets disagree with finite differences by {worst:e}", named.name);
+        assert!(worst < JET_TOL, "{}: jets disagree with finite differences by {worst:e}", named.name);
     }
 }
 
@@ -780,9 +841,11 @@ fn stroke_gains_are_decoupled() {
 /// bug. The Evaluator is given a slightly wrong copy of the model while the world formulation
 /// keeps the true one; each perturbation must push the relevant disagreement over its
 /// tolerance, on every model. The bodies are picked by rule (heaviest, largest `I_zz`,
-/// lightest body carried by a cylinder; the first fixed frame), the sizes were chosen on the
-/// default model. On a model with drives, each drive's torque must also resolve a mass error
-/// of the body it carries with the largest `m·r²` about its axis.
+/// lightest body carried by a cylinder; the first fixed frame); each size is a power of ten
+/// that the comparison resolves on every model (the ratio to the tolerance is printed; the
+/// smallest is about 2). On a model with drives, each drive's torque must also resolve a mass
+/// error of the body it carries with the largest `m·r²` about its axis. The static check
+/// against the potential's gradient must resolve a mass error of the heaviest body too.
 /// Should a future test model fail here, the suite cannot see an error of that size on it:
 /// a gap in coverage to look at, not necessarily a bug.
 ///
@@ -803,6 +866,9 @@ fn comparisons_resolve_small_model_errors() {
         Torque(usize),
         /// The base reaction against the momentum rates.
         Reaction,
+        /// The static forces and torques (the state without motion and wrench) against the
+        /// potential's gradient.
+        Potential,
         /// Every frame's world position.
         Poses,
     }
@@ -863,42 +929,47 @@ fn comparisons_resolve_small_model_errors() {
         type Edit = Box<dyn Fn(&mut Model)>;
         let mut cases: Vec<(String, Measure, Edit)> = vec![
             (
-                "heaviest body's mass × (1 + 1e-5)".to_string(),
+                "heaviest body's mass × (1 + 1e-9)".to_string(),
                 Measure::Forces,
-                Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-5),
+                Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-9),
             ),
             (
-                "largest I_zz × (1 + 1e-4)".to_string(),
+                "largest I_zz × (1 + 1e-8)".to_string(),
                 Measure::Forces,
-                Box::new(move |m| m.bodies[largest_izz].inertia[(2, 2)] *= 1.0 + 1e-4),
+                Box::new(move |m| m.bodies[largest_izz].inertia[(2, 2)] *= 1.0 + 1e-8),
             ),
             (
-                "lightest body's COM + 0.1 mm along y".to_string(),
+                "lightest body's COM + 10 nm along y".to_string(),
                 Measure::Forces,
-                Box::new(move |m| m.bodies[lightest].com.y += 1e-4),
+                Box::new(move |m| m.bodies[lightest].com.y += 1e-8),
             ),
             (
-                "heaviest body's I_xz + 0.05 kg·m²".to_string(),
+                "heaviest body's I_xz + 5e-7 kg·m²".to_string(),
                 Measure::Reaction,
                 Box::new(move |m| {
-                    m.bodies[heaviest].inertia[(0, 2)] += 0.05;
-                    m.bodies[heaviest].inertia[(2, 0)] += 0.05;
+                    m.bodies[heaviest].inertia[(0, 2)] += 5e-7;
+                    m.bodies[heaviest].inertia[(2, 0)] += 5e-7;
                 }),
             ),
             (
-                "a fixed frame's translation + 10 nm along y".to_string(),
+                "a fixed frame's translation + 1 pm along y".to_string(),
                 Measure::Poses,
-                Box::new(move |m| m.frames[fixed_frame].translation.y += 1e-8),
+                Box::new(move |m| m.frames[fixed_frame].translation.y += 1e-12),
+            ),
+            (
+                "heaviest body's mass × (1 + 1e-9)".to_string(),
+                Measure::Potential,
+                Box::new(move |m| m.bodies[heaviest].mass *= 1.0 + 1e-9),
             ),
         ];
         if let Some(b) = heaviest_spatial {
             cases.push((
-                format!("{}'s I_xz and I_yz + 0.05 kg·m²", truth.bodies[b].name),
+                format!("{}'s I_xz and I_yz + 5e-7 kg·m²", truth.bodies[b].name),
                 Measure::Forces,
                 Box::new(move |m| {
                     for k in [0, 1] {
-                        m.bodies[b].inertia[(k, 2)] += 0.05;
-                        m.bodies[b].inertia[(2, k)] += 0.05;
+                        m.bodies[b].inertia[(k, 2)] += 5e-7;
+                        m.bodies[b].inertia[(2, k)] += 5e-7;
                     }
                 }),
             ));
@@ -914,9 +985,9 @@ fn comparisons_resolve_small_model_errors() {
             let arm2 = |b: usize| (home.com(truth, b).value() - on_axis).cross(&axis).norm_squared();
             let Some(b) = by(&carried, &|b| truth.bodies[b].mass * arm2(b)) else { continue };
             cases.push((
-                format!("drive {}: {}'s mass × (1 + 1e-5)", d.name, truth.bodies[b].name),
+                format!("drive {}: {}'s mass × (1 + 1e-9)", d.name, truth.bodies[b].name),
                 Measure::Torque(k),
-                Box::new(move |m| m.bodies[b].mass *= 1.0 + 1e-5),
+                Box::new(move |m| m.bodies[b].mass *= 1.0 + 1e-9),
             ));
         }
         let ranges = shrunk_ranges(truth, RANGE_SHRINK);
@@ -945,14 +1016,29 @@ fn comparisons_resolve_small_model_errors() {
                         let vp = vp();
                         let got = ev.actuator_forces().iter().chain(ev.actuator_torques());
                         got.zip(vp_outputs(&vp))
-                            .map(|(&a, b)| rel_err(a, b, 1.0) / FORCE_TOL)
+                            .map(|(&a, b)| rel_err(a, b, 1.0) / VIRTUAL_POWER_TOL)
                             .fold(0.0, f64::max)
                     }
-                    Measure::Torque(k) => rel_err(ev.actuator_torques()[k], vp().torques[k], 1.0) / FORCE_TOL,
+                    Measure::Torque(k) => {
+                        rel_err(ev.actuator_torques()[k], vp().torques[k], 1.0) / VIRTUAL_POWER_TOL
+                    }
                     Measure::Reaction => {
                         let (f, m) = world::ground_reaction(truth, &cfg, &s.wrench);
                         let got = ev.workspace().force[base];
-                        rel_err_vec(&got.lin, &f, 1.0).max(rel_err_vec(&got.ang, &m, 1.0)) / FORCE_TOL
+                        rel_err_vec(&got.lin, &f, 1.0).max(rel_err_vec(&got.ang, &m, 1.0)) / REACTION_TOL
+                    }
+                    Measure::Potential => {
+                        let still = State {
+                            theta_dot: zeros(truth),
+                            theta_ddot: zeros(truth),
+                            wrench: [0.0; 6],
+                            ..s.clone()
+                        };
+                        let got = outputs(&mut ev, &still);
+                        potential_gradient(truth, &s.theta)
+                            .iter()
+                            .map(|g| gradient_err(got[g.output], g) / POTENTIAL_TOL)
+                            .fold(0.0, f64::max)
                     }
                     Measure::Poses => (0..truth.frames.len())
                         .map(|f| (ev.workspace().world_pos[f] - cfg.pos[f].value()).norm() / POSE_TOL)
@@ -964,6 +1050,7 @@ fn comparisons_resolve_small_model_errors() {
                 Measure::Forces => "forces".to_string(),
                 Measure::Torque(k) => format!("{} torque", truth.drives[k].name),
                 Measure::Reaction => "reaction".to_string(),
+                Measure::Potential => "static forces vs ∂U/∂θ".to_string(),
                 Measure::Poses => "poses".to_string(),
             };
             model_lines.push(format!("{what}: {measure} {worst:.1}× tolerance"));
