@@ -2,6 +2,8 @@
 
 use std::path::Path;
 use std::process::{Command, Output};
+use vdcgen::codegen::model::Model;
+use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 
 fn vdcgen(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_vdcgen"))
@@ -19,18 +21,34 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-const HOME: &str = "0.7853981633974483,-1.5707963267948966,0.5";
+/// The default model, which the program reads when given no `--model`.
+fn model() -> Model {
+    Model::from_path(Path::new(env!("CARGO_MANIFEST_DIR")).join("model.yaml")).expect("model.yaml loads")
+}
+
+/// Values as the command line takes them: `a,b,c`, each printed to round-trip exactly.
+fn list(values: &[f64]) -> String {
+    values.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+}
+
+/// The default model's home configuration, as a `--theta` argument.
+fn home() -> String {
+    list(&model().home())
+}
 
 #[test]
 fn eval_json_has_every_documented_field() {
-    let o = vdcgen(&["eval", "--theta", HOME, "--theta-dot", "0.1,-0.2,0.05", "--json"]);
+    let model = model();
+    let (theta, theta_dot) = (model.home(), [0.1, -0.2, 0.05]);
+    let o = vdcgen(&["eval", "--theta", &list(&theta), "--theta-dot", &list(&theta_dot), "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     for key in ["actuator_forces", "strokes", "stroke_rates"] {
-        assert_eq!(v[key].as_array().map(Vec::len), Some(3), "{key}");
+        assert_eq!(v[key].as_array().map(Vec::len), Some(model.cylinders.len()), "{key}");
     }
     let frames = v["frames"].as_object().unwrap();
-    assert_eq!(frames.len(), 14);
+    let names: Vec<&str> = frames.keys().map(String::as_str).collect();
+    assert_eq!(names, model.frames.iter().map(|f| f.name.as_str()).collect::<Vec<_>>());
     for (name, f) in frames {
         assert_eq!(f["position"].as_array().map(Vec::len), Some(3), "{name}");
         assert_eq!(
@@ -42,15 +60,21 @@ fn eval_json_has_every_documented_field() {
             assert_eq!(f[key].as_array().map(Vec::len), Some(6), "{name}.{key}");
         }
     }
-    // The lift cylinder holds the boom up: tens of kN, pushing.
-    let lift = v["actuator_forces"][0].as_f64().unwrap();
-    assert!(lift > 1e4 && lift < 1e5, "{lift}");
+    // The numbers are the library's (JSON numbers round-trip exactly).
+    let mut e = GenericEngine::new(model.clone());
+    let zeros = vec![0.0; theta.len()];
+    e.evaluate(&theta, &theta_dot, &zeros, &[0.0; 6]).unwrap();
+    let column =
+        |key: &str| -> Vec<f64> { v[key].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    assert_eq!(column("actuator_forces"), e.actuator_forces());
+    assert_eq!(column("strokes"), e.strokes());
+    assert_eq!(column("stroke_rates"), e.stroke_rates());
 }
 
 #[test]
 fn both_engines_print_the_same_table() {
-    let a = vdcgen(&["eval", "--theta", HOME, "--engine", "generic"]);
-    let b = vdcgen(&["eval", "--theta", HOME, "--engine", "generated"]);
+    let a = vdcgen(&["eval", "--theta", &home(), "--engine", "generic"]);
+    let b = vdcgen(&["eval", "--theta", &home(), "--engine", "generated"]);
     assert!(a.status.success() && b.status.success());
     let strip = |s: String| s.lines().skip(1).collect::<Vec<_>>().join("\n");
     assert_eq!(strip(stdout(&a)), strip(stdout(&b)));
@@ -59,26 +83,34 @@ fn both_engines_print_the_same_table() {
 
 #[test]
 fn a_state_outside_the_domain_exits_1() {
+    let model = model();
+    let (lift, extension) = (&model.cylinders[0], &model.cylinders[2]);
     for engine in ["generic", "generated"] {
+        let mut library: Box<dyn Engine> = match engine {
+            "generic" => Box::new(GenericEngine::new(model.clone())),
+            _ => Box::new(GeneratedEngine::for_model(&model).unwrap()),
+        };
+        // The program reports the library's error, and exits 1.
+        let mut outside = |theta: [f64; 3]| {
+            let o = vdcgen(&["eval", "--theta", &list(&theta), "--engine", engine]);
+            assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+            let z = [0.0; 3];
+            let err = library.evaluate(&theta, &z, &z, &[0.0; 6]).expect_err("outside the domain");
+            assert_eq!(stderr(&o), format!("error: {err}\n"));
+            err.to_string()
+        };
         // Below the lift cylinder's shortest length.
-        let o = vdcgen(&["eval", "--theta", "-0.5,-1.57,0.5", "--engine", engine]);
-        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-        let e = stderr(&o);
-        assert!(
-            e.starts_with("error: ") && e.contains("cylinder `lift`") && e.contains("outside [0, 0.59] m"),
-            "{e}"
-        );
+        let e = outside([-0.5, -1.57, 0.5]);
+        assert!(e.contains(&format!("cylinder `{}`", lift.name)), "{e}");
+        assert!(e.contains(&format!("outside [0, {}] m", lift.stroke)), "{e}");
         // The mirrored triangle has the same cylinder length but is not the machine's assembly.
-        let o = vdcgen(&["eval", "--theta", "3.0,-1.57,0.5", "--engine", engine]);
-        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-        assert!(stderr(&o).contains("other assembly branch"), "{}", stderr(&o));
-        let o = vdcgen(&["eval", "--theta", "0.78,-1.57,5.0", "--engine", engine]);
-        assert_eq!(o.status.code(), Some(1));
-        assert!(
-            stderr(&o).contains("cylinder `extension` stroke 5.000000 m is outside [0, 1.1] m"),
-            "{}",
-            stderr(&o)
-        );
+        let e = outside([3.0, -1.57, 0.5]);
+        assert!(e.contains("other assembly branch"), "{e}");
+        // The extension's stroke is its coordinate.
+        let e = outside([0.78, -1.57, 5.0]);
+        let want =
+            format!("cylinder `{}` stroke 5.000000 m is outside [0, {}] m", extension.name, extension.stroke);
+        assert!(e.contains(&want), "{e}");
     }
 }
 
@@ -88,7 +120,7 @@ fn usage_and_model_errors_exit_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--theta has 2 values, expected 3"), "{}", stderr(&o));
 
-    let o = vdcgen(&["eval", "--model", "no/such/model.yaml", "--theta", HOME]);
+    let o = vdcgen(&["eval", "--model", "no/such/model.yaml", "--theta", &home()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no/such/model.yaml"), "{}", stderr(&o));
 
@@ -120,7 +152,12 @@ fn check_prints_a_summary_and_operation_counts() {
     let o = vdcgen(&["check", "model.yaml"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
-    for needle in ["fingerprint", "3 cylinders", "cylinder_forces:", "evaluate:", "mul", "sqrt", "trig"] {
+    let model = model();
+    let cylinders = format!("{} cylinders", model.cylinders.len());
+    let fingerprint = format!("{:#018x}", model.fingerprint);
+    for needle in
+        ["fingerprint", &fingerprint, &cylinders, "cylinder_forces:", "evaluate:", "mul", "sqrt", "trig"]
+    {
         assert!(s.contains(needle), "missing {needle:?} in\n{s}");
     }
 }
@@ -147,6 +184,13 @@ fn bench_json_reports_both_engines() {
     let o = vdcgen(&["bench", "--states", "50", "--batches", "3", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert!(v["generic_ns_per_eval"].as_f64().unwrap() > 0.0);
-    assert!(v["generated_ns_per_eval"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["model"].as_str(), Some(model().name.as_str()));
+    assert_eq!((v["states"].as_u64(), v["batches"].as_u64()), (Some(50), Some(3)));
+    // Timings cannot be predicted; they are times, and the speedup is their ratio.
+    let ns = |key: &str| v[key].as_f64().unwrap_or_else(|| panic!("{key} missing in {v}"));
+    let (generic, generated) = (ns("generic_ns_per_eval"), ns("generated_ns_per_eval"));
+    for t in [generic, generated, ns("generated_forces_ns_per_eval")] {
+        assert!(t.is_finite() && t > 0.0, "{v}");
+    }
+    assert_eq!(ns("speedup"), generic / generated);
 }

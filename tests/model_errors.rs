@@ -367,7 +367,8 @@ fn the_baseline_loads_and_its_declared_ranges_bound_the_coordinates() {
     // The ends of the feasible range put the cylinder at its stroke ends.
     let s = &model.structures[0].revolute;
     let ends = [s.stroke_at(r[0].0), s.stroke_at(r[0].1)];
-    assert!((ends[0] - 0.4).abs() < 1e-9 && ends[1].abs() < 1e-9, "{ends:?}");
+    let stroke = model.cylinders[s.cylinder].stroke;
+    assert!((ends[0] - stroke).abs() < 1e-9 && ends[1].abs() < 1e-9, "{ends:?}, stroke {stroke}");
 }
 
 #[test]
