@@ -16,6 +16,7 @@
 
 pub mod emit;
 pub mod eval;
+pub mod ident;
 pub mod model;
 pub mod scalar;
 pub mod spatial;

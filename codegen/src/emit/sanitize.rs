@@ -1,35 +1,16 @@
 //! The one way text from a model file reaches generated code.
 //!
-//! Model names become identifiers only through [`ident`], and appear elsewhere only as string
-//! literals built by `proc_macro2::Literal::string` (which escapes everything) or in comments
-//! through [`comment_text`]. Nothing else from the model file is ever pasted into the output.
-
-/// Rust's strict and reserved keywords (2021 edition and later), which a generated name must not
-/// be.
-const KEYWORDS: &[&str] = &[
-    "as", "break", "const", "continue", "crate", "else", "enum", "extern", "false", "fn", "for", "if",
-    "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static",
-    "struct", "super", "trait", "true", "type", "unsafe", "use", "where", "while", "async", "await", "dyn",
-    "abstract", "become", "box", "do", "final", "macro", "override", "priv", "typeof", "unsized", "virtual",
-    "yield", "try", "gen", "union",
-];
+//! Model names become identifiers only through [`ident`] (the rule of [`crate::ident`]), and
+//! appear elsewhere only as string literals built by `proc_macro2::Literal::string` (which
+//! escapes everything) or in comments through [`comment_text`]. Nothing else from the model file is ever pasted into the output.
 
 /// A snake_case identifier for a model name, or `None` when the name is not one.
 ///
-/// Accepted: ASCII letters, digits and `_`, starting with a letter (case is folded to lower).
-/// Everything else — quotes, braces, `//`, `*/`, spaces, newlines, non-ASCII letters, a leading
-/// digit, a keyword, a name of only underscores — is refused, not repaired: the caller decides
-/// (the model checker reports it; the emitter falls back to a numbered name).
+/// The rule is [`crate::ident`]'s (which also says why a name is refused): an ASCII letter,
+/// then ASCII letters, digits and `_`, not a keyword; case is folded to lower. A refused name is
+/// not repaired: the emitter falls back to a numbered name.
 pub fn ident(name: &str) -> Option<String> {
-    let first = name.chars().next()?;
-    if !first.is_ascii_alphabetic() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-        return None;
-    }
-    let lower = name.to_ascii_lowercase();
-    if KEYWORDS.contains(&lower.as_str()) {
-        return None;
-    }
-    Some(lower)
+    crate::ident::snake_case(name).ok()
 }
 
 /// Text safe inside a `//` comment and a string literal: model names through [`ident`] or a
@@ -54,17 +35,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn accepts_plain_names_and_folds_case() {
+    fn ident_is_the_identifier_rule() {
         assert_eq!(ident("Bc1").as_deref(), Some("bc1"));
-        assert_eq!(ident("lift_rod").as_deref(), Some("lift_rod"));
-    }
-
-    #[test]
-    fn refuses_anything_that_could_inject_code() {
-        for bad in [
-            "", "1abc", "_", "a b", "a\"b", "a}b", "a//b", "a*/b", "a\nb", "fn", "Self", "self", "r#x", "é",
-            "ä1", "a-b", "a::b",
-        ] {
+        for bad in ["", "1abc", "a b", "a*/b", "Self"] {
             assert_eq!(ident(bad), None, "{bad:?}");
         }
     }

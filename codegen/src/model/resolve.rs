@@ -12,7 +12,7 @@ use super::expr::{self, Expr};
 use super::locate::Locator;
 use super::schema::{self, ModelFile, Num, Rotation};
 use super::*;
-use crate::emit::sanitize;
+use crate::ident;
 use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
 
@@ -20,10 +20,6 @@ use crate::vdc::domain::{COORDINATE_TOLERANCE as COORD_TOL, FLAT_SIN, STROKE_TOL
 
 /// Longest model name, characters.
 const MAX_MODEL_NAME: usize = 80;
-
-/// What the names of frames, bodies, cylinders, coordinates and structures may be.
-const IDENT_RULE: &str = "an ASCII letter, then ASCII letters, digits or `_`, not a Rust keyword \
-                          (e.g. `B11`, `lift_rod`)";
 
 /// Where a declared frame hangs.
 #[derive(Clone)]
@@ -217,20 +213,6 @@ fn shown(name: &str) -> String {
     name.escape_debug().to_string()
 }
 
-/// The reason `sanitize::ident` refuses `name` (it must refuse it).
-fn ident_refusal(name: &str) -> String {
-    let Some(first) = name.chars().next() else {
-        return "is empty".into();
-    };
-    if !first.is_ascii_alphabetic() {
-        return format!("starts with `{}`", first.escape_debug());
-    }
-    if let Some(c) = name.chars().find(|c| !(c.is_ascii_alphanumeric() || *c == '_')) {
-        return format!("contains `{}`", c.escape_debug());
-    }
-    "is a Rust keyword".into()
-}
-
 /// Names of one kind (frames, bodies, …): each an identifier, unique after ASCII case folding
 /// (generated code folds case, so `B11` and `b11` would be one name).
 struct NameSet {
@@ -247,17 +229,13 @@ impl NameSet {
     /// Checks and records `name` at `path`; false when it repeats an earlier name.
     fn add(&mut self, ctx: &mut Ctx, name: &str, path: &str) -> bool {
         let kind = self.kind;
-        if sanitize::ident(name).is_none() {
+        if let Err(refusal) = ident::check(name) {
             ctx.error(
                 ModelError::at(
                     path,
-                    format!(
-                        "{kind} name `{}` is not usable as an identifier: it {}",
-                        shown(name),
-                        ident_refusal(name)
-                    ),
+                    format!("{kind} name `{}` is not usable as an identifier: it {refusal}", shown(name)),
                 )
-                .expected(IDENT_RULE),
+                .expected(ident::RULE),
             );
         }
         let folded = name.to_ascii_lowercase();

@@ -7,8 +7,8 @@
 //! working.
 //!
 //! Names of frames, bodies, cylinders, coordinates and structures become identifiers of
-//! generated code: each must be accepted by [`crate::emit::sanitize::ident`] (an ASCII letter,
-//! then ASCII letters, digits and `_`, not a Rust keyword) and be unique within its kind ignoring
+//! generated code: each must be accepted by [`crate::ident::check`] (an ASCII letter, then
+//! ASCII letters, digits and `_`, not a Rust keyword) and be unique within its kind ignoring
 //! ASCII case. The model's `name` appears in string literals and comments: at most 80
 //! characters, no control characters, quotes or backslashes.
 
