@@ -5,11 +5,26 @@
 //! parent before its children) so the forward (velocity) pass is a plain loop and the backward
 //! (force) pass the same loop reversed.
 
+mod bodies;
+mod constants;
+mod context;
+mod coordinates;
+mod cylinders;
 pub mod error;
 pub mod expr;
+mod fingerprint;
+mod frames;
 mod locate;
+mod names;
+mod physics_checks;
 mod resolve;
 pub mod schema;
+mod segments;
+mod show;
+mod suggest;
+mod triangle;
+mod values;
+mod yaml;
 
 pub use error::{ModelError, ModelErrors};
 
@@ -190,25 +205,19 @@ pub struct RevoluteSegment {
 impl RevoluteSegment {
     /// The model joint angle `q = offset + sign·θ` at the encoder angle θ.
     pub fn joint_angle(&self, theta: f64) -> f64 {
-        self.offset + self.sign * theta
+        self.triangle().joint_angle(theta)
     }
 
     /// The cylinder's stroke at the encoder angle θ, from the triangle's law of cosines
     /// (seed eq. 1): `x = √(L² + Lt² + 2 L Lt cos q) − x0`.
     pub fn stroke_at(&self, theta: f64) -> f64 {
-        let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
-        let d2 = l * l + lt * lt + 2.0 * l * lt * self.joint_angle(theta).cos();
-        d2.max(0.0).sqrt() - self.dead_length
+        self.triangle().stroke_at(theta)
     }
 
     /// The assembly branch at the encoder angle θ: the sign of `sin q` (+1 or −1). A valid
     /// configuration is on the branch of home; crossing it passes a flat, singular triangle.
     pub fn branch(&self, theta: f64) -> f64 {
-        if self.joint_angle(theta).sin() < 0.0 {
-            -1.0
-        } else {
-            1.0
-        }
+        self.triangle().branch(theta)
     }
 
     /// The encoder angles over which the stroke stays inside `[0, stroke]`, on the assembly
@@ -217,21 +226,18 @@ impl RevoluteSegment {
     /// Where the triangle cannot reach a stroke end, that end of the range is the flat
     /// triangle (`q` a multiple of π) instead.
     pub fn stroke_range(&self, stroke: f64, near: f64) -> (f64, f64) {
-        use std::f64::consts::{PI, TAU};
-        let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
-        let q_near = self.joint_angle(near);
-        let branch = self.branch(near);
-        // Whole turns between q_near and the principal range [−π, π) that acos works in.
-        let turn = TAU * ((q_near + PI) / TAU).floor();
-        // Law of cosines (seed eq. 1 inverted): cos q = (d² − L² − Lt²)/(2 L Lt).
-        let q_at = |x: f64| {
-            let d = x + self.dead_length;
-            let c = ((d * d - l * l - lt * lt) / (2.0 * l * lt)).clamp(-1.0, 1.0);
-            turn + branch * c.acos()
-        };
-        let (qa, qb) = (q_at(0.0), q_at(stroke));
-        let (ta, tb) = ((qa - self.offset) * self.sign, (qb - self.offset) * self.sign);
-        (ta.min(tb), ta.max(tb))
+        self.triangle().stroke_range(stroke, near)
+    }
+
+    /// The segment's triangle as numbers (what the validator checked).
+    fn triangle(&self) -> triangle::Triangle {
+        triangle::Triangle {
+            offset: self.offset,
+            sign: self.sign,
+            pivot_to_joint: self.pivot_to_joint,
+            joint_to_tip: self.joint_to_tip,
+            dead_length: self.dead_length,
+        }
     }
 }
 

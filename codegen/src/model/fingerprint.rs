@@ -1,0 +1,89 @@
+//! The model's fingerprint: a stable hash of everything that affects the numbers, which
+//! generated code carries so that it can be matched to the model it came from.
+
+use super::{Joint, Model};
+
+/// FNV-1a over everything numeric and every name: equal for files that differ only in
+/// comments, layout or how a number is written.
+pub(super) fn fingerprint(m: &Model) -> u64 {
+    struct H(u64);
+    impl H {
+        fn bytes(&mut self, b: &[u8]) {
+            for &x in b {
+                self.0 ^= u64::from(x);
+                self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+        fn f(&mut self, v: f64) {
+            self.bytes(&v.to_bits().to_le_bytes());
+        }
+        fn s(&mut self, s: &str) {
+            self.bytes(&(s.len() as u64).to_le_bytes());
+            self.bytes(s.as_bytes());
+        }
+        fn n(&mut self, v: usize) {
+            self.bytes(&(v as u64).to_le_bytes());
+        }
+    }
+    let mut h = H(0xcbf2_9ce4_8422_2325);
+    h.s(&m.name);
+    m.gravity.iter().for_each(|&v| h.f(v));
+    for f in &m.frames {
+        h.s(&f.name);
+        h.n(f.parent.map_or(usize::MAX, |p| p.0));
+        f.translation.iter().chain(f.rotation.iter()).for_each(|&v| h.f(v));
+        match f.joint {
+            Joint::Fixed => h.n(0),
+            Joint::Revolute(v) => h.n(1 + 2 * v.0),
+            Joint::Prismatic(v) => h.n(2 + 2 * v.0),
+        }
+    }
+    for b in &m.bodies {
+        h.s(&b.name);
+        h.n(b.frame.0);
+        h.f(b.mass);
+        b.com.iter().chain(b.inertia.iter()).for_each(|&v| h.f(v));
+    }
+    for c in &m.cylinders {
+        h.s(&c.name);
+        [c.bore, c.rod, c.stroke].iter().for_each(|&v| h.f(v));
+    }
+    for s in &m.structures {
+        let r = &s.revolute;
+        h.n(r.coordinate);
+        h.n(r.cylinder);
+        [r.offset, r.sign, r.pivot_to_joint, r.joint_to_tip, r.dead_length, r.rod_offset]
+            .iter()
+            .for_each(|&v| h.f(v));
+        for p in &s.prismatic {
+            h.n(p.coordinate);
+            h.n(p.cylinder);
+        }
+    }
+    for c in &m.coordinates {
+        h.s(&c.name);
+        h.f(c.home);
+        // Only when declared, so that models without ranges keep their fingerprints.
+        if let Some((lo, hi)) = c.range {
+            h.n(1);
+            h.f(lo);
+            h.f(hi);
+        }
+    }
+    h.n(m.end_effector.0);
+    // Only when declared, so that models without drives keep their fingerprints.
+    for d in &m.drives {
+        h.bytes(b"drive");
+        h.s(&d.name);
+        h.n(d.coordinate);
+        h.n(d.frame.0);
+        h.f(d.offset);
+        h.f(d.sign);
+    }
+    // Only when declared, so that models without runtime parameters keep their fingerprints.
+    if !m.runtime_bodies.is_empty() {
+        h.bytes(b"runtime");
+        m.runtime_bodies.iter().for_each(|&k| h.n(k));
+    }
+    h.0
+}

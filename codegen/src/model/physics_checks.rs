@@ -1,0 +1,262 @@
+//! The checks of what the numbers mean physically: a cylinder triangle that closes, homes and
+//! ranges that keep every stroke inside its cylinder on one assembly branch, and inertia
+//! tensors a real body can have.
+
+use super::context::Ctx;
+use super::error::ModelError;
+use super::show::{angle, interval, shown};
+use super::triangle::Triangle;
+use super::{intersect, CoordinateKind};
+use crate::vdc::domain::{COORDINATE_TOLERANCE, FLAT_SIN, STROKE_TOLERANCE};
+use nalgebra::Matrix3;
+use std::f64::consts::PI;
+
+/// The numbers of a revolute segment's triangle, once they are all known and valid.
+pub(super) struct TriangleCheck<'a> {
+    /// `structures[i].revolute`.
+    pub(super) path: &'a str,
+    pub(super) seg: &'a Triangle,
+    /// The cylinder's name.
+    pub(super) cylinder: &'a str,
+    /// The cylinder's stroke, m.
+    pub(super) stroke: f64,
+    /// The coordinate's home, rad.
+    pub(super) home: f64,
+    /// The coordinate's declared range, rad.
+    pub(super) range: Option<(f64, f64)>,
+}
+
+/// Checks that the triangle closes within the stroke, that home and the declared range keep the
+/// stroke inside `[0, stroke]` on one assembly branch; returns the coordinate's range (the
+/// stroke-feasible one ∩ the declared one) when everything holds.
+pub(super) fn check_triangle(ctx: &mut Ctx, t: &TriangleCheck) -> Option<(f64, f64)> {
+    let TriangleCheck { path: p, seg, cylinder, stroke: s, home, range } = *t;
+    let (l, lt, x0) = (seg.pivot_to_joint, seg.joint_to_tip, seg.dead_length);
+    // The pin-to-pin length d = x0 + x must reach [|L − Lt|, L + Lt] for some x in [0, s].
+    let (dmin, dmax) = ((l - lt).abs(), l + lt);
+    if x0.max(dmin) > (x0 + s).min(dmax) + STROKE_TOLERANCE {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.cylinder"),
+                format!(
+                    "the triangle of cylinder `{cylinder}` cannot close anywhere in its stroke: its pin-to-pin \
+                     length dead_length + [0, stroke] = [{x0:.4}, {:.4}] m never meets the lengths the triangle \
+                     allows, [|L − Lt|, L + Lt] = [{dmin:.4}, {dmax:.4}] m",
+                    x0 + s
+                ),
+            )
+            .expected("pivot_to_joint, joint_to_tip, dead_length and stroke of a triangle that can be assembled"),
+        );
+        return None;
+    }
+    let stroke_ok = |x: f64| (-STROKE_TOLERANCE..=s + STROKE_TOLERANCE).contains(&x);
+    let feasible = seg.stroke_range(s, home);
+    let x_home = seg.stroke_at(home);
+    if !stroke_ok(x_home) {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.home"),
+                format!(
+                    "at home θ = {} cylinder `{cylinder}` would be at stroke {x_home:.4} m, outside its stroke \
+                     [0, {s}] m",
+                    angle(home)
+                ),
+            )
+            .expected(format!(
+                "a home angle in {} (this assembly branch), where the stroke is inside [0, {s}] m",
+                interval(CoordinateKind::Angle, feasible)
+            )),
+        );
+        return None;
+    }
+    let q_home = seg.joint_angle(home);
+    if q_home.sin().abs() < FLAT_SIN {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.home"),
+                format!(
+                    "at home θ = {} the triangle of cylinder `{cylinder}` is flat (q = {}): the cylinder has no \
+                     lever arm",
+                    angle(home),
+                    angle(q_home)
+                ),
+            )
+            .expected("a home angle where sin q ≠ 0 (q = offset + sign·θ)"),
+        );
+        return None;
+    }
+    let Some((lo, hi)) = range else {
+        return Some(feasible);
+    };
+    let mut ok = true;
+    if !(lo - COORDINATE_TOLERANCE..=hi + COORDINATE_TOLERANCE).contains(&home) {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.range"),
+                format!(
+                    "home θ = {} is outside the declared range {}",
+                    angle(home),
+                    interval(CoordinateKind::Angle, (lo, hi))
+                ),
+            )
+            .expected("a range that contains home"),
+        );
+        ok = false;
+    }
+    for (k, end, which) in [(0, lo, "minimum"), (1, hi, "maximum")] {
+        let x = seg.stroke_at(end);
+        if !stroke_ok(x) {
+            ctx.error(
+                ModelError::at(
+                    format!("{p}.range[{k}]"),
+                    format!(
+                        "at the range's {which} θ = {} cylinder `{cylinder}` would be at stroke {x:.4} m, outside \
+                         its stroke [0, {s}] m",
+                        angle(end)
+                    ),
+                )
+                .expected(format!(
+                    "a range inside {}, where the stroke stays inside the cylinder",
+                    interval(CoordinateKind::Angle, feasible)
+                )),
+            );
+            ok = false;
+        }
+    }
+    // On one branch (sin q of one sign) the stroke is monotonic in q, so both ends inside the
+    // stroke mean all of the range is; q must not pass a multiple of π in between.
+    let (qa, qb) = (seg.joint_angle(lo), seg.joint_angle(hi));
+    let (q1, q2) = (qa.min(qb), qa.max(qb));
+    let k = (q1 / PI).floor() + 1.0;
+    if k * PI < q2 {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.range"),
+                format!(
+                    "over the range {} the joint angle q = offset + sign·θ passes {}: the triangle of cylinder \
+                     `{cylinder}` goes flat and changes assembly branch",
+                    interval(CoordinateKind::Angle, (lo, hi)),
+                    angle(k * PI)
+                ),
+            )
+            .expected("a range over which sin q keeps one sign"),
+        );
+        ok = false;
+    }
+    ok.then(|| intersect(feasible, range))
+}
+
+/// The numbers of a prismatic segment's stroke.
+pub(super) struct StrokeCheck<'a> {
+    /// `structures[i].prismatic[j]`.
+    pub(super) path: &'a str,
+    /// The cylinder's name as the segment writes it.
+    pub(super) cylinder: &'a str,
+    /// The cylinder's stroke, m (NaN without a cylinder).
+    pub(super) stroke: f64,
+    /// The coordinate's home, m.
+    pub(super) home: f64,
+    /// The coordinate's declared range, m.
+    pub(super) range: Option<(f64, f64)>,
+}
+
+/// Checks that a prismatic segment's home and declared range keep the stroke inside the
+/// cylinder, `[0, stroke]`; returns the coordinate's range (`[0, stroke]` ∩ the declared one)
+/// when everything holds. `stroke` is NaN when the segment has no cylinder (reported already).
+pub(super) fn check_stroke(ctx: &mut Ctx, t: &StrokeCheck) -> Option<(f64, f64)> {
+    let StrokeCheck { path: p, cylinder, stroke, home, range } = *t;
+    let mut ok = home.is_finite() && stroke > 0.0;
+    if ok && !(-COORDINATE_TOLERANCE..=stroke + COORDINATE_TOLERANCE).contains(&home) {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.home"),
+                format!(
+                    "home stroke {home} m is outside the stroke of cylinder `{}`, [0, {stroke}] m",
+                    shown(cylinder)
+                ),
+            )
+            .expected(format!("a home stroke in [0, {stroke}] m")),
+        );
+        ok = false;
+    }
+    if let (Some((lo, hi)), true) = (range, ok) {
+        if !(lo - COORDINATE_TOLERANCE..=hi + COORDINATE_TOLERANCE).contains(&home) {
+            ctx.error(
+                ModelError::at(
+                    format!("{p}.range"),
+                    format!("home stroke {home} m is outside the declared range [{lo}, {hi}] m"),
+                )
+                .expected("a range that contains home"),
+            );
+            ok = false;
+        }
+        for (k, end, bad) in
+            [(0, lo, lo < -COORDINATE_TOLERANCE), (1, hi, hi > stroke + COORDINATE_TOLERANCE)]
+        {
+            if bad {
+                ctx.error(
+                    ModelError::at(
+                        format!("{p}.range[{k}]"),
+                        format!(
+                            "range end {end} m is outside the stroke of cylinder `{}`, [0, {stroke}] m",
+                            shown(cylinder)
+                        ),
+                    )
+                    .expected(format!("a range inside [0, {stroke}] m")),
+                );
+                ok = false;
+            }
+        }
+    }
+    ok.then(|| intersect((0.0, stroke), range))
+}
+
+/// Checks symmetry, positive definiteness and the triangle inequality of principal moments.
+pub(super) fn check_inertia(m: &Matrix3<f64>, path: &str, ctx: &mut Ctx) {
+    if !m.iter().all(|v| v.is_finite()) {
+        return;
+    }
+    let tol = 1e-9 * m.abs().max().max(1.0);
+    for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+        if (m[(i, j)] - m[(j, i)]).abs() > tol {
+            ctx.error(
+                ModelError::at(
+                    format!("{path}[{j}][{i}]"),
+                    format!(
+                        "inertia tensor is not symmetric: row {i} column {j} is {}, row {j} column {i} is {}",
+                        m[(i, j)],
+                        m[(j, i)]
+                    ),
+                )
+                .expected("a symmetric 3×3 tensor (I_ij = I_ji)"),
+            );
+            return;
+        }
+    }
+    let eig = m.symmetric_eigenvalues();
+    let mut e = [eig[0], eig[1], eig[2]];
+    e.sort_by(f64::total_cmp);
+    let [a, b, c] = e;
+    if a <= 0.0 {
+        ctx.error(
+            ModelError::at(
+                path,
+                format!("inertia tensor is not positive definite (principal moments {a:.6}, {b:.6}, {c:.6})"),
+            )
+            .expected("positive principal moments (a symmetric positive definite tensor, kg·m²)"),
+        );
+    } else {
+        let tol = 1e-9 * (a + b + c);
+        if c > a + b + tol {
+            ctx.error(
+                ModelError::at(
+                    path,
+                    format!(
+                        "principal moments {a:.6}, {b:.6}, {c:.6} violate the triangle inequality: {c:.6} > {a:.6} + {b:.6}"
+                    ),
+                )
+                .expected("each principal moment at most the sum of the other two (no real body has these)"),
+            );
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! "Did you mean …?": the known names offered for an unknown one, and the likely typo.
+
+use super::show::shown;
+
+/// The closest of `known` to `name` (ignoring case), when it is close enough to be a typo.
+pub(super) fn suggest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
+    /// Edit distance with adjacent transpositions (optimal string alignment).
+    fn distance(a: &str, b: &str) -> usize {
+        let a: Vec<char> = a.to_lowercase().chars().collect();
+        let b: Vec<char> = b.to_lowercase().chars().collect();
+        let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+        for (i, row) in d.iter_mut().enumerate() {
+            row[0] = i;
+        }
+        for (j, cell) in d[0].iter_mut().enumerate() {
+            *cell = j;
+        }
+        for i in 1..=a.len() {
+            for j in 1..=b.len() {
+                let cost = usize::from(a[i - 1] != b[j - 1]);
+                let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    v = v.min(d[i - 2][j - 2] + 1);
+                }
+                d[i][j] = v;
+            }
+        }
+        d[a.len()][b.len()]
+    }
+    let limit = (name.chars().count() / 3).max(1);
+    known
+        .iter()
+        .map(|k| (distance(name, k), *k))
+        .filter(|&(d, k)| d <= limit && k != name)
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, k)| k)
+}
+
+/// "one of: a, b, c (did you mean `b`?)" for an unknown name.
+pub(super) fn one_of(name: &str, known: &[&str]) -> String {
+    const SHOWN: usize = 20;
+    let mut list: Vec<String> = known.iter().take(SHOWN).map(|k| format!("`{}`", shown(k))).collect();
+    if known.len() > SHOWN {
+        list.push(format!("… ({} in all)", known.len()));
+    }
+    let mut s =
+        if known.is_empty() { "none is declared".to_string() } else { format!("one of {}", list.join(", ")) };
+    if let Some(k) = suggest(name, known) {
+        s.push_str(&format!(" (did you mean `{}`?)", shown(k)));
+    }
+    s
+}
