@@ -57,6 +57,5 @@ pub(super) fn runtime(
             }
         }
     }
-
     runtime_bodies
 }

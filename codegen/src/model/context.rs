@@ -74,3 +74,38 @@ impl Ctx {
         ModelErrors(errors)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn errors_come_once_each_in_file_order() {
+        let mut ctx = Ctx::new(Locator::new("a: 1\nb: 2\n"));
+        ctx.error(ModelError::at("b", "second"));
+        ctx.error(ModelError::at("nowhere", "unlocated"));
+        ctx.error(ModelError::at("a", "first"));
+        ctx.error(ModelError::at("b", "second"));
+        ctx.error(ModelError::at("b", "second, later"));
+        let errors = ctx.finish(Some(()), "m.yaml").unwrap_err();
+        let got: Vec<_> =
+            errors.0.iter().map(|e| (e.message.as_str(), e.file.as_str(), e.line, e.column)).collect();
+        assert_eq!(
+            got,
+            [
+                ("first", "m.yaml", Some(1), Some(4)),
+                ("second", "m.yaml", Some(2), Some(4)),
+                ("second, later", "m.yaml", Some(2), Some(4)),
+                ("unlocated", "m.yaml", None, None),
+            ]
+        );
+    }
+
+    #[test]
+    fn a_value_without_errors_is_the_result_and_a_missing_one_is_an_error() {
+        assert_eq!(Ctx::new(Locator::new("")).finish(Some(7), "m.yaml"), Ok(7));
+        let errors = Ctx::new(Locator::new("")).finish(None::<()>, "m.yaml").unwrap_err();
+        assert_eq!(errors.0.len(), 1);
+        assert!(errors.0[0].message.starts_with("the model could not be resolved"), "{errors}");
+    }
+}

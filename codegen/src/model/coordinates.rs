@@ -117,7 +117,6 @@ impl Coordinates {
             }
             reference_motion.push(Sinusoid { coordinate: k, amplitude, frequency });
         }
-
         reference_motion
     }
 }

@@ -87,3 +87,42 @@ pub(super) fn fingerprint(m: &Model) -> u64 {
     }
     h.0
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::model::Model;
+
+    fn text() -> String {
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap()
+    }
+
+    fn fingerprint(text: &str) -> u64 {
+        Model::from_str_named(text, "model.yaml").unwrap().fingerprint
+    }
+
+    #[test]
+    fn comments_layout_and_number_spelling_do_not_count() {
+        let text = text();
+        let mass = Model::from_str_named(&text, "model.yaml").unwrap().bodies[1].mass;
+        let respelt = text.replacen(&format!("mass: {mass}"), &format!("mass: {:e}  # same number", mass), 1);
+        assert_ne!(respelt, text);
+        let spaced: Vec<String> = text.lines().map(|l| format!("{l}   ")).collect();
+        let reindented = format!("# a comment\n\n{}\n\n", spaced.join("\n"));
+        let fp = fingerprint(&text);
+        assert_eq!(fingerprint(&respelt), fp);
+        assert_eq!(fingerprint(&reindented), fp);
+    }
+
+    #[test]
+    fn every_number_counts() {
+        let text = text();
+        let model = Model::from_str_named(&text, "model.yaml").unwrap();
+        let mass = model.bodies[1].mass;
+        let heavier =
+            text.replacen(&format!("mass: {mass}"), &format!("mass: {}", mass * (1.0 + f64::EPSILON)), 1);
+        let changed = Model::from_str_named(&heavier, "model.yaml").unwrap();
+        // The models differ in that one number only, and so do their fingerprints.
+        assert_eq!(changed.bodies[1].mass, mass * (1.0 + f64::EPSILON));
+        assert_ne!(changed.fingerprint, model.fingerprint);
+    }
+}

@@ -371,11 +371,22 @@ impl Model {
     /// Every problem found is reported, with line, column, field and what was expected:
     ///
     /// ```
+    /// use vdcgen_codegen::model::Model;
     /// let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
-    /// let broken = text.replace("mass: 25.52660174", "mass: -25.52660174");
-    /// let err = vdcgen_codegen::model::Model::from_str_named(&broken, "model.yaml").unwrap_err();
-    /// let msg = err.to_string();
-    /// assert!(msg.contains("mass must be positive") && msg.contains("model.yaml:"), "{msg}");
+    /// // Make the second body's mass negative, as written in the file.
+    /// let mass = Model::from_str_named(&text, "model.yaml").unwrap().bodies[1].mass;
+    /// let (good, bad) = (format!("mass: {mass}"), format!("mass: {}", -mass));
+    /// let line = 1 + text.lines().position(|l| l.trim() == good).unwrap();
+    /// let err = Model::from_str_named(&text.replacen(&good, &bad, 1), "model.yaml").unwrap_err();
+    /// assert_eq!(err.0.len(), 1);
+    /// let e = &err.0[0];
+    /// assert_eq!((e.path.as_str(), e.line), ("bodies[1].mass", Some(line)));
+    /// let col = e.column.unwrap();
+    /// let found = format!("mass must be positive, found {}", -mass);
+    /// assert_eq!(
+    ///     err.to_string(),
+    ///     format!("error: {found}\n  --> model.yaml:{line}:{col}\n   = field: bodies[1].mass\n   = expected: a mass > 0")
+    /// );
     /// ```
     pub fn from_str_named(text: &str, file: &str) -> Result<Model, ModelErrors> {
         resolve::resolve(text, file)

@@ -50,3 +50,31 @@ pub(super) fn one_of(name: &str, known: &[&str]) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggests_the_closest_name_within_a_third_of_its_length() {
+        let known = ["lift", "tilt", "extension"];
+        assert_eq!(suggest("lfit", &known), Some("lift"), "a transposition is one edit");
+        assert_eq!(suggest("LIFT", &known), Some("lift"), "case is ignored");
+        assert_eq!(suggest("extnsoin", &known), Some("extension"));
+        assert_eq!(suggest("lift", &known), None, "the name itself is no suggestion");
+        assert_eq!(suggest("slew", &known), None);
+        assert_eq!(suggest("", &known), None);
+    }
+
+    #[test]
+    fn one_of_lists_the_known_names_and_the_likely_one() {
+        assert_eq!(one_of("lfit", &["lift", "tilt"]), "one of `lift`, `tilt` (did you mean `lift`?)");
+        assert_eq!(one_of("x\ny", &["a\tb"]), "one of `a\\tb`");
+        assert_eq!(one_of("x", &[]), "none is declared");
+        let many: Vec<String> = (0..21).map(|i| format!("n{i}")).collect();
+        let many: Vec<&str> = many.iter().map(String::as_str).collect();
+        let text = one_of("zz", &many);
+        assert!(text.starts_with("one of `n0`, `n1`, "), "{text}");
+        assert!(text.ends_with(", `n19`, … (21 in all)"), "{text}");
+    }
+}

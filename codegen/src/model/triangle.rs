@@ -66,3 +66,68 @@ impl Triangle {
         (ta.min(tb), ta.max(tb))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `L = Lt = 1`: the pin-to-pin length is `2 cos(q/2)`, so with a dead length of 1 the
+    /// stroke is 0 at `q = 2π/3` and `√2 − 1` at `q = π/2`.
+    fn isosceles(offset: f64, sign: f64) -> Triangle {
+        Triangle { offset, sign, pivot_to_joint: 1.0, joint_to_tip: 1.0, dead_length: 1.0 }
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12
+    }
+
+    #[test]
+    fn stroke_follows_the_law_of_cosines() {
+        let t = isosceles(0.0, 1.0);
+        assert!(close(t.stroke_at(2.0 * PI / 3.0), 0.0), "{}", t.stroke_at(2.0 * PI / 3.0));
+        assert!(close(t.stroke_at(PI / 2.0), 2f64.sqrt() - 1.0));
+        assert_eq!(t.stroke_at(0.0), 1.0);
+        // q = offset + sign·θ.
+        let t = isosceles(PI, -1.0);
+        assert_eq!(t.joint_angle(PI / 2.0), PI / 2.0);
+        assert!(close(t.stroke_at(PI / 3.0), 0.0));
+    }
+
+    #[test]
+    fn stroke_range_is_the_branch_and_turn_of_near() {
+        let t = isosceles(0.0, 1.0);
+        let s = 2f64.sqrt() - 1.0;
+        let (lo, hi) = t.stroke_range(s, 2.0);
+        assert!(close(lo, PI / 2.0) && close(hi, 2.0 * PI / 3.0), "{lo} {hi}");
+        let (lo, hi) = t.stroke_range(s, -2.0);
+        assert!(close(lo, -2.0 * PI / 3.0) && close(hi, -PI / 2.0), "{lo} {hi}");
+        let (lo, hi) = t.stroke_range(s, 2.0 + TAU);
+        assert!(close(lo, PI / 2.0 + TAU) && close(hi, 2.0 * PI / 3.0 + TAU), "{lo} {hi}");
+        assert_eq!((t.branch(2.0), t.branch(-2.0)), (1.0, -1.0));
+    }
+
+    #[test]
+    fn an_unreachable_stroke_end_is_the_flat_triangle() {
+        // The longest pin-to-pin length is L + Lt = 2, stroke 1 beyond the dead length: q = 0.
+        let (lo, hi) = isosceles(0.0, 1.0).stroke_range(5.0, 2.0);
+        assert!(close(lo, 0.0) && close(hi, 2.0 * PI / 3.0), "{lo} {hi}");
+    }
+
+    #[test]
+    fn model_triangles_span_the_strokes_they_can_reach() {
+        let model =
+            crate::model::Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        for s in &model.structures {
+            let r = &s.revolute;
+            let stroke = model.cylinders[r.cylinder].stroke;
+            let (lo, hi) = r.stroke_range(stroke, model.coordinates[r.coordinate].home);
+            let mut ends = [r.stroke_at(lo), r.stroke_at(hi)];
+            ends.sort_by(f64::total_cmp);
+            // The strokes the triangle can take: pin-to-pin lengths in [|L − Lt|, L + Lt].
+            let (l, lt, x0) = (r.pivot_to_joint, r.joint_to_tip, r.dead_length);
+            let want = [((l - lt).abs() - x0).max(0.0), (l + lt - x0).min(stroke)];
+            let off = (ends[0] - want[0]).abs().max((ends[1] - want[1]).abs());
+            assert!(off <= 1e-9, "{}: strokes {ends:?}, expected {want:?}", s.name);
+        }
+    }
+}
