@@ -11,26 +11,25 @@ use crate::vdc::domain::{COORDINATE_TOLERANCE, FLAT_SIN, STROKE_TOLERANCE};
 use nalgebra::Matrix3;
 use std::f64::consts::PI;
 
-/// The numbers of a revolute segment's triangle, once they are all known and valid.
-pub(super) struct TriangleCheck<'a> {
-    /// `structures[i].revolute`.
+/// A segment's cylinder and coordinate, as its checks see them.
+pub(super) struct SegmentCheck<'a> {
+    /// The segment's field path: `structures[i].revolute` or `structures[i].prismatic[j]`.
     pub(super) path: &'a str,
-    pub(super) seg: &'a Triangle,
-    /// The cylinder's name.
+    /// The cylinder's name as the segment writes it.
     pub(super) cylinder: &'a str,
-    /// The cylinder's stroke, m.
+    /// The cylinder's stroke, m (NaN when the segment has no cylinder).
     pub(super) stroke: f64,
-    /// The coordinate's home, rad.
+    /// The coordinate's home, rad or m.
     pub(super) home: f64,
-    /// The coordinate's declared range, rad.
+    /// The coordinate's declared range, when given.
     pub(super) range: Option<(f64, f64)>,
 }
 
 /// Checks that the triangle closes within the stroke, that home and the declared range keep the
 /// stroke inside `[0, stroke]` on one assembly branch; returns the coordinate's range (the
 /// stroke-feasible one ∩ the declared one) when everything holds.
-pub(super) fn check_triangle(ctx: &mut Ctx, t: &TriangleCheck) -> Option<(f64, f64)> {
-    let TriangleCheck { path: p, seg, cylinder, stroke: s, home, range } = *t;
+pub(super) fn check_triangle(ctx: &mut Ctx, seg: &Triangle, t: &SegmentCheck) -> Option<(f64, f64)> {
+    let SegmentCheck { path: p, cylinder, stroke: s, home, range } = *t;
     let (l, lt, x0) = (seg.pivot_to_joint, seg.joint_to_tip, seg.dead_length);
     // The pin-to-pin length d = x0 + x must reach [|L − Lt|, L + Lt] for some x in [0, s].
     let (dmin, dmax) = ((l - lt).abs(), l + lt);
@@ -51,22 +50,26 @@ pub(super) fn check_triangle(ctx: &mut Ctx, t: &TriangleCheck) -> Option<(f64, f
     }
     let stroke_ok = |x: f64| (-STROKE_TOLERANCE..=s + STROKE_TOLERANCE).contains(&x);
     let feasible = seg.stroke_range(s, home);
-    let x_home = seg.stroke_at(home);
-    if !stroke_ok(x_home) {
+    // "at home θ = 1.2 rad (68.75°) cylinder `lift` would be at stroke 0.7000 m, outside …".
+    let outside = |ctx: &mut Ctx, path: String, at: &str, theta: f64, x: f64, expected: String| {
         ctx.error(
             ModelError::at(
-                format!("{p}.home"),
+                path,
                 format!(
-                    "at home θ = {} cylinder `{cylinder}` would be at stroke {x_home:.4} m, outside its stroke \
-                     [0, {s}] m",
-                    angle(home)
+                    "{at} θ = {} cylinder `{cylinder}` would be at stroke {x:.4} m, outside its stroke [0, {s}] m",
+                    angle(theta)
                 ),
             )
-            .expected(format!(
-                "a home angle in {} (this assembly branch), where the stroke is inside [0, {s}] m",
-                interval(CoordinateKind::Angle, feasible)
-            )),
+            .expected(expected),
         );
+    };
+    let x_home = seg.stroke_at(home);
+    if !stroke_ok(x_home) {
+        let expected = format!(
+            "a home angle in {} (this assembly branch), where the stroke is inside [0, {s}] m",
+            interval(CoordinateKind::Angle, feasible)
+        );
+        outside(ctx, format!("{p}.home"), "at home", home, x_home, expected);
         return None;
     }
     let q_home = seg.joint_angle(home);
@@ -106,20 +109,11 @@ pub(super) fn check_triangle(ctx: &mut Ctx, t: &TriangleCheck) -> Option<(f64, f
     for (k, end, which) in [(0, lo, "minimum"), (1, hi, "maximum")] {
         let x = seg.stroke_at(end);
         if !stroke_ok(x) {
-            ctx.error(
-                ModelError::at(
-                    format!("{p}.range[{k}]"),
-                    format!(
-                        "at the range's {which} θ = {} cylinder `{cylinder}` would be at stroke {x:.4} m, outside \
-                         its stroke [0, {s}] m",
-                        angle(end)
-                    ),
-                )
-                .expected(format!(
-                    "a range inside {}, where the stroke stays inside the cylinder",
-                    interval(CoordinateKind::Angle, feasible)
-                )),
+            let expected = format!(
+                "a range inside {}, where the stroke stays inside the cylinder",
+                interval(CoordinateKind::Angle, feasible)
             );
+            outside(ctx, format!("{p}.range[{k}]"), &format!("at the range's {which}"), end, x, expected);
             ok = false;
         }
     }
@@ -146,37 +140,24 @@ pub(super) fn check_triangle(ctx: &mut Ctx, t: &TriangleCheck) -> Option<(f64, f
     ok.then(|| intersect(feasible, range))
 }
 
-/// The numbers of a prismatic segment's stroke.
-pub(super) struct StrokeCheck<'a> {
-    /// `structures[i].prismatic[j]`.
-    pub(super) path: &'a str,
-    /// The cylinder's name as the segment writes it.
-    pub(super) cylinder: &'a str,
-    /// The cylinder's stroke, m (NaN without a cylinder).
-    pub(super) stroke: f64,
-    /// The coordinate's home, m.
-    pub(super) home: f64,
-    /// The coordinate's declared range, m.
-    pub(super) range: Option<(f64, f64)>,
-}
-
 /// Checks that a prismatic segment's home and declared range keep the stroke inside the
 /// cylinder, `[0, stroke]`; returns the coordinate's range (`[0, stroke]` ∩ the declared one)
 /// when everything holds. `stroke` is NaN when the segment has no cylinder (reported already).
-pub(super) fn check_stroke(ctx: &mut Ctx, t: &StrokeCheck) -> Option<(f64, f64)> {
-    let StrokeCheck { path: p, cylinder, stroke, home, range } = *t;
-    let mut ok = home.is_finite() && stroke > 0.0;
-    if ok && !(-COORDINATE_TOLERANCE..=stroke + COORDINATE_TOLERANCE).contains(&home) {
+pub(super) fn check_stroke(ctx: &mut Ctx, t: &SegmentCheck) -> Option<(f64, f64)> {
+    let SegmentCheck { path: p, cylinder, stroke, home, range } = *t;
+    // "home stroke 0.7 m is outside the stroke of cylinder `lift`, [0, 0.59] m".
+    let outside = |ctx: &mut Ctx, path: String, value: String, expected: &str| {
         ctx.error(
             ModelError::at(
-                format!("{p}.home"),
-                format!(
-                    "home stroke {home} m is outside the stroke of cylinder `{}`, [0, {stroke}] m",
-                    shown(cylinder)
-                ),
+                path,
+                format!("{value} m is outside the stroke of cylinder `{}`, [0, {stroke}] m", shown(cylinder)),
             )
-            .expected(format!("a home stroke in [0, {stroke}] m")),
+            .expected(format!("{expected} [0, {stroke}] m")),
         );
+    };
+    let mut ok = home.is_finite() && stroke > 0.0;
+    if ok && !(-COORDINATE_TOLERANCE..=stroke + COORDINATE_TOLERANCE).contains(&home) {
+        outside(ctx, format!("{p}.home"), format!("home stroke {home}"), "a home stroke in");
         ok = false;
     }
     if let (Some((lo, hi)), true) = (range, ok) {
@@ -194,16 +175,7 @@ pub(super) fn check_stroke(ctx: &mut Ctx, t: &StrokeCheck) -> Option<(f64, f64)>
             [(0, lo, lo < -COORDINATE_TOLERANCE), (1, hi, hi > stroke + COORDINATE_TOLERANCE)]
         {
             if bad {
-                ctx.error(
-                    ModelError::at(
-                        format!("{p}.range[{k}]"),
-                        format!(
-                            "range end {end} m is outside the stroke of cylinder `{}`, [0, {stroke}] m",
-                            shown(cylinder)
-                        ),
-                    )
-                    .expected(format!("a range inside [0, {stroke}] m")),
-                );
+                outside(ctx, format!("{p}.range[{k}]"), format!("range end {end}"), "a range inside");
                 ok = false;
             }
         }

@@ -12,7 +12,7 @@ use super::cylinders::Cylinders;
 use super::error::ModelError;
 use super::frames::{Decl, Declarations, Parent, Placed};
 use super::names::NameSet;
-use super::physics_checks::{check_stroke, check_triangle, StrokeCheck, TriangleCheck};
+use super::physics_checks::{check_stroke, check_triangle, SegmentCheck};
 use super::schema;
 use super::show::shown;
 use super::triangle::Triangle;
@@ -237,7 +237,8 @@ impl SegmentReader<'_> {
         let feasible = match cylinder.map(|c| &self.cylinders.list[c]) {
             Some(c) if numbers_ok && c.stroke > 0.0 => check_triangle(
                 ctx,
-                &TriangleCheck { path: p, seg: t, cylinder: &c.name, stroke: c.stroke, home, range },
+                t,
+                &SegmentCheck { path: p, cylinder: &c.name, stroke: c.stroke, home, range },
             ),
             _ => None,
         };
@@ -306,7 +307,8 @@ impl SegmentReader<'_> {
         let home = ctx.num(&m.home, &format!("{p}.home"));
         let range = ctx.range(&m.range, &format!("{p}.range"), "m");
         let stroke = cylinder.map_or(f64::NAN, |c| self.cylinders.list[c].stroke);
-        let allowed = check_stroke(ctx, &StrokeCheck { path: p, cylinder: &m.cylinder, stroke, home, range });
+        let allowed =
+            check_stroke(ctx, &SegmentCheck { path: p, cylinder: &m.cylinder, stroke, home, range });
         let coordinate = self.coordinates.push(
             Coordinate { name: m.coordinate.clone(), kind: CoordinateKind::Length, home, range },
             allowed,
