@@ -5,11 +5,26 @@
 //! parent before its children) so the forward (velocity) pass is a plain loop and the backward
 //! (force) pass the same loop reversed.
 
+mod bodies;
+mod constants;
+mod context;
+mod coordinates;
+mod cylinders;
 pub mod error;
 pub mod expr;
+mod fingerprint;
+mod frames;
 mod locate;
+mod names;
+mod physics_checks;
 mod resolve;
 pub mod schema;
+mod segments;
+mod show;
+mod suggest;
+mod triangle;
+mod values;
+mod yaml;
 
 pub use error::{ModelError, ModelErrors};
 
@@ -190,25 +205,19 @@ pub struct RevoluteSegment {
 impl RevoluteSegment {
     /// The model joint angle `q = offset + sign·θ` at the encoder angle θ.
     pub fn joint_angle(&self, theta: f64) -> f64 {
-        self.offset + self.sign * theta
+        self.triangle().joint_angle(theta)
     }
 
     /// The cylinder's stroke at the encoder angle θ, from the triangle's law of cosines
     /// (seed eq. 1): `x = √(L² + Lt² + 2 L Lt cos q) − x0`.
     pub fn stroke_at(&self, theta: f64) -> f64 {
-        let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
-        let d2 = l * l + lt * lt + 2.0 * l * lt * self.joint_angle(theta).cos();
-        d2.max(0.0).sqrt() - self.dead_length
+        self.triangle().stroke_at(theta)
     }
 
     /// The assembly branch at the encoder angle θ: the sign of `sin q` (+1 or −1). A valid
     /// configuration is on the branch of home; crossing it passes a flat, singular triangle.
     pub fn branch(&self, theta: f64) -> f64 {
-        if self.joint_angle(theta).sin() < 0.0 {
-            -1.0
-        } else {
-            1.0
-        }
+        self.triangle().branch(theta)
     }
 
     /// The encoder angles over which the stroke stays inside `[0, stroke]`, on the assembly
@@ -217,21 +226,18 @@ impl RevoluteSegment {
     /// Where the triangle cannot reach a stroke end, that end of the range is the flat
     /// triangle (`q` a multiple of π) instead.
     pub fn stroke_range(&self, stroke: f64, near: f64) -> (f64, f64) {
-        use std::f64::consts::{PI, TAU};
-        let (l, lt) = (self.pivot_to_joint, self.joint_to_tip);
-        let q_near = self.joint_angle(near);
-        let branch = self.branch(near);
-        // Whole turns between q_near and the principal range [−π, π) that acos works in.
-        let turn = TAU * ((q_near + PI) / TAU).floor();
-        // Law of cosines (seed eq. 1 inverted): cos q = (d² − L² − Lt²)/(2 L Lt).
-        let q_at = |x: f64| {
-            let d = x + self.dead_length;
-            let c = ((d * d - l * l - lt * lt) / (2.0 * l * lt)).clamp(-1.0, 1.0);
-            turn + branch * c.acos()
-        };
-        let (qa, qb) = (q_at(0.0), q_at(stroke));
-        let (ta, tb) = ((qa - self.offset) * self.sign, (qb - self.offset) * self.sign);
-        (ta.min(tb), ta.max(tb))
+        self.triangle().stroke_range(stroke, near)
+    }
+
+    /// The segment's triangle as numbers (what the validator checked).
+    fn triangle(&self) -> triangle::Triangle {
+        triangle::Triangle {
+            offset: self.offset,
+            sign: self.sign,
+            pivot_to_joint: self.pivot_to_joint,
+            joint_to_tip: self.joint_to_tip,
+            dead_length: self.dead_length,
+        }
     }
 }
 
@@ -365,11 +371,22 @@ impl Model {
     /// Every problem found is reported, with line, column, field and what was expected:
     ///
     /// ```
+    /// use vdcgen_codegen::model::Model;
     /// let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
-    /// let broken = text.replace("mass: 25.52660174", "mass: -25.52660174");
-    /// let err = vdcgen_codegen::model::Model::from_str_named(&broken, "model.yaml").unwrap_err();
-    /// let msg = err.to_string();
-    /// assert!(msg.contains("mass must be positive") && msg.contains("model.yaml:"), "{msg}");
+    /// // Make the second body's mass negative, as written in the file.
+    /// let mass = Model::from_str_named(&text, "model.yaml").unwrap().bodies[1].mass;
+    /// let (good, bad) = (format!("mass: {mass}"), format!("mass: {}", -mass));
+    /// let line = 1 + text.lines().position(|l| l.trim() == good).unwrap();
+    /// let err = Model::from_str_named(&text.replacen(&good, &bad, 1), "model.yaml").unwrap_err();
+    /// assert_eq!(err.0.len(), 1);
+    /// let e = &err.0[0];
+    /// assert_eq!((e.path.as_str(), e.line), ("bodies[1].mass", Some(line)));
+    /// let col = e.column.unwrap();
+    /// let found = format!("mass must be positive, found {}", -mass);
+    /// assert_eq!(
+    ///     err.to_string(),
+    ///     format!("error: {found}\n  --> model.yaml:{line}:{col}\n   = field: bodies[1].mass\n   = expected: a mass > 0")
+    /// );
     /// ```
     pub fn from_str_named(text: &str, file: &str) -> Result<Model, ModelErrors> {
         resolve::resolve(text, file)
