@@ -20,8 +20,72 @@
 //! assert_eq!(engines[0].actuator_forces(), engines[1].actuator_forces());
 //! ```
 
+use std::fmt;
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;
+use vdcgen_codegen::vdc::domain::{self, Kind, Message};
+
+/// The generated code's `DomainError`, for any generated model (each generated module has its
+/// own type; [`generated_engine!`](crate::generated_engine) converts it into this mirror, with the
+/// cylinder's name and stroke looked up in the module). Its words are the generic evaluator's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum DomainError {
+    /// An input is NaN or infinite.
+    NonFinite {
+        /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The configuration drives a cylinder outside its stroke.
+    StrokeOutOfRange {
+        /// Cylinder index, model order.
+        cylinder: usize,
+        /// Its name.
+        name: &'static str,
+        /// The stroke the configuration needs, m.
+        stroke: f64,
+        /// The cylinder's stroke, m.
+        max: f64,
+    },
+    /// The triangle of a cylinder is assembled the other way round than at home.
+    Branch {
+        /// Cylinder index, model order.
+        cylinder: usize,
+        /// Its name.
+        name: &'static str,
+        /// Sine of the joint angle.
+        sin: f64,
+    },
+    /// The rod of a cylinder is aligned with its link.
+    Singular {
+        /// Cylinder index, model order.
+        cylinder: usize,
+        /// Its name.
+        name: &'static str,
+        /// Sine of the rod-tip angle.
+        sin: f64,
+    },
+}
+
+impl fmt::Display for DomainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let message = |kind, cylinder, value, max| Message { kind, cylinder, value, max };
+        match *self {
+            DomainError::NonFinite { what, index, value } => domain::write_non_finite(f, what, index, value),
+            DomainError::StrokeOutOfRange { name, stroke, max, .. } => {
+                message(Kind::Stroke, name, stroke, max).fmt(f)
+            }
+            DomainError::Branch { name, sin, .. } => message(Kind::Branch, name, sin, f64::NAN).fmt(f),
+            DomainError::Singular { name, sin, .. } => message(Kind::Singular, name, sin, f64::NAN).fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for DomainError {}
 
 /// Why an evaluation failed, whichever engine ran it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -31,8 +95,8 @@ pub enum EngineError {
     #[error(transparent)]
     Generic(#[from] EvalError),
     /// The state is outside the model's domain, reported by generated code.
-    #[error("{0}")]
-    Generated(String),
+    #[error(transparent)]
+    Generated(#[from] DomainError),
     /// The model given is not the one the generated code was built from.
     #[error(
         "model `{given}` (fingerprint {given_fp:#018x}) is not the model compiled into the generated \
@@ -238,6 +302,27 @@ macro_rules! generated_engine {
                 Ok(Self::new())
             }
 
+            /// The generated module's `DomainError` as the engines' [`DomainError`]($crate::engine::DomainError).
+            fn domain_error(e: $m::DomainError) -> $crate::engine::EngineError {
+                use $crate::engine::DomainError as D;
+                let name = |c: usize| $m::CYLINDER_NAMES.get(c).copied().unwrap_or("?");
+                $crate::engine::EngineError::Generated(match e {
+                    $m::DomainError::NonFinite { what, index, value } => D::NonFinite { what, index, value },
+                    $m::DomainError::StrokeOutOfRange { cylinder, stroke } => D::StrokeOutOfRange {
+                        cylinder,
+                        name: name(cylinder),
+                        stroke,
+                        max: $m::STROKE_LIMITS.get(cylinder).copied().unwrap_or(f64::NAN),
+                    },
+                    $m::DomainError::Branch { cylinder, sin } => {
+                        D::Branch { cylinder, name: name(cylinder), sin }
+                    }
+                    $m::DomainError::Singular { cylinder, sin } => {
+                        D::Singular { cylinder, name: name(cylinder), sin }
+                    }
+                })
+            }
+
             fn load(
                 &mut self,
                 t: &[f64],
@@ -281,8 +366,7 @@ macro_rules! generated_engine {
                 w: &[f64; 6],
             ) -> Result<(), $crate::engine::EngineError> {
                 self.load(t, td, tdd, w)?;
-                $m::evaluate_into(&self.state, &mut self.solution)
-                    .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))
+                $m::evaluate_into(&self.state, &mut self.solution).map_err(Self::domain_error)
             }
 
             fn evaluate_forces(
@@ -293,11 +377,11 @@ macro_rules! generated_engine {
                 w: &[f64; 6],
             ) -> Result<(), $crate::engine::EngineError> {
                 self.load(t, td, tdd, w)?;
-                self.solution.actuator_forces = $m::cylinder_forces(&self.state)
-                    .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))?;
+                self.solution.actuator_forces =
+                    $m::cylinder_forces(&self.state).map_err(Self::domain_error)?;
                 if $m::DRIVES > 0 {
-                    self.solution.actuator_torques = $m::drive_torques(&self.state)
-                        .map_err(|e| $crate::engine::EngineError::Generated(e.to_string()))?;
+                    self.solution.actuator_torques =
+                        $m::drive_torques(&self.state).map_err(Self::domain_error)?;
                 }
                 Ok(())
             }

@@ -131,6 +131,63 @@ fn graph_interpreter_equals_generic_on_every_model() {
     }
 }
 
+/// Outside the domain both engines refuse the same states with the same check, cylinder, value
+/// and words: the generated `DomainError` comes back typed.
+#[test]
+fn engines_refuse_states_with_the_same_error() {
+    use vdcgen::engine::{DomainError, EngineError};
+    let model = load("model.yaml");
+    let mut generic = GenericEngine::new(model.clone());
+    let mut generated = GeneratedEngine::for_model(&model).unwrap();
+    let ranges = model.coordinate_ranges();
+    let mut rng = vdcgen::sampling::Rng::new(5);
+    let mut refused = [0usize; 3];
+    for _ in 0..2000 {
+        // Coordinates up to half their feasible range beyond either end.
+        let theta: Vec<f64> =
+            ranges.iter().map(|&(a, b)| rng.range(a - (b - a) / 2.0, b + (b - a) / 2.0)).collect();
+        let rates = [0.1, -0.2, 0.05];
+        let (ra, rb) = (
+            generic.evaluate(&theta, &rates, &rates, &[0.0; 6]),
+            generated.evaluate(&theta, &rates, &rates, &[0.0; 6]),
+        );
+        let (Err(EngineError::Generic(a)), Err(EngineError::Generated(b))) = (&ra, &rb) else {
+            assert_eq!(ra.is_ok(), rb.is_ok(), "at {theta:?}: {ra:?} vs {rb:?}");
+            continue;
+        };
+        assert_eq!(a.to_string(), b.to_string(), "at {theta:?}");
+        let k = match *b {
+            DomainError::StrokeOutOfRange { cylinder, name, stroke, max } => {
+                assert_eq!(
+                    (name, max),
+                    (model.cylinders[cylinder].name.as_str(), model.cylinders[cylinder].stroke)
+                );
+                assert!(
+                    matches!(a, vdcgen::codegen::eval::EvalError::StrokeOutOfRange { stroke: s, .. } if *s == stroke)
+                );
+                0
+            }
+            DomainError::Branch { .. } => 1,
+            DomainError::Singular { .. } => 2,
+            other => panic!("unexpected {other:?}"),
+        };
+        refused[k] += 1;
+    }
+    // Both kinds this sampling reaches are exercised (a rod aligned with its link lies beyond
+    // the stroke ends of this model, so the stroke check always refuses first).
+    assert!(refused[0] > 0 && refused[1] > 0, "strokes and branches refused: {refused:?}");
+    // A non-finite input: the same field, index and value.
+    let theta = model.home();
+    let bad = [0.0, f64::INFINITY, 0.0];
+    let a = generic.evaluate(&theta, &bad, &[0.0; 3], &[0.0; 6]).unwrap_err();
+    let b = generated.evaluate(&theta, &bad, &[0.0; 3], &[0.0; 6]).unwrap_err();
+    assert_eq!(
+        b,
+        EngineError::Generated(DomainError::NonFinite { what: "theta_dot", index: 1, value: f64::INFINITY })
+    );
+    assert_eq!(a.to_string(), b.to_string());
+}
+
 #[test]
 fn generated_engine_refuses_another_model() {
     let other = load(models::ALL[0].0);

@@ -5,14 +5,18 @@
 
 use crate::model::Model;
 use crate::spatial::Force;
+use crate::vdc::domain::{self, Check, Kind, Message, Test};
 use crate::vdc::{self, Input, Mechanism, Workspace};
+use std::fmt;
 
 /// Why a state cannot be evaluated.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+///
+/// The domain variants are the generated code's `DomainError` ones, from the one list of
+/// [`crate::vdc::domain`], with the one message each.
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum EvalError {
     /// An input slice has the wrong length.
-    #[error("{what} has {got} values, the model has {expected}")]
     Length {
         /// Which input.
         what: &'static str,
@@ -22,7 +26,6 @@ pub enum EvalError {
         expected: usize,
     },
     /// An input is NaN or infinite.
-    #[error("{what}[{index}] is not finite ({value})")]
     NonFinite {
         /// Which input.
         what: &'static str,
@@ -31,8 +34,7 @@ pub enum EvalError {
         /// The value.
         value: f64,
     },
-    /// The configuration drives a cylinder outside its stroke.
-    #[error("cylinder `{cylinder}` stroke {stroke:.6} m is outside [0, {max}] m")]
+    /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]).
     StrokeOutOfRange {
         /// Cylinder name.
         cylinder: String,
@@ -42,17 +44,14 @@ pub enum EvalError {
         max: f64,
     },
     /// The link has crossed the line from the cylinder pivot to its joint: the triangle is
-    /// assembled the other way round than at home (a configuration the machine cannot reach
-    /// without passing through a singular one).
-    #[error("cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle (sin q = {sin:.3e}, home has the opposite sign)")]
+    /// assembled the other way round than at home ([`Kind::Branch`]).
     Branch {
         /// Cylinder name.
         cylinder: String,
         /// Sine of the joint angle.
         sin: f64,
     },
-    /// The rod is aligned with the link: the cylinder cannot turn it.
-    #[error("cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {sin:.2e})")]
+    /// The rod is aligned with the link: the cylinder cannot turn it ([`Kind::Singular`]).
     Singular {
         /// Cylinder name.
         cylinder: String,
@@ -61,7 +60,38 @@ pub enum EvalError {
     },
 }
 
-use crate::vdc::domain::{SINGULAR_SIN, STROKE_TOLERANCE};
+impl EvalError {
+    /// The error of a failed domain check on the cylinder named `name`.
+    fn domain(check: &Check<f64>, name: &str) -> Self {
+        let (cylinder, value) = (name.to_string(), check.value);
+        match check.test {
+            Test::Stroke { max } => EvalError::StrokeOutOfRange { cylinder, stroke: value, max },
+            Test::Branch { .. } => EvalError::Branch { cylinder, sin: value },
+            Test::Singular => EvalError::Singular { cylinder, sin: value },
+        }
+    }
+}
+
+impl fmt::Display for EvalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fn message(kind: Kind, cylinder: &str, value: f64, max: f64) -> Message<'_> {
+            Message { kind, cylinder, value, max }
+        }
+        match self {
+            EvalError::Length { what, got, expected } => {
+                write!(f, "{what} has {got} values, the model has {expected}")
+            }
+            EvalError::NonFinite { what, index, value } => domain::write_non_finite(f, what, *index, *value),
+            EvalError::StrokeOutOfRange { cylinder, stroke, max } => {
+                message(Kind::Stroke, cylinder, *stroke, *max).fmt(f)
+            }
+            EvalError::Branch { cylinder, sin } => message(Kind::Branch, cylinder, *sin, f64::NAN).fmt(f),
+            EvalError::Singular { cylinder, sin } => message(Kind::Singular, cylinder, *sin, f64::NAN).fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for EvalError {}
 
 /// The generic evaluator of one model.
 #[derive(Debug, Clone)]
@@ -143,35 +173,12 @@ impl Evaluator {
         Ok(())
     }
 
+    /// The checks of [`domain::checks`], first failure first.
     fn check_domain(&self) -> Result<(), EvalError> {
-        for (c, s) in self.model.cylinders.iter().zip(&self.ws.stroke) {
-            if !(s.pos >= -STROKE_TOLERANCE && s.pos <= c.stroke + STROKE_TOLERANCE) {
-                return Err(EvalError::StrokeOutOfRange {
-                    cylinder: c.name.clone(),
-                    stroke: s.pos,
-                    max: c.stroke,
-                });
-            }
+        match domain::checks(&self.mech, &self.ws).find(|c| c.test.fails(c.value)) {
+            Some(c) => Err(EvalError::domain(&c, &self.model.cylinders[c.cylinder].name)),
+            None => Ok(()),
         }
-        for t in &self.mech.triangles {
-            let sin = self.ws.vars[t.vars[0].0].sin;
-            if sin * t.branch <= 0.0 {
-                return Err(EvalError::Branch {
-                    cylinder: self.model.cylinders[t.cylinder].name.clone(),
-                    sin,
-                });
-            }
-        }
-        for t in &self.mech.triangles {
-            let sin = self.ws.vars[t.vars[2].0].sin;
-            if sin.abs() < SINGULAR_SIN {
-                return Err(EvalError::Singular {
-                    cylinder: self.model.cylinders[t.cylinder].name.clone(),
-                    sin,
-                });
-            }
-        }
-        Ok(())
     }
 }
 
@@ -179,5 +186,49 @@ fn check_finite(what: &'static str, v: &[f64]) -> Result<(), EvalError> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(EvalError::NonFinite { what, index, value: v[index] }),
         None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn evaluator() -> Evaluator {
+        Evaluator::new(Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap())
+    }
+
+    /// The checks come in the documented order: three strokes, then two branches, then two
+    /// rod-tip alignments, reading the stroke and sine the workspace holds.
+    #[test]
+    fn domain_checks_are_listed_in_order() {
+        let mut ev = evaluator();
+        let home = ev.model().home();
+        ev.evaluate(&home, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap();
+        let checks: Vec<Check<f64>> = domain::checks(ev.mechanism(), ev.workspace()).collect();
+        let kinds: Vec<(Kind, usize)> = checks.iter().map(|c| (c.test.kind(), c.cylinder)).collect();
+        use Kind::*;
+        assert_eq!(
+            kinds,
+            [(Stroke, 0), (Stroke, 1), (Stroke, 2), (Branch, 0), (Branch, 1), (Singular, 0), (Singular, 1)]
+        );
+        assert_eq!(checks[2].value, 0.5);
+        assert_eq!(checks[2].test, Test::Stroke { max: 1.1 });
+        let t = &ev.mechanism().triangles[1];
+        assert_eq!(checks[4].value, ev.workspace().vars[t.q.0].sin);
+        assert_eq!(checks[6].value, ev.workspace().vars[t.q_tip.0].sin);
+        assert!(checks.iter().all(|c| !c.test.fails(c.value)));
+    }
+
+    /// A state outside the domain is refused by the first failing check, with its message.
+    #[test]
+    fn the_first_failing_check_is_reported() {
+        let mut ev = evaluator();
+        let mut theta = ev.model().home();
+        theta[2] = 5.0;
+        let err = ev.evaluate(&theta, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
+        assert_eq!(err, EvalError::StrokeOutOfRange { cylinder: "extension".into(), stroke: 5.0, max: 1.1 });
+        assert_eq!(err.to_string(), "cylinder `extension` stroke 5.000000 m is outside [0, 1.1] m");
+        let err = ev.evaluate(&theta, &[f64::NAN; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
+        assert_eq!(err.to_string(), "theta_dot[0] is not finite (NaN)");
     }
 }

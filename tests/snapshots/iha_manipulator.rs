@@ -64,6 +64,11 @@ pub const COORDINATE_RANGES: [[f64; 2]; 3] = [
     [-2.550184312702968, -0.007848534536909035],
     [0.0, 1.1],
 ];
+/// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
+/// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
+pub const STROKE_TOLERANCE: f64 = 1e-9;
+/// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
+pub const SINGULAR_SIN: f64 = 1e-6;
 /// Indices of the frames by name.
 pub mod frame {
     /// Index of frame `bc1` in the per-frame arrays.
@@ -183,28 +188,32 @@ impl Solution {
 /// Why a state cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DomainError {
-    /// Input `index` (θ, then θ̇, θ̈, wrench, parameters, flattened) is NaN or infinite.
+    /// An input is NaN or infinite.
     NonFinite {
-        /// Flattened input index.
+        /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+        what: &'static str,
+        /// Index in it.
         index: usize,
+        /// The value.
+        value: f64,
     },
     /// The configuration drives cylinder `cylinder` outside its stroke.
     StrokeOutOfRange {
-        /// Cylinder index.
+        /// Cylinder index, in `CYLINDER_NAMES` order.
         cylinder: usize,
-        /// The stroke it would need, m.
+        /// The stroke the configuration needs, m.
         stroke: f64,
     },
     /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
     Branch {
-        /// Cylinder index.
+        /// Cylinder index, in `CYLINDER_NAMES` order.
         cylinder: usize,
-        /// Sine of the joint angle.
+        /// Sine of the joint angle `q`.
         sin: f64,
     },
-    /// The rod of cylinder `cylinder` is aligned with its link.
+    /// The rod of cylinder `cylinder` is aligned with its link: the cylinder cannot turn it.
     Singular {
-        /// Cylinder index.
+        /// Cylinder index, in `CYLINDER_NAMES` order.
         cylinder: usize,
         /// Sine of the rod-tip angle.
         sin: f64,
@@ -213,52 +222,51 @@ pub enum DomainError {
 impl core::fmt::Display for DomainError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match *self {
-            DomainError::NonFinite { index } => {
-                let n = COORDINATES;
-                let (field, k) = match index {
-                    i if i < n => ("theta", i),
-                    i if i < 2 * n => ("theta_dot", i - n),
-                    i if i < 3 * n => ("theta_ddot", i - 2 * n),
-                    i if i < 3 * n + 6 => ("wrench", i - 3 * n),
-                    i => ("parameters", i - 3 * n - 6),
-                };
-                write!(f, "{field}[{k}] is not finite")
+            DomainError::NonFinite { what, index, value } => {
+                write!(f, "{what}[{index}] is not finite ({value})")
             }
             DomainError::StrokeOutOfRange { cylinder, stroke } => {
                 write!(
-                    f, "cylinder `{}` stroke {:.6} m is outside [0, {}] m",
-                    CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), stroke, STROKE_LIMITS
-                    .get(cylinder).unwrap_or(& f64::NAN)
+                    f,
+                    "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m",
+                    cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value =
+                    stroke, max = STROKE_LIMITS.get(cylinder).unwrap_or(& f64::NAN)
                 )
             }
             DomainError::Branch { cylinder, sin } => {
                 write!(
                     f,
-                    "cylinder `{}`: the configuration is on the other assembly branch of its triangle (sin q = {:.3e}, home has the opposite sign)",
-                    CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), sin
+                    "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle (sin q = {value:.3e}, home has the opposite sign)",
+                    cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value = sin
                 )
             }
             DomainError::Singular { cylinder, sin } => {
                 write!(
                     f,
-                    "cylinder `{}` is singular: its rod is aligned with the link (sin q = {:.2e})",
-                    CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), sin
+                    "cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {value:.2e})",
+                    cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value = sin
                 )
             }
         }
     }
 }
 fn check_finite(state: &State) -> Result<(), DomainError> {
-    let all = state
-        .theta
-        .iter()
-        .chain(&state.theta_dot)
-        .chain(&state.theta_ddot)
-        .chain(&state.wrench)
-        .chain(&state.parameters);
-    for (index, v) in all.enumerate() {
-        if !v.is_finite() {
-            return Err(DomainError::NonFinite { index });
+    let fields: [(&'static str, &[f64]); 5] = [
+        ("theta", &state.theta),
+        ("theta_dot", &state.theta_dot),
+        ("theta_ddot", &state.theta_ddot),
+        ("wrench", &state.wrench),
+        ("parameters", &state.parameters),
+    ];
+    for (what, values) in fields {
+        for (index, &value) in values.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(DomainError::NonFinite {
+                    what,
+                    index,
+                    value,
+                });
+            }
         }
     }
     Ok(())
@@ -417,19 +425,19 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let s_tc2 = t237 - t238;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
-    if !(-1e-9..=0.5900000009999999).contains(&x_lift) {
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 0,
             stroke: x_lift,
         });
     }
-    if !(-1e-9..=0.5900000009999999).contains(&x_tilt) {
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 1,
             stroke: x_tilt,
         });
     }
-    if !(-1e-9..=1.1000000010000002).contains(&x3) {
+    if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 2,
             stroke: x3,
@@ -447,13 +455,13 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
             sin: s_b12,
         });
     }
-    if s_tc1 > -1e-6 && s_tc1 < 1e-6 {
+    if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
         return Err(DomainError::Singular {
             cylinder: 0,
             sin: s_tc1,
         });
     }
-    if s_tc2 > -1e-6 && s_tc2 < 1e-6 {
+    if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
         return Err(DomainError::Singular {
             cylinder: 1,
             sin: s_tc2,
@@ -1186,19 +1194,19 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let s_tc2 = t237 - t238;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
-    if !(-1e-9..=0.5900000009999999).contains(&x_lift) {
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 0,
             stroke: x_lift,
         });
     }
-    if !(-1e-9..=0.5900000009999999).contains(&x_tilt) {
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 1,
             stroke: x_tilt,
         });
     }
-    if !(-1e-9..=1.1000000010000002).contains(&x3) {
+    if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: 2,
             stroke: x3,
@@ -1216,13 +1224,13 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
             sin: s_b12,
         });
     }
-    if s_tc1 > -1e-6 && s_tc1 < 1e-6 {
+    if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
         return Err(DomainError::Singular {
             cylinder: 0,
             sin: s_tc1,
         });
     }
-    if s_tc2 > -1e-6 && s_tc2 < 1e-6 {
+    if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
         return Err(DomainError::Singular {
             cylinder: 1,
             sin: s_tc2,

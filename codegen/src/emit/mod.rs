@@ -12,6 +12,7 @@ pub mod sanitize;
 use crate::model::Model;
 use crate::symbolic::{Graph, Node};
 use crate::trace::{self, Traced};
+use crate::vdc::domain::{self, Kind, Test, SINGULAR_SIN, STROKE_TOLERANCE};
 use plan::{Names, Plan, SPATIAL};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -420,13 +421,9 @@ impl Emitter<'_> {
         v
     }
 
-    /// Nodes the domain checks read: every stroke, every rod-tip sine.
+    /// Nodes the domain checks read (see [`domain::checks`]).
     fn check_nodes(&self) -> Vec<u32> {
-        let ws = &self.t.ws;
-        let mut v: Vec<u32> = ws.stroke.iter().map(|s| s.pos.0).collect();
-        v.extend(self.t.mech.triangles.iter().map(|t| ws.vars[t.vars[0].0].sin.0));
-        v.extend(self.t.mech.triangles.iter().map(|t| ws.vars[t.vars[2].0].sin.0));
-        v
+        domain::checks(&self.t.mech, &self.t.ws).map(|c| c.value.0).collect()
     }
 
     fn input_names(&self) -> Vec<(String, TokenStream)> {
@@ -544,45 +541,103 @@ impl Emitter<'_> {
         Ok(((quote!(#(#stmts)*), outs), body.ops))
     }
 
+    /// The `if`s of [`domain::checks`], each writing the comparisons of [`domain::Test::fails`].
     fn domain_checks(&self, body: &Body<'_>) -> Result<TokenStream, GenerateError> {
-        let ws = &self.t.ws;
         let mut out = vec![
             quote!(__vdcgen_comment!("Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link");),
         ];
-        for (c, (cyl, s)) in self.model.cylinders.iter().zip(&ws.stroke).enumerate() {
-            let x = body.tok(s.pos.0)?;
-            let lo = literal(-crate::vdc::domain::STROKE_TOLERANCE)?;
-            let hi = literal(cyl.stroke + crate::vdc::domain::STROKE_TOLERANCE)?;
-            let ci = Literal::usize_unsuffixed(c);
-            out.push(quote! {
-                if !(#lo..=#hi).contains(&#x) {
-                    return Err(DomainError::StrokeOutOfRange { cylinder: #ci, stroke: #x });
+        for c in domain::checks(&self.t.mech, &self.t.ws) {
+            let x = body.tok(c.value.0)?;
+            let fails = match c.test {
+                Test::Stroke { max } => {
+                    let max = literal(max)?;
+                    quote!(!(-STROKE_TOLERANCE..=#max + STROKE_TOLERANCE).contains(&#x))
                 }
-            });
-        }
-        for t in &self.t.mech.triangles {
-            let s = body.tok(ws.vars[t.vars[0].0].sin.0)?;
-            let c = Literal::usize_unsuffixed(t.cylinder);
-            // The same test as the evaluator's `sin·branch <= 0`, written without the product.
-            let wrong_side = if t.branch > 0.0 { quote!(#s <= 0.0) } else { quote!(#s >= 0.0) };
+                Test::Branch { branch } if branch > 0.0 => quote!(#x <= 0.0),
+                Test::Branch { .. } => quote!(#x >= 0.0),
+                Test::Singular => quote!(#x > -SINGULAR_SIN && #x < SINGULAR_SIN),
+            };
+            let kind = c.test.kind();
+            let (variant, field) = (format_ident!("{}", kind.variant()), format_ident!("{}", kind.field()));
+            let cylinder = Literal::usize_unsuffixed(c.cylinder);
             out.push(quote! {
-                if #wrong_side {
-                    return Err(DomainError::Branch { cylinder: #c, sin: #s });
-                }
-            });
-        }
-        for t in &self.t.mech.triangles {
-            let s = body.tok(ws.vars[t.vars[2].0].sin.0)?;
-            let (lo, hi) =
-                (literal(-crate::vdc::domain::SINGULAR_SIN)?, literal(crate::vdc::domain::SINGULAR_SIN)?);
-            let c = Literal::usize_unsuffixed(t.cylinder);
-            out.push(quote! {
-                if #s > #lo && #s < #hi {
-                    return Err(DomainError::Singular { cylinder: #c, sin: #s });
+                if #fails {
+                    return Err(DomainError::#variant { cylinder: #cylinder, #field: #x });
                 }
             });
         }
         Ok(quote!(#(#out)*))
+    }
+
+    /// `DomainError`, its `Display` and the finiteness check, from [`domain::Kind`].
+    fn domain_error(&self) -> TokenStream {
+        let variants = Kind::ALL.map(|k| {
+            let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
+            let (doc, field_doc) = (format!(" {}", k.doc()), format!(" {}", k.field_doc()));
+            quote! {
+                #[doc = #doc]
+                #variant {
+                    /// Cylinder index, in `CYLINDER_NAMES` order.
+                    cylinder: usize,
+                    #[doc = #field_doc]
+                    #field: f64,
+                },
+            }
+        });
+        let arms = Kind::ALL.map(|k| {
+            let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
+            let message = k.message();
+            let max = k.has_max().then(|| quote!(, max = STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN)));
+            quote! {
+                DomainError::#variant { cylinder, #field } => write!(
+                    f, #message, cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), value = #field #max
+                ),
+            }
+        });
+        let non_finite = domain::NON_FINITE_MESSAGE;
+        quote! {
+            /// Why a state cannot be evaluated.
+            #[derive(Debug, Clone, Copy, PartialEq)]
+            pub enum DomainError {
+                /// An input is NaN or infinite.
+                NonFinite {
+                    /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+                    what: &'static str,
+                    /// Index in it.
+                    index: usize,
+                    /// The value.
+                    value: f64,
+                },
+                #(#variants)*
+            }
+
+            impl core::fmt::Display for DomainError {
+                fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                    match *self {
+                        DomainError::NonFinite { what, index, value } => write!(f, #non_finite),
+                        #(#arms)*
+                    }
+                }
+            }
+
+            fn check_finite(state: &State) -> Result<(), DomainError> {
+                let fields: [(&'static str, &[f64]); 5] = [
+                    ("theta", &state.theta),
+                    ("theta_dot", &state.theta_dot),
+                    ("theta_ddot", &state.theta_ddot),
+                    ("wrench", &state.wrench),
+                    ("parameters", &state.parameters),
+                ];
+                for (what, values) in fields {
+                    for (index, &value) in values.iter().enumerate() {
+                        if !value.is_finite() {
+                            return Err(DomainError::NonFinite { what, index, value });
+                        }
+                    }
+                }
+                Ok(())
+            }
+        }
     }
 
     fn header(&self) -> String {
@@ -719,6 +774,9 @@ impl Emitter<'_> {
         let param_defaults = lits(m.default_parameters());
         let param_names = strs(m.parameter_names().iter().collect());
         let ranges = m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b]));
+        let domain_error = self.domain_error();
+        let (stroke_tol, singular_sin) =
+            (literal(STROKE_TOLERANCE).unwrap_or_default(), literal(SINGULAR_SIN).unwrap_or_default());
 
         quote! {
             /// Name of the model this code was generated from.
@@ -756,6 +814,11 @@ impl Emitter<'_> {
             /// Per coordinate, the range over which every stroke stays inside its cylinder.
             #[allow(clippy::approx_constant)]
             pub const COORDINATE_RANGES: [[f64; 2]; #n_l] = [#(#ranges),*];
+            /// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
+            /// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
+            pub const STROKE_TOLERANCE: f64 = #stroke_tol;
+            /// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
+            pub const SINGULAR_SIN: f64 = #singular_sin;
 
             /// Indices of the frames by name.
             pub mod frame {
@@ -848,84 +911,7 @@ impl Emitter<'_> {
                 };
             }
 
-            /// Why a state cannot be evaluated.
-            #[derive(Debug, Clone, Copy, PartialEq)]
-            pub enum DomainError {
-                /// Input `index` (θ, then θ̇, θ̈, wrench, parameters, flattened) is NaN or infinite.
-                NonFinite {
-                    /// Flattened input index.
-                    index: usize,
-                },
-                /// The configuration drives cylinder `cylinder` outside its stroke.
-                StrokeOutOfRange {
-                    /// Cylinder index.
-                    cylinder: usize,
-                    /// The stroke it would need, m.
-                    stroke: f64,
-                },
-                /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
-                Branch {
-                    /// Cylinder index.
-                    cylinder: usize,
-                    /// Sine of the joint angle.
-                    sin: f64,
-                },
-                /// The rod of cylinder `cylinder` is aligned with its link.
-                Singular {
-                    /// Cylinder index.
-                    cylinder: usize,
-                    /// Sine of the rod-tip angle.
-                    sin: f64,
-                },
-            }
-
-            impl core::fmt::Display for DomainError {
-                fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-                    match *self {
-                        DomainError::NonFinite { index } => {
-                            // The flattened index back to the field it came from.
-                            let n = COORDINATES;
-                            let (field, k) = match index {
-                                i if i < n => ("theta", i),
-                                i if i < 2 * n => ("theta_dot", i - n),
-                                i if i < 3 * n => ("theta_ddot", i - 2 * n),
-                                i if i < 3 * n + 6 => ("wrench", i - 3 * n),
-                                i => ("parameters", i - 3 * n - 6),
-                            };
-                            write!(f, "{field}[{k}] is not finite")
-                        }
-                        DomainError::StrokeOutOfRange { cylinder, stroke } => write!(
-                            f, "cylinder `{}` stroke {:.6} m is outside [0, {}] m",
-                            CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), stroke,
-                            STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN)
-                        ),
-                        DomainError::Branch { cylinder, sin } => write!(
-                            f, "cylinder `{}`: the configuration is on the other assembly branch of its triangle (sin q = {:.3e}, home has the opposite sign)",
-                            CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), sin
-                        ),
-                        DomainError::Singular { cylinder, sin } => write!(
-                            f, "cylinder `{}` is singular: its rod is aligned with the link (sin q = {:.2e})",
-                            CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), sin
-                        ),
-                    }
-                }
-            }
-
-            fn check_finite(state: &State) -> Result<(), DomainError> {
-                let all = state
-                    .theta
-                    .iter()
-                    .chain(&state.theta_dot)
-                    .chain(&state.theta_ddot)
-                    .chain(&state.wrench)
-                    .chain(&state.parameters);
-                for (index, v) in all.enumerate() {
-                    if !v.is_finite() {
-                        return Err(DomainError::NonFinite { index });
-                    }
-                }
-                Ok(())
-            }
+            #domain_error
 
             /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
             #[allow(clippy::approx_constant, clippy::excessive_precision, clippy::unreadable_literal, clippy::too_many_lines, clippy::nonminimal_bool)]

@@ -51,11 +51,10 @@ pub fn close_loops<S: Scalar>(mech: &Mechanism<S>, input: &Input<'_, S>, ws: &mu
         };
         let stroke = JointState { pos: d - t.dead_length, vel: dd, acc: ddd, cos: S::one(), sin: S::zero() };
 
-        let [vq, vq1, vq2, vx_] = t.vars;
-        ws.vars[vq.0] = JointState { pos: q, vel: qd, acc: qdd, cos: c, sin: s };
-        ws.vars[vq1.0] = cyl;
-        ws.vars[vq2.0] = tip;
-        ws.vars[vx_.0] = stroke;
+        ws.vars[t.q.0] = JointState { pos: q, vel: qd, acc: qdd, cos: c, sin: s };
+        ws.vars[t.q_cylinder.0] = cyl;
+        ws.vars[t.q_tip.0] = tip;
+        ws.vars[t.stroke.0] = stroke;
         ws.stroke[t.cylinder] = stroke;
         ws.length[t.cylinder] = d;
     }

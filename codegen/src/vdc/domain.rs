@@ -1,8 +1,15 @@
 //! The domain of the recursion: where a configuration is one the machine can be in.
 //!
-//! Every tolerance of the domain rule lives here, so the model validator (which checks home and
-//! the declared ranges), the generic evaluator and the generated code (which check every state)
-//! apply the same numbers.
+//! Every part of the domain rule lives here: its tolerances (so the model validator, which
+//! checks home and the declared ranges, applies the same numbers as the run-time checks), the
+//! list of run-time checks ([`checks`], computed from the workspace over any scalar), what each
+//! one tests ([`Test::fails`]) and the words that report a failure ([`Message`]). The generic
+//! evaluator evaluates the list in `f64`; the emitter turns the same list, traced, into the
+//! generated code's `if`s and its `DomainError`, writing the comparisons of [`Test::fails`].
+
+use super::{Mechanism, Workspace};
+use crate::scalar::Scalar;
+use std::fmt;
 
 /// Slack of stroke limits and of triangle closure, m: far below any manufacturing tolerance,
 /// far above the rounding of the loop closure at the end stops.
@@ -17,3 +24,239 @@ pub const FLAT_SIN: f64 = 1e-9;
 /// Smallest `|sin|` of a rod-tip angle accepted at run time: below it the rod is aligned with
 /// the link and the cylinder cannot turn it.
 pub const SINGULAR_SIN: f64 = 1e-6;
+
+/// The format strings of the domain messages, as literals (so both `write!` here and the
+/// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
+/// `cylinder` (its name), `value` (the number tested), `max` (the stroke, for strokes only);
+/// `what`, `index`, `value` for a non-finite input.
+macro_rules! message {
+    (stroke) => {
+        "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m"
+    };
+    (branch) => {
+        "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle \
+         (sin q = {value:.3e}, home has the opposite sign)"
+    };
+    (singular) => {
+        "cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {value:.2e})"
+    };
+    (non_finite) => {
+        "{what}[{index}] is not finite ({value})"
+    };
+}
+
+/// The format string of the non-finite-input message (named arguments `what`, `index`,
+/// `value`), for the generated code.
+pub const NON_FINITE_MESSAGE: &str = message!(non_finite);
+
+/// Writes the non-finite-input message: input `what` (`theta`, `wrench`, …), element `index`.
+pub fn write_non_finite(f: &mut fmt::Formatter<'_>, what: &str, index: usize, value: f64) -> fmt::Result {
+    write!(f, message!(non_finite), what = what, index = index, value = value)
+}
+
+/// Which check failed: one variant of the evaluator's `EvalError` and of the generated
+/// `DomainError` each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A cylinder outside its stroke.
+    Stroke,
+    /// A triangle on the other assembly branch than at home.
+    Branch,
+    /// A rod aligned with its link.
+    Singular,
+}
+
+impl Kind {
+    /// Every kind, in the order of [`checks`].
+    pub const ALL: [Kind; 3] = [Kind::Stroke, Kind::Branch, Kind::Singular];
+
+    /// Name of the error variant.
+    pub fn variant(self) -> &'static str {
+        match self {
+            Kind::Stroke => "StrokeOutOfRange",
+            Kind::Branch => "Branch",
+            Kind::Singular => "Singular",
+        }
+    }
+
+    /// What the variant's documentation says.
+    pub fn doc(self) -> &'static str {
+        match self {
+            Kind::Stroke => "The configuration drives cylinder `cylinder` outside its stroke.",
+            Kind::Branch => {
+                "The triangle of cylinder `cylinder` is assembled the other way round than at home."
+            }
+            Kind::Singular => {
+                "The rod of cylinder `cylinder` is aligned with its link: the cylinder cannot turn it."
+            }
+        }
+    }
+
+    /// Name of the field holding the value tested.
+    pub fn field(self) -> &'static str {
+        match self {
+            Kind::Stroke => "stroke",
+            Kind::Branch | Kind::Singular => "sin",
+        }
+    }
+
+    /// What the field's documentation says.
+    pub fn field_doc(self) -> &'static str {
+        match self {
+            Kind::Stroke => "The stroke the configuration needs, m.",
+            Kind::Branch => "Sine of the joint angle `q`.",
+            Kind::Singular => "Sine of the rod-tip angle.",
+        }
+    }
+
+    /// The message's format string (named arguments `cylinder`, `value` and, for
+    /// [`Kind::Stroke`] only, `max`).
+    pub fn message(self) -> &'static str {
+        match self {
+            Kind::Stroke => message!(stroke),
+            Kind::Branch => message!(branch),
+            Kind::Singular => message!(singular),
+        }
+    }
+
+    /// Whether the message names the stroke (`max`).
+    pub fn has_max(self) -> bool {
+        self == Kind::Stroke
+    }
+}
+
+/// A failed check in words: the one message of the evaluator's errors, of the generated
+/// code's `DomainError` and of the engines' errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Message<'a> {
+    /// Which check.
+    pub kind: Kind,
+    /// Name of the cylinder.
+    pub cylinder: &'a str,
+    /// The value tested.
+    pub value: f64,
+    /// The cylinder's stroke, m (read by [`Kind::Stroke`] only).
+    pub max: f64,
+}
+
+impl fmt::Display for Message<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (cylinder, value, max) = (self.cylinder, self.value, self.max);
+        match self.kind {
+            Kind::Stroke => write!(f, message!(stroke), cylinder = cylinder, value = value, max = max),
+            Kind::Branch => write!(f, message!(branch), cylinder = cylinder, value = value),
+            Kind::Singular => write!(f, message!(singular), cylinder = cylinder, value = value),
+        }
+    }
+}
+
+/// What one check tests, with the bound it compares against.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Test {
+    /// The stroke lies in `[−STROKE_TOLERANCE, max + STROKE_TOLERANCE]`; a NaN does not.
+    Stroke {
+        /// The cylinder's stroke, m.
+        max: f64,
+    },
+    /// `sin q` has the sign of home's, `branch` (±1); a NaN passes.
+    Branch {
+        /// +1 or −1.
+        branch: f64,
+    },
+    /// `|sin qi2| ≥ SINGULAR_SIN`; a NaN passes.
+    Singular,
+}
+
+impl Test {
+    /// Which check this is.
+    pub fn kind(self) -> Kind {
+        match self {
+            Test::Stroke { .. } => Kind::Stroke,
+            Test::Branch { .. } => Kind::Branch,
+            Test::Singular => Kind::Singular,
+        }
+    }
+
+    /// Whether `value` fails. These are the comparisons the emitter writes into the generated
+    /// code, term for term, so both engines refuse exactly the same states.
+    pub fn fails(self, value: f64) -> bool {
+        match self {
+            Test::Stroke { max } => !(-STROKE_TOLERANCE..=max + STROKE_TOLERANCE).contains(&value),
+            Test::Branch { branch } if branch > 0.0 => value <= 0.0,
+            Test::Branch { .. } => value >= 0.0,
+            Test::Singular => value > -SINGULAR_SIN && value < SINGULAR_SIN,
+        }
+    }
+}
+
+/// One domain check: the value `test` reads, of cylinder `cylinder`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Check<S: Scalar> {
+    /// Index of the cylinder (into the model's cylinders).
+    pub cylinder: usize,
+    /// The value tested.
+    pub value: S,
+    /// What is tested.
+    pub test: Test,
+}
+
+/// The domain checks of a closed workspace ([`super::closure::close_loops`] has run), in the
+/// order both engines apply them: every stroke (model order), every triangle's assembly branch,
+/// every triangle's rod-tip alignment.
+pub fn checks<'a, S: Scalar>(
+    mech: &'a Mechanism<S>,
+    ws: &'a Workspace<S>,
+) -> impl Iterator<Item = Check<S>> + 'a {
+    let strokes = mech.stroke_limits.iter().zip(&ws.stroke).enumerate().map(|(cylinder, (&max, s))| Check {
+        cylinder,
+        value: s.pos,
+        test: Test::Stroke { max },
+    });
+    let branches = mech.triangles.iter().map(|t| Check {
+        cylinder: t.cylinder,
+        value: ws.vars[t.q.0].sin,
+        test: Test::Branch { branch: t.branch },
+    });
+    let alignments = mech.triangles.iter().map(|t| Check {
+        cylinder: t.cylinder,
+        value: ws.vars[t.q_tip.0].sin,
+        test: Test::Singular,
+    });
+    strokes.chain(branches).chain(alignments)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tests_refuse_what_they_should() {
+        let stroke = Test::Stroke { max: 0.5 };
+        assert!(!stroke.fails(0.0) && !stroke.fails(0.5) && !stroke.fails(-STROKE_TOLERANCE));
+        assert!(stroke.fails(-2e-9) && stroke.fails(0.5 + 2e-9) && stroke.fails(f64::NAN));
+        let up = Test::Branch { branch: 1.0 };
+        let down = Test::Branch { branch: -1.0 };
+        assert!(!up.fails(0.1) && up.fails(0.0) && up.fails(-0.1) && !up.fails(f64::NAN));
+        assert!(!down.fails(-0.1) && down.fails(0.0) && down.fails(0.1) && !down.fails(f64::NAN));
+        let s = Test::Singular;
+        assert!(s.fails(0.0) && s.fails(9e-7) && s.fails(-9e-7));
+        assert!(!s.fails(SINGULAR_SIN) && !s.fails(-SINGULAR_SIN) && !s.fails(f64::NAN));
+    }
+
+    #[test]
+    fn messages_read_as_before() {
+        let m = |kind, value| Message { kind, cylinder: "lift", value, max: 0.59 }.to_string();
+        assert_eq!(m(Kind::Stroke, 0.6), "cylinder `lift` stroke 0.600000 m is outside [0, 0.59] m");
+        assert_eq!(
+            m(Kind::Branch, 0.25),
+            "cylinder `lift`: the configuration is on the other assembly branch of its triangle \
+             (sin q = 2.500e-1, home has the opposite sign)"
+        );
+        assert_eq!(
+            m(Kind::Singular, 1e-7),
+            "cylinder `lift` is singular: its rod is aligned with the link (sin q = 1.00e-7)"
+        );
+        assert_eq!(Kind::ALL.map(|k| k.message()).iter().filter(|m| m.contains("{max}")).count(), 1);
+        assert!(Kind::ALL.iter().all(|k| k.has_max() == k.message().contains("{max}")));
+    }
+}

@@ -84,7 +84,7 @@ pub fn backward<S: Scalar>(mech: &Mechanism<S>, wrench: Force<S>, ws: &mut Works
 
     let zero = S::zero();
     for t in &mech.triangles {
-        let tip = ws.vars[t.vars[2].0];
+        let tip = ws.vars[t.q_tip.0];
         let d = ws.length[t.cylinder];
         let m_cyl = ws.force[t.cylinder_frame].ang.z;
         let m_link = ws.force[t.joint].ang.z;

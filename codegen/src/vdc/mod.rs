@@ -75,8 +75,14 @@ pub struct TriangleData<S: Scalar> {
     pub cylinder_frame: usize,
     /// `Bi4`.
     pub rod_frame: usize,
-    /// Variables `qi`, `qi1`, `qi2`, `xi`.
-    pub vars: [VarId; 4],
+    /// `qi`, the link's joint angle.
+    pub q: VarId,
+    /// `qi1`, the cylinder's angle at the pivot.
+    pub q_cylinder: VarId,
+    /// `qi2`, the rod's angle to the link at the tip.
+    pub q_tip: VarId,
+    /// `xi`, the cylinder stroke.
+    pub stroke: VarId,
     /// The assembly branch of home, the sign of `sin qi` (a domain check, not arithmetic).
     pub branch: f64,
 }
@@ -134,6 +140,8 @@ pub struct Mechanism<S: Scalar> {
     pub coordinate_count: usize,
     /// Number of cylinders.
     pub cylinder_count: usize,
+    /// Stroke of every cylinder in model order, m (a domain bound, not arithmetic).
+    pub stroke_limits: Vec<f64>,
 }
 
 impl<S: Scalar> Mechanism<S> {
@@ -180,7 +188,10 @@ impl<S: Scalar> Mechanism<S> {
                     tip: r.tip.0,
                     cylinder_frame: r.cylinder_frame.0,
                     rod_frame: r.rod_frame.0,
-                    vars: [r.q, r.q_cylinder, r.q_tip, r.stroke],
+                    q: r.q,
+                    q_cylinder: r.q_cylinder,
+                    q_tip: r.q_tip,
+                    stroke: r.stroke,
                     branch: r.branch(model.coordinates[r.coordinate].home),
                 }
             })
@@ -220,6 +231,7 @@ impl<S: Scalar> Mechanism<S> {
             var_count: model.var_count,
             coordinate_count: model.coordinates.len(),
             cylinder_count: model.cylinders.len(),
+            stroke_limits: model.cylinders.iter().map(|c| c.stroke).collect(),
         }
     }
 }
