@@ -5,6 +5,7 @@
 /// Name of the model this code was generated from.
 pub const MODEL_NAME: &str = "iha-manipulator";
 /// Fingerprint of the model (numbers and names, not comments or layout).
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const MODEL_FINGERPRINT: u64 = 0x409d9f62931c2b50;
 /// Number of independent coordinates.
 pub const COORDINATES: usize = 3;
@@ -38,37 +39,32 @@ pub const FRAME_NAMES: [&str; 14] = [
     "D22",
 ];
 /// Stroke of every cylinder, m.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const STROKE_LIMITS: [f64; 3] = [0.59, 0.59, 1.1];
 /// Piston-side (A chamber) area of every cylinder, m².
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const PISTON_AREAS: [f64; 3] = [
     0.00502654824574367,
     0.00502654824574367,
     0.001963495408493621,
 ];
 /// Rod-side (B chamber, annulus) area of every cylinder, m².
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const ANNULUS_AREAS: [f64; 3] = [
     0.0034361169648638367,
     0.0034361169648638367,
     0.0012566370614359177,
 ];
 /// The home configuration, in `COORDINATE_NAMES` order.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const HOME: [f64; 3] = [0.7853981633974483, -1.5707963267948966, 0.5];
 /// Per coordinate, the range over which every stroke stays inside its cylinder.
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const COORDINATE_RANGES: [[f64; 2]; 3] = [
     [-0.1612623989798787, 2.0735050579281933],
     [-2.550184312702968, -0.007848534536909035],
     [0.0, 1.1],
 ];
-/// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
-/// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
-pub const STROKE_TOLERANCE: f64 = 1e-9;
-/// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
-pub const SINGULAR_SIN: f64 = 1e-6;
 /// Indices of the frames by name.
 pub mod frame {
     /// Index of frame `bc1` in the per-frame arrays.
@@ -115,7 +111,7 @@ pub const PARAMETERS: usize = 0;
 /// Names of the runtime parameters, in `State::parameters` order.
 pub const PARAMETER_NAMES: [&str; 0] = [];
 /// The model's values of the runtime parameters (the default in `State::default()`).
-#[allow(clippy::approx_constant)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub const DEFAULT_PARAMETERS: [f64; 0] = [];
 /// The inputs of one evaluation (SI units: rad, m, N, N·m, kg, kg·m²).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -185,6 +181,11 @@ impl Solution {
         base_reaction: [0.0; 6],
     };
 }
+/// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
+/// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
+pub const STROKE_TOLERANCE: f64 = 1e-9;
+/// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
+pub const SINGULAR_SIN: f64 = 1e-6;
 /// Why a state cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DomainError {
@@ -272,25 +273,13 @@ fn check_finite(state: &State) -> Result<(), DomainError> {
     Ok(())
 }
 /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
-#[allow(
-    clippy::approx_constant,
-    clippy::excessive_precision,
-    clippy::unreadable_literal,
-    clippy::too_many_lines,
-    clippy::nonminimal_bool
-)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
     check_finite(state)?;
     Ok([])
 }
 /// The cylinder forces alone, N, in `CYLINDER_NAMES` order.
-#[allow(
-    clippy::approx_constant,
-    clippy::excessive_precision,
-    clippy::unreadable_literal,
-    clippy::too_many_lines,
-    clippy::nonminimal_bool
-)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     check_finite(state)?;
     let theta1 = state.theta[0];
@@ -1045,6 +1034,7 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
 }
 /// Everything: strokes, frame velocities and their derivatives, frame forces, world
 /// poses, cylinder forces and the base reaction.
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
     let mut out = Solution::ZERO;
     evaluate_into(state, &mut out)?;
@@ -1052,13 +1042,7 @@ pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
 }
 /// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
 /// unchanged).
-#[allow(
-    clippy::approx_constant,
-    clippy::excessive_precision,
-    clippy::unreadable_literal,
-    clippy::too_many_lines,
-    clippy::nonminimal_bool
-)]
+#[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
     check_finite(state)?;
     let theta1 = state.theta[0];

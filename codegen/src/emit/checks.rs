@@ -1,0 +1,117 @@
+//! The domain in the generated code: the `if`s of [`domain::checks`] and the `DomainError` they
+//! return, both from the one rule of [`crate::vdc::domain`].
+
+use super::function::{Context, Function};
+use super::tokens::{self, literal};
+use super::GenerateError;
+use crate::vdc::domain::{self, Kind, Test};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// The `if`s of [`domain::checks`], each writing the comparisons of [`domain::Test::fails`].
+pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, GenerateError> {
+    let mut out = vec![
+        tokens::comment("Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link"),
+    ];
+    for c in domain::checks(&cx.traced.mech, &cx.traced.ws) {
+        let x = body.value(&c.value)?;
+        let fails = match c.test {
+            Test::Stroke { max } => {
+                let max = literal(max)?;
+                quote!(!(-STROKE_TOLERANCE..=#max + STROKE_TOLERANCE).contains(&#x))
+            }
+            Test::Branch { branch } if branch > 0.0 => quote!(#x <= 0.0),
+            Test::Branch { .. } => quote!(#x >= 0.0),
+            Test::Singular => quote!(#x > -SINGULAR_SIN && #x < SINGULAR_SIN),
+        };
+        let kind = c.test.kind();
+        let (variant, field) = (format_ident!("{}", kind.variant()), format_ident!("{}", kind.field()));
+        let cylinder = Literal::usize_unsuffixed(c.cylinder);
+        out.push(quote! {
+            if #fails {
+                return Err(DomainError::#variant { cylinder: #cylinder, #field: #x });
+            }
+        });
+    }
+    Ok(quote!(#(#out)*))
+}
+
+/// The tolerances, `DomainError`, its `Display` and the finiteness check, from
+/// [`crate::vdc::domain`].
+pub fn items() -> Result<TokenStream, GenerateError> {
+    let (stroke_tolerance, singular_sin) =
+        (literal(domain::STROKE_TOLERANCE)?, literal(domain::SINGULAR_SIN)?);
+    let variants = Kind::ALL.map(|k| {
+        let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
+        let (doc, field_doc) = (format!(" {}", k.doc()), format!(" {}", k.field_doc()));
+        quote! {
+            #[doc = #doc]
+            #variant {
+                /// Cylinder index, in `CYLINDER_NAMES` order.
+                cylinder: usize,
+                #[doc = #field_doc]
+                #field: f64,
+            },
+        }
+    });
+    let arms = Kind::ALL.map(|k| {
+        let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
+        let message = k.message();
+        let max = k.has_max().then(|| quote!(, max = STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN)));
+        quote! {
+            DomainError::#variant { cylinder, #field } => write!(
+                f, #message, cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), value = #field #max
+            ),
+        }
+    });
+    let non_finite = domain::NON_FINITE_MESSAGE;
+    Ok(quote! {
+        /// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
+        /// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
+        pub const STROKE_TOLERANCE: f64 = #stroke_tolerance;
+        /// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
+        pub const SINGULAR_SIN: f64 = #singular_sin;
+
+        /// Why a state cannot be evaluated.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum DomainError {
+            /// An input is NaN or infinite.
+            NonFinite {
+                /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+                what: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+            },
+            #(#variants)*
+        }
+
+        impl core::fmt::Display for DomainError {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                match *self {
+                    DomainError::NonFinite { what, index, value } => write!(f, #non_finite),
+                    #(#arms)*
+                }
+            }
+        }
+
+        fn check_finite(state: &State) -> Result<(), DomainError> {
+            let fields: [(&'static str, &[f64]); 5] = [
+                ("theta", &state.theta),
+                ("theta_dot", &state.theta_dot),
+                ("theta_ddot", &state.theta_ddot),
+                ("wrench", &state.wrench),
+                ("parameters", &state.parameters),
+            ];
+            for (what, values) in fields {
+                for (index, &value) in values.iter().enumerate() {
+                    if !value.is_finite() {
+                        return Err(DomainError::NonFinite { what, index, value });
+                    }
+                }
+            }
+            Ok(())
+        }
+    })
+}
