@@ -104,7 +104,7 @@ pub struct Evaluator {
 impl Evaluator {
     /// Prepares the evaluator: model constants converted and the workspace sized once.
     pub fn new(model: Model) -> Self {
-        let mech = Mechanism::new(&model, &mut |v| v);
+        let mech = Mechanism::new(&model);
         let ws = Workspace::new(&mech);
         Evaluator { model, mech, ws }
     }

@@ -24,6 +24,12 @@ pub trait Scalar:
 {
     /// A model constant or a literal.
     fn lit(value: f64) -> Self;
+    /// A model constant the model file names (`L11`): the same number as `lit(value)`, which a
+    /// symbolic scalar can print by its name.
+    fn named(value: f64, name: &str) -> Self {
+        let _ = name;
+        Self::lit(value)
+    }
     /// Sine.
     fn sin(self) -> Self;
     /// Cosine.

@@ -61,7 +61,7 @@ pub fn trace(model: &Model) -> Traced {
     let inputs = InputLayout { coordinates: model.coordinates.len(), parameters };
     let n = inputs.coordinates;
     let (graph, (ws, mech, base_reaction)) = symbolic::trace(|| {
-        let mut mech = Mechanism::new(model, &mut <Sym as crate::scalar::Scalar>::lit);
+        let mut mech = Mechanism::new(model);
         // Runtime parameters are inputs, so they stay out of constant folding.
         let p: Vec<Sym> = (3 * n + 6..3 * n + 6 + parameters).map(|k| Sym::input(k as u32)).collect();
         mech.set_body_parameters(&model.runtime_bodies, &p);
@@ -85,8 +85,8 @@ mod tests {
     use super::*;
     use crate::eval::Evaluator;
 
-    /// The interpreted graph computes what the generic evaluator computes (codegen bugs found
-    /// without compiling anything).
+    /// The interpreted graph computes exactly what the generic evaluator computes (codegen bugs
+    /// found without compiling anything).
     #[test]
     fn graph_interpreter_equals_generic_evaluator() {
         let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
@@ -105,19 +105,53 @@ mod tests {
                 &t.inputs.flatten(&theta, &theta_dot, &theta_ddot, &wrench, &model.default_parameters()),
                 &mut values,
             );
+            // Every rewrite of the graph is exact: the same numbers, not merely close ones.
             let ws = ev.workspace();
             for (c, s) in ws.actuator.iter().zip(&t.ws.actuator) {
-                assert!(
-                    (c - values[s.0 as usize]).abs() <= 1e-12 * c.abs().max(1.0),
-                    "{c} vs {}",
-                    values[s.0 as usize]
-                );
+                assert_eq!(*c, values[s.0 as usize]);
             }
             for (fr, fs) in ws.force.iter().zip(&t.ws.force) {
                 for (a, s) in fr.to_array().iter().zip(fs.to_array()) {
-                    assert!((a - values[s.0 as usize]).abs() <= 1e-12 * a.abs().max(1.0));
+                    assert_eq!(*a, values[s.0 as usize]);
                 }
             }
+            for (b, s) in ws.balance.iter().zip(&t.ws.balance) {
+                assert_eq!(
+                    [b.m_cyl, b.m_link, b.fx, b.fy],
+                    [s.m_cyl, s.m_link, s.fx, s.fy].map(|s| values[s.0 as usize])
+                );
+            }
         }
+    }
+
+    /// The triangles' lengths the model file writes as named constants are named literals of
+    /// the graph, the others plain ones.
+    #[test]
+    fn named_lengths_keep_their_names() {
+        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        assert_eq!(model.named_fields.get("cylinders[1].dead_length").map(String::as_str), Some("x20"));
+        let t = trace(&model);
+        let names: Vec<(&str, f64)> = t.graph.names().iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        let r = |k: usize| &model.structures[k].revolute;
+        for (name, value) in [
+            ("L1", r(0).pivot_to_joint),
+            ("L11", r(0).joint_to_tip),
+            ("x10", r(0).dead_length),
+            ("lc01", r(0).rod_offset),
+            ("L2", r(1).pivot_to_joint),
+            ("L21", r(1).joint_to_tip),
+            ("x20", r(1).dead_length),
+            ("lc02", r(1).rod_offset),
+        ] {
+            assert!(names.contains(&(name, value)), "{name} = {value} missing from {names:?}");
+        }
+        assert_eq!(names.len(), 8, "{names:?}");
+        // x10 and x20 are equal numbers but two named literals, each in its own triangle.
+        let dead = |k: usize| t.graph.node(t.mech.triangles[k].dead_length);
+        let x20 = r(1).dead_length.to_bits();
+        assert!(
+            matches!(dead(1), crate::symbolic::Node::Named(bits, k) if bits == x20 && names[k as usize].0 == "x20")
+        );
+        assert!(matches!(dead(0), crate::symbolic::Node::Named(_, k) if names[k as usize].0 == "x10"));
     }
 }

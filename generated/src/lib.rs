@@ -8,6 +8,8 @@
 //!     ..Default::default()
 //! };
 //! let f = vdcgen_generated::cylinder_forces(&state).unwrap();
+//! // The forces-only entry point computes exactly what the full evaluation does.
+//! assert_eq!(f, vdcgen_generated::evaluate(&state).unwrap().actuator_forces);
 //! assert!(f[0] > 0.0); // the lift cylinder holds the boom up
 //! ```
 #![cfg_attr(not(feature = "std"), no_std)]

@@ -65,6 +65,27 @@ pub const COORDINATE_RANGES: [[f64; 2]; 3] = [
     [-2.550184312702968, -0.007848534536909035],
     [0.0, 1.1],
 ];
+/// The model file's named constants that the code reads, as the model writes them.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+mod constants {
+    /// `L1`, the model's `structures[0].revolute.pivot_to_joint`.
+    pub const L1: f64 = 1.0071227324212;
+    /// `L11`, the model's `structures[0].revolute.joint_to_tip`.
+    pub const L11: f64 = 0.37610632101293;
+    /// `L2`, the model's `structures[1].revolute.pivot_to_joint`.
+    pub const L2: f64 = 1.132185817991;
+    /// `L21`, the model's `structures[1].revolute.joint_to_tip`.
+    pub const L21: f64 = 0.30901132665325;
+    /// `lc01`, the model's `cylinders[0].rod_offset`.
+    pub const LC01: f64 = 0.085;
+    /// `lc02`, the model's `cylinders[1].rod_offset`.
+    pub const LC02: f64 = 0.085;
+    /// `x10`, the model's `cylinders[0].dead_length`.
+    pub const X10: f64 = 0.83;
+    /// `x20`, the model's `cylinders[1].dead_length`.
+    pub const X20: f64 = 0.83;
+}
+use constants::*;
 /// Indices of the frames by name.
 pub mod frame {
     /// Index of frame `bc1` in the per-frame arrays.
@@ -298,739 +319,742 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let wrench_rz = state.wrench[5];
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
-    let q_b11 = -2.0735050579281933 + theta1;
+    let q_b11 = theta1 - 2.0735050579281933;
     let (s_b11, c_b11) = libm::sincos(q_b11);
-    let t121 = 0.37610632101293 * s_b11;
-    let t136 = t121 * t121;
-    let t119 = 0.37610632101293 * c_b11;
-    let t120 = 1.0071227324212 + t119;
-    let t135 = t120 * t120;
-    let t137 = t135 + t136;
-    let len_lift = libm::sqrt(t137);
-    let x_lift = len_lift - 0.83;
-    let t125 = theta1_dot * t119;
-    let t140 = t121 * t125;
-    let t123 = s_b11 * -0.37610632101293;
-    let t124 = theta1_dot * t123;
-    let t139 = t120 * t124;
-    let t141 = t139 + t140;
-    let xd_lift = t141 / len_lift;
-    let t150 = xd_lift * xd_lift;
-    let t126 = theta1_dot * theta1_dot;
-    let t132 = s_b11 * t126;
-    let t131 = theta1_ddot * c_b11;
-    let t133 = t131 - t132;
-    let t134 = 0.37610632101293 * t133;
-    let t148 = t121 * t134;
-    let t128 = theta1_ddot * s_b11;
-    let t127 = c_b11 * t126;
-    let t129 = t127 + t128;
-    let t130 = -0.37610632101293 * t129;
-    let t146 = t120 * t130;
-    let t144 = t125 * t125;
-    let t143 = t124 * t124;
-    let t145 = t143 + t144;
-    let t147 = t145 + t146;
-    let t149 = t147 + t148;
-    let t151 = t149 - t150;
-    let xdd_lift = t151 / len_lift;
-    let t156 = t121 * t124;
-    let t155 = t120 * t125;
-    let t157 = t155 - t156;
-    let qd_b31 = t157 / t137;
-    let t164 = xd_lift * 2.0;
-    let t165 = qd_b31 * t164;
-    let t166 = t165 / len_lift;
-    let t160 = t121 * t130;
-    let t159 = t120 * t134;
-    let t161 = t159 - t160;
-    let t162 = t161 / t137;
-    let qdd_b31 = t162 - t166;
-    let c_b31 = t120 / len_lift;
-    let s_b31 = t121 / len_lift;
-    let t173 = s_b11 * s_b31;
-    let t172 = c_b11 * c_b31;
-    let c_tc1 = t172 + t173;
-    let t176 = c_b11 * s_b31;
-    let t175 = s_b11 * c_b31;
-    let s_tc1 = t175 - t176;
+    let t1 = L11 * s_b11;
+    let t2 = t1 * t1;
+    let t3 = L11 * c_b11;
+    let t4 = L1 + t3;
+    let t5 = t4 * t4;
+    let t6 = t5 + t2;
+    let len_lift = libm::sqrt(t6);
+    let x_lift = len_lift - X10;
+    let t7 = theta1_dot * t1;
+    let t8 = t4 * t7;
+    let t9 = theta1_dot * t3;
+    let t10 = t1 * t9;
+    let t11 = t10 - t8;
+    let xd_lift = t11 / len_lift;
+    let t12 = xd_lift * xd_lift;
+    let t13 = theta1_dot * theta1_dot;
+    let t14 = s_b11 * t13;
+    let t15 = theta1_ddot * c_b11;
+    let t16 = t15 - t14;
+    let t17 = L11 * t16;
+    let t18 = t1 * t17;
+    let t19 = theta1_ddot * s_b11;
+    let t20 = c_b11 * t13;
+    let t21 = t20 + t19;
+    let t22 = L11 * t21;
+    let t23 = t4 * t22;
+    let t24 = t9 * t9;
+    let t25 = t7 * t7;
+    let t26 = t25 + t24;
+    let t27 = t26 - t23;
+    let t28 = t27 + t18;
+    let t29 = t28 - t12;
+    let xdd_lift = t29 / len_lift;
+    let t30 = t1 * t7;
+    let t31 = t4 * t9;
+    let t32 = t31 + t30;
+    let qd_b31 = t32 / t6;
+    let t33 = xd_lift * 2.0;
+    let t34 = qd_b31 * t33;
+    let t35 = t34 / len_lift;
+    let t36 = t1 * t22;
+    let t37 = t4 * t17;
+    let t38 = t37 + t36;
+    let t39 = t38 / t6;
+    let qdd_b31 = t39 - t35;
+    let c_b31 = t4 / len_lift;
+    let s_b31 = t1 / len_lift;
+    let t40 = s_b11 * s_b31;
+    let t41 = c_b11 * c_b31;
+    let c_tc1 = t41 + t40;
+    let t42 = c_b11 * s_b31;
+    let t43 = s_b11 * c_b31;
+    let s_tc1 = t43 - t42;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
-    let q_b12 = -0.4115766766211739 + theta2;
+    let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = libm::sincos(q_b12);
-    let t184 = 0.30901132665325 * s_b12;
-    let t199 = t184 * t184;
-    let t182 = 0.30901132665325 * c_b12;
-    let t183 = 1.132185817991 + t182;
-    let t198 = t183 * t183;
-    let t200 = t198 + t199;
-    let len_tilt = libm::sqrt(t200);
-    let x_tilt = len_tilt - 0.83;
-    let t188 = theta2_dot * t182;
-    let t203 = t184 * t188;
-    let t186 = s_b12 * -0.30901132665325;
-    let t187 = theta2_dot * t186;
-    let t202 = t183 * t187;
-    let t204 = t202 + t203;
-    let xd_tilt = t204 / len_tilt;
-    let t213 = xd_tilt * xd_tilt;
-    let t189 = theta2_dot * theta2_dot;
-    let t195 = s_b12 * t189;
-    let t194 = theta2_ddot * c_b12;
-    let t196 = t194 - t195;
-    let t197 = 0.30901132665325 * t196;
-    let t211 = t184 * t197;
-    let t191 = theta2_ddot * s_b12;
-    let t190 = c_b12 * t189;
-    let t192 = t190 + t191;
-    let t193 = -0.30901132665325 * t192;
-    let t209 = t183 * t193;
-    let t207 = t188 * t188;
-    let t206 = t187 * t187;
-    let t208 = t206 + t207;
-    let t210 = t208 + t209;
-    let t212 = t210 + t211;
-    let t214 = t212 - t213;
-    let xdd_tilt = t214 / len_tilt;
-    let t219 = t184 * t187;
-    let t218 = t183 * t188;
-    let t220 = t218 - t219;
-    let qd_b32 = t220 / t200;
-    let t226 = 2.0 * xd_tilt;
-    let t227 = qd_b32 * t226;
-    let t228 = t227 / len_tilt;
-    let t223 = t184 * t193;
-    let t222 = t183 * t197;
-    let t224 = t222 - t223;
-    let t225 = t224 / t200;
-    let qdd_b32 = t225 - t228;
-    let c_b32 = t183 / len_tilt;
-    let s_b32 = t184 / len_tilt;
-    let t235 = s_b12 * s_b32;
-    let t234 = c_b12 * c_b32;
-    let c_tc2 = t234 + t235;
-    let t238 = c_b12 * s_b32;
-    let t237 = s_b12 * c_b32;
-    let s_tc2 = t237 - t238;
+    let t44 = L21 * s_b12;
+    let t45 = t44 * t44;
+    let t46 = L21 * c_b12;
+    let t47 = L2 + t46;
+    let t48 = t47 * t47;
+    let t49 = t48 + t45;
+    let len_tilt = libm::sqrt(t49);
+    let x_tilt = len_tilt - X20;
+    let t50 = theta2_dot * t44;
+    let t51 = t47 * t50;
+    let t52 = theta2_dot * t46;
+    let t53 = t44 * t52;
+    let t54 = t53 - t51;
+    let xd_tilt = t54 / len_tilt;
+    let t55 = xd_tilt * xd_tilt;
+    let t56 = theta2_dot * theta2_dot;
+    let t57 = s_b12 * t56;
+    let t58 = theta2_ddot * c_b12;
+    let t59 = t58 - t57;
+    let t60 = L21 * t59;
+    let t61 = t44 * t60;
+    let t62 = theta2_ddot * s_b12;
+    let t63 = c_b12 * t56;
+    let t64 = t63 + t62;
+    let t65 = L21 * t64;
+    let t66 = t47 * t65;
+    let t67 = t52 * t52;
+    let t68 = t50 * t50;
+    let t69 = t68 + t67;
+    let t70 = t69 - t66;
+    let t71 = t70 + t61;
+    let t72 = t71 - t55;
+    let xdd_tilt = t72 / len_tilt;
+    let t73 = t44 * t50;
+    let t74 = t47 * t52;
+    let t75 = t74 + t73;
+    let qd_b32 = t75 / t49;
+    let t76 = 2.0 * xd_tilt;
+    let t77 = qd_b32 * t76;
+    let t78 = t77 / len_tilt;
+    let t79 = t44 * t65;
+    let t80 = t47 * t60;
+    let t81 = t80 + t79;
+    let t82 = t81 / t49;
+    let qdd_b32 = t82 - t78;
+    let c_b32 = t47 / len_tilt;
+    let s_b32 = t44 / len_tilt;
+    let t83 = s_b12 * s_b32;
+    let t84 = c_b12 * c_b32;
+    let c_tc2 = t84 + t83;
+    let t85 = c_b12 * s_b32;
+    let t86 = s_b12 * c_b32;
+    let s_tc2 = t86 - t85;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
         return Err(DomainError::StrokeOutOfRange {
-            cylinder: 0,
+            cylinder: cylinder::LIFT,
             stroke: x_lift,
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
-            cylinder: 1,
+            cylinder: cylinder::TILT,
             stroke: x_tilt,
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
-            cylinder: 2,
+            cylinder: cylinder::EXTENSION,
             stroke: x3,
         });
     }
     if s_b11 >= 0.0 {
         return Err(DomainError::Branch {
-            cylinder: 0,
+            cylinder: cylinder::LIFT,
             sin: s_b11,
         });
     }
     if s_b12 >= 0.0 {
         return Err(DomainError::Branch {
-            cylinder: 1,
+            cylinder: cylinder::TILT,
             sin: s_b12,
         });
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
         return Err(DomainError::Singular {
-            cylinder: 0,
+            cylinder: cylinder::LIFT,
             sin: s_tc1,
         });
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
         return Err(DomainError::Singular {
-            cylinder: 1,
+            cylinder: cylinder::TILT,
             sin: s_tc2,
         });
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t245 = s_b11 * -3.6442694827814868;
-    let t244 = c_b11 * 9.104323340966507;
-    let g_b11_x = t244 + t245;
-    let t247 = s_b11 * 9.104323340966507;
-    let t249 = c_b11 * -3.6442694827814868;
-    let g_b11_y = t249 - t247;
+    let t87 = s_b11 * 3.6442694827814868;
+    let t88 = c_b11 * 9.104323340966507;
+    let g_b11_x = t88 - t87;
+    let t89 = c_b11 * 3.6442694827814868;
+    let t90 = s_b11 * 9.104323340966507;
+    let neg_g_b11_y = t90 + t89;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
-    let v_tc1_y = 0.37610632101293 * theta1_dot;
-    let vd_tc1_y = 0.37610632101293 * theta1_ddot;
+    let v_tc1_y = L11 * theta1_dot;
+    let vd_tc1_y = L11 * theta1_ddot;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t275 = s_b31 * -3.6442694827814868;
-    let t274 = c_b31 * 9.104323340966507;
-    let g_b31_x = t274 + t275;
-    let t277 = s_b31 * 9.104323340966507;
-    let t279 = c_b31 * -3.6442694827814868;
-    let g_b31_y = t279 - t277;
+    let t91 = s_b31 * 3.6442694827814868;
+    let t92 = c_b31 * 9.104323340966507;
+    let g_b31_x = t92 - t91;
+    let t93 = c_b31 * 3.6442694827814868;
+    let t94 = s_b31 * 9.104323340966507;
+    let neg_g_b31_y = t94 + t93;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
-    let pos_b41_x = 0.085 + x_lift;
-    let v_b41_y = qd_b31 * pos_b41_x;
-    let t300 = xd_lift * qd_b31;
-    let t299 = qdd_b31 * pos_b41_x;
-    let vd_b41_y = t299 + t300;
+    let pos_b31_b41_x = LC01 + x_lift;
+    let v_b41_y = qd_b31 * pos_b31_b41_x;
+    let t95 = xd_lift * qd_b31;
+    let t96 = qdd_b31 * pos_b31_b41_x;
+    let vd_b41_y = t96 + t95;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t303 = 0.24302742658156715 * g_b11_y;
-    let t302 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t302 + t303;
-    let t306 = 0.9700194172949019 * g_b11_y;
-    let t305 = -0.24302742658156715 * g_b11_x;
-    let g_bc2_y = t305 + t306;
-    let t328 = 0.01838181329939 * theta1_dot;
-    let t336 = 0.9700194172949019 * t328;
-    let t330 = 0.098495302558553 * theta1_dot;
-    let t331 = v_tc1_y + t330;
-    let t338 = 0.24302742658156715 * t331;
-    let v_bc2_x = t338 - t336;
-    let t340 = -0.24302742658156715 * t328;
-    let t342 = 0.9700194172949019 * t331;
-    let v_bc2_y = t342 - t340;
-    let t332 = 0.01838181329939 * theta1_ddot;
-    let t344 = 0.9700194172949019 * t332;
-    let t334 = 0.098495302558553 * theta1_ddot;
-    let t335 = vd_tc1_y + t334;
-    let t346 = 0.24302742658156715 * t335;
-    let vd_bc2_x = t346 - t344;
-    let t348 = -0.24302742658156715 * t332;
-    let t350 = 0.9700194172949019 * t335;
-    let vd_bc2_y = t350 - t348;
+    let t97 = 0.24302742658156715 * neg_g_b11_y;
+    let t98 = 0.9700194172949019 * g_b11_x;
+    let g_bc2_x = t98 - t97;
+    let t99 = 0.9700194172949019 * neg_g_b11_y;
+    let t100 = 0.24302742658156715 * g_b11_x;
+    let neg_g_bc2_y = t100 + t99;
+    let t101 = 0.01838181329939 * theta1_dot;
+    let t102 = 0.9700194172949019 * t101;
+    let t103 = 0.098495302558553 * theta1_dot;
+    let t104 = v_tc1_y + t103;
+    let t105 = 0.24302742658156715 * t104;
+    let v_bc2_x = t105 - t102;
+    let t106 = 0.9700194172949019 * t104;
+    let t107 = 0.24302742658156715 * t101;
+    let v_bc2_y = t107 + t106;
+    let t108 = 0.01838181329939 * theta1_ddot;
+    let t109 = 0.9700194172949019 * t108;
+    let t110 = 0.098495302558553 * theta1_ddot;
+    let t111 = vd_tc1_y + t110;
+    let t112 = 0.24302742658156715 * t111;
+    let vd_bc2_x = t112 - t109;
+    let t113 = 0.9700194172949019 * t111;
+    let t114 = 0.24302742658156715 * t108;
+    let vd_bc2_y = t114 + t113;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t354 = s_b12 * g_bc2_y;
-    let t353 = c_b12 * g_bc2_x;
-    let g_b12_x = t353 + t354;
-    let t356 = s_b12 * g_bc2_x;
-    let t358 = c_b12 * g_bc2_y;
-    let g_b12_y = t358 - t356;
-    let t378 = 1.132185817991 * theta1_dot;
-    let t379 = v_bc2_y + t378;
-    let t383 = s_b12 * t379;
-    let t382 = c_b12 * v_bc2_x;
-    let v_b12_x = t382 + t383;
-    let t385 = s_b12 * v_bc2_x;
-    let t387 = c_b12 * t379;
-    let v_b12_y = t387 - t385;
+    let t115 = s_b12 * neg_g_bc2_y;
+    let t116 = c_b12 * g_bc2_x;
+    let g_b12_x = t116 - t115;
+    let t117 = c_b12 * neg_g_bc2_y;
+    let t118 = s_b12 * g_bc2_x;
+    let neg_g_b12_y = t118 + t117;
+    let t119 = L2 * theta1_dot;
+    let t120 = v_bc2_y + t119;
+    let t121 = s_b12 * t120;
+    let t122 = c_b12 * v_bc2_x;
+    let v_b12_x = t122 + t121;
+    let t123 = s_b12 * v_bc2_x;
+    let t124 = c_b12 * t120;
+    let v_b12_y = t124 - t123;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t397 = theta2_dot * v_b12_y;
-    let t380 = 1.132185817991 * theta1_ddot;
-    let t381 = vd_bc2_y + t380;
-    let t390 = s_b12 * t381;
-    let t389 = c_b12 * vd_bc2_x;
-    let t391 = t389 + t390;
-    let vd_b12_x = t391 + t397;
-    let t399 = theta2_dot * v_b12_x;
-    let t392 = s_b12 * vd_bc2_x;
-    let t394 = c_b12 * t381;
-    let t395 = t394 - t392;
-    let vd_b12_y = t395 - t399;
+    let t125 = theta2_dot * v_b12_y;
+    let t126 = L2 * theta1_ddot;
+    let t127 = vd_bc2_y + t126;
+    let t128 = s_b12 * t127;
+    let t129 = c_b12 * vd_bc2_x;
+    let t130 = t129 + t128;
+    let vd_b12_x = t130 + t125;
+    let t131 = theta2_dot * v_b12_x;
+    let t132 = s_b12 * vd_bc2_x;
+    let t133 = c_b12 * t127;
+    let t134 = t133 - t132;
+    let vd_b12_y = t134 - t131;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t407 = 0.30901132665325 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t407;
-    let t409 = 0.30901132665325 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t409;
+    let t135 = L21 * v_b12_rz;
+    let v_tc2_y = v_b12_y + t135;
+    let t136 = L21 * vd_b12_rz;
+    let vd_tc2_y = vd_b12_y + t136;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t413 = s_b32 * g_bc2_y;
-    let t412 = c_b32 * g_bc2_x;
-    let g_b32_x = t412 + t413;
-    let t415 = s_b32 * g_bc2_x;
-    let t417 = c_b32 * g_bc2_y;
-    let g_b32_y = t417 - t415;
-    let t434 = s_b32 * v_bc2_y;
-    let t433 = c_b32 * v_bc2_x;
-    let v_b32_x = t433 + t434;
-    let t436 = s_b32 * v_bc2_x;
-    let t438 = c_b32 * v_bc2_y;
-    let v_b32_y = t438 - t436;
+    let t137 = s_b32 * neg_g_bc2_y;
+    let t138 = c_b32 * g_bc2_x;
+    let g_b32_x = t138 - t137;
+    let t139 = c_b32 * neg_g_bc2_y;
+    let t140 = s_b32 * g_bc2_x;
+    let neg_g_b32_y = t140 + t139;
+    let t141 = s_b32 * v_bc2_y;
+    let t142 = c_b32 * v_bc2_x;
+    let v_b32_x = t142 + t141;
+    let t143 = s_b32 * v_bc2_x;
+    let t144 = c_b32 * v_bc2_y;
+    let v_b32_y = t144 - t143;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t448 = qd_b32 * v_b32_y;
-    let t441 = s_b32 * vd_bc2_y;
-    let t440 = c_b32 * vd_bc2_x;
-    let t442 = t440 + t441;
-    let vd_b32_x = t442 + t448;
-    let t450 = qd_b32 * v_b32_x;
-    let t443 = s_b32 * vd_bc2_x;
-    let t445 = c_b32 * vd_bc2_y;
-    let t446 = t445 - t443;
-    let vd_b32_y = t446 - t450;
+    let t145 = qd_b32 * v_b32_y;
+    let t146 = s_b32 * vd_bc2_y;
+    let t147 = c_b32 * vd_bc2_x;
+    let t148 = t147 + t146;
+    let vd_b32_x = t148 + t145;
+    let t149 = qd_b32 * v_b32_x;
+    let t150 = s_b32 * vd_bc2_x;
+    let t151 = c_b32 * vd_bc2_y;
+    let t152 = t151 - t150;
+    let vd_b32_y = t152 - t149;
     let vd_b32_rz = theta1_ddot + qdd_b32;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
-    let pos_b42_x = 0.085 + x_tilt;
+    let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t459 = v_b32_rz * pos_b42_x;
-    let v_b42_y = v_b32_y + t459;
+    let t153 = v_b32_rz * pos_b32_b42_x;
+    let v_b42_y = v_b32_y + t153;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t464 = xd_tilt * v_b32_rz;
-    let t461 = vd_b32_rz * pos_b42_x;
-    let t462 = vd_b32_y + t461;
-    let vd_b42_y = t462 + t464;
+    let t154 = xd_tilt * v_b32_rz;
+    let t155 = vd_b32_rz * pos_b32_b42_x;
+    let t156 = vd_b32_y + t155;
+    let vd_b42_y = t156 + t154;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t468 = 0.28497614981675 * g_b12_y;
-    let t467 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t467 + t468;
-    let t471 = 0.93051946315663 * g_b12_y;
-    let t470 = -0.27664713597974 * g_b12_x;
-    let g_p22_y = t470 + t471;
-    let t474 = -0.23004808784757 * g_b12_y;
-    let t473 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t473 + t474;
-    let t504 = -0.048858374920227 * v_b12_rz;
-    let t506 = v_tc2_y + t504;
-    let t515 = 0.28497614981675 * t506;
-    let t502 = 0.36587359346146 * v_b12_rz;
-    let t505 = v_b12_x - t502;
-    let t514 = 0.95853460763586 * t505;
-    let v_p22_x = t514 + t515;
-    let t518 = 0.93051946315663 * t506;
-    let t517 = -0.27664713597974 * t505;
-    let v_p22_y = t517 + t518;
-    let t521 = -0.23004808784757 * t506;
-    let t520 = 0.0683942111482 * t505;
-    let v_p22_z = t520 + t521;
+    let t157 = 0.28497614981675 * neg_g_b12_y;
+    let t158 = 0.95853460763586 * g_b12_x;
+    let g_p22_x = t158 - t157;
+    let t159 = 0.93051946315663 * neg_g_b12_y;
+    let t160 = g_b12_x * 0.27664713597974;
+    let neg_g_p22_y = t160 + t159;
+    let t161 = neg_g_b12_y * 0.23004808784757;
+    let t162 = 0.0683942111482 * g_b12_x;
+    let g_p22_z = t162 + t161;
+    let t163 = v_b12_rz * 0.048858374920227;
+    let t164 = v_tc2_y - t163;
+    let t165 = 0.28497614981675 * t164;
+    let t166 = 0.36587359346146 * v_b12_rz;
+    let t167 = v_b12_x - t166;
+    let t168 = 0.95853460763586 * t167;
+    let v_p22_x = t168 + t165;
+    let t169 = 0.27664713597974 * t167;
+    let t170 = 0.93051946315663 * t164;
+    let v_p22_y = t170 - t169;
+    let t171 = 0.23004808784757 * t164;
+    let t172 = 0.0683942111482 * t167;
+    let v_p22_z = t172 - t171;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t509 = -0.048858374920227 * vd_b12_rz;
-    let t511 = vd_tc2_y + t509;
-    let t524 = 0.28497614981675 * t511;
-    let t507 = 0.36587359346146 * vd_b12_rz;
-    let t510 = vd_b12_x - t507;
-    let t523 = 0.95853460763586 * t510;
-    let vd_p22_x = t523 + t524;
-    let t527 = 0.93051946315663 * t511;
-    let t526 = -0.27664713597974 * t510;
-    let vd_p22_y = t526 + t527;
-    let t530 = -0.23004808784757 * t511;
-    let t529 = 0.0683942111482 * t510;
-    let vd_p22_z = t529 + t530;
+    let t173 = vd_b12_rz * 0.048858374920227;
+    let t174 = vd_tc2_y - t173;
+    let t175 = 0.28497614981675 * t174;
+    let t176 = 0.36587359346146 * vd_b12_rz;
+    let t177 = vd_b12_x - t176;
+    let t178 = 0.95853460763586 * t177;
+    let vd_p22_x = t178 + t175;
+    let t179 = 0.27664713597974 * t177;
+    let t180 = 0.93051946315663 * t174;
+    let vd_p22_y = t180 - t179;
+    let t181 = 0.23004808784757 * t174;
+    let t182 = 0.0683942111482 * t177;
+    let vd_p22_z = t182 - t181;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
-    let pos_b52_x = 0.041 + x3;
+    let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t539 = v_p22_rz * pos_b52_x;
-    let v_b52_y = v_p22_y + t539;
-    let t540 = v_p22_ry * pos_b52_x;
-    let v_b52_z = v_p22_z - t540;
+    let t183 = v_p22_rz * pos_p22_b52_x;
+    let v_b52_y = v_p22_y + t183;
+    let t184 = v_p22_ry * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - t184;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t550 = x3_dot * v_p22_rz;
-    let t544 = vd_p22_rz * pos_b52_x;
-    let t547 = vd_p22_y + t544;
-    let vd_b52_y = t547 + t550;
-    let t551 = x3_dot * v_p22_ry;
-    let t545 = vd_p22_ry * pos_b52_x;
-    let t548 = vd_p22_z - t545;
-    let vd_b52_z = t548 - t551;
+    let t185 = x3_dot * v_p22_rz;
+    let t186 = vd_p22_rz * pos_p22_b52_x;
+    let t187 = vd_p22_y + t186;
+    let vd_b52_y = t187 + t185;
+    let t188 = x3_dot * v_p22_ry;
+    let t189 = vd_p22_ry * pos_p22_b52_x;
+    let t190 = vd_p22_z - t189;
+    let vd_b52_z = t190 - t188;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t560 = 1.2 * v_p22_rz;
-    let v_p32_y = v_b52_y + t560;
-    let t561 = 1.2 * v_p22_ry;
-    let v_p32_z = v_b52_z - t561;
-    let t565 = 1.2 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t565;
-    let t566 = 1.2 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t566;
+    let t191 = 1.2 * v_p22_rz;
+    let v_p32_y = v_b52_y + t191;
+    let t192 = 1.2 * v_p22_ry;
+    let v_p32_z = v_b52_z - t192;
+    let t193 = 1.2 * vd_p22_rz;
+    let vd_p32_y = vd_b52_y + t193;
+    let t194 = 1.2 * vd_p22_ry;
+    let vd_p32_z = vd_b52_z - t194;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
-    let t662 = 0.23805608 * theta1_dot;
-    let t663 = theta1_dot * t662;
-    let t657 = 0.13201777 * theta1_ddot;
-    let t658 = -t657;
-    let t667 = t658 - t663;
-    let t669 = g_b11_x + t667;
-    let fstar_lift_link_1_x = 25.52660174 * t669;
-    let t660 = 0.13201777 * theta1_dot;
-    let t665 = theta1_dot * t660;
-    let t659 = 0.23805608 * theta1_ddot;
-    let t668 = t659 - t665;
-    let t670 = g_b11_y + t668;
-    let fstar_lift_link_1_y = 25.52660174 * t670;
-    let t676 = 0.6789102 * theta1_ddot;
-    let t674 = 0.13201777 * fstar_lift_link_1_x;
-    let t673 = 0.23805608 * fstar_lift_link_1_y;
-    let t675 = t673 - t674;
-    let fstar_lift_link_1_rz = t675 + t676;
+    let t195 = 0.23805608 * theta1_dot;
+    let t196 = theta1_dot * t195;
+    let t197 = 0.13201777 * theta1_ddot;
+    let t198 = t197 + t196;
+    let t199 = g_b11_x - t198;
+    let fstar_lift_link_1_x = 25.52660174 * t199;
+    let t200 = 0.13201777 * theta1_dot;
+    let t201 = theta1_dot * t200;
+    let t202 = 0.23805608 * theta1_ddot;
+    let t203 = t202 - t201;
+    let t204 = t203 - neg_g_b11_y;
+    let fstar_lift_link_1_y = 25.52660174 * t204;
+    let t205 = 0.6789102 * theta1_ddot;
+    let t206 = 0.13201777 * fstar_lift_link_1_x;
+    let t207 = 0.23805608 * fstar_lift_link_1_y;
+    let t208 = t207 - t206;
+    let fstar_lift_link_1_rz = t208 + t205;
 
     // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
-    let t679 = 0.3578121 * qdd_b31;
-    let t684 = g_b31_y + t679;
-    let fstar_lift_cylinder_y = 17.36281648 * t684;
-    let t688 = 0.90763033 * qdd_b31;
-    let t687 = 0.3578121 * fstar_lift_cylinder_y;
-    let fstar_lift_cylinder_rz = t687 + t688;
+    let t209 = 0.3578121 * qdd_b31;
+    let t210 = t209 - neg_g_b31_y;
+    let fstar_lift_cylinder_y = 17.36281648 * t210;
+    let t211 = 0.90763033 * qdd_b31;
+    let t212 = 0.3578121 * fstar_lift_cylinder_y;
+    let fstar_lift_cylinder_rz = t212 + t211;
 
     // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
-    let t697 = 0.55785997 * qd_b31;
-    let t698 = qd_b31 * t697;
-    let t693 = qd_b31 * v_b41_y;
-    let t695 = xdd_lift - t693;
-    let t700 = t695 - t698;
-    let t701 = g_b31_x + t700;
-    let fstar_lift_rod_x = 10.34519231 * t701;
-    let t691 = 0.55785997 * qdd_b31;
-    let t692 = vd_b41_y + t691;
-    let t696 = t300 + t692;
-    let t702 = g_b31_y + t696;
-    let fstar_lift_rod_y = 10.34519231 * t702;
-    let t705 = 0.55785997 * fstar_lift_rod_y;
-    let fstar_lift_rod_rz = t691 + t705;
+    let t213 = 0.55785997 * qd_b31;
+    let t214 = qd_b31 * t213;
+    let t215 = qd_b31 * v_b41_y;
+    let t216 = xdd_lift - t215;
+    let t217 = t216 - t214;
+    let t218 = g_b31_x + t217;
+    let fstar_lift_rod_x = 10.34519231 * t218;
+    let t219 = 0.55785997 * qdd_b31;
+    let t220 = vd_b41_y + t219;
+    let t221 = t95 + t220;
+    let t222 = t221 - neg_g_b31_y;
+    let fstar_lift_rod_y = 10.34519231 * t222;
+    let t223 = 0.55785997 * fstar_lift_rod_y;
+    let fstar_lift_rod_rz = t219 + t223;
 
     // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
-    let t719 = 0.54319901 * theta1_dot;
-    let t720 = theta1_dot * t719;
-    let t712 = theta1_dot * v_bc2_y;
-    let t707 = 0.10543875 * theta1_ddot;
-    let t710 = vd_bc2_x - t707;
-    let t715 = t710 - t712;
-    let t724 = t715 - t720;
-    let t726 = g_bc2_x + t724;
-    let fstar_lift_link_2_x = 54.58702836 * t726;
-    let t717 = 0.10543875 * theta1_dot;
-    let t722 = theta1_dot * t717;
-    let t714 = theta1_dot * v_bc2_x;
-    let t709 = 0.54319901 * theta1_ddot;
-    let t711 = vd_bc2_y + t709;
-    let t716 = t711 + t714;
-    let t725 = t716 - t722;
-    let t727 = g_bc2_y + t725;
-    let fstar_lift_link_2_y = 54.58702836 * t727;
-    let t733 = 5.97255351 * theta1_ddot;
-    let t731 = 0.10543875 * fstar_lift_link_2_x;
-    let t730 = 0.54319901 * fstar_lift_link_2_y;
-    let t732 = t730 - t731;
-    let fstar_lift_link_2_rz = t732 + t733;
+    let t224 = 0.54319901 * theta1_dot;
+    let t225 = theta1_dot * t224;
+    let t226 = theta1_dot * v_bc2_y;
+    let t227 = 0.10543875 * theta1_ddot;
+    let t228 = vd_bc2_x - t227;
+    let t229 = t228 - t226;
+    let t230 = t229 - t225;
+    let t231 = g_bc2_x + t230;
+    let fstar_lift_link_2_x = 54.58702836 * t231;
+    let t232 = 0.10543875 * theta1_dot;
+    let t233 = theta1_dot * t232;
+    let t234 = theta1_dot * v_bc2_x;
+    let t235 = 0.54319901 * theta1_ddot;
+    let t236 = vd_bc2_y + t235;
+    let t237 = t236 + t234;
+    let t238 = t237 - t233;
+    let t239 = t238 - neg_g_bc2_y;
+    let fstar_lift_link_2_y = 54.58702836 * t239;
+    let t240 = 5.97255351 * theta1_ddot;
+    let t241 = 0.10543875 * fstar_lift_link_2_x;
+    let t242 = 0.54319901 * fstar_lift_link_2_y;
+    let t243 = t242 - t241;
+    let fstar_lift_link_2_rz = t243 + t240;
 
     // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
-    let t748 = 0.60504569 * v_b12_rz;
-    let t749 = v_b12_rz * t748;
-    let t741 = v_b12_y * v_b12_rz;
-    let t736 = 0.27199376 * vd_b12_rz;
-    let t739 = vd_b12_x - t736;
-    let t744 = t739 - t741;
-    let t753 = t744 - t749;
-    let t755 = g_b12_x + t753;
-    let fstar_tilt_link_x = 33.92850233 * t755;
-    let t746 = 0.27199376 * v_b12_rz;
-    let t751 = v_b12_rz * t746;
-    let t743 = v_b12_x * v_b12_rz;
-    let t738 = 0.60504569 * vd_b12_rz;
-    let t740 = vd_b12_y + t738;
-    let t745 = t740 + t743;
-    let t754 = t745 - t751;
-    let t756 = g_b12_y + t754;
-    let fstar_tilt_link_y = 33.92850233 * t756;
-    let t767 = 7.40915161 * vd_b12_rz;
-    let t763 = 0.27199376 * fstar_tilt_link_x;
-    let t762 = 0.60504569 * fstar_tilt_link_y;
-    let t764 = t762 - t763;
-    let fstar_tilt_link_rz = t764 + t767;
+    let t244 = 0.60504569 * v_b12_rz;
+    let t245 = v_b12_rz * t244;
+    let t246 = v_b12_y * v_b12_rz;
+    let t247 = 0.27199376 * vd_b12_rz;
+    let t248 = vd_b12_x - t247;
+    let t249 = t248 - t246;
+    let t250 = t249 - t245;
+    let t251 = g_b12_x + t250;
+    let fstar_tilt_link_x = 33.92850233 * t251;
+    let t252 = 0.27199376 * v_b12_rz;
+    let t253 = v_b12_rz * t252;
+    let t254 = v_b12_x * v_b12_rz;
+    let t255 = 0.60504569 * vd_b12_rz;
+    let t256 = vd_b12_y + t255;
+    let t257 = t256 + t254;
+    let t258 = t257 - t253;
+    let t259 = t258 - neg_g_b12_y;
+    let fstar_tilt_link_y = 33.92850233 * t259;
+    let t260 = 7.40915161 * vd_b12_rz;
+    let t261 = 0.27199376 * fstar_tilt_link_x;
+    let t262 = 0.60504569 * fstar_tilt_link_y;
+    let t263 = t262 - t261;
+    let fstar_tilt_link_rz = t263 + t260;
 
     // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
-    let t786 = 0.3578121 * v_b32_rz;
-    let t787 = v_b32_rz * t786;
-    let t781 = v_b32_y * v_b32_rz;
-    let t784 = vd_b32_x - t781;
-    let t789 = t784 - t787;
-    let t790 = g_b32_x + t789;
-    let fstar_tilt_cylinder_x = 17.36281648 * t790;
-    let t783 = v_b32_x * v_b32_rz;
-    let t779 = 0.3578121 * vd_b32_rz;
-    let t780 = vd_b32_y + t779;
-    let t785 = t780 + t783;
-    let t791 = g_b32_y + t785;
-    let fstar_tilt_cylinder_y = 17.36281648 * t791;
-    let t795 = 0.90763033 * vd_b32_rz;
-    let t794 = 0.3578121 * fstar_tilt_cylinder_y;
-    let fstar_tilt_cylinder_rz = t794 + t795;
+    let t264 = 0.3578121 * v_b32_rz;
+    let t265 = v_b32_rz * t264;
+    let t266 = v_b32_y * v_b32_rz;
+    let t267 = vd_b32_x - t266;
+    let t268 = t267 - t265;
+    let t269 = g_b32_x + t268;
+    let fstar_tilt_cylinder_x = 17.36281648 * t269;
+    let t270 = v_b32_x * v_b32_rz;
+    let t271 = 0.3578121 * vd_b32_rz;
+    let t272 = vd_b32_y + t271;
+    let t273 = t272 + t270;
+    let t274 = t273 - neg_g_b32_y;
+    let fstar_tilt_cylinder_y = 17.36281648 * t274;
+    let t275 = 0.90763033 * vd_b32_rz;
+    let t276 = 0.3578121 * fstar_tilt_cylinder_y;
+    let fstar_tilt_cylinder_rz = t276 + t275;
 
     // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
-    let t805 = 0.55785997 * v_b32_rz;
-    let t806 = v_b32_rz * t805;
-    let t800 = v_b32_rz * v_b42_y;
-    let t803 = vd_b42_x - t800;
-    let t808 = t803 - t806;
-    let t809 = g_b32_x + t808;
-    let fstar_tilt_rod_x = 10.34519231 * t809;
-    let t802 = v_b32_rz * v_b42_x;
-    let t798 = 0.55785997 * vd_b32_rz;
-    let t799 = vd_b42_y + t798;
-    let t804 = t799 + t802;
-    let t810 = g_b32_y + t804;
-    let fstar_tilt_rod_y = 10.34519231 * t810;
-    let t813 = 0.55785997 * fstar_tilt_rod_y;
-    let fstar_tilt_rod_rz = t798 + t813;
+    let t277 = 0.55785997 * v_b32_rz;
+    let t278 = v_b32_rz * t277;
+    let t279 = v_b32_rz * v_b42_y;
+    let t280 = vd_b42_x - t279;
+    let t281 = t280 - t278;
+    let t282 = g_b32_x + t281;
+    let fstar_tilt_rod_x = 10.34519231 * t282;
+    let t283 = v_b32_rz * v_b42_x;
+    let t284 = 0.55785997 * vd_b32_rz;
+    let t285 = vd_b42_y + t284;
+    let t286 = t285 + t283;
+    let t287 = t286 - neg_g_b32_y;
+    let fstar_tilt_rod_y = 10.34519231 * t287;
+    let t288 = 0.55785997 * fstar_tilt_rod_y;
+    let fstar_tilt_rod_rz = t284 + t288;
 
     // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
-    let t829 = 0.62192523 * v_p22_rz;
-    let t834 = v_p22_rz * t829;
-    let t830 = 0.62192523 * v_p22_ry;
-    let t832 = v_p22_ry * t830;
-    let t833 = -t832;
-    let t835 = t833 - t834;
-    let t821 = v_p22_rz * v_p22_y;
-    let t820 = v_p22_ry * v_p22_z;
-    let t822 = t820 - t821;
-    let t826 = vd_p22_x + t822;
-    let t836 = t826 + t835;
-    let t837 = g_p22_x + t836;
-    let fstar_extension_cylinder_x = 9.26136143 * t837;
-    let t823 = v_p22_rz * v_p22_x;
-    let t815 = 0.62192523 * vd_p22_rz;
-    let t818 = vd_p22_y + t815;
-    let t827 = t818 + t823;
-    let t838 = g_p22_y + t827;
-    let fstar_extension_cylinder_y = 9.26136143 * t838;
-    let t824 = v_p22_ry * v_p22_x;
-    let t816 = 0.62192523 * vd_p22_ry;
-    let t819 = vd_p22_z - t816;
-    let t828 = t819 - t824;
-    let t839 = g_p22_z + t828;
-    let fstar_extension_cylinder_z = 9.26136143 * t839;
-    let t843 = 0.62192523 * fstar_extension_cylinder_z;
-    let t847 = 1.48387017 * vd_p22_ry;
-    let fstar_extension_cylinder_ry = t847 - t843;
-    let t848 = 1.48398069 * vd_p22_rz;
-    let t845 = 0.62192523 * fstar_extension_cylinder_y;
-    let fstar_extension_cylinder_rz = t845 + t848;
+    let t289 = 0.62192523 * v_p22_rz;
+    let t290 = v_p22_rz * t289;
+    let t291 = 0.62192523 * v_p22_ry;
+    let t292 = v_p22_ry * t291;
+    let t293 = t292 + t290;
+    let t294 = v_p22_rz * v_p22_y;
+    let t295 = v_p22_ry * v_p22_z;
+    let t296 = t295 - t294;
+    let t297 = vd_p22_x + t296;
+    let t298 = t297 - t293;
+    let t299 = g_p22_x + t298;
+    let fstar_extension_cylinder_x = 9.26136143 * t299;
+    let t300 = v_p22_rz * v_p22_x;
+    let t301 = 0.62192523 * vd_p22_rz;
+    let t302 = vd_p22_y + t301;
+    let t303 = t302 + t300;
+    let t304 = t303 - neg_g_p22_y;
+    let fstar_extension_cylinder_y = 9.26136143 * t304;
+    let t305 = v_p22_ry * v_p22_x;
+    let t306 = 0.62192523 * vd_p22_ry;
+    let t307 = vd_p22_z - t306;
+    let t308 = t307 - t305;
+    let t309 = g_p22_z + t308;
+    let fstar_extension_cylinder_z = 9.26136143 * t309;
+    let t310 = 0.62192523 * fstar_extension_cylinder_z;
+    let t311 = 1.48387017 * vd_p22_ry;
+    let fstar_extension_cylinder_ry = t311 - t310;
+    let t312 = 1.48398069 * vd_p22_rz;
+    let t313 = 0.62192523 * fstar_extension_cylinder_y;
+    let fstar_extension_cylinder_rz = t313 + t312;
 
     // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
-    let t859 = v_p22_rz * v_b52_y;
-    let t858 = v_p22_ry * v_b52_z;
-    let t860 = t858 - t859;
-    let t856 = 0.56802906 * vd_p22_ry;
-    let t857 = vd_b52_x + t856;
-    let t864 = t857 + t860;
-    let t873 = g_p22_x + t864;
-    let fstar_extension_rod_x = 6.73059863 * t873;
-    let t867 = 0.56802906 * v_p22_ry;
-    let t868 = v_p22_rz * t867;
-    let t861 = v_p22_rz * v_b52_x;
-    let t865 = vd_b52_y + t861;
-    let t871 = t865 + t868;
-    let t874 = g_p22_y + t871;
-    let fstar_extension_rod_y = 6.73059863 * t874;
-    let t869 = v_p22_ry * t867;
-    let t862 = v_p22_ry * v_b52_x;
-    let t866 = vd_b52_z - t862;
-    let t872 = t866 - t869;
-    let t875 = g_p22_z + t872;
-    let fstar_extension_rod_z = 6.73059863 * t875;
-    let t882 = 0.91790043 * vd_p22_ry;
-    let t881 = 0.56802906 * fstar_extension_rod_x;
-    let fstar_extension_rod_ry = t881 + t882;
+    let t314 = v_p22_rz * v_b52_y;
+    let t315 = v_p22_ry * v_b52_z;
+    let t316 = t315 - t314;
+    let t317 = 0.56802906 * vd_p22_ry;
+    let t318 = vd_b52_x + t317;
+    let t319 = t318 + t316;
+    let t320 = g_p22_x + t319;
+    let fstar_extension_rod_x = 6.73059863 * t320;
+    let t321 = 0.56802906 * v_p22_ry;
+    let t322 = v_p22_rz * t321;
+    let t323 = v_p22_rz * v_b52_x;
+    let t324 = vd_b52_y + t323;
+    let t325 = t324 + t322;
+    let t326 = t325 - neg_g_p22_y;
+    let fstar_extension_rod_y = 6.73059863 * t326;
+    let t327 = v_p22_ry * t321;
+    let t328 = v_p22_ry * v_b52_x;
+    let t329 = vd_b52_z - t328;
+    let t330 = t329 - t327;
+    let t331 = g_p22_z + t330;
+    let fstar_extension_rod_z = 6.73059863 * t331;
+    let t332 = 0.91790043 * vd_p22_ry;
+    let t333 = 0.56802906 * fstar_extension_rod_x;
+    let fstar_extension_rod_ry = t333 + t332;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
     // Body end_object on frame p32: net force F*, seed eqs. 13-15
-    let t909 = 0.25466704 * v_p22_rz;
-    let t914 = v_p22_rz * t909;
-    let t910 = 0.25466704 * v_p22_ry;
-    let t912 = v_p22_ry * t910;
-    let t913 = -t912;
-    let t915 = t913 - t914;
-    let t901 = v_p22_rz * v_p32_y;
-    let t900 = v_p22_ry * v_p32_z;
-    let t902 = t900 - t901;
-    let t892 = -0.13034397 * vd_p22_rz;
-    let t891 = -0.01302248 * vd_p22_ry;
-    let t893 = t891 - t892;
-    let t897 = vd_b52_x + t893;
-    let t903 = t897 + t902;
-    let t919 = t903 + t915;
-    let t922 = g_p22_x + t919;
-    let fstar_end_object_x = 570.18877059 * t922;
-    let t907 = -0.13034397 * v_p22_rz;
-    let t906 = -0.01302248 * v_p22_ry;
-    let t908 = t906 - t907;
-    let t916 = v_p22_rz * t908;
-    let t894 = 0.25466704 * vd_p22_rz;
-    let t898 = vd_p32_y + t894;
-    let t904 = t861 + t898;
-    let t920 = t904 + t916;
-    let t923 = g_p22_y + t920;
-    let fstar_end_object_y = 570.18877059 * t923;
-    let t917 = v_p22_ry * t908;
-    let t895 = 0.25466704 * vd_p22_ry;
-    let t899 = vd_p32_z - t895;
-    let t905 = t899 - t862;
-    let t921 = t905 - t917;
-    let t924 = g_p22_z + t921;
-    let fstar_end_object_z = 570.18877059 * t924;
-    let t952 = -0.00453819 * v_p22_rz;
-    let t949 = 0.38607676 * v_p22_ry;
-    let t953 = t949 + t952;
-    let t961 = v_p22_rz * t953;
-    let t942 = -1.14320993 * vd_p22_rz;
-    let t938 = 71.92201786 * vd_p22_ry;
-    let t943 = t938 + t942;
-    let t932 = 0.25466704 * fstar_end_object_z;
-    let t931 = -0.01302248 * fstar_end_object_x;
-    let t933 = t931 - t932;
-    let t947 = t933 + t943;
-    let fstar_end_object_ry = t947 + t961;
-    let t962 = v_p22_ry * t953;
-    let t944 = 67.38128576 * vd_p22_rz;
-    let t939 = -1.14320993 * vd_p22_ry;
-    let t945 = t939 + t944;
-    let t935 = -0.13034397 * fstar_end_object_x;
-    let t934 = 0.25466704 * fstar_end_object_y;
-    let t936 = t934 - t935;
-    let t948 = t936 + t945;
-    let fstar_end_object_rz = t948 - t962;
+    let t334 = 0.25466704 * v_p22_rz;
+    let t335 = v_p22_rz * t334;
+    let t336 = 0.25466704 * v_p22_ry;
+    let t337 = v_p22_ry * t336;
+    let t338 = t337 + t335;
+    let t339 = v_p22_rz * v_p32_y;
+    let t340 = v_p22_ry * v_p32_z;
+    let t341 = t340 - t339;
+    let t342 = vd_p22_ry * 0.01302248;
+    let t343 = vd_p22_rz * 0.13034397;
+    let t344 = t343 - t342;
+    let t345 = vd_b52_x + t344;
+    let t346 = t345 + t341;
+    let t347 = t346 - t338;
+    let t348 = g_p22_x + t347;
+    let fstar_end_object_x = 570.18877059 * t348;
+    let t349 = v_p22_ry * 0.01302248;
+    let t350 = v_p22_rz * 0.13034397;
+    let t351 = t350 - t349;
+    let t352 = v_p22_rz * t351;
+    let t353 = 0.25466704 * vd_p22_rz;
+    let t354 = vd_p32_y + t353;
+    let t355 = t323 + t354;
+    let t356 = t355 + t352;
+    let t357 = t356 - neg_g_p22_y;
+    let fstar_end_object_y = 570.18877059 * t357;
+    let t358 = v_p22_ry * t351;
+    let t359 = 0.25466704 * vd_p22_ry;
+    let t360 = vd_p32_z - t359;
+    let t361 = t360 - t328;
+    let t362 = t361 - t358;
+    let t363 = g_p22_z + t362;
+    let fstar_end_object_z = 570.18877059 * t363;
+    let t364 = v_p22_rz * 0.00453819;
+    let t365 = 0.38607676 * v_p22_ry;
+    let t366 = t365 - t364;
+    let t367 = v_p22_rz * t366;
+    let t368 = 0.25466704 * fstar_end_object_z;
+    let t369 = 0.01302248 * fstar_end_object_x;
+    let t370 = t369 + t368;
+    let t371 = vd_p22_rz * 1.14320993;
+    let t372 = 71.92201786 * vd_p22_ry;
+    let t373 = t372 - t371;
+    let t374 = t373 - t370;
+    let fstar_end_object_ry = t374 + t367;
+    let t375 = v_p22_ry * t366;
+    let t376 = vd_p22_ry * 1.14320993;
+    let t377 = 67.38128576 * vd_p22_rz;
+    let t378 = t377 - t376;
+    let t379 = 0.13034397 * fstar_end_object_x;
+    let t380 = 0.25466704 * fstar_end_object_y;
+    let t381 = t380 + t379;
+    let t382 = t381 + t378;
+    let fstar_end_object_rz = t382 - t375;
 
     // Force recursion, tip to base: force F at frame p32
     let f_p32_x = wrench_x + fstar_end_object_x;
-    let t969 = 0.23999977258512 * wrench_z;
-    let t967 = 0.9707729441837 * wrench_y;
-    let t970 = t967 + t969;
-    let f_p32_y = fstar_end_object_y + t970;
-    let t971 = 0.9707729441837 * wrench_z;
-    let t968 = -0.23999977258512 * wrench_y;
-    let t972 = t968 + t971;
-    let f_p32_z = fstar_end_object_z + t972;
-    let t984 = 0.23999977258512 * wrench_rz;
-    let t982 = 0.9707729441837 * wrench_ry;
-    let t985 = t982 + t984;
-    let t977 = 0.40499744871392 * t972;
-    let t976 = -0.013385243295654 * wrench_x;
-    let t978 = t976 - t977;
-    let t989 = t978 + t985;
-    let f_p32_ry = fstar_end_object_ry + t989;
-    let t986 = 0.9707729441837 * wrench_rz;
-    let t983 = -0.23999977258512 * wrench_ry;
-    let t987 = t983 + t986;
-    let t980 = -0.13130517281345 * wrench_x;
-    let t979 = 0.40499744871392 * t970;
-    let t981 = t979 - t980;
-    let t990 = t981 + t987;
-    let f_p32_rz = fstar_end_object_rz + t990;
+    let t383 = 0.23999977258512 * wrench_z;
+    let t384 = 0.9707729441837 * wrench_y;
+    let t385 = t384 + t383;
+    let f_p32_y = fstar_end_object_y + t385;
+    let t386 = 0.23999977258512 * wrench_y;
+    let t387 = 0.9707729441837 * wrench_z;
+    let t388 = t387 - t386;
+    let f_p32_z = fstar_end_object_z + t388;
+    let t389 = 0.40499744871392 * t388;
+    let t390 = wrench_x * 0.013385243295654;
+    let t391 = t390 + t389;
+    let t392 = 0.23999977258512 * wrench_rz;
+    let t393 = 0.9707729441837 * wrench_ry;
+    let t394 = t393 + t392;
+    let t395 = t394 - t391;
+    let f_p32_ry = fstar_end_object_ry + t395;
+    let t396 = 0.23999977258512 * wrench_ry;
+    let t397 = 0.9707729441837 * wrench_rz;
+    let t398 = t397 - t396;
+    let t399 = wrench_x * 0.13130517281345;
+    let t400 = 0.40499744871392 * t385;
+    let t401 = t400 + t399;
+    let t402 = t401 + t398;
+    let f_p32_rz = fstar_end_object_rz + t402;
+
+    // Cylinder forces, extension: the rod's axial force f_c = F_b52,x
+    let fc_extension = fstar_extension_rod_x + f_p32_x;
 
     // Force recursion, tip to base: force F at frame b52
-    let f_b52_x = fstar_extension_rod_x + f_p32_x;
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
-    let t997 = 1.2 * f_p32_z;
-    let t1000 = f_p32_ry - t997;
-    let f_b52_ry = fstar_extension_rod_ry + t1000;
-    let t999 = 1.2 * f_p32_y;
-    let t1001 = f_p32_rz + t999;
-    let f_b52_rz = fstar_extension_rod_rz + t1001;
+    let t403 = 1.2 * f_p32_z;
+    let t404 = f_p32_ry - t403;
+    let f_b52_ry = fstar_extension_rod_ry + t404;
+    let t405 = 1.2 * f_p32_y;
+    let t406 = f_p32_rz + t405;
+    let f_b52_rz = fstar_extension_rod_rz + t406;
 
     // Force recursion, tip to base: force F at frame p22
-    let f_p22_x = fstar_extension_cylinder_x + f_b52_x;
+    let f_p22_x = fstar_extension_cylinder_x + fc_extension;
     let f_p22_y = fstar_extension_cylinder_y + f_b52_y;
     let f_p22_z = fstar_extension_cylinder_z + f_b52_z;
-    let t1008 = pos_b52_x * f_b52_z;
-    let t1011 = f_b52_ry - t1008;
-    let f_p22_ry = fstar_extension_cylinder_ry + t1011;
-    let t1010 = pos_b52_x * f_b52_y;
-    let t1012 = f_b52_rz + t1010;
-    let f_p22_rz = fstar_extension_cylinder_rz + t1012;
+    let t407 = pos_p22_b52_x * f_b52_z;
+    let t408 = f_b52_ry - t407;
+    let f_p22_ry = fstar_extension_cylinder_ry + t408;
+    let t409 = pos_p22_b52_x * f_b52_y;
+    let t410 = f_b52_rz + t409;
+    let f_p22_rz = fstar_extension_cylinder_rz + t410;
 
-    // Force recursion, tip to base: force F at frame b42
-    let t1212 = 0.30901132665325 * s_tc2;
-    let t1028 = -0.23004808784757 * f_p22_z;
-    let t1023 = 0.93051946315663 * f_p22_y;
-    let t1020 = 0.28497614981675 * f_p22_x;
-    let t1024 = t1020 + t1023;
-    let t1029 = t1024 + t1028;
-    let t1074 = 0.30901132665325 * t1029;
-    let t1052 = 0.9707729441837 * f_p22_rz;
-    let t1047 = 0.23999977258511 * f_p22_ry;
-    let t1053 = t1047 + t1052;
-    let t1026 = 0.0683942111482 * f_p22_z;
-    let t1021 = -0.27664713597974 * f_p22_y;
-    let t1019 = 0.95853460763586 * f_p22_x;
-    let t1022 = t1019 + t1021;
-    let t1027 = t1022 + t1026;
-    let t1039 = 0.36587359346146 * t1027;
-    let t1038 = -0.048858374920227 * t1029;
-    let t1040 = t1038 - t1039;
-    let f_tc2_rz = t1040 + t1053;
-    let t1076 = f_tc2_rz + t1074;
-    let t1081 = fstar_tilt_link_rz + t1076;
-    let t1208 = 0.30901132665325 * c_tc2;
-    let t1057 = pos_b42_x * fstar_tilt_rod_y;
-    let t1058 = fstar_tilt_rod_rz + t1057;
-    let t1061 = fstar_tilt_cylinder_rz + t1058;
-    let t1206 = t1061 / len_tilt;
-    let t1209 = t1206 * t1208;
-    let t1210 = -t1209;
-    let t1211 = t1210 - t1081;
-    let t1213 = t1211 / t1212;
-    let f_b42_x = fstar_tilt_rod_x + t1213;
+    // Cylinder forces, tilt: the rod's push (fx, fy) on the link, in rod axes, from
+    // two moment balances about z of the tree sums (the seed's closed form):
+    // - cylinder and rod about the pivot: M_cyl + d fy = 0,
+    // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
+    // then the rod's axial balance: f_c = F_b42,x + fx.
+    let t411 = pos_b32_b42_x * fstar_tilt_rod_y;
+    let t412 = fstar_tilt_rod_rz + t411;
+    let m_cyl_tilt = fstar_tilt_cylinder_rz + t412;
+    let t413 = 0.23004808784757 * f_p22_z;
+    let t414 = 0.93051946315663 * f_p22_y;
+    let t415 = 0.28497614981675 * f_p22_x;
+    let t416 = t415 + t414;
+    let t417 = t416 - t413;
+    let t418 = L21 * t417;
+    let t419 = 0.0683942111482 * f_p22_z;
+    let t420 = 0.27664713597974 * f_p22_y;
+    let t421 = 0.95853460763586 * f_p22_x;
+    let t422 = t421 - t420;
+    let t423 = t422 + t419;
+    let t424 = 0.36587359346146 * t423;
+    let t425 = 0.048858374920227 * t417;
+    let t426 = t425 + t424;
+    let t427 = 0.9707729441837 * f_p22_rz;
+    let t428 = 0.23999977258511 * f_p22_ry;
+    let t429 = t428 + t427;
+    let f_tc2_rz = t429 - t426;
+    let t430 = f_tc2_rz + t418;
+    let m_link_tilt = fstar_tilt_link_rz + t430;
+    let neg_fy_tilt = m_cyl_tilt / len_tilt;
+    let t431 = L21 * s_tc2;
+    let t432 = L21 * c_tc2;
+    let t433 = neg_fy_tilt * t432;
+    let t434 = m_link_tilt + t433;
+    let neg_fx_tilt = t434 / t431;
+    let fc_tilt = fstar_tilt_rod_x - neg_fx_tilt;
 
     // Force recursion, tip to base: force F at frame bc2
-    let t1078 = fstar_tilt_link_y + t1029;
-    let t1084 = s_b12 * t1078;
-    let t1077 = fstar_tilt_link_x + t1027;
-    let t1082 = c_b12 * t1077;
-    let t1086 = t1082 - t1084;
-    let t1060 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
-    let t1064 = s_b32 * t1060;
-    let t1059 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
-    let t1062 = c_b32 * t1059;
-    let t1066 = t1062 - t1064;
-    let t1069 = fstar_lift_link_2_x + t1066;
-    let f_bc2_x = t1069 + t1086;
-    let t1087 = c_b12 * t1078;
-    let t1083 = s_b12 * t1077;
-    let t1088 = t1083 + t1087;
-    let t1067 = c_b32 * t1060;
-    let t1063 = s_b32 * t1059;
-    let t1068 = t1063 + t1067;
-    let t1070 = fstar_lift_link_2_y + t1068;
-    let f_bc2_y = t1070 + t1088;
-    let t1091 = 1.132185817991 * t1088;
-    let t1100 = t1081 + t1091;
-    let t1071 = fstar_lift_link_2_rz + t1061;
-    let f_bc2_rz = t1071 + t1100;
+    let t435 = fstar_tilt_link_y + t417;
+    let t436 = s_b12 * t435;
+    let t437 = fstar_tilt_link_x + t423;
+    let t438 = c_b12 * t437;
+    let t439 = t438 - t436;
+    let t440 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
+    let t441 = s_b32 * t440;
+    let t442 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
+    let t443 = c_b32 * t442;
+    let t444 = t443 - t441;
+    let t445 = fstar_lift_link_2_x + t444;
+    let f_bc2_x = t445 + t439;
+    let t446 = c_b12 * t435;
+    let t447 = s_b12 * t437;
+    let t448 = t447 + t446;
+    let t449 = c_b32 * t440;
+    let t450 = s_b32 * t442;
+    let t451 = t450 + t449;
+    let t452 = fstar_lift_link_2_y + t451;
+    let f_bc2_y = t452 + t448;
+    let t453 = L2 * t448;
+    let t454 = m_link_tilt + t453;
+    let t455 = fstar_lift_link_2_rz + m_cyl_tilt;
+    let f_bc2_rz = t455 + t454;
 
-    // Force recursion, tip to base: force F at frame b41
-    let t1177 = 0.37610632101293 * s_tc1;
-    let t1108 = 0.9700194172949019 * f_bc2_y;
-    let t1105 = 0.24302742658156715 * f_bc2_x;
-    let t1109 = t1105 + t1108;
-    let t1142 = 0.37610632101293 * t1109;
-    let t1106 = -0.24302742658156715 * f_bc2_y;
-    let t1104 = 0.9700194172949019 * f_bc2_x;
-    let t1107 = t1104 + t1106;
-    let t1114 = 0.01838181329939 * t1107;
-    let t1113 = 0.098495302558553 * t1109;
-    let t1115 = t1113 - t1114;
-    let f_tc1_rz = f_bc2_rz + t1115;
-    let t1144 = f_tc1_rz + t1142;
-    let t1147 = fstar_lift_link_1_rz + t1144;
-    let t1173 = 0.37610632101293 * c_tc1;
-    let t1125 = pos_b41_x * fstar_lift_rod_y;
-    let t1126 = fstar_lift_rod_rz + t1125;
-    let t1129 = fstar_lift_cylinder_rz + t1126;
-    let t1171 = t1129 / len_lift;
-    let t1174 = t1171 * t1173;
-    let t1175 = -t1174;
-    let t1176 = t1175 - t1147;
-    let t1178 = t1176 / t1177;
-    let f_b41_x = fstar_lift_rod_x + t1178;
-    Ok([f_b41_x, f_b42_x, f_b52_x])
+    // Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from
+    // two moment balances about z of the tree sums (the seed's closed form):
+    // - cylinder and rod about the pivot: M_cyl + d fy = 0,
+    // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
+    // then the rod's axial balance: f_c = F_b41,x + fx.
+    let t456 = pos_b31_b41_x * fstar_lift_rod_y;
+    let t457 = fstar_lift_rod_rz + t456;
+    let m_cyl_lift = fstar_lift_cylinder_rz + t457;
+    let t458 = 0.9700194172949019 * f_bc2_y;
+    let t459 = 0.24302742658156715 * f_bc2_x;
+    let t460 = t459 + t458;
+    let t461 = L11 * t460;
+    let t462 = 0.24302742658156715 * f_bc2_y;
+    let t463 = 0.9700194172949019 * f_bc2_x;
+    let t464 = t463 - t462;
+    let t465 = 0.01838181329939 * t464;
+    let t466 = 0.098495302558553 * t460;
+    let t467 = t466 - t465;
+    let f_tc1_rz = f_bc2_rz + t467;
+    let t468 = f_tc1_rz + t461;
+    let m_link_lift = fstar_lift_link_1_rz + t468;
+    let neg_fy_lift = m_cyl_lift / len_lift;
+    let t469 = L11 * s_tc1;
+    let t470 = L11 * c_tc1;
+    let t471 = neg_fy_lift * t470;
+    let t472 = m_link_lift + t471;
+    let neg_fx_lift = t472 / t469;
+    let fc_lift = fstar_lift_rod_x - neg_fx_lift;
+    Ok([fc_lift, fc_tilt, fc_extension])
 }
 /// Everything: strokes, frame velocities and their derivatives, frame forces, world
 /// poses, cylinder forces and the base reaction.
@@ -1062,1133 +1086,1137 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let wrench_rz = state.wrench[5];
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
-    let q_b11 = -2.0735050579281933 + theta1;
+    let q_b11 = theta1 - 2.0735050579281933;
     let (s_b11, c_b11) = libm::sincos(q_b11);
-    let t121 = 0.37610632101293 * s_b11;
-    let t136 = t121 * t121;
-    let t119 = 0.37610632101293 * c_b11;
-    let t120 = 1.0071227324212 + t119;
-    let t135 = t120 * t120;
-    let t137 = t135 + t136;
-    let len_lift = libm::sqrt(t137);
-    let x_lift = len_lift - 0.83;
-    let t125 = theta1_dot * t119;
-    let t140 = t121 * t125;
-    let t123 = s_b11 * -0.37610632101293;
-    let t124 = theta1_dot * t123;
-    let t139 = t120 * t124;
-    let t141 = t139 + t140;
-    let xd_lift = t141 / len_lift;
-    let t150 = xd_lift * xd_lift;
-    let t126 = theta1_dot * theta1_dot;
-    let t132 = s_b11 * t126;
-    let t131 = theta1_ddot * c_b11;
-    let t133 = t131 - t132;
-    let t134 = 0.37610632101293 * t133;
-    let t148 = t121 * t134;
-    let t128 = theta1_ddot * s_b11;
-    let t127 = c_b11 * t126;
-    let t129 = t127 + t128;
-    let t130 = -0.37610632101293 * t129;
-    let t146 = t120 * t130;
-    let t144 = t125 * t125;
-    let t143 = t124 * t124;
-    let t145 = t143 + t144;
-    let t147 = t145 + t146;
-    let t149 = t147 + t148;
-    let t151 = t149 - t150;
-    let xdd_lift = t151 / len_lift;
-    let t156 = t121 * t124;
-    let t155 = t120 * t125;
-    let t157 = t155 - t156;
-    let qd_b31 = t157 / t137;
-    let t164 = xd_lift * 2.0;
-    let t165 = qd_b31 * t164;
-    let t166 = t165 / len_lift;
-    let t160 = t121 * t130;
-    let t159 = t120 * t134;
-    let t161 = t159 - t160;
-    let t162 = t161 / t137;
-    let qdd_b31 = t162 - t166;
-    let c_b31 = t120 / len_lift;
-    let s_b31 = t121 / len_lift;
-    let t173 = s_b11 * s_b31;
-    let t172 = c_b11 * c_b31;
-    let c_tc1 = t172 + t173;
-    let t176 = c_b11 * s_b31;
-    let t175 = s_b11 * c_b31;
-    let s_tc1 = t175 - t176;
+    let t1 = L11 * s_b11;
+    let t2 = t1 * t1;
+    let t3 = L11 * c_b11;
+    let t4 = L1 + t3;
+    let t5 = t4 * t4;
+    let t6 = t5 + t2;
+    let len_lift = libm::sqrt(t6);
+    let x_lift = len_lift - X10;
+    let t7 = theta1_dot * t1;
+    let t8 = t4 * t7;
+    let t9 = theta1_dot * t3;
+    let t10 = t1 * t9;
+    let t11 = t10 - t8;
+    let xd_lift = t11 / len_lift;
+    let t12 = xd_lift * xd_lift;
+    let t13 = theta1_dot * theta1_dot;
+    let t14 = s_b11 * t13;
+    let t15 = theta1_ddot * c_b11;
+    let t16 = t15 - t14;
+    let t17 = L11 * t16;
+    let t18 = t1 * t17;
+    let t19 = theta1_ddot * s_b11;
+    let t20 = c_b11 * t13;
+    let t21 = t20 + t19;
+    let t22 = L11 * t21;
+    let t23 = t4 * t22;
+    let t24 = t9 * t9;
+    let t25 = t7 * t7;
+    let t26 = t25 + t24;
+    let t27 = t26 - t23;
+    let t28 = t27 + t18;
+    let t29 = t28 - t12;
+    let xdd_lift = t29 / len_lift;
+    let t30 = t1 * t7;
+    let t31 = t4 * t9;
+    let t32 = t31 + t30;
+    let qd_b31 = t32 / t6;
+    let t33 = xd_lift * 2.0;
+    let t34 = qd_b31 * t33;
+    let t35 = t34 / len_lift;
+    let t36 = t1 * t22;
+    let t37 = t4 * t17;
+    let t38 = t37 + t36;
+    let t39 = t38 / t6;
+    let qdd_b31 = t39 - t35;
+    let c_b31 = t4 / len_lift;
+    let s_b31 = t1 / len_lift;
+    let t40 = s_b11 * s_b31;
+    let t41 = c_b11 * c_b31;
+    let c_tc1 = t41 + t40;
+    let t42 = c_b11 * s_b31;
+    let t43 = s_b11 * c_b31;
+    let s_tc1 = t43 - t42;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
-    let q_b12 = -0.4115766766211739 + theta2;
+    let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = libm::sincos(q_b12);
-    let t184 = 0.30901132665325 * s_b12;
-    let t199 = t184 * t184;
-    let t182 = 0.30901132665325 * c_b12;
-    let t183 = 1.132185817991 + t182;
-    let t198 = t183 * t183;
-    let t200 = t198 + t199;
-    let len_tilt = libm::sqrt(t200);
-    let x_tilt = len_tilt - 0.83;
-    let t188 = theta2_dot * t182;
-    let t203 = t184 * t188;
-    let t186 = s_b12 * -0.30901132665325;
-    let t187 = theta2_dot * t186;
-    let t202 = t183 * t187;
-    let t204 = t202 + t203;
-    let xd_tilt = t204 / len_tilt;
-    let t213 = xd_tilt * xd_tilt;
-    let t189 = theta2_dot * theta2_dot;
-    let t195 = s_b12 * t189;
-    let t194 = theta2_ddot * c_b12;
-    let t196 = t194 - t195;
-    let t197 = 0.30901132665325 * t196;
-    let t211 = t184 * t197;
-    let t191 = theta2_ddot * s_b12;
-    let t190 = c_b12 * t189;
-    let t192 = t190 + t191;
-    let t193 = -0.30901132665325 * t192;
-    let t209 = t183 * t193;
-    let t207 = t188 * t188;
-    let t206 = t187 * t187;
-    let t208 = t206 + t207;
-    let t210 = t208 + t209;
-    let t212 = t210 + t211;
-    let t214 = t212 - t213;
-    let xdd_tilt = t214 / len_tilt;
-    let t219 = t184 * t187;
-    let t218 = t183 * t188;
-    let t220 = t218 - t219;
-    let qd_b32 = t220 / t200;
-    let t226 = 2.0 * xd_tilt;
-    let t227 = qd_b32 * t226;
-    let t228 = t227 / len_tilt;
-    let t223 = t184 * t193;
-    let t222 = t183 * t197;
-    let t224 = t222 - t223;
-    let t225 = t224 / t200;
-    let qdd_b32 = t225 - t228;
-    let c_b32 = t183 / len_tilt;
-    let s_b32 = t184 / len_tilt;
-    let t235 = s_b12 * s_b32;
-    let t234 = c_b12 * c_b32;
-    let c_tc2 = t234 + t235;
-    let t238 = c_b12 * s_b32;
-    let t237 = s_b12 * c_b32;
-    let s_tc2 = t237 - t238;
+    let t44 = L21 * s_b12;
+    let t45 = t44 * t44;
+    let t46 = L21 * c_b12;
+    let t47 = L2 + t46;
+    let t48 = t47 * t47;
+    let t49 = t48 + t45;
+    let len_tilt = libm::sqrt(t49);
+    let x_tilt = len_tilt - X20;
+    let t50 = theta2_dot * t44;
+    let t51 = t47 * t50;
+    let t52 = theta2_dot * t46;
+    let t53 = t44 * t52;
+    let t54 = t53 - t51;
+    let xd_tilt = t54 / len_tilt;
+    let t55 = xd_tilt * xd_tilt;
+    let t56 = theta2_dot * theta2_dot;
+    let t57 = s_b12 * t56;
+    let t58 = theta2_ddot * c_b12;
+    let t59 = t58 - t57;
+    let t60 = L21 * t59;
+    let t61 = t44 * t60;
+    let t62 = theta2_ddot * s_b12;
+    let t63 = c_b12 * t56;
+    let t64 = t63 + t62;
+    let t65 = L21 * t64;
+    let t66 = t47 * t65;
+    let t67 = t52 * t52;
+    let t68 = t50 * t50;
+    let t69 = t68 + t67;
+    let t70 = t69 - t66;
+    let t71 = t70 + t61;
+    let t72 = t71 - t55;
+    let xdd_tilt = t72 / len_tilt;
+    let t73 = t44 * t50;
+    let t74 = t47 * t52;
+    let t75 = t74 + t73;
+    let qd_b32 = t75 / t49;
+    let t76 = 2.0 * xd_tilt;
+    let t77 = qd_b32 * t76;
+    let t78 = t77 / len_tilt;
+    let t79 = t44 * t65;
+    let t80 = t47 * t60;
+    let t81 = t80 + t79;
+    let t82 = t81 / t49;
+    let qdd_b32 = t82 - t78;
+    let c_b32 = t47 / len_tilt;
+    let s_b32 = t44 / len_tilt;
+    let t83 = s_b12 * s_b32;
+    let t84 = c_b12 * c_b32;
+    let c_tc2 = t84 + t83;
+    let t85 = c_b12 * s_b32;
+    let t86 = s_b12 * c_b32;
+    let s_tc2 = t86 - t85;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
         return Err(DomainError::StrokeOutOfRange {
-            cylinder: 0,
+            cylinder: cylinder::LIFT,
             stroke: x_lift,
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
-            cylinder: 1,
+            cylinder: cylinder::TILT,
             stroke: x_tilt,
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
-            cylinder: 2,
+            cylinder: cylinder::EXTENSION,
             stroke: x3,
         });
     }
     if s_b11 >= 0.0 {
         return Err(DomainError::Branch {
-            cylinder: 0,
+            cylinder: cylinder::LIFT,
             sin: s_b11,
         });
     }
     if s_b12 >= 0.0 {
         return Err(DomainError::Branch {
-            cylinder: 1,
+            cylinder: cylinder::TILT,
             sin: s_b12,
         });
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
         return Err(DomainError::Singular {
-            cylinder: 0,
+            cylinder: cylinder::LIFT,
             sin: s_tc1,
         });
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
         return Err(DomainError::Singular {
-            cylinder: 1,
+            cylinder: cylinder::TILT,
             sin: s_tc2,
         });
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t245 = s_b11 * -3.6442694827814868;
-    let t244 = c_b11 * 9.104323340966507;
-    let g_b11_x = t244 + t245;
-    let t247 = s_b11 * 9.104323340966507;
-    let t249 = c_b11 * -3.6442694827814868;
-    let g_b11_y = t249 - t247;
-    let t257 = -0.9283873453558326 * s_b11;
-    let t255 = -0.3716139623092088 * c_b11;
-    let wrot_b11_00 = t255 + t257;
-    let t259 = -0.3716139623092088 * s_b11;
-    let t264 = -0.9283873453558326 * c_b11;
-    let wrot_b11_01 = t264 - t259;
-    let t256 = 0.9283873453558326 * c_b11;
-    let wrot_b11_10 = t256 + t259;
-    let t262 = 0.9283873453558326 * s_b11;
-    let wrot_b11_11 = t255 - t262;
+    let t87 = s_b11 * 3.6442694827814868;
+    let t88 = c_b11 * 9.104323340966507;
+    let g_b11_x = t88 - t87;
+    let t89 = c_b11 * 3.6442694827814868;
+    let t90 = s_b11 * 9.104323340966507;
+    let neg_g_b11_y = t90 + t89;
+    let t91 = 0.9283873453558326 * s_b11;
+    let t92 = c_b11 * 0.3716139623092088;
+    let t93 = t92 + t91;
+    let rot_w_b11_00 = -t93;
+    let t94 = 0.9283873453558326 * c_b11;
+    let t95 = s_b11 * 0.3716139623092088;
+    let rot_w_b11_01 = t95 - t94;
+    let rot_w_b11_10 = t94 - t95;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
-    let v_tc1_y = 0.37610632101293 * theta1_dot;
-    let vd_tc1_y = 0.37610632101293 * theta1_ddot;
-    let t267 = 0.37610632101293 * wrot_b11_00;
-    let wpos_tc1_x = -0.1892608691267192 + t267;
-    let t268 = 0.37610632101293 * wrot_b11_10;
-    let wpos_tc1_y = 0.8500000000000304 + t268;
+    let v_tc1_y = L11 * theta1_dot;
+    let vd_tc1_y = L11 * theta1_ddot;
+    let t96 = L11 * t93;
+    let pos_w_tc1_x = -0.1892608691267192 - t96;
+    let t97 = L11 * rot_w_b11_10;
+    let pos_w_tc1_y = 0.8500000000000304 + t97;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t275 = s_b31 * -3.6442694827814868;
-    let t274 = c_b31 * 9.104323340966507;
-    let g_b31_x = t274 + t275;
-    let t277 = s_b31 * 9.104323340966507;
-    let t279 = c_b31 * -3.6442694827814868;
-    let g_b31_y = t279 - t277;
-    let t283 = -0.9283873453558326 * s_b31;
-    let t281 = -0.3716139623092088 * c_b31;
-    let wrot_b31_00 = t281 + t283;
-    let t285 = -0.3716139623092088 * s_b31;
-    let t290 = -0.9283873453558326 * c_b31;
-    let wrot_b31_01 = t290 - t285;
-    let t282 = 0.9283873453558326 * c_b31;
-    let wrot_b31_10 = t282 + t285;
-    let t288 = 0.9283873453558326 * s_b31;
-    let wrot_b31_11 = t281 - t288;
+    let t98 = s_b31 * 3.6442694827814868;
+    let t99 = c_b31 * 9.104323340966507;
+    let g_b31_x = t99 - t98;
+    let t100 = c_b31 * 3.6442694827814868;
+    let t101 = s_b31 * 9.104323340966507;
+    let neg_g_b31_y = t101 + t100;
+    let t102 = 0.9283873453558326 * s_b31;
+    let t103 = c_b31 * 0.3716139623092088;
+    let t104 = t103 + t102;
+    let rot_w_b31_00 = -t104;
+    let t105 = 0.9283873453558326 * c_b31;
+    let t106 = s_b31 * 0.3716139623092088;
+    let rot_w_b31_01 = t106 - t105;
+    let rot_w_b31_10 = t105 - t106;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
-    let pos_b41_x = 0.085 + x_lift;
-    let v_b41_y = qd_b31 * pos_b41_x;
-    let t300 = xd_lift * qd_b31;
-    let t299 = qdd_b31 * pos_b41_x;
-    let vd_b41_y = t299 + t300;
-    let t294 = wrot_b31_00 * pos_b41_x;
-    let wpos_b41_x = 0.185 + t294;
-    let t295 = wrot_b31_10 * pos_b41_x;
-    let wpos_b41_y = -0.085 + t295;
+    let pos_b31_b41_x = LC01 + x_lift;
+    let v_b41_y = qd_b31 * pos_b31_b41_x;
+    let t107 = xd_lift * qd_b31;
+    let t108 = qdd_b31 * pos_b31_b41_x;
+    let vd_b41_y = t108 + t107;
+    let t109 = t104 * pos_b31_b41_x;
+    let pos_w_b41_x = 0.185 - t109;
+    let t110 = rot_w_b31_10 * pos_b31_b41_x;
+    let pos_w_b41_y = t110 - 0.085;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t303 = 0.24302742658156715 * g_b11_y;
-    let t302 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t302 + t303;
-    let t306 = 0.9700194172949019 * g_b11_y;
-    let t305 = -0.24302742658156715 * g_b11_x;
-    let g_bc2_y = t305 + t306;
-    let t328 = 0.01838181329939 * theta1_dot;
-    let t336 = 0.9700194172949019 * t328;
-    let t330 = 0.098495302558553 * theta1_dot;
-    let t331 = v_tc1_y + t330;
-    let t338 = 0.24302742658156715 * t331;
-    let v_bc2_x = t338 - t336;
-    let t340 = -0.24302742658156715 * t328;
-    let t342 = 0.9700194172949019 * t331;
-    let v_bc2_y = t342 - t340;
-    let t332 = 0.01838181329939 * theta1_ddot;
-    let t344 = 0.9700194172949019 * t332;
-    let t334 = 0.098495302558553 * theta1_ddot;
-    let t335 = vd_tc1_y + t334;
-    let t346 = 0.24302742658156715 * t335;
-    let vd_bc2_x = t346 - t344;
-    let t348 = -0.24302742658156715 * t332;
-    let t350 = 0.9700194172949019 * t335;
-    let vd_bc2_y = t350 - t348;
-    let t318 = 0.24302742658156715 * wrot_b11_01;
-    let t316 = 0.9700194172949019 * wrot_b11_00;
-    let wrot_bc2_00 = t316 + t318;
-    let t324 = 0.9700194172949019 * wrot_b11_01;
-    let t322 = -0.24302742658156715 * wrot_b11_00;
-    let wrot_bc2_01 = t322 + t324;
-    let t320 = 0.24302742658156715 * wrot_b11_11;
-    let t317 = 0.9700194172949019 * wrot_b11_10;
-    let wrot_bc2_10 = t317 + t320;
-    let t326 = 0.9700194172949019 * wrot_b11_11;
-    let t323 = -0.24302742658156715 * wrot_b11_10;
-    let wrot_bc2_11 = t323 + t326;
-    let t310 = 0.01838181329939 * wrot_b11_01;
-    let t308 = 0.098495302558553 * wrot_b11_00;
-    let t311 = t308 + t310;
-    let wpos_bc2_x = wpos_tc1_x + t311;
-    let t312 = 0.01838181329939 * wrot_b11_11;
-    let t309 = 0.098495302558553 * wrot_b11_10;
-    let t313 = t309 + t312;
-    let wpos_bc2_y = wpos_tc1_y + t313;
+    let t111 = 0.24302742658156715 * neg_g_b11_y;
+    let t112 = 0.9700194172949019 * g_b11_x;
+    let g_bc2_x = t112 - t111;
+    let t113 = 0.9700194172949019 * neg_g_b11_y;
+    let t114 = 0.24302742658156715 * g_b11_x;
+    let neg_g_bc2_y = t114 + t113;
+    let t115 = 0.01838181329939 * theta1_dot;
+    let t116 = 0.9700194172949019 * t115;
+    let t117 = 0.098495302558553 * theta1_dot;
+    let t118 = v_tc1_y + t117;
+    let t119 = 0.24302742658156715 * t118;
+    let v_bc2_x = t119 - t116;
+    let t120 = 0.9700194172949019 * t118;
+    let t121 = 0.24302742658156715 * t115;
+    let v_bc2_y = t121 + t120;
+    let t122 = 0.01838181329939 * theta1_ddot;
+    let t123 = 0.9700194172949019 * t122;
+    let t124 = 0.098495302558553 * theta1_ddot;
+    let t125 = vd_tc1_y + t124;
+    let t126 = 0.24302742658156715 * t125;
+    let vd_bc2_x = t126 - t123;
+    let t127 = 0.9700194172949019 * t125;
+    let t128 = 0.24302742658156715 * t122;
+    let vd_bc2_y = t128 + t127;
+    let t129 = 0.9700194172949019 * t93;
+    let t130 = 0.24302742658156715 * rot_w_b11_01;
+    let rot_w_bc2_00 = t130 - t129;
+    let t131 = 0.9700194172949019 * rot_w_b11_01;
+    let t132 = 0.24302742658156715 * t93;
+    let rot_w_bc2_01 = t132 + t131;
+    let t133 = 0.9700194172949019 * rot_w_b11_10;
+    let rot_w_bc2_10 = t133 - t132;
+    let t134 = 0.24302742658156715 * rot_w_b11_10;
+    let t135 = t129 + t134;
+    let rot_w_bc2_11 = -t135;
+    let t136 = 0.098495302558553 * t93;
+    let t137 = 0.01838181329939 * rot_w_b11_01;
+    let t138 = t137 - t136;
+    let pos_w_bc2_x = pos_w_tc1_x + t138;
+    let t139 = 0.01838181329939 * t93;
+    let t140 = 0.098495302558553 * rot_w_b11_10;
+    let t141 = t140 - t139;
+    let pos_w_bc2_y = pos_w_tc1_y + t141;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t354 = s_b12 * g_bc2_y;
-    let t353 = c_b12 * g_bc2_x;
-    let g_b12_x = t353 + t354;
-    let t356 = s_b12 * g_bc2_x;
-    let t358 = c_b12 * g_bc2_y;
-    let g_b12_y = t358 - t356;
-    let t378 = 1.132185817991 * theta1_dot;
-    let t379 = v_bc2_y + t378;
-    let t383 = s_b12 * t379;
-    let t382 = c_b12 * v_bc2_x;
-    let v_b12_x = t382 + t383;
-    let t385 = s_b12 * v_bc2_x;
-    let t387 = c_b12 * t379;
-    let v_b12_y = t387 - t385;
+    let t142 = s_b12 * neg_g_bc2_y;
+    let t143 = c_b12 * g_bc2_x;
+    let g_b12_x = t143 - t142;
+    let t144 = c_b12 * neg_g_bc2_y;
+    let t145 = s_b12 * g_bc2_x;
+    let neg_g_b12_y = t145 + t144;
+    let t146 = L2 * theta1_dot;
+    let t147 = v_bc2_y + t146;
+    let t148 = s_b12 * t147;
+    let t149 = c_b12 * v_bc2_x;
+    let v_b12_x = t149 + t148;
+    let t150 = s_b12 * v_bc2_x;
+    let t151 = c_b12 * t147;
+    let v_b12_y = t151 - t150;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t397 = theta2_dot * v_b12_y;
-    let t380 = 1.132185817991 * theta1_ddot;
-    let t381 = vd_bc2_y + t380;
-    let t390 = s_b12 * t381;
-    let t389 = c_b12 * vd_bc2_x;
-    let t391 = t389 + t390;
-    let vd_b12_x = t391 + t397;
-    let t399 = theta2_dot * v_b12_x;
-    let t392 = s_b12 * vd_bc2_x;
-    let t394 = c_b12 * t381;
-    let t395 = t394 - t392;
-    let vd_b12_y = t395 - t399;
+    let t152 = theta2_dot * v_b12_y;
+    let t153 = L2 * theta1_ddot;
+    let t154 = vd_bc2_y + t153;
+    let t155 = s_b12 * t154;
+    let t156 = c_b12 * vd_bc2_x;
+    let t157 = t156 + t155;
+    let vd_b12_x = t157 + t152;
+    let t158 = theta2_dot * v_b12_x;
+    let t159 = s_b12 * vd_bc2_x;
+    let t160 = c_b12 * t154;
+    let t161 = t160 - t159;
+    let vd_b12_y = t161 - t158;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
-    let t366 = s_b12 * wrot_bc2_01;
-    let t364 = c_b12 * wrot_bc2_00;
-    let wrot_b12_00 = t364 + t366;
-    let t370 = s_b12 * wrot_bc2_00;
-    let t374 = c_b12 * wrot_bc2_01;
-    let wrot_b12_01 = t374 - t370;
-    let t368 = s_b12 * wrot_bc2_11;
-    let t365 = c_b12 * wrot_bc2_10;
-    let wrot_b12_10 = t365 + t368;
-    let t372 = s_b12 * wrot_bc2_10;
-    let t376 = c_b12 * wrot_bc2_11;
-    let wrot_b12_11 = t376 - t372;
-    let t360 = 1.132185817991 * wrot_bc2_00;
-    let wpos_b12_x = wpos_bc2_x + t360;
-    let t361 = 1.132185817991 * wrot_bc2_10;
-    let wpos_b12_y = wpos_bc2_y + t361;
+    let t162 = s_b12 * rot_w_bc2_01;
+    let t163 = c_b12 * rot_w_bc2_00;
+    let rot_w_b12_00 = t163 + t162;
+    let t164 = s_b12 * rot_w_bc2_00;
+    let t165 = c_b12 * rot_w_bc2_01;
+    let rot_w_b12_01 = t165 - t164;
+    let t166 = s_b12 * t135;
+    let t167 = c_b12 * rot_w_bc2_10;
+    let rot_w_b12_10 = t167 - t166;
+    let t168 = c_b12 * t135;
+    let t169 = s_b12 * rot_w_bc2_10;
+    let t170 = t169 + t168;
+    let rot_w_b12_11 = -t170;
+    let t171 = L2 * rot_w_bc2_00;
+    let pos_w_b12_x = pos_w_bc2_x + t171;
+    let t172 = L2 * rot_w_bc2_10;
+    let pos_w_b12_y = pos_w_bc2_y + t172;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t407 = 0.30901132665325 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t407;
-    let t409 = 0.30901132665325 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t409;
-    let t403 = 0.30901132665325 * wrot_b12_00;
-    let wpos_tc2_x = wpos_b12_x + t403;
-    let t404 = 0.30901132665325 * wrot_b12_10;
-    let wpos_tc2_y = wpos_b12_y + t404;
+    let t173 = L21 * v_b12_rz;
+    let v_tc2_y = v_b12_y + t173;
+    let t174 = L21 * vd_b12_rz;
+    let vd_tc2_y = vd_b12_y + t174;
+    let t175 = L21 * rot_w_b12_00;
+    let pos_w_tc2_x = pos_w_b12_x + t175;
+    let t176 = L21 * rot_w_b12_10;
+    let pos_w_tc2_y = pos_w_b12_y + t176;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t413 = s_b32 * g_bc2_y;
-    let t412 = c_b32 * g_bc2_x;
-    let g_b32_x = t412 + t413;
-    let t415 = s_b32 * g_bc2_x;
-    let t417 = c_b32 * g_bc2_y;
-    let g_b32_y = t417 - t415;
-    let t434 = s_b32 * v_bc2_y;
-    let t433 = c_b32 * v_bc2_x;
-    let v_b32_x = t433 + t434;
-    let t436 = s_b32 * v_bc2_x;
-    let t438 = c_b32 * v_bc2_y;
-    let v_b32_y = t438 - t436;
+    let t177 = s_b32 * neg_g_bc2_y;
+    let t178 = c_b32 * g_bc2_x;
+    let g_b32_x = t178 - t177;
+    let t179 = c_b32 * neg_g_bc2_y;
+    let t180 = s_b32 * g_bc2_x;
+    let neg_g_b32_y = t180 + t179;
+    let t181 = s_b32 * v_bc2_y;
+    let t182 = c_b32 * v_bc2_x;
+    let v_b32_x = t182 + t181;
+    let t183 = s_b32 * v_bc2_x;
+    let t184 = c_b32 * v_bc2_y;
+    let v_b32_y = t184 - t183;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t448 = qd_b32 * v_b32_y;
-    let t441 = s_b32 * vd_bc2_y;
-    let t440 = c_b32 * vd_bc2_x;
-    let t442 = t440 + t441;
-    let vd_b32_x = t442 + t448;
-    let t450 = qd_b32 * v_b32_x;
-    let t443 = s_b32 * vd_bc2_x;
-    let t445 = c_b32 * vd_bc2_y;
-    let t446 = t445 - t443;
-    let vd_b32_y = t446 - t450;
+    let t185 = qd_b32 * v_b32_y;
+    let t186 = s_b32 * vd_bc2_y;
+    let t187 = c_b32 * vd_bc2_x;
+    let t188 = t187 + t186;
+    let vd_b32_x = t188 + t185;
+    let t189 = qd_b32 * v_b32_x;
+    let t190 = s_b32 * vd_bc2_x;
+    let t191 = c_b32 * vd_bc2_y;
+    let t192 = t191 - t190;
+    let vd_b32_y = t192 - t189;
     let vd_b32_rz = theta1_ddot + qdd_b32;
-    let t421 = s_b32 * wrot_bc2_01;
-    let t419 = c_b32 * wrot_bc2_00;
-    let wrot_b32_00 = t419 + t421;
-    let t425 = s_b32 * wrot_bc2_00;
-    let t429 = c_b32 * wrot_bc2_01;
-    let wrot_b32_01 = t429 - t425;
-    let t423 = s_b32 * wrot_bc2_11;
-    let t420 = c_b32 * wrot_bc2_10;
-    let wrot_b32_10 = t420 + t423;
-    let t427 = s_b32 * wrot_bc2_10;
-    let t431 = c_b32 * wrot_bc2_11;
-    let wrot_b32_11 = t431 - t427;
+    let t193 = s_b32 * rot_w_bc2_01;
+    let t194 = c_b32 * rot_w_bc2_00;
+    let rot_w_b32_00 = t194 + t193;
+    let t195 = s_b32 * rot_w_bc2_00;
+    let t196 = c_b32 * rot_w_bc2_01;
+    let rot_w_b32_01 = t196 - t195;
+    let t197 = s_b32 * t135;
+    let t198 = c_b32 * rot_w_bc2_10;
+    let rot_w_b32_10 = t198 - t197;
+    let t199 = c_b32 * t135;
+    let t200 = s_b32 * rot_w_bc2_10;
+    let t201 = t200 + t199;
+    let rot_w_b32_11 = -t201;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
-    let pos_b42_x = 0.085 + x_tilt;
+    let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t459 = v_b32_rz * pos_b42_x;
-    let v_b42_y = v_b32_y + t459;
+    let t202 = v_b32_rz * pos_b32_b42_x;
+    let v_b42_y = v_b32_y + t202;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t464 = xd_tilt * v_b32_rz;
-    let t461 = vd_b32_rz * pos_b42_x;
-    let t462 = vd_b32_y + t461;
-    let vd_b42_y = t462 + t464;
-    let t455 = wrot_b32_00 * pos_b42_x;
-    let wpos_b42_x = wpos_bc2_x + t455;
-    let t456 = wrot_b32_10 * pos_b42_x;
-    let wpos_b42_y = wpos_bc2_y + t456;
+    let t203 = xd_tilt * v_b32_rz;
+    let t204 = vd_b32_rz * pos_b32_b42_x;
+    let t205 = vd_b32_y + t204;
+    let vd_b42_y = t205 + t203;
+    let t206 = rot_w_b32_00 * pos_b32_b42_x;
+    let pos_w_b42_x = pos_w_bc2_x + t206;
+    let t207 = rot_w_b32_10 * pos_b32_b42_x;
+    let pos_w_b42_y = pos_w_bc2_y + t207;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t468 = 0.28497614981675 * g_b12_y;
-    let t467 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t467 + t468;
-    let t471 = 0.93051946315663 * g_b12_y;
-    let t470 = -0.27664713597974 * g_b12_x;
-    let g_p22_y = t470 + t471;
-    let t474 = -0.23004808784757 * g_b12_y;
-    let t473 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t473 + t474;
-    let t504 = -0.048858374920227 * v_b12_rz;
-    let t506 = v_tc2_y + t504;
-    let t515 = 0.28497614981675 * t506;
-    let t502 = 0.36587359346146 * v_b12_rz;
-    let t505 = v_b12_x - t502;
-    let t514 = 0.95853460763586 * t505;
-    let v_p22_x = t514 + t515;
-    let t518 = 0.93051946315663 * t506;
-    let t517 = -0.27664713597974 * t505;
-    let v_p22_y = t517 + t518;
-    let t521 = -0.23004808784757 * t506;
-    let t520 = 0.0683942111482 * t505;
-    let v_p22_z = t520 + t521;
+    let t208 = 0.28497614981675 * neg_g_b12_y;
+    let t209 = 0.95853460763586 * g_b12_x;
+    let g_p22_x = t209 - t208;
+    let t210 = 0.93051946315663 * neg_g_b12_y;
+    let t211 = g_b12_x * 0.27664713597974;
+    let neg_g_p22_y = t211 + t210;
+    let t212 = neg_g_b12_y * 0.23004808784757;
+    let t213 = 0.0683942111482 * g_b12_x;
+    let g_p22_z = t213 + t212;
+    let t214 = v_b12_rz * 0.048858374920227;
+    let t215 = v_tc2_y - t214;
+    let t216 = 0.28497614981675 * t215;
+    let t217 = 0.36587359346146 * v_b12_rz;
+    let t218 = v_b12_x - t217;
+    let t219 = 0.95853460763586 * t218;
+    let v_p22_x = t219 + t216;
+    let t220 = 0.27664713597974 * t218;
+    let t221 = 0.93051946315663 * t215;
+    let v_p22_y = t221 - t220;
+    let t222 = 0.23004808784757 * t215;
+    let t223 = 0.0683942111482 * t218;
+    let v_p22_z = t223 - t222;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t509 = -0.048858374920227 * vd_b12_rz;
-    let t511 = vd_tc2_y + t509;
-    let t524 = 0.28497614981675 * t511;
-    let t507 = 0.36587359346146 * vd_b12_rz;
-    let t510 = vd_b12_x - t507;
-    let t523 = 0.95853460763586 * t510;
-    let vd_p22_x = t523 + t524;
-    let t527 = 0.93051946315663 * t511;
-    let t526 = -0.27664713597974 * t510;
-    let vd_p22_y = t526 + t527;
-    let t530 = -0.23004808784757 * t511;
-    let t529 = 0.0683942111482 * t510;
-    let vd_p22_z = t529 + t530;
+    let t224 = vd_b12_rz * 0.048858374920227;
+    let t225 = vd_tc2_y - t224;
+    let t226 = 0.28497614981675 * t225;
+    let t227 = 0.36587359346146 * vd_b12_rz;
+    let t228 = vd_b12_x - t227;
+    let t229 = 0.95853460763586 * t228;
+    let vd_p22_x = t229 + t226;
+    let t230 = 0.27664713597974 * t228;
+    let t231 = 0.93051946315663 * t225;
+    let vd_p22_y = t231 - t230;
+    let t232 = 0.23004808784757 * t225;
+    let t233 = 0.0683942111482 * t228;
+    let vd_p22_z = t233 - t232;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
-    let t486 = 0.28497614981675 * wrot_b12_01;
-    let t484 = 0.95853460763586 * wrot_b12_00;
-    let wrot_p22_00 = t484 + t486;
-    let t492 = 0.93051946315663 * wrot_b12_01;
-    let t490 = -0.27664713597974 * wrot_b12_00;
-    let wrot_p22_01 = t490 + t492;
-    let t498 = -0.23004808784757 * wrot_b12_01;
-    let t496 = 0.0683942111482 * wrot_b12_00;
-    let wrot_p22_02 = t496 + t498;
-    let t488 = 0.28497614981675 * wrot_b12_11;
-    let t485 = 0.95853460763586 * wrot_b12_10;
-    let wrot_p22_10 = t485 + t488;
-    let t494 = 0.93051946315663 * wrot_b12_11;
-    let t491 = -0.27664713597974 * wrot_b12_10;
-    let wrot_p22_11 = t491 + t494;
-    let t500 = -0.23004808784757 * wrot_b12_11;
-    let t497 = 0.0683942111482 * wrot_b12_10;
-    let wrot_p22_12 = t497 + t500;
-    let t478 = 0.36587359346146 * wrot_b12_01;
-    let t476 = -0.048858374920227 * wrot_b12_00;
-    let t479 = t476 + t478;
-    let wpos_p22_x = wpos_tc2_x + t479;
-    let t480 = 0.36587359346146 * wrot_b12_11;
-    let t477 = -0.048858374920227 * wrot_b12_10;
-    let t481 = t477 + t480;
-    let wpos_p22_y = wpos_tc2_y + t481;
+    let t234 = 0.28497614981675 * rot_w_b12_01;
+    let t235 = 0.95853460763586 * rot_w_b12_00;
+    let rot_w_p22_00 = t235 + t234;
+    let t236 = rot_w_b12_00 * 0.27664713597974;
+    let t237 = 0.93051946315663 * rot_w_b12_01;
+    let rot_w_p22_01 = t237 - t236;
+    let t238 = rot_w_b12_01 * 0.23004808784757;
+    let t239 = 0.0683942111482 * rot_w_b12_00;
+    let rot_w_p22_02 = t239 - t238;
+    let t240 = 0.28497614981675 * t170;
+    let t241 = 0.95853460763586 * rot_w_b12_10;
+    let rot_w_p22_10 = t241 - t240;
+    let t242 = 0.93051946315663 * t170;
+    let t243 = rot_w_b12_10 * 0.27664713597974;
+    let t244 = t243 + t242;
+    let rot_w_p22_11 = -t244;
+    let t245 = t170 * 0.23004808784757;
+    let t246 = 0.0683942111482 * rot_w_b12_10;
+    let rot_w_p22_12 = t246 + t245;
+    let t247 = rot_w_b12_00 * 0.048858374920227;
+    let t248 = 0.36587359346146 * rot_w_b12_01;
+    let t249 = t248 - t247;
+    let pos_w_p22_x = pos_w_tc2_x + t249;
+    let t250 = 0.36587359346146 * t170;
+    let t251 = rot_w_b12_10 * 0.048858374920227;
+    let t252 = t251 + t250;
+    let pos_w_p22_y = pos_w_tc2_y - t252;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
-    let pos_b52_x = 0.041 + x3;
+    let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t539 = v_p22_rz * pos_b52_x;
-    let v_b52_y = v_p22_y + t539;
-    let t540 = v_p22_ry * pos_b52_x;
-    let v_b52_z = v_p22_z - t540;
+    let t253 = v_p22_rz * pos_p22_b52_x;
+    let v_b52_y = v_p22_y + t253;
+    let t254 = v_p22_ry * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - t254;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t550 = x3_dot * v_p22_rz;
-    let t544 = vd_p22_rz * pos_b52_x;
-    let t547 = vd_p22_y + t544;
-    let vd_b52_y = t547 + t550;
-    let t551 = x3_dot * v_p22_ry;
-    let t545 = vd_p22_ry * pos_b52_x;
-    let t548 = vd_p22_z - t545;
-    let vd_b52_z = t548 - t551;
-    let t535 = wrot_p22_00 * pos_b52_x;
-    let wpos_b52_x = wpos_p22_x + t535;
-    let t536 = wrot_p22_10 * pos_b52_x;
-    let wpos_b52_y = wpos_p22_y + t536;
+    let t255 = x3_dot * v_p22_rz;
+    let t256 = vd_p22_rz * pos_p22_b52_x;
+    let t257 = vd_p22_y + t256;
+    let vd_b52_y = t257 + t255;
+    let t258 = x3_dot * v_p22_ry;
+    let t259 = vd_p22_ry * pos_p22_b52_x;
+    let t260 = vd_p22_z - t259;
+    let vd_b52_z = t260 - t258;
+    let t261 = rot_w_p22_00 * pos_p22_b52_x;
+    let pos_w_b52_x = pos_w_p22_x + t261;
+    let t262 = rot_w_p22_10 * pos_p22_b52_x;
+    let pos_w_b52_y = pos_w_p22_y + t262;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t560 = 1.2 * v_p22_rz;
-    let v_p32_y = v_b52_y + t560;
-    let t561 = 1.2 * v_p22_ry;
-    let v_p32_z = v_b52_z - t561;
-    let t565 = 1.2 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t565;
-    let t566 = 1.2 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t566;
-    let t556 = 1.2 * wrot_p22_00;
-    let wpos_p32_x = wpos_b52_x + t556;
-    let t557 = 1.2 * wrot_p22_10;
-    let wpos_p32_y = wpos_b52_y + t557;
+    let t263 = 1.2 * v_p22_rz;
+    let v_p32_y = v_b52_y + t263;
+    let t264 = 1.2 * v_p22_ry;
+    let v_p32_z = v_b52_z - t264;
+    let t265 = 1.2 * vd_p22_rz;
+    let vd_p32_y = vd_b52_y + t265;
+    let t266 = 1.2 * vd_p22_ry;
+    let vd_p32_z = vd_b52_z - t266;
+    let t267 = 1.2 * rot_w_p22_00;
+    let pos_w_p32_x = pos_w_b52_x + t267;
+    let t268 = 1.2 * rot_w_p22_10;
+    let pos_w_p32_y = pos_w_b52_y + t268;
 
     // Frame d22 (fixed on p32): transform, velocity V and dV/dt
-    let t611 = -0.13130517281345 * v_p22_rz;
-    let t610 = -0.013385243295654 * v_p22_ry;
-    let t612 = t610 - t611;
-    let v_d22_x = v_b52_x + t612;
-    let t614 = 0.40499744871392 * v_p22_ry;
-    let t618 = v_p32_z - t614;
-    let t635 = -0.23999977258512 * t618;
-    let t613 = 0.40499744871392 * v_p22_rz;
-    let t617 = v_p32_y + t613;
-    let t634 = 0.9707729441837 * t617;
-    let v_d22_y = t634 + t635;
-    let t638 = 0.9707729441837 * t618;
-    let t637 = 0.23999977258512 * t617;
-    let v_d22_z = t637 + t638;
-    let t629 = -0.23999977258512 * v_p22_rz;
-    let t628 = 0.9707729441837 * v_p22_ry;
-    let v_d22_ry = t628 + t629;
-    let t632 = 0.9707729441837 * v_p22_rz;
-    let t631 = 0.23999977258512 * v_p22_ry;
-    let v_d22_rz = t631 + t632;
-    let t620 = -0.13130517281345 * vd_p22_rz;
-    let t619 = -0.013385243295654 * vd_p22_ry;
-    let t621 = t619 - t620;
-    let vd_d22_x = vd_b52_x + t621;
-    let t623 = 0.40499744871392 * vd_p22_ry;
-    let t627 = vd_p32_z - t623;
-    let t641 = -0.23999977258512 * t627;
-    let t622 = 0.40499744871392 * vd_p22_rz;
-    let t626 = vd_p32_y + t622;
-    let t640 = 0.9707729441837 * t626;
-    let vd_d22_y = t640 + t641;
-    let t644 = 0.9707729441837 * t627;
-    let t643 = 0.23999977258512 * t626;
-    let vd_d22_z = t643 + t644;
-    let t647 = -0.23999977258512 * vd_p22_rz;
-    let t646 = 0.9707729441837 * vd_p22_ry;
-    let vd_d22_ry = t646 + t647;
-    let t650 = 0.9707729441837 * vd_p22_rz;
-    let t649 = 0.23999977258512 * vd_p22_ry;
-    let vd_d22_rz = t649 + t650;
-    let t595 = -0.23999977258512 * wrot_p22_02;
-    let t592 = 0.9707729441837 * wrot_p22_01;
-    let wrot_d22_01 = t592 + t595;
-    let t604 = 0.9707729441837 * wrot_p22_02;
-    let t601 = 0.23999977258512 * wrot_p22_01;
-    let wrot_d22_02 = t601 + t604;
-    let t597 = -0.23999977258512 * wrot_p22_12;
-    let t593 = 0.9707729441837 * wrot_p22_11;
-    let wrot_d22_11 = t593 + t597;
-    let t606 = 0.9707729441837 * wrot_p22_12;
-    let t602 = 0.23999977258512 * wrot_p22_11;
-    let wrot_d22_12 = t602 + t606;
-    let t583 = -0.013385243295654 * wrot_p22_02;
-    let t578 = -0.13130517281345 * wrot_p22_01;
-    let t576 = 0.40499744871392 * wrot_p22_00;
-    let t579 = t576 + t578;
-    let t584 = t579 + t583;
-    let wpos_d22_x = wpos_p32_x + t584;
-    let t585 = -0.013385243295654 * wrot_p22_12;
-    let t580 = -0.13130517281345 * wrot_p22_11;
-    let t577 = 0.40499744871392 * wrot_p22_10;
-    let t581 = t577 + t580;
-    let t586 = t581 + t585;
-    let wpos_d22_y = wpos_p32_y + t586;
+    let t269 = v_p22_ry * 0.013385243295654;
+    let t270 = v_p22_rz * 0.13130517281345;
+    let t271 = t270 - t269;
+    let v_d22_x = v_b52_x + t271;
+    let t272 = 0.40499744871392 * v_p22_ry;
+    let t273 = v_p32_z - t272;
+    let t274 = 0.23999977258512 * t273;
+    let t275 = 0.40499744871392 * v_p22_rz;
+    let t276 = v_p32_y + t275;
+    let t277 = 0.9707729441837 * t276;
+    let v_d22_y = t277 - t274;
+    let t278 = 0.9707729441837 * t273;
+    let t279 = 0.23999977258512 * t276;
+    let v_d22_z = t279 + t278;
+    let t280 = 0.23999977258512 * v_p22_rz;
+    let t281 = 0.9707729441837 * v_p22_ry;
+    let v_d22_ry = t281 - t280;
+    let t282 = 0.9707729441837 * v_p22_rz;
+    let t283 = 0.23999977258512 * v_p22_ry;
+    let v_d22_rz = t283 + t282;
+    let t284 = vd_p22_ry * 0.013385243295654;
+    let t285 = vd_p22_rz * 0.13130517281345;
+    let t286 = t285 - t284;
+    let vd_d22_x = vd_b52_x + t286;
+    let t287 = 0.40499744871392 * vd_p22_ry;
+    let t288 = vd_p32_z - t287;
+    let t289 = 0.23999977258512 * t288;
+    let t290 = 0.40499744871392 * vd_p22_rz;
+    let t291 = vd_p32_y + t290;
+    let t292 = 0.9707729441837 * t291;
+    let vd_d22_y = t292 - t289;
+    let t293 = 0.9707729441837 * t288;
+    let t294 = 0.23999977258512 * t291;
+    let vd_d22_z = t294 + t293;
+    let t295 = 0.23999977258512 * vd_p22_rz;
+    let t296 = 0.9707729441837 * vd_p22_ry;
+    let vd_d22_ry = t296 - t295;
+    let t297 = 0.9707729441837 * vd_p22_rz;
+    let t298 = 0.23999977258512 * vd_p22_ry;
+    let vd_d22_rz = t298 + t297;
+    let t299 = 0.23999977258512 * rot_w_p22_02;
+    let t300 = 0.9707729441837 * rot_w_p22_01;
+    let rot_w_d22_01 = t300 - t299;
+    let t301 = 0.9707729441837 * rot_w_p22_02;
+    let t302 = 0.23999977258512 * rot_w_p22_01;
+    let rot_w_d22_02 = t302 + t301;
+    let t303 = 0.23999977258512 * rot_w_p22_12;
+    let t304 = 0.9707729441837 * t244;
+    let t305 = t304 + t303;
+    let rot_w_d22_11 = -t305;
+    let t306 = 0.23999977258512 * t244;
+    let t307 = 0.9707729441837 * rot_w_p22_12;
+    let rot_w_d22_12 = t307 - t306;
+    let t308 = rot_w_p22_02 * 0.013385243295654;
+    let t309 = rot_w_p22_01 * 0.13130517281345;
+    let t310 = 0.40499744871392 * rot_w_p22_00;
+    let t311 = t310 - t309;
+    let t312 = t311 - t308;
+    let pos_w_d22_x = pos_w_p32_x + t312;
+    let t313 = rot_w_p22_12 * 0.013385243295654;
+    let t314 = t244 * 0.13130517281345;
+    let t315 = 0.40499744871392 * rot_w_p22_10;
+    let t316 = t315 + t314;
+    let t317 = t316 - t313;
+    let pos_w_d22_y = pos_w_p32_y + t317;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
-    let t662 = 0.23805608 * theta1_dot;
-    let t663 = theta1_dot * t662;
-    let t657 = 0.13201777 * theta1_ddot;
-    let t658 = -t657;
-    let t667 = t658 - t663;
-    let t669 = g_b11_x + t667;
-    let fstar_lift_link_1_x = 25.52660174 * t669;
-    let t660 = 0.13201777 * theta1_dot;
-    let t665 = theta1_dot * t660;
-    let t659 = 0.23805608 * theta1_ddot;
-    let t668 = t659 - t665;
-    let t670 = g_b11_y + t668;
-    let fstar_lift_link_1_y = 25.52660174 * t670;
-    let t676 = 0.6789102 * theta1_ddot;
-    let t674 = 0.13201777 * fstar_lift_link_1_x;
-    let t673 = 0.23805608 * fstar_lift_link_1_y;
-    let t675 = t673 - t674;
-    let fstar_lift_link_1_rz = t675 + t676;
+    let t318 = 0.23805608 * theta1_dot;
+    let t319 = theta1_dot * t318;
+    let t320 = 0.13201777 * theta1_ddot;
+    let t321 = t320 + t319;
+    let t322 = g_b11_x - t321;
+    let fstar_lift_link_1_x = 25.52660174 * t322;
+    let t323 = 0.13201777 * theta1_dot;
+    let t324 = theta1_dot * t323;
+    let t325 = 0.23805608 * theta1_ddot;
+    let t326 = t325 - t324;
+    let t327 = t326 - neg_g_b11_y;
+    let fstar_lift_link_1_y = 25.52660174 * t327;
+    let t328 = 0.6789102 * theta1_ddot;
+    let t329 = 0.13201777 * fstar_lift_link_1_x;
+    let t330 = 0.23805608 * fstar_lift_link_1_y;
+    let t331 = t330 - t329;
+    let fstar_lift_link_1_rz = t331 + t328;
 
     // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
-    let t680 = 0.3578121 * qd_b31;
-    let t681 = qd_b31 * t680;
-    let t683 = g_b31_x - t681;
-    let fstar_lift_cylinder_x = 17.36281648 * t683;
-    let t679 = 0.3578121 * qdd_b31;
-    let t684 = g_b31_y + t679;
-    let fstar_lift_cylinder_y = 17.36281648 * t684;
-    let t688 = 0.90763033 * qdd_b31;
-    let t687 = 0.3578121 * fstar_lift_cylinder_y;
-    let fstar_lift_cylinder_rz = t687 + t688;
+    let t332 = 0.3578121 * qd_b31;
+    let t333 = qd_b31 * t332;
+    let t334 = g_b31_x - t333;
+    let fstar_lift_cylinder_x = 17.36281648 * t334;
+    let t335 = 0.3578121 * qdd_b31;
+    let t336 = t335 - neg_g_b31_y;
+    let fstar_lift_cylinder_y = 17.36281648 * t336;
+    let t337 = 0.90763033 * qdd_b31;
+    let t338 = 0.3578121 * fstar_lift_cylinder_y;
+    let fstar_lift_cylinder_rz = t338 + t337;
 
     // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
-    let t697 = 0.55785997 * qd_b31;
-    let t698 = qd_b31 * t697;
-    let t693 = qd_b31 * v_b41_y;
-    let t695 = xdd_lift - t693;
-    let t700 = t695 - t698;
-    let t701 = g_b31_x + t700;
-    let fstar_lift_rod_x = 10.34519231 * t701;
-    let t691 = 0.55785997 * qdd_b31;
-    let t692 = vd_b41_y + t691;
-    let t696 = t300 + t692;
-    let t702 = g_b31_y + t696;
-    let fstar_lift_rod_y = 10.34519231 * t702;
-    let t705 = 0.55785997 * fstar_lift_rod_y;
-    let fstar_lift_rod_rz = t691 + t705;
+    let t339 = 0.55785997 * qd_b31;
+    let t340 = qd_b31 * t339;
+    let t341 = qd_b31 * v_b41_y;
+    let t342 = xdd_lift - t341;
+    let t343 = t342 - t340;
+    let t344 = g_b31_x + t343;
+    let fstar_lift_rod_x = 10.34519231 * t344;
+    let t345 = 0.55785997 * qdd_b31;
+    let t346 = vd_b41_y + t345;
+    let t347 = t107 + t346;
+    let t348 = t347 - neg_g_b31_y;
+    let fstar_lift_rod_y = 10.34519231 * t348;
+    let t349 = 0.55785997 * fstar_lift_rod_y;
+    let fstar_lift_rod_rz = t345 + t349;
 
     // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
-    let t719 = 0.54319901 * theta1_dot;
-    let t720 = theta1_dot * t719;
-    let t712 = theta1_dot * v_bc2_y;
-    let t707 = 0.10543875 * theta1_ddot;
-    let t710 = vd_bc2_x - t707;
-    let t715 = t710 - t712;
-    let t724 = t715 - t720;
-    let t726 = g_bc2_x + t724;
-    let fstar_lift_link_2_x = 54.58702836 * t726;
-    let t717 = 0.10543875 * theta1_dot;
-    let t722 = theta1_dot * t717;
-    let t714 = theta1_dot * v_bc2_x;
-    let t709 = 0.54319901 * theta1_ddot;
-    let t711 = vd_bc2_y + t709;
-    let t716 = t711 + t714;
-    let t725 = t716 - t722;
-    let t727 = g_bc2_y + t725;
-    let fstar_lift_link_2_y = 54.58702836 * t727;
-    let t733 = 5.97255351 * theta1_ddot;
-    let t731 = 0.10543875 * fstar_lift_link_2_x;
-    let t730 = 0.54319901 * fstar_lift_link_2_y;
-    let t732 = t730 - t731;
-    let fstar_lift_link_2_rz = t732 + t733;
+    let t350 = 0.54319901 * theta1_dot;
+    let t351 = theta1_dot * t350;
+    let t352 = theta1_dot * v_bc2_y;
+    let t353 = 0.10543875 * theta1_ddot;
+    let t354 = vd_bc2_x - t353;
+    let t355 = t354 - t352;
+    let t356 = t355 - t351;
+    let t357 = g_bc2_x + t356;
+    let fstar_lift_link_2_x = 54.58702836 * t357;
+    let t358 = 0.10543875 * theta1_dot;
+    let t359 = theta1_dot * t358;
+    let t360 = theta1_dot * v_bc2_x;
+    let t361 = 0.54319901 * theta1_ddot;
+    let t362 = vd_bc2_y + t361;
+    let t363 = t362 + t360;
+    let t364 = t363 - t359;
+    let t365 = t364 - neg_g_bc2_y;
+    let fstar_lift_link_2_y = 54.58702836 * t365;
+    let t366 = 5.97255351 * theta1_ddot;
+    let t367 = 0.10543875 * fstar_lift_link_2_x;
+    let t368 = 0.54319901 * fstar_lift_link_2_y;
+    let t369 = t368 - t367;
+    let fstar_lift_link_2_rz = t369 + t366;
 
     // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
-    let t748 = 0.60504569 * v_b12_rz;
-    let t749 = v_b12_rz * t748;
-    let t741 = v_b12_y * v_b12_rz;
-    let t736 = 0.27199376 * vd_b12_rz;
-    let t739 = vd_b12_x - t736;
-    let t744 = t739 - t741;
-    let t753 = t744 - t749;
-    let t755 = g_b12_x + t753;
-    let fstar_tilt_link_x = 33.92850233 * t755;
-    let t746 = 0.27199376 * v_b12_rz;
-    let t751 = v_b12_rz * t746;
-    let t743 = v_b12_x * v_b12_rz;
-    let t738 = 0.60504569 * vd_b12_rz;
-    let t740 = vd_b12_y + t738;
-    let t745 = t740 + t743;
-    let t754 = t745 - t751;
-    let t756 = g_b12_y + t754;
-    let fstar_tilt_link_y = 33.92850233 * t756;
-    let t772 = 0.00022322 * v_b12_rz;
-    let t774 = v_b12_rz * t772;
-    let t759 = 2.484e-5 * fstar_tilt_link_y;
-    let t765 = 0.00280315 * vd_b12_rz;
-    let t768 = t765 - t759;
-    let fstar_tilt_link_rx = t768 - t774;
-    let t771 = 0.00280315 * v_b12_rz;
-    let t776 = v_b12_rz * t771;
-    let t766 = 0.00022322 * vd_b12_rz;
-    let t761 = 2.484e-5 * fstar_tilt_link_x;
-    let t769 = t761 + t766;
-    let fstar_tilt_link_ry = t769 + t776;
-    let t767 = 7.40915161 * vd_b12_rz;
-    let t763 = 0.27199376 * fstar_tilt_link_x;
-    let t762 = 0.60504569 * fstar_tilt_link_y;
-    let t764 = t762 - t763;
-    let fstar_tilt_link_rz = t764 + t767;
+    let t370 = 0.60504569 * v_b12_rz;
+    let t371 = v_b12_rz * t370;
+    let t372 = v_b12_y * v_b12_rz;
+    let t373 = 0.27199376 * vd_b12_rz;
+    let t374 = vd_b12_x - t373;
+    let t375 = t374 - t372;
+    let t376 = t375 - t371;
+    let t377 = g_b12_x + t376;
+    let fstar_tilt_link_x = 33.92850233 * t377;
+    let t378 = 0.27199376 * v_b12_rz;
+    let t379 = v_b12_rz * t378;
+    let t380 = v_b12_x * v_b12_rz;
+    let t381 = 0.60504569 * vd_b12_rz;
+    let t382 = vd_b12_y + t381;
+    let t383 = t382 + t380;
+    let t384 = t383 - t379;
+    let t385 = t384 - neg_g_b12_y;
+    let fstar_tilt_link_y = 33.92850233 * t385;
+    let t386 = 0.00022322 * v_b12_rz;
+    let t387 = v_b12_rz * t386;
+    let t388 = 2.484e-5 * fstar_tilt_link_y;
+    let t389 = 0.00280315 * vd_b12_rz;
+    let t390 = t389 - t388;
+    let fstar_tilt_link_rx = t390 - t387;
+    let t391 = 0.00280315 * v_b12_rz;
+    let t392 = v_b12_rz * t391;
+    let t393 = 0.00022322 * vd_b12_rz;
+    let t394 = 2.484e-5 * fstar_tilt_link_x;
+    let t395 = t394 + t393;
+    let fstar_tilt_link_ry = t395 + t392;
+    let t396 = 7.40915161 * vd_b12_rz;
+    let t397 = 0.27199376 * fstar_tilt_link_x;
+    let t398 = 0.60504569 * fstar_tilt_link_y;
+    let t399 = t398 - t397;
+    let fstar_tilt_link_rz = t399 + t396;
 
     // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
-    let t786 = 0.3578121 * v_b32_rz;
-    let t787 = v_b32_rz * t786;
-    let t781 = v_b32_y * v_b32_rz;
-    let t784 = vd_b32_x - t781;
-    let t789 = t784 - t787;
-    let t790 = g_b32_x + t789;
-    let fstar_tilt_cylinder_x = 17.36281648 * t790;
-    let t783 = v_b32_x * v_b32_rz;
-    let t779 = 0.3578121 * vd_b32_rz;
-    let t780 = vd_b32_y + t779;
-    let t785 = t780 + t783;
-    let t791 = g_b32_y + t785;
-    let fstar_tilt_cylinder_y = 17.36281648 * t791;
-    let t795 = 0.90763033 * vd_b32_rz;
-    let t794 = 0.3578121 * fstar_tilt_cylinder_y;
-    let fstar_tilt_cylinder_rz = t794 + t795;
+    let t400 = 0.3578121 * v_b32_rz;
+    let t401 = v_b32_rz * t400;
+    let t402 = v_b32_y * v_b32_rz;
+    let t403 = vd_b32_x - t402;
+    let t404 = t403 - t401;
+    let t405 = g_b32_x + t404;
+    let fstar_tilt_cylinder_x = 17.36281648 * t405;
+    let t406 = v_b32_x * v_b32_rz;
+    let t407 = 0.3578121 * vd_b32_rz;
+    let t408 = vd_b32_y + t407;
+    let t409 = t408 + t406;
+    let t410 = t409 - neg_g_b32_y;
+    let fstar_tilt_cylinder_y = 17.36281648 * t410;
+    let t411 = 0.90763033 * vd_b32_rz;
+    let t412 = 0.3578121 * fstar_tilt_cylinder_y;
+    let fstar_tilt_cylinder_rz = t412 + t411;
 
     // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
-    let t805 = 0.55785997 * v_b32_rz;
-    let t806 = v_b32_rz * t805;
-    let t800 = v_b32_rz * v_b42_y;
-    let t803 = vd_b42_x - t800;
-    let t808 = t803 - t806;
-    let t809 = g_b32_x + t808;
-    let fstar_tilt_rod_x = 10.34519231 * t809;
-    let t802 = v_b32_rz * v_b42_x;
-    let t798 = 0.55785997 * vd_b32_rz;
-    let t799 = vd_b42_y + t798;
-    let t804 = t799 + t802;
-    let t810 = g_b32_y + t804;
-    let fstar_tilt_rod_y = 10.34519231 * t810;
-    let t813 = 0.55785997 * fstar_tilt_rod_y;
-    let fstar_tilt_rod_rz = t798 + t813;
+    let t413 = 0.55785997 * v_b32_rz;
+    let t414 = v_b32_rz * t413;
+    let t415 = v_b32_rz * v_b42_y;
+    let t416 = vd_b42_x - t415;
+    let t417 = t416 - t414;
+    let t418 = g_b32_x + t417;
+    let fstar_tilt_rod_x = 10.34519231 * t418;
+    let t419 = v_b32_rz * v_b42_x;
+    let t420 = 0.55785997 * vd_b32_rz;
+    let t421 = vd_b42_y + t420;
+    let t422 = t421 + t419;
+    let t423 = t422 - neg_g_b32_y;
+    let fstar_tilt_rod_y = 10.34519231 * t423;
+    let t424 = 0.55785997 * fstar_tilt_rod_y;
+    let fstar_tilt_rod_rz = t420 + t424;
 
     // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
-    let t829 = 0.62192523 * v_p22_rz;
-    let t834 = v_p22_rz * t829;
-    let t830 = 0.62192523 * v_p22_ry;
-    let t832 = v_p22_ry * t830;
-    let t833 = -t832;
-    let t835 = t833 - t834;
-    let t821 = v_p22_rz * v_p22_y;
-    let t820 = v_p22_ry * v_p22_z;
-    let t822 = t820 - t821;
-    let t826 = vd_p22_x + t822;
-    let t836 = t826 + t835;
-    let t837 = g_p22_x + t836;
-    let fstar_extension_cylinder_x = 9.26136143 * t837;
-    let t823 = v_p22_rz * v_p22_x;
-    let t815 = 0.62192523 * vd_p22_rz;
-    let t818 = vd_p22_y + t815;
-    let t827 = t818 + t823;
-    let t838 = g_p22_y + t827;
-    let fstar_extension_cylinder_y = 9.26136143 * t838;
-    let t824 = v_p22_ry * v_p22_x;
-    let t816 = 0.62192523 * vd_p22_ry;
-    let t819 = vd_p22_z - t816;
-    let t828 = t819 - t824;
-    let t839 = g_p22_z + t828;
-    let fstar_extension_cylinder_z = 9.26136143 * t839;
-    let t851 = 1.48387017 * v_p22_ry;
-    let t854 = v_p22_rz * t851;
-    let t852 = 1.48398069 * v_p22_rz;
-    let t853 = v_p22_ry * t852;
-    let fstar_extension_cylinder_rx = t853 - t854;
-    let t843 = 0.62192523 * fstar_extension_cylinder_z;
-    let t847 = 1.48387017 * vd_p22_ry;
-    let fstar_extension_cylinder_ry = t847 - t843;
-    let t848 = 1.48398069 * vd_p22_rz;
-    let t845 = 0.62192523 * fstar_extension_cylinder_y;
-    let fstar_extension_cylinder_rz = t845 + t848;
+    let t425 = 0.62192523 * v_p22_rz;
+    let t426 = v_p22_rz * t425;
+    let t427 = 0.62192523 * v_p22_ry;
+    let t428 = v_p22_ry * t427;
+    let t429 = t428 + t426;
+    let t430 = v_p22_rz * v_p22_y;
+    let t431 = v_p22_ry * v_p22_z;
+    let t432 = t431 - t430;
+    let t433 = vd_p22_x + t432;
+    let t434 = t433 - t429;
+    let t435 = g_p22_x + t434;
+    let fstar_extension_cylinder_x = 9.26136143 * t435;
+    let t436 = v_p22_rz * v_p22_x;
+    let t437 = 0.62192523 * vd_p22_rz;
+    let t438 = vd_p22_y + t437;
+    let t439 = t438 + t436;
+    let t440 = t439 - neg_g_p22_y;
+    let fstar_extension_cylinder_y = 9.26136143 * t440;
+    let t441 = v_p22_ry * v_p22_x;
+    let t442 = 0.62192523 * vd_p22_ry;
+    let t443 = vd_p22_z - t442;
+    let t444 = t443 - t441;
+    let t445 = g_p22_z + t444;
+    let fstar_extension_cylinder_z = 9.26136143 * t445;
+    let t446 = 1.48387017 * v_p22_ry;
+    let t447 = v_p22_rz * t446;
+    let t448 = 1.48398069 * v_p22_rz;
+    let t449 = v_p22_ry * t448;
+    let fstar_extension_cylinder_rx = t449 - t447;
+    let t450 = 0.62192523 * fstar_extension_cylinder_z;
+    let t451 = 1.48387017 * vd_p22_ry;
+    let fstar_extension_cylinder_ry = t451 - t450;
+    let t452 = 1.48398069 * vd_p22_rz;
+    let t453 = 0.62192523 * fstar_extension_cylinder_y;
+    let fstar_extension_cylinder_rz = t453 + t452;
 
     // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
-    let t859 = v_p22_rz * v_b52_y;
-    let t858 = v_p22_ry * v_b52_z;
-    let t860 = t858 - t859;
-    let t856 = 0.56802906 * vd_p22_ry;
-    let t857 = vd_b52_x + t856;
-    let t864 = t857 + t860;
-    let t873 = g_p22_x + t864;
-    let fstar_extension_rod_x = 6.73059863 * t873;
-    let t867 = 0.56802906 * v_p22_ry;
-    let t868 = v_p22_rz * t867;
-    let t861 = v_p22_rz * v_b52_x;
-    let t865 = vd_b52_y + t861;
-    let t871 = t865 + t868;
-    let t874 = g_p22_y + t871;
-    let fstar_extension_rod_y = 6.73059863 * t874;
-    let t869 = v_p22_ry * t867;
-    let t862 = v_p22_ry * v_b52_x;
-    let t866 = vd_b52_z - t862;
-    let t872 = t866 - t869;
-    let t875 = g_p22_z + t872;
-    let fstar_extension_rod_z = 6.73059863 * t875;
-    let t879 = 0.56802906 * fstar_extension_rod_y;
-    let t885 = 0.91790043 * v_p22_ry;
-    let t888 = v_p22_rz * t885;
-    let t886 = 0.00091463 * v_p22_rz;
-    let t887 = v_p22_ry * t886;
-    let t889 = t887 - t888;
-    let fstar_extension_rod_rx = t889 - t879;
-    let t882 = 0.91790043 * vd_p22_ry;
-    let t881 = 0.56802906 * fstar_extension_rod_x;
-    let fstar_extension_rod_ry = t881 + t882;
+    let t454 = v_p22_rz * v_b52_y;
+    let t455 = v_p22_ry * v_b52_z;
+    let t456 = t455 - t454;
+    let t457 = 0.56802906 * vd_p22_ry;
+    let t458 = vd_b52_x + t457;
+    let t459 = t458 + t456;
+    let t460 = g_p22_x + t459;
+    let fstar_extension_rod_x = 6.73059863 * t460;
+    let t461 = 0.56802906 * v_p22_ry;
+    let t462 = v_p22_rz * t461;
+    let t463 = v_p22_rz * v_b52_x;
+    let t464 = vd_b52_y + t463;
+    let t465 = t464 + t462;
+    let t466 = t465 - neg_g_p22_y;
+    let fstar_extension_rod_y = 6.73059863 * t466;
+    let t467 = v_p22_ry * t461;
+    let t468 = v_p22_ry * v_b52_x;
+    let t469 = vd_b52_z - t468;
+    let t470 = t469 - t467;
+    let t471 = g_p22_z + t470;
+    let fstar_extension_rod_z = 6.73059863 * t471;
+    let t472 = 0.56802906 * fstar_extension_rod_y;
+    let t473 = 0.91790043 * v_p22_ry;
+    let t474 = v_p22_rz * t473;
+    let t475 = 0.00091463 * v_p22_rz;
+    let t476 = v_p22_ry * t475;
+    let t477 = t476 - t474;
+    let fstar_extension_rod_rx = t477 - t472;
+    let t478 = 0.91790043 * vd_p22_ry;
+    let t479 = 0.56802906 * fstar_extension_rod_x;
+    let fstar_extension_rod_ry = t479 + t478;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
     // Body end_object on frame p32: net force F*, seed eqs. 13-15
-    let t909 = 0.25466704 * v_p22_rz;
-    let t914 = v_p22_rz * t909;
-    let t910 = 0.25466704 * v_p22_ry;
-    let t912 = v_p22_ry * t910;
-    let t913 = -t912;
-    let t915 = t913 - t914;
-    let t901 = v_p22_rz * v_p32_y;
-    let t900 = v_p22_ry * v_p32_z;
-    let t902 = t900 - t901;
-    let t892 = -0.13034397 * vd_p22_rz;
-    let t891 = -0.01302248 * vd_p22_ry;
-    let t893 = t891 - t892;
-    let t897 = vd_b52_x + t893;
-    let t903 = t897 + t902;
-    let t919 = t903 + t915;
-    let t922 = g_p22_x + t919;
-    let fstar_end_object_x = 570.18877059 * t922;
-    let t907 = -0.13034397 * v_p22_rz;
-    let t906 = -0.01302248 * v_p22_ry;
-    let t908 = t906 - t907;
-    let t916 = v_p22_rz * t908;
-    let t894 = 0.25466704 * vd_p22_rz;
-    let t898 = vd_p32_y + t894;
-    let t904 = t861 + t898;
-    let t920 = t904 + t916;
-    let t923 = g_p22_y + t920;
-    let fstar_end_object_y = 570.18877059 * t923;
-    let t917 = v_p22_ry * t908;
-    let t895 = 0.25466704 * vd_p22_ry;
-    let t899 = vd_p32_z - t895;
-    let t905 = t899 - t862;
-    let t921 = t905 - t917;
-    let t924 = g_p22_z + t921;
-    let fstar_end_object_z = 570.18877059 * t924;
-    let t954 = -1.14320993 * v_p22_rz;
-    let t950 = 71.92201786 * v_p22_ry;
-    let t955 = t950 + t954;
-    let t959 = v_p22_rz * t955;
-    let t956 = 67.38128576 * v_p22_rz;
-    let t951 = -1.14320993 * v_p22_ry;
-    let t957 = t951 + t956;
-    let t958 = v_p22_ry * t957;
-    let t960 = t958 - t959;
-    let t940 = -0.00453819 * vd_p22_rz;
-    let t937 = 0.38607676 * vd_p22_ry;
-    let t941 = t937 + t940;
-    let t929 = -0.01302248 * fstar_end_object_y;
-    let t928 = -0.13034397 * fstar_end_object_z;
-    let t930 = t928 - t929;
-    let t946 = t930 + t941;
-    let fstar_end_object_rx = t946 + t960;
-    let t952 = -0.00453819 * v_p22_rz;
-    let t949 = 0.38607676 * v_p22_ry;
-    let t953 = t949 + t952;
-    let t961 = v_p22_rz * t953;
-    let t942 = -1.14320993 * vd_p22_rz;
-    let t938 = 71.92201786 * vd_p22_ry;
-    let t943 = t938 + t942;
-    let t932 = 0.25466704 * fstar_end_object_z;
-    let t931 = -0.01302248 * fstar_end_object_x;
-    let t933 = t931 - t932;
-    let t947 = t933 + t943;
-    let fstar_end_object_ry = t947 + t961;
-    let t962 = v_p22_ry * t953;
-    let t944 = 67.38128576 * vd_p22_rz;
-    let t939 = -1.14320993 * vd_p22_ry;
-    let t945 = t939 + t944;
-    let t935 = -0.13034397 * fstar_end_object_x;
-    let t934 = 0.25466704 * fstar_end_object_y;
-    let t936 = t934 - t935;
-    let t948 = t936 + t945;
-    let fstar_end_object_rz = t948 - t962;
+    let t480 = 0.25466704 * v_p22_rz;
+    let t481 = v_p22_rz * t480;
+    let t482 = 0.25466704 * v_p22_ry;
+    let t483 = v_p22_ry * t482;
+    let t484 = t483 + t481;
+    let t485 = v_p22_rz * v_p32_y;
+    let t486 = v_p22_ry * v_p32_z;
+    let t487 = t486 - t485;
+    let t488 = vd_p22_ry * 0.01302248;
+    let t489 = vd_p22_rz * 0.13034397;
+    let t490 = t489 - t488;
+    let t491 = vd_b52_x + t490;
+    let t492 = t491 + t487;
+    let t493 = t492 - t484;
+    let t494 = g_p22_x + t493;
+    let fstar_end_object_x = 570.18877059 * t494;
+    let t495 = v_p22_ry * 0.01302248;
+    let t496 = v_p22_rz * 0.13034397;
+    let t497 = t496 - t495;
+    let t498 = v_p22_rz * t497;
+    let t499 = 0.25466704 * vd_p22_rz;
+    let t500 = vd_p32_y + t499;
+    let t501 = t463 + t500;
+    let t502 = t501 + t498;
+    let t503 = t502 - neg_g_p22_y;
+    let fstar_end_object_y = 570.18877059 * t503;
+    let t504 = v_p22_ry * t497;
+    let t505 = 0.25466704 * vd_p22_ry;
+    let t506 = vd_p32_z - t505;
+    let t507 = t506 - t468;
+    let t508 = t507 - t504;
+    let t509 = g_p22_z + t508;
+    let fstar_end_object_z = 570.18877059 * t509;
+    let t510 = v_p22_rz * 1.14320993;
+    let t511 = 71.92201786 * v_p22_ry;
+    let t512 = t511 - t510;
+    let t513 = v_p22_rz * t512;
+    let t514 = v_p22_ry * 1.14320993;
+    let t515 = 67.38128576 * v_p22_rz;
+    let t516 = t515 - t514;
+    let t517 = v_p22_ry * t516;
+    let t518 = t517 - t513;
+    let t519 = vd_p22_rz * 0.00453819;
+    let t520 = 0.38607676 * vd_p22_ry;
+    let t521 = t520 - t519;
+    let t522 = 0.13034397 * fstar_end_object_z;
+    let t523 = 0.01302248 * fstar_end_object_y;
+    let t524 = t523 - t522;
+    let t525 = t524 + t521;
+    let fstar_end_object_rx = t525 + t518;
+    let t526 = v_p22_rz * 0.00453819;
+    let t527 = 0.38607676 * v_p22_ry;
+    let t528 = t527 - t526;
+    let t529 = v_p22_rz * t528;
+    let t530 = 0.25466704 * fstar_end_object_z;
+    let t531 = 0.01302248 * fstar_end_object_x;
+    let t532 = t531 + t530;
+    let t533 = vd_p22_rz * 1.14320993;
+    let t534 = 71.92201786 * vd_p22_ry;
+    let t535 = t534 - t533;
+    let t536 = t535 - t532;
+    let fstar_end_object_ry = t536 + t529;
+    let t537 = v_p22_ry * t528;
+    let t538 = vd_p22_ry * 1.14320993;
+    let t539 = 67.38128576 * vd_p22_rz;
+    let t540 = t539 - t538;
+    let t541 = 0.13034397 * fstar_end_object_x;
+    let t542 = 0.25466704 * fstar_end_object_y;
+    let t543 = t542 + t541;
+    let t544 = t543 + t540;
+    let fstar_end_object_rz = t544 - t537;
 
     // Force recursion, tip to base: force F at frame p32
     let f_p32_x = wrench_x + fstar_end_object_x;
-    let t969 = 0.23999977258512 * wrench_z;
-    let t967 = 0.9707729441837 * wrench_y;
-    let t970 = t967 + t969;
-    let f_p32_y = fstar_end_object_y + t970;
-    let t971 = 0.9707729441837 * wrench_z;
-    let t968 = -0.23999977258512 * wrench_y;
-    let t972 = t968 + t971;
-    let f_p32_z = fstar_end_object_z + t972;
-    let t974 = -0.013385243295654 * t970;
-    let t973 = -0.13130517281345 * t972;
-    let t975 = t973 - t974;
-    let t988 = wrench_rx + t975;
-    let f_p32_rx = fstar_end_object_rx + t988;
-    let t984 = 0.23999977258512 * wrench_rz;
-    let t982 = 0.9707729441837 * wrench_ry;
-    let t985 = t982 + t984;
-    let t977 = 0.40499744871392 * t972;
-    let t976 = -0.013385243295654 * wrench_x;
-    let t978 = t976 - t977;
-    let t989 = t978 + t985;
-    let f_p32_ry = fstar_end_object_ry + t989;
-    let t986 = 0.9707729441837 * wrench_rz;
-    let t983 = -0.23999977258512 * wrench_ry;
-    let t987 = t983 + t986;
-    let t980 = -0.13130517281345 * wrench_x;
-    let t979 = 0.40499744871392 * t970;
-    let t981 = t979 - t980;
-    let t990 = t981 + t987;
-    let f_p32_rz = fstar_end_object_rz + t990;
+    let t545 = 0.23999977258512 * wrench_z;
+    let t546 = 0.9707729441837 * wrench_y;
+    let t547 = t546 + t545;
+    let f_p32_y = fstar_end_object_y + t547;
+    let t548 = 0.23999977258512 * wrench_y;
+    let t549 = 0.9707729441837 * wrench_z;
+    let t550 = t549 - t548;
+    let f_p32_z = fstar_end_object_z + t550;
+    let t551 = 0.13130517281345 * t550;
+    let t552 = 0.013385243295654 * t547;
+    let t553 = t552 - t551;
+    let t554 = wrench_rx + t553;
+    let f_p32_rx = fstar_end_object_rx + t554;
+    let t555 = 0.40499744871392 * t550;
+    let t556 = wrench_x * 0.013385243295654;
+    let t557 = t556 + t555;
+    let t558 = 0.23999977258512 * wrench_rz;
+    let t559 = 0.9707729441837 * wrench_ry;
+    let t560 = t559 + t558;
+    let t561 = t560 - t557;
+    let f_p32_ry = fstar_end_object_ry + t561;
+    let t562 = 0.23999977258512 * wrench_ry;
+    let t563 = 0.9707729441837 * wrench_rz;
+    let t564 = t563 - t562;
+    let t565 = wrench_x * 0.13130517281345;
+    let t566 = 0.40499744871392 * t547;
+    let t567 = t566 + t565;
+    let t568 = t567 + t564;
+    let f_p32_rz = fstar_end_object_rz + t568;
+
+    // Cylinder forces, extension: the rod's axial force f_c = F_b52,x
+    let fc_extension = fstar_extension_rod_x + f_p32_x;
 
     // Force recursion, tip to base: force F at frame b52
-    let f_b52_x = fstar_extension_rod_x + f_p32_x;
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
     let f_b52_rx = fstar_extension_rod_rx + f_p32_rx;
-    let t997 = 1.2 * f_p32_z;
-    let t1000 = f_p32_ry - t997;
-    let f_b52_ry = fstar_extension_rod_ry + t1000;
-    let t999 = 1.2 * f_p32_y;
-    let t1001 = f_p32_rz + t999;
-    let f_b52_rz = fstar_extension_rod_rz + t1001;
+    let t569 = 1.2 * f_p32_z;
+    let t570 = f_p32_ry - t569;
+    let f_b52_ry = fstar_extension_rod_ry + t570;
+    let t571 = 1.2 * f_p32_y;
+    let t572 = f_p32_rz + t571;
+    let f_b52_rz = fstar_extension_rod_rz + t572;
 
     // Force recursion, tip to base: force F at frame p22
-    let f_p22_x = fstar_extension_cylinder_x + f_b52_x;
+    let f_p22_x = fstar_extension_cylinder_x + fc_extension;
     let f_p22_y = fstar_extension_cylinder_y + f_b52_y;
     let f_p22_z = fstar_extension_cylinder_z + f_b52_z;
     let f_p22_rx = fstar_extension_cylinder_rx + f_b52_rx;
-    let t1008 = pos_b52_x * f_b52_z;
-    let t1011 = f_b52_ry - t1008;
-    let f_p22_ry = fstar_extension_cylinder_ry + t1011;
-    let t1010 = pos_b52_x * f_b52_y;
-    let t1012 = f_b52_rz + t1010;
-    let f_p22_rz = fstar_extension_cylinder_rz + t1012;
+    let t573 = pos_p22_b52_x * f_b52_z;
+    let t574 = f_b52_ry - t573;
+    let f_p22_ry = fstar_extension_cylinder_ry + t574;
+    let t575 = pos_p22_b52_x * f_b52_y;
+    let t576 = f_b52_rz + t575;
+    let f_p22_rz = fstar_extension_cylinder_rz + t576;
+
+    // Cylinder forces, tilt: the rod's push (fx, fy) on the link, in rod axes, from
+    // two moment balances about z of the tree sums (the seed's closed form):
+    // - cylinder and rod about the pivot: M_cyl + d fy = 0,
+    // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
+    // then the rod's axial balance: f_c = F_b42,x + fx.
+    let t577 = pos_b32_b42_x * fstar_tilt_rod_y;
+    let t578 = fstar_tilt_rod_rz + t577;
+    let m_cyl_tilt = fstar_tilt_cylinder_rz + t578;
+    let t579 = 0.23004808784757 * f_p22_z;
+    let t580 = 0.93051946315663 * f_p22_y;
+    let t581 = 0.28497614981675 * f_p22_x;
+    let t582 = t581 + t580;
+    let t583 = t582 - t579;
+    let t584 = L21 * t583;
+    let t585 = 0.0683942111482 * f_p22_z;
+    let t586 = 0.27664713597974 * f_p22_y;
+    let t587 = 0.95853460763586 * f_p22_x;
+    let t588 = t587 - t586;
+    let t589 = t588 + t585;
+    let t590 = 0.36587359346146 * t589;
+    let t591 = 0.048858374920227 * t583;
+    let t592 = t591 + t590;
+    let t593 = 0.9707729441837 * f_p22_rz;
+    let t594 = 0.23999977258511 * f_p22_ry;
+    let t595 = t594 + t593;
+    let f_tc2_rz = t595 - t592;
+    let t596 = f_tc2_rz + t584;
+    let m_link_tilt = fstar_tilt_link_rz + t596;
+    let neg_fy_tilt = m_cyl_tilt / len_tilt;
+    let t597 = L21 * s_tc2;
+    let t598 = L21 * c_tc2;
+    let t599 = neg_fy_tilt * t598;
+    let t600 = m_link_tilt + t599;
+    let neg_fx_tilt = t600 / t597;
+    let fc_tilt = fstar_tilt_rod_x - neg_fx_tilt;
 
     // Force recursion, tip to base: force F at frame b42
-    let t1212 = 0.30901132665325 * s_tc2;
-    let t1028 = -0.23004808784757 * f_p22_z;
-    let t1023 = 0.93051946315663 * f_p22_y;
-    let t1020 = 0.28497614981675 * f_p22_x;
-    let t1024 = t1020 + t1023;
-    let t1029 = t1024 + t1028;
-    let t1074 = 0.30901132665325 * t1029;
-    let t1052 = 0.9707729441837 * f_p22_rz;
-    let t1047 = 0.23999977258511 * f_p22_ry;
-    let t1053 = t1047 + t1052;
-    let t1026 = 0.0683942111482 * f_p22_z;
-    let t1021 = -0.27664713597974 * f_p22_y;
-    let t1019 = 0.95853460763586 * f_p22_x;
-    let t1022 = t1019 + t1021;
-    let t1027 = t1022 + t1026;
-    let t1039 = 0.36587359346146 * t1027;
-    let t1038 = -0.048858374920227 * t1029;
-    let t1040 = t1038 - t1039;
-    let f_tc2_rz = t1040 + t1053;
-    let t1076 = f_tc2_rz + t1074;
-    let t1081 = fstar_tilt_link_rz + t1076;
-    let t1208 = 0.30901132665325 * c_tc2;
-    let t1057 = pos_b42_x * fstar_tilt_rod_y;
-    let t1058 = fstar_tilt_rod_rz + t1057;
-    let t1061 = fstar_tilt_cylinder_rz + t1058;
-    let t1206 = t1061 / len_tilt;
-    let t1209 = t1206 * t1208;
-    let t1210 = -t1209;
-    let t1211 = t1210 - t1081;
-    let t1213 = t1211 / t1212;
-    let f_b42_x = fstar_tilt_rod_x + t1213;
-    let f_b42_y = fstar_tilt_rod_y - t1206;
-    let t1214 = 0.745 * t1206;
-    let f_b42_rz = fstar_tilt_rod_rz - t1214;
+    let f_b42_y = fstar_tilt_rod_y - neg_fy_tilt;
+    let t601 = 0.745 * neg_fy_tilt;
+    let f_b42_rz = fstar_tilt_rod_rz - t601;
 
     // Force recursion, tip to base: force F at frame b32
-    let t1059 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
-    let f_b32_x = t1059 + t1213;
-    let t1060 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
-    let f_b32_y = t1060 - t1206;
-    let t1219 = pos_b42_x * t1206;
-    let t1220 = -t1219;
-    let t1221 = t1220 - t1214;
-    let f_b32_rz = t1061 + t1221;
+    let t602 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
+    let f_b32_x = t602 - neg_fx_tilt;
+    let t603 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
+    let f_b32_y = t603 - neg_fy_tilt;
+    let t604 = pos_b32_b42_x * neg_fy_tilt;
+    let t605 = t601 + t604;
+    let f_b32_rz = m_cyl_tilt - t605;
 
     // Force recursion, tip to base: force F at frame tc2
-    let t1226 = s_tc2 * t1206;
-    let t1225 = c_tc2 * t1213;
-    let t1228 = t1225 - t1226;
-    let f_tc2_x = t1027 - t1228;
-    let t1231 = s_tc2 * t1213;
-    let t1229 = c_tc2 * t1206;
-    let t1230 = -t1229;
-    let t1232 = t1230 - t1231;
-    let f_tc2_y = t1029 - t1232;
-    let t1030 = 0.9707729441837 * f_p22_z;
-    let t1025 = 0.23999977258511 * f_p22_y;
-    let f_tc2_z = t1025 + t1030;
-    let t1048 = 0.0683942111482 * f_p22_rz;
-    let t1043 = -0.27664713597974 * f_p22_ry;
-    let t1041 = 0.95853460763586 * f_p22_rx;
-    let t1044 = t1041 + t1043;
-    let t1049 = t1044 + t1048;
-    let t1033 = 0.035276938723102 * t1029;
-    let t1032 = 0.36587359346146 * f_tc2_z;
-    let t1034 = t1032 - t1033;
-    let f_tc2_rx = t1034 + t1049;
-    let t1050 = -0.23004808784757 * f_p22_rz;
-    let t1045 = 0.93051946315663 * f_p22_ry;
-    let t1042 = 0.28497614981675 * f_p22_rx;
-    let t1046 = t1042 + t1045;
-    let t1051 = t1046 + t1050;
-    let t1036 = -0.048858374920227 * f_tc2_z;
-    let t1035 = 0.035276938723102 * t1027;
-    let t1037 = t1035 - t1036;
-    let f_tc2_ry = t1037 + t1051;
+    let t606 = s_tc2 * neg_fy_tilt;
+    let t607 = c_tc2 * neg_fx_tilt;
+    let t608 = t607 + t606;
+    let f_tc2_x = t589 + t608;
+    let t609 = c_tc2 * neg_fy_tilt;
+    let t610 = s_tc2 * neg_fx_tilt;
+    let t611 = t610 - t609;
+    let f_tc2_y = t583 - t611;
+    let t612 = 0.9707729441837 * f_p22_z;
+    let t613 = 0.23999977258511 * f_p22_y;
+    let f_tc2_z = t613 + t612;
+    let t614 = 0.0683942111482 * f_p22_rz;
+    let t615 = 0.27664713597974 * f_p22_ry;
+    let t616 = 0.95853460763586 * f_p22_rx;
+    let t617 = t616 - t615;
+    let t618 = t617 + t614;
+    let t619 = 0.035276938723102 * t583;
+    let t620 = 0.36587359346146 * f_tc2_z;
+    let t621 = t620 - t619;
+    let f_tc2_rx = t621 + t618;
+    let t622 = 0.23004808784757 * f_p22_rz;
+    let t623 = 0.93051946315663 * f_p22_ry;
+    let t624 = 0.28497614981675 * f_p22_rx;
+    let t625 = t624 + t623;
+    let t626 = t625 - t622;
+    let t627 = 0.048858374920227 * f_tc2_z;
+    let t628 = 0.035276938723102 * t589;
+    let t629 = t628 + t627;
+    let f_tc2_ry = t629 + t626;
 
     // Force recursion, tip to base: force F at frame b12
-    let t1077 = fstar_tilt_link_x + t1027;
-    let f_b12_x = t1077 - t1228;
-    let t1078 = fstar_tilt_link_y + t1029;
-    let f_b12_y = t1078 - t1232;
+    let t630 = fstar_tilt_link_x + t589;
+    let f_b12_x = t630 + t608;
+    let t631 = fstar_tilt_link_y + t583;
+    let f_b12_y = t631 - t611;
     let f_b12_rx = fstar_tilt_link_rx + f_tc2_rx;
-    let t1072 = 0.30901132665325 * f_tc2_z;
-    let t1075 = f_tc2_ry - t1072;
-    let f_b12_ry = fstar_tilt_link_ry + t1075;
-    let t1235 = 0.30901132665325 * t1232;
-    let f_b12_rz = t1081 - t1235;
+    let t632 = L21 * f_tc2_z;
+    let t633 = f_tc2_ry - t632;
+    let f_b12_ry = fstar_tilt_link_ry + t633;
+    let t634 = L21 * t611;
+    let f_b12_rz = m_link_tilt - t634;
 
     // Force recursion, tip to base: force F at frame bc2
-    let t1084 = s_b12 * t1078;
-    let t1082 = c_b12 * t1077;
-    let t1086 = t1082 - t1084;
-    let t1064 = s_b32 * t1060;
-    let t1062 = c_b32 * t1059;
-    let t1066 = t1062 - t1064;
-    let t1069 = fstar_lift_link_2_x + t1066;
-    let f_bc2_x = t1069 + t1086;
-    let t1087 = c_b12 * t1078;
-    let t1083 = s_b12 * t1077;
-    let t1088 = t1083 + t1087;
-    let t1067 = c_b32 * t1060;
-    let t1063 = s_b32 * t1059;
-    let t1068 = t1063 + t1067;
-    let t1070 = fstar_lift_link_2_y + t1068;
-    let f_bc2_y = t1070 + t1088;
-    let t1094 = s_b12 * f_b12_ry;
-    let t1092 = c_b12 * f_b12_rx;
-    let f_bc2_rx = t1092 - t1094;
-    let t1089 = 1.132185817991 * f_tc2_z;
-    let t1097 = c_b12 * f_b12_ry;
-    let t1093 = s_b12 * f_b12_rx;
-    let t1098 = t1093 + t1097;
-    let f_bc2_ry = t1098 - t1089;
-    let t1091 = 1.132185817991 * t1088;
-    let t1100 = t1081 + t1091;
-    let t1071 = fstar_lift_link_2_rz + t1061;
-    let f_bc2_rz = t1071 + t1100;
+    let t635 = s_b12 * t631;
+    let t636 = c_b12 * t630;
+    let t637 = t636 - t635;
+    let t638 = s_b32 * t603;
+    let t639 = c_b32 * t602;
+    let t640 = t639 - t638;
+    let t641 = fstar_lift_link_2_x + t640;
+    let f_bc2_x = t641 + t637;
+    let t642 = c_b12 * t631;
+    let t643 = s_b12 * t630;
+    let t644 = t643 + t642;
+    let t645 = c_b32 * t603;
+    let t646 = s_b32 * t602;
+    let t647 = t646 + t645;
+    let t648 = fstar_lift_link_2_y + t647;
+    let f_bc2_y = t648 + t644;
+    let t649 = s_b12 * f_b12_ry;
+    let t650 = c_b12 * f_b12_rx;
+    let f_bc2_rx = t650 - t649;
+    let t651 = L2 * f_tc2_z;
+    let t652 = c_b12 * f_b12_ry;
+    let t653 = s_b12 * f_b12_rx;
+    let t654 = t653 + t652;
+    let f_bc2_ry = t654 - t651;
+    let t655 = L2 * t644;
+    let t656 = m_link_tilt + t655;
+    let t657 = fstar_lift_link_2_rz + m_cyl_tilt;
+    let f_bc2_rz = t657 + t656;
+
+    // Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from
+    // two moment balances about z of the tree sums (the seed's closed form):
+    // - cylinder and rod about the pivot: M_cyl + d fy = 0,
+    // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
+    // then the rod's axial balance: f_c = F_b41,x + fx.
+    let t658 = pos_b31_b41_x * fstar_lift_rod_y;
+    let t659 = fstar_lift_rod_rz + t658;
+    let m_cyl_lift = fstar_lift_cylinder_rz + t659;
+    let t660 = 0.9700194172949019 * f_bc2_y;
+    let t661 = 0.24302742658156715 * f_bc2_x;
+    let t662 = t661 + t660;
+    let t663 = L11 * t662;
+    let t664 = 0.24302742658156715 * f_bc2_y;
+    let t665 = 0.9700194172949019 * f_bc2_x;
+    let t666 = t665 - t664;
+    let t667 = 0.01838181329939 * t666;
+    let t668 = 0.098495302558553 * t662;
+    let t669 = t668 - t667;
+    let f_tc1_rz = f_bc2_rz + t669;
+    let t670 = f_tc1_rz + t663;
+    let m_link_lift = fstar_lift_link_1_rz + t670;
+    let neg_fy_lift = m_cyl_lift / len_lift;
+    let t671 = L11 * s_tc1;
+    let t672 = L11 * c_tc1;
+    let t673 = neg_fy_lift * t672;
+    let t674 = m_link_lift + t673;
+    let neg_fx_lift = t674 / t671;
+    let fc_lift = fstar_lift_rod_x - neg_fx_lift;
 
     // Force recursion, tip to base: force F at frame b41
-    let t1177 = 0.37610632101293 * s_tc1;
-    let t1108 = 0.9700194172949019 * f_bc2_y;
-    let t1105 = 0.24302742658156715 * f_bc2_x;
-    let t1109 = t1105 + t1108;
-    let t1142 = 0.37610632101293 * t1109;
-    let t1106 = -0.24302742658156715 * f_bc2_y;
-    let t1104 = 0.9700194172949019 * f_bc2_x;
-    let t1107 = t1104 + t1106;
-    let t1114 = 0.01838181329939 * t1107;
-    let t1113 = 0.098495302558553 * t1109;
-    let t1115 = t1113 - t1114;
-    let f_tc1_rz = f_bc2_rz + t1115;
-    let t1144 = f_tc1_rz + t1142;
-    let t1147 = fstar_lift_link_1_rz + t1144;
-    let t1173 = 0.37610632101293 * c_tc1;
-    let t1125 = pos_b41_x * fstar_lift_rod_y;
-    let t1126 = fstar_lift_rod_rz + t1125;
-    let t1129 = fstar_lift_cylinder_rz + t1126;
-    let t1171 = t1129 / len_lift;
-    let t1174 = t1171 * t1173;
-    let t1175 = -t1174;
-    let t1176 = t1175 - t1147;
-    let t1178 = t1176 / t1177;
-    let f_b41_x = fstar_lift_rod_x + t1178;
-    let f_b41_y = fstar_lift_rod_y - t1171;
-    let t1180 = t1171 * 0.745;
-    let f_b41_rz = fstar_lift_rod_rz - t1180;
+    let f_b41_y = fstar_lift_rod_y - neg_fy_lift;
+    let t675 = neg_fy_lift * 0.745;
+    let f_b41_rz = fstar_lift_rod_rz - t675;
 
     // Force recursion, tip to base: force F at frame b31
-    let t1127 = fstar_lift_cylinder_x + fstar_lift_rod_x;
-    let f_b31_x = t1127 + t1178;
-    let t1128 = fstar_lift_cylinder_y + fstar_lift_rod_y;
-    let f_b31_y = t1128 - t1171;
-    let t1185 = pos_b41_x * t1171;
-    let t1186 = -t1185;
-    let t1187 = t1186 - t1180;
-    let f_b31_rz = t1129 + t1187;
+    let t676 = fstar_lift_cylinder_x + fstar_lift_rod_x;
+    let f_b31_x = t676 - neg_fx_lift;
+    let t677 = fstar_lift_cylinder_y + fstar_lift_rod_y;
+    let f_b31_y = t677 - neg_fy_lift;
+    let t678 = pos_b31_b41_x * neg_fy_lift;
+    let t679 = t675 + t678;
+    let f_b31_rz = m_cyl_lift - t679;
 
     // Force recursion, tip to base: force F at frame tc1
-    let t1192 = s_tc1 * t1171;
-    let t1191 = c_tc1 * t1178;
-    let t1194 = t1191 - t1192;
-    let f_tc1_x = t1107 - t1194;
-    let t1197 = s_tc1 * t1178;
-    let t1195 = c_tc1 * t1171;
-    let t1196 = -t1195;
-    let t1198 = t1196 - t1197;
-    let f_tc1_y = t1109 - t1198;
-    let t1118 = -0.24302742658156715 * f_bc2_ry;
-    let t1116 = 0.9700194172949019 * f_bc2_rx;
-    let t1119 = t1116 + t1118;
-    let t1110 = 0.01838181329939 * f_tc2_z;
-    let f_tc1_rx = t1110 + t1119;
-    let t1111 = 0.098495302558553 * f_tc2_z;
-    let t1120 = 0.9700194172949019 * f_bc2_ry;
-    let t1117 = 0.24302742658156715 * f_bc2_rx;
-    let t1121 = t1117 + t1120;
-    let f_tc1_ry = t1121 - t1111;
+    let t680 = s_tc1 * neg_fy_lift;
+    let t681 = c_tc1 * neg_fx_lift;
+    let t682 = t681 + t680;
+    let f_tc1_x = t666 + t682;
+    let t683 = c_tc1 * neg_fy_lift;
+    let t684 = s_tc1 * neg_fx_lift;
+    let t685 = t684 - t683;
+    let f_tc1_y = t662 - t685;
+    let t686 = 0.24302742658156715 * f_bc2_ry;
+    let t687 = 0.9700194172949019 * f_bc2_rx;
+    let t688 = t687 - t686;
+    let t689 = 0.01838181329939 * f_tc2_z;
+    let f_tc1_rx = t689 + t688;
+    let t690 = 0.098495302558553 * f_tc2_z;
+    let t691 = 0.9700194172949019 * f_bc2_ry;
+    let t692 = 0.24302742658156715 * f_bc2_rx;
+    let t693 = t692 + t691;
+    let f_tc1_ry = t693 - t690;
 
     // Force recursion, tip to base: force F at frame b11
-    let t1145 = fstar_lift_link_1_x + t1107;
-    let f_b11_x = t1145 - t1194;
-    let t1146 = fstar_lift_link_1_y + t1109;
-    let f_b11_y = t1146 - t1198;
-    let t1140 = 0.37610632101293 * f_tc2_z;
-    let f_b11_ry = f_tc1_ry - t1140;
-    let t1201 = 0.37610632101293 * t1198;
-    let f_b11_rz = t1147 - t1201;
+    let t694 = fstar_lift_link_1_x + t666;
+    let f_b11_x = t694 + t682;
+    let t695 = fstar_lift_link_1_y + t662;
+    let f_b11_y = t695 - t685;
+    let t696 = L11 * f_tc2_z;
+    let f_b11_ry = f_tc1_ry - t696;
+    let t697 = L11 * t685;
+    let f_b11_rz = m_link_lift - t697;
 
     // Force recursion, tip to base: force F at frame bc1
-    let t1150 = s_b11 * t1146;
-    let t1148 = c_b11 * t1145;
-    let t1152 = t1148 - t1150;
-    let t1132 = s_b31 * t1128;
-    let t1130 = c_b31 * t1127;
-    let t1134 = t1130 - t1132;
-    let t1137 = 2797.7222709342627 + t1134;
-    let f_bc1_x = t1137 + t1152;
-    let t1153 = c_b11 * t1146;
-    let t1149 = s_b11 * t1145;
-    let t1154 = t1149 + t1153;
-    let t1135 = c_b31 * t1128;
-    let t1131 = s_b31 * t1127;
-    let t1136 = t1131 + t1135;
-    let t1138 = -1119.869485235296 + t1136;
-    let f_bc1_y = t1138 + t1154;
-    let t1160 = s_b11 * f_b11_ry;
-    let t1158 = c_b11 * f_tc1_rx;
-    let f_bc1_rx = t1158 - t1160;
-    let t1155 = 1.0071227324212 * f_tc2_z;
-    let t1163 = c_b11 * f_b11_ry;
-    let t1159 = s_b11 * f_tc1_rx;
-    let t1164 = t1159 + t1163;
-    let f_bc1_ry = t1164 - t1155;
-    let t1157 = 1.0071227324212 * t1154;
-    let t1166 = t1147 + t1157;
-    let t1139 = -621.968473997272 + t1129;
-    let f_bc1_rz = t1139 + t1166;
+    let t698 = s_b11 * t695;
+    let t699 = c_b11 * t694;
+    let t700 = t699 - t698;
+    let t701 = s_b31 * t677;
+    let t702 = c_b31 * t676;
+    let t703 = t702 - t701;
+    let t704 = 2797.7222709342627 + t703;
+    let f_bc1_x = t704 + t700;
+    let t705 = c_b11 * t695;
+    let t706 = s_b11 * t694;
+    let t707 = t706 + t705;
+    let t708 = c_b31 * t677;
+    let t709 = s_b31 * t676;
+    let t710 = t709 + t708;
+    let t711 = t710 - 1119.869485235296;
+    let f_bc1_y = t711 + t707;
+    let t712 = s_b11 * f_b11_ry;
+    let t713 = c_b11 * f_tc1_rx;
+    let f_bc1_rx = t713 - t712;
+    let t714 = L1 * f_tc2_z;
+    let t715 = c_b11 * f_b11_ry;
+    let t716 = s_b11 * f_tc1_rx;
+    let t717 = t716 + t715;
+    let f_bc1_ry = t717 - t714;
+    let t718 = L1 * t707;
+    let t719 = m_link_lift + t718;
+    let t720 = m_cyl_lift - 621.968473997272;
+    let f_bc1_rz = t720 + t719;
 
     // Base reaction in world coordinates, about the world origin
-    let t1241 = -0.9283873453558326 * f_bc1_y;
-    let t1239 = -0.3716139623092088 * f_bc1_x;
-    let base_reaction_x = t1239 + t1241;
-    let t1243 = -0.3716139623092088 * f_bc1_y;
-    let t1240 = 0.9283873453558326 * f_bc1_x;
-    let base_reaction_y = t1240 + t1243;
-    let t1253 = -0.9283873453558326 * f_bc1_ry;
-    let t1251 = -0.3716139623092088 * f_bc1_rx;
-    let t1254 = t1251 + t1253;
-    let t1245 = -0.085 * f_tc2_z;
-    let base_reaction_rx = t1245 + t1254;
-    let t1246 = 0.185 * f_tc2_z;
-    let t1255 = -0.3716139623092088 * f_bc1_ry;
-    let t1252 = 0.9283873453558326 * f_bc1_rx;
-    let t1256 = t1252 + t1255;
-    let base_reaction_ry = t1256 - t1246;
-    let t1249 = -0.085 * base_reaction_x;
-    let t1248 = 0.185 * base_reaction_y;
-    let t1250 = t1248 - t1249;
-    let base_reaction_rz = f_bc1_rz + t1250;
+    let t721 = 0.9283873453558326 * f_bc1_y;
+    let t722 = 0.3716139623092088 * f_bc1_x;
+    let t723 = t722 + t721;
+    let base_reaction_x = -t723;
+    let t724 = 0.3716139623092088 * f_bc1_y;
+    let t725 = 0.9283873453558326 * f_bc1_x;
+    let base_reaction_y = t725 - t724;
+    let t726 = 0.9283873453558326 * f_bc1_ry;
+    let t727 = 0.3716139623092088 * f_bc1_rx;
+    let t728 = t727 + t726;
+    let t729 = 0.085 * f_tc2_z;
+    let t730 = t729 + t728;
+    let base_reaction_rx = -t730;
+    let t731 = 0.185 * f_tc2_z;
+    let t732 = 0.3716139623092088 * f_bc1_ry;
+    let t733 = 0.9283873453558326 * f_bc1_rx;
+    let t734 = t733 - t732;
+    let base_reaction_ry = t734 - t731;
+    let t735 = 0.085 * t723;
+    let t736 = 0.185 * base_reaction_y;
+    let t737 = t736 - t735;
+    let base_reaction_rz = f_bc1_rz + t737;
     *out = Solution {
-        actuator_forces: [f_b41_x, f_b42_x, f_b52_x],
+        actuator_forces: [fc_lift, fc_tilt, fc_extension],
         actuator_torques: [],
         strokes: [x_lift, x_tilt, x3],
         stroke_rates: [xd_lift, xd_tilt, x3_dot],
@@ -2230,32 +2258,32 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
             [f_b11_x, f_b11_y, f_tc2_z, f_tc1_rx, f_b11_ry, f_b11_rz],
             [f_tc1_x, f_tc1_y, f_tc2_z, f_tc1_rx, f_tc1_ry, f_tc1_rz],
             [f_b31_x, f_b31_y, 0.0, 0.0, 0.0, f_b31_rz],
-            [f_b41_x, f_b41_y, 0.0, 0.0, 0.0, f_b41_rz],
+            [fc_lift, f_b41_y, 0.0, 0.0, 0.0, f_b41_rz],
             [f_bc2_x, f_bc2_y, f_tc2_z, f_bc2_rx, f_bc2_ry, f_bc2_rz],
             [f_b12_x, f_b12_y, f_tc2_z, f_b12_rx, f_b12_ry, f_b12_rz],
             [f_tc2_x, f_tc2_y, f_tc2_z, f_tc2_rx, f_tc2_ry, f_tc2_rz],
             [f_b32_x, f_b32_y, 0.0, 0.0, 0.0, f_b32_rz],
-            [f_b42_x, f_b42_y, 0.0, 0.0, 0.0, f_b42_rz],
+            [fc_tilt, f_b42_y, 0.0, 0.0, 0.0, f_b42_rz],
             [f_p22_x, f_p22_y, f_p22_z, f_p22_rx, f_p22_ry, f_p22_rz],
-            [f_b52_x, f_b52_y, f_b52_z, f_b52_rx, f_b52_ry, f_b52_rz],
+            [fc_extension, f_b52_y, f_b52_z, f_b52_rx, f_b52_ry, f_b52_rz],
             [f_p32_x, f_p32_y, f_p32_z, f_p32_rx, f_p32_ry, f_p32_rz],
             [wrench_x, wrench_y, wrench_z, wrench_rx, wrench_ry, wrench_rz],
         ],
         position: [
             [0.185, -0.085, 0.0],
             [-0.1892608691267192, 0.8500000000000304, 0.0],
-            [wpos_tc1_x, wpos_tc1_y, 0.0],
+            [pos_w_tc1_x, pos_w_tc1_y, 0.0],
             [0.185, -0.085, 0.0],
-            [wpos_b41_x, wpos_b41_y, 0.0],
-            [wpos_bc2_x, wpos_bc2_y, 0.0],
-            [wpos_b12_x, wpos_b12_y, 0.0],
-            [wpos_tc2_x, wpos_tc2_y, 0.0],
-            [wpos_bc2_x, wpos_bc2_y, 0.0],
-            [wpos_b42_x, wpos_b42_y, 0.0],
-            [wpos_p22_x, wpos_p22_y, 0.035276938723102],
-            [wpos_b52_x, wpos_b52_y, 0.035276938723102],
-            [wpos_p32_x, wpos_p32_y, 0.035276938723102],
-            [wpos_d22_x, wpos_d22_y, -0.009230304934111727],
+            [pos_w_b41_x, pos_w_b41_y, 0.0],
+            [pos_w_bc2_x, pos_w_bc2_y, 0.0],
+            [pos_w_b12_x, pos_w_b12_y, 0.0],
+            [pos_w_tc2_x, pos_w_tc2_y, 0.0],
+            [pos_w_bc2_x, pos_w_bc2_y, 0.0],
+            [pos_w_b42_x, pos_w_b42_y, 0.0],
+            [pos_w_p22_x, pos_w_p22_y, 0.035276938723102],
+            [pos_w_b52_x, pos_w_b52_y, 0.035276938723102],
+            [pos_w_p32_x, pos_w_p32_y, 0.035276938723102],
+            [pos_w_d22_x, pos_w_d22_y, -0.009230304934111727],
         ],
         rotation: [
             [
@@ -2264,68 +2292,68 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b11_00, wrot_b11_01, 0.0],
-                [wrot_b11_10, wrot_b11_11, 0.0],
+                [rot_w_b11_00, rot_w_b11_01, 0.0],
+                [rot_w_b11_10, rot_w_b11_00, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b11_00, wrot_b11_01, 0.0],
-                [wrot_b11_10, wrot_b11_11, 0.0],
+                [rot_w_b11_00, rot_w_b11_01, 0.0],
+                [rot_w_b11_10, rot_w_b11_00, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b31_00, wrot_b31_01, 0.0],
-                [wrot_b31_10, wrot_b31_11, 0.0],
+                [rot_w_b31_00, rot_w_b31_01, 0.0],
+                [rot_w_b31_10, rot_w_b31_00, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b31_00, wrot_b31_01, 0.0],
-                [wrot_b31_10, wrot_b31_11, 0.0],
+                [rot_w_b31_00, rot_w_b31_01, 0.0],
+                [rot_w_b31_10, rot_w_b31_00, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_bc2_00, wrot_bc2_01, 0.0],
-                [wrot_bc2_10, wrot_bc2_11, 0.0],
+                [rot_w_bc2_00, rot_w_bc2_01, 0.0],
+                [rot_w_bc2_10, rot_w_bc2_11, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b12_00, wrot_b12_01, 0.0],
-                [wrot_b12_10, wrot_b12_11, 0.0],
+                [rot_w_b12_00, rot_w_b12_01, 0.0],
+                [rot_w_b12_10, rot_w_b12_11, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b12_00, wrot_b12_01, 0.0],
-                [wrot_b12_10, wrot_b12_11, 0.0],
+                [rot_w_b12_00, rot_w_b12_01, 0.0],
+                [rot_w_b12_10, rot_w_b12_11, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b32_00, wrot_b32_01, 0.0],
-                [wrot_b32_10, wrot_b32_11, 0.0],
+                [rot_w_b32_00, rot_w_b32_01, 0.0],
+                [rot_w_b32_10, rot_w_b32_11, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_b32_00, wrot_b32_01, 0.0],
-                [wrot_b32_10, wrot_b32_11, 0.0],
+                [rot_w_b32_00, rot_w_b32_01, 0.0],
+                [rot_w_b32_10, rot_w_b32_11, 0.0],
                 [0.0, 0.0, 1.0],
             ],
             [
-                [wrot_p22_00, wrot_p22_01, wrot_p22_02],
-                [wrot_p22_10, wrot_p22_11, wrot_p22_12],
+                [rot_w_p22_00, rot_w_p22_01, rot_w_p22_02],
+                [rot_w_p22_10, rot_w_p22_11, rot_w_p22_12],
                 [0.0, 0.23999977258511, 0.9707729441837],
             ],
             [
-                [wrot_p22_00, wrot_p22_01, wrot_p22_02],
-                [wrot_p22_10, wrot_p22_11, wrot_p22_12],
+                [rot_w_p22_00, rot_w_p22_01, rot_w_p22_02],
+                [rot_w_p22_10, rot_w_p22_11, rot_w_p22_12],
                 [0.0, 0.23999977258511, 0.9707729441837],
             ],
             [
-                [wrot_p22_00, wrot_p22_01, wrot_p22_02],
-                [wrot_p22_10, wrot_p22_11, wrot_p22_12],
+                [rot_w_p22_00, rot_w_p22_01, rot_w_p22_02],
+                [rot_w_p22_10, rot_w_p22_11, rot_w_p22_12],
                 [0.0, 0.23999977258511, 0.9707729441837],
             ],
             [
-                [wrot_p22_00, wrot_d22_01, wrot_d22_02],
-                [wrot_p22_10, wrot_d22_11, wrot_d22_12],
+                [rot_w_p22_00, rot_w_d22_01, rot_w_d22_02],
+                [rot_w_p22_10, rot_w_d22_11, rot_w_d22_12],
                 [0.0, -9.71445146547012e-15, 0.9999999999999959],
             ],
         ],

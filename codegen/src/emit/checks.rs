@@ -5,7 +5,7 @@ use super::function::{Context, Function};
 use super::tokens::{self, literal};
 use super::GenerateError;
 use crate::vdc::domain::{self, Kind, Test};
-use proc_macro2::{Literal, TokenStream};
+use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
 /// The `if`s of [`domain::checks`], each writing the comparisons of [`domain::Test::fails`].
@@ -26,10 +26,10 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
         };
         let kind = c.test.kind();
         let (variant, field) = (format_ident!("{}", kind.variant()), format_ident!("{}", kind.field()));
-        let cylinder = Literal::usize_unsuffixed(c.cylinder);
+        let cylinder = format_ident!("{}", cx.names.cylinder_index(c.cylinder));
         out.push(quote! {
             if #fails {
-                return Err(DomainError::#variant { cylinder: #cylinder, #field: #x });
+                return Err(DomainError::#variant { cylinder: cylinder::#cylinder, #field: #x });
             }
         });
     }

@@ -7,7 +7,7 @@
 //! names (first label wins, clashes get a numbered suffix) and every other node a temporary
 //! name. Operations are counted as they are emitted.
 
-use super::plan::{Names, Plan, SPATIAL};
+use super::plan::{self, Names, Plan, SPATIAL};
 use super::tokens::{self, literal};
 use super::{checks, GenerateError, Math, OpCounts};
 use crate::model::Model;
@@ -17,6 +17,17 @@ use crate::vdc::domain;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::{HashMap, HashSet};
+
+/// A model constant the generated code names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constant {
+    /// The `const`'s name.
+    pub ident: Ident,
+    /// The name in the model file.
+    pub name: String,
+    /// Its value.
+    pub value: f64,
+}
 
 /// What every function of one model is emitted from.
 pub struct Context<'a> {
@@ -30,11 +41,18 @@ pub struct Context<'a> {
     pub plan: &'a Plan,
     /// The math library called.
     pub math: Math,
+    /// The `const` of every named model constant, by [`Node::Named`] name index (see
+    /// [`constants`]).
+    pub constants: Vec<Option<Constant>>,
 }
 
 /// One function, scheduled and named: its statements and the names of its nodes.
 pub struct Function<'g> {
     graph: &'g Graph,
+    /// The names of the model's named constants, by [`Node::Named`] name index.
+    constants: &'g [Option<Constant>],
+    /// Temporaries named so far.
+    temporaries: usize,
     needed: Vec<bool>,
     done: Vec<bool>,
     names: HashMap<u32, Ident>,
@@ -55,14 +73,51 @@ impl Function<'_> {
         self.ops
     }
 
+    /// The model constants the function reads by name, ordered by name.
+    pub fn constants(&self) -> Vec<&Constant> {
+        let mut used: Vec<&Constant> = Vec::new();
+        for (id, n) in self.graph.nodes().iter().enumerate() {
+            if let (Node::Named(_, k), true) = (*n, self.needed[id]) {
+                if let Some(c) = &self.constants[k as usize] {
+                    if !used.contains(&c) {
+                        used.push(c);
+                    }
+                }
+            }
+        }
+        used.sort_by_key(|c| c.ident.to_string());
+        used
+    }
+
     /// The expression of an output or a checked value.
     pub fn value(&self, s: &Sym) -> Result<TokenStream, GenerateError> {
         self.tok(s.0)
     }
 }
 
+/// The `const` of every name of the graph's [`Node::Named`] literals ([`plan::constant_names`]),
+/// with the value it stands for; `None` for a name that is no identifier (the number is printed).
+pub fn constants(graph: &Graph) -> Vec<Option<Constant>> {
+    let names: Vec<&str> = graph.names().iter().map(|(n, _)| n.as_str()).collect();
+    plan::constant_names(&names)
+        .into_iter()
+        .zip(graph.names())
+        .map(|(ident, (name, value))| {
+            Some(Constant {
+                ident: Ident::new(&ident?, Span::call_site()),
+                name: name.clone(),
+                value: *value,
+            })
+        })
+        .collect()
+}
+
 /// Schedules and names the function computing `outputs`, with the domain checks when `checked`.
-pub fn function<'a>(cx: &Context<'a>, outputs: &[Sym], checked: bool) -> Result<Function<'a>, GenerateError> {
+pub fn function<'a>(
+    cx: &'a Context<'a>,
+    outputs: &[Sym],
+    checked: bool,
+) -> Result<Function<'a>, GenerateError> {
     let outputs: Vec<u32> = outputs.iter().map(|s| s.0).collect();
     let graph = &cx.traced.graph;
     let checks: Vec<u32> = if checked {
@@ -79,13 +134,15 @@ pub fn function<'a>(cx: &Context<'a>, outputs: &[Sym], checked: bool) -> Result<
     }
     let mut depth = vec![0usize; graph.nodes().len()];
     for (id, n) in graph.nodes().iter().enumerate() {
-        if needed[id] && !matches!(n, Node::Const(_) | Node::Input(_)) {
+        if needed[id] && !n.is_leaf() {
             depth[id] = 1 + n.operands().map(|o| depth[o as usize]).max().unwrap_or(0);
         }
     }
     let critical_path = outputs.iter().chain(&checks).map(|&o| depth[o as usize]).max().unwrap_or(0);
     let mut body = Function {
         graph,
+        constants: &cx.constants,
+        temporaries: 0,
         needed,
         done: vec![false; graph.nodes().len()],
         names: HashMap::new(),
@@ -117,23 +174,31 @@ pub fn function<'a>(cx: &Context<'a>, outputs: &[Sym], checked: bool) -> Result<
             body.names.insert(id, name);
         }
     }
+    // What a label names: its node, or, for a negation the code never computes (its users
+    // absorbed it), the node it negates, as `neg_<label>` (`neg_fy_lift = m_cyl_lift / len_lift`).
+    let target = |s: Sym, needed: &[bool]| match graph.nodes()[s.0 as usize] {
+        Node::Neg(x) if !needed[s.0 as usize] && needed[x as usize] => (x, true),
+        _ => (s.0, false),
+    };
     // Labels: first one wins; a label of a literal or input is not a name.
     for b in &cx.plan.blocks {
         for (label, s) in &b.items {
-            let n = graph.nodes()[s.0 as usize];
-            if body.needed[s.0 as usize]
-                && !matches!(n, Node::Const(_) | Node::Input(_))
-                && !body.names.contains_key(&s.0)
+            let (id, negated) = target(*s, &body.needed);
+            if body.needed[id as usize]
+                && !graph.nodes()[id as usize].is_leaf()
+                && !body.names.contains_key(&id)
             {
-                body.names.insert(s.0, claim(label));
+                let name = if negated { claim(&format!("neg_{label}")) } else { claim(label) };
+                body.names.insert(id, name);
             }
         }
     }
     for (bi, b) in cx.plan.blocks.iter().enumerate() {
         let start = body.stmts.len();
         for (_, s) in &b.items {
-            if body.needed[s.0 as usize] {
-                body.emit(s.0)?;
+            let (id, _) = target(*s, &body.needed);
+            if body.needed[id as usize] {
+                body.emit(id)?;
             }
         }
         if body.stmts.len() > start {
@@ -181,6 +246,17 @@ impl Function<'_> {
     pub fn tok(&self, id: u32) -> Result<TokenStream, GenerateError> {
         match self.graph.nodes()[id as usize] {
             Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Named(bits, k) => match &self.constants[k as usize] {
+                Some(c) if c.value.to_bits() == bits => {
+                    let n = &c.ident;
+                    Ok(quote!(#n))
+                }
+                Some(c) if (-c.value).to_bits() == bits => {
+                    let n = &c.ident;
+                    Ok(quote!(-#n))
+                }
+                _ => literal(f64::from_bits(bits)),
+            },
             _ => {
                 let n = &self.names[&id];
                 Ok(quote!(#n))
@@ -204,7 +280,7 @@ impl Function<'_> {
                 continue;
             }
             let node = self.graph.nodes()[id as usize];
-            if matches!(node, Node::Const(_) | Node::Input(_)) {
+            if node.is_leaf() {
                 self.done[id as usize] = true;
                 continue;
             }
@@ -222,8 +298,17 @@ impl Function<'_> {
         Ok(())
     }
 
+    /// The name of node `id`: its label's, or the next temporary's (`t1`, `t2`, … in the order
+    /// they are emitted).
     fn name(&mut self, id: u32) -> Ident {
-        self.names.entry(id).or_insert_with(|| format_ident!("t{}", id)).clone()
+        let next = &mut self.temporaries;
+        self.names
+            .entry(id)
+            .or_insert_with(|| {
+                *next += 1;
+                format_ident!("t{}", *next)
+            })
+            .clone()
     }
 
     fn statement(&mut self, id: u32, node: Node) -> Result<(), GenerateError> {
@@ -296,11 +381,79 @@ impl Function<'_> {
                     (Math::Std, _) => quote!(f64::cos(#arg)),
                 }
             }
-            Node::Const(_) | Node::Input(_) => return Ok(()),
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(()),
         };
         let n = self.name(id);
         self.stmts.push(quote!(let #n = #expr;));
         self.done[id as usize] = true;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::emit::Config;
+    use crate::model::Model;
+
+    fn code() -> (Model, String) {
+        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        let code = Config::new().unchecked(true).generate(&model).unwrap().code;
+        (model, code)
+    }
+
+    /// The bodies of the generated functions, by name.
+    fn bodies(code: &str) -> Vec<(&str, &str)> {
+        code.split("\npub fn ")
+            .skip(1)
+            .map(|f| (f.split('(').next().unwrap_or(""), f.split("\n}\n").next().unwrap_or("")))
+            .collect()
+    }
+
+    /// Temporaries are numbered from 1 in the order each function emits them.
+    #[test]
+    fn temporaries_count_up_in_each_function() {
+        let (_, code) = code();
+        let bodies = bodies(&code);
+        assert_eq!(bodies.len(), 6, "{:?}", bodies.iter().map(|b| b.0).collect::<Vec<_>>());
+        for (name, body) in bodies {
+            let temps: Vec<usize> = body
+                .lines()
+                .filter_map(|l| l.trim().strip_prefix("let t")?.split(' ').next()?.parse().ok())
+                .collect();
+            let expected: Vec<usize> = (1..=temps.len()).collect();
+            assert_eq!(temps, expected, "{name}");
+        }
+    }
+
+    /// The lines a reader looks for: named constants where the model names them, transforms
+    /// with both frames, the cylinder forces after their actuators with their balances.
+    #[test]
+    fn the_code_reads_after_the_model() {
+        let (model, code) = code();
+        let r = &model.structures[1].revolute;
+        for line in [
+            "use constants::*;".to_string(),
+            format!("pub const X20: f64 = {:?};", r.dead_length),
+            format!("pub const L21: f64 = {:?};", r.joint_to_tip),
+            "let x_tilt = len_tilt - X20;".into(),
+            "let x_lift = len_lift - X10;".into(),
+            "let pos_b31_b41_x = LC01 + x_lift;".into(),
+            "let v_tc1_y = L11 * theta1_dot;".into(),
+            "let neg_fy_lift = m_cyl_lift / len_lift;".into(),
+            "let fc_lift = fstar_lift_rod_x - neg_fx_lift;".into(),
+            "// Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from".into(),
+            "// - cylinder and rod about the pivot: M_cyl + d fy = 0,".into(),
+            format!(
+                "if !(-STROKE_TOLERANCE..={:?} + STROKE_TOLERANCE).contains(&x_lift) {{",
+                model.cylinders[0].stroke
+            ),
+            "cylinder: cylinder::TILT,".into(),
+            "actuator_forces: [fc_lift, fc_tilt, fc_extension],".into(),
+        ] {
+            assert!(code.contains(&line), "missing: {line}");
+        }
+        // A named length is never printed as its number.
+        let l11 = format!("{:?}", model.structures[0].revolute.joint_to_tip);
+        assert_eq!(code.matches(&l11).count(), 1, "{l11} outside its const");
     }
 }

@@ -187,7 +187,8 @@ impl Config {
         let traced = trace::trace(model);
         let names = Names::new(model);
         let plan = plan::plan(model, &traced, &names);
-        let cx = Context { model, traced: &traced, names: &names, plan: &plan, math: self.math };
+        let constants = function::constants(&traced.graph);
+        let cx = Context { model, traced: &traced, names: &names, plan: &plan, math: self.math, constants };
         let outputs = Outputs::of(&traced);
         let all: Vec<_> = outputs.iter().copied().collect();
         let emit = |roots: &[_], checked| function::function(&cx, roots, checked);

@@ -1,9 +1,11 @@
 //! What the generated code computes, in which commented block, under which names.
 //!
 //! The plan walks the traced workspace in the recursion's order (loop closure, forward pass per
-//! frame, net force per body, force recursion tip to base, cylinder forces) and labels each
-//! quantity with a name after the seed's frame notation (`v_b31_x`, `fstar_p32_rz`, `f_b41_x`).
-//! The emitter gives a node the first label it gets; the rest are temporaries.
+//! frame, net force per body, force recursion tip to base with each actuator's force where the
+//! recursion reaches it) and labels each quantity with a name after the seed's frame notation
+//! (`v_b31_x`, `fstar_p32_rz`, `f_b41_x`, transforms with both frames `pos_b31_b41_x`) or after
+//! its actuator (`m_cyl_lift`, `fc_lift`, `tau_slew`). The emitter gives a node the first label
+//! it gets; the rest are temporaries.
 
 use super::sanitize;
 use crate::model::{Joint, Model};
@@ -49,6 +51,16 @@ fn unique(raw: impl Iterator<Item = String>, fallback: &str) -> Vec<String> {
 }
 
 impl Names {
+    /// The name of frame `i`'s index in the generated `frame` module (`frame::B11`).
+    pub fn frame_index(&self, i: usize) -> String {
+        self.frames[i].to_ascii_uppercase()
+    }
+
+    /// The name of cylinder `c`'s index in the generated `cylinder` module (`cylinder::LIFT`).
+    pub fn cylinder_index(&self, c: usize) -> String {
+        self.cylinders[c].to_ascii_uppercase()
+    }
+
     /// Names for `model`.
     pub fn new(model: &Model) -> Names {
         Names {
@@ -59,6 +71,50 @@ impl Names {
             drives: unique(model.drives.iter().map(|d| d.name.clone()), "drive"),
         }
     }
+}
+
+/// The items of the generated file's API whose names a model constant's `const` must not take.
+pub const API_CONSTANTS: [&str; 20] = [
+    "MODEL_NAME",
+    "MODEL_FINGERPRINT",
+    "COORDINATES",
+    "CYLINDERS",
+    "DRIVES",
+    "DRIVE_NAMES",
+    "FRAMES",
+    "COORDINATE_NAMES",
+    "CYLINDER_NAMES",
+    "FRAME_NAMES",
+    "STROKE_LIMITS",
+    "PISTON_AREAS",
+    "ANNULUS_AREAS",
+    "HOME",
+    "COORDINATE_RANGES",
+    "PARAMETERS",
+    "PARAMETER_NAMES",
+    "DEFAULT_PARAMETERS",
+    "STROKE_TOLERANCE",
+    "SINGULAR_SIN",
+];
+
+/// The `const` names of the model constants the graph names ([`crate::symbolic::Graph::names`]): the model's name in upper case (`x10` is `X10`), unique and clear of the API's
+/// items (a clash gets a numbered suffix); `None` for a name that is no identifier.
+pub fn constant_names(names: &[&str]) -> Vec<Option<String>> {
+    let mut taken: Vec<String> = API_CONSTANTS.iter().map(|s| s.to_string()).collect();
+    names
+        .iter()
+        .map(|n| {
+            let base = sanitize::ident(n)?.to_ascii_uppercase();
+            let mut name = base.clone();
+            let mut i = 1;
+            while taken.contains(&name) {
+                name = format!("{base}_{i}");
+                i += 1;
+            }
+            taken.push(name.clone());
+            Some(name)
+        })
+        .collect()
 }
 
 /// The closure blocks (one per structure), then the rest; `closure_blocks` tells where the
@@ -128,15 +184,18 @@ pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
 
     for (i, f) in model.frames.iter().enumerate() {
         let n = fname(i);
+        // A transform is named with both its frames, `rot_<parent>_<frame>_<row><column>`,
+        // `pos_<parent>_<frame>_<axis>` (`w` the world, the base's parent and every world pose's).
+        let p = f.parent.map_or("w", |p| fname(p.0).as_str());
         let mut items = Vec::new();
         let rot = ws.rot[i];
         for a in 0..3 {
             for b in 0..3 {
-                items.push((format!("rot_{n}_{a}{b}"), rot[(a, b)]));
+                items.push((format!("rot_{p}_{n}_{a}{b}"), rot[(a, b)]));
             }
         }
         for (a, s) in VEC.iter().enumerate() {
-            items.push((format!("pos_{n}_{s}"), ws.trans[i][a]));
+            items.push((format!("pos_{p}_{n}_{s}"), ws.trans[i][a]));
         }
         for (a, s) in VEC.iter().enumerate() {
             items.push((format!("g_{n}_{s}"), ws.gravity[i][a]));
@@ -149,11 +208,11 @@ pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
         }
         for a in 0..3 {
             for b in 0..3 {
-                items.push((format!("wrot_{n}_{a}{b}"), ws.world_rot[i][(a, b)]));
+                items.push((format!("rot_w_{n}_{a}{b}"), ws.world_rot[i][(a, b)]));
             }
         }
         for (a, s) in VEC.iter().enumerate() {
-            items.push((format!("wpos_{n}_{s}"), ws.world_pos[i][a]));
+            items.push((format!("pos_w_{n}_{s}"), ws.world_pos[i][a]));
         }
         let how = match (f.parent, f.joint) {
             (None, _) => "the base, fixed in the world".to_string(),
@@ -177,17 +236,57 @@ pub fn plan(model: &Model, t: &Traced, names: &Names) -> Plan {
         });
     }
 
+    // The force recursion, tip to base. Each actuator's force heads the force block of its first
+    // frame in this order, after what its balance reads and before what its push changes.
+    let first = |frames: &[usize]| frames.iter().copied().max();
     for i in (0..model.frames.len()).rev() {
+        for (k, tr) in t.mech.triangles.iter().enumerate() {
+            if first(&[tr.joint, tr.tip, tr.cylinder_frame, tr.rod_frame]) != Some(i) {
+                continue;
+            }
+            let c = &names.cylinders[tr.cylinder];
+            let b = ws.balance[k];
+            blocks.push(Block {
+                title: format!(
+                    "Cylinder forces, {c}: the rod's push (fx, fy) on the link, in rod axes, from\n\
+                     two moment balances about z of the tree sums (the seed's closed form):\n\
+                     - cylinder and rod about the pivot: M_cyl + d fy = 0,\n\
+                     - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);\n\
+                     then the rod's axial balance: f_c = F_{},x + fx.",
+                    fname(tr.rod_frame)
+                ),
+                items: vec![
+                    (format!("m_cyl_{c}"), b.m_cyl),
+                    (format!("m_link_{c}"), b.m_link),
+                    (format!("fy_{c}"), b.fy),
+                    (format!("fx_{c}"), b.fx),
+                    (format!("fc_{c}"), ws.actuator[tr.cylinder]),
+                ],
+            });
+        }
+        for sl in t.mech.slides.iter().filter(|sl| sl.rod_frame == i) {
+            let c = &names.cylinders[sl.cylinder];
+            blocks.push(Block {
+                title: format!("Cylinder forces, {c}: the rod's axial force f_c = F_{},x", fname(i)),
+                items: vec![(format!("fc_{c}"), ws.actuator[sl.cylinder])],
+            });
+        }
+        for (k, _) in t.mech.drives.iter().enumerate().filter(|(_, d)| d.frame == i) {
+            blocks.push(Block {
+                title: format!(
+                    "Drive torques, {}: the moment about its joint axis, tau = F_{},rz",
+                    names.drives[k],
+                    fname(i)
+                ),
+                items: vec![(format!("tau_{}", names.drives[k]), ws.torque[k])],
+            });
+        }
         let n = fname(i);
         let items =
             SPATIAL.iter().zip(ws.force[i].to_array()).map(|(s, v)| (format!("f_{n}_{s}"), v)).collect();
         blocks.push(Block { title: format!("Force recursion, tip to base: force F at frame {n}"), items });
     }
 
-    let items = names.cylinders.iter().zip(&ws.actuator).map(|(c, &v)| (format!("fc_{c}"), v)).collect();
-    blocks.push(Block { title: "Cylinder forces (positive pushes the rod out)".into(), items });
-    let items = names.drives.iter().zip(&ws.torque).map(|(d, &v)| (format!("tau_{d}"), v)).collect();
-    blocks.push(Block { title: "Drive torques about their joint axes".into(), items });
     let items = SPATIAL
         .iter()
         .zip(t.base_reaction.to_array())

@@ -95,13 +95,13 @@ fn items(
     let cyl_names = strs(m.cylinders.iter().map(|c| &c.name).collect());
     let frame_names = strs(m.frames.iter().map(|f| &f.name).collect());
     let frame_consts = cx.names.frames.iter().enumerate().map(|(i, f)| {
-        let id = format_ident!("{}", f.to_ascii_uppercase());
+        let id = format_ident!("{}", cx.names.frame_index(i));
         let doc = format!(" Index of frame `{f}` in the per-frame arrays.");
         let i = Literal::usize_unsuffixed(i);
         quote!(#[doc = #doc] pub const #id: usize = #i;)
     });
     let cyl_consts = cx.names.cylinders.iter().enumerate().map(|(i, c)| {
-        let id = format_ident!("{}", c.to_ascii_uppercase());
+        let id = format_ident!("{}", cx.names.cylinder_index(i));
         let doc = format!(" Index of cylinder `{c}` in the per-cylinder arrays.");
         let i = Literal::usize_unsuffixed(i);
         quote!(#[doc = #doc] pub const #id: usize = #i;)
@@ -147,6 +147,29 @@ fn items(
     let ranges =
         m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b])).collect::<Result<Vec<_>, _>>()?;
     let domain = checks::items()?;
+    let named = functions
+        .evaluate
+        .constants()
+        .into_iter()
+        .map(|c| {
+            let (ident, value) = (&c.ident, literal(c.value)?);
+            let fields: Vec<String> =
+                m.named_fields.iter().filter(|(_, n)| **n == c.name).map(|(p, _)| format!("`{p}`")).collect();
+            let doc = format!(" `{}`, the model's {}.", c.name, fields.join(", "));
+            Ok(quote!(#[doc = #doc] pub const #ident: f64 = #value;))
+        })
+        .collect::<Result<Vec<_>, GenerateError>>()?;
+    // The model's named constants, read by name in the code below.
+    let constants = (!named.is_empty()).then(|| {
+        quote! {
+            /// The model file's named constants that the code reads, as the model writes them.
+            #allow
+            mod constants {
+                #(#named)*
+            }
+            use constants::*;
+        }
+    });
 
     Ok(quote! {
         /// Name of the model this code was generated from.
@@ -185,6 +208,9 @@ fn items(
         /// Per coordinate, the range over which every stroke stays inside its cylinder.
         #allow
         pub const COORDINATE_RANGES: [[f64; 2]; #n_l] = [#(#ranges),*];
+
+        #constants
+
 
         /// Indices of the frames by name.
         pub mod frame {

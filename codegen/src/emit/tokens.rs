@@ -6,17 +6,17 @@ use super::{sanitize, GenerateError};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-/// A block comment, as a marker statement for [`comments`] to turn into a `//` line. Its text is
-/// the emitter's own ASCII prose and sanitized names, passed through
+/// A block comment, as a marker statement for [`comments`] to turn into `//` lines, one per
+/// line of `text`. Its text is the emitter's own ASCII prose and sanitized names, passed through
 /// [`sanitize::comment_text`] here.
 pub fn comment(text: &str) -> TokenStream {
-    let text = sanitize::comment_text(text);
-    quote!(__vdcgen_comment!(#text);)
+    let lines = text.lines().map(sanitize::comment_text);
+    quote!(__vdcgen_comment!(#(#lines),*);)
 }
 
-/// Turns the block markers into `//` comment lines. prettyplease may break a long marker over
-/// several lines; its text has no quote or backslash (see [`sanitize::comment_text`]), so the
-/// literal runs from the first `"` to the next.
+/// Turns the block markers into `//` comment lines after a blank line. prettyplease may break a
+/// long marker over several lines; its texts have no quote or backslash (see
+/// [`sanitize::comment_text`]), so each literal runs from a `"` to the next.
 pub fn comments(src: &str) -> String {
     const MARK: &str = "__vdcgen_comment!(";
     let mut out = String::with_capacity(src.len());
@@ -25,15 +25,25 @@ pub fn comments(src: &str) -> String {
         let line_start = rest[..at].rfind('\n').map_or(0, |i| i + 1);
         let indent = &rest[line_start..at];
         out.push_str(&rest[..line_start]);
-        let after = &rest[at + MARK.len()..];
-        let open = after.find('"').map_or(0, |i| i + 1);
-        let close = after[open..].find('"').map_or(0, |i| open + i);
-        let end = after[close..].find(");").map_or(after.len(), |i| close + i + 2);
-        out.push('\n');
-        out.push_str(indent);
-        out.push_str("// ");
-        out.push_str(&after[open..close]);
-        rest = &after[end..];
+        let mut after = &rest[at + MARK.len()..];
+        let mut first = true;
+        // Literals up to the closing `);`.
+        while let Some(open) = after.find(['"', ')']).filter(|&i| after.as_bytes()[i] == b'"') {
+            let text = &after[open + 1..];
+            let Some(close) = text.find('"') else { break };
+            out.push_str(if first { "\n" } else { "" });
+            out.push_str(indent);
+            out.push_str("// ");
+            out.push_str(&text[..close]);
+            out.push('\n');
+            first = false;
+            after = &text[close + 1..];
+        }
+        // The marker's own line end follows `);`: the last comment line has ended already.
+        rest = match after.find(");") {
+            Some(i) => after[i + 2..].strip_prefix('\n').unwrap_or(&after[i + 2..]),
+            None => "",
+        };
     }
     out.push_str(rest);
     out
@@ -89,8 +99,9 @@ mod tests {
         assert!(matches!(literal(f64::INFINITY), Err(GenerateError::NonFinite(_))));
     }
 
-    /// Block markers become `//` lines at the statement's indentation, even when the formatter
-    /// broke the marker over several lines.
+    /// Block markers become `//` lines at the statement's indentation, after a blank line, even
+    /// when the formatter broke the marker over several lines; a marker of several texts gives
+    /// one line each.
     #[test]
     fn comment_markers_become_line_comments() {
         let src = "fn f() {\n    let a = 1;\n    __vdcgen_comment!(\n        \"Frame b11 (revolute): dV/dt\"\n    );\n    let b = 2;\n}\n";
@@ -99,5 +110,10 @@ mod tests {
             out,
             "fn f() {\n    let a = 1;\n\n    // Frame b11 (revolute): dV/dt\n    let b = 2;\n}\n"
         );
+        let src = "    let a = 1;\n    __vdcgen_comment!(\n        \"first, (x)\",\n        \"second\"\n    );\n    let b = 2;\n";
+        assert_eq!(comments(src), "    let a = 1;\n\n    // first, (x)\n    // second\n    let b = 2;\n");
+        let marker = comment("one\ntwo */");
+        let file = syn::parse2::<syn::File>(quote!(fn f() { #marker })).unwrap();
+        assert_eq!(comments(&prettyplease::unparse(&file)), "fn f() {\n\n    // one\n    // two * /\n}\n");
     }
 }

@@ -317,6 +317,10 @@ pub struct Model {
     pub reference_motion: Vec<Sinusoid>,
     /// Bodies whose inertial parameters are runtime inputs (indices into `bodies`, in order).
     pub runtime_bodies: Vec<usize>,
+    /// The fields written as just a named constant (`pivot_to_joint: L1`): field path, as in
+    /// error messages (`structures[0].revolute.pivot_to_joint`), to the constant's name. Not
+    /// part of the fingerprint: names do not change the numbers.
+    pub named_fields: std::collections::BTreeMap<String, String>,
 }
 
 /// Runtime parameters per runtime body: mass, centre of mass (3), inertia by rows (9).

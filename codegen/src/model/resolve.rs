@@ -55,6 +55,8 @@ struct Ctx {
     failed: HashSet<String>,
     errors: Vec<ModelError>,
     locator: Locator,
+    /// [`Model::named_fields`], as the fields are read.
+    named_fields: std::collections::BTreeMap<String, String>,
 }
 
 impl Ctx {
@@ -72,6 +74,11 @@ impl Ctx {
 
     /// Evaluates a scalar; on error records it and returns NaN so resolution can go on.
     fn num(&mut self, n: &Num, path: &str) -> f64 {
+        if let Num::Expr(src) = n {
+            if self.constants.contains_key(src.trim()) {
+                self.named_fields.insert(path.to_string(), src.trim().to_string());
+            }
+        }
         let (value, src) = match n {
             Num::Value(v) => (Ok(*v), None),
             Num::Expr(src) => match Expr::parse(src) {
@@ -851,7 +858,13 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
     }
     let file: ModelFile = serde_yaml::from_str(text)
         .map_err(|e| ModelErrors::single(yaml_error(e, file_name, &locator, false)))?;
-    let mut ctx = Ctx { constants: HashMap::new(), failed: HashSet::new(), errors: Vec::new(), locator };
+    let mut ctx = Ctx {
+        constants: HashMap::new(),
+        failed: HashSet::new(),
+        errors: Vec::new(),
+        locator,
+        named_fields: Default::default(),
+    };
     check_model_name(&file.name, &mut ctx);
     constants(&file, &mut ctx);
 
@@ -1556,6 +1569,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         hydraulics,
         reference_motion,
         runtime_bodies,
+        named_fields: ctx.named_fields,
     };
     model.fingerprint = fingerprint(&model);
     Ok(model)

@@ -14,7 +14,7 @@ impl Graph {
         for n in self.nodes() {
             let v = |k: u32| out[k as usize];
             let x = match *n {
-                Node::Const(bits) => f64::from_bits(bits),
+                Node::Const(bits) | Node::Named(bits, _) => f64::from_bits(bits),
                 Node::Input(k) => inputs[k as usize],
                 Node::Add(a, b) => v(a) + v(b),
                 Node::Sub(a, b) => v(a) - v(b),

@@ -3,15 +3,17 @@
 //! The graph is hash-consed (an operation on the same operands is one node, so shared
 //! subexpressions are computed once) and simplified as it is built: constants fold, the zeros
 //! and ones of the rotation matrices and spatial transforms vanish (`x·0`, `x·1`, `x + 0`),
-//! negations cancel (`−(−x)`), `sin(−x) = −sin x`, `cos(−x) = cos x`, and operands of `+` and
-//! `·` are put in a canonical order. Every rewrite is exact in IEEE arithmetic (no
+//! negations move outwards until a sum absorbs them (`(−c)·x = −(c·x)` for a negative constant
+//! too, `a + (−b) = a − b`, `(−a) − b = −(a + b)`, `−(−x) = x`), `sin(−x) = −sin x`,
+//! `cos(−x) = cos x`, and operands of `+` and `·` are put in a canonical order. Every rewrite is exact in IEEE arithmetic (no
 //! reassociation), so the generated code computes the same numbers as the generic evaluator.
 //!
 //! [`Sym`] is a `Copy` handle into a thread-local graph, so the recursion's `a * b + c` works
 //! unchanged; [`trace`] opens a fresh graph, runs a closure and returns the graph.
 //!
 //! Inputs are runtime values ([`Node::Input`]); model numbers enter through `Scalar::lit` as
-//! constants. A model value can be made a runtime parameter instead by giving it an input of
+//! constants, or through `Scalar::named` as [`Node::Named`] constants that keep the name the
+//! model file gives them (so the emitter can print `X10` where the model writes `x10`). A model value can be made a runtime parameter instead by giving it an input of
 //! its own, which keeps it out of constant folding.
 
 pub mod interp;
@@ -27,6 +29,10 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 pub enum Node {
     /// A literal, stored by its bits (so hashing and equality are exact).
     Const(u64),
+    /// A literal the model file names: its bits and the index of the name in [`Graph::names`].
+    /// The value is the named one or its negation (`−L11`, so `L11·x` and `(−L11)·x` stay one
+    /// product); it folds like any literal, and what folding yields is a plain one.
+    Named(u64, u32),
     /// A runtime input (coordinate, rate, wrench component or parameter), by index.
     Input(u32),
     /// `a + b`.
@@ -53,13 +59,18 @@ impl Node {
     /// The operands.
     pub fn operands(&self) -> impl Iterator<Item = u32> {
         let (a, b) = match *self {
-            Node::Const(_) | Node::Input(_) => (None, None),
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => (None, None),
             Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sqrt(a) => (Some(a), None),
             Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) | Node::Atan2(a, b) => {
                 (Some(a), Some(b))
             }
         };
         a.into_iter().chain(b)
+    }
+
+    /// Whether the node is a literal or an input: a value, not an operation.
+    pub fn is_leaf(&self) -> bool {
+        matches!(self, Node::Const(_) | Node::Named(..) | Node::Input(_))
     }
 }
 
@@ -68,6 +79,8 @@ impl Node {
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, u32>,
+    /// The names and values of [`Node::Named`] literals.
+    names: Vec<(String, f64)>,
 }
 
 impl Graph {
@@ -89,9 +102,29 @@ impl Graph {
     /// The constant value of a node, if it is one.
     pub fn constant(&self, id: u32) -> Option<f64> {
         match self.nodes[id as usize] {
-            Node::Const(bits) => Some(f64::from_bits(bits)),
+            Node::Const(bits) | Node::Named(bits, _) => Some(f64::from_bits(bits)),
             _ => None,
         }
+    }
+
+    /// The names of the [`Node::Named`] literals and the values they stand for, by index.
+    pub fn names(&self) -> &[(String, f64)] {
+        &self.names
+    }
+
+    fn named(&mut self, v: f64, name: &str) -> u32 {
+        if v == 0.0 {
+            return self.lit(v);
+        }
+        let k = match self.names.iter().position(|(n, x)| n == name && x.to_bits() == v.to_bits()) {
+            Some(k) => k,
+            None => {
+                self.names.push((name.to_string(), v));
+                self.names.len() - 1
+            }
+        };
+        let k = u32::try_from(k).expect("fewer than 2^32 names");
+        self.intern(Node::Named(v.to_bits(), k))
     }
 
     fn intern(&mut self, n: Node) -> u32 {
@@ -110,9 +143,16 @@ impl Graph {
         self.intern(Node::Const(v.to_bits()))
     }
 
-    fn neg_of(&self, a: u32) -> Option<u32> {
+    /// `x` when node `a` is `−x`: a negation, or a negative constant (then `x` is its absolute
+    /// value). Constants are folded too, so `c·x` and `(−c)·x` are one product and a negation,
+    /// `x + (−c)` is `x − c`: exact, since negation is and rounding is symmetric.
+    fn neg_of(&mut self, a: u32) -> Option<u32> {
         match self.nodes[a as usize] {
             Node::Neg(x) => Some(x),
+            Node::Const(bits) if f64::from_bits(bits) < 0.0 => Some(self.lit(-f64::from_bits(bits))),
+            Node::Named(bits, k) if f64::from_bits(bits) < 0.0 => {
+                Some(self.intern(Node::Named((-f64::from_bits(bits)).to_bits(), k)))
+            }
             _ => None,
         }
     }
@@ -120,6 +160,8 @@ impl Graph {
     /// Builds `op` with the simplifications of the module docs.
     fn make(&mut self, n: Node) -> u32 {
         let c = |g: &Self, x: u32| g.constant(x);
+        // Every rule folds constant operands before it asks `neg_of`, so a negative constant is
+        // only ever unfolded next to a runtime value.
         match n {
             Node::Add(a, b) => match (c(self, a), c(self, b)) {
                 (Some(x), Some(y)) => self.lit(x + y),
@@ -141,9 +183,14 @@ impl Graph {
                 (_, Some(0.0)) => a,
                 (Some(0.0), _) => self.make(Node::Neg(b)),
                 _ if a == b => self.lit(0.0),
-                _ => match self.neg_of(b) {
-                    Some(nb) => self.make(Node::Add(a, nb)),
-                    None => self.intern(Node::Sub(a, b)),
+                _ => match (self.neg_of(b), self.nodes[a as usize]) {
+                    (Some(nb), _) => self.make(Node::Add(a, nb)),
+                    // (−x) − b = −(x + b): the negation moves out, where a sum can absorb it.
+                    (None, Node::Neg(x)) => {
+                        let s = self.make(Node::Add(x, b));
+                        self.make(Node::Neg(s))
+                    }
+                    (None, _) => self.intern(Node::Sub(a, b)),
                 },
             },
             Node::Mul(a, b) => match (c(self, a), c(self, b)) {
@@ -187,23 +234,31 @@ impl Graph {
                     (None, None) => self.intern(Node::Div(a, b)),
                 },
             },
-            Node::Neg(a) => match (c(self, a), self.neg_of(a)) {
+            Node::Neg(a) => match (c(self, a), self.nodes[a as usize]) {
+                // A named literal's negation keeps the name (−L11).
+                (Some(x), Node::Named(_, k)) => self.intern(Node::Named((-x).to_bits(), k)),
                 (Some(x), _) => self.lit(-x),
-                (_, Some(x)) => x,
-                _ => self.intern(Node::Neg(a)),
+                (None, _) => match self.neg_of(a) {
+                    Some(x) => x,
+                    None => self.intern(Node::Neg(a)),
+                },
             },
-            Node::Sin(a) => match (c(self, a), self.neg_of(a)) {
-                (Some(x), _) => self.lit(Scalar::sin(x)),
-                (_, Some(x)) => {
-                    let s = self.make(Node::Sin(x));
-                    self.make(Node::Neg(s))
-                }
-                _ => self.intern(Node::Sin(a)),
+            Node::Sin(a) => match c(self, a) {
+                Some(x) => self.lit(Scalar::sin(x)),
+                None => match self.neg_of(a) {
+                    Some(x) => {
+                        let s = self.make(Node::Sin(x));
+                        self.make(Node::Neg(s))
+                    }
+                    None => self.intern(Node::Sin(a)),
+                },
             },
-            Node::Cos(a) => match (c(self, a), self.neg_of(a)) {
-                (Some(x), _) => self.lit(Scalar::cos(x)),
-                (_, Some(x)) => self.make(Node::Cos(x)),
-                _ => self.intern(Node::Cos(a)),
+            Node::Cos(a) => match c(self, a) {
+                Some(x) => self.lit(Scalar::cos(x)),
+                None => match self.neg_of(a) {
+                    Some(x) => self.make(Node::Cos(x)),
+                    None => self.intern(Node::Cos(a)),
+                },
             },
             Node::Sqrt(a) => match c(self, a) {
                 Some(x) => self.lit(Scalar::sqrt(x)),
@@ -213,7 +268,7 @@ impl Graph {
                 (Some(y), Some(x)) => self.lit(Scalar::atan2(y, x)),
                 _ => self.intern(Node::Atan2(a, b)),
             },
-            Node::Const(_) | Node::Input(_) => self.intern(n),
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => self.intern(n),
         }
     }
 }
@@ -244,6 +299,11 @@ impl Sym {
     /// Runtime input number `k`.
     pub fn input(k: u32) -> Sym {
         build(Node::Input(k))
+    }
+
+    /// A literal the model file names.
+    pub fn named(value: f64, name: &str) -> Sym {
+        Sym(GRAPH.with(|g| g.borrow_mut().named(value, name)))
     }
 
     /// The node id.
@@ -304,6 +364,9 @@ impl Scalar for Sym {
     fn lit(value: f64) -> Sym {
         Sym(GRAPH.with(|g| g.borrow_mut().lit(value)))
     }
+    fn named(value: f64, name: &str) -> Sym {
+        Sym::named(value, name)
+    }
     fn sin(self) -> Sym {
         build(Node::Sin(self.0))
     }
@@ -341,6 +404,42 @@ mod tests {
         assert!(matches!(g.node(b), Node::Add(p, q) if p == q));
         assert_eq!(g.constant(d.0), Some(0.0));
         assert_eq!(g.constant(e.0), Some(6.0));
+    }
+
+    /// Negative constants unfold next to runtime values, so `c·x` and `(−c)·x` share their
+    /// product and the negations end in sums; named literals keep their name through it.
+    #[test]
+    fn negative_constants_fold_into_one_product() {
+        let (g, (p, q, r, s, u, v, w)) = trace(|| {
+            let x = Sym::input(0);
+            let y = Sym::input(1);
+            let c = Sym::lit(0.5);
+            let p = c * x;
+            let q = Sym::lit(-0.5) * x; // −(0.5·x)
+            let r = x + Sym::lit(-0.5); // x − 0.5
+            let s = -x - y; // −(x + y)
+            let l = Sym::named(0.25, "L");
+            let u = l * x;
+            let v = -l * x; // −(L·x)
+            let w = l * Sym::lit(2.0); // folds: a plain 0.5
+            (p, q, r, s, u, v, w)
+        });
+        assert_eq!(g.node(q), Node::Neg(p.0));
+        assert_eq!(g.node(r), Node::Sub(0, g.find(Node::Const(0.5f64.to_bits())).unwrap()));
+        assert!(matches!(g.node(s), Node::Neg(a) if g.nodes()[a as usize] == Node::Add(0, 1)));
+        assert_eq!(g.node(v), Node::Neg(u.0));
+        assert!(
+            matches!(g.node(u), Node::Mul(0, l) | Node::Mul(l, 0) if g.nodes()[l as usize] == Node::Named(0.25f64.to_bits(), 0))
+        );
+        assert_eq!(g.node(w), Node::Const(0.5f64.to_bits()));
+        assert_eq!(g.names(), &[("L".to_string(), 0.25)]);
+        // The interpreter computes what f64 does, bit for bit.
+        let mut out = Vec::new();
+        g.eval_into(&[3.0, 7.0], &mut out);
+        assert_eq!(
+            [out[q.0 as usize], out[r.0 as usize], out[s.0 as usize], out[v.0 as usize]],
+            [-1.5, 2.5, -10.0, -0.75]
+        );
     }
 
     #[test]

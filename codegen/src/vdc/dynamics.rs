@@ -83,13 +83,14 @@ pub fn backward<S: Scalar>(mech: &Mechanism<S>, wrench: Force<S>, ws: &mut Works
     }
 
     let zero = S::zero();
-    for t in &mech.triangles {
+    for (k, t) in mech.triangles.iter().enumerate() {
         let tip = ws.vars[t.q_tip.0];
         let d = ws.length[t.cylinder];
         let m_cyl = ws.force[t.cylinder_frame].ang.z;
         let m_link = ws.force[t.joint].ang.z;
         let fy = -m_cyl / d;
         let fx = (t.joint_to_tip * tip.cos * fy - m_link) / (t.joint_to_tip * tip.sin);
+        ws.balance[k] = super::Balance { m_cyl, m_link, fx, fy };
 
         // The rod's push on the link, in rod axes at the tip, taken to the rod frame Bi4 …
         let lc = t.dead_length - mech.frames[t.rod_frame].translation.x;

@@ -17,7 +17,7 @@ pub mod domain;
 pub mod dynamics;
 pub mod kinematics;
 
-use crate::model::{Joint, Model, VarId};
+use crate::model::{Joint, Model, RevoluteSegment, VarId};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion};
 use nalgebra::{Matrix3, Vector3};
@@ -145,20 +145,42 @@ pub struct Mechanism<S: Scalar> {
 }
 
 impl<S: Scalar> Mechanism<S> {
-    /// The model's numbers as `S`, each through `lit` (so the generator can decide which become
-    /// literals and which runtime parameters).
-    pub fn new(model: &Model, lit: &mut dyn FnMut(f64) -> S) -> Self {
-        let v3 = |v: &Vector3<f64>, lit: &mut dyn FnMut(f64) -> S| Vector3::new(lit(v.x), lit(v.y), lit(v.z));
-        let m3 = |m: &Matrix3<f64>, lit: &mut dyn FnMut(f64) -> S| Matrix3::from_fn(|i, j| lit(m[(i, j)]));
+    /// The model's numbers as `S`: [`Scalar::named`] for those the model file writes as a named
+    /// constant (see [`Model::named_fields`]), [`Scalar::lit`] for the others.
+    pub fn new(model: &Model) -> Self {
+        let lit = S::lit;
+        let v3 = |v: &Vector3<f64>| Vector3::new(lit(v.x), lit(v.y), lit(v.z));
+        let m3 = |m: &Matrix3<f64>| Matrix3::from_fn(|i, j| lit(m[(i, j)]));
+        let named = |path: &str, v: f64| match model.named_fields.get(path) {
+            Some(name) => S::named(v, name),
+            None => S::lit(v),
+        };
+        let paths: Vec<TrianglePaths> =
+            model.structures.iter().enumerate().map(|(k, s)| TrianglePaths::new(k, &s.revolute)).collect();
+        // The segment's frames carry its lengths: `Bi1` at `Li`, `Tci` at `Li1`, `Bi4` at `lc0i`.
+        let mut translation_x: Vec<Option<&str>> = vec![None; model.frames.len()];
+        for (s, p) in model.structures.iter().zip(&paths) {
+            let r = &s.revolute;
+            translation_x[r.joint.0] = Some(&p.pivot_to_joint);
+            translation_x[r.tip.0] = Some(&p.joint_to_tip);
+            translation_x[r.rod_frame.0] = Some(&p.rod_offset);
+        }
         let frames = model
             .frames
             .iter()
-            .map(|f| FrameData {
-                parent: f.parent.map(|p| p.0),
-                translation: v3(&f.translation, lit),
-                rotation: m3(&f.rotation, lit),
-                joint: f.joint,
-                identity: f.rotation == Matrix3::identity(),
+            .zip(translation_x)
+            .map(|(f, x_path)| {
+                let mut translation = v3(&f.translation);
+                if let Some(path) = x_path {
+                    translation.x = named(path, f.translation.x);
+                }
+                FrameData {
+                    parent: f.parent.map(|p| p.0),
+                    translation,
+                    rotation: m3(&f.rotation),
+                    joint: f.joint,
+                    identity: f.rotation == Matrix3::identity(),
+                }
             })
             .collect();
         let bodies = model
@@ -167,22 +189,23 @@ impl<S: Scalar> Mechanism<S> {
             .map(|b| BodyData {
                 frame: b.frame.0,
                 mass: lit(b.mass),
-                com: v3(&b.com, lit),
-                inertia: m3(&b.inertia, lit),
+                com: v3(&b.com),
+                inertia: m3(&b.inertia),
             })
             .collect();
         let triangles = model
             .structures
             .iter()
-            .map(|s| {
+            .zip(&paths)
+            .map(|(s, p)| {
                 let r = &s.revolute;
                 TriangleData {
                     coordinate: r.coordinate,
                     offset: lit(r.offset),
                     sign: lit(r.sign),
-                    pivot_to_joint: lit(r.pivot_to_joint),
-                    joint_to_tip: lit(r.joint_to_tip),
-                    dead_length: lit(r.dead_length),
+                    pivot_to_joint: named(&p.pivot_to_joint, r.pivot_to_joint),
+                    joint_to_tip: named(&p.joint_to_tip, r.joint_to_tip),
+                    dead_length: named(&p.dead_length, r.dead_length),
                     cylinder: r.cylinder,
                     joint: r.joint.0,
                     tip: r.tip.0,
@@ -225,13 +248,35 @@ impl<S: Scalar> Mechanism<S> {
             bodies,
             triangles,
             slides,
-            gravity_w: v3(&g, lit),
+            gravity_w: v3(&g),
             end_effector: model.end_effector.0,
             base: model.frames.iter().position(|f| f.parent.is_none()).unwrap_or(0),
             var_count: model.var_count,
             coordinate_count: model.coordinates.len(),
             cylinder_count: model.cylinders.len(),
             stroke_limits: model.cylinders.iter().map(|c| c.stroke).collect(),
+        }
+    }
+}
+
+/// Where a triangle's lengths are written in the model file (the field paths of
+/// [`Model::named_fields`]): the numbers the generated code names after the model's constants.
+struct TrianglePaths {
+    pivot_to_joint: String,
+    joint_to_tip: String,
+    dead_length: String,
+    rod_offset: String,
+}
+
+impl TrianglePaths {
+    /// The paths of structure `k`'s revolute segment `r`.
+    fn new(k: usize, r: &RevoluteSegment) -> Self {
+        let (p, c) = (format!("structures[{k}].revolute"), format!("cylinders[{}]", r.cylinder));
+        TrianglePaths {
+            pivot_to_joint: format!("{p}.pivot_to_joint"),
+            joint_to_tip: format!("{p}.joint_to_tip"),
+            dead_length: format!("{c}.dead_length"),
+            rod_offset: format!("{c}.rod_offset"),
         }
     }
 }
@@ -268,6 +313,25 @@ pub struct JointState<S: Scalar> {
 impl<S: Scalar> JointState<S> {
     fn zero() -> Self {
         JointState { pos: S::zero(), vel: S::zero(), acc: S::zero(), cos: S::one(), sin: S::zero() }
+    }
+}
+
+/// The moment balances of one cylinder triangle (see [`dynamics::backward`]), in rod axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Balance<S: Scalar> {
+    /// `M_cyl`: the moment of cylinder and rod about the pivot's z axis (tree sum).
+    pub m_cyl: S,
+    /// `M_link`: the moment of the link about its joint's z axis (tree sum).
+    pub m_link: S,
+    /// `fx`: the rod's push on the link along the rod.
+    pub fx: S,
+    /// `fy`: the rod's push on the link across the rod.
+    pub fy: S,
+}
+
+impl<S: Scalar> Balance<S> {
+    fn zero() -> Self {
+        Balance { m_cyl: S::zero(), m_link: S::zero(), fx: S::zero(), fy: S::zero() }
     }
 }
 
@@ -316,6 +380,8 @@ pub struct Workspace<S: Scalar> {
     pub stroke: Vec<JointState<S>>,
     /// Pivot-to-tip length `xi + xi0` of triangle cylinders, in model order (zero for others).
     pub length: Vec<S>,
+    /// The moment balances of every triangle, in [`Mechanism::triangles`] order.
+    pub balance: Vec<Balance<S>>,
 }
 
 impl<S: Scalar> Workspace<S> {
@@ -337,6 +403,7 @@ impl<S: Scalar> Workspace<S> {
             torque: vec![S::zero(); mech.drives.len()],
             stroke: vec![JointState::zero(); mech.cylinder_count],
             length: vec![S::zero(); mech.cylinder_count],
+            balance: vec![Balance::zero(); mech.triangles.len()],
         }
     }
 }
