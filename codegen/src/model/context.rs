@@ -15,12 +15,20 @@ pub(super) struct Ctx {
     /// Every problem found, in the order found (sorted by position at the end).
     errors: Vec<ModelError>,
     locator: Locator,
+    /// [`super::Model::named_fields`], as the fields are read.
+    pub(super) named_fields: std::collections::BTreeMap<String, String>,
 }
 
 impl Ctx {
     /// A resolution of the text `locator` indexes, nothing found yet.
     pub(super) fn new(locator: Locator) -> Ctx {
-        Ctx { constants: HashMap::new(), failed: HashSet::new(), errors: Vec::new(), locator }
+        Ctx {
+            constants: HashMap::new(),
+            failed: HashSet::new(),
+            errors: Vec::new(),
+            locator,
+            named_fields: Default::default(),
+        }
     }
 
     /// Records a problem; resolution goes on to find the others.

@@ -63,6 +63,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
     let reference_motion = coordinates.reference_motion(&file.reference_motion, &mut ctx);
     let runtime_bodies = bodies::runtime(file.runtime_parameters.as_ref(), &file.bodies, &mut ctx);
 
+    let named_fields = std::mem::take(&mut ctx.named_fields);
     let linked = || Some((all(structures)?, all(drives)?, all(bodies)?, end_effector?));
     let (structures, drives, bodies, end_effector) = ctx.finish(linked(), file_name)?;
     let mut model = Model {
@@ -80,6 +81,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         hydraulics,
         reference_motion,
         runtime_bodies,
+        named_fields,
     };
     model.fingerprint = fingerprint(&model);
     Ok(model)

@@ -18,6 +18,12 @@ const MIN_LENGTH: f64 = 1e-6;
 impl Ctx {
     /// Evaluates a scalar; on error records it and returns NaN so resolution can go on.
     pub(super) fn num(&mut self, n: &Num, path: &str) -> f64 {
+        // A field written as just a constant's name keeps that name for the generated code.
+        if let Num::Expr(src) = n {
+            if self.constants.contains_key(src.trim()) {
+                self.named_fields.insert(path.to_string(), src.trim().to_string());
+            }
+        }
         let (value, src) = match n {
             Num::Value(v) => (Ok(*v), None),
             Num::Expr(src) => match Expr::parse(src) {

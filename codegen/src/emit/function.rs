@@ -1,0 +1,459 @@
+//! The scheduler and namer of one generated function.
+//!
+//! A function computes some roots of the traced graph (its outputs and, when checked, the values
+//! the domain checks read). The scheduler marks what they need, then emits it block by block in
+//! the plan's order (each node after its operands, the domain checks after the loop closure), so
+//! the code reads as the recursion runs. The namer gives inputs and the plan's labels their
+//! names (first label wins, clashes get a numbered suffix) and every other node a temporary
+//! name. Operations are counted as they are emitted.
+
+use super::plan::{self, Names, Plan, SPATIAL};
+use super::tokens::{self, literal};
+use super::{checks, GenerateError, Math, OpCounts};
+use crate::model::Model;
+use crate::symbolic::{Graph, Node, Sym};
+use crate::trace::Traced;
+use crate::vdc::domain;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::{HashMap, HashSet};
+
+/// A model constant the generated code names.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Constant {
+    /// The `const`'s name.
+    pub ident: Ident,
+    /// The name in the model file.
+    pub name: String,
+    /// Its value.
+    pub value: f64,
+}
+
+/// What every function of one model is emitted from.
+pub struct Context<'a> {
+    /// The model.
+    pub model: &'a Model,
+    /// Its traced recursion.
+    pub traced: &'a Traced,
+    /// Identifiers for its names.
+    pub names: &'a Names,
+    /// The commented blocks, in order.
+    pub plan: &'a Plan,
+    /// The math library called.
+    pub math: Math,
+    /// The `const` of every named model constant, by [`Node::Named`] name index (see
+    /// [`constants`]).
+    pub constants: Vec<Option<Constant>>,
+}
+
+/// One function, scheduled and named: its statements and the names of its nodes.
+pub struct Function<'g> {
+    graph: &'g Graph,
+    /// The names of the model's named constants, by [`Node::Named`] name index.
+    constants: &'g [Option<Constant>],
+    /// Temporaries named so far.
+    temporaries: usize,
+    needed: Vec<bool>,
+    done: Vec<bool>,
+    names: HashMap<u32, Ident>,
+    stmts: Vec<TokenStream>,
+    ops: OpCounts,
+    math: Math,
+}
+
+impl Function<'_> {
+    /// The statements, in order.
+    pub fn statements(&self) -> TokenStream {
+        let stmts = &self.stmts;
+        quote!(#(#stmts)*)
+    }
+
+    /// The operations emitted.
+    pub fn ops(&self) -> OpCounts {
+        self.ops
+    }
+
+    /// The model constants the function reads by name, ordered by name.
+    pub fn constants(&self) -> Vec<&Constant> {
+        let mut used: Vec<&Constant> = Vec::new();
+        for (id, n) in self.graph.nodes().iter().enumerate() {
+            if let (Node::Named(_, k), true) = (*n, self.needed[id]) {
+                if let Some(c) = &self.constants[k as usize] {
+                    if !used.contains(&c) {
+                        used.push(c);
+                    }
+                }
+            }
+        }
+        used.sort_by_key(|c| c.ident.to_string());
+        used
+    }
+
+    /// The expression of an output or a checked value.
+    pub fn value(&self, s: &Sym) -> Result<TokenStream, GenerateError> {
+        self.tok(s.0)
+    }
+}
+
+/// The `const` of every name of the graph's [`Node::Named`] literals ([`plan::constant_names`]),
+/// with the value it stands for; `None` for a name that is no identifier (the number is printed).
+pub fn constants(graph: &Graph) -> Vec<Option<Constant>> {
+    let names: Vec<&str> = graph.names().iter().map(|(n, _)| n.as_str()).collect();
+    plan::constant_names(&names)
+        .into_iter()
+        .zip(graph.names())
+        .map(|(ident, (name, value))| {
+            Some(Constant {
+                ident: Ident::new(&ident?, Span::call_site()),
+                name: name.clone(),
+                value: *value,
+            })
+        })
+        .collect()
+}
+
+/// Schedules and names the function computing `outputs`, with the domain checks when `checked`.
+pub fn function<'a>(
+    cx: &'a Context<'a>,
+    outputs: &[Sym],
+    checked: bool,
+) -> Result<Function<'a>, GenerateError> {
+    let outputs: Vec<u32> = outputs.iter().map(|s| s.0).collect();
+    let graph = &cx.traced.graph;
+    let checks: Vec<u32> = if checked {
+        domain::checks(&cx.traced.mech, &cx.traced.ws).map(|c| c.value.0).collect()
+    } else {
+        Vec::new()
+    };
+    let mut needed = vec![false; graph.nodes().len()];
+    let mut stack: Vec<u32> = outputs.iter().chain(&checks).copied().collect();
+    while let Some(id) = stack.pop() {
+        if !std::mem::replace(&mut needed[id as usize], true) {
+            stack.extend(graph.nodes()[id as usize].operands());
+        }
+    }
+    let mut depth = vec![0usize; graph.nodes().len()];
+    for (id, n) in graph.nodes().iter().enumerate() {
+        if needed[id] && !n.is_leaf() {
+            depth[id] = 1 + n.operands().map(|o| depth[o as usize]).max().unwrap_or(0);
+        }
+    }
+    let critical_path = outputs.iter().chain(&checks).map(|&o| depth[o as usize]).max().unwrap_or(0);
+    let mut body = Function {
+        graph,
+        constants: &cx.constants,
+        temporaries: 0,
+        needed,
+        done: vec![false; graph.nodes().len()],
+        names: HashMap::new(),
+        stmts: Vec::new(),
+        ops: OpCounts { critical_path, ..OpCounts::default() },
+        math: cx.math,
+    };
+    // Every name in the function is unique: the parameters and the generated items it
+    // calls are reserved, inputs and labels are claimed in order (a clash gets a numbered
+    // suffix), and only temporaries look like `t<digits>`.
+    let mut taken: HashSet<String> =
+        ["state", "out", "check_finite", "libm", "core"].into_iter().map(String::from).collect();
+    let is_temp = |s: &str| s.len() > 1 && s.starts_with('t') && s[1..].bytes().all(|b| b.is_ascii_digit());
+    let mut claim = |base: &str| {
+        let mut name = base.to_string();
+        let mut k = 1;
+        while taken.contains(&name) || is_temp(&name) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        taken.insert(name.clone());
+        Ident::new(&name, Span::call_site())
+    };
+    // Inputs: a `let` for each one used.
+    for (k, (name, src)) in input_names(cx).into_iter().enumerate() {
+        if let Some(id) = graph.find(Node::Input(k as u32)).filter(|&id| body.needed[id as usize]) {
+            let name = claim(&name);
+            body.stmts.push(quote!(let #name = #src;));
+            body.names.insert(id, name);
+        }
+    }
+    // What a label names: its node, or, for a negation the code never computes (its users
+    // absorbed it), the node it negates, as `neg_<label>` (`neg_fy_lift = m_cyl_lift / len_lift`).
+    let target = |s: Sym, needed: &[bool]| match graph.nodes()[s.0 as usize] {
+        Node::Neg(x) if !needed[s.0 as usize] && needed[x as usize] => (x, true),
+        _ => (s.0, false),
+    };
+    // Labels: first one wins; a label of a literal or input is not a name.
+    for b in &cx.plan.blocks {
+        for (label, s) in &b.items {
+            let (id, negated) = target(*s, &body.needed);
+            if body.needed[id as usize]
+                && !graph.nodes()[id as usize].is_leaf()
+                && !body.names.contains_key(&id)
+            {
+                let name = if negated { claim(&format!("neg_{label}")) } else { claim(label) };
+                body.names.insert(id, name);
+            }
+        }
+    }
+    for (bi, b) in cx.plan.blocks.iter().enumerate() {
+        let start = body.stmts.len();
+        for (_, s) in &b.items {
+            let (id, _) = target(*s, &body.needed);
+            if body.needed[id as usize] {
+                body.emit(id)?;
+            }
+        }
+        if body.stmts.len() > start {
+            body.stmts.insert(start, tokens::comment(&b.title));
+        }
+        if checked && bi + 1 == cx.plan.closure_blocks {
+            body.stmts.push(checks::statements(cx, &body)?);
+        }
+    }
+    for &o in &outputs {
+        body.emit(o)?;
+    }
+    Ok(body)
+}
+
+/// The name and source of every runtime input, in [`crate::trace::InputLayout`] order.
+fn input_names(cx: &Context<'_>) -> Vec<(String, TokenStream)> {
+    let n = cx.model.coordinates.len();
+    let mut out = Vec::new();
+    for (group, suffix) in [("theta", ""), ("theta_dot", "_dot"), ("theta_ddot", "_ddot")] {
+        let g = Ident::new(group, Span::call_site());
+        for k in 0..n {
+            let name = format!("{}{}", cx.names.coordinates[k], suffix);
+            let idx = Literal::usize_unsuffixed(k);
+            out.push((name, quote!(state.#g[#idx])));
+        }
+    }
+    for (k, s) in SPATIAL.iter().enumerate() {
+        let idx = Literal::usize_unsuffixed(k);
+        out.push((format!("wrench_{s}"), quote!(state.wrench[#idx])));
+    }
+    const PARAMETER: [&str; 13] =
+        ["mass", "com_x", "com_y", "com_z", "ixx", "ixy", "ixz", "iyx", "iyy", "iyz", "izx", "izy", "izz"];
+    for (j, &b) in cx.model.runtime_bodies.iter().enumerate() {
+        for (k, what) in PARAMETER.iter().enumerate() {
+            let idx = Literal::usize_unsuffixed(13 * j + k);
+            out.push((format!("p_{}_{what}", cx.names.bodies[b]), quote!(state.parameters[#idx])));
+        }
+    }
+    out
+}
+
+impl Function<'_> {
+    /// The expression naming node `id` (a literal, an input or a `let` already emitted).
+    pub fn tok(&self, id: u32) -> Result<TokenStream, GenerateError> {
+        match self.graph.nodes()[id as usize] {
+            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Named(bits, k) => match &self.constants[k as usize] {
+                Some(c) if c.value.to_bits() == bits => {
+                    let n = &c.ident;
+                    Ok(quote!(#n))
+                }
+                Some(c) if (-c.value).to_bits() == bits => {
+                    let n = &c.ident;
+                    Ok(quote!(-#n))
+                }
+                _ => literal(f64::from_bits(bits)),
+            },
+            _ => {
+                let n = &self.names[&id];
+                Ok(quote!(#n))
+            }
+        }
+    }
+
+    fn call(&self, f: &str, args: &[TokenStream]) -> TokenStream {
+        let f = Ident::new(f, Span::call_site());
+        match self.math {
+            Math::Libm => quote!(libm::#f(#(#args),*)),
+            Math::Std => quote!(f64::#f(#(#args),*)),
+        }
+    }
+
+    /// Emits `id` after everything it depends on (iteratively: graphs are deep).
+    fn emit(&mut self, root: u32) -> Result<(), GenerateError> {
+        let mut stack = vec![(root, false)];
+        while let Some((id, expanded)) = stack.pop() {
+            if self.done[id as usize] {
+                continue;
+            }
+            let node = self.graph.nodes()[id as usize];
+            if node.is_leaf() {
+                self.done[id as usize] = true;
+                continue;
+            }
+            if !expanded {
+                stack.push((id, true));
+                for o in node.operands() {
+                    if !self.done[o as usize] {
+                        stack.push((o, false));
+                    }
+                }
+                continue;
+            }
+            self.statement(id, node)?;
+        }
+        Ok(())
+    }
+
+    /// The name of node `id`: its label's, or the next temporary's (`t1`, `t2`, … in the order
+    /// they are emitted).
+    fn name(&mut self, id: u32) -> Ident {
+        let next = &mut self.temporaries;
+        self.names
+            .entry(id)
+            .or_insert_with(|| {
+                *next += 1;
+                format_ident!("t{}", *next)
+            })
+            .clone()
+    }
+
+    fn statement(&mut self, id: u32, node: Node) -> Result<(), GenerateError> {
+        let a = |b: &Self, k| b.tok(k);
+        let expr = match node {
+            Node::Add(x, y) => {
+                self.ops.add += 1;
+                let (x, y) = (a(self, x)?, a(self, y)?);
+                quote!(#x + #y)
+            }
+            Node::Sub(x, y) => {
+                self.ops.add += 1;
+                let (x, y) = (a(self, x)?, a(self, y)?);
+                quote!(#x - #y)
+            }
+            Node::Mul(x, y) => {
+                self.ops.mul += 1;
+                let (x, y) = (a(self, x)?, a(self, y)?);
+                quote!(#x * #y)
+            }
+            Node::Div(x, y) => {
+                self.ops.div += 1;
+                let (x, y) = (a(self, x)?, a(self, y)?);
+                quote!(#x / #y)
+            }
+            Node::Neg(x) => {
+                self.ops.neg += 1;
+                let x = a(self, x)?;
+                quote!(-#x)
+            }
+            Node::Sqrt(x) => {
+                self.ops.sqrt += 1;
+                let x = a(self, x)?;
+                self.call("sqrt", &[x])
+            }
+            Node::Atan2(y, x) => {
+                self.ops.trig += 1;
+                let (y, x) = (a(self, y)?, a(self, x)?);
+                self.call("atan2", &[y, x])
+            }
+            Node::Sin(x) | Node::Cos(x) => {
+                self.ops.trig += 1;
+                let partner = match node {
+                    Node::Sin(_) => Node::Cos(x),
+                    _ => Node::Sin(x),
+                };
+                let arg = a(self, x)?;
+                // sin and cos of one angle: one `sin_cos` call when both are needed.
+                if let Some(p) =
+                    self.graph.find(partner).filter(|&p| self.needed[p as usize] && !self.done[p as usize])
+                {
+                    self.ops.trig += 1;
+                    let (s, c) = if matches!(node, Node::Sin(_)) { (id, p) } else { (p, id) };
+                    let (sn, cn) = (self.name(s), self.name(c));
+                    let call = match self.math {
+                        Math::Libm => quote!(libm::sincos(#arg)),
+                        Math::Std => quote!(f64::sin_cos(#arg)),
+                    };
+                    self.stmts.push(quote!(let (#sn, #cn) = #call;));
+                    self.done[s as usize] = true;
+                    self.done[c as usize] = true;
+                    return Ok(());
+                }
+                // A lone sine or cosine still goes through sincos (libm), so that it is the same
+                // number the generic evaluator computes (see `Scalar for f64`).
+                match (self.math, node) {
+                    (Math::Libm, Node::Sin(_)) => quote!(libm::sincos(#arg).0),
+                    (Math::Libm, _) => quote!(libm::sincos(#arg).1),
+                    (Math::Std, Node::Sin(_)) => quote!(f64::sin(#arg)),
+                    (Math::Std, _) => quote!(f64::cos(#arg)),
+                }
+            }
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(()),
+        };
+        let n = self.name(id);
+        self.stmts.push(quote!(let #n = #expr;));
+        self.done[id as usize] = true;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::emit::Config;
+    use crate::model::Model;
+
+    fn code() -> (Model, String) {
+        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        let code = Config::new().unchecked(true).generate(&model).unwrap().code;
+        (model, code)
+    }
+
+    /// The bodies of the generated functions, by name.
+    fn bodies(code: &str) -> Vec<(&str, &str)> {
+        code.split("\npub fn ")
+            .skip(1)
+            .map(|f| (f.split('(').next().unwrap_or(""), f.split("\n}\n").next().unwrap_or("")))
+            .collect()
+    }
+
+    /// Temporaries are numbered from 1 in the order each function emits them.
+    #[test]
+    fn temporaries_count_up_in_each_function() {
+        let (_, code) = code();
+        let bodies = bodies(&code);
+        assert_eq!(bodies.len(), 6, "{:?}", bodies.iter().map(|b| b.0).collect::<Vec<_>>());
+        for (name, body) in bodies {
+            let temps: Vec<usize> = body
+                .lines()
+                .filter_map(|l| l.trim().strip_prefix("let t")?.split(' ').next()?.parse().ok())
+                .collect();
+            let expected: Vec<usize> = (1..=temps.len()).collect();
+            assert_eq!(temps, expected, "{name}");
+        }
+    }
+
+    /// The lines a reader looks for: named constants where the model names them, transforms
+    /// with both frames, the cylinder forces after their actuators with their balances.
+    #[test]
+    fn the_code_reads_after_the_model() {
+        let (model, code) = code();
+        let r = &model.structures[1].revolute;
+        for line in [
+            "use constants::*;".to_string(),
+            format!("pub const X20: f64 = {:?};", r.dead_length),
+            format!("pub const L21: f64 = {:?};", r.joint_to_tip),
+            "let x_tilt = len_tilt - X20;".into(),
+            "let x_lift = len_lift - X10;".into(),
+            "let pos_b31_b41_x = LC01 + x_lift;".into(),
+            "let v_tc1_y = L11 * theta1_dot;".into(),
+            "let neg_fy_lift = m_cyl_lift / len_lift;".into(),
+            "let fc_lift = fstar_lift_rod_x - neg_fx_lift;".into(),
+            "// Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from".into(),
+            "// - cylinder and rod about the pivot: M_cyl + d fy = 0,".into(),
+            format!(
+                "if !(-STROKE_TOLERANCE..={:?} + STROKE_TOLERANCE).contains(&x_lift) {{",
+                model.cylinders[0].stroke
+            ),
+            "cylinder: cylinder::TILT,".into(),
+            "actuator_forces: [fc_lift, fc_tilt, fc_extension],".into(),
+        ] {
+            assert!(code.contains(&line), "missing: {line}");
+        }
+        // A named length is never printed as its number.
+        let l11 = format!("{:?}", model.structures[0].revolute.joint_to_tip);
+        assert_eq!(code.matches(&l11).count(), 1, "{l11} outside its const");
+    }
+}
