@@ -3,6 +3,8 @@
 //! The model's numbers are converted once in [`Evaluator::new`]; [`Evaluator::evaluate`] then
 //! allocates nothing. This is the baseline the generated code is measured against.
 
+mod analysis;
+
 use crate::model::Model;
 use crate::spatial::Force;
 use crate::vdc::domain::{self, Check, Kind, Message, Test};
@@ -33,6 +35,14 @@ pub enum EvalError {
         index: usize,
         /// The value.
         value: f64,
+    },
+    /// A result is not finite: an input too large for `f64` (or a model whose mass matrix is
+    /// not positive definite, in forward dynamics).
+    NonFiniteResult {
+        /// Which result.
+        what: &'static str,
+        /// Index in it (column-major for a matrix).
+        index: usize,
     },
     /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]).
     StrokeOutOfRange {
@@ -82,6 +92,9 @@ impl fmt::Display for EvalError {
                 write!(f, "{what} has {got} values, the model has {expected}")
             }
             EvalError::NonFinite { what, index, value } => domain::write_non_finite(f, what, *index, *value),
+            EvalError::NonFiniteResult { what, index } => {
+                write!(f, "{what}[{index}] is not finite: an input is too large for the arithmetic")
+            }
             EvalError::StrokeOutOfRange { cylinder, stroke, max } => {
                 message(Kind::Stroke, cylinder, *stroke, *max).fmt(f)
             }
@@ -99,6 +112,7 @@ pub struct Evaluator {
     model: Model,
     mech: Mechanism<f64>,
     ws: Workspace<f64>,
+    analysis: analysis::Analysis,
 }
 
 impl Evaluator {
@@ -106,7 +120,8 @@ impl Evaluator {
     pub fn new(model: Model) -> Self {
         let mech = Mechanism::new(&model);
         let ws = Workspace::new(&mech);
-        Evaluator { model, mech, ws }
+        let analysis = analysis::Analysis::new(&model, &mech);
+        Evaluator { model, mech, ws, analysis }
     }
 
     /// The model.
@@ -128,6 +143,7 @@ impl Evaluator {
         }
         check_finite("parameters", values)?;
         self.mech.set_body_parameters(&self.model.runtime_bodies, values);
+        self.analysis.set_parameters(&self.model.runtime_bodies, values, &self.mech);
         Ok(())
     }
 

@@ -14,6 +14,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod dual;
 pub mod emit;
 pub mod eval;
 pub mod ident;

@@ -9,6 +9,7 @@
 // Each integration-test crate that declares `mod common;` uses its own subset of these helpers.
 #![allow(dead_code)]
 
+pub mod inertia;
 pub mod jet;
 pub mod rng;
 pub mod world;

@@ -13,9 +13,11 @@
 //! once per model so an evaluation allocates nothing.
 
 pub mod closure;
+pub mod derivatives;
 pub mod domain;
 pub mod dynamics;
 pub mod kinematics;
+pub mod regressor;
 
 use crate::model::{Joint, Model, RevoluteSegment, VarId};
 use crate::scalar::Scalar;
@@ -286,7 +288,14 @@ impl<S: Scalar> Mechanism<S> {
     /// [`Mechanism::bodies`]) with `values`: [`crate::model::PARAMETERS_PER_BODY`] per body —
     /// mass, centre of mass, inertia by rows.
     pub fn set_body_parameters(&mut self, bodies: &[usize], values: &[S]) {
+        self.set_body_parameters_with(bodies, values, |v| v);
+    }
+
+    /// [`Mechanism::set_body_parameters`] from values of another scalar, each through `f` (the
+    /// dual mechanism of the derivatives takes `f64` parameters as constants).
+    pub fn set_body_parameters_with<T: Copy>(&mut self, bodies: &[usize], values: &[T], f: impl Fn(T) -> S) {
         for (&k, p) in bodies.iter().zip(values.chunks_exact(crate::model::PARAMETERS_PER_BODY)) {
+            let p: [S; crate::model::PARAMETERS_PER_BODY] = std::array::from_fn(|i| f(p[i]));
             let b = &mut self.bodies[k];
             b.mass = p[0];
             b.com = Vector3::new(p[1], p[2], p[3]);
