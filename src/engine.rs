@@ -23,6 +23,7 @@
 use std::fmt;
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;
+use vdcgen_codegen::vdc::derivatives::Wrt;
 use vdcgen_codegen::vdc::domain::{self, Kind, Message};
 
 /// The generated code's `DomainError`, for any generated model (each generated module has its
@@ -39,6 +40,13 @@ pub enum DomainError {
         index: usize,
         /// The value.
         value: f64,
+    },
+    /// A result is not finite (an input too large for `f64` arithmetic).
+    NonFiniteResult {
+        /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
+        what: &'static str,
+        /// Index in it, row-major for a matrix.
+        index: usize,
     },
     /// The configuration drives a cylinder outside its stroke.
     StrokeOutOfRange {
@@ -76,6 +84,7 @@ impl fmt::Display for DomainError {
         let message = |kind, cylinder, value, max| Message { kind, cylinder, value, max };
         match *self {
             DomainError::NonFinite { what, index, value } => domain::write_non_finite(f, what, index, value),
+            DomainError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, index),
             DomainError::StrokeOutOfRange { name, stroke, max, .. } => {
                 message(Kind::Stroke, name, stroke, max).fmt(f)
             }
@@ -169,6 +178,66 @@ pub trait Engine {
     fn rotation(&self, frame: usize) -> [[f64; 3]; 3];
     /// The ground's reaction on the base, world coordinates, about the world origin.
     fn base_reaction(&self) -> [f64; 6];
+
+    /// Evaluates the derivatives of the actuator outputs, the actuator Jacobian, the mass
+    /// matrix and the bias at a state (the other outputs are then stale).
+    fn evaluate_derivatives(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        theta_ddot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<(), EngineError>;
+    /// `∂a/∂θ`, `∂a/∂θ̇` or `∂a/∂θ̈` of the last [`Engine::evaluate_derivatives`], row-major
+    /// `[actuators × coordinates]` (actuators: cylinders, then drives).
+    fn derivative(&self, wrt: Wrt) -> &[f64];
+    /// `J = ∂(strokes, drive angles)/∂θ` of the last [`Engine::evaluate_derivatives`],
+    /// row-major `[actuators × coordinates]`.
+    fn actuator_jacobian(&self) -> &[f64];
+    /// The mass matrix `M(θ)` of the last [`Engine::evaluate_derivatives`], row-major `[n × n]`.
+    fn mass_matrix(&self) -> &[f64];
+    /// The bias `h` of the last [`Engine::evaluate_derivatives`]: `Jᵀ a = M θ̈ + h`.
+    fn bias(&self) -> &[f64];
+    /// Forward dynamics: θ̈ from θ, θ̇, the actuator outputs (cylinder forces, then drive
+    /// torques) and the wrench.
+    fn forward_dynamics(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        actuators: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<&[f64], EngineError>;
+    /// Evaluates the identification regressor at a state: `a = Y π + a_wrench`.
+    fn evaluate_regressor(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        theta_ddot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<(), EngineError>;
+    /// `Y` of the last [`Engine::evaluate_regressor`], row-major `[actuators × 10·bodies]`.
+    fn regressor(&self) -> &[f64];
+    /// `a_wrench` of the last [`Engine::evaluate_regressor`].
+    fn regressor_wrench_part(&self) -> &[f64];
+    /// The model's standard parameters `π` (10 per body, model order: m, m·c, inertia about
+    /// the body frame's origin Ixx, Ixy, Iyy, Ixz, Iyz, Izz), at the model file's values.
+    fn regressor_parameters(&self) -> &[f64];
+}
+
+/// Row-major copies of the generic evaluator's analysis matrices (nalgebra's are
+/// column-major), sized once.
+#[derive(Debug, Clone)]
+struct RowMajor {
+    derivative: [Vec<f64>; 3],
+    jacobian: Vec<f64>,
+    mass: Vec<f64>,
+    regressor: Vec<f64>,
+}
+
+fn copy_row_major(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
+    for (k, v) in out.iter_mut().enumerate() {
+        *v = m[(k / m.ncols(), k % m.ncols())];
+    }
 }
 
 /// The generic evaluator behind [`Engine`].
@@ -177,13 +246,22 @@ pub struct GenericEngine {
     ev: Evaluator,
     strokes: Vec<f64>,
     rates: Vec<f64>,
+    rows: RowMajor,
 }
 
 impl GenericEngine {
     /// An engine for `model`.
     pub fn new(model: Model) -> Self {
-        let n = model.cylinders.len();
-        GenericEngine { ev: Evaluator::new(model), strokes: vec![0.0; n], rates: vec![0.0; n] }
+        let (nc, n) = (model.cylinders.len(), model.coordinates.len());
+        let na = nc + model.drives.len();
+        let nr = na * vdcgen_codegen::vdc::regressor::STANDARD_PARAMETERS * model.bodies.len();
+        let rows = RowMajor {
+            derivative: [vec![0.0; na * n], vec![0.0; na * n], vec![0.0; na * n]],
+            jacobian: vec![0.0; na * n],
+            mass: vec![0.0; n * n],
+            regressor: vec![0.0; nr],
+        };
+        GenericEngine { ev: Evaluator::new(model), strokes: vec![0.0; nc], rates: vec![0.0; nc], rows }
     }
 
     /// The underlying evaluator.
@@ -265,6 +343,75 @@ impl Engine for GenericEngine {
     fn base_reaction(&self) -> [f64; 6] {
         vdcgen_codegen::vdc::base_reaction(self.ev.mechanism(), self.ev.workspace()).to_array()
     }
+
+    fn evaluate_derivatives(
+        &mut self,
+        t: &[f64],
+        td: &[f64],
+        tdd: &[f64],
+        w: &[f64; 6],
+    ) -> Result<(), EngineError> {
+        self.ev.evaluate_derivatives(t, td, tdd, w)?;
+        let d = self.ev.derivatives();
+        for (m, out) in
+            [&d.d_theta, &d.d_theta_dot, &d.d_theta_ddot].into_iter().zip(&mut self.rows.derivative)
+        {
+            copy_row_major(m, out);
+        }
+        copy_row_major(&d.jacobian, &mut self.rows.jacobian);
+        copy_row_major(self.ev.mass_matrix(), &mut self.rows.mass);
+        Ok(())
+    }
+
+    fn derivative(&self, wrt: Wrt) -> &[f64] {
+        &self.rows.derivative[wrt as usize]
+    }
+
+    fn actuator_jacobian(&self) -> &[f64] {
+        &self.rows.jacobian
+    }
+
+    fn mass_matrix(&self) -> &[f64] {
+        &self.rows.mass
+    }
+
+    fn bias(&self) -> &[f64] {
+        self.ev.bias()
+    }
+
+    fn forward_dynamics(
+        &mut self,
+        t: &[f64],
+        td: &[f64],
+        a: &[f64],
+        w: &[f64; 6],
+    ) -> Result<&[f64], EngineError> {
+        Ok(self.ev.forward_dynamics(t, td, a, w)?)
+    }
+
+    fn evaluate_regressor(
+        &mut self,
+        t: &[f64],
+        td: &[f64],
+        tdd: &[f64],
+        w: &[f64; 6],
+    ) -> Result<(), EngineError> {
+        self.ev.evaluate_regressor(t, td, tdd, w)?;
+        copy_row_major(self.ev.regressor(), &mut self.rows.regressor);
+        Ok(())
+    }
+
+    fn regressor(&self) -> &[f64] {
+        &self.rows.regressor
+    }
+
+    fn regressor_wrench_part(&self) -> &[f64] {
+        self.ev.regressor_wrench_part()
+    }
+
+    fn regressor_parameters(&self) -> &[f64] {
+        self.ev.regressor_parameters()
+    }
 }
 
 /// Implements [`Engine`] for the code generated from one model.
@@ -279,12 +426,31 @@ macro_rules! generated_engine {
         pub struct $name {
             state: $m::State,
             solution: $m::Solution,
+            derivatives: $m::Derivatives,
+            regressor: $m::Regressor,
+            accelerations: [f64; $m::COORDINATES],
         }
 
         impl $name {
             /// An engine for the compiled model.
             pub fn new() -> Self {
-                $name { state: $m::State::default(), solution: $m::Solution::ZERO }
+                const N: usize = $m::COORDINATES;
+                const A: usize = $m::ACTUATORS;
+                const P: usize = $m::REGRESSOR_PARAMETERS.len();
+                $name {
+                    state: $m::State::default(),
+                    solution: $m::Solution::ZERO,
+                    derivatives: $m::Derivatives {
+                        d_theta: [[0.0; N]; A],
+                        d_theta_dot: [[0.0; N]; A],
+                        d_theta_ddot: [[0.0; N]; A],
+                        actuator_jacobian: [[0.0; N]; A],
+                        mass_matrix: [[0.0; N]; N],
+                        bias: [0.0; N],
+                    },
+                    regressor: $m::Regressor { matrix: [[0.0; P]; A], wrench_part: [0.0; A] },
+                    accelerations: [0.0; N],
+                }
             }
 
             /// Checks that `model` is the compiled one.
@@ -308,6 +474,7 @@ macro_rules! generated_engine {
                 let name = |c: usize| $m::CYLINDER_NAMES.get(c).copied().unwrap_or("?");
                 $crate::engine::EngineError::Generated(match e {
                     $m::DomainError::NonFinite { what, index, value } => D::NonFinite { what, index, value },
+                    $m::DomainError::NonFiniteResult { what, index } => D::NonFiniteResult { what, index },
                     $m::DomainError::StrokeOutOfRange { cylinder, stroke } => D::StrokeOutOfRange {
                         cylinder,
                         name: name(cylinder),
@@ -436,6 +603,82 @@ macro_rules! generated_engine {
 
             fn base_reaction(&self) -> [f64; 6] {
                 self.solution.base_reaction
+            }
+
+            fn evaluate_derivatives(
+                &mut self,
+                t: &[f64],
+                td: &[f64],
+                tdd: &[f64],
+                w: &[f64; 6],
+            ) -> Result<(), $crate::engine::EngineError> {
+                self.load(t, td, tdd, w)?;
+                self.derivatives = $m::derivatives(&self.state).map_err(Self::domain_error)?;
+                Ok(())
+            }
+
+            fn derivative(&self, wrt: $crate::codegen::vdc::derivatives::Wrt) -> &[f64] {
+                use $crate::codegen::vdc::derivatives::Wrt;
+                let d = &self.derivatives;
+                match wrt {
+                    Wrt::Theta => d.d_theta.as_flattened(),
+                    Wrt::ThetaDot => d.d_theta_dot.as_flattened(),
+                    Wrt::ThetaDdot => d.d_theta_ddot.as_flattened(),
+                }
+            }
+
+            fn actuator_jacobian(&self) -> &[f64] {
+                self.derivatives.actuator_jacobian.as_flattened()
+            }
+
+            fn mass_matrix(&self) -> &[f64] {
+                self.derivatives.mass_matrix.as_flattened()
+            }
+
+            fn bias(&self) -> &[f64] {
+                &self.derivatives.bias
+            }
+
+            fn forward_dynamics(
+                &mut self,
+                t: &[f64],
+                td: &[f64],
+                a: &[f64],
+                w: &[f64; 6],
+            ) -> Result<&[f64], $crate::engine::EngineError> {
+                self.load(t, td, &[0.0; $m::COORDINATES], w)?;
+                let a: &[f64; $m::ACTUATORS] =
+                    a.try_into().map_err(|_| $crate::engine::EngineError::Length {
+                        what: "actuators",
+                        got: a.len(),
+                        expected: $m::ACTUATORS,
+                    })?;
+                self.accelerations = $m::forward_dynamics(&self.state, a).map_err(Self::domain_error)?;
+                Ok(&self.accelerations)
+            }
+
+            fn evaluate_regressor(
+                &mut self,
+                t: &[f64],
+                td: &[f64],
+                tdd: &[f64],
+                w: &[f64; 6],
+            ) -> Result<(), $crate::engine::EngineError> {
+                self.load(t, td, tdd, w)?;
+                self.regressor = $m::regressor(&self.state).map_err(Self::domain_error)?;
+                Ok(())
+            }
+
+            fn regressor(&self) -> &[f64] {
+                self.regressor.matrix.as_flattened()
+            }
+
+            fn regressor_wrench_part(&self) -> &[f64] {
+                &self.regressor.wrench_part
+            }
+
+            fn regressor_parameters(&self) -> &[f64] {
+                &$m::REGRESSOR_PARAMETERS
             }
         }
     };

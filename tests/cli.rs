@@ -194,3 +194,108 @@ fn bench_json_reports_both_engines() {
     }
     assert_eq!(ns("speedup"), generic / generated);
 }
+
+/// A JSON matrix (list of rows) flattened row-major.
+fn flat(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+        .collect()
+}
+
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+/// `eval --derivatives --regressor --json`: the documented keys, their shapes, and the library's
+/// numbers, for both engines.
+#[test]
+fn eval_prints_derivatives_and_regressor() {
+    use vdcgen::codegen::vdc::derivatives::Wrt;
+    let model = model();
+    let (n, na, nb) =
+        (model.coordinates.len(), model.cylinders.len() + model.drives.len(), model.bodies.len());
+    let (theta, theta_dot, theta_ddot) = (model.home(), [0.1, -0.2, 0.05], [0.3, 0.1, -0.2]);
+    for engine in ["generic", "generated"] {
+        let o = vdcgen(&[
+            "eval",
+            "--theta",
+            &list(&theta),
+            "--theta-dot",
+            &list(&theta_dot),
+            "--theta-ddot",
+            &list(&theta_ddot),
+            "--derivatives",
+            "--regressor",
+            "--engine",
+            engine,
+            "--json",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let mut e = GenericEngine::new(model.clone());
+        e.evaluate_derivatives(&theta, &theta_dot, &theta_ddot, &[0.0; 6]).unwrap();
+        for (key, wrt) in [
+            ("d_actuators_d_theta", Wrt::Theta),
+            ("d_actuators_d_theta_dot", Wrt::ThetaDot),
+            ("d_actuators_d_theta_ddot", Wrt::ThetaDdot),
+        ] {
+            assert_eq!(v[key].as_array().unwrap().len(), na, "{key} rows");
+            assert_eq!(flat(&v[key]), e.derivative(wrt), "{engine}: {key}");
+        }
+        assert_eq!(v["mass_matrix"].as_array().unwrap().len(), n);
+        assert_eq!(flat(&v["mass_matrix"]), e.mass_matrix(), "{engine}");
+        assert_eq!(numbers(&v["bias"]), e.bias(), "{engine}");
+        e.evaluate_regressor(&theta, &theta_dot, &theta_ddot, &[0.0; 6]).unwrap();
+        assert_eq!(v["regressor"].as_array().unwrap().len(), na);
+        assert_eq!(v["regressor"][0].as_array().unwrap().len(), 10 * nb);
+        assert_eq!(flat(&v["regressor"]), e.regressor(), "{engine}");
+        assert_eq!(numbers(&v["regressor_parameters"]), e.regressor_parameters(), "{engine}");
+        assert_eq!(numbers(&v["regressor_wrench_part"]), e.regressor_wrench_part(), "{engine}");
+        assert_eq!(v["regressor_parameter_names"][0], format!("{}.m", model.bodies[0].name));
+    }
+}
+
+/// `vdcgen forward`: the forces of a state give back its accelerations; bad counts are usage
+/// errors (exit 2), a state outside the domain exit 1.
+#[test]
+fn forward_inverts_eval() {
+    let model = model();
+    let (theta, theta_dot, theta_ddot) = (model.home(), [0.1, -0.2, 0.05], [0.3, 0.1, -0.2]);
+    let mut e = GenericEngine::new(model.clone());
+    e.evaluate(&theta, &theta_dot, &theta_ddot, &[0.0; 6]).unwrap();
+    let forces = e.actuator_forces().to_vec();
+    for engine in ["generic", "generated"] {
+        let args = ["forward", "--theta", &list(&theta), "--theta-dot", &list(&theta_dot)];
+        let o = vdcgen(&[&args[..], &["--forces", &list(&forces), "--engine", engine, "--json"]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let got = numbers(&v["theta_ddot"]);
+        let want = e.forward_dynamics(&theta, &theta_dot, &forces, &[0.0; 6]).unwrap().to_vec();
+        assert_eq!(got, want, "{engine}: the library's forward dynamics");
+        for (g, w) in got.iter().zip(theta_ddot) {
+            assert!((g - w).abs() < 1e-12, "{engine}: θ̈ {got:?} vs {theta_ddot:?}");
+        }
+    }
+    let o = vdcgen(&["forward", "--theta", &home(), "--forces", "1,2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--forces has 2 values, expected 3"), "{}", stderr(&o));
+    let mut far = model.home();
+    far[0] += 3.0;
+    let o = vdcgen(&["forward", "--theta", &list(&far), "--forces", &list(&forces)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let forestry = "tests/models/forestry_crane.yaml";
+    let fm = Model::from_path(Path::new(env!("CARGO_MANIFEST_DIR")).join(forestry)).unwrap();
+    let o = vdcgen(&[
+        "forward",
+        "--model",
+        forestry,
+        "--theta",
+        &list(&fm.home()),
+        "--forces",
+        &list(&vec![0.0; fm.cylinders.len()]),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("give their torques with --torques"), "{}", stderr(&o));
+}

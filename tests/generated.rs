@@ -70,6 +70,28 @@ fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize,
         // The forces-only entry point gives the same forces.
         b.evaluate_forces(&t, &td, &tdd, &w).unwrap();
         check("cylinder_forces", a.actuator_forces(), b.actuator_forces());
+        // The analyses, on every tenth state (the generic derivatives are 3n passes of the
+        // recursion, its regressor ten backward passes per body).
+        if compared % 10 == 1 {
+            let outputs: Vec<f64> = a.actuator_forces().iter().chain(a.actuator_torques()).copied().collect();
+            a.evaluate_derivatives(&t, &td, &tdd, &w).unwrap();
+            b.evaluate_derivatives(&t, &td, &tdd, &w).unwrap();
+            use vdcgen::codegen::vdc::derivatives::Wrt;
+            for wrt in [Wrt::Theta, Wrt::ThetaDot, Wrt::ThetaDdot] {
+                check(&format!("derivative {wrt:?}"), a.derivative(wrt), b.derivative(wrt));
+            }
+            check("actuator_jacobian", a.actuator_jacobian(), b.actuator_jacobian());
+            check("mass_matrix", a.mass_matrix(), b.mass_matrix());
+            check("bias", a.bias(), b.bias());
+            let fa = a.forward_dynamics(&t, &td, &outputs, &w).unwrap().to_vec();
+            let fb = b.forward_dynamics(&t, &td, &outputs, &w).unwrap().to_vec();
+            check("forward_dynamics", &fa, &fb);
+            a.evaluate_regressor(&t, &td, &tdd, &w).unwrap();
+            b.evaluate_regressor(&t, &td, &tdd, &w).unwrap();
+            check("regressor", a.regressor(), b.regressor());
+            check("regressor_wrench_part", a.regressor_wrench_part(), b.regressor_wrench_part());
+            check("regressor_parameters", a.regressor_parameters(), b.regressor_parameters());
+        }
     }
     eprintln!(
         "{}: largest difference generic vs generated {:.1e} (relative, floor 1)",

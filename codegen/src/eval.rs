@@ -41,7 +41,7 @@ pub enum EvalError {
     NonFiniteResult {
         /// Which result.
         what: &'static str,
-        /// Index in it (column-major for a matrix).
+        /// Index in it (row-major for a matrix).
         index: usize,
     },
     /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]).
@@ -92,9 +92,7 @@ impl fmt::Display for EvalError {
                 write!(f, "{what} has {got} values, the model has {expected}")
             }
             EvalError::NonFinite { what, index, value } => domain::write_non_finite(f, what, *index, *value),
-            EvalError::NonFiniteResult { what, index } => {
-                write!(f, "{what}[{index}] is not finite: an input is too large for the arithmetic")
-            }
+            EvalError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, *index),
             EvalError::StrokeOutOfRange { cylinder, stroke, max } => {
                 message(Kind::Stroke, cylinder, *stroke, *max).fmt(f)
             }
@@ -143,7 +141,7 @@ impl Evaluator {
         }
         check_finite("parameters", values)?;
         self.mech.set_body_parameters(&self.model.runtime_bodies, values);
-        self.analysis.set_parameters(&self.model.runtime_bodies, values, &self.mech);
+        self.analysis.set_parameters(&self.model.runtime_bodies, values);
         Ok(())
     }
 

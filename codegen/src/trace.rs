@@ -3,21 +3,32 @@
 use crate::model::Model;
 use crate::spatial::Force;
 use crate::symbolic::{self, Graph, Sym};
+use crate::vdc::derivatives::{self, Derivatives, DualWorkspace};
+use crate::vdc::regressor;
 use crate::vdc::{self, Input, Mechanism, Workspace};
+use nalgebra::DMatrix;
 
 /// Where each runtime input sits in the graph's input numbering.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct InputLayout {
     /// Number of coordinates `n`: θ are inputs `0..n`, θ̇ `n..2n`, θ̈ `2n..3n`, the wrench
-    /// `3n..3n+6`, then the runtime parameters.
+    /// `3n..3n+6`, then the runtime parameters, then the actuator outputs given to forward
+    /// dynamics.
     pub coordinates: usize,
     /// Number of runtime parameters (13 per runtime body).
     pub parameters: usize,
+    /// Number of actuator outputs (cylinders, then drives).
+    pub actuators: usize,
 }
 
 impl InputLayout {
     /// Total number of inputs.
     pub fn len(&self) -> usize {
+        self.first_actuator() + self.actuators
+    }
+
+    /// Input index of the first actuator output.
+    pub fn first_actuator(&self) -> usize {
         3 * self.coordinates + 6 + self.parameters
     }
 
@@ -26,7 +37,8 @@ impl InputLayout {
         false
     }
 
-    /// Flattens a state in this layout (`parameters`: the runtime parameters' values).
+    /// Flattens a state in this layout (`parameters`: the runtime parameters' values; the
+    /// actuator inputs of forward dynamics are zero).
     pub fn flatten(
         &self,
         theta: &[f64],
@@ -35,7 +47,8 @@ impl InputLayout {
         wrench: &[f64; 6],
         parameters: &[f64],
     ) -> Vec<f64> {
-        theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).chain(parameters).copied().collect()
+        let state = theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).chain(parameters);
+        state.copied().chain(std::iter::repeat(0.0).take(self.actuators)).collect()
     }
 }
 
@@ -52,15 +65,36 @@ pub struct Traced {
     pub mech: Mechanism<Sym>,
     /// Base reaction in world coordinates, about the world origin.
     pub base_reaction: Force<Sym>,
+    /// Derivatives, mass matrix, forward dynamics and regressor.
+    pub analysis: TracedAnalysis,
+}
+
+/// The traced analyses of [`crate::vdc::derivatives`] and [`crate::vdc::regressor`], computed
+/// exactly as the generic evaluator computes them (so the generated code gives the same bits).
+#[derive(Debug, Clone)]
+pub struct TracedAnalysis {
+    /// `∂a/∂θ`, `∂a/∂θ̇`, `∂a/∂θ̈` and `J` at the state.
+    pub derivatives: Derivatives<Sym>,
+    /// `M = Jᵀ ∂a/∂θ̈`.
+    pub mass_matrix: DMatrix<Sym>,
+    /// `h = Jᵀ a − M θ̈`.
+    pub bias: Vec<Sym>,
+    /// θ̈ from θ, θ̇, the wrench and the actuator inputs (the state's θ̈ is not read).
+    pub forward: Vec<Sym>,
+    /// `Y`, `[actuators × 10·bodies]`.
+    pub regressor: DMatrix<Sym>,
+    /// `a_wrench`.
+    pub regressor_wrench: Vec<Sym>,
 }
 
 /// Runs [`vdc::solve`] on symbolic inputs, with every model number a literal except the
 /// runtime parameters of `model.runtime_bodies`, which are inputs.
 pub fn trace(model: &Model) -> Traced {
     let parameters = crate::model::PARAMETERS_PER_BODY * model.runtime_bodies.len();
-    let inputs = InputLayout { coordinates: model.coordinates.len(), parameters };
+    let actuators = model.cylinders.len() + model.drives.len();
+    let inputs = InputLayout { coordinates: model.coordinates.len(), parameters, actuators };
     let n = inputs.coordinates;
-    let (graph, (ws, mech, base_reaction)) = symbolic::trace(|| {
+    let (graph, (ws, mech, base_reaction, analysis)) = symbolic::trace(|| {
         let mut mech = Mechanism::new(model);
         // Runtime parameters are inputs, so they stay out of constant folding.
         let p: Vec<Sym> = (3 * n + 6..3 * n + 6 + parameters).map(|k| Sym::input(k as u32)).collect();
@@ -75,9 +109,47 @@ pub fn trace(model: &Model) -> Traced {
         let input = Input { theta: &theta, theta_dot: &theta_dot, theta_ddot: &theta_ddot, wrench };
         vdc::solve(&mech, &input, &mut ws);
         let base = vdc::base_reaction(&mech, &ws);
-        (ws, mech, base)
+        // The analyses after the plain recursion, so its nodes keep their ids.
+        let actuator_inputs: Vec<Sym> = (0..actuators).map(|k| inp(inputs.first_actuator() + k)).collect();
+        let analysis = trace_analysis(model, &mech, &input, &ws, &p, &actuator_inputs);
+        (ws, mech, base, analysis)
     });
-    Traced { graph, inputs, ws, mech, base_reaction }
+    Traced { graph, inputs, ws, mech, base_reaction, analysis }
+}
+
+/// The steps of [`crate::eval::Evaluator::evaluate_derivatives`], `forward_dynamics` and
+/// `evaluate_regressor`, on symbols.
+fn trace_analysis(
+    model: &Model,
+    mech: &Mechanism<Sym>,
+    input: &Input<'_, Sym>,
+    ws: &Workspace<Sym>,
+    parameters: &[Sym],
+    actuator_inputs: &[Sym],
+) -> TracedAnalysis {
+    let zero = <Sym as num_traits::Zero>::zero();
+    let (n, na) = (mech.coordinate_count, actuator_inputs.len());
+    let mut dw = DualWorkspace::<Sym>::new(model);
+    dw.set_body_parameters(&model.runtime_bodies, parameters);
+    let mut d = Derivatives::new(mech);
+    derivatives::derivatives(&mut dw, input, &mut d);
+    let mut mass_matrix = DMatrix::from_element(n, n, zero);
+    derivatives::mass_matrix(&d.jacobian, &d.d_theta_ddot, &mut mass_matrix);
+    let nc = mech.cylinder_count;
+    let actuator = |k: usize| if k < nc { ws.actuator[k] } else { ws.torque[k - nc] };
+    let mut bias = vec![zero; n];
+    derivatives::bias(&d.jacobian, &mass_matrix, actuator, input.theta_ddot, &mut bias);
+
+    let mut fd = Derivatives::new(mech);
+    let mut factor = DMatrix::from_element(n, n, zero);
+    let mut forward = vec![zero; n];
+    derivatives::forward_dynamics(&mut dw, input, actuator_inputs, &mut fd, &mut factor, &mut forward);
+
+    let mut rws = ws.clone();
+    let mut y = DMatrix::from_element(na, regressor::STANDARD_PARAMETERS * mech.bodies.len(), zero);
+    let mut regressor_wrench = vec![zero; na];
+    regressor::regressor(mech, input.wrench, &mut rws, &mut y, &mut regressor_wrench);
+    TracedAnalysis { derivatives: d, mass_matrix, bias, forward, regressor: y, regressor_wrench }
 }
 
 #[cfg(test)]

@@ -25,20 +25,43 @@ pub struct Args {
     json: bool,
 }
 
-/// Median ns per evaluation over `batches` passes through `states`.
+/// What one timed call evaluates.
+#[derive(Clone, Copy)]
+enum Work {
+    /// `evaluate`: everything.
+    Everything,
+    /// `evaluate_forces`.
+    Forces,
+    /// `evaluate_derivatives`: the three derivative matrices, `J`, `M`, `h`.
+    Derivatives,
+    /// `forward_dynamics`, with the forces of the state as inputs.
+    Forward,
+}
+
+/// Median ns per call over `batches` passes through `states` (`actuators[k]`: the actuator
+/// outputs of state `k`, the inputs of forward dynamics).
 fn time(
     e: &mut dyn Engine,
     states: &[sampling::State],
+    actuators: &[Vec<f64>],
     batches: usize,
-    forces_only: bool,
+    work: Work,
 ) -> Result<f64, Failure> {
     let mut per = Vec::with_capacity(batches);
+    let fail = |err: vdcgen::engine::EngineError| Failure::Domain(err.to_string());
     for b in 0..=batches {
         let start = Instant::now();
-        for (t, td, tdd, w) in states {
-            let r = if forces_only { e.evaluate_forces(t, td, tdd, w) } else { e.evaluate(t, td, tdd, w) };
-            r.map_err(|err| Failure::Domain(err.to_string()))?;
+        for ((t, td, tdd, w), a) in states.iter().zip(actuators) {
+            match work {
+                Work::Everything => e.evaluate(t, td, tdd, w).map_err(fail)?,
+                Work::Forces => e.evaluate_forces(t, td, tdd, w).map_err(fail)?,
+                Work::Derivatives => e.evaluate_derivatives(t, td, tdd, w).map_err(fail)?,
+                Work::Forward => {
+                    black_box(e.forward_dynamics(t, td, a, w).map_err(fail)?);
+                }
+            }
             black_box(e.actuator_forces());
+            black_box(e.mass_matrix());
         }
         // The first pass warms caches and branch predictors; it is not counted.
         if b > 0 {
@@ -57,14 +80,26 @@ pub fn run(a: Args) -> Result<(), Failure> {
     }
     let states = sampling::states(&model, a.states, 0x5eed, Spread::default());
     let mut generic = GenericEngine::new(model.clone());
-    let generic_ns = time(&mut generic, &states, a.batches, false)?;
-    let generated = GeneratedEngine::for_model(&model).ok();
-    let (gen_all, gen_forces) = match generated {
-        Some(mut g) => {
-            (Some(time(&mut g, &states, a.batches, false)?), Some(time(&mut g, &states, a.batches, true)?))
-        }
-        None => (None, None),
+    let mut actuators = Vec::with_capacity(states.len());
+    for (t, td, tdd, w) in &states {
+        generic.evaluate(t, td, tdd, w).map_err(|err| Failure::Domain(err.to_string()))?;
+        actuators.push(generic.actuator_forces().iter().chain(generic.actuator_torques()).copied().collect());
+    }
+    let run = |e: &mut dyn Engine, work| time(e, &states, &actuators, a.batches, work);
+    let generic_ns = run(&mut generic, Work::Everything)?;
+    let generic_derivatives = run(&mut generic, Work::Derivatives)?;
+    let generic_forward = run(&mut generic, Work::Forward)?;
+    let generated = match GeneratedEngine::for_model(&model).ok() {
+        Some(mut g) => Some([
+            run(&mut g, Work::Everything)?,
+            run(&mut g, Work::Forces)?,
+            run(&mut g, Work::Derivatives)?,
+            run(&mut g, Work::Forward)?,
+        ]),
+        None => None,
     };
+    let pick = |k: usize| generated.map(|g| g[k]);
+    let (gen_all, gen_forces, gen_derivatives, gen_forward) = (pick(0), pick(1), pick(2), pick(3));
     if a.json {
         outln!(
             "{}",
@@ -76,14 +111,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 "generated_ns_per_eval": gen_all,
                 "generated_forces_ns_per_eval": gen_forces,
                 "speedup": gen_all.map(|g| generic_ns / g),
+                "generic_derivatives_ns_per_eval": generic_derivatives,
+                "generated_derivatives_ns_per_eval": gen_derivatives,
+                "generic_forward_ns_per_eval": generic_forward,
+                "generated_forward_ns_per_eval": gen_forward,
             })
         );
         return Ok(());
     }
     outln!("model `{}`: {} states per batch, median of {} batches", model.name, a.states, a.batches);
     outln!("  generic evaluator (everything):   {generic_ns:>9.1} ns/eval");
-    match (gen_all, gen_forces) {
-        (Some(all), Some(forces)) => {
+    outln!("  generic derivatives:              {generic_derivatives:>9.1} ns/eval");
+    outln!("  generic forward dynamics:         {generic_forward:>9.1} ns/eval");
+    match (gen_all, gen_forces, gen_derivatives, gen_forward) {
+        (Some(all), Some(forces), Some(derivatives), Some(forward)) => {
             outln!(
                 "  generated, everything (evaluate): {all:>9.1} ns/eval   {:.1}× faster",
                 generic_ns / all
@@ -91,6 +132,14 @@ pub fn run(a: Args) -> Result<(), Failure> {
             outln!(
                 "  generated, cylinder forces only:  {forces:>9.1} ns/eval   {:.1}× faster",
                 generic_ns / forces
+            );
+            outln!(
+                "  generated derivatives:            {derivatives:>9.1} ns/eval   {:.1}× faster",
+                generic_derivatives / derivatives
+            );
+            outln!(
+                "  generated forward dynamics:       {forward:>9.1} ns/eval   {:.1}× faster",
+                generic_forward / forward
             );
         }
         _ => {

@@ -24,12 +24,20 @@ pub struct Args {
     /// Engine (default: generated if it was built from this model, else generic).
     #[arg(long, value_enum)]
     engine: Option<EngineKind>,
+    /// Also the derivatives of the actuator outputs with respect to θ, θ̇ and θ̈, the mass
+    /// matrix and the bias.
+    #[arg(long)]
+    derivatives: bool,
+    /// Also the identification regressor, its wrench part and the model's parameters.
+    #[arg(long)]
+    regressor: bool,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
 }
 
-fn values(name: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>, Failure> {
+/// The values of `--name`, zeros when absent; exactly `n` of them.
+pub(super) fn values(name: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f64>, Failure> {
     let v = v.unwrap_or_else(|| vec![0.0; n]);
     if v.len() != n {
         return Err(Failure::usage(format!("--{name} has {} values, expected {n}", v.len())));
@@ -47,11 +55,19 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let w = values("wrench", a.wrench, 6)?;
     let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
     let mut e = engine(&model, a.engine)?;
-    e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).map_err(|e| Failure::Domain(e.to_string()))?;
+    let domain = |e: vdcgen::engine::EngineError| Failure::Domain(e.to_string());
+    e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).map_err(domain)?;
+    if a.derivatives {
+        e.evaluate_derivatives(&theta, &theta_dot, &theta_ddot, &wrench).map_err(domain)?;
+    }
+    if a.regressor {
+        e.evaluate_regressor(&theta, &theta_dot, &theta_ddot, &wrench).map_err(domain)?;
+    }
+    let analyses = report::Analyses { derivatives: a.derivatives, regressor: a.regressor };
     if a.json {
-        outln!("{}", report::json(&model, e.as_ref()));
+        outln!("{}", report::json(&model, e.as_ref(), analyses));
     } else {
-        outp!("{}", report::table(&model, e.as_ref(), &theta));
+        outp!("{}", report::table(&model, e.as_ref(), &theta, analyses));
     }
     Ok(())
 }

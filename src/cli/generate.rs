@@ -93,7 +93,10 @@ pub fn check(a: CheckArgs) -> Result<(), Failure> {
         took.as_secs_f64() * 1e3,
         g.graph_nodes
     );
-    outln!("  cylinder_forces: {}", g.forces_ops);
-    outln!("  evaluate:        {}", g.evaluate_ops);
+    outln!("  cylinder_forces:  {}", g.forces_ops);
+    outln!("  evaluate:         {}", g.evaluate_ops);
+    outln!("  derivatives:      {}", g.derivatives_ops);
+    outln!("  forward_dynamics: {}", g.forward_ops);
+    outln!("  regressor:        {}", g.regressor_ops);
     Ok(())
 }

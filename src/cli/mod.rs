@@ -12,6 +12,7 @@ macro_rules! outp {
 
 mod bench;
 mod eval;
+mod forward;
 mod generate;
 mod report;
 mod trajectory;
@@ -37,6 +38,9 @@ pub struct Cli {
 enum Command {
     /// Evaluate one state: strokes, frame velocities and forces, cylinder forces.
     Eval(eval::Args),
+    /// Forward dynamics: the accelerations that given cylinder forces (and drive torques)
+    /// produce at a state.
+    Forward(forward::Args),
     /// Write the generated Rust code of a model.
     Generate(generate::GenerateArgs),
     /// Check a model: a summary and the generated code's operation counts and size.
@@ -109,6 +113,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         None => trajectory::run(trajectory::Args::default_run(), true),
         Some(Command::Eval(a)) => eval::run(a),
+        Some(Command::Forward(a)) => forward::run(a),
         Some(Command::Generate(a)) => generate::generate(a),
         Some(Command::Check(a)) => generate::check(a),
         Some(Command::Bench(a)) => bench::run(a),

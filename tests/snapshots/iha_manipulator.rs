@@ -219,6 +219,14 @@ pub enum DomainError {
         /// The value.
         value: f64,
     },
+    /// A result is not finite: an input too large for `f64` arithmetic (or a mass
+    /// matrix that is not positive definite, in `forward_dynamics`).
+    NonFiniteResult {
+        /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
+        what: &'static str,
+        /// Index in it, row-major for a matrix.
+        index: usize,
+    },
     /// The configuration drives cylinder `cylinder` outside its stroke.
     StrokeOutOfRange {
         /// Cylinder index, in `CYLINDER_NAMES` order.
@@ -246,6 +254,12 @@ impl core::fmt::Display for DomainError {
         match *self {
             DomainError::NonFinite { what, index, value } => {
                 write!(f, "{what}[{index}] is not finite ({value})")
+            }
+            DomainError::NonFiniteResult { what, index } => {
+                write!(
+                    f,
+                    "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
+                )
             }
             DomainError::StrokeOutOfRange { cylinder, stroke } => {
                 write!(
@@ -292,6 +306,19 @@ fn check_finite(state: &State) -> Result<(), DomainError> {
         }
     }
     Ok(())
+}
+/// The first value of `values` (a result, row-major) that is not finite, as an error.
+#[allow(dead_code)]
+fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => {
+            Err(DomainError::NonFiniteResult {
+                what,
+                index,
+            })
+        }
+        None => Ok(()),
+    }
 }
 /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
 #[allow(clippy::approx_constant, clippy::pedantic)]
@@ -2367,4 +2394,5039 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
         ],
     };
     Ok(())
+}
+/// Number of actuator outputs: the cylinders, then the drives.
+pub const ACTUATORS: usize = 3;
+/// Actuator names, in the order of the rows of [`Derivatives`] and [`Regressor`]: the
+/// cylinders, then the drives.
+pub const ACTUATOR_NAMES: [&str; 3] = ["lift", "tilt", "extension"];
+/// Standard inertial parameters per body in [`Regressor`]: mass, mass × centre of mass
+/// (x, y, z), the inertia about the body frame's origin in its axes (Ixx, Ixy, Iyy, Ixz,
+/// Iyz, Izz).
+pub const REGRESSOR_PARAMETERS_PER_BODY: usize = 10;
+/// Names of the regressor's parameters (`body.m`, `body.m_cx`, …), bodies in model order.
+pub const REGRESSOR_PARAMETER_NAMES: [&str; 110] = [
+    "base.m",
+    "base.m_cx",
+    "base.m_cy",
+    "base.m_cz",
+    "base.Ixx",
+    "base.Ixy",
+    "base.Iyy",
+    "base.Ixz",
+    "base.Iyz",
+    "base.Izz",
+    "lift_link_1.m",
+    "lift_link_1.m_cx",
+    "lift_link_1.m_cy",
+    "lift_link_1.m_cz",
+    "lift_link_1.Ixx",
+    "lift_link_1.Ixy",
+    "lift_link_1.Iyy",
+    "lift_link_1.Ixz",
+    "lift_link_1.Iyz",
+    "lift_link_1.Izz",
+    "lift_cylinder.m",
+    "lift_cylinder.m_cx",
+    "lift_cylinder.m_cy",
+    "lift_cylinder.m_cz",
+    "lift_cylinder.Ixx",
+    "lift_cylinder.Ixy",
+    "lift_cylinder.Iyy",
+    "lift_cylinder.Ixz",
+    "lift_cylinder.Iyz",
+    "lift_cylinder.Izz",
+    "lift_rod.m",
+    "lift_rod.m_cx",
+    "lift_rod.m_cy",
+    "lift_rod.m_cz",
+    "lift_rod.Ixx",
+    "lift_rod.Ixy",
+    "lift_rod.Iyy",
+    "lift_rod.Ixz",
+    "lift_rod.Iyz",
+    "lift_rod.Izz",
+    "lift_link_2.m",
+    "lift_link_2.m_cx",
+    "lift_link_2.m_cy",
+    "lift_link_2.m_cz",
+    "lift_link_2.Ixx",
+    "lift_link_2.Ixy",
+    "lift_link_2.Iyy",
+    "lift_link_2.Ixz",
+    "lift_link_2.Iyz",
+    "lift_link_2.Izz",
+    "tilt_link.m",
+    "tilt_link.m_cx",
+    "tilt_link.m_cy",
+    "tilt_link.m_cz",
+    "tilt_link.Ixx",
+    "tilt_link.Ixy",
+    "tilt_link.Iyy",
+    "tilt_link.Ixz",
+    "tilt_link.Iyz",
+    "tilt_link.Izz",
+    "tilt_cylinder.m",
+    "tilt_cylinder.m_cx",
+    "tilt_cylinder.m_cy",
+    "tilt_cylinder.m_cz",
+    "tilt_cylinder.Ixx",
+    "tilt_cylinder.Ixy",
+    "tilt_cylinder.Iyy",
+    "tilt_cylinder.Ixz",
+    "tilt_cylinder.Iyz",
+    "tilt_cylinder.Izz",
+    "tilt_rod.m",
+    "tilt_rod.m_cx",
+    "tilt_rod.m_cy",
+    "tilt_rod.m_cz",
+    "tilt_rod.Ixx",
+    "tilt_rod.Ixy",
+    "tilt_rod.Iyy",
+    "tilt_rod.Ixz",
+    "tilt_rod.Iyz",
+    "tilt_rod.Izz",
+    "extension_cylinder.m",
+    "extension_cylinder.m_cx",
+    "extension_cylinder.m_cy",
+    "extension_cylinder.m_cz",
+    "extension_cylinder.Ixx",
+    "extension_cylinder.Ixy",
+    "extension_cylinder.Iyy",
+    "extension_cylinder.Ixz",
+    "extension_cylinder.Iyz",
+    "extension_cylinder.Izz",
+    "extension_rod.m",
+    "extension_rod.m_cx",
+    "extension_rod.m_cy",
+    "extension_rod.m_cz",
+    "extension_rod.Ixx",
+    "extension_rod.Ixy",
+    "extension_rod.Iyy",
+    "extension_rod.Ixz",
+    "extension_rod.Iyz",
+    "extension_rod.Izz",
+    "end_object.m",
+    "end_object.m_cx",
+    "end_object.m_cy",
+    "end_object.m_cz",
+    "end_object.Ixx",
+    "end_object.Ixy",
+    "end_object.Iyy",
+    "end_object.Ixz",
+    "end_object.Iyz",
+    "end_object.Izz",
+];
+/// The model's values of the regressor's parameters: `actuators = Y π + wrench_part`.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub const REGRESSOR_PARAMETERS: [f64; 110] = [
+    307.29601379,
+    43.57079808741253,
+    50.87525199184206,
+    0.0,
+    14.315005874214993,
+    -1.737374115596226,
+    34.8474596936866,
+    -1.963e-5,
+    -2.455e-5,
+    44.390157977901595,
+    25.52660174,
+    6.0767627459455795,
+    3.36996503739292,
+    0.0,
+    0.72915526921458,
+    -0.867113536538812,
+    1.9889851283898405,
+    0.0,
+    0.0,
+    2.5704157876044205,
+    17.36281648,
+    6.212625826623408,
+    0.0,
+    0.0,
+    0.03150902,
+    0.0,
+    3.1303097135383577,
+    0.0,
+    0.0,
+    3.1305830235383576,
+    10.34519231,
+    5.77116867170083,
+    0.0,
+    0.0,
+    0.0037072,
+    0.0,
+    3.777102102059965,
+    0.0,
+    0.0,
+    3.7773639520599653,
+    54.58702836,
+    29.651619763993924,
+    5.7555880364929495,
+    0.0,
+    1.0875759080827714,
+    -2.5971893133908144,
+    21.915854020697935,
+    0.0,
+    0.0,
+    22.686146018780708,
+    33.92850233,
+    20.528294102921457,
+    9.22834091990546,
+    0.0008427839978772,
+    3.698090026301699,
+    -7.951432079439433,
+    18.7354887009598,
+    0.002293227174483431,
+    -6.01198845045161e-6,
+    22.339758625391987,
+    17.36281648,
+    6.212625826623408,
+    0.0,
+    0.0,
+    0.03150902,
+    0.0,
+    3.1303097135383577,
+    0.0,
+    0.0,
+    3.1305830235383576,
+    10.34519231,
+    5.77116867170083,
+    0.0,
+    0.0,
+    0.0037072,
+    0.0,
+    3.777102102059965,
+    0.0,
+    0.0,
+    3.7773639520599653,
+    9.26136143,
+    5.759874337465878,
+    0.0,
+    0.0,
+    0.00662754,
+    0.0,
+    5.066081342099563,
+    0.0,
+    0.0,
+    5.066191862099563,
+    6.73059863,
+    0.0,
+    0.0,
+    3.8231756130361876,
+    3.089573689687869,
+    0.0,
+    3.0895752796878693,
+    0.0,
+    0.0,
+    0.00091463,
+    570.18877059,
+    145.20828644739436,
+    -74.32066800811984,
+    -7.425271861232863,
+    56.5961535055378,
+    19.31310129245058,
+    108.99847780733751,
+    1.886433816095464,
+    -2.1110493427223807,
+    114.04830117426036,
+];
+/// Derivatives of the actuator outputs (rows, [`ACTUATOR_NAMES`] order) with respect to
+/// the coordinates (columns, `COORDINATE_NAMES` order), and the equations of motion in the
+/// coordinates, `Jᵀ a = M θ̈ + h`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derivatives {
+    /// `∂a/∂θ`.
+    pub d_theta: [[f64; 3]; 3],
+    /// `∂a/∂θ̇`.
+    pub d_theta_dot: [[f64; 3]; 3],
+    /// `∂a/∂θ̈` (the forces are affine in θ̈: this does not depend on θ̈).
+    pub d_theta_ddot: [[f64; 3]; 3],
+    /// `J = ∂(strokes, drive angles)/∂θ`: the generalized forces are `Q = Jᵀ a`.
+    pub actuator_jacobian: [[f64; 3]; 3],
+    /// The mass matrix `M(θ) = Jᵀ ∂a/∂θ̈`, symmetric positive definite.
+    pub mass_matrix: [[f64; 3]; 3],
+    /// The bias `h(θ, θ̇, wrench) = Jᵀ a − M θ̈`.
+    pub bias: [f64; 3],
+}
+/// The derivatives of the actuator outputs, the actuator Jacobian, the mass matrix and
+/// the bias at `state` (exact: forward-mode dual numbers through the recursion).
+///
+/// # Errors
+/// A state outside the domain, as [`cylinder_forces`]; a result that is not finite.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
+    check_finite(state)?;
+    let theta1 = state.theta[0];
+    let theta2 = state.theta[1];
+    let x3 = state.theta[2];
+    let theta1_dot = state.theta_dot[0];
+    let theta2_dot = state.theta_dot[1];
+    let x3_dot = state.theta_dot[2];
+    let theta1_ddot = state.theta_ddot[0];
+    let theta2_ddot = state.theta_ddot[1];
+    let x3_ddot = state.theta_ddot[2];
+    let wrench_x = state.wrench[0];
+    let wrench_y = state.wrench[1];
+    let wrench_z = state.wrench[2];
+    let wrench_ry = state.wrench[4];
+    let wrench_rz = state.wrench[5];
+
+    // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
+    let q_b11 = theta1 - 2.0735050579281933;
+    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let t1 = L11 * s_b11;
+    let t2 = t1 * t1;
+    let t3 = L11 * c_b11;
+    let t4 = L1 + t3;
+    let t5 = t4 * t4;
+    let t6 = t5 + t2;
+    let len_lift = libm::sqrt(t6);
+    let x_lift = len_lift - X10;
+    let t7 = theta1_dot * t1;
+    let t8 = t4 * t7;
+    let t9 = theta1_dot * t3;
+    let t10 = t1 * t9;
+    let t11 = t10 - t8;
+    let xd_lift = t11 / len_lift;
+    let t12 = xd_lift * xd_lift;
+    let t13 = theta1_dot * theta1_dot;
+    let t14 = s_b11 * t13;
+    let t15 = theta1_ddot * c_b11;
+    let t16 = t15 - t14;
+    let t17 = L11 * t16;
+    let t18 = t1 * t17;
+    let t19 = theta1_ddot * s_b11;
+    let t20 = c_b11 * t13;
+    let t21 = t20 + t19;
+    let t22 = L11 * t21;
+    let t23 = t4 * t22;
+    let t24 = t9 * t9;
+    let t25 = t7 * t7;
+    let t26 = t25 + t24;
+    let t27 = t26 - t23;
+    let t28 = t27 + t18;
+    let t29 = t28 - t12;
+    let xdd_lift = t29 / len_lift;
+    let t30 = t1 * t7;
+    let t31 = t4 * t9;
+    let t32 = t31 + t30;
+    let qd_b31 = t32 / t6;
+    let t33 = xd_lift * 2.0;
+    let t34 = qd_b31 * t33;
+    let t35 = t34 / len_lift;
+    let t36 = t1 * t22;
+    let t37 = t4 * t17;
+    let t38 = t37 + t36;
+    let t39 = t38 / t6;
+    let qdd_b31 = t39 - t35;
+    let c_b31 = t4 / len_lift;
+    let s_b31 = t1 / len_lift;
+    let t40 = s_b11 * s_b31;
+    let t41 = c_b11 * c_b31;
+    let c_tc1 = t41 + t40;
+    let t42 = c_b11 * s_b31;
+    let t43 = s_b11 * c_b31;
+    let s_tc1 = t43 - t42;
+
+    // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
+    let q_b12 = theta2 - 0.4115766766211739;
+    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let t44 = L21 * s_b12;
+    let t45 = t44 * t44;
+    let t46 = L21 * c_b12;
+    let t47 = L2 + t46;
+    let t48 = t47 * t47;
+    let t49 = t48 + t45;
+    let len_tilt = libm::sqrt(t49);
+    let x_tilt = len_tilt - X20;
+    let t50 = theta2_dot * t44;
+    let t51 = t47 * t50;
+    let t52 = theta2_dot * t46;
+    let t53 = t44 * t52;
+    let t54 = t53 - t51;
+    let xd_tilt = t54 / len_tilt;
+    let t55 = xd_tilt * xd_tilt;
+    let t56 = theta2_dot * theta2_dot;
+    let t57 = s_b12 * t56;
+    let t58 = theta2_ddot * c_b12;
+    let t59 = t58 - t57;
+    let t60 = L21 * t59;
+    let t61 = t44 * t60;
+    let t62 = theta2_ddot * s_b12;
+    let t63 = c_b12 * t56;
+    let t64 = t63 + t62;
+    let t65 = L21 * t64;
+    let t66 = t47 * t65;
+    let t67 = t52 * t52;
+    let t68 = t50 * t50;
+    let t69 = t68 + t67;
+    let t70 = t69 - t66;
+    let t71 = t70 + t61;
+    let t72 = t71 - t55;
+    let xdd_tilt = t72 / len_tilt;
+    let t73 = t44 * t50;
+    let t74 = t47 * t52;
+    let t75 = t74 + t73;
+    let qd_b32 = t75 / t49;
+    let t76 = 2.0 * xd_tilt;
+    let t77 = qd_b32 * t76;
+    let t78 = t77 / len_tilt;
+    let t79 = t44 * t65;
+    let t80 = t47 * t60;
+    let t81 = t80 + t79;
+    let t82 = t81 / t49;
+    let qdd_b32 = t82 - t78;
+    let c_b32 = t47 / len_tilt;
+    let s_b32 = t44 / len_tilt;
+    let t83 = s_b12 * s_b32;
+    let t84 = c_b12 * c_b32;
+    let c_tc2 = t84 + t83;
+    let t85 = c_b12 * s_b32;
+    let t86 = s_b12 * c_b32;
+    let s_tc2 = t86 - t85;
+
+    // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::LIFT,
+            stroke: x_lift,
+        });
+    }
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::TILT,
+            stroke: x_tilt,
+        });
+    }
+    if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::EXTENSION,
+            stroke: x3,
+        });
+    }
+    if s_b11 >= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: cylinder::LIFT,
+            sin: s_b11,
+        });
+    }
+    if s_b12 >= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: cylinder::TILT,
+            sin: s_b12,
+        });
+    }
+    if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
+        return Err(DomainError::Singular {
+            cylinder: cylinder::LIFT,
+            sin: s_tc1,
+        });
+    }
+    if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
+        return Err(DomainError::Singular {
+            cylinder: cylinder::TILT,
+            sin: s_tc2,
+        });
+    }
+
+    // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
+    let t87 = s_b11 * 3.6442694827814868;
+    let t88 = c_b11 * 9.104323340966507;
+    let g_b11_x = t88 - t87;
+    let t89 = c_b11 * 3.6442694827814868;
+    let t90 = s_b11 * 9.104323340966507;
+    let neg_g_b11_y = t90 + t89;
+
+    // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
+    let v_tc1_y = L11 * theta1_dot;
+    let vd_tc1_y = L11 * theta1_ddot;
+
+    // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
+    let t91 = s_b31 * 3.6442694827814868;
+    let t92 = c_b31 * 9.104323340966507;
+    let g_b31_x = t92 - t91;
+    let t93 = c_b31 * 3.6442694827814868;
+    let t94 = s_b31 * 9.104323340966507;
+    let neg_g_b31_y = t94 + t93;
+
+    // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
+    let pos_b31_b41_x = LC01 + x_lift;
+    let v_b41_y = qd_b31 * pos_b31_b41_x;
+    let t95 = xd_lift * qd_b31;
+    let t96 = qdd_b31 * pos_b31_b41_x;
+    let vd_b41_y = t96 + t95;
+
+    // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
+    let t97 = 0.24302742658156715 * neg_g_b11_y;
+    let t98 = 0.9700194172949019 * g_b11_x;
+    let g_bc2_x = t98 - t97;
+    let t99 = 0.9700194172949019 * neg_g_b11_y;
+    let t100 = 0.24302742658156715 * g_b11_x;
+    let neg_g_bc2_y = t100 + t99;
+    let t101 = 0.01838181329939 * theta1_dot;
+    let t102 = 0.9700194172949019 * t101;
+    let t103 = 0.098495302558553 * theta1_dot;
+    let t104 = v_tc1_y + t103;
+    let t105 = 0.24302742658156715 * t104;
+    let v_bc2_x = t105 - t102;
+    let t106 = 0.9700194172949019 * t104;
+    let t107 = 0.24302742658156715 * t101;
+    let v_bc2_y = t107 + t106;
+    let t108 = 0.01838181329939 * theta1_ddot;
+    let t109 = 0.9700194172949019 * t108;
+    let t110 = 0.098495302558553 * theta1_ddot;
+    let t111 = vd_tc1_y + t110;
+    let t112 = 0.24302742658156715 * t111;
+    let vd_bc2_x = t112 - t109;
+    let t113 = 0.9700194172949019 * t111;
+    let t114 = 0.24302742658156715 * t108;
+    let vd_bc2_y = t114 + t113;
+
+    // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
+    let t115 = s_b12 * neg_g_bc2_y;
+    let t116 = c_b12 * g_bc2_x;
+    let g_b12_x = t116 - t115;
+    let t117 = c_b12 * neg_g_bc2_y;
+    let t118 = s_b12 * g_bc2_x;
+    let neg_g_b12_y = t118 + t117;
+    let t119 = L2 * theta1_dot;
+    let t120 = v_bc2_y + t119;
+    let t121 = s_b12 * t120;
+    let t122 = c_b12 * v_bc2_x;
+    let v_b12_x = t122 + t121;
+    let t123 = s_b12 * v_bc2_x;
+    let t124 = c_b12 * t120;
+    let v_b12_y = t124 - t123;
+    let v_b12_rz = theta1_dot + theta2_dot;
+    let t125 = theta2_dot * v_b12_y;
+    let t126 = L2 * theta1_ddot;
+    let t127 = vd_bc2_y + t126;
+    let t128 = s_b12 * t127;
+    let t129 = c_b12 * vd_bc2_x;
+    let t130 = t129 + t128;
+    let vd_b12_x = t130 + t125;
+    let t131 = theta2_dot * v_b12_x;
+    let t132 = s_b12 * vd_bc2_x;
+    let t133 = c_b12 * t127;
+    let t134 = t133 - t132;
+    let vd_b12_y = t134 - t131;
+    let vd_b12_rz = theta1_ddot + theta2_ddot;
+
+    // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
+    let t135 = L21 * v_b12_rz;
+    let v_tc2_y = v_b12_y + t135;
+    let t136 = L21 * vd_b12_rz;
+    let vd_tc2_y = vd_b12_y + t136;
+
+    // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
+    let t137 = s_b32 * neg_g_bc2_y;
+    let t138 = c_b32 * g_bc2_x;
+    let g_b32_x = t138 - t137;
+    let t139 = c_b32 * neg_g_bc2_y;
+    let t140 = s_b32 * g_bc2_x;
+    let neg_g_b32_y = t140 + t139;
+    let t141 = s_b32 * v_bc2_y;
+    let t142 = c_b32 * v_bc2_x;
+    let v_b32_x = t142 + t141;
+    let t143 = s_b32 * v_bc2_x;
+    let t144 = c_b32 * v_bc2_y;
+    let v_b32_y = t144 - t143;
+    let v_b32_rz = theta1_dot + qd_b32;
+    let t145 = qd_b32 * v_b32_y;
+    let t146 = s_b32 * vd_bc2_y;
+    let t147 = c_b32 * vd_bc2_x;
+    let t148 = t147 + t146;
+    let vd_b32_x = t148 + t145;
+    let t149 = qd_b32 * v_b32_x;
+    let t150 = s_b32 * vd_bc2_x;
+    let t151 = c_b32 * vd_bc2_y;
+    let t152 = t151 - t150;
+    let vd_b32_y = t152 - t149;
+    let vd_b32_rz = theta1_ddot + qdd_b32;
+
+    // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
+    let pos_b32_b42_x = LC02 + x_tilt;
+    let v_b42_x = xd_tilt + v_b32_x;
+    let t153 = v_b32_rz * pos_b32_b42_x;
+    let v_b42_y = v_b32_y + t153;
+    let vd_b42_x = xdd_tilt + vd_b32_x;
+    let t154 = xd_tilt * v_b32_rz;
+    let t155 = vd_b32_rz * pos_b32_b42_x;
+    let t156 = vd_b32_y + t155;
+    let vd_b42_y = t156 + t154;
+
+    // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
+    let t157 = 0.28497614981675 * neg_g_b12_y;
+    let t158 = 0.95853460763586 * g_b12_x;
+    let g_p22_x = t158 - t157;
+    let t159 = 0.93051946315663 * neg_g_b12_y;
+    let t160 = g_b12_x * 0.27664713597974;
+    let neg_g_p22_y = t160 + t159;
+    let t161 = neg_g_b12_y * 0.23004808784757;
+    let t162 = 0.0683942111482 * g_b12_x;
+    let g_p22_z = t162 + t161;
+    let t163 = v_b12_rz * 0.048858374920227;
+    let t164 = v_tc2_y - t163;
+    let t165 = 0.28497614981675 * t164;
+    let t166 = 0.36587359346146 * v_b12_rz;
+    let t167 = v_b12_x - t166;
+    let t168 = 0.95853460763586 * t167;
+    let v_p22_x = t168 + t165;
+    let t169 = 0.27664713597974 * t167;
+    let t170 = 0.93051946315663 * t164;
+    let v_p22_y = t170 - t169;
+    let t171 = 0.23004808784757 * t164;
+    let t172 = 0.0683942111482 * t167;
+    let v_p22_z = t172 - t171;
+    let v_p22_ry = 0.23999977258511 * v_b12_rz;
+    let v_p22_rz = 0.9707729441837 * v_b12_rz;
+    let t173 = vd_b12_rz * 0.048858374920227;
+    let t174 = vd_tc2_y - t173;
+    let t175 = 0.28497614981675 * t174;
+    let t176 = 0.36587359346146 * vd_b12_rz;
+    let t177 = vd_b12_x - t176;
+    let t178 = 0.95853460763586 * t177;
+    let vd_p22_x = t178 + t175;
+    let t179 = 0.27664713597974 * t177;
+    let t180 = 0.93051946315663 * t174;
+    let vd_p22_y = t180 - t179;
+    let t181 = 0.23004808784757 * t174;
+    let t182 = 0.0683942111482 * t177;
+    let vd_p22_z = t182 - t181;
+    let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
+    let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
+
+    // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
+    let pos_p22_b52_x = 0.041 + x3;
+    let v_b52_x = x3_dot + v_p22_x;
+    let t183 = v_p22_rz * pos_p22_b52_x;
+    let v_b52_y = v_p22_y + t183;
+    let t184 = v_p22_ry * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - t184;
+    let vd_b52_x = x3_ddot + vd_p22_x;
+    let t185 = x3_dot * v_p22_rz;
+    let t186 = vd_p22_rz * pos_p22_b52_x;
+    let t187 = vd_p22_y + t186;
+    let vd_b52_y = t187 + t185;
+    let t188 = x3_dot * v_p22_ry;
+    let t189 = vd_p22_ry * pos_p22_b52_x;
+    let t190 = vd_p22_z - t189;
+    let vd_b52_z = t190 - t188;
+
+    // Frame p32 (fixed on b52): transform, velocity V and dV/dt
+    let t191 = 1.2 * v_p22_rz;
+    let v_p32_y = v_b52_y + t191;
+    let t192 = 1.2 * v_p22_ry;
+    let v_p32_z = v_b52_z - t192;
+    let t193 = 1.2 * vd_p22_rz;
+    let vd_p32_y = vd_b52_y + t193;
+    let t194 = 1.2 * vd_p22_ry;
+    let vd_p32_z = vd_b52_z - t194;
+
+    // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
+    let t195 = 0.23805608 * theta1_dot;
+    let t196 = theta1_dot * t195;
+    let t197 = 0.13201777 * theta1_ddot;
+    let t198 = t197 + t196;
+    let t199 = g_b11_x - t198;
+    let fstar_lift_link_1_x = 25.52660174 * t199;
+    let t200 = 0.13201777 * theta1_dot;
+    let t201 = theta1_dot * t200;
+    let t202 = 0.23805608 * theta1_ddot;
+    let t203 = t202 - t201;
+    let t204 = t203 - neg_g_b11_y;
+    let fstar_lift_link_1_y = 25.52660174 * t204;
+    let t205 = 0.6789102 * theta1_ddot;
+    let t206 = 0.13201777 * fstar_lift_link_1_x;
+    let t207 = 0.23805608 * fstar_lift_link_1_y;
+    let t208 = t207 - t206;
+    let fstar_lift_link_1_rz = t208 + t205;
+
+    // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
+    let t209 = 0.3578121 * qdd_b31;
+    let t210 = t209 - neg_g_b31_y;
+    let fstar_lift_cylinder_y = 17.36281648 * t210;
+    let t211 = 0.90763033 * qdd_b31;
+    let t212 = 0.3578121 * fstar_lift_cylinder_y;
+    let fstar_lift_cylinder_rz = t212 + t211;
+
+    // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
+    let t213 = 0.55785997 * qd_b31;
+    let t214 = qd_b31 * t213;
+    let t215 = qd_b31 * v_b41_y;
+    let t216 = xdd_lift - t215;
+    let t217 = t216 - t214;
+    let t218 = g_b31_x + t217;
+    let fstar_lift_rod_x = 10.34519231 * t218;
+    let t219 = 0.55785997 * qdd_b31;
+    let t220 = vd_b41_y + t219;
+    let t221 = t95 + t220;
+    let t222 = t221 - neg_g_b31_y;
+    let fstar_lift_rod_y = 10.34519231 * t222;
+    let t223 = 0.55785997 * fstar_lift_rod_y;
+    let fstar_lift_rod_rz = t219 + t223;
+
+    // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
+    let t224 = 0.54319901 * theta1_dot;
+    let t225 = theta1_dot * t224;
+    let t226 = theta1_dot * v_bc2_y;
+    let t227 = 0.10543875 * theta1_ddot;
+    let t228 = vd_bc2_x - t227;
+    let t229 = t228 - t226;
+    let t230 = t229 - t225;
+    let t231 = g_bc2_x + t230;
+    let fstar_lift_link_2_x = 54.58702836 * t231;
+    let t232 = 0.10543875 * theta1_dot;
+    let t233 = theta1_dot * t232;
+    let t234 = theta1_dot * v_bc2_x;
+    let t235 = 0.54319901 * theta1_ddot;
+    let t236 = vd_bc2_y + t235;
+    let t237 = t236 + t234;
+    let t238 = t237 - t233;
+    let t239 = t238 - neg_g_bc2_y;
+    let fstar_lift_link_2_y = 54.58702836 * t239;
+    let t240 = 5.97255351 * theta1_ddot;
+    let t241 = 0.10543875 * fstar_lift_link_2_x;
+    let t242 = 0.54319901 * fstar_lift_link_2_y;
+    let t243 = t242 - t241;
+    let fstar_lift_link_2_rz = t243 + t240;
+
+    // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
+    let t244 = 0.60504569 * v_b12_rz;
+    let t245 = v_b12_rz * t244;
+    let t246 = v_b12_y * v_b12_rz;
+    let t247 = 0.27199376 * vd_b12_rz;
+    let t248 = vd_b12_x - t247;
+    let t249 = t248 - t246;
+    let t250 = t249 - t245;
+    let t251 = g_b12_x + t250;
+    let fstar_tilt_link_x = 33.92850233 * t251;
+    let t252 = 0.27199376 * v_b12_rz;
+    let t253 = v_b12_rz * t252;
+    let t254 = v_b12_x * v_b12_rz;
+    let t255 = 0.60504569 * vd_b12_rz;
+    let t256 = vd_b12_y + t255;
+    let t257 = t256 + t254;
+    let t258 = t257 - t253;
+    let t259 = t258 - neg_g_b12_y;
+    let fstar_tilt_link_y = 33.92850233 * t259;
+    let t260 = 7.40915161 * vd_b12_rz;
+    let t261 = 0.27199376 * fstar_tilt_link_x;
+    let t262 = 0.60504569 * fstar_tilt_link_y;
+    let t263 = t262 - t261;
+    let fstar_tilt_link_rz = t263 + t260;
+
+    // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
+    let t264 = 0.3578121 * v_b32_rz;
+    let t265 = v_b32_rz * t264;
+    let t266 = v_b32_y * v_b32_rz;
+    let t267 = vd_b32_x - t266;
+    let t268 = t267 - t265;
+    let t269 = g_b32_x + t268;
+    let fstar_tilt_cylinder_x = 17.36281648 * t269;
+    let t270 = v_b32_x * v_b32_rz;
+    let t271 = 0.3578121 * vd_b32_rz;
+    let t272 = vd_b32_y + t271;
+    let t273 = t272 + t270;
+    let t274 = t273 - neg_g_b32_y;
+    let fstar_tilt_cylinder_y = 17.36281648 * t274;
+    let t275 = 0.90763033 * vd_b32_rz;
+    let t276 = 0.3578121 * fstar_tilt_cylinder_y;
+    let fstar_tilt_cylinder_rz = t276 + t275;
+
+    // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
+    let t277 = 0.55785997 * v_b32_rz;
+    let t278 = v_b32_rz * t277;
+    let t279 = v_b32_rz * v_b42_y;
+    let t280 = vd_b42_x - t279;
+    let t281 = t280 - t278;
+    let t282 = g_b32_x + t281;
+    let fstar_tilt_rod_x = 10.34519231 * t282;
+    let t283 = v_b32_rz * v_b42_x;
+    let t284 = 0.55785997 * vd_b32_rz;
+    let t285 = vd_b42_y + t284;
+    let t286 = t285 + t283;
+    let t287 = t286 - neg_g_b32_y;
+    let fstar_tilt_rod_y = 10.34519231 * t287;
+    let t288 = 0.55785997 * fstar_tilt_rod_y;
+    let fstar_tilt_rod_rz = t284 + t288;
+
+    // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
+    let t289 = 0.62192523 * v_p22_rz;
+    let t290 = v_p22_rz * t289;
+    let t291 = 0.62192523 * v_p22_ry;
+    let t292 = v_p22_ry * t291;
+    let t293 = t292 + t290;
+    let t294 = v_p22_rz * v_p22_y;
+    let t295 = v_p22_ry * v_p22_z;
+    let t296 = t295 - t294;
+    let t297 = vd_p22_x + t296;
+    let t298 = t297 - t293;
+    let t299 = g_p22_x + t298;
+    let fstar_extension_cylinder_x = 9.26136143 * t299;
+    let t300 = v_p22_rz * v_p22_x;
+    let t301 = 0.62192523 * vd_p22_rz;
+    let t302 = vd_p22_y + t301;
+    let t303 = t302 + t300;
+    let t304 = t303 - neg_g_p22_y;
+    let fstar_extension_cylinder_y = 9.26136143 * t304;
+    let t305 = v_p22_ry * v_p22_x;
+    let t306 = 0.62192523 * vd_p22_ry;
+    let t307 = vd_p22_z - t306;
+    let t308 = t307 - t305;
+    let t309 = g_p22_z + t308;
+    let fstar_extension_cylinder_z = 9.26136143 * t309;
+    let t310 = 0.62192523 * fstar_extension_cylinder_z;
+    let t311 = 1.48387017 * vd_p22_ry;
+    let fstar_extension_cylinder_ry = t311 - t310;
+    let t312 = 1.48398069 * vd_p22_rz;
+    let t313 = 0.62192523 * fstar_extension_cylinder_y;
+    let fstar_extension_cylinder_rz = t313 + t312;
+
+    // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
+    let t314 = v_p22_rz * v_b52_y;
+    let t315 = v_p22_ry * v_b52_z;
+    let t316 = t315 - t314;
+    let t317 = 0.56802906 * vd_p22_ry;
+    let t318 = vd_b52_x + t317;
+    let t319 = t318 + t316;
+    let t320 = g_p22_x + t319;
+    let fstar_extension_rod_x = 6.73059863 * t320;
+    let t321 = 0.56802906 * v_p22_ry;
+    let t322 = v_p22_rz * t321;
+    let t323 = v_p22_rz * v_b52_x;
+    let t324 = vd_b52_y + t323;
+    let t325 = t324 + t322;
+    let t326 = t325 - neg_g_p22_y;
+    let fstar_extension_rod_y = 6.73059863 * t326;
+    let t327 = v_p22_ry * t321;
+    let t328 = v_p22_ry * v_b52_x;
+    let t329 = vd_b52_z - t328;
+    let t330 = t329 - t327;
+    let t331 = g_p22_z + t330;
+    let fstar_extension_rod_z = 6.73059863 * t331;
+    let t332 = 0.91790043 * vd_p22_ry;
+    let t333 = 0.56802906 * fstar_extension_rod_x;
+    let fstar_extension_rod_ry = t333 + t332;
+    let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
+
+    // Body end_object on frame p32: net force F*, seed eqs. 13-15
+    let t334 = 0.25466704 * v_p22_rz;
+    let t335 = v_p22_rz * t334;
+    let t336 = 0.25466704 * v_p22_ry;
+    let t337 = v_p22_ry * t336;
+    let t338 = t337 + t335;
+    let t339 = v_p22_rz * v_p32_y;
+    let t340 = v_p22_ry * v_p32_z;
+    let t341 = t340 - t339;
+    let t342 = vd_p22_ry * 0.01302248;
+    let t343 = vd_p22_rz * 0.13034397;
+    let t344 = t343 - t342;
+    let t345 = vd_b52_x + t344;
+    let t346 = t345 + t341;
+    let t347 = t346 - t338;
+    let t348 = g_p22_x + t347;
+    let fstar_end_object_x = 570.18877059 * t348;
+    let t349 = v_p22_ry * 0.01302248;
+    let t350 = v_p22_rz * 0.13034397;
+    let t351 = t350 - t349;
+    let t352 = v_p22_rz * t351;
+    let t353 = 0.25466704 * vd_p22_rz;
+    let t354 = vd_p32_y + t353;
+    let t355 = t323 + t354;
+    let t356 = t355 + t352;
+    let t357 = t356 - neg_g_p22_y;
+    let fstar_end_object_y = 570.18877059 * t357;
+    let t358 = v_p22_ry * t351;
+    let t359 = 0.25466704 * vd_p22_ry;
+    let t360 = vd_p32_z - t359;
+    let t361 = t360 - t328;
+    let t362 = t361 - t358;
+    let t363 = g_p22_z + t362;
+    let fstar_end_object_z = 570.18877059 * t363;
+    let t364 = v_p22_rz * 0.00453819;
+    let t365 = 0.38607676 * v_p22_ry;
+    let t366 = t365 - t364;
+    let t367 = v_p22_rz * t366;
+    let t368 = 0.25466704 * fstar_end_object_z;
+    let t369 = 0.01302248 * fstar_end_object_x;
+    let t370 = t369 + t368;
+    let t371 = vd_p22_rz * 1.14320993;
+    let t372 = 71.92201786 * vd_p22_ry;
+    let t373 = t372 - t371;
+    let t374 = t373 - t370;
+    let fstar_end_object_ry = t374 + t367;
+    let t375 = v_p22_ry * t366;
+    let t376 = vd_p22_ry * 1.14320993;
+    let t377 = 67.38128576 * vd_p22_rz;
+    let t378 = t377 - t376;
+    let t379 = 0.13034397 * fstar_end_object_x;
+    let t380 = 0.25466704 * fstar_end_object_y;
+    let t381 = t380 + t379;
+    let t382 = t381 + t378;
+    let fstar_end_object_rz = t382 - t375;
+
+    // Force recursion, tip to base: force F at frame p32
+    let f_p32_x = wrench_x + fstar_end_object_x;
+    let t383 = 0.23999977258512 * wrench_z;
+    let t384 = 0.9707729441837 * wrench_y;
+    let t385 = t384 + t383;
+    let f_p32_y = fstar_end_object_y + t385;
+    let t386 = 0.23999977258512 * wrench_y;
+    let t387 = 0.9707729441837 * wrench_z;
+    let t388 = t387 - t386;
+    let f_p32_z = fstar_end_object_z + t388;
+    let t389 = 0.40499744871392 * t388;
+    let t390 = wrench_x * 0.013385243295654;
+    let t391 = t390 + t389;
+    let t392 = 0.23999977258512 * wrench_rz;
+    let t393 = 0.9707729441837 * wrench_ry;
+    let t394 = t393 + t392;
+    let t395 = t394 - t391;
+    let f_p32_ry = fstar_end_object_ry + t395;
+    let t396 = 0.23999977258512 * wrench_ry;
+    let t397 = 0.9707729441837 * wrench_rz;
+    let t398 = t397 - t396;
+    let t399 = wrench_x * 0.13130517281345;
+    let t400 = 0.40499744871392 * t385;
+    let t401 = t400 + t399;
+    let t402 = t401 + t398;
+    let f_p32_rz = fstar_end_object_rz + t402;
+
+    // Cylinder forces, extension: the rod's axial force f_c = F_b52,x
+    let fc_extension = fstar_extension_rod_x + f_p32_x;
+
+    // Force recursion, tip to base: force F at frame b52
+    let f_b52_y = fstar_extension_rod_y + f_p32_y;
+    let f_b52_z = fstar_extension_rod_z + f_p32_z;
+    let t403 = 1.2 * f_p32_z;
+    let t404 = f_p32_ry - t403;
+    let f_b52_ry = fstar_extension_rod_ry + t404;
+    let t405 = 1.2 * f_p32_y;
+    let t406 = f_p32_rz + t405;
+    let f_b52_rz = fstar_extension_rod_rz + t406;
+
+    // Force recursion, tip to base: force F at frame p22
+    let f_p22_x = fstar_extension_cylinder_x + fc_extension;
+    let f_p22_y = fstar_extension_cylinder_y + f_b52_y;
+    let f_p22_z = fstar_extension_cylinder_z + f_b52_z;
+    let t407 = pos_p22_b52_x * f_b52_z;
+    let t408 = f_b52_ry - t407;
+    let f_p22_ry = fstar_extension_cylinder_ry + t408;
+    let t409 = pos_p22_b52_x * f_b52_y;
+    let t410 = f_b52_rz + t409;
+    let f_p22_rz = fstar_extension_cylinder_rz + t410;
+
+    // Cylinder forces, tilt: the rod's push (fx, fy) on the link, in rod axes, from
+    // two moment balances about z of the tree sums (the seed's closed form):
+    // - cylinder and rod about the pivot: M_cyl + d fy = 0,
+    // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
+    // then the rod's axial balance: f_c = F_b42,x + fx.
+    let t411 = pos_b32_b42_x * fstar_tilt_rod_y;
+    let t412 = fstar_tilt_rod_rz + t411;
+    let m_cyl_tilt = fstar_tilt_cylinder_rz + t412;
+    let t413 = 0.23004808784757 * f_p22_z;
+    let t414 = 0.93051946315663 * f_p22_y;
+    let t415 = 0.28497614981675 * f_p22_x;
+    let t416 = t415 + t414;
+    let t417 = t416 - t413;
+    let t418 = L21 * t417;
+    let t419 = 0.0683942111482 * f_p22_z;
+    let t420 = 0.27664713597974 * f_p22_y;
+    let t421 = 0.95853460763586 * f_p22_x;
+    let t422 = t421 - t420;
+    let t423 = t422 + t419;
+    let t424 = 0.36587359346146 * t423;
+    let t425 = 0.048858374920227 * t417;
+    let t426 = t425 + t424;
+    let t427 = 0.9707729441837 * f_p22_rz;
+    let t428 = 0.23999977258511 * f_p22_ry;
+    let t429 = t428 + t427;
+    let f_tc2_rz = t429 - t426;
+    let t430 = f_tc2_rz + t418;
+    let m_link_tilt = fstar_tilt_link_rz + t430;
+    let neg_fy_tilt = m_cyl_tilt / len_tilt;
+    let t431 = L21 * s_tc2;
+    let t432 = L21 * c_tc2;
+    let t433 = neg_fy_tilt * t432;
+    let t434 = m_link_tilt + t433;
+    let neg_fx_tilt = t434 / t431;
+    let fc_tilt = fstar_tilt_rod_x - neg_fx_tilt;
+
+    // Force recursion, tip to base: force F at frame bc2
+    let t435 = fstar_tilt_link_y + t417;
+    let t436 = s_b12 * t435;
+    let t437 = fstar_tilt_link_x + t423;
+    let t438 = c_b12 * t437;
+    let t439 = t438 - t436;
+    let t440 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
+    let t441 = s_b32 * t440;
+    let t442 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
+    let t443 = c_b32 * t442;
+    let t444 = t443 - t441;
+    let t445 = fstar_lift_link_2_x + t444;
+    let f_bc2_x = t445 + t439;
+    let t446 = c_b12 * t435;
+    let t447 = s_b12 * t437;
+    let t448 = t447 + t446;
+    let t449 = c_b32 * t440;
+    let t450 = s_b32 * t442;
+    let t451 = t450 + t449;
+    let t452 = fstar_lift_link_2_y + t451;
+    let f_bc2_y = t452 + t448;
+    let t453 = L2 * t448;
+    let t454 = m_link_tilt + t453;
+    let t455 = fstar_lift_link_2_rz + m_cyl_tilt;
+    let f_bc2_rz = t455 + t454;
+
+    // Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from
+    // two moment balances about z of the tree sums (the seed's closed form):
+    // - cylinder and rod about the pivot: M_cyl + d fy = 0,
+    // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
+    // then the rod's axial balance: f_c = F_b41,x + fx.
+    let t456 = pos_b31_b41_x * fstar_lift_rod_y;
+    let t457 = fstar_lift_rod_rz + t456;
+    let m_cyl_lift = fstar_lift_cylinder_rz + t457;
+    let t458 = 0.9700194172949019 * f_bc2_y;
+    let t459 = 0.24302742658156715 * f_bc2_x;
+    let t460 = t459 + t458;
+    let t461 = L11 * t460;
+    let t462 = 0.24302742658156715 * f_bc2_y;
+    let t463 = 0.9700194172949019 * f_bc2_x;
+    let t464 = t463 - t462;
+    let t465 = 0.01838181329939 * t464;
+    let t466 = 0.098495302558553 * t460;
+    let t467 = t466 - t465;
+    let f_tc1_rz = f_bc2_rz + t467;
+    let t468 = f_tc1_rz + t461;
+    let m_link_lift = fstar_lift_link_1_rz + t468;
+    let neg_fy_lift = m_cyl_lift / len_lift;
+    let t469 = L11 * s_tc1;
+    let t470 = L11 * c_tc1;
+    let t471 = neg_fy_lift * t470;
+    let t472 = m_link_lift + t471;
+    let neg_fx_lift = t472 / t469;
+    let fc_lift = fstar_lift_rod_x - neg_fx_lift;
+    let t473 = len_lift + len_lift;
+    let t474 = t4 * t1;
+    let t475 = t474 + t474;
+    let t476 = t3 * t1;
+    let t477 = t476 + t476;
+    let t478 = t477 - t475;
+    let t479 = t478 / t473;
+    let t480 = s_b31 * t479;
+    let t481 = t3 - t480;
+    let t482 = t481 / len_lift;
+    let t483 = c_b11 * t482;
+    let t484 = t483 - t40;
+    let t485 = c_b31 * t479;
+    let t486 = t1 + t485;
+    let t487 = t486 / len_lift;
+    let t488 = s_b11 * t487;
+    let t489 = t41 - t488;
+    let t490 = t489 - t484;
+    let t491 = L11 * t490;
+    let t492 = neg_fx_lift * t491;
+    let t493 = t87 - t88;
+    let t494 = 0.24302742658156715 * t493;
+    let t495 = t494 - t99;
+    let t496 = s_b12 * t495;
+    let t497 = 0.9700194172949019 * t493;
+    let t498 = t97 + t497;
+    let t499 = c_b12 * t498;
+    let t500 = t499 - t496;
+    let t501 = 0.23004808784757 * t500;
+    let t502 = s_b12 * t498;
+    let t503 = c_b12 * t495;
+    let t504 = t503 + t502;
+    let t505 = 0.0683942111482 * t504;
+    let t506 = t505 - t501;
+    let t507 = 570.18877059 * t506;
+    let t508 = 6.73059863 * t506;
+    let t509 = t508 + t507;
+    let t510 = 9.26136143 * t506;
+    let t511 = t510 + t509;
+    let t512 = 0.23004808784757 * t511;
+    let t513 = 0.27664713597974 * t504;
+    let t514 = 0.93051946315663 * t500;
+    let t515 = t514 - t513;
+    let t516 = 570.18877059 * t515;
+    let t517 = 6.73059863 * t515;
+    let t518 = t517 + t516;
+    let t519 = 9.26136143 * t515;
+    let t520 = t519 + t518;
+    let t521 = 0.93051946315663 * t520;
+    let t522 = 0.28497614981675 * t500;
+    let t523 = 0.95853460763586 * t504;
+    let t524 = t523 + t522;
+    let t525 = 570.18877059 * t524;
+    let t526 = 6.73059863 * t524;
+    let t527 = t526 + t525;
+    let t528 = 9.26136143 * t524;
+    let t529 = t528 + t527;
+    let t530 = 0.28497614981675 * t529;
+    let t531 = t530 + t521;
+    let t532 = t531 - t512;
+    let t533 = 33.92850233 * t500;
+    let t534 = t533 + t532;
+    let t535 = c_b12 * t534;
+    let t536 = 0.0683942111482 * t511;
+    let t537 = 0.27664713597974 * t520;
+    let t538 = 0.95853460763586 * t529;
+    let t539 = t538 - t537;
+    let t540 = t539 + t536;
+    let t541 = 33.92850233 * t504;
+    let t542 = t541 + t540;
+    let t543 = s_b12 * t542;
+    let t544 = t543 + t535;
+    let t545 = s_b32 * t495;
+    let t546 = c_b32 * t498;
+    let t547 = t546 - t545;
+    let t548 = 10.34519231 * t547;
+    let t549 = 17.36281648 * t547;
+    let t550 = t549 + t548;
+    let t551 = c_b32 * t550;
+    let t552 = s_b32 * t498;
+    let t553 = c_b32 * t495;
+    let t554 = t553 + t552;
+    let t555 = 10.34519231 * t554;
+    let t556 = 17.36281648 * t554;
+    let t557 = t556 + t555;
+    let t558 = s_b32 * t557;
+    let t559 = t558 + t551;
+    let t560 = 54.58702836 * t498;
+    let t561 = t560 + t559;
+    let t562 = t561 + t544;
+    let t563 = 0.9700194172949019 * t562;
+    let t564 = s_b12 * t534;
+    let t565 = c_b12 * t542;
+    let t566 = t565 - t564;
+    let t567 = s_b32 * t550;
+    let t568 = c_b32 * t557;
+    let t569 = t568 - t567;
+    let t570 = 54.58702836 * t495;
+    let t571 = t570 + t569;
+    let t572 = t571 + t566;
+    let t573 = 0.24302742658156715 * t572;
+    let t574 = t573 + t563;
+    let t575 = L11 * t574;
+    let t576 = 0.24302742658156715 * t562;
+    let t577 = 0.9700194172949019 * t572;
+    let t578 = t577 - t576;
+    let t579 = 0.01838181329939 * t578;
+    let t580 = 0.098495302558553 * t574;
+    let t581 = t580 - t579;
+    let t582 = L2 * t544;
+    let t583 = L21 * t532;
+    let t584 = 0.36587359346146 * t540;
+    let t585 = 0.048858374920227 * t532;
+    let t586 = t585 + t584;
+    let t587 = pos_p22_b52_x * t518;
+    let t588 = 1.2 * t516;
+    let t589 = 0.13034397 * t525;
+    let t590 = 0.25466704 * t516;
+    let t591 = t590 + t589;
+    let t592 = t591 + t588;
+    let t593 = t592 + t587;
+    let t594 = 0.62192523 * t519;
+    let t595 = t594 + t593;
+    let t596 = 0.9707729441837 * t595;
+    let t597 = 0.62192523 * t510;
+    let t598 = pos_p22_b52_x * t509;
+    let t599 = 1.2 * t507;
+    let t600 = 0.25466704 * t507;
+    let t601 = 0.01302248 * t525;
+    let t602 = t601 + t600;
+    let t603 = t602 + t599;
+    let t604 = 0.56802906 * t526;
+    let t605 = t604 - t603;
+    let t606 = t605 - t598;
+    let t607 = t606 - t597;
+    let t608 = 0.23999977258511 * t607;
+    let t609 = t608 + t596;
+    let t610 = t609 - t586;
+    let t611 = t610 + t583;
+    let t612 = 0.27199376 * t541;
+    let t613 = 0.60504569 * t533;
+    let t614 = t613 - t612;
+    let t615 = t614 + t611;
+    let t616 = t615 + t582;
+    let t617 = pos_b32_b42_x * t548;
+    let t618 = 0.55785997 * t548;
+    let t619 = t618 + t617;
+    let t620 = 0.3578121 * t549;
+    let t621 = t620 + t619;
+    let t622 = 0.10543875 * t570;
+    let t623 = 0.54319901 * t560;
+    let t624 = t623 - t622;
+    let t625 = t624 + t621;
+    let t626 = t625 + t616;
+    let t627 = t626 + t581;
+    let t628 = t627 + t575;
+    let t629 = 25.52660174 * neg_g_b11_y;
+    let t630 = 0.13201777 * t629;
+    let t631 = 25.52660174 * t493;
+    let t632 = 0.23805608 * t631;
+    let t633 = t632 + t630;
+    let t634 = t633 + t628;
+    let t635 = c_b11 * t487;
+    let t636 = t43 + t635;
+    let t637 = s_b11 * t482;
+    let t638 = t42 + t637;
+    let t639 = t638 - t636;
+    let t640 = L11 * t639;
+    let t641 = neg_fy_lift * t640;
+    let t642 = fstar_lift_rod_y * t479;
+    let t643 = t35 * t479;
+    let t644 = xd_lift * t479;
+    let t645 = t3 * t9;
+    let t646 = t645 - t30;
+    let t647 = t30 - t31;
+    let t648 = t647 + t646;
+    let t649 = t648 - t644;
+    let t650 = t649 / len_lift;
+    let t651 = 2.0 * t650;
+    let t652 = qd_b31 * t651;
+    let t653 = qd_b31 * t478;
+    let t654 = t8 + t10;
+    let t655 = t3 * t7;
+    let t656 = t10 + t655;
+    let t657 = t656 - t654;
+    let t658 = t657 - t653;
+    let t659 = t658 / t6;
+    let t660 = t33 * t659;
+    let t661 = t660 + t652;
+    let t662 = t661 - t643;
+    let t663 = t662 / len_lift;
+    let t664 = t39 * t478;
+    let t665 = t23 + t18;
+    let t666 = t3 * t22;
+    let t667 = t18 + t666;
+    let t668 = t667 - t665;
+    let t669 = t668 - t664;
+    let t670 = t669 / t6;
+    let t671 = t670 - t663;
+    let t672 = 0.55785997 * t671;
+    let t673 = xd_lift * t659;
+    let t674 = qd_b31 * t650;
+    let t675 = t674 + t673;
+    let t676 = pos_b31_b41_x * t671;
+    let t677 = qdd_b31 * t479;
+    let t678 = t677 + t676;
+    let t679 = t678 + t675;
+    let t680 = t679 + t672;
+    let t681 = t675 + t680;
+    let t682 = 9.104323340966507 * t482;
+    let t683 = 3.6442694827814868 * t487;
+    let t684 = t683 - t682;
+    let t685 = t684 + t681;
+    let t686 = 10.34519231 * t685;
+    let t687 = pos_b31_b41_x * t686;
+    let t688 = t687 + t642;
+    let t689 = 0.55785997 * t686;
+    let t690 = t672 + t689;
+    let t691 = t690 + t688;
+    let t692 = 0.90763033 * t671;
+    let t693 = 0.3578121 * t671;
+    let t694 = t684 + t693;
+    let t695 = 17.36281648 * t694;
+    let t696 = 0.3578121 * t695;
+    let t697 = t696 + t692;
+    let t698 = t697 + t691;
+    let t699 = neg_fy_lift * t479;
+    let t700 = t699 - t698;
+    let t701 = t700 / len_lift;
+    let t702 = t470 * t701;
+    let t703 = t702 - t641;
+    let t704 = t703 - t634;
+    let t705 = t704 + t492;
+    let t706 = t705 / t469;
+    let t707 = 3.6442694827814868 * t482;
+    let t708 = 9.104323340966507 * t487;
+    let t709 = t708 + t707;
+    let t710 = t213 * t659;
+    let t711 = 0.55785997 * t659;
+    let t712 = qd_b31 * t711;
+    let t713 = t712 + t710;
+    let t714 = v_b41_y * t659;
+    let t715 = pos_b31_b41_x * t659;
+    let t716 = qd_b31 * t479;
+    let t717 = t716 + t715;
+    let t718 = qd_b31 * t717;
+    let t719 = t718 + t714;
+    let t720 = xdd_lift * t479;
+    let t721 = xd_lift * t650;
+    let t722 = t721 + t721;
+    let t723 = t3 * t17;
+    let t724 = t723 - t36;
+    let t725 = t36 - t37;
+    let t726 = t725 + t724;
+    let t727 = t726 - t722;
+    let t728 = t727 - t720;
+    let t729 = t728 / len_lift;
+    let t730 = t729 - t719;
+    let t731 = t730 - t713;
+    let t732 = t731 - t709;
+    let t733 = 10.34519231 * t732;
+    let t734 = t733 + t706;
+    let t735 = t621 / len_tilt;
+    let t736 = t432 * t735;
+    let t737 = t615 + t736;
+    let t738 = t737 / t431;
+    let t739 = t555 - t738;
+    let t740 = t115 - t116;
+    let t741 = 0.23004808784757 * t740;
+    let t742 = 0.0683942111482 * neg_g_b12_y;
+    let t743 = t742 + t741;
+    let t744 = 0.28497614981675 * v_b12_x;
+    let t745 = 0.95853460763586 * v_b12_y;
+    let t746 = t745 - t744;
+    let t747 = v_p22_ry * t746;
+    let t748 = vd_b12_x * 0.23004808784757;
+    let t749 = 0.0683942111482 * vd_b12_y;
+    let t750 = t749 + t748;
+    let t751 = t750 - t747;
+    let t752 = t751 - t743;
+    let t753 = 570.18877059 * t752;
+    let t754 = 6.73059863 * t752;
+    let t755 = t754 + t753;
+    let t756 = 9.26136143 * t752;
+    let t757 = t756 + t755;
+    let t758 = 0.23004808784757 * t757;
+    let t759 = 0.93051946315663 * vd_b12_x;
+    let t760 = vd_b12_y * 0.27664713597974;
+    let t761 = t760 + t759;
+    let t762 = v_p22_rz * t746;
+    let t763 = t762 - t761;
+    let t764 = 0.93051946315663 * t740;
+    let t765 = neg_g_b12_y * 0.27664713597974;
+    let t766 = t765 + t764;
+    let t767 = t766 + t763;
+    let t768 = 570.18877059 * t767;
+    let t769 = 6.73059863 * t767;
+    let t770 = t769 + t768;
+    let t771 = 9.26136143 * t767;
+    let t772 = t771 + t770;
+    let t773 = 0.93051946315663 * t772;
+    let t774 = 0.93051946315663 * v_b12_x;
+    let t775 = v_b12_y * 0.27664713597974;
+    let t776 = t775 + t774;
+    let t777 = v_p22_rz * t776;
+    let t778 = v_b12_x * 0.23004808784757;
+    let t779 = 0.0683942111482 * v_b12_y;
+    let t780 = t779 + t778;
+    let t781 = v_p22_ry * t780;
+    let t782 = t781 + t777;
+    let t783 = 0.28497614981675 * vd_b12_x;
+    let t784 = 0.95853460763586 * vd_b12_y;
+    let t785 = t784 - t783;
+    let t786 = t785 + t782;
+    let t787 = 0.95853460763586 * neg_g_b12_y;
+    let t788 = 0.28497614981675 * t740;
+    let t789 = t788 - t787;
+    let t790 = t789 + t786;
+    let t791 = 570.18877059 * t790;
+    let t792 = 6.73059863 * t790;
+    let t793 = t792 + t791;
+    let t794 = 9.26136143 * t790;
+    let t795 = t794 + t793;
+    let t796 = 0.28497614981675 * t795;
+    let t797 = t796 + t773;
+    let t798 = t797 - t758;
+    let t799 = t246 - vd_b12_x;
+    let t800 = t740 + t799;
+    let t801 = 33.92850233 * t800;
+    let t802 = t801 + t798;
+    let t803 = c_b12 * t802;
+    let t804 = t803 - t436;
+    let t805 = 0.0683942111482 * t757;
+    let t806 = 0.27664713597974 * t772;
+    let t807 = 0.95853460763586 * t795;
+    let t808 = t807 - t806;
+    let t809 = t808 + t805;
+    let t810 = vd_b12_y + t254;
+    let t811 = t810 - neg_g_b12_y;
+    let t812 = 33.92850233 * t811;
+    let t813 = t812 + t809;
+    let t814 = s_b12 * t813;
+    let t815 = t438 + t814;
+    let t816 = t815 + t804;
+    let t817 = len_tilt + len_tilt;
+    let t818 = t47 * t44;
+    let t819 = t818 + t818;
+    let t820 = t46 * t44;
+    let t821 = t820 + t820;
+    let t822 = t821 - t819;
+    let t823 = t822 / t817;
+    let t824 = c_b32 * t823;
+    let t825 = t44 + t824;
+    let t826 = t825 / len_tilt;
+    let t827 = t440 * t826;
+    let t828 = qd_b32 * t822;
+    let t829 = t51 + t53;
+    let t830 = t46 * t50;
+    let t831 = t53 + t830;
+    let t832 = t831 - t829;
+    let t833 = t832 - t828;
+    let t834 = t833 / t49;
+    let t835 = v_b42_x * t834;
+    let t836 = v_bc2_x * t826;
+    let t837 = s_b32 * t823;
+    let t838 = t46 - t837;
+    let t839 = t838 / len_tilt;
+    let t840 = v_bc2_y * t839;
+    let t841 = t840 - t836;
+    let t842 = xd_tilt * t823;
+    let t843 = t46 * t52;
+    let t844 = t843 - t73;
+    let t845 = t73 - t74;
+    let t846 = t845 + t844;
+    let t847 = t846 - t842;
+    let t848 = t847 / len_tilt;
+    let t849 = t848 + t841;
+    let t850 = v_b32_rz * t849;
+    let t851 = t850 + t835;
+    let t852 = t78 * t823;
+    let t853 = 2.0 * t848;
+    let t854 = qd_b32 * t853;
+    let t855 = t76 * t834;
+    let t856 = t855 + t854;
+    let t857 = t856 - t852;
+    let t858 = t857 / len_tilt;
+    let t859 = t82 * t822;
+    let t860 = t66 + t61;
+    let t861 = t46 * t65;
+    let t862 = t61 + t861;
+    let t863 = t862 - t860;
+    let t864 = t863 - t859;
+    let t865 = t864 / t49;
+    let t866 = t865 - t858;
+    let t867 = 0.55785997 * t866;
+    let t868 = xd_tilt * t834;
+    let t869 = v_b32_rz * t848;
+    let t870 = t869 + t868;
+    let t871 = v_b32_x * t834;
+    let t872 = qd_b32 * t841;
+    let t873 = t872 + t871;
+    let t874 = vd_bc2_y * t826;
+    let t875 = vd_bc2_x * t839;
+    let t876 = t875 + t874;
+    let t877 = t876 + t873;
+    let t878 = pos_b32_b42_x * t866;
+    let t879 = vd_b32_rz * t823;
+    let t880 = t879 + t878;
+    let t881 = t880 - t877;
+    let t882 = t881 + t870;
+    let t883 = t882 + t867;
+    let t884 = t883 + t851;
+    let t885 = g_bc2_x * t839;
+    let t886 = neg_g_bc2_y * t826;
+    let t887 = t886 - t885;
+    let t888 = t887 + t884;
+    let t889 = 10.34519231 * t888;
+    let t890 = v_b32_rz * t841;
+    let t891 = t871 + t890;
+    let t892 = 0.3578121 * t866;
+    let t893 = t892 - t877;
+    let t894 = t893 + t891;
+    let t895 = t887 + t894;
+    let t896 = 17.36281648 * t895;
+    let t897 = t896 + t889;
+    let t898 = c_b32 * t897;
+    let t899 = t898 - t827;
+    let t900 = t442 * t839;
+    let t901 = neg_g_bc2_y * t839;
+    let t902 = g_bc2_x * t826;
+    let t903 = t902 + t901;
+    let t904 = t277 * t834;
+    let t905 = 0.55785997 * t834;
+    let t906 = v_b32_rz * t905;
+    let t907 = t906 + t904;
+    let t908 = v_b42_y * t834;
+    let t909 = v_bc2_y * t826;
+    let t910 = v_bc2_x * t839;
+    let t911 = t910 + t909;
+    let t912 = pos_b32_b42_x * t834;
+    let t913 = v_b32_rz * t823;
+    let t914 = t913 + t912;
+    let t915 = t914 - t911;
+    let t916 = v_b32_rz * t915;
+    let t917 = t916 + t908;
+    let t918 = qd_b32 * t911;
+    let t919 = v_b32_y * t834;
+    let t920 = t919 - t918;
+    let t921 = vd_bc2_x * t826;
+    let t922 = vd_bc2_y * t839;
+    let t923 = t922 - t921;
+    let t924 = t923 + t920;
+    let t925 = xdd_tilt * t823;
+    let t926 = xd_tilt * t848;
+    let t927 = t926 + t926;
+    let t928 = t46 * t60;
+    let t929 = t928 - t79;
+    let t930 = t79 - t80;
+    let t931 = t930 + t929;
+    let t932 = t931 - t927;
+    let t933 = t932 - t925;
+    let t934 = t933 / len_tilt;
+    let t935 = t934 + t924;
+    let t936 = t935 - t917;
+    let t937 = t936 - t907;
+    let t938 = t937 - t903;
+    let t939 = 10.34519231 * t938;
+    let t940 = t264 * t834;
+    let t941 = 0.3578121 * t834;
+    let t942 = v_b32_rz * t941;
+    let t943 = t942 + t940;
+    let t944 = v_b32_rz * t911;
+    let t945 = t919 - t944;
+    let t946 = t924 - t945;
+    let t947 = t946 - t943;
+    let t948 = t947 - t903;
+    let t949 = 17.36281648 * t948;
+    let t950 = t949 + t939;
+    let t951 = s_b32 * t950;
+    let t952 = t951 + t900;
+    let t953 = t952 + t899;
+    let t954 = t953 + t816;
+    let t955 = 0.9700194172949019 * t954;
+    let t956 = s_b12 * t802;
+    let t957 = t446 + t956;
+    let t958 = c_b12 * t813;
+    let t959 = t958 - t447;
+    let t960 = t959 - t957;
+    let t961 = t440 * t839;
+    let t962 = s_b32 * t897;
+    let t963 = t962 + t961;
+    let t964 = t442 * t826;
+    let t965 = c_b32 * t950;
+    let t966 = t965 - t964;
+    let t967 = t966 - t963;
+    let t968 = t967 + t960;
+    let t969 = 0.24302742658156715 * t968;
+    let t970 = t969 + t955;
+    let t971 = L11 * t970;
+    let t972 = 0.24302742658156715 * t954;
+    let t973 = 0.9700194172949019 * t968;
+    let t974 = t973 - t972;
+    let t975 = 0.01838181329939 * t974;
+    let t976 = 0.098495302558553 * t970;
+    let t977 = t976 - t975;
+    let t978 = L2 * t816;
+    let t979 = L21 * t798;
+    let t980 = 0.36587359346146 * t809;
+    let t981 = 0.048858374920227 * t798;
+    let t982 = t981 + t980;
+    let t983 = pos_p22_b52_x * t770;
+    let t984 = 1.2 * t768;
+    let t985 = 0.13034397 * t791;
+    let t986 = 0.25466704 * t768;
+    let t987 = t986 + t985;
+    let t988 = t987 + t984;
+    let t989 = t988 + t983;
+    let t990 = 0.62192523 * t771;
+    let t991 = t990 + t989;
+    let t992 = 0.9707729441837 * t991;
+    let t993 = 0.62192523 * t756;
+    let t994 = pos_p22_b52_x * t755;
+    let t995 = 1.2 * t753;
+    let t996 = 0.25466704 * t753;
+    let t997 = 0.01302248 * t791;
+    let t998 = t997 + t996;
+    let t999 = t998 + t995;
+    let t1000 = 0.56802906 * t792;
+    let t1001 = t1000 - t999;
+    let t1002 = t1001 - t994;
+    let t1003 = t1002 - t993;
+    let t1004 = 0.23999977258511 * t1003;
+    let t1005 = t1004 + t992;
+    let t1006 = t1005 - t982;
+    let t1007 = t1006 + t979;
+    let t1008 = 0.27199376 * t812;
+    let t1009 = 0.60504569 * t801;
+    let t1010 = t1009 - t1008;
+    let t1011 = t1010 + t1007;
+    let t1012 = t1011 + t978;
+    let t1013 = fstar_tilt_rod_y * t823;
+    let t1014 = pos_b32_b42_x * t889;
+    let t1015 = t1014 + t1013;
+    let t1016 = 0.55785997 * t889;
+    let t1017 = t867 + t1016;
+    let t1018 = t1017 + t1015;
+    let t1019 = 0.90763033 * t866;
+    let t1020 = 0.3578121 * t896;
+    let t1021 = t1020 + t1019;
+    let t1022 = t1021 + t1018;
+    let t1023 = t1022 + t1012;
+    let t1024 = t1023 + t977;
+    let t1025 = t1024 + t971;
+    let t1026 = t1025 / t469;
+    let t1027 = -t1026;
+    let t1028 = c_b12 * t839;
+    let t1029 = t1028 - t83;
+    let t1030 = s_b12 * t826;
+    let t1031 = t84 - t1030;
+    let t1032 = t1031 - t1029;
+    let t1033 = L21 * t1032;
+    let t1034 = neg_fx_tilt * t1033;
+    let t1035 = c_b12 * t826;
+    let t1036 = t86 + t1035;
+    let t1037 = s_b12 * t839;
+    let t1038 = t85 + t1037;
+    let t1039 = t1038 - t1036;
+    let t1040 = L21 * t1039;
+    let t1041 = neg_fy_tilt * t1040;
+    let t1042 = neg_fy_tilt * t823;
+    let t1043 = t1042 - t1022;
+    let t1044 = t1043 / len_tilt;
+    let t1045 = t432 * t1044;
+    let t1046 = t1045 - t1041;
+    let t1047 = t1046 - t1011;
+    let t1048 = t1047 + t1034;
+    let t1049 = t1048 / t431;
+    let t1050 = t939 + t1049;
+    let t1051 = 570.18877059 * vd_p22_ry;
+    let t1052 = 6.73059863 * vd_p22_ry;
+    let t1053 = t1052 + t1051;
+    let t1054 = 0.23004808784757 * t1053;
+    let t1055 = v_p22_rz * v_p22_rz;
+    let t1056 = v_p22_ry * v_p22_ry;
+    let t1057 = t1056 + t1055;
+    let t1058 = 570.18877059 * t1057;
+    let t1059 = 6.73059863 * t1057;
+    let t1060 = t1059 + t1058;
+    let t1061 = 0.28497614981675 * t1060;
+    let t1062 = 570.18877059 * vd_p22_rz;
+    let t1063 = 6.73059863 * vd_p22_rz;
+    let t1064 = t1063 + t1062;
+    let t1065 = 0.93051946315663 * t1064;
+    let t1066 = t1065 - t1061;
+    let t1067 = t1066 + t1054;
+    let t1068 = s_b12 * t1067;
+    let t1069 = 0.0683942111482 * t1053;
+    let t1070 = 0.27664713597974 * t1064;
+    let t1071 = 0.95853460763586 * t1060;
+    let t1072 = t1071 + t1070;
+    let t1073 = t1072 + t1069;
+    let t1074 = c_b12 * t1073;
+    let t1075 = t1074 + t1068;
+    let t1076 = 0.24302742658156715 * t1075;
+    let t1077 = s_b12 * t1073;
+    let t1078 = c_b12 * t1067;
+    let t1079 = t1078 - t1077;
+    let t1080 = 0.9700194172949019 * t1079;
+    let t1081 = t1080 - t1076;
+    let t1082 = L11 * t1081;
+    let t1083 = 0.24302742658156715 * t1079;
+    let t1084 = 0.9700194172949019 * t1075;
+    let t1085 = t1084 + t1083;
+    let t1086 = 0.01838181329939 * t1085;
+    let t1087 = 0.098495302558553 * t1081;
+    let t1088 = t1087 + t1086;
+    let t1089 = L2 * t1079;
+    let t1090 = L21 * t1067;
+    let t1091 = pos_p22_b52_x * t1064;
+    let t1092 = f_b52_y + t1091;
+    let t1093 = 1.2 * t1062;
+    let t1094 = 0.13034397 * t1058;
+    let t1095 = 0.25466704 * t1062;
+    let t1096 = t1095 - t1094;
+    let t1097 = t1096 + t1093;
+    let t1098 = t1097 + t1092;
+    let t1099 = 0.9707729441837 * t1098;
+    let t1100 = pos_p22_b52_x * t1053;
+    let t1101 = f_b52_z - t1100;
+    let t1102 = 0.56802906 * t1059;
+    let t1103 = 1.2 * t1051;
+    let t1104 = 0.25466704 * t1051;
+    let t1105 = 0.01302248 * t1058;
+    let t1106 = t1105 + t1104;
+    let t1107 = t1106 + t1103;
+    let t1108 = t1107 - t1102;
+    let t1109 = t1108 - t1101;
+    let t1110 = 0.23999977258511 * t1109;
+    let t1111 = t1110 + t1099;
+    let t1112 = 0.048858374920227 * t1067;
+    let t1113 = 0.36587359346146 * t1073;
+    let t1114 = t1113 - t1112;
+    let t1115 = t1114 + t1111;
+    let t1116 = t1115 + t1090;
+    let t1117 = t1116 + t1089;
+    let t1118 = t1117 + t1088;
+    let t1119 = t1118 + t1082;
+    let t1120 = t1119 / t469;
+    let t1121 = -t1120;
+    let t1122 = t1116 / t431;
+    let t1123 = -t1122;
+    let t1124 = -t1060;
+    let t1125 = t476 - t474;
+    let t1126 = t1125 / len_lift;
+    let t1127 = 2.0 * t1126;
+    let t1128 = qd_b31 * t1127;
+    let t1129 = t3 * t4;
+    let t1130 = t2 + t1129;
+    let t1131 = t1130 / t6;
+    let t1132 = t33 * t1131;
+    let t1133 = t1132 + t1128;
+    let t1134 = t1133 / len_lift;
+    let t1135 = theta1_dot + theta1_dot;
+    let t1136 = s_b11 * t1135;
+    let t1137 = L11 * t1136;
+    let t1138 = t4 * t1137;
+    let t1139 = c_b11 * t1135;
+    let t1140 = L11 * t1139;
+    let t1141 = t1 * t1140;
+    let t1142 = t1141 - t1138;
+    let t1143 = t1142 / t6;
+    let t1144 = t1143 - t1134;
+    let t1145 = 0.55785997 * t1144;
+    let t1146 = xd_lift * t1131;
+    let t1147 = qd_b31 * t1126;
+    let t1148 = t1147 + t1146;
+    let t1149 = pos_b31_b41_x * t1144;
+    let t1150 = t1149 + t1148;
+    let t1151 = t1150 + t1145;
+    let t1152 = t1148 + t1151;
+    let t1153 = 10.34519231 * t1152;
+    let t1154 = pos_b31_b41_x * t1153;
+    let t1155 = 0.55785997 * t1153;
+    let t1156 = t1145 + t1155;
+    let t1157 = t1156 + t1154;
+    let t1158 = 0.90763033 * t1144;
+    let t1159 = 0.3578121 * t1144;
+    let t1160 = 17.36281648 * t1159;
+    let t1161 = 0.3578121 * t1160;
+    let t1162 = t1161 + t1158;
+    let t1163 = t1162 + t1157;
+    let t1164 = t1163 / len_lift;
+    let t1165 = t470 * t1164;
+    let t1166 = 0.23999977258511 * t351;
+    let t1167 = v_p22_ry * 0.12340900727499773;
+    let t1168 = t1167 + t1166;
+    let t1169 = 0.23999977258511 * v_b52_x;
+    let t1170 = s_b12 * 0.09751049540251319;
+    let t1171 = c_b12 * 1.597025893117078;
+    let t1172 = t1171 - t1170;
+    let t1173 = 0.30901132665325 + t1172;
+    let t1174 = t1173 - 0.048858374920227;
+    let t1175 = 0.28497614981675 * t1174;
+    let t1176 = s_b12 * 1.597025893117078;
+    let t1177 = c_b12 * 0.09751049540251319;
+    let t1178 = t1177 + t1176;
+    let t1179 = t1178 - 0.36587359346146;
+    let t1180 = 0.95853460763586 * t1179;
+    let t1181 = t1180 + t1175;
+    let t1182 = v_p22_ry * t1181;
+    let t1183 = t1182 + t1169;
+    let t1184 = 0.23999977258511 * x3_dot;
+    let t1185 = theta2_dot * t1178;
+    let t1186 = 0.23004808784757 * t1185;
+    let t1187 = theta2_dot * t1172;
+    let t1188 = 0.0683942111482 * t1187;
+    let t1189 = t1188 + t1186;
+    let t1190 = t1189 - t1184;
+    let t1191 = t1190 - t1183;
+    let t1192 = t1191 - t1168;
+    let t1193 = 570.18877059 * t1192;
+    let t1194 = 0.23999977258511 * t321;
+    let t1195 = v_p22_ry * 0.1363268452217338;
+    let t1196 = t1195 + t1194;
+    let t1197 = t1191 - t1196;
+    let t1198 = 6.73059863 * t1197;
+    let t1199 = t1198 + t1193;
+    let t1200 = 0.23999977258511 * v_p22_x;
+    let t1201 = t1182 + t1200;
+    let t1202 = t1189 - t1201;
+    let t1203 = 9.26136143 * t1202;
+    let t1204 = t1203 + t1199;
+    let t1205 = 0.23004808784757 * t1204;
+    let t1206 = 0.9707729441837 * t351;
+    let t1207 = v_p22_rz * 0.12340900727499773;
+    let t1208 = t1207 + t1206;
+    let t1209 = 0.9707729441837 * v_b52_x;
+    let t1210 = v_p22_rz * t1181;
+    let t1211 = t1210 + t1209;
+    let t1212 = 0.93051946315663 * t1185;
+    let t1213 = 0.27664713597974 * t1187;
+    let t1214 = t1213 + t1212;
+    let t1215 = 0.9707729441837 * x3_dot;
+    let t1216 = t1215 - t1214;
+    let t1217 = t1216 + t1211;
+    let t1218 = t1217 + t1208;
+    let t1219 = 570.18877059 * t1218;
+    let t1220 = 0.9707729441837 * t321;
+    let t1221 = v_p22_rz * 0.1363268452217338;
+    let t1222 = t1221 + t1220;
+    let t1223 = t1217 + t1222;
+    let t1224 = 6.73059863 * t1223;
+    let t1225 = t1224 + t1219;
+    let t1226 = 0.9707729441837 * v_p22_x;
+    let t1227 = t1210 + t1226;
+    let t1228 = t1227 - t1214;
+    let t1229 = 9.26136143 * t1228;
+    let t1230 = t1229 + t1225;
+    let t1231 = 0.93051946315663 * t1230;
+    let t1232 = 0.9707729441837 * t334;
+    let t1233 = v_p22_rz * 0.2472238722073481;
+    let t1234 = t1233 + t1232;
+    let t1235 = 0.23999977258511 * t336;
+    let t1236 = v_p22_ry * 0.06112003168492311;
+    let t1237 = t1236 + t1235;
+    let t1238 = t1237 + t1234;
+    let t1239 = 0.9707729441837 * v_p32_y;
+    let t1240 = 0.9707729441837 * pos_p22_b52_x;
+    let t1241 = 0.27664713597974 * t1179;
+    let t1242 = 0.93051946315663 * t1174;
+    let t1243 = t1242 - t1241;
+    let t1244 = t1243 + t1240;
+    let t1245 = t1244 + 1.1649275330204398;
+    let t1246 = v_p22_rz * t1245;
+    let t1247 = t1246 + t1239;
+    let t1248 = 0.23999977258511 * v_p32_z;
+    let t1249 = 0.23999977258511 * pos_p22_b52_x;
+    let t1250 = 0.23004808784757 * t1174;
+    let t1251 = 0.0683942111482 * t1179;
+    let t1252 = t1251 - t1250;
+    let t1253 = t1252 - t1249;
+    let t1254 = t1253 - 0.28799972710213195;
+    let t1255 = v_p22_ry * t1254;
+    let t1256 = t1255 + t1248;
+    let t1257 = t1256 - t1247;
+    let t1258 = 0.28497614981675 * t1185;
+    let t1259 = 0.95853460763586 * t1187;
+    let t1260 = t1259 - t1258;
+    let t1261 = t1260 + t1257;
+    let t1262 = t1261 - t1238;
+    let t1263 = 570.18877059 * t1262;
+    let t1264 = 0.9707729441837 * v_b52_y;
+    let t1265 = v_p22_rz * t1244;
+    let t1266 = t1265 + t1264;
+    let t1267 = 0.23999977258511 * v_b52_z;
+    let t1268 = v_p22_ry * t1253;
+    let t1269 = t1268 + t1267;
+    let t1270 = t1269 - t1266;
+    let t1271 = t1260 + t1270;
+    let t1272 = 6.73059863 * t1271;
+    let t1273 = t1272 + t1263;
+    let t1274 = 0.9707729441837 * t289;
+    let t1275 = v_p22_rz * 0.6037481865892248;
+    let t1276 = t1275 + t1274;
+    let t1277 = 0.23999977258511 * t291;
+    let t1278 = v_p22_ry * 0.14926191376494222;
+    let t1279 = t1278 + t1277;
+    let t1280 = t1279 + t1276;
+    let t1281 = 0.9707729441837 * v_p22_y;
+    let t1282 = v_p22_rz * t1243;
+    let t1283 = t1282 + t1281;
+    let t1284 = 0.23999977258511 * v_p22_z;
+    let t1285 = v_p22_ry * t1252;
+    let t1286 = t1285 + t1284;
+    let t1287 = t1286 - t1283;
+    let t1288 = t1260 + t1287;
+    let t1289 = t1288 - t1280;
+    let t1290 = 9.26136143 * t1289;
+    let t1291 = t1290 + t1273;
+    let t1292 = 0.28497614981675 * t1291;
+    let t1293 = t1292 + t1231;
+    let t1294 = t1293 - t1205;
+    let t1295 = t252 + t252;
+    let t1296 = v_b12_rz * t1178;
+    let t1297 = v_b12_x + t1296;
+    let t1298 = t1297 - t1185;
+    let t1299 = t1298 - t1295;
+    let t1300 = 33.92850233 * t1299;
+    let t1301 = t1300 + t1294;
+    let t1302 = c_b12 * t1301;
+    let t1303 = 0.0683942111482 * t1204;
+    let t1304 = 0.27664713597974 * t1230;
+    let t1305 = 0.95853460763586 * t1291;
+    let t1306 = t1305 - t1304;
+    let t1307 = t1306 + t1303;
+    let t1308 = t244 + t244;
+    let t1309 = v_b12_rz * t1172;
+    let t1310 = v_b12_y + t1309;
+    let t1311 = t1187 - t1310;
+    let t1312 = t1311 - t1308;
+    let t1313 = 33.92850233 * t1312;
+    let t1314 = t1313 + t1307;
+    let t1315 = s_b12 * t1314;
+    let t1316 = t1315 + t1302;
+    let t1317 = s_b32 * 0.46484007512607795;
+    let t1318 = c_b32 * 0.09751049540251319;
+    let t1319 = t1318 + t1317;
+    let t1320 = v_b32_rz * t1319;
+    let t1321 = v_b42_x + t1320;
+    let t1322 = qd_b32 * t1319;
+    let t1323 = xd_tilt - t1322;
+    let t1324 = t1323 + t1321;
+    let t1325 = 10.34519231 * t1324;
+    let t1326 = v_b32_x + t1320;
+    let t1327 = t1326 - t1322;
+    let t1328 = 17.36281648 * t1327;
+    let t1329 = t1328 + t1325;
+    let t1330 = c_b32 * t1329;
+    let t1331 = t277 + t277;
+    let t1332 = s_b32 * 0.09751049540251319;
+    let t1333 = c_b32 * 0.46484007512607795;
+    let t1334 = t1333 - t1332;
+    let t1335 = pos_b32_b42_x + t1334;
+    let t1336 = v_b32_rz * t1335;
+    let t1337 = v_b42_y + t1336;
+    let t1338 = qd_b32 * t1334;
+    let t1339 = t1338 - t1337;
+    let t1340 = t1339 - t1331;
+    let t1341 = 10.34519231 * t1340;
+    let t1342 = t264 + t264;
+    let t1343 = v_b32_rz * t1334;
+    let t1344 = v_b32_y + t1343;
+    let t1345 = t1338 - t1344;
+    let t1346 = t1345 - t1342;
+    let t1347 = 17.36281648 * t1346;
+    let t1348 = t1347 + t1341;
+    let t1349 = s_b32 * t1348;
+    let t1350 = t1349 + t1330;
+    let t1351 = t232 + t232;
+    let t1352 = theta1_dot * 0.09751049540251319;
+    let t1353 = v_bc2_x + t1352;
+    let t1354 = t1353 - t1351;
+    let t1355 = 54.58702836 * t1354;
+    let t1356 = t1355 + t1350;
+    let t1357 = t1356 + t1316;
+    let t1358 = 0.9700194172949019 * t1357;
+    let t1359 = s_b12 * t1301;
+    let t1360 = c_b12 * t1314;
+    let t1361 = t1360 - t1359;
+    let t1362 = t224 + t224;
+    let t1363 = theta1_dot * 0.46484007512607795;
+    let t1364 = v_bc2_y + t1363;
+    let t1365 = t1364 + t1362;
+    let t1366 = 54.58702836 * t1365;
+    let t1367 = s_b32 * t1329;
+    let t1368 = c_b32 * t1348;
+    let t1369 = t1368 - t1367;
+    let t1370 = t1369 - t1366;
+    let t1371 = t1370 + t1361;
+    let t1372 = 0.24302742658156715 * t1371;
+    let t1373 = t1372 + t1358;
+    let t1374 = L11 * t1373;
+    let t1375 = 0.24302742658156715 * t1357;
+    let t1376 = 0.9700194172949019 * t1371;
+    let t1377 = t1376 - t1375;
+    let t1378 = 0.01838181329939 * t1377;
+    let t1379 = 0.098495302558553 * t1373;
+    let t1380 = t1379 - t1378;
+    let t1381 = L2 * t1316;
+    let t1382 = L21 * t1294;
+    let t1383 = 0.36587359346146 * t1307;
+    let t1384 = 0.048858374920227 * t1294;
+    let t1385 = t1384 + t1383;
+    let t1386 = pos_p22_b52_x * t1225;
+    let t1387 = 1.2 * t1219;
+    let t1388 = 0.23999977258511 * t366;
+    let t1389 = v_p22_ry * 0.08825278253283106;
+    let t1390 = t1389 + t1388;
+    let t1391 = 0.13034397 * t1263;
+    let t1392 = 0.25466704 * t1219;
+    let t1393 = t1392 + t1391;
+    let t1394 = t1393 - t1390;
+    let t1395 = t1394 + t1387;
+    let t1396 = t1395 + t1386;
+    let t1397 = 0.62192523 * t1229;
+    let t1398 = t1397 + t1396;
+    let t1399 = 0.9707729441837 * t1398;
+    let t1400 = 0.62192523 * t1203;
+    let t1401 = pos_p22_b52_x * t1199;
+    let t1402 = 1.2 * t1193;
+    let t1403 = 0.25466704 * t1193;
+    let t1404 = 0.01302248 * t1263;
+    let t1405 = t1404 + t1403;
+    let t1406 = 0.9707729441837 * t366;
+    let t1407 = v_p22_rz * 0.08825278253283106;
+    let t1408 = t1407 + t1406;
+    let t1409 = t1408 - t1405;
+    let t1410 = t1409 - t1402;
+    let t1411 = 0.56802906 * t1272;
+    let t1412 = t1411 + t1410;
+    let t1413 = t1412 - t1401;
+    let t1414 = t1413 - t1400;
+    let t1415 = 0.23999977258511 * t1414;
+    let t1416 = t1415 + t1399;
+    let t1417 = t1416 - t1385;
+    let t1418 = t1417 + t1382;
+    let t1419 = 0.27199376 * t1313;
+    let t1420 = 0.60504569 * t1300;
+    let t1421 = t1420 - t1419;
+    let t1422 = t1421 + t1418;
+    let t1423 = t1422 + t1381;
+    let t1424 = pos_b32_b42_x * t1325;
+    let t1425 = 0.55785997 * t1325;
+    let t1426 = t1425 + t1424;
+    let t1427 = 0.3578121 * t1328;
+    let t1428 = t1427 + t1426;
+    let t1429 = 0.10543875 * t1366;
+    let t1430 = 0.54319901 * t1355;
+    let t1431 = t1430 + t1429;
+    let t1432 = t1431 + t1428;
+    let t1433 = t1432 + t1423;
+    let t1434 = t1433 + t1380;
+    let t1435 = t1434 + t1374;
+    let t1436 = t200 + t200;
+    let t1437 = 25.52660174 * t1436;
+    let t1438 = 0.23805608 * t1437;
+    let t1439 = t195 + t195;
+    let t1440 = 25.52660174 * t1439;
+    let t1441 = 0.13201777 * t1440;
+    let t1442 = t1441 - t1438;
+    let t1443 = t1442 + t1435;
+    let t1444 = t1443 + t1165;
+    let t1445 = t1444 / t469;
+    let t1446 = t213 * t1131;
+    let t1447 = 0.55785997 * t1131;
+    let t1448 = qd_b31 * t1447;
+    let t1449 = t1448 + t1446;
+    let t1450 = v_b41_y * t1131;
+    let t1451 = pos_b31_b41_x * t1131;
+    let t1452 = qd_b31 * t1451;
+    let t1453 = t1452 + t1450;
+    let t1454 = xd_lift * t1126;
+    let t1455 = t1454 + t1454;
+    let t1456 = t1 * t1137;
+    let t1457 = t4 * t1140;
+    let t1458 = t645 + t645;
+    let t1459 = t30 + t30;
+    let t1460 = t1459 + t1458;
+    let t1461 = t1460 - t1457;
+    let t1462 = t1461 - t1456;
+    let t1463 = t1462 - t1455;
+    let t1464 = t1463 / len_lift;
+    let t1465 = t1464 - t1453;
+    let t1466 = t1465 - t1449;
+    let t1467 = 10.34519231 * t1466;
+    let t1468 = t1467 - t1445;
+    let t1469 = t1428 / len_tilt;
+    let t1470 = t432 * t1469;
+    let t1471 = t1422 + t1470;
+    let t1472 = t1471 / t431;
+    let t1473 = t1341 - t1472;
+    let t1474 = 33.92850233 * t1295;
+    let t1475 = v_p22_ry * 0.276565114804563;
+    let t1476 = t1169 - t1475;
+    let t1477 = t780 - t1184;
+    let t1478 = t1477 - t1476;
+    let t1479 = t1478 - t1168;
+    let t1480 = 570.18877059 * t1479;
+    let t1481 = t1478 - t1196;
+    let t1482 = 6.73059863 * t1481;
+    let t1483 = t1482 + t1480;
+    let t1484 = t1200 - t1475;
+    let t1485 = t780 - t1484;
+    let t1486 = 9.26136143 * t1485;
+    let t1487 = t1486 + t1483;
+    let t1488 = 0.23004808784757 * t1487;
+    let t1489 = v_p22_rz * 0.276565114804563;
+    let t1490 = t1209 - t1489;
+    let t1491 = t1215 - t776;
+    let t1492 = t1491 + t1490;
+    let t1493 = t1208 + t1492;
+    let t1494 = 570.18877059 * t1493;
+    let t1495 = t1222 + t1492;
+    let t1496 = 6.73059863 * t1495;
+    let t1497 = t1496 + t1494;
+    let t1498 = t1226 - t1489;
+    let t1499 = t1498 - t776;
+    let t1500 = 9.26136143 * t1499;
+    let t1501 = t1500 + t1497;
+    let t1502 = 0.93051946315663 * t1501;
+    let t1503 = t1240 + 0.3432952667469539;
+    let t1504 = 1.1649275330204398 + t1503;
+    let t1505 = v_p22_rz * t1504;
+    let t1506 = t1239 + t1505;
+    let t1507 = -0.08487132489883689 - t1249;
+    let t1508 = t1507 - 0.28799972710213195;
+    let t1509 = v_p22_ry * t1508;
+    let t1510 = t1248 + t1509;
+    let t1511 = t1510 - t1506;
+    let t1512 = t746 + t1511;
+    let t1513 = t1512 - t1238;
+    let t1514 = 570.18877059 * t1513;
+    let t1515 = v_p22_rz * t1503;
+    let t1516 = t1264 + t1515;
+    let t1517 = v_p22_ry * t1507;
+    let t1518 = t1267 + t1517;
+    let t1519 = t1518 - t1516;
+    let t1520 = t746 + t1519;
+    let t1521 = 6.73059863 * t1520;
+    let t1522 = t1521 + t1514;
+    let t1523 = v_p22_rz * 0.3432952667469539;
+    let t1524 = t1281 + t1523;
+    let t1525 = v_p22_ry * 0.08487132489883689;
+    let t1526 = t1284 - t1525;
+    let t1527 = t1526 - t1524;
+    let t1528 = t746 + t1527;
+    let t1529 = t1528 - t1280;
+    let t1530 = 9.26136143 * t1529;
+    let t1531 = t1530 + t1522;
+    let t1532 = 0.28497614981675 * t1531;
+    let t1533 = t1532 + t1502;
+    let t1534 = t1533 - t1488;
+    let t1535 = t1534 - t1474;
+    let t1536 = c_b12 * t1535;
+    let t1537 = 33.92850233 * t1308;
+    let t1538 = 0.0683942111482 * t1487;
+    let t1539 = 0.27664713597974 * t1501;
+    let t1540 = 0.95853460763586 * t1531;
+    let t1541 = t1540 - t1539;
+    let t1542 = t1541 + t1538;
+    let t1543 = t1542 - t1537;
+    let t1544 = s_b12 * t1543;
+    let t1545 = t1544 + t1536;
+    let t1546 = t46 * t47;
+    let t1547 = t45 + t1546;
+    let t1548 = t1547 / t49;
+    let t1549 = v_b42_x * t1548;
+    let t1550 = t820 - t818;
+    let t1551 = t1550 / len_tilt;
+    let t1552 = v_b32_rz * t1551;
+    let t1553 = t1552 + t1549;
+    let t1554 = 2.0 * t1551;
+    let t1555 = qd_b32 * t1554;
+    let t1556 = t76 * t1548;
+    let t1557 = t1556 + t1555;
+    let t1558 = t1557 / len_tilt;
+    let t1559 = theta2_dot + theta2_dot;
+    let t1560 = s_b12 * t1559;
+    let t1561 = L21 * t1560;
+    let t1562 = t47 * t1561;
+    let t1563 = c_b12 * t1559;
+    let t1564 = L21 * t1563;
+    let t1565 = t44 * t1564;
+    let t1566 = t1565 - t1562;
+    let t1567 = t1566 / t49;
+    let t1568 = t1567 - t1558;
+    let t1569 = 0.55785997 * t1568;
+    let t1570 = xd_tilt * t1548;
+    let t1571 = t1552 + t1570;
+    let t1572 = v_b32_x * t1548;
+    let t1573 = pos_b32_b42_x * t1568;
+    let t1574 = t1573 - t1572;
+    let t1575 = t1574 + t1571;
+    let t1576 = t1575 + t1569;
+    let t1577 = t1576 + t1553;
+    let t1578 = 10.34519231 * t1577;
+    let t1579 = 0.3578121 * t1568;
+    let t1580 = t1579 - t1572;
+    let t1581 = t1572 + t1580;
+    let t1582 = 17.36281648 * t1581;
+    let t1583 = t1582 + t1578;
+    let t1584 = c_b32 * t1583;
+    let t1585 = t264 * t1548;
+    let t1586 = 0.3578121 * t1548;
+    let t1587 = v_b32_rz * t1586;
+    let t1588 = t1587 + t1585;
+    let t1589 = 17.36281648 * t1588;
+    let t1590 = t277 * t1548;
+    let t1591 = 0.55785997 * t1548;
+    let t1592 = v_b32_rz * t1591;
+    let t1593 = t1592 + t1590;
+    let t1594 = v_b42_y * t1548;
+    let t1595 = pos_b32_b42_x * t1548;
+    let t1596 = v_b32_rz * t1595;
+    let t1597 = t1596 + t1594;
+    let t1598 = v_b32_y * t1548;
+    let t1599 = xd_tilt * t1551;
+    let t1600 = t1599 + t1599;
+    let t1601 = t44 * t1561;
+    let t1602 = t47 * t1564;
+    let t1603 = t843 + t843;
+    let t1604 = t73 + t73;
+    let t1605 = t1604 + t1603;
+    let t1606 = t1605 - t1602;
+    let t1607 = t1606 - t1601;
+    let t1608 = t1607 - t1600;
+    let t1609 = t1608 / len_tilt;
+    let t1610 = t1609 + t1598;
+    let t1611 = t1610 - t1597;
+    let t1612 = t1611 - t1593;
+    let t1613 = 10.34519231 * t1612;
+    let t1614 = t1613 - t1589;
+    let t1615 = s_b32 * t1614;
+    let t1616 = t1615 + t1584;
+    let t1617 = t1616 + t1545;
+    let t1618 = 0.9700194172949019 * t1617;
+    let t1619 = s_b12 * t1535;
+    let t1620 = c_b12 * t1543;
+    let t1621 = t1620 - t1619;
+    let t1622 = s_b32 * t1583;
+    let t1623 = c_b32 * t1614;
+    let t1624 = t1623 - t1622;
+    let t1625 = t1624 + t1621;
+    let t1626 = 0.24302742658156715 * t1625;
+    let t1627 = t1626 + t1618;
+    let t1628 = L11 * t1627;
+    let t1629 = 0.24302742658156715 * t1617;
+    let t1630 = 0.9700194172949019 * t1625;
+    let t1631 = t1630 - t1629;
+    let t1632 = 0.01838181329939 * t1631;
+    let t1633 = 0.098495302558553 * t1627;
+    let t1634 = t1633 - t1632;
+    let t1635 = L2 * t1545;
+    let t1636 = L21 * t1534;
+    let t1637 = 0.36587359346146 * t1542;
+    let t1638 = 0.048858374920227 * t1534;
+    let t1639 = t1638 + t1637;
+    let t1640 = pos_p22_b52_x * t1497;
+    let t1641 = 1.2 * t1494;
+    let t1642 = 0.13034397 * t1514;
+    let t1643 = 0.25466704 * t1494;
+    let t1644 = t1643 + t1642;
+    let t1645 = t1644 - t1390;
+    let t1646 = t1645 + t1641;
+    let t1647 = t1646 + t1640;
+    let t1648 = 0.62192523 * t1500;
+    let t1649 = t1648 + t1647;
+    let t1650 = 0.9707729441837 * t1649;
+    let t1651 = 0.62192523 * t1486;
+    let t1652 = pos_p22_b52_x * t1483;
+    let t1653 = 1.2 * t1480;
+    let t1654 = 0.25466704 * t1480;
+    let t1655 = 0.01302248 * t1514;
+    let t1656 = t1655 + t1654;
+    let t1657 = t1408 - t1656;
+    let t1658 = t1657 - t1653;
+    let t1659 = 0.56802906 * t1521;
+    let t1660 = t1659 + t1658;
+    let t1661 = t1660 - t1652;
+    let t1662 = t1661 - t1651;
+    let t1663 = 0.23999977258511 * t1662;
+    let t1664 = t1663 + t1650;
+    let t1665 = t1664 - t1639;
+    let t1666 = t1665 + t1636;
+    let t1667 = 0.60504569 * t1474;
+    let t1668 = 0.27199376 * t1537;
+    let t1669 = t1668 - t1667;
+    let t1670 = t1669 + t1666;
+    let t1671 = t1670 + t1635;
+    let t1672 = pos_b32_b42_x * t1578;
+    let t1673 = 0.55785997 * t1578;
+    let t1674 = t1569 + t1673;
+    let t1675 = t1674 + t1672;
+    let t1676 = 0.90763033 * t1568;
+    let t1677 = 0.3578121 * t1582;
+    let t1678 = t1677 + t1676;
+    let t1679 = t1678 + t1675;
+    let t1680 = t1679 + t1671;
+    let t1681 = t1680 + t1634;
+    let t1682 = t1681 + t1628;
+    let t1683 = t1682 / t469;
+    let t1684 = -t1683;
+    let t1685 = t1679 / len_tilt;
+    let t1686 = t432 * t1685;
+    let t1687 = t1670 + t1686;
+    let t1688 = t1687 / t431;
+    let t1689 = t1613 - t1688;
+    let t1690 = v_p22_ry + v_p22_ry;
+    let t1691 = 570.18877059 * t1690;
+    let t1692 = 6.73059863 * t1690;
+    let t1693 = t1692 + t1691;
+    let t1694 = 0.23004808784757 * t1693;
+    let t1695 = v_p22_rz + v_p22_rz;
+    let t1696 = 570.18877059 * t1695;
+    let t1697 = 6.73059863 * t1695;
+    let t1698 = t1697 + t1696;
+    let t1699 = 0.93051946315663 * t1698;
+    let t1700 = t1699 + t1694;
+    let t1701 = s_b12 * t1700;
+    let t1702 = 0.0683942111482 * t1693;
+    let t1703 = 0.27664713597974 * t1698;
+    let t1704 = t1703 + t1702;
+    let t1705 = c_b12 * t1704;
+    let t1706 = t1705 + t1701;
+    let t1707 = 0.24302742658156715 * t1706;
+    let t1708 = s_b12 * t1704;
+    let t1709 = c_b12 * t1700;
+    let t1710 = t1709 - t1708;
+    let t1711 = 0.9700194172949019 * t1710;
+    let t1712 = t1711 - t1707;
+    let t1713 = L11 * t1712;
+    let t1714 = 0.24302742658156715 * t1710;
+    let t1715 = 0.9700194172949019 * t1706;
+    let t1716 = t1715 + t1714;
+    let t1717 = 0.01838181329939 * t1716;
+    let t1718 = 0.098495302558553 * t1712;
+    let t1719 = t1718 + t1717;
+    let t1720 = L2 * t1710;
+    let t1721 = L21 * t1700;
+    let t1722 = pos_p22_b52_x * t1698;
+    let t1723 = 1.2 * t1696;
+    let t1724 = 0.25466704 * t1696;
+    let t1725 = t1724 + t1723;
+    let t1726 = t1725 + t1722;
+    let t1727 = 0.9707729441837 * t1726;
+    let t1728 = pos_p22_b52_x * t1693;
+    let t1729 = 1.2 * t1691;
+    let t1730 = 0.25466704 * t1691;
+    let t1731 = t1730 + t1729;
+    let t1732 = t1731 + t1728;
+    let t1733 = 0.23999977258511 * t1732;
+    let t1734 = t1733 + t1727;
+    let t1735 = 0.048858374920227 * t1700;
+    let t1736 = 0.36587359346146 * t1704;
+    let t1737 = t1736 - t1735;
+    let t1738 = t1737 + t1734;
+    let t1739 = t1738 + t1721;
+    let t1740 = t1739 + t1720;
+    let t1741 = t1740 + t1719;
+    let t1742 = t1741 + t1713;
+    let t1743 = t1742 / t469;
+    let t1744 = -t1743;
+    let t1745 = t1739 / t431;
+    let t1746 = -t1745;
+    let t1747 = t1451 + t1447;
+    let t1748 = 10.34519231 * t1747;
+    let t1749 = pos_b31_b41_x * t1748;
+    let t1750 = 0.55785997 * t1748;
+    let t1751 = t1447 + t1750;
+    let t1752 = t1751 + t1749;
+    let t1753 = 0.3578121 * t1131;
+    let t1754 = 17.36281648 * t1753;
+    let t1755 = 0.3578121 * t1754;
+    let t1756 = 0.90763033 * t1131;
+    let t1757 = t1756 + t1755;
+    let t1758 = t1757 + t1752;
+    let t1759 = t1758 / len_lift;
+    let t1760 = t470 * t1759;
+    let t1761 = t1254 - 0.06112003168492311;
+    let t1762 = 570.18877059 * t1761;
+    let t1763 = 6.73059863 * t1253;
+    let t1764 = t1763 + t1762;
+    let t1765 = t1252 - 0.14926191376494222;
+    let t1766 = 9.26136143 * t1765;
+    let t1767 = t1766 + t1764;
+    let t1768 = 0.23004808784757 * t1767;
+    let t1769 = t1245 + 0.2472238722073481;
+    let t1770 = 570.18877059 * t1769;
+    let t1771 = 6.73059863 * t1244;
+    let t1772 = t1771 + t1770;
+    let t1773 = t1243 + 0.6037481865892248;
+    let t1774 = 9.26136143 * t1773;
+    let t1775 = t1774 + t1772;
+    let t1776 = 0.93051946315663 * t1775;
+    let t1777 = t1181 + 0.12340900727499773;
+    let t1778 = 570.18877059 * t1777;
+    let t1779 = t1181 + 0.1363268452217338;
+    let t1780 = 6.73059863 * t1779;
+    let t1781 = t1780 + t1778;
+    let t1782 = 9.26136143 * t1181;
+    let t1783 = t1782 + t1781;
+    let t1784 = 0.28497614981675 * t1783;
+    let t1785 = t1784 + t1776;
+    let t1786 = t1785 - t1768;
+    let t1787 = 0.60504569 + t1172;
+    let t1788 = 33.92850233 * t1787;
+    let t1789 = t1788 + t1786;
+    let t1790 = c_b12 * t1789;
+    let t1791 = 0.0683942111482 * t1767;
+    let t1792 = 0.27664713597974 * t1775;
+    let t1793 = 0.95853460763586 * t1783;
+    let t1794 = t1793 - t1792;
+    let t1795 = t1794 + t1791;
+    let t1796 = t1178 - 0.27199376;
+    let t1797 = 33.92850233 * t1796;
+    let t1798 = t1797 + t1795;
+    let t1799 = s_b12 * t1798;
+    let t1800 = t1799 + t1790;
+    let t1801 = 0.55785997 + t1335;
+    let t1802 = 10.34519231 * t1801;
+    let t1803 = 0.3578121 + t1334;
+    let t1804 = 17.36281648 * t1803;
+    let t1805 = t1804 + t1802;
+    let t1806 = c_b32 * t1805;
+    let t1807 = 10.34519231 * t1319;
+    let t1808 = 17.36281648 * t1319;
+    let t1809 = t1808 + t1807;
+    let t1810 = s_b32 * t1809;
+    let t1811 = t1810 + t1806;
+    let t1812 = 55.025858127765666 + t1811;
+    let t1813 = t1812 + t1800;
+    let t1814 = 0.9700194172949019 * t1813;
+    let t1815 = s_b12 * t1789;
+    let t1816 = c_b12 * t1798;
+    let t1817 = t1816 - t1815;
+    let t1818 = s_b32 * t1805;
+    let t1819 = c_b32 * t1809;
+    let t1820 = t1819 - t1818;
+    let t1821 = t1820 - 0.43277985855831264;
+    let t1822 = t1821 + t1817;
+    let t1823 = 0.24302742658156715 * t1822;
+    let t1824 = t1823 + t1814;
+    let t1825 = L11 * t1824;
+    let t1826 = 0.24302742658156715 * t1813;
+    let t1827 = 0.9700194172949019 * t1822;
+    let t1828 = t1827 - t1826;
+    let t1829 = 0.01838181329939 * t1828;
+    let t1830 = 0.098495302558553 * t1824;
+    let t1831 = t1830 - t1829;
+    let t1832 = L2 * t1800;
+    let t1833 = L21 * t1786;
+    let t1834 = 0.36587359346146 * t1795;
+    let t1835 = 0.048858374920227 * t1786;
+    let t1836 = t1835 + t1834;
+    let t1837 = pos_p22_b52_x * t1772;
+    let t1838 = 1.2 * t1770;
+    let t1839 = 0.13034397 * t1778;
+    let t1840 = 0.25466704 * t1770;
+    let t1841 = t1840 + t1839;
+    let t1842 = 65.13755903690138 + t1841;
+    let t1843 = t1842 + t1838;
+    let t1844 = 0.0008878980579387375 + t1843;
+    let t1845 = t1844 + t1837;
+    let t1846 = 0.62192523 * t1774;
+    let t1847 = 1.4406083035430586 + t1846;
+    let t1848 = t1847 + t1845;
+    let t1849 = 0.9707729441837 * t1848;
+    let t1850 = pos_p22_b52_x * t1764;
+    let t1851 = 1.2 * t1762;
+    let t1852 = 0.25466704 * t1762;
+    let t1853 = 0.01302248 * t1778;
+    let t1854 = t1853 + t1852;
+    let t1855 = 16.151470660696077 - t1854;
+    let t1856 = t1855 - t1851;
+    let t1857 = 0.56802906 * t1780;
+    let t1858 = 0.22029589445577466 + t1857;
+    let t1859 = t1858 + t1856;
+    let t1860 = t1859 - t1850;
+    let t1861 = 0.62192523 * t1766;
+    let t1862 = 0.3561285033458285 - t1861;
+    let t1863 = t1862 + t1860;
+    let t1864 = 0.23999977258511 * t1863;
+    let t1865 = t1864 + t1849;
+    let t1866 = t1865 - t1836;
+    let t1867 = t1866 + t1833;
+    let t1868 = 0.27199376 * t1797;
+    let t1869 = 0.60504569 * t1788;
+    let t1870 = t1869 - t1868;
+    let t1871 = 7.40915161 + t1870;
+    let t1872 = t1871 + t1867;
+    let t1873 = t1872 + t1832;
+    let t1874 = pos_b32_b42_x * t1802;
+    let t1875 = 0.55785997 * t1802;
+    let t1876 = 0.55785997 + t1875;
+    let t1877 = t1876 + t1874;
+    let t1878 = 0.3578121 * t1804;
+    let t1879 = 0.90763033 + t1878;
+    let t1880 = t1879 + t1877;
+    let t1881 = 35.90817693671433 + t1880;
+    let t1882 = t1881 + t1873;
+    let t1883 = t1882 + t1831;
+    let t1884 = t1883 + t1825;
+    let t1885 = 2.5704157876044205 + t1884;
+    let t1886 = t1885 + t1760;
+    let t1887 = t1886 / t469;
+    let t1888 = 10.34519231 * t1126;
+    let t1889 = t1888 - t1887;
+    let t1890 = t1880 / len_tilt;
+    let t1891 = t432 * t1890;
+    let t1892 = t1872 + t1891;
+    let t1893 = t1892 / t431;
+    let t1894 = t1807 - t1893;
+    let t1895 = t1508 - 0.06112003168492311;
+    let t1896 = 570.18877059 * t1895;
+    let t1897 = 6.73059863 * t1507;
+    let t1898 = t1897 + t1896;
+    let t1899 = t1898 - 2.168392546041708;
+    let t1900 = 0.23004808784757 * t1899;
+    let t1901 = 0.2472238722073481 + t1504;
+    let t1902 = 570.18877059 * t1901;
+    let t1903 = 6.73059863 * t1503;
+    let t1904 = t1903 + t1902;
+    let t1905 = 8.77091171126169 + t1904;
+    let t1906 = 0.93051946315663 * t1905;
+    let t1907 = t1906 - 25.88528126381065;
+    let t1908 = t1907 - t1900;
+    let t1909 = 20.528294102921457 + t1908;
+    let t1910 = c_b12 * t1909;
+    let t1911 = 0.27664713597974 * t1905;
+    let t1912 = t1911 + 87.06671746286696;
+    let t1913 = 0.0683942111482 * t1899;
+    let t1914 = t1913 - t1912;
+    let t1915 = t1914 - 9.22834091990546;
+    let t1916 = s_b12 * t1915;
+    let t1917 = t1916 + t1910;
+    let t1918 = t1595 + t1591;
+    let t1919 = 10.34519231 * t1918;
+    let t1920 = 17.36281648 * t1586;
+    let t1921 = t1920 + t1919;
+    let t1922 = c_b32 * t1921;
+    let t1923 = 10.34519231 * t1551;
+    let t1924 = s_b32 * t1923;
+    let t1925 = t1924 + t1922;
+    let t1926 = t1925 + t1917;
+    let t1927 = 0.9700194172949019 * t1926;
+    let t1928 = s_b12 * t1909;
+    let t1929 = c_b12 * t1915;
+    let t1930 = t1929 - t1928;
+    let t1931 = s_b32 * t1921;
+    let t1932 = c_b32 * t1923;
+    let t1933 = t1932 - t1931;
+    let t1934 = t1933 + t1930;
+    let t1935 = 0.24302742658156715 * t1934;
+    let t1936 = t1935 + t1927;
+    let t1937 = L11 * t1936;
+    let t1938 = 0.24302742658156715 * t1926;
+    let t1939 = 0.9700194172949019 * t1934;
+    let t1940 = t1939 - t1938;
+    let t1941 = 0.01838181329939 * t1940;
+    let t1942 = 0.098495302558553 * t1936;
+    let t1943 = t1942 - t1941;
+    let t1944 = L2 * t1917;
+    let t1945 = L21 * t1908;
+    let t1946 = 0.36587359346146 * t1914;
+    let t1947 = 0.048858374920227 * t1908;
+    let t1948 = t1947 + t1946;
+    let t1949 = pos_p22_b52_x * t1904;
+    let t1950 = 1.2 * t1902;
+    let t1951 = 0.25466704 * t1902;
+    let t1952 = t1951 - 11.382664221120722;
+    let t1953 = 65.13755903690138 + t1952;
+    let t1954 = t1953 + t1950;
+    let t1955 = 0.0008878980579387375 + t1954;
+    let t1956 = t1955 + t1949;
+    let t1957 = 6.895459586879178 + t1956;
+    let t1958 = 0.9707729441837 * t1957;
+    let t1959 = pos_p22_b52_x * t1898;
+    let t1960 = 1.2 * t1896;
+    let t1961 = 0.25466704 * t1896;
+    let t1962 = 1.1372257356152353 - t1961;
+    let t1963 = 16.151470660696077 + t1962;
+    let t1964 = t1963 - t1960;
+    let t1965 = t1964 - 0.31585963782769244;
+    let t1966 = t1965 - t1959;
+    let t1967 = 1.7047065362731035 + t1966;
+    let t1968 = 0.23999977258511 * t1967;
+    let t1969 = t1968 + t1958;
+    let t1970 = t1969 - t1948;
+    let t1971 = t1970 + t1945;
+    let t1972 = 22.339758625391987 + t1971;
+    let t1973 = t1972 + t1944;
+    let t1974 = pos_b32_b42_x * t1919;
+    let t1975 = 0.55785997 * t1919;
+    let t1976 = t1591 + t1975;
+    let t1977 = t1976 + t1974;
+    let t1978 = 0.3578121 * t1920;
+    let t1979 = 0.90763033 * t1548;
+    let t1980 = t1979 + t1978;
+    let t1981 = t1980 + t1977;
+    let t1982 = t1981 + t1973;
+    let t1983 = t1982 + t1943;
+    let t1984 = t1983 + t1937;
+    let t1985 = t1984 / t469;
+    let t1986 = -t1985;
+    let t1987 = t1981 / len_tilt;
+    let t1988 = t432 * t1987;
+    let t1989 = t1972 + t1988;
+    let t1990 = t1989 / t431;
+    let t1991 = t1923 - t1990;
+    let t1992 = c_b12 * 164.40826059502365;
+    let t1993 = s_b12 * 552.9971812128206;
+    let t1994 = t1993 + t1992;
+    let t1995 = 0.9700194172949019 * t1994;
+    let t1996 = s_b12 * 164.40826059502365;
+    let t1997 = c_b12 * 552.9971812128206;
+    let t1998 = t1997 - t1996;
+    let t1999 = 0.24302742658156715 * t1998;
+    let t2000 = t1999 + t1995;
+    let t2001 = L11 * t2000;
+    let t2002 = 0.24302742658156715 * t1994;
+    let t2003 = 0.9700194172949019 * t1998;
+    let t2004 = t2003 - t2002;
+    let t2005 = 0.01838181329939 * t2004;
+    let t2006 = 0.098495302558553 * t2000;
+    let t2007 = t2006 - t2005;
+    let t2008 = L2 * t1994;
+    let t2009 = t2008 - 88.27178016576045;
+    let t2010 = t2009 + t2007;
+    let t2011 = t2010 + t2001;
+    let t2012 = t2011 / t469;
+    let t2013 = -t2012;
+    let t2014 = 88.27178016576045 / t431;
+    let t2015 = t1126 * t1889;
+    let t2016 = t1551 * t1894;
+    let t2017 = t1126 * t1985;
+    let t2018 = -t2017;
+    let t2019 = t1551 * t1991;
+    let t2020 = t1126 * t2012;
+    let t2021 = -t2020;
+    let t2022 = t1551 * t2014;
+    let t2023 = x3_ddot * t2020;
+    let t2024 = theta2_ddot * t2017;
+    let t2025 = theta1_ddot * t2015;
+    let t2026 = fc_lift * t1126;
+    let t2027 = t2026 - t2025;
+    let t2028 = t2027 + t2024;
+    let t2029 = t2028 + t2023;
+    let t2030 = x3_ddot * t2022;
+    let t2031 = theta2_ddot * t2019;
+    let t2032 = theta1_ddot * t2016;
+    let t2033 = fc_tilt * t1551;
+    let t2034 = t2033 - t2032;
+    let t2035 = t2034 - t2031;
+    let t2036 = t2035 - t2030;
+    let t2037 = x3_ddot * 576.91936922;
+    let t2038 = theta2_ddot * 88.2717801657604;
+    let t2039 = theta1_ddot * t1781;
+    let t2040 = fc_extension - t2039;
+    let t2041 = t2040 + t2038;
+    let t2042 = t2041 - t2037;
+    let out = Derivatives {
+        d_theta: [[t734, t1027, t1121], [t739, t1050, t1123], [t527, t793, t1124]],
+        d_theta_dot: [[t1468, t1684, t1744], [t1473, t1689, t1746], [t1273, t1522, 0.0]],
+        d_theta_ddot: [
+            [t1889, t1986, t2013],
+            [t1894, t1991, t2014],
+            [t1781, -88.2717801657604, 576.91936922],
+        ],
+        actuator_jacobian: [[t1126, 0.0, 0.0], [0.0, t1551, 0.0], [0.0, 0.0, 1.0]],
+        mass_matrix: [
+            [t2015, t2018, t2021],
+            [t2016, t2019, t2022],
+            [t1781, -88.2717801657604, 576.91936922],
+        ],
+        bias: [t2029, t2036, t2042],
+    };
+    check_results("d_theta", out.d_theta.as_flattened())?;
+    check_results("d_theta_dot", out.d_theta_dot.as_flattened())?;
+    check_results("d_theta_ddot", out.d_theta_ddot.as_flattened())?;
+    check_results("mass_matrix", out.mass_matrix.as_flattened())?;
+    check_results("bias", &out.bias)?;
+    Ok(out)
+}
+/// Forward dynamics: the accelerations θ̈ that the actuator outputs `actuators`
+/// ([`ACTUATOR_NAMES`] order: cylinder forces in N, then drive torques in N·m) and the
+/// wrench produce at `state`'s θ and θ̇ (its θ̈ is not read): `M θ̈ = Jᵀ (a − a₀)`,
+/// solved by an unrolled Cholesky factorization.
+///
+/// # Errors
+/// A state outside the domain, as [`cylinder_forces`]; an actuator output or a result
+/// that is not finite.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub fn forward_dynamics(
+    state: &State,
+    actuators: &[f64; 3],
+) -> Result<[f64; 3], DomainError> {
+    let state = &State {
+        theta_ddot: [0.0; 3],
+        ..*state
+    };
+    check_finite(state)?;
+    if let Some(index) = actuators.iter().position(|v| !v.is_finite()) {
+        return Err(DomainError::NonFinite {
+            what: "actuators",
+            index,
+            value: actuators[index],
+        });
+    }
+    let theta1 = state.theta[0];
+    let theta2 = state.theta[1];
+    let x3 = state.theta[2];
+    let theta1_dot = state.theta_dot[0];
+    let theta2_dot = state.theta_dot[1];
+    let x3_dot = state.theta_dot[2];
+    let wrench_x = state.wrench[0];
+    let wrench_y = state.wrench[1];
+    let wrench_z = state.wrench[2];
+    let wrench_ry = state.wrench[4];
+    let wrench_rz = state.wrench[5];
+    let force_lift = actuators[0];
+    let force_tilt = actuators[1];
+    let force_extension = actuators[2];
+
+    // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
+    let q_b11 = theta1 - 2.0735050579281933;
+    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let t1 = L11 * s_b11;
+    let t2 = t1 * t1;
+    let t3 = L11 * c_b11;
+    let t4 = L1 + t3;
+    let t5 = t4 * t4;
+    let t6 = t5 + t2;
+    let len_lift = libm::sqrt(t6);
+    let x_lift = len_lift - X10;
+    let t7 = theta1_dot * t1;
+    let t8 = t4 * t7;
+    let t9 = theta1_dot * t3;
+    let t10 = t1 * t9;
+    let t11 = t10 - t8;
+    let xd_lift = t11 / len_lift;
+    let t12 = t1 * t7;
+    let t13 = t4 * t9;
+    let t14 = t13 + t12;
+    let qd_b31 = t14 / t6;
+    let c_b31 = t4 / len_lift;
+    let s_b31 = t1 / len_lift;
+    let t15 = s_b11 * s_b31;
+    let t16 = c_b11 * c_b31;
+    let c_tc1 = t16 + t15;
+    let t17 = c_b11 * s_b31;
+    let t18 = s_b11 * c_b31;
+    let s_tc1 = t18 - t17;
+
+    // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
+    let q_b12 = theta2 - 0.4115766766211739;
+    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let t19 = L21 * s_b12;
+    let t20 = t19 * t19;
+    let t21 = L21 * c_b12;
+    let t22 = L2 + t21;
+    let t23 = t22 * t22;
+    let t24 = t23 + t20;
+    let len_tilt = libm::sqrt(t24);
+    let x_tilt = len_tilt - X20;
+    let t25 = theta2_dot * t19;
+    let t26 = t22 * t25;
+    let t27 = theta2_dot * t21;
+    let t28 = t19 * t27;
+    let t29 = t28 - t26;
+    let xd_tilt = t29 / len_tilt;
+    let t30 = t19 * t25;
+    let t31 = t22 * t27;
+    let t32 = t31 + t30;
+    let qd_b32 = t32 / t24;
+    let c_b32 = t22 / len_tilt;
+    let s_b32 = t19 / len_tilt;
+    let t33 = s_b12 * s_b32;
+    let t34 = c_b12 * c_b32;
+    let c_tc2 = t34 + t33;
+    let t35 = c_b12 * s_b32;
+    let t36 = s_b12 * c_b32;
+    let s_tc2 = t36 - t35;
+
+    // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::LIFT,
+            stroke: x_lift,
+        });
+    }
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::TILT,
+            stroke: x_tilt,
+        });
+    }
+    if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::EXTENSION,
+            stroke: x3,
+        });
+    }
+    if s_b11 >= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: cylinder::LIFT,
+            sin: s_b11,
+        });
+    }
+    if s_b12 >= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: cylinder::TILT,
+            sin: s_b12,
+        });
+    }
+    if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
+        return Err(DomainError::Singular {
+            cylinder: cylinder::LIFT,
+            sin: s_tc1,
+        });
+    }
+    if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
+        return Err(DomainError::Singular {
+            cylinder: cylinder::TILT,
+            sin: s_tc2,
+        });
+    }
+
+    // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
+    let t37 = s_b11 * 3.6442694827814868;
+    let t38 = c_b11 * 9.104323340966507;
+    let g_b11_x = t38 - t37;
+    let t39 = c_b11 * 3.6442694827814868;
+    let t40 = s_b11 * 9.104323340966507;
+    let neg_g_b11_y = t40 + t39;
+
+    // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
+    let v_tc1_y = L11 * theta1_dot;
+
+    // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
+    let t41 = s_b31 * 3.6442694827814868;
+    let t42 = c_b31 * 9.104323340966507;
+    let g_b31_x = t42 - t41;
+    let t43 = c_b31 * 3.6442694827814868;
+    let t44 = s_b31 * 9.104323340966507;
+    let neg_g_b31_y = t44 + t43;
+
+    // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
+    let pos_b31_b41_x = LC01 + x_lift;
+    let v_b41_y = qd_b31 * pos_b31_b41_x;
+
+    // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
+    let t45 = 0.24302742658156715 * neg_g_b11_y;
+    let t46 = 0.9700194172949019 * g_b11_x;
+    let g_bc2_x = t46 - t45;
+    let t47 = 0.9700194172949019 * neg_g_b11_y;
+    let t48 = 0.24302742658156715 * g_b11_x;
+    let neg_g_bc2_y = t48 + t47;
+    let t49 = 0.01838181329939 * theta1_dot;
+    let t50 = 0.9700194172949019 * t49;
+    let t51 = 0.098495302558553 * theta1_dot;
+    let t52 = v_tc1_y + t51;
+    let t53 = 0.24302742658156715 * t52;
+    let v_bc2_x = t53 - t50;
+    let t54 = 0.9700194172949019 * t52;
+    let t55 = 0.24302742658156715 * t49;
+    let v_bc2_y = t55 + t54;
+
+    // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
+    let t56 = s_b12 * neg_g_bc2_y;
+    let t57 = c_b12 * g_bc2_x;
+    let g_b12_x = t57 - t56;
+    let t58 = c_b12 * neg_g_bc2_y;
+    let t59 = s_b12 * g_bc2_x;
+    let neg_g_b12_y = t59 + t58;
+    let t60 = L2 * theta1_dot;
+    let t61 = v_bc2_y + t60;
+    let t62 = s_b12 * t61;
+    let t63 = c_b12 * v_bc2_x;
+    let v_b12_x = t63 + t62;
+    let t64 = s_b12 * v_bc2_x;
+    let t65 = c_b12 * t61;
+    let v_b12_y = t65 - t64;
+    let v_b12_rz = theta1_dot + theta2_dot;
+
+    // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
+    let t66 = L21 * v_b12_rz;
+    let v_tc2_y = v_b12_y + t66;
+
+    // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
+    let t67 = s_b32 * neg_g_bc2_y;
+    let t68 = c_b32 * g_bc2_x;
+    let g_b32_x = t68 - t67;
+    let t69 = c_b32 * neg_g_bc2_y;
+    let t70 = s_b32 * g_bc2_x;
+    let neg_g_b32_y = t70 + t69;
+    let t71 = s_b32 * v_bc2_y;
+    let t72 = c_b32 * v_bc2_x;
+    let v_b32_x = t72 + t71;
+    let t73 = s_b32 * v_bc2_x;
+    let t74 = c_b32 * v_bc2_y;
+    let v_b32_y = t74 - t73;
+    let v_b32_rz = theta1_dot + qd_b32;
+
+    // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
+    let pos_b32_b42_x = LC02 + x_tilt;
+    let v_b42_x = xd_tilt + v_b32_x;
+    let t75 = v_b32_rz * pos_b32_b42_x;
+    let v_b42_y = v_b32_y + t75;
+
+    // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
+    let t76 = 0.28497614981675 * neg_g_b12_y;
+    let t77 = 0.95853460763586 * g_b12_x;
+    let g_p22_x = t77 - t76;
+    let t78 = 0.93051946315663 * neg_g_b12_y;
+    let t79 = g_b12_x * 0.27664713597974;
+    let neg_g_p22_y = t79 + t78;
+    let t80 = neg_g_b12_y * 0.23004808784757;
+    let t81 = 0.0683942111482 * g_b12_x;
+    let g_p22_z = t81 + t80;
+    let t82 = v_b12_rz * 0.048858374920227;
+    let t83 = v_tc2_y - t82;
+    let t84 = 0.28497614981675 * t83;
+    let t85 = 0.36587359346146 * v_b12_rz;
+    let t86 = v_b12_x - t85;
+    let t87 = 0.95853460763586 * t86;
+    let v_p22_x = t87 + t84;
+    let t88 = 0.27664713597974 * t86;
+    let t89 = 0.93051946315663 * t83;
+    let v_p22_y = t89 - t88;
+    let t90 = 0.23004808784757 * t83;
+    let t91 = 0.0683942111482 * t86;
+    let v_p22_z = t91 - t90;
+    let v_p22_ry = 0.23999977258511 * v_b12_rz;
+    let v_p22_rz = 0.9707729441837 * v_b12_rz;
+
+    // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
+    let pos_p22_b52_x = 0.041 + x3;
+    let v_b52_x = x3_dot + v_p22_x;
+    let t92 = v_p22_rz * pos_p22_b52_x;
+    let v_b52_y = v_p22_y + t92;
+    let t93 = v_p22_ry * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - t93;
+
+    // Frame p32 (fixed on b52): transform, velocity V and dV/dt
+    let t94 = 1.2 * v_p22_rz;
+    let v_p32_y = v_b52_y + t94;
+    let t95 = 1.2 * v_p22_ry;
+    let v_p32_z = v_b52_z - t95;
+    let t96 = L11 * s_tc1;
+    let t97 = t3 * t4;
+    let t98 = t2 + t97;
+    let t99 = t98 / t6;
+    let t100 = 0.55785997 * t99;
+    let t101 = pos_b31_b41_x * t99;
+    let t102 = t101 + t100;
+    let t103 = 10.34519231 * t102;
+    let t104 = pos_b31_b41_x * t103;
+    let t105 = 0.55785997 * t103;
+    let t106 = t100 + t105;
+    let t107 = t106 + t104;
+    let t108 = 0.3578121 * t99;
+    let t109 = 17.36281648 * t108;
+    let t110 = 0.3578121 * t109;
+    let t111 = 0.90763033 * t99;
+    let t112 = t111 + t110;
+    let t113 = t112 + t107;
+    let t114 = t113 / len_lift;
+    let t115 = L11 * c_tc1;
+    let t116 = t115 * t114;
+    let t117 = 0.23999977258511 * pos_p22_b52_x;
+    let t118 = s_b12 * 0.09751049540251319;
+    let t119 = c_b12 * 1.597025893117078;
+    let t120 = t119 - t118;
+    let t121 = 0.30901132665325 + t120;
+    let t122 = t121 - 0.048858374920227;
+    let t123 = 0.23004808784757 * t122;
+    let t124 = s_b12 * 1.597025893117078;
+    let t125 = c_b12 * 0.09751049540251319;
+    let t126 = t125 + t124;
+    let t127 = t126 - 0.36587359346146;
+    let t128 = 0.0683942111482 * t127;
+    let t129 = t128 - t123;
+    let t130 = t129 - t117;
+    let t131 = t130 - 0.28799972710213195;
+    let t132 = t131 - 0.06112003168492311;
+    let t133 = 570.18877059 * t132;
+    let t134 = 6.73059863 * t130;
+    let t135 = t134 + t133;
+    let t136 = t129 - 0.14926191376494222;
+    let t137 = 9.26136143 * t136;
+    let t138 = t137 + t135;
+    let t139 = 0.23004808784757 * t138;
+    let t140 = 0.9707729441837 * pos_p22_b52_x;
+    let t141 = 0.27664713597974 * t127;
+    let t142 = 0.93051946315663 * t122;
+    let t143 = t142 - t141;
+    let t144 = t143 + t140;
+    let t145 = t144 + 1.1649275330204398;
+    let t146 = t145 + 0.2472238722073481;
+    let t147 = 570.18877059 * t146;
+    let t148 = 6.73059863 * t144;
+    let t149 = t148 + t147;
+    let t150 = t143 + 0.6037481865892248;
+    let t151 = 9.26136143 * t150;
+    let t152 = t151 + t149;
+    let t153 = 0.93051946315663 * t152;
+    let t154 = 0.28497614981675 * t122;
+    let t155 = 0.95853460763586 * t127;
+    let t156 = t155 + t154;
+    let t157 = t156 + 0.12340900727499773;
+    let t158 = 570.18877059 * t157;
+    let t159 = t156 + 0.1363268452217338;
+    let t160 = 6.73059863 * t159;
+    let t161 = t160 + t158;
+    let t162 = 9.26136143 * t156;
+    let t163 = t162 + t161;
+    let t164 = 0.28497614981675 * t163;
+    let t165 = t164 + t153;
+    let t166 = t165 - t139;
+    let t167 = 0.60504569 + t120;
+    let t168 = 33.92850233 * t167;
+    let t169 = t168 + t166;
+    let t170 = c_b12 * t169;
+    let t171 = 0.0683942111482 * t138;
+    let t172 = 0.27664713597974 * t152;
+    let t173 = 0.95853460763586 * t163;
+    let t174 = t173 - t172;
+    let t175 = t174 + t171;
+    let t176 = t126 - 0.27199376;
+    let t177 = 33.92850233 * t176;
+    let t178 = t177 + t175;
+    let t179 = s_b12 * t178;
+    let t180 = t179 + t170;
+    let t181 = s_b32 * 0.09751049540251319;
+    let t182 = c_b32 * 0.46484007512607795;
+    let t183 = t182 - t181;
+    let t184 = pos_b32_b42_x + t183;
+    let t185 = 0.55785997 + t184;
+    let t186 = 10.34519231 * t185;
+    let t187 = 0.3578121 + t183;
+    let t188 = 17.36281648 * t187;
+    let t189 = t188 + t186;
+    let t190 = c_b32 * t189;
+    let t191 = s_b32 * 0.46484007512607795;
+    let t192 = c_b32 * 0.09751049540251319;
+    let t193 = t192 + t191;
+    let t194 = 10.34519231 * t193;
+    let t195 = 17.36281648 * t193;
+    let t196 = t195 + t194;
+    let t197 = s_b32 * t196;
+    let t198 = t197 + t190;
+    let t199 = 55.025858127765666 + t198;
+    let t200 = t199 + t180;
+    let t201 = 0.9700194172949019 * t200;
+    let t202 = s_b12 * t169;
+    let t203 = c_b12 * t178;
+    let t204 = t203 - t202;
+    let t205 = s_b32 * t189;
+    let t206 = c_b32 * t196;
+    let t207 = t206 - t205;
+    let t208 = t207 - 0.43277985855831264;
+    let t209 = t208 + t204;
+    let t210 = 0.24302742658156715 * t209;
+    let t211 = t210 + t201;
+    let t212 = L11 * t211;
+    let t213 = 0.24302742658156715 * t200;
+    let t214 = 0.9700194172949019 * t209;
+    let t215 = t214 - t213;
+    let t216 = 0.01838181329939 * t215;
+    let t217 = 0.098495302558553 * t211;
+    let t218 = t217 - t216;
+    let t219 = L2 * t180;
+    let t220 = L21 * t166;
+    let t221 = 0.36587359346146 * t175;
+    let t222 = 0.048858374920227 * t166;
+    let t223 = t222 + t221;
+    let t224 = pos_p22_b52_x * t149;
+    let t225 = 1.2 * t147;
+    let t226 = 0.13034397 * t158;
+    let t227 = 0.25466704 * t147;
+    let t228 = t227 + t226;
+    let t229 = 65.13755903690138 + t228;
+    let t230 = t229 + t225;
+    let t231 = 0.0008878980579387375 + t230;
+    let t232 = t231 + t224;
+    let t233 = 0.62192523 * t151;
+    let t234 = 1.4406083035430586 + t233;
+    let t235 = t234 + t232;
+    let t236 = 0.9707729441837 * t235;
+    let t237 = pos_p22_b52_x * t135;
+    let t238 = 1.2 * t133;
+    let t239 = 0.25466704 * t133;
+    let t240 = 0.01302248 * t158;
+    let t241 = t240 + t239;
+    let t242 = 16.151470660696077 - t241;
+    let t243 = t242 - t238;
+    let t244 = 0.56802906 * t160;
+    let t245 = 0.22029589445577466 + t244;
+    let t246 = t245 + t243;
+    let t247 = t246 - t237;
+    let t248 = 0.62192523 * t137;
+    let t249 = 0.3561285033458285 - t248;
+    let t250 = t249 + t247;
+    let t251 = 0.23999977258511 * t250;
+    let t252 = t251 + t236;
+    let t253 = t252 - t223;
+    let t254 = t253 + t220;
+    let t255 = 0.27199376 * t177;
+    let t256 = 0.60504569 * t168;
+    let t257 = t256 - t255;
+    let t258 = 7.40915161 + t257;
+    let t259 = t258 + t254;
+    let t260 = t259 + t219;
+    let t261 = pos_b32_b42_x * t186;
+    let t262 = 0.55785997 * t186;
+    let t263 = 0.55785997 + t262;
+    let t264 = t263 + t261;
+    let t265 = 0.3578121 * t188;
+    let t266 = 0.90763033 + t265;
+    let t267 = t266 + t264;
+    let t268 = 35.90817693671433 + t267;
+    let t269 = t268 + t260;
+    let t270 = t269 + t218;
+    let t271 = t270 + t212;
+    let t272 = 2.5704157876044205 + t271;
+    let t273 = t272 + t116;
+    let t274 = t273 / t96;
+    let t275 = t4 * t1;
+    let t276 = t3 * t1;
+    let t277 = t276 - t275;
+    let t278 = t277 / len_lift;
+    let t279 = 10.34519231 * t278;
+    let t280 = t279 - t274;
+    let t281 = t278 * t280;
+    let t282 = libm::sqrt(t281);
+    let t283 = L21 * s_tc2;
+    let t284 = t267 / len_tilt;
+    let t285 = L21 * c_tc2;
+    let t286 = t285 * t284;
+    let t287 = t259 + t286;
+    let t288 = t287 / t283;
+    let t289 = t194 - t288;
+    let t290 = t22 * t19;
+    let t291 = t21 * t19;
+    let t292 = t291 - t290;
+    let t293 = t292 / len_tilt;
+    let t294 = t293 * t289;
+    let t295 = t294 / t282;
+    let t296 = t295 * t295;
+    let t297 = t21 * t22;
+    let t298 = t20 + t297;
+    let t299 = t298 / t24;
+    let t300 = 0.55785997 * t299;
+    let t301 = pos_b32_b42_x * t299;
+    let t302 = t301 + t300;
+    let t303 = 10.34519231 * t302;
+    let t304 = pos_b32_b42_x * t303;
+    let t305 = 0.55785997 * t303;
+    let t306 = t300 + t305;
+    let t307 = t306 + t304;
+    let t308 = 0.3578121 * t299;
+    let t309 = 17.36281648 * t308;
+    let t310 = 0.3578121 * t309;
+    let t311 = 0.90763033 * t299;
+    let t312 = t311 + t310;
+    let t313 = t312 + t307;
+    let t314 = t313 / len_tilt;
+    let t315 = t285 * t314;
+    let t316 = -0.08487132489883689 - t117;
+    let t317 = t316 - 0.28799972710213195;
+    let t318 = t317 - 0.06112003168492311;
+    let t319 = 570.18877059 * t318;
+    let t320 = 6.73059863 * t316;
+    let t321 = t320 + t319;
+    let t322 = t321 - 2.168392546041708;
+    let t323 = 0.23004808784757 * t322;
+    let t324 = t140 + 0.3432952667469539;
+    let t325 = 1.1649275330204398 + t324;
+    let t326 = 0.2472238722073481 + t325;
+    let t327 = 570.18877059 * t326;
+    let t328 = 6.73059863 * t324;
+    let t329 = t328 + t327;
+    let t330 = 8.77091171126169 + t329;
+    let t331 = 0.93051946315663 * t330;
+    let t332 = t331 - 25.88528126381065;
+    let t333 = t332 - t323;
+    let t334 = L21 * t333;
+    let t335 = 0.27664713597974 * t330;
+    let t336 = t335 + 87.06671746286696;
+    let t337 = 0.0683942111482 * t322;
+    let t338 = t337 - t336;
+    let t339 = 0.36587359346146 * t338;
+    let t340 = 0.048858374920227 * t333;
+    let t341 = t340 + t339;
+    let t342 = pos_p22_b52_x * t329;
+    let t343 = 1.2 * t327;
+    let t344 = 0.25466704 * t327;
+    let t345 = t344 - 11.382664221120722;
+    let t346 = 65.13755903690138 + t345;
+    let t347 = t346 + t343;
+    let t348 = 0.0008878980579387375 + t347;
+    let t349 = t348 + t342;
+    let t350 = 6.895459586879178 + t349;
+    let t351 = 0.9707729441837 * t350;
+    let t352 = pos_p22_b52_x * t321;
+    let t353 = 1.2 * t319;
+    let t354 = 0.25466704 * t319;
+    let t355 = 1.1372257356152353 - t354;
+    let t356 = 16.151470660696077 + t355;
+    let t357 = t356 - t353;
+    let t358 = t357 - 0.31585963782769244;
+    let t359 = t358 - t352;
+    let t360 = 1.7047065362731035 + t359;
+    let t361 = 0.23999977258511 * t360;
+    let t362 = t361 + t351;
+    let t363 = t362 - t341;
+    let t364 = t363 + t334;
+    let t365 = 22.339758625391987 + t364;
+    let t366 = t365 + t315;
+    let t367 = t366 / t283;
+    let t368 = 10.34519231 * t293;
+    let t369 = t368 - t367;
+    let t370 = t293 * t369;
+    let t371 = t370 - t296;
+    let t372 = libm::sqrt(t371);
+    let t373 = t161 / t282;
+    let t374 = t295 * t373;
+    let t375 = -88.2717801657604 - t374;
+    let t376 = t375 / t372;
+    let t377 = t376 * t376;
+    let t378 = t373 * t373;
+    let t379 = 576.91936922 - t378;
+    let t380 = t379 - t377;
+    let t381 = libm::sqrt(t380);
+    let t382 = xd_lift * 2.0;
+    let t383 = qd_b31 * t382;
+    let t384 = t383 / len_lift;
+    let t385 = theta1_dot * theta1_dot;
+    let t386 = s_b11 * t385;
+    let t387 = L11 * t386;
+    let t388 = t4 * t387;
+    let t389 = c_b11 * t385;
+    let t390 = L11 * t389;
+    let t391 = t1 * t390;
+    let t392 = t391 - t388;
+    let t393 = t392 / t6;
+    let t394 = t393 - t384;
+    let t395 = 0.55785997 * t394;
+    let t396 = pos_b31_b41_x * t394;
+    let t397 = xd_lift * qd_b31;
+    let t398 = t397 + t396;
+    let t399 = t398 + t395;
+    let t400 = t397 + t399;
+    let t401 = t400 - neg_g_b31_y;
+    let t402 = 10.34519231 * t401;
+    let t403 = pos_b31_b41_x * t402;
+    let t404 = 0.55785997 * t402;
+    let t405 = t395 + t404;
+    let t406 = t405 + t403;
+    let t407 = 0.90763033 * t394;
+    let t408 = 0.3578121 * t394;
+    let t409 = t408 - neg_g_b31_y;
+    let t410 = 17.36281648 * t409;
+    let t411 = 0.3578121 * t410;
+    let t412 = t411 + t407;
+    let t413 = t412 + t406;
+    let t414 = t413 / len_lift;
+    let t415 = t115 * t414;
+    let t416 = 0.23805608 * theta1_dot;
+    let t417 = theta1_dot * t416;
+    let t418 = g_b11_x - t417;
+    let t419 = 25.52660174 * t418;
+    let t420 = 0.13201777 * t419;
+    let t421 = 0.13201777 * theta1_dot;
+    let t422 = theta1_dot * t421;
+    let t423 = neg_g_b11_y + t422;
+    let t424 = 25.52660174 * t423;
+    let t425 = 0.23805608 * t424;
+    let t426 = t425 + t420;
+    let t427 = v_p22_ry * 0.01302248;
+    let t428 = v_p22_rz * 0.13034397;
+    let t429 = t428 - t427;
+    let t430 = v_p22_ry * t429;
+    let t431 = v_p22_ry * v_b52_x;
+    let t432 = x3_dot * v_p22_ry;
+    let t433 = theta2_dot * v_b12_x;
+    let t434 = t433 * 0.23004808784757;
+    let t435 = theta2_dot * v_b12_y;
+    let t436 = 0.0683942111482 * t435;
+    let t437 = t436 + t434;
+    let t438 = t437 - t432;
+    let t439 = t438 - t431;
+    let t440 = t439 - t430;
+    let t441 = g_p22_z + t440;
+    let t442 = 570.18877059 * t441;
+    let t443 = 0.23999977258512 * wrench_y;
+    let t444 = 0.9707729441837 * wrench_z;
+    let t445 = t444 - t443;
+    let t446 = t445 + t442;
+    let t447 = 0.56802906 * v_p22_ry;
+    let t448 = v_p22_ry * t447;
+    let t449 = t439 - t448;
+    let t450 = g_p22_z + t449;
+    let t451 = 6.73059863 * t450;
+    let t452 = t451 + t446;
+    let t453 = v_p22_ry * v_p22_x;
+    let t454 = t437 - t453;
+    let t455 = g_p22_z + t454;
+    let t456 = 9.26136143 * t455;
+    let t457 = t456 + t452;
+    let t458 = 0.23004808784757 * t457;
+    let t459 = 0.93051946315663 * t433;
+    let t460 = t435 * 0.27664713597974;
+    let t461 = t460 + t459;
+    let t462 = x3_dot * v_p22_rz;
+    let t463 = t462 - t461;
+    let t464 = v_p22_rz * v_b52_x;
+    let t465 = t464 + t463;
+    let t466 = v_p22_rz * t429;
+    let t467 = t466 + t465;
+    let t468 = t467 - neg_g_p22_y;
+    let t469 = 570.18877059 * t468;
+    let t470 = 0.23999977258512 * wrench_z;
+    let t471 = 0.9707729441837 * wrench_y;
+    let t472 = t471 + t470;
+    let t473 = t472 + t469;
+    let t474 = v_p22_rz * t447;
+    let t475 = t474 + t465;
+    let t476 = t475 - neg_g_p22_y;
+    let t477 = 6.73059863 * t476;
+    let t478 = t477 + t473;
+    let t479 = v_p22_rz * v_p22_x;
+    let t480 = t479 - t461;
+    let t481 = t480 - neg_g_p22_y;
+    let t482 = 9.26136143 * t481;
+    let t483 = t482 + t478;
+    let t484 = 0.93051946315663 * t483;
+    let t485 = 0.25466704 * v_p22_rz;
+    let t486 = v_p22_rz * t485;
+    let t487 = 0.25466704 * v_p22_ry;
+    let t488 = v_p22_ry * t487;
+    let t489 = t488 + t486;
+    let t490 = 0.28497614981675 * t433;
+    let t491 = 0.95853460763586 * t435;
+    let t492 = t491 - t490;
+    let t493 = v_p22_rz * v_p32_y;
+    let t494 = v_p22_ry * v_p32_z;
+    let t495 = t494 - t493;
+    let t496 = t495 + t492;
+    let t497 = t496 - t489;
+    let t498 = g_p22_x + t497;
+    let t499 = 570.18877059 * t498;
+    let t500 = wrench_x + t499;
+    let t501 = v_p22_rz * v_b52_y;
+    let t502 = v_p22_ry * v_b52_z;
+    let t503 = t502 - t501;
+    let t504 = t503 + t492;
+    let t505 = g_p22_x + t504;
+    let t506 = 6.73059863 * t505;
+    let t507 = t506 + t500;
+    let t508 = 0.62192523 * v_p22_rz;
+    let t509 = v_p22_rz * t508;
+    let t510 = 0.62192523 * v_p22_ry;
+    let t511 = v_p22_ry * t510;
+    let t512 = t511 + t509;
+    let t513 = v_p22_rz * v_p22_y;
+    let t514 = v_p22_ry * v_p22_z;
+    let t515 = t514 - t513;
+    let t516 = t515 + t492;
+    let t517 = t516 - t512;
+    let t518 = g_p22_x + t517;
+    let t519 = 9.26136143 * t518;
+    let t520 = t519 + t507;
+    let t521 = 0.28497614981675 * t520;
+    let t522 = t521 + t484;
+    let t523 = t522 - t458;
+    let t524 = 0.27199376 * v_b12_rz;
+    let t525 = v_b12_rz * t524;
+    let t526 = v_b12_x * v_b12_rz;
+    let t527 = t526 - t433;
+    let t528 = t527 - t525;
+    let t529 = t528 - neg_g_b12_y;
+    let t530 = 33.92850233 * t529;
+    let t531 = t530 + t523;
+    let t532 = c_b12 * t531;
+    let t533 = 0.0683942111482 * t457;
+    let t534 = 0.27664713597974 * t483;
+    let t535 = 0.95853460763586 * t520;
+    let t536 = t535 - t534;
+    let t537 = t536 + t533;
+    let t538 = 0.60504569 * v_b12_rz;
+    let t539 = v_b12_rz * t538;
+    let t540 = v_b12_y * v_b12_rz;
+    let t541 = t435 - t540;
+    let t542 = t541 - t539;
+    let t543 = g_b12_x + t542;
+    let t544 = 33.92850233 * t543;
+    let t545 = t544 + t537;
+    let t546 = s_b12 * t545;
+    let t547 = t546 + t532;
+    let t548 = 2.0 * xd_tilt;
+    let t549 = qd_b32 * t548;
+    let t550 = t549 / len_tilt;
+    let t551 = theta2_dot * theta2_dot;
+    let t552 = s_b12 * t551;
+    let t553 = L21 * t552;
+    let t554 = t22 * t553;
+    let t555 = c_b12 * t551;
+    let t556 = L21 * t555;
+    let t557 = t19 * t556;
+    let t558 = t557 - t554;
+    let t559 = t558 / t24;
+    let t560 = t559 - t550;
+    let t561 = 0.55785997 * t560;
+    let t562 = qd_b32 * v_b32_x;
+    let t563 = pos_b32_b42_x * t560;
+    let t564 = t563 - t562;
+    let t565 = xd_tilt * v_b32_rz;
+    let t566 = t565 + t564;
+    let t567 = t566 + t561;
+    let t568 = v_b32_rz * v_b42_x;
+    let t569 = t568 + t567;
+    let t570 = t569 - neg_g_b32_y;
+    let t571 = 10.34519231 * t570;
+    let t572 = 0.3578121 * t560;
+    let t573 = t572 - t562;
+    let t574 = v_b32_x * v_b32_rz;
+    let t575 = t574 + t573;
+    let t576 = t575 - neg_g_b32_y;
+    let t577 = 17.36281648 * t576;
+    let t578 = t577 + t571;
+    let t579 = c_b32 * t578;
+    let t580 = 0.55785997 * v_b32_rz;
+    let t581 = v_b32_rz * t580;
+    let t582 = v_b32_rz * v_b42_y;
+    let t583 = xd_tilt * xd_tilt;
+    let t584 = t19 * t553;
+    let t585 = t22 * t556;
+    let t586 = t27 * t27;
+    let t587 = t25 * t25;
+    let t588 = t587 + t586;
+    let t589 = t588 - t585;
+    let t590 = t589 - t584;
+    let t591 = t590 - t583;
+    let t592 = t591 / len_tilt;
+    let t593 = qd_b32 * v_b32_y;
+    let t594 = t593 + t592;
+    let t595 = t594 - t582;
+    let t596 = t595 - t581;
+    let t597 = g_b32_x + t596;
+    let t598 = 10.34519231 * t597;
+    let t599 = 0.3578121 * v_b32_rz;
+    let t600 = v_b32_rz * t599;
+    let t601 = v_b32_y * v_b32_rz;
+    let t602 = t593 - t601;
+    let t603 = t602 - t600;
+    let t604 = g_b32_x + t603;
+    let t605 = 17.36281648 * t604;
+    let t606 = t605 + t598;
+    let t607 = s_b32 * t606;
+    let t608 = t607 + t579;
+    let t609 = 0.10543875 * theta1_dot;
+    let t610 = theta1_dot * t609;
+    let t611 = theta1_dot * v_bc2_x;
+    let t612 = t611 - t610;
+    let t613 = t612 - neg_g_bc2_y;
+    let t614 = 54.58702836 * t613;
+    let t615 = t614 + t608;
+    let t616 = t615 + t547;
+    let t617 = 0.9700194172949019 * t616;
+    let t618 = s_b12 * t531;
+    let t619 = c_b12 * t545;
+    let t620 = t619 - t618;
+    let t621 = s_b32 * t578;
+    let t622 = c_b32 * t606;
+    let t623 = t622 - t621;
+    let t624 = 0.54319901 * theta1_dot;
+    let t625 = theta1_dot * t624;
+    let t626 = theta1_dot * v_bc2_y;
+    let t627 = t626 + t625;
+    let t628 = g_bc2_x - t627;
+    let t629 = 54.58702836 * t628;
+    let t630 = t629 + t623;
+    let t631 = t630 + t620;
+    let t632 = 0.24302742658156715 * t631;
+    let t633 = t632 + t617;
+    let t634 = L11 * t633;
+    let t635 = 0.24302742658156715 * t616;
+    let t636 = 0.9700194172949019 * t631;
+    let t637 = t636 - t635;
+    let t638 = 0.01838181329939 * t637;
+    let t639 = 0.098495302558553 * t633;
+    let t640 = t639 - t638;
+    let t641 = L2 * t547;
+    let t642 = L21 * t523;
+    let t643 = 0.36587359346146 * t537;
+    let t644 = 0.048858374920227 * t523;
+    let t645 = t644 + t643;
+    let t646 = pos_p22_b52_x * t478;
+    let t647 = 1.2 * t473;
+    let t648 = v_p22_rz * 0.00453819;
+    let t649 = 0.38607676 * v_p22_ry;
+    let t650 = t649 - t648;
+    let t651 = v_p22_ry * t650;
+    let t652 = 0.13034397 * t499;
+    let t653 = 0.25466704 * t469;
+    let t654 = t653 + t652;
+    let t655 = t654 - t651;
+    let t656 = 0.23999977258512 * wrench_ry;
+    let t657 = 0.9707729441837 * wrench_rz;
+    let t658 = t657 - t656;
+    let t659 = wrench_x * 0.13130517281345;
+    let t660 = 0.40499744871392 * t472;
+    let t661 = t660 + t659;
+    let t662 = t661 + t658;
+    let t663 = t662 + t655;
+    let t664 = t663 + t647;
+    let t665 = t664 + t646;
+    let t666 = 0.62192523 * t482;
+    let t667 = t666 + t665;
+    let t668 = 0.9707729441837 * t667;
+    let t669 = 0.62192523 * t456;
+    let t670 = pos_p22_b52_x * t452;
+    let t671 = 1.2 * t446;
+    let t672 = 0.25466704 * t442;
+    let t673 = 0.01302248 * t499;
+    let t674 = t673 + t672;
+    let t675 = v_p22_rz * t650;
+    let t676 = t675 - t674;
+    let t677 = 0.40499744871392 * t445;
+    let t678 = wrench_x * 0.013385243295654;
+    let t679 = t678 + t677;
+    let t680 = 0.23999977258512 * wrench_rz;
+    let t681 = 0.9707729441837 * wrench_ry;
+    let t682 = t681 + t680;
+    let t683 = t682 - t679;
+    let t684 = t683 + t676;
+    let t685 = t684 - t671;
+    let t686 = 0.56802906 * t506;
+    let t687 = t686 + t685;
+    let t688 = t687 - t670;
+    let t689 = t688 - t669;
+    let t690 = 0.23999977258511 * t689;
+    let t691 = t690 + t668;
+    let t692 = t691 - t645;
+    let t693 = t692 + t642;
+    let t694 = 0.27199376 * t544;
+    let t695 = 0.60504569 * t530;
+    let t696 = t695 - t694;
+    let t697 = t696 + t693;
+    let t698 = t697 + t641;
+    let t699 = pos_b32_b42_x * t571;
+    let t700 = 0.55785997 * t571;
+    let t701 = t561 + t700;
+    let t702 = t701 + t699;
+    let t703 = 0.90763033 * t560;
+    let t704 = 0.3578121 * t577;
+    let t705 = t704 + t703;
+    let t706 = t705 + t702;
+    let t707 = 0.10543875 * t629;
+    let t708 = 0.54319901 * t614;
+    let t709 = t708 - t707;
+    let t710 = t709 + t706;
+    let t711 = t710 + t698;
+    let t712 = t711 + t640;
+    let t713 = t712 + t634;
+    let t714 = t713 - t426;
+    let t715 = t714 + t415;
+    let t716 = t715 / t96;
+    let t717 = 0.55785997 * qd_b31;
+    let t718 = qd_b31 * t717;
+    let t719 = qd_b31 * v_b41_y;
+    let t720 = xd_lift * xd_lift;
+    let t721 = t1 * t387;
+    let t722 = t4 * t390;
+    let t723 = t9 * t9;
+    let t724 = t7 * t7;
+    let t725 = t724 + t723;
+    let t726 = t725 - t722;
+    let t727 = t726 - t721;
+    let t728 = t727 - t720;
+    let t729 = t728 / len_lift;
+    let t730 = t729 - t719;
+    let t731 = t730 - t718;
+    let t732 = g_b31_x + t731;
+    let t733 = 10.34519231 * t732;
+    let t734 = t733 - t716;
+    let t735 = force_lift - t734;
+    let t736 = t278 * t735;
+    let t737 = t736 / t282;
+    let t738 = t295 * t737;
+    let t739 = t706 / len_tilt;
+    let t740 = t285 * t739;
+    let t741 = t697 + t740;
+    let t742 = t741 / t283;
+    let t743 = t598 - t742;
+    let t744 = force_tilt - t743;
+    let t745 = t293 * t744;
+    let t746 = t745 - t738;
+    let t747 = t746 / t372;
+    let t748 = t376 * t747;
+    let t749 = t373 * t737;
+    let t750 = force_extension - t507;
+    let t751 = t750 - t749;
+    let t752 = t751 - t748;
+    let t753 = t752 / t381;
+    let t754 = t753 / t381;
+    let t755 = t373 * t754;
+    let t756 = t376 * t754;
+    let t757 = t747 - t756;
+    let t758 = t757 / t372;
+    let t759 = t295 * t758;
+    let t760 = t737 - t759;
+    let t761 = t760 - t755;
+    let t762 = t761 / t282;
+    let out = [t762, t758, t754];
+    check_results("theta_ddot", &out)?;
+    Ok(out)
+}
+/// The identification regressor: `actuators = Y π + wrench_part`, linear in the standard
+/// parameters `π` ([`REGRESSOR_PARAMETER_NAMES`]; the model's are
+/// [`REGRESSOR_PARAMETERS`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Regressor {
+    /// `Y`, rows in [`ACTUATOR_NAMES`] order, columns in [`REGRESSOR_PARAMETER_NAMES`] order.
+    pub matrix: [[f64; 110]; 3],
+    /// The actuator outputs of the massless mechanism under the wrench.
+    pub wrench_part: [f64; 3],
+}
+/// The identification regressor at `state`.
+///
+/// # Errors
+/// A state outside the domain, as [`cylinder_forces`]; a result that is not finite.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
+    check_finite(state)?;
+    let theta1 = state.theta[0];
+    let theta2 = state.theta[1];
+    let x3 = state.theta[2];
+    let theta1_dot = state.theta_dot[0];
+    let theta2_dot = state.theta_dot[1];
+    let x3_dot = state.theta_dot[2];
+    let theta1_ddot = state.theta_ddot[0];
+    let theta2_ddot = state.theta_ddot[1];
+    let x3_ddot = state.theta_ddot[2];
+    let wrench_x = state.wrench[0];
+    let wrench_y = state.wrench[1];
+    let wrench_z = state.wrench[2];
+    let wrench_ry = state.wrench[4];
+    let wrench_rz = state.wrench[5];
+
+    // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
+    let q_b11 = theta1 - 2.0735050579281933;
+    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let t1 = L11 * s_b11;
+    let t2 = t1 * t1;
+    let t3 = L11 * c_b11;
+    let t4 = L1 + t3;
+    let t5 = t4 * t4;
+    let t6 = t5 + t2;
+    let len_lift = libm::sqrt(t6);
+    let x_lift = len_lift - X10;
+    let t7 = theta1_dot * t1;
+    let t8 = t4 * t7;
+    let t9 = theta1_dot * t3;
+    let t10 = t1 * t9;
+    let t11 = t10 - t8;
+    let xd_lift = t11 / len_lift;
+    let t12 = xd_lift * xd_lift;
+    let t13 = theta1_dot * theta1_dot;
+    let t14 = s_b11 * t13;
+    let t15 = theta1_ddot * c_b11;
+    let t16 = t15 - t14;
+    let t17 = L11 * t16;
+    let t18 = t1 * t17;
+    let t19 = theta1_ddot * s_b11;
+    let t20 = c_b11 * t13;
+    let t21 = t20 + t19;
+    let t22 = L11 * t21;
+    let t23 = t4 * t22;
+    let t24 = t9 * t9;
+    let t25 = t7 * t7;
+    let t26 = t25 + t24;
+    let t27 = t26 - t23;
+    let t28 = t27 + t18;
+    let t29 = t28 - t12;
+    let xdd_lift = t29 / len_lift;
+    let t30 = t1 * t7;
+    let t31 = t4 * t9;
+    let t32 = t31 + t30;
+    let qd_b31 = t32 / t6;
+    let t33 = xd_lift * 2.0;
+    let t34 = qd_b31 * t33;
+    let t35 = t34 / len_lift;
+    let t36 = t1 * t22;
+    let t37 = t4 * t17;
+    let t38 = t37 + t36;
+    let t39 = t38 / t6;
+    let qdd_b31 = t39 - t35;
+    let c_b31 = t4 / len_lift;
+    let s_b31 = t1 / len_lift;
+    let t40 = s_b11 * s_b31;
+    let t41 = c_b11 * c_b31;
+    let c_tc1 = t41 + t40;
+    let t42 = c_b11 * s_b31;
+    let t43 = s_b11 * c_b31;
+    let s_tc1 = t43 - t42;
+
+    // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
+    let q_b12 = theta2 - 0.4115766766211739;
+    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let t44 = L21 * s_b12;
+    let t45 = t44 * t44;
+    let t46 = L21 * c_b12;
+    let t47 = L2 + t46;
+    let t48 = t47 * t47;
+    let t49 = t48 + t45;
+    let len_tilt = libm::sqrt(t49);
+    let x_tilt = len_tilt - X20;
+    let t50 = theta2_dot * t44;
+    let t51 = t47 * t50;
+    let t52 = theta2_dot * t46;
+    let t53 = t44 * t52;
+    let t54 = t53 - t51;
+    let xd_tilt = t54 / len_tilt;
+    let t55 = xd_tilt * xd_tilt;
+    let t56 = theta2_dot * theta2_dot;
+    let t57 = s_b12 * t56;
+    let t58 = theta2_ddot * c_b12;
+    let t59 = t58 - t57;
+    let t60 = L21 * t59;
+    let t61 = t44 * t60;
+    let t62 = theta2_ddot * s_b12;
+    let t63 = c_b12 * t56;
+    let t64 = t63 + t62;
+    let t65 = L21 * t64;
+    let t66 = t47 * t65;
+    let t67 = t52 * t52;
+    let t68 = t50 * t50;
+    let t69 = t68 + t67;
+    let t70 = t69 - t66;
+    let t71 = t70 + t61;
+    let t72 = t71 - t55;
+    let xdd_tilt = t72 / len_tilt;
+    let t73 = t44 * t50;
+    let t74 = t47 * t52;
+    let t75 = t74 + t73;
+    let qd_b32 = t75 / t49;
+    let t76 = 2.0 * xd_tilt;
+    let t77 = qd_b32 * t76;
+    let t78 = t77 / len_tilt;
+    let t79 = t44 * t65;
+    let t80 = t47 * t60;
+    let t81 = t80 + t79;
+    let t82 = t81 / t49;
+    let qdd_b32 = t82 - t78;
+    let c_b32 = t47 / len_tilt;
+    let s_b32 = t44 / len_tilt;
+    let t83 = s_b12 * s_b32;
+    let t84 = c_b12 * c_b32;
+    let c_tc2 = t84 + t83;
+    let t85 = c_b12 * s_b32;
+    let t86 = s_b12 * c_b32;
+    let s_tc2 = t86 - t85;
+
+    // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::LIFT,
+            stroke: x_lift,
+        });
+    }
+    if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::TILT,
+            stroke: x_tilt,
+        });
+    }
+    if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
+        return Err(DomainError::StrokeOutOfRange {
+            cylinder: cylinder::EXTENSION,
+            stroke: x3,
+        });
+    }
+    if s_b11 >= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: cylinder::LIFT,
+            sin: s_b11,
+        });
+    }
+    if s_b12 >= 0.0 {
+        return Err(DomainError::Branch {
+            cylinder: cylinder::TILT,
+            sin: s_b12,
+        });
+    }
+    if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
+        return Err(DomainError::Singular {
+            cylinder: cylinder::LIFT,
+            sin: s_tc1,
+        });
+    }
+    if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
+        return Err(DomainError::Singular {
+            cylinder: cylinder::TILT,
+            sin: s_tc2,
+        });
+    }
+
+    // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
+    let t87 = s_b11 * 3.6442694827814868;
+    let t88 = c_b11 * 9.104323340966507;
+    let g_b11_x = t88 - t87;
+    let t89 = c_b11 * 3.6442694827814868;
+    let t90 = s_b11 * 9.104323340966507;
+    let neg_g_b11_y = t90 + t89;
+
+    // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
+    let v_tc1_y = L11 * theta1_dot;
+    let vd_tc1_y = L11 * theta1_ddot;
+
+    // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
+    let t91 = s_b31 * 3.6442694827814868;
+    let t92 = c_b31 * 9.104323340966507;
+    let g_b31_x = t92 - t91;
+    let t93 = c_b31 * 3.6442694827814868;
+    let t94 = s_b31 * 9.104323340966507;
+    let neg_g_b31_y = t94 + t93;
+
+    // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
+    let pos_b31_b41_x = LC01 + x_lift;
+    let v_b41_y = qd_b31 * pos_b31_b41_x;
+    let t95 = xd_lift * qd_b31;
+    let t96 = qdd_b31 * pos_b31_b41_x;
+    let vd_b41_y = t96 + t95;
+
+    // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
+    let t97 = 0.24302742658156715 * neg_g_b11_y;
+    let t98 = 0.9700194172949019 * g_b11_x;
+    let g_bc2_x = t98 - t97;
+    let t99 = 0.9700194172949019 * neg_g_b11_y;
+    let t100 = 0.24302742658156715 * g_b11_x;
+    let neg_g_bc2_y = t100 + t99;
+    let t101 = 0.01838181329939 * theta1_dot;
+    let t102 = 0.9700194172949019 * t101;
+    let t103 = 0.098495302558553 * theta1_dot;
+    let t104 = v_tc1_y + t103;
+    let t105 = 0.24302742658156715 * t104;
+    let v_bc2_x = t105 - t102;
+    let t106 = 0.9700194172949019 * t104;
+    let t107 = 0.24302742658156715 * t101;
+    let v_bc2_y = t107 + t106;
+    let t108 = 0.01838181329939 * theta1_ddot;
+    let t109 = 0.9700194172949019 * t108;
+    let t110 = 0.098495302558553 * theta1_ddot;
+    let t111 = vd_tc1_y + t110;
+    let t112 = 0.24302742658156715 * t111;
+    let vd_bc2_x = t112 - t109;
+    let t113 = 0.9700194172949019 * t111;
+    let t114 = 0.24302742658156715 * t108;
+    let vd_bc2_y = t114 + t113;
+
+    // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
+    let t115 = s_b12 * neg_g_bc2_y;
+    let t116 = c_b12 * g_bc2_x;
+    let g_b12_x = t116 - t115;
+    let t117 = c_b12 * neg_g_bc2_y;
+    let t118 = s_b12 * g_bc2_x;
+    let neg_g_b12_y = t118 + t117;
+    let t119 = L2 * theta1_dot;
+    let t120 = v_bc2_y + t119;
+    let t121 = s_b12 * t120;
+    let t122 = c_b12 * v_bc2_x;
+    let v_b12_x = t122 + t121;
+    let t123 = s_b12 * v_bc2_x;
+    let t124 = c_b12 * t120;
+    let v_b12_y = t124 - t123;
+    let v_b12_rz = theta1_dot + theta2_dot;
+    let t125 = theta2_dot * v_b12_y;
+    let t126 = L2 * theta1_ddot;
+    let t127 = vd_bc2_y + t126;
+    let t128 = s_b12 * t127;
+    let t129 = c_b12 * vd_bc2_x;
+    let t130 = t129 + t128;
+    let vd_b12_x = t130 + t125;
+    let t131 = theta2_dot * v_b12_x;
+    let t132 = s_b12 * vd_bc2_x;
+    let t133 = c_b12 * t127;
+    let t134 = t133 - t132;
+    let vd_b12_y = t134 - t131;
+    let vd_b12_rz = theta1_ddot + theta2_ddot;
+
+    // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
+    let t135 = L21 * v_b12_rz;
+    let v_tc2_y = v_b12_y + t135;
+    let t136 = L21 * vd_b12_rz;
+    let vd_tc2_y = vd_b12_y + t136;
+
+    // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
+    let t137 = s_b32 * neg_g_bc2_y;
+    let t138 = c_b32 * g_bc2_x;
+    let g_b32_x = t138 - t137;
+    let t139 = c_b32 * neg_g_bc2_y;
+    let t140 = s_b32 * g_bc2_x;
+    let neg_g_b32_y = t140 + t139;
+    let t141 = s_b32 * v_bc2_y;
+    let t142 = c_b32 * v_bc2_x;
+    let v_b32_x = t142 + t141;
+    let t143 = s_b32 * v_bc2_x;
+    let t144 = c_b32 * v_bc2_y;
+    let v_b32_y = t144 - t143;
+    let v_b32_rz = theta1_dot + qd_b32;
+    let t145 = qd_b32 * v_b32_y;
+    let t146 = s_b32 * vd_bc2_y;
+    let t147 = c_b32 * vd_bc2_x;
+    let t148 = t147 + t146;
+    let vd_b32_x = t148 + t145;
+    let t149 = qd_b32 * v_b32_x;
+    let t150 = s_b32 * vd_bc2_x;
+    let t151 = c_b32 * vd_bc2_y;
+    let t152 = t151 - t150;
+    let vd_b32_y = t152 - t149;
+    let vd_b32_rz = theta1_ddot + qdd_b32;
+
+    // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
+    let pos_b32_b42_x = LC02 + x_tilt;
+    let v_b42_x = xd_tilt + v_b32_x;
+    let t153 = v_b32_rz * pos_b32_b42_x;
+    let v_b42_y = v_b32_y + t153;
+    let vd_b42_x = xdd_tilt + vd_b32_x;
+    let t154 = xd_tilt * v_b32_rz;
+    let t155 = vd_b32_rz * pos_b32_b42_x;
+    let t156 = vd_b32_y + t155;
+    let vd_b42_y = t156 + t154;
+
+    // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
+    let t157 = 0.28497614981675 * neg_g_b12_y;
+    let t158 = 0.95853460763586 * g_b12_x;
+    let g_p22_x = t158 - t157;
+    let t159 = 0.93051946315663 * neg_g_b12_y;
+    let t160 = g_b12_x * 0.27664713597974;
+    let neg_g_p22_y = t160 + t159;
+    let t161 = neg_g_b12_y * 0.23004808784757;
+    let t162 = 0.0683942111482 * g_b12_x;
+    let g_p22_z = t162 + t161;
+    let t163 = v_b12_rz * 0.048858374920227;
+    let t164 = v_tc2_y - t163;
+    let t165 = 0.28497614981675 * t164;
+    let t166 = 0.36587359346146 * v_b12_rz;
+    let t167 = v_b12_x - t166;
+    let t168 = 0.95853460763586 * t167;
+    let v_p22_x = t168 + t165;
+    let t169 = 0.27664713597974 * t167;
+    let t170 = 0.93051946315663 * t164;
+    let v_p22_y = t170 - t169;
+    let t171 = 0.23004808784757 * t164;
+    let t172 = 0.0683942111482 * t167;
+    let v_p22_z = t172 - t171;
+    let v_p22_ry = 0.23999977258511 * v_b12_rz;
+    let v_p22_rz = 0.9707729441837 * v_b12_rz;
+    let t173 = vd_b12_rz * 0.048858374920227;
+    let t174 = vd_tc2_y - t173;
+    let t175 = 0.28497614981675 * t174;
+    let t176 = 0.36587359346146 * vd_b12_rz;
+    let t177 = vd_b12_x - t176;
+    let t178 = 0.95853460763586 * t177;
+    let vd_p22_x = t178 + t175;
+    let t179 = 0.27664713597974 * t177;
+    let t180 = 0.93051946315663 * t174;
+    let vd_p22_y = t180 - t179;
+    let t181 = 0.23004808784757 * t174;
+    let t182 = 0.0683942111482 * t177;
+    let vd_p22_z = t182 - t181;
+    let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
+    let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
+
+    // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
+    let pos_p22_b52_x = 0.041 + x3;
+    let v_b52_x = x3_dot + v_p22_x;
+    let t183 = v_p22_rz * pos_p22_b52_x;
+    let v_b52_y = v_p22_y + t183;
+    let t184 = v_p22_ry * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - t184;
+    let vd_b52_x = x3_ddot + vd_p22_x;
+    let t185 = x3_dot * v_p22_rz;
+    let t186 = vd_p22_rz * pos_p22_b52_x;
+    let t187 = vd_p22_y + t186;
+    let vd_b52_y = t187 + t185;
+    let t188 = x3_dot * v_p22_ry;
+    let t189 = vd_p22_ry * pos_p22_b52_x;
+    let t190 = vd_p22_z - t189;
+    let vd_b52_z = t190 - t188;
+
+    // Frame p32 (fixed on b52): transform, velocity V and dV/dt
+    let t191 = 1.2 * v_p22_rz;
+    let v_p32_y = v_b52_y + t191;
+    let t192 = 1.2 * v_p22_ry;
+    let v_p32_z = v_b52_z - t192;
+    let t193 = 1.2 * vd_p22_rz;
+    let vd_p32_y = vd_b52_y + t193;
+    let t194 = 1.2 * vd_p22_ry;
+    let vd_p32_z = vd_b52_z - t194;
+    let t195 = L11 * s_tc1;
+    let t196 = neg_g_b11_y / t195;
+    let t197 = g_b11_x / t195;
+    let t198 = theta1_ddot / t195;
+    let t199 = -t198;
+    let t200 = neg_g_b31_y / len_lift;
+    let t201 = L11 * c_tc1;
+    let t202 = t201 * t200;
+    let t203 = t202 / t195;
+    let t204 = g_b31_x / len_lift;
+    let t205 = t201 * t204;
+    let t206 = t205 / t195;
+    let t207 = qdd_b31 / len_lift;
+    let t208 = t201 * t207;
+    let t209 = t208 / t195;
+    let t210 = -t209;
+    let t211 = t95 + vd_b41_y;
+    let t212 = t211 - neg_g_b31_y;
+    let t213 = pos_b31_b41_x * t212;
+    let t214 = t213 / len_lift;
+    let t215 = t201 * t214;
+    let t216 = t215 / t195;
+    let t217 = qd_b31 * v_b41_y;
+    let t218 = xdd_lift - t217;
+    let t219 = g_b31_x + t218;
+    let t220 = t219 - t216;
+    let t221 = t96 + t212;
+    let t222 = t221 / len_lift;
+    let t223 = t201 * t222;
+    let t224 = t223 / t195;
+    let t225 = qd_b31 * qd_b31;
+    let t226 = t225 + t224;
+    let t227 = -t226;
+    let t228 = pos_b31_b41_x * t225;
+    let t229 = t219 + t228;
+    let t230 = t229 / len_lift;
+    let t231 = t201 * t230;
+    let t232 = t231 / t195;
+    let t233 = t232 - qdd_b31;
+    let t234 = theta1_dot * v_bc2_x;
+    let t235 = vd_bc2_y + t234;
+    let t236 = t235 - neg_g_bc2_y;
+    let t237 = 0.9700194172949019 * t236;
+    let t238 = theta1_dot * v_bc2_y;
+    let t239 = vd_bc2_x - t238;
+    let t240 = g_bc2_x + t239;
+    let t241 = 0.24302742658156715 * t240;
+    let t242 = t241 + t237;
+    let t243 = L11 * t242;
+    let t244 = 0.24302742658156715 * t236;
+    let t245 = 0.9700194172949019 * t240;
+    let t246 = t245 - t244;
+    let t247 = 0.01838181329939 * t246;
+    let t248 = 0.098495302558553 * t242;
+    let t249 = t248 - t247;
+    let t250 = t249 + t243;
+    let t251 = t250 / t195;
+    let t252 = -t251;
+    let t253 = 0.24302742658156715 * t13;
+    let t254 = 0.9700194172949019 * theta1_ddot;
+    let t255 = t254 - t253;
+    let t256 = L11 * t255;
+    let t257 = 0.24302742658156715 * theta1_ddot;
+    let t258 = 0.9700194172949019 * t13;
+    let t259 = t258 + t257;
+    let t260 = 0.01838181329939 * t259;
+    let t261 = 0.098495302558553 * t255;
+    let t262 = t261 + t260;
+    let t263 = t236 + t262;
+    let t264 = t263 + t256;
+    let t265 = t264 / t195;
+    let t266 = -t265;
+    let t267 = L11 * t259;
+    let t268 = t253 - t254;
+    let t269 = 0.01838181329939 * t268;
+    let t270 = 0.098495302558553 * t259;
+    let t271 = t270 + t269;
+    let t272 = t240 + t271;
+    let t273 = t272 + t267;
+    let t274 = t273 / t195;
+    let t275 = v_b12_x * v_b12_rz;
+    let t276 = vd_b12_y + t275;
+    let t277 = t276 - neg_g_b12_y;
+    let t278 = c_b12 * t277;
+    let t279 = v_b12_y * v_b12_rz;
+    let t280 = vd_b12_x - t279;
+    let t281 = g_b12_x + t280;
+    let t282 = s_b12 * t281;
+    let t283 = t282 + t278;
+    let t284 = 0.9700194172949019 * t283;
+    let t285 = s_b12 * t277;
+    let t286 = c_b12 * t281;
+    let t287 = t286 - t285;
+    let t288 = 0.24302742658156715 * t287;
+    let t289 = t288 + t284;
+    let t290 = L11 * t289;
+    let t291 = 0.24302742658156715 * t283;
+    let t292 = 0.9700194172949019 * t287;
+    let t293 = t292 - t291;
+    let t294 = 0.01838181329939 * t293;
+    let t295 = 0.098495302558553 * t289;
+    let t296 = t295 - t294;
+    let t297 = L2 * t283;
+    let t298 = t297 + t296;
+    let t299 = t298 + t290;
+    let t300 = t299 / t195;
+    let t301 = -t300;
+    let t302 = s_b12 * vd_b12_rz;
+    let t303 = v_b12_rz * v_b12_rz;
+    let t304 = c_b12 * t303;
+    let t305 = t304 + t302;
+    let t306 = 0.24302742658156715 * t305;
+    let t307 = s_b12 * t303;
+    let t308 = c_b12 * vd_b12_rz;
+    let t309 = t308 - t307;
+    let t310 = 0.9700194172949019 * t309;
+    let t311 = t310 - t306;
+    let t312 = L11 * t311;
+    let t313 = 0.24302742658156715 * t309;
+    let t314 = 0.9700194172949019 * t305;
+    let t315 = t314 + t313;
+    let t316 = 0.01838181329939 * t315;
+    let t317 = 0.098495302558553 * t311;
+    let t318 = t317 + t316;
+    let t319 = L2 * t309;
+    let t320 = t277 + t319;
+    let t321 = t320 + t318;
+    let t322 = t321 + t312;
+    let t323 = t322 / t195;
+    let t324 = -t323;
+    let t325 = L21 * s_tc2;
+    let t326 = t277 / t325;
+    let t327 = -t326;
+    let t328 = t307 - t308;
+    let t329 = 0.24302742658156715 * t328;
+    let t330 = t329 - t314;
+    let t331 = L11 * t330;
+    let t332 = L2 * t305;
+    let t333 = t281 + t332;
+    let t334 = 0.9700194172949019 * t328;
+    let t335 = t306 + t334;
+    let t336 = 0.01838181329939 * t335;
+    let t337 = 0.098495302558553 * t330;
+    let t338 = t337 - t336;
+    let t339 = t338 - t333;
+    let t340 = t339 + t331;
+    let t341 = t340 / t195;
+    let t342 = -t341;
+    let t343 = t281 / t325;
+    let t344 = vd_b12_rz / t195;
+    let t345 = -t344;
+    let t346 = vd_b12_rz / t325;
+    let t347 = -t346;
+    let t348 = v_b32_x * v_b32_rz;
+    let t349 = vd_b32_y + t348;
+    let t350 = t349 - neg_g_b32_y;
+    let t351 = c_b32 * t350;
+    let t352 = v_b32_y * v_b32_rz;
+    let t353 = vd_b32_x - t352;
+    let t354 = g_b32_x + t353;
+    let t355 = s_b32 * t354;
+    let t356 = t355 + t351;
+    let t357 = 0.9700194172949019 * t356;
+    let t358 = s_b32 * t350;
+    let t359 = c_b32 * t354;
+    let t360 = t359 - t358;
+    let t361 = 0.24302742658156715 * t360;
+    let t362 = t361 + t357;
+    let t363 = L11 * t362;
+    let t364 = 0.24302742658156715 * t356;
+    let t365 = 0.9700194172949019 * t360;
+    let t366 = t365 - t364;
+    let t367 = 0.01838181329939 * t366;
+    let t368 = 0.098495302558553 * t362;
+    let t369 = t368 - t367;
+    let t370 = t369 + t363;
+    let t371 = t370 / t195;
+    let t372 = -t371;
+    let t373 = s_b32 * vd_b32_rz;
+    let t374 = v_b32_rz * v_b32_rz;
+    let t375 = c_b32 * t374;
+    let t376 = t375 + t373;
+    let t377 = 0.24302742658156715 * t376;
+    let t378 = s_b32 * t374;
+    let t379 = c_b32 * vd_b32_rz;
+    let t380 = t379 - t378;
+    let t381 = 0.9700194172949019 * t380;
+    let t382 = t381 - t377;
+    let t383 = L11 * t382;
+    let t384 = 0.24302742658156715 * t380;
+    let t385 = 0.9700194172949019 * t376;
+    let t386 = t385 + t384;
+    let t387 = 0.01838181329939 * t386;
+    let t388 = 0.098495302558553 * t382;
+    let t389 = t388 + t387;
+    let t390 = t350 + t389;
+    let t391 = t390 + t383;
+    let t392 = t391 / t195;
+    let t393 = -t392;
+    let t394 = t350 / len_tilt;
+    let t395 = L21 * c_tc2;
+    let t396 = t395 * t394;
+    let t397 = t396 / t325;
+    let t398 = -t397;
+    let t399 = t378 - t379;
+    let t400 = 0.24302742658156715 * t399;
+    let t401 = t400 - t385;
+    let t402 = L11 * t401;
+    let t403 = 0.9700194172949019 * t399;
+    let t404 = t377 + t403;
+    let t405 = 0.01838181329939 * t404;
+    let t406 = 0.098495302558553 * t401;
+    let t407 = t406 - t405;
+    let t408 = t407 - t354;
+    let t409 = t408 + t402;
+    let t410 = t409 / t195;
+    let t411 = -t410;
+    let t412 = t354 / len_tilt;
+    let t413 = t395 * t412;
+    let t414 = t413 / t325;
+    let t415 = vd_b32_rz / t195;
+    let t416 = -t415;
+    let t417 = vd_b32_rz / len_tilt;
+    let t418 = t395 * t417;
+    let t419 = t418 / t325;
+    let t420 = -t419;
+    let t421 = v_b32_rz * v_b42_x;
+    let t422 = vd_b42_y + t421;
+    let t423 = t422 - neg_g_b32_y;
+    let t424 = c_b32 * t423;
+    let t425 = v_b32_rz * v_b42_y;
+    let t426 = vd_b42_x - t425;
+    let t427 = g_b32_x + t426;
+    let t428 = s_b32 * t427;
+    let t429 = t428 + t424;
+    let t430 = 0.9700194172949019 * t429;
+    let t431 = s_b32 * t423;
+    let t432 = c_b32 * t427;
+    let t433 = t432 - t431;
+    let t434 = 0.24302742658156715 * t433;
+    let t435 = t434 + t430;
+    let t436 = L11 * t435;
+    let t437 = 0.24302742658156715 * t429;
+    let t438 = 0.9700194172949019 * t433;
+    let t439 = t438 - t437;
+    let t440 = 0.01838181329939 * t439;
+    let t441 = 0.098495302558553 * t435;
+    let t442 = t441 - t440;
+    let t443 = pos_b32_b42_x * t423;
+    let t444 = t443 + t442;
+    let t445 = t444 + t436;
+    let t446 = t445 / t195;
+    let t447 = -t446;
+    let t448 = t443 / len_tilt;
+    let t449 = t395 * t448;
+    let t450 = t449 / t325;
+    let t451 = t427 - t450;
+    let t452 = t155 + t423;
+    let t453 = t389 + t452;
+    let t454 = t383 + t453;
+    let t455 = t454 / t195;
+    let t456 = -t455;
+    let t457 = t452 / len_tilt;
+    let t458 = t395 * t457;
+    let t459 = t458 / t325;
+    let t460 = t374 + t459;
+    let t461 = -t460;
+    let t462 = pos_b32_b42_x * t374;
+    let t463 = t427 + t462;
+    let t464 = t407 - t463;
+    let t465 = t402 + t464;
+    let t466 = t465 / t195;
+    let t467 = -t466;
+    let t468 = t463 / len_tilt;
+    let t469 = t395 * t468;
+    let t470 = t469 / t325;
+    let t471 = t470 - vd_b32_rz;
+    let t472 = v_p22_ry * v_p22_x;
+    let t473 = vd_p22_z - t472;
+    let t474 = g_p22_z + t473;
+    let t475 = 0.23004808784757 * t474;
+    let t476 = v_p22_rz * v_p22_x;
+    let t477 = vd_p22_y + t476;
+    let t478 = t477 - neg_g_p22_y;
+    let t479 = 0.93051946315663 * t478;
+    let t480 = v_p22_rz * v_p22_y;
+    let t481 = v_p22_ry * v_p22_z;
+    let t482 = t481 - t480;
+    let t483 = vd_p22_x + t482;
+    let t484 = g_p22_x + t483;
+    let t485 = 0.28497614981675 * t484;
+    let t486 = t485 + t479;
+    let t487 = t486 - t475;
+    let t488 = c_b12 * t487;
+    let t489 = 0.0683942111482 * t474;
+    let t490 = 0.27664713597974 * t478;
+    let t491 = 0.95853460763586 * t484;
+    let t492 = t491 - t490;
+    let t493 = t492 + t489;
+    let t494 = s_b12 * t493;
+    let t495 = t494 + t488;
+    let t496 = 0.9700194172949019 * t495;
+    let t497 = s_b12 * t487;
+    let t498 = c_b12 * t493;
+    let t499 = t498 - t497;
+    let t500 = 0.24302742658156715 * t499;
+    let t501 = t500 + t496;
+    let t502 = L11 * t501;
+    let t503 = 0.24302742658156715 * t495;
+    let t504 = 0.9700194172949019 * t499;
+    let t505 = t504 - t503;
+    let t506 = 0.01838181329939 * t505;
+    let t507 = 0.098495302558553 * t501;
+    let t508 = t507 - t506;
+    let t509 = L2 * t495;
+    let t510 = 0.36587359346146 * t493;
+    let t511 = 0.048858374920227 * t487;
+    let t512 = t511 + t510;
+    let t513 = L21 * t487;
+    let t514 = t513 - t512;
+    let t515 = t514 + t509;
+    let t516 = t515 + t508;
+    let t517 = t516 + t502;
+    let t518 = t517 / t195;
+    let t519 = -t518;
+    let t520 = t514 / t325;
+    let t521 = -t520;
+    let t522 = 0.23004808784757 * vd_p22_ry;
+    let t523 = v_p22_rz * v_p22_rz;
+    let t524 = v_p22_ry * v_p22_ry;
+    let t525 = t524 + t523;
+    let t526 = 0.28497614981675 * t525;
+    let t527 = 0.93051946315663 * vd_p22_rz;
+    let t528 = t527 - t526;
+    let t529 = t528 + t522;
+    let t530 = s_b12 * t529;
+    let t531 = 0.0683942111482 * vd_p22_ry;
+    let t532 = 0.27664713597974 * vd_p22_rz;
+    let t533 = 0.95853460763586 * t525;
+    let t534 = t533 + t532;
+    let t535 = t534 + t531;
+    let t536 = c_b12 * t535;
+    let t537 = t536 + t530;
+    let t538 = 0.24302742658156715 * t537;
+    let t539 = s_b12 * t535;
+    let t540 = c_b12 * t529;
+    let t541 = t540 - t539;
+    let t542 = 0.9700194172949019 * t541;
+    let t543 = t542 - t538;
+    let t544 = L11 * t543;
+    let t545 = 0.24302742658156715 * t541;
+    let t546 = 0.9700194172949019 * t537;
+    let t547 = t546 + t545;
+    let t548 = 0.01838181329939 * t547;
+    let t549 = 0.098495302558553 * t543;
+    let t550 = t549 + t548;
+    let t551 = L2 * t541;
+    let t552 = L21 * t529;
+    let t553 = 0.23999977258511 * t474;
+    let t554 = 0.9707729441837 * t478;
+    let t555 = t554 - t553;
+    let t556 = 0.048858374920227 * t529;
+    let t557 = 0.36587359346146 * t535;
+    let t558 = t557 - t556;
+    let t559 = t558 + t555;
+    let t560 = t559 + t552;
+    let t561 = t560 + t551;
+    let t562 = t561 + t550;
+    let t563 = t562 + t544;
+    let t564 = t563 / t195;
+    let t565 = -t564;
+    let t566 = t560 / t325;
+    let t567 = -t566;
+    let t568 = v_p22_ry * v_p22_rz;
+    let t569 = 0.23004808784757 * t568;
+    let t570 = 0.93051946315663 * t523;
+    let t571 = 0.28497614981675 * vd_p22_rz;
+    let t572 = t571 + t570;
+    let t573 = t572 + t569;
+    let t574 = c_b12 * t573;
+    let t575 = 0.0683942111482 * t568;
+    let t576 = 0.95853460763586 * vd_p22_rz;
+    let t577 = 0.27664713597974 * t523;
+    let t578 = t577 - t576;
+    let t579 = t578 + t575;
+    let t580 = s_b12 * t579;
+    let t581 = t580 - t574;
+    let t582 = 0.9700194172949019 * t581;
+    let t583 = s_b12 * t573;
+    let t584 = c_b12 * t579;
+    let t585 = t584 + t583;
+    let t586 = 0.24302742658156715 * t585;
+    let t587 = t586 + t582;
+    let t588 = L11 * t587;
+    let t589 = 0.24302742658156715 * t581;
+    let t590 = 0.9700194172949019 * t585;
+    let t591 = t590 - t589;
+    let t592 = 0.01838181329939 * t591;
+    let t593 = 0.098495302558553 * t587;
+    let t594 = t593 - t592;
+    let t595 = L2 * t581;
+    let t596 = L21 * t573;
+    let t597 = 0.9707729441837 * t484;
+    let t598 = 0.36587359346146 * t579;
+    let t599 = 0.048858374920227 * t573;
+    let t600 = t599 - t598;
+    let t601 = t600 - t597;
+    let t602 = t601 - t596;
+    let t603 = t602 + t595;
+    let t604 = t603 + t594;
+    let t605 = t604 + t588;
+    let t606 = t605 / t195;
+    let t607 = -t606;
+    let t608 = t602 / t325;
+    let t609 = -t608;
+    let t610 = 0.23004808784757 * t524;
+    let t611 = 0.93051946315663 * t568;
+    let t612 = 0.28497614981675 * vd_p22_ry;
+    let t613 = t612 + t611;
+    let t614 = t613 + t610;
+    let t615 = c_b12 * t614;
+    let t616 = 0.0683942111482 * t524;
+    let t617 = 0.27664713597974 * t568;
+    let t618 = 0.95853460763586 * vd_p22_ry;
+    let t619 = t618 - t617;
+    let t620 = t619 - t616;
+    let t621 = s_b12 * t620;
+    let t622 = t621 + t615;
+    let t623 = 0.9700194172949019 * t622;
+    let t624 = s_b12 * t614;
+    let t625 = c_b12 * t620;
+    let t626 = t625 - t624;
+    let t627 = 0.24302742658156715 * t626;
+    let t628 = t627 + t623;
+    let t629 = L11 * t628;
+    let t630 = 0.24302742658156715 * t622;
+    let t631 = 0.9700194172949019 * t626;
+    let t632 = t631 - t630;
+    let t633 = 0.01838181329939 * t632;
+    let t634 = 0.098495302558553 * t628;
+    let t635 = t634 - t633;
+    let t636 = L2 * t622;
+    let t637 = L21 * t614;
+    let t638 = 0.36587359346146 * t620;
+    let t639 = 0.048858374920227 * t614;
+    let t640 = t639 + t638;
+    let t641 = 0.23999977258511 * t484;
+    let t642 = t641 - t640;
+    let t643 = t642 + t637;
+    let t644 = t643 + t636;
+    let t645 = t644 + t635;
+    let t646 = t645 + t629;
+    let t647 = t646 / t195;
+    let t648 = -t647;
+    let t649 = t643 / t325;
+    let t650 = -t649;
+    let t651 = 0.9707729441837 * t524;
+    let t652 = 0.23999977258511 * t568;
+    let t653 = t652 - t651;
+    let t654 = t653 / t195;
+    let t655 = -t654;
+    let t656 = t653 / t325;
+    let t657 = -t656;
+    let t658 = 0.23999977258511 * vd_p22_ry;
+    let t659 = t658 / t195;
+    let t660 = -t659;
+    let t661 = t658 / t325;
+    let t662 = -t661;
+    let t663 = 0.9707729441837 * t568;
+    let t664 = 0.23999977258511 * t523;
+    let t665 = t664 - t663;
+    let t666 = t665 / t195;
+    let t667 = -t666;
+    let t668 = t665 / t325;
+    let t669 = -t668;
+    let t670 = 0.23999977258511 * vd_p22_rz;
+    let t671 = 0.9707729441837 * vd_p22_ry;
+    let t672 = t671 + t670;
+    let t673 = t672 / t195;
+    let t674 = -t673;
+    let t675 = t672 / t325;
+    let t676 = -t675;
+    let t677 = 0.9707729441837 * vd_p22_rz;
+    let t678 = t677 / t195;
+    let t679 = -t678;
+    let t680 = t677 / t325;
+    let t681 = -t680;
+    let t682 = v_p22_ry * v_b52_x;
+    let t683 = vd_b52_z - t682;
+    let t684 = g_p22_z + t683;
+    let t685 = 0.23004808784757 * t684;
+    let t686 = v_p22_rz * v_b52_x;
+    let t687 = vd_b52_y + t686;
+    let t688 = t687 - neg_g_p22_y;
+    let t689 = 0.93051946315663 * t688;
+    let t690 = v_p22_rz * v_b52_y;
+    let t691 = v_p22_ry * v_b52_z;
+    let t692 = t691 - t690;
+    let t693 = vd_b52_x + t692;
+    let t694 = g_p22_x + t693;
+    let t695 = 0.28497614981675 * t694;
+    let t696 = t695 + t689;
+    let t697 = t696 - t685;
+    let t698 = c_b12 * t697;
+    let t699 = 0.0683942111482 * t684;
+    let t700 = 0.27664713597974 * t688;
+    let t701 = 0.95853460763586 * t694;
+    let t702 = t701 - t700;
+    let t703 = t702 + t699;
+    let t704 = s_b12 * t703;
+    let t705 = t704 + t698;
+    let t706 = 0.9700194172949019 * t705;
+    let t707 = s_b12 * t697;
+    let t708 = c_b12 * t703;
+    let t709 = t708 - t707;
+    let t710 = 0.24302742658156715 * t709;
+    let t711 = t710 + t706;
+    let t712 = L11 * t711;
+    let t713 = 0.24302742658156715 * t705;
+    let t714 = 0.9700194172949019 * t709;
+    let t715 = t714 - t713;
+    let t716 = 0.01838181329939 * t715;
+    let t717 = 0.098495302558553 * t711;
+    let t718 = t717 - t716;
+    let t719 = L2 * t705;
+    let t720 = L21 * t697;
+    let t721 = 0.36587359346146 * t703;
+    let t722 = 0.048858374920227 * t697;
+    let t723 = t722 + t721;
+    let t724 = pos_p22_b52_x * t684;
+    let t725 = 0.23999977258511 * t724;
+    let t726 = pos_p22_b52_x * t688;
+    let t727 = 0.9707729441837 * t726;
+    let t728 = t727 - t725;
+    let t729 = t728 - t723;
+    let t730 = t729 + t720;
+    let t731 = t730 + t719;
+    let t732 = t731 + t718;
+    let t733 = t732 + t712;
+    let t734 = t733 / t195;
+    let t735 = -t734;
+    let t736 = t730 / t325;
+    let t737 = -t736;
+    let t738 = t186 + t688;
+    let t739 = 0.9707729441837 * t738;
+    let t740 = t189 - t684;
+    let t741 = 0.23999977258511 * t740;
+    let t742 = t741 + t739;
+    let t743 = t558 + t742;
+    let t744 = t552 + t743;
+    let t745 = t551 + t744;
+    let t746 = t550 + t745;
+    let t747 = t544 + t746;
+    let t748 = t747 / t195;
+    let t749 = -t748;
+    let t750 = t744 / t325;
+    let t751 = -t750;
+    let t752 = -t525;
+    let t753 = pos_p22_b52_x * t523;
+    let t754 = t694 + t753;
+    let t755 = 0.9707729441837 * t754;
+    let t756 = pos_p22_b52_x * t568;
+    let t757 = 0.23999977258511 * t756;
+    let t758 = t757 + t755;
+    let t759 = t600 - t758;
+    let t760 = t759 - t596;
+    let t761 = t595 + t760;
+    let t762 = t594 + t761;
+    let t763 = t588 + t762;
+    let t764 = t763 / t195;
+    let t765 = -t764;
+    let t766 = t760 / t325;
+    let t767 = -t766;
+    let t768 = -vd_p22_rz;
+    let t769 = 0.9707729441837 * t756;
+    let t770 = pos_p22_b52_x * t524;
+    let t771 = t694 + t770;
+    let t772 = 0.23999977258511 * t771;
+    let t773 = t772 + t769;
+    let t774 = t773 - t640;
+    let t775 = t637 + t774;
+    let t776 = t636 + t775;
+    let t777 = t635 + t776;
+    let t778 = t629 + t777;
+    let t779 = t778 / t195;
+    let t780 = -t779;
+    let t781 = t775 / t325;
+    let t782 = -t781;
+    let t783 = vd_p32_z - t682;
+    let t784 = g_p22_z + t783;
+    let t785 = 0.23004808784757 * t784;
+    let t786 = vd_p32_y + t686;
+    let t787 = t786 - neg_g_p22_y;
+    let t788 = 0.93051946315663 * t787;
+    let t789 = v_p22_rz * v_p32_y;
+    let t790 = v_p22_ry * v_p32_z;
+    let t791 = t790 - t789;
+    let t792 = vd_b52_x + t791;
+    let t793 = g_p22_x + t792;
+    let t794 = 0.28497614981675 * t793;
+    let t795 = t794 + t788;
+    let t796 = t795 - t785;
+    let t797 = c_b12 * t796;
+    let t798 = 0.0683942111482 * t784;
+    let t799 = 0.27664713597974 * t787;
+    let t800 = 0.95853460763586 * t793;
+    let t801 = t800 - t799;
+    let t802 = t801 + t798;
+    let t803 = s_b12 * t802;
+    let t804 = t803 + t797;
+    let t805 = 0.9700194172949019 * t804;
+    let t806 = s_b12 * t796;
+    let t807 = c_b12 * t802;
+    let t808 = t807 - t806;
+    let t809 = 0.24302742658156715 * t808;
+    let t810 = t809 + t805;
+    let t811 = L11 * t810;
+    let t812 = 0.24302742658156715 * t804;
+    let t813 = 0.9700194172949019 * t808;
+    let t814 = t813 - t812;
+    let t815 = 0.01838181329939 * t814;
+    let t816 = 0.098495302558553 * t810;
+    let t817 = t816 - t815;
+    let t818 = L2 * t804;
+    let t819 = L21 * t796;
+    let t820 = 0.36587359346146 * t802;
+    let t821 = 0.048858374920227 * t796;
+    let t822 = t821 + t820;
+    let t823 = pos_p22_b52_x * t784;
+    let t824 = 1.2 * t784;
+    let t825 = t824 + t823;
+    let t826 = 0.23999977258511 * t825;
+    let t827 = pos_p22_b52_x * t787;
+    let t828 = 1.2 * t787;
+    let t829 = t828 + t827;
+    let t830 = 0.9707729441837 * t829;
+    let t831 = t830 - t826;
+    let t832 = t831 - t822;
+    let t833 = t832 + t819;
+    let t834 = t833 + t818;
+    let t835 = t834 + t817;
+    let t836 = t835 + t811;
+    let t837 = t836 / t195;
+    let t838 = -t837;
+    let t839 = t833 / t325;
+    let t840 = -t839;
+    let t841 = t193 + t787;
+    let t842 = t186 + t841;
+    let t843 = 0.9707729441837 * t842;
+    let t844 = t194 - t784;
+    let t845 = t189 + t844;
+    let t846 = 0.23999977258511 * t845;
+    let t847 = t846 + t843;
+    let t848 = t558 + t847;
+    let t849 = t552 + t848;
+    let t850 = t551 + t849;
+    let t851 = t550 + t850;
+    let t852 = t544 + t851;
+    let t853 = t852 / t195;
+    let t854 = -t853;
+    let t855 = t849 / t325;
+    let t856 = -t855;
+    let t857 = 1.2 * t523;
+    let t858 = t793 + t857;
+    let t859 = t753 + t858;
+    let t860 = 0.9707729441837 * t859;
+    let t861 = 1.2 * t568;
+    let t862 = t756 + t861;
+    let t863 = 0.23999977258511 * t862;
+    let t864 = t863 + t860;
+    let t865 = t600 - t864;
+    let t866 = t865 - t596;
+    let t867 = t595 + t866;
+    let t868 = t594 + t867;
+    let t869 = t588 + t868;
+    let t870 = t869 / t195;
+    let t871 = -t870;
+    let t872 = t866 / t325;
+    let t873 = -t872;
+    let t874 = 0.9707729441837 * t862;
+    let t875 = 1.2 * t524;
+    let t876 = t793 + t875;
+    let t877 = t770 + t876;
+    let t878 = 0.23999977258511 * t877;
+    let t879 = t878 + t874;
+    let t880 = t879 - t640;
+    let t881 = t637 + t880;
+    let t882 = t636 + t881;
+    let t883 = t635 + t882;
+    let t884 = t629 + t883;
+    let t885 = t884 / t195;
+    let t886 = -t885;
+    let t887 = t881 / t325;
+    let t888 = -t887;
+    let t889 = 0.23999977258512 * wrench_y;
+    let t890 = 0.9707729441837 * wrench_z;
+    let t891 = t890 - t889;
+    let t892 = 0.23004808784757 * t891;
+    let t893 = 0.23999977258512 * wrench_z;
+    let t894 = 0.9707729441837 * wrench_y;
+    let t895 = t894 + t893;
+    let t896 = 0.93051946315663 * t895;
+    let t897 = 0.28497614981675 * wrench_x;
+    let t898 = t897 + t896;
+    let t899 = t898 - t892;
+    let t900 = c_b12 * t899;
+    let t901 = 0.0683942111482 * t891;
+    let t902 = 0.27664713597974 * t895;
+    let t903 = 0.95853460763586 * wrench_x;
+    let t904 = t903 - t902;
+    let t905 = t904 + t901;
+    let t906 = s_b12 * t905;
+    let t907 = t906 + t900;
+    let t908 = 0.9700194172949019 * t907;
+    let t909 = s_b12 * t899;
+    let t910 = c_b12 * t905;
+    let t911 = t910 - t909;
+    let t912 = 0.24302742658156715 * t911;
+    let t913 = t912 + t908;
+    let t914 = L11 * t913;
+    let t915 = 0.24302742658156715 * t907;
+    let t916 = 0.9700194172949019 * t911;
+    let t917 = t916 - t915;
+    let t918 = 0.01838181329939 * t917;
+    let t919 = 0.098495302558553 * t913;
+    let t920 = t919 - t918;
+    let t921 = L2 * t907;
+    let t922 = L21 * t899;
+    let t923 = 0.36587359346146 * t905;
+    let t924 = 0.048858374920227 * t899;
+    let t925 = t924 + t923;
+    let t926 = pos_p22_b52_x * t895;
+    let t927 = 1.2 * t895;
+    let t928 = 0.23999977258512 * wrench_ry;
+    let t929 = 0.9707729441837 * wrench_rz;
+    let t930 = t929 - t928;
+    let t931 = wrench_x * 0.13130517281345;
+    let t932 = 0.40499744871392 * t895;
+    let t933 = t932 + t931;
+    let t934 = t933 + t930;
+    let t935 = t934 + t927;
+    let t936 = t935 + t926;
+    let t937 = 0.9707729441837 * t936;
+    let t938 = pos_p22_b52_x * t891;
+    let t939 = 1.2 * t891;
+    let t940 = 0.40499744871392 * t891;
+    let t941 = wrench_x * 0.013385243295654;
+    let t942 = t941 + t940;
+    let t943 = 0.23999977258512 * wrench_rz;
+    let t944 = 0.9707729441837 * wrench_ry;
+    let t945 = t944 + t943;
+    let t946 = t945 - t942;
+    let t947 = t946 - t939;
+    let t948 = t947 - t938;
+    let t949 = 0.23999977258511 * t948;
+    let t950 = t949 + t937;
+    let t951 = t950 - t925;
+    let t952 = t951 + t922;
+    let t953 = t952 + t921;
+    let t954 = t953 + t920;
+    let t955 = t954 + t914;
+    let t956 = t955 / t195;
+    let t957 = -t956;
+    let t958 = t952 / t325;
+    let t959 = -t958;
+    let out = Regressor {
+        matrix: [
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t196,
+                t197,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t199,
+                0.0,
+                t203,
+                t206,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t210,
+                t220,
+                t227,
+                t233,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t210,
+                t252,
+                t266,
+                t274,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t199,
+                t301,
+                t324,
+                t342,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t345,
+                t372,
+                t393,
+                t411,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t416,
+                t447,
+                t456,
+                t467,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t416,
+                t519,
+                t565,
+                t607,
+                t648,
+                0.0,
+                t655,
+                t660,
+                t667,
+                t674,
+                t679,
+                t735,
+                t749,
+                t765,
+                t780,
+                0.0,
+                t655,
+                t660,
+                t667,
+                t674,
+                t679,
+                t838,
+                t854,
+                t871,
+                t886,
+                0.0,
+                t655,
+                t660,
+                t667,
+                t674,
+                t679,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t327,
+                t343,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t347,
+                0.0,
+                t398,
+                t414,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t420,
+                t451,
+                t461,
+                t471,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t420,
+                t521,
+                t567,
+                t609,
+                t650,
+                0.0,
+                t657,
+                t662,
+                t669,
+                t676,
+                t681,
+                t737,
+                t751,
+                t767,
+                t782,
+                0.0,
+                t657,
+                t662,
+                t669,
+                t676,
+                t681,
+                t840,
+                t856,
+                t873,
+                t888,
+                0.0,
+                t657,
+                t662,
+                t669,
+                t676,
+                t681,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t694,
+                t752,
+                t768,
+                vd_p22_ry,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t793,
+                t752,
+                t768,
+                vd_p22_ry,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ],
+        ],
+        wrench_part: [t957, t959, wrench_x],
+    };
+    check_results("regressor", out.matrix.as_flattened())?;
+    check_results("regressor_wrench_part", &out.wrench_part)?;
+    Ok(out)
 }

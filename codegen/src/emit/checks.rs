@@ -65,6 +65,7 @@ pub fn items() -> Result<TokenStream, GenerateError> {
         }
     });
     let non_finite = domain::NON_FINITE_MESSAGE;
+    let non_finite_result = domain::NON_FINITE_RESULT_MESSAGE;
     Ok(quote! {
         /// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
         /// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
@@ -84,6 +85,14 @@ pub fn items() -> Result<TokenStream, GenerateError> {
                 /// The value.
                 value: f64,
             },
+            /// A result is not finite: an input too large for `f64` arithmetic (or a mass
+            /// matrix that is not positive definite, in `forward_dynamics`).
+            NonFiniteResult {
+                /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
+                what: &'static str,
+                /// Index in it, row-major for a matrix.
+                index: usize,
+            },
             #(#variants)*
         }
 
@@ -91,6 +100,7 @@ pub fn items() -> Result<TokenStream, GenerateError> {
             fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
                 match *self {
                     DomainError::NonFinite { what, index, value } => write!(f, #non_finite),
+                    DomainError::NonFiniteResult { what, index } => write!(f, #non_finite_result),
                     #(#arms)*
                 }
             }
@@ -112,6 +122,15 @@ pub fn items() -> Result<TokenStream, GenerateError> {
                 }
             }
             Ok(())
+        }
+
+        /// The first value of `values` (a result, row-major) that is not finite, as an error.
+        #[allow(dead_code)]
+        fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> {
+            match values.iter().position(|v| !v.is_finite()) {
+                Some(index) => Err(DomainError::NonFiniteResult { what, index }),
+                None => Ok(()),
+            }
         }
     })
 }

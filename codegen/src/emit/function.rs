@@ -154,7 +154,10 @@ pub fn function<'a>(
     // calls are reserved, inputs and labels are claimed in order (a clash gets a numbered
     // suffix), and only temporaries look like `t<digits>`.
     let mut taken: HashSet<String> =
-        ["state", "out", "check_finite", "libm", "core"].into_iter().map(String::from).collect();
+        ["state", "out", "actuators", "check_finite", "check_results", "libm", "core"]
+            .into_iter()
+            .map(String::from)
+            .collect();
     let is_temp = |s: &str| s.len() > 1 && s.starts_with('t') && s[1..].bytes().all(|b| b.is_ascii_digit());
     let mut claim = |base: &str| {
         let mut name = base.to_string();
@@ -237,6 +240,16 @@ fn input_names(cx: &Context<'_>) -> Vec<(String, TokenStream)> {
             let idx = Literal::usize_unsuffixed(13 * j + k);
             out.push((format!("p_{}_{what}", cx.names.bodies[b]), quote!(state.parameters[#idx])));
         }
+    }
+    // The actuator outputs that forward dynamics takes (`actuators`: cylinders, then drives).
+    let nc = cx.model.cylinders.len();
+    for k in 0..cx.traced.inputs.actuators {
+        let idx = Literal::usize_unsuffixed(k);
+        let name = match k.checked_sub(nc) {
+            None => format!("force_{}", cx.names.cylinders[k]),
+            Some(d) => format!("torque_{}", cx.names.drives[d]),
+        };
+        out.push((name, quote!(actuators[#idx])));
     }
     out
 }

@@ -12,6 +12,7 @@
 //!
 //! The output is deterministic: it depends only on the model's numbers and names.
 
+mod analysis;
 mod checks;
 mod function;
 mod outputs;
@@ -113,6 +114,12 @@ pub struct Generated {
     pub forces_ops: OpCounts,
     /// Operations of `evaluate`.
     pub evaluate_ops: OpCounts,
+    /// Operations of `derivatives` (the three derivative matrices, `J`, `M` and `h`).
+    pub derivatives_ops: OpCounts,
+    /// Operations of `forward_dynamics`.
+    pub forward_ops: OpCounts,
+    /// Operations of `regressor`.
+    pub regressor_ops: OpCounts,
     /// Nodes in the traced graph before pruning.
     pub graph_nodes: usize,
 }
@@ -197,6 +204,9 @@ impl Config {
             evaluate: emit(&all, true)?,
             // Without drives there is nothing to compute (and nothing to check) for the torques.
             torques: emit(&outputs.actuator_torques, !outputs.actuator_torques.is_empty())?,
+            derivatives: emit(&analysis::derivative_roots(&traced.analysis), true)?,
+            forward: emit(&traced.analysis.forward, true)?,
+            regressor: emit(&analysis::regressor_roots(&traced.analysis), true)?,
             unchecked: match self.unchecked {
                 true => Some((emit(&outputs.actuator_forces, false)?, emit(&all, false)?)),
                 false => None,
@@ -206,6 +216,9 @@ impl Config {
             code: template::file(&cx, &outputs, &functions)?,
             forces_ops: functions.forces.ops(),
             evaluate_ops: functions.evaluate.ops(),
+            derivatives_ops: functions.derivatives.ops(),
+            forward_ops: functions.forward.ops(),
+            regressor_ops: functions.regressor.ops(),
             graph_nodes: traced.graph.nodes().len(),
         })
     }

@@ -19,7 +19,7 @@ use quote::{format_ident, quote};
 const ALLOWED_LINTS: [&str; 2] = ["approx_constant", "pedantic"];
 
 /// `#[allow(...)]` of [`ALLOWED_LINTS`].
-fn allow() -> TokenStream {
+pub(super) fn allow() -> TokenStream {
     let lints = ALLOWED_LINTS.map(|l| format_ident!("{l}"));
     quote!(#[allow(#(clippy::#lints),*)])
 }
@@ -32,6 +32,12 @@ pub struct Functions<'a> {
     pub evaluate: Function<'a>,
     /// `drive_torques`.
     pub torques: Function<'a>,
+    /// `derivatives`.
+    pub derivatives: Function<'a>,
+    /// `forward_dynamics`.
+    pub forward: Function<'a>,
+    /// `regressor`.
+    pub regressor: Function<'a>,
     /// `cylinder_forces_unchecked` and `evaluate_into_unchecked`, when asked for.
     pub unchecked: Option<(Function<'a>, Function<'a>)>,
 }
@@ -147,6 +153,7 @@ fn items(
     let ranges =
         m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b])).collect::<Result<Vec<_>, _>>()?;
     let domain = checks::items()?;
+    let analysis = super::analysis::items(cx, functions)?;
     let named = functions
         .evaluate
         .constants()
@@ -339,6 +346,8 @@ fn items(
             *out = #solution;
             Ok(())
         }
+
+        #analysis
 
         #unchecked
     })

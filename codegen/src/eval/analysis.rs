@@ -45,12 +45,12 @@ impl Analysis {
     }
 
     /// Takes the evaluator's new runtime parameters (`values`, in
-    /// [`crate::model::Model::parameter_names`] order) into the dual mechanism and `π`.
-    pub(super) fn set_parameters(&mut self, bodies: &[usize], values: &[f64], mech: &Mechanism<f64>) {
+    /// [`crate::model::Model::parameter_names`] order) into the dual mechanism.
+    pub(super) fn set_parameters(&mut self, bodies: &[usize], values: &[f64]) {
         self.dual.set_body_parameters(bodies, values);
-        self.refresh_parameters(mech);
     }
 
+    /// `π` of the model's values.
     fn refresh_parameters(&mut self, mech: &Mechanism<f64>) {
         for (b, p) in mech.bodies.iter().zip(self.parameters.chunks_exact_mut(STANDARD_PARAMETERS)) {
             p.copy_from_slice(&regressor::standard_parameters(b.mass, &b.com, &b.inertia));
@@ -87,7 +87,7 @@ impl Evaluator {
             ("d_actuators_d_theta_ddot", &d.d_theta_ddot),
             ("mass_matrix", &a.mass),
         ] {
-            check_result(what, m.as_slice())?;
+            check_matrix(what, m)?;
         }
         check_result("bias", &a.bias)
     }
@@ -158,7 +158,7 @@ impl Evaluator {
             &mut a.regressor,
             &mut a.wrench_part,
         );
-        check_result("regressor", a.regressor.as_slice())?;
+        check_matrix("regressor", &a.regressor)?;
         check_result("regressor_wrench_part", &a.wrench_part)
     }
 
@@ -173,8 +173,9 @@ impl Evaluator {
         &self.analysis.wrench_part
     }
 
-    /// The model's standard parameters `π` (10 per body, model order), with the runtime
-    /// parameters' current values.
+    /// The model's standard parameters `π` (10 per body, model order), at the model file's values
+    /// (runtime parameters set later are not applied, as in the generated
+    /// `REGRESSOR_PARAMETERS`).
     pub fn regressor_parameters(&self) -> &[f64] {
         &self.analysis.parameters
     }
@@ -184,6 +185,16 @@ impl Evaluator {
 fn check_result(what: &'static str, v: &[f64]) -> Result<(), EvalError> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(EvalError::NonFiniteResult { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// [`check_result`] of a matrix, the index row-major (as the generated code's nested arrays).
+fn check_matrix(what: &'static str, m: &DMatrix<f64>) -> Result<(), EvalError> {
+    match m.as_slice().iter().position(|x| !x.is_finite()) {
+        Some(p) => {
+            Err(EvalError::NonFiniteResult { what, index: (p % m.nrows()) * m.ncols() + p / m.nrows() })
+        }
         None => Ok(()),
     }
 }

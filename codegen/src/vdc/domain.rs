@@ -43,6 +43,9 @@ macro_rules! message {
     (non_finite) => {
         "{what}[{index}] is not finite ({value})"
     };
+    (non_finite_result) => {
+        "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
+    };
 }
 
 /// The format string of the non-finite-input message (named arguments `what`, `index`,
@@ -52,6 +55,16 @@ pub const NON_FINITE_MESSAGE: &str = message!(non_finite);
 /// Writes the non-finite-input message: input `what` (`theta`, `wrench`, …), element `index`.
 pub fn write_non_finite(f: &mut fmt::Formatter<'_>, what: &str, index: usize, value: f64) -> fmt::Result {
     write!(f, message!(non_finite), what = what, index = index, value = value)
+}
+
+/// The format string of the non-finite-result message (named arguments `what`, `index`), for
+/// the generated code: a derivative, mass matrix or acceleration that overflowed.
+pub const NON_FINITE_RESULT_MESSAGE: &str = message!(non_finite_result);
+
+/// Writes the non-finite-result message: result `what` (`mass_matrix`, `theta_ddot`, …),
+/// element `index` (row-major for a matrix).
+pub fn write_non_finite_result(f: &mut fmt::Formatter<'_>, what: &str, index: usize) -> fmt::Result {
+    write!(f, message!(non_finite_result), what = what, index = index)
 }
 
 /// Which check failed: one variant of the evaluator's `EvalError` and of the generated
