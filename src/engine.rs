@@ -219,6 +219,12 @@ pub trait Engine {
     fn regressor(&self) -> &[f64];
     /// `a_wrench` of the last [`Engine::evaluate_regressor`].
     fn regressor_wrench_part(&self) -> &[f64];
+    /// The VDC regressor `Y_A` of every body at the measured motion of the last
+    /// [`Engine::evaluate_regressor`], `[bodies × 6 × 13]` (rows `[f; m]`, columns the 13 VDC
+    /// parameters).
+    fn vdc_regressor(&self) -> &[f64];
+    /// The model's 13 VDC parameters of every body, `[bodies × 13]`.
+    fn vdc_parameters(&self) -> &[f64];
     /// The model's standard parameters `π` (10 per body, model order: m, m·c, inertia about
     /// the body frame's origin Ixx, Ixy, Iyy, Ixz, Iyz, Izz), at the model file's values.
     fn regressor_parameters(&self) -> &[f64];
@@ -232,6 +238,7 @@ struct RowMajor {
     jacobian: Vec<f64>,
     mass: Vec<f64>,
     regressor: Vec<f64>,
+    vdc: Vec<f64>,
 }
 
 fn copy_row_major(m: &nalgebra::DMatrix<f64>, out: &mut [f64]) {
@@ -260,6 +267,7 @@ impl GenericEngine {
             jacobian: vec![0.0; na * n],
             mass: vec![0.0; n * n],
             regressor: vec![0.0; nr],
+            vdc: vec![0.0; model.bodies.len() * 6 * vdcgen_codegen::vdc::regressor::VDC_PARAMETERS],
         };
         GenericEngine { ev: Evaluator::new(model), strokes: vec![0.0; nc], rates: vec![0.0; nc], rows }
     }
@@ -398,7 +406,24 @@ impl Engine for GenericEngine {
     ) -> Result<(), EngineError> {
         self.ev.evaluate_regressor(t, td, tdd, w)?;
         copy_row_major(self.ev.regressor(), &mut self.rows.regressor);
+        // Body, row, column: the generated `[[[f64; 13]; 6]; bodies]`.
+        let cols = vdcgen_codegen::vdc::regressor::VDC_PARAMETERS;
+        for (b, body) in self.ev.vdc_regressor().iter().enumerate() {
+            for (k, c) in body.iter().enumerate() {
+                for (i, v) in c.to_array().into_iter().enumerate() {
+                    self.rows.vdc[(b * 6 + i) * cols + k] = v;
+                }
+            }
+        }
         Ok(())
+    }
+
+    fn vdc_regressor(&self) -> &[f64] {
+        &self.rows.vdc
+    }
+
+    fn vdc_parameters(&self) -> &[f64] {
+        self.ev.vdc_parameters()
     }
 
     fn regressor(&self) -> &[f64] {
@@ -448,7 +473,11 @@ macro_rules! generated_engine {
                         mass_matrix: [[0.0; N]; N],
                         bias: [0.0; N],
                     },
-                    regressor: $m::Regressor { matrix: [[0.0; P]; A], wrench_part: [0.0; A] },
+                    regressor: $m::Regressor {
+                        matrix: [[0.0; P]; A],
+                        wrench_part: [0.0; A],
+                        vdc: [[[0.0; 13]; 6]; $m::VDC_PARAMETERS.len()],
+                    },
                     accelerations: [0.0; N],
                 }
             }
@@ -679,6 +708,14 @@ macro_rules! generated_engine {
 
             fn regressor_parameters(&self) -> &[f64] {
                 &$m::REGRESSOR_PARAMETERS
+            }
+
+            fn vdc_regressor(&self) -> &[f64] {
+                self.regressor.vdc.as_flattened().as_flattened()
+            }
+
+            fn vdc_parameters(&self) -> &[f64] {
+                $m::VDC_PARAMETERS.as_flattened()
             }
         }
     };

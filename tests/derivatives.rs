@@ -128,6 +128,7 @@ fn derivatives_match_finite_differences() {
         let mut worst = [0.0_f64; 3];
         for s in states(&m.model, seed) {
             ev.evaluate_derivatives(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).expect("in the domain");
+            assert!(ev.mass_matrix().clone().cholesky().is_some(), "{}: M not positive definite", m.name);
             let d = ev.derivatives();
             let fd = finite_differences(&mut fd_ev, &s);
             for (k, got) in [&d.d_theta, &d.d_theta_dot, &d.d_theta_ddot].into_iter().enumerate() {
@@ -286,3 +287,51 @@ fn perturb(model: &Model, seed: u64) -> Model {
     }
     m
 }
+
+/// The VDC regressor at the measured motion: `Σ_k Y_A[k] θ_A[k]` is every body's net force,
+/// against the world formulation's Newton–Euler of that body (taken to the body frame's origin
+/// and axes), which shares no code with the recursion or the regressor.
+#[test]
+fn vdc_regressor_gives_the_world_net_force_of_every_body() {
+    let mut worst: f64 = 0.0;
+    each_model(|m, seed| {
+        let mut ev = Evaluator::new(m.model.clone());
+        let heaviest = (0..m.model.bodies.len())
+            .max_by(|&a, &b| m.model.bodies[a].mass.total_cmp(&m.model.bodies[b].mass))
+            .expect("a body");
+        for s in states(&m.model, seed).iter().take(50) {
+            ev.evaluate_regressor(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).expect("in the domain");
+            let config =
+                common::world::solve_state(&m.model, &s.theta, &s.theta_dot, &s.theta_ddot).expect("solves");
+            let wrenches = config.newton_euler(&m.model);
+            for (b, cols) in ev.vdc_regressor().iter().enumerate() {
+                let theta_a = &ev.vdc_parameters()[13 * b..13 * b + 13];
+                let (mut f, mut n) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros());
+                for (c, &p) in cols.iter().zip(theta_a) {
+                    f += c.lin * p;
+                    n += c.ang * p;
+                }
+                let frame = m.model.bodies[b].frame.0;
+                let (r, p) = (config.rot[frame].value(), config.pos[frame].value());
+                let w = &wrenches[b];
+                let (wf, wn) =
+                    (r.transpose() * w.force, r.transpose() * (w.moment + (w.com - p).cross(&w.force)));
+                let scale = wf.norm() + wn.norm() + 1.0;
+                let e = ((f - wf).norm() + (n - wn).norm()) / scale;
+                worst = worst.max(e);
+                // Negative control on the heaviest body: its mass 1e-10 off misses the world force.
+                if b == heaviest {
+                    let f_off = f + cols[0].lin * (1e-10 * theta_a[0]);
+                    let e_off = ((f_off - wf).norm() + (n - wn).norm()) / scale;
+                    assert!(e_off > VDC_TOL, "{}: control {e_off:e}", m.name);
+                }
+            }
+        }
+    });
+    eprintln!("VDC regressor vs world Newton–Euler: worst {worst:.1e}");
+    assert!(worst < VDC_TOL, "{worst:e}");
+}
+
+/// Agreement of `Y_A θ_A` with the world's net force, relative to its size (+1 N; measured
+/// worst over all models: 6.4e-14).
+const VDC_TOL: f64 = 1e-12;

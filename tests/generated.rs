@@ -91,6 +91,8 @@ fn compare(model: &Model, a: &mut dyn Engine, b: &mut dyn Engine, states: usize,
             check("regressor", a.regressor(), b.regressor());
             check("regressor_wrench_part", a.regressor_wrench_part(), b.regressor_wrench_part());
             check("regressor_parameters", a.regressor_parameters(), b.regressor_parameters());
+            check("vdc_regressor", a.vdc_regressor(), b.vdc_regressor());
+            check("vdc_parameters", a.vdc_parameters(), b.vdc_parameters());
         }
     }
     eprintln!(

@@ -85,6 +85,8 @@ pub struct TracedAnalysis {
     pub regressor: DMatrix<Sym>,
     /// `a_wrench`.
     pub regressor_wrench: Vec<Sym>,
+    /// The VDC regressor `Y_A` of every body at the measured motion, column by column.
+    pub vdc_regressor: Vec<[Force<Sym>; regressor::VDC_PARAMETERS]>,
 }
 
 /// Runs [`vdc::solve`] on symbolic inputs, with every model number a literal except the
@@ -149,7 +151,17 @@ fn trace_analysis(
     let mut y = DMatrix::from_element(na, regressor::STANDARD_PARAMETERS * mech.bodies.len(), zero);
     let mut regressor_wrench = vec![zero; na];
     regressor::regressor(mech, input.wrench, &mut rws, &mut y, &mut regressor_wrench);
-    TracedAnalysis { derivatives: d, mass_matrix, bias, forward, regressor: y, regressor_wrench }
+    let mut vdc_regressor = vec![[Force::zero(); regressor::VDC_PARAMETERS]; mech.bodies.len()];
+    regressor::vdc_body_regressors(mech, ws, &mut vdc_regressor);
+    TracedAnalysis {
+        derivatives: d,
+        mass_matrix,
+        bias,
+        forward,
+        regressor: y,
+        regressor_wrench,
+        vdc_regressor,
+    }
 }
 
 #[cfg(test)]

@@ -12,6 +12,27 @@
 //! assert_eq!(f, vdcgen_generated::evaluate(&state).unwrap().actuator_forces);
 //! assert!(f[0] > 0.0); // the lift cylinder holds the boom up
 //! ```
+//!
+//! Derivatives, the equations of motion in the coordinates and forward dynamics, from the same
+//! recursion (dual numbers, traced):
+//!
+//! ```
+//! use vdcgen_generated as model;
+//! let state = model::State { theta: model::HOME, theta_dot: [0.1, -0.2, 0.05], ..Default::default() };
+//! let d = model::derivatives(&state)?;
+//! // Jᵀ a = M θ̈ + h, with M symmetric (to rounding).
+//! let m = d.mass_matrix;
+//! assert!((m[0][1] - m[1][0]).abs() < 1e-12 * m[0][0]);
+//! // The forces that hold this motion (θ̈ = 0) give back θ̈ = 0.
+//! let forces = model::cylinder_forces(&state)?;
+//! let theta_ddot = model::forward_dynamics(&state, &forces)?;
+//! assert!(theta_ddot.iter().all(|a| a.abs() < 1e-9));
+//! // actuators = Y π + wrench_part, linear in the bodies' inertial parameters.
+//! let r = model::regressor(&state)?;
+//! let lift: f64 = r.matrix[0].iter().zip(model::REGRESSOR_PARAMETERS).map(|(y, p)| y * p).sum();
+//! assert!((lift + r.wrench_part[0] - forces[0]).abs() < 1e-9 * forces[0].abs());
+//! # Ok::<(), model::DomainError>(())
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

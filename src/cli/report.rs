@@ -57,6 +57,9 @@ fn analyses_json(m: &Model, e: &dyn Engine, a: Analyses, out: &mut Map<String, V
         out.insert("regressor_parameter_names".into(), json!(names));
         out.insert("regressor_parameters".into(), json!(e.regressor_parameters()));
         out.insert("regressor_wrench_part".into(), json!(e.regressor_wrench_part()));
+        let vdc = e.vdc_regressor().chunks(6 * 13).map(|body| rows(body, 13)).collect::<Vec<_>>();
+        out.insert("vdc_regressor".into(), json!(vdc));
+        out.insert("vdc_parameters".into(), json!(rows(e.vdc_parameters(), 13)));
     }
 }
 

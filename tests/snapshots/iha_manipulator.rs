@@ -5014,11 +5014,12 @@ pub fn forward_dynamics(
     state: &State,
     actuators: &[f64; 3],
 ) -> Result<[f64; 3], DomainError> {
-    let state = &State {
-        theta_ddot: [0.0; 3],
-        ..*state
-    };
-    check_finite(state)?;
+    check_finite(
+        &State {
+            theta_ddot: [0.0; 3],
+            ..*state
+        },
+    )?;
     if let Some(index) = actuators.iter().position(|v| !v.is_finite()) {
         return Err(DomainError::NonFinite {
             what: "actuators",
@@ -5937,6 +5938,177 @@ pub fn forward_dynamics(
     check_results("theta_ddot", &out)?;
     Ok(out)
 }
+/// The 13 VDC parameters of every body (model order; vdc-control.md §5): `m, m rx, m ry,
+/// m rz, m rx², m ry², m rz², m rx ry − Ixy, m rx rz − Ixz, m ry rz − Iyz, Ixx, Iyy, Izz`
+/// with `r` the centre of mass and `I` the inertia about it, in the body frame.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub const VDC_PARAMETERS: [[f64; 13]; 11] = [
+    [
+        307.29601379,
+        43.57079808741253,
+        50.87525199184206,
+        0.0,
+        6.177803683686602,
+        8.42279479421499,
+        0.0,
+        1.737374115596226,
+        1.963e-5,
+        2.455e-5,
+        5.89221108,
+        28.66965601,
+        29.7895595,
+    ],
+    [
+        25.52660174,
+        6.0767627459455795,
+        3.36996503739292,
+        0.0,
+        1.4466103183898407,
+        0.44489526921457995,
+        0.0,
+        0.867113536538812,
+        0.0,
+        0.0,
+        0.28426,
+        0.54237481,
+        0.6789102,
+    ],
+    [
+        17.36281648,
+        6.212625826623408,
+        0.0,
+        0.0,
+        2.2229526935383577,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.03150902,
+        0.90735702,
+        0.90763033,
+    ],
+    [
+        10.34519231,
+        5.77116867170083,
+        0.0,
+        0.0,
+        3.219503982059965,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0037072,
+        0.55759812,
+        0.55785997,
+    ],
+    [
+        54.58702836,
+        29.651619763993924,
+        5.7555880364929495,
+        0.0,
+        16.106730500697935,
+        0.6068620080827709,
+        0.0,
+        2.5971893133908144,
+        0.0,
+        0.0,
+        0.4807139,
+        5.80912352,
+        5.97255351,
+    ],
+    [
+        33.92850233,
+        20.528294102921457,
+        9.22834091990546,
+        0.0008427839978772,
+        12.420555870025042,
+        2.5100511453669445,
+        2.093475450726965e-8,
+        7.951432079439433,
+        -0.002293227174483431,
+        6.01198845045161e-6,
+        1.18803886,
+        6.31493281,
+        7.40915161,
+    ],
+    [
+        17.36281648,
+        6.212625826623408,
+        0.0,
+        0.0,
+        2.2229526935383577,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.03150902,
+        0.90735702,
+        0.90763033,
+    ],
+    [
+        10.34519231,
+        5.77116867170083,
+        0.0,
+        0.0,
+        3.219503982059965,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0037072,
+        0.55759812,
+        0.55785997,
+    ],
+    [
+        9.26136143,
+        5.759874337465878,
+        0.0,
+        0.0,
+        3.582211172099564,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.00662754,
+        1.48387017,
+        1.48398069,
+    ],
+    [
+        6.73059863,
+        0.0,
+        0.0,
+        3.8231756130361876,
+        0.0,
+        0.0,
+        2.1716748496878693,
+        0.0,
+        0.0,
+        0.0,
+        0.91789884,
+        0.91790043,
+        0.00091463,
+    ],
+    [
+        570.18877059,
+        145.20828644739436,
+        -74.32066800811984,
+        -7.425271861232863,
+        36.97976449303004,
+        9.687250921230332,
+        0.09669545430746773,
+        -19.31310129245058,
+        -1.886433816095464,
+        2.1110493427223807,
+        46.81220713,
+        71.92201786,
+        67.38128576,
+    ],
+];
 /// The identification regressor: `actuators = Y π + wrench_part`, linear in the standard
 /// parameters `π` ([`REGRESSOR_PARAMETER_NAMES`]; the model's are
 /// [`REGRESSOR_PARAMETERS`]).
@@ -5946,6 +6118,10 @@ pub struct Regressor {
     pub matrix: [[f64; 110]; 3],
     /// The actuator outputs of the massless mechanism under the wrench.
     pub wrench_part: [f64; 3],
+    /// The VDC regressor `Y_A` of every body at the measured motion (`V_r = V`): rows
+    /// `[f; m]` in the body frame, columns the [`VDC_PARAMETERS`]; `Y_A θ_A` is the body's
+    /// net force `F*`.
+    pub vdc: [[[f64; 13]; 6]; 11],
 }
 /// The identification regressor at `state`.
 ///
@@ -6133,958 +6309,994 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let g_b11_x = t88 - t87;
     let t89 = c_b11 * 3.6442694827814868;
     let t90 = s_b11 * 9.104323340966507;
-    let neg_g_b11_y = t90 + t89;
+    let t91 = t90 + t89;
+    let g_b11_y = -t91;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = L11 * theta1_dot;
     let vd_tc1_y = L11 * theta1_ddot;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t91 = s_b31 * 3.6442694827814868;
-    let t92 = c_b31 * 9.104323340966507;
-    let g_b31_x = t92 - t91;
-    let t93 = c_b31 * 3.6442694827814868;
-    let t94 = s_b31 * 9.104323340966507;
-    let neg_g_b31_y = t94 + t93;
+    let t92 = s_b31 * 3.6442694827814868;
+    let t93 = c_b31 * 9.104323340966507;
+    let g_b31_x = t93 - t92;
+    let t94 = c_b31 * 3.6442694827814868;
+    let t95 = s_b31 * 9.104323340966507;
+    let t96 = t95 + t94;
+    let g_b31_y = -t96;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b31_b41_x = LC01 + x_lift;
     let v_b41_y = qd_b31 * pos_b31_b41_x;
-    let t95 = xd_lift * qd_b31;
-    let t96 = qdd_b31 * pos_b31_b41_x;
-    let vd_b41_y = t96 + t95;
+    let t97 = xd_lift * qd_b31;
+    let t98 = qdd_b31 * pos_b31_b41_x;
+    let vd_b41_y = t98 + t97;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t97 = 0.24302742658156715 * neg_g_b11_y;
-    let t98 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t98 - t97;
-    let t99 = 0.9700194172949019 * neg_g_b11_y;
-    let t100 = 0.24302742658156715 * g_b11_x;
-    let neg_g_bc2_y = t100 + t99;
-    let t101 = 0.01838181329939 * theta1_dot;
-    let t102 = 0.9700194172949019 * t101;
-    let t103 = 0.098495302558553 * theta1_dot;
-    let t104 = v_tc1_y + t103;
-    let t105 = 0.24302742658156715 * t104;
-    let v_bc2_x = t105 - t102;
-    let t106 = 0.9700194172949019 * t104;
-    let t107 = 0.24302742658156715 * t101;
-    let v_bc2_y = t107 + t106;
-    let t108 = 0.01838181329939 * theta1_ddot;
-    let t109 = 0.9700194172949019 * t108;
-    let t110 = 0.098495302558553 * theta1_ddot;
-    let t111 = vd_tc1_y + t110;
-    let t112 = 0.24302742658156715 * t111;
-    let vd_bc2_x = t112 - t109;
-    let t113 = 0.9700194172949019 * t111;
-    let t114 = 0.24302742658156715 * t108;
-    let vd_bc2_y = t114 + t113;
+    let t99 = 0.24302742658156715 * t91;
+    let t100 = 0.9700194172949019 * g_b11_x;
+    let g_bc2_x = t100 - t99;
+    let t101 = 0.9700194172949019 * t91;
+    let t102 = 0.24302742658156715 * g_b11_x;
+    let neg_g_bc2_y = t102 + t101;
+    let t103 = 0.01838181329939 * theta1_dot;
+    let t104 = 0.9700194172949019 * t103;
+    let t105 = 0.098495302558553 * theta1_dot;
+    let t106 = v_tc1_y + t105;
+    let t107 = 0.24302742658156715 * t106;
+    let v_bc2_x = t107 - t104;
+    let t108 = 0.9700194172949019 * t106;
+    let t109 = 0.24302742658156715 * t103;
+    let v_bc2_y = t109 + t108;
+    let t110 = 0.01838181329939 * theta1_ddot;
+    let t111 = 0.9700194172949019 * t110;
+    let t112 = 0.098495302558553 * theta1_ddot;
+    let t113 = vd_tc1_y + t112;
+    let t114 = 0.24302742658156715 * t113;
+    let vd_bc2_x = t114 - t111;
+    let t115 = 0.9700194172949019 * t113;
+    let t116 = 0.24302742658156715 * t110;
+    let vd_bc2_y = t116 + t115;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t115 = s_b12 * neg_g_bc2_y;
-    let t116 = c_b12 * g_bc2_x;
-    let g_b12_x = t116 - t115;
-    let t117 = c_b12 * neg_g_bc2_y;
-    let t118 = s_b12 * g_bc2_x;
-    let neg_g_b12_y = t118 + t117;
-    let t119 = L2 * theta1_dot;
-    let t120 = v_bc2_y + t119;
-    let t121 = s_b12 * t120;
-    let t122 = c_b12 * v_bc2_x;
-    let v_b12_x = t122 + t121;
-    let t123 = s_b12 * v_bc2_x;
-    let t124 = c_b12 * t120;
-    let v_b12_y = t124 - t123;
+    let t117 = s_b12 * neg_g_bc2_y;
+    let t118 = c_b12 * g_bc2_x;
+    let g_b12_x = t118 - t117;
+    let t119 = c_b12 * neg_g_bc2_y;
+    let t120 = s_b12 * g_bc2_x;
+    let neg_g_b12_y = t120 + t119;
+    let t121 = L2 * theta1_dot;
+    let t122 = v_bc2_y + t121;
+    let t123 = s_b12 * t122;
+    let t124 = c_b12 * v_bc2_x;
+    let v_b12_x = t124 + t123;
+    let t125 = s_b12 * v_bc2_x;
+    let t126 = c_b12 * t122;
+    let v_b12_y = t126 - t125;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t125 = theta2_dot * v_b12_y;
-    let t126 = L2 * theta1_ddot;
-    let t127 = vd_bc2_y + t126;
-    let t128 = s_b12 * t127;
-    let t129 = c_b12 * vd_bc2_x;
-    let t130 = t129 + t128;
-    let vd_b12_x = t130 + t125;
-    let t131 = theta2_dot * v_b12_x;
-    let t132 = s_b12 * vd_bc2_x;
-    let t133 = c_b12 * t127;
-    let t134 = t133 - t132;
-    let vd_b12_y = t134 - t131;
+    let t127 = theta2_dot * v_b12_y;
+    let t128 = L2 * theta1_ddot;
+    let t129 = vd_bc2_y + t128;
+    let t130 = s_b12 * t129;
+    let t131 = c_b12 * vd_bc2_x;
+    let t132 = t131 + t130;
+    let vd_b12_x = t132 + t127;
+    let t133 = theta2_dot * v_b12_x;
+    let t134 = s_b12 * vd_bc2_x;
+    let t135 = c_b12 * t129;
+    let t136 = t135 - t134;
+    let vd_b12_y = t136 - t133;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t135 = L21 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t135;
-    let t136 = L21 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t136;
+    let t137 = L21 * v_b12_rz;
+    let v_tc2_y = v_b12_y + t137;
+    let t138 = L21 * vd_b12_rz;
+    let vd_tc2_y = vd_b12_y + t138;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t137 = s_b32 * neg_g_bc2_y;
-    let t138 = c_b32 * g_bc2_x;
-    let g_b32_x = t138 - t137;
-    let t139 = c_b32 * neg_g_bc2_y;
-    let t140 = s_b32 * g_bc2_x;
-    let neg_g_b32_y = t140 + t139;
-    let t141 = s_b32 * v_bc2_y;
-    let t142 = c_b32 * v_bc2_x;
-    let v_b32_x = t142 + t141;
-    let t143 = s_b32 * v_bc2_x;
-    let t144 = c_b32 * v_bc2_y;
-    let v_b32_y = t144 - t143;
+    let t139 = s_b32 * neg_g_bc2_y;
+    let t140 = c_b32 * g_bc2_x;
+    let g_b32_x = t140 - t139;
+    let t141 = c_b32 * neg_g_bc2_y;
+    let t142 = s_b32 * g_bc2_x;
+    let neg_g_b32_y = t142 + t141;
+    let t143 = s_b32 * v_bc2_y;
+    let t144 = c_b32 * v_bc2_x;
+    let v_b32_x = t144 + t143;
+    let t145 = s_b32 * v_bc2_x;
+    let t146 = c_b32 * v_bc2_y;
+    let v_b32_y = t146 - t145;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t145 = qd_b32 * v_b32_y;
-    let t146 = s_b32 * vd_bc2_y;
-    let t147 = c_b32 * vd_bc2_x;
-    let t148 = t147 + t146;
-    let vd_b32_x = t148 + t145;
-    let t149 = qd_b32 * v_b32_x;
-    let t150 = s_b32 * vd_bc2_x;
-    let t151 = c_b32 * vd_bc2_y;
-    let t152 = t151 - t150;
-    let vd_b32_y = t152 - t149;
+    let t147 = qd_b32 * v_b32_y;
+    let t148 = s_b32 * vd_bc2_y;
+    let t149 = c_b32 * vd_bc2_x;
+    let t150 = t149 + t148;
+    let vd_b32_x = t150 + t147;
+    let t151 = qd_b32 * v_b32_x;
+    let t152 = s_b32 * vd_bc2_x;
+    let t153 = c_b32 * vd_bc2_y;
+    let t154 = t153 - t152;
+    let vd_b32_y = t154 - t151;
     let vd_b32_rz = theta1_ddot + qdd_b32;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t153 = v_b32_rz * pos_b32_b42_x;
-    let v_b42_y = v_b32_y + t153;
+    let t155 = v_b32_rz * pos_b32_b42_x;
+    let v_b42_y = v_b32_y + t155;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t154 = xd_tilt * v_b32_rz;
-    let t155 = vd_b32_rz * pos_b32_b42_x;
-    let t156 = vd_b32_y + t155;
-    let vd_b42_y = t156 + t154;
+    let t156 = xd_tilt * v_b32_rz;
+    let t157 = vd_b32_rz * pos_b32_b42_x;
+    let t158 = vd_b32_y + t157;
+    let vd_b42_y = t158 + t156;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t157 = 0.28497614981675 * neg_g_b12_y;
-    let t158 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t158 - t157;
-    let t159 = 0.93051946315663 * neg_g_b12_y;
-    let t160 = g_b12_x * 0.27664713597974;
-    let neg_g_p22_y = t160 + t159;
-    let t161 = neg_g_b12_y * 0.23004808784757;
-    let t162 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t162 + t161;
-    let t163 = v_b12_rz * 0.048858374920227;
-    let t164 = v_tc2_y - t163;
-    let t165 = 0.28497614981675 * t164;
-    let t166 = 0.36587359346146 * v_b12_rz;
-    let t167 = v_b12_x - t166;
-    let t168 = 0.95853460763586 * t167;
-    let v_p22_x = t168 + t165;
-    let t169 = 0.27664713597974 * t167;
-    let t170 = 0.93051946315663 * t164;
-    let v_p22_y = t170 - t169;
-    let t171 = 0.23004808784757 * t164;
-    let t172 = 0.0683942111482 * t167;
-    let v_p22_z = t172 - t171;
+    let t159 = 0.28497614981675 * neg_g_b12_y;
+    let t160 = 0.95853460763586 * g_b12_x;
+    let g_p22_x = t160 - t159;
+    let t161 = 0.93051946315663 * neg_g_b12_y;
+    let t162 = g_b12_x * 0.27664713597974;
+    let neg_g_p22_y = t162 + t161;
+    let t163 = neg_g_b12_y * 0.23004808784757;
+    let t164 = 0.0683942111482 * g_b12_x;
+    let g_p22_z = t164 + t163;
+    let t165 = v_b12_rz * 0.048858374920227;
+    let t166 = v_tc2_y - t165;
+    let t167 = 0.28497614981675 * t166;
+    let t168 = 0.36587359346146 * v_b12_rz;
+    let t169 = v_b12_x - t168;
+    let t170 = 0.95853460763586 * t169;
+    let v_p22_x = t170 + t167;
+    let t171 = 0.27664713597974 * t169;
+    let t172 = 0.93051946315663 * t166;
+    let v_p22_y = t172 - t171;
+    let t173 = 0.23004808784757 * t166;
+    let t174 = 0.0683942111482 * t169;
+    let v_p22_z = t174 - t173;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t173 = vd_b12_rz * 0.048858374920227;
-    let t174 = vd_tc2_y - t173;
-    let t175 = 0.28497614981675 * t174;
-    let t176 = 0.36587359346146 * vd_b12_rz;
-    let t177 = vd_b12_x - t176;
-    let t178 = 0.95853460763586 * t177;
-    let vd_p22_x = t178 + t175;
-    let t179 = 0.27664713597974 * t177;
-    let t180 = 0.93051946315663 * t174;
-    let vd_p22_y = t180 - t179;
-    let t181 = 0.23004808784757 * t174;
-    let t182 = 0.0683942111482 * t177;
-    let vd_p22_z = t182 - t181;
+    let t175 = vd_b12_rz * 0.048858374920227;
+    let t176 = vd_tc2_y - t175;
+    let t177 = 0.28497614981675 * t176;
+    let t178 = 0.36587359346146 * vd_b12_rz;
+    let t179 = vd_b12_x - t178;
+    let t180 = 0.95853460763586 * t179;
+    let vd_p22_x = t180 + t177;
+    let t181 = 0.27664713597974 * t179;
+    let t182 = 0.93051946315663 * t176;
+    let vd_p22_y = t182 - t181;
+    let t183 = 0.23004808784757 * t176;
+    let t184 = 0.0683942111482 * t179;
+    let vd_p22_z = t184 - t183;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t183 = v_p22_rz * pos_p22_b52_x;
-    let v_b52_y = v_p22_y + t183;
-    let t184 = v_p22_ry * pos_p22_b52_x;
-    let v_b52_z = v_p22_z - t184;
+    let t185 = v_p22_rz * pos_p22_b52_x;
+    let v_b52_y = v_p22_y + t185;
+    let t186 = v_p22_ry * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - t186;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t185 = x3_dot * v_p22_rz;
-    let t186 = vd_p22_rz * pos_p22_b52_x;
-    let t187 = vd_p22_y + t186;
-    let vd_b52_y = t187 + t185;
-    let t188 = x3_dot * v_p22_ry;
-    let t189 = vd_p22_ry * pos_p22_b52_x;
-    let t190 = vd_p22_z - t189;
-    let vd_b52_z = t190 - t188;
+    let t187 = x3_dot * v_p22_rz;
+    let t188 = vd_p22_rz * pos_p22_b52_x;
+    let t189 = vd_p22_y + t188;
+    let vd_b52_y = t189 + t187;
+    let t190 = x3_dot * v_p22_ry;
+    let t191 = vd_p22_ry * pos_p22_b52_x;
+    let t192 = vd_p22_z - t191;
+    let vd_b52_z = t192 - t190;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t191 = 1.2 * v_p22_rz;
-    let v_p32_y = v_b52_y + t191;
-    let t192 = 1.2 * v_p22_ry;
-    let v_p32_z = v_b52_z - t192;
-    let t193 = 1.2 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t193;
-    let t194 = 1.2 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t194;
-    let t195 = L11 * s_tc1;
-    let t196 = neg_g_b11_y / t195;
-    let t197 = g_b11_x / t195;
-    let t198 = theta1_ddot / t195;
-    let t199 = -t198;
-    let t200 = neg_g_b31_y / len_lift;
-    let t201 = L11 * c_tc1;
-    let t202 = t201 * t200;
-    let t203 = t202 / t195;
-    let t204 = g_b31_x / len_lift;
-    let t205 = t201 * t204;
-    let t206 = t205 / t195;
-    let t207 = qdd_b31 / len_lift;
-    let t208 = t201 * t207;
-    let t209 = t208 / t195;
-    let t210 = -t209;
-    let t211 = t95 + vd_b41_y;
-    let t212 = t211 - neg_g_b31_y;
-    let t213 = pos_b31_b41_x * t212;
-    let t214 = t213 / len_lift;
-    let t215 = t201 * t214;
-    let t216 = t215 / t195;
-    let t217 = qd_b31 * v_b41_y;
-    let t218 = xdd_lift - t217;
-    let t219 = g_b31_x + t218;
-    let t220 = t219 - t216;
-    let t221 = t96 + t212;
-    let t222 = t221 / len_lift;
-    let t223 = t201 * t222;
-    let t224 = t223 / t195;
-    let t225 = qd_b31 * qd_b31;
-    let t226 = t225 + t224;
-    let t227 = -t226;
-    let t228 = pos_b31_b41_x * t225;
-    let t229 = t219 + t228;
-    let t230 = t229 / len_lift;
-    let t231 = t201 * t230;
-    let t232 = t231 / t195;
-    let t233 = t232 - qdd_b31;
-    let t234 = theta1_dot * v_bc2_x;
-    let t235 = vd_bc2_y + t234;
-    let t236 = t235 - neg_g_bc2_y;
-    let t237 = 0.9700194172949019 * t236;
-    let t238 = theta1_dot * v_bc2_y;
-    let t239 = vd_bc2_x - t238;
-    let t240 = g_bc2_x + t239;
-    let t241 = 0.24302742658156715 * t240;
-    let t242 = t241 + t237;
-    let t243 = L11 * t242;
-    let t244 = 0.24302742658156715 * t236;
-    let t245 = 0.9700194172949019 * t240;
-    let t246 = t245 - t244;
-    let t247 = 0.01838181329939 * t246;
-    let t248 = 0.098495302558553 * t242;
-    let t249 = t248 - t247;
-    let t250 = t249 + t243;
-    let t251 = t250 / t195;
-    let t252 = -t251;
-    let t253 = 0.24302742658156715 * t13;
-    let t254 = 0.9700194172949019 * theta1_ddot;
-    let t255 = t254 - t253;
-    let t256 = L11 * t255;
-    let t257 = 0.24302742658156715 * theta1_ddot;
-    let t258 = 0.9700194172949019 * t13;
-    let t259 = t258 + t257;
-    let t260 = 0.01838181329939 * t259;
-    let t261 = 0.098495302558553 * t255;
-    let t262 = t261 + t260;
-    let t263 = t236 + t262;
-    let t264 = t263 + t256;
-    let t265 = t264 / t195;
-    let t266 = -t265;
-    let t267 = L11 * t259;
-    let t268 = t253 - t254;
-    let t269 = 0.01838181329939 * t268;
-    let t270 = 0.098495302558553 * t259;
-    let t271 = t270 + t269;
-    let t272 = t240 + t271;
-    let t273 = t272 + t267;
-    let t274 = t273 / t195;
-    let t275 = v_b12_x * v_b12_rz;
-    let t276 = vd_b12_y + t275;
-    let t277 = t276 - neg_g_b12_y;
-    let t278 = c_b12 * t277;
-    let t279 = v_b12_y * v_b12_rz;
-    let t280 = vd_b12_x - t279;
-    let t281 = g_b12_x + t280;
-    let t282 = s_b12 * t281;
-    let t283 = t282 + t278;
-    let t284 = 0.9700194172949019 * t283;
-    let t285 = s_b12 * t277;
-    let t286 = c_b12 * t281;
-    let t287 = t286 - t285;
-    let t288 = 0.24302742658156715 * t287;
-    let t289 = t288 + t284;
-    let t290 = L11 * t289;
-    let t291 = 0.24302742658156715 * t283;
-    let t292 = 0.9700194172949019 * t287;
-    let t293 = t292 - t291;
-    let t294 = 0.01838181329939 * t293;
-    let t295 = 0.098495302558553 * t289;
-    let t296 = t295 - t294;
-    let t297 = L2 * t283;
-    let t298 = t297 + t296;
-    let t299 = t298 + t290;
-    let t300 = t299 / t195;
-    let t301 = -t300;
-    let t302 = s_b12 * vd_b12_rz;
-    let t303 = v_b12_rz * v_b12_rz;
-    let t304 = c_b12 * t303;
-    let t305 = t304 + t302;
-    let t306 = 0.24302742658156715 * t305;
-    let t307 = s_b12 * t303;
-    let t308 = c_b12 * vd_b12_rz;
-    let t309 = t308 - t307;
-    let t310 = 0.9700194172949019 * t309;
-    let t311 = t310 - t306;
-    let t312 = L11 * t311;
-    let t313 = 0.24302742658156715 * t309;
-    let t314 = 0.9700194172949019 * t305;
-    let t315 = t314 + t313;
-    let t316 = 0.01838181329939 * t315;
-    let t317 = 0.098495302558553 * t311;
-    let t318 = t317 + t316;
-    let t319 = L2 * t309;
-    let t320 = t277 + t319;
-    let t321 = t320 + t318;
-    let t322 = t321 + t312;
-    let t323 = t322 / t195;
-    let t324 = -t323;
-    let t325 = L21 * s_tc2;
-    let t326 = t277 / t325;
-    let t327 = -t326;
-    let t328 = t307 - t308;
-    let t329 = 0.24302742658156715 * t328;
-    let t330 = t329 - t314;
-    let t331 = L11 * t330;
-    let t332 = L2 * t305;
-    let t333 = t281 + t332;
-    let t334 = 0.9700194172949019 * t328;
-    let t335 = t306 + t334;
-    let t336 = 0.01838181329939 * t335;
-    let t337 = 0.098495302558553 * t330;
-    let t338 = t337 - t336;
-    let t339 = t338 - t333;
-    let t340 = t339 + t331;
-    let t341 = t340 / t195;
-    let t342 = -t341;
-    let t343 = t281 / t325;
-    let t344 = vd_b12_rz / t195;
-    let t345 = -t344;
-    let t346 = vd_b12_rz / t325;
+    let t193 = 1.2 * v_p22_rz;
+    let v_p32_y = v_b52_y + t193;
+    let t194 = 1.2 * v_p22_ry;
+    let v_p32_z = v_b52_z - t194;
+    let t195 = 1.2 * vd_p22_rz;
+    let vd_p32_y = vd_b52_y + t195;
+    let t196 = 1.2 * vd_p22_ry;
+    let vd_p32_z = vd_b52_z - t196;
+    let t197 = L11 * s_tc1;
+    let t198 = t91 / t197;
+    let t199 = g_b11_x / t197;
+    let t200 = theta1_ddot / t197;
+    let t201 = -t200;
+    let t202 = t96 / len_lift;
+    let t203 = L11 * c_tc1;
+    let t204 = t203 * t202;
+    let t205 = t204 / t197;
+    let t206 = g_b31_x / len_lift;
+    let t207 = t203 * t206;
+    let t208 = t207 / t197;
+    let t209 = qdd_b31 / len_lift;
+    let t210 = t203 * t209;
+    let t211 = t210 / t197;
+    let t212 = -t211;
+    let t213 = t97 + vd_b41_y;
+    let t214 = t213 - t96;
+    let t215 = pos_b31_b41_x * t214;
+    let t216 = t215 / len_lift;
+    let t217 = t203 * t216;
+    let t218 = t217 / t197;
+    let t219 = qd_b31 * v_b41_y;
+    let t220 = xdd_lift - t219;
+    let t221 = g_b31_x + t220;
+    let t222 = t221 - t218;
+    let t223 = t98 + t214;
+    let t224 = t223 / len_lift;
+    let t225 = t203 * t224;
+    let t226 = t225 / t197;
+    let t227 = qd_b31 * qd_b31;
+    let t228 = t227 + t226;
+    let t229 = -t228;
+    let t230 = pos_b31_b41_x * t227;
+    let t231 = t221 + t230;
+    let t232 = t231 / len_lift;
+    let t233 = t203 * t232;
+    let t234 = t233 / t197;
+    let t235 = t234 - qdd_b31;
+    let t236 = theta1_dot * v_bc2_x;
+    let t237 = vd_bc2_y + t236;
+    let t238 = t237 - neg_g_bc2_y;
+    let t239 = 0.9700194172949019 * t238;
+    let t240 = theta1_dot * v_bc2_y;
+    let t241 = vd_bc2_x - t240;
+    let t242 = g_bc2_x + t241;
+    let t243 = 0.24302742658156715 * t242;
+    let t244 = t243 + t239;
+    let t245 = L11 * t244;
+    let t246 = 0.24302742658156715 * t238;
+    let t247 = 0.9700194172949019 * t242;
+    let t248 = t247 - t246;
+    let t249 = 0.01838181329939 * t248;
+    let t250 = 0.098495302558553 * t244;
+    let t251 = t250 - t249;
+    let t252 = t251 + t245;
+    let t253 = t252 / t197;
+    let t254 = -t253;
+    let t255 = 0.24302742658156715 * t13;
+    let t256 = 0.9700194172949019 * theta1_ddot;
+    let t257 = t256 - t255;
+    let t258 = L11 * t257;
+    let t259 = 0.24302742658156715 * theta1_ddot;
+    let t260 = 0.9700194172949019 * t13;
+    let t261 = t260 + t259;
+    let t262 = 0.01838181329939 * t261;
+    let t263 = 0.098495302558553 * t257;
+    let t264 = t263 + t262;
+    let t265 = t238 + t264;
+    let t266 = t265 + t258;
+    let t267 = t266 / t197;
+    let t268 = -t267;
+    let t269 = L11 * t261;
+    let t270 = t255 - t256;
+    let t271 = 0.01838181329939 * t270;
+    let t272 = 0.098495302558553 * t261;
+    let t273 = t272 + t271;
+    let t274 = t242 + t273;
+    let t275 = t274 + t269;
+    let t276 = t275 / t197;
+    let t277 = v_b12_x * v_b12_rz;
+    let t278 = vd_b12_y + t277;
+    let t279 = t278 - neg_g_b12_y;
+    let t280 = c_b12 * t279;
+    let t281 = v_b12_y * v_b12_rz;
+    let t282 = vd_b12_x - t281;
+    let t283 = g_b12_x + t282;
+    let t284 = s_b12 * t283;
+    let t285 = t284 + t280;
+    let t286 = 0.9700194172949019 * t285;
+    let t287 = s_b12 * t279;
+    let t288 = c_b12 * t283;
+    let t289 = t288 - t287;
+    let t290 = 0.24302742658156715 * t289;
+    let t291 = t290 + t286;
+    let t292 = L11 * t291;
+    let t293 = 0.24302742658156715 * t285;
+    let t294 = 0.9700194172949019 * t289;
+    let t295 = t294 - t293;
+    let t296 = 0.01838181329939 * t295;
+    let t297 = 0.098495302558553 * t291;
+    let t298 = t297 - t296;
+    let t299 = L2 * t285;
+    let t300 = t299 + t298;
+    let t301 = t300 + t292;
+    let t302 = t301 / t197;
+    let t303 = -t302;
+    let t304 = s_b12 * vd_b12_rz;
+    let t305 = v_b12_rz * v_b12_rz;
+    let t306 = c_b12 * t305;
+    let t307 = t306 + t304;
+    let t308 = 0.24302742658156715 * t307;
+    let t309 = s_b12 * t305;
+    let t310 = c_b12 * vd_b12_rz;
+    let t311 = t310 - t309;
+    let t312 = 0.9700194172949019 * t311;
+    let t313 = t312 - t308;
+    let t314 = L11 * t313;
+    let t315 = 0.24302742658156715 * t311;
+    let t316 = 0.9700194172949019 * t307;
+    let t317 = t316 + t315;
+    let t318 = 0.01838181329939 * t317;
+    let t319 = 0.098495302558553 * t313;
+    let t320 = t319 + t318;
+    let t321 = L2 * t311;
+    let t322 = t279 + t321;
+    let t323 = t322 + t320;
+    let t324 = t323 + t314;
+    let t325 = t324 / t197;
+    let t326 = -t325;
+    let t327 = L21 * s_tc2;
+    let t328 = t279 / t327;
+    let t329 = -t328;
+    let t330 = t309 - t310;
+    let t331 = 0.24302742658156715 * t330;
+    let t332 = t331 - t316;
+    let t333 = L11 * t332;
+    let t334 = L2 * t307;
+    let t335 = t283 + t334;
+    let t336 = 0.9700194172949019 * t330;
+    let t337 = t308 + t336;
+    let t338 = 0.01838181329939 * t337;
+    let t339 = 0.098495302558553 * t332;
+    let t340 = t339 - t338;
+    let t341 = t340 - t335;
+    let t342 = t341 + t333;
+    let t343 = t342 / t197;
+    let t344 = -t343;
+    let t345 = t283 / t327;
+    let t346 = vd_b12_rz / t197;
     let t347 = -t346;
-    let t348 = v_b32_x * v_b32_rz;
-    let t349 = vd_b32_y + t348;
-    let t350 = t349 - neg_g_b32_y;
-    let t351 = c_b32 * t350;
-    let t352 = v_b32_y * v_b32_rz;
-    let t353 = vd_b32_x - t352;
-    let t354 = g_b32_x + t353;
-    let t355 = s_b32 * t354;
-    let t356 = t355 + t351;
-    let t357 = 0.9700194172949019 * t356;
-    let t358 = s_b32 * t350;
-    let t359 = c_b32 * t354;
-    let t360 = t359 - t358;
-    let t361 = 0.24302742658156715 * t360;
-    let t362 = t361 + t357;
-    let t363 = L11 * t362;
-    let t364 = 0.24302742658156715 * t356;
-    let t365 = 0.9700194172949019 * t360;
-    let t366 = t365 - t364;
-    let t367 = 0.01838181329939 * t366;
-    let t368 = 0.098495302558553 * t362;
-    let t369 = t368 - t367;
-    let t370 = t369 + t363;
-    let t371 = t370 / t195;
-    let t372 = -t371;
-    let t373 = s_b32 * vd_b32_rz;
-    let t374 = v_b32_rz * v_b32_rz;
-    let t375 = c_b32 * t374;
-    let t376 = t375 + t373;
-    let t377 = 0.24302742658156715 * t376;
-    let t378 = s_b32 * t374;
-    let t379 = c_b32 * vd_b32_rz;
-    let t380 = t379 - t378;
-    let t381 = 0.9700194172949019 * t380;
-    let t382 = t381 - t377;
-    let t383 = L11 * t382;
-    let t384 = 0.24302742658156715 * t380;
-    let t385 = 0.9700194172949019 * t376;
-    let t386 = t385 + t384;
-    let t387 = 0.01838181329939 * t386;
-    let t388 = 0.098495302558553 * t382;
-    let t389 = t388 + t387;
-    let t390 = t350 + t389;
-    let t391 = t390 + t383;
-    let t392 = t391 / t195;
-    let t393 = -t392;
-    let t394 = t350 / len_tilt;
-    let t395 = L21 * c_tc2;
-    let t396 = t395 * t394;
-    let t397 = t396 / t325;
-    let t398 = -t397;
-    let t399 = t378 - t379;
-    let t400 = 0.24302742658156715 * t399;
-    let t401 = t400 - t385;
-    let t402 = L11 * t401;
-    let t403 = 0.9700194172949019 * t399;
-    let t404 = t377 + t403;
-    let t405 = 0.01838181329939 * t404;
-    let t406 = 0.098495302558553 * t401;
-    let t407 = t406 - t405;
-    let t408 = t407 - t354;
-    let t409 = t408 + t402;
-    let t410 = t409 / t195;
-    let t411 = -t410;
-    let t412 = t354 / len_tilt;
-    let t413 = t395 * t412;
-    let t414 = t413 / t325;
-    let t415 = vd_b32_rz / t195;
-    let t416 = -t415;
-    let t417 = vd_b32_rz / len_tilt;
-    let t418 = t395 * t417;
-    let t419 = t418 / t325;
-    let t420 = -t419;
-    let t421 = v_b32_rz * v_b42_x;
-    let t422 = vd_b42_y + t421;
-    let t423 = t422 - neg_g_b32_y;
-    let t424 = c_b32 * t423;
-    let t425 = v_b32_rz * v_b42_y;
-    let t426 = vd_b42_x - t425;
-    let t427 = g_b32_x + t426;
-    let t428 = s_b32 * t427;
-    let t429 = t428 + t424;
-    let t430 = 0.9700194172949019 * t429;
-    let t431 = s_b32 * t423;
-    let t432 = c_b32 * t427;
-    let t433 = t432 - t431;
-    let t434 = 0.24302742658156715 * t433;
-    let t435 = t434 + t430;
-    let t436 = L11 * t435;
-    let t437 = 0.24302742658156715 * t429;
-    let t438 = 0.9700194172949019 * t433;
-    let t439 = t438 - t437;
-    let t440 = 0.01838181329939 * t439;
-    let t441 = 0.098495302558553 * t435;
-    let t442 = t441 - t440;
-    let t443 = pos_b32_b42_x * t423;
-    let t444 = t443 + t442;
-    let t445 = t444 + t436;
-    let t446 = t445 / t195;
-    let t447 = -t446;
-    let t448 = t443 / len_tilt;
-    let t449 = t395 * t448;
-    let t450 = t449 / t325;
-    let t451 = t427 - t450;
-    let t452 = t155 + t423;
-    let t453 = t389 + t452;
-    let t454 = t383 + t453;
-    let t455 = t454 / t195;
-    let t456 = -t455;
-    let t457 = t452 / len_tilt;
-    let t458 = t395 * t457;
-    let t459 = t458 / t325;
-    let t460 = t374 + t459;
-    let t461 = -t460;
-    let t462 = pos_b32_b42_x * t374;
-    let t463 = t427 + t462;
-    let t464 = t407 - t463;
-    let t465 = t402 + t464;
-    let t466 = t465 / t195;
-    let t467 = -t466;
-    let t468 = t463 / len_tilt;
-    let t469 = t395 * t468;
-    let t470 = t469 / t325;
-    let t471 = t470 - vd_b32_rz;
-    let t472 = v_p22_ry * v_p22_x;
-    let t473 = vd_p22_z - t472;
-    let t474 = g_p22_z + t473;
-    let t475 = 0.23004808784757 * t474;
-    let t476 = v_p22_rz * v_p22_x;
-    let t477 = vd_p22_y + t476;
-    let t478 = t477 - neg_g_p22_y;
-    let t479 = 0.93051946315663 * t478;
-    let t480 = v_p22_rz * v_p22_y;
-    let t481 = v_p22_ry * v_p22_z;
-    let t482 = t481 - t480;
-    let t483 = vd_p22_x + t482;
-    let t484 = g_p22_x + t483;
-    let t485 = 0.28497614981675 * t484;
-    let t486 = t485 + t479;
-    let t487 = t486 - t475;
-    let t488 = c_b12 * t487;
-    let t489 = 0.0683942111482 * t474;
-    let t490 = 0.27664713597974 * t478;
-    let t491 = 0.95853460763586 * t484;
-    let t492 = t491 - t490;
-    let t493 = t492 + t489;
-    let t494 = s_b12 * t493;
-    let t495 = t494 + t488;
-    let t496 = 0.9700194172949019 * t495;
-    let t497 = s_b12 * t487;
-    let t498 = c_b12 * t493;
-    let t499 = t498 - t497;
-    let t500 = 0.24302742658156715 * t499;
-    let t501 = t500 + t496;
-    let t502 = L11 * t501;
-    let t503 = 0.24302742658156715 * t495;
-    let t504 = 0.9700194172949019 * t499;
-    let t505 = t504 - t503;
-    let t506 = 0.01838181329939 * t505;
-    let t507 = 0.098495302558553 * t501;
-    let t508 = t507 - t506;
-    let t509 = L2 * t495;
-    let t510 = 0.36587359346146 * t493;
-    let t511 = 0.048858374920227 * t487;
-    let t512 = t511 + t510;
-    let t513 = L21 * t487;
-    let t514 = t513 - t512;
-    let t515 = t514 + t509;
-    let t516 = t515 + t508;
-    let t517 = t516 + t502;
-    let t518 = t517 / t195;
-    let t519 = -t518;
-    let t520 = t514 / t325;
+    let t348 = vd_b12_rz / t327;
+    let t349 = -t348;
+    let t350 = v_b32_x * v_b32_rz;
+    let t351 = vd_b32_y + t350;
+    let t352 = t351 - neg_g_b32_y;
+    let t353 = c_b32 * t352;
+    let t354 = v_b32_y * v_b32_rz;
+    let t355 = vd_b32_x - t354;
+    let t356 = g_b32_x + t355;
+    let t357 = s_b32 * t356;
+    let t358 = t357 + t353;
+    let t359 = 0.9700194172949019 * t358;
+    let t360 = s_b32 * t352;
+    let t361 = c_b32 * t356;
+    let t362 = t361 - t360;
+    let t363 = 0.24302742658156715 * t362;
+    let t364 = t363 + t359;
+    let t365 = L11 * t364;
+    let t366 = 0.24302742658156715 * t358;
+    let t367 = 0.9700194172949019 * t362;
+    let t368 = t367 - t366;
+    let t369 = 0.01838181329939 * t368;
+    let t370 = 0.098495302558553 * t364;
+    let t371 = t370 - t369;
+    let t372 = t371 + t365;
+    let t373 = t372 / t197;
+    let t374 = -t373;
+    let t375 = s_b32 * vd_b32_rz;
+    let t376 = v_b32_rz * v_b32_rz;
+    let t377 = c_b32 * t376;
+    let t378 = t377 + t375;
+    let t379 = 0.24302742658156715 * t378;
+    let t380 = s_b32 * t376;
+    let t381 = c_b32 * vd_b32_rz;
+    let t382 = t381 - t380;
+    let t383 = 0.9700194172949019 * t382;
+    let t384 = t383 - t379;
+    let t385 = L11 * t384;
+    let t386 = 0.24302742658156715 * t382;
+    let t387 = 0.9700194172949019 * t378;
+    let t388 = t387 + t386;
+    let t389 = 0.01838181329939 * t388;
+    let t390 = 0.098495302558553 * t384;
+    let t391 = t390 + t389;
+    let t392 = t352 + t391;
+    let t393 = t392 + t385;
+    let t394 = t393 / t197;
+    let t395 = -t394;
+    let t396 = t352 / len_tilt;
+    let t397 = L21 * c_tc2;
+    let t398 = t397 * t396;
+    let t399 = t398 / t327;
+    let t400 = -t399;
+    let t401 = t380 - t381;
+    let t402 = 0.24302742658156715 * t401;
+    let t403 = t402 - t387;
+    let t404 = L11 * t403;
+    let t405 = 0.9700194172949019 * t401;
+    let t406 = t379 + t405;
+    let t407 = 0.01838181329939 * t406;
+    let t408 = 0.098495302558553 * t403;
+    let t409 = t408 - t407;
+    let t410 = t409 - t356;
+    let t411 = t410 + t404;
+    let t412 = t411 / t197;
+    let t413 = -t412;
+    let t414 = t356 / len_tilt;
+    let t415 = t397 * t414;
+    let t416 = t415 / t327;
+    let t417 = vd_b32_rz / t197;
+    let t418 = -t417;
+    let t419 = vd_b32_rz / len_tilt;
+    let t420 = t397 * t419;
+    let t421 = t420 / t327;
+    let t422 = -t421;
+    let t423 = v_b32_rz * v_b42_x;
+    let t424 = vd_b42_y + t423;
+    let t425 = t424 - neg_g_b32_y;
+    let t426 = c_b32 * t425;
+    let t427 = v_b32_rz * v_b42_y;
+    let t428 = vd_b42_x - t427;
+    let t429 = g_b32_x + t428;
+    let t430 = s_b32 * t429;
+    let t431 = t430 + t426;
+    let t432 = 0.9700194172949019 * t431;
+    let t433 = s_b32 * t425;
+    let t434 = c_b32 * t429;
+    let t435 = t434 - t433;
+    let t436 = 0.24302742658156715 * t435;
+    let t437 = t436 + t432;
+    let t438 = L11 * t437;
+    let t439 = 0.24302742658156715 * t431;
+    let t440 = 0.9700194172949019 * t435;
+    let t441 = t440 - t439;
+    let t442 = 0.01838181329939 * t441;
+    let t443 = 0.098495302558553 * t437;
+    let t444 = t443 - t442;
+    let t445 = pos_b32_b42_x * t425;
+    let t446 = t445 + t444;
+    let t447 = t446 + t438;
+    let t448 = t447 / t197;
+    let t449 = -t448;
+    let t450 = t445 / len_tilt;
+    let t451 = t397 * t450;
+    let t452 = t451 / t327;
+    let t453 = t429 - t452;
+    let t454 = t157 + t425;
+    let t455 = t391 + t454;
+    let t456 = t385 + t455;
+    let t457 = t456 / t197;
+    let t458 = -t457;
+    let t459 = t454 / len_tilt;
+    let t460 = t397 * t459;
+    let t461 = t460 / t327;
+    let t462 = t376 + t461;
+    let t463 = -t462;
+    let t464 = pos_b32_b42_x * t376;
+    let t465 = t429 + t464;
+    let t466 = t409 - t465;
+    let t467 = t404 + t466;
+    let t468 = t467 / t197;
+    let t469 = -t468;
+    let t470 = t465 / len_tilt;
+    let t471 = t397 * t470;
+    let t472 = t471 / t327;
+    let t473 = t472 - vd_b32_rz;
+    let t474 = v_p22_ry * v_p22_x;
+    let t475 = vd_p22_z - t474;
+    let t476 = g_p22_z + t475;
+    let t477 = 0.23004808784757 * t476;
+    let t478 = v_p22_rz * v_p22_x;
+    let t479 = vd_p22_y + t478;
+    let t480 = t479 - neg_g_p22_y;
+    let t481 = 0.93051946315663 * t480;
+    let t482 = v_p22_rz * v_p22_y;
+    let t483 = v_p22_ry * v_p22_z;
+    let t484 = t483 - t482;
+    let t485 = vd_p22_x + t484;
+    let t486 = g_p22_x + t485;
+    let t487 = 0.28497614981675 * t486;
+    let t488 = t487 + t481;
+    let t489 = t488 - t477;
+    let t490 = c_b12 * t489;
+    let t491 = 0.0683942111482 * t476;
+    let t492 = 0.27664713597974 * t480;
+    let t493 = 0.95853460763586 * t486;
+    let t494 = t493 - t492;
+    let t495 = t494 + t491;
+    let t496 = s_b12 * t495;
+    let t497 = t496 + t490;
+    let t498 = 0.9700194172949019 * t497;
+    let t499 = s_b12 * t489;
+    let t500 = c_b12 * t495;
+    let t501 = t500 - t499;
+    let t502 = 0.24302742658156715 * t501;
+    let t503 = t502 + t498;
+    let t504 = L11 * t503;
+    let t505 = 0.24302742658156715 * t497;
+    let t506 = 0.9700194172949019 * t501;
+    let t507 = t506 - t505;
+    let t508 = 0.01838181329939 * t507;
+    let t509 = 0.098495302558553 * t503;
+    let t510 = t509 - t508;
+    let t511 = L2 * t497;
+    let t512 = 0.36587359346146 * t495;
+    let t513 = 0.048858374920227 * t489;
+    let t514 = t513 + t512;
+    let t515 = L21 * t489;
+    let t516 = t515 - t514;
+    let t517 = t516 + t511;
+    let t518 = t517 + t510;
+    let t519 = t518 + t504;
+    let t520 = t519 / t197;
     let t521 = -t520;
-    let t522 = 0.23004808784757 * vd_p22_ry;
-    let t523 = v_p22_rz * v_p22_rz;
-    let t524 = v_p22_ry * v_p22_ry;
-    let t525 = t524 + t523;
-    let t526 = 0.28497614981675 * t525;
-    let t527 = 0.93051946315663 * vd_p22_rz;
-    let t528 = t527 - t526;
-    let t529 = t528 + t522;
-    let t530 = s_b12 * t529;
-    let t531 = 0.0683942111482 * vd_p22_ry;
-    let t532 = 0.27664713597974 * vd_p22_rz;
-    let t533 = 0.95853460763586 * t525;
-    let t534 = t533 + t532;
-    let t535 = t534 + t531;
-    let t536 = c_b12 * t535;
-    let t537 = t536 + t530;
-    let t538 = 0.24302742658156715 * t537;
-    let t539 = s_b12 * t535;
-    let t540 = c_b12 * t529;
-    let t541 = t540 - t539;
-    let t542 = 0.9700194172949019 * t541;
-    let t543 = t542 - t538;
-    let t544 = L11 * t543;
-    let t545 = 0.24302742658156715 * t541;
-    let t546 = 0.9700194172949019 * t537;
-    let t547 = t546 + t545;
-    let t548 = 0.01838181329939 * t547;
-    let t549 = 0.098495302558553 * t543;
-    let t550 = t549 + t548;
-    let t551 = L2 * t541;
-    let t552 = L21 * t529;
-    let t553 = 0.23999977258511 * t474;
-    let t554 = 0.9707729441837 * t478;
-    let t555 = t554 - t553;
-    let t556 = 0.048858374920227 * t529;
-    let t557 = 0.36587359346146 * t535;
-    let t558 = t557 - t556;
-    let t559 = t558 + t555;
-    let t560 = t559 + t552;
-    let t561 = t560 + t551;
-    let t562 = t561 + t550;
-    let t563 = t562 + t544;
-    let t564 = t563 / t195;
-    let t565 = -t564;
-    let t566 = t560 / t325;
+    let t522 = t516 / t327;
+    let t523 = -t522;
+    let t524 = 0.23004808784757 * vd_p22_ry;
+    let t525 = v_p22_rz * v_p22_rz;
+    let t526 = v_p22_ry * v_p22_ry;
+    let t527 = t526 + t525;
+    let t528 = 0.28497614981675 * t527;
+    let t529 = 0.93051946315663 * vd_p22_rz;
+    let t530 = t529 - t528;
+    let t531 = t530 + t524;
+    let t532 = s_b12 * t531;
+    let t533 = 0.0683942111482 * vd_p22_ry;
+    let t534 = 0.27664713597974 * vd_p22_rz;
+    let t535 = 0.95853460763586 * t527;
+    let t536 = t535 + t534;
+    let t537 = t536 + t533;
+    let t538 = c_b12 * t537;
+    let t539 = t538 + t532;
+    let t540 = 0.24302742658156715 * t539;
+    let t541 = s_b12 * t537;
+    let t542 = c_b12 * t531;
+    let t543 = t542 - t541;
+    let t544 = 0.9700194172949019 * t543;
+    let t545 = t544 - t540;
+    let t546 = L11 * t545;
+    let t547 = 0.24302742658156715 * t543;
+    let t548 = 0.9700194172949019 * t539;
+    let t549 = t548 + t547;
+    let t550 = 0.01838181329939 * t549;
+    let t551 = 0.098495302558553 * t545;
+    let t552 = t551 + t550;
+    let t553 = L2 * t543;
+    let t554 = L21 * t531;
+    let t555 = 0.23999977258511 * t476;
+    let t556 = 0.9707729441837 * t480;
+    let t557 = t556 - t555;
+    let t558 = 0.048858374920227 * t531;
+    let t559 = 0.36587359346146 * t537;
+    let t560 = t559 - t558;
+    let t561 = t560 + t557;
+    let t562 = t561 + t554;
+    let t563 = t562 + t553;
+    let t564 = t563 + t552;
+    let t565 = t564 + t546;
+    let t566 = t565 / t197;
     let t567 = -t566;
-    let t568 = v_p22_ry * v_p22_rz;
-    let t569 = 0.23004808784757 * t568;
-    let t570 = 0.93051946315663 * t523;
-    let t571 = 0.28497614981675 * vd_p22_rz;
-    let t572 = t571 + t570;
-    let t573 = t572 + t569;
-    let t574 = c_b12 * t573;
-    let t575 = 0.0683942111482 * t568;
-    let t576 = 0.95853460763586 * vd_p22_rz;
-    let t577 = 0.27664713597974 * t523;
-    let t578 = t577 - t576;
-    let t579 = t578 + t575;
-    let t580 = s_b12 * t579;
-    let t581 = t580 - t574;
-    let t582 = 0.9700194172949019 * t581;
-    let t583 = s_b12 * t573;
-    let t584 = c_b12 * t579;
-    let t585 = t584 + t583;
-    let t586 = 0.24302742658156715 * t585;
-    let t587 = t586 + t582;
-    let t588 = L11 * t587;
-    let t589 = 0.24302742658156715 * t581;
-    let t590 = 0.9700194172949019 * t585;
-    let t591 = t590 - t589;
-    let t592 = 0.01838181329939 * t591;
-    let t593 = 0.098495302558553 * t587;
-    let t594 = t593 - t592;
-    let t595 = L2 * t581;
-    let t596 = L21 * t573;
-    let t597 = 0.9707729441837 * t484;
-    let t598 = 0.36587359346146 * t579;
-    let t599 = 0.048858374920227 * t573;
-    let t600 = t599 - t598;
-    let t601 = t600 - t597;
-    let t602 = t601 - t596;
-    let t603 = t602 + t595;
-    let t604 = t603 + t594;
-    let t605 = t604 + t588;
-    let t606 = t605 / t195;
-    let t607 = -t606;
-    let t608 = t602 / t325;
+    let t568 = t562 / t327;
+    let t569 = -t568;
+    let t570 = v_p22_ry * v_p22_rz;
+    let t571 = 0.23004808784757 * t570;
+    let t572 = 0.93051946315663 * t525;
+    let t573 = 0.28497614981675 * vd_p22_rz;
+    let t574 = t573 + t572;
+    let t575 = t574 + t571;
+    let t576 = c_b12 * t575;
+    let t577 = 0.0683942111482 * t570;
+    let t578 = 0.95853460763586 * vd_p22_rz;
+    let t579 = 0.27664713597974 * t525;
+    let t580 = t579 - t578;
+    let t581 = t580 + t577;
+    let t582 = s_b12 * t581;
+    let t583 = t582 - t576;
+    let t584 = 0.9700194172949019 * t583;
+    let t585 = s_b12 * t575;
+    let t586 = c_b12 * t581;
+    let t587 = t586 + t585;
+    let t588 = 0.24302742658156715 * t587;
+    let t589 = t588 + t584;
+    let t590 = L11 * t589;
+    let t591 = 0.24302742658156715 * t583;
+    let t592 = 0.9700194172949019 * t587;
+    let t593 = t592 - t591;
+    let t594 = 0.01838181329939 * t593;
+    let t595 = 0.098495302558553 * t589;
+    let t596 = t595 - t594;
+    let t597 = L2 * t583;
+    let t598 = L21 * t575;
+    let t599 = 0.9707729441837 * t486;
+    let t600 = 0.36587359346146 * t581;
+    let t601 = 0.048858374920227 * t575;
+    let t602 = t601 - t600;
+    let t603 = t602 - t599;
+    let t604 = t603 - t598;
+    let t605 = t604 + t597;
+    let t606 = t605 + t596;
+    let t607 = t606 + t590;
+    let t608 = t607 / t197;
     let t609 = -t608;
-    let t610 = 0.23004808784757 * t524;
-    let t611 = 0.93051946315663 * t568;
-    let t612 = 0.28497614981675 * vd_p22_ry;
-    let t613 = t612 + t611;
-    let t614 = t613 + t610;
-    let t615 = c_b12 * t614;
-    let t616 = 0.0683942111482 * t524;
-    let t617 = 0.27664713597974 * t568;
-    let t618 = 0.95853460763586 * vd_p22_ry;
-    let t619 = t618 - t617;
-    let t620 = t619 - t616;
-    let t621 = s_b12 * t620;
-    let t622 = t621 + t615;
-    let t623 = 0.9700194172949019 * t622;
-    let t624 = s_b12 * t614;
-    let t625 = c_b12 * t620;
-    let t626 = t625 - t624;
-    let t627 = 0.24302742658156715 * t626;
-    let t628 = t627 + t623;
-    let t629 = L11 * t628;
-    let t630 = 0.24302742658156715 * t622;
-    let t631 = 0.9700194172949019 * t626;
-    let t632 = t631 - t630;
-    let t633 = 0.01838181329939 * t632;
-    let t634 = 0.098495302558553 * t628;
-    let t635 = t634 - t633;
-    let t636 = L2 * t622;
-    let t637 = L21 * t614;
-    let t638 = 0.36587359346146 * t620;
-    let t639 = 0.048858374920227 * t614;
-    let t640 = t639 + t638;
-    let t641 = 0.23999977258511 * t484;
-    let t642 = t641 - t640;
-    let t643 = t642 + t637;
-    let t644 = t643 + t636;
-    let t645 = t644 + t635;
-    let t646 = t645 + t629;
-    let t647 = t646 / t195;
-    let t648 = -t647;
-    let t649 = t643 / t325;
+    let t610 = t604 / t327;
+    let t611 = -t610;
+    let t612 = 0.23004808784757 * t526;
+    let t613 = 0.93051946315663 * t570;
+    let t614 = 0.28497614981675 * vd_p22_ry;
+    let t615 = t614 + t613;
+    let t616 = t615 + t612;
+    let t617 = c_b12 * t616;
+    let t618 = 0.0683942111482 * t526;
+    let t619 = 0.27664713597974 * t570;
+    let t620 = 0.95853460763586 * vd_p22_ry;
+    let t621 = t620 - t619;
+    let t622 = t621 - t618;
+    let t623 = s_b12 * t622;
+    let t624 = t623 + t617;
+    let t625 = 0.9700194172949019 * t624;
+    let t626 = s_b12 * t616;
+    let t627 = c_b12 * t622;
+    let t628 = t627 - t626;
+    let t629 = 0.24302742658156715 * t628;
+    let t630 = t629 + t625;
+    let t631 = L11 * t630;
+    let t632 = 0.24302742658156715 * t624;
+    let t633 = 0.9700194172949019 * t628;
+    let t634 = t633 - t632;
+    let t635 = 0.01838181329939 * t634;
+    let t636 = 0.098495302558553 * t630;
+    let t637 = t636 - t635;
+    let t638 = L2 * t624;
+    let t639 = L21 * t616;
+    let t640 = 0.36587359346146 * t622;
+    let t641 = 0.048858374920227 * t616;
+    let t642 = t641 + t640;
+    let t643 = 0.23999977258511 * t486;
+    let t644 = t643 - t642;
+    let t645 = t644 + t639;
+    let t646 = t645 + t638;
+    let t647 = t646 + t637;
+    let t648 = t647 + t631;
+    let t649 = t648 / t197;
     let t650 = -t649;
-    let t651 = 0.9707729441837 * t524;
-    let t652 = 0.23999977258511 * t568;
-    let t653 = t652 - t651;
-    let t654 = t653 / t195;
-    let t655 = -t654;
-    let t656 = t653 / t325;
+    let t651 = t645 / t327;
+    let t652 = -t651;
+    let t653 = 0.9707729441837 * t526;
+    let t654 = 0.23999977258511 * t570;
+    let t655 = t654 - t653;
+    let t656 = t655 / t197;
     let t657 = -t656;
-    let t658 = 0.23999977258511 * vd_p22_ry;
-    let t659 = t658 / t195;
-    let t660 = -t659;
-    let t661 = t658 / t325;
+    let t658 = t655 / t327;
+    let t659 = -t658;
+    let t660 = 0.23999977258511 * vd_p22_ry;
+    let t661 = t660 / t197;
     let t662 = -t661;
-    let t663 = 0.9707729441837 * t568;
-    let t664 = 0.23999977258511 * t523;
-    let t665 = t664 - t663;
-    let t666 = t665 / t195;
-    let t667 = -t666;
-    let t668 = t665 / t325;
+    let t663 = t660 / t327;
+    let t664 = -t663;
+    let t665 = 0.9707729441837 * t570;
+    let t666 = 0.23999977258511 * t525;
+    let t667 = t666 - t665;
+    let t668 = t667 / t197;
     let t669 = -t668;
-    let t670 = 0.23999977258511 * vd_p22_rz;
-    let t671 = 0.9707729441837 * vd_p22_ry;
-    let t672 = t671 + t670;
-    let t673 = t672 / t195;
-    let t674 = -t673;
-    let t675 = t672 / t325;
+    let t670 = t667 / t327;
+    let t671 = -t670;
+    let t672 = 0.23999977258511 * vd_p22_rz;
+    let t673 = 0.9707729441837 * vd_p22_ry;
+    let t674 = t673 + t672;
+    let t675 = t674 / t197;
     let t676 = -t675;
-    let t677 = 0.9707729441837 * vd_p22_rz;
-    let t678 = t677 / t195;
-    let t679 = -t678;
-    let t680 = t677 / t325;
+    let t677 = t674 / t327;
+    let t678 = -t677;
+    let t679 = 0.9707729441837 * vd_p22_rz;
+    let t680 = t679 / t197;
     let t681 = -t680;
-    let t682 = v_p22_ry * v_b52_x;
-    let t683 = vd_b52_z - t682;
-    let t684 = g_p22_z + t683;
-    let t685 = 0.23004808784757 * t684;
-    let t686 = v_p22_rz * v_b52_x;
-    let t687 = vd_b52_y + t686;
-    let t688 = t687 - neg_g_p22_y;
-    let t689 = 0.93051946315663 * t688;
-    let t690 = v_p22_rz * v_b52_y;
-    let t691 = v_p22_ry * v_b52_z;
-    let t692 = t691 - t690;
-    let t693 = vd_b52_x + t692;
-    let t694 = g_p22_x + t693;
-    let t695 = 0.28497614981675 * t694;
-    let t696 = t695 + t689;
-    let t697 = t696 - t685;
-    let t698 = c_b12 * t697;
-    let t699 = 0.0683942111482 * t684;
-    let t700 = 0.27664713597974 * t688;
-    let t701 = 0.95853460763586 * t694;
-    let t702 = t701 - t700;
-    let t703 = t702 + t699;
-    let t704 = s_b12 * t703;
-    let t705 = t704 + t698;
-    let t706 = 0.9700194172949019 * t705;
-    let t707 = s_b12 * t697;
-    let t708 = c_b12 * t703;
-    let t709 = t708 - t707;
-    let t710 = 0.24302742658156715 * t709;
-    let t711 = t710 + t706;
-    let t712 = L11 * t711;
-    let t713 = 0.24302742658156715 * t705;
-    let t714 = 0.9700194172949019 * t709;
-    let t715 = t714 - t713;
-    let t716 = 0.01838181329939 * t715;
-    let t717 = 0.098495302558553 * t711;
-    let t718 = t717 - t716;
-    let t719 = L2 * t705;
-    let t720 = L21 * t697;
-    let t721 = 0.36587359346146 * t703;
-    let t722 = 0.048858374920227 * t697;
-    let t723 = t722 + t721;
-    let t724 = pos_p22_b52_x * t684;
-    let t725 = 0.23999977258511 * t724;
-    let t726 = pos_p22_b52_x * t688;
-    let t727 = 0.9707729441837 * t726;
-    let t728 = t727 - t725;
-    let t729 = t728 - t723;
-    let t730 = t729 + t720;
-    let t731 = t730 + t719;
-    let t732 = t731 + t718;
-    let t733 = t732 + t712;
-    let t734 = t733 / t195;
-    let t735 = -t734;
-    let t736 = t730 / t325;
+    let t682 = t679 / t327;
+    let t683 = -t682;
+    let t684 = v_p22_ry * v_b52_x;
+    let t685 = vd_b52_z - t684;
+    let t686 = g_p22_z + t685;
+    let t687 = 0.23004808784757 * t686;
+    let t688 = v_p22_rz * v_b52_x;
+    let t689 = vd_b52_y + t688;
+    let t690 = t689 - neg_g_p22_y;
+    let t691 = 0.93051946315663 * t690;
+    let t692 = v_p22_rz * v_b52_y;
+    let t693 = v_p22_ry * v_b52_z;
+    let t694 = t693 - t692;
+    let t695 = vd_b52_x + t694;
+    let t696 = g_p22_x + t695;
+    let t697 = 0.28497614981675 * t696;
+    let t698 = t697 + t691;
+    let t699 = t698 - t687;
+    let t700 = c_b12 * t699;
+    let t701 = 0.0683942111482 * t686;
+    let t702 = 0.27664713597974 * t690;
+    let t703 = 0.95853460763586 * t696;
+    let t704 = t703 - t702;
+    let t705 = t704 + t701;
+    let t706 = s_b12 * t705;
+    let t707 = t706 + t700;
+    let t708 = 0.9700194172949019 * t707;
+    let t709 = s_b12 * t699;
+    let t710 = c_b12 * t705;
+    let t711 = t710 - t709;
+    let t712 = 0.24302742658156715 * t711;
+    let t713 = t712 + t708;
+    let t714 = L11 * t713;
+    let t715 = 0.24302742658156715 * t707;
+    let t716 = 0.9700194172949019 * t711;
+    let t717 = t716 - t715;
+    let t718 = 0.01838181329939 * t717;
+    let t719 = 0.098495302558553 * t713;
+    let t720 = t719 - t718;
+    let t721 = L2 * t707;
+    let t722 = L21 * t699;
+    let t723 = 0.36587359346146 * t705;
+    let t724 = 0.048858374920227 * t699;
+    let t725 = t724 + t723;
+    let t726 = pos_p22_b52_x * t686;
+    let t727 = 0.23999977258511 * t726;
+    let t728 = pos_p22_b52_x * t690;
+    let t729 = 0.9707729441837 * t728;
+    let t730 = t729 - t727;
+    let t731 = t730 - t725;
+    let t732 = t731 + t722;
+    let t733 = t732 + t721;
+    let t734 = t733 + t720;
+    let t735 = t734 + t714;
+    let t736 = t735 / t197;
     let t737 = -t736;
-    let t738 = t186 + t688;
-    let t739 = 0.9707729441837 * t738;
-    let t740 = t189 - t684;
-    let t741 = 0.23999977258511 * t740;
-    let t742 = t741 + t739;
-    let t743 = t558 + t742;
-    let t744 = t552 + t743;
-    let t745 = t551 + t744;
-    let t746 = t550 + t745;
-    let t747 = t544 + t746;
-    let t748 = t747 / t195;
-    let t749 = -t748;
-    let t750 = t744 / t325;
+    let t738 = t732 / t327;
+    let t739 = -t738;
+    let t740 = t188 + t690;
+    let t741 = 0.9707729441837 * t740;
+    let t742 = t191 - t686;
+    let t743 = 0.23999977258511 * t742;
+    let t744 = t743 + t741;
+    let t745 = t560 + t744;
+    let t746 = t554 + t745;
+    let t747 = t553 + t746;
+    let t748 = t552 + t747;
+    let t749 = t546 + t748;
+    let t750 = t749 / t197;
     let t751 = -t750;
-    let t752 = -t525;
-    let t753 = pos_p22_b52_x * t523;
-    let t754 = t694 + t753;
-    let t755 = 0.9707729441837 * t754;
-    let t756 = pos_p22_b52_x * t568;
-    let t757 = 0.23999977258511 * t756;
-    let t758 = t757 + t755;
-    let t759 = t600 - t758;
-    let t760 = t759 - t596;
-    let t761 = t595 + t760;
-    let t762 = t594 + t761;
-    let t763 = t588 + t762;
-    let t764 = t763 / t195;
-    let t765 = -t764;
-    let t766 = t760 / t325;
+    let t752 = t746 / t327;
+    let t753 = -t752;
+    let t754 = -t527;
+    let t755 = pos_p22_b52_x * t525;
+    let t756 = t696 + t755;
+    let t757 = 0.9707729441837 * t756;
+    let t758 = pos_p22_b52_x * t570;
+    let t759 = 0.23999977258511 * t758;
+    let t760 = t759 + t757;
+    let t761 = t602 - t760;
+    let t762 = t761 - t598;
+    let t763 = t597 + t762;
+    let t764 = t596 + t763;
+    let t765 = t590 + t764;
+    let t766 = t765 / t197;
     let t767 = -t766;
-    let t768 = -vd_p22_rz;
-    let t769 = 0.9707729441837 * t756;
-    let t770 = pos_p22_b52_x * t524;
-    let t771 = t694 + t770;
-    let t772 = 0.23999977258511 * t771;
-    let t773 = t772 + t769;
-    let t774 = t773 - t640;
-    let t775 = t637 + t774;
-    let t776 = t636 + t775;
-    let t777 = t635 + t776;
-    let t778 = t629 + t777;
-    let t779 = t778 / t195;
-    let t780 = -t779;
-    let t781 = t775 / t325;
+    let t768 = t762 / t327;
+    let t769 = -t768;
+    let t770 = -vd_p22_rz;
+    let t771 = 0.9707729441837 * t758;
+    let t772 = pos_p22_b52_x * t526;
+    let t773 = t696 + t772;
+    let t774 = 0.23999977258511 * t773;
+    let t775 = t774 + t771;
+    let t776 = t775 - t642;
+    let t777 = t639 + t776;
+    let t778 = t638 + t777;
+    let t779 = t637 + t778;
+    let t780 = t631 + t779;
+    let t781 = t780 / t197;
     let t782 = -t781;
-    let t783 = vd_p32_z - t682;
-    let t784 = g_p22_z + t783;
-    let t785 = 0.23004808784757 * t784;
-    let t786 = vd_p32_y + t686;
-    let t787 = t786 - neg_g_p22_y;
-    let t788 = 0.93051946315663 * t787;
-    let t789 = v_p22_rz * v_p32_y;
-    let t790 = v_p22_ry * v_p32_z;
-    let t791 = t790 - t789;
-    let t792 = vd_b52_x + t791;
-    let t793 = g_p22_x + t792;
-    let t794 = 0.28497614981675 * t793;
-    let t795 = t794 + t788;
-    let t796 = t795 - t785;
-    let t797 = c_b12 * t796;
-    let t798 = 0.0683942111482 * t784;
-    let t799 = 0.27664713597974 * t787;
-    let t800 = 0.95853460763586 * t793;
-    let t801 = t800 - t799;
-    let t802 = t801 + t798;
-    let t803 = s_b12 * t802;
-    let t804 = t803 + t797;
-    let t805 = 0.9700194172949019 * t804;
-    let t806 = s_b12 * t796;
-    let t807 = c_b12 * t802;
-    let t808 = t807 - t806;
-    let t809 = 0.24302742658156715 * t808;
-    let t810 = t809 + t805;
-    let t811 = L11 * t810;
-    let t812 = 0.24302742658156715 * t804;
-    let t813 = 0.9700194172949019 * t808;
-    let t814 = t813 - t812;
-    let t815 = 0.01838181329939 * t814;
-    let t816 = 0.098495302558553 * t810;
-    let t817 = t816 - t815;
-    let t818 = L2 * t804;
-    let t819 = L21 * t796;
-    let t820 = 0.36587359346146 * t802;
-    let t821 = 0.048858374920227 * t796;
-    let t822 = t821 + t820;
-    let t823 = pos_p22_b52_x * t784;
-    let t824 = 1.2 * t784;
-    let t825 = t824 + t823;
-    let t826 = 0.23999977258511 * t825;
-    let t827 = pos_p22_b52_x * t787;
-    let t828 = 1.2 * t787;
-    let t829 = t828 + t827;
-    let t830 = 0.9707729441837 * t829;
-    let t831 = t830 - t826;
-    let t832 = t831 - t822;
-    let t833 = t832 + t819;
-    let t834 = t833 + t818;
-    let t835 = t834 + t817;
-    let t836 = t835 + t811;
-    let t837 = t836 / t195;
-    let t838 = -t837;
-    let t839 = t833 / t325;
+    let t783 = t777 / t327;
+    let t784 = -t783;
+    let t785 = vd_p32_z - t684;
+    let t786 = g_p22_z + t785;
+    let t787 = 0.23004808784757 * t786;
+    let t788 = vd_p32_y + t688;
+    let t789 = t788 - neg_g_p22_y;
+    let t790 = 0.93051946315663 * t789;
+    let t791 = v_p22_rz * v_p32_y;
+    let t792 = v_p22_ry * v_p32_z;
+    let t793 = t792 - t791;
+    let t794 = vd_b52_x + t793;
+    let t795 = g_p22_x + t794;
+    let t796 = 0.28497614981675 * t795;
+    let t797 = t796 + t790;
+    let t798 = t797 - t787;
+    let t799 = c_b12 * t798;
+    let t800 = 0.0683942111482 * t786;
+    let t801 = 0.27664713597974 * t789;
+    let t802 = 0.95853460763586 * t795;
+    let t803 = t802 - t801;
+    let t804 = t803 + t800;
+    let t805 = s_b12 * t804;
+    let t806 = t805 + t799;
+    let t807 = 0.9700194172949019 * t806;
+    let t808 = s_b12 * t798;
+    let t809 = c_b12 * t804;
+    let t810 = t809 - t808;
+    let t811 = 0.24302742658156715 * t810;
+    let t812 = t811 + t807;
+    let t813 = L11 * t812;
+    let t814 = 0.24302742658156715 * t806;
+    let t815 = 0.9700194172949019 * t810;
+    let t816 = t815 - t814;
+    let t817 = 0.01838181329939 * t816;
+    let t818 = 0.098495302558553 * t812;
+    let t819 = t818 - t817;
+    let t820 = L2 * t806;
+    let t821 = L21 * t798;
+    let t822 = 0.36587359346146 * t804;
+    let t823 = 0.048858374920227 * t798;
+    let t824 = t823 + t822;
+    let t825 = pos_p22_b52_x * t786;
+    let t826 = 1.2 * t786;
+    let t827 = t826 + t825;
+    let t828 = 0.23999977258511 * t827;
+    let t829 = pos_p22_b52_x * t789;
+    let t830 = 1.2 * t789;
+    let t831 = t830 + t829;
+    let t832 = 0.9707729441837 * t831;
+    let t833 = t832 - t828;
+    let t834 = t833 - t824;
+    let t835 = t834 + t821;
+    let t836 = t835 + t820;
+    let t837 = t836 + t819;
+    let t838 = t837 + t813;
+    let t839 = t838 / t197;
     let t840 = -t839;
-    let t841 = t193 + t787;
-    let t842 = t186 + t841;
-    let t843 = 0.9707729441837 * t842;
-    let t844 = t194 - t784;
-    let t845 = t189 + t844;
-    let t846 = 0.23999977258511 * t845;
-    let t847 = t846 + t843;
-    let t848 = t558 + t847;
-    let t849 = t552 + t848;
-    let t850 = t551 + t849;
-    let t851 = t550 + t850;
-    let t852 = t544 + t851;
-    let t853 = t852 / t195;
-    let t854 = -t853;
-    let t855 = t849 / t325;
+    let t841 = t835 / t327;
+    let t842 = -t841;
+    let t843 = t195 + t789;
+    let t844 = t188 + t843;
+    let t845 = 0.9707729441837 * t844;
+    let t846 = t196 - t786;
+    let t847 = t191 + t846;
+    let t848 = 0.23999977258511 * t847;
+    let t849 = t848 + t845;
+    let t850 = t560 + t849;
+    let t851 = t554 + t850;
+    let t852 = t553 + t851;
+    let t853 = t552 + t852;
+    let t854 = t546 + t853;
+    let t855 = t854 / t197;
     let t856 = -t855;
-    let t857 = 1.2 * t523;
-    let t858 = t793 + t857;
-    let t859 = t753 + t858;
-    let t860 = 0.9707729441837 * t859;
-    let t861 = 1.2 * t568;
-    let t862 = t756 + t861;
-    let t863 = 0.23999977258511 * t862;
-    let t864 = t863 + t860;
-    let t865 = t600 - t864;
-    let t866 = t865 - t596;
-    let t867 = t595 + t866;
-    let t868 = t594 + t867;
-    let t869 = t588 + t868;
-    let t870 = t869 / t195;
-    let t871 = -t870;
-    let t872 = t866 / t325;
+    let t857 = t851 / t327;
+    let t858 = -t857;
+    let t859 = 1.2 * t525;
+    let t860 = t795 + t859;
+    let t861 = t755 + t860;
+    let t862 = 0.9707729441837 * t861;
+    let t863 = 1.2 * t570;
+    let t864 = t758 + t863;
+    let t865 = 0.23999977258511 * t864;
+    let t866 = t865 + t862;
+    let t867 = t602 - t866;
+    let t868 = t867 - t598;
+    let t869 = t597 + t868;
+    let t870 = t596 + t869;
+    let t871 = t590 + t870;
+    let t872 = t871 / t197;
     let t873 = -t872;
-    let t874 = 0.9707729441837 * t862;
-    let t875 = 1.2 * t524;
-    let t876 = t793 + t875;
-    let t877 = t770 + t876;
-    let t878 = 0.23999977258511 * t877;
-    let t879 = t878 + t874;
-    let t880 = t879 - t640;
-    let t881 = t637 + t880;
-    let t882 = t636 + t881;
-    let t883 = t635 + t882;
-    let t884 = t629 + t883;
-    let t885 = t884 / t195;
-    let t886 = -t885;
-    let t887 = t881 / t325;
+    let t874 = t868 / t327;
+    let t875 = -t874;
+    let t876 = 0.9707729441837 * t864;
+    let t877 = 1.2 * t526;
+    let t878 = t795 + t877;
+    let t879 = t772 + t878;
+    let t880 = 0.23999977258511 * t879;
+    let t881 = t880 + t876;
+    let t882 = t881 - t642;
+    let t883 = t639 + t882;
+    let t884 = t638 + t883;
+    let t885 = t637 + t884;
+    let t886 = t631 + t885;
+    let t887 = t886 / t197;
     let t888 = -t887;
-    let t889 = 0.23999977258512 * wrench_y;
-    let t890 = 0.9707729441837 * wrench_z;
-    let t891 = t890 - t889;
-    let t892 = 0.23004808784757 * t891;
-    let t893 = 0.23999977258512 * wrench_z;
-    let t894 = 0.9707729441837 * wrench_y;
-    let t895 = t894 + t893;
-    let t896 = 0.93051946315663 * t895;
-    let t897 = 0.28497614981675 * wrench_x;
-    let t898 = t897 + t896;
-    let t899 = t898 - t892;
-    let t900 = c_b12 * t899;
-    let t901 = 0.0683942111482 * t891;
-    let t902 = 0.27664713597974 * t895;
-    let t903 = 0.95853460763586 * wrench_x;
-    let t904 = t903 - t902;
-    let t905 = t904 + t901;
-    let t906 = s_b12 * t905;
-    let t907 = t906 + t900;
-    let t908 = 0.9700194172949019 * t907;
-    let t909 = s_b12 * t899;
-    let t910 = c_b12 * t905;
-    let t911 = t910 - t909;
-    let t912 = 0.24302742658156715 * t911;
-    let t913 = t912 + t908;
-    let t914 = L11 * t913;
-    let t915 = 0.24302742658156715 * t907;
-    let t916 = 0.9700194172949019 * t911;
-    let t917 = t916 - t915;
-    let t918 = 0.01838181329939 * t917;
-    let t919 = 0.098495302558553 * t913;
-    let t920 = t919 - t918;
-    let t921 = L2 * t907;
-    let t922 = L21 * t899;
-    let t923 = 0.36587359346146 * t905;
-    let t924 = 0.048858374920227 * t899;
-    let t925 = t924 + t923;
-    let t926 = pos_p22_b52_x * t895;
-    let t927 = 1.2 * t895;
-    let t928 = 0.23999977258512 * wrench_ry;
-    let t929 = 0.9707729441837 * wrench_rz;
-    let t930 = t929 - t928;
-    let t931 = wrench_x * 0.13130517281345;
-    let t932 = 0.40499744871392 * t895;
-    let t933 = t932 + t931;
-    let t934 = t933 + t930;
-    let t935 = t934 + t927;
-    let t936 = t935 + t926;
-    let t937 = 0.9707729441837 * t936;
-    let t938 = pos_p22_b52_x * t891;
-    let t939 = 1.2 * t891;
-    let t940 = 0.40499744871392 * t891;
-    let t941 = wrench_x * 0.013385243295654;
-    let t942 = t941 + t940;
-    let t943 = 0.23999977258512 * wrench_rz;
-    let t944 = 0.9707729441837 * wrench_ry;
-    let t945 = t944 + t943;
-    let t946 = t945 - t942;
-    let t947 = t946 - t939;
-    let t948 = t947 - t938;
-    let t949 = 0.23999977258511 * t948;
-    let t950 = t949 + t937;
-    let t951 = t950 - t925;
-    let t952 = t951 + t922;
-    let t953 = t952 + t921;
-    let t954 = t953 + t920;
-    let t955 = t954 + t914;
-    let t956 = t955 / t195;
-    let t957 = -t956;
-    let t958 = t952 / t325;
+    let t889 = t883 / t327;
+    let t890 = -t889;
+    let t891 = 0.23999977258512 * wrench_y;
+    let t892 = 0.9707729441837 * wrench_z;
+    let t893 = t892 - t891;
+    let t894 = 0.23004808784757 * t893;
+    let t895 = 0.23999977258512 * wrench_z;
+    let t896 = 0.9707729441837 * wrench_y;
+    let t897 = t896 + t895;
+    let t898 = 0.93051946315663 * t897;
+    let t899 = 0.28497614981675 * wrench_x;
+    let t900 = t899 + t898;
+    let t901 = t900 - t894;
+    let t902 = c_b12 * t901;
+    let t903 = 0.0683942111482 * t893;
+    let t904 = 0.27664713597974 * t897;
+    let t905 = 0.95853460763586 * wrench_x;
+    let t906 = t905 - t904;
+    let t907 = t906 + t903;
+    let t908 = s_b12 * t907;
+    let t909 = t908 + t902;
+    let t910 = 0.9700194172949019 * t909;
+    let t911 = s_b12 * t901;
+    let t912 = c_b12 * t907;
+    let t913 = t912 - t911;
+    let t914 = 0.24302742658156715 * t913;
+    let t915 = t914 + t910;
+    let t916 = L11 * t915;
+    let t917 = 0.24302742658156715 * t909;
+    let t918 = 0.9700194172949019 * t913;
+    let t919 = t918 - t917;
+    let t920 = 0.01838181329939 * t919;
+    let t921 = 0.098495302558553 * t915;
+    let t922 = t921 - t920;
+    let t923 = L2 * t909;
+    let t924 = L21 * t901;
+    let t925 = 0.36587359346146 * t907;
+    let t926 = 0.048858374920227 * t901;
+    let t927 = t926 + t925;
+    let t928 = pos_p22_b52_x * t897;
+    let t929 = 1.2 * t897;
+    let t930 = 0.23999977258512 * wrench_ry;
+    let t931 = 0.9707729441837 * wrench_rz;
+    let t932 = t931 - t930;
+    let t933 = wrench_x * 0.13130517281345;
+    let t934 = 0.40499744871392 * t897;
+    let t935 = t934 + t933;
+    let t936 = t935 + t932;
+    let t937 = t936 + t929;
+    let t938 = t937 + t928;
+    let t939 = 0.9707729441837 * t938;
+    let t940 = pos_p22_b52_x * t893;
+    let t941 = 1.2 * t893;
+    let t942 = 0.40499744871392 * t893;
+    let t943 = wrench_x * 0.013385243295654;
+    let t944 = t943 + t942;
+    let t945 = 0.23999977258512 * wrench_rz;
+    let t946 = 0.9707729441837 * wrench_ry;
+    let t947 = t946 + t945;
+    let t948 = t947 - t944;
+    let t949 = t948 - t941;
+    let t950 = t949 - t940;
+    let t951 = 0.23999977258511 * t950;
+    let t952 = t951 + t939;
+    let t953 = t952 - t927;
+    let t954 = t953 + t924;
+    let t955 = t954 + t923;
+    let t956 = t955 + t922;
+    let t957 = t956 + t916;
+    let t958 = t957 / t197;
     let t959 = -t958;
+    let t960 = t954 / t327;
+    let t961 = -t960;
+    let t962 = -t13;
+    let t963 = -theta1_ddot;
+    let t964 = -g_b11_x;
+    let t965 = -t227;
+    let t966 = -qdd_b31;
+    let t967 = -g_b31_x;
+    let t968 = -t221;
+    let t969 = -t214;
+    let t970 = -t242;
+    let t971 = -t238;
+    let t972 = -t305;
+    let t973 = -vd_b12_rz;
+    let t974 = -t283;
+    let t975 = -t279;
+    let t976 = -t376;
+    let t977 = -vd_b32_rz;
+    let t978 = -t356;
+    let t979 = -t352;
+    let t980 = -t429;
+    let t981 = -t425;
+    let t982 = -vd_p22_ry;
+    let t983 = -t476;
+    let t984 = -t525;
+    let t985 = -t486;
+    let t986 = -t526;
+    let t987 = -t480;
+    let t988 = -t570;
+    let t989 = t525 - t526;
+    let t990 = -t686;
+    let t991 = -t696;
+    let t992 = -t690;
+    let t993 = -t786;
+    let t994 = -t795;
+    let t995 = -t789;
     let out = Regressor {
         matrix: [
             [
@@ -7099,160 +7311,48 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
-                t196,
-                t197,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
+                t198,
                 t199,
                 0.0,
-                t203,
-                t206,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
+                t201,
                 0.0,
-                t210,
-                t220,
-                t227,
-                t233,
+                t205,
+                t208,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
-                t210,
-                t252,
-                t266,
-                t274,
+                t212,
+                t222,
+                t229,
+                t235,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
-                t199,
-                t301,
-                t324,
-                t342,
+                t212,
+                t254,
+                t268,
+                t276,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
-                t345,
-                t372,
-                t393,
-                t411,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t416,
-                t447,
-                t456,
-                t467,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t416,
-                t519,
-                t565,
-                t607,
-                t648,
-                0.0,
-                t655,
-                t660,
-                t667,
-                t674,
-                t679,
-                t735,
-                t749,
-                t765,
-                t780,
-                0.0,
-                t655,
-                t660,
-                t667,
-                t674,
-                t679,
-                t838,
-                t854,
-                t871,
-                t886,
-                0.0,
-                t655,
-                t660,
-                t667,
-                t674,
-                t679,
-            ],
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t327,
-                t343,
+                t201,
+                t303,
+                t326,
+                t344,
                 0.0,
                 0.0,
                 0.0,
@@ -7260,26 +7360,26 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 t347,
-                0.0,
-                t398,
-                t414,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t420,
-                t451,
-                t461,
-                t471,
+                t374,
+                t395,
+                t413,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
                 0.0,
-                t420,
+                t418,
+                t449,
+                t458,
+                t469,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t418,
                 t521,
                 t567,
                 t609,
@@ -7363,6 +7463,67 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
+                t329,
+                t345,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t349,
+                0.0,
+                t400,
+                t416,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t422,
+                t453,
+                t463,
+                t473,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t422,
+                t523,
+                t569,
+                t611,
+                t652,
+                0.0,
+                t659,
+                t664,
+                t671,
+                t678,
+                t683,
+                t739,
+                t753,
+                t769,
+                t784,
+                0.0,
+                t659,
+                t664,
+                t671,
+                t678,
+                t683,
+                t842,
+                t858,
+                t875,
+                t890,
+                0.0,
+                t659,
+                t664,
+                t671,
+                t678,
+                t683,
+            ],
+            [
                 0.0,
                 0.0,
                 0.0,
@@ -7402,9 +7563,60 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
-                t694,
-                t752,
-                t768,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t696,
+                t754,
+                t770,
                 vd_p22_ry,
                 0.0,
                 0.0,
@@ -7412,9 +7624,9 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
-                t793,
-                t752,
-                t768,
+                t795,
+                t754,
+                t770,
                 vd_p22_ry,
                 0.0,
                 0.0,
@@ -7424,9 +7636,562 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
             ],
         ],
-        wrench_part: [t957, t959, wrench_x],
+        wrench_part: [t959, t961, wrench_x],
+        vdc: [
+            [
+                [
+                    9.104323340966507,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    -3.6442694827814868,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    3.6442694827814868,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    9.104323340966507,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    -3.6442694827814868,
+                    -9.104323340966507,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+            ],
+            [
+                [g_b11_x, t962, t963, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    g_b11_y,
+                    theta1_ddot,
+                    t962,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t91, 0.0, 0.0, 0.0, 0.0, t963, t13, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, g_b11_x, 0.0, 0.0, 0.0, 0.0, t962, t963, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    g_b11_y,
+                    t964,
+                    0.0,
+                    theta1_ddot,
+                    theta1_ddot,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    theta1_ddot,
+                ],
+            ],
+            [
+                [g_b31_x, t965, t966, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    g_b31_y,
+                    qdd_b31,
+                    t965,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t96, 0.0, 0.0, 0.0, 0.0, t966, t227, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, g_b31_x, 0.0, 0.0, 0.0, 0.0, t965, t966, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    g_b31_y,
+                    t967,
+                    0.0,
+                    qdd_b31,
+                    qdd_b31,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qdd_b31,
+                ],
+            ],
+            [
+                [t221, t965, t966, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t214, qdd_b31, t965, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t969, 0.0, 0.0, 0.0, 0.0, t966, t227, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t221, 0.0, 0.0, 0.0, 0.0, t965, t966, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    t214,
+                    t968,
+                    0.0,
+                    qdd_b31,
+                    qdd_b31,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    qdd_b31,
+                ],
+            ],
+            [
+                [t242, t962, t963, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    t238,
+                    theta1_ddot,
+                    t962,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t971, 0.0, 0.0, 0.0, 0.0, t963, t13, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t242, 0.0, 0.0, 0.0, 0.0, t962, t963, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    t238,
+                    t970,
+                    0.0,
+                    theta1_ddot,
+                    theta1_ddot,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    theta1_ddot,
+                ],
+            ],
+            [
+                [t283, t972, t973, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    t279,
+                    vd_b12_rz,
+                    t972,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t975, 0.0, 0.0, 0.0, 0.0, t973, t305, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t283, 0.0, 0.0, 0.0, 0.0, t972, t973, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    t279,
+                    t974,
+                    0.0,
+                    vd_b12_rz,
+                    vd_b12_rz,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    vd_b12_rz,
+                ],
+            ],
+            [
+                [t356, t976, t977, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    t352,
+                    vd_b32_rz,
+                    t976,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t979, 0.0, 0.0, 0.0, 0.0, t977, t376, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t356, 0.0, 0.0, 0.0, 0.0, t976, t977, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    t352,
+                    t978,
+                    0.0,
+                    vd_b32_rz,
+                    vd_b32_rz,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    vd_b32_rz,
+                ],
+            ],
+            [
+                [t429, t976, t977, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    t425,
+                    vd_b32_rz,
+                    t976,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t981, 0.0, 0.0, 0.0, 0.0, t977, t376, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t429, 0.0, 0.0, 0.0, 0.0, t976, t977, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    t425,
+                    t980,
+                    0.0,
+                    vd_b32_rz,
+                    vd_b32_rz,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    vd_b32_rz,
+                ],
+            ],
+            [
+                [
+                    t486,
+                    t754,
+                    t770,
+                    vd_p22_ry,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    t480,
+                    vd_p22_rz,
+                    t984,
+                    t570,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [t476, t982, t570, t986, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    0.0,
+                    t476,
+                    t987,
+                    0.0,
+                    t570,
+                    t988,
+                    t982,
+                    t770,
+                    t989,
+                    0.0,
+                    t988,
+                    t570,
+                ],
+                [
+                    0.0,
+                    t983,
+                    0.0,
+                    t486,
+                    vd_p22_ry,
+                    0.0,
+                    vd_p22_ry,
+                    t988,
+                    t984,
+                    t770,
+                    0.0,
+                    vd_p22_ry,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    t480,
+                    t985,
+                    0.0,
+                    vd_p22_rz,
+                    vd_p22_rz,
+                    0.0,
+                    t526,
+                    t570,
+                    t982,
+                    0.0,
+                    0.0,
+                    vd_p22_rz,
+                ],
+            ],
+            [
+                [
+                    t696,
+                    t754,
+                    t770,
+                    vd_p22_ry,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    t690,
+                    vd_p22_rz,
+                    t984,
+                    t570,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [t686, t982, t570, t986, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    0.0,
+                    t686,
+                    t992,
+                    0.0,
+                    t570,
+                    t988,
+                    t982,
+                    t770,
+                    t989,
+                    0.0,
+                    t988,
+                    t570,
+                ],
+                [
+                    0.0,
+                    t990,
+                    0.0,
+                    t696,
+                    vd_p22_ry,
+                    0.0,
+                    vd_p22_ry,
+                    t988,
+                    t984,
+                    t770,
+                    0.0,
+                    vd_p22_ry,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    t690,
+                    t991,
+                    0.0,
+                    vd_p22_rz,
+                    vd_p22_rz,
+                    0.0,
+                    t526,
+                    t570,
+                    t982,
+                    0.0,
+                    0.0,
+                    vd_p22_rz,
+                ],
+            ],
+            [
+                [
+                    t795,
+                    t754,
+                    t770,
+                    vd_p22_ry,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    t789,
+                    vd_p22_rz,
+                    t984,
+                    t570,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [t786, t982, t570, t986, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    0.0,
+                    t786,
+                    t995,
+                    0.0,
+                    t570,
+                    t988,
+                    t982,
+                    t770,
+                    t989,
+                    0.0,
+                    t988,
+                    t570,
+                ],
+                [
+                    0.0,
+                    t993,
+                    0.0,
+                    t795,
+                    vd_p22_ry,
+                    0.0,
+                    vd_p22_ry,
+                    t988,
+                    t984,
+                    t770,
+                    0.0,
+                    vd_p22_ry,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    t789,
+                    t994,
+                    0.0,
+                    vd_p22_rz,
+                    vd_p22_rz,
+                    0.0,
+                    t526,
+                    t570,
+                    t982,
+                    0.0,
+                    0.0,
+                    vd_p22_rz,
+                ],
+            ],
+        ],
     };
     check_results("regressor", out.matrix.as_flattened())?;
     check_results("regressor_wrench_part", &out.wrench_part)?;
+    check_results("vdc_regressor", out.vdc.as_flattened().as_flattened())?;
     Ok(out)
 }

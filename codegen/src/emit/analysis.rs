@@ -8,7 +8,7 @@ use super::tokens::literal;
 use super::GenerateError;
 use crate::symbolic::Sym;
 use crate::trace::TracedAnalysis;
-use crate::vdc::regressor::{self, STANDARD_PARAMETERS, STANDARD_PARAMETER_NAMES};
+use crate::vdc::regressor::{self, STANDARD_PARAMETERS, STANDARD_PARAMETER_NAMES, VDC_PARAMETERS};
 use nalgebra::DMatrix;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -20,9 +20,30 @@ pub fn derivative_roots(a: &TracedAnalysis) -> Vec<Sym> {
     matrices.into_iter().flat_map(|m| m.iter().copied()).chain(a.bias.iter().copied()).collect()
 }
 
-/// The roots of `regressor`: `Y` and `a_wrench`.
+/// The roots of `regressor`: `Y`, `a_wrench` and every body's `Y_A`.
 pub fn regressor_roots(a: &TracedAnalysis) -> Vec<Sym> {
-    a.regressor.iter().chain(&a.regressor_wrench).copied().collect()
+    let vdc = a.vdc_regressor.iter().flat_map(|cols| cols.iter().flat_map(|c| c.to_array()));
+    a.regressor.iter().chain(&a.regressor_wrench).copied().chain(vdc).collect()
+}
+
+/// `[[[f64; 13]; 6]; bodies]` of the traced `Y_A`: per body its six rows (f; m), each the 13
+/// columns.
+fn vdc_tokens(f: &Function<'_>, a: &TracedAnalysis) -> Result<TokenStream, GenerateError> {
+    let bodies = a
+        .vdc_regressor
+        .iter()
+        .map(|cols| {
+            let rows = (0..6)
+                .map(|i| {
+                    let row =
+                        cols.iter().map(|c| f.value(&c.to_array()[i])).collect::<Result<Vec<_>, _>>()?;
+                    Ok(quote!([#(#row),*]))
+                })
+                .collect::<Result<Vec<_>, GenerateError>>()?;
+            Ok(quote!([#(#rows),*]))
+        })
+        .collect::<Result<Vec<_>, GenerateError>>()?;
+    Ok(quote!([#(#bodies),*]))
 }
 
 /// `[[row 0], [row 1], …]` of a matrix of traced values.
@@ -57,6 +78,13 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
     let actuator_names = actuator_names.map(|s| Literal::string(s));
     let mut names = Vec::with_capacity(np);
     let mut values = Vec::with_capacity(np);
+    let mut vdc_values = Vec::with_capacity(m.bodies.len());
+    for b in &m.bodies {
+        let v = regressor::vdc_parameters(b.mass, &b.com, &b.inertia).map(literal);
+        let v = v.into_iter().collect::<Result<Vec<_>, _>>()?;
+        vdc_values.push(quote!([#(#v),*]));
+    }
+    let (nb_l, nv_l) = (Literal::usize_unsuffixed(m.bodies.len()), Literal::usize_unsuffixed(VDC_PARAMETERS));
     for b in &m.bodies {
         for k in STANDARD_PARAMETER_NAMES {
             names.push(Literal::string(&format!("{}.{k}", b.name)));
@@ -78,6 +106,7 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
     let (fbody, fout) = (f.statements(), list(f, &a.forward)?);
     let r = &functions.regressor;
     let (rbody, y, yw) = (r.statements(), rows(r, &a.regressor)?, list(r, &a.regressor_wrench)?);
+    let vdc = vdc_tokens(r, a)?;
 
     Ok(quote! {
         /// Number of actuator outputs: the cylinders, then the drives.
@@ -149,8 +178,8 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
         /// that is not finite.
         #allow
         pub fn forward_dynamics(state: &State, actuators: &[f64; #na_l]) -> Result<[f64; #n_l], DomainError> {
-            let state = &State { theta_ddot: [0.0; #n_l], ..*state };
-            check_finite(state)?;
+            // θ̈ is not an input here: the caller's is neither read nor checked.
+            check_finite(&State { theta_ddot: [0.0; #n_l], ..*state })?;
             if let Some(index) = actuators.iter().position(|v| !v.is_finite()) {
                 return Err(DomainError::NonFinite { what: "actuators", index, value: actuators[index] });
             }
@@ -159,6 +188,12 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
             check_results("theta_ddot", &out)?;
             Ok(out)
         }
+
+        /// The 13 VDC parameters of every body (model order; vdc-control.md §5): `m, m rx, m ry,
+        /// m rz, m rx², m ry², m rz², m rx ry − Ixy, m rx rz − Ixz, m ry rz − Iyz, Ixx, Iyy, Izz`
+        /// with `r` the centre of mass and `I` the inertia about it, in the body frame.
+        #allow
+        pub const VDC_PARAMETERS: [[f64; #nv_l]; #nb_l] = [#(#vdc_values),*];
 
         /// The identification regressor: `actuators = Y π + wrench_part`, linear in the standard
         /// parameters `π` ([`REGRESSOR_PARAMETER_NAMES`]; the model's are
@@ -169,6 +204,10 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
             pub matrix: [[f64; #np_l]; #na_l],
             /// The actuator outputs of the massless mechanism under the wrench.
             pub wrench_part: [f64; #na_l],
+            /// The VDC regressor `Y_A` of every body at the measured motion (`V_r = V`): rows
+            /// `[f; m]` in the body frame, columns the [`VDC_PARAMETERS`]; `Y_A θ_A` is the body's
+            /// net force `F*`.
+            pub vdc: [[[f64; #nv_l]; 6]; #nb_l],
         }
 
         /// The identification regressor at `state`.
@@ -179,9 +218,10 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
         pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
             check_finite(state)?;
             #rbody
-            let out = Regressor { matrix: #y, wrench_part: #yw };
+            let out = Regressor { matrix: #y, wrench_part: #yw, vdc: #vdc };
             check_results("regressor", out.matrix.as_flattened())?;
             check_results("regressor_wrench_part", &out.wrench_part)?;
+            check_results("vdc_regressor", out.vdc.as_flattened().as_flattened())?;
             Ok(out)
         }
     })

@@ -59,6 +59,10 @@ pub struct Function<'g> {
     stmts: Vec<TokenStream>,
     ops: OpCounts,
     math: Math,
+    /// Whether a constant may fold to NaN or an infinity (printed as `f64::NAN`, …): in the
+    /// analyses, where a structurally singular mass matrix folds `0/0` in forward dynamics and
+    /// the function's result check then reports it at run time, as the generic evaluator does.
+    non_finite: bool,
 }
 
 impl Function<'_> {
@@ -118,6 +122,21 @@ pub fn function<'a>(
     outputs: &[Sym],
     checked: bool,
 ) -> Result<Function<'a>, GenerateError> {
+    build(cx, outputs, checked, false)
+}
+
+/// [`function`] for an analysis (checked; constants may fold to non-finite values, see
+/// [`Function`]).
+pub fn analysis_function<'a>(cx: &'a Context<'a>, outputs: &[Sym]) -> Result<Function<'a>, GenerateError> {
+    build(cx, outputs, true, true)
+}
+
+fn build<'a>(
+    cx: &'a Context<'a>,
+    outputs: &[Sym],
+    checked: bool,
+    non_finite: bool,
+) -> Result<Function<'a>, GenerateError> {
     let outputs: Vec<u32> = outputs.iter().map(|s| s.0).collect();
     let graph = &cx.traced.graph;
     let checks: Vec<u32> = if checked {
@@ -149,6 +168,7 @@ pub fn function<'a>(
         stmts: Vec::new(),
         ops: OpCounts { critical_path, ..OpCounts::default() },
         math: cx.math,
+        non_finite,
     };
     // Every name in the function is unique: the parameters and the generated items it
     // calls are reserved, inputs and labels are claimed in order (a clash gets a numbered
@@ -258,6 +278,14 @@ impl Function<'_> {
     /// The expression naming node `id` (a literal, an input or a `let` already emitted).
     pub fn tok(&self, id: u32) -> Result<TokenStream, GenerateError> {
         match self.graph.nodes()[id as usize] {
+            Node::Const(bits) if self.non_finite && !f64::from_bits(bits).is_finite() => {
+                let v = f64::from_bits(bits);
+                Ok(match (v.is_nan(), v > 0.0) {
+                    (true, _) => quote!(f64::NAN),
+                    (false, true) => quote!(f64::INFINITY),
+                    (false, false) => quote!(f64::NEG_INFINITY),
+                })
+            }
             Node::Const(bits) => literal(f64::from_bits(bits)),
             Node::Named(bits, k) => match &self.constants[k as usize] {
                 Some(c) if c.value.to_bits() == bits => {

@@ -204,9 +204,9 @@ impl Config {
             evaluate: emit(&all, true)?,
             // Without drives there is nothing to compute (and nothing to check) for the torques.
             torques: emit(&outputs.actuator_torques, !outputs.actuator_torques.is_empty())?,
-            derivatives: emit(&analysis::derivative_roots(&traced.analysis), true)?,
-            forward: emit(&traced.analysis.forward, true)?,
-            regressor: emit(&analysis::regressor_roots(&traced.analysis), true)?,
+            derivatives: function::analysis_function(&cx, &analysis::derivative_roots(&traced.analysis))?,
+            forward: function::analysis_function(&cx, &traced.analysis.forward)?,
+            regressor: function::analysis_function(&cx, &analysis::regressor_roots(&traced.analysis))?,
             unchecked: match self.unchecked {
                 true => Some((emit(&outputs.actuator_forces, false)?, emit(&all, false)?)),
                 false => None,

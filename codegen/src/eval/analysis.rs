@@ -4,7 +4,7 @@
 use super::{check_finite, EvalError, Evaluator};
 use crate::spatial::Force;
 use crate::vdc::derivatives::{self, Derivatives, DualWorkspace};
-use crate::vdc::regressor::{self, STANDARD_PARAMETERS};
+use crate::vdc::regressor::{self, STANDARD_PARAMETERS, VDC_PARAMETERS};
 use crate::vdc::{Input, Mechanism};
 use nalgebra::DMatrix;
 
@@ -19,6 +19,8 @@ pub(super) struct Analysis {
     theta_ddot: Vec<f64>,
     acceleration: Vec<f64>,
     regressor: DMatrix<f64>,
+    vdc: Vec<[Force<f64>; VDC_PARAMETERS]>,
+    vdc_parameters: Vec<f64>,
     wrench_part: Vec<f64>,
     parameters: Vec<f64>,
 }
@@ -37,6 +39,12 @@ impl Analysis {
             theta_ddot: vec![0.0; n],
             acceleration: vec![0.0; n],
             regressor: DMatrix::zeros(na, cols),
+            vdc: vec![[Force::zero(); VDC_PARAMETERS]; mech.bodies.len()],
+            vdc_parameters: mech
+                .bodies
+                .iter()
+                .flat_map(|b| regressor::vdc_parameters(b.mass, &b.com, &b.inertia))
+                .collect(),
             wrench_part: vec![0.0; na],
             parameters: vec![0.0; cols],
         };
@@ -158,8 +166,29 @@ impl Evaluator {
             &mut a.regressor,
             &mut a.wrench_part,
         );
+        regressor::vdc_body_regressors(&self.mech, &self.ws, &mut a.vdc);
         check_matrix("regressor", &a.regressor)?;
+        for (b, cols) in a.vdc.iter().enumerate() {
+            for (k, c) in cols.iter().enumerate() {
+                let at = |i: usize| (b * 6 + i) * VDC_PARAMETERS + k;
+                if let Some(i) = c.to_array().iter().position(|v| !v.is_finite()) {
+                    return Err(EvalError::NonFiniteResult { what: "vdc_regressor", index: at(i) });
+                }
+            }
+        }
         check_result("regressor_wrench_part", &a.wrench_part)
+    }
+
+    /// The VDC regressor `Y_A` of every body (model order) at the measured motion of the last
+    /// [`Evaluator::evaluate_regressor`] (`V_r = V`), column by column
+    /// ([`crate::vdc::regressor::vdc_columns`]).
+    pub fn vdc_regressor(&self) -> &[[Force<f64>; VDC_PARAMETERS]] {
+        &self.analysis.vdc
+    }
+
+    /// The model's 13 VDC parameters `θ_A` of every body (model order, concatenated).
+    pub fn vdc_parameters(&self) -> &[f64] {
+        &self.analysis.vdc_parameters
     }
 
     /// `Y` of the last [`Evaluator::evaluate_regressor`], `[actuators × 10·bodies]`.

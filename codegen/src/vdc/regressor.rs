@@ -177,6 +177,20 @@ pub fn vdc_columns<S: Scalar>(
     ]
 }
 
+/// Every body's [`vdc_columns`] at the measured motion (`V_r = V`, the recursion's workspace),
+/// into `out` (one per body, model order): `Σ_k Y_A[k] θ_A[k]` is then the body's net force
+/// `ᴬF*`.
+pub fn vdc_body_regressors<S: Scalar>(
+    mech: &Mechanism<S>,
+    ws: &Workspace<S>,
+    out: &mut [[Force<S>; VDC_PARAMETERS]],
+) {
+    for (b, o) in mech.bodies.iter().zip(out.iter_mut()) {
+        let f = b.frame;
+        *o = vdc_columns(&ws.vel[f].ang, &ws.vel[f], &ws.acc[f], &ws.gravity[f]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
