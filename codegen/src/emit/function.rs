@@ -455,7 +455,7 @@ mod tests {
     fn temporaries_count_up_in_each_function() {
         let (_, code) = code();
         let bodies = bodies(&code);
-        assert_eq!(bodies.len(), 6, "{:?}", bodies.iter().map(|b| b.0).collect::<Vec<_>>());
+        assert_eq!(bodies.len(), 9, "{:?}", bodies.iter().map(|b| b.0).collect::<Vec<_>>());
         for (name, body) in bodies {
             let temps: Vec<usize> = body
                 .lines()
