@@ -80,6 +80,8 @@ mod constants {
     pub const LC01: f64 = 0.085;
     /// `lc02`, the model's `cylinders[1].rod_offset`.
     pub const LC02: f64 = 0.085;
+    /// `lc3`, the model's `frames[1].translation[0]`.
+    pub const LC3: f64 = 1.2;
     /// `x10`, the model's `cylinders[0].dead_length`.
     pub const X10: f64 = 0.83;
     /// `x20`, the model's `cylinders[1].dead_length`.
@@ -688,13 +690,13 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let vd_b52_z = t190 - t188;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t191 = 1.2 * v_p22_rz;
+    let t191 = LC3 * v_p22_rz;
     let v_p32_y = v_b52_y + t191;
-    let t192 = 1.2 * v_p22_ry;
+    let t192 = LC3 * v_p22_ry;
     let v_p32_z = v_b52_z - t192;
-    let t193 = 1.2 * vd_p22_rz;
+    let t193 = LC3 * vd_p22_rz;
     let vd_p32_y = vd_b52_y + t193;
-    let t194 = 1.2 * vd_p22_ry;
+    let t194 = LC3 * vd_p22_ry;
     let vd_p32_z = vd_b52_z - t194;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
@@ -973,10 +975,10 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     // Force recursion, tip to base: force F at frame b52
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
-    let t403 = 1.2 * f_p32_z;
+    let t403 = LC3 * f_p32_z;
     let t404 = f_p32_ry - t403;
     let f_b52_ry = fstar_extension_rod_ry + t404;
-    let t405 = 1.2 * f_p32_y;
+    let t405 = LC3 * f_p32_y;
     let t406 = f_p32_rz + t405;
     let f_b52_rz = fstar_extension_rod_rz + t406;
 
@@ -1567,17 +1569,17 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let pos_w_b52_y = pos_w_p22_y + t262;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t263 = 1.2 * v_p22_rz;
+    let t263 = LC3 * v_p22_rz;
     let v_p32_y = v_b52_y + t263;
-    let t264 = 1.2 * v_p22_ry;
+    let t264 = LC3 * v_p22_ry;
     let v_p32_z = v_b52_z - t264;
-    let t265 = 1.2 * vd_p22_rz;
+    let t265 = LC3 * vd_p22_rz;
     let vd_p32_y = vd_b52_y + t265;
-    let t266 = 1.2 * vd_p22_ry;
+    let t266 = LC3 * vd_p22_ry;
     let vd_p32_z = vd_b52_z - t266;
-    let t267 = 1.2 * rot_w_p22_00;
+    let t267 = LC3 * rot_w_p22_00;
     let pos_w_p32_x = pos_w_b52_x + t267;
-    let t268 = 1.2 * rot_w_p22_10;
+    let t268 = LC3 * rot_w_p22_10;
     let pos_w_p32_y = pos_w_b52_y + t268;
 
     // Frame d22 (fixed on p32): transform, velocity V and dV/dt
@@ -1974,10 +1976,10 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
     let f_b52_rx = fstar_extension_rod_rx + f_p32_rx;
-    let t569 = 1.2 * f_p32_z;
+    let t569 = LC3 * f_p32_z;
     let t570 = f_p32_ry - t569;
     let f_b52_ry = fstar_extension_rod_ry + t570;
-    let t571 = 1.2 * f_p32_y;
+    let t571 = LC3 * f_p32_y;
     let t572 = f_p32_rz + t571;
     let f_b52_rz = fstar_extension_rod_rz + t572;
 
@@ -3015,13 +3017,13 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let vd_b52_z = t190 - t188;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t191 = 1.2 * v_p22_rz;
+    let t191 = LC3 * v_p22_rz;
     let v_p32_y = v_b52_y + t191;
-    let t192 = 1.2 * v_p22_ry;
+    let t192 = LC3 * v_p22_ry;
     let v_p32_z = v_b52_z - t192;
-    let t193 = 1.2 * vd_p22_rz;
+    let t193 = LC3 * vd_p22_rz;
     let vd_p32_y = vd_b52_y + t193;
-    let t194 = 1.2 * vd_p22_ry;
+    let t194 = LC3 * vd_p22_ry;
     let vd_p32_z = vd_b52_z - t194;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
@@ -3300,10 +3302,10 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     // Force recursion, tip to base: force F at frame b52
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
-    let t403 = 1.2 * f_p32_z;
+    let t403 = LC3 * f_p32_z;
     let t404 = f_p32_ry - t403;
     let f_b52_ry = fstar_extension_rod_ry + t404;
-    let t405 = 1.2 * f_p32_y;
+    let t405 = LC3 * f_p32_y;
     let t406 = f_p32_rz + t405;
     let f_b52_rz = fstar_extension_rod_rz + t406;
 
@@ -3523,7 +3525,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t585 = 0.048858374920227 * t532;
     let t586 = t585 + t584;
     let t587 = pos_p22_b52_x * t518;
-    let t588 = 1.2 * t516;
+    let t588 = LC3 * t516;
     let t589 = 0.13034397 * t525;
     let t590 = 0.25466704 * t516;
     let t591 = t590 + t589;
@@ -3534,7 +3536,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t596 = 0.9707729441837 * t595;
     let t597 = 0.62192523 * t510;
     let t598 = pos_p22_b52_x * t509;
-    let t599 = 1.2 * t507;
+    let t599 = LC3 * t507;
     let t600 = 0.25466704 * t507;
     let t601 = 0.01302248 * t525;
     let t602 = t601 + t600;
@@ -3919,7 +3921,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t981 = 0.048858374920227 * t798;
     let t982 = t981 + t980;
     let t983 = pos_p22_b52_x * t770;
-    let t984 = 1.2 * t768;
+    let t984 = LC3 * t768;
     let t985 = 0.13034397 * t791;
     let t986 = 0.25466704 * t768;
     let t987 = t986 + t985;
@@ -3930,7 +3932,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t992 = 0.9707729441837 * t991;
     let t993 = 0.62192523 * t756;
     let t994 = pos_p22_b52_x * t755;
-    let t995 = 1.2 * t753;
+    let t995 = LC3 * t753;
     let t996 = 0.25466704 * t753;
     let t997 = 0.01302248 * t791;
     let t998 = t997 + t996;
@@ -4028,7 +4030,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1090 = L21 * t1067;
     let t1091 = pos_p22_b52_x * t1064;
     let t1092 = f_b52_y + t1091;
-    let t1093 = 1.2 * t1062;
+    let t1093 = LC3 * t1062;
     let t1094 = 0.13034397 * t1058;
     let t1095 = 0.25466704 * t1062;
     let t1096 = t1095 - t1094;
@@ -4038,7 +4040,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1100 = pos_p22_b52_x * t1053;
     let t1101 = f_b52_z - t1100;
     let t1102 = 0.56802906 * t1059;
-    let t1103 = 1.2 * t1051;
+    let t1103 = LC3 * t1051;
     let t1104 = 0.25466704 * t1051;
     let t1105 = 0.01302248 * t1058;
     let t1106 = t1105 + t1104;
@@ -4322,7 +4324,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1384 = 0.048858374920227 * t1294;
     let t1385 = t1384 + t1383;
     let t1386 = pos_p22_b52_x * t1225;
-    let t1387 = 1.2 * t1219;
+    let t1387 = LC3 * t1219;
     let t1388 = 0.23999977258511 * t366;
     let t1389 = v_p22_ry * 0.08825278253283106;
     let t1390 = t1389 + t1388;
@@ -4337,7 +4339,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1399 = 0.9707729441837 * t1398;
     let t1400 = 0.62192523 * t1203;
     let t1401 = pos_p22_b52_x * t1199;
-    let t1402 = 1.2 * t1193;
+    let t1402 = LC3 * t1193;
     let t1403 = 0.25466704 * t1193;
     let t1404 = 0.01302248 * t1263;
     let t1405 = t1404 + t1403;
@@ -4576,7 +4578,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1638 = 0.048858374920227 * t1534;
     let t1639 = t1638 + t1637;
     let t1640 = pos_p22_b52_x * t1497;
-    let t1641 = 1.2 * t1494;
+    let t1641 = LC3 * t1494;
     let t1642 = 0.13034397 * t1514;
     let t1643 = 0.25466704 * t1494;
     let t1644 = t1643 + t1642;
@@ -4588,7 +4590,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1650 = 0.9707729441837 * t1649;
     let t1651 = 0.62192523 * t1486;
     let t1652 = pos_p22_b52_x * t1483;
-    let t1653 = 1.2 * t1480;
+    let t1653 = LC3 * t1480;
     let t1654 = 0.25466704 * t1480;
     let t1655 = 0.01302248 * t1514;
     let t1656 = t1655 + t1654;
@@ -4658,13 +4660,13 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1720 = L2 * t1710;
     let t1721 = L21 * t1700;
     let t1722 = pos_p22_b52_x * t1698;
-    let t1723 = 1.2 * t1696;
+    let t1723 = LC3 * t1696;
     let t1724 = 0.25466704 * t1696;
     let t1725 = t1724 + t1723;
     let t1726 = t1725 + t1722;
     let t1727 = 0.9707729441837 * t1726;
     let t1728 = pos_p22_b52_x * t1693;
-    let t1729 = 1.2 * t1691;
+    let t1729 = LC3 * t1691;
     let t1730 = 0.25466704 * t1691;
     let t1731 = t1730 + t1729;
     let t1732 = t1731 + t1728;
@@ -4773,7 +4775,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1835 = 0.048858374920227 * t1786;
     let t1836 = t1835 + t1834;
     let t1837 = pos_p22_b52_x * t1772;
-    let t1838 = 1.2 * t1770;
+    let t1838 = LC3 * t1770;
     let t1839 = 0.13034397 * t1778;
     let t1840 = 0.25466704 * t1770;
     let t1841 = t1840 + t1839;
@@ -4786,7 +4788,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1848 = t1847 + t1845;
     let t1849 = 0.9707729441837 * t1848;
     let t1850 = pos_p22_b52_x * t1764;
-    let t1851 = 1.2 * t1762;
+    let t1851 = LC3 * t1762;
     let t1852 = 0.25466704 * t1762;
     let t1853 = 0.01302248 * t1778;
     let t1854 = t1853 + t1852;
@@ -4885,7 +4887,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1947 = 0.048858374920227 * t1908;
     let t1948 = t1947 + t1946;
     let t1949 = pos_p22_b52_x * t1904;
-    let t1950 = 1.2 * t1902;
+    let t1950 = LC3 * t1902;
     let t1951 = 0.25466704 * t1902;
     let t1952 = t1951 - 11.382664221120722;
     let t1953 = 65.13755903690138 + t1952;
@@ -4895,7 +4897,7 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t1957 = 6.895459586879178 + t1956;
     let t1958 = 0.9707729441837 * t1957;
     let t1959 = pos_p22_b52_x * t1898;
-    let t1960 = 1.2 * t1896;
+    let t1960 = LC3 * t1896;
     let t1961 = 0.25466704 * t1896;
     let t1962 = 1.1372257356152353 - t1961;
     let t1963 = 16.151470660696077 + t1962;
@@ -5263,9 +5265,9 @@ pub fn forward_dynamics(
     let v_b52_z = v_p22_z - t93;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t94 = 1.2 * v_p22_rz;
+    let t94 = LC3 * v_p22_rz;
     let v_p32_y = v_b52_y + t94;
-    let t95 = 1.2 * v_p22_ry;
+    let t95 = LC3 * v_p22_ry;
     let v_p32_z = v_b52_z - t95;
     let t96 = L11 * s_tc1;
     let t97 = t3 * t4;
@@ -5396,7 +5398,7 @@ pub fn forward_dynamics(
     let t222 = 0.048858374920227 * t166;
     let t223 = t222 + t221;
     let t224 = pos_p22_b52_x * t149;
-    let t225 = 1.2 * t147;
+    let t225 = LC3 * t147;
     let t226 = 0.13034397 * t158;
     let t227 = 0.25466704 * t147;
     let t228 = t227 + t226;
@@ -5409,7 +5411,7 @@ pub fn forward_dynamics(
     let t235 = t234 + t232;
     let t236 = 0.9707729441837 * t235;
     let t237 = pos_p22_b52_x * t135;
-    let t238 = 1.2 * t133;
+    let t238 = LC3 * t133;
     let t239 = 0.25466704 * t133;
     let t240 = 0.01302248 * t158;
     let t241 = t240 + t239;
@@ -5514,7 +5516,7 @@ pub fn forward_dynamics(
     let t340 = 0.048858374920227 * t333;
     let t341 = t340 + t339;
     let t342 = pos_p22_b52_x * t329;
-    let t343 = 1.2 * t327;
+    let t343 = LC3 * t327;
     let t344 = 0.25466704 * t327;
     let t345 = t344 - 11.382664221120722;
     let t346 = 65.13755903690138 + t345;
@@ -5524,7 +5526,7 @@ pub fn forward_dynamics(
     let t350 = 6.895459586879178 + t349;
     let t351 = 0.9707729441837 * t350;
     let t352 = pos_p22_b52_x * t321;
-    let t353 = 1.2 * t319;
+    let t353 = LC3 * t319;
     let t354 = 0.25466704 * t319;
     let t355 = 1.1372257356152353 - t354;
     let t356 = 16.151470660696077 + t355;
@@ -5818,7 +5820,7 @@ pub fn forward_dynamics(
     let t644 = 0.048858374920227 * t523;
     let t645 = t644 + t643;
     let t646 = pos_p22_b52_x * t478;
-    let t647 = 1.2 * t473;
+    let t647 = LC3 * t473;
     let t648 = v_p22_rz * 0.00453819;
     let t649 = 0.38607676 * v_p22_ry;
     let t650 = t649 - t648;
@@ -5842,7 +5844,7 @@ pub fn forward_dynamics(
     let t668 = 0.9707729441837 * t667;
     let t669 = 0.62192523 * t456;
     let t670 = pos_p22_b52_x * t452;
-    let t671 = 1.2 * t446;
+    let t671 = LC3 * t446;
     let t672 = 0.25466704 * t442;
     let t673 = 0.01302248 * t499;
     let t674 = t673 + t672;
@@ -6490,13 +6492,13 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let vd_b52_z = t192 - t190;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t193 = 1.2 * v_p22_rz;
+    let t193 = LC3 * v_p22_rz;
     let v_p32_y = v_b52_y + t193;
-    let t194 = 1.2 * v_p22_ry;
+    let t194 = LC3 * v_p22_ry;
     let v_p32_z = v_b52_z - t194;
-    let t195 = 1.2 * vd_p22_rz;
+    let t195 = LC3 * vd_p22_rz;
     let vd_p32_y = vd_b52_y + t195;
-    let t196 = 1.2 * vd_p22_ry;
+    let t196 = LC3 * vd_p22_ry;
     let vd_p32_z = vd_b52_z - t196;
     let t197 = L11 * s_tc1;
     let t198 = t91 / t197;
@@ -7127,11 +7129,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let t823 = 0.048858374920227 * t798;
     let t824 = t823 + t822;
     let t825 = pos_p22_b52_x * t786;
-    let t826 = 1.2 * t786;
+    let t826 = LC3 * t786;
     let t827 = t826 + t825;
     let t828 = 0.23999977258511 * t827;
     let t829 = pos_p22_b52_x * t789;
-    let t830 = 1.2 * t789;
+    let t830 = LC3 * t789;
     let t831 = t830 + t829;
     let t832 = 0.9707729441837 * t831;
     let t833 = t832 - t828;
@@ -7160,11 +7162,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let t856 = -t855;
     let t857 = t851 / t327;
     let t858 = -t857;
-    let t859 = 1.2 * t525;
+    let t859 = LC3 * t525;
     let t860 = t795 + t859;
     let t861 = t755 + t860;
     let t862 = 0.9707729441837 * t861;
-    let t863 = 1.2 * t570;
+    let t863 = LC3 * t570;
     let t864 = t758 + t863;
     let t865 = 0.23999977258511 * t864;
     let t866 = t865 + t862;
@@ -7178,7 +7180,7 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let t874 = t868 / t327;
     let t875 = -t874;
     let t876 = 0.9707729441837 * t864;
-    let t877 = 1.2 * t526;
+    let t877 = LC3 * t526;
     let t878 = t795 + t877;
     let t879 = t772 + t878;
     let t880 = 0.23999977258511 * t879;
@@ -7230,7 +7232,7 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let t926 = 0.048858374920227 * t901;
     let t927 = t926 + t925;
     let t928 = pos_p22_b52_x * t897;
-    let t929 = 1.2 * t897;
+    let t929 = LC3 * t897;
     let t930 = 0.23999977258512 * wrench_ry;
     let t931 = 0.9707729441837 * wrench_rz;
     let t932 = t931 - t930;
@@ -7242,7 +7244,7 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let t938 = t937 + t928;
     let t939 = 0.9707729441837 * t938;
     let t940 = pos_p22_b52_x * t893;
-    let t941 = 1.2 * t893;
+    let t941 = LC3 * t893;
     let t942 = 0.40499744871392 * t893;
     let t943 = wrench_x * 0.013385243295654;
     let t944 = t943 + t942;

@@ -472,8 +472,12 @@ mod tests {
     fn the_code_reads_after_the_model() {
         let (model, code) = code();
         let r = &model.structures[1].revolute;
+        // A free frame's translation written as a constant (`[lc3, 0, 0]`) prints by name too.
+        let lc3 = model.frames.iter().find(|f| f.translation_names[0].as_deref() == Some("lc3")).unwrap();
         for line in [
             "use constants::*;".to_string(),
+            format!("pub const LC3: f64 = {:?};", lc3.translation.x),
+            " = LC3 * v_p22_rz;".into(),
             format!("pub const X20: f64 = {:?};", r.dead_length),
             format!("pub const L21: f64 = {:?};", r.joint_to_tip),
             "let x_tilt = len_tilt - X20;".into(),

@@ -21,9 +21,20 @@ pub(super) fn read(file: &[schema::Body], frames: &Placed, ctx: &mut Ctx) -> Vec
         let frame = frames.lookup(ctx, &b.frame, format!("{p}.frame"), &what);
         let mass = ctx.positive(&b.mass, &format!("{p}.mass"), "mass");
         let com = ctx.vec3(&b.com, &format!("{p}.com"));
+        let names = super::BodyNames {
+            mass: ctx.named_fields.get(&format!("{p}.mass")).cloned(),
+            com: ctx.vec3_names(&format!("{p}.com")),
+        };
         let inertia = ctx.mat3(&b.inertia, &format!("{p}.inertia"));
         check_inertia(&inertia, &format!("{p}.inertia"), ctx);
-        bodies.push(frame.map(|frame| Body { name: b.name.clone(), frame, mass, com, inertia }));
+        bodies.push(frame.map(|frame| Body {
+            name: b.name.clone(),
+            frame,
+            mass,
+            com,
+            inertia,
+            names: names.clone(),
+        }));
     }
     bodies
 }

@@ -32,6 +32,8 @@ pub(super) struct Decl {
     pub(super) joint: Joint,
     /// Where it was declared, for errors.
     pub(super) path: String,
+    /// [`super::Frame::translation_names`].
+    pub(super) translation_names: [Option<String>; 3],
 }
 
 /// The frames declared so far, in declaration order: the base, the drives' frames, the
@@ -48,6 +50,7 @@ impl Declarations {
             rotation: ctx.rotation(&base.rotation, "base.rotation"),
             joint: Joint::Fixed,
             path: "base.frame".into(),
+            translation_names: ctx.vec3_names("base.translation"),
         }])
     }
 
@@ -71,6 +74,7 @@ impl Declarations {
                 rotation: ctx.rotation(&f.rotation, &format!("{p}.rotation")),
                 joint: Joint::Fixed,
                 path: format!("{p}.name"),
+                translation_names: ctx.vec3_names(&format!("{p}.translation")),
             });
         }
     }
@@ -244,6 +248,7 @@ fn place(decls: Vec<Decl>, ctx: &mut Ctx) -> Placed {
                 translation: d.translation,
                 rotation: d.rotation,
                 joint: d.joint,
+                translation_names: d.translation_names.clone(),
             }
         })
         .collect();

@@ -65,6 +65,10 @@ pub struct Frame {
     pub rotation: Matrix3<f64>,
     /// How the frame moves.
     pub joint: Joint,
+    /// The named constant each component of `translation` is written as in the model file, if
+    /// it is written as just a constant's name (`translation: [lc3, 0, 0]`): the generated code
+    /// prints those by name.
+    pub translation_names: [Option<String>; 3],
 }
 
 /// A rigid body attached to a frame `{A}`.
@@ -80,6 +84,18 @@ pub struct Body {
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass, in `{A}`'s axes, kg·m².
     pub inertia: Matrix3<f64>,
+    /// The named constants `mass` and the components of `com` are written as, if any (see
+    /// [`Frame::translation_names`]).
+    pub names: BodyNames,
+}
+
+/// The named constants a body's numbers are written as in the model file.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct BodyNames {
+    /// Of the mass.
+    pub mass: Option<String>,
+    /// Of each component of the centre of mass.
+    pub com: [Option<String>; 3],
 }
 
 /// A linear hydraulic cylinder.

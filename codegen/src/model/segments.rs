@@ -162,6 +162,7 @@ impl SegmentReader<'_> {
                 rotation: ctx.rotation(&d.mount.rotation, &format!("{p}.mount.rotation")),
                 joint: Joint::Revolute(var),
                 path: format!("{p}.frame"),
+                translation_names: ctx.vec3_names(&format!("{p}.mount.translation")),
             });
             plans.push(DrivePlan {
                 name: d.name.clone(),
@@ -280,7 +281,17 @@ impl SegmentReader<'_> {
         ];
         for (name, parent, translation, joint, field) in decls {
             let path = format!("{fp}.{field}");
-            self.frames.push(Decl { name: name.clone(), parent, translation, rotation: id, joint, path });
+            // The triangle's lengths keep their names through `vdc::Mechanism` (TrianglePaths).
+            let translation_names = Default::default();
+            self.frames.push(Decl {
+                name: name.clone(),
+                parent,
+                translation,
+                rotation: id,
+                joint,
+                path,
+                translation_names,
+            });
         }
         RevolutePlan {
             coordinate,
@@ -337,6 +348,7 @@ impl SegmentReader<'_> {
             rotation: ctx.rotation(&m.mount.rotation, &format!("{p}.mount.rotation")),
             joint: Joint::Fixed,
             path: format!("{fp}.cylinder"),
+            translation_names: ctx.vec3_names(&format!("{p}.mount.translation")),
         });
         let offset = ctx.num(&m.stroke_offset, &format!("{p}.stroke_offset"));
         self.frames.push(Decl {
@@ -350,6 +362,7 @@ impl SegmentReader<'_> {
             rotation: Matrix3::identity(),
             joint: Joint::Prismatic(stroke),
             path: format!("{fp}.rod"),
+            translation_names: [ctx.named_fields.get(&format!("{p}.stroke_offset")).cloned(), None, None],
         });
         PrismaticPlan { coordinate, cylinder, frames: m.frames.clone(), path: fp, stroke }
     }

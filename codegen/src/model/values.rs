@@ -81,6 +81,12 @@ impl Ctx {
         )
     }
 
+    /// The constant names of a vector read by [`Ctx::vec3`] at `path` (see
+    /// [`super::Model::named_fields`]).
+    pub(super) fn vec3_names(&self, path: &str) -> [Option<String>; 3] {
+        std::array::from_fn(|i| self.named_fields.get(&format!("{path}[{i}]")).cloned())
+    }
+
     /// A 3×3 matrix given by rows; element (i, j) is at `path[i][j]`.
     pub(super) fn mat3(&mut self, m: &[schema::Vec3; 3], path: &str) -> Matrix3<f64> {
         let rows: Vec<Vector3<f64>> = (0..3).map(|i| self.vec3(&m[i], &format!("{path}[{i}]"))).collect();

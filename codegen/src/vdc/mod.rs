@@ -172,7 +172,11 @@ impl<S: Scalar> Mechanism<S> {
             .iter()
             .zip(translation_x)
             .map(|(f, x_path)| {
-                let mut translation = v3(&f.translation);
+                let t = &f.translation;
+                let mut translation = Vector3::from_fn(|i, _| match &f.translation_names[i] {
+                    Some(name) => S::named(t[i], name),
+                    None => lit(t[i]),
+                });
                 if let Some(path) = x_path {
                     translation.x = named(path, f.translation.x);
                 }
@@ -190,8 +194,11 @@ impl<S: Scalar> Mechanism<S> {
             .iter()
             .map(|b| BodyData {
                 frame: b.frame.0,
-                mass: lit(b.mass),
-                com: v3(&b.com),
+                mass: b.names.mass.as_ref().map_or_else(|| lit(b.mass), |n| S::named(b.mass, n)),
+                com: Vector3::from_fn(|i, _| match &b.names.com[i] {
+                    Some(name) => S::named(b.com[i], name),
+                    None => lit(b.com[i]),
+                }),
                 inertia: m3(&b.inertia),
             })
             .collect();
