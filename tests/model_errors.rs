@@ -73,7 +73,18 @@ const CASES: &[(&str, &str, usize, &str)] = &[
         62,
         "bodies[1].inertia[1][0]",
     ),
-    ("inertia_not_positive.yaml", "inertia tensor is not positive definite", 57, "bodies[0].inertia"),
+    (
+        "inertia_not_positive.yaml",
+        "inertia tensor is not positive semidefinite: principal moment -3.000000 is negative",
+        57,
+        "bodies[0].inertia",
+    ),
+    (
+        "inertia_zero_triangle.yaml",
+        "violate the triangle inequality: 3.000000 > 0.000000 + 0.000000",
+        62,
+        "bodies[1].inertia",
+    ),
     (
         "inertia_triangle.yaml",
         "violate the triangle inequality: 3.000000 > 0.100000 + 0.100000",
@@ -369,6 +380,38 @@ fn the_baseline_loads_and_its_declared_ranges_bound_the_coordinates() {
     let ends = [s.stroke_at(r[0].0), s.stroke_at(r[0].1)];
     let stroke = model.cylinders[s.cylinder].stroke;
     assert!((ends[0] - stroke).abs() < 1e-9 && ends[1].abs() < 1e-9, "{ends:?}, stroke {stroke}");
+}
+
+/// Point masses (all principal moments zero) and thin rods (none about the axis, also when the
+/// rod is rotated off the body frame's axes, so rounding leaves a tiny negative moment) load:
+/// positive semidefinite tensors that satisfy the triangle inequality are real bodies.
+#[test]
+fn point_masses_and_thin_rods_load() {
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let boom = "inertia: [[0.2, 0, 0], [0, 3, 0], [0, 0, 3]]";
+    assert!(baseline.contains(boom), "the baseline's boom inertia changed");
+    // A thin rod along x, rotated by 30° about z: R·diag(0, 3, 3)·Rᵀ.
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let rotated = format!(
+        "inertia: [[{xx:?}, {xy:?}, 0], [{xy:?}, {yy:?}, 0], [0, 0, 3]]",
+        xx = 3.0 * s * s,
+        xy = -3.0 * c * s,
+        yy = 3.0 * c * c
+    );
+    for tensor in [
+        "inertia: [[0, 0, 0], [0, 0, 0], [0, 0, 0]]",
+        "inertia: [[0, 0, 0], [0, 3, 0], [0, 0, 3]]",
+        rotated.as_str(),
+    ] {
+        let text = baseline.replace(boom, tensor);
+        if let Err(e) = Model::from_str_named(&text, "semidefinite.yaml") {
+            panic!("`{tensor}` must load:\n{e}");
+        }
+    }
+    // Just below zero, beyond rounding: refused.
+    let text = baseline.replace(boom, "inertia: [[-1e-6, 0, 0], [0, 3, 0], [0, 0, 3]]");
+    let e = Model::from_str_named(&text, "negative.yaml").expect_err("a negative moment must be refused");
+    assert!(e.to_string().contains("not positive semidefinite"), "{e}");
 }
 
 #[test]

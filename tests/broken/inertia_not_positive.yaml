@@ -1,5 +1,5 @@
 # Broken: an inertia tensor with a negative principal moment.
-# Not positive definite.
+# Not positive semidefinite.
 name: baseline-crane
 
 constants:

@@ -183,7 +183,8 @@ pub(super) fn check_stroke(ctx: &mut Ctx, t: &SegmentCheck) -> Option<(f64, f64)
     ok.then(|| intersect((0.0, stroke), range))
 }
 
-/// Checks symmetry, positive definiteness and the triangle inequality of principal moments.
+/// Checks symmetry, positive semidefiniteness and the triangle inequality of principal moments
+/// (a point mass, all moments zero, and a thin rod, one moment zero, pass).
 pub(super) fn check_inertia(m: &Matrix3<f64>, path: &str, ctx: &mut Ctx) {
     if !m.iter().all(|v| v.is_finite()) {
         return;
@@ -209,26 +210,33 @@ pub(super) fn check_inertia(m: &Matrix3<f64>, path: &str, ctx: &mut Ctx) {
     let mut e = [eig[0], eig[1], eig[2]];
     e.sort_by(f64::total_cmp);
     let [a, b, c] = e;
-    if a <= 0.0 {
+    // Positive semidefinite, not definite: a point mass has no principal moment, a thin rod none
+    // about its axis. The tolerance is relative to the largest moment, so the rounding of a
+    // rotated thin rod's tensor (a ≈ −1e-17) passes and a real negative moment does not.
+    let tol = 1e-9 * c.abs();
+    if a < -tol {
         ctx.error(
             ModelError::at(
                 path,
-                format!("inertia tensor is not positive definite (principal moments {a:.6}, {b:.6}, {c:.6})"),
+                format!(
+                    "inertia tensor is not positive semidefinite: principal moment {a:.6} is negative (principal \
+                     moments {a:.6}, {b:.6}, {c:.6})"
+                ),
             )
-            .expected("positive principal moments (a symmetric positive definite tensor, kg·m²)"),
+            .expected(
+                "principal moments ≥ 0 (a symmetric positive semidefinite tensor, kg·m²; zero for a point mass, \
+                 zero about the axis of a thin rod)",
+            ),
         );
-    } else {
-        let tol = 1e-9 * (a + b + c);
-        if c > a + b + tol {
-            ctx.error(
-                ModelError::at(
-                    path,
-                    format!(
-                        "principal moments {a:.6}, {b:.6}, {c:.6} violate the triangle inequality: {c:.6} > {a:.6} + {b:.6}"
-                    ),
-                )
-                .expected("each principal moment at most the sum of the other two (no real body has these)"),
-            );
-        }
+    } else if c > a + b + tol {
+        ctx.error(
+            ModelError::at(
+                path,
+                format!(
+                    "principal moments {a:.6}, {b:.6}, {c:.6} violate the triangle inequality: {c:.6} > {a:.6} + {b:.6}"
+                ),
+            )
+            .expected("each principal moment at most the sum of the other two (no real body has these)"),
+        );
     }
 }
