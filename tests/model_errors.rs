@@ -16,6 +16,14 @@ const CASES: &[(&str, &str, usize, &str)] = &[
     ("syntax_tab_indent.yaml", "YAML syntax error: found a tab character that violates indentation", 13, ""),
     ("duplicate_key.yaml", "`mass` is given twice in the same mapping", 61, "bodies[1].mass"),
     ("unknown_field.yaml", "unknown field `strok`", 20, "cylinders[0].strok"),
+    // Every unknown field in one run, not only the first; the field a typo leaves missing is
+    // not reported as well.
+    ("unknown_fields.yaml", "unknown field `strok`", 20, "cylinders[0].strok"),
+    ("unknown_fields.yaml", "unknown field `hom`", 41, "structures[0].prismatic.hom"),
+    ("unknown_fields.yaml", "unknown field `translaton`", 44, "structures[0].prismatic.mount.translaton"),
+    ("unknown_fields.yaml", "unknown field `frequncy`", 81, "reference_motion[1].frequncy"),
+    ("unknown_field_and_wrong_type.yaml", "unknown field `rod_ofset`", 22, "cylinders[0].rod_ofset"),
+    ("unknown_field_and_wrong_type.yaml", "wrong type: found sequence", 60, "bodies[1].mass"),
     ("missing_field.yaml", "missing field `home`", 31, "structures[0].revolute.home"),
     ("wrong_type.yaml", "wrong type: found sequence", 60, "bodies[1].mass"),
     ("wrong_length.yaml", "wrong number of elements: found 2", 61, "bodies[1].com"),
@@ -356,6 +364,36 @@ fn a_file_with_independent_mistakes_reports_every_one() {
     // In file order.
     let ordered: Vec<Option<usize>> = errors.0.iter().map(|e| e.line).collect();
     assert!(ordered.windows(2).all(|w| w[0] <= w[1]), "errors not in file order:\n{errors}");
+}
+
+#[test]
+fn every_unknown_field_is_reported_in_file_order_with_its_suggestion() {
+    let errors =
+        Model::from_path(broken("unknown_fields.yaml")).expect_err("unknown_fields.yaml must not load");
+    let found: Vec<(Option<usize>, Option<usize>, &str)> =
+        errors.0.iter().map(|e| (e.line, e.column, e.path.as_str())).collect();
+    // Lines and columns of the keys (not of their values), in file order.
+    assert_eq!(
+        found,
+        [
+            (Some(20), Some(5), "cylinders[0].strok"),
+            (Some(41), Some(7), "structures[0].prismatic.hom"),
+            (Some(44), Some(29), "structures[0].prismatic.mount.translaton"),
+            (Some(81), Some(39), "reference_motion[1].frequncy"),
+        ],
+        "{errors}"
+    );
+    for (e, meant) in errors.0.iter().zip(["stroke", "home", "translation", "frequency"]) {
+        let hint = format!("(did you mean `{meant}`?)");
+        assert!(e.expected.as_deref().is_some_and(|x| x.ends_with(&hint)), "no `{hint}`:\n{e}");
+    }
+    // Fifty-one unknown fields: the first fifty are reported, and nothing hangs.
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let extra: String = (0..51).map(|i| format!("    extra_{i}: {i}\n")).collect();
+    let text = baseline.replacen("    stroke: 0.4\n", &format!("    stroke: 0.4\n{extra}"), 1);
+    let errors = Model::from_str_named(&text, "many.yaml").expect_err("unknown fields must be refused");
+    assert!(errors.0.iter().all(|e| e.message.starts_with("unknown field `extra_")), "{errors}");
+    assert_eq!(errors.0.len(), 50, "{errors}");
 }
 
 #[test]

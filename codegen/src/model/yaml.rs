@@ -2,7 +2,8 @@
 //! YAML parse, and serde_yaml's errors translated into the model's words.
 //!
 //! A YAML error (syntax, or a field of the wrong shape) stops the read at once: nothing after it
-//! can be trusted, so it is reported alone.
+//! can be trusted, so it is reported alone. Unknown fields are the exception: every one is
+//! reported in one run (with the first other error after them, if any).
 
 use super::error::{ModelError, ModelErrors};
 use super::locate::Locator;
@@ -64,7 +65,7 @@ pub(super) fn parse(text: &str, file_name: &str) -> Result<(ModelFile, Locator),
     let locator = Locator::new(text);
     // Plain YAML first: a syntax error or a repeated key is reported as such, not as a
     // mismatch with the model's fields.
-    match serde_yaml::from_str::<serde_yaml::Value>(text) {
+    let mut value = match serde_yaml::from_str::<serde_yaml::Value>(text) {
         Err(e) => return Err(ModelErrors::single(yaml_error(e, file_name, &locator, true))),
         Ok(serde_yaml::Value::Null) => {
             let mut e = ModelError::at("", "the model file is empty").expected(
@@ -73,11 +74,104 @@ pub(super) fn parse(text: &str, file_name: &str) -> Result<(ModelFile, Locator),
             (e.file, e.line, e.column) = (file_name.to_string(), Some(1), Some(1));
             return Err(ModelErrors::single(e));
         }
-        Ok(_) => {}
+        Ok(v) => v,
+    };
+    // serde stops at the first unknown field; a typo must not hide a second one. Each unknown
+    // field is taken out of the YAML value and the rest read again, until the read succeeds or
+    // fails for another reason; every unknown field is then reported, in file order. A field
+    // then missing beside an unknown one is most likely the misspelt one: it gets the unknown
+    // field's value (not reported twice), so the read goes on past it.
+    let mut unknown: Vec<ModelError> = Vec::new();
+    // Each unknown field's value, until a missing field of its mapping takes it.
+    let mut taken: Vec<Option<serde_yaml::Value>> = Vec::new();
+    for _ in 0..2 * MAX_UNKNOWN_FIELDS {
+        let attempt = if unknown.is_empty() {
+            serde_yaml::from_str::<ModelFile>(text)
+        } else {
+            // The re-serialized text has other lines: its errors are located by their path.
+            serde_yaml::to_string(&value).and_then(|t| serde_yaml::from_str::<ModelFile>(&t))
+        };
+        let mut e = match attempt {
+            Ok(file) if unknown.is_empty() => return Ok((file, locator)),
+            Ok(_) => break,
+            Err(e) => yaml_error(e, file_name, &locator, false),
+        };
+        if !unknown.is_empty() {
+            (e.line, e.column) = locator.find(&e.path).map_or((None, None), |(l, c)| (Some(l), Some(c)));
+        }
+        if let Some(field) = quoted_field(&e.message, "unknown field `") {
+            if !unknown.is_empty() {
+                // The locator has the value's column; serde points at the key, so do we.
+                if let (Some(l), Some(c)) = (e.line, e.column) {
+                    let line = text.lines().nth(l.saturating_sub(1));
+                    let before = line.and_then(|t| t.get(..c.saturating_sub(1))).unwrap_or_default();
+                    if let Some(k) = before.rfind(field) {
+                        e.column = Some(k + 1);
+                    }
+                }
+            }
+            if unknown.len() == MAX_UNKNOWN_FIELDS {
+                break;
+            }
+            if let Some(v) = mapping_at(&mut value, parent(&e.path)).and_then(|m| m.remove(field)) {
+                unknown.push(e);
+                taken.push(Some(v));
+                continue;
+            }
+        } else if let Some(field) = quoted_field(&e.message, "missing field `") {
+            // The unknown field of the same mapping that suggests this one, else the first.
+            let here = |u: &ModelError| parent(&u.path) == parent(&e.path);
+            let hint = format!("(did you mean `{field}`?)");
+            let pick = (0..unknown.len())
+                .filter(|&i| taken[i].is_some() && here(&unknown[i]))
+                .min_by_key(|&i| !unknown[i].expected.as_deref().is_some_and(|x| x.ends_with(&hint)));
+            if let Some(i) = pick {
+                let field = field.to_string();
+                if let (Some(m), Some(v)) = (mapping_at(&mut value, parent(&e.path)), taken[i].take()) {
+                    m.insert(serde_yaml::Value::String(field), v);
+                    continue;
+                }
+            }
+        }
+        if unknown.is_empty() {
+            return Err(ModelErrors::single(e));
+        }
+        // Independent of the unknown fields: reported with them.
+        unknown.push(e);
+        break;
     }
-    let file: ModelFile = serde_yaml::from_str(text)
-        .map_err(|e| ModelErrors::single(yaml_error(e, file_name, &locator, false)))?;
-    Ok((file, locator))
+    unknown.sort_by_key(|e| (e.line.unwrap_or(usize::MAX), e.column.unwrap_or(usize::MAX)));
+    Err(ModelErrors(unknown))
+}
+
+/// Most unknown fields reported from one file (each costs a re-read of the rest).
+const MAX_UNKNOWN_FIELDS: usize = 50;
+
+/// The field path of the mapping that holds `path`'s last field (`""` at the top level).
+fn parent(path: &str) -> &str {
+    path.rfind('.').map_or("", |i| &path[..i])
+}
+
+/// The field name quoted after `start` in one of serde's messages (`unknown field `x``).
+fn quoted_field<'a>(message: &'a str, start: &str) -> Option<&'a str> {
+    message.strip_prefix(start)?.split('`').next()
+}
+
+/// The mapping at field path `path` (`structures[0].revolute`; `""`: the whole file), if the
+/// path leads to one. Its keys are the schema's own field names, which have no dots or brackets.
+fn mapping_at<'v>(value: &'v mut serde_yaml::Value, path: &str) -> Option<&'v mut serde_yaml::Mapping> {
+    let mut v = value;
+    for part in path.split('.').filter(|p| !p.is_empty()) {
+        let mut pieces = part.split('[');
+        let key = pieces.next().unwrap_or_default();
+        if !key.is_empty() {
+            v = v.get_mut(key)?;
+        }
+        for index in pieces {
+            v = v.get_mut(index.strip_suffix(']')?.parse::<usize>().ok()?)?;
+        }
+    }
+    v.as_mapping_mut()
 }
 
 /// A serde_yaml error in our format: the path and the location in their own fields, the
