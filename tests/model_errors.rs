@@ -464,3 +464,19 @@ fn the_projects_models_stay_valid() {
         }
     }
 }
+
+/// The default model cites its published parameter table in the repository (`docs/`), not a
+/// file outside it, and every cited file exists.
+#[test]
+fn the_default_models_citations_lead_to_files_in_the_repository() {
+    let text = std::fs::read_to_string(root().join("model.yaml")).expect("model.yaml");
+    assert!(!text.contains("shared/"), "model.yaml cites a file outside the repository");
+    let cited: Vec<&str> = text
+        .split(|c: char| c.is_whitespace() || "();,`".contains(c))
+        .filter(|w| w.starts_with("docs/") && w.ends_with(".md"))
+        .collect();
+    assert!(cited.contains(&"docs/iha-manipulator.md"), "model.yaml does not cite docs/iha-manipulator.md");
+    for c in cited {
+        assert!(root().join(c).is_file(), "model.yaml cites {c}, which does not exist");
+    }
+}
