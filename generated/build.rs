@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 use vdcgen_codegen::emit::{Config, Math};
+use vdcgen_codegen::model::Model;
 
 fn main() {
     println!("cargo:rerun-if-env-changed=VDCGEN_MODEL");
@@ -15,6 +16,14 @@ fn main() {
     let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
     let math = if std::env::var_os("CARGO_FEATURE_STD").is_some() { Math::Std } else { Math::Libm };
     let unchecked = std::env::var_os("CARGO_FEATURE_UNCHECKED").is_some();
+    // Warnings (implausible magnitudes, no bodies) are shown by cargo; the model builds anyway.
+    if let Ok(m) = Model::from_path(&model) {
+        for w in &m.warnings {
+            for line in w.to_string().lines() {
+                println!("cargo:warning={line}");
+            }
+        }
+    }
     if let Err(e) = Config::new().math(math).unchecked(unchecked).compile(&model, out) {
         // A build script reports by failing: the message is the model error, file and line.
         eprintln!("{e}");

@@ -459,10 +459,58 @@ fn the_projects_models_stay_valid() {
     assert!(!tests.is_empty(), "no test models found");
     files.extend(tests);
     for f in files {
-        if let Err(e) = Model::from_path(&f) {
-            panic!("{} must load:\n{e}", f.display());
+        match Model::from_path(&f) {
+            Err(e) => panic!("{} must load:\n{e}", f.display()),
+            Ok(m) => assert!(m.warnings.is_empty(), "{} warns:\n{:?}", f.display(), m.warnings),
         }
     }
+}
+
+/// Unit mistakes that give valid numbers (millimetres as metres, degrees as radians) and a
+/// model without bodies are warnings with file, line, field and the likely mistake; the model
+/// still resolves.
+#[test]
+fn implausible_magnitudes_and_no_bodies_are_located_warnings() {
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let clean = Model::from_str_named(&baseline, "valid_baseline.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(clean.warnings.is_empty(), "{:?}", clean.warnings);
+    // A bore of 80 (millimetres), a rotation of 30 (degrees), a frame 1200 (millimetres) away.
+    let text = baseline
+        .replacen("    bore: 0.08\n", "    bore: 80\n    # (millimetres)\n", 1)
+        .replacen("rotation: { z: 0.5 }", "rotation: { z: 30 }", 1)
+        .replacen("    translation: [1.2, 0, 0]", "    translation: [1200, 0, 0]", 1);
+    let model =
+        Model::from_str_named(&text, "units.yaml").unwrap_or_else(|e| panic!("must still load:\n{e}"));
+    let shown: Vec<String> = model.warnings.iter().map(ToString::to_string).collect();
+    let found: Vec<(Option<usize>, &str)> =
+        model.warnings.iter().map(|w| (w.line, w.path.as_str())).collect();
+    assert_eq!(
+        found,
+        [
+            (Some(14), "base.rotation.z"),
+            (Some(18), "cylinders[0].bore"),
+            (Some(51), "frames[0].translation[0]")
+        ],
+        "{shown:#?}"
+    );
+    assert!(shown[0].starts_with("warning: angle 30 rad is beyond ±2π"), "{}", shown[0]);
+    assert!(shown[0].contains("did you give degrees? `30 * deg` is 0.523599 rad"), "{}", shown[0]);
+    assert!(shown[1].contains("diameter 80 m is implausibly large (over 1 m)"), "{}", shown[1]);
+    assert!(
+        shown[1].contains("units.yaml:18:") && shown[1].contains("= field: cylinders[0].bore"),
+        "{}",
+        shown[1]
+    );
+    assert!(shown[1].contains("did you give millimetres? 80 mm is 0.08 m"), "{}", shown[1]);
+
+    // No bodies: every force will be zero.
+    let start = baseline.find("bodies:\n").expect("bodies");
+    let end = baseline.find("end_effector:").expect("end_effector");
+    let bodiless = format!("{}{}", &baseline[..start], &baseline[end..]);
+    let model = Model::from_str_named(&bodiless, "bodiless.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(model.warnings.len(), 1, "{:?}", model.warnings);
+    assert!(model.warnings[0].to_string().contains("the model has no bodies"), "{}", model.warnings[0]);
+    assert!(model.warnings[0].message.contains("will be zero"), "{}", model.warnings[0]);
 }
 
 /// The default model cites its published parameter table in the repository (`docs/`), not a

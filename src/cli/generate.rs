@@ -4,7 +4,7 @@ use super::{load, Failure};
 use std::path::PathBuf;
 use std::time::Instant;
 use vdcgen::codegen::emit::{Config, Math};
-use vdcgen::codegen::model::CoordinateKind;
+use vdcgen::codegen::model::{CoordinateKind, Model};
 
 /// Arguments of `vdcgen generate`.
 #[derive(clap::Args)]
@@ -26,9 +26,18 @@ pub struct CheckArgs {
     model: PathBuf,
 }
 
+/// The model's warnings (implausible magnitudes, no bodies) on standard error: the model is
+/// used anyway.
+fn print_warnings(model: &Model) {
+    for w in &model.warnings {
+        eprintln!("{w}");
+    }
+}
+
 /// Runs `vdcgen generate`.
 pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
     let model = load(&a.model)?;
+    print_warnings(&model);
     let mut cfg = Config::new();
     if a.std_math {
         cfg.math(Math::Std);
@@ -47,6 +56,7 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
 /// Runs `vdcgen check`.
 pub fn check(a: CheckArgs) -> Result<(), Failure> {
     let model = load(&a.model)?;
+    print_warnings(&model);
     let start = Instant::now();
     let g = Config::new().generate(&model).map_err(Failure::usage)?;
     let took = start.elapsed();

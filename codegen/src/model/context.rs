@@ -3,6 +3,7 @@
 
 use super::error::{ModelError, ModelErrors};
 use super::locate::Locator;
+use super::warning::ModelWarning;
 use std::collections::{HashMap, HashSet};
 
 /// The state of one resolution.
@@ -14,6 +15,8 @@ pub(super) struct Ctx {
     pub(super) failed: HashSet<String>,
     /// Every problem found, in the order found (sorted by position at the end).
     errors: Vec<ModelError>,
+    /// Every warning found (located and sorted by [`Ctx::take_warnings`]).
+    warnings: Vec<ModelWarning>,
     locator: Locator,
     /// [`super::Model::named_fields`], as the fields are read.
     pub(super) named_fields: std::collections::BTreeMap<String, String>,
@@ -26,6 +29,7 @@ impl Ctx {
             constants: HashMap::new(),
             failed: HashSet::new(),
             errors: Vec::new(),
+            warnings: Vec::new(),
             locator,
             named_fields: Default::default(),
         }
@@ -34,6 +38,29 @@ impl Ctx {
     /// Records a problem; resolution goes on to find the others.
     pub(super) fn error(&mut self, e: ModelError) {
         self.errors.push(e);
+    }
+
+    /// Records a warning: the model still resolves.
+    pub(super) fn warn(&mut self, w: ModelWarning) {
+        self.warnings.push(w);
+    }
+
+    /// The warnings with file and position, each once, in the order of the file.
+    pub(super) fn take_warnings(&mut self, file_name: &str) -> Vec<ModelWarning> {
+        let mut seen = HashSet::new();
+        let mut out: Vec<ModelWarning> = Vec::new();
+        for mut w in std::mem::take(&mut self.warnings) {
+            if !seen.insert((w.path.clone(), w.message.clone())) {
+                continue;
+            }
+            w.file = file_name.to_string();
+            if let Some((line, col)) = self.locator.find(&w.path) {
+                (w.line, w.column) = (Some(line), Some(col));
+            }
+            out.push(w);
+        }
+        out.sort_by_key(|w| (w.line.unwrap_or(usize::MAX), w.column.unwrap_or(0)));
+        out
     }
 
     /// "line N" for a field path, to point from one error at another field.

@@ -24,9 +24,11 @@ mod show;
 mod suggest;
 mod triangle;
 mod values;
+pub mod warning;
 mod yaml;
 
 pub use error::{ModelError, ModelErrors};
+pub use warning::ModelWarning;
 
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
@@ -327,6 +329,9 @@ pub struct Model {
     /// error messages (`structures[0].revolute.pivot_to_joint`), to the constant's name. Not
     /// part of the fingerprint: names do not change the numbers.
     pub named_fields: std::collections::BTreeMap<String, String>,
+    /// What is valid but implausible (a bore over 1 m, an angle beyond ±2π, no bodies), in the
+    /// order of the file. Not part of the fingerprint: warnings do not change the numbers.
+    pub warnings: Vec<ModelWarning>,
 }
 
 /// Runtime parameters per runtime body: mass, centre of mass (3), inertia by rows (9).

@@ -20,6 +20,7 @@ use super::fingerprint::fingerprint;
 use super::frames::Declarations;
 use super::names::check_model_name;
 use super::segments::SegmentReader;
+use super::warning;
 use super::yaml;
 use super::Model;
 
@@ -63,7 +64,11 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
     let reference_motion = coordinates.reference_motion(&file.reference_motion, &mut ctx);
     let runtime_bodies = bodies::runtime(file.runtime_parameters.as_ref(), &file.bodies, &mut ctx);
 
+    if file.bodies.is_empty() {
+        ctx.warn(warning::no_bodies());
+    }
     let named_fields = std::mem::take(&mut ctx.named_fields);
+    let warnings = ctx.take_warnings(file_name);
     let linked = || Some((all(structures)?, all(drives)?, all(bodies)?, end_effector?));
     let (structures, drives, bodies, end_effector) = ctx.finish(linked(), file_name)?;
     let mut model = Model {
@@ -82,6 +87,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         reference_motion,
         runtime_bodies,
         named_fields,
+        warnings,
     };
     model.fingerprint = fingerprint(&model);
     Ok(model)

@@ -10,6 +10,7 @@ use super::expr::{Expr, ExprError};
 use super::schema::{self, Num, Rotation};
 use super::show::expr_message;
 use super::suggest::one_of;
+use super::warning::implausible;
 use nalgebra::{Matrix3, Vector3};
 
 /// Smallest segment length accepted, m.
@@ -32,7 +33,12 @@ impl Ctx {
             },
         };
         match value {
-            Ok(v) if v.is_finite() => v,
+            Ok(v) if v.is_finite() => {
+                if let Some(w) = implausible(path, v) {
+                    self.warn(w);
+                }
+                v
+            }
             Ok(v) => {
                 self.error(ModelError::at(path, format!("value is {v}")).expected("a finite number"));
                 f64::NAN
