@@ -3,6 +3,7 @@
 //! no bodies. The model still resolves; the warnings travel with it ([`super::Model::warnings`])
 //! and are not part of its fingerprint.
 
+use super::error::ModelError;
 use std::f64::consts::TAU;
 use std::fmt;
 
@@ -23,19 +24,33 @@ pub struct ModelWarning {
     pub hint: Option<String>,
 }
 
+impl ModelWarning {
+    /// A warning at a field; the location is filled in later from the path.
+    fn at(path: &str, message: String, hint: String) -> Self {
+        ModelWarning {
+            file: String::new(),
+            line: None,
+            column: None,
+            path: path.into(),
+            message,
+            hint: Some(hint),
+        }
+    }
+}
+
 impl fmt::Display for ModelWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "warning: {}", self.message)?;
-        write!(f, "  --> {}", self.file)?;
-        if let Some(line) = self.line {
-            write!(f, ":{line}")?;
-            if let Some(col) = self.column {
-                write!(f, ":{col}")?;
-            }
-        }
-        if !self.path.is_empty() {
-            write!(f, "\n   = field: {}", self.path)?;
-        }
+        // The layout of an error (message, `-->` location, field), with `warning:` and a hint.
+        let located = ModelError {
+            file: self.file.clone(),
+            line: self.line,
+            column: self.column,
+            path: self.path.clone(),
+            message: self.message.clone(),
+            expected: None,
+        };
+        let text = located.to_string();
+        write!(f, "warning{}", text.strip_prefix("error").unwrap_or(&text))?;
         if let Some(h) = &self.hint {
             write!(f, "\n   = hint: {h}")?;
         }
@@ -106,28 +121,18 @@ pub(super) fn implausible(path: &str, v: f64) -> Option<ModelWarning> {
             format!("lengths are in metres: did you give millimetres? {v} mm is {} m", v / 1000.0),
         ),
     };
-    Some(ModelWarning {
-        file: String::new(),
-        line: None,
-        column: None,
-        path: path.to_string(),
-        message,
-        hint: Some(hint),
-    })
+    Some(ModelWarning::at(path, message, hint))
 }
 
 /// The warning for a model without bodies.
 pub(super) fn no_bodies() -> ModelWarning {
-    ModelWarning {
-        file: String::new(),
-        line: None,
-        column: None,
-        path: "bodies".into(),
-        message: "the model has no bodies: with no mass anywhere, every cylinder force and drive torque \
-                  will be zero except what an end-effector wrench causes"
+    ModelWarning::at(
+        "bodies",
+        "the model has no bodies: with no mass anywhere, every cylinder force and drive torque will be \
+         zero except what an end-effector wrench causes"
             .into(),
-        hint: Some("a `bodies:` list with each link's mass, centre of mass and inertia".into()),
-    }
+        "a `bodies:` list with each link's mass, centre of mass and inertia".into(),
+    )
 }
 
 #[cfg(test)]
