@@ -16,6 +16,14 @@ const CASES: &[(&str, &str, usize, &str)] = &[
     ("syntax_tab_indent.yaml", "YAML syntax error: found a tab character that violates indentation", 13, ""),
     ("duplicate_key.yaml", "`mass` is given twice in the same mapping", 61, "bodies[1].mass"),
     ("unknown_field.yaml", "unknown field `strok`", 20, "cylinders[0].strok"),
+    // Every unknown field in one run, not only the first; the field a typo leaves missing is
+    // not reported as well.
+    ("unknown_fields.yaml", "unknown field `strok`", 20, "cylinders[0].strok"),
+    ("unknown_fields.yaml", "unknown field `hom`", 41, "structures[0].prismatic.hom"),
+    ("unknown_fields.yaml", "unknown field `translaton`", 44, "structures[0].prismatic.mount.translaton"),
+    ("unknown_fields.yaml", "unknown field `frequncy`", 81, "reference_motion[1].frequncy"),
+    ("unknown_field_and_wrong_type.yaml", "unknown field `rod_ofset`", 22, "cylinders[0].rod_ofset"),
+    ("unknown_field_and_wrong_type.yaml", "wrong type: found sequence", 60, "bodies[1].mass"),
     ("missing_field.yaml", "missing field `home`", 31, "structures[0].revolute.home"),
     ("wrong_type.yaml", "wrong type: found sequence", 60, "bodies[1].mass"),
     ("wrong_length.yaml", "wrong number of elements: found 2", 61, "bodies[1].com"),
@@ -73,7 +81,18 @@ const CASES: &[(&str, &str, usize, &str)] = &[
         62,
         "bodies[1].inertia[1][0]",
     ),
-    ("inertia_not_positive.yaml", "inertia tensor is not positive definite", 57, "bodies[0].inertia"),
+    (
+        "inertia_not_positive.yaml",
+        "inertia tensor is not positive semidefinite: principal moment -3.000000 is negative",
+        57,
+        "bodies[0].inertia",
+    ),
+    (
+        "inertia_zero_triangle.yaml",
+        "violate the triangle inequality: 3.000000 > 0.000000 + 0.000000",
+        62,
+        "bodies[1].inertia",
+    ),
     (
         "inertia_triangle.yaml",
         "violate the triangle inequality: 3.000000 > 0.100000 + 0.100000",
@@ -348,6 +367,36 @@ fn a_file_with_independent_mistakes_reports_every_one() {
 }
 
 #[test]
+fn every_unknown_field_is_reported_in_file_order_with_its_suggestion() {
+    let errors =
+        Model::from_path(broken("unknown_fields.yaml")).expect_err("unknown_fields.yaml must not load");
+    let found: Vec<(Option<usize>, Option<usize>, &str)> =
+        errors.0.iter().map(|e| (e.line, e.column, e.path.as_str())).collect();
+    // Lines and columns of the keys (not of their values), in file order.
+    assert_eq!(
+        found,
+        [
+            (Some(20), Some(5), "cylinders[0].strok"),
+            (Some(41), Some(7), "structures[0].prismatic.hom"),
+            (Some(44), Some(29), "structures[0].prismatic.mount.translaton"),
+            (Some(81), Some(39), "reference_motion[1].frequncy"),
+        ],
+        "{errors}"
+    );
+    for (e, meant) in errors.0.iter().zip(["stroke", "home", "translation", "frequency"]) {
+        let hint = format!("(did you mean `{meant}`?)");
+        assert!(e.expected.as_deref().is_some_and(|x| x.ends_with(&hint)), "no `{hint}`:\n{e}");
+    }
+    // Fifty-one unknown fields: the first fifty are reported, and nothing hangs.
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let extra: String = (0..51).map(|i| format!("    extra_{i}: {i}\n")).collect();
+    let text = baseline.replacen("    stroke: 0.4\n", &format!("    stroke: 0.4\n{extra}"), 1);
+    let errors = Model::from_str_named(&text, "many.yaml").expect_err("unknown fields must be refused");
+    assert!(errors.0.iter().all(|e| e.message.starts_with("unknown field `extra_")), "{errors}");
+    assert_eq!(errors.0.len(), 50, "{errors}");
+}
+
+#[test]
 fn the_baseline_loads_and_its_declared_ranges_bound_the_coordinates() {
     let model = Model::from_path(broken("valid_baseline.yaml")).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(
@@ -371,6 +420,38 @@ fn the_baseline_loads_and_its_declared_ranges_bound_the_coordinates() {
     assert!((ends[0] - stroke).abs() < 1e-9 && ends[1].abs() < 1e-9, "{ends:?}, stroke {stroke}");
 }
 
+/// Point masses (all principal moments zero) and thin rods (none about the axis, also when the
+/// rod is rotated off the body frame's axes, so rounding leaves a tiny negative moment) load:
+/// positive semidefinite tensors that satisfy the triangle inequality are real bodies.
+#[test]
+fn point_masses_and_thin_rods_load() {
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let boom = "inertia: [[0.2, 0, 0], [0, 3, 0], [0, 0, 3]]";
+    assert!(baseline.contains(boom), "the baseline's boom inertia changed");
+    // A thin rod along x, rotated by 30° about z: R·diag(0, 3, 3)·Rᵀ.
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let rotated = format!(
+        "inertia: [[{xx:?}, {xy:?}, 0], [{xy:?}, {yy:?}, 0], [0, 0, 3]]",
+        xx = 3.0 * s * s,
+        xy = -3.0 * c * s,
+        yy = 3.0 * c * c
+    );
+    for tensor in [
+        "inertia: [[0, 0, 0], [0, 0, 0], [0, 0, 0]]",
+        "inertia: [[0, 0, 0], [0, 3, 0], [0, 0, 3]]",
+        rotated.as_str(),
+    ] {
+        let text = baseline.replace(boom, tensor);
+        if let Err(e) = Model::from_str_named(&text, "semidefinite.yaml") {
+            panic!("`{tensor}` must load:\n{e}");
+        }
+    }
+    // Just below zero, beyond rounding: refused.
+    let text = baseline.replace(boom, "inertia: [[-1e-6, 0, 0], [0, 3, 0], [0, 0, 3]]");
+    let e = Model::from_str_named(&text, "negative.yaml").expect_err("a negative moment must be refused");
+    assert!(e.to_string().contains("not positive semidefinite"), "{e}");
+}
+
 #[test]
 fn the_projects_models_stay_valid() {
     let mut files = vec![root().join("model.yaml")];
@@ -378,8 +459,72 @@ fn the_projects_models_stay_valid() {
     assert!(!tests.is_empty(), "no test models found");
     files.extend(tests);
     for f in files {
-        if let Err(e) = Model::from_path(&f) {
-            panic!("{} must load:\n{e}", f.display());
+        match Model::from_path(&f) {
+            Err(e) => panic!("{} must load:\n{e}", f.display()),
+            Ok(m) => assert!(m.warnings.is_empty(), "{} warns:\n{:?}", f.display(), m.warnings),
         }
+    }
+}
+
+/// Unit mistakes that give valid numbers (millimetres as metres, degrees as radians) and a
+/// model without bodies are warnings with file, line, field and the likely mistake; the model
+/// still resolves.
+#[test]
+fn implausible_magnitudes_and_no_bodies_are_located_warnings() {
+    let baseline = std::fs::read_to_string(broken("valid_baseline.yaml")).expect("baseline");
+    let clean = Model::from_str_named(&baseline, "valid_baseline.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(clean.warnings.is_empty(), "{:?}", clean.warnings);
+    // A bore of 80 (millimetres), a rotation of 30 (degrees), a frame 1200 (millimetres) away.
+    let text = baseline
+        .replacen("    bore: 0.08\n", "    bore: 80\n    # (millimetres)\n", 1)
+        .replacen("rotation: { z: 0.5 }", "rotation: { z: 30 }", 1)
+        .replacen("    translation: [1.2, 0, 0]", "    translation: [1200, 0, 0]", 1);
+    let model =
+        Model::from_str_named(&text, "units.yaml").unwrap_or_else(|e| panic!("must still load:\n{e}"));
+    let shown: Vec<String> = model.warnings.iter().map(ToString::to_string).collect();
+    let found: Vec<(Option<usize>, &str)> =
+        model.warnings.iter().map(|w| (w.line, w.path.as_str())).collect();
+    assert_eq!(
+        found,
+        [
+            (Some(14), "base.rotation.z"),
+            (Some(18), "cylinders[0].bore"),
+            (Some(51), "frames[0].translation[0]")
+        ],
+        "{shown:#?}"
+    );
+    assert!(shown[0].starts_with("warning: angle 30 rad is beyond ±2π"), "{}", shown[0]);
+    assert!(shown[0].contains("did you give degrees? `30 * deg` is 0.523599 rad"), "{}", shown[0]);
+    assert!(shown[1].contains("diameter 80 m is implausibly large (over 1 m)"), "{}", shown[1]);
+    assert!(
+        shown[1].contains("units.yaml:18:") && shown[1].contains("= field: cylinders[0].bore"),
+        "{}",
+        shown[1]
+    );
+    assert!(shown[1].contains("did you give millimetres? 80 mm is 0.08 m"), "{}", shown[1]);
+
+    // No bodies: every force will be zero.
+    let start = baseline.find("bodies:\n").expect("bodies");
+    let end = baseline.find("end_effector:").expect("end_effector");
+    let bodiless = format!("{}{}", &baseline[..start], &baseline[end..]);
+    let model = Model::from_str_named(&bodiless, "bodiless.yaml").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(model.warnings.len(), 1, "{:?}", model.warnings);
+    assert!(model.warnings[0].to_string().contains("the model has no bodies"), "{}", model.warnings[0]);
+    assert!(model.warnings[0].message.contains("will be zero"), "{}", model.warnings[0]);
+}
+
+/// The default model cites its published parameter table in the repository (`docs/`), not a
+/// file outside it, and every cited file exists.
+#[test]
+fn the_default_models_citations_lead_to_files_in_the_repository() {
+    let text = std::fs::read_to_string(root().join("model.yaml")).expect("model.yaml");
+    assert!(!text.contains("shared/"), "model.yaml cites a file outside the repository");
+    let cited: Vec<&str> = text
+        .split(|c: char| c.is_whitespace() || "();,`".contains(c))
+        .filter(|w| w.starts_with("docs/") && w.ends_with(".md"))
+        .collect();
+    assert!(cited.contains(&"docs/iha-manipulator.md"), "model.yaml does not cite docs/iha-manipulator.md");
+    for c in cited {
+        assert!(root().join(c).is_file(), "model.yaml cites {c}, which does not exist");
     }
 }
