@@ -208,8 +208,8 @@ mod tests {
         }
     }
 
-    /// The triangles' lengths the model file writes as named constants are named literals of
-    /// the graph, the others plain ones.
+    /// The lengths the model file writes as named constants are named literals of the graph,
+    /// the others plain ones.
     #[test]
     fn named_lengths_keep_their_names() {
         let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
@@ -229,7 +229,10 @@ mod tests {
         ] {
             assert!(names.contains(&(name, value)), "{name} = {value} missing from {names:?}");
         }
-        assert_eq!(names.len(), 8, "{names:?}");
+        // A free frame's translation written as a constant is named too.
+        let lc3 = model.frames.iter().find(|f| f.translation_names[0].as_deref() == Some("lc3")).unwrap();
+        assert!(names.contains(&("lc3", lc3.translation.x)), "{names:?}");
+        assert_eq!(names.len(), 9, "{names:?}");
         // x10 and x20 are equal numbers but two named literals, each in its own triangle.
         let dead = |k: usize| t.graph.node(t.mech.triangles[k].dead_length);
         let x20 = r(1).dead_length.to_bits();
