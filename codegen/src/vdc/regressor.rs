@@ -9,7 +9,7 @@
 //!   `f = m β + ω̇ × (m c) + ω × (ω × m c)`, `n = m c × β + I ω̇ + ω × (I ω)`: linear in `π_b`.
 //!   The force recursion is linear in the net forces and the wrench, so column `k` of body `b`
 //!   is [`super::dynamics::backward`] run with that body's unit-parameter net force alone.
-//! - **VDC** (13 parameters per body, `../shared/reference/vdc-control.md` §5): the per-body
+//! - **VDC** (13 parameters per body, `docs/vdc-control.md` §5): the per-body
 //!   `Y_A θ_A = M_A V̇_r + C_A(ω) V_r + G_A` that the adaptive controller updates, written column
 //!   by column as published.
 

@@ -3,7 +3,7 @@
 # hydraulic manipulators", Mechanism and Machine Theory 170 (2022) 104680.
 #
 # Every value is the published one (the authors' MATLAB/Simulink initialization scripts, as
-# collected in shared/reference/iha-manipulator.md); the comment on each line names the row of
+# collected in docs/iha-manipulator.md); the comment on each line names the row of
 # that reference so the file can be checked against it line by line.
 # Units: m, rad, kg, kg·m², m/s², Pa, m³, m³/s, Hz. Numbers may be expressions over the
 # constants below (built-ins: pi, tau, e, deg = pi/180; sin cos tan asin acos atan atan2 sqrt …).
