@@ -48,6 +48,17 @@ pub enum DomainError {
         /// Index in it, row-major for a matrix.
         index: usize,
     },
+    /// A cylinder force or drive torque is not finite: input `what[index] = value` is too large.
+    TooLarge {
+        /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
+        result: &'static str,
+    },
     /// The configuration drives a cylinder outside its stroke.
     StrokeOutOfRange {
         /// Cylinder index, model order.
@@ -85,6 +96,9 @@ impl fmt::Display for DomainError {
         match *self {
             DomainError::NonFinite { what, index, value } => domain::write_non_finite(f, what, index, value),
             DomainError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, index),
+            DomainError::TooLarge { what, index, value, result } => {
+                domain::write_too_large(f, what, index, value, result)
+            }
             DomainError::StrokeOutOfRange { name, stroke, max, .. } => {
                 message(Kind::Stroke, name, stroke, max).fmt(f)
             }
@@ -504,6 +518,9 @@ macro_rules! generated_engine {
                 $crate::engine::EngineError::Generated(match e {
                     $m::DomainError::NonFinite { what, index, value } => D::NonFinite { what, index, value },
                     $m::DomainError::NonFiniteResult { what, index } => D::NonFiniteResult { what, index },
+                    $m::DomainError::TooLarge { what, index, value, result } => {
+                        D::TooLarge { what, index, value, result }
+                    }
                     $m::DomainError::StrokeOutOfRange { cylinder, stroke } => D::StrokeOutOfRange {
                         cylinder,
                         name: name(cylinder),

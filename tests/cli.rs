@@ -114,6 +114,37 @@ fn a_state_outside_the_domain_exits_1() {
     }
 }
 
+/// Results that overflow are errors naming the input, in both engines, never `null`s;
+/// implausible rates and accelerations that still give numbers are warnings.
+#[test]
+fn inputs_too_large_exit_1_and_implausible_ones_warn() {
+    let theta = "0.785,-1.571,0.5";
+    for engine in ["generic", "generated"] {
+        let o = vdcgen(&["eval", "--theta", theta, "--theta-dot", "1e200,0,0", "--json", "--engine", engine]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+        assert!(
+            stderr(&o).ends_with(
+                "error: theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic\n"
+            ),
+            "{}",
+            stderr(&o)
+        );
+        let o = vdcgen(&["eval", "--theta", theta, "--wrench", "1e308,1e308,0,0,0,0", "--engine", engine]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains("error: wrench[0] = 1e308 is too large"), "{}", stderr(&o));
+        // Finite but implausible: the numbers, with a warning per coordinate.
+        let o = vdcgen(&["eval", "--theta", theta, "--theta-ddot", "1e160,1e160,0", "--engine", engine]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(err.matches("warning: theta_ddot[").count(), 2, "{err}");
+        assert!(err.contains("theta_ddot[0] = 1e160 rad/s²"), "{err}");
+    }
+    // Plausible inputs stay quiet.
+    let o = vdcgen(&["eval", "--theta", theta, "--theta-dot", "0.5,-0.5,0.2"]);
+    assert_eq!((o.status.code(), stderr(&o).as_str()), (Some(0), ""));
+}
+
 #[test]
 fn usage_and_model_errors_exit_2() {
     let o = vdcgen(&["eval", "--theta", "1,2"]);

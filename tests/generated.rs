@@ -211,6 +211,43 @@ fn engines_refuse_states_with_the_same_error() {
     assert_eq!(a.to_string(), b.to_string());
 }
 
+/// Inputs so large that the forces overflow: both engines (whole evaluation and forces only)
+/// refuse them with the same error, naming the same input.
+#[test]
+fn engines_refuse_inputs_too_large_with_the_same_error() {
+    use vdcgen::engine::{DomainError, EngineError};
+    let model = load("model.yaml");
+    let mut generic = GenericEngine::new(model.clone());
+    let mut generated = GeneratedEngine::for_model(&model).unwrap();
+    let theta = [0.785, -1.571, 0.5];
+    type Case = ([f64; 3], [f64; 3], [f64; 6], &'static str, usize, f64);
+    let cases: [Case; 4] = [
+        ([1e200, 0.0, 0.0], [0.0; 3], [0.0; 6], "theta_dot", 0, 1e200),
+        ([0.3, -2e250, 1e200], [1.0; 3], [0.0; 6], "theta_dot", 1, -2e250),
+        ([0.0; 3], [1e308, -1e308, 0.0], [0.0; 6], "theta_ddot", 0, 1e308),
+        ([0.0; 3], [0.0; 3], [1e308, 1e308, 0.0, 0.0, 0.0, 0.0], "wrench", 0, 1e308),
+    ];
+    for (td, tdd, w, what, index, value) in cases {
+        let expected = DomainError::TooLarge { what, index, value, result: "actuator_forces" };
+        for forces_only in [false, true] {
+            let run = |e: &mut dyn Engine| match forces_only {
+                false => e.evaluate(&theta, &td, &tdd, &w),
+                true => e.evaluate_forces(&theta, &td, &tdd, &w),
+            };
+            let (a, b) = (run(&mut generic).unwrap_err(), run(&mut generated).unwrap_err());
+            assert_eq!(b, EngineError::Generated(expected), "{td:?} {tdd:?} {w:?}");
+            assert_eq!(a.to_string(), b.to_string());
+        }
+    }
+    let b = generated.evaluate(&theta, &[1e200, 0.0, 0.0], &[0.0; 3], &[0.0; 6]).unwrap_err();
+    assert_eq!(
+        b.to_string(),
+        "theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic"
+    );
+    // Large but representable: 1e150 rad/s squared is 1e300, still finite.
+    assert!(generated.evaluate(&theta, &[1e100, 0.0, 0.0], &[0.0; 3], &[0.0; 6]).is_ok());
+}
+
 #[test]
 fn generated_engine_refuses_another_model() {
     let other = load(models::ALL[0].0);

@@ -44,6 +44,19 @@ pub enum EvalError {
         /// Index in it (row-major for a matrix).
         index: usize,
     },
+    /// An output of [`Evaluator::evaluate`] is not finite: input `what[index] = value`, the
+    /// rate, acceleration, wrench or parameter of largest magnitude
+    /// ([`domain::largest_input`]), is too large for `f64` arithmetic.
+    TooLarge {
+        /// The input: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
+        result: &'static str,
+    },
     /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]).
     StrokeOutOfRange {
         /// Cylinder name.
@@ -93,6 +106,9 @@ impl fmt::Display for EvalError {
             }
             EvalError::NonFinite { what, index, value } => domain::write_non_finite(f, what, *index, *value),
             EvalError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, *index),
+            EvalError::TooLarge { what, index, value, result } => {
+                domain::write_too_large(f, what, *index, *value, result)
+            }
             EvalError::StrokeOutOfRange { cylinder, stroke, max } => {
                 message(Kind::Stroke, cylinder, *stroke, *max).fmt(f)
             }
@@ -111,6 +127,9 @@ pub struct Evaluator {
     mech: Mechanism<f64>,
     ws: Workspace<f64>,
     analysis: analysis::Analysis,
+    /// The runtime parameters in force (the model's until [`Evaluator::set_parameters`]), read
+    /// when an overflowing output is blamed on an input.
+    parameters: Vec<f64>,
 }
 
 impl Evaluator {
@@ -119,7 +138,8 @@ impl Evaluator {
         let mech = Mechanism::new(&model);
         let ws = Workspace::new(&mech);
         let analysis = analysis::Analysis::new(&model, &mech);
-        Evaluator { model, mech, ws, analysis }
+        let parameters = model.default_parameters();
+        Evaluator { model, mech, ws, analysis, parameters }
     }
 
     /// The model.
@@ -142,6 +162,8 @@ impl Evaluator {
         check_finite("parameters", values)?;
         self.mech.set_body_parameters(&self.model.runtime_bodies, values);
         self.analysis.set_parameters(&self.model.runtime_bodies, values);
+        self.parameters.clear();
+        self.parameters.extend_from_slice(values);
         Ok(())
     }
 
@@ -163,7 +185,38 @@ impl Evaluator {
     /// Evaluates a state: coordinates, rates, accelerations (model order, rad and m) and the
     /// wrench `[fx, fy, fz, mx, my, mz]` the end effector exerts on its environment, in the
     /// end-effector frame.
+    ///
+    /// Cylinder forces and drive torques that are not finite are an error
+    /// ([`EvalError::TooLarge`]), as in the generated code. The frame quantities of the
+    /// workspace are not checked: every frame force feeds the actuator forces through the
+    /// backward recursion, so an overflow there shows in them; what does not (the base
+    /// reaction, the velocities of frames past the last actuator) is left as computed.
     pub fn evaluate(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        theta_ddot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<(), EvalError> {
+        self.run(theta, theta_dot, theta_ddot, wrench)?;
+        for (result, values) in
+            [("actuator_forces", &self.ws.actuator), ("actuator_torques", &self.ws.torque)]
+        {
+            if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+                let inputs = [theta_dot, theta_ddot, &wrench[..], &self.parameters];
+                let blamed = domain::largest_input(domain::BLAMED_INPUTS.into_iter().zip(inputs));
+                return Err(match blamed {
+                    Some((what, index, value)) => EvalError::TooLarge { what, index, value, result },
+                    None => EvalError::NonFiniteResult { what: result, index },
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The recursion of [`Evaluator::evaluate`] without the check of its outputs (the analyses
+    /// check their own results, as the generated ones do).
+    fn run(
         &mut self,
         theta: &[f64],
         theta_dot: &[f64],

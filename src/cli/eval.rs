@@ -55,6 +55,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let w = values("wrench", a.wrench, 6)?;
     let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
     let mut e = engine(&model, a.engine)?;
+    super::plausible::warn(&model, &theta_dot, &theta_ddot);
     let domain = |e: vdcgen::engine::EngineError| Failure::Domain(e.to_string());
     e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).map_err(domain)?;
     if a.derivatives {

@@ -53,6 +53,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
     let actuators: Vec<f64> = forces.iter().chain(&torques).copied().collect();
     let mut e = engine(&model, a.engine)?;
+    super::plausible::warn(&model, &theta_dot, &[]);
     let theta_ddot = e
         .forward_dynamics(&theta, &theta_dot, &actuators, &wrench)
         .map_err(|e| Failure::Domain(e.to_string()))?

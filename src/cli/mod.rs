@@ -14,6 +14,7 @@ mod bench;
 mod eval;
 mod forward;
 mod generate;
+mod plausible;
 mod report;
 mod trajectory;
 

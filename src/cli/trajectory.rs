@@ -247,6 +247,7 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
     };
     let mut e = engine(&model, a.engine)?;
     let m = motion(&model, &a)?;
+    super::plausible::warn_peaks(&model, &m.theta_dot, &m.theta_ddot);
     let r = evaluate(&model, e.as_mut(), m, w)?;
     write_csv(&a.output, &model, &r, e.name())
         .map_err(|err| Failure::usage(format!("cannot write {}: {err}", a.output.display())))?;

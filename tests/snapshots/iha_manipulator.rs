@@ -227,6 +227,19 @@ pub enum DomainError {
         /// Index in it, row-major for a matrix.
         index: usize,
     },
+    /// A cylinder force or drive torque is not finite: input `what[index] = value`, the
+    /// rate, acceleration, wrench or parameter of largest magnitude, is too large for
+    /// `f64` arithmetic.
+    TooLarge {
+        /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
+        result: &'static str,
+    },
     /// The configuration drives cylinder `cylinder` outside its stroke.
     StrokeOutOfRange {
         /// Cylinder index, in `CYLINDER_NAMES` order.
@@ -259,6 +272,12 @@ impl core::fmt::Display for DomainError {
                 write!(
                     f,
                     "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
+                )
+            }
+            DomainError::TooLarge { what, index, value, result } => {
+                write!(
+                    f,
+                    "{what}[{index}] = {value:e} is too large: the {result} overflow f64 arithmetic"
                 )
             }
             DomainError::StrokeOutOfRange { cylinder, stroke } => {
@@ -307,6 +326,59 @@ fn check_finite(state: &State) -> Result<(), DomainError> {
     }
     Ok(())
 }
+/// The error of outputs `result` whose element `index` is not finite: the input of largest
+/// magnitude among the rates, accelerations, wrench and parameters is named (the first
+/// of equals), or the result itself when all of them are zero.
+#[cold]
+#[inline(never)]
+fn too_large(state: &State, result: &'static str, index: usize) -> DomainError {
+    let inputs: [(&'static str, &[f64]); 4] = [
+        ("theta_dot", &state.theta_dot),
+        ("theta_ddot", &state.theta_ddot),
+        ("wrench", &state.wrench),
+        ("parameters", &state.parameters),
+    ];
+    let mut worst: Option<(&'static str, usize, f64)> = None;
+    for (what, values) in inputs {
+        for (i, &value) in values.iter().enumerate() {
+            let bound = match worst {
+                Some((_, _, w)) => if w < 0.0 { -w } else { w }
+                None => 0.0,
+            };
+            if value > bound || -value > bound {
+                worst = Some((what, i, value));
+            }
+        }
+    }
+    match worst {
+        Some((what, index, value)) => {
+            DomainError::TooLarge {
+                what,
+                index,
+                value,
+                result,
+            }
+        }
+        None => {
+            DomainError::NonFiniteResult {
+                what: result,
+                index,
+            }
+        }
+    }
+}
+/// `Ok` when every output in `values` is finite, the error of [`too_large`] otherwise.
+#[inline]
+fn check_outputs(
+    state: &State,
+    result: &'static str,
+    values: &[f64],
+) -> Result<(), DomainError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(too_large(state, result, index)),
+        None => Ok(()),
+    }
+}
 /// The first value of `values` (a result, row-major) that is not finite, as an error.
 #[allow(dead_code)]
 fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> {
@@ -321,12 +393,16 @@ fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> 
     }
 }
 /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
+/// Torques that are not finite are [`DomainError::TooLarge`].
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
     check_finite(state)?;
-    Ok([])
+    let out = [];
+    check_outputs(state, "actuator_torques", &out)?;
+    Ok(out)
 }
-/// The cylinder forces alone, N, in `CYLINDER_NAMES` order.
+/// The cylinder forces alone, N, in `CYLINDER_NAMES` order. Forces that are not finite
+/// (an input too large for `f64`) are [`DomainError::TooLarge`].
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     check_finite(state)?;
@@ -1081,7 +1157,9 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let t472 = m_link_lift + t471;
     let neg_fx_lift = t472 / t469;
     let fc_lift = fstar_lift_rod_x - neg_fx_lift;
-    Ok([fc_lift, fc_tilt, fc_extension])
+    let out = [fc_lift, fc_tilt, fc_extension];
+    check_outputs(state, "actuator_forces", &out)?;
+    Ok(out)
 }
 /// Everything: strokes, frame velocities and their derivatives, frame forces, world
 /// poses, cylinder forces and the base reaction.
@@ -1092,7 +1170,9 @@ pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
     Ok(out)
 }
 /// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
-/// unchanged).
+/// unchanged). Cylinder forces or drive torques that are not finite are
+/// [`DomainError::TooLarge`]; the frame quantities are not checked (every frame force
+/// feeds the cylinder forces, so an overflow there shows in them).
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
     check_finite(state)?;
@@ -2242,6 +2322,8 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t736 = 0.185 * base_reaction_y;
     let t737 = t736 - t735;
     let base_reaction_rz = f_bc1_rz + t737;
+    check_outputs(state, "actuator_forces", &[fc_lift, fc_tilt, fc_extension])?;
+    check_outputs(state, "actuator_torques", &[])?;
     *out = Solution {
         actuator_forces: [fc_lift, fc_tilt, fc_extension],
         actuator_torques: [],

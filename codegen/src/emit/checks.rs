@@ -66,6 +66,13 @@ pub fn items() -> Result<TokenStream, GenerateError> {
     });
     let non_finite = domain::NON_FINITE_MESSAGE;
     let non_finite_result = domain::NON_FINITE_RESULT_MESSAGE;
+    let too_large = domain::TOO_LARGE_MESSAGE;
+    // The inputs an overflow is blamed on, in the order of `domain::largest_input`.
+    let blamed = domain::BLAMED_INPUTS.map(|what| {
+        let field = format_ident!("{what}");
+        quote!((#what, &state.#field))
+    });
+    let nb = proc_macro2::Literal::usize_unsuffixed(blamed.len());
     Ok(quote! {
         /// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
         /// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
@@ -93,6 +100,19 @@ pub fn items() -> Result<TokenStream, GenerateError> {
                 /// Index in it, row-major for a matrix.
                 index: usize,
             },
+            /// A cylinder force or drive torque is not finite: input `what[index] = value`, the
+            /// rate, acceleration, wrench or parameter of largest magnitude, is too large for
+            /// `f64` arithmetic.
+            TooLarge {
+                /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+                what: &'static str,
+                /// Index in it.
+                index: usize,
+                /// Its value.
+                value: f64,
+                /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
+                result: &'static str,
+            },
             #(#variants)*
         }
 
@@ -101,6 +121,7 @@ pub fn items() -> Result<TokenStream, GenerateError> {
                 match *self {
                     DomainError::NonFinite { what, index, value } => write!(f, #non_finite),
                     DomainError::NonFiniteResult { what, index } => write!(f, #non_finite_result),
+                    DomainError::TooLarge { what, index, value, result } => write!(f, #too_large),
                     #(#arms)*
                 }
             }
@@ -122,6 +143,40 @@ pub fn items() -> Result<TokenStream, GenerateError> {
                 }
             }
             Ok(())
+        }
+
+        /// The error of outputs `result` whose element `index` is not finite: the input of largest
+        /// magnitude among the rates, accelerations, wrench and parameters is named (the first
+        /// of equals), or the result itself when all of them are zero.
+        #[cold]
+        #[inline(never)]
+        fn too_large(state: &State, result: &'static str, index: usize) -> DomainError {
+            let inputs: [(&'static str, &[f64]); #nb] = [#(#blamed),*];
+            let mut worst: Option<(&'static str, usize, f64)> = None;
+            for (what, values) in inputs {
+                for (i, &value) in values.iter().enumerate() {
+                    let bound = match worst {
+                        Some((_, _, w)) => if w < 0.0 { -w } else { w },
+                        None => 0.0,
+                    };
+                    if value > bound || -value > bound {
+                        worst = Some((what, i, value));
+                    }
+                }
+            }
+            match worst {
+                Some((what, index, value)) => DomainError::TooLarge { what, index, value, result },
+                None => DomainError::NonFiniteResult { what: result, index },
+            }
+        }
+
+        /// `Ok` when every output in `values` is finite, the error of [`too_large`] otherwise.
+        #[inline]
+        fn check_outputs(state: &State, result: &'static str, values: &[f64]) -> Result<(), DomainError> {
+            match values.iter().position(|v| !v.is_finite()) {
+                Some(index) => Err(too_large(state, result, index)),
+                None => Ok(()),
+            }
         }
 
         /// The first value of `values` (a result, row-major) that is not finite, as an error.

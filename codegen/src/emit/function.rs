@@ -174,7 +174,7 @@ fn build<'a>(
     // calls are reserved, inputs and labels are claimed in order (a clash gets a numbered
     // suffix), and only temporaries look like `t<digits>`.
     let mut taken: HashSet<String> =
-        ["state", "out", "actuators", "check_finite", "check_results", "libm", "core"]
+        ["state", "out", "actuators", "check_finite", "check_results", "check_outputs", "libm", "core"]
             .into_iter()
             .map(String::from)
             .collect();

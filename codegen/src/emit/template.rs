@@ -77,6 +77,17 @@ fn solving(f: &Function<'_>, outputs: &Outputs<Sym>) -> Result<(TokenStream, Tok
     Ok((f.statements(), outputs::solution(&outputs.try_map(|s| f.value(s))?)))
 }
 
+/// The checks of `evaluate_into`'s cylinder forces and drive torques (in this order, as the
+/// generic evaluator's), on the values the `Solution` literal reads.
+fn checking_outputs(f: &Function<'_>, outputs: &Outputs<Sym>) -> Result<TokenStream, GenerateError> {
+    let values = |v: &[Sym]| v.iter().map(|s| f.value(s)).collect::<Result<Vec<_>, _>>();
+    let (forces, torques) = (values(&outputs.actuator_forces)?, values(&outputs.actuator_torques)?);
+    Ok(quote! {
+        check_outputs(state, "actuator_forces", &[#(#forces),*])?;
+        check_outputs(state, "actuator_torques", &[#(#torques),*])?;
+    })
+}
+
 fn items(
     cx: &Context<'_>,
     outputs: &Outputs<Sym>,
@@ -117,15 +128,17 @@ fn items(
     let (fbody, fouts) = returning(&functions.forces, &outputs.actuator_forces)?;
     let (tbody, touts) = returning(&functions.torques, &outputs.actuator_torques)?;
     let (ebody, solution) = solving(&functions.evaluate, outputs)?;
+    let echecks = checking_outputs(&functions.evaluate, outputs)?;
     let unchecked = match &functions.unchecked {
         None => None,
         Some((forces, evaluate)) => {
             let (ubody, uouts) = returning(forces, &outputs.actuator_forces)?;
             let (uebody, usolution) = solving(evaluate, outputs)?;
             Some(quote! {
-                /// [`cylinder_forces`] without the domain checks: about 10 % faster, for callers that
-                /// keep the state inside the domain themselves. Outside it the numbers are
-                /// meaningless (NaN or wrong), though nothing panics.
+                /// [`cylinder_forces`] without the domain checks and the check of its outputs: about
+                /// 10 % faster, for callers that keep the state inside the domain themselves.
+                /// Outside it the numbers are meaningless (NaN, infinite or wrong), though nothing
+                /// panics.
                 #allow
                 pub fn cylinder_forces_unchecked(state: &State) -> [f64; #nc_l] {
                     #ubody
@@ -313,19 +326,25 @@ fn items(
         #domain
 
         /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
+        /// Torques that are not finite are [`DomainError::TooLarge`].
         #allow
         pub fn drive_torques(state: &State) -> Result<[f64; #nd_l], DomainError> {
             check_finite(state)?;
             #tbody
-            Ok(#touts)
+            let out = #touts;
+            check_outputs(state, "actuator_torques", &out)?;
+            Ok(out)
         }
 
-        /// The cylinder forces alone, N, in `CYLINDER_NAMES` order.
+        /// The cylinder forces alone, N, in `CYLINDER_NAMES` order. Forces that are not finite
+        /// (an input too large for `f64`) are [`DomainError::TooLarge`].
         #allow
         pub fn cylinder_forces(state: &State) -> Result<[f64; #nc_l], DomainError> {
             check_finite(state)?;
             #fbody
-            Ok(#fouts)
+            let out = #fouts;
+            check_outputs(state, "actuator_forces", &out)?;
+            Ok(out)
         }
 
         /// Everything: strokes, frame velocities and their derivatives, frame forces, world
@@ -338,11 +357,14 @@ fn items(
         }
 
         /// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
-        /// unchanged).
+        /// unchanged). Cylinder forces or drive torques that are not finite are
+        /// [`DomainError::TooLarge`]; the frame quantities are not checked (every frame force
+        /// feeds the cylinder forces, so an overflow there shows in them).
         #allow
         pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
             check_finite(state)?;
             #ebody
+            #echecks
             *out = #solution;
             Ok(())
         }

@@ -79,7 +79,7 @@ impl Evaluator {
         theta_ddot: &[f64],
         wrench: &[f64; 6],
     ) -> Result<(), EvalError> {
-        self.evaluate(theta, theta_dot, theta_ddot, wrench)?;
+        self.run(theta, theta_dot, theta_ddot, wrench)?;
         let input = Input { theta, theta_dot, theta_ddot, wrench: Force::from_array(*wrench) };
         let a = &mut self.analysis;
         derivatives::derivatives(&mut a.dual, &input, &mut a.derivatives);
@@ -134,7 +134,7 @@ impl Evaluator {
         }
         check_finite("actuators", actuators)?;
         let zeros = std::mem::take(&mut self.analysis.theta_ddot);
-        let checked = self.evaluate(theta, theta_dot, &zeros, wrench);
+        let checked = self.run(theta, theta_dot, &zeros, wrench);
         let input = Input { theta, theta_dot, theta_ddot: &zeros, wrench: Force::from_array(*wrench) };
         let a = &mut self.analysis;
         if checked.is_ok() {
@@ -157,7 +157,7 @@ impl Evaluator {
         theta_ddot: &[f64],
         wrench: &[f64; 6],
     ) -> Result<(), EvalError> {
-        self.evaluate(theta, theta_dot, theta_ddot, wrench)?;
+        self.run(theta, theta_dot, theta_ddot, wrench)?;
         let a = &mut self.analysis;
         regressor::regressor(
             &self.mech,

@@ -46,6 +46,9 @@ macro_rules! message {
     (non_finite_result) => {
         "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
     };
+    (too_large) => {
+        "{what}[{index}] = {value:e} is too large: the {result} overflow f64 arithmetic"
+    };
 }
 
 /// The format string of the non-finite-input message (named arguments `what`, `index`,
@@ -65,6 +68,44 @@ pub const NON_FINITE_RESULT_MESSAGE: &str = message!(non_finite_result);
 /// element `index` (row-major for a matrix).
 pub fn write_non_finite_result(f: &mut fmt::Formatter<'_>, what: &str, index: usize) -> fmt::Result {
     write!(f, message!(non_finite_result), what = what, index = index)
+}
+
+/// The format string of the too-large-input message (named arguments `what`, `index`, `value`
+/// of the input, `result` the outputs that overflowed), for the generated code.
+pub const TOO_LARGE_MESSAGE: &str = message!(too_large);
+
+/// Writes the too-large-input message: input `what`, element `index`, its `value`; `result`
+/// names the outputs that are not finite (`actuator_forces`, `actuator_torques`).
+pub fn write_too_large(
+    f: &mut fmt::Formatter<'_>,
+    what: &str,
+    index: usize,
+    value: f64,
+    result: &str,
+) -> fmt::Result {
+    write!(f, message!(too_large), what = what, index = index, value = value, result = result)
+}
+
+/// The inputs an overflowing result is blamed on, in the order [`largest_input`] reads them:
+/// positions cannot overflow (they enter through sines and bounded strokes), so a result that
+/// is not finite comes from a rate, an acceleration, the wrench or a runtime parameter.
+pub const BLAMED_INPUTS: [&str; 4] = ["theta_dot", "theta_ddot", "wrench", "parameters"];
+
+/// The input element of largest magnitude (`what`, index, value), the first of equals, in the
+/// order given; `None` when every one is zero. Both engines name it when a result overflows,
+/// with the same rule (the generated code writes this loop), so both report the same input.
+pub fn largest_input<'a>(
+    inputs: impl IntoIterator<Item = (&'static str, &'a [f64])>,
+) -> Option<(&'static str, usize, f64)> {
+    let mut worst: Option<(&'static str, usize, f64)> = None;
+    for (what, values) in inputs {
+        for (index, &value) in values.iter().enumerate() {
+            if value.abs() > worst.map_or(0.0, |w| w.2.abs()) {
+                worst = Some((what, index, value));
+            }
+        }
+    }
+    worst
 }
 
 /// Which check failed: one variant of the evaluator's `EvalError` and of the generated
@@ -271,5 +312,24 @@ mod tests {
         );
         assert_eq!(Kind::ALL.map(|k| k.message()).iter().filter(|m| m.contains("{max}")).count(), 1);
         assert!(Kind::ALL.iter().all(|k| k.has_max() == k.message().contains("{max}")));
+    }
+
+    #[test]
+    fn the_largest_input_is_blamed() {
+        let (rates, wrench) = ([0.5, -1e200, 0.0], [1e3, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let inputs = [("theta_dot", &rates[..]), ("wrench", &wrench[..])];
+        assert_eq!(largest_input(inputs), Some(("theta_dot", 1, -1e200)));
+        assert_eq!(largest_input([("wrench", &[0.0, 2.0, -2.0][..])]), Some(("wrench", 1, 2.0)));
+        assert_eq!(largest_input([("theta_dot", &[0.0; 3][..])]), None);
+        struct M;
+        impl fmt::Display for M {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write_too_large(f, "theta_dot", 0, 1e200, "actuator_forces")
+            }
+        }
+        assert_eq!(
+            M.to_string(),
+            "theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic"
+        );
     }
 }
