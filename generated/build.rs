@@ -1,5 +1,10 @@
 //! Generates `$OUT_DIR/model.rs` from `../model.yaml`, or from the file named by the
-//! `VDCGEN_MODEL` environment variable (relative to this crate's directory).
+//! `VDCGEN_MODEL` environment variable, and copies the model text to `$OUT_DIR/model.yaml`
+//! (the crate's `MODEL_SOURCE`, which lets the `vdcgen` program run without a model file).
+//!
+//! A relative `VDCGEN_MODEL` is read from this crate's directory (`generated/`): cargo runs
+//! build scripts there and does not tell them where it was invoked. A file not found there is
+//! an error that names the absolute path to set instead.
 
 use std::path::PathBuf;
 use vdcgen_codegen::emit::{Config, Math};
@@ -8,16 +13,34 @@ fn main() {
     println!("cargo:rerun-if-env-changed=VDCGEN_MODEL");
     let dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let model = match std::env::var("VDCGEN_MODEL") {
-        Ok(p) => dir.join(p),
+        Ok(p) => {
+            let path = dir.join(&p);
+            if !path.is_file() {
+                eprintln!(
+                    "error: VDCGEN_MODEL={p}: no model file at {} (a relative VDCGEN_MODEL is read from \
+                     {}, the generated crate's directory, not from where cargo was invoked); set it \
+                     to an absolute path, e.g. VDCGEN_MODEL=\"$PWD/{p}\"",
+                    path.display(),
+                    dir.display()
+                );
+                std::process::exit(1);
+            }
+            path
+        }
         Err(_) => dir.join("../model.yaml"),
     };
     println!("cargo:rerun-if-changed={}", model.display());
-    let out = std::env::var("OUT_DIR").expect("cargo sets OUT_DIR");
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     let math = if std::env::var_os("CARGO_FEATURE_STD").is_some() { Math::Std } else { Math::Libm };
     let unchecked = std::env::var_os("CARGO_FEATURE_UNCHECKED").is_some();
-    if let Err(e) = Config::new().math(math).unchecked(unchecked).compile(&model, out) {
+    if let Err(e) = Config::new().math(math).unchecked(unchecked).compile(&model, &out) {
         // A build script reports by failing: the message is the model error, file and line.
         eprintln!("{e}");
+        std::process::exit(1);
+    }
+    // The text the code was generated from (it parsed above, so it is readable).
+    if let Err(e) = std::fs::copy(&model, out.join("model.yaml")) {
+        eprintln!("error: cannot copy {} to {}: {e}", model.display(), out.display());
         std::process::exit(1);
     }
 }

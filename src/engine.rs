@@ -123,7 +123,8 @@ pub enum EngineError {
     /// The model given is not the one the generated code was built from.
     #[error(
         "model `{given}` (fingerprint {given_fp:#018x}) is not the model compiled into the generated \
-         engine (`{compiled}`, {compiled_fp:#018x}); rebuild with VDCGEN_MODEL set to it, or use --engine generic"
+         engine (`{compiled}`, {compiled_fp:#018x}); rebuild with VDCGEN_MODEL set to its absolute path (a relative one is read from the \
+         generated crate's directory), or use --engine generic"
     )]
     ModelMismatch {
         /// Name of the model given.

@@ -193,6 +193,47 @@ fn check_prints_a_summary_and_operation_counts() {
     }
 }
 
+/// From a folder without a model file the program uses the compiled-in model and says so;
+/// `check` and `generate` take `--model` as the other commands do, and their positional form.
+#[test]
+fn outside_the_repository_the_compiled_in_model_is_used() {
+    let dir = std::env::temp_dir().join(format!("vdcgen-cli-away-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let away = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_vdcgen")).args(args).current_dir(&dir).output().unwrap()
+    };
+    let model = model();
+    let note = format!(
+        "note: no --model given and no model.yaml here: using the compiled-in model `{}`\n",
+        model.name
+    );
+    let o = away(&["eval", "--theta", &home(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), note);
+    // The same numbers as with the repository's file, from the generated engine.
+    let here = vdcgen(&["eval", "--theta", &home(), "--json"]);
+    assert_eq!((stdout(&o), stderr(&here)), (stdout(&here), String::new()));
+    let o = away(&["check"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains(&format!("{:#018x}", model.fingerprint)), "{}", stdout(&o));
+    assert!(stdout(&o).contains("(compiled-in model.yaml)"), "{}", stdout(&o));
+    std::fs::remove_dir_all(&dir).ok();
+
+    // `--model` and the positional form give the same.
+    let flag = vdcgen(&["check", "--model", "model.yaml"]);
+    assert!(flag.status.success(), "{}", stderr(&flag));
+    let positional = vdcgen(&["check", "model.yaml"]);
+    let counts =
+        |o: &Output| stdout(o).lines().filter(|l| !l.contains("generated in")).collect::<Vec<_>>().join("\n");
+    assert_eq!(counts(&flag), counts(&positional));
+    let generated = vdcgen(&["generate", "--model", "model.yaml"]);
+    assert!(generated.status.success(), "{}", stderr(&generated));
+    assert_eq!(stdout(&generated), stdout(&vdcgen(&["generate", "model.yaml"])));
+    // Both at once is a usage error.
+    let o = vdcgen(&["check", "model.yaml", "--model", "model.yaml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
 #[test]
 fn generate_writes_code_that_matches_the_library() {
     let dir = std::env::temp_dir().join(format!("vdcgen-cli-{}", std::process::id()));

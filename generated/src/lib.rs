@@ -38,3 +38,7 @@
 #![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/model.rs"));
+
+/// The model file this crate was generated from, as written (the `vdcgen` program reads it
+/// when it is given no model file and finds no `model.yaml`).
+pub const MODEL_SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/model.yaml"));

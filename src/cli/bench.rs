@@ -1,6 +1,6 @@
 //! `vdcgen bench`: both engines, one process, the same pseudo-random states.
 
-use super::{default_model, load, Failure};
+use super::{load_model, Failure};
 use serde_json::json;
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -11,9 +11,9 @@ use vdcgen::sampling::{self, Spread};
 /// Arguments of `vdcgen bench`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file.
-    #[arg(long, default_value_os_t = default_model())]
-    model: PathBuf,
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// States per batch.
     #[arg(long, default_value_t = 1000)]
     states: usize,
@@ -74,7 +74,8 @@ fn time(
 
 /// Runs `vdcgen bench`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let loaded = load_model(a.model.as_deref())?;
+    let model = loaded.model;
     if a.states == 0 || a.batches == 0 {
         return Err(Failure::usage("--states and --batches must be at least 1"));
     }
@@ -143,7 +144,10 @@ pub fn run(a: Args) -> Result<(), Failure> {
             );
         }
         _ => {
-            outln!("  generated: not built from this model (rebuild with VDCGEN_MODEL={})", a.model.display())
+            // The absolute path: a relative VDCGEN_MODEL is read from `generated/`.
+            let path = loaded.path.map(|p| std::fs::canonicalize(&p).unwrap_or(p));
+            let path = path.map_or(loaded.origin, |p| p.display().to_string());
+            outln!("  generated: not built from this model (rebuild with VDCGEN_MODEL={path})")
         }
     }
     Ok(())

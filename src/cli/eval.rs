@@ -1,14 +1,14 @@
 //! `vdcgen eval`: one state through one engine.
 
-use super::{default_model, engine, load, report, EngineKind, Failure};
+use super::{engine, load_model, report, EngineKind, Failure};
 use std::path::PathBuf;
 
 /// Arguments of `vdcgen eval`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file.
-    #[arg(long, default_value_os_t = default_model())]
-    model: PathBuf,
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Coordinates θ1,θ2,… (rad for angles, m for strokes).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
     theta: Vec<f64>,
@@ -47,7 +47,7 @@ pub(super) fn values(name: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f6
 
 /// Runs `vdcgen eval`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let model = load_model(a.model.as_deref())?.model;
     let n = model.coordinates.len();
     let theta = values("theta", Some(a.theta), n)?;
     let theta_dot = values("theta-dot", a.theta_dot, n)?;

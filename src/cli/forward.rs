@@ -1,7 +1,7 @@
 //! `vdcgen forward`: forward dynamics at one state through one engine.
 
 use super::eval::values;
-use super::{default_model, engine, load, EngineKind, Failure};
+use super::{engine, load_model, EngineKind, Failure};
 use serde_json::json;
 use std::path::PathBuf;
 use vdcgen::codegen::model::CoordinateKind;
@@ -9,9 +9,9 @@ use vdcgen::codegen::model::CoordinateKind;
 /// Arguments of `vdcgen forward`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file.
-    #[arg(long, default_value_os_t = default_model())]
-    model: PathBuf,
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Coordinates θ1,θ2,… (rad for angles, m for strokes).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
     theta: Vec<f64>,
@@ -37,7 +37,7 @@ pub struct Args {
 
 /// Runs `vdcgen forward`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let model = load_model(a.model.as_deref())?.model;
     let n = model.coordinates.len();
     let theta = values("theta", Some(a.theta), n)?;
     let theta_dot = values("theta-dot", a.theta_dot, n)?;

@@ -1,6 +1,6 @@
 //! `vdcgen generate` and `vdcgen check`.
 
-use super::{load, Failure};
+use super::{load_model, Failure};
 use std::path::PathBuf;
 use std::time::Instant;
 use vdcgen::codegen::emit::{Config, Math};
@@ -9,8 +9,12 @@ use vdcgen::codegen::model::CoordinateKind;
 /// Arguments of `vdcgen generate`.
 #[derive(clap::Args)]
 pub struct GenerateArgs {
-    /// Model file.
-    model: PathBuf,
+    /// Model file (or `--model`; default: ./model.yaml, else the compiled-in model).
+    #[arg(value_name = "MODEL", conflicts_with = "model")]
+    file: Option<PathBuf>,
+    /// Model file, as the other commands take it.
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Output file (default: standard output).
     #[arg(short, long)]
     output: Option<PathBuf>,
@@ -22,13 +26,17 @@ pub struct GenerateArgs {
 /// Arguments of `vdcgen check`.
 #[derive(clap::Args)]
 pub struct CheckArgs {
-    /// Model file.
-    model: PathBuf,
+    /// Model file (or `--model`; default: ./model.yaml, else the compiled-in model).
+    #[arg(value_name = "MODEL", conflicts_with = "model")]
+    file: Option<PathBuf>,
+    /// Model file, as the other commands take it.
+    #[arg(long)]
+    model: Option<PathBuf>,
 }
 
 /// Runs `vdcgen generate`.
 pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let model = load_model(a.model.or(a.file).as_deref())?.model;
     let mut cfg = Config::new();
     if a.std_math {
         cfg.math(Math::Std);
@@ -46,11 +54,12 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
 
 /// Runs `vdcgen check`.
 pub fn check(a: CheckArgs) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let loaded = load_model(a.model.or(a.file).as_deref())?;
+    let (model, origin) = (loaded.model, loaded.origin);
     let start = Instant::now();
     let g = Config::new().generate(&model).map_err(Failure::usage)?;
     let took = start.elapsed();
-    outln!("model `{}` ({}): fingerprint {:#018x}", model.name, a.model.display(), model.fingerprint);
+    outln!("model `{}` ({}): fingerprint {:#018x}", model.name, origin, model.fingerprint);
     outln!(
         "  {} structures, {} frames, {} bodies, {} cylinders",
         model.structures.len(),

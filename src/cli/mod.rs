@@ -57,9 +57,9 @@ enum Command {
 /// Arguments of `vdcgen draw`.
 #[derive(clap::Args)]
 struct DrawArgs {
-    /// Model file.
-    #[arg(long, default_value_os_t = default_model())]
-    model: PathBuf,
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Coordinates θ1,θ2,… (rad, m); default: home.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     theta: Option<Vec<f64>>,
@@ -124,7 +124,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
 }
 
 fn draw(a: DrawArgs) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let model = load_model(a.model.as_deref())?.model;
     let theta = a.theta.unwrap_or_else(|| model.home());
     if theta.len() != model.coordinates.len() {
         return Err(Failure::usage(format!(
@@ -160,8 +160,39 @@ pub fn out(text: impl fmt::Display) {
 }
 
 /// The default model file: `model.yaml` in the working directory.
-fn default_model() -> PathBuf {
-    PathBuf::from("model.yaml")
+const DEFAULT_MODEL: &str = "model.yaml";
+
+/// A model and where it came from, as messages name it.
+pub struct Loaded {
+    /// The model.
+    pub model: Model,
+    /// The file, or `compiled-in model.yaml`.
+    pub origin: String,
+    /// The file's path, when read from one.
+    pub path: Option<PathBuf>,
+}
+
+/// The model of `--model` when given; else `model.yaml` in the working directory; else the
+/// model compiled into the program (the text the generated engine was built from), which is
+/// said on standard error.
+fn load_model(path: Option<&Path>) -> Result<Loaded, Failure> {
+    let path = path.map(Path::to_path_buf).or_else(|| {
+        let here = PathBuf::from(DEFAULT_MODEL);
+        here.is_file().then_some(here)
+    });
+    match path {
+        Some(p) => Ok(Loaded { model: load(&p)?, origin: p.display().to_string(), path: Some(p) }),
+        None => {
+            let origin = format!("compiled-in {DEFAULT_MODEL}");
+            let model = Model::from_str_named(vdcgen_generated::MODEL_SOURCE, &origin)
+                .map_err(|e| Failure::Usage(e.to_string()))?;
+            eprintln!(
+                "note: no --model given and no {DEFAULT_MODEL} here: using the compiled-in model `{}`",
+                model.name
+            );
+            Ok(Loaded { model, origin, path: None })
+        }
+    }
 }
 
 /// The engine asked for; without `--engine`, the generated one when it was built from this model.

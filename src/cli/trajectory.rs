@@ -1,6 +1,6 @@
 //! `vdcgen trajectory` and the default run: a motion through an engine, to CSV, PNG and SVG.
 
-use super::{default_model, engine, load, EngineKind, Failure};
+use super::{engine, load_model, EngineKind, Failure};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,9 +11,9 @@ use vdcgen::trajectory::{self, Sampled, Sine};
 /// Arguments of `vdcgen trajectory`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file.
-    #[arg(long, default_value_os_t = default_model())]
-    model: PathBuf,
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Engine (default: generated if it was built from this model, else generic).
     #[arg(long, value_enum)]
     engine: Option<EngineKind>,
@@ -51,7 +51,7 @@ impl Args {
     /// The arguments of the default run (`vdcgen` alone).
     pub fn default_run() -> Self {
         Args {
-            model: default_model(),
+            model: None,
             engine: None,
             rate: 1000.0,
             duration: 10.0,
@@ -239,7 +239,7 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
 
 /// Runs `vdcgen trajectory`; with `draw`, also the SVG of the model at home (the default run).
 pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let model = load_model(a.model.as_deref())?.model;
     let w = match &a.wrench {
         None => [0.0; 6],
         Some(w) if w.len() == 6 => [w[0], w[1], w[2], w[3], w[4], w[5]],
