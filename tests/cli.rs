@@ -145,6 +145,43 @@ fn inputs_too_large_exit_1_and_implausible_ones_warn() {
     assert_eq!((o.status.code(), stderr(&o).as_str()), (Some(0), ""));
 }
 
+/// Coordinates outside their ranges in eval, draw and a motion file are refused (exit 1),
+/// naming the likely unit mistake, even where the engines accept them (45 rad wraps into the
+/// boom's range).
+#[test]
+fn coordinates_in_degrees_or_millimetres_are_refused_with_a_hint() {
+    let model = model();
+    let degrees = format!("coordinate `{}` = 45 rad is outside its range", model.coordinates[0].name);
+    let o = vdcgen(&["eval", "--theta", "45,-90,0.5"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with(&format!("error: {degrees}")), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did you give degrees? 45° is 0.7854 rad"), "{}", stderr(&o));
+    let o = vdcgen(&["draw", "--theta", "45,-90,0.5", "-o", "/dev/null"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did you give degrees?"), "{}", stderr(&o));
+    // The engine refuses a stroke of 500 m; the hint says what was meant.
+    let o = vdcgen(&["eval", "--theta", "0.785,-1.571,500"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).ends_with("did you give millimetres? 500 mm is 0.5 m\n"), "{}", stderr(&o));
+    // A motion file in degrees.
+    let dir = std::env::temp_dir().join(format!("vdcgen-cli-deg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("motion.csv");
+    let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let mut text = format!("t,{}\n", names.join(","));
+    for i in 0..30 {
+        text += &format!("{},45,-90,0.5\n", f64::from(i) * 0.01);
+    }
+    std::fs::write(&csv, text).unwrap();
+    let out = dir.join("forces.csv");
+    let (csv, out) = (csv.to_str().unwrap(), out.to_str().unwrap());
+    let o = vdcgen(&["trajectory", "--input", csv, "-o", out, "--no-plot"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("at t = 0 s: {degrees}")), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did you give degrees?"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn usage_and_model_errors_exit_2() {
     let o = vdcgen(&["eval", "--theta", "1,2"]);
