@@ -1169,10 +1169,11 @@ pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
     evaluate_into(state, &mut out)?;
     Ok(out)
 }
-/// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
-/// unchanged). Cylinder forces or drive torques that are not finite are
-/// [`DomainError::TooLarge`]; the frame quantities are not checked (every frame force
-/// feeds the cylinder forces, so an overflow there shows in them).
+/// [`evaluate`] writing into `out` (no copy of the solution; on an input or domain
+/// error `out` is left unchanged). Cylinder forces or drive torques that are not finite
+/// are [`DomainError::TooLarge`], with `out` holding that evaluation; the frame
+/// quantities are not checked (every frame force feeds the cylinder forces, so an
+/// overflow there shows in them).
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
     check_finite(state)?;
@@ -2322,8 +2323,6 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let t736 = 0.185 * base_reaction_y;
     let t737 = t736 - t735;
     let base_reaction_rz = f_bc1_rz + t737;
-    check_outputs(state, "actuator_forces", &[fc_lift, fc_tilt, fc_extension])?;
-    check_outputs(state, "actuator_torques", &[])?;
     *out = Solution {
         actuator_forces: [fc_lift, fc_tilt, fc_extension],
         actuator_torques: [],
@@ -2475,6 +2474,8 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
             base_reaction_rz,
         ],
     };
+    check_outputs(state, "actuator_forces", &out.actuator_forces)?;
+    check_outputs(state, "actuator_torques", &out.actuator_torques)?;
     Ok(())
 }
 /// Number of actuator outputs: the cylinders, then the drives.

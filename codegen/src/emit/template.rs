@@ -77,17 +77,6 @@ fn solving(f: &Function<'_>, outputs: &Outputs<Sym>) -> Result<(TokenStream, Tok
     Ok((f.statements(), outputs::solution(&outputs.try_map(|s| f.value(s))?)))
 }
 
-/// The checks of `evaluate_into`'s cylinder forces and drive torques (in this order, as the
-/// generic evaluator's), on the values the `Solution` literal reads.
-fn checking_outputs(f: &Function<'_>, outputs: &Outputs<Sym>) -> Result<TokenStream, GenerateError> {
-    let values = |v: &[Sym]| v.iter().map(|s| f.value(s)).collect::<Result<Vec<_>, _>>();
-    let (forces, torques) = (values(&outputs.actuator_forces)?, values(&outputs.actuator_torques)?);
-    Ok(quote! {
-        check_outputs(state, "actuator_forces", &[#(#forces),*])?;
-        check_outputs(state, "actuator_torques", &[#(#torques),*])?;
-    })
-}
-
 fn items(
     cx: &Context<'_>,
     outputs: &Outputs<Sym>,
@@ -128,7 +117,6 @@ fn items(
     let (fbody, fouts) = returning(&functions.forces, &outputs.actuator_forces)?;
     let (tbody, touts) = returning(&functions.torques, &outputs.actuator_torques)?;
     let (ebody, solution) = solving(&functions.evaluate, outputs)?;
-    let echecks = checking_outputs(&functions.evaluate, outputs)?;
     let unchecked = match &functions.unchecked {
         None => None,
         Some((forces, evaluate)) => {
@@ -356,16 +344,20 @@ fn items(
             Ok(out)
         }
 
-        /// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
-        /// unchanged). Cylinder forces or drive torques that are not finite are
-        /// [`DomainError::TooLarge`]; the frame quantities are not checked (every frame force
-        /// feeds the cylinder forces, so an overflow there shows in them).
+        /// [`evaluate`] writing into `out` (no copy of the solution; on an input or domain
+        /// error `out` is left unchanged). Cylinder forces or drive torques that are not finite
+        /// are [`DomainError::TooLarge`], with `out` holding that evaluation; the frame
+        /// quantities are not checked (every frame force feeds the cylinder forces, so an
+        /// overflow there shows in them).
         #allow
         pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
             check_finite(state)?;
             #ebody
-            #echecks
             *out = #solution;
+            // Checked in `out` (in the generic evaluator's order): holding the values for the
+            // check until `out` is written cost 10 % of the call.
+            check_outputs(state, "actuator_forces", &out.actuator_forces)?;
+            check_outputs(state, "actuator_torques", &out.actuator_torques)?;
             Ok(())
         }
 
