@@ -114,6 +114,74 @@ fn a_state_outside_the_domain_exits_1() {
     }
 }
 
+/// Results that overflow are errors naming the input, in both engines, never `null`s;
+/// implausible rates and accelerations that still give numbers are warnings.
+#[test]
+fn inputs_too_large_exit_1_and_implausible_ones_warn() {
+    let theta = "0.785,-1.571,0.5";
+    for engine in ["generic", "generated"] {
+        let o = vdcgen(&["eval", "--theta", theta, "--theta-dot", "1e200,0,0", "--json", "--engine", engine]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+        assert!(
+            stderr(&o).ends_with(
+                "error: theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic\n"
+            ),
+            "{}",
+            stderr(&o)
+        );
+        let o = vdcgen(&["eval", "--theta", theta, "--wrench", "1e308,1e308,0,0,0,0", "--engine", engine]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains("error: wrench[0] = 1e308 is too large"), "{}", stderr(&o));
+        // Finite but implausible: the numbers, with a warning per coordinate.
+        let o = vdcgen(&["eval", "--theta", theta, "--theta-ddot", "1e160,1e160,0", "--engine", engine]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(err.matches("warning: theta_ddot[").count(), 2, "{err}");
+        assert!(err.contains("theta_ddot[0] = 1e160 rad/s²"), "{err}");
+    }
+    // Plausible inputs stay quiet.
+    let o = vdcgen(&["eval", "--theta", theta, "--theta-dot", "0.5,-0.5,0.2"]);
+    assert_eq!((o.status.code(), stderr(&o).as_str()), (Some(0), ""));
+}
+
+/// Coordinates outside their ranges in eval, draw and a motion file are refused (exit 1),
+/// naming the likely unit mistake, even where the engines accept them (45 rad wraps into the
+/// boom's range).
+#[test]
+fn coordinates_in_degrees_or_millimetres_are_refused_with_a_hint() {
+    let model = model();
+    let degrees = format!("coordinate `{}` = 45 rad is outside its range", model.coordinates[0].name);
+    let o = vdcgen(&["eval", "--theta", "45,-90,0.5"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).starts_with(&format!("error: {degrees}")), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did you give degrees? 45° is 0.7854 rad"), "{}", stderr(&o));
+    let o = vdcgen(&["draw", "--theta", "45,-90,0.5", "-o", "/dev/null"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did you give degrees?"), "{}", stderr(&o));
+    // The engine refuses a stroke of 500 m; the hint says what was meant.
+    let o = vdcgen(&["eval", "--theta", "0.785,-1.571,500"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).ends_with("did you give millimetres? 500 mm is 0.5 m\n"), "{}", stderr(&o));
+    // A motion file in degrees.
+    let dir = std::env::temp_dir().join(format!("vdcgen-cli-deg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("motion.csv");
+    let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let mut text = format!("t,{}\n", names.join(","));
+    for i in 0..30 {
+        text += &format!("{},45,-90,0.5\n", f64::from(i) * 0.01);
+    }
+    std::fs::write(&csv, text).unwrap();
+    let out = dir.join("forces.csv");
+    let (csv, out) = (csv.to_str().unwrap(), out.to_str().unwrap());
+    let o = vdcgen(&["trajectory", "--input", csv, "-o", out, "--no-plot"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("at t = 0 s: {degrees}")), "{}", stderr(&o));
+    assert!(stderr(&o).contains("did you give degrees?"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn usage_and_model_errors_exit_2() {
     let o = vdcgen(&["eval", "--theta", "1,2"]);
@@ -160,6 +228,47 @@ fn check_prints_a_summary_and_operation_counts() {
     {
         assert!(s.contains(needle), "missing {needle:?} in\n{s}");
     }
+}
+
+/// From a folder without a model file the program uses the compiled-in model and says so;
+/// `check` and `generate` take `--model` as the other commands do, and their positional form.
+#[test]
+fn outside_the_repository_the_compiled_in_model_is_used() {
+    let dir = std::env::temp_dir().join(format!("vdcgen-cli-away-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let away = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_vdcgen")).args(args).current_dir(&dir).output().unwrap()
+    };
+    let model = model();
+    let note = format!(
+        "note: no --model given and no model.yaml here: using the compiled-in model `{}`\n",
+        model.name
+    );
+    let o = away(&["eval", "--theta", &home(), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stderr(&o), note);
+    // The same numbers as with the repository's file, from the generated engine.
+    let here = vdcgen(&["eval", "--theta", &home(), "--json"]);
+    assert_eq!((stdout(&o), stderr(&here)), (stdout(&here), String::new()));
+    let o = away(&["check"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains(&format!("{:#018x}", model.fingerprint)), "{}", stdout(&o));
+    assert!(stdout(&o).contains("(compiled-in model.yaml)"), "{}", stdout(&o));
+    std::fs::remove_dir_all(&dir).ok();
+
+    // `--model` and the positional form give the same.
+    let flag = vdcgen(&["check", "--model", "model.yaml"]);
+    assert!(flag.status.success(), "{}", stderr(&flag));
+    let positional = vdcgen(&["check", "model.yaml"]);
+    let counts =
+        |o: &Output| stdout(o).lines().filter(|l| !l.contains("generated in")).collect::<Vec<_>>().join("\n");
+    assert_eq!(counts(&flag), counts(&positional));
+    let generated = vdcgen(&["generate", "--model", "model.yaml"]);
+    assert!(generated.status.success(), "{}", stderr(&generated));
+    assert_eq!(stdout(&generated), stdout(&vdcgen(&["generate", "model.yaml"])));
+    // Both at once is a usage error.
+    let o = vdcgen(&["check", "model.yaml", "--model", "model.yaml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
 
 #[test]

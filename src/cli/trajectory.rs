@@ -1,6 +1,6 @@
 //! `vdcgen trajectory` and the default run: a motion through an engine, to CSV, PNG and SVG.
 
-use super::{default_model, engine, load, EngineKind, Failure};
+use super::{engine, load_model, EngineKind, Failure};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,9 +11,9 @@ use vdcgen::trajectory::{self, Sampled, Sine};
 /// Arguments of `vdcgen trajectory`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file.
-    #[arg(long, default_value_os_t = default_model())]
-    model: PathBuf,
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
     /// Engine (default: generated if it was built from this model, else generic).
     #[arg(long, value_enum)]
     engine: Option<EngineKind>,
@@ -51,7 +51,7 @@ impl Args {
     /// The arguments of the default run (`vdcgen` alone).
     pub fn default_run() -> Self {
         Args {
-            model: default_model(),
+            model: None,
             engine: None,
             rate: 1000.0,
             duration: 10.0,
@@ -147,11 +147,17 @@ fn evaluate(
         motion,
     };
     let progress = n >= 200_000;
+    let ranges = super::ranges::Ranges::of(model);
     let start = Instant::now();
     for i in 0..n {
         let m = &r.motion;
-        e.evaluate(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &wrench)
-            .map_err(|err| Failure::Domain(format!("at t = {} s: {err}", m.time[i])))?;
+        e.evaluate(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &wrench).map_err(|err| {
+            let err = super::ranges::with_hint(model, &m.theta[i], err);
+            Failure::Domain(format!("at t = {} s: {err}", m.time[i]))
+        })?;
+        if let Some(err) = ranges.outside(model, &m.theta[i]) {
+            return Err(Failure::Domain(format!("at t = {} s: {err}", m.time[i])));
+        }
         r.strokes.extend_from_slice(&e.strokes()[..nc]);
         r.rates.extend_from_slice(&e.stroke_rates()[..nc]);
         r.forces.extend_from_slice(&e.actuator_forces()[..nc]);
@@ -239,7 +245,7 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
 
 /// Runs `vdcgen trajectory`; with `draw`, also the SVG of the model at home (the default run).
 pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
-    let model = load(&a.model)?;
+    let model = load_model(a.model.as_deref())?.model;
     let w = match &a.wrench {
         None => [0.0; 6],
         Some(w) if w.len() == 6 => [w[0], w[1], w[2], w[3], w[4], w[5]],
@@ -247,6 +253,7 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
     };
     let mut e = engine(&model, a.engine)?;
     let m = motion(&model, &a)?;
+    super::plausible::warn_peaks(&model, &m.theta_dot, &m.theta_ddot);
     let r = evaluate(&model, e.as_mut(), m, w)?;
     write_csv(&a.output, &model, &r, e.name())
         .map_err(|err| Failure::usage(format!("cannot write {}: {err}", a.output.display())))?;

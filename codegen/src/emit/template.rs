@@ -123,9 +123,10 @@ fn items(
             let (ubody, uouts) = returning(forces, &outputs.actuator_forces)?;
             let (uebody, usolution) = solving(evaluate, outputs)?;
             Some(quote! {
-                /// [`cylinder_forces`] without the domain checks: about 10 % faster, for callers that
-                /// keep the state inside the domain themselves. Outside it the numbers are
-                /// meaningless (NaN or wrong), though nothing panics.
+                /// [`cylinder_forces`] without the domain checks and the check of its outputs: about
+                /// 10 % faster, for callers that keep the state inside the domain themselves.
+                /// Outside it the numbers are meaningless (NaN, infinite or wrong), though nothing
+                /// panics.
                 #allow
                 pub fn cylinder_forces_unchecked(state: &State) -> [f64; #nc_l] {
                     #ubody
@@ -313,19 +314,25 @@ fn items(
         #domain
 
         /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
+        /// Torques that are not finite are [`DomainError::TooLarge`].
         #allow
         pub fn drive_torques(state: &State) -> Result<[f64; #nd_l], DomainError> {
             check_finite(state)?;
             #tbody
-            Ok(#touts)
+            let out = #touts;
+            check_outputs(state, "actuator_torques", &out)?;
+            Ok(out)
         }
 
-        /// The cylinder forces alone, N, in `CYLINDER_NAMES` order.
+        /// The cylinder forces alone, N, in `CYLINDER_NAMES` order. Forces that are not finite
+        /// (an input too large for `f64`) are [`DomainError::TooLarge`].
         #allow
         pub fn cylinder_forces(state: &State) -> Result<[f64; #nc_l], DomainError> {
             check_finite(state)?;
             #fbody
-            Ok(#fouts)
+            let out = #fouts;
+            check_outputs(state, "actuator_forces", &out)?;
+            Ok(out)
         }
 
         /// Everything: strokes, frame velocities and their derivatives, frame forces, world
@@ -337,13 +344,20 @@ fn items(
             Ok(out)
         }
 
-        /// [`evaluate`] writing into `out` (no copy of the solution; on error `out` is left
-        /// unchanged).
+        /// [`evaluate`] writing into `out` (no copy of the solution; on an input or domain
+        /// error `out` is left unchanged). Cylinder forces or drive torques that are not finite
+        /// are [`DomainError::TooLarge`], with `out` holding that evaluation; the frame
+        /// quantities are not checked (every frame force feeds the cylinder forces, so an
+        /// overflow there shows in them).
         #allow
         pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
             check_finite(state)?;
             #ebody
             *out = #solution;
+            // Checked in `out` (in the generic evaluator's order): holding the values for the
+            // check until `out` is written cost 10 % of the call.
+            check_outputs(state, "actuator_forces", &out.actuator_forces)?;
+            check_outputs(state, "actuator_torques", &out.actuator_torques)?;
             Ok(())
         }
 
