@@ -115,9 +115,9 @@ fn each_model(mut f: impl FnMut(&NamedModel, u64)) {
 }
 
 /// Tolerances of `∂a/∂θ`, `∂a/∂θ̇`, `∂a/∂θ̈` against the differences, relative to each
-/// matrix's largest entry. Measured worst (all models, 200 states each): 2.9e-11, 1.7e-9 (the
-/// one-structure model, whose `∂a/∂θ̇` is small beside forces whose rounding the difference
-/// divides), 1.6e-14.
+/// matrix's largest entry. Measured worst (all models, 200 states each): 4.5e-11 (the point-load
+/// model), 1.7e-9 (the one-structure model, whose `∂a/∂θ̇` is small beside forces whose rounding
+/// the difference divides), 1.6e-14.
 const DERIVATIVE_TOL: [f64; 3] = [1e-10, 1e-8, 1e-13];
 
 #[test]
@@ -205,7 +205,7 @@ fn mass_matrix_and_bias_match_the_world_formulation() {
 }
 
 /// Agreement of `M`, `h` and `J` with the world formulation, relative to the largest entry
-/// (measured worst over all models: 1.5e-14, 2.1e-14, 1.4e-14).
+/// (measured worst over all models: 1.5e-14, 3.4e-14, 1.4e-14).
 const MASS_TOL: f64 = 1e-12;
 
 /// `forward(θ, θ̇, a(θ, θ̇, θ̈), wrench) = θ̈`.
@@ -235,7 +235,7 @@ fn forward_dynamics_inverts_inverse_dynamics() {
 }
 
 /// Agreement of forward(inverse(θ̈)) with θ̈, relative to max(|θ̈|, 1) (measured worst over
-/// all models: 8.5e-14).
+/// all models: 1.1e-13).
 const FORWARD_TOL: f64 = 1e-12;
 
 /// `Y π + a_wrench = a`, and the regressor at a perturbed model's parameters gives that
