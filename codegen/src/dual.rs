@@ -135,6 +135,22 @@ impl<S: Scalar> Scalar for Dual<S> {
         let r2 = x.re * x.re + y.re * y.re;
         Dual { re: y.re.atan2(x.re), eps: (x.re * y.eps - y.re * x.eps) / r2 }
     }
+    /// The tangent of the branch the value takes (one-sided at zero: `+ȧ`).
+    fn abs(self) -> Self {
+        Dual { re: self.re.abs(), eps: S::select(-self.re, -self.eps, self.eps) }
+    }
+    /// The tangent of the larger operand (`o`'s at a tie).
+    fn max(self, o: Self) -> Self {
+        Dual { re: self.re.max(o.re), eps: S::select(self.re - o.re, self.eps, o.eps) }
+    }
+    /// The tangent of the smaller operand (`o`'s at a tie).
+    fn min(self, o: Self) -> Self {
+        Dual { re: self.re.min(o.re), eps: S::select(o.re - self.re, self.eps, o.eps) }
+    }
+    /// The chosen branch, value and tangent; the condition's own tangent plays no part.
+    fn select(cond: Self, then: Self, other: Self) -> Self {
+        Dual { re: S::select(cond.re, then.re, other.re), eps: S::select(cond.re, then.eps, other.eps) }
+    }
 }
 
 #[cfg(test)]
@@ -175,5 +191,25 @@ mod tests {
         let c = Dual::<f64>::lit(3.0);
         assert_eq!(c.eps, 0.0);
         assert_eq!((c * d(2.0, 1.0)).eps, 3.0);
+    }
+
+    /// The choices carry the tangent of the branch taken: against central differences away from
+    /// the switch points (negative control: the other branch's tangent).
+    #[test]
+    fn choices_differentiate_their_branch() {
+        use crate::scalar::{clamp, signed_sqrt};
+        let f = |x: Dual<f64>| {
+            let a = (x * x - Dual::constant(2.0)).abs();
+            let b = clamp(x.sin() * Dual::constant(3.0), Dual::constant(-1.0), Dual::constant(1.0));
+            a + b + signed_sqrt(x - Dual::constant(0.3)) + x.max(x * x).min(Dual::constant(4.0))
+        };
+        for x in [-1.9, -0.7, 0.05, 0.5, 1.3, 1.9] {
+            let d = f(Dual::new(x, 1.0)).eps;
+            let h = 1e-6;
+            let fd = (f(Dual::constant(x + h)).re - f(Dual::constant(x - h)).re) / (2.0 * h);
+            assert!((d - fd).abs() < 1e-6 * (1.0 + fd.abs()), "x {x}: {d} vs {fd}");
+        }
+        let wrong = Dual::select(Dual::constant(-1.0), Dual::new(0.0, 1.0), Dual::new(0.0, 2.0)).eps;
+        assert_eq!(wrong, 2.0);
     }
 }

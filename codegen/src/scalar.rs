@@ -3,8 +3,10 @@
 //! The VDC recursion is written once, generic over [`Scalar`]: with `f64` it is the generic
 //! evaluator; with the code generator's symbolic expression it records the arithmetic as a graph
 //! that is then simplified and emitted as Rust. The trait therefore asks only for what a symbolic
-//! value can provide (arithmetic, a few elementary functions, literals): no comparisons, no
-//! branching on values.
+//! value can provide (arithmetic, a few elementary functions, literals) and, for the controller's
+//! saturations and sign switches, branch-free choices ([`Scalar::select`], [`Scalar::max`],
+//! [`Scalar::min`], [`Scalar::abs`]) that the generator writes as `if` expressions: no control
+//! flow depends on a value.
 
 use nalgebra::{ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign};
 use num_traits::{One, Zero};
@@ -38,6 +40,31 @@ pub trait Scalar:
     fn sqrt(self) -> Self;
     /// Four-quadrant arc tangent of `self / x`.
     fn atan2(self, x: Self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// The larger of the two (IEEE maxNum, libm `fmax`: a NaN operand yields the other).
+    fn max(self, o: Self) -> Self;
+    /// The smaller of the two (IEEE minNum, libm `fmin`).
+    fn min(self, o: Self) -> Self;
+    /// `if cond > 0 { then } else { other }`: both branches are computed; a NaN `cond` picks
+    /// `other`.
+    fn select(cond: Self, then: Self, other: Self) -> Self;
+}
+
+/// `x` limited to `[lo, hi]` (`lo ≤ hi`): `min(max(x, lo), hi)`.
+pub fn clamp<S: Scalar>(x: S, lo: S, hi: S) -> S {
+    x.max(lo).min(hi)
+}
+
+/// `sgn(x)·√|x|`, the signed square root of the orifice equations (vdc-control.md §2.6, §3.2).
+pub fn signed_sqrt<S: Scalar>(x: S) -> S {
+    let r = x.abs().sqrt();
+    S::select(x, r, -r)
+}
+
+/// The step function `S(x)` of vdc-control.md §2.6: one if `x > 0`, else zero.
+pub fn step<S: Scalar>(x: S) -> S {
+    S::select(x, S::one(), S::zero())
 }
 
 /// `f64` computes its elementary functions with `libm`, as the generated code does by default,
@@ -64,5 +91,25 @@ impl Scalar for f64 {
     #[inline]
     fn atan2(self, x: Self) -> Self {
         libm::atan2(self, x)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        libm::fabs(self)
+    }
+    #[inline]
+    fn max(self, o: Self) -> Self {
+        libm::fmax(self, o)
+    }
+    #[inline]
+    fn min(self, o: Self) -> Self {
+        libm::fmin(self, o)
+    }
+    #[inline]
+    fn select(cond: Self, then: Self, other: Self) -> Self {
+        if cond > 0.0 {
+            then
+        } else {
+            other
+        }
     }
 }

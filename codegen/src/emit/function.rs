@@ -313,6 +313,14 @@ impl Function<'_> {
         }
     }
 
+    /// A call of libm's `libm_name` or, with the standard library, `f64::std_name`.
+    fn call_libm(&self, libm_name: &str, std_name: &str, args: &[TokenStream]) -> TokenStream {
+        match self.math {
+            Math::Libm => self.call(libm_name, args),
+            Math::Std => self.call(std_name, args),
+        }
+    }
+
     /// Emits `id` after everything it depends on (iteratively: graphs are deep).
     fn emit(&mut self, root: u32) -> Result<(), GenerateError> {
         let mut stack = vec![(root, false)];
@@ -389,6 +397,26 @@ impl Function<'_> {
                 self.ops.trig += 1;
                 let (y, x) = (a(self, y)?, a(self, x)?);
                 self.call("atan2", &[y, x])
+            }
+            Node::Abs(x) => {
+                self.ops.choice += 1;
+                let x = a(self, x)?;
+                self.call_libm("fabs", "abs", &[x])
+            }
+            Node::Max(x, y) => {
+                self.ops.choice += 1;
+                let (x, y) = (a(self, x)?, a(self, y)?);
+                self.call_libm("fmax", "max", &[x, y])
+            }
+            Node::Min(x, y) => {
+                self.ops.choice += 1;
+                let (x, y) = (a(self, x)?, a(self, y)?);
+                self.call_libm("fmin", "min", &[x, y])
+            }
+            Node::Select(c, x, y) => {
+                self.ops.choice += 1;
+                let (c, x, y) = (a(self, c)?, a(self, x)?, a(self, y)?);
+                quote!(if #c > 0.0 { #x } else { #y })
             }
             Node::Sin(x) | Node::Cos(x) => {
                 self.ops.trig += 1;

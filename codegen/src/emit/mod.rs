@@ -76,6 +76,9 @@ pub struct OpCounts {
     pub sqrt: usize,
     /// `sin`, `cos`, `atan2` (a `sin_cos` pair counts as two).
     pub trig: usize,
+    /// Choices: `abs`, `max`, `min` and `if c > 0 { a } else { b }` (the controller's
+    /// saturations and sign switches).
+    pub choice: usize,
     /// Longest chain of dependent operations: a lower bound on latency, whatever the core's
     /// width.
     pub critical_path: usize,
@@ -84,7 +87,7 @@ pub struct OpCounts {
 impl OpCounts {
     /// All operations.
     pub fn total(&self) -> usize {
-        self.add + self.mul + self.div + self.neg + self.sqrt + self.trig
+        self.add + self.mul + self.div + self.neg + self.sqrt + self.trig + self.choice
     }
 }
 
@@ -92,16 +95,14 @@ impl fmt::Display for OpCounts {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "{} add, {} mul, {} div, {} neg, {} sqrt, {} trig ({} in all; longest dependent chain {})",
-            self.add,
-            self.mul,
-            self.div,
-            self.neg,
-            self.sqrt,
-            self.trig,
-            self.total(),
-            self.critical_path
-        )
+            "{} add, {} mul, {} div, {} neg, {} sqrt, {} trig",
+            self.add, self.mul, self.div, self.neg, self.sqrt, self.trig
+        )?;
+        // Only the controller chooses; the model's functions keep their one-line summary.
+        if self.choice > 0 {
+            write!(f, ", {} choice", self.choice)?;
+        }
+        write!(f, " ({} in all; longest dependent chain {})", self.total(), self.critical_path)
     }
 }
 

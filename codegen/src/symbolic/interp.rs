@@ -25,6 +25,10 @@ impl Graph {
                 Node::Cos(a) => Scalar::cos(v(a)),
                 Node::Sqrt(a) => Scalar::sqrt(v(a)),
                 Node::Atan2(a, b) => Scalar::atan2(v(a), v(b)),
+                Node::Abs(a) => Scalar::abs(v(a)),
+                Node::Max(a, b) => Scalar::max(v(a), v(b)),
+                Node::Min(a, b) => Scalar::min(v(a), v(b)),
+                Node::Select(c, a, b) => <f64 as Scalar>::select(v(c), v(a), v(b)),
             };
             out.push(x);
         }

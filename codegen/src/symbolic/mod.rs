@@ -53,19 +53,34 @@ pub enum Node {
     Sqrt(u32),
     /// `atan2(a, b)`.
     Atan2(u32, u32),
+    /// `|a|`.
+    Abs(u32),
+    /// `max(a, b)` (libm `fmax`).
+    Max(u32, u32),
+    /// `min(a, b)` (libm `fmin`).
+    Min(u32, u32),
+    /// `if c > 0 { a } else { b }`.
+    Select(u32, u32, u32),
 }
 
 impl Node {
     /// The operands.
     pub fn operands(&self) -> impl Iterator<Item = u32> {
-        let (a, b) = match *self {
-            Node::Const(_) | Node::Named(..) | Node::Input(_) => (None, None),
-            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sqrt(a) => (Some(a), None),
-            Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) | Node::Div(a, b) | Node::Atan2(a, b) => {
-                (Some(a), Some(b))
+        let (a, b, c) = match *self {
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => (None, None, None),
+            Node::Neg(a) | Node::Sin(a) | Node::Cos(a) | Node::Sqrt(a) | Node::Abs(a) => {
+                (Some(a), None, None)
             }
+            Node::Add(a, b)
+            | Node::Sub(a, b)
+            | Node::Mul(a, b)
+            | Node::Div(a, b)
+            | Node::Atan2(a, b)
+            | Node::Max(a, b)
+            | Node::Min(a, b) => (Some(a), Some(b), None),
+            Node::Select(c, a, b) => (Some(c), Some(a), Some(b)),
         };
-        a.into_iter().chain(b)
+        a.into_iter().chain(b).chain(c)
     }
 
     /// Whether the node is a literal or an input: a value, not an operation.
@@ -268,6 +283,30 @@ impl Graph {
                 (Some(y), Some(x)) => self.lit(Scalar::atan2(y, x)),
                 _ => self.intern(Node::Atan2(a, b)),
             },
+            Node::Abs(a) => match c(self, a) {
+                Some(x) => self.lit(Scalar::abs(x)),
+                // |−x| = |x|, exactly.
+                None => match self.neg_of(a) {
+                    Some(x) => self.make(Node::Abs(x)),
+                    None => self.intern(Node::Abs(a)),
+                },
+            },
+            Node::Max(a, b) => match (c(self, a), c(self, b)) {
+                (Some(x), Some(y)) => self.lit(Scalar::max(x, y)),
+                _ if a == b => a,
+                _ => self.intern(Node::Max(a, b)),
+            },
+            Node::Min(a, b) => match (c(self, a), c(self, b)) {
+                (Some(x), Some(y)) => self.lit(Scalar::min(x, y)),
+                _ if a == b => a,
+                _ => self.intern(Node::Min(a, b)),
+            },
+            Node::Select(k, a, b) => match c(self, k) {
+                Some(x) if x > 0.0 => a,
+                Some(_) => b,
+                None if a == b => a,
+                None => self.intern(Node::Select(k, a, b)),
+            },
             Node::Const(_) | Node::Named(..) | Node::Input(_) => self.intern(n),
         }
     }
@@ -379,6 +418,18 @@ impl Scalar for Sym {
     fn atan2(self, x: Sym) -> Sym {
         build(Node::Atan2(self.0, x.0))
     }
+    fn abs(self) -> Sym {
+        build(Node::Abs(self.0))
+    }
+    fn max(self, o: Sym) -> Sym {
+        build(Node::Max(self.0, o.0))
+    }
+    fn min(self, o: Sym) -> Sym {
+        build(Node::Min(self.0, o.0))
+    }
+    fn select(cond: Sym, then: Sym, other: Sym) -> Sym {
+        build(Node::Select(cond.0, then.0, other.0))
+    }
 }
 
 #[cfg(test)]
@@ -451,5 +502,34 @@ mod tests {
         });
         assert_eq!(p, q);
         assert!(matches!(g.node(p), Node::Neg(_)));
+    }
+
+    /// The choices fold on constants and the interpreter computes what `f64` does, on both
+    /// sides of every switch (negative control: the other branch differs).
+    #[test]
+    fn choices_fold_and_interpret_like_f64() {
+        let (g, (abs, max, min, sel, folded, same)) = trace(|| {
+            let x = Sym::input(0);
+            let y = Sym::input(1);
+            let folded = Sym::select(Sym::lit(-1.0), x, y);
+            let same = Sym::select(y, x, x);
+            ((-x).abs(), x.max(y), x.min(y), Sym::select(x - y, x * y, x + y), folded, same)
+        });
+        assert_eq!(folded, Sym(1));
+        assert_eq!(same, Sym(0));
+        assert_eq!(g.node(abs), Node::Abs(0), "|−x| is |x|");
+        let mut out = Vec::new();
+        for (x, y) in [(3.0, 7.0), (7.0, 3.0), (-2.0, -2.0), (0.0, -0.5)] {
+            g.eval_into(&[x, y], &mut out);
+            let got = [out[abs.0 as usize], out[max.0 as usize], out[min.0 as usize], out[sel.0 as usize]];
+            let want = [
+                Scalar::abs(x),
+                Scalar::max(x, y),
+                Scalar::min(x, y),
+                if x - y > 0.0 { x * y } else { x + y },
+            ];
+            assert_eq!(got, want);
+            assert_ne!(out[sel.0 as usize], if x - y > 0.0 { x + y } else { x * y });
+        }
     }
 }
