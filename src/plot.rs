@@ -11,6 +11,7 @@ use std::sync::OnceLock;
 use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Width of the figure in pixels.
 const WIDTH: u32 = 1400;
@@ -28,6 +29,11 @@ const FORCE_COLOR: RGBColor = RGBColor(0, 114, 178);
 /// Line colour of the strokes (Okabe–Ito vermillion).
 const STROKE_COLOR: RGBColor = RGBColor(213, 94, 0);
 
+/// Line colour of the capacity and stroke-limit lines (Okabe–Ito reddish purple, dashed).
+const LIMIT_COLOR: RGBColor = RGBColor(204, 121, 167);
+/// Largest and smallest font sizes of the title: a long title shrinks to fit the width.
+const TITLE_FONT: (u32, u32) = (28, 12);
+
 /// One cylinder's time series, sampled at the times passed to [`forces_png`].
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Series {
@@ -37,6 +43,33 @@ pub struct Series {
     pub force_n: Vec<f64>,
     /// The cylinder's stroke, in m (plotted in mm).
     pub stroke_m: Vec<f64>,
+    /// What the cylinder can do, drawn as dashed lines so the margin shows; `None` draws none.
+    pub limits: Option<Limits>,
+}
+
+/// A cylinder's force capacity and stroke, the dashed lines of its panels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest push, N (positive): supply pressure on the piston side, return pressure on the
+    /// rod side.
+    pub push_n: f64,
+    /// Largest pull, N (negative): supply pressure on the rod side, return on the piston side.
+    pub pull_n: f64,
+    /// Stroke, m: the stroke stays in `[0, stroke_m]`.
+    pub stroke_m: f64,
+}
+
+impl Limits {
+    /// The limits of a cylinder with `piston_area` and `annulus_area` (m²) and `stroke` (m)
+    /// between `supply` and `return_` pressures (Pa): `push = pS·A_a − pR·A_b`,
+    /// `pull = −(pS·A_b − pR·A_a)`.
+    pub fn new(piston_area: f64, annulus_area: f64, stroke: f64, supply: f64, return_: f64) -> Self {
+        Limits {
+            push_n: supply * piston_area - return_ * annulus_area,
+            pull_n: -(supply * annulus_area - return_ * piston_area),
+            stroke_m: stroke,
+        }
+    }
 }
 
 /// Why a figure could not be made; every message names the file.
@@ -124,6 +157,11 @@ fn validate(time: &[f64], cylinders: &[Series]) -> Result<(), String> {
         return Err(format!("time[{i}] is {}", time[i]));
     }
     for c in cylinders {
+        if let Some(l) = &c.limits {
+            if ![l.push_n, l.pull_n, l.stroke_m].iter().all(|v| v.is_finite()) || l.pull_n > l.push_n {
+                return Err(format!("cylinder {:?}: limits {l:?} are not finite with pull ≤ push", c.name));
+            }
+        }
         for (what, values) in [("force_n", &c.force_n), ("stroke_m", &c.stroke_m)] {
             if values.len() != time.len() {
                 return Err(format!(
@@ -164,18 +202,35 @@ fn draw(
     let root = BitMapBackend::with_buffer(pixels, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (title_band, body) = root.split_vertically(TITLE_HEIGHT);
-    title_band.titled(title, (FONT, 28).into_font().color(&BLACK)).map_err(|e| e.to_string())?;
+    let size = title_size(title, |s| {
+        title_band
+            .estimate_text_size(title, &(FONT, s).into_font().into())
+            .map(|(w, _)| w)
+            .unwrap_or(u32::MAX)
+    });
+    let title = elide(title, |t| {
+        title_band.estimate_text_size(t, &(FONT, size).into_font().into()).map(|(w, _)| w).unwrap_or(u32::MAX)
+    });
+    title_band.titled(&title, (FONT, size).into_font().color(&BLACK)).map_err(|e| e.to_string())?;
 
     let panels = body.split_evenly((cylinders.len(), 2));
     for (cylinder, row) in cylinders.iter().zip(panels.chunks(2)) {
         let force_kn: Vec<f64> = cylinder.force_n.iter().map(|f| f / 1e3).collect();
         let stroke_mm: Vec<f64> = cylinder.stroke_m.iter().map(|x| x * 1e3).collect();
-        let left =
-            Panel { caption: format!("{}: force", cylinder.name), y_desc: "Force [kN]", color: FORCE_COLOR };
+        let lim = cylinder.limits;
+        let left = Panel {
+            caption: format!("{}: force", cylinder.name),
+            y_desc: "Force [kN]",
+            unit: "kN",
+            color: FORCE_COLOR,
+            lines: lim.map(|l| [(l.push_n / 1e3, "push capacity"), (l.pull_n / 1e3, "pull capacity")]),
+        };
         let right = Panel {
             caption: format!("{}: stroke", cylinder.name),
             y_desc: "Stroke [mm]",
+            unit: "mm",
             color: STROKE_COLOR,
+            lines: lim.map(|l| [(l.stroke_m * 1e3, "stroke end"), (0.0, "stroke start")]),
         };
         left.draw(&row[0], time, &force_kn).map_err(|e| e.to_string())?;
         right.draw(&row[1], time, &stroke_mm).map_err(|e| e.to_string())?;
@@ -183,11 +238,43 @@ fn draw(
     root.present().map_err(|e| e.to_string())
 }
 
+/// The title's font size: the largest in [`TITLE_FONT`] at which `width(size)` (pixels) leaves a
+/// margin of 20 pixels each side.
+fn title_size(title: &str, width: impl Fn(u32) -> u32) -> u32 {
+    let _ = title;
+    let (big, small) = TITLE_FONT;
+    (small..=big).rev().find(|&s| width(s) + 40 <= WIDTH).unwrap_or(small)
+}
+
+/// `title` shortened in its middle with "…" until `width` (pixels) fits, for a title that does not
+/// fit even at the smallest size (a long CSV path).
+fn elide(title: &str, width: impl Fn(&str) -> u32) -> String {
+    let chars: Vec<char> = title.chars().collect();
+    let mut keep = chars.len();
+    loop {
+        let t = if keep == chars.len() {
+            title.to_string()
+        } else {
+            let head: String = chars[..keep / 2].iter().collect();
+            let tail: String = chars[chars.len() - (keep - keep / 2)..].iter().collect();
+            format!("{head}…{tail}")
+        };
+        if keep == 0 || width(&t) + 40 <= WIDTH {
+            return t;
+        }
+        keep -= 1;
+    }
+}
+
 /// What differs between the two panels of a row.
 struct Panel {
     caption: String,
     y_desc: &'static str,
+    /// The unit of the y axis, for the line labels.
+    unit: &'static str,
     color: RGBColor,
+    /// Dashed horizontal lines (value in the panel's unit, label), kept inside the y range.
+    lines: Option<[(f64, &'static str); 2]>,
 }
 
 impl Panel {
@@ -199,7 +286,10 @@ impl Panel {
         y: &[f64],
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let (t0, t1) = span(time, 0.0);
-        let (y0, y1) = span(y, 0.05);
+        // The limit lines belong in the picture: the margin to them is what an engineer reads.
+        let limits: Vec<f64> = self.lines.iter().flatten().map(|l| l.0).collect();
+        let all: Vec<f64> = y.iter().copied().chain(limits.iter().copied()).collect();
+        let (y0, y1) = span(&all, 0.05);
         let mut chart = ChartBuilder::on(area)
             .caption(&self.caption, (FONT, 20))
             .margin_top(4)
@@ -224,6 +314,23 @@ impl Panel {
             .x_desc("Time [s]")
             .y_desc(self.y_desc)
             .draw()?;
+        for &(v, label) in self.lines.iter().flatten() {
+            chart.draw_series(DashedLineSeries::new(
+                [(t0, v), (t1, v)],
+                10,
+                6,
+                LIMIT_COLOR.stroke_width(1),
+            ))?;
+            // The label sits just inside the line, on the side facing the data.
+            let above = v <= (y0 + y1) / 2.0;
+            let pos = Pos::new(HPos::Left, if above { VPos::Bottom } else { VPos::Top });
+            let text = format!("{label} {} {}", tick(&((v * 10.0).round() / 10.0)), self.unit);
+            let offset = if above { -3 } else { 3 };
+            let style = (FONT, 14).into_font().color(&LIMIT_COLOR).pos(pos);
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((t0, v)) + Text::new(text, (6, offset), style),
+            ))?;
+        }
         chart.draw_series(LineSeries::new(
             time.iter().copied().zip(y.iter().copied()),
             self.color.stroke_width(2),
@@ -277,6 +384,7 @@ mod tests {
                     name: (*name).to_string(),
                     force_n: time.iter().map(|t| 15e3 * (k + 1.0) * (w * t).sin() + 5e3 * k).collect(),
                     stroke_m: time.iter().map(|t| 0.2 + 0.05 * (k + 1.0) * (w * t + k).cos()).collect(),
+                    limits: None,
                 }
             })
             .collect();
@@ -328,7 +436,8 @@ mod tests {
 
     #[test]
     fn constant_single_sample_series_still_plot() {
-        let cylinders = [Series { name: "idle".into(), force_n: vec![0.0], stroke_m: vec![0.1] }];
+        let cylinders =
+            [Series { name: "idle".into(), force_n: vec![0.0], stroke_m: vec![0.1], limits: None }];
         let path = scratch("constant.png");
         forces_png(&path, "constant", &[1.0], &cylinders).unwrap();
         let img = image::open(&path).unwrap().to_rgb8();
@@ -375,5 +484,54 @@ mod tests {
         assert!(forces_png(&path, "t", &[], &[]).is_err());
         assert!(forces_png(&path, "t", &time, &[]).is_err());
         assert!(!path.exists());
+    }
+
+    /// The capacity and stroke lines show in both panels of every row, inside the plotted range
+    /// (the range grows to hold them); without limits there are none (the negative control).
+    #[test]
+    fn limits_draw_dashed_lines_in_both_panels() {
+        let (time, mut cylinders) = sinusoids();
+        let path = scratch("limits.png");
+        forces_png(&path, "no limits", &time, &cylinders).unwrap();
+        let plain = image::open(&path).unwrap().to_rgb8();
+        // 80/45 mm cylinder at 190/10 bar: push 92.1 kN, far above the 15–55 kN of the data.
+        let l = Limits::new(5.02655e-3, 3.43612e-3, 0.59, 190e5, 10e5);
+        assert!((l.push_n - (190e5 * 5.02655e-3 - 10e5 * 3.43612e-3)).abs() < 1e-9);
+        assert!(l.pull_n < 0.0 && l.pull_n > -l.push_n);
+        for c in &mut cylinders {
+            c.limits = Some(l);
+        }
+        forces_png(&path, "with limits", &time, &cylinders).unwrap();
+        let img = image::open(&path).unwrap().to_rgb8();
+        std::fs::remove_file(&path).unwrap();
+        for row in 0..3 {
+            let rows = (TITLE_HEIGHT + row * ROW_HEIGHT, TITLE_HEIGHT + (row + 1) * ROW_HEIGHT);
+            for cols in [(0, WIDTH / 2), (WIDTH / 2, WIDTH)] {
+                assert_eq!(count(&plain, cols, rows, LIMIT_COLOR), 0, "limit ink without limits");
+                assert!(count(&img, cols, rows, LIMIT_COLOR) > 300, "no limit lines in row {row} {cols:?}");
+            }
+        }
+        // Pull above push is refused.
+        cylinders[0].limits = Some(Limits { push_n: -1.0, pull_n: 1.0, stroke_m: 0.1 });
+        assert!(forces_png(&path, "t", &time, &cylinders).is_err());
+    }
+
+    /// A title too long for the figure shrinks, then loses its middle, but always fits.
+    #[test]
+    fn long_titles_shrink_and_elide_to_fit() {
+        let width_at = |s: u32| move |t: &str| (t.chars().count() as u32) * s * 6 / 10;
+        let short = "forces";
+        assert_eq!(title_size(short, |s| width_at(s)(short)), TITLE_FONT.0);
+        let long = "x".repeat(120);
+        let size = title_size(&long, |s| width_at(s)(&long));
+        assert!(size < TITLE_FONT.0 && size >= TITLE_FONT.1, "{size}");
+        assert!(width_at(size)(&long) + 40 <= WIDTH);
+        let huge = format!("/very/long/path/{}/motion.csv", "d".repeat(400));
+        let size = title_size(&huge, |s| width_at(s)(&huge));
+        assert_eq!(size, TITLE_FONT.1);
+        let cut = elide(&huge, width_at(size));
+        assert!(width_at(size)(&cut) + 40 <= WIDTH && cut.contains('…'), "{cut}");
+        assert!(cut.starts_with("/very/long") && cut.ends_with("motion.csv"), "{cut}");
+        assert_eq!(elide(short, width_at(size)), short);
     }
 }

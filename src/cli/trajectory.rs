@@ -237,6 +237,10 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
             name: c.name.clone(),
             force_n: r.column(&r.forces, k),
             stroke_m: r.column(&r.strokes, k),
+            limits: model.hydraulics.map(|h| {
+                let (a, b) = (c.piston_area(), c.annulus_area());
+                vdcgen::plot::Limits::new(a, b, c.stroke, h.supply_pressure, h.return_pressure)
+            }),
         })
         .collect();
     let title = format!("{}: cylinder forces and strokes ({})", model.name, r.motion.derivatives);

@@ -26,6 +26,8 @@ const Y_COLOR: &str = "#2ca02c";
 const EE_COLOR: &str = "#ff6a00";
 const INK: &str = "#222222";
 const MUTED: &str = "#555555";
+/// Font size of the bodies' names beside their centres of mass, px (smaller than frame labels).
+const COM_FONT: f64 = 9.5;
 
 /// The drawing of `model` with the parts `geo` computed at the configuration whose cylinder
 /// strokes are `strokes` (see [`super::svg`]).
@@ -218,6 +220,13 @@ pub(super) fn document(model: &Model, geo: &Geometry, strokes: &[f64], title: &s
         out.text(tl, text, size, color, r#" font-style="italic" font-weight="bold""#);
     }
 
+    // Body names beside their centre-of-mass symbols, last: they give way to everything else.
+    for (b, &c) in model.bodies.iter().zip(&geo.coms) {
+        let (w, h) = (text_width(&b.name, COM_FONT), COM_FONT);
+        let tl = labels.place(px3(c), w, h, COM_R + 1.5);
+        out.text(tl, &b.name, COM_FONT, MUTED, r#" font-style="italic""#);
+    }
+
     // Title above; scale bar and legend below.
     let drawing = out.bbox;
     let left = drawing.min[0];
@@ -271,7 +280,7 @@ pub(super) fn document(model: &Model, geo: &Geometry, strokes: &[f64], title: &s
         footer.text([tx, row(0)], "frame axes: x red, y green (fixed length, projected)", fs, INK, "");
         // Centre of mass.
         footer.el(com_symbol([lx + 8.0, mid(1)], COM_R));
-        footer.text([tx, row(1)], "centre of mass of a body (hover for its name)", fs, INK, "");
+        footer.text([tx, row(1)], "centre of mass of a body, with its name", fs, INK, "");
         // Cylinders.
         let y = mid(2);
         footer.polygon(
@@ -609,6 +618,58 @@ mod tests {
         assert!(svg.contains(r#"fill="white"/>"#), "background");
         assert!(!svg.contains("NaN") && !svg.contains("inf"), "non-finite numbers");
         assert!(!svg.contains("-0.00"));
+    }
+
+    /// The boxes of the drawing's upright labels: `(text, x0, y0, x1, y1)` from each `<text>`'s
+    /// position, font size and the width estimate the placement used.
+    fn label_boxes(svg: &str) -> Vec<(String, f64, f64, f64, f64)> {
+        let attr = |el: &str, name: &str| -> Option<f64> {
+            let k = el.find(&format!(" {name}=\""))? + name.len() + 3;
+            el[k..].split('"').next()?.parse().ok()
+        };
+        svg.split("<text ")
+            .skip(1)
+            .filter(|el| !el.starts_with("x=\"0\""))
+            .filter_map(|el| {
+                let (head, rest) = el.split_once('>')?;
+                let head = format!(" {head}");
+                let text = rest.split("</text>").next()?.to_string();
+                let (x, y, size) = (attr(&head, "x")?, attr(&head, "y")?, attr(&head, "font-size")?);
+                let w = text_width(&text, size) * if head.contains("bold") { 1.1 } else { 1.0 };
+                let top = y - size * 0.82;
+                Some((text, x, top, x + w, top + size))
+            })
+            .collect()
+    }
+
+    /// Every body's name is written beside its centre of mass, and no two labels of the drawing
+    /// overlap (the default model had Bc2/B32/Tc1 and Bc1/B31 on top of each other once). The
+    /// negative control: the same check finds the overlap of two labels put at one place.
+    #[test]
+    fn bodies_are_named_and_labels_do_not_overlap() {
+        let model = model();
+        let home = model.home();
+        for q in [home.clone(), model.coordinate_ranges().iter().map(|r| r.0 + 0.7 * (r.1 - r.0)).collect()] {
+            let svg = drawing_at(&model, &q, "t");
+            let boxes = label_boxes(&svg);
+            assert!(boxes.len() >= model.frames.len() + model.bodies.len(), "{} labels", boxes.len());
+            for b in &model.bodies {
+                assert!(boxes.iter().any(|l| l.0 == b.name), "body {} not named in the drawing", b.name);
+            }
+            let overlap = |a: &(String, f64, f64, f64, f64), b: &(String, f64, f64, f64, f64)| {
+                a.1 < b.3 && b.1 < a.3 && a.2 < b.4 && b.2 < a.4
+            };
+            for (i, a) in boxes.iter().enumerate() {
+                for b in &boxes[i + 1..] {
+                    assert!(!overlap(a, b), "labels {:?} and {:?} overlap", a.0, b.0);
+                }
+            }
+            let twice = label_boxes(&format!(
+                "{svg}<text x=\"10\" y=\"10\" font-size=\"11\">Bc2</text><text x=\"14\" y=\"12\" font-size=\"11\">B32</text>"
+            ));
+            let n = twice.len();
+            assert!(overlap(&twice[n - 2], &twice[n - 1]));
+        }
     }
 
     #[test]
