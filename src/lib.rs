@@ -23,3 +23,9 @@ pub mod trajectory;
 
 pub use vdcgen_codegen as codegen;
 pub use vdcgen_generated as generated;
+
+/// The README's Rust examples, compiled (and run, unless marked `no_run`) by `cargo test --doc`,
+/// so that the README cannot drift from the code.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -350,3 +350,20 @@ fn runtime_parameters_match_the_generic_evaluator_and_the_folded_code() {
         assert!(generated.set_parameters(&[1.0]).is_err());
     }
 }
+
+/// `State::default()` is a state of the model (at rest at `HOME`), so `..Default::default()` in a
+/// user's code starts from a valid configuration; the generated `DomainError` is a
+/// `core::error::Error` (so `?` into `Box<dyn Error>` compiles). Negative control: the zero
+/// coordinates the default used to have drive the lift cylinder outside its stroke.
+#[test]
+fn default_state_is_home_and_valid() {
+    use vdcgen_generated as g;
+    let s = g::State::default();
+    assert_eq!(s.theta, g::HOME);
+    let home = load("model.yaml").home();
+    assert_eq!(s.theta.to_vec(), home);
+    assert!(g::cylinder_forces(&s).is_ok());
+    let zero = g::State { theta: [0.0; g::COORDINATES], ..s };
+    let e: Box<dyn std::error::Error> = Box::new(g::cylinder_forces(&zero).unwrap_err());
+    assert!(e.to_string().contains("stroke"), "{e}");
+}

@@ -151,10 +151,11 @@ pub struct State {
     pub parameters: [f64; 0],
 }
 impl Default for State {
-    /// At rest at zero coordinates, no wrench, the model's parameter values.
+    /// At rest at [`HOME`] (zero coordinates may lie outside the strokes), no wrench, the
+    /// model's parameter values.
     fn default() -> Self {
         State {
-            theta: [0.0; 3],
+            theta: HOME,
             theta_dot: [0.0; 3],
             theta_ddot: [0.0; 3],
             wrench: [0.0; 6],
@@ -307,6 +308,8 @@ impl core::fmt::Display for DomainError {
         }
     }
 }
+/// `?` into `Box<dyn Error>` works, with or without `std` (`core::error::Error`).
+impl core::error::Error for DomainError {}
 fn check_finite(state: &State) -> Result<(), DomainError> {
     let fields: [(&'static str, &[f64]); 5] = [
         ("theta", &state.theta),

@@ -127,6 +127,9 @@ pub fn items() -> Result<TokenStream, GenerateError> {
             }
         }
 
+        /// `?` into `Box<dyn Error>` works, with or without `std` (`core::error::Error`).
+        impl core::error::Error for DomainError {}
+
         fn check_finite(state: &State) -> Result<(), DomainError> {
             let fields: [(&'static str, &[f64]); 5] = [
                 ("theta", &state.theta),

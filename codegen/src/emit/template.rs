@@ -255,10 +255,11 @@ fn items(
         }
 
         impl Default for State {
-            /// At rest at zero coordinates, no wrench, the model's parameter values.
+            /// At rest at [`HOME`] (zero coordinates may lie outside the strokes), no wrench, the
+            /// model's parameter values.
             fn default() -> Self {
                 State {
-                    theta: [0.0; #n_l],
+                    theta: HOME,
                     theta_dot: [0.0; #n_l],
                     theta_ddot: [0.0; #n_l],
                     wrench: [0.0; 6],
