@@ -5,6 +5,8 @@
 //!   generic scalar, the generic evaluator and the code generator (also usable from a build.rs).
 //! - [`engine`]: one [`engine::Engine`] trait over the generic evaluator and the generated code
 //!   of the default model (`vdcgen-generated`).
+//! - [`reference`]: the model's demonstration motions (joint sines of positions or velocities,
+//!   the end effector's Cartesian path) at a time, with exact derivatives.
 //! - [`sampling`] (seeded random states), [`trajectory`] (motions with their derivatives) and
 //!   [`draw`] (an SVG sketch of a manipulator): plain Rust on the model, no further dependency.
 //! - `plot` (feature `plot`): PNG figures of forces and strokes (plotters, image, DejaVu Sans).
@@ -18,6 +20,7 @@ pub mod draw;
 pub mod engine;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod reference;
 pub mod sampling;
 pub mod trajectory;
 

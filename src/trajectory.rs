@@ -1,38 +1,42 @@
 //! Motions to evaluate a model along: the published reference motion, sinusoids, or samples
 //! read from a CSV file, with their time derivatives.
 //!
-//! Sinusoids carry analytic derivatives. Sampled motions without given derivatives get them
+//! Sinusoids (of positions, or of velocities integrated exactly: [`crate::reference::sine`])
+//! carry analytic derivatives. Sampled motions without given derivatives get them
 //! from a smoothing differentiator: at every sample a quadratic is fitted by least squares to
 //! the `window` nearest samples (Savitzky–Golay when the spacing is uniform; the window slides
 //! inwards at the ends) and differentiated there.
 
-use crate::codegen::model::{CoordinateKind, Model};
-use std::f64::consts::TAU;
+use crate::codegen::model::{CoordinateKind, Model, MotionKind};
 
-/// `centre + amplitude·sin(2π·frequency·t)` for one coordinate.
+/// One coordinate's sine: `centre + amplitude·sin(2π·frequency·t)` for a
+/// [`MotionKind::Position`], or the rate `amplitude·sin(2π·frequency·t)` integrated from
+/// `centre` for a [`MotionKind::Velocity`] ([`crate::reference::sine`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sine {
-    /// Value at t = 0 and centre of the oscillation.
+    /// Value at t = 0: the centre of a position sine, the start of a velocity sine.
     pub centre: f64,
-    /// Amplitude (rad or m).
+    /// Amplitude (rad or m; a velocity's rad/s or m/s).
     pub amplitude: f64,
     /// Frequency, Hz.
     pub frequency: f64,
+    /// Whether the sine is the coordinate or its rate.
+    pub kind: MotionKind,
 }
 
 impl Sine {
     /// Value, rate and acceleration at `t`.
     ///
     /// ```
-    /// let s = vdcgen::trajectory::Sine { centre: 0.5, amplitude: 0.1, frequency: 0.2 };
+    /// use vdcgen::codegen::model::MotionKind;
+    /// let s = vdcgen::trajectory::Sine { centre: 0.5, amplitude: 0.1, frequency: 0.2, kind: MotionKind::Position };
     /// let (x, v, a) = s.at(0.0);
     /// assert_eq!((x, a), (0.5, 0.0));
     /// assert!((v - 0.1 * std::f64::consts::TAU * 0.2).abs() < 1e-15);
     /// ```
     pub fn at(&self, t: f64) -> (f64, f64, f64) {
-        let w = TAU * self.frequency;
-        let (s, c) = (w * t).sin_cos();
-        (self.centre + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w * w * s)
+        let (x, v, a) = crate::reference::sine(self.kind, self.amplitude, self.frequency, t);
+        (self.centre + x, v, a)
     }
 }
 
@@ -79,14 +83,16 @@ pub struct Sampled {
     pub derivatives: Derivatives,
 }
 
-/// The model's reference motion: its `reference_motion` sinusoids about home (coordinates it
-/// does not list stay at home).
+/// The model's reference motion: its `reference_motion` sinusoids from home, of their kind
+/// (positions about home, or velocities integrated from it); coordinates it does not list stay
+/// at home.
 pub fn reference(model: &Model) -> Vec<Sine> {
-    let mut s: Vec<Sine> =
-        model.home().into_iter().map(|c| Sine { centre: c, amplitude: 0.0, frequency: 0.0 }).collect();
+    let still = |c| Sine { centre: c, amplitude: 0.0, frequency: 0.0, kind: MotionKind::Position };
+    let mut s: Vec<Sine> = model.home().into_iter().map(still).collect();
     for m in &model.reference_motion {
         s[m.coordinate].amplitude = m.amplitude;
         s[m.coordinate].frequency = m.frequency;
+        s[m.coordinate].kind = m.kind;
     }
     s
 }
@@ -318,13 +324,20 @@ mod tests {
 
     #[test]
     fn sine_derivatives_are_analytic() {
-        let s = Sine { centre: 1.0, amplitude: 0.5, frequency: 0.25 };
-        let h = 1e-5;
-        let (p, v, a) = s.at(0.7);
-        let (pm, _, _) = s.at(0.7 - h);
-        let (pp, _, _) = s.at(0.7 + h);
-        assert!((v - (pp - pm) / (2.0 * h)).abs() < 1e-9);
-        assert!((a - (pp - 2.0 * p + pm) / (h * h)).abs() < 1e-4);
+        for kind in [MotionKind::Position, MotionKind::Velocity] {
+            let s = Sine { centre: 1.0, amplitude: 0.5, frequency: 0.25, kind };
+            let h = 1e-5;
+            let (p, v, a) = s.at(0.7);
+            let (pm, vm, _) = s.at(0.7 - h);
+            let (pp, vp, _) = s.at(0.7 + h);
+            assert!((v - (pp - pm) / (2.0 * h)).abs() < 1e-9, "{kind:?}");
+            assert!((a - (pp - 2.0 * p + pm) / (h * h)).abs() < 1e-4, "{kind:?}");
+            assert!((a - (vp - vm) / (2.0 * h)).abs() < 1e-9, "{kind:?}");
+        }
+        // A velocity sine starts at its centre and moves to one side only.
+        let s = Sine { centre: 1.0, amplitude: 0.5, frequency: 0.25, kind: MotionKind::Velocity };
+        assert_eq!(s.at(0.0).0, 1.0);
+        assert!((0..400).all(|k| s.at(k as f64 * 0.01).0 >= 1.0));
     }
 
     #[test]
@@ -336,7 +349,7 @@ mod tests {
             assert!((d1[i] - (-2.0 + t)).abs() < 1e-9, "{i}");
             assert!((d2[i] - 1.0).abs() < 1e-7, "{i}");
         }
-        let s = Sine { centre: 0.0, amplitude: 1.0, frequency: 0.2 };
+        let s = Sine { centre: 0.0, amplitude: 1.0, frequency: 0.2, kind: MotionKind::Position };
         let y: Vec<f64> = t.iter().map(|&t| s.at(t).0).collect();
         let (d1, d2) = smooth_derivatives(&t, &y, 11);
         // A quadratic fit over ±5 samples has a bias of about y‴·(Σi⁴/Σi²)·h²/6 ≈ 6e-4 here.

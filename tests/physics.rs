@@ -43,7 +43,7 @@ use common::{all_models, coordinate_ranges, rel_err, rel_err_vec, shrunk_ranges}
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 use vdcgen_codegen::eval::Evaluator;
-use vdcgen_codegen::model::{CoordinateKind, Joint, Model, Sinusoid};
+use vdcgen_codegen::model::{CoordinateKind, Joint, Model, MotionKind, Sinusoid};
 
 // Agreement required of each check: ten to a hundred times the worst disagreement measured over
 // every model (each test prints its own; the measured numbers below are from the run that set
@@ -562,17 +562,28 @@ fn base_reaction_balances_momentum_rates() {
     assert!(failures.is_empty(), "{} disagreements:\n{}", failures.len(), failures.join("\n"));
 }
 
-/// The motion `θ = home + Σ A sin(2πft)` at time `t`, with its exact first and second time
-/// derivatives.
+/// The motion at time `t`, with its exact first and second time derivatives: per sine
+/// `θ = home + A sin ωt` (a position sine), or `θ̇ = A sin ωt` integrated from home,
+/// `θ = home + (A/ω)(1 − cos ωt)` (a velocity sine).
 fn reference(model: &Model, motion: &[Sinusoid], t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut th = model.home();
     let (mut td, mut tdd) = (zeros(model), zeros(model));
     for s in motion {
         let w = TAU * s.frequency;
         let (sn, cs) = (w * t).sin_cos();
-        th[s.coordinate] += s.amplitude * sn;
-        td[s.coordinate] += s.amplitude * w * cs;
-        tdd[s.coordinate] -= s.amplitude * w * w * sn;
+        let (a, k) = (s.amplitude, s.coordinate);
+        match s.kind {
+            MotionKind::Position => {
+                th[k] += a * sn;
+                td[k] += a * w * cs;
+                tdd[k] -= a * w * w * sn;
+            }
+            MotionKind::Velocity => {
+                th[k] += if w == 0.0 { 0.0 } else { a / w * (1.0 - cs) };
+                td[k] += a * sn;
+                tdd[k] += a * w * cs;
+            }
+        }
     }
     (th, td, tdd)
 }
@@ -588,6 +599,7 @@ fn synthetic_motion(model: &Model) -> Vec<Sinusoid> {
             coordinate: j,
             amplitude: 0.2 * 0.5 * (hi - lo),
             frequency: 0.15 + 0.05 * j as f64,
+            kind: MotionKind::Position,
         })
         .collect()
 }

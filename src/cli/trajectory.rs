@@ -1,11 +1,13 @@
-//! `vdcgen trajectory` and the default run: a motion through an engine, to CSV, PNG and SVG.
+//! `vdcgen trajectory` and the default run: a motion through an engine, to CSV, PNG and SVG;
+//! with `--cartesian`, the model's Cartesian path (the end effector's desired position) to CSV.
 
 use super::{engine, load_model, EngineKind, Failure};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use vdcgen::codegen::model::{CoordinateKind, Model};
+use vdcgen::codegen::model::{CoordinateKind, Model, MotionKind};
 use vdcgen::engine::Engine;
+use vdcgen::reference::CartesianPath;
 use vdcgen::trajectory::{self, Sampled, Sine};
 
 /// Arguments of `vdcgen trajectory`.
@@ -20,25 +22,31 @@ pub struct Args {
     /// Sample rate of sinusoidal motions, Hz.
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
-    /// Duration of sinusoidal motions, s.
-    #[arg(long, default_value_t = 10.0)]
-    duration: f64,
-    /// A sinusoid about home for one coordinate, `name:amplitude:frequency` (rad or m, Hz);
+    /// Duration of sinusoidal motions, s [default: 10; with --cartesian the path's duration].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// A sinusoid for one coordinate, `name:amplitude:frequency[:kind]` (rad or m, Hz; kind
+    /// `position`, the default: about home, or `velocity`: the rate, integrated from home);
     /// repeat for several. Without --sine and --input: the model's reference motion.
-    #[arg(long, value_name = "NAME:AMPLITUDE:HZ")]
+    #[arg(long, value_name = "NAME:AMPLITUDE:HZ[:KIND]")]
     sine: Vec<String>,
     /// A CSV motion: columns `t` and one per coordinate, optionally `<name>_dot`, `<name>_ddot`.
     #[arg(long)]
     input: Option<PathBuf>,
+    /// Write the model's `cartesian_motion` instead: the end effector's desired world position,
+    /// velocity and acceleration over time (CSV only, no engine, no plot).
+    #[arg(long, conflicts_with_all = ["sine", "input", "wrench", "plot"])]
+    cartesian: bool,
     /// Samples in the smoothing differentiator's window (CSV input without derivatives).
     #[arg(long, default_value_t = 11)]
     smooth: usize,
     /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     wrench: Option<Vec<f64>>,
-    /// Output CSV file.
-    #[arg(long, short, default_value = "vdcgen-out/forces.csv")]
-    output: PathBuf,
+    /// Output CSV file [default: vdcgen-out/forces.csv; with --cartesian
+    /// vdcgen-out/cartesian.csv].
+    #[arg(long, short)]
+    output: Option<PathBuf>,
     /// Output plot (PNG); default: the CSV's path with `.png`.
     #[arg(long)]
     plot: Option<PathBuf>,
@@ -54,12 +62,13 @@ impl Args {
             model: None,
             engine: None,
             rate: 1000.0,
-            duration: 10.0,
+            duration: None,
             sine: Vec::new(),
             input: None,
+            cartesian: false,
             smooth: 11,
             wrench: None,
-            output: PathBuf::from("vdcgen-out/forces.csv"),
+            output: None,
             plot: None,
             no_plot: false,
         }
@@ -99,7 +108,8 @@ fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
         return trajectory::read_csv(&text, &p.display().to_string(), model, a.smooth)
             .map_err(Failure::usage);
     }
-    if !(a.rate > 0.0 && a.rate.is_finite() && a.duration > 0.0 && a.duration.is_finite()) {
+    let duration = a.duration.unwrap_or(10.0);
+    if !(a.rate > 0.0 && a.rate.is_finite() && duration > 0.0 && duration.is_finite()) {
         return Err(Failure::usage("--rate and --duration must be positive"));
     }
     let mut sines = trajectory::reference(model);
@@ -110,9 +120,17 @@ fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
         for spec in &a.sine {
             let parts: Vec<&str> = spec.split(':').collect();
             let bad = || {
-                Failure::usage(format!("--sine {spec}: expected NAME:AMPLITUDE:HZ, e.g. theta1:0.1745:0.15"))
+                Failure::usage(format!(
+                    "--sine {spec}: expected NAME:AMPLITUDE:HZ[:KIND], e.g. theta1:0.1745:0.15 or \
+                     theta1:0.1745:0.15:velocity"
+                ))
             };
-            let [name, amp, freq] = parts[..] else { return Err(bad()) };
+            let (name, amp, freq, kind) = match parts[..] {
+                [name, amp, freq] => (name, amp, freq, MotionKind::Position),
+                [name, amp, freq, "position"] => (name, amp, freq, MotionKind::Position),
+                [name, amp, freq, "velocity"] => (name, amp, freq, MotionKind::Velocity),
+                _ => return Err(bad()),
+            };
             let k = model.coordinates.iter().position(|c| c.name == name).ok_or_else(|| {
                 let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
                 Failure::usage(format!(
@@ -121,10 +139,10 @@ fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
                 ))
             })?;
             let (amplitude, frequency) = (amp.parse().map_err(|_| bad())?, freq.parse().map_err(|_| bad())?);
-            sines[k] = Sine { centre: sines[k].centre, amplitude, frequency };
+            sines[k] = Sine { centre: sines[k].centre, amplitude, frequency, kind };
         }
     }
-    Ok(trajectory::sample_sines(&sines, a.rate, a.duration))
+    Ok(trajectory::sample_sines(&sines, a.rate, duration))
 }
 
 fn evaluate(
@@ -246,6 +264,10 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
 /// Runs `vdcgen trajectory`; with `draw`, also the SVG of the model at home (the default run).
 pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
     let model = load_model(a.model.as_deref())?.model;
+    if a.cartesian {
+        return cartesian(&model, &a);
+    }
+    let output = a.output.clone().unwrap_or_else(|| PathBuf::from("vdcgen-out/forces.csv"));
     let w = match &a.wrench {
         None => [0.0; 6],
         Some(w) if w.len() == 6 => [w[0], w[1], w[2], w[3], w[4], w[5]],
@@ -255,9 +277,9 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
     let m = motion(&model, &a)?;
     super::plausible::warn_peaks(&model, &m.theta_dot, &m.theta_ddot);
     let r = evaluate(&model, e.as_mut(), m, w)?;
-    write_csv(&a.output, &model, &r, e.name())
-        .map_err(|err| Failure::usage(format!("cannot write {}: {err}", a.output.display())))?;
-    let png = (!a.no_plot).then(|| a.plot.clone().unwrap_or_else(|| a.output.with_extension("png")));
+    write_csv(&output, &model, &r, e.name())
+        .map_err(|err| Failure::usage(format!("cannot write {}: {err}", output.display())))?;
+    let png = (!a.no_plot).then(|| a.plot.clone().unwrap_or_else(|| output.with_extension("png")));
     if let Some(p) = &png {
         plot(p, &model, &r)?;
     }
@@ -266,7 +288,7 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
         let zeros = vec![0.0; home.len()];
         e.evaluate(&home, &zeros, &zeros, &[0.0; 6])
             .map_err(|err| Failure::Domain(format!("at home: {err}")))?;
-        let p = a.output.with_file_name("manipulator.svg");
+        let p = output.with_file_name("manipulator.svg");
         let text = vdcgen::draw::svg(&model, e.as_ref(), &format!("{} at home", model.name));
         std::fs::write(&p, text)
             .map_err(|err| Failure::usage(format!("cannot write {}: {err}", p.display())))?;
@@ -274,7 +296,66 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
     } else {
         None
     };
-    summary(&model, &r, e.name(), &a.output, png.as_deref(), svg.as_deref());
+    summary(&model, &r, e.name(), &output, png.as_deref(), svg.as_deref());
+    Ok(())
+}
+
+/// `vdcgen trajectory --cartesian`: the model's Cartesian path sampled at `--rate` over its
+/// duration (or `--duration`), to CSV.
+fn cartesian(model: &Model, a: &Args) -> Result<(), Failure> {
+    let path = CartesianPath::of_model(model)
+        .map_err(|e| Failure::Domain(e.to_string()))?
+        .ok_or_else(|| Failure::usage(format!("model `{}` has no `cartesian_motion`", model.name)))?;
+    let duration = a.duration.unwrap_or(path.duration());
+    if !(a.rate > 0.0 && a.rate.is_finite() && duration > 0.0 && duration.is_finite()) {
+        return Err(Failure::usage("--rate and --duration must be positive"));
+    }
+    let output = a.output.clone().unwrap_or_else(|| PathBuf::from("vdcgen-out/cartesian.csv"));
+    let n = (duration * a.rate).round() as usize + 1;
+    let write = || -> std::io::Result<(f64, f64)> {
+        if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)?;
+        }
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&output)?);
+        writeln!(w, "# vdcgen trajectory --cartesian: model {}, end-effector frame origin in world axes", model.name)?;
+        writeln!(
+            w,
+            "time_s,x_m,y_m,z_m,x_dot_m_per_s,y_dot_m_per_s,z_dot_m_per_s,x_ddot_m_per_s2,y_ddot_m_per_s2,z_ddot_m_per_s2"
+        )?;
+        let (mut speed, mut accel) = (0.0f64, 0.0f64);
+        for k in 0..n {
+            let t = k as f64 / a.rate;
+            let (p, v, acc) = path.at(t);
+            speed = speed.max(v.iter().map(|x| x * x).sum::<f64>().sqrt());
+            accel = accel.max(acc.iter().map(|x| x * x).sum::<f64>().sqrt());
+            let row: Vec<String> = std::iter::once(t)
+                .chain(p)
+                .chain(v)
+                .chain(acc)
+                .map(|x| format!("{}", if x == 0.0 { 0.0 } else { x }))
+                .collect();
+            writeln!(w, "{}", row.join(","))?;
+        }
+        w.flush()?;
+        Ok((speed, accel))
+    };
+    let (speed, accel) =
+        write().map_err(|err| Failure::usage(format!("cannot write {}: {err}", output.display())))?;
+    let axes: Vec<&str> =
+        ["x", "y", "z"].into_iter().zip(path.controlled()).filter(|(_, c)| *c).map(|(a, _)| a).collect();
+    let corners: Vec<String> =
+        path.waypoints().iter().map(|p| format!("({:.4}, {:.4}, {:.4})", p[0], p[1], p[2])).collect();
+    outln!(
+        "model `{}`: Cartesian path over {} (of {:.3} s), {} samples",
+        model.name,
+        axes.join(", "),
+        path.duration(),
+        n
+    );
+    outln!("  corners (m, home first and last): {}", corners.join(" → "));
+    outln!("  {} legs of {:.3} s, quintic, at rest at every corner", path.waypoints().len() - 1, path.segment_duration());
+    outln!("  peak speed {speed:.4} m/s, peak acceleration {accel:.4} m/s²");
+    outln!("  wrote {}", output.display());
     Ok(())
 }
 

@@ -1,5 +1,6 @@
 //! The independent coordinates (in state-vector order), the joint variables, and the reference
-//! motion, which must keep every coordinate inside the range where its stroke is feasible.
+//! motion, which must keep every coordinate inside the range where its stroke is feasible (a
+//! velocity sine's drift from home included).
 
 use super::context::Ctx;
 use super::error::ModelError;
@@ -7,7 +8,7 @@ use super::names::NameSet;
 use super::schema;
 use super::show::{coord, interval, shown};
 use super::suggest::one_of;
-use super::{Coordinate, Sinusoid, VarId};
+use super::{Coordinate, CoordinateKind, MotionKind, Sinusoid, VarId};
 use crate::vdc::domain::COORDINATE_TOLERANCE;
 use std::collections::HashMap;
 
@@ -57,6 +58,7 @@ impl Coordinates {
             let p = format!("reference_motion[{i}]");
             let amplitude = ctx.num(&m.amplitude, &format!("{p}.amplitude"));
             let frequency = ctx.num(&m.frequency, &format!("{p}.frequency"));
+            let kind = ctx.motion_kind(&m.kind, &p);
             if frequency < 0.0 {
                 ctx.error(
                     ModelError::at(format!("{p}.frequency"), format!("frequency is negative, {frequency} Hz"))
@@ -90,32 +92,44 @@ impl Coordinates {
                 moved.insert(k, format!("{p}.coordinate"));
             }
             let c = &self.list[k];
-            if let (Some((lo, hi)), true) = (self.allowed[k], amplitude.is_finite() && c.home.is_finite()) {
-                let (a, b) = (c.home - amplitude.abs(), c.home + amplitude.abs());
+            let finite = amplitude.is_finite() && frequency.is_finite() && c.home.is_finite();
+            if let (Some((lo, hi)), true) = (self.allowed[k], finite) {
+                let (down, up) = kind.swing(amplitude, frequency);
+                let (a, b) = (c.home + down, c.home + up);
                 if a < lo - COORDINATE_TOLERANCE || b > hi + COORDINATE_TOLERANCE {
                     let what = if c.range.is_some() {
                         "its declared range, inside which every stroke stays in its cylinder"
                     } else {
                         "the range where every stroke stays inside its cylinder"
                     };
+                    // Room on each side of home; a velocity sine moves to one side only, by
+                    // 2|A|/ω (motion::MotionKind::swing), so its largest amplitude is ω/2 times
+                    // the room on that side.
+                    let room = (c.home - lo).max(0.0).min((hi - c.home).max(0.0));
+                    let (how, largest) = match kind {
+                        MotionKind::Position => ("home ± amplitude", coord(c.kind, room)),
+                        MotionKind::Velocity => {
+                            let side = if amplitude > 0.0 { hi - c.home } else { c.home - lo };
+                            let rate = side.max(0.0) * std::f64::consts::PI * frequency;
+                            let unit = if c.kind == CoordinateKind::Angle { "rad/s" } else { "m/s" };
+                            ("home + (A/ω)(1 − cos ωt) for the velocity A sin ωt", format!("{rate:.4} {unit}"))
+                        }
+                    };
                     ctx.error(
                         ModelError::at(
                             format!("{p}.amplitude"),
                             format!(
-                                "the reference motion of `{}` swings over {} (home ± amplitude), leaving {what}, {}",
+                                "the reference motion of `{}` swings over {} ({how}), leaving {what}, {}",
                                 shown(&c.name),
                                 interval(c.kind, (a, b)),
                                 interval(c.kind, (lo, hi))
                             ),
                         )
-                        .expected(format!(
-                            "an amplitude of at most {}",
-                            coord(c.kind, (c.home - lo).min(hi - c.home).max(0.0))
-                        )),
+                        .expected(format!("an amplitude of at most {largest}")),
                     );
                 }
             }
-            reference_motion.push(Sinusoid { coordinate: k, amplitude, frequency });
+            reference_motion.push(Sinusoid { coordinate: k, amplitude, frequency, kind });
         }
         reference_motion
     }

@@ -15,6 +15,7 @@ pub mod expr;
 mod fingerprint;
 mod frames;
 mod locate;
+mod motion;
 mod names;
 mod physics_checks;
 mod resolve;
@@ -29,6 +30,8 @@ mod yaml;
 
 pub use error::{ModelError, ModelErrors};
 pub use warning::ModelWarning;
+
+pub use motion::{Axis, CartesianMotion, MotionKind};
 
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
@@ -134,15 +137,19 @@ pub struct Hydraulics {
     pub valve_damping: f64,
 }
 
-/// One coordinate's part of the reference motion: `home + amplitude·sin(2π f t)`.
+/// One coordinate's part of the reference motion: `home + amplitude·sin(2π f t)` for a
+/// [`MotionKind::Position`], the rate `amplitude·sin(2π f t)` integrated from home for a
+/// [`MotionKind::Velocity`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sinusoid {
     /// Index into [`Model::coordinates`].
     pub coordinate: usize,
-    /// Amplitude, rad or m.
+    /// Amplitude, rad or m (a velocity's: rad/s or m/s).
     pub amplitude: f64,
     /// Frequency, Hz.
     pub frequency: f64,
+    /// Whether the sine is the coordinate or its rate.
+    pub kind: MotionKind,
 }
 
 impl Cylinder {
@@ -339,6 +346,8 @@ pub struct Model {
     pub hydraulics: Option<Hydraulics>,
     /// The reference motion (coordinates not listed stay at home).
     pub reference_motion: Vec<Sinusoid>,
+    /// The end effector's demonstration path, when the file gives one.
+    pub cartesian_motion: Option<CartesianMotion>,
     /// Bodies whose inertial parameters are runtime inputs (indices into `bodies`, in order).
     pub runtime_bodies: Vec<usize>,
     /// The fields written as just a named constant (`pivot_to_joint: L1`): field path, as in

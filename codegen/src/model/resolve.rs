@@ -62,6 +62,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
 
     let hydraulics = cylinders::hydraulics(&file.hydraulics, &mut ctx);
     let reference_motion = coordinates.reference_motion(&file.reference_motion, &mut ctx);
+    let cartesian_motion = ctx.cartesian_motion(&file.cartesian_motion);
     let runtime_bodies = bodies::runtime(file.runtime_parameters.as_ref(), &file.bodies, &mut ctx);
 
     if file.bodies.is_empty() {
@@ -85,6 +86,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         end_effector,
         hydraulics,
         reference_motion,
+        cartesian_motion,
         runtime_bodies,
         named_fields,
         warnings,

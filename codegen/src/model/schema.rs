@@ -139,6 +139,9 @@ pub struct ModelFile {
     /// The demonstration motion: a sinusoid about home per coordinate.
     #[serde(default)]
     pub reference_motion: Vec<Sinusoid>,
+    /// The end effector's demonstration path in world axes (see [`CartesianMotion`]).
+    #[serde(default)]
+    pub cartesian_motion: Option<CartesianMotion>,
     /// Model values that become inputs of the generated code instead of folded constants.
     #[serde(default)]
     pub runtime_parameters: Option<RuntimeParameters>,
@@ -175,16 +178,38 @@ pub struct Hydraulics {
     pub valve_damping: Num,
 }
 
-/// `θ(t) = home + amplitude·sin(2π·frequency·t)` for one coordinate.
+/// One coordinate's sine `amplitude·sin(2π·frequency·t)`: its position about home
+/// (`kind: position`, the default), or its rate, integrated from home (`kind: velocity`).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sinusoid {
     /// Name of the coordinate.
     pub coordinate: String,
-    /// Amplitude, rad or m.
+    /// Amplitude, rad or m (a velocity's: rad/s or m/s).
     pub amplitude: Num,
     /// Frequency, Hz.
     pub frequency: Num,
+    /// `position` (the default) or `velocity`: what the sine prescribes.
+    #[serde(default)]
+    pub kind: Option<String>,
+}
+
+/// The end effector's path as written: from home through `points` (back to the first when
+/// `closed`) to home, `segment_duration` s per leg, quintic legs at rest at both ends.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartesianMotion {
+    /// The points, one coordinate per axis (m), e.g. `[[2.5, 1.0], [3.0, 1.5]]`.
+    pub points: Vec<Vec<Num>>,
+    /// The world axes the points give, e.g. `[x, y]` (default `[x, y, z]`); the others stay
+    /// at home's value.
+    #[serde(default)]
+    pub axes: Option<Vec<String>>,
+    /// Whether the path returns to the first point before going home.
+    #[serde(default)]
+    pub closed: bool,
+    /// Duration of every leg, s.
+    pub segment_duration: Num,
 }
 
 /// The base frame, fixed in the world.

@@ -91,6 +91,7 @@ fn magnitude(path: &str) -> Option<Magnitude> {
         "stroke" if path.starts_with("cylinders[") => Magnitude::Stroke,
         "pivot_to_joint" | "joint_to_tip" | "dead_length" | "rod_offset" | "stroke_offset"
         | "translation" | "com" => Magnitude::Length,
+        "points" if path.starts_with("cartesian_motion.") => Magnitude::Length,
         "home" | "range" if revolute => Magnitude::Angle,
         "home" | "range" => Magnitude::Stroke,
         "offset" if holder.ends_with("joint_angle") => Magnitude::Angle,
