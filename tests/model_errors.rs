@@ -246,6 +246,36 @@ const CASES: &[(&str, &str, usize, &str)] = &[
         81,
         "reference_motion[1].coordinate",
     ),
+    ("reference_kind_unknown.yaml", "unknown motion kind `velocty`", 80, "reference_motion[0].kind"),
+    (
+        "reference_velocity_range.yaml",
+        "swings over [1.6000, 2.0775] rad ([91.67°, 119.03°]) (home + (A/ω)(1 − cos ωt)",
+        80,
+        "reference_motion[0].amplitude",
+    ),
+    // Cartesian motion.
+    ("cartesian_no_points.yaml", "the Cartesian motion has no points", 85, "cartesian_motion.points"),
+    (
+        "cartesian_point_length.yaml",
+        "point has 3 coordinates, the motion's axes are 2 (x, y)",
+        85,
+        "cartesian_motion.points[1]",
+    ),
+    ("cartesian_bad_axis.yaml", "no world axis named `w`", 84, "cartesian_motion.axes[1]"),
+    (
+        "cartesian_duration.yaml",
+        "segment duration must be positive, found 0",
+        87,
+        "cartesian_motion.segment_duration",
+    ),
+    ("cartesian_errors.yaml", "axis `x` is listed twice", 84, "cartesian_motion.axes[1]"),
+    ("cartesian_errors.yaml", "point has 1 coordinate, the motion's axes are 2", 85, "cartesian_motion.points[1]"),
+    (
+        "cartesian_errors.yaml",
+        "segment duration must be positive, found -4",
+        87,
+        "cartesian_motion.segment_duration",
+    ),
     // Independent mistakes, all reported in one run.
     ("many_errors.yaml", "rod diameter 0.09 m is not smaller than the bore 0.08 m", 19, "cylinders[0].rod"),
     ("many_errors.yaml", "mass must be positive, found 0", 55, "bodies[0].mass"),

@@ -175,7 +175,7 @@ impl Ctx {
                             ok = false;
                             self.error(
                                 ModelError::at(&at, format!("no world axis named `{}`", shown(name)))
-                                    .expected(one_of(name, &Axis::NAMES)),
+                                    .expected("`x`, `y` or `z`"),
                             );
                         }
                         Some(k) if axes.contains(&Axis::from_index(k)) => {
@@ -217,7 +217,11 @@ impl Ctx {
                 self.error(
                     ModelError::at(
                         &at,
-                        format!("point has {} coordinates, the motion's axes are {written} ({axes})", point.len()),
+                        format!(
+                            "point has {} coordinate{}, the motion's axes are {written} ({axes})",
+                            point.len(),
+                            if point.len() == 1 { "" } else { "s" }
+                        ),
                     )
                     .expected("one coordinate per axis, in the order of `axes`"),
                 );
