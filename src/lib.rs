@@ -5,7 +5,7 @@
 //!   generic scalar, the generic evaluator and the code generator (also usable from a build.rs).
 //! - [`engine`]: one [`engine::Engine`] trait over the generic evaluator and the generated code
 //!   of the default model (`vdcgen-generated`).
-//! - [`reference`]: the model's demonstration motions (joint sines of positions or velocities,
+//! - [`reference`](mod@reference): the model's demonstration motions (joint sines of positions or velocities,
 //!   the end effector's Cartesian path) at a time, with exact derivatives.
 //! - [`sampling`] (seeded random states), [`trajectory`] (motions with their derivatives) and
 //!   [`draw`] (an SVG sketch of a manipulator): plain Rust on the model, no further dependency.

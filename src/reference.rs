@@ -82,7 +82,9 @@ pub fn joint_reference(
     theta_ddot: &mut [f64],
 ) -> Result<(), ReferenceError> {
     let expected = model.coordinates.len();
-    for (what, got) in [("theta", theta.len()), ("theta_dot", theta_dot.len()), ("theta_ddot", theta_ddot.len())] {
+    for (what, got) in
+        [("theta", theta.len()), ("theta_dot", theta_dot.len()), ("theta_ddot", theta_ddot.len())]
+    {
         if got != expected {
             return Err(ReferenceError::Length { what, got, expected });
         }

@@ -269,7 +269,12 @@ const CASES: &[(&str, &str, usize, &str)] = &[
         "cartesian_motion.segment_duration",
     ),
     ("cartesian_errors.yaml", "axis `x` is listed twice", 84, "cartesian_motion.axes[1]"),
-    ("cartesian_errors.yaml", "point has 1 coordinate, the motion's axes are 2", 85, "cartesian_motion.points[1]"),
+    (
+        "cartesian_errors.yaml",
+        "point has 1 coordinate, the motion's axes are 2",
+        85,
+        "cartesian_motion.points[1]",
+    ),
     (
         "cartesian_errors.yaml",
         "segment duration must be positive, found -4",

@@ -41,8 +41,11 @@ fn model() -> Model {
 
 /// The published joint-mode rates (vdc-control.md §2.2): amplitude (per s) and frequency (Hz)
 /// of θ̇1d, θ̇2d, ẋ_t2d, and the published drift `2A/ω` from home (+21.2°, +19.1°, +0.159 m).
-const PUBLISHED: [(f64, f64, f64); 3] =
-    [(10.0 * PI / 180.0, 0.15, 21.2 * PI / 180.0), (15.0 * PI / 180.0, 0.25, 19.1 * PI / 180.0), (0.1, 0.2, 0.159)];
+const PUBLISHED: [(f64, f64, f64); 3] = [
+    (10.0 * PI / 180.0, 0.15, 21.2 * PI / 180.0),
+    (15.0 * PI / 180.0, 0.25, 19.1 * PI / 180.0),
+    (0.1, 0.2, 0.159),
+];
 
 /// The joint reference at `t`: (θ, θ̇, θ̈).
 fn joint(model: &Model, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
@@ -269,7 +272,11 @@ fn the_diamond_stops_at_every_corner_and_is_c2() {
     let cubic = |t: f64| -> ([f64; 3], [f64; 3], [f64; 3]) {
         let k = ((t / 5.0).floor().max(0.0) as usize).min(corners.len() - 2);
         let tau = ((t - 5.0 * k as f64) / 5.0).clamp(0.0, 1.0);
-        let (s, ds, dds) = (3.0 * tau * tau - 2.0 * tau.powi(3), (6.0 * tau - 6.0 * tau * tau) / 5.0, (6.0 - 12.0 * tau) / 25.0);
+        let (s, ds, dds) = (
+            3.0 * tau * tau - 2.0 * tau.powi(3),
+            (6.0 * tau - 6.0 * tau * tau) / 5.0,
+            (6.0 - 12.0 * tau) / 25.0,
+        );
         let (a, b) = (corners[k], corners[k + 1]);
         (
             std::array::from_fn(|i| a[i] + (b[i] - a[i]) * s),
@@ -285,9 +292,10 @@ fn the_diamond_stops_at_every_corner_and_is_c2() {
 /// its last point: the corners from the file's numbers.
 #[test]
 fn an_open_path_in_three_axes_goes_home_from_its_last_point() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/broken/valid_baseline.yaml"))
-        .unwrap()
-        + "\ncartesian_motion:\n  points: [[1.0, 0.2, 0.1], [0.9, 0.4, -0.1]]\n  segment_duration: 2\n";
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/broken/valid_baseline.yaml"))
+            .unwrap()
+            + "\ncartesian_motion:\n  points: [[1.0, 0.2, 0.1], [0.9, 0.4, -0.1]]\n  segment_duration: 2\n";
     let model = Model::from_str_named(&text, "open.yaml").unwrap_or_else(|e| panic!("{e}"));
     let path = CartesianPath::of_model(&model).unwrap().unwrap();
     let h = reference::home_end_effector(&model).unwrap();
@@ -296,7 +304,8 @@ fn an_open_path_in_three_axes_goes_home_from_its_last_point() {
     let worst = path_defects(&|t| path.at(t), path.waypoints(), 2.0);
     assert!(worst[0] < 1e-12 && worst[1] < 1e-12 && worst[4] < 1e-5, "{worst:?}");
     // A model without one has no path.
-    let plain = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/broken/valid_baseline.yaml")).unwrap();
+    let plain =
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/broken/valid_baseline.yaml")).unwrap();
     assert_eq!(CartesianPath::of_model(&plain), Ok(None));
 }
 
@@ -326,4 +335,48 @@ fn evaluating_a_reference_allocates_nothing() {
         reference::joint_reference(&model, 0.0, &mut short, &mut b, &mut c),
         Err(ReferenceError::Length { what: "theta", got: 2, expected: 3 })
     );
+}
+
+/// `vdcgen trajectory --cartesian` writes the path's CSV (the corner A at t = 5 s, at rest),
+/// and `--sine NAME:A:HZ:velocity` is a velocity sine; an unknown kind is a usage error.
+#[test]
+fn the_command_line_writes_the_path_and_takes_velocity_sines() {
+    let dir = std::env::temp_dir().join(format!("vdcgen-reference-{}", std::process::id()));
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("the vdcgen binary runs")
+    };
+    let csv = dir.join("cartesian.csv");
+    let o = run(&["trajectory", "--cartesian", "--rate", "100", "-o", csv.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[1],
+        "time_s,x_m,y_m,z_m,x_dot_m_per_s,y_dot_m_per_s,z_dot_m_per_s,x_ddot_m_per_s2,y_ddot_m_per_s2,z_ddot_m_per_s2"
+    );
+    assert_eq!(lines.len(), 2 + 3001, "30 s at 100 Hz, both ends");
+    let at_a: Vec<f64> = lines[2 + 500].split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!((at_a[0], at_a[1], at_a[2]), (5.0, 2.5, 1.0));
+    assert!(at_a[4..].iter().all(|v| *v == 0.0), "{at_a:?}");
+
+    let out = dir.join("forces.csv");
+    let o = run(&[
+        "trajectory",
+        "--sine",
+        "x3:0.1:0.2:velocity",
+        "--duration",
+        "2",
+        "--no-plot",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&["trajectory", "--sine", "x3:0.1:0.2:speed", "--no-plot", "-o", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("NAME:AMPLITUDE:HZ[:KIND]"));
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -317,7 +317,11 @@ fn cartesian(model: &Model, a: &Args) -> Result<(), Failure> {
             std::fs::create_dir_all(dir)?;
         }
         let mut w = std::io::BufWriter::new(std::fs::File::create(&output)?);
-        writeln!(w, "# vdcgen trajectory --cartesian: model {}, end-effector frame origin in world axes", model.name)?;
+        writeln!(
+            w,
+            "# vdcgen trajectory --cartesian: model {}, end-effector frame origin in world axes",
+            model.name
+        )?;
         writeln!(
             w,
             "time_s,x_m,y_m,z_m,x_dot_m_per_s,y_dot_m_per_s,z_dot_m_per_s,x_ddot_m_per_s2,y_ddot_m_per_s2,z_ddot_m_per_s2"
@@ -353,7 +357,11 @@ fn cartesian(model: &Model, a: &Args) -> Result<(), Failure> {
         n
     );
     outln!("  corners (m, home first and last): {}", corners.join(" → "));
-    outln!("  {} legs of {:.3} s, quintic, at rest at every corner", path.waypoints().len() - 1, path.segment_duration());
+    outln!(
+        "  {} legs of {:.3} s, quintic, at rest at every corner",
+        path.waypoints().len() - 1,
+        path.segment_duration()
+    );
     outln!("  peak speed {speed:.4} m/s, peak acceleration {accel:.4} m/s²");
     outln!("  wrote {}", output.display());
     Ok(())

@@ -112,7 +112,10 @@ impl Coordinates {
                             let side = if amplitude > 0.0 { hi - c.home } else { c.home - lo };
                             let rate = side.max(0.0) * std::f64::consts::PI * frequency;
                             let unit = if c.kind == CoordinateKind::Angle { "rad/s" } else { "m/s" };
-                            ("home + (A/ω)(1 − cos ωt) for the velocity A sin ωt", format!("{rate:.4} {unit}"))
+                            (
+                                "home + (A/ω)(1 − cos ωt) for the velocity A sin ωt",
+                                format!("{rate:.4} {unit}"),
+                            )
                         }
                     };
                     ctx.error(

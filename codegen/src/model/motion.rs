@@ -160,7 +160,10 @@ impl Ctx {
     /// Reads and checks `cartesian_motion:`: axes among x, y, z, each once; at least one
     /// point, each with one coordinate per axis; a positive segment duration. `None` when the
     /// file has none, or when it has errors (they are reported).
-    pub(super) fn cartesian_motion(&mut self, c: &Option<schema::CartesianMotion>) -> Option<CartesianMotion> {
+    pub(super) fn cartesian_motion(
+        &mut self,
+        c: &Option<schema::CartesianMotion>,
+    ) -> Option<CartesianMotion> {
         let c = c.as_ref()?;
         let p = "cartesian_motion";
         let mut ok = true;
@@ -183,8 +186,11 @@ impl Ctx {
                             let first = names.iter().position(|n| n == name).unwrap_or(0);
                             let line = self.line_of(&format!("{p}.axes[{first}]"));
                             self.error(
-                                ModelError::at(&at, format!("axis `{name}` is listed twice (first at {line})"))
-                                    .expected("each of x, y, z at most once"),
+                                ModelError::at(
+                                    &at,
+                                    format!("axis `{name}` is listed twice (first at {line})"),
+                                )
+                                .expected("each of x, y, z at most once"),
                             );
                         }
                         Some(k) => axes.push(Axis::from_index(k)),
@@ -226,11 +232,13 @@ impl Ctx {
                     .expected("one coordinate per axis, in the order of `axes`"),
                 );
             }
-            let values: Vec<f64> = point.iter().enumerate().map(|(j, v)| self.num(v, &format!("{at}[{j}]"))).collect();
+            let values: Vec<f64> =
+                point.iter().enumerate().map(|(j, v)| self.num(v, &format!("{at}[{j}]"))).collect();
             ok &= values.iter().all(|v| v.is_finite());
             points.push(values);
         }
-        let segment_duration = self.positive(&c.segment_duration, &format!("{p}.segment_duration"), "segment duration");
+        let segment_duration =
+            self.positive(&c.segment_duration, &format!("{p}.segment_duration"), "segment duration");
         ok &= segment_duration > 0.0;
         ok.then_some(CartesianMotion { axes, points, closed: c.closed, segment_duration })
     }
