@@ -380,3 +380,76 @@ fn the_command_line_writes_the_path_and_takes_velocity_sines() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("NAME:AMPLITUDE:HZ[:KIND]"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The published diamond is reachable: along the whole path (every 0.1 s) a configuration
+/// inside the coordinate ranges puts the end effector on it (x and y to 1e-9 m), found by
+/// damped least squares from home with a finite-difference Jacobian of the evaluator's forward
+/// kinematics (the minimum-norm step, as the published pseudo-inverse, vdc-control.md §2.2).
+/// Reports the joint travel the demo needs. Negative control: a point 1 m beyond C is not
+/// reached.
+#[test]
+fn the_diamond_is_reachable_inside_the_ranges() {
+    let model = model();
+    let path = CartesianPath::of_model(&model).unwrap().unwrap();
+    let ranges = model.coordinate_ranges();
+    let mut ev = vdcgen::codegen::eval::Evaluator::new(model.clone());
+    let z = [0.0; 3];
+    let mut tcp = |q: &[f64]| -> Option<[f64; 2]> {
+        ev.evaluate(q, &z, &z, &[0.0; 6]).ok()?;
+        let p = ev.workspace().world_pos[model.end_effector.0];
+        Some([p.x, p.y])
+    };
+    // Damped least squares towards `goal` from `q`; the residual reached.
+    let mut solve = |q: &mut [f64; 3], goal: [f64; 2]| -> f64 {
+        let mut residual = f64::INFINITY;
+        for _ in 0..100 {
+            let Some(p) = tcp(q) else { return f64::INFINITY };
+            let e = nalgebra::Vector2::new(goal[0] - p[0], goal[1] - p[1]);
+            residual = e.norm();
+            if residual < 1e-10 {
+                break;
+            }
+            let mut jac = nalgebra::Matrix2x3::zeros();
+            for j in 0..3 {
+                let mut dq = *q;
+                dq[j] += 1e-7;
+                let Some(pj) = tcp(&dq) else { return f64::INFINITY };
+                jac[(0, j)] = (pj[0] - p[0]) / 1e-7;
+                jac[(1, j)] = (pj[1] - p[1]) / 1e-7;
+            }
+            let Some(inv) = (jac * jac.transpose() + nalgebra::Matrix2::identity() * 1e-6).try_inverse()
+            else {
+                return f64::INFINITY;
+            };
+            let step = jac.transpose() * inv * e;
+            for j in 0..3 {
+                q[j] = (q[j] + step[j]).clamp(ranges[j].0, ranges[j].1);
+            }
+        }
+        residual
+    };
+    let home = model.home();
+    let mut q = [home[0], home[1], home[2]];
+    let (mut lo, mut hi) = (q, q);
+    let mut worst = 0.0f64;
+    for i in 0..=300 {
+        let (p, _, _) = path.at(i as f64 * 0.1);
+        let r = solve(&mut q, [p[0], p[1]]);
+        worst = worst.max(r);
+        assert!(r < 1e-9, "t = {}: not reached ({r:e} m)", i as f64 * 0.1);
+        for j in 0..3 {
+            (lo[j], hi[j]) = (lo[j].min(q[j]), hi[j].max(q[j]));
+        }
+    }
+    eprintln!(
+        "diamond reached to {worst:.1e} m; travel θ1 {:.2}° … {:.2}°, θ2 {:.2}° … {:.2}°, x3 {:.4} … {:.4} m",
+        lo[0].to_degrees(),
+        hi[0].to_degrees(),
+        lo[1].to_degrees(),
+        hi[1].to_degrees(),
+        lo[2],
+        hi[2]
+    );
+    let mut far = q;
+    assert!(solve(&mut far, [4.5, 1.0]) > 1e-3, "negative control: a point out of reach");
+}
