@@ -5,9 +5,16 @@
 //! carry analytic derivatives. Sampled motions without given derivatives get them
 //! from a smoothing differentiator: at every sample a quadratic is fitted by least squares to
 //! the `window` nearest samples (Savitzky–Golay when the spacing is uniform; the window slides
-//! inwards at the ends) and differentiated there.
+//! inwards at the ends) and differentiated there. Reading the CSV is [`read_csv`]; the check of
+//! differentiated accelerations for spikes, [`Sampled::spikes`].
 
-use crate::codegen::model::{CoordinateKind, Model, MotionKind};
+mod read;
+mod spikes;
+
+pub use read::{read_csv, Delimiter, MotionError, ReadOptions};
+pub use spikes::{Spike, SPIKE_FACTOR, SPIKE_FLOOR};
+
+use crate::codegen::model::{Model, MotionKind};
 
 /// One coordinate's sine: `centre + amplitude·sin(2π·frequency·t)` for a
 /// [`MotionKind::Position`], or the rate `amplitude·sin(2π·frequency·t)` integrated from
@@ -40,6 +47,28 @@ impl Sine {
     }
 }
 
+/// Where one coordinate's rate or acceleration in a motion file comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// Read from the file.
+    Given,
+    /// Differentiated from the coordinate's positions.
+    FromPosition,
+    /// Differentiated from the rates given in the file (accelerations only).
+    FromRate,
+}
+
+/// Where one coordinate's rate and acceleration come from ([`Derivatives::Mixed`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CoordinateSources {
+    /// The coordinate's name.
+    pub name: String,
+    /// The rate: [`Source::Given`] or [`Source::FromPosition`].
+    pub rate: Source,
+    /// The acceleration: given, from the given rate, or from the positions.
+    pub acceleration: Source,
+}
+
 /// How a motion's derivatives were obtained (reported with the results).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Derivatives {
@@ -52,18 +81,65 @@ pub enum Derivatives {
         /// Samples in the fitting window.
         window: usize,
     },
+    /// Some given in the input file, the others by the local quadratic least-squares fit.
+    Mixed {
+        /// Samples in the fitting window.
+        window: usize,
+        /// Per coordinate (model order), where its rate and acceleration come from.
+        coordinates: Vec<CoordinateSources>,
+    },
+}
+
+impl Derivatives {
+    /// The differentiator's window, when some derivative was differentiated.
+    pub fn window(&self) -> Option<usize> {
+        match self {
+            Derivatives::Smoothed { window } | Derivatives::Mixed { window, .. } => Some(*window),
+            Derivatives::Analytic | Derivatives::Given => None,
+        }
+    }
+
+    /// Whether coordinate `k`'s acceleration was differentiated (from its rates or positions).
+    pub fn acceleration_differentiated(&self, k: usize) -> bool {
+        match self {
+            Derivatives::Smoothed { .. } => true,
+            Derivatives::Mixed { coordinates, .. } => {
+                coordinates.get(k).is_some_and(|c| c.acceleration != Source::Given)
+            }
+            Derivatives::Analytic | Derivatives::Given => false,
+        }
+    }
 }
 
 impl std::fmt::Display for Derivatives {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let fit = |window: &usize| format!("local quadratic least-squares fit over {window} samples");
         match self {
             Derivatives::Analytic => write!(f, "analytic derivatives of the sinusoids"),
             Derivatives::Given => write!(f, "rates and accelerations as given in the input"),
-            Derivatives::Smoothed { window } => write!(
-                f,
-                "rates and accelerations by a smoothing differentiator \
-                 (local quadratic least-squares fit over {window} samples)"
-            ),
+            Derivatives::Smoothed { window } => {
+                write!(f, "rates and accelerations by a smoothing differentiator ({})", fit(window))
+            }
+            Derivatives::Mixed { window, coordinates } => {
+                let each: Vec<String> = coordinates
+                    .iter()
+                    .map(|c| {
+                        let how = match (c.rate, c.acceleration) {
+                            (Source::Given, Source::Given) => "given",
+                            (Source::Given, _) => "rate given, acceleration differentiated from it",
+                            (_, Source::Given) => "acceleration given, rate differentiated",
+                            _ => "both differentiated",
+                        };
+                        format!("{} {how}", c.name)
+                    })
+                    .collect();
+                write!(
+                    f,
+                    "rates and accelerations: {} (smoothing differentiator: {})",
+                    each.join("; "),
+                    fit(window)
+                )
+            }
         }
     }
 }
@@ -160,167 +236,9 @@ pub fn smooth_derivatives(t: &[f64], y: &[f64], window: usize) -> (Vec<f64>, Vec
     (d1, d2)
 }
 
-/// Why a motion file cannot be used.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[non_exhaustive]
-pub enum MotionError {
-    /// A line of the file is malformed.
-    #[error("{file}:{line}: {message}")]
-    Line {
-        /// The file.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// The header lacks columns.
-    #[error("{file}:1: {message}")]
-    Header {
-        /// The file.
-        file: String,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// Reads a CSV motion: a header naming `t` (or `time`, s) and every coordinate of the model
-/// (optionally `<name>_dot` and `<name>_ddot`), then one row per sample with increasing time.
-/// Without rate and acceleration columns they are computed by [`smooth_derivatives`].
-pub fn read_csv(text: &str, file: &str, model: &Model, window: usize) -> Result<Sampled, MotionError> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| MotionError::Header { file: file.into(), message: "the file is empty".into() })?;
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let find = |name: &str| cols.iter().position(|c| *c == name);
-    let tcol =
-        find("t").or_else(|| find("time")).or_else(|| find("time_s")).ok_or_else(|| MotionError::Header {
-            file: file.into(),
-            message: "no time column: expected a column named `t`, `time` or `time_s`".into(),
-        })?;
-    let names: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
-    // A column is named `<name>` (`<name>_dot`, `<name>_ddot`), or with the unit suffix that
-    // vdcgen's own CSV output carries (`theta1_rad`, `theta1_dot_rad_per_s`), so an output file
-    // can be read back as a motion.
-    let column = |k: usize, suffix: &str, units: [&str; 2]| {
-        let n = names[k];
-        let unit = if model.coordinates[k].kind == CoordinateKind::Angle { units[0] } else { units[1] };
-        find(&format!("{n}{suffix}")).or_else(|| find(&format!("{n}{suffix}_{unit}")))
-    };
-    let mut pos = Vec::new();
-    for (k, n) in names.iter().enumerate() {
-        pos.push(column(k, "", ["rad", "m"]).ok_or_else(|| MotionError::Header {
-            file: file.into(),
-            message: format!("no column `{n}`: expected one column per coordinate ({})", names.join(", ")),
-        })?);
-    }
-    let dots: Option<Vec<usize>> =
-        (0..names.len()).map(|k| column(k, "_dot", ["rad_per_s", "m_per_s"])).collect();
-    let ddots: Option<Vec<usize>> =
-        (0..names.len()).map(|k| column(k, "_ddot", ["rad_per_s2", "m_per_s2"])).collect();
-    let given = match (&dots, &ddots) {
-        (Some(_), Some(_)) => true,
-        (None, None) => false,
-        _ => {
-            return Err(MotionError::Header {
-                file: file.into(),
-                message: "give both `<name>_dot` and `<name>_ddot` for every coordinate, or neither".into(),
-            })
-        }
-    };
-    let mut out = Sampled {
-        time: Vec::new(),
-        theta: Vec::new(),
-        theta_dot: Vec::new(),
-        theta_ddot: Vec::new(),
-        derivatives: if given { Derivatives::Given } else { Derivatives::Smoothed { window } },
-    };
-    for (i, line) in lines {
-        let err = |message: String| MotionError::Line { file: file.into(), line: i + 1, message };
-        let v: Vec<f64> = line
-            .split(',')
-            .map(|c| c.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| err(format!("not a number ({e})")))?;
-        if v.len() != cols.len() {
-            return Err(err(format!("{} values, the header has {} columns", v.len(), cols.len())));
-        }
-        if let Some(bad) = v.iter().position(|x| !x.is_finite()) {
-            return Err(err(format!("column `{}` is not finite", cols[bad])));
-        }
-        let t = v[tcol];
-        if out.time.last().is_some_and(|&last| t <= last) {
-            return Err(err(format!("time {t} does not increase")));
-        }
-        out.time.push(t);
-        out.theta.push(pos.iter().map(|&c| v[c]).collect());
-        if let (Some(d), Some(dd)) = (&dots, &ddots) {
-            out.theta_dot.push(d.iter().map(|&c| v[c]).collect());
-            out.theta_ddot.push(dd.iter().map(|&c| v[c]).collect());
-        }
-    }
-    if out.time.len() < 3 {
-        return Err(MotionError::Line {
-            file: file.into(),
-            line: 2,
-            message: "at least 3 samples are needed".into(),
-        });
-    }
-    if !given {
-        let n = out.time.len();
-        out.theta_dot = vec![vec![0.0; names.len()]; n];
-        out.theta_ddot = vec![vec![0.0; names.len()]; n];
-        for k in 0..names.len() {
-            let y: Vec<f64> = out.theta.iter().map(|row| row[k]).collect();
-            let (d1, d2) = smooth_derivatives(&out.time, &y, window);
-            for i in 0..n {
-                out.theta_dot[i][k] = d1[i];
-                out.theta_ddot[i][k] = d2[i];
-            }
-        }
-    }
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A CSV in vdcgen's own output format reads back as the same motion; without derivative
-    /// columns the smoothing differentiator recovers them closely.
-    #[test]
-    fn reads_its_own_output_format_back() {
-        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap();
-        let m = sample_sines(&reference(&model), 100.0, 5.0);
-        let mut full = String::from("# comment\ntime_s,theta1_rad,theta2_rad,x3_m,theta1_dot_rad_per_s,theta2_dot_rad_per_s,x3_dot_m_per_s,theta1_ddot_rad_per_s2,theta2_ddot_rad_per_s2,x3_ddot_m_per_s2\n");
-        let mut bare = String::from("t,theta1,theta2,x3\n");
-        for i in 0..m.time.len() {
-            let row: Vec<String> = std::iter::once(m.time[i])
-                .chain(m.theta[i].iter().copied())
-                .chain(m.theta_dot[i].iter().copied())
-                .chain(m.theta_ddot[i].iter().copied())
-                .map(|v| v.to_string())
-                .collect();
-            full.push_str(&(row.join(",") + "\n"));
-            bare.push_str(&(row[..4].join(",") + "\n"));
-        }
-        let back = read_csv(&full, "full.csv", &model, 11).unwrap();
-        assert_eq!(back.derivatives, Derivatives::Given);
-        assert_eq!(
-            (back.theta.clone(), back.theta_dot.clone(), back.theta_ddot.clone()),
-            (m.theta.clone(), m.theta_dot.clone(), m.theta_ddot.clone())
-        );
-        let smooth = read_csv(&bare, "bare.csv", &model, 11).unwrap();
-        assert_eq!(smooth.derivatives, Derivatives::Smoothed { window: 11 });
-        for i in 10..m.time.len() - 10 {
-            for k in 0..3 {
-                assert!((smooth.theta_dot[i][k] - m.theta_dot[i][k]).abs() < 1e-3, "{i} {k}");
-            }
-        }
-        let err = read_csv("t,theta1\n0,1\n", "x.csv", &model, 11).unwrap_err().to_string();
-        assert!(err.starts_with("x.csv:1:") && err.contains("no column `theta2`"), "{err}");
-    }
 
     #[test]
     fn sine_derivatives_are_analytic() {

@@ -8,7 +8,7 @@ use std::time::Instant;
 use vdcgen::codegen::model::{CoordinateKind, Model, MotionKind};
 use vdcgen::engine::Engine;
 use vdcgen::reference::CartesianPath;
-use vdcgen::trajectory::{self, Sampled, Sine};
+use vdcgen::trajectory::{self, Delimiter, Derivatives, ReadOptions, Sampled, Sine};
 
 /// Arguments of `vdcgen trajectory`.
 #[derive(clap::Args)]
@@ -30,14 +30,19 @@ pub struct Args {
     /// repeat for several. Without --sine and --input: the model's reference motion.
     #[arg(long, value_name = "NAME:AMPLITUDE:HZ[:KIND]")]
     sine: Vec<String>,
-    /// A CSV motion: columns `t` and one per coordinate, optionally `<name>_dot`, `<name>_ddot`.
+    /// A CSV motion: columns `t` and one per coordinate, optionally `<name>_dot`, `<name>_ddot`
+    /// for any of them (the others are differentiated).
     #[arg(long)]
     input: Option<PathBuf>,
+    /// Field separator of --input: `,`, `;` or `tab` [default: the one that splits the header
+    /// into the most fields].
+    #[arg(long, requires = "input", value_name = "SEP")]
+    delimiter: Option<Delimiter>,
     /// Write the model's `cartesian_motion` instead: the end effector's desired world position,
     /// velocity and acceleration over time (CSV only, no engine, no plot).
     #[arg(long, conflicts_with_all = ["sine", "input", "wrench", "plot"])]
     cartesian: bool,
-    /// Samples in the smoothing differentiator's window (CSV input without derivatives).
+    /// Samples in the smoothing differentiator's window (CSV input without some derivatives).
     #[arg(long, default_value_t = 11)]
     smooth: usize,
     /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
@@ -65,6 +70,7 @@ impl Args {
             duration: None,
             sine: Vec::new(),
             input: None,
+            delimiter: None,
             cartesian: false,
             smooth: 11,
             wrench: None,
@@ -105,8 +111,11 @@ fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
         if a.smooth < 3 || a.smooth % 2 == 0 {
             return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
         }
-        return trajectory::read_csv(&text, &p.display().to_string(), model, a.smooth)
-            .map_err(Failure::usage);
+        let options = ReadOptions { window: a.smooth, delimiter: a.delimiter };
+        let file = p.display().to_string();
+        let m = trajectory::read_csv(&text, &file, model, &options).map_err(Failure::usage)?;
+        warn_spikes(model, &m, &file);
+        return Ok(m);
     }
     let duration = a.duration.unwrap_or(10.0);
     if !(a.rate > 0.0 && a.rate.is_finite() && duration > 0.0 && duration.is_finite()) {
@@ -143,6 +152,42 @@ fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
         }
     }
     Ok(trajectory::sample_sines(&sines, a.rate, duration))
+}
+
+/// At most this many spikes are shown per coordinate, then how many more.
+const SPIKES_SHOWN: usize = 3;
+
+/// Warns, on standard error, of the spikes in the accelerations differentiated from a motion
+/// file ([`Sampled::spikes`]), with the window that would flatten them.
+fn warn_spikes(model: &Model, m: &Sampled, file: &str) {
+    let Some(window) = m.derivatives.window() else {
+        return;
+    };
+    let spikes = m.spikes();
+    // Five times the window lowers a corner's peak five times; no more than the samples.
+    let n = m.time.len();
+    let wider = (5 * window).min(if n % 2 == 1 { n } else { n - 1 });
+    let remedy = if wider > window {
+        format!("smooth over more samples (`--smooth {wider}`; now {window}) or give")
+    } else {
+        format!("the file is too short for a wider window than {window} samples: give")
+    };
+    for (k, c) in model.coordinates.iter().enumerate() {
+        let own: Vec<_> = spikes.iter().filter(|s| s.coordinate == k).collect();
+        let u = unit(c.kind, 2).replace("_per_", "/").replace("s2", "s²");
+        for s in own.iter().take(SPIKES_SHOWN) {
+            eprintln!(
+                "warning: {file}: the differentiated acceleration of `{}` jumps to {:.4} {u} at t = {} s \
+                 (the median is {:.4} {u}, the median deviation {:.2e} {u}): the motion has a corner \
+                 there (a hold–ramp–hold, a step in the rate?) with no finite acceleration, and the \
+                 forces near it are artefacts of the {window}-sample window; {remedy} `{}_ddot`",
+                c.name, s.acceleration, s.time, s.median, s.mad, c.name
+            );
+        }
+        if own.len() > SPIKES_SHOWN {
+            eprintln!("warning: {file}: … and {} more spikes in `{}`", own.len() - SPIKES_SHOWN, c.name);
+        }
+    }
 }
 
 fn evaluate(
@@ -261,7 +306,15 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
             }),
         })
         .collect();
-    let title = format!("{}: cylinder forces and strokes ({})", model.name, r.motion.derivatives);
+    // The per-coordinate account of a mixed motion is in the CSV and the summary; the title
+    // keeps to one line.
+    let how = match &r.motion.derivatives {
+        Derivatives::Mixed { window, .. } => format!(
+            "rates and accelerations partly given, partly by a smoothing differentiator over {window} samples"
+        ),
+        d => d.to_string(),
+    };
+    let title = format!("{}: cylinder forces and strokes ({how})", model.name);
     vdcgen::plot::forces_png(path, &title, &r.motion.time, &series).map_err(Failure::usage)
 }
 

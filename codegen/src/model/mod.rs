@@ -29,6 +29,7 @@ pub mod warning;
 mod yaml;
 
 pub use error::{ModelError, ModelErrors};
+pub use suggest::suggest;
 pub use warning::ModelWarning;
 
 pub use motion::{Axis, CartesianMotion, MotionKind};

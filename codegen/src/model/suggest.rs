@@ -2,8 +2,11 @@
 
 use super::show::shown;
 
-/// The closest of `known` to `name` (ignoring case), when it is close enough to be a typo.
-pub(super) fn suggest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
+/// The closest of `known` to `name` (ignoring case), when it is close enough to be a typo: at
+/// most a third of its length in edits (insertions, deletions, substitutions, adjacent
+/// transpositions), and not `name` itself. Public for the other readers of names (the motion
+/// CSV's columns), so that every "did you mean" follows one rule.
+pub fn suggest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
     /// Edit distance with adjacent transpositions (optimal string alignment).
     fn distance(a: &str, b: &str) -> usize {
         let a: Vec<char> = a.to_lowercase().chars().collect();

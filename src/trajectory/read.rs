@@ -1,0 +1,422 @@
+//! Reading a sampled motion from a CSV file ([`read_csv`]): the delimiter detected from the
+//! header (or given), `#` comment lines skipped, every column known (a misspelt one is an error
+//! with a "did you mean"), and any subset of rate and acceleration columns, the rest
+//! differentiated.
+
+use super::{smooth_derivatives, CoordinateSources, Derivatives, Sampled, Source};
+use crate::codegen::model::{suggest, CoordinateKind, Model};
+
+/// The field separator of a motion file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Delimiter {
+    /// `,`
+    Comma,
+    /// `;` (common in European spreadsheet exports, whose decimal separator is the comma)
+    Semicolon,
+    /// A tab.
+    Tab,
+}
+
+impl Delimiter {
+    /// In order of preference when two split a header equally.
+    const ALL: [Delimiter; 3] = [Delimiter::Comma, Delimiter::Semicolon, Delimiter::Tab];
+
+    /// The delimiter's byte.
+    pub fn byte(self) -> u8 {
+        match self {
+            Delimiter::Comma => b',',
+            Delimiter::Semicolon => b';',
+            Delimiter::Tab => b'\t',
+        }
+    }
+
+    /// The delimiter that splits `header` into the most fields; on a tie the first of `,`, `;`,
+    /// tab.
+    ///
+    /// ```
+    /// use vdcgen::trajectory::Delimiter;
+    /// assert_eq!(Delimiter::detect("t;theta1;theta2"), Delimiter::Semicolon);
+    /// assert_eq!(Delimiter::detect("t\ttheta1"), Delimiter::Tab);
+    /// assert_eq!(Delimiter::detect("t"), Delimiter::Comma);
+    /// ```
+    pub fn detect(header: &str) -> Delimiter {
+        let fields = |d: Delimiter| header.bytes().filter(|&b| b == d.byte()).count();
+        // `max_by_key` keeps the last of equal maxima: search the reversed preference order.
+        Self::ALL.into_iter().rev().max_by_key(|&d| fields(d)).unwrap_or(Delimiter::Comma)
+    }
+}
+
+impl std::fmt::Display for Delimiter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Delimiter::Comma => "`,`",
+            Delimiter::Semicolon => "`;`",
+            Delimiter::Tab => "tab",
+        })
+    }
+}
+
+impl std::str::FromStr for Delimiter {
+    type Err = String;
+
+    /// `,` or `comma`, `;` or `semicolon`, `tab` or a tab character.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "," | "comma" => Ok(Delimiter::Comma),
+            ";" | "semicolon" => Ok(Delimiter::Semicolon),
+            "\t" | "tab" | "\\t" => Ok(Delimiter::Tab),
+            _ => Err(format!("`{}`: expected `,`, `;` or `tab`", s.escape_debug())),
+        }
+    }
+}
+
+/// How [`read_csv`] reads a file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ReadOptions {
+    /// Samples in the smoothing differentiator's window ([`smooth_derivatives`]).
+    pub window: usize,
+    /// The field separator; `None`: [`Delimiter::detect`] on the header line.
+    pub delimiter: Option<Delimiter>,
+}
+
+impl ReadOptions {
+    /// A window of `window` samples, the delimiter detected.
+    pub fn window(window: usize) -> Self {
+        ReadOptions { window, delimiter: None }
+    }
+}
+
+/// Why a motion file cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MotionError {
+    /// A line of the file is malformed.
+    #[error("{file}:{line}: {message}")]
+    Line {
+        /// The file.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The header names unknown or repeated columns, or lacks some: every problem, in column
+    /// order.
+    #[error("{}", problems.iter().map(|p| format!("{file}:{line}: {p}")).collect::<Vec<_>>().join("\n"))]
+    Header {
+        /// The file.
+        file: String,
+        /// 1-based line of the header.
+        line: usize,
+        /// What is wrong, one entry per problem.
+        problems: Vec<String>,
+    },
+}
+
+/// What a header column holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Column {
+    Time,
+    /// Coordinate `k`'s position (`order` 0), rate (1) or acceleration (2).
+    Coordinate {
+        k: usize,
+        order: usize,
+    },
+    /// A column of vdcgen's own output (strokes, forces, …): ignored, so an output file reads
+    /// back as a motion.
+    Output,
+}
+
+/// The unit suffix of vdcgen's output columns (`theta1_dot_rad_per_s`).
+fn unit(kind: CoordinateKind, order: usize) -> &'static str {
+    match (kind, order) {
+        (CoordinateKind::Angle, 0) => "rad",
+        (CoordinateKind::Angle, 1) => "rad_per_s",
+        (CoordinateKind::Angle, _) => "rad_per_s2",
+        (CoordinateKind::Length, 0) => "m",
+        (CoordinateKind::Length, 1) => "m_per_s",
+        (CoordinateKind::Length, _) => "m_per_s2",
+    }
+}
+
+const SUFFIX: [&str; 3] = ["", "_dot", "_ddot"];
+
+/// Every column name a motion file of `model` may have.
+fn known_columns(model: &Model) -> Vec<(String, Column)> {
+    let mut known: Vec<(String, Column)> =
+        ["t", "time", "time_s"].into_iter().map(|n| (n.to_string(), Column::Time)).collect();
+    for (order, suffix) in SUFFIX.iter().enumerate() {
+        for (k, c) in model.coordinates.iter().enumerate() {
+            let col = Column::Coordinate { k, order };
+            known.push((format!("{}{suffix}", c.name), col));
+            known.push((format!("{}{suffix}_{}", c.name, unit(c.kind, order)), col));
+        }
+    }
+    for c in &model.cylinders {
+        for name in [
+            format!("stroke_{}_m", c.name),
+            format!("stroke_rate_{}_m_per_s", c.name),
+            format!("force_{}_N", c.name),
+        ] {
+            known.push((name, Column::Output));
+        }
+    }
+    for d in &model.drives {
+        known.push((format!("torque_{}_Nm", d.name), Column::Output));
+    }
+    for a in ["fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"] {
+        known.push((format!("base_{a}"), Column::Output));
+    }
+    known
+}
+
+/// The header's meaning, or every problem with it.
+fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<Vec<Column>, Vec<String>> {
+    let known = known_columns(model);
+    let names: Vec<&str> = known.iter().map(|(n, _)| n.as_str()).collect();
+    let coordinates: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
+    let mut problems = Vec::new();
+    let mut columns = Vec::with_capacity(fields.len());
+    // The first column of each meaning, for repeats.
+    let mut first: Vec<(Column, usize)> = Vec::new();
+    for (j, name) in fields.iter().enumerate() {
+        let shown = name.escape_debug();
+        match known.iter().find(|(n, _)| n == name) {
+            Some(&(_, col)) => {
+                if let Some(&(_, i)) = first.iter().find(|(c, _)| *c == col && col != Column::Output) {
+                    problems.push(format!(
+                        "column {} (`{shown}`) repeats column {} (`{}`)",
+                        j + 1,
+                        i + 1,
+                        fields[i].escape_debug()
+                    ));
+                } else {
+                    first.push((col, j));
+                }
+                columns.push(col);
+            }
+            None if name.is_empty() => {
+                problems.push(format!("column {} has no name", j + 1));
+                columns.push(Column::Output);
+            }
+            None => {
+                let hint =
+                    suggest(name, &names).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default();
+                problems.push(format!(
+                    "column {} (`{shown}`): unknown column{hint}; a motion of model `{}` has `t` (or \
+                     `time`, `time_s`), one column per coordinate ({}), optionally `<name>_dot` and \
+                     `<name>_ddot`, and the columns of vdcgen's output",
+                    j + 1,
+                    model.name,
+                    coordinates.join(", ")
+                ));
+                columns.push(Column::Output);
+            }
+        }
+    }
+    if let [header] = fields {
+        let other = Delimiter::detect(header);
+        if other != delimiter {
+            let n = header.split(other.byte() as char).count();
+            return Err(vec![format!(
+                "the header, split at {delimiter}, is one column, but {other} splits it into {n}: \
+                 is the delimiter {other}?"
+            )]);
+        }
+    }
+    if !columns.contains(&Column::Time) {
+        problems.push(format!(
+            "no time column: expected a column named `t`, `time` or `time_s` (the header, split at \
+             {delimiter}, has {} column{})",
+            fields.len(),
+            if fields.len() == 1 { "" } else { "s" }
+        ));
+    }
+    for (k, n) in coordinates.iter().enumerate() {
+        if !columns.contains(&Column::Coordinate { k, order: 0 }) {
+            problems.push(format!(
+                "no column `{n}`: a motion gives the positions of every coordinate ({})",
+                coordinates.join(", ")
+            ));
+        }
+    }
+    if problems.is_empty() {
+        Ok(columns)
+    } else {
+        Err(problems)
+    }
+}
+
+/// A number; in a file not separated by commas, a decimal comma (`1,5`) too.
+fn number(field: &str, delimiter: Delimiter) -> Option<f64> {
+    field.parse().ok().or_else(|| {
+        let comma = delimiter != Delimiter::Comma && field.matches(',').count() == 1 && !field.contains('.');
+        comma.then(|| field.replace(',', ".").parse().ok()).flatten()
+    })
+}
+
+/// Reads a CSV motion: after any `#` comment lines, a header naming `t` (or `time`, `time_s`,
+/// s) and every coordinate of the model, optionally `<name>_dot` and `<name>_ddot` for any of
+/// them (vdcgen's unit-suffixed output names, `theta1_rad`, `theta1_dot_rad_per_s`, work too,
+/// and its other output columns are ignored), then one row per sample with increasing time.
+///
+/// Fields are separated by `options.delimiter`, else by the one of `,`, `;`, tab that splits
+/// the header into the most fields; in a `;`- or tab-separated file a number may have a
+/// decimal comma (`1,5`). Blank lines are skipped, fields may be quoted and are trimmed.
+///
+/// Per coordinate, a rate not given is differentiated from the positions, an acceleration not
+/// given from the given rate if there is one, else from the positions, by
+/// [`smooth_derivatives`] over `options.window` samples; [`Sampled::derivatives`] says which.
+pub fn read_csv(
+    text: &str,
+    file: &str,
+    model: &Model,
+    options: &ReadOptions,
+) -> Result<Sampled, MotionError> {
+    let line_err =
+        |line: u64, message: String| MotionError::Line { file: file.into(), line: line as usize, message };
+    let header_text = text.lines().find(|l| !l.trim().is_empty() && !l.starts_with('#'));
+    let Some(header_text) = header_text else {
+        return Err(line_err(1, "the file has no header: it is empty or only comments".into()));
+    };
+    let delimiter = options.delimiter.unwrap_or_else(|| Delimiter::detect(header_text));
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .delimiter(delimiter.byte())
+        .comment(Some(b'#'))
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut records = reader.records().filter(|r| {
+        // A line of blanks reads as one empty field: skip it like an empty line.
+        !r.as_ref().is_ok_and(|r| r.iter().all(str::is_empty))
+    });
+    // The line of a byte offset, counted here: the reader's own line count leaves out the
+    // comment lines it skips.
+    // The line of a record, counted here: the reader's own count leaves out the comment lines it
+    // skips, and its byte position of a record is where it began reading, before the comment
+    // and blank lines that precede the record.
+    let starts: Vec<usize> = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
+    let skipped = |l: usize| {
+        let line = &text[starts[l]..starts.get(l + 1).map_or(text.len(), |&e| e)];
+        line.starts_with('#') || line.trim().is_empty()
+    };
+    let line_at = |p: Option<&csv::Position>| {
+        let byte = p.map_or(0, |p| p.byte() as usize);
+        let mut l = starts.partition_point(|&s| s <= byte).saturating_sub(1);
+        while l + 1 < starts.len() && skipped(l) {
+            l += 1;
+        }
+        l as u64 + 1
+    };
+    let line_of = |r: &csv::StringRecord| line_at(r.position());
+    let csv_err = |e: csv::Error| line_err(line_at(e.position()), e.to_string());
+    let header = match records.next() {
+        Some(r) => r.map_err(csv_err)?,
+        None => return Err(line_err(1, "the file has no header".into())),
+    };
+    let fields: Vec<&str> = header.iter().collect();
+    let hline = line_of(&header);
+    let columns = read_header(&fields, model, delimiter).map_err(|problems| MotionError::Header {
+        file: file.into(),
+        line: hline as usize,
+        problems,
+    })?;
+    let nq = model.coordinates.len();
+    let has = |order: usize| -> Vec<bool> {
+        (0..nq).map(|k| columns.contains(&Column::Coordinate { k, order })).collect()
+    };
+    let (rate_given, accel_given) = (has(1), has(2));
+    let mut time = Vec::new();
+    // Per order, per sample, per coordinate (zero where not given).
+    let mut values: [Vec<Vec<f64>>; 3] = Default::default();
+    let mut last_line = hline;
+    for r in records {
+        let r = r.map_err(csv_err)?;
+        let line = line_of(&r);
+        last_line = line;
+        if r.len() != columns.len() {
+            let hint = if delimiter == Delimiter::Comma && r.len() > columns.len() {
+                " (decimal commas? a file whose numbers have decimal commas must separate its \
+                 fields with `;` or tabs)"
+            } else {
+                ""
+            };
+            return Err(line_err(
+                line,
+                format!("{} values, the header has {} columns{hint}", r.len(), columns.len()),
+            ));
+        }
+        let mut t = f64::NAN;
+        let mut row = [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]];
+        for (j, (field, col)) in r.iter().zip(&columns).enumerate() {
+            let target = match *col {
+                Column::Time => &mut t,
+                Column::Coordinate { k, order } => &mut row[order][k],
+                Column::Output => continue,
+            };
+            let name = fields[j].escape_debug();
+            let v = number(field, delimiter).ok_or_else(|| {
+                line_err(
+                    line,
+                    format!("column {} (`{name}`): `{}` is not a number", j + 1, field.escape_debug()),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(line_err(line, format!("column {} (`{name}`): {v} is not finite", j + 1)));
+            }
+            *target = v;
+        }
+        if time.last().is_some_and(|&last| t <= last) {
+            return Err(line_err(line, format!("time {t} does not increase")));
+        }
+        time.push(t);
+        for (v, r) in values.iter_mut().zip(row) {
+            v.push(r);
+        }
+    }
+    if time.len() < 3 {
+        return Err(line_err(
+            last_line.max(hline + 1),
+            format!("{} samples: at least 3 are needed", time.len()),
+        ));
+    }
+    let [theta, mut theta_dot, mut theta_ddot] = values;
+    let column = |v: &[Vec<f64>], k: usize| -> Vec<f64> { v.iter().map(|row| row[k]).collect() };
+    let mut sources = Vec::with_capacity(nq);
+    for (k, c) in model.coordinates.iter().enumerate() {
+        let rate = if rate_given[k] { Source::Given } else { Source::FromPosition };
+        let acceleration = match (accel_given[k], rate_given[k]) {
+            (true, _) => Source::Given,
+            (false, true) => Source::FromRate,
+            (false, false) => Source::FromPosition,
+        };
+        if rate != Source::Given || acceleration != Source::Given {
+            let (d1, d2) = smooth_derivatives(&time, &column(&theta, k), options.window);
+            // The acceleration from the given rate is the rate's first derivative.
+            let d2 = if acceleration == Source::FromRate {
+                smooth_derivatives(&time, &column(&theta_dot, k), options.window).0
+            } else {
+                d2
+            };
+            for i in 0..time.len() {
+                if rate != Source::Given {
+                    theta_dot[i][k] = d1[i];
+                }
+                if acceleration != Source::Given {
+                    theta_ddot[i][k] = d2[i];
+                }
+            }
+        }
+        sources.push(CoordinateSources { name: c.name.clone(), rate, acceleration });
+    }
+    let derivatives = if sources.iter().all(|s| s.rate == Source::Given && s.acceleration == Source::Given) {
+        Derivatives::Given
+    } else if sources.iter().all(|s| s.rate == Source::FromPosition && s.acceleration == Source::FromPosition)
+    {
+        Derivatives::Smoothed { window: options.window }
+    } else {
+        Derivatives::Mixed { window: options.window, coordinates: sources }
+    };
+    Ok(Sampled { time, theta, theta_dot, theta_ddot, derivatives })
+}
