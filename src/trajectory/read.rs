@@ -420,3 +420,237 @@ pub fn read_csv(
     };
     Ok(Sampled { time, theta, theta_dot, theta_ddot, derivatives })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codegen::model::MotionKind;
+    use crate::trajectory::{reference, sample_sines, Sine};
+
+    fn model() -> Model {
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
+    }
+
+    /// `header` then one row per sample of `m`: time, then the columns `pick` chooses of
+    /// θ, θ̇, θ̈ (in that order), joined by `sep`, each number printed to round-trip.
+    fn csv_text(m: &Sampled, header: &str, sep: &str, pick: &dyn Fn(usize, usize) -> bool) -> String {
+        let mut s = format!("{header}\n");
+        for i in 0..m.time.len() {
+            let mut row = vec![m.time[i].to_string()];
+            for (order, v) in [&m.theta, &m.theta_dot, &m.theta_ddot].into_iter().enumerate() {
+                for (k, x) in v[i].iter().enumerate() {
+                    if pick(order, k) {
+                        row.push(x.to_string());
+                    }
+                }
+            }
+            s += &(row.join(sep) + "\n");
+        }
+        s
+    }
+
+    fn read(text: &str, window: usize) -> Result<Sampled, MotionError> {
+        read_csv(text, "x.csv", &model(), &ReadOptions::window(window))
+    }
+
+    /// A CSV in vdcgen's own output format reads back as the same motion (its force, stroke
+    /// and base columns ignored); without derivative columns the smoothing differentiator
+    /// recovers them closely.
+    #[test]
+    fn reads_its_own_output_format_back() {
+        let model = model();
+        let m = sample_sines(&reference(&model), 100.0, 5.0);
+        let head = "time_s,theta1_rad,theta2_rad,x3_m,theta1_dot_rad_per_s,theta2_dot_rad_per_s,\
+                    x3_dot_m_per_s,theta1_ddot_rad_per_s2,theta2_ddot_rad_per_s2,x3_ddot_m_per_s2";
+        let mut full = String::from("# vdcgen trajectory: comment\n");
+        for line in csv_text(&m, head, ",", &|_, _| true).lines() {
+            // vdcgen's other output columns, with values that would not do as a motion.
+            let extra =
+                if line.starts_with("time_s") { ",force_lift_N,stroke_tilt_m,base_mz_Nm" } else { ",x,,-" };
+            full += &format!("{line}{extra}\n");
+        }
+        let back = read(&full, 11).unwrap();
+        assert_eq!(back.derivatives, Derivatives::Given);
+        assert_eq!(
+            (&back.time, &back.theta, &back.theta_dot, &back.theta_ddot),
+            (&m.time, &m.theta, &m.theta_dot, &m.theta_ddot)
+        );
+        let bare = csv_text(&m, "t,theta1,theta2,x3", ",", &|order, _| order == 0);
+        let smooth = read(&bare, 11).unwrap();
+        assert_eq!(smooth.derivatives, Derivatives::Smoothed { window: 11 });
+        for i in 10..m.time.len() - 10 {
+            for k in 0..3 {
+                assert!((smooth.theta_dot[i][k] - m.theta_dot[i][k]).abs() < 1e-3, "{i} {k}");
+            }
+        }
+    }
+
+    /// `;`- and tab-separated files, detected or forced, read as the comma-separated one: the
+    /// same numbers, bit for bit; in a `;` or tab file, decimal commas too.
+    #[test]
+    fn semicolons_tabs_and_decimal_commas_read_like_commas() {
+        let m = sample_sines(&reference(&model()), 50.0, 2.0);
+        let all = |_: usize, _: usize| true;
+        let head = "t,theta1,theta2,x3,theta1_dot,theta2_dot,x3_dot,theta1_ddot,theta2_ddot,x3_ddot";
+        let comma = read(&csv_text(&m, head, ",", &all), 11).unwrap();
+        assert_eq!(comma.theta, m.theta);
+        for sep in [";", "\t"] {
+            let text = csv_text(&m, &head.replace(',', sep), sep, &all);
+            assert_eq!(read(&text, 11).unwrap(), comma, "{sep:?} detected");
+            let d = sep.parse().unwrap();
+            let forced = read_csv(&text, "x.csv", &model(), &ReadOptions { window: 11, delimiter: Some(d) });
+            assert_eq!(forced.unwrap(), comma, "{sep:?} forced");
+            let european = text.replace('.', ",");
+            assert!(european.contains("0,5"));
+            assert_eq!(read(&european, 11).unwrap(), comma, "{sep:?} with decimal commas");
+        }
+        // Spaces around fields and quoted fields are fine.
+        let spaced = csv_text(&m, "t,\"theta1\",theta2 , x3", " , ", &|order, _| order == 0);
+        assert_eq!(read(&spaced, 11).unwrap().theta, m.theta);
+        // Forcing the wrong delimiter says which one it is.
+        let text = csv_text(&m, &head.replace(',', ";"), ";", &all);
+        let forced = ReadOptions { window: 11, delimiter: Some(Delimiter::Comma) };
+        let err = read_csv(&text, "x.csv", &model(), &forced).unwrap_err().to_string();
+        assert_eq!(err, "x.csv:1: the header, split at `,`, is one column, but `;` splits it into 10: is the delimiter `;`?");
+    }
+
+    #[test]
+    fn delimiters_are_detected_from_the_header_and_parsed_by_name() {
+        assert_eq!(Delimiter::detect("t,a;b;c"), Delimiter::Semicolon);
+        assert_eq!(Delimiter::detect("t,a,b;c\td"), Delimiter::Comma);
+        assert_eq!(Delimiter::detect("t;a\tb"), Delimiter::Semicolon, "a tie goes to `;` before tab");
+        assert_eq!(Delimiter::detect("t,a;b\tc"), Delimiter::Comma, "and to `,` before both");
+        for (s, d) in [
+            (",", Delimiter::Comma),
+            ("semicolon", Delimiter::Semicolon),
+            ("tab", Delimiter::Tab),
+            ("\t", Delimiter::Tab),
+        ] {
+            assert_eq!(s.parse::<Delimiter>(), Ok(d));
+        }
+        assert!("|".parse::<Delimiter>().unwrap_err().contains("expected `,`, `;` or `tab`"));
+    }
+
+    /// A misspelt column is an error at its line and column, with the likely name; so are a
+    /// repeated column, an unnamed one and missing ones, all reported at once.
+    #[test]
+    fn unknown_repeated_and_missing_columns_are_located_errors() {
+        let rows = "0,1,2,3\n1,1,2,3\n2,1,2,3\n";
+        let err = read(&format!("# comment\nt,theta1,theta_2,x3\n{rows}"), 11).unwrap_err();
+        let MotionError::Header { line, problems, .. } = &err else { panic!("{err}") };
+        assert_eq!(*line, 2);
+        assert!(problems[0].starts_with("column 3 (`theta_2`): unknown column (did you mean `theta2`?); a motion of model `iha-manipulator` has `t`"), "{}", problems[0]);
+        assert!(problems[0].contains("(theta1, theta2, x3)"), "{}", problems[0]);
+        assert_eq!(
+            problems[1],
+            "no column `theta2`: a motion gives the positions of every coordinate (theta1, theta2, x3)"
+        );
+        assert_eq!(problems.len(), 2);
+        assert!(err.to_string().starts_with("x.csv:2: column 3 (`theta_2`)"), "{err}");
+        assert!(err.to_string().contains("\nx.csv:2: no column `theta2`"), "{err}");
+        let err =
+            read(&format!("t,theta1,theta2,x3,theta1_rad,theta2_dt,\n{rows}"), 11).unwrap_err().to_string();
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines[0], "x.csv:1: column 5 (`theta1_rad`) repeats column 2 (`theta1`)");
+        assert!(
+            lines[1]
+                .starts_with("x.csv:1: column 6 (`theta2_dt`): unknown column (did you mean `theta2_dot`?)"),
+            "{err}"
+        );
+        assert_eq!(lines[2], "x.csv:1: column 7 has no name");
+        let err = read("time,theta1\n0,1\n", 11).unwrap_err().to_string();
+        assert!(
+            err.contains("x.csv:1: no column `theta2`") && err.contains("x.csv:1: no column `x3`"),
+            "{err}"
+        );
+        let err = read("theta1,theta2,x3\n0,1,2\n", 11).unwrap_err().to_string();
+        assert!(
+            err.starts_with("x.csv:1: no time column: expected a column named `t`, `time` or `time_s`"),
+            "{err}"
+        );
+        // A column far from every name gets no suggestion.
+        let err =
+            read(&format!("t,theta1,theta2,x3,pressure\n{}", "0,1,2,3,4\n"), 11).unwrap_err().to_string();
+        assert!(err.contains("(`pressure`): unknown column; "), "{err}");
+    }
+
+    /// Bad rows are errors at their line (comments and blank lines counted).
+    #[test]
+    fn bad_rows_are_errors_at_their_line() {
+        let head = "# comment\n\nt,theta1,theta2,x3\n";
+        let cases = [
+            ("0,1,2,3\n# mid\n\n0.1,1,x,3\n", "x.csv:7: column 3 (`theta2`): `x` is not a number"),
+            ("0,1,2,3\n0,1,2,3\n", "x.csv:5: time 0 does not increase"),
+            ("0,1,2,3\n0.1,1,2\n", "x.csv:5: 3 values, the header has 4 columns"),
+            ("0,1,2,3\n0.1,1,inf,3\n", "x.csv:5: column 3 (`theta2`): inf is not finite"),
+            ("0,1,2,3\n0.1,1,2,3\n", "x.csv:5: 2 samples: at least 3 are needed"),
+            ("", "x.csv:4: 0 samples: at least 3 are needed"),
+        ];
+        for (rows, expected) in cases {
+            assert_eq!(read(&format!("{head}{rows}"), 11).unwrap_err().to_string(), expected);
+        }
+        // Decimal commas in a comma-separated file: the hint.
+        let err = read(&format!("{head}0,1,2,3\n0,1,1,2,2,3\n"), 11).unwrap_err().to_string();
+        assert!(err.starts_with("x.csv:5: 6 values, the header has 4 columns (decimal commas? a file whose numbers have decimal commas must separate its fields with `;` or tabs)"), "{err}");
+        // … and a decimal comma where the fields are separated by commas anyway is no number.
+        let err = read("t;theta1;theta2;x3\n0;1;2;3\n0.1;1,5.0;2;3\n", 11).unwrap_err().to_string();
+        assert_eq!(err, "x.csv:3: column 2 (`theta1`): `1,5.0` is not a number");
+        assert_eq!(
+            read("# only a comment\n", 11).unwrap_err().to_string(),
+            "x.csv:1: the file has no header: it is empty or only comments"
+        );
+    }
+
+    /// Any subset of rate and acceleration columns: the given ones are kept exactly, an
+    /// acceleration without its column comes from the given rate if there is one (checked
+    /// against the analytic derivative of a sine), else from the positions.
+    #[test]
+    fn any_subset_of_derivative_columns_is_accepted() {
+        let model = model();
+        let mut sines = reference(&model);
+        sines[0] = Sine { centre: 0.8, amplitude: 0.1, frequency: 0.5, kind: MotionKind::Position };
+        sines[1] = Sine { centre: -1.5, amplitude: 0.2, frequency: 0.3, kind: MotionKind::Position };
+        let m = sample_sines(&sines, 100.0, 4.0);
+        // theta1: rate only; theta2: acceleration only; x3: both.
+        let pick = |order: usize, k: usize| order == 0 || (order == 1 && k != 1) || (order == 2 && k != 0);
+        let text = csv_text(&m, "t,theta1,theta2,x3,theta1_dot,x3_dot,theta2_ddot,x3_ddot", ",", &pick);
+        let r = read(&text, 11).unwrap();
+        let Derivatives::Mixed { window: 11, coordinates } = &r.derivatives else {
+            panic!("{:?}", r.derivatives)
+        };
+        let sources: Vec<(Source, Source)> = coordinates.iter().map(|c| (c.rate, c.acceleration)).collect();
+        assert_eq!(
+            sources,
+            [
+                (Source::Given, Source::FromRate),
+                (Source::FromPosition, Source::Given),
+                (Source::Given, Source::Given)
+            ]
+        );
+        let shown = r.derivatives.to_string();
+        assert_eq!(shown, "rates and accelerations: theta1 rate given, acceleration differentiated from it; theta2 acceleration given, rate differentiated; x3 given (smoothing differentiator: local quadratic least-squares fit over 11 samples)");
+        let n = m.time.len();
+        let mut worst = [0.0f64; 2];
+        for i in 0..n {
+            assert_eq!((r.theta_dot[i][0], r.theta_ddot[i][1]), (m.theta_dot[i][0], m.theta_ddot[i][1]));
+            assert_eq!((r.theta_dot[i][2], r.theta_ddot[i][2]), (m.theta_dot[i][2], m.theta_ddot[i][2]));
+            // θ̈1 from θ̇1 = Aω cos ωt; the analytic θ̈1 = −Aω² sin ωt (Sine::at, closed form).
+            let (_, _, a) = sines[0].at(m.time[i]);
+            let interior = usize::from((5..n - 5).contains(&i));
+            worst[interior] = worst[interior].max((r.theta_ddot[i][0] - a).abs());
+        }
+        // Measured: 2.89e-3 rad/s² inside (the fit's bias y‴·(Σi⁴/Σi²)·h²/6 = 2.9e-3 with
+        // y = θ̇1), 1.13e-3 in the first and last 5 samples, where the window is one-sided but
+        // y‴ ∝ sin ωt nearly vanishes; |θ̈1| ≤ 0.99 rad/s².
+        assert!(worst[1] < 6e-3 && worst[0] < 3e-3, "{worst:?}");
+        // The negative control: θ̈1 differentiated from the positions of a sine of the
+        // wrong frequency misses by more than the tolerance.
+        let off = Sine { frequency: 0.55, ..sines[0] };
+        let miss = (5..n - 5).map(|i| (r.theta_ddot[i][0] - off.at(m.time[i]).2).abs()).fold(0.0, f64::max);
+        assert!(miss > 6e-3, "{miss}");
+        // Both differentiated for every coordinate is the plain smoothed motion.
+        let bare = read(&csv_text(&m, "t,theta1,theta2,x3", ",", &|o, _| o == 0), 11).unwrap();
+        assert_eq!(bare.derivatives, Derivatives::Smoothed { window: 11 });
+        assert!(!bare.derivatives.to_string().contains(';'));
+    }
+}
