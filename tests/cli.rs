@@ -182,6 +182,148 @@ fn coordinates_in_degrees_or_millimetres_are_refused_with_a_hint() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A scratch directory for one test, removed by the test at its end.
+fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("vdcgen-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `vdcgen trajectory --input <dir>/<name>` with `text` as the file, to `<dir>/<name>.out.csv`:
+/// the run and the output's text.
+fn run_motion(dir: &Path, name: &str, text: &str, extra: &[&str]) -> (Output, String) {
+    let (input, out) = (dir.join(name), dir.join(format!("{name}.out.csv")));
+    std::fs::write(&input, text).unwrap();
+    let mut args =
+        vec!["trajectory", "--input", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--no-plot"];
+    args.extend_from_slice(extra);
+    let o = vdcgen(&args);
+    (o, std::fs::read_to_string(&out).unwrap_or_default())
+}
+
+/// A motion about home: theta1 a sine, sampled at 100 Hz for 2 s, as rows of `t, θ1, θ2, x3,
+/// θ̇1` (each number printed to round-trip).
+fn sine_rows() -> Vec<[f64; 5]> {
+    let home = model().home();
+    let w = std::f64::consts::TAU * 0.5;
+    (0..=200)
+        .map(|i| {
+            let t = f64::from(i) / 100.0;
+            [t, home[0] + 0.1 * (w * t).sin(), home[1], home[2], 0.1 * w * (w * t).cos()]
+        })
+        .collect()
+}
+
+/// Motion files separated by `;` (with decimal commas) or tabs give the same output as the
+/// comma-separated file; a forced delimiter that does not fit says which would.
+#[test]
+fn motion_files_with_semicolons_or_tabs_read_like_commas() {
+    let dir = scratch("delimiters");
+    let file = |sep: &str, decimal: &str| {
+        let mut s = format!("# exported\n{}\n", ["t", "theta1", "theta2", "x3"].join(sep));
+        for r in sine_rows() {
+            let row: Vec<String> = r[..4].iter().map(|v| v.to_string().replace('.', decimal)).collect();
+            s += &(row.join(sep) + "\n");
+        }
+        s
+    };
+    let (o, comma) = run_motion(&dir, "comma.csv", &file(",", "."), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(comma.lines().count() == 203 && comma.lines().nth(2).unwrap().starts_with("0,"), "{comma}");
+    for (name, text, extra) in [
+        ("semicolon.csv", file(";", ","), &[][..]),
+        ("forced.csv", file(";", "."), &["--delimiter", ";"][..]),
+        ("tab.tsv", file("\t", "."), &[][..]),
+        ("tab-forced.tsv", file("\t", ","), &["--delimiter", "tab"][..]),
+    ] {
+        let (o, out) = run_motion(&dir, name, &text, extra);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        assert_eq!(out, comma, "{name}");
+    }
+    let (o, _) = run_motion(&dir, "wrong.csv", &file(";", "."), &["--delimiter", ","]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).ends_with("wrong.csv:2: the header, split at `,`, is one column, but `;` splits it into 4: is the delimiter `;`?\n"),
+        "{}",
+        stderr(&o)
+    );
+    let o = vdcgen(&["trajectory", "--delimiter", "|", "--input", "x.csv"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("expected `,`, `;` or `tab`"), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A misspelt column is an error at its line and column with the likely name; a rate without
+/// its acceleration is fine (the acceleration differentiated from it, and said so); vdcgen's
+/// own output reads back with its derivatives as given.
+#[test]
+fn motion_columns_are_checked_and_any_derivatives_may_be_given() {
+    let dir = scratch("columns");
+    let rows: String =
+        sine_rows().iter().map(|r| format!("{},{},{},{},{}\n", r[0], r[1], r[2], r[3], r[4])).collect();
+    let (o, _) = run_motion(&dir, "typo.csv", &format!("# c\nt,theta1,theta_2,x3,theta1_dot\n{rows}"), &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("typo.csv:2: column 3 (`theta_2`): unknown column (did you mean `theta2`?)"),
+        "{err}"
+    );
+    assert!(err.contains("typo.csv:2: no column `theta2`"), "{err}");
+    let (o, out) = run_motion(&dir, "rate.csv", &format!("t,theta1,theta2,x3,theta1_dot\n{rows}"), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.starts_with("# vdcgen trajectory: model iha-manipulator, generated engine, rates and accelerations: theta1 rate given, acceleration differentiated from it; theta2 both differentiated; x3 both differentiated (smoothing differentiator: local quadratic least-squares fit over 11 samples)\n"),
+        "{}",
+        out.lines().next().unwrap_or_default()
+    );
+    assert!(stdout(&o).contains("  motion: rates and accelerations: theta1 rate given"), "{}", stdout(&o));
+    // The given rate comes out as it went in.
+    let rates: Vec<f64> =
+        out.lines().skip(2).map(|l| l.split(',').nth(4).unwrap().parse().unwrap()).collect();
+    assert_eq!(rates, sine_rows().iter().map(|r| r[4]).collect::<Vec<_>>());
+    // The output, strokes, forces and all, reads back as a motion with given derivatives.
+    let (o, again) = run_motion(&dir, "rate.csv.out.csv", &out, &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(again.starts_with("# vdcgen trajectory: model iha-manipulator, generated engine, rates and accelerations as given in the input\n"), "{again}");
+    assert_eq!(again.lines().skip(1).collect::<Vec<_>>(), out.lines().skip(1).collect::<Vec<_>>());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A hold–ramp–hold position file differentiates to acceleration spikes at its corners (and
+/// forces of hundreds of kN): a warning names the coordinate, the time and a wider window; a
+/// sine of the same size gets none.
+#[test]
+fn differentiated_acceleration_spikes_are_warned_about() {
+    let dir = scratch("spikes");
+    let home = model().home();
+    let motion = |f: &dyn Fn(f64) -> f64| {
+        let mut s = String::from("t,theta1,theta2,x3\n");
+        for i in 0..=3000 {
+            let t = f64::from(i) / 1000.0;
+            s += &format!("{t},{},{},{}\n", home[0] + f(t), home[1], home[2]);
+        }
+        s
+    };
+    let (o, _) = run_motion(&dir, "hrh.csv", &motion(&|t| 0.2 * (t - 1.0).clamp(0.0, 1.0)), &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let warnings: Vec<&str> = err.lines().filter_map(|l| l.strip_prefix("warning: ")).collect();
+    assert_eq!(warnings.len(), 2, "{}", stderr(&o));
+    for (w, (a, t)) in warnings.iter().zip([("34.9650", 1), ("-34.9650", 2)]) {
+        assert!(
+            w.contains(&format!(
+                "hrh.csv: the differentiated acceleration of `theta1` jumps to {a} rad/s² at t = {t} s"
+            )),
+            "{w}"
+        );
+        assert!(w.ends_with("smooth over more samples (`--smooth 55`; now 11) or give `theta1_ddot`"), "{w}");
+    }
+    let (o, _) =
+        run_motion(&dir, "sine.csv", &motion(&|t| 0.2 * (std::f64::consts::TAU * 0.5 * t).sin()), &[]);
+    assert!(o.status.success() && stderr(&o).is_empty(), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn usage_and_model_errors_exit_2() {
     let o = vdcgen(&["eval", "--theta", "1,2"]);
