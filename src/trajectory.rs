@@ -11,7 +11,7 @@
 mod read;
 mod spikes;
 
-pub use read::{read_csv, Delimiter, MotionError, ReadOptions};
+pub use read::{read_csv, unit_suffix, Delimiter, MotionError, ReadOptions};
 pub use spikes::{Spike, SPIKE_FACTOR, SPIKE_FLOOR};
 
 use crate::codegen::model::{Model, MotionKind};

@@ -5,10 +5,10 @@ use super::{engine, load_model, EngineKind, Failure};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use vdcgen::codegen::model::{CoordinateKind, Model, MotionKind};
+use vdcgen::codegen::model::{Model, MotionKind};
 use vdcgen::engine::Engine;
 use vdcgen::reference::CartesianPath;
-use vdcgen::trajectory::{self, Delimiter, Derivatives, ReadOptions, Sampled, Sine};
+use vdcgen::trajectory::{self, unit_suffix, Delimiter, Derivatives, ReadOptions, Sampled, Sine};
 
 /// Arguments of `vdcgen trajectory`.
 #[derive(clap::Args)]
@@ -174,7 +174,7 @@ fn warn_spikes(model: &Model, m: &Sampled, file: &str) {
     };
     for (k, c) in model.coordinates.iter().enumerate() {
         let own: Vec<_> = spikes.iter().filter(|s| s.coordinate == k).collect();
-        let u = unit(c.kind, 2).replace("_per_", "/").replace("s2", "s²");
+        let u = unit_suffix(c.kind, 2).replace("_per_", "/").replace("s2", "s²");
         for s in own.iter().take(SPIKES_SHOWN) {
             eprintln!(
                 "warning: {file}: the differentiated acceleration of `{}` jumps to {:.4} {u} at t = {} s \
@@ -234,17 +234,6 @@ fn evaluate(
     Ok(r)
 }
 
-fn unit(kind: CoordinateKind, order: usize) -> &'static str {
-    match (kind, order) {
-        (CoordinateKind::Angle, 0) => "rad",
-        (CoordinateKind::Angle, 1) => "rad_per_s",
-        (CoordinateKind::Angle, _) => "rad_per_s2",
-        (CoordinateKind::Length, 0) => "m",
-        (CoordinateKind::Length, 1) => "m_per_s",
-        (CoordinateKind::Length, _) => "m_per_s2",
-    }
-}
-
 fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
@@ -254,7 +243,7 @@ fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::
     let mut head = vec!["time_s".to_string()];
     for (order, suffix) in [(0, ""), (1, "_dot"), (2, "_ddot")] {
         for c in &model.coordinates {
-            head.push(format!("{}{suffix}_{}", c.name, unit(c.kind, order)));
+            head.push(format!("{}{suffix}_{}", c.name, unit_suffix(c.kind, order)));
         }
     }
     for c in &model.cylinders {

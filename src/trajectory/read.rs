@@ -127,8 +127,10 @@ enum Column {
     Output,
 }
 
-/// The unit suffix of vdcgen's output columns (`theta1_dot_rad_per_s`).
-fn unit(kind: CoordinateKind, order: usize) -> &'static str {
+/// The unit suffix of a coordinate's column in vdcgen's output (`rad` of `theta1_rad`,
+/// `rad_per_s` of `theta1_dot_rad_per_s`): of its position (`order` 0), rate (1) or
+/// acceleration (2).
+pub fn unit_suffix(kind: CoordinateKind, order: usize) -> &'static str {
     match (kind, order) {
         (CoordinateKind::Angle, 0) => "rad",
         (CoordinateKind::Angle, 1) => "rad_per_s",
@@ -149,7 +151,7 @@ fn known_columns(model: &Model) -> Vec<(String, Column)> {
         for (k, c) in model.coordinates.iter().enumerate() {
             let col = Column::Coordinate { k, order };
             known.push((format!("{}{suffix}", c.name), col));
-            known.push((format!("{}{suffix}_{}", c.name, unit(c.kind, order)), col));
+            known.push((format!("{}{suffix}_{}", c.name, unit_suffix(c.kind, order)), col));
         }
     }
     for c in &model.cylinders {
@@ -275,6 +277,8 @@ pub fn read_csv(
 ) -> Result<Sampled, MotionError> {
     let line_err =
         |line: u64, message: String| MotionError::Line { file: file.into(), line: line as usize, message };
+    // A spreadsheet's UTF-8 export starts with a byte-order mark, before any comment too.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let header_text = text.lines().find(|l| !l.trim().is_empty() && !l.starts_with('#'));
     let Some(header_text) = header_text else {
         return Err(line_err(1, "the file has no header: it is empty or only comments".into()));
@@ -291,8 +295,6 @@ pub fn read_csv(
         // A line of blanks reads as one empty field: skip it like an empty line.
         !r.as_ref().is_ok_and(|r| r.iter().all(str::is_empty))
     });
-    // The line of a byte offset, counted here: the reader's own line count leaves out the
-    // comment lines it skips.
     // The line of a record, counted here: the reader's own count leaves out the comment lines it
     // skips, and its byte position of a record is where it began reading, before the comment
     // and blank lines that precede the record.
@@ -504,6 +506,9 @@ mod tests {
             assert!(european.contains("0,5"));
             assert_eq!(read(&european, 11).unwrap(), comma, "{sep:?} with decimal commas");
         }
+        // The byte-order mark of a spreadsheet's UTF-8 export is no part of the first name.
+        let bom = format!("\u{feff}# c\n{}", csv_text(&m, &head.replace(',', ";"), ";", &all));
+        assert_eq!(read(&bom, 11).unwrap(), comma, "after a byte-order mark");
         // Spaces around fields and quoted fields are fine.
         let spaced = csv_text(&m, "t,\"theta1\",theta2 , x3", " , ", &|order, _| order == 0);
         assert_eq!(read(&spaced, 11).unwrap().theta, m.theta);
