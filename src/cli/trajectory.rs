@@ -176,12 +176,14 @@ fn warn_spikes(model: &Model, m: &Sampled, file: &str) {
         let own: Vec<_> = spikes.iter().filter(|s| s.coordinate == k).collect();
         let u = unit_suffix(c.kind, 2).replace("_per_", "/").replace("s2", "s²");
         for s in own.iter().take(SPIKES_SHOWN) {
+            // A median of rounding noise shows as 0, not −0.0000.
+            let median = if s.median.abs() < 5e-5 { 0.0 } else { s.median };
             eprintln!(
                 "warning: {file}: the differentiated acceleration of `{}` jumps to {:.4} {u} at t = {} s \
                  (the median is {:.4} {u}, the median deviation {:.2e} {u}): the motion has a corner \
                  there (a hold–ramp–hold, a step in the rate?) with no finite acceleration, and the \
                  forces near it are artefacts of the {window}-sample window; {remedy} `{}_ddot`",
-                c.name, s.acceleration, s.time, s.median, s.mad, c.name
+                c.name, s.acceleration, s.time, median, s.mad, c.name
             );
         }
         if own.len() > SPIKES_SHOWN {
