@@ -20,6 +20,8 @@
 //! assert_eq!(engines[0].actuator_forces(), engines[1].actuator_forces());
 //! ```
 
+pub mod control;
+
 use std::fmt;
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;

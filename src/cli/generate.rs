@@ -117,5 +117,9 @@ pub fn check(a: CheckArgs) -> Result<(), Failure> {
     outln!("  derivatives:      {}", g.derivatives_ops);
     outln!("  forward_dynamics: {}", g.forward_ops);
     outln!("  regressor:        {}", g.regressor_ops);
+    if let (Some(joint), Some(cartesian)) = (g.control_joint_ops, g.control_cartesian_ops) {
+        outln!("  control_step_joint:     {joint}");
+        outln!("  control_step_cartesian: {cartesian}");
+    }
     Ok(())
 }

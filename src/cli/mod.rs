@@ -11,6 +11,7 @@ macro_rules! outp {
 }
 
 mod bench;
+mod control;
 mod eval;
 mod forward;
 mod generate;
@@ -43,6 +44,9 @@ enum Command {
     /// Forward dynamics: the accelerations that given cylinder forces (and drive torques)
     /// produce at a state.
     Forward(forward::Args),
+    /// One tick of a fresh VDC controller (joint mode): required rates, cylinder forces, drive
+    /// torques and valve commands.
+    Control(control::Args),
     /// Write the generated Rust code of a model.
     Generate(generate::GenerateArgs),
     /// Check a model: a summary and the generated code's operation counts and size.
@@ -116,6 +120,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         None => trajectory::run(trajectory::Args::default_run(), true),
         Some(Command::Eval(a)) => eval::run(a),
         Some(Command::Forward(a)) => forward::run(a),
+        Some(Command::Control(a)) => control::run(a),
         Some(Command::Generate(a)) => generate::generate(a),
         Some(Command::Check(a)) => generate::check(a),
         Some(Command::Bench(a)) => bench::run(a),

@@ -137,15 +137,69 @@ fn build<'a>(
     checked: bool,
     non_finite: bool,
 ) -> Result<Function<'a>, GenerateError> {
-    let outputs: Vec<u32> = outputs.iter().map(|s| s.0).collect();
-    let graph = &cx.traced.graph;
-    let checks: Vec<u32> = if checked {
-        domain::checks(&cx.traced.mech, &cx.traced.ws).map(|c| c.value.0).collect()
-    } else {
-        Vec::new()
+    let source = Source {
+        graph: &cx.traced.graph,
+        constants: &cx.constants,
+        math: cx.math,
+        inputs: input_names(cx),
+        blocks: &cx.plan.blocks,
+        reserved: &MODEL_RESERVED,
     };
+    let statements = |body: &Function<'_>| checks::statements(cx, body);
+    let checks = checked.then(|| Checks {
+        after: cx.plan.closure_blocks,
+        roots: domain::checks(&cx.traced.mech, &cx.traced.ws).map(|c| c.value.0).collect(),
+        statements: &statements,
+    });
+    schedule(&source, outputs, checks, non_finite)
+}
+
+/// The names a model function's body must not take: its parameters and the generated items it
+/// calls.
+const MODEL_RESERVED: [&str; 8] =
+    ["state", "out", "actuators", "check_finite", "check_results", "check_outputs", "libm", "core"];
+
+/// What one function is scheduled from: a traced graph, the name and source expression of each
+/// of its inputs (by [`Node::Input`] index), and the commented blocks that order and name its
+/// statements.
+pub struct Source<'a> {
+    /// The traced graph.
+    pub graph: &'a Graph,
+    /// The `const` of every named constant of the graph, by [`Node::Named`] name index.
+    pub constants: &'a [Option<Constant>],
+    /// The math library called.
+    pub math: Math,
+    /// Per input index, its `let` name and the expression it is read from.
+    pub inputs: Vec<(String, TokenStream)>,
+    /// The commented blocks, in order.
+    pub blocks: &'a [plan::Block],
+    /// Names the body must not take (parameters, items it calls).
+    pub reserved: &'a [&'a str],
+}
+
+/// `if`s emitted after a block of a function: the values they read and how they are written
+/// once those values have names.
+pub struct Checks<'c> {
+    /// The `if`s follow block `after − 1` (the first `after` blocks).
+    pub after: usize,
+    /// The graph nodes the checks read (computed even when no output needs them).
+    pub roots: Vec<u32>,
+    /// The statements, from the scheduled function's names.
+    pub statements: &'c dyn Fn(&Function<'_>) -> Result<TokenStream, GenerateError>,
+}
+
+/// Schedules and names the function computing `outputs` of `src`, with `checks` when given.
+pub fn schedule<'a>(
+    src: &Source<'a>,
+    outputs: &[Sym],
+    checks: Option<Checks<'_>>,
+    non_finite: bool,
+) -> Result<Function<'a>, GenerateError> {
+    let outputs: Vec<u32> = outputs.iter().map(|s| s.0).collect();
+    let graph = src.graph;
+    let check_roots: &[u32] = checks.as_ref().map_or(&[], |c| &c.roots);
     let mut needed = vec![false; graph.nodes().len()];
-    let mut stack: Vec<u32> = outputs.iter().chain(&checks).copied().collect();
+    let mut stack: Vec<u32> = outputs.iter().chain(check_roots).copied().collect();
     while let Some(id) = stack.pop() {
         if !std::mem::replace(&mut needed[id as usize], true) {
             stack.extend(graph.nodes()[id as usize].operands());
@@ -157,27 +211,23 @@ fn build<'a>(
             depth[id] = 1 + n.operands().map(|o| depth[o as usize]).max().unwrap_or(0);
         }
     }
-    let critical_path = outputs.iter().chain(&checks).map(|&o| depth[o as usize]).max().unwrap_or(0);
+    let critical_path = outputs.iter().chain(check_roots).map(|&o| depth[o as usize]).max().unwrap_or(0);
     let mut body = Function {
         graph,
-        constants: &cx.constants,
+        constants: src.constants,
         temporaries: 0,
         needed,
         done: vec![false; graph.nodes().len()],
         names: HashMap::new(),
         stmts: Vec::new(),
         ops: OpCounts { critical_path, ..OpCounts::default() },
-        math: cx.math,
+        math: src.math,
         non_finite,
     };
     // Every name in the function is unique: the parameters and the generated items it
     // calls are reserved, inputs and labels are claimed in order (a clash gets a numbered
     // suffix), and only temporaries look like `t<digits>`.
-    let mut taken: HashSet<String> =
-        ["state", "out", "actuators", "check_finite", "check_results", "check_outputs", "libm", "core"]
-            .into_iter()
-            .map(String::from)
-            .collect();
+    let mut taken: HashSet<String> = src.reserved.iter().map(|s| s.to_string()).collect();
     let is_temp = |s: &str| s.len() > 1 && s.starts_with('t') && s[1..].bytes().all(|b| b.is_ascii_digit());
     let mut claim = |base: &str| {
         let mut name = base.to_string();
@@ -190,9 +240,9 @@ fn build<'a>(
         Ident::new(&name, Span::call_site())
     };
     // Inputs: a `let` for each one used.
-    for (k, (name, src)) in input_names(cx).into_iter().enumerate() {
+    for (k, (name, src)) in src.inputs.iter().enumerate() {
         if let Some(id) = graph.find(Node::Input(k as u32)).filter(|&id| body.needed[id as usize]) {
-            let name = claim(&name);
+            let name = claim(name);
             body.stmts.push(quote!(let #name = #src;));
             body.names.insert(id, name);
         }
@@ -204,7 +254,7 @@ fn build<'a>(
         _ => (s.0, false),
     };
     // Labels: first one wins; a label of a literal or input is not a name.
-    for b in &cx.plan.blocks {
+    for b in src.blocks {
         for (label, s) in &b.items {
             let (id, negated) = target(*s, &body.needed);
             if body.needed[id as usize]
@@ -216,7 +266,7 @@ fn build<'a>(
             }
         }
     }
-    for (bi, b) in cx.plan.blocks.iter().enumerate() {
+    for (bi, b) in src.blocks.iter().enumerate() {
         let start = body.stmts.len();
         for (_, s) in &b.items {
             let (id, _) = target(*s, &body.needed);
@@ -227,8 +277,9 @@ fn build<'a>(
         if body.stmts.len() > start {
             body.stmts.insert(start, tokens::comment(&b.title));
         }
-        if checked && bi + 1 == cx.plan.closure_blocks {
-            body.stmts.push(checks::statements(cx, &body)?);
+        if let Some(c) = checks.as_ref().filter(|c| bi + 1 == c.after) {
+            let stmts = (c.statements)(&body)?;
+            body.stmts.push(stmts);
         }
     }
     for &o in &outputs {

@@ -14,6 +14,7 @@
 
 mod analysis;
 mod checks;
+pub mod control;
 mod function;
 mod outputs;
 pub mod plan;
@@ -121,6 +122,10 @@ pub struct Generated {
     pub forward_ops: OpCounts,
     /// Operations of `regressor`.
     pub regressor_ops: OpCounts,
+    /// Operations of `control_step_joint` (`None` when the controller is left out).
+    pub control_joint_ops: Option<OpCounts>,
+    /// Operations of `control_step_cartesian` (`None` when the controller is left out).
+    pub control_cartesian_ops: Option<OpCounts>,
     /// Nodes in the traced graph before pruning.
     pub graph_nodes: usize,
 }
@@ -138,6 +143,7 @@ pub struct Config {
     math: Math,
     file_name: Option<String>,
     unchecked: bool,
+    no_controller: bool,
 }
 
 impl Config {
@@ -157,6 +163,14 @@ impl Config {
     /// meaningless numbers instead of an error).
     pub fn unchecked(&mut self, yes: bool) -> &mut Self {
         self.unchecked = yes;
+        self
+    }
+
+    /// Whether to emit the VDC controller (`Controller`, `control_step_joint`,
+    /// `control_step_cartesian` and their structures; default yes). Leaving it out saves most
+    /// of the generated code's compile time when only the model's functions are needed.
+    pub fn controller(&mut self, yes: bool) -> &mut Self {
+        self.no_controller = !yes;
         self
     }
 
@@ -213,8 +227,15 @@ impl Config {
                 false => None,
             },
         };
+        let control = match self.no_controller {
+            false => Some(control::items(model, self.math)?),
+            true => None,
+        };
+        let extra = control.as_ref().map(|c| c.tokens.clone()).unwrap_or_default();
         Ok(Generated {
-            code: template::file(&cx, &outputs, &functions)?,
+            code: template::file(&cx, &outputs, &functions, extra)?,
+            control_joint_ops: control.as_ref().map(|c| c.joint_ops),
+            control_cartesian_ops: control.as_ref().map(|c| c.cartesian_ops),
             forces_ops: functions.forces.ops(),
             evaluate_ops: functions.evaluate.ops(),
             derivatives_ops: functions.derivatives.ops(),

@@ -48,8 +48,11 @@ pub fn file(
     cx: &Context<'_>,
     outputs: &Outputs<Sym>,
     functions: &Functions<'_>,
+    extra: TokenStream,
 ) -> Result<String, GenerateError> {
     let items = items(cx, outputs, functions)?;
+    // Further items (the controller's) after the model's.
+    let items = quote!(#items #extra);
     let file = syn::parse2::<syn::File>(items).map_err(|err| GenerateError::Parse(err.to_string()))?;
     Ok(header(cx) + &comments(&prettyplease::unparse(&file)))
 }

@@ -1,0 +1,181 @@
+//! `vdcgen control`: one tick of a fresh VDC controller in joint mode (issue 11 item 8).
+
+use super::eval::values;
+use super::{load_model, EngineKind, Failure};
+use serde_json::json;
+use std::path::PathBuf;
+use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen::codegen::model::Model;
+use vdcgen::engine::control::{self, ControlEngine, GeneratedControlEngine, GenericControlEngine};
+
+/// Arguments of `vdcgen control`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Measured coordinates θ1,θ2,… (rad for angles, m for strokes).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    theta: Vec<f64>,
+    /// Measured coordinate rates (default: not measured; a fresh controller then differences
+    /// its filtered θ, which gives zero).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    theta_dot: Option<Vec<f64>>,
+    /// Desired coordinates (default: the measured ones).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    desired_theta: Option<Vec<f64>>,
+    /// Desired rates (default zeros).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    desired_theta_dot: Option<Vec<f64>>,
+    /// Desired accelerations (default zeros).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    desired_theta_ddot: Option<Vec<f64>>,
+    /// Chamber pressures pa1,pb1,pa2,pb2,… in Pa, cylinder order (default: the pressures that
+    /// hold the model's static cylinder forces at θ, symmetric about the middle of the supply
+    /// range: `Aa pa − Ab pb = f`, `pa + pb = pS + pR`).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pressures: Option<Vec<f64>>,
+    /// Start every estimate at the model's true value and switch friction compensation off:
+    /// then, with desired = measured, the required forces are `vdcgen eval`'s at θ̈ = desired θ̈.
+    #[arg(long)]
+    exact_parameters: bool,
+    /// Engine (default: generated if it was built from this model, else generic).
+    #[arg(long, value_enum)]
+    engine: Option<EngineKind>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The configuration with every estimate at the model's truth and friction compensation off:
+/// the bodies' 13 VDC parameters (vdc-control.md §5), θ_d = [1/β, Aa, Ab, c_l] and
+/// θ_v = 4 × Q_N/√Δp_N (§2.6, §3.2). Bounds are widened to hold the truth where needed, so the
+/// projection cannot move it.
+pub fn exact_config(model: &Model, layout: &ControlLayout) -> Vec<f64> {
+    let mut config = layout.config_values(model);
+    let mut set = |name: &str, k: usize, v: f64| {
+        if let Some(s) = layout.slot(Group::Config, name) {
+            let i = s.offset + k;
+            config[i] = v;
+            let bound = |n: &str| layout.slot(Group::Config, n).map(|b| b.offset + k);
+            if let (Some(lo), Some(hi)) = (bound(&name.replace("_initial", "_lower")), bound(&name.replace("_initial", "_upper"))) {
+                let (l, h) = (config[lo].min(v), config[hi].max(v));
+                config[lo] = l;
+                config[hi] = h;
+            }
+        }
+    };
+    for (b, body) in model.bodies.iter().enumerate() {
+        let p = vdcgen::codegen::vdc::regressor::vdc_parameters(body.mass, &body.com, &body.inertia);
+        for (k, v) in p.into_iter().enumerate() {
+            set("body_initial", 13 * b + k, v);
+        }
+    }
+    if let (Some(h), Some(s)) = (&model.hydraulics, layout.slot(Group::Config, "hydraulic_initial")) {
+        let rows = s.dims.first().copied().unwrap_or(0);
+        for (c, cyl) in model.cylinders.iter().enumerate().take(rows) {
+            let leakage = cyl.leakage.unwrap_or(0.0);
+            for (k, v) in [1.0 / h.bulk_modulus, cyl.piston_area(), cyl.annulus_area(), leakage].into_iter().enumerate() {
+                set("hydraulic_initial", 4 * c + k, v);
+            }
+            if let Some(q) = cyl.valve_nominal_flow {
+                let coefficient = q / h.valve_nominal_pressure_drop.sqrt();
+                for k in 0..4 {
+                    set("valve_initial", 4 * c + k, coefficient);
+                }
+            }
+            set("friction_compensation", c, 0.0);
+        }
+    }
+    config
+}
+
+/// Runs `vdcgen control`.
+pub fn run(a: Args) -> Result<(), Failure> {
+    let model = load_model(a.model.as_deref())?.model;
+    let n = model.coordinates.len();
+    let theta = values("theta", Some(a.theta), n)?;
+    let theta_dot = a.theta_dot.map(|v| values("theta-dot", Some(v), n)).transpose()?;
+    let desired = values("desired-theta", Some(a.desired_theta.unwrap_or_else(|| theta.clone())), n)?;
+    let desired_dot = values("desired-theta-dot", a.desired_theta_dot, n)?;
+    let desired_ddot = values("desired-theta-ddot", a.desired_theta_ddot, n)?;
+    let layout = ControlLayout::new(&model, Mode::Joint);
+    let mut measurement = control::resting_measurement(&model, &layout, &theta);
+    let mut put = |group: Group, name: &str, v: &[f64], out: &mut Vec<f64>| {
+        if let Some(s) = layout.slot(group, name) {
+            out[s.offset..s.offset + v.len()].copy_from_slice(v);
+        }
+    };
+    match &theta_dot {
+        Some(v) => put(Group::Measurement, "theta_dot", v, &mut measurement),
+        None => put(Group::Measurement, "theta_dot_measured", &[0.0], &mut measurement),
+    }
+    if let Some(p) = a.pressures {
+        let h = layout.slot(Group::Measurement, "pressure_a").map_or(0, |s| s.dims.iter().product());
+        if p.len() != 2 * h {
+            return Err(Failure::usage(format!(
+                "--pressures has {} values, expected {} (pa, pb of every cylinder with hydraulic data)",
+                p.len(),
+                2 * h
+            )));
+        }
+        let pa: Vec<f64> = p.iter().step_by(2).copied().collect();
+        let pb: Vec<f64> = p.iter().skip(1).step_by(2).copied().collect();
+        put(Group::Measurement, "pressure_a", &pa, &mut measurement);
+        put(Group::Measurement, "pressure_b", &pb, &mut measurement);
+    }
+    let mut reference = vec![0.0; layout.len(Group::Reference)];
+    put(Group::Reference, "theta", &desired, &mut reference);
+    put(Group::Reference, "theta_dot", &desired_dot, &mut reference);
+    put(Group::Reference, "theta_ddot", &desired_ddot, &mut reference);
+
+    let mut engine: Box<dyn ControlEngine> = match a.engine {
+        Some(EngineKind::Generic) => Box::new(GenericControlEngine::new(&model, Mode::Joint)),
+        Some(EngineKind::Generated) => {
+            Box::new(GeneratedControlEngine::for_model(&model, Mode::Joint).map_err(Failure::usage)?)
+        }
+        None => match GeneratedControlEngine::for_model(&model, Mode::Joint) {
+            Ok(e) => Box::new(e),
+            Err(_) => Box::new(GenericControlEngine::new(&model, Mode::Joint)),
+        },
+    };
+    if a.exact_parameters {
+        engine.set_config(&exact_config(&model, &layout)).map_err(Failure::usage)?;
+    }
+    let command = engine.step(&measurement, &reference).map_err(|e| Failure::Domain(e.to_string()))?.to_vec();
+    let part = |name: &str| -> Vec<f64> {
+        layout.slot(Group::Command, name).map_or(Vec::new(), |s| {
+            command[s.offset..s.offset + s.dims.iter().product::<usize>()].to_vec()
+        })
+    };
+    let (rates, forces, torques, valves) =
+        (part("theta_dot"), part("cylinder_force"), part("drive_torque"), part("valve"));
+    if a.json {
+        outln!(
+            "{}",
+            json!({
+                "model": model.name,
+                "engine": engine.name(),
+                "required_theta_dot": rates,
+                "required_actuator_forces": forces,
+                "required_actuator_torques": torques,
+                "valve_commands": valves,
+            })
+        );
+        return Ok(());
+    }
+    outln!("model `{}`, {} controller, one tick of a fresh controller (joint mode)", model.name, engine.name());
+    for (c, v) in model.coordinates.iter().zip(&rates) {
+        outln!("  required rate   {:<12} {v:>14.6}", c.name);
+    }
+    for (c, f) in model.cylinders.iter().zip(&forces) {
+        outln!("  required force  {:<12} {:>14.3} kN", c.name, f / 1e3);
+    }
+    for (d, t) in model.drives.iter().zip(&torques) {
+        outln!("  required torque {:<12} {:>14.3} kN·m", d.name, t / 1e3);
+    }
+    for (c, u) in model.cylinders.iter().zip(&valves) {
+        outln!("  valve command   {:<12} {u:>14.6}", c.name);
+    }
+    Ok(())
+}
