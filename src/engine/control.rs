@@ -202,6 +202,121 @@ pub fn balancing_pressures(model: &Model, theta: &[f64]) -> (Vec<f64>, Vec<f64>)
     (pa, pb)
 }
 
+/// A deterministic exercise of a controller without a plant, for the equality tests and the
+/// benchmarks: a moving reference (every coordinate on its own sine about home, or the end
+/// effector on a circle about its home position), a "measured" motion lagging the desired one
+/// with seeded noise on every signal, and chamber pressures varying about
+/// [`balancing_pressures`] at home.
+#[derive(Debug, Clone)]
+pub struct Exercise {
+    layout: ControlLayout,
+    mode: Mode,
+    home: Vec<f64>,
+    amplitude: Vec<f64>,
+    end_effector: [f64; 3],
+    pressures: (Vec<f64>, Vec<f64>),
+    supply: (f64, f64),
+    measured_rates: bool,
+    rng: crate::sampling::Rng,
+}
+
+impl Exercise {
+    /// The exercise of `model` in `mode`; `measured_rates` false leaves θ̇ to the controller's
+    /// differencing.
+    pub fn new(model: &Model, mode: Mode, measured_rates: bool, seed: u64) -> Self {
+        let home = model.home();
+        let mut ranges = model.coordinate_ranges();
+        for d in &model.drives {
+            ranges[d.coordinate] = model.coordinates[d.coordinate].range.unwrap_or((-1.0, 1.0));
+        }
+        // A fifth of the way to the nearer end of the range: inside it whatever the home.
+        let amplitude =
+            home.iter().zip(&ranges).map(|(h, (lo, hi))| 0.2 * (h - lo).min(hi - h).max(0.0)).collect();
+        let zeros = vec![0.0; home.len()];
+        let mut ev = vdcgen_codegen::eval::Evaluator::new(model.clone());
+        let end_effector = match ev.evaluate(&home, &zeros, &zeros, &[0.0; 6]) {
+            Ok(()) => ev.workspace().world_pos[model.end_effector.0].into(),
+            Err(_) => [0.0; 3],
+        };
+        let supply = model.hydraulics.as_ref().map_or((0.0, 0.0), |h| (h.supply_pressure, h.return_pressure));
+        Exercise {
+            layout: ControlLayout::new(model, mode),
+            mode,
+            pressures: balancing_pressures(model, &home),
+            home,
+            amplitude,
+            end_effector,
+            supply,
+            measured_rates,
+            rng: crate::sampling::Rng::new(seed),
+        }
+    }
+
+    /// Tick `k`'s measurement and reference, in layout order (sizes of the layout's groups).
+    pub fn tick(&mut self, k: usize, measurement: &mut [f64], reference: &mut [f64]) {
+        let t = k as f64 * 1e-3;
+        let n = self.home.len();
+        let mut put = |out: &mut [f64], group: Group, name: &str, v: &[f64]| {
+            if let Some(s) = self.layout.slot(group, name) {
+                out[s.offset..s.offset + v.len()].copy_from_slice(v);
+            }
+        };
+        // Coordinate i on a sine of 0.2 + 0.1 i Hz; the measured motion lags it by 50 ms.
+        let sine = |i: usize, t: f64| {
+            let w = std::f64::consts::TAU * (0.2 + 0.1 * i as f64);
+            let a = self.amplitude[i];
+            (self.home[i] + a * (w * t).sin(), a * w * (w * t).cos(), -a * w * w * (w * t).sin())
+        };
+        let mut theta = vec![0.0; n];
+        let mut theta_dot = vec![0.0; n];
+        for i in 0..n {
+            let (p, v, _) = sine(i, t - 0.05);
+            theta[i] = p + 1e-3 * self.amplitude[i] * self.rng.range(-1.0, 1.0);
+            theta_dot[i] = v + 1e-2 * self.amplitude[i] * self.rng.range(-1.0, 1.0);
+        }
+        put(measurement, Group::Measurement, "theta", &theta);
+        put(measurement, Group::Measurement, "theta_dot", &theta_dot);
+        put(measurement, Group::Measurement, "theta_dot_measured", &[if self.measured_rates { 1.0 } else { 0.0 }]);
+        let (pa, pb) = &self.pressures;
+        let swing = |p: f64, phase: f64, rng: &mut crate::sampling::Rng| {
+            p + 5e5 * (std::f64::consts::TAU * 0.3 * t + phase).sin() + 1e4 * rng.range(-1.0, 1.0)
+        };
+        let pa: Vec<f64> = pa.iter().map(|&p| swing(p, 0.0, &mut self.rng)).collect();
+        let pb: Vec<f64> = pb.iter().map(|&p| swing(p, 1.0, &mut self.rng)).collect();
+        let h = self.layout.slot(Group::Measurement, "pressure_a").map_or(0, |s| s.dims.iter().product());
+        put(measurement, Group::Measurement, "pressure_a", &pa[..h.min(pa.len())]);
+        put(measurement, Group::Measurement, "pressure_b", &pb[..h.min(pb.len())]);
+        let (ps, pr) = (self.supply.0 + 1e4 * self.rng.range(-1.0, 1.0), self.supply.1 + 1e3 * self.rng.range(-1.0, 1.0));
+        put(measurement, Group::Measurement, "supply_pressure", &[ps]);
+        put(measurement, Group::Measurement, "return_pressure", &[pr]);
+        match self.mode {
+            Mode::Joint => {
+                let (mut p, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                for i in 0..n {
+                    (p[i], v[i], a[i]) = sine(i, t);
+                }
+                put(reference, Group::Reference, "theta", &p);
+                put(reference, Group::Reference, "theta_dot", &v);
+                put(reference, Group::Reference, "theta_ddot", &a);
+            }
+            Mode::Cartesian => {
+                // A circle of 5 cm radius at 0.25 Hz in the world x-y plane through home.
+                let (r, w) = (0.05, std::f64::consts::TAU * 0.25);
+                let (s, c) = (w * t).sin_cos();
+                let e = self.end_effector;
+                put(reference, Group::Reference, "position", &[e[0] + r * s, e[1] + r * (c - 1.0), e[2]]);
+                put(reference, Group::Reference, "velocity", &[r * w * c, -r * w * s, 0.0]);
+                put(reference, Group::Reference, "acceleration", &[-r * w * w * s, -r * w * w * c, 0.0]);
+            }
+        }
+    }
+
+    /// The layout of the exercised controller.
+    pub fn layout(&self) -> &ControlLayout {
+        &self.layout
+    }
+}
+
 /// Implements [`ControlEngine`] for the generated `Controller` of one model.
 ///
 /// `generated_control_engine!(Name, module)` defines `pub struct Name` over the generated items
