@@ -14,9 +14,11 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod control;
 pub mod dual;
 pub mod emit;
 pub mod eval;
+pub mod hydraulics;
 pub mod ident;
 pub mod model;
 pub mod pipeline;
