@@ -76,7 +76,23 @@ impl Cylinders {
                 .valve_nominal_flow
                 .as_ref()
                 .map(|q| ctx.positive(q, &format!("{p}.valve_nominal_flow"), "flow"));
-            list.push(Cylinder { name: c.name.clone(), bore, rod, stroke, hose_volumes, valve_nominal_flow });
+            // Plant data for the controller and the closed-loop simulation (vdc-control.md §3.3, §3.4).
+            let leakage =
+                c.leakage.as_ref().map(|v| super::controller::read::leakage(ctx, v, &format!("{p}.leakage")));
+            let friction = c
+                .friction
+                .as_ref()
+                .map(|f| super::controller::read::friction(ctx, f, &format!("{p}.friction")));
+            list.push(Cylinder {
+                name: c.name.clone(),
+                bore,
+                rod,
+                stroke,
+                hose_volumes,
+                valve_nominal_flow,
+                leakage,
+                friction,
+            });
         }
         Cylinders { list, dead_lengths, rod_offsets, uses: vec![Vec::new(); file.len()], unknown: false }
     }

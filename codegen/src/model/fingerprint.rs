@@ -85,7 +85,67 @@ pub(super) fn fingerprint(m: &Model) -> u64 {
         h.bytes(b"runtime");
         m.runtime_bodies.iter().for_each(|&k| h.n(k));
     }
+    // Only when given, so that models without them keep their fingerprints.
+    for (i, c) in m.cylinders.iter().enumerate() {
+        if let Some(l) = c.leakage {
+            h.bytes(b"leakage");
+            h.n(i);
+            h.f(l);
+        }
+        if let Some(f) = &c.friction {
+            h.bytes(b"friction");
+            h.n(i);
+            f.parameters.iter().for_each(|&v| h.f(v));
+            [f.bristle, f.standstill, f.softening, f.viscous_scale, f.standstill_filter]
+                .iter()
+                .for_each(|&v| h.f(v));
+        }
+    }
+    // Only when it differs from the defaults (which follow from the numbers above), so that
+    // models without a `controller:` section keep their fingerprints.
+    if m.controller != super::ControllerSpec::defaults(m) {
+        h.bytes(b"controller");
+        controller_numbers(&m.controller, &mut |v| h.f(v));
+    }
     h.0
+}
+
+/// Every number of a controller's data, in a fixed order (flags as 0/1, `None` as NaN).
+fn controller_numbers(c: &super::ControllerSpec, f: &mut impl FnMut(f64)) {
+    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    f(c.sample_time);
+    f(c.joint_gain.len() as f64);
+    c.joint_gain.iter().for_each(|&v| f(v));
+    c.cartesian.gain.iter().for_each(|&v| f(v));
+    c.cartesian.axes.iter().for_each(|&a| f(flag(a)));
+    f(c.cartesian.damping);
+    f(c.input_filter.unwrap_or(f64::NAN));
+    match c.required_acceleration {
+        super::RequiredAcceleration::Analytic => f(0.0),
+        super::RequiredAcceleration::Difference { cutoff } => {
+            f(1.0);
+            f(cutoff);
+        }
+    }
+    f(c.force_rate_filter);
+    f(flag(c.adapt));
+    fn adaptive<const N: usize>(a: &super::Adaptive<N>, f: &mut impl FnMut(f64)) {
+        [a.initial, a.lower, a.upper, a.rate].iter().flatten().for_each(|&v| f(v));
+    }
+    f(c.bodies.len() as f64);
+    for b in &c.bodies {
+        b.gain.iter().for_each(|&v| f(v));
+        adaptive(&b.parameters, f);
+    }
+    f(c.cylinders.len() as f64);
+    for k in &c.cylinders {
+        f(k.position_gain);
+        f(k.force_gain);
+        adaptive(&k.hydraulic, f);
+        adaptive(&k.valve, f);
+        adaptive(&k.friction, f);
+        f(flag(k.friction_compensation));
+    }
 }
 
 #[cfg(test)]

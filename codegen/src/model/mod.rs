@@ -8,6 +8,7 @@
 mod bodies;
 mod constants;
 mod context;
+pub mod controller;
 mod coordinates;
 mod cylinders;
 pub mod error;
@@ -27,6 +28,9 @@ mod values;
 pub mod warning;
 mod yaml;
 
+pub use controller::{
+    Adaptive, BodyControl, CartesianSpec, ControllerSpec, CylinderControl, Friction, RequiredAcceleration,
+};
 pub use error::{ModelError, ModelErrors};
 pub use warning::ModelWarning;
 
@@ -115,6 +119,10 @@ pub struct Cylinder {
     pub hose_volumes: Option<[f64; 2]>,
     /// Valve nominal flow, m³/s, when given.
     pub valve_nominal_flow: Option<f64>,
+    /// Internal leakage coefficient c_l, m³/(s·Pa), when given (vdc-control.md §3.3).
+    pub leakage: Option<f64>,
+    /// The cylinder's friction (plant data, vdc-control.md §3.4), when given.
+    pub friction: Option<Friction>,
 }
 
 /// Supply and oil data (SI units).
@@ -348,6 +356,9 @@ pub struct Model {
     /// What is valid but implausible (a bore over 1 m, an angle beyond ±2π, no bodies), in the
     /// order of the file. Not part of the fingerprint: warnings do not change the numbers.
     pub warnings: Vec<ModelWarning>,
+    /// The VDC controller's gains, filters and adaptation: the `controller:` section, or
+    /// [`ControllerSpec::defaults`] where it says nothing.
+    pub controller: ControllerSpec,
 }
 
 /// Runtime parameters per runtime body: mass, centre of mass (3), inertia by rows (9).

@@ -13,6 +13,7 @@
 use super::bodies;
 use super::constants;
 use super::context::Ctx;
+use super::controller;
 use super::coordinates::Coordinates;
 use super::cylinders::{self, Cylinders};
 use super::error::{ModelError, ModelErrors};
@@ -67,6 +68,17 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
     if file.bodies.is_empty() {
         ctx.warn(warning::no_bodies());
     }
+    let controller = controller::read::controller(
+        file.controller.as_ref(),
+        &controller::read::Parts {
+            bodies: &bodies,
+            body_names: file.bodies.iter().map(|b| b.name.as_str()).collect(),
+            cylinders: &cylinders.list,
+            hydraulics: hydraulics.as_ref(),
+            coordinates: &coordinates.list,
+        },
+        &mut ctx,
+    );
     let named_fields = std::mem::take(&mut ctx.named_fields);
     let warnings = ctx.take_warnings(file_name);
     let linked = || Some((all(structures)?, all(drives)?, all(bodies)?, end_effector?));
@@ -88,6 +100,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         runtime_bodies,
         named_fields,
         warnings,
+        controller,
     };
     model.fingerprint = fingerprint(&model);
     Ok(model)

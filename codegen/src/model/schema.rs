@@ -142,6 +142,11 @@ pub struct ModelFile {
     /// Model values that become inputs of the generated code instead of folded constants.
     #[serde(default)]
     pub runtime_parameters: Option<RuntimeParameters>,
+
+    /// The VDC controller's gains, filters and adaptation (see [`Controller`]); defaults where
+    /// absent.
+    #[serde(default)]
+    pub controller: Option<Controller>,
 }
 
 /// Which bodies' inertial parameters (mass, centre of mass, inertia) are runtime inputs of the
@@ -226,6 +231,13 @@ pub struct Cylinder {
     /// Valve nominal flow at the nominal pressure drop, m³/s.
     #[serde(default)]
     pub valve_nominal_flow: Option<Num>,
+
+    /// Internal leakage coefficient c_l, m³/(s·Pa) (plant data, vdc-control.md §3.3).
+    #[serde(default)]
+    pub leakage: Option<Num>,
+    /// The cylinder's friction (plant data, vdc-control.md §3.4).
+    #[serde(default)]
+    pub friction: Option<CylinderFriction>,
 }
 
 /// One structure: a revolute segment and optionally a prismatic segment after it.
@@ -475,4 +487,375 @@ pub mod indexmap_like {
             d.deserialize_map(V)
         }
     }
+}
+
+// ---- The VDC controller's section (`controller:`) and the cylinders' friction. ----
+
+/// A number for every element, or a list with one per element (`gain: 5` or
+/// `gain: [5, 5, 5, 1, 1, 1]`); the resolver checks the list's length.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PerItem {
+    /// One value for all.
+    All(Num),
+    /// One value per element.
+    Each(Vec<Num>),
+}
+
+impl<'de> Deserialize<'de> for PerItem {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = PerItem;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number for all elements, or a list with one number per element")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<PerItem, E> {
+                Ok(PerItem::All(Num::Value(v)))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<PerItem, E> {
+                Ok(PerItem::All(Num::Value(v as f64)))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<PerItem, E> {
+                Ok(PerItem::All(Num::Value(v as f64)))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<PerItem, E> {
+                Ok(PerItem::All(Num::Expr(v.to_string())))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<PerItem, A::Error> {
+                Vec::<Num>::deserialize(SeqAccessDeserializer::new(seq)).map(PerItem::Each)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A mapping from names (of bodies, cylinders, coordinates) to values, in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named<T>(pub Vec<(String, T)>);
+
+impl<T> Default for Named<T> {
+    fn default() -> Self {
+        Named(Vec::new())
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = Named<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a mapping from names to values")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Named<T>, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = map.next_entry::<String, T>()? {
+                    out.push((k, v));
+                }
+                Ok(Named(out))
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> Result<Named<T>, E> {
+                Ok(Named(Vec::new()))
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+/// A cylinder's friction, Zhu & Piedboeuf's model (vdc-control.md §3.4); the parameters default
+/// to 0 and the model constants to the published values.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderFriction {
+    /// Coulomb force F_C+ (extending), F_C− (retracting), N, both ≥ 0.
+    #[serde(default)]
+    pub coulomb: Option<[Num; 2]>,
+    /// The bristle term k0, N.
+    #[serde(default)]
+    pub stiffness: Option<Num>,
+    /// Viscous coefficients b+, b−, N·s/m (the force is φ_v b ẋ), both ≥ 0.
+    #[serde(default)]
+    pub viscous: Option<[Num; 2]>,
+    /// Static (standstill) forces F_S+, F_S−, N, both ≥ 0.
+    #[serde(default, rename = "static")]
+    pub static_: Option<[Num; 2]>,
+    /// Bristle deflection at steady sliding z_ss, m (default 5e-4).
+    #[serde(default)]
+    pub bristle: Option<Num>,
+    /// Standstill sharpness δ1, s/m (default 3e4).
+    #[serde(default)]
+    pub standstill: Option<Num>,
+    /// Softening δ of φ_f(F) = F/(1 + δ|F|), 1/N (default 1).
+    #[serde(default)]
+    pub softening: Option<Num>,
+    /// Viscous scale φ_v (default 5).
+    #[serde(default)]
+    pub viscous_scale: Option<Num>,
+    /// Rate of the speed filter of the standstill switch, 1/s (default 10).
+    #[serde(default)]
+    pub standstill_filter: Option<Num>,
+}
+
+/// The `controller:` section: every field optional, defaults = the published values
+/// (vdc-control.md §4).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Controller {
+    /// Sample time T, s.
+    #[serde(default)]
+    pub sample_time: Option<Num>,
+    /// λ of the joint mode, 1/s: a number for every coordinate, or a mapping by coordinate name.
+    #[serde(default)]
+    pub joint_gain: Option<JointGain>,
+    /// The Cartesian mode.
+    #[serde(default)]
+    pub cartesian: Option<Cartesian>,
+    /// Cutoff of the θ and pressure low-pass, Hz, or `off`.
+    #[serde(default)]
+    pub input_filter: Option<Cutoff>,
+    /// `analytic`, or `{ difference: cutoff_hz }` (the published two-sample difference).
+    #[serde(default)]
+    pub required_acceleration: Option<RequiredAcceleration>,
+    /// Cutoff of the ḟ_p,r difference filter, Hz.
+    #[serde(default)]
+    pub force_rate_filter: Option<Num>,
+    /// `false` freezes every estimate at its initial value.
+    #[serde(default)]
+    pub adapt: Option<bool>,
+    /// The bodies' gains and adaptation.
+    #[serde(default)]
+    pub bodies: Option<BodiesControl>,
+    /// Per cylinder (by name): actuator-level gains and adaptation.
+    #[serde(default)]
+    pub cylinders: Named<CylinderControl>,
+}
+
+/// λ: one number for all coordinates or a mapping by coordinate name.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JointGain {
+    /// Every coordinate.
+    All(Num),
+    /// The coordinates named (the others keep the default).
+    Named(Named<Num>),
+}
+
+impl<'de> Deserialize<'de> for JointGain {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = JointGain;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a gain for every coordinate, or a mapping from coordinate names to gains")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<JointGain, E> {
+                Ok(JointGain::All(Num::Value(v)))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<JointGain, E> {
+                Ok(JointGain::All(Num::Value(v as f64)))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<JointGain, E> {
+                Ok(JointGain::All(Num::Value(v as f64)))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<JointGain, E> {
+                Ok(JointGain::All(Num::Expr(v.to_string())))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<JointGain, A::Error> {
+                Named::<Num>::deserialize(MapAccessDeserializer::new(map)).map(JointGain::Named)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The Cartesian mode's gains, axes and damping.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cartesian {
+    /// λ_X, λ_Y, λ_Z, 1/s: one number or `[x, y, z]`.
+    #[serde(default)]
+    pub gain: Option<PerItem>,
+    /// The controlled world axes, from `x`, `y`, `z`.
+    #[serde(default)]
+    pub axes: Option<Vec<String>>,
+    /// Damped-least-squares damping μ, m (0: the pseudo-inverse).
+    #[serde(default)]
+    pub damping: Option<Num>,
+}
+
+/// A filter cutoff in Hz, or `off`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cutoff {
+    /// The cutoff, Hz.
+    Hz(Num),
+    /// No filter.
+    Off,
+}
+
+impl<'de> Deserialize<'de> for Cutoff {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Cutoff;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a cutoff frequency in Hz, or `off`")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Cutoff, E> {
+                Ok(Cutoff::Hz(Num::Value(v)))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Cutoff, E> {
+                Ok(Cutoff::Hz(Num::Value(v as f64)))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Cutoff, E> {
+                Ok(Cutoff::Hz(Num::Value(v as f64)))
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Cutoff, E> {
+                if v {
+                    Err(E::invalid_value(serde::de::Unexpected::Bool(v), &self))
+                } else {
+                    Ok(Cutoff::Off)
+                }
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Cutoff, E> {
+                Ok(if v.trim() == "off" { Cutoff::Off } else { Cutoff::Hz(Num::Expr(v.to_string())) })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// How dV_r/dt is formed: `analytic` or `{ difference: cutoff_hz }`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RequiredAcceleration {
+    /// Exactly, through the recursion.
+    Analytic,
+    /// The published two-sample difference, low-passed at this cutoff, Hz.
+    Difference(Num),
+}
+
+/// The mapping form of [`RequiredAcceleration::Difference`].
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DifferenceForm {
+    difference: Num,
+}
+
+impl<'de> Deserialize<'de> for RequiredAcceleration {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = RequiredAcceleration;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("`analytic`, or `{ difference: cutoff_hz }`")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RequiredAcceleration, E> {
+                if v.trim() == "analytic" {
+                    Ok(RequiredAcceleration::Analytic)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<RequiredAcceleration, A::Error> {
+                DifferenceForm::deserialize(MapAccessDeserializer::new(map))
+                    .map(|f| RequiredAcceleration::Difference(f.difference))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The bodies' gains and adaptation, for all, with per-body overrides.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodiesControl {
+    /// The diagonal of K_A: one number or six (f; m).
+    #[serde(default)]
+    pub gain: Option<PerItem>,
+    /// ρ_A: one number or 13.
+    #[serde(default)]
+    pub rate: Option<PerItem>,
+    /// `[lower, upper]` factors of θ_true (ends swapped where θ_true < 0), each one number or 13.
+    #[serde(default)]
+    pub bounds: Option<[PerItem; 2]>,
+    /// θ̂(0) as a factor of θ_true: one number or 13.
+    #[serde(default)]
+    pub initial: Option<PerItem>,
+    /// Per body (by name): the same fields, replacing the ones above for that body.
+    #[serde(default)]
+    pub overrides: Named<BodyOverride>,
+}
+
+/// One body's gains and adaptation (see [`BodiesControl`]).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyOverride {
+    /// The diagonal of K_A.
+    #[serde(default)]
+    pub gain: Option<PerItem>,
+    /// ρ_A.
+    #[serde(default)]
+    pub rate: Option<PerItem>,
+    /// `[lower, upper]` factors of θ_true.
+    #[serde(default)]
+    pub bounds: Option<[PerItem; 2]>,
+    /// θ̂(0), a factor of θ_true.
+    #[serde(default)]
+    pub initial: Option<PerItem>,
+}
+
+/// One cylinder's actuator-level gains and adaptation (vdc-control.md §2.6).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderControl {
+    /// k_x, m.
+    #[serde(default)]
+    pub position_gain: Option<Num>,
+    /// k_f, m²/(s·N).
+    #[serde(default)]
+    pub force_gain: Option<Num>,
+    /// θ_d = [1/β, Aa, Ab, c_l]: factors of the true values.
+    #[serde(default)]
+    pub hydraulic: Option<Adaptation>,
+    /// θ_v = [cp1, cn1, cp2, cn2]: `initial` a factor of the true values, `bounds` factors of
+    /// the initial estimate.
+    #[serde(default)]
+    pub valve: Option<Adaptation>,
+    /// θ_f: `initial` a factor of the cylinder's friction, `lower` and `upper` absolute.
+    #[serde(default)]
+    pub friction: Option<FrictionAdaptation>,
+    /// Whether the estimated friction is compensated (default: when the cylinder has friction).
+    #[serde(default)]
+    pub friction_compensation: Option<bool>,
+}
+
+/// An adaptive parameter vector given by factors.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Adaptation {
+    /// θ̂(0) as a factor: one number or one per parameter.
+    #[serde(default)]
+    pub initial: Option<PerItem>,
+    /// `[lower, upper]` factors, each one number or one per parameter.
+    #[serde(default)]
+    pub bounds: Option<[PerItem; 2]>,
+    /// ρ: one number or one per parameter.
+    #[serde(default)]
+    pub rate: Option<PerItem>,
+}
+
+/// The friction estimate: initial factor and absolute bounds.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionAdaptation {
+    /// θ̂_f(0) as a factor of the cylinder's friction: one number or seven.
+    #[serde(default)]
+    pub initial: Option<PerItem>,
+    /// θ_f⁻, absolute (N, N, N, N·s/m, N·s/m, N, N): one number or seven.
+    #[serde(default)]
+    pub lower: Option<PerItem>,
+    /// θ_f⁺, absolute: one number or seven.
+    #[serde(default)]
+    pub upper: Option<PerItem>,
+    /// ρ_f: one number or seven.
+    #[serde(default)]
+    pub rate: Option<PerItem>,
 }
