@@ -12,6 +12,7 @@
 use super::function::{self, Function, Source};
 use super::tokens::literal;
 use super::{sanitize, GenerateError, Math, OpCounts};
+use crate::control::checks::{self, Test};
 use crate::control::layout::{ControlLayout, Group, Mode, Slot};
 use crate::control::step::{self, ControlPlan, ControlScratch, StepInput, StepOutput};
 use crate::model::Model;
@@ -31,6 +32,8 @@ pub struct TracedControl {
     pub layout: ControlLayout,
     /// The mode traced.
     pub mode: Mode,
+    /// The fail-safe `if`s on its inputs.
+    pub checks: TokenStream,
     /// The new state, in [`Group::State`] layout order.
     pub state: Vec<Sym>,
     /// The command, in [`Group::Command`] layout order.
@@ -51,8 +54,9 @@ impl TracedControl {
 }
 
 /// Runs one controller tick of `model` in `mode` on symbols.
-pub fn trace(model: &Model, mode: Mode) -> TracedControl {
+pub fn trace(model: &Model, mode: Mode) -> Result<TracedControl, GenerateError> {
     let layout = ControlLayout::new(model, mode);
+    let checks = input_checks(&layout, model)?;
     let lens = INPUT_GROUPS.map(|g| layout.len(g));
     let (nstate, ncommand) = (layout.len(Group::State), layout.len(Group::Command));
     let (graph, (state, command)) = symbolic::trace(|| {
@@ -74,7 +78,7 @@ pub fn trace(model: &Model, mode: Mode) -> TracedControl {
         step::step(&plan, &mut scratch, &input, &mut StepOutput { state: &mut state, command: &mut command });
         (state, command)
     });
-    TracedControl { graph, layout, mode, state, command }
+    Ok(TracedControl { graph, layout, mode, checks, state, command })
 }
 
 /// The parameter of the step function that holds group `g`.
@@ -113,7 +117,7 @@ fn field(s: &Slot) -> Result<Ident, GenerateError> {
 
 /// The number of values of a slot.
 fn size(s: &Slot) -> usize {
-    s.dims.iter().product()
+    s.len()
 }
 
 /// Every index of a slot, row-major (the layout's flat order).
@@ -241,7 +245,7 @@ impl StepFunction<'_> {
              recursion on them and the actuator level. On an error nothing is written: the fail-safe \
              command is [`ControlError::safe_command`]."
         );
-        let checks = input_checks(&t.layout)?;
+        let checks = &t.checks;
         let body = self.body.statements();
         let command = self.literal(Group::Command, &t.command)?;
         let state = self.literal(Group::State, &t.state)?;
@@ -275,15 +279,173 @@ impl StepFunction<'_> {
     }
 }
 
-/// The fail-safe `if`s on the raw measurement and reference (placeholder until the rule of
-/// `control::checks` is wired in).
-fn input_checks(_layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
-    Ok(TokenStream::new())
+/// The expression of value `index` (row-major) of slot `name` of group `g` in parameter `p`.
+fn value_of(layout: &ControlLayout, g: Group, name: &str, index: usize) -> Result<TokenStream, GenerateError> {
+    let s = layout
+        .slot(g, name)
+        .ok_or_else(|| GenerateError::Parse(format!("controller check of a missing slot `{}`", name.escape_debug())))?;
+    let (p, f) = (parameter(g), field(s)?);
+    let mut rest = index;
+    let mut index = vec![0; s.dims.len()];
+    for (k, &d) in s.dims.iter().enumerate().rev() {
+        index[k] = rest % d.max(1);
+        rest /= d.max(1);
+    }
+    let sub = subscript(&index);
+    Ok(quote!(#p.#f #sub))
+}
+
+/// The generated `ControlGroup` variant of a group.
+fn group_variant(g: Group) -> Ident {
+    format_ident!("{}", format!("{g:?}"))
+}
+
+/// The fail-safe `if`s of [`checks::input_checks`] on the raw measurement and reference, in
+/// its order, each writing the comparisons of [`checks::Test::fails`].
+fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, GenerateError> {
+    let mut out = Vec::new();
+    for c in checks::input_checks(layout, model) {
+        let v = value_of(layout, c.group, c.field, c.index)?;
+        let (group, field, index) = (group_variant(c.group), c.field, Literal::usize_unsuffixed(c.index));
+        out.push(match c.test {
+            Test::Finite => quote! {
+                if !#v.is_finite() {
+                    return Err(ControlError::NonFinite { group: ControlGroup::#group, field: #field, index: #index, value: #v });
+                }
+            },
+            Test::Range { min, max } => {
+                let (lo, hi) = (literal(min)?, literal(max)?);
+                quote! {
+                    if !(#v >= #lo && #v <= #hi) {
+                        return Err(ControlError::OutOfRange {
+                            group: ControlGroup::#group, field: #field, index: #index, value: #v, min: #lo, max: #hi,
+                        });
+                    }
+                }
+            }
+        });
+    }
+    Ok(quote!(#(#out)*))
+}
+
+/// `ControlGroup`, `ControlError` (the variants of [`checks::ControlError`] a tick can return,
+/// with its words), `safe_command` and `Command::check` ([`checks::check_command`]).
+fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
+    let mut command_checks = Vec::new();
+    for s in layout.slots(Group::Command) {
+        let f = field(s)?;
+        let name = s.name;
+        let flat = match s.dims.len() {
+            0 => quote!(core::slice::from_ref(&self.#f)),
+            1 => quote!(&self.#f),
+            2 => quote!(self.#f.as_flattened()),
+            _ => quote!(self.#f.as_flattened().as_flattened()),
+        };
+        command_checks.push(quote! {
+            for (index, &value) in #flat.iter().enumerate() {
+                if !value.is_finite() {
+                    return Err(ControlError::NonFiniteCommand { field: #name, index, value });
+                }
+            }
+        });
+    }
+    Ok(quote! {
+        /// The input groups a [`ControlError`] names.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum ControlGroup {
+            /// [`RawMeasurement`].
+            Measurement,
+            /// [`JointReference`] or [`CartesianReference`].
+            Reference,
+        }
+
+        impl ControlGroup {
+            /// The group's name in messages.
+            pub fn name(self) -> &'static str {
+                match self {
+                    ControlGroup::Measurement => "measurement",
+                    ControlGroup::Reference => "reference",
+                }
+            }
+        }
+
+        /// Why a controller tick was refused (issue 11 item 6): the state is unchanged and
+        /// [`ControlError::safe_command`] applies.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum ControlError {
+            /// An input value is NaN or infinite.
+            NonFinite {
+                /// Measurement or reference.
+                group: ControlGroup,
+                /// The field.
+                field: &'static str,
+                /// Index in it (row-major).
+                index: usize,
+                /// The value.
+                value: f64,
+            },
+            /// A pressure or coordinate is outside its valid range.
+            OutOfRange {
+                /// Measurement.
+                group: ControlGroup,
+                /// The field.
+                field: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+                /// Smallest valid value.
+                min: f64,
+                /// Largest valid value.
+                max: f64,
+            },
+            /// The tick computed a command value that is not finite.
+            NonFiniteCommand {
+                /// The [`Command`] field.
+                field: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+            },
+        }
+
+        impl ControlError {
+            /// The command to apply instead: valves centred, no force, torque or rate demanded.
+            pub fn safe_command(&self) -> Command {
+                Command::ZERO
+            }
+        }
+
+        impl core::fmt::Display for ControlError {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                match *self {
+                    ControlError::NonFinite { group, field, index, value } => {
+                        write!(f, "{} {field}[{index}] is not finite ({value})", group.name())
+                    }
+                    ControlError::OutOfRange { group, field, index, value, min, max } => {
+                        write!(f, "{} {field}[{index}] = {value} is outside [{min}, {max}]", group.name())
+                    }
+                    ControlError::NonFiniteCommand { field, index, value } => {
+                        write!(f, "command {field}[{index}] is not finite ({value}): the safe command applies")
+                    }
+                }
+            }
+        }
+
+        impl Command {
+            /// The first value that is not finite, as an error.
+            fn check(&self) -> Result<(), ControlError> {
+                #(#command_checks)*
+                Ok(())
+            }
+        }
+    })
 }
 
 /// The structure of group `g` (its fields the layout's slots, documented), with `LEN`,
 /// `from_flat` and `to_flat` in layout order.
-fn group_struct(layout: &ControlLayout, g: Group, mode: Mode, doc: &str) -> Result<TokenStream, GenerateError> {
+fn group_struct(layout: &ControlLayout, g: Group, mode: Mode, what: &str) -> Result<TokenStream, GenerateError> {
     let name = struct_name(g, mode);
     let len = Literal::usize_unsuffixed(layout.len(g));
     let mut fields = Vec::new();
@@ -317,9 +479,9 @@ fn group_struct(layout: &ControlLayout, g: Group, mode: Mode, doc: &str) -> Resu
         });
         z.collect::<Result<Vec<_>, GenerateError>>()?
     };
-    let doc = format!(" {doc}");
+    let what = format!(" {what}");
     Ok(quote! {
-        #[doc = #doc]
+        #[doc = #what]
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct #name {
             #(#fields)*
@@ -380,8 +542,8 @@ pub struct ControlItems {
 
 /// Traces both modes and emits the controller's items.
 pub fn items(model: &Model, math: Math) -> Result<ControlItems, GenerateError> {
-    let joint = trace(model, Mode::Joint);
-    let cartesian = trace(model, Mode::Cartesian);
+    let joint = trace(model, Mode::Joint)?;
+    let cartesian = trace(model, Mode::Cartesian)?;
     // The modes differ only in their reference: one configuration, state, measurement and
     // command structure serve both.
     for g in [Group::Config, Group::State, Group::Measurement, Group::Command] {
@@ -408,12 +570,14 @@ pub fn items(model: &Model, math: Math) -> Result<ControlItems, GenerateError> {
     let initial = initial_state(l, model)?;
     let (sj, sc) = (fj.item()?, fc.item()?);
     let user = user_api(l, &cartesian.layout)?;
+    let errors = error_items(l)?;
     Ok(ControlItems {
         tokens: quote! {
             #(#structs)*
             #default
             #initial
             #user
+            #errors
             #sj
             #sc
         },
@@ -613,4 +777,100 @@ fn user_api(joint: &ControlLayout, cartesian: &ControlLayout) -> Result<TokenStr
             }
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::step::{ControlPlan, ControlScratch};
+
+    fn model() -> Model {
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap()
+    }
+
+    /// The traced tick, interpreted, computes what the `f64` tick computes, bit for bit, over a
+    /// few ticks carrying the state (codegen bugs found without compiling anything); a changed
+    /// gain changes the command (negative control).
+    #[test]
+    fn traced_tick_equals_the_f64_tick() {
+        let model = model();
+        for mode in [Mode::Joint, Mode::Cartesian] {
+            let t = trace(&model, mode).unwrap();
+            let l = &t.layout;
+            let plan = ControlPlan::<f64>::new(&model, mode);
+            let mut scratch = ControlScratch::new(&plan);
+            let config = l.config_values(&model);
+            let mut state = l.initial_state(&model);
+            let home = model.home();
+            let mut values = Vec::new();
+            for k in 0..20 {
+                let mut m = vec![0.0; l.len(Group::Measurement)];
+                let mut r = vec![0.0; l.len(Group::Reference)];
+                let x = 1e-3 * k as f64;
+                for (i, h) in home.iter().enumerate() {
+                    m[l.range(Group::Measurement, "theta").start + i] = h + x * (i as f64 + 1.0) * 0.1;
+                    m[l.range(Group::Measurement, "theta_dot").start + i] = 0.05 * (i as f64 - 1.0);
+                }
+                m[l.range(Group::Measurement, "theta_dot_measured").start] = (k % 2) as f64;
+                for (j, v) in m[l.range(Group::Measurement, "pressure_a")].iter_mut().enumerate() {
+                    *v = 80e5 + 1e5 * j as f64 + 1e4 * k as f64;
+                }
+                for v in &mut m[l.range(Group::Measurement, "pressure_b")] {
+                    *v = 60e5 - 2e4 * k as f64;
+                }
+                for (name, v) in [("supply_pressure", 190e5), ("return_pressure", 10e5)] {
+                    if let Some(s) = l.slot(Group::Measurement, name) {
+                        m[s.offset] = v;
+                    }
+                }
+                for (i, v) in r.iter_mut().enumerate() {
+                    *v = match mode {
+                        Mode::Joint if i < home.len() => home[i] + 0.01,
+                        _ => 0.1 * (i as f64 + 1.0) + x,
+                    };
+                }
+                let (mut next, mut command) = (vec![0.0; state.len()], vec![0.0; l.len(Group::Command)]);
+                let input = StepInput { config: &config, state: &state, measurement: &m, reference: &r };
+                step::step(&plan, &mut scratch, &input, &mut StepOutput { state: &mut next, command: &mut command });
+                t.graph.eval_into(&t.flatten(&config, &state, &m, &r), &mut values);
+                for (i, (s, v)) in t.command.iter().zip(&command).enumerate() {
+                    assert_eq!(values[s.0 as usize].to_bits(), v.to_bits(), "{mode:?} tick {k}: command {i}");
+                }
+                for (i, (s, v)) in t.state.iter().zip(&next).enumerate() {
+                    assert_eq!(values[s.0 as usize].to_bits(), v.to_bits(), "{mode:?} tick {k}: state {i}");
+                }
+                // Negative control: another body gain, another command.
+                let mut other = config.clone();
+                // The last body's (the base's does not reach the cylinders).
+                other[l.range(Group::Config, "body_gain").end - 5] *= 2.0;
+                let mut changed = Vec::new();
+                t.graph.eval_into(&t.flatten(&other, &state, &m, &r), &mut changed);
+                assert!(t.command.iter().any(|s| changed[s.0 as usize] != values[s.0 as usize]));
+                state = next;
+            }
+        }
+    }
+
+    /// The file with the controller parses, names both step functions and the user's API, and
+    /// reports their operations.
+    #[test]
+    fn the_controller_is_emitted() {
+        let model = model();
+        let g = crate::emit::Config::new().generate(&model).unwrap();
+        for item in [
+            "pub fn control_step_joint(",
+            "pub fn control_step_cartesian(",
+            "pub struct Controller {",
+            "pub struct ControllerConfig {",
+            "pub enum Reference {",
+            "pub fn safe_command(&self) -> Command",
+        ] {
+            assert!(g.code.contains(item), "missing: {item}");
+        }
+        let (j, c) = (g.control_joint_ops.unwrap(), g.control_cartesian_ops.unwrap());
+        assert!(j.total() > g.evaluate_ops.total() && c.total() > j.total() / 2, "{j} / {c}");
+        assert!(j.choice > 0, "{j}");
+        let without = crate::emit::Config::new().controller(false).generate(&model).unwrap();
+        assert!(!without.code.contains("control_step_joint") && without.control_joint_ops.is_none());
+    }
 }
