@@ -337,7 +337,7 @@ fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
         let name = s.name;
         let flat = match s.dims.len() {
             0 => quote!(core::slice::from_ref(&self.#f)),
-            1 => quote!(&self.#f),
+            1 => quote!(self.#f.as_slice()),
             2 => quote!(self.#f.as_flattened()),
             _ => quote!(self.#f.as_flattened().as_flattened()),
         };
