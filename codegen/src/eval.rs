@@ -4,6 +4,7 @@
 //! allocates nothing. This is the baseline the generated code is measured against.
 
 mod analysis;
+pub mod control;
 
 use crate::model::Model;
 use crate::spatial::Force;
