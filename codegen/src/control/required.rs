@@ -48,6 +48,7 @@ pub struct CartesianScratch<S: Scalar> {
     zeros: Vec<Dual<S>>,
     /// `J` by columns, world axes: value `J`, tangent `J̇`.
     pub jacobian: Vec<Vector3<Dual<S>>>,
+    masked: Vec<Vector3<Dual<S>>>,
     gram: DMatrix<Dual<S>>,
 }
 
@@ -62,6 +63,7 @@ impl<S: Scalar> CartesianScratch<S> {
             unit: z.clone(),
             zeros: z,
             jacobian: vec![Vector3::zeros(); n],
+            masked: vec![Vector3::zeros(); n],
             gram: DMatrix::from_element(3, 3, Dual::constant(S::zero())),
         }
     }
@@ -129,9 +131,9 @@ pub fn cartesian<S: Scalar>(
         let tangent = t.acceleration[i] + t.gain[i] * (t.velocity[i] - p_dot[i]);
         u[i] = Dual::new(value * t.axes[i], tangent * t.axes[i]);
     }
-    for col in cs.jacobian.iter_mut() {
+    for (m, col) in cs.masked.iter_mut().zip(&cs.jacobian) {
         for i in 0..3 {
-            col[i] *= Dual::constant(target.axes[i]);
+            m[i] = col[i] * Dual::constant(target.axes[i]);
         }
     }
     // JJᵀ + μ²I (+ 1 on the masked diagonals).
@@ -139,7 +141,7 @@ pub fn cartesian<S: Scalar>(
     for r in 0..3 {
         for c in 0..3 {
             let mut s = Dual::constant(S::zero());
-            for col in &cs.jacobian {
+            for col in &cs.masked {
                 s += col[r] * col[c];
             }
             if r == c {
@@ -150,7 +152,7 @@ pub fn cartesian<S: Scalar>(
     }
     cholesky_solve(&mut cs.gram, &mut u);
     for j in 0..n {
-        let col = &cs.jacobian[j];
+        let col = &cs.masked[j];
         let mut s = Dual::constant(S::zero());
         for (i, y) in u.iter().enumerate() {
             s += col[i] * *y;
