@@ -5,7 +5,6 @@ use super::{load_model, EngineKind, Failure};
 use serde_json::json;
 use std::path::PathBuf;
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
-use vdcgen::codegen::model::Model;
 use vdcgen::engine::control::{self, ControlEngine, GeneratedControlEngine, GenericControlEngine};
 
 /// Arguments of `vdcgen control`.
@@ -47,49 +46,6 @@ pub struct Args {
     json: bool,
 }
 
-/// The configuration with every estimate at the model's truth and friction compensation off:
-/// the bodies' 13 VDC parameters (vdc-control.md §5), θ_d = [1/β, Aa, Ab, c_l] and
-/// θ_v = 4 × Q_N/√Δp_N (§2.6, §3.2). Bounds are widened to hold the truth where needed, so the
-/// projection cannot move it.
-pub fn exact_config(model: &Model, layout: &ControlLayout) -> Vec<f64> {
-    let mut config = layout.config_values(model);
-    let mut set = |name: &str, k: usize, v: f64| {
-        if let Some(s) = layout.slot(Group::Config, name) {
-            let i = s.offset + k;
-            config[i] = v;
-            let bound = |n: &str| layout.slot(Group::Config, n).map(|b| b.offset + k);
-            if let (Some(lo), Some(hi)) = (bound(&name.replace("_initial", "_lower")), bound(&name.replace("_initial", "_upper"))) {
-                let (l, h) = (config[lo].min(v), config[hi].max(v));
-                config[lo] = l;
-                config[hi] = h;
-            }
-        }
-    };
-    for (b, body) in model.bodies.iter().enumerate() {
-        let p = vdcgen::codegen::vdc::regressor::vdc_parameters(body.mass, &body.com, &body.inertia);
-        for (k, v) in p.into_iter().enumerate() {
-            set("body_initial", 13 * b + k, v);
-        }
-    }
-    if let (Some(h), Some(s)) = (&model.hydraulics, layout.slot(Group::Config, "hydraulic_initial")) {
-        let rows = s.dims.first().copied().unwrap_or(0);
-        for (c, cyl) in model.cylinders.iter().enumerate().take(rows) {
-            let leakage = cyl.leakage.unwrap_or(0.0);
-            for (k, v) in [1.0 / h.bulk_modulus, cyl.piston_area(), cyl.annulus_area(), leakage].into_iter().enumerate() {
-                set("hydraulic_initial", 4 * c + k, v);
-            }
-            if let Some(q) = cyl.valve_nominal_flow {
-                let coefficient = q / h.valve_nominal_pressure_drop.sqrt();
-                for k in 0..4 {
-                    set("valve_initial", 4 * c + k, coefficient);
-                }
-            }
-            set("friction_compensation", c, 0.0);
-        }
-    }
-    config
-}
-
 /// Runs `vdcgen control`.
 pub fn run(a: Args) -> Result<(), Failure> {
     let model = load_model(a.model.as_deref())?.model;
@@ -101,7 +57,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let desired_ddot = values("desired-theta-ddot", a.desired_theta_ddot, n)?;
     let layout = ControlLayout::new(&model, Mode::Joint);
     let mut measurement = control::resting_measurement(&model, &layout, &theta);
-    let mut put = |group: Group, name: &str, v: &[f64], out: &mut Vec<f64>| {
+    let put = |group: Group, name: &str, v: &[f64], out: &mut Vec<f64>| {
         if let Some(s) = layout.slot(group, name) {
             out[s.offset..s.offset + v.len()].copy_from_slice(v);
         }
@@ -140,7 +96,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         },
     };
     if a.exact_parameters {
-        engine.set_config(&exact_config(&model, &layout)).map_err(Failure::usage)?;
+        engine.set_config(&layout.config_values_of(&model.controller.with_exact_parameters(&model))).map_err(Failure::usage)?;
     }
     let command = engine.step(&measurement, &reference).map_err(|e| Failure::Domain(e.to_string()))?.to_vec();
     let part = |name: &str| -> Vec<f64> {

@@ -136,11 +136,7 @@ impl ControlEngine for GenericControlEngine {
     }
 
     fn set_config(&mut self, config: &[f64]) -> Result<(), ControlEngineError> {
-        let expected = ControlLayout::new(&self.model, self.mode).len(Group::Config);
-        if config.len() != expected {
-            return Err(ControlEngineError::Length { what: "config", got: config.len(), expected });
-        }
-        self.controller = GenericController::new(&self.model, self.mode).with_values(config.to_vec());
+        self.controller = GenericController::new(&self.model, self.mode).with_values(config.to_vec())?;
         Ok(())
     }
 
@@ -207,7 +203,6 @@ pub fn balancing_pressures(model: &Model, theta: &[f64]) -> (Vec<f64>, Vec<f64>)
 /// effector on a circle about its home position), a "measured" motion lagging the desired one
 /// with seeded noise on every signal, and chamber pressures varying about
 /// [`balancing_pressures`] at home.
-#[derive(Debug, Clone)]
 pub struct Exercise {
     layout: ControlLayout,
     mode: Mode,
@@ -256,7 +251,7 @@ impl Exercise {
     pub fn tick(&mut self, k: usize, measurement: &mut [f64], reference: &mut [f64]) {
         let t = k as f64 * 1e-3;
         let n = self.home.len();
-        let mut put = |out: &mut [f64], group: Group, name: &str, v: &[f64]| {
+        let put = |out: &mut [f64], group: Group, name: &str, v: &[f64]| {
             if let Some(s) = self.layout.slot(group, name) {
                 out[s.offset..s.offset + v.len()].copy_from_slice(v);
             }
@@ -361,6 +356,27 @@ macro_rules! generated_control_engine {
             pub fn controller(&self) -> &$m::Controller {
                 &self.controller
             }
+
+            /// The generated module's `ControlError` as the generic controller's.
+            pub fn control_error(e: $m::ControlError) -> $crate::codegen::control::checks::ControlError {
+                use $crate::codegen::control::checks::ControlError as C;
+                use $crate::codegen::control::layout::Group;
+                let group = |g: $m::ControlGroup| match g {
+                    $m::ControlGroup::Measurement => Group::Measurement,
+                    $m::ControlGroup::Reference => Group::Reference,
+                };
+                match e {
+                    $m::ControlError::NonFinite { group: g, field, index, value } => {
+                        C::NonFinite { group: group(g), field, index, value }
+                    }
+                    $m::ControlError::OutOfRange { group: g, field, index, value, min, max } => {
+                        C::OutOfRange { group: group(g), field, index, value, min, max }
+                    }
+                    $m::ControlError::NonFiniteCommand { field, index, value } => {
+                        C::NonFiniteCommand { field, index, value }
+                    }
+                }
+            }
         }
 
         impl $crate::engine::control::ControlEngine for $name {
@@ -423,7 +439,8 @@ macro_rules! generated_control_engine {
                         $m::CartesianReference::from_flat(r).into()
                     }
                 };
-                let command = self.controller.step(&measurement, &reference).map_err(|e| E::Control(e.into()))?;
+                let command =
+                    self.controller.step(&measurement, &reference).map_err(|e| E::Control(Self::control_error(e)))?;
                 self.command = command.to_flat();
                 self.state = self.controller.state().to_flat();
                 Ok(&self.command)
