@@ -408,3 +408,59 @@ fn forward_inverts_eval() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("give their torques with --torques"), "{}", stderr(&o));
 }
+
+/// `vdcgen control --exact-parameters` with desired = measured: its required forces are
+/// `vdcgen eval`'s forces at θ̈ = the desired θ̈ (issue 11 item 8), both values read from the
+/// programs' JSON, on both engines. Measured worst 6e-16 relative (the two paths round
+/// differently: the controller's forces come from F*_r = Y_A θ̂ at V_r = V, the evaluator's from
+/// m, c, I); the tolerance is 1e-12. Negative control: without `--exact-parameters` (estimates at
+/// 0.9 × the truth) the forces differ by more than 1 %.
+#[test]
+fn control_with_exact_parameters_gives_evals_forces() {
+    let model = model();
+    let home = model.home();
+    let states: [([f64; 3], [f64; 3], [f64; 3]); 3] = [
+        ([0.0; 3], [0.0; 3], [0.0; 3]),
+        ([0.05, -0.03, 0.02], [0.1, -0.2, 0.05], [0.5, 0.3, -0.2]),
+        ([-0.04, 0.06, 0.1], [-0.15, 0.1, -0.08], [-0.4, 0.6, 0.3]),
+    ];
+    for (offset, rate, acc) in states {
+        let theta: Vec<f64> = home.iter().zip(offset).map(|(h, o)| h + o).collect();
+        let measured_rate = rate;
+        let (theta, rate, acc) = (list(&theta), list(&rate), list(&acc));
+        let eval = vdcgen(&["eval", "--theta", &theta, "--theta-dot", &rate, "--theta-ddot", &acc, "--json"]);
+        assert!(eval.status.success(), "{}", stderr(&eval));
+        let e: serde_json::Value = serde_json::from_str(&stdout(&eval)).unwrap();
+        let expected = numbers(&e["actuator_forces"]);
+        for engine in ["generic", "generated"] {
+            let run = |exact: bool| {
+                let mut args = vec!["control", "--theta", &theta, "--theta-dot", &rate, "--desired-theta", &theta];
+                args.extend(["--desired-theta-dot", &rate, "--desired-theta-ddot", &acc, "--engine", engine, "--json"]);
+                if exact {
+                    args.push("--exact-parameters");
+                }
+                let o = vdcgen(&args);
+                assert!(o.status.success(), "{}", stderr(&o));
+                let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+                for key in ["required_theta_dot", "required_actuator_torques", "valve_commands"] {
+                    assert!(v[key].is_array(), "{key} missing in {v}");
+                }
+                (numbers(&v["required_actuator_forces"]), numbers(&v["required_theta_dot"]))
+            };
+            let (forces, rates) = run(true);
+            assert_eq!(forces.len(), expected.len());
+            for (k, (f, g)) in forces.iter().zip(&expected).enumerate() {
+                assert!((f - g).abs() <= 1e-12 * g.abs().max(1.0), "{engine}: cylinder {k}: control {f} vs eval {g}");
+            }
+            // Desired = measured: the required rates are the measured ones (to the filter's rounding).
+            for (r, m) in rates.iter().zip(measured_rate) {
+                assert!((r - m).abs() < 1e-12, "{engine}: required rate {r} vs {m}");
+            }
+            let (inexact, _) = run(false);
+            assert!(
+                inexact.iter().zip(&expected).any(|(f, g)| (f - g).abs() > 1e-2 * g.abs()),
+                "{engine}: the estimates' error does not show: {inexact:?} vs {expected:?}"
+            );
+        }
+    }
+}
