@@ -23,10 +23,26 @@ fn load(path: &str) -> Model {
 /// Ticks of each run.
 const TICKS: usize = 10_000;
 
-/// What a run found: ticks compared, ticks refused (by both engines alike).
+/// What a run found: ticks compared, ticks refused (by both engines alike), values that were
+/// zeros of opposite sign.
 struct Run {
     compared: usize,
     refused: usize,
+    signed_zeros: usize,
+}
+
+/// Whether two values are the same bits, or both zero. The one difference allowed is the sign
+/// of a zero: the expression graph folds `x + 0` to `x` (its documented rule: "−0.0 and 0.0
+/// are one constant"), which is exact except that `−0 + 0` is `+0` in IEEE arithmetic. It shows
+/// where a frozen estimate starts at `−0.0` (a VDC parameter computed as `−0.0`, e.g. in the
+/// forestry crane). Any value that then differed by more than its sign would fail here.
+fn same(x: f64, y: f64, signed_zeros: &mut usize) -> bool {
+    if x.to_bits() == y.to_bits() {
+        return true;
+    }
+    let zeros = x == 0.0 && y == 0.0;
+    *signed_zeros += usize::from(zeros);
+    zeros
 }
 
 /// Runs both engines through the same exercise; panics at the first value that differs in its
@@ -43,7 +59,7 @@ fn run(model: &Model, a: &mut dyn ControlEngine, b: &mut dyn ControlEngine, meas
             |s| format!("{}[{}]", s.name, i - s.offset),
         )
     };
-    let mut out = Run { compared: 0, refused: 0 };
+    let mut out = Run { compared: 0, refused: 0, signed_zeros: 0 };
     for k in 0..TICKS {
         exercise.tick(k, &mut measurement, &mut reference);
         let ra = a.step(&measurement, &reference).map(<[f64]>::to_vec);
@@ -52,7 +68,7 @@ fn run(model: &Model, a: &mut dyn ControlEngine, b: &mut dyn ControlEngine, meas
             (Ok(ca), Ok(cb)) => {
                 for (i, (x, y)) in ca.iter().zip(&cb).enumerate() {
                     assert!(
-                        x.to_bits() == y.to_bits(),
+                        same(*x, *y, &mut out.signed_zeros),
                         "{} {mode:?}: tick {k}: command {}: generic {x:e} vs generated {y:e}",
                         model.name,
                         name(Group::Command, i)
@@ -61,14 +77,15 @@ fn run(model: &Model, a: &mut dyn ControlEngine, b: &mut dyn ControlEngine, meas
                 out.compared += 1;
             }
             (Err(ea), Err(eb)) => {
-                assert_eq!(ea, eb, "{} {mode:?}: tick {k}: the engines refuse differently", model.name);
+                // Compared in words: a NaN value is not equal to itself.
+                assert_eq!(ea.to_string(), eb.to_string(), "{} {mode:?}: tick {k}: refused differently", model.name);
                 out.refused += 1;
             }
             (ra, rb) => panic!("{} {mode:?}: tick {k}: generic {ra:?} vs generated {rb:?}", model.name),
         }
         for (i, (x, y)) in a.state().iter().zip(b.state()).enumerate() {
             assert!(
-                x.to_bits() == y.to_bits(),
+                same(*x, *y, &mut out.signed_zeros),
                 "{} {mode:?}: tick {k}: state {}: generic {x:e} vs generated {y:e}",
                 model.name,
                 name(Group::State, i)
@@ -87,11 +104,12 @@ fn compare_all(model: &Model, make: &dyn Fn(Mode) -> Box<dyn ControlEngine>) {
             let mut generated = make(mode);
             let out = run(model, &mut generic, generated.as_mut(), measured, 10 * m as u64 + r as u64);
             eprintln!(
-                "{} {mode:?} (rates {}): {} ticks bit-identical, {} refused alike",
+                "{} {mode:?} (rates {}): {} ticks bit-identical, {} refused alike, {} values zeros of opposite sign",
                 model.name,
                 if measured { "measured" } else { "differenced" },
                 out.compared,
-                out.refused
+                out.refused,
+                out.signed_zeros
             );
             assert!(out.compared >= TICKS * 9 / 10, "{}: only {} ticks were accepted", model.name, out.compared);
         }
@@ -163,7 +181,8 @@ fn a_refused_tick_changes_nothing() {
             let mut bad = m.clone();
             bad[theta] = f64::NAN;
             let (ea, eb) = (generic.step(&bad, &r).unwrap_err(), generated.step(&bad, &r).unwrap_err());
-            assert_eq!(ea, eb);
+            assert_eq!(ea.to_string(), eb.to_string());
+            assert!(ea.to_string().contains("measurement theta[0] is not finite"), "{ea}");
         }
         let a = generic.step(&m, &r).unwrap().to_vec();
         assert_eq!(a, generated.step(&m, &r).unwrap());
