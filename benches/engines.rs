@@ -79,6 +79,47 @@ fn bench(c: &mut Criterion) {
     group.bench_function("direct/evaluate_into_unchecked", |b| {
         b.iter(|| vdcgen::generated::evaluate_into_unchecked(black_box(next()), black_box(&mut out)))
     });
+    // The controller: one joint-mode tick of the exercise (moving reference, noisy measurement,
+    // every body adapting, every actuator), generic and generated (the user's `Controller`).
+    {
+        use vdcgen::codegen::control::layout::{Group, Mode};
+        use vdcgen::generated as g;
+        let mut exercise = vdcgen::engine::control::Exercise::new(&model, Mode::Joint, true, 0x5eed);
+        let l = exercise.layout().clone();
+        let ticks: Vec<(Vec<f64>, Vec<f64>)> = (0..1000)
+            .map(|k| {
+                let (mut m, mut r) = (vec![0.0; l.len(Group::Measurement)], vec![0.0; l.len(Group::Reference)]);
+                exercise.tick(k, &mut m, &mut r);
+                (m, r)
+            })
+            .collect();
+        let mut generic = vdcgen::codegen::eval::control::GenericController::new(&model, Mode::Joint);
+        let mut k = 0;
+        group.bench_function("generic/control_step", |b| {
+            b.iter(|| {
+                k = (k + 1) % ticks.len();
+                let (m, r) = &ticks[k];
+                black_box(generic.step(black_box(m), black_box(r)).map(|c| c[0]).ok())
+            })
+        });
+        let inputs: Vec<(g::Measurement, g::Reference)> = ticks
+            .iter()
+            .map(|(m, r)| {
+                let m = g::RawMeasurement::from_flat(m.as_slice().try_into().expect("measurement length"));
+                let r = g::JointReference::from_flat(r.as_slice().try_into().expect("reference length"));
+                (g::Measurement::from_raw(&m), r.into())
+            })
+            .collect();
+        let mut controller = g::Controller::new(&g::ControllerConfig::default());
+        let mut k = 0;
+        group.bench_function("generated/control_step", |b| {
+            b.iter(|| {
+                k = (k + 1) % inputs.len();
+                let (m, r) = &inputs[k];
+                black_box(controller.step(black_box(m), black_box(r)).ok())
+            })
+        });
+    }
     group.finish();
 }
 

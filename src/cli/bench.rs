@@ -5,6 +5,9 @@ use serde_json::json;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
+use vdcgen::codegen::control::layout::{Group, Mode};
+use vdcgen::codegen::eval::control::GenericController;
+use vdcgen::engine::control::Exercise;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 use vdcgen::sampling::{self, Spread};
 
@@ -72,6 +75,69 @@ fn time(
     Ok(per[per.len() / 2])
 }
 
+/// One controller tick's inputs: the flat measurement and reference.
+type Tick = (Vec<f64>, Vec<f64>);
+
+/// `count` ticks of the joint-mode exercise of `model` ([`Exercise`]: a moving reference,
+/// noisy measurement, rates measured): every body adapting, every actuator controlled, as the
+/// model's configuration has it.
+fn control_ticks(model: &vdcgen::codegen::model::Model, count: usize) -> Vec<Tick> {
+    let mut exercise = Exercise::new(model, Mode::Joint, true, 0x5eed);
+    let l = exercise.layout();
+    let (nm, nr) = (l.len(Group::Measurement), l.len(Group::Reference));
+    (0..count)
+        .map(|k| {
+            let (mut m, mut r) = (vec![0.0; nm], vec![0.0; nr]);
+            exercise.tick(k, &mut m, &mut r);
+            (m, r)
+        })
+        .collect()
+}
+
+/// Median ns per tick over `batches` passes of `tick` through `count` ticks (the first pass
+/// warms up and is not counted).
+fn time_ticks(count: usize, batches: usize, mut tick: impl FnMut(usize)) -> f64 {
+    let mut per = Vec::with_capacity(batches);
+    for b in 0..=batches {
+        let start = Instant::now();
+        for k in 0..count {
+            tick(k);
+        }
+        if b > 0 {
+            per.push(start.elapsed().as_nanos() as f64 / count as f64);
+        }
+    }
+    per.sort_by(f64::total_cmp);
+    per[per.len() / 2]
+}
+
+/// The generic and (when built from this model) the generated controller's ns per tick.
+fn time_control(model: &vdcgen::codegen::model::Model, count: usize, batches: usize) -> (f64, Option<f64>) {
+    let ticks = control_ticks(model, count);
+    let mut generic = GenericController::new(model, Mode::Joint);
+    let generic_ns = time_ticks(count, batches, |k| {
+        let (m, r) = &ticks[k];
+        let _ = black_box(generic.step(black_box(m), black_box(r)).map(|c| c[0]));
+    });
+    if model.fingerprint != vdcgen::generated::MODEL_FINGERPRINT {
+        return (generic_ns, None);
+    }
+    use vdcgen::generated as g;
+    let inputs: Vec<(g::Measurement, g::Reference)> = ticks
+        .iter()
+        .filter_map(|(m, r)| {
+            let m = g::Measurement::from_raw(&g::RawMeasurement::from_flat(m.as_slice().try_into().ok()?));
+            Some((m, g::JointReference::from_flat(r.as_slice().try_into().ok()?).into()))
+        })
+        .collect();
+    let mut controller = g::Controller::new(&g::ControllerConfig::default());
+    let generated_ns = time_ticks(inputs.len(), batches, |k| {
+        let (m, r) = &inputs[k];
+        let _ = black_box(controller.step(black_box(m), black_box(r)));
+    });
+    (generic_ns, Some(generated_ns))
+}
+
 /// Runs `vdcgen bench`.
 pub fn run(a: Args) -> Result<(), Failure> {
     let loaded = load_model(a.model.as_deref())?;
@@ -99,6 +165,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         ]),
         None => None,
     };
+    let (generic_control, generated_control) = time_control(&model, a.states, a.batches);
     let pick = |k: usize| generated.map(|g| g[k]);
     let (gen_all, gen_forces, gen_derivatives, gen_forward) = (pick(0), pick(1), pick(2), pick(3));
     if a.json {
@@ -116,6 +183,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 "generated_derivatives_ns_per_eval": gen_derivatives,
                 "generic_forward_ns_per_eval": generic_forward,
                 "generated_forward_ns_per_eval": gen_forward,
+                "generic_control_ns_per_tick": generic_control,
+                "generated_control_ns_per_tick": generated_control,
             })
         );
         return Ok(());
@@ -124,6 +193,10 @@ pub fn run(a: Args) -> Result<(), Failure> {
     outln!("  generic evaluator (everything):   {generic_ns:>9.1} ns/eval");
     outln!("  generic derivatives:              {generic_derivatives:>9.1} ns/eval");
     outln!("  generic forward dynamics:         {generic_forward:>9.1} ns/eval");
+    outln!("  generic controller (joint mode):  {generic_control:>9.1} ns/tick");
+    if let Some(g) = generated_control {
+        outln!("  generated controller:             {g:>9.1} ns/tick   {:.1}× faster", generic_control / g);
+    }
     match (gen_all, gen_forces, gen_derivatives, gen_forward) {
         (Some(all), Some(forces), Some(derivatives), Some(forward)) => {
             outln!(
