@@ -33,6 +33,58 @@
 //! assert!((lift + r.wrench_part[0] - forces[0]).abs() < 1e-9 * forces[0].abs());
 //! # Ok::<(), model::DomainError>(())
 //! ```
+//!
+//! The VDC controller of the same manipulator (vdc-control.md), generated from the same model
+//! and its `controller:` section: a [`Controller`] with fixed-size state, called once per
+//! sample period. A 1 kHz loop (here against a manipulator that holds still):
+//!
+//! ```
+//! use vdcgen_generated as model;
+//! let config = model::ControllerConfig::default(); // the model's gains, bounds, estimates
+//! let mut controller = model::Controller::new(&config);
+//! let mut commands = 0;
+//! for k in 0..1000 {
+//!     let t = k as f64 * config.sample_time; // 1 ms
+//!     // The sensors: coordinates (θ̇ left to the controller), chamber, supply and return pressures.
+//!     let measurement = model::Measurement {
+//!         theta: model::HOME,
+//!         theta_dot: None,
+//!         pressure_a: [100e5, 90e5, 60e5],
+//!         pressure_b: [80e5, 70e5, 60e5],
+//!         supply_pressure: 190e5,
+//!         return_pressure: 10e5,
+//!     };
+//!     // Lift the first coordinate by up to 0.05 rad along a slow sine.
+//!     let w = 2.0 * core::f64::consts::PI * 0.2;
+//!     let mut theta = model::HOME;
+//!     theta[0] += 0.05 * libm::sin(w * t);
+//!     let reference = model::Reference::Joint {
+//!         theta,
+//!         theta_dot: [0.05 * w * libm::cos(w * t), 0.0, 0.0],
+//!         theta_ddot: [-0.05 * w * w * libm::sin(w * t), 0.0, 0.0],
+//!     };
+//!     // On a refused tick (a sensor NaN, a pressure or coordinate out of range) the state stays
+//!     // as it was and the safe command centres the valves.
+//!     let command = match controller.step(&measurement, &reference) {
+//!         Ok(c) => c,
+//!         Err(e) => e.safe_command(),
+//!     };
+//!     assert!(command.valve.iter().all(|u| (-1.0..=1.0).contains(u)));
+//!     commands += 1; // … write command.valve to the valve amplifiers
+//! }
+//! assert_eq!(commands, 1000);
+//! // A measurement that is not finite is refused, with the field named.
+//! let bad = model::Measurement {
+//!     theta: [f64::NAN, 0.0, 0.0],
+//!     theta_dot: None,
+//!     pressure_a: [100e5; 3],
+//!     pressure_b: [80e5; 3],
+//!     supply_pressure: 190e5,
+//!     return_pressure: 10e5,
+//! };
+//! let refused = controller.step(&bad, &model::Reference::Joint { theta: model::HOME, theta_dot: [0.0; 3], theta_ddot: [0.0; 3] });
+//! assert!(matches!(refused, Err(model::ControlError::NonFinite { field: "theta", index: 0, .. })));
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
