@@ -16,7 +16,15 @@
 //!
 //! Every check runs on the default model and every test model and has a negative control.
 
+#[path = "control/cartesian.rs"]
+mod cartesian;
 mod common;
+#[path = "control/power.rs"]
+mod power;
+#[path = "control/required.rs"]
+mod required;
+#[path = "control/safety.rs"]
+mod safety;
 
 use common::rng::SplitMix64;
 use common::{all_models, shrunk_ranges, NamedModel};
@@ -26,23 +34,23 @@ use vdcgen_codegen::eval::Evaluator;
 use vdcgen_codegen::model::Model;
 
 /// Random states per model.
-const STATES: usize = 200;
+pub const STATES: usize = 200;
 
 /// Puts `values` into slot `name` of group `g` of `buf`.
-fn put(l: &ControlLayout, g: Group, buf: &mut [f64], name: &str, values: &[f64]) {
+pub fn put(l: &ControlLayout, g: Group, buf: &mut [f64], name: &str, values: &[f64]) {
     let r = l.range(g, name);
     assert_eq!(r.len(), values.len(), "slot {name}");
     buf[r].copy_from_slice(values);
 }
 
 /// The values of slot `name` of group `g` of `buf`.
-fn get<'a>(l: &ControlLayout, g: Group, buf: &'a [f64], name: &str) -> &'a [f64] {
+pub fn get<'a>(l: &ControlLayout, g: Group, buf: &'a [f64], name: &str) -> &'a [f64] {
     &buf[l.range(g, name)]
 }
 
 /// A controller with the model's true parameters and no friction compensation (item 8), with
 /// the body estimates scaled by `factor` (1: exact).
-fn exact_controller(model: &Model, mode: Mode, factor: f64) -> GenericController {
+pub fn exact_controller(model: &Model, mode: Mode, factor: f64) -> GenericController {
     let c = GenericController::new(model, mode);
     let mut spec = model.controller.with_exact_parameters(model);
     for b in &mut spec.bodies {
@@ -55,7 +63,7 @@ fn exact_controller(model: &Model, mode: Mode, factor: f64) -> GenericController
 }
 
 /// A measurement at `theta`, `theta_dot` (given), mid-range pressures.
-fn measurement(l: &ControlLayout, model: &Model, theta: &[f64], theta_dot: &[f64]) -> Vec<f64> {
+pub fn measurement(l: &ControlLayout, model: &Model, theta: &[f64], theta_dot: &[f64]) -> Vec<f64> {
     let mut m = vec![0.0; l.len(Group::Measurement)];
     put(l, Group::Measurement, &mut m, "theta", theta);
     put(l, Group::Measurement, &mut m, "theta_dot", theta_dot);
@@ -71,7 +79,7 @@ fn measurement(l: &ControlLayout, model: &Model, theta: &[f64], theta_dot: &[f64
 }
 
 /// A joint reference.
-fn joint_reference(l: &ControlLayout, theta: &[f64], theta_dot: &[f64], theta_ddot: &[f64]) -> Vec<f64> {
+pub fn joint_reference(l: &ControlLayout, theta: &[f64], theta_dot: &[f64], theta_ddot: &[f64]) -> Vec<f64> {
     let mut r = vec![0.0; l.len(Group::Reference)];
     put(l, Group::Reference, &mut r, "theta", theta);
     put(l, Group::Reference, &mut r, "theta_dot", theta_dot);
@@ -79,13 +87,13 @@ fn joint_reference(l: &ControlLayout, theta: &[f64], theta_dot: &[f64], theta_dd
     r
 }
 
-struct State {
-    theta: Vec<f64>,
-    theta_dot: Vec<f64>,
-    theta_ddot: Vec<f64>,
+pub struct State {
+    pub theta: Vec<f64>,
+    pub theta_dot: Vec<f64>,
+    pub theta_ddot: Vec<f64>,
 }
 
-fn states(model: &Model, seed: u64) -> Vec<State> {
+pub fn states(model: &Model, seed: u64) -> Vec<State> {
     let ranges = shrunk_ranges(model, 0.05);
     let mut rng = SplitMix64::new(seed);
     (0..STATES)
@@ -98,7 +106,7 @@ fn states(model: &Model, seed: u64) -> Vec<State> {
 }
 
 /// `max_i |a_i − b_i| / max(max_i |b_i|, floor)`.
-fn rel(a: &[f64], b: &[f64], floor: f64) -> f64 {
+pub fn rel(a: &[f64], b: &[f64], floor: f64) -> f64 {
     let scale = b.iter().fold(floor, |m, x| m.max(x.abs()));
     a.iter().zip(b).fold(0.0, |m: f64, (x, y)| m.max((x - y).abs())) / scale
 }

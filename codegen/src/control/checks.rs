@@ -2,7 +2,8 @@
 //!
 //! Before a tick: every measurement and reference value is finite, every pressure lies in
 //! `[0, 2 × supply_pressure]` (the model's supply pressure), every coordinate inside its range
-//! ([`Model::coordinate_ranges`]). After it: every command value is finite. A failure is a
+//! ([`Model::coordinate_ranges`]). After it: every command value and every next-state value is
+//! finite. A failure is a
 //! typed [`ControlError`] and the command to apply is [`safe_command`]: valves 0 (the spools
 //! centred, the cylinders held by their closed ports), forces, torques and rates 0. The state
 //! is not advanced.
@@ -97,7 +98,11 @@ pub fn input_checks(layout: &ControlLayout, model: &Model) -> Vec<ControlCheck> 
 }
 
 /// The first failing check of `checks` on `measurement` and `reference`.
-pub fn check_inputs(checks: &[ControlCheck], measurement: &[f64], reference: &[f64]) -> Result<(), ControlError> {
+pub fn check_inputs(
+    checks: &[ControlCheck],
+    measurement: &[f64],
+    reference: &[f64],
+) -> Result<(), ControlError> {
     for c in checks {
         let value = match c.group {
             Group::Reference => reference[c.offset],
@@ -112,15 +117,29 @@ pub fn check_inputs(checks: &[ControlCheck], measurement: &[f64], reference: &[f
 
 /// The first command value that is not finite ([`ControlError::NonFiniteCommand`]).
 pub fn check_command(layout: &ControlLayout, command: &[f64]) -> Result<(), ControlError> {
-    for s in layout.slots(Group::Command) {
+    first_non_finite(layout, Group::Command, command)
+        .map_or(Ok(()), |(field, index, value)| Err(ControlError::NonFiniteCommand { field, index, value }))
+}
+
+/// The first value of the next state that is not finite ([`ControlError::NonFiniteState`]): a
+/// finite but huge measurement (a rate of 1e300) can overflow a signal or a filter while the
+/// command stays finite; committing it would poison every later tick.
+pub fn check_state(layout: &ControlLayout, state: &[f64]) -> Result<(), ControlError> {
+    first_non_finite(layout, Group::State, state)
+        .map_or(Ok(()), |(field, index, value)| Err(ControlError::NonFiniteState { field, index, value }))
+}
+
+/// The slot, index and value of the first non-finite value of `values` (group `g`).
+fn first_non_finite(layout: &ControlLayout, g: Group, values: &[f64]) -> Option<(&'static str, usize, f64)> {
+    for s in layout.slots(g) {
         for (index, offset) in s.range().enumerate() {
-            let value = command[offset];
+            let value = values[offset];
             if !value.is_finite() {
-                return Err(ControlError::NonFiniteCommand { field: s.name, index, value });
+                return Some((s.name, index, value));
             }
         }
     }
-    Ok(())
+    None
 }
 
 /// The command to apply when a tick fails: every value 0 (valves centred, no force, torque or
@@ -178,6 +197,16 @@ pub enum ControlError {
         /// The value.
         value: f64,
     },
+    /// The tick computed a next-state value that is not finite (an input too large for
+    /// `f64`); the state is kept as it was.
+    NonFiniteState {
+        /// The state slot.
+        field: &'static str,
+        /// Index in it.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
 }
 
 fn group_name(g: Group) -> &'static str {
@@ -204,6 +233,9 @@ impl fmt::Display for ControlError {
             }
             ControlError::NonFiniteCommand { field, index, value } => {
                 write!(f, "command {field}[{index}] is not finite ({value}): the safe command applies")
+            }
+            ControlError::NonFiniteState { field, index, value } => {
+                write!(f, "state {field}[{index}] would not be finite ({value}): an input is too large")
             }
         }
     }

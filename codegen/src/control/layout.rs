@@ -32,7 +32,8 @@ pub enum Group {
 impl Group {
     /// Every group, in the order of the traced inputs (config, state, measurement, reference)
     /// and then the command.
-    pub const ALL: [Group; 5] = [Group::Config, Group::State, Group::Measurement, Group::Reference, Group::Command];
+    pub const ALL: [Group; 5] =
+        [Group::Config, Group::State, Group::Measurement, Group::Reference, Group::Command];
 
     fn index(self) -> usize {
         self as usize
@@ -177,7 +178,12 @@ impl ControlLayout {
         l.add(State, "force_rate_state", &[h, 4], "filter state of ḟ_p,r per cylinder");
 
         l.add(Measurement, "theta", &[n], "coordinates θ, rad or m");
-        l.add(Measurement, "theta_dot", &[n], "coordinate rates θ̇, rad/s or m/s (read when theta_dot_measured = 1)");
+        l.add(
+            Measurement,
+            "theta_dot",
+            &[n],
+            "coordinate rates θ̇, rad/s or m/s (read when theta_dot_measured = 1)",
+        );
         l.add(Measurement, "theta_dot_measured", &[], "1: θ̇ given, 0: the filtered θ is differenced");
         l.add(Measurement, "pressure_a", &[h], "chamber A pressure per cylinder, Pa");
         l.add(Measurement, "pressure_b", &[h], "chamber B pressure per cylinder, Pa");

@@ -39,12 +39,8 @@ pub fn power_flows<S: Scalar>(
     theta_ddot: &[S],
     out: &mut [S],
 ) {
-    let input = Input {
-        theta: &scratch.theta,
-        theta_dot: &scratch.theta_dot,
-        theta_ddot,
-        wrench: Force::zero(),
-    };
+    let input =
+        Input { theta: &scratch.theta, theta_dot: &scratch.theta_dot, theta_ddot, wrench: Force::zero() };
     let ws = &mut power.ws;
     closure::close_loops(&plan.mech, &input, ws);
     kinematics::forward(&plan.mech, ws);

@@ -71,7 +71,12 @@ impl<S: Scalar> CartesianScratch<S> {
 
 /// Fills `cs.jacobian`: column `j` is the world velocity of the end-effector origin for a unit
 /// θ̇_j at θ (`ᵂR_E ᴱv`), its tangent the time derivative along θ̇ (one kinematics pass each).
-pub fn jacobian<S: Scalar>(mech: &Mechanism<Dual<S>>, cs: &mut CartesianScratch<S>, theta: &[S], theta_dot: &[S]) {
+pub fn jacobian<S: Scalar>(
+    mech: &Mechanism<Dual<S>>,
+    cs: &mut CartesianScratch<S>,
+    theta: &[S],
+    theta_dot: &[S],
+) {
     let n = theta.len();
     for k in 0..n {
         cs.theta[k] = Dual::new(theta[k], theta_dot[k]);
@@ -81,7 +86,8 @@ pub fn jacobian<S: Scalar>(mech: &Mechanism<Dual<S>>, cs: &mut CartesianScratch<
         for k in 0..n {
             cs.unit[k] = Dual::constant(if k == j { S::one() } else { S::zero() });
         }
-        let input = Input { theta: &cs.theta, theta_dot: &cs.unit, theta_ddot: &cs.zeros, wrench: Force::zero() };
+        let input =
+            Input { theta: &cs.theta, theta_dot: &cs.unit, theta_ddot: &cs.zeros, wrench: Force::zero() };
         closure::close_loops(mech, &input, &mut cs.ws);
         kinematics::forward(mech, &mut cs.ws);
         cs.jacobian[j] = cs.ws.world_rot[e] * cs.ws.vel[e].lin;

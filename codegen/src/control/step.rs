@@ -284,7 +284,11 @@ fn actuators<S: Scalar>(plan: &ControlPlan<S>, input: &StepInput<'_, S>, output:
 }
 
 /// θ̇_r and θ̈_r of the mode (§2.2) into the scratch.
-fn required_rates<S: Scalar>(plan: &ControlPlan<S>, scratch: &mut ControlScratch<S>, input: &StepInput<'_, S>) {
+fn required_rates<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+) {
     let (ix, n) = (&plan.index, plan.layout.coordinates);
     let (cfg, r) = (input.config, input.reference);
     match plan.layout.mode {

@@ -1,7 +1,7 @@
 //! The generic controller: [`crate::control::step`] in `f64`, reading the model at run time.
 //!
 //! One tick checks the measurement and reference ([`checks::input_checks`]), runs the step into
-//! a second state buffer, checks the command, and only then commits the new state: on any
+//! a second state buffer, checks the command and that state, and only then commits the new state: on any
 //! error the state is exactly the one before the tick and [`GenericController::safe_command`]
 //! is the command to apply. Every buffer is allocated in [`GenericController::new`].
 
@@ -121,7 +121,9 @@ impl GenericController {
         let input = StepInput { config: &self.config, state: &self.state, measurement, reference };
         let mut output = StepOutput { state: &mut self.next, command: &mut self.command };
         step::step(&self.plan, &mut self.scratch, &input, &mut output);
-        if let Err(e) = checks::check_command(l, &self.command) {
+        if let Err(e) =
+            checks::check_command(l, &self.command).and_then(|()| checks::check_state(l, &self.next))
+        {
             self.command.fill(0.0);
             return Err(e);
         }
