@@ -1,4 +1,6 @@
-//! Required coordinate rates θ̇_r and their time derivatives θ̈_r (vdc-control.md §2.2).
+//! Required coordinate rates θ̇_r and their time derivatives θ̈_r (vdc-control.md §2.2), the
+//! required accelerations dV_r/dt (§2.3, §2.4) and the required net forces with the body
+//! adaptation (§2.4).
 //!
 //! - Joint mode: `θ̇_r = θ̇_d + λ(θ_d − θ)`, `θ̈_r = θ̈_d + λ(θ̇_d − θ̇)`.
 //! - Cartesian mode, for the end-effector origin `p` in world axes: `u = ẋ_d + Λ(x_d − p)` on
@@ -13,10 +15,14 @@
 //! exactly the dropped-row one and a zero solution on the masked axes, so the axes can be a
 //! runtime input of the generated code.
 
+use super::layout::Mode;
+use super::step::{array, filter_state, ControlPlan, ControlScratch, StepInput, StepOutput};
+use super::{adapt, filter};
 use crate::dual::Dual;
 use crate::scalar::Scalar;
-use crate::spatial::Force;
+use crate::spatial::{Force, Motion};
 use crate::vdc::derivatives::cholesky_solve;
+use crate::vdc::regressor::{vdc_columns, VDC_PARAMETERS};
 use crate::vdc::{closure, kinematics, Input, Mechanism, Workspace};
 use nalgebra::{DMatrix, Vector3};
 
@@ -165,5 +171,141 @@ pub fn cartesian<S: Scalar>(
         }
         rate[j] = s.re;
         acc[j] = s.eps;
+    }
+}
+
+/// θ̇_r and θ̈_r of the mode (§2.2) into the scratch.
+pub(crate) fn required_rates<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+) {
+    let (ix, n) = (&plan.index, plan.layout.coordinates);
+    let (cfg, r) = (input.config, input.reference);
+    match plan.layout.mode {
+        Mode::Joint => joint(
+            &cfg[ix.joint_gain..][..n],
+            &scratch.theta,
+            &scratch.theta_dot,
+            &r[ix.r_theta..][..n],
+            &r[ix.r_theta_dot..][..n],
+            &r[ix.r_theta_ddot..][..n],
+            &mut scratch.theta_r,
+            &mut scratch.theta_r_dot,
+        ),
+        Mode::Cartesian => {
+            let target = CartesianTarget {
+                position: array(r, ix.r_position),
+                velocity: array(r, ix.r_velocity),
+                acceleration: array(r, ix.r_acceleration),
+                gain: array(cfg, ix.cartesian_gain),
+                axes: array(cfg, ix.cartesian_axes),
+                damping: cfg[ix.cartesian_damping],
+            };
+            jacobian(&plan.dual, &mut scratch.cartesian, &scratch.theta, &scratch.theta_dot);
+            let p = scratch.ws.world_pos[plan.mech.end_effector];
+            cartesian(
+                &mut scratch.cartesian,
+                &target,
+                &p,
+                &scratch.theta_dot,
+                &mut scratch.theta_r,
+                &mut scratch.theta_r_dot,
+            );
+        }
+    }
+}
+
+/// `dV_r/dt` per body into `scratch.body_acc`: the duals' tangent (Analytic), or the published
+/// `LPF[(V_r[k] − V_r[k−2])/(2T)]` (Difference, §2.4).
+pub(crate) fn required_accelerations<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
+    let ix = &plan.index;
+    let (cfg, st) = (input.config, input.state);
+    let started = st[ix.started];
+    let two_t = cfg[ix.sample_time] + cfg[ix.sample_time];
+    let coef: [S; 5] = array(cfg, ix.acceleration_filter);
+    for (k, b) in plan.mech.bodies.iter().enumerate() {
+        let v = scratch.required.vel[b.frame];
+        let tangent = Motion { lin: v.lin.map(|x| x.eps), ang: v.ang.map(|x| x.eps) };
+        if !plan.layout.difference {
+            scratch.body_acc[k] = tangent;
+            continue;
+        }
+        let value = [v.lin.x.re, v.lin.y.re, v.lin.z.re, v.ang.x.re, v.ang.y.re, v.ang.z.re];
+        let mut acc = [S::zero(); 6];
+        for (i, &x) in value.iter().enumerate() {
+            let h = ix.velocity_history + 2 * (6 * k + i);
+            let (back1, back2) = (S::select(started, st[h], x), S::select(started, st[h + 1], x));
+            output.state[h] = x;
+            output.state[h + 1] = back1;
+            let d = (x - back2) / two_t;
+            let f = ix.acceleration_state + 4 * (6 * k + i);
+            let mut fs = filter_state(started, st, f, d);
+            acc[i] = filter::step(&coef, &mut fs, d);
+            output.state[f..][..4].copy_from_slice(&fs);
+        }
+        scratch.body_acc[k] = Motion {
+            lin: nalgebra::Vector3::new(acc[0], acc[1], acc[2]),
+            ang: nalgebra::Vector3::new(acc[3], acc[4], acc[5]),
+        };
+    }
+}
+
+/// Per body (§2.4): `Y_A`, `s = Y_Aᵀ(V_r − V)`, θ̂ by the clamped trapezoid (rate × adapt; θ̂[k]
+/// uses s[k], as published), `F*_r = Y_A θ̂ + K_A(V_r − V)` into `scratch.ws.body_net`.
+pub(crate) fn bodies<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
+    let ix = &plan.index;
+    let (cfg, st) = (input.config, input.state);
+    let started = st[ix.started];
+    let half_t = cfg[ix.sample_time] * S::lit(0.5);
+    let adapt_on = cfg[ix.adapt];
+    const P: usize = VDC_PARAMETERS;
+    for (k, b) in plan.mech.bodies.iter().enumerate() {
+        let f = b.frame;
+        let dv = scratch.required.vel[f];
+        let vr = Motion { lin: dv.lin.map(|x| x.re), ang: dv.ang.map(|x| x.re) };
+        let v = scratch.ws.vel[f];
+        let cols = vdc_columns(&v.ang, &vr, &scratch.body_acc[k], &scratch.ws.gravity[f]);
+        let e = Motion { lin: vr.lin - v.lin, ang: vr.ang - v.ang }.to_array();
+        let gain: [S; 6] = array(cfg, ix.body_gain + 6 * k);
+        let mut net = [S::zero(); 6];
+        for (i, col) in cols.iter().enumerate() {
+            let y = col.to_array();
+            let mut s = S::zero();
+            for r in 0..6 {
+                s += y[r] * e[r];
+            }
+            let at = P * k + i;
+            let previous = S::select(started, st[ix.body_estimate + at], cfg[ix.body_initial + at]);
+            let previous_signal = S::select(started, st[ix.body_signal + at], S::zero());
+            let estimate = adapt::update(
+                previous,
+                s,
+                previous_signal,
+                cfg[ix.body_rate + at] * adapt_on,
+                half_t,
+                cfg[ix.body_lower + at],
+                cfg[ix.body_upper + at],
+            );
+            output.state[ix.body_estimate + at] = estimate;
+            output.state[ix.body_signal + at] = s;
+            for r in 0..6 {
+                net[r] += y[r] * estimate;
+            }
+        }
+        for r in 0..6 {
+            net[r] += gain[r] * e[r];
+        }
+        scratch.ws.body_net[k] = Force::from_array(net);
     }
 }

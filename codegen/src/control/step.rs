@@ -6,14 +6,15 @@
 //! code traced on the symbolic scalar is the generated `control_step_*`, bit-identical to the
 //! generic controller. Nothing is allocated after [`ControlScratch::new`].
 
+use super::actuator::{self, ActuatorInput, Adaptation, CylinderConstants, CylinderGains, CylinderState};
+use super::filter;
 use super::layout::{ControlLayout, Group, Mode};
-use super::required::{self, CartesianScratch, CartesianTarget};
-use super::{adapt, filter};
+use super::required::{self, CartesianScratch};
 use crate::dual::Dual;
+use crate::hydraulics::{Chambers, FrictionConstants, Pressures};
 use crate::model::Model;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion};
-use crate::vdc::regressor::{vdc_columns, VDC_PARAMETERS};
 use crate::vdc::{closure, dynamics, kinematics, Input, Mechanism, Workspace};
 
 /// Defines [`Index`]: the offset of every slot the tick reads or writes, looked up once.
@@ -72,6 +73,30 @@ index! {
     c_force: Command "cylinder_force",
     c_torque: Command "drive_torque",
     c_theta_dot: Command "theta_dot",
+    position_gain: Config "position_gain",
+    force_gain: Config "force_gain",
+    friction_compensation: Config "friction_compensation",
+    hydraulic_rate: Config "hydraulic_rate",
+    hydraulic_lower: Config "hydraulic_lower",
+    hydraulic_upper: Config "hydraulic_upper",
+    hydraulic_initial: Config "hydraulic_initial",
+    valve_rate: Config "valve_rate",
+    valve_lower: Config "valve_lower",
+    valve_upper: Config "valve_upper",
+    valve_initial: Config "valve_initial",
+    friction_rate: Config "friction_rate",
+    friction_lower: Config "friction_lower",
+    friction_upper: Config "friction_upper",
+    friction_initial: Config "friction_initial",
+    hydraulic_estimate: State "hydraulic_estimate",
+    hydraulic_signal: State "hydraulic_signal",
+    valve_estimate: State "valve_estimate",
+    valve_signal: State "valve_signal",
+    friction_estimate: State "friction_estimate",
+    friction_signal: State "friction_signal",
+    friction_state: State "friction_state",
+    force_history: State "force_history",
+    force_rate_state: State "force_rate_state",
 }
 
 /// What a tick needs of the model, in the scalar type, prepared once.
@@ -85,13 +110,41 @@ pub struct ControlPlan<S: Scalar> {
     pub mech: Mechanism<S>,
     /// The same numbers on dual numbers (V_r with dV_r/dt, the Cartesian Jacobian with J̇).
     pub dual: Mechanism<Dual<S>>,
+    /// The constants of every cylinder with actuator-level control (chambers, friction model).
+    pub cylinders: Vec<CylinderConstants<S>>,
 }
 
 impl<S: Scalar> ControlPlan<S> {
     /// The plan of `model`'s controller in `mode` (constants as [`Scalar::lit`] or named).
     pub fn new(model: &Model, mode: Mode) -> Self {
         let layout = ControlLayout::new(model, mode);
+        let lit = S::lit;
+        let cylinders = model.cylinders[..layout.hydraulic]
+            .iter()
+            .filter_map(|c| {
+                // The controller's friction model constants: the cylinder's, or the published
+                // ones (its estimate is then zero and compensation off).
+                let f = c.friction.map_or(FrictionConstants::PUBLISHED, |f| FrictionConstants {
+                    bristle: f.bristle,
+                    standstill: f.standstill,
+                    softening: f.softening,
+                    viscous_scale: f.viscous_scale,
+                    standstill_filter: f.standstill_filter,
+                });
+                Some(CylinderConstants {
+                    chambers: Chambers::from_cylinder(c)?,
+                    friction: FrictionConstants {
+                        bristle: lit(f.bristle),
+                        standstill: lit(f.standstill),
+                        softening: lit(f.softening),
+                        viscous_scale: lit(f.viscous_scale),
+                        standstill_filter: lit(f.standstill_filter),
+                    },
+                })
+            })
+            .collect();
         ControlPlan {
+            cylinders,
             index: Index::new(&layout),
             layout,
             mech: Mechanism::new(model),
@@ -181,7 +234,7 @@ pub(crate) fn array<S: Scalar, const N: usize>(v: &[S], at: usize) -> [S; N] {
 
 /// A filter's state at `at`: the stored one once started, else at rest at `x` (§3.6: every
 /// filter starts at its first input).
-fn filter_state<S: Scalar>(started: S, v: &[S], at: usize, x: S) -> [S; 4] {
+pub(crate) fn filter_state<S: Scalar>(started: S, v: &[S], at: usize, x: S) -> [S; 4] {
     let rest = filter::rest(x);
     std::array::from_fn(|i| S::select(started, v[at + i], rest[i]))
 }
@@ -243,7 +296,7 @@ pub fn step<S: Scalar>(
     closure::close_loops(&plan.mech, &measured, &mut scratch.ws);
     kinematics::forward(&plan.mech, &mut scratch.ws);
 
-    required_rates(plan, scratch, input);
+    required::required_rates(plan, scratch, input);
 
     // V_r and dV_r/dt (§2.3): the recursion on duals, θ = (θ, θ̇), θ̇ = (θ̇_r, θ̈_r).
     for k in 0..l.coordinates {
@@ -259,8 +312,8 @@ pub fn step<S: Scalar>(
     closure::close_loops(&plan.dual, &dual_input, &mut scratch.required);
     kinematics::forward(&plan.dual, &mut scratch.required);
 
-    required_accelerations(plan, scratch, input, output);
-    bodies(plan, scratch, input, output);
+    required::required_accelerations(plan, scratch, input, output);
+    required::bodies(plan, scratch, input, output);
     // The required force recursion (§2.5) on F*_r, free motion (ᴰF_r = 0).
     dynamics::backward(&plan.mech, Force::zero(), &mut scratch.ws);
 
@@ -268,153 +321,82 @@ pub fn step<S: Scalar>(
     cmd[ix.c_force..][..l.cylinders].copy_from_slice(&scratch.ws.actuator);
     cmd[ix.c_torque..][..l.drives].copy_from_slice(&scratch.ws.torque);
     cmd[ix.c_theta_dot..][..l.coordinates].copy_from_slice(&scratch.theta_r);
-    actuators(plan, input, output);
+    actuators(plan, scratch, input, output);
 }
 
-/// The actuator level (§2.6), per cylinder with hydraulic control: valve command and the
-/// actuator estimates. (Until the per-cylinder tick lands: valves 0, the actuator state kept.)
-fn actuators<S: Scalar>(plan: &ControlPlan<S>, input: &StepInput<'_, S>, output: &mut StepOutput<'_, S>) {
-    let (ix, l) = (&plan.index, &plan.layout);
-    for slot in l.slots(Group::State).skip_while(|s| s.name != "hydraulic_estimate") {
-        output.state[slot.range()].copy_from_slice(&input.state[slot.range()]);
-    }
-    for u in &mut output.command[ix.c_valve..][..l.hydraulic] {
-        *u = S::zero();
-    }
-}
-
-/// θ̇_r and θ̈_r of the mode (§2.2) into the scratch.
-fn required_rates<S: Scalar>(
+/// The actuator level (§2.6) of every cylinder with hydraulic control: [`actuator::tick`] on
+/// the state slots (a fresh controller's estimates from the config's initial values, its
+/// signals and friction states zero), the valve command into the command.
+fn actuators<S: Scalar>(
     plan: &ControlPlan<S>,
-    scratch: &mut ControlScratch<S>,
-    input: &StepInput<'_, S>,
-) {
-    let (ix, n) = (&plan.index, plan.layout.coordinates);
-    let (cfg, r) = (input.config, input.reference);
-    match plan.layout.mode {
-        Mode::Joint => required::joint(
-            &cfg[ix.joint_gain..][..n],
-            &scratch.theta,
-            &scratch.theta_dot,
-            &r[ix.r_theta..][..n],
-            &r[ix.r_theta_dot..][..n],
-            &r[ix.r_theta_ddot..][..n],
-            &mut scratch.theta_r,
-            &mut scratch.theta_r_dot,
-        ),
-        Mode::Cartesian => {
-            let target = CartesianTarget {
-                position: array(r, ix.r_position),
-                velocity: array(r, ix.r_velocity),
-                acceleration: array(r, ix.r_acceleration),
-                gain: array(cfg, ix.cartesian_gain),
-                axes: array(cfg, ix.cartesian_axes),
-                damping: cfg[ix.cartesian_damping],
-            };
-            required::jacobian(&plan.dual, &mut scratch.cartesian, &scratch.theta, &scratch.theta_dot);
-            let p = scratch.ws.world_pos[plan.mech.end_effector];
-            required::cartesian(
-                &mut scratch.cartesian,
-                &target,
-                &p,
-                &scratch.theta_dot,
-                &mut scratch.theta_r,
-                &mut scratch.theta_r_dot,
-            );
-        }
-    }
-}
-
-/// `dV_r/dt` per body into `scratch.body_acc`: the duals' tangent (Analytic), or the published
-/// `LPF[(V_r[k] − V_r[k−2])/(2T)]` (Difference, §2.4).
-fn required_accelerations<S: Scalar>(
-    plan: &ControlPlan<S>,
-    scratch: &mut ControlScratch<S>,
+    scratch: &ControlScratch<S>,
     input: &StepInput<'_, S>,
     output: &mut StepOutput<'_, S>,
 ) {
-    let ix = &plan.index;
+    let (ix, h) = (&plan.index, plan.layout.hydraulic);
     let (cfg, st) = (input.config, input.state);
     let started = st[ix.started];
-    let two_t = cfg[ix.sample_time] + cfg[ix.sample_time];
-    let coef: [S; 5] = array(cfg, ix.acceleration_filter);
-    for (k, b) in plan.mech.bodies.iter().enumerate() {
-        let v = scratch.required.vel[b.frame];
-        let tangent = Motion { lin: v.lin.map(|x| x.eps), ang: v.ang.map(|x| x.eps) };
-        if !plan.layout.difference {
-            scratch.body_acc[k] = tangent;
-            continue;
-        }
-        let value = [v.lin.x.re, v.lin.y.re, v.lin.z.re, v.ang.x.re, v.ang.y.re, v.ang.z.re];
-        let mut acc = [S::zero(); 6];
-        for (i, &x) in value.iter().enumerate() {
-            let h = ix.velocity_history + 2 * (6 * k + i);
-            let (back1, back2) = (S::select(started, st[h], x), S::select(started, st[h + 1], x));
-            output.state[h] = x;
-            output.state[h + 1] = back1;
-            let d = (x - back2) / two_t;
-            let f = ix.acceleration_state + 4 * (6 * k + i);
-            let mut fs = filter_state(started, st, f, d);
-            acc[i] = filter::step(&coef, &mut fs, d);
-            output.state[f..][..4].copy_from_slice(&fs);
-        }
-        scratch.body_acc[k] = Motion {
-            lin: nalgebra::Vector3::new(acc[0], acc[1], acc[2]),
-            ang: nalgebra::Vector3::new(acc[3], acc[4], acc[5]),
+    let fresh = |at: usize, initial: S| S::select(started, st[at], initial);
+    let estimate = |est: usize, init: usize, k: usize| fresh(est + k, cfg[init + k]);
+    let signal = |at: usize, k: usize| fresh(at + k, S::zero());
+    let p = &scratch.pressures;
+    for j in 0..h.min(plan.cylinders.len()) {
+        let gains = CylinderGains {
+            position_gain: cfg[ix.position_gain + j],
+            force_gain: cfg[ix.force_gain + j],
+            hydraulic: adaptation(cfg, [ix.hydraulic_rate, ix.hydraulic_lower, ix.hydraulic_upper], j),
+            valve: adaptation(cfg, [ix.valve_rate, ix.valve_lower, ix.valve_upper], j),
+            friction: adaptation(cfg, [ix.friction_rate, ix.friction_lower, ix.friction_upper], j),
+            friction_compensation: cfg[ix.friction_compensation + j],
+            force_rate_filter: array(cfg, ix.force_rate_filter),
+            half_period: cfg[ix.sample_time] * S::lit(0.5),
+            adapt: cfg[ix.adapt],
         };
+        let mut state = CylinderState {
+            hydraulic: std::array::from_fn(|k| {
+                estimate(ix.hydraulic_estimate + 4 * j, ix.hydraulic_initial + 4 * j, k)
+            }),
+            hydraulic_signal: std::array::from_fn(|k| signal(ix.hydraulic_signal + 4 * j, k)),
+            valve: std::array::from_fn(|k| estimate(ix.valve_estimate + 4 * j, ix.valve_initial + 4 * j, k)),
+            valve_signal: std::array::from_fn(|k| signal(ix.valve_signal + 4 * j, k)),
+            friction: std::array::from_fn(|k| {
+                estimate(ix.friction_estimate + 7 * j, ix.friction_initial + 7 * j, k)
+            }),
+            friction_signal: std::array::from_fn(|k| signal(ix.friction_signal + 7 * j, k)),
+            friction_state: std::array::from_fn(|k| signal(ix.friction_state + 2 * j, k)),
+            // The tick starts these at rest itself when `started` = 0.
+            force_history: array(st, ix.force_history + 2 * j),
+            force_rate_filter: array(st, ix.force_rate_state + 4 * j),
+        };
+        let stroke = scratch.ws.stroke[j];
+        let tick_input = ActuatorInput {
+            required_force: scratch.ws.actuator[j],
+            required_rate: scratch.required.stroke[j].vel.re,
+            stroke: stroke.pos,
+            rate: stroke.vel,
+            pressures: Pressures { a: p[j], b: p[h + j], supply: p[2 * h], ret: p[2 * h + 1] },
+            started,
+        };
+        let (u, _) = actuator::tick(&plan.cylinders[j], &gains, &tick_input, &mut state);
+        output.command[ix.c_valve + j] = u;
+        let out = &mut *output.state;
+        out[ix.hydraulic_estimate + 4 * j..][..4].copy_from_slice(&state.hydraulic);
+        out[ix.hydraulic_signal + 4 * j..][..4].copy_from_slice(&state.hydraulic_signal);
+        out[ix.valve_estimate + 4 * j..][..4].copy_from_slice(&state.valve);
+        out[ix.valve_signal + 4 * j..][..4].copy_from_slice(&state.valve_signal);
+        out[ix.friction_estimate + 7 * j..][..7].copy_from_slice(&state.friction);
+        out[ix.friction_signal + 7 * j..][..7].copy_from_slice(&state.friction_signal);
+        out[ix.friction_state + 2 * j..][..2].copy_from_slice(&state.friction_state);
+        out[ix.force_history + 2 * j..][..2].copy_from_slice(&state.force_history);
+        out[ix.force_rate_state + 4 * j..][..4].copy_from_slice(&state.force_rate_filter);
     }
 }
 
-/// Per body (§2.4): `Y_A`, `s = Y_Aᵀ(V_r − V)`, θ̂ by the clamped trapezoid (rate × adapt; θ̂[k]
-/// uses s[k], as published), `F*_r = Y_A θ̂ + K_A(V_r − V)` into `scratch.ws.body_net`.
-fn bodies<S: Scalar>(
-    plan: &ControlPlan<S>,
-    scratch: &mut ControlScratch<S>,
-    input: &StepInput<'_, S>,
-    output: &mut StepOutput<'_, S>,
-) {
-    let ix = &plan.index;
-    let (cfg, st) = (input.config, input.state);
-    let started = st[ix.started];
-    let half_t = cfg[ix.sample_time] * S::lit(0.5);
-    let adapt_on = cfg[ix.adapt];
-    const P: usize = VDC_PARAMETERS;
-    for (k, b) in plan.mech.bodies.iter().enumerate() {
-        let f = b.frame;
-        let dv = scratch.required.vel[f];
-        let vr = Motion { lin: dv.lin.map(|x| x.re), ang: dv.ang.map(|x| x.re) };
-        let v = scratch.ws.vel[f];
-        let cols = vdc_columns(&v.ang, &vr, &scratch.body_acc[k], &scratch.ws.gravity[f]);
-        let e = Motion { lin: vr.lin - v.lin, ang: vr.ang - v.ang }.to_array();
-        let gain: [S; 6] = array(cfg, ix.body_gain + 6 * k);
-        let mut net = [S::zero(); 6];
-        for (i, col) in cols.iter().enumerate() {
-            let y = col.to_array();
-            let mut s = S::zero();
-            for r in 0..6 {
-                s += y[r] * e[r];
-            }
-            let at = P * k + i;
-            let previous = S::select(started, st[ix.body_estimate + at], cfg[ix.body_initial + at]);
-            let previous_signal = S::select(started, st[ix.body_signal + at], S::zero());
-            let estimate = adapt::update(
-                previous,
-                s,
-                previous_signal,
-                cfg[ix.body_rate + at] * adapt_on,
-                half_t,
-                cfg[ix.body_lower + at],
-                cfg[ix.body_upper + at],
-            );
-            output.state[ix.body_estimate + at] = estimate;
-            output.state[ix.body_signal + at] = s;
-            for r in 0..6 {
-                net[r] += y[r] * estimate;
-            }
-        }
-        for r in 0..6 {
-            net[r] += gain[r] * e[r];
-        }
-        scratch.ws.body_net[k] = Force::from_array(net);
+/// Row `j` of the rate, lower and upper config slots at `at`.
+fn adaptation<S: Scalar, const N: usize>(cfg: &[S], at: [usize; 3], j: usize) -> Adaptation<S, N> {
+    Adaptation {
+        rate: array(cfg, at[0] + N * j),
+        lower: array(cfg, at[1] + N * j),
+        upper: array(cfg, at[2] + N * j),
     }
 }
