@@ -131,3 +131,117 @@ impl GenericController {
         Ok(&self.command)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::{self, Graph, Sym};
+
+    fn model() -> Model {
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap()
+    }
+
+    /// `control::step` traced on symbols (inputs: config, state, measurement, reference in
+    /// that order; outputs: state, then command), with the number of operations the outputs
+    /// need.
+    fn traced(model: &Model, mode: Mode) -> (Graph, Vec<Sym>, usize) {
+        let (graph, outputs) = symbolic::trace(|| {
+            let plan = ControlPlan::<Sym>::new(model, mode);
+            let mut scratch = ControlScratch::new(&plan);
+            let l = &plan.layout;
+            let mut next = 0u32;
+            let mut inputs = |g: Group| -> Vec<Sym> {
+                let v = (0..l.len(g)).map(|k| Sym::input(next + k as u32)).collect();
+                next += l.len(g) as u32;
+                v
+            };
+            let (config, state) = (inputs(Group::Config), inputs(Group::State));
+            let (measurement, reference) = (inputs(Group::Measurement), inputs(Group::Reference));
+            let zero = <Sym as num_traits::Zero>::zero();
+            let mut out_state = vec![zero; l.len(Group::State)];
+            let mut command = vec![zero; l.len(Group::Command)];
+            let input = StepInput {
+                config: &config,
+                state: &state,
+                measurement: &measurement,
+                reference: &reference,
+            };
+            step::step(
+                &plan,
+                &mut scratch,
+                &input,
+                &mut StepOutput { state: &mut out_state, command: &mut command },
+            );
+            out_state.extend(command);
+            out_state
+        });
+        let mut live = vec![false; graph.nodes().len()];
+        let mut stack: Vec<u32> = outputs.iter().map(|s| s.id()).collect();
+        while let Some(k) = stack.pop() {
+            if !std::mem::replace(&mut live[k as usize], true) {
+                stack.extend(graph.nodes()[k as usize].operands());
+            }
+        }
+        let ops = graph.nodes().iter().zip(&live).filter(|(n, &l)| l && !n.is_leaf()).count();
+        (graph, outputs, ops)
+    }
+
+    /// The traced tick, interpreted, equals the generic controller's bit for bit over 300 ticks
+    /// of a moving reference (both modes, from a fresh start; θ̇ given, then differenced): the
+    /// step has no value-dependent Rust branch. Prints the traced op counts. Negative control:
+    /// the traced outputs of the second tick differ from the first tick's.
+    #[test]
+    fn traced_step_is_the_generic_step() {
+        let model = model();
+        for mode in [Mode::Joint, Mode::Cartesian] {
+            let (graph, outputs, ops) = traced(&model, mode);
+            eprintln!("{mode:?}: {ops} operations ({} nodes)", graph.nodes().len());
+            let mut c = GenericController::new(&model, mode);
+            let l = c.layout().clone();
+            let home = model.home();
+            let hyd = model.hydraulics.unwrap();
+            let (mut values, mut first, mut changed) = (Vec::new(), None, false);
+            for k in 0..300 {
+                let t = k as f64 * 1e-3;
+                let mut m = vec![0.0; l.len(Group::Measurement)];
+                let theta: Vec<f64> = home.iter().map(|h| h + 0.05 * (3.0 * t).sin()).collect();
+                m[l.range(Group::Measurement, "theta")].copy_from_slice(&theta);
+                m[l.range(Group::Measurement, "theta_dot_measured")][0] = if k < 150 { 1.0 } else { 0.0 };
+                for (i, name) in ["pressure_a", "pressure_b"].iter().enumerate() {
+                    for x in &mut m[l.range(Group::Measurement, name)] {
+                        *x = 5e6 + 3e6 * i as f64 + 1e5 * (7.0 * t).cos();
+                    }
+                }
+                m[l.range(Group::Measurement, "supply_pressure")][0] = hyd.supply_pressure;
+                m[l.range(Group::Measurement, "return_pressure")][0] = hyd.return_pressure;
+                let mut r = vec![0.0; l.len(Group::Reference)];
+                match mode {
+                    Mode::Joint => r[l.range(Group::Reference, "theta")].copy_from_slice(&home),
+                    Mode::Cartesian => {
+                        r[l.range(Group::Reference, "position")].copy_from_slice(&[2.7, 0.4 + t, 0.0])
+                    }
+                }
+                let flat: Vec<f64> =
+                    c.config().iter().chain(c.state()).chain(&m).chain(&r).copied().collect();
+                graph.eval_into(&flat, &mut values);
+                let want: Vec<f64> = outputs.iter().map(|s| values[s.id() as usize]).collect();
+                let cmd = c.step(&m, &r).expect("a valid tick").to_vec();
+                let got: Vec<f64> = c.state().iter().chain(&cmd).copied().collect();
+                // Bit for bit, but for the sign of a zero (the graph keeps one zero constant).
+                let diff = got
+                    .iter()
+                    .zip(&want)
+                    .position(|(a, b)| a.to_bits() != b.to_bits() && !(*a == 0.0 && *b == 0.0));
+                assert!(
+                    diff.is_none(),
+                    "{mode:?} tick {k}: output {diff:?} differs: {:?} {:?}",
+                    diff.map(|i| got[i]),
+                    diff.map(|i| want[i])
+                );
+                changed |= first.as_ref().is_some_and(|f: &Vec<f64>| f[..] != want[..]);
+                first.get_or_insert(want);
+            }
+            assert!(changed, "{mode:?}: the comparison saw one output only");
+        }
+    }
+}
