@@ -7,6 +7,7 @@ use super::{exact_controller, get, joint_reference, measurement, put, rel, state
 use nalgebra::Vector3;
 use vdcgen_codegen::control::layout::{Group, Mode};
 use vdcgen_codegen::eval::control::GenericController;
+use vdcgen_codegen::model::RequiredAcceleration;
 use vdcgen_codegen::spatial::{Force, Motion};
 use vdcgen_codegen::vdc::{closure, dynamics, kinematics, Input, Mechanism, Workspace};
 
@@ -182,4 +183,49 @@ fn required_velocities_are_the_plain_recursion_at_the_required_rates() {
             assert!(differs, "{}: negative control", named.name);
         }
     }
+}
+
+/// The published Difference option: with θ held still and `θ_d(t) = θ + c t` (so `V_r` is
+/// linear in time), the filtered two-sample difference settles on the analytic `dV_r/dt`
+/// (DC gain 1): after 0.8 s of 1 ms ticks, measured worst 1.4e-13 (relative, floor 1e-3).
+/// Negative control: 20 ticks in, the 8 Hz filter has not settled.
+#[test]
+fn difference_mode_settles_on_the_analytic_acceleration() {
+    const TOL: f64 = 1e-11;
+    let (mut worst, mut early) = (0.0f64, f64::MAX);
+    for named in all_models() {
+        let mut model = named.model.clone();
+        model.controller.required_acceleration = RequiredAcceleration::Difference { cutoff: 8.0 };
+        let mut c = GenericController::new(&model, Mode::Joint);
+        let l = c.layout().clone();
+        assert!(l.difference && l.slot(Group::State, "required_velocity_history").is_some());
+        let s = &states(&model, 15)[0];
+        let zeros = vec![0.0; s.theta.len()];
+        let rate: Vec<f64> = s.theta.iter().map(|_| 0.05).collect();
+        let m = measurement(&l, &model, &s.theta, &zeros);
+        let mut model_early = 0.0f64;
+        for k in 0..800 {
+            let t = k as f64 * 1e-3;
+            let desired: Vec<f64> = s.theta.iter().zip(&rate).map(|(x, c)| x + c * t).collect();
+            c.step(&m, &joint_reference(&l, &desired, &rate, &zeros)).expect("steps");
+            if k == 20 || k == 799 {
+                let sc = c.scratch();
+                let mut r = 0.0f64;
+                for (b, body) in c.plan().mech.bodies.iter().enumerate() {
+                    let v = sc.required.vel[body.frame];
+                    let analytic: Vec<f64> = v.lin.iter().chain(v.ang.iter()).map(|x| x.eps).collect();
+                    r = r.max(rel(&sc.body_acc[b].to_array(), &analytic, 1e-3));
+                }
+                if k == 20 {
+                    model_early = r;
+                } else {
+                    worst = worst.max(r);
+                }
+            }
+        }
+        early = early.min(model_early);
+    }
+    eprintln!("Difference mode: settled worst {worst:.2e}, 20 ticks in {early:.2e}");
+    assert!(worst < TOL, "worst {worst:e}");
+    assert!(early > 100.0 * TOL, "negative control {early:e}");
 }

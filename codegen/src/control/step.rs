@@ -118,29 +118,20 @@ impl<S: Scalar> ControlPlan<S> {
     /// The plan of `model`'s controller in `mode` (constants as [`Scalar::lit`] or named).
     pub fn new(model: &Model, mode: Mode) -> Self {
         let layout = ControlLayout::new(model, mode);
-        let lit = S::lit;
+        // The friction model's constants: the cylinder's, or the published ones (its estimate
+        // is then zero and compensation off).
+        let p = FrictionConstants::PUBLISHED;
+        let published = [p.bristle, p.standstill, p.softening, p.viscous_scale, p.standstill_filter];
         let cylinders = model.cylinders[..layout.hydraulic]
             .iter()
             .filter_map(|c| {
-                // The controller's friction model constants: the cylinder's, or the published
-                // ones (its estimate is then zero and compensation off).
-                let f = c.friction.map_or(FrictionConstants::PUBLISHED, |f| FrictionConstants {
-                    bristle: f.bristle,
-                    standstill: f.standstill,
-                    softening: f.softening,
-                    viscous_scale: f.viscous_scale,
-                    standstill_filter: f.standstill_filter,
+                let f = c.friction.map_or(published, |f| {
+                    [f.bristle, f.standstill, f.softening, f.viscous_scale, f.standstill_filter]
                 });
-                Some(CylinderConstants {
-                    chambers: Chambers::from_cylinder(c)?,
-                    friction: FrictionConstants {
-                        bristle: lit(f.bristle),
-                        standstill: lit(f.standstill),
-                        softening: lit(f.softening),
-                        viscous_scale: lit(f.viscous_scale),
-                        standstill_filter: lit(f.standstill_filter),
-                    },
-                })
+                let [bristle, standstill, softening, viscous_scale, standstill_filter] = f.map(S::lit);
+                let friction =
+                    FrictionConstants { bristle, standstill, softening, viscous_scale, standstill_filter };
+                Some(CylinderConstants { chambers: Chambers::from_cylinder(c)?, friction })
             })
             .collect();
         ControlPlan {
