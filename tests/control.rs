@@ -148,3 +148,62 @@ fn exact_parameters_reproduce_inverse_dynamics() {
         assert!(off > 1e-3, "{}: the negative control passes ({off:e})", named.name);
     }
 }
+
+/// Counts the allocations of the current thread (so tests running in parallel do not mix).
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; the counter is a plain thread-local cell.
+unsafe impl std::alloc::GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+        std::alloc::System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        std::alloc::System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+        std::alloc::System.realloc(ptr, layout, size)
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|a| a.get())
+}
+
+/// A tick allocates nothing (both modes, every model, valid and refused inputs). Negative
+/// control: the counter does see an allocation.
+#[test]
+fn ticks_do_not_allocate() {
+    for named in all_models() {
+        let model = &named.model;
+        for mode in [Mode::Joint, Mode::Cartesian] {
+            let mut c = GenericController::new(model, mode);
+            let l = c.layout().clone();
+            let s = &states(model, 6)[0];
+            let m = measurement(&l, model, &s.theta, &s.theta_dot);
+            let mut r = vec![0.0; l.len(Group::Reference)];
+            if mode == Mode::Joint {
+                r = joint_reference(&l, &s.theta, &s.theta_dot, &s.theta_ddot);
+            }
+            let mut bad = m.clone();
+            bad[0] = f64::NAN;
+            let before = allocations();
+            for _ in 0..20 {
+                let _ = c.step(&m, &r);
+                let _ = c.step(&bad, &r);
+            }
+            assert_eq!(allocations(), before, "{} {mode:?}: a tick allocated", named.name);
+        }
+    }
+    let before = allocations();
+    let v = std::hint::black_box(vec![1u8; 3]);
+    assert!(allocations() > before && v.len() == 3, "negative control");
+}
