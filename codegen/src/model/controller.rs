@@ -122,7 +122,7 @@ impl<const N: usize> Adaptive<N> {
         for k in 0..N {
             let (x, y) = (lo[k] * truth[k], hi[k] * truth[k]);
             (a.lower[k], a.upper[k]) = if x <= y { (x, y) } else { (y, x) };
-            a.initial[k] = (factor[k] * truth[k]).clamp(a.lower[k], a.upper[k]);
+            a.initial[k] = clamp(factor[k] * truth[k], a.lower[k], a.upper[k]);
         }
         a
     }
@@ -131,10 +131,16 @@ impl<const N: usize> Adaptive<N> {
     pub fn starting_at(&self, values: &[f64; N]) -> Self {
         let mut a = *self;
         for k in 0..N {
-            a.initial[k] = values[k].clamp(self.lower[k], self.upper[k]);
+            a.initial[k] = clamp(values[k], self.lower[k], self.upper[k]);
         }
         a
     }
+}
+
+/// `x` limited to `[lo, hi]`, without `f64::clamp`'s panic on NaN or unordered bounds (the
+/// bounds of a model with errors are placeholders).
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
 }
 
 /// The controller of the end-effector position (Cartesian mode, vdc-control.md §2.2).

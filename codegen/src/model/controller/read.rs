@@ -93,10 +93,22 @@ pub(in crate::model) fn friction(ctx: &mut Ctx, f: &schema::CylinderFriction, pa
     }
 }
 
+/// A number as messages show it: plain, or in exponent form when very small or large.
+fn text(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e9).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Reports a finite `v < 0`.
 fn non_negative(ctx: &mut Ctx, v: f64, path: &str, what: &str, expected: &str) {
     if v.is_finite() && v < 0.0 {
-        ctx.error(ModelError::at(path, format!("{what} must not be negative, found {v}")).expected(expected));
+        ctx.error(
+            ModelError::at(path, format!("{what} must not be negative, found {}", text(v)))
+                .expected(expected),
+        );
     }
 }
 
@@ -104,7 +116,7 @@ fn non_negative(ctx: &mut Ctx, v: f64, path: &str, what: &str, expected: &str) {
 fn positive(ctx: &mut Ctx, v: f64, path: &str, what: &str) {
     if v.is_finite() && v <= 0.0 {
         ctx.error(
-            ModelError::at(path, format!("{what} must be positive, found {v}"))
+            ModelError::at(path, format!("{what} must be positive, found {}", text(v)))
                 .expected(format!("a {what} > 0")),
         );
     }
@@ -166,6 +178,7 @@ fn check_inside<const N: usize>(
     path: &str,
     what: &str,
     names: &[&str; N],
+    expected: &str,
 ) {
     let outside =
         (0..N).find(|&k| !frozen(k) && lo[k] <= hi[k] && !(lo[k] <= initial[k] && initial[k] <= hi[k]));
@@ -174,14 +187,22 @@ fn check_inside<const N: usize>(
             ModelError::at(
                 path,
                 format!(
-                    "the initial {what} {} of {} is outside its bounds [{}, {}]",
-                    initial[k], names[k], lo[k], hi[k]
+                    "the initial {what} {} of `{}` is outside its bounds [{}, {}]",
+                    text(initial[k]),
+                    names[k],
+                    text(lo[k]),
+                    text(hi[k])
                 ),
             )
-            .expected("an initial estimate inside `bounds` (only a frozen parameter, with equal bounds or a true value of 0, is clamped to its bound)"),
+            .expected(expected),
         );
     }
 }
+
+/// What an initial factor outside its bounds should be instead.
+const FACTOR_INSIDE: &str =
+    "an initial factor inside `bounds` (a frozen parameter, with equal bounds or a true \
+                             value of 0, is clamped to its bound)";
 
 /// Names of the 13 body parameters (vdc-control.md §5).
 const BODY_NAMES: [&str; VDC_PARAMETERS] =
@@ -422,6 +443,7 @@ fn read_bodies(ctx: &mut Ctx, b: &schema::BodiesControl, parts: &Parts, spec: &m
             at,
             "factor",
             &BODY_NAMES,
+            FACTOR_INSIDE,
         );
         out.push(BodyControl {
             gain: f.gain,
@@ -557,6 +579,7 @@ fn read_cylinders(
             &at,
             "factor",
             &HYDRAULIC_NAMES,
+            FACTOR_INSIDE,
         );
         out.hydraulic = Adaptive::around(&truth, &initial, &lo, &hi, &r);
 
@@ -579,7 +602,17 @@ fn read_cylinders(
             .as_ref()
             .map_or(vp.clone(), |a| blame(&[(a.bounds.is_some(), format!("{vp}.bounds"))], &vp));
         let one = [1.0; VALVE_PARAMETERS];
-        check_inside(ctx, &one, &lo, &hi, |k| lo[k] == hi[k], &at, "factor", &VALVE_NAMES);
+        check_inside(
+            ctx,
+            &one,
+            &lo,
+            &hi,
+            |k| lo[k] == hi[k],
+            &at,
+            "factor",
+            &VALVE_NAMES,
+            "valve bounds are factors of the initial estimate: `[lower, upper]` with lower ≤ 1 ≤ upper",
+        );
         out.valve = Adaptive::around(&start, &one, &lo, &hi, &r);
 
         // θ_f: the initial a factor of the cylinder's friction, the bounds absolute.
@@ -636,7 +669,18 @@ fn read_cylinders(
                 &fp,
             )
         });
-        check_inside(ctx, &start, &lo, &hi, |k| lo[k] == hi[k], &at, "estimate", &FRICTION_NAMES);
+        check_inside(
+            ctx,
+            &start,
+            &lo,
+            &hi,
+            |k| lo[k] == hi[k],
+            &at,
+            "estimate",
+            &FRICTION_NAMES,
+            "an initial estimate (`initial` × the cylinder's friction) inside [`lower`, `upper`] (equal bounds \
+             freeze a parameter at them)",
+        );
         out.friction = Adaptive { initial: start, lower: lo, upper: hi, rate: r }.starting_at(&start);
         if let Some(fc) = cc.friction_compensation {
             out.friction_compensation = fc;
