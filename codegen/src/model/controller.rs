@@ -370,3 +370,6 @@ impl ControllerSpec {
         s
     }
 }
+
+#[cfg(test)]
+mod tests;
