@@ -97,7 +97,7 @@ fn body_defaults_reproduce_the_printed_true_parameters() {
     }
     // The document prints 5 significant digits, not always rounded once: B11's Iyy 0.54237481
     // is printed 0.54238. Measured: the worst difference is 0.55 units of the last printed
-    // digit (that Iyy); the bound is one unit.
+    // digit; the bound is one unit.
     assert!(worst <= 1.0, "worst {worst}");
 
     // Negative controls: the comparison catches a slip of one unit in the last printed digit of
