@@ -48,6 +48,8 @@ pub const HYDRAULIC_BOUNDS: [[f64; HYDRAULIC_PARAMETERS]; 2] =
 /// The published hydraulic and valve adaptation rates ρ_d = ρ_v (vdc-control.md §2.6.7).
 pub const HYDRAULIC_RATE: f64 = 1e-17;
 /// The published valve bounds, factors of the initial estimate θ̂_v(0) (vdc-control.md §4).
+// The published numbers are these four-digit ones, not 1/√2 and √2 exactly.
+#[allow(clippy::approx_constant)]
 pub const VALVE_BOUNDS: [f64; 2] = [0.7071, 1.4142];
 /// The published friction bounds, absolute: lower (vdc-control.md §4).
 pub const FRICTION_LOWER: [f64; FRICTION_PARAMETERS] = [0.0, 0.0, -2000.0, 0.0, 0.0, 0.0, 0.0];
@@ -130,8 +132,8 @@ impl<const N: usize> Adaptive<N> {
     /// The same bounds and rates with the initial estimate at `values`, clamped into the bounds.
     pub fn starting_at(&self, values: &[f64; N]) -> Self {
         let mut a = *self;
-        for k in 0..N {
-            a.initial[k] = clamp(values[k], self.lower[k], self.upper[k]);
+        for (k, v) in values.iter().enumerate() {
+            a.initial[k] = clamp(*v, self.lower[k], self.upper[k]);
         }
         a
     }

@@ -238,13 +238,12 @@ struct BodyFields {
     initial: [f64; VDC_PARAMETERS],
 }
 
+/// A body mapping's `gain`, `rate`, `bounds` and `initial` as written.
+type BodyFieldsFile<'a> =
+    (&'a Option<PerItem>, &'a Option<PerItem>, &'a Option<[PerItem; 2]>, &'a Option<PerItem>);
+
 /// Reads gain, rate, bounds and initial where given (`path`: the mapping), else `base`.
-fn body_fields(
-    ctx: &mut Ctx,
-    base: &BodyFields,
-    f: (&Option<PerItem>, &Option<PerItem>, &Option<[PerItem; 2]>, &Option<PerItem>),
-    path: &str,
-) -> BodyFields {
+fn body_fields(ctx: &mut Ctx, base: &BodyFields, f: BodyFieldsFile<'_>, path: &str) -> BodyFields {
     let (gain, rate, b, initial) = f;
     let gain = gain.as_ref().map_or(base.gain, |g| {
         let p = format!("{path}.gain");

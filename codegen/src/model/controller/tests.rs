@@ -3,6 +3,11 @@
 //! explicit `controller:` section of model.yaml against the published rules of §4, written out
 //! here from the document's numbers (no code of the defaults shared).
 
+// The published valve bounds are the four-digit numbers 0.7071 and 1.4142.
+#![allow(clippy::approx_constant)]
+// Parameters are indexed as in the document (θ1 … θ13) across several arrays.
+#![allow(clippy::needless_range_loop)]
+
 use super::*;
 use crate::model::Model;
 
