@@ -4,7 +4,7 @@
 //!
 //! [`ControllerSpec::defaults`] gives the published values (vdc-control.md §2.4, §2.6 and §4)
 //! derived from the model's bodies, cylinders and hydraulics; a `controller:` section of the
-//! model file changes any of them (read and checked in [`read`]).
+//! model file changes any of them (read and checked in `controller/read.rs`).
 
 pub(super) mod read;
 
