@@ -286,6 +286,11 @@ mod tests {
         (aa * r[0] - ab * r[1], scale)
     }
 
+    /// The force and rate errors `(e_f, e_v) = (f_p,r − f_p, ẋ_r − ẋ)`.
+    fn errors(c: &Chambers<f64>, input: &ActuatorInput<f64>, required: f64) -> (f64, f64) {
+        (required - piston_force(c, input.pressures.a, input.pressures.b), input.required_rate - input.rate)
+    }
+
     /// The error law. With exact estimates and an unsaturated valve, the plant's true valve and
     /// chamber dynamics turn the command into `Y_d(ḟ_p) θ_d = Y_v(u) θ_v = y_r = k_x e_v +
     /// k_f e_f + Y_d(ḟ_p,r) θ_d` (vdc-control.md §2.6 items 4–6, §3.3), and `Y_d` is linear in
@@ -312,8 +317,7 @@ mod tests {
             }
             used += 1;
             let required_rate = state.force_rate_filter[2];
-            let e_f = required - piston_force(c, input.pressures.a, input.pressures.b);
-            let e_v = input.required_rate - input.rate;
+            let (e_f, e_v) = errors(c, &input, required);
             let (rate, scale) = plant_force_rate(c, &valve, u, &input);
             let scale = scale + required_rate.abs();
             worst = worst.max(
@@ -358,14 +362,12 @@ mod tests {
                 continue;
             }
             used += 1;
-            let e_f = required - piston_force(c, input.pressures.a, input.pressures.b);
-            let e_v = input.required_rate - input.rate;
+            let (e_f, e_v) = errors(c, &input, required);
             let (rate, rate_scale) = plant_force_rate(c, &valve, u, &input);
             let e_f_rate = state.force_rate_filter[2] - rate;
-            let td: Vec<f64> = state.hydraulic.iter().zip(true_hydraulic(c)).map(|(h, t)| h - t).collect();
-            let tv: Vec<f64> = used_valve.iter().zip(valve).map(|(h, t)| h - t).collect();
-            let terms_d: f64 = td.iter().zip(&state.hydraulic_signal).map(|(a, b)| a * b).sum();
-            let terms_v: f64 = tv.iter().zip(&state.valve_signal).map(|(a, b)| a * b).sum();
+            let h = true_hydraulic(c);
+            let terms_d = dot(&std::array::from_fn(|i| state.hydraulic[i] - h[i]), &state.hydraulic_signal);
+            let terms_v = dot(&std::array::from_fn(|i| used_valve[i] - valve[i]), &state.valve_signal);
             let lhs = e_f * e_f_rate / BETA + terms_d + terms_v;
             let rhs = -g.force_gain * e_f * e_f - g.position_gain * e_f * e_v;
             let scale = (e_f * (rate_scale + state.force_rate_filter[2].abs()) / BETA).abs()

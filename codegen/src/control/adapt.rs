@@ -9,8 +9,8 @@
 use crate::scalar::{clamp, Scalar};
 
 /// `θ̂[k] = clamp(θ̂[k−1] + ρ (T/2)(s[k] + s[k−1]), θ⁻, θ⁺)`: vdc-control.md §2.4's clamped
-/// trapezoid, for one parameter (`estimate` = θ̂[k−1], `signal` = s[k], `previous_signal` =
-/// s[k−1], `half_period` = T/2, `lower ≤ upper`).
+/// trapezoid, for one parameter (`estimate` = `θ̂[k−1]`, `signal` = `s[k]`, `previous_signal` =
+/// `s[k−1]`, `half_period` = T/2, `lower ≤ upper`).
 ///
 /// The result is inside `[lower, upper]` whatever the signals are: a non-finite sum clamps to a
 /// bound (libm `fmax` maps NaN to `lower`). A rate of zero freezes the estimate (for finite
