@@ -118,7 +118,7 @@ fn required_net_forces_and_accelerations() {
             for moving in [true, false] {
                 let p: Vec<Vec<Motion<f64>>> =
                     [-2.0, -1.0, 1.0, 2.0].iter().map(|&k| at(k * h, moving, &mut ws)).collect();
-                for fr in 0..mech.frames.len() {
+                for (fr, required) in sc.required.vel.iter().enumerate() {
                     let fd = |i: usize| -> f64 {
                         let g = |m: &Motion<f64>| m.to_array()[i];
                         (g(&p[0][fr]) - 8.0 * g(&p[1][fr]) + 8.0 * g(&p[2][fr]) - g(&p[3][fr])) / (12.0 * h)
@@ -127,10 +127,7 @@ fn required_net_forces_and_accelerations() {
                         lin: Vector3::new(fd(0), fd(1), fd(2)),
                         ang: Vector3::new(fd(3), fd(4), fd(5)),
                     };
-                    let dual = Motion {
-                        lin: sc.required.vel[fr].lin.map(|x| x.eps),
-                        ang: sc.required.vel[fr].ang.map(|x| x.eps),
-                    };
+                    let dual = Motion { lin: required.lin.map(|x| x.eps), ang: required.ang.map(|x| x.eps) };
                     let r = motion_rel(&dual, &fd, 1.0);
                     if moving {
                         worst_a = worst_a.max(r);
