@@ -4,7 +4,7 @@
 //!
 //! [`ControllerSpec::defaults`] gives the published values (vdc-control.md §2.4, §2.6 and §4)
 //! derived from the model's bodies, cylinders and hydraulics; a `controller:` section of the
-//! model file changes any of them (read and checked in [`read`]).
+//! model file changes any of them (read and checked in `controller/read.rs`).
 
 pub(super) mod read;
 
@@ -48,6 +48,8 @@ pub const HYDRAULIC_BOUNDS: [[f64; HYDRAULIC_PARAMETERS]; 2] =
 /// The published hydraulic and valve adaptation rates ρ_d = ρ_v (vdc-control.md §2.6.7).
 pub const HYDRAULIC_RATE: f64 = 1e-17;
 /// The published valve bounds, factors of the initial estimate θ̂_v(0) (vdc-control.md §4).
+// The published numbers are these four-digit ones, not 1/√2 and √2 exactly.
+#[allow(clippy::approx_constant)]
 pub const VALVE_BOUNDS: [f64; 2] = [0.7071, 1.4142];
 /// The published friction bounds, absolute: lower (vdc-control.md §4).
 pub const FRICTION_LOWER: [f64; FRICTION_PARAMETERS] = [0.0, 0.0, -2000.0, 0.0, 0.0, 0.0, 0.0];
@@ -122,7 +124,7 @@ impl<const N: usize> Adaptive<N> {
         for k in 0..N {
             let (x, y) = (lo[k] * truth[k], hi[k] * truth[k]);
             (a.lower[k], a.upper[k]) = if x <= y { (x, y) } else { (y, x) };
-            a.initial[k] = (factor[k] * truth[k]).clamp(a.lower[k], a.upper[k]);
+            a.initial[k] = clamp(factor[k] * truth[k], a.lower[k], a.upper[k]);
         }
         a
     }
@@ -130,11 +132,17 @@ impl<const N: usize> Adaptive<N> {
     /// The same bounds and rates with the initial estimate at `values`, clamped into the bounds.
     pub fn starting_at(&self, values: &[f64; N]) -> Self {
         let mut a = *self;
-        for k in 0..N {
-            a.initial[k] = values[k].clamp(self.lower[k], self.upper[k]);
+        for (k, v) in values.iter().enumerate() {
+            a.initial[k] = clamp(*v, self.lower[k], self.upper[k]);
         }
         a
     }
+}
+
+/// `x` limited to `[lo, hi]`, without `f64::clamp`'s panic on NaN or unordered bounds (the
+/// bounds of a model with errors are placeholders).
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    x.max(lo).min(hi)
 }
 
 /// The controller of the end-effector position (Cartesian mode, vdc-control.md §2.2).
@@ -364,3 +372,6 @@ impl ControllerSpec {
         s
     }
 }
+
+#[cfg(test)]
+mod tests;
