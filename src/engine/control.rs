@@ -375,6 +375,7 @@ macro_rules! generated_control_engine {
                     $m::ControlError::NonFiniteCommand { field, index, value } => {
                         C::NonFiniteCommand { field, index, value }
                     }
+                    $m::ControlError::NonFiniteState { field, index, value } => C::NonFiniteState { field, index, value },
                 }
             }
         }

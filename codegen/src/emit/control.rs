@@ -242,8 +242,9 @@ impl StepFunction<'_> {
         let doc = format!(
             " One controller tick in {what} (vdc-control.md §1): filters, measured kinematics, required \
              rates, required velocities and their derivatives, adaptive required net forces, the force \
-             recursion on them and the actuator level. On an error nothing is written: the fail-safe \
-             command is [`ControlError::safe_command`]."
+             recursion on them and the actuator level. On an input error nothing is written; on a \
+             result that is not finite `next` and `command` hold it: discard both (as [`Controller`] \
+             does) and apply [`ControlError::safe_command`]."
         );
         let checks = &t.checks;
         let body = self.body.statements();
@@ -269,11 +270,10 @@ impl StepFunction<'_> {
             ) -> Result<(), ControlError> {
                 #checks
                 #body
-                let out = #command;
-                out.check()?;
+                *command = #command;
                 *next = #state;
-                *command = out;
-                Ok(())
+                command.check()?;
+                next.check()
             }
         })
     }
@@ -331,24 +331,8 @@ fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, Ge
 /// `ControlGroup`, `ControlError` (the variants of [`checks::ControlError`] a tick can return,
 /// with its words), `safe_command` and `Command::check` ([`checks::check_command`]).
 fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
-    let mut command_checks = Vec::new();
-    for s in layout.slots(Group::Command) {
-        let f = field(s)?;
-        let name = s.name;
-        let flat = match s.dims.len() {
-            0 => quote!(core::slice::from_ref(&self.#f)),
-            1 => quote!(self.#f.as_slice()),
-            2 => quote!(self.#f.as_flattened()),
-            _ => quote!(self.#f.as_flattened().as_flattened()),
-        };
-        command_checks.push(quote! {
-            for (index, &value) in #flat.iter().enumerate() {
-                if !value.is_finite() {
-                    return Err(ControlError::NonFiniteCommand { field: #name, index, value });
-                }
-            }
-        });
-    }
+    let command_check = check_method(layout, Group::Command, "NonFiniteCommand")?;
+    let state_check = check_method(layout, Group::State, "NonFiniteState")?;
     Ok(quote! {
         /// The input groups a [`ControlError`] names.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -408,6 +392,16 @@ fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
                 /// The value.
                 value: f64,
             },
+            /// The tick computed a next-state value that is not finite (an input too large
+            /// for `f64`); the state is kept as it was.
+            NonFiniteState {
+                /// The [`ControllerState`] field.
+                field: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+            },
         }
 
         impl ControlError {
@@ -429,14 +423,64 @@ fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
                     ControlError::NonFiniteCommand { field, index, value } => {
                         write!(f, "command {field}[{index}] is not finite ({value}): the safe command applies")
                     }
+                    ControlError::NonFiniteState { field, index, value } => {
+                        write!(f, "state {field}[{index}] would not be finite ({value}): an input is too large")
+                    }
                 }
             }
         }
 
-        impl Command {
-            /// The first value that is not finite, as an error.
+        /// Whether every value is finite (no early exit, so the loop vectorizes).
+        #[inline]
+        fn all_finite(values: &[f64]) -> bool {
+            values.iter().fold(true, |ok, v| ok & v.is_finite())
+        }
+
+        #command_check
+        #state_check
+    })
+}
+
+/// `fn check(&self)` of group `g`'s structure: `Ok` when every value is finite, else the
+/// `variant` error naming the first one (the order of `control::checks::check_command` and
+/// `check_state`: slot by slot, row-major).
+fn check_method(layout: &ControlLayout, g: Group, variant: &str) -> Result<TokenStream, GenerateError> {
+    let name = struct_name(g, Mode::Joint);
+    let variant = format_ident!("{variant}");
+    let mut slices = Vec::new();
+    let mut firsts = Vec::new();
+    for s in layout.slots(g) {
+        let f = field(s)?;
+        let field_name = s.name;
+        let flat = match s.dims.len() {
+            0 => quote!(core::slice::from_ref(&self.#f)),
+            1 => quote!(self.#f.as_slice()),
+            2 => quote!(self.#f.as_flattened()),
+            _ => quote!(self.#f.as_flattened().as_flattened()),
+        };
+        slices.push(quote!(all_finite(#flat)));
+        firsts.push(quote! {
+            if let Some(index) = #flat.iter().position(|v| !v.is_finite()) {
+                return Err(ControlError::#variant { field: #field_name, index, value: #flat[index] });
+            }
+        });
+    }
+    Ok(quote! {
+        impl #name {
+            /// `Ok` when every value is finite; else the error naming the first that is not.
+            #[allow(clippy::too_many_lines)]
             fn check(&self) -> Result<(), ControlError> {
-                #(#command_checks)*
+                if #(#slices)&* {
+                    return Ok(());
+                }
+                self.first_non_finite()
+            }
+
+            #[cold]
+            #[inline(never)]
+            #[allow(clippy::too_many_lines)]
+            fn first_non_finite(&self) -> Result<(), ControlError> {
+                #(#firsts)*
                 Ok(())
             }
         }
