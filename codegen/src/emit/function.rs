@@ -364,14 +364,6 @@ impl Function<'_> {
         }
     }
 
-    /// A call of libm's `libm_name` or, with the standard library, `f64::std_name`.
-    fn call_libm(&self, libm_name: &str, std_name: &str, args: &[TokenStream]) -> TokenStream {
-        match self.math {
-            Math::Libm => self.call(libm_name, args),
-            Math::Std => self.call(std_name, args),
-        }
-    }
-
     /// Emits `id` after everything it depends on (iteratively: graphs are deep).
     fn emit(&mut self, root: u32) -> Result<(), GenerateError> {
         let mut stack = vec![(root, false)];
@@ -449,20 +441,25 @@ impl Function<'_> {
                 let (y, x) = (a(self, y)?, a(self, x)?);
                 self.call("atan2", &[y, x])
             }
+            // The choices are written out as libm 0.2 computes them (`fabs` clears the sign bit,
+            // `fmax`/`fmin` are IEEE maxNum/minNum by one comparison; its final `· 1.0` only
+            // quiets a signalling NaN), whatever the math library: the same bits as the generic
+            // engine's `Scalar for f64`, and no call (libm's `fmax` is not inlined across crates:
+            // 400 calls were half of a controller tick).
             Node::Abs(x) => {
                 self.ops.choice += 1;
                 let x = a(self, x)?;
-                self.call_libm("fabs", "abs", &[x])
+                quote!(f64::from_bits(f64::to_bits(#x) & 0x7fff_ffff_ffff_ffff))
             }
             Node::Max(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                self.call_libm("fmax", "max", &[x, y])
+                quote!(if f64::is_nan(#x) || #x < #y { #y } else { #x })
             }
             Node::Min(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                self.call_libm("fmin", "min", &[x, y])
+                quote!(if f64::is_nan(#y) || #x < #y { #x } else { #y })
             }
             Node::Select(c, x, y) => {
                 self.ops.choice += 1;
