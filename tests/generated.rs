@@ -256,11 +256,13 @@ fn generated_engine_refuses_another_model() {
 }
 
 /// The emitted code of the default model, compared with the committed snapshot. Run with
-/// `VDCGEN_BLESS=1` to rewrite the snapshot after an intended change of the generator.
+/// `VDCGEN_BLESS=1` to rewrite the snapshot after an intended change of the generator. The
+/// snapshot holds the model's functions; the controller (three times their size) is left out,
+/// and checked bit for bit against the generic controller by tests/generated_control.rs.
 #[test]
 fn emitted_code_of_the_default_model_matches_its_snapshot() {
     let model = load("model.yaml");
-    let code = vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code;
+    let code = vdcgen::codegen::emit::Config::new().controller(false).generate(&model).unwrap().code;
     let path = format!("{}/tests/snapshots/iha_manipulator.rs", env!("CARGO_MANIFEST_DIR"));
     if std::env::var_os("VDCGEN_BLESS").is_some() {
         std::fs::write(&path, &code).unwrap();
@@ -268,7 +270,9 @@ fn emitted_code_of_the_default_model_matches_its_snapshot() {
     let snapshot = std::fs::read_to_string(&path).expect("snapshot missing: run with VDCGEN_BLESS=1");
     assert!(snapshot == code, "generated code differs from {path}; if intended, rerun with VDCGEN_BLESS=1");
     // Generating twice gives the same text (no hash-map order leaks into the output).
-    assert_eq!(code, vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code);
+    assert_eq!(code, vdcgen::codegen::emit::Config::new().controller(false).generate(&model).unwrap().code);
+    let full = vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code;
+    assert_eq!(full, vdcgen::codegen::emit::Config::new().generate(&model).unwrap().code);
 }
 
 /// The unchecked variants compute the same numbers as the checked ones inside the domain.

@@ -21,6 +21,9 @@ pub struct GenerateArgs {
     /// Call std's f64 math instead of libm.
     #[arg(long)]
     std_math: bool,
+    /// Leave the VDC controller out (only the model's functions).
+    #[arg(long)]
+    no_controller: bool,
 }
 
 /// Arguments of `vdcgen check`.
@@ -50,6 +53,7 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
     if a.std_math {
         cfg.math(Math::Std);
     }
+    cfg.controller(!a.no_controller);
     let g = cfg.generate(&model).map_err(Failure::usage)?;
     match a.output {
         Some(p) => std::fs::write(&p, g.code)
