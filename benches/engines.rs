@@ -88,7 +88,8 @@ fn bench(c: &mut Criterion) {
         let l = exercise.layout().clone();
         let ticks: Vec<(Vec<f64>, Vec<f64>)> = (0..1000)
             .map(|k| {
-                let (mut m, mut r) = (vec![0.0; l.len(Group::Measurement)], vec![0.0; l.len(Group::Reference)]);
+                let (mut m, mut r) =
+                    (vec![0.0; l.len(Group::Measurement)], vec![0.0; l.len(Group::Reference)]);
                 exercise.tick(k, &mut m, &mut r);
                 (m, r)
             })

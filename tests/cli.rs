@@ -434,8 +434,17 @@ fn control_with_exact_parameters_gives_evals_forces() {
         let expected = numbers(&e["actuator_forces"]);
         for engine in ["generic", "generated"] {
             let run = |exact: bool| {
-                let mut args = vec!["control", "--theta", &theta, "--theta-dot", &rate, "--desired-theta", &theta];
-                args.extend(["--desired-theta-dot", &rate, "--desired-theta-ddot", &acc, "--engine", engine, "--json"]);
+                let mut args =
+                    vec!["control", "--theta", &theta, "--theta-dot", &rate, "--desired-theta", &theta];
+                args.extend([
+                    "--desired-theta-dot",
+                    &rate,
+                    "--desired-theta-ddot",
+                    &acc,
+                    "--engine",
+                    engine,
+                    "--json",
+                ]);
                 if exact {
                     args.push("--exact-parameters");
                 }
@@ -450,7 +459,10 @@ fn control_with_exact_parameters_gives_evals_forces() {
             let (forces, rates) = run(true);
             assert_eq!(forces.len(), expected.len());
             for (k, (f, g)) in forces.iter().zip(&expected).enumerate() {
-                assert!((f - g).abs() <= 1e-12 * g.abs().max(1.0), "{engine}: cylinder {k}: control {f} vs eval {g}");
+                assert!(
+                    (f - g).abs() <= 1e-12 * g.abs().max(1.0),
+                    "{engine}: cylinder {k}: control {f} vs eval {g}"
+                );
             }
             // Desired = measured: the required rates are the measured ones (to the filter's rounding).
             for (r, m) in rates.iter().zip(measured_rate) {

@@ -47,17 +47,23 @@ fn same(x: f64, y: f64, signed_zeros: &mut usize) -> bool {
 
 /// Runs both engines through the same exercise; panics at the first value that differs in its
 /// bits (the tick, the group, the slot and the index are named).
-fn run(model: &Model, a: &mut dyn ControlEngine, b: &mut dyn ControlEngine, measured: bool, seed: u64) -> Run {
+fn run(
+    model: &Model,
+    a: &mut dyn ControlEngine,
+    b: &mut dyn ControlEngine,
+    measured: bool,
+    seed: u64,
+) -> Run {
     let mode = a.mode();
     let mut exercise = Exercise::new(model, mode, measured, seed);
     let layout = exercise.layout().clone();
     let mut measurement = vec![0.0; layout.len(Group::Measurement)];
     let mut reference = vec![0.0; layout.len(Group::Reference)];
     let name = |g: Group, i: usize| {
-        layout.slots(g).find(|s| (s.offset..s.offset + s.dims.iter().product::<usize>()).contains(&i)).map_or(
-            format!("{i}"),
-            |s| format!("{}[{}]", s.name, i - s.offset),
-        )
+        layout
+            .slots(g)
+            .find(|s| (s.offset..s.offset + s.dims.iter().product::<usize>()).contains(&i))
+            .map_or(format!("{i}"), |s| format!("{}[{}]", s.name, i - s.offset))
     };
     let mut out = Run { compared: 0, refused: 0, signed_zeros: 0 };
     for k in 0..TICKS {
@@ -78,7 +84,12 @@ fn run(model: &Model, a: &mut dyn ControlEngine, b: &mut dyn ControlEngine, meas
             }
             (Err(ea), Err(eb)) => {
                 // Compared in words: a NaN value is not equal to itself.
-                assert_eq!(ea.to_string(), eb.to_string(), "{} {mode:?}: tick {k}: refused differently", model.name);
+                assert_eq!(
+                    ea.to_string(),
+                    eb.to_string(),
+                    "{} {mode:?}: tick {k}: refused differently",
+                    model.name
+                );
                 out.refused += 1;
             }
             (ra, rb) => panic!("{} {mode:?}: tick {k}: generic {ra:?} vs generated {rb:?}", model.name),
@@ -111,7 +122,12 @@ fn compare_all(model: &Model, make: &dyn Fn(Mode) -> Box<dyn ControlEngine>) {
                 out.refused,
                 out.signed_zeros
             );
-            assert!(out.compared >= TICKS * 9 / 10, "{}: only {} ticks were accepted", model.name, out.compared);
+            assert!(
+                out.compared >= TICKS * 9 / 10,
+                "{}: only {} ticks were accepted",
+                model.name,
+                out.compared
+            );
         }
     }
 }

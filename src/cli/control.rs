@@ -96,13 +96,15 @@ pub fn run(a: Args) -> Result<(), Failure> {
         },
     };
     if a.exact_parameters {
-        engine.set_config(&layout.config_values_of(&model.controller.with_exact_parameters(&model))).map_err(Failure::usage)?;
+        engine
+            .set_config(&layout.config_values_of(&model.controller.with_exact_parameters(&model)))
+            .map_err(Failure::usage)?;
     }
     let command = engine.step(&measurement, &reference).map_err(|e| Failure::Domain(e.to_string()))?.to_vec();
     let part = |name: &str| -> Vec<f64> {
-        layout.slot(Group::Command, name).map_or(Vec::new(), |s| {
-            command[s.offset..s.offset + s.dims.iter().product::<usize>()].to_vec()
-        })
+        layout
+            .slot(Group::Command, name)
+            .map_or(Vec::new(), |s| command[s.offset..s.offset + s.dims.iter().product::<usize>()].to_vec())
     };
     let (rates, forces, torques, valves) =
         (part("theta_dot"), part("cylinder_force"), part("drive_torque"), part("valve"));
@@ -120,7 +122,11 @@ pub fn run(a: Args) -> Result<(), Failure> {
         );
         return Ok(());
     }
-    outln!("model `{}`, {} controller, one tick of a fresh controller (joint mode)", model.name, engine.name());
+    outln!(
+        "model `{}`, {} controller, one tick of a fresh controller (joint mode)",
+        model.name,
+        engine.name()
+    );
     for (c, v) in model.coordinates.iter().zip(&rates) {
         outln!("  required rate   {:<12} {v:>14.6}", c.name);
     }

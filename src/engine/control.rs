@@ -271,7 +271,12 @@ impl Exercise {
         }
         put(measurement, Group::Measurement, "theta", &theta);
         put(measurement, Group::Measurement, "theta_dot", &theta_dot);
-        put(measurement, Group::Measurement, "theta_dot_measured", &[if self.measured_rates { 1.0 } else { 0.0 }]);
+        put(
+            measurement,
+            Group::Measurement,
+            "theta_dot_measured",
+            &[if self.measured_rates { 1.0 } else { 0.0 }],
+        );
         let (pa, pb) = &self.pressures;
         let swing = |p: f64, phase: f64, rng: &mut crate::sampling::Rng| {
             p + 5e5 * (std::f64::consts::TAU * 0.3 * t + phase).sin() + 1e4 * rng.range(-1.0, 1.0)
@@ -281,7 +286,10 @@ impl Exercise {
         let h = self.layout.slot(Group::Measurement, "pressure_a").map_or(0, |s| s.dims.iter().product());
         put(measurement, Group::Measurement, "pressure_a", &pa[..h.min(pa.len())]);
         put(measurement, Group::Measurement, "pressure_b", &pb[..h.min(pb.len())]);
-        let (ps, pr) = (self.supply.0 + 1e4 * self.rng.range(-1.0, 1.0), self.supply.1 + 1e3 * self.rng.range(-1.0, 1.0));
+        let (ps, pr) = (
+            self.supply.0 + 1e4 * self.rng.range(-1.0, 1.0),
+            self.supply.1 + 1e3 * self.rng.range(-1.0, 1.0),
+        );
         put(measurement, Group::Measurement, "supply_pressure", &[ps]);
         put(measurement, Group::Measurement, "return_pressure", &[pr]);
         match self.mode {
@@ -375,7 +383,9 @@ macro_rules! generated_control_engine {
                     $m::ControlError::NonFiniteCommand { field, index, value } => {
                         C::NonFiniteCommand { field, index, value }
                     }
-                    $m::ControlError::NonFiniteState { field, index, value } => C::NonFiniteState { field, index, value },
+                    $m::ControlError::NonFiniteState { field, index, value } => {
+                        C::NonFiniteState { field, index, value }
+                    }
                 }
             }
         }
@@ -389,14 +399,16 @@ macro_rules! generated_control_engine {
                 self.mode
             }
 
-            fn set_config(&mut self, config: &[f64]) -> Result<(), $crate::engine::control::ControlEngineError> {
-                let values: &[f64; $m::ControllerConfig::LEN] = config.try_into().map_err(|_| {
-                    $crate::engine::control::ControlEngineError::Length {
+            fn set_config(
+                &mut self,
+                config: &[f64],
+            ) -> Result<(), $crate::engine::control::ControlEngineError> {
+                let values: &[f64; $m::ControllerConfig::LEN] =
+                    config.try_into().map_err(|_| $crate::engine::control::ControlEngineError::Length {
                         what: "config",
                         got: config.len(),
                         expected: $m::ControllerConfig::LEN,
-                    }
-                })?;
+                    })?;
                 self.controller = $m::Controller::new(&$m::ControllerConfig::from_flat(values));
                 self.state = self.controller.state().to_flat();
                 Ok(())
@@ -423,11 +435,12 @@ macro_rules! generated_control_engine {
                 let measurement = $m::Measurement::from_raw(&raw);
                 let reference = match self.mode {
                     Mode::Joint => {
-                        let r: &[f64; $m::JointReference::LEN] = reference.try_into().map_err(|_| E::Length {
-                            what: "reference",
-                            got: reference.len(),
-                            expected: $m::JointReference::LEN,
-                        })?;
+                        let r: &[f64; $m::JointReference::LEN] =
+                            reference.try_into().map_err(|_| E::Length {
+                                what: "reference",
+                                got: reference.len(),
+                                expected: $m::JointReference::LEN,
+                            })?;
                         $m::JointReference::from_flat(r).into()
                     }
                     Mode::Cartesian => {
@@ -440,8 +453,10 @@ macro_rules! generated_control_engine {
                         $m::CartesianReference::from_flat(r).into()
                     }
                 };
-                let command =
-                    self.controller.step(&measurement, &reference).map_err(|e| E::Control(Self::control_error(e)))?;
+                let command = self
+                    .controller
+                    .step(&measurement, &reference)
+                    .map_err(|e| E::Control(Self::control_error(e)))?;
                 self.command = command.to_flat();
                 self.state = self.controller.state().to_flat();
                 Ok(&self.command)

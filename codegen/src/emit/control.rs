@@ -73,8 +73,12 @@ pub fn trace(model: &Model, mode: Mode) -> Result<TracedControl, GenerateError> 
         });
         let zero = <Sym as num_traits::Zero>::zero();
         let (mut state, mut command) = (vec![zero; nstate], vec![zero; ncommand]);
-        let input =
-            StepInput { config: &inputs[0], state: &inputs[1], measurement: &inputs[2], reference: &inputs[3] };
+        let input = StepInput {
+            config: &inputs[0],
+            state: &inputs[1],
+            measurement: &inputs[2],
+            reference: &inputs[3],
+        };
         step::step(&plan, &mut scratch, &input, &mut StepOutput { state: &mut state, command: &mut command });
         (state, command)
     });
@@ -111,7 +115,10 @@ fn struct_name(g: Group, mode: Mode) -> Ident {
 fn field(s: &Slot) -> Result<Ident, GenerateError> {
     match sanitize::ident(s.name) {
         Some(n) if n == s.name => Ok(Ident::new(&n, Span::call_site())),
-        _ => Err(GenerateError::Parse(format!("controller slot `{}` is not a field name", s.name.escape_debug()))),
+        _ => Err(GenerateError::Parse(format!(
+            "controller slot `{}` is not a field name",
+            s.name.escape_debug()
+        ))),
     }
 }
 
@@ -181,7 +188,8 @@ fn input_names(t: &TracedControl) -> Result<Vec<(String, TokenStream)>, Generate
 }
 
 /// Names the body of a step function must not take.
-const RESERVED: [&str; 8] = ["config", "state", "measurement", "reference", "next", "command", "libm", "core"];
+const RESERVED: [&str; 8] =
+    ["config", "state", "measurement", "reference", "next", "command", "libm", "core"];
 
 /// One mode's step function, scheduled.
 pub struct StepFunction<'a> {
@@ -197,7 +205,14 @@ pub fn function<'a>(
     math: Math,
     constants: &'a [Option<function::Constant>],
 ) -> Result<StepFunction<'a>, GenerateError> {
-    let source = Source { graph: &t.graph, constants, math, inputs: input_names(t)?, blocks: &[], reserved: &RESERVED };
+    let source = Source {
+        graph: &t.graph,
+        constants,
+        math,
+        inputs: input_names(t)?,
+        blocks: &[],
+        reserved: &RESERVED,
+    };
     let roots: Vec<Sym> = t.command.iter().chain(&t.state).copied().collect();
     Ok(StepFunction { traced: t, body: function::schedule(&source, &roots, None, false)? })
 }
@@ -232,7 +247,10 @@ impl StepFunction<'_> {
     pub fn item(&self) -> Result<TokenStream, GenerateError> {
         let t = self.traced;
         let (name, what) = match t.mode {
-            Mode::Joint => (format_ident!("control_step_joint"), "joint mode: desired coordinates, rates and accelerations"),
+            Mode::Joint => (
+                format_ident!("control_step_joint"),
+                "joint mode: desired coordinates, rates and accelerations",
+            ),
             Mode::Cartesian => (
                 format_ident!("control_step_cartesian"),
                 "Cartesian mode: desired end-effector position, velocity and acceleration",
@@ -280,10 +298,15 @@ impl StepFunction<'_> {
 }
 
 /// The expression of value `index` (row-major) of slot `name` of group `g` in parameter `p`.
-fn value_of(layout: &ControlLayout, g: Group, name: &str, index: usize) -> Result<TokenStream, GenerateError> {
-    let s = layout
-        .slot(g, name)
-        .ok_or_else(|| GenerateError::Parse(format!("controller check of a missing slot `{}`", name.escape_debug())))?;
+fn value_of(
+    layout: &ControlLayout,
+    g: Group,
+    name: &str,
+    index: usize,
+) -> Result<TokenStream, GenerateError> {
+    let s = layout.slot(g, name).ok_or_else(|| {
+        GenerateError::Parse(format!("controller check of a missing slot `{}`", name.escape_debug()))
+    })?;
     let (p, f) = (parameter(g), field(s)?);
     let mut rest = index;
     let mut index = vec![0; s.dims.len()];
@@ -489,7 +512,12 @@ fn check_method(layout: &ControlLayout, g: Group, variant: &str) -> Result<Token
 
 /// The structure of group `g` (its fields the layout's slots, documented), with `LEN`,
 /// `from_flat` and `to_flat` in layout order.
-fn group_struct(layout: &ControlLayout, g: Group, mode: Mode, what: &str) -> Result<TokenStream, GenerateError> {
+fn group_struct(
+    layout: &ControlLayout,
+    g: Group,
+    mode: Mode,
+    what: &str,
+) -> Result<TokenStream, GenerateError> {
     let name = struct_name(g, mode);
     let len = Literal::usize_unsuffixed(layout.len(g));
     let mut fields = Vec::new();
@@ -666,7 +694,7 @@ fn user_api(joint: &ControlLayout, cartesian: &ControlLayout) -> Result<TokenStr
                     /// differences its filtered θ (two samples apart, as published).
                     pub theta_dot: Option<#ty>,
                 });
-                raw.push(quote!(theta_dot: match self.theta_dot { Some(v) => v, None => #zero },));
+                raw.push(quote!(theta_dot: self.theta_dot.unwrap_or(#zero),));
             }
             _ => {
                 fields.push(quote!(#[doc = #d] pub #f: #ty,));
@@ -875,7 +903,12 @@ mod tests {
                 }
                 let (mut next, mut command) = (vec![0.0; state.len()], vec![0.0; l.len(Group::Command)]);
                 let input = StepInput { config: &config, state: &state, measurement: &m, reference: &r };
-                step::step(&plan, &mut scratch, &input, &mut StepOutput { state: &mut next, command: &mut command });
+                step::step(
+                    &plan,
+                    &mut scratch,
+                    &input,
+                    &mut StepOutput { state: &mut next, command: &mut command },
+                );
                 t.graph.eval_into(&t.flatten(&config, &state, &m, &r), &mut values);
                 for (i, (s, v)) in t.command.iter().zip(&command).enumerate() {
                     assert_eq!(values[s.0 as usize].to_bits(), v.to_bits(), "{mode:?} tick {k}: command {i}");
