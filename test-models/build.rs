@@ -15,6 +15,11 @@ const RUNTIME_VARIANTS: [(&str, &str); 2] = [
     ("iha_runtime_all_bodies", "runtime_parameters:\n  all_bodies: true\n"),
 ];
 
+/// The test models whose generated code includes the VDC controller (tests/generated_control.rs
+/// compares it with the generic one): full hydraulics, and drives. The others leave it out: it
+/// triples a model's code and its compile time (7.5 s of debug build per model, measured).
+const CONTROLLED: [&str; 2] = ["excavator", "forestry_crane"];
+
 fn main() {
     let root =
         PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR")).join("..");
@@ -35,7 +40,10 @@ fn main() {
         println!("cargo:rerun-if-changed={}", path.display());
         let module = module_name(path);
         let file = format!("{module}.rs");
-        if let Err(e) = vdcgen_codegen::emit::Config::new().file_name(&file).compile(path, &out) {
+        let controller = CONTROLLED.contains(&module.as_str());
+        if let Err(e) =
+            vdcgen_codegen::emit::Config::new().file_name(&file).controller(controller).compile(path, &out)
+        {
             fail(&format!("cannot generate {}:\n{e}", path.display()));
         }
         let rel = format!("tests/models/{module}.yaml");
@@ -53,6 +61,7 @@ fn main() {
         let model = vdcgen_codegen::model::Model::from_str_named(&text, module)
             .unwrap_or_else(|e| fail(&format!("cannot resolve the {module} variant of model.yaml:\n{e}")));
         let code = vdcgen_codegen::emit::Config::new()
+            .controller(false)
             .generate(&model)
             .unwrap_or_else(|e| fail(&format!("cannot generate {module}:\n{e}")))
             .code;

@@ -274,8 +274,8 @@ impl StepFunction<'_> {
             ///
             /// # Errors
             /// A measurement or reference value that is not finite, a pressure outside
-            /// `[0, 2 × SUPPLY_PRESSURE]`, a coordinate outside `COORDINATE_RANGES`; a command
-            /// that is not finite.
+            /// `[0, 2 ×` the model's supply pressure`]`, a coordinate outside `COORDINATE_RANGES`;
+            /// a command or next state that is not finite.
             #allow
             #[allow(clippy::too_many_arguments, unused_variables)]
             pub fn #name(
@@ -830,8 +830,8 @@ fn user_api(joint: &ControlLayout, cartesian: &ControlLayout) -> Result<TokenStr
             ///
             /// # Errors
             /// A measurement or reference value that is not finite, a pressure outside
-            /// `[0, 2 × SUPPLY_PRESSURE]`, a coordinate outside `COORDINATE_RANGES`; a command
-            /// that is not finite.
+            /// `[0, 2 ×` the model's supply pressure`]`, a coordinate outside `COORDINATE_RANGES`;
+            /// a command or next state that is not finite.
             pub fn step(&mut self, measurement: &Measurement, reference: &Reference) -> Result<Command, ControlError> {
                 let raw = measurement.raw();
                 let mut command = Command::ZERO;
