@@ -96,13 +96,13 @@ pub struct State {
 pub fn states(model: &Model, seed: u64) -> Vec<State> {
     let ranges = shrunk_ranges(model, 0.05);
     let mut rng = SplitMix64::new(seed);
-    (0..STATES)
-        .map(|_| State {
-            theta: ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect(),
-            theta_dot: ranges.iter().map(|_| rng.symmetric(1.0)).collect(),
-            theta_ddot: ranges.iter().map(|_| rng.symmetric(2.0)).collect(),
-        })
-        .collect()
+    let mut state = || {
+        let theta = ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect();
+        let mut draw = |a: f64| ranges.iter().map(|_| rng.symmetric(a)).collect();
+        let (theta_dot, theta_ddot) = (draw(1.0), draw(2.0));
+        State { theta, theta_dot, theta_ddot }
+    };
+    (0..STATES).map(|_| state()).collect()
 }
 
 /// `max_i |a_i − b_i| / max(max_i |b_i|, floor)`.

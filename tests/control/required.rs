@@ -5,9 +5,9 @@ use super::common::all_models;
 use super::common::rng::SplitMix64;
 use super::{exact_controller, get, joint_reference, measurement, put, rel, states};
 use nalgebra::Vector3;
-use vdcgen_codegen::control::layout::{Group, Mode};
+use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::eval::control::GenericController;
-use vdcgen_codegen::model::RequiredAcceleration;
+use vdcgen_codegen::model::{Model, RequiredAcceleration};
 use vdcgen_codegen::spatial::{Force, Motion};
 use vdcgen_codegen::vdc::{closure, dynamics, kinematics, Input, Mechanism, Workspace};
 
@@ -26,6 +26,15 @@ pub fn frozen(
         put(c.layout(), Group::Config, &mut config, name, values);
     }
     c.with_values(config).expect("config")
+}
+
+/// A frozen exact controller of `model` in joint mode, its layout and a plain workspace.
+fn setup(model: &Model) -> (GenericController, ControlLayout, Mechanism<f64>, Workspace<f64>) {
+    let c = frozen(model, Mode::Joint, "", &[]);
+    let l = c.layout().clone();
+    let mech = Mechanism::<f64>::new(model);
+    let ws = Workspace::new(&mech);
+    (c, l, mech, ws)
 }
 
 /// `V` of every frame by a plain pass at `theta`, `rates`.
@@ -67,10 +76,7 @@ fn required_net_forces_and_accelerations() {
     let (mut worst_f, mut worst_a, mut worst_neg_f, mut worst_neg_a) = (0.0f64, 0.0f64, f64::MAX, f64::MAX);
     for named in all_models() {
         let model = &named.model;
-        let mut c = frozen(model, Mode::Joint, "", &[]);
-        let l = c.layout().clone();
-        let mech = Mechanism::<f64>::new(model);
-        let mut ws = Workspace::new(&mech);
+        let (mut c, l, mech, mut ws) = setup(model);
         let lambda = get(&l, Group::Config, c.config(), "joint_gain").to_vec();
         let gain = get(&l, Group::Config, c.config(), "body_gain").to_vec();
         let mut rng = SplitMix64::new(21);
@@ -155,10 +161,7 @@ fn required_net_forces_and_accelerations() {
 fn required_velocities_are_the_plain_recursion_at_the_required_rates() {
     for named in all_models() {
         let model = &named.model;
-        let mut c = frozen(model, Mode::Joint, "", &[]);
-        let l = c.layout().clone();
-        let mech = Mechanism::<f64>::new(model);
-        let mut ws = Workspace::new(&mech);
+        let (mut c, l, mech, mut ws) = setup(model);
         let mut rng = SplitMix64::new(5);
         for s in states(model, 10).iter().take(20) {
             c.reset();

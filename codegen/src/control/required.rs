@@ -216,47 +216,41 @@ pub(crate) fn required_rates<S: Scalar>(
     }
 }
 
-/// `dV_r/dt` per body into `scratch.body_acc`: the duals' tangent (Analytic), or the published
-/// `LPF[(V_r[k] − V_r[k−2])/(2T)]` (Difference, §2.4).
-pub(crate) fn required_accelerations<S: Scalar>(
+/// `dV_r/dt` of body `k`, whose frame's required velocity is `v` (value `V_r`, tangent the
+/// analytic derivative): the tangent (Analytic), or the published
+/// `LPF[(V_r[k] − V_r[k−2])/(2T)]` (Difference, §2.4), its history and filter in `state`.
+fn required_acceleration<S: Scalar>(
     plan: &ControlPlan<S>,
-    scratch: &mut ControlScratch<S>,
+    k: usize,
+    v: &Motion<Dual<S>>,
     input: &StepInput<'_, S>,
-    output: &mut StepOutput<'_, S>,
-) {
-    let ix = &plan.index;
-    let (cfg, st) = (input.config, input.state);
+    state: &mut [S],
+) -> Motion<S> {
+    let tangent = Motion { lin: v.lin.map(|x| x.eps), ang: v.ang.map(|x| x.eps) };
+    if !plan.layout.difference {
+        return tangent;
+    }
+    let (ix, cfg, st) = (&plan.index, input.config, input.state);
     let started = st[ix.started];
     let two_t = cfg[ix.sample_time] + cfg[ix.sample_time];
     let coef: [S; 5] = array(cfg, ix.acceleration_filter);
-    for (k, b) in plan.mech.bodies.iter().enumerate() {
-        let v = scratch.required.vel[b.frame];
-        let tangent = Motion { lin: v.lin.map(|x| x.eps), ang: v.ang.map(|x| x.eps) };
-        if !plan.layout.difference {
-            scratch.body_acc[k] = tangent;
-            continue;
-        }
-        let value = [v.lin.x.re, v.lin.y.re, v.lin.z.re, v.ang.x.re, v.ang.y.re, v.ang.z.re];
-        let mut acc = [S::zero(); 6];
-        for (i, &x) in value.iter().enumerate() {
-            let h = ix.velocity_history + 2 * (6 * k + i);
-            let (back1, back2) = (S::select(started, st[h], x), S::select(started, st[h + 1], x));
-            output.state[h] = x;
-            output.state[h + 1] = back1;
-            let d = (x - back2) / two_t;
-            let f = ix.acceleration_state + 4 * (6 * k + i);
-            let mut fs = filter_state(started, st, f, d);
-            acc[i] = filter::step(&coef, &mut fs, d);
-            output.state[f..][..4].copy_from_slice(&fs);
-        }
-        scratch.body_acc[k] = Motion {
-            lin: nalgebra::Vector3::new(acc[0], acc[1], acc[2]),
-            ang: nalgebra::Vector3::new(acc[3], acc[4], acc[5]),
-        };
+    let value = [v.lin.x.re, v.lin.y.re, v.lin.z.re, v.ang.x.re, v.ang.y.re, v.ang.z.re];
+    let mut acc = [S::zero(); 6];
+    for (i, &x) in value.iter().enumerate() {
+        let h = ix.velocity_history + 2 * (6 * k + i);
+        let (back1, back2) = (S::select(started, st[h], x), S::select(started, st[h + 1], x));
+        state[h] = x;
+        state[h + 1] = back1;
+        let d = (x - back2) / two_t;
+        let f = ix.acceleration_state + 4 * (6 * k + i);
+        let mut fs = filter_state(started, st, f, d);
+        acc[i] = filter::step(&coef, &mut fs, d);
+        state[f..][..4].copy_from_slice(&fs);
     }
+    Motion { lin: Vector3::new(acc[0], acc[1], acc[2]), ang: Vector3::new(acc[3], acc[4], acc[5]) }
 }
 
-/// Per body (§2.4): `Y_A`, `s = Y_Aᵀ(V_r − V)`, θ̂ by the clamped trapezoid (rate × adapt; θ̂[k]
+/// Per body (§2.4): dV_r/dt into `scratch.body_acc`, `Y_A`, `s = Y_Aᵀ(V_r − V)`, θ̂ by the clamped trapezoid (rate × adapt; θ̂[k]
 /// uses s[k], as published), `F*_r = Y_A θ̂ + K_A(V_r − V)` into `scratch.ws.body_net`.
 pub(crate) fn bodies<S: Scalar>(
     plan: &ControlPlan<S>,
@@ -273,6 +267,7 @@ pub(crate) fn bodies<S: Scalar>(
     for (k, b) in plan.mech.bodies.iter().enumerate() {
         let f = b.frame;
         let dv = scratch.required.vel[f];
+        scratch.body_acc[k] = required_acceleration(plan, k, &dv, input, output.state);
         let vr = Motion { lin: dv.lin.map(|x| x.re), ang: dv.ang.map(|x| x.re) };
         let v = scratch.ws.vel[f];
         let cols = vdc_columns(&v.ang, &vr, &scratch.body_acc[k], &scratch.ws.gravity[f]);

@@ -303,7 +303,6 @@ pub fn step<S: Scalar>(
     closure::close_loops(&plan.dual, &dual_input, &mut scratch.required);
     kinematics::forward(&plan.dual, &mut scratch.required);
 
-    required::required_accelerations(plan, scratch, input, output);
     required::bodies(plan, scratch, input, output);
     // The required force recursion (§2.5) on F*_r, free motion (ᴰF_r = 0).
     dynamics::backward(&plan.mech, Force::zero(), &mut scratch.ws);
