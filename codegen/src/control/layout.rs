@@ -306,34 +306,20 @@ impl ControlLayout {
     }
 }
 
-/// The four config slots of an adaptive parameter vector `part`: rate, lower, upper, initial.
+/// The config slots of each adaptive parameter vector: rate, lower, upper, initial.
+const ADAPTIVE: [(&str, [&str; 4]); 4] = [
+    ("body", ["body_rate", "body_lower", "body_upper", "body_initial"]),
+    ("hydraulic", ["hydraulic_rate", "hydraulic_lower", "hydraulic_upper", "hydraulic_initial"]),
+    ("valve", ["valve_rate", "valve_lower", "valve_upper", "valve_initial"]),
+    ("friction", ["friction_rate", "friction_lower", "friction_upper", "friction_initial"]),
+];
+
+/// The four config slots of the adaptive parameter vector `part` ([`ADAPTIVE`]) with what
+/// each holds.
 fn adaptive_names(part: &str) -> [(&'static str, &'static str); 4] {
-    let name = |what: &str| -> &'static str {
-        match (part, what) {
-            ("body", "rate") => "body_rate",
-            ("body", "lower") => "body_lower",
-            ("body", "upper") => "body_upper",
-            ("body", _) => "body_initial",
-            ("hydraulic", "rate") => "hydraulic_rate",
-            ("hydraulic", "lower") => "hydraulic_lower",
-            ("hydraulic", "upper") => "hydraulic_upper",
-            ("hydraulic", _) => "hydraulic_initial",
-            ("valve", "rate") => "valve_rate",
-            ("valve", "lower") => "valve_lower",
-            ("valve", "upper") => "valve_upper",
-            ("valve", _) => "valve_initial",
-            (_, "rate") => "friction_rate",
-            (_, "lower") => "friction_lower",
-            (_, "upper") => "friction_upper",
-            _ => "friction_initial",
-        }
-    };
-    [
-        (name("rate"), "adaptation rate ρ"),
-        (name("lower"), "lower bound θ⁻"),
-        (name("upper"), "upper bound θ⁺"),
-        (name("initial"), "initial estimate θ̂(0)"),
-    ]
+    let names = ADAPTIVE.iter().find(|(p, _)| *p == part).map_or(ADAPTIVE[0].1, |(_, n)| *n);
+    let what = ["adaptation rate ρ", "lower bound θ⁻", "upper bound θ⁺", "initial estimate θ̂(0)"];
+    std::array::from_fn(|i| (names[i], what[i]))
 }
 
 /// Writes the four slots of [`adaptive_names`]`(part)` from one [`Adaptive`] per row.
@@ -347,4 +333,37 @@ fn put_adaptive<'a, const N: usize>(
     put(lower, &mut rows.clone().flat_map(|a| a.lower));
     put(upper, &mut rows.clone().flat_map(|a| a.upper));
     put(initial, &mut rows.flat_map(|a| a.initial));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every group's slots tile it without gaps, names are unique per group, the default
+    /// model's config values are finite and its fresh state starts at the initial estimates.
+    #[test]
+    fn slots_tile_their_groups() {
+        let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        for mode in [Mode::Joint, Mode::Cartesian] {
+            let l = ControlLayout::new(&model, mode);
+            for g in Group::ALL {
+                let mut end = 0;
+                for (k, s) in l.slots(g).enumerate() {
+                    assert_eq!(s.offset, end, "{g:?} {}", s.name);
+                    end += s.len();
+                    assert!(l.slots(g).skip(k + 1).all(|t| t.name != s.name), "{g:?} {} twice", s.name);
+                }
+                assert_eq!(end, l.len(g));
+            }
+            let config = l.config_values(&model);
+            assert!(config.iter().all(|x| x.is_finite()));
+            assert_eq!(config[l.range(Group::Config, "sample_time")], [model.controller.sample_time]);
+            let state = l.initial_state(&model);
+            assert_eq!(state[l.range(Group::State, "started")], [0.0]);
+            let b = &model.controller.bodies[1].parameters.initial;
+            assert_eq!(&state[l.range(Group::State, "body_estimate")][13..26], b);
+            assert_eq!(l.hydraulic, model.cylinders.len());
+            assert!(l.slot(Group::State, "required_velocity_history").is_none());
+        }
+    }
 }
