@@ -149,6 +149,47 @@ fn exact_parameters_reproduce_inverse_dynamics() {
     }
 }
 
+/// Item 8 against the independent world formulation of `tests/common/world.rs` (Newton–Euler
+/// per body in the world, projected by virtual power; no code shared with the recursion) on 50
+/// states per model. Measured worst 1.1e-13 (relative to the largest output, floor 1 N).
+/// Negative control: θ̂ = 0.9·truth.
+#[test]
+fn exact_parameters_match_the_world_formulation() {
+    const TOL: f64 = 1e-11;
+    let (mut worst, mut neg) = (0.0f64, f64::MAX);
+    for named in all_models() {
+        let model = &named.model;
+        let (mut exact, mut off) =
+            (exact_controller(model, Mode::Joint, 1.0), exact_controller(model, Mode::Joint, 0.9));
+        let l = exact.layout().clone();
+        let mut model_neg = 0.0f64;
+        for s in states(model, 17).iter().take(50) {
+            let vp =
+                common::world::virtual_power_forces(model, &s.theta, &s.theta_dot, &s.theta_ddot, &[0.0; 6])
+                    .unwrap_or_else(|e| panic!("{}: {e}", named.name));
+            let want: Vec<f64> = vp.forces.iter().chain(&vp.torques).copied().collect();
+            let m = measurement(&l, model, &s.theta, &s.theta_dot);
+            let r = joint_reference(&l, &s.theta, &s.theta_dot, &s.theta_ddot);
+            for (c, negative) in [(&mut exact, false), (&mut off, true)] {
+                c.reset();
+                let cmd = c.step(&m, &r).expect("steps");
+                let mut got = get(&l, Group::Command, cmd, "cylinder_force").to_vec();
+                got.extend_from_slice(get(&l, Group::Command, cmd, "drive_torque"));
+                let e = rel(&got, &want, 1.0);
+                if negative {
+                    model_neg = model_neg.max(e);
+                } else {
+                    worst = worst.max(e);
+                }
+            }
+        }
+        neg = neg.min(model_neg);
+    }
+    eprintln!("item 8 against the world formulation: worst {worst:.2e}, negative {neg:.2e}");
+    assert!(worst < TOL, "worst {worst:e}");
+    assert!(neg > 1e-3, "negative control {neg:e}");
+}
+
 /// Counts the allocations of the current thread (so tests running in parallel do not mix).
 struct Counting;
 
