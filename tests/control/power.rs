@@ -126,6 +126,7 @@ fn power_flows_telescope() {
                 actuators += (sc.required.vars[q].vel.re - wr.vars[q].vel) * (wr.torque[k] - wm.torque[k]);
             }
             worst_b = worst_b.max((bodies - actuators).abs() / scale);
+            assert_eq!(c.power_flows(&accel).expect("flows"), &p[..], "the controller's accessor");
         }
         eprintln!("{}: power negative {model_neg:.2e}", named.name);
         neg = neg.min(model_neg);

@@ -182,7 +182,7 @@ impl ControlLayout {
             Measurement,
             "theta_dot",
             &[n],
-            "coordinate rates θ̇, rad/s or m/s (read when theta_dot_measured = 1)",
+            "coordinate rates θ̇, rad/s or m/s (read when theta_dot_measured = 1; finite always)",
         );
         l.add(Measurement, "theta_dot_measured", &[], "1: θ̇ given, 0: the filtered θ is differenced");
         l.add(Measurement, "pressure_a", &[h], "chamber A pressure per cylinder, Pa");

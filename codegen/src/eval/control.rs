@@ -7,6 +7,7 @@
 
 use crate::control::checks::{self, ControlCheck, ControlError};
 use crate::control::layout::{ControlLayout, Group, Mode};
+use crate::control::power::{self, PowerScratch};
 use crate::control::step::{self, ControlPlan, ControlScratch, StepInput, StepOutput};
 use crate::model::Model;
 
@@ -21,6 +22,8 @@ pub struct GenericController {
     next: Vec<f64>,
     command: Vec<f64>,
     safe: Vec<f64>,
+    power: PowerScratch<f64>,
+    flows: Vec<f64>,
 }
 
 impl GenericController {
@@ -28,6 +31,7 @@ impl GenericController {
     pub fn new(model: &Model, mode: Mode) -> Self {
         let plan = ControlPlan::new(model, mode);
         let scratch = ControlScratch::new(&plan);
+        let (power, flows) = (PowerScratch::new(&plan), vec![0.0; plan.mech.frames.len()]);
         let l = &plan.layout;
         let config = l.config_values(model);
         let state = l.initial_state_of(&config);
@@ -39,6 +43,8 @@ impl GenericController {
             config,
             state,
             scratch,
+            power,
+            flows,
             plan,
         }
     }
@@ -98,6 +104,18 @@ impl GenericController {
     /// The plan (the model's numbers as the tick reads them).
     pub fn plan(&self) -> &ControlPlan<f64> {
         &self.plan
+    }
+
+    /// The virtual power flows `p = (V_r − V)ᵀ(F_r − F)` of every frame (model order) of the last
+    /// tick, `F` the model's force recursion at the tick's θ, θ̇ and the measured accelerations
+    /// `theta_ddot` ([`power::power_flows`]).
+    pub fn power_flows(&mut self, theta_ddot: &[f64]) -> Result<&[f64], ControlError> {
+        let expected = self.plan.layout.coordinates;
+        if theta_ddot.len() != expected {
+            return Err(ControlError::Length { group: Group::Measurement, got: theta_ddot.len(), expected });
+        }
+        power::power_flows(&self.plan, &self.scratch, &mut self.power, theta_ddot, &mut self.flows);
+        Ok(&self.flows)
     }
 
     /// Back to a fresh controller: `started` = 0, the estimates at the config's initial values.
