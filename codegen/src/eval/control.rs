@@ -155,8 +155,25 @@ mod tests {
     use super::*;
     use crate::symbolic::{self, Graph, Sym};
 
-    fn model() -> Model {
-        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap()
+    fn model(path: &str) -> Model {
+        Model::from_path(format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    /// The end-effector origin's world position at home.
+    fn home_position(model: &Model) -> [f64; 3] {
+        use crate::vdc::{closure, kinematics, Input, Mechanism, Workspace};
+        let mech = Mechanism::<f64>::new(model);
+        let mut ws = Workspace::new(&mech);
+        let (home, zeros) = (model.home(), vec![0.0; model.coordinates.len()]);
+        let input = Input {
+            theta: &home,
+            theta_dot: &zeros,
+            theta_ddot: &zeros,
+            wrench: crate::spatial::Force::zero(),
+        };
+        closure::close_loops(&mech, &input, &mut ws);
+        kinematics::forward(&mech, &mut ws);
+        ws.world_pos[mech.end_effector].into()
     }
 
     /// `control::step` traced on symbols (inputs: config, state, measurement, reference in
@@ -205,19 +222,27 @@ mod tests {
     }
 
     /// The traced tick, interpreted, equals the generic controller's bit for bit over 300 ticks
-    /// of a moving reference (both modes, from a fresh start; θ̇ given, then differenced): the
+    /// of a moving reference (both modes, from a fresh start; θ̇ given, then differenced; the
+    /// default model, with Difference dV_r/dt too, and the forestry crane with its drives): the
     /// step has no value-dependent Rust branch. Prints the traced op counts. Negative control:
     /// the traced outputs of the second tick differ from the first tick's.
     #[test]
     fn traced_step_is_the_generic_step() {
-        let model = model();
-        for mode in [Mode::Joint, Mode::Cartesian] {
-            let (graph, outputs, ops) = traced(&model, mode);
-            eprintln!("{mode:?}: {ops} operations ({} nodes)", graph.nodes().len());
-            let mut c = GenericController::new(&model, mode);
+        let mut difference = model("model.yaml");
+        difference.controller.required_acceleration =
+            crate::model::RequiredAcceleration::Difference { cutoff: 8.0 };
+        let cases = [
+            (model("model.yaml"), ""),
+            (difference, " (Difference)"),
+            (model("tests/models/forestry_crane.yaml"), ""),
+        ];
+        for ((model, note), mode) in cases.iter().flat_map(|c| [(c, Mode::Joint), (c, Mode::Cartesian)]) {
+            let (graph, outputs, ops) = traced(model, mode);
+            eprintln!("{}{note} {mode:?}: {ops} operations ({} nodes)", model.name, graph.nodes().len());
+            let p = home_position(model);
+            let mut c = GenericController::new(model, mode);
             let l = c.layout().clone();
             let home = model.home();
-            let hyd = model.hydraulics.unwrap();
             let (mut values, mut first, mut changed) = (Vec::new(), None, false);
             for k in 0..300 {
                 let t = k as f64 * 1e-3;
@@ -230,14 +255,18 @@ mod tests {
                         *x = 5e6 + 3e6 * i as f64 + 1e5 * (7.0 * t).cos();
                     }
                 }
-                m[l.range(Group::Measurement, "supply_pressure")][0] = hyd.supply_pressure;
-                m[l.range(Group::Measurement, "return_pressure")][0] = hyd.return_pressure;
+                if let Some(hyd) = model.hydraulics.filter(|_| l.hydraulic > 0) {
+                    m[l.range(Group::Measurement, "supply_pressure")][0] = hyd.supply_pressure;
+                    m[l.range(Group::Measurement, "return_pressure")][0] = hyd.return_pressure;
+                }
                 let mut r = vec![0.0; l.len(Group::Reference)];
                 match mode {
                     Mode::Joint => r[l.range(Group::Reference, "theta")].copy_from_slice(&home),
-                    Mode::Cartesian => {
-                        r[l.range(Group::Reference, "position")].copy_from_slice(&[2.7, 0.4 + t, 0.0])
-                    }
+                    Mode::Cartesian => r[l.range(Group::Reference, "position")].copy_from_slice(&[
+                        p[0],
+                        p[1] + 0.1 * t,
+                        p[2],
+                    ]),
                 }
                 let flat: Vec<f64> =
                     c.config().iter().chain(c.state()).chain(&m).chain(&r).copied().collect();
