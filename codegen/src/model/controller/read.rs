@@ -340,7 +340,7 @@ pub(in crate::model) fn controller(
                     Some(i) => set[i] = true,
                     None => ctx.error(
                         ModelError::at(&pk, format!("no world axis named `{}`", shown(a)))
-                            .expected(one_of(a, &["x", "y", "z"])),
+                            .expected("one of `x`, `y`, `z` (the world axes)"),
                     ),
                 }
             }
