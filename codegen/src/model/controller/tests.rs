@@ -320,3 +320,50 @@ fn exact_parameters_start_at_the_truth_without_friction_compensation() {
         assert!(!c.friction_compensation);
     }
 }
+
+#[test]
+fn odd_values_anywhere_in_the_section_are_errors_not_panics() {
+    let text = model_text();
+    let start = text.find("\ncontroller:\n").expect("a controller: section") + 1;
+    let end = start + text[start..].find("\n\n").expect("a blank line after the section");
+    let section = &text[start..end];
+    // Every number of the section and of the cylinders' friction and leakage lines, in turn.
+    let mut numbers: Vec<(usize, usize)> = Vec::new();
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let code = line.split('#').next().unwrap_or_default();
+        let in_scope =
+            (start..end).contains(&offset) || code.contains("friction") || code.contains("leakage");
+        let mut token: Option<usize> = None;
+        for (k, c) in code.char_indices().chain([(code.len(), ' ')]) {
+            let part = c.is_ascii_alphanumeric() || c == '.' || c == '-' || c == '_';
+            match token {
+                None if part => token = Some(k),
+                Some(t) if !part => {
+                    if in_scope
+                        && code[t..k].trim_start_matches('-').starts_with(|c: char| c.is_ascii_digit())
+                    {
+                        numbers.push((offset + t, offset + k));
+                    }
+                    token = None;
+                }
+                _ => {}
+            }
+        }
+        offset += line.len();
+    }
+    assert!(numbers.len() > 100, "{} numbers found", numbers.len());
+    let mut refused = 0;
+    for &(i, j) in &numbers {
+        for odd in ["0", "-1", "1e300", "nan", "[1, 2]", "{}"] {
+            let variant = format!("{}{odd}{}", &text[..i], &text[j..]);
+            // No panic; errors are located.
+            if let Err(e) = Model::from_str_named(&variant, "model.yaml") {
+                refused += 1;
+                assert!(e.0.iter().all(|e| e.line.is_some() || e.path.is_empty()), "{e}");
+            }
+        }
+    }
+    assert!(refused > numbers.len(), "most odd values are refused ({refused})");
+    assert!(!section.is_empty());
+}
