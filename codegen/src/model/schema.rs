@@ -491,6 +491,30 @@ pub mod indexmap_like {
 
 // ---- The VDC controller's section (`controller:`) and the cylinders' friction. ----
 
+/// The visitor methods that read a YAML number as a [`Num`] wrapped by `$wrap`.
+macro_rules! visit_num {
+    ($value:ty, $wrap:path) => {
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<$value, E> {
+            Ok($wrap(Num::Value(v)))
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<$value, E> {
+            Ok($wrap(Num::Value(v as f64)))
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<$value, E> {
+            Ok($wrap(Num::Value(v as f64)))
+        }
+    };
+}
+
+/// The visitor method that reads a YAML string as an expression [`Num`] wrapped by `$wrap`.
+macro_rules! visit_expr {
+    ($value:ty, $wrap:path) => {
+        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<$value, E> {
+            Ok($wrap(Num::Expr(v.to_string())))
+        }
+    };
+}
+
 /// A number for every element, or a list with one per element (`gain: 5` or
 /// `gain: [5, 5, 5, 1, 1, 1]`); the resolver checks the list's length.
 #[derive(Debug, Clone, PartialEq)]
@@ -509,18 +533,8 @@ impl<'de> Deserialize<'de> for PerItem {
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str("a number for all elements, or a list with one number per element")
             }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<PerItem, E> {
-                Ok(PerItem::All(Num::Value(v)))
-            }
-            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<PerItem, E> {
-                Ok(PerItem::All(Num::Value(v as f64)))
-            }
-            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<PerItem, E> {
-                Ok(PerItem::All(Num::Value(v as f64)))
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<PerItem, E> {
-                Ok(PerItem::All(Num::Expr(v.to_string())))
-            }
+            visit_num!(PerItem, PerItem::All);
+            visit_expr!(PerItem, PerItem::All);
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<PerItem, A::Error> {
                 Vec::<Num>::deserialize(SeqAccessDeserializer::new(seq)).map(PerItem::Each)
             }
@@ -564,69 +578,52 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
 
 /// A cylinder's friction, Zhu & Piedboeuf's model (vdc-control.md §3.4); the parameters default
 /// to 0 and the model constants to the published values.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CylinderFriction {
     /// Coulomb force F_C+ (extending), F_C− (retracting), N, both ≥ 0.
-    #[serde(default)]
     pub coulomb: Option<[Num; 2]>,
     /// The bristle term k0, N.
-    #[serde(default)]
     pub stiffness: Option<Num>,
     /// Viscous coefficients b+, b−, N·s/m (the force is φ_v b ẋ), both ≥ 0.
-    #[serde(default)]
     pub viscous: Option<[Num; 2]>,
     /// Static (standstill) forces F_S+, F_S−, N, both ≥ 0.
-    #[serde(default, rename = "static")]
+    #[serde(rename = "static")]
     pub static_: Option<[Num; 2]>,
     /// Bristle deflection at steady sliding z_ss, m (default 5e-4).
-    #[serde(default)]
     pub bristle: Option<Num>,
     /// Standstill sharpness δ1, s/m (default 3e4).
-    #[serde(default)]
     pub standstill: Option<Num>,
     /// Softening δ of φ_f(F) = F/(1 + δ|F|), 1/N (default 1).
-    #[serde(default)]
     pub softening: Option<Num>,
     /// Viscous scale φ_v (default 5).
-    #[serde(default)]
     pub viscous_scale: Option<Num>,
     /// Rate of the speed filter of the standstill switch, 1/s (default 10).
-    #[serde(default)]
     pub standstill_filter: Option<Num>,
 }
 
 /// The `controller:` section: every field optional, defaults = the published values
 /// (vdc-control.md §4).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Controller {
     /// Sample time T, s.
-    #[serde(default)]
     pub sample_time: Option<Num>,
     /// λ of the joint mode, 1/s: a number for every coordinate, or a mapping by coordinate name.
-    #[serde(default)]
     pub joint_gain: Option<JointGain>,
     /// The Cartesian mode.
-    #[serde(default)]
     pub cartesian: Option<Cartesian>,
     /// Cutoff of the θ and pressure low-pass, Hz, or `off`.
-    #[serde(default)]
     pub input_filter: Option<Cutoff>,
     /// `analytic`, or `{ difference: cutoff_hz }` (the published two-sample difference).
-    #[serde(default)]
     pub required_acceleration: Option<RequiredAcceleration>,
     /// Cutoff of the ḟ_p,r difference filter, Hz.
-    #[serde(default)]
     pub force_rate_filter: Option<Num>,
     /// `false` freezes every estimate at its initial value.
-    #[serde(default)]
     pub adapt: Option<bool>,
     /// The bodies' gains and adaptation.
-    #[serde(default)]
     pub bodies: Option<BodiesControl>,
     /// Per cylinder (by name): actuator-level gains and adaptation.
-    #[serde(default)]
     pub cylinders: Named<CylinderControl>,
 }
 
@@ -647,18 +644,8 @@ impl<'de> Deserialize<'de> for JointGain {
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str("a gain for every coordinate, or a mapping from coordinate names to gains")
             }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<JointGain, E> {
-                Ok(JointGain::All(Num::Value(v)))
-            }
-            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<JointGain, E> {
-                Ok(JointGain::All(Num::Value(v as f64)))
-            }
-            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<JointGain, E> {
-                Ok(JointGain::All(Num::Value(v as f64)))
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<JointGain, E> {
-                Ok(JointGain::All(Num::Expr(v.to_string())))
-            }
+            visit_num!(JointGain, JointGain::All);
+            visit_expr!(JointGain, JointGain::All);
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<JointGain, A::Error> {
                 Named::<Num>::deserialize(MapAccessDeserializer::new(map)).map(JointGain::Named)
             }
@@ -668,17 +655,14 @@ impl<'de> Deserialize<'de> for JointGain {
 }
 
 /// The Cartesian mode's gains, axes and damping.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Cartesian {
     /// λ_X, λ_Y, λ_Z, 1/s: one number or `[x, y, z]`.
-    #[serde(default)]
     pub gain: Option<PerItem>,
     /// The controlled world axes, from `x`, `y`, `z`.
-    #[serde(default)]
     pub axes: Option<Vec<String>>,
     /// Damped-least-squares damping μ, m (0: the pseudo-inverse).
-    #[serde(default)]
     pub damping: Option<Num>,
 }
 
@@ -699,15 +683,7 @@ impl<'de> Deserialize<'de> for Cutoff {
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                 f.write_str("a cutoff frequency in Hz, or `off`")
             }
-            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Cutoff, E> {
-                Ok(Cutoff::Hz(Num::Value(v)))
-            }
-            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Cutoff, E> {
-                Ok(Cutoff::Hz(Num::Value(v as f64)))
-            }
-            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Cutoff, E> {
-                Ok(Cutoff::Hz(Num::Value(v as f64)))
-            }
+            visit_num!(Cutoff, Cutoff::Hz);
             fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Cutoff, E> {
                 if v {
                     Err(E::invalid_value(serde::de::Unexpected::Bool(v), &self))
@@ -764,98 +740,76 @@ impl<'de> Deserialize<'de> for RequiredAcceleration {
 }
 
 /// The bodies' gains and adaptation, for all, with per-body overrides.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct BodiesControl {
     /// The diagonal of K_A: one number or six (f; m).
-    #[serde(default)]
     pub gain: Option<PerItem>,
     /// ρ_A: one number or 13.
-    #[serde(default)]
     pub rate: Option<PerItem>,
     /// `[lower, upper]` factors of θ_true (ends swapped where θ_true < 0), each one number or 13.
-    #[serde(default)]
     pub bounds: Option<[PerItem; 2]>,
     /// θ̂(0) as a factor of θ_true: one number or 13.
-    #[serde(default)]
     pub initial: Option<PerItem>,
     /// Per body (by name): the same fields, replacing the ones above for that body.
-    #[serde(default)]
     pub overrides: Named<BodyOverride>,
 }
 
 /// One body's gains and adaptation (see [`BodiesControl`]).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct BodyOverride {
     /// The diagonal of K_A.
-    #[serde(default)]
     pub gain: Option<PerItem>,
     /// ρ_A.
-    #[serde(default)]
     pub rate: Option<PerItem>,
     /// `[lower, upper]` factors of θ_true.
-    #[serde(default)]
     pub bounds: Option<[PerItem; 2]>,
     /// θ̂(0), a factor of θ_true.
-    #[serde(default)]
     pub initial: Option<PerItem>,
 }
 
 /// One cylinder's actuator-level gains and adaptation (vdc-control.md §2.6).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct CylinderControl {
     /// k_x, m.
-    #[serde(default)]
     pub position_gain: Option<Num>,
     /// k_f, m²/(s·N).
-    #[serde(default)]
     pub force_gain: Option<Num>,
     /// θ_d = [1/β, Aa, Ab, c_l]: factors of the true values.
-    #[serde(default)]
     pub hydraulic: Option<Adaptation>,
     /// θ_v = [cp1, cn1, cp2, cn2]: `initial` a factor of the true values, `bounds` factors of
     /// the initial estimate.
-    #[serde(default)]
     pub valve: Option<Adaptation>,
     /// θ_f: `initial` a factor of the cylinder's friction, `lower` and `upper` absolute.
-    #[serde(default)]
     pub friction: Option<FrictionAdaptation>,
     /// Whether the estimated friction is compensated (default: when the cylinder has friction).
-    #[serde(default)]
     pub friction_compensation: Option<bool>,
 }
 
 /// An adaptive parameter vector given by factors.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Adaptation {
     /// θ̂(0) as a factor: one number or one per parameter.
-    #[serde(default)]
     pub initial: Option<PerItem>,
     /// `[lower, upper]` factors, each one number or one per parameter.
-    #[serde(default)]
     pub bounds: Option<[PerItem; 2]>,
     /// ρ: one number or one per parameter.
-    #[serde(default)]
     pub rate: Option<PerItem>,
 }
 
 /// The friction estimate: initial factor and absolute bounds.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FrictionAdaptation {
     /// θ̂_f(0) as a factor of the cylinder's friction: one number or seven.
-    #[serde(default)]
     pub initial: Option<PerItem>,
     /// θ_f⁻, absolute (N, N, N, N·s/m, N·s/m, N, N): one number or seven.
-    #[serde(default)]
     pub lower: Option<PerItem>,
     /// θ_f⁺, absolute: one number or seven.
-    #[serde(default)]
     pub upper: Option<PerItem>,
     /// ρ_f: one number or seven.
-    #[serde(default)]
     pub rate: Option<PerItem>,
 }
