@@ -160,9 +160,16 @@ fn subscript(index: &[usize]) -> TokenStream {
     quote!(#([#idx])*)
 }
 
-/// A slot's documentation, safe in a doc attribute.
+/// A slot's documentation as a doc line. The layout's docs are the controller's own words
+/// (Greek letters and all, no model text); control characters are blanked all the same, so a
+/// doc is one line whatever it holds (a doc attribute's string literal escapes the rest).
 fn doc(s: &Slot) -> String {
-    format!(" {}", sanitize::comment_text(&s.doc))
+    let text: String = s
+        .doc
+        .chars()
+        .map(|c| if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}') { ' ' } else { c })
+        .collect();
+    format!(" {text}")
 }
 
 /// The `let` names and sources of every input of `t`, in input numbering: `<slot>_<i>_<j>`
