@@ -514,7 +514,8 @@ mod tests {
 
     fn code() -> (Model, String) {
         let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
-        let code = Config::new().unchecked(true).generate(&model).unwrap().code;
+        // The model's functions: the controller's are checked in emit/control.rs.
+        let code = Config::new().unchecked(true).controller(false).generate(&model).unwrap().code;
         (model, code)
     }
 
