@@ -291,4 +291,38 @@ mod tests {
             assert!(changed, "{mode:?}: the comparison saw one output only");
         }
     }
+
+    /// Time per tick of the generic controller on the default model (`cargo test --release
+    /// -- --ignored generic_tick_time --nocapture`); the benchmark proper is `vdcgen bench`.
+    #[test]
+    #[ignore]
+    fn generic_tick_time() {
+        let model = model("model.yaml");
+        for mode in [Mode::Joint, Mode::Cartesian] {
+            let mut c = GenericController::new(&model, mode);
+            let l = c.layout().clone();
+            let mut m = vec![0.0; l.len(Group::Measurement)];
+            m[l.range(Group::Measurement, "theta")].copy_from_slice(&model.home());
+            m[l.range(Group::Measurement, "theta_dot_measured")][0] = 1.0;
+            let hyd = model.hydraulics.unwrap();
+            for x in m[l.range(Group::Measurement, "pressure_a")].iter_mut() {
+                *x = 8e6;
+            }
+            m[l.range(Group::Measurement, "supply_pressure")][0] = hyd.supply_pressure;
+            m[l.range(Group::Measurement, "return_pressure")][0] = hyd.return_pressure;
+            let mut r = vec![0.0; l.len(Group::Reference)];
+            match mode {
+                Mode::Joint => r[l.range(Group::Reference, "theta")].copy_from_slice(&model.home()),
+                Mode::Cartesian => {
+                    r[l.range(Group::Reference, "position")].copy_from_slice(&home_position(&model))
+                }
+            }
+            let n = 20_000;
+            let start = std::time::Instant::now();
+            for _ in 0..n {
+                std::hint::black_box(c.step(&m, &r).expect("steps"));
+            }
+            eprintln!("{mode:?}: {:.0} ns per generic tick", start.elapsed().as_nanos() as f64 / n as f64);
+        }
+    }
 }
