@@ -206,3 +206,40 @@ fn a_refused_tick_changes_nothing() {
         assert_eq!(generic.state(), clean.state());
     }
 }
+
+/// The generated `ControlError` says what the generic one says, in the same words, for each
+/// kind of refusal (a NaN, a pressure and a coordinate out of range); its safe command is zero.
+#[test]
+fn generated_errors_read_like_the_generic_ones() {
+    use vdcgen::generated as g;
+    let model = load("model.yaml");
+    let mut exercise = Exercise::new(&model, Mode::Joint, true, 4);
+    let layout = exercise.layout().clone();
+    let (mut m, mut r) = (vec![0.0; layout.len(Group::Measurement)], vec![0.0; layout.len(Group::Reference)]);
+    exercise.tick(0, &mut m, &mut r);
+    let supply = model.hydraulics.as_ref().unwrap().supply_pressure;
+    let theta_max = model.coordinate_ranges()[1].1;
+    for (name, index, value, words) in [
+        ("theta", 2, f64::INFINITY, "is not finite"),
+        ("pressure_b", 1, 2.5 * supply, "is outside"),
+        ("theta", 1, theta_max + 0.1, "is outside"),
+    ] {
+        let mut bad = m.clone();
+        bad[layout.range(Group::Measurement, name).start + index] = value;
+        let mut generic = GenericControlEngine::new(&model, Mode::Joint);
+        let expected = generic.step(&bad, &r).unwrap_err().to_string();
+        let raw = g::RawMeasurement::from_flat(bad.as_slice().try_into().unwrap());
+        let reference = g::JointReference::from_flat(r.as_slice().try_into().unwrap()).into();
+        let mut controller = g::Controller::new(&g::ControllerConfig::default());
+        let before = *controller.state();
+        let e = controller.step(&g::Measurement::from_raw(&raw), &reference).unwrap_err();
+        assert_eq!(e.to_string(), expected);
+        assert!(
+            expected.contains(&format!("measurement {name}[{index}]")) && expected.contains(words),
+            "{expected}"
+        );
+        assert_eq!(GeneratedControlEngine::control_error(e).to_string(), expected);
+        assert_eq!(e.safe_command(), g::Command::ZERO);
+        assert_eq!(*controller.state(), before, "a refused tick moved the state");
+    }
+}
