@@ -254,7 +254,8 @@ fn the_explicit_section_of_model_yaml_is_the_published_controller() {
 fn with_section(section: Option<&str>) -> Result<Model, crate::model::ModelErrors> {
     let text = model_text();
     let start = text.find("\ncontroller:\n").expect("a controller: section") + 1;
-    let end = start + text[start..].find("\n\n").expect("a blank line after the section") + 1;
+    // The section ends at a blank line, or at the end of the file.
+    let end = text[start..].find("\n\n").map_or(text.len(), |k| start + k + 1);
     let replaced = format!("{}{}{}", &text[..start], section.unwrap_or(""), &text[end..]);
     Model::from_str_named(&replaced, "model.yaml")
 }
@@ -325,7 +326,7 @@ fn exact_parameters_start_at_the_truth_without_friction_compensation() {
 fn odd_values_anywhere_in_the_section_are_errors_not_panics() {
     let text = model_text();
     let start = text.find("\ncontroller:\n").expect("a controller: section") + 1;
-    let end = start + text[start..].find("\n\n").expect("a blank line after the section");
+    let end = text[start..].find("\n\n").map_or(text.len(), |k| start + k);
     let section = &text[start..end];
     // Every number of the section and of the cylinders' friction and leakage lines, in turn.
     let mut numbers: Vec<(usize, usize)> = Vec::new();
