@@ -219,6 +219,33 @@ fn group_name(g: Group) -> &'static str {
     }
 }
 
+/// The format strings of the controller's refusals, as literals (so both `write!` here and the
+/// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
+/// `group` (its name), `field`, `index`, `value`, and `min`, `max` for a range.
+macro_rules! message {
+    (non_finite) => {
+        "{group} {field}[{index}] is not finite ({value})"
+    };
+    (out_of_range) => {
+        "{group} {field}[{index}] = {value} is outside [{min}, {max}]"
+    };
+    (non_finite_command) => {
+        "command {field}[{index}] is not finite ({value}): the safe command applies"
+    };
+    (non_finite_state) => {
+        "state {field}[{index}] would not be finite ({value}): an input is too large"
+    };
+}
+
+/// [`ControlError::NonFinite`]'s message (named arguments `group`, `field`, `index`, `value`).
+pub const NON_FINITE_MESSAGE: &str = message!(non_finite);
+/// [`ControlError::OutOfRange`]'s message (also `min`, `max`).
+pub const OUT_OF_RANGE_MESSAGE: &str = message!(out_of_range);
+/// [`ControlError::NonFiniteCommand`]'s message (`field`, `index`, `value`).
+pub const NON_FINITE_COMMAND_MESSAGE: &str = message!(non_finite_command);
+/// [`ControlError::NonFiniteState`]'s message (`field`, `index`, `value`).
+pub const NON_FINITE_STATE_MESSAGE: &str = message!(non_finite_state);
+
 impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
@@ -226,16 +253,33 @@ impl fmt::Display for ControlError {
                 write!(f, "the {} has {got} values, the controller needs {expected}", group_name(group))
             }
             ControlError::NonFinite { group, field, index, value } => {
-                write!(f, "{} {field}[{index}] is not finite ({value})", group_name(group))
+                write!(
+                    f,
+                    message!(non_finite),
+                    group = group_name(group),
+                    field = field,
+                    index = index,
+                    value = value
+                )
             }
             ControlError::OutOfRange { group, field, index, value, min, max } => {
-                write!(f, "{} {field}[{index}] = {value} is outside [{min}, {max}]", group_name(group))
+                let group = group_name(group);
+                write!(
+                    f,
+                    message!(out_of_range),
+                    group = group,
+                    field = field,
+                    index = index,
+                    value = value,
+                    min = min,
+                    max = max
+                )
             }
             ControlError::NonFiniteCommand { field, index, value } => {
-                write!(f, "command {field}[{index}] is not finite ({value}): the safe command applies")
+                write!(f, message!(non_finite_command), field = field, index = index, value = value)
             }
             ControlError::NonFiniteState { field, index, value } => {
-                write!(f, "state {field}[{index}] would not be finite ({value}): an input is too large")
+                write!(f, message!(non_finite_state), field = field, index = index, value = value)
             }
         }
     }

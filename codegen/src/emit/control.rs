@@ -363,6 +363,10 @@ fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, Ge
 fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
     let command_check = check_method(layout, Group::Command, "NonFiniteCommand")?;
     let state_check = check_method(layout, Group::State, "NonFiniteState")?;
+    // The words are `checks`' own format strings, so both controllers say the same.
+    let (non_finite, out_of_range) = (checks::NON_FINITE_MESSAGE, checks::OUT_OF_RANGE_MESSAGE);
+    let (non_finite_command, non_finite_state) =
+        (checks::NON_FINITE_COMMAND_MESSAGE, checks::NON_FINITE_STATE_MESSAGE);
     Ok(quote! {
         /// The input groups a [`ControlError`] names.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -445,16 +449,16 @@ fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
             fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
                 match *self {
                     ControlError::NonFinite { group, field, index, value } => {
-                        write!(f, "{} {field}[{index}] is not finite ({value})", group.name())
+                        write!(f, #non_finite, group = group.name(), field = field, index = index, value = value)
                     }
                     ControlError::OutOfRange { group, field, index, value, min, max } => {
-                        write!(f, "{} {field}[{index}] = {value} is outside [{min}, {max}]", group.name())
+                        write!(f, #out_of_range, group = group.name(), field = field, index = index, value = value, min = min, max = max)
                     }
                     ControlError::NonFiniteCommand { field, index, value } => {
-                        write!(f, "command {field}[{index}] is not finite ({value}): the safe command applies")
+                        write!(f, #non_finite_command, field = field, index = index, value = value)
                     }
                     ControlError::NonFiniteState { field, index, value } => {
-                        write!(f, "state {field}[{index}] would not be finite ({value}): an input is too large")
+                        write!(f, #non_finite_state, field = field, index = index, value = value)
                     }
                 }
             }
