@@ -298,8 +298,3 @@ controller:
       valve: { initial: 1.0, bounds: [0.7071, 1.4142], rate: 1e-17 }  # §4 θ̂_v(0) factor ext; bounds; ρ_v
       friction: { initial: 0.9, lower: [0, 0, -2000, 0, 0, 0, 0], upper: [6000, 6000, 1000, 6000, 6000, 1000, 1000], rate: 1e5 }  # §4 θ_f factor ext; bounds; ρ_f
       friction_compensation: true    # §2.6 item 2
-
-reference_motion:                    # Reference motion of the published model, about home
-  - { coordinate: theta1, amplitude: 10 * deg, frequency: 0.15 }
-  - { coordinate: theta2, amplitude: 15 * deg, frequency: 0.25 }
-  - { coordinate: x3, amplitude: 0.1, frequency: 0.20 }
