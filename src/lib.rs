@@ -7,6 +7,8 @@
 //!   of the default model (`vdcgen-generated`).
 //! - [`reference`](mod@reference): the model's demonstration motions (joint sines of positions or velocities,
 //!   the end effector's Cartesian path) at a time, with exact derivatives.
+//! - [`simulate`]: the hydraulic plant (vdc-control.md §3) and its RK4 integration with energy
+//!   bookkeeping, for closed-loop simulation.
 //! - [`sampling`] (seeded random states), [`trajectory`] (motions with their derivatives) and
 //!   [`draw`] (an SVG sketch of a manipulator): plain Rust on the model, no further dependency.
 //! - `plot` (feature `plot`): PNG figures of forces and strokes (plotters, image, DejaVu Sans).
@@ -22,6 +24,7 @@ pub mod engine;
 pub mod plot;
 pub mod reference;
 pub mod sampling;
+pub mod simulate;
 pub mod trajectory;
 
 pub use vdcgen_codegen as codegen;

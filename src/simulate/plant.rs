@@ -1,0 +1,769 @@
+//! The hydraulic manipulator as a plant (issue 12 item 1, vdc-control.md §3): the mechanism's
+//! forward dynamics driven by cylinders whose chamber pressures follow the continuity
+//! equations, fed by valves with second-order spools, with the published friction and stroke end
+//! stops.
+//!
+//! The plant is the model file: every number comes from it (geometry, inertia, `hydraulics:`,
+//! each cylinder's hoses, valve, leakage and friction). The valve, chamber and friction physics
+//! are `vdcgen_codegen::hydraulics`, the same functions the controller uses; the mechanism is an
+//! [`Engine`]'s forward dynamics (the generated one for speed).
+//!
+//! Continuous state (what the integrator steps, [`Layout`]): θ, θ̇ per coordinate; pa, pb, the
+//! spool position u_v and its rate per cylinder; and the energy integrals of [`Work`]. Discrete
+//! state, changed only at controller ticks ([`Plant::tick`]): the held valve command (after the
+//! saturation and rate limit of vdc-control.md §3.1) and the friction states z, w (forward Euler
+//! at the controller step, as published, §3.4).
+//!
+//! Nothing allocates per step: every buffer is sized in [`Plant::new`].
+
+use crate::engine::{Engine, EngineError};
+use nalgebra::DMatrix;
+use vdcgen_codegen::hydraulics::{
+    self, chamber_rates, clamp_pressure, dot, friction_regressor, friction_update, orifice_flows,
+    piston_force, Chambers, FrictionConstants, Oil, Pressures,
+};
+use vdcgen_codegen::model::Model;
+use vdcgen_codegen::vdc::derivatives::cholesky_solve;
+
+/// Why a plant cannot be built or stepped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlantError {
+    /// The model has no `hydraulics:` section.
+    #[error("model `{0}` has no `hydraulics:` section: the plant needs supply, return, bulk modulus and the valve data")]
+    NoHydraulics(String),
+    /// A cylinder lacks the data its chambers or valve need.
+    #[error("cylinder `{name}` has no `{field}`: the plant needs it for the chambers and the valve")]
+    Incomplete {
+        /// The cylinder.
+        name: String,
+        /// The missing field.
+        field: &'static str,
+    },
+    /// An option has the wrong number of values.
+    #[error("{what} has {got} values, the model has {expected}")]
+    Length {
+        /// Which option or input.
+        what: &'static str,
+        /// How many were given.
+        got: usize,
+        /// How many the model has.
+        expected: usize,
+    },
+    /// An option is out of its range.
+    #[error("{what} = {value} is invalid: {why}")]
+    Invalid {
+        /// Which option.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        why: &'static str,
+    },
+    /// The state left the model's domain (or the arithmetic overflowed).
+    #[error("at t = {time:.4} s the plant left the model's domain: {source}")]
+    Domain {
+        /// Simulated time, s.
+        time: f64,
+        /// What the engine reported.
+        source: EngineError,
+    },
+}
+
+/// How the chamber pressures are kept in `[pR, pS]` (vdc-control.md §3.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PressureLimit {
+    /// As published: the integrated pressure is clamped to `[pR, pS]` after every step.
+    Clamp,
+    /// The rate `ṗ` pushing towards a limit fades to zero over the last `width` Pa before it,
+    /// by the C¹ factor `s(d) = 3d² − 2d³` of `d = clamp(distance/width, 0, 1)`, so the
+    /// right-hand side the integrator sees stays continuous (the clamp's kink costs RK4 its
+    /// order where a pressure saturates); the clamp after each step is kept as a backstop.
+    Smooth {
+        /// Width of the fade, Pa (> 0).
+        width: f64,
+    },
+}
+
+/// How the 1 kHz valve command is held between controller ticks (vdc-control.md §3.1, §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hold {
+    /// First-order hold as Simulink's First-Order Hold block: extrapolated from the last two
+    /// samples, `r[k] + (r[k] − r[k−1]) τ/T`, then saturated to [−1, 1].
+    FirstOrder,
+    /// Linear interpolation from the previous sample to the current one, one sample late.
+    Interpolating,
+    /// Zero-order hold.
+    Zero,
+}
+
+/// Stroke end stops (vdc-control.md §3.5): a spring and damper that act only while a stroke is
+/// outside `[margin, stroke − margin]`.
+///
+/// The model's domain ends at `[0, stroke]` (the engines report a stroke beyond it, to 1e-9 m,
+/// as leaving the domain), so with the published margin 0 a stop stops the run as soon as it
+/// is penetrated; a positive margin moves the stops inside the stroke.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndStops {
+    /// Stiffness, N/m (published 1e6).
+    pub stiffness: f64,
+    /// Damping, N·s/m (published 1e3).
+    pub damping: f64,
+    /// Distance of each stop inside the stroke ends, m (published 0).
+    pub margin: f64,
+}
+
+impl EndStops {
+    /// The published stops: 1e6 N/m, 1e3 N·s/m at `[0, stroke]`.
+    pub const PUBLISHED: Self = EndStops { stiffness: 1e6, damping: 1e3, margin: 0.0 };
+}
+
+/// What the plant simulates, beyond the model file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantOptions {
+    /// The controller's sample time T, s: the valve command and the friction states change at
+    /// its ticks (the model's `controller.sample_time`, 1e-3 s published).
+    pub sample_time: f64,
+    /// The model file's cylinder friction (`friction:`); false = none.
+    pub friction: bool,
+    /// Viscous damping per coordinate, N·m·s/rad or N·s/m, a generalized force `−c θ̇`; empty =
+    /// none (the default). [`PUBLISHED_DAMPING`] gives vdc-control.md §3.5's values at θ1, θ2.
+    pub damping: Vec<f64>,
+    /// Stroke end stops.
+    pub end_stops: EndStops,
+    /// The chamber pressure limit.
+    pub pressure_limit: PressureLimit,
+    /// The valve command's hold.
+    pub hold: Hold,
+    /// Rate limit of the valve command, 1/s (published 100).
+    pub rate_limit: f64,
+    /// Coordinates held fixed (θ̇ = θ̈ = 0), e.g. to study one degree of freedom; empty = none.
+    pub frozen: Vec<bool>,
+}
+
+/// vdc-control.md §3.5's joint damping for the published crane's coordinates (θ1, θ2, x3):
+/// 0.1 N·m·s/rad at θ1, 0.1 N·m/(deg/s) = 5.73 N·m·s/rad at θ2, none on the extension. (The
+/// published plant also damps the passive joints q11, q12, q21, q22 by 0.1 N·m·s/rad, which a
+/// per-coordinate damping cannot express; it is small beside the cylinders' friction.)
+pub const PUBLISHED_DAMPING: [f64; 3] = [0.1, 0.1 * 180.0 / std::f64::consts::PI, 0.0];
+
+impl PlantOptions {
+    /// The published plant for `model`: its sample time, friction on, no joint damping, the
+    /// published end stops, pressures clamped, first-order hold, rate limit 100 s⁻¹.
+    pub fn published(model: &Model) -> Self {
+        PlantOptions {
+            sample_time: model.controller.sample_time,
+            friction: true,
+            damping: Vec::new(),
+            end_stops: EndStops::PUBLISHED,
+            pressure_limit: PressureLimit::Clamp,
+            hold: Hold::FirstOrder,
+            rate_limit: 100.0,
+            frozen: Vec::new(),
+        }
+    }
+}
+
+/// Indices of the energy integrals in the continuous state, after the physical states; each is
+/// `∫ power dt`, J, integrated by the same steps as the state (so their sum is exact to the
+/// integrator's order, vdc-control.md §3 has no such bookkeeping: this is vdcgen's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(usize)]
+pub enum Work {
+    /// Hydraulic energy in: `Σ pS Q_supply − pR Q_return` over the valves.
+    HydraulicIn,
+    /// Orifice (valve) losses: `Σ Δp Q` over the metering edges.
+    Valve,
+    /// Internal leakage loss `Σ c_l (pa − pb)²`.
+    Leakage,
+    /// Energy put into compressing the oil, `Σ p V ṗ / β` over the chambers.
+    Compression,
+    /// Work of the piston forces on the pistons, `Σ f_p ẋ`.
+    Piston,
+    /// Friction loss `Σ f_f ẋ`.
+    Friction,
+    /// Work absorbed by the end stops, `−Σ f_stop ẋ`.
+    EndStop,
+    /// Joint damping loss `Σ c θ̇²`.
+    Damping,
+    /// Mechanical work delivered to the mechanism, `Σ F ẋ` with `F = f_p − f_f + f_stop`.
+    Delivered,
+    /// Net oil volume pumped into the chambers, `Σ (Qa + Qb)`, m³ (not J): the closed-form
+    /// compression energy of [`Plant::compression_energy`] needs it.
+    Volume,
+}
+
+/// Number of [`Work`] integrals.
+pub const WORK_COUNT: usize = 10;
+
+/// Where each part of the continuous state lives in the flat vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Layout {
+    /// Coordinates n.
+    pub coordinates: usize,
+    /// Cylinders c.
+    pub cylinders: usize,
+}
+
+impl Layout {
+    /// θ.
+    pub fn theta(&self) -> std::ops::Range<usize> {
+        0..self.coordinates
+    }
+    /// θ̇.
+    pub fn theta_dot(&self) -> std::ops::Range<usize> {
+        self.coordinates..2 * self.coordinates
+    }
+    /// Start of cylinder block `k` (0 pa, 1 pb, 2 spool, 3 spool rate).
+    fn block(&self, k: usize) -> usize {
+        2 * self.coordinates + k * self.cylinders
+    }
+    /// pa per cylinder.
+    pub fn pa(&self) -> std::ops::Range<usize> {
+        self.block(0)..self.block(1)
+    }
+    /// pb per cylinder.
+    pub fn pb(&self) -> std::ops::Range<usize> {
+        self.block(1)..self.block(2)
+    }
+    /// Spool position u_v per cylinder.
+    pub fn spool(&self) -> std::ops::Range<usize> {
+        self.block(2)..self.block(3)
+    }
+    /// Spool rate per cylinder.
+    pub fn spool_rate(&self) -> std::ops::Range<usize> {
+        self.block(3)..self.block(4)
+    }
+    /// Index of an energy integral.
+    pub fn work(&self, w: Work) -> usize {
+        self.block(4) + w as usize
+    }
+    /// Length of the physical state (without the energy integrals).
+    pub fn physical(&self) -> usize {
+        self.block(4)
+    }
+    /// Length of the whole continuous state.
+    pub fn len(&self) -> usize {
+        self.block(4) + WORK_COUNT
+    }
+    /// Never empty (the energy integrals are always there).
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+/// How a cylinder's stroke follows the coordinates: the triangle's law of cosines (seed eq. 1)
+/// or a prismatic stroke equal to its coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum StrokeMap {
+    Triangle { coordinate: usize, offset: f64, sign: f64, l: f64, lt: f64, x0: f64 },
+    Prismatic { coordinate: usize },
+}
+
+impl StrokeMap {
+    /// `(x, dx/dθ_coordinate)`: `x = √(L² + Lt² + 2 L Lt cos q) − x0` with `q = offset + sign θ`,
+    /// `dx/dθ = −sign L Lt sin q/(x + x0)` (seed eqs. 1, 5).
+    fn at(&self, theta: &[f64]) -> (f64, f64) {
+        match *self {
+            StrokeMap::Triangle { coordinate, offset, sign, l, lt, x0 } => {
+                let (s, c) = (offset + sign * theta[coordinate]).sin_cos();
+                let len = (l * l + lt * lt + 2.0 * l * lt * c).sqrt();
+                (len - x0, -sign * l * lt * s / len)
+            }
+            StrokeMap::Prismatic { coordinate } => (theta[coordinate], 1.0),
+        }
+    }
+
+    fn coordinate(&self) -> usize {
+        match *self {
+            StrokeMap::Triangle { coordinate, .. } | StrokeMap::Prismatic { coordinate } => coordinate,
+        }
+    }
+}
+
+/// One cylinder's data, from the model file.
+#[derive(Debug, Clone)]
+struct CylinderData {
+    chambers: Chambers<f64>,
+    valve: [f64; 4],
+    oil: Oil<f64>,
+    friction: Option<(FrictionConstants<f64>, [f64; 7])>,
+    map: StrokeMap,
+}
+
+/// What the plant computed at the last evaluated state (per cylinder unless noted).
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    /// Strokes x, m.
+    pub stroke: Vec<f64>,
+    /// Stroke rates ẋ, m/s.
+    pub stroke_rate: Vec<f64>,
+    /// Piston forces `f_p = Aa pa − Ab pb`, N.
+    pub piston: Vec<f64>,
+    /// Friction forces f_f, N.
+    pub friction: Vec<f64>,
+    /// End-stop forces, N.
+    pub end_stop: Vec<f64>,
+    /// The forces the cylinders put on the mechanism, `F = f_p − f_f + f_stop`, N.
+    pub force: Vec<f64>,
+    /// Orifice flows `[Qa, Qb]` into the chambers, m³/s.
+    pub flow: Vec<[f64; 2]>,
+    /// The held valve command the spool follows.
+    pub held: Vec<f64>,
+    /// θ̈ per coordinate.
+    pub theta_ddot: Vec<f64>,
+}
+
+/// The plant: the model's data, the options, the engine and the scratch buffers.
+pub struct Plant {
+    layout: Layout,
+    cylinders: Vec<CylinderData>,
+    supply: f64,
+    ret: f64,
+    omega: f64,
+    zeta: f64,
+    options: PlantOptions,
+    engine: Box<dyn Engine>,
+    /// The derivatives path (damping or frozen coordinates) instead of `forward_dynamics`.
+    full: bool,
+    free: Vec<usize>,
+    zeros: Vec<f64>,
+    factor: DMatrix<f64>,
+    rhs: Vec<f64>,
+    actuators: Vec<f64>,
+    drives: usize,
+    /// Discrete state: held command samples `[previous, current]` per cylinder.
+    command: Vec<[f64; 2]>,
+    /// Drive torques commanded, N·m.
+    torque: Vec<f64>,
+    /// Friction states `[z, w]` per cylinder.
+    friction_state: Vec<[f64; 2]>,
+    outputs: Outputs,
+}
+
+impl std::fmt::Debug for Plant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Plant").field("layout", &self.layout).field("engine", &self.engine.name()).finish()
+    }
+}
+
+impl Plant {
+    /// A plant for `model` evaluated by `engine` (which must be the model's).
+    pub fn new(model: &Model, engine: Box<dyn Engine>, options: PlantOptions) -> Result<Plant, PlantError> {
+        let h = model.hydraulics.ok_or_else(|| PlantError::NoHydraulics(model.name.clone()))?;
+        let (n, nc) = (model.coordinates.len(), model.cylinders.len());
+        for (what, len) in [("damping", options.damping.len()), ("frozen", options.frozen.len())] {
+            if len != 0 && len != n {
+                return Err(PlantError::Length { what, got: len, expected: n });
+            }
+        }
+        let positive = |what, value: f64| {
+            if value > 0.0 && value.is_finite() {
+                Ok(())
+            } else {
+                Err(PlantError::Invalid { what, value, why: "it must be positive and finite" })
+            }
+        };
+        positive("sample time", options.sample_time)?;
+        positive("rate limit", options.rate_limit)?;
+        if let PressureLimit::Smooth { width } = options.pressure_limit {
+            positive("pressure limit width", width)?;
+        }
+        let mut maps = vec![None; nc];
+        for s in &model.structures {
+            let r = &s.revolute;
+            maps[r.cylinder] = Some(StrokeMap::Triangle {
+                coordinate: r.coordinate,
+                offset: r.offset,
+                sign: r.sign,
+                l: r.pivot_to_joint,
+                lt: r.joint_to_tip,
+                x0: r.dead_length,
+            });
+            for p in &s.prismatic {
+                maps[p.cylinder] = Some(StrokeMap::Prismatic { coordinate: p.coordinate });
+            }
+        }
+        let mut cylinders = Vec::with_capacity(nc);
+        for (c, map) in model.cylinders.iter().zip(maps) {
+            let missing = |field| PlantError::Incomplete { name: c.name.clone(), field };
+            let chambers = Chambers::from_cylinder(c).ok_or_else(|| missing("hose_volumes"))?;
+            let valve = hydraulics::valve_coefficients(c, &h).ok_or_else(|| missing("valve_nominal_flow"))?;
+            let friction = c.friction.filter(|_| options.friction).map(|f| {
+                let k = FrictionConstants {
+                    bristle: f.bristle,
+                    standstill: f.standstill,
+                    softening: f.softening,
+                    viscous_scale: f.viscous_scale,
+                    standstill_filter: f.standstill_filter,
+                };
+                (k, f.parameters)
+            });
+            cylinders.push(CylinderData {
+                chambers,
+                valve,
+                oil: Oil { bulk_modulus: h.bulk_modulus, leakage: c.leakage.unwrap_or(0.0) },
+                friction,
+                map: map.ok_or_else(|| missing("structure"))?,
+            });
+        }
+        let frozen = |j: usize| options.frozen.get(j).copied().unwrap_or(false);
+        let free: Vec<usize> = (0..n).filter(|&j| !frozen(j)).collect();
+        let full = options.damping.iter().any(|&c| c != 0.0) || free.len() < n;
+        let drives = model.drives.len();
+        let outputs = Outputs {
+            stroke: vec![0.0; nc],
+            stroke_rate: vec![0.0; nc],
+            piston: vec![0.0; nc],
+            friction: vec![0.0; nc],
+            end_stop: vec![0.0; nc],
+            force: vec![0.0; nc],
+            flow: vec![[0.0; 2]; nc],
+            held: vec![0.0; nc],
+            theta_ddot: vec![0.0; n],
+        };
+        Ok(Plant {
+            layout: Layout { coordinates: n, cylinders: nc },
+            cylinders,
+            supply: h.supply_pressure,
+            ret: h.return_pressure,
+            omega: std::f64::consts::TAU * h.valve_bandwidth,
+            zeta: h.valve_damping,
+            factor: DMatrix::zeros(free.len(), free.len()),
+            rhs: vec![0.0; free.len()],
+            zeros: vec![0.0; n],
+            free,
+            full,
+            options,
+            engine,
+            actuators: vec![0.0; nc + drives],
+            drives,
+            command: vec![[0.0; 2]; nc],
+            torque: vec![0.0; drives],
+            friction_state: vec![[0.0; 2]; nc],
+            outputs,
+        })
+    }
+
+    /// The state layout.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// The options.
+    pub fn options(&self) -> &PlantOptions {
+        &self.options
+    }
+
+    /// The engine (e.g. for energies or the end-effector position at a state).
+    pub fn engine_mut(&mut self) -> &mut dyn Engine {
+        self.engine.as_mut()
+    }
+
+    /// What the last [`Plant::rates`] computed.
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+
+    /// Supply and return pressure, Pa.
+    pub fn supply_return(&self) -> (f64, f64) {
+        (self.supply, self.ret)
+    }
+
+    /// The friction states `[z, w]` per cylinder.
+    pub fn friction_state(&self) -> &[[f64; 2]] {
+        &self.friction_state
+    }
+
+    /// The strokes and their derivatives `dx/dθ_coordinate(cylinder)` at `theta`, and the
+    /// coordinate each cylinder moves.
+    pub fn stroke_jacobian(&self, theta: &[f64], cylinder: usize) -> (usize, f64, f64) {
+        let m = self.cylinders[cylinder].map;
+        let (x, j) = m.at(theta);
+        (m.coordinate(), x, j)
+    }
+
+    /// An initial continuous state: `theta` at rest, the given pressures, spools closed, energy
+    /// integrals zero. Pressures outside `[pR, pS]` are an error.
+    pub fn initial_state(&self, theta: &[f64], pa: &[f64], pb: &[f64]) -> Result<Vec<f64>, PlantError> {
+        let l = self.layout;
+        for (what, v, want) in [("theta", theta, l.coordinates), ("pa", pa, l.cylinders), ("pb", pb, l.cylinders)] {
+            if v.len() != want {
+                return Err(PlantError::Length { what, got: v.len(), expected: want });
+            }
+        }
+        for &p in pa.iter().chain(pb) {
+            if !(self.ret..=self.supply).contains(&p) {
+                return Err(PlantError::Invalid {
+                    what: "initial pressure",
+                    value: p,
+                    why: "it must lie between the return and supply pressures",
+                });
+            }
+        }
+        let mut x = vec![0.0; l.len()];
+        x[l.theta()].copy_from_slice(theta);
+        x[l.pa()].copy_from_slice(pa);
+        x[l.pb()].copy_from_slice(pb);
+        Ok(x)
+    }
+
+    /// Chamber pressures that hold `theta` at rest: for each cylinder `f_p` equal to the
+    /// model's static force there (inverse dynamics at rest), split symmetrically about the mid
+    /// pressure `pm = (pS + pR)/2`: `pa = pm + δ`, `pb = pm − δ` with
+    /// `δ = (F − (Aa − Ab) pm)/(Aa + Ab)`, clamped to `[pR, pS]` (a choice: with the valves
+    /// closed any split with the same `f_p` is at rest; the published crane starts from its own
+    /// pressures, vdc-control.md §3.5).
+    pub fn rest_pressures(&mut self, theta: &[f64]) -> Result<(Vec<f64>, Vec<f64>), PlantError> {
+        let zeros = vec![0.0; theta.len()];
+        self.engine
+            .evaluate_forces(theta, &zeros, &zeros, &[0.0; 6])
+            .map_err(|source| PlantError::Domain { time: 0.0, source })?;
+        let pm = 0.5 * (self.supply + self.ret);
+        let (mut pa, mut pb) = (Vec::new(), Vec::new());
+        for (c, &f) in self.cylinders.iter().zip(self.engine.actuator_forces()) {
+            let (aa, ab) = (c.chambers.piston_area, c.chambers.annulus_area);
+            let d = (f - (aa - ab) * pm) / (aa + ab);
+            pa.push((pm + d).clamp(self.ret, self.supply));
+            pb.push((pm - d).clamp(self.ret, self.supply));
+        }
+        Ok((pa, pb))
+    }
+
+    /// A controller tick (vdc-control.md §3.1): the valve commands `u` (one per cylinder) are
+    /// saturated to [−1, 1] and rate limited (`r[k] = r[k−1] + clamp(u − r[k−1], ±R T)`: the
+    /// published continuous rate limiter's value at the tick for a linearly held input; NaN is
+    /// taken as 0), then held over the next period by [`PlantOptions::hold`]; the drive torques
+    /// are held (zero-order).
+    pub fn command(&mut self, u: &[f64], torques: &[f64]) -> Result<(), PlantError> {
+        let nc = self.layout.cylinders;
+        for (what, v, want) in [("valve", u, nc), ("torque", torques, self.drives)] {
+            if v.len() != want {
+                return Err(PlantError::Length { what, got: v.len(), expected: want });
+            }
+        }
+        let step = self.options.rate_limit * self.options.sample_time;
+        for (c, &u) in self.command.iter_mut().zip(u) {
+            let target = if u.is_nan() { 0.0 } else { u.clamp(-1.0, 1.0) };
+            *c = [c[1], c[1] + (target - c[1]).clamp(-step, step)];
+        }
+        self.torque.copy_from_slice(torques);
+        Ok(())
+    }
+
+    /// One forward-Euler step of the friction states over the sample time with the stroke rates
+    /// `xdot` sampled at the start of the period (vdc-control.md §3.4: the states the regressor
+    /// uses change only at ticks; the period just simulated used the states before the step).
+    pub fn advance_friction(&mut self, xdot: &[f64]) {
+        let t = self.options.sample_time;
+        for ((s, c), &v) in self.friction_state.iter_mut().zip(&self.cylinders).zip(xdot) {
+            if let Some((k, _)) = &c.friction {
+                *s = friction_update(k, v, s[0], s[1], t);
+            }
+        }
+    }
+
+    /// The stroke rates `ẋ` at a state, into `out` (one per cylinder).
+    pub fn stroke_rates(&self, x: &[f64], out: &mut [f64]) {
+        let l = self.layout;
+        let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
+        for (o, c) in out.iter_mut().zip(&self.cylinders) {
+            *o = c.map.at(theta).1 * theta_dot[c.map.coordinate()];
+        }
+    }
+
+    /// The valve command the spool follows at `tau` seconds into the current period.
+    fn held(&self, i: usize, tau: f64) -> f64 {
+        let [prev, cur] = self.command[i];
+        let s = tau / self.options.sample_time;
+        match self.options.hold {
+            Hold::Zero => cur,
+            Hold::FirstOrder => (cur + (cur - prev) * s).clamp(-1.0, 1.0),
+            Hold::Interpolating => prev + (cur - prev) * s,
+        }
+    }
+
+    /// The rate-limit fade of [`PressureLimit::Smooth`] for a pressure `p` with rate `rate`.
+    fn limit_factor(&self, p: f64, rate: f64) -> f64 {
+        match self.options.pressure_limit {
+            PressureLimit::Clamp => 1.0,
+            PressureLimit::Smooth { width } => {
+                let room = if rate > 0.0 { self.supply - p } else { p - self.ret };
+                let d = (room / width).clamp(0.0, 1.0);
+                d * d * (3.0 - 2.0 * d)
+            }
+        }
+    }
+
+    /// The time derivative `dx` of the continuous state `x` at `tau` seconds into the current
+    /// controller period (which fixes the held command), filling [`Plant::outputs`].
+    pub fn rates(&mut self, tau: f64, x: &[f64], dx: &mut [f64]) -> Result<(), EngineError> {
+        let l = self.layout;
+        let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
+        let (pa_r, pb_r, sp_r, sr_r) = (l.pa(), l.pb(), l.spool(), l.spool_rate());
+        let mut work = [0.0; WORK_COUNT];
+        let stops = self.options.end_stops;
+        for i in 0..l.cylinders {
+            let held = self.held(i, tau);
+            let c = &self.cylinders[i];
+            let (s, jac) = c.map.at(theta);
+            let v = jac * theta_dot[c.map.coordinate()];
+            let (pa, pb, u_v) = (x[pa_r.start + i], x[pb_r.start + i], x[sp_r.start + i]);
+            let p = Pressures { a: pa, b: pb, supply: self.supply, ret: self.ret };
+            let q = orifice_flows(&c.valve, u_v, &p);
+            let [ra, rb] = chamber_rates(&c.chambers, &c.oil, q, s, v, pa, pb);
+            let fp = piston_force(&c.chambers, pa, pb);
+            let ff = match &c.friction {
+                Some((k, theta_f)) => {
+                    let [z, w] = self.friction_state[i];
+                    dot(&friction_regressor(k, v, z, w, fp), theta_f)
+                }
+                None => 0.0,
+            };
+            let (lo, hi) = (stops.margin, c.chambers.stroke - stops.margin);
+            let fs = if s < lo {
+                stops.stiffness * (lo - s) - stops.damping * v
+            } else if s > hi {
+                -stops.stiffness * (s - hi) - stops.damping * v
+            } else {
+                0.0
+            };
+            let force = fp - ff + fs;
+            dx[pa_r.start + i] = ra * self.limit_factor(pa, ra);
+            dx[pb_r.start + i] = rb * self.limit_factor(pb, rb);
+            // vdc-control.md §3.1 item 4: ü_v = ωn² (r − u_v) − 2ζωn u̇_v.
+            let rate = x[sr_r.start + i];
+            dx[sp_r.start + i] = rate;
+            dx[sr_r.start + i] = self.omega * (self.omega * (held - u_v) - 2.0 * self.zeta * rate);
+            // Energy bookkeeping (vdcgen's): supply delivers to the chamber its edge opens,
+            // return takes from the other; each metering edge dissipates Δp Q.
+            let [qa, qb] = q;
+            let (from_supply, to_return) = if u_v > 0.0 { (qa, -qb) } else { (qb, -qa) };
+            work[Work::HydraulicIn as usize] += self.supply * from_supply - self.ret * to_return;
+            work[Work::Valve as usize] += if u_v > 0.0 {
+                (self.supply - pa) * qa + (pb - self.ret) * (-qb)
+            } else {
+                (self.supply - pb) * qb + (pa - self.ret) * (-qa)
+            };
+            let leak = c.oil.leakage * (pa - pb);
+            work[Work::Leakage as usize] += leak * (pa - pb);
+            let va = c.chambers.hose_volumes[0] + c.chambers.piston_area * s;
+            let vb = c.chambers.hose_volumes[1] + c.chambers.annulus_area * (c.chambers.stroke - s);
+            let beta = c.oil.bulk_modulus;
+            work[Work::Compression as usize] +=
+                (pa * va * dx[pa_r.start + i] + pb * vb * dx[pb_r.start + i]) / beta;
+            work[Work::Piston as usize] += fp * v;
+            work[Work::Friction as usize] += ff * v;
+            work[Work::EndStop as usize] -= fs * v;
+            work[Work::Delivered as usize] += force * v;
+            work[Work::Volume as usize] += qa + qb;
+            let o = &mut self.outputs;
+            (o.stroke[i], o.stroke_rate[i], o.piston[i], o.friction[i]) = (s, v, fp, ff);
+            (o.end_stop[i], o.force[i], o.flow[i], o.held[i]) = (fs, force, q, held);
+            self.actuators[i] = force;
+        }
+        let nc = l.cylinders;
+        self.actuators[nc..].copy_from_slice(&self.torque);
+        let n = l.coordinates;
+        dx[l.theta()].copy_from_slice(theta_dot);
+        let wrench = [0.0; 6];
+        if self.full {
+            self.constrained_accelerations(theta, theta_dot, &wrench)?;
+        } else {
+            let a = self.engine.forward_dynamics(theta, theta_dot, &self.actuators, &wrench)?;
+            self.outputs.theta_ddot.copy_from_slice(a);
+        }
+        dx[n..2 * n].copy_from_slice(&self.outputs.theta_ddot);
+        for (j, &c) in self.options.damping.iter().enumerate() {
+            work[Work::Damping as usize] += c * theta_dot[j] * theta_dot[j];
+        }
+        let w0 = l.work(Work::HydraulicIn);
+        dx[w0..w0 + WORK_COUNT].copy_from_slice(&work);
+        Ok(())
+    }
+
+    /// θ̈ with joint damping and frozen coordinates: `M θ̈ = Jᵀ a − h − C θ̇` on the free
+    /// coordinates (θ̈ = 0 on the frozen ones), from the engine's mass matrix, actuator Jacobian
+    /// and bias (`Jᵀ a = M θ̈ + h`).
+    fn constrained_accelerations(
+        &mut self,
+        theta: &[f64],
+        theta_dot: &[f64],
+        wrench: &[f64; 6],
+    ) -> Result<(), EngineError> {
+        let n = self.layout.coordinates;
+        self.engine.evaluate_derivatives(theta, theta_dot, &self.zeros, wrench)?;
+        let (m, jac, h) = (self.engine.mass_matrix(), self.engine.actuator_jacobian(), self.engine.bias());
+        for (r, &j) in self.free.iter().enumerate() {
+            let mut q = -h[j] - self.options.damping.get(j).copied().unwrap_or(0.0) * theta_dot[j];
+            for (i, &a) in self.actuators.iter().enumerate() {
+                q += jac[i * n + j] * a;
+            }
+            self.rhs[r] = q;
+            for (c, &k) in self.free.iter().enumerate() {
+                self.factor[(r, c)] = m[j * n + k];
+            }
+        }
+        cholesky_solve(&mut self.factor, &mut self.rhs);
+        self.outputs.theta_ddot.fill(0.0);
+        for (r, &j) in self.free.iter().enumerate() {
+            self.outputs.theta_ddot[j] = self.rhs[r];
+        }
+        if let Some(k) = self.outputs.theta_ddot.iter().position(|v| !v.is_finite()) {
+            return Err(EngineError::Generic(vdcgen_codegen::eval::EvalError::NonFiniteResult {
+                what: "theta_ddot",
+                index: k,
+            }));
+        }
+        Ok(())
+    }
+
+    /// Clamps the integrated pressures to `[pR, pS]` (vdc-control.md §3.3) and zeroes the
+    /// frozen coordinates' rates; called by the integrator after every step.
+    pub fn project(&self, x: &mut [f64]) {
+        let l = self.layout;
+        for k in l.pa().chain(l.pb()) {
+            x[k] = clamp_pressure(x[k], self.ret, self.supply);
+        }
+        for (j, &f) in self.options.frozen.iter().enumerate() {
+            if f {
+                x[l.theta_dot().start + j] = 0.0;
+            }
+        }
+    }
+
+    /// The closed-form energy of the compressed oil relative to the state `x0`, J: for the
+    /// continuity model `V ṗ = β (Q − V̇)` of vdc-control.md §3.3, `E = −Σ (p + β) V` satisfies
+    /// `dE/dt = −Σ f_p ẋ − β Σ (Qa + Qb)` exactly (leakage cancels between the chambers), so
+    /// with the valves closed it changes only by the work the oil does on the pistons. Written
+    /// as differences to keep its digits.
+    pub fn compression_energy(&self, x: &[f64], x0: &[f64]) -> f64 {
+        let l = self.layout;
+        let (t, t0) = (&x[l.theta()], &x0[l.theta()]);
+        let mut e = 0.0;
+        for (i, c) in self.cylinders.iter().enumerate() {
+            let (s, s0) = (c.map.at(t).0, c.map.at(t0).0);
+            let ch = &c.chambers;
+            let beta = c.oil.bulk_modulus;
+            let vol = |k: usize, s: f64| {
+                if k == 0 {
+                    ch.hose_volumes[0] + ch.piston_area * s
+                } else {
+                    ch.hose_volumes[1] + ch.annulus_area * (ch.stroke - s)
+                }
+            };
+            for (k, r) in [l.pa(), l.pb()].into_iter().enumerate() {
+                let (p, p0) = (x[r.start + i], x0[r.start + i]);
+                let (v, v0) = (vol(k, s), vol(k, s0));
+                e -= (p - p0) * v + (p0 + beta) * (v - v0);
+            }
+        }
+        e
+    }
+
+    /// The model's bulk modulus β, Pa (the `β Σ (Qa + Qb)` term of
+    /// [`Plant::compression_energy`]'s rate, with [`Work::Volume`]).
+    pub fn bulk_modulus(&self) -> f64 {
+        self.cylinders.first().map_or(0.0, |c| c.oil.bulk_modulus)
+    }
+}
