@@ -5,7 +5,8 @@
 
 use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
-use vdcgen::simulate::{mechanical_energy, Plant, PlantError, PlantOptions, Simulator, Work};
+use vdcgen::simulate::plant::PUBLISHED_DAMPING;
+use vdcgen::simulate::{mechanical_energy, Plant, PlantError, PlantOptions, PressureLimit, Simulator, Work};
 
 fn model() -> Model {
     Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
@@ -14,7 +15,6 @@ fn model() -> Model {
 fn engine(model: &Model) -> Box<dyn Engine> {
     Box::new(GeneratedEngine::for_model(model).unwrap())
 }
-
 
 /// The passive plant: valves closed, no friction, no damping (end stops on, never reached:
 /// checked by the strokes staying inside).
@@ -46,9 +46,9 @@ fn strokes_match_the_engine() {
         x[plant.layout().theta_dot()].copy_from_slice(&rates);
         let mut xdot = [0.0; 3];
         plant.stroke_rates(&x, &mut xdot);
-        for c in 0..3 {
+        for (c, v) in xdot.iter().enumerate() {
             let (_, s, _) = plant.stroke_jacobian(&theta, c);
-            worst = worst.max((s - ev.strokes()[c]).abs()).max((xdot[c] - ev.stroke_rates()[c]).abs());
+            worst = worst.max((s - ev.strokes()[c]).abs()).max((v - ev.stroke_rates()[c]).abs());
         }
         let other: Vec<f64> = theta.iter().map(|v| v + 0.05).collect();
         let (_, s, _) = plant.stroke_jacobian(&other, 0);
@@ -233,7 +233,8 @@ fn difference(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
 /// changes the run by 5.8e-3 (checked > 1e-5), so the measure sees the hydraulics.
 #[test]
 fn plant_step_study() {
-    let runs: Vec<Vec<[f64; 3]>> = [1e-3, 5e-4, 2.5e-4, 1.25e-4].iter().map(|&h| open_loop(h, 2.0, 1.0).0).collect();
+    let runs: Vec<Vec<[f64; 3]>> =
+        [1e-3, 5e-4, 2.5e-4, 1.25e-4].iter().map(|&h| open_loop(h, 2.0, 1.0).0).collect();
     let d: Vec<f64> = runs.windows(2).map(|w| difference(&w[1], &w[0])).collect();
     eprintln!("step study: halving changes {d:?}");
     assert!(d[0] < 1e-4, "1 ms vs 0.5 ms: {:e}", d[0]);
@@ -294,3 +295,75 @@ fn bad_options_are_errors() {
     assert!(matches!(Plant::new(&model, engine(&model), bad), Err(PlantError::Length { .. })));
 }
 
+/// Runs the passive plant with `options` for 0.5 s at 0.5 ms from rest pressures off by a few
+/// bar; returns the coordinates every tick and the energy balance.
+fn passive_with(options: impl Fn(&Model) -> PlantOptions) -> (Vec<[f64; 3]>, vdcgen::simulate::Balance) {
+    let model = model();
+    let mut plant = Plant::new(&model, engine(&model), options(&model)).unwrap();
+    let (mut pa, pb) = plant.rest_pressures(&model.home()).unwrap();
+    for (p, d) in pa.iter_mut().zip([5e5, -5e5, 10e5]) {
+        *p += d;
+    }
+    let x0 = plant.initial_state(&model.home(), &pa, &pb).unwrap();
+    let mut sim = Simulator::new(plant, x0, 5e-4).unwrap();
+    let mut out = Vec::new();
+    for _ in 0..500 {
+        sim.tick(&[0.0; 3], &[]).unwrap();
+        out.push([sim.state()[0], sim.state()[1], sim.state()[2]]);
+    }
+    (out, sim.balance(&model).unwrap())
+}
+
+/// The damped path (`M θ̈ = Jᵀ F − h − C θ̇` from the engine's mass matrix, actuator Jacobian
+/// and bias) against the engine's `forward_dynamics`: with a vanishing damping (1e-300) the two
+/// runs agree to 4.2e-14 of the excursion (tolerance 1e-10). With the published damping
+/// (0.1 and 5.73 N·m·s/rad at θ1, θ2) the mechanism's balance, which books `∫ c θ̇²`, closes to
+/// 1.6e-7 relative (tolerance 1e-5), and the damping took 0.044 J. Negative control: the
+/// balance without the damping term is off by 2.2e-3 (checked > 1e-3).
+#[test]
+fn damped_path_agrees_and_books_its_loss() {
+    let (fast, _) = passive_with(passive);
+    let (slow, _) = passive_with(|m| PlantOptions { damping: vec![0.0, 0.0, 1e-300], ..passive(m) });
+    let d = difference(&fast, &slow);
+    let (_, b) = passive_with(|m| PlantOptions { damping: PUBLISHED_DAMPING.to_vec(), ..passive(m) });
+    let rel = b.relative_error();
+    let mut wrong = b;
+    wrong.mechanical_residual -= b.get(Work::Damping);
+    let control = wrong.relative_error();
+    eprintln!(
+        "paths differ {d:e}; damped balance {rel:e}, damping {} J, control {control:e}",
+        b.get(Work::Damping)
+    );
+    assert!(d < 1e-10, "paths differ by {d:e}");
+    assert!(rel < 1e-5, "damped balance {rel:e}");
+    assert!(b.get(Work::Damping) > 0.0);
+    assert!(control > 1e-3, "negative control {control:e}");
+}
+
+/// The smooth pressure limit keeps the published initial pressures (whose lift pb swings onto
+/// the return pressure within 0.16 s, vdc-control.md §3.5) inside `[pR, pS]` without the clamp
+/// acting, and the run stays finite. Negative control: with the clamp the lift's pb sits on pR.
+#[test]
+fn smooth_pressure_limit_keeps_the_range() {
+    let model = model();
+    let run = |limit| {
+        let options =
+            PlantOptions { pressure_limit: limit, friction: false, ..PlantOptions::published(&model) };
+        let plant = Plant::new(&model, engine(&model), options).unwrap();
+        let x0 =
+            plant.initial_state(&model.home(), &[130e5, 90e5, 95e5], &[30.9148e5, 35.7169e5, 95e5]).unwrap();
+        let mut sim = Simulator::new(plant, x0, 5e-4).unwrap();
+        let l = sim.plant().layout();
+        let mut lowest = f64::MAX;
+        for _ in 0..500 {
+            sim.tick(&[0.0; 3], &[]).unwrap();
+            lowest = lowest.min(sim.state()[l.pb().start]);
+        }
+        lowest
+    };
+    let smooth = run(PressureLimit::Smooth { width: 2e5 });
+    let clamped = run(PressureLimit::Clamp);
+    eprintln!("lowest lift pb: smooth {smooth}, clamp {clamped}");
+    assert!(smooth > 10e5, "smooth {smooth}");
+    assert_eq!(clamped, 10e5);
+}

@@ -143,8 +143,9 @@ impl Simulator {
     pub fn balance(&mut self, model: &Model) -> Result<Balance, PlantError> {
         let l = self.plant.layout();
         let domain = |source| PlantError::Domain { time: 0.0, source };
-        let (k0, u0) = mechanical_energy(self.plant.engine_mut(), model, &self.x0[l.theta()], &self.x0[l.theta_dot()])
-            .map_err(domain)?;
+        let (k0, u0) =
+            mechanical_energy(self.plant.engine_mut(), model, &self.x0[l.theta()], &self.x0[l.theta_dot()])
+                .map_err(domain)?;
         let (k1, u1) =
             mechanical_energy(self.plant.engine_mut(), model, &self.x[l.theta()], &self.x[l.theta_dot()])
                 .map_err(domain)?;

@@ -487,7 +487,9 @@ impl Plant {
     /// integrals zero. Pressures outside `[pR, pS]` are an error.
     pub fn initial_state(&self, theta: &[f64], pa: &[f64], pb: &[f64]) -> Result<Vec<f64>, PlantError> {
         let l = self.layout;
-        for (what, v, want) in [("theta", theta, l.coordinates), ("pa", pa, l.cylinders), ("pb", pb, l.cylinders)] {
+        for (what, v, want) in
+            [("theta", theta, l.coordinates), ("pa", pa, l.cylinders), ("pb", pb, l.cylinders)]
+        {
             if v.len() != want {
                 return Err(PlantError::Length { what, got: v.len(), expected: want });
             }
