@@ -10,7 +10,7 @@
 //!
 //! Continuous state (what the integrator steps, [`Layout`]): θ, θ̇ per coordinate; pa, pb, the
 //! spool position u_v and its rate per cylinder; and the energy integrals of [`Work`]. Discrete
-//! state, changed only at controller ticks ([`Plant::tick`]): the held valve command (after the
+//! state, changed only at controller ticks ([`Plant::command`], [`Plant::advance_friction`]): the held valve command (after the
 //! saturation and rate limit of vdc-control.md §3.1) and the friction states z, w (forward Euler
 //! at the controller step, as published, §3.4).
 //!
