@@ -18,6 +18,7 @@ mod generate;
 mod plausible;
 mod ranges;
 mod report;
+mod simulate;
 mod trajectory;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -57,6 +58,8 @@ enum Command {
     Trajectory(trajectory::Args),
     /// Draw the manipulator at a configuration (SVG, world x-y plane).
     Draw(DrawArgs),
+    /// Closed-loop simulation: the hydraulic plant under a controller along a motion.
+    Simulate(simulate::Args),
 }
 
 /// Arguments of `vdcgen draw`.
@@ -126,6 +129,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Bench(a)) => bench::run(a),
         Some(Command::Trajectory(a)) => trajectory::run(a, false),
         Some(Command::Draw(a)) => draw(a),
+        Some(Command::Simulate(a)) => simulate::run(a),
     }
 }
 

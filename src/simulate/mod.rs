@@ -20,6 +20,7 @@
 //! assert!(theta.iter().zip(&home).all(|(a, b)| (a - b).abs() < 1e-3));
 //! ```
 
+pub mod closed_loop;
 pub mod integrator;
 pub mod plant;
 

@@ -1,0 +1,446 @@
+//! The closed loop (issue 12 item 3): the plant of [`super::plant`] under a controller at its
+//! sample time, with the published sensor noise and the model's demonstration motions, one
+//! CSV row per tick streamed to a sink, and the run's summary.
+//!
+//! Per tick k (time kT): the plant's state is observed; the controller gets θ and the chamber
+//! pressures (with seeded Gaussian noise of the published σ when asked, vdc-control.md §3.6,
+//! and then also the model's input filter and θ̇ by differencing, as published; without noise
+//! the exact θ̇ and no input filter) and the reference at kT; its valve command is held over
+//! the next period (zero-order at the controller, then the plant's own hold, §3.1).
+
+use super::integrator::Simulator;
+use super::plant::{Plant, PlantError, PlantOptions};
+use crate::engine::control::{
+    ControlEngine, ControlEngineError, GeneratedControlEngine, GenericControlEngine,
+};
+use crate::engine::{Engine, GeneratedEngine, GenericEngine};
+use crate::reference::{joint_reference, CartesianPath, ReferenceError};
+use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen_codegen::model::{ControllerSpec, CoordinateKind, Model};
+
+/// Which controller closes the loop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// The VDC controller (issue 11), generated when it was built from the model, else generic.
+    Vdc,
+    /// The same controller with every feedback gain zero (λ, Λ, K_A, k_x, k_f), no adaptation
+    /// and exact parameters: the required forces of the desired motion with the model's
+    /// parameters, turned into valve commands by the valve map at the measured pressures.
+    Feedforward,
+    /// No controller: the valves stay closed.
+    None,
+}
+
+/// Where the controller's estimates start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Uncertainty {
+    /// The model's `controller:` initial estimates (the published uncertainty factors).
+    Published,
+    /// Every estimate at the model's true value (friction compensation stays on).
+    None,
+}
+
+/// The motion to track.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Motion {
+    /// The model's `reference_motion` (joint mode).
+    Joint,
+    /// The model's `cartesian_motion` (Cartesian mode).
+    Cartesian,
+}
+
+/// Everything a run needs beyond the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopOptions {
+    /// The motion.
+    pub motion: Motion,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// Adaptation on (the model's `adapt`) or every estimate frozen.
+    pub adaptation: bool,
+    /// Published sensor noise (and the model's input filter, θ̇ by differencing).
+    pub noise: bool,
+    /// Seed of the noise (published 23341; the sequence is vdcgen's own, not Simulink's).
+    pub seed: u64,
+    /// Where the estimates start.
+    pub uncertainty: Uncertainty,
+    /// The plant.
+    pub plant: PlantOptions,
+    /// The plant step, s (must divide the sample time).
+    pub plant_step: f64,
+}
+
+impl LoopOptions {
+    /// The published closed loop: VDC with adaptation, published uncertainty, no noise, the
+    /// published plant, plant step = sample time (the step-size study's choice), 30 s.
+    pub fn published(model: &Model, motion: Motion) -> Self {
+        LoopOptions {
+            motion,
+            duration: 30.0,
+            controller: ControllerKind::Vdc,
+            adaptation: true,
+            noise: false,
+            seed: 23341,
+            uncertainty: Uncertainty::Published,
+            plant: PlantOptions::published(model),
+            plant_step: model.controller.sample_time,
+        }
+    }
+}
+
+/// Why a run failed or stopped.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoopError {
+    /// The plant could not be built or left the model's domain.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The controller refused a tick (its fail-safe rule).
+    #[error("at t = {time:.4} s the controller stopped: {source}")]
+    Controller {
+        /// Simulated time, s.
+        time: f64,
+        /// Its error.
+        source: ControlEngineError,
+    },
+    /// The reference cannot be evaluated.
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    /// The model has no Cartesian motion.
+    #[error("model `{0}` has no `cartesian_motion:`")]
+    NoCartesianMotion(String),
+    /// The model's controller has no hydraulic cylinders (the plant needs valves).
+    #[error("model `{0}` has no controller data for its cylinders (hydraulics incomplete)")]
+    NoHydraulicControl(String),
+    /// The sink failed (e.g. the CSV file could not be written).
+    #[error("cannot write the output: {0}")]
+    Io(#[from] std::io::Error),
+    /// The end-effector position could not be evaluated.
+    #[error("at t = {time:.4} s: {source}")]
+    Engine {
+        /// Simulated time, s.
+        time: f64,
+        /// What the engine reported.
+        source: crate::engine::EngineError,
+    },
+}
+
+/// The run's summary (the JSON keys of `vdcgen simulate --json`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Summary {
+    /// RMS of the end effector's distance from its desired position, mm.
+    pub tcp_error_rms_mm: f64,
+    /// Its largest value, mm.
+    pub tcp_error_max_mm: f64,
+    /// RMS of θ − θ_d per coordinate (joint motion; NaN for a Cartesian one), rad or m.
+    pub coordinate_error_rms: Vec<f64>,
+    /// Largest |θ − θ_d| per coordinate, rad or m.
+    pub coordinate_error_max: Vec<f64>,
+    /// Fraction of ticks × valves at which the command was saturated (|u| ≥ 1).
+    pub valve_saturated_fraction: f64,
+    /// Whether every estimate stayed inside its bounds at every tick.
+    pub estimates_within_bounds: bool,
+    /// The relative power-balance error over the run ([`super::Balance::relative_error`]).
+    pub power_balance_error: f64,
+    /// Simulated over wall-clock time.
+    pub real_time_factor: f64,
+    /// Ticks simulated.
+    pub ticks: usize,
+    /// Simulated time, s.
+    pub duration: f64,
+}
+
+/// The CSV header of a run (issue 12 item 3): `time_s`; per coordinate `<c>_rad` (or `_m`),
+/// `<c>_dot_rad_s`, `<c>_ddot_rad_s2` (the plant's true state), `<c>_measured_rad` (noise on
+/// only), `<c>_desired_rad` (NaN for a Cartesian motion); per cylinder `force_<cyl>_N`,
+/// `pressure_a_<cyl>_Pa`, `pressure_b_<cyl>_Pa`, `valve_<cyl>`, `spool_<cyl>`; per drive
+/// `torque_<drive>_Nm`; `tcp_x_m`, `tcp_y_m`, `tcp_z_m`, `tcp_desired_x_m`, … .
+pub fn columns(model: &Model, noise: bool) -> Vec<String> {
+    let mut c = vec!["time_s".to_string()];
+    for k in &model.coordinates {
+        let u = if k.kind == CoordinateKind::Angle { "rad" } else { "m" };
+        c.push(format!("{}_{u}", k.name));
+        c.push(format!("{}_dot_{u}_s", k.name));
+        c.push(format!("{}_ddot_{u}_s2", k.name));
+        if noise {
+            c.push(format!("{}_measured_{u}", k.name));
+        }
+        c.push(format!("{}_desired_{u}", k.name));
+    }
+    for cyl in &model.cylinders {
+        let n = &cyl.name;
+        c.extend([
+            format!("force_{n}_N"),
+            format!("pressure_a_{n}_Pa"),
+            format!("pressure_b_{n}_Pa"),
+            format!("valve_{n}"),
+            format!("spool_{n}"),
+        ]);
+    }
+    for d in &model.drives {
+        c.push(format!("torque_{}_Nm", d.name));
+    }
+    for a in ["x", "y", "z"] {
+        c.push(format!("tcp_{a}_m"));
+    }
+    for a in ["x", "y", "z"] {
+        c.push(format!("tcp_desired_{a}_m"));
+    }
+    c
+}
+
+/// A standard normal draw (Box–Muller on two uniform draws).
+fn gaussian(rng: &mut crate::sampling::Rng) -> f64 {
+    let u = rng.range(f64::MIN_POSITIVE, 1.0);
+    let v = rng.range(0.0, 1.0);
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
+/// Published encoder noise σ, rad or m (vdc-control.md §3.6: power 1e-11 at 1 ms).
+pub const ENCODER_SIGMA: f64 = 1e-4;
+/// Published pressure noise σ, Pa (vdc-control.md §3.6: power 5e5 at 1 ms).
+pub const PRESSURE_SIGMA: f64 = 2.24e4;
+
+/// The controller's configuration for a run.
+fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
+    let mut s = match (o.uncertainty, o.controller) {
+        (Uncertainty::Published, ControllerKind::Vdc) => model.controller.clone(),
+        _ => {
+            let mut s = model.controller.with_exact_parameters(model);
+            for (c, cyl) in s.cylinders.iter_mut().zip(&model.cylinders) {
+                c.friction_compensation = cyl.friction.is_some();
+            }
+            s
+        }
+    };
+    if !o.noise {
+        s.input_filter = None;
+    }
+    s.adapt = s.adapt && o.adaptation;
+    if o.controller == ControllerKind::Feedforward {
+        s.adapt = false;
+        s.joint_gain.iter_mut().for_each(|g| *g = 0.0);
+        s.cartesian.gain = [0.0; 3];
+        s.bodies.iter_mut().for_each(|b| b.gain = [0.0; 6]);
+        for c in &mut s.cylinders {
+            c.position_gain = 0.0;
+            c.force_gain = 0.0;
+        }
+    }
+    s
+}
+
+/// Runs the closed loop, handing every tick's CSV row (in [`columns`] order) to `row`. On an
+/// error the rows so far have been handed over (so a streamed CSV keeps them) and the error
+/// says when and why the run stopped.
+pub fn run(
+    model: &Model,
+    options: &LoopOptions,
+    row: &mut dyn FnMut(&[f64]) -> std::io::Result<()>,
+) -> Result<Summary, LoopError> {
+    let start = std::time::Instant::now();
+    let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
+    let mode = match options.motion {
+        Motion::Joint => Mode::Joint,
+        Motion::Cartesian => Mode::Cartesian,
+    };
+    let path = match options.motion {
+        Motion::Cartesian => Some(
+            CartesianPath::of_model(model)?
+                .ok_or_else(|| LoopError::NoCartesianMotion(model.name.clone()))?,
+        ),
+        Motion::Joint => None,
+    };
+    let layout = ControlLayout::new(model, mode);
+    if options.controller != ControllerKind::None && layout.hydraulic != nc {
+        return Err(LoopError::NoHydraulicControl(model.name.clone()));
+    }
+    let spec = controller_spec(model, options);
+    let mut controller: Option<Box<dyn ControlEngine>> = match options.controller {
+        ControllerKind::None => None,
+        _ => {
+            let mut c: Box<dyn ControlEngine> = match GeneratedControlEngine::for_model(model, mode) {
+                Ok(e) => Box::new(e),
+                Err(_) => Box::new(GenericControlEngine::new(model, mode)),
+            };
+            let time = 0.0;
+            c.set_config(&layout.config_values_of(&spec))
+                .map_err(|source| LoopError::Controller { time, source })?;
+            Some(c)
+        }
+    };
+    let engine = |m: &Model| -> Box<dyn Engine> {
+        match GeneratedEngine::for_model(m) {
+            Ok(e) => Box::new(e),
+            Err(_) => Box::new(GenericEngine::new(m.clone())),
+        }
+    };
+    let mut plant = Plant::new(model, engine(model), options.plant.clone())?;
+    let home = model.home();
+    let (pa, pb) = plant.rest_pressures(&home)?;
+    let x0 = plant.initial_state(&home, &pa, &pb)?;
+    let mut sim = Simulator::new(plant, x0, options.plant_step)?;
+    let l = sim.plant().layout();
+    let mut tcp_engine = engine(model);
+    let ee = model.end_effector.0;
+    let (supply, ret) = sim.plant().supply_return();
+    let config = layout.config_values_of(&spec);
+
+    let mut measurement = vec![0.0; layout.len(Group::Measurement)];
+    let mut reference = vec![0.0; layout.len(Group::Reference)];
+    let r = |g, name: &str| layout.range(g, name);
+    let (m_theta, m_theta_dot, m_measured) = (
+        r(Group::Measurement, "theta"),
+        r(Group::Measurement, "theta_dot"),
+        r(Group::Measurement, "theta_dot_measured"),
+    );
+    let (m_pa, m_pb, m_ps, m_pr) = (
+        r(Group::Measurement, "pressure_a"),
+        r(Group::Measurement, "pressure_b"),
+        r(Group::Measurement, "supply_pressure"),
+        r(Group::Measurement, "return_pressure"),
+    );
+    let (c_valve, c_torque) = (r(Group::Command, "valve"), r(Group::Command, "drive_torque"));
+    let bounds: Vec<_> = ["body", "hydraulic", "valve", "friction"]
+        .iter()
+        .map(|p| {
+            (
+                r(Group::State, &format!("{p}_estimate")),
+                r(Group::Config, &format!("{p}_lower")),
+                r(Group::Config, &format!("{p}_upper")),
+            )
+        })
+        .collect();
+
+    let t_s = model.controller.sample_time;
+    let ticks = (options.duration / t_s).round() as usize;
+    let mut rng = crate::sampling::Rng::new(options.seed);
+    let (mut desired, mut desired_dot, mut desired_ddot) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut valve = vec![0.0; nc];
+    let mut torque = vec![0.0; nd];
+    let mut values = Vec::with_capacity(columns(model, options.noise).len());
+    let mut s = Summary { estimates_within_bounds: true, ..Summary::default() };
+    let (mut sq_tcp, mut sq) = (0.0, vec![0.0; n]);
+    let mut maxes = vec![0.0f64; n];
+    let mut saturated = 0usize;
+    let zeros = vec![0.0; n];
+    let mut measured_theta = vec![0.0; n];
+    let (mut accel, mut force) = (vec![0.0; n], vec![0.0; nc]);
+    for k in 0..ticks {
+        let time = k as f64 * t_s;
+        {
+            let o = sim.observe()?;
+            accel.copy_from_slice(&o.theta_ddot);
+            force.copy_from_slice(&o.force);
+        }
+        let x = sim.state();
+        let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
+        // Measurement (vdc-control.md §1 item 1, §3.6).
+        for (j, m) in measured_theta.iter_mut().enumerate() {
+            *m = theta[j] + if options.noise { ENCODER_SIGMA * gaussian(&mut rng) } else { 0.0 };
+        }
+        measurement[m_theta.clone()].copy_from_slice(&measured_theta);
+        measurement[m_theta_dot.clone()].copy_from_slice(theta_dot);
+        if !m_measured.is_empty() {
+            measurement[m_measured.start] = if options.noise { 0.0 } else { 1.0 };
+        }
+        let mut noisy = |p: f64| p + if options.noise { PRESSURE_SIGMA * gaussian(&mut rng) } else { 0.0 };
+        for i in 0..m_pa.len() {
+            measurement[m_pa.start + i] = noisy(x[l.pa().start + i]);
+            measurement[m_pb.start + i] = noisy(x[l.pb().start + i]);
+        }
+        if !m_ps.is_empty() {
+            measurement[m_ps.start] = noisy(supply);
+            measurement[m_pr.start] = noisy(ret);
+        }
+        // Reference.
+        let tcp_desired = match &path {
+            Some(p) => {
+                let (pos, vel, acc) = p.at(time);
+                reference[r(Group::Reference, "position")].copy_from_slice(&pos);
+                reference[r(Group::Reference, "velocity")].copy_from_slice(&vel);
+                reference[r(Group::Reference, "acceleration")].copy_from_slice(&acc);
+                desired.fill(f64::NAN);
+                pos
+            }
+            None => {
+                joint_reference(model, time, &mut desired, &mut desired_dot, &mut desired_ddot)?;
+                reference[r(Group::Reference, "theta")].copy_from_slice(&desired);
+                reference[r(Group::Reference, "theta_dot")].copy_from_slice(&desired_dot);
+                reference[r(Group::Reference, "theta_ddot")].copy_from_slice(&desired_ddot);
+                tcp_engine
+                    .evaluate(&desired, &zeros, &zeros, &[0.0; 6])
+                    .map_err(|source| LoopError::Engine { time, source })?;
+                tcp_engine.position(ee)
+            }
+        };
+        // Controller.
+        if let Some(c) = controller.as_mut() {
+            let command =
+                c.step(&measurement, &reference).map_err(|source| LoopError::Controller { time, source })?;
+            valve.copy_from_slice(&command[c_valve.clone()]);
+            torque.copy_from_slice(&command[c_torque.clone()]);
+            let state = c.state();
+            for (e, lo, hi) in &bounds {
+                for (i, v) in state[e.clone()].iter().enumerate() {
+                    let (a, b) = (config[lo.start + i], config[hi.start + i]);
+                    if *v < a.min(b) - 1e-12 * a.abs().max(b.abs())
+                        || *v > a.max(b) + 1e-12 * a.abs().max(b.abs())
+                    {
+                        s.estimates_within_bounds = false;
+                    }
+                }
+            }
+        }
+        saturated += valve.iter().filter(|u| u.abs() >= 1.0).count();
+        // The row.
+        tcp_engine
+            .evaluate(theta, theta_dot, &zeros, &[0.0; 6])
+            .map_err(|source| LoopError::Engine { time, source })?;
+        let tcp = tcp_engine.position(ee);
+        values.clear();
+        values.push(time);
+        for j in 0..n {
+            values.extend([theta[j], theta_dot[j], accel[j]]);
+            if options.noise {
+                values.push(measured_theta[j]);
+            }
+            values.push(desired[j]);
+        }
+        for i in 0..nc {
+            values.extend([
+                force[i],
+                x[l.pa().start + i],
+                x[l.pb().start + i],
+                valve[i],
+                x[l.spool().start + i],
+            ]);
+        }
+        values.extend(&torque);
+        values.extend(tcp);
+        values.extend(tcp_desired);
+        row(&values)?;
+        // Errors.
+        let d2: f64 = tcp.iter().zip(&tcp_desired).map(|(a, b)| (a - b) * (a - b)).sum();
+        sq_tcp += d2;
+        s.tcp_error_max_mm = s.tcp_error_max_mm.max(d2.sqrt() * 1e3);
+        for j in 0..n {
+            let e = theta[j] - desired[j];
+            sq[j] += e * e;
+            maxes[j] = maxes[j].max(e.abs());
+        }
+        sim.tick(&valve, &torque)?;
+        s.ticks = k + 1;
+    }
+    let count = s.ticks.max(1) as f64;
+    s.duration = s.ticks as f64 * t_s;
+    s.tcp_error_rms_mm = (sq_tcp / count).sqrt() * 1e3;
+    s.coordinate_error_rms = sq.iter().map(|v| (v / count).sqrt()).collect();
+    s.coordinate_error_max = if path.is_some() { vec![f64::NAN; n] } else { maxes };
+    s.valve_saturated_fraction = saturated as f64 / (count * nc.max(1) as f64);
+    s.power_balance_error = sim.balance(model)?.relative_error();
+    s.real_time_factor = s.duration / start.elapsed().as_secs_f64();
+    Ok(s)
+}
