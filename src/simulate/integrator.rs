@@ -162,7 +162,7 @@ impl Simulator {
             potential: u1 - u0,
             compression,
             mechanical_residual: (k1 - k0) + (u1 - u0) - (w(Work::Delivered) - w(Work::Damping)),
-            chamber_residual: compression + w(Work::Piston) + beta * w(Work::Volume),
+            chamber_residual: compression + w(Work::Piston) + beta * w(Work::Volume) + w(Work::Limit),
             supply_residual: w(Work::HydraulicIn)
                 - w(Work::Valve)
                 - w(Work::Leakage)
@@ -186,8 +186,8 @@ pub struct Balance {
     /// `ΔT + ΔU − (W_delivered − W_damping)`: the mechanism's balance, closed-form energies
     /// against the integrated power `F ẋ` (zero to the integrator's order).
     pub mechanical_residual: f64,
-    /// `ΔE_oil + W_piston + β ∫Σ(Qa + Qb)`: the chambers' balance, closed form against the
-    /// integrals (zero to the integrator's order while no pressure limit acts).
+    /// `ΔE_oil + W_piston + β ∫Σ(Qa + Qb) + W_limit`: the chambers' balance, closed form
+    /// against the integrals (zero to the integrator's order).
     pub chamber_residual: f64,
     /// `W_in − W_valve − W_leakage − W_compression − W_piston`: the supply side, every term an
     /// integral (zero to rounding: the bookkeeping's own consistency).

@@ -176,7 +176,8 @@ pub enum Work {
     Valve,
     /// Internal leakage loss `Σ c_l (pa − pb)²`.
     Leakage,
-    /// Energy put into compressing the oil, `Σ p V ṗ / β` over the chambers.
+    /// Energy put into compressing the oil, `Σ p V ṗ / β` over the chambers (ṗ of the
+    /// continuity equations, before any pressure limit).
     Compression,
     /// Work of the piston forces on the pistons, `Σ f_p ẋ`.
     Piston,
@@ -188,13 +189,18 @@ pub enum Work {
     Damping,
     /// Mechanical work delivered to the mechanism, `Σ F ẋ` with `F = f_p − f_f + f_stop`.
     Delivered,
+    /// What the pressure limit (a stand-in for relief and cavitation, vdc-control.md §3.3) did
+    /// to the oil's energy of [`Plant::compression_energy`], with the opposite sign: `Σ Δp V`
+    /// over the clamps (`Δp` = clamped minus integrated pressure), and for
+    /// [`PressureLimit::Smooth`] `Σ (ṗ_limited − ṗ) V` over time.
+    Limit,
     /// Net oil volume pumped into the chambers, `Σ (Qa + Qb)`, m³ (not J): the closed-form
     /// compression energy of [`Plant::compression_energy`] needs it.
     Volume,
 }
 
 /// Number of [`Work`] integrals.
-pub const WORK_COUNT: usize = 10;
+pub const WORK_COUNT: usize = 11;
 
 /// Where each part of the continuous state lives in the flat vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -652,8 +658,8 @@ impl Plant {
             let va = c.chambers.hose_volumes[0] + c.chambers.piston_area * s;
             let vb = c.chambers.hose_volumes[1] + c.chambers.annulus_area * (c.chambers.stroke - s);
             let beta = c.oil.bulk_modulus;
-            work[Work::Compression as usize] +=
-                (pa * va * dx[pa_r.start + i] + pb * vb * dx[pb_r.start + i]) / beta;
+            work[Work::Compression as usize] += (pa * va * ra + pb * vb * rb) / beta;
+            work[Work::Limit as usize] += (dx[pa_r.start + i] - ra) * va + (dx[pb_r.start + i] - rb) * vb;
             work[Work::Piston as usize] += fp * v;
             work[Work::Friction as usize] += ff * v;
             work[Work::EndStop as usize] -= fs * v;
@@ -720,13 +726,28 @@ impl Plant {
         Ok(())
     }
 
-    /// Clamps the integrated pressures to `[pR, pS]` (vdc-control.md §3.3) and zeroes the
-    /// frozen coordinates' rates; called by the integrator after every step.
+    /// Clamps the integrated pressures to `[pR, pS]` (vdc-control.md §3.3), booking the oil
+    /// energy the clamp removes in [`Work::Limit`], and zeroes the frozen coordinates' rates;
+    /// called by the integrator after every step.
     pub fn project(&self, x: &mut [f64]) {
         let l = self.layout;
-        for k in l.pa().chain(l.pb()) {
-            x[k] = clamp_pressure(x[k], self.ret, self.supply);
+        let mut limit = 0.0;
+        for (i, c) in self.cylinders.iter().enumerate() {
+            let s = c.map.at(&x[l.theta()]).0;
+            let ch = &c.chambers;
+            let volumes = [
+                ch.hose_volumes[0] + ch.piston_area * s,
+                ch.hose_volumes[1] + ch.annulus_area * (ch.stroke - s),
+            ];
+            for (k, r) in [l.pa(), l.pb()].into_iter().enumerate() {
+                let p = x[r.start + i];
+                let clamped = clamp_pressure(p, self.ret, self.supply);
+                // The clamp changes E_oil = −(p + β) V by −(clamped − p) V.
+                limit += (clamped - p) * volumes[k];
+                x[r.start + i] = clamped;
+            }
         }
+        x[l.work(Work::Limit)] += limit;
         for (j, &f) in self.options.frozen.iter().enumerate() {
             if f {
                 x[l.theta_dot().start + j] = 0.0;
