@@ -367,3 +367,175 @@ fn smooth_pressure_limit_keeps_the_range() {
     assert!(smooth > 10e5, "smooth {smooth}");
     assert_eq!(clamped, 10e5);
 }
+
+use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Uncertainty};
+
+/// Runs the closed loop and keeps every row.
+fn closed(options: &LoopOptions) -> (Result<closed_loop::Summary, closed_loop::LoopError>, Vec<Vec<f64>>) {
+    let model = model();
+    let mut rows = Vec::new();
+    let result = closed_loop::run(&model, options, &mut |r| {
+        rows.push(r.to_vec());
+        Ok(())
+    });
+    (result, rows)
+}
+
+/// Item 5: along a simulated trajectory (damping off) the recorded θ, θ̇, θ̈ give back the
+/// recorded `force_*` through the inverse dynamics (`vdcgen eval`'s engine; the plant used the
+/// forward dynamics): 5 s of the joint demo under VDC, every 10th tick. Measured worst 1.1e-15
+/// relative (of max(|F|, 1 kN)); tolerance 1e-7. Negative control: with θ̈ = 0 the forces miss
+/// by up to 0.43 relative (checked > 1e-5).
+#[test]
+fn recorded_forces_are_the_inverse_dynamics() {
+    let model = model();
+    let mut options = LoopOptions::published(&model, Motion::Joint);
+    options.duration = 5.0;
+    let (result, rows) = closed(&options);
+    result.unwrap();
+    let names = closed_loop::columns(&model, false);
+    let col = |name: &str| names.iter().position(|c| c == name).unwrap();
+    let coords = ["theta1_rad", "theta2_rad", "x3_m"];
+    let mut e = GenericEngine::new(model.clone());
+    let (mut worst, mut control) = (0.0f64, 0.0f64);
+    for row in rows.iter().step_by(10) {
+        let theta: Vec<f64> = coords.iter().map(|c| row[col(c)]).collect();
+        let rates: Vec<f64> = theta.iter().enumerate().map(|(j, _)| row[col(coords[j]) + 1]).collect();
+        let accel: Vec<f64> = theta.iter().enumerate().map(|(j, _)| row[col(coords[j]) + 2]).collect();
+        let recorded: Vec<f64> =
+            model.cylinders.iter().map(|c| row[col(&format!("force_{}_N", c.name))]).collect();
+        e.evaluate(&theta, &rates, &accel, &[0.0; 6]).unwrap();
+        for (f, r) in e.actuator_forces().iter().zip(&recorded) {
+            worst = worst.max((f - r).abs() / r.abs().max(1e3));
+        }
+        e.evaluate(&theta, &rates, &[0.0; 3], &[0.0; 6]).unwrap();
+        for (f, r) in e.actuator_forces().iter().zip(&recorded) {
+            control = control.max((f - r).abs() / r.abs().max(1e3));
+        }
+    }
+    eprintln!("inverse dynamics: worst {worst:e}, control {control:e}");
+    assert!(worst < 1e-7, "worst {worst:e}");
+    assert!(control > 1e-5, "negative control {control:e}");
+}
+
+/// Item 5: the loop with exact parameters and no noise tracks the joint demo within a bound
+/// that follows from what the controller's model lacks. Two effects are not in it: the valve
+/// path's lag (the 30 Hz spool's 2ζ/ωn = 7.5 ms and one sample, so at most θ̇_d,max·(2ζ/ωn + T)
+/// of error) and the jump of the friction force by 2 F_C at every reversal (the controller
+/// compensates it from its own friction states, one sample late, and the jump first compresses
+/// the oil spring k = β (Aa²/Va + Ab²/Vb): 2 F_C/k in stroke, over dx/dθ in the coordinate).
+/// Their sum at home: θ1 1.5 + 3.8 = 5.3 mrad, θ2 2.2 + 4.5 = 6.8 mrad, x3 0.85 + 10.9 = 11.7
+/// mm; measured largest errors over 30 s 2.5 mrad, 3.0 mrad, 2.9 mm (RMS 0.54 mrad, 0.96 mrad,
+/// 0.72 mm). Negative control: the published initial estimates without adaptation leave θ1
+/// beyond its bound (its error reaches 37.7 mrad).
+#[test]
+fn exact_loop_tracks_the_joint_demo() {
+    let model = model();
+    let mut options = LoopOptions::published(&model, Motion::Joint);
+    options.uncertainty = Uncertainty::None;
+    let (result, rows) = closed(&options);
+    let s = result.unwrap();
+    let plant = Plant::new(&model, engine(&model), PlantOptions::published(&model)).unwrap();
+    let h = model.hydraulics.unwrap();
+    let home = model.home();
+    let lag = 2.0 * h.valve_damping / (std::f64::consts::TAU * h.valve_bandwidth) + 1e-3;
+    let rate = [10f64.to_radians(), 15f64.to_radians(), 0.1];
+    let bound: Vec<f64> = (0..3)
+        .map(|j| {
+            let c = &model.cylinders[j];
+            let (_, x, dx) = plant.stroke_jacobian(&home, j);
+            let [va, vb] = c.hose_volumes.unwrap();
+            let (aa, ab) = (c.piston_area(), c.annulus_area());
+            let k = h.bulk_modulus * (aa * aa / (va + aa * x) + ab * ab / (vb + ab * (c.stroke - x)));
+            let coulomb = c.friction.unwrap().parameters[0];
+            rate[j] * lag + 2.0 * coulomb / k / dx.abs()
+        })
+        .collect();
+    eprintln!("bounds {bound:?}, max errors {:?}, rms {:?}", s.coordinate_error_max, s.coordinate_error_rms);
+    assert_eq!(rows.len(), 30_000);
+    for (j, (e, b)) in s.coordinate_error_max.iter().zip(&bound).enumerate() {
+        assert!(e < b, "coordinate {j}: {e} ≥ {b}");
+    }
+    let mut frozen = LoopOptions::published(&model, Motion::Joint);
+    frozen.adaptation = false;
+    let (r, _) = closed(&frozen);
+    let f = r.unwrap();
+    eprintln!("negative control: max errors {:?}", f.coordinate_error_max);
+    assert!(f.coordinate_error_max[0] > bound[0]);
+}
+
+/// Item 5: the estimates stay within their bounds along both demos with the published
+/// uncertainty, noise and adaptation; the published Cartesian demo's power balance closes.
+#[test]
+fn estimates_stay_within_bounds() {
+    let model = model();
+    for motion in [Motion::Cartesian, Motion::Joint] {
+        let mut options = LoopOptions::published(&model, motion);
+        options.noise = true;
+        let (result, _) = closed(&options);
+        let s = result.unwrap();
+        eprintln!("{s:?}");
+        assert!(s.estimates_within_bounds);
+        assert!(s.power_balance_error < 1e-6, "{}", s.power_balance_error);
+    }
+}
+
+/// Item 5: a simulation that leaves the model's domain stops with a clear message and keeps
+/// the rows so far: the feedforward controller on the joint demo lets the lift sink onto its
+/// stroke end at 4.1 s.
+#[test]
+fn leaving_the_domain_keeps_the_rows() {
+    let model = model();
+    let mut options = LoopOptions::published(&model, Motion::Joint);
+    options.controller = ControllerKind::Feedforward;
+    let (result, rows) = closed(&options);
+    let err = result.unwrap_err();
+    let text = err.to_string();
+    eprintln!("{text}; {} rows", rows.len());
+    assert!(text.contains("lift") && text.contains("stroke") && text.contains("t = 4.1"), "{text}");
+    assert!((4000..4200).contains(&rows.len()), "{} rows", rows.len());
+}
+
+/// `vdcgen simulate`: the CSV's header is the column list and its rows stream to the
+/// end; the JSON summary has the keys.
+#[test]
+fn simulate_cli_writes_the_csv_and_the_summary() {
+    let dir = std::env::temp_dir().join(format!("vdcgen-simulate-{}", std::process::id()));
+    let csv = dir.join("sim.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+        .args([
+            "simulate",
+            "--model",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml"),
+            "--motion",
+            "joint",
+        ])
+        .args(["--duration", "0.5", "--noise", "--json", "-o"])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "tcp_error_rms_mm",
+        "tcp_error_max_mm",
+        "coordinate_error_rms",
+        "coordinate_error_max",
+        "valve_saturated_fraction",
+        "estimates_within_bounds",
+        "power_balance_error",
+        "real_time_factor",
+    ] {
+        assert!(summary.get(key).is_some(), "{key} missing: {summary}");
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with(
+        "time_s,theta1_rad,theta1_dot_rad_s,theta1_ddot_rad_s2,theta1_measured_rad,theta1_desired_rad,"
+    ));
+    assert!(header.contains("force_lift_N,pressure_a_lift_Pa,pressure_b_lift_Pa,valve_lift,spool_lift"));
+    assert!(header.ends_with("tcp_x_m,tcp_y_m,tcp_z_m,tcp_desired_x_m,tcp_desired_y_m,tcp_desired_z_m"));
+    assert_eq!(lines.count(), 500);
+    std::fs::remove_dir_all(&dir).ok();
+}
