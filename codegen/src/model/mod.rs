@@ -33,6 +33,7 @@ pub use controller::{
     Adaptive, BodyControl, CartesianSpec, ControllerSpec, CylinderControl, Friction, RequiredAcceleration,
 };
 pub use error::{ModelError, ModelErrors};
+pub use suggest::suggest;
 pub use warning::ModelWarning;
 
 pub use motion::{Axis, CartesianMotion, MotionKind};
