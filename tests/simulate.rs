@@ -532,10 +532,47 @@ fn simulate_cli_writes_the_csv_and_the_summary() {
     let mut lines = text.lines();
     let header = lines.next().unwrap();
     assert!(header.starts_with(
-        "time_s,theta1_rad,theta1_dot_rad_s,theta1_ddot_rad_s2,theta1_measured_rad,theta1_desired_rad,"
+        "time_s,theta1_rad,theta1_dot_rad_per_s,theta1_ddot_rad_per_s2,theta1_measured_rad,theta1_desired_rad,"
     ));
     assert!(header.contains("force_lift_N,pressure_a_lift_Pa,pressure_b_lift_Pa,valve_lift,spool_lift"));
     assert!(header.ends_with("tcp_x_m,tcp_y_m,tcp_z_m,tcp_desired_x_m,tcp_desired_y_m,tcp_desired_z_m"));
     assert_eq!(lines.count(), 500);
+    // The CSV is a motion file: the true motion read back as the reference of another run.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+        .args([
+            "simulate",
+            "--model",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml"),
+            "--json",
+            "--motion",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let replay: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((replay["duration_s"].as_f64().unwrap() - 0.499).abs() < 1e-9, "{replay}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Item 2's step-size study on the closed loop: the published Cartesian demo under VDC (10 s)
+/// at plant steps of 1 and 0.5 ms. Halving the step changes the TCP error RMS by 1.8e-7
+/// relative (over 30 s, `vdcgen simulate --plant-step`: 1.3e-5 Cartesian, 1.7e-5 joint, and
+/// 1.0e-5, 5.7e-6 for the next halvings, where the lift's pa reaches the supply clamp): far
+/// below the 1 %, so the default plant step is the sample time, 1 ms. Checked < 1e-3.
+/// Negative control: without adaptation the error RMS is 5.2 times larger (checked > 1 %).
+#[test]
+fn closed_loop_step_study() {
+    let model = model();
+    let run = |h: f64, adaptation: bool| {
+        let mut o = LoopOptions::published(&model, Motion::Cartesian);
+        (o.duration, o.plant_step, o.adaptation) = (10.0, h, adaptation);
+        closed(&o).0.unwrap().tcp_error_rms_mm
+    };
+    let (coarse, fine) = (run(1e-3, true), run(5e-4, true));
+    let change = (coarse - fine).abs() / fine;
+    let frozen = run(1e-3, false);
+    eprintln!("TCP RMS {coarse} mm at 1 ms, {fine} mm at 0.5 ms: {change:e}; frozen {frozen} mm");
+    assert!(change < 1e-3, "{change:e}");
+    assert!((frozen - coarse).abs() / coarse > 1e-2);
 }

@@ -35,9 +35,14 @@ pub struct Args {
     /// Model file (default: ./model.yaml, else the compiled-in model).
     #[arg(long)]
     model: Option<PathBuf>,
-    /// The motion: `joint` (the model's reference_motion) or `cartesian` (its cartesian_motion).
+    /// The motion: `joint` (the model's reference_motion), `cartesian` (its cartesian_motion)
+    /// or a CSV file of a joint motion (as `vdcgen trajectory --input` reads it).
     #[arg(long, default_value = "cartesian")]
     motion: String,
+    /// Samples in the smoothing differentiator's window, for a motion file without some
+    /// derivatives (odd, at least 3).
+    #[arg(long, default_value_t = 9)]
+    smooth: usize,
     /// Simulated time, s (default: the Cartesian path's duration, or 30 s).
     #[arg(long)]
     duration: Option<f64>,
@@ -76,8 +81,17 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let motion = match a.motion.as_str() {
         "joint" => Motion::Joint,
         "cartesian" => Motion::Cartesian,
-        other => {
-            return Err(Failure::usage(format!("--motion {other}: expected `joint` or `cartesian`")));
+        file => {
+            let text = std::fs::read_to_string(file).map_err(|e| {
+                Failure::usage(format!("--motion {file}: expected `joint`, `cartesian` or a CSV file ({e})"))
+            })?;
+            if a.smooth < 3 || a.smooth % 2 == 0 {
+                return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
+            }
+            let options = vdcgen::trajectory::ReadOptions::window(a.smooth);
+            Motion::Samples(
+                vdcgen::trajectory::read_csv(&text, file, &model, &options).map_err(Failure::usage)?,
+            )
         }
     };
     let mut o = LoopOptions::published(&model, motion);
@@ -86,12 +100,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
         Some(d) => {
             return Err(Failure::usage(format!("--duration {d}: expected a positive number of seconds")))
         }
-        None => match (&o.motion, &model.cartesian_motion) {
-            (Motion::Cartesian, Some(_)) => vdcgen::reference::CartesianPath::of_model(&model)
+        None => match &o.motion {
+            Motion::Cartesian => vdcgen::reference::CartesianPath::of_model(&model)
                 .ok()
                 .flatten()
                 .map_or(30.0, |p| p.duration()),
-            _ => 30.0,
+            Motion::Samples(m) => m.time.last().copied().unwrap_or(0.0).max(model.controller.sample_time),
+            Motion::Joint => 30.0,
         },
     };
     o.controller = match a.controller {

@@ -15,8 +15,9 @@ use crate::engine::control::{
 };
 use crate::engine::{Engine, GeneratedEngine, GenericEngine};
 use crate::reference::{joint_reference, CartesianPath, ReferenceError};
+use crate::trajectory::{unit_suffix, Sampled};
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
-use vdcgen_codegen::model::{ControllerSpec, CoordinateKind, Model};
+use vdcgen_codegen::model::{ControllerSpec, Model};
 
 /// Which controller closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,6 +48,27 @@ pub enum Motion {
     Joint,
     /// The model's `cartesian_motion` (Cartesian mode).
     Cartesian,
+    /// A sampled joint motion (e.g. read by [`crate::trajectory::read_csv`]), interpolated
+    /// linearly in time (θ, θ̇ and θ̈ each), held at its ends (joint mode).
+    Samples(Sampled),
+}
+
+/// The sampled motion at `t`: θ, θ̇, θ̈ interpolated linearly between the samples around `t`,
+/// the first or last sample outside their span.
+fn interpolate(m: &Sampled, t: f64, theta: &mut [f64], theta_dot: &mut [f64], theta_ddot: &mut [f64]) {
+    let k = m.time.partition_point(|&s| s <= t);
+    let (a, b, w) = if k == 0 {
+        (0, 0, 0.0)
+    } else if k >= m.time.len() {
+        (m.time.len() - 1, m.time.len() - 1, 0.0)
+    } else {
+        (k - 1, k, (t - m.time[k - 1]) / (m.time[k] - m.time[k - 1]))
+    };
+    for (out, v) in [(theta, &m.theta), (theta_dot, &m.theta_dot), (theta_ddot, &m.theta_ddot)] {
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = v[a][j] + w * (v[b][j] - v[a][j]);
+        }
+    }
 }
 
 /// Everything a run needs beyond the model.
@@ -108,6 +130,9 @@ pub enum LoopError {
     /// The reference cannot be evaluated.
     #[error(transparent)]
     Reference(#[from] ReferenceError),
+    /// A sampled motion is empty or has the wrong number of coordinates.
+    #[error("the motion has no samples or not {0} coordinates per sample")]
+    BadSamples(usize),
     /// The model has no Cartesian motion.
     #[error("model `{0}` has no `cartesian_motion:`")]
     NoCartesianMotion(String),
@@ -153,17 +178,18 @@ pub struct Summary {
 }
 
 /// The CSV header of a run (issue 12 item 3): `time_s`; per coordinate `<c>_rad` (or `_m`),
-/// `<c>_dot_rad_s`, `<c>_ddot_rad_s2` (the plant's true state), `<c>_measured_rad` (noise on
+/// `<c>_dot_rad_per_s`, `<c>_ddot_rad_per_s2` (the plant's true state; the suffixes of
+/// [`unit_suffix`], so `vdcgen trajectory --input` and `--motion FILE.csv` read it back), `<c>_measured_rad` (noise on
 /// only), `<c>_desired_rad` (NaN for a Cartesian motion); per cylinder `force_<cyl>_N`,
 /// `pressure_a_<cyl>_Pa`, `pressure_b_<cyl>_Pa`, `valve_<cyl>`, `spool_<cyl>`; per drive
 /// `torque_<drive>_Nm`; `tcp_x_m`, `tcp_y_m`, `tcp_z_m`, `tcp_desired_x_m`, … .
 pub fn columns(model: &Model, noise: bool) -> Vec<String> {
     let mut c = vec!["time_s".to_string()];
     for k in &model.coordinates {
-        let u = if k.kind == CoordinateKind::Angle { "rad" } else { "m" };
+        let u = unit_suffix(k.kind, 0);
         c.push(format!("{}_{u}", k.name));
-        c.push(format!("{}_dot_{u}_s", k.name));
-        c.push(format!("{}_ddot_{u}_s2", k.name));
+        c.push(format!("{}_dot_{}", k.name, unit_suffix(k.kind, 1)));
+        c.push(format!("{}_ddot_{}", k.name, unit_suffix(k.kind, 2)));
         if noise {
             c.push(format!("{}_measured_{u}", k.name));
         }
@@ -243,15 +269,21 @@ pub fn run(
     let start = std::time::Instant::now();
     let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
     let mode = match options.motion {
-        Motion::Joint => Mode::Joint,
+        Motion::Joint | Motion::Samples(_) => Mode::Joint,
         Motion::Cartesian => Mode::Cartesian,
     };
+    if let Motion::Samples(m) = &options.motion {
+        if m.time.is_empty() || m.theta.iter().chain(&m.theta_dot).chain(&m.theta_ddot).any(|r| r.len() != n)
+        {
+            return Err(LoopError::BadSamples(n));
+        }
+    }
     let path = match options.motion {
         Motion::Cartesian => Some(
             CartesianPath::of_model(model)?
                 .ok_or_else(|| LoopError::NoCartesianMotion(model.name.clone()))?,
         ),
-        Motion::Joint => None,
+        Motion::Joint | Motion::Samples(_) => None,
     };
     let layout = ControlLayout::new(model, mode);
     if options.controller != ControllerKind::None && layout.hydraulic != nc {
@@ -366,7 +398,12 @@ pub fn run(
                 pos
             }
             None => {
-                joint_reference(model, time, &mut desired, &mut desired_dot, &mut desired_ddot)?;
+                match &options.motion {
+                    Motion::Samples(m) => {
+                        interpolate(m, time, &mut desired, &mut desired_dot, &mut desired_ddot)
+                    }
+                    _ => joint_reference(model, time, &mut desired, &mut desired_dot, &mut desired_ddot)?,
+                }
                 reference[r(Group::Reference, "theta")].copy_from_slice(&desired);
                 reference[r(Group::Reference, "theta_dot")].copy_from_slice(&desired_dot);
                 reference[r(Group::Reference, "theta_ddot")].copy_from_slice(&desired_ddot);

@@ -154,14 +154,28 @@ fn known_columns(model: &Model) -> Vec<(String, Column)> {
             known.push((format!("{}{suffix}_{}", c.name, unit_suffix(c.kind, order)), col));
         }
     }
+    for c in &model.coordinates {
+        // `vdcgen simulate`'s measured and desired coordinates.
+        for what in ["measured", "desired"] {
+            known.push((format!("{}_{what}_{}", c.name, unit_suffix(c.kind, 0)), Column::Output));
+        }
+    }
     for c in &model.cylinders {
         for name in [
             format!("stroke_{}_m", c.name),
             format!("stroke_rate_{}_m_per_s", c.name),
             format!("force_{}_N", c.name),
+            format!("pressure_a_{}_Pa", c.name),
+            format!("pressure_b_{}_Pa", c.name),
+            format!("valve_{}", c.name),
+            format!("spool_{}", c.name),
         ] {
             known.push((name, Column::Output));
         }
+    }
+    for a in ["x", "y", "z"] {
+        known.push((format!("tcp_{a}_m"), Column::Output));
+        known.push((format!("tcp_desired_{a}_m"), Column::Output));
     }
     for d in &model.drives {
         known.push((format!("torque_{}_Nm", d.name), Column::Output));
