@@ -180,7 +180,7 @@ fn validate(time: &[f64], cylinders: &[Series]) -> Result<(), String> {
 }
 
 /// Registers the embedded DejaVu Sans as plotters' sans-serif font, once per process.
-fn register_font() -> Result<(), String> {
+pub(crate) fn register_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {

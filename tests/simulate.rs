@@ -374,7 +374,7 @@ use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, U
 fn closed(options: &LoopOptions) -> (Result<closed_loop::Summary, closed_loop::LoopError>, Vec<Vec<f64>>) {
     let model = model();
     let mut rows = Vec::new();
-    let result = closed_loop::run(&model, options, &mut |r| {
+    let result = closed_loop::run(&model, options, &mut |r, _| {
         rows.push(r.to_vec());
         Ok(())
     });

@@ -6,7 +6,10 @@ use clap::ValueEnum;
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
+use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen::codegen::model::Model;
 use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Uncertainty};
+use vdcgen::simulate::figure::{self, Panel};
 use vdcgen::simulate::plant::PUBLISHED_DAMPING;
 
 /// The controller closing the loop.
@@ -70,6 +73,10 @@ pub struct Args {
     /// CSV output, streamed tick by tick (kept up to the failing tick if the run stops).
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// PNG figure: tracking errors, chamber pressures, valve commands and a few estimates
+    /// (written also when the run stops early).
+    #[arg(long)]
+    plot: Option<PathBuf>,
     /// Print the summary as one JSON object.
     #[arg(long)]
     json: bool,
@@ -144,7 +151,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
         }
         None => None,
     };
-    let mut sink = |row: &[f64]| -> std::io::Result<()> {
+    let ticks = (o.duration / model.controller.sample_time).round().max(1.0) as usize;
+    let mut figure = a.plot.as_ref().map(|_| Figure::new(&model, &o, &columns, ticks));
+    let mut sink = |row: &[f64], state: &[f64]| -> std::io::Result<()> {
+        if let Some(f) = figure.as_mut() {
+            f.push(row, state);
+        }
         if let Some(w) = file.as_mut() {
             for (i, v) in row.iter().enumerate() {
                 if i > 0 {
@@ -159,6 +171,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let result = closed_loop::run(&model, &o, &mut sink);
     if let Some(w) = file.as_mut() {
         w.flush().map_err(|e| Failure::usage(e.to_string()))?;
+    }
+    if let (Some(f), Some(p)) = (&figure, &a.plot) {
+        f.write(&model, p).map_err(Failure::usage)?;
     }
     let s = result.map_err(|e| {
         let kept =
@@ -208,8 +223,140 @@ pub fn run(a: Args) -> Result<(), Failure> {
     outln!("  estimates in bounds {}", s.estimates_within_bounds);
     outln!("  power balance error {:.2e} (relative)", s.power_balance_error);
     outln!("  real-time factor    {:.0}", s.real_time_factor);
-    if let Some(p) = &a.output {
+    for p in a.output.iter().chain(&a.plot) {
         outln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// The plot's data, every `every`-th tick (at most about 3000 points per series, so memory stays
+/// flat in the duration).
+struct Figure {
+    every: usize,
+    count: usize,
+    time: Vec<f64>,
+    panels: Vec<Panel>,
+    /// Per panel, per series: how to get its value from a row and the controller state.
+    sources: Vec<Vec<Source>>,
+}
+
+/// Where a plotted value comes from.
+enum Source {
+    /// `scale · (row[a] − row[b])`.
+    Difference(usize, usize, f64),
+    /// The end effector's distance from its desired position, mm.
+    Tcp(usize, usize),
+    /// `scale · row[a]`.
+    Column(usize, f64),
+    /// `scale · state[a]` (NaN without a controller).
+    State(usize, f64),
+}
+
+impl Figure {
+    fn new(model: &Model, o: &LoopOptions, columns: &[String], ticks: usize) -> Self {
+        let col = |name: &str| columns.iter().position(|c| c == name).unwrap_or(0);
+        let mut panels = Vec::new();
+        let mut sources = Vec::new();
+        let mut add = |caption: &str, y: &str, series: Vec<(String, Source)>| {
+            let (names, src): (Vec<String>, Vec<Source>) = series.into_iter().unzip();
+            panels.push(Panel {
+                caption: caption.into(),
+                y_label: y.into(),
+                series: names.into_iter().map(|n| (n, Vec::new())).collect(),
+            });
+            sources.push(src);
+        };
+        add(
+            "TCP tracking error",
+            "|p − p_d| [mm]",
+            vec![("TCP".into(), Source::Tcp(col("tcp_x_m"), col("tcp_desired_x_m")))],
+        );
+        if !matches!(o.motion, Motion::Cartesian) {
+            let series = model
+                .coordinates
+                .iter()
+                .map(|c| {
+                    let u = vdcgen::trajectory::unit_suffix(c.kind, 0);
+                    let (a, b) = (col(&format!("{}_{u}", c.name)), col(&format!("{}_desired_{u}", c.name)));
+                    (c.name.clone(), Source::Difference(a, b, 1e3))
+                })
+                .collect();
+            add("Coordinate tracking errors", "θ − θ_d [mrad or mm]", series);
+        }
+        let mut p = Vec::new();
+        for c in &model.cylinders {
+            p.push((
+                format!("{} pa", c.name),
+                Source::Column(col(&format!("pressure_a_{}_Pa", c.name)), 1e-5),
+            ));
+            p.push((
+                format!("{} pb", c.name),
+                Source::Column(col(&format!("pressure_b_{}_Pa", c.name)), 1e-5),
+            ));
+        }
+        add("Chamber pressures", "Pressure [bar]", p);
+        let v = model
+            .cylinders
+            .iter()
+            .map(|c| (c.name.clone(), Source::Column(col(&format!("valve_{}", c.name)), 1.0)))
+            .collect();
+        add("Valve commands", "u", v);
+        if o.controller != ControllerKind::None {
+            let mode = if matches!(o.motion, Motion::Cartesian) { Mode::Cartesian } else { Mode::Joint };
+            let layout = ControlLayout::new(model, mode);
+            let mut e = Vec::new();
+            let body = layout.range(Group::State, "body_estimate").start;
+            let (heavy, b) = model.bodies.iter().enumerate().skip(1).fold((1, 0.0), |acc, (k, b)| {
+                if b.mass > acc.1 {
+                    (k, b.mass)
+                } else {
+                    acc
+                }
+            });
+            if b > 0.0 {
+                e.push((
+                    format!("mass {}", model.bodies[heavy].name),
+                    Source::State(body + 13 * heavy, 1.0 / b),
+                ));
+            }
+            let fric = layout.range(Group::State, "friction_estimate").start;
+            let hyd = layout.range(Group::State, "hydraulic_estimate").start;
+            let beta = model.hydraulics.map_or(0.0, |h| h.bulk_modulus);
+            for (i, c) in model.cylinders.iter().enumerate().take(layout.hydraulic) {
+                if let Some(f) = c.friction.filter(|f| f.parameters[0] > 0.0) {
+                    e.push((format!("F_C+ {}", c.name), Source::State(fric + 7 * i, 1.0 / f.parameters[0])));
+                }
+                e.push((format!("1/β {}", c.name), Source::State(hyd + 4 * i, beta)));
+            }
+            add("Estimates / true values", "estimate / true", e);
+        }
+        Figure { every: ticks.div_ceil(3000).max(1), count: 0, time: Vec::new(), panels, sources }
+    }
+
+    fn push(&mut self, row: &[f64], state: &[f64]) {
+        self.count += 1;
+        if (self.count - 1) % self.every != 0 {
+            return;
+        }
+        self.time.push(row[0]);
+        for (panel, sources) in self.panels.iter_mut().zip(&self.sources) {
+            for ((_, values), s) in panel.series.iter_mut().zip(sources) {
+                values.push(match *s {
+                    Source::Difference(a, b, k) => k * (row[a] - row[b]),
+                    Source::Tcp(a, b) => {
+                        1e3 * (0..3).map(|i| (row[a + i] - row[b + i]).powi(2)).sum::<f64>().sqrt()
+                    }
+                    Source::Column(a, k) => k * row[a],
+                    Source::State(a, k) => state.get(a).map_or(f64::NAN, |v| k * v),
+                });
+            }
+        }
+    }
+
+    fn write(&self, model: &Model, path: &std::path::Path) -> Result<(), String> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        }
+        figure::write_png(path, &format!("{}: closed-loop simulation", model.name), &self.time, &self.panels)
+    }
 }

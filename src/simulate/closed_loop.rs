@@ -258,13 +258,14 @@ fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
     s
 }
 
-/// Runs the closed loop, handing every tick's CSV row (in [`columns`] order) to `row`. On an
-/// error the rows so far have been handed over (so a streamed CSV keeps them) and the error
-/// says when and why the run stopped.
+/// Runs the closed loop, handing every tick's CSV row (in [`columns`] order) and the
+/// controller's state after the tick (its `ControlLayout` [`Group::State`] order; empty without
+/// a controller) to `row`. On an error the rows so far have been handed over (so a streamed
+/// CSV keeps them) and the error says when and why the run stopped.
 pub fn run(
     model: &Model,
     options: &LoopOptions,
-    row: &mut dyn FnMut(&[f64]) -> std::io::Result<()>,
+    row: &mut dyn FnMut(&[f64], &[f64]) -> std::io::Result<()>,
 ) -> Result<Summary, LoopError> {
     let start = std::time::Instant::now();
     let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
@@ -458,7 +459,7 @@ pub fn run(
         values.extend(&torque);
         values.extend(tcp);
         values.extend(tcp_desired);
-        row(&values)?;
+        row(&values, controller.as_ref().map_or(&[][..], |c| c.state()))?;
         // Errors.
         let d2: f64 = tcp.iter().zip(&tcp_desired).map(|(a, b)| (a - b) * (a - b)).sum();
         sq_tcp += d2;

@@ -21,6 +21,8 @@
 //! ```
 
 pub mod closed_loop;
+#[cfg(feature = "plot")]
+pub mod figure;
 pub mod integrator;
 pub mod plant;
 
