@@ -258,15 +258,14 @@ fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
     s
 }
 
+/// What receives each tick's CSV row and the controller's state ([`run`]).
+pub type RowSink<'a> = dyn FnMut(&[f64], &[f64]) -> std::io::Result<()> + 'a;
+
 /// Runs the closed loop, handing every tick's CSV row (in [`columns`] order) and the
 /// controller's state after the tick (its `ControlLayout` [`Group::State`] order; empty without
 /// a controller) to `row`. On an error the rows so far have been handed over (so a streamed
 /// CSV keeps them) and the error says when and why the run stopped.
-pub fn run(
-    model: &Model,
-    options: &LoopOptions,
-    row: &mut dyn FnMut(&[f64], &[f64]) -> std::io::Result<()>,
-) -> Result<Summary, LoopError> {
+pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Result<Summary, LoopError> {
     let start = std::time::Instant::now();
     let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
     let mode = match options.motion {
