@@ -223,30 +223,6 @@ hydraulics:                          # Actuators and hydraulics (for actuator-le
   valve_bandwidth: 30                # spool dynamics 2nd order, 30 Hz
   valve_damping: 0.707               # damping 0.707
 
-# The published joint-mode demo (vdc-control.md §2.2, iha-manipulator.md "Reference motions"):
-# the sines are desired *velocities* (10°/s, 15°/s, 0.1 m/s), integrated from home. vdcgen
-# integrates exactly, θ_d = home + (A/ω)(1 − cos ωt); the published code integrates by forward
-# Euler at T = 1 ms, which lags it by up to A·T/2 (0.13 mrad for θ2, 0.05 mm for x3). The motion
-# drifts from home by +0 … +21.2° (θ1), +0 … +19.1° (θ2), +0 … +0.159 m (x3): inside every stroke.
-reference_motion:                    # Reference motion of the published model, from home
-  - { coordinate: theta1, amplitude: 10 * deg, frequency: 0.15, kind: velocity }   # θ̇1d = 10°/s · sin(2π·0.15 t)
-  - { coordinate: theta2, amplitude: 15 * deg, frequency: 0.25, kind: velocity }   # θ̇2d = 15°/s · sin(2π·0.25 t)
-  - { coordinate: x3, amplitude: 0.1, frequency: 0.20, kind: velocity }            # ẋ3d = 0.1 m/s · sin(2π·0.2 t)
-
-# The published Cartesian demo (vdc-control.md §4, initializeControlModes.m): the TCP (origin
-# of D22 in the world) goes home → A → B → C → D → A → home in the x–y plane, 5 s per leg,
-# quintic legs with zero end velocity and acceleration, 30 s in all; z stays at home's z.
-# Home's TCP is (2.7459, 0.3918, −0.0092) m.
-cartesian_motion:
-  axes: [x, y]                       # world axes the points give
-  points:                            # m
-    - [2.5, 1.0]                     # A
-    - [3.0, 1.5]                     # B
-    - [3.5, 1.0]                     # C
-    - [3.0, 0.5]                     # D
-  closed: true                       # D → A before going home
-  segment_duration: 5                # s per leg
-
 # The VDC controller (issue 11): every value is the published one, each line citing its row of
 # docs/vdc-control.md §4 (the defaults are the same rules with factors 1 and one set of
 # cylinder gains; see the README). Factors are relative to the model's true values.
@@ -298,3 +274,27 @@ controller:
       valve: { initial: 1.0, bounds: [0.7071, 1.4142], rate: 1e-17 }  # §4 θ̂_v(0) factor ext; bounds; ρ_v
       friction: { initial: 0.9, lower: [0, 0, -2000, 0, 0, 0, 0], upper: [6000, 6000, 1000, 6000, 6000, 1000, 1000], rate: 1e5 }  # §4 θ_f factor ext; bounds; ρ_f
       friction_compensation: true    # §2.6 item 2
+
+# The published joint-mode demo (vdc-control.md §2.2, iha-manipulator.md "Reference motions"):
+# the sines are desired *velocities* (10°/s, 15°/s, 0.1 m/s), integrated from home. vdcgen
+# integrates exactly, θ_d = home + (A/ω)(1 − cos ωt); the published code integrates by forward
+# Euler at T = 1 ms, which lags it by up to A·T/2 (0.13 mrad for θ2, 0.05 mm for x3). The motion
+# drifts from home by +0 … +21.2° (θ1), +0 … +19.1° (θ2), +0 … +0.159 m (x3): inside every stroke.
+reference_motion:                    # Reference motion of the published model, from home
+  - { coordinate: theta1, amplitude: 10 * deg, frequency: 0.15, kind: velocity }   # θ̇1d = 10°/s · sin(2π·0.15 t)
+  - { coordinate: theta2, amplitude: 15 * deg, frequency: 0.25, kind: velocity }   # θ̇2d = 15°/s · sin(2π·0.25 t)
+  - { coordinate: x3, amplitude: 0.1, frequency: 0.20, kind: velocity }            # ẋ3d = 0.1 m/s · sin(2π·0.2 t)
+
+# The published Cartesian demo (vdc-control.md §4, initializeControlModes.m): the TCP (origin
+# of D22 in the world) goes home → A → B → C → D → A → home in the x–y plane, 5 s per leg,
+# quintic legs with zero end velocity and acceleration, 30 s in all; z stays at home's z.
+# Home's TCP is (2.7459, 0.3918, −0.0092) m.
+cartesian_motion:
+  axes: [x, y]                       # world axes the points give
+  points:                            # m
+    - [2.5, 1.0]                     # A
+    - [3.0, 1.5]                     # B
+    - [3.5, 1.0]                     # C
+    - [3.0, 0.5]                     # D
+  closed: true                       # D → A before going home
+  segment_duration: 5                # s per leg
