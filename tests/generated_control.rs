@@ -23,26 +23,16 @@ fn load(path: &str) -> Model {
 /// Ticks of each run.
 const TICKS: usize = 10_000;
 
-/// What a run found: ticks compared, ticks refused (by both engines alike), values that were
-/// zeros of opposite sign.
+/// What a run found: ticks compared, ticks refused (by both engines alike).
 struct Run {
     compared: usize,
     refused: usize,
-    signed_zeros: usize,
 }
 
-/// Whether two values are the same bits, or both zero. The one difference allowed is the sign
-/// of a zero: the expression graph folds `x + 0` to `x` (its documented rule: "−0.0 and 0.0
-/// are one constant"), which is exact except that `−0 + 0` is `+0` in IEEE arithmetic. It shows
-/// where a frozen estimate starts at `−0.0` (a VDC parameter computed as `−0.0`, e.g. in the
-/// forestry crane). Any value that then differed by more than its sign would fail here.
-fn same(x: f64, y: f64, signed_zeros: &mut usize) -> bool {
-    if x.to_bits() == y.to_bits() {
-        return true;
-    }
-    let zeros = x == 0.0 && y == 0.0;
-    *signed_zeros += usize::from(zeros);
-    zeros
+/// Whether two values are the same bits (a zero's sign included: the config values are
+/// normalised to +0, see `ControlLayout::config_values_of`, so no −0 enters the graph's one zero).
+fn same(x: f64, y: f64) -> bool {
+    x.to_bits() == y.to_bits()
 }
 
 /// Runs both engines through the same exercise; panics at the first value that differs in its
@@ -65,7 +55,7 @@ fn run(
             .find(|s| (s.offset..s.offset + s.dims.iter().product::<usize>()).contains(&i))
             .map_or(format!("{i}"), |s| format!("{}[{}]", s.name, i - s.offset))
     };
-    let mut out = Run { compared: 0, refused: 0, signed_zeros: 0 };
+    let mut out = Run { compared: 0, refused: 0 };
     for k in 0..TICKS {
         exercise.tick(k, &mut measurement, &mut reference);
         let ra = a.step(&measurement, &reference).map(<[f64]>::to_vec);
@@ -74,7 +64,7 @@ fn run(
             (Ok(ca), Ok(cb)) => {
                 for (i, (x, y)) in ca.iter().zip(&cb).enumerate() {
                     assert!(
-                        same(*x, *y, &mut out.signed_zeros),
+                        same(*x, *y),
                         "{} {mode:?}: tick {k}: command {}: generic {x:e} vs generated {y:e}",
                         model.name,
                         name(Group::Command, i)
@@ -96,7 +86,7 @@ fn run(
         }
         for (i, (x, y)) in a.state().iter().zip(b.state()).enumerate() {
             assert!(
-                same(*x, *y, &mut out.signed_zeros),
+                same(*x, *y),
                 "{} {mode:?}: tick {k}: state {}: generic {x:e} vs generated {y:e}",
                 model.name,
                 name(Group::State, i)
@@ -115,12 +105,11 @@ fn compare_all(model: &Model, make: &dyn Fn(Mode) -> Box<dyn ControlEngine>) {
             let mut generated = make(mode);
             let out = run(model, &mut generic, generated.as_mut(), measured, 10 * m as u64 + r as u64);
             eprintln!(
-                "{} {mode:?} (rates {}): {} ticks bit-identical, {} refused alike, {} values zeros of opposite sign",
+                "{} {mode:?} (rates {}): {} ticks bit-identical, {} refused alike",
                 model.name,
                 if measured { "measured" } else { "differenced" },
                 out.compared,
-                out.refused,
-                out.signed_zeros
+                out.refused
             );
             assert!(
                 out.compared >= TICKS * 9 / 10,
@@ -204,5 +193,42 @@ fn a_refused_tick_changes_nothing() {
         assert_eq!(a, generated.step(&m, &r).unwrap());
         assert_eq!(a, clean.step(&m, &r).unwrap());
         assert_eq!(generic.state(), clean.state());
+    }
+}
+
+/// The generated `ControlError` says what the generic one says, in the same words, for each
+/// kind of refusal (a NaN, a pressure and a coordinate out of range); its safe command is zero.
+#[test]
+fn generated_errors_read_like_the_generic_ones() {
+    use vdcgen::generated as g;
+    let model = load("model.yaml");
+    let mut exercise = Exercise::new(&model, Mode::Joint, true, 4);
+    let layout = exercise.layout().clone();
+    let (mut m, mut r) = (vec![0.0; layout.len(Group::Measurement)], vec![0.0; layout.len(Group::Reference)]);
+    exercise.tick(0, &mut m, &mut r);
+    let supply = model.hydraulics.as_ref().unwrap().supply_pressure;
+    let theta_max = model.coordinate_ranges()[1].1;
+    for (name, index, value, words) in [
+        ("theta", 2, f64::INFINITY, "is not finite"),
+        ("pressure_b", 1, 2.5 * supply, "is outside"),
+        ("theta", 1, theta_max + 0.1, "is outside"),
+    ] {
+        let mut bad = m.clone();
+        bad[layout.range(Group::Measurement, name).start + index] = value;
+        let mut generic = GenericControlEngine::new(&model, Mode::Joint);
+        let expected = generic.step(&bad, &r).unwrap_err().to_string();
+        let raw = g::RawMeasurement::from_flat(bad.as_slice().try_into().unwrap());
+        let reference = g::JointReference::from_flat(r.as_slice().try_into().unwrap()).into();
+        let mut controller = g::Controller::new(&g::ControllerConfig::default());
+        let before = *controller.state();
+        let e = controller.step(&g::Measurement::from_raw(&raw), &reference).unwrap_err();
+        assert_eq!(e.to_string(), expected);
+        assert!(
+            expected.contains(&format!("measurement {name}[{index}]")) && expected.contains(words),
+            "{expected}"
+        );
+        assert_eq!(GeneratedControlEngine::control_error(e).to_string(), expected);
+        assert_eq!(e.safe_command(), g::Command::ZERO);
+        assert_eq!(*controller.state(), before, "a refused tick moved the state");
     }
 }

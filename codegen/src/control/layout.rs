@@ -255,7 +255,10 @@ impl ControlLayout {
         let mut v = vec![0.0; self.len(Group::Config)];
         let mut put = |name: &str, values: &mut dyn Iterator<Item = f64>| {
             for (slot, x) in v[self.range(Group::Config, name)].iter_mut().zip(values) {
-                *slot = x;
+                // `+ 0.0` turns a −0 (a frozen product of inertia, −m·rx·rz of a zero) into +0:
+                // the traced graph keeps one zero, so a signed zero input would be the only
+                // place where the generated and the generic controller could differ.
+                *slot = x + 0.0;
             }
         };
         let t = spec.sample_time;
