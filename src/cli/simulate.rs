@@ -1,0 +1,362 @@
+//! `vdcgen simulate`: the closed loop of the hydraulic manipulator under a controller (issue 12
+//! item 3): a CSV streamed tick by tick and a summary.
+
+use super::{load_model, Failure};
+use clap::ValueEnum;
+use serde_json::json;
+use std::io::Write;
+use std::path::PathBuf;
+use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen::codegen::model::Model;
+use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Uncertainty};
+use vdcgen::simulate::figure::{self, Panel};
+use vdcgen::simulate::plant::PUBLISHED_DAMPING;
+
+/// The controller closing the loop.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ControllerArg {
+    /// The VDC controller with the model's gains.
+    Vdc,
+    /// The required forces of the desired motion with exact parameters, no feedback.
+    Feedforward,
+    /// Valves closed.
+    None,
+}
+
+/// Where the controller's estimates start.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum UncertaintyArg {
+    /// The model's initial estimates (the published uncertainty factors).
+    Published,
+    /// The model's true values.
+    None,
+}
+
+/// Arguments of `vdcgen simulate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// The motion: `joint` (the model's reference_motion), `cartesian` (its cartesian_motion)
+    /// or a CSV file of a joint motion (as `vdcgen trajectory --input` reads it).
+    #[arg(long, default_value = "cartesian")]
+    motion: String,
+    /// Samples in the smoothing differentiator's window, for a motion file without some
+    /// derivatives (odd, at least 3).
+    #[arg(long, default_value_t = 9)]
+    smooth: usize,
+    /// Simulated time, s (default: the Cartesian path's duration, or 30 s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// The controller.
+    #[arg(long, value_enum, default_value = "vdc")]
+    controller: ControllerArg,
+    /// Freeze every estimate at its initial value.
+    #[arg(long)]
+    no_adaptation: bool,
+    /// Published sensor noise (σ 1e-4 rad or m, 0.22 bar), the model's input filter and θ̇ by
+    /// differencing, as published.
+    #[arg(long)]
+    noise: bool,
+    /// Published joint damping (0.1 N·m·s/rad at θ1, 5.73 at θ2; the default model's
+    /// coordinates only).
+    #[arg(long)]
+    damping: bool,
+    /// Where the controller's estimates start.
+    #[arg(long, value_enum, default_value = "published")]
+    uncertainty: UncertaintyArg,
+    /// Plant step, s; must divide the controller's sample time (default: the sample time, the
+    /// step-size study's choice).
+    #[arg(long)]
+    plant_step: Option<f64>,
+    /// CSV output, streamed tick by tick (kept up to the failing tick if the run stops).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// PNG figure: tracking errors, chamber pressures, valve commands and a few estimates
+    /// (written also when the run stops early).
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `vdcgen simulate`.
+pub fn run(a: Args) -> Result<(), Failure> {
+    let model = load_model(a.model.as_deref())?.model;
+    let motion = match a.motion.as_str() {
+        "joint" => Motion::Joint,
+        "cartesian" => Motion::Cartesian,
+        file => {
+            let text = std::fs::read_to_string(file).map_err(|e| {
+                Failure::usage(format!("--motion {file}: expected `joint`, `cartesian` or a CSV file ({e})"))
+            })?;
+            if a.smooth < 3 || a.smooth % 2 == 0 {
+                return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
+            }
+            let options = vdcgen::trajectory::ReadOptions::window(a.smooth);
+            Motion::Samples(
+                vdcgen::trajectory::read_csv(&text, file, &model, &options).map_err(Failure::usage)?,
+            )
+        }
+    };
+    let mut o = LoopOptions::published(&model, motion);
+    o.duration = match a.duration {
+        Some(d) if d > 0.0 && d.is_finite() => d,
+        Some(d) => {
+            return Err(Failure::usage(format!("--duration {d}: expected a positive number of seconds")))
+        }
+        None => match &o.motion {
+            Motion::Cartesian => vdcgen::reference::CartesianPath::of_model(&model)
+                .ok()
+                .flatten()
+                .map_or(30.0, |p| p.duration()),
+            Motion::Samples(m) => m.time.last().copied().unwrap_or(0.0).max(model.controller.sample_time),
+            Motion::Joint => 30.0,
+        },
+    };
+    o.controller = match a.controller {
+        ControllerArg::Vdc => ControllerKind::Vdc,
+        ControllerArg::Feedforward => ControllerKind::Feedforward,
+        ControllerArg::None => ControllerKind::None,
+    };
+    o.adaptation = !a.no_adaptation;
+    o.noise = a.noise;
+    o.uncertainty = match a.uncertainty {
+        UncertaintyArg::Published => Uncertainty::Published,
+        UncertaintyArg::None => Uncertainty::None,
+    };
+    if a.damping {
+        if model.coordinates.len() != PUBLISHED_DAMPING.len() {
+            return Err(Failure::usage("--damping: the published damping is for a model of 3 coordinates"));
+        }
+        o.plant.damping = PUBLISHED_DAMPING.to_vec();
+    }
+    if let Some(h) = a.plant_step {
+        o.plant_step = h;
+    }
+    let columns = closed_loop::columns(&model, o.noise);
+    let mut file = match &a.output {
+        Some(p) => {
+            if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .map_err(|e| Failure::usage(format!("cannot create {}: {e}", dir.display())))?;
+            }
+            let f = std::fs::File::create(p)
+                .map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display())))?;
+            let mut w = std::io::BufWriter::new(f);
+            writeln!(w, "{}", columns.join(",")).map_err(|e| Failure::usage(e.to_string()))?;
+            Some(w)
+        }
+        None => None,
+    };
+    let ticks = (o.duration / model.controller.sample_time).round().max(1.0) as usize;
+    let mut figure = a.plot.as_ref().map(|_| Figure::new(&model, &o, &columns, ticks));
+    let mut sink = |row: &[f64], state: &[f64]| -> std::io::Result<()> {
+        if let Some(f) = figure.as_mut() {
+            f.push(row, state);
+        }
+        if let Some(w) = file.as_mut() {
+            for (i, v) in row.iter().enumerate() {
+                if i > 0 {
+                    w.write_all(b",")?;
+                }
+                write!(w, "{v}")?;
+            }
+            w.write_all(b"\n")?;
+        }
+        Ok(())
+    };
+    let result = closed_loop::run(&model, &o, &mut sink);
+    if let Some(w) = file.as_mut() {
+        w.flush().map_err(|e| Failure::usage(e.to_string()))?;
+    }
+    if let (Some(f), Some(p)) = (&figure, &a.plot) {
+        f.write(&model, p).map_err(Failure::usage)?;
+    }
+    let s = result.map_err(|e| {
+        let kept =
+            a.output.as_ref().map_or(String::new(), |p| format!(" (the CSV so far is in {})", p.display()));
+        Failure::Domain(format!("{e}{kept}"))
+    })?;
+    let finite = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    let per = |v: &[f64]| -> serde_json::Value {
+        model
+            .coordinates
+            .iter()
+            .zip(v)
+            .map(|(c, &e)| (c.name.clone(), finite(e)))
+            .collect::<serde_json::Map<_, _>>()
+            .into()
+    };
+    if a.json {
+        outln!(
+            "{}",
+            json!({
+                "model": model.name,
+                "motion": a.motion,
+                "duration_s": s.duration,
+                "tcp_error_rms_mm": s.tcp_error_rms_mm,
+                "tcp_error_max_mm": s.tcp_error_max_mm,
+                "coordinate_error_rms": per(&s.coordinate_error_rms),
+                "coordinate_error_max": per(&s.coordinate_error_max),
+                "valve_saturated_fraction": s.valve_saturated_fraction,
+                "estimates_within_bounds": s.estimates_within_bounds,
+                "power_balance_error": s.power_balance_error,
+                "real_time_factor": s.real_time_factor,
+            })
+        );
+        return Ok(());
+    }
+    outln!("model `{}`, {} motion, {:.3} s simulated ({} ticks)", model.name, a.motion, s.duration, s.ticks);
+    outln!("  TCP error          RMS {:.3} mm, max {:.3} mm", s.tcp_error_rms_mm, s.tcp_error_max_mm);
+    for (j, c) in model.coordinates.iter().enumerate() {
+        outln!(
+            "  {:<12} error RMS {:.4e}, max {:.4e}",
+            c.name,
+            s.coordinate_error_rms[j],
+            s.coordinate_error_max[j]
+        );
+    }
+    outln!("  valves saturated   {:.2} % of ticks", 100.0 * s.valve_saturated_fraction);
+    outln!("  estimates in bounds {}", s.estimates_within_bounds);
+    outln!("  power balance error {:.2e} (relative)", s.power_balance_error);
+    outln!("  real-time factor    {:.0}", s.real_time_factor);
+    for p in a.output.iter().chain(&a.plot) {
+        outln!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// The plot's data, every `every`-th tick (at most about 3000 points per series, so memory stays
+/// flat in the duration).
+struct Figure {
+    every: usize,
+    count: usize,
+    time: Vec<f64>,
+    panels: Vec<Panel>,
+    /// Per panel, per series: how to get its value from a row and the controller state.
+    sources: Vec<Vec<Source>>,
+}
+
+/// Where a plotted value comes from.
+enum Source {
+    /// `scale · (row[a] − row[b])`.
+    Difference(usize, usize, f64),
+    /// The end effector's distance from its desired position, mm.
+    Tcp(usize, usize),
+    /// `scale · row[a]`.
+    Column(usize, f64),
+    /// `scale · state[a]` (NaN without a controller).
+    State(usize, f64),
+}
+
+impl Figure {
+    fn new(model: &Model, o: &LoopOptions, columns: &[String], ticks: usize) -> Self {
+        let col = |name: &str| columns.iter().position(|c| c == name).unwrap_or(0);
+        let mut panels = Vec::new();
+        let mut sources = Vec::new();
+        let mut add = |caption: &str, y: &str, series: Vec<(String, Source)>| {
+            let (names, src): (Vec<String>, Vec<Source>) = series.into_iter().unzip();
+            panels.push(Panel {
+                caption: caption.into(),
+                y_label: y.into(),
+                series: names.into_iter().map(|n| (n, Vec::new())).collect(),
+            });
+            sources.push(src);
+        };
+        add(
+            "TCP tracking error",
+            "|p − p_d| [mm]",
+            vec![("TCP".into(), Source::Tcp(col("tcp_x_m"), col("tcp_desired_x_m")))],
+        );
+        if !matches!(o.motion, Motion::Cartesian) {
+            let series = model
+                .coordinates
+                .iter()
+                .map(|c| {
+                    let u = vdcgen::trajectory::unit_suffix(c.kind, 0);
+                    let (a, b) = (col(&format!("{}_{u}", c.name)), col(&format!("{}_desired_{u}", c.name)));
+                    (c.name.clone(), Source::Difference(a, b, 1e3))
+                })
+                .collect();
+            add("Coordinate tracking errors", "θ − θ_d [mrad or mm]", series);
+        }
+        let mut p = Vec::new();
+        for c in &model.cylinders {
+            p.push((
+                format!("{} pa", c.name),
+                Source::Column(col(&format!("pressure_a_{}_Pa", c.name)), 1e-5),
+            ));
+            p.push((
+                format!("{} pb", c.name),
+                Source::Column(col(&format!("pressure_b_{}_Pa", c.name)), 1e-5),
+            ));
+        }
+        add("Chamber pressures", "Pressure [bar]", p);
+        let v = model
+            .cylinders
+            .iter()
+            .map(|c| (c.name.clone(), Source::Column(col(&format!("valve_{}", c.name)), 1.0)))
+            .collect();
+        add("Valve commands", "u", v);
+        if o.controller != ControllerKind::None {
+            let mode = if matches!(o.motion, Motion::Cartesian) { Mode::Cartesian } else { Mode::Joint };
+            let layout = ControlLayout::new(model, mode);
+            let mut e = Vec::new();
+            let body = layout.range(Group::State, "body_estimate").start;
+            let (heavy, b) = model.bodies.iter().enumerate().skip(1).fold((1, 0.0), |acc, (k, b)| {
+                if b.mass > acc.1 {
+                    (k, b.mass)
+                } else {
+                    acc
+                }
+            });
+            if b > 0.0 {
+                e.push((
+                    format!("mass {}", model.bodies[heavy].name),
+                    Source::State(body + 13 * heavy, 1.0 / b),
+                ));
+            }
+            let fric = layout.range(Group::State, "friction_estimate").start;
+            let hyd = layout.range(Group::State, "hydraulic_estimate").start;
+            let beta = model.hydraulics.map_or(0.0, |h| h.bulk_modulus);
+            for (i, c) in model.cylinders.iter().enumerate().take(layout.hydraulic) {
+                if let Some(f) = c.friction.filter(|f| f.parameters[0] > 0.0) {
+                    e.push((format!("F_C+ {}", c.name), Source::State(fric + 7 * i, 1.0 / f.parameters[0])));
+                }
+                e.push((format!("1/β {}", c.name), Source::State(hyd + 4 * i, beta)));
+            }
+            add("Estimates / true values", "estimate / true", e);
+        }
+        Figure { every: ticks.div_ceil(3000).max(1), count: 0, time: Vec::new(), panels, sources }
+    }
+
+    fn push(&mut self, row: &[f64], state: &[f64]) {
+        self.count += 1;
+        if (self.count - 1) % self.every != 0 {
+            return;
+        }
+        self.time.push(row[0]);
+        for (panel, sources) in self.panels.iter_mut().zip(&self.sources) {
+            for ((_, values), s) in panel.series.iter_mut().zip(sources) {
+                values.push(match *s {
+                    Source::Difference(a, b, k) => k * (row[a] - row[b]),
+                    Source::Tcp(a, b) => {
+                        1e3 * (0..3).map(|i| (row[a + i] - row[b + i]).powi(2)).sum::<f64>().sqrt()
+                    }
+                    Source::Column(a, k) => k * row[a],
+                    Source::State(a, k) => state.get(a).map_or(f64::NAN, |v| k * v),
+                });
+            }
+        }
+    }
+
+    fn write(&self, model: &Model, path: &std::path::Path) -> Result<(), String> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        }
+        figure::write_png(path, &format!("{}: closed-loop simulation", model.name), &self.time, &self.panels)
+    }
+}
