@@ -175,6 +175,23 @@ impl _Engine {
         PyArray1::from_vec(py, self.model.home())
     }
 
+    /// The model's joint reference motion at `times` (s): θ, θ̇, θ̈, each `[times × coordinates]`.
+    #[allow(clippy::type_complexity)]
+    fn reference<'py>(
+        &self,
+        py: Python<'py>,
+        times: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (times, n) = (times.as_slice()?, self.zeros.len());
+        let (mut th, mut td, mut tdd) = (vec![0.0; times.len() * n], vec![0.0; times.len() * n], vec![0.0; times.len() * n]);
+        for (k, &t) in times.iter().enumerate() {
+            let r = k * n..(k + 1) * n;
+            vdcgen::reference::joint_reference(&self.model, t, &mut th[r.clone()], &mut td[r.clone()], &mut tdd[r])
+                .map_err(domain_error)?;
+        }
+        Ok((matrix(py, &th, n)?, matrix(py, &td, n)?, matrix(py, &tdd, n)?))
+    }
+
     /// Actuator outputs (cylinder forces, then drive torques) of every row, `[rows × actuators]`.
     #[pyo3(signature = (theta, theta_dot, theta_ddot, wrench, batch))]
     fn forces<'py>(

@@ -67,6 +67,11 @@ class Model:
     def home(self) -> np.ndarray:
         return self._e.home
 
+    def reference(self, times):
+        """The model's joint reference motion at ``times`` (s): ``(theta, theta_dot, theta_ddot)``,
+        each ``(len(times), n)``."""
+        return self._e.reference(np.ascontiguousarray(np.ravel(times), dtype=np.float64))
+
     def forces(self, theta, theta_dot=None, theta_ddot=None, wrench=None) -> np.ndarray:
         """Cylinder forces (N), then drive torques (N·m): ``(actuators,)`` for one state,
         ``(N, actuators)`` for ``(N, n)`` inputs."""

@@ -1,0 +1,83 @@
+"""Type stubs of the vdcgen Python package."""
+
+import os
+from typing import Any, Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+Array = npt.NDArray[np.float64]
+
+class ModelError(ValueError):
+    """A model file that cannot be read; the message lists every error, located (file:line:col)."""
+
+class DomainError(ValueError):
+    """A state or input the model cannot evaluate (NaN, a stroke outside its cylinder, …)."""
+
+class Controller:
+    def slots(self, group: str) -> List[Tuple[str, int, int]]: ...
+    def resting_measurement(self, theta: ArrayLike) -> Array: ...
+    def step(
+        self,
+        measurement: Union[ArrayLike, Dict[str, ArrayLike]],
+        reference: Union[ArrayLike, Dict[str, ArrayLike]],
+    ) -> Array: ...
+    def state(self) -> Array: ...
+    def reset(self) -> None: ...
+
+class Model:
+    def __init__(self, path: Union[str, "os.PathLike[str]"]) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def engine(self) -> str: ...
+    @property
+    def coordinates(self) -> List[str]: ...
+    @property
+    def actuators(self) -> List[str]: ...
+    @property
+    def home(self) -> Array: ...
+    def reference(self, times: ArrayLike) -> Tuple[Array, Array, Array]: ...
+    def forces(
+        self,
+        theta: ArrayLike,
+        theta_dot: Optional[ArrayLike] = None,
+        theta_ddot: Optional[ArrayLike] = None,
+        wrench: Optional[ArrayLike] = None,
+    ) -> Array: ...
+    def forward_dynamics(
+        self,
+        theta: ArrayLike,
+        theta_dot: Optional[ArrayLike] = None,
+        actuators: Optional[ArrayLike] = None,
+        wrench: Optional[ArrayLike] = None,
+    ) -> Array: ...
+    def evaluate(
+        self,
+        theta: ArrayLike,
+        theta_dot: Optional[ArrayLike] = None,
+        theta_ddot: Optional[ArrayLike] = None,
+        wrench: Optional[ArrayLike] = None,
+        *,
+        derivatives: bool = False,
+        regressor: bool = False,
+    ) -> Dict[str, Any]: ...
+    def derivatives(
+        self,
+        theta: ArrayLike,
+        theta_dot: Optional[ArrayLike] = None,
+        theta_ddot: Optional[ArrayLike] = None,
+        wrench: Optional[ArrayLike] = None,
+    ) -> Dict[str, Array]: ...
+    def regressor(
+        self,
+        theta: ArrayLike,
+        theta_dot: Optional[ArrayLike] = None,
+        theta_ddot: Optional[ArrayLike] = None,
+        wrench: Optional[ArrayLike] = None,
+    ) -> Dict[str, Array]: ...
+    def check(self) -> Dict[str, Any]: ...
+    def controller(self, mode: str = "joint") -> Controller: ...
+
+generated: Model
