@@ -18,7 +18,12 @@ use vdcgen::codegen::vdc::regressor::STANDARD_PARAMETER_NAMES;
 use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine, GenericControlEngine};
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 
-create_exception!(_native, ModelError, PyValueError, "A model file that cannot be read: every error, located.");
+create_exception!(
+    _native,
+    ModelError,
+    PyValueError,
+    "A model file that cannot be read: every error, located."
+);
 create_exception!(
     _native,
     DomainError,
@@ -56,11 +61,16 @@ fn rows(v: &[f64], cols: usize) -> Vec<Vec<f64>> {
 /// A 2-D array of `rows × cols` values, row-major, as numpy.
 fn matrix<'py>(py: Python<'py>, v: &[f64], cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let n = v.len().checked_div(cols).unwrap_or(0);
-    Ok(PyArray1::from_slice(py, v).reshape([n, cols])?)
+    PyArray1::from_slice(py, v).reshape([n, cols])
 }
 
 /// Checks the shape of an optional batch input: `None` or `[n_rows, cols]`.
-fn check_shape(what: &str, a: Option<&PyReadonlyArray2<'_, f64>>, n_rows: usize, cols: usize) -> PyResult<()> {
+fn check_shape(
+    what: &str,
+    a: Option<&PyReadonlyArray2<'_, f64>>,
+    n_rows: usize,
+    cols: usize,
+) -> PyResult<()> {
     match a {
         Some(a) if a.shape() != [n_rows, cols] => Err(DomainError::new_err(format!(
             "{what} has shape {:?}, expected ({n_rows}, {cols})",
@@ -183,11 +193,18 @@ impl _Engine {
         times: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
         let (times, n) = (times.as_slice()?, self.zeros.len());
-        let (mut th, mut td, mut tdd) = (vec![0.0; times.len() * n], vec![0.0; times.len() * n], vec![0.0; times.len() * n]);
+        let (mut th, mut td, mut tdd) =
+            (vec![0.0; times.len() * n], vec![0.0; times.len() * n], vec![0.0; times.len() * n]);
         for (k, &t) in times.iter().enumerate() {
             let r = k * n..(k + 1) * n;
-            vdcgen::reference::joint_reference(&self.model, t, &mut th[r.clone()], &mut td[r.clone()], &mut tdd[r])
-                .map_err(domain_error)?;
+            vdcgen::reference::joint_reference(
+                &self.model,
+                t,
+                &mut th[r.clone()],
+                &mut td[r.clone()],
+                &mut tdd[r],
+            )
+            .map_err(domain_error)?;
         }
         Ok((matrix(py, &th, n)?, matrix(py, &td, n)?, matrix(py, &tdd, n)?))
     }
@@ -451,7 +468,9 @@ impl _Engine {
             "joint" => Mode::Joint,
             "cartesian" => Mode::Cartesian,
             other => {
-                return Err(PyValueError::new_err(format!("mode `{other}`: expected \"joint\" or \"cartesian\"")))
+                return Err(PyValueError::new_err(format!(
+                    "mode `{other}`: expected \"joint\" or \"cartesian\""
+                )))
             }
         };
         let engine: Box<dyn ControlEngine> = if self.engine.name() == "generated" {
