@@ -31,6 +31,13 @@ create_exception!(
     "A state (or input) the model cannot evaluate: NaN, a stroke outside its cylinder, a singular rod …"
 );
 
+/// The keys of the three derivative matrices (`vdcgen eval --json --derivatives`'s).
+const DERIVATIVE_KEYS: [(&str, Wrt); 3] = [
+    ("d_actuators_d_theta", Wrt::Theta),
+    ("d_actuators_d_theta_dot", Wrt::ThetaDot),
+    ("d_actuators_d_theta_ddot", Wrt::ThetaDdot),
+];
+
 /// An engine and the model it evaluates (for the names of `evaluate`'s dict).
 #[pyclass(module = "vdcgen._native", unsendable)]
 struct _Engine {
@@ -341,11 +348,7 @@ impl _Engine {
         let n = m.coordinates.len();
         if derivatives {
             d.set_item("actuators", self.actuator_names())?;
-            for (key, wrt) in [
-                ("d_actuators_d_theta", Wrt::Theta),
-                ("d_actuators_d_theta_dot", Wrt::ThetaDot),
-                ("d_actuators_d_theta_ddot", Wrt::ThetaDdot),
-            ] {
+            for (key, wrt) in DERIVATIVE_KEYS {
                 d.set_item(key, rows(e.derivative(wrt), n))?;
             }
             d.set_item("actuator_jacobian", rows(e.actuator_jacobian(), n))?;
@@ -384,11 +387,7 @@ impl _Engine {
         e.evaluate_derivatives(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         let n = self.zeros.len();
         let d = PyDict::new(py);
-        for (key, wrt) in [
-            ("d_actuators_d_theta", Wrt::Theta),
-            ("d_actuators_d_theta_dot", Wrt::ThetaDot),
-            ("d_actuators_d_theta_ddot", Wrt::ThetaDdot),
-        ] {
+        for (key, wrt) in DERIVATIVE_KEYS {
             d.set_item(key, matrix(py, e.derivative(wrt), n)?)?;
         }
         d.set_item("actuator_jacobian", matrix(py, e.actuator_jacobian(), n)?)?;
