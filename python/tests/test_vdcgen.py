@@ -52,6 +52,9 @@ def test_home_forces_equal_the_cli(model):
     got = model.evaluate(model.home)
     assert got == want
     assert list(model.forces(model.home)) == want["actuator_forces"] + want["actuator_torques"]
+    # Negative control: another state is not equal, so the comparison can fail.
+    moved = model.home + np.array([0.01, 0.0, 0.0])
+    assert model.evaluate(moved)["actuator_forces"] != want["actuator_forces"]
     # The generated engine (the CLI's default for the compiled-in model).
     assert vdcgen.generated.evaluate(vdcgen.generated.home) == cli_eval(vdcgen.generated.home)
 
@@ -85,6 +88,7 @@ def test_generic_equals_generated():
     g, m = vdcgen.generated, vdcgen.Model(MODEL)
     theta, td, tdd = states(m, 200, seed=2)
     a, b = m.forces(theta, td, tdd), g.forces(theta, td, tdd)
+    # Measured: bit-identical (same recursion, same libm); the bound is 1e-12 relative.
     scale = np.abs(a).max()
     assert np.abs(a - b).max() <= 1e-12 * scale
     acc_a = m.forward_dynamics(theta, td, a)
@@ -92,7 +96,8 @@ def test_generic_equals_generated():
     assert np.abs(acc_a - acc_b).max() <= 1e-12 * max(1.0, np.abs(acc_a).max())
     # Forward dynamics inverts the forces: θ̈ comes back (an independent route: the mass matrix
     # solve against the recursion). Negative control: other forces give other accelerations.
-    np.testing.assert_allclose(acc_a, tdd, rtol=0, atol=1e-7)
+    # Measured worst 7.6e-14 rad/s² over these 200 states; tolerance ~130x that.
+    np.testing.assert_allclose(acc_a, tdd, rtol=0, atol=1e-11)
     assert np.abs(m.forward_dynamics(theta, td, a * 1.01) - tdd).max() > 1e-3
 
 
