@@ -32,9 +32,9 @@ pub struct VdcgenModelInfo {
     pub solution_len: usize,
     /// Length of the flat derivatives ([`vdcgen_derivatives`]).
     pub derivatives_len: usize,
-    /// Length of the flat controller configuration ([`crate::vdcgen_controller_default_config`]).
+    /// Length of the flat controller configuration ([`vdcgen_controller_default_config`](crate::vdcgen_controller_default_config)).
     pub controller_config_len: usize,
-    /// Length of the flat controller command ([`crate::vdcgen_controller_step`]).
+    /// Length of the flat controller command ([`vdcgen_controller_step`](crate::vdcgen_controller_step)).
     pub command_len: usize,
 }
 
