@@ -81,10 +81,7 @@ pub unsafe extern "C" fn vdcgen_controller_default_config(out: *mut f64) -> i32 
 /// # Safety
 /// `config` is NULL or valid for `controller_config_len` reads; `out` is valid for one write.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_controller_new(
-    config: *const f64,
-    out: *mut *mut VdcgenController,
-) -> i32 {
+pub unsafe extern "C" fn vdcgen_controller_new(config: *const f64, out: *mut *mut VdcgenController) -> i32 {
     guard(|| {
         if out.is_null() {
             return VDCGEN_NULL_POINTER;
@@ -96,10 +93,8 @@ pub unsafe extern "C" fn vdcgen_controller_new(
             Some(flat) => model::ControllerConfig::from_flat(&flat),
             None => model::ControllerConfig::default(),
         };
-        let handle = Box::new(VdcgenController {
-            controller: model::Controller::new(&config),
-            last_error: None,
-        });
+        let handle =
+            Box::new(VdcgenController { controller: model::Controller::new(&config), last_error: None });
         // SAFETY: contract.
         unsafe { out.write(Box::into_raw(handle)) };
         VDCGEN_OK
@@ -159,9 +154,9 @@ pub unsafe extern "C" fn vdcgen_controller_step(
     const C: usize = model::CYLINDERS;
     guard(|| {
         // SAFETY: contract.
-        let (Some(c), Some(m), Some(r)) = (unsafe {
-            (controller.as_mut(), measurement.as_ref(), reference.as_ref())
-        }) else {
+        let (Some(c), Some(m), Some(r)) =
+            (unsafe { (controller.as_mut(), measurement.as_ref(), reference.as_ref()) })
+        else {
             return VDCGEN_NULL_POINTER;
         };
         if command.is_null() {
@@ -169,12 +164,7 @@ pub unsafe extern "C" fn vdcgen_controller_step(
         }
         // SAFETY: contract (the arrays in `m` and `r`).
         let inputs = unsafe {
-            (
-                read::<N>(m.theta),
-                read::<C>(m.pressure_a),
-                read::<C>(m.pressure_b),
-                read::<N>(m.theta_dot),
-            )
+            (read::<N>(m.theta), read::<C>(m.pressure_a), read::<C>(m.pressure_b), read::<N>(m.theta_dot))
         };
         let (Some(theta), Some(pressure_a), Some(pressure_b), theta_dot) = inputs else {
             return VDCGEN_NULL_POINTER;

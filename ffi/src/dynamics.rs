@@ -6,8 +6,8 @@ use core::ffi::c_char;
 use vdcgen_generated as model;
 
 use crate::status::{
-    domain_code, guard, write_text, VDCGEN_ABI_VERSION, VDCGEN_INVALID_ARGUMENT,
-    VDCGEN_NULL_POINTER, VDCGEN_OK,
+    domain_code, guard, write_text, VDCGEN_ABI_VERSION, VDCGEN_INVALID_ARGUMENT, VDCGEN_NULL_POINTER,
+    VDCGEN_OK,
 };
 
 /// The sizes of the compiled-in model: the lengths of every array the functions read or write.
@@ -392,9 +392,9 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics(
 ) -> i32 {
     guard(|| {
         // SAFETY: forwarded contract.
-        let (Some(s), Some(a)) = (unsafe {
-            (state(theta, theta_dot, core::ptr::null(), wrench), read::<A>(actuators))
-        }) else {
+        let (Some(s), Some(a)) =
+            (unsafe { (state(theta, theta_dot, core::ptr::null(), wrench), read::<A>(actuators)) })
+        else {
             return VDCGEN_NULL_POINTER;
         };
         if theta_ddot_out.is_null() {

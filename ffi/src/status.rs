@@ -39,9 +39,7 @@ pub(crate) fn code_message(code: i32) -> &'static str {
              assembly branch, or a singular cylinder)"
         }
         VDCGEN_NON_FINITE => "an input value is not finite (NaN or infinite)",
-        VDCGEN_NON_FINITE_RESULT => {
-            "a result is not finite: an input is too large for double arithmetic"
-        }
+        VDCGEN_NON_FINITE_RESULT => "a result is not finite: an input is too large for double arithmetic",
         VDCGEN_OUT_OF_RANGE => "a pressure or coordinate is outside its valid range",
         VDCGEN_NULL_POINTER => "a required pointer is NULL",
         VDCGEN_INVALID_ARGUMENT => "an argument is invalid (an index or a mode out of range)",
@@ -55,12 +53,10 @@ pub(crate) fn code_message(code: i32) -> &'static str {
 pub(crate) fn domain_code(e: &DomainError) -> i32 {
     match e {
         DomainError::NonFinite { .. } => VDCGEN_NON_FINITE,
-        DomainError::NonFiniteResult { .. } | DomainError::TooLarge { .. } => {
-            VDCGEN_NON_FINITE_RESULT
+        DomainError::NonFiniteResult { .. } | DomainError::TooLarge { .. } => VDCGEN_NON_FINITE_RESULT,
+        DomainError::StrokeOutOfRange { .. } | DomainError::Branch { .. } | DomainError::Singular { .. } => {
+            VDCGEN_DOMAIN
         }
-        DomainError::StrokeOutOfRange { .. }
-        | DomainError::Branch { .. }
-        | DomainError::Singular { .. } => VDCGEN_DOMAIN,
     }
 }
 

@@ -54,11 +54,7 @@ fn run_home() -> HashMap<String, String> {
     );
     let run = Command::new(&exe).output().expect("run the compiled example");
     let stdout = String::from_utf8(run.stdout).expect("UTF-8 output");
-    assert!(
-        run.status.success(),
-        "home failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert!(run.status.success(), "home failed:\n{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
     stdout
         .lines()
         .filter(|l| !l.starts_with('#'))
