@@ -17,7 +17,7 @@
 // Reference mode: the end effector's origin follows p_d in world axes.
 #define VDCGEN_REFERENCE_CARTESIAN 1
 
-// Name kind for [`vdcgen_name`]: the model's name (index 0).
+// Name kind for [`vdcgen_name`](crate::vdcgen_name): the model's name (index 0).
 #define VDCGEN_NAME_MODEL 0
 
 // Name kind: a coordinate (`coordinates` of them).
@@ -65,7 +65,7 @@
 #define VDCGEN_PANIC 8
 
 // A VDC controller: its configuration, its state and its last refusal. Opaque: made by
-// [`vdcgen_controller_new`], released by [`vdcgen_controller_free`]. A handle may move between
+// [`vdcgen_controller_new`](crate::vdcgen_controller_new), released by [`vdcgen_controller_free`](crate::vdcgen_controller_free). A handle may move between
 // threads but must not be used by two at once; separate handles are independent.
 typedef struct VdcgenController VdcgenController;
 
@@ -88,7 +88,7 @@ typedef struct VdcgenMeasurement {
 
 // The desired motion of one tick.
 typedef struct VdcgenReference {
-  // [`VDCGEN_REFERENCE_JOINT`] or [`VDCGEN_REFERENCE_CARTESIAN`].
+  // [`VDCGEN_REFERENCE_JOINT`](crate::VDCGEN_REFERENCE_JOINT) or [`VDCGEN_REFERENCE_CARTESIAN`](crate::VDCGEN_REFERENCE_CARTESIAN).
   int32_t mode;
   // Joint: θ_d (`coordinates` values); Cartesian: p_d, m (3 values).
   const double *value;
@@ -100,7 +100,7 @@ typedef struct VdcgenReference {
 
 // The sizes of the compiled-in model: the lengths of every array the functions read or write.
 typedef struct VdcgenModelInfo {
-  // [`VDCGEN_ABI_VERSION`] of the library (compare with the header's).
+  // [`VDCGEN_ABI_VERSION`](crate::VDCGEN_ABI_VERSION) of the library (compare with the header's).
   uint32_t abi_version;
   // Fingerprint of the model (its numbers and names).
   uint64_t fingerprint;
@@ -114,9 +114,9 @@ typedef struct VdcgenModelInfo {
   size_t actuators;
   // Frames of the recursion.
   size_t frames;
-  // Length of the flat evaluation ([`vdcgen_evaluate`], layout [`VdcgenSolutionLayout`]).
+  // Length of the flat evaluation ([`vdcgen_evaluate`](crate::vdcgen_evaluate), layout [`VdcgenSolutionLayout`](crate::VdcgenSolutionLayout)).
   size_t solution_len;
-  // Length of the flat derivatives ([`vdcgen_derivatives`]).
+  // Length of the flat derivatives ([`vdcgen_derivatives`](crate::vdcgen_derivatives)).
   size_t derivatives_len;
   // Length of the flat controller configuration ([`vdcgen_controller_default_config`](crate::vdcgen_controller_default_config)).
   size_t controller_config_len;
@@ -159,7 +159,7 @@ extern "C" {
 
 // Writes the model's controller configuration (`controller_config_len` values, in the field
 // order of `vdcgen_generated::ControllerConfig`: `sample_time` first) to `out`, to edit and
-// pass to [`vdcgen_controller_new`].
+// pass to [`vdcgen_controller_new`](crate::vdcgen_controller_new).
 //
 // # Safety
 // `out` is NULL or valid for `controller_config_len` writes.
@@ -167,7 +167,7 @@ int32_t vdcgen_controller_default_config(double *out);
 
 // Makes a fresh controller into `*out`: with the flat configuration `config`
 // (`controller_config_len` values) or, when `config` is NULL, the model's. Release it with
-// [`vdcgen_controller_free`]. `*out` is NULL on an error.
+// [`vdcgen_controller_free`](crate::vdcgen_controller_free). `*out` is NULL on an error.
 //
 // # Safety
 // `config` is NULL or valid for `controller_config_len` reads; `out` is valid for one write.
@@ -176,7 +176,7 @@ int32_t vdcgen_controller_new(const double *config, struct VdcgenController **ou
 // Releases a controller (NULL: nothing happens).
 //
 // # Safety
-// `controller` is NULL or a handle from [`vdcgen_controller_new`] not yet freed.
+// `controller` is NULL or a handle from [`vdcgen_controller_new`](crate::vdcgen_controller_new) not yet freed.
 void vdcgen_controller_free(struct VdcgenController *controller);
 
 // Back to a fresh controller with the same configuration.
@@ -190,7 +190,7 @@ int32_t vdcgen_controller_reset(struct VdcgenController *controller);
 // openings in [-1, 1] per cylinder, cylinder forces N, drive torques N·m, θ̇ the controller
 // used). On a refused tick (a value not finite, a pressure or coordinate out of range) the
 // state is kept, `command` gets the safe command (valves centred, all zeros) and the code
-// says why ([`vdcgen_controller_last_error`] has the located message).
+// says why ([`vdcgen_controller_last_error`](crate::vdcgen_controller_last_error) has the located message).
 //
 // # Safety
 // `controller` is NULL or a live handle; every other pointer (and those in `measurement` and
@@ -209,25 +209,28 @@ int32_t vdcgen_controller_last_error(const struct VdcgenController *controller,
                                      char *buf,
                                      size_t len);
 
-// Fills `*out` with the model's sizes. Returns [`VDCGEN_OK`] or [`VDCGEN_NULL_POINTER`].
+// Fills `*out` with the model's sizes. Returns [`VDCGEN_OK`](crate::VDCGEN_OK) or [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
 //
 // # Safety
-// `out` is NULL or valid for writing one [`VdcgenModelInfo`].
+// `out` is NULL or valid for writing one [`VdcgenModelInfo`](crate::VdcgenModelInfo).
 int32_t vdcgen_model_info(struct VdcgenModelInfo *out);
 
-// Fills `*out` with the offsets of the flat evaluation ([`vdcgen_evaluate`]).
+// Fills `*out` with the offsets of the flat evaluation ([`vdcgen_evaluate`](crate::vdcgen_evaluate)).
 //
 // # Safety
-// `out` is NULL or valid for writing one [`VdcgenSolutionLayout`].
+// `out` is NULL or valid for writing one [`VdcgenSolutionLayout`](crate::VdcgenSolutionLayout).
 int32_t vdcgen_solution_layout(struct VdcgenSolutionLayout *out);
 
 // Writes name `index` of `kind` (`VDCGEN_NAME_*`) into `buf` (`len` bytes with the NUL).
-// Returns [`VDCGEN_OK`], [`VDCGEN_INVALID_ARGUMENT`] (kind or index out of range),
-// [`crate::VDCGEN_BUFFER_TOO_SMALL`] or [`VDCGEN_NULL_POINTER`].
+// Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_INVALID_ARGUMENT`](crate::VDCGEN_INVALID_ARGUMENT) (kind or index out of range),
+// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) or [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
 //
 // # Safety
 // `buf` is NULL or valid for `len` bytes.
-int32_t vdcgen_name(int32_t kind, size_t index, char *buf, size_t len);
+int32_t vdcgen_name(int32_t kind,
+                    size_t index,
+                    char *buf,
+                    size_t len);
 
 // Writes the home configuration (`coordinates` values) to `out`.
 //
@@ -248,8 +251,8 @@ int32_t vdcgen_cylinder_forces(const double *theta,
                                const double *wrench,
                                double *out);
 
-// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`]),
-// written flat to `out` (`solution_len` values, offsets by [`vdcgen_solution_layout`]).
+// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
+// written flat to `out` (`solution_len` values, offsets by [`vdcgen_solution_layout`](crate::vdcgen_solution_layout)).
 //
 // # Safety
 // Each pointer is NULL or valid for its length.
@@ -259,7 +262,7 @@ int32_t vdcgen_evaluate(const double *theta,
                         const double *wrench,
                         double *out);
 
-// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`]), written flat to
+// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
 // `out` (`derivatives_len` values): `∂a/∂θ`, `∂a/∂θ̇`, `∂a/∂θ̈`, the actuator Jacobian `J`
 // (each `actuators × coordinates`, row-major), the mass matrix `M` (`coordinates²`,
 // row-major) and the bias `h` (`coordinates`), with `Jᵀ a = M θ̈ + h`.
@@ -286,7 +289,7 @@ int32_t vdcgen_forward_dynamics(const double *theta,
                                 double *theta_ddot_out);
 
 // Writes the located message of the state's error (which value is not finite, which cylinder
-// leaves its stroke; arguments as [`vdcgen_cylinder_forces`]) into `buf` (`len` bytes with the
+// leaves its stroke; arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)) into `buf` (`len` bytes with the
 // NUL), or `"ok"` when the cylinder forces can be computed. Returns the status of writing.
 //
 // # Safety
@@ -299,13 +302,15 @@ int32_t vdcgen_state_error_message(const double *theta,
                                    size_t len);
 
 // Writes the message of status `code` into `buf` (at most `len` bytes with the terminating
-// NUL). Returns [`VDCGEN_OK`], [`VDCGEN_BUFFER_TOO_SMALL`] (truncated) or
-// [`VDCGEN_NULL_POINTER`]. For the located message (which value, which cylinder) see
-// [`vdcgen_state_error_message`] and [`vdcgen_controller_last_error`].
+// NUL). Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) (truncated) or
+// [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER). For the located message (which value, which cylinder) see
+// [`vdcgen_state_error_message`](crate::vdcgen_state_error_message) and [`vdcgen_controller_last_error`](crate::vdcgen_controller_last_error).
 //
 // # Safety
 // `buf` is NULL or valid for `len` bytes.
-int32_t vdcgen_error_message(int32_t code, char *buf, size_t len);
+int32_t vdcgen_error_message(int32_t code,
+                             char *buf,
+                             size_t len);
 
 #ifdef __cplusplus
 }  // extern "C"

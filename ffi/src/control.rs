@@ -11,7 +11,7 @@ use crate::status::{
 };
 
 /// A VDC controller: its configuration, its state and its last refusal. Opaque: made by
-/// [`vdcgen_controller_new`], released by [`vdcgen_controller_free`]. A handle may move between
+/// [`vdcgen_controller_new`](crate::vdcgen_controller_new), released by [`vdcgen_controller_free`](crate::vdcgen_controller_free). A handle may move between
 /// threads but must not be used by two at once; separate handles are independent.
 pub struct VdcgenController {
     controller: model::Controller,
@@ -46,7 +46,7 @@ pub const VDCGEN_REFERENCE_CARTESIAN: i32 = 1;
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct VdcgenReference {
-    /// [`VDCGEN_REFERENCE_JOINT`] or [`VDCGEN_REFERENCE_CARTESIAN`].
+    /// [`VDCGEN_REFERENCE_JOINT`](crate::VDCGEN_REFERENCE_JOINT) or [`VDCGEN_REFERENCE_CARTESIAN`](crate::VDCGEN_REFERENCE_CARTESIAN).
     pub mode: i32,
     /// Joint: θ_d (`coordinates` values); Cartesian: p_d, m (3 values).
     pub value: *const f64,
@@ -58,7 +58,7 @@ pub struct VdcgenReference {
 
 /// Writes the model's controller configuration (`controller_config_len` values, in the field
 /// order of `vdcgen_generated::ControllerConfig`: `sample_time` first) to `out`, to edit and
-/// pass to [`vdcgen_controller_new`].
+/// pass to [`vdcgen_controller_new`](crate::vdcgen_controller_new).
 ///
 /// # Safety
 /// `out` is NULL or valid for `controller_config_len` writes.
@@ -76,7 +76,7 @@ pub unsafe extern "C" fn vdcgen_controller_default_config(out: *mut f64) -> i32 
 
 /// Makes a fresh controller into `*out`: with the flat configuration `config`
 /// (`controller_config_len` values) or, when `config` is NULL, the model's. Release it with
-/// [`vdcgen_controller_free`]. `*out` is NULL on an error.
+/// [`vdcgen_controller_free`](crate::vdcgen_controller_free). `*out` is NULL on an error.
 ///
 /// # Safety
 /// `config` is NULL or valid for `controller_config_len` reads; `out` is valid for one write.
@@ -104,7 +104,7 @@ pub unsafe extern "C" fn vdcgen_controller_new(config: *const f64, out: *mut *mu
 /// Releases a controller (NULL: nothing happens).
 ///
 /// # Safety
-/// `controller` is NULL or a handle from [`vdcgen_controller_new`] not yet freed.
+/// `controller` is NULL or a handle from [`vdcgen_controller_new`](crate::vdcgen_controller_new) not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_controller_free(controller: *mut VdcgenController) {
     let _ = guard(|| {
@@ -138,7 +138,7 @@ pub unsafe extern "C" fn vdcgen_controller_reset(controller: *mut VdcgenControll
 /// openings in [-1, 1] per cylinder, cylinder forces N, drive torques N·m, θ̇ the controller
 /// used). On a refused tick (a value not finite, a pressure or coordinate out of range) the
 /// state is kept, `command` gets the safe command (valves centred, all zeros) and the code
-/// says why ([`vdcgen_controller_last_error`] has the located message).
+/// says why ([`vdcgen_controller_last_error`](crate::vdcgen_controller_last_error) has the located message).
 ///
 /// # Safety
 /// `controller` is NULL or a live handle; every other pointer (and those in `measurement` and

@@ -14,7 +14,7 @@ use crate::status::{
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct VdcgenModelInfo {
-    /// [`VDCGEN_ABI_VERSION`] of the library (compare with the header's).
+    /// [`VDCGEN_ABI_VERSION`](crate::VDCGEN_ABI_VERSION) of the library (compare with the header's).
     pub abi_version: u32,
     /// Fingerprint of the model (its numbers and names).
     pub fingerprint: u64,
@@ -28,9 +28,9 @@ pub struct VdcgenModelInfo {
     pub actuators: usize,
     /// Frames of the recursion.
     pub frames: usize,
-    /// Length of the flat evaluation ([`vdcgen_evaluate`], layout [`VdcgenSolutionLayout`]).
+    /// Length of the flat evaluation ([`vdcgen_evaluate`](crate::vdcgen_evaluate), layout [`VdcgenSolutionLayout`](crate::VdcgenSolutionLayout)).
     pub solution_len: usize,
-    /// Length of the flat derivatives ([`vdcgen_derivatives`]).
+    /// Length of the flat derivatives ([`vdcgen_derivatives`](crate::vdcgen_derivatives)).
     pub derivatives_len: usize,
     /// Length of the flat controller configuration ([`vdcgen_controller_default_config`](crate::vdcgen_controller_default_config)).
     pub controller_config_len: usize,
@@ -152,10 +152,10 @@ unsafe fn state(
     }
 }
 
-/// Fills `*out` with the model's sizes. Returns [`VDCGEN_OK`] or [`VDCGEN_NULL_POINTER`].
+/// Fills `*out` with the model's sizes. Returns [`VDCGEN_OK`](crate::VDCGEN_OK) or [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
 ///
 /// # Safety
-/// `out` is NULL or valid for writing one [`VdcgenModelInfo`].
+/// `out` is NULL or valid for writing one [`VdcgenModelInfo`](crate::VdcgenModelInfo).
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_model_info(out: *mut VdcgenModelInfo) -> i32 {
     guard(|| {
@@ -181,10 +181,10 @@ pub unsafe extern "C" fn vdcgen_model_info(out: *mut VdcgenModelInfo) -> i32 {
     })
 }
 
-/// Fills `*out` with the offsets of the flat evaluation ([`vdcgen_evaluate`]).
+/// Fills `*out` with the offsets of the flat evaluation ([`vdcgen_evaluate`](crate::vdcgen_evaluate)).
 ///
 /// # Safety
-/// `out` is NULL or valid for writing one [`VdcgenSolutionLayout`].
+/// `out` is NULL or valid for writing one [`VdcgenSolutionLayout`](crate::VdcgenSolutionLayout).
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_solution_layout(out: *mut VdcgenSolutionLayout) -> i32 {
     guard(|| {
@@ -197,7 +197,7 @@ pub unsafe extern "C" fn vdcgen_solution_layout(out: *mut VdcgenSolutionLayout) 
     })
 }
 
-/// Name kind for [`vdcgen_name`]: the model's name (index 0).
+/// Name kind for [`vdcgen_name`](crate::vdcgen_name): the model's name (index 0).
 pub const VDCGEN_NAME_MODEL: i32 = 0;
 /// Name kind: a coordinate (`coordinates` of them).
 pub const VDCGEN_NAME_COORDINATE: i32 = 1;
@@ -209,8 +209,8 @@ pub const VDCGEN_NAME_ACTUATOR: i32 = 3;
 pub const VDCGEN_NAME_FRAME: i32 = 4;
 
 /// Writes name `index` of `kind` (`VDCGEN_NAME_*`) into `buf` (`len` bytes with the NUL).
-/// Returns [`VDCGEN_OK`], [`VDCGEN_INVALID_ARGUMENT`] (kind or index out of range),
-/// [`crate::VDCGEN_BUFFER_TOO_SMALL`] or [`VDCGEN_NULL_POINTER`].
+/// Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_INVALID_ARGUMENT`](crate::VDCGEN_INVALID_ARGUMENT) (kind or index out of range),
+/// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) or [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
 ///
 /// # Safety
 /// `buf` is NULL or valid for `len` bytes.
@@ -283,8 +283,8 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces(
     })
 }
 
-/// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`]),
-/// written flat to `out` (`solution_len` values, offsets by [`vdcgen_solution_layout`]).
+/// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
+/// written flat to `out` (`solution_len` values, offsets by [`vdcgen_solution_layout`](crate::vdcgen_solution_layout)).
 ///
 /// # Safety
 /// Each pointer is NULL or valid for its length.
@@ -330,7 +330,7 @@ pub unsafe extern "C" fn vdcgen_evaluate(
     })
 }
 
-/// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`]), written flat to
+/// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
 /// `out` (`derivatives_len` values): `∂a/∂θ`, `∂a/∂θ̇`, `∂a/∂θ̈`, the actuator Jacobian `J`
 /// (each `actuators × coordinates`, row-major), the mass matrix `M` (`coordinates²`,
 /// row-major) and the bias `h` (`coordinates`), with `Jᵀ a = M θ̈ + h`.
@@ -412,7 +412,7 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics(
 }
 
 /// Writes the located message of the state's error (which value is not finite, which cylinder
-/// leaves its stroke; arguments as [`vdcgen_cylinder_forces`]) into `buf` (`len` bytes with the
+/// leaves its stroke; arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)) into `buf` (`len` bytes with the
 /// NUL), or `"ok"` when the cylinder forces can be computed. Returns the status of writing.
 ///
 /// # Safety

@@ -71,7 +71,7 @@ pub(crate) fn control_code(e: &ControlError) -> i32 {
     }
 }
 
-/// Runs `f`, turning a panic into [`VDCGEN_PANIC`] (unwinding into C is undefined behaviour).
+/// Runs `f`, turning a panic into [`VDCGEN_PANIC`](crate::VDCGEN_PANIC) (unwinding into C is undefined behaviour).
 pub(crate) fn guard(f: impl FnOnce() -> i32) -> i32 {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(VDCGEN_PANIC)
 }
@@ -98,8 +98,8 @@ impl Write for CBuffer<'_> {
     }
 }
 
-/// Writes `value` (formatted) into `buf[..len]`, NUL-terminated: [`VDCGEN_OK`],
-/// [`VDCGEN_BUFFER_TOO_SMALL`] when truncated, [`VDCGEN_NULL_POINTER`].
+/// Writes `value` (formatted) into `buf[..len]`, NUL-terminated: [`VDCGEN_OK`](crate::VDCGEN_OK),
+/// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) when truncated, [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
 ///
 /// # Safety
 /// `buf` is NULL or valid for `len` bytes.
@@ -125,9 +125,9 @@ pub(crate) unsafe fn write_text(value: &dyn fmt::Display, buf: *mut c_char, len:
 }
 
 /// Writes the message of status `code` into `buf` (at most `len` bytes with the terminating
-/// NUL). Returns [`VDCGEN_OK`], [`VDCGEN_BUFFER_TOO_SMALL`] (truncated) or
-/// [`VDCGEN_NULL_POINTER`]. For the located message (which value, which cylinder) see
-/// [`vdcgen_state_error_message`] and [`vdcgen_controller_last_error`].
+/// NUL). Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) (truncated) or
+/// [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER). For the located message (which value, which cylinder) see
+/// [`vdcgen_state_error_message`](crate::vdcgen_state_error_message) and [`vdcgen_controller_last_error`](crate::vdcgen_controller_last_error).
 ///
 /// # Safety
 /// `buf` is NULL or valid for `len` bytes.
