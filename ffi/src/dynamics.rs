@@ -152,6 +152,33 @@ unsafe fn state(
     }
 }
 
+/// The guarded body of the state functions: the state of `inputs` (`theta`, `theta_dot`,
+/// `theta_ddot`, `wrench`, as [`state`]), NULL checks, then `f` (which writes to `out`), its error
+/// as a status code.
+///
+/// # Safety
+/// Each input is NULL or valid for its length.
+unsafe fn with_state(
+    inputs: [*const f64; 4],
+    out: *mut f64,
+    f: impl FnOnce(&model::State) -> Result<(), model::DomainError>,
+) -> i32 {
+    let [theta, theta_dot, theta_ddot, wrench] = inputs;
+    guard(|| {
+        // SAFETY: forwarded contract.
+        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench) }) else {
+            return VDCGEN_NULL_POINTER;
+        };
+        if out.is_null() {
+            return VDCGEN_NULL_POINTER;
+        }
+        match f(&s) {
+            Ok(()) => VDCGEN_OK,
+            Err(e) => domain_code(&e),
+        }
+    })
+}
+
 /// Fills `*out` with the model's sizes. Returns [`VDCGEN_OK`](crate::VDCGEN_OK) or [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
 ///
 /// # Safety
@@ -264,23 +291,14 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces(
     wrench: *const f64,
     out: *mut f64,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: forwarded contract.
-        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench) }) else {
-            return VDCGEN_NULL_POINTER;
-        };
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
-        match model::cylinder_forces(&s) {
-            Ok(f) => {
-                // SAFETY: contract.
-                unsafe { write(out, &f) };
-                VDCGEN_OK
-            }
-            Err(e) => domain_code(&e),
-        }
-    })
+    let body = |s: &model::State| {
+        let f = model::cylinder_forces(s)?;
+        // SAFETY: contract (`cylinders` values).
+        unsafe { write(out, &f) };
+        Ok(())
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench], out, body) }
 }
 
 /// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
@@ -296,18 +314,9 @@ pub unsafe extern "C" fn vdcgen_evaluate(
     wrench: *const f64,
     out: *mut f64,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: forwarded contract.
-        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench) }) else {
-            return VDCGEN_NULL_POINTER;
-        };
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
+    let body = |s: &model::State| {
         let mut sol = model::Solution::ZERO;
-        if let Err(e) = model::evaluate_into(&s, &mut sol) {
-            return domain_code(&e);
-        }
+        model::evaluate_into(s, &mut sol)?;
         let l = SOLUTION_LAYOUT;
         let blocks: [(usize, &[f64]); 11] = [
             (l.actuator_forces, &sol.actuator_forces),
@@ -326,8 +335,10 @@ pub unsafe extern "C" fn vdcgen_evaluate(
             // SAFETY: contract (`solution_len` values), offsets inside it by construction.
             unsafe { write(out.add(offset), values) };
         }
-        VDCGEN_OK
-    })
+        Ok(())
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench], out, body) }
 }
 
 /// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
@@ -345,18 +356,8 @@ pub unsafe extern "C" fn vdcgen_derivatives(
     wrench: *const f64,
     out: *mut f64,
 ) -> i32 {
-    guard(|| {
-        // SAFETY: forwarded contract.
-        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench) }) else {
-            return VDCGEN_NULL_POINTER;
-        };
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
-        let d = match model::derivatives(&s) {
-            Ok(d) => d,
-            Err(e) => return domain_code(&e),
-        };
+    let body = |s: &model::State| {
+        let d = model::derivatives(s)?;
         let blocks: [&[f64]; 6] = [
             d.d_theta.as_flattened(),
             d.d_theta_dot.as_flattened(),
@@ -371,8 +372,10 @@ pub unsafe extern "C" fn vdcgen_derivatives(
             unsafe { write(out.add(offset), values) };
             offset += values.len();
         }
-        VDCGEN_OK
-    })
+        Ok(())
+    };
+    // SAFETY: forwarded contract.
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench], out, body) }
 }
 
 /// Forward dynamics: the accelerations θ̈ (`coordinates` values, to `theta_ddot_out`) that the
