@@ -4,6 +4,8 @@
 //! shares no code with the generated straight line, to 1e-9 relative: measured equal
 //! to the bit at home here); its controller tick is the Rust `Controller::step`'s; its NaN case gives the
 //! `VDCGEN_NON_FINITE` code and the located message.
+// The link line (`-lm -lpthread -ldl`, `lib….a`) is the Unix one; CI runs on Linux.
+#![cfg(unix)]
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
