@@ -52,6 +52,17 @@ cylinders:                           # Actuators and hydraulics; forces are repo
     rod_offset: lc01                 # lc01: B31 → B41 at zero stroke (so B41 → Tc1 = lc1 = 0.745)
     hose_volumes: [3e-3, 3e-3]       # hose volume A / B side
     valve_nominal_flow: 100e-3 / 60  # valve nominal flow 100 L/min at 70 bar
+    leakage: 1e-16                   # c_l 1e-16 m³/(s·Pa) (vdc-control.md §4, c_l)
+    friction:                        # plant friction, vdc-control.md §3.4 (θ_f nominal, §4)
+      coulomb: [4000, 4000]          # F_C+, F_C−, N
+      stiffness: 0                   # k0, N
+      viscous: [3000, 3000]          # b+, b−, N·s/m (force φ_v b ẋ)
+      static: [0, 0]                 # F_S+, F_S−, N
+      bristle: 5e-4                  # z_ss, m
+      standstill: 3e4                # δ1, s/m
+      softening: 1                   # δ, 1/N
+      viscous_scale: 5               # φ_v (hard-coded in the published model)
+      standstill_filter: 10          # w-filter, 1/s (hard-coded in the published model)
   - name: tilt                       # tilt (2), stroke x2
     bore: 0.080
     rod: 0.045
@@ -60,12 +71,16 @@ cylinders:                           # Actuators and hydraulics; forces are repo
     rod_offset: lc02                 # lc02 (so B42 → Tc2 = lc2 = 0.745)
     hose_volumes: [4e-3, 4e-3]
     valve_nominal_flow: 100e-3 / 60  # 100 L/min
+    leakage: 1e-16
+    friction: { coulomb: [4000, 4000], stiffness: 0, viscous: [3000, 3000], static: [0, 0], bristle: 5e-4, standstill: 3e4, softening: 1, viscous_scale: 5, standstill_filter: 10 }
   - name: extension                  # extension (3), stroke x3 (xt2 in the published model)
     bore: 0.050
     rod: 0.030
     stroke: 1.1
     hose_volumes: [5e-3, 5e-3]
     valve_nominal_flow: 40e-3 / 60   # 40 L/min
+    leakage: 1e-16
+    friction: { coulomb: [4000, 4000], stiffness: 0, viscous: [3000, 3000], static: [0, 0], bristle: 5e-4, standstill: 3e4, softening: 1, viscous_scale: 5, standstill_filter: 10 }
 
 structures:
   - name: lift                       # structure 1: revolute segment only
@@ -208,7 +223,78 @@ hydraulics:                          # Actuators and hydraulics (for actuator-le
   valve_bandwidth: 30                # spool dynamics 2nd order, 30 Hz
   valve_damping: 0.707               # damping 0.707
 
-reference_motion:                    # Reference motion of the published model, about home
-  - { coordinate: theta1, amplitude: 10 * deg, frequency: 0.15 }
-  - { coordinate: theta2, amplitude: 15 * deg, frequency: 0.25 }
-  - { coordinate: x3, amplitude: 0.1, frequency: 0.20 }
+# The published joint-mode demo (vdc-control.md §2.2, iha-manipulator.md "Reference motions"):
+# the sines are desired *velocities* (10°/s, 15°/s, 0.1 m/s), integrated from home. vdcgen
+# integrates exactly, θ_d = home + (A/ω)(1 − cos ωt); the published code integrates by forward
+# Euler at T = 1 ms, which lags it by up to A·T/2 (0.13 mrad for θ2, 0.05 mm for x3). The motion
+# drifts from home by +0 … +21.2° (θ1), +0 … +19.1° (θ2), +0 … +0.159 m (x3): inside every stroke.
+reference_motion:                    # Reference motion of the published model, from home
+  - { coordinate: theta1, amplitude: 10 * deg, frequency: 0.15, kind: velocity }   # θ̇1d = 10°/s · sin(2π·0.15 t)
+  - { coordinate: theta2, amplitude: 15 * deg, frequency: 0.25, kind: velocity }   # θ̇2d = 15°/s · sin(2π·0.25 t)
+  - { coordinate: x3, amplitude: 0.1, frequency: 0.20, kind: velocity }            # ẋ3d = 0.1 m/s · sin(2π·0.2 t)
+
+# The published Cartesian demo (vdc-control.md §4, initializeControlModes.m): the TCP (origin
+# of D22 in the world) goes home → A → B → C → D → A → home in the x–y plane, 5 s per leg,
+# quintic legs with zero end velocity and acceleration, 30 s in all; z stays at home's z.
+# Home's TCP is (2.7459, 0.3918, −0.0092) m.
+cartesian_motion:
+  axes: [x, y]                       # world axes the points give
+  points:                            # m
+    - [2.5, 1.0]                     # A
+    - [3.0, 1.5]                     # B
+    - [3.5, 1.0]                     # C
+    - [3.0, 0.5]                     # D
+  closed: true                       # D → A before going home
+  segment_duration: 5                # s per leg
+
+# The VDC controller (issue 11): every value is the published one, each line citing its row of
+# docs/vdc-control.md §4 (the defaults are the same rules with factors 1 and one set of
+# cylinder gains; see the README). Factors are relative to the model's true values.
+controller:
+  sample_time: 1e-3                  # §4 sample time T
+  joint_gain: { theta1: 3, theta2: 3, x3: 3 }  # §4 λ joint mode (θ1, θ2, x_t2)
+  cartesian:
+    gain: 6                          # §4 λ_X, λ_Y Cartesian (λ_Z unused: z is not controlled)
+    axes: [x, y]                     # §4 Cartesian demo: a path in the world x–y plane
+    damping: 0                       # the pseudo-inverse (§2.2; vdcgen's choice, §4 has no damping)
+  input_filter: 24                   # §4 LPF encoders, pressures: 24 Hz, ζ = 1, Tustin
+  required_acceleration: analytic    # issue 11 item 1; the published way is `{ difference: 8 }` (§4 LPF dV_r/dt 8 Hz)
+  force_rate_filter: 8               # §4 LPF ḟ_p,r: 8 Hz
+  adapt: true                        # §2.4 update.active = 1
+  bodies:                            # all 11 bodies
+    gain: 5                          # §4 K_A = 5·I₆
+    rate: 10                         # §4 ρ_A = 10
+    bounds: [0.7, 1.3]               # §4 θ_A bounds [0.7, 1.3]·true (ends swapped where θ < 0; zeros frozen)
+    initial: 0.9                     # §4 θ̂_A(0) = 0.9·true
+  cylinders:
+    lift:
+      position_gain: 5e-3            # §4 k_x lift
+      force_gain: 2e-8               # §4 k_f lift
+      hydraulic:                     # θ_d = [1/β, Aa, Ab, c_l]
+        initial: 0.95                # §4 θ̂_d(0) factor lift (the areas are frozen at the true ones, §7.4)
+        bounds: [[0.5, 1, 1, 0.01], [1.5, 1, 1, 100]]  # §4 θ_d bounds [0.5/β, 1.5/β], [Aa, Aa], [Ab, Ab], [c_l/100, 100 c_l]
+        rate: 1e-17                  # §4 ρ_d
+      valve:                         # θ_v = [cp1, cn1, cp2, cn2]
+        initial: 0.97                # §4 θ̂_v(0) factor lift
+        bounds: [0.7071, 1.4142]     # §4 θ_v bounds [0.7071, 1.4142]·θ̂_v(0)
+        rate: 1e-17                  # §4 ρ_v
+      friction:                      # θ_f = [F_C+, F_C−, k0, b+, b−, F_S+, F_S−]
+        initial: 0.9                 # §4 θ_f factor lift (on the estimate only, not the plant: §7.4)
+        lower: [0, 0, -2000, 0, 0, 0, 0]              # §4 θ_f bounds LB
+        upper: [6000, 6000, 1000, 6000, 6000, 1000, 1000]  # §4 θ_f bounds UB
+        rate: 1e5                    # §4 ρ_f
+      friction_compensation: true    # §2.6 item 2
+    tilt:
+      position_gain: 5e-3            # §4 k_x tilt
+      force_gain: 2e-8               # §4 k_f tilt
+      hydraulic: { initial: 1.05, bounds: [[0.5, 1, 1, 0.01], [1.5, 1, 1, 100]], rate: 1e-17 }  # §4 θ̂_d(0) factor tilt; θ_d bounds; ρ_d
+      valve: { initial: 1.05, bounds: [0.7071, 1.4142], rate: 1e-17 }  # §4 θ̂_v(0) factor tilt; bounds; ρ_v
+      friction: { initial: 1.1, lower: [0, 0, -2000, 0, 0, 0, 0], upper: [6000, 6000, 1000, 6000, 6000, 1000, 1000], rate: 1e5 }  # §4 θ_f factor tilt; bounds; ρ_f
+      friction_compensation: true    # §2.6 item 2
+    extension:
+      position_gain: 1e-3            # §4 k_x ext
+      force_gain: 8e-9               # §4 k_f ext
+      hydraulic: { initial: 1.1, bounds: [[0.5, 1, 1, 0.01], [1.5, 1, 1, 100]], rate: 1e-17 }  # §4 θ̂_d(0) factor ext; θ_d bounds; ρ_d
+      valve: { initial: 1.0, bounds: [0.7071, 1.4142], rate: 1e-17 }  # §4 θ̂_v(0) factor ext; bounds; ρ_v
+      friction: { initial: 0.9, lower: [0, 0, -2000, 0, 0, 0, 0], upper: [6000, 6000, 1000, 6000, 6000, 1000, 1000], rate: 1e5 }  # §4 θ_f factor ext; bounds; ρ_f
+      friction_compensation: true    # §2.6 item 2
