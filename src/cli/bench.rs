@@ -1,9 +1,8 @@
 //! `vdcgen bench`: both engines, one process, the same pseudo-random states.
 
-use super::{load_model, Failure};
+use super::Failure;
 use serde_json::json;
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Instant;
 use vdcgen::codegen::control::layout::{Group, Mode};
 use vdcgen::codegen::eval::control::GenericController;
@@ -14,9 +13,8 @@ use vdcgen::sampling::{self, Spread};
 /// Arguments of `vdcgen bench`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (default: ./model.yaml, else the compiled-in model).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::args::ModelArg,
     /// States per batch.
     #[arg(long, default_value_t = 1000)]
     states: usize,
@@ -140,7 +138,7 @@ fn time_control(model: &vdcgen::codegen::model::Model, count: usize, batches: us
 
 /// Runs `vdcgen bench`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let loaded = load_model(a.model.as_deref())?;
+    let loaded = a.model.load()?;
     let model = loaded.model;
     if a.states == 0 || a.batches == 0 {
         return Err(Failure::usage("--states and --batches must be at least 1"));

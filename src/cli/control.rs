@@ -1,18 +1,16 @@
 //! `vdcgen control`: one tick of a fresh VDC controller in joint mode (issue 11 item 8).
 
 use super::eval::values;
-use super::{load_model, EngineKind, Failure};
+use super::{EngineKind, Failure};
 use serde_json::json;
-use std::path::PathBuf;
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen::engine::control::{self, ControlEngine, GeneratedControlEngine, GenericControlEngine};
 
 /// Arguments of `vdcgen control`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (default: ./model.yaml, else the compiled-in model).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::args::ModelArg,
     /// Measured coordinates θ1,θ2,… (rad for angles, m for strokes).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
     theta: Vec<f64>,
@@ -38,9 +36,8 @@ pub struct Args {
     /// then, with desired = measured, the required forces are `vdcgen eval`'s at θ̈ = desired θ̈.
     #[arg(long)]
     exact_parameters: bool,
-    /// Engine (default: generated if it was built from this model, else generic).
-    #[arg(long, value_enum)]
-    engine: Option<EngineKind>,
+    #[command(flatten)]
+    engine: super::args::EngineArg,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -48,7 +45,7 @@ pub struct Args {
 
 /// Runs `vdcgen control`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load_model(a.model.as_deref())?.model;
+    let model = a.model.load()?.model;
     let n = model.coordinates.len();
     let theta = values("theta", Some(a.theta), n)?;
     let theta_dot = a.theta_dot.map(|v| values("theta-dot", Some(v), n)).transpose()?;
@@ -85,7 +82,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     put(Group::Reference, "theta_dot", &desired_dot, &mut reference);
     put(Group::Reference, "theta_ddot", &desired_ddot, &mut reference);
 
-    let mut engine: Box<dyn ControlEngine> = match a.engine {
+    let mut engine: Box<dyn ControlEngine> = match a.engine.engine {
         Some(EngineKind::Generic) => Box::new(GenericControlEngine::new(&model, Mode::Joint)),
         Some(EngineKind::Generated) => {
             Box::new(GeneratedControlEngine::for_model(&model, Mode::Joint).map_err(Failure::usage)?)

@@ -1,14 +1,12 @@
 //! `vdcgen eval`: one state through one engine.
 
-use super::{engine, load_model, report, EngineKind, Failure};
-use std::path::PathBuf;
+use super::{engine, report, Failure};
 
 /// Arguments of `vdcgen eval`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (default: ./model.yaml, else the compiled-in model).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::args::ModelArg,
     /// Coordinates θ1,θ2,… (rad for angles, m for strokes).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
     theta: Vec<f64>,
@@ -21,9 +19,8 @@ pub struct Args {
     /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     wrench: Option<Vec<f64>>,
-    /// Engine (default: generated if it was built from this model, else generic).
-    #[arg(long, value_enum)]
-    engine: Option<EngineKind>,
+    #[command(flatten)]
+    engine: super::args::EngineArg,
     /// Also the derivatives of the actuator outputs with respect to θ, θ̇ and θ̈, the mass
     /// matrix and the bias.
     #[arg(long)]
@@ -47,14 +44,14 @@ pub(super) fn values(name: &str, v: Option<Vec<f64>>, n: usize) -> Result<Vec<f6
 
 /// Runs `vdcgen eval`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load_model(a.model.as_deref())?.model;
+    let model = a.model.load()?.model;
     let n = model.coordinates.len();
     let theta = values("theta", Some(a.theta), n)?;
     let theta_dot = values("theta-dot", a.theta_dot, n)?;
     let theta_ddot = values("theta-ddot", a.theta_ddot, n)?;
     let w = values("wrench", a.wrench, 6)?;
     let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
-    let mut e = engine(&model, a.engine)?;
+    let mut e = engine(&model, a.engine.engine)?;
     super::plausible::warn(&model, &theta_dot, &theta_ddot);
     let domain = |e: vdcgen::engine::EngineError| Failure::Domain(e.to_string());
     e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench)

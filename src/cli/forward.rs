@@ -1,17 +1,15 @@
 //! `vdcgen forward`: forward dynamics at one state through one engine.
 
 use super::eval::values;
-use super::{engine, load_model, EngineKind, Failure};
+use super::{engine, Failure};
 use serde_json::json;
-use std::path::PathBuf;
 use vdcgen::codegen::model::CoordinateKind;
 
 /// Arguments of `vdcgen forward`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (default: ./model.yaml, else the compiled-in model).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::args::ModelArg,
     /// Coordinates θ1,θ2,… (rad for angles, m for strokes).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
     theta: Vec<f64>,
@@ -27,9 +25,8 @@ pub struct Args {
     /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     wrench: Option<Vec<f64>>,
-    /// Engine (default: generated if it was built from this model, else generic).
-    #[arg(long, value_enum)]
-    engine: Option<EngineKind>,
+    #[command(flatten)]
+    engine: super::args::EngineArg,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -37,7 +34,7 @@ pub struct Args {
 
 /// Runs `vdcgen forward`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load_model(a.model.as_deref())?.model;
+    let model = a.model.load()?.model;
     let n = model.coordinates.len();
     let theta = values("theta", Some(a.theta), n)?;
     let theta_dot = values("theta-dot", a.theta_dot, n)?;
@@ -52,7 +49,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let w = values("wrench", a.wrench, 6)?;
     let wrench = [w[0], w[1], w[2], w[3], w[4], w[5]];
     let actuators: Vec<f64> = forces.iter().chain(&torques).copied().collect();
-    let mut e = engine(&model, a.engine)?;
+    let mut e = engine(&model, a.engine.engine)?;
     super::plausible::warn(&model, &theta_dot, &[]);
     let theta_ddot = e
         .forward_dynamics(&theta, &theta_dot, &actuators, &wrench)

@@ -10,6 +10,7 @@ macro_rules! outp {
     ($($t:tt)*) => { $crate::cli::out(format_args!($($t)*)) };
 }
 
+mod args;
 mod bench;
 mod control;
 mod eval;
@@ -65,9 +66,8 @@ enum Command {
 /// Arguments of `vdcgen draw`.
 #[derive(clap::Args)]
 struct DrawArgs {
-    /// Model file (default: ./model.yaml, else the compiled-in model).
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: args::ModelArg,
     /// Coordinates θ1,θ2,… (rad, m); default: home.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     theta: Option<Vec<f64>>,
@@ -134,7 +134,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
 }
 
 fn draw(a: DrawArgs) -> Result<(), Failure> {
-    let model = load_model(a.model.as_deref())?.model;
+    let model = a.model.load()?.model;
     let theta = a.theta.unwrap_or_else(|| model.home());
     if theta.len() != model.coordinates.len() {
         return Err(Failure::usage(format!(

@@ -1,7 +1,7 @@
 //! `vdcgen trajectory` and the default run: a motion through an engine, to CSV, PNG and SVG;
 //! with `--cartesian`, the model's Cartesian path (the end effector's desired position) to CSV.
 
-use super::{engine, load_model, EngineKind, Failure};
+use super::{engine, Failure};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -13,12 +13,10 @@ use vdcgen::trajectory::{self, unit_suffix, Delimiter, Derivatives, ReadOptions,
 /// Arguments of `vdcgen trajectory`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Model file (default: ./model.yaml, else the compiled-in model).
-    #[arg(long)]
-    model: Option<PathBuf>,
-    /// Engine (default: generated if it was built from this model, else generic).
-    #[arg(long, value_enum)]
-    engine: Option<EngineKind>,
+    #[command(flatten)]
+    model: super::args::ModelArg,
+    #[command(flatten)]
+    engine: super::args::EngineArg,
     /// Sample rate of sinusoidal motions, Hz.
     #[arg(long, default_value_t = 1000.0)]
     rate: f64,
@@ -64,8 +62,8 @@ impl Args {
     /// The arguments of the default run (`vdcgen` alone).
     pub fn default_run() -> Self {
         Args {
-            model: None,
-            engine: None,
+            model: super::args::ModelArg { model: None },
+            engine: super::args::EngineArg { engine: None },
             rate: 1000.0,
             duration: None,
             sine: Vec::new(),
@@ -311,7 +309,7 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
 
 /// Runs `vdcgen trajectory`; with `draw`, also the SVG of the model at home (the default run).
 pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
-    let model = load_model(a.model.as_deref())?.model;
+    let model = a.model.load()?.model;
     if a.cartesian {
         return cartesian(&model, &a);
     }
@@ -321,7 +319,7 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
         Some(w) if w.len() == 6 => [w[0], w[1], w[2], w[3], w[4], w[5]],
         Some(w) => return Err(Failure::usage(format!("--wrench has {} values, expected 6", w.len()))),
     };
-    let mut e = engine(&model, a.engine)?;
+    let mut e = engine(&model, a.engine.engine)?;
     let m = motion(&model, &a)?;
     super::plausible::warn_peaks(&model, &m.theta_dot, &m.theta_ddot);
     let r = evaluate(&model, e.as_mut(), m, w)?;

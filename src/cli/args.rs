@@ -1,0 +1,28 @@
+//! Arguments several commands share, written once so that their names, defaults and help
+//! texts cannot drift apart.
+
+use super::{load_model, EngineKind, Failure, Loaded};
+use std::path::PathBuf;
+
+/// `--model FILE`: which model file a command reads.
+#[derive(clap::Args)]
+pub struct ModelArg {
+    /// Model file (default: ./model.yaml, else the compiled-in model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+impl ModelArg {
+    /// The model named, else `./model.yaml`, else the compiled-in one (see `load_model`).
+    pub fn load(&self) -> Result<Loaded, Failure> {
+        load_model(self.model.as_deref())
+    }
+}
+
+/// `--engine generic|generated`: which engine evaluates the model.
+#[derive(clap::Args)]
+pub struct EngineArg {
+    /// Engine (default: generated if it was built from this model, else generic).
+    #[arg(long, value_enum)]
+    pub engine: Option<EngineKind>,
+}
