@@ -4,7 +4,8 @@
 //! evaluator of any model file (no compile step) or the generated code of the compiled-in model.
 //! The Python package (`vdcgen/__init__.py`) turns its arguments into C-contiguous `float64`
 //! arrays of one row per state; the batched loops here then read and write those buffers in
-//! place and allocate nothing per state.
+//! place and allocate nothing per state, with the GIL released (`Python::allow_threads`), so
+//! other Python threads run while a batch or a simulation computes.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::create_exception;
@@ -16,7 +17,10 @@ use vdcgen::codegen::model::{CoordinateKind, Model};
 use vdcgen::codegen::vdc::derivatives::Wrt;
 use vdcgen::codegen::vdc::regressor::STANDARD_PARAMETER_NAMES;
 use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine, GenericControlEngine};
-use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
+use vdcgen::engine::{Engine, EngineError, GeneratedEngine, GenericEngine};
+
+mod config;
+mod simulate;
 
 create_exception!(
     _native,
@@ -31,6 +35,13 @@ create_exception!(
     "A state (or input) the model cannot evaluate: NaN, a stroke outside its cylinder, a singular rod …"
 );
 
+create_exception!(
+    _native,
+    ConfigError,
+    PyValueError,
+    "A controller configuration that breaks a rule: an unknown slot, a wrong length, a negative gain …"
+);
+
 /// The keys of the three derivative matrices (`vdcgen eval --json --derivatives`'s).
 const DERIVATIVE_KEYS: [(&str, Wrt); 3] = [
     ("d_actuators_d_theta", Wrt::Theta),
@@ -42,7 +53,10 @@ const DERIVATIVE_KEYS: [(&str, Wrt); 3] = [
 #[pyclass(module = "vdcgen._native", unsendable)]
 struct _Engine {
     model: Model,
-    engine: Box<dyn Engine>,
+    /// `Send`: the batched loops run on this thread with the GIL released.
+    engine: Box<dyn Engine + Send>,
+    /// The runtime parameters in force (the model's until `set_parameters`).
+    parameters: Vec<f64>,
     /// Zero rates, accelerations of one state: the default of an absent input.
     zeros: Vec<f64>,
 }
@@ -107,9 +121,10 @@ fn wrench_of(w: Option<&[f64]>) -> PyResult<[f64; 6]> {
 }
 
 impl _Engine {
-    fn new(model: Model, engine: Box<dyn Engine>) -> Self {
+    fn new(model: Model, engine: Box<dyn Engine + Send>) -> Self {
         let zeros = vec![0.0; model.coordinates.len()];
-        _Engine { model, engine, zeros }
+        let parameters = model.default_parameters();
+        _Engine { model, engine, parameters, zeros }
     }
 
     fn actuators(&self) -> usize {
@@ -192,6 +207,41 @@ impl _Engine {
         PyArray1::from_vec(py, self.model.home())
     }
 
+    /// Names of the runtime parameters (the model's `runtime_parameters:`, 13 per body: mass,
+    /// centre of mass x, y, z, inertia by rows), in `parameters` order; empty without them.
+    #[getter]
+    fn parameter_names(&self) -> Vec<String> {
+        self.model.parameter_names()
+    }
+
+    /// The runtime parameters in force.
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.parameters)
+    }
+
+    /// The model file's values of the runtime parameters.
+    #[getter]
+    fn default_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.model.default_parameters())
+    }
+
+    /// Sets the runtime parameters (every later evaluation uses them); on an error (a
+    /// `DomainError`: a wrong length, a value that is not finite) the old ones stay.
+    fn set_parameters(&mut self, values: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let v = values.as_slice()?;
+        // Both engines then refuse the same values (the generated one checks them only when a
+        // state is evaluated).
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            let name = self.model.parameter_names().get(i).cloned().unwrap_or_default();
+            return Err(DomainError::new_err(format!("parameters[{i}] ({name}) is not finite ({})", v[i])));
+        }
+        self.engine.set_parameters(v).map_err(domain_error)?;
+        self.parameters.clear();
+        self.parameters.extend_from_slice(v);
+        Ok(())
+    }
+
     /// The model's joint reference motion at `times` (s): θ, θ̇, θ̈, each `[times × coordinates]`.
     #[allow(clippy::type_complexity)]
     fn reference<'py>(
@@ -241,22 +291,32 @@ impl _Engine {
         {
             let mut rw = out.readwrite();
             let o = rw.as_slice_mut()?;
-            let zeros = &self.zeros;
+            let (engine, zeros) = (&mut *self.engine, &self.zeros[..]);
             fn row<'a>(s: Option<&'a [f64]>, zeros: &'a [f64], k: usize, n: usize) -> &'a [f64] {
                 s.map_or(zeros, |s| &s[k * n..(k + 1) * n])
             }
-            for k in 0..n_rows {
-                let mut wk = [0.0; 6];
-                if let Some(w) = w {
-                    wk.copy_from_slice(&w[k * 6..k * 6 + 6]);
+            // Only slices and the engine cross into the GIL-free section (all `Send`).
+            py.allow_threads(|| -> Result<(), (usize, EngineError)> {
+                for k in 0..n_rows {
+                    let mut wk = [0.0; 6];
+                    if let Some(w) = w {
+                        wk.copy_from_slice(&w[k * 6..k * 6 + 6]);
+                    }
+                    engine
+                        .evaluate_forces(
+                            &t[k * n..(k + 1) * n],
+                            row(td, zeros, k, n),
+                            row(tdd, zeros, k, n),
+                            &wk,
+                        )
+                        .map_err(|e| (k, e))?;
+                    let dst = &mut o[k * na..(k + 1) * na];
+                    dst[..nc].copy_from_slice(engine.actuator_forces());
+                    dst[nc..].copy_from_slice(engine.actuator_torques());
                 }
-                self.engine
-                    .evaluate_forces(&t[k * n..(k + 1) * n], row(td, zeros, k, n), row(tdd, zeros, k, n), &wk)
-                    .map_err(|e| row_error(batch, k, e))?;
-                let dst = &mut o[k * na..(k + 1) * na];
-                dst[..nc].copy_from_slice(self.engine.actuator_forces());
-                dst[nc..].copy_from_slice(self.engine.actuator_torques());
-            }
+                Ok(())
+            })
+            .map_err(|(k, e)| row_error(batch, k, e))?;
         }
         Ok(out)
     }
@@ -285,18 +345,22 @@ impl _Engine {
         {
             let mut rw = out.readwrite();
             let o = rw.as_slice_mut()?;
-            for k in 0..n_rows {
-                let mut wk = [0.0; 6];
-                if let Some(w) = w {
-                    wk.copy_from_slice(&w[k * 6..k * 6 + 6]);
+            let (engine, zeros) = (&mut *self.engine, &self.zeros[..]);
+            py.allow_threads(|| -> Result<(), (usize, EngineError)> {
+                for k in 0..n_rows {
+                    let mut wk = [0.0; 6];
+                    if let Some(w) = w {
+                        wk.copy_from_slice(&w[k * 6..k * 6 + 6]);
+                    }
+                    let tdk = td.map_or(zeros, |s| &s[k * n..(k + 1) * n]);
+                    let acc = engine
+                        .forward_dynamics(&t[k * n..(k + 1) * n], tdk, &a[k * na..(k + 1) * na], &wk)
+                        .map_err(|e| (k, e))?;
+                    o[k * n..(k + 1) * n].copy_from_slice(acc);
                 }
-                let tdk = td.map_or(&self.zeros[..], |s| &s[k * n..(k + 1) * n]);
-                let acc = self
-                    .engine
-                    .forward_dynamics(&t[k * n..(k + 1) * n], tdk, &a[k * na..(k + 1) * na], &wk)
-                    .map_err(|e| row_error(batch, k, e))?;
-                o[k * n..(k + 1) * n].copy_from_slice(acc);
-            }
+                Ok(())
+            })
+            .map_err(|(k, e)| row_error(batch, k, e))?;
         }
         Ok(out)
     }
@@ -460,6 +524,43 @@ impl _Engine {
         Ok(d)
     }
 
+    /// The closed loop of `vdcgen simulate` (the model file's parameters, its own engines): a
+    /// dict of the CSV's columns (numpy arrays) and `"summary"` (its `--json` object).
+    #[pyo3(signature = (motion, samples, smooth, duration, controller, adaptation, noise, uncertainty, damping, plant_step, seed, states))]
+    #[allow(clippy::too_many_arguments)]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        motion: String,
+        samples: Option<simulate::SampleArrays<'py>>,
+        smooth: usize,
+        duration: Option<f64>,
+        controller: String,
+        adaptation: bool,
+        noise: bool,
+        uncertainty: String,
+        damping: Option<Vec<f64>>,
+        plant_step: Option<f64>,
+        seed: Option<u64>,
+        states: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let request = simulate::Request {
+            motion,
+            samples,
+            smooth,
+            duration,
+            controller,
+            adaptation,
+            noise,
+            uncertainty,
+            damping,
+            plant_step,
+            seed,
+            states,
+        };
+        simulate::run(py, &self.model, &request)
+    }
+
     /// The VDC controller of this model in `mode` (`"joint"` or `"cartesian"`), of this engine's kind.
     #[pyo3(signature = (mode="joint"))]
     fn controller(&self, mode: &str) -> PyResult<_Controller> {
@@ -477,7 +578,9 @@ impl _Engine {
         } else {
             Box::new(GenericControlEngine::new(&self.model, mode))
         };
-        Ok(_Controller { layout: ControlLayout::new(&self.model, mode), model: self.model.clone(), engine })
+        let layout = ControlLayout::new(&self.model, mode);
+        let config = layout.config_values(&self.model);
+        Ok(_Controller { layout, config, model: self.model.clone(), engine })
     }
 }
 
@@ -486,6 +589,8 @@ impl _Engine {
 struct _Controller {
     model: Model,
     layout: ControlLayout,
+    /// The configuration in force ([`Group::Config`] order; the model's until `configure`).
+    config: Vec<f64>,
     engine: Box<dyn ControlEngine>,
 }
 
@@ -551,6 +656,36 @@ impl _Controller {
     fn reset(&mut self) {
         self.engine.reset();
     }
+
+    /// The configuration in force: slot name → value (a float, or an array of the slot's shape).
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for s in self.layout.slots(Group::Config) {
+            let v = &self.config[s.range()];
+            if s.dims.is_empty() {
+                d.set_item(s.name, v[0])?;
+            } else {
+                d.set_item(s.name, PyArray1::from_slice(py, v).reshape(s.dims.clone())?)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Replaces the named slots (name → flat float64 array: all the slot's values, or one for
+    /// all), checks the whole configuration, and resets the controller to it. On an error (a
+    /// `ConfigError`) nothing changes.
+    fn configure(&mut self, values: &Bound<'_, PyDict>) -> PyResult<()> {
+        let mut next = self.config.clone();
+        for (k, v) in values.iter() {
+            let name: String = k.extract()?;
+            let v: PyReadonlyArray1<'_, f64> = v.extract()?;
+            config::put(&self.layout, &mut next, &name, v.as_slice()?).map_err(ConfigError::new_err)?;
+        }
+        config::validate(&self.layout, &next).map_err(ConfigError::new_err)?;
+        self.engine.set_config(&next).map_err(|e| ConfigError::new_err(e.to_string()))?;
+        self.config = next;
+        Ok(())
+    }
 }
 
 #[pymodule]
@@ -559,5 +694,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<_Controller>()?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;
     m.add("DomainError", m.py().get_type::<DomainError>())?;
+    m.add("ConfigError", m.py().get_type::<ConfigError>())?;
     Ok(())
 }

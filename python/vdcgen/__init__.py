@@ -2,8 +2,13 @@
 
 ``Model(path)`` evaluates any model file with the generic evaluator (no compile step);
 ``generated`` is the model compiled into the package (the generated code), with the same methods.
-Errors are ``ModelError`` (a model file that cannot be read) and ``DomainError`` (a state the model
-cannot evaluate), both ``ValueError`` subclasses carrying vdcgen's located message.
+Errors are ``ModelError`` (a model file that cannot be read), ``DomainError`` (a state the model
+cannot evaluate) and ``ConfigError`` (a controller configuration that breaks a rule), all
+``ValueError`` subclasses carrying vdcgen's located message.
+
+The numeric loops (``forces``, ``forward_dynamics`` on a batch, ``simulate``) release the GIL:
+other Python threads run meanwhile. One ``Model`` is not for concurrent use from several threads
+(it holds the engine's buffers): give each thread its own.
 """
 
 from __future__ import annotations
@@ -12,9 +17,9 @@ import os
 
 import numpy as np
 
-from ._native import DomainError, ModelError, _Controller, _Engine
+from ._native import ConfigError, DomainError, ModelError, _Controller, _Engine
 
-__all__ = ["Model", "Controller", "ModelError", "DomainError", "generated"]
+__all__ = ["Model", "Controller", "ModelError", "DomainError", "ConfigError", "generated"]
 
 
 def _rows(x, width, what):
@@ -67,6 +72,39 @@ class Model:
     def home(self) -> np.ndarray:
         return self._e.home
 
+    @property
+    def parameter_names(self) -> list:
+        """Names of the runtime parameters (``runtime_parameters:`` of the model file, 13 per body:
+        ``body.mass``, ``body.com.x`` … ``body.inertia.zz``); empty without them."""
+        return self._e.parameter_names
+
+    @property
+    def parameters(self) -> np.ndarray:
+        """The runtime parameters in force (a copy)."""
+        return self._e.parameters
+
+    @property
+    def default_parameters(self) -> np.ndarray:
+        """The model file's values of the runtime parameters."""
+        return self._e.default_parameters
+
+    def set_parameters(self, values=None, **named) -> None:
+        """Sets the runtime parameters for every later evaluation: all of them as an array
+        (``parameter_names`` order), and/or some by name, as a dict or keywords with the dots as
+        ``__`` (``payload__mass=80``). The others keep their values in force."""
+        names = self._e.parameter_names
+        if values is None or isinstance(values, dict):
+            flat = self._e.parameters
+            for name, v in {**(values or {}), **{k.replace("__", "."): v for k, v in named.items()}}.items():
+                if name not in names:
+                    raise DomainError(f"no runtime parameter `{name}` (the model has {', '.join(names) or 'none'})")
+                flat[names.index(name)] = float(v)
+        else:
+            if named:
+                raise TypeError("set_parameters: an array of all values, or names, not both")
+            flat = np.ascontiguousarray(values, dtype=np.float64).ravel()
+        self._e.set_parameters(flat)
+
     def reference(self, times):
         """The model's joint reference motion at ``times`` (s): ``(theta, theta_dot, theta_ddot)``,
         each ``(len(times), n)``."""
@@ -105,9 +143,51 @@ class Model:
         """The model summary of ``vdcgen check`` and its warnings."""
         return self._e.check()
 
-    def controller(self, mode: str = "joint") -> "Controller":
-        """The VDC controller of this model (``"joint"`` or ``"cartesian"`` reference)."""
-        return Controller(self._e.controller(mode))
+    def controller(self, mode: str = "joint", config=None, **named) -> "Controller":
+        """The VDC controller of this model (``"joint"`` or ``"cartesian"`` reference), configured
+        as the model file says, then as ``config``/keywords say (see ``Controller.configure``)."""
+        c = Controller(self._e.controller(mode))
+        if config or named:
+            c.configure(config, **named)
+        return c
+
+    def simulate(self, motion="cartesian", duration=None, controller="vdc", adaptation=True, noise=False,
+                 uncertainty="published", damping=False, plant_step=None, *, seed=None, smooth=9,
+                 states=False) -> dict:
+        """The closed loop of ``vdcgen simulate`` with its options and defaults.
+
+        ``motion``: ``"joint"`` (the model's ``reference_motion``), ``"cartesian"`` (its
+        ``cartesian_motion``), a CSV file of a joint motion, or ``(times, theta, theta_dot,
+        theta_ddot)`` arrays. ``duration`` (s, default the motion's), ``controller`` (``"vdc"``,
+        ``"feedforward"``, ``"none"``), ``adaptation``, ``noise`` (published sensor noise,
+        ``seed``), ``uncertainty`` (``"published"``, ``"none"``), ``damping`` (``True``: the
+        published joint damping; or one value per coordinate), ``plant_step`` (s).
+
+        Returns a dict: one numpy array per CSV column (``time_s``, ``theta1_rad`` …, the names
+        of ``vdcgen simulate --output``), ``"summary"`` (the ``--json`` object, plus ``ticks``)
+        and with ``states=True`` ``"controller_state"`` ``(ticks, len)`` (``Controller.slots(
+        "state")`` order). The run uses the model file's parameters (not ``set_parameters``'). A
+        run that stops raises ``DomainError`` whose ``partial`` holds the columns so far.
+        """
+        samples = None
+        if isinstance(motion, (tuple, list)):
+            t, th, td, tdd = motion
+            f = lambda x: np.ascontiguousarray(x, dtype=np.float64)  # noqa: E731
+            samples = (f(np.ravel(t)), f(th), f(td), f(tdd))
+            motion = "samples"
+        else:
+            motion = os.fspath(motion)
+        if damping is True:
+            damping = []
+        elif damping is False or damping is None:
+            damping = None
+        else:
+            damping = [float(x) for x in np.ravel(damping)]
+            if not damping:
+                raise ValueError("damping: one value per coordinate, or True/False")
+        return self._e.simulate(motion, samples, smooth, None if duration is None else float(duration), controller,
+                                bool(adaptation), bool(noise), uncertainty, damping,
+                                None if plant_step is None else float(plant_step), seed, bool(states))
 
     def __repr__(self) -> str:
         return f"vdcgen.Model({self.name!r}, engine={self.engine!r})"
@@ -147,6 +227,21 @@ class Controller:
 
     def reset(self) -> None:
         self._c.reset()
+
+    def config(self) -> dict:
+        """The configuration in force (``ControllerConfig``): slot name → float or array
+        (``slots("config")``: gains, filter coefficients, adaptation rates, bounds, initial
+        estimates)."""
+        return self._c.config()
+
+    def configure(self, values=None, **named) -> None:
+        """Changes slots of the configuration (a dict and/or keywords, name → value: all the
+        slot's values, or one for all) and resets the controller to it. Checked first: known
+        names, lengths, finite values, positive sample time, 0/1 switches, non-negative gains
+        and rates, bounds in order with the initial estimates inside; a ``ConfigError``
+        otherwise, and nothing changes."""
+        merged = {**(values or {}), **named}
+        self._c.configure({k: np.ascontiguousarray(v, dtype=np.float64).ravel() for k, v in merged.items()})
 
 
 generated = Model._compiled()
