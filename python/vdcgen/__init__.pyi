@@ -13,7 +13,17 @@ class ModelError(ValueError):
     """A model file that cannot be read; the message lists every error, located (file:line:col)."""
 
 class DomainError(ValueError):
-    """A state or input the model cannot evaluate (NaN, a stroke outside its cylinder, …)."""
+    """A state or input the model cannot evaluate (NaN, a stroke outside its cylinder, …).
+
+    Raised by ``Model.simulate`` when the run stops: ``partial`` then holds the columns so far."""
+
+    partial: Dict[str, Array]
+
+class ConfigError(ValueError):
+    """A controller configuration that breaks a rule (unknown slot, wrong length, negative gain,
+    bounds out of order, an initial estimate outside its bounds, …)."""
+
+ConfigValue = Union[float, ArrayLike]
 
 class Controller:
     def slots(self, group: str) -> List[Tuple[str, int, int]]: ...
@@ -25,6 +35,8 @@ class Controller:
     ) -> Array: ...
     def state(self) -> Array: ...
     def reset(self) -> None: ...
+    def config(self) -> Dict[str, Union[float, Array]]: ...
+    def configure(self, values: Optional[Dict[str, ConfigValue]] = None, **named: ConfigValue) -> None: ...
 
 class Model:
     def __init__(self, path: Union[str, "os.PathLike[str]"]) -> None: ...
@@ -38,6 +50,13 @@ class Model:
     def actuators(self) -> List[str]: ...
     @property
     def home(self) -> Array: ...
+    @property
+    def parameter_names(self) -> List[str]: ...
+    @property
+    def parameters(self) -> Array: ...
+    @property
+    def default_parameters(self) -> Array: ...
+    def set_parameters(self, values: Union[ArrayLike, Dict[str, float], None] = None, **named: float) -> None: ...
     def reference(self, times: ArrayLike) -> Tuple[Array, Array, Array]: ...
     def forces(
         self,
@@ -78,6 +97,23 @@ class Model:
         wrench: Optional[ArrayLike] = None,
     ) -> Dict[str, Array]: ...
     def check(self) -> Dict[str, Any]: ...
-    def controller(self, mode: str = "joint") -> Controller: ...
+    def controller(
+        self, mode: str = "joint", config: Optional[Dict[str, ConfigValue]] = None, **named: ConfigValue
+    ) -> Controller: ...
+    def simulate(
+        self,
+        motion: Union[str, "os.PathLike[str]", Tuple[ArrayLike, ArrayLike, ArrayLike, ArrayLike]] = "cartesian",
+        duration: Optional[float] = None,
+        controller: str = "vdc",
+        adaptation: bool = True,
+        noise: bool = False,
+        uncertainty: str = "published",
+        damping: Union[bool, ArrayLike] = False,
+        plant_step: Optional[float] = None,
+        *,
+        seed: Optional[int] = None,
+        smooth: int = 9,
+        states: bool = False,
+    ) -> Dict[str, Any]: ...
 
 generated: Model
