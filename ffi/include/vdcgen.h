@@ -32,8 +32,16 @@
 // Name kind: a frame (`frames`).
 #define VDCGEN_NAME_FRAME 4
 
-// Version of this C ABI: changes when a signature or a layout does.
-#define VDCGEN_ABI_VERSION 1
+// Name kind: a runtime parameter (`parameters`: `body.mass`, `body.com.x`, …, `body.inertia.zz`).
+#define VDCGEN_NAME_PARAMETER 5
+
+// Name kind: a standard parameter of the regressor (`regressor_parameters`: `body.m`,
+// `body.m_cx`, …).
+#define VDCGEN_NAME_REGRESSOR_PARAMETER 6
+
+// Version of this C ABI: changes when a signature or a layout does (2: `VdcgenModelInfo` gained
+// the parameter and regressor sizes).
+#define VDCGEN_ABI_VERSION 2
 
 // Success.
 #define VDCGEN_OK 0
@@ -122,6 +130,16 @@ typedef struct VdcgenModelInfo {
   size_t controller_config_len;
   // Length of the flat controller command ([`vdcgen_controller_step`](crate::vdcgen_controller_step)).
   size_t command_len;
+  // Runtime parameters (the model's `runtime_parameters:`, 13 per body; 0 without them):
+  // the length of `parameters` of the `*_with_parameters` functions.
+  size_t parameters;
+  // Bodies (of the VDC regressor, model order).
+  size_t bodies;
+  // Standard parameters `π` of the regressor (10 per body).
+  size_t regressor_parameters;
+  // Length of the flat regressor ([`vdcgen_regressor`](crate::vdcgen_regressor)):
+  // `actuators × regressor_parameters + actuators + bodies × 6 × 13`.
+  size_t regressor_len;
 } VdcgenModelInfo;
 
 // Offsets (in `double`s) of the fields in the flat evaluation, and its length. Per-frame blocks
@@ -238,10 +256,18 @@ int32_t vdcgen_name(int32_t kind,
 // `out` is NULL or valid for `coordinates` writes.
 int32_t vdcgen_home(double *out);
 
+// Writes the model file's values of the runtime parameters (`parameters` values; none when the
+// model declares no `runtime_parameters:`) to `out`.
+//
+// # Safety
+// `out` is NULL or valid for `parameters` writes.
+int32_t vdcgen_default_parameters(double *out);
+
 // The cylinder forces, N (`cylinders` values, positive pushes the rod out), that hold the
 // motion `theta`, `theta_dot`, `theta_ddot` (`coordinates` values each) against the wrench the
 // end effector exerts (`[f; m]`, 6 values, in its frame). `theta_dot`, `theta_ddot` and
 // `wrench` may be NULL (zeros); `theta` and `out` may not. On an error `out` is not written.
+// At the model's runtime parameters (see [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
 //
 // # Safety
 // Each pointer is NULL or valid for its length.
@@ -250,6 +276,20 @@ int32_t vdcgen_cylinder_forces(const double *theta,
                                const double *theta_ddot,
                                const double *wrench,
                                double *out);
+
+// [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces) with the runtime parameters `parameters` (`parameters` values of
+// [`VdcgenModelInfo`](crate::VdcgenModelInfo), names by [`VDCGEN_NAME_PARAMETER`](crate::VDCGEN_NAME_PARAMETER): per runtime body its mass, centre of
+// mass x, y, z and inertia about it by rows; NULL: the model's values,
+// [`vdcgen_default_parameters`](crate::vdcgen_default_parameters)). A parameter that is not finite is [`VDCGEN_NON_FINITE`](crate::VDCGEN_NON_FINITE).
+//
+// # Safety
+// Each pointer is NULL or valid for its length.
+int32_t vdcgen_cylinder_forces_with_parameters(const double *theta,
+                                               const double *theta_dot,
+                                               const double *theta_ddot,
+                                               const double *wrench,
+                                               const double *parameters,
+                                               double *out);
 
 // Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
 // written flat to `out` (`solution_len` values, offsets by [`vdcgen_solution_layout`](crate::vdcgen_solution_layout)).
@@ -261,6 +301,17 @@ int32_t vdcgen_evaluate(const double *theta,
                         const double *theta_ddot,
                         const double *wrench,
                         double *out);
+
+// [`vdcgen_evaluate`](crate::vdcgen_evaluate) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
+//
+// # Safety
+// Each pointer is NULL or valid for its length.
+int32_t vdcgen_evaluate_with_parameters(const double *theta,
+                                        const double *theta_dot,
+                                        const double *theta_ddot,
+                                        const double *wrench,
+                                        const double *parameters,
+                                        double *out);
 
 // The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
 // `out` (`derivatives_len` values): `∂a/∂θ`, `∂a/∂θ̇`, `∂a/∂θ̈`, the actuator Jacobian `J`
@@ -275,6 +326,17 @@ int32_t vdcgen_derivatives(const double *theta,
                            const double *wrench,
                            double *out);
 
+// [`vdcgen_derivatives`](crate::vdcgen_derivatives) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
+//
+// # Safety
+// Each pointer is NULL or valid for its length.
+int32_t vdcgen_derivatives_with_parameters(const double *theta,
+                                           const double *theta_dot,
+                                           const double *theta_ddot,
+                                           const double *wrench,
+                                           const double *parameters,
+                                           double *out);
+
 // Forward dynamics: the accelerations θ̈ (`coordinates` values, to `theta_ddot_out`) that the
 // actuator outputs `actuators` (`actuators` values: cylinder forces in N, then drive torques
 // in N·m) and the wrench produce at `theta`, `theta_dot`. `theta_dot` and `wrench` may be
@@ -288,6 +350,17 @@ int32_t vdcgen_forward_dynamics(const double *theta,
                                 const double *actuators,
                                 double *theta_ddot_out);
 
+// [`vdcgen_forward_dynamics`](crate::vdcgen_forward_dynamics) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
+//
+// # Safety
+// Each pointer is NULL or valid for its length.
+int32_t vdcgen_forward_dynamics_with_parameters(const double *theta,
+                                                const double *theta_dot,
+                                                const double *wrench,
+                                                const double *actuators,
+                                                const double *parameters,
+                                                double *theta_ddot_out);
+
 // Writes the located message of the state's error (which value is not finite, which cylinder
 // leaves its stroke; arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)) into `buf` (`len` bytes with the
 // NUL), or `"ok"` when the cylinder forces can be computed. Returns the status of writing.
@@ -300,6 +373,39 @@ int32_t vdcgen_state_error_message(const double *theta,
                                    const double *wrench,
                                    char *buf,
                                    size_t len);
+
+// The identification regressor at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
+// written flat to `out` (`regressor_len` values): `Y` (`actuators × regressor_parameters`,
+// row-major: rows cylinders then drives, columns [`VDCGEN_NAME_REGRESSOR_PARAMETER`](crate::VDCGEN_NAME_REGRESSOR_PARAMETER) order),
+// then `a_wrench` (`actuators`: the outputs of the massless mechanism under the wrench), then
+// the VDC regressor `Y_A` of every body at the measured motion (`bodies × 6 × 13`, rows
+// `[f; m]` in the body frame, columns the 13 VDC parameters). With the model's `π`
+// ([`vdcgen_regressor_parameters`](crate::vdcgen_regressor_parameters)), `Y π + a_wrench` is [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces) (then
+// the drive torques). `Y` does not depend on the runtime parameters.
+//
+// # Safety
+// Each pointer is NULL or valid for its length.
+int32_t vdcgen_regressor(const double *theta,
+                         const double *theta_dot,
+                         const double *theta_ddot,
+                         const double *wrench,
+                         double *out);
+
+// Writes the model's standard parameters `π` (`regressor_parameters` values: per body `m`,
+// `m·c` (x, y, z), the inertia about the body frame's origin Ixx, Ixy, Iyy, Ixz, Iyz, Izz) to
+// `out`.
+//
+// # Safety
+// `out` is NULL or valid for `regressor_parameters` writes.
+int32_t vdcgen_regressor_parameters(double *out);
+
+// Writes the model's 13 VDC parameters of every body (`bodies × 13`, vdc-control.md §5 order:
+// `m, m rx, m ry, m rz, m rx², m ry², m rz², m rx ry − Ixy, m rx rz − Ixz, m ry rz − Iyz, Ixx,
+// Iyy, Izz`) to `out`: `Y_A θ_A` of [`vdcgen_regressor`](crate::vdcgen_regressor) is the body's net force.
+//
+// # Safety
+// `out` is NULL or valid for `bodies × 13` writes.
+int32_t vdcgen_vdc_parameters(double *out);
 
 // Writes the message of status `code` into `buf` (at most `len` bytes with the terminating
 // NUL). Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) (truncated) or

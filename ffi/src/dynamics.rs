@@ -36,6 +36,16 @@ pub struct VdcgenModelInfo {
     pub controller_config_len: usize,
     /// Length of the flat controller command ([`vdcgen_controller_step`](crate::vdcgen_controller_step)).
     pub command_len: usize,
+    /// Runtime parameters (the model's `runtime_parameters:`, 13 per body; 0 without them):
+    /// the length of `parameters` of the `*_with_parameters` functions.
+    pub parameters: usize,
+    /// Bodies (of the VDC regressor, model order).
+    pub bodies: usize,
+    /// Standard parameters `π` of the regressor (10 per body).
+    pub regressor_parameters: usize,
+    /// Length of the flat regressor ([`vdcgen_regressor`](crate::vdcgen_regressor)):
+    /// `actuators × regressor_parameters + actuators + bodies × 6 × 13`.
+    pub regressor_len: usize,
 }
 
 /// Offsets (in `double`s) of the fields in the flat evaluation, and its length. Per-frame blocks
@@ -129,16 +139,17 @@ pub(crate) unsafe fn write(p: *mut f64, values: &[f64]) {
     unsafe { core::slice::from_raw_parts_mut(p, values.len()) }.copy_from_slice(values);
 }
 
-/// The state of `theta` (required) and the optional rates, accelerations and wrench (NULL:
-/// zeros), at the model's parameter values.
+/// The state of `theta` (required) and the optional rates, accelerations, wrench (NULL:
+/// zeros) and runtime parameters (NULL: the model's values).
 ///
 /// # Safety
 /// Each pointer is NULL or valid for its length.
-unsafe fn state(
+pub(crate) unsafe fn state(
     theta: *const f64,
     theta_dot: *const f64,
     theta_ddot: *const f64,
     wrench: *const f64,
+    parameters: *const f64,
 ) -> Option<model::State> {
     // SAFETY: forwarded contract.
     unsafe {
@@ -147,26 +158,26 @@ unsafe fn state(
             theta_dot: read::<N>(theta_dot).unwrap_or([0.0; N]),
             theta_ddot: read::<N>(theta_ddot).unwrap_or([0.0; N]),
             wrench: read::<6>(wrench).unwrap_or([0.0; 6]),
-            parameters: model::DEFAULT_PARAMETERS,
+            parameters: read::<{ model::PARAMETERS }>(parameters).unwrap_or(model::DEFAULT_PARAMETERS),
         })
     }
 }
 
 /// The guarded body of the state functions: the state of `inputs` (`theta`, `theta_dot`,
-/// `theta_ddot`, `wrench`, as [`state`]), NULL checks, then `f` (which writes to `out`), its error
-/// as a status code.
+/// `theta_ddot`, `wrench`, `parameters`, as [`state`]), NULL checks, then `f` (which writes to
+/// `out`), its error as a status code.
 ///
 /// # Safety
 /// Each input is NULL or valid for its length.
-unsafe fn with_state(
-    inputs: [*const f64; 4],
+pub(crate) unsafe fn with_state(
+    inputs: [*const f64; 5],
     out: *mut f64,
     f: impl FnOnce(&model::State) -> Result<(), model::DomainError>,
 ) -> i32 {
-    let [theta, theta_dot, theta_ddot, wrench] = inputs;
+    let [theta, theta_dot, theta_ddot, wrench, parameters] = inputs;
     guard(|| {
         // SAFETY: forwarded contract.
-        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench) }) else {
+        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench, parameters) }) else {
             return VDCGEN_NULL_POINTER;
         };
         if out.is_null() {
@@ -201,6 +212,10 @@ pub unsafe extern "C" fn vdcgen_model_info(out: *mut VdcgenModelInfo) -> i32 {
             derivatives_len: DERIVATIVES_LEN,
             controller_config_len: model::ControllerConfig::LEN,
             command_len: model::Command::LEN,
+            parameters: model::PARAMETERS,
+            bodies: crate::regressor::BODIES,
+            regressor_parameters: crate::regressor::P,
+            regressor_len: crate::regressor::REGRESSOR_LEN,
         };
         // SAFETY: `out` is valid for one write (contract) and not NULL.
         unsafe { out.write(info) };
@@ -234,6 +249,11 @@ pub const VDCGEN_NAME_CYLINDER: i32 = 2;
 pub const VDCGEN_NAME_ACTUATOR: i32 = 3;
 /// Name kind: a frame (`frames`).
 pub const VDCGEN_NAME_FRAME: i32 = 4;
+/// Name kind: a runtime parameter (`parameters`: `body.mass`, `body.com.x`, …, `body.inertia.zz`).
+pub const VDCGEN_NAME_PARAMETER: i32 = 5;
+/// Name kind: a standard parameter of the regressor (`regressor_parameters`: `body.m`,
+/// `body.m_cx`, …).
+pub const VDCGEN_NAME_REGRESSOR_PARAMETER: i32 = 6;
 
 /// Writes name `index` of `kind` (`VDCGEN_NAME_*`) into `buf` (`len` bytes with the NUL).
 /// Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_INVALID_ARGUMENT`](crate::VDCGEN_INVALID_ARGUMENT) (kind or index out of range),
@@ -250,6 +270,8 @@ pub unsafe extern "C" fn vdcgen_name(kind: i32, index: usize, buf: *mut c_char, 
             VDCGEN_NAME_CYLINDER => &model::CYLINDER_NAMES,
             VDCGEN_NAME_ACTUATOR => &model::ACTUATOR_NAMES,
             VDCGEN_NAME_FRAME => &model::FRAME_NAMES,
+            VDCGEN_NAME_PARAMETER => &model::PARAMETER_NAMES,
+            VDCGEN_NAME_REGRESSOR_PARAMETER => &model::REGRESSOR_PARAMETER_NAMES,
             _ => return VDCGEN_INVALID_ARGUMENT,
         };
         match names.get(index) {
@@ -276,10 +298,28 @@ pub unsafe extern "C" fn vdcgen_home(out: *mut f64) -> i32 {
     })
 }
 
+/// Writes the model file's values of the runtime parameters (`parameters` values; none when the
+/// model declares no `runtime_parameters:`) to `out`.
+///
+/// # Safety
+/// `out` is NULL or valid for `parameters` writes.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_default_parameters(out: *mut f64) -> i32 {
+    guard(|| {
+        if out.is_null() {
+            return VDCGEN_NULL_POINTER;
+        }
+        // SAFETY: contract.
+        unsafe { write(out, &model::DEFAULT_PARAMETERS) };
+        VDCGEN_OK
+    })
+}
+
 /// The cylinder forces, N (`cylinders` values, positive pushes the rod out), that hold the
 /// motion `theta`, `theta_dot`, `theta_ddot` (`coordinates` values each) against the wrench the
 /// end effector exerts (`[f; m]`, 6 values, in its frame). `theta_dot`, `theta_ddot` and
 /// `wrench` may be NULL (zeros); `theta` and `out` may not. On an error `out` is not written.
+/// At the model's runtime parameters (see [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
 ///
 /// # Safety
 /// Each pointer is NULL or valid for its length.
@@ -291,6 +331,26 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces(
     wrench: *const f64,
     out: *mut f64,
 ) -> i32 {
+    // SAFETY: forwarded contract.
+    unsafe { vdcgen_cylinder_forces_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out) }
+}
+
+/// [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces) with the runtime parameters `parameters` (`parameters` values of
+/// [`VdcgenModelInfo`](crate::VdcgenModelInfo), names by [`VDCGEN_NAME_PARAMETER`](crate::VDCGEN_NAME_PARAMETER): per runtime body its mass, centre of
+/// mass x, y, z and inertia about it by rows; NULL: the model's values,
+/// [`vdcgen_default_parameters`](crate::vdcgen_default_parameters)). A parameter that is not finite is [`VDCGEN_NON_FINITE`](crate::VDCGEN_NON_FINITE).
+///
+/// # Safety
+/// Each pointer is NULL or valid for its length.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_cylinder_forces_with_parameters(
+    theta: *const f64,
+    theta_dot: *const f64,
+    theta_ddot: *const f64,
+    wrench: *const f64,
+    parameters: *const f64,
+    out: *mut f64,
+) -> i32 {
     let body = |s: &model::State| {
         let f = model::cylinder_forces(s)?;
         // SAFETY: contract (`cylinders` values).
@@ -298,7 +358,7 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench], out, body) }
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], out, body) }
 }
 
 /// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
@@ -312,6 +372,23 @@ pub unsafe extern "C" fn vdcgen_evaluate(
     theta_dot: *const f64,
     theta_ddot: *const f64,
     wrench: *const f64,
+    out: *mut f64,
+) -> i32 {
+    // SAFETY: forwarded contract.
+    unsafe { vdcgen_evaluate_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out) }
+}
+
+/// [`vdcgen_evaluate`](crate::vdcgen_evaluate) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
+///
+/// # Safety
+/// Each pointer is NULL or valid for its length.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_evaluate_with_parameters(
+    theta: *const f64,
+    theta_dot: *const f64,
+    theta_ddot: *const f64,
+    wrench: *const f64,
+    parameters: *const f64,
     out: *mut f64,
 ) -> i32 {
     let body = |s: &model::State| {
@@ -338,7 +415,7 @@ pub unsafe extern "C" fn vdcgen_evaluate(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench], out, body) }
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], out, body) }
 }
 
 /// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
@@ -354,6 +431,23 @@ pub unsafe extern "C" fn vdcgen_derivatives(
     theta_dot: *const f64,
     theta_ddot: *const f64,
     wrench: *const f64,
+    out: *mut f64,
+) -> i32 {
+    // SAFETY: forwarded contract.
+    unsafe { vdcgen_derivatives_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out) }
+}
+
+/// [`vdcgen_derivatives`](crate::vdcgen_derivatives) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
+///
+/// # Safety
+/// Each pointer is NULL or valid for its length.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_derivatives_with_parameters(
+    theta: *const f64,
+    theta_dot: *const f64,
+    theta_ddot: *const f64,
+    wrench: *const f64,
+    parameters: *const f64,
     out: *mut f64,
 ) -> i32 {
     let body = |s: &model::State| {
@@ -375,7 +469,7 @@ pub unsafe extern "C" fn vdcgen_derivatives(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench], out, body) }
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], out, body) }
 }
 
 /// Forward dynamics: the accelerations θ̈ (`coordinates` values, to `theta_ddot_out`) that the
@@ -393,10 +487,29 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics(
     actuators: *const f64,
     theta_ddot_out: *mut f64,
 ) -> i32 {
+    // SAFETY: forwarded contract.
+    unsafe {
+        vdcgen_forward_dynamics_with_parameters(theta, theta_dot, wrench, actuators, core::ptr::null(), theta_ddot_out)
+    }
+}
+
+/// [`vdcgen_forward_dynamics`](crate::vdcgen_forward_dynamics) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
+///
+/// # Safety
+/// Each pointer is NULL or valid for its length.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_forward_dynamics_with_parameters(
+    theta: *const f64,
+    theta_dot: *const f64,
+    wrench: *const f64,
+    actuators: *const f64,
+    parameters: *const f64,
+    theta_ddot_out: *mut f64,
+) -> i32 {
     guard(|| {
         // SAFETY: forwarded contract.
         let (Some(s), Some(a)) =
-            (unsafe { (state(theta, theta_dot, core::ptr::null(), wrench), read::<A>(actuators)) })
+            (unsafe { (state(theta, theta_dot, core::ptr::null(), wrench, parameters), read::<A>(actuators)) })
         else {
             return VDCGEN_NULL_POINTER;
         };
@@ -431,7 +544,7 @@ pub unsafe extern "C" fn vdcgen_state_error_message(
 ) -> i32 {
     guard(|| {
         // SAFETY: forwarded contract.
-        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench) }) else {
+        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench, core::ptr::null()) }) else {
             return VDCGEN_NULL_POINTER;
         };
         // SAFETY: forwarded contract.

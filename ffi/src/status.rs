@@ -6,8 +6,9 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use vdcgen_generated::{ControlError, DomainError};
 
-/// Version of this C ABI: changes when a signature or a layout does.
-pub const VDCGEN_ABI_VERSION: u32 = 1;
+/// Version of this C ABI: changes when a signature or a layout does (2: `VdcgenModelInfo` gained
+/// the parameter and regressor sizes).
+pub const VDCGEN_ABI_VERSION: u32 = 2;
 
 /// Success.
 pub const VDCGEN_OK: i32 = 0;
