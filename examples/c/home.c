@@ -1,5 +1,6 @@
-/* vdcgen from C: the cylinder forces at home, the full evaluation, one controller tick and
- * an error case (a NaN input), against the static library of crate vdcgen-ffi.
+/* vdcgen from C: the cylinder forces at home, the full evaluation, the identification
+ * regressor, the runtime parameters, one controller tick and an error case (a NaN input),
+ * against the static library of crate vdcgen-ffi.
  *
  *   cargo build -p vdcgen-ffi --release
  *   cc -std=c99 -Wall -I../../ffi/include home.c ../../target/release/libvdcgen_ffi.a \
@@ -65,6 +66,36 @@ int main(void) {
   check(vdcgen_evaluate(theta, NULL, NULL, NULL, solution), "evaluate");
   print_values("evaluate_forces", solution + layout.actuator_forces, info.cylinders);
   print_values("strokes", solution + layout.strokes, info.cylinders);
+
+  /* The identification regressor: the forces are linear in the standard parameters π,
+   * a = Y π + a_wrench (Y: actuators × regressor_parameters, row-major, then a_wrench). */
+  double *regressor = calloc(info.regressor_len, sizeof(double));
+  double *pi = calloc(info.regressor_parameters, sizeof(double));
+  double *linear = calloc(info.cylinders, sizeof(double));
+  if (!regressor || !pi || !linear) return 1;
+  check(vdcgen_regressor(theta, NULL, NULL, NULL, regressor), "regressor");
+  check(vdcgen_regressor_parameters(pi), "regressor parameters");
+  const double *wrench_part = regressor + info.actuators * info.regressor_parameters;
+  for (size_t i = 0; i < info.cylinders; i++) {
+    double sum = wrench_part[i];
+    for (size_t k = 0; k < info.regressor_parameters; k++)
+      sum += regressor[i * info.regressor_parameters + k] * pi[k];
+    linear[i] = sum;
+  }
+  print_values("regressor_forces", linear, info.cylinders);
+
+  /* Runtime parameters (the model's `runtime_parameters:`; none in the default model): the
+   * forces at the model file's values, passed explicitly, are the plain call's. */
+  double *params = calloc(info.parameters + 1, sizeof(double));
+  if (!params) return 1;
+  check(vdcgen_default_parameters(params), "default parameters");
+  check(vdcgen_cylinder_forces_with_parameters(theta, NULL, NULL, NULL, params, linear), "forces with parameters");
+  printf("parameters %zu\n", info.parameters);
+  print_values("forces_with_parameters", linear, info.cylinders);
+  free(regressor);
+  free(pi);
+  free(linear);
+  free(params);
 
   /* One controller tick (default configuration), holding home; θ̇ not measured (NULL). */
   VdcgenController *controller = NULL;

@@ -104,6 +104,14 @@ fn c_example_agrees_with_rust_and_the_cli() {
     assert_eq!(numbers(&out["evaluate_forces"]), rust);
     let solution = model::evaluate(&model::State::default()).unwrap();
     assert_eq!(numbers(&out["strokes"]), solution.strokes);
+    // The regressor's linear form, summed in C, against the recursion's forces: measured equal
+    // to 5.4e-16 relative (of the largest force); bound 1e-13.
+    let scale = rust.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in numbers(&out["regressor_forces"]).iter().zip(&rust) {
+        assert!((a - b).abs() <= 1e-13 * scale, "Y π + a_wrench {a} vs the force {b}");
+    }
+    assert_eq!(out["parameters"], model::PARAMETERS.to_string());
+    assert_eq!(numbers(&out["forces_with_parameters"]), rust);
 
     // `vdcgen eval --json`: the generated engine to the bit, the generic evaluator to 1e-9
     // relative (a tolerance far above rounding, far below any modelling difference).
