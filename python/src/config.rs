@@ -34,7 +34,8 @@ pub fn slot<'a>(layout: &'a ControlLayout, name: &str) -> Result<&'a Slot, Strin
 /// Writes `values` into slot `name` of the flat configuration `config`.
 pub fn put(layout: &ControlLayout, config: &mut [f64], name: &str, values: &[f64]) -> Result<(), String> {
     let s = slot(layout, name)?;
-    if values.len() != s.len() && !(values.len() == 1 && s.len() > 0) {
+    let one_for_all = values.len() == 1 && !s.is_empty();
+    if values.len() != s.len() && !one_for_all {
         return Err(format!(
             "`{name}` has {} values, expected {} (shape {:?}: {}), or one for all",
             values.len(),

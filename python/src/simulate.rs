@@ -74,7 +74,7 @@ fn motion(model: &Model, r: &Request<'_>) -> PyResult<Motion> {
         ("samples", Some((t, th, td, tdd))) => {
             let time = t.as_slice()?.to_vec();
             if time.is_empty()
-                || time.windows(2).any(|w| !(w[1] > w[0]))
+                || time.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
                 || time.iter().any(|x| !x.is_finite())
             {
                 return Err(usage("motion times must be finite and increasing (at least one sample)"));
@@ -202,7 +202,7 @@ fn columns<'py>(
         d.set_item(name, PyArray1::from_vec(py, col))?;
     }
     if let Some((s, len)) = states {
-        let rows = if len == 0 { ticks } else { s.len() / len };
+        let rows = s.len().checked_div(len).unwrap_or(ticks);
         d.set_item("controller_state", PyArray1::from_slice(py, s).reshape([rows, len])?)?;
     }
     Ok(d)
