@@ -271,3 +271,15 @@ def test_stubs_cover_the_api():
                 assert re.search(rf"def {name}\(", stubs), f"{cls.__name__}.{name} is not in the stubs"
     for name in vdcgen.__all__:
         assert re.search(rf"^(class )?{name}\b", stubs, re.M), name
+
+
+def test_closed_loop_example(tmp_path):
+    """The closed-loop example runs (its figure only if matplotlib is installed)."""
+    import sys
+
+    out = tmp_path / "loop.png"
+    script = ROOT / "python" / "examples" / "closed_loop.py"
+    r = subprocess.run([sys.executable, str(script), str(MODEL), str(out), "0.5"], capture_output=True, text=True,
+                       cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "TCP error RMS" in r.stdout
