@@ -332,7 +332,9 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces(
     out: *mut f64,
 ) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { vdcgen_cylinder_forces_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out) }
+    unsafe {
+        vdcgen_cylinder_forces_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out)
+    }
 }
 
 /// [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces) with the runtime parameters `parameters` (`parameters` values of
@@ -434,7 +436,9 @@ pub unsafe extern "C" fn vdcgen_derivatives(
     out: *mut f64,
 ) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { vdcgen_derivatives_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out) }
+    unsafe {
+        vdcgen_derivatives_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out)
+    }
 }
 
 /// [`vdcgen_derivatives`](crate::vdcgen_derivatives) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
@@ -489,7 +493,14 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics(
 ) -> i32 {
     // SAFETY: forwarded contract.
     unsafe {
-        vdcgen_forward_dynamics_with_parameters(theta, theta_dot, wrench, actuators, core::ptr::null(), theta_ddot_out)
+        vdcgen_forward_dynamics_with_parameters(
+            theta,
+            theta_dot,
+            wrench,
+            actuators,
+            core::ptr::null(),
+            theta_ddot_out,
+        )
     }
 }
 
@@ -508,9 +519,9 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics_with_parameters(
 ) -> i32 {
     guard(|| {
         // SAFETY: forwarded contract.
-        let (Some(s), Some(a)) =
-            (unsafe { (state(theta, theta_dot, core::ptr::null(), wrench, parameters), read::<A>(actuators)) })
-        else {
+        let (Some(s), Some(a)) = (unsafe {
+            (state(theta, theta_dot, core::ptr::null(), wrench, parameters), read::<A>(actuators))
+        }) else {
             return VDCGEN_NULL_POINTER;
         };
         if theta_ddot_out.is_null() {

@@ -35,7 +35,8 @@ pub unsafe extern "C" fn vdcgen_regressor(
 ) -> i32 {
     let body = |s: &model::State| {
         let r = model::regressor(s)?;
-        let blocks: [&[f64]; 3] = [r.matrix.as_flattened(), &r.wrench_part, r.vdc.as_flattened().as_flattened()];
+        let blocks: [&[f64]; 3] =
+            [r.matrix.as_flattened(), &r.wrench_part, r.vdc.as_flattened().as_flattened()];
         let mut offset = 0;
         for values in blocks {
             // SAFETY: contract (`regressor_len` values); the blocks sum to it.

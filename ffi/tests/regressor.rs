@@ -24,7 +24,8 @@ fn states() -> Vec<([f64; N], [f64; N], [f64; N])> {
     (0..6)
         .map(|k| {
             let s = k as f64;
-            let theta = core::array::from_fn(|j| model::HOME[j] + 0.03 * ((s + 1.0) * (j as f64 + 1.0)).sin());
+            let theta =
+                core::array::from_fn(|j| model::HOME[j] + 0.03 * ((s + 1.0) * (j as f64 + 1.0)).sin());
             let td = core::array::from_fn(|j| 0.2 * ((s + 2.0) * (j as f64 + 0.5)).cos());
             let tdd = core::array::from_fn(|j| 0.8 * ((s + 3.0) * (j as f64 + 0.3)).sin());
             (theta, td, tdd)
@@ -36,7 +37,8 @@ fn states() -> Vec<([f64; N], [f64; N], [f64; N])> {
 fn regressor(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], w: &[f64; 6]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let i = info();
     let mut flat = vec![f64::NAN; i.regressor_len];
-    let code = unsafe { vdcgen_regressor(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), w.as_ptr(), flat.as_mut_ptr()) };
+    let code =
+        unsafe { vdcgen_regressor(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), w.as_ptr(), flat.as_mut_ptr()) };
     assert_eq!(code, VDCGEN_OK);
     let p = i.regressor_parameters;
     let vdc = flat.split_off(A * p + A);
@@ -46,13 +48,30 @@ fn regressor(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], w: &[f64; 6]) -> (Vec<
 
 /// `Y π + a_wrench`.
 fn linear_form(y: &[f64], pi: &[f64], wrench: &[f64]) -> Vec<f64> {
-    (0..A).map(|r| y[r * pi.len()..(r + 1) * pi.len()].iter().zip(pi).map(|(a, b)| a * b).sum::<f64>() + wrench[r]).collect()
+    (0..A)
+        .map(|r| {
+            y[r * pi.len()..(r + 1) * pi.len()].iter().zip(pi).map(|(a, b)| a * b).sum::<f64>() + wrench[r]
+        })
+        .collect()
 }
 
-fn forces_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], w: &[f64; 6], parameters: *const f64) -> (i32, Vec<f64>) {
+fn forces_with(
+    t: &[f64; N],
+    td: &[f64; N],
+    tdd: &[f64; N],
+    w: &[f64; 6],
+    parameters: *const f64,
+) -> (i32, Vec<f64>) {
     let mut out = vec![f64::NAN; model::CYLINDERS];
     let code = unsafe {
-        vdcgen_cylinder_forces_with_parameters(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), w.as_ptr(), parameters, out.as_mut_ptr())
+        vdcgen_cylinder_forces_with_parameters(
+            t.as_ptr(),
+            td.as_ptr(),
+            tdd.as_ptr(),
+            w.as_ptr(),
+            parameters,
+            out.as_mut_ptr(),
+        )
     };
     (code, out)
 }
@@ -88,15 +107,27 @@ fn regressor_linear_form_is_the_recursions_forces() {
     // NULL and errors.
     let mut out = vec![0.0; i.regressor_len];
     let h = model::HOME;
-    assert_eq!(unsafe { vdcgen_regressor(null(), null(), null(), null(), out.as_mut_ptr()) }, VDCGEN_NULL_POINTER);
-    assert_eq!(unsafe { vdcgen_regressor(h.as_ptr(), null(), null(), null(), core::ptr::null_mut()) }, VDCGEN_NULL_POINTER);
+    assert_eq!(
+        unsafe { vdcgen_regressor(null(), null(), null(), null(), out.as_mut_ptr()) },
+        VDCGEN_NULL_POINTER
+    );
+    assert_eq!(
+        unsafe { vdcgen_regressor(h.as_ptr(), null(), null(), null(), core::ptr::null_mut()) },
+        VDCGEN_NULL_POINTER
+    );
     assert_eq!(unsafe { vdcgen_regressor_parameters(core::ptr::null_mut()) }, VDCGEN_NULL_POINTER);
     let mut nan = h;
     nan[0] = f64::NAN;
-    assert_eq!(unsafe { vdcgen_regressor(nan.as_ptr(), null(), null(), null(), out.as_mut_ptr()) }, VDCGEN_NON_FINITE);
+    assert_eq!(
+        unsafe { vdcgen_regressor(nan.as_ptr(), null(), null(), null(), out.as_mut_ptr()) },
+        VDCGEN_NON_FINITE
+    );
     let mut outside = h;
     outside[N - 1] = 5.0;
-    assert_eq!(unsafe { vdcgen_regressor(outside.as_ptr(), null(), null(), null(), out.as_mut_ptr()) }, VDCGEN_DOMAIN);
+    assert_eq!(
+        unsafe { vdcgen_regressor(outside.as_ptr(), null(), null(), null(), out.as_mut_ptr()) },
+        VDCGEN_DOMAIN
+    );
 }
 
 fn workspace_root() -> PathBuf {
@@ -105,7 +136,8 @@ fn workspace_root() -> PathBuf {
 
 /// The numbers of the JSON value of `key` (an array, however nested) in `json`.
 fn json_numbers(json: &str, key: &str) -> Vec<f64> {
-    let start = json.find(&format!("\"{key}\":")).unwrap_or_else(|| panic!("{key} in the JSON")) + key.len() + 3;
+    let start =
+        json.find(&format!("\"{key}\":")).unwrap_or_else(|| panic!("{key} in the JSON")) + key.len() + 3;
     let mut depth = 0;
     let end = start
         + json[start..]
@@ -129,9 +161,16 @@ fn json_numbers(json: &str, key: &str) -> Vec<f64> {
 
 /// `vdcgen eval --regressor --json` at a state, or `None` when the program is not built here.
 fn cli_regressor(engine: &str, t: &[f64; N], td: &[f64; N], tdd: &[f64; N]) -> Option<String> {
-    let exe = std::env::current_exe().ok()?.parent()?.parent()?.join(format!("vdcgen{}", std::env::consts::EXE_SUFFIX));
+    let exe = std::env::current_exe()
+        .ok()?
+        .parent()?
+        .parent()?
+        .join(format!("vdcgen{}", std::env::consts::EXE_SUFFIX));
     if !exe.exists() {
-        eprintln!("note: {} not built: the comparison with `vdcgen eval --regressor` is skipped", exe.display());
+        eprintln!(
+            "note: {} not built: the comparison with `vdcgen eval --regressor` is skipped",
+            exe.display()
+        );
         return None;
     }
     let list = |v: &[f64; N]| v.map(|x| format!("{x:?}")).join(",");
@@ -213,9 +252,22 @@ fn runtime_parameters() {
         a[..model::CYLINDERS].copy_from_slice(&plain.1);
         let (mut acc_plain, mut acc) = ([0.0; N], [0.0; N]);
         unsafe {
-            assert_eq!(vdcgen_forward_dynamics(t.as_ptr(), td.as_ptr(), null(), a.as_ptr(), acc_plain.as_mut_ptr()), VDCGEN_OK);
+            assert_eq!(
+                vdcgen_forward_dynamics(t.as_ptr(), td.as_ptr(), null(), a.as_ptr(), acc_plain.as_mut_ptr()),
+                VDCGEN_OK
+            );
             let p = defaults.as_ptr();
-            assert_eq!(vdcgen_forward_dynamics_with_parameters(t.as_ptr(), td.as_ptr(), null(), a.as_ptr(), p, acc.as_mut_ptr()), VDCGEN_OK);
+            assert_eq!(
+                vdcgen_forward_dynamics_with_parameters(
+                    t.as_ptr(),
+                    td.as_ptr(),
+                    null(),
+                    a.as_ptr(),
+                    p,
+                    acc.as_mut_ptr()
+                ),
+                VDCGEN_OK
+            );
         }
         assert_eq!(acc, acc_plain);
         if i.parameters == 0 {
@@ -235,7 +287,10 @@ fn runtime_parameters() {
         let mut pi = model::REGRESSOR_PARAMETERS.to_vec();
         for (k, body) in changed.chunks(13).enumerate() {
             let name = model::PARAMETER_NAMES[13 * k].strip_suffix(".mass").expect("body.mass");
-            let col = model::REGRESSOR_PARAMETER_NAMES.iter().position(|p| *p == format!("{name}.m")).expect("its column");
+            let col = model::REGRESSOR_PARAMETER_NAMES
+                .iter()
+                .position(|p| *p == format!("{name}.m"))
+                .expect("its column");
             let ic: [f64; 9] = body[4..13].try_into().unwrap();
             pi[col..col + 10].copy_from_slice(&standard(body[0], [body[1], body[2], body[3]], ic));
         }
