@@ -139,6 +139,35 @@ pub(crate) unsafe fn write(p: *mut f64, values: &[f64]) {
     unsafe { core::slice::from_raw_parts_mut(p, values.len()) }.copy_from_slice(values);
 }
 
+/// Copies the blocks one after the other to `p` (which the caller has checked for NULL).
+///
+/// # Safety
+/// `p` is valid for the blocks' total length of writes.
+pub(crate) unsafe fn write_blocks(p: *mut f64, blocks: &[&[f64]]) {
+    let mut offset = 0;
+    for values in blocks {
+        // SAFETY: the caller gives the total length; `offset + values.len()` is inside it.
+        unsafe { write(p.add(offset), values) };
+        offset += values.len();
+    }
+}
+
+/// The guarded body of the functions that write constants of the model: `values` to `out`, or
+/// [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
+///
+/// # Safety
+/// `out` is NULL or valid for `values.len()` writes.
+pub(crate) unsafe fn write_constant(out: *mut f64, values: &[f64]) -> i32 {
+    guard(|| {
+        if out.is_null() {
+            return VDCGEN_NULL_POINTER;
+        }
+        // SAFETY: contract.
+        unsafe { write(out, values) };
+        VDCGEN_OK
+    })
+}
+
 /// The state of `theta` (required) and the optional rates, accelerations, wrench (NULL:
 /// zeros) and runtime parameters (NULL: the model's values).
 ///
@@ -288,14 +317,8 @@ pub unsafe extern "C" fn vdcgen_name(kind: i32, index: usize, buf: *mut c_char, 
 /// `out` is NULL or valid for `coordinates` writes.
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_home(out: *mut f64) -> i32 {
-    guard(|| {
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
-        // SAFETY: contract.
-        unsafe { write(out, &model::HOME) };
-        VDCGEN_OK
-    })
+    // SAFETY: forwarded contract.
+    unsafe { write_constant(out, &model::HOME) }
 }
 
 /// Writes the model file's values of the runtime parameters (`parameters` values; none when the
@@ -305,14 +328,8 @@ pub unsafe extern "C" fn vdcgen_home(out: *mut f64) -> i32 {
 /// `out` is NULL or valid for `parameters` writes.
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_default_parameters(out: *mut f64) -> i32 {
-    guard(|| {
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
-        // SAFETY: contract.
-        unsafe { write(out, &model::DEFAULT_PARAMETERS) };
-        VDCGEN_OK
-    })
+    // SAFETY: forwarded contract.
+    unsafe { write_constant(out, &model::DEFAULT_PARAMETERS) }
 }
 
 /// The cylinder forces, N (`cylinders` values, positive pushes the rod out), that hold the
@@ -464,12 +481,8 @@ pub unsafe extern "C" fn vdcgen_derivatives_with_parameters(
             d.mass_matrix.as_flattened(),
             &d.bias,
         ];
-        let mut offset = 0;
-        for values in blocks {
-            // SAFETY: contract (`derivatives_len` values); the blocks sum to it.
-            unsafe { write(out.add(offset), values) };
-            offset += values.len();
-        }
+        // SAFETY: contract (`derivatives_len` values); the blocks sum to it.
+        unsafe { write_blocks(out, &blocks) };
         Ok(())
     };
     // SAFETY: forwarded contract.

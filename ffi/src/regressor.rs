@@ -3,8 +3,7 @@
 
 use vdcgen_generated as model;
 
-use crate::dynamics::{with_state, write};
-use crate::status::{guard, VDCGEN_NULL_POINTER, VDCGEN_OK};
+use crate::dynamics::{with_state, write_blocks, write_constant};
 
 /// Bodies of the VDC regressor.
 pub(crate) const BODIES: usize = model::VDC_PARAMETERS.len();
@@ -37,12 +36,8 @@ pub unsafe extern "C" fn vdcgen_regressor(
         let r = model::regressor(s)?;
         let blocks: [&[f64]; 3] =
             [r.matrix.as_flattened(), &r.wrench_part, r.vdc.as_flattened().as_flattened()];
-        let mut offset = 0;
-        for values in blocks {
-            // SAFETY: contract (`regressor_len` values); the blocks sum to it.
-            unsafe { write(out.add(offset), values) };
-            offset += values.len();
-        }
+        // SAFETY: contract (`regressor_len` values); the blocks sum to it.
+        unsafe { write_blocks(out, &blocks) };
         Ok(())
     };
     // SAFETY: forwarded contract.
@@ -57,14 +52,8 @@ pub unsafe extern "C" fn vdcgen_regressor(
 /// `out` is NULL or valid for `regressor_parameters` writes.
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64) -> i32 {
-    guard(|| {
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
-        // SAFETY: contract.
-        unsafe { write(out, &model::REGRESSOR_PARAMETERS) };
-        VDCGEN_OK
-    })
+    // SAFETY: forwarded contract.
+    unsafe { write_constant(out, &model::REGRESSOR_PARAMETERS) }
 }
 
 /// Writes the model's 13 VDC parameters of every body (`bodies × 13`, vdc-control.md §5 order:
@@ -75,12 +64,6 @@ pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64) -> i32 {
 /// `out` is NULL or valid for `bodies × 13` writes.
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_vdc_parameters(out: *mut f64) -> i32 {
-    guard(|| {
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
-        }
-        // SAFETY: contract.
-        unsafe { write(out, model::VDC_PARAMETERS.as_flattened()) };
-        VDCGEN_OK
-    })
+    // SAFETY: forwarded contract.
+    unsafe { write_constant(out, model::VDC_PARAMETERS.as_flattened()) }
 }
