@@ -50,11 +50,12 @@ const DERIVATIVE_KEYS: [(&str, Wrt); 3] = [
 ];
 
 /// An engine and the model it evaluates (for the names of `evaluate`'s dict).
-#[pyclass(module = "vdcgen._native", unsendable)]
+#[pyclass(module = "vdcgen._native")]
 struct _Engine {
     model: Model,
-    /// `Send`: the batched loops run on this thread with the GIL released.
-    engine: Box<dyn Engine + Send>,
+    /// `Send + Sync`: a `Model` can be used from any Python thread, and the batched loops run
+    /// with the GIL released (one call at a time: PyO3 refuses a second borrow meanwhile).
+    engine: Box<dyn Engine + Send + Sync>,
     /// The runtime parameters in force (the model's until `set_parameters`).
     parameters: Vec<f64>,
     /// Zero rates, accelerations of one state: the default of an absent input.
@@ -121,7 +122,7 @@ fn wrench_of(w: Option<&[f64]>) -> PyResult<[f64; 6]> {
 }
 
 impl _Engine {
-    fn new(model: Model, engine: Box<dyn Engine + Send>) -> Self {
+    fn new(model: Model, engine: Box<dyn Engine + Send + Sync>) -> Self {
         let zeros = vec![0.0; model.coordinates.len()];
         let parameters = model.default_parameters();
         _Engine { model, engine, parameters, zeros }
@@ -573,7 +574,7 @@ impl _Engine {
                 )))
             }
         };
-        let engine: Box<dyn ControlEngine> = if self.engine.name() == "generated" {
+        let engine: Box<dyn ControlEngine + Send + Sync> = if self.engine.name() == "generated" {
             Box::new(GeneratedControlEngine::for_model(&self.model, mode).map_err(domain_error)?)
         } else {
             Box::new(GenericControlEngine::new(&self.model, mode))
@@ -585,13 +586,13 @@ impl _Engine {
 }
 
 /// A VDC controller: flat measurement and reference in, the command out.
-#[pyclass(module = "vdcgen._native", unsendable)]
+#[pyclass(module = "vdcgen._native")]
 struct _Controller {
     model: Model,
     layout: ControlLayout,
     /// The configuration in force ([`Group::Config`] order; the model's until `configure`).
     config: Vec<f64>,
-    engine: Box<dyn ControlEngine>,
+    engine: Box<dyn ControlEngine + Send + Sync>,
 }
 
 fn group(name: &str) -> PyResult<Group> {

@@ -136,6 +136,26 @@ def test_the_numeric_loops_release_the_gil():
     assert forces > 10 * held and loop > 10 * held
 
 
+def test_models_in_threads_run_in_parallel_and_agree():
+    theta, td, tdd = states(vdcgen.generated, 20_000, seed=6)
+    want = vdcgen.Model(MODEL).forces(theta, td, tdd)
+    got = {}
+
+    def work(k):
+        # Its own model (the generic engine) and the shared compiled-in one, from this thread.
+        got[k] = vdcgen.Model(MODEL).forces(theta, td, tdd)
+        got[k, "generated"] = vdcgen.generated.forces(theta[:10])
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for k in range(3):
+        np.testing.assert_array_equal(got[k], want)
+        np.testing.assert_array_equal(got[k, "generated"], vdcgen.generated.forces(theta[:10]))
+
+
 RUNTIME = "runtime_parameters:\n  bodies: [tilt_link]\n"
 TILT_LINK = re.compile(r"  - name: tilt_link.*?(?=  - name: )", re.S)
 

@@ -7,8 +7,9 @@ cannot evaluate) and ``ConfigError`` (a controller configuration that breaks a r
 ``ValueError`` subclasses carrying vdcgen's located message.
 
 The numeric loops (``forces``, ``forward_dynamics`` on a batch, ``simulate``) release the GIL:
-other Python threads run meanwhile. One ``Model`` is not for concurrent use from several threads
-(it holds the engine's buffers): give each thread its own.
+other Python threads run meanwhile. A ``Model`` can be used from any thread, one call at a time (it
+holds the engine's buffers: a second call on the same ``Model`` while one runs raises
+``RuntimeError``); for parallel work give each thread its own ``Model``.
 """
 
 from __future__ import annotations
