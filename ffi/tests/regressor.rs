@@ -270,6 +270,9 @@ fn runtime_parameters() {
             );
         }
         assert_eq!(acc, acc_plain);
+        // The default model declares no runtime parameters: the rest runs for a library built with
+        // VDCGEN_MODEL set to a model that does (measured with `runtime_parameters: { bodies:
+        // [tilt_link, end_object] }` appended to model.yaml: worst 4.6e-16 relative).
         if i.parameters == 0 {
             continue;
         }
@@ -298,7 +301,7 @@ fn runtime_parameters() {
         let scale = f.iter().fold(1.0f64, |m, v| m.max(v.abs()));
         let worst = lin.iter().zip(&f).map(|(a, b)| (a - b).abs() / scale).fold(0.0, f64::max);
         eprintln!("runtime parameters: Y π' + a_wrench vs the forces at π': {worst:e}");
-        assert!(worst <= 1e-12, "{worst:e}");
+        assert!(worst <= 1e-13, "{worst:e}");
         // Negative control: the defaults' forces differ.
         assert!(plain.1.iter().zip(&f).any(|(a, b)| (a - b).abs() > 1e-6 * scale));
         let mut bad = changed.clone();
