@@ -76,6 +76,38 @@ fn forces_with(
     (code, out)
 }
 
+/// `vdcgen_evaluate_with_parameters` (no wrench): the flat solution.
+fn evaluate_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], parameters: *const f64) -> (Vec<f64>, i32) {
+    let mut out = vec![f64::NAN; info().solution_len];
+    let code = unsafe {
+        vdcgen_evaluate_with_parameters(
+            t.as_ptr(),
+            td.as_ptr(),
+            tdd.as_ptr(),
+            null(),
+            parameters,
+            out.as_mut_ptr(),
+        )
+    };
+    (out, code)
+}
+
+/// `vdcgen_derivatives_with_parameters` (no wrench): the flat derivatives.
+fn derivatives_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], parameters: *const f64) -> (Vec<f64>, i32) {
+    let mut out = vec![f64::NAN; info().derivatives_len];
+    let code = unsafe {
+        vdcgen_derivatives_with_parameters(
+            t.as_ptr(),
+            td.as_ptr(),
+            tdd.as_ptr(),
+            null(),
+            parameters,
+            out.as_mut_ptr(),
+        )
+    };
+    (out, code)
+}
+
 #[test]
 fn regressor_linear_form_is_the_recursions_forces() {
     let i = info();
@@ -286,6 +318,13 @@ fn runtime_parameters() {
         }
         let (code, f) = forces_with(&t, &td, &tdd, &wrench, changed.as_ptr());
         assert_eq!(code, VDCGEN_OK);
+        // The other functions take the same parameters: the evaluation's forces are these, and
+        // the mass matrix changes.
+        assert_eq!(evaluate_with(&t, &td, &tdd, changed.as_ptr()).0[..model::CYLINDERS], f[..]);
+        assert_ne!(
+            derivatives_with(&t, &td, &tdd, changed.as_ptr()),
+            derivatives_with(&t, &td, &tdd, null())
+        );
         let (y, yw, _) = regressor(&t, &td, &tdd, &wrench);
         let mut pi = model::REGRESSOR_PARAMETERS.to_vec();
         for (k, body) in changed.chunks(13).enumerate() {
