@@ -76,36 +76,32 @@ fn forces_with(
     (code, out)
 }
 
-/// `vdcgen_evaluate_with_parameters` (no wrench): the flat solution.
-fn evaluate_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], parameters: *const f64) -> (Vec<f64>, i32) {
-    let mut out = vec![f64::NAN; info().solution_len];
-    let code = unsafe {
-        vdcgen_evaluate_with_parameters(
-            t.as_ptr(),
-            td.as_ptr(),
-            tdd.as_ptr(),
-            null(),
-            parameters,
-            out.as_mut_ptr(),
-        )
-    };
+/// A `*_with_parameters` state function of the C ABI.
+type WithParameters =
+    unsafe extern "C" fn(*const f64, *const f64, *const f64, *const f64, *const f64, *mut f64) -> i32;
+
+/// `f` at a state (no wrench) into `len` values: the values and the status.
+fn call(
+    f: WithParameters,
+    len: usize,
+    t: &[f64; N],
+    td: &[f64; N],
+    tdd: &[f64; N],
+    p: *const f64,
+) -> (Vec<f64>, i32) {
+    let mut out = vec![f64::NAN; len];
+    let code = unsafe { f(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), null(), p, out.as_mut_ptr()) };
     (out, code)
 }
 
-/// `vdcgen_derivatives_with_parameters` (no wrench): the flat derivatives.
-fn derivatives_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], parameters: *const f64) -> (Vec<f64>, i32) {
-    let mut out = vec![f64::NAN; info().derivatives_len];
-    let code = unsafe {
-        vdcgen_derivatives_with_parameters(
-            t.as_ptr(),
-            td.as_ptr(),
-            tdd.as_ptr(),
-            null(),
-            parameters,
-            out.as_mut_ptr(),
-        )
-    };
-    (out, code)
+/// The flat solution of `vdcgen_evaluate_with_parameters`.
+fn evaluate_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], p: *const f64) -> (Vec<f64>, i32) {
+    call(vdcgen_evaluate_with_parameters, info().solution_len, t, td, tdd, p)
+}
+
+/// The flat derivatives of `vdcgen_derivatives_with_parameters`.
+fn derivatives_with(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], p: *const f64) -> (Vec<f64>, i32) {
+    call(vdcgen_derivatives_with_parameters, info().derivatives_len, t, td, tdd, p)
 }
 
 #[test]
