@@ -26,11 +26,12 @@ use std::fmt;
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;
 use vdcgen_codegen::vdc::derivatives::Wrt;
-use vdcgen_codegen::vdc::domain::{self, Kind, Message};
+use vdcgen_codegen::vdc::domain::{self, CoordinateInMessage, Kind, Message};
 
 /// The generated code's `DomainError`, for any generated model (each generated module has its
 /// own type; [`generated_engine!`](crate::generated_engine) converts it into this mirror, with the
-/// cylinder's name and stroke looked up in the module). Its words are the generic evaluator's.
+/// cylinder's name and stroke, and the coordinate its stroke follows, looked up in the module).
+/// Its words are the generic evaluator's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum DomainError {
@@ -71,6 +72,16 @@ pub enum DomainError {
         stroke: f64,
         /// The cylinder's stroke, m.
         max: f64,
+        /// The coordinate the stroke follows, model order (the module's `STROKE_COORDINATES`).
+        coordinate: usize,
+        /// Its name.
+        coordinate_name: &'static str,
+        /// Its value, rad or m.
+        theta: f64,
+        /// Its values where the stroke fits, rad or m (the module's `STROKE_RANGES`).
+        range: [f64; 2],
+        /// `rad` or `m`.
+        unit: &'static str,
     },
     /// The triangle of a cylinder is assembled the other way round than at home.
     Branch {
@@ -94,15 +105,19 @@ pub enum DomainError {
 
 impl fmt::Display for DomainError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let message = |kind, cylinder, value, max| Message { kind, cylinder, value, max };
+        let message = |kind, cylinder, value, max| Message { kind, cylinder, value, max, coordinate: None };
         match *self {
             DomainError::NonFinite { what, index, value } => domain::write_non_finite(f, what, index, value),
             DomainError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, index),
             DomainError::TooLarge { what, index, value, result } => {
                 domain::write_too_large(f, what, index, value, result)
             }
-            DomainError::StrokeOutOfRange { name, stroke, max, .. } => {
-                message(Kind::Stroke, name, stroke, max).fmt(f)
+            DomainError::StrokeOutOfRange {
+                name, stroke, max, coordinate_name, theta, range, unit, ..
+            } => {
+                let range = (range[0], range[1]);
+                let coordinate = CoordinateInMessage { name: coordinate_name, value: theta, range, unit };
+                Message { coordinate: Some(coordinate), ..message(Kind::Stroke, name, stroke, max) }.fmt(f)
             }
             DomainError::Branch { name, sin, .. } => message(Kind::Branch, name, sin, f64::NAN).fmt(f),
             DomainError::Singular { name, sin, .. } => message(Kind::Singular, name, sin, f64::NAN).fmt(f),
@@ -524,12 +539,20 @@ macro_rules! generated_engine {
                     $m::DomainError::TooLarge { what, index, value, result } => {
                         D::TooLarge { what, index, value, result }
                     }
-                    $m::DomainError::StrokeOutOfRange { cylinder, stroke } => D::StrokeOutOfRange {
-                        cylinder,
-                        name: name(cylinder),
-                        stroke,
-                        max: $m::STROKE_LIMITS.get(cylinder).copied().unwrap_or(f64::NAN),
-                    },
+                    $m::DomainError::StrokeOutOfRange { cylinder, stroke, theta } => {
+                        let coordinate = $m::STROKE_COORDINATES.get(cylinder).copied().unwrap_or(usize::MAX);
+                        D::StrokeOutOfRange {
+                            cylinder,
+                            name: name(cylinder),
+                            stroke,
+                            max: $m::STROKE_LIMITS.get(cylinder).copied().unwrap_or(f64::NAN),
+                            coordinate,
+                            coordinate_name: $m::COORDINATE_NAMES.get(coordinate).copied().unwrap_or("?"),
+                            theta,
+                            range: $m::STROKE_RANGES.get(cylinder).copied().unwrap_or([f64::NAN; 2]),
+                            unit: $m::COORDINATE_UNITS.get(coordinate).copied().unwrap_or("?"),
+                        }
+                    }
                     $m::DomainError::Branch { cylinder, sin } => {
                         D::Branch { cylinder, name: name(cylinder), sin }
                     }

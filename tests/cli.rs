@@ -103,6 +103,14 @@ fn a_state_outside_the_domain_exits_1() {
         let e = outside([-0.5, -1.57, 0.5]);
         assert!(e.contains(&format!("cylinder `{}`", lift.name)), "{e}");
         assert!(e.contains(&format!("outside [0, {}] m", lift.stroke)), "{e}");
+        // It names the coordinate and where it would be valid (no declared ranges in this
+        // model, so the stroke-feasible range is the model's coordinate range).
+        let (lo, hi) = model.coordinate_ranges()[0];
+        let name = &model.coordinates[0].name;
+        assert!(
+            e.ends_with(&format!("coordinate `{name}` = -0.5 rad must lie in [{lo:.4}, {hi:.4}] rad")),
+            "{e}"
+        );
         // The mirrored triangle has the same cylinder length but is not the machine's assembly.
         let e = outside([3.0, -1.57, 0.5]);
         assert!(e.contains("other assembly branch"), "{e}");

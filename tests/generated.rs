@@ -180,7 +180,7 @@ fn engines_refuse_states_with_the_same_error() {
         };
         assert_eq!(a.to_string(), b.to_string(), "at {theta:?}");
         let k = match *b {
-            DomainError::StrokeOutOfRange { cylinder, name, stroke, max } => {
+            DomainError::StrokeOutOfRange { cylinder, name, stroke, max, .. } => {
                 assert_eq!(
                     (name, max),
                     (model.cylinders[cylinder].name.as_str(), model.cylinders[cylinder].stroke)
@@ -209,6 +209,126 @@ fn engines_refuse_states_with_the_same_error() {
         EngineError::Generated(DomainError::NonFinite { what: "theta_dot", index: 1, value: f64::INFINITY })
     );
     assert_eq!(a.to_string(), b.to_string());
+}
+
+/// The end of coordinate `j`'s valid interval around home, in direction `dir` (±1), the other
+/// coordinates at home: walked out in steps of 0.01 until `engine` refuses the state, then
+/// bisected to the float. `None` when nothing within 40 (rad or m) is refused. This reads only
+/// the engine's yes or no, not the range the domain rule computes.
+fn domain_end(engine: &mut dyn Engine, home: &[f64], j: usize, dir: f64) -> Option<(f64, f64)> {
+    let z = vec![0.0; home.len()];
+    let mut ok = |t: f64| {
+        let mut theta = home.to_vec();
+        theta[j] = t;
+        engine.evaluate(&theta, &z, &z, &[0.0; 6]).is_ok()
+    };
+    let (mut inside, mut outside) = (home[j], None);
+    for k in 1..=4000 {
+        let t = home[j] + dir * 0.01 * f64::from(k);
+        if !ok(t) {
+            outside = Some(t);
+            break;
+        }
+        inside = t;
+    }
+    let mut outside = outside?;
+    while (outside - inside).abs() > 1e-13 * (1.0 + inside.abs()) {
+        let mid = 0.5 * (inside + outside);
+        if ok(mid) {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    Some((inside, outside))
+}
+
+/// A stroke error names the coordinate the stroke follows and the range of it where the stroke
+/// fits, in every model: each end of the range equals the end of the valid interval found by
+/// bisection on the generic evaluator's yes or no ([`domain_end`]), to 5e-7 (measured worst
+/// 1.3e-8: the stroke check's 1e-9 m slack over the stroke's rate of change); both
+/// engines refuse the state just beyond with the same words.
+#[test]
+fn stroke_errors_name_the_range_bisection_finds() {
+    use vdcgen::codegen::eval::EvalError;
+    use vdcgen::engine::{DomainError, EngineError};
+    const TOL: f64 = 5e-7;
+    let mut cases: Vec<(&str, models::MakeEngine)> =
+        vec![("model.yaml", || Box::new(GeneratedEngine::new()))];
+    cases.extend(models::ALL.iter().copied());
+    let (mut named, mut worst) = (0, 0.0f64);
+    for (path, make) in cases {
+        let model = load(path);
+        let (mut generic, mut generated) = (GenericEngine::new(model.clone()), make());
+        let home = model.home();
+        let z = vec![0.0; home.len()];
+        for (j, cylinder) in model.coordinate_cylinders().into_iter().enumerate() {
+            let Some(cylinder) = cylinder else { continue };
+            for dir in [-1.0, 1.0] {
+                let Some((inside, outside)) = domain_end(&mut generic, &home, j, dir) else { continue };
+                // Just beyond the end, by more than the tolerance.
+                let mut theta = home.clone();
+                theta[j] = outside + dir * 10.0 * TOL;
+                let a = generic.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
+                let b = generated.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
+                assert_eq!(a.to_string(), b.to_string(), "{path}: at {theta:?}");
+                // An end where the triangle goes flat before its stroke runs out is a branch error.
+                let EngineError::Generic(EvalError::StrokeOutOfRange {
+                    cylinder: c,
+                    coordinate,
+                    theta: t,
+                    range,
+                    unit,
+                    ..
+                }) = &a
+                else {
+                    continue;
+                };
+                let want_unit = match model.coordinates[j].kind {
+                    vdcgen::codegen::model::CoordinateKind::Angle => "rad",
+                    vdcgen::codegen::model::CoordinateKind::Length => "m",
+                };
+                assert_eq!(
+                    (c.as_str(), coordinate.as_str(), *t, *unit),
+                    (
+                        model.cylinders[cylinder].name.as_str(),
+                        model.coordinates[j].name.as_str(),
+                        theta[j],
+                        want_unit
+                    ),
+                    "{path}: {a}"
+                );
+                let end = if dir > 0.0 { range.1 } else { range.0 };
+                let off = (end - inside).abs().min((end - outside).abs());
+                worst = worst.max(off);
+                assert!(
+                    off <= TOL,
+                    "{path}: {} end {end}, bisection {inside}..{outside}: {a}",
+                    model.coordinates[j].name
+                );
+                // Negative control: a range off by 10·TOL would be caught.
+                assert!((end + dir * 10.0 * TOL - inside).abs() > TOL);
+                let EngineError::Generated(DomainError::StrokeOutOfRange {
+                    coordinate: k,
+                    range: r,
+                    theta: g,
+                    ..
+                }) = b
+                else {
+                    panic!("{path}: generated {b:?} for generic {a:?}");
+                };
+                assert_eq!((k, r, g), (j, [range.0, range.1], theta[j]), "{path}");
+                let text = format!(
+                    "coordinate `{}` = {} {unit} must lie in [{:.4}, {:.4}] {unit}",
+                    coordinate, theta[j], range.0, range.1
+                );
+                assert!(a.to_string().ends_with(&text), "{a}");
+                named += 1;
+            }
+        }
+    }
+    println!("{named} stroke ends named; worst distance to the bisected end {worst:.2e}");
+    assert!(named >= 6, "only {named} stroke ends reached");
 }
 
 /// Inputs so large that the forces overflow: both engines (whole evaluation and forces only)

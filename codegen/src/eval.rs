@@ -8,7 +8,7 @@ pub mod control;
 
 use crate::model::Model;
 use crate::spatial::Force;
-use crate::vdc::domain::{self, Check, Kind, Message, Test};
+use crate::vdc::domain::{self, Check, CoordinateInMessage, Kind, Message, StrokeCoordinate, Test};
 use crate::vdc::{self, Input, Mechanism, Workspace};
 use std::fmt;
 
@@ -58,7 +58,8 @@ pub enum EvalError {
         /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
         result: &'static str,
     },
-    /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]).
+    /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]); the message
+    /// names the coordinate the stroke follows and the range of it where the stroke fits.
     StrokeOutOfRange {
         /// Cylinder name.
         cylinder: String,
@@ -66,6 +67,14 @@ pub enum EvalError {
         stroke: f64,
         /// The cylinder's stroke.
         max: f64,
+        /// Name of the coordinate the stroke follows ([`domain::stroke_coordinates`]).
+        coordinate: String,
+        /// Its value, rad or m.
+        theta: f64,
+        /// Its values where the stroke fits, rad or m ([`StrokeCoordinate::range`]).
+        range: (f64, f64),
+        /// `rad` or `m`.
+        unit: &'static str,
     },
     /// The link has crossed the line from the cylinder pivot to its joint: the triangle is
     /// assembled the other way round than at home ([`Kind::Branch`]).
@@ -85,11 +94,22 @@ pub enum EvalError {
 }
 
 impl EvalError {
-    /// The error of a failed domain check on the cylinder named `name`.
-    fn domain(check: &Check<f64>, name: &str) -> Self {
-        let (cylinder, value) = (name.to_string(), check.value);
+    /// The error of a failed domain check on the cylinder named `name`, at coordinates `theta`.
+    fn domain(check: &Check<f64>, model: &Model, strokes: &[StrokeCoordinate], theta: &[f64]) -> Self {
+        let (cylinder, value) = (model.cylinders[check.cylinder].name.clone(), check.value);
         match check.test {
-            Test::Stroke { max } => EvalError::StrokeOutOfRange { cylinder, stroke: value, max },
+            Test::Stroke { max } => {
+                let s = strokes[check.cylinder];
+                EvalError::StrokeOutOfRange {
+                    cylinder,
+                    stroke: value,
+                    max,
+                    coordinate: model.coordinates[s.coordinate].name.clone(),
+                    theta: theta[s.coordinate],
+                    range: s.range,
+                    unit: s.unit,
+                }
+            }
             Test::Branch { .. } => EvalError::Branch { cylinder, sin: value },
             Test::Singular => EvalError::Singular { cylinder, sin: value },
         }
@@ -99,7 +119,7 @@ impl EvalError {
 impl fmt::Display for EvalError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         fn message(kind: Kind, cylinder: &str, value: f64, max: f64) -> Message<'_> {
-            Message { kind, cylinder, value, max }
+            Message { kind, cylinder, value, max, coordinate: None }
         }
         match self {
             EvalError::Length { what, got, expected } => {
@@ -110,8 +130,10 @@ impl fmt::Display for EvalError {
             EvalError::TooLarge { what, index, value, result } => {
                 domain::write_too_large(f, what, *index, *value, result)
             }
-            EvalError::StrokeOutOfRange { cylinder, stroke, max } => {
-                message(Kind::Stroke, cylinder, *stroke, *max).fmt(f)
+            EvalError::StrokeOutOfRange { cylinder, stroke, max, coordinate, theta, range, unit } => {
+                let coordinate = CoordinateInMessage { name: coordinate, value: *theta, range: *range, unit };
+                Message { coordinate: Some(coordinate), ..message(Kind::Stroke, cylinder, *stroke, *max) }
+                    .fmt(f)
             }
             EvalError::Branch { cylinder, sin } => message(Kind::Branch, cylinder, *sin, f64::NAN).fmt(f),
             EvalError::Singular { cylinder, sin } => message(Kind::Singular, cylinder, *sin, f64::NAN).fmt(f),
@@ -131,6 +153,8 @@ pub struct Evaluator {
     /// The runtime parameters in force (the model's until [`Evaluator::set_parameters`]), read
     /// when an overflowing output is blamed on an input.
     parameters: Vec<f64>,
+    /// Per cylinder, the coordinate its stroke follows, named by a stroke error.
+    strokes: Vec<StrokeCoordinate>,
 }
 
 impl Evaluator {
@@ -140,7 +164,8 @@ impl Evaluator {
         let ws = Workspace::new(&mech);
         let analysis = analysis::Analysis::new(&model, &mech);
         let parameters = model.default_parameters();
-        Evaluator { model, mech, ws, analysis, parameters }
+        let strokes = domain::stroke_coordinates(&model);
+        Evaluator { model, mech, ws, analysis, parameters, strokes }
     }
 
     /// The model.
@@ -234,17 +259,17 @@ impl Evaluator {
         check_finite("wrench", wrench)?;
         let input = Input { theta, theta_dot, theta_ddot, wrench: Force::from_array(*wrench) };
         vdc::closure::close_loops(&self.mech, &input, &mut self.ws);
-        self.check_domain()?;
+        self.check_domain(theta)?;
         vdc::kinematics::forward(&self.mech, &mut self.ws);
         vdc::dynamics::net_forces(&self.mech, &mut self.ws, None);
         vdc::dynamics::backward(&self.mech, input.wrench, &mut self.ws);
         Ok(())
     }
 
-    /// The checks of [`domain::checks`], first failure first.
-    fn check_domain(&self) -> Result<(), EvalError> {
+    /// The checks of [`domain::checks`] at coordinates `theta`, first failure first.
+    fn check_domain(&self, theta: &[f64]) -> Result<(), EvalError> {
         match domain::checks(&self.mech, &self.ws).find(|c| c.test.fails(c.value)) {
-            Some(c) => Err(EvalError::domain(&c, &self.model.cylinders[c.cylinder].name)),
+            Some(c) => Err(EvalError::domain(&c, &self.model, &self.strokes, theta)),
             None => Ok(()),
         }
     }
@@ -294,8 +319,22 @@ mod tests {
         let mut theta = ev.model().home();
         theta[2] = 5.0;
         let err = ev.evaluate(&theta, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
-        assert_eq!(err, EvalError::StrokeOutOfRange { cylinder: "extension".into(), stroke: 5.0, max: 1.1 });
-        assert_eq!(err.to_string(), "cylinder `extension` stroke 5.000000 m is outside [0, 1.1] m");
+        let coordinate = "x3".to_string();
+        let want = EvalError::StrokeOutOfRange {
+            cylinder: "extension".into(),
+            stroke: 5.0,
+            max: 1.1,
+            coordinate,
+            theta: 5.0,
+            range: (0.0, 1.1),
+            unit: "m",
+        };
+        assert_eq!(err, want);
+        assert_eq!(
+            err.to_string(),
+            "cylinder `extension` stroke 5.000000 m is outside [0, 1.1] m: coordinate `x3` = 5 m must lie \
+             in [0.0000, 1.1000] m"
+        );
         let err = ev.evaluate(&theta, &[f64::NAN; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
         assert_eq!(err.to_string(), "theta_dot[0] is not finite (NaN)");
     }

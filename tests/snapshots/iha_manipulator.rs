@@ -210,6 +210,23 @@ impl Solution {
 pub const STROKE_TOLERANCE: f64 = 1e-9;
 /// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
 pub const SINGULAR_SIN: f64 = 1e-6;
+/// Per cylinder (`CYLINDER_NAMES` order), the coordinate its stroke follows (index into
+/// `COORDINATE_NAMES`): the angle of the revolute segment it turns, or the stroke of the
+/// prismatic segment it pushes.
+pub const STROKE_COORDINATES: [usize; 3] = [0, 1, 2];
+/// Per cylinder, `[min, max]` of that coordinate (rad or m) over which its stroke stays in
+/// `[0, STROKE_LIMITS[i]]`, on the assembly branch and turn of `HOME`; a
+/// [`DomainError::StrokeOutOfRange`] names it. Not narrowed to a declared range, unlike
+/// `COORDINATE_RANGES`.
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub const STROKE_RANGES: [[f64; 2]; 3] = [
+    [-0.1612623989798787, 2.0735050579281933],
+    [-2.550184312702968, -0.007848534536909035],
+    [0.0, 1.1],
+];
+/// Unit of every coordinate, `COORDINATE_NAMES` order: `"rad"` for an angle, `"m"` for a
+/// stroke.
+pub const COORDINATE_UNITS: [&str; 3] = ["rad", "rad", "m"];
 /// Why a state cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DomainError {
@@ -249,6 +266,9 @@ pub enum DomainError {
         cylinder: usize,
         /// The stroke the configuration needs, m.
         stroke: f64,
+        /// The value of the coordinate the stroke follows
+        /// (`state.theta[STROKE_COORDINATES[cylinder]]`), rad or m.
+        theta: f64,
     },
     /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
     Branch {
@@ -283,12 +303,23 @@ impl core::fmt::Display for DomainError {
                     "{what}[{index}] = {value:e} is too large: the {result} overflow f64 arithmetic"
                 )
             }
-            DomainError::StrokeOutOfRange { cylinder, stroke } => {
+            DomainError::StrokeOutOfRange { cylinder, stroke, theta } => {
+                let coordinate = STROKE_COORDINATES
+                    .get(cylinder)
+                    .copied()
+                    .unwrap_or(usize::MAX);
+                let [lo, hi] = STROKE_RANGES
+                    .get(cylinder)
+                    .copied()
+                    .unwrap_or([f64::NAN; 2]);
                 write!(
                     f,
-                    "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m",
+                    "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m: coordinate `{coordinate}` = {theta} {unit} must lie in [{lo:.4}, {hi:.4}] {unit}",
                     cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value =
-                    stroke, max = STROKE_LIMITS.get(cylinder).unwrap_or(& f64::NAN)
+                    stroke, max = STROKE_LIMITS.get(cylinder).unwrap_or(& f64::NAN),
+                    coordinate = COORDINATE_NAMES.get(coordinate).unwrap_or(& "?"), theta
+                    = theta, lo = lo, hi = hi, unit = COORDINATE_UNITS.get(coordinate)
+                    .unwrap_or(& "?"),
                 )
             }
             DomainError::Branch { cylinder, sin } => {
@@ -545,18 +576,21 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::LIFT,
             stroke: x_lift,
+            theta: state.theta[0],
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::TILT,
             stroke: x_tilt,
+            theta: state.theta[1],
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::EXTENSION,
             stroke: x3,
+            theta: state.theta[2],
         });
     }
     if s_b11 >= 0.0 {
@@ -1317,18 +1351,21 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::LIFT,
             stroke: x_lift,
+            theta: state.theta[0],
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::TILT,
             stroke: x_tilt,
+            theta: state.theta[1],
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::EXTENSION,
             stroke: x3,
+            theta: state.theta[2],
         });
     }
     if s_b11 >= 0.0 {
@@ -2879,18 +2916,21 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::LIFT,
             stroke: x_lift,
+            theta: state.theta[0],
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::TILT,
             stroke: x_tilt,
+            theta: state.theta[1],
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::EXTENSION,
             stroke: x3,
+            theta: state.theta[2],
         });
     }
     if s_b11 >= 0.0 {
@@ -5195,18 +5235,21 @@ pub fn forward_dynamics(
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::LIFT,
             stroke: x_lift,
+            theta: state.theta[0],
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::TILT,
             stroke: x_tilt,
+            theta: state.theta[1],
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::EXTENSION,
             stroke: x3,
+            theta: state.theta[2],
         });
     }
     if s_b11 >= 0.0 {
@@ -6352,18 +6395,21 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::LIFT,
             stroke: x_lift,
+            theta: state.theta[0],
         });
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::TILT,
             stroke: x_tilt,
+            theta: state.theta[1],
         });
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
         return Err(DomainError::StrokeOutOfRange {
             cylinder: cylinder::EXTENSION,
             stroke: x3,
+            theta: state.theta[2],
         });
     }
     if s_b11 >= 0.0 {

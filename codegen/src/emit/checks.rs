@@ -4,8 +4,9 @@
 use super::function::{Context, Function};
 use super::tokens::{self, literal};
 use super::GenerateError;
+use crate::model::Model;
 use crate::vdc::domain::{self, Kind, Test};
-use proc_macro2::TokenStream;
+use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 /// The `if`s of [`domain::checks`], each writing the comparisons of [`domain::Test::fails`].
@@ -13,6 +14,7 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
     let mut out = vec![
         tokens::comment("Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link"),
     ];
+    let strokes = domain::stroke_coordinates(cx.model);
     for c in domain::checks(&cx.traced.mech, &cx.traced.ws) {
         let x = body.value(&c.value)?;
         let fails = match c.test {
@@ -27,23 +29,48 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
         let kind = c.test.kind();
         let (variant, field) = (format_ident!("{}", kind.variant()), format_ident!("{}", kind.field()));
         let cylinder = format_ident!("{}", cx.names.cylinder_index(c.cylinder));
+        // A stroke error carries the coordinate the stroke follows, for its message.
+        let theta = kind.has_max().then(|| {
+            let i = Literal::usize_unsuffixed(strokes[c.cylinder].coordinate);
+            quote!(, theta: state.theta[#i])
+        });
         out.push(quote! {
             if #fails {
-                return Err(DomainError::#variant { cylinder: cylinder::#cylinder, #field: #x });
+                return Err(DomainError::#variant { cylinder: cylinder::#cylinder, #field: #x #theta });
             }
         });
     }
     Ok(quote!(#(#out)*))
 }
 
-/// The tolerances, `DomainError`, its `Display` and the finiteness check, from
-/// [`crate::vdc::domain`].
-pub fn items() -> Result<TokenStream, GenerateError> {
+/// The tolerances, the stroke coordinates, `DomainError`, its `Display` and the finiteness
+/// check, from [`crate::vdc::domain`].
+pub fn items(model: &Model) -> Result<TokenStream, GenerateError> {
     let (stroke_tolerance, singular_sin) =
         (literal(domain::STROKE_TOLERANCE)?, literal(domain::SINGULAR_SIN)?);
+    let strokes = domain::stroke_coordinates(model);
+    let (n_l, nc_l) =
+        (Literal::usize_unsuffixed(model.coordinates.len()), Literal::usize_unsuffixed(strokes.len()));
+    let stroke_coordinates = strokes.iter().map(|s| Literal::usize_unsuffixed(s.coordinate));
+    let stroke_ranges = strokes
+        .iter()
+        .map(|s| {
+            let (lo, hi) = (literal(s.range.0)?, literal(s.range.1)?);
+            Ok(quote!([#lo, #hi]))
+        })
+        .collect::<Result<Vec<_>, GenerateError>>()?;
+    let units = model.coordinates.iter().map(|c| domain::unit(c.kind));
+    let allow = super::template::allow();
     let variants = Kind::ALL.map(|k| {
         let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
         let (doc, field_doc) = (format!(" {}", k.doc()), format!(" {}", k.field_doc()));
+        let theta = k.has_max().then(|| {
+            quote! {
+                /// The value of the coordinate the stroke follows
+                /// (`state.theta[STROKE_COORDINATES[cylinder]]`), rad or m.
+                theta: f64,
+            }
+        });
         quote! {
             #[doc = #doc]
             #variant {
@@ -51,16 +78,37 @@ pub fn items() -> Result<TokenStream, GenerateError> {
                 cylinder: usize,
                 #[doc = #field_doc]
                 #field: f64,
+                #theta
             },
         }
     });
     let arms = Kind::ALL.map(|k| {
         let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
         let message = k.message();
-        let max = k.has_max().then(|| quote!(, max = STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN)));
+        if k.has_max() {
+            // The coordinate and its range are constants of the model, looked up by cylinder.
+            return quote! {
+                DomainError::#variant { cylinder, #field, theta } => {
+                    let coordinate = STROKE_COORDINATES.get(cylinder).copied().unwrap_or(usize::MAX);
+                    let [lo, hi] = STROKE_RANGES.get(cylinder).copied().unwrap_or([f64::NAN; 2]);
+                    write!(
+                        f,
+                        #message,
+                        cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"),
+                        value = #field,
+                        max = STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN),
+                        coordinate = COORDINATE_NAMES.get(coordinate).unwrap_or(&"?"),
+                        theta = theta,
+                        lo = lo,
+                        hi = hi,
+                        unit = COORDINATE_UNITS.get(coordinate).unwrap_or(&"?"),
+                    )
+                }
+            };
+        }
         quote! {
             DomainError::#variant { cylinder, #field } => write!(
-                f, #message, cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), value = #field #max
+                f, #message, cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), value = #field
             ),
         }
     });
@@ -79,6 +127,19 @@ pub fn items() -> Result<TokenStream, GenerateError> {
         pub const STROKE_TOLERANCE: f64 = #stroke_tolerance;
         /// Smallest `|sin|` of a rod-tip angle accepted: below it the rod is aligned with its link.
         pub const SINGULAR_SIN: f64 = #singular_sin;
+        /// Per cylinder (`CYLINDER_NAMES` order), the coordinate its stroke follows (index into
+        /// `COORDINATE_NAMES`): the angle of the revolute segment it turns, or the stroke of the
+        /// prismatic segment it pushes.
+        pub const STROKE_COORDINATES: [usize; #nc_l] = [#(#stroke_coordinates),*];
+        /// Per cylinder, `[min, max]` of that coordinate (rad or m) over which its stroke stays in
+        /// `[0, STROKE_LIMITS[i]]`, on the assembly branch and turn of `HOME`; a
+        /// [`DomainError::StrokeOutOfRange`] names it. Not narrowed to a declared range, unlike
+        /// `COORDINATE_RANGES`.
+        #allow
+        pub const STROKE_RANGES: [[f64; 2]; #nc_l] = [#(#stroke_ranges),*];
+        /// Unit of every coordinate, `COORDINATE_NAMES` order: `"rad"` for an angle, `"m"` for a
+        /// stroke.
+        pub const COORDINATE_UNITS: [&str; #n_l] = [#(#units),*];
 
         /// Why a state cannot be evaluated.
         #[derive(Debug, Clone, Copy, PartialEq)]

@@ -156,7 +156,7 @@ fn items(
     let param_names = strs(m.parameter_names().iter().collect());
     let ranges =
         m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b])).collect::<Result<Vec<_>, _>>()?;
-    let domain = checks::items()?;
+    let domain = checks::items(m)?;
     let analysis = super::analysis::items(cx, functions)?;
     let named = functions
         .evaluate

@@ -8,6 +8,7 @@
 //! generated code's `if`s and its `DomainError`, writing the comparisons of [`Test::fails`].
 
 use super::{Mechanism, Workspace};
+use crate::model::{CoordinateKind, Model};
 use crate::scalar::Scalar;
 use std::fmt;
 
@@ -27,11 +28,14 @@ pub const SINGULAR_SIN: f64 = 1e-6;
 
 /// The format strings of the domain messages, as literals (so both `write!` here and the
 /// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
-/// `cylinder` (its name), `value` (the number tested), `max` (the stroke, for strokes only);
-/// `what`, `index`, `value` for a non-finite input.
+/// `cylinder` (its name), `value` (the number tested); for strokes only `max` (the stroke) and
+/// the coordinate the stroke follows ([`StrokeCoordinate`]): `coordinate` (its name), `theta`
+/// (its value), `lo`, `hi` (the range where the stroke fits), `unit`; `what`, `index`, `value`
+/// for a non-finite input.
 macro_rules! message {
     (stroke) => {
-        "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m"
+        "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m: \
+         coordinate `{coordinate}` = {theta} {unit} must lie in [{lo:.4}, {hi:.4}] {unit}"
     };
     (branch) => {
         "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle \
@@ -164,7 +168,7 @@ impl Kind {
     }
 
     /// The message's format string (named arguments `cylinder`, `value` and, for
-    /// [`Kind::Stroke`] only, `max`).
+    /// [`Kind::Stroke`] only, `max`, `coordinate`, `theta`, `lo`, `hi`, `unit`).
     pub fn message(self) -> &'static str {
         match self {
             Kind::Stroke => message!(stroke),
@@ -173,10 +177,56 @@ impl Kind {
         }
     }
 
-    /// Whether the message names the stroke (`max`).
+    /// Whether the message names the stroke (`max`) and the coordinate's range.
     pub fn has_max(self) -> bool {
         self == Kind::Stroke
     }
+}
+
+/// The coordinate a cylinder's stroke follows and the range of it where the stroke fits: what
+/// a stroke message names, so the user reads which input to change and to what.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrokeCoordinate {
+    /// Index into [`Model::coordinates`].
+    pub coordinate: usize,
+    /// The coordinate's values, rad or m, over which the stroke stays inside `[0, stroke]`:
+    /// on the assembly branch and turn of home for a revolute segment's angle
+    /// ([`crate::model::RevoluteSegment::stroke_range`]), the stroke itself for a prismatic
+    /// segment's. Not intersected with a declared `range`: this is what the stroke check
+    /// tests, the declared range is the model's own narrower choice.
+    pub range: (f64, f64),
+    /// `rad` or `m`.
+    pub unit: &'static str,
+}
+
+/// The unit of a coordinate in messages.
+pub fn unit(kind: CoordinateKind) -> &'static str {
+    match kind {
+        CoordinateKind::Angle => "rad",
+        CoordinateKind::Length => "m",
+    }
+}
+
+/// Per cylinder (model order), the coordinate its stroke follows, from the segment it drives.
+///
+/// A valid model has every cylinder drive exactly one segment (the validator refuses an unused
+/// one); were one to drive none, it would name coordinate 0 with a NaN range rather than panic.
+pub fn stroke_coordinates(model: &Model) -> Vec<StrokeCoordinate> {
+    let orphan = StrokeCoordinate { coordinate: 0, range: (f64::NAN, f64::NAN), unit: "?" };
+    let mut out = vec![orphan; model.cylinders.len()];
+    let mut set = |cylinder: usize, coordinate: usize, range| {
+        let unit = unit(model.coordinates[coordinate].kind);
+        out[cylinder] = StrokeCoordinate { coordinate, range, unit };
+    };
+    for s in &model.structures {
+        let r = &s.revolute;
+        let stroke = model.cylinders[r.cylinder].stroke;
+        set(r.cylinder, r.coordinate, r.stroke_range(stroke, model.coordinates[r.coordinate].home));
+        for p in &s.prismatic {
+            set(p.cylinder, p.coordinate, (0.0, model.cylinders[p.cylinder].stroke));
+        }
+    }
+    out
 }
 
 /// A failed check in words: the one message of the evaluator's errors, of the generated
@@ -191,13 +241,49 @@ pub struct Message<'a> {
     pub value: f64,
     /// The cylinder's stroke, m (read by [`Kind::Stroke`] only).
     pub max: f64,
+    /// The coordinate the stroke follows (read by [`Kind::Stroke`] only).
+    pub coordinate: Option<CoordinateInMessage<'a>>,
+}
+
+/// The coordinate of a stroke message: its name, its value and where the stroke fits
+/// ([`StrokeCoordinate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoordinateInMessage<'a> {
+    /// Name of the coordinate.
+    pub name: &'a str,
+    /// Its value in the state refused, rad or m.
+    pub value: f64,
+    /// The range where the stroke fits, rad or m.
+    pub range: (f64, f64),
+    /// `rad` or `m`.
+    pub unit: &'a str,
 }
 
 impl fmt::Display for Message<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (cylinder, value, max) = (self.cylinder, self.value, self.max);
         match self.kind {
-            Kind::Stroke => write!(f, message!(stroke), cylinder = cylinder, value = value, max = max),
+            Kind::Stroke => {
+                let unknown = CoordinateInMessage {
+                    name: "?",
+                    value: f64::NAN,
+                    range: (f64::NAN, f64::NAN),
+                    unit: "?",
+                };
+                let c = self.coordinate.unwrap_or(unknown);
+                write!(
+                    f,
+                    message!(stroke),
+                    cylinder = cylinder,
+                    value = value,
+                    max = max,
+                    coordinate = c.name,
+                    theta = c.value,
+                    lo = c.range.0,
+                    hi = c.range.1,
+                    unit = c.unit
+                )
+            }
             Kind::Branch => write!(f, message!(branch), cylinder = cylinder, value = value),
             Kind::Singular => write!(f, message!(singular), cylinder = cylinder, value = value),
         }
@@ -299,8 +385,16 @@ mod tests {
 
     #[test]
     fn messages_read_as_before() {
-        let m = |kind, value| Message { kind, cylinder: "lift", value, max: 0.59 }.to_string();
-        assert_eq!(m(Kind::Stroke, 0.6), "cylinder `lift` stroke 0.600000 m is outside [0, 0.59] m");
+        let theta1 =
+            CoordinateInMessage { name: "theta1", value: 2.5, range: (-0.16126, 2.0735), unit: "rad" };
+        let m = |kind, value| {
+            Message { kind, cylinder: "lift", value, max: 0.59, coordinate: Some(theta1) }.to_string()
+        };
+        assert_eq!(
+            m(Kind::Stroke, 0.6),
+            "cylinder `lift` stroke 0.600000 m is outside [0, 0.59] m: coordinate `theta1` = 2.5 rad \
+             must lie in [-0.1613, 2.0735] rad"
+        );
         assert_eq!(
             m(Kind::Branch, 0.25),
             "cylinder `lift`: the configuration is on the other assembly branch of its triangle \
