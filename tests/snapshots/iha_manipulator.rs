@@ -90,33 +90,33 @@ mod constants {
 use constants::*;
 /// Indices of the frames by name.
 pub mod frame {
-    /// Index of frame `bc1` in the per-frame arrays.
+    /// Index of frame `Bc1` in the per-frame arrays.
     pub const BC1: usize = 0;
-    /// Index of frame `b11` in the per-frame arrays.
+    /// Index of frame `B11` in the per-frame arrays.
     pub const B11: usize = 1;
-    /// Index of frame `tc1` in the per-frame arrays.
+    /// Index of frame `Tc1` in the per-frame arrays.
     pub const TC1: usize = 2;
-    /// Index of frame `b31` in the per-frame arrays.
+    /// Index of frame `B31` in the per-frame arrays.
     pub const B31: usize = 3;
-    /// Index of frame `b41` in the per-frame arrays.
+    /// Index of frame `B41` in the per-frame arrays.
     pub const B41: usize = 4;
-    /// Index of frame `bc2` in the per-frame arrays.
+    /// Index of frame `Bc2` in the per-frame arrays.
     pub const BC2: usize = 5;
-    /// Index of frame `b12` in the per-frame arrays.
+    /// Index of frame `B12` in the per-frame arrays.
     pub const B12: usize = 6;
-    /// Index of frame `tc2` in the per-frame arrays.
+    /// Index of frame `Tc2` in the per-frame arrays.
     pub const TC2: usize = 7;
-    /// Index of frame `b32` in the per-frame arrays.
+    /// Index of frame `B32` in the per-frame arrays.
     pub const B32: usize = 8;
-    /// Index of frame `b42` in the per-frame arrays.
+    /// Index of frame `B42` in the per-frame arrays.
     pub const B42: usize = 9;
-    /// Index of frame `p22` in the per-frame arrays.
+    /// Index of frame `P22` in the per-frame arrays.
     pub const P22: usize = 10;
-    /// Index of frame `b52` in the per-frame arrays.
+    /// Index of frame `B52` in the per-frame arrays.
     pub const B52: usize = 11;
-    /// Index of frame `p32` in the per-frame arrays.
+    /// Index of frame `P32` in the per-frame arrays.
     pub const P32: usize = 12;
-    /// Index of frame `d22` in the per-frame arrays.
+    /// Index of frame `D22` in the per-frame arrays.
     pub const D22: usize = 13;
 }
 /// Indices of the cylinders by name.
@@ -139,13 +139,28 @@ pub const DEFAULT_PARAMETERS: [f64; 0] = [];
 /// The inputs of one evaluation (SI units: rad, m, N, N·m, kg, kg·m²).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State {
-    /// Independent coordinates, in `COORDINATE_NAMES` order.
+    /// Independent coordinates, in `COORDINATE_NAMES` order: angles in rad, strokes in m.
+    ///
+    /// - `theta[0]`, `theta1`: angle, rad, turned by cylinder `lift`: the joint angle
+    ///   `q = θ - 2.0735` turns frame `B11` about the z axis of `Bc1`, from `Bc1`'s x axis (pivot
+    ///   to joint) to `B11`'s (joint to rod tip), counterclockwise positive; θ = 0 is q = -2.0735
+    ///   rad. Home 0.7854; the stroke fits for θ in [-0.1613, 2.0735] (`STROKE_RANGES`).
+    /// - `theta[1]`, `theta2`: angle, rad, turned by cylinder `tilt`: the joint angle
+    ///   `q = θ - 0.4116` turns frame `B12` about the z axis of `Bc2`, from `Bc2`'s x axis (pivot
+    ///   to joint) to `B12`'s (joint to rod tip), counterclockwise positive; θ = 0 is q = -0.4116
+    ///   rad. Home -1.5708; the stroke fits for θ in [-2.5502, -0.0078] (`STROKE_RANGES`).
+    /// - `theta[2]`, `x3`: stroke, m, of cylinder `extension`: frame `B52` slides along the x axis
+    ///   of `P22`; 0 is the rod fully retracted, 1.1000 fully extended (`STROKE_LIMITS`). Home
+    ///   0.5000.
     pub theta: [f64; 3],
-    /// Their rates.
+    /// Their rates, rad/s or m/s, in `theta`'s order.
     pub theta_dot: [f64; 3],
-    /// Their accelerations.
+    /// Their accelerations, rad/s² or m/s², in `theta`'s order.
     pub theta_ddot: [f64; 3],
-    /// Wrench the end effector exerts on its environment, `[f; m]` in its frame.
+    /// Wrench `[fx, fy, fz, mx, my, mz]` (N, N·m) that the end effector exerts **on** its
+    /// environment, in the axes of frame `D22` (the end effector), the moment about `D22`'s
+    /// origin. Holding a payload of mass `m`, the end effector pushes it up: the force is `-m·g`
+    /// (against gravity) in those axes. Zero in free motion.
     pub wrench: [f64; 6],
     /// Runtime parameters, `PARAMETER_NAMES` order.
     pub parameters: [f64; 0],
@@ -168,7 +183,8 @@ impl Default for State {
 pub struct Solution {
     /// Cylinder forces, N (positive pushes the rod out), in `CYLINDER_NAMES` order.
     pub actuator_forces: [f64; 3],
-    /// Drive torques, N·m, in `DRIVE_NAMES` order.
+    /// Drive torques, N·m, in `DRIVE_NAMES` order: the moment about the joint's z axis
+    /// that the parent exerts on the driven frame, positive towards increasing joint angle.
     pub actuator_torques: [f64; 0],
     /// Cylinder strokes, m.
     pub strokes: [f64; 3],
@@ -180,7 +196,8 @@ pub struct Solution {
     pub velocity: [[f64; 6]; 14],
     /// Time derivative of every frame's velocity coordinates.
     pub acceleration: [[f64; 6]; 14],
-    /// Force `[f; m]` the parent side exerts on every frame, in its coordinates.
+    /// Force `[f; m]` the parent side exerts on every frame, in its axes, the moment about
+    /// its origin.
     pub force: [[f64; 6]; 14],
     /// World position of every frame's origin, m.
     pub position: [[f64; 3]; 14],
@@ -428,8 +445,12 @@ fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> 
         None => Ok(()),
     }
 }
-/// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
-/// Torques that are not finite are [`DomainError::TooLarge`].
+/// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives): the moment
+/// about each drive's z axis that its parent exerts on the driven frame, positive towards
+/// increasing joint angle.
+///
+/// # Errors
+/// Those of [`cylinder_forces`]; [`DomainError::TooLarge`] for a torque that is not finite.
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
     check_finite(state)?;
@@ -437,8 +458,24 @@ pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
     check_outputs(state, "actuator_torques", &out)?;
     Ok(out)
 }
-/// The cylinder forces alone, N, in `CYLINDER_NAMES` order. Forces that are not finite
-/// (an input too large for `f64`) are [`DomainError::TooLarge`].
+/// The cylinder forces alone, N, in `CYLINDER_NAMES` order: the axial force each cylinder
+/// exerts for `state`'s motion, against gravity, inertia and `state.wrench`.
+///
+/// A force is positive when the cylinder pushes its rod out (extends; the piston side pushes:
+/// `f = p_A PISTON_AREAS[i] - p_B ANNULUS_AREAS[i]` with chamber pressures `p_A`, `p_B`) and
+/// negative when it pulls the rod in: `f·ẋ` is the power the cylinder delivers, `ẋ` the
+/// stroke rate.
+///
+/// # Errors
+/// - [`DomainError::NonFinite`]: an input of `state` is NaN or infinite.
+/// - [`DomainError::StrokeOutOfRange`]: `state.theta` drives a cylinder outside its stroke
+///   (its message names the coordinate and the range of it where the stroke fits,
+///   `STROKE_RANGES`).
+/// - [`DomainError::Branch`]: a cylinder triangle is assembled the other way round than at
+///   `HOME` (a coordinate beyond a flat triangle).
+/// - [`DomainError::Singular`]: a rod is aligned with its link (`|sin|` below `SINGULAR_SIN`).
+/// - [`DomainError::TooLarge`]: a force is not finite: a rate, acceleration, wrench or
+///   parameter is too large for `f64` arithmetic (the error names the largest).
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     check_finite(state)?;
@@ -1202,6 +1239,10 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
 }
 /// Everything: strokes, frame velocities and their derivatives, frame forces, world
 /// poses, cylinder forces and the base reaction.
+///
+/// # Errors
+/// Those of [`cylinder_forces`], and [`DomainError::TooLarge`] for a drive torque that is
+/// not finite.
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
     let mut out = Solution::ZERO;
@@ -1213,6 +1254,9 @@ pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
 /// are [`DomainError::TooLarge`], with `out` holding that evaluation; the frame
 /// quantities are not checked (every frame force feeds the cylinder forces, so an
 /// overflow there shows in them).
+///
+/// # Errors
+/// Those of [`evaluate`].
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
     check_finite(state)?;

@@ -15,6 +15,7 @@
 mod analysis;
 mod checks;
 pub mod control;
+mod docs;
 mod function;
 mod outputs;
 pub mod plan;

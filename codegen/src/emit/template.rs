@@ -3,6 +3,7 @@
 //! around the emitted function bodies, and the way from tokens to the formatted file.
 
 use super::checks;
+use super::docs;
 use super::function::{Context, Function};
 use super::outputs::{self, Outputs};
 use super::tokens::{comments, literal};
@@ -105,13 +106,16 @@ fn items(
     let frame_names = strs(m.frames.iter().map(|f| &f.name).collect());
     let frame_consts = cx.names.frames.iter().enumerate().map(|(i, f)| {
         let id = format_ident!("{}", cx.names.frame_index(i));
-        let doc = format!(" Index of frame `{f}` in the per-frame arrays.");
+        let doc = format!(" Index of frame `{}` in the per-frame arrays.", docs::name(&m.frames[i].name, f));
         let i = Literal::usize_unsuffixed(i);
         quote!(#[doc = #doc] pub const #id: usize = #i;)
     });
     let cyl_consts = cx.names.cylinders.iter().enumerate().map(|(i, c)| {
         let id = format_ident!("{}", cx.names.cylinder_index(i));
-        let doc = format!(" Index of cylinder `{c}` in the per-cylinder arrays.");
+        let doc = format!(
+            " Index of cylinder `{}` in the per-cylinder arrays.",
+            docs::name(&m.cylinders[i].name, c)
+        );
         let i = Literal::usize_unsuffixed(i);
         quote!(#[doc = #doc] pub const #id: usize = #i;)
     });
@@ -126,17 +130,27 @@ fn items(
             let (ubody, uouts) = returning(forces, &outputs.actuator_forces)?;
             let (uebody, usolution) = solving(evaluate, outputs)?;
             Some(quote! {
-                /// [`cylinder_forces`] without the domain checks and the check of its outputs: about
-                /// 10 % faster, for callers that keep the state inside the domain themselves.
-                /// Outside it the numbers are meaningless (NaN, infinite or wrong), though nothing
-                /// panics.
+                /// [`cylinder_forces`] without any check: about 10 % faster, for callers that keep
+                /// the state inside the domain themselves (a state [`cylinder_forces`] accepted, or
+                /// one inside `COORDINATE_RANGES` with moderate rates). Inside the domain the forces
+                /// are the same to the bit.
+                ///
+                /// It skips the finiteness check of `state`, the domain checks (every stroke inside
+                /// `[0, STROKE_LIMITS]`, every triangle on its `HOME` branch, no rod aligned with its
+                /// link) and the check that the forces are finite. Where one of them would fail the
+                /// numbers are meaningless though nothing panics: a stroke outside its cylinder gives
+                /// the forces of a machine that cannot be assembled, a triangle on the other branch
+                /// those of its mirror image, a rod near alignment huge or infinite ones (division by
+                /// `sin` ≈ 0), and a NaN or an overflowing input NaN or infinite ones.
                 #allow
                 pub fn cylinder_forces_unchecked(state: &State) -> [f64; #nc_l] {
                     #ubody
                     #uouts
                 }
 
-                /// [`evaluate_into`] without the domain checks (see [`cylinder_forces_unchecked`]).
+                /// [`evaluate_into`] without any check: it skips what [`cylinder_forces_unchecked`]
+                /// skips, always writes `out`, and outside the domain fills it with the same kind of
+                /// meaningless numbers (strokes, poses and frame forces included).
                 #allow
                 pub fn evaluate_into_unchecked(state: &State, out: &mut Solution) {
                     #uebody
@@ -157,6 +171,8 @@ fn items(
     let ranges =
         m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b])).collect::<Result<Vec<_>, _>>()?;
     let domain = checks::items(m)?;
+    let (theta_doc, wrench_doc) = (docs::theta(m, cx.names), docs::wrench(m, cx.names));
+    let forces_doc = docs::cylinder_forces();
     let analysis = super::analysis::items(cx, functions)?;
     let named = functions
         .evaluate
@@ -245,13 +261,13 @@ fn items(
         /// The inputs of one evaluation (SI units: rad, m, N, N·m, kg, kg·m²).
         #[derive(Debug, Clone, Copy, PartialEq)]
         pub struct State {
-            /// Independent coordinates, in `COORDINATE_NAMES` order.
+            #(#[doc = #theta_doc])*
             pub theta: [f64; #n_l],
-            /// Their rates.
+            /// Their rates, rad/s or m/s, in `theta`'s order.
             pub theta_dot: [f64; #n_l],
-            /// Their accelerations.
+            /// Their accelerations, rad/s² or m/s², in `theta`'s order.
             pub theta_ddot: [f64; #n_l],
-            /// Wrench the end effector exerts on its environment, `[f; m]` in its frame.
+            #(#[doc = #wrench_doc])*
             pub wrench: [f64; 6],
             /// Runtime parameters, `PARAMETER_NAMES` order.
             pub parameters: [f64; #np_l],
@@ -276,7 +292,8 @@ fn items(
         pub struct Solution {
             /// Cylinder forces, N (positive pushes the rod out), in `CYLINDER_NAMES` order.
             pub actuator_forces: [f64; #nc_l],
-            /// Drive torques, N·m, in `DRIVE_NAMES` order.
+            /// Drive torques, N·m, in `DRIVE_NAMES` order: the moment about the joint's z axis
+            /// that the parent exerts on the driven frame, positive towards increasing joint angle.
             pub actuator_torques: [f64; #nd_l],
             /// Cylinder strokes, m.
             pub strokes: [f64; #nc_l],
@@ -288,7 +305,8 @@ fn items(
             pub velocity: [[f64; 6]; #nf_l],
             /// Time derivative of every frame's velocity coordinates.
             pub acceleration: [[f64; 6]; #nf_l],
-            /// Force `[f; m]` the parent side exerts on every frame, in its coordinates.
+            /// Force `[f; m]` the parent side exerts on every frame, in its axes, the moment about
+            /// its origin.
             pub force: [[f64; 6]; #nf_l],
             /// World position of every frame's origin, m.
             pub position: [[f64; 3]; #nf_l],
@@ -317,8 +335,12 @@ fn items(
 
         #domain
 
-        /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives).
-        /// Torques that are not finite are [`DomainError::TooLarge`].
+        /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives): the moment
+        /// about each drive's z axis that its parent exerts on the driven frame, positive towards
+        /// increasing joint angle.
+        ///
+        /// # Errors
+        /// Those of [`cylinder_forces`]; [`DomainError::TooLarge`] for a torque that is not finite.
         #allow
         pub fn drive_torques(state: &State) -> Result<[f64; #nd_l], DomainError> {
             check_finite(state)?;
@@ -328,8 +350,7 @@ fn items(
             Ok(out)
         }
 
-        /// The cylinder forces alone, N, in `CYLINDER_NAMES` order. Forces that are not finite
-        /// (an input too large for `f64`) are [`DomainError::TooLarge`].
+        #(#[doc = #forces_doc])*
         #allow
         pub fn cylinder_forces(state: &State) -> Result<[f64; #nc_l], DomainError> {
             check_finite(state)?;
@@ -341,6 +362,10 @@ fn items(
 
         /// Everything: strokes, frame velocities and their derivatives, frame forces, world
         /// poses, cylinder forces and the base reaction.
+        ///
+        /// # Errors
+        /// Those of [`cylinder_forces`], and [`DomainError::TooLarge`] for a drive torque that is
+        /// not finite.
         #allow
         pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
             let mut out = Solution::ZERO;
@@ -353,6 +378,9 @@ fn items(
         /// are [`DomainError::TooLarge`], with `out` holding that evaluation; the frame
         /// quantities are not checked (every frame force feeds the cylinder forces, so an
         /// overflow there shows in them).
+        ///
+        /// # Errors
+        /// Those of [`evaluate`].
         #allow
         pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
             check_finite(state)?;
