@@ -63,10 +63,12 @@ fn num(x: f64) -> String {
 /// `q = offset + sign·θ` in words: `q = θ - 2.0736`.
 fn joint_angle(offset: f64, sign: f64) -> String {
     let theta = if sign < 0.0 { "-θ" } else { "θ" };
-    match offset {
-        o if o == 0.0 => format!("q = {theta}"),
-        o if o < 0.0 => format!("q = {theta} - {}", num(-o)),
-        o => format!("q = {theta} + {}", num(o)),
+    if offset == 0.0 {
+        format!("q = {theta}")
+    } else if offset < 0.0 {
+        format!("q = {theta} - {}", num(-offset))
+    } else {
+        format!("q = {theta} + {}", num(offset))
     }
 }
 
