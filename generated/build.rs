@@ -2,16 +2,31 @@
 //! `VDCGEN_MODEL` environment variable, and copies the model text to `$OUT_DIR/model.yaml`
 //! (the crate's `MODEL_SOURCE`, which lets the `vdcgen` program run without a model file).
 //!
+//! `VDCGEN_PRECISION=f32` generates single-precision code (`f32` throughout, for
+//! single-precision FPUs; the constants folded in `f64` and rounded once); `f64`, the default,
+//! is the other value. A precision is a switch, not a feature: features are additive, and two
+//! crates asking for different precisions of one `vdcgen-generated` could not both be served.
+//! The `vdcgen` program itself needs the `f64` crate.
+//!
 //! A relative `VDCGEN_MODEL` is read from this crate's directory (`generated/`): cargo runs
 //! build scripts there and does not tell them where it was invoked. A file not found there is
 //! an error that names the absolute path to set instead.
 
 use std::path::PathBuf;
-use vdcgen_codegen::emit::{Config, Math};
+use vdcgen_codegen::emit::{Config, Math, Precision};
 use vdcgen_codegen::model::Model;
 
 fn main() {
     println!("cargo:rerun-if-env-changed=VDCGEN_MODEL");
+    println!("cargo:rerun-if-env-changed=VDCGEN_PRECISION");
+    let precision = match std::env::var("VDCGEN_PRECISION").as_deref() {
+        Err(_) | Ok("" | "f64") => Precision::F64,
+        Ok("f32") => Precision::F32,
+        Ok(other) => {
+            eprintln!("error: VDCGEN_PRECISION={other}: expected `f64` (the default) or `f32`");
+            std::process::exit(1);
+        }
+    };
     let dir = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let model = match std::env::var("VDCGEN_MODEL") {
         Ok(p) => {
@@ -42,7 +57,7 @@ fn main() {
             }
         }
     }
-    if let Err(e) = Config::new().math(math).unchecked(unchecked).compile(&model, &out) {
+    if let Err(e) = Config::new().math(math).unchecked(unchecked).precision(precision).compile(&model, &out) {
         // A build script reports by failing: the message is the model error, file and line.
         eprintln!("{e}");
         std::process::exit(1);

@@ -3,7 +3,7 @@
 use super::{load_model, Failure};
 use std::path::PathBuf;
 use std::time::Instant;
-use vdcgen::codegen::emit::{Config, Math};
+use vdcgen::codegen::emit::{Config, Math, Precision};
 use vdcgen::codegen::model::{CoordinateKind, Model};
 
 /// Arguments of `vdcgen generate`.
@@ -21,6 +21,10 @@ pub struct GenerateArgs {
     /// Call std's f64 math instead of libm.
     #[arg(long)]
     std_math: bool,
+    /// Single precision: f32 throughout (types, literals, libm's `sinf`, `sqrtf`, …), for
+    /// single-precision FPUs; the constants are folded in f64 and rounded once.
+    #[arg(long)]
+    f32: bool,
     /// Leave the VDC controller out (only the model's functions).
     #[arg(long)]
     no_controller: bool,
@@ -54,6 +58,9 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
         cfg.math(Math::Std);
     }
     cfg.controller(!a.no_controller);
+    if a.f32 {
+        cfg.precision(Precision::F32);
+    }
     let g = cfg.generate(&model).map_err(Failure::usage)?;
     match a.output {
         Some(p) => std::fs::write(&p, g.code)

@@ -3,7 +3,7 @@
 
 use super::function::{Context, Function};
 use super::tokens::{self, literal};
-use super::GenerateError;
+use super::{GenerateError, Precision};
 use crate::vdc::domain::{self, Kind, Test};
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
@@ -38,9 +38,12 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
 
 /// The tolerances, `DomainError`, its `Display` and the finiteness check, from
 /// [`crate::vdc::domain`].
-pub fn items() -> Result<TokenStream, GenerateError> {
-    let (stroke_tolerance, singular_sin) =
-        (literal(domain::STROKE_TOLERANCE)?, literal(domain::SINGULAR_SIN)?);
+pub fn items(precision: Precision) -> Result<TokenStream, GenerateError> {
+    let tolerances = match precision {
+        Precision::F64 => (domain::STROKE_TOLERANCE, domain::SINGULAR_SIN),
+        Precision::F32 => (domain::F32_STROKE_TOLERANCE, domain::F32_SINGULAR_SIN),
+    };
+    let (stroke_tolerance, singular_sin) = (literal(tolerances.0)?, literal(tolerances.1)?);
     let variants = Kind::ALL.map(|k| {
         let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
         let (doc, field_doc) = (format!(" {}", k.doc()), format!(" {}", k.field_doc()));

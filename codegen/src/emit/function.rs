@@ -41,6 +41,8 @@ pub struct Context<'a> {
     pub plan: &'a Plan,
     /// The math library called.
     pub math: Math,
+    /// The number type of the output.
+    pub precision: super::Precision,
     /// The `const` of every named model constant, by [`Node::Named`] name index (see
     /// [`constants`]).
     pub constants: Vec<Option<Constant>>,

@@ -18,6 +18,7 @@ pub mod control;
 mod function;
 mod outputs;
 pub mod plan;
+mod precision;
 pub mod sanitize;
 mod template;
 mod tokens;
@@ -28,6 +29,8 @@ use function::Context;
 use outputs::Outputs;
 use plan::Names;
 use std::fmt;
+
+pub use precision::Precision;
 
 /// Which math library the generated code calls for `sin`, `cos`, `sqrt`, `atan2`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -144,6 +147,7 @@ pub struct Config {
     file_name: Option<String>,
     unchecked: bool,
     no_controller: bool,
+    precision: Precision,
 }
 
 impl Config {
@@ -171,6 +175,16 @@ impl Config {
     /// of the generated code's compile time when only the model's functions are needed.
     pub fn controller(&mut self, yes: bool) -> &mut Self {
         self.no_controller = !yes;
+        self
+    }
+
+    /// The number type of the generated code (default [`Precision::F64`]). In
+    /// [`Precision::F32`] every `f64` of the output is `f32`: types, literals (folded in `f64`,
+    /// rounded once), libm's single-precision functions (`sinf`, `sqrtf`, …) or `f32`'s methods,
+    /// and domain tolerances sized for `f32` rounding. The controller, when emitted, is `f32`
+    /// too.
+    pub fn precision(&mut self, precision: Precision) -> &mut Self {
+        self.precision = precision;
         self
     }
 
@@ -210,7 +224,15 @@ impl Config {
         let names = Names::new(model);
         let plan = plan::plan(model, &traced, &names);
         let constants = function::constants(&traced.graph);
-        let cx = Context { model, traced: &traced, names: &names, plan: &plan, math: self.math, constants };
+        let cx = Context {
+            model,
+            traced: &traced,
+            names: &names,
+            plan: &plan,
+            math: self.math,
+            precision: self.precision,
+            constants,
+        };
         let outputs = Outputs::of(&traced);
         let all: Vec<_> = outputs.iter().copied().collect();
         let emit = |roots: &[_], checked| function::function(&cx, roots, checked);

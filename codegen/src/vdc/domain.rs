@@ -25,6 +25,22 @@ pub const FLAT_SIN: f64 = 1e-9;
 /// the link and the cylinder cannot turn it.
 pub const SINGULAR_SIN: f64 = 1e-6;
 
+/// [`STROKE_TOLERANCE`] of generated code in single precision
+/// ([`crate::emit::Precision::F32`]), m. `f32` moves a stroke at an end stop by up to 3.7e-7 m
+/// (measured by tests/f32.rs across every range end of every test model: the coordinate
+/// rounded to `f32`, then the loop closure in `f32`); 5 µm, 13 times that, so that `f32` never
+/// refuses a stroke `f64` accepts, and still far below any manufacturing tolerance.
+pub const F32_STROKE_TOLERANCE: f64 = 5e-6;
+
+/// [`SINGULAR_SIN`] of generated code in single precision ([`crate::emit::Precision::F32`]).
+/// `f32` moves the rod-tip sine by up to 1.6e-7 and the joint's sine (read by the branch check,
+/// which has no tolerance) by up to 2.2e-7 (measured by tests/f32.rs across model.yaml's flat
+/// triangle, the one range end where these checks decide). Half of [`SINGULAR_SIN`] leaves
+/// 5e-7, three times the first, so that `f32` never refuses an alignment `f64` accepts; a state
+/// `f64` accepts has a rod-tip sine of at least 1e-6, so its joint sine is far from the 2.2e-7
+/// that could flip the branch check.
+pub const F32_SINGULAR_SIN: f64 = SINGULAR_SIN / 2.0;
+
 /// The format strings of the domain messages, as literals (so both `write!` here and the
 /// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
 /// `cylinder` (its name), `value` (the number tested), `max` (the stroke, for strokes only);
