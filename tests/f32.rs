@@ -247,3 +247,88 @@ fn f32_accepts_every_state_f64_accepts_at_the_range_ends() {
     assert!(worst.singular <= domain::SINGULAR_SIN - domain::F32_SINGULAR_SIN, "{worst:?}");
     assert!(worst.branch <= domain::SINGULAR_SIN - domain::F32_SINGULAR_SIN, "{worst:?}");
 }
+
+/// The controller in `f32` (the excavator's, generated with it) follows the `f64` one: 2000
+/// ticks of a slow sine on the first coordinate, the measured coordinates lagging the
+/// reference by 50 ms (so the feedback and the adaptation work), constant pressures. The valve
+/// commands (in [−1, 1]) differ by at most [`VALVE_TOLERANCE`], the required forces by at most
+/// [`CONTROL_FORCE_TOLERANCE`] of their largest magnitude over the run. Negative control: the
+/// `f32` controller given a reference 1e-3 rad off fails both.
+#[test]
+fn the_f32_controller_follows_the_f64_one() {
+    let (valve, force) = controllers(0.0);
+    println!("controller: valve commands differ by {valve:.2e}, forces by {force:.2e}");
+    assert!(valve <= VALVE_TOLERANCE && force <= CONTROL_FORCE_TOLERANCE, "{valve:e}, {force:e}");
+    let (valve, force) = controllers(1e-3);
+    println!("negative control: {valve:.2e}, {force:.2e}");
+    assert!(valve > VALVE_TOLERANCE && force > CONTROL_FORCE_TOLERANCE, "{valve:e}, {force:e}");
+}
+
+/// The run of [`the_f32_controller_follows_the_f64_one`], the `f32` reference `offset` off on
+/// the first coordinate: the largest valve difference and the largest force difference
+/// relative to the largest force.
+fn controllers(offset: f64) -> (f64, f64) {
+    use vdcgen_test_models::{excavator as double, f32_excavator as single};
+    let (mut c64, mut c32) = (
+        double::Controller::new(&double::ControllerConfig::default()),
+        single::Controller::new(&single::ControllerConfig::default()),
+    );
+    let dt = double::ControllerConfig::default().sample_time;
+    let w = 2.0 * std::f64::consts::PI * 0.5;
+    let (mut valve, mut force, mut full) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 0..2000 {
+        let t = k as f64 * dt;
+        let mut theta = double::HOME;
+        theta[0] += 0.05 * (w * t).sin();
+        let mut measured = double::HOME;
+        measured[0] += 0.05 * (w * (t - 0.05)).sin();
+        let measurement = double::Measurement {
+            theta: measured,
+            theta_dot: None,
+            pressure_a: core::array::from_fn(|i| 100e5 - 5e5 * i as f64),
+            pressure_b: core::array::from_fn(|i| 70e5 + 2e5 * i as f64),
+            supply_pressure: 190e5,
+            return_pressure: 10e5,
+        };
+        let mut theta_dot = [0.0; double::HOME.len()];
+        theta_dot[0] = 0.05 * w * (w * t).cos();
+        let mut theta_ddot = [0.0; double::HOME.len()];
+        theta_ddot[0] = -0.05 * w * w * (w * t).sin();
+        let reference = double::Reference::Joint { theta, theta_dot, theta_ddot };
+        let mut shifted = theta;
+        shifted[0] += offset;
+        let narrow = |v: &[f64]| -> Vec<f32> { v.iter().map(|&x| x as f32).collect() };
+        let a = c64.step(&measurement, &reference).unwrap();
+        let b = c32
+            .step(
+                &single::Measurement {
+                    theta: narrow(&measurement.theta).try_into().unwrap(),
+                    theta_dot: None,
+                    pressure_a: narrow(&measurement.pressure_a).try_into().unwrap(),
+                    pressure_b: narrow(&measurement.pressure_b).try_into().unwrap(),
+                    supply_pressure: 190e5,
+                    return_pressure: 10e5,
+                },
+                &single::Reference::Joint {
+                    theta: narrow(&shifted).try_into().unwrap(),
+                    theta_dot: narrow(&theta_dot).try_into().unwrap(),
+                    theta_ddot: narrow(&theta_ddot).try_into().unwrap(),
+                },
+            )
+            .unwrap();
+        for (x, y) in a.valve.iter().zip(b.valve) {
+            valve = valve.max((x - f64::from(y)).abs());
+        }
+        for (x, y) in a.cylinder_force.iter().zip(b.cylinder_force) {
+            force = force.max((x - f64::from(y)).abs());
+            full = full.max(x.abs());
+        }
+    }
+    assert!(full > 0.0);
+    (valve, force / full)
+}
+
+/// Largest difference of the valve commands of the two controllers; measured: 2.3e-4.
+const VALVE_TOLERANCE: f64 = 1e-3;
+/// Largest difference of their required forces, relative to the largest; measured: 1.4e-4.
+const CONTROL_FORCE_TOLERANCE: f64 = 1e-3;
