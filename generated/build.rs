@@ -21,7 +21,14 @@ fn main() {
     println!("cargo:rerun-if-env-changed=VDCGEN_PRECISION");
     let precision = match std::env::var("VDCGEN_PRECISION").as_deref() {
         Err(_) | Ok("" | "f64") => Precision::F64,
-        Ok("f32") => Precision::F32,
+        Ok("f32") => {
+            // Said once per build: a workspace build with it set fails in `vdcgen`, not here.
+            println!(
+                "cargo:warning=VDCGEN_PRECISION=f32: generating single-precision code (the vdcgen program \
+                 and its generated engine need the f64 crate and do not build against it)"
+            );
+            Precision::F32
+        }
         Ok(other) => {
             eprintln!("error: VDCGEN_PRECISION={other}: expected `f64` (the default) or `f32`");
             std::process::exit(1);
