@@ -88,31 +88,11 @@ fn main() {
         ("f32_iha", &base, "The generated code of model.yaml in f32."),
         ("f32_iha_perturbed", &perturbed, "model.yaml with `lift_link_1` 1 % heavier, in f32."),
     ] {
-        let model = vdcgen_codegen::model::Model::from_str_named(text, module)
-            .unwrap_or_else(|e| fail(&format!("cannot resolve {module}:\n{e}")));
-        let code = vdcgen_codegen::emit::Config::new()
-            .controller(false)
-            .precision(Precision::F32)
-            .generate(&model)
-            .unwrap_or_else(|e| fail(&format!("cannot generate {module}:\n{e}")))
-            .code;
-        let file = format!("{module}.rs");
-        std::fs::write(out.join(&file), code)
-            .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.join(&file).display())));
+        let file = generate_text(&out, module, text, Precision::F32);
         module_item(&mut modules, module, &file, doc);
     }
     for (module, extra) in RUNTIME_VARIANTS {
-        let text = format!("{base}\n{extra}");
-        let model = vdcgen_codegen::model::Model::from_str_named(&text, module)
-            .unwrap_or_else(|e| fail(&format!("cannot resolve the {module} variant of model.yaml:\n{e}")));
-        let code = vdcgen_codegen::emit::Config::new()
-            .controller(false)
-            .generate(&model)
-            .unwrap_or_else(|e| fail(&format!("cannot generate {module}:\n{e}")))
-            .code;
-        let file = format!("{module}.rs");
-        std::fs::write(out.join(&file), code)
-            .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.join(&file).display())));
+        let file = generate_text(&out, module, &format!("{base}\n{extra}"), Precision::F64);
         let doc = format!("The generated code of model.yaml with `{}`.", extra.trim_end().replace('\n', " "));
         module_item(&mut modules, module, &file, &doc);
         let _ = write!(variants, "({module}, {}, {extra:?}), ", engine_name(module));
@@ -140,6 +120,23 @@ fn main() {
     );
     std::fs::write(out.join("models.rs"), modules)
         .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.join("models.rs").display())));
+}
+
+/// Generates the code of the model text `text` (a variant of model.yaml, without the
+/// controller) in `precision` into `out/{module}.rs`, returning the file name.
+fn generate_text(out: &Path, module: &str, text: &str, precision: Precision) -> String {
+    let model = vdcgen_codegen::model::Model::from_str_named(text, module)
+        .unwrap_or_else(|e| fail(&format!("cannot resolve the {module} variant of model.yaml:\n{e}")));
+    let code = vdcgen_codegen::emit::Config::new()
+        .controller(false)
+        .precision(precision)
+        .generate(&model)
+        .unwrap_or_else(|e| fail(&format!("cannot generate {module}:\n{e}")))
+        .code;
+    let file = format!("{module}.rs");
+    std::fs::write(out.join(&file), code)
+        .unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", out.join(&file).display())));
+    file
 }
 
 /// `pub mod {module}` over the generated file, with a doc comment.
