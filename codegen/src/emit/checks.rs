@@ -3,7 +3,7 @@
 
 use super::function::{Context, Function};
 use super::tokens::{self, literal};
-use super::GenerateError;
+use super::{GenerateError, Precision};
 use crate::model::Model;
 use crate::vdc::domain::{self, Kind, Test};
 use proc_macro2::{Literal, TokenStream};
@@ -43,11 +43,14 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
     Ok(quote!(#(#out)*))
 }
 
-/// The tolerances, the stroke coordinates, `DomainError`, its `Display` and the finiteness
-/// check, from [`crate::vdc::domain`].
-pub fn items(model: &Model) -> Result<TokenStream, GenerateError> {
-    let (stroke_tolerance, singular_sin) =
-        (literal(domain::STROKE_TOLERANCE)?, literal(domain::SINGULAR_SIN)?);
+/// The tolerances (of `precision`), the stroke coordinates, `DomainError`, its `Display` and
+/// the finiteness check, from [`crate::vdc::domain`].
+pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, GenerateError> {
+    let tolerances = match precision {
+        Precision::F64 => (domain::STROKE_TOLERANCE, domain::SINGULAR_SIN),
+        Precision::F32 => (domain::F32_STROKE_TOLERANCE, domain::F32_SINGULAR_SIN),
+    };
+    let (stroke_tolerance, singular_sin) = (literal(tolerances.0)?, literal(tolerances.1)?);
     let strokes = domain::stroke_coordinates(model);
     let (n_l, nc_l) =
         (Literal::usize_unsuffixed(model.coordinates.len()), Literal::usize_unsuffixed(strokes.len()));
