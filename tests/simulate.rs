@@ -5,8 +5,9 @@
 
 use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
-use vdcgen::simulate::plant::PUBLISHED_DAMPING;
-use vdcgen::simulate::{mechanical_energy, Plant, PlantError, PlantOptions, PressureLimit, Simulator, Work};
+use vdcgen::simulate::{
+    mechanical_energy, EndStops, Plant, PlantError, PlantOptions, PressureLimit, Simulator, Work,
+};
 
 fn model() -> Model {
     Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
@@ -266,12 +267,14 @@ fn power_balance_closes() {
     assert!(control > 1e-3, "negative control {control:e}");
 }
 
-/// Item 5: leaving the model's domain stops with a clear message: the extension valve held
-/// wide open drives its stroke past the end.
+/// Item 5: leaving the model's domain stops with a clear message: with the published end stops
+/// (at the stroke ends, where the domain ends) the extension valve held wide open drives its
+/// stroke past the end.
 #[test]
 fn leaving_the_domain_is_an_error() {
     let model = model();
-    let mut plant = Plant::new(&model, engine(&model), PlantOptions::published(&model)).unwrap();
+    let options = PlantOptions { end_stops: EndStops::PUBLISHED, ..PlantOptions::published(&model) };
+    let mut plant = Plant::new(&model, engine(&model), options).unwrap();
     let home = model.home();
     let (pa, pb) = plant.rest_pressures(&home).unwrap();
     let x0 = plant.initial_state(&home, &pa, &pb).unwrap();
@@ -280,6 +283,69 @@ fn leaving_the_domain_is_an_error() {
     let text = err.to_string();
     assert!(matches!(err, PlantError::Domain { .. }), "{text}");
     assert!(text.contains("extension") && text.contains("stroke"), "{text}");
+}
+
+/// Item 1: the end stops act inside the domain. The extension valve held at `opening` drives
+/// the extension onto its upper stop (10 mm inside the 1.1 m stroke) for 4 s. Checked against
+/// the engine (which shares no code with the plant's stroke map and stop): the stroke the
+/// engine computes stays inside `[0, stroke]` at every tick and ends past the stop by δ
+/// (measured 0.40 mm at 0.3 opening: 40 kN on 1e8 N/m; tolerance: δ < the 10 mm margin); at the
+/// end, at rest, the recorded force (`force_extension_N`: piston force minus friction plus the
+/// stop's, −4.04 kN) equals the engine's inverse dynamics at the plant's θ, θ̇, θ̈ (measured
+/// 1.1e-16 relative, tolerance 1e-7), the stop's force (−40.1 kN) is `−k δ − c ẋ` with the
+/// engine's stroke (measured 0 relative, tolerance 1e-6) and carries the piston force
+/// (|F_stop| > 0.9 f_p). Negative control: the published stops (at the stroke end, 1e6 N/m)
+/// leave the domain in the same run.
+#[test]
+fn end_stops_hold_the_stroke_inside_the_domain() {
+    let model = model();
+    let run = |stops: EndStops| -> Result<(Simulator, f64), PlantError> {
+        let options = PlantOptions { end_stops: stops, ..PlantOptions::published(&model) };
+        let mut plant = Plant::new(&model, engine(&model), options).unwrap();
+        let home = model.home();
+        let (pa, pb) = plant.rest_pressures(&home).unwrap();
+        let x0 = plant.initial_state(&home, &pa, &pb).unwrap();
+        let mut sim = Simulator::new(plant, x0, 1e-3).unwrap();
+        let mut e = GenericEngine::new(model.clone());
+        let mut highest = 0.0f64;
+        for _ in 0..12_000 {
+            sim.tick(&[0.0, 0.0, 0.3], &[])?;
+            let l = sim.plant().layout();
+            e.evaluate(&sim.state()[l.theta()], &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap();
+            let s = e.strokes()[2];
+            assert!(s > 0.0 && s < model.cylinders[2].stroke, "stroke {s}");
+            highest = highest.max(s);
+        }
+        Ok((sim, highest))
+    };
+    let stops = EndStops::INSIDE;
+    let (mut sim, highest) = run(stops).unwrap();
+    let stroke = model.cylinders[2].stroke;
+    let penetration = highest - (stroke - stops.margin);
+    let l = sim.plant().layout();
+    let x = sim.state().to_vec();
+    let o = sim.observe().unwrap().clone();
+    let mut e = GenericEngine::new(model.clone());
+    e.evaluate(&x[l.theta()], &x[l.theta_dot()], &o.theta_ddot, &[0.0; 6]).unwrap();
+    let (f, recorded) = (e.actuator_forces()[2], o.force[2]);
+    let s = e.strokes()[2];
+    let expected = -stops.stiffness * (s - (stroke - stops.margin)) - stops.damping * e.stroke_rates()[2];
+    let inverse = (f - recorded).abs() / f.abs();
+    let spring = (o.end_stop[2] - expected).abs() / expected.abs();
+    eprintln!(
+        "penetration {penetration:e} m; force {recorded} N vs inverse dynamics {f} N ({inverse:e}); \
+         stop {} N vs {expected} N ({spring:e}); piston {} N",
+        o.end_stop[2], o.piston[2]
+    );
+    assert!(penetration > 0.0 && penetration < stops.margin, "penetration {penetration}");
+    assert!(inverse < 1e-7, "{inverse:e}");
+    assert!(spring < 1e-6, "{spring:e}");
+    assert!(-o.end_stop[2] > 0.9 * o.piston[2], "{} vs {}", o.end_stop[2], o.piston[2]);
+    let (worst, inside) = stops.check(&model).unwrap();
+    eprintln!("largest static penetration {worst:e} m");
+    assert!(inside);
+    let err = run(EndStops::PUBLISHED).err().expect("the published stops let the stroke out");
+    assert!(err.to_string().contains("stroke"), "{err}");
 }
 
 /// Bad options are errors, not panics.
@@ -314,18 +380,23 @@ fn passive_with(options: impl Fn(&Model) -> PlantOptions) -> (Vec<[f64; 3]>, vdc
     (out, sim.balance(&model).unwrap())
 }
 
-/// The damped path (`M θ̈ = Jᵀ F − h − C θ̇` from the engine's mass matrix, actuator Jacobian
-/// and bias) against the engine's `forward_dynamics`: with a vanishing damping (1e-300) the two
-/// runs agree to 4.2e-14 of the excursion (tolerance 1e-10). With the published damping
-/// (0.1 and 5.73 N·m·s/rad at θ1, θ2) the mechanism's balance, which books `∫ c θ̇²`, closes to
-/// 1.6e-7 relative (tolerance 1e-5), and the damping took 0.044 J. Negative control: the
-/// balance without the damping term is off by 2.2e-3 (checked > 1e-3).
+/// Item 1: joint damping at every revolute joint, passive ones included (vdc-control.md §3.5).
+/// (a) The fast path (the damping's generalized force carried by the coordinate's cylinder into
+/// the engine's forward dynamics) against the mass-matrix path `M θ̈ = Jᵀ F − h + Q`: the two
+/// runs agree to 1.4e-13 of the excursion (tolerance 1e-10). (b) The mechanism's balance, which
+/// books `∫ −Q·θ̇` (0.045 J here), closes to 1.6e-7 relative with the published damping
+/// (tolerance 1e-5); without the damping term it is off by 2.2e-3 (negative control, checked >
+/// 1e-3).
 #[test]
-fn damped_path_agrees_and_books_its_loss() {
-    let (fast, _) = passive_with(passive);
-    let (slow, _) = passive_with(|m| PlantOptions { damping: vec![0.0, 0.0, 1e-300], ..passive(m) });
+fn damped_paths_agree_and_book_the_loss() {
+    let published = |m: &Model| {
+        let mut o = passive(m);
+        o.published_damping(m);
+        o
+    };
+    let (fast, b) = passive_with(published);
+    let (slow, _) = passive_with(|m| PlantOptions { frozen: vec![false; 3], ..published(m) });
     let d = difference(&fast, &slow);
-    let (_, b) = passive_with(|m| PlantOptions { damping: PUBLISHED_DAMPING.to_vec(), ..passive(m) });
     let rel = b.relative_error();
     let mut wrong = b;
     wrong.mechanical_residual -= b.get(Work::Damping);
@@ -338,6 +409,51 @@ fn damped_path_agrees_and_books_its_loss() {
     assert!(rel < 1e-5, "damped balance {rel:e}");
     assert!(b.get(Work::Damping) > 0.0);
     assert!(control > 1e-3, "negative control {control:e}");
+}
+
+/// Item 1: the passive joints' damping against the evaluator's joint rates. On 200 states
+/// spread over the coordinate ranges the plant's damping power `−Q·θ̇` (its own closed form
+/// `Q_j = −Σ c a² θ̇_j`) equals `Σ c q̇²` over θ1, q11, q12, θ2, q21, q22 with q̇ from the
+/// generic evaluator's loop closure (its workspace's joint variables): measured worst 3.8e-16
+/// relative, tolerance 1e-12. Negative control: without the rod-tip joints q12, q22 the sum
+/// misses by at least 1.1e-2 (checked > 1e-4).
+#[test]
+fn passive_damping_is_the_virtual_power_of_the_joint_rates() {
+    let model = model();
+    let mut options = passive(&model);
+    options.published_damping(&model);
+    assert_eq!(options.damping[1], 0.1 * 180.0 / std::f64::consts::PI);
+    let c = (options.damping.clone(), options.passive_damping.clone());
+    let mut plant = Plant::new(&model, engine(&model), options).unwrap();
+    let mut ev = GenericEngine::new(model.clone());
+    let ranges = model.coordinate_ranges();
+    let mut seed = 11u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let (mut worst, mut control) = (0.0f64, f64::MAX);
+    for _ in 0..200 {
+        let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| uniform(lo, hi)).collect();
+        let rates: Vec<f64> = theta.iter().map(|_| uniform(-0.5, 0.5)).collect();
+        plant.damping_force(&theta, &rates);
+        let power: f64 = -plant.outputs().damping.iter().zip(&rates).map(|(q, v)| q * v).sum::<f64>();
+        ev.evaluate(&theta, &rates, &[0.0; 3], &[0.0; 6]).unwrap();
+        let vars = &ev.evaluator().workspace().vars;
+        let (mut sum, mut without_tip) = (0.0, 0.0);
+        for t in &ev.evaluator().mechanism().triangles {
+            let [cc, ct] = c.1[t.cylinder];
+            let (q, q1, q2) = (vars[t.q.0].vel, vars[t.q_cylinder.0].vel, vars[t.q_tip.0].vel);
+            let joint = c.0[t.coordinate] * q * q + cc * q1 * q1;
+            sum += joint + ct * q2 * q2;
+            without_tip += joint;
+        }
+        worst = worst.max((power - sum).abs() / sum.abs().max(1e-12));
+        control = control.min((power - without_tip).abs() / sum.abs().max(1e-12));
+    }
+    eprintln!("passive damping: worst {worst:e}, control {control:e}");
+    assert!(worst < 1e-12, "worst {worst:e}");
+    assert!(control > 1e-4, "negative control {control:e}");
 }
 
 /// The smooth pressure limit keeps the published initial pressures (whose lift pb swings onto
@@ -480,20 +596,51 @@ fn estimates_stay_within_bounds() {
     }
 }
 
+/// A joint motion from home that drives the extension at 0.2 m/s onto its stroke end (1.1 m)
+/// and holds it there: θ1, θ2 at home, x3 a ramp, sampled every 10 ms for `duration`.
+fn ramp_to_the_stroke_end(model: &Model, duration: f64) -> vdcgen::trajectory::Sampled {
+    let home = model.home();
+    let end = model.cylinders[2].stroke;
+    let reach = (end - home[2]) / 0.2;
+    let mut m = vdcgen::trajectory::Sampled {
+        time: Vec::new(),
+        theta: Vec::new(),
+        theta_dot: Vec::new(),
+        theta_ddot: Vec::new(),
+        derivatives: vdcgen::trajectory::Derivatives::Given,
+    };
+    for k in 0..=(duration / 1e-2).round() as usize {
+        let t = k as f64 * 1e-2;
+        let (x, v) = if t < reach { (home[2] + 0.2 * t, 0.2) } else { (end, 0.0) };
+        m.time.push(t);
+        m.theta.push(vec![home[0], home[1], x]);
+        m.theta_dot.push(vec![0.0, 0.0, v]);
+        m.theta_ddot.push(vec![0.0; 3]);
+    }
+    m
+}
+
 /// Item 5: a simulation that leaves the model's domain stops with a clear message and keeps
-/// the rows so far: the feedforward controller on the joint demo lets the lift sink onto its
-/// stroke end at 4.1 s.
+/// the rows so far: VDC drives the extension onto its stroke end (reached by the reference at
+/// 3.0 s) with the published end stops, which sit at the end of the domain; the stroke
+/// overshoots (1.100012 m) and the run stops at 3.0000 s with its 3001 rows. Negative control: with
+/// the plant's default stops (inside the domain) the same run completes.
 #[test]
 fn leaving_the_domain_keeps_the_rows() {
     let model = model();
-    let mut options = LoopOptions::published(&model, Motion::Joint);
-    options.controller = ControllerKind::Feedforward;
+    let mut options = LoopOptions::published(&model, Motion::Samples(ramp_to_the_stroke_end(&model, 5.0)));
+    options.duration = 5.0;
+    options.plant.end_stops = EndStops::PUBLISHED;
     let (result, rows) = closed(&options);
     let err = result.unwrap_err();
     let text = err.to_string();
     eprintln!("{text}; {} rows", rows.len());
-    assert!(text.contains("lift") && text.contains("stroke") && text.contains("t = 4.1"), "{text}");
-    assert!((4000..4200).contains(&rows.len()), "{} rows", rows.len());
+    assert!(text.contains("extension") && text.contains("stroke") && text.contains("t = 3.0"), "{text}");
+    assert!((3000..3100).contains(&rows.len()), "{} rows", rows.len());
+    options.plant.end_stops = EndStops::INSIDE;
+    let (result, rows) = closed(&options);
+    result.unwrap();
+    assert_eq!(rows.len(), 5000);
 }
 
 /// `vdcgen simulate`: the CSV's header is the issue's column list and its rows stream to the
@@ -531,11 +678,7 @@ fn simulate_cli_writes_the_csv_and_the_summary() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     let header = lines.next().unwrap();
-    assert!(header.starts_with(
-        "time_s,theta1_rad,theta1_dot_rad_per_s,theta1_ddot_rad_per_s2,theta1_measured_rad,theta1_desired_rad,"
-    ));
-    assert!(header.contains("force_lift_N,pressure_a_lift_Pa,pressure_b_lift_Pa,valve_lift,spool_lift"));
-    assert!(header.ends_with("tcp_x_m,tcp_y_m,tcp_z_m,tcp_desired_x_m,tcp_desired_y_m,tcp_desired_z_m"));
+    assert_eq!(header.split(',').collect::<Vec<_>>(), closed_loop::columns(&model(), true));
     assert_eq!(lines.count(), 500);
     // The CSV is a motion file: the true motion read back as the reference of another run.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
@@ -575,4 +718,86 @@ fn closed_loop_step_study() {
     eprintln!("TCP RMS {coarse} mm at 1 ms, {fine} mm at 0.5 ms: {change:e}; frozen {frozen} mm");
     assert!(change < 1e-3, "{change:e}");
     assert!((frozen - coarse).abs() / coarse > 1e-2);
+}
+
+/// Item 3: every CSV column the issue lists, spelled out here for the published crane (not
+/// from `columns`), is in the header of a run with noise, and the measured columns are what the
+/// controller measured: encoder readings off the true θ by the published σ = 1e-4 (measured
+/// sample σ within 3 % over 2000 ticks, tolerance 10 %), chamber pressures by σ = 2.24e4 Pa
+/// (same; measured 0.37 % and 0.13 % off), θ̇ as the controller got it (its filtered θ
+/// differenced) near the true θ̇ (RMS difference measured 5.2e-3 rad/s of a 0.26 rad/s peak,
+/// bound 0.05); without adaptation the estimate columns stay at the model file's initial
+/// factors (0.9 × mass, 0.95/β for the lift, 1.05/β for the tilt: vdc-control.md §4), and they
+/// are NaN without a controller. Negative control: without noise the measured columns are
+/// absent.
+#[test]
+fn the_csv_has_the_issues_columns() {
+    let model = model();
+    let mut options = LoopOptions::published(&model, Motion::Joint);
+    (options.duration, options.noise, options.adaptation) = (2.0, true, false);
+    let (result, rows) = closed(&options);
+    result.unwrap();
+    let names = closed_loop::columns(&model, true);
+    let mut listed = vec!["time_s".to_string()];
+    for (c, u) in [("theta1", "rad"), ("theta2", "rad"), ("x3", "m")] {
+        for s in ["", "_dot", "_ddot", "_measured", "_dot_measured", "_desired"] {
+            let unit = match (s, u) {
+                ("_dot" | "_dot_measured", _) => format!("{u}_per_s"),
+                ("_ddot", _) => format!("{u}_per_s2"),
+                _ => u.to_string(),
+            };
+            listed.push(format!("{c}{s}_{unit}"));
+        }
+    }
+    for cyl in ["lift", "tilt", "extension"] {
+        for c in ["force_{}_N", "pressure_a_{}_Pa", "pressure_b_{}_Pa", "pressure_a_measured_{}_Pa"] {
+            listed.push(c.replace("{}", cyl));
+        }
+        for c in ["pressure_b_measured_{}_Pa", "valve_{}", "spool_{}"] {
+            listed.push(c.replace("{}", cyl));
+        }
+        listed.push(format!("inverse_bulk_modulus_estimate_{cyl}_per_Pa"));
+        listed.push(format!("coulomb_pos_estimate_{cyl}_N"));
+    }
+    for a in ["x", "y", "z"] {
+        listed.push(format!("tcp_{a}_m"));
+        listed.push(format!("tcp_desired_{a}_m"));
+    }
+    for b in &model.bodies {
+        listed.push(format!("mass_estimate_{}_kg", b.name));
+    }
+    for l in &listed {
+        assert!(names.contains(l), "{l} missing from {names:?}");
+    }
+    let col = |name: &str| names.iter().position(|c| c == name).unwrap();
+    let sigma = |a: usize, b: usize| {
+        let d: Vec<f64> = rows.iter().map(|r| r[a] - r[b]).collect();
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        (d.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / d.len() as f64).sqrt()
+    };
+    let encoder = sigma(col("theta1_measured_rad"), col("theta1_rad"));
+    let pressure = sigma(col("pressure_a_measured_tilt_Pa"), col("pressure_a_tilt_Pa"));
+    let (a, b) = (col("theta2_dot_measured_rad_per_s"), col("theta2_dot_rad_per_s"));
+    let rate = (rows.iter().skip(100).map(|r| (r[a] - r[b]).powi(2)).sum::<f64>() / 1900.0).sqrt();
+    eprintln!("σ encoder {encoder:e}, pressure {pressure:e}; θ̇2 measured vs true RMS {rate:e}");
+    assert!((encoder / 1e-4 - 1.0).abs() < 0.1, "{encoder:e}");
+    assert!((pressure / 2.24e4 - 1.0).abs() < 0.1, "{pressure:e}");
+    assert!(rate < 0.05, "{rate:e}");
+    let first = &rows[rows.len() - 1];
+    let beta = model.hydraulics.unwrap().bulk_modulus;
+    for b in &model.bodies {
+        let e = first[col(&format!("mass_estimate_{}_kg", b.name))];
+        assert!((e - 0.9 * b.mass).abs() <= 1e-9 * b.mass, "{} {e}", b.name);
+    }
+    for (cyl, f) in [("lift", 0.95), ("tilt", 1.05)] {
+        let e = first[col(&format!("inverse_bulk_modulus_estimate_{cyl}_per_Pa"))];
+        assert!((e * beta - f).abs() < 1e-9, "{cyl} {}", e * beta);
+    }
+    let quiet = closed_loop::columns(&model, false);
+    assert!(!quiet.iter().any(|c| c.contains("measured")), "{quiet:?}");
+    let mut none = LoopOptions::published(&model, Motion::Joint);
+    (none.duration, none.controller) = (0.01, ControllerKind::None);
+    let (_, rows) = closed(&none);
+    let q = |n: &str| quiet.iter().position(|c| c == n).unwrap();
+    assert!(rows[0][q(&format!("mass_estimate_{}_kg", model.bodies[1].name))].is_nan());
 }

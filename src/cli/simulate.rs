@@ -6,11 +6,9 @@ use clap::ValueEnum;
 use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
-use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen::codegen::model::Model;
 use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Uncertainty};
 use vdcgen::simulate::figure::{self, Panel};
-use vdcgen::simulate::plant::PUBLISHED_DAMPING;
 
 /// The controller closing the loop.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -59,8 +57,8 @@ pub struct Args {
     /// differencing, as published.
     #[arg(long)]
     noise: bool,
-    /// Published joint damping (0.1 N·m·s/rad at θ1, 5.73 at θ2; the default model's
-    /// coordinates only).
+    /// Published joint damping at every revolute joint, passive ones included (vdc-control.md
+    /// §3.5: 0.1 N·m·s/rad at θ1, q11, q12, q21, q22, 5.73 at θ2; other models: 0.1 at each).
     #[arg(long)]
     damping: bool,
     /// Where the controller's estimates start.
@@ -128,10 +126,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         UncertaintyArg::None => Uncertainty::None,
     };
     if a.damping {
-        if model.coordinates.len() != PUBLISHED_DAMPING.len() {
-            return Err(Failure::usage("--damping: the published damping is for a model of 3 coordinates"));
-        }
-        o.plant.damping = PUBLISHED_DAMPING.to_vec();
+        o.plant.published_damping(&model);
     }
     if let Some(h) = a.plant_step {
         o.plant_step = h;
@@ -145,7 +140,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             }
             let f = std::fs::File::create(p)
                 .map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display())))?;
-            let mut w = std::io::BufWriter::new(f);
+            let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
             writeln!(w, "{}", columns.join(",")).map_err(|e| Failure::usage(e.to_string()))?;
             Some(w)
         }
@@ -153,18 +148,32 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let ticks = (o.duration / model.controller.sample_time).round().max(1.0) as usize;
     let mut figure = a.plot.as_ref().map(|_| Figure::new(&model, &o, &columns, ticks));
-    let mut sink = |row: &[f64], state: &[f64]| -> std::io::Result<()> {
+    // Floats by `ryu` (shortest round-trip digits, as `Display`, about three times faster) into
+    // one reused line buffer: no allocation per row.
+    let mut digits = ryu::Buffer::new();
+    let mut line = Vec::with_capacity(32 * columns.len());
+    let mut sink = |row: &[f64], _state: &[f64]| -> std::io::Result<()> {
         if let Some(f) = figure.as_mut() {
-            f.push(row, state);
+            f.push(row);
         }
         if let Some(w) = file.as_mut() {
-            for (i, v) in row.iter().enumerate() {
+            line.clear();
+            for (i, &v) in row.iter().enumerate() {
                 if i > 0 {
-                    w.write_all(b",")?;
+                    line.push(b',');
                 }
-                write!(w, "{v}")?;
+                line.extend_from_slice(if v.is_finite() {
+                    digits.format_finite(v).as_bytes()
+                } else if v.is_nan() {
+                    b"NaN"
+                } else if v > 0.0 {
+                    b"inf"
+                } else {
+                    b"-inf"
+                });
             }
-            w.write_all(b"\n")?;
+            line.push(b'\n');
+            w.write_all(&line)?;
         }
         Ok(())
     };
@@ -248,8 +257,6 @@ enum Source {
     Tcp(usize, usize),
     /// `scale · row[a]`.
     Column(usize, f64),
-    /// `scale · state[a]` (NaN without a controller).
-    State(usize, f64),
 }
 
 impl Figure {
@@ -302,38 +309,38 @@ impl Figure {
             .collect();
         add("Valve commands", "u", v);
         if o.controller != ControllerKind::None {
-            let mode = if matches!(o.motion, Motion::Cartesian) { Mode::Cartesian } else { Mode::Joint };
-            let layout = ControlLayout::new(model, mode);
+            // A few of the CSV's estimate columns over their true values: the heaviest moving
+            // body's mass, and per cylinder the Coulomb friction F_C+ and 1/β.
             let mut e = Vec::new();
-            let body = layout.range(Group::State, "body_estimate").start;
-            let (heavy, b) = model.bodies.iter().enumerate().skip(1).fold((1, 0.0), |acc, (k, b)| {
-                if b.mass > acc.1 {
-                    (k, b.mass)
-                } else {
-                    acc
-                }
-            });
-            if b > 0.0 {
+            let heavy = model.bodies.iter().skip(1).max_by(|a, b| a.mass.total_cmp(&b.mass));
+            if let Some(b) = heavy.filter(|b| b.mass > 0.0) {
                 e.push((
-                    format!("mass {}", model.bodies[heavy].name),
-                    Source::State(body + 13 * heavy, 1.0 / b),
+                    format!("mass {}", b.name),
+                    Source::Column(col(&format!("mass_estimate_{}_kg", b.name)), 1.0 / b.mass),
                 ));
             }
-            let fric = layout.range(Group::State, "friction_estimate").start;
-            let hyd = layout.range(Group::State, "hydraulic_estimate").start;
             let beta = model.hydraulics.map_or(0.0, |h| h.bulk_modulus);
-            for (i, c) in model.cylinders.iter().enumerate().take(layout.hydraulic) {
+            for c in model.cylinders.iter().take(model.controller.cylinders.len()) {
                 if let Some(f) = c.friction.filter(|f| f.parameters[0] > 0.0) {
-                    e.push((format!("F_C+ {}", c.name), Source::State(fric + 7 * i, 1.0 / f.parameters[0])));
+                    e.push((
+                        format!("F_C+ {}", c.name),
+                        Source::Column(
+                            col(&format!("coulomb_pos_estimate_{}_N", c.name)),
+                            1.0 / f.parameters[0],
+                        ),
+                    ));
                 }
-                e.push((format!("1/β {}", c.name), Source::State(hyd + 4 * i, beta)));
+                e.push((
+                    format!("1/β {}", c.name),
+                    Source::Column(col(&format!("inverse_bulk_modulus_estimate_{}_per_Pa", c.name)), beta),
+                ));
             }
             add("Estimates / true values", "estimate / true", e);
         }
         Figure { every: ticks.div_ceil(3000).max(1), count: 0, time: Vec::new(), panels, sources }
     }
 
-    fn push(&mut self, row: &[f64], state: &[f64]) {
+    fn push(&mut self, row: &[f64]) {
         self.count += 1;
         if (self.count - 1) % self.every != 0 {
             return;
@@ -347,7 +354,6 @@ impl Figure {
                         1e3 * (0..3).map(|i| (row[a + i] - row[b + i]).powi(2)).sum::<f64>().sqrt()
                     }
                     Source::Column(a, k) => k * row[a],
-                    Source::State(a, k) => state.get(a).map_or(f64::NAN, |v| k * v),
                 });
             }
         }

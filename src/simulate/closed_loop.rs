@@ -7,6 +7,9 @@
 //! and then also the model's input filter and θ̇ by differencing, as published; without noise
 //! the exact θ̇ and no input filter) and the reference at kT; its valve command is held over
 //! the next period (zero-order at the controller, then the plant's own hold, §3.1).
+//!
+//! The feed-forward controller ([`ControllerKind::Feedforward`]) is the same controller fed the
+//! desired motion instead of the measured one, so nothing of the plant's motion reaches it.
 
 use super::integrator::Simulator;
 use super::plant::{Plant, PlantError, PlantOptions};
@@ -18,15 +21,21 @@ use crate::reference::{joint_reference, CartesianPath, ReferenceError};
 use crate::trajectory::{unit_suffix, Sampled};
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::model::{ControllerSpec, Model};
+use vdcgen_codegen::vdc::regressor::VDC_PARAMETERS;
 
 /// Which controller closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControllerKind {
     /// The VDC controller (issue 11), generated when it was built from the model, else generic.
     Vdc,
-    /// The same controller with every feedback gain zero (λ, Λ, K_A, k_x, k_f), no adaptation
-    /// and exact parameters: the required forces of the desired motion with the model's
-    /// parameters, turned into valve commands by the valve map at the measured pressures.
+    /// The required forces of the desired motion with the model's parameters and no feedback:
+    /// the same controller with every feedback gain zero (λ, Λ, K_A, k_x, k_f), no adaptation
+    /// and exact parameters, fed the desired motion as its "measured" θ, θ̇ (joint mode: θ_d,
+    /// θ̇_d; Cartesian mode: its own required rates θ̇_r integrated from home, forward Euler at
+    /// T), so its required forces are those of the desired motion and its flow term
+    /// `(Aa/ha + Ab/hb) ẋ` carries the desired stroke rates. Only the measured chamber
+    /// pressures reach it, in the valve map's `√Δp` (the inversion of §2.6 item 5) and the
+    /// friction compensation's `F_d`.
     Feedforward,
     /// No controller: the valves stay closed.
     None,
@@ -177,33 +186,66 @@ pub struct Summary {
     pub duration: f64,
 }
 
+/// The controller's estimates in the CSV: `(column, part, index within the part's block)`,
+/// per body its mass, per hydraulic cylinder `1/β`, `c_l`, the four valve coefficients and the
+/// friction's Coulomb and viscous parameters (vdc-control.md §2.4, §2.6: θ̂_A[0], θ̂_d[0, 3],
+/// θ̂_v, θ̂_f[0, 1, 3, 4]).
+fn estimate_columns(model: &Model) -> Vec<(String, &'static str, usize)> {
+    let mut c = Vec::new();
+    for (b, body) in model.bodies.iter().enumerate() {
+        c.push((format!("mass_estimate_{}_kg", body.name), "body", VDC_PARAMETERS * b));
+    }
+    for (i, cyl) in model.cylinders.iter().enumerate().take(model.controller.cylinders.len()) {
+        let n = &cyl.name;
+        c.push((format!("inverse_bulk_modulus_estimate_{n}_per_Pa"), "hydraulic", 4 * i));
+        c.push((format!("leakage_estimate_{n}_m3_per_s_Pa"), "hydraulic", 4 * i + 3));
+        for (k, v) in ["cp1", "cn1", "cp2", "cn2"].iter().enumerate() {
+            c.push((format!("valve_{v}_estimate_{n}_m3_per_s_sqrt_Pa"), "valve", 4 * i + k));
+        }
+        for (k, f) in [(0, "coulomb_pos_estimate"), (1, "coulomb_neg_estimate")] {
+            c.push((format!("{f}_{n}_N"), "friction", 7 * i + k));
+        }
+        for (k, f) in [(3, "viscous_pos_estimate"), (4, "viscous_neg_estimate")] {
+            c.push((format!("{f}_{n}_N_s_per_m"), "friction", 7 * i + k));
+        }
+    }
+    c
+}
+
 /// The CSV header of a run (issue 12 item 3): `time_s`; per coordinate `<c>_rad` (or `_m`),
 /// `<c>_dot_rad_per_s`, `<c>_ddot_rad_per_s2` (the plant's true state; the suffixes of
-/// [`unit_suffix`], so `vdcgen trajectory --input` and `--motion FILE.csv` read it back), `<c>_measured_rad` (noise on
-/// only), `<c>_desired_rad` (NaN for a Cartesian motion); per cylinder `force_<cyl>_N`,
-/// `pressure_a_<cyl>_Pa`, `pressure_b_<cyl>_Pa`, `valve_<cyl>`, `spool_<cyl>`; per drive
-/// `torque_<drive>_Nm`; `tcp_x_m`, `tcp_y_m`, `tcp_z_m`, `tcp_desired_x_m`, … .
+/// [`unit_suffix`], so `vdcgen trajectory --input` and `--motion FILE.csv` read it back), with
+/// noise `<c>_measured_rad` (the encoder's reading) and `<c>_dot_measured_rad_per_s` (θ̇ as the
+/// controller got it: its filtered θ differenced; NaN for the feed-forward controller and
+/// none), `<c>_desired_rad` (NaN for a Cartesian motion); per cylinder `force_<cyl>_N`,
+/// `pressure_a_<cyl>_Pa`, `pressure_b_<cyl>_Pa`, with noise `pressure_a_measured_<cyl>_Pa`,
+/// `pressure_b_measured_<cyl>_Pa`, then `valve_<cyl>`, `spool_<cyl>`; per drive
+/// `torque_<drive>_Nm`; `tcp_x_m`, `tcp_y_m`, `tcp_z_m`, `tcp_desired_x_m`, …; the controller's
+/// estimates at the end of the tick (NaN without a controller): per body
+/// `mass_estimate_<body>_kg`, per cylinder `inverse_bulk_modulus_estimate_<cyl>_per_Pa`,
+/// `leakage_estimate_<cyl>_m3_per_s_Pa`, `valve_{cp1,cn1,cp2,cn2}_estimate_<cyl>_m3_per_s_sqrt_Pa`,
+/// `coulomb_{pos,neg}_estimate_<cyl>_N`, `viscous_{pos,neg}_estimate_<cyl>_N_s_per_m`.
 pub fn columns(model: &Model, noise: bool) -> Vec<String> {
     let mut c = vec!["time_s".to_string()];
     for k in &model.coordinates {
         let u = unit_suffix(k.kind, 0);
+        let u1 = unit_suffix(k.kind, 1);
         c.push(format!("{}_{u}", k.name));
-        c.push(format!("{}_dot_{}", k.name, unit_suffix(k.kind, 1)));
+        c.push(format!("{}_dot_{u1}", k.name));
         c.push(format!("{}_ddot_{}", k.name, unit_suffix(k.kind, 2)));
         if noise {
             c.push(format!("{}_measured_{u}", k.name));
+            c.push(format!("{}_dot_measured_{u1}", k.name));
         }
         c.push(format!("{}_desired_{u}", k.name));
     }
     for cyl in &model.cylinders {
         let n = &cyl.name;
-        c.extend([
-            format!("force_{n}_N"),
-            format!("pressure_a_{n}_Pa"),
-            format!("pressure_b_{n}_Pa"),
-            format!("valve_{n}"),
-            format!("spool_{n}"),
-        ]);
+        c.extend([format!("force_{n}_N"), format!("pressure_a_{n}_Pa"), format!("pressure_b_{n}_Pa")]);
+        if noise {
+            c.extend([format!("pressure_a_measured_{n}_Pa"), format!("pressure_b_measured_{n}_Pa")]);
+        }
+        c.extend([format!("valve_{n}"), format!("spool_{n}")]);
     }
     for d in &model.drives {
         c.push(format!("torque_{}_Nm", d.name));
@@ -214,6 +256,7 @@ pub fn columns(model: &Model, noise: bool) -> Vec<String> {
     for a in ["x", "y", "z"] {
         c.push(format!("tcp_desired_{a}_m"));
     }
+    c.extend(estimate_columns(model).into_iter().map(|e| e.0));
     c
 }
 
@@ -359,7 +402,20 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
     let mut saturated = 0usize;
     let zeros = vec![0.0; n];
     let mut measured_theta = vec![0.0; n];
+    let mut measured_rate = vec![f64::NAN; n];
+    let mut measured_pressure = vec![[0.0; 2]; nc];
     let (mut accel, mut force) = (vec![0.0; n], vec![0.0; nc]);
+    let feedforward = options.controller == ControllerKind::Feedforward;
+    // The feed-forward controller's own motion (Cartesian mode): θ and θ̇ integrated from its
+    // required rates.
+    let (mut ff_theta, mut ff_rate) = (home.clone(), vec![0.0; n]);
+    let c_rate = r(Group::Command, "theta_dot");
+    let history = r(Group::State, "theta_history").start;
+    let mut back2 = vec![0.0; n];
+    let estimates: Vec<usize> = estimate_columns(model)
+        .iter()
+        .map(|(_, part, i)| r(Group::State, &format!("{part}_estimate")).start + i)
+        .collect();
     for k in 0..ticks {
         let time = k as f64 * t_s;
         {
@@ -369,24 +425,6 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
         }
         let x = sim.state();
         let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
-        // Measurement (vdc-control.md §1 item 1, §3.6).
-        for (j, m) in measured_theta.iter_mut().enumerate() {
-            *m = theta[j] + if options.noise { ENCODER_SIGMA * gaussian(&mut rng) } else { 0.0 };
-        }
-        measurement[m_theta.clone()].copy_from_slice(&measured_theta);
-        measurement[m_theta_dot.clone()].copy_from_slice(theta_dot);
-        if !m_measured.is_empty() {
-            measurement[m_measured.start] = if options.noise { 0.0 } else { 1.0 };
-        }
-        let mut noisy = |p: f64| p + if options.noise { PRESSURE_SIGMA * gaussian(&mut rng) } else { 0.0 };
-        for i in 0..m_pa.len() {
-            measurement[m_pa.start + i] = noisy(x[l.pa().start + i]);
-            measurement[m_pb.start + i] = noisy(x[l.pb().start + i]);
-        }
-        if !m_ps.is_empty() {
-            measurement[m_ps.start] = noisy(supply);
-            measurement[m_pr.start] = noisy(ret);
-        }
         // Reference.
         let tcp_desired = match &path {
             Some(p) => {
@@ -407,19 +445,65 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
                 reference[r(Group::Reference, "theta")].copy_from_slice(&desired);
                 reference[r(Group::Reference, "theta_dot")].copy_from_slice(&desired_dot);
                 reference[r(Group::Reference, "theta_ddot")].copy_from_slice(&desired_ddot);
+                ff_theta.copy_from_slice(&desired);
+                ff_rate.copy_from_slice(&desired_dot);
                 tcp_engine
                     .evaluate(&desired, &zeros, &zeros, &[0.0; 6])
                     .map_err(|source| LoopError::Engine { time, source })?;
                 tcp_engine.position(ee)
             }
         };
+        // Measurement (vdc-control.md §1 item 1, §3.6).
+        for (j, m) in measured_theta.iter_mut().enumerate() {
+            *m = theta[j] + if options.noise { ENCODER_SIGMA * gaussian(&mut rng) } else { 0.0 };
+        }
+        let mut noisy = |p: f64| p + if options.noise { PRESSURE_SIGMA * gaussian(&mut rng) } else { 0.0 };
+        for (i, m) in measured_pressure.iter_mut().enumerate() {
+            *m = [noisy(x[l.pa().start + i]), noisy(x[l.pb().start + i])];
+        }
+        for (i, m) in measured_pressure.iter().enumerate().take(m_pa.len()) {
+            measurement[m_pa.start + i] = m[0];
+            measurement[m_pb.start + i] = m[1];
+        }
+        if !m_ps.is_empty() {
+            measurement[m_ps.start] = noisy(supply);
+            measurement[m_pr.start] = noisy(ret);
+        }
+        if feedforward {
+            measurement[m_theta.clone()].copy_from_slice(&ff_theta);
+            measurement[m_theta_dot.clone()].copy_from_slice(&ff_rate);
+        } else {
+            measurement[m_theta.clone()].copy_from_slice(&measured_theta);
+            measurement[m_theta_dot.clone()].copy_from_slice(theta_dot);
+        }
+        if !m_measured.is_empty() {
+            measurement[m_measured.start] = if options.noise && !feedforward { 0.0 } else { 1.0 };
+        }
         // Controller.
-        if let Some(c) = controller.as_mut() {
+        let state = if let Some(c) = controller.as_mut() {
+            let started = c.state()[layout.range(Group::State, "started").start] > 0.0;
+            for (j, b) in back2.iter_mut().enumerate() {
+                *b = c.state()[history + 2 * j + 1];
+            }
             let command =
                 c.step(&measurement, &reference).map_err(|source| LoopError::Controller { time, source })?;
             valve.copy_from_slice(&command[c_valve.clone()]);
             torque.copy_from_slice(&command[c_torque.clone()]);
+            if path.is_some() && feedforward {
+                // Forward Euler of the feed-forward motion: θ[k+1] = θ[k] + T θ̇_r[k].
+                ff_rate.copy_from_slice(&command[c_rate.clone()]);
+                for (t, v) in ff_theta.iter_mut().zip(&ff_rate) {
+                    *t += t_s * v;
+                }
+            }
             let state = c.state();
+            if options.noise && !feedforward {
+                // θ̇ as the controller got it (§2.1): its filtered θ, two samples apart.
+                for (j, m) in measured_rate.iter_mut().enumerate() {
+                    let y = state[history + 2 * j];
+                    *m = if started { (y - back2[j]) / (2.0 * t_s) } else { 0.0 };
+                }
+            }
             for (e, lo, hi) in &bounds {
                 for (i, v) in state[e.clone()].iter().enumerate() {
                     let (a, b) = (config[lo.start + i], config[hi.start + i]);
@@ -430,7 +514,10 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
                     }
                 }
             }
-        }
+            state
+        } else {
+            &[][..]
+        };
         saturated += valve.iter().filter(|u| u.abs() >= 1.0).count();
         // The row.
         tcp_engine
@@ -442,23 +529,22 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
         for j in 0..n {
             values.extend([theta[j], theta_dot[j], accel[j]]);
             if options.noise {
-                values.push(measured_theta[j]);
+                values.extend([measured_theta[j], measured_rate[j]]);
             }
             values.push(desired[j]);
         }
         for i in 0..nc {
-            values.extend([
-                force[i],
-                x[l.pa().start + i],
-                x[l.pb().start + i],
-                valve[i],
-                x[l.spool().start + i],
-            ]);
+            values.extend([force[i], x[l.pa().start + i], x[l.pb().start + i]]);
+            if options.noise {
+                values.extend(measured_pressure[i]);
+            }
+            values.extend([valve[i], x[l.spool().start + i]]);
         }
         values.extend(&torque);
         values.extend(tcp);
         values.extend(tcp_desired);
-        row(&values, controller.as_ref().map_or(&[][..], |c| c.state()))?;
+        values.extend(estimates.iter().map(|&e| state.get(e).copied().unwrap_or(f64::NAN)));
+        row(&values, state)?;
         // Errors.
         let d2: f64 = tcp.iter().zip(&tcp_desired).map(|(a, b)| (a - b) * (a - b)).sum();
         sq_tcp += d2;

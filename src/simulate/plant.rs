@@ -97,17 +97,20 @@ pub enum Hold {
     Zero,
 }
 
-/// Stroke end stops (vdc-control.md §3.5): a spring and damper that act only while a stroke is
-/// outside `[margin, stroke − margin]`.
+/// Stroke end stops (vdc-control.md §3.5): a spring and damper that push (never pull) while a
+/// stroke is outside `[margin, stroke − margin]`: below the lower stop `F = max(0, k δ − c ẋ)`,
+/// above the upper one `F = min(0, −k δ − c ẋ)`, δ the penetration.
 ///
 /// The model's domain ends at `[0, stroke]` (the engines report a stroke beyond it, to 1e-9 m,
-/// as leaving the domain), so with the published margin 0 a stop stops the run as soon as it
-/// is penetrated; a positive margin moves the stops inside the stroke.
+/// as leaving the domain). The published stops sit at the stroke ends with 1e6 N/m, so a run
+/// that reaches one leaves the domain at once (and under the largest cylinder force, 92 kN for
+/// the published lift, the published stop would let the piston 92 mm past its end).
+/// [`EndStops::INSIDE`], the plant's default, keeps the stops inside the domain.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EndStops {
-    /// Stiffness, N/m (published 1e6).
+    /// Stiffness k, N/m (published 1e6).
     pub stiffness: f64,
-    /// Damping, N·s/m (published 1e3).
+    /// Damping c, N·s/m (published 1e3).
     pub damping: f64,
     /// Distance of each stop inside the stroke ends, m (published 0).
     pub margin: f64,
@@ -116,6 +119,47 @@ pub struct EndStops {
 impl EndStops {
     /// The published stops: 1e6 N/m, 1e3 N·s/m at `[0, stroke]`.
     pub const PUBLISHED: Self = EndStops { stiffness: 1e6, damping: 1e3, margin: 0.0 };
+
+    /// Stops that act inside the domain: 1e8 N/m, 2e5 N·s/m, 10 mm inside each stroke end
+    /// (vdcgen's choice). Under the largest force a cylinder of the published crane can make
+    /// (`pS Aa − pR Ab` = 92.1 kN, lift and tilt) the stop yields 0.92 mm; a lift arriving at
+    /// 0.35 m/s (the valve wide open against the arm's load) adds `v √(m_eff/k)` ≈ 7.9 mm with
+    /// its m_eff ≈ 5.1e4 kg, 8.8 mm in all, inside the 10 mm. For the extension (m_eff ≈
+    /// 600 kg) the stop rings at `√(k/m_eff)` ≈ 410 rad/s, ω h = 0.41 at the 1 ms plant step
+    /// (RK4 is stable to 2.8), damped at ζ = c/(2√(k m_eff)) ≈ 0.4. A steel end cap would be
+    /// stiffer still; 1e8 N/m keeps the stop resolved by the plant step.
+    /// [`EndStops::check`] checks the static part for a model.
+    pub const INSIDE: Self = EndStops { stiffness: 1e8, damping: 2e5, margin: 0.01 };
+
+    /// The largest static penetration of these stops over `model`'s cylinders under their
+    /// largest piston force (`pS Aa − pR Ab` extending, `pS Ab − pR Aa` retracting), m, and
+    /// whether it stays inside the margin (so a stop holding a cylinder at full pressure keeps
+    /// the stroke inside the domain).
+    pub fn check(&self, model: &Model) -> Option<(f64, bool)> {
+        let h = model.hydraulics?;
+        let (ps, pr) = (h.supply_pressure, h.return_pressure);
+        let worst = model
+            .cylinders
+            .iter()
+            .map(|c| {
+                let (aa, ab) = (c.piston_area(), c.annulus_area());
+                (ps * aa - pr * ab).max(ps * ab - pr * aa) / self.stiffness
+            })
+            .fold(0.0, f64::max);
+        Some((worst, worst < self.margin))
+    }
+
+    /// The stop force at stroke `s` (of `stroke`) and stroke rate `v`, N.
+    fn force(&self, s: f64, v: f64, stroke: f64) -> f64 {
+        let (lo, hi) = (self.margin, stroke - self.margin);
+        if s < lo {
+            (self.stiffness * (lo - s) - self.damping * v).max(0.0)
+        } else if s > hi {
+            (-self.stiffness * (s - hi) - self.damping * v).min(0.0)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// What the plant simulates, beyond the model file.
@@ -126,9 +170,14 @@ pub struct PlantOptions {
     pub sample_time: f64,
     /// The model file's cylinder friction (`friction:`); false = none.
     pub friction: bool,
-    /// Viscous damping per coordinate, N·m·s/rad or N·s/m, a generalized force `−c θ̇`; empty =
-    /// none (the default). [`PUBLISHED_DAMPING`] gives vdc-control.md §3.5's values at θ1, θ2.
+    /// Viscous damping of each coordinate's own joint, N·m·s/rad or N·s/m (the joint
+    /// `q = offset + sign θ` of a triangle or drive, or the slide); empty = none (the default).
     pub damping: Vec<f64>,
+    /// Viscous damping of each cylinder's passive triangle joints `[q_cylinder, q_tip]` (the
+    /// cylinder's angle at its pivot and the rod's angle at the tip, `qi1`, `qi2`),
+    /// N·m·s/rad; empty = none. A prismatic cylinder has no passive joints: its entry must be 0.
+    /// [`PlantOptions::published_damping`] sets vdc-control.md §3.5's values.
+    pub passive_damping: Vec<[f64; 2]>,
     /// Stroke end stops.
     pub end_stops: EndStops,
     /// The chamber pressure limit.
@@ -138,28 +187,56 @@ pub struct PlantOptions {
     /// Rate limit of the valve command, 1/s (published 100).
     pub rate_limit: f64,
     /// Coordinates held fixed (θ̇ = θ̈ = 0), e.g. to study one degree of freedom; empty = none.
+    /// Any non-empty list (even all false) takes the mass-matrix path `M θ̈ = Jᵀ a − h + Q`
+    /// instead of the engine's forward dynamics.
     pub frozen: Vec<bool>,
 }
 
-/// vdc-control.md §3.5's joint damping for the published crane's coordinates (θ1, θ2, x3):
-/// 0.1 N·m·s/rad at θ1, 0.1 N·m/(deg/s) = 5.73 N·m·s/rad at θ2, none on the extension. (The
-/// published plant also damps the passive joints q11, q12, q21, q22 by 0.1 N·m·s/rad, which a
-/// per-coordinate damping cannot express; it is small beside the cylinders' friction.)
-pub const PUBLISHED_DAMPING: [f64; 3] = [0.1, 0.1 * 180.0 / std::f64::consts::PI, 0.0];
+/// vdc-control.md §3.5's joint damping of the published crane: 0.1 N·m·s/rad at θ1, q11, q12,
+/// q21, q22, and 0.1 N·m/(deg/s) = 5.73 N·m·s/rad at θ2.
+pub const PUBLISHED_JOINT_DAMPING: f64 = 0.1;
+/// vdc-control.md §3.5's damping at θ2, 0.1 N·m/(deg/s), N·m·s/rad.
+pub const PUBLISHED_THETA2_DAMPING: f64 = 0.1 * 180.0 / std::f64::consts::PI;
+/// The name of the published crane's model (model.yaml), whose θ2 gets
+/// [`PUBLISHED_THETA2_DAMPING`].
+pub const PUBLISHED_MODEL: &str = "iha-manipulator";
 
 impl PlantOptions {
-    /// The published plant for `model`: its sample time, friction on, no joint damping, the
-    /// published end stops, pressures clamped, first-order hold, rate limit 100 s⁻¹.
+    /// The published plant for `model`: its sample time, friction on, no joint damping, end
+    /// stops inside the domain ([`EndStops::INSIDE`]), pressures clamped, first-order hold,
+    /// rate limit 100 s⁻¹.
     pub fn published(model: &Model) -> Self {
         PlantOptions {
             sample_time: model.controller.sample_time,
             friction: true,
             damping: Vec::new(),
-            end_stops: EndStops::PUBLISHED,
+            passive_damping: Vec::new(),
+            end_stops: EndStops::INSIDE,
             pressure_limit: PressureLimit::Clamp,
             hold: Hold::FirstOrder,
             rate_limit: 100.0,
             frozen: Vec::new(),
+        }
+    }
+
+    /// Sets vdc-control.md §3.5's joint damping (what `vdcgen simulate --damping` does):
+    /// 0.1 N·m·s/rad at every revolute joint, that is each triangle's coordinate joint and
+    /// its two passive joints (cylinder and rod tip) and each drive's joint, none on slides;
+    /// on the published crane ([`PUBLISHED_MODEL`]) 5.73 N·m·s/rad at θ2 (the second triangle's
+    /// coordinate, the published 0.1 N·m/(deg/s)). Other models have no published values: they
+    /// get the same 0.1 N·m·s/rad at every revolute joint.
+    pub fn published_damping(&mut self, model: &Model) {
+        let c = PUBLISHED_JOINT_DAMPING;
+        self.damping = vec![0.0; model.coordinates.len()];
+        self.passive_damping = vec![[0.0; 2]; model.cylinders.len()];
+        for (k, s) in model.structures.iter().enumerate() {
+            let r = &s.revolute;
+            self.damping[r.coordinate] =
+                if model.name == PUBLISHED_MODEL && k == 1 { PUBLISHED_THETA2_DAMPING } else { c };
+            self.passive_damping[r.cylinder] = [c, c];
+        }
+        for d in &model.drives {
+            self.damping[d.coordinate] = c;
         }
     }
 }
@@ -185,7 +262,7 @@ pub enum Work {
     Friction,
     /// Work absorbed by the end stops, `−Σ f_stop ẋ`.
     EndStop,
-    /// Joint damping loss `Σ c θ̇²`.
+    /// Joint damping loss `Σ c q̇²` over the damped joints (`= −Q·θ̇`, [`Plant::damping_force`]).
     Damping,
     /// Mechanical work delivered to the mechanism, `Σ F ẋ` with `F = f_p − f_f + f_stop`.
     Delivered,
@@ -280,6 +357,23 @@ impl StrokeMap {
         }
     }
 
+    /// The passive joints' rates per unit coordinate rate, `(dq1/dθ, dq2/dθ)`, of a triangle
+    /// (zero for a prismatic stroke). The cylinder's angle at its pivot is the direction of the
+    /// tip `p = (L + Lt cos q, Lt sin q)`, `q1 = atan2(py, px)`, so `dq1/dq = Lt (L cos q + Lt)/|p|²`;
+    /// the rod's angle at the tip closes the triangle, `q2 = q − q1` (seed eqs. 2, 3, 6, 7), and
+    /// `dq/dθ = sign`.
+    fn passive_rates(&self, theta: &[f64]) -> (f64, f64) {
+        match *self {
+            StrokeMap::Triangle { coordinate, offset, sign, l, lt, .. } => {
+                let c = (offset + sign * theta[coordinate]).cos();
+                let d2 = l * l + lt * lt + 2.0 * l * lt * c;
+                let a1 = sign * lt * (l * c + lt) / d2;
+                (a1, sign - a1)
+            }
+            StrokeMap::Prismatic { .. } => (0.0, 0.0),
+        }
+    }
+
     fn coordinate(&self) -> usize {
         match *self {
             StrokeMap::Triangle { coordinate, .. } | StrokeMap::Prismatic { coordinate } => coordinate,
@@ -318,6 +412,9 @@ pub struct Outputs {
     pub held: Vec<f64>,
     /// θ̈ per coordinate.
     pub theta_ddot: Vec<f64>,
+    /// The joint damping's generalized force per coordinate, `Q_j = −Σ c q̇ ∂q̇/∂θ̇_j` over
+    /// every damped joint, N·m or N ([`Plant::damping_force`]).
+    pub damping: Vec<f64>,
 }
 
 /// The plant: the model's data, the options, the engine and the scratch buffers.
@@ -330,8 +427,15 @@ pub struct Plant {
     zeta: f64,
     options: PlantOptions,
     engine: Box<dyn Engine>,
-    /// The derivatives path (damping or frozen coordinates) instead of `forward_dynamics`.
+    /// The mass-matrix path (frozen coordinates, or damping without a cylinder to carry it)
+    /// instead of `forward_dynamics`.
     full: bool,
+    /// Any joint damping at all.
+    damped: bool,
+    /// Per coordinate the cylinder whose force carries its damping on the fast path.
+    damping_cylinder: Vec<Option<usize>>,
+    /// `dx/dθ` per cylinder at the last evaluated state.
+    jacobian: Vec<f64>,
     free: Vec<usize>,
     zeros: Vec<f64>,
     factor: DMatrix<f64>,
@@ -361,6 +465,22 @@ impl Plant {
         for (what, len) in [("damping", options.damping.len()), ("frozen", options.frozen.len())] {
             if len != 0 && len != n {
                 return Err(PlantError::Length { what, got: len, expected: n });
+            }
+        }
+        if !options.passive_damping.is_empty() && options.passive_damping.len() != nc {
+            return Err(PlantError::Length {
+                what: "passive damping",
+                got: options.passive_damping.len(),
+                expected: nc,
+            });
+        }
+        for &c in options.damping.iter().chain(options.passive_damping.iter().flatten()) {
+            if !(c >= 0.0 && c.is_finite()) {
+                return Err(PlantError::Invalid {
+                    what: "joint damping",
+                    value: c,
+                    why: "it must be non-negative and finite",
+                });
             }
         }
         let positive = |what, value: f64| {
@@ -415,7 +535,27 @@ impl Plant {
         }
         let frozen = |j: usize| options.frozen.get(j).copied().unwrap_or(false);
         let free: Vec<usize> = (0..n).filter(|&j| !frozen(j)).collect();
-        let full = options.damping.iter().any(|&c| c != 0.0) || free.len() < n;
+        // The damping's generalized force reaches the fast path (the engine's forward dynamics
+        // of the actuator forces) as an extra force of the coordinate's cylinder, `Q_j/(dx/dθ_j)`
+        // (its virtual power `F ẋ = F (dx/dθ_j) θ̇_j`); a damped coordinate without a cylinder,
+        // or frozen coordinates, take the mass-matrix path.
+        let mut damping_cylinder = vec![None; n];
+        for (i, c) in cylinders.iter().enumerate().rev() {
+            damping_cylinder[c.map.coordinate()] = Some(i);
+        }
+        for (i, pd) in options.passive_damping.iter().enumerate() {
+            if matches!(cylinders[i].map, StrokeMap::Prismatic { .. }) && pd.iter().any(|&c| c != 0.0) {
+                return Err(PlantError::Invalid {
+                    what: "passive damping of a prismatic cylinder",
+                    value: pd[0].max(pd[1]),
+                    why: "a prismatic cylinder has no passive triangle joints",
+                });
+            }
+        }
+        let damped = options.damping.iter().any(|&c| c != 0.0)
+            || options.passive_damping.iter().flatten().any(|&c| c != 0.0);
+        let full = !options.frozen.is_empty()
+            || options.damping.iter().enumerate().any(|(j, &c)| c != 0.0 && damping_cylinder[j].is_none());
         let drives = model.drives.len();
         let outputs = Outputs {
             stroke: vec![0.0; nc],
@@ -427,6 +567,7 @@ impl Plant {
             flow: vec![[0.0; 2]; nc],
             held: vec![0.0; nc],
             theta_ddot: vec![0.0; n],
+            damping: vec![0.0; n],
         };
         Ok(Plant {
             layout: Layout { coordinates: n, cylinders: nc },
@@ -440,6 +581,9 @@ impl Plant {
             zeros: vec![0.0; n],
             free,
             full,
+            damped,
+            damping_cylinder,
+            jacobian: vec![0.0; nc],
             options,
             engine,
             actuators: vec![0.0; nc + drives],
@@ -628,14 +772,7 @@ impl Plant {
                 }
                 None => 0.0,
             };
-            let (lo, hi) = (stops.margin, c.chambers.stroke - stops.margin);
-            let fs = if s < lo {
-                stops.stiffness * (lo - s) - stops.damping * v
-            } else if s > hi {
-                -stops.stiffness * (s - hi) - stops.damping * v
-            } else {
-                0.0
-            };
+            let fs = stops.force(s, v, c.chambers.stroke);
             let force = fp - ff + fs;
             dx[pa_r.start + i] = ra * self.limit_factor(pa, ra);
             dx[pb_r.start + i] = rb * self.limit_factor(pb, rb);
@@ -669,12 +806,24 @@ impl Plant {
             (o.stroke[i], o.stroke_rate[i], o.piston[i], o.friction[i]) = (s, v, fp, ff);
             (o.end_stop[i], o.force[i], o.flow[i], o.held[i]) = (fs, force, q, held);
             self.actuators[i] = force;
+            self.jacobian[i] = jac;
         }
         let nc = l.cylinders;
         self.actuators[nc..].copy_from_slice(&self.torque);
         let n = l.coordinates;
         dx[l.theta()].copy_from_slice(theta_dot);
         let wrench = [0.0; 6];
+        if self.damped {
+            self.damping_force(theta, theta_dot);
+            let mut loss = 0.0;
+            for (j, &q) in self.outputs.damping.iter().enumerate() {
+                loss -= q * theta_dot[j];
+                if let (false, Some(i)) = (self.full, self.damping_cylinder[j]) {
+                    self.actuators[i] += q / self.jacobian[i];
+                }
+            }
+            work[Work::Damping as usize] = loss;
+        }
         if self.full {
             self.constrained_accelerations(theta, theta_dot, &wrench)?;
         } else {
@@ -682,15 +831,29 @@ impl Plant {
             self.outputs.theta_ddot.copy_from_slice(a);
         }
         dx[n..2 * n].copy_from_slice(&self.outputs.theta_ddot);
-        for (j, &c) in self.options.damping.iter().enumerate() {
-            work[Work::Damping as usize] += c * theta_dot[j] * theta_dot[j];
-        }
         let w0 = l.work(Work::HydraulicIn);
         dx[w0..w0 + WORK_COUNT].copy_from_slice(&work);
         Ok(())
     }
 
-    /// θ̈ with joint damping and frozen coordinates: `M θ̈ = Jᵀ a − h − C θ̇` on the free
+    /// The joint damping's generalized force into [`Outputs::damping`]: a damped joint with
+    /// rate `q̇` and damping c takes the power `c q̇²`; every joint's rate is linear in θ̇, so
+    /// the force on coordinate j is `Q_j = −Σ c q̇ ∂q̇/∂θ̇_j` (virtual power). Each joint moves
+    /// with one coordinate (`q̇ = a θ̇_j`: a = ±1 for the coordinate's own joint,
+    /// [`StrokeMap::passive_rates`] for a triangle's passive ones), so `Q_j = −Σ c a² θ̇_j`.
+    pub fn damping_force(&mut self, theta: &[f64], theta_dot: &[f64]) {
+        let q = &mut self.outputs.damping;
+        for (j, o) in q.iter_mut().enumerate() {
+            *o = -self.options.damping.get(j).copied().unwrap_or(0.0) * theta_dot[j];
+        }
+        for (c, pd) in self.cylinders.iter().zip(&self.options.passive_damping) {
+            let j = c.map.coordinate();
+            let (a1, a2) = c.map.passive_rates(theta);
+            q[j] -= (pd[0] * a1 * a1 + pd[1] * a2 * a2) * theta_dot[j];
+        }
+    }
+
+    /// θ̈ with frozen coordinates: `M θ̈ = Jᵀ a − h + Q` (Q the damping) on the free
     /// coordinates (θ̈ = 0 on the frozen ones), from the engine's mass matrix, actuator Jacobian
     /// and bias (`Jᵀ a = M θ̈ + h`).
     fn constrained_accelerations(
@@ -703,7 +866,7 @@ impl Plant {
         self.engine.evaluate_derivatives(theta, theta_dot, &self.zeros, wrench)?;
         let (m, jac, h) = (self.engine.mass_matrix(), self.engine.actuator_jacobian(), self.engine.bias());
         for (r, &j) in self.free.iter().enumerate() {
-            let mut q = -h[j] - self.options.damping.get(j).copied().unwrap_or(0.0) * theta_dot[j];
+            let mut q = -h[j] + self.outputs.damping[j];
             for (i, &a) in self.actuators.iter().enumerate() {
                 q += jac[i * n + j] * a;
             }

@@ -183,6 +183,12 @@ fn known_columns(model: &Model) -> Vec<(String, Column)> {
     for a in ["fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm"] {
         known.push((format!("base_{a}"), Column::Output));
     }
+    // Every other column of `vdcgen simulate`'s CSV (measured rates and pressures, estimates).
+    for name in crate::simulate::closed_loop::columns(model, true) {
+        if !known.iter().any(|(n, _)| *n == name) {
+            known.push((name, Column::Output));
+        }
+    }
     known
 }
 
