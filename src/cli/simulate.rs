@@ -132,6 +132,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         o.plant_step = h;
     }
     let columns = closed_loop::columns(&model, o.noise);
+    let start = std::time::Instant::now();
     let mut file = match &a.output {
         Some(p) => {
             if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -142,45 +143,30 @@ pub fn run(a: Args) -> Result<(), Failure> {
                 .map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display())))?;
             let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
             writeln!(w, "{}", columns.join(",")).map_err(|e| Failure::usage(e.to_string()))?;
-            Some(w)
+            Some(CsvWriter::new(w, columns.len()))
         }
         None => None,
     };
     let ticks = (o.duration / model.controller.sample_time).round().max(1.0) as usize;
     let mut figure = a.plot.as_ref().map(|_| Figure::new(&model, &o, &columns, ticks));
-    // Floats by `ryu` (shortest round-trip digits, as `Display`, about three times faster) into
-    // one reused line buffer: no allocation per row.
-    let mut digits = ryu::Buffer::new();
-    let mut line = Vec::with_capacity(32 * columns.len());
     let mut sink = |row: &[f64], _state: &[f64]| -> std::io::Result<()> {
         if let Some(f) = figure.as_mut() {
             f.push(row);
         }
-        if let Some(w) = file.as_mut() {
-            line.clear();
-            for (i, &v) in row.iter().enumerate() {
-                if i > 0 {
-                    line.push(b',');
-                }
-                line.extend_from_slice(if v.is_finite() {
-                    digits.format_finite(v).as_bytes()
-                } else if v.is_nan() {
-                    b"NaN"
-                } else if v > 0.0 {
-                    b"inf"
-                } else {
-                    b"-inf"
-                });
-            }
-            line.push(b'\n');
-            w.write_all(&line)?;
+        match file.as_mut() {
+            Some(w) => w.push(row),
+            None => Ok(()),
         }
-        Ok(())
     };
     let result = closed_loop::run(&model, &o, &mut sink);
-    if let Some(w) = file.as_mut() {
-        w.flush().map_err(|e| Failure::usage(e.to_string()))?;
+    if let Some(w) = file.take() {
+        w.finish().map_err(|e| Failure::usage(format!("cannot write the CSV: {e}")))?;
     }
+    // The real-time factor over the whole run, the CSV's last rows written.
+    let result = result.map(|mut s| {
+        s.real_time_factor = s.duration / start.elapsed().as_secs_f64();
+        s
+    });
     if let (Some(f), Some(p)) = (&figure, &a.plot) {
         f.write(&model, p).map_err(Failure::usage)?;
     }
@@ -364,5 +350,86 @@ impl Figure {
             std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         }
         figure::write_png(path, &format!("{}: closed-loop simulation", model.name), &self.time, &self.panels)
+    }
+}
+
+/// The CSV's rows, formatted and written on a second thread while the simulation runs.
+///
+/// Rows are gathered in batches of [`CsvWriter::BATCH`]; a full batch goes over a bounded
+/// channel to the writer thread, which formats it (`ryu`: shortest round-trip digits, as
+/// `Display` gives them, about three times faster) into one reused line buffer, writes it and
+/// sends the emptied batch back for reuse: after the first few batches nothing allocates, and
+/// at most `DEPTH + 2` batches exist, so memory stays flat in the duration.
+struct CsvWriter {
+    batch: Vec<f64>,
+    width: usize,
+    full: std::sync::mpsc::SyncSender<Vec<f64>>,
+    empty: std::sync::mpsc::Receiver<Vec<f64>>,
+    thread: std::thread::JoinHandle<std::io::Result<()>>,
+}
+
+impl CsvWriter {
+    /// Rows per batch.
+    const BATCH: usize = 256;
+    /// Full batches in flight.
+    const DEPTH: usize = 4;
+
+    fn new<W: Write + Send + 'static>(mut out: W, width: usize) -> Self {
+        let (full, rows) = std::sync::mpsc::sync_channel::<Vec<f64>>(Self::DEPTH);
+        let (recycle, empty) = std::sync::mpsc::channel::<Vec<f64>>();
+        let thread = std::thread::spawn(move || -> std::io::Result<()> {
+            let mut digits = ryu::Buffer::new();
+            let mut line = Vec::with_capacity(32 * width);
+            for mut batch in rows {
+                for row in batch.chunks(width.max(1)) {
+                    line.clear();
+                    for (i, &v) in row.iter().enumerate() {
+                        if i > 0 {
+                            line.push(b',');
+                        }
+                        line.extend_from_slice(if v.is_finite() {
+                            digits.format_finite(v).as_bytes()
+                        } else if v.is_nan() {
+                            b"NaN"
+                        } else if v > 0.0 {
+                            b"inf"
+                        } else {
+                            b"-inf"
+                        });
+                    }
+                    line.push(b'\n');
+                    out.write_all(&line)?;
+                }
+                batch.clear();
+                // The simulation may have finished and dropped its end: then nobody reuses it.
+                let _ = recycle.send(batch);
+            }
+            out.flush()
+        });
+        CsvWriter { batch: Vec::with_capacity(Self::BATCH * width), width, full, empty, thread }
+    }
+
+    /// Queues one row.
+    fn push(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.batch.extend_from_slice(row);
+        if self.batch.len() >= Self::BATCH * self.width {
+            let next = self.empty.try_recv().unwrap_or_else(|_| Vec::with_capacity(Self::BATCH * self.width));
+            let batch = std::mem::replace(&mut self.batch, next);
+            if self.full.send(batch).is_err() {
+                // The writer stopped on an error; `finish` reports it.
+                return Err(std::io::Error::other("the CSV writer stopped"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the last rows and waits for the writer.
+    fn finish(self) -> std::io::Result<()> {
+        let CsvWriter { batch, full, thread, .. } = self;
+        if !batch.is_empty() {
+            let _ = full.send(batch);
+        }
+        drop(full);
+        thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer panicked")))
     }
 }
