@@ -801,3 +801,44 @@ fn the_csv_has_the_issues_columns() {
     let q = |n: &str| quiet.iter().position(|c| c == n).unwrap();
     assert!(rows[0][q(&format!("mass_estimate_{}_kg", model.bodies[1].name))].is_nan());
 }
+
+/// Item 5 through the command line: a run that stops keeps the CSV written so far (the
+/// writer thread's last batch included) and says where it is. The motion file drives the
+/// extension at 0.2 m/s past its 1.1 m stroke end: the plant's end stop holds the extension
+/// inside the domain, so the desired motion is what leaves it, at 3.001 s, after 3001 rows.
+/// Negative control: the same file cut at 2.5 s runs to its end.
+#[test]
+fn simulate_cli_keeps_the_csv_of_a_stopped_run() {
+    let dir = std::env::temp_dir().join(format!("vdcgen-simulate-stop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |until: f64| {
+        let mut motion = String::from("t,theta1,theta2,x3\n");
+        let home = model().home();
+        for k in 0..=(until / 1e-2).round() as usize {
+            let t = k as f64 * 1e-2;
+            motion += &format!("{t},{},{},{}\n", home[0], home[1], home[2] + 0.2 * t);
+        }
+        let file = dir.join(format!("ramp-{until}.csv"));
+        std::fs::write(&file, motion).unwrap();
+        let csv = dir.join(format!("out-{until}.csv"));
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+            .args(["simulate", "--model", concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml"), "--motion"])
+            .arg(&file)
+            .arg("-o")
+            .arg(&csv)
+            .output()
+            .unwrap();
+        let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+        (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned(), rows)
+    };
+    let (ok, stderr, rows) = run(4.0);
+    eprintln!("{stderr}; {rows} rows");
+    assert!(!ok);
+    assert!(stderr.contains("t = 3.0010 s the desired motion left the model's domain"), "{stderr}");
+    assert!(stderr.contains("extension") && stderr.contains("the CSV so far is in"), "{stderr}");
+    assert_eq!(rows, 3001);
+    let (ok, stderr, rows) = run(2.5);
+    assert!(ok, "{stderr}");
+    assert_eq!(rows, 2500);
+    std::fs::remove_dir_all(&dir).ok();
+}

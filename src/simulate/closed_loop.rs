@@ -151,6 +151,14 @@ pub enum LoopError {
     /// The sink failed (e.g. the CSV file could not be written).
     #[error("cannot write the output: {0}")]
     Io(#[from] std::io::Error),
+    /// The desired motion left the model's domain.
+    #[error("at t = {time:.4} s the desired motion left the model's domain: {source}")]
+    Desired {
+        /// Simulated time, s.
+        time: f64,
+        /// What the engine reported.
+        source: crate::engine::EngineError,
+    },
     /// The end-effector position could not be evaluated.
     #[error("at t = {time:.4} s: {source}")]
     Engine {
@@ -449,7 +457,7 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
                 ff_rate.copy_from_slice(&desired_dot);
                 tcp_engine
                     .evaluate(&desired, &zeros, &zeros, &[0.0; 6])
-                    .map_err(|source| LoopError::Engine { time, source })?;
+                    .map_err(|source| LoopError::Desired { time, source })?;
                 tcp_engine.position(ee)
             }
         };
