@@ -344,7 +344,7 @@ fn end_stops_hold_the_stroke_inside_the_domain() {
     let (worst, inside) = stops.check(&model).unwrap();
     eprintln!("largest static penetration {worst:e} m");
     assert!(inside);
-    let err = run(EndStops::PUBLISHED).err().expect("the published stops let the stroke out");
+    let err = run(EndStops::PUBLISHED).expect_err("the published stops let the stroke out");
     assert!(err.to_string().contains("stroke"), "{err}");
 }
 

@@ -840,7 +840,8 @@ impl Plant {
     /// rate `q̇` and damping c takes the power `c q̇²`; every joint's rate is linear in θ̇, so
     /// the force on coordinate j is `Q_j = −Σ c q̇ ∂q̇/∂θ̇_j` (virtual power). Each joint moves
     /// with one coordinate (`q̇ = a θ̇_j`: a = ±1 for the coordinate's own joint,
-    /// [`StrokeMap::passive_rates`] for a triangle's passive ones), so `Q_j = −Σ c a² θ̇_j`.
+    /// `dq1/dθ = sign Lt (L cos q + Lt)/|p|²` and `dq2/dθ = sign − dq1/dθ` for a triangle's passive
+    /// ones, `p` the rod tip seen from the pivot), so `Q_j = −Σ c a² θ̇_j`.
     pub fn damping_force(&mut self, theta: &[f64], theta_dot: &[f64]) {
         let q = &mut self.outputs.damping;
         for (j, o) in q.iter_mut().enumerate() {
@@ -951,5 +952,52 @@ impl Plant {
     /// [`Plant::compression_energy`]'s rate, with [`Work::Volume`]).
     pub fn bulk_modulus(&self) -> f64 {
         self.cylinders.first().map_or(0.0, |c| c.oil.bulk_modulus)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The passive joints' rates per unit coordinate rate against central differences of the
+    /// angles themselves (`q1 = atan2(Lt sin q, L + Lt cos q)`, `q2 = q − q1`) over a turn of
+    /// q: measured worst 3.8e-11 (h = 1e-5, the difference's own error), tolerance 1e-8.
+    /// Negative control: dq1/dθ without the `Lt²` term misses by 0.35 (checked > 0.1).
+    #[test]
+    fn passive_rates_are_the_derivatives_of_the_angles() {
+        let map =
+            StrokeMap::Triangle { coordinate: 0, offset: 0.3, sign: -1.0, l: 1.007, lt: 0.376, x0: 0.83 };
+        let angles = |theta: f64| {
+            let q = 0.3 - theta;
+            let q1 = (0.376 * q.sin()).atan2(1.007 + 0.376 * q.cos());
+            (q1, q - q1)
+        };
+        let (mut worst, mut control) = (0.0f64, 0.0f64);
+        for k in 0..100 {
+            let theta = -3.0 + 0.06 * k as f64;
+            let (a1, a2) = map.passive_rates(&[theta]);
+            let h = 1e-5;
+            let ((p1, p2), (m1, m2)) = (angles(theta + h), angles(theta - h));
+            worst = worst.max((a1 - (p1 - m1) / (2.0 * h)).abs()).max((a2 - (p2 - m2) / (2.0 * h)).abs());
+            let q = 0.3 - theta;
+            let d2 = 1.007f64.powi(2) + 0.376f64.powi(2) + 2.0 * 1.007 * 0.376 * q.cos();
+            control = control.max((a1 - (-0.376 * 1.007 * q.cos() / d2)).abs());
+        }
+        eprintln!("passive rates: worst {worst:e}, control {control:e}");
+        assert!(worst < 1e-8, "worst {worst:e}");
+        assert!(control > 0.1, "negative control {control:e}");
+    }
+
+    /// A stop pushes the stroke back inside and never pulls: leaving the stop fast, the damper
+    /// would pull, and the force is zero instead.
+    #[test]
+    fn end_stops_push_and_never_pull() {
+        let s = EndStops::INSIDE;
+        assert!(s.force(0.005, 0.0, 1.0) > 0.0);
+        assert!(s.force(0.995, 0.0, 1.0) < 0.0);
+        assert_eq!(s.force(0.5, 1.0, 1.0), 0.0);
+        assert_eq!(s.force(0.009, 1.0, 1.0), 0.0);
+        assert_eq!(s.force(0.991, -1.0, 1.0), 0.0);
+        assert!((s.force(0.005, 0.0, 1.0) - 1e8 * 0.005).abs() < 1e-6);
     }
 }
