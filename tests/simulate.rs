@@ -23,6 +23,23 @@ fn passive(model: &Model) -> PlantOptions {
     PlantOptions { friction: false, ..PlantOptions::published(model) }
 }
 
+/// 200 states `(θ, θ̇)` spread uniformly over the coordinate ranges, rates in ±0.5 (an LCG
+/// from `seed`).
+fn random_states(model: &Model, mut seed: u64) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let ranges = model.coordinate_ranges();
+    let mut uniform = |lo: f64, hi: f64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    (0..200)
+        .map(|_| {
+            let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| uniform(lo, hi)).collect();
+            let rates: Vec<f64> = theta.iter().map(|_| uniform(-0.5, 0.5)).collect();
+            (theta, rates)
+        })
+        .collect()
+}
+
 /// The plant's closed-form strokes and stroke rates (seed eqs. 1, 5) equal the engine's
 /// (which come from the VDC kinematics) on states spread over the coordinate ranges. Measured
 /// worst 2.2e-16 (m and m/s); tolerance 1e-12. Negative control: the lift stroke of the state
@@ -32,16 +49,8 @@ fn strokes_match_the_engine() {
     let model = model();
     let plant = Plant::new(&model, engine(&model), passive(&model)).unwrap();
     let mut ev = GenericEngine::new(model.clone());
-    let ranges = model.coordinate_ranges();
-    let mut seed = 7u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-    };
     let (mut worst, mut control) = (0.0f64, f64::MAX);
-    for _ in 0..200 {
-        let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| uniform(lo, hi)).collect();
-        let rates: Vec<f64> = theta.iter().map(|_| uniform(-0.5, 0.5)).collect();
+    for (theta, rates) in random_states(&model, 7u64) {
         ev.evaluate(&theta, &rates, &[0.0; 3], &[0.0; 6]).unwrap();
         let mut x = plant.initial_state(&theta, &[100e5; 3], &[100e5; 3]).unwrap();
         x[plant.layout().theta_dot()].copy_from_slice(&rates);
@@ -426,16 +435,8 @@ fn passive_damping_is_the_virtual_power_of_the_joint_rates() {
     let c = (options.damping.clone(), options.passive_damping.clone());
     let mut plant = Plant::new(&model, engine(&model), options).unwrap();
     let mut ev = GenericEngine::new(model.clone());
-    let ranges = model.coordinate_ranges();
-    let mut seed = 11u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-    };
     let (mut worst, mut control) = (0.0f64, f64::MAX);
-    for _ in 0..200 {
-        let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| uniform(lo, hi)).collect();
-        let rates: Vec<f64> = theta.iter().map(|_| uniform(-0.5, 0.5)).collect();
+    for (theta, rates) in random_states(&model, 11u64) {
         plant.damping_force(&theta, &rates);
         let power: f64 = -plant.outputs().damping.iter().zip(&rates).map(|(q, v)| q * v).sum::<f64>();
         ev.evaluate(&theta, &rates, &[0.0; 3], &[0.0; 6]).unwrap();
