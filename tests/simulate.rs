@@ -843,3 +843,24 @@ fn simulate_cli_keeps_the_csv_of_a_stopped_run() {
     assert_eq!(rows, 2500);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Item 3: the feed-forward controller (the required forces of the desired motion, fed the
+/// desired motion, no feedback) follows the Cartesian demo: over its first 10 s the TCP error
+/// RMS measured 1.7 mm against 699 mm with the valves closed (0.24 %; over 30 s 7.0 mm against
+/// 690 mm), checked < 5 %. Fed the measured motion instead (the first pass's definition), its
+/// flow term `(Aa/ha + Ab/hb) ẋ` only kept the crane's own velocity and the run drifted to
+/// 716 mm RMS, more than with the valves closed. Negative control: the valves closed miss by
+/// more than 100 mm RMS.
+#[test]
+fn feedforward_follows_the_cartesian_demo() {
+    let model = model();
+    let run = |controller| {
+        let mut o = LoopOptions::published(&model, Motion::Cartesian);
+        (o.duration, o.controller) = (10.0, controller);
+        closed(&o).0.unwrap().tcp_error_rms_mm
+    };
+    let (ff, none) = (run(ControllerKind::Feedforward), run(ControllerKind::None));
+    eprintln!("feedforward {ff} mm, valves closed {none} mm");
+    assert!(ff < 0.05 * none, "{ff} vs {none}");
+    assert!(none > 100.0, "negative control {none}");
+}
