@@ -15,7 +15,8 @@ use vdcgen::simulate::figure::{self, Panel};
 enum ControllerArg {
     /// The VDC controller with the model's gains.
     Vdc,
-    /// The required forces of the desired motion with exact parameters, no feedback.
+    /// The required forces and flows of the desired motion with exact parameters, no feedback
+    /// (the VDC controller with zero gains, fed the desired motion).
     Feedforward,
     /// Valves closed.
     None,
