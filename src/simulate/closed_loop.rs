@@ -419,6 +419,13 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
     let (mut ff_theta, mut ff_rate) = (home.clone(), vec![0.0; n]);
     let c_rate = r(Group::Command, "theta_dot");
     let history = r(Group::State, "theta_history").start;
+    let started_slot = r(Group::State, "started").start;
+    // The reference's slots, looked up once (by name they cost a search per tick).
+    let reference_slots = match mode {
+        Mode::Cartesian => ["position", "velocity", "acceleration"],
+        Mode::Joint => ["theta", "theta_dot", "theta_ddot"],
+    }
+    .map(|name| r(Group::Reference, name));
     let mut back2 = vec![0.0; n];
     let estimates: Vec<usize> = estimate_columns(model)
         .iter()
@@ -437,9 +444,9 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
         let tcp_desired = match &path {
             Some(p) => {
                 let (pos, vel, acc) = p.at(time);
-                reference[r(Group::Reference, "position")].copy_from_slice(&pos);
-                reference[r(Group::Reference, "velocity")].copy_from_slice(&vel);
-                reference[r(Group::Reference, "acceleration")].copy_from_slice(&acc);
+                reference[reference_slots[0].clone()].copy_from_slice(&pos);
+                reference[reference_slots[1].clone()].copy_from_slice(&vel);
+                reference[reference_slots[2].clone()].copy_from_slice(&acc);
                 desired.fill(f64::NAN);
                 pos
             }
@@ -450,9 +457,9 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
                     }
                     _ => joint_reference(model, time, &mut desired, &mut desired_dot, &mut desired_ddot)?,
                 }
-                reference[r(Group::Reference, "theta")].copy_from_slice(&desired);
-                reference[r(Group::Reference, "theta_dot")].copy_from_slice(&desired_dot);
-                reference[r(Group::Reference, "theta_ddot")].copy_from_slice(&desired_ddot);
+                reference[reference_slots[0].clone()].copy_from_slice(&desired);
+                reference[reference_slots[1].clone()].copy_from_slice(&desired_dot);
+                reference[reference_slots[2].clone()].copy_from_slice(&desired_ddot);
                 ff_theta.copy_from_slice(&desired);
                 ff_rate.copy_from_slice(&desired_dot);
                 tcp_engine
@@ -489,7 +496,7 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
         }
         // Controller.
         let state = if let Some(c) = controller.as_mut() {
-            let started = c.state()[layout.range(Group::State, "started").start] > 0.0;
+            let started = c.state()[started_slot] > 0.0;
             for (j, b) in back2.iter_mut().enumerate() {
                 *b = c.state()[history + 2 * j + 1];
             }
