@@ -864,3 +864,35 @@ fn feedforward_follows_the_cartesian_demo() {
     assert!(ff < 0.05 * none, "{ff} vs {none}");
     assert!(none > 100.0, "negative control {none}");
 }
+
+/// Item 2: the power balance on a model with drives (the forestry crane's slew and rotator,
+/// tests/models/forestry_crane.yaml): valves closed, friction off, constant drive torques of
+/// 2 kN·m (slew) and −150 N·m (rotator) for 0.3 s at 1 ms, the generic engine. The drives'
+/// work `∫ τ q̇` (37.8 J here) is booked with the delivered work; the balance closes to 1.1e-11
+/// relative (tolerance 1e-6). Negative control: without the drives' work (the delivered work
+/// cut to the cylinders' `∫ F ẋ`) it is off by 0.43 (checked > 1e-3).
+#[test]
+fn power_balance_closes_with_drives() {
+    let model =
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/forestry_crane.yaml")).unwrap();
+    let options = PlantOptions { friction: false, ..PlantOptions::published(&model) };
+    let mut plant = Plant::new(&model, Box::new(GenericEngine::new(model.clone())), options).unwrap();
+    let home = model.home();
+    let (pa, pb) = plant.rest_pressures(&home).unwrap();
+    let x0 = plant.initial_state(&home, &pa, &pb).unwrap();
+    let mut sim = Simulator::new(plant, x0, 1e-3).unwrap();
+    let valves = vec![0.0; model.cylinders.len()];
+    for _ in 0..300 {
+        sim.tick(&valves, &[2000.0, -150.0]).unwrap();
+    }
+    let b = sim.balance(&model).unwrap();
+    let rel = b.relative_error();
+    let drives =
+        b.get(Work::Delivered) - (b.get(Work::Piston) - b.get(Work::Friction) - b.get(Work::EndStop));
+    let mut wrong = b;
+    wrong.mechanical_residual += drives;
+    let control = wrong.relative_error();
+    eprintln!("balance with drives {rel:e}, drive work {drives} J, control {control:e}");
+    assert!(rel < 1e-6, "{rel:e}");
+    assert!(control > 1e-3, "negative control {control:e}");
+}

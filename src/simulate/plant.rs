@@ -264,7 +264,8 @@ pub enum Work {
     EndStop,
     /// Joint damping loss `Σ c q̇²` over the damped joints (`= −Q·θ̇`, [`Plant::damping_force`]).
     Damping,
-    /// Mechanical work delivered to the mechanism, `Σ F ẋ` with `F = f_p − f_f + f_stop`.
+    /// Mechanical work delivered to the mechanism, `Σ F ẋ` with `F = f_p − f_f + f_stop`,
+    /// plus the drives' `Σ τ q̇`.
     Delivered,
     /// What the pressure limit (a stand-in for relief and cavitation, vdc-control.md §3.3) did
     /// to the oil's energy of [`Plant::compression_energy`], with the opposite sign: `Σ Δp V`
@@ -442,6 +443,8 @@ pub struct Plant {
     rhs: Vec<f64>,
     actuators: Vec<f64>,
     drives: usize,
+    /// Per drive its coordinate and the sign of `q = offset + sign θ`.
+    drive_map: Vec<(usize, f64)>,
     /// Discrete state: held command samples `[previous, current]` per cylinder.
     command: Vec<[f64; 2]>,
     /// Drive torques commanded, N·m.
@@ -588,6 +591,7 @@ impl Plant {
             engine,
             actuators: vec![0.0; nc + drives],
             drives,
+            drive_map: model.drives.iter().map(|d| (d.coordinate, d.sign)).collect(),
             command: vec![[0.0; 2]; nc],
             torque: vec![0.0; drives],
             friction_state: vec![[0.0; 2]; nc],
@@ -810,6 +814,10 @@ impl Plant {
         }
         let nc = l.cylinders;
         self.actuators[nc..].copy_from_slice(&self.torque);
+        // A drive's torque acts about its joint, whose rate is `q̇ = sign θ̇`.
+        for (&tau, &(j, sign)) in self.torque.iter().zip(&self.drive_map) {
+            work[Work::Delivered as usize] += tau * sign * theta_dot[j];
+        }
         let n = l.coordinates;
         dx[l.theta()].copy_from_slice(theta_dot);
         let wrench = [0.0; 6];
