@@ -896,3 +896,57 @@ fn power_balance_closes_with_drives() {
     assert!(rel < 1e-6, "{rel:e}");
     assert!(control > 1e-3, "negative control {control:e}");
 }
+
+/// Item 5 on a model with drives (the forestry crane): along 0.2 s of its joint demo under VDC
+/// the recorded θ, θ̇, θ̈ give back the recorded `force_*` and `torque_*` through the inverse
+/// dynamics: θ̈ is the plant's just after the tick, with the torques the row records. Measured
+/// worst 9.1e-15 relative (of max(|F|, 1 kN or 1 kN·m)); tolerance 1e-7. (The first pass's
+/// rows, θ̈ with the previous tick's torques, missed by 8.8e-3.) Negative control: θ̈ = 0
+/// misses by 3.3 (checked > 1e-5).
+#[test]
+fn recorded_torques_are_the_inverse_dynamics() {
+    let model =
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/forestry_crane.yaml")).unwrap();
+    let mut options = LoopOptions::published(&model, Motion::Joint);
+    options.duration = 0.2;
+    let mut rows = Vec::new();
+    closed_loop::run(&model, &options, &mut |r, _| {
+        rows.push(r.to_vec());
+        Ok(())
+    })
+    .unwrap();
+    let names = closed_loop::columns(&model, false);
+    let col = |name: &str| names.iter().position(|c| c == name).unwrap();
+    let n = model.coordinates.len();
+    let starts: Vec<usize> = model
+        .coordinates
+        .iter()
+        .map(|c| col(&format!("{}_{}", c.name, vdcgen::trajectory::unit_suffix(c.kind, 0))))
+        .collect();
+    let mut e = GenericEngine::new(model.clone());
+    let (mut worst, mut control) = (0.0f64, 0.0f64);
+    for row in rows.iter().skip(1).step_by(10) {
+        let pick = |k: usize| -> Vec<f64> { starts.iter().map(|&s| row[s + k]).collect() };
+        let (theta, rates, accel) = (pick(0), pick(1), pick(2));
+        let forces: Vec<f64> =
+            model.cylinders.iter().map(|c| row[col(&format!("force_{}_N", c.name))]).collect();
+        let torques: Vec<f64> =
+            model.drives.iter().map(|d| row[col(&format!("torque_{}_Nm", d.name))]).collect();
+        let wrench = [0.0; 6];
+        e.evaluate(&theta, &rates, &accel, &wrench).unwrap();
+        let miss = |e: &GenericEngine| {
+            e.actuator_forces()
+                .iter()
+                .zip(&forces)
+                .chain(e.actuator_torques().iter().zip(&torques))
+                .map(|(a, b)| (a - b).abs() / b.abs().max(1e3))
+                .fold(0.0, f64::max)
+        };
+        worst = worst.max(miss(&e));
+        e.evaluate(&theta, &rates, &vec![0.0; n], &wrench).unwrap();
+        control = control.max(miss(&e));
+    }
+    eprintln!("forestry crane inverse dynamics: worst {worst:e}, control {control:e}");
+    assert!(worst < 1e-7, "worst {worst:e}");
+    assert!(control > 1e-5, "negative control {control:e}");
+}

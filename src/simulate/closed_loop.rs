@@ -534,6 +534,13 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
             &[][..]
         };
         saturated += valve.iter().filter(|u| u.abs() >= 1.0).count();
+        if nd > 0 {
+            // θ̈ with the torques just commanded (the row's `torque_*`); the cylinders' forces
+            // depend on the state only.
+            accel.copy_from_slice(&sim.observe_with_torques(&torque)?.theta_ddot);
+        }
+        let x = sim.state();
+        let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
         // The row.
         tcp_engine
             .evaluate(theta, theta_dot, &zeros, &[0.0; 6])

@@ -139,6 +139,13 @@ impl Simulator {
         Ok(self.plant.outputs())
     }
 
+    /// [`Simulator::observe`] with the drive torques `torques` held from now on (the ones the
+    /// next [`Simulator::tick`] will command): θ̈ just after a tick that changes the torques.
+    pub fn observe_with_torques(&mut self, torques: &[f64]) -> Result<&Outputs, PlantError> {
+        self.plant.hold_torques(torques)?;
+        self.observe()
+    }
+
     /// The energy budget since the start ([`Balance`]).
     pub fn balance(&mut self, model: &Model) -> Result<Balance, PlantError> {
         let l = self.plant.layout();

@@ -707,6 +707,17 @@ impl Plant {
         Ok(())
     }
 
+    /// Sets the drive torques held from now on without a controller tick (the valves' held
+    /// commands stay): [`super::Simulator::observe_with_torques`] evaluates the state with the
+    /// torques a controller has just commanded.
+    pub fn hold_torques(&mut self, torques: &[f64]) -> Result<(), PlantError> {
+        if torques.len() != self.drives {
+            return Err(PlantError::Length { what: "torque", got: torques.len(), expected: self.drives });
+        }
+        self.torque.copy_from_slice(torques);
+        Ok(())
+    }
+
     /// One forward-Euler step of the friction states over the sample time with the stroke rates
     /// `xdot` sampled at the start of the period (vdc-control.md §3.4: the states the regressor
     /// uses change only at ticks; the period just simulated used the states before the step).
