@@ -12,7 +12,6 @@ use pyo3::types::PyDict;
 use vdcgen::codegen::model::Model;
 use vdcgen::reference::CartesianPath;
 use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Summary, Uncertainty};
-use vdcgen::simulate::plant::PUBLISHED_DAMPING;
 use vdcgen::trajectory::{Derivatives, Sampled};
 
 use crate::DomainError;
@@ -43,7 +42,8 @@ pub struct Request<'py> {
     pub noise: bool,
     /// `"published"` or `"none"`.
     pub uncertainty: String,
-    /// The published joint damping (`Some(empty)`), explicit values per coordinate, or none.
+    /// The joint damping of `vdcgen simulate --damping` (`Some(empty)`; passive triangle joints
+    /// included), explicit values per coordinate (their joints only), or none.
     pub damping: Option<Vec<f64>>,
     /// Plant step, s.
     pub plant_step: Option<f64>,
@@ -136,12 +136,7 @@ pub fn options(model: &Model, r: &Request<'_>) -> PyResult<LoopOptions> {
     let n = model.coordinates.len();
     match &r.damping {
         None => {}
-        Some(d) if d.is_empty() => {
-            if n != PUBLISHED_DAMPING.len() {
-                return Err(usage("damping=True: the published damping is for a model of 3 coordinates"));
-            }
-            o.plant.damping = PUBLISHED_DAMPING.to_vec();
-        }
+        Some(d) if d.is_empty() => o.plant.published_damping(model),
         Some(d) if d.len() == n && d.iter().all(|c| c.is_finite() && *c >= 0.0) => {
             o.plant.damping = d.clone()
         }

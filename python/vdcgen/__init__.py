@@ -162,7 +162,8 @@ class Model:
         theta_ddot)`` arrays. ``duration`` (s, default the motion's), ``controller`` (``"vdc"``,
         ``"feedforward"``, ``"none"``), ``adaptation``, ``noise`` (published sensor noise,
         ``seed``), ``uncertainty`` (``"published"``, ``"none"``), ``damping`` (``True``: the
-        published joint damping; or one value per coordinate), ``plant_step`` (s).
+        joint damping of ``vdcgen simulate --damping``, passive triangle joints included; or one
+        value per coordinate, at the coordinates' joints only), ``plant_step`` (s).
 
         Returns a dict: one numpy array per CSV column (``time_s``, ``theta1_rad`` …, the names
         of ``vdcgen simulate --output``), ``"summary"`` (the ``--json`` object, plus ``ticks``)
