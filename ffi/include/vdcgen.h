@@ -374,6 +374,20 @@ int32_t vdcgen_state_error_message(const double *theta,
                                    char *buf,
                                    size_t len);
 
+// [`vdcgen_state_error_message`](crate::vdcgen_state_error_message) at the runtime parameters `parameters` (as
+// [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters); NULL: the model's): a parameter that is not
+// finite is named.
+//
+// # Safety
+// Each pointer is NULL or valid for its length.
+int32_t vdcgen_state_error_message_with_parameters(const double *theta,
+                                                   const double *theta_dot,
+                                                   const double *theta_ddot,
+                                                   const double *wrench,
+                                                   const double *parameters,
+                                                   char *buf,
+                                                   size_t len);
+
 // The identification regressor at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
 // written flat to `out` (`regressor_len` values): `Y` (`actuators × regressor_parameters`,
 // row-major: rows cylinders then drives, columns [`VDCGEN_NAME_REGRESSOR_PARAMETER`](crate::VDCGEN_NAME_REGRESSOR_PARAMETER) order),

@@ -566,9 +566,31 @@ pub unsafe extern "C" fn vdcgen_state_error_message(
     buf: *mut c_char,
     len: usize,
 ) -> i32 {
+    // SAFETY: forwarded contract.
+    unsafe {
+        vdcgen_state_error_message_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), buf, len)
+    }
+}
+
+/// [`vdcgen_state_error_message`](crate::vdcgen_state_error_message) at the runtime parameters `parameters` (as
+/// [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters); NULL: the model's): a parameter that is not
+/// finite is named.
+///
+/// # Safety
+/// Each pointer is NULL or valid for its length.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_state_error_message_with_parameters(
+    theta: *const f64,
+    theta_dot: *const f64,
+    theta_ddot: *const f64,
+    wrench: *const f64,
+    parameters: *const f64,
+    buf: *mut c_char,
+    len: usize,
+) -> i32 {
     guard(|| {
         // SAFETY: forwarded contract.
-        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench, core::ptr::null()) }) else {
+        let Some(s) = (unsafe { state(theta, theta_dot, theta_ddot, wrench, parameters) }) else {
             return VDCGEN_NULL_POINTER;
         };
         // SAFETY: forwarded contract.

@@ -87,6 +87,20 @@ fn null_pointers_short_buffers_and_codes() {
     let expected =
         model::cylinder_forces(&model::State { theta: far, ..Default::default() }).unwrap_err().to_string();
     assert_eq!(text(&b), expected);
+    // The same through the runtime-parameter variant at the model's parameters (NULL), and
+    // "ok" at home.
+    let mut c = [0 as c_char; 256];
+    let params = model::DEFAULT_PARAMETERS;
+    for p in [null(), params.as_ptr()] {
+        unsafe {
+            vdcgen_state_error_message_with_parameters(far.as_ptr(), null(), null(), null(), p, c.as_mut_ptr(), 256)
+        };
+        assert_eq!(text(&c), expected);
+        unsafe {
+            vdcgen_state_error_message_with_parameters(theta.as_ptr(), null(), null(), null(), p, c.as_mut_ptr(), 256)
+        };
+        assert_eq!(text(&c), "ok");
+    }
 }
 
 #[test]
