@@ -221,7 +221,8 @@ pub fn run<'py>(py: Python<'py>, model: &Model, r: &Request<'_>) -> PyResult<Bou
             }
             Ok(())
         };
-        closed_loop::run(model, &o, &mut sink)
+        // The message is all Python gets of an error: keep the closure's result small.
+        closed_loop::run(model, &o, &mut sink).map_err(|e| e.to_string())
     });
     let kept = keep.then_some((&states[..], state_len));
     match result {
@@ -231,7 +232,7 @@ pub fn run<'py>(py: Python<'py>, model: &Model, r: &Request<'_>) -> PyResult<Bou
             Ok(d)
         }
         Err(e) => {
-            let err = DomainError::new_err(e.to_string());
+            let err = DomainError::new_err(e);
             err.value(py).setattr("partial", columns(py, &names, &data, kept)?)?;
             Err(err)
         }
