@@ -283,10 +283,31 @@ hydraulics:
   valve_bandwidth: 25
   valve_damping: 0.7
 
-reference_motion:                 # a loading cycle: slew, lift, fold, telescope, turn the grapple
-  - { coordinate: theta_s, amplitude: 60 * deg, frequency: 0.1 }
-  - { coordinate: theta_r, amplitude: 90 * deg, frequency: 0.2 }
-  - { coordinate: theta1, amplitude: 15 * deg, frequency: 0.15 }
-  - { coordinate: theta2, amplitude: 20 * deg, frequency: 0.2 }
-  - { coordinate: x1, amplitude: 0.4, frequency: 0.12 }
-  - { coordinate: x2, amplitude: 0.4, frequency: 0.17 }
+# A loading cycle: slew, turn the grapple, lift, fold, telescope. The sines are desired *velocities*
+# (as model.yaml's published demo), integrated from home, θ_d = home + (A/ω)(1 − cos ωt), so the
+# motion starts at rest: a position sine `home + A sin ωt` would start at θ̇_d = Aω (0.66 rad/s
+# of slew, 1.97 rad/s of rotator) while the crane is at rest, a velocity step no torque-driven
+# joint can follow, and the drives (torque commands from the required force recursion, no drive
+# level, vdc-control.md §2.5) recover from it only through K_A (slew time constant
+# M/ΣK_A of tens of seconds): 0.14 rad of slew error at 1 s, 374 mm TCP error RMS over 30 s.
+# Swings from home: +0 … +63.7° (θs), +0 … +79.6° (θr), +0 … +14.9° (θ1), +0 … +19.1° (θ2),
+# +0 … +0.398 m (x1), +0 … +0.375 m (x2): inside every range and stroke.
+reference_motion:
+  - { coordinate: theta_s, amplitude: 20 * deg, frequency: 0.1, kind: velocity }
+  - { coordinate: theta_r, amplitude: 50 * deg, frequency: 0.2, kind: velocity }
+  - { coordinate: theta1, amplitude: 7 * deg, frequency: 0.15, kind: velocity }
+  - { coordinate: theta2, amplitude: 12 * deg, frequency: 0.2, kind: velocity }
+  - { coordinate: x1, amplitude: 0.15, frequency: 0.12, kind: velocity }
+  - { coordinate: x2, amplitude: 0.2, frequency: 0.17, kind: velocity }
+
+# The controller: the defaults (vdc-control.md §4's lift and tilt values for every cylinder)
+# except the telescopes' actuator gains. The default k_x = 5e-3 m makes the force loop a spring
+# of β k_x = 5e6 N/m on the telescope (about 400 kg of extension, hanger and grapple on tele2):
+# √(5e6/400) = 112 rad/s (18 Hz), too close to the 25 Hz valve and the 1 ms sample, and the two
+# telescopes ring against each other in a ≈ 28 Hz limit cycle with their valves saturated at 75 …
+# 90 % of the ticks (x1, x2 errors 55, 100 mm RMS). §4's extension gains (k_x 1e-3, k_f 8e-9,
+# the published crane's telescope) give β k_x = 1e6 N/m, 50 rad/s (8 Hz).
+controller:
+  cylinders:
+    tele1: { position_gain: 1e-3, force_gain: 8e-9 }   # §4 k_x, k_f ext
+    tele2: { position_gain: 1e-3, force_gain: 8e-9 }   # §4 k_x, k_f ext
