@@ -306,8 +306,13 @@ reference_motion:
 # √(5e6/400) = 112 rad/s (18 Hz), too close to the 25 Hz valve and the 1 ms sample, and the two
 # telescopes ring against each other in a ≈ 28 Hz limit cycle with their valves saturated at 75 …
 # 90 % of the ticks (x1, x2 errors 55, 100 mm RMS). §4's extension gains (k_x 1e-3, k_f 8e-9,
-# the published crane's telescope) give β k_x = 1e6 N/m, 50 rad/s (8 Hz).
+# the published crane's telescope) give β k_x = 1e6 N/m, 50 rad/s (8 Hz). The input filter (on
+# only with `--noise`): the first extension sits between the two telescopes' oil springs
+# (2.33e6 and 1.40e6 N/m on ext1 and tele2's barrel, 125 kg), a mode at √(3.73e6/125) = 173 rad/s
+# (27.5 Hz); §4's 24 Hz filter (2nd order, ζ = 1) lags 98° there and tele1 rings with noise
+# (x1 74 mm RMS, valves saturated 6 %); at 60 Hz (49° there) x1 tracks to 1.0 mm.
 controller:
+  input_filter: 60                # Hz, §4's 24 Hz is the published crane's
   cylinders:
     tele1: { position_gain: 1e-3, force_gain: 8e-9 }   # §4 k_x, k_f ext
     tele2: { position_gain: 1e-3, force_gain: 8e-9 }   # §4 k_x, k_f ext
