@@ -289,7 +289,7 @@ hydraulics:
 # of slew, 1.97 rad/s of rotator) while the crane is at rest, a velocity step no torque-driven
 # joint can follow, and the drives (torque commands from the required force recursion, no drive
 # level, vdc-control.md §2.5) recover from it only through K_A (slew time constant
-# M/ΣK_A of tens of seconds): 0.14 rad of slew error at 1 s, 374 mm TCP error RMS over 30 s.
+# M/ΣK_A of tens of seconds): 0.14 rad of slew error at 1 s, 373 mm TCP error RMS over 30 s.
 # Swings from home: +0 … +63.7° (θs), +0 … +79.6° (θr), +0 … +14.9° (θ1), +0 … +19.1° (θ2),
 # +0 … +0.398 m (x1), +0 … +0.375 m (x2): inside every range and stroke.
 reference_motion:
