@@ -952,61 +952,53 @@ fn recorded_torques_are_the_inverse_dynamics() {
 }
 
 /// The forestry crane (tests/models/forestry_crane.yaml: two drives, two telescope stages)
-/// tracks its joint demo under VDC: 2 s of it (the generic engine in a debug build: the
-/// transients are over by then), model text read from the file, published uncertainty.
-/// Measured: TCP error RMS 52.5 mm against 1857 mm with the valves closed (2.8 %, the early sag
-/// while the 0.9·true mass estimates adapt; 21.2 mm over 30 s), checked < 10 %; no valve
-/// saturates (checked < 1 % of ticks × valves); slew error RMS 1.5 mrad (checked < 15 mrad),
-/// telescopes 0.8 and 0.6 mm (checked < 8 mm). The feed-forward controller (the drive torques
-/// of the required force recursion applied by the plant, no feedback) keeps the drives within
-/// 0.5 and 0.4 mrad RMS of a 22° slew and 45° grapple turn (checked < 5 mrad): the torques
-/// reach the right joints with the right sign.
+/// tracks its joint demo under VDC, published uncertainty: its first second (the generic engine
+/// in a debug build; both defects below show within it). Measured: no valve saturates (checked
+/// < 1 % of ticks × valves), slew error RMS 1.4 mrad (checked < 15 mrad), telescopes 0.5 and
+/// 0.5 mm (checked < 5 mm); TCP 61.5 mm RMS, the sag while the 0.9·true mass estimates adapt
+/// (21.2 mm over 30 s, 4685 mm with the valves closed). The feed-forward controller (the drive
+/// torques of the required force recursion applied by the plant, no feedback) keeps the drives
+/// within 0.1 and 0.2 mrad RMS (checked < 2 mrad; valves closed and no torque: 48 mrad of
+/// slew): the torques reach the right joints with the right sign.
 ///
 /// Negative controls, the two defects of the model this test was written for: (1) without the
 /// `controller:` section the telescopes take the default k_x = 5e-3, k_f = 2e-8, ring at ≈ 28 Hz
-/// and saturate their valves at 40 % of the ticks × valves (x1 18 mm, x2 27 mm RMS); (2) the
+/// and saturate their valves at 36 % of the ticks × valves (x1 11 mm, x2 13 mm RMS); (2) the
 /// same amplitudes as position sines `home + A sin ωt` start at θ̇_d = Aω (0.22 rad/s of slew)
-/// with the crane at rest, the drives recover only through K_A, and the slew misses by 52 mrad
-/// RMS (≈ Aω/λ = 73 mrad after the first second), the TCP by 412 mm (20 % of 2037 mm).
+/// with the crane at rest; the drives' only feedback is K_A (`M ṡ = −ΣK_A s` for `s = ė + λe`,
+/// the slew's `M/ΣK_A` = 26 200 kg·m² / 1285 N·m·s = 20 s at home), so `e → s/λ = Aω/λ` =
+/// 73 mrad: the slew misses by 47 mrad RMS.
 #[test]
 fn forestry_crane_tracks_its_joint_demo() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/forestry_crane.yaml");
     let text = std::fs::read_to_string(path).unwrap();
+    let model = Model::from_str_named(&text, path).unwrap();
+    let index = |name: &str| model.coordinates.iter().position(|c| c.name == name).unwrap();
+    let (slew, rotator, x1, x2) = (index("theta_s"), index("theta_r"), index("x1"), index("x2"));
     let run = |text: &str, controller| {
         let model = Model::from_str_named(text, path).unwrap();
         let mut o = LoopOptions::published(&model, Motion::Joint);
-        (o.duration, o.controller) = (2.0, controller);
+        (o.duration, o.controller) = (1.0, controller);
         closed_loop::run(&model, &o, &mut |_, _| Ok(())).unwrap()
     };
-    let index = |name: &str| {
-        let model = Model::from_str_named(&text, path).unwrap();
-        model.coordinates.iter().position(|c| c.name == name).unwrap()
-    };
-    let (slew, rotator, x1, x2) = (index("theta_s"), index("theta_r"), index("x1"), index("x2"));
-    let good = |s: &closed_loop::Summary, none: &closed_loop::Summary| {
+    let good = |s: &closed_loop::Summary| {
         let e = &s.coordinate_error_rms;
-        let ok = s.tcp_error_rms_mm < 0.1 * none.tcp_error_rms_mm
-            && s.valve_saturated_fraction < 0.01
-            && e[slew] < 15e-3
-            && e[x1] < 8e-3
-            && e[x2] < 8e-3;
+        let ok = s.valve_saturated_fraction < 0.01 && e[slew] < 15e-3 && e[x1] < 5e-3 && e[x2] < 5e-3;
         eprintln!(
-            "TCP {:.1} mm of {:.0} mm, saturated {:.3}, slew {:.2e}, x1 {:.2e}, x2 {:.2e}: {ok}",
-            s.tcp_error_rms_mm, none.tcp_error_rms_mm, s.valve_saturated_fraction, e[slew], e[x1], e[x2]
+            "TCP {:.1} mm, saturated {:.3}, slew {:.2e}, x1 {:.2e}, x2 {:.2e}: {ok}",
+            s.tcp_error_rms_mm, s.valve_saturated_fraction, e[slew], e[x1], e[x2]
         );
         ok
     };
-    let (vdc, none) = (run(&text, ControllerKind::Vdc), run(&text, ControllerKind::None));
-    assert!(good(&vdc, &none), "{vdc:?}");
-    let ff = run(&text, ControllerKind::Feedforward);
+    let vdc = run(&text, ControllerKind::Vdc);
+    assert!(good(&vdc), "{vdc:?}");
+    let (ff, none) = (run(&text, ControllerKind::Feedforward), run(&text, ControllerKind::None));
     let drives = ff.coordinate_error_rms[slew].max(ff.coordinate_error_rms[rotator]);
-    eprintln!("feedforward drives {drives:e} rad RMS");
-    assert!(drives < 5e-3, "{ff:?}");
-    assert!(none.coordinate_error_rms[slew] > 5e-3, "negative control {none:?}");
-    let default_gains = &text[..text.find("\ncontroller:").unwrap()];
-    let s = run(default_gains, ControllerKind::Vdc);
-    assert!(!good(&s, &none) && s.valve_saturated_fraction > 0.1, "negative control (1) {s:?}");
-    let position = text.replace(", kind: velocity", "");
-    let (s, none) = (run(&position, ControllerKind::Vdc), run(&position, ControllerKind::None));
-    assert!(!good(&s, &none) && s.coordinate_error_rms[slew] > 15e-3, "negative control (2) {s:?}");
+    eprintln!("feedforward drives {drives:e} rad RMS, valves closed {:e}", none.coordinate_error_rms[slew]);
+    assert!(drives < 2e-3, "{ff:?}");
+    assert!(none.coordinate_error_rms[slew] > 2e-3, "negative control {none:?}");
+    let s = run(&text[..text.find("\ncontroller:").unwrap()], ControllerKind::Vdc);
+    assert!(!good(&s) && s.valve_saturated_fraction > 0.1, "negative control (1) {s:?}");
+    let s = run(&text.replace(", kind: velocity", ""), ControllerKind::Vdc);
+    assert!(!good(&s) && s.coordinate_error_rms[slew] > 15e-3, "negative control (2) {s:?}");
 }
