@@ -223,6 +223,13 @@ hydraulics:                          # Actuators and hydraulics (for actuator-le
   valve_bandwidth: 30                # spool dynamics 2nd order, 30 Hz
   valve_damping: 0.707               # damping 0.707
 
+# Viscous joint damping of the plant (vdc-control.md §3.5, the Simscape model's joints), used by
+# `vdcgen simulate --damping` only: N·m·s/rad at revolute joints, N·s/m at slides.
+joint_damping:
+  default: 0.1                       # §3.5: 0.1 N·m·s/rad at θ1, q11, q12, q21, q22 (every revolute joint)
+  coordinates:
+    theta2: 0.1 / deg                # §3.5: 0.1 N·m/(deg/s) at θ2 (5.73 N·m·s/rad); x3 undamped
+
 # The published joint-mode demo (vdc-control.md §2.2, iha-manipulator.md "Reference motions"):
 # the sines are desired *velocities* (10°/s, 15°/s, 0.1 m/s), integrated from home. vdcgen
 # integrates exactly, θ_d = home + (A/ω)(1 − cos ωt); the published code integrates by forward

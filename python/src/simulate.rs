@@ -136,7 +136,7 @@ pub fn options(model: &Model, r: &Request<'_>) -> PyResult<LoopOptions> {
     let n = model.coordinates.len();
     match &r.damping {
         None => {}
-        Some(d) if d.is_empty() => o.plant.published_damping(model),
+        Some(d) if d.is_empty() => o.plant.model_damping(model).map_err(|e| usage(e.to_string()))?,
         Some(d) if d.len() == n && d.iter().all(|c| c.is_finite() && *c >= 0.0) => {
             o.plant.damping = d.clone()
         }

@@ -58,8 +58,9 @@ pub struct Args {
     /// differencing, as published.
     #[arg(long)]
     noise: bool,
-    /// Published joint damping at every revolute joint, passive ones included (vdc-control.md
-    /// §3.5: 0.1 N·m·s/rad at θ1, q11, q12, q21, q22, 5.73 at θ2; other models: 0.1 at each).
+    /// The model file's joint damping (`joint_damping:`), passive triangle joints included
+    /// (model.yaml: vdc-control.md §3.5's 0.1 N·m·s/rad at θ1, q11, q12, q21, q22, 5.73 at θ2);
+    /// an error for a model without the section.
     #[arg(long)]
     damping: bool,
     /// Where the controller's estimates start.
@@ -127,7 +128,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
         UncertaintyArg::None => Uncertainty::None,
     };
     if a.damping {
-        o.plant.published_damping(&model);
+        o.plant.model_damping(&model).map_err(Failure::usage)?;
     }
     if let Some(h) = a.plant_step {
         o.plant_step = h;

@@ -32,6 +32,13 @@ pub enum PlantError {
     /// The model has no `hydraulics:` section.
     #[error("model `{0}` has no `hydraulics:` section: the plant needs supply, return, bulk modulus and the valve data")]
     NoHydraulics(String),
+    /// Joint damping was asked for ([`PlantOptions::model_damping`], `vdcgen simulate
+    /// --damping`) but the model gives none.
+    #[error(
+        "model `{0}` has no `joint_damping:` section: --damping simulates the joint damping the model file \
+         gives (e.g. `joint_damping: {{ default: 0.1 }}`, N·m·s/rad at every revolute joint)"
+    )]
+    NoJointDamping(String),
     /// A cylinder lacks the data its chambers or valve need.
     #[error("cylinder `{name}` has no `{field}`: the plant needs it for the chambers and the valve")]
     Incomplete {
@@ -176,7 +183,7 @@ pub struct PlantOptions {
     /// Viscous damping of each cylinder's passive triangle joints `[q_cylinder, q_tip]` (the
     /// cylinder's angle at its pivot and the rod's angle at the tip, `qi1`, `qi2`),
     /// N·m·s/rad; empty = none. A prismatic cylinder has no passive joints: its entry must be 0.
-    /// [`PlantOptions::published_damping`] sets vdc-control.md §3.5's values.
+    /// [`PlantOptions::model_damping`] sets the model file's values.
     pub passive_damping: Vec<[f64; 2]>,
     /// Stroke end stops.
     pub end_stops: EndStops,
@@ -191,15 +198,6 @@ pub struct PlantOptions {
     /// instead of the engine's forward dynamics.
     pub frozen: Vec<bool>,
 }
-
-/// vdc-control.md §3.5's joint damping of the published crane: 0.1 N·m·s/rad at θ1, q11, q12,
-/// q21, q22, and 0.1 N·m/(deg/s) = 5.73 N·m·s/rad at θ2.
-pub const PUBLISHED_JOINT_DAMPING: f64 = 0.1;
-/// vdc-control.md §3.5's damping at θ2, 0.1 N·m/(deg/s), N·m·s/rad.
-pub const PUBLISHED_THETA2_DAMPING: f64 = 0.1 * 180.0 / std::f64::consts::PI;
-/// The name of the published crane's model (model.yaml), whose θ2 gets
-/// [`PUBLISHED_THETA2_DAMPING`].
-pub const PUBLISHED_MODEL: &str = "iha-manipulator";
 
 impl PlantOptions {
     /// The published plant for `model`: its sample time, friction on, no joint damping, end
@@ -219,25 +217,18 @@ impl PlantOptions {
         }
     }
 
-    /// Sets vdc-control.md §3.5's joint damping (what `vdcgen simulate --damping` does):
-    /// 0.1 N·m·s/rad at every revolute joint, that is each triangle's coordinate joint and
-    /// its two passive joints (cylinder and rod tip) and each drive's joint, none on slides;
-    /// on the published crane ([`PUBLISHED_MODEL`]) 5.73 N·m·s/rad at θ2 (the second triangle's
-    /// coordinate, the published 0.1 N·m/(deg/s)). Other models have no published values: they
-    /// get the same 0.1 N·m·s/rad at every revolute joint.
-    pub fn published_damping(&mut self, model: &Model) {
-        let c = PUBLISHED_JOINT_DAMPING;
-        self.damping = vec![0.0; model.coordinates.len()];
-        self.passive_damping = vec![[0.0; 2]; model.cylinders.len()];
-        for (k, s) in model.structures.iter().enumerate() {
-            let r = &s.revolute;
-            self.damping[r.coordinate] =
-                if model.name == PUBLISHED_MODEL && k == 1 { PUBLISHED_THETA2_DAMPING } else { c };
-            self.passive_damping[r.cylinder] = [c, c];
-        }
-        for d in &model.drives {
-            self.damping[d.coordinate] = c;
-        }
+    /// Sets the model file's joint damping, its `joint_damping:` section (what `vdcgen
+    /// simulate --damping` does): [`Model::joint_damping`]'s value at each coordinate's own
+    /// joint and at each triangle's passive joints. model.yaml gives vdc-control.md §3.5's:
+    /// 0.1 N·m·s/rad at θ1, q11, q12, q21, q22 and 0.1 N·m/(deg/s) = 5.73 N·m·s/rad at θ2.
+    ///
+    /// A model without the section is [`PlantError::NoJointDamping`], and the options are left
+    /// as they were: vdcgen does not invent damping the model does not state.
+    pub fn model_damping(&mut self, model: &Model) -> Result<(), PlantError> {
+        let d = model.joint_damping.as_ref().ok_or_else(|| PlantError::NoJointDamping(model.name.clone()))?;
+        self.damping = d.coordinates.clone();
+        self.passive_damping = d.passive.clone();
+        Ok(())
     }
 }
 

@@ -107,6 +107,11 @@ pub(super) fn fingerprint(m: &Model) -> u64 {
         h.bytes(b"controller");
         controller_numbers(&m.controller, &mut |v| h.f(v));
     }
+    // Only when given, so that models without it keep their fingerprints.
+    if let Some(d) = &m.joint_damping {
+        h.bytes(b"joint_damping");
+        d.coordinates.iter().chain(d.passive.iter().flatten()).for_each(|&v| h.f(v));
+    }
     h.0
 }
 

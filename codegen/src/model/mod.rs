@@ -15,6 +15,7 @@ pub mod error;
 pub mod expr;
 mod fingerprint;
 mod frames;
+mod joint_damping;
 mod locate;
 mod motion;
 mod names;
@@ -33,6 +34,7 @@ pub use controller::{
     Adaptive, BodyControl, CartesianSpec, ControllerSpec, CylinderControl, Friction, RequiredAcceleration,
 };
 pub use error::{ModelError, ModelErrors};
+pub use joint_damping::JointDamping;
 pub use suggest::suggest;
 pub use warning::ModelWarning;
 
@@ -369,6 +371,9 @@ pub struct Model {
     /// The VDC controller's gains, filters and adaptation: the `controller:` section, or
     /// [`ControllerSpec::defaults`] where it says nothing.
     pub controller: ControllerSpec,
+    /// The plant's viscous joint damping, the `joint_damping:` section, when given (what
+    /// `vdcgen simulate --damping` simulates; the generated code does not use it).
+    pub joint_damping: Option<JointDamping>,
 }
 
 /// Runtime parameters per runtime body: mass, centre of mass (3), inertia by rows (9).

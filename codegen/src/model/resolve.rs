@@ -19,6 +19,7 @@ use super::cylinders::{self, Cylinders};
 use super::error::{ModelError, ModelErrors};
 use super::fingerprint::fingerprint;
 use super::frames::Declarations;
+use super::joint_damping;
 use super::names::check_model_name;
 use super::segments::SegmentReader;
 use super::warning;
@@ -80,6 +81,13 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         },
         &mut ctx,
     );
+    let joint_damping = joint_damping::read(
+        file.joint_damping.as_ref(),
+        &coordinates.list,
+        &structures,
+        cylinders.list.len(),
+        &mut ctx,
+    );
     let named_fields = std::mem::take(&mut ctx.named_fields);
     let warnings = ctx.take_warnings(file_name);
     let linked = || Some((all(structures)?, all(drives)?, all(bodies)?, end_effector?));
@@ -103,6 +111,7 @@ pub(super) fn resolve(text: &str, file_name: &str) -> Result<Model, ModelErrors>
         named_fields,
         warnings,
         controller,
+        joint_damping,
     };
     model.fingerprint = fingerprint(&model);
     Ok(model)

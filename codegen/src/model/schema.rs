@@ -150,6 +150,24 @@ pub struct ModelFile {
     /// absent.
     #[serde(default)]
     pub controller: Option<Controller>,
+
+    /// Viscous joint damping of the plant that `vdcgen simulate --damping` simulates (see
+    /// [`JointDamping`]); none where absent.
+    #[serde(default)]
+    pub joint_damping: Option<JointDamping>,
+}
+
+/// The `joint_damping:` section: viscous damping `τ = −c q̇` at the mechanism's joints, plant
+/// data for simulation only (vdc-control.md §3.5); the generated code does not use it.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct JointDamping {
+    /// At every revolute joint (each triangle's coordinate joint and its two passive joints,
+    /// each drive's joint), N·m·s/rad, ≥ 0 (default 0). Slides get none unless named.
+    pub default: Option<Num>,
+    /// Per coordinate (by name): the damping of that coordinate's own joint instead of
+    /// `default`, N·m·s/rad, or N·s/m for a slide.
+    pub coordinates: Named<Num>,
 }
 
 /// Which bodies' inertial parameters (mass, centre of mass, inertia) are runtime inputs of the
