@@ -370,6 +370,20 @@ const CASES: &[(&str, &str, usize, &str)] = &[
         "controller.input_filter",
     ),
     ("controller_many_errors.yaml", "wrong number of elements: found 2", 87, "controller.bodies.rate"),
+    // The plant's joint damping (`joint_damping:`).
+    ("joint_damping_unknown_field.yaml", "unknown field `defualt`", 84, "joint_damping.defualt"),
+    (
+        "joint_damping_unknown_coordinate.yaml",
+        "no coordinate named `theta`",
+        85,
+        "joint_damping.coordinates.theta",
+    ),
+    ("joint_damping_negative.yaml", "joint damping must not be negative, found -0.1", 84, "joint_damping.default"),
+    ("joint_damping_not_finite.yaml", "value is inf", 85, "joint_damping.coordinates.x2"),
+    ("joint_damping_errors.yaml", "joint damping must not be negative, found -0.1", 84, "joint_damping.default"),
+    ("joint_damping_errors.yaml", "non-finite result (inf)", 86, "joint_damping.coordinates.theta1"),
+    ("joint_damping_errors.yaml", "joint damping must not be negative, found -5", 87, "joint_damping.coordinates.x2"),
+    ("joint_damping_errors.yaml", "no coordinate named `thta1`", 88, "joint_damping.coordinates.thta1"),
 ];
 
 fn root() -> PathBuf {
@@ -508,6 +522,21 @@ fn every_unknown_field_is_reported_in_file_order_with_its_suggestion() {
     let errors = Model::from_str_named(&text, "many.yaml").expect_err("unknown fields must be refused");
     assert!(errors.0.iter().all(|e| e.message.starts_with("unknown field `extra_")), "{errors}");
     assert_eq!(errors.0.len(), 50, "{errors}");
+}
+
+/// An unknown coordinate under `joint_damping.coordinates` lists the model's coordinates and
+/// suggests the likely one.
+#[test]
+fn joint_damping_suggests_the_coordinate_meant() {
+    for file in ["joint_damping_unknown_coordinate.yaml", "joint_damping_errors.yaml"] {
+        let errors = Model::from_path(broken(file)).expect_err(file);
+        let e = errors.0.iter().find(|e| e.message.starts_with("no coordinate named")).expect(file);
+        assert_eq!(
+            e.expected.as_deref(),
+            Some("one of `theta1`, `x2` (did you mean `theta1`?)"),
+            "{file}:\n{e}"
+        );
+    }
 }
 
 #[test]

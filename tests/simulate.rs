@@ -400,7 +400,7 @@ fn passive_with(options: impl Fn(&Model) -> PlantOptions) -> (Vec<[f64; 3]>, vdc
 fn damped_paths_agree_and_book_the_loss() {
     let published = |m: &Model| {
         let mut o = passive(m);
-        o.published_damping(m);
+        o.model_damping(m).unwrap();
         o
     };
     let (fast, b) = passive_with(published);
@@ -430,7 +430,7 @@ fn damped_paths_agree_and_book_the_loss() {
 fn passive_damping_is_the_virtual_power_of_the_joint_rates() {
     let model = model();
     let mut options = passive(&model);
-    options.published_damping(&model);
+    options.model_damping(&model).unwrap();
     assert_eq!(options.damping[1], 0.1 * 180.0 / std::f64::consts::PI);
     let c = (options.damping.clone(), options.passive_damping.clone());
     let mut plant = Plant::new(&model, engine(&model), options).unwrap();
@@ -455,6 +455,52 @@ fn passive_damping_is_the_virtual_power_of_the_joint_rates() {
     eprintln!("passive damping: worst {worst:e}, control {control:e}");
     assert!(worst < 1e-12, "worst {worst:e}");
     assert!(control > 1e-4, "negative control {control:e}");
+}
+
+/// model.yaml's `joint_damping:` section gives `--damping` vdc-control.md §3.5's values, joint
+/// by joint, written out here from §3.5's text (not read from the file): 0.1 N·m·s/rad at θ1
+/// and at the passive joints q11, q12 (lift) and q21, q22 (tilt), 0.1 N·m/(deg/s) at θ2, none
+/// at the slide x3 or at the extension cylinder (it has no passive joints). Equal to the bit
+/// (these are also the values the plant hard-coded before they moved into the model file; a
+/// 10 s `vdcgen simulate --damping` run, joint and Cartesian, wrote a byte-identical CSV
+/// before and after). Negative control: without the θ2 line θ2 gets the default 0.1.
+#[test]
+fn damping_is_the_model_files_published_values() {
+    let model = model();
+    let mut options = passive(&model);
+    options.model_damping(&model).unwrap();
+    let per_degree = 0.1 / (std::f64::consts::PI / 180.0);
+    assert_eq!(options.damping, [0.1, per_degree, 0.0]);
+    assert_eq!(options.passive_damping, [[0.1, 0.1], [0.1, 0.1], [0.0, 0.0]]);
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap();
+    let line = text.lines().find(|l| l.trim_start().starts_with("theta2: 0.1 / deg")).unwrap();
+    let without = Model::from_str_named(&text.replacen(line, "", 1), "model.yaml").unwrap();
+    let mut other = passive(&without);
+    other.model_damping(&without).unwrap();
+    assert_eq!(other.damping, [0.1, 0.1, 0.0], "negative control");
+}
+
+/// `--damping` on a model without a `joint_damping:` section is an error naming the section
+/// (vdcgen does not invent damping), both from the library and from the CLI; the options are
+/// left as they were.
+#[test]
+fn damping_without_the_section_is_an_error() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/forestry_crane.yaml");
+    let model = Model::from_path(path).unwrap();
+    assert!(model.joint_damping.is_none());
+    let mut options = passive(&model);
+    let err = options.model_damping(&model).unwrap_err();
+    assert!(matches!(err, PlantError::NoJointDamping(_)), "{err:?}");
+    assert!(err.to_string().contains("has no `joint_damping:` section"), "{err}");
+    assert!(options.damping.is_empty() && options.passive_damping.is_empty());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+        .args(["simulate", "--model", path, "--duration", "0.01", "--damping", "--json"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(stderr.contains("model `forestry-crane-slewing-telescopic-rotator` has no `joint_damping:` section"), "{stderr}");
+    assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
 }
 
 /// The smooth pressure limit keeps the published initial pressures (whose lift pb swings onto

@@ -42,8 +42,9 @@ pub struct Request<'py> {
     pub noise: bool,
     /// `"published"` or `"none"`.
     pub uncertainty: String,
-    /// The joint damping of `vdcgen simulate --damping` (`Some(empty)`; passive triangle joints
-    /// included), explicit values per coordinate (their joints only), or none.
+    /// The joint damping of `vdcgen simulate --damping`, the model file's `joint_damping:`
+    /// (`Some(empty)`; passive triangle joints included), explicit values per coordinate (their
+    /// joints only), or none.
     pub damping: Option<Vec<f64>>,
     /// Plant step, s.
     pub plant_step: Option<f64>,

@@ -162,8 +162,9 @@ class Model:
         theta_ddot)`` arrays. ``duration`` (s, default the motion's), ``controller`` (``"vdc"``,
         ``"feedforward"``, ``"none"``), ``adaptation``, ``noise`` (published sensor noise,
         ``seed``), ``uncertainty`` (``"published"``, ``"none"``), ``damping`` (``True``: the
-        joint damping of ``vdcgen simulate --damping``, passive triangle joints included; or one
-        value per coordinate, at the coordinates' joints only), ``plant_step`` (s).
+        joint damping of ``vdcgen simulate --damping``, the model file's ``joint_damping:``
+        section, passive triangle joints included, a ``ValueError`` for a model without one; or
+        one value per coordinate, at the coordinates' joints only), ``plant_step`` (s).
 
         Returns a dict: one numpy array per CSV column (``time_s``, ``theta1_rad`` …, the names
         of ``vdcgen simulate --output``), ``"summary"`` (the ``--json`` object, plus ``ticks``)

@@ -42,7 +42,7 @@ pub(super) fn read(
     const P: &str = "joint_damping";
     let file = file?;
     let revolute =
-        file.default.as_ref().map_or(0.0, |n| non_negative(ctx, n, &format!("{P}.default"), "N·m·s/rad"));
+        file.default.as_ref().map_or(0.0, |n| non_negative(ctx, n, &format!("{P}.default"), REVOLUTE));
     let mut out = JointDamping {
         coordinates: coordinates
             .iter()
@@ -61,8 +61,8 @@ pub(super) fn read(
         match known.iter().position(|k| k == name) {
             Some(i) => {
                 let unit = match coordinates[i].kind {
-                    CoordinateKind::Angle => "N·m·s/rad",
-                    CoordinateKind::Length => "N·s/m (a slide)",
+                    CoordinateKind::Angle => REVOLUTE,
+                    CoordinateKind::Length => "N·s/m (the slide's force is −c ẋ)",
                 };
                 out.coordinates[i] = non_negative(ctx, n, &p, unit);
             }
@@ -79,14 +79,72 @@ pub(super) fn read(
     Some(out)
 }
 
-/// A damping coefficient: finite (else reported by [`Ctx::num`]) and ≥ 0.
+/// The unit of a revolute joint's damping, as messages give it.
+const REVOLUTE: &str = "N·m·s/rad (the joint's torque is −c q̇)";
+
+/// A damping coefficient: finite (else reported by [`Ctx::num`]) and ≥ 0; `unit` as
+/// [`REVOLUTE`].
 fn non_negative(ctx: &mut Ctx, n: &schema::Num, path: &str, unit: &str) -> f64 {
     let v = ctx.num(n, path);
     if v.is_finite() && v < 0.0 {
         ctx.error(
             ModelError::at(path, format!("joint damping must not be negative, found {v}"))
-                .expected(format!("a damping coefficient c ≥ 0, {unit} (the joint torque is −c q̇)")),
+                .expected(format!("a damping coefficient c ≥ 0, {unit}")),
         );
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::Model;
+
+    fn forestry_crane() -> String {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/models/forestry_crane.yaml");
+        std::fs::read_to_string(path).unwrap()
+    }
+
+    /// The forestry crane has two drives, two triangles and two slides: the default reaches the
+    /// drives', the triangles' and the triangles' passive joints, not the slides nor their
+    /// cylinders; a named coordinate (an angle or a slide) gets its own value, its triangle's
+    /// passive joints keep the default. Expected values written per name, independently of the
+    /// coordinates' order.
+    #[test]
+    fn the_default_reaches_every_revolute_joint_and_names_override_it() {
+        let text = forestry_crane() + "\njoint_damping:\n  default: 0.2\n  coordinates: { theta2: 3, x2: 50 }\n";
+        let model = Model::from_str_named(&text, "forestry_crane.yaml").unwrap_or_else(|e| panic!("{e}"));
+        let d = model.joint_damping.as_ref().unwrap();
+        let expected = [("theta_s", 0.2), ("theta_r", 0.2), ("theta1", 0.2), ("theta2", 3.0), ("x1", 0.0), ("x2", 50.0)];
+        assert_eq!(d.coordinates.len(), expected.len());
+        for (name, c) in expected {
+            let i = model.coordinates.iter().position(|k| k.name == name).unwrap();
+            assert_eq!(d.coordinates[i], c, "{name}");
+        }
+        let passive = [("lift", [0.2; 2]), ("jib", [0.2; 2]), ("tele1", [0.0; 2]), ("tele2", [0.0; 2])];
+        assert_eq!(d.passive.len(), passive.len());
+        for (name, p) in passive {
+            let i = model.cylinders.iter().position(|k| k.name == name).unwrap();
+            assert_eq!(d.passive[i], p, "{name}");
+        }
+    }
+
+    /// Without the section the model has no damping and keeps its fingerprint; with it the
+    /// fingerprint changes with every value (plant data, as the cylinders' friction).
+    #[test]
+    fn the_section_is_optional_and_counts_in_the_fingerprint() {
+        let text = forestry_crane();
+        let plain = Model::from_str_named(&text, "m.yaml").unwrap();
+        assert_eq!(plain.joint_damping, None);
+        let with = |v: &str| {
+            Model::from_str_named(&format!("{text}\njoint_damping: {{ default: {v} }}\n"), "m.yaml").unwrap()
+        };
+        let (a, b) = (with("0.1"), with("0.2"));
+        assert_ne!(a.fingerprint, plain.fingerprint);
+        assert_ne!(a.fingerprint, b.fingerprint);
+        assert_eq!(a.fingerprint, with("1e-1").fingerprint, "how a number is written does not count");
+        // An empty section is a section: every joint undamped.
+        let empty = Model::from_str_named(&format!("{text}\njoint_damping: {{}}\n"), "m.yaml").unwrap();
+        let d = empty.joint_damping.unwrap();
+        assert!(d.coordinates.iter().chain(d.passive.iter().flatten()).all(|&c| c == 0.0));
+    }
 }
