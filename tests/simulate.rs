@@ -499,7 +499,10 @@ fn damping_without_the_section_is_an_error() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{stderr}");
-    assert!(stderr.contains("model `forestry-crane-slewing-telescopic-rotator` has no `joint_damping:` section"), "{stderr}");
+    assert!(
+        stderr.contains("model `forestry-crane-slewing-telescopic-rotator` has no `joint_damping:` section"),
+        "{stderr}"
+    );
     assert!(out.stdout.is_empty(), "{}", String::from_utf8_lossy(&out.stdout));
 }
 

@@ -111,10 +111,12 @@ mod tests {
     /// coordinates' order.
     #[test]
     fn the_default_reaches_every_revolute_joint_and_names_override_it() {
-        let text = forestry_crane() + "\njoint_damping:\n  default: 0.2\n  coordinates: { theta2: 3, x2: 50 }\n";
+        let text =
+            forestry_crane() + "\njoint_damping:\n  default: 0.2\n  coordinates: { theta2: 3, x2: 50 }\n";
         let model = Model::from_str_named(&text, "forestry_crane.yaml").unwrap_or_else(|e| panic!("{e}"));
         let d = model.joint_damping.as_ref().unwrap();
-        let expected = [("theta_s", 0.2), ("theta_r", 0.2), ("theta1", 0.2), ("theta2", 3.0), ("x1", 0.0), ("x2", 50.0)];
+        let expected =
+            [("theta_s", 0.2), ("theta_r", 0.2), ("theta1", 0.2), ("theta2", 3.0), ("x1", 0.0), ("x2", 50.0)];
         assert_eq!(d.coordinates.len(), expected.len());
         for (name, c) in expected {
             let i = model.coordinates.iter().position(|k| k.name == name).unwrap();
