@@ -461,9 +461,9 @@ fn passive_damping_is_the_virtual_power_of_the_joint_rates() {
 /// by joint, written out here from §3.5's text (not read from the file): 0.1 N·m·s/rad at θ1
 /// and at the passive joints q11, q12 (lift) and q21, q22 (tilt), 0.1 N·m/(deg/s) at θ2, none
 /// at the slide x3 or at the extension cylinder (it has no passive joints). Equal to the bit
-/// (these are also the values the plant hard-coded before they moved into the model file; a
-/// 10 s `vdcgen simulate --damping` run, joint and Cartesian, wrote a byte-identical CSV
-/// before and after). Negative control: without the θ2 line θ2 gets the default 0.1.
+/// (these are also the values the plant hard-coded before they moved into the model file:
+/// `vdcgen simulate --damping` wrote byte-identical CSVs before and after, 3 s of the joint
+/// and the Cartesian demo and 10 s of the joint demo). Negative control: without the θ2 line θ2 gets the default 0.1.
 #[test]
 fn damping_is_the_model_files_published_values() {
     let model = model();
