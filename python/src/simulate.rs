@@ -42,8 +42,9 @@ pub struct Request<'py> {
     pub noise: bool,
     /// `"published"` or `"none"`.
     pub uncertainty: String,
-    /// The joint damping of `vdcgen simulate --damping` (`Some(empty)`; passive triangle joints
-    /// included), explicit values per coordinate (their joints only), or none.
+    /// The joint damping of `vdcgen simulate --damping`, the model file's `joint_damping:`
+    /// (`Some(empty)`; passive triangle joints included), explicit values per coordinate (their
+    /// joints only), or none.
     pub damping: Option<Vec<f64>>,
     /// Plant step, s.
     pub plant_step: Option<f64>,
@@ -136,7 +137,7 @@ pub fn options(model: &Model, r: &Request<'_>) -> PyResult<LoopOptions> {
     let n = model.coordinates.len();
     match &r.damping {
         None => {}
-        Some(d) if d.is_empty() => o.plant.published_damping(model),
+        Some(d) if d.is_empty() => o.plant.model_damping(model).map_err(|e| usage(e.to_string()))?,
         Some(d) if d.len() == n && d.iter().all(|c| c.is_finite() && *c >= 0.0) => {
             o.plant.damping = d.clone()
         }
