@@ -568,7 +568,15 @@ pub unsafe extern "C" fn vdcgen_state_error_message(
 ) -> i32 {
     // SAFETY: forwarded contract.
     unsafe {
-        vdcgen_state_error_message_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), buf, len)
+        vdcgen_state_error_message_with_parameters(
+            theta,
+            theta_dot,
+            theta_ddot,
+            wrench,
+            core::ptr::null(),
+            buf,
+            len,
+        )
     }
 }
 

@@ -93,11 +93,27 @@ fn null_pointers_short_buffers_and_codes() {
     let params = model::DEFAULT_PARAMETERS;
     for p in [null(), params.as_ptr()] {
         unsafe {
-            vdcgen_state_error_message_with_parameters(far.as_ptr(), null(), null(), null(), p, c.as_mut_ptr(), 256)
+            vdcgen_state_error_message_with_parameters(
+                far.as_ptr(),
+                null(),
+                null(),
+                null(),
+                p,
+                c.as_mut_ptr(),
+                256,
+            )
         };
         assert_eq!(text(&c), expected);
         unsafe {
-            vdcgen_state_error_message_with_parameters(theta.as_ptr(), null(), null(), null(), p, c.as_mut_ptr(), 256)
+            vdcgen_state_error_message_with_parameters(
+                theta.as_ptr(),
+                null(),
+                null(),
+                null(),
+                p,
+                c.as_mut_ptr(),
+                256,
+            )
         };
         assert_eq!(text(&c), "ok");
     }
