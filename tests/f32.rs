@@ -5,11 +5,11 @@
 //! Forces: states sampled over the coordinate ranges less 2 % at each end, with rates ±1,
 //! accelerations ±2 and a wrench of ±1 kN per component; the `f32` code gets them rounded to
 //! `f32`, as a controller with `f32` sensors would, the generic evaluator gets them in `f64`.
-//! The force error of a state is `max_k |F32_k − F64_k| / max(max_k |F64_k|, 1 N)`: relative to
-//! the largest cylinder force of that state (an actuator near zero force carries the rounding of
-//! the large terms that cancel in it, so its own relative error says nothing; the largest force
-//! is the scale of the state's rounding and of what the valves command), with a 1 N floor for a
-//! state that needs almost no force; drive torques the same way (1 N·m floor). The 2 % keep the
+//! The force error is per actuator, `|F32_k − F64_k| / max(|F64_k|, 1 % of actuator k's full
+//! scale)`, the full scale being its largest `|F64_k|` over the sampled states: an actuator near
+//! zero force carries the rounding of the large terms that cancel in it, so its own relative
+//! error says nothing; the floor judges it against what that cylinder sees. Drive torques the
+//! same way. The 2 % keep the
 //! states off a flat triangle: at model.yaml's θ1 = 118.8° (its range ends where the lift
 //! triangle flattens) the forces grow as `1/sin` of the rod-tip angle, 3.6e8 N within 1e-4 rad of
 //! the end, and so does any input error: `f32`'s rounding there moves them by 8.8e-4 (measured on
@@ -40,8 +40,8 @@ const FLOOR: f64 = 0.01;
 /// Sampled states per model and spread.
 const STATES: usize = 3000;
 
-/// Largest accepted force (and torque) error, relative to the state's largest force (module
-/// documentation). Measured worst over every model: 1.6e-5 (the excavator; model.yaml 1.5e-5,
+/// Largest accepted force (and torque) error, per actuator relative to its force or 1 % of its
+/// full scale (module documentation). Measured worst over every model: 1.6e-5 (the excavator; model.yaml 1.5e-5,
 /// 1.6e-5 also with the reference evaluated at the rounded state: the rounding of the `f32`
 /// arithmetic, not of its inputs); the one-link perturbation of the negative control gives
 /// 1.6e-3.
