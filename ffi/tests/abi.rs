@@ -178,18 +178,19 @@ fn run_controller(ticks: usize, amplitude: f64) -> Vec<f64> {
     let mut handle = core::ptr::null_mut();
     assert_eq!(unsafe { vdcgen_controller_new(null(), &mut handle) }, VDCGEN_OK);
     let (pa, pb) = ([100e5; model::CYLINDERS], [80e5; model::CYLINDERS]);
+    // The crane at rest at home, the measurement of every tick.
+    let m = VdcgenMeasurement {
+        theta: model::HOME.as_ptr(),
+        theta_dot: null(),
+        pressure_a: pa.as_ptr(),
+        pressure_b: pb.as_ptr(),
+        supply_pressure: 190e5,
+        return_pressure: 10e5,
+    };
     let mut command = vec![0.0; i.command_len];
     for k in 0..ticks {
         let mut theta_d = model::HOME;
         theta_d[0] += amplitude * (k as f64 * 1e-3).sin();
-        let m = VdcgenMeasurement {
-            theta: model::HOME.as_ptr(),
-            theta_dot: null(),
-            pressure_a: pa.as_ptr(),
-            pressure_b: pb.as_ptr(),
-            supply_pressure: 190e5,
-            return_pressure: 10e5,
-        };
         let r = VdcgenReference {
             mode: VDCGEN_REFERENCE_JOINT,
             value: theta_d.as_ptr(),
@@ -199,14 +200,6 @@ fn run_controller(ticks: usize, amplitude: f64) -> Vec<f64> {
         assert_eq!(unsafe { vdcgen_controller_step(handle, &m, &r, command.as_mut_ptr()) }, VDCGEN_OK);
     }
     let bad = VdcgenReference { mode: 7, value: model::HOME.as_ptr(), rate: null(), acceleration: null() };
-    let m = VdcgenMeasurement {
-        theta: model::HOME.as_ptr(),
-        theta_dot: null(),
-        pressure_a: pa.as_ptr(),
-        pressure_b: pb.as_ptr(),
-        supply_pressure: 190e5,
-        return_pressure: 10e5,
-    };
     let mut scratch = vec![0.0; i.command_len];
     assert_eq!(
         unsafe { vdcgen_controller_step(handle, &m, &bad, scratch.as_mut_ptr()) },
