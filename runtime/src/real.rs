@@ -1,0 +1,116 @@
+//! The choices of the generated code (`abs`, `max`, `min`, `select`) as one helper each, for
+//! `f64` and `f32`.
+//!
+//! Each is written exactly as libm 0.2 computes it (`fabs` clears the sign bit; `fmax`/`fmin`
+//! are IEEE maxNum/minNum by one comparison), which is also what the generic engine's
+//! `Scalar for f64` computes: generated and generic results stay identical to the bit.
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for f64 {}
+    impl Sealed for f32 {}
+}
+
+/// The number types generated code is written in: `f64` (the default) and `f32`.
+pub trait Real: Copy + PartialOrd + sealed::Sealed {
+    /// Zero.
+    const ZERO: Self;
+    /// `|x|`, by clearing the sign bit (NaN stays NaN).
+    fn abs_bits(self) -> Self;
+    /// Whether `self` is NaN.
+    fn nan(self) -> bool;
+}
+
+impl Real for f64 {
+    const ZERO: Self = 0.0;
+    #[inline(always)]
+    fn abs_bits(self) -> Self {
+        f64::from_bits(f64::to_bits(self) & 0x7fff_ffff_ffff_ffff)
+    }
+    #[inline(always)]
+    fn nan(self) -> bool {
+        f64::is_nan(self)
+    }
+}
+
+impl Real for f32 {
+    const ZERO: Self = 0.0;
+    #[inline(always)]
+    fn abs_bits(self) -> Self {
+        f32::from_bits(f32::to_bits(self) & 0x7fff_ffff)
+    }
+    #[inline(always)]
+    fn nan(self) -> bool {
+        f32::is_nan(self)
+    }
+}
+
+/// `|x|` (libm's `fabs`).
+#[inline(always)]
+pub fn abs<T: Real>(x: T) -> T {
+    x.abs_bits()
+}
+
+/// The larger of `x` and `y`; a NaN operand gives the other one (libm's `fmax`).
+#[inline(always)]
+pub fn max<T: Real>(x: T, y: T) -> T {
+    if x.nan() || x < y {
+        y
+    } else {
+        x
+    }
+}
+
+/// The smaller of `x` and `y`; a NaN operand gives the other one (libm's `fmin`).
+#[inline(always)]
+pub fn min<T: Real>(x: T, y: T) -> T {
+    if y.nan() || x < y {
+        x
+    } else {
+        y
+    }
+}
+
+/// `x` where `c > 0`, `y` otherwise (also for a NaN `c`).
+#[inline(always)]
+pub fn select<T: Real>(c: T, x: T, y: T) -> T {
+    if c > T::ZERO {
+        x
+    } else {
+        y
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn choices_match_libm() {
+        let values = [-2.5, -0.0, 0.0, 1.0, 3.5, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        for &x in &values {
+            assert_eq!(abs(x).to_bits(), libm::fabs(x).to_bits(), "abs {x}");
+            assert_eq!(abs(x as f32).to_bits(), libm::fabsf(x as f32).to_bits(), "abs {x}");
+            for &y in &values {
+                // libm multiplies by 1.0 (quieting a signalling NaN): same bits for these.
+                assert_eq!(max(x, y).to_bits(), libm::fmax(x, y).to_bits(), "max {x} {y}");
+                assert_eq!(min(x, y).to_bits(), libm::fmin(x, y).to_bits(), "min {x} {y}");
+                let (a, b) = (x as f32, y as f32);
+                assert_eq!(max(a, b).to_bits(), libm::fmaxf(a, b).to_bits(), "max {a} {b}");
+                assert_eq!(min(a, b).to_bits(), libm::fminf(a, b).to_bits(), "min {a} {b}");
+            }
+        }
+        // Negative control: a max that prefers `x` on ties would differ at ±0.
+        let tie_max = |x: f64, y: f64| if x.is_nan() || x <= y { y } else { x };
+        assert_ne!(tie_max(-0.0, 0.0).to_bits(), max(-0.0f64, 0.0).to_bits());
+    }
+
+    #[test]
+    fn select_takes_the_first_only_for_positive() {
+        assert_eq!(select(1.0, 2.0, 3.0), 2.0);
+        assert_eq!(select(0.0, 2.0, 3.0), 3.0);
+        assert_eq!(select(-0.0, 2.0, 3.0), 3.0);
+        assert_eq!(select(f64::NAN, 2.0, 3.0), 3.0);
+        assert_eq!(select(1.0f32, 2.0, 3.0), 2.0);
+    }
+}
