@@ -11,6 +11,7 @@
 //!   bookkeeping, for closed-loop simulation.
 //! - [`sampling`] (seeded random states), [`trajectory`] (motions with their derivatives) and
 //!   [`draw`] (an SVG sketch of a manipulator): plain Rust on the model, no further dependency.
+//! - [`output`]: output files written whole or not at all (a temporary, then a rename).
 //! - `plot` (feature `plot`): PNG figures of forces and strokes (plotters, image, DejaVu Sans).
 //!
 //! Features: `cli` (default) builds the `vdcgen` program and turns on `plot`; it is what pulls
@@ -18,8 +19,10 @@
 //! depends on it with `default-features = false` (and `features = ["plot"]` for the figures).
 #![warn(missing_docs)]
 
+pub mod control_config;
 pub mod draw;
 pub mod engine;
+pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
@@ -29,6 +32,7 @@ pub mod trajectory;
 
 pub use vdcgen_codegen as codegen;
 pub use vdcgen_generated as generated;
+pub use vdcgen_runtime as runtime;
 
 /// The README's Rust examples, compiled (and run, unless marked `no_run`) by `cargo test --doc`,
 /// so that the README cannot drift from the code.

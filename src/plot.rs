@@ -139,7 +139,8 @@ pub fn forces_png(path: &Path, title: &str, time: &[f64], cylinders: &[Series]) 
     image::codecs::png::PngEncoder::new(&mut png)
         .write_image(&pixels, width, height, image::ColorType::Rgb8)
         .map_err(|e| PlotError::Encode { path: path.to_path_buf(), message: e.to_string() })?;
-    std::fs::write(path, png).map_err(|source| PlotError::Write { path: path.to_path_buf(), source })
+    crate::output::write_atomic(path, &png)
+        .map_err(|source| PlotError::Write { path: path.to_path_buf(), source })
 }
 
 /// Checks that the data can be plotted, or says why not.

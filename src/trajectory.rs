@@ -11,7 +11,11 @@
 mod read;
 mod spikes;
 
-pub use read::{read_csv, unit_suffix, Delimiter, MotionError, ReadOptions};
+pub(crate) use read::show;
+pub use read::{
+    read_csv, read_csv_file, unit_suffix, Delimiter, MotionError, ReadOptions, MAX_ANGLE_ACCELERATION,
+    MAX_LENGTH_ACCELERATION, MAX_MOTION_BYTES, MAX_SAMPLES, MAX_TIME, MIN_RELATIVE_TIME_STEP, MIN_TIME_STEP,
+};
 pub use spikes::{Spike, SPIKE_FACTOR, SPIKE_FLOOR};
 
 use crate::codegen::model::{Model, MotionKind};

@@ -23,6 +23,7 @@ pub mod ident;
 pub mod model;
 pub mod pipeline;
 pub mod scalar;
+pub mod source;
 pub mod spatial;
 pub mod symbolic;
 pub mod trace;

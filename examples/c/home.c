@@ -51,9 +51,9 @@ int main(void) {
   if (!theta || !forces || !solution || !command || !pa || !pb) return 1;
 
   /* The cylinder forces that hold the manipulator still at home (no rates, no load). */
-  check(vdcgen_home(theta), "home");
+  check(vdcgen_home(theta, info.coordinates), "home");
   print_values("home", theta, info.coordinates);
-  check(vdcgen_cylinder_forces(theta, NULL, NULL, NULL, forces), "cylinder forces");
+  check(vdcgen_cylinder_forces(theta, NULL, NULL, NULL, forces, info.cylinders), "cylinder forces");
   for (size_t i = 0; i < info.cylinders; i++) {
     check(vdcgen_name(VDCGEN_NAME_CYLINDER, i, name, sizeof name), "cylinder name");
     printf("# %-10s %12.2f N\n", name, forces[i]);
@@ -63,7 +63,7 @@ int main(void) {
   /* Everything, flat: the forces again at the layout's offset. */
   VdcgenSolutionLayout layout;
   check(vdcgen_solution_layout(&layout), "layout");
-  check(vdcgen_evaluate(theta, NULL, NULL, NULL, solution), "evaluate");
+  check(vdcgen_evaluate(theta, NULL, NULL, NULL, solution, info.solution_len), "evaluate");
   print_values("evaluate_forces", solution + layout.actuator_forces, info.cylinders);
   print_values("strokes", solution + layout.strokes, info.cylinders);
 
@@ -73,8 +73,8 @@ int main(void) {
   double *pi = calloc(info.regressor_parameters, sizeof(double));
   double *linear = calloc(info.cylinders, sizeof(double));
   if (!regressor || !pi || !linear) return 1;
-  check(vdcgen_regressor(theta, NULL, NULL, NULL, regressor), "regressor");
-  check(vdcgen_regressor_parameters(pi), "regressor parameters");
+  check(vdcgen_regressor(theta, NULL, NULL, NULL, regressor, info.regressor_len), "regressor");
+  check(vdcgen_regressor_parameters(pi, info.regressor_parameters), "regressor parameters");
   const double *wrench_part = regressor + info.actuators * info.regressor_parameters;
   for (size_t i = 0; i < info.cylinders; i++) {
     double sum = wrench_part[i];
@@ -88,8 +88,8 @@ int main(void) {
    * forces at the model file's values, passed explicitly, are the plain call's. */
   double *params = calloc(info.parameters + 1, sizeof(double));
   if (!params) return 1;
-  check(vdcgen_default_parameters(params), "default parameters");
-  check(vdcgen_cylinder_forces_with_parameters(theta, NULL, NULL, NULL, params, linear), "forces with parameters");
+  check(vdcgen_default_parameters(params, info.parameters + 1), "default parameters");
+  check(vdcgen_cylinder_forces_with_parameters(theta, NULL, NULL, NULL, params, linear, info.cylinders), "forces with parameters");
   printf("parameters %zu\n", info.parameters);
   print_values("forces_with_parameters", linear, info.cylinders);
   free(regressor);
@@ -99,32 +99,32 @@ int main(void) {
 
   /* One controller tick (default configuration), holding home; θ̇ not measured (NULL). */
   VdcgenController *controller = NULL;
-  check(vdcgen_controller_new(NULL, &controller), "controller");
+  check(vdcgen_controller_new(NULL, 0, &controller), "controller");
   for (size_t i = 0; i < info.cylinders; i++) {
     pa[i] = 100e5;
     pb[i] = 80e5;
   }
   VdcgenMeasurement m = {theta, NULL, pa, pb, 190e5, 10e5};
   VdcgenReference r = {VDCGEN_REFERENCE_JOINT, theta, NULL, NULL};
-  check(vdcgen_controller_step(controller, &m, &r, command), "controller step");
+  check(vdcgen_controller_step(controller, &m, &r, command, info.command_len), "controller step");
   print_values("command", command, info.command_len);
 
   /* An error: θ₀ = NaN. The forces are refused with a code, a message and a located message. */
   theta[0] = NAN;
-  int code = vdcgen_cylinder_forces(theta, NULL, NULL, NULL, forces);
+  int code = vdcgen_cylinder_forces(theta, NULL, NULL, NULL, forces, info.cylinders);
   char msg[256], detail[256];
   vdcgen_error_message(code, msg, sizeof msg);
   vdcgen_state_error_message(theta, NULL, NULL, NULL, detail, sizeof detail);
   printf("nan_code %d\nnan_message %s\nnan_detail %s\n", code, msg, detail);
 
   /* The controller refuses the tick too, writes the safe command and keeps its state. */
-  code = vdcgen_controller_step(controller, &m, &r, command);
+  code = vdcgen_controller_step(controller, &m, &r, command, info.command_len);
   vdcgen_controller_last_error(controller, detail, sizeof detail);
   printf("tick_nan_code %d\ntick_nan_detail %s\n", code, detail);
   print_values("safe_command", command, info.command_len);
 
   /* NULL pointers are refused, not dereferenced. */
-  printf("null_code %d\n", vdcgen_cylinder_forces(NULL, NULL, NULL, NULL, forces));
+  printf("null_code %d\n", vdcgen_cylinder_forces(NULL, NULL, NULL, NULL, forces, info.cylinders));
 
   vdcgen_controller_free(controller);
   free(theta);

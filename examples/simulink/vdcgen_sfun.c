@@ -59,7 +59,7 @@ static void mdlInitializeSampleTimes(SimStruct *S) {
 #define MDL_START
 static void mdlStart(SimStruct *S) {
   VdcgenController *c = NULL;
-  if (vdcgen_controller_new(NULL, &c) != VDCGEN_OK) {
+  if (vdcgen_controller_new(NULL, 0, &c) != VDCGEN_OK) {
     ssSetErrorStatus(S, "vdcgen: cannot create the controller");
     return;
   }
@@ -73,7 +73,8 @@ static void mdlOutputs(SimStruct *S, int_T tid) {
                          ssGetInputPortRealSignal(S, 2), pr[0], pr[1]};
   VdcgenReference r = {VDCGEN_REFERENCE_JOINT, ssGetInputPortRealSignal(S, 4), NULL, NULL};
   /* On a refused tick the library writes the safe command (all zeros) and keeps its state. */
-  int code = vdcgen_controller_step(c, &m, &r, ssGetOutputPortRealSignal(S, 0));
+  int code = vdcgen_controller_step(c, &m, &r, ssGetOutputPortRealSignal(S, 0),
+                                     (size_t)ssGetOutputPortWidth(S, 0));
   ssGetOutputPortRealSignal(S, 1)[0] = (real_T)code;
   (void)tid;
 }

@@ -5,9 +5,10 @@ use core::ffi::c_char;
 
 use vdcgen_generated as model;
 
-use crate::dynamics::{read, write};
+use crate::dynamics::{read, write, write_constant};
 use crate::status::{
-    control_code, guard, write_text, VDCGEN_INVALID_ARGUMENT, VDCGEN_NULL_POINTER, VDCGEN_OK,
+    control_code, guard, write_text, VDCGEN_BUFFER_TOO_SMALL, VDCGEN_INVALID_ARGUMENT, VDCGEN_INVALID_CONFIG,
+    VDCGEN_NULL_POINTER, VDCGEN_OK,
 };
 
 /// A VDC controller: its configuration, its state and its last refusal. Opaque: made by
@@ -60,28 +61,113 @@ pub struct VdcgenReference {
 /// order of `vdcgen_generated::ControllerConfig`: `sample_time` first) to `out`, to edit and
 /// pass to [`vdcgen_controller_new`](crate::vdcgen_controller_new).
 ///
+/// `out_len` is the buffer's length in `double`s: shorter than `controller_config_len` is
+/// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) and nothing is written.
+///
 /// # Safety
-/// `out` is NULL or valid for `controller_config_len` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_controller_default_config(out: *mut f64) -> i32 {
-    guard(|| {
-        if out.is_null() {
-            return VDCGEN_NULL_POINTER;
+pub unsafe extern "C" fn vdcgen_controller_default_config(out: *mut f64, out_len: usize) -> i32 {
+    // SAFETY: forwarded contract.
+    unsafe { write_constant(out, out_len, &model::ControllerConfig::default().to_flat()) }
+}
+
+/// The configuration `config` (`config_len` values) as the controller reads it, checked by the
+/// rules every binding applies (`vdcgen_runtime::config`): every value finite, the sample time
+/// positive, switches 0 or 1, gains and adaptation rates not negative, bounds in order, initial
+/// estimates inside them.
+///
+/// # Safety
+/// `config` is NULL or valid for `config_len` reads.
+unsafe fn checked_config(
+    config: *const f64,
+    config_len: usize,
+) -> Result<model::ControllerConfig, ConfigFailure> {
+    if config.is_null() {
+        return Ok(model::ControllerConfig::default());
+    }
+    if config_len != model::ControllerConfig::LEN {
+        return Err(ConfigFailure::Length(config_len));
+    }
+    // SAFETY: contract (`config_len` values, checked above to be the configuration's length).
+    let flat = unsafe { read::<{ model::ControllerConfig::LEN }>(config) }
+        .unwrap_or([0.0; model::ControllerConfig::LEN]);
+    let c = model::ControllerConfig::from_flat(&flat);
+    vdcgen_runtime::check_controller_config!(c).map_err(ConfigFailure::Rule)?;
+    Ok(c)
+}
+
+/// Why a configuration was refused.
+enum ConfigFailure {
+    /// `config_len` is not the configuration's length.
+    Length(usize),
+    /// A value breaks a rule.
+    Rule(vdcgen_runtime::config::ConfigError),
+}
+
+impl core::fmt::Display for ConfigFailure {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ConfigFailure::Length(n) => write!(
+                f,
+                "the controller configuration has {n} values, expected {} (controller_config_len)",
+                model::ControllerConfig::LEN
+            ),
+            ConfigFailure::Rule(e) => e.fmt(f),
         }
-        // SAFETY: contract.
-        unsafe { write(out, &model::ControllerConfig::default().to_flat()) };
-        VDCGEN_OK
+    }
+}
+
+impl ConfigFailure {
+    fn code(&self) -> i32 {
+        match self {
+            ConfigFailure::Length(_) => VDCGEN_INVALID_ARGUMENT,
+            ConfigFailure::Rule(_) => VDCGEN_INVALID_CONFIG,
+        }
+    }
+}
+
+/// Writes why `config` (`config_len` values) would be refused by
+/// [`vdcgen_controller_new`](crate::vdcgen_controller_new) — the slot, index and value, e.g.
+/// ``controller configuration `sample_time`[0] must be positive, found 0`` — into `buf` (`len`
+/// bytes with the NUL), or `"ok"` when it would be taken. Returns the status of writing.
+///
+/// # Safety
+/// `config` is NULL or valid for `config_len` reads; `buf` is NULL or valid for `len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn vdcgen_config_error_message(
+    config: *const f64,
+    config_len: usize,
+    buf: *mut c_char,
+    len: usize,
+) -> i32 {
+    guard(|| {
+        // SAFETY: forwarded contract.
+        match unsafe { checked_config(config, config_len) } {
+            // SAFETY: contract.
+            Ok(_) => unsafe { write_text(&"ok", buf, len) },
+            // SAFETY: contract.
+            Err(e) => unsafe { write_text(&e, buf, len) },
+        }
     })
 }
 
 /// Makes a fresh controller into `*out`: with the flat configuration `config`
-/// (`controller_config_len` values) or, when `config` is NULL, the model's. Release it with
-/// [`vdcgen_controller_free`](crate::vdcgen_controller_free). `*out` is NULL on an error.
+/// (`config_len` values, `controller_config_len`) or, when `config` is NULL, the model's.
+/// Release it with [`vdcgen_controller_free`](crate::vdcgen_controller_free). `*out` is NULL on
+/// an error: [`VDCGEN_INVALID_ARGUMENT`](crate::VDCGEN_INVALID_ARGUMENT) for a wrong
+/// `config_len`, [`VDCGEN_INVALID_CONFIG`](crate::VDCGEN_INVALID_CONFIG) for a value that breaks
+/// a rule (a sample time of 0, NaN or −1e-3, a NaN or negative gain, …; the located message by
+/// [`vdcgen_config_error_message`](crate::vdcgen_config_error_message)).
 ///
 /// # Safety
-/// `config` is NULL or valid for `controller_config_len` reads; `out` is valid for one write.
+/// `config` is NULL or valid for `config_len` reads; `out` is valid for one write.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_controller_new(config: *const f64, out: *mut *mut VdcgenController) -> i32 {
+pub unsafe extern "C" fn vdcgen_controller_new(
+    config: *const f64,
+    config_len: usize,
+    out: *mut *mut VdcgenController,
+) -> i32 {
     guard(|| {
         if out.is_null() {
             return VDCGEN_NULL_POINTER;
@@ -89,9 +175,9 @@ pub unsafe extern "C" fn vdcgen_controller_new(config: *const f64, out: *mut *mu
         // SAFETY: contract.
         unsafe { out.write(core::ptr::null_mut()) };
         // SAFETY: contract.
-        let config = match unsafe { read::<{ model::ControllerConfig::LEN }>(config) } {
-            Some(flat) => model::ControllerConfig::from_flat(&flat),
-            None => model::ControllerConfig::default(),
+        let config = match unsafe { checked_config(config, config_len) } {
+            Ok(c) => c,
+            Err(e) => return e.code(),
         };
         let handle =
             Box::new(VdcgenController { controller: model::Controller::new(&config), last_error: None });
@@ -141,14 +227,17 @@ pub unsafe extern "C" fn vdcgen_controller_reset(controller: *mut VdcgenControll
 /// says why ([`vdcgen_controller_last_error`](crate::vdcgen_controller_last_error) has the located message).
 ///
 /// # Safety
-/// `controller` is NULL or a live handle; every other pointer (and those in `measurement` and
-/// `reference`) is NULL or valid for its length.
+/// `controller` is NULL or a live handle; `command` is NULL or valid for `command_len` writes
+/// (fewer than `command_len` of [`VdcgenModelInfo`](crate::VdcgenModelInfo) is
+/// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL), nothing written); every other
+/// pointer (and those in `measurement` and `reference`) is NULL or valid for its length.
 #[no_mangle]
 pub unsafe extern "C" fn vdcgen_controller_step(
     controller: *mut VdcgenController,
     measurement: *const VdcgenMeasurement,
     reference: *const VdcgenReference,
     command: *mut f64,
+    command_len: usize,
 ) -> i32 {
     const N: usize = model::COORDINATES;
     const C: usize = model::CYLINDERS;
@@ -161,6 +250,9 @@ pub unsafe extern "C" fn vdcgen_controller_step(
         };
         if command.is_null() {
             return VDCGEN_NULL_POINTER;
+        }
+        if command_len < model::Command::LEN {
+            return VDCGEN_BUFFER_TOO_SMALL;
         }
         // SAFETY: contract (the arrays in `m` and `r`).
         let inputs = unsafe {

@@ -6,8 +6,8 @@ use core::ffi::c_char;
 use vdcgen_generated as model;
 
 use crate::status::{
-    domain_code, guard, write_text, VDCGEN_ABI_VERSION, VDCGEN_INVALID_ARGUMENT, VDCGEN_NULL_POINTER,
-    VDCGEN_OK,
+    domain_code, guard, write_text, VDCGEN_ABI_VERSION, VDCGEN_BUFFER_TOO_SMALL, VDCGEN_INVALID_ARGUMENT,
+    VDCGEN_NULL_POINTER, VDCGEN_OK,
 };
 
 /// The sizes of the compiled-in model: the lengths of every array the functions read or write.
@@ -153,14 +153,18 @@ pub(crate) unsafe fn write_blocks(p: *mut f64, blocks: &[&[f64]]) {
 }
 
 /// The guarded body of the functions that write constants of the model: `values` to `out`, or
-/// [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER).
+/// [`VDCGEN_NULL_POINTER`](crate::VDCGEN_NULL_POINTER), or [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL)
+/// when `out_len < values.len()` (nothing written).
 ///
 /// # Safety
-/// `out` is NULL or valid for `values.len()` writes.
-pub(crate) unsafe fn write_constant(out: *mut f64, values: &[f64]) -> i32 {
+/// `out` is NULL or valid for `out_len` writes.
+pub(crate) unsafe fn write_constant(out: *mut f64, out_len: usize, values: &[f64]) -> i32 {
     guard(|| {
         if out.is_null() {
             return VDCGEN_NULL_POINTER;
+        }
+        if out_len < values.len() {
+            return VDCGEN_BUFFER_TOO_SMALL;
         }
         // SAFETY: contract.
         unsafe { write(out, values) };
@@ -193,14 +197,16 @@ pub(crate) unsafe fn state(
 }
 
 /// The guarded body of the state functions: the state of `inputs` (`theta`, `theta_dot`,
-/// `theta_ddot`, `wrench`, `parameters`, as [`state`]), NULL checks, then `f` (which writes to
-/// `out`), its error as a status code.
+/// `theta_ddot`, `wrench`, `parameters`, as [`state`]), NULL checks, the output's length
+/// (`out_len` at least `needed`, else [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL)
+/// before anything is computed or written), then `f` (which writes to `out`), its error as a
+/// status code.
 ///
 /// # Safety
 /// Each input is NULL or valid for its length.
 pub(crate) unsafe fn with_state(
     inputs: [*const f64; 5],
-    out: *mut f64,
+    (out, out_len, needed): (*mut f64, usize, usize),
     f: impl FnOnce(&model::State) -> Result<(), model::DomainError>,
 ) -> i32 {
     let [theta, theta_dot, theta_ddot, wrench, parameters] = inputs;
@@ -211,6 +217,9 @@ pub(crate) unsafe fn with_state(
         };
         if out.is_null() {
             return VDCGEN_NULL_POINTER;
+        }
+        if out_len < needed {
+            return VDCGEN_BUFFER_TOO_SMALL;
         }
         match f(&s) {
             Ok(()) => VDCGEN_OK,
@@ -314,22 +323,22 @@ pub unsafe extern "C" fn vdcgen_name(kind: i32, index: usize, buf: *mut c_char, 
 /// Writes the home configuration (`coordinates` values) to `out`.
 ///
 /// # Safety
-/// `out` is NULL or valid for `coordinates` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_home(out: *mut f64) -> i32 {
+pub unsafe extern "C" fn vdcgen_home(out: *mut f64, out_len: usize) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { write_constant(out, &model::HOME) }
+    unsafe { write_constant(out, out_len, &model::HOME) }
 }
 
 /// Writes the model file's values of the runtime parameters (`parameters` values; none when the
 /// model declares no `runtime_parameters:`) to `out`.
 ///
 /// # Safety
-/// `out` is NULL or valid for `parameters` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_default_parameters(out: *mut f64) -> i32 {
+pub unsafe extern "C" fn vdcgen_default_parameters(out: *mut f64, out_len: usize) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { write_constant(out, &model::DEFAULT_PARAMETERS) }
+    unsafe { write_constant(out, out_len, &model::DEFAULT_PARAMETERS) }
 }
 
 /// The cylinder forces, N (`cylinders` values, positive pushes the rod out), that hold the
@@ -347,10 +356,19 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces(
     theta_ddot: *const f64,
     wrench: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     // SAFETY: forwarded contract.
     unsafe {
-        vdcgen_cylinder_forces_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out)
+        vdcgen_cylinder_forces_with_parameters(
+            theta,
+            theta_dot,
+            theta_ddot,
+            wrench,
+            core::ptr::null(),
+            out,
+            out_len,
+        )
     }
 }
 
@@ -369,6 +387,7 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces_with_parameters(
     wrench: *const f64,
     parameters: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     let body = |s: &model::State| {
         let f = model::cylinder_forces(s)?;
@@ -377,7 +396,7 @@ pub unsafe extern "C" fn vdcgen_cylinder_forces_with_parameters(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], out, body) }
+    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], (out, out_len, C), body) }
 }
 
 /// Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
@@ -392,9 +411,12 @@ pub unsafe extern "C" fn vdcgen_evaluate(
     theta_ddot: *const f64,
     wrench: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { vdcgen_evaluate_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out) }
+    unsafe {
+        vdcgen_evaluate_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out, out_len)
+    }
 }
 
 /// [`vdcgen_evaluate`](crate::vdcgen_evaluate) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
@@ -409,6 +431,7 @@ pub unsafe extern "C" fn vdcgen_evaluate_with_parameters(
     wrench: *const f64,
     parameters: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     let body = |s: &model::State| {
         let mut sol = model::Solution::ZERO;
@@ -434,7 +457,13 @@ pub unsafe extern "C" fn vdcgen_evaluate_with_parameters(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], out, body) }
+    unsafe {
+        with_state(
+            [theta, theta_dot, theta_ddot, wrench, parameters],
+            (out, out_len, SOLUTION_LAYOUT.len),
+            body,
+        )
+    }
 }
 
 /// The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
@@ -451,10 +480,19 @@ pub unsafe extern "C" fn vdcgen_derivatives(
     theta_ddot: *const f64,
     wrench: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     // SAFETY: forwarded contract.
     unsafe {
-        vdcgen_derivatives_with_parameters(theta, theta_dot, theta_ddot, wrench, core::ptr::null(), out)
+        vdcgen_derivatives_with_parameters(
+            theta,
+            theta_dot,
+            theta_ddot,
+            wrench,
+            core::ptr::null(),
+            out,
+            out_len,
+        )
     }
 }
 
@@ -470,6 +508,7 @@ pub unsafe extern "C" fn vdcgen_derivatives_with_parameters(
     wrench: *const f64,
     parameters: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     let body = |s: &model::State| {
         let d = model::derivatives(s)?;
@@ -486,7 +525,9 @@ pub unsafe extern "C" fn vdcgen_derivatives_with_parameters(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, parameters], out, body) }
+    unsafe {
+        with_state([theta, theta_dot, theta_ddot, wrench, parameters], (out, out_len, DERIVATIVES_LEN), body)
+    }
 }
 
 /// Forward dynamics: the accelerations θ̈ (`coordinates` values, to `theta_ddot_out`) that the
@@ -503,6 +544,7 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics(
     wrench: *const f64,
     actuators: *const f64,
     theta_ddot_out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     // SAFETY: forwarded contract.
     unsafe {
@@ -513,6 +555,7 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics(
             actuators,
             core::ptr::null(),
             theta_ddot_out,
+            out_len,
         )
     }
 }
@@ -529,6 +572,7 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics_with_parameters(
     actuators: *const f64,
     parameters: *const f64,
     theta_ddot_out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     guard(|| {
         // SAFETY: forwarded contract.
@@ -539,6 +583,9 @@ pub unsafe extern "C" fn vdcgen_forward_dynamics_with_parameters(
         };
         if theta_ddot_out.is_null() {
             return VDCGEN_NULL_POINTER;
+        }
+        if out_len < N {
+            return VDCGEN_BUFFER_TOO_SMALL;
         }
         match model::forward_dynamics(&s, &a) {
             Ok(tdd) => {

@@ -31,6 +31,7 @@ pub unsafe extern "C" fn vdcgen_regressor(
     theta_ddot: *const f64,
     wrench: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     let body = |s: &model::State| {
         let r = model::regressor(s)?;
@@ -41,7 +42,13 @@ pub unsafe extern "C" fn vdcgen_regressor(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, core::ptr::null()], out, body) }
+    unsafe {
+        with_state(
+            [theta, theta_dot, theta_ddot, wrench, core::ptr::null()],
+            (out, out_len, REGRESSOR_LEN),
+            body,
+        )
+    }
 }
 
 /// Writes the model's standard parameters `π` (`regressor_parameters` values: per body `m`,
@@ -49,11 +56,11 @@ pub unsafe extern "C" fn vdcgen_regressor(
 /// `out`.
 ///
 /// # Safety
-/// `out` is NULL or valid for `regressor_parameters` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64) -> i32 {
+pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64, out_len: usize) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { write_constant(out, &model::REGRESSOR_PARAMETERS) }
+    unsafe { write_constant(out, out_len, &model::REGRESSOR_PARAMETERS) }
 }
 
 /// Writes the model's 13 VDC parameters of every body (`bodies × 13`, vdc-control.md §5 order:
@@ -61,9 +68,9 @@ pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64) -> i32 {
 /// Iyy, Izz`) to `out`: `Y_A θ_A` of [`vdcgen_regressor`](crate::vdcgen_regressor) is the body's net force.
 ///
 /// # Safety
-/// `out` is NULL or valid for `bodies × 13` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_vdc_parameters(out: *mut f64) -> i32 {
+pub unsafe extern "C" fn vdcgen_vdc_parameters(out: *mut f64, out_len: usize) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { write_constant(out, model::VDC_PARAMETERS.as_flattened()) }
+    unsafe { write_constant(out, out_len, model::VDC_PARAMETERS.as_flattened()) }
 }

@@ -7,8 +7,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use vdcgen_generated::{ControlError, DomainError};
 
 /// Version of this C ABI: changes when a signature or a layout does (2: `VdcgenModelInfo` gained
-/// the parameter and regressor sizes).
-pub const VDCGEN_ABI_VERSION: u32 = 2;
+/// the parameter and regressor sizes; 3: every function that fills a `double` buffer takes the
+/// buffer's length after it, `vdcgen_controller_new` the configuration's length, and a
+/// configuration that breaks a rule is refused with [`VDCGEN_INVALID_CONFIG`]).
+pub const VDCGEN_ABI_VERSION: u32 = 3;
 
 /// Success.
 pub const VDCGEN_OK: i32 = 0;
@@ -26,10 +28,15 @@ pub const VDCGEN_OUT_OF_RANGE: i32 = 4;
 pub const VDCGEN_NULL_POINTER: i32 = 5;
 /// An argument is invalid: an index out of range, an unknown name kind or reference mode.
 pub const VDCGEN_INVALID_ARGUMENT: i32 = 6;
-/// A text buffer is too short: it holds the truncated text, NUL-terminated (when `len > 0`).
+/// A buffer is too short: a text buffer holds the truncated text, NUL-terminated (when
+/// `len > 0`); a buffer of `double`s shorter than its documented length is not written at all.
 pub const VDCGEN_BUFFER_TOO_SMALL: i32 = 7;
 /// A Rust panic was caught (a bug: please report it); outputs are unspecified.
 pub const VDCGEN_PANIC: i32 = 8;
+/// A controller configuration breaks a rule: a value not finite, a sample time not positive, a
+/// switch not 0 or 1, a negative gain or rate, bounds out of order (which value:
+/// `vdcgen_config_error_message`).
+pub const VDCGEN_INVALID_CONFIG: i32 = 9;
 
 /// The message of a status code (English, one line).
 pub(crate) fn code_message(code: i32) -> &'static str {
@@ -44,8 +51,12 @@ pub(crate) fn code_message(code: i32) -> &'static str {
         VDCGEN_OUT_OF_RANGE => "a pressure or coordinate is outside its valid range",
         VDCGEN_NULL_POINTER => "a required pointer is NULL",
         VDCGEN_INVALID_ARGUMENT => "an argument is invalid (an index or a mode out of range)",
-        VDCGEN_BUFFER_TOO_SMALL => "the text buffer is too short (the text is truncated)",
+        VDCGEN_BUFFER_TOO_SMALL => "a buffer is too short (a text is truncated; numbers are not written)",
         VDCGEN_PANIC => "internal error: a panic was caught at the C boundary",
+        VDCGEN_INVALID_CONFIG => {
+            "the controller configuration breaks a rule (a value not finite, a sample time not \
+             positive, a negative gain, bounds out of order)"
+        }
         _ => "unknown status code",
     }
 }

@@ -44,16 +44,16 @@ fn null_pointers_short_buffers_and_codes() {
     let mut out = [0.0; model::CYLINDERS];
     unsafe {
         assert_eq!(
-            vdcgen_cylinder_forces(null(), null(), null(), null(), out.as_mut_ptr()),
+            vdcgen_cylinder_forces(null(), null(), null(), null(), out.as_mut_ptr(), out.len()),
             VDCGEN_NULL_POINTER
         );
         assert_eq!(
-            vdcgen_cylinder_forces(theta.as_ptr(), null(), null(), null(), core::ptr::null_mut()),
+            vdcgen_cylinder_forces(theta.as_ptr(), null(), null(), null(), core::ptr::null_mut(), 0),
             VDCGEN_NULL_POINTER
         );
         assert_eq!(vdcgen_model_info(core::ptr::null_mut()), VDCGEN_NULL_POINTER);
         assert_eq!(
-            vdcgen_controller_step(core::ptr::null_mut(), null(), null(), out.as_mut_ptr()),
+            vdcgen_controller_step(core::ptr::null_mut(), null(), null(), out.as_mut_ptr(), out.len()),
             VDCGEN_NULL_POINTER
         );
         assert_eq!(vdcgen_error_message(VDCGEN_OK, core::ptr::null_mut(), 10), VDCGEN_NULL_POINTER);
@@ -80,7 +80,7 @@ fn null_pointers_short_buffers_and_codes() {
     // Outside the strokes: VDCGEN_DOMAIN, with the cylinder named in the located message.
     let far = [model::COORDINATE_RANGES[0][1] + 0.5, theta[1], theta[2]];
     assert_eq!(
-        unsafe { vdcgen_cylinder_forces(far.as_ptr(), null(), null(), null(), out.as_mut_ptr()) },
+        unsafe { vdcgen_cylinder_forces(far.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len()) },
         VDCGEN_DOMAIN
     );
     unsafe { vdcgen_state_error_message(far.as_ptr(), null(), null(), null(), b.as_mut_ptr(), 256) };
@@ -137,6 +137,7 @@ fn derivatives_and_forward_dynamics_are_the_generated_ones() {
                 state.theta_ddot.as_ptr(),
                 state.wrench.as_ptr(),
                 flat.as_mut_ptr(),
+                flat.len(),
             )
         },
         VDCGEN_OK
@@ -163,6 +164,7 @@ fn derivatives_and_forward_dynamics_are_the_generated_ones() {
                 null(),
                 forces.as_ptr(),
                 tdd.as_mut_ptr(),
+                tdd.len(),
             )
         },
         VDCGEN_OK
@@ -176,7 +178,7 @@ fn derivatives_and_forward_dynamics_are_the_generated_ones() {
 fn run_controller(ticks: usize, amplitude: f64) -> Vec<f64> {
     let i = info();
     let mut handle = core::ptr::null_mut();
-    assert_eq!(unsafe { vdcgen_controller_new(null(), &mut handle) }, VDCGEN_OK);
+    assert_eq!(unsafe { vdcgen_controller_new(null(), 0, &mut handle) }, VDCGEN_OK);
     let (pa, pb) = ([100e5; model::CYLINDERS], [80e5; model::CYLINDERS]);
     // The crane at rest at home, the measurement of every tick.
     let m = VdcgenMeasurement {
@@ -197,12 +199,15 @@ fn run_controller(ticks: usize, amplitude: f64) -> Vec<f64> {
             rate: null(),
             acceleration: null(),
         };
-        assert_eq!(unsafe { vdcgen_controller_step(handle, &m, &r, command.as_mut_ptr()) }, VDCGEN_OK);
+        assert_eq!(
+            unsafe { vdcgen_controller_step(handle, &m, &r, command.as_mut_ptr(), command.len()) },
+            VDCGEN_OK
+        );
     }
     let bad = VdcgenReference { mode: 7, value: model::HOME.as_ptr(), rate: null(), acceleration: null() };
     let mut scratch = vec![0.0; i.command_len];
     assert_eq!(
-        unsafe { vdcgen_controller_step(handle, &m, &bad, scratch.as_mut_ptr()) },
+        unsafe { vdcgen_controller_step(handle, &m, &bad, scratch.as_mut_ptr(), scratch.len()) },
         VDCGEN_INVALID_ARGUMENT
     );
     unsafe { vdcgen_controller_free(handle) };

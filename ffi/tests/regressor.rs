@@ -37,8 +37,9 @@ fn states() -> Vec<([f64; N], [f64; N], [f64; N])> {
 fn regressor(t: &[f64; N], td: &[f64; N], tdd: &[f64; N], w: &[f64; 6]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let i = info();
     let mut flat = vec![f64::NAN; i.regressor_len];
-    let code =
-        unsafe { vdcgen_regressor(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), w.as_ptr(), flat.as_mut_ptr()) };
+    let code = unsafe {
+        vdcgen_regressor(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), w.as_ptr(), flat.as_mut_ptr(), flat.len())
+    };
     assert_eq!(code, VDCGEN_OK);
     let p = i.regressor_parameters;
     let vdc = flat.split_off(A * p + A);
@@ -71,6 +72,7 @@ fn forces_with(
             w.as_ptr(),
             parameters,
             out.as_mut_ptr(),
+            out.len(),
         )
     };
     (code, out)
@@ -78,7 +80,7 @@ fn forces_with(
 
 /// A `*_with_parameters` state function of the C ABI.
 type WithParameters =
-    unsafe extern "C" fn(*const f64, *const f64, *const f64, *const f64, *const f64, *mut f64) -> i32;
+    unsafe extern "C" fn(*const f64, *const f64, *const f64, *const f64, *const f64, *mut f64, usize) -> i32;
 
 /// `f` at a state (no wrench) into `len` values: the values and the status.
 fn call(
@@ -90,7 +92,7 @@ fn call(
     p: *const f64,
 ) -> (Vec<f64>, i32) {
     let mut out = vec![f64::NAN; len];
-    let code = unsafe { f(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), null(), p, out.as_mut_ptr()) };
+    let code = unsafe { f(t.as_ptr(), td.as_ptr(), tdd.as_ptr(), null(), p, out.as_mut_ptr(), out.len()) };
     (out, code)
 }
 
@@ -109,10 +111,10 @@ fn regressor_linear_form_is_the_recursions_forces() {
     let i = info();
     assert_eq!(i.regressor_len, A * i.regressor_parameters + A + i.bodies * 78);
     let mut pi = vec![0.0; i.regressor_parameters];
-    assert_eq!(unsafe { vdcgen_regressor_parameters(pi.as_mut_ptr()) }, VDCGEN_OK);
+    assert_eq!(unsafe { vdcgen_regressor_parameters(pi.as_mut_ptr(), pi.len()) }, VDCGEN_OK);
     assert_eq!(pi, model::REGRESSOR_PARAMETERS);
     let mut vdc = vec![0.0; i.bodies * 13];
-    assert_eq!(unsafe { vdcgen_vdc_parameters(vdc.as_mut_ptr()) }, VDCGEN_OK);
+    assert_eq!(unsafe { vdcgen_vdc_parameters(vdc.as_mut_ptr(), vdc.len()) }, VDCGEN_OK);
     let wrench = [40.0, -120.0, 15.0, 3.0, -2.0, 8.0];
     let mut worst = 0.0f64;
     for (t, td, tdd) in states() {
@@ -136,24 +138,24 @@ fn regressor_linear_form_is_the_recursions_forces() {
     let mut out = vec![0.0; i.regressor_len];
     let h = model::HOME;
     assert_eq!(
-        unsafe { vdcgen_regressor(null(), null(), null(), null(), out.as_mut_ptr()) },
+        unsafe { vdcgen_regressor(null(), null(), null(), null(), out.as_mut_ptr(), out.len()) },
         VDCGEN_NULL_POINTER
     );
     assert_eq!(
-        unsafe { vdcgen_regressor(h.as_ptr(), null(), null(), null(), core::ptr::null_mut()) },
+        unsafe { vdcgen_regressor(h.as_ptr(), null(), null(), null(), core::ptr::null_mut(), 0) },
         VDCGEN_NULL_POINTER
     );
-    assert_eq!(unsafe { vdcgen_regressor_parameters(core::ptr::null_mut()) }, VDCGEN_NULL_POINTER);
+    assert_eq!(unsafe { vdcgen_regressor_parameters(core::ptr::null_mut(), 0) }, VDCGEN_NULL_POINTER);
     let mut nan = h;
     nan[0] = f64::NAN;
     assert_eq!(
-        unsafe { vdcgen_regressor(nan.as_ptr(), null(), null(), null(), out.as_mut_ptr()) },
+        unsafe { vdcgen_regressor(nan.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len()) },
         VDCGEN_NON_FINITE
     );
     let mut outside = h;
     outside[N - 1] = 5.0;
     assert_eq!(
-        unsafe { vdcgen_regressor(outside.as_ptr(), null(), null(), null(), out.as_mut_ptr()) },
+        unsafe { vdcgen_regressor(outside.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len()) },
         VDCGEN_DOMAIN
     );
 }
@@ -259,7 +261,7 @@ fn runtime_parameters() {
     let i = info();
     assert_eq!(i.parameters, model::PARAMETERS);
     let mut defaults = vec![f64::NAN; i.parameters];
-    assert_eq!(unsafe { vdcgen_default_parameters(defaults.as_mut_ptr()) }, VDCGEN_OK);
+    assert_eq!(unsafe { vdcgen_default_parameters(defaults.as_mut_ptr(), defaults.len()) }, VDCGEN_OK);
     assert_eq!(defaults, model::DEFAULT_PARAMETERS);
     let mut buf = [0 as core::ffi::c_char; 64];
     let n = buf.len();
@@ -281,7 +283,14 @@ fn runtime_parameters() {
         let (mut acc_plain, mut acc) = ([0.0; N], [0.0; N]);
         unsafe {
             assert_eq!(
-                vdcgen_forward_dynamics(t.as_ptr(), td.as_ptr(), null(), a.as_ptr(), acc_plain.as_mut_ptr()),
+                vdcgen_forward_dynamics(
+                    t.as_ptr(),
+                    td.as_ptr(),
+                    null(),
+                    a.as_ptr(),
+                    acc_plain.as_mut_ptr(),
+                    acc_plain.len()
+                ),
                 VDCGEN_OK
             );
             let p = defaults.as_ptr();
@@ -292,7 +301,8 @@ fn runtime_parameters() {
                     null(),
                     a.as_ptr(),
                     p,
-                    acc.as_mut_ptr()
+                    acc.as_mut_ptr(),
+                    acc.len()
                 ),
                 VDCGEN_OK
             );

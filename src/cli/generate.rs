@@ -51,7 +51,11 @@ fn print_warnings(model: &Model) {
 
 /// Runs `vdcgen generate`.
 pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
-    let model = load_model(a.model.or(a.file).as_deref())?.model;
+    let loaded = load_model(a.model.or(a.file).as_deref())?;
+    if let Some(p) = &a.output {
+        super::refuse_input(p, loaded.path.as_deref())?;
+    }
+    let model = loaded.model;
     print_warnings(&model);
     let mut cfg = Config::new();
     if a.std_math {
@@ -63,8 +67,7 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
     }
     let g = cfg.generate(&model).map_err(Failure::usage)?;
     match a.output {
-        Some(p) => std::fs::write(&p, g.code)
-            .map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display()))),
+        Some(p) => super::write_file(&p, g.code.as_bytes()),
         None => {
             outp!("{}", g.code);
             Ok(())

@@ -134,7 +134,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
 }
 
 fn draw(a: DrawArgs) -> Result<(), Failure> {
-    let model = a.model.load()?.model;
+    let loaded = a.model.load()?;
+    refuse_input(&a.output, loaded.path.as_deref())?;
+    let model = loaded.model;
     let theta = a.theta.unwrap_or_else(|| model.home());
     if theta.len() != model.coordinates.len() {
         return Err(Failure::usage(format!(
@@ -152,12 +154,7 @@ fn draw(a: DrawArgs) -> Result<(), Failure> {
     }
     let values: Vec<String> = theta.iter().map(|v| format!("{v:.4}")).collect();
     let text = vdcgen::draw::svg(&model, &e, &format!("{} at θ = ({})", model.name, values.join(", ")));
-    if let Some(dir) = a.output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| Failure::usage(format!("cannot create {}: {e}", dir.display())))?;
-    }
-    std::fs::write(&a.output, text)
-        .map_err(|e| Failure::usage(format!("cannot write {}: {e}", a.output.display())))?;
+    write_file(&a.output, text.as_bytes())?;
     outln!("wrote {}", a.output.display());
     Ok(())
 }
@@ -166,11 +163,50 @@ fn load(path: &Path) -> Result<Model, Failure> {
     Model::from_path(path).map_err(|e| Failure::Usage(e.to_string()))
 }
 
+/// The first failed write to standard output other than a closed pipe (a full disk,
+/// `> /dev/full`), reported by [`finish_stdout`].
+static STDOUT_ERROR: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
+
 /// Writes to standard output; a closed pipe (`vdcgen … | head`) ends the output quietly
-/// instead of panicking as `println!` would.
+/// instead of panicking as `println!` would. Any other failure is kept for [`finish_stdout`]:
+/// lost output is never a success.
 pub fn out(text: impl fmt::Display) {
     use std::io::Write;
-    let _ = write!(std::io::stdout().lock(), "{text}");
+    if let Err(e) = write!(std::io::stdout().lock(), "{text}") {
+        keep_stdout_error(e);
+    }
+}
+
+fn keep_stdout_error(e: std::io::Error) {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        return;
+    }
+    let mut first = STDOUT_ERROR.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    first.get_or_insert(e);
+}
+
+/// Flushes standard output; a write that failed on the way (or this flush) is an error (exit 2),
+/// so `vdcgen generate model.yaml > /dev/full` does not exit 0.
+pub fn finish_stdout() -> Result<(), Failure> {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().flush() {
+        keep_stdout_error(e);
+    }
+    match STDOUT_ERROR.lock().unwrap_or_else(std::sync::PoisonError::into_inner).take() {
+        Some(e) => Err(Failure::usage(format!("cannot write to standard output: {e}"))),
+        None => Ok(()),
+    }
+}
+
+/// Writes a whole output file (a temporary beside it, then renamed: [`vdcgen::output`]).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    vdcgen::output::write_atomic(path, bytes)
+        .map_err(|e| Failure::usage(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Refuses an output path that is one of the inputs (`vdcgen generate m.yaml -o m.yaml`).
+pub fn refuse_input<'a>(output: &Path, inputs: impl IntoIterator<Item = &'a Path>) -> Result<(), Failure> {
+    vdcgen::output::refuse_input(output, inputs).map_err(Failure::usage)
 }
 
 /// The default model file: `model.yaml` in the working directory.

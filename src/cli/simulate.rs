@@ -7,6 +7,7 @@ use serde_json::json;
 use std::io::Write;
 use std::path::PathBuf;
 use vdcgen::codegen::model::Model;
+use vdcgen::output::AtomicFile;
 use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Uncertainty};
 use vdcgen::simulate::figure::{self, Panel};
 
@@ -82,22 +83,33 @@ pub struct Args {
     json: bool,
 }
 
+/// Runs of at least this many ticks (100 s at 1 kHz) print their progress.
+const PROGRESS_TICKS: usize = 100_000;
+
 /// Runs `vdcgen simulate`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = load_model(a.model.as_deref())?.model;
+    let loaded = load_model(a.model.as_deref())?;
+    let motion_file = (!matches!(a.motion.as_str(), "joint" | "cartesian")).then(|| PathBuf::from(&a.motion));
+    for out in a.output.iter().chain(&a.plot) {
+        super::refuse_input(out, loaded.path.iter().chain(&motion_file).map(PathBuf::as_path))?;
+    }
+    let model = loaded.model;
     let motion = match a.motion.as_str() {
         "joint" => Motion::Joint,
         "cartesian" => Motion::Cartesian,
         file => {
-            let text = std::fs::read_to_string(file).map_err(|e| {
-                Failure::usage(format!("--motion {file}: expected `joint`, `cartesian` or a CSV file ({e})"))
-            })?;
+            let path = std::path::Path::new(file);
+            if !path.exists() {
+                return Err(Failure::usage(format!(
+                    "--motion {file}: expected `joint`, `cartesian` or a CSV file (no file {file})"
+                )));
+            }
             if a.smooth < 3 || a.smooth % 2 == 0 {
                 return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
             }
             let options = vdcgen::trajectory::ReadOptions::window(a.smooth);
             Motion::Samples(
-                vdcgen::trajectory::read_csv(&text, file, &model, &options).map_err(Failure::usage)?,
+                vdcgen::trajectory::read_csv_file(path, &model, &options).map_err(Failure::usage)?,
             )
         }
     };
@@ -133,25 +145,27 @@ pub fn run(a: Args) -> Result<(), Failure> {
     if let Some(h) = a.plant_step {
         o.plant_step = h;
     }
+    // Checked before any output is opened: a usage error (exit 2), not a stopped run.
+    let ticks = closed_loop::check(&model, &o).map_err(Failure::usage)?;
     let columns = closed_loop::columns(&model, o.noise);
     let start = std::time::Instant::now();
     let mut file = match &a.output {
         Some(p) => {
-            if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)
-                    .map_err(|e| Failure::usage(format!("cannot create {}: {e}", dir.display())))?;
-            }
-            let f = std::fs::File::create(p)
-                .map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display())))?;
-            let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
-            writeln!(w, "{}", columns.join(",")).map_err(|e| Failure::usage(e.to_string()))?;
+            let cannot = |e: std::io::Error| Failure::usage(format!("cannot write {}: {e}", p.display()));
+            let mut w = vdcgen::output::AtomicFile::create(p).map_err(cannot)?;
+            writeln!(w, "{}", columns.join(",")).map_err(cannot)?;
             Some(CsvWriter::new(w, columns.len()))
         }
         None => None,
     };
-    let ticks = (o.duration / model.controller.sample_time).round().max(1.0) as usize;
     let mut figure = a.plot.as_ref().map(|_| Figure::new(&model, &o, &columns, ticks));
+    // A long run says how far it is, every tenth, on standard error.
+    let (progress, mut done) = (ticks >= PROGRESS_TICKS, 0usize);
     let mut sink = |row: &[f64], _state: &[f64]| -> std::io::Result<()> {
+        done += 1;
+        if progress && done % (ticks / 10) == 0 && done < ticks {
+            eprintln!("  {:>3} % ({done} of {ticks} ticks)", 100 * done / ticks);
+        }
         if let Some(f) = figure.as_mut() {
             f.push(row);
         }
@@ -162,7 +176,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     };
     let result = closed_loop::run(&model, &o, &mut sink);
     if let Some(w) = file.take() {
-        w.finish().map_err(|e| Failure::usage(format!("cannot write the CSV: {e}")))?;
+        let p = a.output.as_deref().unwrap_or(std::path::Path::new("the CSV"));
+        w.finish().map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display())))?;
     }
     // The real-time factor over the whole run, the CSV's last rows written.
     let result = result.map(|mut s| {
@@ -367,7 +382,7 @@ struct CsvWriter {
     width: usize,
     full: std::sync::mpsc::SyncSender<Vec<f64>>,
     empty: std::sync::mpsc::Receiver<Vec<f64>>,
-    thread: std::thread::JoinHandle<std::io::Result<()>>,
+    thread: std::thread::JoinHandle<std::io::Result<AtomicFile>>,
 }
 
 impl CsvWriter {
@@ -376,10 +391,10 @@ impl CsvWriter {
     /// Full batches in flight.
     const DEPTH: usize = 4;
 
-    fn new<W: Write + Send + 'static>(mut out: W, width: usize) -> Self {
+    fn new(mut out: AtomicFile, width: usize) -> Self {
         let (full, rows) = std::sync::mpsc::sync_channel::<Vec<f64>>(Self::DEPTH);
         let (recycle, empty) = std::sync::mpsc::channel::<Vec<f64>>();
-        let thread = std::thread::spawn(move || -> std::io::Result<()> {
+        let thread = std::thread::spawn(move || -> std::io::Result<AtomicFile> {
             let mut digits = ryu::Buffer::new();
             let mut line = Vec::with_capacity(32 * width);
             for mut batch in rows {
@@ -406,7 +421,8 @@ impl CsvWriter {
                 // The simulation may have finished and dropped its end: then nobody reuses it.
                 let _ = recycle.send(batch);
             }
-            out.flush()
+            out.flush()?;
+            Ok(out)
         });
         CsvWriter { batch: Vec::with_capacity(Self::BATCH * width), width, full, empty, thread }
     }
@@ -425,13 +441,14 @@ impl CsvWriter {
         Ok(())
     }
 
-    /// Writes the last rows and waits for the writer.
+    /// Writes the last rows, waits for the writer and renames the file into place (only when
+    /// every row was written: a failed write leaves any old file as it was).
     fn finish(self) -> std::io::Result<()> {
         let CsvWriter { batch, full, thread, .. } = self;
         if !batch.is_empty() {
             let _ = full.send(batch);
         }
         drop(full);
-        thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer panicked")))
+        thread.join().unwrap_or_else(|_| Err(std::io::Error::other("the CSV writer panicked")))?.commit()
     }
 }

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vdcgen::codegen::model::{Model, MotionKind};
 use vdcgen::engine::Engine;
+use vdcgen::output::AtomicFile;
 use vdcgen::reference::CartesianPath;
 use vdcgen::trajectory::{self, unit_suffix, Delimiter, Derivatives, ReadOptions, Sampled, Sine};
 
@@ -50,7 +51,8 @@ pub struct Args {
     /// vdcgen-out/cartesian.csv].
     #[arg(long, short)]
     output: Option<PathBuf>,
-    /// Output plot (PNG); default: the CSV's path with `.png`.
+    /// Output plot (PNG) [default: without --output, vdcgen-out/forces.png; with --output,
+    /// none unless asked for].
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Write no plot.
@@ -104,21 +106,16 @@ impl Results {
 
 fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
     if let Some(p) = &a.input {
-        let text = std::fs::read_to_string(p)
-            .map_err(|e| Failure::usage(format!("cannot read {}: {e}", p.display())))?;
         if a.smooth < 3 || a.smooth % 2 == 0 {
             return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
         }
         let options = ReadOptions { window: a.smooth, delimiter: a.delimiter };
-        let file = p.display().to_string();
-        let m = trajectory::read_csv(&text, &file, model, &options).map_err(Failure::usage)?;
-        warn_spikes(model, &m, &file);
+        let m = trajectory::read_csv_file(p, model, &options).map_err(Failure::usage)?;
+        warn_spikes(model, &m, &p.display().to_string());
         return Ok(m);
     }
     let duration = a.duration.unwrap_or(10.0);
-    if !(a.rate > 0.0 && a.rate.is_finite() && duration > 0.0 && duration.is_finite()) {
-        return Err(Failure::usage("--rate and --duration must be positive"));
-    }
+    samples(a.rate, duration)?;
     let mut sines = trajectory::reference(model);
     if !a.sine.is_empty() {
         for s in sines.iter_mut() {
@@ -150,6 +147,28 @@ fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
         }
     }
     Ok(trajectory::sample_sines(&sines, a.rate, duration))
+}
+
+/// The number of samples of `duration` s at `rate` Hz, checked before anything is allocated or
+/// written: both positive and finite, and at most [`trajectory::MAX_SAMPLES`] samples.
+fn samples(rate: f64, duration: f64) -> Result<usize, Failure> {
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(Failure::usage(format!(
+            "--rate {rate}: expected a positive number of samples per second"
+        )));
+    }
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(Failure::usage(format!("--duration {duration}: expected a positive number of seconds")));
+    }
+    let n = (duration * rate).round() + 1.0;
+    if !(n <= trajectory::MAX_SAMPLES as f64) {
+        return Err(Failure::usage(format!(
+            "--duration {duration} s at --rate {rate} Hz is {n:.0} samples, more than the {} a motion may \
+             have (every sample is kept for the plot and the summary): shorten the duration or lower the rate",
+            trajectory::MAX_SAMPLES
+        )));
+    }
+    Ok(n as usize)
 }
 
 /// At most this many spikes are shown per coordinate, then how many more.
@@ -235,10 +254,7 @@ fn evaluate(
 }
 
 fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::Result<()> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)?;
-    }
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut w = AtomicFile::create(path)?;
     writeln!(w, "# vdcgen trajectory: model {}, {} engine, {}", model.name, engine, r.motion.derivatives)?;
     let mut head = vec!["time_s".to_string()];
     for (order, suffix) in [(0, ""), (1, "_dot"), (2, "_ddot")] {
@@ -277,7 +293,7 @@ fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::
             .collect::<Vec<_>>();
         writeln!(w, "{}", row.join(","))?;
     }
-    w.flush()
+    w.commit()
 }
 
 fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
@@ -309,11 +325,26 @@ fn plot(path: &Path, model: &Model, r: &Results) -> Result<(), Failure> {
 
 /// Runs `vdcgen trajectory`; with `draw`, also the SVG of the model at home (the default run).
 pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
-    let model = a.model.load()?.model;
-    if a.cartesian {
-        return cartesian(&model, &a);
+    let loaded = a.model.load()?;
+    let default = if a.cartesian { "vdcgen-out/cartesian.csv" } else { "vdcgen-out/forces.csv" };
+    let output = a.output.clone().unwrap_or_else(|| PathBuf::from(default));
+    // The plot: asked for by --plot, or the default run's beside the default CSV; an explicit
+    // --output alone writes only that file.
+    let png = match (&a.plot, &a.output) {
+        _ if a.no_plot || a.cartesian => None,
+        (Some(p), _) => Some(p.clone()),
+        (None, None) => Some(output.with_extension("png")),
+        (None, Some(_)) => None,
+    };
+    let svg = draw.then(|| output.with_file_name("manipulator.svg"));
+    let inputs: Vec<&Path> = loaded.path.iter().chain(&a.input).map(PathBuf::as_path).collect();
+    for out in std::iter::once(&output).chain(&png).chain(&svg) {
+        super::refuse_input(out, inputs.iter().copied())?;
     }
-    let output = a.output.clone().unwrap_or_else(|| PathBuf::from("vdcgen-out/forces.csv"));
+    let model = loaded.model;
+    if a.cartesian {
+        return cartesian(&model, &a, &output);
+    }
     let w = match &a.wrench {
         None => [0.0; 6],
         Some(w) if w.len() == 6 => [w[0], w[1], w[2], w[3], w[4], w[5]],
@@ -325,19 +356,16 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
     let r = evaluate(&model, e.as_mut(), m, w)?;
     write_csv(&output, &model, &r, e.name())
         .map_err(|err| Failure::usage(format!("cannot write {}: {err}", output.display())))?;
-    let png = (!a.no_plot).then(|| a.plot.clone().unwrap_or_else(|| output.with_extension("png")));
     if let Some(p) = &png {
         plot(p, &model, &r)?;
     }
-    let svg = if draw {
+    let svg = if let Some(p) = svg {
         let home = model.home();
         let zeros = vec![0.0; home.len()];
         e.evaluate(&home, &zeros, &zeros, &[0.0; 6])
             .map_err(|err| Failure::Domain(format!("at home: {err}")))?;
-        let p = output.with_file_name("manipulator.svg");
         let text = vdcgen::draw::svg(&model, e.as_ref(), &format!("{} at home", model.name));
-        std::fs::write(&p, text)
-            .map_err(|err| Failure::usage(format!("cannot write {}: {err}", p.display())))?;
+        super::write_file(&p, text.as_bytes())?;
         Some(p)
     } else {
         None
@@ -348,21 +376,14 @@ pub fn run(a: Args, draw: bool) -> Result<(), Failure> {
 
 /// `vdcgen trajectory --cartesian`: the model's Cartesian path sampled at `--rate` over its
 /// duration (or `--duration`), to CSV.
-fn cartesian(model: &Model, a: &Args) -> Result<(), Failure> {
+fn cartesian(model: &Model, a: &Args, output: &Path) -> Result<(), Failure> {
     let path = CartesianPath::of_model(model)
         .map_err(|e| Failure::Domain(e.to_string()))?
         .ok_or_else(|| Failure::usage(format!("model `{}` has no `cartesian_motion`", model.name)))?;
     let duration = a.duration.unwrap_or(path.duration());
-    if !(a.rate > 0.0 && a.rate.is_finite() && duration > 0.0 && duration.is_finite()) {
-        return Err(Failure::usage("--rate and --duration must be positive"));
-    }
-    let output = a.output.clone().unwrap_or_else(|| PathBuf::from("vdcgen-out/cartesian.csv"));
-    let n = (duration * a.rate).round() as usize + 1;
+    let n = samples(a.rate, duration)?;
     let write = || -> std::io::Result<(f64, f64)> {
-        if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)?;
-        }
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&output)?);
+        let mut w = AtomicFile::create(output)?;
         writeln!(
             w,
             "# vdcgen trajectory --cartesian: model {}, end-effector frame origin in world axes",
@@ -386,7 +407,7 @@ fn cartesian(model: &Model, a: &Args) -> Result<(), Failure> {
                 .collect();
             writeln!(w, "{}", row.join(","))?;
         }
-        w.flush()?;
+        w.commit()?;
         Ok((speed, accel))
     };
     let (speed, accel) =

@@ -45,6 +45,9 @@ pub enum ControlEngineError {
         /// Name of the compiled model.
         compiled: String,
     },
+    /// The configuration breaks a rule ([`crate::control_config`]): a sample time not
+    /// positive, a gain not finite or negative, bounds out of order …
+    Config(crate::control_config::ConfigError),
     /// An input has the wrong number of values.
     Length {
         /// Which input.
@@ -60,6 +63,7 @@ impl fmt::Display for ControlEngineError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ControlEngineError::Control(e) => e.fmt(f),
+            ControlEngineError::Config(e) => e.fmt(f),
             ControlEngineError::ModelMismatch { given, compiled } => write!(
                 f,
                 "model `{given}` is not the model compiled into the generated controller (`{compiled}`); \
@@ -136,7 +140,9 @@ impl ControlEngine for GenericControlEngine {
     }
 
     fn set_config(&mut self, config: &[f64]) -> Result<(), ControlEngineError> {
-        self.controller = GenericController::new(&self.model, self.mode).with_values(config.to_vec())?;
+        let controller = GenericController::new(&self.model, self.mode).with_values(config.to_vec())?;
+        crate::control_config::validate(controller.layout(), config).map_err(ControlEngineError::Config)?;
+        self.controller = controller;
         Ok(())
     }
 
@@ -409,7 +415,10 @@ macro_rules! generated_control_engine {
                         got: config.len(),
                         expected: $m::ControllerConfig::LEN,
                     })?;
-                self.controller = $m::Controller::new(&$m::ControllerConfig::from_flat(values));
+                let config = $m::ControllerConfig::from_flat(values);
+                $crate::runtime::check_controller_config!(config)
+                    .map_err($crate::engine::control::ControlEngineError::Config)?;
+                self.controller = $m::Controller::new(&config);
                 self.state = self.controller.state().to_flat();
                 Ok(())
             }

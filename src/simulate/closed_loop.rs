@@ -121,6 +121,39 @@ impl LoopOptions {
     }
 }
 
+/// Most plant steps a run may take: 3.6·10⁷, an hour simulated at the published 1 kHz (about
+/// three minutes of computing at the real-time factor of 200 measured on an idle core). Longer
+/// runs are refused before they start ([`check`]).
+pub const MAX_PLANT_STEPS: f64 = 3.6e7;
+
+/// Checks a run's duration and plant step before anything starts: the duration positive and
+/// finite, the plant step dividing the sample time ([`super::integrator::substeps`]) and the
+/// steps, `duration / plant step`, at most [`MAX_PLANT_STEPS`]. Returns the controller ticks.
+pub fn check(model: &Model, options: &LoopOptions) -> Result<usize, LoopError> {
+    let t_s = model.controller.sample_time;
+    let d = options.duration;
+    if !(d > 0.0 && d.is_finite()) {
+        return Err(LoopError::Duration {
+            duration: d,
+            why: "it must be a positive, finite number of seconds".into(),
+        });
+    }
+    let substeps = super::integrator::substeps(t_s, options.plant_step)?;
+    let ticks = (d / t_s).round().max(1.0);
+    let steps = ticks * substeps as f64;
+    if steps > MAX_PLANT_STEPS {
+        return Err(LoopError::Duration {
+            duration: d,
+            why: format!(
+                "at a plant step of {} s that is {steps:.3e} plant steps, more than the {MAX_PLANT_STEPS:.1e} a run \
+                 may take (an hour at 1 kHz, minutes of computing): shorten the duration or lengthen the plant step",
+                options.plant_step
+            ),
+        });
+    }
+    Ok(ticks as usize)
+}
+
 /// Why a run failed or stopped.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -148,6 +181,15 @@ pub enum LoopError {
     /// The model's controller has no hydraulic cylinders (the plant needs valves).
     #[error("model `{0}` has no controller data for its cylinders (hydraulics incomplete)")]
     NoHydraulicControl(String),
+    /// The duration is not positive and finite, or the run would take too many steps
+    /// ([`check`]).
+    #[error("duration {duration} s is invalid: {why}")]
+    Duration {
+        /// The duration asked for, s.
+        duration: f64,
+        /// What is wrong.
+        why: String,
+    },
     /// The sink failed (e.g. the CSV file could not be written).
     #[error("cannot write the output: {0}")]
     Io(#[from] std::io::Error),
@@ -318,6 +360,7 @@ pub type RowSink<'a> = dyn FnMut(&[f64], &[f64]) -> std::io::Result<()> + 'a;
 /// CSV keeps them) and the error says when and why the run stopped.
 pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Result<Summary, LoopError> {
     let start = std::time::Instant::now();
+    check(model, options)?;
     let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
     let mode = match options.motion {
         Motion::Joint | Motion::Samples(_) => Mode::Joint,

@@ -82,5 +82,5 @@ pub fn write_png(path: &Path, title: &str, time: &[f64], panels: &[Panel]) -> Re
     image::codecs::png::PngEncoder::new(&mut png)
         .write_image(&pixels, w, h, image::ColorType::Rgb8)
         .map_err(|e| e.to_string())?;
-    std::fs::write(path, png).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    crate::output::write_atomic(path, &png).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }

@@ -16,6 +16,33 @@ use super::plant::{Outputs, Plant, PlantError, Work, WORK_COUNT};
 use crate::engine::{Engine, EngineError};
 use vdcgen_codegen::model::Model;
 
+/// Most plant steps per controller tick: 10 000 (a plant step of 0.1 µs at T = 1 ms). Finer
+/// steps buy no accuracy (RK4's error at T/10 is already below the pressures' rounding) and
+/// would make a second of simulation take hours.
+pub const MAX_SUBSTEPS: usize = 10_000;
+
+/// The plant steps per controller tick of sample time `t` (s) at plant step `step` (s): `step`
+/// must divide `t`, at most [`MAX_SUBSTEPS`] times.
+pub fn substeps(t: f64, step: f64) -> Result<usize, PlantError> {
+    let n = (t / step).round();
+    if !(step > 0.0 && n >= 1.0 && (n * step - t).abs() <= 1e-9 * t) {
+        return Err(PlantError::Invalid {
+            what: "plant step",
+            value: step,
+            why: "it must divide the controller's sample time (e.g. 1e-3, 5e-4, 2.5e-4 s at T = 1 ms)",
+        });
+    }
+    if n > MAX_SUBSTEPS as f64 {
+        return Err(PlantError::Invalid {
+            what: "plant step",
+            value: step,
+            why:
+                "it is below a 10 000th of the controller's sample time (at most 10 000 plant steps per tick)",
+        });
+    }
+    Ok(n as usize)
+}
+
 /// The RK4 simulator of a [`Plant`].
 #[derive(Debug)]
 pub struct Simulator {
@@ -35,14 +62,7 @@ impl Simulator {
     /// time 0, with plant step `step` (s), which must divide the sample time.
     pub fn new(plant: Plant, x0: Vec<f64>, step: f64) -> Result<Simulator, PlantError> {
         let t = plant.options().sample_time;
-        let n = (t / step).round();
-        if !(step > 0.0 && n >= 1.0 && (n * step - t).abs() <= 1e-9 * t) {
-            return Err(PlantError::Invalid {
-                what: "plant step",
-                value: step,
-                why: "it must divide the controller's sample time (e.g. 1e-3, 5e-4, 2.5e-4 s at T = 1 ms)",
-            });
-        }
+        let n = substeps(t, step)? as f64;
         let l = plant.layout();
         if x0.len() != l.len() {
             return Err(PlantError::Length { what: "initial state", got: x0.len(), expected: l.len() });

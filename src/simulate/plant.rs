@@ -58,7 +58,7 @@ pub enum PlantError {
         expected: usize,
     },
     /// An option is out of its range.
-    #[error("{what} = {value} is invalid: {why}")]
+    #[error("{what} = {} is invalid: {why}", crate::trajectory::show(*value))]
     Invalid {
         /// Which option.
         what: &'static str,

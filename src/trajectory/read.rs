@@ -5,6 +5,29 @@
 
 use super::{smooth_derivatives, CoordinateSources, Derivatives, Sampled, Source};
 use crate::codegen::model::{suggest, CoordinateKind, Model};
+use std::path::Path;
+
+/// Largest motion file read, bytes ([`read_csv_file`]: the read itself stops one byte past it,
+/// whatever size the file system reports).
+pub const MAX_MOTION_BYTES: u64 = 256 << 20;
+/// Most samples in a motion (a file's rows, or a sinusoid's `rate × duration + 1`): 1000 s at
+/// 1 kHz. Every sample is held with its results (about 300 bytes for three coordinates), so the
+/// memory stays near 300 MB.
+pub const MAX_SAMPLES: usize = 1_000_000;
+/// Largest time in a motion, s (about 32 years): larger numbers are not times in seconds, and
+/// a span of `1e300` s would take the plot and the simulation forever.
+pub const MAX_TIME: f64 = 1e9;
+/// Smallest time step, s: below it the differences `t_k − t_i` and their squares, fourth
+/// powers in the least-squares fit, lose their meaning (`1e-300²` underflows to zero).
+pub const MIN_TIME_STEP: f64 = 1e-9;
+/// Smallest time step relative to the time: 1e-9 keeps seven significant digits in every
+/// difference of two times (`f64` has sixteen).
+pub const MIN_RELATIVE_TIME_STEP: f64 = 1e-9;
+/// Largest acceleration of an angle a motion may have, rad/s²: 1000 times the plausibility
+/// warning's 100 rad/s². Beyond it a motion is a jump, or its times are not in seconds.
+pub const MAX_ANGLE_ACCELERATION: f64 = 1e5;
+/// Largest acceleration of a length, m/s² (1000 times the warning's 20 m/s²).
+pub const MAX_LENGTH_ACCELERATION: f64 = 2e4;
 
 /// The field separator of a motion file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -100,6 +123,9 @@ pub enum MotionError {
         /// What is wrong.
         message: String,
     },
+    /// The file cannot be read (missing, not UTF-8, larger than [`MAX_MOTION_BYTES`]).
+    #[error("{0}")]
+    Read(String),
     /// The header names unknown or repeated columns, or lacks some: every problem, in column
     /// order.
     #[error("{}", problems.iter().map(|p| format!("{file}:{line}: {p}")).collect::<Vec<_>>().join("\n"))]
@@ -277,6 +303,63 @@ fn number(field: &str, delimiter: Delimiter) -> Option<f64> {
     })
 }
 
+/// Reads a CSV motion file ([`read_csv`]) through a bounded read: at most [`MAX_MOTION_BYTES`]
+/// are read, whatever the file is (a FIFO, `/dev/zero`).
+pub fn read_csv_file(path: &Path, model: &Model, options: &ReadOptions) -> Result<Sampled, MotionError> {
+    let text = crate::codegen::source::read_to_string(path, MAX_MOTION_BYTES)
+        .map_err(|e| MotionError::Read(e.to_string()))?;
+    read_csv(&text, &path.display().to_string(), model, options)
+}
+
+/// A number as a message shows it: plain when it reads well, else in exponent form (`1e300`,
+/// not three hundred digits).
+pub(crate) fn show(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e7).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Refuses accelerations no hydraulic manipulator reaches ([`MAX_ANGLE_ACCELERATION`],
+/// [`MAX_LENGTH_ACCELERATION`]), given or differentiated, at the line of the first sample.
+fn check_accelerations(
+    model: &Model,
+    file: &str,
+    time: &[f64],
+    lines: &[u32],
+    theta_ddot: &[Vec<f64>],
+    sources: &[CoordinateSources],
+) -> Result<(), MotionError> {
+    for (i, row) in theta_ddot.iter().enumerate() {
+        for (k, (c, &a)) in model.coordinates.iter().zip(row).enumerate() {
+            let (limit, unit) = match c.kind {
+                CoordinateKind::Angle => (MAX_ANGLE_ACCELERATION, "rad/s²"),
+                CoordinateKind::Length => (MAX_LENGTH_ACCELERATION, "m/s²"),
+            };
+            if !(a.abs() <= limit) {
+                let how = if sources[k].acceleration == Source::Given {
+                    "given"
+                } else {
+                    "differentiated from the samples"
+                };
+                return Err(MotionError::Line {
+                    file: file.into(),
+                    line: lines[i] as usize,
+                    message: format!(
+                        "the acceleration of `{}` at t = {} s is {a:e} {unit} ({how}), beyond the \
+                         {limit:e} {unit} any hydraulic manipulator reaches: does the motion jump, \
+                         or are the times not in seconds?",
+                        c.name,
+                        show(time[i])
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reads a CSV motion: after any `#` comment lines, a header naming `t` (or `time`, `time_s`,
 /// s) and every coordinate of the model, optionally `<name>_dot` and `<name>_ddot` for any of
 /// them (vdcgen's unit-suffixed output names, `theta1_rad`, `theta1_dot_rad_per_s`, work too,
@@ -353,6 +436,8 @@ pub fn read_csv(
     // Per order, per sample, per coordinate (zero where not given).
     let mut values: [Vec<Vec<f64>>; 3] = Default::default();
     let mut last_line = hline;
+    // Each sample's line, for the located error of an implausible acceleration.
+    let mut lines: Vec<u32> = Vec::new();
     for r in records {
         let r = r.map_err(csv_err)?;
         let line = line_of(&r);
@@ -389,10 +474,42 @@ pub fn read_csv(
             }
             *target = v;
         }
-        if time.last().is_some_and(|&last| t <= last) {
-            return Err(line_err(line, format!("time {t} does not increase")));
+        if t.abs() > MAX_TIME {
+            return Err(line_err(
+                line,
+                format!(
+                    "time {} s is beyond {MAX_TIME:e} s (about 32 years): are the times in seconds?",
+                    show(t)
+                ),
+            ));
+        }
+        if let Some(&last) = time.last() {
+            if t <= last {
+                return Err(line_err(line, format!("time {t} does not increase")));
+            }
+            let least = MIN_TIME_STEP.max(MIN_RELATIVE_TIME_STEP * t.abs().max(last.abs()));
+            if t - last < least {
+                return Err(line_err(
+                    line,
+                    format!(
+                        "time step {:e} s (from t = {} s to {} s) is below {least:e} s, the \
+                         smallest step whose differences f64 resolves here (at least {MIN_TIME_STEP:e} s \
+                         and {MIN_RELATIVE_TIME_STEP:e} of the time): are the times in seconds?",
+                        t - last,
+                        show(last),
+                        show(t)
+                    ),
+                ));
+            }
+        }
+        if time.len() == MAX_SAMPLES {
+            return Err(line_err(
+                line,
+                format!("more than {MAX_SAMPLES} samples, the most a motion may have: split the file"),
+            ));
         }
         time.push(t);
+        lines.push(line as u32);
         for (v, r) in values.iter_mut().zip(row) {
             v.push(r);
         }
@@ -432,6 +549,7 @@ pub fn read_csv(
         }
         sources.push(CoordinateSources { name: c.name.clone(), rate, acceleration });
     }
+    check_accelerations(model, file, &time, &lines, &theta_ddot, &sources)?;
     let derivatives = if sources.iter().all(|s| s.rate == Source::Given && s.acceleration == Source::Given) {
         Derivatives::Given
     } else if sources.iter().all(|s| s.rate == Source::FromPosition && s.acceleration == Source::FromPosition)

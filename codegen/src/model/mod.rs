@@ -412,8 +412,8 @@ impl Model {
     /// Reads and resolves a model file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ModelErrors::single(ModelError::io(path.display().to_string(), e.to_string())))?;
+        let text = crate::source::read_to_string(path, crate::source::MAX_MODEL_BYTES)
+            .map_err(|e| ModelErrors::single(ModelError::io(path.display().to_string(), e.reason())))?;
         Model::from_str_named(&text, &path.display().to_string())
     }
 
