@@ -20,6 +20,7 @@ pub mod emit;
 pub mod eval;
 pub mod hydraulics;
 pub mod ident;
+pub mod limits;
 pub mod model;
 pub mod pipeline;
 pub mod scalar;

@@ -40,8 +40,10 @@
 #define VDCGEN_NAME_REGRESSOR_PARAMETER 6
 
 // Version of this C ABI: changes when a signature or a layout does (2: `VdcgenModelInfo` gained
-// the parameter and regressor sizes).
-#define VDCGEN_ABI_VERSION 2
+// the parameter and regressor sizes; 3: every function that fills a `double` buffer takes the
+// buffer's length after it, `vdcgen_controller_new` the configuration's length, and a
+// configuration that breaks a rule is refused with [`VDCGEN_INVALID_CONFIG`]).
+#define VDCGEN_ABI_VERSION 3
 
 // Success.
 #define VDCGEN_OK 0
@@ -66,11 +68,17 @@
 // An argument is invalid: an index out of range, an unknown name kind or reference mode.
 #define VDCGEN_INVALID_ARGUMENT 6
 
-// A text buffer is too short: it holds the truncated text, NUL-terminated (when `len > 0`).
+// A buffer is too short: a text buffer holds the truncated text, NUL-terminated (when
+// `len > 0`); a buffer of `double`s shorter than its documented length is not written at all.
 #define VDCGEN_BUFFER_TOO_SMALL 7
 
 // A Rust panic was caught (a bug: please report it); outputs are unspecified.
 #define VDCGEN_PANIC 8
+
+// A controller configuration breaks a rule: a value not finite, a sample time not positive, a
+// switch not 0 or 1, a negative gain or rate, bounds out of order (which value:
+// `vdcgen_config_error_message`).
+#define VDCGEN_INVALID_CONFIG 9
 
 // A VDC controller: its configuration, its state and its last refusal. Opaque: made by
 // [`vdcgen_controller_new`](crate::vdcgen_controller_new), released by [`vdcgen_controller_free`](crate::vdcgen_controller_free). A handle may move between
@@ -179,17 +187,35 @@ extern "C" {
 // order of `vdcgen_generated::ControllerConfig`: `sample_time` first) to `out`, to edit and
 // pass to [`vdcgen_controller_new`](crate::vdcgen_controller_new).
 //
-// # Safety
-// `out` is NULL or valid for `controller_config_len` writes.
-int32_t vdcgen_controller_default_config(double *out);
-
-// Makes a fresh controller into `*out`: with the flat configuration `config`
-// (`controller_config_len` values) or, when `config` is NULL, the model's. Release it with
-// [`vdcgen_controller_free`](crate::vdcgen_controller_free). `*out` is NULL on an error.
+// `out_len` is the buffer's length in `double`s: shorter than `controller_config_len` is
+// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) and nothing is written.
 //
 // # Safety
-// `config` is NULL or valid for `controller_config_len` reads; `out` is valid for one write.
-int32_t vdcgen_controller_new(const double *config, struct VdcgenController **out);
+// `out` is NULL or valid for `out_len` writes.
+int32_t vdcgen_controller_default_config(double *out, size_t out_len);
+
+// Writes why `config` (`config_len` values) would be refused by
+// [`vdcgen_controller_new`](crate::vdcgen_controller_new) — the slot, index and value, e.g.
+// ``controller configuration `sample_time`[0] must be positive, found 0`` — into `buf` (`len`
+// bytes with the NUL), or `"ok"` when it would be taken. Returns the status of writing.
+//
+// # Safety
+// `config` is NULL or valid for `config_len` reads; `buf` is NULL or valid for `len` bytes.
+int32_t vdcgen_config_error_message(const double *config, size_t config_len, char *buf, size_t len);
+
+// Makes a fresh controller into `*out`: with the flat configuration `config`
+// (`config_len` values, `controller_config_len`) or, when `config` is NULL, the model's.
+// Release it with [`vdcgen_controller_free`](crate::vdcgen_controller_free). `*out` is NULL on
+// an error: [`VDCGEN_INVALID_ARGUMENT`](crate::VDCGEN_INVALID_ARGUMENT) for a wrong
+// `config_len`, [`VDCGEN_INVALID_CONFIG`](crate::VDCGEN_INVALID_CONFIG) for a value that breaks
+// a rule (a sample time of 0, NaN or −1e-3, a NaN or negative gain, …; the located message by
+// [`vdcgen_config_error_message`](crate::vdcgen_config_error_message)).
+//
+// # Safety
+// `config` is NULL or valid for `config_len` reads; `out` is valid for one write.
+int32_t vdcgen_controller_new(const double *config,
+                              size_t config_len,
+                              struct VdcgenController **out);
 
 // Releases a controller (NULL: nothing happens).
 //
@@ -211,12 +237,15 @@ int32_t vdcgen_controller_reset(struct VdcgenController *controller);
 // says why ([`vdcgen_controller_last_error`](crate::vdcgen_controller_last_error) has the located message).
 //
 // # Safety
-// `controller` is NULL or a live handle; every other pointer (and those in `measurement` and
-// `reference`) is NULL or valid for its length.
+// `controller` is NULL or a live handle; `command` is NULL or valid for `command_len` writes
+// (fewer than `command_len` of [`VdcgenModelInfo`](crate::VdcgenModelInfo) is
+// [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL), nothing written); every other
+// pointer (and those in `measurement` and `reference`) is NULL or valid for its length.
 int32_t vdcgen_controller_step(struct VdcgenController *controller,
                                const struct VdcgenMeasurement *measurement,
                                const struct VdcgenReference *reference,
-                               double *command);
+                               double *command,
+                               size_t command_len);
 
 // Writes the located message of the controller's last refused tick (`"ok"` when the last
 // tick succeeded) into `buf` (`len` bytes with the NUL).
@@ -253,15 +282,15 @@ int32_t vdcgen_name(int32_t kind,
 // Writes the home configuration (`coordinates` values) to `out`.
 //
 // # Safety
-// `out` is NULL or valid for `coordinates` writes.
-int32_t vdcgen_home(double *out);
+// `out` is NULL or valid for `out_len` writes.
+int32_t vdcgen_home(double *out, size_t out_len);
 
 // Writes the model file's values of the runtime parameters (`parameters` values; none when the
 // model declares no `runtime_parameters:`) to `out`.
 //
 // # Safety
-// `out` is NULL or valid for `parameters` writes.
-int32_t vdcgen_default_parameters(double *out);
+// `out` is NULL or valid for `out_len` writes.
+int32_t vdcgen_default_parameters(double *out, size_t out_len);
 
 // The cylinder forces, N (`cylinders` values, positive pushes the rod out), that hold the
 // motion `theta`, `theta_dot`, `theta_ddot` (`coordinates` values each) against the wrench the
@@ -275,7 +304,8 @@ int32_t vdcgen_cylinder_forces(const double *theta,
                                const double *theta_dot,
                                const double *theta_ddot,
                                const double *wrench,
-                               double *out);
+                               double *out,
+                               size_t out_len);
 
 // [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces) with the runtime parameters `parameters` (`parameters` values of
 // [`VdcgenModelInfo`](crate::VdcgenModelInfo), names by [`VDCGEN_NAME_PARAMETER`](crate::VDCGEN_NAME_PARAMETER): per runtime body its mass, centre of
@@ -289,7 +319,8 @@ int32_t vdcgen_cylinder_forces_with_parameters(const double *theta,
                                                const double *theta_ddot,
                                                const double *wrench,
                                                const double *parameters,
-                                               double *out);
+                                               double *out,
+                                               size_t out_len);
 
 // Everything the recursion computes at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
 // written flat to `out` (`solution_len` values, offsets by [`vdcgen_solution_layout`](crate::vdcgen_solution_layout)).
@@ -300,7 +331,8 @@ int32_t vdcgen_evaluate(const double *theta,
                         const double *theta_dot,
                         const double *theta_ddot,
                         const double *wrench,
-                        double *out);
+                        double *out,
+                        size_t out_len);
 
 // [`vdcgen_evaluate`](crate::vdcgen_evaluate) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
 //
@@ -311,7 +343,8 @@ int32_t vdcgen_evaluate_with_parameters(const double *theta,
                                         const double *theta_ddot,
                                         const double *wrench,
                                         const double *parameters,
-                                        double *out);
+                                        double *out,
+                                        size_t out_len);
 
 // The derivatives at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)), written flat to
 // `out` (`derivatives_len` values): `∂a/∂θ`, `∂a/∂θ̇`, `∂a/∂θ̈`, the actuator Jacobian `J`
@@ -324,7 +357,8 @@ int32_t vdcgen_derivatives(const double *theta,
                            const double *theta_dot,
                            const double *theta_ddot,
                            const double *wrench,
-                           double *out);
+                           double *out,
+                           size_t out_len);
 
 // [`vdcgen_derivatives`](crate::vdcgen_derivatives) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
 //
@@ -335,7 +369,8 @@ int32_t vdcgen_derivatives_with_parameters(const double *theta,
                                            const double *theta_ddot,
                                            const double *wrench,
                                            const double *parameters,
-                                           double *out);
+                                           double *out,
+                                           size_t out_len);
 
 // Forward dynamics: the accelerations θ̈ (`coordinates` values, to `theta_ddot_out`) that the
 // actuator outputs `actuators` (`actuators` values: cylinder forces in N, then drive torques
@@ -348,7 +383,8 @@ int32_t vdcgen_forward_dynamics(const double *theta,
                                 const double *theta_dot,
                                 const double *wrench,
                                 const double *actuators,
-                                double *theta_ddot_out);
+                                double *theta_ddot_out,
+                                size_t out_len);
 
 // [`vdcgen_forward_dynamics`](crate::vdcgen_forward_dynamics) with runtime parameters (as [`vdcgen_cylinder_forces_with_parameters`](crate::vdcgen_cylinder_forces_with_parameters)).
 //
@@ -359,7 +395,8 @@ int32_t vdcgen_forward_dynamics_with_parameters(const double *theta,
                                                 const double *wrench,
                                                 const double *actuators,
                                                 const double *parameters,
-                                                double *theta_ddot_out);
+                                                double *theta_ddot_out,
+                                                size_t out_len);
 
 // Writes the located message of the state's error (which value is not finite, which cylinder
 // leaves its stroke; arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)) into `buf` (`len` bytes with the
@@ -403,23 +440,25 @@ int32_t vdcgen_regressor(const double *theta,
                          const double *theta_dot,
                          const double *theta_ddot,
                          const double *wrench,
-                         double *out);
+                         double *out,
+                         size_t out_len);
 
 // Writes the model's standard parameters `π` (`regressor_parameters` values: per body `m`,
 // `m·c` (x, y, z), the inertia about the body frame's origin Ixx, Ixy, Iyy, Ixz, Iyz, Izz) to
 // `out`.
 //
 // # Safety
-// `out` is NULL or valid for `regressor_parameters` writes.
-int32_t vdcgen_regressor_parameters(double *out);
+// `out` is NULL or valid for `out_len` writes.
+int32_t vdcgen_regressor_parameters(double *out, size_t out_len);
 
 // Writes the model's 13 VDC parameters of every body (`bodies × 13`, vdc-control.md §5 order:
 // `m, m rx, m ry, m rz, m rx², m ry², m rz², m rx ry − Ixy, m rx rz − Ixz, m ry rz − Iyz, Ixx,
 // Iyy, Izz`) to `out`: `Y_A θ_A` of [`vdcgen_regressor`](crate::vdcgen_regressor) is the body's net force.
 //
 // # Safety
-// `out` is NULL or valid for `bodies × 13` writes.
-int32_t vdcgen_vdc_parameters(double *out);
+// `out` is NULL or valid for `out_len` writes.
+int32_t vdcgen_vdc_parameters(double *out,
+                              size_t out_len);
 
 // Writes the message of status `code` into `buf` (at most `len` bytes with the terminating
 // NUL). Returns [`VDCGEN_OK`](crate::VDCGEN_OK), [`VDCGEN_BUFFER_TOO_SMALL`](crate::VDCGEN_BUFFER_TOO_SMALL) (truncated) or

@@ -12,6 +12,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen::codegen::model::{CoordinateKind, Model};
 use vdcgen::codegen::vdc::derivatives::Wrt;
@@ -37,6 +38,13 @@ create_exception!(
 
 create_exception!(
     _native,
+    ShapeError,
+    PyValueError,
+    "An input of the wrong shape or length: a batch with the wrong number of columns, a wrench of 5 values …"
+);
+
+create_exception!(
+    _native,
     ConfigError,
     PyValueError,
     "A controller configuration that breaks a rule: an unknown slot, a wrong length, a negative gain …"
@@ -50,20 +58,49 @@ const DERIVATIVE_KEYS: [(&str, Wrt); 3] = [
 ];
 
 /// An engine and the model it evaluates (for the names of `evaluate`'s dict).
-#[pyclass(module = "vdcgen._native")]
+///
+/// `frozen`: Python threads share one `Model` freely. The engine's scratch space (its results
+/// of the last state) and the parameters sit behind a [`Mutex`], taken for one call: concurrent
+/// calls on one object run one after the other instead of failing with PyO3's "Already
+/// borrowed" (a `&mut self` method borrows the whole object). The batched loops take the lock
+/// with the GIL released, so a thread waiting for it never holds the GIL.
+#[pyclass(module = "vdcgen._native", frozen)]
 struct _Engine {
     model: Model,
-    /// `Send + Sync`: a `Model` can be used from any Python thread, and the batched loops run
-    /// with the GIL released (one call at a time: PyO3 refuses a second borrow meanwhile).
-    engine: Box<dyn Engine + Send + Sync>,
-    /// The runtime parameters in force (the model's until `set_parameters`).
-    parameters: Vec<f64>,
+    inner: Mutex<Inner>,
     /// Zero rates, accelerations of one state: the default of an absent input.
     zeros: Vec<f64>,
 }
 
+/// The mutable part of an [`_Engine`].
+struct Inner {
+    engine: Box<dyn Engine + Send + Sync>,
+    /// The runtime parameters in force (the model's until `set_parameters`).
+    parameters: Vec<f64>,
+}
+
+/// Takes a lock; a panic in another call (caught by PyO3 as an exception) leaves the engine
+/// usable: every call overwrites the scratch space it reads.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// A model error as Python shows it: `ModelError: <message>`, without the command line's
+/// leading `error: ` (Python names the class already).
+fn model_error(e: impl std::fmt::Display) -> PyErr {
+    ModelError::new_err(strip_prefix(e.to_string()))
+}
+
+/// The text without a leading `error: `.
+fn strip_prefix(text: String) -> String {
+    match text.strip_prefix("error: ") {
+        Some(rest) => rest.to_string(),
+        None => text,
+    }
+}
+
 fn domain_error(e: impl std::fmt::Display) -> PyErr {
-    DomainError::new_err(e.to_string())
+    DomainError::new_err(strip_prefix(e.to_string()))
 }
 
 /// The error of state `k` of a batch (the row is named only when the input was a batch).
@@ -94,7 +131,7 @@ fn check_shape(
     cols: usize,
 ) -> PyResult<()> {
     match a {
-        Some(a) if a.shape() != [n_rows, cols] => Err(DomainError::new_err(format!(
+        Some(a) if a.shape() != [n_rows, cols] => Err(ShapeError::new_err(format!(
             "{what} has shape {:?}, expected ({n_rows}, {cols})",
             a.shape()
         ))),
@@ -114,7 +151,7 @@ fn wrench_of(w: Option<&[f64]>) -> PyResult<[f64; 6]> {
     let mut out = [0.0; 6];
     if let Some(w) = w {
         if w.len() != 6 {
-            return Err(DomainError::new_err(format!("wrench has {} values, expected 6", w.len())));
+            return Err(ShapeError::new_err(format!("wrench has {} values, expected 6", w.len())));
         }
         out.copy_from_slice(w);
     }
@@ -125,7 +162,7 @@ impl _Engine {
     fn new(model: Model, engine: Box<dyn Engine + Send + Sync>) -> Self {
         let zeros = vec![0.0; model.coordinates.len()];
         let parameters = model.default_parameters();
-        _Engine { model, engine, parameters, zeros }
+        _Engine { model, inner: Mutex::new(Inner { engine, parameters }), zeros }
     }
 
     fn actuators(&self) -> usize {
@@ -163,7 +200,7 @@ impl _Engine {
     /// The generic evaluator of the model file at `path`.
     #[new]
     fn from_path(path: &str) -> PyResult<Self> {
-        let model = Model::from_path(path).map_err(|e| ModelError::new_err(e.to_string()))?;
+        let model = Model::from_path(path).map_err(model_error)?;
         let engine = Box::new(GenericEngine::new(model.clone()));
         Ok(Self::new(model, engine))
     }
@@ -172,15 +209,15 @@ impl _Engine {
     #[staticmethod]
     fn compiled() -> PyResult<Self> {
         let model = Model::from_str_named(vdcgen::generated::MODEL_SOURCE, "compiled-in model.yaml")
-            .map_err(|e| ModelError::new_err(e.to_string()))?;
-        let engine = GeneratedEngine::for_model(&model).map_err(|e| ModelError::new_err(e.to_string()))?;
+            .map_err(model_error)?;
+        let engine = GeneratedEngine::for_model(&model).map_err(model_error)?;
         Ok(Self::new(model, Box::new(engine)))
     }
 
     /// `"generic"` or `"generated"`.
     #[getter]
     fn engine(&self) -> &'static str {
-        self.engine.name()
+        lock(&self.inner).engine.name()
     }
 
     /// The model's name.
@@ -218,7 +255,7 @@ impl _Engine {
     /// The runtime parameters in force.
     #[getter]
     fn parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.parameters)
+        PyArray1::from_slice(py, &lock(&self.inner).parameters)
     }
 
     /// The model file's values of the runtime parameters.
@@ -229,7 +266,7 @@ impl _Engine {
 
     /// Sets the runtime parameters (every later evaluation uses them); on an error (a
     /// `DomainError`: a wrong length, a value that is not finite) the old ones stay.
-    fn set_parameters(&mut self, values: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    fn set_parameters(&self, values: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let v = values.as_slice()?;
         // Both engines then refuse the same values (the generated one checks them only when a
         // state is evaluated).
@@ -237,9 +274,10 @@ impl _Engine {
             let name = self.model.parameter_names().get(i).cloned().unwrap_or_default();
             return Err(DomainError::new_err(format!("parameters[{i}] ({name}) is not finite ({})", v[i])));
         }
-        self.engine.set_parameters(v).map_err(domain_error)?;
-        self.parameters.clear();
-        self.parameters.extend_from_slice(v);
+        let mut inner = lock(&self.inner);
+        inner.engine.set_parameters(v).map_err(domain_error)?;
+        inner.parameters.clear();
+        inner.parameters.extend_from_slice(v);
         Ok(())
     }
 
@@ -270,7 +308,7 @@ impl _Engine {
     /// Actuator outputs (cylinder forces, then drive torques) of every row, `[rows × actuators]`.
     #[pyo3(signature = (theta, theta_dot, theta_ddot, wrench, batch))]
     fn forces<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         theta: PyReadonlyArray2<'py, f64>,
         theta_dot: Option<PyReadonlyArray2<'py, f64>>,
@@ -292,12 +330,15 @@ impl _Engine {
         {
             let mut rw = out.readwrite();
             let o = rw.as_slice_mut()?;
-            let (engine, zeros) = (&mut *self.engine, &self.zeros[..]);
+            let (inner, zeros) = (&self.inner, &self.zeros[..]);
             fn row<'a>(s: Option<&'a [f64]>, zeros: &'a [f64], k: usize, n: usize) -> &'a [f64] {
                 s.map_or(zeros, |s| &s[k * n..(k + 1) * n])
             }
-            // Only slices and the engine cross into the GIL-free section (all `Send`).
+            // Only slices and the lock cross into the GIL-free section (all `Send`); the lock is
+            // taken there, so a thread waiting for it does not hold the GIL.
             py.allow_threads(|| -> Result<(), (usize, EngineError)> {
+                let mut guard = lock(inner);
+                let engine = &mut *guard.engine;
                 for k in 0..n_rows {
                     let mut wk = [0.0; 6];
                     if let Some(w) = w {
@@ -325,7 +366,7 @@ impl _Engine {
     /// Forward dynamics of every row: θ̈ `[rows × coordinates]`.
     #[pyo3(signature = (theta, theta_dot, actuators, wrench, batch))]
     fn forward_dynamics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         theta: PyReadonlyArray2<'py, f64>,
         theta_dot: Option<PyReadonlyArray2<'py, f64>>,
@@ -346,8 +387,10 @@ impl _Engine {
         {
             let mut rw = out.readwrite();
             let o = rw.as_slice_mut()?;
-            let (engine, zeros) = (&mut *self.engine, &self.zeros[..]);
+            let (inner, zeros) = (&self.inner, &self.zeros[..]);
             py.allow_threads(|| -> Result<(), (usize, EngineError)> {
+                let mut guard = lock(inner);
+                let engine = &mut *guard.engine;
                 for k in 0..n_rows {
                     let mut wk = [0.0; 6];
                     if let Some(w) = w {
@@ -370,7 +413,7 @@ impl _Engine {
     #[pyo3(signature = (theta, theta_dot=None, theta_ddot=None, wrench=None, derivatives=false, regressor=false))]
     #[allow(clippy::too_many_arguments)]
     fn evaluate<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         theta: PyReadonlyArray1<'py, f64>,
         theta_dot: Option<PyReadonlyArray1<'py, f64>>,
@@ -380,7 +423,8 @@ impl _Engine {
         regressor: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = self.one(theta, theta_dot, theta_ddot, wrench)?;
-        let e = &mut self.engine;
+        let mut inner = lock(&self.inner);
+        let e = &mut inner.engine;
         e.evaluate(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         if derivatives {
             e.evaluate_derivatives(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
@@ -388,7 +432,7 @@ impl _Engine {
         if regressor {
             e.evaluate_regressor(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         }
-        let (m, e) = (&self.model, &self.engine);
+        let (m, e) = (&self.model, &inner.engine);
         let d = PyDict::new(py);
         d.set_item("model", &m.name)?;
         d.set_item("engine", e.name())?;
@@ -440,7 +484,7 @@ impl _Engine {
     /// The derivatives at one state as numpy arrays.
     #[pyo3(signature = (theta, theta_dot=None, theta_ddot=None, wrench=None))]
     fn derivatives<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         theta: PyReadonlyArray1<'py, f64>,
         theta_dot: Option<PyReadonlyArray1<'py, f64>>,
@@ -448,7 +492,8 @@ impl _Engine {
         wrench: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = self.one(theta, theta_dot, theta_ddot, wrench)?;
-        let e = &mut self.engine;
+        let mut inner = lock(&self.inner);
+        let e = &mut inner.engine;
         e.evaluate_derivatives(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         let n = self.zeros.len();
         let d = PyDict::new(py);
@@ -464,7 +509,7 @@ impl _Engine {
     /// The identification regressor at one state as numpy arrays: `a = Y π + a_wrench`.
     #[pyo3(signature = (theta, theta_dot=None, theta_ddot=None, wrench=None))]
     fn regressor<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         theta: PyReadonlyArray1<'py, f64>,
         theta_dot: Option<PyReadonlyArray1<'py, f64>>,
@@ -472,7 +517,8 @@ impl _Engine {
         wrench: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = self.one(theta, theta_dot, theta_ddot, wrench)?;
-        let e = &mut self.engine;
+        let mut inner = lock(&self.inner);
+        let e = &mut inner.engine;
         e.evaluate_regressor(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         let d = PyDict::new(py);
         d.set_item("matrix", matrix(py, e.regressor(), e.regressor_parameters().len())?)?;
@@ -574,22 +620,29 @@ impl _Engine {
                 )))
             }
         };
-        let engine: Box<dyn ControlEngine + Send + Sync> = if self.engine.name() == "generated" {
+        let generated = lock(&self.inner).engine.name() == "generated";
+        let engine: Box<dyn ControlEngine + Send + Sync> = if generated {
             Box::new(GeneratedControlEngine::for_model(&self.model, mode).map_err(domain_error)?)
         } else {
             Box::new(GenericControlEngine::new(&self.model, mode))
         };
         let layout = ControlLayout::new(&self.model, mode);
         let config = layout.config_values(&self.model);
-        Ok(_Controller { layout, config, model: self.model.clone(), engine })
+        Ok(_Controller { layout, model: self.model.clone(), inner: Mutex::new(ControllerInner { config, engine }) })
     }
 }
 
-/// A VDC controller: flat measurement and reference in, the command out.
-#[pyclass(module = "vdcgen._native")]
+/// A VDC controller: flat measurement and reference in, the command out. `frozen`, its state
+/// behind a [`Mutex`] as [`_Engine`]'s: threads sharing one controller take turns.
+#[pyclass(module = "vdcgen._native", frozen)]
 struct _Controller {
     model: Model,
     layout: ControlLayout,
+    inner: Mutex<ControllerInner>,
+}
+
+/// The mutable part of a [`_Controller`].
+struct ControllerInner {
     /// The configuration in force ([`Group::Config`] order; the model's until `configure`).
     config: Vec<f64>,
     engine: Box<dyn ControlEngine + Send + Sync>,
@@ -627,7 +680,7 @@ impl _Controller {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let t = theta.as_slice()?;
         if t.len() != self.model.coordinates.len() {
-            return Err(DomainError::new_err(format!(
+            return Err(ShapeError::new_err(format!(
                 "theta has {} values, expected {}",
                 t.len(),
                 self.model.coordinates.len()
@@ -639,30 +692,32 @@ impl _Controller {
 
     /// One tick: the command; on an error (a `DomainError`) the state is unchanged.
     fn step<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         measurement: PyReadonlyArray1<'py, f64>,
         reference: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let c = self.engine.step(measurement.as_slice()?, reference.as_slice()?).map_err(domain_error)?;
+        let mut inner = lock(&self.inner);
+        let c = inner.engine.step(measurement.as_slice()?, reference.as_slice()?).map_err(domain_error)?;
         Ok(PyArray1::from_slice(py, c))
     }
 
     /// The controller state after the last successful tick.
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.engine.state())
+        PyArray1::from_slice(py, lock(&self.inner).engine.state())
     }
 
     /// Back to a fresh controller.
-    fn reset(&mut self) {
-        self.engine.reset();
+    fn reset(&self) {
+        lock(&self.inner).engine.reset();
     }
 
     /// The configuration in force: slot name → value (a float, or an array of the slot's shape).
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
+        let inner = lock(&self.inner);
         for s in self.layout.slots(Group::Config) {
-            let v = &self.config[s.range()];
+            let v = &inner.config[s.range()];
             if s.dims.is_empty() {
                 d.set_item(s.name, v[0])?;
             } else {
@@ -675,16 +730,17 @@ impl _Controller {
     /// Replaces the named slots (name → flat float64 array: all the slot's values, or one for
     /// all), checks the whole configuration, and resets the controller to it. On an error (a
     /// `ConfigError`) nothing changes.
-    fn configure(&mut self, values: &Bound<'_, PyDict>) -> PyResult<()> {
-        let mut next = self.config.clone();
+    fn configure(&self, values: &Bound<'_, PyDict>) -> PyResult<()> {
+        let mut inner = lock(&self.inner);
+        let mut next = inner.config.clone();
         for (k, v) in values.iter() {
             let name: String = k.extract()?;
             let v: PyReadonlyArray1<'_, f64> = v.extract()?;
             config::put(&self.layout, &mut next, &name, v.as_slice()?).map_err(ConfigError::new_err)?;
         }
-        config::validate(&self.layout, &next).map_err(ConfigError::new_err)?;
-        self.engine.set_config(&next).map_err(|e| ConfigError::new_err(e.to_string()))?;
-        self.config = next;
+        vdcgen::control_config::validate(&self.layout, &next).map_err(|e| ConfigError::new_err(e.to_string()))?;
+        inner.engine.set_config(&next).map_err(|e| ConfigError::new_err(e.to_string()))?;
+        inner.config = next;
         Ok(())
     }
 }
@@ -696,5 +752,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ModelError", m.py().get_type::<ModelError>())?;
     m.add("DomainError", m.py().get_type::<DomainError>())?;
     m.add("ConfigError", m.py().get_type::<ConfigError>())?;
+    m.add("ShapeError", m.py().get_type::<ShapeError>())?;
     Ok(())
 }

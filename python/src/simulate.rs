@@ -90,16 +90,19 @@ fn motion(model: &Model, r: &Request<'_>) -> PyResult<Motion> {
             })
         }
         (file, None) => {
-            let text = std::fs::read_to_string(file).map_err(|e| {
-                usage(format!("motion {file}: expected \"joint\", \"cartesian\", a CSV file or arrays ({e})"))
-            })?;
+            let path = std::path::Path::new(file);
+            if !path.exists() {
+                return Err(usage(format!(
+                    "motion {file}: expected \"joint\", \"cartesian\", a CSV file or arrays (no file {file})"
+                )));
+            }
             if r.smooth < 3 || r.smooth % 2 == 0 {
                 return Err(usage("smooth must be an odd number of samples, at least 3"));
             }
             let options = vdcgen::trajectory::ReadOptions::window(r.smooth);
+            // The bounded read every binding uses (a FIFO or /dev/zero is refused past the limit).
             Motion::Samples(
-                vdcgen::trajectory::read_csv(&text, file, model, &options)
-                    .map_err(|e| usage(e.to_string()))?,
+                vdcgen::trajectory::read_csv_file(path, model, &options).map_err(|e| usage(e.to_string()))?,
             )
         }
         (other, Some(_)) => return Err(usage(format!("motion `{other}` with sample arrays"))),
@@ -154,8 +157,23 @@ pub fn options(model: &Model, r: &Request<'_>) -> PyResult<LoopOptions> {
     if let Some(s) = r.seed {
         o.seed = s;
     }
+    // The duration and plant step, before anything runs: a plant configuration error.
+    let ticks = closed_loop::check(model, &o).map_err(|e| crate::ConfigError::new_err(e.to_string()))?;
+    let width = closed_loop::columns(model, o.noise).len();
+    if ticks.saturating_mul(width) > MAX_VALUES {
+        return Err(crate::ConfigError::new_err(format!(
+            "duration {} s is {ticks} ticks of {width} columns, more than the {MAX_VALUES:.0e} values a simulation \
+             returned to Python may hold (they are kept in memory): shorten the duration, or run `vdcgen simulate -o`, \
+             which streams its CSV",
+            o.duration
+        )));
+    }
     Ok(o)
 }
+
+/// Most values a simulation returns to Python (every tick's columns are kept): 10⁸, 800 MB,
+/// about 22 minutes simulated at 1 kHz with the default model's 75 columns.
+const MAX_VALUES: usize = 100_000_000;
 
 /// The summary as `vdcgen simulate --json` prints it (per-coordinate errors keyed by name,
 /// `None` for NaN), and the tick count.

@@ -96,10 +96,14 @@ def test_simulate_options_and_errors():
                        (dict(motion="no-such.csv"), "no-such.csv")]:
         with pytest.raises(ValueError, match=match):
             m.simulate(**{"motion": "joint", "duration": 0.01, **bad})
-    # A plant step that does not divide the sample time: the library's error, as an exception.
-    with pytest.raises(vdcgen.DomainError) as e:
+    # A plant step that does not divide the sample time: a plant configuration error, before
+    # anything runs; a run the machine cannot finish is refused the same way.
+    with pytest.raises(vdcgen.ConfigError, match="plant step"):
         m.simulate("joint", duration=0.01, plant_step=3e-4)
-    assert hasattr(e.value, "partial")
+    with pytest.raises(vdcgen.ConfigError, match="plant steps"):
+        m.simulate("joint", duration=1e9)
+    with pytest.raises(vdcgen.ConfigError, match="values a simulation"):
+        m.simulate("joint", duration=3000.0)
 
 
 def counter_during(work):
@@ -268,7 +272,7 @@ def test_controller_configuration_errors():
         (dict(joint_gain=[1.0, 2.0]), "`joint_gain` has 2 values, expected 3"),
         (dict(jiont_gain=1.0), "no `jiont_gain`"),
         (dict(joint_gain=-1.0), r"`joint_gain`\[0\] must not be negative"),
-        (dict(sample_time=0.0), "`sample_time` must be positive"),
+        (dict(sample_time=0.0), r"`sample_time`\[0\] must be positive"),
         (dict(adapt=0.5), "`adapt`\\[0\\] is a switch"),
         (dict(force_gain=math.nan), "not finite"),
         (dict(body_initial=100.0), "`body_initial`.* is outside its bounds"),

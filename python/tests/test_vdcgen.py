@@ -127,7 +127,7 @@ def test_domain_errors(model):
     for m in (model, vdcgen.generated):
         with pytest.raises(vdcgen.DomainError, match="cylinder `extension` stroke 5.000000 m"):
             m.forces(outside)
-    with pytest.raises(vdcgen.DomainError, match="shape"):
+    with pytest.raises(vdcgen.ShapeError, match="shape"):
         model.forces(np.zeros((2, 4)))
 
 

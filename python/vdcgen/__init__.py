@@ -3,13 +3,15 @@
 ``Model(path)`` evaluates any model file with the generic evaluator (no compile step);
 ``generated`` is the model compiled into the package (the generated code), with the same methods.
 Errors are ``ModelError`` (a model file that cannot be read), ``DomainError`` (a state the model
-cannot evaluate) and ``ConfigError`` (a controller configuration that breaks a rule), all
-``ValueError`` subclasses carrying vdcgen's located message.
+cannot evaluate), ``ShapeError`` (an input of the wrong shape or length) and ``ConfigError`` (a
+controller or plant configuration that breaks a rule: a gain, a sample time, a duration or plant
+step the machine cannot simulate), all ``ValueError`` subclasses carrying vdcgen's located
+message.
 
 The numeric loops (``forces``, ``forward_dynamics`` on a batch, ``simulate``) release the GIL:
-other Python threads run meanwhile. A ``Model`` can be used from any thread, one call at a time (it
-holds the engine's buffers: a second call on the same ``Model`` while one runs raises
-``RuntimeError``); for parallel work give each thread its own ``Model``.
+other Python threads run meanwhile. A ``Model`` (and a ``Controller``) may be shared by threads:
+calls on one object take turns (it holds the engine's buffers behind a lock); for parallel work
+give each thread its own ``Model``.
 """
 
 from __future__ import annotations
@@ -18,9 +20,9 @@ import os
 
 import numpy as np
 
-from ._native import ConfigError, DomainError, ModelError, _Controller, _Engine
+from ._native import ConfigError, DomainError, ModelError, ShapeError, _Controller, _Engine
 
-__all__ = ["Model", "Controller", "ModelError", "DomainError", "ConfigError", "generated"]
+__all__ = ["Model", "Controller", "ModelError", "DomainError", "ShapeError", "ConfigError", "generated"]
 
 
 def _rows(x, width, what):
@@ -29,7 +31,7 @@ def _rows(x, width, what):
     if a.ndim == 1:
         return a.reshape(1, -1), False
     if a.ndim != 2:
-        raise DomainError(f"{what} has {a.ndim} dimensions, expected 1 (one state) or 2 (N states)")
+        raise ShapeError(f"{what} has {a.ndim} dimensions, expected 1 (one state) or 2 (N states)")
     return a, True
 
 

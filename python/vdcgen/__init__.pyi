@@ -19,9 +19,14 @@ class DomainError(ValueError):
 
     partial: Dict[str, Array]
 
+class ShapeError(ValueError):
+    """An input of the wrong shape or length (a batch with the wrong number of columns, …)."""
+
 class ConfigError(ValueError):
-    """A controller configuration that breaks a rule (unknown slot, wrong length, negative gain,
-    bounds out of order, an initial estimate outside its bounds, …)."""
+    """A controller or plant configuration that breaks a rule (unknown slot, wrong length,
+    negative gain, a sample time not positive, bounds out of order, an initial estimate outside
+    its bounds, a plant step that does not divide the sample time, a duration beyond what can be
+    simulated, …)."""
 
 ConfigValue = Union[float, ArrayLike]
 

@@ -26,3 +26,10 @@ pub struct EngineArg {
     #[arg(long, value_enum)]
     pub engine: Option<EngineKind>,
 }
+
+/// One number of a comma-separated list (`--theta 0.785,-1.571,0.5`), spaces around it allowed
+/// (`--theta "0.785, -1.571, 0.5"`, as people write lists).
+pub fn number(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    t.parse::<f64>().map_err(|_| format!("`{t}` is not a number"))
+}

@@ -12,25 +12,25 @@ pub struct Args {
     #[command(flatten)]
     model: super::args::ModelArg,
     /// Measured coordinates θ1,θ2,… (rad for angles, m for strokes).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number, required = true)]
     theta: Vec<f64>,
     /// Measured coordinate rates (default: not measured; a fresh controller then differences
     /// its filtered θ, which gives zero).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     theta_dot: Option<Vec<f64>>,
     /// Desired coordinates (default: the measured ones).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     desired_theta: Option<Vec<f64>>,
     /// Desired rates (default zeros).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     desired_theta_dot: Option<Vec<f64>>,
     /// Desired accelerations (default zeros).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     desired_theta_ddot: Option<Vec<f64>>,
     /// Chamber pressures pa1,pb1,pa2,pb2,… in Pa, cylinder order (default: the pressures that
     /// hold the model's static cylinder forces at θ, symmetric about the middle of the supply
     /// range: `Aa pa − Ab pb = f`, `pa + pb = pS + pR`).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     pressures: Option<Vec<f64>>,
     /// Start every estimate at the model's true value and switch friction compensation off:
     /// then, with desired = measured, the required forces are `vdcgen eval`'s at θ̈ = desired θ̈.
@@ -97,7 +97,20 @@ pub fn run(a: Args) -> Result<(), Failure> {
             .set_config(&layout.config_values_of(&model.controller.with_exact_parameters(&model)))
             .map_err(Failure::usage)?;
     }
-    let command = engine.step(&measurement, &reference).map_err(|e| Failure::Domain(e.to_string()))?.to_vec();
+    let inputs: Vec<(&str, &[f64])> = [
+        ("--theta", Some(theta.as_slice())),
+        ("--theta-dot", theta_dot.as_deref()),
+        ("--desired-theta", Some(desired.as_slice())),
+        ("--desired-theta-dot", Some(desired_dot.as_slice())),
+        ("--desired-theta-ddot", Some(desired_ddot.as_slice())),
+    ]
+    .into_iter()
+    .filter_map(|(n, v)| v.map(|v| (n, v)))
+    .collect();
+    let command = engine
+        .step(&measurement, &reference)
+        .map_err(|e| Failure::Domain(overflow_hint(e, &inputs)))?
+        .to_vec();
     let part = |name: &str| -> Vec<f64> {
         layout
             .slot(Group::Command, name)
@@ -137,4 +150,27 @@ pub fn run(a: Args) -> Result<(), Failure> {
         outln!("  valve command   {:<12} {u:>14.6}", c.name);
     }
     Ok(())
+}
+
+/// The message of a refused tick. A result that overflowed (a command or next-state value not
+/// finite) names the controller's internal signal; the user gave inputs, so the message leads
+/// with the largest of them, the likely cause.
+fn overflow_hint(e: control::ControlEngineError, inputs: &[(&str, &[f64])]) -> String {
+    use vdcgen::codegen::control::checks::ControlError;
+    let overflowed = matches!(
+        e,
+        control::ControlEngineError::Control(
+            ControlError::NonFiniteCommand { .. } | ControlError::NonFiniteState { .. }
+        )
+    );
+    let largest = inputs
+        .iter()
+        .flat_map(|(name, v)| v.iter().enumerate().map(move |(i, x)| (*name, i, *x)))
+        .max_by(|a, b| a.2.abs().total_cmp(&b.2.abs()));
+    match largest {
+        Some((name, i, x)) if overflowed => {
+            format!("the input {name}[{i}] = {x:e} is too large: the controller's arithmetic overflows ({e})")
+        }
+        _ => e.to_string(),
+    }
 }

@@ -11,19 +11,19 @@ pub struct Args {
     #[command(flatten)]
     model: super::args::ModelArg,
     /// Coordinates θ1,θ2,… (rad for angles, m for strokes).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number, required = true)]
     theta: Vec<f64>,
     /// Coordinate rates (default zeros).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     theta_dot: Option<Vec<f64>>,
     /// Cylinder forces, N, in model order (positive pushes the rod out).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, required = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number, required = true)]
     forces: Vec<f64>,
     /// Drive torques, N·m, in model order (required when the model has drives).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     torques: Option<Vec<f64>>,
     /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     wrench: Option<Vec<f64>>,
     #[command(flatten)]
     engine: super::args::EngineArg,

@@ -69,7 +69,7 @@ struct DrawArgs {
     #[command(flatten)]
     model: args::ModelArg,
     /// Coordinates θ1,θ2,… (rad, m); default: home.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = args::number)]
     theta: Option<Vec<f64>>,
     /// Output SVG file.
     #[arg(long, short, default_value = "vdcgen-out/manipulator.svg")]

@@ -224,12 +224,13 @@ pub fn run(a: Args) -> Result<(), Failure> {
     outln!("model `{}`, {} motion, {:.3} s simulated ({} ticks)", model.name, a.motion, s.duration, s.ticks);
     outln!("  TCP error          RMS {:.3} mm, max {:.3} mm", s.tcp_error_rms_mm, s.tcp_error_max_mm);
     for (j, c) in model.coordinates.iter().enumerate() {
-        outln!(
-            "  {:<12} error RMS {:.4e}, max {:.4e}",
-            c.name,
-            s.coordinate_error_rms[j],
-            s.coordinate_error_max[j]
-        );
+        let (rms, max) = (s.coordinate_error_rms[j], s.coordinate_error_max[j]);
+        if rms.is_finite() && max.is_finite() {
+            outln!("  {:<12} error RMS {rms:.4e}, max {max:.4e}", c.name);
+        } else {
+            // A Cartesian motion gives no desired coordinates to compare with (JSON: null).
+            outln!("  {:<12} error —  (no desired coordinates: the motion is Cartesian)", c.name);
+        }
     }
     outln!("  valves saturated   {:.2} % of ticks", 100.0 * s.valve_saturated_fraction);
     outln!("  estimates in bounds {}", s.estimates_within_bounds);

@@ -45,7 +45,7 @@ pub struct Args {
     #[arg(long, default_value_t = 11)]
     smooth: usize,
     /// Wrench the end effector exerts on its environment: fx,fy,fz,mx,my,mz in its frame.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_parser = super::args::number)]
     wrench: Option<Vec<f64>>,
     /// Output CSV file [default: vdcgen-out/forces.csv; with --cartesian
     /// vdcgen-out/cartesian.csv].

@@ -228,7 +228,7 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
     // The first column of each meaning, for repeats.
     let mut first: Vec<(Column, usize)> = Vec::new();
     for (j, name) in fields.iter().enumerate() {
-        let shown = name.escape_debug();
+        let shown = clip(name);
         match known.iter().find(|(n, _)| n == name) {
             Some(&(_, col)) => {
                 if let Some(&(_, i)) = first.iter().find(|(c, _)| *c == col && col != Column::Output) {
@@ -236,7 +236,7 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
                         "column {} (`{shown}`) repeats column {} (`{}`)",
                         j + 1,
                         i + 1,
-                        fields[i].escape_debug()
+                        clip(fields[i])
                     ));
                 } else {
                     first.push((col, j));
@@ -288,10 +288,31 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
             ));
         }
     }
+    if problems.len() > MAX_PROBLEMS {
+        let more = problems.len() - MAX_PROBLEMS;
+        problems.truncate(MAX_PROBLEMS);
+        problems
+            .push(format!("… and {more} more problems in the header (the first {MAX_PROBLEMS} are shown)"));
+    }
     if problems.is_empty() {
         Ok(columns)
     } else {
         Err(problems)
+    }
+}
+
+/// Most header problems reported (a header of 200 000 unknown columns would otherwise print
+/// megabytes).
+const MAX_PROBLEMS: usize = 20;
+/// Longest column name or field shown in a message, characters.
+const MAX_SHOWN: usize = 60;
+
+/// A name or field as a message shows it: escaped, and clipped to [`MAX_SHOWN`] characters.
+fn clip(text: &str) -> String {
+    let shown: String = text.escape_debug().collect();
+    match shown.char_indices().nth(MAX_SHOWN) {
+        Some((i, _)) => format!("{}… ({} bytes)", &shown[..i], text.len()),
+        None => shown,
     }
 }
 
@@ -462,12 +483,9 @@ pub fn read_csv(
                 Column::Coordinate { k, order } => &mut row[order][k],
                 Column::Output => continue,
             };
-            let name = fields[j].escape_debug();
+            let name = clip(fields[j]);
             let v = number(field, delimiter).ok_or_else(|| {
-                line_err(
-                    line,
-                    format!("column {} (`{name}`): `{}` is not a number", j + 1, field.escape_debug()),
-                )
+                line_err(line, format!("column {} (`{name}`): `{}` is not a number", j + 1, clip(field)))
             })?;
             if !v.is_finite() {
                 return Err(line_err(line, format!("column {} (`{name}`): {v} is not finite", j + 1)));

@@ -50,6 +50,9 @@ pub enum GenerateError {
     /// The model file is invalid.
     #[error("{0}")]
     Model(#[from] crate::model::ModelErrors),
+    /// The model is too large to generate code for ([`crate::limits`]).
+    #[error("{0}")]
+    TooLarge(#[from] crate::limits::TooLarge),
     /// A model number is not finite, so it has no Rust literal.
     #[error("the model produces a non-finite constant ({0}); check its values")]
     NonFinite(f64),
@@ -221,6 +224,7 @@ impl Config {
     /// assert!(g.forces_ops.total() < g.evaluate_ops.total());
     /// ```
     pub fn generate(&self, model: &Model) -> Result<Generated, GenerateError> {
+        crate::limits::check_generation(model)?;
         let traced = trace::trace(model);
         let names = Names::new(model);
         let plan = plan::plan(model, &traced, &names);
