@@ -30,8 +30,35 @@ pub mod trajectory;
 pub use vdcgen_codegen as codegen;
 pub use vdcgen_generated as generated;
 
-/// The README's Rust examples, compiled (and run, unless marked `no_run`) by `cargo test --doc`,
-/// so that the README cannot drift from the code.
+/// The Rust examples of the README and of every page of the user guide (`docs/`), compiled (and
+/// run, unless marked `no_run`) by `cargo test --doc`, so that the documentation cannot drift
+/// from the code. (`docs/iha-manipulator.md` and `docs/vdc-control.md` are reference notes
+/// copied unchanged, with no Rust in them; `tests/docs.rs` runs the `sh` blocks' commands.)
 #[cfg(doctest)]
-#[doc = include_str!("../README.md")]
-pub struct ReadmeDoctests;
+mod documentation {
+    /// Declares one doctest item per Markdown file.
+    macro_rules! doctests {
+        ($($name:ident = $path:literal;)*) => {
+            $(
+                #[doc = include_str!($path)]
+                pub struct $name;
+            )*
+        };
+    }
+    doctests! {
+        Readme = "../README.md";
+        GuideIndex = "../docs/README.md";
+        ModelFile = "../docs/model-file.md";
+        Commands = "../docs/commands.md";
+        Rust = "../docs/rust.md";
+        Controller = "../docs/controller.md";
+        Simulation = "../docs/simulation.md";
+        Python = "../docs/python.md";
+        C = "../docs/c.md";
+        Embedded = "../docs/embedded.md";
+        Testing = "../docs/testing.md";
+        Performance = "../docs/performance.md";
+        Design = "../docs/design.md";
+        Scale = "../docs/scale.md";
+    }
+}
