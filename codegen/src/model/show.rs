@@ -39,8 +39,26 @@ pub(super) fn expr_message(e: &ExprError, src: &str) -> String {
         Some(c) => {
             let at = format!(" at column {c}");
             let chars = src.get(..c).map_or(c, |s| s.chars().count());
-            text.replacen(&at, &format!(" at character {} of `{src}`", chars + 1), 1)
+            text.replacen(&at, &format!(" at character {} of {}", chars + 1, excerpt(src, chars)), 1)
         }
         None => text,
     }
+}
+
+/// Characters of an expression shown around an error's position (a 200 kB expression is not
+/// echoed whole).
+const EXCERPT: usize = 40;
+
+/// `src` quoted whole when short, else the [`EXCERPT`] characters before character `at` and
+/// after it, with `…` for what is left out and the full length.
+fn excerpt(src: &str, at: usize) -> String {
+    let n = src.chars().count();
+    if n <= 2 * EXCERPT {
+        return format!("`{src}`");
+    }
+    let from = at.saturating_sub(EXCERPT);
+    let to = (at + EXCERPT).min(n);
+    let part: String = src.chars().skip(from).take(to - from).collect();
+    let (pre, post) = (if from > 0 { "…" } else { "" }, if to < n { "…" } else { "" });
+    format!("`{pre}{part}{post}` (an expression of {n} characters)")
 }
