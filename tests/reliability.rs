@@ -63,7 +63,7 @@ fn special_files_are_refused_after_a_bounded_read() {
     assert!(stderr(&o).contains("larger than 1 MiB"), "{}", stderr(&o));
     let o = run_in(&d, &["trajectory", "--model", m, "--input", "/dev/zero", "-o", "f.csv"], LIMIT);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("/dev/zero is larger than 256 MiB"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("/dev/zero: line 1 is longer than 16 MiB"), "{}", stderr(&o));
     // A FIFO fed without end (by `yes`): the same.
     let fifo = d.join("model.fifo");
     assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());

@@ -97,3 +97,21 @@ def test_controller_configuration_is_checked_with_its_slot():
     with pytest.raises(vdcgen.ConfigError, match=r"`joint_gain`\[0\] is not finite"):
         c.configure(joint_gain=math.nan)
     c.configure(sample_time=1e-3)  # the negative control
+
+
+def test_a_run_that_stops_keeps_its_partial_columns():
+    # A desired motion that leaves the domain after 0.1 s: the run stops with a DomainError whose
+    # `partial` holds the ticks so far (configuration errors are refused before it starts).
+    m = vdcgen.generated
+    t = np.arange(0.0, 0.3, 1e-3)
+    theta = np.tile(m.home, (len(t), 1))
+    theta[t > 0.1, 2] = 5.0  # the extension far past its stroke
+    zeros = np.zeros_like(theta)
+    with pytest.raises(vdcgen.DomainError) as e:
+        m.simulate((t, theta, zeros, zeros), duration=0.25)
+    assert 0 < len(e.value.partial["time_s"]) <= 101
+
+
+def test_motion_files_are_read_with_a_bound():
+    with pytest.raises(ValueError, match="longer than 16 MiB"):
+        vdcgen.generated.simulate("/dev/zero", duration=0.01)

@@ -5,11 +5,15 @@
 
 use super::{smooth_derivatives, CoordinateSources, Derivatives, Sampled, Source};
 use crate::codegen::model::{suggest, CoordinateKind, Model};
+use std::io::{BufRead as _, Read as _};
 use std::path::Path;
 
 /// Largest motion file read, bytes ([`read_csv_file`]: the read itself stops one byte past it,
 /// whatever size the file system reports).
 pub const MAX_MOTION_BYTES: u64 = 256 << 20;
+/// Longest line of a motion file, bytes (a header of 200 000 columns is 2 MB): a file without
+/// line breaks (`/dev/zero`) is refused after this many bytes, not after [`MAX_MOTION_BYTES`].
+pub const MAX_LINE_BYTES: usize = 16 << 20;
 /// Most samples in a motion (a file's rows, or a sinusoid's `rate × duration + 1`): 1000 s at
 /// 1 kHz. Every sample is held with its results (about 300 bytes for three coordinates), so the
 /// memory stays near 300 MB.
@@ -224,17 +228,19 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
     let names: Vec<&str> = known.iter().map(|(n, _)| n.as_str()).collect();
     let coordinates: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
     let mut problems = Vec::new();
+    let mut unshown = 0usize;
     let mut columns = Vec::with_capacity(fields.len());
     // The first column of each meaning, for repeats.
     let mut first: Vec<(Column, usize)> = Vec::new();
     for (j, name) in fields.iter().enumerate() {
-        let shown = clip(name);
+        let shown = || clip(name);
         match known.iter().find(|(n, _)| n == name) {
             Some(&(_, col)) => {
                 if let Some(&(_, i)) = first.iter().find(|(c, _)| *c == col && col != Column::Output) {
                     problems.push(format!(
-                        "column {} (`{shown}`) repeats column {} (`{}`)",
+                        "column {} (`{}`) repeats column {} (`{}`)",
                         j + 1,
+                        shown(),
                         i + 1,
                         clip(fields[i])
                     ));
@@ -242,6 +248,12 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
                     first.push((col, j));
                 }
                 columns.push(col);
+            }
+            // Past the problems shown, unknown columns are only counted (a header of 200 000
+            // of them took minutes to describe).
+            None if problems.len() >= MAX_PROBLEMS => {
+                unshown += 1;
+                columns.push(Column::Output);
             }
             None if name.is_empty() => {
                 problems.push(format!("column {} has no name", j + 1));
@@ -251,10 +263,11 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
                 let hint =
                     suggest(name, &names).map(|s| format!(" (did you mean `{s}`?)")).unwrap_or_default();
                 problems.push(format!(
-                    "column {} (`{shown}`): unknown column{hint}; a motion of model `{}` has `t` (or \
+                    "column {} (`{}`): unknown column{hint}; a motion of model `{}` has `t` (or \
                      `time`, `time_s`), one column per coordinate ({}), optionally `<name>_dot` and \
                      `<name>_ddot`, and the columns of vdcgen's output",
                     j + 1,
+                    shown(),
                     model.name,
                     coordinates.join(", ")
                 ));
@@ -288,8 +301,8 @@ fn read_header(fields: &[&str], model: &Model, delimiter: Delimiter) -> Result<V
             ));
         }
     }
-    if problems.len() > MAX_PROBLEMS {
-        let more = problems.len() - MAX_PROBLEMS;
+    if problems.len() > MAX_PROBLEMS || unshown > 0 {
+        let more = problems.len().saturating_sub(MAX_PROBLEMS) + unshown;
         problems.truncate(MAX_PROBLEMS);
         problems
             .push(format!("… and {more} more problems in the header (the first {MAX_PROBLEMS} are shown)"));
@@ -326,10 +339,84 @@ fn number(field: &str, delimiter: Delimiter) -> Option<f64> {
 
 /// Reads a CSV motion file ([`read_csv`]) through a bounded read: at most [`MAX_MOTION_BYTES`]
 /// are read, whatever the file is (a FIFO, `/dev/zero`).
+///
+/// The file is streamed: only the samples are kept (memory proportional to them, not to the
+/// file, and bounded by [`MAX_SAMPLES`]); comment and blank lines are dropped as they are read.
 pub fn read_csv_file(path: &Path, model: &Model, options: &ReadOptions) -> Result<Sampled, MotionError> {
-    let text = crate::codegen::source::read_to_string(path, MAX_MOTION_BYTES)
+    let file = crate::codegen::source::BoundedReader::open(path, MAX_MOTION_BYTES)
         .map_err(|e| MotionError::Read(e.to_string()))?;
-    read_csv(&text, &path.display().to_string(), model, options)
+    let name = path.display().to_string();
+    parse(std::io::BufReader::with_capacity(1 << 16, file), &name, model, options).map_err(|e| match e {
+        // A read error (past the limit, not UTF-8, an I/O error) names the file.
+        MotionError::Read(reason) => MotionError::Read(format!("{name}: {reason}")),
+        other => other,
+    })
+}
+
+/// The lines of a motion file that hold data (comment lines, `#…`, and blank ones dropped), as
+/// a byte stream for the CSV parser, with the file's line number of each line passed on
+/// (`lines[k]` is the 1-based line of the parser's line `k + 1`): the parser's own count would
+/// leave out the dropped lines. A UTF-8 byte-order mark at the start is dropped too.
+struct DataLines<R> {
+    inner: R,
+    /// The file's line numbers of the lines passed on.
+    lines: std::rc::Rc<std::cell::RefCell<Vec<u32>>>,
+    /// Lines read from the file so far.
+    read: u32,
+    line: Vec<u8>,
+    pos: usize,
+}
+
+impl<R: std::io::BufRead> DataLines<R> {
+    fn new(inner: R) -> Self {
+        DataLines { inner, lines: Default::default(), read: 0, line: Vec::new(), pos: 0 }
+    }
+
+    /// The next data line (with its `\n`), or `None` at the end.
+    fn next_line(&mut self) -> std::io::Result<Option<&[u8]>> {
+        loop {
+            self.line.clear();
+            self.pos = 0;
+            let limit = MAX_LINE_BYTES as u64 + 1;
+            if (&mut self.inner).take(limit).read_until(b'\n', &mut self.line)? == 0 {
+                return Ok(None);
+            }
+            self.read += 1;
+            if self.line.len() > MAX_LINE_BYTES {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!(
+                        "line {} is longer than {} MiB (read up to the limit and stopped)",
+                        self.read,
+                        MAX_LINE_BYTES >> 20
+                    ),
+                ));
+            }
+            if self.read == 1 && self.line.starts_with("\u{feff}".as_bytes()) {
+                self.line.drain(..3);
+            }
+            let blank = self.line.iter().all(u8::is_ascii_whitespace);
+            if !blank && !self.line.starts_with(b"#") {
+                if !self.line.ends_with(b"\n") {
+                    self.line.push(b'\n');
+                }
+                self.lines.borrow_mut().push(self.read);
+                return Ok(Some(&self.line));
+            }
+        }
+    }
+}
+
+impl<R: std::io::BufRead> std::io::Read for DataLines<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.pos == self.line.len() && self.next_line()?.is_none() {
+            return Ok(0);
+        }
+        let n = buf.len().min(self.line.len() - self.pos);
+        buf[..n].copy_from_slice(&self.line[self.pos..self.pos + n]);
+        self.pos += n;
+        Ok(n)
+    }
 }
 
 /// A number as a message shows it: plain when it reads well, else in exponent form (`1e300`,
@@ -399,44 +486,49 @@ pub fn read_csv(
     model: &Model,
     options: &ReadOptions,
 ) -> Result<Sampled, MotionError> {
+    parse(text.as_bytes(), file, model, options)
+}
+
+/// [`read_csv`] of a stream ([`read_csv_file`] streams a file through it).
+fn parse<R: std::io::BufRead>(
+    input: R,
+    file: &str,
+    model: &Model,
+    options: &ReadOptions,
+) -> Result<Sampled, MotionError> {
     let line_err =
         |line: u64, message: String| MotionError::Line { file: file.into(), line: line as usize, message };
-    // A spreadsheet's UTF-8 export starts with a byte-order mark, before any comment too.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let header_text = text.lines().find(|l| !l.trim().is_empty() && !l.starts_with('#'));
-    let Some(header_text) = header_text else {
-        return Err(line_err(1, "the file has no header: it is empty or only comments".into()));
+    let read_err = |e: std::io::Error| MotionError::Read(e.to_string());
+    let mut data = DataLines::new(input);
+    let lines_of = data.lines.clone();
+    // The header line, read first: the delimiter is the one that splits it into most fields.
+    let header_text = match data.next_line().map_err(read_err)? {
+        Some(l) => String::from_utf8_lossy(l).into_owned(),
+        None => return Err(line_err(1, "the file has no header: it is empty or only comments".into())),
     };
-    let delimiter = options.delimiter.unwrap_or_else(|| Delimiter::detect(header_text));
+    data.pos = data.line.len();
+    let delimiter = options.delimiter.unwrap_or_else(|| Delimiter::detect(header_text.trim_end()));
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .delimiter(delimiter.byte())
-        .comment(Some(b'#'))
         .flexible(true)
         .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
+        .from_reader(std::io::Read::chain(header_text.as_bytes(), data));
     let mut records = reader.records().filter(|r| {
-        // A line of blanks reads as one empty field: skip it like an empty line.
+        // A line of only delimiters and blanks reads as empty fields: skip it like a blank line.
         !r.as_ref().is_ok_and(|r| r.iter().all(str::is_empty))
     });
-    // The line of a record, counted here: the reader's own count leaves out the comment lines it
-    // skips, and its byte position of a record is where it began reading, before the comment
-    // and blank lines that precede the record.
-    let starts: Vec<usize> = std::iter::once(0).chain(text.match_indices('\n').map(|(i, _)| i + 1)).collect();
-    let skipped = |l: usize| {
-        let line = &text[starts[l]..starts.get(l + 1).map_or(text.len(), |&e| e)];
-        line.starts_with('#') || line.trim().is_empty()
-    };
+    // The file's line of a record: the parser's line among the data lines, mapped back.
     let line_at = |p: Option<&csv::Position>| {
-        let byte = p.map_or(0, |p| p.byte() as usize);
-        let mut l = starts.partition_point(|&s| s <= byte).saturating_sub(1);
-        while l + 1 < starts.len() && skipped(l) {
-            l += 1;
-        }
-        l as u64 + 1
+        let k = p.map_or(1, |p| p.line().max(1)) as usize;
+        let lines = lines_of.borrow();
+        lines.get(k - 1).or(lines.last()).map_or(1, |&l| u64::from(l))
     };
     let line_of = |r: &csv::StringRecord| line_at(r.position());
-    let csv_err = |e: csv::Error| line_err(line_at(e.position()), e.to_string());
+    let csv_err = |e: csv::Error| match e.kind() {
+        csv::ErrorKind::Io(_) => MotionError::Read(e.to_string()),
+        _ => line_err(line_at(e.position()), e.to_string()),
+    };
     let header = match records.next() {
         Some(r) => r.map_err(csv_err)?,
         None => return Err(line_err(1, "the file has no header".into())),
