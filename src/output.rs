@@ -19,13 +19,11 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Creates the temporary for `target` (and the target's directory if missing).
+    /// Creates the temporary for `target` in its directory (which must exist:
+    /// [`create_parent`] makes it).
     pub fn create(target: &Path) -> io::Result<AtomicFile> {
         let dir = match target.parent().filter(|d| !d.as_os_str().is_empty()) {
-            Some(d) => {
-                std::fs::create_dir_all(d)?;
-                d.to_path_buf()
-            }
+            Some(d) => d.to_path_buf(),
             None => PathBuf::from("."),
         };
         let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
@@ -60,6 +58,15 @@ impl Write for AtomicFile {
 
     fn flush(&mut self) -> io::Result<()> {
         self.writer.flush()
+    }
+}
+
+/// Creates the directory `path` is in, when missing (the program's default outputs go to
+/// `vdcgen-out/`).
+pub fn create_parent(path: &Path) -> io::Result<()> {
+    match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(d) => std::fs::create_dir_all(d),
+        None => Ok(()),
     }
 }
 

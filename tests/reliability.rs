@@ -305,6 +305,15 @@ fn messages_stay_short_and_name_the_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(o.stderr.len() < 20_000, "{} bytes of errors", o.stderr.len());
     assert!(stderr(&o).contains("and 199980 more problems"), "{}", stderr(&o));
+    // A 200 kB expression was echoed whole in its error: now the part around the error.
+    let text = std::fs::read_to_string(model()).unwrap();
+    let mass = text.lines().find(|l| l.trim_start().starts_with("mass: ")).unwrap().trim().to_string();
+    let long = format!("mass: 1{}", " + 1".repeat(50_000));
+    std::fs::write(d.join("long.yaml"), text.replacen(&mass, &long, 1)).unwrap();
+    let o = run_in(&d, &["check", "long.yaml"], LIMIT);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(o.stderr.len() < 2_000, "{} bytes: {}", o.stderr.len(), stderr(&o));
+    assert!(stderr(&o).contains("(an expression of 200001 characters)"), "{}", stderr(&o));
     // Spaces after the commas of a list are accepted.
     let o = run_in(&d, &["eval", "--model", m, "--theta", "0.785, -1.571, 0.5"], LIMIT);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -11,11 +11,25 @@
 use crate::model::Model;
 use std::fmt;
 
-/// Most structures in series whose code is generated. Measured (release build, 2-core shared
-/// VM, 2026-12-21, `vdcgen check` of examples/scale.rs-style chains): see the README's
-/// performance section; 100 structures took 37 s and 6.3 GB, so the limit keeps generation
-/// within seconds.
-pub const MAX_GENERATED_STRUCTURES: usize = 32;
+/// Most structures in series whose code is generated: 16. Measured (release build, 2-core
+/// shared VM at a load average of 9–12, 2026-12-21, `codegen/examples/generation_time.rs` on
+/// chains of examples/scale.rs's structures; wall time, peak memory, code size):
+///
+/// | structures | graph nodes | generation | peak memory | code |
+/// |---:|---:|---:|---:|---:|
+/// | 1 | 1 589 | 1.1 s | 29 MB | 0.38 MB |
+/// | 3 | 7 692 | 2.5 s | 71 MB | 0.98 MB |
+/// | 10 | 59 153 | 12 s | 267 MB | 4.0 MB |
+/// | 16 | 140 919 | 28 s | 503 MB | 7.7 MB |
+/// | 30 | 469 512 | 69 s | 1.29 GB | 20 MB |
+///
+/// (real manipulators have 1 to 3; past 16 a build script would take minutes and gigabytes).
+/// Where the time goes (`perf` at 10 structures): hash-consing the expression graph
+/// (`symbolic::Graph::intern`/`make` with SipHash, about a quarter) and building, formatting
+/// and dropping the token streams of the generated functions (proc-macro2, quote, prettyplease,
+/// with the allocator, most of the rest); both grow with the graph, which grows with the
+/// square of the chain.
+pub const MAX_GENERATED_STRUCTURES: usize = 16;
 
 /// A model too large to generate code for.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -46,4 +60,23 @@ pub fn check_generation(model: &Model) -> Result<(), TooLarge> {
         return Err(TooLarge { model: model.name.clone(), structures: model.structures.len() });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_chain_past_the_limit_is_refused_before_any_work() {
+        let mut model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
+        assert!(check_generation(&model).is_ok(), "the default model is generated");
+        let one = model.structures[0].clone();
+        model.structures = vec![one; MAX_GENERATED_STRUCTURES + 1];
+        let start = std::time::Instant::now();
+        let e = crate::emit::Config::new().generate(&model).err().expect("refused");
+        assert!(start.elapsed().as_secs_f64() < 1.0, "refused at once");
+        let m = e.to_string();
+        assert!(m.contains("17 structures in series: code is generated for at most 16"), "{m}");
+        assert!(m.contains("--engine generic"), "{m}");
+    }
 }

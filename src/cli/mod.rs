@@ -200,7 +200,8 @@ pub fn finish_stdout() -> Result<(), Failure> {
 
 /// Writes a whole output file (a temporary beside it, then renamed: [`vdcgen::output`]).
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    vdcgen::output::write_atomic(path, bytes)
+    vdcgen::output::create_parent(path)
+        .and_then(|()| vdcgen::output::write_atomic(path, bytes))
         .map_err(|e| Failure::usage(format!("cannot write {}: {e}", path.display())))
 }
 

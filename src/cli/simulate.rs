@@ -152,7 +152,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let mut file = match &a.output {
         Some(p) => {
             let cannot = |e: std::io::Error| Failure::usage(format!("cannot write {}: {e}", p.display()));
-            let mut w = vdcgen::output::AtomicFile::create(p).map_err(cannot)?;
+            vdcgen::output::create_parent(p).map_err(cannot)?;
+            let mut w = AtomicFile::create(p).map_err(cannot)?;
             writeln!(w, "{}", columns.join(",")).map_err(cannot)?;
             Some(CsvWriter::new(w, columns.len()))
         }

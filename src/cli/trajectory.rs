@@ -254,6 +254,7 @@ fn evaluate(
 }
 
 fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::Result<()> {
+    vdcgen::output::create_parent(path)?;
     let mut w = AtomicFile::create(path)?;
     writeln!(w, "# vdcgen trajectory: model {}, {} engine, {}", model.name, engine, r.motion.derivatives)?;
     let mut head = vec!["time_s".to_string()];
@@ -383,6 +384,7 @@ fn cartesian(model: &Model, a: &Args, output: &Path) -> Result<(), Failure> {
     let duration = a.duration.unwrap_or(path.duration());
     let n = samples(a.rate, duration)?;
     let write = || -> std::io::Result<(f64, f64)> {
+        vdcgen::output::create_parent(output)?;
         let mut w = AtomicFile::create(output)?;
         writeln!(
             w,
