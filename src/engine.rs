@@ -23,10 +23,10 @@
 pub mod control;
 
 use std::fmt;
+use vdcgen_codegen::domain_rule::{self, CoordinateInMessage, Kind, Message};
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;
 use vdcgen_codegen::vdc::derivatives::Wrt;
-use vdcgen_codegen::vdc::domain::{self, CoordinateInMessage, Kind, Message};
 
 /// The generated code's `DomainError`, for any generated model (each generated module has its
 /// own type; [`generated_engine!`](crate::generated_engine) converts it into this mirror, with the
@@ -107,10 +107,14 @@ impl fmt::Display for DomainError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let message = |kind, cylinder, value, max| Message { kind, cylinder, value, max, coordinate: None };
         match *self {
-            DomainError::NonFinite { what, index, value } => domain::write_non_finite(f, what, index, value),
-            DomainError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, index),
+            DomainError::NonFinite { what, index, value } => {
+                domain_rule::write_non_finite(f, what, index, value)
+            }
+            DomainError::NonFiniteResult { what, index } => {
+                domain_rule::write_non_finite_result(f, what, index)
+            }
             DomainError::TooLarge { what, index, value, result } => {
-                domain::write_too_large(f, what, index, value, result)
+                domain_rule::write_too_large(f, what, index, value, result)
             }
             DomainError::StrokeOutOfRange {
                 name, stroke, max, coordinate_name, theta, range, unit, ..
@@ -293,13 +297,13 @@ impl GenericEngine {
     pub fn new(model: Model) -> Self {
         let (nc, n) = (model.cylinders.len(), model.coordinates.len());
         let na = nc + model.drives.len();
-        let nr = na * vdcgen_codegen::vdc::regressor::STANDARD_PARAMETERS * model.bodies.len();
+        let nr = na * vdcgen_codegen::inertial::STANDARD_PARAMETERS * model.bodies.len();
         let rows = RowMajor {
             derivative: [vec![0.0; na * n], vec![0.0; na * n], vec![0.0; na * n]],
             jacobian: vec![0.0; na * n],
             mass: vec![0.0; n * n],
             regressor: vec![0.0; nr],
-            vdc: vec![0.0; model.bodies.len() * 6 * vdcgen_codegen::vdc::regressor::VDC_PARAMETERS],
+            vdc: vec![0.0; model.bodies.len() * 6 * vdcgen_codegen::inertial::VDC_PARAMETERS],
         };
         GenericEngine { ev: Evaluator::new(model), strokes: vec![0.0; nc], rates: vec![0.0; nc], rows }
     }
@@ -439,7 +443,7 @@ impl Engine for GenericEngine {
         self.ev.evaluate_regressor(t, td, tdd, w)?;
         copy_row_major(self.ev.regressor(), &mut self.rows.regressor);
         // Body, row, column: the generated `[[[f64; 13]; 6]; bodies]`.
-        let cols = vdcgen_codegen::vdc::regressor::VDC_PARAMETERS;
+        let cols = vdcgen_codegen::inertial::VDC_PARAMETERS;
         for (b, body) in self.ev.vdc_regressor().iter().enumerate() {
             for (k, c) in body.iter().enumerate() {
                 for (i, v) in c.to_array().into_iter().enumerate() {

@@ -17,13 +17,13 @@
 //!
 //! Domain: scanned across both ends of every range in steps far below a stroke tolerance,
 //! `f32` refuses no state `f64` accepts; where both refuse, the values the checks read differ by
-//! what `f32` rounding moves them (printed; the tolerances of `vdc::domain` are sized from it).
+//! what `f32` rounding moves them (printed; the tolerances of `domain_rule` are sized from it).
 //!
 //! Negative control: `f32_iha_perturbed` (model.yaml with one link 1 % heavier, in `f32`)
 //! against the unperturbed `f64` model exceeds the force tolerance.
 
+use vdcgen::codegen::domain_rule;
 use vdcgen::codegen::model::Model;
-use vdcgen::codegen::vdc::domain;
 use vdcgen::engine::{Engine, GenericEngine};
 use vdcgen::sampling::{self, Spread};
 
@@ -243,9 +243,9 @@ fn f32_accepts_every_state_f64_accepts_at_the_range_ends() {
     println!("all models: {worst:?}");
     assert!(worst.refused[0] > 0 && worst.refused[1] > 0, "the scans never leave the domain: {worst:?}");
     // What f32 rounding moves the values by fits in the slack its tolerances add.
-    assert!(worst.stroke <= domain::F32_STROKE_TOLERANCE - domain::STROKE_TOLERANCE, "{worst:?}");
-    assert!(worst.singular <= domain::SINGULAR_SIN - domain::F32_SINGULAR_SIN, "{worst:?}");
-    assert!(worst.branch <= domain::SINGULAR_SIN - domain::F32_SINGULAR_SIN, "{worst:?}");
+    assert!(worst.stroke <= domain_rule::F32_STROKE_TOLERANCE - domain_rule::STROKE_TOLERANCE, "{worst:?}");
+    assert!(worst.singular <= domain_rule::SINGULAR_SIN - domain_rule::F32_SINGULAR_SIN, "{worst:?}");
+    assert!(worst.branch <= domain_rule::SINGULAR_SIN - domain_rule::F32_SINGULAR_SIN, "{worst:?}");
 }
 
 /// The controller in `f32` (the excavator's, generated with it) follows the `f64` one: 2000

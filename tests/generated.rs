@@ -130,7 +130,7 @@ fn graph_interpreter_equals_generic_on_every_model() {
     paths.extend(models::ALL.iter().map(|(p, _)| *p));
     for path in paths {
         let model = load(path);
-        let traced = vdcgen::codegen::trace::trace(&model);
+        let traced = vdcgen::codegen::trace::trace(&model).expect("not inside another trace");
         let mut generic = GenericEngine::new(model.clone());
         let mut values = Vec::new();
         for (t, td, tdd, w) in sampling::states(&model, 500, 7, SPREAD) {

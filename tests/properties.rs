@@ -8,7 +8,7 @@
 //!   segments, random masses, centres of mass and SPD inertias `R·diag·Rᵀ` whose principal
 //!   moments satisfy the triangle inequality, optional runtime parameters, numbers written as
 //!   literals, constants or exact expressions, a random end effector. Every model must go
-//!   through the shared pipeline ([`pipeline::check_text`], the fuzz target's: load, generate,
+//!   through the shared pipeline ([`harness::check_text`], the fuzz target's: load, generate,
 //!   interpreter equal to the evaluator at home) without panicking, generate with std math too
 //!   (every 8th), pass [`check_code`] (`syn` parses the code; finite literals, the API items,
 //!   no shadowed `let` bindings), and the interpreted expression graph must equal the generic
@@ -37,8 +37,8 @@ use std::path::{Path, PathBuf};
 use syn::visit::Visit;
 use vdcgen::codegen::emit::{Config, Math};
 use vdcgen::codegen::eval::Evaluator;
+use vdcgen::codegen::harness::{self, Checked, HarnessError};
 use vdcgen::codegen::model::Model;
-use vdcgen::codegen::pipeline::{self, Checked, PipelineError};
 use vdcgen::codegen::trace;
 use vdcgen::codegen::vdc;
 use vdcgen::sampling::{self, Rng, Spread};
@@ -909,7 +909,7 @@ fn close(a: f64, b: f64) -> bool {
 /// Interpreted expression graph against the generic evaluator at `states` random states inside
 /// the coordinate ranges shrunk 5 %. Returns how many states were compared.
 fn interpreter_equals_evaluator(model: &Model, states: usize, seed: u64, ctx: &str) -> usize {
-    let t = trace::trace(model);
+    let t = trace::trace(model).expect("not inside another trace");
     let mut ev = Evaluator::new(model.clone());
     let mut values = Vec::new();
     let ranges = model.coordinate_ranges();
@@ -994,9 +994,9 @@ fn run_model(seed: u64, hostile: f64) -> Result<(Spec, usize, Phases), String> {
     let yaml = &spec.yaml;
     let ctx = format!("seed {seed}");
     let Checked { model, generated, compared_at_home } =
-        match catch_unwind(|| pipeline::check_text(yaml, "random.yaml")) {
+        match catch_unwind(|| harness::check_text(yaml, "random.yaml")) {
             Ok(Ok(c)) => c,
-            Ok(Err(PipelineError::Model(e))) => return Err(format!("{e}\n--- YAML ---\n{yaml}")),
+            Ok(Err(HarnessError::Model(e))) => return Err(format!("{e}\n--- YAML ---\n{yaml}")),
             Ok(Err(e)) => panic!("{ctx}: a valid model fails the pipeline: {e}\n--- YAML ---\n{yaml}"),
             Err(p) => panic!("{ctx}: the pipeline panicked: {}\n--- YAML ---\n{yaml}", panic_message(&*p)),
         };
@@ -1458,7 +1458,7 @@ fn broken_inputs_never_panic() {
 /// What the fuzz target `parse_validate_generate` (fuzz/fuzz_targets/) runs:
 /// [`pipeline::check_bytes`]. Panics on a finding, as the fuzz target does.
 fn fuzz_pipeline(bytes: &[u8]) {
-    if let Err(e) = pipeline::check_bytes(bytes, "fuzz.yaml") {
+    if let Err(e) = harness::check_bytes(bytes, "fuzz.yaml") {
         assert!(!e.is_finding(), "{e}");
     }
 }

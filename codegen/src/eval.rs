@@ -6,9 +6,10 @@
 mod analysis;
 pub mod control;
 
+use crate::domain_rule::{self, CoordinateInMessage, Kind, Message, Test};
 use crate::model::Model;
 use crate::spatial::Force;
-use crate::vdc::domain::{self, Check, CoordinateInMessage, Kind, Message, StrokeCoordinate, Test};
+use crate::vdc::domain::{self, Check, StrokeCoordinate};
 use crate::vdc::{self, Input, Mechanism, Workspace};
 use std::fmt;
 
@@ -47,7 +48,7 @@ pub enum EvalError {
     },
     /// An output of [`Evaluator::evaluate`] is not finite: input `what[index] = value`, the
     /// rate, acceleration, wrench or parameter of largest magnitude
-    /// ([`domain::largest_input`]), is too large for `f64` arithmetic.
+    /// ([`domain_rule::largest_input`]), is too large for `f64` arithmetic.
     TooLarge {
         /// The input: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
         what: &'static str,
@@ -125,10 +126,14 @@ impl fmt::Display for EvalError {
             EvalError::Length { what, got, expected } => {
                 write!(f, "{what} has {got} values, the model has {expected}")
             }
-            EvalError::NonFinite { what, index, value } => domain::write_non_finite(f, what, *index, *value),
-            EvalError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, *index),
+            EvalError::NonFinite { what, index, value } => {
+                domain_rule::write_non_finite(f, what, *index, *value)
+            }
+            EvalError::NonFiniteResult { what, index } => {
+                domain_rule::write_non_finite_result(f, what, *index)
+            }
             EvalError::TooLarge { what, index, value, result } => {
-                domain::write_too_large(f, what, *index, *value, result)
+                domain_rule::write_too_large(f, what, *index, *value, result)
             }
             EvalError::StrokeOutOfRange { cylinder, stroke, max, coordinate, theta, range, unit } => {
                 let coordinate = CoordinateInMessage { name: coordinate, value: *theta, range: *range, unit };
@@ -230,7 +235,7 @@ impl Evaluator {
         {
             if let Some(index) = values.iter().position(|v| !v.is_finite()) {
                 let inputs = [theta_dot, theta_ddot, &wrench[..], &self.parameters];
-                let blamed = domain::largest_input(domain::BLAMED_INPUTS.into_iter().zip(inputs));
+                let blamed = domain_rule::largest_input(domain_rule::BLAMED_INPUTS.into_iter().zip(inputs));
                 return Err(match blamed {
                     Some((what, index, value)) => EvalError::TooLarge { what, index, value, result },
                     None => EvalError::NonFiniteResult { what: result, index },

@@ -574,7 +574,8 @@ pub(crate) mod tests {
                 standstill_filter: lit(f.standstill_filter),
             };
             all(&cs, &valve.map(lit), &fs, &std::array::from_fn(|k| Sym::input(k as u32)))
-        });
+        })
+        .unwrap();
         let mut rng = Rng(6);
         let mut values = Vec::new();
         let mut previous: Option<Vec<f64>> = None;

@@ -15,13 +15,15 @@
 #![warn(missing_docs)]
 
 pub mod control;
+pub mod domain_rule;
 pub mod dual;
 pub mod emit;
 pub mod eval;
+pub mod harness;
 pub mod hydraulics;
 pub mod ident;
+pub mod inertial;
 pub mod model;
-pub mod pipeline;
 pub mod scalar;
 pub mod spatial;
 pub mod symbolic;

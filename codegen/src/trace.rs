@@ -1,8 +1,9 @@
 //! The recursion of [`crate::vdc`] run on symbolic scalars: the expression graph of one model.
 
+use crate::inertial::{STANDARD_PARAMETERS, VDC_PARAMETERS};
 use crate::model::Model;
 use crate::spatial::Force;
-use crate::symbolic::{self, Graph, Sym};
+use crate::symbolic::{self, Graph, NestedTrace, Sym};
 use crate::vdc::derivatives::{self, Derivatives, DualWorkspace};
 use crate::vdc::regressor;
 use crate::vdc::{self, Input, Mechanism, Workspace};
@@ -86,12 +87,13 @@ pub struct TracedAnalysis {
     /// `a_wrench`.
     pub regressor_wrench: Vec<Sym>,
     /// The VDC regressor `Y_A` of every body at the measured motion, column by column.
-    pub vdc_regressor: Vec<[Force<Sym>; regressor::VDC_PARAMETERS]>,
+    pub vdc_regressor: Vec<[Force<Sym>; VDC_PARAMETERS]>,
 }
 
 /// Runs [`vdc::solve`] on symbolic inputs, with every model number a literal except the
-/// runtime parameters of `model.runtime_bodies`, which are inputs.
-pub fn trace(model: &Model) -> Traced {
+/// runtime parameters of `model.runtime_bodies`, which are inputs. Refused inside another
+/// trace on the same thread ([`NestedTrace`]).
+pub fn trace(model: &Model) -> Result<Traced, NestedTrace> {
     let parameters = crate::model::PARAMETERS_PER_BODY * model.runtime_bodies.len();
     let actuators = model.cylinders.len() + model.drives.len();
     let inputs = InputLayout { coordinates: model.coordinates.len(), parameters, actuators };
@@ -115,8 +117,8 @@ pub fn trace(model: &Model) -> Traced {
         let actuator_inputs: Vec<Sym> = (0..actuators).map(|k| inp(inputs.first_actuator() + k)).collect();
         let analysis = trace_analysis(model, &mech, &input, &ws, &p, &actuator_inputs);
         (ws, mech, base, analysis)
-    });
-    Traced { graph, inputs, ws, mech, base_reaction, analysis }
+    })?;
+    Ok(Traced { graph, inputs, ws, mech, base_reaction, analysis })
 }
 
 /// The steps of [`crate::eval::Evaluator::evaluate_derivatives`], `forward_dynamics` and
@@ -148,10 +150,10 @@ fn trace_analysis(
     derivatives::forward_dynamics(&mut dw, input, actuator_inputs, &mut fd, &mut factor, &mut forward);
 
     let mut rws = ws.clone();
-    let mut y = DMatrix::from_element(na, regressor::STANDARD_PARAMETERS * mech.bodies.len(), zero);
+    let mut y = DMatrix::from_element(na, STANDARD_PARAMETERS * mech.bodies.len(), zero);
     let mut regressor_wrench = vec![zero; na];
     regressor::regressor(mech, input.wrench, &mut rws, &mut y, &mut regressor_wrench);
-    let mut vdc_regressor = vec![[Force::zero(); regressor::VDC_PARAMETERS]; mech.bodies.len()];
+    let mut vdc_regressor = vec![[Force::zero(); VDC_PARAMETERS]; mech.bodies.len()];
     regressor::vdc_body_regressors(mech, ws, &mut vdc_regressor);
     TracedAnalysis {
         derivatives: d,
@@ -174,7 +176,7 @@ mod tests {
     #[test]
     fn graph_interpreter_equals_generic_evaluator() {
         let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
-        let t = trace(&model);
+        let t = trace(&model).unwrap();
         let mut ev = Evaluator::new(model.clone());
         let mut values = Vec::new();
         let ranges = model.coordinate_ranges();
@@ -214,7 +216,7 @@ mod tests {
     fn named_lengths_keep_their_names() {
         let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
         assert_eq!(model.named_fields.get("cylinders[1].dead_length").map(String::as_str), Some("x20"));
-        let t = trace(&model);
+        let t = trace(&model).unwrap();
         let names: Vec<(&str, f64)> = t.graph.names().iter().map(|(n, v)| (n.as_str(), *v)).collect();
         let r = |k: usize| &model.structures[k].revolute;
         for (name, value) in [

@@ -15,7 +15,7 @@ use pyo3::types::{PyDict, PyList};
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen::codegen::model::{CoordinateKind, Model};
 use vdcgen::codegen::vdc::derivatives::Wrt;
-use vdcgen::codegen::vdc::regressor::STANDARD_PARAMETER_NAMES;
+use vdcgen::codegen::inertial::STANDARD_PARAMETER_NAMES;
 use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine, GenericControlEngine};
 use vdcgen::engine::{Engine, EngineError, GeneratedEngine, GenericEngine};
 

@@ -4,8 +4,8 @@
 //! radians, millimetres for metres).
 
 use std::f64::consts::TAU;
+use vdcgen::codegen::domain_rule::COORDINATE_TOLERANCE;
 use vdcgen::codegen::model::{CoordinateKind, Model};
-use vdcgen::codegen::vdc::domain::COORDINATE_TOLERANCE;
 
 /// Per coordinate, the range the program accepts: [`Model::coordinate_ranges`], except that a
 /// drive without a declared range may turn a full turn either way.

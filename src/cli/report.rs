@@ -48,7 +48,7 @@ fn analyses_json(m: &Model, e: &dyn Engine, a: Analyses, out: &mut Map<String, V
             .bodies
             .iter()
             .flat_map(|b| {
-                vdcgen::codegen::vdc::regressor::STANDARD_PARAMETER_NAMES
+                vdcgen::codegen::inertial::STANDARD_PARAMETER_NAMES
                     .iter()
                     .map(move |k| format!("{}.{k}", b.name))
             })

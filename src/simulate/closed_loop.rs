@@ -20,8 +20,8 @@ use crate::engine::{Engine, GeneratedEngine, GenericEngine};
 use crate::reference::{joint_reference, CartesianPath, ReferenceError};
 use crate::trajectory::{unit_suffix, Sampled};
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen_codegen::inertial::VDC_PARAMETERS;
 use vdcgen_codegen::model::{ControllerSpec, Model};
-use vdcgen_codegen::vdc::regressor::VDC_PARAMETERS;
 
 /// Which controller closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -611,6 +611,7 @@ mod tests {
                 out.extend(pack(&state));
                 out
             })
+            .unwrap()
         };
         let (graph, outputs) = run_traced(g.position_gain);
         let (other, other_outputs) = run_traced(2.0 * g.position_gain);

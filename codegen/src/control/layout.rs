@@ -10,8 +10,8 @@
 //! data), `d` drives.
 
 use super::filter;
+use crate::inertial::VDC_PARAMETERS;
 use crate::model::{Adaptive, ControllerSpec, Model, RequiredAcceleration};
-use crate::vdc::regressor::VDC_PARAMETERS;
 
 /// The groups of numbers a tick reads and writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -19,10 +19,11 @@ use super::layout::Mode;
 use super::step::{array, filter_state, ControlPlan, ControlScratch, StepInput, StepOutput};
 use super::{adapt, filter};
 use crate::dual::Dual;
+use crate::inertial::VDC_PARAMETERS;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion};
 use crate::vdc::derivatives::cholesky_solve;
-use crate::vdc::regressor::{vdc_columns, VDC_PARAMETERS};
+use crate::vdc::regressor::vdc_columns;
 use crate::vdc::{closure, kinematics, Input, Mechanism, Workspace};
 use nalgebra::{DMatrix, Vector3};
 

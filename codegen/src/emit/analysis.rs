@@ -6,9 +6,9 @@ use super::function::{Context, Function};
 use super::template::{allow, Functions};
 use super::tokens::literal;
 use super::GenerateError;
+use crate::inertial::{self, STANDARD_PARAMETERS, STANDARD_PARAMETER_NAMES, VDC_PARAMETERS};
 use crate::symbolic::Sym;
 use crate::trace::TracedAnalysis;
-use crate::vdc::regressor::{self, STANDARD_PARAMETERS, STANDARD_PARAMETER_NAMES, VDC_PARAMETERS};
 use nalgebra::DMatrix;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -80,7 +80,7 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
     let mut values = Vec::with_capacity(np);
     let mut vdc_values = Vec::with_capacity(m.bodies.len());
     for b in &m.bodies {
-        let v = regressor::vdc_parameters(b.mass, &b.com, &b.inertia).map(literal);
+        let v = inertial::vdc_parameters(b.mass, &b.com, &b.inertia).map(literal);
         let v = v.into_iter().collect::<Result<Vec<_>, _>>()?;
         vdc_values.push(quote!([#(#v),*]));
     }
@@ -89,7 +89,7 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
         for k in STANDARD_PARAMETER_NAMES {
             names.push(Literal::string(&format!("{}.{k}", b.name)));
         }
-        for v in regressor::standard_parameters(b.mass, &b.com, &b.inertia) {
+        for v in inertial::standard_parameters(b.mass, &b.com, &b.inertia) {
             values.push(literal(v)?);
         }
     }

@@ -1,15 +1,16 @@
 //! The domain in the generated code: the `if`s of [`domain::checks`] and the `DomainError` they
-//! return, both from the one rule of [`crate::vdc::domain`].
+//! return, both from the one rule of [`crate::domain_rule`] and [`crate::vdc::domain`].
 
 use super::function::{Context, Function};
 use super::tokens::{self, literal};
 use super::{GenerateError, Precision};
+use crate::domain_rule::{self, Kind, Test};
 use crate::model::Model;
-use crate::vdc::domain::{self, Kind, Test};
+use crate::vdc::domain;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-/// The `if`s of [`domain::checks`], each writing the comparisons of [`domain::Test::fails`].
+/// The `if`s of [`domain::checks`], each writing the comparisons of [`domain_rule::Test::fails`].
 pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, GenerateError> {
     let mut out = vec![
         tokens::comment("Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link"),
@@ -44,11 +45,11 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
 }
 
 /// The tolerances (of `precision`), the stroke coordinates, `DomainError`, its `Display` and
-/// the finiteness check, from [`crate::vdc::domain`].
+/// the finiteness check, from [`crate::domain_rule`].
 pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, GenerateError> {
     let tolerances = match precision {
-        Precision::F64 => (domain::STROKE_TOLERANCE, domain::SINGULAR_SIN),
-        Precision::F32 => (domain::F32_STROKE_TOLERANCE, domain::F32_SINGULAR_SIN),
+        Precision::F64 => (domain_rule::STROKE_TOLERANCE, domain_rule::SINGULAR_SIN),
+        Precision::F32 => (domain_rule::F32_STROKE_TOLERANCE, domain_rule::F32_SINGULAR_SIN),
     };
     let (stroke_tolerance, singular_sin) = (literal(tolerances.0)?, literal(tolerances.1)?);
     let strokes = domain::stroke_coordinates(model);
@@ -115,11 +116,11 @@ pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, Generat
             ),
         }
     });
-    let non_finite = domain::NON_FINITE_MESSAGE;
-    let non_finite_result = domain::NON_FINITE_RESULT_MESSAGE;
-    let too_large = domain::TOO_LARGE_MESSAGE;
-    // The inputs an overflow is blamed on, in the order of `domain::largest_input`.
-    let blamed = domain::BLAMED_INPUTS.map(|what| {
+    let non_finite = domain_rule::NON_FINITE_MESSAGE;
+    let non_finite_result = domain_rule::NON_FINITE_RESULT_MESSAGE;
+    let too_large = domain_rule::TOO_LARGE_MESSAGE;
+    // The inputs an overflow is blamed on, in the order of `domain_rule::largest_input`.
+    let blamed = domain_rule::BLAMED_INPUTS.map(|what| {
         let field = format_ident!("{what}");
         quote!((#what, &state.#field))
     });

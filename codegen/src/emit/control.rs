@@ -81,7 +81,7 @@ pub fn trace(model: &Model, mode: Mode) -> Result<TracedControl, GenerateError> 
         };
         step::step(&plan, &mut scratch, &input, &mut StepOutput { state: &mut state, command: &mut command });
         (state, command)
-    });
+    })?;
     Ok(TracedControl { graph, layout, mode, checks, state, command })
 }
 

@@ -56,6 +56,9 @@ pub enum GenerateError {
     /// The emitted tokens did not parse (a bug in vdcgen: please report it).
     #[error("internal error: generated code does not parse: {0}")]
     Parse(String),
+    /// Generation was started inside a symbolic trace on the same thread (a caller's bug).
+    #[error("{0}")]
+    NestedTrace(#[from] crate::symbolic::NestedTrace),
     /// Writing the output failed.
     #[error("cannot write {path}: {message}")]
     Io {
@@ -221,7 +224,7 @@ impl Config {
     /// assert!(g.forces_ops.total() < g.evaluate_ops.total());
     /// ```
     pub fn generate(&self, model: &Model) -> Result<Generated, GenerateError> {
-        let traced = trace::trace(model);
+        let traced = trace::trace(model)?;
         let names = Names::new(model);
         let plan = plan::plan(model, &traced, &names);
         let constants = function::constants(&traced.graph);

@@ -12,7 +12,7 @@
 //! - `f64` in documentation and message strings reads `f32`.
 //!
 //! The domain tolerances are not rounded from the `f64` ones but chosen for `f32` rounding in
-//! [`crate::vdc::domain`] ([`crate::vdc::domain::F32_STROKE_TOLERANCE`], [`crate::vdc::domain::F32_SINGULAR_SIN`]).
+//! [`crate::domain_rule`] ([`crate::domain_rule::F32_STROKE_TOLERANCE`], [`crate::domain_rule::F32_SINGULAR_SIN`]).
 
 use super::GenerateError;
 use proc_macro2::{Group, Ident, Literal, TokenStream, TokenTree};
@@ -25,7 +25,7 @@ pub enum Precision {
     F64,
     /// `f32` throughout, for single-precision FPUs (Cortex-M4F/M7 and the like): the constants
     /// are folded in `f64` at generation and rounded once to `f32`; the domain checks use
-    /// tolerances sized for `f32` rounding ([`crate::vdc::domain::F32_STROKE_TOLERANCE`], [`crate::vdc::domain::F32_SINGULAR_SIN`]).
+    /// tolerances sized for `f32` rounding ([`crate::domain_rule::F32_STROKE_TOLERANCE`], [`crate::domain_rule::F32_SINGULAR_SIN`]).
     F32,
 }
 
@@ -178,9 +178,9 @@ mod tests {
     /// `f64` code is the default's.
     #[test]
     fn a_model_in_f32() {
+        use crate::domain_rule;
         use crate::emit::Config;
         use crate::model::Model;
-        use crate::vdc::domain;
         let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
         let mut config = Config::new();
         let double = config.controller(false).generate(&model).unwrap().code;
@@ -191,8 +191,8 @@ mod tests {
             "libm::sincosf(".to_string(),
             "libm::sqrtf(".into(),
             "pub fn cylinder_forces(state: &State) -> Result<[f32; 3], DomainError>".into(),
-            format!("pub const STROKE_TOLERANCE: f32 = {:?};", domain::F32_STROKE_TOLERANCE as f32),
-            format!("pub const SINGULAR_SIN: f32 = {:?};", domain::F32_SINGULAR_SIN as f32),
+            format!("pub const STROKE_TOLERANCE: f32 = {:?};", domain_rule::F32_STROKE_TOLERANCE as f32),
+            format!("pub const SINGULAR_SIN: f32 = {:?};", domain_rule::F32_SINGULAR_SIN as f32),
         ] {
             assert!(single.contains(&want), "missing {want}");
         }

@@ -2,9 +2,10 @@
 //! [`crate::vdc::derivatives`] and [`crate::vdc::regressor`] in `f64`, every buffer sized once.
 
 use super::{check_finite, EvalError, Evaluator};
+use crate::inertial::{self, STANDARD_PARAMETERS, VDC_PARAMETERS};
 use crate::spatial::Force;
 use crate::vdc::derivatives::{self, Derivatives, DualWorkspace};
-use crate::vdc::regressor::{self, STANDARD_PARAMETERS, VDC_PARAMETERS};
+use crate::vdc::regressor;
 use crate::vdc::{Input, Mechanism};
 use nalgebra::DMatrix;
 
@@ -43,7 +44,7 @@ impl Analysis {
             vdc_parameters: mech
                 .bodies
                 .iter()
-                .flat_map(|b| regressor::vdc_parameters(b.mass, &b.com, &b.inertia))
+                .flat_map(|b| inertial::vdc_parameters(b.mass, &b.com, &b.inertia))
                 .collect(),
             wrench_part: vec![0.0; na],
             parameters: vec![0.0; cols],
@@ -61,7 +62,7 @@ impl Analysis {
     /// `π` of the model's values.
     fn refresh_parameters(&mut self, mech: &Mechanism<f64>) {
         for (b, p) in mech.bodies.iter().zip(self.parameters.chunks_exact_mut(STANDARD_PARAMETERS)) {
-            p.copy_from_slice(&regressor::standard_parameters(b.mass, &b.com, &b.inertia));
+            p.copy_from_slice(&inertial::standard_parameters(b.mass, &b.com, &b.inertia));
         }
     }
 }
@@ -148,7 +149,7 @@ impl Evaluator {
     }
 
     /// Evaluates a state and the identification regressor: `a = Y π + a_wrench` with `π` the
-    /// [`crate::vdc::regressor::STANDARD_PARAMETERS`] standard parameters of every body (model
+    /// [`crate::inertial::STANDARD_PARAMETERS`] standard parameters of every body (model
     /// order).
     pub fn evaluate_regressor(
         &mut self,

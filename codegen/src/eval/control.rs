@@ -209,7 +209,8 @@ mod tests {
             );
             out_state.extend(command);
             out_state
-        });
+        })
+        .unwrap();
         let mut live = vec![false; graph.nodes().len()];
         let mut stack: Vec<u32> = outputs.iter().map(|s| s.id()).collect();
         while let Some(k) = stack.pop() {

@@ -9,7 +9,7 @@
 pub(super) mod read;
 
 use super::{Body, Cylinder, Hydraulics, Model};
-use crate::vdc::regressor::{vdc_parameters, VDC_PARAMETERS};
+use crate::inertial::{vdc_parameters, VDC_PARAMETERS};
 
 /// Number of hydraulic parameters per cylinder, `θ_d = [1/β, Aa, Ab, c_l]` (vdc-control.md §2.6.4).
 pub const HYDRAULIC_PARAMETERS: usize = 4;

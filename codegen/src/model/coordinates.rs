@@ -9,7 +9,7 @@ use super::schema;
 use super::show::{coord, interval, shown};
 use super::suggest::one_of;
 use super::{Coordinate, CoordinateKind, MotionKind, Sinusoid, VarId};
-use crate::vdc::domain::COORDINATE_TOLERANCE;
+use crate::domain_rule::COORDINATE_TOLERANCE;
 use std::collections::HashMap;
 
 /// The coordinates and joint variables declared so far.

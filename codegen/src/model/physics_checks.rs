@@ -7,7 +7,7 @@ use super::error::ModelError;
 use super::show::{angle, interval, shown};
 use super::triangle::Triangle;
 use super::{intersect, CoordinateKind};
-use crate::vdc::domain::{COORDINATE_TOLERANCE, FLAT_SIN, STROKE_TOLERANCE};
+use crate::domain_rule::{COORDINATE_TOLERANCE, FLAT_SIN, STROKE_TOLERANCE};
 use nalgebra::Matrix3;
 use std::f64::consts::PI;
 

@@ -20,7 +20,7 @@ use super::{
     Coordinate, CoordinateKind, DriveSegment, FrameId, Joint, PrismaticSegment, RevoluteSegment, Structure,
     VarId,
 };
-use crate::vdc::domain::COORDINATE_TOLERANCE;
+use crate::domain_rule::COORDINATE_TOLERANCE;
 use nalgebra::{Matrix3, Vector3};
 
 /// A drive as read; its frame is resolved by [`DrivePlan::link`].

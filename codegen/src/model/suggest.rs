@@ -7,29 +7,8 @@ use super::show::shown;
 /// transpositions), and not `name` itself. Public for the other readers of names (the motion
 /// CSV's columns), so that every "did you mean" follows one rule.
 pub fn suggest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
-    /// Edit distance with adjacent transpositions (optimal string alignment).
-    fn distance(a: &str, b: &str) -> usize {
-        let a: Vec<char> = a.to_lowercase().chars().collect();
-        let b: Vec<char> = b.to_lowercase().chars().collect();
-        let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-        for (i, row) in d.iter_mut().enumerate() {
-            row[0] = i;
-        }
-        for (j, cell) in d[0].iter_mut().enumerate() {
-            *cell = j;
-        }
-        for i in 1..=a.len() {
-            for j in 1..=b.len() {
-                let cost = usize::from(a[i - 1] != b[j - 1]);
-                let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
-                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                    v = v.min(d[i - 2][j - 2] + 1);
-                }
-                d[i][j] = v;
-            }
-        }
-        d[a.len()][b.len()]
-    }
+    // Optimal string alignment over chars, case folded: "lfit" is one edit from "lift".
+    let distance = |a: &str, b: &str| strsim::osa_distance(&a.to_lowercase(), &b.to_lowercase());
     let limit = (name.chars().count() / 3).max(1);
     known
         .iter()

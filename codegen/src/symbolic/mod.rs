@@ -19,7 +19,7 @@
 pub mod interp;
 
 use crate::scalar::Scalar;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
 use std::fmt;
 use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -314,16 +314,40 @@ impl Graph {
 
 thread_local! {
     static GRAPH: RefCell<Graph> = RefCell::new(Graph::default());
+    /// Whether a [`trace`] is running on this thread.
+    static TRACING: Cell<bool> = const { Cell::new(false) };
 }
 
-/// Runs `f` on a fresh graph and returns what it built along with `f`'s result.
+/// [`trace`] was called inside the closure of another [`trace`] on the same thread.
+///
+/// The graph is one per thread: a second trace would replace it under the first one's symbols,
+/// which would then name nodes of the wrong graph (wrong code, or an index out of bounds). So
+/// the inner call is refused and the outer trace goes on untouched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("a symbolic trace cannot start inside another one on the same thread")]
+pub struct NestedTrace;
+
+/// Runs `f` on a fresh graph and returns what it built along with `f`'s result; refuses to run
+/// `f` inside another trace on the same thread ([`NestedTrace`]).
 ///
 /// [`Sym`] values are only meaningful inside `f` (or with the returned graph).
-pub fn trace<R>(f: impl FnOnce() -> R) -> (Graph, R) {
+pub fn trace<R>(f: impl FnOnce() -> R) -> Result<(Graph, R), NestedTrace> {
+    /// Ends the trace when dropped, also when `f` panics (the property tests and the fuzz target
+    /// catch panics and trace again on the same thread).
+    struct Tracing;
+    impl Drop for Tracing {
+        fn drop(&mut self) {
+            TRACING.with(|t| t.set(false));
+        }
+    }
+    if TRACING.with(|t| t.replace(true)) {
+        return Err(NestedTrace);
+    }
+    let _tracing = Tracing;
     GRAPH.with(|g| *g.borrow_mut() = Graph::default());
     let r = f();
     let g = GRAPH.with(|g| std::mem::take(&mut *g.borrow_mut()));
-    (g, r)
+    Ok((g, r))
 }
 
 fn build(n: Node) -> Sym {
@@ -436,6 +460,27 @@ impl Scalar for Sym {
 mod tests {
     use super::*;
 
+    /// A trace inside a trace is refused and the outer graph stays whole; the refusal ends with
+    /// the outer trace, also when a trace panics (the harness catches panics and traces again).
+    #[test]
+    fn a_nested_trace_is_refused() {
+        let (g, (sum, product, inner)) = trace(|| {
+            let sum = Sym::input(0) + Sym::input(1);
+            let inner = trace(|| Sym::input(7) * Sym::input(8));
+            (sum, sum * Sym::input(0), inner)
+        })
+        .unwrap();
+        assert_eq!(inner.unwrap_err(), NestedTrace);
+        assert_eq!(g.nodes(), [Node::Input(0), Node::Input(1), Node::Add(0, 1), Node::Mul(0, 2)]);
+        assert_eq!((g.node(sum), g.node(product)), (Node::Add(0, 1), Node::Mul(0, 2)));
+        // Control: one trace after the other is no nesting, and each gets a fresh graph.
+        let (g2, _) = trace(|| Sym::input(3) + Sym::input(4)).unwrap();
+        assert_eq!(g2.nodes(), [Node::Input(3), Node::Input(4), Node::Add(0, 1)]);
+        let panicked = std::panic::catch_unwind(|| trace(|| panic!("inside a trace")));
+        assert!(panicked.is_err());
+        assert!(trace(|| Sym::input(0)).is_ok());
+    }
+
     #[test]
     fn folds_shares_and_simplifies() {
         let (g, (a, b, c, d, e)) = trace(|| {
@@ -449,7 +494,8 @@ mod tests {
             let d = (-x).sin() + x.sin(); // −sin x + sin x → sin x − sin x → 0
             let e = Sym::lit(2.0) * Sym::lit(3.0); // 6
             (a, b, c, d, e)
-        });
+        })
+        .unwrap();
         assert_eq!(a, Sym(0));
         assert_eq!(c, Sym(0));
         assert!(matches!(g.node(b), Node::Add(p, q) if p == q));
@@ -474,7 +520,8 @@ mod tests {
             let v = -l * x; // −(L·x)
             let w = l * Sym::lit(2.0); // folds: a plain 0.5
             (p, q, r, s, u, v, w)
-        });
+        })
+        .unwrap();
         assert_eq!(g.node(q), Node::Neg(p.0));
         assert_eq!(g.node(r), Node::Sub(0, g.find(Node::Const(0.5f64.to_bits())).unwrap()));
         assert!(matches!(g.node(s), Node::Neg(a) if g.nodes()[a as usize] == Node::Add(0, 1)));
@@ -499,7 +546,8 @@ mod tests {
             let x = Sym::input(0);
             let y = Sym::input(1);
             ((-x) * y, x * (-y))
-        });
+        })
+        .unwrap();
         assert_eq!(p, q);
         assert!(matches!(g.node(p), Node::Neg(_)));
     }
@@ -514,7 +562,8 @@ mod tests {
             let folded = Sym::select(Sym::lit(-1.0), x, y);
             let same = Sym::select(y, x, x);
             ((-x).abs(), x.max(y), x.min(y), Sym::select(x - y, x * y, x + y), folded, same)
-        });
+        })
+        .unwrap();
         assert_eq!(folded, Sym(1));
         assert_eq!(same, Sym(0));
         assert_eq!(g.node(abs), Node::Abs(0), "|−x| is |x|");

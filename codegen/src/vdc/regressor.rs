@@ -14,31 +14,10 @@
 //!   by column as published.
 
 use super::{dynamics, Mechanism, Workspace};
+use crate::inertial::{STANDARD_PARAMETERS, VDC_PARAMETERS};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion};
-use nalgebra::{DMatrix, Matrix3, Vector3};
-
-/// Standard inertial parameters per body.
-pub const STANDARD_PARAMETERS: usize = 10;
-
-/// Names of the standard parameters, in their order.
-pub const STANDARD_PARAMETER_NAMES: [&str; STANDARD_PARAMETERS] =
-    ["m", "m_cx", "m_cy", "m_cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz"];
-
-/// VDC parameters per body (vdc-control.md §5).
-pub const VDC_PARAMETERS: usize = 13;
-
-/// The standard parameters of a body from its mass, centre of mass and inertia about the centre
-/// of mass (the model file's form).
-pub fn standard_parameters(
-    mass: f64,
-    com: &Vector3<f64>,
-    inertia: &Matrix3<f64>,
-) -> [f64; STANDARD_PARAMETERS] {
-    let io = inertia + (Matrix3::identity() * com.norm_squared() - com * com.transpose()) * mass;
-    let h = com * mass;
-    [mass, h.x, h.y, h.z, io[(0, 0)], io[(0, 1)], io[(1, 1)], io[(0, 2)], io[(1, 2)], io[(2, 2)]]
-}
+use nalgebra::{DMatrix, Vector3};
 
 /// The symmetric unit matrices of the inertia parameters, in [`STANDARD_PARAMETER_NAMES`] order.
 const INERTIA_BASIS: [[(usize, usize); 2]; 6] = [
@@ -120,30 +99,8 @@ pub fn regressor<S: Scalar>(
     dynamics::backward(mech, wrench, ws);
 }
 
-/// A body's 13 VDC parameters from its mass, centre of mass `r` and inertia `I` about the centre
-/// of mass (§5): `[m, m rx, m ry, m rz, m rx², m ry², m rz², m rx ry − Ixy, m rx rz − Ixz,
-/// m ry rz − Iyz, Ixx, Iyy, Izz]`.
-pub fn vdc_parameters(mass: f64, r: &Vector3<f64>, i: &Matrix3<f64>) -> [f64; VDC_PARAMETERS] {
-    let m = mass;
-    [
-        m,
-        m * r.x,
-        m * r.y,
-        m * r.z,
-        m * r.x * r.x,
-        m * r.y * r.y,
-        m * r.z * r.z,
-        m * r.x * r.y - i[(0, 1)],
-        m * r.x * r.z - i[(0, 2)],
-        m * r.y * r.z - i[(1, 2)],
-        i[(0, 0)],
-        i[(1, 1)],
-        i[(2, 2)],
-    ]
-}
-
 /// The VDC regressor `Y_A` of one body (§5), column by column: with `θ_A` of
-/// [`vdc_parameters`], `Σ_k Y_A[k] θ_A[k] = M_A V̇_r + C_A(ω) V_r + G_A`, i.e. the
+/// [`crate::inertial::vdc_parameters`], `Σ_k Y_A[k] θ_A[k] = M_A V̇_r + C_A(ω) V_r + G_A`, i.e. the
 /// [`dynamics::net_force`] with required velocity `required`, its derivative `required_dot`,
 /// the measured angular velocity `omega` and `gravity = ᴬR_W ᵂg`.
 pub fn vdc_columns<S: Scalar>(
@@ -194,6 +151,8 @@ pub fn vdc_body_regressors<S: Scalar>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::inertial::{standard_parameters, vdc_parameters};
+    use nalgebra::Matrix3;
 
     fn rnd(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);

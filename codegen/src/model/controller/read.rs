@@ -11,13 +11,13 @@ use super::{
     FRICTION_PARAMETERS, FRICTION_RATE, FRICTION_UPPER, HYDRAULIC_BOUNDS, HYDRAULIC_PARAMETERS,
     HYDRAULIC_RATE, VALVE_BOUNDS, VALVE_PARAMETERS,
 };
+use crate::inertial::VDC_PARAMETERS;
 use crate::model::context::Ctx;
 use crate::model::error::ModelError;
 use crate::model::schema::{self, Cutoff, JointGain, Num, PerItem};
 use crate::model::show::shown;
 use crate::model::suggest::one_of;
 use crate::model::{Body, Coordinate, Cylinder, Hydraulics};
-use crate::vdc::regressor::VDC_PARAMETERS;
 
 /// The parts of the model the controller's data are derived from and refer to.
 pub(in crate::model) struct Parts<'a> {

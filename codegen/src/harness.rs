@@ -1,12 +1,13 @@
-//! Any text through the whole generator: parse and validate ([`Model::from_str_named`]),
-//! generate ([`Config::generate`]), trace the recursion and interpret its expression graph at
-//! the home state, and compare that with the generic evaluator there.
+//! The fuzz and property-test harness: any text through the whole generator — parse and
+//! validate ([`Model::from_str_named`]), generate ([`Config::generate`]), trace the recursion
+//! and interpret its expression graph at the home state, and compare that with the generic
+//! evaluator there.
 //!
-//! This is the one copy of that pipeline: the fuzz target
+//! This is the one copy of that round: the fuzz target
 //! (`fuzz/fuzz_targets/parse_validate_generate.rs`) and the property tests (`tests/properties.rs`)
 //! both call [`check_bytes`] or [`check_text`]. A rejected model or a model the generator
 //! refuses is an answer, not a finding; a finding is a panic, an abort, a hang, or
-//! [`PipelineError::Disagreement`] ([`PipelineError::is_finding`]).
+//! [`HarnessError::Disagreement`] ([`HarnessError::is_finding`]).
 
 use crate::emit::{Config, GenerateError, Generated};
 use crate::eval::Evaluator;
@@ -34,7 +35,7 @@ pub struct Checked {
 
 /// Why a text did not go all the way through.
 #[derive(Debug, thiserror::Error)]
-pub enum PipelineError {
+pub enum HarnessError {
     /// The text is not a valid model (an answer: the errors are for its author).
     #[error("{0}")]
     Model(#[from] ModelErrors),
@@ -54,26 +55,26 @@ pub enum PipelineError {
     },
 }
 
-impl PipelineError {
+impl HarnessError {
     /// Whether this is a bug of vdcgen rather than an answer about the input.
     pub fn is_finding(&self) -> bool {
-        matches!(self, PipelineError::Disagreement { .. })
+        matches!(self, HarnessError::Disagreement { .. })
     }
 }
 
 /// [`check_text`] on bytes decoded as UTF-8 (invalid sequences replaced), as a fuzzer
 /// supplies them.
-pub fn check_bytes(bytes: &[u8], name: &str) -> Result<Checked, PipelineError> {
+pub fn check_bytes(bytes: &[u8], name: &str) -> Result<Checked, HarnessError> {
     check_text(&String::from_utf8_lossy(bytes), name)
 }
 
 /// Parses and validates `text` (named `name` in messages), generates its code, interprets the
 /// traced graph at home with the model's runtime parameters, and compares every cylinder force
 /// and drive torque with the generic evaluator's where the evaluator accepts home.
-pub fn check_text(text: &str, name: &str) -> Result<Checked, PipelineError> {
+pub fn check_text(text: &str, name: &str) -> Result<Checked, HarnessError> {
     let model = Model::from_str_named(text, name)?;
     let generated = Config::new().generate(&model)?;
-    let traced = trace::trace(&model);
+    let traced = trace::trace(&model).map_err(GenerateError::from)?;
     let home = model.home();
     let zeros = vec![0.0; home.len()];
     let wrench = [0.0; 6];
@@ -91,7 +92,7 @@ pub fn check_text(text: &str, name: &str) -> Result<Checked, PipelineError> {
         for ((&evaluator, s), output) in cylinders.chain(drives) {
             let graph = values[s.id() as usize];
             if !agree(evaluator, graph) {
-                return Err(PipelineError::Disagreement { output, evaluator, graph });
+                return Err(HarnessError::Disagreement { output, evaluator, graph });
             }
         }
     }
@@ -120,8 +121,18 @@ mod tests {
     #[test]
     fn rejected_text_is_an_answer_not_a_finding() {
         let e = check_bytes(b"frames: [\xff", "bytes.yaml").unwrap_err();
-        assert!(matches!(e, PipelineError::Model(_)) && !e.is_finding(), "{e}");
+        assert!(matches!(e, HarnessError::Model(_)) && !e.is_finding(), "{e}");
         assert!(e.to_string().starts_with("error:"), "{e}");
+    }
+
+    /// A check started inside a symbolic trace is refused with an error, not a panic and not
+    /// a graph mixed into the outer one; outside, the same text goes through.
+    #[test]
+    fn a_check_inside_a_trace_is_refused() {
+        let (_, inner) = crate::symbolic::trace(|| check_text(MODEL, "model.yaml")).unwrap();
+        let e = inner.unwrap_err();
+        assert!(matches!(e, HarnessError::Generate(GenerateError::NestedTrace(_))) && !e.is_finding(), "{e}");
+        assert!(check_text(MODEL, "model.yaml").is_ok());
     }
 
     #[test]

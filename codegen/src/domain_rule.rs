@@ -1,0 +1,361 @@
+//! The domain rule's numbers and words: the tolerances of the domain of the recursion (where a
+//! configuration is one the machine can be in), what each run-time check tests
+//! ([`Test::fails`]) and the messages that report a failure ([`Message`], and the formats of the
+//! non-finite and overflow messages).
+//!
+//! A leaf: it imports nothing of the crate, so the model validator (which checks home and the
+//! declared ranges with the same tolerances as the run-time checks), the recursion's list of
+//! checks over any scalar (`vdc::domain`), the generic evaluator and the emitter (which writes the
+//! comparisons of [`Test::fails`] and the messages into the generated code) all read the one rule.
+
+use std::fmt;
+
+/// Slack of stroke limits and of triangle closure, m: far below any manufacturing tolerance,
+/// far above the rounding of the loop closure at the end stops.
+pub const STROKE_TOLERANCE: f64 = 1e-9;
+
+/// Slack of coordinate comparisons (a home or a motion inside a declared range), rad or m.
+pub const COORDINATE_TOLERANCE: f64 = 1e-9;
+
+/// `|sin q|` below which a triangle counts as flat at home: the cylinder has no lever arm there.
+pub const FLAT_SIN: f64 = 1e-9;
+
+/// Smallest `|sin|` of a rod-tip angle accepted at run time: below it the rod is aligned with
+/// the link and the cylinder cannot turn it.
+pub const SINGULAR_SIN: f64 = 1e-6;
+
+/// [`STROKE_TOLERANCE`] of generated code in single precision
+/// ([`crate::emit::Precision::F32`]), m. `f32` moves a stroke at an end stop by up to 3.7e-7 m
+/// (measured by tests/f32.rs across every range end of every test model: the coordinate
+/// rounded to `f32`, then the loop closure in `f32`); 5 µm, 13 times that, so that `f32` never
+/// refuses a stroke `f64` accepts, and still far below any manufacturing tolerance.
+pub const F32_STROKE_TOLERANCE: f64 = 5e-6;
+
+/// [`SINGULAR_SIN`] of generated code in single precision ([`crate::emit::Precision::F32`]).
+/// `f32` moves the rod-tip sine by up to 1.6e-7 and the joint's sine (read by the branch check,
+/// which has no tolerance) by up to 2.2e-7 (measured by tests/f32.rs across model.yaml's flat
+/// triangle, the one range end where these checks decide). Half of [`SINGULAR_SIN`] leaves
+/// 5e-7, three times the first, so that `f32` never refuses an alignment `f64` accepts; a state
+/// `f64` accepts has a rod-tip sine of at least 1e-6, so its joint sine is far from the 2.2e-7
+/// that could flip the branch check.
+pub const F32_SINGULAR_SIN: f64 = SINGULAR_SIN / 2.0;
+
+/// The format strings of the domain messages, as literals (so both `write!` here and the
+/// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
+/// `cylinder` (its name), `value` (the number tested); for strokes only `max` (the stroke) and
+/// the coordinate the stroke follows ([`crate::vdc::domain::StrokeCoordinate`]): `coordinate` (its name), `theta`
+/// (its value), `lo`, `hi` (the range where the stroke fits), `unit`; `what`, `index`, `value`
+/// for a non-finite input.
+macro_rules! message {
+    (stroke) => {
+        "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m: \
+         coordinate `{coordinate}` = {theta} {unit} must lie in [{lo:.4}, {hi:.4}] {unit}"
+    };
+    (branch) => {
+        "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle \
+         (sin q = {value:.3e}, home has the opposite sign)"
+    };
+    (singular) => {
+        "cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {value:.2e})"
+    };
+    (non_finite) => {
+        "{what}[{index}] is not finite ({value})"
+    };
+    (non_finite_result) => {
+        "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
+    };
+    (too_large) => {
+        "{what}[{index}] = {value:e} is too large: the {result} overflow f64 arithmetic"
+    };
+}
+
+/// The format string of the non-finite-input message (named arguments `what`, `index`,
+/// `value`), for the generated code.
+pub const NON_FINITE_MESSAGE: &str = message!(non_finite);
+
+/// Writes the non-finite-input message: input `what` (`theta`, `wrench`, …), element `index`.
+pub fn write_non_finite(f: &mut fmt::Formatter<'_>, what: &str, index: usize, value: f64) -> fmt::Result {
+    write!(f, message!(non_finite), what = what, index = index, value = value)
+}
+
+/// The format string of the non-finite-result message (named arguments `what`, `index`), for
+/// the generated code: a derivative, mass matrix or acceleration that overflowed.
+pub const NON_FINITE_RESULT_MESSAGE: &str = message!(non_finite_result);
+
+/// Writes the non-finite-result message: result `what` (`mass_matrix`, `theta_ddot`, …),
+/// element `index` (row-major for a matrix).
+pub fn write_non_finite_result(f: &mut fmt::Formatter<'_>, what: &str, index: usize) -> fmt::Result {
+    write!(f, message!(non_finite_result), what = what, index = index)
+}
+
+/// The format string of the too-large-input message (named arguments `what`, `index`, `value`
+/// of the input, `result` the outputs that overflowed), for the generated code.
+pub const TOO_LARGE_MESSAGE: &str = message!(too_large);
+
+/// Writes the too-large-input message: input `what`, element `index`, its `value`; `result`
+/// names the outputs that are not finite (`actuator_forces`, `actuator_torques`).
+pub fn write_too_large(
+    f: &mut fmt::Formatter<'_>,
+    what: &str,
+    index: usize,
+    value: f64,
+    result: &str,
+) -> fmt::Result {
+    write!(f, message!(too_large), what = what, index = index, value = value, result = result)
+}
+
+/// The inputs an overflowing result is blamed on, in the order [`largest_input`] reads them:
+/// positions cannot overflow (they enter through sines and bounded strokes), so a result that
+/// is not finite comes from a rate, an acceleration, the wrench or a runtime parameter.
+pub const BLAMED_INPUTS: [&str; 4] = ["theta_dot", "theta_ddot", "wrench", "parameters"];
+
+/// The input element of largest magnitude (`what`, index, value), the first of equals, in the
+/// order given; `None` when every one is zero. Both engines name it when a result overflows,
+/// with the same rule (the generated code writes this loop), so both report the same input.
+pub fn largest_input<'a>(
+    inputs: impl IntoIterator<Item = (&'static str, &'a [f64])>,
+) -> Option<(&'static str, usize, f64)> {
+    let mut worst: Option<(&'static str, usize, f64)> = None;
+    for (what, values) in inputs {
+        for (index, &value) in values.iter().enumerate() {
+            if value.abs() > worst.map_or(0.0, |w| w.2.abs()) {
+                worst = Some((what, index, value));
+            }
+        }
+    }
+    worst
+}
+
+/// Which check failed: one variant of the evaluator's `EvalError` and of the generated
+/// `DomainError` each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A cylinder outside its stroke.
+    Stroke,
+    /// A triangle on the other assembly branch than at home.
+    Branch,
+    /// A rod aligned with its link.
+    Singular,
+}
+
+impl Kind {
+    /// Every kind, in the order of [`checks`].
+    pub const ALL: [Kind; 3] = [Kind::Stroke, Kind::Branch, Kind::Singular];
+
+    /// Name of the error variant.
+    pub fn variant(self) -> &'static str {
+        match self {
+            Kind::Stroke => "StrokeOutOfRange",
+            Kind::Branch => "Branch",
+            Kind::Singular => "Singular",
+        }
+    }
+
+    /// What the variant's documentation says.
+    pub fn doc(self) -> &'static str {
+        match self {
+            Kind::Stroke => "The configuration drives cylinder `cylinder` outside its stroke.",
+            Kind::Branch => {
+                "The triangle of cylinder `cylinder` is assembled the other way round than at home."
+            }
+            Kind::Singular => {
+                "The rod of cylinder `cylinder` is aligned with its link: the cylinder cannot turn it."
+            }
+        }
+    }
+
+    /// Name of the field holding the value tested.
+    pub fn field(self) -> &'static str {
+        match self {
+            Kind::Stroke => "stroke",
+            Kind::Branch | Kind::Singular => "sin",
+        }
+    }
+
+    /// What the field's documentation says.
+    pub fn field_doc(self) -> &'static str {
+        match self {
+            Kind::Stroke => "The stroke the configuration needs, m.",
+            Kind::Branch => "Sine of the joint angle `q`.",
+            Kind::Singular => "Sine of the rod-tip angle.",
+        }
+    }
+
+    /// The message's format string (named arguments `cylinder`, `value` and, for
+    /// [`Kind::Stroke`] only, `max`, `coordinate`, `theta`, `lo`, `hi`, `unit`).
+    pub fn message(self) -> &'static str {
+        match self {
+            Kind::Stroke => message!(stroke),
+            Kind::Branch => message!(branch),
+            Kind::Singular => message!(singular),
+        }
+    }
+
+    /// Whether the message names the stroke (`max`) and the coordinate's range.
+    pub fn has_max(self) -> bool {
+        self == Kind::Stroke
+    }
+}
+
+/// A failed check in words: the one message of the evaluator's errors, of the generated
+/// code's `DomainError` and of the engines' errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Message<'a> {
+    /// Which check.
+    pub kind: Kind,
+    /// Name of the cylinder.
+    pub cylinder: &'a str,
+    /// The value tested.
+    pub value: f64,
+    /// The cylinder's stroke, m (read by [`Kind::Stroke`] only).
+    pub max: f64,
+    /// The coordinate the stroke follows (read by [`Kind::Stroke`] only).
+    pub coordinate: Option<CoordinateInMessage<'a>>,
+}
+
+/// The coordinate of a stroke message: its name, its value and where the stroke fits
+/// ([`crate::vdc::domain::StrokeCoordinate`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoordinateInMessage<'a> {
+    /// Name of the coordinate.
+    pub name: &'a str,
+    /// Its value in the state refused, rad or m.
+    pub value: f64,
+    /// The range where the stroke fits, rad or m.
+    pub range: (f64, f64),
+    /// `rad` or `m`.
+    pub unit: &'a str,
+}
+
+impl fmt::Display for Message<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (cylinder, value, max) = (self.cylinder, self.value, self.max);
+        match self.kind {
+            Kind::Stroke => {
+                let unknown = CoordinateInMessage {
+                    name: "?",
+                    value: f64::NAN,
+                    range: (f64::NAN, f64::NAN),
+                    unit: "?",
+                };
+                let c = self.coordinate.unwrap_or(unknown);
+                write!(
+                    f,
+                    message!(stroke),
+                    cylinder = cylinder,
+                    value = value,
+                    max = max,
+                    coordinate = c.name,
+                    theta = c.value,
+                    lo = c.range.0,
+                    hi = c.range.1,
+                    unit = c.unit
+                )
+            }
+            Kind::Branch => write!(f, message!(branch), cylinder = cylinder, value = value),
+            Kind::Singular => write!(f, message!(singular), cylinder = cylinder, value = value),
+        }
+    }
+}
+
+/// What one check tests, with the bound it compares against.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Test {
+    /// The stroke lies in `[−STROKE_TOLERANCE, max + STROKE_TOLERANCE]`; a NaN does not.
+    Stroke {
+        /// The cylinder's stroke, m.
+        max: f64,
+    },
+    /// `sin q` has the sign of home's, `branch` (±1); a NaN passes.
+    Branch {
+        /// +1 or −1.
+        branch: f64,
+    },
+    /// `|sin qi2| ≥ SINGULAR_SIN`; a NaN passes.
+    Singular,
+}
+
+impl Test {
+    /// Which check this is.
+    pub fn kind(self) -> Kind {
+        match self {
+            Test::Stroke { .. } => Kind::Stroke,
+            Test::Branch { .. } => Kind::Branch,
+            Test::Singular => Kind::Singular,
+        }
+    }
+
+    /// Whether `value` fails. These are the comparisons the emitter writes into the generated
+    /// code, term for term, so both engines refuse exactly the same states.
+    pub fn fails(self, value: f64) -> bool {
+        match self {
+            Test::Stroke { max } => !(-STROKE_TOLERANCE..=max + STROKE_TOLERANCE).contains(&value),
+            Test::Branch { branch } if branch > 0.0 => value <= 0.0,
+            Test::Branch { .. } => value >= 0.0,
+            Test::Singular => value > -SINGULAR_SIN && value < SINGULAR_SIN,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tests_refuse_what_they_should() {
+        let stroke = Test::Stroke { max: 0.5 };
+        assert!(!stroke.fails(0.0) && !stroke.fails(0.5) && !stroke.fails(-STROKE_TOLERANCE));
+        assert!(stroke.fails(-2e-9) && stroke.fails(0.5 + 2e-9) && stroke.fails(f64::NAN));
+        let up = Test::Branch { branch: 1.0 };
+        let down = Test::Branch { branch: -1.0 };
+        assert!(!up.fails(0.1) && up.fails(0.0) && up.fails(-0.1) && !up.fails(f64::NAN));
+        assert!(!down.fails(-0.1) && down.fails(0.0) && down.fails(0.1) && !down.fails(f64::NAN));
+        let s = Test::Singular;
+        assert!(s.fails(0.0) && s.fails(9e-7) && s.fails(-9e-7));
+        assert!(!s.fails(SINGULAR_SIN) && !s.fails(-SINGULAR_SIN) && !s.fails(f64::NAN));
+    }
+
+    #[test]
+    fn messages_read_as_before() {
+        let theta1 =
+            CoordinateInMessage { name: "theta1", value: 2.5, range: (-0.16126, 2.0735), unit: "rad" };
+        let m = |kind, value| {
+            Message { kind, cylinder: "lift", value, max: 0.59, coordinate: Some(theta1) }.to_string()
+        };
+        assert_eq!(
+            m(Kind::Stroke, 0.6),
+            "cylinder `lift` stroke 0.600000 m is outside [0, 0.59] m: coordinate `theta1` = 2.5 rad \
+             must lie in [-0.1613, 2.0735] rad"
+        );
+        assert_eq!(
+            m(Kind::Branch, 0.25),
+            "cylinder `lift`: the configuration is on the other assembly branch of its triangle \
+             (sin q = 2.500e-1, home has the opposite sign)"
+        );
+        assert_eq!(
+            m(Kind::Singular, 1e-7),
+            "cylinder `lift` is singular: its rod is aligned with the link (sin q = 1.00e-7)"
+        );
+        assert_eq!(Kind::ALL.map(|k| k.message()).iter().filter(|m| m.contains("{max}")).count(), 1);
+        assert!(Kind::ALL.iter().all(|k| k.has_max() == k.message().contains("{max}")));
+    }
+
+    #[test]
+    fn the_largest_input_is_blamed() {
+        let (rates, wrench) = ([0.5, -1e200, 0.0], [1e3, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let inputs = [("theta_dot", &rates[..]), ("wrench", &wrench[..])];
+        assert_eq!(largest_input(inputs), Some(("theta_dot", 1, -1e200)));
+        assert_eq!(largest_input([("wrench", &[0.0, 2.0, -2.0][..])]), Some(("wrench", 1, 2.0)));
+        assert_eq!(largest_input([("theta_dot", &[0.0; 3][..])]), None);
+        struct M;
+        impl fmt::Display for M {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write_too_large(f, "theta_dot", 0, 1e200, "actuator_forces")
+            }
+        }
+        assert_eq!(
+            M.to_string(),
+            "theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic"
+        );
+    }
+}
