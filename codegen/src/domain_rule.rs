@@ -139,7 +139,7 @@ pub enum Kind {
 }
 
 impl Kind {
-    /// Every kind, in the order of [`checks`].
+    /// Every kind, in the order of [`crate::vdc::domain::checks`].
     pub const ALL: [Kind; 3] = [Kind::Stroke, Kind::Branch, Kind::Singular];
 
     /// Name of the error variant.

@@ -17,6 +17,12 @@ use serde::de::{MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 use std::fmt;
 
+mod controller;
+pub use controller::{
+    Adaptation, BodiesControl, BodyOverride, Cartesian, Controller, Cutoff, CylinderControl,
+    CylinderFriction, FrictionAdaptation, JointGain, RequiredAcceleration,
+};
+
 /// A scalar as written: a YAML number or an expression string such as `"atan2(374.261, 935)"`.
 ///
 /// Deserialized by hand rather than as an untagged enum, so that a wrong value (a list, a
@@ -292,43 +298,11 @@ pub struct Structure {
     pub name: Option<String>,
     /// The link on a passive joint, turned by a cylinder (a closed triangle).
     pub revolute: Revolute,
-    /// Telescopic members pushed by cylinders: one mapping, or a list of stages in series.
+    /// Telescopic members pushed by cylinders: one mapping, or a list of stages in series, each
+    /// mounted on a frame of the link or of an earlier stage (field paths carry an index only
+    /// for the list).
     #[serde(default)]
-    pub prismatic: Stages,
-}
-
-/// One prismatic segment (a mapping) or several in series (a list); each stage is mounted on a
-/// frame of the link or of an earlier stage.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Stages {
-    /// The stages, in order.
-    pub stages: Vec<Prismatic>,
-    /// Whether they were written as a list (field paths then carry an index).
-    pub listed: bool,
-}
-
-impl<'de> Deserialize<'de> for Stages {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Stages;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a prismatic segment (a mapping) or a list of them")
-            }
-            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Stages, A::Error> {
-                let stages = Vec::<Prismatic>::deserialize(SeqAccessDeserializer::new(seq))?;
-                Ok(Stages { stages, listed: true })
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Stages, A::Error> {
-                let one = Prismatic::deserialize(MapAccessDeserializer::new(map))?;
-                Ok(Stages { stages: vec![one], listed: false })
-            }
-            fn visit_unit<E: serde::de::Error>(self) -> Result<Stages, E> {
-                Ok(Stages::default())
-            }
-        }
-        d.deserialize_any(V)
-    }
+    pub prismatic: Option<OneOrMany<Prismatic>>,
 }
 
 /// A revolute segment: the cylinder triangle pivot (`Bci`) – joint (`Bi1`) – rod tip (`Tci`).
@@ -485,6 +459,142 @@ pub struct Body {
     pub inertia: [Vec3; 3],
 }
 
+/// One value written alone, or a list of them: `gain: 5` or `gain: [5, 5, 5, 1, 1, 1]`
+/// ([`PerItem`]); one prismatic segment's mapping or a list of stages in series.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OneOrMany<T> {
+    /// Written alone.
+    One(T),
+    /// Written as a list.
+    Many(Vec<T>),
+}
+
+impl<T> OneOrMany<T> {
+    /// The values, one or many.
+    pub fn as_slice(&self) -> &[T] {
+        match self {
+            OneOrMany::One(one) => std::slice::from_ref(one),
+            OneOrMany::Many(many) => many,
+        }
+    }
+
+    /// Whether the values were written as a list (their field paths then carry an index).
+    pub fn is_list(&self) -> bool {
+        matches!(self, OneOrMany::Many(_))
+    }
+}
+
+/// How the single value of a [`OneOrMany`] is written.
+pub trait Single {
+    /// What a value of neither form is reported against: serde's `expected …`.
+    const EXPECTING: &'static str;
+    /// A mapping (a prismatic segment), rather than a number or an expression string.
+    const MAPPING: bool;
+}
+
+/// A number for every element, or a list with one per element; the resolver checks the list's
+/// length.
+pub type PerItem = OneOrMany<Num>;
+
+impl Single for Num {
+    const EXPECTING: &'static str = "a number for all elements, or a list with one number per element";
+    const MAPPING: bool = false;
+}
+
+impl Single for Prismatic {
+    const EXPECTING: &'static str = "a prismatic segment (a mapping) or a list of them";
+    const MAPPING: bool = true;
+}
+
+/// Reads either form. A value of the other shape (a list for a mapping, a boolean, …) is refused
+/// with serde's own `invalid type` error against [`Single::EXPECTING`], as a visitor without
+/// that method refuses it, so the messages name this field and its line.
+impl<'de, T: Single + Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, IntoDeserializer, Unexpected};
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<T> V<T> {
+            /// The one scalar `v` as a `T`, or the refusal of `unexpected` where `T` is a mapping.
+            fn scalar<'de, E: Error, X: IntoDeserializer<'de, E>>(
+                &self,
+                v: X,
+                unexpected: Unexpected<'_>,
+            ) -> Result<OneOrMany<T>, E>
+            where
+                T: Single + Deserialize<'de>,
+            {
+                if T::MAPPING {
+                    Err(E::invalid_type(unexpected, self))
+                } else {
+                    T::deserialize(v.into_deserializer()).map(OneOrMany::One)
+                }
+            }
+        }
+        impl<'de, T: Single + Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(T::EXPECTING)
+            }
+            fn visit_f64<E: Error>(self, v: f64) -> Result<OneOrMany<T>, E> {
+                self.scalar(v, Unexpected::Float(v))
+            }
+            fn visit_i64<E: Error>(self, v: i64) -> Result<OneOrMany<T>, E> {
+                self.scalar(v, Unexpected::Signed(v))
+            }
+            fn visit_u64<E: Error>(self, v: u64) -> Result<OneOrMany<T>, E> {
+                self.scalar(v, Unexpected::Unsigned(v))
+            }
+            fn visit_str<E: Error>(self, v: &str) -> Result<OneOrMany<T>, E> {
+                self.scalar(v, Unexpected::Str(v))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<OneOrMany<T>, A::Error> {
+                if T::MAPPING {
+                    T::deserialize(MapAccessDeserializer::new(map)).map(OneOrMany::One)
+                } else {
+                    Err(A::Error::invalid_type(Unexpected::Map, &self))
+                }
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<OneOrMany<T>, A::Error> {
+                Vec::<T>::deserialize(SeqAccessDeserializer::new(seq)).map(OneOrMany::Many)
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
+/// A mapping from names (of bodies, cylinders, coordinates) to values, in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Named<T>(pub Vec<(String, T)>);
+
+impl<T> Default for Named<T> {
+    fn default() -> Self {
+        Named(Vec::new())
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<T>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = Named<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a mapping from names to values")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Named<T>, A::Error> {
+                let mut out = Vec::new();
+                while let Some((k, v)) = map.next_entry::<String, T>()? {
+                    out.push((k, v));
+                }
+                Ok(Named(out))
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> Result<Named<T>, E> {
+                Ok(Named(Vec::new()))
+            }
+        }
+        d.deserialize_any(V(std::marker::PhantomData))
+    }
+}
+
 fn zero() -> Num {
     Num::Value(0.0)
 }
@@ -532,327 +642,43 @@ pub mod indexmap_like {
     }
 }
 
-// ---- The VDC controller's section (`controller:`) and the cylinders' friction. ----
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// The visitor methods that read a YAML number as a [`Num`] wrapped by `$wrap`.
-macro_rules! visit_num {
-    ($value:ty, $wrap:path) => {
-        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<$value, E> {
-            Ok($wrap(Num::Value(v)))
-        }
-        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<$value, E> {
-            Ok($wrap(Num::Value(v as f64)))
-        }
-        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<$value, E> {
-            Ok($wrap(Num::Value(v as f64)))
-        }
-    };
-}
-
-/// The visitor method that reads a YAML string as an expression [`Num`] wrapped by `$wrap`.
-macro_rules! visit_expr {
-    ($value:ty, $wrap:path) => {
-        fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<$value, E> {
-            Ok($wrap(Num::Expr(v.to_string())))
-        }
-    };
-}
-
-/// A number for every element, or a list with one per element (`gain: 5` or
-/// `gain: [5, 5, 5, 1, 1, 1]`); the resolver checks the list's length.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PerItem {
-    /// One value for all.
-    All(Num),
-    /// One value per element.
-    Each(Vec<Num>),
-}
-
-impl<'de> Deserialize<'de> for PerItem {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = PerItem;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number for all elements, or a list with one number per element")
-            }
-            visit_num!(PerItem, PerItem::All);
-            visit_expr!(PerItem, PerItem::All);
-            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<PerItem, A::Error> {
-                Vec::<Num>::deserialize(SeqAccessDeserializer::new(seq)).map(PerItem::Each)
-            }
-        }
-        d.deserialize_any(V)
+    fn read<T: serde::de::DeserializeOwned>(yaml: &str) -> Result<T, String> {
+        serde_yaml::from_str(yaml).map_err(|e| e.to_string())
     }
-}
 
-/// A mapping from names (of bodies, cylinders, coordinates) to values, in file order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Named<T>(pub Vec<(String, T)>);
+    /// Both forms of each one-or-many field, and serde's own refusal of every other shape,
+    /// against the field's own expectation (so a wrong value is reported where it is written).
+    #[test]
+    fn one_or_many_reads_either_form_and_refuses_the_rest() {
+        assert_eq!(read::<PerItem>("5"), Ok(OneOrMany::One(Num::Value(5.0))));
+        assert_eq!(read::<PerItem>("-2"), Ok(OneOrMany::One(Num::Value(-2.0))));
+        assert_eq!(read::<PerItem>("0.5"), Ok(OneOrMany::One(Num::Value(0.5))));
+        assert_eq!(read::<PerItem>("2 * deg"), Ok(OneOrMany::One(Num::Expr("2 * deg".into()))));
+        let list = read::<PerItem>("[1, x]").unwrap();
+        assert_eq!(list, OneOrMany::Many(vec![Num::Value(1.0), Num::Expr("x".into())]));
+        assert!(list.is_list() && list.as_slice().len() == 2);
+        let numbers = "a number for all elements, or a list with one number per element";
+        assert_eq!(read::<PerItem>("true"), Err(format!("invalid type: boolean `true`, expected {numbers}")));
+        assert_eq!(read::<PerItem>("{a: 1}"), Err(format!("invalid type: map, expected {numbers}")));
 
-impl<T> Default for Named<T> {
-    fn default() -> Self {
-        Named(Vec::new())
+        let stage =
+            "coordinate: x\nhome: 0.3\ncylinder: c\nmount: { parent: F }\nframes: { cylinder: A, rod: B }";
+        let one = read::<OneOrMany<Prismatic>>(stage).unwrap();
+        assert!(!one.is_list() && one.as_slice().len() == 1, "{one:?}");
+        let many = read::<OneOrMany<Prismatic>>(&format!("- {}", stage.replace('\n', "\n  "))).unwrap();
+        assert!(many.is_list() && many.as_slice() == one.as_slice(), "{many:?}");
+        let stages = "a prismatic segment (a mapping) or a list of them";
+        assert_eq!(
+            read::<OneOrMany<Prismatic>>("5"),
+            Err(format!("invalid type: integer `5`, expected {stages}"))
+        );
+        assert_eq!(
+            read::<OneOrMany<Prismatic>>("slide"),
+            Err(format!("invalid type: string \"slide\", expected {stages}"))
+        );
     }
-}
-
-impl<'de, T: Deserialize<'de>> Deserialize<'de> for Named<T> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V<T>(std::marker::PhantomData<T>);
-        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
-            type Value = Named<T>;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a mapping from names to values")
-            }
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Named<T>, A::Error> {
-                let mut out = Vec::new();
-                while let Some((k, v)) = map.next_entry::<String, T>()? {
-                    out.push((k, v));
-                }
-                Ok(Named(out))
-            }
-            fn visit_unit<E: serde::de::Error>(self) -> Result<Named<T>, E> {
-                Ok(Named(Vec::new()))
-            }
-        }
-        d.deserialize_any(V(std::marker::PhantomData))
-    }
-}
-
-/// A cylinder's friction, Zhu & Piedboeuf's model (vdc-control.md §3.4); the parameters default
-/// to 0 and the model constants to the published values.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CylinderFriction {
-    /// Coulomb force F_C+ (extending), F_C− (retracting), N, both ≥ 0.
-    pub coulomb: Option<[Num; 2]>,
-    /// The bristle term k0, N.
-    pub stiffness: Option<Num>,
-    /// Viscous coefficients b+, b−, N·s/m (the force is φ_v b ẋ), both ≥ 0.
-    pub viscous: Option<[Num; 2]>,
-    /// Static (standstill) forces F_S+, F_S−, N, both ≥ 0.
-    #[serde(rename = "static")]
-    pub static_: Option<[Num; 2]>,
-    /// Bristle deflection at steady sliding z_ss, m (default 5e-4).
-    pub bristle: Option<Num>,
-    /// Standstill sharpness δ1, s/m (default 3e4).
-    pub standstill: Option<Num>,
-    /// Softening δ of φ_f(F) = F/(1 + δ|F|), 1/N (default 1).
-    pub softening: Option<Num>,
-    /// Viscous scale φ_v (default 5).
-    pub viscous_scale: Option<Num>,
-    /// Rate of the speed filter of the standstill switch, 1/s (default 10).
-    pub standstill_filter: Option<Num>,
-}
-
-/// The `controller:` section: every field optional, defaults = the published values
-/// (vdc-control.md §4).
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Controller {
-    /// Sample time T, s.
-    pub sample_time: Option<Num>,
-    /// λ of the joint mode, 1/s: a number for every coordinate, or a mapping by coordinate name.
-    pub joint_gain: Option<JointGain>,
-    /// The Cartesian mode.
-    pub cartesian: Option<Cartesian>,
-    /// Cutoff of the θ and pressure low-pass, Hz, or `off`.
-    pub input_filter: Option<Cutoff>,
-    /// `analytic`, or `{ difference: cutoff_hz }` (the published two-sample difference).
-    pub required_acceleration: Option<RequiredAcceleration>,
-    /// Cutoff of the ḟ_p,r difference filter, Hz.
-    pub force_rate_filter: Option<Num>,
-    /// `false` freezes every estimate at its initial value.
-    pub adapt: Option<bool>,
-    /// The bodies' gains and adaptation.
-    pub bodies: Option<BodiesControl>,
-    /// Per cylinder (by name): actuator-level gains and adaptation.
-    pub cylinders: Named<CylinderControl>,
-}
-
-/// λ: one number for all coordinates or a mapping by coordinate name.
-#[derive(Debug, Clone, PartialEq)]
-pub enum JointGain {
-    /// Every coordinate.
-    All(Num),
-    /// The coordinates named (the others keep the default).
-    Named(Named<Num>),
-}
-
-impl<'de> Deserialize<'de> for JointGain {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = JointGain;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a gain for every coordinate, or a mapping from coordinate names to gains")
-            }
-            visit_num!(JointGain, JointGain::All);
-            visit_expr!(JointGain, JointGain::All);
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<JointGain, A::Error> {
-                Named::<Num>::deserialize(MapAccessDeserializer::new(map)).map(JointGain::Named)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// The Cartesian mode's gains, axes and damping.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Cartesian {
-    /// λ_X, λ_Y, λ_Z, 1/s: one number or `[x, y, z]`.
-    pub gain: Option<PerItem>,
-    /// The controlled world axes, from `x`, `y`, `z`.
-    pub axes: Option<Vec<String>>,
-    /// Damped-least-squares damping μ, m (0: the pseudo-inverse).
-    pub damping: Option<Num>,
-}
-
-/// A filter cutoff in Hz, or `off`.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Cutoff {
-    /// The cutoff, Hz.
-    Hz(Num),
-    /// No filter.
-    Off,
-}
-
-impl<'de> Deserialize<'de> for Cutoff {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = Cutoff;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a cutoff frequency in Hz, or `off`")
-            }
-            visit_num!(Cutoff, Cutoff::Hz);
-            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<Cutoff, E> {
-                if v {
-                    Err(E::invalid_value(serde::de::Unexpected::Bool(v), &self))
-                } else {
-                    Ok(Cutoff::Off)
-                }
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Cutoff, E> {
-                Ok(if v.trim() == "off" { Cutoff::Off } else { Cutoff::Hz(Num::Expr(v.to_string())) })
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// How dV_r/dt is formed: `analytic` or `{ difference: cutoff_hz }`.
-#[derive(Debug, Clone, PartialEq)]
-pub enum RequiredAcceleration {
-    /// Exactly, through the recursion.
-    Analytic,
-    /// The published two-sample difference, low-passed at this cutoff, Hz.
-    Difference(Num),
-}
-
-/// The mapping form of [`RequiredAcceleration::Difference`].
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct DifferenceForm {
-    difference: Num,
-}
-
-impl<'de> Deserialize<'de> for RequiredAcceleration {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        struct V;
-        impl<'de> Visitor<'de> for V {
-            type Value = RequiredAcceleration;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("`analytic`, or `{ difference: cutoff_hz }`")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<RequiredAcceleration, E> {
-                if v.trim() == "analytic" {
-                    Ok(RequiredAcceleration::Analytic)
-                } else {
-                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
-                }
-            }
-            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<RequiredAcceleration, A::Error> {
-                DifferenceForm::deserialize(MapAccessDeserializer::new(map))
-                    .map(|f| RequiredAcceleration::Difference(f.difference))
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-/// The bodies' gains and adaptation, for all, with per-body overrides.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct BodiesControl {
-    /// The diagonal of K_A: one number or six (f; m).
-    pub gain: Option<PerItem>,
-    /// ρ_A: one number or 13.
-    pub rate: Option<PerItem>,
-    /// `[lower, upper]` factors of θ_true (ends swapped where θ_true < 0), each one number or 13.
-    pub bounds: Option<[PerItem; 2]>,
-    /// θ̂(0) as a factor of θ_true: one number or 13.
-    pub initial: Option<PerItem>,
-    /// Per body (by name): the same fields, replacing the ones above for that body.
-    pub overrides: Named<BodyOverride>,
-}
-
-/// One body's gains and adaptation (see [`BodiesControl`]).
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct BodyOverride {
-    /// The diagonal of K_A.
-    pub gain: Option<PerItem>,
-    /// ρ_A.
-    pub rate: Option<PerItem>,
-    /// `[lower, upper]` factors of θ_true.
-    pub bounds: Option<[PerItem; 2]>,
-    /// θ̂(0), a factor of θ_true.
-    pub initial: Option<PerItem>,
-}
-
-/// One cylinder's actuator-level gains and adaptation (vdc-control.md §2.6).
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CylinderControl {
-    /// k_x, m.
-    pub position_gain: Option<Num>,
-    /// k_f, m²/(s·N).
-    pub force_gain: Option<Num>,
-    /// θ_d = [1/β, Aa, Ab, c_l]: factors of the true values.
-    pub hydraulic: Option<Adaptation>,
-    /// θ_v = [cp1, cn1, cp2, cn2]: `initial` a factor of the true values, `bounds` factors of
-    /// the initial estimate.
-    pub valve: Option<Adaptation>,
-    /// θ_f: `initial` a factor of the cylinder's friction, `lower` and `upper` absolute.
-    pub friction: Option<FrictionAdaptation>,
-    /// Whether the estimated friction is compensated (default: when the cylinder has friction).
-    pub friction_compensation: Option<bool>,
-}
-
-/// An adaptive parameter vector given by factors.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Adaptation {
-    /// θ̂(0) as a factor: one number or one per parameter.
-    pub initial: Option<PerItem>,
-    /// `[lower, upper]` factors, each one number or one per parameter.
-    pub bounds: Option<[PerItem; 2]>,
-    /// ρ: one number or one per parameter.
-    pub rate: Option<PerItem>,
-}
-
-/// The friction estimate: initial factor and absolute bounds.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FrictionAdaptation {
-    /// θ̂_f(0) as a factor of the cylinder's friction: one number or seven.
-    pub initial: Option<PerItem>,
-    /// θ_f⁻, absolute (N, N, N, N·s/m, N·s/m, N, N): one number or seven.
-    pub lower: Option<PerItem>,
-    /// θ_f⁺, absolute: one number or seven.
-    pub upper: Option<PerItem>,
-    /// ρ_f: one number or seven.
-    pub rate: Option<PerItem>,
 }

@@ -187,8 +187,9 @@ impl SegmentReader<'_> {
             let name = s.name.clone().unwrap_or_else(|| format!("structure {}", i + 1));
             let revolute = self.revolute(&s.revolute, &format!("structures[{i}].revolute"), &name);
             let mut prismatic = Vec::new();
-            for (j, m) in s.prismatic.stages.iter().enumerate() {
-                let p = if s.prismatic.listed {
+            let stages = s.prismatic.as_ref().map_or(&[][..], schema::OneOrMany::as_slice);
+            for (j, m) in stages.iter().enumerate() {
+                let p = if s.prismatic.as_ref().is_some_and(schema::OneOrMany::is_list) {
                     format!("structures[{i}].prismatic[{j}]")
                 } else {
                     format!("structures[{i}].prismatic")

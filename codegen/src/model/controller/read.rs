@@ -125,11 +125,11 @@ fn positive(ctx: &mut Ctx, v: f64, path: &str, what: &str) {
 /// One number for all `N` elements, or a list of `N` (elements at `path[k]`).
 fn per_item<const N: usize>(ctx: &mut Ctx, item: &PerItem, path: &str) -> [f64; N] {
     match item {
-        PerItem::All(n) => [ctx.num(n, path); N],
-        PerItem::Each(list) if list.len() == N => {
+        PerItem::One(n) => [ctx.num(n, path); N],
+        PerItem::Many(list) if list.len() == N => {
             std::array::from_fn(|k| ctx.num(&list[k], &format!("{path}[{k}]")))
         }
-        PerItem::Each(list) => {
+        PerItem::Many(list) => {
             ctx.error(
                 ModelError::at(path, format!("wrong number of elements: found {}", list.len()))
                     .expected(format!("one number for all, or a list of {N}")),
@@ -142,7 +142,7 @@ fn per_item<const N: usize>(ctx: &mut Ctx, item: &PerItem, path: &str) -> [f64; 
 /// Where element `k` of a value read by [`per_item`] is (the whole field for one number).
 fn element(item: Option<&PerItem>, path: &str, k: usize) -> String {
     match item {
-        Some(PerItem::Each(_)) => format!("{path}[{k}]"),
+        Some(PerItem::Many(_)) => format!("{path}[{k}]"),
         _ => path.to_string(),
     }
 }
@@ -153,7 +153,7 @@ fn bounds<const N: usize>(ctx: &mut Ctx, b: &[PerItem; 2], path: &str) -> [[f64;
     let lo = per_item::<N>(ctx, &b[0], &format!("{path}[0]"));
     let hi = per_item::<N>(ctx, &b[1], &format!("{path}[1]"));
     if let Some(k) = (0..N).find(|&k| lo[k] > hi[k]) {
-        let at = if matches!(b[0], PerItem::Each(_)) || matches!(b[1], PerItem::Each(_)) {
+        let at = if matches!(b[0], PerItem::Many(_)) || matches!(b[1], PerItem::Many(_)) {
             format!(" (element {k})")
         } else {
             String::new()
