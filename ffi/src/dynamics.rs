@@ -116,6 +116,14 @@ const SOLUTION_LAYOUT: VdcgenSolutionLayout = {
 /// `actuators × coordinates`, row-major), `mass_matrix` (`coordinates²`), `bias` (`coordinates`).
 const DERIVATIVES_LEN: usize = 4 * A * N + N * N + N;
 
+/// Bodies of the VDC regressor.
+const BODIES: usize = model::VDC_PARAMETERS.len();
+/// Standard parameters of the regressor.
+const P: usize = model::REGRESSOR_PARAMETERS.len();
+/// Length of the flat regressor: `Y` (`actuators × P`), `a_wrench` (`actuators`), the VDC
+/// regressor (`bodies × 6 × 13`).
+const REGRESSOR_LEN: usize = model::ACTUATORS * P + model::ACTUATORS + BODIES * 6 * 13;
+
 /// Copies `N` values from `p` (NULL: `None`).
 ///
 /// # Safety
@@ -242,9 +250,9 @@ pub unsafe extern "C" fn vdcgen_model_info(out: *mut VdcgenModelInfo) -> i32 {
             controller_config_len: model::ControllerConfig::LEN,
             command_len: model::Command::LEN,
             parameters: model::PARAMETERS,
-            bodies: crate::regressor::BODIES,
-            regressor_parameters: crate::regressor::P,
-            regressor_len: crate::regressor::REGRESSOR_LEN,
+            bodies: BODIES,
+            regressor_parameters: P,
+            regressor_len: REGRESSOR_LEN,
         };
         // SAFETY: `out` is valid for one write (contract) and not NULL.
         unsafe { out.write(info) };

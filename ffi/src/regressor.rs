@@ -5,14 +5,6 @@ use vdcgen_generated as model;
 
 use crate::dynamics::{with_state, write_blocks, write_constant};
 
-/// Bodies of the VDC regressor.
-pub(crate) const BODIES: usize = model::VDC_PARAMETERS.len();
-/// Standard parameters of the regressor.
-pub(crate) const P: usize = model::REGRESSOR_PARAMETERS.len();
-/// Length of the flat regressor: `Y` (`actuators × P`), `a_wrench` (`actuators`), the VDC
-/// regressor (`bodies × 6 × 13`).
-pub(crate) const REGRESSOR_LEN: usize = model::ACTUATORS * P + model::ACTUATORS + BODIES * 6 * 13;
-
 /// The identification regressor at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
 /// written flat to `out` (`regressor_len` values): `Y` (`actuators × regressor_parameters`,
 /// row-major: rows cylinders then drives, columns [`VDCGEN_NAME_REGRESSOR_PARAMETER`](crate::VDCGEN_NAME_REGRESSOR_PARAMETER) order),
