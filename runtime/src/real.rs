@@ -1,9 +1,11 @@
-//! The choices of the generated code (`abs`, `max`, `min`, `select`) as one helper each, for
-//! `f64` and `f32`.
+//! The number types of generated code and the choices (`abs`, `max`, `min`, `select`) as one
+//! helper each, for `f64` and `f32`.
 //!
-//! Each is written exactly as libm 0.2 computes it (`fabs` clears the sign bit; `fmax`/`fmin`
-//! are IEEE maxNum/minNum by one comparison), which is also what the generic engine's
-//! `Scalar for f64` computes: generated and generic results stay identical to the bit.
+//! Each choice is written exactly as libm 0.2 computes it (`fabs` clears the sign bit;
+//! `fmax`/`fmin` are IEEE maxNum/minNum by one comparison), which is also what the generic
+//! engine's `Scalar for f64` computes: generated and generic results stay identical to the bit.
+
+use core::fmt::{Debug, Display, LowerExp};
 
 mod sealed {
     pub trait Sealed {}
@@ -12,17 +14,29 @@ mod sealed {
 }
 
 /// The number types generated code is written in: `f64` (the default) and `f32`.
-pub trait Real: Copy + PartialOrd + sealed::Sealed {
+///
+/// The formatting bounds are what the error messages of [`crate::DomainError`] and
+/// [`crate::ControlError`] print.
+pub trait Real: Copy + PartialOrd + Debug + Display + LowerExp + sealed::Sealed {
     /// Zero.
     const ZERO: Self;
+    /// Not a number (a placeholder in messages for a value a table does not hold).
+    const NAN: Self;
+    /// The type's name in messages (`"f64"`, `"f32"`): an overflow is "too large for f64
+    /// arithmetic" or "for f32 arithmetic".
+    const NAME: &'static str;
     /// `|x|`, by clearing the sign bit (NaN stays NaN).
     fn abs_bits(self) -> Self;
     /// Whether `self` is NaN.
     fn nan(self) -> bool;
+    /// Whether `self` is neither NaN nor infinite.
+    fn finite(self) -> bool;
 }
 
 impl Real for f64 {
     const ZERO: Self = 0.0;
+    const NAN: Self = f64::NAN;
+    const NAME: &'static str = "f64";
     #[inline(always)]
     fn abs_bits(self) -> Self {
         f64::from_bits(f64::to_bits(self) & 0x7fff_ffff_ffff_ffff)
@@ -31,10 +45,16 @@ impl Real for f64 {
     fn nan(self) -> bool {
         f64::is_nan(self)
     }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        f64::is_finite(self)
+    }
 }
 
 impl Real for f32 {
     const ZERO: Self = 0.0;
+    const NAN: Self = f32::NAN;
+    const NAME: &'static str = "f32";
     #[inline(always)]
     fn abs_bits(self) -> Self {
         f32::from_bits(f32::to_bits(self) & 0x7fff_ffff)
@@ -43,8 +63,11 @@ impl Real for f32 {
     fn nan(self) -> bool {
         f32::is_nan(self)
     }
+    #[inline(always)]
+    fn finite(self) -> bool {
+        f32::is_finite(self)
+    }
 }
-
 /// `|x|` (libm's `fabs`).
 #[inline(always)]
 pub fn abs<T: Real>(x: T) -> T {
@@ -69,6 +92,13 @@ pub fn min<T: Real>(x: T, y: T) -> T {
     } else {
         y
     }
+}
+
+/// `x` limited to `[lo, hi]`: `min(max(x, lo), hi)`, the generic engine's `scalar::clamp`
+/// (a NaN `x` gives `lo`; `hi` wins over `lo` when they cross).
+#[inline(always)]
+pub fn clamp<T: Real>(x: T, lo: T, hi: T) -> T {
+    min(max(x, lo), hi)
 }
 
 /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`).
@@ -112,5 +142,16 @@ mod tests {
         assert_eq!(select(-0.0, 2.0, 3.0), 3.0);
         assert_eq!(select(f64::NAN, 2.0, 3.0), 3.0);
         assert_eq!(select(1.0f32, 2.0, 3.0), 2.0);
+    }
+
+    #[test]
+    fn clamp_limits() {
+        assert_eq!(clamp(5.0, -1.0, 2.0), 2.0);
+        assert_eq!(clamp(-5.0, -1.0, 2.0), -1.0);
+        assert_eq!(clamp(0.5, -1.0, 2.0), 0.5);
+        assert_eq!(clamp(f64::NAN, -1.0, 2.0), -1.0);
+        // Crossed bounds: the upper one wins (the order of `x.max(lo).min(hi)`).
+        assert_eq!(clamp(0.0, 1.0, -1.0), -1.0);
+        assert_eq!(clamp(3.0f32, 0.0, 1.0), 1.0);
     }
 }

@@ -1,0 +1,370 @@
+//! The domain of a model's functions: [`DomainError`], its words, and the finiteness checks
+//! around every generated function.
+//!
+//! The messages are written here once, for the generated code (through `Display`) and for the
+//! generic evaluator (through the `write_*` functions, which take the names it holds as
+//! `String`s), so both engines report a refused state in the same words.
+
+use crate::real::Real;
+use core::fmt;
+
+/// Why a state cannot be evaluated: the error of every generated model function.
+///
+/// Model-specific words (cylinder and coordinate names, the stroke, the coordinate's range)
+/// are filled in by the generated code from its constants, so the message names them without
+/// any table lookup and the type does not depend on the model. `R` is the generated code's
+/// number type (`f64`, or `f32` for code generated in single precision).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum DomainError<R = f64> {
+    /// An input is NaN or infinite.
+    NonFinite {
+        /// The input: a `State` field (`theta`, `theta_dot`, `theta_ddot`, `wrench`,
+        /// `parameters`) or an argument (`actuators`).
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// The value.
+        value: R,
+    },
+    /// A result is not finite: an input too large for the arithmetic (or a mass matrix that is
+    /// not positive definite, in `forward_dynamics`).
+    NonFiniteResult {
+        /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
+        what: &'static str,
+        /// Index in it, row-major for a matrix.
+        index: usize,
+    },
+    /// A cylinder force or drive torque is not finite: input `what[index] = value`, the rate,
+    /// acceleration, wrench or parameter of largest magnitude, is too large for the arithmetic.
+    TooLarge {
+        /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
+        what: &'static str,
+        /// Index in it.
+        index: usize,
+        /// Its value.
+        value: R,
+        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
+        result: &'static str,
+    },
+    /// The configuration drives cylinder `cylinder` outside its stroke.
+    StrokeOutOfRange {
+        /// Cylinder index, in the model's `CYLINDER_NAMES` order.
+        cylinder: usize,
+        /// Its name.
+        name: &'static str,
+        /// The stroke the configuration needs, m.
+        stroke: R,
+        /// The cylinder's stroke, m.
+        max: R,
+        /// The coordinate the stroke follows (the model's `STROKE_COORDINATES[cylinder]`).
+        coordinate: usize,
+        /// Its name.
+        coordinate_name: &'static str,
+        /// Its value in the state refused, rad or m.
+        theta: R,
+        /// Its values over which the stroke fits, rad or m (the model's `STROKE_RANGES`).
+        range: [R; 2],
+        /// `rad` or `m`.
+        unit: &'static str,
+    },
+    /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
+    Branch {
+        /// Cylinder index, in `CYLINDER_NAMES` order.
+        cylinder: usize,
+        /// Its name.
+        name: &'static str,
+        /// Sine of the joint angle `q`.
+        sin: R,
+    },
+    /// The rod of cylinder `cylinder` is aligned with its link: the cylinder cannot turn it.
+    Singular {
+        /// Cylinder index, in `CYLINDER_NAMES` order.
+        cylinder: usize,
+        /// Its name.
+        name: &'static str,
+        /// Sine of the rod-tip angle.
+        sin: R,
+    },
+}
+
+impl<R: Real> fmt::Display for DomainError<R> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            DomainError::NonFinite { what, index, value } => write_non_finite(f, what, index, value),
+            DomainError::NonFiniteResult { what, index } => write_non_finite_result(f, what, index, R::NAME),
+            DomainError::TooLarge { what, index, value, result } => {
+                write_too_large(f, what, index, value, result, R::NAME)
+            }
+            DomainError::StrokeOutOfRange {
+                name, stroke, max, coordinate_name, theta, range, unit, ..
+            } => write_stroke(f, name, stroke, max, coordinate_name, theta, range, unit),
+            DomainError::Branch { name, sin, .. } => write_branch(f, name, sin),
+            DomainError::Singular { name, sin, .. } => write_singular(f, name, sin),
+        }
+    }
+}
+
+/// `?` into `Box<dyn Error>` works, with or without `std`.
+impl<R: Real> core::error::Error for DomainError<R> {}
+
+/// The message of [`DomainError::NonFinite`]: input `what[index]` is `value`.
+pub fn write_non_finite<R: Real>(
+    f: &mut fmt::Formatter<'_>,
+    what: &str,
+    index: usize,
+    value: R,
+) -> fmt::Result {
+    write!(f, "{what}[{index}] is not finite ({value})")
+}
+
+/// The message of [`DomainError::NonFiniteResult`]: result `what[index]` (row-major for a
+/// matrix) in arithmetic of type `ty` (`"f64"`, `"f32"`).
+pub fn write_non_finite_result(
+    f: &mut fmt::Formatter<'_>,
+    what: &str,
+    index: usize,
+    ty: &str,
+) -> fmt::Result {
+    write!(f, "result {what}[{index}] is not finite: an input is too large for {ty} arithmetic")
+}
+
+/// The message of [`DomainError::TooLarge`]: input `what[index] = value` made the outputs
+/// `result` overflow arithmetic of type `ty`.
+pub fn write_too_large<R: Real>(
+    f: &mut fmt::Formatter<'_>,
+    what: &str,
+    index: usize,
+    value: R,
+    result: &str,
+    ty: &str,
+) -> fmt::Result {
+    write!(f, "{what}[{index}] = {value:e} is too large: the {result} overflow {ty} arithmetic")
+}
+
+/// The message of [`DomainError::StrokeOutOfRange`]: cylinder `cylinder` needs `stroke` of
+/// `max`; coordinate `coordinate` = `theta` must lie in `range`.
+#[allow(clippy::too_many_arguments)] // the words of one message, each a field of the variant
+pub fn write_stroke<R: Real>(
+    f: &mut fmt::Formatter<'_>,
+    cylinder: &str,
+    stroke: R,
+    max: R,
+    coordinate: &str,
+    theta: R,
+    range: [R; 2],
+    unit: &str,
+) -> fmt::Result {
+    let [lo, hi] = range;
+    write!(
+        f,
+        "cylinder `{cylinder}` stroke {stroke:.6} m is outside [0, {max}] m: \
+         coordinate `{coordinate}` = {theta} {unit} must lie in [{lo:.4}, {hi:.4}] {unit}"
+    )
+}
+
+/// The message of [`DomainError::Branch`].
+pub fn write_branch<R: Real>(f: &mut fmt::Formatter<'_>, cylinder: &str, sin: R) -> fmt::Result {
+    write!(
+        f,
+        "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle \
+         (sin q = {sin:.3e}, home has the opposite sign)"
+    )
+}
+
+/// The message of [`DomainError::Singular`].
+pub fn write_singular<R: Real>(f: &mut fmt::Formatter<'_>, cylinder: &str, sin: R) -> fmt::Result {
+    write!(f, "cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {sin:.2e})")
+}
+
+/// `Ok` when every value of every input `(name, values)` is finite; else
+/// [`DomainError::NonFinite`] naming the first that is not (inputs in the order given).
+#[inline]
+pub fn check_finite<R: Real>(inputs: &[(&'static str, &[R])]) -> Result<(), DomainError<R>> {
+    for &(what, values) in inputs {
+        for (index, &value) in values.iter().enumerate() {
+            if !value.finite() {
+                return Err(DomainError::NonFinite { what, index, value });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The input element of largest magnitude `(what, index, value)`, the first of equals, in the
+/// order given; `None` when every one is zero (or NaN). The rule both engines use to name the
+/// input an overflowing result is blamed on.
+pub fn largest_input<'a, R: Real + 'a>(
+    inputs: impl IntoIterator<Item = (&'static str, &'a [R])>,
+) -> Option<(&'static str, usize, R)> {
+    let mut worst: Option<(&'static str, usize, R)> = None;
+    for (what, values) in inputs {
+        for (index, &value) in values.iter().enumerate() {
+            let bound = worst.map_or(R::ZERO, |w| w.2.abs_bits());
+            if value.abs_bits() > bound {
+                worst = Some((what, index, value));
+            }
+        }
+    }
+    worst
+}
+
+/// The error of outputs `result` whose element `index` is not finite: [`DomainError::TooLarge`]
+/// naming the [`largest_input`] of `inputs`, or [`DomainError::NonFiniteResult`] naming the
+/// result itself when every input is zero.
+#[cold]
+#[inline(never)]
+pub fn too_large<R: Real>(
+    inputs: &[(&'static str, &[R])],
+    result: &'static str,
+    index: usize,
+) -> DomainError<R> {
+    match largest_input(inputs.iter().copied()) {
+        Some((what, index, value)) => DomainError::TooLarge { what, index, value, result },
+        None => DomainError::NonFiniteResult { what: result, index },
+    }
+}
+
+/// Index of the first value of `values` that is not finite.
+#[inline]
+pub fn first_non_finite<R: Real>(values: &[R]) -> Option<usize> {
+    values.iter().position(|v| !v.finite())
+}
+
+/// `Ok` when every value of result `what` (row-major) is finite; else
+/// [`DomainError::NonFiniteResult`] naming the first that is not.
+#[inline]
+pub fn check_results<R: Real>(what: &'static str, values: &[R]) -> Result<(), DomainError<R>> {
+    match first_non_finite(values) {
+        Some(index) => Err(DomainError::NonFiniteResult { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// The model's words a [`DomainError`] names, as the generated code's constants hold them (one
+/// `const` of this type per generated model): the errors of the domain checks are built from
+/// it by cylinder index, on the cold path only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Words<R: 'static = f64> {
+    /// Cylinder names, in force order.
+    pub cylinder_names: &'static [&'static str],
+    /// Stroke of every cylinder, m.
+    pub stroke_limits: &'static [R],
+    /// Per cylinder, the coordinate its stroke follows (index into `coordinate_names`).
+    pub stroke_coordinates: &'static [usize],
+    /// Per cylinder, `[min, max]` of that coordinate over which its stroke fits.
+    pub stroke_ranges: &'static [[R; 2]],
+    /// Coordinate names, in state order.
+    pub coordinate_names: &'static [&'static str],
+    /// Unit of every coordinate: `"rad"` or `"m"`.
+    pub coordinate_units: &'static [&'static str],
+}
+
+impl<R: Real> Words<R> {
+    fn name(&self, cylinder: usize) -> &'static str {
+        self.cylinder_names.get(cylinder).copied().unwrap_or("?")
+    }
+
+    /// [`DomainError::StrokeOutOfRange`] of `cylinder` needing `stroke`, at coordinates `theta`
+    /// (an index outside the tables names `?` and NaN rather than panic).
+    #[cold]
+    #[inline(never)]
+    pub fn stroke(&self, cylinder: usize, stroke: R, theta: &[R]) -> DomainError<R> {
+        let coordinate = self.stroke_coordinates.get(cylinder).copied().unwrap_or(usize::MAX);
+        DomainError::StrokeOutOfRange {
+            cylinder,
+            name: self.name(cylinder),
+            stroke,
+            max: self.stroke_limits.get(cylinder).copied().unwrap_or(R::NAN),
+            coordinate,
+            coordinate_name: self.coordinate_names.get(coordinate).copied().unwrap_or("?"),
+            theta: theta.get(coordinate).copied().unwrap_or(R::NAN),
+            range: self.stroke_ranges.get(cylinder).copied().unwrap_or([R::NAN; 2]),
+            unit: self.coordinate_units.get(coordinate).copied().unwrap_or("?"),
+        }
+    }
+
+    /// [`DomainError::Branch`] of `cylinder`, whose joint angle has sine `sin`.
+    #[cold]
+    #[inline(never)]
+    pub fn branch(&self, cylinder: usize, sin: R) -> DomainError<R> {
+        DomainError::Branch { cylinder, name: self.name(cylinder), sin }
+    }
+
+    /// [`DomainError::Singular`] of `cylinder`, whose rod-tip angle has sine `sin`.
+    #[cold]
+    #[inline(never)]
+    pub fn singular(&self, cylinder: usize, sin: R) -> DomainError<R> {
+        DomainError::Singular { cylinder, name: self.name(cylinder), sin }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const WORDS: Words = Words {
+        cylinder_names: &["lift", "tilt"],
+        stroke_limits: &[0.5, 0.4],
+        stroke_coordinates: &[0, 1],
+        stroke_ranges: &[[-0.5, 1.0], [-2.0, -1.0]],
+        coordinate_names: &["q1", "q2"],
+        coordinate_units: &["rad", "rad"],
+    };
+
+    /// The messages, written out here by hand (the generic evaluator's tests compare its own
+    /// messages with the generated code's).
+    #[test]
+    fn messages() {
+        let e = WORDS.stroke(1, 0.45, &[0.0, -0.5]);
+        assert_eq!(
+            e.to_string(),
+            "cylinder `tilt` stroke 0.450000 m is outside [0, 0.4] m: coordinate `q2` = -0.5 rad \
+             must lie in [-2.0000, -1.0000] rad"
+        );
+        assert_eq!(
+            WORDS.branch(0, -0.01).to_string(),
+            "cylinder `lift`: the configuration is on the other assembly branch of its triangle \
+             (sin q = -1.000e-2, home has the opposite sign)"
+        );
+        assert_eq!(
+            WORDS.singular(0, 1e-7f64).to_string(),
+            "cylinder `lift` is singular: its rod is aligned with the link (sin q = 1.00e-7)"
+        );
+        let e: DomainError<f32> = DomainError::NonFiniteResult { what: "mass_matrix", index: 4 };
+        assert_eq!(
+            e.to_string(),
+            "result mass_matrix[4] is not finite: an input is too large for f32 arithmetic"
+        );
+        // An index outside the tables names `?` instead of panicking.
+        let e = WORDS.stroke(7, 1.0, &[]);
+        assert!(matches!(e, DomainError::StrokeOutOfRange { name: "?", coordinate: usize::MAX, .. }));
+        assert!(e.to_string().starts_with("cylinder `?` stroke 1.000000 m is outside [0, NaN] m"));
+    }
+
+    #[test]
+    fn largest_input_is_blamed() {
+        let (rates, wrench) = ([0.5, -3.0], [3.0, 1.0]);
+        let inputs: [(&'static str, &[f64]); 2] = [("theta_dot", &rates), ("wrench", &wrench)];
+        // -3.0 and 3.0 have equal magnitude: the first is named.
+        assert_eq!(largest_input(inputs), Some(("theta_dot", 1, -3.0)));
+        assert_eq!(
+            too_large(&inputs, "actuator_forces", 2),
+            DomainError::TooLarge { what: "theta_dot", index: 1, value: -3.0, result: "actuator_forces" }
+        );
+        let zeros: [(&'static str, &[f64]); 1] = [("wrench", &[0.0, -0.0, f64::NAN])];
+        assert_eq!(
+            too_large(&zeros, "actuator_forces", 2),
+            DomainError::NonFiniteResult { what: "actuator_forces", index: 2 }
+        );
+        assert_eq!(check_finite(&inputs), Ok(()));
+        assert_eq!(
+            check_finite::<f64>(&[("theta", &[0.0, f64::INFINITY])]),
+            Err(DomainError::NonFinite { what: "theta", index: 1, value: f64::INFINITY })
+        );
+        assert_eq!(
+            check_results("bias", &[1.0, f64::NAN]),
+            Err(DomainError::NonFiniteResult { what: "bias", index: 1 })
+        );
+    }
+}
