@@ -1,6 +1,8 @@
-//! Generates `$OUT_DIR/model.rs` from `../model.yaml`, or from the file named by the
+//! Generates `$OUT_DIR/model.rs` from `model.yaml` (a link to the repository's), or from the file named by the
 //! `VDCGEN_MODEL` environment variable, and copies the model text to `$OUT_DIR/model.yaml`
 //! (the crate's `MODEL_SOURCE`, which lets the `vdcgen` program run without a model file).
+//! The features `analysis` and `controller` choose the function families
+//! ([`Config::analysis`], [`Config::controller`]).
 //!
 //! `VDCGEN_PRECISION=f32` generates single-precision code (`f32` throughout, for
 //! single-precision FPUs; the constants folded in `f64` and rounded once); `f64`, the default,
@@ -13,7 +15,7 @@
 //! an error that names the absolute path to set instead.
 
 use std::path::PathBuf;
-use vdcgen_codegen::emit::{Config, Math, Precision};
+use vdcgen_codegen::emit::{Config, Precision};
 use vdcgen_codegen::model::Model;
 
 fn main() {
@@ -50,12 +52,17 @@ fn main() {
             }
             path
         }
-        Err(_) => dir.join("../model.yaml"),
+        // The repository's model.yaml (a link to it, so that the published package holds the
+        // file: the `vdcgen` program's default model is this crate's `MODEL_SOURCE`).
+        Err(_) => dir.join("model.yaml"),
     };
     println!("cargo:rerun-if-changed={}", model.display());
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    let math = if std::env::var_os("CARGO_FEATURE_STD").is_some() { Math::Std } else { Math::Libm };
-    let unchecked = std::env::var_os("CARGO_FEATURE_UNCHECKED").is_some();
+    // The math goes through vdcgen-runtime, whose own `std` feature (forwarded by this crate's)
+    // picks libm or std.
+    let feature = |name: &str| std::env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
+    let (unchecked, analysis, controller) =
+        (feature("UNCHECKED"), feature("ANALYSIS"), feature("CONTROLLER"));
     // Warnings (implausible magnitudes, no bodies) are shown by cargo; the model builds anyway.
     if let Ok(m) = Model::from_path(&model) {
         for w in &m.warnings {
@@ -64,7 +71,13 @@ fn main() {
             }
         }
     }
-    if let Err(e) = Config::new().math(math).unchecked(unchecked).precision(precision).compile(&model, &out) {
+    if let Err(e) = Config::new()
+        .unchecked(unchecked)
+        .analysis(analysis)
+        .controller(controller)
+        .precision(precision)
+        .compile(&model, &out)
+    {
         // A build script reports by failing: the message is the model error, file and line.
         eprintln!("{e}");
         std::process::exit(1);

@@ -22,110 +22,13 @@
 
 pub mod control;
 
-use std::fmt;
 use vdcgen_codegen::eval::{EvalError, Evaluator};
 use vdcgen_codegen::model::Model;
 use vdcgen_codegen::vdc::derivatives::Wrt;
-use vdcgen_codegen::vdc::domain::{self, CoordinateInMessage, Kind, Message};
 
-/// The generated code's `DomainError`, for any generated model (each generated module has its
-/// own type; [`generated_engine!`](crate::generated_engine) converts it into this mirror, with the
-/// cylinder's name and stroke, and the coordinate its stroke follows, looked up in the module).
-/// Its words are the generic evaluator's.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
-pub enum DomainError {
-    /// An input is NaN or infinite.
-    NonFinite {
-        /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-        what: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// A result is not finite (an input too large for `f64` arithmetic).
-    NonFiniteResult {
-        /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
-        what: &'static str,
-        /// Index in it, row-major for a matrix.
-        index: usize,
-    },
-    /// A cylinder force or drive torque is not finite: input `what[index] = value` is too large.
-    TooLarge {
-        /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-        what: &'static str,
-        /// Index in it.
-        index: usize,
-        /// Its value.
-        value: f64,
-        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
-        result: &'static str,
-    },
-    /// The configuration drives a cylinder outside its stroke.
-    StrokeOutOfRange {
-        /// Cylinder index, model order.
-        cylinder: usize,
-        /// Its name.
-        name: &'static str,
-        /// The stroke the configuration needs, m.
-        stroke: f64,
-        /// The cylinder's stroke, m.
-        max: f64,
-        /// The coordinate the stroke follows, model order (the module's `STROKE_COORDINATES`).
-        coordinate: usize,
-        /// Its name.
-        coordinate_name: &'static str,
-        /// Its value, rad or m.
-        theta: f64,
-        /// Its values where the stroke fits, rad or m (the module's `STROKE_RANGES`).
-        range: [f64; 2],
-        /// `rad` or `m`.
-        unit: &'static str,
-    },
-    /// The triangle of a cylinder is assembled the other way round than at home.
-    Branch {
-        /// Cylinder index, model order.
-        cylinder: usize,
-        /// Its name.
-        name: &'static str,
-        /// Sine of the joint angle.
-        sin: f64,
-    },
-    /// The rod of a cylinder is aligned with its link.
-    Singular {
-        /// Cylinder index, model order.
-        cylinder: usize,
-        /// Its name.
-        name: &'static str,
-        /// Sine of the rod-tip angle.
-        sin: f64,
-    },
-}
-
-impl fmt::Display for DomainError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let message = |kind, cylinder, value, max| Message { kind, cylinder, value, max, coordinate: None };
-        match *self {
-            DomainError::NonFinite { what, index, value } => domain::write_non_finite(f, what, index, value),
-            DomainError::NonFiniteResult { what, index } => domain::write_non_finite_result(f, what, index),
-            DomainError::TooLarge { what, index, value, result } => {
-                domain::write_too_large(f, what, index, value, result)
-            }
-            DomainError::StrokeOutOfRange {
-                name, stroke, max, coordinate_name, theta, range, unit, ..
-            } => {
-                let range = (range[0], range[1]);
-                let coordinate = CoordinateInMessage { name: coordinate_name, value: theta, range, unit };
-                Message { coordinate: Some(coordinate), ..message(Kind::Stroke, name, stroke, max) }.fmt(f)
-            }
-            DomainError::Branch { name, sin, .. } => message(Kind::Branch, name, sin, f64::NAN).fmt(f),
-            DomainError::Singular { name, sin, .. } => message(Kind::Singular, name, sin, f64::NAN).fmt(f),
-        }
-    }
-}
-
-impl std::error::Error for DomainError {}
+/// The generated code's error, for every generated model: the runtime's type, whose words
+/// are the generic evaluator's (both write [`vdcgen_runtime::domain`]'s messages).
+pub use vdcgen_runtime::DomainError;
 
 /// Why an evaluation failed, whichever engine ran it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -529,37 +432,9 @@ macro_rules! generated_engine {
                 Ok(Self::new())
             }
 
-            /// The generated module's `DomainError` as the engines' [`DomainError`]($crate::engine::DomainError).
+            /// The generated module's error (the runtime's [`DomainError`]($crate::engine::DomainError)) as an engine error.
             fn domain_error(e: $m::DomainError) -> $crate::engine::EngineError {
-                use $crate::engine::DomainError as D;
-                let name = |c: usize| $m::CYLINDER_NAMES.get(c).copied().unwrap_or("?");
-                $crate::engine::EngineError::Generated(match e {
-                    $m::DomainError::NonFinite { what, index, value } => D::NonFinite { what, index, value },
-                    $m::DomainError::NonFiniteResult { what, index } => D::NonFiniteResult { what, index },
-                    $m::DomainError::TooLarge { what, index, value, result } => {
-                        D::TooLarge { what, index, value, result }
-                    }
-                    $m::DomainError::StrokeOutOfRange { cylinder, stroke, theta } => {
-                        let coordinate = $m::STROKE_COORDINATES.get(cylinder).copied().unwrap_or(usize::MAX);
-                        D::StrokeOutOfRange {
-                            cylinder,
-                            name: name(cylinder),
-                            stroke,
-                            max: $m::STROKE_LIMITS.get(cylinder).copied().unwrap_or(f64::NAN),
-                            coordinate,
-                            coordinate_name: $m::COORDINATE_NAMES.get(coordinate).copied().unwrap_or("?"),
-                            theta,
-                            range: $m::STROKE_RANGES.get(cylinder).copied().unwrap_or([f64::NAN; 2]),
-                            unit: $m::COORDINATE_UNITS.get(coordinate).copied().unwrap_or("?"),
-                        }
-                    }
-                    $m::DomainError::Branch { cylinder, sin } => {
-                        D::Branch { cylinder, name: name(cylinder), sin }
-                    }
-                    $m::DomainError::Singular { cylinder, sin } => {
-                        D::Singular { cylinder, name: name(cylinder), sin }
-                    }
-                })
+                $crate::engine::EngineError::Generated(e)
             }
 
             fn load(

@@ -35,3 +35,10 @@ pub use vdcgen_generated as generated;
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
+
+/// The Rust examples of docs/generated-crate.md (the guide to linking generated code), compiled
+/// by `cargo test --doc`; its `Cargo.toml`, `build.rs` and `main.rs` blocks are also built and run
+/// as a fresh crate by the CI's scratch-crate step.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/generated-crate.md")]
+pub struct GeneratedCrateDoctests;

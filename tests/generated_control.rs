@@ -201,6 +201,7 @@ fn a_refused_tick_changes_nothing() {
 #[test]
 fn generated_errors_read_like_the_generic_ones() {
     use vdcgen::generated as g;
+    use vdcgen::generated::SafeCommand as _;
     let model = load("model.yaml");
     let mut exercise = Exercise::new(&model, Mode::Joint, true, 4);
     let layout = exercise.layout().clone();

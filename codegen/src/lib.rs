@@ -27,3 +27,8 @@ pub mod spatial;
 pub mod symbolic;
 pub mod trace;
 pub mod vdc;
+
+/// The README's example (a build script), compiled by `cargo test --doc`.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -4,6 +4,7 @@
 use core::ffi::c_char;
 
 use vdcgen_generated as model;
+use vdcgen_generated::SafeCommand as _;
 
 use crate::dynamics::{read, write};
 use crate::status::{

@@ -8,7 +8,6 @@ use core::fmt;
 
 /// The input groups a [`ControlError`] names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
 pub enum ControlGroup {
     /// The measurement (sensors).
     Measurement,
@@ -27,9 +26,9 @@ impl ControlGroup {
 }
 
 /// Why a controller tick was refused: the state is unchanged and the safe command applies.
-/// `R` is the generated code's number type.
+/// `R` is the generated code's number type. Not `#[non_exhaustive]`: the engines of vdcgen
+/// match every variant, so a new one is a new major version.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
 pub enum ControlError<R = f64> {
     /// An input value is NaN or infinite.
     NonFinite {

@@ -13,9 +13,10 @@ use core::fmt;
 /// Model-specific words (cylinder and coordinate names, the stroke, the coordinate's range)
 /// are filled in by the generated code from its constants, so the message names them without
 /// any table lookup and the type does not depend on the model. `R` is the generated code's
-/// number type (`f64`, or `f32` for code generated in single precision).
+/// number type (`f64`, or `f32` for code generated in single precision). Not
+/// `#[non_exhaustive]`: the engines and the C ABI of vdcgen match every variant, so a new one is
+/// a new major version.
 #[derive(Debug, Clone, Copy, PartialEq)]
-#[non_exhaustive]
 pub enum DomainError<R = f64> {
     /// An input is NaN or infinite.
     NonFinite {

@@ -28,6 +28,9 @@ pub struct GenerateArgs {
     /// Leave the VDC controller out (only the model's functions).
     #[arg(long)]
     no_controller: bool,
+    /// Leave the analysis functions out (`derivatives`, `forward_dynamics`, `regressor`).
+    #[arg(long)]
+    no_analysis: bool,
 }
 
 /// Arguments of `vdcgen check`.
@@ -57,7 +60,7 @@ pub fn generate(a: GenerateArgs) -> Result<(), Failure> {
     if a.std_math {
         cfg.math(Math::Std);
     }
-    cfg.controller(!a.no_controller);
+    cfg.controller(!a.no_controller).analysis(!a.no_analysis);
     if a.f32 {
         cfg.precision(Precision::F32);
     }

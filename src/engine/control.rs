@@ -87,6 +87,27 @@ impl From<ControlError> for ControlEngineError {
     }
 }
 
+/// A generated controller's refusal (the runtime's [`vdcgen_runtime::ControlError`]) as the
+/// generic controller's [`ControlError`], which also has the layout's length errors: the same
+/// variant, field, index and values, so both engines' errors compare equal.
+pub fn from_runtime(e: vdcgen_runtime::ControlError) -> ControlError {
+    use vdcgen_runtime::{ControlError as R, ControlGroup};
+    let group = |g: ControlGroup| match g {
+        ControlGroup::Measurement => Group::Measurement,
+        ControlGroup::Reference => Group::Reference,
+    };
+    match e {
+        R::NonFinite { group: g, field, index, value } => {
+            ControlError::NonFinite { group: group(g), field, index, value }
+        }
+        R::OutOfRange { group: g, field, index, value, min, max } => {
+            ControlError::OutOfRange { group: group(g), field, index, value, min, max }
+        }
+        R::NonFiniteCommand { field, index, value } => ControlError::NonFiniteCommand { field, index, value },
+        R::NonFiniteState { field, index, value } => ControlError::NonFiniteState { field, index, value },
+    }
+}
+
 /// A VDC controller of one model in one mode.
 pub trait ControlEngine {
     /// `"generic"` or `"generated"`.
@@ -365,28 +386,9 @@ macro_rules! generated_control_engine {
                 &self.controller
             }
 
-            /// The generated module's `ControlError` as the generic controller's.
+            /// The generated module's error (the runtime's) as the generic controller's.
             pub fn control_error(e: $m::ControlError) -> $crate::codegen::control::checks::ControlError {
-                use $crate::codegen::control::checks::ControlError as C;
-                use $crate::codegen::control::layout::Group;
-                let group = |g: $m::ControlGroup| match g {
-                    $m::ControlGroup::Measurement => Group::Measurement,
-                    $m::ControlGroup::Reference => Group::Reference,
-                };
-                match e {
-                    $m::ControlError::NonFinite { group: g, field, index, value } => {
-                        C::NonFinite { group: group(g), field, index, value }
-                    }
-                    $m::ControlError::OutOfRange { group: g, field, index, value, min, max } => {
-                        C::OutOfRange { group: group(g), field, index, value, min, max }
-                    }
-                    $m::ControlError::NonFiniteCommand { field, index, value } => {
-                        C::NonFiniteCommand { field, index, value }
-                    }
-                    $m::ControlError::NonFiniteState { field, index, value } => {
-                        C::NonFiniteState { field, index, value }
-                    }
-                }
+                $crate::engine::control::from_runtime(e)
             }
         }
 

@@ -219,67 +219,26 @@ fn group_name(g: Group) -> &'static str {
     }
 }
 
-/// The format strings of the controller's refusals, as literals (so both `write!` here and the
-/// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
-/// `group` (its name), `field`, `index`, `value`, and `min`, `max` for a range.
-macro_rules! message {
-    (non_finite) => {
-        "{group} {field}[{index}] is not finite ({value})"
-    };
-    (out_of_range) => {
-        "{group} {field}[{index}] = {value} is outside [{min}, {max}]"
-    };
-    (non_finite_command) => {
-        "command {field}[{index}] is not finite ({value}): the safe command applies"
-    };
-    (non_finite_state) => {
-        "state {field}[{index}] would not be finite ({value}): an input is too large"
-    };
-}
-
-/// [`ControlError::NonFinite`]'s message (named arguments `group`, `field`, `index`, `value`).
-pub const NON_FINITE_MESSAGE: &str = message!(non_finite);
-/// [`ControlError::OutOfRange`]'s message (also `min`, `max`).
-pub const OUT_OF_RANGE_MESSAGE: &str = message!(out_of_range);
-/// [`ControlError::NonFiniteCommand`]'s message (`field`, `index`, `value`).
-pub const NON_FINITE_COMMAND_MESSAGE: &str = message!(non_finite_command);
-/// [`ControlError::NonFiniteState`]'s message (`field`, `index`, `value`).
-pub const NON_FINITE_STATE_MESSAGE: &str = message!(non_finite_state);
-
 impl fmt::Display for ControlError {
+    /// The runtime's words ([`vdcgen_runtime::control`]), which the generated controller's
+    /// errors print too.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use vdcgen_runtime::control as words;
         match *self {
             ControlError::Length { group, got, expected } => {
                 write!(f, "the {} has {got} values, the controller needs {expected}", group_name(group))
             }
             ControlError::NonFinite { group, field, index, value } => {
-                write!(
-                    f,
-                    message!(non_finite),
-                    group = group_name(group),
-                    field = field,
-                    index = index,
-                    value = value
-                )
+                words::write_non_finite(f, group_name(group), field, index, value)
             }
             ControlError::OutOfRange { group, field, index, value, min, max } => {
-                let group = group_name(group);
-                write!(
-                    f,
-                    message!(out_of_range),
-                    group = group,
-                    field = field,
-                    index = index,
-                    value = value,
-                    min = min,
-                    max = max
-                )
+                words::write_out_of_range(f, group_name(group), field, index, value, [min, max])
             }
             ControlError::NonFiniteCommand { field, index, value } => {
-                write!(f, message!(non_finite_command), field = field, index = index, value = value)
+                words::write_non_finite_command(f, field, index, value)
             }
             ControlError::NonFiniteState { field, index, value } => {
-                write!(f, message!(non_finite_state), field = field, index = index, value = value)
+                words::write_non_finite_state(f, field, index, value)
             }
         }
     }

@@ -1,5 +1,5 @@
-//! The domain in the generated code: the `if`s of [`domain::checks`] and the `DomainError` they
-//! return, both from the one rule of [`crate::vdc::domain`].
+//! The domain in the generated code: the `if`s of [`domain::checks`] and the
+//! [`vdcgen_runtime::DomainError`] they return, both from the one rule of [`crate::vdc::domain`].
 
 use super::function::{Context, Function};
 use super::tokens::{self, literal};
@@ -14,7 +14,6 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
     let mut out = vec![
         tokens::comment("Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link"),
     ];
-    let strokes = domain::stroke_coordinates(cx.model);
     for c in domain::checks(&cx.traced.mech, &cx.traced.ws) {
         let x = body.value(&c.value)?;
         let fails = match c.test {
@@ -26,25 +25,24 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
             Test::Branch { .. } => quote!(#x >= 0.0),
             Test::Singular => quote!(#x > -SINGULAR_SIN && #x < SINGULAR_SIN),
         };
-        let kind = c.test.kind();
-        let (variant, field) = (format_ident!("{}", kind.variant()), format_ident!("{}", kind.field()));
+        // The error is built on the cold path by the runtime, from the model's words.
         let cylinder = format_ident!("{}", cx.names.cylinder_index(c.cylinder));
-        // A stroke error carries the coordinate the stroke follows, for its message.
-        let theta = kind.has_max().then(|| {
-            let i = Literal::usize_unsuffixed(strokes[c.cylinder].coordinate);
-            quote!(, theta: state.theta[#i])
-        });
+        let error = match c.test.kind() {
+            Kind::Stroke => quote!(WORDS.stroke(cylinder::#cylinder, #x, &state.theta)),
+            Kind::Branch => quote!(WORDS.branch(cylinder::#cylinder, #x)),
+            Kind::Singular => quote!(WORDS.singular(cylinder::#cylinder, #x)),
+        };
         out.push(quote! {
             if #fails {
-                return Err(DomainError::#variant { cylinder: cylinder::#cylinder, #field: #x #theta });
+                return Err(#error);
             }
         });
     }
     Ok(quote!(#(#out)*))
 }
 
-/// The tolerances (of `precision`), the stroke coordinates, `DomainError`, its `Display` and
-/// the finiteness check, from [`crate::vdc::domain`].
+/// The tolerances (of `precision`), the stroke coordinates, `DomainError` (the runtime's, with
+/// this model's words) and the finiteness checks, from [`crate::vdc::domain`].
 pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, GenerateError> {
     let tolerances = match precision {
         Precision::F64 => (domain::STROKE_TOLERANCE, domain::SINGULAR_SIN),
@@ -64,60 +62,6 @@ pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, Generat
         .collect::<Result<Vec<_>, GenerateError>>()?;
     let units = model.coordinates.iter().map(|c| domain::unit(c.kind));
     let allow = super::template::allow();
-    let variants = Kind::ALL.map(|k| {
-        let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
-        let (doc, field_doc) = (format!(" {}", k.doc()), format!(" {}", k.field_doc()));
-        let theta = k.has_max().then(|| {
-            quote! {
-                /// The value of the coordinate the stroke follows
-                /// (`state.theta[STROKE_COORDINATES[cylinder]]`), rad or m.
-                theta: f64,
-            }
-        });
-        quote! {
-            #[doc = #doc]
-            #variant {
-                /// Cylinder index, in `CYLINDER_NAMES` order.
-                cylinder: usize,
-                #[doc = #field_doc]
-                #field: f64,
-                #theta
-            },
-        }
-    });
-    let arms = Kind::ALL.map(|k| {
-        let (variant, field) = (format_ident!("{}", k.variant()), format_ident!("{}", k.field()));
-        let message = k.message();
-        if k.has_max() {
-            // The coordinate and its range are constants of the model, looked up by cylinder.
-            return quote! {
-                DomainError::#variant { cylinder, #field, theta } => {
-                    let coordinate = STROKE_COORDINATES.get(cylinder).copied().unwrap_or(usize::MAX);
-                    let [lo, hi] = STROKE_RANGES.get(cylinder).copied().unwrap_or([f64::NAN; 2]);
-                    write!(
-                        f,
-                        #message,
-                        cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"),
-                        value = #field,
-                        max = STROKE_LIMITS.get(cylinder).unwrap_or(&f64::NAN),
-                        coordinate = COORDINATE_NAMES.get(coordinate).unwrap_or(&"?"),
-                        theta = theta,
-                        lo = lo,
-                        hi = hi,
-                        unit = COORDINATE_UNITS.get(coordinate).unwrap_or(&"?"),
-                    )
-                }
-            };
-        }
-        quote! {
-            DomainError::#variant { cylinder, #field } => write!(
-                f, #message, cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(&"?"), value = #field
-            ),
-        }
-    });
-    let non_finite = domain::NON_FINITE_MESSAGE;
-    let non_finite_result = domain::NON_FINITE_RESULT_MESSAGE;
-    let too_large = domain::TOO_LARGE_MESSAGE;
     // The inputs an overflow is blamed on, in the order of `domain::largest_input`.
     let blamed = domain::BLAMED_INPUTS.map(|what| {
         let field = format_ident!("{what}");
@@ -144,115 +88,50 @@ pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, Generat
         /// stroke.
         pub const COORDINATE_UNITS: [&str; #n_l] = [#(#units),*];
 
-        /// Why a state cannot be evaluated.
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub enum DomainError {
-            /// An input is NaN or infinite.
-            NonFinite {
-                /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-                what: &'static str,
-                /// Index in it.
-                index: usize,
-                /// The value.
-                value: f64,
-            },
-            /// A result is not finite: an input too large for `f64` arithmetic (or a mass
-            /// matrix that is not positive definite, in `forward_dynamics`).
-            NonFiniteResult {
-                /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
-                what: &'static str,
-                /// Index in it, row-major for a matrix.
-                index: usize,
-            },
-            /// A cylinder force or drive torque is not finite: input `what[index] = value`, the
-            /// rate, acceleration, wrench or parameter of largest magnitude, is too large for
-            /// `f64` arithmetic.
-            TooLarge {
-                /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-                what: &'static str,
-                /// Index in it.
-                index: usize,
-                /// Its value.
-                value: f64,
-                /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
-                result: &'static str,
-            },
-            #(#variants)*
-        }
+        /// Why a state cannot be evaluated: the runtime's error in this code's number type,
+        /// naming this model's cylinders and coordinates.
+        pub type DomainError = vdcgen_runtime::DomainError<f64>;
 
-        impl core::fmt::Display for DomainError {
-            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-                match *self {
-                    DomainError::NonFinite { what, index, value } => write!(f, #non_finite),
-                    DomainError::NonFiniteResult { what, index } => write!(f, #non_finite_result),
-                    DomainError::TooLarge { what, index, value, result } => write!(f, #too_large),
-                    #(#arms)*
-                }
-            }
-        }
-
-        /// `?` into `Box<dyn Error>` works, with or without `std` (`core::error::Error`).
-        impl core::error::Error for DomainError {}
+        /// The words of this model's domain errors.
+        const WORDS: vdcgen_runtime::domain::Words<f64> = vdcgen_runtime::domain::Words {
+            cylinder_names: &CYLINDER_NAMES,
+            stroke_limits: &STROKE_LIMITS,
+            stroke_coordinates: &STROKE_COORDINATES,
+            stroke_ranges: &STROKE_RANGES,
+            coordinate_names: &COORDINATE_NAMES,
+            coordinate_units: &COORDINATE_UNITS,
+        };
 
         fn check_finite(state: &State) -> Result<(), DomainError> {
-            let fields: [(&'static str, &[f64]); 5] = [
+            vdcgen_runtime::domain::check_finite(&[
                 ("theta", &state.theta),
                 ("theta_dot", &state.theta_dot),
                 ("theta_ddot", &state.theta_ddot),
                 ("wrench", &state.wrench),
                 ("parameters", &state.parameters),
-            ];
-            for (what, values) in fields {
-                for (index, &value) in values.iter().enumerate() {
-                    if !value.is_finite() {
-                        return Err(DomainError::NonFinite { what, index, value });
-                    }
-                }
-            }
-            Ok(())
+            ])
         }
 
-        /// The error of outputs `result` whose element `index` is not finite: the input of largest
-        /// magnitude among the rates, accelerations, wrench and parameters is named (the first
-        /// of equals), or the result itself when all of them are zero.
+        /// The error of outputs `result` whose element `index` is not finite
+        /// (`vdcgen_runtime::domain::too_large` of the rates, accelerations, wrench and
+        /// parameters).
         #[cold]
         #[inline(never)]
         fn too_large(state: &State, result: &'static str, index: usize) -> DomainError {
             let inputs: [(&'static str, &[f64]); #nb] = [#(#blamed),*];
-            let mut worst: Option<(&'static str, usize, f64)> = None;
-            for (what, values) in inputs {
-                for (i, &value) in values.iter().enumerate() {
-                    let bound = match worst {
-                        Some((_, _, w)) => if w < 0.0 { -w } else { w },
-                        None => 0.0,
-                    };
-                    if value > bound || -value > bound {
-                        worst = Some((what, i, value));
-                    }
-                }
-            }
-            match worst {
-                Some((what, index, value)) => DomainError::TooLarge { what, index, value, result },
-                None => DomainError::NonFiniteResult { what: result, index },
-            }
+            vdcgen_runtime::domain::too_large(&inputs, result, index)
         }
 
         /// `Ok` when every output in `values` is finite, the error of [`too_large`] otherwise.
         #[inline]
         fn check_outputs(state: &State, result: &'static str, values: &[f64]) -> Result<(), DomainError> {
-            match values.iter().position(|v| !v.is_finite()) {
+            match vdcgen_runtime::domain::first_non_finite(values) {
                 Some(index) => Err(too_large(state, result, index)),
                 None => Ok(()),
             }
         }
 
-        /// The first value of `values` (a result, row-major) that is not finite, as an error.
-        #[allow(dead_code)]
-        fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> {
-            match values.iter().position(|v| !v.is_finite()) {
-                Some(index) => Err(DomainError::NonFiniteResult { what, index }),
-                None => Ok(()),
-            }
-        }
+        #[allow(unused_imports)]
+        use vdcgen_runtime::domain::check_results;
     })
 }

@@ -269,7 +269,7 @@ impl StepFunction<'_> {
              rates, required velocities and their derivatives, adaptive required net forces, the force \
              recursion on them and the actuator level. On an input error nothing is written; on a \
              result that is not finite `next` and `command` hold it: discard both (as [`Controller`] \
-             does) and apply [`ControlError::safe_command`]."
+             does) and apply [`SafeCommand::safe_command`]."
         );
         let checks = &t.checks;
         let body = self.body.statements();
@@ -358,117 +358,33 @@ fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, Ge
     Ok(quote!(#(#out)*))
 }
 
-/// `ControlGroup`, `ControlError` (the variants of [`checks::ControlError`] a tick can return,
-/// with its words), `safe_command` and `Command::check` ([`checks::check_command`]).
+/// `ControlGroup`, `ControlError` (the runtime's, in this code's number type: the variants of
+/// [`checks::ControlError`] a tick can return, with its words), `safe_command` and
+/// `Command::check` ([`checks::check_command`]).
 fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
     let command_check = check_method(layout, Group::Command, "NonFiniteCommand")?;
     let state_check = check_method(layout, Group::State, "NonFiniteState")?;
-    // The words are `checks`' own format strings, so both controllers say the same.
-    let (non_finite, out_of_range) = (checks::NON_FINITE_MESSAGE, checks::OUT_OF_RANGE_MESSAGE);
-    let (non_finite_command, non_finite_state) =
-        (checks::NON_FINITE_COMMAND_MESSAGE, checks::NON_FINITE_STATE_MESSAGE);
     Ok(quote! {
         /// The input groups a [`ControlError`] names.
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub enum ControlGroup {
-            /// [`RawMeasurement`].
-            Measurement,
-            /// [`JointReference`] or [`CartesianReference`].
-            Reference,
-        }
+        pub use vdcgen_runtime::ControlGroup;
 
-        impl ControlGroup {
-            /// The group's name in messages.
-            pub fn name(self) -> &'static str {
-                match self {
-                    ControlGroup::Measurement => "measurement",
-                    ControlGroup::Reference => "reference",
-                }
-            }
-        }
+        /// Why a controller tick was refused: the state is unchanged and
+        /// [`SafeCommand::safe_command`] applies.
+        pub type ControlError = vdcgen_runtime::ControlError<f64>;
 
-        /// Why a controller tick was refused (issue 11 item 6): the state is unchanged and
-        /// [`ControlError::safe_command`] applies.
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub enum ControlError {
-            /// An input value is NaN or infinite.
-            NonFinite {
-                /// Measurement or reference.
-                group: ControlGroup,
-                /// The field.
-                field: &'static str,
-                /// Index in it (row-major).
-                index: usize,
-                /// The value.
-                value: f64,
-            },
-            /// A pressure or coordinate is outside its valid range.
-            OutOfRange {
-                /// Measurement.
-                group: ControlGroup,
-                /// The field.
-                field: &'static str,
-                /// Index in it.
-                index: usize,
-                /// The value.
-                value: f64,
-                /// Smallest valid value.
-                min: f64,
-                /// Largest valid value.
-                max: f64,
-            },
-            /// The tick computed a command value that is not finite.
-            NonFiniteCommand {
-                /// The [`Command`] field.
-                field: &'static str,
-                /// Index in it.
-                index: usize,
-                /// The value.
-                value: f64,
-            },
-            /// The tick computed a next-state value that is not finite (an input too large
-            /// for `f64`); the state is kept as it was.
-            NonFiniteState {
-                /// The [`ControllerState`] field.
-                field: &'static str,
-                /// Index in it.
-                index: usize,
-                /// The value.
-                value: f64,
-            },
-        }
-
-        impl ControlError {
+        /// The command to apply when a tick is refused.
+        pub trait SafeCommand {
             /// The command to apply instead: valves centred, no force, torque or rate demanded.
-            pub fn safe_command(&self) -> Command {
+            fn safe_command(&self) -> Command;
+        }
+
+        impl SafeCommand for ControlError {
+            fn safe_command(&self) -> Command {
                 Command::ZERO
             }
         }
 
-        impl core::fmt::Display for ControlError {
-            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-                match *self {
-                    ControlError::NonFinite { group, field, index, value } => {
-                        write!(f, #non_finite, group = group.name(), field = field, index = index, value = value)
-                    }
-                    ControlError::OutOfRange { group, field, index, value, min, max } => {
-                        write!(f, #out_of_range, group = group.name(), field = field, index = index, value = value, min = min, max = max)
-                    }
-                    ControlError::NonFiniteCommand { field, index, value } => {
-                        write!(f, #non_finite_command, field = field, index = index, value = value)
-                    }
-                    ControlError::NonFiniteState { field, index, value } => {
-                        write!(f, #non_finite_state, field = field, index = index, value = value)
-                    }
-                }
-            }
-        }
-
-        /// Whether every value is finite (no early exit, so the loop vectorizes).
-        #[inline]
-        fn all_finite(values: &[f64]) -> bool {
-            values.iter().fold(true, |ok, v| ok & v.is_finite())
-        }
+        use vdcgen_runtime::control::all_finite;
 
         #command_check
         #state_check
@@ -837,7 +753,7 @@ fn user_api(joint: &ControlLayout, cartesian: &ControlLayout) -> Result<TokenStr
             }
 
             /// One tick: the command for `measurement` and `reference`; the state advances only
-            /// when it is `Ok`. On an error apply [`ControlError::safe_command`].
+            /// when it is `Ok`. On an error apply [`SafeCommand::safe_command`].
             ///
             /// # Errors
             /// A measurement or reference value that is not finite, a pressure outside
@@ -951,7 +867,7 @@ mod tests {
             "pub struct Controller {",
             "pub struct ControllerConfig {",
             "pub enum Reference {",
-            "pub fn safe_command(&self) -> Command",
+            "fn safe_command(&self) -> Command",
         ] {
             assert!(g.code.contains(item), "missing: {item}");
         }

@@ -361,7 +361,7 @@ impl Function<'_> {
     fn call(&self, f: &str, args: &[TokenStream]) -> TokenStream {
         let f = Ident::new(f, Span::call_site());
         match self.math {
-            Math::Libm => quote!(libm::#f(#(#args),*)),
+            Math::Libm => quote!(vdcgen_runtime::math::#f(#(#args),*)),
             Math::Std => quote!(f64::#f(#(#args),*)),
         }
     }
@@ -483,7 +483,7 @@ impl Function<'_> {
                     let (s, c) = if matches!(node, Node::Sin(_)) { (id, p) } else { (p, id) };
                     let (sn, cn) = (self.name(s), self.name(c));
                     let call = match self.math {
-                        Math::Libm => quote!(libm::sincos(#arg)),
+                        Math::Libm => quote!(vdcgen_runtime::math::sin_cos(#arg)),
                         Math::Std => quote!(f64::sin_cos(#arg)),
                     };
                     self.stmts.push(quote!(let (#sn, #cn) = #call;));
@@ -494,8 +494,8 @@ impl Function<'_> {
                 // A lone sine or cosine still goes through sincos (libm), so that it is the same
                 // number the generic evaluator computes (see `Scalar for f64`).
                 match (self.math, node) {
-                    (Math::Libm, Node::Sin(_)) => quote!(libm::sincos(#arg).0),
-                    (Math::Libm, _) => quote!(libm::sincos(#arg).1),
+                    (Math::Libm, Node::Sin(_)) => quote!(vdcgen_runtime::math::sin_cos(#arg).0),
+                    (Math::Libm, _) => quote!(vdcgen_runtime::math::sin_cos(#arg).1),
                     (Math::Std, Node::Sin(_)) => quote!(f64::sin(#arg)),
                     (Math::Std, _) => quote!(f64::cos(#arg)),
                 }

@@ -33,13 +33,16 @@ use std::fmt;
 
 pub use precision::Precision;
 
-/// Which math library the generated code calls for `sin`, `cos`, `sqrt`, `atan2`.
+/// Which math the generated code calls for `sin`, `cos`, `sqrt`, `atan2`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Math {
-    /// `libm` (works in `no_std`).
+    /// `vdcgen_runtime::math`: libm (works in `no_std`, and computes what the generic evaluator
+    /// computes, to the bit), or the standard library's functions when `vdcgen-runtime` is
+    /// built with its `std` feature.
     #[default]
     Libm,
-    /// The standard library's `f64` methods.
+    /// The standard library's `f64` methods, called directly (the crate that includes the
+    /// code must link `std`).
     Std,
 }
 
@@ -148,11 +151,13 @@ pub struct Config {
     file_name: Option<String>,
     unchecked: bool,
     no_controller: bool,
+    no_analysis: bool,
     precision: Precision,
 }
 
 impl Config {
-    /// Defaults: libm, output file `model.rs`.
+    /// Defaults: libm through `vdcgen_runtime::math`, every function (model functions,
+    /// analysis, controller), `f64`, output file `model.rs`.
     pub fn new() -> Self {
         Config::default()
     }
@@ -176,6 +181,14 @@ impl Config {
     /// of the generated code's compile time when only the model's functions are needed.
     pub fn controller(&mut self, yes: bool) -> &mut Self {
         self.no_controller = !yes;
+        self
+    }
+
+    /// Whether to emit the analysis functions (`derivatives`, `forward_dynamics`, `regressor`
+    /// and their structures; default yes). The model functions (`cylinder_forces`, `evaluate`,
+    /// `drive_torques`) are always emitted.
+    pub fn analysis(&mut self, yes: bool) -> &mut Self {
+        self.no_analysis = !yes;
         self
     }
 
@@ -245,6 +258,7 @@ impl Config {
             derivatives: function::analysis_function(&cx, &analysis::derivative_roots(&traced.analysis))?,
             forward: function::analysis_function(&cx, &traced.analysis.forward)?,
             regressor: function::analysis_function(&cx, &analysis::regressor_roots(&traced.analysis))?,
+            analysis: !self.no_analysis,
             unchecked: match self.unchecked {
                 true => Some((emit(&outputs.actuator_forces, false)?, emit(&all, false)?)),
                 false => None,

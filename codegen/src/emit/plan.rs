@@ -74,7 +74,7 @@ impl Names {
 }
 
 /// The items of the generated file's API whose names a model constant's `const` must not take.
-pub const API_CONSTANTS: [&str; 20] = [
+pub const API_CONSTANTS: [&str; 24] = [
     "MODEL_NAME",
     "MODEL_FINGERPRINT",
     "COORDINATES",
@@ -95,6 +95,10 @@ pub const API_CONSTANTS: [&str; 20] = [
     "DEFAULT_PARAMETERS",
     "STROKE_TOLERANCE",
     "SINGULAR_SIN",
+    "STROKE_COORDINATES",
+    "STROKE_RANGES",
+    "COORDINATE_UNITS",
+    "WORDS",
 ];
 
 /// The `const` names of the model constants the graph names ([`crate::symbolic::Graph::names`]): the model's name in upper case (`x10` is `X10`), unique and clear of the API's

@@ -5,8 +5,8 @@
 //! - the type `f64` becomes `f32` (in types and in paths: `f32::NAN`, `f32::sin_cos`, …);
 //! - every float literal is rounded once, from the folded `f64`, to the nearest `f32` and printed
 //!   as its shortest round trip (a constant that overflows `f32` is [`GenerateError::NonFinite`]);
-//! - libm's functions take their single-precision names (`sincos` → `sincosf`, `sqrt` →
-//!   `sqrtf`, `atan2` → `atan2f`, …);
+//! - the math of `vdcgen_runtime::math` is generic over the number type, so its calls stay as
+//!   they are (the runtime calls libm's `sincosf`, `sqrtf`, … for `f32`);
 //! - the sign mask of the inlined `abs` (`f64::to_bits(x) & 0x7fff_ffff_ffff_ffff`) becomes
 //!   the `f32` one;
 //! - `f64` in documentation and message strings reads `f32`.
@@ -44,46 +44,21 @@ pub fn respell(precision: Precision, items: TokenStream) -> Result<TokenStream, 
 }
 
 fn f32_tokens(items: TokenStream) -> Result<TokenStream, GenerateError> {
-    let mut out = Vec::new();
-    // How much of `libm ::` the previous tokens were (1: `libm`, 2: `libm :`, 3: `libm ::`):
-    // an identifier after all three is a libm function.
-    let mut after_libm = 0u8;
-    for tt in items {
-        let next = match tt {
-            TokenTree::Group(g) => {
-                let mut group = Group::new(g.delimiter(), f32_tokens(g.stream())?);
-                group.set_span(g.span());
-                after_libm = 0;
-                TokenTree::Group(group)
-            }
-            TokenTree::Ident(id) => {
-                let name = id.to_string();
-                let respelled = match (after_libm, name.as_str()) {
-                    (3, f) => Some(format!("{f}f")),
-                    (_, "f64") => Some("f32".to_string()),
-                    _ => None,
-                };
-                after_libm = u8::from(name == "libm");
-                match respelled {
-                    Some(n) => TokenTree::Ident(Ident::new(&n, id.span())),
-                    None => TokenTree::Ident(id),
+    items
+        .into_iter()
+        .map(|tt| {
+            Ok(match tt {
+                TokenTree::Group(g) => {
+                    let mut group = Group::new(g.delimiter(), f32_tokens(g.stream())?);
+                    group.set_span(g.span());
+                    TokenTree::Group(group)
                 }
-            }
-            TokenTree::Punct(p) => {
-                after_libm = match (after_libm, p.as_char()) {
-                    (1 | 2, ':') => after_libm + 1,
-                    _ => 0,
-                };
-                TokenTree::Punct(p)
-            }
-            TokenTree::Literal(lit) => {
-                after_libm = 0;
-                TokenTree::Literal(f32_literal(lit)?)
-            }
-        };
-        out.push(next);
-    }
-    Ok(out.into_iter().collect())
+                TokenTree::Ident(id) if id == "f64" => TokenTree::Ident(Ident::new("f32", id.span())),
+                TokenTree::Literal(lit) => TokenTree::Literal(f32_literal(lit)?),
+                other => other,
+            })
+        })
+        .collect()
 }
 
 /// A float literal rounded to `f32`, a string with `f64` in it reading `f32`, the `f64` sign
@@ -135,8 +110,8 @@ mod tests {
         respell(Precision::F32, t).unwrap().to_string()
     }
 
-    /// Types, paths, libm names, literals, the sign mask and strings are respelled; integers,
-    /// other identifiers and f64 output are left alone.
+    /// Types, paths, literals, the sign mask and strings are respelled; integers, other
+    /// identifiers (the runtime's generic math among them) and f64 output are left alone.
     #[test]
     fn items_are_respelled_in_f32() {
         let t = quote! {
@@ -144,9 +119,9 @@ mod tests {
             #[doc = " too large for `f64`"]
             pub const A: [f64; 3] = [0.1, -2.0735050579281933, 1e-9];
             fn g(x: f64) -> f64 {
-                let (s, c) = libm::sincos(x);
-                let y = libm::sqrt(x) + f64::from_bits(f64::to_bits(x) & 0x7fff_ffff_ffff_ffff);
-                let z = if f64::is_nan(y) { f64::NAN } else { libm::atan2(s, c) };
+                let (s, c) = vdcgen_runtime::math::sin_cos(x);
+                let y = vdcgen_runtime::math::sqrt(x) + f64::from_bits(f64::to_bits(x) & 0x7fff_ffff_ffff_ffff);
+                let z = if f64::is_nan(y) { f64::NAN } else { vdcgen_runtime::math::atan2(s, c) };
                 out[2] = z * 123456789.0 + state.theta[0];
             }
         };
@@ -160,22 +135,22 @@ mod tests {
             "r\" an overflow of `f32`\"",
             "[f32 ; 3]",
             &array,
-            "libm :: sincosf (x)",
-            "libm :: sqrtf (x)",
+            "vdcgen_runtime :: math :: sin_cos (x)",
+            "vdcgen_runtime :: math :: sqrt (x)",
             "f32 :: from_bits (f32 :: to_bits (x) & 0x7fff_ffff)",
             "f32 :: is_nan (y)",
             "f32 :: NAN",
-            "libm :: atan2f (s , c)",
+            "vdcgen_runtime :: math :: atan2 (s , c)",
             &format!("out [2] = z * {} + state . theta [0]", rounded(123456789.0)),
         ] {
             assert!(s.contains(want), "missing {want} in {s}");
         }
-        assert!(!s.contains("f64") && !s.contains("sincosff"), "{s}");
+        assert!(!s.contains("f64"), "{s}");
         assert_eq!(respell(Precision::F64, t.clone()).unwrap().to_string(), t.to_string());
     }
 
-    /// model.yaml in `f32`: no `f64` left, libm's `f32` functions, the `f32` tolerances; its
-    /// `f64` code is the default's.
+    /// model.yaml in `f32`: no `f64` left, the runtime's math and error in `f32`, the `f32`
+    /// tolerances; its `f64` code is the default's.
     #[test]
     fn a_model_in_f32() {
         use crate::emit::Config;
@@ -188,15 +163,15 @@ mod tests {
         assert_eq!(double, Config::new().controller(false).generate(&model).unwrap().code);
         assert!(!single.lines().skip(4).any(|l| l.contains("f64")));
         for want in [
-            "libm::sincosf(".to_string(),
-            "libm::sqrtf(".into(),
+            "vdcgen_runtime::math::sin_cos(".to_string(),
+            "pub type DomainError = vdcgen_runtime::DomainError<f32>;".into(),
             "pub fn cylinder_forces(state: &State) -> Result<[f32; 3], DomainError>".into(),
             format!("pub const STROKE_TOLERANCE: f32 = {:?};", domain::F32_STROKE_TOLERANCE as f32),
             format!("pub const SINGULAR_SIN: f32 = {:?};", domain::F32_SINGULAR_SIN as f32),
         ] {
             assert!(single.contains(&want), "missing {want}");
         }
-        assert!(double.contains("libm::sincos(") && !double.contains("libm::sincosf("));
+        assert!(double.contains("vdcgen_runtime::DomainError<f64>;") && !double.contains("libm::"));
     }
 
     /// A constant that overflows `f32` has no `f32` literal.

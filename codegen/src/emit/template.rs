@@ -39,6 +39,9 @@ pub struct Functions<'a> {
     pub forward: Function<'a>,
     /// `regressor`.
     pub regressor: Function<'a>,
+    /// Whether `derivatives`, `forward_dynamics` and `regressor` are written into the file
+    /// ([`super::Config::analysis`]).
+    pub analysis: bool,
     /// `cylinder_forces_unchecked` and `evaluate_into_unchecked`, when asked for.
     pub unchecked: Option<(Function<'a>, Function<'a>)>,
 }
@@ -177,7 +180,10 @@ fn items(
     let domain = checks::items(m, cx.precision)?;
     let (theta_doc, wrench_doc) = (docs::theta(m, cx.names), docs::wrench(m, cx.names));
     let forces_doc = docs::cylinder_forces();
-    let analysis = super::analysis::items(cx, functions)?;
+    let analysis = match functions.analysis {
+        true => super::analysis::items(cx, functions)?,
+        false => TokenStream::new(),
+    };
     let named = functions
         .evaluate
         .constants()

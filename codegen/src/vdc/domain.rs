@@ -3,9 +3,10 @@
 //! Every part of the domain rule lives here: its tolerances (so the model validator, which
 //! checks home and the declared ranges, applies the same numbers as the run-time checks), the
 //! list of run-time checks ([`checks`], computed from the workspace over any scalar), what each
-//! one tests ([`Test::fails`]) and the words that report a failure ([`Message`]). The generic
-//! evaluator evaluates the list in `f64`; the emitter turns the same list, traced, into the
-//! generated code's `if`s and its `DomainError`, writing the comparisons of [`Test::fails`].
+//! one tests ([`Test::fails`]) and the words that report a failure ([`Message`], which writes
+//! the runtime's words: [`vdcgen_runtime::domain`]). The generic evaluator evaluates the list in
+//! `f64`; the emitter turns the same list, traced, into the generated code's `if`s returning the
+//! runtime's [`vdcgen_runtime::DomainError`], writing the comparisons of [`Test::fails`].
 
 use super::{Mechanism, Workspace};
 use crate::model::{CoordinateKind, Model};
@@ -42,57 +43,17 @@ pub const F32_STROKE_TOLERANCE: f64 = 5e-6;
 /// that could flip the branch check.
 pub const F32_SINGULAR_SIN: f64 = SINGULAR_SIN / 2.0;
 
-/// The format strings of the domain messages, as literals (so both `write!` here and the
-/// emitter, which prints them into the generated `Display`, use the one text). Named arguments:
-/// `cylinder` (its name), `value` (the number tested); for strokes only `max` (the stroke) and
-/// the coordinate the stroke follows ([`StrokeCoordinate`]): `coordinate` (its name), `theta`
-/// (its value), `lo`, `hi` (the range where the stroke fits), `unit`; `what`, `index`, `value`
-/// for a non-finite input.
-macro_rules! message {
-    (stroke) => {
-        "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m: \
-         coordinate `{coordinate}` = {theta} {unit} must lie in [{lo:.4}, {hi:.4}] {unit}"
-    };
-    (branch) => {
-        "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle \
-         (sin q = {value:.3e}, home has the opposite sign)"
-    };
-    (singular) => {
-        "cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {value:.2e})"
-    };
-    (non_finite) => {
-        "{what}[{index}] is not finite ({value})"
-    };
-    (non_finite_result) => {
-        "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
-    };
-    (too_large) => {
-        "{what}[{index}] = {value:e} is too large: the {result} overflow f64 arithmetic"
-    };
-}
-
-/// The format string of the non-finite-input message (named arguments `what`, `index`,
-/// `value`), for the generated code.
-pub const NON_FINITE_MESSAGE: &str = message!(non_finite);
-
-/// Writes the non-finite-input message: input `what` (`theta`, `wrench`, …), element `index`.
+/// Writes the non-finite-input message: input `what` (`theta`, `wrench`, …), element `index`
+/// (the words are the runtime's, [`vdcgen_runtime::domain`], shared with the generated code).
 pub fn write_non_finite(f: &mut fmt::Formatter<'_>, what: &str, index: usize, value: f64) -> fmt::Result {
-    write!(f, message!(non_finite), what = what, index = index, value = value)
+    vdcgen_runtime::domain::write_non_finite(f, what, index, value)
 }
-
-/// The format string of the non-finite-result message (named arguments `what`, `index`), for
-/// the generated code: a derivative, mass matrix or acceleration that overflowed.
-pub const NON_FINITE_RESULT_MESSAGE: &str = message!(non_finite_result);
 
 /// Writes the non-finite-result message: result `what` (`mass_matrix`, `theta_ddot`, …),
 /// element `index` (row-major for a matrix).
 pub fn write_non_finite_result(f: &mut fmt::Formatter<'_>, what: &str, index: usize) -> fmt::Result {
-    write!(f, message!(non_finite_result), what = what, index = index)
+    vdcgen_runtime::domain::write_non_finite_result(f, what, index, "f64")
 }
-
-/// The format string of the too-large-input message (named arguments `what`, `index`, `value`
-/// of the input, `result` the outputs that overflowed), for the generated code.
-pub const TOO_LARGE_MESSAGE: &str = message!(too_large);
 
 /// Writes the too-large-input message: input `what`, element `index`, its `value`; `result`
 /// names the outputs that are not finite (`actuator_forces`, `actuator_torques`).
@@ -103,7 +64,7 @@ pub fn write_too_large(
     value: f64,
     result: &str,
 ) -> fmt::Result {
-    write!(f, message!(too_large), what = what, index = index, value = value, result = result)
+    vdcgen_runtime::domain::write_too_large(f, what, index, value, result, "f64")
 }
 
 /// The inputs an overflowing result is blamed on, in the order [`largest_input`] reads them:
@@ -117,19 +78,11 @@ pub const BLAMED_INPUTS: [&str; 4] = ["theta_dot", "theta_ddot", "wrench", "para
 pub fn largest_input<'a>(
     inputs: impl IntoIterator<Item = (&'static str, &'a [f64])>,
 ) -> Option<(&'static str, usize, f64)> {
-    let mut worst: Option<(&'static str, usize, f64)> = None;
-    for (what, values) in inputs {
-        for (index, &value) in values.iter().enumerate() {
-            if value.abs() > worst.map_or(0.0, |w| w.2.abs()) {
-                worst = Some((what, index, value));
-            }
-        }
-    }
-    worst
+    vdcgen_runtime::domain::largest_input(inputs)
 }
 
-/// Which check failed: one variant of the evaluator's `EvalError` and of the generated
-/// `DomainError` each.
+/// Which check failed: one variant of the evaluator's `EvalError` and of the runtime's
+/// [`vdcgen_runtime::DomainError`] each.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
     /// A cylinder outside its stroke.
@@ -143,60 +96,6 @@ pub enum Kind {
 impl Kind {
     /// Every kind, in the order of [`checks`].
     pub const ALL: [Kind; 3] = [Kind::Stroke, Kind::Branch, Kind::Singular];
-
-    /// Name of the error variant.
-    pub fn variant(self) -> &'static str {
-        match self {
-            Kind::Stroke => "StrokeOutOfRange",
-            Kind::Branch => "Branch",
-            Kind::Singular => "Singular",
-        }
-    }
-
-    /// What the variant's documentation says.
-    pub fn doc(self) -> &'static str {
-        match self {
-            Kind::Stroke => "The configuration drives cylinder `cylinder` outside its stroke.",
-            Kind::Branch => {
-                "The triangle of cylinder `cylinder` is assembled the other way round than at home."
-            }
-            Kind::Singular => {
-                "The rod of cylinder `cylinder` is aligned with its link: the cylinder cannot turn it."
-            }
-        }
-    }
-
-    /// Name of the field holding the value tested.
-    pub fn field(self) -> &'static str {
-        match self {
-            Kind::Stroke => "stroke",
-            Kind::Branch | Kind::Singular => "sin",
-        }
-    }
-
-    /// What the field's documentation says.
-    pub fn field_doc(self) -> &'static str {
-        match self {
-            Kind::Stroke => "The stroke the configuration needs, m.",
-            Kind::Branch => "Sine of the joint angle `q`.",
-            Kind::Singular => "Sine of the rod-tip angle.",
-        }
-    }
-
-    /// The message's format string (named arguments `cylinder`, `value` and, for
-    /// [`Kind::Stroke`] only, `max`, `coordinate`, `theta`, `lo`, `hi`, `unit`).
-    pub fn message(self) -> &'static str {
-        match self {
-            Kind::Stroke => message!(stroke),
-            Kind::Branch => message!(branch),
-            Kind::Singular => message!(singular),
-        }
-    }
-
-    /// Whether the message names the stroke (`max`) and the coordinate's range.
-    pub fn has_max(self) -> bool {
-        self == Kind::Stroke
-    }
 }
 
 /// The coordinate a cylinder's stroke follows and the range of it where the stroke fits: what
@@ -277,6 +176,7 @@ pub struct CoordinateInMessage<'a> {
 
 impl fmt::Display for Message<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use vdcgen_runtime::domain::{write_branch, write_singular, write_stroke};
         let (cylinder, value, max) = (self.cylinder, self.value, self.max);
         match self.kind {
             Kind::Stroke => {
@@ -287,21 +187,10 @@ impl fmt::Display for Message<'_> {
                     unit: "?",
                 };
                 let c = self.coordinate.unwrap_or(unknown);
-                write!(
-                    f,
-                    message!(stroke),
-                    cylinder = cylinder,
-                    value = value,
-                    max = max,
-                    coordinate = c.name,
-                    theta = c.value,
-                    lo = c.range.0,
-                    hi = c.range.1,
-                    unit = c.unit
-                )
+                write_stroke(f, cylinder, value, max, c.name, c.value, [c.range.0, c.range.1], c.unit)
             }
-            Kind::Branch => write!(f, message!(branch), cylinder = cylinder, value = value),
-            Kind::Singular => write!(f, message!(singular), cylinder = cylinder, value = value),
+            Kind::Branch => write_branch(f, cylinder, value),
+            Kind::Singular => write_singular(f, cylinder, value),
         }
     }
 }
@@ -420,8 +309,6 @@ mod tests {
             m(Kind::Singular, 1e-7),
             "cylinder `lift` is singular: its rod is aligned with the link (sin q = 1.00e-7)"
         );
-        assert_eq!(Kind::ALL.map(|k| k.message()).iter().filter(|m| m.contains("{max}")).count(), 1);
-        assert!(Kind::ALL.iter().all(|k| k.has_max() == k.message().contains("{max}")));
     }
 
     #[test]
