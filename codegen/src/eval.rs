@@ -14,8 +14,10 @@ use std::fmt;
 
 /// Why a state cannot be evaluated.
 ///
-/// The domain variants are the generated code's `DomainError` ones, from the one list of
-/// [`crate::vdc::domain`], with the one message each.
+/// The domain variants are those of the runtime's [`vdcgen_runtime::DomainError`], which the
+/// generated code returns, from the one list of [`crate::vdc::domain`] and with the same words
+/// (both write [`vdcgen_runtime::domain`]'s messages). They hold the names as `String`s: the
+/// evaluator reads its model at run time, so its names are not `&'static`.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum EvalError {

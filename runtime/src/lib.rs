@@ -4,10 +4,14 @@
 //! checks around the generated functions, one helper per choice ([`abs`], [`max`], [`min`],
 //! [`clamp`], [`select`]) and the [`math`] functions.
 //!
-//! `no_std`, no allocation, no `unsafe`. The helpers are `#[inline(always)]`: generated code
-//! calls them hundreds of times per function, and a call across crates that is not inlined
-//! costs more than the operation (measured: non-inlined `fmax`/`fmin` calls were half of a
-//! controller tick).
+//! `no_std`, no allocation, no `unsafe`. The helpers are generic and `#[inline]`: generated code
+//! calls them hundreds of times per function, and a call that is not inlined costs more than
+//! the operation (measured: non-inlined `fmax`/`fmin` calls were half of a controller tick).
+//! Generic functions are compiled in the calling crate, where an optimizing build inlines them.
+//! They are not `#[inline(always)]`: that inlines them in debug builds too, and each inlined
+//! call then carries a debug scope nested in the scopes of the generated function's `let`s;
+//! rustc's LLVM overflowed its stack writing that debug info for model.yaml's controller, even
+//! with line tables only (measured on this machine, 2026-12-21).
 //!
 //! Every type is independent of the model: the model's words (cylinder and coordinate names)
 //! reach the errors as `&'static str` from the generated code's constants.

@@ -14,15 +14,15 @@ pub trait Math: Copy {
 
 #[cfg(not(feature = "std"))]
 impl Math for f64 {
-    #[inline(always)]
+    #[inline]
     fn sin_cos(self) -> (f64, f64) {
         libm::sincos(self)
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> f64 {
         libm::sqrt(self)
     }
-    #[inline(always)]
+    #[inline]
     fn atan2(self, x: f64) -> f64 {
         libm::atan2(self, x)
     }
@@ -30,15 +30,15 @@ impl Math for f64 {
 
 #[cfg(not(feature = "std"))]
 impl Math for f32 {
-    #[inline(always)]
+    #[inline]
     fn sin_cos(self) -> (f32, f32) {
         libm::sincosf(self)
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> f32 {
         libm::sqrtf(self)
     }
-    #[inline(always)]
+    #[inline]
     fn atan2(self, x: f32) -> f32 {
         libm::atan2f(self, x)
     }
@@ -46,15 +46,15 @@ impl Math for f32 {
 
 #[cfg(feature = "std")]
 impl Math for f64 {
-    #[inline(always)]
+    #[inline]
     fn sin_cos(self) -> (f64, f64) {
         f64::sin_cos(self)
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> f64 {
         f64::sqrt(self)
     }
-    #[inline(always)]
+    #[inline]
     fn atan2(self, x: f64) -> f64 {
         f64::atan2(self, x)
     }
@@ -62,34 +62,34 @@ impl Math for f64 {
 
 #[cfg(feature = "std")]
 impl Math for f32 {
-    #[inline(always)]
+    #[inline]
     fn sin_cos(self) -> (f32, f32) {
         f32::sin_cos(self)
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> f32 {
         f32::sqrt(self)
     }
-    #[inline(always)]
+    #[inline]
     fn atan2(self, x: f32) -> f32 {
         f32::atan2(self, x)
     }
 }
 
 /// `(sin x, cos x)`.
-#[inline(always)]
+#[inline]
 pub fn sin_cos<T: Math>(x: T) -> (T, T) {
     x.sin_cos()
 }
 
 /// `√x`.
-#[inline(always)]
+#[inline]
 pub fn sqrt<T: Math>(x: T) -> T {
     x.sqrt()
 }
 
 /// `atan2(y, x)`.
-#[inline(always)]
+#[inline]
 pub fn atan2<T: Math>(y: T, x: T) -> T {
     y.atan2(x)
 }

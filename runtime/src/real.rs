@@ -37,15 +37,15 @@ impl Real for f64 {
     const ZERO: Self = 0.0;
     const NAN: Self = f64::NAN;
     const NAME: &'static str = "f64";
-    #[inline(always)]
+    #[inline]
     fn abs_bits(self) -> Self {
         f64::from_bits(f64::to_bits(self) & 0x7fff_ffff_ffff_ffff)
     }
-    #[inline(always)]
+    #[inline]
     fn nan(self) -> bool {
         f64::is_nan(self)
     }
-    #[inline(always)]
+    #[inline]
     fn finite(self) -> bool {
         f64::is_finite(self)
     }
@@ -55,27 +55,27 @@ impl Real for f32 {
     const ZERO: Self = 0.0;
     const NAN: Self = f32::NAN;
     const NAME: &'static str = "f32";
-    #[inline(always)]
+    #[inline]
     fn abs_bits(self) -> Self {
         f32::from_bits(f32::to_bits(self) & 0x7fff_ffff)
     }
-    #[inline(always)]
+    #[inline]
     fn nan(self) -> bool {
         f32::is_nan(self)
     }
-    #[inline(always)]
+    #[inline]
     fn finite(self) -> bool {
         f32::is_finite(self)
     }
 }
 /// `|x|` (libm's `fabs`).
-#[inline(always)]
+#[inline]
 pub fn abs<T: Real>(x: T) -> T {
     x.abs_bits()
 }
 
 /// The larger of `x` and `y`; a NaN operand gives the other one (libm's `fmax`).
-#[inline(always)]
+#[inline]
 pub fn max<T: Real>(x: T, y: T) -> T {
     if x.nan() || x < y {
         y
@@ -85,7 +85,7 @@ pub fn max<T: Real>(x: T, y: T) -> T {
 }
 
 /// The smaller of `x` and `y`; a NaN operand gives the other one (libm's `fmin`).
-#[inline(always)]
+#[inline]
 pub fn min<T: Real>(x: T, y: T) -> T {
     if y.nan() || x < y {
         x
@@ -96,13 +96,13 @@ pub fn min<T: Real>(x: T, y: T) -> T {
 
 /// `x` limited to `[lo, hi]`: `min(max(x, lo), hi)`, the generic engine's `scalar::clamp`
 /// (a NaN `x` gives `lo`; `hi` wins over `lo` when they cross).
-#[inline(always)]
+#[inline]
 pub fn clamp<T: Real>(x: T, lo: T, hi: T) -> T {
     min(max(x, lo), hi)
 }
 
 /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`).
-#[inline(always)]
+#[inline]
 pub fn select<T: Real>(c: T, x: T, y: T) -> T {
     if c > T::ZERO {
         x

@@ -571,7 +571,7 @@ mod tests {
                 "if !(-STROKE_TOLERANCE..={:?} + STROKE_TOLERANCE).contains(&x_lift) {{",
                 model.cylinders[0].stroke
             ),
-            "cylinder: cylinder::TILT,".into(),
+            "return Err(WORDS.stroke(cylinder::TILT, x_tilt, &state.theta));".into(),
             "actuator_forces: [fc_lift, fc_tilt, fc_extension],".into(),
         ] {
             assert!(code.contains(&line), "missing: {line}");
