@@ -244,144 +244,32 @@ pub const STROKE_RANGES: [[f64; 2]; 3] = [
 /// Unit of every coordinate, `COORDINATE_NAMES` order: `"rad"` for an angle, `"m"` for a
 /// stroke.
 pub const COORDINATE_UNITS: [&str; 3] = ["rad", "rad", "m"];
-/// Why a state cannot be evaluated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum DomainError {
-    /// An input is NaN or infinite.
-    NonFinite {
-        /// The `State` field: `theta`, `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-        what: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// A result is not finite: an input too large for `f64` arithmetic (or a mass
-    /// matrix that is not positive definite, in `forward_dynamics`).
-    NonFiniteResult {
-        /// The result: `d_theta`, `mass_matrix`, `theta_ddot`, `regressor`, …
-        what: &'static str,
-        /// Index in it, row-major for a matrix.
-        index: usize,
-    },
-    /// A cylinder force or drive torque is not finite: input `what[index] = value`, the
-    /// rate, acceleration, wrench or parameter of largest magnitude, is too large for
-    /// `f64` arithmetic.
-    TooLarge {
-        /// The `State` field: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-        what: &'static str,
-        /// Index in it.
-        index: usize,
-        /// Its value.
-        value: f64,
-        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
-        result: &'static str,
-    },
-    /// The configuration drives cylinder `cylinder` outside its stroke.
-    StrokeOutOfRange {
-        /// Cylinder index, in `CYLINDER_NAMES` order.
-        cylinder: usize,
-        /// The stroke the configuration needs, m.
-        stroke: f64,
-        /// The value of the coordinate the stroke follows
-        /// (`state.theta[STROKE_COORDINATES[cylinder]]`), rad or m.
-        theta: f64,
-    },
-    /// The triangle of cylinder `cylinder` is assembled the other way round than at home.
-    Branch {
-        /// Cylinder index, in `CYLINDER_NAMES` order.
-        cylinder: usize,
-        /// Sine of the joint angle `q`.
-        sin: f64,
-    },
-    /// The rod of cylinder `cylinder` is aligned with its link: the cylinder cannot turn it.
-    Singular {
-        /// Cylinder index, in `CYLINDER_NAMES` order.
-        cylinder: usize,
-        /// Sine of the rod-tip angle.
-        sin: f64,
-    },
-}
-impl core::fmt::Display for DomainError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match *self {
-            DomainError::NonFinite { what, index, value } => {
-                write!(f, "{what}[{index}] is not finite ({value})")
-            }
-            DomainError::NonFiniteResult { what, index } => {
-                write!(
-                    f,
-                    "result {what}[{index}] is not finite: an input is too large for f64 arithmetic"
-                )
-            }
-            DomainError::TooLarge { what, index, value, result } => {
-                write!(
-                    f,
-                    "{what}[{index}] = {value:e} is too large: the {result} overflow f64 arithmetic"
-                )
-            }
-            DomainError::StrokeOutOfRange { cylinder, stroke, theta } => {
-                let coordinate = STROKE_COORDINATES
-                    .get(cylinder)
-                    .copied()
-                    .unwrap_or(usize::MAX);
-                let [lo, hi] = STROKE_RANGES
-                    .get(cylinder)
-                    .copied()
-                    .unwrap_or([f64::NAN; 2]);
-                write!(
-                    f,
-                    "cylinder `{cylinder}` stroke {value:.6} m is outside [0, {max}] m: coordinate `{coordinate}` = {theta} {unit} must lie in [{lo:.4}, {hi:.4}] {unit}",
-                    cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value =
-                    stroke, max = STROKE_LIMITS.get(cylinder).unwrap_or(& f64::NAN),
-                    coordinate = COORDINATE_NAMES.get(coordinate).unwrap_or(& "?"), theta
-                    = theta, lo = lo, hi = hi, unit = COORDINATE_UNITS.get(coordinate)
-                    .unwrap_or(& "?"),
-                )
-            }
-            DomainError::Branch { cylinder, sin } => {
-                write!(
-                    f,
-                    "cylinder `{cylinder}`: the configuration is on the other assembly branch of its triangle (sin q = {value:.3e}, home has the opposite sign)",
-                    cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value = sin
-                )
-            }
-            DomainError::Singular { cylinder, sin } => {
-                write!(
-                    f,
-                    "cylinder `{cylinder}` is singular: its rod is aligned with the link (sin q = {value:.2e})",
-                    cylinder = CYLINDER_NAMES.get(cylinder).unwrap_or(& "?"), value = sin
-                )
-            }
-        }
-    }
-}
-/// `?` into `Box<dyn Error>` works, with or without `std` (`core::error::Error`).
-impl core::error::Error for DomainError {}
+/// Why a state cannot be evaluated: the runtime's error in this code's number type,
+/// naming this model's cylinders and coordinates.
+pub type DomainError = vdcgen_runtime::DomainError<f64>;
+/// The words of this model's domain errors.
+const WORDS: vdcgen_runtime::domain::Words<f64> = vdcgen_runtime::domain::Words {
+    cylinder_names: &CYLINDER_NAMES,
+    stroke_limits: &STROKE_LIMITS,
+    stroke_coordinates: &STROKE_COORDINATES,
+    stroke_ranges: &STROKE_RANGES,
+    coordinate_names: &COORDINATE_NAMES,
+    coordinate_units: &COORDINATE_UNITS,
+};
 fn check_finite(state: &State) -> Result<(), DomainError> {
-    let fields: [(&'static str, &[f64]); 5] = [
-        ("theta", &state.theta),
-        ("theta_dot", &state.theta_dot),
-        ("theta_ddot", &state.theta_ddot),
-        ("wrench", &state.wrench),
-        ("parameters", &state.parameters),
-    ];
-    for (what, values) in fields {
-        for (index, &value) in values.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(DomainError::NonFinite {
-                    what,
-                    index,
-                    value,
-                });
-            }
-        }
-    }
-    Ok(())
+    vdcgen_runtime::domain::check_finite(
+        &[
+            ("theta", &state.theta),
+            ("theta_dot", &state.theta_dot),
+            ("theta_ddot", &state.theta_ddot),
+            ("wrench", &state.wrench),
+            ("parameters", &state.parameters),
+        ],
+    )
 }
-/// The error of outputs `result` whose element `index` is not finite: the input of largest
-/// magnitude among the rates, accelerations, wrench and parameters is named (the first
-/// of equals), or the result itself when all of them are zero.
+/// The error of outputs `result` whose element `index` is not finite
+/// (`vdcgen_runtime::domain::too_large` of the rates, accelerations, wrench and
+/// parameters).
 #[cold]
 #[inline(never)]
 fn too_large(state: &State, result: &'static str, index: usize) -> DomainError {
@@ -391,34 +279,7 @@ fn too_large(state: &State, result: &'static str, index: usize) -> DomainError {
         ("wrench", &state.wrench),
         ("parameters", &state.parameters),
     ];
-    let mut worst: Option<(&'static str, usize, f64)> = None;
-    for (what, values) in inputs {
-        for (i, &value) in values.iter().enumerate() {
-            let bound = match worst {
-                Some((_, _, w)) => if w < 0.0 { -w } else { w }
-                None => 0.0,
-            };
-            if value > bound || -value > bound {
-                worst = Some((what, i, value));
-            }
-        }
-    }
-    match worst {
-        Some((what, index, value)) => {
-            DomainError::TooLarge {
-                what,
-                index,
-                value,
-                result,
-            }
-        }
-        None => {
-            DomainError::NonFiniteResult {
-                what: result,
-                index,
-            }
-        }
-    }
+    vdcgen_runtime::domain::too_large(&inputs, result, index)
 }
 /// `Ok` when every output in `values` is finite, the error of [`too_large`] otherwise.
 #[inline]
@@ -427,24 +288,13 @@ fn check_outputs(
     result: &'static str,
     values: &[f64],
 ) -> Result<(), DomainError> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match vdcgen_runtime::domain::first_non_finite(values) {
         Some(index) => Err(too_large(state, result, index)),
         None => Ok(()),
     }
 }
-/// The first value of `values` (a result, row-major) that is not finite, as an error.
-#[allow(dead_code)]
-fn check_results(what: &'static str, values: &[f64]) -> Result<(), DomainError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => {
-            Err(DomainError::NonFiniteResult {
-                what,
-                index,
-            })
-        }
-        None => Ok(()),
-    }
-}
+#[allow(unused_imports)]
+use vdcgen_runtime::domain::check_results;
 /// The drive torques alone, N·m, in `DRIVE_NAMES` order (empty without drives): the moment
 /// about each drive's z axis that its parent exerts on the driven frame, positive towards
 /// increasing joint angle.
@@ -496,14 +346,14 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
     let q_b11 = theta1 - 2.0735050579281933;
-    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
     let t5 = t4 * t4;
     let t6 = t5 + t2;
-    let len_lift = libm::sqrt(t6);
+    let len_lift = vdcgen_runtime::math::sqrt(t6);
     let x_lift = len_lift - X10;
     let t7 = theta1_dot * t1;
     let t8 = t4 * t7;
@@ -553,14 +403,14 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
-    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
     let t44 = L21 * s_b12;
     let t45 = t44 * t44;
     let t46 = L21 * c_b12;
     let t47 = L2 + t46;
     let t48 = t47 * t47;
     let t49 = t48 + t45;
-    let len_tilt = libm::sqrt(t49);
+    let len_tilt = vdcgen_runtime::math::sqrt(t49);
     let x_tilt = len_tilt - X20;
     let t50 = theta2_dot * t44;
     let t51 = t47 * t50;
@@ -610,49 +460,25 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::LIFT,
-            stroke: x_lift,
-            theta: state.theta[0],
-        });
+        return Err(WORDS.stroke(cylinder::LIFT, x_lift, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::TILT,
-            stroke: x_tilt,
-            theta: state.theta[1],
-        });
+        return Err(WORDS.stroke(cylinder::TILT, x_tilt, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::EXTENSION,
-            stroke: x3,
-            theta: state.theta[2],
-        });
+        return Err(WORDS.stroke(cylinder::EXTENSION, x3, &state.theta));
     }
     if s_b11 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::LIFT,
-            sin: s_b11,
-        });
+        return Err(WORDS.branch(cylinder::LIFT, s_b11));
     }
     if s_b12 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::TILT,
-            sin: s_b12,
-        });
+        return Err(WORDS.branch(cylinder::TILT, s_b12));
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::LIFT,
-            sin: s_tc1,
-        });
+        return Err(WORDS.singular(cylinder::LIFT, s_tc1));
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::TILT,
-            sin: s_tc2,
-        });
+        return Err(WORDS.singular(cylinder::TILT, s_tc2));
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
@@ -1278,14 +1104,14 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
     let q_b11 = theta1 - 2.0735050579281933;
-    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
     let t5 = t4 * t4;
     let t6 = t5 + t2;
-    let len_lift = libm::sqrt(t6);
+    let len_lift = vdcgen_runtime::math::sqrt(t6);
     let x_lift = len_lift - X10;
     let t7 = theta1_dot * t1;
     let t8 = t4 * t7;
@@ -1335,14 +1161,14 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
-    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
     let t44 = L21 * s_b12;
     let t45 = t44 * t44;
     let t46 = L21 * c_b12;
     let t47 = L2 + t46;
     let t48 = t47 * t47;
     let t49 = t48 + t45;
-    let len_tilt = libm::sqrt(t49);
+    let len_tilt = vdcgen_runtime::math::sqrt(t49);
     let x_tilt = len_tilt - X20;
     let t50 = theta2_dot * t44;
     let t51 = t47 * t50;
@@ -1392,49 +1218,25 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::LIFT,
-            stroke: x_lift,
-            theta: state.theta[0],
-        });
+        return Err(WORDS.stroke(cylinder::LIFT, x_lift, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::TILT,
-            stroke: x_tilt,
-            theta: state.theta[1],
-        });
+        return Err(WORDS.stroke(cylinder::TILT, x_tilt, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::EXTENSION,
-            stroke: x3,
-            theta: state.theta[2],
-        });
+        return Err(WORDS.stroke(cylinder::EXTENSION, x3, &state.theta));
     }
     if s_b11 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::LIFT,
-            sin: s_b11,
-        });
+        return Err(WORDS.branch(cylinder::LIFT, s_b11));
     }
     if s_b12 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::TILT,
-            sin: s_b12,
-        });
+        return Err(WORDS.branch(cylinder::TILT, s_b12));
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::LIFT,
-            sin: s_tc1,
-        });
+        return Err(WORDS.singular(cylinder::LIFT, s_tc1));
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::TILT,
-            sin: s_tc2,
-        });
+        return Err(WORDS.singular(cylinder::TILT, s_tc2));
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
@@ -2843,14 +2645,14 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
     let q_b11 = theta1 - 2.0735050579281933;
-    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
     let t5 = t4 * t4;
     let t6 = t5 + t2;
-    let len_lift = libm::sqrt(t6);
+    let len_lift = vdcgen_runtime::math::sqrt(t6);
     let x_lift = len_lift - X10;
     let t7 = theta1_dot * t1;
     let t8 = t4 * t7;
@@ -2900,14 +2702,14 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
-    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
     let t44 = L21 * s_b12;
     let t45 = t44 * t44;
     let t46 = L21 * c_b12;
     let t47 = L2 + t46;
     let t48 = t47 * t47;
     let t49 = t48 + t45;
-    let len_tilt = libm::sqrt(t49);
+    let len_tilt = vdcgen_runtime::math::sqrt(t49);
     let x_tilt = len_tilt - X20;
     let t50 = theta2_dot * t44;
     let t51 = t47 * t50;
@@ -2957,49 +2759,25 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::LIFT,
-            stroke: x_lift,
-            theta: state.theta[0],
-        });
+        return Err(WORDS.stroke(cylinder::LIFT, x_lift, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::TILT,
-            stroke: x_tilt,
-            theta: state.theta[1],
-        });
+        return Err(WORDS.stroke(cylinder::TILT, x_tilt, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::EXTENSION,
-            stroke: x3,
-            theta: state.theta[2],
-        });
+        return Err(WORDS.stroke(cylinder::EXTENSION, x3, &state.theta));
     }
     if s_b11 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::LIFT,
-            sin: s_b11,
-        });
+        return Err(WORDS.branch(cylinder::LIFT, s_b11));
     }
     if s_b12 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::TILT,
-            sin: s_b12,
-        });
+        return Err(WORDS.branch(cylinder::TILT, s_b12));
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::LIFT,
-            sin: s_tc1,
-        });
+        return Err(WORDS.singular(cylinder::LIFT, s_tc1));
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::TILT,
-            sin: s_tc2,
-        });
+        return Err(WORDS.singular(cylinder::TILT, s_tc2));
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
@@ -5216,14 +4994,14 @@ pub fn forward_dynamics(
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
     let q_b11 = theta1 - 2.0735050579281933;
-    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
     let t5 = t4 * t4;
     let t6 = t5 + t2;
-    let len_lift = libm::sqrt(t6);
+    let len_lift = vdcgen_runtime::math::sqrt(t6);
     let x_lift = len_lift - X10;
     let t7 = theta1_dot * t1;
     let t8 = t4 * t7;
@@ -5246,14 +5024,14 @@ pub fn forward_dynamics(
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
-    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
     let t19 = L21 * s_b12;
     let t20 = t19 * t19;
     let t21 = L21 * c_b12;
     let t22 = L2 + t21;
     let t23 = t22 * t22;
     let t24 = t23 + t20;
-    let len_tilt = libm::sqrt(t24);
+    let len_tilt = vdcgen_runtime::math::sqrt(t24);
     let x_tilt = len_tilt - X20;
     let t25 = theta2_dot * t19;
     let t26 = t22 * t25;
@@ -5276,49 +5054,25 @@ pub fn forward_dynamics(
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::LIFT,
-            stroke: x_lift,
-            theta: state.theta[0],
-        });
+        return Err(WORDS.stroke(cylinder::LIFT, x_lift, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::TILT,
-            stroke: x_tilt,
-            theta: state.theta[1],
-        });
+        return Err(WORDS.stroke(cylinder::TILT, x_tilt, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::EXTENSION,
-            stroke: x3,
-            theta: state.theta[2],
-        });
+        return Err(WORDS.stroke(cylinder::EXTENSION, x3, &state.theta));
     }
     if s_b11 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::LIFT,
-            sin: s_b11,
-        });
+        return Err(WORDS.branch(cylinder::LIFT, s_b11));
     }
     if s_b12 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::TILT,
-            sin: s_b12,
-        });
+        return Err(WORDS.branch(cylinder::TILT, s_b12));
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::LIFT,
-            sin: s_tc1,
-        });
+        return Err(WORDS.singular(cylinder::LIFT, s_tc1));
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::TILT,
-            sin: s_tc2,
-        });
+        return Err(WORDS.singular(cylinder::TILT, s_tc2));
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
@@ -5628,7 +5382,7 @@ pub fn forward_dynamics(
     let t279 = 10.34519231 * t278;
     let t280 = t279 - t274;
     let t281 = t278 * t280;
-    let t282 = libm::sqrt(t281);
+    let t282 = vdcgen_runtime::math::sqrt(t281);
     let t283 = L21 * s_tc2;
     let t284 = t267 / len_tilt;
     let t285 = L21 * c_tc2;
@@ -5718,7 +5472,7 @@ pub fn forward_dynamics(
     let t369 = t368 - t367;
     let t370 = t293 * t369;
     let t371 = t370 - t296;
-    let t372 = libm::sqrt(t371);
+    let t372 = vdcgen_runtime::math::sqrt(t371);
     let t373 = t161 / t282;
     let t374 = t295 * t373;
     let t375 = -88.2717801657604 - t374;
@@ -5727,7 +5481,7 @@ pub fn forward_dynamics(
     let t378 = t373 * t373;
     let t379 = 576.91936922 - t378;
     let t380 = t379 - t377;
-    let t381 = libm::sqrt(t380);
+    let t381 = vdcgen_runtime::math::sqrt(t380);
     let t382 = xd_lift * 2.0;
     let t383 = qd_b31 * t382;
     let t384 = t383 / len_lift;
@@ -6322,14 +6076,14 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
 
     // Structure 1 (lift), revolute segment: loop closure of cylinder lift, seed eqs. 1-7 and their derivatives
     let q_b11 = theta1 - 2.0735050579281933;
-    let (s_b11, c_b11) = libm::sincos(q_b11);
+    let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
     let t5 = t4 * t4;
     let t6 = t5 + t2;
-    let len_lift = libm::sqrt(t6);
+    let len_lift = vdcgen_runtime::math::sqrt(t6);
     let x_lift = len_lift - X10;
     let t7 = theta1_dot * t1;
     let t8 = t4 * t7;
@@ -6379,14 +6133,14 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
-    let (s_b12, c_b12) = libm::sincos(q_b12);
+    let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
     let t44 = L21 * s_b12;
     let t45 = t44 * t44;
     let t46 = L21 * c_b12;
     let t47 = L2 + t46;
     let t48 = t47 * t47;
     let t49 = t48 + t45;
-    let len_tilt = libm::sqrt(t49);
+    let len_tilt = vdcgen_runtime::math::sqrt(t49);
     let x_tilt = len_tilt - X20;
     let t50 = theta2_dot * t44;
     let t51 = t47 * t50;
@@ -6436,49 +6190,25 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::LIFT,
-            stroke: x_lift,
-            theta: state.theta[0],
-        });
+        return Err(WORDS.stroke(cylinder::LIFT, x_lift, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_tilt) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::TILT,
-            stroke: x_tilt,
-            theta: state.theta[1],
-        });
+        return Err(WORDS.stroke(cylinder::TILT, x_tilt, &state.theta));
     }
     if !(-STROKE_TOLERANCE..=1.1 + STROKE_TOLERANCE).contains(&x3) {
-        return Err(DomainError::StrokeOutOfRange {
-            cylinder: cylinder::EXTENSION,
-            stroke: x3,
-            theta: state.theta[2],
-        });
+        return Err(WORDS.stroke(cylinder::EXTENSION, x3, &state.theta));
     }
     if s_b11 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::LIFT,
-            sin: s_b11,
-        });
+        return Err(WORDS.branch(cylinder::LIFT, s_b11));
     }
     if s_b12 >= 0.0 {
-        return Err(DomainError::Branch {
-            cylinder: cylinder::TILT,
-            sin: s_b12,
-        });
+        return Err(WORDS.branch(cylinder::TILT, s_b12));
     }
     if s_tc1 > -SINGULAR_SIN && s_tc1 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::LIFT,
-            sin: s_tc1,
-        });
+        return Err(WORDS.singular(cylinder::LIFT, s_tc1));
     }
     if s_tc2 > -SINGULAR_SIN && s_tc2 < SINGULAR_SIN {
-        return Err(DomainError::Singular {
-            cylinder: cylinder::TILT,
-            sin: s_tc2,
-        });
+        return Err(WORDS.singular(cylinder::TILT, s_tc2));
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
