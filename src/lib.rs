@@ -63,6 +63,7 @@ mod documentation {
         Testing = "../docs/testing.md";
         Performance = "../docs/performance.md";
         Design = "../docs/design.md";
+        GeneratedCrate = "../docs/generated-crate.md";
         Scale = "../docs/scale.md";
     }
 }

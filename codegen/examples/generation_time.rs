@@ -32,7 +32,13 @@ fn main() {
         };
         let n = model.structures.len();
         let start = Instant::now();
-        let traced = vdcgen_codegen::trace::trace(&model);
+        let traced = match vdcgen_codegen::trace::trace(&model) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        };
         let trace_s = start.elapsed().as_secs_f64();
         let nodes = traced.graph.nodes().len();
         drop(traced);

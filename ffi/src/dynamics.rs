@@ -122,7 +122,7 @@ const BODIES: usize = model::VDC_PARAMETERS.len();
 const P: usize = model::REGRESSOR_PARAMETERS.len();
 /// Length of the flat regressor: `Y` (`actuators × P`), `a_wrench` (`actuators`), the VDC
 /// regressor (`bodies × 6 × 13`).
-const REGRESSOR_LEN: usize = model::ACTUATORS * P + model::ACTUATORS + BODIES * 6 * 13;
+pub(crate) const REGRESSOR_LEN: usize = model::ACTUATORS * P + model::ACTUATORS + BODIES * 6 * 13;
 
 /// Copies `N` values from `p` (NULL: `None`).
 ///

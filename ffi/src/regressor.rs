@@ -3,7 +3,7 @@
 
 use vdcgen_generated as model;
 
-use crate::dynamics::{with_state, write_blocks, write_constant};
+use crate::dynamics::{with_state, write_blocks, write_constant, REGRESSOR_LEN};
 
 /// The identification regressor at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
 /// written flat to `out` (`regressor_len` values): `Y` (`actuators × regressor_parameters`,

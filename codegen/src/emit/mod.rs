@@ -33,13 +33,16 @@ use std::fmt;
 
 pub use precision::Precision;
 
-/// Which math library the generated code calls for `sin`, `cos`, `sqrt`, `atan2`.
+/// Which math the generated code calls for `sin`, `cos`, `sqrt`, `atan2`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Math {
-    /// `libm` (works in `no_std`).
+    /// `vdcgen_runtime::math`: libm (works in `no_std`, and computes what the generic evaluator
+    /// computes, to the bit), or the standard library's functions when `vdcgen-runtime` is
+    /// built with its `std` feature.
     #[default]
     Libm,
-    /// The standard library's `f64` methods.
+    /// The standard library's `f64` methods, called directly (the crate that includes the
+    /// code must link `std`).
     Std,
 }
 
@@ -140,6 +143,18 @@ pub struct Generated {
     pub graph_nodes: usize,
 }
 
+/// Stack size, bytes, for the threads of the rustc that compiles generated code: 256 MiB.
+///
+/// A generated function is a long straight line of `let`s; with full debug info (the default
+/// dev profile) rustc nests one lexical scope per `let` and LLVM's DWARF writer recurses through
+/// them, which overflowed rustc's default stack (SIGSEGV) on the forestry crane's `derivatives`
+/// (11 000 lets). [`Config::compile`] prints `cargo:rustc-env=RUST_MIN_STACK=` this size when it
+/// runs in a build script, so the crate that includes the code compiles without any profile
+/// setting: cargo passes the variable to that crate's rustc only, and rustc and std size their
+/// threads by it (measured: 256 MiB compiles the forestry crane with every function in a dev
+/// build; the memory is reserved, not touched, unless the recursion needs it).
+pub const RUSTC_STACK: usize = 256 << 20;
+
 /// Options of the generator, in the spirit of `prost_build::Config`.
 ///
 /// ```no_run
@@ -154,11 +169,13 @@ pub struct Config {
     file_name: Option<String>,
     unchecked: bool,
     no_controller: bool,
+    no_analysis: bool,
     precision: Precision,
 }
 
 impl Config {
-    /// Defaults: libm, output file `model.rs`.
+    /// Defaults: libm through `vdcgen_runtime::math`, every function (model functions,
+    /// analysis, controller), `f64`, output file `model.rs`.
     pub fn new() -> Self {
         Config::default()
     }
@@ -182,6 +199,14 @@ impl Config {
     /// of the generated code's compile time when only the model's functions are needed.
     pub fn controller(&mut self, yes: bool) -> &mut Self {
         self.no_controller = !yes;
+        self
+    }
+
+    /// Whether to emit the analysis functions (`derivatives`, `forward_dynamics`, `regressor`
+    /// and their structures; default yes). The model functions (`cylinder_forces`, `evaluate`,
+    /// `drive_torques`) are always emitted.
+    pub fn analysis(&mut self, yes: bool) -> &mut Self {
+        self.no_analysis = !yes;
         self
     }
 
@@ -210,6 +235,11 @@ impl Config {
     ) -> Result<std::path::PathBuf, GenerateError> {
         let m = Model::from_path(model)?;
         let g = self.generate(&m)?;
+        // In a build script (cargo sets OUT_DIR and TARGET only there), give the rustc of the
+        // crate that includes the code a stack its debug info fits in (see [`RUSTC_STACK`]).
+        if std::env::var_os("OUT_DIR").is_some() && std::env::var_os("TARGET").is_some() {
+            println!("cargo:rustc-env=RUST_MIN_STACK={RUSTC_STACK}");
+        }
         let path = out_dir.as_ref().join(self.file_name.as_deref().unwrap_or("model.rs"));
         std::fs::write(&path, g.code)
             .map_err(|e| GenerateError::Io { path: path.display().to_string(), message: e.to_string() })?;
@@ -252,6 +282,7 @@ impl Config {
             derivatives: function::analysis_function(&cx, &analysis::derivative_roots(&traced.analysis))?,
             forward: function::analysis_function(&cx, &traced.analysis.forward)?,
             regressor: function::analysis_function(&cx, &analysis::regressor_roots(&traced.analysis))?,
+            analysis: !self.no_analysis,
             unchecked: match self.unchecked {
                 true => Some((emit(&outputs.actuator_forces, false)?, emit(&all, false)?)),
                 false => None,

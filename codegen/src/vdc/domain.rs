@@ -4,7 +4,7 @@
 //! The tolerances, what each check tests and the words of a failure live in the leaf
 //! [`crate::domain_rule`], which the model validator reads too. The generic evaluator evaluates
 //! [`checks`] in `f64`; the emitter turns the same list, traced, into the generated code's `if`s
-//! and its `DomainError`, writing the comparisons of [`Test::fails`].
+//! returning the runtime's [`vdcgen_runtime::DomainError`], writing the comparisons of [`Test::fails`].
 
 use super::{Mechanism, Workspace};
 use crate::domain_rule::Test;
