@@ -2,6 +2,13 @@
 //! parallel–serial hydraulic manipulator written once over a generic scalar, and the generic
 //! evaluator that runs it in `f64`.
 //!
+//! The modules are layers that import only downward (`tests/layers.rs` checks it): the leaves
+//! [`scalar`], [`ident`], [`domain_rule`] (the domain's tolerances and messages) and
+//! [`inertial`] (a body's parameter lists); the numbers [`dual`], [`spatial`], [`symbolic`];
+//! [`model`] (the file → the resolved model); [`vdc`] and [`hydraulics`] (the recursion and the
+//! cylinders over any scalar); [`control`]; [`eval`] and [`trace`] (the recursion in `f64` and on
+//! symbols); [`emit`]; and [`harness`] (text → model → code → graph vs evaluator).
+//!
 //! ```
 //! use vdcgen_codegen::{model::Model, eval::Evaluator};
 //! let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).unwrap();
