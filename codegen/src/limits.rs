@@ -73,7 +73,7 @@ mod tests {
         let one = model.structures[0].clone();
         model.structures = vec![one; MAX_GENERATED_STRUCTURES + 1];
         let start = std::time::Instant::now();
-        let e = crate::emit::Config::new().generate(&model).err().expect("refused");
+        let Err(e) = crate::emit::Config::new().generate(&model) else { panic!("generated past the limit") };
         assert!(start.elapsed().as_secs_f64() < 1.0, "refused at once");
         let m = e.to_string();
         assert!(m.contains("17 structures in series: code is generated for at most 16"), "{m}");

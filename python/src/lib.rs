@@ -131,10 +131,9 @@ fn check_shape(
     cols: usize,
 ) -> PyResult<()> {
     match a {
-        Some(a) if a.shape() != [n_rows, cols] => Err(ShapeError::new_err(format!(
-            "{what} has shape {:?}, expected ({n_rows}, {cols})",
-            a.shape()
-        ))),
+        Some(a) if a.shape() != [n_rows, cols] => {
+            Err(ShapeError::new_err(format!("{what} has shape {:?}, expected ({n_rows}, {cols})", a.shape())))
+        }
         _ => Ok(()),
     }
 }
@@ -199,8 +198,10 @@ impl _Engine {
 impl _Engine {
     /// The generic evaluator of the model file at `path`.
     #[new]
-    fn from_path(path: &str) -> PyResult<Self> {
-        let model = Model::from_path(path).map_err(model_error)?;
+    fn from_path(py: Python<'_>, path: &str) -> PyResult<Self> {
+        // The GIL is released while the file is read: a FIFO's open blocks until its writer
+        // opens it, and that writer may be another Python thread.
+        let model = py.allow_threads(|| Model::from_path(path)).map_err(model_error)?;
         let engine = Box::new(GenericEngine::new(model.clone()));
         Ok(Self::new(model, engine))
     }
@@ -628,7 +629,11 @@ impl _Engine {
         };
         let layout = ControlLayout::new(&self.model, mode);
         let config = layout.config_values(&self.model);
-        Ok(_Controller { layout, model: self.model.clone(), inner: Mutex::new(ControllerInner { config, engine }) })
+        Ok(_Controller {
+            layout,
+            model: self.model.clone(),
+            inner: Mutex::new(ControllerInner { config, engine }),
+        })
     }
 }
 
@@ -738,7 +743,8 @@ impl _Controller {
             let v: PyReadonlyArray1<'_, f64> = v.extract()?;
             config::put(&self.layout, &mut next, &name, v.as_slice()?).map_err(ConfigError::new_err)?;
         }
-        vdcgen::control_config::validate(&self.layout, &next).map_err(|e| ConfigError::new_err(e.to_string()))?;
+        vdcgen::control_config::validate(&self.layout, &next)
+            .map_err(|e| ConfigError::new_err(e.to_string()))?;
         inner.engine.set_config(&next).map_err(|e| ConfigError::new_err(e.to_string()))?;
         inner.config = next;
         Ok(())

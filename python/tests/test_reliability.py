@@ -91,7 +91,7 @@ def test_shape_errors_are_not_domain_errors():
 
 def test_controller_configuration_is_checked_with_its_slot():
     c = vdcgen.generated.controller("joint")
-    for value, match in [(0.0, "must be positive"), (-1e-3, "must be positive"), (math.nan, "not finite")]:
+    for value, match in [(0.0, "must be positive"), (-1e-3, "must be positive"), (math.nan, "is not finite")]:
         with pytest.raises(vdcgen.ConfigError, match=r"`sample_time`\[0\] " + match):
             c.configure(sample_time=value)
     with pytest.raises(vdcgen.ConfigError, match=r"`joint_gain`\[0\] is not finite"):

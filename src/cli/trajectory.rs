@@ -161,7 +161,7 @@ fn samples(rate: f64, duration: f64) -> Result<usize, Failure> {
         return Err(Failure::usage(format!("--duration {duration}: expected a positive number of seconds")));
     }
     let n = (duration * rate).round() + 1.0;
-    if !(n <= trajectory::MAX_SAMPLES as f64) {
+    if n > trajectory::MAX_SAMPLES as f64 {
         return Err(Failure::usage(format!(
             "--duration {duration} s at --rate {rate} Hz is {n:.0} samples, more than the {} a motion may \
              have (every sample is kept for the plot and the summary): shorten the duration or lower the rate",

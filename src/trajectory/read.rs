@@ -445,7 +445,7 @@ fn check_accelerations(
                 CoordinateKind::Angle => (MAX_ANGLE_ACCELERATION, "rad/s²"),
                 CoordinateKind::Length => (MAX_LENGTH_ACCELERATION, "m/s²"),
             };
-            if !(a.abs() <= limit) {
+            if a.is_nan() || a.abs() > limit {
                 let how = if sources[k].acceleration == Source::Given {
                     "given"
                 } else {
