@@ -1,5 +1,8 @@
 //! Why a plant cannot be built or stepped.
 
+#[cfg(doc)]
+use super::PlantOptions;
+
 use crate::engine::EngineError;
 
 /// Why a plant cannot be built or stepped.

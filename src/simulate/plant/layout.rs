@@ -1,5 +1,8 @@
 //! The continuous state's layout ([`Layout`]) and the energy integrals it carries ([`Work`]).
 
+#[cfg(doc)]
+use super::{Plant, PressureLimit};
+
 /// Indices of the energy integrals in the continuous state, after the physical states; each is
 /// `∫ power dt`, J, integrated by the same steps as the state (so their sum is exact to the
 /// integrator's order, vdc-control.md §3 has no such bookkeeping: this is vdcgen's).
