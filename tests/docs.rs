@@ -337,7 +337,7 @@ fn links(text: &str) -> Vec<String> {
 
 /// Pages of the guide that another part of the project writes; the links to them are checked once
 /// they exist (and this list must then be emptied: see the last assertion).
-const PENDING: &[&str] = &["docs/generated-crate.md"];
+const PENDING: &[&str] = &[];
 
 #[test]
 fn every_relative_link_resolves() {
