@@ -12,4 +12,4 @@
 pub mod math;
 mod real;
 
-pub use real::{abs, max, min, select, Real};
+pub use real::{abs, clamp, max, min, select, Real};

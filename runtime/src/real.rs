@@ -71,6 +71,13 @@ pub fn min<T: Real>(x: T, y: T) -> T {
     }
 }
 
+/// `x` bounded to `[lo, hi]`: exactly `min(max(x, lo), hi)` (a NaN `x` gives `lo`; unlike
+/// `f64::clamp` it never panics, also for `lo > hi`, where it gives `hi`).
+#[inline(always)]
+pub fn clamp<T: Real>(x: T, lo: T, hi: T) -> T {
+    min(max(x, lo), hi)
+}
+
 /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`).
 #[inline(always)]
 pub fn select<T: Real>(c: T, x: T, y: T) -> T {
@@ -103,6 +110,30 @@ mod tests {
         // Negative control: a max that prefers `x` on ties would differ at ±0.
         let tie_max = |x: f64, y: f64| if x.is_nan() || x <= y { y } else { x };
         assert_ne!(tie_max(-0.0, 0.0).to_bits(), max(-0.0f64, 0.0).to_bits());
+    }
+
+    /// `clamp` is the `min(max(·))` composition the graph holds, bit for bit, over ordinary,
+    /// signed-zero, infinite and NaN operands (also `lo > hi`); the other order of composition
+    /// differs (negative control).
+    #[test]
+    fn clamp_is_min_of_max() {
+        let values = [-2.5, -0.0, 0.0, 1.0, 3.5, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        let mut other_order_differs = false;
+        for &x in &values {
+            for &lo in &values {
+                for &hi in &values {
+                    let composed = libm::fmin(libm::fmax(x, lo), hi);
+                    assert_eq!(clamp(x, lo, hi).to_bits(), composed.to_bits(), "clamp {x} {lo} {hi}");
+                    let (a, l, h) = (x as f32, lo as f32, hi as f32);
+                    assert_eq!(clamp(a, l, h).to_bits(), libm::fminf(libm::fmaxf(a, l), h).to_bits());
+                    other_order_differs |= max(min(x, hi), lo).to_bits() != composed.to_bits();
+                }
+            }
+        }
+        assert!(other_order_differs);
+        assert_eq!(clamp(5.0, 0.0, 1.0), 1.0);
+        assert_eq!(clamp(-5.0, 0.0, 1.0), 0.0);
+        assert_eq!(clamp(f64::NAN, 0.0, 1.0), 0.0);
     }
 
     #[test]

@@ -195,8 +195,8 @@ fn input_names(t: &TracedControl) -> Result<Vec<(String, TokenStream)>, Generate
 }
 
 /// Names the body of a step function must not take.
-const RESERVED: [&str; 8] =
-    ["config", "state", "measurement", "reference", "next", "command", "libm", "core"];
+const RESERVED: [&str; 9] =
+    ["config", "state", "measurement", "reference", "next", "command", "libm", "core", "vdcgen_runtime"];
 
 /// One mode's step function, scheduled.
 pub struct StepFunction<'a> {
@@ -219,6 +219,7 @@ pub fn function<'a>(
         inputs: input_names(t)?,
         blocks: &[],
         reserved: &RESERVED,
+        inline_inputs: true,
     };
     let roots: Vec<Sym> = t.command.iter().chain(&t.state).copied().collect();
     Ok(StepFunction { traced: t, body: function::schedule(&source, &roots, None, false)? })
@@ -330,17 +331,56 @@ fn group_variant(g: Group) -> Ident {
     format_ident!("{}", format!("{g:?}"))
 }
 
-/// The fail-safe `if`s of [`checks::input_checks`] on the raw measurement and reference, in
-/// its order, each writing the comparisons of [`checks::Test::fails`].
+/// The fail-safe checks of [`checks::input_checks`] on the raw measurement and reference, in
+/// its order, each with the comparisons of [`checks::Test::fails`]: one call of the generated
+/// `check_finite_slot` / `check_range_slot` per slot where the checks run over a whole slot in
+/// index order (so the first failing value is the one the generic controller names), an `if`
+/// otherwise.
 fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, GenerateError> {
+    let all = checks::input_checks(layout, model);
     let mut out = Vec::new();
-    for c in checks::input_checks(layout, model) {
+    let mut k = 0;
+    while k < all.len() {
+        let c = &all[k];
+        let (group, name) = (group_variant(c.group), c.field);
+        let slot = layout.slot(c.group, c.field).ok_or_else(|| {
+            GenerateError::Parse(format!("controller check of a missing slot `{}`", c.field.escape_debug()))
+        })?;
+        let len = size(slot);
+        let run = all[k..].iter().take(len).enumerate().take_while(|(i, d)| {
+            d.group == c.group
+                && d.field == c.field
+                && d.index == *i
+                && matches!((d.test, c.test), (Test::Finite, Test::Finite) | (Test::Range { .. }, Test::Range { .. }))
+        });
+        if c.index == 0 && run.count() == len {
+            let (p, f) = (parameter(c.group), field(slot)?);
+            let flat = flat_of(quote!(#p.#f), slot.dims.len());
+            out.push(match c.test {
+                Test::Finite => quote!(check_finite_slot(ControlGroup::#group, #name, #flat)?;),
+                Test::Range { .. } => {
+                    let bounds = |lo: bool| {
+                        all[k..k + len]
+                            .iter()
+                            .map(|d| match d.test {
+                                Test::Range { min, max } => literal(if lo { min } else { max }),
+                                Test::Finite => literal(0.0),
+                            })
+                            .collect::<Result<Vec<_>, _>>()
+                    };
+                    let (lo, hi) = (bounds(true)?, bounds(false)?);
+                    quote!(check_range_slot(ControlGroup::#group, #name, #flat, &[#(#lo),*], &[#(#hi),*])?;)
+                }
+            });
+            k += len;
+            continue;
+        }
         let v = value_of(layout, c.group, c.field, c.index)?;
-        let (group, field, index) = (group_variant(c.group), c.field, Literal::usize_unsuffixed(c.index));
+        let index = Literal::usize_unsuffixed(c.index);
         out.push(match c.test {
             Test::Finite => quote! {
                 if !#v.is_finite() {
-                    return Err(ControlError::NonFinite { group: ControlGroup::#group, field: #field, index: #index, value: #v });
+                    return Err(ControlError::NonFinite { group: ControlGroup::#group, field: #name, index: #index, value: #v });
                 }
             },
             Test::Range { min, max } => {
@@ -348,14 +388,35 @@ fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, Ge
                 quote! {
                     if !(#v >= #lo && #v <= #hi) {
                         return Err(ControlError::OutOfRange {
-                            group: ControlGroup::#group, field: #field, index: #index, value: #v, min: #lo, max: #hi,
+                            group: ControlGroup::#group, field: #name, index: #index, value: #v, min: #lo, max: #hi,
                         });
                     }
                 }
             }
         });
+        k += 1;
     }
     Ok(quote!(#(#out)*))
+}
+
+/// The values of a slot of `dims.len()` dimensions at `place` as one slice, row-major.
+fn flat_of(place: TokenStream, rank: usize) -> TokenStream {
+    match rank {
+        0 => quote!(core::slice::from_ref(&#place)),
+        1 => quote!(&#place),
+        2 => quote!(#place.as_flattened()),
+        _ => quote!(#place.as_flattened().as_flattened()),
+    }
+}
+
+/// The values of a slot at `place` as the receiver of a slice method, row-major.
+fn flat_mut_of(place: TokenStream, rank: usize) -> TokenStream {
+    match rank {
+        0 => quote!(core::slice::from_mut(&mut #place)),
+        1 => place,
+        2 => quote!(#place.as_flattened_mut()),
+        _ => quote!(#place.as_flattened_mut().as_flattened_mut()),
+    }
 }
 
 /// `ControlGroup`, `ControlError` (the variants of [`checks::ControlError`] a tick can return,
@@ -470,6 +531,34 @@ fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
             values.iter().fold(true, |ok, v| ok & v.is_finite())
         }
 
+        /// `Ok` when every value of `group`'s `field` is finite; else the error naming the
+        /// first that is not.
+        #[inline]
+        fn check_finite_slot(group: ControlGroup, field: &'static str, values: &[f64]) -> Result<(), ControlError> {
+            match values.iter().position(|v| !v.is_finite()) {
+                None => Ok(()),
+                Some(index) => Err(ControlError::NonFinite { group, field, index, value: values[index] }),
+            }
+        }
+
+        /// `Ok` when every value of `group`'s `field` is in `[min[i], max[i]]`; else the error
+        /// naming the first that is not.
+        #[inline]
+        fn check_range_slot(
+            group: ControlGroup,
+            field: &'static str,
+            values: &[f64],
+            min: &[f64],
+            max: &[f64],
+        ) -> Result<(), ControlError> {
+            for (index, ((&value, &min), &max)) in values.iter().zip(min).zip(max).enumerate() {
+                if !(value >= min && value <= max) {
+                    return Err(ControlError::OutOfRange { group, field, index, value, min, max });
+                }
+            }
+            Ok(())
+        }
+
         #command_check
         #state_check
     })
@@ -537,18 +626,14 @@ fn group_struct(
     for s in layout.slots(g) {
         let (f, ty, d) = (field(s)?, slot_type(&s.dims), doc(s));
         fields.push(quote!(#[doc = #d] pub #f: #ty,));
-        let all = indices(&s.dims);
-        let flat: Vec<TokenStream> = (0..all.len())
-            .map(|k| {
-                let i = Literal::usize_unsuffixed(s.offset + k);
-                quote!(values[#i])
-            })
-            .collect();
-        let v = nest(&s.dims, &flat);
-        from.push(quote!(#f: #v,));
-        for (k, index) in all.iter().enumerate() {
-            let (i, sub) = (Literal::usize_unsuffixed(s.offset + k), subscript(index));
-            to.push(quote!(out[#i] = self.#f #sub;));
+        let (a, b) = (Literal::usize_unsuffixed(s.offset), Literal::usize_unsuffixed(s.offset + size(s)));
+        let (r, w) = (flat_of(quote!(self.#f), s.dims.len()), flat_mut_of(quote!(out.#f), s.dims.len()));
+        if s.dims.is_empty() {
+            from.push(quote!(out.#f = values[#a];));
+            to.push(quote!(out[#a] = self.#f;));
+        } else {
+            from.push(quote!(#w.copy_from_slice(&values[#a..#b]);));
+            to.push(quote!(out[#a..#b].copy_from_slice(#r);));
         }
     }
     let zero = {
@@ -577,13 +662,13 @@ fn group_struct(
             pub const ZERO: #name = #name { #(#zero)* };
 
             /// The structure from its values in layout order (the generic controller's).
-            #[allow(clippy::too_many_lines)]
             pub fn from_flat(values: &[f64; #len]) -> Self {
-                #name { #(#from)* }
+                let mut out = #name::ZERO;
+                #(#from)*
+                out
             }
 
             /// The values in layout order.
-            #[allow(clippy::too_many_lines)]
             pub fn to_flat(&self) -> [f64; #len] {
                 let mut out = [0.0; #len];
                 #(#to)*

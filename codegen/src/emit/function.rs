@@ -8,6 +8,7 @@
 //! name. Operations are counted as they are emitted.
 
 use super::plan::{self, Names, Plan, SPATIAL};
+use super::scope::{self, Stmt};
 use super::tokens::{self, literal};
 use super::{checks, GenerateError, Math, OpCounts};
 use crate::model::Model;
@@ -57,8 +58,17 @@ pub struct Function<'g> {
     temporaries: usize,
     needed: Vec<bool>,
     done: Vec<bool>,
+    /// How many emitted nodes (and roots) read each node: a `max` read only by a `min` is
+    /// written with it as one `clamp`.
+    uses: Vec<u32>,
     names: HashMap<u32, Ident>,
-    stmts: Vec<TokenStream>,
+    /// Inputs read where they are used (`config.body_rate[3][7]`), by node.
+    inline: HashMap<u32, TokenStream>,
+    /// The operands of the clamp being written (its `max` is not a statement of its own).
+    clamp_of: Option<(u32, u32, u32)>,
+    stmts: Vec<Stmt>,
+    /// The nodes read after the statements (outputs, checked values).
+    roots: Vec<u32>,
     ops: OpCounts,
     math: Math,
     /// Whether a constant may fold to NaN or an infinity (printed as `f64::NAN`, …): in the
@@ -68,10 +78,10 @@ pub struct Function<'g> {
 }
 
 impl Function<'_> {
-    /// The statements, in order.
+    /// The statements, in order (in scopes of at most [`scope::SCOPE_LETS`] `let`s when there
+    /// are more).
     pub fn statements(&self) -> TokenStream {
-        let stmts = &self.stmts;
-        quote!(#(#stmts)*)
+        scope::scoped(&self.stmts, &self.roots, scope::SCOPE_LETS)
     }
 
     /// The operations emitted.
@@ -146,6 +156,7 @@ fn build<'a>(
         inputs: input_names(cx),
         blocks: &cx.plan.blocks,
         reserved: &MODEL_RESERVED,
+        inline_inputs: false,
     };
     let statements = |body: &Function<'_>| checks::statements(cx, body);
     let checks = checked.then(|| Checks {
@@ -158,8 +169,17 @@ fn build<'a>(
 
 /// The names a model function's body must not take: its parameters and the generated items it
 /// calls.
-const MODEL_RESERVED: [&str; 8] =
-    ["state", "out", "actuators", "check_finite", "check_results", "check_outputs", "libm", "core"];
+const MODEL_RESERVED: [&str; 9] = [
+    "state",
+    "out",
+    "actuators",
+    "check_finite",
+    "check_results",
+    "check_outputs",
+    "libm",
+    "core",
+    "vdcgen_runtime",
+];
 
 /// What one function is scheduled from: a traced graph, the name and source expression of each
 /// of its inputs (by [`Node::Input`] index), and the commented blocks that order and name its
@@ -177,6 +197,10 @@ pub struct Source<'a> {
     pub blocks: &'a [plan::Block],
     /// Names the body must not take (parameters, items it calls).
     pub reserved: &'a [&'a str],
+    /// Whether inputs are read where they are used (`config.body_rate[3][7]`) rather than
+    /// given a `let` each: the controller's hundreds of gains and bounds, each read once or
+    /// twice, read better at their use than in a list of `let`s a screen long.
+    pub inline_inputs: bool,
 }
 
 /// `if`s emitted after a block of a function: the values they read and how they are written
@@ -214,14 +238,29 @@ pub fn schedule<'a>(
         }
     }
     let critical_path = outputs.iter().chain(check_roots).map(|&o| depth[o as usize]).max().unwrap_or(0);
+    let mut uses = vec![0u32; graph.nodes().len()];
+    for (id, n) in graph.nodes().iter().enumerate() {
+        if needed[id] {
+            for o in n.operands() {
+                uses[o as usize] += 1;
+            }
+        }
+    }
+    for &o in outputs.iter().chain(check_roots) {
+        uses[o as usize] += 1;
+    }
     let mut body = Function {
         graph,
         constants: src.constants,
         temporaries: 0,
         needed,
         done: vec![false; graph.nodes().len()],
+        uses,
         names: HashMap::new(),
+        inline: HashMap::new(),
+        clamp_of: None,
         stmts: Vec::new(),
+        roots: outputs.iter().chain(check_roots).copied().collect(),
         ops: OpCounts { critical_path, ..OpCounts::default() },
         math: src.math,
         non_finite,
@@ -241,11 +280,20 @@ pub fn schedule<'a>(
         taken.insert(name.clone());
         Ident::new(&name, Span::call_site())
     };
-    // Inputs: a `let` for each one used.
-    for (k, (name, src)) in src.inputs.iter().enumerate() {
+    // Inputs: a `let` for each one used, or read where used.
+    for (k, (name, source)) in src.inputs.iter().enumerate() {
         if let Some(id) = graph.find(Node::Input(k as u32)).filter(|&id| body.needed[id as usize]) {
+            if src.inline_inputs {
+                body.inline.insert(id, source.clone());
+                continue;
+            }
             let name = claim(name);
-            body.stmts.push(quote!(let #name = #src;));
+            body.stmts.push(Stmt {
+                tokens: quote!(let #name = #source;),
+                defines: vec![(id, name.clone())],
+                reads: Vec::new(),
+                heading: false,
+            });
             body.names.insert(id, name);
         }
     }
@@ -277,11 +325,11 @@ pub fn schedule<'a>(
             }
         }
         if body.stmts.len() > start {
-            body.stmts.insert(start, tokens::comment(&b.title));
+            body.stmts.insert(start, Stmt { heading: true, ..Stmt::plain(tokens::comment(&b.title)) });
         }
         if let Some(c) = checks.as_ref().filter(|c| bi + 1 == c.after) {
-            let stmts = (c.statements)(&body)?;
-            body.stmts.push(stmts);
+            let tokens = (c.statements)(&body)?;
+            body.stmts.push(Stmt { reads: c.roots.clone(), ..Stmt::plain(tokens) });
         }
     }
     for &o in &outputs {
@@ -351,11 +399,23 @@ impl Function<'_> {
                 }
                 _ => literal(f64::from_bits(bits)),
             },
-            _ => {
-                let n = &self.names[&id];
-                Ok(quote!(#n))
-            }
+            _ => match self.inline.get(&id) {
+                Some(source) => Ok(source.clone()),
+                None => {
+                    let n = &self.names[&id];
+                    Ok(quote!(#n))
+                }
+            },
         }
+    }
+
+    /// `(x, lo, hi)` when node `id` is `min(max(x, lo), hi)` and nothing else reads the `max`
+    /// (nor names it): the two are written as one `clamp(x, lo, hi)`.
+    fn clamp(&self, id: u32) -> Option<(u32, u32, u32)> {
+        let Node::Min(m, hi) = self.graph.nodes()[id as usize] else { return None };
+        let Node::Max(x, lo) = self.graph.nodes()[m as usize] else { return None };
+        (self.uses[m as usize] == 1 && !self.names.contains_key(&m) && !self.done[m as usize])
+            .then_some((x, lo, hi))
     }
 
     fn call(&self, f: &str, args: &[TokenStream]) -> TokenStream {
@@ -380,7 +440,12 @@ impl Function<'_> {
             }
             if !expanded {
                 stack.push((id, true));
-                for o in node.operands() {
+                // A clamp's `max` is written inside it: its operands are the clamp's.
+                let operands: Vec<u32> = match self.clamp(id) {
+                    Some((x, lo, hi)) => vec![x, lo, hi],
+                    None => node.operands().collect(),
+                };
+                for o in operands {
                     if !self.done[o as usize] {
                         stack.push((o, false));
                     }
@@ -443,30 +508,39 @@ impl Function<'_> {
                 let (y, x) = (a(self, y)?, a(self, x)?);
                 self.call("atan2", &[y, x])
             }
-            // The choices are written out as libm 0.2 computes them (`fabs` clears the sign bit,
-            // `fmax`/`fmin` are IEEE maxNum/minNum by one comparison; its final `· 1.0` only
-            // quiets a signalling NaN), whatever the math library: the same bits as the generic
-            // engine's `Scalar for f64`, and no call (libm's `fmax` is not inlined across crates:
-            // 400 calls were half of a controller tick).
+            // The choices call vdcgen-runtime's helpers, written as libm 0.2 computes them
+            // (`fabs` clears the sign bit, `fmax`/`fmin` are IEEE maxNum/minNum by one
+            // comparison) whatever the math library: the same bits as the generic engine's
+            // `Scalar for f64`, inlined (`#[inline(always)]`: libm's `fmax` is not inlined across
+            // crates, and 400 calls were half of a controller tick), one line each.
             Node::Abs(x) => {
                 self.ops.choice += 1;
                 let x = a(self, x)?;
-                quote!(f64::from_bits(f64::to_bits(#x) & 0x7fff_ffff_ffff_ffff))
+                quote!(vdcgen_runtime::abs(#x))
+            }
+            Node::Min(m, _) if self.clamp(id).is_some() => {
+                let Some((x, lo, hi)) = self.clamp(id) else { return Ok(()) };
+                // Two choices, as the graph counts them.
+                self.ops.choice += 2;
+                self.done[m as usize] = true;
+                self.clamp_of = Some((x, lo, hi));
+                let (x, lo, hi) = (a(self, x)?, a(self, lo)?, a(self, hi)?);
+                quote!(vdcgen_runtime::clamp(#x, #lo, #hi))
             }
             Node::Max(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(if f64::is_nan(#x) || #x < #y { #y } else { #x })
+                quote!(vdcgen_runtime::max(#x, #y))
             }
             Node::Min(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(if f64::is_nan(#y) || #x < #y { #x } else { #y })
+                quote!(vdcgen_runtime::min(#x, #y))
             }
             Node::Select(c, x, y) => {
                 self.ops.choice += 1;
                 let (c, x, y) = (a(self, c)?, a(self, x)?, a(self, y)?);
-                quote!(if #c > 0.0 { #x } else { #y })
+                quote!(vdcgen_runtime::select(#c, #x, #y))
             }
             Node::Sin(x) | Node::Cos(x) => {
                 self.ops.trig += 1;
@@ -486,7 +560,13 @@ impl Function<'_> {
                         Math::Libm => quote!(libm::sincos(#arg)),
                         Math::Std => quote!(f64::sin_cos(#arg)),
                     };
-                    self.stmts.push(quote!(let (#sn, #cn) = #call;));
+                    let reads = vec![x];
+                    self.stmts.push(Stmt {
+                        tokens: quote!(let (#sn, #cn) = #call;),
+                        defines: vec![(s, sn), (c, cn)],
+                        reads,
+                        heading: false,
+                    });
                     self.done[s as usize] = true;
                     self.done[c as usize] = true;
                     return Ok(());
@@ -503,7 +583,11 @@ impl Function<'_> {
             Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(()),
         };
         let n = self.name(id);
-        self.stmts.push(quote!(let #n = #expr;));
+        let reads = match self.clamp_of.take() {
+            Some((x, lo, hi)) => vec![x, lo, hi],
+            None => node.operands().collect(),
+        };
+        self.stmts.push(Stmt { tokens: quote!(let #n = #expr;), defines: vec![(id, n)], reads, heading: false });
         self.done[id as usize] = true;
         Ok(())
     }

@@ -21,6 +21,7 @@ mod outputs;
 pub mod plan;
 mod precision;
 pub mod sanitize;
+mod scope;
 mod template;
 mod tokens;
 
