@@ -4,6 +4,8 @@
 //!
 //! - [`layout`]: the flat inputs and outputs of one tick (config, state, measurement, reference,
 //!   command), the one contract between the generic controller and the emitter;
+//! - [`plan`]: what a tick works on (the model's plan, scratch workspaces, input and output
+//!   groups);
 //! - [`step`]: one tick: filters, measured kinematics, required rates (§2.2), `V_r` and
 //!   `dV_r/dt` (§2.3), `F*_r` and adaptation (§2.4), the force recursion on `F*_r` (§2.5), the
 //!   actuator level (§2.6);
@@ -20,6 +22,7 @@ pub mod adapt;
 pub mod checks;
 pub mod filter;
 pub mod layout;
+pub mod plan;
 pub mod power;
 pub mod required;
 pub mod step;

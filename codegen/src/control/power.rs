@@ -11,7 +11,7 @@
 //! takes (a cylinder's stroke, a drive; zero at a passive pin), plus the loop-closure forces,
 //! whose powers cancel between the rod and the link of each triangle.
 
-use super::step::{ControlPlan, ControlScratch};
+use super::plan::{ControlPlan, ControlScratch};
 use crate::scalar::Scalar;
 use crate::spatial::Force;
 use crate::vdc::{closure, dynamics, kinematics, Input, Workspace};

@@ -16,7 +16,7 @@
 //! runtime input of the generated code.
 
 use super::layout::Mode;
-use super::step::{array, filter_state, ControlPlan, ControlScratch, StepInput, StepOutput};
+use super::plan::{array, filter_state, ControlPlan, ControlScratch, StepInput, StepOutput};
 use super::{adapt, filter};
 use crate::dual::Dual;
 use crate::scalar::Scalar;

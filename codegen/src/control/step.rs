@@ -6,229 +6,17 @@
 //! code traced on the symbolic scalar is the generated `control_step_*`, bit-identical to the
 //! generic controller. Nothing is allocated after [`ControlScratch::new`].
 
-use super::actuator::{self, ActuatorInput, Adaptation, CylinderConstants, CylinderGains, CylinderState};
+use super::actuator::{self, ActuatorInput, Adaptation, CylinderGains, CylinderState};
 use super::filter;
-use super::layout::{ControlLayout, Group, Mode};
-use super::required::{self, CartesianScratch};
+use super::layout::Mode;
+pub(crate) use super::plan::{array, filter_state};
+pub use super::plan::{ControlPlan, ControlScratch, Index, StepInput, StepOutput};
+use super::required;
 use crate::dual::Dual;
-use crate::hydraulics::{Chambers, FrictionConstants, Pressures};
-use crate::model::Model;
+use crate::hydraulics::Pressures;
 use crate::scalar::Scalar;
-use crate::spatial::{Force, Motion};
-use crate::vdc::{closure, dynamics, kinematics, Input, Mechanism, Workspace};
-
-/// Defines [`Index`]: the offset of every slot the tick reads or writes, looked up once.
-macro_rules! index {
-    ($($field:ident: $group:ident $name:literal),* $(,)?) => {
-        /// Offsets of the slots within their groups (0 for a slot the layout lacks; the tick
-        /// reads such a slot only when its structure has it).
-        #[derive(Debug, Clone, PartialEq, Eq)]
-        pub struct Index { $(#[doc = $name] pub $field: usize,)* }
-        impl Index {
-            /// The offsets of `layout`.
-            pub fn new(layout: &ControlLayout) -> Self {
-                Index { $($field: layout.range(Group::$group, $name).start,)* }
-            }
-        }
-    };
-}
-
-index! {
-    sample_time: Config "sample_time",
-    joint_gain: Config "joint_gain",
-    cartesian_gain: Config "cartesian_gain",
-    cartesian_axes: Config "cartesian_axes",
-    cartesian_damping: Config "cartesian_damping",
-    input_filter: Config "input_filter",
-    acceleration_filter: Config "acceleration_filter",
-    force_rate_filter: Config "force_rate_filter",
-    adapt: Config "adapt",
-    body_gain: Config "body_gain",
-    body_rate: Config "body_rate",
-    body_lower: Config "body_lower",
-    body_upper: Config "body_upper",
-    body_initial: Config "body_initial",
-    started: State "started",
-    theta_filter: State "theta_filter",
-    pressure_filter: State "pressure_filter",
-    theta_history: State "theta_history",
-    body_estimate: State "body_estimate",
-    body_signal: State "body_signal",
-    velocity_history: State "required_velocity_history",
-    acceleration_state: State "required_acceleration_filter",
-    m_theta: Measurement "theta",
-    m_theta_dot: Measurement "theta_dot",
-    m_theta_dot_measured: Measurement "theta_dot_measured",
-    m_pressure_a: Measurement "pressure_a",
-    m_pressure_b: Measurement "pressure_b",
-    m_supply: Measurement "supply_pressure",
-    m_return: Measurement "return_pressure",
-    r_theta: Reference "theta",
-    r_theta_dot: Reference "theta_dot",
-    r_theta_ddot: Reference "theta_ddot",
-    r_position: Reference "position",
-    r_velocity: Reference "velocity",
-    r_acceleration: Reference "acceleration",
-    c_valve: Command "valve",
-    c_force: Command "cylinder_force",
-    c_torque: Command "drive_torque",
-    c_theta_dot: Command "theta_dot",
-    position_gain: Config "position_gain",
-    force_gain: Config "force_gain",
-    friction_compensation: Config "friction_compensation",
-    hydraulic_rate: Config "hydraulic_rate",
-    hydraulic_lower: Config "hydraulic_lower",
-    hydraulic_upper: Config "hydraulic_upper",
-    hydraulic_initial: Config "hydraulic_initial",
-    valve_rate: Config "valve_rate",
-    valve_lower: Config "valve_lower",
-    valve_upper: Config "valve_upper",
-    valve_initial: Config "valve_initial",
-    friction_rate: Config "friction_rate",
-    friction_lower: Config "friction_lower",
-    friction_upper: Config "friction_upper",
-    friction_initial: Config "friction_initial",
-    hydraulic_estimate: State "hydraulic_estimate",
-    hydraulic_signal: State "hydraulic_signal",
-    valve_estimate: State "valve_estimate",
-    valve_signal: State "valve_signal",
-    friction_estimate: State "friction_estimate",
-    friction_signal: State "friction_signal",
-    friction_state: State "friction_state",
-    force_history: State "force_history",
-    force_rate_state: State "force_rate_state",
-}
-
-/// What a tick needs of the model, in the scalar type, prepared once.
-#[derive(Debug, Clone)]
-pub struct ControlPlan<S: Scalar> {
-    /// The flat layout of inputs and outputs.
-    pub layout: ControlLayout,
-    /// Slot offsets.
-    pub index: Index,
-    /// The model's numbers (measured kinematics, the required force recursion).
-    pub mech: Mechanism<S>,
-    /// The same numbers on dual numbers (V_r with dV_r/dt, the Cartesian Jacobian with J̇).
-    pub dual: Mechanism<Dual<S>>,
-    /// The constants of every cylinder with actuator-level control (chambers, friction model).
-    pub cylinders: Vec<CylinderConstants<S>>,
-}
-
-impl<S: Scalar> ControlPlan<S> {
-    /// The plan of `model`'s controller in `mode` (constants as [`Scalar::lit`] or named).
-    pub fn new(model: &Model, mode: Mode) -> Self {
-        let layout = ControlLayout::new(model, mode);
-        // The friction model's constants: the cylinder's, or the published ones (its estimate
-        // is then zero and compensation off).
-        let p = FrictionConstants::PUBLISHED;
-        let published = [p.bristle, p.standstill, p.softening, p.viscous_scale, p.standstill_filter];
-        let cylinders = model.cylinders[..layout.hydraulic]
-            .iter()
-            .filter_map(|c| {
-                let f = c.friction.map_or(published, |f| {
-                    [f.bristle, f.standstill, f.softening, f.viscous_scale, f.standstill_filter]
-                });
-                let [bristle, standstill, softening, viscous_scale, standstill_filter] = f.map(S::lit);
-                let friction =
-                    FrictionConstants { bristle, standstill, softening, viscous_scale, standstill_filter };
-                Some(CylinderConstants { chambers: Chambers::from_cylinder(c)?, friction })
-            })
-            .collect();
-        ControlPlan {
-            cylinders,
-            index: Index::new(&layout),
-            layout,
-            mech: Mechanism::new(model),
-            dual: Mechanism::new(model),
-        }
-    }
-}
-
-/// A tick's workspaces, sized once per plan.
-#[derive(Debug, Clone)]
-pub struct ControlScratch<S: Scalar> {
-    /// The measured kinematics, then (its `body_net`, `force`, `actuator`, `torque`) the
-    /// required force recursion on `F*_r`.
-    pub ws: Workspace<S>,
-    /// The required velocities: values `V_r`, tangents `dV_r/dt` (analytic).
-    pub required: Workspace<Dual<S>>,
-    /// The Cartesian mode's Jacobian passes.
-    pub cartesian: CartesianScratch<S>,
-    /// Filtered θ.
-    pub theta: Vec<S>,
-    /// θ̇ (measured, or the filtered θ differenced).
-    pub theta_dot: Vec<S>,
-    /// θ̇_r.
-    pub theta_r: Vec<S>,
-    /// θ̈_r.
-    pub theta_r_dot: Vec<S>,
-    /// `dV_r/dt` per body as used (the tangent, or the filtered difference).
-    pub body_acc: Vec<Motion<S>>,
-    /// Filtered pressures: pa per cylinder, pb per cylinder, pS, pR.
-    pub pressures: Vec<S>,
-    zeros: Vec<S>,
-    dual_theta: Vec<Dual<S>>,
-    dual_rate: Vec<Dual<S>>,
-    dual_zeros: Vec<Dual<S>>,
-}
-
-impl<S: Scalar> ControlScratch<S> {
-    /// Workspaces for `plan`.
-    pub fn new(plan: &ControlPlan<S>) -> Self {
-        let n = plan.layout.coordinates;
-        let dz = vec![Dual::constant(S::zero()); n];
-        let h = plan.layout.hydraulic;
-        ControlScratch {
-            ws: Workspace::new(&plan.mech),
-            required: Workspace::new(&plan.dual),
-            cartesian: CartesianScratch::new(&plan.dual),
-            theta: vec![S::zero(); n],
-            theta_dot: vec![S::zero(); n],
-            theta_r: vec![S::zero(); n],
-            theta_r_dot: vec![S::zero(); n],
-            body_acc: vec![Motion::zero(); plan.mech.bodies.len()],
-            pressures: vec![S::zero(); if h > 0 { 2 * h + 2 } else { 0 }],
-            zeros: vec![S::zero(); n],
-            dual_theta: dz.clone(),
-            dual_rate: dz.clone(),
-            dual_zeros: dz,
-        }
-    }
-}
-
-/// The groups a tick reads.
-#[derive(Debug, Clone, Copy)]
-pub struct StepInput<'a, S> {
-    /// [`Group::Config`].
-    pub config: &'a [S],
-    /// [`Group::State`]: the state after the last tick.
-    pub state: &'a [S],
-    /// [`Group::Measurement`].
-    pub measurement: &'a [S],
-    /// [`Group::Reference`].
-    pub reference: &'a [S],
-}
-
-/// The groups a tick writes.
-#[derive(Debug)]
-pub struct StepOutput<'a, S> {
-    /// [`Group::State`]: the state after this tick (every value written).
-    pub state: &'a mut [S],
-    /// [`Group::Command`].
-    pub command: &'a mut [S],
-}
-
-/// `N` consecutive values from `at`.
-pub(crate) fn array<S: Scalar, const N: usize>(v: &[S], at: usize) -> [S; N] {
-    std::array::from_fn(|i| v[at + i])
-}
-
-/// A filter's state at `at`: the stored one once started, else at rest at `x` (§3.6: every
-/// filter starts at its first input).
-pub(crate) fn filter_state<S: Scalar>(started: S, v: &[S], at: usize, x: S) -> [S; 4] {
-    let rest = filter::rest(x);
-    std::array::from_fn(|i| S::select(started, v[at + i], rest[i]))
-}
+use crate::spatial::Force;
+use crate::vdc::{closure, dynamics, kinematics, Input};
 
 /// One controller tick (vdc-control.md §1): filters, measured kinematics, required rates (§2.2),
 /// V_r and dV_r/dt (§2.3), F*_r and adaptation (§2.4), the force recursion on F*_r (§2.5),
@@ -242,14 +30,57 @@ pub fn step<S: Scalar>(
     input: &StepInput<'_, S>,
     output: &mut StepOutput<'_, S>,
 ) {
+    coordinate_filters(plan, scratch, input, output);
+    pressure_filters(plan, scratch, input, output);
+    measured_kinematics(plan, scratch);
+    required::required_rates(plan, scratch, input);
+    tick(plan, scratch, input, output);
+}
+
+/// The mode's part of a tick, up to the required rates: the coordinates' input filters and θ̇,
+/// the measured kinematics when the mode needs them (Cartesian: the end effector's position),
+/// θ̇_r and θ̈_r into the scratch. [`step`] is this, [`pressure_filters`] and [`tick`] (the
+/// generated code runs [`shared_tick`] after it, shared by both modes).
+pub fn rates<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
+    coordinate_filters(plan, scratch, input, output);
+    if plan.layout.mode == Mode::Cartesian {
+        measured_kinematics(plan, scratch);
+    }
+    required::required_rates(plan, scratch, input);
+}
+
+/// What both modes share after their required rates, from θ, θ̇, θ̇_r and θ̈_r in the scratch
+/// (set by [`rates`]): the pressure filters, the measured kinematics and [`tick`]. The same
+/// operations as [`step`]'s, in the same order for each value, so the same bits.
+pub fn shared_tick<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
+    pressure_filters(plan, scratch, input, output);
+    measured_kinematics(plan, scratch);
+    tick(plan, scratch, input, output);
+}
+
+/// Input filters of the coordinates (§1 item 2) and θ̇ (§2.1: measured, or the two-sample
+/// difference of the filtered θ).
+fn coordinate_filters<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
     let (ix, l) = (&plan.index, &plan.layout);
     let (cfg, st, m) = (input.config, input.state, input.measurement);
     let started = st[ix.started];
     let t = cfg[ix.sample_time];
     let two_t = t + t;
-    output.state[ix.started] = S::one();
-
-    // Input filters (§1 item 2) and θ̇ (§2.1: measured, or the two-sample difference).
     let coef: [S; 5] = array(cfg, ix.input_filter);
     for k in 0..l.coordinates {
         let x = m[ix.m_theta + k];
@@ -264,7 +95,20 @@ pub fn step<S: Scalar>(
         let difference = (y - back2) / two_t;
         scratch.theta_dot[k] = S::select(m[ix.m_theta_dot_measured], m[ix.m_theta_dot + k], difference);
     }
-    let h = l.hydraulic;
+}
+
+/// Input filters of the pressures (§1 item 2): pa per cylinder, pb per cylinder, pS, pR.
+fn pressure_filters<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
+    let ix = &plan.index;
+    let (cfg, st, m) = (input.config, input.state, input.measurement);
+    let started = st[ix.started];
+    let coef: [S; 5] = array(cfg, ix.input_filter);
+    let h = plan.layout.hydraulic;
     for j in 0..scratch.pressures.len() {
         let x = match j {
             j if j < h => m[ix.m_pressure_a + j],
@@ -276,8 +120,10 @@ pub fn step<S: Scalar>(
         scratch.pressures[j] = filter::step(&coef, &mut fs, x);
         output.state[ix.pressure_filter + 4 * j..][..4].copy_from_slice(&fs);
     }
+}
 
-    // Measured kinematics at (θ, θ̇, 0) (§2.1).
+/// Measured kinematics at (θ, θ̇, 0) (§2.1) into `scratch.ws`.
+fn measured_kinematics<S: Scalar>(plan: &ControlPlan<S>, scratch: &mut ControlScratch<S>) {
     let measured = Input {
         theta: &scratch.theta,
         theta_dot: &scratch.theta_dot,
@@ -286,8 +132,18 @@ pub fn step<S: Scalar>(
     };
     closure::close_loops(&plan.mech, &measured, &mut scratch.ws);
     kinematics::forward(&plan.mech, &mut scratch.ws);
+}
 
-    required::required_rates(plan, scratch, input);
+/// The tick after the required rates: V_r and dV_r/dt (§2.3), F*_r and adaptation (§2.4), the
+/// force recursion on F*_r (§2.5), the command and the actuator level (§2.6).
+fn tick<S: Scalar>(
+    plan: &ControlPlan<S>,
+    scratch: &mut ControlScratch<S>,
+    input: &StepInput<'_, S>,
+    output: &mut StepOutput<'_, S>,
+) {
+    let (ix, l) = (&plan.index, &plan.layout);
+    output.state[ix.started] = S::one();
 
     // V_r and dV_r/dt (§2.3): the recursion on duals, θ = (θ, θ̇), θ̇ = (θ̇_r, θ̈_r).
     for k in 0..l.coordinates {

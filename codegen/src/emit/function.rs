@@ -66,6 +66,14 @@ pub struct Function<'g> {
     inline: HashMap<u32, TokenStream>,
     /// The operands of the clamp being written (its `max` is not a statement of its own).
     clamp_of: Option<(u32, u32, u32)>,
+    /// Whether a temporary read once is written into its reader (`let t9 = a * b + c;`)
+    /// instead of a `let` of its own, up to [`INLINE_OPERATIONS`] operations per expression.
+    inline_single_use: bool,
+    /// The expressions written into their one reader: tokens, precedence, operations, and the
+    /// named nodes they read.
+    exprs: HashMap<u32, (TokenStream, Prec, usize, Vec<u32>)>,
+    /// Whether a node is read after the statements (an output or a checked value).
+    is_root: Vec<bool>,
     stmts: Vec<Stmt>,
     /// The nodes read after the statements (outputs, checked values).
     roots: Vec<u32>,
@@ -169,7 +177,7 @@ fn build<'a>(
 
 /// The names a model function's body must not take: its parameters and the generated items it
 /// calls.
-const MODEL_RESERVED: [&str; 9] = [
+const MODEL_RESERVED: [&str; 14] = [
     "state",
     "out",
     "actuators",
@@ -179,6 +187,11 @@ const MODEL_RESERVED: [&str; 9] = [
     "libm",
     "core",
     "vdcgen_runtime",
+    "abs",
+    "clamp",
+    "max",
+    "min",
+    "select",
 ];
 
 /// What one function is scheduled from: a traced graph, the name and source expression of each
@@ -201,6 +214,32 @@ pub struct Source<'a> {
     /// given a `let` each: the controller's hundreds of gains and bounds, each read once or
     /// twice, read better at their use than in a list of `let`s a screen long.
     pub inline_inputs: bool,
+}
+
+/// The most operations of one expression that temporaries read once are written into.
+pub const INLINE_OPERATIONS: usize = 3;
+
+/// How tightly an expression binds, for the parentheses of the one that reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    /// `a + b`, `a - b`.
+    Add,
+    /// `a * b`, `a / b`.
+    Mul,
+    /// `-a`, a negative literal.
+    Neg,
+    /// A name, a literal, a call, a field.
+    Atom,
+}
+
+/// `x` in parentheses when it binds less tightly than `min`.
+fn paren(x: (TokenStream, Prec), min: Prec) -> TokenStream {
+    let (t, p) = x;
+    if p < min {
+        quote!((#t))
+    } else {
+        t
+    }
 }
 
 /// `if`s emitted after a block of a function: the values they read and how they are written
@@ -259,6 +298,15 @@ pub fn schedule<'a>(
         names: HashMap::new(),
         inline: HashMap::new(),
         clamp_of: None,
+        inline_single_use: src.inline_inputs,
+        exprs: HashMap::new(),
+        is_root: {
+            let mut r = vec![false; graph.nodes().len()];
+            for &o in outputs.iter().chain(check_roots) {
+                r[o as usize] = true;
+            }
+            r
+        },
         stmts: Vec::new(),
         roots: outputs.iter().chain(check_roots).copied().collect(),
         ops: OpCounts { critical_path, ..OpCounts::default() },
@@ -401,6 +449,7 @@ impl Function<'_> {
             },
             _ => match self.inline.get(&id) {
                 Some(source) => Ok(source.clone()),
+                None if self.exprs.contains_key(&id) => Ok(self.exprs[&id].0.clone()),
                 None => {
                     let n = &self.names[&id];
                     Ok(quote!(#n))
@@ -470,34 +519,102 @@ impl Function<'_> {
             .clone()
     }
 
+    /// The expression of operand `k` with its precedence.
+    fn operand(&self, k: u32) -> Result<(TokenStream, Prec), GenerateError> {
+        if let Some((t, p, _, _)) = self.exprs.get(&k) {
+            return Ok((t.clone(), *p));
+        }
+        let t = self.tok(k)?;
+        let negative = matches!(t.clone().into_iter().next(), Some(proc_macro2::TokenTree::Punct(p)) if p.as_char() == '-');
+        Ok((t, if negative { Prec::Neg } else { Prec::Atom }))
+    }
+
     fn statement(&mut self, id: u32, node: Node) -> Result<(), GenerateError> {
-        let a = |b: &Self, k| b.tok(k);
-        let expr = match node {
+        let o = |b: &Self, k| b.operand(k);
+        let (expr, prec) = match node {
+            // Left-associative: a left operand of the same precedence needs no parentheses, a
+            // right one does (floating-point `a - (b - c)` and `a * (b * c)` are other numbers).
             Node::Add(x, y) => {
                 self.ops.add += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x + #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Add), paren(o(self, y)?, Prec::Mul));
+                (quote!(#x + #y), Prec::Add)
             }
             Node::Sub(x, y) => {
                 self.ops.add += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x - #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Add), paren(o(self, y)?, Prec::Mul));
+                (quote!(#x - #y), Prec::Add)
             }
             Node::Mul(x, y) => {
                 self.ops.mul += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x * #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Mul), paren(o(self, y)?, Prec::Neg));
+                (quote!(#x * #y), Prec::Mul)
             }
             Node::Div(x, y) => {
                 self.ops.div += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x / #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Mul), paren(o(self, y)?, Prec::Neg));
+                (quote!(#x / #y), Prec::Mul)
             }
             Node::Neg(x) => {
                 self.ops.neg += 1;
-                let x = a(self, x)?;
-                quote!(-#x)
+                let x = paren(o(self, x)?, Prec::Atom);
+                (quote!(-#x), Prec::Neg)
             }
+            _ => match self.call_expr(id, node)? {
+                Some(e) => (e, Prec::Atom),
+                // A `sin_cos` pair, written as one statement.
+                None => return Ok(()),
+            },
+        };
+        self.finish(id, node, expr, prec)
+    }
+
+    /// The named nodes `operands` read (through the expressions written into them).
+    fn named_reads(&self, operands: &[u32]) -> Vec<u32> {
+        let mut reads = Vec::new();
+        for k in operands {
+            match self.exprs.get(k) {
+                Some((_, _, _, r)) => reads.extend(r.iter().copied()),
+                None => reads.push(*k),
+            }
+        }
+        reads
+    }
+
+    /// A statement for `id` (or, for a temporary read once, its expression kept for its reader).
+    fn finish(&mut self, id: u32, node: Node, expr: TokenStream, prec: Prec) -> Result<(), GenerateError> {
+        let operands: Vec<u32> = match self.clamp_of.take() {
+            Some((x, lo, hi)) => vec![x, lo, hi],
+            None => node.operands().collect(),
+        };
+        // The named nodes read, through the expressions written in.
+        let size = 1 + operands.iter().map(|k| self.exprs.get(k).map_or(0, |e| e.2)).sum::<usize>();
+        let reads = self.named_reads(&operands);
+        if self.inline_single_use
+            && self.uses[id as usize] == 1
+            && !self.is_root[id as usize]
+            && !self.names.contains_key(&id)
+            && size <= INLINE_OPERATIONS
+        {
+            self.exprs.insert(id, (expr, prec, size, reads));
+            self.done[id as usize] = true;
+            return Ok(());
+        }
+        let n = self.name(id);
+        self.stmts.push(Stmt {
+            tokens: quote!(let #n = #expr;),
+            defines: vec![(id, n)],
+            reads,
+            heading: false,
+        });
+        self.done[id as usize] = true;
+        Ok(())
+    }
+
+    /// The call of a math function or a choice helper for `id` (`None`: a `sin_cos` pair,
+    /// emitted here as its own statement).
+    fn call_expr(&mut self, id: u32, node: Node) -> Result<Option<TokenStream>, GenerateError> {
+        let a = |b: &Self, k| b.tok(k);
+        let expr = match node {
             Node::Sqrt(x) => {
                 self.ops.sqrt += 1;
                 let x = a(self, x)?;
@@ -508,7 +625,8 @@ impl Function<'_> {
                 let (y, x) = (a(self, y)?, a(self, x)?);
                 self.call("atan2", &[y, x])
             }
-            // The choices call vdcgen-runtime's helpers, written as libm 0.2 computes them
+            // The choices call vdcgen-runtime's helpers (imported by the file's head), written as
+            // libm 0.2 computes them
             // (`fabs` clears the sign bit, `fmax`/`fmin` are IEEE maxNum/minNum by one
             // comparison) whatever the math library: the same bits as the generic engine's
             // `Scalar for f64`, inlined (`#[inline(always)]`: libm's `fmax` is not inlined across
@@ -516,31 +634,31 @@ impl Function<'_> {
             Node::Abs(x) => {
                 self.ops.choice += 1;
                 let x = a(self, x)?;
-                quote!(vdcgen_runtime::abs(#x))
+                quote!(abs(#x))
             }
             Node::Min(m, _) if self.clamp(id).is_some() => {
-                let Some((x, lo, hi)) = self.clamp(id) else { return Ok(()) };
+                let Some((x, lo, hi)) = self.clamp(id) else { return Ok(None) };
                 // Two choices, as the graph counts them.
                 self.ops.choice += 2;
                 self.done[m as usize] = true;
                 self.clamp_of = Some((x, lo, hi));
                 let (x, lo, hi) = (a(self, x)?, a(self, lo)?, a(self, hi)?);
-                quote!(vdcgen_runtime::clamp(#x, #lo, #hi))
+                quote!(clamp(#x, #lo, #hi))
             }
             Node::Max(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(vdcgen_runtime::max(#x, #y))
+                quote!(max(#x, #y))
             }
             Node::Min(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(vdcgen_runtime::min(#x, #y))
+                quote!(min(#x, #y))
             }
             Node::Select(c, x, y) => {
                 self.ops.choice += 1;
                 let (c, x, y) = (a(self, c)?, a(self, x)?, a(self, y)?);
-                quote!(vdcgen_runtime::select(#c, #x, #y))
+                quote!(select(#c, #x, #y))
             }
             Node::Sin(x) | Node::Cos(x) => {
                 self.ops.trig += 1;
@@ -560,7 +678,7 @@ impl Function<'_> {
                         Math::Libm => quote!(libm::sincos(#arg)),
                         Math::Std => quote!(f64::sin_cos(#arg)),
                     };
-                    let reads = vec![x];
+                    let reads = self.named_reads(&[x]);
                     self.stmts.push(Stmt {
                         tokens: quote!(let (#sn, #cn) = #call;),
                         defines: vec![(s, sn), (c, cn)],
@@ -569,7 +687,7 @@ impl Function<'_> {
                     });
                     self.done[s as usize] = true;
                     self.done[c as usize] = true;
-                    return Ok(());
+                    return Ok(None);
                 }
                 // A lone sine or cosine still goes through sincos (libm), so that it is the same
                 // number the generic evaluator computes (see `Scalar for f64`).
@@ -580,16 +698,10 @@ impl Function<'_> {
                     (Math::Std, _) => quote!(f64::cos(#arg)),
                 }
             }
-            Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(()),
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(None),
+            Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Div(..) | Node::Neg(..) => return Ok(None),
         };
-        let n = self.name(id);
-        let reads = match self.clamp_of.take() {
-            Some((x, lo, hi)) => vec![x, lo, hi],
-            None => node.operands().collect(),
-        };
-        self.stmts.push(Stmt { tokens: quote!(let #n = #expr;), defines: vec![(id, n)], reads, heading: false });
-        self.done[id as usize] = true;
-        Ok(())
+        Ok(Some(expr))
     }
 }
 

@@ -17,6 +17,7 @@ pub const SPATIAL: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 const VEC: [&str; 3] = ["x", "y", "z"];
 
 /// One commented block of statements.
+#[derive(Debug, Clone)]
 pub struct Block {
     /// The comment heading the block.
     pub title: String,

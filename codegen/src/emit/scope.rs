@@ -3,7 +3,7 @@
 //! rustc gives every `let` a lexical scope nested in the previous one, and with full debug
 //! information (the plain dev profile) LLVM's DWARF writer recurses once per nesting level: a
 //! function of a few thousand `let`s overflows its stack (measured with rustc 1.95 on a chain of
-//! `let`s: 2 000 compile, 4 000 crash with SIGSEGV in `DwarfCompileUnit`). A function longer
+//! `let`s at `-C debuginfo=2`: 2 000 compile, 2 500 crash with SIGSEGV in `DwarfCompileUnit`). A function longer
 //! than [`SCOPE_LETS`] is therefore cut into blocks that hand on only what later statements
 //! read:
 //!
@@ -22,9 +22,10 @@
 use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 
-/// The most `let`s in one scope (a function of no more stays as it is). Half the measured
-/// limit, leaving room for the blocks' own nesting and for deeper frames in other LLVM builds.
-pub const SCOPE_LETS: usize = 1_000;
+/// The most `let`s in one scope (a function of no more stays as it is): three quarters of the
+/// measured safe depth, leaving room for the blocks' own nesting and for deeper frames in
+/// other LLVM builds.
+pub const SCOPE_LETS: usize = 1_500;
 
 /// One statement of a function, with what it defines and reads (graph node ids).
 #[derive(Debug, Clone)]
@@ -162,7 +163,8 @@ mod tests {
         assert!(blocks >= 2, "{code}");
         // The first cut is where only t10 crosses (the chain's value, also read at the end).
         assert!(code.starts_with("# [allow (clippy :: let_and_return)] let t10 = {"), "{code}");
-        syn::parse_str::<syn::Block>(&format!("{{ let t0 = 0.0; {code} (t10, t20, t30, t40, t50) }}")).unwrap();
+        syn::parse_str::<syn::Block>(&format!("{{ let t0 = 0.0; {code} (t10, t20, t30, t40, t50) }}"))
+            .unwrap();
         // Negative control: with no values read after a block, nothing is handed on.
         let none = scoped(&chain(50), &[], 20).to_string();
         assert!(none.contains("let t"), "{none}");

@@ -203,6 +203,9 @@ fn items(
     });
 
     Ok(quote! {
+        // The choices the functions write, one call each (vdcgen-runtime, `#[inline(always)]`).
+        #[allow(unused_imports)]
+        use vdcgen_runtime::{abs, clamp, max, min, select};
         /// Name of the model this code was generated from.
         pub const MODEL_NAME: &str = #name;
         /// Fingerprint of the model (numbers and names, not comments or layout).

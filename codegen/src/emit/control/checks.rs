@@ -1,0 +1,299 @@
+//! The input checks of a step function, `ControlError` with its words, and the finiteness
+//! checks of a tick's results (the rules of [`crate::control::checks`]).
+
+use super::{field, flat_of, parameter, size, struct_name, subscript};
+use crate::control::checks::{self, Test};
+use crate::control::layout::{ControlLayout, Group, Mode};
+use crate::emit::tokens::literal;
+use crate::emit::GenerateError;
+use crate::model::Model;
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+/// The expression of value `index` (row-major) of slot `name` of group `g` in parameter `p`.
+fn value_of(
+    layout: &ControlLayout,
+    g: Group,
+    name: &str,
+    index: usize,
+) -> Result<TokenStream, GenerateError> {
+    let s = layout.slot(g, name).ok_or_else(|| {
+        GenerateError::Parse(format!("controller check of a missing slot `{}`", name.escape_debug()))
+    })?;
+    let (p, f) = (parameter(g), field(s)?);
+    let mut rest = index;
+    let mut index = vec![0; s.dims.len()];
+    for (k, &d) in s.dims.iter().enumerate().rev() {
+        index[k] = rest % d.max(1);
+        rest /= d.max(1);
+    }
+    let sub = subscript(&index);
+    Ok(quote!(#p.#f #sub))
+}
+
+/// The generated `ControlGroup` variant of a group.
+fn group_variant(g: Group) -> Ident {
+    format_ident!("{}", format!("{g:?}"))
+}
+
+/// The fail-safe checks of [`checks::input_checks`] on the raw measurement and reference, in
+/// its order, each with the comparisons of [`checks::Test::fails`]: one call of the generated
+/// `check_finite_slot` / `check_range_slot` per slot where the checks run over a whole slot in
+/// index order (so the first failing value is the one the generic controller names), an `if`
+/// otherwise.
+pub(super) fn input_checks(layout: &ControlLayout, model: &Model) -> Result<TokenStream, GenerateError> {
+    let all = checks::input_checks(layout, model);
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < all.len() {
+        let c = &all[k];
+        let (group, name) = (group_variant(c.group), c.field);
+        let slot = layout.slot(c.group, c.field).ok_or_else(|| {
+            GenerateError::Parse(format!("controller check of a missing slot `{}`", c.field.escape_debug()))
+        })?;
+        let len = size(slot);
+        let run = all[k..].iter().take(len).enumerate().take_while(|(i, d)| {
+            d.group == c.group
+                && d.field == c.field
+                && d.index == *i
+                && matches!(
+                    (d.test, c.test),
+                    (Test::Finite, Test::Finite) | (Test::Range { .. }, Test::Range { .. })
+                )
+        });
+        if c.index == 0 && run.count() == len {
+            let (p, f) = (parameter(c.group), field(slot)?);
+            let flat = flat_of(quote!(#p.#f), slot.dims.len());
+            out.push(match c.test {
+                Test::Finite => quote!(check_finite_slot(ControlGroup::#group, #name, #flat)?;),
+                Test::Range { .. } => {
+                    let bounds = |lo: bool| {
+                        all[k..k + len]
+                            .iter()
+                            .map(|d| match d.test {
+                                Test::Range { min, max } => literal(if lo { min } else { max }),
+                                Test::Finite => literal(0.0),
+                            })
+                            .collect::<Result<Vec<_>, _>>()
+                    };
+                    let (lo, hi) = (bounds(true)?, bounds(false)?);
+                    quote!(check_range_slot(ControlGroup::#group, #name, #flat, &[#(#lo),*], &[#(#hi),*])?;)
+                }
+            });
+            k += len;
+            continue;
+        }
+        let v = value_of(layout, c.group, c.field, c.index)?;
+        let index = Literal::usize_unsuffixed(c.index);
+        out.push(match c.test {
+            Test::Finite => quote! {
+                if !#v.is_finite() {
+                    return Err(ControlError::NonFinite { group: ControlGroup::#group, field: #name, index: #index, value: #v });
+                }
+            },
+            Test::Range { min, max } => {
+                let (lo, hi) = (literal(min)?, literal(max)?);
+                quote! {
+                    if !(#v >= #lo && #v <= #hi) {
+                        return Err(ControlError::OutOfRange {
+                            group: ControlGroup::#group, field: #name, index: #index, value: #v, min: #lo, max: #hi,
+                        });
+                    }
+                }
+            }
+        });
+        k += 1;
+    }
+    Ok(quote!(#(#out)*))
+}
+
+/// `ControlGroup`, `ControlError` (the variants of [`checks::ControlError`] a tick can return,
+/// with its words), `safe_command` and `Command::check` ([`checks::check_command`]).
+pub(super) fn error_items(layout: &ControlLayout) -> Result<TokenStream, GenerateError> {
+    let command_check = check_method(layout, Group::Command, "NonFiniteCommand")?;
+    let state_check = check_method(layout, Group::State, "NonFiniteState")?;
+    // The words are `checks`' own format strings, so both controllers say the same.
+    let (non_finite, out_of_range) = (checks::NON_FINITE_MESSAGE, checks::OUT_OF_RANGE_MESSAGE);
+    let (non_finite_command, non_finite_state) =
+        (checks::NON_FINITE_COMMAND_MESSAGE, checks::NON_FINITE_STATE_MESSAGE);
+    Ok(quote! {
+        /// The input groups a [`ControlError`] names.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum ControlGroup {
+            /// [`RawMeasurement`].
+            Measurement,
+            /// [`JointReference`] or [`CartesianReference`].
+            Reference,
+        }
+
+        impl ControlGroup {
+            /// The group's name in messages.
+            pub fn name(self) -> &'static str {
+                match self {
+                    ControlGroup::Measurement => "measurement",
+                    ControlGroup::Reference => "reference",
+                }
+            }
+        }
+
+        /// Why a controller tick was refused (issue 11 item 6): the state is unchanged and
+        /// [`ControlError::safe_command`] applies.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum ControlError {
+            /// An input value is NaN or infinite.
+            NonFinite {
+                /// Measurement or reference.
+                group: ControlGroup,
+                /// The field.
+                field: &'static str,
+                /// Index in it (row-major).
+                index: usize,
+                /// The value.
+                value: f64,
+            },
+            /// A pressure or coordinate is outside its valid range.
+            OutOfRange {
+                /// Measurement.
+                group: ControlGroup,
+                /// The field.
+                field: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+                /// Smallest valid value.
+                min: f64,
+                /// Largest valid value.
+                max: f64,
+            },
+            /// The tick computed a command value that is not finite.
+            NonFiniteCommand {
+                /// The [`Command`] field.
+                field: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+            },
+            /// The tick computed a next-state value that is not finite (an input too large
+            /// for `f64`); the state is kept as it was.
+            NonFiniteState {
+                /// The [`ControllerState`] field.
+                field: &'static str,
+                /// Index in it.
+                index: usize,
+                /// The value.
+                value: f64,
+            },
+        }
+
+        impl ControlError {
+            /// The command to apply instead: valves centred, no force, torque or rate demanded.
+            pub fn safe_command(&self) -> Command {
+                Command::ZERO
+            }
+        }
+
+        impl core::fmt::Display for ControlError {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                match *self {
+                    ControlError::NonFinite { group, field, index, value } => {
+                        write!(f, #non_finite, group = group.name(), field = field, index = index, value = value)
+                    }
+                    ControlError::OutOfRange { group, field, index, value, min, max } => {
+                        write!(f, #out_of_range, group = group.name(), field = field, index = index, value = value, min = min, max = max)
+                    }
+                    ControlError::NonFiniteCommand { field, index, value } => {
+                        write!(f, #non_finite_command, field = field, index = index, value = value)
+                    }
+                    ControlError::NonFiniteState { field, index, value } => {
+                        write!(f, #non_finite_state, field = field, index = index, value = value)
+                    }
+                }
+            }
+        }
+
+        /// Whether every value is finite (no early exit, so the loop vectorizes).
+        #[inline]
+        fn all_finite(values: &[f64]) -> bool {
+            values.iter().fold(true, |ok, v| ok & v.is_finite())
+        }
+
+        /// `Ok` when every value of `group`'s `field` is finite; else the error naming the
+        /// first that is not.
+        #[inline]
+        fn check_finite_slot(group: ControlGroup, field: &'static str, values: &[f64]) -> Result<(), ControlError> {
+            match values.iter().position(|v| !v.is_finite()) {
+                None => Ok(()),
+                Some(index) => Err(ControlError::NonFinite { group, field, index, value: values[index] }),
+            }
+        }
+
+        /// `Ok` when every value of `group`'s `field` is in `[min[i], max[i]]`; else the error
+        /// naming the first that is not.
+        #[inline]
+        fn check_range_slot(
+            group: ControlGroup,
+            field: &'static str,
+            values: &[f64],
+            min: &[f64],
+            max: &[f64],
+        ) -> Result<(), ControlError> {
+            for (index, ((&value, &min), &max)) in values.iter().zip(min).zip(max).enumerate() {
+                if !(value >= min && value <= max) {
+                    return Err(ControlError::OutOfRange { group, field, index, value, min, max });
+                }
+            }
+            Ok(())
+        }
+
+        #command_check
+        #state_check
+    })
+}
+
+/// `fn check(&self)` of group `g`'s structure: `Ok` when every value is finite, else the
+/// `variant` error naming the first one (the order of `control::checks::check_command` and
+/// `check_state`: slot by slot, row-major).
+fn check_method(layout: &ControlLayout, g: Group, variant: &str) -> Result<TokenStream, GenerateError> {
+    let name = struct_name(g, Mode::Joint);
+    let variant = format_ident!("{variant}");
+    let mut slices = Vec::new();
+    let mut firsts = Vec::new();
+    for s in layout.slots(g) {
+        let f = field(s)?;
+        let field_name = s.name;
+        let flat = match s.dims.len() {
+            0 => quote!(core::slice::from_ref(&self.#f)),
+            1 => quote!(self.#f.as_slice()),
+            2 => quote!(self.#f.as_flattened()),
+            _ => quote!(self.#f.as_flattened().as_flattened()),
+        };
+        slices.push(quote!(all_finite(#flat)));
+        firsts.push(quote! {
+            if let Some(index) = #flat.iter().position(|v| !v.is_finite()) {
+                return Err(ControlError::#variant { field: #field_name, index, value: #flat[index] });
+            }
+        });
+    }
+    Ok(quote! {
+        impl #name {
+            /// `Ok` when every value is finite; else the error naming the first that is not.
+            #[allow(clippy::too_many_lines)]
+            fn check(&self) -> Result<(), ControlError> {
+                if #(#slices)&* {
+                    return Ok(());
+                }
+                self.first_non_finite()
+            }
+
+            #[cold]
+            #[inline(never)]
+            #[allow(clippy::too_many_lines)]
+            fn first_non_finite(&self) -> Result<(), ControlError> {
+                #(#firsts)*
+                Ok(())
+            }
+        }
+    })
+}
