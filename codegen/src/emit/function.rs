@@ -67,7 +67,9 @@ pub struct Function<'g> {
     /// The operands of the clamp being written (its `max` is not a statement of its own).
     clamp_of: Option<(u32, u32, u32)>,
     /// Whether a temporary read once is written into its reader (`let t9 = a * b + c;`)
-    /// instead of a `let` of its own, up to [`INLINE_OPERATIONS`] operations per expression.
+    /// instead of a `let` of its own, up to [`INLINE_OPERATIONS`] operations per expression
+    /// (half the statements of a function, and as many fewer scopes for the compiler; the
+    /// operations and their order are the graph's, so the bits are the same).
     inline_single_use: bool,
     /// The expressions written into their one reader: tokens, precedence, operations, and the
     /// named nodes they read.
@@ -298,7 +300,7 @@ pub fn schedule<'a>(
         names: HashMap::new(),
         inline: HashMap::new(),
         clamp_of: None,
-        inline_single_use: src.inline_inputs,
+        inline_single_use: true,
         exprs: HashMap::new(),
         is_root: {
             let mut r = vec![false; graph.nodes().len()];
@@ -752,7 +754,7 @@ mod tests {
         for line in [
             "use constants::*;".to_string(),
             format!("pub const LC3: f64 = {:?};", lc3.translation.x),
-            " = LC3 * v_p22_rz;".into(),
+            "let v_p32_y = v_b52_y + LC3 * v_p22_rz;".into(),
             format!("pub const X20: f64 = {:?};", r.dead_length),
             format!("pub const L21: f64 = {:?};", r.joint_to_tip),
             "let x_tilt = len_tilt - X20;".into(),
