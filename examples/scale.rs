@@ -349,11 +349,13 @@ fn main() {
 /// The warm-up crate's `src/main.rs`.
 const WARMUP_RS: &str = "fn main() {\n    println!(\"{}\", libm::sqrt(2.0));\n}\n";
 
-/// The tiny crate's manifest.
+/// The tiny crate's manifest (libm, and vdcgen-runtime for the choice helpers the code calls).
 fn manifest(name: &str) -> String {
+    let runtime = concat!(env!("CARGO_MANIFEST_DIR"), "/runtime");
     format!(
         "[package]\nname = \"{name}\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n\
-         [dependencies]\nlibm = \"0.2\"\n\n# Standalone: not part of any enclosing workspace.\n[workspace]\n\n\
+         [dependencies]\nlibm = \"0.2\"\nvdcgen-runtime = {{ path = {runtime:?} }}\n\n\
+         # Standalone: not part of any enclosing workspace.\n[workspace]\n\n\
          [profile.release]\ndebug = false\n"
     )
 }

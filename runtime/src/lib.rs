@@ -12,4 +12,4 @@
 pub mod math;
 mod real;
 
-pub use real::{abs, clamp, max, min, select, Real};
+pub use real::{abs, clamp, f32, f64, max, min, select, Real};

@@ -88,6 +88,68 @@ pub fn select<T: Real>(c: T, x: T, y: T) -> T {
     }
 }
 
+/// The choices of one number type as plain (not generic) functions, which the generated code
+/// imports (`use vdcgen_runtime::f64::{abs, clamp, max, min, select};`, the `f32` code the
+/// `f32` module's). Measured: a generated controller calling the generic helpers above a
+/// thousand times took rustc more than 150 s of CPU in release (the generic instances and their
+/// trait methods inlined call by call); calling these, 7.6 s, the same as the helpers written in
+/// the file itself. Each computes exactly what its generic twin does (tested below).
+macro_rules! choices {
+    ($t:ident, $mask:expr) => {
+        /// `|x|` (libm's `fabs`): the sign bit cleared.
+        #[inline(always)]
+        pub fn abs(x: $t) -> $t {
+            $t::from_bits($t::to_bits(x) & $mask)
+        }
+
+        /// The larger of `x` and `y`; a NaN operand gives the other one (libm's `fmax`).
+        #[inline(always)]
+        pub fn max(x: $t, y: $t) -> $t {
+            if x.is_nan() || x < y {
+                y
+            } else {
+                x
+            }
+        }
+
+        /// The smaller of `x` and `y`; a NaN operand gives the other one (libm's `fmin`).
+        #[inline(always)]
+        pub fn min(x: $t, y: $t) -> $t {
+            if y.is_nan() || x < y {
+                x
+            } else {
+                y
+            }
+        }
+
+        /// `x` bounded to `[lo, hi]`: exactly `min(max(x, lo), hi)`.
+        #[inline(always)]
+        pub fn clamp(x: $t, lo: $t, hi: $t) -> $t {
+            min(max(x, lo), hi)
+        }
+
+        /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`).
+        #[inline(always)]
+        pub fn select(c: $t, x: $t, y: $t) -> $t {
+            if c > 0.0 {
+                x
+            } else {
+                y
+            }
+        }
+    };
+}
+
+/// The choices on `f64`, for generated `f64` code.
+pub mod f64 {
+    choices!(f64, 0x7fff_ffff_ffff_ffff);
+}
+
+/// The choices on `f32`, for generated `f32` code.
+pub mod f32 {
+    choices!(f32, 0x7fff_ffff);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -134,6 +196,30 @@ mod tests {
         assert_eq!(clamp(5.0, 0.0, 1.0), 1.0);
         assert_eq!(clamp(-5.0, 0.0, 1.0), 0.0);
         assert_eq!(clamp(f64::NAN, 0.0, 1.0), 0.0);
+    }
+
+    /// The per-type helpers the generated code calls are their generic twins, bit for bit; a
+    /// `max` preferring `x` on ties would not be (negative control above).
+    #[test]
+    fn per_type_helpers_are_the_generic_ones() {
+        let values = [-2.5, -0.0, 0.0, 1.0, 3.5, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        for &x in &values {
+            assert_eq!(super::f64::abs(x).to_bits(), abs(x).to_bits());
+            assert_eq!(super::f32::abs(x as f32).to_bits(), abs(x as f32).to_bits());
+            for &y in &values {
+                assert_eq!(super::f64::max(x, y).to_bits(), max(x, y).to_bits());
+                assert_eq!(super::f64::min(x, y).to_bits(), min(x, y).to_bits());
+                assert_eq!(super::f64::select(x, y, 7.0).to_bits(), select(x, y, 7.0).to_bits());
+                let (a, b) = (x as f32, y as f32);
+                assert_eq!(super::f32::max(a, b).to_bits(), max(a, b).to_bits());
+                assert_eq!(super::f32::min(a, b).to_bits(), min(a, b).to_bits());
+                for &z in &values {
+                    assert_eq!(super::f64::clamp(x, y, z).to_bits(), clamp(x, y, z).to_bits());
+                    let c = z as f32;
+                    assert_eq!(super::f32::clamp(a, b, c).to_bits(), clamp(a, b, c).to_bits());
+                }
+            }
+        }
     }
 
     #[test]

@@ -3,7 +3,7 @@
 // Straight-line code of the VDC recursion with every model constant folded in.
 
 #[allow(unused_imports)]
-use vdcgen_runtime::{abs, clamp, max, min, select};
+use vdcgen_runtime::f64::{abs, clamp, max, min, select};
 /// Name of the model this code was generated from.
 pub const MODEL_NAME: &str = "iha-manipulator";
 /// Fingerprint of the model (numbers and names, not comments or layout).

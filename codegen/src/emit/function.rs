@@ -77,7 +77,7 @@ pub struct Function<'g> {
     /// Whether a node is read after the statements (an output or a checked value).
     is_root: Vec<bool>,
     stmts: Vec<Stmt>,
-    /// The nodes read after the statements (outputs, checked values).
+    /// The nodes read after the statements (the outputs; the checks read theirs in place).
     roots: Vec<u32>,
     ops: OpCounts,
     math: Math,
@@ -218,6 +218,9 @@ pub struct Source<'a> {
     pub inline_inputs: bool,
 }
 
+/// The most operations reading an input that [`Source::inline_inputs`] reads where used.
+pub const INLINE_INPUT_READS: u32 = 16;
+
 /// The most operations of one expression that temporaries read once are written into.
 pub const INLINE_OPERATIONS: usize = 3;
 
@@ -310,7 +313,7 @@ pub fn schedule<'a>(
             r
         },
         stmts: Vec::new(),
-        roots: outputs.iter().chain(check_roots).copied().collect(),
+        roots: outputs.clone(),
         ops: OpCounts { critical_path, ..OpCounts::default() },
         math: src.math,
         non_finite,
@@ -333,7 +336,9 @@ pub fn schedule<'a>(
     // Inputs: a `let` for each one used, or read where used.
     for (k, (name, source)) in src.inputs.iter().enumerate() {
         if let Some(id) = graph.find(Node::Input(k as u32)).filter(|&id| body.needed[id as usize]) {
-            if src.inline_inputs {
+            // An input many operations read (the `started` flag, the sample time) keeps its
+            // `let`: one short name instead of a long path in hundreds of lines.
+            if src.inline_inputs && body.uses[id as usize] <= INLINE_INPUT_READS {
                 body.inline.insert(id, source.clone());
                 continue;
             }

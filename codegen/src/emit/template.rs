@@ -203,9 +203,10 @@ fn items(
     });
 
     Ok(quote! {
-        // The choices the functions write, one call each (vdcgen-runtime, `#[inline(always)]`).
+        // The choices the functions write, one call each (vdcgen-runtime, `#[inline(always)]`;
+        // `f64`: the f32 code's path is respelled with the rest).
         #[allow(unused_imports)]
-        use vdcgen_runtime::{abs, clamp, max, min, select};
+        use vdcgen_runtime::f64::{abs, clamp, max, min, select};
         /// Name of the model this code was generated from.
         pub const MODEL_NAME: &str = #name;
         /// Fingerprint of the model (numbers and names, not comments or layout).

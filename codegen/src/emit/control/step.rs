@@ -11,8 +11,9 @@ use crate::symbolic::{Graph, Sym};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
-/// The name and source of every input of `groups` of `layout`, in input numbering
-/// (`<parameter>.<slot>[i][j]`, read where used: the names are only the scheduler's).
+/// The name and source of every input of `groups` of `layout`, in input numbering: read from
+/// `<parameter>.<slot>[i][j]` where used, or, when many operations read it, as
+/// `<slot>_<i>_<j>` (reference values `desired_…`: the measurement has the same slot names).
 fn group_inputs(
     layout: &ControlLayout,
     groups: &[Group],
@@ -20,13 +21,14 @@ fn group_inputs(
     let mut out = Vec::new();
     for &g in groups {
         let p = parameter(g);
+        let prefix = if g == Group::Reference { "desired_" } else { "" };
         let mut values = vec![(String::new(), TokenStream::new()); layout.len(g)];
         for s in layout.slots(g) {
             let f = field(s)?;
             for (k, index) in indices(&s.dims).into_iter().enumerate() {
                 let suffix: String = index.iter().map(|i| format!("_{i}")).collect();
                 let sub = subscript(&index);
-                values[s.offset + k] = (format!("{:?}_{}{suffix}", g, s.name), quote!(#p.#f #sub));
+                values[s.offset + k] = (format!("{prefix}{}{suffix}", s.name), quote!(#p.#f #sub));
             }
         }
         out.extend(values);

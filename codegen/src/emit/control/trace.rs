@@ -163,12 +163,12 @@ pub fn trace_rates(model: &Model, mode: Mode) -> TracedRates {
         (0..n).flat_map(|k| [item("_dot_r", k, rates[2 * n + k]), item("_ddot_r", k, rates[3 * n + k])]);
     let how = match mode {
         Mode::Joint => {
-            "joint mode, vdc-control.md §2.2: theta_dot_r = theta_dot_d + lambda (theta_d - theta), \
+            "joint mode, vdc-control.md section 2.2: theta_dot_r = theta_dot_d + lambda (theta_d - theta), \
                         theta_ddot_r = theta_ddot_d + lambda (theta_dot_d - theta_dot)"
                 .to_string()
         }
         Mode::Cartesian => {
-            "Cartesian mode, vdc-control.md §2.2: u = x_dot_d + Lambda (x_d - p) on the controlled \
+            "Cartesian mode, vdc-control.md section 2.2: u = x_dot_d + Lambda (x_d - p) on the controlled \
                             axes, theta_dot_r = J^T (J J^T + mu^2 I)^-1 u, its derivative by dual numbers"
                 .to_string()
         }
@@ -176,7 +176,7 @@ pub fn trace_rates(model: &Model, mode: Mode) -> TracedRates {
     let blocks = vec![
         Block {
             title: "Input filters of the coordinates and their rates (measured, or the filtered theta \
-                    differenced two samples apart), vdc-control.md §1, §2.1"
+                    differenced two samples apart), vdc-control.md sections 1 and 2.1"
                 .into(),
             items: filtered.collect(),
         },
@@ -248,7 +248,8 @@ fn tick_blocks(
         }
         items.push(("p_supply".into(), p[2 * h]));
         items.push(("p_return".into(), p[2 * h + 1]));
-        blocks.push(Block { title: "Input filters of the pressures (vdc-control.md §1)".into(), items });
+        blocks
+            .push(Block { title: "Input filters of the pressures (vdc-control.md section 1)".into(), items });
     }
     for (i, _) in model.frames.iter().enumerate() {
         let f = &names.frames[i];
@@ -260,7 +261,9 @@ fn tick_blocks(
             items.push((format!("g_{f}_{s}"), ws.gravity[i][a]));
         }
         blocks.push(Block {
-            title: format!("Frame {f}, measured (vdc-control.md §2.1): velocity V and gravity in its axes"),
+            title: format!(
+                "Frame {f}, measured (vdc-control.md section 2.1): velocity V and gravity in its axes"
+            ),
             items,
         });
     }
@@ -272,7 +275,7 @@ fn tick_blocks(
         items.extend(SPATIAL.iter().zip(&v).map(|(s, d)| (format!("vrd_{f}_{s}"), d.eps)));
         blocks.push(Block {
             title: format!(
-                "Frame {f}, required velocity V_r and its derivative dV_r/dt (vdc-control.md §2.3, the \
+                "Frame {f}, required velocity V_r and its derivative dV_r/dt (vdc-control.md section 2.3, the \
                  forward pass on dual numbers)"
             ),
             items,
@@ -292,7 +295,7 @@ fn tick_blocks(
         blocks.push(Block {
             title: format!(
                 "Body {n} on frame {}: adaptation s = Y_A^T (V_r - V), theta_hat by the clamped trapezoid, and \
-                 the required net force F*_r = Y_A theta_hat + K_A (V_r - V) (vdc-control.md §2.4)",
+                 the required net force F*_r = Y_A theta_hat + K_A (V_r - V) (vdc-control.md section 2.4)",
                 names.frames[b.frame.0]
             ),
             items,
@@ -318,7 +321,7 @@ fn tick_blocks(
         items.extend(SPATIAL.iter().zip(ws.force[i].to_array()).map(|(s, v)| (format!("f_r_{f}_{s}"), v)));
         blocks.push(Block {
             title: format!(
-                "Required force recursion, tip to base (vdc-control.md §2.5): force F_r at frame {f}{}",
+                "Required force recursion, tip to base (vdc-control.md section 2.5): force F_r at frame {f}{}",
                 if items.len() > 6 {
                     ", and the actuator's required force where the recursion reaches it"
                 } else {
@@ -343,7 +346,7 @@ fn tick_blocks(
         items.push((format!("u_{c}"), command[ix.c_valve + j]));
         blocks.push(Block {
             title: format!(
-                "Cylinder {c}, actuator level (vdc-control.md §2.6): hydraulic, valve and friction \
+                "Cylinder {c}, actuator level (vdc-control.md section 2.6): hydraulic, valve and friction \
                  adaptation, then the valve command u"
             ),
             items,
