@@ -35,4 +35,4 @@ mod real;
 
 pub use control::{ControlError, ControlGroup};
 pub use domain::DomainError;
-pub use real::{abs, clamp, max, min, select, Real};
+pub use real::{abs, clamp, f32, f64, max, min, select, Real};

@@ -8,6 +8,7 @@
 //! name. Operations are counted as they are emitted.
 
 use super::plan::{self, Names, Plan, SPATIAL};
+use super::scope::{self, Stmt};
 use super::tokens::{self, literal};
 use super::{checks, GenerateError, Math, OpCounts};
 use crate::model::Model;
@@ -57,8 +58,27 @@ pub struct Function<'g> {
     temporaries: usize,
     needed: Vec<bool>,
     done: Vec<bool>,
+    /// How many emitted nodes (and roots) read each node: a `max` read only by a `min` is
+    /// written with it as one `clamp`.
+    uses: Vec<u32>,
     names: HashMap<u32, Ident>,
-    stmts: Vec<TokenStream>,
+    /// Inputs read where they are used (`config.body_rate[3][7]`), by node.
+    inline: HashMap<u32, TokenStream>,
+    /// The operands of the clamp being written (its `max` is not a statement of its own).
+    clamp_of: Option<(u32, u32, u32)>,
+    /// Whether a temporary read once is written into its reader (`let t9 = a * b + c;`)
+    /// instead of a `let` of its own, up to [`INLINE_OPERATIONS`] operations per expression
+    /// (half the statements of a function, and as many fewer scopes for the compiler; the
+    /// operations and their order are the graph's, so the bits are the same).
+    inline_single_use: bool,
+    /// The expressions written into their one reader: tokens, precedence, operations, and the
+    /// named nodes they read.
+    exprs: HashMap<u32, (TokenStream, Prec, usize, Vec<u32>)>,
+    /// Whether a node is read after the statements (an output or a checked value).
+    is_root: Vec<bool>,
+    stmts: Vec<Stmt>,
+    /// The nodes read after the statements (the outputs; the checks read theirs in place).
+    roots: Vec<u32>,
     ops: OpCounts,
     math: Math,
     /// Whether a constant may fold to NaN or an infinity (printed as `f64::NAN`, …): in the
@@ -68,10 +88,10 @@ pub struct Function<'g> {
 }
 
 impl Function<'_> {
-    /// The statements, in order.
+    /// The statements, in order (in scopes of at most [`scope::SCOPE_LETS`] `let`s when there
+    /// are more).
     pub fn statements(&self) -> TokenStream {
-        let stmts = &self.stmts;
-        quote!(#(#stmts)*)
+        scope::scoped(&self.stmts, &self.roots, scope::SCOPE_LETS)
     }
 
     /// The operations emitted.
@@ -146,6 +166,7 @@ fn build<'a>(
         inputs: input_names(cx),
         blocks: &cx.plan.blocks,
         reserved: &MODEL_RESERVED,
+        inline_inputs: false,
     };
     let statements = |body: &Function<'_>| checks::statements(cx, body);
     let checks = checked.then(|| Checks {
@@ -158,8 +179,22 @@ fn build<'a>(
 
 /// The names a model function's body must not take: its parameters and the generated items it
 /// calls.
-const MODEL_RESERVED: [&str; 8] =
-    ["state", "out", "actuators", "check_finite", "check_results", "check_outputs", "libm", "core"];
+const MODEL_RESERVED: [&str; 14] = [
+    "state",
+    "out",
+    "actuators",
+    "check_finite",
+    "check_results",
+    "check_outputs",
+    "libm",
+    "core",
+    "vdcgen_runtime",
+    "abs",
+    "clamp",
+    "max",
+    "min",
+    "select",
+];
 
 /// What one function is scheduled from: a traced graph, the name and source expression of each
 /// of its inputs (by [`Node::Input`] index), and the commented blocks that order and name its
@@ -177,6 +212,39 @@ pub struct Source<'a> {
     pub blocks: &'a [plan::Block],
     /// Names the body must not take (parameters, items it calls).
     pub reserved: &'a [&'a str],
+    /// Whether inputs are read where they are used (`config.body_rate[3][7]`) rather than
+    /// given a `let` each: the controller's hundreds of gains and bounds, each read once or
+    /// twice, read better at their use than in a list of `let`s a screen long.
+    pub inline_inputs: bool,
+}
+
+/// The most operations reading an input that [`Source::inline_inputs`] reads where used.
+pub const INLINE_INPUT_READS: u32 = 16;
+
+/// The most operations of one expression that temporaries read once are written into.
+pub const INLINE_OPERATIONS: usize = 3;
+
+/// How tightly an expression binds, for the parentheses of the one that reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+enum Prec {
+    /// `a + b`, `a - b`.
+    Add,
+    /// `a * b`, `a / b`.
+    Mul,
+    /// `-a`, a negative literal.
+    Neg,
+    /// A name, a literal, a call, a field.
+    Atom,
+}
+
+/// `x` in parentheses when it binds less tightly than `min`.
+fn paren(x: (TokenStream, Prec), min: Prec) -> TokenStream {
+    let (t, p) = x;
+    if p < min {
+        quote!((#t))
+    } else {
+        t
+    }
 }
 
 /// `if`s emitted after a block of a function: the values they read and how they are written
@@ -214,14 +282,38 @@ pub fn schedule<'a>(
         }
     }
     let critical_path = outputs.iter().chain(check_roots).map(|&o| depth[o as usize]).max().unwrap_or(0);
+    let mut uses = vec![0u32; graph.nodes().len()];
+    for (id, n) in graph.nodes().iter().enumerate() {
+        if needed[id] {
+            for o in n.operands() {
+                uses[o as usize] += 1;
+            }
+        }
+    }
+    for &o in outputs.iter().chain(check_roots) {
+        uses[o as usize] += 1;
+    }
     let mut body = Function {
         graph,
         constants: src.constants,
         temporaries: 0,
         needed,
         done: vec![false; graph.nodes().len()],
+        uses,
         names: HashMap::new(),
+        inline: HashMap::new(),
+        clamp_of: None,
+        inline_single_use: true,
+        exprs: HashMap::new(),
+        is_root: {
+            let mut r = vec![false; graph.nodes().len()];
+            for &o in outputs.iter().chain(check_roots) {
+                r[o as usize] = true;
+            }
+            r
+        },
         stmts: Vec::new(),
+        roots: outputs.clone(),
         ops: OpCounts { critical_path, ..OpCounts::default() },
         math: src.math,
         non_finite,
@@ -241,11 +333,22 @@ pub fn schedule<'a>(
         taken.insert(name.clone());
         Ident::new(&name, Span::call_site())
     };
-    // Inputs: a `let` for each one used.
-    for (k, (name, src)) in src.inputs.iter().enumerate() {
+    // Inputs: a `let` for each one used, or read where used.
+    for (k, (name, source)) in src.inputs.iter().enumerate() {
         if let Some(id) = graph.find(Node::Input(k as u32)).filter(|&id| body.needed[id as usize]) {
+            // An input many operations read (the `started` flag, the sample time) keeps its
+            // `let`: one short name instead of a long path in hundreds of lines.
+            if src.inline_inputs && body.uses[id as usize] <= INLINE_INPUT_READS {
+                body.inline.insert(id, source.clone());
+                continue;
+            }
             let name = claim(name);
-            body.stmts.push(quote!(let #name = #src;));
+            body.stmts.push(Stmt {
+                tokens: quote!(let #name = #source;),
+                defines: vec![(id, name.clone())],
+                reads: Vec::new(),
+                heading: false,
+            });
             body.names.insert(id, name);
         }
     }
@@ -277,11 +380,11 @@ pub fn schedule<'a>(
             }
         }
         if body.stmts.len() > start {
-            body.stmts.insert(start, tokens::comment(&b.title));
+            body.stmts.insert(start, Stmt { heading: true, ..Stmt::plain(tokens::comment(&b.title)) });
         }
         if let Some(c) = checks.as_ref().filter(|c| bi + 1 == c.after) {
-            let stmts = (c.statements)(&body)?;
-            body.stmts.push(stmts);
+            let tokens = (c.statements)(&body)?;
+            body.stmts.push(Stmt { reads: c.roots.clone(), ..Stmt::plain(tokens) });
         }
     }
     for &o in &outputs {
@@ -351,11 +454,24 @@ impl Function<'_> {
                 }
                 _ => literal(f64::from_bits(bits)),
             },
-            _ => {
-                let n = &self.names[&id];
-                Ok(quote!(#n))
-            }
+            _ => match self.inline.get(&id) {
+                Some(source) => Ok(source.clone()),
+                None if self.exprs.contains_key(&id) => Ok(self.exprs[&id].0.clone()),
+                None => {
+                    let n = &self.names[&id];
+                    Ok(quote!(#n))
+                }
+            },
         }
+    }
+
+    /// `(x, lo, hi)` when node `id` is `min(max(x, lo), hi)` and nothing else reads the `max`
+    /// (nor names it): the two are written as one `clamp(x, lo, hi)`.
+    fn clamp(&self, id: u32) -> Option<(u32, u32, u32)> {
+        let Node::Min(m, hi) = self.graph.nodes()[id as usize] else { return None };
+        let Node::Max(x, lo) = self.graph.nodes()[m as usize] else { return None };
+        (self.uses[m as usize] == 1 && !self.names.contains_key(&m) && !self.done[m as usize])
+            .then_some((x, lo, hi))
     }
 
     fn call(&self, f: &str, args: &[TokenStream]) -> TokenStream {
@@ -380,7 +496,12 @@ impl Function<'_> {
             }
             if !expanded {
                 stack.push((id, true));
-                for o in node.operands() {
+                // A clamp's `max` is written inside it: its operands are the clamp's.
+                let operands: Vec<u32> = match self.clamp(id) {
+                    Some((x, lo, hi)) => vec![x, lo, hi],
+                    None => node.operands().collect(),
+                };
+                for o in operands {
                     if !self.done[o as usize] {
                         stack.push((o, false));
                     }
@@ -405,34 +526,102 @@ impl Function<'_> {
             .clone()
     }
 
+    /// The expression of operand `k` with its precedence.
+    fn operand(&self, k: u32) -> Result<(TokenStream, Prec), GenerateError> {
+        if let Some((t, p, _, _)) = self.exprs.get(&k) {
+            return Ok((t.clone(), *p));
+        }
+        let t = self.tok(k)?;
+        let negative = matches!(t.clone().into_iter().next(), Some(proc_macro2::TokenTree::Punct(p)) if p.as_char() == '-');
+        Ok((t, if negative { Prec::Neg } else { Prec::Atom }))
+    }
+
     fn statement(&mut self, id: u32, node: Node) -> Result<(), GenerateError> {
-        let a = |b: &Self, k| b.tok(k);
-        let expr = match node {
+        let o = |b: &Self, k| b.operand(k);
+        let (expr, prec) = match node {
+            // Left-associative: a left operand of the same precedence needs no parentheses, a
+            // right one does (floating-point `a - (b - c)` and `a * (b * c)` are other numbers).
             Node::Add(x, y) => {
                 self.ops.add += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x + #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Add), paren(o(self, y)?, Prec::Mul));
+                (quote!(#x + #y), Prec::Add)
             }
             Node::Sub(x, y) => {
                 self.ops.add += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x - #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Add), paren(o(self, y)?, Prec::Mul));
+                (quote!(#x - #y), Prec::Add)
             }
             Node::Mul(x, y) => {
                 self.ops.mul += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x * #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Mul), paren(o(self, y)?, Prec::Neg));
+                (quote!(#x * #y), Prec::Mul)
             }
             Node::Div(x, y) => {
                 self.ops.div += 1;
-                let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(#x / #y)
+                let (x, y) = (paren(o(self, x)?, Prec::Mul), paren(o(self, y)?, Prec::Neg));
+                (quote!(#x / #y), Prec::Mul)
             }
             Node::Neg(x) => {
                 self.ops.neg += 1;
-                let x = a(self, x)?;
-                quote!(-#x)
+                let x = paren(o(self, x)?, Prec::Atom);
+                (quote!(-#x), Prec::Neg)
             }
+            _ => match self.call_expr(id, node)? {
+                Some(e) => (e, Prec::Atom),
+                // A `sin_cos` pair, written as one statement.
+                None => return Ok(()),
+            },
+        };
+        self.finish(id, node, expr, prec)
+    }
+
+    /// The named nodes `operands` read (through the expressions written into them).
+    fn named_reads(&self, operands: &[u32]) -> Vec<u32> {
+        let mut reads = Vec::new();
+        for k in operands {
+            match self.exprs.get(k) {
+                Some((_, _, _, r)) => reads.extend(r.iter().copied()),
+                None => reads.push(*k),
+            }
+        }
+        reads
+    }
+
+    /// A statement for `id` (or, for a temporary read once, its expression kept for its reader).
+    fn finish(&mut self, id: u32, node: Node, expr: TokenStream, prec: Prec) -> Result<(), GenerateError> {
+        let operands: Vec<u32> = match self.clamp_of.take() {
+            Some((x, lo, hi)) => vec![x, lo, hi],
+            None => node.operands().collect(),
+        };
+        // The named nodes read, through the expressions written in.
+        let size = 1 + operands.iter().map(|k| self.exprs.get(k).map_or(0, |e| e.2)).sum::<usize>();
+        let reads = self.named_reads(&operands);
+        if self.inline_single_use
+            && self.uses[id as usize] == 1
+            && !self.is_root[id as usize]
+            && !self.names.contains_key(&id)
+            && size <= INLINE_OPERATIONS
+        {
+            self.exprs.insert(id, (expr, prec, size, reads));
+            self.done[id as usize] = true;
+            return Ok(());
+        }
+        let n = self.name(id);
+        self.stmts.push(Stmt {
+            tokens: quote!(let #n = #expr;),
+            defines: vec![(id, n)],
+            reads,
+            heading: false,
+        });
+        self.done[id as usize] = true;
+        Ok(())
+    }
+
+    /// The call of a math function or a choice helper for `id` (`None`: a `sin_cos` pair,
+    /// emitted here as its own statement).
+    fn call_expr(&mut self, id: u32, node: Node) -> Result<Option<TokenStream>, GenerateError> {
+        let a = |b: &Self, k| b.tok(k);
+        let expr = match node {
             Node::Sqrt(x) => {
                 self.ops.sqrt += 1;
                 let x = a(self, x)?;
@@ -443,30 +632,40 @@ impl Function<'_> {
                 let (y, x) = (a(self, y)?, a(self, x)?);
                 self.call("atan2", &[y, x])
             }
-            // The choices are written out as libm 0.2 computes them (`fabs` clears the sign bit,
-            // `fmax`/`fmin` are IEEE maxNum/minNum by one comparison; its final `· 1.0` only
-            // quiets a signalling NaN), whatever the math library: the same bits as the generic
-            // engine's `Scalar for f64`, and no call (libm's `fmax` is not inlined across crates:
-            // 400 calls were half of a controller tick).
+            // The choices call vdcgen-runtime's helpers (imported by the file's head), written as
+            // libm 0.2 computes them
+            // (`fabs` clears the sign bit, `fmax`/`fmin` are IEEE maxNum/minNum by one
+            // comparison) whatever the math library: the same bits as the generic engine's
+            // `Scalar for f64`, inlined (`#[inline(always)]`: libm's `fmax` is not inlined across
+            // crates, and 400 calls were half of a controller tick), one line each.
             Node::Abs(x) => {
                 self.ops.choice += 1;
                 let x = a(self, x)?;
-                quote!(f64::from_bits(f64::to_bits(#x) & 0x7fff_ffff_ffff_ffff))
+                quote!(abs(#x))
+            }
+            Node::Min(m, _) if self.clamp(id).is_some() => {
+                let Some((x, lo, hi)) = self.clamp(id) else { return Ok(None) };
+                // Two choices, as the graph counts them.
+                self.ops.choice += 2;
+                self.done[m as usize] = true;
+                self.clamp_of = Some((x, lo, hi));
+                let (x, lo, hi) = (a(self, x)?, a(self, lo)?, a(self, hi)?);
+                quote!(clamp(#x, #lo, #hi))
             }
             Node::Max(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(if f64::is_nan(#x) || #x < #y { #y } else { #x })
+                quote!(max(#x, #y))
             }
             Node::Min(x, y) => {
                 self.ops.choice += 1;
                 let (x, y) = (a(self, x)?, a(self, y)?);
-                quote!(if f64::is_nan(#y) || #x < #y { #x } else { #y })
+                quote!(min(#x, #y))
             }
             Node::Select(c, x, y) => {
                 self.ops.choice += 1;
                 let (c, x, y) = (a(self, c)?, a(self, x)?, a(self, y)?);
-                quote!(if #c > 0.0 { #x } else { #y })
+                quote!(select(#c, #x, #y))
             }
             Node::Sin(x) | Node::Cos(x) => {
                 self.ops.trig += 1;
@@ -486,10 +685,16 @@ impl Function<'_> {
                         Math::Libm => quote!(vdcgen_runtime::math::sin_cos(#arg)),
                         Math::Std => quote!(f64::sin_cos(#arg)),
                     };
-                    self.stmts.push(quote!(let (#sn, #cn) = #call;));
+                    let reads = self.named_reads(&[x]);
+                    self.stmts.push(Stmt {
+                        tokens: quote!(let (#sn, #cn) = #call;),
+                        defines: vec![(s, sn), (c, cn)],
+                        reads,
+                        heading: false,
+                    });
                     self.done[s as usize] = true;
                     self.done[c as usize] = true;
-                    return Ok(());
+                    return Ok(None);
                 }
                 // A lone sine or cosine still goes through sincos (libm), so that it is the same
                 // number the generic evaluator computes (see `Scalar for f64`).
@@ -500,12 +705,10 @@ impl Function<'_> {
                     (Math::Std, _) => quote!(f64::cos(#arg)),
                 }
             }
-            Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(()),
+            Node::Const(_) | Node::Named(..) | Node::Input(_) => return Ok(None),
+            Node::Add(..) | Node::Sub(..) | Node::Mul(..) | Node::Div(..) | Node::Neg(..) => return Ok(None),
         };
-        let n = self.name(id);
-        self.stmts.push(quote!(let #n = #expr;));
-        self.done[id as usize] = true;
-        Ok(())
+        Ok(Some(expr))
     }
 }
 
@@ -556,7 +759,7 @@ mod tests {
         for line in [
             "use constants::*;".to_string(),
             format!("pub const LC3: f64 = {:?};", lc3.translation.x),
-            " = LC3 * v_p22_rz;".into(),
+            "let v_p32_y = v_b52_y + LC3 * v_p22_rz;".into(),
             format!("pub const X20: f64 = {:?};", r.dead_length),
             format!("pub const L21: f64 = {:?};", r.joint_to_tip),
             "let x_tilt = len_tilt - X20;".into(),
