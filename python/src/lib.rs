@@ -14,9 +14,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen::codegen::inertial::STANDARD_PARAMETER_NAMES;
 use vdcgen::codegen::model::{CoordinateKind, Model};
 use vdcgen::codegen::vdc::derivatives::Wrt;
-use vdcgen::codegen::inertial::STANDARD_PARAMETER_NAMES;
 use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine, GenericControlEngine};
 use vdcgen::engine::{Engine, EngineError, GeneratedEngine, GenericEngine};
 
