@@ -5,12 +5,11 @@
 //! | 0 | `scalar`, `ident`, `domain_rule`, `inertial`, `source` | leaves: the scalar trait, identifiers, the domain's tolerances and messages, a body's parameter lists, the bounded file reader |
 //! | 1 | `dual`, `spatial`, `symbolic` | numbers and spatial algebra over [`Scalar`](vdcgen_codegen::scalar::Scalar) |
 //! | 2 | `model` | the model file → the resolved model |
-//! | 3 | `limits` | the sizes of model the generator accepts |
-//! | 4 | `vdc`, `hydraulics` | the recursion and the cylinder model over any scalar |
-//! | 5 | `control` | the VDC controller over any scalar |
-//! | 6 | `eval`, `trace` | the recursion run in `f64` and on symbols |
-//! | 7 | `emit` | the generated code |
-//! | 8 | `harness` | text → model → code → graph vs evaluator (fuzz target, property tests) |
+//! | 3 | `vdc`, `hydraulics`, `limits` | the recursion and the cylinder model over any scalar, the sizes of model the generator accepts |
+//! | 4 | `control` | the VDC controller over any scalar |
+//! | 5 | `eval`, `trace` | the recursion run in `f64` and on symbols |
+//! | 6 | `emit` | the generated code |
+//! | 7 | `harness` | text → model → code → graph vs evaluator (fuzz target, property tests) |
 //!
 //! A module may name (`use`, or a path in code) modules of lower layers only: not its own layer's
 //! other modules, not a higher one. `#[cfg(test)]` items are not part of the layering: a unit
@@ -25,12 +24,11 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// The layers, lowest first.
-const LAYERS: [&[&str]; 9] = [
+const LAYERS: [&[&str]; 8] = [
     &["scalar", "ident", "domain_rule", "inertial", "source"],
     &["dual", "spatial", "symbolic"],
     &["model"],
-    &["limits"],
-    &["vdc", "hydraulics"],
+    &["vdc", "hydraulics", "limits"],
     &["control"],
     &["eval", "trace"],
     &["emit"],
