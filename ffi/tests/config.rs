@@ -150,6 +150,15 @@ fn bad_configurations_in_c_under_valgrind() {
         eprintln!("valgrind not installed: running bad_config without it");
         Command::new(&out).output().unwrap()
     };
+    // valgrind itself dying by a signal before the program printed anything (seen on this
+    // machine: SIGSEGV inside valgrind at start-up) says nothing about the program: run it
+    // natively then, so that its results are still checked, and say so.
+    let run = if run.status.code().is_none() && run.stdout.is_empty() {
+        eprintln!("valgrind died by a signal before bad_config printed anything: running it without valgrind");
+        Command::new(&out).output().unwrap()
+    } else {
+        run
+    };
     let stdout = String::from_utf8_lossy(&run.stdout).to_string();
     assert!(
         run.status.success(),
