@@ -154,7 +154,9 @@ fn bad_configurations_in_c_under_valgrind() {
     // machine: SIGSEGV inside valgrind at start-up) says nothing about the program: run it
     // natively then, so that its results are still checked, and say so.
     let run = if run.status.code().is_none() && run.stdout.is_empty() {
-        eprintln!("valgrind died by a signal before bad_config printed anything: running it without valgrind");
+        eprintln!(
+            "valgrind died by a signal before bad_config printed anything: running it without valgrind"
+        );
         Command::new(&out).output().unwrap()
     } else {
         run
