@@ -113,7 +113,7 @@ pub struct Message<'a> {
 }
 
 /// The coordinate of a stroke message: its name, its value and where the stroke fits
-/// ([`StrokeCoordinate`]).
+/// ([`crate::vdc::domain::StrokeCoordinate`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoordinateInMessage<'a> {
     /// Name of the coordinate.
