@@ -2,7 +2,7 @@
 //! each mode, emitted as `control_step_joint` / `control_step_cartesian`, with the structures of
 //! its inputs and outputs (one per [`Group`] of the [`ControlLayout`], fields from its slots),
 //! the fail-safe checks of [`crate::control::checks`] as `if`s, and the user's `Controller`
-//! around them (issue 11 item 7).
+//! around them.
 //!
 //! The trace numbers the inputs group after group — Config, State, Measurement, Reference, each
 //! at its layout offsets — and returns the new State, then the Command. Everything in the
@@ -710,7 +710,7 @@ fn user_api(joint: &ControlLayout, cartesian: &ControlLayout) -> Result<TokenStr
             }
         }
 
-        /// The VDC controller of this manipulator (issue 11 item 7): fixed-size state, no
+        /// The VDC controller of this manipulator: fixed-size state, no
         /// allocation, no panics. Call [`Controller::step`] once per sample period
         /// (`ControllerConfig::sample_time`).
         #[derive(Debug, Clone)]
