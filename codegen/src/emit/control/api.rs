@@ -123,7 +123,7 @@ pub(super) fn user_api(
             }
         }
 
-        /// The VDC controller of this manipulator (issue 11 item 7): fixed-size state, no
+        /// The VDC controller of this manipulator: fixed-size state, no
         /// allocation, no panics. Call [`Controller::step`] once per sample period
         /// (`ControllerConfig::sample_time`).
         #[derive(Debug, Clone)]
