@@ -2,6 +2,8 @@
 // Do not edit: edit the model file and rebuild, or run `vdcgen generate`.
 // Straight-line code of the VDC recursion with every model constant folded in.
 
+#[allow(unused_imports)]
+use vdcgen_runtime::f64::{abs, clamp, max, min, select};
 /// Name of the model this code was generated from.
 pub const MODEL_NAME: &str = "iha-manipulator";
 /// Fingerprint of the model (numbers and names, not comments or layout).
@@ -348,115 +350,53 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     let q_b11 = theta1 - 2.0735050579281933;
     let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
-    let t2 = t1 * t1;
-    let t3 = L11 * c_b11;
-    let t4 = L1 + t3;
-    let t5 = t4 * t4;
-    let t6 = t5 + t2;
-    let len_lift = vdcgen_runtime::math::sqrt(t6);
+    let t2 = L11 * c_b11;
+    let t3 = L1 + t2;
+    let t4 = t3 * t3 + t1 * t1;
+    let len_lift = vdcgen_runtime::math::sqrt(t4);
     let x_lift = len_lift - X10;
-    let t7 = theta1_dot * t1;
-    let t8 = t4 * t7;
-    let t9 = theta1_dot * t3;
-    let t10 = t1 * t9;
-    let t11 = t10 - t8;
-    let xd_lift = t11 / len_lift;
-    let t12 = xd_lift * xd_lift;
-    let t13 = theta1_dot * theta1_dot;
-    let t14 = s_b11 * t13;
-    let t15 = theta1_ddot * c_b11;
-    let t16 = t15 - t14;
-    let t17 = L11 * t16;
-    let t18 = t1 * t17;
-    let t19 = theta1_ddot * s_b11;
-    let t20 = c_b11 * t13;
-    let t21 = t20 + t19;
-    let t22 = L11 * t21;
-    let t23 = t4 * t22;
-    let t24 = t9 * t9;
-    let t25 = t7 * t7;
-    let t26 = t25 + t24;
-    let t27 = t26 - t23;
-    let t28 = t27 + t18;
-    let t29 = t28 - t12;
-    let xdd_lift = t29 / len_lift;
-    let t30 = t1 * t7;
-    let t31 = t4 * t9;
-    let t32 = t31 + t30;
-    let qd_b31 = t32 / t6;
-    let t33 = xd_lift * 2.0;
-    let t34 = qd_b31 * t33;
-    let t35 = t34 / len_lift;
-    let t36 = t1 * t22;
-    let t37 = t4 * t17;
-    let t38 = t37 + t36;
-    let t39 = t38 / t6;
-    let qdd_b31 = t39 - t35;
-    let c_b31 = t4 / len_lift;
+    let t5 = theta1_dot * t1;
+    let t6 = theta1_dot * t2;
+    let xd_lift = (t1 * t6 - t3 * t5) / len_lift;
+    let t7 = theta1_dot * theta1_dot;
+    let t8 = L11 * (theta1_ddot * c_b11 - s_b11 * t7);
+    let t9 = L11 * (c_b11 * t7 + theta1_ddot * s_b11);
+    let t10 = t5 * t5 + t6 * t6 - t3 * t9;
+    let t11 = t10 + t1 * t8 - xd_lift * xd_lift;
+    let xdd_lift = t11 / len_lift;
+    let qd_b31 = (t3 * t6 + t1 * t5) / t4;
+    let t12 = (t3 * t8 + t1 * t9) / t4;
+    let qdd_b31 = t12 - qd_b31 * (xd_lift * 2.0) / len_lift;
+    let c_b31 = t3 / len_lift;
     let s_b31 = t1 / len_lift;
-    let t40 = s_b11 * s_b31;
-    let t41 = c_b11 * c_b31;
-    let c_tc1 = t41 + t40;
-    let t42 = c_b11 * s_b31;
-    let t43 = s_b11 * c_b31;
-    let s_tc1 = t43 - t42;
+    let c_tc1 = c_b11 * c_b31 + s_b11 * s_b31;
+    let s_tc1 = s_b11 * c_b31 - c_b11 * s_b31;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
-    let t44 = L21 * s_b12;
-    let t45 = t44 * t44;
-    let t46 = L21 * c_b12;
-    let t47 = L2 + t46;
-    let t48 = t47 * t47;
-    let t49 = t48 + t45;
-    let len_tilt = vdcgen_runtime::math::sqrt(t49);
+    let t13 = L21 * s_b12;
+    let t14 = L21 * c_b12;
+    let t15 = L2 + t14;
+    let t16 = t15 * t15 + t13 * t13;
+    let len_tilt = vdcgen_runtime::math::sqrt(t16);
     let x_tilt = len_tilt - X20;
-    let t50 = theta2_dot * t44;
-    let t51 = t47 * t50;
-    let t52 = theta2_dot * t46;
-    let t53 = t44 * t52;
-    let t54 = t53 - t51;
-    let xd_tilt = t54 / len_tilt;
-    let t55 = xd_tilt * xd_tilt;
-    let t56 = theta2_dot * theta2_dot;
-    let t57 = s_b12 * t56;
-    let t58 = theta2_ddot * c_b12;
-    let t59 = t58 - t57;
-    let t60 = L21 * t59;
-    let t61 = t44 * t60;
-    let t62 = theta2_ddot * s_b12;
-    let t63 = c_b12 * t56;
-    let t64 = t63 + t62;
-    let t65 = L21 * t64;
-    let t66 = t47 * t65;
-    let t67 = t52 * t52;
-    let t68 = t50 * t50;
-    let t69 = t68 + t67;
-    let t70 = t69 - t66;
-    let t71 = t70 + t61;
-    let t72 = t71 - t55;
-    let xdd_tilt = t72 / len_tilt;
-    let t73 = t44 * t50;
-    let t74 = t47 * t52;
-    let t75 = t74 + t73;
-    let qd_b32 = t75 / t49;
-    let t76 = 2.0 * xd_tilt;
-    let t77 = qd_b32 * t76;
-    let t78 = t77 / len_tilt;
-    let t79 = t44 * t65;
-    let t80 = t47 * t60;
-    let t81 = t80 + t79;
-    let t82 = t81 / t49;
-    let qdd_b32 = t82 - t78;
-    let c_b32 = t47 / len_tilt;
-    let s_b32 = t44 / len_tilt;
-    let t83 = s_b12 * s_b32;
-    let t84 = c_b12 * c_b32;
-    let c_tc2 = t84 + t83;
-    let t85 = c_b12 * s_b32;
-    let t86 = s_b12 * c_b32;
-    let s_tc2 = t86 - t85;
+    let t17 = theta2_dot * t13;
+    let t18 = theta2_dot * t14;
+    let xd_tilt = (t13 * t18 - t15 * t17) / len_tilt;
+    let t19 = theta2_dot * theta2_dot;
+    let t20 = L21 * (theta2_ddot * c_b12 - s_b12 * t19);
+    let t21 = L21 * (c_b12 * t19 + theta2_ddot * s_b12);
+    let t22 = t17 * t17 + t18 * t18 - t15 * t21;
+    let t23 = t22 + t13 * t20 - xd_tilt * xd_tilt;
+    let xdd_tilt = t23 / len_tilt;
+    let qd_b32 = (t15 * t18 + t13 * t17) / t16;
+    let t24 = (t15 * t20 + t13 * t21) / t16;
+    let qdd_b32 = t24 - qd_b32 * (2.0 * xd_tilt) / len_tilt;
+    let c_b32 = t15 / len_tilt;
+    let s_b32 = t13 / len_tilt;
+    let c_tc2 = c_b12 * c_b32 + s_b12 * s_b32;
+    let s_tc2 = s_b12 * c_b32 - c_b12 * s_b32;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
@@ -482,468 +422,216 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t87 = s_b11 * 3.6442694827814868;
-    let t88 = c_b11 * 9.104323340966507;
-    let g_b11_x = t88 - t87;
-    let t89 = c_b11 * 3.6442694827814868;
-    let t90 = s_b11 * 9.104323340966507;
-    let neg_g_b11_y = t90 + t89;
+    let g_b11_x = c_b11 * 9.104323340966507 - s_b11 * 3.6442694827814868;
+    let neg_g_b11_y = s_b11 * 9.104323340966507 + c_b11 * 3.6442694827814868;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = L11 * theta1_dot;
     let vd_tc1_y = L11 * theta1_ddot;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t91 = s_b31 * 3.6442694827814868;
-    let t92 = c_b31 * 9.104323340966507;
-    let g_b31_x = t92 - t91;
-    let t93 = c_b31 * 3.6442694827814868;
-    let t94 = s_b31 * 9.104323340966507;
-    let neg_g_b31_y = t94 + t93;
+    let g_b31_x = c_b31 * 9.104323340966507 - s_b31 * 3.6442694827814868;
+    let neg_g_b31_y = s_b31 * 9.104323340966507 + c_b31 * 3.6442694827814868;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b31_b41_x = LC01 + x_lift;
     let v_b41_y = qd_b31 * pos_b31_b41_x;
-    let t95 = xd_lift * qd_b31;
-    let t96 = qdd_b31 * pos_b31_b41_x;
-    let vd_b41_y = t96 + t95;
+    let t25 = xd_lift * qd_b31;
+    let vd_b41_y = qdd_b31 * pos_b31_b41_x + t25;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t97 = 0.24302742658156715 * neg_g_b11_y;
-    let t98 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t98 - t97;
-    let t99 = 0.9700194172949019 * neg_g_b11_y;
-    let t100 = 0.24302742658156715 * g_b11_x;
-    let neg_g_bc2_y = t100 + t99;
-    let t101 = 0.01838181329939 * theta1_dot;
-    let t102 = 0.9700194172949019 * t101;
-    let t103 = 0.098495302558553 * theta1_dot;
-    let t104 = v_tc1_y + t103;
-    let t105 = 0.24302742658156715 * t104;
-    let v_bc2_x = t105 - t102;
-    let t106 = 0.9700194172949019 * t104;
-    let t107 = 0.24302742658156715 * t101;
-    let v_bc2_y = t107 + t106;
-    let t108 = 0.01838181329939 * theta1_ddot;
-    let t109 = 0.9700194172949019 * t108;
-    let t110 = 0.098495302558553 * theta1_ddot;
-    let t111 = vd_tc1_y + t110;
-    let t112 = 0.24302742658156715 * t111;
-    let vd_bc2_x = t112 - t109;
-    let t113 = 0.9700194172949019 * t111;
-    let t114 = 0.24302742658156715 * t108;
-    let vd_bc2_y = t114 + t113;
+    let g_bc2_x = 0.9700194172949019 * g_b11_x - 0.24302742658156715 * neg_g_b11_y;
+    let neg_g_bc2_y = 0.24302742658156715 * g_b11_x + 0.9700194172949019 * neg_g_b11_y;
+    let t26 = 0.01838181329939 * theta1_dot;
+    let t27 = v_tc1_y + 0.098495302558553 * theta1_dot;
+    let v_bc2_x = 0.24302742658156715 * t27 - 0.9700194172949019 * t26;
+    let v_bc2_y = 0.24302742658156715 * t26 + 0.9700194172949019 * t27;
+    let t28 = 0.01838181329939 * theta1_ddot;
+    let t29 = vd_tc1_y + 0.098495302558553 * theta1_ddot;
+    let vd_bc2_x = 0.24302742658156715 * t29 - 0.9700194172949019 * t28;
+    let vd_bc2_y = 0.24302742658156715 * t28 + 0.9700194172949019 * t29;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t115 = s_b12 * neg_g_bc2_y;
-    let t116 = c_b12 * g_bc2_x;
-    let g_b12_x = t116 - t115;
-    let t117 = c_b12 * neg_g_bc2_y;
-    let t118 = s_b12 * g_bc2_x;
-    let neg_g_b12_y = t118 + t117;
-    let t119 = L2 * theta1_dot;
-    let t120 = v_bc2_y + t119;
-    let t121 = s_b12 * t120;
-    let t122 = c_b12 * v_bc2_x;
-    let v_b12_x = t122 + t121;
-    let t123 = s_b12 * v_bc2_x;
-    let t124 = c_b12 * t120;
-    let v_b12_y = t124 - t123;
+    let g_b12_x = c_b12 * g_bc2_x - s_b12 * neg_g_bc2_y;
+    let neg_g_b12_y = s_b12 * g_bc2_x + c_b12 * neg_g_bc2_y;
+    let t30 = v_bc2_y + L2 * theta1_dot;
+    let v_b12_x = c_b12 * v_bc2_x + s_b12 * t30;
+    let v_b12_y = c_b12 * t30 - s_b12 * v_bc2_x;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t125 = theta2_dot * v_b12_y;
-    let t126 = L2 * theta1_ddot;
-    let t127 = vd_bc2_y + t126;
-    let t128 = s_b12 * t127;
-    let t129 = c_b12 * vd_bc2_x;
-    let t130 = t129 + t128;
-    let vd_b12_x = t130 + t125;
-    let t131 = theta2_dot * v_b12_x;
-    let t132 = s_b12 * vd_bc2_x;
-    let t133 = c_b12 * t127;
-    let t134 = t133 - t132;
-    let vd_b12_y = t134 - t131;
+    let t31 = vd_bc2_y + L2 * theta1_ddot;
+    let vd_b12_x = c_b12 * vd_bc2_x + s_b12 * t31 + theta2_dot * v_b12_y;
+    let vd_b12_y = c_b12 * t31 - s_b12 * vd_bc2_x - theta2_dot * v_b12_x;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t135 = L21 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t135;
-    let t136 = L21 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t136;
+    let v_tc2_y = v_b12_y + L21 * v_b12_rz;
+    let vd_tc2_y = vd_b12_y + L21 * vd_b12_rz;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t137 = s_b32 * neg_g_bc2_y;
-    let t138 = c_b32 * g_bc2_x;
-    let g_b32_x = t138 - t137;
-    let t139 = c_b32 * neg_g_bc2_y;
-    let t140 = s_b32 * g_bc2_x;
-    let neg_g_b32_y = t140 + t139;
-    let t141 = s_b32 * v_bc2_y;
-    let t142 = c_b32 * v_bc2_x;
-    let v_b32_x = t142 + t141;
-    let t143 = s_b32 * v_bc2_x;
-    let t144 = c_b32 * v_bc2_y;
-    let v_b32_y = t144 - t143;
+    let g_b32_x = c_b32 * g_bc2_x - s_b32 * neg_g_bc2_y;
+    let neg_g_b32_y = s_b32 * g_bc2_x + c_b32 * neg_g_bc2_y;
+    let v_b32_x = c_b32 * v_bc2_x + s_b32 * v_bc2_y;
+    let v_b32_y = c_b32 * v_bc2_y - s_b32 * v_bc2_x;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t145 = qd_b32 * v_b32_y;
-    let t146 = s_b32 * vd_bc2_y;
-    let t147 = c_b32 * vd_bc2_x;
-    let t148 = t147 + t146;
-    let vd_b32_x = t148 + t145;
-    let t149 = qd_b32 * v_b32_x;
-    let t150 = s_b32 * vd_bc2_x;
-    let t151 = c_b32 * vd_bc2_y;
-    let t152 = t151 - t150;
-    let vd_b32_y = t152 - t149;
+    let vd_b32_x = c_b32 * vd_bc2_x + s_b32 * vd_bc2_y + qd_b32 * v_b32_y;
+    let vd_b32_y = c_b32 * vd_bc2_y - s_b32 * vd_bc2_x - qd_b32 * v_b32_x;
     let vd_b32_rz = theta1_ddot + qdd_b32;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t153 = v_b32_rz * pos_b32_b42_x;
-    let v_b42_y = v_b32_y + t153;
+    let v_b42_y = v_b32_y + v_b32_rz * pos_b32_b42_x;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t154 = xd_tilt * v_b32_rz;
-    let t155 = vd_b32_rz * pos_b32_b42_x;
-    let t156 = vd_b32_y + t155;
-    let vd_b42_y = t156 + t154;
+    let vd_b42_y = vd_b32_y + vd_b32_rz * pos_b32_b42_x + xd_tilt * v_b32_rz;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t157 = 0.28497614981675 * neg_g_b12_y;
-    let t158 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t158 - t157;
-    let t159 = 0.93051946315663 * neg_g_b12_y;
-    let t160 = g_b12_x * 0.27664713597974;
-    let neg_g_p22_y = t160 + t159;
-    let t161 = neg_g_b12_y * 0.23004808784757;
-    let t162 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t162 + t161;
-    let t163 = v_b12_rz * 0.048858374920227;
-    let t164 = v_tc2_y - t163;
-    let t165 = 0.28497614981675 * t164;
-    let t166 = 0.36587359346146 * v_b12_rz;
-    let t167 = v_b12_x - t166;
-    let t168 = 0.95853460763586 * t167;
-    let v_p22_x = t168 + t165;
-    let t169 = 0.27664713597974 * t167;
-    let t170 = 0.93051946315663 * t164;
-    let v_p22_y = t170 - t169;
-    let t171 = 0.23004808784757 * t164;
-    let t172 = 0.0683942111482 * t167;
-    let v_p22_z = t172 - t171;
+    let g_p22_x = 0.95853460763586 * g_b12_x - 0.28497614981675 * neg_g_b12_y;
+    let neg_g_p22_y = g_b12_x * 0.27664713597974 + 0.93051946315663 * neg_g_b12_y;
+    let g_p22_z = 0.0683942111482 * g_b12_x + neg_g_b12_y * 0.23004808784757;
+    let t32 = v_tc2_y - v_b12_rz * 0.048858374920227;
+    let t33 = v_b12_x - 0.36587359346146 * v_b12_rz;
+    let v_p22_x = 0.95853460763586 * t33 + 0.28497614981675 * t32;
+    let v_p22_y = 0.93051946315663 * t32 - 0.27664713597974 * t33;
+    let v_p22_z = 0.0683942111482 * t33 - 0.23004808784757 * t32;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t173 = vd_b12_rz * 0.048858374920227;
-    let t174 = vd_tc2_y - t173;
-    let t175 = 0.28497614981675 * t174;
-    let t176 = 0.36587359346146 * vd_b12_rz;
-    let t177 = vd_b12_x - t176;
-    let t178 = 0.95853460763586 * t177;
-    let vd_p22_x = t178 + t175;
-    let t179 = 0.27664713597974 * t177;
-    let t180 = 0.93051946315663 * t174;
-    let vd_p22_y = t180 - t179;
-    let t181 = 0.23004808784757 * t174;
-    let t182 = 0.0683942111482 * t177;
-    let vd_p22_z = t182 - t181;
+    let t34 = vd_tc2_y - vd_b12_rz * 0.048858374920227;
+    let t35 = vd_b12_x - 0.36587359346146 * vd_b12_rz;
+    let vd_p22_x = 0.95853460763586 * t35 + 0.28497614981675 * t34;
+    let vd_p22_y = 0.93051946315663 * t34 - 0.27664713597974 * t35;
+    let vd_p22_z = 0.0683942111482 * t35 - 0.23004808784757 * t34;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t183 = v_p22_rz * pos_p22_b52_x;
-    let v_b52_y = v_p22_y + t183;
-    let t184 = v_p22_ry * pos_p22_b52_x;
-    let v_b52_z = v_p22_z - t184;
+    let v_b52_y = v_p22_y + v_p22_rz * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - v_p22_ry * pos_p22_b52_x;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t185 = x3_dot * v_p22_rz;
-    let t186 = vd_p22_rz * pos_p22_b52_x;
-    let t187 = vd_p22_y + t186;
-    let vd_b52_y = t187 + t185;
-    let t188 = x3_dot * v_p22_ry;
-    let t189 = vd_p22_ry * pos_p22_b52_x;
-    let t190 = vd_p22_z - t189;
-    let vd_b52_z = t190 - t188;
+    let vd_b52_y = vd_p22_y + vd_p22_rz * pos_p22_b52_x + x3_dot * v_p22_rz;
+    let vd_b52_z = vd_p22_z - vd_p22_ry * pos_p22_b52_x - x3_dot * v_p22_ry;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t191 = LC3 * v_p22_rz;
-    let v_p32_y = v_b52_y + t191;
-    let t192 = LC3 * v_p22_ry;
-    let v_p32_z = v_b52_z - t192;
-    let t193 = LC3 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t193;
-    let t194 = LC3 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t194;
+    let v_p32_y = v_b52_y + LC3 * v_p22_rz;
+    let v_p32_z = v_b52_z - LC3 * v_p22_ry;
+    let vd_p32_y = vd_b52_y + LC3 * vd_p22_rz;
+    let vd_p32_z = vd_b52_z - LC3 * vd_p22_ry;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
-    let t195 = 0.23805608 * theta1_dot;
-    let t196 = theta1_dot * t195;
-    let t197 = 0.13201777 * theta1_ddot;
-    let t198 = t197 + t196;
-    let t199 = g_b11_x - t198;
-    let fstar_lift_link_1_x = 25.52660174 * t199;
-    let t200 = 0.13201777 * theta1_dot;
-    let t201 = theta1_dot * t200;
-    let t202 = 0.23805608 * theta1_ddot;
-    let t203 = t202 - t201;
-    let t204 = t203 - neg_g_b11_y;
-    let fstar_lift_link_1_y = 25.52660174 * t204;
-    let t205 = 0.6789102 * theta1_ddot;
-    let t206 = 0.13201777 * fstar_lift_link_1_x;
-    let t207 = 0.23805608 * fstar_lift_link_1_y;
-    let t208 = t207 - t206;
-    let fstar_lift_link_1_rz = t208 + t205;
+    let t36 = 0.13201777 * theta1_ddot + theta1_dot * (0.23805608 * theta1_dot);
+    let fstar_lift_link_1_x = 25.52660174 * (g_b11_x - t36);
+    let t37 = 0.23805608 * theta1_ddot - theta1_dot * (0.13201777 * theta1_dot);
+    let fstar_lift_link_1_y = 25.52660174 * (t37 - neg_g_b11_y);
+    let fstar_lift_link_1_rz = 0.23805608 * fstar_lift_link_1_y
+        - 0.13201777 * fstar_lift_link_1_x + 0.6789102 * theta1_ddot;
 
     // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
-    let t209 = 0.3578121 * qdd_b31;
-    let t210 = t209 - neg_g_b31_y;
-    let fstar_lift_cylinder_y = 17.36281648 * t210;
-    let t211 = 0.90763033 * qdd_b31;
-    let t212 = 0.3578121 * fstar_lift_cylinder_y;
-    let fstar_lift_cylinder_rz = t212 + t211;
+    let fstar_lift_cylinder_y = 17.36281648 * (0.3578121 * qdd_b31 - neg_g_b31_y);
+    let fstar_lift_cylinder_rz = 0.3578121 * fstar_lift_cylinder_y
+        + 0.90763033 * qdd_b31;
 
     // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
-    let t213 = 0.55785997 * qd_b31;
-    let t214 = qd_b31 * t213;
-    let t215 = qd_b31 * v_b41_y;
-    let t216 = xdd_lift - t215;
-    let t217 = t216 - t214;
-    let t218 = g_b31_x + t217;
-    let fstar_lift_rod_x = 10.34519231 * t218;
-    let t219 = 0.55785997 * qdd_b31;
-    let t220 = vd_b41_y + t219;
-    let t221 = t95 + t220;
-    let t222 = t221 - neg_g_b31_y;
-    let fstar_lift_rod_y = 10.34519231 * t222;
-    let t223 = 0.55785997 * fstar_lift_rod_y;
-    let fstar_lift_rod_rz = t219 + t223;
+    let t38 = xdd_lift - qd_b31 * v_b41_y - qd_b31 * (0.55785997 * qd_b31);
+    let fstar_lift_rod_x = 10.34519231 * (g_b31_x + t38);
+    let t39 = 0.55785997 * qdd_b31;
+    let fstar_lift_rod_y = 10.34519231 * (t25 + (vd_b41_y + t39) - neg_g_b31_y);
+    let fstar_lift_rod_rz = t39 + 0.55785997 * fstar_lift_rod_y;
 
     // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
-    let t224 = 0.54319901 * theta1_dot;
-    let t225 = theta1_dot * t224;
-    let t226 = theta1_dot * v_bc2_y;
-    let t227 = 0.10543875 * theta1_ddot;
-    let t228 = vd_bc2_x - t227;
-    let t229 = t228 - t226;
-    let t230 = t229 - t225;
-    let t231 = g_bc2_x + t230;
-    let fstar_lift_link_2_x = 54.58702836 * t231;
-    let t232 = 0.10543875 * theta1_dot;
-    let t233 = theta1_dot * t232;
-    let t234 = theta1_dot * v_bc2_x;
-    let t235 = 0.54319901 * theta1_ddot;
-    let t236 = vd_bc2_y + t235;
-    let t237 = t236 + t234;
-    let t238 = t237 - t233;
-    let t239 = t238 - neg_g_bc2_y;
-    let fstar_lift_link_2_y = 54.58702836 * t239;
-    let t240 = 5.97255351 * theta1_ddot;
-    let t241 = 0.10543875 * fstar_lift_link_2_x;
-    let t242 = 0.54319901 * fstar_lift_link_2_y;
-    let t243 = t242 - t241;
-    let fstar_lift_link_2_rz = t243 + t240;
+    let t40 = vd_bc2_x - 0.10543875 * theta1_ddot - theta1_dot * v_bc2_y;
+    let t41 = g_bc2_x + (t40 - theta1_dot * (0.54319901 * theta1_dot));
+    let fstar_lift_link_2_x = 54.58702836 * t41;
+    let t42 = vd_bc2_y + 0.54319901 * theta1_ddot + theta1_dot * v_bc2_x;
+    let t43 = t42 - theta1_dot * (0.10543875 * theta1_dot) - neg_g_bc2_y;
+    let fstar_lift_link_2_y = 54.58702836 * t43;
+    let fstar_lift_link_2_rz = 0.54319901 * fstar_lift_link_2_y
+        - 0.10543875 * fstar_lift_link_2_x + 5.97255351 * theta1_ddot;
 
     // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
-    let t244 = 0.60504569 * v_b12_rz;
-    let t245 = v_b12_rz * t244;
-    let t246 = v_b12_y * v_b12_rz;
-    let t247 = 0.27199376 * vd_b12_rz;
-    let t248 = vd_b12_x - t247;
-    let t249 = t248 - t246;
-    let t250 = t249 - t245;
-    let t251 = g_b12_x + t250;
-    let fstar_tilt_link_x = 33.92850233 * t251;
-    let t252 = 0.27199376 * v_b12_rz;
-    let t253 = v_b12_rz * t252;
-    let t254 = v_b12_x * v_b12_rz;
-    let t255 = 0.60504569 * vd_b12_rz;
-    let t256 = vd_b12_y + t255;
-    let t257 = t256 + t254;
-    let t258 = t257 - t253;
-    let t259 = t258 - neg_g_b12_y;
-    let fstar_tilt_link_y = 33.92850233 * t259;
-    let t260 = 7.40915161 * vd_b12_rz;
-    let t261 = 0.27199376 * fstar_tilt_link_x;
-    let t262 = 0.60504569 * fstar_tilt_link_y;
-    let t263 = t262 - t261;
-    let fstar_tilt_link_rz = t263 + t260;
+    let t44 = vd_b12_x - 0.27199376 * vd_b12_rz - v_b12_y * v_b12_rz;
+    let t45 = g_b12_x + (t44 - v_b12_rz * (0.60504569 * v_b12_rz));
+    let fstar_tilt_link_x = 33.92850233 * t45;
+    let t46 = vd_b12_y + 0.60504569 * vd_b12_rz + v_b12_x * v_b12_rz;
+    let t47 = t46 - v_b12_rz * (0.27199376 * v_b12_rz) - neg_g_b12_y;
+    let fstar_tilt_link_y = 33.92850233 * t47;
+    let fstar_tilt_link_rz = 0.60504569 * fstar_tilt_link_y
+        - 0.27199376 * fstar_tilt_link_x + 7.40915161 * vd_b12_rz;
 
     // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
-    let t264 = 0.3578121 * v_b32_rz;
-    let t265 = v_b32_rz * t264;
-    let t266 = v_b32_y * v_b32_rz;
-    let t267 = vd_b32_x - t266;
-    let t268 = t267 - t265;
-    let t269 = g_b32_x + t268;
-    let fstar_tilt_cylinder_x = 17.36281648 * t269;
-    let t270 = v_b32_x * v_b32_rz;
-    let t271 = 0.3578121 * vd_b32_rz;
-    let t272 = vd_b32_y + t271;
-    let t273 = t272 + t270;
-    let t274 = t273 - neg_g_b32_y;
-    let fstar_tilt_cylinder_y = 17.36281648 * t274;
-    let t275 = 0.90763033 * vd_b32_rz;
-    let t276 = 0.3578121 * fstar_tilt_cylinder_y;
-    let fstar_tilt_cylinder_rz = t276 + t275;
+    let t48 = vd_b32_x - v_b32_y * v_b32_rz - v_b32_rz * (0.3578121 * v_b32_rz);
+    let fstar_tilt_cylinder_x = 17.36281648 * (g_b32_x + t48);
+    let t49 = vd_b32_y + 0.3578121 * vd_b32_rz + v_b32_x * v_b32_rz;
+    let fstar_tilt_cylinder_y = 17.36281648 * (t49 - neg_g_b32_y);
+    let fstar_tilt_cylinder_rz = 0.3578121 * fstar_tilt_cylinder_y
+        + 0.90763033 * vd_b32_rz;
 
     // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
-    let t277 = 0.55785997 * v_b32_rz;
-    let t278 = v_b32_rz * t277;
-    let t279 = v_b32_rz * v_b42_y;
-    let t280 = vd_b42_x - t279;
-    let t281 = t280 - t278;
-    let t282 = g_b32_x + t281;
-    let fstar_tilt_rod_x = 10.34519231 * t282;
-    let t283 = v_b32_rz * v_b42_x;
-    let t284 = 0.55785997 * vd_b32_rz;
-    let t285 = vd_b42_y + t284;
-    let t286 = t285 + t283;
-    let t287 = t286 - neg_g_b32_y;
-    let fstar_tilt_rod_y = 10.34519231 * t287;
-    let t288 = 0.55785997 * fstar_tilt_rod_y;
-    let fstar_tilt_rod_rz = t284 + t288;
+    let t50 = vd_b42_x - v_b32_rz * v_b42_y - v_b32_rz * (0.55785997 * v_b32_rz);
+    let fstar_tilt_rod_x = 10.34519231 * (g_b32_x + t50);
+    let t51 = 0.55785997 * vd_b32_rz;
+    let t52 = vd_b42_y + t51 + v_b32_rz * v_b42_x - neg_g_b32_y;
+    let fstar_tilt_rod_y = 10.34519231 * t52;
+    let fstar_tilt_rod_rz = t51 + 0.55785997 * fstar_tilt_rod_y;
 
     // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
-    let t289 = 0.62192523 * v_p22_rz;
-    let t290 = v_p22_rz * t289;
-    let t291 = 0.62192523 * v_p22_ry;
-    let t292 = v_p22_ry * t291;
-    let t293 = t292 + t290;
-    let t294 = v_p22_rz * v_p22_y;
-    let t295 = v_p22_ry * v_p22_z;
-    let t296 = t295 - t294;
-    let t297 = vd_p22_x + t296;
-    let t298 = t297 - t293;
-    let t299 = g_p22_x + t298;
-    let fstar_extension_cylinder_x = 9.26136143 * t299;
-    let t300 = v_p22_rz * v_p22_x;
-    let t301 = 0.62192523 * vd_p22_rz;
-    let t302 = vd_p22_y + t301;
-    let t303 = t302 + t300;
-    let t304 = t303 - neg_g_p22_y;
-    let fstar_extension_cylinder_y = 9.26136143 * t304;
-    let t305 = v_p22_ry * v_p22_x;
-    let t306 = 0.62192523 * vd_p22_ry;
-    let t307 = vd_p22_z - t306;
-    let t308 = t307 - t305;
-    let t309 = g_p22_z + t308;
-    let fstar_extension_cylinder_z = 9.26136143 * t309;
-    let t310 = 0.62192523 * fstar_extension_cylinder_z;
-    let t311 = 1.48387017 * vd_p22_ry;
-    let fstar_extension_cylinder_ry = t311 - t310;
-    let t312 = 1.48398069 * vd_p22_rz;
-    let t313 = 0.62192523 * fstar_extension_cylinder_y;
-    let fstar_extension_cylinder_rz = t313 + t312;
+    let t53 = v_p22_ry * (0.62192523 * v_p22_ry) + v_p22_rz * (0.62192523 * v_p22_rz);
+    let t54 = vd_p22_x + (v_p22_ry * v_p22_z - v_p22_rz * v_p22_y);
+    let fstar_extension_cylinder_x = 9.26136143 * (g_p22_x + (t54 - t53));
+    let t55 = vd_p22_y + 0.62192523 * vd_p22_rz + v_p22_rz * v_p22_x;
+    let fstar_extension_cylinder_y = 9.26136143 * (t55 - neg_g_p22_y);
+    let t56 = vd_p22_z - 0.62192523 * vd_p22_ry - v_p22_ry * v_p22_x;
+    let fstar_extension_cylinder_z = 9.26136143 * (g_p22_z + t56);
+    let fstar_extension_cylinder_ry = 1.48387017 * vd_p22_ry
+        - 0.62192523 * fstar_extension_cylinder_z;
+    let fstar_extension_cylinder_rz = 0.62192523 * fstar_extension_cylinder_y
+        + 1.48398069 * vd_p22_rz;
 
     // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
-    let t314 = v_p22_rz * v_b52_y;
-    let t315 = v_p22_ry * v_b52_z;
-    let t316 = t315 - t314;
-    let t317 = 0.56802906 * vd_p22_ry;
-    let t318 = vd_b52_x + t317;
-    let t319 = t318 + t316;
-    let t320 = g_p22_x + t319;
-    let fstar_extension_rod_x = 6.73059863 * t320;
-    let t321 = 0.56802906 * v_p22_ry;
-    let t322 = v_p22_rz * t321;
-    let t323 = v_p22_rz * v_b52_x;
-    let t324 = vd_b52_y + t323;
-    let t325 = t324 + t322;
-    let t326 = t325 - neg_g_p22_y;
-    let fstar_extension_rod_y = 6.73059863 * t326;
-    let t327 = v_p22_ry * t321;
-    let t328 = v_p22_ry * v_b52_x;
-    let t329 = vd_b52_z - t328;
-    let t330 = t329 - t327;
-    let t331 = g_p22_z + t330;
-    let fstar_extension_rod_z = 6.73059863 * t331;
-    let t332 = 0.91790043 * vd_p22_ry;
-    let t333 = 0.56802906 * fstar_extension_rod_x;
-    let fstar_extension_rod_ry = t333 + t332;
+    let t57 = vd_b52_x + 0.56802906 * vd_p22_ry
+        + (v_p22_ry * v_b52_z - v_p22_rz * v_b52_y);
+    let fstar_extension_rod_x = 6.73059863 * (g_p22_x + t57);
+    let t58 = 0.56802906 * v_p22_ry;
+    let t59 = v_p22_rz * v_b52_x;
+    let t60 = vd_b52_y + t59 + v_p22_rz * t58 - neg_g_p22_y;
+    let fstar_extension_rod_y = 6.73059863 * t60;
+    let t61 = v_p22_ry * v_b52_x;
+    let t62 = g_p22_z + (vd_b52_z - t61 - v_p22_ry * t58);
+    let fstar_extension_rod_z = 6.73059863 * t62;
+    let fstar_extension_rod_ry = 0.56802906 * fstar_extension_rod_x
+        + 0.91790043 * vd_p22_ry;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
     // Body end_object on frame p32: net force F*, seed eqs. 13-15
-    let t334 = 0.25466704 * v_p22_rz;
-    let t335 = v_p22_rz * t334;
-    let t336 = 0.25466704 * v_p22_ry;
-    let t337 = v_p22_ry * t336;
-    let t338 = t337 + t335;
-    let t339 = v_p22_rz * v_p32_y;
-    let t340 = v_p22_ry * v_p32_z;
-    let t341 = t340 - t339;
-    let t342 = vd_p22_ry * 0.01302248;
-    let t343 = vd_p22_rz * 0.13034397;
-    let t344 = t343 - t342;
-    let t345 = vd_b52_x + t344;
-    let t346 = t345 + t341;
-    let t347 = t346 - t338;
-    let t348 = g_p22_x + t347;
-    let fstar_end_object_x = 570.18877059 * t348;
-    let t349 = v_p22_ry * 0.01302248;
-    let t350 = v_p22_rz * 0.13034397;
-    let t351 = t350 - t349;
-    let t352 = v_p22_rz * t351;
-    let t353 = 0.25466704 * vd_p22_rz;
-    let t354 = vd_p32_y + t353;
-    let t355 = t323 + t354;
-    let t356 = t355 + t352;
-    let t357 = t356 - neg_g_p22_y;
-    let fstar_end_object_y = 570.18877059 * t357;
-    let t358 = v_p22_ry * t351;
-    let t359 = 0.25466704 * vd_p22_ry;
-    let t360 = vd_p32_z - t359;
-    let t361 = t360 - t328;
-    let t362 = t361 - t358;
-    let t363 = g_p22_z + t362;
-    let fstar_end_object_z = 570.18877059 * t363;
-    let t364 = v_p22_rz * 0.00453819;
-    let t365 = 0.38607676 * v_p22_ry;
-    let t366 = t365 - t364;
-    let t367 = v_p22_rz * t366;
-    let t368 = 0.25466704 * fstar_end_object_z;
-    let t369 = 0.01302248 * fstar_end_object_x;
-    let t370 = t369 + t368;
-    let t371 = vd_p22_rz * 1.14320993;
-    let t372 = 71.92201786 * vd_p22_ry;
-    let t373 = t372 - t371;
-    let t374 = t373 - t370;
-    let fstar_end_object_ry = t374 + t367;
-    let t375 = v_p22_ry * t366;
-    let t376 = vd_p22_ry * 1.14320993;
-    let t377 = 67.38128576 * vd_p22_rz;
-    let t378 = t377 - t376;
-    let t379 = 0.13034397 * fstar_end_object_x;
-    let t380 = 0.25466704 * fstar_end_object_y;
-    let t381 = t380 + t379;
-    let t382 = t381 + t378;
-    let fstar_end_object_rz = t382 - t375;
+    let t63 = v_p22_ry * (0.25466704 * v_p22_ry) + v_p22_rz * (0.25466704 * v_p22_rz);
+    let t64 = vd_b52_x + (vd_p22_rz * 0.13034397 - vd_p22_ry * 0.01302248);
+    let t65 = t64 + (v_p22_ry * v_p32_z - v_p22_rz * v_p32_y);
+    let fstar_end_object_x = 570.18877059 * (g_p22_x + (t65 - t63));
+    let t66 = v_p22_rz * 0.13034397 - v_p22_ry * 0.01302248;
+    let t67 = t59 + (vd_p32_y + 0.25466704 * vd_p22_rz) + v_p22_rz * t66;
+    let fstar_end_object_y = 570.18877059 * (t67 - neg_g_p22_y);
+    let t68 = vd_p32_z - 0.25466704 * vd_p22_ry - t61 - v_p22_ry * t66;
+    let fstar_end_object_z = 570.18877059 * (g_p22_z + t68);
+    let t69 = 0.38607676 * v_p22_ry - v_p22_rz * 0.00453819;
+    let t70 = 71.92201786 * vd_p22_ry - vd_p22_rz * 1.14320993
+        - (0.01302248 * fstar_end_object_x + 0.25466704 * fstar_end_object_z);
+    let fstar_end_object_ry = t70 + v_p22_rz * t69;
+    let t71 = 0.25466704 * fstar_end_object_y + 0.13034397 * fstar_end_object_x
+        + (67.38128576 * vd_p22_rz - vd_p22_ry * 1.14320993);
+    let fstar_end_object_rz = t71 - v_p22_ry * t69;
 
     // Force recursion, tip to base: force F at frame p32
     let f_p32_x = wrench_x + fstar_end_object_x;
-    let t383 = 0.23999977258512 * wrench_z;
-    let t384 = 0.9707729441837 * wrench_y;
-    let t385 = t384 + t383;
-    let f_p32_y = fstar_end_object_y + t385;
-    let t386 = 0.23999977258512 * wrench_y;
-    let t387 = 0.9707729441837 * wrench_z;
-    let t388 = t387 - t386;
-    let f_p32_z = fstar_end_object_z + t388;
-    let t389 = 0.40499744871392 * t388;
-    let t390 = wrench_x * 0.013385243295654;
-    let t391 = t390 + t389;
-    let t392 = 0.23999977258512 * wrench_rz;
-    let t393 = 0.9707729441837 * wrench_ry;
-    let t394 = t393 + t392;
-    let t395 = t394 - t391;
-    let f_p32_ry = fstar_end_object_ry + t395;
-    let t396 = 0.23999977258512 * wrench_ry;
-    let t397 = 0.9707729441837 * wrench_rz;
-    let t398 = t397 - t396;
-    let t399 = wrench_x * 0.13130517281345;
-    let t400 = 0.40499744871392 * t385;
-    let t401 = t400 + t399;
-    let t402 = t401 + t398;
-    let f_p32_rz = fstar_end_object_rz + t402;
+    let t72 = 0.9707729441837 * wrench_y + 0.23999977258512 * wrench_z;
+    let f_p32_y = fstar_end_object_y + t72;
+    let t73 = 0.9707729441837 * wrench_z - 0.23999977258512 * wrench_y;
+    let f_p32_z = fstar_end_object_z + t73;
+    let t74 = 0.9707729441837 * wrench_ry + 0.23999977258512 * wrench_rz
+        - (wrench_x * 0.013385243295654 + 0.40499744871392 * t73);
+    let f_p32_ry = fstar_end_object_ry + t74;
+    let t75 = 0.40499744871392 * t72 + wrench_x * 0.13130517281345
+        + (0.9707729441837 * wrench_rz - 0.23999977258512 * wrench_ry);
+    let f_p32_rz = fstar_end_object_rz + t75;
 
     // Cylinder forces, extension: the rod's axial force f_c = F_b52,x
     let fc_extension = fstar_extension_rod_x + f_p32_x;
@@ -951,113 +639,60 @@ pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     // Force recursion, tip to base: force F at frame b52
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
-    let t403 = LC3 * f_p32_z;
-    let t404 = f_p32_ry - t403;
-    let f_b52_ry = fstar_extension_rod_ry + t404;
-    let t405 = LC3 * f_p32_y;
-    let t406 = f_p32_rz + t405;
-    let f_b52_rz = fstar_extension_rod_rz + t406;
+    let f_b52_ry = fstar_extension_rod_ry + (f_p32_ry - LC3 * f_p32_z);
+    let f_b52_rz = fstar_extension_rod_rz + (f_p32_rz + LC3 * f_p32_y);
 
     // Force recursion, tip to base: force F at frame p22
     let f_p22_x = fstar_extension_cylinder_x + fc_extension;
     let f_p22_y = fstar_extension_cylinder_y + f_b52_y;
     let f_p22_z = fstar_extension_cylinder_z + f_b52_z;
-    let t407 = pos_p22_b52_x * f_b52_z;
-    let t408 = f_b52_ry - t407;
-    let f_p22_ry = fstar_extension_cylinder_ry + t408;
-    let t409 = pos_p22_b52_x * f_b52_y;
-    let t410 = f_b52_rz + t409;
-    let f_p22_rz = fstar_extension_cylinder_rz + t410;
+    let f_p22_ry = fstar_extension_cylinder_ry + (f_b52_ry - pos_p22_b52_x * f_b52_z);
+    let f_p22_rz = fstar_extension_cylinder_rz + (f_b52_rz + pos_p22_b52_x * f_b52_y);
 
     // Cylinder forces, tilt: the rod's push (fx, fy) on the link, in rod axes, from
     // two moment balances about z of the tree sums (the seed's closed form):
     // - cylinder and rod about the pivot: M_cyl + d fy = 0,
     // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
     // then the rod's axial balance: f_c = F_b42,x + fx.
-    let t411 = pos_b32_b42_x * fstar_tilt_rod_y;
-    let t412 = fstar_tilt_rod_rz + t411;
-    let m_cyl_tilt = fstar_tilt_cylinder_rz + t412;
-    let t413 = 0.23004808784757 * f_p22_z;
-    let t414 = 0.93051946315663 * f_p22_y;
-    let t415 = 0.28497614981675 * f_p22_x;
-    let t416 = t415 + t414;
-    let t417 = t416 - t413;
-    let t418 = L21 * t417;
-    let t419 = 0.0683942111482 * f_p22_z;
-    let t420 = 0.27664713597974 * f_p22_y;
-    let t421 = 0.95853460763586 * f_p22_x;
-    let t422 = t421 - t420;
-    let t423 = t422 + t419;
-    let t424 = 0.36587359346146 * t423;
-    let t425 = 0.048858374920227 * t417;
-    let t426 = t425 + t424;
-    let t427 = 0.9707729441837 * f_p22_rz;
-    let t428 = 0.23999977258511 * f_p22_ry;
-    let t429 = t428 + t427;
-    let f_tc2_rz = t429 - t426;
-    let t430 = f_tc2_rz + t418;
-    let m_link_tilt = fstar_tilt_link_rz + t430;
+    let m_cyl_tilt = fstar_tilt_cylinder_rz
+        + (fstar_tilt_rod_rz + pos_b32_b42_x * fstar_tilt_rod_y);
+    let t76 = 0.28497614981675 * f_p22_x + 0.93051946315663 * f_p22_y
+        - 0.23004808784757 * f_p22_z;
+    let t77 = 0.95853460763586 * f_p22_x - 0.27664713597974 * f_p22_y
+        + 0.0683942111482 * f_p22_z;
+    let f_tc2_rz = 0.23999977258511 * f_p22_ry + 0.9707729441837 * f_p22_rz
+        - (0.048858374920227 * t76 + 0.36587359346146 * t77);
+    let m_link_tilt = fstar_tilt_link_rz + (f_tc2_rz + L21 * t76);
     let neg_fy_tilt = m_cyl_tilt / len_tilt;
-    let t431 = L21 * s_tc2;
-    let t432 = L21 * c_tc2;
-    let t433 = neg_fy_tilt * t432;
-    let t434 = m_link_tilt + t433;
-    let neg_fx_tilt = t434 / t431;
+    let neg_fx_tilt = (m_link_tilt + neg_fy_tilt * (L21 * c_tc2)) / (L21 * s_tc2);
     let fc_tilt = fstar_tilt_rod_x - neg_fx_tilt;
 
     // Force recursion, tip to base: force F at frame bc2
-    let t435 = fstar_tilt_link_y + t417;
-    let t436 = s_b12 * t435;
-    let t437 = fstar_tilt_link_x + t423;
-    let t438 = c_b12 * t437;
-    let t439 = t438 - t436;
-    let t440 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
-    let t441 = s_b32 * t440;
-    let t442 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
-    let t443 = c_b32 * t442;
-    let t444 = t443 - t441;
-    let t445 = fstar_lift_link_2_x + t444;
-    let f_bc2_x = t445 + t439;
-    let t446 = c_b12 * t435;
-    let t447 = s_b12 * t437;
-    let t448 = t447 + t446;
-    let t449 = c_b32 * t440;
-    let t450 = s_b32 * t442;
-    let t451 = t450 + t449;
-    let t452 = fstar_lift_link_2_y + t451;
-    let f_bc2_y = t452 + t448;
-    let t453 = L2 * t448;
-    let t454 = m_link_tilt + t453;
-    let t455 = fstar_lift_link_2_rz + m_cyl_tilt;
-    let f_bc2_rz = t455 + t454;
+    let t78 = fstar_tilt_link_y + t76;
+    let t79 = fstar_tilt_link_x + t77;
+    let t80 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
+    let t81 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
+    let t82 = fstar_lift_link_2_x + (c_b32 * t81 - s_b32 * t80);
+    let f_bc2_x = t82 + (c_b12 * t79 - s_b12 * t78);
+    let t83 = s_b12 * t79 + c_b12 * t78;
+    let t84 = fstar_lift_link_2_y + (s_b32 * t81 + c_b32 * t80);
+    let f_bc2_y = t84 + t83;
+    let f_bc2_rz = fstar_lift_link_2_rz + m_cyl_tilt + (m_link_tilt + L2 * t83);
 
     // Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from
     // two moment balances about z of the tree sums (the seed's closed form):
     // - cylinder and rod about the pivot: M_cyl + d fy = 0,
     // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
     // then the rod's axial balance: f_c = F_b41,x + fx.
-    let t456 = pos_b31_b41_x * fstar_lift_rod_y;
-    let t457 = fstar_lift_rod_rz + t456;
-    let m_cyl_lift = fstar_lift_cylinder_rz + t457;
-    let t458 = 0.9700194172949019 * f_bc2_y;
-    let t459 = 0.24302742658156715 * f_bc2_x;
-    let t460 = t459 + t458;
-    let t461 = L11 * t460;
-    let t462 = 0.24302742658156715 * f_bc2_y;
-    let t463 = 0.9700194172949019 * f_bc2_x;
-    let t464 = t463 - t462;
-    let t465 = 0.01838181329939 * t464;
-    let t466 = 0.098495302558553 * t460;
-    let t467 = t466 - t465;
-    let f_tc1_rz = f_bc2_rz + t467;
-    let t468 = f_tc1_rz + t461;
-    let m_link_lift = fstar_lift_link_1_rz + t468;
+    let m_cyl_lift = fstar_lift_cylinder_rz
+        + (fstar_lift_rod_rz + pos_b31_b41_x * fstar_lift_rod_y);
+    let t85 = 0.24302742658156715 * f_bc2_x + 0.9700194172949019 * f_bc2_y;
+    let t86 = 0.01838181329939
+        * (0.9700194172949019 * f_bc2_x - 0.24302742658156715 * f_bc2_y);
+    let f_tc1_rz = f_bc2_rz + (0.098495302558553 * t85 - t86);
+    let m_link_lift = fstar_lift_link_1_rz + (f_tc1_rz + L11 * t85);
     let neg_fy_lift = m_cyl_lift / len_lift;
-    let t469 = L11 * s_tc1;
-    let t470 = L11 * c_tc1;
-    let t471 = neg_fy_lift * t470;
-    let t472 = m_link_lift + t471;
-    let neg_fx_lift = t472 / t469;
+    let neg_fx_lift = (m_link_lift + neg_fy_lift * (L11 * c_tc1)) / (L11 * s_tc1);
     let fc_lift = fstar_lift_rod_x - neg_fx_lift;
     let out = [fc_lift, fc_tilt, fc_extension];
     check_outputs(state, "actuator_forces", &out)?;
@@ -1106,115 +741,53 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let q_b11 = theta1 - 2.0735050579281933;
     let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
-    let t2 = t1 * t1;
-    let t3 = L11 * c_b11;
-    let t4 = L1 + t3;
-    let t5 = t4 * t4;
-    let t6 = t5 + t2;
-    let len_lift = vdcgen_runtime::math::sqrt(t6);
+    let t2 = L11 * c_b11;
+    let t3 = L1 + t2;
+    let t4 = t3 * t3 + t1 * t1;
+    let len_lift = vdcgen_runtime::math::sqrt(t4);
     let x_lift = len_lift - X10;
-    let t7 = theta1_dot * t1;
-    let t8 = t4 * t7;
-    let t9 = theta1_dot * t3;
-    let t10 = t1 * t9;
-    let t11 = t10 - t8;
-    let xd_lift = t11 / len_lift;
-    let t12 = xd_lift * xd_lift;
-    let t13 = theta1_dot * theta1_dot;
-    let t14 = s_b11 * t13;
-    let t15 = theta1_ddot * c_b11;
-    let t16 = t15 - t14;
-    let t17 = L11 * t16;
-    let t18 = t1 * t17;
-    let t19 = theta1_ddot * s_b11;
-    let t20 = c_b11 * t13;
-    let t21 = t20 + t19;
-    let t22 = L11 * t21;
-    let t23 = t4 * t22;
-    let t24 = t9 * t9;
-    let t25 = t7 * t7;
-    let t26 = t25 + t24;
-    let t27 = t26 - t23;
-    let t28 = t27 + t18;
-    let t29 = t28 - t12;
-    let xdd_lift = t29 / len_lift;
-    let t30 = t1 * t7;
-    let t31 = t4 * t9;
-    let t32 = t31 + t30;
-    let qd_b31 = t32 / t6;
-    let t33 = xd_lift * 2.0;
-    let t34 = qd_b31 * t33;
-    let t35 = t34 / len_lift;
-    let t36 = t1 * t22;
-    let t37 = t4 * t17;
-    let t38 = t37 + t36;
-    let t39 = t38 / t6;
-    let qdd_b31 = t39 - t35;
-    let c_b31 = t4 / len_lift;
+    let t5 = theta1_dot * t1;
+    let t6 = theta1_dot * t2;
+    let xd_lift = (t1 * t6 - t3 * t5) / len_lift;
+    let t7 = theta1_dot * theta1_dot;
+    let t8 = L11 * (theta1_ddot * c_b11 - s_b11 * t7);
+    let t9 = L11 * (c_b11 * t7 + theta1_ddot * s_b11);
+    let t10 = t5 * t5 + t6 * t6 - t3 * t9;
+    let t11 = t10 + t1 * t8 - xd_lift * xd_lift;
+    let xdd_lift = t11 / len_lift;
+    let qd_b31 = (t3 * t6 + t1 * t5) / t4;
+    let t12 = (t3 * t8 + t1 * t9) / t4;
+    let qdd_b31 = t12 - qd_b31 * (xd_lift * 2.0) / len_lift;
+    let c_b31 = t3 / len_lift;
     let s_b31 = t1 / len_lift;
-    let t40 = s_b11 * s_b31;
-    let t41 = c_b11 * c_b31;
-    let c_tc1 = t41 + t40;
-    let t42 = c_b11 * s_b31;
-    let t43 = s_b11 * c_b31;
-    let s_tc1 = t43 - t42;
+    let c_tc1 = c_b11 * c_b31 + s_b11 * s_b31;
+    let s_tc1 = s_b11 * c_b31 - c_b11 * s_b31;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
-    let t44 = L21 * s_b12;
-    let t45 = t44 * t44;
-    let t46 = L21 * c_b12;
-    let t47 = L2 + t46;
-    let t48 = t47 * t47;
-    let t49 = t48 + t45;
-    let len_tilt = vdcgen_runtime::math::sqrt(t49);
+    let t13 = L21 * s_b12;
+    let t14 = L21 * c_b12;
+    let t15 = L2 + t14;
+    let t16 = t15 * t15 + t13 * t13;
+    let len_tilt = vdcgen_runtime::math::sqrt(t16);
     let x_tilt = len_tilt - X20;
-    let t50 = theta2_dot * t44;
-    let t51 = t47 * t50;
-    let t52 = theta2_dot * t46;
-    let t53 = t44 * t52;
-    let t54 = t53 - t51;
-    let xd_tilt = t54 / len_tilt;
-    let t55 = xd_tilt * xd_tilt;
-    let t56 = theta2_dot * theta2_dot;
-    let t57 = s_b12 * t56;
-    let t58 = theta2_ddot * c_b12;
-    let t59 = t58 - t57;
-    let t60 = L21 * t59;
-    let t61 = t44 * t60;
-    let t62 = theta2_ddot * s_b12;
-    let t63 = c_b12 * t56;
-    let t64 = t63 + t62;
-    let t65 = L21 * t64;
-    let t66 = t47 * t65;
-    let t67 = t52 * t52;
-    let t68 = t50 * t50;
-    let t69 = t68 + t67;
-    let t70 = t69 - t66;
-    let t71 = t70 + t61;
-    let t72 = t71 - t55;
-    let xdd_tilt = t72 / len_tilt;
-    let t73 = t44 * t50;
-    let t74 = t47 * t52;
-    let t75 = t74 + t73;
-    let qd_b32 = t75 / t49;
-    let t76 = 2.0 * xd_tilt;
-    let t77 = qd_b32 * t76;
-    let t78 = t77 / len_tilt;
-    let t79 = t44 * t65;
-    let t80 = t47 * t60;
-    let t81 = t80 + t79;
-    let t82 = t81 / t49;
-    let qdd_b32 = t82 - t78;
-    let c_b32 = t47 / len_tilt;
-    let s_b32 = t44 / len_tilt;
-    let t83 = s_b12 * s_b32;
-    let t84 = c_b12 * c_b32;
-    let c_tc2 = t84 + t83;
-    let t85 = c_b12 * s_b32;
-    let t86 = s_b12 * c_b32;
-    let s_tc2 = t86 - t85;
+    let t17 = theta2_dot * t13;
+    let t18 = theta2_dot * t14;
+    let xd_tilt = (t13 * t18 - t15 * t17) / len_tilt;
+    let t19 = theta2_dot * theta2_dot;
+    let t20 = L21 * (theta2_ddot * c_b12 - s_b12 * t19);
+    let t21 = L21 * (c_b12 * t19 + theta2_ddot * s_b12);
+    let t22 = t17 * t17 + t18 * t18 - t15 * t21;
+    let t23 = t22 + t13 * t20 - xd_tilt * xd_tilt;
+    let xdd_tilt = t23 / len_tilt;
+    let qd_b32 = (t15 * t18 + t13 * t17) / t16;
+    let t24 = (t15 * t20 + t13 * t21) / t16;
+    let qdd_b32 = t24 - qd_b32 * (2.0 * xd_tilt) / len_tilt;
+    let c_b32 = t15 / len_tilt;
+    let s_b32 = t13 / len_tilt;
+    let c_tc2 = c_b12 * c_b32 + s_b12 * s_b32;
+    let s_tc2 = s_b12 * c_b32 - c_b12 * s_b32;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
@@ -1240,701 +813,316 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t87 = s_b11 * 3.6442694827814868;
-    let t88 = c_b11 * 9.104323340966507;
-    let g_b11_x = t88 - t87;
-    let t89 = c_b11 * 3.6442694827814868;
-    let t90 = s_b11 * 9.104323340966507;
-    let neg_g_b11_y = t90 + t89;
-    let t91 = 0.9283873453558326 * s_b11;
-    let t92 = c_b11 * 0.3716139623092088;
-    let t93 = t92 + t91;
-    let rot_w_b11_00 = -t93;
-    let t94 = 0.9283873453558326 * c_b11;
-    let t95 = s_b11 * 0.3716139623092088;
-    let rot_w_b11_01 = t95 - t94;
-    let rot_w_b11_10 = t94 - t95;
+    let g_b11_x = c_b11 * 9.104323340966507 - s_b11 * 3.6442694827814868;
+    let neg_g_b11_y = s_b11 * 9.104323340966507 + c_b11 * 3.6442694827814868;
+    let t25 = c_b11 * 0.3716139623092088 + 0.9283873453558326 * s_b11;
+    let rot_w_b11_00 = -t25;
+    let t26 = 0.9283873453558326 * c_b11;
+    let t27 = s_b11 * 0.3716139623092088;
+    let rot_w_b11_01 = t27 - t26;
+    let rot_w_b11_10 = t26 - t27;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = L11 * theta1_dot;
     let vd_tc1_y = L11 * theta1_ddot;
-    let t96 = L11 * t93;
-    let pos_w_tc1_x = -0.1892608691267192 - t96;
-    let t97 = L11 * rot_w_b11_10;
-    let pos_w_tc1_y = 0.8500000000000304 + t97;
+    let pos_w_tc1_x = -0.1892608691267192 - L11 * t25;
+    let pos_w_tc1_y = 0.8500000000000304 + L11 * rot_w_b11_10;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t98 = s_b31 * 3.6442694827814868;
-    let t99 = c_b31 * 9.104323340966507;
-    let g_b31_x = t99 - t98;
-    let t100 = c_b31 * 3.6442694827814868;
-    let t101 = s_b31 * 9.104323340966507;
-    let neg_g_b31_y = t101 + t100;
-    let t102 = 0.9283873453558326 * s_b31;
-    let t103 = c_b31 * 0.3716139623092088;
-    let t104 = t103 + t102;
-    let rot_w_b31_00 = -t104;
-    let t105 = 0.9283873453558326 * c_b31;
-    let t106 = s_b31 * 0.3716139623092088;
-    let rot_w_b31_01 = t106 - t105;
-    let rot_w_b31_10 = t105 - t106;
+    let g_b31_x = c_b31 * 9.104323340966507 - s_b31 * 3.6442694827814868;
+    let neg_g_b31_y = s_b31 * 9.104323340966507 + c_b31 * 3.6442694827814868;
+    let t28 = c_b31 * 0.3716139623092088 + 0.9283873453558326 * s_b31;
+    let rot_w_b31_00 = -t28;
+    let t29 = 0.9283873453558326 * c_b31;
+    let t30 = s_b31 * 0.3716139623092088;
+    let rot_w_b31_01 = t30 - t29;
+    let rot_w_b31_10 = t29 - t30;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b31_b41_x = LC01 + x_lift;
     let v_b41_y = qd_b31 * pos_b31_b41_x;
-    let t107 = xd_lift * qd_b31;
-    let t108 = qdd_b31 * pos_b31_b41_x;
-    let vd_b41_y = t108 + t107;
-    let t109 = t104 * pos_b31_b41_x;
-    let pos_w_b41_x = 0.185 - t109;
-    let t110 = rot_w_b31_10 * pos_b31_b41_x;
-    let pos_w_b41_y = t110 - 0.085;
+    let t31 = xd_lift * qd_b31;
+    let vd_b41_y = qdd_b31 * pos_b31_b41_x + t31;
+    let pos_w_b41_x = 0.185 - t28 * pos_b31_b41_x;
+    let pos_w_b41_y = rot_w_b31_10 * pos_b31_b41_x - 0.085;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t111 = 0.24302742658156715 * neg_g_b11_y;
-    let t112 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t112 - t111;
-    let t113 = 0.9700194172949019 * neg_g_b11_y;
-    let t114 = 0.24302742658156715 * g_b11_x;
-    let neg_g_bc2_y = t114 + t113;
-    let t115 = 0.01838181329939 * theta1_dot;
-    let t116 = 0.9700194172949019 * t115;
-    let t117 = 0.098495302558553 * theta1_dot;
-    let t118 = v_tc1_y + t117;
-    let t119 = 0.24302742658156715 * t118;
-    let v_bc2_x = t119 - t116;
-    let t120 = 0.9700194172949019 * t118;
-    let t121 = 0.24302742658156715 * t115;
-    let v_bc2_y = t121 + t120;
-    let t122 = 0.01838181329939 * theta1_ddot;
-    let t123 = 0.9700194172949019 * t122;
-    let t124 = 0.098495302558553 * theta1_ddot;
-    let t125 = vd_tc1_y + t124;
-    let t126 = 0.24302742658156715 * t125;
-    let vd_bc2_x = t126 - t123;
-    let t127 = 0.9700194172949019 * t125;
-    let t128 = 0.24302742658156715 * t122;
-    let vd_bc2_y = t128 + t127;
-    let t129 = 0.9700194172949019 * t93;
-    let t130 = 0.24302742658156715 * rot_w_b11_01;
-    let rot_w_bc2_00 = t130 - t129;
-    let t131 = 0.9700194172949019 * rot_w_b11_01;
-    let t132 = 0.24302742658156715 * t93;
-    let rot_w_bc2_01 = t132 + t131;
-    let t133 = 0.9700194172949019 * rot_w_b11_10;
-    let rot_w_bc2_10 = t133 - t132;
-    let t134 = 0.24302742658156715 * rot_w_b11_10;
-    let t135 = t129 + t134;
-    let rot_w_bc2_11 = -t135;
-    let t136 = 0.098495302558553 * t93;
-    let t137 = 0.01838181329939 * rot_w_b11_01;
-    let t138 = t137 - t136;
-    let pos_w_bc2_x = pos_w_tc1_x + t138;
-    let t139 = 0.01838181329939 * t93;
-    let t140 = 0.098495302558553 * rot_w_b11_10;
-    let t141 = t140 - t139;
-    let pos_w_bc2_y = pos_w_tc1_y + t141;
+    let g_bc2_x = 0.9700194172949019 * g_b11_x - 0.24302742658156715 * neg_g_b11_y;
+    let neg_g_bc2_y = 0.24302742658156715 * g_b11_x + 0.9700194172949019 * neg_g_b11_y;
+    let t32 = 0.01838181329939 * theta1_dot;
+    let t33 = v_tc1_y + 0.098495302558553 * theta1_dot;
+    let v_bc2_x = 0.24302742658156715 * t33 - 0.9700194172949019 * t32;
+    let v_bc2_y = 0.24302742658156715 * t32 + 0.9700194172949019 * t33;
+    let t34 = 0.01838181329939 * theta1_ddot;
+    let t35 = vd_tc1_y + 0.098495302558553 * theta1_ddot;
+    let vd_bc2_x = 0.24302742658156715 * t35 - 0.9700194172949019 * t34;
+    let vd_bc2_y = 0.24302742658156715 * t34 + 0.9700194172949019 * t35;
+    let t36 = 0.9700194172949019 * t25;
+    let rot_w_bc2_00 = 0.24302742658156715 * rot_w_b11_01 - t36;
+    let t37 = 0.24302742658156715 * t25;
+    let rot_w_bc2_01 = t37 + 0.9700194172949019 * rot_w_b11_01;
+    let rot_w_bc2_10 = 0.9700194172949019 * rot_w_b11_10 - t37;
+    let t38 = t36 + 0.24302742658156715 * rot_w_b11_10;
+    let rot_w_bc2_11 = -t38;
+    let pos_w_bc2_x = pos_w_tc1_x
+        + (0.01838181329939 * rot_w_b11_01 - 0.098495302558553 * t25);
+    let pos_w_bc2_y = pos_w_tc1_y
+        + (0.098495302558553 * rot_w_b11_10 - 0.01838181329939 * t25);
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t142 = s_b12 * neg_g_bc2_y;
-    let t143 = c_b12 * g_bc2_x;
-    let g_b12_x = t143 - t142;
-    let t144 = c_b12 * neg_g_bc2_y;
-    let t145 = s_b12 * g_bc2_x;
-    let neg_g_b12_y = t145 + t144;
-    let t146 = L2 * theta1_dot;
-    let t147 = v_bc2_y + t146;
-    let t148 = s_b12 * t147;
-    let t149 = c_b12 * v_bc2_x;
-    let v_b12_x = t149 + t148;
-    let t150 = s_b12 * v_bc2_x;
-    let t151 = c_b12 * t147;
-    let v_b12_y = t151 - t150;
+    let g_b12_x = c_b12 * g_bc2_x - s_b12 * neg_g_bc2_y;
+    let neg_g_b12_y = s_b12 * g_bc2_x + c_b12 * neg_g_bc2_y;
+    let t39 = v_bc2_y + L2 * theta1_dot;
+    let v_b12_x = c_b12 * v_bc2_x + s_b12 * t39;
+    let v_b12_y = c_b12 * t39 - s_b12 * v_bc2_x;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t152 = theta2_dot * v_b12_y;
-    let t153 = L2 * theta1_ddot;
-    let t154 = vd_bc2_y + t153;
-    let t155 = s_b12 * t154;
-    let t156 = c_b12 * vd_bc2_x;
-    let t157 = t156 + t155;
-    let vd_b12_x = t157 + t152;
-    let t158 = theta2_dot * v_b12_x;
-    let t159 = s_b12 * vd_bc2_x;
-    let t160 = c_b12 * t154;
-    let t161 = t160 - t159;
-    let vd_b12_y = t161 - t158;
+    let t40 = vd_bc2_y + L2 * theta1_ddot;
+    let vd_b12_x = c_b12 * vd_bc2_x + s_b12 * t40 + theta2_dot * v_b12_y;
+    let vd_b12_y = c_b12 * t40 - s_b12 * vd_bc2_x - theta2_dot * v_b12_x;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
-    let t162 = s_b12 * rot_w_bc2_01;
-    let t163 = c_b12 * rot_w_bc2_00;
-    let rot_w_b12_00 = t163 + t162;
-    let t164 = s_b12 * rot_w_bc2_00;
-    let t165 = c_b12 * rot_w_bc2_01;
-    let rot_w_b12_01 = t165 - t164;
-    let t166 = s_b12 * t135;
-    let t167 = c_b12 * rot_w_bc2_10;
-    let rot_w_b12_10 = t167 - t166;
-    let t168 = c_b12 * t135;
-    let t169 = s_b12 * rot_w_bc2_10;
-    let t170 = t169 + t168;
-    let rot_w_b12_11 = -t170;
-    let t171 = L2 * rot_w_bc2_00;
-    let pos_w_b12_x = pos_w_bc2_x + t171;
-    let t172 = L2 * rot_w_bc2_10;
-    let pos_w_b12_y = pos_w_bc2_y + t172;
+    let rot_w_b12_00 = c_b12 * rot_w_bc2_00 + s_b12 * rot_w_bc2_01;
+    let rot_w_b12_01 = c_b12 * rot_w_bc2_01 - s_b12 * rot_w_bc2_00;
+    let rot_w_b12_10 = c_b12 * rot_w_bc2_10 - s_b12 * t38;
+    let t41 = s_b12 * rot_w_bc2_10 + c_b12 * t38;
+    let rot_w_b12_11 = -t41;
+    let pos_w_b12_x = pos_w_bc2_x + L2 * rot_w_bc2_00;
+    let pos_w_b12_y = pos_w_bc2_y + L2 * rot_w_bc2_10;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t173 = L21 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t173;
-    let t174 = L21 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t174;
-    let t175 = L21 * rot_w_b12_00;
-    let pos_w_tc2_x = pos_w_b12_x + t175;
-    let t176 = L21 * rot_w_b12_10;
-    let pos_w_tc2_y = pos_w_b12_y + t176;
+    let v_tc2_y = v_b12_y + L21 * v_b12_rz;
+    let vd_tc2_y = vd_b12_y + L21 * vd_b12_rz;
+    let pos_w_tc2_x = pos_w_b12_x + L21 * rot_w_b12_00;
+    let pos_w_tc2_y = pos_w_b12_y + L21 * rot_w_b12_10;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t177 = s_b32 * neg_g_bc2_y;
-    let t178 = c_b32 * g_bc2_x;
-    let g_b32_x = t178 - t177;
-    let t179 = c_b32 * neg_g_bc2_y;
-    let t180 = s_b32 * g_bc2_x;
-    let neg_g_b32_y = t180 + t179;
-    let t181 = s_b32 * v_bc2_y;
-    let t182 = c_b32 * v_bc2_x;
-    let v_b32_x = t182 + t181;
-    let t183 = s_b32 * v_bc2_x;
-    let t184 = c_b32 * v_bc2_y;
-    let v_b32_y = t184 - t183;
+    let g_b32_x = c_b32 * g_bc2_x - s_b32 * neg_g_bc2_y;
+    let neg_g_b32_y = s_b32 * g_bc2_x + c_b32 * neg_g_bc2_y;
+    let v_b32_x = c_b32 * v_bc2_x + s_b32 * v_bc2_y;
+    let v_b32_y = c_b32 * v_bc2_y - s_b32 * v_bc2_x;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t185 = qd_b32 * v_b32_y;
-    let t186 = s_b32 * vd_bc2_y;
-    let t187 = c_b32 * vd_bc2_x;
-    let t188 = t187 + t186;
-    let vd_b32_x = t188 + t185;
-    let t189 = qd_b32 * v_b32_x;
-    let t190 = s_b32 * vd_bc2_x;
-    let t191 = c_b32 * vd_bc2_y;
-    let t192 = t191 - t190;
-    let vd_b32_y = t192 - t189;
+    let vd_b32_x = c_b32 * vd_bc2_x + s_b32 * vd_bc2_y + qd_b32 * v_b32_y;
+    let vd_b32_y = c_b32 * vd_bc2_y - s_b32 * vd_bc2_x - qd_b32 * v_b32_x;
     let vd_b32_rz = theta1_ddot + qdd_b32;
-    let t193 = s_b32 * rot_w_bc2_01;
-    let t194 = c_b32 * rot_w_bc2_00;
-    let rot_w_b32_00 = t194 + t193;
-    let t195 = s_b32 * rot_w_bc2_00;
-    let t196 = c_b32 * rot_w_bc2_01;
-    let rot_w_b32_01 = t196 - t195;
-    let t197 = s_b32 * t135;
-    let t198 = c_b32 * rot_w_bc2_10;
-    let rot_w_b32_10 = t198 - t197;
-    let t199 = c_b32 * t135;
-    let t200 = s_b32 * rot_w_bc2_10;
-    let t201 = t200 + t199;
-    let rot_w_b32_11 = -t201;
+    let rot_w_b32_00 = c_b32 * rot_w_bc2_00 + s_b32 * rot_w_bc2_01;
+    let rot_w_b32_01 = c_b32 * rot_w_bc2_01 - s_b32 * rot_w_bc2_00;
+    let rot_w_b32_10 = c_b32 * rot_w_bc2_10 - s_b32 * t38;
+    let rot_w_b32_11 = -(s_b32 * rot_w_bc2_10 + c_b32 * t38);
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t202 = v_b32_rz * pos_b32_b42_x;
-    let v_b42_y = v_b32_y + t202;
+    let v_b42_y = v_b32_y + v_b32_rz * pos_b32_b42_x;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t203 = xd_tilt * v_b32_rz;
-    let t204 = vd_b32_rz * pos_b32_b42_x;
-    let t205 = vd_b32_y + t204;
-    let vd_b42_y = t205 + t203;
-    let t206 = rot_w_b32_00 * pos_b32_b42_x;
-    let pos_w_b42_x = pos_w_bc2_x + t206;
-    let t207 = rot_w_b32_10 * pos_b32_b42_x;
-    let pos_w_b42_y = pos_w_bc2_y + t207;
+    let vd_b42_y = vd_b32_y + vd_b32_rz * pos_b32_b42_x + xd_tilt * v_b32_rz;
+    let pos_w_b42_x = pos_w_bc2_x + rot_w_b32_00 * pos_b32_b42_x;
+    let pos_w_b42_y = pos_w_bc2_y + rot_w_b32_10 * pos_b32_b42_x;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t208 = 0.28497614981675 * neg_g_b12_y;
-    let t209 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t209 - t208;
-    let t210 = 0.93051946315663 * neg_g_b12_y;
-    let t211 = g_b12_x * 0.27664713597974;
-    let neg_g_p22_y = t211 + t210;
-    let t212 = neg_g_b12_y * 0.23004808784757;
-    let t213 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t213 + t212;
-    let t214 = v_b12_rz * 0.048858374920227;
-    let t215 = v_tc2_y - t214;
-    let t216 = 0.28497614981675 * t215;
-    let t217 = 0.36587359346146 * v_b12_rz;
-    let t218 = v_b12_x - t217;
-    let t219 = 0.95853460763586 * t218;
-    let v_p22_x = t219 + t216;
-    let t220 = 0.27664713597974 * t218;
-    let t221 = 0.93051946315663 * t215;
-    let v_p22_y = t221 - t220;
-    let t222 = 0.23004808784757 * t215;
-    let t223 = 0.0683942111482 * t218;
-    let v_p22_z = t223 - t222;
+    let g_p22_x = 0.95853460763586 * g_b12_x - 0.28497614981675 * neg_g_b12_y;
+    let neg_g_p22_y = g_b12_x * 0.27664713597974 + 0.93051946315663 * neg_g_b12_y;
+    let g_p22_z = 0.0683942111482 * g_b12_x + neg_g_b12_y * 0.23004808784757;
+    let t42 = v_tc2_y - v_b12_rz * 0.048858374920227;
+    let t43 = v_b12_x - 0.36587359346146 * v_b12_rz;
+    let v_p22_x = 0.95853460763586 * t43 + 0.28497614981675 * t42;
+    let v_p22_y = 0.93051946315663 * t42 - 0.27664713597974 * t43;
+    let v_p22_z = 0.0683942111482 * t43 - 0.23004808784757 * t42;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t224 = vd_b12_rz * 0.048858374920227;
-    let t225 = vd_tc2_y - t224;
-    let t226 = 0.28497614981675 * t225;
-    let t227 = 0.36587359346146 * vd_b12_rz;
-    let t228 = vd_b12_x - t227;
-    let t229 = 0.95853460763586 * t228;
-    let vd_p22_x = t229 + t226;
-    let t230 = 0.27664713597974 * t228;
-    let t231 = 0.93051946315663 * t225;
-    let vd_p22_y = t231 - t230;
-    let t232 = 0.23004808784757 * t225;
-    let t233 = 0.0683942111482 * t228;
-    let vd_p22_z = t233 - t232;
+    let t44 = vd_tc2_y - vd_b12_rz * 0.048858374920227;
+    let t45 = vd_b12_x - 0.36587359346146 * vd_b12_rz;
+    let vd_p22_x = 0.95853460763586 * t45 + 0.28497614981675 * t44;
+    let vd_p22_y = 0.93051946315663 * t44 - 0.27664713597974 * t45;
+    let vd_p22_z = 0.0683942111482 * t45 - 0.23004808784757 * t44;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
-    let t234 = 0.28497614981675 * rot_w_b12_01;
-    let t235 = 0.95853460763586 * rot_w_b12_00;
-    let rot_w_p22_00 = t235 + t234;
-    let t236 = rot_w_b12_00 * 0.27664713597974;
-    let t237 = 0.93051946315663 * rot_w_b12_01;
-    let rot_w_p22_01 = t237 - t236;
-    let t238 = rot_w_b12_01 * 0.23004808784757;
-    let t239 = 0.0683942111482 * rot_w_b12_00;
-    let rot_w_p22_02 = t239 - t238;
-    let t240 = 0.28497614981675 * t170;
-    let t241 = 0.95853460763586 * rot_w_b12_10;
-    let rot_w_p22_10 = t241 - t240;
-    let t242 = 0.93051946315663 * t170;
-    let t243 = rot_w_b12_10 * 0.27664713597974;
-    let t244 = t243 + t242;
-    let rot_w_p22_11 = -t244;
-    let t245 = t170 * 0.23004808784757;
-    let t246 = 0.0683942111482 * rot_w_b12_10;
-    let rot_w_p22_12 = t246 + t245;
-    let t247 = rot_w_b12_00 * 0.048858374920227;
-    let t248 = 0.36587359346146 * rot_w_b12_01;
-    let t249 = t248 - t247;
-    let pos_w_p22_x = pos_w_tc2_x + t249;
-    let t250 = 0.36587359346146 * t170;
-    let t251 = rot_w_b12_10 * 0.048858374920227;
-    let t252 = t251 + t250;
-    let pos_w_p22_y = pos_w_tc2_y - t252;
+    let rot_w_p22_00 = 0.95853460763586 * rot_w_b12_00 + 0.28497614981675 * rot_w_b12_01;
+    let rot_w_p22_01 = 0.93051946315663 * rot_w_b12_01 - rot_w_b12_00 * 0.27664713597974;
+    let rot_w_p22_02 = 0.0683942111482 * rot_w_b12_00 - rot_w_b12_01 * 0.23004808784757;
+    let rot_w_p22_10 = 0.95853460763586 * rot_w_b12_10 - 0.28497614981675 * t41;
+    let t46 = rot_w_b12_10 * 0.27664713597974 + 0.93051946315663 * t41;
+    let rot_w_p22_11 = -t46;
+    let rot_w_p22_12 = 0.0683942111482 * rot_w_b12_10 + t41 * 0.23004808784757;
+    let pos_w_p22_x = pos_w_tc2_x
+        + (0.36587359346146 * rot_w_b12_01 - rot_w_b12_00 * 0.048858374920227);
+    let pos_w_p22_y = pos_w_tc2_y
+        - (rot_w_b12_10 * 0.048858374920227 + 0.36587359346146 * t41);
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t253 = v_p22_rz * pos_p22_b52_x;
-    let v_b52_y = v_p22_y + t253;
-    let t254 = v_p22_ry * pos_p22_b52_x;
-    let v_b52_z = v_p22_z - t254;
+    let v_b52_y = v_p22_y + v_p22_rz * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - v_p22_ry * pos_p22_b52_x;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t255 = x3_dot * v_p22_rz;
-    let t256 = vd_p22_rz * pos_p22_b52_x;
-    let t257 = vd_p22_y + t256;
-    let vd_b52_y = t257 + t255;
-    let t258 = x3_dot * v_p22_ry;
-    let t259 = vd_p22_ry * pos_p22_b52_x;
-    let t260 = vd_p22_z - t259;
-    let vd_b52_z = t260 - t258;
-    let t261 = rot_w_p22_00 * pos_p22_b52_x;
-    let pos_w_b52_x = pos_w_p22_x + t261;
-    let t262 = rot_w_p22_10 * pos_p22_b52_x;
-    let pos_w_b52_y = pos_w_p22_y + t262;
+    let vd_b52_y = vd_p22_y + vd_p22_rz * pos_p22_b52_x + x3_dot * v_p22_rz;
+    let vd_b52_z = vd_p22_z - vd_p22_ry * pos_p22_b52_x - x3_dot * v_p22_ry;
+    let pos_w_b52_x = pos_w_p22_x + rot_w_p22_00 * pos_p22_b52_x;
+    let pos_w_b52_y = pos_w_p22_y + rot_w_p22_10 * pos_p22_b52_x;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t263 = LC3 * v_p22_rz;
-    let v_p32_y = v_b52_y + t263;
-    let t264 = LC3 * v_p22_ry;
-    let v_p32_z = v_b52_z - t264;
-    let t265 = LC3 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t265;
-    let t266 = LC3 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t266;
-    let t267 = LC3 * rot_w_p22_00;
-    let pos_w_p32_x = pos_w_b52_x + t267;
-    let t268 = LC3 * rot_w_p22_10;
-    let pos_w_p32_y = pos_w_b52_y + t268;
+    let v_p32_y = v_b52_y + LC3 * v_p22_rz;
+    let v_p32_z = v_b52_z - LC3 * v_p22_ry;
+    let vd_p32_y = vd_b52_y + LC3 * vd_p22_rz;
+    let vd_p32_z = vd_b52_z - LC3 * vd_p22_ry;
+    let pos_w_p32_x = pos_w_b52_x + LC3 * rot_w_p22_00;
+    let pos_w_p32_y = pos_w_b52_y + LC3 * rot_w_p22_10;
 
     // Frame d22 (fixed on p32): transform, velocity V and dV/dt
-    let t269 = v_p22_ry * 0.013385243295654;
-    let t270 = v_p22_rz * 0.13130517281345;
-    let t271 = t270 - t269;
-    let v_d22_x = v_b52_x + t271;
-    let t272 = 0.40499744871392 * v_p22_ry;
-    let t273 = v_p32_z - t272;
-    let t274 = 0.23999977258512 * t273;
-    let t275 = 0.40499744871392 * v_p22_rz;
-    let t276 = v_p32_y + t275;
-    let t277 = 0.9707729441837 * t276;
-    let v_d22_y = t277 - t274;
-    let t278 = 0.9707729441837 * t273;
-    let t279 = 0.23999977258512 * t276;
-    let v_d22_z = t279 + t278;
-    let t280 = 0.23999977258512 * v_p22_rz;
-    let t281 = 0.9707729441837 * v_p22_ry;
-    let v_d22_ry = t281 - t280;
-    let t282 = 0.9707729441837 * v_p22_rz;
-    let t283 = 0.23999977258512 * v_p22_ry;
-    let v_d22_rz = t283 + t282;
-    let t284 = vd_p22_ry * 0.013385243295654;
-    let t285 = vd_p22_rz * 0.13130517281345;
-    let t286 = t285 - t284;
-    let vd_d22_x = vd_b52_x + t286;
-    let t287 = 0.40499744871392 * vd_p22_ry;
-    let t288 = vd_p32_z - t287;
-    let t289 = 0.23999977258512 * t288;
-    let t290 = 0.40499744871392 * vd_p22_rz;
-    let t291 = vd_p32_y + t290;
-    let t292 = 0.9707729441837 * t291;
-    let vd_d22_y = t292 - t289;
-    let t293 = 0.9707729441837 * t288;
-    let t294 = 0.23999977258512 * t291;
-    let vd_d22_z = t294 + t293;
-    let t295 = 0.23999977258512 * vd_p22_rz;
-    let t296 = 0.9707729441837 * vd_p22_ry;
-    let vd_d22_ry = t296 - t295;
-    let t297 = 0.9707729441837 * vd_p22_rz;
-    let t298 = 0.23999977258512 * vd_p22_ry;
-    let vd_d22_rz = t298 + t297;
-    let t299 = 0.23999977258512 * rot_w_p22_02;
-    let t300 = 0.9707729441837 * rot_w_p22_01;
-    let rot_w_d22_01 = t300 - t299;
-    let t301 = 0.9707729441837 * rot_w_p22_02;
-    let t302 = 0.23999977258512 * rot_w_p22_01;
-    let rot_w_d22_02 = t302 + t301;
-    let t303 = 0.23999977258512 * rot_w_p22_12;
-    let t304 = 0.9707729441837 * t244;
-    let t305 = t304 + t303;
-    let rot_w_d22_11 = -t305;
-    let t306 = 0.23999977258512 * t244;
-    let t307 = 0.9707729441837 * rot_w_p22_12;
-    let rot_w_d22_12 = t307 - t306;
-    let t308 = rot_w_p22_02 * 0.013385243295654;
-    let t309 = rot_w_p22_01 * 0.13130517281345;
-    let t310 = 0.40499744871392 * rot_w_p22_00;
-    let t311 = t310 - t309;
-    let t312 = t311 - t308;
-    let pos_w_d22_x = pos_w_p32_x + t312;
-    let t313 = rot_w_p22_12 * 0.013385243295654;
-    let t314 = t244 * 0.13130517281345;
-    let t315 = 0.40499744871392 * rot_w_p22_10;
-    let t316 = t315 + t314;
-    let t317 = t316 - t313;
-    let pos_w_d22_y = pos_w_p32_y + t317;
+    let v_d22_x = v_b52_x + (v_p22_rz * 0.13130517281345 - v_p22_ry * 0.013385243295654);
+    let t47 = v_p32_z - 0.40499744871392 * v_p22_ry;
+    let t48 = v_p32_y + 0.40499744871392 * v_p22_rz;
+    let v_d22_y = 0.9707729441837 * t48 - 0.23999977258512 * t47;
+    let v_d22_z = 0.23999977258512 * t48 + 0.9707729441837 * t47;
+    let v_d22_ry = 0.9707729441837 * v_p22_ry - 0.23999977258512 * v_p22_rz;
+    let v_d22_rz = 0.23999977258512 * v_p22_ry + 0.9707729441837 * v_p22_rz;
+    let vd_d22_x = vd_b52_x
+        + (vd_p22_rz * 0.13130517281345 - vd_p22_ry * 0.013385243295654);
+    let t49 = vd_p32_z - 0.40499744871392 * vd_p22_ry;
+    let t50 = vd_p32_y + 0.40499744871392 * vd_p22_rz;
+    let vd_d22_y = 0.9707729441837 * t50 - 0.23999977258512 * t49;
+    let vd_d22_z = 0.23999977258512 * t50 + 0.9707729441837 * t49;
+    let vd_d22_ry = 0.9707729441837 * vd_p22_ry - 0.23999977258512 * vd_p22_rz;
+    let vd_d22_rz = 0.23999977258512 * vd_p22_ry + 0.9707729441837 * vd_p22_rz;
+    let rot_w_d22_01 = 0.9707729441837 * rot_w_p22_01 - 0.23999977258512 * rot_w_p22_02;
+    let rot_w_d22_02 = 0.23999977258512 * rot_w_p22_01 + 0.9707729441837 * rot_w_p22_02;
+    let rot_w_d22_11 = -(0.9707729441837 * t46 + 0.23999977258512 * rot_w_p22_12);
+    let rot_w_d22_12 = 0.9707729441837 * rot_w_p22_12 - 0.23999977258512 * t46;
+    let t51 = 0.40499744871392 * rot_w_p22_00 - rot_w_p22_01 * 0.13130517281345
+        - rot_w_p22_02 * 0.013385243295654;
+    let pos_w_d22_x = pos_w_p32_x + t51;
+    let t52 = 0.40499744871392 * rot_w_p22_10 + t46 * 0.13130517281345
+        - rot_w_p22_12 * 0.013385243295654;
+    let pos_w_d22_y = pos_w_p32_y + t52;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
-    let t318 = 0.23805608 * theta1_dot;
-    let t319 = theta1_dot * t318;
-    let t320 = 0.13201777 * theta1_ddot;
-    let t321 = t320 + t319;
-    let t322 = g_b11_x - t321;
-    let fstar_lift_link_1_x = 25.52660174 * t322;
-    let t323 = 0.13201777 * theta1_dot;
-    let t324 = theta1_dot * t323;
-    let t325 = 0.23805608 * theta1_ddot;
-    let t326 = t325 - t324;
-    let t327 = t326 - neg_g_b11_y;
-    let fstar_lift_link_1_y = 25.52660174 * t327;
-    let t328 = 0.6789102 * theta1_ddot;
-    let t329 = 0.13201777 * fstar_lift_link_1_x;
-    let t330 = 0.23805608 * fstar_lift_link_1_y;
-    let t331 = t330 - t329;
-    let fstar_lift_link_1_rz = t331 + t328;
+    let t53 = 0.13201777 * theta1_ddot + theta1_dot * (0.23805608 * theta1_dot);
+    let fstar_lift_link_1_x = 25.52660174 * (g_b11_x - t53);
+    let t54 = 0.23805608 * theta1_ddot - theta1_dot * (0.13201777 * theta1_dot);
+    let fstar_lift_link_1_y = 25.52660174 * (t54 - neg_g_b11_y);
+    let fstar_lift_link_1_rz = 0.23805608 * fstar_lift_link_1_y
+        - 0.13201777 * fstar_lift_link_1_x + 0.6789102 * theta1_ddot;
 
     // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
-    let t332 = 0.3578121 * qd_b31;
-    let t333 = qd_b31 * t332;
-    let t334 = g_b31_x - t333;
-    let fstar_lift_cylinder_x = 17.36281648 * t334;
-    let t335 = 0.3578121 * qdd_b31;
-    let t336 = t335 - neg_g_b31_y;
-    let fstar_lift_cylinder_y = 17.36281648 * t336;
-    let t337 = 0.90763033 * qdd_b31;
-    let t338 = 0.3578121 * fstar_lift_cylinder_y;
-    let fstar_lift_cylinder_rz = t338 + t337;
+    let fstar_lift_cylinder_x = 17.36281648 * (g_b31_x - qd_b31 * (0.3578121 * qd_b31));
+    let fstar_lift_cylinder_y = 17.36281648 * (0.3578121 * qdd_b31 - neg_g_b31_y);
+    let fstar_lift_cylinder_rz = 0.3578121 * fstar_lift_cylinder_y
+        + 0.90763033 * qdd_b31;
 
     // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
-    let t339 = 0.55785997 * qd_b31;
-    let t340 = qd_b31 * t339;
-    let t341 = qd_b31 * v_b41_y;
-    let t342 = xdd_lift - t341;
-    let t343 = t342 - t340;
-    let t344 = g_b31_x + t343;
-    let fstar_lift_rod_x = 10.34519231 * t344;
-    let t345 = 0.55785997 * qdd_b31;
-    let t346 = vd_b41_y + t345;
-    let t347 = t107 + t346;
-    let t348 = t347 - neg_g_b31_y;
-    let fstar_lift_rod_y = 10.34519231 * t348;
-    let t349 = 0.55785997 * fstar_lift_rod_y;
-    let fstar_lift_rod_rz = t345 + t349;
+    let t55 = xdd_lift - qd_b31 * v_b41_y - qd_b31 * (0.55785997 * qd_b31);
+    let fstar_lift_rod_x = 10.34519231 * (g_b31_x + t55);
+    let t56 = 0.55785997 * qdd_b31;
+    let fstar_lift_rod_y = 10.34519231 * (t31 + (vd_b41_y + t56) - neg_g_b31_y);
+    let fstar_lift_rod_rz = t56 + 0.55785997 * fstar_lift_rod_y;
 
     // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
-    let t350 = 0.54319901 * theta1_dot;
-    let t351 = theta1_dot * t350;
-    let t352 = theta1_dot * v_bc2_y;
-    let t353 = 0.10543875 * theta1_ddot;
-    let t354 = vd_bc2_x - t353;
-    let t355 = t354 - t352;
-    let t356 = t355 - t351;
-    let t357 = g_bc2_x + t356;
-    let fstar_lift_link_2_x = 54.58702836 * t357;
-    let t358 = 0.10543875 * theta1_dot;
-    let t359 = theta1_dot * t358;
-    let t360 = theta1_dot * v_bc2_x;
-    let t361 = 0.54319901 * theta1_ddot;
-    let t362 = vd_bc2_y + t361;
-    let t363 = t362 + t360;
-    let t364 = t363 - t359;
-    let t365 = t364 - neg_g_bc2_y;
-    let fstar_lift_link_2_y = 54.58702836 * t365;
-    let t366 = 5.97255351 * theta1_ddot;
-    let t367 = 0.10543875 * fstar_lift_link_2_x;
-    let t368 = 0.54319901 * fstar_lift_link_2_y;
-    let t369 = t368 - t367;
-    let fstar_lift_link_2_rz = t369 + t366;
+    let t57 = vd_bc2_x - 0.10543875 * theta1_ddot - theta1_dot * v_bc2_y;
+    let t58 = g_bc2_x + (t57 - theta1_dot * (0.54319901 * theta1_dot));
+    let fstar_lift_link_2_x = 54.58702836 * t58;
+    let t59 = vd_bc2_y + 0.54319901 * theta1_ddot + theta1_dot * v_bc2_x;
+    let t60 = t59 - theta1_dot * (0.10543875 * theta1_dot) - neg_g_bc2_y;
+    let fstar_lift_link_2_y = 54.58702836 * t60;
+    let fstar_lift_link_2_rz = 0.54319901 * fstar_lift_link_2_y
+        - 0.10543875 * fstar_lift_link_2_x + 5.97255351 * theta1_ddot;
 
     // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
-    let t370 = 0.60504569 * v_b12_rz;
-    let t371 = v_b12_rz * t370;
-    let t372 = v_b12_y * v_b12_rz;
-    let t373 = 0.27199376 * vd_b12_rz;
-    let t374 = vd_b12_x - t373;
-    let t375 = t374 - t372;
-    let t376 = t375 - t371;
-    let t377 = g_b12_x + t376;
-    let fstar_tilt_link_x = 33.92850233 * t377;
-    let t378 = 0.27199376 * v_b12_rz;
-    let t379 = v_b12_rz * t378;
-    let t380 = v_b12_x * v_b12_rz;
-    let t381 = 0.60504569 * vd_b12_rz;
-    let t382 = vd_b12_y + t381;
-    let t383 = t382 + t380;
-    let t384 = t383 - t379;
-    let t385 = t384 - neg_g_b12_y;
-    let fstar_tilt_link_y = 33.92850233 * t385;
-    let t386 = 0.00022322 * v_b12_rz;
-    let t387 = v_b12_rz * t386;
-    let t388 = 2.484e-5 * fstar_tilt_link_y;
-    let t389 = 0.00280315 * vd_b12_rz;
-    let t390 = t389 - t388;
-    let fstar_tilt_link_rx = t390 - t387;
-    let t391 = 0.00280315 * v_b12_rz;
-    let t392 = v_b12_rz * t391;
-    let t393 = 0.00022322 * vd_b12_rz;
-    let t394 = 2.484e-5 * fstar_tilt_link_x;
-    let t395 = t394 + t393;
-    let fstar_tilt_link_ry = t395 + t392;
-    let t396 = 7.40915161 * vd_b12_rz;
-    let t397 = 0.27199376 * fstar_tilt_link_x;
-    let t398 = 0.60504569 * fstar_tilt_link_y;
-    let t399 = t398 - t397;
-    let fstar_tilt_link_rz = t399 + t396;
+    let t61 = vd_b12_x - 0.27199376 * vd_b12_rz - v_b12_y * v_b12_rz;
+    let t62 = g_b12_x + (t61 - v_b12_rz * (0.60504569 * v_b12_rz));
+    let fstar_tilt_link_x = 33.92850233 * t62;
+    let t63 = vd_b12_y + 0.60504569 * vd_b12_rz + v_b12_x * v_b12_rz;
+    let t64 = t63 - v_b12_rz * (0.27199376 * v_b12_rz) - neg_g_b12_y;
+    let fstar_tilt_link_y = 33.92850233 * t64;
+    let fstar_tilt_link_rx = 0.00280315 * vd_b12_rz - 2.484e-5 * fstar_tilt_link_y
+        - v_b12_rz * (0.00022322 * v_b12_rz);
+    let fstar_tilt_link_ry = 2.484e-5 * fstar_tilt_link_x + 0.00022322 * vd_b12_rz
+        + v_b12_rz * (0.00280315 * v_b12_rz);
+    let fstar_tilt_link_rz = 0.60504569 * fstar_tilt_link_y
+        - 0.27199376 * fstar_tilt_link_x + 7.40915161 * vd_b12_rz;
 
     // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
-    let t400 = 0.3578121 * v_b32_rz;
-    let t401 = v_b32_rz * t400;
-    let t402 = v_b32_y * v_b32_rz;
-    let t403 = vd_b32_x - t402;
-    let t404 = t403 - t401;
-    let t405 = g_b32_x + t404;
-    let fstar_tilt_cylinder_x = 17.36281648 * t405;
-    let t406 = v_b32_x * v_b32_rz;
-    let t407 = 0.3578121 * vd_b32_rz;
-    let t408 = vd_b32_y + t407;
-    let t409 = t408 + t406;
-    let t410 = t409 - neg_g_b32_y;
-    let fstar_tilt_cylinder_y = 17.36281648 * t410;
-    let t411 = 0.90763033 * vd_b32_rz;
-    let t412 = 0.3578121 * fstar_tilt_cylinder_y;
-    let fstar_tilt_cylinder_rz = t412 + t411;
+    let t65 = vd_b32_x - v_b32_y * v_b32_rz - v_b32_rz * (0.3578121 * v_b32_rz);
+    let fstar_tilt_cylinder_x = 17.36281648 * (g_b32_x + t65);
+    let t66 = vd_b32_y + 0.3578121 * vd_b32_rz + v_b32_x * v_b32_rz;
+    let fstar_tilt_cylinder_y = 17.36281648 * (t66 - neg_g_b32_y);
+    let fstar_tilt_cylinder_rz = 0.3578121 * fstar_tilt_cylinder_y
+        + 0.90763033 * vd_b32_rz;
 
     // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
-    let t413 = 0.55785997 * v_b32_rz;
-    let t414 = v_b32_rz * t413;
-    let t415 = v_b32_rz * v_b42_y;
-    let t416 = vd_b42_x - t415;
-    let t417 = t416 - t414;
-    let t418 = g_b32_x + t417;
-    let fstar_tilt_rod_x = 10.34519231 * t418;
-    let t419 = v_b32_rz * v_b42_x;
-    let t420 = 0.55785997 * vd_b32_rz;
-    let t421 = vd_b42_y + t420;
-    let t422 = t421 + t419;
-    let t423 = t422 - neg_g_b32_y;
-    let fstar_tilt_rod_y = 10.34519231 * t423;
-    let t424 = 0.55785997 * fstar_tilt_rod_y;
-    let fstar_tilt_rod_rz = t420 + t424;
+    let t67 = vd_b42_x - v_b32_rz * v_b42_y - v_b32_rz * (0.55785997 * v_b32_rz);
+    let fstar_tilt_rod_x = 10.34519231 * (g_b32_x + t67);
+    let t68 = 0.55785997 * vd_b32_rz;
+    let t69 = vd_b42_y + t68 + v_b32_rz * v_b42_x - neg_g_b32_y;
+    let fstar_tilt_rod_y = 10.34519231 * t69;
+    let fstar_tilt_rod_rz = t68 + 0.55785997 * fstar_tilt_rod_y;
 
     // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
-    let t425 = 0.62192523 * v_p22_rz;
-    let t426 = v_p22_rz * t425;
-    let t427 = 0.62192523 * v_p22_ry;
-    let t428 = v_p22_ry * t427;
-    let t429 = t428 + t426;
-    let t430 = v_p22_rz * v_p22_y;
-    let t431 = v_p22_ry * v_p22_z;
-    let t432 = t431 - t430;
-    let t433 = vd_p22_x + t432;
-    let t434 = t433 - t429;
-    let t435 = g_p22_x + t434;
-    let fstar_extension_cylinder_x = 9.26136143 * t435;
-    let t436 = v_p22_rz * v_p22_x;
-    let t437 = 0.62192523 * vd_p22_rz;
-    let t438 = vd_p22_y + t437;
-    let t439 = t438 + t436;
-    let t440 = t439 - neg_g_p22_y;
-    let fstar_extension_cylinder_y = 9.26136143 * t440;
-    let t441 = v_p22_ry * v_p22_x;
-    let t442 = 0.62192523 * vd_p22_ry;
-    let t443 = vd_p22_z - t442;
-    let t444 = t443 - t441;
-    let t445 = g_p22_z + t444;
-    let fstar_extension_cylinder_z = 9.26136143 * t445;
-    let t446 = 1.48387017 * v_p22_ry;
-    let t447 = v_p22_rz * t446;
-    let t448 = 1.48398069 * v_p22_rz;
-    let t449 = v_p22_ry * t448;
-    let fstar_extension_cylinder_rx = t449 - t447;
-    let t450 = 0.62192523 * fstar_extension_cylinder_z;
-    let t451 = 1.48387017 * vd_p22_ry;
-    let fstar_extension_cylinder_ry = t451 - t450;
-    let t452 = 1.48398069 * vd_p22_rz;
-    let t453 = 0.62192523 * fstar_extension_cylinder_y;
-    let fstar_extension_cylinder_rz = t453 + t452;
+    let t70 = v_p22_ry * (0.62192523 * v_p22_ry) + v_p22_rz * (0.62192523 * v_p22_rz);
+    let t71 = vd_p22_x + (v_p22_ry * v_p22_z - v_p22_rz * v_p22_y);
+    let fstar_extension_cylinder_x = 9.26136143 * (g_p22_x + (t71 - t70));
+    let t72 = vd_p22_y + 0.62192523 * vd_p22_rz + v_p22_rz * v_p22_x;
+    let fstar_extension_cylinder_y = 9.26136143 * (t72 - neg_g_p22_y);
+    let t73 = vd_p22_z - 0.62192523 * vd_p22_ry - v_p22_ry * v_p22_x;
+    let fstar_extension_cylinder_z = 9.26136143 * (g_p22_z + t73);
+    let fstar_extension_cylinder_rx = v_p22_ry * (1.48398069 * v_p22_rz)
+        - v_p22_rz * (1.48387017 * v_p22_ry);
+    let fstar_extension_cylinder_ry = 1.48387017 * vd_p22_ry
+        - 0.62192523 * fstar_extension_cylinder_z;
+    let fstar_extension_cylinder_rz = 0.62192523 * fstar_extension_cylinder_y
+        + 1.48398069 * vd_p22_rz;
 
     // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
-    let t454 = v_p22_rz * v_b52_y;
-    let t455 = v_p22_ry * v_b52_z;
-    let t456 = t455 - t454;
-    let t457 = 0.56802906 * vd_p22_ry;
-    let t458 = vd_b52_x + t457;
-    let t459 = t458 + t456;
-    let t460 = g_p22_x + t459;
-    let fstar_extension_rod_x = 6.73059863 * t460;
-    let t461 = 0.56802906 * v_p22_ry;
-    let t462 = v_p22_rz * t461;
-    let t463 = v_p22_rz * v_b52_x;
-    let t464 = vd_b52_y + t463;
-    let t465 = t464 + t462;
-    let t466 = t465 - neg_g_p22_y;
-    let fstar_extension_rod_y = 6.73059863 * t466;
-    let t467 = v_p22_ry * t461;
-    let t468 = v_p22_ry * v_b52_x;
-    let t469 = vd_b52_z - t468;
-    let t470 = t469 - t467;
-    let t471 = g_p22_z + t470;
-    let fstar_extension_rod_z = 6.73059863 * t471;
-    let t472 = 0.56802906 * fstar_extension_rod_y;
-    let t473 = 0.91790043 * v_p22_ry;
-    let t474 = v_p22_rz * t473;
-    let t475 = 0.00091463 * v_p22_rz;
-    let t476 = v_p22_ry * t475;
-    let t477 = t476 - t474;
-    let fstar_extension_rod_rx = t477 - t472;
-    let t478 = 0.91790043 * vd_p22_ry;
-    let t479 = 0.56802906 * fstar_extension_rod_x;
-    let fstar_extension_rod_ry = t479 + t478;
+    let t74 = vd_b52_x + 0.56802906 * vd_p22_ry
+        + (v_p22_ry * v_b52_z - v_p22_rz * v_b52_y);
+    let fstar_extension_rod_x = 6.73059863 * (g_p22_x + t74);
+    let t75 = 0.56802906 * v_p22_ry;
+    let t76 = v_p22_rz * v_b52_x;
+    let t77 = vd_b52_y + t76 + v_p22_rz * t75 - neg_g_p22_y;
+    let fstar_extension_rod_y = 6.73059863 * t77;
+    let t78 = v_p22_ry * v_b52_x;
+    let t79 = g_p22_z + (vd_b52_z - t78 - v_p22_ry * t75);
+    let fstar_extension_rod_z = 6.73059863 * t79;
+    let t80 = v_p22_ry * (0.00091463 * v_p22_rz) - v_p22_rz * (0.91790043 * v_p22_ry);
+    let fstar_extension_rod_rx = t80 - 0.56802906 * fstar_extension_rod_y;
+    let fstar_extension_rod_ry = 0.56802906 * fstar_extension_rod_x
+        + 0.91790043 * vd_p22_ry;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
     // Body end_object on frame p32: net force F*, seed eqs. 13-15
-    let t480 = 0.25466704 * v_p22_rz;
-    let t481 = v_p22_rz * t480;
-    let t482 = 0.25466704 * v_p22_ry;
-    let t483 = v_p22_ry * t482;
-    let t484 = t483 + t481;
-    let t485 = v_p22_rz * v_p32_y;
-    let t486 = v_p22_ry * v_p32_z;
-    let t487 = t486 - t485;
-    let t488 = vd_p22_ry * 0.01302248;
-    let t489 = vd_p22_rz * 0.13034397;
-    let t490 = t489 - t488;
-    let t491 = vd_b52_x + t490;
-    let t492 = t491 + t487;
-    let t493 = t492 - t484;
-    let t494 = g_p22_x + t493;
-    let fstar_end_object_x = 570.18877059 * t494;
-    let t495 = v_p22_ry * 0.01302248;
-    let t496 = v_p22_rz * 0.13034397;
-    let t497 = t496 - t495;
-    let t498 = v_p22_rz * t497;
-    let t499 = 0.25466704 * vd_p22_rz;
-    let t500 = vd_p32_y + t499;
-    let t501 = t463 + t500;
-    let t502 = t501 + t498;
-    let t503 = t502 - neg_g_p22_y;
-    let fstar_end_object_y = 570.18877059 * t503;
-    let t504 = v_p22_ry * t497;
-    let t505 = 0.25466704 * vd_p22_ry;
-    let t506 = vd_p32_z - t505;
-    let t507 = t506 - t468;
-    let t508 = t507 - t504;
-    let t509 = g_p22_z + t508;
-    let fstar_end_object_z = 570.18877059 * t509;
-    let t510 = v_p22_rz * 1.14320993;
-    let t511 = 71.92201786 * v_p22_ry;
-    let t512 = t511 - t510;
-    let t513 = v_p22_rz * t512;
-    let t514 = v_p22_ry * 1.14320993;
-    let t515 = 67.38128576 * v_p22_rz;
-    let t516 = t515 - t514;
-    let t517 = v_p22_ry * t516;
-    let t518 = t517 - t513;
-    let t519 = vd_p22_rz * 0.00453819;
-    let t520 = 0.38607676 * vd_p22_ry;
-    let t521 = t520 - t519;
-    let t522 = 0.13034397 * fstar_end_object_z;
-    let t523 = 0.01302248 * fstar_end_object_y;
-    let t524 = t523 - t522;
-    let t525 = t524 + t521;
-    let fstar_end_object_rx = t525 + t518;
-    let t526 = v_p22_rz * 0.00453819;
-    let t527 = 0.38607676 * v_p22_ry;
-    let t528 = t527 - t526;
-    let t529 = v_p22_rz * t528;
-    let t530 = 0.25466704 * fstar_end_object_z;
-    let t531 = 0.01302248 * fstar_end_object_x;
-    let t532 = t531 + t530;
-    let t533 = vd_p22_rz * 1.14320993;
-    let t534 = 71.92201786 * vd_p22_ry;
-    let t535 = t534 - t533;
-    let t536 = t535 - t532;
-    let fstar_end_object_ry = t536 + t529;
-    let t537 = v_p22_ry * t528;
-    let t538 = vd_p22_ry * 1.14320993;
-    let t539 = 67.38128576 * vd_p22_rz;
-    let t540 = t539 - t538;
-    let t541 = 0.13034397 * fstar_end_object_x;
-    let t542 = 0.25466704 * fstar_end_object_y;
-    let t543 = t542 + t541;
-    let t544 = t543 + t540;
-    let fstar_end_object_rz = t544 - t537;
+    let t81 = v_p22_ry * (0.25466704 * v_p22_ry) + v_p22_rz * (0.25466704 * v_p22_rz);
+    let t82 = vd_b52_x + (vd_p22_rz * 0.13034397 - vd_p22_ry * 0.01302248);
+    let t83 = t82 + (v_p22_ry * v_p32_z - v_p22_rz * v_p32_y);
+    let fstar_end_object_x = 570.18877059 * (g_p22_x + (t83 - t81));
+    let t84 = v_p22_rz * 0.13034397 - v_p22_ry * 0.01302248;
+    let t85 = t76 + (vd_p32_y + 0.25466704 * vd_p22_rz) + v_p22_rz * t84;
+    let fstar_end_object_y = 570.18877059 * (t85 - neg_g_p22_y);
+    let t86 = vd_p32_z - 0.25466704 * vd_p22_ry - t78 - v_p22_ry * t84;
+    let fstar_end_object_z = 570.18877059 * (g_p22_z + t86);
+    let t87 = v_p22_rz * (71.92201786 * v_p22_ry - v_p22_rz * 1.14320993);
+    let t88 = v_p22_ry * (67.38128576 * v_p22_rz - v_p22_ry * 1.14320993);
+    let t89 = 0.01302248 * fstar_end_object_y - 0.13034397 * fstar_end_object_z
+        + (0.38607676 * vd_p22_ry - vd_p22_rz * 0.00453819);
+    let fstar_end_object_rx = t89 + (t88 - t87);
+    let t90 = 0.38607676 * v_p22_ry - v_p22_rz * 0.00453819;
+    let t91 = 71.92201786 * vd_p22_ry - vd_p22_rz * 1.14320993
+        - (0.01302248 * fstar_end_object_x + 0.25466704 * fstar_end_object_z);
+    let fstar_end_object_ry = t91 + v_p22_rz * t90;
+    let t92 = 0.25466704 * fstar_end_object_y + 0.13034397 * fstar_end_object_x
+        + (67.38128576 * vd_p22_rz - vd_p22_ry * 1.14320993);
+    let fstar_end_object_rz = t92 - v_p22_ry * t90;
 
     // Force recursion, tip to base: force F at frame p32
     let f_p32_x = wrench_x + fstar_end_object_x;
-    let t545 = 0.23999977258512 * wrench_z;
-    let t546 = 0.9707729441837 * wrench_y;
-    let t547 = t546 + t545;
-    let f_p32_y = fstar_end_object_y + t547;
-    let t548 = 0.23999977258512 * wrench_y;
-    let t549 = 0.9707729441837 * wrench_z;
-    let t550 = t549 - t548;
-    let f_p32_z = fstar_end_object_z + t550;
-    let t551 = 0.13130517281345 * t550;
-    let t552 = 0.013385243295654 * t547;
-    let t553 = t552 - t551;
-    let t554 = wrench_rx + t553;
-    let f_p32_rx = fstar_end_object_rx + t554;
-    let t555 = 0.40499744871392 * t550;
-    let t556 = wrench_x * 0.013385243295654;
-    let t557 = t556 + t555;
-    let t558 = 0.23999977258512 * wrench_rz;
-    let t559 = 0.9707729441837 * wrench_ry;
-    let t560 = t559 + t558;
-    let t561 = t560 - t557;
-    let f_p32_ry = fstar_end_object_ry + t561;
-    let t562 = 0.23999977258512 * wrench_ry;
-    let t563 = 0.9707729441837 * wrench_rz;
-    let t564 = t563 - t562;
-    let t565 = wrench_x * 0.13130517281345;
-    let t566 = 0.40499744871392 * t547;
-    let t567 = t566 + t565;
-    let t568 = t567 + t564;
-    let f_p32_rz = fstar_end_object_rz + t568;
+    let t93 = 0.9707729441837 * wrench_y + 0.23999977258512 * wrench_z;
+    let f_p32_y = fstar_end_object_y + t93;
+    let t94 = 0.9707729441837 * wrench_z - 0.23999977258512 * wrench_y;
+    let f_p32_z = fstar_end_object_z + t94;
+    let t95 = wrench_rx + (0.013385243295654 * t93 - 0.13130517281345 * t94);
+    let f_p32_rx = fstar_end_object_rx + t95;
+    let t96 = 0.9707729441837 * wrench_ry + 0.23999977258512 * wrench_rz
+        - (wrench_x * 0.013385243295654 + 0.40499744871392 * t94);
+    let f_p32_ry = fstar_end_object_ry + t96;
+    let t97 = 0.40499744871392 * t93 + wrench_x * 0.13130517281345
+        + (0.9707729441837 * wrench_rz - 0.23999977258512 * wrench_ry);
+    let f_p32_rz = fstar_end_object_rz + t97;
 
     // Cylinder forces, extension: the rod's axial force f_c = F_b52,x
     let fc_extension = fstar_extension_rod_x + f_p32_x;
@@ -1943,274 +1131,144 @@ pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainErro
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
     let f_b52_rx = fstar_extension_rod_rx + f_p32_rx;
-    let t569 = LC3 * f_p32_z;
-    let t570 = f_p32_ry - t569;
-    let f_b52_ry = fstar_extension_rod_ry + t570;
-    let t571 = LC3 * f_p32_y;
-    let t572 = f_p32_rz + t571;
-    let f_b52_rz = fstar_extension_rod_rz + t572;
+    let f_b52_ry = fstar_extension_rod_ry + (f_p32_ry - LC3 * f_p32_z);
+    let f_b52_rz = fstar_extension_rod_rz + (f_p32_rz + LC3 * f_p32_y);
 
     // Force recursion, tip to base: force F at frame p22
     let f_p22_x = fstar_extension_cylinder_x + fc_extension;
     let f_p22_y = fstar_extension_cylinder_y + f_b52_y;
     let f_p22_z = fstar_extension_cylinder_z + f_b52_z;
     let f_p22_rx = fstar_extension_cylinder_rx + f_b52_rx;
-    let t573 = pos_p22_b52_x * f_b52_z;
-    let t574 = f_b52_ry - t573;
-    let f_p22_ry = fstar_extension_cylinder_ry + t574;
-    let t575 = pos_p22_b52_x * f_b52_y;
-    let t576 = f_b52_rz + t575;
-    let f_p22_rz = fstar_extension_cylinder_rz + t576;
+    let f_p22_ry = fstar_extension_cylinder_ry + (f_b52_ry - pos_p22_b52_x * f_b52_z);
+    let f_p22_rz = fstar_extension_cylinder_rz + (f_b52_rz + pos_p22_b52_x * f_b52_y);
 
     // Cylinder forces, tilt: the rod's push (fx, fy) on the link, in rod axes, from
     // two moment balances about z of the tree sums (the seed's closed form):
     // - cylinder and rod about the pivot: M_cyl + d fy = 0,
     // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
     // then the rod's axial balance: f_c = F_b42,x + fx.
-    let t577 = pos_b32_b42_x * fstar_tilt_rod_y;
-    let t578 = fstar_tilt_rod_rz + t577;
-    let m_cyl_tilt = fstar_tilt_cylinder_rz + t578;
-    let t579 = 0.23004808784757 * f_p22_z;
-    let t580 = 0.93051946315663 * f_p22_y;
-    let t581 = 0.28497614981675 * f_p22_x;
-    let t582 = t581 + t580;
-    let t583 = t582 - t579;
-    let t584 = L21 * t583;
-    let t585 = 0.0683942111482 * f_p22_z;
-    let t586 = 0.27664713597974 * f_p22_y;
-    let t587 = 0.95853460763586 * f_p22_x;
-    let t588 = t587 - t586;
-    let t589 = t588 + t585;
-    let t590 = 0.36587359346146 * t589;
-    let t591 = 0.048858374920227 * t583;
-    let t592 = t591 + t590;
-    let t593 = 0.9707729441837 * f_p22_rz;
-    let t594 = 0.23999977258511 * f_p22_ry;
-    let t595 = t594 + t593;
-    let f_tc2_rz = t595 - t592;
-    let t596 = f_tc2_rz + t584;
-    let m_link_tilt = fstar_tilt_link_rz + t596;
+    let m_cyl_tilt = fstar_tilt_cylinder_rz
+        + (fstar_tilt_rod_rz + pos_b32_b42_x * fstar_tilt_rod_y);
+    let t98 = 0.28497614981675 * f_p22_x + 0.93051946315663 * f_p22_y
+        - 0.23004808784757 * f_p22_z;
+    let t99 = 0.95853460763586 * f_p22_x - 0.27664713597974 * f_p22_y
+        + 0.0683942111482 * f_p22_z;
+    let f_tc2_rz = 0.23999977258511 * f_p22_ry + 0.9707729441837 * f_p22_rz
+        - (0.048858374920227 * t98 + 0.36587359346146 * t99);
+    let m_link_tilt = fstar_tilt_link_rz + (f_tc2_rz + L21 * t98);
     let neg_fy_tilt = m_cyl_tilt / len_tilt;
-    let t597 = L21 * s_tc2;
-    let t598 = L21 * c_tc2;
-    let t599 = neg_fy_tilt * t598;
-    let t600 = m_link_tilt + t599;
-    let neg_fx_tilt = t600 / t597;
+    let neg_fx_tilt = (m_link_tilt + neg_fy_tilt * (L21 * c_tc2)) / (L21 * s_tc2);
     let fc_tilt = fstar_tilt_rod_x - neg_fx_tilt;
 
     // Force recursion, tip to base: force F at frame b42
     let f_b42_y = fstar_tilt_rod_y - neg_fy_tilt;
-    let t601 = 0.745 * neg_fy_tilt;
-    let f_b42_rz = fstar_tilt_rod_rz - t601;
+    let t100 = 0.745 * neg_fy_tilt;
+    let f_b42_rz = fstar_tilt_rod_rz - t100;
 
     // Force recursion, tip to base: force F at frame b32
-    let t602 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
-    let f_b32_x = t602 - neg_fx_tilt;
-    let t603 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
-    let f_b32_y = t603 - neg_fy_tilt;
-    let t604 = pos_b32_b42_x * neg_fy_tilt;
-    let t605 = t601 + t604;
-    let f_b32_rz = m_cyl_tilt - t605;
+    let t101 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
+    let f_b32_x = t101 - neg_fx_tilt;
+    let t102 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
+    let f_b32_y = t102 - neg_fy_tilt;
+    let f_b32_rz = m_cyl_tilt - (t100 + pos_b32_b42_x * neg_fy_tilt);
 
     // Force recursion, tip to base: force F at frame tc2
-    let t606 = s_tc2 * neg_fy_tilt;
-    let t607 = c_tc2 * neg_fx_tilt;
-    let t608 = t607 + t606;
-    let f_tc2_x = t589 + t608;
-    let t609 = c_tc2 * neg_fy_tilt;
-    let t610 = s_tc2 * neg_fx_tilt;
-    let t611 = t610 - t609;
-    let f_tc2_y = t583 - t611;
-    let t612 = 0.9707729441837 * f_p22_z;
-    let t613 = 0.23999977258511 * f_p22_y;
-    let f_tc2_z = t613 + t612;
-    let t614 = 0.0683942111482 * f_p22_rz;
-    let t615 = 0.27664713597974 * f_p22_ry;
-    let t616 = 0.95853460763586 * f_p22_rx;
-    let t617 = t616 - t615;
-    let t618 = t617 + t614;
-    let t619 = 0.035276938723102 * t583;
-    let t620 = 0.36587359346146 * f_tc2_z;
-    let t621 = t620 - t619;
-    let f_tc2_rx = t621 + t618;
-    let t622 = 0.23004808784757 * f_p22_rz;
-    let t623 = 0.93051946315663 * f_p22_ry;
-    let t624 = 0.28497614981675 * f_p22_rx;
-    let t625 = t624 + t623;
-    let t626 = t625 - t622;
-    let t627 = 0.048858374920227 * f_tc2_z;
-    let t628 = 0.035276938723102 * t589;
-    let t629 = t628 + t627;
-    let f_tc2_ry = t629 + t626;
+    let t103 = c_tc2 * neg_fx_tilt + s_tc2 * neg_fy_tilt;
+    let f_tc2_x = t99 + t103;
+    let t104 = s_tc2 * neg_fx_tilt - c_tc2 * neg_fy_tilt;
+    let f_tc2_y = t98 - t104;
+    let f_tc2_z = 0.23999977258511 * f_p22_y + 0.9707729441837 * f_p22_z;
+    let t105 = 0.95853460763586 * f_p22_rx - 0.27664713597974 * f_p22_ry
+        + 0.0683942111482 * f_p22_rz;
+    let f_tc2_rx = 0.36587359346146 * f_tc2_z - 0.035276938723102 * t98 + t105;
+    let t106 = 0.28497614981675 * f_p22_rx + 0.93051946315663 * f_p22_ry
+        - 0.23004808784757 * f_p22_rz;
+    let f_tc2_ry = 0.035276938723102 * t99 + 0.048858374920227 * f_tc2_z + t106;
 
     // Force recursion, tip to base: force F at frame b12
-    let t630 = fstar_tilt_link_x + t589;
-    let f_b12_x = t630 + t608;
-    let t631 = fstar_tilt_link_y + t583;
-    let f_b12_y = t631 - t611;
+    let t107 = fstar_tilt_link_x + t99;
+    let f_b12_x = t107 + t103;
+    let t108 = fstar_tilt_link_y + t98;
+    let f_b12_y = t108 - t104;
     let f_b12_rx = fstar_tilt_link_rx + f_tc2_rx;
-    let t632 = L21 * f_tc2_z;
-    let t633 = f_tc2_ry - t632;
-    let f_b12_ry = fstar_tilt_link_ry + t633;
-    let t634 = L21 * t611;
-    let f_b12_rz = m_link_tilt - t634;
+    let f_b12_ry = fstar_tilt_link_ry + (f_tc2_ry - L21 * f_tc2_z);
+    let f_b12_rz = m_link_tilt - L21 * t104;
 
     // Force recursion, tip to base: force F at frame bc2
-    let t635 = s_b12 * t631;
-    let t636 = c_b12 * t630;
-    let t637 = t636 - t635;
-    let t638 = s_b32 * t603;
-    let t639 = c_b32 * t602;
-    let t640 = t639 - t638;
-    let t641 = fstar_lift_link_2_x + t640;
-    let f_bc2_x = t641 + t637;
-    let t642 = c_b12 * t631;
-    let t643 = s_b12 * t630;
-    let t644 = t643 + t642;
-    let t645 = c_b32 * t603;
-    let t646 = s_b32 * t602;
-    let t647 = t646 + t645;
-    let t648 = fstar_lift_link_2_y + t647;
-    let f_bc2_y = t648 + t644;
-    let t649 = s_b12 * f_b12_ry;
-    let t650 = c_b12 * f_b12_rx;
-    let f_bc2_rx = t650 - t649;
-    let t651 = L2 * f_tc2_z;
-    let t652 = c_b12 * f_b12_ry;
-    let t653 = s_b12 * f_b12_rx;
-    let t654 = t653 + t652;
-    let f_bc2_ry = t654 - t651;
-    let t655 = L2 * t644;
-    let t656 = m_link_tilt + t655;
-    let t657 = fstar_lift_link_2_rz + m_cyl_tilt;
-    let f_bc2_rz = t657 + t656;
+    let t109 = fstar_lift_link_2_x + (c_b32 * t101 - s_b32 * t102);
+    let f_bc2_x = t109 + (c_b12 * t107 - s_b12 * t108);
+    let t110 = s_b12 * t107 + c_b12 * t108;
+    let t111 = fstar_lift_link_2_y + (s_b32 * t101 + c_b32 * t102);
+    let f_bc2_y = t111 + t110;
+    let f_bc2_rx = c_b12 * f_b12_rx - s_b12 * f_b12_ry;
+    let f_bc2_ry = s_b12 * f_b12_rx + c_b12 * f_b12_ry - L2 * f_tc2_z;
+    let f_bc2_rz = fstar_lift_link_2_rz + m_cyl_tilt + (m_link_tilt + L2 * t110);
 
     // Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from
     // two moment balances about z of the tree sums (the seed's closed form):
     // - cylinder and rod about the pivot: M_cyl + d fy = 0,
     // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
     // then the rod's axial balance: f_c = F_b41,x + fx.
-    let t658 = pos_b31_b41_x * fstar_lift_rod_y;
-    let t659 = fstar_lift_rod_rz + t658;
-    let m_cyl_lift = fstar_lift_cylinder_rz + t659;
-    let t660 = 0.9700194172949019 * f_bc2_y;
-    let t661 = 0.24302742658156715 * f_bc2_x;
-    let t662 = t661 + t660;
-    let t663 = L11 * t662;
-    let t664 = 0.24302742658156715 * f_bc2_y;
-    let t665 = 0.9700194172949019 * f_bc2_x;
-    let t666 = t665 - t664;
-    let t667 = 0.01838181329939 * t666;
-    let t668 = 0.098495302558553 * t662;
-    let t669 = t668 - t667;
-    let f_tc1_rz = f_bc2_rz + t669;
-    let t670 = f_tc1_rz + t663;
-    let m_link_lift = fstar_lift_link_1_rz + t670;
+    let m_cyl_lift = fstar_lift_cylinder_rz
+        + (fstar_lift_rod_rz + pos_b31_b41_x * fstar_lift_rod_y);
+    let t112 = 0.24302742658156715 * f_bc2_x + 0.9700194172949019 * f_bc2_y;
+    let t113 = 0.9700194172949019 * f_bc2_x - 0.24302742658156715 * f_bc2_y;
+    let f_tc1_rz = f_bc2_rz + (0.098495302558553 * t112 - 0.01838181329939 * t113);
+    let m_link_lift = fstar_lift_link_1_rz + (f_tc1_rz + L11 * t112);
     let neg_fy_lift = m_cyl_lift / len_lift;
-    let t671 = L11 * s_tc1;
-    let t672 = L11 * c_tc1;
-    let t673 = neg_fy_lift * t672;
-    let t674 = m_link_lift + t673;
-    let neg_fx_lift = t674 / t671;
+    let neg_fx_lift = (m_link_lift + neg_fy_lift * (L11 * c_tc1)) / (L11 * s_tc1);
     let fc_lift = fstar_lift_rod_x - neg_fx_lift;
 
     // Force recursion, tip to base: force F at frame b41
     let f_b41_y = fstar_lift_rod_y - neg_fy_lift;
-    let t675 = neg_fy_lift * 0.745;
-    let f_b41_rz = fstar_lift_rod_rz - t675;
+    let t114 = neg_fy_lift * 0.745;
+    let f_b41_rz = fstar_lift_rod_rz - t114;
 
     // Force recursion, tip to base: force F at frame b31
-    let t676 = fstar_lift_cylinder_x + fstar_lift_rod_x;
-    let f_b31_x = t676 - neg_fx_lift;
-    let t677 = fstar_lift_cylinder_y + fstar_lift_rod_y;
-    let f_b31_y = t677 - neg_fy_lift;
-    let t678 = pos_b31_b41_x * neg_fy_lift;
-    let t679 = t675 + t678;
-    let f_b31_rz = m_cyl_lift - t679;
+    let t115 = fstar_lift_cylinder_x + fstar_lift_rod_x;
+    let f_b31_x = t115 - neg_fx_lift;
+    let t116 = fstar_lift_cylinder_y + fstar_lift_rod_y;
+    let f_b31_y = t116 - neg_fy_lift;
+    let f_b31_rz = m_cyl_lift - (t114 + pos_b31_b41_x * neg_fy_lift);
 
     // Force recursion, tip to base: force F at frame tc1
-    let t680 = s_tc1 * neg_fy_lift;
-    let t681 = c_tc1 * neg_fx_lift;
-    let t682 = t681 + t680;
-    let f_tc1_x = t666 + t682;
-    let t683 = c_tc1 * neg_fy_lift;
-    let t684 = s_tc1 * neg_fx_lift;
-    let t685 = t684 - t683;
-    let f_tc1_y = t662 - t685;
-    let t686 = 0.24302742658156715 * f_bc2_ry;
-    let t687 = 0.9700194172949019 * f_bc2_rx;
-    let t688 = t687 - t686;
-    let t689 = 0.01838181329939 * f_tc2_z;
-    let f_tc1_rx = t689 + t688;
-    let t690 = 0.098495302558553 * f_tc2_z;
-    let t691 = 0.9700194172949019 * f_bc2_ry;
-    let t692 = 0.24302742658156715 * f_bc2_rx;
-    let t693 = t692 + t691;
-    let f_tc1_ry = t693 - t690;
+    let t117 = c_tc1 * neg_fx_lift + s_tc1 * neg_fy_lift;
+    let f_tc1_x = t113 + t117;
+    let t118 = s_tc1 * neg_fx_lift - c_tc1 * neg_fy_lift;
+    let f_tc1_y = t112 - t118;
+    let f_tc1_rx = 0.01838181329939 * f_tc2_z
+        + (0.9700194172949019 * f_bc2_rx - 0.24302742658156715 * f_bc2_ry);
+    let f_tc1_ry = 0.24302742658156715 * f_bc2_rx + 0.9700194172949019 * f_bc2_ry
+        - 0.098495302558553 * f_tc2_z;
 
     // Force recursion, tip to base: force F at frame b11
-    let t694 = fstar_lift_link_1_x + t666;
-    let f_b11_x = t694 + t682;
-    let t695 = fstar_lift_link_1_y + t662;
-    let f_b11_y = t695 - t685;
-    let t696 = L11 * f_tc2_z;
-    let f_b11_ry = f_tc1_ry - t696;
-    let t697 = L11 * t685;
-    let f_b11_rz = m_link_lift - t697;
+    let t119 = fstar_lift_link_1_x + t113;
+    let f_b11_x = t119 + t117;
+    let t120 = fstar_lift_link_1_y + t112;
+    let f_b11_y = t120 - t118;
+    let f_b11_ry = f_tc1_ry - L11 * f_tc2_z;
+    let f_b11_rz = m_link_lift - L11 * t118;
 
     // Force recursion, tip to base: force F at frame bc1
-    let t698 = s_b11 * t695;
-    let t699 = c_b11 * t694;
-    let t700 = t699 - t698;
-    let t701 = s_b31 * t677;
-    let t702 = c_b31 * t676;
-    let t703 = t702 - t701;
-    let t704 = 2797.7222709342627 + t703;
-    let f_bc1_x = t704 + t700;
-    let t705 = c_b11 * t695;
-    let t706 = s_b11 * t694;
-    let t707 = t706 + t705;
-    let t708 = c_b31 * t677;
-    let t709 = s_b31 * t676;
-    let t710 = t709 + t708;
-    let t711 = t710 - 1119.869485235296;
-    let f_bc1_y = t711 + t707;
-    let t712 = s_b11 * f_b11_ry;
-    let t713 = c_b11 * f_tc1_rx;
-    let f_bc1_rx = t713 - t712;
-    let t714 = L1 * f_tc2_z;
-    let t715 = c_b11 * f_b11_ry;
-    let t716 = s_b11 * f_tc1_rx;
-    let t717 = t716 + t715;
-    let f_bc1_ry = t717 - t714;
-    let t718 = L1 * t707;
-    let t719 = m_link_lift + t718;
-    let t720 = m_cyl_lift - 621.968473997272;
-    let f_bc1_rz = t720 + t719;
+    let t121 = 2797.7222709342627 + (c_b31 * t115 - s_b31 * t116);
+    let f_bc1_x = t121 + (c_b11 * t119 - s_b11 * t120);
+    let t122 = s_b11 * t119 + c_b11 * t120;
+    let t123 = s_b31 * t115 + c_b31 * t116 - 1119.869485235296;
+    let f_bc1_y = t123 + t122;
+    let f_bc1_rx = c_b11 * f_tc1_rx - s_b11 * f_b11_ry;
+    let f_bc1_ry = s_b11 * f_tc1_rx + c_b11 * f_b11_ry - L1 * f_tc2_z;
+    let f_bc1_rz = m_cyl_lift - 621.968473997272 + (m_link_lift + L1 * t122);
 
     // Base reaction in world coordinates, about the world origin
-    let t721 = 0.9283873453558326 * f_bc1_y;
-    let t722 = 0.3716139623092088 * f_bc1_x;
-    let t723 = t722 + t721;
-    let base_reaction_x = -t723;
-    let t724 = 0.3716139623092088 * f_bc1_y;
-    let t725 = 0.9283873453558326 * f_bc1_x;
-    let base_reaction_y = t725 - t724;
-    let t726 = 0.9283873453558326 * f_bc1_ry;
-    let t727 = 0.3716139623092088 * f_bc1_rx;
-    let t728 = t727 + t726;
-    let t729 = 0.085 * f_tc2_z;
-    let t730 = t729 + t728;
-    let base_reaction_rx = -t730;
-    let t731 = 0.185 * f_tc2_z;
-    let t732 = 0.3716139623092088 * f_bc1_ry;
-    let t733 = 0.9283873453558326 * f_bc1_rx;
-    let t734 = t733 - t732;
-    let base_reaction_ry = t734 - t731;
-    let t735 = 0.085 * t723;
-    let t736 = 0.185 * base_reaction_y;
-    let t737 = t736 - t735;
-    let base_reaction_rz = f_bc1_rz + t737;
+    let t124 = 0.3716139623092088 * f_bc1_x + 0.9283873453558326 * f_bc1_y;
+    let base_reaction_x = -t124;
+    let base_reaction_y = 0.9283873453558326 * f_bc1_x - 0.3716139623092088 * f_bc1_y;
+    let t125 = 0.085 * f_tc2_z
+        + (0.3716139623092088 * f_bc1_rx + 0.9283873453558326 * f_bc1_ry);
+    let base_reaction_rx = -t125;
+    let base_reaction_ry = 0.9283873453558326 * f_bc1_rx - 0.3716139623092088 * f_bc1_ry
+        - 0.185 * f_tc2_z;
+    let base_reaction_rz = f_bc1_rz + (0.185 * base_reaction_y - 0.085 * t124);
     *out = Solution {
         actuator_forces: [fc_lift, fc_tilt, fc_extension],
         actuator_torques: [],
@@ -2650,112 +1708,78 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
-    let t5 = t4 * t4;
-    let t6 = t5 + t2;
-    let len_lift = vdcgen_runtime::math::sqrt(t6);
+    let t5 = t4 * t4 + t2;
+    let len_lift = vdcgen_runtime::math::sqrt(t5);
     let x_lift = len_lift - X10;
-    let t7 = theta1_dot * t1;
-    let t8 = t4 * t7;
-    let t9 = theta1_dot * t3;
-    let t10 = t1 * t9;
-    let t11 = t10 - t8;
-    let xd_lift = t11 / len_lift;
-    let t12 = xd_lift * xd_lift;
-    let t13 = theta1_dot * theta1_dot;
-    let t14 = s_b11 * t13;
-    let t15 = theta1_ddot * c_b11;
-    let t16 = t15 - t14;
-    let t17 = L11 * t16;
-    let t18 = t1 * t17;
-    let t19 = theta1_ddot * s_b11;
-    let t20 = c_b11 * t13;
-    let t21 = t20 + t19;
-    let t22 = L11 * t21;
-    let t23 = t4 * t22;
-    let t24 = t9 * t9;
-    let t25 = t7 * t7;
-    let t26 = t25 + t24;
-    let t27 = t26 - t23;
-    let t28 = t27 + t18;
-    let t29 = t28 - t12;
-    let xdd_lift = t29 / len_lift;
-    let t30 = t1 * t7;
-    let t31 = t4 * t9;
-    let t32 = t31 + t30;
-    let qd_b31 = t32 / t6;
-    let t33 = xd_lift * 2.0;
-    let t34 = qd_b31 * t33;
-    let t35 = t34 / len_lift;
-    let t36 = t1 * t22;
-    let t37 = t4 * t17;
-    let t38 = t37 + t36;
-    let t39 = t38 / t6;
-    let qdd_b31 = t39 - t35;
+    let t6 = theta1_dot * t1;
+    let t7 = t4 * t6;
+    let t8 = theta1_dot * t3;
+    let t9 = t1 * t8;
+    let xd_lift = (t9 - t7) / len_lift;
+    let t10 = theta1_dot * theta1_dot;
+    let t11 = L11 * (theta1_ddot * c_b11 - s_b11 * t10);
+    let t12 = t1 * t11;
+    let t13 = L11 * (c_b11 * t10 + theta1_ddot * s_b11);
+    let t14 = t4 * t13;
+    let t15 = t6 * t6 + t8 * t8 - t14;
+    let xdd_lift = (t15 + t12 - xd_lift * xd_lift) / len_lift;
+    let t16 = t1 * t6;
+    let t17 = t4 * t8;
+    let qd_b31 = (t17 + t16) / t5;
+    let t18 = xd_lift * 2.0;
+    let t19 = qd_b31 * t18 / len_lift;
+    let t20 = t1 * t13;
+    let t21 = t4 * t11;
+    let t22 = (t21 + t20) / t5;
+    let qdd_b31 = t22 - t19;
     let c_b31 = t4 / len_lift;
     let s_b31 = t1 / len_lift;
-    let t40 = s_b11 * s_b31;
-    let t41 = c_b11 * c_b31;
-    let c_tc1 = t41 + t40;
-    let t42 = c_b11 * s_b31;
-    let t43 = s_b11 * c_b31;
-    let s_tc1 = t43 - t42;
+    let t23 = s_b11 * s_b31;
+    let t24 = c_b11 * c_b31;
+    let c_tc1 = t24 + t23;
+    let t25 = c_b11 * s_b31;
+    let t26 = s_b11 * c_b31;
+    let s_tc1 = t26 - t25;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
-    let t44 = L21 * s_b12;
-    let t45 = t44 * t44;
-    let t46 = L21 * c_b12;
-    let t47 = L2 + t46;
-    let t48 = t47 * t47;
-    let t49 = t48 + t45;
-    let len_tilt = vdcgen_runtime::math::sqrt(t49);
+    let t27 = L21 * s_b12;
+    let t28 = t27 * t27;
+    let t29 = L21 * c_b12;
+    let t30 = L2 + t29;
+    let t31 = t30 * t30 + t28;
+    let len_tilt = vdcgen_runtime::math::sqrt(t31);
     let x_tilt = len_tilt - X20;
-    let t50 = theta2_dot * t44;
-    let t51 = t47 * t50;
-    let t52 = theta2_dot * t46;
-    let t53 = t44 * t52;
-    let t54 = t53 - t51;
-    let xd_tilt = t54 / len_tilt;
-    let t55 = xd_tilt * xd_tilt;
-    let t56 = theta2_dot * theta2_dot;
-    let t57 = s_b12 * t56;
-    let t58 = theta2_ddot * c_b12;
-    let t59 = t58 - t57;
-    let t60 = L21 * t59;
-    let t61 = t44 * t60;
-    let t62 = theta2_ddot * s_b12;
-    let t63 = c_b12 * t56;
-    let t64 = t63 + t62;
-    let t65 = L21 * t64;
-    let t66 = t47 * t65;
-    let t67 = t52 * t52;
-    let t68 = t50 * t50;
-    let t69 = t68 + t67;
-    let t70 = t69 - t66;
-    let t71 = t70 + t61;
-    let t72 = t71 - t55;
-    let xdd_tilt = t72 / len_tilt;
-    let t73 = t44 * t50;
-    let t74 = t47 * t52;
-    let t75 = t74 + t73;
-    let qd_b32 = t75 / t49;
-    let t76 = 2.0 * xd_tilt;
-    let t77 = qd_b32 * t76;
-    let t78 = t77 / len_tilt;
-    let t79 = t44 * t65;
-    let t80 = t47 * t60;
-    let t81 = t80 + t79;
-    let t82 = t81 / t49;
-    let qdd_b32 = t82 - t78;
-    let c_b32 = t47 / len_tilt;
-    let s_b32 = t44 / len_tilt;
-    let t83 = s_b12 * s_b32;
-    let t84 = c_b12 * c_b32;
-    let c_tc2 = t84 + t83;
-    let t85 = c_b12 * s_b32;
-    let t86 = s_b12 * c_b32;
-    let s_tc2 = t86 - t85;
+    let t32 = theta2_dot * t27;
+    let t33 = t30 * t32;
+    let t34 = theta2_dot * t29;
+    let t35 = t27 * t34;
+    let xd_tilt = (t35 - t33) / len_tilt;
+    let t36 = theta2_dot * theta2_dot;
+    let t37 = L21 * (theta2_ddot * c_b12 - s_b12 * t36);
+    let t38 = t27 * t37;
+    let t39 = L21 * (c_b12 * t36 + theta2_ddot * s_b12);
+    let t40 = t30 * t39;
+    let t41 = t32 * t32 + t34 * t34 - t40;
+    let xdd_tilt = (t41 + t38 - xd_tilt * xd_tilt) / len_tilt;
+    let t42 = t27 * t32;
+    let t43 = t30 * t34;
+    let qd_b32 = (t43 + t42) / t31;
+    let t44 = 2.0 * xd_tilt;
+    let t45 = qd_b32 * t44 / len_tilt;
+    let t46 = t27 * t39;
+    let t47 = t30 * t37;
+    let t48 = (t47 + t46) / t31;
+    let qdd_b32 = t48 - t45;
+    let c_b32 = t30 / len_tilt;
+    let s_b32 = t27 / len_tilt;
+    let t49 = s_b12 * s_b32;
+    let t50 = c_b12 * c_b32;
+    let c_tc2 = t50 + t49;
+    let t51 = c_b12 * s_b32;
+    let t52 = s_b12 * c_b32;
+    let s_tc2 = t52 - t51;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
@@ -2781,468 +1805,233 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t87 = s_b11 * 3.6442694827814868;
-    let t88 = c_b11 * 9.104323340966507;
-    let g_b11_x = t88 - t87;
-    let t89 = c_b11 * 3.6442694827814868;
-    let t90 = s_b11 * 9.104323340966507;
-    let neg_g_b11_y = t90 + t89;
+    let t53 = s_b11 * 3.6442694827814868;
+    let t54 = c_b11 * 9.104323340966507;
+    let g_b11_x = t54 - t53;
+    let neg_g_b11_y = s_b11 * 9.104323340966507 + c_b11 * 3.6442694827814868;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = L11 * theta1_dot;
     let vd_tc1_y = L11 * theta1_ddot;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t91 = s_b31 * 3.6442694827814868;
-    let t92 = c_b31 * 9.104323340966507;
-    let g_b31_x = t92 - t91;
-    let t93 = c_b31 * 3.6442694827814868;
-    let t94 = s_b31 * 9.104323340966507;
-    let neg_g_b31_y = t94 + t93;
+    let g_b31_x = c_b31 * 9.104323340966507 - s_b31 * 3.6442694827814868;
+    let neg_g_b31_y = s_b31 * 9.104323340966507 + c_b31 * 3.6442694827814868;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b31_b41_x = LC01 + x_lift;
     let v_b41_y = qd_b31 * pos_b31_b41_x;
-    let t95 = xd_lift * qd_b31;
-    let t96 = qdd_b31 * pos_b31_b41_x;
-    let vd_b41_y = t96 + t95;
+    let t55 = xd_lift * qd_b31;
+    let vd_b41_y = qdd_b31 * pos_b31_b41_x + t55;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t97 = 0.24302742658156715 * neg_g_b11_y;
-    let t98 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t98 - t97;
-    let t99 = 0.9700194172949019 * neg_g_b11_y;
-    let t100 = 0.24302742658156715 * g_b11_x;
-    let neg_g_bc2_y = t100 + t99;
-    let t101 = 0.01838181329939 * theta1_dot;
-    let t102 = 0.9700194172949019 * t101;
-    let t103 = 0.098495302558553 * theta1_dot;
-    let t104 = v_tc1_y + t103;
-    let t105 = 0.24302742658156715 * t104;
-    let v_bc2_x = t105 - t102;
-    let t106 = 0.9700194172949019 * t104;
-    let t107 = 0.24302742658156715 * t101;
-    let v_bc2_y = t107 + t106;
-    let t108 = 0.01838181329939 * theta1_ddot;
-    let t109 = 0.9700194172949019 * t108;
-    let t110 = 0.098495302558553 * theta1_ddot;
-    let t111 = vd_tc1_y + t110;
-    let t112 = 0.24302742658156715 * t111;
-    let vd_bc2_x = t112 - t109;
-    let t113 = 0.9700194172949019 * t111;
-    let t114 = 0.24302742658156715 * t108;
-    let vd_bc2_y = t114 + t113;
+    let t56 = 0.24302742658156715 * neg_g_b11_y;
+    let g_bc2_x = 0.9700194172949019 * g_b11_x - t56;
+    let t57 = 0.9700194172949019 * neg_g_b11_y;
+    let neg_g_bc2_y = 0.24302742658156715 * g_b11_x + t57;
+    let t58 = 0.01838181329939 * theta1_dot;
+    let t59 = v_tc1_y + 0.098495302558553 * theta1_dot;
+    let v_bc2_x = 0.24302742658156715 * t59 - 0.9700194172949019 * t58;
+    let v_bc2_y = 0.24302742658156715 * t58 + 0.9700194172949019 * t59;
+    let t60 = 0.01838181329939 * theta1_ddot;
+    let t61 = vd_tc1_y + 0.098495302558553 * theta1_ddot;
+    let vd_bc2_x = 0.24302742658156715 * t61 - 0.9700194172949019 * t60;
+    let vd_bc2_y = 0.24302742658156715 * t60 + 0.9700194172949019 * t61;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t115 = s_b12 * neg_g_bc2_y;
-    let t116 = c_b12 * g_bc2_x;
-    let g_b12_x = t116 - t115;
-    let t117 = c_b12 * neg_g_bc2_y;
-    let t118 = s_b12 * g_bc2_x;
-    let neg_g_b12_y = t118 + t117;
-    let t119 = L2 * theta1_dot;
-    let t120 = v_bc2_y + t119;
-    let t121 = s_b12 * t120;
-    let t122 = c_b12 * v_bc2_x;
-    let v_b12_x = t122 + t121;
-    let t123 = s_b12 * v_bc2_x;
-    let t124 = c_b12 * t120;
-    let v_b12_y = t124 - t123;
+    let t62 = s_b12 * neg_g_bc2_y;
+    let t63 = c_b12 * g_bc2_x;
+    let g_b12_x = t63 - t62;
+    let neg_g_b12_y = s_b12 * g_bc2_x + c_b12 * neg_g_bc2_y;
+    let t64 = v_bc2_y + L2 * theta1_dot;
+    let v_b12_x = c_b12 * v_bc2_x + s_b12 * t64;
+    let v_b12_y = c_b12 * t64 - s_b12 * v_bc2_x;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t125 = theta2_dot * v_b12_y;
-    let t126 = L2 * theta1_ddot;
-    let t127 = vd_bc2_y + t126;
-    let t128 = s_b12 * t127;
-    let t129 = c_b12 * vd_bc2_x;
-    let t130 = t129 + t128;
-    let vd_b12_x = t130 + t125;
-    let t131 = theta2_dot * v_b12_x;
-    let t132 = s_b12 * vd_bc2_x;
-    let t133 = c_b12 * t127;
-    let t134 = t133 - t132;
-    let vd_b12_y = t134 - t131;
+    let t65 = vd_bc2_y + L2 * theta1_ddot;
+    let vd_b12_x = c_b12 * vd_bc2_x + s_b12 * t65 + theta2_dot * v_b12_y;
+    let vd_b12_y = c_b12 * t65 - s_b12 * vd_bc2_x - theta2_dot * v_b12_x;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t135 = L21 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t135;
-    let t136 = L21 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t136;
+    let v_tc2_y = v_b12_y + L21 * v_b12_rz;
+    let vd_tc2_y = vd_b12_y + L21 * vd_b12_rz;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t137 = s_b32 * neg_g_bc2_y;
-    let t138 = c_b32 * g_bc2_x;
-    let g_b32_x = t138 - t137;
-    let t139 = c_b32 * neg_g_bc2_y;
-    let t140 = s_b32 * g_bc2_x;
-    let neg_g_b32_y = t140 + t139;
-    let t141 = s_b32 * v_bc2_y;
-    let t142 = c_b32 * v_bc2_x;
-    let v_b32_x = t142 + t141;
-    let t143 = s_b32 * v_bc2_x;
-    let t144 = c_b32 * v_bc2_y;
-    let v_b32_y = t144 - t143;
+    let g_b32_x = c_b32 * g_bc2_x - s_b32 * neg_g_bc2_y;
+    let neg_g_b32_y = s_b32 * g_bc2_x + c_b32 * neg_g_bc2_y;
+    let v_b32_x = c_b32 * v_bc2_x + s_b32 * v_bc2_y;
+    let v_b32_y = c_b32 * v_bc2_y - s_b32 * v_bc2_x;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t145 = qd_b32 * v_b32_y;
-    let t146 = s_b32 * vd_bc2_y;
-    let t147 = c_b32 * vd_bc2_x;
-    let t148 = t147 + t146;
-    let vd_b32_x = t148 + t145;
-    let t149 = qd_b32 * v_b32_x;
-    let t150 = s_b32 * vd_bc2_x;
-    let t151 = c_b32 * vd_bc2_y;
-    let t152 = t151 - t150;
-    let vd_b32_y = t152 - t149;
+    let vd_b32_x = c_b32 * vd_bc2_x + s_b32 * vd_bc2_y + qd_b32 * v_b32_y;
+    let vd_b32_y = c_b32 * vd_bc2_y - s_b32 * vd_bc2_x - qd_b32 * v_b32_x;
     let vd_b32_rz = theta1_ddot + qdd_b32;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t153 = v_b32_rz * pos_b32_b42_x;
-    let v_b42_y = v_b32_y + t153;
+    let v_b42_y = v_b32_y + v_b32_rz * pos_b32_b42_x;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t154 = xd_tilt * v_b32_rz;
-    let t155 = vd_b32_rz * pos_b32_b42_x;
-    let t156 = vd_b32_y + t155;
-    let vd_b42_y = t156 + t154;
+    let vd_b42_y = vd_b32_y + vd_b32_rz * pos_b32_b42_x + xd_tilt * v_b32_rz;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t157 = 0.28497614981675 * neg_g_b12_y;
-    let t158 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t158 - t157;
-    let t159 = 0.93051946315663 * neg_g_b12_y;
-    let t160 = g_b12_x * 0.27664713597974;
-    let neg_g_p22_y = t160 + t159;
-    let t161 = neg_g_b12_y * 0.23004808784757;
-    let t162 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t162 + t161;
-    let t163 = v_b12_rz * 0.048858374920227;
-    let t164 = v_tc2_y - t163;
-    let t165 = 0.28497614981675 * t164;
-    let t166 = 0.36587359346146 * v_b12_rz;
-    let t167 = v_b12_x - t166;
-    let t168 = 0.95853460763586 * t167;
-    let v_p22_x = t168 + t165;
-    let t169 = 0.27664713597974 * t167;
-    let t170 = 0.93051946315663 * t164;
-    let v_p22_y = t170 - t169;
-    let t171 = 0.23004808784757 * t164;
-    let t172 = 0.0683942111482 * t167;
-    let v_p22_z = t172 - t171;
+    let g_p22_x = 0.95853460763586 * g_b12_x - 0.28497614981675 * neg_g_b12_y;
+    let neg_g_p22_y = g_b12_x * 0.27664713597974 + 0.93051946315663 * neg_g_b12_y;
+    let g_p22_z = 0.0683942111482 * g_b12_x + neg_g_b12_y * 0.23004808784757;
+    let t66 = v_tc2_y - v_b12_rz * 0.048858374920227;
+    let t67 = v_b12_x - 0.36587359346146 * v_b12_rz;
+    let v_p22_x = 0.95853460763586 * t67 + 0.28497614981675 * t66;
+    let v_p22_y = 0.93051946315663 * t66 - 0.27664713597974 * t67;
+    let v_p22_z = 0.0683942111482 * t67 - 0.23004808784757 * t66;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t173 = vd_b12_rz * 0.048858374920227;
-    let t174 = vd_tc2_y - t173;
-    let t175 = 0.28497614981675 * t174;
-    let t176 = 0.36587359346146 * vd_b12_rz;
-    let t177 = vd_b12_x - t176;
-    let t178 = 0.95853460763586 * t177;
-    let vd_p22_x = t178 + t175;
-    let t179 = 0.27664713597974 * t177;
-    let t180 = 0.93051946315663 * t174;
-    let vd_p22_y = t180 - t179;
-    let t181 = 0.23004808784757 * t174;
-    let t182 = 0.0683942111482 * t177;
-    let vd_p22_z = t182 - t181;
+    let t68 = vd_tc2_y - vd_b12_rz * 0.048858374920227;
+    let t69 = vd_b12_x - 0.36587359346146 * vd_b12_rz;
+    let vd_p22_x = 0.95853460763586 * t69 + 0.28497614981675 * t68;
+    let vd_p22_y = 0.93051946315663 * t68 - 0.27664713597974 * t69;
+    let vd_p22_z = 0.0683942111482 * t69 - 0.23004808784757 * t68;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t183 = v_p22_rz * pos_p22_b52_x;
-    let v_b52_y = v_p22_y + t183;
-    let t184 = v_p22_ry * pos_p22_b52_x;
-    let v_b52_z = v_p22_z - t184;
+    let v_b52_y = v_p22_y + v_p22_rz * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - v_p22_ry * pos_p22_b52_x;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t185 = x3_dot * v_p22_rz;
-    let t186 = vd_p22_rz * pos_p22_b52_x;
-    let t187 = vd_p22_y + t186;
-    let vd_b52_y = t187 + t185;
-    let t188 = x3_dot * v_p22_ry;
-    let t189 = vd_p22_ry * pos_p22_b52_x;
-    let t190 = vd_p22_z - t189;
-    let vd_b52_z = t190 - t188;
+    let vd_b52_y = vd_p22_y + vd_p22_rz * pos_p22_b52_x + x3_dot * v_p22_rz;
+    let vd_b52_z = vd_p22_z - vd_p22_ry * pos_p22_b52_x - x3_dot * v_p22_ry;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t191 = LC3 * v_p22_rz;
-    let v_p32_y = v_b52_y + t191;
-    let t192 = LC3 * v_p22_ry;
-    let v_p32_z = v_b52_z - t192;
-    let t193 = LC3 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t193;
-    let t194 = LC3 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t194;
+    let v_p32_y = v_b52_y + LC3 * v_p22_rz;
+    let v_p32_z = v_b52_z - LC3 * v_p22_ry;
+    let vd_p32_y = vd_b52_y + LC3 * vd_p22_rz;
+    let vd_p32_z = vd_b52_z - LC3 * vd_p22_ry;
 
     // Body lift_link_1 on frame b11: net force F*, seed eqs. 13-15
-    let t195 = 0.23805608 * theta1_dot;
-    let t196 = theta1_dot * t195;
-    let t197 = 0.13201777 * theta1_ddot;
-    let t198 = t197 + t196;
-    let t199 = g_b11_x - t198;
-    let fstar_lift_link_1_x = 25.52660174 * t199;
-    let t200 = 0.13201777 * theta1_dot;
-    let t201 = theta1_dot * t200;
-    let t202 = 0.23805608 * theta1_ddot;
-    let t203 = t202 - t201;
-    let t204 = t203 - neg_g_b11_y;
-    let fstar_lift_link_1_y = 25.52660174 * t204;
-    let t205 = 0.6789102 * theta1_ddot;
-    let t206 = 0.13201777 * fstar_lift_link_1_x;
-    let t207 = 0.23805608 * fstar_lift_link_1_y;
-    let t208 = t207 - t206;
-    let fstar_lift_link_1_rz = t208 + t205;
+    let t70 = 0.23805608 * theta1_dot;
+    let t71 = g_b11_x - (0.13201777 * theta1_ddot + theta1_dot * t70);
+    let fstar_lift_link_1_x = 25.52660174 * t71;
+    let t72 = 0.13201777 * theta1_dot;
+    let t73 = 0.23805608 * theta1_ddot - theta1_dot * t72 - neg_g_b11_y;
+    let fstar_lift_link_1_y = 25.52660174 * t73;
+    let fstar_lift_link_1_rz = 0.23805608 * fstar_lift_link_1_y
+        - 0.13201777 * fstar_lift_link_1_x + 0.6789102 * theta1_ddot;
 
     // Body lift_cylinder on frame b31: net force F*, seed eqs. 13-15
-    let t209 = 0.3578121 * qdd_b31;
-    let t210 = t209 - neg_g_b31_y;
-    let fstar_lift_cylinder_y = 17.36281648 * t210;
-    let t211 = 0.90763033 * qdd_b31;
-    let t212 = 0.3578121 * fstar_lift_cylinder_y;
-    let fstar_lift_cylinder_rz = t212 + t211;
+    let fstar_lift_cylinder_y = 17.36281648 * (0.3578121 * qdd_b31 - neg_g_b31_y);
+    let fstar_lift_cylinder_rz = 0.3578121 * fstar_lift_cylinder_y
+        + 0.90763033 * qdd_b31;
 
     // Body lift_rod on frame b41: net force F*, seed eqs. 13-15
-    let t213 = 0.55785997 * qd_b31;
-    let t214 = qd_b31 * t213;
-    let t215 = qd_b31 * v_b41_y;
-    let t216 = xdd_lift - t215;
-    let t217 = t216 - t214;
-    let t218 = g_b31_x + t217;
-    let fstar_lift_rod_x = 10.34519231 * t218;
-    let t219 = 0.55785997 * qdd_b31;
-    let t220 = vd_b41_y + t219;
-    let t221 = t95 + t220;
-    let t222 = t221 - neg_g_b31_y;
-    let fstar_lift_rod_y = 10.34519231 * t222;
-    let t223 = 0.55785997 * fstar_lift_rod_y;
-    let fstar_lift_rod_rz = t219 + t223;
+    let t74 = 0.55785997 * qd_b31;
+    let t75 = xdd_lift - qd_b31 * v_b41_y - qd_b31 * t74;
+    let fstar_lift_rod_x = 10.34519231 * (g_b31_x + t75);
+    let t76 = 0.55785997 * qdd_b31;
+    let fstar_lift_rod_y = 10.34519231 * (t55 + (vd_b41_y + t76) - neg_g_b31_y);
+    let fstar_lift_rod_rz = t76 + 0.55785997 * fstar_lift_rod_y;
 
     // Body lift_link_2 on frame bc2: net force F*, seed eqs. 13-15
-    let t224 = 0.54319901 * theta1_dot;
-    let t225 = theta1_dot * t224;
-    let t226 = theta1_dot * v_bc2_y;
-    let t227 = 0.10543875 * theta1_ddot;
-    let t228 = vd_bc2_x - t227;
-    let t229 = t228 - t226;
-    let t230 = t229 - t225;
-    let t231 = g_bc2_x + t230;
-    let fstar_lift_link_2_x = 54.58702836 * t231;
-    let t232 = 0.10543875 * theta1_dot;
-    let t233 = theta1_dot * t232;
-    let t234 = theta1_dot * v_bc2_x;
-    let t235 = 0.54319901 * theta1_ddot;
-    let t236 = vd_bc2_y + t235;
-    let t237 = t236 + t234;
-    let t238 = t237 - t233;
-    let t239 = t238 - neg_g_bc2_y;
-    let fstar_lift_link_2_y = 54.58702836 * t239;
-    let t240 = 5.97255351 * theta1_ddot;
-    let t241 = 0.10543875 * fstar_lift_link_2_x;
-    let t242 = 0.54319901 * fstar_lift_link_2_y;
-    let t243 = t242 - t241;
-    let fstar_lift_link_2_rz = t243 + t240;
+    let t77 = 0.54319901 * theta1_dot;
+    let t78 = vd_bc2_x - 0.10543875 * theta1_ddot - theta1_dot * v_bc2_y;
+    let fstar_lift_link_2_x = 54.58702836 * (g_bc2_x + (t78 - theta1_dot * t77));
+    let t79 = 0.10543875 * theta1_dot;
+    let t80 = vd_bc2_y + 0.54319901 * theta1_ddot + theta1_dot * v_bc2_x;
+    let fstar_lift_link_2_y = 54.58702836 * (t80 - theta1_dot * t79 - neg_g_bc2_y);
+    let fstar_lift_link_2_rz = 0.54319901 * fstar_lift_link_2_y
+        - 0.10543875 * fstar_lift_link_2_x + 5.97255351 * theta1_ddot;
 
     // Body tilt_link on frame b12: net force F*, seed eqs. 13-15
-    let t244 = 0.60504569 * v_b12_rz;
-    let t245 = v_b12_rz * t244;
-    let t246 = v_b12_y * v_b12_rz;
-    let t247 = 0.27199376 * vd_b12_rz;
-    let t248 = vd_b12_x - t247;
-    let t249 = t248 - t246;
-    let t250 = t249 - t245;
-    let t251 = g_b12_x + t250;
-    let fstar_tilt_link_x = 33.92850233 * t251;
-    let t252 = 0.27199376 * v_b12_rz;
-    let t253 = v_b12_rz * t252;
-    let t254 = v_b12_x * v_b12_rz;
-    let t255 = 0.60504569 * vd_b12_rz;
-    let t256 = vd_b12_y + t255;
-    let t257 = t256 + t254;
-    let t258 = t257 - t253;
-    let t259 = t258 - neg_g_b12_y;
-    let fstar_tilt_link_y = 33.92850233 * t259;
-    let t260 = 7.40915161 * vd_b12_rz;
-    let t261 = 0.27199376 * fstar_tilt_link_x;
-    let t262 = 0.60504569 * fstar_tilt_link_y;
-    let t263 = t262 - t261;
-    let fstar_tilt_link_rz = t263 + t260;
+    let t81 = 0.60504569 * v_b12_rz;
+    let t82 = v_b12_y * v_b12_rz;
+    let t83 = vd_b12_x - 0.27199376 * vd_b12_rz - t82 - v_b12_rz * t81;
+    let fstar_tilt_link_x = 33.92850233 * (g_b12_x + t83);
+    let t84 = 0.27199376 * v_b12_rz;
+    let t85 = v_b12_x * v_b12_rz;
+    let t86 = vd_b12_y + 0.60504569 * vd_b12_rz + t85 - v_b12_rz * t84;
+    let fstar_tilt_link_y = 33.92850233 * (t86 - neg_g_b12_y);
+    let fstar_tilt_link_rz = 0.60504569 * fstar_tilt_link_y
+        - 0.27199376 * fstar_tilt_link_x + 7.40915161 * vd_b12_rz;
 
     // Body tilt_cylinder on frame b32: net force F*, seed eqs. 13-15
-    let t264 = 0.3578121 * v_b32_rz;
-    let t265 = v_b32_rz * t264;
-    let t266 = v_b32_y * v_b32_rz;
-    let t267 = vd_b32_x - t266;
-    let t268 = t267 - t265;
-    let t269 = g_b32_x + t268;
-    let fstar_tilt_cylinder_x = 17.36281648 * t269;
-    let t270 = v_b32_x * v_b32_rz;
-    let t271 = 0.3578121 * vd_b32_rz;
-    let t272 = vd_b32_y + t271;
-    let t273 = t272 + t270;
-    let t274 = t273 - neg_g_b32_y;
-    let fstar_tilt_cylinder_y = 17.36281648 * t274;
-    let t275 = 0.90763033 * vd_b32_rz;
-    let t276 = 0.3578121 * fstar_tilt_cylinder_y;
-    let fstar_tilt_cylinder_rz = t276 + t275;
+    let t87 = 0.3578121 * v_b32_rz;
+    let t88 = vd_b32_x - v_b32_y * v_b32_rz - v_b32_rz * t87;
+    let fstar_tilt_cylinder_x = 17.36281648 * (g_b32_x + t88);
+    let t89 = vd_b32_y + 0.3578121 * vd_b32_rz + v_b32_x * v_b32_rz;
+    let fstar_tilt_cylinder_y = 17.36281648 * (t89 - neg_g_b32_y);
+    let fstar_tilt_cylinder_rz = 0.3578121 * fstar_tilt_cylinder_y
+        + 0.90763033 * vd_b32_rz;
 
     // Body tilt_rod on frame b42: net force F*, seed eqs. 13-15
-    let t277 = 0.55785997 * v_b32_rz;
-    let t278 = v_b32_rz * t277;
-    let t279 = v_b32_rz * v_b42_y;
-    let t280 = vd_b42_x - t279;
-    let t281 = t280 - t278;
-    let t282 = g_b32_x + t281;
-    let fstar_tilt_rod_x = 10.34519231 * t282;
-    let t283 = v_b32_rz * v_b42_x;
-    let t284 = 0.55785997 * vd_b32_rz;
-    let t285 = vd_b42_y + t284;
-    let t286 = t285 + t283;
-    let t287 = t286 - neg_g_b32_y;
-    let fstar_tilt_rod_y = 10.34519231 * t287;
-    let t288 = 0.55785997 * fstar_tilt_rod_y;
-    let fstar_tilt_rod_rz = t284 + t288;
+    let t90 = 0.55785997 * v_b32_rz;
+    let t91 = vd_b42_x - v_b32_rz * v_b42_y - v_b32_rz * t90;
+    let fstar_tilt_rod_x = 10.34519231 * (g_b32_x + t91);
+    let t92 = 0.55785997 * vd_b32_rz;
+    let t93 = vd_b42_y + t92 + v_b32_rz * v_b42_x - neg_g_b32_y;
+    let fstar_tilt_rod_y = 10.34519231 * t93;
+    let fstar_tilt_rod_rz = t92 + 0.55785997 * fstar_tilt_rod_y;
 
     // Body extension_cylinder on frame p22: net force F*, seed eqs. 13-15
-    let t289 = 0.62192523 * v_p22_rz;
-    let t290 = v_p22_rz * t289;
-    let t291 = 0.62192523 * v_p22_ry;
-    let t292 = v_p22_ry * t291;
-    let t293 = t292 + t290;
-    let t294 = v_p22_rz * v_p22_y;
-    let t295 = v_p22_ry * v_p22_z;
-    let t296 = t295 - t294;
-    let t297 = vd_p22_x + t296;
-    let t298 = t297 - t293;
-    let t299 = g_p22_x + t298;
-    let fstar_extension_cylinder_x = 9.26136143 * t299;
-    let t300 = v_p22_rz * v_p22_x;
-    let t301 = 0.62192523 * vd_p22_rz;
-    let t302 = vd_p22_y + t301;
-    let t303 = t302 + t300;
-    let t304 = t303 - neg_g_p22_y;
-    let fstar_extension_cylinder_y = 9.26136143 * t304;
-    let t305 = v_p22_ry * v_p22_x;
-    let t306 = 0.62192523 * vd_p22_ry;
-    let t307 = vd_p22_z - t306;
-    let t308 = t307 - t305;
-    let t309 = g_p22_z + t308;
-    let fstar_extension_cylinder_z = 9.26136143 * t309;
-    let t310 = 0.62192523 * fstar_extension_cylinder_z;
-    let t311 = 1.48387017 * vd_p22_ry;
-    let fstar_extension_cylinder_ry = t311 - t310;
-    let t312 = 1.48398069 * vd_p22_rz;
-    let t313 = 0.62192523 * fstar_extension_cylinder_y;
-    let fstar_extension_cylinder_rz = t313 + t312;
+    let t94 = 0.62192523 * v_p22_rz;
+    let t95 = 0.62192523 * v_p22_ry;
+    let t96 = vd_p22_x + (v_p22_ry * v_p22_z - v_p22_rz * v_p22_y);
+    let t97 = t96 - (v_p22_ry * t95 + v_p22_rz * t94);
+    let fstar_extension_cylinder_x = 9.26136143 * (g_p22_x + t97);
+    let t98 = vd_p22_y + 0.62192523 * vd_p22_rz + v_p22_rz * v_p22_x;
+    let fstar_extension_cylinder_y = 9.26136143 * (t98 - neg_g_p22_y);
+    let t99 = vd_p22_z - 0.62192523 * vd_p22_ry - v_p22_ry * v_p22_x;
+    let fstar_extension_cylinder_z = 9.26136143 * (g_p22_z + t99);
+    let fstar_extension_cylinder_ry = 1.48387017 * vd_p22_ry
+        - 0.62192523 * fstar_extension_cylinder_z;
+    let fstar_extension_cylinder_rz = 0.62192523 * fstar_extension_cylinder_y
+        + 1.48398069 * vd_p22_rz;
 
     // Body extension_rod on frame b52: net force F*, seed eqs. 13-15
-    let t314 = v_p22_rz * v_b52_y;
-    let t315 = v_p22_ry * v_b52_z;
-    let t316 = t315 - t314;
-    let t317 = 0.56802906 * vd_p22_ry;
-    let t318 = vd_b52_x + t317;
-    let t319 = t318 + t316;
-    let t320 = g_p22_x + t319;
-    let fstar_extension_rod_x = 6.73059863 * t320;
-    let t321 = 0.56802906 * v_p22_ry;
-    let t322 = v_p22_rz * t321;
-    let t323 = v_p22_rz * v_b52_x;
-    let t324 = vd_b52_y + t323;
-    let t325 = t324 + t322;
-    let t326 = t325 - neg_g_p22_y;
-    let fstar_extension_rod_y = 6.73059863 * t326;
-    let t327 = v_p22_ry * t321;
-    let t328 = v_p22_ry * v_b52_x;
-    let t329 = vd_b52_z - t328;
-    let t330 = t329 - t327;
-    let t331 = g_p22_z + t330;
-    let fstar_extension_rod_z = 6.73059863 * t331;
-    let t332 = 0.91790043 * vd_p22_ry;
-    let t333 = 0.56802906 * fstar_extension_rod_x;
-    let fstar_extension_rod_ry = t333 + t332;
+    let t100 = vd_b52_x + 0.56802906 * vd_p22_ry
+        + (v_p22_ry * v_b52_z - v_p22_rz * v_b52_y);
+    let fstar_extension_rod_x = 6.73059863 * (g_p22_x + t100);
+    let t101 = 0.56802906 * v_p22_ry;
+    let t102 = v_p22_rz * v_b52_x;
+    let t103 = vd_b52_y + t102 + v_p22_rz * t101 - neg_g_p22_y;
+    let fstar_extension_rod_y = 6.73059863 * t103;
+    let t104 = v_p22_ry * v_b52_x;
+    let t105 = g_p22_z + (vd_b52_z - t104 - v_p22_ry * t101);
+    let fstar_extension_rod_z = 6.73059863 * t105;
+    let fstar_extension_rod_ry = 0.56802906 * fstar_extension_rod_x
+        + 0.91790043 * vd_p22_ry;
     let fstar_extension_rod_rz = 0.00091463 * vd_p22_rz;
 
     // Body end_object on frame p32: net force F*, seed eqs. 13-15
-    let t334 = 0.25466704 * v_p22_rz;
-    let t335 = v_p22_rz * t334;
-    let t336 = 0.25466704 * v_p22_ry;
-    let t337 = v_p22_ry * t336;
-    let t338 = t337 + t335;
-    let t339 = v_p22_rz * v_p32_y;
-    let t340 = v_p22_ry * v_p32_z;
-    let t341 = t340 - t339;
-    let t342 = vd_p22_ry * 0.01302248;
-    let t343 = vd_p22_rz * 0.13034397;
-    let t344 = t343 - t342;
-    let t345 = vd_b52_x + t344;
-    let t346 = t345 + t341;
-    let t347 = t346 - t338;
-    let t348 = g_p22_x + t347;
-    let fstar_end_object_x = 570.18877059 * t348;
-    let t349 = v_p22_ry * 0.01302248;
-    let t350 = v_p22_rz * 0.13034397;
-    let t351 = t350 - t349;
-    let t352 = v_p22_rz * t351;
-    let t353 = 0.25466704 * vd_p22_rz;
-    let t354 = vd_p32_y + t353;
-    let t355 = t323 + t354;
-    let t356 = t355 + t352;
-    let t357 = t356 - neg_g_p22_y;
-    let fstar_end_object_y = 570.18877059 * t357;
-    let t358 = v_p22_ry * t351;
-    let t359 = 0.25466704 * vd_p22_ry;
-    let t360 = vd_p32_z - t359;
-    let t361 = t360 - t328;
-    let t362 = t361 - t358;
-    let t363 = g_p22_z + t362;
-    let fstar_end_object_z = 570.18877059 * t363;
-    let t364 = v_p22_rz * 0.00453819;
-    let t365 = 0.38607676 * v_p22_ry;
-    let t366 = t365 - t364;
-    let t367 = v_p22_rz * t366;
-    let t368 = 0.25466704 * fstar_end_object_z;
-    let t369 = 0.01302248 * fstar_end_object_x;
-    let t370 = t369 + t368;
-    let t371 = vd_p22_rz * 1.14320993;
-    let t372 = 71.92201786 * vd_p22_ry;
-    let t373 = t372 - t371;
-    let t374 = t373 - t370;
-    let fstar_end_object_ry = t374 + t367;
-    let t375 = v_p22_ry * t366;
-    let t376 = vd_p22_ry * 1.14320993;
-    let t377 = 67.38128576 * vd_p22_rz;
-    let t378 = t377 - t376;
-    let t379 = 0.13034397 * fstar_end_object_x;
-    let t380 = 0.25466704 * fstar_end_object_y;
-    let t381 = t380 + t379;
-    let t382 = t381 + t378;
-    let fstar_end_object_rz = t382 - t375;
+    let t106 = 0.25466704 * v_p22_rz;
+    let t107 = 0.25466704 * v_p22_ry;
+    let t108 = vd_b52_x + (vd_p22_rz * 0.13034397 - vd_p22_ry * 0.01302248);
+    let t109 = t108 + (v_p22_ry * v_p32_z - v_p22_rz * v_p32_y);
+    let t110 = t109 - (v_p22_ry * t107 + v_p22_rz * t106);
+    let fstar_end_object_x = 570.18877059 * (g_p22_x + t110);
+    let t111 = v_p22_rz * 0.13034397 - v_p22_ry * 0.01302248;
+    let t112 = t102 + (vd_p32_y + 0.25466704 * vd_p22_rz) + v_p22_rz * t111;
+    let fstar_end_object_y = 570.18877059 * (t112 - neg_g_p22_y);
+    let t113 = vd_p32_z - 0.25466704 * vd_p22_ry - t104 - v_p22_ry * t111;
+    let fstar_end_object_z = 570.18877059 * (g_p22_z + t113);
+    let t114 = 0.38607676 * v_p22_ry - v_p22_rz * 0.00453819;
+    let t115 = 71.92201786 * vd_p22_ry - vd_p22_rz * 1.14320993
+        - (0.01302248 * fstar_end_object_x + 0.25466704 * fstar_end_object_z);
+    let fstar_end_object_ry = t115 + v_p22_rz * t114;
+    let t116 = 0.25466704 * fstar_end_object_y + 0.13034397 * fstar_end_object_x
+        + (67.38128576 * vd_p22_rz - vd_p22_ry * 1.14320993);
+    let fstar_end_object_rz = t116 - v_p22_ry * t114;
 
     // Force recursion, tip to base: force F at frame p32
     let f_p32_x = wrench_x + fstar_end_object_x;
-    let t383 = 0.23999977258512 * wrench_z;
-    let t384 = 0.9707729441837 * wrench_y;
-    let t385 = t384 + t383;
-    let f_p32_y = fstar_end_object_y + t385;
-    let t386 = 0.23999977258512 * wrench_y;
-    let t387 = 0.9707729441837 * wrench_z;
-    let t388 = t387 - t386;
-    let f_p32_z = fstar_end_object_z + t388;
-    let t389 = 0.40499744871392 * t388;
-    let t390 = wrench_x * 0.013385243295654;
-    let t391 = t390 + t389;
-    let t392 = 0.23999977258512 * wrench_rz;
-    let t393 = 0.9707729441837 * wrench_ry;
-    let t394 = t393 + t392;
-    let t395 = t394 - t391;
-    let f_p32_ry = fstar_end_object_ry + t395;
-    let t396 = 0.23999977258512 * wrench_ry;
-    let t397 = 0.9707729441837 * wrench_rz;
-    let t398 = t397 - t396;
-    let t399 = wrench_x * 0.13130517281345;
-    let t400 = 0.40499744871392 * t385;
-    let t401 = t400 + t399;
-    let t402 = t401 + t398;
-    let f_p32_rz = fstar_end_object_rz + t402;
+    let t117 = 0.9707729441837 * wrench_y + 0.23999977258512 * wrench_z;
+    let f_p32_y = fstar_end_object_y + t117;
+    let t118 = 0.9707729441837 * wrench_z - 0.23999977258512 * wrench_y;
+    let f_p32_z = fstar_end_object_z + t118;
+    let t119 = 0.9707729441837 * wrench_ry + 0.23999977258512 * wrench_rz
+        - (wrench_x * 0.013385243295654 + 0.40499744871392 * t118);
+    let f_p32_ry = fstar_end_object_ry + t119;
+    let t120 = 0.40499744871392 * t117 + wrench_x * 0.13130517281345
+        + (0.9707729441837 * wrench_rz - 0.23999977258512 * wrench_ry);
+    let f_p32_rz = fstar_end_object_rz + t120;
 
     // Cylinder forces, extension: the rod's axial force f_c = F_b52,x
     let fc_extension = fstar_extension_rod_x + f_p32_x;
@@ -3250,1699 +2039,653 @@ pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     // Force recursion, tip to base: force F at frame b52
     let f_b52_y = fstar_extension_rod_y + f_p32_y;
     let f_b52_z = fstar_extension_rod_z + f_p32_z;
-    let t403 = LC3 * f_p32_z;
-    let t404 = f_p32_ry - t403;
-    let f_b52_ry = fstar_extension_rod_ry + t404;
-    let t405 = LC3 * f_p32_y;
-    let t406 = f_p32_rz + t405;
-    let f_b52_rz = fstar_extension_rod_rz + t406;
+    let f_b52_ry = fstar_extension_rod_ry + (f_p32_ry - LC3 * f_p32_z);
+    let f_b52_rz = fstar_extension_rod_rz + (f_p32_rz + LC3 * f_p32_y);
 
     // Force recursion, tip to base: force F at frame p22
     let f_p22_x = fstar_extension_cylinder_x + fc_extension;
     let f_p22_y = fstar_extension_cylinder_y + f_b52_y;
     let f_p22_z = fstar_extension_cylinder_z + f_b52_z;
-    let t407 = pos_p22_b52_x * f_b52_z;
-    let t408 = f_b52_ry - t407;
-    let f_p22_ry = fstar_extension_cylinder_ry + t408;
-    let t409 = pos_p22_b52_x * f_b52_y;
-    let t410 = f_b52_rz + t409;
-    let f_p22_rz = fstar_extension_cylinder_rz + t410;
+    let f_p22_ry = fstar_extension_cylinder_ry + (f_b52_ry - pos_p22_b52_x * f_b52_z);
+    let f_p22_rz = fstar_extension_cylinder_rz + (f_b52_rz + pos_p22_b52_x * f_b52_y);
 
     // Cylinder forces, tilt: the rod's push (fx, fy) on the link, in rod axes, from
     // two moment balances about z of the tree sums (the seed's closed form):
     // - cylinder and rod about the pivot: M_cyl + d fy = 0,
     // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
     // then the rod's axial balance: f_c = F_b42,x + fx.
-    let t411 = pos_b32_b42_x * fstar_tilt_rod_y;
-    let t412 = fstar_tilt_rod_rz + t411;
-    let m_cyl_tilt = fstar_tilt_cylinder_rz + t412;
-    let t413 = 0.23004808784757 * f_p22_z;
-    let t414 = 0.93051946315663 * f_p22_y;
-    let t415 = 0.28497614981675 * f_p22_x;
-    let t416 = t415 + t414;
-    let t417 = t416 - t413;
-    let t418 = L21 * t417;
-    let t419 = 0.0683942111482 * f_p22_z;
-    let t420 = 0.27664713597974 * f_p22_y;
-    let t421 = 0.95853460763586 * f_p22_x;
-    let t422 = t421 - t420;
-    let t423 = t422 + t419;
-    let t424 = 0.36587359346146 * t423;
-    let t425 = 0.048858374920227 * t417;
-    let t426 = t425 + t424;
-    let t427 = 0.9707729441837 * f_p22_rz;
-    let t428 = 0.23999977258511 * f_p22_ry;
-    let t429 = t428 + t427;
-    let f_tc2_rz = t429 - t426;
-    let t430 = f_tc2_rz + t418;
-    let m_link_tilt = fstar_tilt_link_rz + t430;
+    let m_cyl_tilt = fstar_tilt_cylinder_rz
+        + (fstar_tilt_rod_rz + pos_b32_b42_x * fstar_tilt_rod_y);
+    let t121 = 0.28497614981675 * f_p22_x + 0.93051946315663 * f_p22_y
+        - 0.23004808784757 * f_p22_z;
+    let t122 = 0.95853460763586 * f_p22_x - 0.27664713597974 * f_p22_y
+        + 0.0683942111482 * f_p22_z;
+    let f_tc2_rz = 0.23999977258511 * f_p22_ry + 0.9707729441837 * f_p22_rz
+        - (0.048858374920227 * t121 + 0.36587359346146 * t122);
+    let m_link_tilt = fstar_tilt_link_rz + (f_tc2_rz + L21 * t121);
     let neg_fy_tilt = m_cyl_tilt / len_tilt;
-    let t431 = L21 * s_tc2;
-    let t432 = L21 * c_tc2;
-    let t433 = neg_fy_tilt * t432;
-    let t434 = m_link_tilt + t433;
-    let neg_fx_tilt = t434 / t431;
+    let t123 = L21 * s_tc2;
+    let t124 = L21 * c_tc2;
+    let neg_fx_tilt = (m_link_tilt + neg_fy_tilt * t124) / t123;
     let fc_tilt = fstar_tilt_rod_x - neg_fx_tilt;
 
     // Force recursion, tip to base: force F at frame bc2
-    let t435 = fstar_tilt_link_y + t417;
-    let t436 = s_b12 * t435;
-    let t437 = fstar_tilt_link_x + t423;
-    let t438 = c_b12 * t437;
-    let t439 = t438 - t436;
-    let t440 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
-    let t441 = s_b32 * t440;
-    let t442 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
-    let t443 = c_b32 * t442;
-    let t444 = t443 - t441;
-    let t445 = fstar_lift_link_2_x + t444;
-    let f_bc2_x = t445 + t439;
-    let t446 = c_b12 * t435;
-    let t447 = s_b12 * t437;
-    let t448 = t447 + t446;
-    let t449 = c_b32 * t440;
-    let t450 = s_b32 * t442;
-    let t451 = t450 + t449;
-    let t452 = fstar_lift_link_2_y + t451;
-    let f_bc2_y = t452 + t448;
-    let t453 = L2 * t448;
-    let t454 = m_link_tilt + t453;
-    let t455 = fstar_lift_link_2_rz + m_cyl_tilt;
-    let f_bc2_rz = t455 + t454;
+    let t125 = fstar_tilt_link_y + t121;
+    let t126 = s_b12 * t125;
+    let t127 = fstar_tilt_link_x + t122;
+    let t128 = c_b12 * t127;
+    let t129 = fstar_tilt_cylinder_y + fstar_tilt_rod_y;
+    let t130 = fstar_tilt_cylinder_x + fstar_tilt_rod_x;
+    let t131 = fstar_lift_link_2_x + (c_b32 * t130 - s_b32 * t129);
+    let f_bc2_x = t131 + (t128 - t126);
+    let t132 = c_b12 * t125;
+    let t133 = s_b12 * t127;
+    let t134 = t133 + t132;
+    let t135 = fstar_lift_link_2_y + (s_b32 * t130 + c_b32 * t129);
+    let f_bc2_y = t135 + t134;
+    let f_bc2_rz = fstar_lift_link_2_rz + m_cyl_tilt + (m_link_tilt + L2 * t134);
 
     // Cylinder forces, lift: the rod's push (fx, fy) on the link, in rod axes, from
     // two moment balances about z of the tree sums (the seed's closed form):
     // - cylinder and rod about the pivot: M_cyl + d fy = 0,
     // - the link about its joint: M_link = Li1 (cos qi2 fy - sin qi2 fx);
     // then the rod's axial balance: f_c = F_b41,x + fx.
-    let t456 = pos_b31_b41_x * fstar_lift_rod_y;
-    let t457 = fstar_lift_rod_rz + t456;
-    let m_cyl_lift = fstar_lift_cylinder_rz + t457;
-    let t458 = 0.9700194172949019 * f_bc2_y;
-    let t459 = 0.24302742658156715 * f_bc2_x;
-    let t460 = t459 + t458;
-    let t461 = L11 * t460;
-    let t462 = 0.24302742658156715 * f_bc2_y;
-    let t463 = 0.9700194172949019 * f_bc2_x;
-    let t464 = t463 - t462;
-    let t465 = 0.01838181329939 * t464;
-    let t466 = 0.098495302558553 * t460;
-    let t467 = t466 - t465;
-    let f_tc1_rz = f_bc2_rz + t467;
-    let t468 = f_tc1_rz + t461;
-    let m_link_lift = fstar_lift_link_1_rz + t468;
+    let m_cyl_lift = fstar_lift_cylinder_rz
+        + (fstar_lift_rod_rz + pos_b31_b41_x * fstar_lift_rod_y);
+    let t136 = 0.24302742658156715 * f_bc2_x + 0.9700194172949019 * f_bc2_y;
+    let t137 = 0.01838181329939
+        * (0.9700194172949019 * f_bc2_x - 0.24302742658156715 * f_bc2_y);
+    let f_tc1_rz = f_bc2_rz + (0.098495302558553 * t136 - t137);
+    let m_link_lift = fstar_lift_link_1_rz + (f_tc1_rz + L11 * t136);
     let neg_fy_lift = m_cyl_lift / len_lift;
-    let t469 = L11 * s_tc1;
-    let t470 = L11 * c_tc1;
-    let t471 = neg_fy_lift * t470;
-    let t472 = m_link_lift + t471;
-    let neg_fx_lift = t472 / t469;
+    let t138 = L11 * s_tc1;
+    let t139 = L11 * c_tc1;
+    let neg_fx_lift = (m_link_lift + neg_fy_lift * t139) / t138;
     let fc_lift = fstar_lift_rod_x - neg_fx_lift;
-    let t473 = len_lift + len_lift;
-    let t474 = t4 * t1;
-    let t475 = t474 + t474;
-    let t476 = t3 * t1;
-    let t477 = t476 + t476;
-    let t478 = t477 - t475;
-    let t479 = t478 / t473;
-    let t480 = s_b31 * t479;
-    let t481 = t3 - t480;
-    let t482 = t481 / len_lift;
-    let t483 = c_b11 * t482;
-    let t484 = t483 - t40;
-    let t485 = c_b31 * t479;
-    let t486 = t1 + t485;
-    let t487 = t486 / len_lift;
-    let t488 = s_b11 * t487;
-    let t489 = t41 - t488;
-    let t490 = t489 - t484;
-    let t491 = L11 * t490;
-    let t492 = neg_fx_lift * t491;
-    let t493 = t87 - t88;
-    let t494 = 0.24302742658156715 * t493;
-    let t495 = t494 - t99;
-    let t496 = s_b12 * t495;
-    let t497 = 0.9700194172949019 * t493;
-    let t498 = t97 + t497;
-    let t499 = c_b12 * t498;
-    let t500 = t499 - t496;
-    let t501 = 0.23004808784757 * t500;
-    let t502 = s_b12 * t498;
-    let t503 = c_b12 * t495;
-    let t504 = t503 + t502;
-    let t505 = 0.0683942111482 * t504;
-    let t506 = t505 - t501;
-    let t507 = 570.18877059 * t506;
-    let t508 = 6.73059863 * t506;
-    let t509 = t508 + t507;
-    let t510 = 9.26136143 * t506;
-    let t511 = t510 + t509;
-    let t512 = 0.23004808784757 * t511;
-    let t513 = 0.27664713597974 * t504;
-    let t514 = 0.93051946315663 * t500;
-    let t515 = t514 - t513;
-    let t516 = 570.18877059 * t515;
-    let t517 = 6.73059863 * t515;
-    let t518 = t517 + t516;
-    let t519 = 9.26136143 * t515;
+    let t140 = t4 * t1;
+    let t141 = t3 * t1;
+    let t142 = t141 + t141 - (t140 + t140);
+    let t143 = t142 / (len_lift + len_lift);
+    let t144 = (t3 - s_b31 * t143) / len_lift;
+    let t145 = (t1 + c_b31 * t143) / len_lift;
+    let t146 = t24 - s_b11 * t145 - (c_b11 * t144 - t23);
+    let t147 = t53 - t54;
+    let t148 = 0.24302742658156715 * t147 - t57;
+    let t149 = t56 + 0.9700194172949019 * t147;
+    let t150 = c_b12 * t149 - s_b12 * t148;
+    let t151 = c_b12 * t148 + s_b12 * t149;
+    let t152 = 0.0683942111482 * t151 - 0.23004808784757 * t150;
+    let t153 = 570.18877059 * t152;
+    let t154 = 6.73059863 * t152 + t153;
+    let t155 = 9.26136143 * t152;
+    let t156 = t155 + t154;
+    let t157 = 0.93051946315663 * t150 - 0.27664713597974 * t151;
+    let t158 = 570.18877059 * t157;
+    let t159 = 6.73059863 * t157 + t158;
+    let t160 = 9.26136143 * t157;
+    let t161 = t160 + t159;
+    let t162 = 0.95853460763586 * t151 + 0.28497614981675 * t150;
+    let t163 = 570.18877059 * t162;
+    let t164 = 6.73059863 * t162;
+    let t165 = t164 + t163;
+    let t166 = 9.26136143 * t162 + t165;
+    let t167 = 0.28497614981675 * t166 + 0.93051946315663 * t161
+        - 0.23004808784757 * t156;
+    let t168 = 33.92850233 * t150;
+    let t169 = t168 + t167;
+    let t170 = 0.95853460763586 * t166 - 0.27664713597974 * t161
+        + 0.0683942111482 * t156;
+    let t171 = 33.92850233 * t151;
+    let t172 = t171 + t170;
+    let t173 = s_b12 * t172 + c_b12 * t169;
+    let t174 = c_b32 * t149 - s_b32 * t148;
+    let t175 = 10.34519231 * t174;
+    let t176 = 17.36281648 * t174;
+    let t177 = t176 + t175;
+    let t178 = c_b32 * t148 + s_b32 * t149;
+    let t179 = 10.34519231 * t178;
+    let t180 = 17.36281648 * t178 + t179;
+    let t181 = 54.58702836 * t149;
+    let t182 = t181 + (s_b32 * t180 + c_b32 * t177);
+    let t183 = t182 + t173;
+    let t184 = 54.58702836 * t148;
+    let t185 = t184 + (c_b32 * t180 - s_b32 * t177);
+    let t186 = t185 + (c_b12 * t172 - s_b12 * t169);
+    let t187 = 0.24302742658156715 * t186 + 0.9700194172949019 * t183;
+    let t188 = 0.01838181329939
+        * (0.9700194172949019 * t186 - 0.24302742658156715 * t183);
+    let t189 = 0.25466704 * t158 + 0.13034397 * t163 + LC3 * t158;
+    let t190 = 0.62192523 * t160 + (t189 + pos_p22_b52_x * t159);
+    let t191 = 0.01302248 * t163 + 0.25466704 * t153 + LC3 * t153;
+    let t192 = 0.56802906 * t164 - t191 - pos_p22_b52_x * t154;
+    let t193 = 0.23999977258511 * (t192 - 0.62192523 * t155) + 0.9707729441837 * t190;
+    let t194 = t193 - (0.048858374920227 * t167 + 0.36587359346146 * t170);
+    let t195 = 0.60504569 * t168 - 0.27199376 * t171 + (t194 + L21 * t167);
+    let t196 = 0.3578121 * t176 + (0.55785997 * t175 + pos_b32_b42_x * t175);
+    let t197 = 0.54319901 * t181 - 0.10543875 * t184 + t196;
+    let t198 = t197 + (t195 + L2 * t173) + (0.098495302558553 * t187 - t188);
+    let t199 = 0.23805608 * (25.52660174 * t147)
+        + 0.13201777 * (25.52660174 * neg_g_b11_y);
+    let t200 = t25 + s_b11 * t144 - (t26 + c_b11 * t145);
+    let t201 = t3 * t8;
+    let t202 = t16 - t17 + (t201 - t16) - xd_lift * t143;
+    let t203 = t202 / len_lift;
+    let t204 = t9 + t3 * t6 - (t7 + t9);
+    let t205 = (t204 - qd_b31 * t142) / t5;
+    let t206 = t18 * t205 + qd_b31 * (2.0 * t203);
+    let t207 = t12 + t3 * t13 - (t14 + t12);
+    let t208 = (t207 - t22 * t142) / t5 - (t206 - t19 * t143) / len_lift;
+    let t209 = 0.55785997 * t208;
+    let t210 = qd_b31 * t203 + xd_lift * t205;
+    let t211 = qdd_b31 * t143 + pos_b31_b41_x * t208 + t210;
+    let t212 = 3.6442694827814868 * t145 - 9.104323340966507 * t144;
+    let t213 = 10.34519231 * (t212 + (t210 + (t211 + t209)));
+    let t214 = t209 + 0.55785997 * t213
+        + (pos_b31_b41_x * t213 + fstar_lift_rod_y * t143);
+    let t215 = 0.3578121 * (17.36281648 * (t212 + 0.3578121 * t208));
+    let t216 = neg_fy_lift * t143 - (t215 + 0.90763033 * t208 + t214);
+    let t217 = t139 * (t216 / len_lift) - neg_fy_lift * (L11 * t200);
+    let t218 = t217 - (t199 + (t198 + L11 * t187));
+    let t219 = (t218 + neg_fx_lift * (L11 * t146)) / t138;
+    let t220 = qd_b31 * (0.55785997 * t205) + t74 * t205;
+    let t221 = qd_b31 * (qd_b31 * t143 + pos_b31_b41_x * t205);
+    let t222 = xd_lift * t203;
+    let t223 = t20 - t21 + (t3 * t11 - t20);
+    let t224 = t223 - (t222 + t222) - xdd_lift * t143;
+    let t225 = t224 / len_lift - (t221 + v_b41_y * t205);
+    let t226 = t225 - t220 - (9.104323340966507 * t145 + 3.6442694827814868 * t144);
+    let t227 = 10.34519231 * t226 + t219;
+    let t228 = (t195 + t124 * (t196 / len_tilt)) / t123;
+    let t229 = t179 - t228;
+    let t230 = t62 - t63;
+    let t231 = 0.95853460763586 * v_b12_y - 0.28497614981675 * v_b12_x;
+    let t232 = 0.0683942111482 * vd_b12_y + vd_b12_x * 0.23004808784757
+        - v_p22_ry * t231;
+    let t233 = t232 - (0.0683942111482 * neg_g_b12_y + 0.23004808784757 * t230);
+    let t234 = 570.18877059 * t233;
+    let t235 = 6.73059863 * t233 + t234;
+    let t236 = 9.26136143 * t233;
+    let t237 = t236 + t235;
+    let t238 = v_p22_rz * t231
+        - (vd_b12_y * 0.27664713597974 + 0.93051946315663 * vd_b12_x);
+    let t239 = neg_g_b12_y * 0.27664713597974 + 0.93051946315663 * t230 + t238;
+    let t240 = 570.18877059 * t239;
+    let t241 = 6.73059863 * t239 + t240;
+    let t242 = 9.26136143 * t239;
+    let t243 = t242 + t241;
+    let t244 = v_b12_y * 0.27664713597974 + 0.93051946315663 * v_b12_x;
+    let t245 = 0.0683942111482 * v_b12_y + v_b12_x * 0.23004808784757;
+    let t246 = 0.95853460763586 * vd_b12_y - 0.28497614981675 * vd_b12_x
+        + (v_p22_ry * t245 + v_p22_rz * t244);
+    let t247 = 0.28497614981675 * t230 - 0.95853460763586 * neg_g_b12_y + t246;
+    let t248 = 570.18877059 * t247;
+    let t249 = 6.73059863 * t247;
+    let t250 = t249 + t248;
+    let t251 = 9.26136143 * t247 + t250;
+    let t252 = 0.28497614981675 * t251 + 0.93051946315663 * t243
+        - 0.23004808784757 * t237;
+    let t253 = 33.92850233 * (t230 + (t82 - vd_b12_x));
+    let t254 = t253 + t252;
+    let t255 = 0.95853460763586 * t251 - 0.27664713597974 * t243
+        + 0.0683942111482 * t237;
+    let t256 = 33.92850233 * (vd_b12_y + t85 - neg_g_b12_y);
+    let t257 = t256 + t255;
+    let t258 = t128 + s_b12 * t257 + (c_b12 * t254 - t126);
+    let t259 = t30 * t27;
+    let t260 = t29 * t27;
+    let t261 = t260 + t260 - (t259 + t259);
+    let t262 = t261 / (len_tilt + len_tilt);
+    let t263 = (t27 + c_b32 * t262) / len_tilt;
+    let t264 = t35 + t29 * t32 - (t33 + t35);
+    let t265 = (t264 - qd_b32 * t261) / t31;
+    let t266 = (t29 - s_b32 * t262) / len_tilt;
+    let t267 = v_bc2_y * t266 - v_bc2_x * t263;
+    let t268 = t29 * t34;
+    let t269 = t42 - t43 + (t268 - t42) - xd_tilt * t262;
+    let t270 = t269 / len_tilt;
+    let t271 = v_b32_rz * (t270 + t267) + v_b42_x * t265;
+    let t272 = t44 * t265 + qd_b32 * (2.0 * t270);
+    let t273 = t38 + t29 * t39 - (t40 + t38);
+    let t274 = (t273 - t48 * t261) / t31 - (t272 - t45 * t262) / len_tilt;
+    let t275 = 0.55785997 * t274;
+    let t276 = v_b32_x * t265;
+    let t277 = vd_bc2_x * t266 + vd_bc2_y * t263 + (qd_b32 * t267 + t276);
+    let t278 = vd_b32_rz * t262 + pos_b32_b42_x * t274 - t277;
+    let t279 = t278 + (v_b32_rz * t270 + xd_tilt * t265);
+    let t280 = neg_g_bc2_y * t263 - g_bc2_x * t266;
+    let t281 = 10.34519231 * (t280 + (t279 + t275 + t271));
+    let t282 = 0.3578121 * t274 - t277 + (t276 + v_b32_rz * t267);
+    let t283 = 17.36281648 * (t280 + t282);
+    let t284 = t283 + t281;
+    let t285 = g_bc2_x * t263 + neg_g_bc2_y * t266;
+    let t286 = v_b32_rz * (0.55785997 * t265) + t90 * t265;
+    let t287 = v_bc2_x * t266 + v_bc2_y * t263;
+    let t288 = v_b32_rz * t262 + pos_b32_b42_x * t265 - t287;
+    let t289 = v_b32_y * t265;
+    let t290 = vd_bc2_y * t266 - vd_bc2_x * t263 + (t289 - qd_b32 * t287);
+    let t291 = xd_tilt * t270;
+    let t292 = t46 - t47 + (t29 * t37 - t46);
+    let t293 = t292 - (t291 + t291) - xdd_tilt * t262;
+    let t294 = t293 / len_tilt + t290 - (v_b32_rz * t288 + v_b42_y * t265);
+    let t295 = 10.34519231 * (t294 - t286 - t285);
+    let t296 = v_b32_rz * (0.3578121 * t265) + t87 * t265;
+    let t297 = t290 - (t289 - v_b32_rz * t287) - t296;
+    let t298 = 17.36281648 * (t297 - t285) + t295;
+    let t299 = s_b32 * t298 + t130 * t266 + (c_b32 * t284 - t129 * t263);
+    let t300 = t299 + t258;
+    let t301 = c_b12 * t257 - t133 - (t132 + s_b12 * t254);
+    let t302 = c_b32 * t298 - t130 * t263 - (s_b32 * t284 + t129 * t266);
+    let t303 = t302 + t301;
+    let t304 = 0.24302742658156715 * t303 + 0.9700194172949019 * t300;
+    let t305 = 0.01838181329939
+        * (0.9700194172949019 * t303 - 0.24302742658156715 * t300);
+    let t306 = 0.25466704 * t240 + 0.13034397 * t248 + LC3 * t240;
+    let t307 = 0.62192523 * t242 + (t306 + pos_p22_b52_x * t241);
+    let t308 = 0.01302248 * t248 + 0.25466704 * t234 + LC3 * t234;
+    let t309 = 0.56802906 * t249 - t308 - pos_p22_b52_x * t235;
+    let t310 = 0.23999977258511 * (t309 - 0.62192523 * t236) + 0.9707729441837 * t307;
+    let t311 = t310 - (0.048858374920227 * t252 + 0.36587359346146 * t255);
+    let t312 = 0.60504569 * t253 - 0.27199376 * t256 + (t311 + L21 * t252);
+    let t313 = t275 + 0.55785997 * t281
+        + (pos_b32_b42_x * t281 + fstar_tilt_rod_y * t262);
+    let t314 = 0.3578121 * t283 + 0.90763033 * t274 + t313;
+    let t315 = t314 + (t312 + L2 * t258) + (0.098495302558553 * t304 - t305);
+    let t316 = -((t315 + L11 * t304) / t138);
+    let t317 = t50 - s_b12 * t263 - (c_b12 * t266 - t49);
+    let t318 = t51 + s_b12 * t266 - (t52 + c_b12 * t263);
+    let t319 = t124 * ((neg_fy_tilt * t262 - t314) / len_tilt);
+    let t320 = t319 - neg_fy_tilt * (L21 * t318) - t312;
+    let t321 = (t320 + neg_fx_tilt * (L21 * t317)) / t123;
+    let t322 = t295 + t321;
+    let t323 = 570.18877059 * vd_p22_ry;
+    let t324 = 6.73059863 * vd_p22_ry + t323;
+    let t325 = v_p22_ry * v_p22_ry + v_p22_rz * v_p22_rz;
+    let t326 = 570.18877059 * t325;
+    let t327 = 6.73059863 * t325;
+    let t328 = t327 + t326;
+    let t329 = 570.18877059 * vd_p22_rz;
+    let t330 = 6.73059863 * vd_p22_rz + t329;
+    let t331 = 0.93051946315663 * t330 - 0.28497614981675 * t328
+        + 0.23004808784757 * t324;
+    let t332 = 0.95853460763586 * t328 + 0.27664713597974 * t330
+        + 0.0683942111482 * t324;
+    let t333 = c_b12 * t332 + s_b12 * t331;
+    let t334 = c_b12 * t331 - s_b12 * t332;
+    let t335 = 0.9700194172949019 * t334 - 0.24302742658156715 * t333;
+    let t336 = 0.01838181329939
+        * (0.9700194172949019 * t333 + 0.24302742658156715 * t334);
+    let t337 = 0.25466704 * t329 - 0.13034397 * t326 + LC3 * t329;
+    let t338 = 0.9707729441837 * (t337 + (f_b52_y + pos_p22_b52_x * t330));
+    let t339 = 0.01302248 * t326 + 0.25466704 * t323 + LC3 * t323;
+    let t340 = t339 - 0.56802906 * t327 - (f_b52_z - pos_p22_b52_x * t324);
+    let t341 = 0.36587359346146 * t332 - 0.048858374920227 * t331
+        + (0.23999977258511 * t340 + t338);
+    let t342 = t341 + L21 * t331;
+    let t343 = t342 + L2 * t334 + (0.098495302558553 * t335 + t336);
+    let t344 = -((t343 + L11 * t335) / t138);
+    let t345 = -(t342 / t123);
+    let t346 = -t328;
+    let t347 = (t141 - t140) / len_lift;
+    let t348 = (t2 + t3 * t4) / t5;
+    let t349 = t18 * t348 + qd_b31 * (2.0 * t347);
+    let t350 = theta1_dot + theta1_dot;
+    let t351 = L11 * (s_b11 * t350);
+    let t352 = L11 * (c_b11 * t350);
+    let t353 = (t1 * t352 - t4 * t351) / t5;
+    let t354 = t353 - t349 / len_lift;
+    let t355 = 0.55785997 * t354;
+    let t356 = qd_b31 * t347 + xd_lift * t348;
+    let t357 = t356 + (pos_b31_b41_x * t354 + t356 + t355);
+    let t358 = 10.34519231 * t357;
+    let t359 = t355 + 0.55785997 * t358 + pos_b31_b41_x * t358;
+    let t360 = 0.3578121 * (17.36281648 * (0.3578121 * t354)) + 0.90763033 * t354;
+    let t361 = v_p22_ry * 0.12340900727499773 + 0.23999977258511 * t111;
+    let t362 = 0.23999977258511 * v_b52_x;
+    let t363 = c_b12 * 1.597025893117078 - s_b12 * 0.09751049540251319;
+    let t364 = 0.30901132665325 + t363 - 0.048858374920227;
+    let t365 = c_b12 * 0.09751049540251319 + s_b12 * 1.597025893117078;
+    let t366 = t365 - 0.36587359346146;
+    let t367 = 0.95853460763586 * t366 + 0.28497614981675 * t364;
+    let t368 = v_p22_ry * t367;
+    let t369 = 0.23999977258511 * x3_dot;
+    let t370 = theta2_dot * t365;
+    let t371 = theta2_dot * t363;
+    let t372 = 0.0683942111482 * t371 + 0.23004808784757 * t370;
+    let t373 = t372 - t369 - (t368 + t362);
+    let t374 = 570.18877059 * (t373 - t361);
+    let t375 = v_p22_ry * 0.1363268452217338 + 0.23999977258511 * t101;
+    let t376 = 6.73059863 * (t373 - t375) + t374;
+    let t377 = 0.23999977258511 * v_p22_x;
+    let t378 = 9.26136143 * (t372 - (t368 + t377));
+    let t379 = t378 + t376;
+    let t380 = v_p22_rz * 0.12340900727499773 + 0.9707729441837 * t111;
+    let t381 = 0.9707729441837 * v_b52_x;
+    let t382 = v_p22_rz * t367;
+    let t383 = 0.27664713597974 * t371 + 0.93051946315663 * t370;
+    let t384 = 0.9707729441837 * x3_dot;
+    let t385 = t384 - t383 + (t382 + t381);
+    let t386 = 570.18877059 * (t385 + t380);
+    let t387 = v_p22_rz * 0.1363268452217338 + 0.9707729441837 * t101;
+    let t388 = 6.73059863 * (t385 + t387) + t386;
+    let t389 = 0.9707729441837 * v_p22_x;
+    let t390 = 9.26136143 * (t382 + t389 - t383);
+    let t391 = t390 + t388;
+    let t392 = v_p22_ry * 0.06112003168492311 + 0.23999977258511 * t107
+        + (v_p22_rz * 0.2472238722073481 + 0.9707729441837 * t106);
+    let t393 = 0.9707729441837 * v_p32_y;
+    let t394 = 0.9707729441837 * pos_p22_b52_x;
+    let t395 = 0.93051946315663 * t364 - 0.27664713597974 * t366;
+    let t396 = t395 + t394;
+    let t397 = t396 + 1.1649275330204398;
+    let t398 = 0.23999977258511 * v_p32_z;
+    let t399 = 0.23999977258511 * pos_p22_b52_x;
+    let t400 = 0.0683942111482 * t366 - 0.23004808784757 * t364;
+    let t401 = t400 - t399;
+    let t402 = t401 - 0.28799972710213195;
+    let t403 = v_p22_ry * t402 + t398 - (v_p22_rz * t397 + t393);
+    let t404 = 0.95853460763586 * t371 - 0.28497614981675 * t370;
+    let t405 = 570.18877059 * (t404 + t403 - t392);
+    let t406 = 0.9707729441837 * v_b52_y;
+    let t407 = 0.23999977258511 * v_b52_z;
+    let t408 = v_p22_ry * t401 + t407 - (v_p22_rz * t396 + t406);
+    let t409 = 6.73059863 * (t404 + t408);
+    let t410 = t409 + t405;
+    let t411 = v_p22_ry * 0.14926191376494222 + 0.23999977258511 * t95
+        + (v_p22_rz * 0.6037481865892248 + 0.9707729441837 * t94);
+    let t412 = 0.9707729441837 * v_p22_y;
+    let t413 = 0.23999977258511 * v_p22_z;
+    let t414 = v_p22_ry * t400 + t413 - (v_p22_rz * t395 + t412);
+    let t415 = 9.26136143 * (t404 + t414 - t411) + t410;
+    let t416 = 0.28497614981675 * t415 + 0.93051946315663 * t391
+        - 0.23004808784757 * t379;
+    let t417 = t84 + t84;
+    let t418 = v_b12_x + v_b12_rz * t365 - t370 - t417;
+    let t419 = 33.92850233 * t418;
+    let t420 = t419 + t416;
+    let t421 = 0.95853460763586 * t415 - 0.27664713597974 * t391
+        + 0.0683942111482 * t379;
+    let t422 = t81 + t81;
+    let t423 = t371 - (v_b12_y + v_b12_rz * t363) - t422;
+    let t424 = 33.92850233 * t423;
+    let t425 = t424 + t421;
+    let t426 = s_b12 * t425 + c_b12 * t420;
+    let t427 = c_b32 * 0.09751049540251319 + s_b32 * 0.46484007512607795;
+    let t428 = v_b32_rz * t427;
+    let t429 = qd_b32 * t427;
+    let t430 = 10.34519231 * (xd_tilt - t429 + (v_b42_x + t428));
+    let t431 = 17.36281648 * (v_b32_x + t428 - t429);
+    let t432 = t431 + t430;
+    let t433 = c_b32 * 0.46484007512607795 - s_b32 * 0.09751049540251319;
+    let t434 = pos_b32_b42_x + t433;
+    let t435 = qd_b32 * t433;
+    let t436 = t435 - (v_b42_y + v_b32_rz * t434) - (t90 + t90);
+    let t437 = 10.34519231 * t436;
+    let t438 = t435 - (v_b32_y + v_b32_rz * t433) - (t87 + t87);
+    let t439 = 17.36281648 * t438 + t437;
+    let t440 = v_bc2_x + theta1_dot * 0.09751049540251319 - (t79 + t79);
+    let t441 = 54.58702836 * t440;
+    let t442 = t441 + (s_b32 * t439 + c_b32 * t432);
+    let t443 = t442 + t426;
+    let t444 = v_bc2_y + theta1_dot * 0.46484007512607795 + (t77 + t77);
+    let t445 = 54.58702836 * t444;
+    let t446 = c_b32 * t439 - s_b32 * t432 - t445;
+    let t447 = t446 + (c_b12 * t425 - s_b12 * t420);
+    let t448 = 0.24302742658156715 * t447 + 0.9700194172949019 * t443;
+    let t449 = 0.01838181329939
+        * (0.9700194172949019 * t447 - 0.24302742658156715 * t443);
+    let t450 = v_p22_ry * 0.08825278253283106 + 0.23999977258511 * t114;
+    let t451 = 0.25466704 * t386 + 0.13034397 * t405 - t450;
+    let t452 = t451 + LC3 * t386 + pos_p22_b52_x * t388;
+    let t453 = v_p22_rz * 0.08825278253283106 + 0.9707729441837 * t114;
+    let t454 = t453 - (0.01302248 * t405 + 0.25466704 * t374);
+    let t455 = 0.56802906 * t409 + (t454 - LC3 * t374);
+    let t456 = t455 - pos_p22_b52_x * t376 - 0.62192523 * t378;
+    let t457 = 0.23999977258511 * t456 + 0.9707729441837 * (0.62192523 * t390 + t452);
+    let t458 = t457 - (0.048858374920227 * t416 + 0.36587359346146 * t421);
+    let t459 = 0.60504569 * t419 - 0.27199376 * t424 + (t458 + L21 * t416);
+    let t460 = 0.3578121 * t431 + (0.55785997 * t430 + pos_b32_b42_x * t430);
+    let t461 = 0.54319901 * t441 + 0.10543875 * t445 + t460;
+    let t462 = t461 + (t459 + L2 * t426) + (0.098495302558553 * t448 - t449);
+    let t463 = 0.13201777 * (25.52660174 * (t70 + t70))
+        - 0.23805608 * (25.52660174 * (t72 + t72));
+    let t464 = t463 + (t462 + L11 * t448) + t139 * ((t360 + t359) / len_lift);
+    let t465 = 0.55785997 * t348;
+    let t466 = pos_b31_b41_x * t348;
+    let t467 = xd_lift * t347;
+    let t468 = t16 + t16 + (t201 + t201) - t4 * t352;
+    let t469 = t468 - t1 * t351 - (t467 + t467);
+    let t470 = t469 / len_lift - (qd_b31 * t466 + v_b41_y * t348);
+    let t471 = t470 - (qd_b31 * t465 + t74 * t348);
+    let t472 = 10.34519231 * t471 - t464 / t138;
+    let t473 = (t459 + t124 * (t460 / len_tilt)) / t123;
+    let t474 = t437 - t473;
+    let t475 = 33.92850233 * t417;
+    let t476 = v_p22_ry * 0.276565114804563;
+    let t477 = t245 - t369 - (t362 - t476);
+    let t478 = 570.18877059 * (t477 - t361);
+    let t479 = 6.73059863 * (t477 - t375) + t478;
+    let t480 = 9.26136143 * (t245 - (t377 - t476));
+    let t481 = t480 + t479;
+    let t482 = v_p22_rz * 0.276565114804563;
+    let t483 = t384 - t244 + (t381 - t482);
+    let t484 = 570.18877059 * (t380 + t483);
+    let t485 = 6.73059863 * (t387 + t483) + t484;
+    let t486 = 9.26136143 * (t389 - t482 - t244);
+    let t487 = t486 + t485;
+    let t488 = t394 + 0.3432952667469539;
+    let t489 = 1.1649275330204398 + t488;
+    let t490 = -0.08487132489883689 - t399;
+    let t491 = t490 - 0.28799972710213195;
+    let t492 = t398 + v_p22_ry * t491 - (t393 + v_p22_rz * t489);
+    let t493 = 570.18877059 * (t231 + t492 - t392);
+    let t494 = t407 + v_p22_ry * t490 - (t406 + v_p22_rz * t488);
+    let t495 = 6.73059863 * (t231 + t494);
+    let t496 = t495 + t493;
+    let t497 = t413 - v_p22_ry * 0.08487132489883689
+        - (t412 + v_p22_rz * 0.3432952667469539);
+    let t498 = 9.26136143 * (t231 + t497 - t411) + t496;
+    let t499 = 0.28497614981675 * t498 + 0.93051946315663 * t487
+        - 0.23004808784757 * t481;
+    let t500 = t499 - t475;
+    let t501 = 33.92850233 * t422;
+    let t502 = 0.95853460763586 * t498 - 0.27664713597974 * t487
+        + 0.0683942111482 * t481;
+    let t503 = t502 - t501;
+    let t504 = s_b12 * t503 + c_b12 * t500;
+    let t505 = (t28 + t29 * t30) / t31;
+    let t506 = (t260 - t259) / len_tilt;
+    let t507 = v_b32_rz * t506;
+    let t508 = t44 * t505 + qd_b32 * (2.0 * t506);
+    let t509 = theta2_dot + theta2_dot;
+    let t510 = L21 * (s_b12 * t509);
+    let t511 = L21 * (c_b12 * t509);
+    let t512 = (t27 * t511 - t30 * t510) / t31;
+    let t513 = t512 - t508 / len_tilt;
+    let t514 = 0.55785997 * t513;
+    let t515 = v_b32_x * t505;
+    let t516 = pos_b32_b42_x * t513 - t515 + (t507 + xd_tilt * t505);
+    let t517 = t516 + t514 + (t507 + v_b42_x * t505);
+    let t518 = 10.34519231 * t517;
+    let t519 = 17.36281648 * (t515 + (0.3578121 * t513 - t515));
     let t520 = t519 + t518;
-    let t521 = 0.93051946315663 * t520;
-    let t522 = 0.28497614981675 * t500;
-    let t523 = 0.95853460763586 * t504;
-    let t524 = t523 + t522;
-    let t525 = 570.18877059 * t524;
-    let t526 = 6.73059863 * t524;
-    let t527 = t526 + t525;
-    let t528 = 9.26136143 * t524;
-    let t529 = t528 + t527;
-    let t530 = 0.28497614981675 * t529;
-    let t531 = t530 + t521;
-    let t532 = t531 - t512;
-    let t533 = 33.92850233 * t500;
-    let t534 = t533 + t532;
-    let t535 = c_b12 * t534;
-    let t536 = 0.0683942111482 * t511;
-    let t537 = 0.27664713597974 * t520;
-    let t538 = 0.95853460763586 * t529;
-    let t539 = t538 - t537;
-    let t540 = t539 + t536;
-    let t541 = 33.92850233 * t504;
-    let t542 = t541 + t540;
-    let t543 = s_b12 * t542;
-    let t544 = t543 + t535;
-    let t545 = s_b32 * t495;
-    let t546 = c_b32 * t498;
-    let t547 = t546 - t545;
-    let t548 = 10.34519231 * t547;
-    let t549 = 17.36281648 * t547;
-    let t550 = t549 + t548;
-    let t551 = c_b32 * t550;
-    let t552 = s_b32 * t498;
-    let t553 = c_b32 * t495;
-    let t554 = t553 + t552;
-    let t555 = 10.34519231 * t554;
-    let t556 = 17.36281648 * t554;
-    let t557 = t556 + t555;
-    let t558 = s_b32 * t557;
-    let t559 = t558 + t551;
-    let t560 = 54.58702836 * t498;
-    let t561 = t560 + t559;
-    let t562 = t561 + t544;
-    let t563 = 0.9700194172949019 * t562;
-    let t564 = s_b12 * t534;
-    let t565 = c_b12 * t542;
-    let t566 = t565 - t564;
-    let t567 = s_b32 * t550;
-    let t568 = c_b32 * t557;
-    let t569 = t568 - t567;
-    let t570 = 54.58702836 * t495;
-    let t571 = t570 + t569;
-    let t572 = t571 + t566;
-    let t573 = 0.24302742658156715 * t572;
-    let t574 = t573 + t563;
-    let t575 = L11 * t574;
-    let t576 = 0.24302742658156715 * t562;
-    let t577 = 0.9700194172949019 * t572;
-    let t578 = t577 - t576;
-    let t579 = 0.01838181329939 * t578;
-    let t580 = 0.098495302558553 * t574;
-    let t581 = t580 - t579;
-    let t582 = L2 * t544;
-    let t583 = L21 * t532;
-    let t584 = 0.36587359346146 * t540;
-    let t585 = 0.048858374920227 * t532;
+    let t521 = 0.3578121 * t505;
+    let t522 = 17.36281648 * (v_b32_rz * t521 + t87 * t505);
+    let t523 = 0.55785997 * t505;
+    let t524 = pos_b32_b42_x * t505;
+    let t525 = xd_tilt * t506;
+    let t526 = t42 + t42 + (t268 + t268) - t30 * t511;
+    let t527 = t526 - t27 * t510 - (t525 + t525);
+    let t528 = t527 / len_tilt + v_b32_y * t505 - (v_b32_rz * t524 + v_b42_y * t505);
+    let t529 = t528 - (v_b32_rz * t523 + t90 * t505);
+    let t530 = 10.34519231 * t529;
+    let t531 = t530 - t522;
+    let t532 = s_b32 * t531 + c_b32 * t520 + t504;
+    let t533 = c_b32 * t531 - s_b32 * t520 + (c_b12 * t503 - s_b12 * t500);
+    let t534 = 0.24302742658156715 * t533 + 0.9700194172949019 * t532;
+    let t535 = 0.01838181329939
+        * (0.9700194172949019 * t533 - 0.24302742658156715 * t532);
+    let t536 = 0.25466704 * t484 + 0.13034397 * t493 - t450;
+    let t537 = t536 + LC3 * t484 + pos_p22_b52_x * t485;
+    let t538 = t453 - (0.01302248 * t493 + 0.25466704 * t478);
+    let t539 = 0.56802906 * t495 + (t538 - LC3 * t478);
+    let t540 = t539 - pos_p22_b52_x * t479 - 0.62192523 * t480;
+    let t541 = 0.23999977258511 * t540 + 0.9707729441837 * (0.62192523 * t486 + t537);
+    let t542 = t541 - (0.048858374920227 * t499 + 0.36587359346146 * t502);
+    let t543 = 0.27199376 * t501 - 0.60504569 * t475 + (t542 + L21 * t499);
+    let t544 = t514 + 0.55785997 * t518 + pos_b32_b42_x * t518;
+    let t545 = 0.3578121 * t519 + 0.90763033 * t513 + t544;
+    let t546 = t545 + (t543 + L2 * t504) + (0.098495302558553 * t534 - t535);
+    let t547 = -((t546 + L11 * t534) / t138);
+    let t548 = (t543 + t124 * (t545 / len_tilt)) / t123;
+    let t549 = t530 - t548;
+    let t550 = v_p22_ry + v_p22_ry;
+    let t551 = 570.18877059 * t550;
+    let t552 = 6.73059863 * t550 + t551;
+    let t553 = v_p22_rz + v_p22_rz;
+    let t554 = 570.18877059 * t553;
+    let t555 = 6.73059863 * t553 + t554;
+    let t556 = 0.93051946315663 * t555 + 0.23004808784757 * t552;
+    let t557 = 0.27664713597974 * t555 + 0.0683942111482 * t552;
+    let t558 = c_b12 * t557 + s_b12 * t556;
+    let t559 = c_b12 * t556 - s_b12 * t557;
+    let t560 = 0.9700194172949019 * t559 - 0.24302742658156715 * t558;
+    let t561 = 0.01838181329939
+        * (0.9700194172949019 * t558 + 0.24302742658156715 * t559);
+    let t562 = 0.25466704 * t554 + LC3 * t554 + pos_p22_b52_x * t555;
+    let t563 = 0.25466704 * t551 + LC3 * t551 + pos_p22_b52_x * t552;
+    let t564 = 0.36587359346146 * t557 - 0.048858374920227 * t556
+        + (0.23999977258511 * t563 + 0.9707729441837 * t562);
+    let t565 = t564 + L21 * t556;
+    let t566 = t565 + L2 * t559 + (0.098495302558553 * t560 + t561);
+    let t567 = -((t566 + L11 * t560) / t138);
+    let t568 = -(t565 / t123);
+    let t569 = 10.34519231 * (t466 + t465);
+    let t570 = t465 + 0.55785997 * t569 + pos_b31_b41_x * t569;
+    let t571 = 0.90763033 * t348 + 0.3578121 * (17.36281648 * (0.3578121 * t348));
+    let t572 = 570.18877059 * (t402 - 0.06112003168492311);
+    let t573 = 6.73059863 * t401 + t572;
+    let t574 = 9.26136143 * (t400 - 0.14926191376494222);
+    let t575 = t574 + t573;
+    let t576 = 570.18877059 * (t397 + 0.2472238722073481);
+    let t577 = 6.73059863 * t396 + t576;
+    let t578 = 9.26136143 * (t395 + 0.6037481865892248);
+    let t579 = t578 + t577;
+    let t580 = 570.18877059 * (t367 + 0.12340900727499773);
+    let t581 = 6.73059863 * (t367 + 0.1363268452217338);
+    let t582 = t581 + t580;
+    let t583 = 9.26136143 * t367 + t582;
+    let t584 = 0.28497614981675 * t583 + 0.93051946315663 * t579
+        - 0.23004808784757 * t575;
+    let t585 = 33.92850233 * (0.60504569 + t363);
     let t586 = t585 + t584;
-    let t587 = pos_p22_b52_x * t518;
-    let t588 = LC3 * t516;
-    let t589 = 0.13034397 * t525;
-    let t590 = 0.25466704 * t516;
-    let t591 = t590 + t589;
-    let t592 = t591 + t588;
-    let t593 = t592 + t587;
-    let t594 = 0.62192523 * t519;
-    let t595 = t594 + t593;
-    let t596 = 0.9707729441837 * t595;
-    let t597 = 0.62192523 * t510;
-    let t598 = pos_p22_b52_x * t509;
-    let t599 = LC3 * t507;
-    let t600 = 0.25466704 * t507;
-    let t601 = 0.01302248 * t525;
-    let t602 = t601 + t600;
-    let t603 = t602 + t599;
-    let t604 = 0.56802906 * t526;
-    let t605 = t604 - t603;
-    let t606 = t605 - t598;
-    let t607 = t606 - t597;
-    let t608 = 0.23999977258511 * t607;
-    let t609 = t608 + t596;
-    let t610 = t609 - t586;
-    let t611 = t610 + t583;
-    let t612 = 0.27199376 * t541;
-    let t613 = 0.60504569 * t533;
-    let t614 = t613 - t612;
-    let t615 = t614 + t611;
-    let t616 = t615 + t582;
-    let t617 = pos_b32_b42_x * t548;
-    let t618 = 0.55785997 * t548;
-    let t619 = t618 + t617;
-    let t620 = 0.3578121 * t549;
-    let t621 = t620 + t619;
-    let t622 = 0.10543875 * t570;
-    let t623 = 0.54319901 * t560;
-    let t624 = t623 - t622;
-    let t625 = t624 + t621;
-    let t626 = t625 + t616;
-    let t627 = t626 + t581;
-    let t628 = t627 + t575;
-    let t629 = 25.52660174 * neg_g_b11_y;
-    let t630 = 0.13201777 * t629;
-    let t631 = 25.52660174 * t493;
-    let t632 = 0.23805608 * t631;
-    let t633 = t632 + t630;
-    let t634 = t633 + t628;
-    let t635 = c_b11 * t487;
-    let t636 = t43 + t635;
-    let t637 = s_b11 * t482;
-    let t638 = t42 + t637;
-    let t639 = t638 - t636;
-    let t640 = L11 * t639;
-    let t641 = neg_fy_lift * t640;
-    let t642 = fstar_lift_rod_y * t479;
-    let t643 = t35 * t479;
-    let t644 = xd_lift * t479;
-    let t645 = t3 * t9;
-    let t646 = t645 - t30;
-    let t647 = t30 - t31;
-    let t648 = t647 + t646;
-    let t649 = t648 - t644;
-    let t650 = t649 / len_lift;
-    let t651 = 2.0 * t650;
-    let t652 = qd_b31 * t651;
-    let t653 = qd_b31 * t478;
-    let t654 = t8 + t10;
-    let t655 = t3 * t7;
-    let t656 = t10 + t655;
-    let t657 = t656 - t654;
-    let t658 = t657 - t653;
-    let t659 = t658 / t6;
-    let t660 = t33 * t659;
-    let t661 = t660 + t652;
-    let t662 = t661 - t643;
-    let t663 = t662 / len_lift;
-    let t664 = t39 * t478;
-    let t665 = t23 + t18;
-    let t666 = t3 * t22;
-    let t667 = t18 + t666;
-    let t668 = t667 - t665;
-    let t669 = t668 - t664;
-    let t670 = t669 / t6;
-    let t671 = t670 - t663;
-    let t672 = 0.55785997 * t671;
-    let t673 = xd_lift * t659;
-    let t674 = qd_b31 * t650;
-    let t675 = t674 + t673;
-    let t676 = pos_b31_b41_x * t671;
-    let t677 = qdd_b31 * t479;
-    let t678 = t677 + t676;
-    let t679 = t678 + t675;
-    let t680 = t679 + t672;
-    let t681 = t675 + t680;
-    let t682 = 9.104323340966507 * t482;
-    let t683 = 3.6442694827814868 * t487;
-    let t684 = t683 - t682;
-    let t685 = t684 + t681;
-    let t686 = 10.34519231 * t685;
-    let t687 = pos_b31_b41_x * t686;
-    let t688 = t687 + t642;
-    let t689 = 0.55785997 * t686;
-    let t690 = t672 + t689;
-    let t691 = t690 + t688;
-    let t692 = 0.90763033 * t671;
-    let t693 = 0.3578121 * t671;
-    let t694 = t684 + t693;
-    let t695 = 17.36281648 * t694;
-    let t696 = 0.3578121 * t695;
-    let t697 = t696 + t692;
-    let t698 = t697 + t691;
-    let t699 = neg_fy_lift * t479;
-    let t700 = t699 - t698;
-    let t701 = t700 / len_lift;
-    let t702 = t470 * t701;
-    let t703 = t702 - t641;
-    let t704 = t703 - t634;
-    let t705 = t704 + t492;
-    let t706 = t705 / t469;
-    let t707 = 3.6442694827814868 * t482;
-    let t708 = 9.104323340966507 * t487;
-    let t709 = t708 + t707;
-    let t710 = t213 * t659;
-    let t711 = 0.55785997 * t659;
-    let t712 = qd_b31 * t711;
-    let t713 = t712 + t710;
-    let t714 = v_b41_y * t659;
-    let t715 = pos_b31_b41_x * t659;
-    let t716 = qd_b31 * t479;
-    let t717 = t716 + t715;
-    let t718 = qd_b31 * t717;
-    let t719 = t718 + t714;
-    let t720 = xdd_lift * t479;
-    let t721 = xd_lift * t650;
-    let t722 = t721 + t721;
-    let t723 = t3 * t17;
-    let t724 = t723 - t36;
-    let t725 = t36 - t37;
-    let t726 = t725 + t724;
-    let t727 = t726 - t722;
-    let t728 = t727 - t720;
-    let t729 = t728 / len_lift;
-    let t730 = t729 - t719;
-    let t731 = t730 - t713;
-    let t732 = t731 - t709;
-    let t733 = 10.34519231 * t732;
-    let t734 = t733 + t706;
-    let t735 = t621 / len_tilt;
-    let t736 = t432 * t735;
-    let t737 = t615 + t736;
-    let t738 = t737 / t431;
-    let t739 = t555 - t738;
-    let t740 = t115 - t116;
-    let t741 = 0.23004808784757 * t740;
-    let t742 = 0.0683942111482 * neg_g_b12_y;
-    let t743 = t742 + t741;
-    let t744 = 0.28497614981675 * v_b12_x;
-    let t745 = 0.95853460763586 * v_b12_y;
-    let t746 = t745 - t744;
-    let t747 = v_p22_ry * t746;
-    let t748 = vd_b12_x * 0.23004808784757;
-    let t749 = 0.0683942111482 * vd_b12_y;
-    let t750 = t749 + t748;
-    let t751 = t750 - t747;
-    let t752 = t751 - t743;
-    let t753 = 570.18877059 * t752;
-    let t754 = 6.73059863 * t752;
-    let t755 = t754 + t753;
-    let t756 = 9.26136143 * t752;
-    let t757 = t756 + t755;
-    let t758 = 0.23004808784757 * t757;
-    let t759 = 0.93051946315663 * vd_b12_x;
-    let t760 = vd_b12_y * 0.27664713597974;
-    let t761 = t760 + t759;
-    let t762 = v_p22_rz * t746;
-    let t763 = t762 - t761;
-    let t764 = 0.93051946315663 * t740;
-    let t765 = neg_g_b12_y * 0.27664713597974;
-    let t766 = t765 + t764;
-    let t767 = t766 + t763;
-    let t768 = 570.18877059 * t767;
-    let t769 = 6.73059863 * t767;
-    let t770 = t769 + t768;
-    let t771 = 9.26136143 * t767;
-    let t772 = t771 + t770;
-    let t773 = 0.93051946315663 * t772;
-    let t774 = 0.93051946315663 * v_b12_x;
-    let t775 = v_b12_y * 0.27664713597974;
-    let t776 = t775 + t774;
-    let t777 = v_p22_rz * t776;
-    let t778 = v_b12_x * 0.23004808784757;
-    let t779 = 0.0683942111482 * v_b12_y;
-    let t780 = t779 + t778;
-    let t781 = v_p22_ry * t780;
-    let t782 = t781 + t777;
-    let t783 = 0.28497614981675 * vd_b12_x;
-    let t784 = 0.95853460763586 * vd_b12_y;
-    let t785 = t784 - t783;
-    let t786 = t785 + t782;
-    let t787 = 0.95853460763586 * neg_g_b12_y;
-    let t788 = 0.28497614981675 * t740;
-    let t789 = t788 - t787;
-    let t790 = t789 + t786;
-    let t791 = 570.18877059 * t790;
-    let t792 = 6.73059863 * t790;
-    let t793 = t792 + t791;
-    let t794 = 9.26136143 * t790;
-    let t795 = t794 + t793;
-    let t796 = 0.28497614981675 * t795;
-    let t797 = t796 + t773;
-    let t798 = t797 - t758;
-    let t799 = t246 - vd_b12_x;
-    let t800 = t740 + t799;
-    let t801 = 33.92850233 * t800;
-    let t802 = t801 + t798;
-    let t803 = c_b12 * t802;
-    let t804 = t803 - t436;
-    let t805 = 0.0683942111482 * t757;
-    let t806 = 0.27664713597974 * t772;
-    let t807 = 0.95853460763586 * t795;
-    let t808 = t807 - t806;
-    let t809 = t808 + t805;
-    let t810 = vd_b12_y + t254;
-    let t811 = t810 - neg_g_b12_y;
-    let t812 = 33.92850233 * t811;
-    let t813 = t812 + t809;
-    let t814 = s_b12 * t813;
-    let t815 = t438 + t814;
-    let t816 = t815 + t804;
-    let t817 = len_tilt + len_tilt;
-    let t818 = t47 * t44;
-    let t819 = t818 + t818;
-    let t820 = t46 * t44;
-    let t821 = t820 + t820;
-    let t822 = t821 - t819;
-    let t823 = t822 / t817;
-    let t824 = c_b32 * t823;
-    let t825 = t44 + t824;
-    let t826 = t825 / len_tilt;
-    let t827 = t440 * t826;
-    let t828 = qd_b32 * t822;
-    let t829 = t51 + t53;
-    let t830 = t46 * t50;
-    let t831 = t53 + t830;
-    let t832 = t831 - t829;
-    let t833 = t832 - t828;
-    let t834 = t833 / t49;
-    let t835 = v_b42_x * t834;
-    let t836 = v_bc2_x * t826;
-    let t837 = s_b32 * t823;
-    let t838 = t46 - t837;
-    let t839 = t838 / len_tilt;
-    let t840 = v_bc2_y * t839;
-    let t841 = t840 - t836;
-    let t842 = xd_tilt * t823;
-    let t843 = t46 * t52;
-    let t844 = t843 - t73;
-    let t845 = t73 - t74;
-    let t846 = t845 + t844;
-    let t847 = t846 - t842;
-    let t848 = t847 / len_tilt;
-    let t849 = t848 + t841;
-    let t850 = v_b32_rz * t849;
-    let t851 = t850 + t835;
-    let t852 = t78 * t823;
-    let t853 = 2.0 * t848;
-    let t854 = qd_b32 * t853;
-    let t855 = t76 * t834;
-    let t856 = t855 + t854;
-    let t857 = t856 - t852;
-    let t858 = t857 / len_tilt;
-    let t859 = t82 * t822;
-    let t860 = t66 + t61;
-    let t861 = t46 * t65;
-    let t862 = t61 + t861;
-    let t863 = t862 - t860;
-    let t864 = t863 - t859;
-    let t865 = t864 / t49;
-    let t866 = t865 - t858;
-    let t867 = 0.55785997 * t866;
-    let t868 = xd_tilt * t834;
-    let t869 = v_b32_rz * t848;
-    let t870 = t869 + t868;
-    let t871 = v_b32_x * t834;
-    let t872 = qd_b32 * t841;
-    let t873 = t872 + t871;
-    let t874 = vd_bc2_y * t826;
-    let t875 = vd_bc2_x * t839;
-    let t876 = t875 + t874;
-    let t877 = t876 + t873;
-    let t878 = pos_b32_b42_x * t866;
-    let t879 = vd_b32_rz * t823;
-    let t880 = t879 + t878;
-    let t881 = t880 - t877;
-    let t882 = t881 + t870;
-    let t883 = t882 + t867;
-    let t884 = t883 + t851;
-    let t885 = g_bc2_x * t839;
-    let t886 = neg_g_bc2_y * t826;
-    let t887 = t886 - t885;
-    let t888 = t887 + t884;
-    let t889 = 10.34519231 * t888;
-    let t890 = v_b32_rz * t841;
-    let t891 = t871 + t890;
-    let t892 = 0.3578121 * t866;
-    let t893 = t892 - t877;
-    let t894 = t893 + t891;
-    let t895 = t887 + t894;
-    let t896 = 17.36281648 * t895;
-    let t897 = t896 + t889;
-    let t898 = c_b32 * t897;
-    let t899 = t898 - t827;
-    let t900 = t442 * t839;
-    let t901 = neg_g_bc2_y * t839;
-    let t902 = g_bc2_x * t826;
-    let t903 = t902 + t901;
-    let t904 = t277 * t834;
-    let t905 = 0.55785997 * t834;
-    let t906 = v_b32_rz * t905;
-    let t907 = t906 + t904;
-    let t908 = v_b42_y * t834;
-    let t909 = v_bc2_y * t826;
-    let t910 = v_bc2_x * t839;
-    let t911 = t910 + t909;
-    let t912 = pos_b32_b42_x * t834;
-    let t913 = v_b32_rz * t823;
-    let t914 = t913 + t912;
-    let t915 = t914 - t911;
-    let t916 = v_b32_rz * t915;
-    let t917 = t916 + t908;
-    let t918 = qd_b32 * t911;
-    let t919 = v_b32_y * t834;
-    let t920 = t919 - t918;
-    let t921 = vd_bc2_x * t826;
-    let t922 = vd_bc2_y * t839;
-    let t923 = t922 - t921;
-    let t924 = t923 + t920;
-    let t925 = xdd_tilt * t823;
-    let t926 = xd_tilt * t848;
-    let t927 = t926 + t926;
-    let t928 = t46 * t60;
-    let t929 = t928 - t79;
-    let t930 = t79 - t80;
-    let t931 = t930 + t929;
-    let t932 = t931 - t927;
-    let t933 = t932 - t925;
-    let t934 = t933 / len_tilt;
-    let t935 = t934 + t924;
-    let t936 = t935 - t917;
-    let t937 = t936 - t907;
-    let t938 = t937 - t903;
-    let t939 = 10.34519231 * t938;
-    let t940 = t264 * t834;
-    let t941 = 0.3578121 * t834;
-    let t942 = v_b32_rz * t941;
-    let t943 = t942 + t940;
-    let t944 = v_b32_rz * t911;
-    let t945 = t919 - t944;
-    let t946 = t924 - t945;
-    let t947 = t946 - t943;
-    let t948 = t947 - t903;
-    let t949 = 17.36281648 * t948;
-    let t950 = t949 + t939;
-    let t951 = s_b32 * t950;
-    let t952 = t951 + t900;
-    let t953 = t952 + t899;
-    let t954 = t953 + t816;
-    let t955 = 0.9700194172949019 * t954;
-    let t956 = s_b12 * t802;
-    let t957 = t446 + t956;
-    let t958 = c_b12 * t813;
-    let t959 = t958 - t447;
-    let t960 = t959 - t957;
-    let t961 = t440 * t839;
-    let t962 = s_b32 * t897;
-    let t963 = t962 + t961;
-    let t964 = t442 * t826;
-    let t965 = c_b32 * t950;
-    let t966 = t965 - t964;
-    let t967 = t966 - t963;
-    let t968 = t967 + t960;
-    let t969 = 0.24302742658156715 * t968;
-    let t970 = t969 + t955;
-    let t971 = L11 * t970;
-    let t972 = 0.24302742658156715 * t954;
-    let t973 = 0.9700194172949019 * t968;
-    let t974 = t973 - t972;
-    let t975 = 0.01838181329939 * t974;
-    let t976 = 0.098495302558553 * t970;
-    let t977 = t976 - t975;
-    let t978 = L2 * t816;
-    let t979 = L21 * t798;
-    let t980 = 0.36587359346146 * t809;
-    let t981 = 0.048858374920227 * t798;
-    let t982 = t981 + t980;
-    let t983 = pos_p22_b52_x * t770;
-    let t984 = LC3 * t768;
-    let t985 = 0.13034397 * t791;
-    let t986 = 0.25466704 * t768;
-    let t987 = t986 + t985;
-    let t988 = t987 + t984;
-    let t989 = t988 + t983;
-    let t990 = 0.62192523 * t771;
-    let t991 = t990 + t989;
-    let t992 = 0.9707729441837 * t991;
-    let t993 = 0.62192523 * t756;
-    let t994 = pos_p22_b52_x * t755;
-    let t995 = LC3 * t753;
-    let t996 = 0.25466704 * t753;
-    let t997 = 0.01302248 * t791;
-    let t998 = t997 + t996;
-    let t999 = t998 + t995;
-    let t1000 = 0.56802906 * t792;
-    let t1001 = t1000 - t999;
-    let t1002 = t1001 - t994;
-    let t1003 = t1002 - t993;
-    let t1004 = 0.23999977258511 * t1003;
-    let t1005 = t1004 + t992;
-    let t1006 = t1005 - t982;
-    let t1007 = t1006 + t979;
-    let t1008 = 0.27199376 * t812;
-    let t1009 = 0.60504569 * t801;
-    let t1010 = t1009 - t1008;
-    let t1011 = t1010 + t1007;
-    let t1012 = t1011 + t978;
-    let t1013 = fstar_tilt_rod_y * t823;
-    let t1014 = pos_b32_b42_x * t889;
-    let t1015 = t1014 + t1013;
-    let t1016 = 0.55785997 * t889;
-    let t1017 = t867 + t1016;
-    let t1018 = t1017 + t1015;
-    let t1019 = 0.90763033 * t866;
-    let t1020 = 0.3578121 * t896;
-    let t1021 = t1020 + t1019;
-    let t1022 = t1021 + t1018;
-    let t1023 = t1022 + t1012;
-    let t1024 = t1023 + t977;
-    let t1025 = t1024 + t971;
-    let t1026 = t1025 / t469;
-    let t1027 = -t1026;
-    let t1028 = c_b12 * t839;
-    let t1029 = t1028 - t83;
-    let t1030 = s_b12 * t826;
-    let t1031 = t84 - t1030;
-    let t1032 = t1031 - t1029;
-    let t1033 = L21 * t1032;
-    let t1034 = neg_fx_tilt * t1033;
-    let t1035 = c_b12 * t826;
-    let t1036 = t86 + t1035;
-    let t1037 = s_b12 * t839;
-    let t1038 = t85 + t1037;
-    let t1039 = t1038 - t1036;
-    let t1040 = L21 * t1039;
-    let t1041 = neg_fy_tilt * t1040;
-    let t1042 = neg_fy_tilt * t823;
-    let t1043 = t1042 - t1022;
-    let t1044 = t1043 / len_tilt;
-    let t1045 = t432 * t1044;
-    let t1046 = t1045 - t1041;
-    let t1047 = t1046 - t1011;
-    let t1048 = t1047 + t1034;
-    let t1049 = t1048 / t431;
-    let t1050 = t939 + t1049;
-    let t1051 = 570.18877059 * vd_p22_ry;
-    let t1052 = 6.73059863 * vd_p22_ry;
-    let t1053 = t1052 + t1051;
-    let t1054 = 0.23004808784757 * t1053;
-    let t1055 = v_p22_rz * v_p22_rz;
-    let t1056 = v_p22_ry * v_p22_ry;
-    let t1057 = t1056 + t1055;
-    let t1058 = 570.18877059 * t1057;
-    let t1059 = 6.73059863 * t1057;
-    let t1060 = t1059 + t1058;
-    let t1061 = 0.28497614981675 * t1060;
-    let t1062 = 570.18877059 * vd_p22_rz;
-    let t1063 = 6.73059863 * vd_p22_rz;
-    let t1064 = t1063 + t1062;
-    let t1065 = 0.93051946315663 * t1064;
-    let t1066 = t1065 - t1061;
-    let t1067 = t1066 + t1054;
-    let t1068 = s_b12 * t1067;
-    let t1069 = 0.0683942111482 * t1053;
-    let t1070 = 0.27664713597974 * t1064;
-    let t1071 = 0.95853460763586 * t1060;
-    let t1072 = t1071 + t1070;
-    let t1073 = t1072 + t1069;
-    let t1074 = c_b12 * t1073;
-    let t1075 = t1074 + t1068;
-    let t1076 = 0.24302742658156715 * t1075;
-    let t1077 = s_b12 * t1073;
-    let t1078 = c_b12 * t1067;
-    let t1079 = t1078 - t1077;
-    let t1080 = 0.9700194172949019 * t1079;
-    let t1081 = t1080 - t1076;
-    let t1082 = L11 * t1081;
-    let t1083 = 0.24302742658156715 * t1079;
-    let t1084 = 0.9700194172949019 * t1075;
-    let t1085 = t1084 + t1083;
-    let t1086 = 0.01838181329939 * t1085;
-    let t1087 = 0.098495302558553 * t1081;
-    let t1088 = t1087 + t1086;
-    let t1089 = L2 * t1079;
-    let t1090 = L21 * t1067;
-    let t1091 = pos_p22_b52_x * t1064;
-    let t1092 = f_b52_y + t1091;
-    let t1093 = LC3 * t1062;
-    let t1094 = 0.13034397 * t1058;
-    let t1095 = 0.25466704 * t1062;
-    let t1096 = t1095 - t1094;
-    let t1097 = t1096 + t1093;
-    let t1098 = t1097 + t1092;
-    let t1099 = 0.9707729441837 * t1098;
-    let t1100 = pos_p22_b52_x * t1053;
-    let t1101 = f_b52_z - t1100;
-    let t1102 = 0.56802906 * t1059;
-    let t1103 = LC3 * t1051;
-    let t1104 = 0.25466704 * t1051;
-    let t1105 = 0.01302248 * t1058;
-    let t1106 = t1105 + t1104;
-    let t1107 = t1106 + t1103;
-    let t1108 = t1107 - t1102;
-    let t1109 = t1108 - t1101;
-    let t1110 = 0.23999977258511 * t1109;
-    let t1111 = t1110 + t1099;
-    let t1112 = 0.048858374920227 * t1067;
-    let t1113 = 0.36587359346146 * t1073;
-    let t1114 = t1113 - t1112;
-    let t1115 = t1114 + t1111;
-    let t1116 = t1115 + t1090;
-    let t1117 = t1116 + t1089;
-    let t1118 = t1117 + t1088;
-    let t1119 = t1118 + t1082;
-    let t1120 = t1119 / t469;
-    let t1121 = -t1120;
-    let t1122 = t1116 / t431;
-    let t1123 = -t1122;
-    let t1124 = -t1060;
-    let t1125 = t476 - t474;
-    let t1126 = t1125 / len_lift;
-    let t1127 = 2.0 * t1126;
-    let t1128 = qd_b31 * t1127;
-    let t1129 = t3 * t4;
-    let t1130 = t2 + t1129;
-    let t1131 = t1130 / t6;
-    let t1132 = t33 * t1131;
-    let t1133 = t1132 + t1128;
-    let t1134 = t1133 / len_lift;
-    let t1135 = theta1_dot + theta1_dot;
-    let t1136 = s_b11 * t1135;
-    let t1137 = L11 * t1136;
-    let t1138 = t4 * t1137;
-    let t1139 = c_b11 * t1135;
-    let t1140 = L11 * t1139;
-    let t1141 = t1 * t1140;
-    let t1142 = t1141 - t1138;
-    let t1143 = t1142 / t6;
-    let t1144 = t1143 - t1134;
-    let t1145 = 0.55785997 * t1144;
-    let t1146 = xd_lift * t1131;
-    let t1147 = qd_b31 * t1126;
-    let t1148 = t1147 + t1146;
-    let t1149 = pos_b31_b41_x * t1144;
-    let t1150 = t1149 + t1148;
-    let t1151 = t1150 + t1145;
-    let t1152 = t1148 + t1151;
-    let t1153 = 10.34519231 * t1152;
-    let t1154 = pos_b31_b41_x * t1153;
-    let t1155 = 0.55785997 * t1153;
-    let t1156 = t1145 + t1155;
-    let t1157 = t1156 + t1154;
-    let t1158 = 0.90763033 * t1144;
-    let t1159 = 0.3578121 * t1144;
-    let t1160 = 17.36281648 * t1159;
-    let t1161 = 0.3578121 * t1160;
-    let t1162 = t1161 + t1158;
-    let t1163 = t1162 + t1157;
-    let t1164 = t1163 / len_lift;
-    let t1165 = t470 * t1164;
-    let t1166 = 0.23999977258511 * t351;
-    let t1167 = v_p22_ry * 0.12340900727499773;
-    let t1168 = t1167 + t1166;
-    let t1169 = 0.23999977258511 * v_b52_x;
-    let t1170 = s_b12 * 0.09751049540251319;
-    let t1171 = c_b12 * 1.597025893117078;
-    let t1172 = t1171 - t1170;
-    let t1173 = 0.30901132665325 + t1172;
-    let t1174 = t1173 - 0.048858374920227;
-    let t1175 = 0.28497614981675 * t1174;
-    let t1176 = s_b12 * 1.597025893117078;
-    let t1177 = c_b12 * 0.09751049540251319;
-    let t1178 = t1177 + t1176;
-    let t1179 = t1178 - 0.36587359346146;
-    let t1180 = 0.95853460763586 * t1179;
-    let t1181 = t1180 + t1175;
-    let t1182 = v_p22_ry * t1181;
-    let t1183 = t1182 + t1169;
-    let t1184 = 0.23999977258511 * x3_dot;
-    let t1185 = theta2_dot * t1178;
-    let t1186 = 0.23004808784757 * t1185;
-    let t1187 = theta2_dot * t1172;
-    let t1188 = 0.0683942111482 * t1187;
-    let t1189 = t1188 + t1186;
-    let t1190 = t1189 - t1184;
-    let t1191 = t1190 - t1183;
-    let t1192 = t1191 - t1168;
-    let t1193 = 570.18877059 * t1192;
-    let t1194 = 0.23999977258511 * t321;
-    let t1195 = v_p22_ry * 0.1363268452217338;
-    let t1196 = t1195 + t1194;
-    let t1197 = t1191 - t1196;
-    let t1198 = 6.73059863 * t1197;
-    let t1199 = t1198 + t1193;
-    let t1200 = 0.23999977258511 * v_p22_x;
-    let t1201 = t1182 + t1200;
-    let t1202 = t1189 - t1201;
-    let t1203 = 9.26136143 * t1202;
-    let t1204 = t1203 + t1199;
-    let t1205 = 0.23004808784757 * t1204;
-    let t1206 = 0.9707729441837 * t351;
-    let t1207 = v_p22_rz * 0.12340900727499773;
-    let t1208 = t1207 + t1206;
-    let t1209 = 0.9707729441837 * v_b52_x;
-    let t1210 = v_p22_rz * t1181;
-    let t1211 = t1210 + t1209;
-    let t1212 = 0.93051946315663 * t1185;
-    let t1213 = 0.27664713597974 * t1187;
-    let t1214 = t1213 + t1212;
-    let t1215 = 0.9707729441837 * x3_dot;
-    let t1216 = t1215 - t1214;
-    let t1217 = t1216 + t1211;
-    let t1218 = t1217 + t1208;
-    let t1219 = 570.18877059 * t1218;
-    let t1220 = 0.9707729441837 * t321;
-    let t1221 = v_p22_rz * 0.1363268452217338;
-    let t1222 = t1221 + t1220;
-    let t1223 = t1217 + t1222;
-    let t1224 = 6.73059863 * t1223;
-    let t1225 = t1224 + t1219;
-    let t1226 = 0.9707729441837 * v_p22_x;
-    let t1227 = t1210 + t1226;
-    let t1228 = t1227 - t1214;
-    let t1229 = 9.26136143 * t1228;
-    let t1230 = t1229 + t1225;
-    let t1231 = 0.93051946315663 * t1230;
-    let t1232 = 0.9707729441837 * t334;
-    let t1233 = v_p22_rz * 0.2472238722073481;
-    let t1234 = t1233 + t1232;
-    let t1235 = 0.23999977258511 * t336;
-    let t1236 = v_p22_ry * 0.06112003168492311;
-    let t1237 = t1236 + t1235;
-    let t1238 = t1237 + t1234;
-    let t1239 = 0.9707729441837 * v_p32_y;
-    let t1240 = 0.9707729441837 * pos_p22_b52_x;
-    let t1241 = 0.27664713597974 * t1179;
-    let t1242 = 0.93051946315663 * t1174;
-    let t1243 = t1242 - t1241;
-    let t1244 = t1243 + t1240;
-    let t1245 = t1244 + 1.1649275330204398;
-    let t1246 = v_p22_rz * t1245;
-    let t1247 = t1246 + t1239;
-    let t1248 = 0.23999977258511 * v_p32_z;
-    let t1249 = 0.23999977258511 * pos_p22_b52_x;
-    let t1250 = 0.23004808784757 * t1174;
-    let t1251 = 0.0683942111482 * t1179;
-    let t1252 = t1251 - t1250;
-    let t1253 = t1252 - t1249;
-    let t1254 = t1253 - 0.28799972710213195;
-    let t1255 = v_p22_ry * t1254;
-    let t1256 = t1255 + t1248;
-    let t1257 = t1256 - t1247;
-    let t1258 = 0.28497614981675 * t1185;
-    let t1259 = 0.95853460763586 * t1187;
-    let t1260 = t1259 - t1258;
-    let t1261 = t1260 + t1257;
-    let t1262 = t1261 - t1238;
-    let t1263 = 570.18877059 * t1262;
-    let t1264 = 0.9707729441837 * v_b52_y;
-    let t1265 = v_p22_rz * t1244;
-    let t1266 = t1265 + t1264;
-    let t1267 = 0.23999977258511 * v_b52_z;
-    let t1268 = v_p22_ry * t1253;
-    let t1269 = t1268 + t1267;
-    let t1270 = t1269 - t1266;
-    let t1271 = t1260 + t1270;
-    let t1272 = 6.73059863 * t1271;
-    let t1273 = t1272 + t1263;
-    let t1274 = 0.9707729441837 * t289;
-    let t1275 = v_p22_rz * 0.6037481865892248;
-    let t1276 = t1275 + t1274;
-    let t1277 = 0.23999977258511 * t291;
-    let t1278 = v_p22_ry * 0.14926191376494222;
-    let t1279 = t1278 + t1277;
-    let t1280 = t1279 + t1276;
-    let t1281 = 0.9707729441837 * v_p22_y;
-    let t1282 = v_p22_rz * t1243;
-    let t1283 = t1282 + t1281;
-    let t1284 = 0.23999977258511 * v_p22_z;
-    let t1285 = v_p22_ry * t1252;
-    let t1286 = t1285 + t1284;
-    let t1287 = t1286 - t1283;
-    let t1288 = t1260 + t1287;
-    let t1289 = t1288 - t1280;
-    let t1290 = 9.26136143 * t1289;
-    let t1291 = t1290 + t1273;
-    let t1292 = 0.28497614981675 * t1291;
-    let t1293 = t1292 + t1231;
-    let t1294 = t1293 - t1205;
-    let t1295 = t252 + t252;
-    let t1296 = v_b12_rz * t1178;
-    let t1297 = v_b12_x + t1296;
-    let t1298 = t1297 - t1185;
-    let t1299 = t1298 - t1295;
-    let t1300 = 33.92850233 * t1299;
-    let t1301 = t1300 + t1294;
-    let t1302 = c_b12 * t1301;
-    let t1303 = 0.0683942111482 * t1204;
-    let t1304 = 0.27664713597974 * t1230;
-    let t1305 = 0.95853460763586 * t1291;
-    let t1306 = t1305 - t1304;
-    let t1307 = t1306 + t1303;
-    let t1308 = t244 + t244;
-    let t1309 = v_b12_rz * t1172;
-    let t1310 = v_b12_y + t1309;
-    let t1311 = t1187 - t1310;
-    let t1312 = t1311 - t1308;
-    let t1313 = 33.92850233 * t1312;
-    let t1314 = t1313 + t1307;
-    let t1315 = s_b12 * t1314;
-    let t1316 = t1315 + t1302;
-    let t1317 = s_b32 * 0.46484007512607795;
-    let t1318 = c_b32 * 0.09751049540251319;
-    let t1319 = t1318 + t1317;
-    let t1320 = v_b32_rz * t1319;
-    let t1321 = v_b42_x + t1320;
-    let t1322 = qd_b32 * t1319;
-    let t1323 = xd_tilt - t1322;
-    let t1324 = t1323 + t1321;
-    let t1325 = 10.34519231 * t1324;
-    let t1326 = v_b32_x + t1320;
-    let t1327 = t1326 - t1322;
-    let t1328 = 17.36281648 * t1327;
-    let t1329 = t1328 + t1325;
-    let t1330 = c_b32 * t1329;
-    let t1331 = t277 + t277;
-    let t1332 = s_b32 * 0.09751049540251319;
-    let t1333 = c_b32 * 0.46484007512607795;
-    let t1334 = t1333 - t1332;
-    let t1335 = pos_b32_b42_x + t1334;
-    let t1336 = v_b32_rz * t1335;
-    let t1337 = v_b42_y + t1336;
-    let t1338 = qd_b32 * t1334;
-    let t1339 = t1338 - t1337;
-    let t1340 = t1339 - t1331;
-    let t1341 = 10.34519231 * t1340;
-    let t1342 = t264 + t264;
-    let t1343 = v_b32_rz * t1334;
-    let t1344 = v_b32_y + t1343;
-    let t1345 = t1338 - t1344;
-    let t1346 = t1345 - t1342;
-    let t1347 = 17.36281648 * t1346;
-    let t1348 = t1347 + t1341;
-    let t1349 = s_b32 * t1348;
-    let t1350 = t1349 + t1330;
-    let t1351 = t232 + t232;
-    let t1352 = theta1_dot * 0.09751049540251319;
-    let t1353 = v_bc2_x + t1352;
-    let t1354 = t1353 - t1351;
-    let t1355 = 54.58702836 * t1354;
-    let t1356 = t1355 + t1350;
-    let t1357 = t1356 + t1316;
-    let t1358 = 0.9700194172949019 * t1357;
-    let t1359 = s_b12 * t1301;
-    let t1360 = c_b12 * t1314;
-    let t1361 = t1360 - t1359;
-    let t1362 = t224 + t224;
-    let t1363 = theta1_dot * 0.46484007512607795;
-    let t1364 = v_bc2_y + t1363;
-    let t1365 = t1364 + t1362;
-    let t1366 = 54.58702836 * t1365;
-    let t1367 = s_b32 * t1329;
-    let t1368 = c_b32 * t1348;
-    let t1369 = t1368 - t1367;
-    let t1370 = t1369 - t1366;
-    let t1371 = t1370 + t1361;
-    let t1372 = 0.24302742658156715 * t1371;
-    let t1373 = t1372 + t1358;
-    let t1374 = L11 * t1373;
-    let t1375 = 0.24302742658156715 * t1357;
-    let t1376 = 0.9700194172949019 * t1371;
-    let t1377 = t1376 - t1375;
-    let t1378 = 0.01838181329939 * t1377;
-    let t1379 = 0.098495302558553 * t1373;
-    let t1380 = t1379 - t1378;
-    let t1381 = L2 * t1316;
-    let t1382 = L21 * t1294;
-    let t1383 = 0.36587359346146 * t1307;
-    let t1384 = 0.048858374920227 * t1294;
-    let t1385 = t1384 + t1383;
-    let t1386 = pos_p22_b52_x * t1225;
-    let t1387 = LC3 * t1219;
-    let t1388 = 0.23999977258511 * t366;
-    let t1389 = v_p22_ry * 0.08825278253283106;
-    let t1390 = t1389 + t1388;
-    let t1391 = 0.13034397 * t1263;
-    let t1392 = 0.25466704 * t1219;
-    let t1393 = t1392 + t1391;
-    let t1394 = t1393 - t1390;
-    let t1395 = t1394 + t1387;
-    let t1396 = t1395 + t1386;
-    let t1397 = 0.62192523 * t1229;
-    let t1398 = t1397 + t1396;
-    let t1399 = 0.9707729441837 * t1398;
-    let t1400 = 0.62192523 * t1203;
-    let t1401 = pos_p22_b52_x * t1199;
-    let t1402 = LC3 * t1193;
-    let t1403 = 0.25466704 * t1193;
-    let t1404 = 0.01302248 * t1263;
-    let t1405 = t1404 + t1403;
-    let t1406 = 0.9707729441837 * t366;
-    let t1407 = v_p22_rz * 0.08825278253283106;
-    let t1408 = t1407 + t1406;
-    let t1409 = t1408 - t1405;
-    let t1410 = t1409 - t1402;
-    let t1411 = 0.56802906 * t1272;
-    let t1412 = t1411 + t1410;
-    let t1413 = t1412 - t1401;
-    let t1414 = t1413 - t1400;
-    let t1415 = 0.23999977258511 * t1414;
-    let t1416 = t1415 + t1399;
-    let t1417 = t1416 - t1385;
-    let t1418 = t1417 + t1382;
-    let t1419 = 0.27199376 * t1313;
-    let t1420 = 0.60504569 * t1300;
-    let t1421 = t1420 - t1419;
-    let t1422 = t1421 + t1418;
-    let t1423 = t1422 + t1381;
-    let t1424 = pos_b32_b42_x * t1325;
-    let t1425 = 0.55785997 * t1325;
-    let t1426 = t1425 + t1424;
-    let t1427 = 0.3578121 * t1328;
-    let t1428 = t1427 + t1426;
-    let t1429 = 0.10543875 * t1366;
-    let t1430 = 0.54319901 * t1355;
-    let t1431 = t1430 + t1429;
-    let t1432 = t1431 + t1428;
-    let t1433 = t1432 + t1423;
-    let t1434 = t1433 + t1380;
-    let t1435 = t1434 + t1374;
-    let t1436 = t200 + t200;
-    let t1437 = 25.52660174 * t1436;
-    let t1438 = 0.23805608 * t1437;
-    let t1439 = t195 + t195;
-    let t1440 = 25.52660174 * t1439;
-    let t1441 = 0.13201777 * t1440;
-    let t1442 = t1441 - t1438;
-    let t1443 = t1442 + t1435;
-    let t1444 = t1443 + t1165;
-    let t1445 = t1444 / t469;
-    let t1446 = t213 * t1131;
-    let t1447 = 0.55785997 * t1131;
-    let t1448 = qd_b31 * t1447;
-    let t1449 = t1448 + t1446;
-    let t1450 = v_b41_y * t1131;
-    let t1451 = pos_b31_b41_x * t1131;
-    let t1452 = qd_b31 * t1451;
-    let t1453 = t1452 + t1450;
-    let t1454 = xd_lift * t1126;
-    let t1455 = t1454 + t1454;
-    let t1456 = t1 * t1137;
-    let t1457 = t4 * t1140;
-    let t1458 = t645 + t645;
-    let t1459 = t30 + t30;
-    let t1460 = t1459 + t1458;
-    let t1461 = t1460 - t1457;
-    let t1462 = t1461 - t1456;
-    let t1463 = t1462 - t1455;
-    let t1464 = t1463 / len_lift;
-    let t1465 = t1464 - t1453;
-    let t1466 = t1465 - t1449;
-    let t1467 = 10.34519231 * t1466;
-    let t1468 = t1467 - t1445;
-    let t1469 = t1428 / len_tilt;
-    let t1470 = t432 * t1469;
-    let t1471 = t1422 + t1470;
-    let t1472 = t1471 / t431;
-    let t1473 = t1341 - t1472;
-    let t1474 = 33.92850233 * t1295;
-    let t1475 = v_p22_ry * 0.276565114804563;
-    let t1476 = t1169 - t1475;
-    let t1477 = t780 - t1184;
-    let t1478 = t1477 - t1476;
-    let t1479 = t1478 - t1168;
-    let t1480 = 570.18877059 * t1479;
-    let t1481 = t1478 - t1196;
-    let t1482 = 6.73059863 * t1481;
-    let t1483 = t1482 + t1480;
-    let t1484 = t1200 - t1475;
-    let t1485 = t780 - t1484;
-    let t1486 = 9.26136143 * t1485;
-    let t1487 = t1486 + t1483;
-    let t1488 = 0.23004808784757 * t1487;
-    let t1489 = v_p22_rz * 0.276565114804563;
-    let t1490 = t1209 - t1489;
-    let t1491 = t1215 - t776;
-    let t1492 = t1491 + t1490;
-    let t1493 = t1208 + t1492;
-    let t1494 = 570.18877059 * t1493;
-    let t1495 = t1222 + t1492;
-    let t1496 = 6.73059863 * t1495;
-    let t1497 = t1496 + t1494;
-    let t1498 = t1226 - t1489;
-    let t1499 = t1498 - t776;
-    let t1500 = 9.26136143 * t1499;
-    let t1501 = t1500 + t1497;
-    let t1502 = 0.93051946315663 * t1501;
-    let t1503 = t1240 + 0.3432952667469539;
-    let t1504 = 1.1649275330204398 + t1503;
-    let t1505 = v_p22_rz * t1504;
-    let t1506 = t1239 + t1505;
-    let t1507 = -0.08487132489883689 - t1249;
-    let t1508 = t1507 - 0.28799972710213195;
-    let t1509 = v_p22_ry * t1508;
-    let t1510 = t1248 + t1509;
-    let t1511 = t1510 - t1506;
-    let t1512 = t746 + t1511;
-    let t1513 = t1512 - t1238;
-    let t1514 = 570.18877059 * t1513;
-    let t1515 = v_p22_rz * t1503;
-    let t1516 = t1264 + t1515;
-    let t1517 = v_p22_ry * t1507;
-    let t1518 = t1267 + t1517;
-    let t1519 = t1518 - t1516;
-    let t1520 = t746 + t1519;
-    let t1521 = 6.73059863 * t1520;
-    let t1522 = t1521 + t1514;
-    let t1523 = v_p22_rz * 0.3432952667469539;
-    let t1524 = t1281 + t1523;
-    let t1525 = v_p22_ry * 0.08487132489883689;
-    let t1526 = t1284 - t1525;
-    let t1527 = t1526 - t1524;
-    let t1528 = t746 + t1527;
-    let t1529 = t1528 - t1280;
-    let t1530 = 9.26136143 * t1529;
-    let t1531 = t1530 + t1522;
-    let t1532 = 0.28497614981675 * t1531;
-    let t1533 = t1532 + t1502;
-    let t1534 = t1533 - t1488;
-    let t1535 = t1534 - t1474;
-    let t1536 = c_b12 * t1535;
-    let t1537 = 33.92850233 * t1308;
-    let t1538 = 0.0683942111482 * t1487;
-    let t1539 = 0.27664713597974 * t1501;
-    let t1540 = 0.95853460763586 * t1531;
-    let t1541 = t1540 - t1539;
-    let t1542 = t1541 + t1538;
-    let t1543 = t1542 - t1537;
-    let t1544 = s_b12 * t1543;
-    let t1545 = t1544 + t1536;
-    let t1546 = t46 * t47;
-    let t1547 = t45 + t1546;
-    let t1548 = t1547 / t49;
-    let t1549 = v_b42_x * t1548;
-    let t1550 = t820 - t818;
-    let t1551 = t1550 / len_tilt;
-    let t1552 = v_b32_rz * t1551;
-    let t1553 = t1552 + t1549;
-    let t1554 = 2.0 * t1551;
-    let t1555 = qd_b32 * t1554;
-    let t1556 = t76 * t1548;
-    let t1557 = t1556 + t1555;
-    let t1558 = t1557 / len_tilt;
-    let t1559 = theta2_dot + theta2_dot;
-    let t1560 = s_b12 * t1559;
-    let t1561 = L21 * t1560;
-    let t1562 = t47 * t1561;
-    let t1563 = c_b12 * t1559;
-    let t1564 = L21 * t1563;
-    let t1565 = t44 * t1564;
-    let t1566 = t1565 - t1562;
-    let t1567 = t1566 / t49;
-    let t1568 = t1567 - t1558;
-    let t1569 = 0.55785997 * t1568;
-    let t1570 = xd_tilt * t1548;
-    let t1571 = t1552 + t1570;
-    let t1572 = v_b32_x * t1548;
-    let t1573 = pos_b32_b42_x * t1568;
-    let t1574 = t1573 - t1572;
-    let t1575 = t1574 + t1571;
-    let t1576 = t1575 + t1569;
-    let t1577 = t1576 + t1553;
-    let t1578 = 10.34519231 * t1577;
-    let t1579 = 0.3578121 * t1568;
-    let t1580 = t1579 - t1572;
-    let t1581 = t1572 + t1580;
-    let t1582 = 17.36281648 * t1581;
-    let t1583 = t1582 + t1578;
-    let t1584 = c_b32 * t1583;
-    let t1585 = t264 * t1548;
-    let t1586 = 0.3578121 * t1548;
-    let t1587 = v_b32_rz * t1586;
-    let t1588 = t1587 + t1585;
-    let t1589 = 17.36281648 * t1588;
-    let t1590 = t277 * t1548;
-    let t1591 = 0.55785997 * t1548;
-    let t1592 = v_b32_rz * t1591;
-    let t1593 = t1592 + t1590;
-    let t1594 = v_b42_y * t1548;
-    let t1595 = pos_b32_b42_x * t1548;
-    let t1596 = v_b32_rz * t1595;
-    let t1597 = t1596 + t1594;
-    let t1598 = v_b32_y * t1548;
-    let t1599 = xd_tilt * t1551;
-    let t1600 = t1599 + t1599;
-    let t1601 = t44 * t1561;
-    let t1602 = t47 * t1564;
-    let t1603 = t843 + t843;
-    let t1604 = t73 + t73;
-    let t1605 = t1604 + t1603;
-    let t1606 = t1605 - t1602;
-    let t1607 = t1606 - t1601;
-    let t1608 = t1607 - t1600;
-    let t1609 = t1608 / len_tilt;
-    let t1610 = t1609 + t1598;
-    let t1611 = t1610 - t1597;
-    let t1612 = t1611 - t1593;
-    let t1613 = 10.34519231 * t1612;
-    let t1614 = t1613 - t1589;
-    let t1615 = s_b32 * t1614;
-    let t1616 = t1615 + t1584;
-    let t1617 = t1616 + t1545;
-    let t1618 = 0.9700194172949019 * t1617;
-    let t1619 = s_b12 * t1535;
-    let t1620 = c_b12 * t1543;
-    let t1621 = t1620 - t1619;
-    let t1622 = s_b32 * t1583;
-    let t1623 = c_b32 * t1614;
-    let t1624 = t1623 - t1622;
-    let t1625 = t1624 + t1621;
-    let t1626 = 0.24302742658156715 * t1625;
-    let t1627 = t1626 + t1618;
-    let t1628 = L11 * t1627;
-    let t1629 = 0.24302742658156715 * t1617;
-    let t1630 = 0.9700194172949019 * t1625;
-    let t1631 = t1630 - t1629;
-    let t1632 = 0.01838181329939 * t1631;
-    let t1633 = 0.098495302558553 * t1627;
-    let t1634 = t1633 - t1632;
-    let t1635 = L2 * t1545;
-    let t1636 = L21 * t1534;
-    let t1637 = 0.36587359346146 * t1542;
-    let t1638 = 0.048858374920227 * t1534;
-    let t1639 = t1638 + t1637;
-    let t1640 = pos_p22_b52_x * t1497;
-    let t1641 = LC3 * t1494;
-    let t1642 = 0.13034397 * t1514;
-    let t1643 = 0.25466704 * t1494;
-    let t1644 = t1643 + t1642;
-    let t1645 = t1644 - t1390;
-    let t1646 = t1645 + t1641;
-    let t1647 = t1646 + t1640;
-    let t1648 = 0.62192523 * t1500;
-    let t1649 = t1648 + t1647;
-    let t1650 = 0.9707729441837 * t1649;
-    let t1651 = 0.62192523 * t1486;
-    let t1652 = pos_p22_b52_x * t1483;
-    let t1653 = LC3 * t1480;
-    let t1654 = 0.25466704 * t1480;
-    let t1655 = 0.01302248 * t1514;
-    let t1656 = t1655 + t1654;
-    let t1657 = t1408 - t1656;
-    let t1658 = t1657 - t1653;
-    let t1659 = 0.56802906 * t1521;
-    let t1660 = t1659 + t1658;
-    let t1661 = t1660 - t1652;
-    let t1662 = t1661 - t1651;
-    let t1663 = 0.23999977258511 * t1662;
-    let t1664 = t1663 + t1650;
-    let t1665 = t1664 - t1639;
-    let t1666 = t1665 + t1636;
-    let t1667 = 0.60504569 * t1474;
-    let t1668 = 0.27199376 * t1537;
-    let t1669 = t1668 - t1667;
-    let t1670 = t1669 + t1666;
-    let t1671 = t1670 + t1635;
-    let t1672 = pos_b32_b42_x * t1578;
-    let t1673 = 0.55785997 * t1578;
-    let t1674 = t1569 + t1673;
-    let t1675 = t1674 + t1672;
-    let t1676 = 0.90763033 * t1568;
-    let t1677 = 0.3578121 * t1582;
-    let t1678 = t1677 + t1676;
-    let t1679 = t1678 + t1675;
-    let t1680 = t1679 + t1671;
-    let t1681 = t1680 + t1634;
-    let t1682 = t1681 + t1628;
-    let t1683 = t1682 / t469;
-    let t1684 = -t1683;
-    let t1685 = t1679 / len_tilt;
-    let t1686 = t432 * t1685;
-    let t1687 = t1670 + t1686;
-    let t1688 = t1687 / t431;
-    let t1689 = t1613 - t1688;
-    let t1690 = v_p22_ry + v_p22_ry;
-    let t1691 = 570.18877059 * t1690;
-    let t1692 = 6.73059863 * t1690;
-    let t1693 = t1692 + t1691;
-    let t1694 = 0.23004808784757 * t1693;
-    let t1695 = v_p22_rz + v_p22_rz;
-    let t1696 = 570.18877059 * t1695;
-    let t1697 = 6.73059863 * t1695;
-    let t1698 = t1697 + t1696;
-    let t1699 = 0.93051946315663 * t1698;
-    let t1700 = t1699 + t1694;
-    let t1701 = s_b12 * t1700;
-    let t1702 = 0.0683942111482 * t1693;
-    let t1703 = 0.27664713597974 * t1698;
-    let t1704 = t1703 + t1702;
-    let t1705 = c_b12 * t1704;
-    let t1706 = t1705 + t1701;
-    let t1707 = 0.24302742658156715 * t1706;
-    let t1708 = s_b12 * t1704;
-    let t1709 = c_b12 * t1700;
-    let t1710 = t1709 - t1708;
-    let t1711 = 0.9700194172949019 * t1710;
-    let t1712 = t1711 - t1707;
-    let t1713 = L11 * t1712;
-    let t1714 = 0.24302742658156715 * t1710;
-    let t1715 = 0.9700194172949019 * t1706;
-    let t1716 = t1715 + t1714;
-    let t1717 = 0.01838181329939 * t1716;
-    let t1718 = 0.098495302558553 * t1712;
-    let t1719 = t1718 + t1717;
-    let t1720 = L2 * t1710;
-    let t1721 = L21 * t1700;
-    let t1722 = pos_p22_b52_x * t1698;
-    let t1723 = LC3 * t1696;
-    let t1724 = 0.25466704 * t1696;
-    let t1725 = t1724 + t1723;
-    let t1726 = t1725 + t1722;
-    let t1727 = 0.9707729441837 * t1726;
-    let t1728 = pos_p22_b52_x * t1693;
-    let t1729 = LC3 * t1691;
-    let t1730 = 0.25466704 * t1691;
-    let t1731 = t1730 + t1729;
-    let t1732 = t1731 + t1728;
-    let t1733 = 0.23999977258511 * t1732;
-    let t1734 = t1733 + t1727;
-    let t1735 = 0.048858374920227 * t1700;
-    let t1736 = 0.36587359346146 * t1704;
-    let t1737 = t1736 - t1735;
-    let t1738 = t1737 + t1734;
-    let t1739 = t1738 + t1721;
-    let t1740 = t1739 + t1720;
-    let t1741 = t1740 + t1719;
-    let t1742 = t1741 + t1713;
-    let t1743 = t1742 / t469;
-    let t1744 = -t1743;
-    let t1745 = t1739 / t431;
-    let t1746 = -t1745;
-    let t1747 = t1451 + t1447;
-    let t1748 = 10.34519231 * t1747;
-    let t1749 = pos_b31_b41_x * t1748;
-    let t1750 = 0.55785997 * t1748;
-    let t1751 = t1447 + t1750;
-    let t1752 = t1751 + t1749;
-    let t1753 = 0.3578121 * t1131;
-    let t1754 = 17.36281648 * t1753;
-    let t1755 = 0.3578121 * t1754;
-    let t1756 = 0.90763033 * t1131;
-    let t1757 = t1756 + t1755;
-    let t1758 = t1757 + t1752;
-    let t1759 = t1758 / len_lift;
-    let t1760 = t470 * t1759;
-    let t1761 = t1254 - 0.06112003168492311;
-    let t1762 = 570.18877059 * t1761;
-    let t1763 = 6.73059863 * t1253;
-    let t1764 = t1763 + t1762;
-    let t1765 = t1252 - 0.14926191376494222;
-    let t1766 = 9.26136143 * t1765;
-    let t1767 = t1766 + t1764;
-    let t1768 = 0.23004808784757 * t1767;
-    let t1769 = t1245 + 0.2472238722073481;
-    let t1770 = 570.18877059 * t1769;
-    let t1771 = 6.73059863 * t1244;
-    let t1772 = t1771 + t1770;
-    let t1773 = t1243 + 0.6037481865892248;
-    let t1774 = 9.26136143 * t1773;
-    let t1775 = t1774 + t1772;
-    let t1776 = 0.93051946315663 * t1775;
-    let t1777 = t1181 + 0.12340900727499773;
-    let t1778 = 570.18877059 * t1777;
-    let t1779 = t1181 + 0.1363268452217338;
-    let t1780 = 6.73059863 * t1779;
-    let t1781 = t1780 + t1778;
-    let t1782 = 9.26136143 * t1181;
-    let t1783 = t1782 + t1781;
-    let t1784 = 0.28497614981675 * t1783;
-    let t1785 = t1784 + t1776;
-    let t1786 = t1785 - t1768;
-    let t1787 = 0.60504569 + t1172;
-    let t1788 = 33.92850233 * t1787;
-    let t1789 = t1788 + t1786;
-    let t1790 = c_b12 * t1789;
-    let t1791 = 0.0683942111482 * t1767;
-    let t1792 = 0.27664713597974 * t1775;
-    let t1793 = 0.95853460763586 * t1783;
-    let t1794 = t1793 - t1792;
-    let t1795 = t1794 + t1791;
-    let t1796 = t1178 - 0.27199376;
-    let t1797 = 33.92850233 * t1796;
-    let t1798 = t1797 + t1795;
-    let t1799 = s_b12 * t1798;
-    let t1800 = t1799 + t1790;
-    let t1801 = 0.55785997 + t1335;
-    let t1802 = 10.34519231 * t1801;
-    let t1803 = 0.3578121 + t1334;
-    let t1804 = 17.36281648 * t1803;
-    let t1805 = t1804 + t1802;
-    let t1806 = c_b32 * t1805;
-    let t1807 = 10.34519231 * t1319;
-    let t1808 = 17.36281648 * t1319;
-    let t1809 = t1808 + t1807;
-    let t1810 = s_b32 * t1809;
-    let t1811 = t1810 + t1806;
-    let t1812 = 55.025858127765666 + t1811;
-    let t1813 = t1812 + t1800;
-    let t1814 = 0.9700194172949019 * t1813;
-    let t1815 = s_b12 * t1789;
-    let t1816 = c_b12 * t1798;
-    let t1817 = t1816 - t1815;
-    let t1818 = s_b32 * t1805;
-    let t1819 = c_b32 * t1809;
-    let t1820 = t1819 - t1818;
-    let t1821 = t1820 - 0.43277985855831264;
-    let t1822 = t1821 + t1817;
-    let t1823 = 0.24302742658156715 * t1822;
-    let t1824 = t1823 + t1814;
-    let t1825 = L11 * t1824;
-    let t1826 = 0.24302742658156715 * t1813;
-    let t1827 = 0.9700194172949019 * t1822;
-    let t1828 = t1827 - t1826;
-    let t1829 = 0.01838181329939 * t1828;
-    let t1830 = 0.098495302558553 * t1824;
-    let t1831 = t1830 - t1829;
-    let t1832 = L2 * t1800;
-    let t1833 = L21 * t1786;
-    let t1834 = 0.36587359346146 * t1795;
-    let t1835 = 0.048858374920227 * t1786;
-    let t1836 = t1835 + t1834;
-    let t1837 = pos_p22_b52_x * t1772;
-    let t1838 = LC3 * t1770;
-    let t1839 = 0.13034397 * t1778;
-    let t1840 = 0.25466704 * t1770;
-    let t1841 = t1840 + t1839;
-    let t1842 = 65.13755903690138 + t1841;
-    let t1843 = t1842 + t1838;
-    let t1844 = 0.0008878980579387375 + t1843;
-    let t1845 = t1844 + t1837;
-    let t1846 = 0.62192523 * t1774;
-    let t1847 = 1.4406083035430586 + t1846;
-    let t1848 = t1847 + t1845;
-    let t1849 = 0.9707729441837 * t1848;
-    let t1850 = pos_p22_b52_x * t1764;
-    let t1851 = LC3 * t1762;
-    let t1852 = 0.25466704 * t1762;
-    let t1853 = 0.01302248 * t1778;
-    let t1854 = t1853 + t1852;
-    let t1855 = 16.151470660696077 - t1854;
-    let t1856 = t1855 - t1851;
-    let t1857 = 0.56802906 * t1780;
-    let t1858 = 0.22029589445577466 + t1857;
-    let t1859 = t1858 + t1856;
-    let t1860 = t1859 - t1850;
-    let t1861 = 0.62192523 * t1766;
-    let t1862 = 0.3561285033458285 - t1861;
-    let t1863 = t1862 + t1860;
-    let t1864 = 0.23999977258511 * t1863;
-    let t1865 = t1864 + t1849;
-    let t1866 = t1865 - t1836;
-    let t1867 = t1866 + t1833;
-    let t1868 = 0.27199376 * t1797;
-    let t1869 = 0.60504569 * t1788;
-    let t1870 = t1869 - t1868;
-    let t1871 = 7.40915161 + t1870;
-    let t1872 = t1871 + t1867;
-    let t1873 = t1872 + t1832;
-    let t1874 = pos_b32_b42_x * t1802;
-    let t1875 = 0.55785997 * t1802;
-    let t1876 = 0.55785997 + t1875;
-    let t1877 = t1876 + t1874;
-    let t1878 = 0.3578121 * t1804;
-    let t1879 = 0.90763033 + t1878;
-    let t1880 = t1879 + t1877;
-    let t1881 = 35.90817693671433 + t1880;
-    let t1882 = t1881 + t1873;
-    let t1883 = t1882 + t1831;
-    let t1884 = t1883 + t1825;
-    let t1885 = 2.5704157876044205 + t1884;
-    let t1886 = t1885 + t1760;
-    let t1887 = t1886 / t469;
-    let t1888 = 10.34519231 * t1126;
-    let t1889 = t1888 - t1887;
-    let t1890 = t1880 / len_tilt;
-    let t1891 = t432 * t1890;
-    let t1892 = t1872 + t1891;
-    let t1893 = t1892 / t431;
-    let t1894 = t1807 - t1893;
-    let t1895 = t1508 - 0.06112003168492311;
-    let t1896 = 570.18877059 * t1895;
-    let t1897 = 6.73059863 * t1507;
-    let t1898 = t1897 + t1896;
-    let t1899 = t1898 - 2.168392546041708;
-    let t1900 = 0.23004808784757 * t1899;
-    let t1901 = 0.2472238722073481 + t1504;
-    let t1902 = 570.18877059 * t1901;
-    let t1903 = 6.73059863 * t1503;
-    let t1904 = t1903 + t1902;
-    let t1905 = 8.77091171126169 + t1904;
-    let t1906 = 0.93051946315663 * t1905;
-    let t1907 = t1906 - 25.88528126381065;
-    let t1908 = t1907 - t1900;
-    let t1909 = 20.528294102921457 + t1908;
-    let t1910 = c_b12 * t1909;
-    let t1911 = 0.27664713597974 * t1905;
-    let t1912 = t1911 + 87.06671746286696;
-    let t1913 = 0.0683942111482 * t1899;
-    let t1914 = t1913 - t1912;
-    let t1915 = t1914 - 9.22834091990546;
-    let t1916 = s_b12 * t1915;
-    let t1917 = t1916 + t1910;
-    let t1918 = t1595 + t1591;
-    let t1919 = 10.34519231 * t1918;
-    let t1920 = 17.36281648 * t1586;
-    let t1921 = t1920 + t1919;
-    let t1922 = c_b32 * t1921;
-    let t1923 = 10.34519231 * t1551;
-    let t1924 = s_b32 * t1923;
-    let t1925 = t1924 + t1922;
-    let t1926 = t1925 + t1917;
-    let t1927 = 0.9700194172949019 * t1926;
-    let t1928 = s_b12 * t1909;
-    let t1929 = c_b12 * t1915;
-    let t1930 = t1929 - t1928;
-    let t1931 = s_b32 * t1921;
-    let t1932 = c_b32 * t1923;
-    let t1933 = t1932 - t1931;
-    let t1934 = t1933 + t1930;
-    let t1935 = 0.24302742658156715 * t1934;
-    let t1936 = t1935 + t1927;
-    let t1937 = L11 * t1936;
-    let t1938 = 0.24302742658156715 * t1926;
-    let t1939 = 0.9700194172949019 * t1934;
-    let t1940 = t1939 - t1938;
-    let t1941 = 0.01838181329939 * t1940;
-    let t1942 = 0.098495302558553 * t1936;
-    let t1943 = t1942 - t1941;
-    let t1944 = L2 * t1917;
-    let t1945 = L21 * t1908;
-    let t1946 = 0.36587359346146 * t1914;
-    let t1947 = 0.048858374920227 * t1908;
-    let t1948 = t1947 + t1946;
-    let t1949 = pos_p22_b52_x * t1904;
-    let t1950 = LC3 * t1902;
-    let t1951 = 0.25466704 * t1902;
-    let t1952 = t1951 - 11.382664221120722;
-    let t1953 = 65.13755903690138 + t1952;
-    let t1954 = t1953 + t1950;
-    let t1955 = 0.0008878980579387375 + t1954;
-    let t1956 = t1955 + t1949;
-    let t1957 = 6.895459586879178 + t1956;
-    let t1958 = 0.9707729441837 * t1957;
-    let t1959 = pos_p22_b52_x * t1898;
-    let t1960 = LC3 * t1896;
-    let t1961 = 0.25466704 * t1896;
-    let t1962 = 1.1372257356152353 - t1961;
-    let t1963 = 16.151470660696077 + t1962;
-    let t1964 = t1963 - t1960;
-    let t1965 = t1964 - 0.31585963782769244;
-    let t1966 = t1965 - t1959;
-    let t1967 = 1.7047065362731035 + t1966;
-    let t1968 = 0.23999977258511 * t1967;
-    let t1969 = t1968 + t1958;
-    let t1970 = t1969 - t1948;
-    let t1971 = t1970 + t1945;
-    let t1972 = 22.339758625391987 + t1971;
-    let t1973 = t1972 + t1944;
-    let t1974 = pos_b32_b42_x * t1919;
-    let t1975 = 0.55785997 * t1919;
-    let t1976 = t1591 + t1975;
-    let t1977 = t1976 + t1974;
-    let t1978 = 0.3578121 * t1920;
-    let t1979 = 0.90763033 * t1548;
-    let t1980 = t1979 + t1978;
-    let t1981 = t1980 + t1977;
-    let t1982 = t1981 + t1973;
-    let t1983 = t1982 + t1943;
-    let t1984 = t1983 + t1937;
-    let t1985 = t1984 / t469;
-    let t1986 = -t1985;
-    let t1987 = t1981 / len_tilt;
-    let t1988 = t432 * t1987;
-    let t1989 = t1972 + t1988;
-    let t1990 = t1989 / t431;
-    let t1991 = t1923 - t1990;
-    let t1992 = c_b12 * 164.40826059502365;
-    let t1993 = s_b12 * 552.9971812128206;
-    let t1994 = t1993 + t1992;
-    let t1995 = 0.9700194172949019 * t1994;
-    let t1996 = s_b12 * 164.40826059502365;
-    let t1997 = c_b12 * 552.9971812128206;
-    let t1998 = t1997 - t1996;
-    let t1999 = 0.24302742658156715 * t1998;
-    let t2000 = t1999 + t1995;
-    let t2001 = L11 * t2000;
-    let t2002 = 0.24302742658156715 * t1994;
-    let t2003 = 0.9700194172949019 * t1998;
-    let t2004 = t2003 - t2002;
-    let t2005 = 0.01838181329939 * t2004;
-    let t2006 = 0.098495302558553 * t2000;
-    let t2007 = t2006 - t2005;
-    let t2008 = L2 * t1994;
-    let t2009 = t2008 - 88.27178016576045;
-    let t2010 = t2009 + t2007;
-    let t2011 = t2010 + t2001;
-    let t2012 = t2011 / t469;
-    let t2013 = -t2012;
-    let t2014 = 88.27178016576045 / t431;
-    let t2015 = t1126 * t1889;
-    let t2016 = t1551 * t1894;
-    let t2017 = t1126 * t1985;
-    let t2018 = -t2017;
-    let t2019 = t1551 * t1991;
-    let t2020 = t1126 * t2012;
-    let t2021 = -t2020;
-    let t2022 = t1551 * t2014;
-    let t2023 = x3_ddot * t2020;
-    let t2024 = theta2_ddot * t2017;
-    let t2025 = theta1_ddot * t2015;
-    let t2026 = fc_lift * t1126;
-    let t2027 = t2026 - t2025;
-    let t2028 = t2027 + t2024;
-    let t2029 = t2028 + t2023;
-    let t2030 = x3_ddot * t2022;
-    let t2031 = theta2_ddot * t2019;
-    let t2032 = theta1_ddot * t2016;
-    let t2033 = fc_tilt * t1551;
-    let t2034 = t2033 - t2032;
-    let t2035 = t2034 - t2031;
-    let t2036 = t2035 - t2030;
-    let t2037 = x3_ddot * 576.91936922;
-    let t2038 = theta2_ddot * 88.2717801657604;
-    let t2039 = theta1_ddot * t1781;
-    let t2040 = fc_extension - t2039;
-    let t2041 = t2040 + t2038;
-    let t2042 = t2041 - t2037;
+    let t587 = 0.95853460763586 * t583 - 0.27664713597974 * t579
+        + 0.0683942111482 * t575;
+    let t588 = 33.92850233 * (t365 - 0.27199376);
+    let t589 = t588 + t587;
+    let t590 = s_b12 * t589 + c_b12 * t586;
+    let t591 = 10.34519231 * (0.55785997 + t434);
+    let t592 = 17.36281648 * (0.3578121 + t433);
+    let t593 = t592 + t591;
+    let t594 = 10.34519231 * t427;
+    let t595 = 17.36281648 * t427 + t594;
+    let t596 = 55.025858127765666 + (s_b32 * t595 + c_b32 * t593);
+    let t597 = t596 + t590;
+    let t598 = c_b32 * t595 - s_b32 * t593 - 0.43277985855831264;
+    let t599 = t598 + (c_b12 * t589 - s_b12 * t586);
+    let t600 = 0.24302742658156715 * t599 + 0.9700194172949019 * t597;
+    let t601 = 0.01838181329939
+        * (0.9700194172949019 * t599 - 0.24302742658156715 * t597);
+    let t602 = 65.13755903690138 + (0.25466704 * t576 + 0.13034397 * t580);
+    let t603 = 0.0008878980579387375 + (t602 + LC3 * t576) + pos_p22_b52_x * t577;
+    let t604 = 0.9707729441837 * (1.4406083035430586 + 0.62192523 * t578 + t603);
+    let t605 = 16.151470660696077 - (0.01302248 * t580 + 0.25466704 * t572);
+    let t606 = 0.22029589445577466 + 0.56802906 * t581 + (t605 - LC3 * t572);
+    let t607 = 0.3561285033458285 - 0.62192523 * t574 + (t606 - pos_p22_b52_x * t573);
+    let t608 = 0.23999977258511 * t607 + t604
+        - (0.048858374920227 * t584 + 0.36587359346146 * t587);
+    let t609 = 7.40915161 + (0.60504569 * t585 - 0.27199376 * t588);
+    let t610 = t609 + (t608 + L21 * t584);
+    let t611 = 0.55785997 + 0.55785997 * t591 + pos_b32_b42_x * t591;
+    let t612 = 0.90763033 + 0.3578121 * t592 + t611;
+    let t613 = 35.90817693671433 + t612 + (t610 + L2 * t590);
+    let t614 = t613 + (0.098495302558553 * t600 - t601) + L11 * t600;
+    let t615 = 2.5704157876044205 + t614 + t139 * ((t571 + t570) / len_lift);
+    let t616 = 10.34519231 * t347 - t615 / t138;
+    let t617 = (t610 + t124 * (t612 / len_tilt)) / t123;
+    let t618 = t594 - t617;
+    let t619 = 570.18877059 * (t491 - 0.06112003168492311);
+    let t620 = 6.73059863 * t490 + t619;
+    let t621 = t620 - 2.168392546041708;
+    let t622 = 570.18877059 * (0.2472238722073481 + t489);
+    let t623 = 6.73059863 * t488 + t622;
+    let t624 = 8.77091171126169 + t623;
+    let t625 = 0.93051946315663 * t624 - 25.88528126381065 - 0.23004808784757 * t621;
+    let t626 = 20.528294102921457 + t625;
+    let t627 = 0.0683942111482 * t621 - (0.27664713597974 * t624 + 87.06671746286696);
+    let t628 = t627 - 9.22834091990546;
+    let t629 = s_b12 * t628 + c_b12 * t626;
+    let t630 = 10.34519231 * (t524 + t523);
+    let t631 = 17.36281648 * t521;
+    let t632 = t631 + t630;
+    let t633 = 10.34519231 * t506;
+    let t634 = s_b32 * t633 + c_b32 * t632 + t629;
+    let t635 = c_b32 * t633 - s_b32 * t632 + (c_b12 * t628 - s_b12 * t626);
+    let t636 = 0.24302742658156715 * t635 + 0.9700194172949019 * t634;
+    let t637 = 0.01838181329939
+        * (0.9700194172949019 * t635 - 0.24302742658156715 * t634);
+    let t638 = 65.13755903690138 + (0.25466704 * t622 - 11.382664221120722) + LC3 * t622;
+    let t639 = 6.895459586879178 + (0.0008878980579387375 + t638 + pos_p22_b52_x * t623);
+    let t640 = 16.151470660696077 + (1.1372257356152353 - 0.25466704 * t619)
+        - LC3 * t619;
+    let t641 = 1.7047065362731035 + (t640 - 0.31585963782769244 - pos_p22_b52_x * t620);
+    let t642 = 0.23999977258511 * t641 + 0.9707729441837 * t639
+        - (0.048858374920227 * t625 + 0.36587359346146 * t627);
+    let t643 = 22.339758625391987 + (t642 + L21 * t625);
+    let t644 = t523 + 0.55785997 * t630 + pos_b32_b42_x * t630;
+    let t645 = 0.90763033 * t505 + 0.3578121 * t631 + t644;
+    let t646 = t645 + (t643 + L2 * t629) + (0.098495302558553 * t636 - t637);
+    let t647 = (t646 + L11 * t636) / t138;
+    let t648 = -t647;
+    let t649 = (t643 + t124 * (t645 / len_tilt)) / t123;
+    let t650 = t633 - t649;
+    let t651 = s_b12 * 552.9971812128206 + c_b12 * 164.40826059502365;
+    let t652 = c_b12 * 552.9971812128206 - s_b12 * 164.40826059502365;
+    let t653 = 0.24302742658156715 * t652 + 0.9700194172949019 * t651;
+    let t654 = 0.01838181329939
+        * (0.9700194172949019 * t652 - 0.24302742658156715 * t651);
+    let t655 = L2 * t651 - 88.27178016576045 + (0.098495302558553 * t653 - t654);
+    let t656 = (t655 + L11 * t653) / t138;
+    let t657 = -t656;
+    let t658 = 88.27178016576045 / t123;
+    let t659 = t347 * t616;
+    let t660 = t506 * t618;
+    let t661 = t347 * t647;
+    let t662 = -t661;
+    let t663 = t506 * t650;
+    let t664 = t347 * t656;
+    let t665 = -t664;
+    let t666 = t506 * t658;
+    let t667 = fc_lift * t347 - theta1_ddot * t659 + theta2_ddot * t661;
+    let t668 = t667 + x3_ddot * t664;
+    let t669 = fc_tilt * t506 - theta1_ddot * t660 - theta2_ddot * t663;
+    let t670 = t669 - x3_ddot * t666;
+    let t671 = fc_extension - theta1_ddot * t582 + theta2_ddot * 88.2717801657604;
+    let t672 = t671 - x3_ddot * 576.91936922;
     let out = Derivatives {
-        d_theta: [[t734, t1027, t1121], [t739, t1050, t1123], [t527, t793, t1124]],
-        d_theta_dot: [[t1468, t1684, t1744], [t1473, t1689, t1746], [t1273, t1522, 0.0]],
+        d_theta: [[t227, t316, t344], [t229, t322, t345], [t165, t250, t346]],
+        d_theta_dot: [[t472, t547, t567], [t474, t549, t568], [t410, t496, 0.0]],
         d_theta_ddot: [
-            [t1889, t1986, t2013],
-            [t1894, t1991, t2014],
-            [t1781, -88.2717801657604, 576.91936922],
+            [t616, t648, t657],
+            [t618, t650, t658],
+            [t582, -88.2717801657604, 576.91936922],
         ],
-        actuator_jacobian: [[t1126, 0.0, 0.0], [0.0, t1551, 0.0], [0.0, 0.0, 1.0]],
+        actuator_jacobian: [[t347, 0.0, 0.0], [0.0, t506, 0.0], [0.0, 0.0, 1.0]],
         mass_matrix: [
-            [t2015, t2018, t2021],
-            [t2016, t2019, t2022],
-            [t1781, -88.2717801657604, 576.91936922],
+            [t659, t662, t665],
+            [t660, t663, t666],
+            [t582, -88.2717801657604, 576.91936922],
         ],
-        bias: [t2029, t2036, t2042],
+        bias: [t668, t670, t672],
     };
     check_results("d_theta", out.d_theta.as_flattened())?;
     check_results("d_theta_dot", out.d_theta_dot.as_flattened())?;
@@ -4999,58 +2742,36 @@ pub fn forward_dynamics(
     let t2 = t1 * t1;
     let t3 = L11 * c_b11;
     let t4 = L1 + t3;
-    let t5 = t4 * t4;
-    let t6 = t5 + t2;
-    let len_lift = vdcgen_runtime::math::sqrt(t6);
+    let t5 = t4 * t4 + t2;
+    let len_lift = vdcgen_runtime::math::sqrt(t5);
     let x_lift = len_lift - X10;
-    let t7 = theta1_dot * t1;
-    let t8 = t4 * t7;
-    let t9 = theta1_dot * t3;
-    let t10 = t1 * t9;
-    let t11 = t10 - t8;
-    let xd_lift = t11 / len_lift;
-    let t12 = t1 * t7;
-    let t13 = t4 * t9;
-    let t14 = t13 + t12;
-    let qd_b31 = t14 / t6;
+    let t6 = theta1_dot * t1;
+    let t7 = theta1_dot * t3;
+    let xd_lift = (t1 * t7 - t4 * t6) / len_lift;
+    let qd_b31 = (t4 * t7 + t1 * t6) / t5;
     let c_b31 = t4 / len_lift;
     let s_b31 = t1 / len_lift;
-    let t15 = s_b11 * s_b31;
-    let t16 = c_b11 * c_b31;
-    let c_tc1 = t16 + t15;
-    let t17 = c_b11 * s_b31;
-    let t18 = s_b11 * c_b31;
-    let s_tc1 = t18 - t17;
+    let c_tc1 = c_b11 * c_b31 + s_b11 * s_b31;
+    let s_tc1 = s_b11 * c_b31 - c_b11 * s_b31;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
-    let t19 = L21 * s_b12;
-    let t20 = t19 * t19;
-    let t21 = L21 * c_b12;
-    let t22 = L2 + t21;
-    let t23 = t22 * t22;
-    let t24 = t23 + t20;
-    let len_tilt = vdcgen_runtime::math::sqrt(t24);
+    let t8 = L21 * s_b12;
+    let t9 = t8 * t8;
+    let t10 = L21 * c_b12;
+    let t11 = L2 + t10;
+    let t12 = t11 * t11 + t9;
+    let len_tilt = vdcgen_runtime::math::sqrt(t12);
     let x_tilt = len_tilt - X20;
-    let t25 = theta2_dot * t19;
-    let t26 = t22 * t25;
-    let t27 = theta2_dot * t21;
-    let t28 = t19 * t27;
-    let t29 = t28 - t26;
-    let xd_tilt = t29 / len_tilt;
-    let t30 = t19 * t25;
-    let t31 = t22 * t27;
-    let t32 = t31 + t30;
-    let qd_b32 = t32 / t24;
-    let c_b32 = t22 / len_tilt;
-    let s_b32 = t19 / len_tilt;
-    let t33 = s_b12 * s_b32;
-    let t34 = c_b12 * c_b32;
-    let c_tc2 = t34 + t33;
-    let t35 = c_b12 * s_b32;
-    let t36 = s_b12 * c_b32;
-    let s_tc2 = t36 - t35;
+    let t13 = theta2_dot * t8;
+    let t14 = theta2_dot * t10;
+    let xd_tilt = (t8 * t14 - t11 * t13) / len_tilt;
+    let qd_b32 = (t11 * t14 + t8 * t13) / t12;
+    let c_b32 = t11 / len_tilt;
+    let s_b32 = t8 / len_tilt;
+    let c_tc2 = c_b12 * c_b32 + s_b12 * s_b32;
+    let s_tc2 = s_b12 * c_b32 - c_b12 * s_b32;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
@@ -5076,794 +2797,294 @@ pub fn forward_dynamics(
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t37 = s_b11 * 3.6442694827814868;
-    let t38 = c_b11 * 9.104323340966507;
-    let g_b11_x = t38 - t37;
-    let t39 = c_b11 * 3.6442694827814868;
-    let t40 = s_b11 * 9.104323340966507;
-    let neg_g_b11_y = t40 + t39;
+    let g_b11_x = c_b11 * 9.104323340966507 - s_b11 * 3.6442694827814868;
+    let neg_g_b11_y = s_b11 * 9.104323340966507 + c_b11 * 3.6442694827814868;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = L11 * theta1_dot;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t41 = s_b31 * 3.6442694827814868;
-    let t42 = c_b31 * 9.104323340966507;
-    let g_b31_x = t42 - t41;
-    let t43 = c_b31 * 3.6442694827814868;
-    let t44 = s_b31 * 9.104323340966507;
-    let neg_g_b31_y = t44 + t43;
+    let g_b31_x = c_b31 * 9.104323340966507 - s_b31 * 3.6442694827814868;
+    let neg_g_b31_y = s_b31 * 9.104323340966507 + c_b31 * 3.6442694827814868;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b31_b41_x = LC01 + x_lift;
     let v_b41_y = qd_b31 * pos_b31_b41_x;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t45 = 0.24302742658156715 * neg_g_b11_y;
-    let t46 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t46 - t45;
-    let t47 = 0.9700194172949019 * neg_g_b11_y;
-    let t48 = 0.24302742658156715 * g_b11_x;
-    let neg_g_bc2_y = t48 + t47;
-    let t49 = 0.01838181329939 * theta1_dot;
-    let t50 = 0.9700194172949019 * t49;
-    let t51 = 0.098495302558553 * theta1_dot;
-    let t52 = v_tc1_y + t51;
-    let t53 = 0.24302742658156715 * t52;
-    let v_bc2_x = t53 - t50;
-    let t54 = 0.9700194172949019 * t52;
-    let t55 = 0.24302742658156715 * t49;
-    let v_bc2_y = t55 + t54;
+    let g_bc2_x = 0.9700194172949019 * g_b11_x - 0.24302742658156715 * neg_g_b11_y;
+    let neg_g_bc2_y = 0.24302742658156715 * g_b11_x + 0.9700194172949019 * neg_g_b11_y;
+    let t15 = 0.01838181329939 * theta1_dot;
+    let t16 = v_tc1_y + 0.098495302558553 * theta1_dot;
+    let v_bc2_x = 0.24302742658156715 * t16 - 0.9700194172949019 * t15;
+    let v_bc2_y = 0.24302742658156715 * t15 + 0.9700194172949019 * t16;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t56 = s_b12 * neg_g_bc2_y;
-    let t57 = c_b12 * g_bc2_x;
-    let g_b12_x = t57 - t56;
-    let t58 = c_b12 * neg_g_bc2_y;
-    let t59 = s_b12 * g_bc2_x;
-    let neg_g_b12_y = t59 + t58;
-    let t60 = L2 * theta1_dot;
-    let t61 = v_bc2_y + t60;
-    let t62 = s_b12 * t61;
-    let t63 = c_b12 * v_bc2_x;
-    let v_b12_x = t63 + t62;
-    let t64 = s_b12 * v_bc2_x;
-    let t65 = c_b12 * t61;
-    let v_b12_y = t65 - t64;
+    let g_b12_x = c_b12 * g_bc2_x - s_b12 * neg_g_bc2_y;
+    let neg_g_b12_y = s_b12 * g_bc2_x + c_b12 * neg_g_bc2_y;
+    let t17 = v_bc2_y + L2 * theta1_dot;
+    let v_b12_x = c_b12 * v_bc2_x + s_b12 * t17;
+    let v_b12_y = c_b12 * t17 - s_b12 * v_bc2_x;
     let v_b12_rz = theta1_dot + theta2_dot;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t66 = L21 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t66;
+    let v_tc2_y = v_b12_y + L21 * v_b12_rz;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t67 = s_b32 * neg_g_bc2_y;
-    let t68 = c_b32 * g_bc2_x;
-    let g_b32_x = t68 - t67;
-    let t69 = c_b32 * neg_g_bc2_y;
-    let t70 = s_b32 * g_bc2_x;
-    let neg_g_b32_y = t70 + t69;
-    let t71 = s_b32 * v_bc2_y;
-    let t72 = c_b32 * v_bc2_x;
-    let v_b32_x = t72 + t71;
-    let t73 = s_b32 * v_bc2_x;
-    let t74 = c_b32 * v_bc2_y;
-    let v_b32_y = t74 - t73;
+    let g_b32_x = c_b32 * g_bc2_x - s_b32 * neg_g_bc2_y;
+    let neg_g_b32_y = s_b32 * g_bc2_x + c_b32 * neg_g_bc2_y;
+    let v_b32_x = c_b32 * v_bc2_x + s_b32 * v_bc2_y;
+    let v_b32_y = c_b32 * v_bc2_y - s_b32 * v_bc2_x;
     let v_b32_rz = theta1_dot + qd_b32;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t75 = v_b32_rz * pos_b32_b42_x;
-    let v_b42_y = v_b32_y + t75;
+    let v_b42_y = v_b32_y + v_b32_rz * pos_b32_b42_x;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t76 = 0.28497614981675 * neg_g_b12_y;
-    let t77 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t77 - t76;
-    let t78 = 0.93051946315663 * neg_g_b12_y;
-    let t79 = g_b12_x * 0.27664713597974;
-    let neg_g_p22_y = t79 + t78;
-    let t80 = neg_g_b12_y * 0.23004808784757;
-    let t81 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t81 + t80;
-    let t82 = v_b12_rz * 0.048858374920227;
-    let t83 = v_tc2_y - t82;
-    let t84 = 0.28497614981675 * t83;
-    let t85 = 0.36587359346146 * v_b12_rz;
-    let t86 = v_b12_x - t85;
-    let t87 = 0.95853460763586 * t86;
-    let v_p22_x = t87 + t84;
-    let t88 = 0.27664713597974 * t86;
-    let t89 = 0.93051946315663 * t83;
-    let v_p22_y = t89 - t88;
-    let t90 = 0.23004808784757 * t83;
-    let t91 = 0.0683942111482 * t86;
-    let v_p22_z = t91 - t90;
+    let g_p22_x = 0.95853460763586 * g_b12_x - 0.28497614981675 * neg_g_b12_y;
+    let neg_g_p22_y = g_b12_x * 0.27664713597974 + 0.93051946315663 * neg_g_b12_y;
+    let g_p22_z = 0.0683942111482 * g_b12_x + neg_g_b12_y * 0.23004808784757;
+    let t18 = v_tc2_y - v_b12_rz * 0.048858374920227;
+    let t19 = v_b12_x - 0.36587359346146 * v_b12_rz;
+    let v_p22_x = 0.95853460763586 * t19 + 0.28497614981675 * t18;
+    let v_p22_y = 0.93051946315663 * t18 - 0.27664713597974 * t19;
+    let v_p22_z = 0.0683942111482 * t19 - 0.23004808784757 * t18;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t92 = v_p22_rz * pos_p22_b52_x;
-    let v_b52_y = v_p22_y + t92;
-    let t93 = v_p22_ry * pos_p22_b52_x;
-    let v_b52_z = v_p22_z - t93;
+    let v_b52_y = v_p22_y + v_p22_rz * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - v_p22_ry * pos_p22_b52_x;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t94 = LC3 * v_p22_rz;
-    let v_p32_y = v_b52_y + t94;
-    let t95 = LC3 * v_p22_ry;
-    let v_p32_z = v_b52_z - t95;
-    let t96 = L11 * s_tc1;
-    let t97 = t3 * t4;
-    let t98 = t2 + t97;
-    let t99 = t98 / t6;
-    let t100 = 0.55785997 * t99;
-    let t101 = pos_b31_b41_x * t99;
-    let t102 = t101 + t100;
-    let t103 = 10.34519231 * t102;
-    let t104 = pos_b31_b41_x * t103;
-    let t105 = 0.55785997 * t103;
-    let t106 = t100 + t105;
-    let t107 = t106 + t104;
-    let t108 = 0.3578121 * t99;
-    let t109 = 17.36281648 * t108;
-    let t110 = 0.3578121 * t109;
-    let t111 = 0.90763033 * t99;
-    let t112 = t111 + t110;
-    let t113 = t112 + t107;
-    let t114 = t113 / len_lift;
-    let t115 = L11 * c_tc1;
-    let t116 = t115 * t114;
-    let t117 = 0.23999977258511 * pos_p22_b52_x;
-    let t118 = s_b12 * 0.09751049540251319;
-    let t119 = c_b12 * 1.597025893117078;
-    let t120 = t119 - t118;
-    let t121 = 0.30901132665325 + t120;
-    let t122 = t121 - 0.048858374920227;
-    let t123 = 0.23004808784757 * t122;
-    let t124 = s_b12 * 1.597025893117078;
-    let t125 = c_b12 * 0.09751049540251319;
-    let t126 = t125 + t124;
-    let t127 = t126 - 0.36587359346146;
-    let t128 = 0.0683942111482 * t127;
-    let t129 = t128 - t123;
-    let t130 = t129 - t117;
-    let t131 = t130 - 0.28799972710213195;
-    let t132 = t131 - 0.06112003168492311;
-    let t133 = 570.18877059 * t132;
-    let t134 = 6.73059863 * t130;
-    let t135 = t134 + t133;
-    let t136 = t129 - 0.14926191376494222;
-    let t137 = 9.26136143 * t136;
-    let t138 = t137 + t135;
-    let t139 = 0.23004808784757 * t138;
-    let t140 = 0.9707729441837 * pos_p22_b52_x;
-    let t141 = 0.27664713597974 * t127;
-    let t142 = 0.93051946315663 * t122;
-    let t143 = t142 - t141;
-    let t144 = t143 + t140;
-    let t145 = t144 + 1.1649275330204398;
-    let t146 = t145 + 0.2472238722073481;
-    let t147 = 570.18877059 * t146;
-    let t148 = 6.73059863 * t144;
-    let t149 = t148 + t147;
-    let t150 = t143 + 0.6037481865892248;
-    let t151 = 9.26136143 * t150;
-    let t152 = t151 + t149;
-    let t153 = 0.93051946315663 * t152;
-    let t154 = 0.28497614981675 * t122;
-    let t155 = 0.95853460763586 * t127;
-    let t156 = t155 + t154;
-    let t157 = t156 + 0.12340900727499773;
-    let t158 = 570.18877059 * t157;
-    let t159 = t156 + 0.1363268452217338;
-    let t160 = 6.73059863 * t159;
-    let t161 = t160 + t158;
-    let t162 = 9.26136143 * t156;
-    let t163 = t162 + t161;
-    let t164 = 0.28497614981675 * t163;
-    let t165 = t164 + t153;
-    let t166 = t165 - t139;
-    let t167 = 0.60504569 + t120;
-    let t168 = 33.92850233 * t167;
-    let t169 = t168 + t166;
-    let t170 = c_b12 * t169;
-    let t171 = 0.0683942111482 * t138;
-    let t172 = 0.27664713597974 * t152;
-    let t173 = 0.95853460763586 * t163;
-    let t174 = t173 - t172;
-    let t175 = t174 + t171;
-    let t176 = t126 - 0.27199376;
-    let t177 = 33.92850233 * t176;
-    let t178 = t177 + t175;
-    let t179 = s_b12 * t178;
-    let t180 = t179 + t170;
-    let t181 = s_b32 * 0.09751049540251319;
-    let t182 = c_b32 * 0.46484007512607795;
-    let t183 = t182 - t181;
-    let t184 = pos_b32_b42_x + t183;
-    let t185 = 0.55785997 + t184;
-    let t186 = 10.34519231 * t185;
-    let t187 = 0.3578121 + t183;
-    let t188 = 17.36281648 * t187;
-    let t189 = t188 + t186;
-    let t190 = c_b32 * t189;
-    let t191 = s_b32 * 0.46484007512607795;
-    let t192 = c_b32 * 0.09751049540251319;
-    let t193 = t192 + t191;
-    let t194 = 10.34519231 * t193;
-    let t195 = 17.36281648 * t193;
-    let t196 = t195 + t194;
-    let t197 = s_b32 * t196;
-    let t198 = t197 + t190;
-    let t199 = 55.025858127765666 + t198;
-    let t200 = t199 + t180;
-    let t201 = 0.9700194172949019 * t200;
-    let t202 = s_b12 * t169;
-    let t203 = c_b12 * t178;
-    let t204 = t203 - t202;
-    let t205 = s_b32 * t189;
-    let t206 = c_b32 * t196;
-    let t207 = t206 - t205;
-    let t208 = t207 - 0.43277985855831264;
-    let t209 = t208 + t204;
-    let t210 = 0.24302742658156715 * t209;
-    let t211 = t210 + t201;
-    let t212 = L11 * t211;
-    let t213 = 0.24302742658156715 * t200;
-    let t214 = 0.9700194172949019 * t209;
-    let t215 = t214 - t213;
-    let t216 = 0.01838181329939 * t215;
-    let t217 = 0.098495302558553 * t211;
-    let t218 = t217 - t216;
-    let t219 = L2 * t180;
-    let t220 = L21 * t166;
-    let t221 = 0.36587359346146 * t175;
-    let t222 = 0.048858374920227 * t166;
-    let t223 = t222 + t221;
-    let t224 = pos_p22_b52_x * t149;
-    let t225 = LC3 * t147;
-    let t226 = 0.13034397 * t158;
-    let t227 = 0.25466704 * t147;
-    let t228 = t227 + t226;
-    let t229 = 65.13755903690138 + t228;
-    let t230 = t229 + t225;
-    let t231 = 0.0008878980579387375 + t230;
-    let t232 = t231 + t224;
-    let t233 = 0.62192523 * t151;
-    let t234 = 1.4406083035430586 + t233;
-    let t235 = t234 + t232;
-    let t236 = 0.9707729441837 * t235;
-    let t237 = pos_p22_b52_x * t135;
-    let t238 = LC3 * t133;
-    let t239 = 0.25466704 * t133;
-    let t240 = 0.01302248 * t158;
-    let t241 = t240 + t239;
-    let t242 = 16.151470660696077 - t241;
-    let t243 = t242 - t238;
-    let t244 = 0.56802906 * t160;
-    let t245 = 0.22029589445577466 + t244;
-    let t246 = t245 + t243;
-    let t247 = t246 - t237;
-    let t248 = 0.62192523 * t137;
-    let t249 = 0.3561285033458285 - t248;
-    let t250 = t249 + t247;
-    let t251 = 0.23999977258511 * t250;
-    let t252 = t251 + t236;
-    let t253 = t252 - t223;
-    let t254 = t253 + t220;
-    let t255 = 0.27199376 * t177;
-    let t256 = 0.60504569 * t168;
-    let t257 = t256 - t255;
-    let t258 = 7.40915161 + t257;
-    let t259 = t258 + t254;
-    let t260 = t259 + t219;
-    let t261 = pos_b32_b42_x * t186;
-    let t262 = 0.55785997 * t186;
-    let t263 = 0.55785997 + t262;
-    let t264 = t263 + t261;
-    let t265 = 0.3578121 * t188;
-    let t266 = 0.90763033 + t265;
-    let t267 = t266 + t264;
-    let t268 = 35.90817693671433 + t267;
-    let t269 = t268 + t260;
-    let t270 = t269 + t218;
-    let t271 = t270 + t212;
-    let t272 = 2.5704157876044205 + t271;
-    let t273 = t272 + t116;
-    let t274 = t273 / t96;
-    let t275 = t4 * t1;
-    let t276 = t3 * t1;
-    let t277 = t276 - t275;
-    let t278 = t277 / len_lift;
-    let t279 = 10.34519231 * t278;
-    let t280 = t279 - t274;
-    let t281 = t278 * t280;
-    let t282 = vdcgen_runtime::math::sqrt(t281);
-    let t283 = L21 * s_tc2;
-    let t284 = t267 / len_tilt;
-    let t285 = L21 * c_tc2;
-    let t286 = t285 * t284;
-    let t287 = t259 + t286;
-    let t288 = t287 / t283;
-    let t289 = t194 - t288;
-    let t290 = t22 * t19;
-    let t291 = t21 * t19;
-    let t292 = t291 - t290;
-    let t293 = t292 / len_tilt;
-    let t294 = t293 * t289;
-    let t295 = t294 / t282;
-    let t296 = t295 * t295;
-    let t297 = t21 * t22;
-    let t298 = t20 + t297;
-    let t299 = t298 / t24;
-    let t300 = 0.55785997 * t299;
-    let t301 = pos_b32_b42_x * t299;
-    let t302 = t301 + t300;
-    let t303 = 10.34519231 * t302;
-    let t304 = pos_b32_b42_x * t303;
-    let t305 = 0.55785997 * t303;
-    let t306 = t300 + t305;
-    let t307 = t306 + t304;
-    let t308 = 0.3578121 * t299;
-    let t309 = 17.36281648 * t308;
-    let t310 = 0.3578121 * t309;
-    let t311 = 0.90763033 * t299;
-    let t312 = t311 + t310;
-    let t313 = t312 + t307;
-    let t314 = t313 / len_tilt;
-    let t315 = t285 * t314;
-    let t316 = -0.08487132489883689 - t117;
-    let t317 = t316 - 0.28799972710213195;
-    let t318 = t317 - 0.06112003168492311;
-    let t319 = 570.18877059 * t318;
-    let t320 = 6.73059863 * t316;
-    let t321 = t320 + t319;
-    let t322 = t321 - 2.168392546041708;
-    let t323 = 0.23004808784757 * t322;
-    let t324 = t140 + 0.3432952667469539;
-    let t325 = 1.1649275330204398 + t324;
-    let t326 = 0.2472238722073481 + t325;
-    let t327 = 570.18877059 * t326;
-    let t328 = 6.73059863 * t324;
-    let t329 = t328 + t327;
-    let t330 = 8.77091171126169 + t329;
-    let t331 = 0.93051946315663 * t330;
-    let t332 = t331 - 25.88528126381065;
-    let t333 = t332 - t323;
-    let t334 = L21 * t333;
-    let t335 = 0.27664713597974 * t330;
-    let t336 = t335 + 87.06671746286696;
-    let t337 = 0.0683942111482 * t322;
-    let t338 = t337 - t336;
-    let t339 = 0.36587359346146 * t338;
-    let t340 = 0.048858374920227 * t333;
-    let t341 = t340 + t339;
-    let t342 = pos_p22_b52_x * t329;
-    let t343 = LC3 * t327;
-    let t344 = 0.25466704 * t327;
-    let t345 = t344 - 11.382664221120722;
-    let t346 = 65.13755903690138 + t345;
-    let t347 = t346 + t343;
-    let t348 = 0.0008878980579387375 + t347;
-    let t349 = t348 + t342;
-    let t350 = 6.895459586879178 + t349;
-    let t351 = 0.9707729441837 * t350;
-    let t352 = pos_p22_b52_x * t321;
-    let t353 = LC3 * t319;
-    let t354 = 0.25466704 * t319;
-    let t355 = 1.1372257356152353 - t354;
-    let t356 = 16.151470660696077 + t355;
-    let t357 = t356 - t353;
-    let t358 = t357 - 0.31585963782769244;
-    let t359 = t358 - t352;
-    let t360 = 1.7047065362731035 + t359;
-    let t361 = 0.23999977258511 * t360;
-    let t362 = t361 + t351;
-    let t363 = t362 - t341;
-    let t364 = t363 + t334;
-    let t365 = 22.339758625391987 + t364;
-    let t366 = t365 + t315;
-    let t367 = t366 / t283;
-    let t368 = 10.34519231 * t293;
-    let t369 = t368 - t367;
-    let t370 = t293 * t369;
-    let t371 = t370 - t296;
-    let t372 = vdcgen_runtime::math::sqrt(t371);
-    let t373 = t161 / t282;
-    let t374 = t295 * t373;
-    let t375 = -88.2717801657604 - t374;
-    let t376 = t375 / t372;
-    let t377 = t376 * t376;
-    let t378 = t373 * t373;
-    let t379 = 576.91936922 - t378;
-    let t380 = t379 - t377;
-    let t381 = vdcgen_runtime::math::sqrt(t380);
-    let t382 = xd_lift * 2.0;
-    let t383 = qd_b31 * t382;
-    let t384 = t383 / len_lift;
-    let t385 = theta1_dot * theta1_dot;
-    let t386 = s_b11 * t385;
-    let t387 = L11 * t386;
-    let t388 = t4 * t387;
-    let t389 = c_b11 * t385;
-    let t390 = L11 * t389;
-    let t391 = t1 * t390;
-    let t392 = t391 - t388;
-    let t393 = t392 / t6;
-    let t394 = t393 - t384;
-    let t395 = 0.55785997 * t394;
-    let t396 = pos_b31_b41_x * t394;
-    let t397 = xd_lift * qd_b31;
-    let t398 = t397 + t396;
-    let t399 = t398 + t395;
-    let t400 = t397 + t399;
-    let t401 = t400 - neg_g_b31_y;
-    let t402 = 10.34519231 * t401;
-    let t403 = pos_b31_b41_x * t402;
-    let t404 = 0.55785997 * t402;
-    let t405 = t395 + t404;
-    let t406 = t405 + t403;
-    let t407 = 0.90763033 * t394;
-    let t408 = 0.3578121 * t394;
-    let t409 = t408 - neg_g_b31_y;
-    let t410 = 17.36281648 * t409;
-    let t411 = 0.3578121 * t410;
-    let t412 = t411 + t407;
-    let t413 = t412 + t406;
-    let t414 = t413 / len_lift;
-    let t415 = t115 * t414;
-    let t416 = 0.23805608 * theta1_dot;
-    let t417 = theta1_dot * t416;
-    let t418 = g_b11_x - t417;
-    let t419 = 25.52660174 * t418;
-    let t420 = 0.13201777 * t419;
-    let t421 = 0.13201777 * theta1_dot;
-    let t422 = theta1_dot * t421;
-    let t423 = neg_g_b11_y + t422;
-    let t424 = 25.52660174 * t423;
-    let t425 = 0.23805608 * t424;
-    let t426 = t425 + t420;
-    let t427 = v_p22_ry * 0.01302248;
-    let t428 = v_p22_rz * 0.13034397;
-    let t429 = t428 - t427;
-    let t430 = v_p22_ry * t429;
-    let t431 = v_p22_ry * v_b52_x;
-    let t432 = x3_dot * v_p22_ry;
-    let t433 = theta2_dot * v_b12_x;
-    let t434 = t433 * 0.23004808784757;
-    let t435 = theta2_dot * v_b12_y;
-    let t436 = 0.0683942111482 * t435;
-    let t437 = t436 + t434;
-    let t438 = t437 - t432;
-    let t439 = t438 - t431;
-    let t440 = t439 - t430;
-    let t441 = g_p22_z + t440;
-    let t442 = 570.18877059 * t441;
-    let t443 = 0.23999977258512 * wrench_y;
-    let t444 = 0.9707729441837 * wrench_z;
-    let t445 = t444 - t443;
-    let t446 = t445 + t442;
-    let t447 = 0.56802906 * v_p22_ry;
-    let t448 = v_p22_ry * t447;
-    let t449 = t439 - t448;
-    let t450 = g_p22_z + t449;
-    let t451 = 6.73059863 * t450;
-    let t452 = t451 + t446;
-    let t453 = v_p22_ry * v_p22_x;
-    let t454 = t437 - t453;
-    let t455 = g_p22_z + t454;
-    let t456 = 9.26136143 * t455;
-    let t457 = t456 + t452;
-    let t458 = 0.23004808784757 * t457;
-    let t459 = 0.93051946315663 * t433;
-    let t460 = t435 * 0.27664713597974;
-    let t461 = t460 + t459;
-    let t462 = x3_dot * v_p22_rz;
-    let t463 = t462 - t461;
-    let t464 = v_p22_rz * v_b52_x;
-    let t465 = t464 + t463;
-    let t466 = v_p22_rz * t429;
-    let t467 = t466 + t465;
-    let t468 = t467 - neg_g_p22_y;
-    let t469 = 570.18877059 * t468;
-    let t470 = 0.23999977258512 * wrench_z;
-    let t471 = 0.9707729441837 * wrench_y;
-    let t472 = t471 + t470;
-    let t473 = t472 + t469;
-    let t474 = v_p22_rz * t447;
-    let t475 = t474 + t465;
-    let t476 = t475 - neg_g_p22_y;
-    let t477 = 6.73059863 * t476;
-    let t478 = t477 + t473;
-    let t479 = v_p22_rz * v_p22_x;
-    let t480 = t479 - t461;
-    let t481 = t480 - neg_g_p22_y;
-    let t482 = 9.26136143 * t481;
-    let t483 = t482 + t478;
-    let t484 = 0.93051946315663 * t483;
-    let t485 = 0.25466704 * v_p22_rz;
-    let t486 = v_p22_rz * t485;
-    let t487 = 0.25466704 * v_p22_ry;
-    let t488 = v_p22_ry * t487;
-    let t489 = t488 + t486;
-    let t490 = 0.28497614981675 * t433;
-    let t491 = 0.95853460763586 * t435;
-    let t492 = t491 - t490;
-    let t493 = v_p22_rz * v_p32_y;
-    let t494 = v_p22_ry * v_p32_z;
-    let t495 = t494 - t493;
-    let t496 = t495 + t492;
-    let t497 = t496 - t489;
-    let t498 = g_p22_x + t497;
-    let t499 = 570.18877059 * t498;
-    let t500 = wrench_x + t499;
-    let t501 = v_p22_rz * v_b52_y;
-    let t502 = v_p22_ry * v_b52_z;
-    let t503 = t502 - t501;
-    let t504 = t503 + t492;
-    let t505 = g_p22_x + t504;
-    let t506 = 6.73059863 * t505;
-    let t507 = t506 + t500;
-    let t508 = 0.62192523 * v_p22_rz;
-    let t509 = v_p22_rz * t508;
-    let t510 = 0.62192523 * v_p22_ry;
-    let t511 = v_p22_ry * t510;
-    let t512 = t511 + t509;
-    let t513 = v_p22_rz * v_p22_y;
-    let t514 = v_p22_ry * v_p22_z;
-    let t515 = t514 - t513;
-    let t516 = t515 + t492;
-    let t517 = t516 - t512;
-    let t518 = g_p22_x + t517;
-    let t519 = 9.26136143 * t518;
-    let t520 = t519 + t507;
-    let t521 = 0.28497614981675 * t520;
-    let t522 = t521 + t484;
-    let t523 = t522 - t458;
-    let t524 = 0.27199376 * v_b12_rz;
-    let t525 = v_b12_rz * t524;
-    let t526 = v_b12_x * v_b12_rz;
-    let t527 = t526 - t433;
-    let t528 = t527 - t525;
-    let t529 = t528 - neg_g_b12_y;
-    let t530 = 33.92850233 * t529;
-    let t531 = t530 + t523;
-    let t532 = c_b12 * t531;
-    let t533 = 0.0683942111482 * t457;
-    let t534 = 0.27664713597974 * t483;
-    let t535 = 0.95853460763586 * t520;
-    let t536 = t535 - t534;
-    let t537 = t536 + t533;
-    let t538 = 0.60504569 * v_b12_rz;
-    let t539 = v_b12_rz * t538;
-    let t540 = v_b12_y * v_b12_rz;
-    let t541 = t435 - t540;
-    let t542 = t541 - t539;
-    let t543 = g_b12_x + t542;
-    let t544 = 33.92850233 * t543;
-    let t545 = t544 + t537;
-    let t546 = s_b12 * t545;
-    let t547 = t546 + t532;
-    let t548 = 2.0 * xd_tilt;
-    let t549 = qd_b32 * t548;
-    let t550 = t549 / len_tilt;
-    let t551 = theta2_dot * theta2_dot;
-    let t552 = s_b12 * t551;
-    let t553 = L21 * t552;
-    let t554 = t22 * t553;
-    let t555 = c_b12 * t551;
-    let t556 = L21 * t555;
-    let t557 = t19 * t556;
-    let t558 = t557 - t554;
-    let t559 = t558 / t24;
-    let t560 = t559 - t550;
-    let t561 = 0.55785997 * t560;
-    let t562 = qd_b32 * v_b32_x;
-    let t563 = pos_b32_b42_x * t560;
-    let t564 = t563 - t562;
-    let t565 = xd_tilt * v_b32_rz;
-    let t566 = t565 + t564;
-    let t567 = t566 + t561;
-    let t568 = v_b32_rz * v_b42_x;
-    let t569 = t568 + t567;
-    let t570 = t569 - neg_g_b32_y;
-    let t571 = 10.34519231 * t570;
-    let t572 = 0.3578121 * t560;
-    let t573 = t572 - t562;
-    let t574 = v_b32_x * v_b32_rz;
-    let t575 = t574 + t573;
-    let t576 = t575 - neg_g_b32_y;
-    let t577 = 17.36281648 * t576;
-    let t578 = t577 + t571;
-    let t579 = c_b32 * t578;
-    let t580 = 0.55785997 * v_b32_rz;
-    let t581 = v_b32_rz * t580;
-    let t582 = v_b32_rz * v_b42_y;
-    let t583 = xd_tilt * xd_tilt;
-    let t584 = t19 * t553;
-    let t585 = t22 * t556;
-    let t586 = t27 * t27;
-    let t587 = t25 * t25;
-    let t588 = t587 + t586;
-    let t589 = t588 - t585;
-    let t590 = t589 - t584;
-    let t591 = t590 - t583;
-    let t592 = t591 / len_tilt;
-    let t593 = qd_b32 * v_b32_y;
-    let t594 = t593 + t592;
-    let t595 = t594 - t582;
-    let t596 = t595 - t581;
-    let t597 = g_b32_x + t596;
-    let t598 = 10.34519231 * t597;
-    let t599 = 0.3578121 * v_b32_rz;
-    let t600 = v_b32_rz * t599;
-    let t601 = v_b32_y * v_b32_rz;
-    let t602 = t593 - t601;
-    let t603 = t602 - t600;
-    let t604 = g_b32_x + t603;
-    let t605 = 17.36281648 * t604;
-    let t606 = t605 + t598;
-    let t607 = s_b32 * t606;
-    let t608 = t607 + t579;
-    let t609 = 0.10543875 * theta1_dot;
-    let t610 = theta1_dot * t609;
-    let t611 = theta1_dot * v_bc2_x;
-    let t612 = t611 - t610;
-    let t613 = t612 - neg_g_bc2_y;
-    let t614 = 54.58702836 * t613;
-    let t615 = t614 + t608;
-    let t616 = t615 + t547;
-    let t617 = 0.9700194172949019 * t616;
-    let t618 = s_b12 * t531;
-    let t619 = c_b12 * t545;
-    let t620 = t619 - t618;
-    let t621 = s_b32 * t578;
-    let t622 = c_b32 * t606;
-    let t623 = t622 - t621;
-    let t624 = 0.54319901 * theta1_dot;
-    let t625 = theta1_dot * t624;
-    let t626 = theta1_dot * v_bc2_y;
-    let t627 = t626 + t625;
-    let t628 = g_bc2_x - t627;
-    let t629 = 54.58702836 * t628;
-    let t630 = t629 + t623;
-    let t631 = t630 + t620;
-    let t632 = 0.24302742658156715 * t631;
-    let t633 = t632 + t617;
-    let t634 = L11 * t633;
-    let t635 = 0.24302742658156715 * t616;
-    let t636 = 0.9700194172949019 * t631;
-    let t637 = t636 - t635;
-    let t638 = 0.01838181329939 * t637;
-    let t639 = 0.098495302558553 * t633;
-    let t640 = t639 - t638;
-    let t641 = L2 * t547;
-    let t642 = L21 * t523;
-    let t643 = 0.36587359346146 * t537;
-    let t644 = 0.048858374920227 * t523;
-    let t645 = t644 + t643;
-    let t646 = pos_p22_b52_x * t478;
-    let t647 = LC3 * t473;
-    let t648 = v_p22_rz * 0.00453819;
-    let t649 = 0.38607676 * v_p22_ry;
-    let t650 = t649 - t648;
-    let t651 = v_p22_ry * t650;
-    let t652 = 0.13034397 * t499;
-    let t653 = 0.25466704 * t469;
-    let t654 = t653 + t652;
-    let t655 = t654 - t651;
-    let t656 = 0.23999977258512 * wrench_ry;
-    let t657 = 0.9707729441837 * wrench_rz;
-    let t658 = t657 - t656;
-    let t659 = wrench_x * 0.13130517281345;
-    let t660 = 0.40499744871392 * t472;
-    let t661 = t660 + t659;
-    let t662 = t661 + t658;
-    let t663 = t662 + t655;
-    let t664 = t663 + t647;
-    let t665 = t664 + t646;
-    let t666 = 0.62192523 * t482;
-    let t667 = t666 + t665;
-    let t668 = 0.9707729441837 * t667;
-    let t669 = 0.62192523 * t456;
-    let t670 = pos_p22_b52_x * t452;
-    let t671 = LC3 * t446;
-    let t672 = 0.25466704 * t442;
-    let t673 = 0.01302248 * t499;
-    let t674 = t673 + t672;
-    let t675 = v_p22_rz * t650;
-    let t676 = t675 - t674;
-    let t677 = 0.40499744871392 * t445;
-    let t678 = wrench_x * 0.013385243295654;
-    let t679 = t678 + t677;
-    let t680 = 0.23999977258512 * wrench_rz;
-    let t681 = 0.9707729441837 * wrench_ry;
-    let t682 = t681 + t680;
-    let t683 = t682 - t679;
-    let t684 = t683 + t676;
-    let t685 = t684 - t671;
-    let t686 = 0.56802906 * t506;
-    let t687 = t686 + t685;
-    let t688 = t687 - t670;
-    let t689 = t688 - t669;
-    let t690 = 0.23999977258511 * t689;
-    let t691 = t690 + t668;
-    let t692 = t691 - t645;
-    let t693 = t692 + t642;
-    let t694 = 0.27199376 * t544;
-    let t695 = 0.60504569 * t530;
-    let t696 = t695 - t694;
-    let t697 = t696 + t693;
-    let t698 = t697 + t641;
-    let t699 = pos_b32_b42_x * t571;
-    let t700 = 0.55785997 * t571;
-    let t701 = t561 + t700;
-    let t702 = t701 + t699;
-    let t703 = 0.90763033 * t560;
-    let t704 = 0.3578121 * t577;
-    let t705 = t704 + t703;
-    let t706 = t705 + t702;
-    let t707 = 0.10543875 * t629;
-    let t708 = 0.54319901 * t614;
-    let t709 = t708 - t707;
-    let t710 = t709 + t706;
-    let t711 = t710 + t698;
-    let t712 = t711 + t640;
-    let t713 = t712 + t634;
-    let t714 = t713 - t426;
-    let t715 = t714 + t415;
-    let t716 = t715 / t96;
-    let t717 = 0.55785997 * qd_b31;
-    let t718 = qd_b31 * t717;
-    let t719 = qd_b31 * v_b41_y;
-    let t720 = xd_lift * xd_lift;
-    let t721 = t1 * t387;
-    let t722 = t4 * t390;
-    let t723 = t9 * t9;
-    let t724 = t7 * t7;
-    let t725 = t724 + t723;
-    let t726 = t725 - t722;
-    let t727 = t726 - t721;
-    let t728 = t727 - t720;
-    let t729 = t728 / len_lift;
-    let t730 = t729 - t719;
-    let t731 = t730 - t718;
-    let t732 = g_b31_x + t731;
-    let t733 = 10.34519231 * t732;
-    let t734 = t733 - t716;
-    let t735 = force_lift - t734;
-    let t736 = t278 * t735;
-    let t737 = t736 / t282;
-    let t738 = t295 * t737;
-    let t739 = t706 / len_tilt;
-    let t740 = t285 * t739;
-    let t741 = t697 + t740;
-    let t742 = t741 / t283;
-    let t743 = t598 - t742;
-    let t744 = force_tilt - t743;
-    let t745 = t293 * t744;
-    let t746 = t745 - t738;
-    let t747 = t746 / t372;
-    let t748 = t376 * t747;
-    let t749 = t373 * t737;
-    let t750 = force_extension - t507;
-    let t751 = t750 - t749;
-    let t752 = t751 - t748;
-    let t753 = t752 / t381;
-    let t754 = t753 / t381;
-    let t755 = t373 * t754;
-    let t756 = t376 * t754;
-    let t757 = t747 - t756;
-    let t758 = t757 / t372;
-    let t759 = t295 * t758;
-    let t760 = t737 - t759;
-    let t761 = t760 - t755;
-    let t762 = t761 / t282;
-    let out = [t762, t758, t754];
+    let v_p32_y = v_b52_y + LC3 * v_p22_rz;
+    let v_p32_z = v_b52_z - LC3 * v_p22_ry;
+    let t20 = L11 * s_tc1;
+    let t21 = (t2 + t3 * t4) / t5;
+    let t22 = 0.55785997 * t21;
+    let t23 = 10.34519231 * (pos_b31_b41_x * t21 + t22);
+    let t24 = t22 + 0.55785997 * t23 + pos_b31_b41_x * t23;
+    let t25 = 0.90763033 * t21 + 0.3578121 * (17.36281648 * (0.3578121 * t21));
+    let t26 = L11 * c_tc1;
+    let t27 = 0.23999977258511 * pos_p22_b52_x;
+    let t28 = c_b12 * 1.597025893117078 - s_b12 * 0.09751049540251319;
+    let t29 = 0.30901132665325 + t28 - 0.048858374920227;
+    let t30 = c_b12 * 0.09751049540251319 + s_b12 * 1.597025893117078;
+    let t31 = t30 - 0.36587359346146;
+    let t32 = 0.0683942111482 * t31 - 0.23004808784757 * t29;
+    let t33 = t32 - t27;
+    let t34 = 570.18877059 * (t33 - 0.28799972710213195 - 0.06112003168492311);
+    let t35 = 6.73059863 * t33 + t34;
+    let t36 = 9.26136143 * (t32 - 0.14926191376494222);
+    let t37 = t36 + t35;
+    let t38 = 0.9707729441837 * pos_p22_b52_x;
+    let t39 = 0.93051946315663 * t29 - 0.27664713597974 * t31;
+    let t40 = t39 + t38;
+    let t41 = 570.18877059 * (t40 + 1.1649275330204398 + 0.2472238722073481);
+    let t42 = 6.73059863 * t40 + t41;
+    let t43 = 9.26136143 * (t39 + 0.6037481865892248);
+    let t44 = t43 + t42;
+    let t45 = 0.95853460763586 * t31 + 0.28497614981675 * t29;
+    let t46 = 570.18877059 * (t45 + 0.12340900727499773);
+    let t47 = 6.73059863 * (t45 + 0.1363268452217338);
+    let t48 = t47 + t46;
+    let t49 = 9.26136143 * t45 + t48;
+    let t50 = 0.28497614981675 * t49 + 0.93051946315663 * t44 - 0.23004808784757 * t37;
+    let t51 = 33.92850233 * (0.60504569 + t28);
+    let t52 = t51 + t50;
+    let t53 = 0.95853460763586 * t49 - 0.27664713597974 * t44 + 0.0683942111482 * t37;
+    let t54 = 33.92850233 * (t30 - 0.27199376);
+    let t55 = t54 + t53;
+    let t56 = s_b12 * t55 + c_b12 * t52;
+    let t57 = c_b32 * 0.46484007512607795 - s_b32 * 0.09751049540251319;
+    let t58 = 10.34519231 * (0.55785997 + (pos_b32_b42_x + t57));
+    let t59 = 17.36281648 * (0.3578121 + t57);
+    let t60 = t59 + t58;
+    let t61 = c_b32 * 0.09751049540251319 + s_b32 * 0.46484007512607795;
+    let t62 = 10.34519231 * t61;
+    let t63 = 17.36281648 * t61 + t62;
+    let t64 = 55.025858127765666 + (s_b32 * t63 + c_b32 * t60);
+    let t65 = t64 + t56;
+    let t66 = c_b32 * t63 - s_b32 * t60 - 0.43277985855831264;
+    let t67 = t66 + (c_b12 * t55 - s_b12 * t52);
+    let t68 = 0.24302742658156715 * t67 + 0.9700194172949019 * t65;
+    let t69 = 0.01838181329939 * (0.9700194172949019 * t67 - 0.24302742658156715 * t65);
+    let t70 = 65.13755903690138 + (0.25466704 * t41 + 0.13034397 * t46);
+    let t71 = 0.0008878980579387375 + (t70 + LC3 * t41) + pos_p22_b52_x * t42;
+    let t72 = 0.9707729441837 * (1.4406083035430586 + 0.62192523 * t43 + t71);
+    let t73 = 16.151470660696077 - (0.01302248 * t46 + 0.25466704 * t34);
+    let t74 = 0.22029589445577466 + 0.56802906 * t47 + (t73 - LC3 * t34);
+    let t75 = 0.3561285033458285 - 0.62192523 * t36 + (t74 - pos_p22_b52_x * t35);
+    let t76 = 0.23999977258511 * t75 + t72
+        - (0.048858374920227 * t50 + 0.36587359346146 * t53);
+    let t77 = 7.40915161 + (0.60504569 * t51 - 0.27199376 * t54);
+    let t78 = t77 + (t76 + L21 * t50);
+    let t79 = 0.55785997 + 0.55785997 * t58 + pos_b32_b42_x * t58;
+    let t80 = 0.90763033 + 0.3578121 * t59 + t79;
+    let t81 = 35.90817693671433 + t80 + (t78 + L2 * t56);
+    let t82 = t81 + (0.098495302558553 * t68 - t69) + L11 * t68;
+    let t83 = 2.5704157876044205 + t82 + t26 * ((t25 + t24) / len_lift);
+    let t84 = (t3 * t1 - t4 * t1) / len_lift;
+    let t85 = t84 * (10.34519231 * t84 - t83 / t20);
+    let t86 = vdcgen_runtime::math::sqrt(t85);
+    let t87 = L21 * s_tc2;
+    let t88 = L21 * c_tc2;
+    let t89 = (t78 + t88 * (t80 / len_tilt)) / t87;
+    let t90 = (t10 * t8 - t11 * t8) / len_tilt;
+    let t91 = t90 * (t62 - t89) / t86;
+    let t92 = (t9 + t10 * t11) / t12;
+    let t93 = 0.55785997 * t92;
+    let t94 = 10.34519231 * (pos_b32_b42_x * t92 + t93);
+    let t95 = t93 + 0.55785997 * t94 + pos_b32_b42_x * t94;
+    let t96 = 0.90763033 * t92 + 0.3578121 * (17.36281648 * (0.3578121 * t92));
+    let t97 = -0.08487132489883689 - t27;
+    let t98 = 570.18877059 * (t97 - 0.28799972710213195 - 0.06112003168492311);
+    let t99 = 6.73059863 * t97 + t98;
+    let t100 = t99 - 2.168392546041708;
+    let t101 = t38 + 0.3432952667469539;
+    let t102 = 570.18877059 * (0.2472238722073481 + (1.1649275330204398 + t101));
+    let t103 = 6.73059863 * t101 + t102;
+    let t104 = 8.77091171126169 + t103;
+    let t105 = 0.93051946315663 * t104 - 25.88528126381065 - 0.23004808784757 * t100;
+    let t106 = 0.0683942111482 * t100 - (0.27664713597974 * t104 + 87.06671746286696);
+    let t107 = 65.13755903690138 + (0.25466704 * t102 - 11.382664221120722) + LC3 * t102;
+    let t108 = 6.895459586879178 + (0.0008878980579387375 + t107 + pos_p22_b52_x * t103);
+    let t109 = 16.151470660696077 + (1.1372257356152353 - 0.25466704 * t98) - LC3 * t98;
+    let t110 = 1.7047065362731035 + (t109 - 0.31585963782769244 - pos_p22_b52_x * t99);
+    let t111 = 0.23999977258511 * t110 + 0.9707729441837 * t108
+        - (0.048858374920227 * t105 + 0.36587359346146 * t106);
+    let t112 = 22.339758625391987 + (t111 + L21 * t105) + t88 * ((t96 + t95) / len_tilt);
+    let t113 = t90 * (10.34519231 * t90 - t112 / t87);
+    let t114 = vdcgen_runtime::math::sqrt(t113 - t91 * t91);
+    let t115 = t48 / t86;
+    let t116 = (-88.2717801657604 - t91 * t115) / t114;
+    let t117 = 576.91936922 - t115 * t115 - t116 * t116;
+    let t118 = vdcgen_runtime::math::sqrt(t117);
+    let t119 = theta1_dot * theta1_dot;
+    let t120 = L11 * (s_b11 * t119);
+    let t121 = L11 * (c_b11 * t119);
+    let t122 = (t1 * t121 - t4 * t120) / t5;
+    let t123 = t122 - qd_b31 * (xd_lift * 2.0) / len_lift;
+    let t124 = 0.55785997 * t123;
+    let t125 = xd_lift * qd_b31;
+    let t126 = t125 + (t125 + pos_b31_b41_x * t123 + t124);
+    let t127 = 10.34519231 * (t126 - neg_g_b31_y);
+    let t128 = t124 + 0.55785997 * t127 + pos_b31_b41_x * t127;
+    let t129 = 0.3578121 * (17.36281648 * (0.3578121 * t123 - neg_g_b31_y));
+    let t130 = (t129 + 0.90763033 * t123 + t128) / len_lift;
+    let t131 = 25.52660174 * (g_b11_x - theta1_dot * (0.23805608 * theta1_dot));
+    let t132 = 25.52660174 * (neg_g_b11_y + theta1_dot * (0.13201777 * theta1_dot));
+    let t133 = v_p22_rz * 0.13034397 - v_p22_ry * 0.01302248;
+    let t134 = theta2_dot * v_b12_x;
+    let t135 = theta2_dot * v_b12_y;
+    let t136 = 0.0683942111482 * t135 + t134 * 0.23004808784757;
+    let t137 = t136 - x3_dot * v_p22_ry - v_p22_ry * v_b52_x;
+    let t138 = 570.18877059 * (g_p22_z + (t137 - v_p22_ry * t133));
+    let t139 = 0.9707729441837 * wrench_z - 0.23999977258512 * wrench_y;
+    let t140 = t139 + t138;
+    let t141 = 0.56802906 * v_p22_ry;
+    let t142 = 6.73059863 * (g_p22_z + (t137 - v_p22_ry * t141));
+    let t143 = t142 + t140;
+    let t144 = 9.26136143 * (g_p22_z + (t136 - v_p22_ry * v_p22_x));
+    let t145 = t144 + t143;
+    let t146 = t135 * 0.27664713597974 + 0.93051946315663 * t134;
+    let t147 = v_p22_rz * v_b52_x + (x3_dot * v_p22_rz - t146);
+    let t148 = 570.18877059 * (v_p22_rz * t133 + t147 - neg_g_p22_y);
+    let t149 = 0.9707729441837 * wrench_y + 0.23999977258512 * wrench_z;
+    let t150 = t149 + t148;
+    let t151 = 6.73059863 * (v_p22_rz * t141 + t147 - neg_g_p22_y);
+    let t152 = t151 + t150;
+    let t153 = 9.26136143 * (v_p22_rz * v_p22_x - t146 - neg_g_p22_y);
+    let t154 = t153 + t152;
+    let t155 = v_p22_ry * (0.25466704 * v_p22_ry) + v_p22_rz * (0.25466704 * v_p22_rz);
+    let t156 = 0.95853460763586 * t135 - 0.28497614981675 * t134;
+    let t157 = v_p22_ry * v_p32_z - v_p22_rz * v_p32_y + t156;
+    let t158 = 570.18877059 * (g_p22_x + (t157 - t155));
+    let t159 = v_p22_ry * v_b52_z - v_p22_rz * v_b52_y + t156;
+    let t160 = 6.73059863 * (g_p22_x + t159);
+    let t161 = t160 + (wrench_x + t158);
+    let t162 = v_p22_ry * (0.62192523 * v_p22_ry) + v_p22_rz * (0.62192523 * v_p22_rz);
+    let t163 = v_p22_ry * v_p22_z - v_p22_rz * v_p22_y + t156;
+    let t164 = 9.26136143 * (g_p22_x + (t163 - t162)) + t161;
+    let t165 = 0.28497614981675 * t164 + 0.93051946315663 * t154
+        - 0.23004808784757 * t145;
+    let t166 = v_b12_x * v_b12_rz - t134 - v_b12_rz * (0.27199376 * v_b12_rz);
+    let t167 = 33.92850233 * (t166 - neg_g_b12_y);
+    let t168 = t167 + t165;
+    let t169 = 0.95853460763586 * t164 - 0.27664713597974 * t154
+        + 0.0683942111482 * t145;
+    let t170 = t135 - v_b12_y * v_b12_rz - v_b12_rz * (0.60504569 * v_b12_rz);
+    let t171 = 33.92850233 * (g_b12_x + t170);
+    let t172 = t171 + t169;
+    let t173 = s_b12 * t172 + c_b12 * t168;
+    let t174 = theta2_dot * theta2_dot;
+    let t175 = L21 * (s_b12 * t174);
+    let t176 = L21 * (c_b12 * t174);
+    let t177 = (t8 * t176 - t11 * t175) / t12;
+    let t178 = t177 - qd_b32 * (2.0 * xd_tilt) / len_tilt;
+    let t179 = 0.55785997 * t178;
+    let t180 = qd_b32 * v_b32_x;
+    let t181 = xd_tilt * v_b32_rz + (pos_b32_b42_x * t178 - t180);
+    let t182 = v_b32_rz * v_b42_x + (t181 + t179) - neg_g_b32_y;
+    let t183 = 10.34519231 * t182;
+    let t184 = v_b32_x * v_b32_rz + (0.3578121 * t178 - t180);
+    let t185 = 17.36281648 * (t184 - neg_g_b32_y);
+    let t186 = t185 + t183;
+    let t187 = t13 * t13 + t14 * t14 - t11 * t176;
+    let t188 = t187 - t8 * t175 - xd_tilt * xd_tilt;
+    let t189 = qd_b32 * v_b32_y;
+    let t190 = t189 + t188 / len_tilt - v_b32_rz * v_b42_y;
+    let t191 = g_b32_x + (t190 - v_b32_rz * (0.55785997 * v_b32_rz));
+    let t192 = 10.34519231 * t191;
+    let t193 = t189 - v_b32_y * v_b32_rz - v_b32_rz * (0.3578121 * v_b32_rz);
+    let t194 = 17.36281648 * (g_b32_x + t193) + t192;
+    let t195 = theta1_dot * v_bc2_x - theta1_dot * (0.10543875 * theta1_dot);
+    let t196 = 54.58702836 * (t195 - neg_g_bc2_y);
+    let t197 = t196 + (s_b32 * t194 + c_b32 * t186);
+    let t198 = t197 + t173;
+    let t199 = theta1_dot * v_bc2_y + theta1_dot * (0.54319901 * theta1_dot);
+    let t200 = 54.58702836 * (g_bc2_x - t199);
+    let t201 = t200 + (c_b32 * t194 - s_b32 * t186);
+    let t202 = t201 + (c_b12 * t172 - s_b12 * t168);
+    let t203 = 0.24302742658156715 * t202 + 0.9700194172949019 * t198;
+    let t204 = 0.01838181329939
+        * (0.9700194172949019 * t202 - 0.24302742658156715 * t198);
+    let t205 = 0.38607676 * v_p22_ry - v_p22_rz * 0.00453819;
+    let t206 = 0.25466704 * t148 + 0.13034397 * t158 - v_p22_ry * t205;
+    let t207 = 0.40499744871392 * t149 + wrench_x * 0.13130517281345
+        + (0.9707729441837 * wrench_rz - 0.23999977258512 * wrench_ry);
+    let t208 = t207 + t206 + LC3 * t150 + pos_p22_b52_x * t152;
+    let t209 = v_p22_rz * t205 - (0.01302248 * t158 + 0.25466704 * t138);
+    let t210 = 0.9707729441837 * wrench_ry + 0.23999977258512 * wrench_rz
+        - (wrench_x * 0.013385243295654 + 0.40499744871392 * t139);
+    let t211 = 0.56802906 * t160 + (t210 + t209 - LC3 * t140);
+    let t212 = t211 - pos_p22_b52_x * t143 - 0.62192523 * t144;
+    let t213 = 0.23999977258511 * t212 + 0.9707729441837 * (0.62192523 * t153 + t208);
+    let t214 = t213 - (0.048858374920227 * t165 + 0.36587359346146 * t169);
+    let t215 = 0.60504569 * t167 - 0.27199376 * t171 + (t214 + L21 * t165);
+    let t216 = t179 + 0.55785997 * t183 + pos_b32_b42_x * t183;
+    let t217 = 0.3578121 * t185 + 0.90763033 * t178 + t216;
+    let t218 = 0.54319901 * t196 - 0.10543875 * t200 + t217;
+    let t219 = t218 + (t215 + L2 * t173) + (0.098495302558553 * t203 - t204);
+    let t220 = t219 + L11 * t203 - (0.23805608 * t132 + 0.13201777 * t131);
+    let t221 = t6 * t6 + t7 * t7 - t4 * t121;
+    let t222 = t221 - t1 * t120 - xd_lift * xd_lift;
+    let t223 = t222 / len_lift - qd_b31 * v_b41_y - qd_b31 * (0.55785997 * qd_b31);
+    let t224 = 10.34519231 * (g_b31_x + t223) - (t220 + t26 * t130) / t20;
+    let t225 = t84 * (force_lift - t224) / t86;
+    let t226 = (t215 + t88 * (t217 / len_tilt)) / t87;
+    let t227 = t90 * (force_tilt - (t192 - t226)) - t91 * t225;
+    let t228 = t227 / t114;
+    let t229 = force_extension - t161 - t115 * t225 - t116 * t228;
+    let t230 = t229 / t118 / t118;
+    let t231 = (t228 - t116 * t230) / t114;
+    let t232 = t225 - t91 * t231 - t115 * t230;
+    let t233 = t232 / t86;
+    let out = [t233, t231, t230];
     check_results("theta_ddot", &out)?;
     Ok(out)
 }
@@ -6078,115 +3299,53 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     let q_b11 = theta1 - 2.0735050579281933;
     let (s_b11, c_b11) = vdcgen_runtime::math::sin_cos(q_b11);
     let t1 = L11 * s_b11;
-    let t2 = t1 * t1;
-    let t3 = L11 * c_b11;
-    let t4 = L1 + t3;
-    let t5 = t4 * t4;
-    let t6 = t5 + t2;
-    let len_lift = vdcgen_runtime::math::sqrt(t6);
+    let t2 = L11 * c_b11;
+    let t3 = L1 + t2;
+    let t4 = t3 * t3 + t1 * t1;
+    let len_lift = vdcgen_runtime::math::sqrt(t4);
     let x_lift = len_lift - X10;
-    let t7 = theta1_dot * t1;
-    let t8 = t4 * t7;
-    let t9 = theta1_dot * t3;
-    let t10 = t1 * t9;
-    let t11 = t10 - t8;
-    let xd_lift = t11 / len_lift;
-    let t12 = xd_lift * xd_lift;
-    let t13 = theta1_dot * theta1_dot;
-    let t14 = s_b11 * t13;
-    let t15 = theta1_ddot * c_b11;
-    let t16 = t15 - t14;
-    let t17 = L11 * t16;
-    let t18 = t1 * t17;
-    let t19 = theta1_ddot * s_b11;
-    let t20 = c_b11 * t13;
-    let t21 = t20 + t19;
-    let t22 = L11 * t21;
-    let t23 = t4 * t22;
-    let t24 = t9 * t9;
-    let t25 = t7 * t7;
-    let t26 = t25 + t24;
-    let t27 = t26 - t23;
-    let t28 = t27 + t18;
-    let t29 = t28 - t12;
-    let xdd_lift = t29 / len_lift;
-    let t30 = t1 * t7;
-    let t31 = t4 * t9;
-    let t32 = t31 + t30;
-    let qd_b31 = t32 / t6;
-    let t33 = xd_lift * 2.0;
-    let t34 = qd_b31 * t33;
-    let t35 = t34 / len_lift;
-    let t36 = t1 * t22;
-    let t37 = t4 * t17;
-    let t38 = t37 + t36;
-    let t39 = t38 / t6;
-    let qdd_b31 = t39 - t35;
-    let c_b31 = t4 / len_lift;
+    let t5 = theta1_dot * t1;
+    let t6 = theta1_dot * t2;
+    let xd_lift = (t1 * t6 - t3 * t5) / len_lift;
+    let t7 = theta1_dot * theta1_dot;
+    let t8 = L11 * (theta1_ddot * c_b11 - s_b11 * t7);
+    let t9 = L11 * (c_b11 * t7 + theta1_ddot * s_b11);
+    let t10 = t5 * t5 + t6 * t6 - t3 * t9;
+    let t11 = t10 + t1 * t8 - xd_lift * xd_lift;
+    let xdd_lift = t11 / len_lift;
+    let qd_b31 = (t3 * t6 + t1 * t5) / t4;
+    let t12 = (t3 * t8 + t1 * t9) / t4;
+    let qdd_b31 = t12 - qd_b31 * (xd_lift * 2.0) / len_lift;
+    let c_b31 = t3 / len_lift;
     let s_b31 = t1 / len_lift;
-    let t40 = s_b11 * s_b31;
-    let t41 = c_b11 * c_b31;
-    let c_tc1 = t41 + t40;
-    let t42 = c_b11 * s_b31;
-    let t43 = s_b11 * c_b31;
-    let s_tc1 = t43 - t42;
+    let c_tc1 = c_b11 * c_b31 + s_b11 * s_b31;
+    let s_tc1 = s_b11 * c_b31 - c_b11 * s_b31;
 
     // Structure 2 (tilt), revolute segment: loop closure of cylinder tilt, seed eqs. 1-7 and their derivatives
     let q_b12 = theta2 - 0.4115766766211739;
     let (s_b12, c_b12) = vdcgen_runtime::math::sin_cos(q_b12);
-    let t44 = L21 * s_b12;
-    let t45 = t44 * t44;
-    let t46 = L21 * c_b12;
-    let t47 = L2 + t46;
-    let t48 = t47 * t47;
-    let t49 = t48 + t45;
-    let len_tilt = vdcgen_runtime::math::sqrt(t49);
+    let t13 = L21 * s_b12;
+    let t14 = L21 * c_b12;
+    let t15 = L2 + t14;
+    let t16 = t15 * t15 + t13 * t13;
+    let len_tilt = vdcgen_runtime::math::sqrt(t16);
     let x_tilt = len_tilt - X20;
-    let t50 = theta2_dot * t44;
-    let t51 = t47 * t50;
-    let t52 = theta2_dot * t46;
-    let t53 = t44 * t52;
-    let t54 = t53 - t51;
-    let xd_tilt = t54 / len_tilt;
-    let t55 = xd_tilt * xd_tilt;
-    let t56 = theta2_dot * theta2_dot;
-    let t57 = s_b12 * t56;
-    let t58 = theta2_ddot * c_b12;
-    let t59 = t58 - t57;
-    let t60 = L21 * t59;
-    let t61 = t44 * t60;
-    let t62 = theta2_ddot * s_b12;
-    let t63 = c_b12 * t56;
-    let t64 = t63 + t62;
-    let t65 = L21 * t64;
-    let t66 = t47 * t65;
-    let t67 = t52 * t52;
-    let t68 = t50 * t50;
-    let t69 = t68 + t67;
-    let t70 = t69 - t66;
-    let t71 = t70 + t61;
-    let t72 = t71 - t55;
-    let xdd_tilt = t72 / len_tilt;
-    let t73 = t44 * t50;
-    let t74 = t47 * t52;
-    let t75 = t74 + t73;
-    let qd_b32 = t75 / t49;
-    let t76 = 2.0 * xd_tilt;
-    let t77 = qd_b32 * t76;
-    let t78 = t77 / len_tilt;
-    let t79 = t44 * t65;
-    let t80 = t47 * t60;
-    let t81 = t80 + t79;
-    let t82 = t81 / t49;
-    let qdd_b32 = t82 - t78;
-    let c_b32 = t47 / len_tilt;
-    let s_b32 = t44 / len_tilt;
-    let t83 = s_b12 * s_b32;
-    let t84 = c_b12 * c_b32;
-    let c_tc2 = t84 + t83;
-    let t85 = c_b12 * s_b32;
-    let t86 = s_b12 * c_b32;
-    let s_tc2 = t86 - t85;
+    let t17 = theta2_dot * t13;
+    let t18 = theta2_dot * t14;
+    let xd_tilt = (t13 * t18 - t15 * t17) / len_tilt;
+    let t19 = theta2_dot * theta2_dot;
+    let t20 = L21 * (theta2_ddot * c_b12 - s_b12 * t19);
+    let t21 = L21 * (c_b12 * t19 + theta2_ddot * s_b12);
+    let t22 = t17 * t17 + t18 * t18 - t15 * t21;
+    let t23 = t22 + t13 * t20 - xd_tilt * xd_tilt;
+    let xdd_tilt = t23 / len_tilt;
+    let qd_b32 = (t15 * t18 + t13 * t17) / t16;
+    let t24 = (t15 * t20 + t13 * t21) / t16;
+    let qdd_b32 = t24 - qd_b32 * (2.0 * xd_tilt) / len_tilt;
+    let c_b32 = t15 / len_tilt;
+    let s_b32 = t13 / len_tilt;
+    let c_tc2 = c_b12 * c_b32 + s_b12 * s_b32;
+    let s_tc2 = s_b12 * c_b32 - c_b12 * s_b32;
 
     // Domain: every stroke inside its cylinder, every triangle on its home branch, no rod aligned with its link
     if !(-STROKE_TOLERANCE..=0.59 + STROKE_TOLERANCE).contains(&x_lift) {
@@ -6212,999 +3371,448 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     }
 
     // Frame b11 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t87 = s_b11 * 3.6442694827814868;
-    let t88 = c_b11 * 9.104323340966507;
-    let g_b11_x = t88 - t87;
-    let t89 = c_b11 * 3.6442694827814868;
-    let t90 = s_b11 * 9.104323340966507;
-    let t91 = t90 + t89;
-    let g_b11_y = -t91;
+    let g_b11_x = c_b11 * 9.104323340966507 - s_b11 * 3.6442694827814868;
+    let t25 = s_b11 * 9.104323340966507 + c_b11 * 3.6442694827814868;
+    let g_b11_y = -t25;
 
     // Frame tc1 (fixed on b11): transform, velocity V and dV/dt
     let v_tc1_y = L11 * theta1_dot;
     let vd_tc1_y = L11 * theta1_ddot;
 
     // Frame b31 (revolute joint on bc1): transform, velocity V and dV/dt
-    let t92 = s_b31 * 3.6442694827814868;
-    let t93 = c_b31 * 9.104323340966507;
-    let g_b31_x = t93 - t92;
-    let t94 = c_b31 * 3.6442694827814868;
-    let t95 = s_b31 * 9.104323340966507;
-    let t96 = t95 + t94;
-    let g_b31_y = -t96;
+    let g_b31_x = c_b31 * 9.104323340966507 - s_b31 * 3.6442694827814868;
+    let t26 = s_b31 * 9.104323340966507 + c_b31 * 3.6442694827814868;
+    let g_b31_y = -t26;
 
     // Frame b41 (prismatic joint on b31): transform, velocity V and dV/dt
     let pos_b31_b41_x = LC01 + x_lift;
     let v_b41_y = qd_b31 * pos_b31_b41_x;
-    let t97 = xd_lift * qd_b31;
-    let t98 = qdd_b31 * pos_b31_b41_x;
-    let vd_b41_y = t98 + t97;
+    let t27 = xd_lift * qd_b31;
+    let t28 = qdd_b31 * pos_b31_b41_x;
+    let vd_b41_y = t28 + t27;
 
     // Frame bc2 (fixed on tc1): transform, velocity V and dV/dt
-    let t99 = 0.24302742658156715 * t91;
-    let t100 = 0.9700194172949019 * g_b11_x;
-    let g_bc2_x = t100 - t99;
-    let t101 = 0.9700194172949019 * t91;
-    let t102 = 0.24302742658156715 * g_b11_x;
-    let neg_g_bc2_y = t102 + t101;
-    let t103 = 0.01838181329939 * theta1_dot;
-    let t104 = 0.9700194172949019 * t103;
-    let t105 = 0.098495302558553 * theta1_dot;
-    let t106 = v_tc1_y + t105;
-    let t107 = 0.24302742658156715 * t106;
-    let v_bc2_x = t107 - t104;
-    let t108 = 0.9700194172949019 * t106;
-    let t109 = 0.24302742658156715 * t103;
-    let v_bc2_y = t109 + t108;
-    let t110 = 0.01838181329939 * theta1_ddot;
-    let t111 = 0.9700194172949019 * t110;
-    let t112 = 0.098495302558553 * theta1_ddot;
-    let t113 = vd_tc1_y + t112;
-    let t114 = 0.24302742658156715 * t113;
-    let vd_bc2_x = t114 - t111;
-    let t115 = 0.9700194172949019 * t113;
-    let t116 = 0.24302742658156715 * t110;
-    let vd_bc2_y = t116 + t115;
+    let g_bc2_x = 0.9700194172949019 * g_b11_x - 0.24302742658156715 * t25;
+    let neg_g_bc2_y = 0.24302742658156715 * g_b11_x + 0.9700194172949019 * t25;
+    let t29 = 0.01838181329939 * theta1_dot;
+    let t30 = v_tc1_y + 0.098495302558553 * theta1_dot;
+    let v_bc2_x = 0.24302742658156715 * t30 - 0.9700194172949019 * t29;
+    let v_bc2_y = 0.24302742658156715 * t29 + 0.9700194172949019 * t30;
+    let t31 = 0.01838181329939 * theta1_ddot;
+    let t32 = vd_tc1_y + 0.098495302558553 * theta1_ddot;
+    let vd_bc2_x = 0.24302742658156715 * t32 - 0.9700194172949019 * t31;
+    let vd_bc2_y = 0.24302742658156715 * t31 + 0.9700194172949019 * t32;
 
     // Frame b12 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t117 = s_b12 * neg_g_bc2_y;
-    let t118 = c_b12 * g_bc2_x;
-    let g_b12_x = t118 - t117;
-    let t119 = c_b12 * neg_g_bc2_y;
-    let t120 = s_b12 * g_bc2_x;
-    let neg_g_b12_y = t120 + t119;
-    let t121 = L2 * theta1_dot;
-    let t122 = v_bc2_y + t121;
-    let t123 = s_b12 * t122;
-    let t124 = c_b12 * v_bc2_x;
-    let v_b12_x = t124 + t123;
-    let t125 = s_b12 * v_bc2_x;
-    let t126 = c_b12 * t122;
-    let v_b12_y = t126 - t125;
+    let g_b12_x = c_b12 * g_bc2_x - s_b12 * neg_g_bc2_y;
+    let neg_g_b12_y = s_b12 * g_bc2_x + c_b12 * neg_g_bc2_y;
+    let t33 = v_bc2_y + L2 * theta1_dot;
+    let v_b12_x = c_b12 * v_bc2_x + s_b12 * t33;
+    let v_b12_y = c_b12 * t33 - s_b12 * v_bc2_x;
     let v_b12_rz = theta1_dot + theta2_dot;
-    let t127 = theta2_dot * v_b12_y;
-    let t128 = L2 * theta1_ddot;
-    let t129 = vd_bc2_y + t128;
-    let t130 = s_b12 * t129;
-    let t131 = c_b12 * vd_bc2_x;
-    let t132 = t131 + t130;
-    let vd_b12_x = t132 + t127;
-    let t133 = theta2_dot * v_b12_x;
-    let t134 = s_b12 * vd_bc2_x;
-    let t135 = c_b12 * t129;
-    let t136 = t135 - t134;
-    let vd_b12_y = t136 - t133;
+    let t34 = vd_bc2_y + L2 * theta1_ddot;
+    let vd_b12_x = c_b12 * vd_bc2_x + s_b12 * t34 + theta2_dot * v_b12_y;
+    let vd_b12_y = c_b12 * t34 - s_b12 * vd_bc2_x - theta2_dot * v_b12_x;
     let vd_b12_rz = theta1_ddot + theta2_ddot;
 
     // Frame tc2 (fixed on b12): transform, velocity V and dV/dt
-    let t137 = L21 * v_b12_rz;
-    let v_tc2_y = v_b12_y + t137;
-    let t138 = L21 * vd_b12_rz;
-    let vd_tc2_y = vd_b12_y + t138;
+    let v_tc2_y = v_b12_y + L21 * v_b12_rz;
+    let vd_tc2_y = vd_b12_y + L21 * vd_b12_rz;
 
     // Frame b32 (revolute joint on bc2): transform, velocity V and dV/dt
-    let t139 = s_b32 * neg_g_bc2_y;
-    let t140 = c_b32 * g_bc2_x;
-    let g_b32_x = t140 - t139;
-    let t141 = c_b32 * neg_g_bc2_y;
-    let t142 = s_b32 * g_bc2_x;
-    let neg_g_b32_y = t142 + t141;
-    let t143 = s_b32 * v_bc2_y;
-    let t144 = c_b32 * v_bc2_x;
-    let v_b32_x = t144 + t143;
-    let t145 = s_b32 * v_bc2_x;
-    let t146 = c_b32 * v_bc2_y;
-    let v_b32_y = t146 - t145;
+    let g_b32_x = c_b32 * g_bc2_x - s_b32 * neg_g_bc2_y;
+    let neg_g_b32_y = s_b32 * g_bc2_x + c_b32 * neg_g_bc2_y;
+    let v_b32_x = c_b32 * v_bc2_x + s_b32 * v_bc2_y;
+    let v_b32_y = c_b32 * v_bc2_y - s_b32 * v_bc2_x;
     let v_b32_rz = theta1_dot + qd_b32;
-    let t147 = qd_b32 * v_b32_y;
-    let t148 = s_b32 * vd_bc2_y;
-    let t149 = c_b32 * vd_bc2_x;
-    let t150 = t149 + t148;
-    let vd_b32_x = t150 + t147;
-    let t151 = qd_b32 * v_b32_x;
-    let t152 = s_b32 * vd_bc2_x;
-    let t153 = c_b32 * vd_bc2_y;
-    let t154 = t153 - t152;
-    let vd_b32_y = t154 - t151;
+    let vd_b32_x = c_b32 * vd_bc2_x + s_b32 * vd_bc2_y + qd_b32 * v_b32_y;
+    let vd_b32_y = c_b32 * vd_bc2_y - s_b32 * vd_bc2_x - qd_b32 * v_b32_x;
     let vd_b32_rz = theta1_ddot + qdd_b32;
 
     // Frame b42 (prismatic joint on b32): transform, velocity V and dV/dt
     let pos_b32_b42_x = LC02 + x_tilt;
     let v_b42_x = xd_tilt + v_b32_x;
-    let t155 = v_b32_rz * pos_b32_b42_x;
-    let v_b42_y = v_b32_y + t155;
+    let v_b42_y = v_b32_y + v_b32_rz * pos_b32_b42_x;
     let vd_b42_x = xdd_tilt + vd_b32_x;
-    let t156 = xd_tilt * v_b32_rz;
-    let t157 = vd_b32_rz * pos_b32_b42_x;
-    let t158 = vd_b32_y + t157;
-    let vd_b42_y = t158 + t156;
+    let t35 = vd_b32_rz * pos_b32_b42_x;
+    let vd_b42_y = vd_b32_y + t35 + xd_tilt * v_b32_rz;
 
     // Frame p22 (fixed on tc2): transform, velocity V and dV/dt
-    let t159 = 0.28497614981675 * neg_g_b12_y;
-    let t160 = 0.95853460763586 * g_b12_x;
-    let g_p22_x = t160 - t159;
-    let t161 = 0.93051946315663 * neg_g_b12_y;
-    let t162 = g_b12_x * 0.27664713597974;
-    let neg_g_p22_y = t162 + t161;
-    let t163 = neg_g_b12_y * 0.23004808784757;
-    let t164 = 0.0683942111482 * g_b12_x;
-    let g_p22_z = t164 + t163;
-    let t165 = v_b12_rz * 0.048858374920227;
-    let t166 = v_tc2_y - t165;
-    let t167 = 0.28497614981675 * t166;
-    let t168 = 0.36587359346146 * v_b12_rz;
-    let t169 = v_b12_x - t168;
-    let t170 = 0.95853460763586 * t169;
-    let v_p22_x = t170 + t167;
-    let t171 = 0.27664713597974 * t169;
-    let t172 = 0.93051946315663 * t166;
-    let v_p22_y = t172 - t171;
-    let t173 = 0.23004808784757 * t166;
-    let t174 = 0.0683942111482 * t169;
-    let v_p22_z = t174 - t173;
+    let g_p22_x = 0.95853460763586 * g_b12_x - 0.28497614981675 * neg_g_b12_y;
+    let neg_g_p22_y = g_b12_x * 0.27664713597974 + 0.93051946315663 * neg_g_b12_y;
+    let g_p22_z = 0.0683942111482 * g_b12_x + neg_g_b12_y * 0.23004808784757;
+    let t36 = v_tc2_y - v_b12_rz * 0.048858374920227;
+    let t37 = v_b12_x - 0.36587359346146 * v_b12_rz;
+    let v_p22_x = 0.95853460763586 * t37 + 0.28497614981675 * t36;
+    let v_p22_y = 0.93051946315663 * t36 - 0.27664713597974 * t37;
+    let v_p22_z = 0.0683942111482 * t37 - 0.23004808784757 * t36;
     let v_p22_ry = 0.23999977258511 * v_b12_rz;
     let v_p22_rz = 0.9707729441837 * v_b12_rz;
-    let t175 = vd_b12_rz * 0.048858374920227;
-    let t176 = vd_tc2_y - t175;
-    let t177 = 0.28497614981675 * t176;
-    let t178 = 0.36587359346146 * vd_b12_rz;
-    let t179 = vd_b12_x - t178;
-    let t180 = 0.95853460763586 * t179;
-    let vd_p22_x = t180 + t177;
-    let t181 = 0.27664713597974 * t179;
-    let t182 = 0.93051946315663 * t176;
-    let vd_p22_y = t182 - t181;
-    let t183 = 0.23004808784757 * t176;
-    let t184 = 0.0683942111482 * t179;
-    let vd_p22_z = t184 - t183;
+    let t38 = vd_tc2_y - vd_b12_rz * 0.048858374920227;
+    let t39 = vd_b12_x - 0.36587359346146 * vd_b12_rz;
+    let vd_p22_x = 0.95853460763586 * t39 + 0.28497614981675 * t38;
+    let vd_p22_y = 0.93051946315663 * t38 - 0.27664713597974 * t39;
+    let vd_p22_z = 0.0683942111482 * t39 - 0.23004808784757 * t38;
     let vd_p22_ry = 0.23999977258511 * vd_b12_rz;
     let vd_p22_rz = 0.9707729441837 * vd_b12_rz;
 
     // Frame b52 (prismatic joint on p22): transform, velocity V and dV/dt
     let pos_p22_b52_x = 0.041 + x3;
     let v_b52_x = x3_dot + v_p22_x;
-    let t185 = v_p22_rz * pos_p22_b52_x;
-    let v_b52_y = v_p22_y + t185;
-    let t186 = v_p22_ry * pos_p22_b52_x;
-    let v_b52_z = v_p22_z - t186;
+    let v_b52_y = v_p22_y + v_p22_rz * pos_p22_b52_x;
+    let v_b52_z = v_p22_z - v_p22_ry * pos_p22_b52_x;
     let vd_b52_x = x3_ddot + vd_p22_x;
-    let t187 = x3_dot * v_p22_rz;
-    let t188 = vd_p22_rz * pos_p22_b52_x;
-    let t189 = vd_p22_y + t188;
-    let vd_b52_y = t189 + t187;
-    let t190 = x3_dot * v_p22_ry;
-    let t191 = vd_p22_ry * pos_p22_b52_x;
-    let t192 = vd_p22_z - t191;
-    let vd_b52_z = t192 - t190;
+    let t40 = vd_p22_rz * pos_p22_b52_x;
+    let vd_b52_y = vd_p22_y + t40 + x3_dot * v_p22_rz;
+    let t41 = vd_p22_ry * pos_p22_b52_x;
+    let vd_b52_z = vd_p22_z - t41 - x3_dot * v_p22_ry;
 
     // Frame p32 (fixed on b52): transform, velocity V and dV/dt
-    let t193 = LC3 * v_p22_rz;
-    let v_p32_y = v_b52_y + t193;
-    let t194 = LC3 * v_p22_ry;
-    let v_p32_z = v_b52_z - t194;
-    let t195 = LC3 * vd_p22_rz;
-    let vd_p32_y = vd_b52_y + t195;
-    let t196 = LC3 * vd_p22_ry;
-    let vd_p32_z = vd_b52_z - t196;
-    let t197 = L11 * s_tc1;
-    let t198 = t91 / t197;
-    let t199 = g_b11_x / t197;
-    let t200 = theta1_ddot / t197;
-    let t201 = -t200;
-    let t202 = t96 / len_lift;
-    let t203 = L11 * c_tc1;
-    let t204 = t203 * t202;
-    let t205 = t204 / t197;
-    let t206 = g_b31_x / len_lift;
-    let t207 = t203 * t206;
-    let t208 = t207 / t197;
-    let t209 = qdd_b31 / len_lift;
-    let t210 = t203 * t209;
-    let t211 = t210 / t197;
+    let v_p32_y = v_b52_y + LC3 * v_p22_rz;
+    let v_p32_z = v_b52_z - LC3 * v_p22_ry;
+    let t42 = LC3 * vd_p22_rz;
+    let vd_p32_y = vd_b52_y + t42;
+    let t43 = LC3 * vd_p22_ry;
+    let vd_p32_z = vd_b52_z - t43;
+    let t44 = L11 * s_tc1;
+    let t45 = t25 / t44;
+    let t46 = g_b11_x / t44;
+    let t47 = -(theta1_ddot / t44);
+    let t48 = L11 * c_tc1;
+    let t49 = t48 * (t26 / len_lift) / t44;
+    let t50 = t48 * (g_b31_x / len_lift) / t44;
+    let t51 = -(t48 * (qdd_b31 / len_lift) / t44);
+    let t52 = t27 + vd_b41_y - t26;
+    let t53 = t48 * (pos_b31_b41_x * t52 / len_lift) / t44;
+    let t54 = g_b31_x + (xdd_lift - qd_b31 * v_b41_y);
+    let t55 = t54 - t53;
+    let t56 = t48 * ((t28 + t52) / len_lift) / t44;
+    let t57 = qd_b31 * qd_b31;
+    let t58 = -(t57 + t56);
+    let t59 = t48 * ((t54 + pos_b31_b41_x * t57) / len_lift);
+    let t60 = t59 / t44 - qdd_b31;
+    let t61 = vd_bc2_y + theta1_dot * v_bc2_x - neg_g_bc2_y;
+    let t62 = g_bc2_x + (vd_bc2_x - theta1_dot * v_bc2_y);
+    let t63 = 0.24302742658156715 * t62 + 0.9700194172949019 * t61;
+    let t64 = 0.01838181329939 * (0.9700194172949019 * t62 - 0.24302742658156715 * t61);
+    let t65 = 0.098495302558553 * t63 - t64 + L11 * t63;
+    let t66 = -(t65 / t44);
+    let t67 = 0.24302742658156715 * t7;
+    let t68 = 0.9700194172949019 * theta1_ddot;
+    let t69 = t68 - t67;
+    let t70 = 0.9700194172949019 * t7 + 0.24302742658156715 * theta1_ddot;
+    let t71 = t61 + (0.098495302558553 * t69 + 0.01838181329939 * t70);
+    let t72 = -((t71 + L11 * t69) / t44);
+    let t73 = 0.098495302558553 * t70 + 0.01838181329939 * (t67 - t68);
+    let t74 = (t62 + t73 + L11 * t70) / t44;
+    let t75 = vd_b12_y + v_b12_x * v_b12_rz - neg_g_b12_y;
+    let t76 = g_b12_x + (vd_b12_x - v_b12_y * v_b12_rz);
+    let t77 = s_b12 * t76 + c_b12 * t75;
+    let t78 = c_b12 * t76 - s_b12 * t75;
+    let t79 = 0.24302742658156715 * t78 + 0.9700194172949019 * t77;
+    let t80 = 0.01838181329939 * (0.9700194172949019 * t78 - 0.24302742658156715 * t77);
+    let t81 = L2 * t77 + (0.098495302558553 * t79 - t80);
+    let t82 = -((t81 + L11 * t79) / t44);
+    let t83 = v_b12_rz * v_b12_rz;
+    let t84 = c_b12 * t83 + s_b12 * vd_b12_rz;
+    let t85 = 0.24302742658156715 * t84;
+    let t86 = s_b12 * t83;
+    let t87 = c_b12 * vd_b12_rz;
+    let t88 = t87 - t86;
+    let t89 = 0.9700194172949019 * t88 - t85;
+    let t90 = 0.9700194172949019 * t84;
+    let t91 = 0.098495302558553 * t89
+        + 0.01838181329939 * (t90 + 0.24302742658156715 * t88);
+    let t92 = t75 + L2 * t88 + t91 + L11 * t89;
+    let t93 = -(t92 / t44);
+    let t94 = L21 * s_tc2;
+    let t95 = -(t75 / t94);
+    let t96 = t86 - t87;
+    let t97 = 0.24302742658156715 * t96 - t90;
+    let t98 = 0.098495302558553 * t97
+        - 0.01838181329939 * (t85 + 0.9700194172949019 * t96);
+    let t99 = t98 - (t76 + L2 * t84) + L11 * t97;
+    let t100 = -(t99 / t44);
+    let t101 = t76 / t94;
+    let t102 = -(vd_b12_rz / t44);
+    let t103 = -(vd_b12_rz / t94);
+    let t104 = vd_b32_y + v_b32_x * v_b32_rz - neg_g_b32_y;
+    let t105 = g_b32_x + (vd_b32_x - v_b32_y * v_b32_rz);
+    let t106 = s_b32 * t105 + c_b32 * t104;
+    let t107 = c_b32 * t105 - s_b32 * t104;
+    let t108 = 0.24302742658156715 * t107 + 0.9700194172949019 * t106;
+    let t109 = 0.01838181329939
+        * (0.9700194172949019 * t107 - 0.24302742658156715 * t106);
+    let t110 = 0.098495302558553 * t108 - t109 + L11 * t108;
+    let t111 = -(t110 / t44);
+    let t112 = v_b32_rz * v_b32_rz;
+    let t113 = c_b32 * t112 + s_b32 * vd_b32_rz;
+    let t114 = 0.24302742658156715 * t113;
+    let t115 = s_b32 * t112;
+    let t116 = c_b32 * vd_b32_rz;
+    let t117 = t116 - t115;
+    let t118 = 0.9700194172949019 * t117 - t114;
+    let t119 = L11 * t118;
+    let t120 = 0.9700194172949019 * t113;
+    let t121 = 0.098495302558553 * t118
+        + 0.01838181329939 * (t120 + 0.24302742658156715 * t117);
+    let t122 = -((t104 + t121 + t119) / t44);
+    let t123 = L21 * c_tc2;
+    let t124 = -(t123 * (t104 / len_tilt) / t94);
+    let t125 = t115 - t116;
+    let t126 = 0.24302742658156715 * t125 - t120;
+    let t127 = L11 * t126;
+    let t128 = 0.098495302558553 * t126
+        - 0.01838181329939 * (t114 + 0.9700194172949019 * t125);
+    let t129 = -((t128 - t105 + t127) / t44);
+    let t130 = t123 * (t105 / len_tilt) / t94;
+    let t131 = -(vd_b32_rz / t44);
+    let t132 = -(t123 * (vd_b32_rz / len_tilt) / t94);
+    let t133 = vd_b42_y + v_b32_rz * v_b42_x - neg_g_b32_y;
+    let t134 = g_b32_x + (vd_b42_x - v_b32_rz * v_b42_y);
+    let t135 = s_b32 * t134 + c_b32 * t133;
+    let t136 = c_b32 * t134 - s_b32 * t133;
+    let t137 = 0.24302742658156715 * t136 + 0.9700194172949019 * t135;
+    let t138 = 0.01838181329939
+        * (0.9700194172949019 * t136 - 0.24302742658156715 * t135);
+    let t139 = pos_b32_b42_x * t133;
+    let t140 = t139 + (0.098495302558553 * t137 - t138) + L11 * t137;
+    let t141 = -(t140 / t44);
+    let t142 = t134 - t123 * (t139 / len_tilt) / t94;
+    let t143 = t35 + t133;
+    let t144 = -((t119 + (t121 + t143)) / t44);
+    let t145 = t112 + t123 * (t143 / len_tilt) / t94;
+    let t146 = -t145;
+    let t147 = t134 + pos_b32_b42_x * t112;
+    let t148 = -((t127 + (t128 - t147)) / t44);
+    let t149 = t123 * (t147 / len_tilt) / t94 - vd_b32_rz;
+    let t150 = g_p22_z + (vd_p22_z - v_p22_ry * v_p22_x);
+    let t151 = vd_p22_y + v_p22_rz * v_p22_x - neg_g_p22_y;
+    let t152 = vd_p22_x + (v_p22_ry * v_p22_z - v_p22_rz * v_p22_y);
+    let t153 = g_p22_x + t152;
+    let t154 = 0.28497614981675 * t153 + 0.93051946315663 * t151
+        - 0.23004808784757 * t150;
+    let t155 = 0.95853460763586 * t153 - 0.27664713597974 * t151
+        + 0.0683942111482 * t150;
+    let t156 = s_b12 * t155 + c_b12 * t154;
+    let t157 = c_b12 * t155 - s_b12 * t154;
+    let t158 = 0.24302742658156715 * t157 + 0.9700194172949019 * t156;
+    let t159 = 0.01838181329939
+        * (0.9700194172949019 * t157 - 0.24302742658156715 * t156);
+    let t160 = L21 * t154 - (0.048858374920227 * t154 + 0.36587359346146 * t155);
+    let t161 = t160 + L2 * t156 + (0.098495302558553 * t158 - t159);
+    let t162 = -((t161 + L11 * t158) / t44);
+    let t163 = -(t160 / t94);
+    let t164 = v_p22_rz * v_p22_rz;
+    let t165 = v_p22_ry * v_p22_ry;
+    let t166 = t165 + t164;
+    let t167 = 0.93051946315663 * vd_p22_rz - 0.28497614981675 * t166
+        + 0.23004808784757 * vd_p22_ry;
+    let t168 = 0.95853460763586 * t166 + 0.27664713597974 * vd_p22_rz
+        + 0.0683942111482 * vd_p22_ry;
+    let t169 = c_b12 * t168 + s_b12 * t167;
+    let t170 = c_b12 * t167 - s_b12 * t168;
+    let t171 = 0.9700194172949019 * t170 - 0.24302742658156715 * t169;
+    let t172 = L11 * t171;
+    let t173 = 0.01838181329939
+        * (0.9700194172949019 * t169 + 0.24302742658156715 * t170);
+    let t174 = 0.098495302558553 * t171 + t173;
+    let t175 = L2 * t170;
+    let t176 = L21 * t167;
+    let t177 = 0.36587359346146 * t168 - 0.048858374920227 * t167;
+    let t178 = t177 + (0.9707729441837 * t151 - 0.23999977258511 * t150);
+    let t179 = t178 + t176;
+    let t180 = (t179 + t175 + t174 + t172) / t44;
+    let t181 = -t180;
+    let t182 = -(t179 / t94);
+    let t183 = v_p22_ry * v_p22_rz;
+    let t184 = 0.28497614981675 * vd_p22_rz + 0.93051946315663 * t164
+        + 0.23004808784757 * t183;
+    let t185 = 0.27664713597974 * t164 - 0.95853460763586 * vd_p22_rz
+        + 0.0683942111482 * t183;
+    let t186 = s_b12 * t185 - c_b12 * t184;
+    let t187 = c_b12 * t185 + s_b12 * t184;
+    let t188 = 0.24302742658156715 * t187 + 0.9700194172949019 * t186;
+    let t189 = L11 * t188;
+    let t190 = 0.01838181329939
+        * (0.9700194172949019 * t187 - 0.24302742658156715 * t186);
+    let t191 = 0.098495302558553 * t188 - t190;
+    let t192 = L2 * t186;
+    let t193 = L21 * t184;
+    let t194 = 0.048858374920227 * t184 - 0.36587359346146 * t185;
+    let t195 = t194 - 0.9707729441837 * t153 - t193;
+    let t196 = (t195 + t192 + t191 + t189) / t44;
+    let t197 = -t196;
+    let t198 = -(t195 / t94);
+    let t199 = 0.28497614981675 * vd_p22_ry + 0.93051946315663 * t183
+        + 0.23004808784757 * t165;
+    let t200 = 0.95853460763586 * vd_p22_ry - 0.27664713597974 * t183
+        - 0.0683942111482 * t165;
+    let t201 = s_b12 * t200 + c_b12 * t199;
+    let t202 = c_b12 * t200 - s_b12 * t199;
+    let t203 = 0.24302742658156715 * t202 + 0.9700194172949019 * t201;
+    let t204 = L11 * t203;
+    let t205 = 0.01838181329939
+        * (0.9700194172949019 * t202 - 0.24302742658156715 * t201);
+    let t206 = 0.098495302558553 * t203 - t205;
+    let t207 = L2 * t201;
+    let t208 = L21 * t199;
+    let t209 = 0.048858374920227 * t199 + 0.36587359346146 * t200;
+    let t210 = 0.23999977258511 * t153 - t209 + t208;
+    let t211 = (t210 + t207 + t206 + t204) / t44;
     let t212 = -t211;
-    let t213 = t97 + vd_b41_y;
-    let t214 = t213 - t96;
-    let t215 = pos_b31_b41_x * t214;
-    let t216 = t215 / len_lift;
-    let t217 = t203 * t216;
-    let t218 = t217 / t197;
-    let t219 = qd_b31 * v_b41_y;
-    let t220 = xdd_lift - t219;
-    let t221 = g_b31_x + t220;
-    let t222 = t221 - t218;
-    let t223 = t98 + t214;
-    let t224 = t223 / len_lift;
-    let t225 = t203 * t224;
-    let t226 = t225 / t197;
-    let t227 = qd_b31 * qd_b31;
-    let t228 = t227 + t226;
-    let t229 = -t228;
-    let t230 = pos_b31_b41_x * t227;
-    let t231 = t221 + t230;
-    let t232 = t231 / len_lift;
-    let t233 = t203 * t232;
-    let t234 = t233 / t197;
-    let t235 = t234 - qdd_b31;
-    let t236 = theta1_dot * v_bc2_x;
-    let t237 = vd_bc2_y + t236;
-    let t238 = t237 - neg_g_bc2_y;
-    let t239 = 0.9700194172949019 * t238;
-    let t240 = theta1_dot * v_bc2_y;
-    let t241 = vd_bc2_x - t240;
-    let t242 = g_bc2_x + t241;
-    let t243 = 0.24302742658156715 * t242;
-    let t244 = t243 + t239;
-    let t245 = L11 * t244;
-    let t246 = 0.24302742658156715 * t238;
-    let t247 = 0.9700194172949019 * t242;
-    let t248 = t247 - t246;
-    let t249 = 0.01838181329939 * t248;
-    let t250 = 0.098495302558553 * t244;
-    let t251 = t250 - t249;
-    let t252 = t251 + t245;
-    let t253 = t252 / t197;
-    let t254 = -t253;
-    let t255 = 0.24302742658156715 * t13;
-    let t256 = 0.9700194172949019 * theta1_ddot;
-    let t257 = t256 - t255;
-    let t258 = L11 * t257;
-    let t259 = 0.24302742658156715 * theta1_ddot;
-    let t260 = 0.9700194172949019 * t13;
-    let t261 = t260 + t259;
-    let t262 = 0.01838181329939 * t261;
-    let t263 = 0.098495302558553 * t257;
-    let t264 = t263 + t262;
-    let t265 = t238 + t264;
-    let t266 = t265 + t258;
-    let t267 = t266 / t197;
-    let t268 = -t267;
-    let t269 = L11 * t261;
-    let t270 = t255 - t256;
-    let t271 = 0.01838181329939 * t270;
-    let t272 = 0.098495302558553 * t261;
-    let t273 = t272 + t271;
-    let t274 = t242 + t273;
-    let t275 = t274 + t269;
-    let t276 = t275 / t197;
-    let t277 = v_b12_x * v_b12_rz;
-    let t278 = vd_b12_y + t277;
-    let t279 = t278 - neg_g_b12_y;
-    let t280 = c_b12 * t279;
-    let t281 = v_b12_y * v_b12_rz;
-    let t282 = vd_b12_x - t281;
-    let t283 = g_b12_x + t282;
-    let t284 = s_b12 * t283;
-    let t285 = t284 + t280;
-    let t286 = 0.9700194172949019 * t285;
-    let t287 = s_b12 * t279;
-    let t288 = c_b12 * t283;
-    let t289 = t288 - t287;
-    let t290 = 0.24302742658156715 * t289;
-    let t291 = t290 + t286;
-    let t292 = L11 * t291;
-    let t293 = 0.24302742658156715 * t285;
-    let t294 = 0.9700194172949019 * t289;
-    let t295 = t294 - t293;
-    let t296 = 0.01838181329939 * t295;
-    let t297 = 0.098495302558553 * t291;
-    let t298 = t297 - t296;
-    let t299 = L2 * t285;
-    let t300 = t299 + t298;
-    let t301 = t300 + t292;
-    let t302 = t301 / t197;
-    let t303 = -t302;
-    let t304 = s_b12 * vd_b12_rz;
-    let t305 = v_b12_rz * v_b12_rz;
-    let t306 = c_b12 * t305;
-    let t307 = t306 + t304;
-    let t308 = 0.24302742658156715 * t307;
-    let t309 = s_b12 * t305;
-    let t310 = c_b12 * vd_b12_rz;
-    let t311 = t310 - t309;
-    let t312 = 0.9700194172949019 * t311;
-    let t313 = t312 - t308;
-    let t314 = L11 * t313;
-    let t315 = 0.24302742658156715 * t311;
-    let t316 = 0.9700194172949019 * t307;
-    let t317 = t316 + t315;
-    let t318 = 0.01838181329939 * t317;
-    let t319 = 0.098495302558553 * t313;
-    let t320 = t319 + t318;
-    let t321 = L2 * t311;
-    let t322 = t279 + t321;
-    let t323 = t322 + t320;
-    let t324 = t323 + t314;
-    let t325 = t324 / t197;
-    let t326 = -t325;
-    let t327 = L21 * s_tc2;
-    let t328 = t279 / t327;
-    let t329 = -t328;
-    let t330 = t309 - t310;
-    let t331 = 0.24302742658156715 * t330;
-    let t332 = t331 - t316;
-    let t333 = L11 * t332;
-    let t334 = L2 * t307;
-    let t335 = t283 + t334;
-    let t336 = 0.9700194172949019 * t330;
-    let t337 = t308 + t336;
-    let t338 = 0.01838181329939 * t337;
-    let t339 = 0.098495302558553 * t332;
-    let t340 = t339 - t338;
-    let t341 = t340 - t335;
-    let t342 = t341 + t333;
-    let t343 = t342 / t197;
-    let t344 = -t343;
-    let t345 = t283 / t327;
-    let t346 = vd_b12_rz / t197;
-    let t347 = -t346;
-    let t348 = vd_b12_rz / t327;
-    let t349 = -t348;
-    let t350 = v_b32_x * v_b32_rz;
-    let t351 = vd_b32_y + t350;
-    let t352 = t351 - neg_g_b32_y;
-    let t353 = c_b32 * t352;
-    let t354 = v_b32_y * v_b32_rz;
-    let t355 = vd_b32_x - t354;
-    let t356 = g_b32_x + t355;
-    let t357 = s_b32 * t356;
-    let t358 = t357 + t353;
-    let t359 = 0.9700194172949019 * t358;
-    let t360 = s_b32 * t352;
-    let t361 = c_b32 * t356;
-    let t362 = t361 - t360;
-    let t363 = 0.24302742658156715 * t362;
-    let t364 = t363 + t359;
-    let t365 = L11 * t364;
-    let t366 = 0.24302742658156715 * t358;
-    let t367 = 0.9700194172949019 * t362;
-    let t368 = t367 - t366;
-    let t369 = 0.01838181329939 * t368;
-    let t370 = 0.098495302558553 * t364;
-    let t371 = t370 - t369;
-    let t372 = t371 + t365;
-    let t373 = t372 / t197;
-    let t374 = -t373;
-    let t375 = s_b32 * vd_b32_rz;
-    let t376 = v_b32_rz * v_b32_rz;
-    let t377 = c_b32 * t376;
-    let t378 = t377 + t375;
-    let t379 = 0.24302742658156715 * t378;
-    let t380 = s_b32 * t376;
-    let t381 = c_b32 * vd_b32_rz;
-    let t382 = t381 - t380;
-    let t383 = 0.9700194172949019 * t382;
-    let t384 = t383 - t379;
-    let t385 = L11 * t384;
-    let t386 = 0.24302742658156715 * t382;
-    let t387 = 0.9700194172949019 * t378;
-    let t388 = t387 + t386;
-    let t389 = 0.01838181329939 * t388;
-    let t390 = 0.098495302558553 * t384;
-    let t391 = t390 + t389;
-    let t392 = t352 + t391;
-    let t393 = t392 + t385;
-    let t394 = t393 / t197;
-    let t395 = -t394;
-    let t396 = t352 / len_tilt;
-    let t397 = L21 * c_tc2;
-    let t398 = t397 * t396;
-    let t399 = t398 / t327;
-    let t400 = -t399;
-    let t401 = t380 - t381;
-    let t402 = 0.24302742658156715 * t401;
-    let t403 = t402 - t387;
-    let t404 = L11 * t403;
-    let t405 = 0.9700194172949019 * t401;
-    let t406 = t379 + t405;
-    let t407 = 0.01838181329939 * t406;
-    let t408 = 0.098495302558553 * t403;
-    let t409 = t408 - t407;
-    let t410 = t409 - t356;
-    let t411 = t410 + t404;
-    let t412 = t411 / t197;
-    let t413 = -t412;
-    let t414 = t356 / len_tilt;
-    let t415 = t397 * t414;
-    let t416 = t415 / t327;
-    let t417 = vd_b32_rz / t197;
-    let t418 = -t417;
-    let t419 = vd_b32_rz / len_tilt;
-    let t420 = t397 * t419;
-    let t421 = t420 / t327;
-    let t422 = -t421;
-    let t423 = v_b32_rz * v_b42_x;
-    let t424 = vd_b42_y + t423;
-    let t425 = t424 - neg_g_b32_y;
-    let t426 = c_b32 * t425;
-    let t427 = v_b32_rz * v_b42_y;
-    let t428 = vd_b42_x - t427;
-    let t429 = g_b32_x + t428;
-    let t430 = s_b32 * t429;
-    let t431 = t430 + t426;
-    let t432 = 0.9700194172949019 * t431;
-    let t433 = s_b32 * t425;
-    let t434 = c_b32 * t429;
-    let t435 = t434 - t433;
-    let t436 = 0.24302742658156715 * t435;
-    let t437 = t436 + t432;
-    let t438 = L11 * t437;
-    let t439 = 0.24302742658156715 * t431;
-    let t440 = 0.9700194172949019 * t435;
-    let t441 = t440 - t439;
-    let t442 = 0.01838181329939 * t441;
-    let t443 = 0.098495302558553 * t437;
-    let t444 = t443 - t442;
-    let t445 = pos_b32_b42_x * t425;
-    let t446 = t445 + t444;
-    let t447 = t446 + t438;
-    let t448 = t447 / t197;
-    let t449 = -t448;
-    let t450 = t445 / len_tilt;
-    let t451 = t397 * t450;
-    let t452 = t451 / t327;
-    let t453 = t429 - t452;
-    let t454 = t157 + t425;
-    let t455 = t391 + t454;
-    let t456 = t385 + t455;
-    let t457 = t456 / t197;
-    let t458 = -t457;
-    let t459 = t454 / len_tilt;
-    let t460 = t397 * t459;
-    let t461 = t460 / t327;
-    let t462 = t376 + t461;
-    let t463 = -t462;
-    let t464 = pos_b32_b42_x * t376;
-    let t465 = t429 + t464;
-    let t466 = t409 - t465;
-    let t467 = t404 + t466;
-    let t468 = t467 / t197;
-    let t469 = -t468;
-    let t470 = t465 / len_tilt;
-    let t471 = t397 * t470;
-    let t472 = t471 / t327;
-    let t473 = t472 - vd_b32_rz;
-    let t474 = v_p22_ry * v_p22_x;
-    let t475 = vd_p22_z - t474;
-    let t476 = g_p22_z + t475;
-    let t477 = 0.23004808784757 * t476;
-    let t478 = v_p22_rz * v_p22_x;
-    let t479 = vd_p22_y + t478;
-    let t480 = t479 - neg_g_p22_y;
-    let t481 = 0.93051946315663 * t480;
-    let t482 = v_p22_rz * v_p22_y;
-    let t483 = v_p22_ry * v_p22_z;
-    let t484 = t483 - t482;
-    let t485 = vd_p22_x + t484;
-    let t486 = g_p22_x + t485;
-    let t487 = 0.28497614981675 * t486;
-    let t488 = t487 + t481;
-    let t489 = t488 - t477;
-    let t490 = c_b12 * t489;
-    let t491 = 0.0683942111482 * t476;
-    let t492 = 0.27664713597974 * t480;
-    let t493 = 0.95853460763586 * t486;
-    let t494 = t493 - t492;
-    let t495 = t494 + t491;
-    let t496 = s_b12 * t495;
-    let t497 = t496 + t490;
-    let t498 = 0.9700194172949019 * t497;
-    let t499 = s_b12 * t489;
-    let t500 = c_b12 * t495;
-    let t501 = t500 - t499;
-    let t502 = 0.24302742658156715 * t501;
-    let t503 = t502 + t498;
-    let t504 = L11 * t503;
-    let t505 = 0.24302742658156715 * t497;
-    let t506 = 0.9700194172949019 * t501;
-    let t507 = t506 - t505;
-    let t508 = 0.01838181329939 * t507;
-    let t509 = 0.098495302558553 * t503;
-    let t510 = t509 - t508;
-    let t511 = L2 * t497;
-    let t512 = 0.36587359346146 * t495;
-    let t513 = 0.048858374920227 * t489;
-    let t514 = t513 + t512;
-    let t515 = L21 * t489;
-    let t516 = t515 - t514;
-    let t517 = t516 + t511;
-    let t518 = t517 + t510;
-    let t519 = t518 + t504;
-    let t520 = t519 / t197;
-    let t521 = -t520;
-    let t522 = t516 / t327;
-    let t523 = -t522;
-    let t524 = 0.23004808784757 * vd_p22_ry;
-    let t525 = v_p22_rz * v_p22_rz;
-    let t526 = v_p22_ry * v_p22_ry;
-    let t527 = t526 + t525;
-    let t528 = 0.28497614981675 * t527;
-    let t529 = 0.93051946315663 * vd_p22_rz;
-    let t530 = t529 - t528;
-    let t531 = t530 + t524;
-    let t532 = s_b12 * t531;
-    let t533 = 0.0683942111482 * vd_p22_ry;
-    let t534 = 0.27664713597974 * vd_p22_rz;
-    let t535 = 0.95853460763586 * t527;
-    let t536 = t535 + t534;
-    let t537 = t536 + t533;
-    let t538 = c_b12 * t537;
-    let t539 = t538 + t532;
-    let t540 = 0.24302742658156715 * t539;
-    let t541 = s_b12 * t537;
-    let t542 = c_b12 * t531;
-    let t543 = t542 - t541;
-    let t544 = 0.9700194172949019 * t543;
-    let t545 = t544 - t540;
-    let t546 = L11 * t545;
-    let t547 = 0.24302742658156715 * t543;
-    let t548 = 0.9700194172949019 * t539;
-    let t549 = t548 + t547;
-    let t550 = 0.01838181329939 * t549;
-    let t551 = 0.098495302558553 * t545;
-    let t552 = t551 + t550;
-    let t553 = L2 * t543;
-    let t554 = L21 * t531;
-    let t555 = 0.23999977258511 * t476;
-    let t556 = 0.9707729441837 * t480;
-    let t557 = t556 - t555;
-    let t558 = 0.048858374920227 * t531;
-    let t559 = 0.36587359346146 * t537;
-    let t560 = t559 - t558;
-    let t561 = t560 + t557;
-    let t562 = t561 + t554;
-    let t563 = t562 + t553;
-    let t564 = t563 + t552;
-    let t565 = t564 + t546;
-    let t566 = t565 / t197;
-    let t567 = -t566;
-    let t568 = t562 / t327;
-    let t569 = -t568;
-    let t570 = v_p22_ry * v_p22_rz;
-    let t571 = 0.23004808784757 * t570;
-    let t572 = 0.93051946315663 * t525;
-    let t573 = 0.28497614981675 * vd_p22_rz;
-    let t574 = t573 + t572;
-    let t575 = t574 + t571;
-    let t576 = c_b12 * t575;
-    let t577 = 0.0683942111482 * t570;
-    let t578 = 0.95853460763586 * vd_p22_rz;
-    let t579 = 0.27664713597974 * t525;
-    let t580 = t579 - t578;
-    let t581 = t580 + t577;
-    let t582 = s_b12 * t581;
-    let t583 = t582 - t576;
-    let t584 = 0.9700194172949019 * t583;
-    let t585 = s_b12 * t575;
-    let t586 = c_b12 * t581;
-    let t587 = t586 + t585;
-    let t588 = 0.24302742658156715 * t587;
-    let t589 = t588 + t584;
-    let t590 = L11 * t589;
-    let t591 = 0.24302742658156715 * t583;
-    let t592 = 0.9700194172949019 * t587;
-    let t593 = t592 - t591;
-    let t594 = 0.01838181329939 * t593;
-    let t595 = 0.098495302558553 * t589;
-    let t596 = t595 - t594;
-    let t597 = L2 * t583;
-    let t598 = L21 * t575;
-    let t599 = 0.9707729441837 * t486;
-    let t600 = 0.36587359346146 * t581;
-    let t601 = 0.048858374920227 * t575;
-    let t602 = t601 - t600;
-    let t603 = t602 - t599;
-    let t604 = t603 - t598;
-    let t605 = t604 + t597;
-    let t606 = t605 + t596;
-    let t607 = t606 + t590;
-    let t608 = t607 / t197;
-    let t609 = -t608;
-    let t610 = t604 / t327;
-    let t611 = -t610;
-    let t612 = 0.23004808784757 * t526;
-    let t613 = 0.93051946315663 * t570;
-    let t614 = 0.28497614981675 * vd_p22_ry;
-    let t615 = t614 + t613;
-    let t616 = t615 + t612;
-    let t617 = c_b12 * t616;
-    let t618 = 0.0683942111482 * t526;
-    let t619 = 0.27664713597974 * t570;
-    let t620 = 0.95853460763586 * vd_p22_ry;
-    let t621 = t620 - t619;
-    let t622 = t621 - t618;
-    let t623 = s_b12 * t622;
-    let t624 = t623 + t617;
-    let t625 = 0.9700194172949019 * t624;
-    let t626 = s_b12 * t616;
-    let t627 = c_b12 * t622;
-    let t628 = t627 - t626;
-    let t629 = 0.24302742658156715 * t628;
-    let t630 = t629 + t625;
-    let t631 = L11 * t630;
-    let t632 = 0.24302742658156715 * t624;
-    let t633 = 0.9700194172949019 * t628;
-    let t634 = t633 - t632;
-    let t635 = 0.01838181329939 * t634;
-    let t636 = 0.098495302558553 * t630;
-    let t637 = t636 - t635;
-    let t638 = L2 * t624;
-    let t639 = L21 * t616;
-    let t640 = 0.36587359346146 * t622;
-    let t641 = 0.048858374920227 * t616;
-    let t642 = t641 + t640;
-    let t643 = 0.23999977258511 * t486;
-    let t644 = t643 - t642;
-    let t645 = t644 + t639;
-    let t646 = t645 + t638;
-    let t647 = t646 + t637;
-    let t648 = t647 + t631;
-    let t649 = t648 / t197;
-    let t650 = -t649;
-    let t651 = t645 / t327;
-    let t652 = -t651;
-    let t653 = 0.9707729441837 * t526;
-    let t654 = 0.23999977258511 * t570;
-    let t655 = t654 - t653;
-    let t656 = t655 / t197;
-    let t657 = -t656;
-    let t658 = t655 / t327;
-    let t659 = -t658;
-    let t660 = 0.23999977258511 * vd_p22_ry;
-    let t661 = t660 / t197;
-    let t662 = -t661;
-    let t663 = t660 / t327;
-    let t664 = -t663;
-    let t665 = 0.9707729441837 * t570;
-    let t666 = 0.23999977258511 * t525;
-    let t667 = t666 - t665;
-    let t668 = t667 / t197;
-    let t669 = -t668;
-    let t670 = t667 / t327;
-    let t671 = -t670;
-    let t672 = 0.23999977258511 * vd_p22_rz;
-    let t673 = 0.9707729441837 * vd_p22_ry;
-    let t674 = t673 + t672;
-    let t675 = t674 / t197;
-    let t676 = -t675;
-    let t677 = t674 / t327;
-    let t678 = -t677;
-    let t679 = 0.9707729441837 * vd_p22_rz;
-    let t680 = t679 / t197;
-    let t681 = -t680;
-    let t682 = t679 / t327;
-    let t683 = -t682;
-    let t684 = v_p22_ry * v_b52_x;
-    let t685 = vd_b52_z - t684;
-    let t686 = g_p22_z + t685;
-    let t687 = 0.23004808784757 * t686;
-    let t688 = v_p22_rz * v_b52_x;
-    let t689 = vd_b52_y + t688;
-    let t690 = t689 - neg_g_p22_y;
-    let t691 = 0.93051946315663 * t690;
-    let t692 = v_p22_rz * v_b52_y;
-    let t693 = v_p22_ry * v_b52_z;
-    let t694 = t693 - t692;
-    let t695 = vd_b52_x + t694;
-    let t696 = g_p22_x + t695;
-    let t697 = 0.28497614981675 * t696;
-    let t698 = t697 + t691;
-    let t699 = t698 - t687;
-    let t700 = c_b12 * t699;
-    let t701 = 0.0683942111482 * t686;
-    let t702 = 0.27664713597974 * t690;
-    let t703 = 0.95853460763586 * t696;
-    let t704 = t703 - t702;
-    let t705 = t704 + t701;
-    let t706 = s_b12 * t705;
-    let t707 = t706 + t700;
-    let t708 = 0.9700194172949019 * t707;
-    let t709 = s_b12 * t699;
-    let t710 = c_b12 * t705;
-    let t711 = t710 - t709;
-    let t712 = 0.24302742658156715 * t711;
-    let t713 = t712 + t708;
-    let t714 = L11 * t713;
-    let t715 = 0.24302742658156715 * t707;
-    let t716 = 0.9700194172949019 * t711;
-    let t717 = t716 - t715;
-    let t718 = 0.01838181329939 * t717;
-    let t719 = 0.098495302558553 * t713;
-    let t720 = t719 - t718;
-    let t721 = L2 * t707;
-    let t722 = L21 * t699;
-    let t723 = 0.36587359346146 * t705;
-    let t724 = 0.048858374920227 * t699;
-    let t725 = t724 + t723;
-    let t726 = pos_p22_b52_x * t686;
-    let t727 = 0.23999977258511 * t726;
-    let t728 = pos_p22_b52_x * t690;
-    let t729 = 0.9707729441837 * t728;
-    let t730 = t729 - t727;
-    let t731 = t730 - t725;
-    let t732 = t731 + t722;
-    let t733 = t732 + t721;
-    let t734 = t733 + t720;
-    let t735 = t734 + t714;
-    let t736 = t735 / t197;
-    let t737 = -t736;
-    let t738 = t732 / t327;
-    let t739 = -t738;
-    let t740 = t188 + t690;
-    let t741 = 0.9707729441837 * t740;
-    let t742 = t191 - t686;
-    let t743 = 0.23999977258511 * t742;
-    let t744 = t743 + t741;
-    let t745 = t560 + t744;
-    let t746 = t554 + t745;
-    let t747 = t553 + t746;
-    let t748 = t552 + t747;
-    let t749 = t546 + t748;
-    let t750 = t749 / t197;
-    let t751 = -t750;
-    let t752 = t746 / t327;
-    let t753 = -t752;
-    let t754 = -t527;
-    let t755 = pos_p22_b52_x * t525;
-    let t756 = t696 + t755;
-    let t757 = 0.9707729441837 * t756;
-    let t758 = pos_p22_b52_x * t570;
-    let t759 = 0.23999977258511 * t758;
-    let t760 = t759 + t757;
-    let t761 = t602 - t760;
-    let t762 = t761 - t598;
-    let t763 = t597 + t762;
-    let t764 = t596 + t763;
-    let t765 = t590 + t764;
-    let t766 = t765 / t197;
-    let t767 = -t766;
-    let t768 = t762 / t327;
-    let t769 = -t768;
-    let t770 = -vd_p22_rz;
-    let t771 = 0.9707729441837 * t758;
-    let t772 = pos_p22_b52_x * t526;
-    let t773 = t696 + t772;
-    let t774 = 0.23999977258511 * t773;
-    let t775 = t774 + t771;
-    let t776 = t775 - t642;
-    let t777 = t639 + t776;
-    let t778 = t638 + t777;
-    let t779 = t637 + t778;
-    let t780 = t631 + t779;
-    let t781 = t780 / t197;
-    let t782 = -t781;
-    let t783 = t777 / t327;
-    let t784 = -t783;
-    let t785 = vd_p32_z - t684;
-    let t786 = g_p22_z + t785;
-    let t787 = 0.23004808784757 * t786;
-    let t788 = vd_p32_y + t688;
-    let t789 = t788 - neg_g_p22_y;
-    let t790 = 0.93051946315663 * t789;
-    let t791 = v_p22_rz * v_p32_y;
-    let t792 = v_p22_ry * v_p32_z;
-    let t793 = t792 - t791;
-    let t794 = vd_b52_x + t793;
-    let t795 = g_p22_x + t794;
-    let t796 = 0.28497614981675 * t795;
-    let t797 = t796 + t790;
-    let t798 = t797 - t787;
-    let t799 = c_b12 * t798;
-    let t800 = 0.0683942111482 * t786;
-    let t801 = 0.27664713597974 * t789;
-    let t802 = 0.95853460763586 * t795;
-    let t803 = t802 - t801;
-    let t804 = t803 + t800;
-    let t805 = s_b12 * t804;
-    let t806 = t805 + t799;
-    let t807 = 0.9700194172949019 * t806;
-    let t808 = s_b12 * t798;
-    let t809 = c_b12 * t804;
-    let t810 = t809 - t808;
-    let t811 = 0.24302742658156715 * t810;
-    let t812 = t811 + t807;
-    let t813 = L11 * t812;
-    let t814 = 0.24302742658156715 * t806;
-    let t815 = 0.9700194172949019 * t810;
-    let t816 = t815 - t814;
-    let t817 = 0.01838181329939 * t816;
-    let t818 = 0.098495302558553 * t812;
-    let t819 = t818 - t817;
-    let t820 = L2 * t806;
-    let t821 = L21 * t798;
-    let t822 = 0.36587359346146 * t804;
-    let t823 = 0.048858374920227 * t798;
-    let t824 = t823 + t822;
-    let t825 = pos_p22_b52_x * t786;
-    let t826 = LC3 * t786;
-    let t827 = t826 + t825;
-    let t828 = 0.23999977258511 * t827;
-    let t829 = pos_p22_b52_x * t789;
-    let t830 = LC3 * t789;
-    let t831 = t830 + t829;
-    let t832 = 0.9707729441837 * t831;
-    let t833 = t832 - t828;
-    let t834 = t833 - t824;
-    let t835 = t834 + t821;
-    let t836 = t835 + t820;
-    let t837 = t836 + t819;
-    let t838 = t837 + t813;
-    let t839 = t838 / t197;
-    let t840 = -t839;
-    let t841 = t835 / t327;
-    let t842 = -t841;
-    let t843 = t195 + t789;
-    let t844 = t188 + t843;
-    let t845 = 0.9707729441837 * t844;
-    let t846 = t196 - t786;
-    let t847 = t191 + t846;
-    let t848 = 0.23999977258511 * t847;
-    let t849 = t848 + t845;
-    let t850 = t560 + t849;
-    let t851 = t554 + t850;
-    let t852 = t553 + t851;
-    let t853 = t552 + t852;
-    let t854 = t546 + t853;
-    let t855 = t854 / t197;
-    let t856 = -t855;
-    let t857 = t851 / t327;
-    let t858 = -t857;
-    let t859 = LC3 * t525;
-    let t860 = t795 + t859;
-    let t861 = t755 + t860;
-    let t862 = 0.9707729441837 * t861;
-    let t863 = LC3 * t570;
-    let t864 = t758 + t863;
-    let t865 = 0.23999977258511 * t864;
-    let t866 = t865 + t862;
-    let t867 = t602 - t866;
-    let t868 = t867 - t598;
-    let t869 = t597 + t868;
-    let t870 = t596 + t869;
-    let t871 = t590 + t870;
-    let t872 = t871 / t197;
-    let t873 = -t872;
-    let t874 = t868 / t327;
-    let t875 = -t874;
-    let t876 = 0.9707729441837 * t864;
-    let t877 = LC3 * t526;
-    let t878 = t795 + t877;
-    let t879 = t772 + t878;
-    let t880 = 0.23999977258511 * t879;
-    let t881 = t880 + t876;
-    let t882 = t881 - t642;
-    let t883 = t639 + t882;
-    let t884 = t638 + t883;
-    let t885 = t637 + t884;
-    let t886 = t631 + t885;
-    let t887 = t886 / t197;
-    let t888 = -t887;
-    let t889 = t883 / t327;
-    let t890 = -t889;
-    let t891 = 0.23999977258512 * wrench_y;
-    let t892 = 0.9707729441837 * wrench_z;
-    let t893 = t892 - t891;
-    let t894 = 0.23004808784757 * t893;
-    let t895 = 0.23999977258512 * wrench_z;
-    let t896 = 0.9707729441837 * wrench_y;
-    let t897 = t896 + t895;
-    let t898 = 0.93051946315663 * t897;
-    let t899 = 0.28497614981675 * wrench_x;
-    let t900 = t899 + t898;
-    let t901 = t900 - t894;
-    let t902 = c_b12 * t901;
-    let t903 = 0.0683942111482 * t893;
-    let t904 = 0.27664713597974 * t897;
-    let t905 = 0.95853460763586 * wrench_x;
-    let t906 = t905 - t904;
-    let t907 = t906 + t903;
-    let t908 = s_b12 * t907;
-    let t909 = t908 + t902;
-    let t910 = 0.9700194172949019 * t909;
-    let t911 = s_b12 * t901;
-    let t912 = c_b12 * t907;
-    let t913 = t912 - t911;
-    let t914 = 0.24302742658156715 * t913;
-    let t915 = t914 + t910;
-    let t916 = L11 * t915;
-    let t917 = 0.24302742658156715 * t909;
-    let t918 = 0.9700194172949019 * t913;
-    let t919 = t918 - t917;
-    let t920 = 0.01838181329939 * t919;
-    let t921 = 0.098495302558553 * t915;
-    let t922 = t921 - t920;
-    let t923 = L2 * t909;
-    let t924 = L21 * t901;
-    let t925 = 0.36587359346146 * t907;
-    let t926 = 0.048858374920227 * t901;
-    let t927 = t926 + t925;
-    let t928 = pos_p22_b52_x * t897;
-    let t929 = LC3 * t897;
-    let t930 = 0.23999977258512 * wrench_ry;
-    let t931 = 0.9707729441837 * wrench_rz;
-    let t932 = t931 - t930;
-    let t933 = wrench_x * 0.13130517281345;
-    let t934 = 0.40499744871392 * t897;
-    let t935 = t934 + t933;
-    let t936 = t935 + t932;
-    let t937 = t936 + t929;
-    let t938 = t937 + t928;
-    let t939 = 0.9707729441837 * t938;
-    let t940 = pos_p22_b52_x * t893;
-    let t941 = LC3 * t893;
-    let t942 = 0.40499744871392 * t893;
-    let t943 = wrench_x * 0.013385243295654;
-    let t944 = t943 + t942;
-    let t945 = 0.23999977258512 * wrench_rz;
-    let t946 = 0.9707729441837 * wrench_ry;
-    let t947 = t946 + t945;
-    let t948 = t947 - t944;
-    let t949 = t948 - t941;
-    let t950 = t949 - t940;
-    let t951 = 0.23999977258511 * t950;
-    let t952 = t951 + t939;
-    let t953 = t952 - t927;
-    let t954 = t953 + t924;
-    let t955 = t954 + t923;
-    let t956 = t955 + t922;
-    let t957 = t956 + t916;
-    let t958 = t957 / t197;
-    let t959 = -t958;
-    let t960 = t954 / t327;
-    let t961 = -t960;
-    let t962 = -t13;
-    let t963 = -theta1_ddot;
-    let t964 = -g_b11_x;
-    let t965 = -t227;
-    let t966 = -qdd_b31;
-    let t967 = -g_b31_x;
-    let t968 = -t221;
-    let t969 = -t214;
-    let t970 = -t242;
-    let t971 = -t238;
-    let t972 = -t305;
-    let t973 = -vd_b12_rz;
-    let t974 = -t283;
-    let t975 = -t279;
-    let t976 = -t376;
-    let t977 = -vd_b32_rz;
-    let t978 = -t356;
-    let t979 = -t352;
-    let t980 = -t429;
-    let t981 = -t425;
-    let t982 = -vd_p22_ry;
-    let t983 = -t476;
-    let t984 = -t525;
-    let t985 = -t486;
-    let t986 = -t526;
-    let t987 = -t480;
-    let t988 = -t570;
-    let t989 = t525 - t526;
-    let t990 = -t686;
-    let t991 = -t696;
-    let t992 = -t690;
-    let t993 = -t786;
-    let t994 = -t795;
-    let t995 = -t789;
+    let t213 = -(t210 / t94);
+    let t214 = 0.23999977258511 * t183 - 0.9707729441837 * t165;
+    let t215 = -(t214 / t44);
+    let t216 = -(t214 / t94);
+    let t217 = 0.23999977258511 * vd_p22_ry;
+    let t218 = -(t217 / t44);
+    let t219 = -(t217 / t94);
+    let t220 = 0.23999977258511 * t164 - 0.9707729441837 * t183;
+    let t221 = -(t220 / t44);
+    let t222 = -(t220 / t94);
+    let t223 = 0.9707729441837 * vd_p22_ry + 0.23999977258511 * vd_p22_rz;
+    let t224 = -(t223 / t44);
+    let t225 = -(t223 / t94);
+    let t226 = 0.9707729441837 * vd_p22_rz;
+    let t227 = -(t226 / t44);
+    let t228 = -(t226 / t94);
+    let t229 = v_p22_ry * v_b52_x;
+    let t230 = g_p22_z + (vd_b52_z - t229);
+    let t231 = v_p22_rz * v_b52_x;
+    let t232 = vd_b52_y + t231 - neg_g_p22_y;
+    let t233 = vd_b52_x + (v_p22_ry * v_b52_z - v_p22_rz * v_b52_y);
+    let t234 = g_p22_x + t233;
+    let t235 = 0.28497614981675 * t234 + 0.93051946315663 * t232
+        - 0.23004808784757 * t230;
+    let t236 = 0.95853460763586 * t234 - 0.27664713597974 * t232
+        + 0.0683942111482 * t230;
+    let t237 = s_b12 * t236 + c_b12 * t235;
+    let t238 = c_b12 * t236 - s_b12 * t235;
+    let t239 = 0.24302742658156715 * t238 + 0.9700194172949019 * t237;
+    let t240 = 0.01838181329939
+        * (0.9700194172949019 * t238 - 0.24302742658156715 * t237);
+    let t241 = 0.9707729441837 * (pos_p22_b52_x * t232)
+        - 0.23999977258511 * (pos_p22_b52_x * t230);
+    let t242 = t241 - (0.048858374920227 * t235 + 0.36587359346146 * t236);
+    let t243 = t242 + L21 * t235;
+    let t244 = t243 + L2 * t237 + (0.098495302558553 * t239 - t240);
+    let t245 = -((t244 + L11 * t239) / t44);
+    let t246 = -(t243 / t94);
+    let t247 = 0.23999977258511 * (t41 - t230) + 0.9707729441837 * (t40 + t232);
+    let t248 = t176 + (t177 + t247);
+    let t249 = (t172 + (t174 + (t175 + t248))) / t44;
+    let t250 = -t249;
+    let t251 = -(t248 / t94);
+    let t252 = -t166;
+    let t253 = pos_p22_b52_x * t164;
+    let t254 = pos_p22_b52_x * t183;
+    let t255 = 0.23999977258511 * t254 + 0.9707729441837 * (t234 + t253);
+    let t256 = t194 - t255 - t193;
+    let t257 = (t189 + (t191 + (t192 + t256))) / t44;
+    let t258 = -t257;
+    let t259 = -(t256 / t94);
+    let t260 = -vd_p22_rz;
+    let t261 = pos_p22_b52_x * t165;
+    let t262 = 0.23999977258511 * (t234 + t261) + 0.9707729441837 * t254;
+    let t263 = t208 + (t262 - t209);
+    let t264 = (t204 + (t206 + (t207 + t263))) / t44;
+    let t265 = -t264;
+    let t266 = -(t263 / t94);
+    let t267 = g_p22_z + (vd_p32_z - t229);
+    let t268 = vd_p32_y + t231 - neg_g_p22_y;
+    let t269 = vd_b52_x + (v_p22_ry * v_p32_z - v_p22_rz * v_p32_y);
+    let t270 = g_p22_x + t269;
+    let t271 = 0.28497614981675 * t270 + 0.93051946315663 * t268
+        - 0.23004808784757 * t267;
+    let t272 = 0.95853460763586 * t270 - 0.27664713597974 * t268
+        + 0.0683942111482 * t267;
+    let t273 = s_b12 * t272 + c_b12 * t271;
+    let t274 = c_b12 * t272 - s_b12 * t271;
+    let t275 = 0.24302742658156715 * t274 + 0.9700194172949019 * t273;
+    let t276 = 0.01838181329939
+        * (0.9700194172949019 * t274 - 0.24302742658156715 * t273);
+    let t277 = 0.23999977258511 * (LC3 * t267 + pos_p22_b52_x * t267);
+    let t278 = 0.9707729441837 * (LC3 * t268 + pos_p22_b52_x * t268);
+    let t279 = t278 - t277 - (0.048858374920227 * t271 + 0.36587359346146 * t272);
+    let t280 = t279 + L21 * t271;
+    let t281 = t280 + L2 * t273 + (0.098495302558553 * t275 - t276);
+    let t282 = -((t281 + L11 * t275) / t44);
+    let t283 = -(t280 / t94);
+    let t284 = 0.23999977258511 * (t41 + (t43 - t267))
+        + 0.9707729441837 * (t40 + (t42 + t268));
+    let t285 = t176 + (t177 + t284);
+    let t286 = (t172 + (t174 + (t175 + t285))) / t44;
+    let t287 = -t286;
+    let t288 = -(t285 / t94);
+    let t289 = 0.9707729441837 * (t253 + (t270 + LC3 * t164));
+    let t290 = t254 + LC3 * t183;
+    let t291 = t194 - (0.23999977258511 * t290 + t289) - t193;
+    let t292 = (t189 + (t191 + (t192 + t291))) / t44;
+    let t293 = -t292;
+    let t294 = -(t291 / t94);
+    let t295 = 0.23999977258511 * (t261 + (t270 + LC3 * t165));
+    let t296 = t208 + (t295 + 0.9707729441837 * t290 - t209);
+    let t297 = (t204 + (t206 + (t207 + t296))) / t44;
+    let t298 = -t297;
+    let t299 = -(t296 / t94);
+    let t300 = 0.9707729441837 * wrench_z - 0.23999977258512 * wrench_y;
+    let t301 = 0.9707729441837 * wrench_y + 0.23999977258512 * wrench_z;
+    let t302 = 0.28497614981675 * wrench_x + 0.93051946315663 * t301
+        - 0.23004808784757 * t300;
+    let t303 = 0.95853460763586 * wrench_x - 0.27664713597974 * t301
+        + 0.0683942111482 * t300;
+    let t304 = s_b12 * t303 + c_b12 * t302;
+    let t305 = c_b12 * t303 - s_b12 * t302;
+    let t306 = 0.24302742658156715 * t305 + 0.9700194172949019 * t304;
+    let t307 = 0.01838181329939
+        * (0.9700194172949019 * t305 - 0.24302742658156715 * t304);
+    let t308 = 0.40499744871392 * t301 + wrench_x * 0.13130517281345
+        + (0.9707729441837 * wrench_rz - 0.23999977258512 * wrench_ry);
+    let t309 = t308 + LC3 * t301 + pos_p22_b52_x * t301;
+    let t310 = 0.9707729441837 * wrench_ry + 0.23999977258512 * wrench_rz
+        - (wrench_x * 0.013385243295654 + 0.40499744871392 * t300);
+    let t311 = t310 - LC3 * t300 - pos_p22_b52_x * t300;
+    let t312 = 0.23999977258511 * t311 + 0.9707729441837 * t309
+        - (0.048858374920227 * t302 + 0.36587359346146 * t303);
+    let t313 = t312 + L21 * t302;
+    let t314 = t313 + L2 * t304 + (0.098495302558553 * t306 - t307);
+    let t315 = -((t314 + L11 * t306) / t44);
+    let t316 = -(t313 / t94);
+    let t317 = -t7;
+    let t318 = -theta1_ddot;
+    let t319 = -g_b11_x;
+    let t320 = -t57;
+    let t321 = -qdd_b31;
+    let t322 = -g_b31_x;
+    let t323 = -t54;
+    let t324 = -t52;
+    let t325 = -t62;
+    let t326 = -t61;
+    let t327 = -t83;
+    let t328 = -vd_b12_rz;
+    let t329 = -t76;
+    let t330 = -t75;
+    let t331 = -t112;
+    let t332 = -vd_b32_rz;
+    let t333 = -t105;
+    let t334 = -t104;
+    let t335 = -t134;
+    let t336 = -t133;
+    let t337 = -vd_p22_ry;
+    let t338 = -t150;
+    let t339 = -t164;
+    let t340 = -t153;
+    let t341 = -t165;
+    let t342 = -t151;
+    let t343 = -t183;
+    let t344 = t164 - t165;
+    let t345 = -t230;
+    let t346 = -t234;
+    let t347 = -t232;
+    let t348 = -t267;
+    let t349 = -t270;
+    let t350 = -t268;
     let out = Regressor {
         matrix: [
             [
@@ -7219,217 +3827,217 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
+                t45,
+                t46,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t47,
+                0.0,
+                t49,
+                t50,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t51,
+                t55,
+                t58,
+                t60,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t51,
+                t66,
+                t72,
+                t74,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t47,
+                t82,
+                t93,
+                t100,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t102,
+                t111,
+                t122,
+                t129,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t131,
+                t141,
+                t144,
+                t148,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t131,
+                t162,
+                t181,
+                t197,
+                t212,
+                0.0,
+                t215,
+                t218,
+                t221,
+                t224,
+                t227,
+                t245,
+                t250,
+                t258,
+                t265,
+                0.0,
+                t215,
+                t218,
+                t221,
+                t224,
+                t227,
+                t282,
+                t287,
+                t293,
+                t298,
+                0.0,
+                t215,
+                t218,
+                t221,
+                t224,
+                t227,
+            ],
+            [
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t95,
+                t101,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t103,
+                0.0,
+                t124,
+                t130,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t132,
+                t142,
+                t146,
+                t149,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                t132,
+                t163,
+                t182,
                 t198,
-                t199,
+                t213,
                 0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t201,
-                0.0,
-                t205,
-                t208,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t212,
+                t216,
+                t219,
                 t222,
-                t229,
-                t235,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t212,
-                t254,
-                t268,
-                t276,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t201,
-                t303,
-                t326,
-                t344,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t347,
-                t374,
-                t395,
-                t413,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t418,
-                t449,
-                t458,
-                t469,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t418,
-                t521,
-                t567,
-                t609,
-                t650,
-                0.0,
-                t657,
-                t662,
-                t669,
-                t676,
-                t681,
-                t737,
-                t751,
-                t767,
-                t782,
-                0.0,
-                t657,
-                t662,
-                t669,
-                t676,
-                t681,
-                t840,
-                t856,
-                t873,
-                t888,
-                0.0,
-                t657,
-                t662,
-                t669,
-                t676,
-                t681,
-            ],
-            [
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t329,
-                t345,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t349,
-                0.0,
-                t400,
-                t416,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t422,
-                t453,
-                t463,
-                t473,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                0.0,
-                t422,
-                t523,
-                t569,
-                t611,
-                t652,
-                0.0,
-                t659,
-                t664,
-                t671,
-                t678,
-                t683,
-                t739,
-                t753,
-                t769,
-                t784,
-                0.0,
-                t659,
-                t664,
-                t671,
-                t678,
-                t683,
-                t842,
-                t858,
-                t875,
-                t890,
-                0.0,
-                t659,
-                t664,
-                t671,
-                t678,
-                t683,
+                t225,
+                t228,
+                t246,
+                t251,
+                t259,
+                t266,
+                0.0,
+                t216,
+                t219,
+                t222,
+                t225,
+                t228,
+                t283,
+                t288,
+                t294,
+                t299,
+                0.0,
+                t216,
+                t219,
+                t222,
+                t225,
+                t228,
             ],
             [
                 0.0,
@@ -7522,9 +4130,9 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
-                t696,
-                t754,
-                t770,
+                t234,
+                t252,
+                t260,
                 vd_p22_ry,
                 0.0,
                 0.0,
@@ -7532,9 +4140,9 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
                 0.0,
                 0.0,
-                t795,
-                t754,
-                t770,
+                t270,
+                t252,
+                t260,
                 vd_p22_ry,
                 0.0,
                 0.0,
@@ -7544,7 +4152,7 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 0.0,
             ],
         ],
-        wrench_part: [t959, t961, wrench_x],
+        wrench_part: [t315, t316, wrench_x],
         vdc: [
             [
                 [
@@ -7625,11 +4233,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [g_b11_x, t962, t963, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [g_b11_x, t317, t318, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
                     g_b11_y,
                     theta1_ddot,
-                    t962,
+                    t317,
                     0.0,
                     0.0,
                     0.0,
@@ -7642,12 +4250,12 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t91, 0.0, 0.0, 0.0, 0.0, t963, t13, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, g_b11_x, 0.0, 0.0, 0.0, 0.0, t962, t963, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t25, 0.0, 0.0, 0.0, 0.0, t318, t7, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, g_b11_x, 0.0, 0.0, 0.0, 0.0, t317, t318, 0.0, 0.0, 0.0],
                 [
                     0.0,
                     g_b11_y,
-                    t964,
+                    t319,
                     0.0,
                     theta1_ddot,
                     theta1_ddot,
@@ -7661,11 +4269,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [g_b31_x, t965, t966, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [g_b31_x, t320, t321, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
                     g_b31_y,
                     qdd_b31,
-                    t965,
+                    t320,
                     0.0,
                     0.0,
                     0.0,
@@ -7678,12 +4286,12 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t96, 0.0, 0.0, 0.0, 0.0, t966, t227, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, g_b31_x, 0.0, 0.0, 0.0, 0.0, t965, t966, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t26, 0.0, 0.0, 0.0, 0.0, t321, t57, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, g_b31_x, 0.0, 0.0, 0.0, 0.0, t320, t321, 0.0, 0.0, 0.0],
                 [
                     0.0,
                     g_b31_y,
-                    t967,
+                    t322,
                     0.0,
                     qdd_b31,
                     qdd_b31,
@@ -7697,15 +4305,15 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [t221, t965, t966, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [t214, qdd_b31, t965, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t54, t320, t321, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t52, qdd_b31, t320, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t969, 0.0, 0.0, 0.0, 0.0, t966, t227, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t221, 0.0, 0.0, 0.0, 0.0, t965, t966, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t324, 0.0, 0.0, 0.0, 0.0, t321, t57, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t54, 0.0, 0.0, 0.0, 0.0, t320, t321, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    t214,
-                    t968,
+                    t52,
+                    t323,
                     0.0,
                     qdd_b31,
                     qdd_b31,
@@ -7719,11 +4327,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [t242, t962, t963, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t62, t317, t318, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
-                    t238,
+                    t61,
                     theta1_ddot,
-                    t962,
+                    t317,
                     0.0,
                     0.0,
                     0.0,
@@ -7736,12 +4344,12 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t971, 0.0, 0.0, 0.0, 0.0, t963, t13, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t242, 0.0, 0.0, 0.0, 0.0, t962, t963, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t326, 0.0, 0.0, 0.0, 0.0, t318, t7, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t62, 0.0, 0.0, 0.0, 0.0, t317, t318, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    t238,
-                    t970,
+                    t61,
+                    t325,
                     0.0,
                     theta1_ddot,
                     theta1_ddot,
@@ -7755,29 +4363,15 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [t283, t972, t973, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [
-                    t279,
-                    vd_b12_rz,
-                    t972,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                ],
+                [t76, t327, t328, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t75, vd_b12_rz, t327, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t975, 0.0, 0.0, 0.0, 0.0, t973, t305, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t283, 0.0, 0.0, 0.0, 0.0, t972, t973, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t330, 0.0, 0.0, 0.0, 0.0, t328, t83, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t76, 0.0, 0.0, 0.0, 0.0, t327, t328, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    t279,
-                    t974,
+                    t75,
+                    t329,
                     0.0,
                     vd_b12_rz,
                     vd_b12_rz,
@@ -7791,11 +4385,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [t356, t976, t977, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t105, t331, t332, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
-                    t352,
+                    t104,
                     vd_b32_rz,
-                    t976,
+                    t331,
                     0.0,
                     0.0,
                     0.0,
@@ -7808,12 +4402,12 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t979, 0.0, 0.0, 0.0, 0.0, t977, t376, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t356, 0.0, 0.0, 0.0, 0.0, t976, t977, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t334, 0.0, 0.0, 0.0, 0.0, t332, t112, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t105, 0.0, 0.0, 0.0, 0.0, t331, t332, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    t352,
-                    t978,
+                    t104,
+                    t333,
                     0.0,
                     vd_b32_rz,
                     vd_b32_rz,
@@ -7827,11 +4421,11 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                 ],
             ],
             [
-                [t429, t976, t977, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t134, t331, t332, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
-                    t425,
+                    t133,
                     vd_b32_rz,
-                    t976,
+                    t331,
                     0.0,
                     0.0,
                     0.0,
@@ -7844,12 +4438,12 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t981, 0.0, 0.0, 0.0, 0.0, t977, t376, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, t429, 0.0, 0.0, 0.0, 0.0, t976, t977, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t336, 0.0, 0.0, 0.0, 0.0, t332, t112, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, t134, 0.0, 0.0, 0.0, 0.0, t331, t332, 0.0, 0.0, 0.0],
                 [
                     0.0,
-                    t425,
-                    t980,
+                    t133,
+                    t335,
                     0.0,
                     vd_b32_rz,
                     vd_b32_rz,
@@ -7864,9 +4458,9 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
             ],
             [
                 [
-                    t486,
-                    t754,
-                    t770,
+                    t153,
+                    t252,
+                    t260,
                     vd_p22_ry,
                     0.0,
                     0.0,
@@ -7879,10 +4473,10 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [
-                    t480,
+                    t151,
                     vd_p22_rz,
-                    t984,
-                    t570,
+                    t339,
+                    t183,
                     0.0,
                     0.0,
                     0.0,
@@ -7893,126 +4487,48 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                     0.0,
                 ],
-                [t476, t982, t570, t986, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t150, t337, t183, t341, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
                     0.0,
                     0.0,
-                    t476,
-                    t987,
+                    t150,
+                    t342,
                     0.0,
-                    t570,
-                    t988,
-                    t982,
-                    t770,
-                    t989,
+                    t183,
+                    t343,
+                    t337,
+                    t260,
+                    t344,
                     0.0,
-                    t988,
-                    t570,
+                    t343,
+                    t183,
                 ],
                 [
                     0.0,
-                    t983,
+                    t338,
                     0.0,
-                    t486,
+                    t153,
                     vd_p22_ry,
                     0.0,
                     vd_p22_ry,
-                    t988,
-                    t984,
-                    t770,
-                    0.0,
-                    vd_p22_ry,
-                    0.0,
-                ],
-                [
-                    0.0,
-                    t480,
-                    t985,
-                    0.0,
-                    vd_p22_rz,
-                    vd_p22_rz,
-                    0.0,
-                    t526,
-                    t570,
-                    t982,
-                    0.0,
-                    0.0,
-                    vd_p22_rz,
-                ],
-            ],
-            [
-                [
-                    t696,
-                    t754,
-                    t770,
-                    vd_p22_ry,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                ],
-                [
-                    t690,
-                    vd_p22_rz,
-                    t984,
-                    t570,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                ],
-                [t686, t982, t570, t986, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-                [
-                    0.0,
-                    0.0,
-                    t686,
-                    t992,
-                    0.0,
-                    t570,
-                    t988,
-                    t982,
-                    t770,
-                    t989,
-                    0.0,
-                    t988,
-                    t570,
-                ],
-                [
-                    0.0,
-                    t990,
-                    0.0,
-                    t696,
-                    vd_p22_ry,
-                    0.0,
-                    vd_p22_ry,
-                    t988,
-                    t984,
-                    t770,
+                    t343,
+                    t339,
+                    t260,
                     0.0,
                     vd_p22_ry,
                     0.0,
                 ],
                 [
                     0.0,
-                    t690,
-                    t991,
+                    t151,
+                    t340,
                     0.0,
                     vd_p22_rz,
                     vd_p22_rz,
                     0.0,
-                    t526,
-                    t570,
-                    t982,
+                    t165,
+                    t183,
+                    t337,
                     0.0,
                     0.0,
                     vd_p22_rz,
@@ -8020,9 +4536,9 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
             ],
             [
                 [
-                    t795,
-                    t754,
-                    t770,
+                    t234,
+                    t252,
+                    t260,
                     vd_p22_ry,
                     0.0,
                     0.0,
@@ -8035,10 +4551,10 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                 ],
                 [
-                    t789,
+                    t232,
                     vd_p22_rz,
-                    t984,
-                    t570,
+                    t339,
+                    t183,
                     0.0,
                     0.0,
                     0.0,
@@ -8049,48 +4565,126 @@ pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
                     0.0,
                     0.0,
                 ],
-                [t786, t982, t570, t986, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [t230, t337, t183, t341, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                 [
                     0.0,
                     0.0,
-                    t786,
-                    t995,
+                    t230,
+                    t347,
                     0.0,
-                    t570,
-                    t988,
-                    t982,
-                    t770,
-                    t989,
+                    t183,
+                    t343,
+                    t337,
+                    t260,
+                    t344,
                     0.0,
-                    t988,
-                    t570,
+                    t343,
+                    t183,
                 ],
                 [
                     0.0,
-                    t993,
+                    t345,
                     0.0,
-                    t795,
+                    t234,
                     vd_p22_ry,
                     0.0,
                     vd_p22_ry,
-                    t988,
-                    t984,
-                    t770,
+                    t343,
+                    t339,
+                    t260,
                     0.0,
                     vd_p22_ry,
                     0.0,
                 ],
                 [
                     0.0,
-                    t789,
-                    t994,
+                    t232,
+                    t346,
                     0.0,
                     vd_p22_rz,
                     vd_p22_rz,
                     0.0,
-                    t526,
-                    t570,
-                    t982,
+                    t165,
+                    t183,
+                    t337,
+                    0.0,
+                    0.0,
+                    vd_p22_rz,
+                ],
+            ],
+            [
+                [
+                    t270,
+                    t252,
+                    t260,
+                    vd_p22_ry,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [
+                    t268,
+                    vd_p22_rz,
+                    t339,
+                    t183,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                ],
+                [t267, t337, t183, t341, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [
+                    0.0,
+                    0.0,
+                    t267,
+                    t350,
+                    0.0,
+                    t183,
+                    t343,
+                    t337,
+                    t260,
+                    t344,
+                    0.0,
+                    t343,
+                    t183,
+                ],
+                [
+                    0.0,
+                    t348,
+                    0.0,
+                    t270,
+                    vd_p22_ry,
+                    0.0,
+                    vd_p22_ry,
+                    t343,
+                    t339,
+                    t260,
+                    0.0,
+                    vd_p22_ry,
+                    0.0,
+                ],
+                [
+                    0.0,
+                    t268,
+                    t349,
+                    0.0,
+                    vd_p22_rz,
+                    vd_p22_rz,
+                    0.0,
+                    t165,
+                    t183,
+                    t337,
                     0.0,
                     0.0,
                     vd_p22_rz,
