@@ -1,4 +1,4 @@
-//! Times the plant (issue 12 item 6): 30 s of simulated time with the published plant of the
+//! Times the plant: 30 s of simulated time with the published plant of the
 //! default model, the generated engine's forward dynamics, RK4 at `--step` (default 1e-3 s),
 //! the valves driven open loop by slow sines (there is no controller in this measurement).
 //! Prints wall time, the real-time factor and ns per plant step (4 right-hand sides each).

@@ -20,8 +20,6 @@ use vdcgen_codegen::model::Model;
 
 fn main() {
     println!("cargo:rerun-if-env-changed=VDCGEN_MODEL");
-    // `Config::compile` also gives this crate's rustc a larger stack (`emit::RUSTC_STACK`), so
-    // that full debug info of the long generated functions compiles without a profile setting.
     println!("cargo:rerun-if-env-changed=VDCGEN_PRECISION");
     let precision = match std::env::var("VDCGEN_PRECISION").as_deref() {
         Err(_) | Ok("" | "f64") => Precision::F64,

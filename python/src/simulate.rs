@@ -1,4 +1,4 @@
-//! `Model.simulate`: the closed loop of the root crate ([`closed_loop::run`], issue 12) with
+//! `Model.simulate`: the closed loop of the root crate ([`closed_loop::run`]) with
 //! the options of `vdcgen simulate`, its rows returned as numpy columns named like the CSV's.
 //!
 //! The options are built from [`LoopOptions::published`] with only the fields the caller names

@@ -118,7 +118,7 @@ pub fn select<T: Real>(c: T, x: T, y: T) -> T {
 /// trait methods inlined call by call); calling these, 7.6 s, the same as the helpers written in
 /// the file itself. Each computes exactly what its generic twin does (tested below).
 macro_rules! choices {
-    ($t:ident, $mask:expr) => {
+    ($t:ident, $bits:ty, $mask:expr) => {
         /// `|x|` (libm's `fabs`): the sign bit cleared.
         #[inline(always)]
         pub fn abs(x: $t) -> $t {
@@ -151,26 +151,27 @@ macro_rules! choices {
             min(max(x, lo), hi)
         }
 
-        /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`).
+        /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`): the bits of one or the other,
+        /// picked by a mask rather than a branch. Same result as the branch for every input;
+        /// but a controller tick's thousand branch-form selects, paired by LLVM's SLP
+        /// vectorizer, stalled rustc 1.95's VectorCombine pass for minutes in release builds
+        /// (measured on model.yaml's `control_tick`: >10 min of CPU, 3.7 s with the mask).
         #[inline(always)]
         pub fn select(c: $t, x: $t, y: $t) -> $t {
-            if c > 0.0 {
-                x
-            } else {
-                y
-            }
+            let mask = <$bits>::from(c > 0.0).wrapping_neg();
+            $t::from_bits((x.to_bits() & mask) | (y.to_bits() & !mask))
         }
     };
 }
 
 /// The choices on `f64`, for generated `f64` code.
 pub mod f64 {
-    choices!(f64, 0x7fff_ffff_ffff_ffff);
+    choices!(f64, u64, 0x7fff_ffff_ffff_ffff);
 }
 
 /// The choices on `f32`, for generated `f32` code.
 pub mod f32 {
-    choices!(f32, 0x7fff_ffff);
+    choices!(f32, u32, 0x7fff_ffff);
 }
 
 #[cfg(test)]
@@ -233,7 +234,10 @@ mod tests {
                 assert_eq!(super::f64::max(x, y).to_bits(), max(x, y).to_bits());
                 assert_eq!(super::f64::min(x, y).to_bits(), min(x, y).to_bits());
                 assert_eq!(super::f64::select(x, y, 7.0).to_bits(), select(x, y, 7.0).to_bits());
+                assert_eq!(super::f64::select(x, 7.0, y).to_bits(), select(x, 7.0, y).to_bits());
                 let (a, b) = (x as f32, y as f32);
+                assert_eq!(super::f32::select(a, b, 7.0).to_bits(), select(a, b, 7.0).to_bits());
+                assert_eq!(super::f32::select(a, 7.0, b).to_bits(), select(a, 7.0, b).to_bits());
                 assert_eq!(super::f32::max(a, b).to_bits(), max(a, b).to_bits());
                 assert_eq!(super::f32::min(a, b).to_bits(), min(a, b).to_bits());
                 for &z in &values {
@@ -252,6 +256,21 @@ mod tests {
         assert_eq!(select(-0.0, 2.0, 3.0), 3.0);
         assert_eq!(select(f64::NAN, 2.0, 3.0), 3.0);
         assert_eq!(select(1.0f32, 2.0, 3.0), 2.0);
+        // The masked per-type selects hand on the chosen value's exact bits (a NaN's payload,
+        // a zero's sign) and pick `y` at c = 0 (a mask from `c >= 0` would not).
+        let payload = f64::from_bits(0x7ff8_0000_dead_beef);
+        assert_eq!(super::f64::select(1.0, payload, 0.0).to_bits(), payload.to_bits());
+        assert_eq!(super::f64::select(-1.0, 0.0, -0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(super::f64::select(0.0, 2.0, 3.0), 3.0);
+        assert_eq!(super::f64::select(f64::NAN, 2.0, 3.0), 3.0);
+        let payload = f32::from_bits(0x7fc0_beef);
+        assert_eq!(super::f32::select(1.0, payload, 0.0).to_bits(), payload.to_bits());
+        assert_eq!(super::f32::select(0.0, 2.0, 3.0), 3.0);
+        let wrong = |c: f64, x: f64, y: f64| {
+            let mask = u64::from(c >= 0.0).wrapping_neg();
+            f64::from_bits((x.to_bits() & mask) | (y.to_bits() & !mask))
+        };
+        assert_ne!(wrong(0.0, 2.0, 3.0), super::f64::select(0.0, 2.0, 3.0));
     }
 
     #[test]

@@ -1,4 +1,4 @@
-//! `vdcgen control`: one tick of a fresh VDC controller in joint mode (issue 11 item 8).
+//! `vdcgen control`: one tick of a fresh VDC controller in joint mode.
 
 use super::eval::values;
 use super::{EngineKind, Failure};

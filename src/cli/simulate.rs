@@ -1,5 +1,4 @@
-//! `vdcgen simulate`: the closed loop of the hydraulic manipulator under a controller (issue 12
-//! item 3): a CSV streamed tick by tick and a summary.
+//! `vdcgen simulate`: the closed loop of the hydraulic manipulator under a controller: a CSV streamed tick by tick and a summary.
 
 use super::{load_model, Failure};
 use clap::ValueEnum;

@@ -1,4 +1,4 @@
-//! The closed loop (issue 12 item 3): the plant of [`super::plant`] under a controller at its
+//! The closed loop: the plant of [`super::plant`] under a controller at its
 //! sample time, with the published sensor noise and the model's demonstration motions, one
 //! CSV row per tick streamed to a sink, and the run's summary.
 //!
@@ -26,7 +26,7 @@ use vdcgen_codegen::model::{ControllerSpec, Model};
 /// Which controller closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControllerKind {
-    /// The VDC controller (issue 11), generated when it was built from the model, else generic.
+    /// The VDC controller, generated when it was built from the model, else generic.
     Vdc,
     /// The required forces of the desired motion with the model's parameters and no feedback:
     /// the same controller with every feedback gain zero (λ, Λ, K_A, k_x, k_f), no adaptation
@@ -262,7 +262,7 @@ fn estimate_columns(model: &Model) -> Vec<(String, &'static str, usize)> {
     c
 }
 
-/// The CSV header of a run (issue 12 item 3): `time_s`; per coordinate `<c>_rad` (or `_m`),
+/// The CSV header of a run: `time_s`; per coordinate `<c>_rad` (or `_m`),
 /// `<c>_dot_rad_per_s`, `<c>_ddot_rad_per_s2` (the plant's true state; the suffixes of
 /// [`unit_suffix`], so `vdcgen trajectory --input` and `--motion FILE.csv` read it back), with
 /// noise `<c>_measured_rad` (the encoder's reading) and `<c>_dot_measured_rad_per_s` (θ̇ as the

@@ -1,4 +1,4 @@
-//! The PNG figure of a closed-loop run (issue 12 item 3): panels of time series stacked in a
+//! The PNG figure of a closed-loop run: panels of time series stacked in a
 //! grid, each with its own y axis and legend (plotters, the embedded DejaVu Sans of
 //! [`crate::plot`]).
 

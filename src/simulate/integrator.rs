@@ -1,5 +1,4 @@
-//! Fixed-step RK4 of the plant between controller ticks, and the energy bookkeeping (issue 12
-//! item 2).
+//! Fixed-step RK4 of the plant between controller ticks, and the energy bookkeeping.
 //!
 //! A controller tick sets the valve commands ([`Plant::command`]); the period that follows is
 //! integrated in `T/h` classical Runge–Kutta steps of the plant step `h` (which must divide the

@@ -1,4 +1,4 @@
-//! Closed-loop simulation of a hydraulic manipulator (issue 12): the plant of vdc-control.md §3
+//! Closed-loop simulation of a hydraulic manipulator: the plant of vdc-control.md §3
 //! ([`plant`]) and its fixed-step integration with the energy bookkeeping ([`integrator`]).
 //!
 //! ```

@@ -1,4 +1,4 @@
-//! The VDC controller of issue 11 (vdc-control.md §1–§2.6), written once over any [`Scalar`]:
+//! The VDC controller (vdc-control.md §1–§2.6), written once over any [`Scalar`]:
 //! in `f64` it is the generic controller ([`crate::eval::control`]), traced on the symbolic
 //! scalar it is the generated `control_step_*`, bit-identically.
 //!
@@ -10,8 +10,8 @@
 //!   `dV_r/dt` (§2.3), `F*_r` and adaptation (§2.4), the force recursion on `F*_r` (§2.5), the
 //!   actuator level (§2.6);
 //! - [`required`]: the required joint rates of both modes (§2.2) and the Cartesian Jacobian;
-//! - [`checks`]: the fail-safe rule (issue 11 item 6) and the typed [`checks::ControlError`];
-//! - [`power`]: the virtual power flows `p = (V_r − V)ᵀ(F_r − F)` (§2.4, issue 11 item 5);
+//! - [`checks`]: the fail-safe rule and the typed [`checks::ControlError`];
+//! - [`power`]: the virtual power flows `p = (V_r − V)ᵀ(F_r − F)` (§2.4);
 //! - [`filter`], [`adapt`], [`actuator`]: the filters, the clamped trapezoidal adaptation and
 //!   one cylinder's actuator-level tick.
 //!

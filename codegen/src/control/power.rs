@@ -1,5 +1,5 @@
-//! Virtual power flows `p_A = (ᴬV_r − ᴬV)ᵀ(ᴬF_r − ᴬF)` at every frame (vdc-control.md §2.4,
-//! issue 11 item 5): the quantity VDC's stability argument rests on.
+//! Virtual power flows `p_A = (ᴬV_r − ᴬV)ᵀ(ᴬF_r − ᴬF)` at every frame (vdc-control.md §2.4): the
+//! quantity VDC's stability argument rests on.
 //!
 //! `V_r`, `V` and `F_r` are the last tick's (the required velocities, the measured ones and the
 //! required force recursion on `F*_r`); `F` is the model's own force recursion at the measured

@@ -144,18 +144,6 @@ pub struct Generated {
     pub graph_nodes: usize,
 }
 
-/// Stack size, bytes, for the threads of the rustc that compiles generated code: 256 MiB.
-///
-/// A generated function is a long straight line of `let`s; with full debug info (the default
-/// dev profile) rustc nests one lexical scope per `let` and LLVM's DWARF writer recurses through
-/// them, which overflowed rustc's default stack (SIGSEGV) on the forestry crane's `derivatives`
-/// (11 000 lets). [`Config::compile`] prints `cargo:rustc-env=RUST_MIN_STACK=` this size when it
-/// runs in a build script, so the crate that includes the code compiles without any profile
-/// setting: cargo passes the variable to that crate's rustc only, and rustc and std size their
-/// threads by it (measured: 256 MiB compiles the forestry crane with every function in a dev
-/// build; the memory is reserved, not touched, unless the recursion needs it).
-pub const RUSTC_STACK: usize = 256 << 20;
-
 /// Options of the generator, in the spirit of `prost_build::Config`.
 ///
 /// ```no_run
@@ -236,11 +224,6 @@ impl Config {
     ) -> Result<std::path::PathBuf, GenerateError> {
         let m = Model::from_path(model)?;
         let g = self.generate(&m)?;
-        // In a build script (cargo sets OUT_DIR and TARGET only there), give the rustc of the
-        // crate that includes the code a stack its debug info fits in (see [`RUSTC_STACK`]).
-        if std::env::var_os("OUT_DIR").is_some() && std::env::var_os("TARGET").is_some() {
-            println!("cargo:rustc-env=RUST_MIN_STACK={RUSTC_STACK}");
-        }
         let path = out_dir.as_ref().join(self.file_name.as_deref().unwrap_or("model.rs"));
         std::fs::write(&path, g.code)
             .map_err(|e| GenerateError::Io { path: path.display().to_string(), message: e.to_string() })?;

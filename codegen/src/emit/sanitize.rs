@@ -20,7 +20,7 @@ pub fn ident(name: &str) -> Option<String> {
 pub fn comment_text(text: &str) -> String {
     let mut out: String = text
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || " _-+.,:;()[]=<>'#/*".contains(c) { c } else { '?' })
+        .map(|c| if c.is_ascii_alphanumeric() || " _-+.,:;()[]=<>'#/*^".contains(c) { c } else { '?' })
         .collect();
     for (bad, good) in [("//", "/ /"), ("/*", "/ *"), ("*/", "* /")] {
         while out.contains(bad) {
@@ -50,5 +50,8 @@ mod tests {
             assert!(t.chars().all(|c| c.is_ascii() && !c.is_ascii_control() && c != '"' && c != '\\'), "{t}");
         }
         assert_eq!(comment_text("V and dV/dt, F*"), "V and dV/dt, F*");
+        // The emitter's formulas keep their exponents; anything else outside the set is `?`.
+        assert_eq!(comment_text("J^T (J J^T + mu^2 I)^-1"), "J^T (J J^T + mu^2 I)^-1");
+        assert_eq!(comment_text("Y_A\u{1d40}"), "Y_A?");
     }
 }

@@ -197,7 +197,7 @@ pub struct CylinderControl {
     pub friction_compensation: bool,
 }
 
-/// The VDC controller's data (issue 11): gains, filters, adaptation.
+/// The VDC controller's data: gains, filters, adaptation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSpec {
     /// Sample time T, s (published 1e-3).
@@ -354,7 +354,7 @@ impl ControllerSpec {
 
     /// The same controller with every estimate starting at the model's true value (bodies,
     /// θ_d, θ_v; θ_f at the cylinder's friction) and friction compensation off: the controller
-    /// of `vdcgen control --exact-parameters` (issue 11 item 8). Estimates are clamped into
+    /// of `vdcgen control --exact-parameters`. Estimates are clamped into
     /// their bounds.
     pub fn with_exact_parameters(&self, model: &Model) -> ControllerSpec {
         let mut s = self.clone();

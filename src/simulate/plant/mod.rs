@@ -1,4 +1,4 @@
-//! The hydraulic manipulator as a plant (issue 12 item 1, vdc-control.md §3): the mechanism's
+//! The hydraulic manipulator as a plant (vdc-control.md §3): the mechanism's
 //! forward dynamics driven by cylinders whose chamber pressures follow the continuity
 //! equations, fed by valves with second-order spools, with the published friction and stroke end
 //! stops.
