@@ -118,7 +118,7 @@ pub fn select<T: Real>(c: T, x: T, y: T) -> T {
 /// trait methods inlined call by call); calling these, 7.6 s, the same as the helpers written in
 /// the file itself. Each computes exactly what its generic twin does (tested below).
 macro_rules! choices {
-    ($t:ident, $bits:ty, $mask:expr) => {
+    ($t:ident, $mask:expr) => {
         /// `|x|` (libm's `fabs`): the sign bit cleared.
         #[inline(always)]
         pub fn abs(x: $t) -> $t {
@@ -151,27 +151,26 @@ macro_rules! choices {
             min(max(x, lo), hi)
         }
 
-        /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`): the bits of one or the other,
-        /// picked by a mask rather than a branch. Same result as the branch for every input;
-        /// but a controller tick's thousand branch-form selects, paired by LLVM's SLP
-        /// vectorizer, stalled rustc 1.95's VectorCombine pass for minutes in release builds
-        /// (measured on model.yaml's `control_tick`: >10 min of CPU, 3.7 s with the mask).
+        /// `x` where `c > 0`, `y` otherwise (also for a NaN `c`), as a select LLVM is told not
+        /// to predict ([`core::hint::select_unpredictable`]). The plain `if` gives the same
+        /// value, but a controller tick's thousand of them, paired by LLVM's SLP vectorizer,
+        /// stalled rustc 1.95's VectorCombine pass for minutes in release builds (measured on
+        /// model.yaml's `control_tick`: over 10 min of CPU; 4.8 s for the whole file with this).
         #[inline(always)]
         pub fn select(c: $t, x: $t, y: $t) -> $t {
-            let mask = <$bits>::from(c > 0.0).wrapping_neg();
-            $t::from_bits((x.to_bits() & mask) | (y.to_bits() & !mask))
+            core::hint::select_unpredictable(c > 0.0, x, y)
         }
     };
 }
 
 /// The choices on `f64`, for generated `f64` code.
 pub mod f64 {
-    choices!(f64, u64, 0x7fff_ffff_ffff_ffff);
+    choices!(f64, 0x7fff_ffff_ffff_ffff);
 }
 
 /// The choices on `f32`, for generated `f32` code.
 pub mod f32 {
-    choices!(f32, u32, 0x7fff_ffff);
+    choices!(f32, 0x7fff_ffff);
 }
 
 #[cfg(test)]
@@ -256,8 +255,8 @@ mod tests {
         assert_eq!(select(-0.0, 2.0, 3.0), 3.0);
         assert_eq!(select(f64::NAN, 2.0, 3.0), 3.0);
         assert_eq!(select(1.0f32, 2.0, 3.0), 2.0);
-        // The masked per-type selects hand on the chosen value's exact bits (a NaN's payload,
-        // a zero's sign) and pick `y` at c = 0 (a mask from `c >= 0` would not).
+        // The per-type selects hand on the chosen value's exact bits (a NaN's payload, a
+        // zero's sign) and pick `y` at c = 0 (a mask from `c >= 0` would not).
         let payload = f64::from_bits(0x7ff8_0000_dead_beef);
         assert_eq!(super::f64::select(1.0, payload, 0.0).to_bits(), payload.to_bits());
         assert_eq!(super::f64::select(-1.0, 0.0, -0.0).to_bits(), (-0.0f64).to_bits());
