@@ -8,7 +8,7 @@ use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine, GenericEngine};
 use vdcgen::sampling::{self, Spread};
 
-#[path = "../tests/common/models.rs"]
+#[path = "../tests/all/models.rs"]
 mod models;
 
 fn bench(c: &mut Criterion) {

@@ -33,7 +33,7 @@ pub use vdcgen_generated as generated;
 /// The Rust examples of the README and of every page of the user guide (`docs/`), compiled (and
 /// run, unless marked `no_run`) by `cargo test --doc`, so that the documentation cannot drift
 /// from the code. (`docs/iha-manipulator.md` and `docs/vdc-control.md` are reference notes
-/// copied unchanged, with no Rust in them; `tests/docs.rs` runs the `sh` blocks' commands.)
+/// copied unchanged, with no Rust in them; `tests/all/docs.rs` runs the `sh` blocks' commands.)
 #[cfg(doctest)]
 mod documentation {
     /// Declares one doctest item per Markdown file.

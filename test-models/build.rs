@@ -2,7 +2,7 @@
 //! variants of `../model.yaml` into `$OUT_DIR`, one file per model, and `$OUT_DIR/models.rs`:
 //! one module per model and the macro [`for_each_test_model!`] that lists them. Every test
 //! model and model.yaml are also generated in single precision (`f32_<module>`, listed by
-//! [`for_each_f32_model!`], for tests/f32.rs), with `f32_iha_perturbed`: model.yaml in `f32`
+//! [`for_each_f32_model!`], for tests/all/f32.rs), with `f32_iha_perturbed`: model.yaml in `f32`
 //! with one mass 1 % heavier (the negative control of the f32 accuracy test).
 //!
 //! A build script reports by failing: a test model that does not generate stops the build with
@@ -19,12 +19,12 @@ const RUNTIME_VARIANTS: [(&str, &str); 2] = [
     ("iha_runtime_all_bodies", "runtime_parameters:\n  all_bodies: true\n"),
 ];
 
-/// The test models whose generated code includes the VDC controller (tests/generated_control.rs
+/// The test models whose generated code includes the VDC controller (tests/all/generated_control.rs
 /// compares it with the generic one): full hydraulics, and drives. The others leave it out: it
 /// triples a model's code and its compile time (7.5 s of debug build per model, measured).
 const CONTROLLED: [&str; 2] = ["excavator", "forestry_crane"];
 
-/// The f32 models with the controller (tests/f32.rs runs it against the f64 one).
+/// The f32 models with the controller (tests/all/f32.rs runs it against the f64 one).
 const CONTROLLED_F32: [&str; 1] = ["excavator"];
 
 /// The mass of model.yaml's `lift_link_1` and the one of `f32_iha_perturbed` (1 % heavier).

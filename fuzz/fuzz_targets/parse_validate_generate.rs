@@ -1,6 +1,6 @@
 //! Bytes → `vdcgen_codegen::pipeline::check_bytes`: parse and validate, generate, interpret the
 //! traced graph at home and compare it with the generic evaluator there — the same pipeline
-//! `tests/properties.rs` runs its inputs and `tests/fuzz_regressions/` through. Nothing may
+//! `tests/all/properties/` runs its inputs and `tests/fuzz_regressions/` through. Nothing may
 //! panic, abort or hang; a rejected model is fine, a disagreement is a finding.
 
 #![no_main]

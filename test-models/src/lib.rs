@@ -9,7 +9,7 @@
 //! The crate depends on no part of vdcgen at run time (only its build script runs the
 //! generator), so the `vdcgen` package can have it as a dev-dependency without compiling itself
 //! twice. [`for_each_test_model!`] hands the list of modules to a macro of the caller, which
-//! wraps each in `vdcgen::generated_engine!` (tests/common/models.rs does).
+//! wraps each in `vdcgen::generated_engine!` (tests/all/models.rs does).
 #![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/models.rs"));

@@ -3,37 +3,10 @@
 //! velocity, finite differences, and the corners of the published diamond. Each check has a
 //! negative control: the same check applied to a plausible wrong motion fails.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+use crate::common::alloc::allocations;
 use std::f64::consts::{PI, TAU};
 use vdcgen::codegen::model::{Model, MotionKind};
 use vdcgen::reference::{self, CartesianPath, ReferenceError};
-
-/// Counts this thread's allocations, to show that evaluating a reference allocates nothing.
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: forwarded unchanged to the system allocator.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(Cell::get)
-}
 
 fn model() -> Model {
     Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap_or_else(|e| panic!("{e}"))

@@ -1,7 +1,7 @@
 //! The generated controller against the generic one: the same ticks, bit for bit, on every
 //! command value and on the whole state (θ̂ of every body, the actuator estimates, filters and
 //! histories), over 10 000 ticks of a moving reference with measurement noise, in both modes,
-//! with rates measured and differenced, on the default model and test models (issue 11 item 10).
+//! with rates measured and differenced, on the default model and test models.
 //!
 //! The two run the same `control::step` (one traced, one in `f64`), so this checks that
 //! tracing, simplification, pruning and emission change nothing; it does not check the control

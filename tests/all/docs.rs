@@ -103,6 +103,7 @@ const NOT_RUN_HERE: &[(&str, &str)] = &[
     ("cc -std=c99", "ffi/tests/docs_c.rs compiles the documented C the same way (`my.c` is the user's file)"),
     ("python3 -m venv", ".ci/run installs ./python into a venv and runs python/tests"),
     ("VDCGEN_BLESS=1", "rewrites a committed file; the test it names checks that file"),
+    ("VDCGEN_PROPERTY_CASES=", "the test suite with the full sweep (.ci/run sets it)"),
     ("rustup target add", "needs the network; .ci/run does it when it can"),
     (
         "cargo build -p vdcgen-generated",

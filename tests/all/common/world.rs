@@ -73,9 +73,11 @@ pub fn coordinate_jets(theta: &[f64], theta_dot: &[f64], theta_ddot: &[f64]) -> 
 /// How one triangle's loop closed.
 #[derive(Debug, Clone, Copy)]
 pub struct Closure {
-    /// Index into `Model::structures`.
+    /// Index into `Model::structures` (read through `Debug`, in failure messages).
+    #[allow(dead_code)]
     pub structure: usize,
-    /// Newton iterations (of the start that was accepted).
+    /// Newton iterations of the start that was accepted (read through `Debug`).
+    #[allow(dead_code)]
     pub iterations: usize,
     /// `|tip mismatch|`, m.
     pub residual: f64,
@@ -489,7 +491,8 @@ pub struct VirtualPower {
     pub stroke_gain: Vec<Vec<f64>>,
     /// `∂q_d/∂θ_j` of every drive angle, indexed `[j][d]`.
     pub drive_gain: Vec<Vec<f64>>,
-    /// The solved state.
+    /// The solved state (read through `Debug`, in failure messages).
+    #[allow(dead_code)]
     pub config: Configuration,
 }
 

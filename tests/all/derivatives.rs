@@ -15,10 +15,8 @@
 //! Every check runs on the default model and every test model, at 200 seeded random states
 //! each, and has a negative control showing it fails on a small error.
 
-mod common;
-
-use common::rng::SplitMix64;
-use common::{all_models, inertia, shrunk_ranges, NamedModel};
+use crate::common::rng::SplitMix64;
+use crate::common::{all_models, inertia, shrunk_ranges, NamedModel};
 use nalgebra::DMatrix;
 use vdcgen_codegen::eval::Evaluator;
 use vdcgen_codegen::model::Model;
@@ -301,8 +299,8 @@ fn vdc_regressor_gives_the_world_net_force_of_every_body() {
             .expect("a body");
         for s in states(&m.model, seed).iter().take(50) {
             ev.evaluate_regressor(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).expect("in the domain");
-            let config =
-                common::world::solve_state(&m.model, &s.theta, &s.theta_dot, &s.theta_ddot).expect("solves");
+            let config = crate::common::world::solve_state(&m.model, &s.theta, &s.theta_dot, &s.theta_ddot)
+                .expect("solves");
             let wrenches = config.newton_euler(&m.model);
             for (b, cols) in ev.vdc_regressor().iter().enumerate() {
                 let theta_a = &ev.vdc_parameters()[13 * b..13 * b + 13];

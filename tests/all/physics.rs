@@ -34,12 +34,10 @@
 //!
 //! All random states come from a seeded SplitMix64, so failures reproduce exactly.
 
-mod common;
-
-use common::jet::Jet;
-use common::rng::SplitMix64;
-use common::world::{self, Actuator, Configuration, CLOSURE_TOLERANCE};
-use common::{all_models, coordinate_ranges, rel_err, rel_err_vec, shrunk_ranges};
+use crate::common::jet::Jet;
+use crate::common::rng::SplitMix64;
+use crate::common::world::{self, Actuator, Configuration, CLOSURE_TOLERANCE};
+use crate::common::{all_models, coordinate_ranges, rel_err, rel_err_vec, shrunk_ranges};
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
 use vdcgen_codegen::eval::Evaluator;

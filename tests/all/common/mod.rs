@@ -1,14 +1,12 @@
 //! Test support: an independent world-frame rigid-body formulation of a vdcgen model
 //! ([`world`]), the time-jet arithmetic it differentiates with ([`jet`]), and a deterministic
-//! random generator ([`rng`]). `models.rs`, included with `#[path]` by the tests that need it,
-//! wraps the generated code of every test model in engines.
+//! random generator ([`rng`]), and an allocation counter ([`alloc`]). `models.rs` (beside this
+//! module) wraps the generated code of every test model in engines.
 //!
 //! Nothing here calls `vdcgen_codegen::vdc`, `vdcgen_codegen::spatial` or `Mechanism`: only the
 //! resolved [`Model`] data is read, so an error in the recursion cannot be mirrored here.
 
-// Each integration-test crate that declares `mod common;` uses its own subset of these helpers.
-#![allow(dead_code)]
-
+pub mod alloc;
 pub mod inertia;
 pub mod jet;
 pub mod rng;

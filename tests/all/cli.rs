@@ -560,7 +560,7 @@ fn forward_inverts_eval() {
 }
 
 /// `vdcgen control --exact-parameters` with desired = measured: its required forces are
-/// `vdcgen eval`'s forces at θ̈ = the desired θ̈ (issue 11 item 8), both values read from the
+/// `vdcgen eval`'s forces at θ̈ = the desired θ̈ (the controller's exact-parameter identity), both values read from the
 /// programs' JSON, on both engines. Measured worst 6e-16 relative (the two paths round
 /// differently: the controller's forces come from F*_r = Y_A θ̂ at V_r = V, the evaluator's from
 /// m, c, I); the tolerance is 1e-12. Negative control: without `--exact-parameters` (estimates at

@@ -64,11 +64,6 @@ impl Jet {
         }
     }
 
-    /// Largest absolute part.
-    pub fn max_abs(self) -> f64 {
-        self.v.abs().max(self.d.abs()).max(self.dd.abs())
-    }
-
     /// `sin` by the chain rule: `(sin x)˙ = cos x ẋ`, `(sin x)¨ = cos x ẍ − sin x ẋ²`.
     pub fn sin(self) -> Jet {
         let (s, c) = self.v.sin_cos();

@@ -1,6 +1,6 @@
-//! Verification of the VDC controller (issue 11 item 10) through the generic controller.
+//! Verification of the VDC controller through the generic controller.
 //!
-//! * The item-8 identity: exact parameters, desired = measured, a fresh controller ⇒ the
+//! * The exact-parameter identity: exact parameters, desired = measured, a fresh controller ⇒ the
 //!   required cylinder forces and drive torques are the evaluator's inverse dynamics at
 //!   θ̈ = θ̈_d. The evaluator shares the recursion but not the controller path (filters,
 //!   required rates, duals, the 13-parameter regressor, adaptation).
@@ -16,15 +16,13 @@
 //!
 //! Every check runs on the default model and every test model and has a negative control.
 
-#[path = "control/cartesian.rs"]
 mod cartesian;
-mod common;
-#[path = "control/power.rs"]
 mod power;
-#[path = "control/required.rs"]
 mod required;
-#[path = "control/safety.rs"]
 mod safety;
+
+use crate::common;
+use crate::common::alloc::allocations;
 
 use common::rng::SplitMix64;
 use common::{all_models, shrunk_ranges, NamedModel};
@@ -48,7 +46,7 @@ pub fn get<'a>(l: &ControlLayout, g: Group, buf: &'a [f64], name: &str) -> &'a [
     &buf[l.range(g, name)]
 }
 
-/// A controller with the model's true parameters and no friction compensation (item 8), with
+/// A controller with the model's true parameters and no friction compensation (the exact-parameter identity), with
 /// the body estimates scaled by `factor` (1: exact).
 pub fn exact_controller(model: &Model, mode: Mode, factor: f64) -> GenericController {
     let c = GenericController::new(model, mode);
@@ -134,7 +132,7 @@ fn identity_worst(named: &NamedModel, factor: f64) -> f64 {
     worst
 }
 
-/// Item 8: exact parameters and desired = measured ⇒ the required actuator outputs are the
+/// The exact-parameter identity: exact parameters and desired = measured ⇒ the required actuator outputs are the
 /// model's inverse dynamics at θ̈_d. Measured worst 2.2e-14 (model.yaml; relative to the
 /// largest output, floor 1 N). Negative control: θ̂ = 0.9·truth is off by about 10 %.
 #[test]
@@ -149,7 +147,7 @@ fn exact_parameters_reproduce_inverse_dynamics() {
     }
 }
 
-/// Item 8 against the independent world formulation of `tests/common/world.rs` (Newton–Euler
+/// The exact-parameter identity against the independent world formulation of `common/world.rs` (Newton–Euler
 /// per body in the world, projected by virtual power; no code shared with the recursion) on 50
 /// states per model. Measured worst 1.1e-13 (relative to the largest output, floor 1 N).
 /// Negative control: θ̂ = 0.9·truth.
@@ -185,38 +183,11 @@ fn exact_parameters_match_the_world_formulation() {
         }
         neg = neg.min(model_neg);
     }
-    eprintln!("item 8 against the world formulation: worst {worst:.2e}, negative {neg:.2e}");
+    eprintln!(
+        "exact-parameter identity against the world formulation: worst {worst:.2e}, negative {neg:.2e}"
+    );
     assert!(worst < TOL, "worst {worst:e}");
     assert!(neg > 1e-3, "negative control {neg:e}");
-}
-
-/// Counts the allocations of the current thread (so tests running in parallel do not mix).
-struct Counting;
-
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; the counter is a plain thread-local cell.
-unsafe impl std::alloc::GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
-        std::alloc::System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        std::alloc::System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
-        std::alloc::System.realloc(ptr, layout, size)
-    }
-}
-
-#[global_allocator]
-static COUNTING: Counting = Counting;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|a| a.get())
 }
 
 /// A tick allocates nothing (both modes, every model, valid and refused inputs). Negative

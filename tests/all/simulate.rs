@@ -1,4 +1,4 @@
-//! The plant and its integrator (issue 12 items 1, 2, 5) against formulations that share no
+//! The plant and its integrator against formulations that share no
 //! code with them: the engine's strokes (the plant has its own closed-form stroke map), the
 //! closed-form energies of the mechanism and of the compressed oil, the linear hydraulic
 //! spring's frequency `√(β (Aa²/Va + Ab²/Vb)/m_eff)`, and halving the plant step.
@@ -109,7 +109,7 @@ fn passive_drift(h: f64, duration: f64) -> (f64, f64) {
     (drift, without)
 }
 
-/// Item 5: passive runs keep the energy to the integrator's order. With the valves closed the
+/// Passive runs keep the energy to the integrator's order. With the valves closed the
 /// plant conserves `T + U + E_oil` exactly (kinetic `½ θ̇ᵀ M θ̇` from the engine's mass
 /// matrix, potential from the bodies' centres of mass, `E_oil = −Σ (p + β) V`: its rate is
 /// `−Σ f_p ẋ`, the work the oil does on the pistons). Over 0.5 s the largest drift at
@@ -181,7 +181,7 @@ fn locked_frequency(free: usize) -> (f64, f64, f64) {
     (measured, f(beta), f(1.1 * beta))
 }
 
-/// Item 5: a locked cylinder's hydraulic oscillation matches `√(β (Aa²/Va + Ab²/Vb)/m_eff)`.
+/// A locked cylinder's hydraulic oscillation matches `√(β (Aa²/Va + Ab²/Vb)/m_eff)`.
 /// Extension (x3 free: a translation, so gravity adds no stiffness) measured 5.68082 Hz against
 /// 5.68077 Hz predicted, 8.7e-6 apart; lift (θ1 free, the whole arm on the lift cylinder's oil)
 /// 1.8351 Hz against 1.8206 Hz, 0.80 % apart (the linear formula leaves out the stiffness of
@@ -234,7 +234,7 @@ fn difference(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Item 2 and 5: convergence in the plant step, the step-size study. The open-loop run of the
+/// Convergence in the plant step, the step-size study. The open-loop run of the
 /// published plant (friction on) over 2 s at h = 1, 0.5, 0.25, 0.125 ms: halving the step
 /// changes the trajectory by at most 2.57e-6, 1.55e-7, 9.45e-9 of each coordinate's excursion
 /// (ratios 16.6, 16.4: RK4's h⁴ survives the friction, the hold and the rate limit, whose
@@ -254,7 +254,7 @@ fn plant_step_study() {
     assert!(control > 1e-5, "negative control {control:e}");
 }
 
-/// Item 2: the power balance over an open-loop run with friction. Mechanism: `ΔT + ΔU` against
+/// The power balance over an open-loop run with friction. Mechanism: `ΔT + ΔU` against
 /// `∫ (F ẋ − c θ̇²)`; chambers: the closed-form oil energy against `−∫ f_p ẋ − β ∫ Σ Q`; supply:
 /// `∫ P_in = ∫ (P_valve + P_leak + P_compression + f_p ẋ)`. Measured relative error 5.3e-10
 /// at 1 ms over 2 s (7.2 kJ in, 7.5 kJ lost in the valves, 0.39 kJ friction); tolerance 1e-6.
@@ -276,7 +276,7 @@ fn power_balance_closes() {
     assert!(control > 1e-3, "negative control {control:e}");
 }
 
-/// Item 5: leaving the model's domain stops with a clear message: with the published end stops
+/// Leaving the model's domain stops with a clear message: with the published end stops
 /// (at the stroke ends, where the domain ends) the extension valve held wide open drives its
 /// stroke past the end.
 #[test]
@@ -294,7 +294,7 @@ fn leaving_the_domain_is_an_error() {
     assert!(text.contains("extension") && text.contains("stroke"), "{text}");
 }
 
-/// Item 1: the end stops act inside the domain. The extension valve held at `opening` drives
+/// The end stops act inside the domain. The extension valve held at `opening` drives
 /// the extension onto its upper stop (10 mm inside the 1.1 m stroke) for 4 s. Checked against
 /// the engine (which shares no code with the plant's stroke map and stop): the stroke the
 /// engine computes stays inside `[0, stroke]` at every tick and ends past the stop by δ
@@ -389,7 +389,7 @@ fn passive_with(options: impl Fn(&Model) -> PlantOptions) -> (Vec<[f64; 3]>, vdc
     (out, sim.balance(&model).unwrap())
 }
 
-/// Item 1: joint damping at every revolute joint, passive ones included (vdc-control.md §3.5).
+/// Joint damping at every revolute joint, passive ones included (vdc-control.md §3.5).
 /// (a) The fast path (the damping's generalized force carried by the coordinate's cylinder into
 /// the engine's forward dynamics) against the mass-matrix path `M θ̈ = Jᵀ F − h + Q`: the two
 /// runs agree to 1.4e-13 of the excursion (tolerance 1e-10). (b) The mechanism's balance, which
@@ -420,7 +420,7 @@ fn damped_paths_agree_and_book_the_loss() {
     assert!(control > 1e-3, "negative control {control:e}");
 }
 
-/// Item 1: the passive joints' damping against the evaluator's joint rates. On 200 states
+/// The passive joints' damping against the evaluator's joint rates. On 200 states
 /// spread over the coordinate ranges the plant's damping power `−Q·θ̇` (its own closed form
 /// `Q_j = −Σ c a² θ̇_j`) equals `Σ c q̇²` over θ1, q11, q12, θ2, q21, q22 with q̇ from the
 /// generic evaluator's loop closure (its workspace's joint variables): measured worst 3.8e-16
@@ -547,7 +547,7 @@ fn closed(options: &LoopOptions) -> (Result<closed_loop::Summary, closed_loop::L
     (result, rows)
 }
 
-/// Item 5: along a simulated trajectory (damping off) the recorded θ, θ̇, θ̈ give back the
+/// Along a simulated trajectory (damping off) the recorded θ, θ̇, θ̈ give back the
 /// recorded `force_*` through the inverse dynamics (`vdcgen eval`'s engine; the plant used the
 /// forward dynamics): 5 s of the joint demo under VDC, every 10th tick. Measured worst 1.1e-15
 /// relative (of max(|F|, 1 kN)); tolerance 1e-7. Negative control: with θ̈ = 0 the forces miss
@@ -584,7 +584,7 @@ fn recorded_forces_are_the_inverse_dynamics() {
     assert!(control > 1e-5, "negative control {control:e}");
 }
 
-/// Item 5: the loop with exact parameters and no noise tracks the joint demo within a bound
+/// The loop with exact parameters and no noise tracks the joint demo within a bound
 /// that follows from what the controller's model lacks. Two effects are not in it: the valve
 /// path's lag (the 30 Hz spool's 2ζ/ωn = 7.5 ms and one sample, so at most θ̇_d,max·(2ζ/ωn + T)
 /// of error) and the jump of the friction force by 2 F_C at every reversal (the controller
@@ -630,7 +630,7 @@ fn exact_loop_tracks_the_joint_demo() {
     assert!(f.coordinate_error_max[0] > bound[0]);
 }
 
-/// Item 5: the estimates stay within their bounds along both demos with the published
+/// The estimates stay within their bounds along both demos with the published
 /// uncertainty, noise and adaptation; the published Cartesian demo's power balance closes.
 #[test]
 fn estimates_stay_within_bounds() {
@@ -670,7 +670,7 @@ fn ramp_to_the_stroke_end(model: &Model, duration: f64) -> vdcgen::trajectory::S
     m
 }
 
-/// Item 5: a simulation that leaves the model's domain stops with a clear message and keeps
+/// A simulation that leaves the model's domain stops with a clear message and keeps
 /// the rows so far: VDC drives the extension onto its stroke end (reached by the reference at
 /// 3.0 s) with the published end stops, which sit at the end of the domain; the stroke
 /// overshoots (1.100012 m) and the run stops at 3.0000 s with its 3001 rows. Negative control: with
@@ -693,8 +693,8 @@ fn leaving_the_domain_keeps_the_rows() {
     assert_eq!(rows.len(), 5000);
 }
 
-/// `vdcgen simulate`: the CSV's header is the issue's column list and its rows stream to the
-/// end; the JSON summary has the issue's keys.
+/// `vdcgen simulate`: the CSV's header is the documented column list and its rows stream to
+/// the end; the JSON summary has the documented keys.
 #[test]
 fn simulate_cli_writes_the_csv_and_the_summary() {
     let dir = std::env::temp_dir().join(format!("vdcgen-simulate-{}", std::process::id()));
@@ -748,11 +748,11 @@ fn simulate_cli_writes_the_csv_and_the_summary() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Item 2's step-size study on the closed loop: the published Cartesian demo under VDC (10 s)
+/// The step-size study on the closed loop: the published Cartesian demo under VDC (10 s)
 /// at plant steps of 1 and 0.5 ms. Halving the step changes the TCP error RMS by 1.8e-7
 /// relative (over 30 s, `vdcgen simulate --plant-step`: 1.3e-5 Cartesian, 1.7e-5 joint, and
 /// 1.0e-5, 5.7e-6 for the next halvings, where the lift's pa reaches the supply clamp): far
-/// below the issue's 1 %, so the default plant step is the sample time, 1 ms. Checked < 1e-3.
+/// below the 1 % criterion, so the default plant step is the sample time, 1 ms. Checked < 1e-3.
 /// Negative control: without adaptation the error RMS is 5.2 times larger (checked > 1 %).
 #[test]
 fn closed_loop_step_study() {
@@ -770,7 +770,7 @@ fn closed_loop_step_study() {
     assert!((frozen - coarse).abs() / coarse > 1e-2);
 }
 
-/// Item 3: every CSV column the issue lists, spelled out here for the published crane (not
+/// Every CSV column docs/simulation.md lists, spelled out here for the published crane (not
 /// from `columns`), is in the header of a run with noise, and the measured columns are what the
 /// controller measured: encoder readings off the true θ by the published σ = 1e-4 (measured
 /// sample σ within 3 % over 2000 ticks, tolerance 10 %), chamber pressures by σ = 2.24e4 Pa
@@ -852,7 +852,7 @@ fn the_csv_has_the_issues_columns() {
     assert!(rows[0][q(&format!("mass_estimate_{}_kg", model.bodies[1].name))].is_nan());
 }
 
-/// Item 5 through the command line: a run that stops keeps the CSV written so far (the
+/// Through the command line: a run that stops keeps the CSV written so far (the
 /// writer thread's last batch included) and says where it is. The motion file drives the
 /// extension at 0.2 m/s past its 1.1 m stroke end: the plant's end stop holds the extension
 /// inside the domain, so the desired motion is what leaves it, at 3.001 s, after 3001 rows.
@@ -893,7 +893,7 @@ fn simulate_cli_keeps_the_csv_of_a_stopped_run() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// Item 3: the feed-forward controller (the required forces of the desired motion, fed the
+/// The feed-forward controller (the required forces of the desired motion, fed the
 /// desired motion, no feedback) follows the Cartesian demo: over its first 10 s the TCP error
 /// RMS measured 1.7 mm against 699 mm with the valves closed (0.24 %; over 30 s 7.0 mm against
 /// 690 mm), checked < 5 %. Fed the measured motion instead (the first pass's definition), its
@@ -914,7 +914,7 @@ fn feedforward_follows_the_cartesian_demo() {
     assert!(none > 100.0, "negative control {none}");
 }
 
-/// Item 2: the power balance on a model with drives (the forestry crane's slew and rotator,
+/// The power balance on a model with drives (the forestry crane's slew and rotator,
 /// tests/models/forestry_crane.yaml): valves closed, friction off, constant drive torques of
 /// 2 kN·m (slew) and −150 N·m (rotator) for 0.3 s at 1 ms, the generic engine. The drives'
 /// work `∫ τ q̇` (37.8 J here) is booked with the delivered work; the balance closes to 1.1e-11
@@ -946,7 +946,7 @@ fn power_balance_closes_with_drives() {
     assert!(control > 1e-3, "negative control {control:e}");
 }
 
-/// Item 5 on a model with drives (the forestry crane): along 0.2 s of its joint demo under VDC
+/// On a model with drives (the forestry crane): along 0.2 s of its joint demo under VDC
 /// the recorded θ, θ̇, θ̈ give back the recorded `force_*` and `torque_*` through the inverse
 /// dynamics: θ̈ is the plant's just after the tick, with the torques the row records. Measured
 /// worst 9.1e-15 relative (of max(|F|, 1 kN or 1 kN·m)); tolerance 1e-7. (The first pass's

@@ -13,8 +13,7 @@ use vdcgen::sampling::{self, Spread};
 /// Wider than the benchmark's: rates ±2, accelerations ±5, wrench ±1 kN, 2 % margin.
 const SPREAD: Spread = Spread { margin: 0.02, rate: 2.0, acceleration: 5.0, wrench: 1000.0 };
 
-#[path = "common/models.rs"]
-mod models;
+use crate::models;
 
 fn load(path: &str) -> Model {
     Model::from_path(format!("{}/{path}", env!("CARGO_MANIFEST_DIR"))).unwrap()
