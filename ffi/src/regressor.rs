@@ -3,15 +3,7 @@
 
 use vdcgen_generated as model;
 
-use crate::dynamics::{with_state, write_blocks, write_constant};
-
-/// Bodies of the VDC regressor.
-pub(crate) const BODIES: usize = model::VDC_PARAMETERS.len();
-/// Standard parameters of the regressor.
-pub(crate) const P: usize = model::REGRESSOR_PARAMETERS.len();
-/// Length of the flat regressor: `Y` (`actuators × P`), `a_wrench` (`actuators`), the VDC
-/// regressor (`bodies × 6 × 13`).
-pub(crate) const REGRESSOR_LEN: usize = model::ACTUATORS * P + model::ACTUATORS + BODIES * 6 * 13;
+use crate::dynamics::{with_state, write_blocks, write_constant, REGRESSOR_LEN};
 
 /// The identification regressor at the state (arguments as [`vdcgen_cylinder_forces`](crate::vdcgen_cylinder_forces)),
 /// written flat to `out` (`regressor_len` values): `Y` (`actuators × regressor_parameters`,
@@ -31,6 +23,7 @@ pub unsafe extern "C" fn vdcgen_regressor(
     theta_ddot: *const f64,
     wrench: *const f64,
     out: *mut f64,
+    out_len: usize,
 ) -> i32 {
     let body = |s: &model::State| {
         let r = model::regressor(s)?;
@@ -41,7 +34,13 @@ pub unsafe extern "C" fn vdcgen_regressor(
         Ok(())
     };
     // SAFETY: forwarded contract.
-    unsafe { with_state([theta, theta_dot, theta_ddot, wrench, core::ptr::null()], out, body) }
+    unsafe {
+        with_state(
+            [theta, theta_dot, theta_ddot, wrench, core::ptr::null()],
+            (out, out_len, REGRESSOR_LEN),
+            body,
+        )
+    }
 }
 
 /// Writes the model's standard parameters `π` (`regressor_parameters` values: per body `m`,
@@ -49,11 +48,11 @@ pub unsafe extern "C" fn vdcgen_regressor(
 /// `out`.
 ///
 /// # Safety
-/// `out` is NULL or valid for `regressor_parameters` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64) -> i32 {
+pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64, out_len: usize) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { write_constant(out, &model::REGRESSOR_PARAMETERS) }
+    unsafe { write_constant(out, out_len, &model::REGRESSOR_PARAMETERS) }
 }
 
 /// Writes the model's 13 VDC parameters of every body (`bodies × 13`, vdc-control.md §5 order:
@@ -61,9 +60,9 @@ pub unsafe extern "C" fn vdcgen_regressor_parameters(out: *mut f64) -> i32 {
 /// Iyy, Izz`) to `out`: `Y_A θ_A` of [`vdcgen_regressor`](crate::vdcgen_regressor) is the body's net force.
 ///
 /// # Safety
-/// `out` is NULL or valid for `bodies × 13` writes.
+/// `out` is NULL or valid for `out_len` writes.
 #[no_mangle]
-pub unsafe extern "C" fn vdcgen_vdc_parameters(out: *mut f64) -> i32 {
+pub unsafe extern "C" fn vdcgen_vdc_parameters(out: *mut f64, out_len: usize) -> i32 {
     // SAFETY: forwarded contract.
-    unsafe { write_constant(out, model::VDC_PARAMETERS.as_flattened()) }
+    unsafe { write_constant(out, out_len, model::VDC_PARAMETERS.as_flattened()) }
 }

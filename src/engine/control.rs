@@ -45,6 +45,9 @@ pub enum ControlEngineError {
         /// Name of the compiled model.
         compiled: String,
     },
+    /// The configuration breaks a rule ([`crate::control_config`]): a sample time not
+    /// positive, a gain not finite or negative, bounds out of order …
+    Config(crate::control_config::ConfigError),
     /// An input has the wrong number of values.
     Length {
         /// Which input.
@@ -60,6 +63,7 @@ impl fmt::Display for ControlEngineError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ControlEngineError::Control(e) => e.fmt(f),
+            ControlEngineError::Config(e) => e.fmt(f),
             ControlEngineError::ModelMismatch { given, compiled } => write!(
                 f,
                 "model `{given}` is not the model compiled into the generated controller (`{compiled}`); \
@@ -84,6 +88,27 @@ impl std::error::Error for ControlEngineError {
 impl From<ControlError> for ControlEngineError {
     fn from(e: ControlError) -> Self {
         ControlEngineError::Control(e)
+    }
+}
+
+/// A generated controller's refusal (the runtime's [`vdcgen_runtime::ControlError`]) as the
+/// generic controller's [`ControlError`], which also has the layout's length errors: the same
+/// variant, field, index and values, so both engines' errors compare equal.
+pub fn from_runtime(e: vdcgen_runtime::ControlError) -> ControlError {
+    use vdcgen_runtime::{ControlError as R, ControlGroup};
+    let group = |g: ControlGroup| match g {
+        ControlGroup::Measurement => Group::Measurement,
+        ControlGroup::Reference => Group::Reference,
+    };
+    match e {
+        R::NonFinite { group: g, field, index, value } => {
+            ControlError::NonFinite { group: group(g), field, index, value }
+        }
+        R::OutOfRange { group: g, field, index, value, min, max } => {
+            ControlError::OutOfRange { group: group(g), field, index, value, min, max }
+        }
+        R::NonFiniteCommand { field, index, value } => ControlError::NonFiniteCommand { field, index, value },
+        R::NonFiniteState { field, index, value } => ControlError::NonFiniteState { field, index, value },
     }
 }
 
@@ -136,7 +161,9 @@ impl ControlEngine for GenericControlEngine {
     }
 
     fn set_config(&mut self, config: &[f64]) -> Result<(), ControlEngineError> {
-        self.controller = GenericController::new(&self.model, self.mode).with_values(config.to_vec())?;
+        let controller = GenericController::new(&self.model, self.mode).with_values(config.to_vec())?;
+        crate::control_config::validate(controller.layout(), config).map_err(ControlEngineError::Config)?;
+        self.controller = controller;
         Ok(())
     }
 
@@ -365,28 +392,9 @@ macro_rules! generated_control_engine {
                 &self.controller
             }
 
-            /// The generated module's `ControlError` as the generic controller's.
+            /// The generated module's error (the runtime's) as the generic controller's.
             pub fn control_error(e: $m::ControlError) -> $crate::codegen::control::checks::ControlError {
-                use $crate::codegen::control::checks::ControlError as C;
-                use $crate::codegen::control::layout::Group;
-                let group = |g: $m::ControlGroup| match g {
-                    $m::ControlGroup::Measurement => Group::Measurement,
-                    $m::ControlGroup::Reference => Group::Reference,
-                };
-                match e {
-                    $m::ControlError::NonFinite { group: g, field, index, value } => {
-                        C::NonFinite { group: group(g), field, index, value }
-                    }
-                    $m::ControlError::OutOfRange { group: g, field, index, value, min, max } => {
-                        C::OutOfRange { group: group(g), field, index, value, min, max }
-                    }
-                    $m::ControlError::NonFiniteCommand { field, index, value } => {
-                        C::NonFiniteCommand { field, index, value }
-                    }
-                    $m::ControlError::NonFiniteState { field, index, value } => {
-                        C::NonFiniteState { field, index, value }
-                    }
-                }
+                $crate::engine::control::from_runtime(e)
             }
         }
 
@@ -409,7 +417,10 @@ macro_rules! generated_control_engine {
                         got: config.len(),
                         expected: $m::ControllerConfig::LEN,
                     })?;
-                self.controller = $m::Controller::new(&$m::ControllerConfig::from_flat(values));
+                let config = $m::ControllerConfig::from_flat(values);
+                $crate::runtime::check_controller_config!(config)
+                    .map_err($crate::engine::control::ControlEngineError::Config)?;
+                self.controller = $m::Controller::new(&config);
                 self.state = self.controller.state().to_flat();
                 Ok(())
             }

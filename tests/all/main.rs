@@ -19,6 +19,7 @@ mod model_errors;
 mod physics;
 mod properties;
 mod reference;
+mod reliability;
 mod simulate;
 
 /// Every allocation of the test binary is counted per thread ([`common::alloc`]), so the tests

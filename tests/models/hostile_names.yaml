@@ -3,7 +3,7 @@
 # temporary), a body `out` (the name of `evaluate_into`'s output parameter) and a body
 # `len_boom` (the emitter's name for the boom cylinder's length). All are valid identifiers, so
 # the model loads; the emitter must still give every name in the generated code its own
-# binding. The test build compiles this model's code, and tests/generated.rs checks it against
+# binding. The test build compiles this model's code, and tests/all/generated.rs checks it against
 # the generic evaluator like every other model here (the same physics as two_structures.yaml).
 
 name: hostile-names-knuckle-crane

@@ -4,8 +4,8 @@
 #
 # Why it exists: a point mass and a thin rod have positive SEMIdefinite inertia tensors (principal
 # moments 0, 0, 0 and 0, I, I), which the loader accepts (they satisfy the triangle inequality).
-# Every test that runs on every test model (tests/physics.rs against the world's Newton–Euler,
-# tests/generated.rs, tests/derivatives.rs: M stays positive definite since the boom has inertia)
+# Every test that runs on every test model (tests/all/physics.rs against the world's Newton–Euler,
+# tests/all/generated.rs, tests/all/derivatives.rs: M stays positive definite since the boom has inertia)
 # runs on this one, so a zero moment is shown to break neither the recursion nor the generated
 # code, and the payload's forces are a point mass's (Newton–Euler with I = 0: m·(a − g) at the
 # centre of mass, no moment).

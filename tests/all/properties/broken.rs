@@ -275,9 +275,9 @@ pub(super) fn broken_inputs_never_panic() {
 // ---------------------------------------------------------------------------------------------
 
 /// What the fuzz target `parse_validate_generate` (fuzz/fuzz_targets/) runs:
-/// [`pipeline::check_bytes`]. Panics on a finding, as the fuzz target does.
+/// [`harness::check_bytes`]. Panics on a finding, as the fuzz target does.
 pub(super) fn fuzz_pipeline(bytes: &[u8]) {
-    if let Err(e) = pipeline::check_bytes(bytes, "fuzz.yaml") {
+    if let Err(e) = harness::check_bytes(bytes, "fuzz.yaml") {
         assert!(!e.is_finding(), "{e}");
     }
 }
