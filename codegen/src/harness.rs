@@ -4,10 +4,10 @@
 //! evaluator there.
 //!
 //! This is the one copy of that round: the fuzz target
-//! (`fuzz/fuzz_targets/parse_validate_generate.rs`) and the property tests (`tests/properties.rs`)
-//! both call [`check_bytes`] or [`check_text`]. A rejected model or a model the generator
-//! refuses is an answer, not a finding; a finding is a panic, an abort, a hang, or
-//! [`HarnessError::Disagreement`] ([`HarnessError::is_finding`]).
+//! (`fuzz/fuzz_targets/parse_validate_generate.rs`) and the property tests
+//! (`tests/all/properties/`) both call [`check_bytes`] or [`check_text`]. A rejected model or a
+//! model the generator refuses is an answer, not a finding; a finding is a panic, an abort, a
+//! hang, or [`HarnessError::Disagreement`] ([`HarnessError::is_finding`]).
 
 use crate::emit::{Config, GenerateError, Generated};
 use crate::eval::Evaluator;
