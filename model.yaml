@@ -254,7 +254,7 @@ cartesian_motion:
   closed: true                       # D → A before going home
   segment_duration: 5                # s per leg
 
-# The VDC controller (issue 11): every value is the published one, each line citing its row of
+# The VDC controller: every value is the published one, each line citing its row of
 # docs/vdc-control.md §4 (the defaults are the same rules with factors 1 and one set of
 # cylinder gains; see the README). Factors are relative to the model's true values.
 controller:
@@ -265,7 +265,7 @@ controller:
     axes: [x, y]                     # §4 Cartesian demo: a path in the world x–y plane
     damping: 0                       # the pseudo-inverse (§2.2; vdcgen's choice, §4 has no damping)
   input_filter: 24                   # §4 LPF encoders, pressures: 24 Hz, ζ = 1, Tustin
-  required_acceleration: analytic    # issue 11 item 1; the published way is `{ difference: 8 }` (§4 LPF dV_r/dt 8 Hz)
+  required_acceleration: analytic    # exact (dual numbers); the published way is `{ difference: 8 }` (§4 LPF dV_r/dt 8 Hz)
   force_rate_filter: 8               # §4 LPF ḟ_p,r: 8 Hz
   adapt: true                        # §2.4 update.active = 1
   bodies:                            # all 11 bodies

@@ -166,8 +166,8 @@ pub fn flow_regressor<S: Scalar>(c: &Chambers<S>, force_rate: S, x: S, xdot: S, 
     [force_rate, xdot / ha, xdot / hb, leak]
 }
 
-/// The valve command that makes `Y_v(u) θ_v = y_r`, by the sign of `y_r` (vdc-control.md §2.6
-/// item 5), before saturation (the caller saturates to [−1, 1]):
+/// The valve command that makes `Y_v(u) θ_v = y_r`, by the sign of `y_r` (vdc-control.md
+/// §2.6 item 5), before saturation (the caller saturates to [−1, 1]):
 /// `y_r > 0`: `u = y_r/(cp1 √̃(pS−pa)/ha + cn2 √̃(pb−pR)/hb)`, else
 /// `u = y_r/(cp2 √̃(pS−pb)/hb + cn1 √̃(pa−pR)/ha)`.
 ///

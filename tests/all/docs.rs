@@ -419,6 +419,47 @@ fn no_page_cites_the_tracker() {
     }
     // Negative controls.
     assert!(tracker_citation("as issue 12 asked").is_some());
+    assert!(tracker_citation("# The plant's joint damping (session 4).").is_some());
     assert!(tracker_citation("x\n(item 8: exact)").is_some());
     assert!(tracker_citation("vdc-control.md §2.6 item 4").is_none());
+}
+
+/// Every text file a user reads or builds (sources, the model files, the generated code's
+/// snapshot, scripts), outside build outputs: what `no_source_cites_the_tracker` sweeps.
+fn source_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    const SKIP: [&str; 6] = ["target", "wip", "vdcgen-out", ".git", "artifacts", "node_modules"];
+    const TEXT: [&str; 11] = ["rs", "md", "yaml", "yml", "toml", "py", "c", "h", "sh", "dict", "txt"];
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if path.is_dir() {
+            if !SKIP.contains(&name.as_str()) && !name.starts_with("target") {
+                source_files(&path, out);
+            }
+        } else if path.extension().is_some_and(|e| TEXT.contains(&e.to_string_lossy().as_ref()))
+            || path.parent().is_some_and(|p| p.ends_with(".ci"))
+        {
+            out.push(path);
+        }
+    }
+}
+
+/// Code comments and model files reach users too (the generated code's docs, `model.yaml`
+/// itself): no tracker citations there either. This file holds the negative controls.
+#[test]
+fn no_source_cites_the_tracker() {
+    let mut files = Vec::new();
+    source_files(Path::new(ROOT), &mut files);
+    assert!(files.len() > 150, "only {} files found", files.len());
+    let this = Path::new(ROOT).join(file!().trim_start_matches("./"));
+    let mut hits = Vec::new();
+    for f in files.iter().filter(|f| **f != this && !is_reference_note(f)) {
+        let Ok(text) = std::fs::read_to_string(f) else { continue };
+        if let Some(hit) = tracker_citation(&text) {
+            hits.push(format!("{}: {hit}", f.display()));
+        }
+    }
+    assert!(hits.is_empty(), "tracker citations:\n{}", hits.join("\n"));
+    assert!(files.iter().any(|f| f.ends_with("model.yaml")) && files.iter().any(|f| f.ends_with(".ci/run")));
 }

@@ -1,4 +1,4 @@
-//! The controller's fail-safe rule (issue 11 item 6), in one place.
+//! The controller's fail-safe rule, in one place.
 //!
 //! Before a tick: every measurement and reference value is finite, every pressure lies in
 //! `[0, 2 × supply_pressure]` (the model's supply pressure), every coordinate inside its range
