@@ -491,3 +491,73 @@ fn default_state_is_home_and_valid() {
     let e: Box<dyn std::error::Error> = Box::new(g::cylinder_forces(&zero).unwrap_err());
     assert!(e.to_string().contains("stroke"), "{e}");
 }
+
+/// Degrees given for radians: θ = [45, −90, 0.5] wraps modulo 2π onto angles where the strokes
+/// fit, so without a check of the coordinate ranges every engine returned plausible forces
+/// (48.3 / 32.3 / −4.8 kN). Every checked function of both engines refuses it, naming `theta1`
+/// and the likely mistake, before the loop closure.
+#[test]
+fn degrees_given_for_radians_are_refused_by_every_function() {
+    use vdcgen::generated as g;
+    let model = load("model.yaml");
+    let (theta, z) = ([45.0, -90.0, 0.5], [0.0; 3]);
+    let name = &model.coordinates[0].name;
+    let refused = |m: String| {
+        assert!(m.starts_with(&format!("coordinate `{name}` = 45 rad is outside its range")), "{m}");
+        assert!(m.ends_with("did you give degrees? 45° is 0.7854 rad"), "{m}");
+    };
+    let mut generic = GenericEngine::new(model.clone());
+    let mut generated = GeneratedEngine::for_model(&model).unwrap();
+    for e in [&mut generic as &mut dyn Engine, &mut generated] {
+        refused(e.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err().to_string());
+        refused(e.evaluate_forces(&theta, &z, &z, &[0.0; 6]).unwrap_err().to_string());
+        refused(e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6]).unwrap_err().to_string());
+        refused(e.evaluate_regressor(&theta, &z, &z, &[0.0; 6]).unwrap_err().to_string());
+        refused(e.forward_dynamics(&theta, &z, &[0.0; 3], &[0.0; 6]).unwrap_err().to_string());
+    }
+    let s = g::State { theta, ..Default::default() };
+    refused(g::cylinder_forces(&s).unwrap_err().to_string());
+    refused(g::drive_torques(&s).unwrap_err().to_string());
+    refused(g::evaluate(&s).unwrap_err().to_string());
+    refused(g::derivatives(&s).unwrap_err().to_string());
+    refused(g::forward_dynamics(&s, &[0.0; 3]).unwrap_err().to_string());
+    refused(g::regressor(&s).unwrap_err().to_string());
+    // Negative control: the same state in radians is evaluated.
+    let s = g::State { theta: [45f64.to_radians(), -90f64.to_radians(), 0.5], ..Default::default() };
+    assert!(g::cylinder_forces(&s).is_ok() && generic.evaluate(&s.theta, &z, &z, &[0.0; 6]).is_ok());
+}
+
+/// The ends of every coordinate's range, in both engines and every function of them: the end
+/// ± half the slack (`COORDINATE_TOLERANCE`, 1e-9) inside is accepted, the end ± twice the slack
+/// outside is refused as a coordinate out of its range, the other coordinates at home.
+#[test]
+fn coordinate_range_ends_are_compared_with_their_slack() {
+    const SLACK: f64 = 1e-9;
+    let model = load("model.yaml");
+    let mut generic = GenericEngine::new(model.clone());
+    let mut generated = GeneratedEngine::for_model(&model).unwrap();
+    let home = model.home();
+    let z = vec![0.0; home.len()];
+    for (j, (lo, hi)) in model.coordinate_ranges().into_iter().enumerate() {
+        for (end, dir) in [(lo, -1.0), (hi, 1.0)] {
+            for e in [&mut generic as &mut dyn Engine, &mut generated] {
+                let mut theta = home.clone();
+                theta[j] = end + dir * 0.5 * SLACK;
+                assert!(e.evaluate(&theta, &z, &z, &[0.0; 6]).is_ok(), "{}: {theta:?}", e.name());
+                assert!(e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6]).is_ok(), "{theta:?}");
+                theta[j] = end + dir * 2.0 * SLACK;
+                let name = &model.coordinates[j].name;
+                for r in [
+                    e.evaluate(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
+                    e.evaluate_forces(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
+                    e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
+                    e.evaluate_regressor(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
+                    e.forward_dynamics(&theta, &z, &[0.0; 3], &[0.0; 6]).map(|_| ()).map_err(|e| e.to_string()),
+                ] {
+                    let m = r.unwrap_err();
+                    assert!(m.starts_with(&format!("coordinate `{name}` = ")), "{}: {m}", e.name());
+                }
+            }
+        }
+    }
+}

@@ -115,3 +115,20 @@ def test_a_run_that_stops_keeps_its_partial_columns():
 def test_motion_files_are_read_with_a_bound():
     with pytest.raises(ValueError, match="longer than 16 MiB"):
         vdcgen.generated.simulate("/dev/zero", duration=0.01)
+
+
+def test_degrees_given_for_radians_are_a_domain_error():
+    # θ = [45, −90, 0.5] wraps modulo 2π onto angles where the strokes fit: both entry points
+    # returned plausible forces (48.3 / 32.3 / −4.8 kN). Now a DomainError naming the coordinate
+    # and the likely mistake, from the generated code and from the generic evaluator alike.
+    theta = np.array([45.0, -90.0, 0.5])
+    for m in [vdcgen.generated, vdcgen.Model(MODEL)]:
+        with pytest.raises(vdcgen.DomainError) as e:
+            m.forces(theta)
+        text = str(e.value)
+        assert text.startswith("coordinate `theta1` = 45 rad is outside its range"), text
+        assert text.endswith("did you give degrees? 45° is 0.7854 rad"), text
+        with pytest.raises(vdcgen.DomainError, match="theta1"):
+            m.forces(np.tile(theta, (4, 1)))
+        # The negative control: the same state in radians.
+        assert np.all(np.isfinite(m.forces(np.radians([45.0, -90.0, 0.0]) + [0, 0, 0.5])))
