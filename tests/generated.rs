@@ -154,17 +154,18 @@ fn graph_interpreter_equals_generic_on_every_model() {
     }
 }
 
-/// Outside the domain both engines refuse the same states with the same check, cylinder, value
-/// and words: the generated `DomainError` comes back typed.
+/// Outside the domain both engines refuse the same states with the same check, coordinate or
+/// cylinder, value and words: the generated `DomainError` comes back typed.
 #[test]
 fn engines_refuse_states_with_the_same_error() {
+    use vdcgen::codegen::eval::EvalError;
     use vdcgen::engine::{DomainError, EngineError};
     let model = load("model.yaml");
     let mut generic = GenericEngine::new(model.clone());
     let mut generated = GeneratedEngine::for_model(&model).unwrap();
     let ranges = model.coordinate_ranges();
     let mut rng = vdcgen::sampling::Rng::new(5);
-    let mut refused = [0usize; 3];
+    let mut refused = [0usize; 4];
     for _ in 0..2000 {
         // Coordinates up to half their feasible range beyond either end.
         let theta: Vec<f64> =
@@ -180,25 +181,32 @@ fn engines_refuse_states_with_the_same_error() {
         };
         assert_eq!(a.to_string(), b.to_string(), "at {theta:?}");
         let k = match *b {
-            DomainError::StrokeOutOfRange { cylinder, name, stroke, max, .. } => {
-                assert_eq!(
-                    (name, max),
-                    (model.cylinders[cylinder].name.as_str(), model.cylinders[cylinder].stroke)
-                );
-                assert!(
-                    matches!(a, vdcgen::codegen::eval::EvalError::StrokeOutOfRange { stroke: s, .. } if *s == stroke)
-                );
+            DomainError::CoordinateOutOfRange { coordinate, name, value, range, unit } => {
+                assert_eq!((name, value), (model.coordinates[coordinate].name.as_str(), theta[coordinate]));
+                // The first coordinate outside its range is named.
+                let first =
+                    ranges.iter().zip(&theta).position(|(&(lo, hi), &t)| t < lo - 1e-9 || t > hi + 1e-9);
+                assert_eq!(Some(coordinate), first, "at {theta:?}");
+                let want = EvalError::CoordinateOutOfRange {
+                    coordinate: name.into(),
+                    value,
+                    range: (range[0], range[1]),
+                    unit,
+                };
+                assert_eq!(*a, want);
                 0
             }
-            DomainError::Branch { .. } => 1,
-            DomainError::Singular { .. } => 2,
+            DomainError::StrokeOutOfRange { .. } => 1,
+            DomainError::Branch { .. } => 2,
+            DomainError::Singular { .. } => 3,
             other => panic!("unexpected {other:?}"),
         };
         refused[k] += 1;
     }
-    // Both kinds this sampling reaches are exercised (a rod aligned with its link lies beyond
-    // the stroke ends of this model, so the stroke check always refuses first).
-    assert!(refused[0] > 0 && refused[1] > 0, "strokes and branches refused: {refused:?}");
+    // Every state outside the ranges is refused by the coordinate check, before the loop
+    // closure: the stroke and branch checks see only states inside the ranges (their ends are
+    // where a stroke runs out or a triangle goes flat), so this sampling reaches none of them.
+    assert!(refused[0] > 500, "coordinates refused: {refused:?}");
     // A non-finite input: the same field, index and value.
     let theta = model.home();
     let bad = [0.0, f64::INFINITY, 0.0];
@@ -243,13 +251,14 @@ fn domain_end(engine: &mut dyn Engine, home: &[f64], j: usize, dir: f64) -> Opti
     Some((inside, outside))
 }
 
-/// A stroke error names the coordinate the stroke follows and the range of it where the stroke
-/// fits, in every model: each end of the range equals the end of the valid interval found by
-/// bisection on the generic evaluator's yes or no ([`domain_end`]), to 5e-7 (measured worst
-/// 1.3e-8: the stroke check's 1e-9 m slack over the stroke's rate of change); both
-/// engines refuse the state just beyond with the same words.
+/// A coordinate error names the range the coordinate must lie in, in every model: each end of
+/// it equals the end of the valid interval found by bisection on the generic evaluator's yes or
+/// no ([`domain_end`]), to 5e-7 (measured worst 1.0e-9: the coordinate check's slack); both
+/// engines refuse the state just beyond with the same words and fields. An end where the
+/// triangle goes flat is refused a little inside as a rod aligned with its link (skipped, as
+/// ends beyond 40 are).
 #[test]
-fn stroke_errors_name_the_range_bisection_finds() {
+fn coordinate_errors_name_the_range_bisection_finds() {
     use vdcgen::codegen::eval::EvalError;
     use vdcgen::engine::{DomainError, EngineError};
     const TOL: f64 = 5e-7;
@@ -262,40 +271,32 @@ fn stroke_errors_name_the_range_bisection_finds() {
         let (mut generic, mut generated) = (GenericEngine::new(model.clone()), make());
         let home = model.home();
         let z = vec![0.0; home.len()];
-        for (j, cylinder) in model.coordinate_cylinders().into_iter().enumerate() {
-            let Some(cylinder) = cylinder else { continue };
+        for j in 0..home.len() {
             for dir in [-1.0, 1.0] {
                 let Some((inside, outside)) = domain_end(&mut generic, &home, j, dir) else { continue };
-                // Just beyond the end, by more than the tolerance.
                 let mut theta = home.clone();
+                theta[j] = outside;
+                let first = generic.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
+                if !matches!(first, EngineError::Generic(EvalError::CoordinateOutOfRange { .. })) {
+                    continue;
+                }
+                // Just beyond the end, by more than the tolerance.
                 theta[j] = outside + dir * 10.0 * TOL;
                 let a = generic.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
                 let b = generated.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
                 assert_eq!(a.to_string(), b.to_string(), "{path}: at {theta:?}");
-                // An end where the triangle goes flat before its stroke runs out is a branch error.
-                let EngineError::Generic(EvalError::StrokeOutOfRange {
-                    cylinder: c,
-                    coordinate,
-                    theta: t,
-                    range,
-                    unit,
-                    ..
-                }) = &a
+                let EngineError::Generic(EvalError::CoordinateOutOfRange { coordinate, value, range, unit }) =
+                    &a
                 else {
-                    continue;
+                    panic!("{path}: {a:?}");
                 };
                 let want_unit = match model.coordinates[j].kind {
                     vdcgen::codegen::model::CoordinateKind::Angle => "rad",
                     vdcgen::codegen::model::CoordinateKind::Length => "m",
                 };
                 assert_eq!(
-                    (c.as_str(), coordinate.as_str(), *t, *unit),
-                    (
-                        model.cylinders[cylinder].name.as_str(),
-                        model.coordinates[j].name.as_str(),
-                        theta[j],
-                        want_unit
-                    ),
+                    (coordinate.as_str(), *value, *unit),
+                    (model.coordinates[j].name.as_str(), theta[j], want_unit),
                     "{path}: {a}"
                 );
                 let end = if dir > 0.0 { range.1 } else { range.0 };
@@ -308,10 +309,10 @@ fn stroke_errors_name_the_range_bisection_finds() {
                 );
                 // Negative control: a range off by 10·TOL would be caught.
                 assert!((end + dir * 10.0 * TOL - inside).abs() > TOL);
-                let EngineError::Generated(DomainError::StrokeOutOfRange {
+                let EngineError::Generated(DomainError::CoordinateOutOfRange {
                     coordinate: k,
                     range: r,
-                    theta: g,
+                    value: g,
                     ..
                 }) = b
                 else {
@@ -319,16 +320,16 @@ fn stroke_errors_name_the_range_bisection_finds() {
                 };
                 assert_eq!((k, r, g), (j, [range.0, range.1], theta[j]), "{path}");
                 let text = format!(
-                    "coordinate `{}` = {} {unit} must lie in [{:.4}, {:.4}] {unit}",
+                    "coordinate `{}` = {} {unit} is outside its range [{:.4}, {:.4}] {unit}",
                     coordinate, theta[j], range.0, range.1
                 );
-                assert!(a.to_string().ends_with(&text), "{a}");
+                assert!(a.to_string().starts_with(&text), "{a}");
                 named += 1;
             }
         }
     }
-    println!("{named} stroke ends named; worst distance to the bisected end {worst:.2e}");
-    assert!(named >= 6, "only {named} stroke ends reached");
+    println!("{named} range ends named; worst distance to the bisected end {worst:.2e}");
+    assert!(named >= 6, "only {named} range ends reached");
 }
 
 /// Inputs so large that the forces overflow: both engines (whole evaluation and forces only)
@@ -478,7 +479,7 @@ fn runtime_parameters_match_the_generic_evaluator_and_the_folded_code() {
 /// `State::default()` is a state of the model (at rest at `HOME`), so `..Default::default()` in a
 /// user's code starts from a valid configuration; the generated `DomainError` is a
 /// `core::error::Error` (so `?` into `Box<dyn Error>` compiles). Negative control: the zero
-/// coordinates the default used to have drive the lift cylinder outside its stroke.
+/// coordinates the default used to have lie outside the tilt angle's range.
 #[test]
 fn default_state_is_home_and_valid() {
     use vdcgen_generated as g;
@@ -489,7 +490,7 @@ fn default_state_is_home_and_valid() {
     assert!(g::cylinder_forces(&s).is_ok());
     let zero = g::State { theta: [0.0; g::COORDINATES], ..s };
     let e: Box<dyn std::error::Error> = Box::new(g::cylinder_forces(&zero).unwrap_err());
-    assert!(e.to_string().contains("stroke"), "{e}");
+    assert!(e.to_string().starts_with("coordinate `theta2` = 0 rad is outside its range"), "{e}");
 }
 
 /// Degrees given for radians: θ = [45, −90, 0.5] wraps modulo 2π onto angles where the strokes
@@ -528,8 +529,9 @@ fn degrees_given_for_radians_are_refused_by_every_function() {
 }
 
 /// The ends of every coordinate's range, in both engines and every function of them: the end
-/// ± half the slack (`COORDINATE_TOLERANCE`, 1e-9) inside is accepted, the end ± twice the slack
-/// outside is refused as a coordinate out of its range, the other coordinates at home.
+/// ± half the slack (`COORDINATE_TOLERANCE`, 1e-9) passes the coordinate check (and is evaluated,
+/// except where the triangle goes flat), the end ± twice the slack outside is refused as a
+/// coordinate out of its range, the other coordinates at home.
 #[test]
 fn coordinate_range_ends_are_compared_with_their_slack() {
     const SLACK: f64 = 1e-9;
@@ -538,13 +540,31 @@ fn coordinate_range_ends_are_compared_with_their_slack() {
     let mut generated = GeneratedEngine::for_model(&model).unwrap();
     let home = model.home();
     let z = vec![0.0; home.len()];
+    let mut accepted = 0;
     for (j, (lo, hi)) in model.coordinate_ranges().into_iter().enumerate() {
         for (end, dir) in [(lo, -1.0), (hi, 1.0)] {
             for e in [&mut generic as &mut dyn Engine, &mut generated] {
                 let mut theta = home.clone();
+                // Inside: evaluated, or (at an end where the triangle goes flat) refused by a
+                // later check, never as a coordinate out of its range.
+                theta[j] = end - dir * 0.5 * SLACK;
+                for r in
+                    [e.evaluate(&theta, &z, &z, &[0.0; 6]), e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6])]
+                {
+                    match r {
+                        Ok(()) => accepted += 1,
+                        Err(err) => assert!(!err.to_string().starts_with("coordinate `"), "{theta:?}: {err}"),
+                    }
+                }
                 theta[j] = end + dir * 0.5 * SLACK;
-                assert!(e.evaluate(&theta, &z, &z, &[0.0; 6]).is_ok(), "{}: {theta:?}", e.name());
-                assert!(e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6]).is_ok(), "{theta:?}");
+                for r in
+                    [e.evaluate(&theta, &z, &z, &[0.0; 6]), e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6])]
+                {
+                    match r {
+                        Ok(()) => accepted += 1,
+                        Err(err) => assert!(!err.to_string().starts_with("coordinate `"), "{theta:?}: {err}"),
+                    }
+                }
                 theta[j] = end + dir * 2.0 * SLACK;
                 let name = &model.coordinates[j].name;
                 for r in [
@@ -552,7 +572,9 @@ fn coordinate_range_ends_are_compared_with_their_slack() {
                     e.evaluate_forces(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
                     e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
                     e.evaluate_regressor(&theta, &z, &z, &[0.0; 6]).map_err(|e| e.to_string()),
-                    e.forward_dynamics(&theta, &z, &[0.0; 3], &[0.0; 6]).map(|_| ()).map_err(|e| e.to_string()),
+                    e.forward_dynamics(&theta, &z, &[0.0; 3], &[0.0; 6])
+                        .map(|_| ())
+                        .map_err(|e| e.to_string()),
                 ] {
                     let m = r.unwrap_err();
                     assert!(m.starts_with(&format!("coordinate `{name}` = ")), "{}: {m}", e.name());
@@ -560,4 +582,7 @@ fn coordinate_range_ends_are_compared_with_their_slack() {
             }
         }
     }
+    // Every end but the lift's upper one (its triangle flat) evaluates just inside and just
+    // beyond: 5 ends, 2 engines, 2 states, 2 functions.
+    assert_eq!(accepted, 40);
 }

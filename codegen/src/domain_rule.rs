@@ -15,8 +15,17 @@ use std::fmt;
 /// far above the rounding of the loop closure at the end stops.
 pub const STROKE_TOLERANCE: f64 = 1e-9;
 
-/// Slack of coordinate comparisons (a home or a motion inside a declared range), rad or m.
+/// Slack of coordinate comparisons (a home or a motion inside a declared range, a state's
+/// coordinate inside its accepted range, [`CoordinateTest`]), rad or m.
 pub const COORDINATE_TOLERANCE: f64 = 1e-9;
+
+/// [`COORDINATE_TOLERANCE`] of generated code in single precision
+/// ([`crate::emit::Precision::F32`]), rad or m. `f32` rounds a coordinate and the range end it
+/// is compared with by half an ulp each: together at most 4.8e-7 for the ends below 8 (rad or m)
+/// of every test model (2π, a drive's full turn, is the largest; its ulp in `f32` is 4.8e-7).
+/// 5e-6, ten times that as [`F32_STROKE_TOLERANCE`] is sized, so that `f32` never refuses a
+/// coordinate `f64` accepts (tests/f32.rs scans every range end).
+pub const F32_COORDINATE_TOLERANCE: f64 = 5e-6;
 
 /// `|sin q|` below which a triangle counts as flat at home: the cylinder has no lever arm there.
 pub const FLAT_SIN: f64 = 1e-9;
@@ -45,6 +54,39 @@ pub const F32_SINGULAR_SIN: f64 = SINGULAR_SIN / 2.0;
 /// (the words are the runtime's, [`vdcgen_runtime::domain`], shared with the generated code).
 pub fn write_non_finite(f: &mut fmt::Formatter<'_>, what: &str, index: usize, value: f64) -> fmt::Result {
     vdcgen_runtime::domain::write_non_finite(f, what, index, value)
+}
+
+/// Writes the coordinate-out-of-range message, with the likely unit mistake (the words are the
+/// runtime's, [`vdcgen_runtime::domain::write_coordinate`], shared with the generated code).
+pub fn write_coordinate(
+    f: &mut fmt::Formatter<'_>,
+    name: &str,
+    value: f64,
+    range: (f64, f64),
+    unit: &str,
+) -> fmt::Result {
+    vdcgen_runtime::domain::write_coordinate(f, name, value, [range.0, range.1], unit)
+}
+
+/// The test of a state's coordinate against its accepted range
+/// ([`crate::vdc::domain::accepted_ranges`]), applied to the input before the loop closure (so
+/// nothing is computed for a refused state) by every function of both engines and by the
+/// controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoordinateTest {
+    /// Smallest value of the range, rad or m.
+    pub min: f64,
+    /// Largest value of the range, rad or m.
+    pub max: f64,
+}
+
+impl CoordinateTest {
+    /// Whether `value` fails: it lies outside `[min − COORDINATE_TOLERANCE, max +
+    /// COORDINATE_TOLERANCE]` (a NaN does; the finite checks come first). The comparison the
+    /// emitter writes into the generated code, term for term.
+    pub fn fails(self, value: f64) -> bool {
+        !(self.min - COORDINATE_TOLERANCE..=self.max + COORDINATE_TOLERANCE).contains(&value)
+    }
 }
 
 /// Writes the non-finite-result message: result `what` (`mass_matrix`, `theta_ddot`, …),
@@ -202,6 +244,15 @@ mod tests {
         let s = Test::Singular;
         assert!(s.fails(0.0) && s.fails(9e-7) && s.fails(-9e-7));
         assert!(!s.fails(SINGULAR_SIN) && !s.fails(-SINGULAR_SIN) && !s.fails(f64::NAN));
+    }
+
+    #[test]
+    fn coordinates_are_compared_with_their_slack() {
+        let t = CoordinateTest { min: -0.5, max: 2.0 };
+        let half = 0.5 * COORDINATE_TOLERANCE;
+        assert!(!t.fails(-0.5) && !t.fails(2.0) && !t.fails(-0.5 - half) && !t.fails(2.0 + half));
+        assert!(t.fails(-0.5 - 2.0 * COORDINATE_TOLERANCE) && t.fails(2.0 + 2.0 * COORDINATE_TOLERANCE));
+        assert!(t.fails(f64::NAN) && t.fails(45.0) && t.fails(f64::INFINITY));
     }
 
     #[test]

@@ -6,7 +6,7 @@
 mod analysis;
 pub mod control;
 
-use crate::domain_rule::{self, CoordinateInMessage, Kind, Message, Test};
+use crate::domain_rule::{self, CoordinateInMessage, CoordinateTest, Kind, Message, Test};
 use crate::model::Model;
 use crate::spatial::Force;
 use crate::vdc::domain::{self, Check, StrokeCoordinate};
@@ -60,6 +60,18 @@ pub enum EvalError {
         value: f64,
         /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
         result: &'static str,
+    },
+    /// A coordinate lies outside its range ([`domain::accepted_ranges`]), checked before the
+    /// loop closure; the message names the likely unit mistake (degrees, millimetres).
+    CoordinateOutOfRange {
+        /// Coordinate name.
+        coordinate: String,
+        /// Its value, rad or m.
+        value: f64,
+        /// The range it must lie in, rad or m.
+        range: (f64, f64),
+        /// `rad` or `m`.
+        unit: &'static str,
     },
     /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]); the message
     /// names the coordinate the stroke follows and the range of it where the stroke fits.
@@ -137,6 +149,9 @@ impl fmt::Display for EvalError {
             EvalError::TooLarge { what, index, value, result } => {
                 domain_rule::write_too_large(f, what, *index, *value, result)
             }
+            EvalError::CoordinateOutOfRange { coordinate, value, range, unit } => {
+                domain_rule::write_coordinate(f, coordinate, *value, *range, unit)
+            }
             EvalError::StrokeOutOfRange { cylinder, stroke, max, coordinate, theta, range, unit } => {
                 let coordinate = CoordinateInMessage { name: coordinate, value: *theta, range: *range, unit };
                 Message { coordinate: Some(coordinate), ..message(Kind::Stroke, cylinder, *stroke, *max) }
@@ -162,6 +177,8 @@ pub struct Evaluator {
     parameters: Vec<f64>,
     /// Per cylinder, the coordinate its stroke follows, named by a stroke error.
     strokes: Vec<StrokeCoordinate>,
+    /// Per coordinate, the test of its range ([`domain::coordinate_tests`]).
+    coordinates: Vec<CoordinateTest>,
 }
 
 impl Evaluator {
@@ -172,7 +189,8 @@ impl Evaluator {
         let analysis = analysis::Analysis::new(&model, &mech);
         let parameters = model.default_parameters();
         let strokes = domain::stroke_coordinates(&model);
-        Evaluator { model, mech, ws, analysis, parameters, strokes }
+        let coordinates = domain::coordinate_tests(&model);
+        Evaluator { model, mech, ws, analysis, parameters, strokes, coordinates }
     }
 
     /// The model.
@@ -264,6 +282,8 @@ impl Evaluator {
             check_finite(what, v)?;
         }
         check_finite("wrench", wrench)?;
+        // Before the loop closure: nothing is computed for a coordinate outside its range.
+        self.check_coordinates(theta)?;
         let input = Input { theta, theta_dot, theta_ddot, wrench: Force::from_array(*wrench) };
         vdc::closure::close_loops(&self.mech, &input, &mut self.ws);
         self.check_domain(theta)?;
@@ -271,6 +291,22 @@ impl Evaluator {
         vdc::dynamics::net_forces(&self.mech, &mut self.ws, None);
         vdc::dynamics::backward(&self.mech, input.wrench, &mut self.ws);
         Ok(())
+    }
+
+    /// The coordinate tests of [`domain::coordinate_tests`], first failure first.
+    fn check_coordinates(&self, theta: &[f64]) -> Result<(), EvalError> {
+        match self.coordinates.iter().zip(theta).position(|(t, &v)| t.fails(v)) {
+            Some(k) => {
+                let (c, t) = (&self.model.coordinates[k], self.coordinates[k]);
+                Err(EvalError::CoordinateOutOfRange {
+                    coordinate: c.name.clone(),
+                    value: theta[k],
+                    range: (t.min, t.max),
+                    unit: domain::unit(c.kind),
+                })
+            }
+            None => Ok(()),
+        }
     }
 
     /// The checks of [`domain::checks`] at coordinates `theta`, first failure first.
@@ -326,22 +362,25 @@ mod tests {
         let mut theta = ev.model().home();
         theta[2] = 5.0;
         let err = ev.evaluate(&theta, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
-        let coordinate = "x3".to_string();
-        let want = EvalError::StrokeOutOfRange {
-            cylinder: "extension".into(),
-            stroke: 5.0,
-            max: 1.1,
-            coordinate,
-            theta: 5.0,
+        let want = EvalError::CoordinateOutOfRange {
+            coordinate: "x3".into(),
+            value: 5.0,
             range: (0.0, 1.1),
             unit: "m",
         };
         assert_eq!(err, want);
-        assert_eq!(
-            err.to_string(),
-            "cylinder `extension` stroke 5.000000 m is outside [0, 1.1] m: coordinate `x3` = 5 m must lie \
-             in [0.0000, 1.1000] m"
-        );
+        assert_eq!(err.to_string(), "coordinate `x3` = 5 m is outside its range [0.0000, 1.1000] m");
+        // The check before the loop closure: the workspace keeps the last state evaluated.
+        let home = ev.model().home();
+        ev.evaluate(&home, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap();
+        let strokes = ev.workspace().stroke.iter().map(|s| s.pos).collect::<Vec<_>>();
+        let err = ev.evaluate(&theta, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
+        assert_eq!(err, want);
+        assert_eq!(ev.workspace().stroke.iter().map(|s| s.pos).collect::<Vec<_>>(), strokes);
+        // 10 m given in millimetres is outside too: no hint.
+        theta[2] = 1e4;
+        let err = ev.evaluate(&theta, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
+        assert!(!err.to_string().contains("did you"), "{err}");
         let err = ev.evaluate(&theta, &[f64::NAN; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
         assert_eq!(err.to_string(), "theta_dot[0] is not finite (NaN)");
     }

@@ -48,8 +48,9 @@
 // Success.
 #define VDCGEN_OK 0
 
-// The state is outside the model's domain: a stroke outside its cylinder, the other assembly
-// branch of a cylinder triangle, or a rod aligned with its link.
+// The state is outside the model's domain: a coordinate outside its range (an angle in degrees,
+// a length in millimetres), a stroke outside its cylinder, the other assembly branch of a
+// cylinder triangle, or a rod aligned with its link.
 #define VDCGEN_DOMAIN 1
 
 // An input value is NaN or infinite.

@@ -14,8 +14,9 @@ pub const VDCGEN_ABI_VERSION: u32 = 3;
 
 /// Success.
 pub const VDCGEN_OK: i32 = 0;
-/// The state is outside the model's domain: a stroke outside its cylinder, the other assembly
-/// branch of a cylinder triangle, or a rod aligned with its link.
+/// The state is outside the model's domain: a coordinate outside its range (an angle in degrees,
+/// a length in millimetres), a stroke outside its cylinder, the other assembly branch of a
+/// cylinder triangle, or a rod aligned with its link.
 pub const VDCGEN_DOMAIN: i32 = 1;
 /// An input value is NaN or infinite.
 pub const VDCGEN_NON_FINITE: i32 = 2;
@@ -43,8 +44,8 @@ pub(crate) fn code_message(code: i32) -> &'static str {
     match code {
         VDCGEN_OK => "ok",
         VDCGEN_DOMAIN => {
-            "the state is outside the model's domain (a stroke outside its cylinder, the other \
-             assembly branch, or a singular cylinder)"
+            "the state is outside the model's domain (a coordinate outside its range, a stroke \
+             outside its cylinder, the other assembly branch, or a singular cylinder)"
         }
         VDCGEN_NON_FINITE => "an input value is not finite (NaN or infinite)",
         VDCGEN_NON_FINITE_RESULT => "a result is not finite: an input is too large for double arithmetic",
@@ -66,9 +67,10 @@ pub(crate) fn domain_code(e: &DomainError) -> i32 {
     match e {
         DomainError::NonFinite { .. } => VDCGEN_NON_FINITE,
         DomainError::NonFiniteResult { .. } | DomainError::TooLarge { .. } => VDCGEN_NON_FINITE_RESULT,
-        DomainError::StrokeOutOfRange { .. } | DomainError::Branch { .. } | DomainError::Singular { .. } => {
-            VDCGEN_DOMAIN
-        }
+        DomainError::CoordinateOutOfRange { .. }
+        | DomainError::StrokeOutOfRange { .. }
+        | DomainError::Branch { .. }
+        | DomainError::Singular { .. } => VDCGEN_DOMAIN,
     }
 }
 

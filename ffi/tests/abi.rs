@@ -241,8 +241,9 @@ fn controller_handles_are_independent_across_threads() {
 fn degrees_given_for_radians_are_a_domain_error() {
     let theta = [45.0, -90.0, 0.5];
     let mut out = [0.0; model::CYLINDERS];
-    let status =
-        unsafe { vdcgen_cylinder_forces(theta.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len()) };
+    let status = unsafe {
+        vdcgen_cylinder_forces(theta.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len())
+    };
     assert_eq!(status, VDCGEN_DOMAIN);
     let mut b = [0 as c_char; 256];
     unsafe { vdcgen_state_error_message(theta.as_ptr(), null(), null(), null(), b.as_mut_ptr(), 256) };
@@ -251,7 +252,8 @@ fn degrees_given_for_radians_are_a_domain_error() {
     assert!(m.ends_with("did you give degrees? 45° is 0.7854 rad"), "{m}");
     // Negative control: in radians, the forces.
     let theta = [45f64.to_radians(), -90f64.to_radians(), 0.5];
-    let status =
-        unsafe { vdcgen_cylinder_forces(theta.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len()) };
+    let status = unsafe {
+        vdcgen_cylinder_forces(theta.as_ptr(), null(), null(), null(), out.as_mut_ptr(), out.len())
+    };
     assert_eq!(status, VDCGEN_OK);
 }

@@ -48,6 +48,22 @@ pub enum DomainError<R = f64> {
         /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
         result: &'static str,
     },
+    /// Coordinate `coordinate` lies outside its range (the model's `COORDINATE_RANGES`, with
+    /// the slack `COORDINATE_TOLERANCE`): checked before anything is computed, so an angle given
+    /// in degrees is refused instead of wrapping onto one where the strokes fit. The message
+    /// names the likely unit mistake (degrees for radians, millimetres for metres).
+    CoordinateOutOfRange {
+        /// Coordinate index, in the model's `COORDINATE_NAMES` order.
+        coordinate: usize,
+        /// Its name.
+        name: &'static str,
+        /// Its value in the state refused, rad or m.
+        value: R,
+        /// The range it must lie in, rad or m.
+        range: [R; 2],
+        /// `rad` or `m`.
+        unit: &'static str,
+    },
     /// The configuration drives cylinder `cylinder` outside its stroke.
     StrokeOutOfRange {
         /// Cylinder index, in the model's `CYLINDER_NAMES` order.
@@ -97,6 +113,9 @@ impl<R: Real> fmt::Display for DomainError<R> {
             DomainError::TooLarge { what, index, value, result } => {
                 write_too_large(f, what, index, value, result, R::NAME)
             }
+            DomainError::CoordinateOutOfRange { name, value, range, unit, .. } => {
+                write_coordinate(f, name, value, range, unit)
+            }
             DomainError::StrokeOutOfRange {
                 name, stroke, max, coordinate_name, theta, range, unit, ..
             } => write_stroke(f, name, stroke, max, coordinate_name, theta, range, unit),
@@ -141,6 +160,60 @@ pub fn write_too_large<R: Real>(
     ty: &str,
 ) -> fmt::Result {
     write!(f, "{what}[{index}] = {value:e} is too large: the {result} overflow {ty} arithmetic")
+}
+
+/// The message of [`DomainError::CoordinateOutOfRange`]: coordinate `name` = `value` (`unit`,
+/// `rad` or `m`) is outside `range`, with the likely mistake when there is one ([`unit_mistake`]).
+pub fn write_coordinate<R: Real>(
+    f: &mut fmt::Formatter<'_>,
+    name: &str,
+    value: R,
+    range: [R; 2],
+    unit: &str,
+) -> fmt::Result {
+    let [lo, hi] = range;
+    write!(f, "coordinate `{name}` = {value} {unit} is outside its range [{lo:.4}, {hi:.4}] {unit}")?;
+    let range = [lo.to_f64(), hi.to_f64()];
+    match unit_mistake(value.to_f64(), range, unit) {
+        Some(UnitMistake::Degrees { radians }) => {
+            write!(f, ": did you give degrees? {value}° is {radians:.4} rad")
+        }
+        Some(UnitMistake::Millimetres { metres }) => {
+            write!(f, ": did you give millimetres? {value} mm is {metres} m")
+        }
+        None => Ok(()),
+    }
+}
+
+/// The likely unit mistake behind a coordinate outside its range ([`unit_mistake`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum UnitMistake {
+    /// An angle given in degrees: its value in radians.
+    Degrees {
+        /// The value read as degrees, in radians.
+        radians: f64,
+    },
+    /// A length given in millimetres: its value in metres.
+    Millimetres {
+        /// The value read as millimetres, in metres.
+        metres: f64,
+    },
+}
+
+/// The likely mistake behind coordinate value `value` outside `range` (`unit` `rad` or `m`): an
+/// angle beyond a full turn whose value in degrees lies in the range, or a length of 10 m or
+/// more whose value in millimetres does. `None` when neither reading fits.
+pub fn unit_mistake(value: f64, [lo, hi]: [f64; 2], unit: &str) -> Option<UnitMistake> {
+    let inside = |v: f64| v >= lo && v <= hi;
+    match unit {
+        "rad" if value.abs() > core::f64::consts::TAU && inside(value.to_radians()) => {
+            Some(UnitMistake::Degrees { radians: value.to_radians() })
+        }
+        "m" if value.abs() >= 10.0 && inside(value / 1e3) => {
+            Some(UnitMistake::Millimetres { metres: value / 1e3 })
+        }
+        _ => None,
+    }
 }
 
 /// The message of [`DomainError::StrokeOutOfRange`]: cylinder `cylinder` needs `stroke` of
@@ -259,11 +332,27 @@ pub struct Words<R: 'static = f64> {
     pub coordinate_names: &'static [&'static str],
     /// Unit of every coordinate: `"rad"` or `"m"`.
     pub coordinate_units: &'static [&'static str],
+    /// Per coordinate, `[min, max]` it must lie in (the model's `COORDINATE_RANGES`).
+    pub coordinate_ranges: &'static [[R; 2]],
 }
 
 impl<R: Real> Words<R> {
     fn name(&self, cylinder: usize) -> &'static str {
         self.cylinder_names.get(cylinder).copied().unwrap_or("?")
+    }
+
+    /// [`DomainError::CoordinateOutOfRange`] of coordinate `coordinate` given as `value` (an
+    /// index outside the tables names `?` and NaN rather than panic).
+    #[cold]
+    #[inline(never)]
+    pub fn coordinate(&self, coordinate: usize, value: R) -> DomainError<R> {
+        DomainError::CoordinateOutOfRange {
+            coordinate,
+            name: self.coordinate_names.get(coordinate).copied().unwrap_or("?"),
+            value,
+            range: self.coordinate_ranges.get(coordinate).copied().unwrap_or([R::NAN; 2]),
+            unit: self.coordinate_units.get(coordinate).copied().unwrap_or("?"),
+        }
     }
 
     /// [`DomainError::StrokeOutOfRange`] of `cylinder` needing `stroke`, at coordinates `theta`
@@ -311,6 +400,7 @@ mod tests {
         stroke_ranges: &[[-0.5, 1.0], [-2.0, -1.0]],
         coordinate_names: &["q1", "q2"],
         coordinate_units: &["rad", "rad"],
+        coordinate_ranges: &[[-0.5, 1.0], [-2.0, -1.0]],
     };
 
     /// The messages, written out here by hand (the generic evaluator's tests compare its own
@@ -337,10 +427,62 @@ mod tests {
             e.to_string(),
             "result mass_matrix[4] is not finite: an input is too large for f32 arithmetic"
         );
+        // A coordinate outside its range, with the likely unit mistake when there is one.
+        assert_eq!(
+            WORDS.coordinate(0, 45.0).to_string(),
+            "coordinate `q1` = 45 rad is outside its range [-0.5000, 1.0000] rad: did you give \
+             degrees? 45° is 0.7854 rad"
+        );
+        // 100 rad is beyond a full turn, but 100° is outside the range too: no hint.
+        assert_eq!(
+            WORDS.coordinate(0, 100.0).to_string(),
+            "coordinate `q1` = 100 rad is outside its range [-0.5000, 1.0000] rad"
+        );
+        // Inside a full turn: read as radians, no hint, even where degrees would fit.
+        assert!(!WORDS.coordinate(0, 6.0).to_string().contains("did you"));
+        // In f32 the same words, the hint worked out in f64.
+        let e: DomainError<f32> = DomainError::CoordinateOutOfRange {
+            coordinate: 1,
+            name: "q2",
+            value: -90.0,
+            range: [-2.0, -1.0],
+            unit: "rad",
+        };
+        assert_eq!(
+            e.to_string(),
+            "coordinate `q2` = -90 rad is outside its range [-2.0000, -1.0000] rad: did you give degrees? \
+             -90° is -1.5708 rad"
+        );
+        assert!(WORDS
+            .coordinate(5, 1.0)
+            .to_string()
+            .starts_with("coordinate `?` = 1 ? is outside its range [NaN, NaN]"));
         // An index outside the tables names `?` instead of panicking.
         let e = WORDS.stroke(7, 1.0, &[]);
         assert!(matches!(e, DomainError::StrokeOutOfRange { name: "?", coordinate: usize::MAX, .. }));
         assert!(e.to_string().starts_with("cylinder `?` stroke 1.000000 m is outside [0, NaN] m"));
+    }
+
+    /// The unit hints: degrees beyond a full turn, millimetres from 10 m; negative controls
+    /// either side of each threshold.
+    #[test]
+    fn unit_mistakes_are_named_where_the_other_unit_fits() {
+        let (angle, length) = ([-0.2, 2.1], [0.0, 1.1]);
+        assert_eq!(
+            unit_mistake(45.0, angle, "rad"),
+            Some(UnitMistake::Degrees { radians: 45f64.to_radians() })
+        );
+        assert_eq!(unit_mistake(-90.0, angle, "rad"), None, "-90° is outside [-0.2, 2.1] rad");
+        assert_eq!(unit_mistake(6.2, [0.0, 0.2], "rad"), None, "inside a full turn");
+        assert_eq!(unit_mistake(500.0, length, "m"), Some(UnitMistake::Millimetres { metres: 0.5 }));
+        assert_eq!(unit_mistake(9.0, [0.0, 0.01], "m"), None, "below 10 m");
+        assert_eq!(unit_mistake(5000.0, length, "m"), None, "5 m is outside [0, 1.1] m");
+        assert_eq!(unit_mistake(45.0, angle, "?"), None, "no unit, no hint");
+        let words = Words { coordinate_units: &["m", "m"], ..WORDS };
+        assert!(words
+            .coordinate(0, 500.0)
+            .to_string()
+            .ends_with("did you give millimetres? 500 mm is 0.5 m"));
     }
 
     #[test]

@@ -31,6 +31,8 @@ pub trait Real: Copy + PartialOrd + Debug + Display + LowerExp + sealed::Sealed 
     fn nan(self) -> bool;
     /// Whether `self` is neither NaN nor infinite.
     fn finite(self) -> bool;
+    /// `self` as `f64` (exact: both types widen to it), for the arithmetic of a message's hint.
+    fn to_f64(self) -> f64;
 }
 
 impl Real for f64 {
@@ -49,6 +51,10 @@ impl Real for f64 {
     fn finite(self) -> bool {
         f64::is_finite(self)
     }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
 }
 
 impl Real for f32 {
@@ -66,6 +72,10 @@ impl Real for f32 {
     #[inline]
     fn finite(self) -> bool {
         f32::is_finite(self)
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
     }
 }
 /// `|x|` (libm's `fabs`).

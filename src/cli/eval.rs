@@ -54,11 +54,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let mut e = engine(&model, a.engine.engine)?;
     super::plausible::warn(&model, &theta_dot, &theta_ddot);
     let domain = |e: vdcgen::engine::EngineError| Failure::Domain(e.to_string());
-    e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench)
-        .map_err(|err| Failure::Domain(super::ranges::with_hint(&model, &theta, err)))?;
-    if let Some(m) = super::ranges::outside(&model, &theta) {
-        return Err(Failure::Domain(m));
-    }
+    e.evaluate(&theta, &theta_dot, &theta_ddot, &wrench).map_err(domain)?;
     if a.derivatives {
         e.evaluate_derivatives(&theta, &theta_dot, &theta_ddot, &wrench).map_err(domain)?;
     }

@@ -53,11 +53,8 @@ pub fn run(a: Args) -> Result<(), Failure> {
     super::plausible::warn(&model, &theta_dot, &[]);
     let theta_ddot = e
         .forward_dynamics(&theta, &theta_dot, &actuators, &wrench)
-        .map_err(|e| Failure::Domain(super::ranges::with_hint(&model, &theta, e)))?
+        .map_err(|e| Failure::Domain(e.to_string()))?
         .to_vec();
-    if let Some(m) = super::ranges::outside(&model, &theta) {
-        return Err(Failure::Domain(m));
-    }
     if a.json {
         outln!(
             "{}",

@@ -17,7 +17,6 @@ mod eval;
 mod forward;
 mod generate;
 mod plausible;
-mod ranges;
 mod report;
 mod simulate;
 mod trajectory;
@@ -147,11 +146,7 @@ fn draw(a: DrawArgs) -> Result<(), Failure> {
     }
     let zeros = vec![0.0; theta.len()];
     let mut e = GenericEngine::new(model.clone());
-    e.evaluate(&theta, &zeros, &zeros, &[0.0; 6])
-        .map_err(|err| Failure::Domain(ranges::with_hint(&model, &theta, err)))?;
-    if let Some(m) = ranges::outside(&model, &theta) {
-        return Err(Failure::Domain(m));
-    }
+    e.evaluate(&theta, &zeros, &zeros, &[0.0; 6]).map_err(|err| Failure::Domain(err.to_string()))?;
     let values: Vec<String> = theta.iter().map(|v| format!("{v:.4}")).collect();
     let text = vdcgen::draw::svg(&model, &e, &format!("{} at θ = ({})", model.name, values.join(", ")));
     write_file(&a.output, text.as_bytes())?;

@@ -229,17 +229,11 @@ fn evaluate(
         motion,
     };
     let progress = n >= 200_000;
-    let ranges = super::ranges::Ranges::of(model);
     let start = Instant::now();
     for i in 0..n {
         let m = &r.motion;
-        e.evaluate(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &wrench).map_err(|err| {
-            let err = super::ranges::with_hint(model, &m.theta[i], err);
-            Failure::Domain(format!("at t = {} s: {err}", m.time[i]))
-        })?;
-        if let Some(err) = ranges.outside(model, &m.theta[i]) {
-            return Err(Failure::Domain(format!("at t = {} s: {err}", m.time[i])));
-        }
+        e.evaluate(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &wrench)
+            .map_err(|err| Failure::Domain(format!("at t = {} s: {err}", m.time[i])))?;
         r.strokes.extend_from_slice(&e.strokes()[..nc]);
         r.rates.extend_from_slice(&e.stroke_rates()[..nc]);
         r.forces.extend_from_slice(&e.actuator_forces()[..nc]);

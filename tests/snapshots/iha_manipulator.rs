@@ -60,7 +60,11 @@ pub const ANNULUS_AREAS: [f64; 3] = [
 /// The home configuration, in `COORDINATE_NAMES` order.
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub const HOME: [f64; 3] = [0.7853981633974483, -1.5707963267948966, 0.5];
-/// Per coordinate, the range over which every stroke stays inside its cylinder.
+/// Per coordinate, the range every function accepts (with the slack
+/// `COORDINATE_TOLERANCE`): for a cylinder's coordinate where its stroke stays inside the
+/// cylinder, on the assembly branch and turn of `HOME`, narrowed to a declared range; for
+/// a drive its declared range, or a full turn either way without one. A coordinate
+/// outside it is [`DomainError::CoordinateOutOfRange`].
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub const COORDINATE_RANGES: [[f64; 2]; 3] = [
     [-0.1612623989798787, 2.0735050579281933],
@@ -224,6 +228,9 @@ impl Solution {
         base_reaction: [0.0; 6],
     };
 }
+/// Slack of the coordinate check, rad or m: a coordinate in `[COORDINATE_RANGES[i][0] -
+/// COORDINATE_TOLERANCE, COORDINATE_RANGES[i][1] + COORDINATE_TOLERANCE]` is inside its range.
+pub const COORDINATE_TOLERANCE: f64 = 1e-9;
 /// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
 /// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
 pub const STROKE_TOLERANCE: f64 = 1e-9;
@@ -257,7 +264,25 @@ const WORDS: vdcgen_runtime::domain::Words<f64> = vdcgen_runtime::domain::Words 
     stroke_ranges: &STROKE_RANGES,
     coordinate_names: &COORDINATE_NAMES,
     coordinate_units: &COORDINATE_UNITS,
+    coordinate_ranges: &COORDINATE_RANGES,
 };
+/// `Ok` when every coordinate of `state` lies in its `COORDINATE_RANGES` (with the slack
+/// `COORDINATE_TOLERANCE`), else [`DomainError::CoordinateOutOfRange`] naming the first
+/// that does not: checked before anything is computed.
+#[inline]
+fn check_coordinates(state: &State) -> Result<(), DomainError> {
+    for (index, (&value, &[min, max])) in state
+        .theta
+        .iter()
+        .zip(&COORDINATE_RANGES)
+        .enumerate()
+    {
+        if !(min - COORDINATE_TOLERANCE..=max + COORDINATE_TOLERANCE).contains(&value) {
+            return Err(WORDS.coordinate(index, value));
+        }
+    }
+    Ok(())
+}
 fn check_finite(state: &State) -> Result<(), DomainError> {
     vdcgen_runtime::domain::check_finite(
         &[
@@ -306,6 +331,7 @@ use vdcgen_runtime::domain::check_results;
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
     check_finite(state)?;
+    check_coordinates(state)?;
     let out = [];
     check_outputs(state, "actuator_torques", &out)?;
     Ok(out)
@@ -331,6 +357,7 @@ pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn cylinder_forces(state: &State) -> Result<[f64; 3], DomainError> {
     check_finite(state)?;
+    check_coordinates(state)?;
     let theta1 = state.theta[0];
     let theta2 = state.theta[1];
     let x3 = state.theta[2];
@@ -721,6 +748,7 @@ pub fn evaluate(state: &State) -> Result<Solution, DomainError> {
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
     check_finite(state)?;
+    check_coordinates(state)?;
     let theta1 = state.theta[0];
     let theta2 = state.theta[1];
     let x3 = state.theta[2];
@@ -1686,6 +1714,7 @@ pub struct Derivatives {
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
     check_finite(state)?;
+    check_coordinates(state)?;
     let theta1 = state.theta[0];
     let theta2 = state.theta[1];
     let x3 = state.theta[2];
@@ -2720,6 +2749,7 @@ pub fn forward_dynamics(
             value: actuators[index],
         });
     }
+    check_coordinates(state)?;
     let theta1 = state.theta[0];
     let theta2 = state.theta[1];
     let x3 = state.theta[2];
@@ -3280,6 +3310,7 @@ pub struct Regressor {
 #[allow(clippy::approx_constant, clippy::pedantic)]
 pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
     check_finite(state)?;
+    check_coordinates(state)?;
     let theta1 = state.theta[0];
     let theta2 = state.theta[1];
     let x3 = state.theta[2];

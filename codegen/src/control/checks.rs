@@ -2,7 +2,8 @@
 //!
 //! Before a tick: every measurement and reference value is finite, every pressure lies in
 //! `[0, 2 × supply_pressure]` (the model's supply pressure), every coordinate inside its range
-//! ([`Model::coordinate_ranges`]). After it: every command value and every next-state value is
+//! (the model functions' rule and slack, [`crate::vdc::domain::accepted_ranges`] and
+//! [`CoordinateTest::fails`]). After it: every command value and every next-state value is
 //! finite. A failure is a
 //! typed [`ControlError`] and the command to apply is [`safe_command`]: valves 0 (the spools
 //! centred, the cylinders held by their closed ports), forces, torques and rates 0. The state
@@ -13,6 +14,7 @@
 //! comparisons of [`Test::fails`].
 
 use super::layout::{ControlLayout, Group};
+use crate::domain_rule::CoordinateTest;
 use crate::model::Model;
 use std::fmt;
 
@@ -28,6 +30,9 @@ pub enum Test {
         /// Largest valid value.
         max: f64,
     },
+    /// A measured coordinate lies in its range, with the model functions' slack
+    /// ([`CoordinateTest::fails`]).
+    Coordinate(CoordinateTest),
 }
 
 impl Test {
@@ -36,6 +41,7 @@ impl Test {
         match self {
             Test::Finite => !value.is_finite(),
             Test::Range { min, max } => !(value >= min && value <= max),
+            Test::Coordinate(t) => t.fails(value),
         }
     }
 }
@@ -61,7 +67,9 @@ impl ControlCheck {
         let (group, field, index) = (self.group, self.field, self.index);
         match self.test {
             Test::Finite => ControlError::NonFinite { group, field, index, value },
-            Test::Range { min, max } => ControlError::OutOfRange { group, field, index, value, min, max },
+            Test::Range { min, max } | Test::Coordinate(CoordinateTest { min, max }) => {
+                ControlError::OutOfRange { group, field, index, value, min, max }
+            }
         }
     }
 }
@@ -89,8 +97,8 @@ pub fn input_checks(layout: &ControlLayout, model: &Model) -> Vec<ControlCheck> 
         }
     }
     if let Some(s) = layout.slot(Group::Measurement, "theta") {
-        for (index, (offset, (min, max))) in s.range().zip(model.coordinate_ranges()).enumerate() {
-            let test = Test::Range { min, max };
+        for (index, (offset, t)) in s.range().zip(crate::vdc::domain::coordinate_tests(model)).enumerate() {
+            let test = Test::Coordinate(t);
             out.push(ControlCheck { group: Group::Measurement, field: s.name, index, offset, test });
         }
     }

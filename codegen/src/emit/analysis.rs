@@ -151,6 +151,7 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
         #allow
         pub fn derivatives(state: &State) -> Result<Derivatives, DomainError> {
             check_finite(state)?;
+            check_coordinates(state)?;
             #dbody
             let out = Derivatives {
                 d_theta: #dt,
@@ -183,6 +184,7 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
             if let Some(index) = actuators.iter().position(|v| !v.is_finite()) {
                 return Err(DomainError::NonFinite { what: "actuators", index, value: actuators[index] });
             }
+            check_coordinates(state)?;
             #fbody
             let out = #fout;
             check_results("theta_ddot", &out)?;
@@ -217,6 +219,7 @@ pub fn items(cx: &Context<'_>, functions: &Functions<'_>) -> Result<TokenStream,
         #allow
         pub fn regressor(state: &State) -> Result<Regressor, DomainError> {
             check_finite(state)?;
+            check_coordinates(state)?;
             #rbody
             let out = Regressor { matrix: #y, wrench_part: #yw, vdc: #vdc };
             check_results("regressor", out.matrix.as_flattened())?;

@@ -43,13 +43,22 @@ pub fn statements(cx: &Context<'_>, body: &Function<'_>) -> Result<TokenStream, 
 }
 
 /// The tolerances (of `precision`), the stroke coordinates, `DomainError` (the runtime's, with
-/// this model's words) and the finiteness checks, from [`crate::vdc::domain`].
+/// this model's words), the finiteness checks and the coordinate check (the comparison of
+/// [`domain_rule::CoordinateTest::fails`] over `COORDINATE_RANGES`, [`domain::accepted_ranges`]),
+/// from [`crate::vdc::domain`].
 pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, GenerateError> {
     let tolerances = match precision {
-        Precision::F64 => (domain_rule::STROKE_TOLERANCE, domain_rule::SINGULAR_SIN),
-        Precision::F32 => (domain_rule::F32_STROKE_TOLERANCE, domain_rule::F32_SINGULAR_SIN),
+        Precision::F64 => {
+            (domain_rule::COORDINATE_TOLERANCE, domain_rule::STROKE_TOLERANCE, domain_rule::SINGULAR_SIN)
+        }
+        Precision::F32 => (
+            domain_rule::F32_COORDINATE_TOLERANCE,
+            domain_rule::F32_STROKE_TOLERANCE,
+            domain_rule::F32_SINGULAR_SIN,
+        ),
     };
-    let (stroke_tolerance, singular_sin) = (literal(tolerances.0)?, literal(tolerances.1)?);
+    let (coordinate_tolerance, stroke_tolerance, singular_sin) =
+        (literal(tolerances.0)?, literal(tolerances.1)?, literal(tolerances.2)?);
     let strokes = domain::stroke_coordinates(model);
     let (n_l, nc_l) =
         (Literal::usize_unsuffixed(model.coordinates.len()), Literal::usize_unsuffixed(strokes.len()));
@@ -70,6 +79,9 @@ pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, Generat
     });
     let nb = proc_macro2::Literal::usize_unsuffixed(blamed.len());
     Ok(quote! {
+        /// Slack of the coordinate check, rad or m: a coordinate in `[COORDINATE_RANGES[i][0] -
+        /// COORDINATE_TOLERANCE, COORDINATE_RANGES[i][1] + COORDINATE_TOLERANCE]` is inside its range.
+        pub const COORDINATE_TOLERANCE: f64 = #coordinate_tolerance;
         /// Slack of the stroke check, m: a stroke in `[-STROKE_TOLERANCE, STROKE_LIMITS[i] +
         /// STROKE_TOLERANCE]` is inside cylinder `i` (the rounding of the loop closure at the end stops).
         pub const STROKE_TOLERANCE: f64 = #stroke_tolerance;
@@ -101,7 +113,21 @@ pub fn items(model: &Model, precision: Precision) -> Result<TokenStream, Generat
             stroke_ranges: &STROKE_RANGES,
             coordinate_names: &COORDINATE_NAMES,
             coordinate_units: &COORDINATE_UNITS,
+            coordinate_ranges: &COORDINATE_RANGES,
         };
+
+        /// `Ok` when every coordinate of `state` lies in its `COORDINATE_RANGES` (with the slack
+        /// `COORDINATE_TOLERANCE`), else [`DomainError::CoordinateOutOfRange`] naming the first
+        /// that does not: checked before anything is computed.
+        #[inline]
+        fn check_coordinates(state: &State) -> Result<(), DomainError> {
+            for (index, (&value, &[min, max])) in state.theta.iter().zip(&COORDINATE_RANGES).enumerate() {
+                if !(min - COORDINATE_TOLERANCE..=max + COORDINATE_TOLERANCE).contains(&value) {
+                    return Err(WORDS.coordinate(index, value));
+                }
+            }
+            Ok(())
+        }
 
         fn check_finite(state: &State) -> Result<(), DomainError> {
             vdcgen_runtime::domain::check_finite(&[

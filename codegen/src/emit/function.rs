@@ -179,11 +179,12 @@ fn build<'a>(
 
 /// The names a model function's body must not take: its parameters and the generated items it
 /// calls.
-const MODEL_RESERVED: [&str; 14] = [
+const MODEL_RESERVED: [&str; 15] = [
     "state",
     "out",
     "actuators",
     "check_finite",
+    "check_coordinates",
     "check_results",
     "check_outputs",
     "libm",

@@ -75,7 +75,7 @@ impl Names {
 }
 
 /// The items of the generated file's API whose names a model constant's `const` must not take.
-pub const API_CONSTANTS: [&str; 24] = [
+pub const API_CONSTANTS: [&str; 25] = [
     "MODEL_NAME",
     "MODEL_FINGERPRINT",
     "COORDINATES",
@@ -94,6 +94,7 @@ pub const API_CONSTANTS: [&str; 24] = [
     "PARAMETERS",
     "PARAMETER_NAMES",
     "DEFAULT_PARAMETERS",
+    "COORDINATE_TOLERANCE",
     "STROKE_TOLERANCE",
     "SINGULAR_SIN",
     "STROKE_COORDINATES",

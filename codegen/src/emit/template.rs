@@ -142,7 +142,8 @@ fn items(
                 /// one inside `COORDINATE_RANGES` with moderate rates). Inside the domain the forces
                 /// are the same to the bit.
                 ///
-                /// It skips the finiteness check of `state`, the domain checks (every stroke inside
+                /// It skips the finiteness check of `state`, the domain checks (every coordinate
+                /// inside `COORDINATE_RANGES`, every stroke inside
                 /// `[0, STROKE_LIMITS]`, every triangle on its `HOME` branch, no rod aligned with its
                 /// link) and the check that the forces are finite. Where one of them would fail the
                 /// numbers are meaningless though nothing panics: a stroke outside its cylinder gives
@@ -175,8 +176,10 @@ fn items(
     let drive_names = strs(m.drives.iter().map(|d| &d.name).collect());
     let param_defaults = lits(m.default_parameters())?;
     let param_names = strs(m.parameter_names().iter().collect());
-    let ranges =
-        m.coordinate_ranges().into_iter().map(|(a, b)| lits(vec![a, b])).collect::<Result<Vec<_>, _>>()?;
+    let ranges = crate::vdc::domain::accepted_ranges(m)
+        .into_iter()
+        .map(|(a, b)| lits(vec![a, b]))
+        .collect::<Result<Vec<_>, _>>()?;
     let domain = checks::items(m, cx.precision)?;
     let (theta_doc, wrench_doc) = (docs::theta(m, cx.names), docs::wrench(m, cx.names));
     let forces_doc = docs::cylinder_forces();
@@ -246,7 +249,11 @@ fn items(
         /// The home configuration, in `COORDINATE_NAMES` order.
         #allow
         pub const HOME: [f64; #n_l] = #home;
-        /// Per coordinate, the range over which every stroke stays inside its cylinder.
+        /// Per coordinate, the range every function accepts (with the slack
+        /// `COORDINATE_TOLERANCE`): for a cylinder's coordinate where its stroke stays inside the
+        /// cylinder, on the assembly branch and turn of `HOME`, narrowed to a declared range; for
+        /// a drive its declared range, or a full turn either way without one. A coordinate
+        /// outside it is [`DomainError::CoordinateOutOfRange`].
         #allow
         pub const COORDINATE_RANGES: [[f64; 2]; #n_l] = [#(#ranges),*];
 
@@ -358,6 +365,7 @@ fn items(
         #allow
         pub fn drive_torques(state: &State) -> Result<[f64; #nd_l], DomainError> {
             check_finite(state)?;
+            check_coordinates(state)?;
             #tbody
             let out = #touts;
             check_outputs(state, "actuator_torques", &out)?;
@@ -368,6 +376,7 @@ fn items(
         #allow
         pub fn cylinder_forces(state: &State) -> Result<[f64; #nc_l], DomainError> {
             check_finite(state)?;
+            check_coordinates(state)?;
             #fbody
             let out = #fouts;
             check_outputs(state, "actuator_forces", &out)?;
@@ -398,6 +407,7 @@ fn items(
         #allow
         pub fn evaluate_into(state: &State, out: &mut Solution) -> Result<(), DomainError> {
             check_finite(state)?;
+            check_coordinates(state)?;
             #ebody
             *out = #solution;
             // Checked in `out` (in the generic evaluator's order): holding the values for the

@@ -1,5 +1,7 @@
-//! The domain of the recursion: the list of run-time checks of a closed workspace ([`checks`],
-//! over any scalar) and the coordinate each stroke follows ([`stroke_coordinates`]).
+//! The domain of the recursion: the range every coordinate of a state must lie in
+//! ([`accepted_ranges`], checked before the loop closure), the list of run-time checks of a
+//! closed workspace ([`checks`], over any scalar) and the coordinate each stroke follows
+//! ([`stroke_coordinates`]).
 //!
 //! The tolerances, what each check tests and the words of a failure live in the leaf
 //! [`crate::domain_rule`], which the model validator reads too. The generic evaluator evaluates
@@ -7,7 +9,7 @@
 //! returning the runtime's [`vdcgen_runtime::DomainError`], writing the comparisons of [`Test::fails`].
 
 use super::{Mechanism, Workspace};
-use crate::domain_rule::Test;
+use crate::domain_rule::{CoordinateTest, Test};
 use crate::model::{CoordinateKind, Model};
 use crate::scalar::Scalar;
 
@@ -55,6 +57,32 @@ pub fn stroke_coordinates(model: &Model) -> Vec<StrokeCoordinate> {
         }
     }
     out
+}
+
+/// Per coordinate (model order), the range a state's coordinate must lie in for any function of
+/// either engine, or the controller, to evaluate it; compared with the slack of
+/// [`CoordinateTest::fails`].
+///
+/// A triangle's angle or a prismatic stroke: [`Model::coordinate_ranges`], the declared range
+/// (if any) ∩ where the stroke fits, on the assembly branch and turn of home: the loop closure
+/// reads angles modulo 2π, so without this an angle a turn away (or 45 given in degrees,
+/// 45 − 7·2π rad) would evaluate as a valid state. A drive: its declared range, or a full turn
+/// either way, `[−2π, 2π]`, without one (a slewing joint may pass ±π; more than a turn is a unit
+/// mistake, not a pose). What samples and draws states keeps [`Model::coordinate_ranges`]
+/// (`[−π, π]` for such a drive).
+pub fn accepted_ranges(model: &Model) -> Vec<(f64, f64)> {
+    let mut out = model.coordinate_ranges();
+    for d in &model.drives {
+        if model.coordinates[d.coordinate].range.is_none() {
+            out[d.coordinate] = (-core::f64::consts::TAU, core::f64::consts::TAU);
+        }
+    }
+    out
+}
+
+/// The test of every coordinate of a state ([`accepted_ranges`]), in model order.
+pub fn coordinate_tests(model: &Model) -> Vec<CoordinateTest> {
+    accepted_ranges(model).into_iter().map(|(min, max)| CoordinateTest { min, max }).collect()
 }
 
 /// One domain check: the value `test` reads, of cylinder `cylinder`.

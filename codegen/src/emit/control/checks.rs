@@ -58,7 +58,9 @@ pub(super) fn input_checks(layout: &ControlLayout, model: &Model) -> Result<Toke
                 && d.index == *i
                 && matches!(
                     (d.test, c.test),
-                    (Test::Finite, Test::Finite) | (Test::Range { .. }, Test::Range { .. })
+                    (Test::Finite, Test::Finite)
+                        | (Test::Range { .. }, Test::Range { .. })
+                        | (Test::Coordinate(_), Test::Coordinate(_))
                 )
         });
         if c.index == 0 && run.count() == len {
@@ -72,13 +74,15 @@ pub(super) fn input_checks(layout: &ControlLayout, model: &Model) -> Result<Toke
                             .iter()
                             .map(|d| match d.test {
                                 Test::Range { min, max } => literal(if lo { min } else { max }),
-                                Test::Finite => literal(0.0),
+                                Test::Finite | Test::Coordinate(_) => literal(0.0),
                             })
                             .collect::<Result<Vec<_>, _>>()
                     };
                     let (lo, hi) = (bounds(true)?, bounds(false)?);
                     quote!(check_range_slot(ControlGroup::#group, #name, #flat, &[#(#lo),*], &[#(#hi),*])?;)
                 }
+                // Every coordinate of the slot: the model functions' ranges and slack.
+                Test::Coordinate(_) => quote!(check_coordinate_slot(ControlGroup::#group, #name, #flat)?;),
             });
             k += len;
             continue;
@@ -95,6 +99,16 @@ pub(super) fn input_checks(layout: &ControlLayout, model: &Model) -> Result<Toke
                 let (lo, hi) = (literal(min)?, literal(max)?);
                 quote! {
                     if !(#v >= #lo && #v <= #hi) {
+                        return Err(ControlError::OutOfRange {
+                            group: ControlGroup::#group, field: #name, index: #index, value: #v, min: #lo, max: #hi,
+                        });
+                    }
+                }
+            }
+            Test::Coordinate(t) => {
+                let (lo, hi) = (literal(t.min)?, literal(t.max)?);
+                quote! {
+                    if !(#lo - COORDINATE_TOLERANCE..=#hi + COORDINATE_TOLERANCE).contains(&#v) {
                         return Err(ControlError::OutOfRange {
                             group: ControlGroup::#group, field: #name, index: #index, value: #v, min: #lo, max: #hi,
                         });
@@ -157,6 +171,20 @@ pub(super) fn error_items(layout: &ControlLayout) -> Result<TokenStream, Generat
         ) -> Result<(), ControlError> {
             for (index, ((&value, &min), &max)) in values.iter().zip(min).zip(max).enumerate() {
                 if !(value >= min && value <= max) {
+                    return Err(ControlError::OutOfRange { group, field, index, value, min, max });
+                }
+            }
+            Ok(())
+        }
+
+        /// `Ok` when every value of `group`'s `field` (the coordinates, `COORDINATE_NAMES` order)
+        /// lies in its `COORDINATE_RANGES` with the slack `COORDINATE_TOLERANCE`, the rule of the
+        /// model's functions; else the error naming the first that does not.
+        #[inline]
+        #[allow(dead_code)]
+        fn check_coordinate_slot(group: ControlGroup, field: &'static str, values: &[f64]) -> Result<(), ControlError> {
+            for (index, (&value, &[min, max])) in values.iter().zip(&COORDINATE_RANGES).enumerate() {
+                if !(min - COORDINATE_TOLERANCE..=max + COORDINATE_TOLERANCE).contains(&value) {
                     return Err(ControlError::OutOfRange { group, field, index, value, min, max });
                 }
             }
