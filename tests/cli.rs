@@ -99,26 +99,26 @@ fn a_state_outside_the_domain_exits_1() {
             assert_eq!(stderr(&o), format!("error: {err}\n"));
             err.to_string()
         };
-        // Below the lift cylinder's shortest length.
-        let e = outside([-0.5, -1.57, 0.5]);
-        assert!(e.contains(&format!("cylinder `{}`", lift.name)), "{e}");
-        assert!(e.contains(&format!("outside [0, {}] m", lift.stroke)), "{e}");
-        // It names the coordinate and where it would be valid (no declared ranges in this
-        // model, so the stroke-feasible range is the model's coordinate range).
+        // Below the lift cylinder's shortest length: the coordinate is outside its range (no
+        // declared ranges in this model, so the stroke-feasible range is the model's
+        // coordinate range), refused before the loop closure.
         let (lo, hi) = model.coordinate_ranges()[0];
         let name = &model.coordinates[0].name;
-        assert!(
-            e.ends_with(&format!("coordinate `{name}` = -0.5 rad must lie in [{lo:.4}, {hi:.4}] rad")),
-            "{e}"
-        );
-        // The mirrored triangle has the same cylinder length but is not the machine's assembly.
+        let e = outside([-0.5, -1.57, 0.5]);
+        assert_eq!(e, format!("coordinate `{name}` = -0.5 rad is outside its range [{lo:.4}, {hi:.4}] rad"));
+        // The mirrored triangle has the same cylinder length but lies beyond the range too.
         let e = outside([3.0, -1.57, 0.5]);
-        assert!(e.contains("other assembly branch"), "{e}");
+        assert!(e.starts_with(&format!("coordinate `{name}` = 3 rad is outside its range")), "{e}");
         // The extension's stroke is its coordinate.
         let e = outside([0.78, -1.57, 5.0]);
-        let want =
-            format!("cylinder `{}` stroke 5.000000 m is outside [0, {}] m", extension.name, extension.stroke);
-        assert!(e.contains(&want), "{e}");
+        let want = format!(
+            "coordinate `{}` = 5 m is outside its range [0.0000, {:.4}] m",
+            model.coordinates[2].name, extension.stroke
+        );
+        assert_eq!(e, want);
+        // Just inside the range, the lift's stroke at its shortest: evaluated.
+        let o = vdcgen(&["eval", "--theta", &list(&[lo + 1e-6, -1.57, 0.5]), "--engine", engine]);
+        assert!(o.status.success(), "{} (lift stroke {})", stderr(&o), lift.stroke);
     }
 }
 
@@ -153,9 +153,8 @@ fn inputs_too_large_exit_1_and_implausible_ones_warn() {
     assert_eq!((o.status.code(), stderr(&o).as_str()), (Some(0), ""));
 }
 
-/// Coordinates outside their ranges in eval, draw and a motion file are refused (exit 1),
-/// naming the likely unit mistake, even where the engines accept them (45 rad wraps into the
-/// boom's range).
+/// Coordinates outside their ranges in eval, draw and a motion file are refused (exit 1) by the
+/// engines, naming the likely unit mistake (45 rad would wrap into the boom's range).
 #[test]
 fn coordinates_in_degrees_or_millimetres_are_refused_with_a_hint() {
     let model = model();
@@ -167,7 +166,7 @@ fn coordinates_in_degrees_or_millimetres_are_refused_with_a_hint() {
     let o = vdcgen(&["draw", "--theta", "45,-90,0.5", "-o", "/dev/null"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("did you give degrees?"), "{}", stderr(&o));
-    // The engine refuses a stroke of 500 m; the hint says what was meant.
+    // A stroke of 500 m; the hint says what was meant.
     let o = vdcgen(&["eval", "--theta", "0.785,-1.571,500"]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).ends_with("did you give millimetres? 500 mm is 0.5 m\n"), "{}", stderr(&o));

@@ -69,6 +69,9 @@ struct Found {
 struct Scanned {
     /// States `f64` and `f32` refused.
     refused: [usize; 2],
+    /// Largest `|θ_f32 − θ_f64| + |end_f32 − end_f64|`, rad or m, where both refused a
+    /// coordinate outside its range: what `f32` rounding moves the comparison by.
+    coordinate: f64,
     /// Largest `|stroke_f32 − stroke_f64|`, m, where both refused a stroke.
     stroke: f64,
     /// Largest `|sin_f32 − sin_f64|` where both refused a branch.
@@ -141,7 +144,8 @@ macro_rules! scan {
         let model = load($path);
         let home: Vec<f64> = model.coordinates.iter().map(|c| c.home).collect();
         let mut found = Scanned::default();
-        for (k, range) in model.coordinate_ranges().into_iter().enumerate() {
+        // The ranges the functions accept (a drive without a declared range: a full turn either way).
+        for (k, range) in vdcgen::codegen::vdc::domain::accepted_ranges(&model).into_iter().enumerate() {
             for end in [range.0, range.1] {
                 for j in -SCAN_STEPS..=SCAN_STEPS {
                     let mut t = home.clone();
@@ -161,6 +165,13 @@ macro_rules! scan {
                     let moved = |a: f64, b: f32| (a - f64::from(b)).abs();
                     match (d, s) {
                         (Ok(_), Err(e)) => panic!("{}: f32 refuses {t:?}, f64 accepts it: {e}", $path),
+                        (
+                            Err(D::CoordinateOutOfRange { value: a, range: ra, .. }),
+                            Err(S::CoordinateOutOfRange { value: b, range: rb, .. }),
+                        ) => {
+                            let end = moved(ra[0], rb[0]).max(moved(ra[1], rb[1]));
+                            found.coordinate = found.coordinate.max(moved(a, b) + end)
+                        }
                         (
                             Err(D::StrokeOutOfRange { stroke: a, .. }),
                             Err(S::StrokeOutOfRange { stroke: b, .. }),
@@ -230,12 +241,14 @@ fn a_perturbed_model_fails_the_tolerance() {
 
 /// Across every range end, `f32` refuses no state `f64` accepts (checked in [`scan`]), and the
 /// values its checks read move by less than the slack of the `f32` tolerances (the difference
-/// of `F32_STROKE_TOLERANCE` and `STROKE_TOLERANCE`, of `SINGULAR_SIN` and `F32_SINGULAR_SIN`).
+/// of `F32_COORDINATE_TOLERANCE` and `COORDINATE_TOLERANCE`, of `F32_STROKE_TOLERANCE` and
+/// `STROKE_TOLERANCE`, of `SINGULAR_SIN` and `F32_SINGULAR_SIN`).
 #[test]
 fn f32_accepts_every_state_f64_accepts_at_the_range_ends() {
     let found = scan_all();
     let worst = found.iter().fold(Scanned::default(), |w, (_, s)| Scanned {
         refused: [w.refused[0] + s.refused[0], w.refused[1] + s.refused[1]],
+        coordinate: w.coordinate.max(s.coordinate),
         stroke: w.stroke.max(s.stroke),
         branch: w.branch.max(s.branch),
         singular: w.singular.max(s.singular),
@@ -243,6 +256,11 @@ fn f32_accepts_every_state_f64_accepts_at_the_range_ends() {
     println!("all models: {worst:?}");
     assert!(worst.refused[0] > 0 && worst.refused[1] > 0, "the scans never leave the domain: {worst:?}");
     // What f32 rounding moves the values by fits in the slack its tolerances add.
+    assert!(worst.coordinate > 0.0, "no coordinate refused by both: {worst:?}");
+    assert!(
+        worst.coordinate <= domain_rule::F32_COORDINATE_TOLERANCE - domain_rule::COORDINATE_TOLERANCE,
+        "{worst:?}"
+    );
     assert!(worst.stroke <= domain_rule::F32_STROKE_TOLERANCE - domain_rule::STROKE_TOLERANCE, "{worst:?}");
     assert!(worst.singular <= domain_rule::SINGULAR_SIN - domain_rule::F32_SINGULAR_SIN, "{worst:?}");
     assert!(worst.branch <= domain_rule::SINGULAR_SIN - domain_rule::F32_SINGULAR_SIN, "{worst:?}");

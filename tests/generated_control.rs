@@ -213,6 +213,8 @@ fn generated_errors_read_like_the_generic_ones() {
         ("theta", 2, f64::INFINITY, "is not finite"),
         ("pressure_b", 1, 2.5 * supply, "is outside"),
         ("theta", 1, theta_max + 0.1, "is outside"),
+        // Twice the model functions' slack beyond the end: their rule, refused.
+        ("theta", 1, theta_max + 2e-9, "is outside"),
     ] {
         let mut bad = m.clone();
         bad[layout.range(Group::Measurement, name).start + index] = value;
@@ -232,4 +234,13 @@ fn generated_errors_read_like_the_generic_ones() {
         assert_eq!(e.safe_command(), g::Command::ZERO);
         assert_eq!(*controller.state(), before, "a refused tick moved the state");
     }
+    // Half the slack beyond the end: accepted by both (negative control of the case above).
+    let mut edge = m.clone();
+    edge[layout.range(Group::Measurement, "theta").start + 1] = theta_max + 0.5e-9;
+    GenericControlEngine::new(&model, Mode::Joint).step(&edge, &r).unwrap();
+    let raw = g::RawMeasurement::from_flat(edge.as_slice().try_into().unwrap());
+    let reference = g::JointReference::from_flat(r.as_slice().try_into().unwrap()).into();
+    g::Controller::new(&g::ControllerConfig::default())
+        .step(&g::Measurement::from_raw(&raw), &reference)
+        .unwrap();
 }

@@ -291,7 +291,10 @@ fn leaving_the_domain_is_an_error() {
     let err = (0..20_000).find_map(|_| sim.tick(&[0.0, 0.0, 1.0], &[]).err()).expect("leaves the stroke");
     let text = err.to_string();
     assert!(matches!(err, PlantError::Domain { .. }), "{text}");
-    assert!(text.contains("extension") && text.contains("stroke"), "{text}");
+    assert!(
+        text.contains("coordinate `x3`") && text.contains("is outside its range [0.0000, 1.1000] m"),
+        "{text}"
+    );
 }
 
 /// Item 1: the end stops act inside the domain. The extension valve held at `opening` drives
@@ -354,7 +357,7 @@ fn end_stops_hold_the_stroke_inside_the_domain() {
     eprintln!("largest static penetration {worst:e} m");
     assert!(inside);
     let err = run(EndStops::PUBLISHED).expect_err("the published stops let the stroke out");
-    assert!(err.to_string().contains("stroke"), "{err}");
+    assert!(err.to_string().contains("coordinate `x3`"), "{err}");
 }
 
 /// Bad options are errors, not panics.
@@ -673,7 +676,7 @@ fn ramp_to_the_stroke_end(model: &Model, duration: f64) -> vdcgen::trajectory::S
 /// Item 5: a simulation that leaves the model's domain stops with a clear message and keeps
 /// the rows so far: VDC drives the extension onto its stroke end (reached by the reference at
 /// 3.0 s) with the published end stops, which sit at the end of the domain; the stroke
-/// overshoots (1.100012 m) and the run stops at 3.0000 s with its 3001 rows. Negative control: with
+/// overshoots (x3 = 1.100012 m, outside its range) and the run stops at 3.0000 s with its 3001 rows. Negative control: with
 /// the plant's default stops (inside the domain) the same run completes.
 #[test]
 fn leaving_the_domain_keeps_the_rows() {
@@ -685,7 +688,10 @@ fn leaving_the_domain_keeps_the_rows() {
     let err = result.unwrap_err();
     let text = err.to_string();
     eprintln!("{text}; {} rows", rows.len());
-    assert!(text.contains("extension") && text.contains("stroke") && text.contains("t = 3.0"), "{text}");
+    assert!(
+        text.contains("coordinate `x3`") && text.contains("outside its range") && text.contains("t = 3.0"),
+        "{text}"
+    );
     assert!((3000..3100).contains(&rows.len()), "{} rows", rows.len());
     options.plant.end_stops = EndStops::INSIDE;
     let (result, rows) = closed(&options);

@@ -13,7 +13,8 @@ class ModelError(ValueError):
     """A model file that cannot be read; the message lists every error, located (file:line:col)."""
 
 class DomainError(ValueError):
-    """A state or input the model cannot evaluate (NaN, a stroke outside its cylinder, …).
+    """A state or input the model cannot evaluate (NaN, a coordinate outside its range, a stroke
+    outside its cylinder, …).
 
     Raised by ``Model.simulate`` when the run stops: ``partial`` then holds the columns so far."""
 

@@ -73,6 +73,37 @@ fn bad_inputs_give_the_safe_command() {
         let e = refuse(&mut c, &good_m, &r);
         assert!(matches!(e, ControlError::NonFinite { group: Group::Reference, .. }), "{e}");
 
+        // The model functions' rule and slack: twice the slack beyond either end of the first
+        // coordinate's range is refused, naming the range itself; half the slack beyond is
+        // not refused for its coordinate (the step may still fail for another reason).
+        let (lo, hi) = vdcgen_codegen::vdc::domain::accepted_ranges(model)[0];
+        let slack = vdcgen_codegen::domain_rule::COORDINATE_TOLERANCE;
+        for (end, dir) in [(lo, -1.0), (hi, 1.0)] {
+            let mut m = good_m.clone();
+            let mut t = s.theta.clone();
+            t[0] = end + dir * 2.0 * slack;
+            put(&l, Group::Measurement, &mut m, "theta", &t);
+            let e = refuse(&mut c, &m, &good_r);
+            let want = ControlError::OutOfRange {
+                group: Group::Measurement,
+                field: "theta",
+                index: 0,
+                value: t[0],
+                min: lo,
+                max: hi,
+            };
+            assert_eq!(e, want, "{}", named.name);
+        }
+        for (end, dir) in [(lo, -1.0), (hi, 1.0)] {
+            let mut m = good_m.clone();
+            let mut t = s.theta.clone();
+            t[0] = end + dir * 0.5 * slack;
+            put(&l, Group::Measurement, &mut m, "theta", &t);
+            if let Err(e) = c.step(&m, &good_r) {
+                assert!(!matches!(e, ControlError::OutOfRange { field: "theta", .. }), "{}: {e}", named.name);
+            }
+        }
+
         // Random garbage.
         let mut rng = SplitMix64::new(99);
         let junk = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300, 1e30, 0.0];

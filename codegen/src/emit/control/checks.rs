@@ -181,7 +181,6 @@ pub(super) fn error_items(layout: &ControlLayout) -> Result<TokenStream, Generat
         /// lies in its `COORDINATE_RANGES` with the slack `COORDINATE_TOLERANCE`, the rule of the
         /// model's functions; else the error naming the first that does not.
         #[inline]
-        #[allow(dead_code)]
         fn check_coordinate_slot(group: ControlGroup, field: &'static str, values: &[f64]) -> Result<(), ControlError> {
             for (index, (&value, &[min, max])) in values.iter().zip(&COORDINATE_RANGES).enumerate() {
                 if !(min - COORDINATE_TOLERANCE..=max + COORDINATE_TOLERANCE).contains(&value) {
