@@ -154,6 +154,8 @@ const HOSTILE_IDENTS: &[&str] = &[
     "cylinders",
     "model_name",
     "coordinate_ranges",
+    "coordinate_tolerance",
+    "check_coordinates",
     "frame0",
     "frame3",
     "cylinder0",

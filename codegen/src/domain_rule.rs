@@ -21,10 +21,10 @@ pub const COORDINATE_TOLERANCE: f64 = 1e-9;
 
 /// [`COORDINATE_TOLERANCE`] of generated code in single precision
 /// ([`crate::emit::Precision::F32`]), rad or m. `f32` rounds a coordinate and the range end it
-/// is compared with by half an ulp each: together at most 4.8e-7 for the ends below 8 (rad or m)
-/// of every test model (2π, a drive's full turn, is the largest; its ulp in `f32` is 4.8e-7).
-/// 5e-6, ten times that as [`F32_STROKE_TOLERANCE`] is sized, so that `f32` never refuses a
-/// coordinate `f64` accepts (tests/f32.rs scans every range end).
+/// is compared with by half an ulp each: measured 2.4e-7 together (tests/f32.rs across every
+/// range end of every test model; the largest at a drive's full turn, 2π, where an `f32` ulp is
+/// 4.8e-7). 5e-6, 21 times that, as [`F32_STROKE_TOLERANCE`] is sized, so that `f32` never
+/// refuses a coordinate `f64` accepts.
 pub const F32_COORDINATE_TOLERANCE: f64 = 5e-6;
 
 /// `|sin q|` below which a triangle counts as flat at home: the cylinder has no lever arm there.
