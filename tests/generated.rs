@@ -545,24 +545,21 @@ fn coordinate_range_ends_are_compared_with_their_slack() {
         for (end, dir) in [(lo, -1.0), (hi, 1.0)] {
             for e in [&mut generic as &mut dyn Engine, &mut generated] {
                 let mut theta = home.clone();
-                // Inside: evaluated, or (at an end where the triangle goes flat) refused by a
-                // later check, never as a coordinate out of its range.
-                theta[j] = end - dir * 0.5 * SLACK;
-                for r in
-                    [e.evaluate(&theta, &z, &z, &[0.0; 6]), e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6])]
-                {
-                    match r {
-                        Ok(()) => accepted += 1,
-                        Err(err) => assert!(!err.to_string().starts_with("coordinate `"), "{theta:?}: {err}"),
-                    }
-                }
-                theta[j] = end + dir * 0.5 * SLACK;
-                for r in
-                    [e.evaluate(&theta, &z, &z, &[0.0; 6]), e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6])]
-                {
-                    match r {
-                        Ok(()) => accepted += 1,
-                        Err(err) => assert!(!err.to_string().starts_with("coordinate `"), "{theta:?}: {err}"),
+                // Half the slack either side of the end: evaluated, or (at an end where the
+                // triangle goes flat) refused by a later check, never as a coordinate out of its
+                // range.
+                for side in [-0.5, 0.5] {
+                    theta[j] = end + dir * side * SLACK;
+                    for r in [
+                        e.evaluate(&theta, &z, &z, &[0.0; 6]),
+                        e.evaluate_derivatives(&theta, &z, &z, &[0.0; 6]),
+                    ] {
+                        match r {
+                            Ok(()) => accepted += 1,
+                            Err(err) => {
+                                assert!(!err.to_string().starts_with("coordinate `"), "{theta:?}: {err}")
+                            }
+                        }
                     }
                 }
                 theta[j] = end + dir * 2.0 * SLACK;

@@ -346,6 +346,9 @@ pub fn drive_torques(state: &State) -> Result<[f64; 0], DomainError> {
 ///
 /// # Errors
 /// - [`DomainError::NonFinite`]: an input of `state` is NaN or infinite.
+/// - [`DomainError::CoordinateOutOfRange`]: a coordinate of `state.theta` is outside its
+///   `COORDINATE_RANGES` (checked before anything is computed; the message names the likely
+///   unit mistake: degrees for radians, millimetres for metres).
 /// - [`DomainError::StrokeOutOfRange`]: `state.theta` drives a cylinder outside its stroke
 ///   (its message names the coordinate and the range of it where the stroke fits,
 ///   `STROKE_RANGES`).
