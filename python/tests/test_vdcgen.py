@@ -124,8 +124,9 @@ def test_domain_errors(model):
         model.forces(batch)
     outside = theta.copy()
     outside[2] = 5.0
+    words = r"coordinate `x3` = 5 m is outside its range \[0\.0000, 1\.1000\]"
     for m in (model, vdcgen.generated):
-        with pytest.raises(vdcgen.DomainError, match="cylinder `extension` stroke 5.000000 m"):
+        with pytest.raises(vdcgen.DomainError, match=words):
             m.forces(outside)
     with pytest.raises(vdcgen.ShapeError, match="shape"):
         model.forces(np.zeros((2, 4)))
