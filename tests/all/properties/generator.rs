@@ -134,6 +134,8 @@ pub(super) const HOSTILE_IDENTS: &[&str] = &[
     "cylinders",
     "model_name",
     "coordinate_ranges",
+    "coordinate_tolerance",
+    "check_coordinates",
     "frame0",
     "frame3",
     "cylinder0",
