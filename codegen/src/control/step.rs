@@ -1,6 +1,6 @@
 //! One controller tick (vdc-control.md §1), generic over [`Scalar`].
 //!
-//! The tick reads the flat groups of [`ControlLayout`] and writes the next state and the
+//! The tick reads the flat groups of [`super::layout::ControlLayout`] and writes the next state and the
 //! command. It branches only on structure (the mode, the model's shape, Analytic or Difference
 //! dV_r/dt), never on a value: every saturation and switch is a [`Scalar`] choice, so the same
 //! code traced on the symbolic scalar is the generated `control_step_*`, bit-identical to the
@@ -39,7 +39,7 @@ pub fn step<S: Scalar>(
 
 /// The mode's part of a tick, up to the required rates: the coordinates' input filters and θ̇,
 /// the measured kinematics when the mode needs them (Cartesian: the end effector's position),
-/// θ̇_r and θ̈_r into the scratch. [`step`] is this, [`pressure_filters`] and [`tick`] (the
+/// θ̇_r and θ̈_r into the scratch. [`step`] is this, the pressure filters and the rest of the tick (the
 /// generated code runs [`shared_tick`] after it, shared by both modes).
 pub fn rates<S: Scalar>(
     plan: &ControlPlan<S>,
@@ -55,7 +55,7 @@ pub fn rates<S: Scalar>(
 }
 
 /// What both modes share after their required rates, from θ, θ̇, θ̇_r and θ̈_r in the scratch
-/// (set by [`rates`]): the pressure filters, the measured kinematics and [`tick`]. The same
+/// (set by [`rates`]): the pressure filters, the measured kinematics and the rest of the tick. The same
 /// operations as [`step`]'s, in the same order for each value, so the same bits.
 pub fn shared_tick<S: Scalar>(
     plan: &ControlPlan<S>,

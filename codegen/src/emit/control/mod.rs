@@ -1,8 +1,10 @@
-//! The controller in the generated code: [`crate::control::step`] traced on [`Sym`], emitted as
-//! `control_step_joint` / `control_step_cartesian` (each mode's input checks and required rates)
-//! and `control_tick` (the rest of the tick, shared by both modes), with the structures of its
-//! inputs and outputs (one per [`Group`] of the [`ControlLayout`], fields from its slots), the
-//! fail-safe checks of [`crate::control::checks`] and the user's `Controller` around them.
+//! The controller in the generated code: [`crate::control::step`] traced on
+//! [`crate::symbolic::Sym`], emitted as `control_step_joint` / `control_step_cartesian` (each
+//! mode's input checks and required rates) and `control_tick` (the rest of the tick, shared by
+//! both modes), with the structures of its inputs and outputs (one per
+//! [`crate::control::layout::Group`] of the [`crate::control::layout::ControlLayout`], fields
+//! from its slots), the fail-safe checks of [`crate::control::checks`] and the user's
+//! `Controller` around them.
 //!
 //! - [`trace`]: the traces, and the commented blocks that name what the tick computes;
 //! - `step`: the step functions and the shared tick;
