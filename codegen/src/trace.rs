@@ -49,7 +49,7 @@ impl InputLayout {
         parameters: &[f64],
     ) -> Vec<f64> {
         let state = theta.iter().chain(theta_dot).chain(theta_ddot).chain(wrench).chain(parameters);
-        state.copied().chain(std::iter::repeat(0.0).take(self.actuators)).collect()
+        state.copied().chain(std::iter::repeat_n(0.0, self.actuators)).collect()
     }
 }
 

@@ -22,7 +22,7 @@ fn message(config: &[f64]) -> String {
 }
 
 fn new(config: &[f64]) -> (i32, bool) {
-    let mut handle = 0x1 as *mut VdcgenController;
+    let mut handle: *mut VdcgenController = std::ptr::dangling_mut();
     let code = unsafe { vdcgen_controller_new(config.as_ptr(), config.len(), &mut handle) };
     let made = !handle.is_null();
     if made {

@@ -96,7 +96,7 @@ fn motion(model: &Model, r: &Request<'_>) -> PyResult<Motion> {
                     "motion {file}: expected \"joint\", \"cartesian\", a CSV file or arrays (no file {file})"
                 )));
             }
-            if r.smooth < 3 || r.smooth % 2 == 0 {
+            if r.smooth < 3 || r.smooth.is_multiple_of(2) {
                 return Err(usage("smooth must be an odd number of samples, at least 3"));
             }
             let options = vdcgen::trajectory::ReadOptions::window(r.smooth);

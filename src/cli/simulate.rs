@@ -103,7 +103,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     "--motion {file}: expected `joint`, `cartesian` or a CSV file (no file {file})"
                 )));
             }
-            if a.smooth < 3 || a.smooth % 2 == 0 {
+            if a.smooth < 3 || a.smooth.is_multiple_of(2) {
                 return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
             }
             let options = vdcgen::trajectory::ReadOptions::window(a.smooth);
@@ -346,7 +346,7 @@ impl Figure {
 
     fn push(&mut self, row: &[f64]) {
         self.count += 1;
-        if (self.count - 1) % self.every != 0 {
+        if !(self.count - 1).is_multiple_of(self.every) {
             return;
         }
         self.time.push(row[0]);

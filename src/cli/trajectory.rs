@@ -106,7 +106,7 @@ impl Results {
 
 fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
     if let Some(p) = &a.input {
-        if a.smooth < 3 || a.smooth % 2 == 0 {
+        if a.smooth < 3 || a.smooth.is_multiple_of(2) {
             return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
         }
         let options = ReadOptions { window: a.smooth, delimiter: a.delimiter };

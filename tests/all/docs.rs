@@ -438,7 +438,7 @@ fn source_files(dir: &Path, out: &mut Vec<PathBuf>) {
                 source_files(&path, out);
             }
         } else if path.extension().is_some_and(|e| TEXT.contains(&e.to_string_lossy().as_ref()))
-            || path.parent().is_some_and(|p| p.ends_with(".ci"))
+            || path.parent().and_then(Path::file_name).is_some_and(|d| d == ".ci")
         {
             out.push(path);
         }

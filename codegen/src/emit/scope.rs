@@ -83,7 +83,7 @@ pub fn scoped(stmts: &[Stmt], live_out: &[u32], limit: usize) -> TokenStream {
             // Before statement i: values defined in [start, i) still read at i or later.
             if count >= limit / 2 && i > start {
                 let score = 2 * crossing + usize::from(!stmts[i].heading);
-                if best.map_or(true, |(_, b)| score < b) {
+                if best.is_none_or(|(_, b)| score < b) {
                     best = Some((i, score));
                 }
             }

@@ -306,7 +306,7 @@ pub(super) fn regression_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
     for entry in entries {
         let path = entry.map_err(|e| format!("cannot read {}: {e}", dir.display()))?.path();
-        if path.is_file() && !path.extension().is_some_and(|e| e == "md") {
+        if path.is_file() && path.extension().is_none_or(|e| e != "md") {
             files.push(path);
         }
     }
