@@ -861,7 +861,8 @@ fn the_csv_has_the_issues_columns() {
 /// Through the command line: a run that stops keeps the CSV written so far (the
 /// writer thread's last batch included) and says where it is. The motion file drives the
 /// extension at 0.2 m/s past its 1.1 m stroke end: the plant's end stop holds the extension
-/// inside the domain, so the desired motion is what leaves it, at 3.001 s, after 3001 rows.
+/// inside the domain, so the desired motion is what leaves it (its coordinate `x3` past the
+/// range's end), at 3.001 s, after 3001 rows.
 /// Negative control: the same file cut at 2.5 s runs to its end.
 #[test]
 fn simulate_cli_keeps_the_csv_of_a_stopped_run() {
@@ -891,7 +892,7 @@ fn simulate_cli_keeps_the_csv_of_a_stopped_run() {
     eprintln!("{stderr}; {rows} rows");
     assert!(!ok);
     assert!(stderr.contains("t = 3.0010 s the desired motion left the model's domain"), "{stderr}");
-    assert!(stderr.contains("extension") && stderr.contains("the CSV so far is in"), "{stderr}");
+    assert!(stderr.contains("coordinate `x3`") && stderr.contains("the CSV so far is in"), "{stderr}");
     assert_eq!(rows, 3001);
     let (ok, stderr, rows) = run(2.5);
     assert!(ok, "{stderr}");
