@@ -426,31 +426,31 @@ fn no_page_cites_the_tracker() {
 
 /// Every text file a user reads or builds (sources, the model files, the generated code's
 /// snapshot, scripts), outside build outputs: what `no_source_cites_the_tracker` sweeps.
-fn source_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    const SKIP: [&str; 6] = ["target", "wip", "vdcgen-out", ".git", "artifacts", "node_modules"];
+fn source_files(root: &Path) -> Vec<PathBuf> {
+    const SKIP: [&str; 5] = ["wip", "vdcgen-out", ".git", "artifacts", "node_modules"];
     const TEXT: [&str; 11] = ["rs", "md", "yaml", "yml", "toml", "py", "c", "h", "sh", "dict", "txt"];
-    let Ok(entries) = std::fs::read_dir(dir) else { return };
-    for entry in entries.flatten() {
-        let path = entry.path();
-        let name = entry.file_name().to_string_lossy().into_owned();
-        if path.is_dir() {
-            if !SKIP.contains(&name.as_str()) && !name.starts_with("target") {
-                source_files(&path, out);
-            }
-        } else if path.extension().is_some_and(|e| TEXT.contains(&e.to_string_lossy().as_ref()))
-            || path.parent().and_then(Path::file_name).is_some_and(|d| d == ".ci")
-        {
-            out.push(path);
-        }
-    }
+    let skipped = |e: &walkdir::DirEntry| {
+        let name = e.file_name().to_string_lossy();
+        e.file_type().is_dir() && (SKIP.contains(&name.as_ref()) || name.starts_with("target"))
+    };
+    walkdir::WalkDir::new(root)
+        .into_iter()
+        .filter_entry(|e| !skipped(e))
+        .filter_map(Result::ok)
+        .map(walkdir::DirEntry::into_path)
+        .filter(|p| {
+            p.is_file()
+                && (p.extension().is_some_and(|e| TEXT.contains(&e.to_string_lossy().as_ref()))
+                    || p.parent().and_then(Path::file_name).is_some_and(|d| d == ".ci"))
+        })
+        .collect()
 }
 
 /// Code comments and model files reach users too (the generated code's docs, `model.yaml`
 /// itself): no tracker citations there either. This file holds the negative controls.
 #[test]
 fn no_source_cites_the_tracker() {
-    let mut files = Vec::new();
-    source_files(Path::new(ROOT), &mut files);
+    let files = source_files(Path::new(ROOT));
     assert!(files.len() > 150, "only {} files found", files.len());
     let this = Path::new(ROOT).join(file!().trim_start_matches("./"));
     let mut hits = Vec::new();
