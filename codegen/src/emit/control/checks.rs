@@ -198,6 +198,11 @@ pub(super) fn error_items(layout: &ControlLayout) -> Result<TokenStream, Generat
 /// `fn check(&self)` of group `g`'s structure: `Ok` when every value is finite, else the
 /// `variant` error naming the first one (the order of `control::checks::check_command` and
 /// `check_state`: slot by slot, row-major).
+///
+/// Never inlined: `control_tick` calls it right after writing the state, and inlined, its
+/// hundreds of loads of what was just stored sat in the block of those stores, where LLVM's SLP
+/// vectorizer then paired few of them (model.yaml, release: 109 packed multiplies in the tick
+/// instead of 373, and the tick 1.25 times slower).
 fn check_method(layout: &ControlLayout, g: Group, variant: &str) -> Result<TokenStream, GenerateError> {
     let name = struct_name(g, Mode::Joint);
     let variant = format_ident!("{variant}");
@@ -222,6 +227,7 @@ fn check_method(layout: &ControlLayout, g: Group, variant: &str) -> Result<Token
     Ok(quote! {
         impl #name {
             /// `Ok` when every value is finite; else the error naming the first that is not.
+            #[inline(never)]
             #[allow(clippy::too_many_lines)]
             fn check(&self) -> Result<(), ControlError> {
                 if #(#slices)&* {
