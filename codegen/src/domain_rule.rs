@@ -1,15 +1,12 @@
-//! The domain rule's numbers and words: the tolerances of the domain of the recursion (where a
-//! configuration is one the machine can be in), what each run-time check tests
-//! ([`Test::fails`]) and the messages that report a failure ([`Message`] and the non-finite and
-//! overflow messages, whose words are the runtime's, [`vdcgen_runtime::domain`], so that the
-//! generated code's errors read the same).
+//! The domain rule's numbers: the tolerances of the domain of the recursion (where a
+//! configuration is one the machine can be in) and what each run-time check tests
+//! ([`Test::fails`]). A failure is reported by both engines as the runtime's
+//! [`vdcgen_runtime::DomainError`], in its words ([`vdcgen_runtime::domain`]).
 //!
 //! A leaf: it imports nothing of the crate, so the model validator (which checks home and the
 //! declared ranges with the same tolerances as the run-time checks), the recursion's list of
 //! checks over any scalar (`vdc::domain`), the generic evaluator and the emitter (which writes the
 //! comparisons of [`Test::fails`] into the generated code) all read the one rule.
-
-use std::fmt;
 
 /// Slack of stroke limits and of triangle closure, m: far below any manufacturing tolerance,
 /// far above the rounding of the loop closure at the end stops.
@@ -50,24 +47,6 @@ pub const F32_STROKE_TOLERANCE: f64 = 5e-6;
 /// that could flip the branch check.
 pub const F32_SINGULAR_SIN: f64 = SINGULAR_SIN / 2.0;
 
-/// Writes the non-finite-input message: input `what` (`theta`, `wrench`, …), element `index`
-/// (the words are the runtime's, [`vdcgen_runtime::domain`], shared with the generated code).
-pub fn write_non_finite(f: &mut fmt::Formatter<'_>, what: &str, index: usize, value: f64) -> fmt::Result {
-    vdcgen_runtime::domain::write_non_finite(f, what, index, value)
-}
-
-/// Writes the coordinate-out-of-range message, with the likely unit mistake (the words are the
-/// runtime's, [`vdcgen_runtime::domain::write_coordinate`], shared with the generated code).
-pub fn write_coordinate(
-    f: &mut fmt::Formatter<'_>,
-    name: &str,
-    value: f64,
-    range: (f64, f64),
-    unit: &str,
-) -> fmt::Result {
-    vdcgen_runtime::domain::write_coordinate(f, name, value, [range.0, range.1], unit)
-}
-
 /// The test of a state's coordinate against its accepted range
 /// ([`crate::vdc::domain::accepted_ranges`]), applied to the input before the loop closure (so
 /// nothing is computed for a refused state) by every function of both engines and by the
@@ -89,24 +68,6 @@ impl CoordinateTest {
     }
 }
 
-/// Writes the non-finite-result message: result `what` (`mass_matrix`, `theta_ddot`, …),
-/// element `index` (row-major for a matrix).
-pub fn write_non_finite_result(f: &mut fmt::Formatter<'_>, what: &str, index: usize) -> fmt::Result {
-    vdcgen_runtime::domain::write_non_finite_result(f, what, index, "f64")
-}
-
-/// Writes the too-large-input message: input `what`, element `index`, its `value`; `result`
-/// names the outputs that are not finite (`actuator_forces`, `actuator_torques`).
-pub fn write_too_large(
-    f: &mut fmt::Formatter<'_>,
-    what: &str,
-    index: usize,
-    value: f64,
-    result: &str,
-) -> fmt::Result {
-    vdcgen_runtime::domain::write_too_large(f, what, index, value, result, "f64")
-}
-
 /// The inputs an overflowing result is blamed on, in the order [`largest_input`] reads them:
 /// positions cannot overflow (they enter through sines and bounded strokes), so a result that
 /// is not finite comes from a rate, an acceleration, the wrench or a runtime parameter.
@@ -121,8 +82,8 @@ pub fn largest_input<'a>(
     vdcgen_runtime::domain::largest_input(inputs)
 }
 
-/// Which check failed: one variant of the evaluator's `EvalError` and of the runtime's
-/// [`vdcgen_runtime::DomainError`] each.
+/// Which check failed: one variant of the runtime's [`vdcgen_runtime::DomainError`] each (the
+/// error of both engines).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
     /// A cylinder outside its stroke.
@@ -136,57 +97,6 @@ pub enum Kind {
 impl Kind {
     /// Every kind, in the order of [`crate::vdc::domain::checks`].
     pub const ALL: [Kind; 3] = [Kind::Stroke, Kind::Branch, Kind::Singular];
-}
-
-/// A failed check in words: the one message of the evaluator's errors, of the generated
-/// code's `DomainError` and of the engines' errors.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Message<'a> {
-    /// Which check.
-    pub kind: Kind,
-    /// Name of the cylinder.
-    pub cylinder: &'a str,
-    /// The value tested.
-    pub value: f64,
-    /// The cylinder's stroke, m (read by [`Kind::Stroke`] only).
-    pub max: f64,
-    /// The coordinate the stroke follows (read by [`Kind::Stroke`] only).
-    pub coordinate: Option<CoordinateInMessage<'a>>,
-}
-
-/// The coordinate of a stroke message: its name, its value and where the stroke fits
-/// ([`crate::vdc::domain::StrokeCoordinate`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CoordinateInMessage<'a> {
-    /// Name of the coordinate.
-    pub name: &'a str,
-    /// Its value in the state refused, rad or m.
-    pub value: f64,
-    /// The range where the stroke fits, rad or m.
-    pub range: (f64, f64),
-    /// `rad` or `m`.
-    pub unit: &'a str,
-}
-
-impl fmt::Display for Message<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        use vdcgen_runtime::domain::{write_branch, write_singular, write_stroke};
-        let (cylinder, value, max) = (self.cylinder, self.value, self.max);
-        match self.kind {
-            Kind::Stroke => {
-                let unknown = CoordinateInMessage {
-                    name: "?",
-                    value: f64::NAN,
-                    range: (f64::NAN, f64::NAN),
-                    unit: "?",
-                };
-                let c = self.coordinate.unwrap_or(unknown);
-                write_stroke(f, cylinder, value, max, c.name, c.value, [c.range.0, c.range.1], c.unit)
-            }
-            Kind::Branch => write_branch(f, cylinder, value),
-            Kind::Singular => write_singular(f, cylinder, value),
-        }
-    }
 }
 
 /// What one check tests, with the bound it compares against.
@@ -255,26 +165,41 @@ mod tests {
         assert!(t.fails(f64::NAN) && t.fails(45.0) && t.fails(f64::INFINITY));
     }
 
+    /// The words of the evaluator's errors (the runtime's type with `String` names).
     #[test]
     fn messages_read_as_before() {
-        let theta1 =
-            CoordinateInMessage { name: "theta1", value: 2.5, range: (-0.16126, 2.0735), unit: "rad" };
-        let m = |kind, value| {
-            Message { kind, cylinder: "lift", value, max: 0.59, coordinate: Some(theta1) }.to_string()
+        type DomainError = vdcgen_runtime::DomainError<f64, String>;
+        let name = || "lift".to_string();
+        let stroke = DomainError::StrokeOutOfRange {
+            cylinder: 0,
+            name: name(),
+            stroke: 0.6,
+            max: 0.59,
+            coordinate: 0,
+            coordinate_name: "theta1".into(),
+            theta: 2.5,
+            range: [-0.16126, 2.0735],
+            unit: "rad",
         };
         assert_eq!(
-            m(Kind::Stroke, 0.6),
+            stroke.to_string(),
             "cylinder `lift` stroke 0.600000 m is outside [0, 0.59] m: coordinate `theta1` = 2.5 rad \
              must lie in [-0.1613, 2.0735] rad"
         );
         assert_eq!(
-            m(Kind::Branch, 0.25),
+            DomainError::Branch { cylinder: 0, name: name(), sin: 0.25 }.to_string(),
             "cylinder `lift`: the configuration is on the other assembly branch of its triangle \
              (sin q = 2.500e-1, home has the opposite sign)"
         );
         assert_eq!(
-            m(Kind::Singular, 1e-7),
+            DomainError::Singular { cylinder: 0, name: name(), sin: 1e-7 }.to_string(),
             "cylinder `lift` is singular: its rod is aligned with the link (sin q = 1.00e-7)"
+        );
+        let too_large =
+            DomainError::TooLarge { what: "theta_dot", index: 0, value: 1e200, result: "actuator_forces" };
+        assert_eq!(
+            too_large.to_string(),
+            "theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic"
         );
     }
 
@@ -285,15 +210,5 @@ mod tests {
         assert_eq!(largest_input(inputs), Some(("theta_dot", 1, -1e200)));
         assert_eq!(largest_input([("wrench", &[0.0, 2.0, -2.0][..])]), Some(("wrench", 1, 2.0)));
         assert_eq!(largest_input([("theta_dot", &[0.0; 3][..])]), None);
-        struct M;
-        impl fmt::Display for M {
-            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                write_too_large(f, "theta_dot", 0, 1e200, "actuator_forces")
-            }
-        }
-        assert_eq!(
-            M.to_string(),
-            "theta_dot[0] = 1e200 is too large: the actuator_forces overflow f64 arithmetic"
-        );
     }
 }

@@ -6,19 +6,20 @@
 mod analysis;
 pub mod control;
 
-use crate::domain_rule::{self, CoordinateInMessage, CoordinateTest, Kind, Message, Test};
+use crate::domain_rule::{self, CoordinateTest, Test};
 use crate::model::Model;
 use crate::spatial::Force;
 use crate::vdc::domain::{self, Check, StrokeCoordinate};
 use crate::vdc::{self, Input, Mechanism, Workspace};
 use std::fmt;
 
+/// The generic evaluator's refusal of a state outside the model's domain: the runtime's
+/// [`vdcgen_runtime::DomainError`], which the generated code returns, from the one list of
+/// [`crate::vdc::domain`] and in the same words, with the model's names as `String`s (the
+/// evaluator reads its model at run time, so its names are not `&'static`).
+pub type DomainError = vdcgen_runtime::DomainError<f64, String>;
+
 /// Why a state cannot be evaluated.
-///
-/// The domain variants are those of the runtime's [`vdcgen_runtime::DomainError`], which the
-/// generated code returns, from the one list of [`crate::vdc::domain`] and with the same words
-/// (both write [`vdcgen_runtime::domain`]'s messages). They hold the names as `String`s: the
-/// evaluator reads its model at run time, so its names are not `&'static`.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum EvalError {
@@ -31,139 +32,63 @@ pub enum EvalError {
         /// The number of coordinates.
         expected: usize,
     },
-    /// An input is NaN or infinite.
-    NonFinite {
-        /// Which input.
-        what: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// A result is not finite: an input too large for `f64` (or a model whose mass matrix is
-    /// not positive definite, in forward dynamics).
-    NonFiniteResult {
-        /// Which result.
-        what: &'static str,
-        /// Index in it (row-major for a matrix).
-        index: usize,
-    },
-    /// An output of [`Evaluator::evaluate`] is not finite: input `what[index] = value`, the
-    /// rate, acceleration, wrench or parameter of largest magnitude
-    /// ([`domain_rule::largest_input`]), is too large for `f64` arithmetic.
-    TooLarge {
-        /// The input: `theta_dot`, `theta_ddot`, `wrench` or `parameters`.
-        what: &'static str,
-        /// Index in it.
-        index: usize,
-        /// Its value.
-        value: f64,
-        /// The outputs that are not finite: `actuator_forces` or `actuator_torques`.
-        result: &'static str,
-    },
-    /// A coordinate lies outside its range ([`domain::accepted_ranges`]), checked before the
-    /// loop closure; the message names the likely unit mistake (degrees, millimetres).
-    CoordinateOutOfRange {
-        /// Coordinate name.
-        coordinate: String,
-        /// Its value, rad or m.
-        value: f64,
-        /// The range it must lie in, rad or m.
-        range: (f64, f64),
-        /// `rad` or `m`.
-        unit: &'static str,
-    },
-    /// The configuration drives a cylinder outside its stroke ([`Kind::Stroke`]); the message
-    /// names the coordinate the stroke follows and the range of it where the stroke fits.
-    StrokeOutOfRange {
-        /// Cylinder name.
-        cylinder: String,
-        /// The stroke the configuration needs.
-        stroke: f64,
-        /// The cylinder's stroke.
-        max: f64,
-        /// Name of the coordinate the stroke follows ([`domain::stroke_coordinates`]).
-        coordinate: String,
-        /// Its value, rad or m.
-        theta: f64,
-        /// Its values where the stroke fits, rad or m ([`StrokeCoordinate::range`]).
-        range: (f64, f64),
-        /// `rad` or `m`.
-        unit: &'static str,
-    },
-    /// The link has crossed the line from the cylinder pivot to its joint: the triangle is
-    /// assembled the other way round than at home ([`Kind::Branch`]).
-    Branch {
-        /// Cylinder name.
-        cylinder: String,
-        /// Sine of the joint angle.
-        sin: f64,
-    },
-    /// The rod is aligned with the link: the cylinder cannot turn it ([`Kind::Singular`]).
-    Singular {
-        /// Cylinder name.
-        cylinder: String,
-        /// Sine of the rod-tip angle.
-        sin: f64,
-    },
+    /// The state is outside the model's domain, or an output overflowed: exactly what the
+    /// generated function returns for the same state (boxed: the names make it large, and
+    /// every `Result` of the evaluator would carry its size).
+    Domain(Box<DomainError>),
+}
+
+impl From<DomainError> for EvalError {
+    fn from(e: DomainError) -> Self {
+        EvalError::Domain(Box::new(e))
+    }
 }
 
 impl EvalError {
     /// The error of a failed domain check on the cylinder named `name`, at coordinates `theta`.
     fn domain(check: &Check<f64>, model: &Model, strokes: &[StrokeCoordinate], theta: &[f64]) -> Self {
-        let (cylinder, value) = (model.cylinders[check.cylinder].name.clone(), check.value);
-        match check.test {
+        let (cylinder, value) = (check.cylinder, check.value);
+        let name = model.cylinders[cylinder].name.clone();
+        EvalError::from(match check.test {
             Test::Stroke { max } => {
-                let s = strokes[check.cylinder];
-                EvalError::StrokeOutOfRange {
+                let s = strokes[cylinder];
+                DomainError::StrokeOutOfRange {
                     cylinder,
+                    name,
                     stroke: value,
                     max,
-                    coordinate: model.coordinates[s.coordinate].name.clone(),
+                    coordinate: s.coordinate,
+                    coordinate_name: model.coordinates[s.coordinate].name.clone(),
                     theta: theta[s.coordinate],
-                    range: s.range,
+                    range: [s.range.0, s.range.1],
                     unit: s.unit,
                 }
             }
-            Test::Branch { .. } => EvalError::Branch { cylinder, sin: value },
-            Test::Singular => EvalError::Singular { cylinder, sin: value },
-        }
+            Test::Branch { .. } => DomainError::Branch { cylinder, name, sin: value },
+            Test::Singular => DomainError::Singular { cylinder, name, sin: value },
+        })
     }
 }
 
 impl fmt::Display for EvalError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fn message(kind: Kind, cylinder: &str, value: f64, max: f64) -> Message<'_> {
-            Message { kind, cylinder, value, max, coordinate: None }
-        }
         match self {
             EvalError::Length { what, got, expected } => {
                 write!(f, "{what} has {got} values, the model has {expected}")
             }
-            EvalError::NonFinite { what, index, value } => {
-                domain_rule::write_non_finite(f, what, *index, *value)
-            }
-            EvalError::NonFiniteResult { what, index } => {
-                domain_rule::write_non_finite_result(f, what, *index)
-            }
-            EvalError::TooLarge { what, index, value, result } => {
-                domain_rule::write_too_large(f, what, *index, *value, result)
-            }
-            EvalError::CoordinateOutOfRange { coordinate, value, range, unit } => {
-                domain_rule::write_coordinate(f, coordinate, *value, *range, unit)
-            }
-            EvalError::StrokeOutOfRange { cylinder, stroke, max, coordinate, theta, range, unit } => {
-                let coordinate = CoordinateInMessage { name: coordinate, value: *theta, range: *range, unit };
-                Message { coordinate: Some(coordinate), ..message(Kind::Stroke, cylinder, *stroke, *max) }
-                    .fmt(f)
-            }
-            EvalError::Branch { cylinder, sin } => message(Kind::Branch, cylinder, *sin, f64::NAN).fmt(f),
-            EvalError::Singular { cylinder, sin } => message(Kind::Singular, cylinder, *sin, f64::NAN).fmt(f),
+            EvalError::Domain(e) => e.fmt(f),
         }
     }
 }
 
-impl std::error::Error for EvalError {}
+impl std::error::Error for EvalError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            EvalError::Domain(e) => Some(e.as_ref()),
+            EvalError::Length { .. } => None,
+        }
+    }
+}
 
 /// The generic evaluator of one model.
 #[derive(Debug, Clone)]
@@ -238,7 +163,7 @@ impl Evaluator {
     /// end-effector frame.
     ///
     /// Cylinder forces and drive torques that are not finite are an error
-    /// ([`EvalError::TooLarge`]), as in the generated code. The frame quantities of the
+    /// ([`vdcgen_runtime::DomainError::TooLarge`]), as in the generated code. The frame quantities of the
     /// workspace are not checked: every frame force feeds the actuator forces through the
     /// backward recursion, so an overflow there shows in them; what does not (the base
     /// reaction, the velocities of frames past the last actuator) is left as computed.
@@ -256,10 +181,10 @@ impl Evaluator {
             if let Some(index) = values.iter().position(|v| !v.is_finite()) {
                 let inputs = [theta_dot, theta_ddot, &wrench[..], &self.parameters];
                 let blamed = domain_rule::largest_input(domain_rule::BLAMED_INPUTS.into_iter().zip(inputs));
-                return Err(match blamed {
-                    Some((what, index, value)) => EvalError::TooLarge { what, index, value, result },
-                    None => EvalError::NonFiniteResult { what: result, index },
-                });
+                return Err(EvalError::from(match blamed {
+                    Some((what, index, value)) => DomainError::TooLarge { what, index, value, result },
+                    None => DomainError::NonFiniteResult { what: result, index },
+                }));
             }
         }
         Ok(())
@@ -298,12 +223,13 @@ impl Evaluator {
         match self.coordinates.iter().zip(theta).position(|(t, &v)| t.fails(v)) {
             Some(k) => {
                 let (c, t) = (&self.model.coordinates[k], self.coordinates[k]);
-                Err(EvalError::CoordinateOutOfRange {
-                    coordinate: c.name.clone(),
+                Err(EvalError::from(DomainError::CoordinateOutOfRange {
+                    coordinate: k,
+                    name: c.name.clone(),
                     value: theta[k],
-                    range: (t.min, t.max),
+                    range: [t.min, t.max],
                     unit: domain::unit(c.kind),
-                })
+                }))
             }
             None => Ok(()),
         }
@@ -320,7 +246,7 @@ impl Evaluator {
 
 fn check_finite(what: &'static str, v: &[f64]) -> Result<(), EvalError> {
     match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(EvalError::NonFinite { what, index, value: v[index] }),
+        Some(index) => Err(EvalError::from(DomainError::NonFinite { what, index, value: v[index] })),
         None => Ok(()),
     }
 }
@@ -341,8 +267,9 @@ mod tests {
         let home = ev.model().home();
         ev.evaluate(&home, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap();
         let checks: Vec<Check<f64>> = domain::checks(ev.mechanism(), ev.workspace()).collect();
-        let kinds: Vec<(Kind, usize)> = checks.iter().map(|c| (c.test.kind(), c.cylinder)).collect();
-        use Kind::*;
+        let kinds: Vec<(domain_rule::Kind, usize)> =
+            checks.iter().map(|c| (c.test.kind(), c.cylinder)).collect();
+        use domain_rule::Kind::*;
         assert_eq!(
             kinds,
             [(Stroke, 0), (Stroke, 1), (Stroke, 2), (Branch, 0), (Branch, 1), (Singular, 0), (Singular, 1)]
@@ -362,12 +289,13 @@ mod tests {
         let mut theta = ev.model().home();
         theta[2] = 5.0;
         let err = ev.evaluate(&theta, &[0.0; 3], &[0.0; 3], &[0.0; 6]).unwrap_err();
-        let want = EvalError::CoordinateOutOfRange {
-            coordinate: "x3".into(),
+        let want = EvalError::from(DomainError::CoordinateOutOfRange {
+            coordinate: 2,
+            name: "x3".into(),
             value: 5.0,
-            range: (0.0, 1.1),
+            range: [0.0, 1.1],
             unit: "m",
-        };
+        });
         assert_eq!(err, want);
         assert_eq!(err.to_string(), "coordinate `x3` = 5 m is outside its range [0.0000, 1.1000] m");
         // The check before the loop closure: the workspace keeps the last state evaluated.

@@ -3,7 +3,7 @@
 //! evaluator that runs it in `f64`.
 //!
 //! The modules are layers that import only downward (`tests/layers.rs` checks it): the leaves
-//! [`scalar`], [`ident`], [`domain_rule`] (the domain's tolerances and messages) and
+//! [`scalar`], [`ident`], [`domain_rule`] (the domain's tolerances and tests) and
 //! [`inertial`] (a body's parameter lists); the numbers [`dual`], [`spatial`], [`symbolic`];
 //! [`model`] (the file → the resolved model); [`vdc`] and [`hydraulics`] (the recursion and the
 //! cylinders over any scalar); [`control`]; [`eval`] and [`trace`] (the recursion in `f64` and on

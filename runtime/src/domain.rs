@@ -1,9 +1,9 @@
 //! The domain of a model's functions: [`DomainError`], its words, and the finiteness checks
 //! around every generated function.
 //!
-//! The messages are written here once, for the generated code (through `Display`) and for the
-//! generic evaluator (through the `write_*` functions, which take the names it holds as
-//! `String`s), so both engines report a refused state in the same words.
+//! The messages are written here once, in `Display`, for the generated code and for the generic
+//! evaluator (which returns this type with its names as `String`s), so both engines report a
+//! refused state in the same words.
 
 use crate::real::Real;
 use core::fmt;
@@ -13,11 +13,13 @@ use core::fmt;
 /// Model-specific words (cylinder and coordinate names, the stroke, the coordinate's range)
 /// are filled in by the generated code from its constants, so the message names them without
 /// any table lookup and the type does not depend on the model. `R` is the generated code's
-/// number type (`f64`, or `f32` for code generated in single precision). Not
-/// `#[non_exhaustive]`: the engines and the C ABI of vdcgen match every variant, so a new one is
-/// a new major version.
+/// number type (`f64`, or `f32` for code generated in single precision). `S` holds the model's
+/// names (of cylinders and coordinates): the generated code's are `&'static str` constants; the
+/// generic evaluator of vdcgen, which reads its model at run time, holds them as `String`s and
+/// returns this same type. Not `#[non_exhaustive]`: the engines and the C ABI of vdcgen match
+/// every variant, so a new one is a new major version.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum DomainError<R = f64> {
+pub enum DomainError<R = f64, S = &'static str> {
     /// An input is NaN or infinite.
     NonFinite {
         /// The input: a `State` field (`theta`, `theta_dot`, `theta_ddot`, `wrench`,
@@ -56,7 +58,7 @@ pub enum DomainError<R = f64> {
         /// Coordinate index, in the model's `COORDINATE_NAMES` order.
         coordinate: usize,
         /// Its name.
-        name: &'static str,
+        name: S,
         /// Its value in the state refused, rad or m.
         value: R,
         /// The range it must lie in, rad or m.
@@ -69,7 +71,7 @@ pub enum DomainError<R = f64> {
         /// Cylinder index, in the model's `CYLINDER_NAMES` order.
         cylinder: usize,
         /// Its name.
-        name: &'static str,
+        name: S,
         /// The stroke the configuration needs, m.
         stroke: R,
         /// The cylinder's stroke, m.
@@ -77,7 +79,7 @@ pub enum DomainError<R = f64> {
         /// The coordinate the stroke follows (the model's `STROKE_COORDINATES[cylinder]`).
         coordinate: usize,
         /// Its name.
-        coordinate_name: &'static str,
+        coordinate_name: S,
         /// Its value in the state refused, rad or m.
         theta: R,
         /// Its values over which the stroke fits, rad or m (the model's `STROKE_RANGES`).
@@ -90,7 +92,7 @@ pub enum DomainError<R = f64> {
         /// Cylinder index, in `CYLINDER_NAMES` order.
         cylinder: usize,
         /// Its name.
-        name: &'static str,
+        name: S,
         /// Sine of the joint angle `q`.
         sin: R,
     },
@@ -99,34 +101,80 @@ pub enum DomainError<R = f64> {
         /// Cylinder index, in `CYLINDER_NAMES` order.
         cylinder: usize,
         /// Its name.
-        name: &'static str,
+        name: S,
         /// Sine of the rod-tip angle.
         sin: R,
     },
 }
 
-impl<R: Real> fmt::Display for DomainError<R> {
+impl<R: Real, S: AsRef<str>> fmt::Display for DomainError<R, S> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            DomainError::NonFinite { what, index, value } => write_non_finite(f, what, index, value),
-            DomainError::NonFiniteResult { what, index } => write_non_finite_result(f, what, index, R::NAME),
+        match self {
+            DomainError::NonFinite { what, index, value } => write_non_finite(f, what, *index, *value),
+            DomainError::NonFiniteResult { what, index } => write_non_finite_result(f, what, *index, R::NAME),
             DomainError::TooLarge { what, index, value, result } => {
-                write_too_large(f, what, index, value, result, R::NAME)
+                write_too_large(f, what, *index, *value, result, R::NAME)
             }
             DomainError::CoordinateOutOfRange { name, value, range, unit, .. } => {
-                write_coordinate(f, name, value, range, unit)
+                write_coordinate(f, name.as_ref(), *value, *range, unit)
             }
             DomainError::StrokeOutOfRange {
                 name, stroke, max, coordinate_name, theta, range, unit, ..
-            } => write_stroke(f, name, stroke, max, coordinate_name, theta, range, unit),
-            DomainError::Branch { name, sin, .. } => write_branch(f, name, sin),
-            DomainError::Singular { name, sin, .. } => write_singular(f, name, sin),
+            } => {
+                write_stroke(f, name.as_ref(), *stroke, *max, coordinate_name.as_ref(), *theta, *range, unit)
+            }
+            DomainError::Branch { name, sin, .. } => write_branch(f, name.as_ref(), *sin),
+            DomainError::Singular { name, sin, .. } => write_singular(f, name.as_ref(), *sin),
+        }
+    }
+}
+
+impl<R, S> DomainError<R, S> {
+    /// The same error with its model names converted by `f`: `map_names(String::from)` turns
+    /// a generated function's error into the generic evaluator's, to compare the two.
+    pub fn map_names<T>(self, mut f: impl FnMut(S) -> T) -> DomainError<R, T> {
+        match self {
+            DomainError::NonFinite { what, index, value } => DomainError::NonFinite { what, index, value },
+            DomainError::NonFiniteResult { what, index } => DomainError::NonFiniteResult { what, index },
+            DomainError::TooLarge { what, index, value, result } => {
+                DomainError::TooLarge { what, index, value, result }
+            }
+            DomainError::CoordinateOutOfRange { coordinate, name, value, range, unit } => {
+                DomainError::CoordinateOutOfRange { coordinate, name: f(name), value, range, unit }
+            }
+            DomainError::StrokeOutOfRange {
+                cylinder,
+                name,
+                stroke,
+                max,
+                coordinate,
+                coordinate_name,
+                theta,
+                range,
+                unit,
+            } => DomainError::StrokeOutOfRange {
+                cylinder,
+                name: f(name),
+                stroke,
+                max,
+                coordinate,
+                coordinate_name: f(coordinate_name),
+                theta,
+                range,
+                unit,
+            },
+            DomainError::Branch { cylinder, name, sin } => {
+                DomainError::Branch { cylinder, name: f(name), sin }
+            }
+            DomainError::Singular { cylinder, name, sin } => {
+                DomainError::Singular { cylinder, name: f(name), sin }
+            }
         }
     }
 }
 
 /// `?` into `Box<dyn Error>` works, with or without `std`.
-impl<R: Real> core::error::Error for DomainError<R> {}
+impl<R: Real, S: AsRef<str> + fmt::Debug> core::error::Error for DomainError<R, S> {}
 
 /// The message of [`DomainError::NonFinite`]: input `what[index]` is `value`.
 pub fn write_non_finite<R: Real>(

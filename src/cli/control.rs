@@ -156,12 +156,12 @@ pub fn run(a: Args) -> Result<(), Failure> {
 /// finite) names the controller's internal signal; the user gave inputs, so the message leads
 /// with the largest of them, the likely cause.
 fn overflow_hint(e: control::ControlEngineError, inputs: &[(&str, &[f64])]) -> String {
-    use vdcgen::codegen::control::checks::ControlError;
+    use vdcgen::codegen::control::checks::{ControlError, Refusal};
     let overflowed = matches!(
         e,
-        control::ControlEngineError::Control(
-            ControlError::NonFiniteCommand { .. } | ControlError::NonFiniteState { .. }
-        )
+        control::ControlEngineError::Control(ControlError::Refused(
+            Refusal::NonFiniteCommand { .. } | Refusal::NonFiniteState { .. }
+        ))
     );
     let largest = inputs
         .iter()

@@ -91,27 +91,6 @@ impl From<ControlError> for ControlEngineError {
     }
 }
 
-/// A generated controller's refusal (the runtime's [`vdcgen_runtime::ControlError`]) as the
-/// generic controller's [`ControlError`], which also has the layout's length errors: the same
-/// variant, field, index and values, so both engines' errors compare equal.
-pub fn from_runtime(e: vdcgen_runtime::ControlError) -> ControlError {
-    use vdcgen_runtime::{ControlError as R, ControlGroup};
-    let group = |g: ControlGroup| match g {
-        ControlGroup::Measurement => Group::Measurement,
-        ControlGroup::Reference => Group::Reference,
-    };
-    match e {
-        R::NonFinite { group: g, field, index, value } => {
-            ControlError::NonFinite { group: group(g), field, index, value }
-        }
-        R::OutOfRange { group: g, field, index, value, min, max } => {
-            ControlError::OutOfRange { group: group(g), field, index, value, min, max }
-        }
-        R::NonFiniteCommand { field, index, value } => ControlError::NonFiniteCommand { field, index, value },
-        R::NonFiniteState { field, index, value } => ControlError::NonFiniteState { field, index, value },
-    }
-}
-
 /// A VDC controller of one model in one mode.
 pub trait ControlEngine {
     /// `"generic"` or `"generated"`.
@@ -391,11 +370,6 @@ macro_rules! generated_control_engine {
             pub fn controller(&self) -> &$m::Controller {
                 &self.controller
             }
-
-            /// The generated module's error (the runtime's) as the generic controller's.
-            pub fn control_error(e: $m::ControlError) -> $crate::codegen::control::checks::ControlError {
-                $crate::engine::control::from_runtime(e)
-            }
         }
 
         impl $crate::engine::control::ControlEngine for $name {
@@ -464,10 +438,8 @@ macro_rules! generated_control_engine {
                         $m::CartesianReference::from_flat(r).into()
                     }
                 };
-                let command = self
-                    .controller
-                    .step(&measurement, &reference)
-                    .map_err(|e| E::Control(Self::control_error(e)))?;
+                let command =
+                    self.controller.step(&measurement, &reference).map_err(|e| E::Control(e.into()))?;
                 self.command = command.to_flat();
                 self.state = self.controller.state().to_flat();
                 Ok(&self.command)

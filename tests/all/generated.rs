@@ -179,20 +179,15 @@ fn engines_refuse_states_with_the_same_error() {
             continue;
         };
         assert_eq!(a.to_string(), b.to_string(), "at {theta:?}");
+        // One type: the generic error is the generated one, names as `String`s.
+        assert_eq!(*a, EvalError::from(b.map_names(String::from)), "at {theta:?}");
         let k = match *b {
-            DomainError::CoordinateOutOfRange { coordinate, name, value, range, unit } => {
+            DomainError::CoordinateOutOfRange { coordinate, name, value, .. } => {
                 assert_eq!((name, value), (model.coordinates[coordinate].name.as_str(), theta[coordinate]));
                 // The first coordinate outside its range is named.
                 let first =
                     ranges.iter().zip(&theta).position(|(&(lo, hi), &t)| t < lo - 1e-9 || t > hi + 1e-9);
                 assert_eq!(Some(coordinate), first, "at {theta:?}");
-                let want = EvalError::CoordinateOutOfRange {
-                    coordinate: name.into(),
-                    value,
-                    range: (range[0], range[1]),
-                    unit,
-                };
-                assert_eq!(*a, want);
                 0
             }
             DomainError::StrokeOutOfRange { .. } => 1,
@@ -276,7 +271,10 @@ fn coordinate_errors_name_the_range_bisection_finds() {
                 let mut theta = home.clone();
                 theta[j] = outside;
                 let first = generic.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
-                if !matches!(first, EngineError::Generic(EvalError::CoordinateOutOfRange { .. })) {
+                if !matches!(
+                    first,
+                    EngineError::Generic(EvalError::Domain(d)) if matches!(d.as_ref(), DomainError::CoordinateOutOfRange { .. })
+                ) {
                     continue;
                 }
                 // Just beyond the end, by more than the tolerance.
@@ -284,8 +282,8 @@ fn coordinate_errors_name_the_range_bisection_finds() {
                 let a = generic.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
                 let b = generated.evaluate(&theta, &z, &z, &[0.0; 6]).unwrap_err();
                 assert_eq!(a.to_string(), b.to_string(), "{path}: at {theta:?}");
-                let EngineError::Generic(EvalError::CoordinateOutOfRange { coordinate, value, range, unit }) =
-                    &a
+                let EngineError::Generic(EvalError::Domain(d)) = &a else { panic!("{path}: {a:?}") };
+                let DomainError::CoordinateOutOfRange { name: coordinate, value, range, unit, .. } = &**d
                 else {
                     panic!("{path}: {a:?}");
                 };
@@ -298,7 +296,7 @@ fn coordinate_errors_name_the_range_bisection_finds() {
                     (model.coordinates[j].name.as_str(), theta[j], want_unit),
                     "{path}: {a}"
                 );
-                let end = if dir > 0.0 { range.1 } else { range.0 };
+                let end = if dir > 0.0 { range[1] } else { range[0] };
                 let off = (end - inside).abs().min((end - outside).abs());
                 worst = worst.max(off);
                 assert!(
@@ -317,10 +315,10 @@ fn coordinate_errors_name_the_range_bisection_finds() {
                 else {
                     panic!("{path}: generated {b:?} for generic {a:?}");
                 };
-                assert_eq!((k, r, g), (j, [range.0, range.1], theta[j]), "{path}");
+                assert_eq!((k, r, g), (j, *range, theta[j]), "{path}");
                 let text = format!(
                     "coordinate `{}` = {} {unit} is outside its range [{:.4}, {:.4}] {unit}",
-                    coordinate, theta[j], range.0, range.1
+                    coordinate, theta[j], range[0], range[1]
                 );
                 assert!(a.to_string().starts_with(&text), "{a}");
                 named += 1;

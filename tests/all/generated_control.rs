@@ -8,9 +8,12 @@
 //! law (tests/control.rs does). A negative control shows the comparison can fail: one gain
 //! changed in one engine breaks equality within a few ticks.
 
+use vdcgen::codegen::control::checks::ControlError;
 use vdcgen::codegen::control::layout::{Group, Mode};
 use vdcgen::codegen::model::Model;
-use vdcgen::engine::control::{ControlEngine, Exercise, GeneratedControlEngine, GenericControlEngine};
+use vdcgen::engine::control::{
+    ControlEngine, ControlEngineError, Exercise, GeneratedControlEngine, GenericControlEngine,
+};
 
 use vdcgen_test_models::{excavator, forestry_crane};
 vdcgen::generated_control_engine!(ExcavatorControl, excavator);
@@ -219,7 +222,8 @@ fn generated_errors_read_like_the_generic_ones() {
         let mut bad = m.clone();
         bad[layout.range(Group::Measurement, name).start + index] = value;
         let mut generic = GenericControlEngine::new(&model, Mode::Joint);
-        let expected = generic.step(&bad, &r).unwrap_err().to_string();
+        let generic_error = generic.step(&bad, &r).unwrap_err();
+        let expected = generic_error.to_string();
         let raw = g::RawMeasurement::from_flat(bad.as_slice().try_into().unwrap());
         let reference = g::JointReference::from_flat(r.as_slice().try_into().unwrap()).into();
         let mut controller = g::Controller::new(&g::ControllerConfig::default());
@@ -230,7 +234,8 @@ fn generated_errors_read_like_the_generic_ones() {
             expected.contains(&format!("measurement {name}[{index}]")) && expected.contains(words),
             "{expected}"
         );
-        assert_eq!(GeneratedControlEngine::control_error(e).to_string(), expected);
+        // The one type: the generic controller's refusal is the generated one's value.
+        assert_eq!(generic_error, ControlEngineError::Control(ControlError::Refused(e)));
         assert_eq!(e.safe_command(), g::Command::ZERO);
         assert_eq!(*controller.state(), before, "a refused tick moved the state");
     }

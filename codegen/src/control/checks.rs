@@ -5,7 +5,7 @@
 //! (the model functions' rule and slack, [`crate::vdc::domain::accepted_ranges`] and
 //! [`CoordinateTest::fails`]). After it: every command value and every next-state value is
 //! finite. A failure is a
-//! typed [`ControlError`] and the command to apply is [`safe_command`]: valves 0 (the spools
+//! typed [`Refusal`] (the runtime's `ControlError`) and the command to apply is [`safe_command`]: valves 0 (the spools
 //! centred, the cylinders held by their closed ports), forces, torques and rates 0. The state
 //! is not advanced.
 //!
@@ -17,6 +17,11 @@ use super::layout::{ControlLayout, Group};
 use crate::domain_rule::CoordinateTest;
 use crate::model::Model;
 use std::fmt;
+use vdcgen_runtime::ControlGroup;
+
+/// A refusal of a tick: the runtime's type, which the generated controller returns too, so both
+/// engines report a refused tick as the same value in the same words.
+pub type Refusal = vdcgen_runtime::ControlError<f64>;
 
 /// What one check tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,15 +67,25 @@ pub struct ControlCheck {
 }
 
 impl ControlCheck {
-    /// The error of this check failing on `value`.
-    pub fn error(&self, value: f64) -> ControlError {
-        let (group, field, index) = (self.group, self.field, self.index);
+    /// The refusal of this check failing on `value`.
+    pub fn error(&self, value: f64) -> Refusal {
+        let (group, field, index) = (control_group(self.group), self.field, self.index);
         match self.test {
-            Test::Finite => ControlError::NonFinite { group, field, index, value },
+            Test::Finite => Refusal::NonFinite { group, field, index, value },
             Test::Range { min, max } | Test::Coordinate(CoordinateTest { min, max }) => {
-                ControlError::OutOfRange { group, field, index, value, min, max }
+                Refusal::OutOfRange { group, field, index, value, min, max }
             }
         }
+    }
+}
+
+/// The runtime's name of an input group: [`Group::Reference`] is
+/// [`ControlGroup::Reference`], every other group (the checks read only the measurement and
+/// the reference) [`ControlGroup::Measurement`].
+pub fn control_group(g: Group) -> ControlGroup {
+    match g {
+        Group::Reference => ControlGroup::Reference,
+        _ => ControlGroup::Measurement,
     }
 }
 
@@ -106,11 +121,7 @@ pub fn input_checks(layout: &ControlLayout, model: &Model) -> Vec<ControlCheck> 
 }
 
 /// The first failing check of `checks` on `measurement` and `reference`.
-pub fn check_inputs(
-    checks: &[ControlCheck],
-    measurement: &[f64],
-    reference: &[f64],
-) -> Result<(), ControlError> {
+pub fn check_inputs(checks: &[ControlCheck], measurement: &[f64], reference: &[f64]) -> Result<(), Refusal> {
     for c in checks {
         let value = match c.group {
             Group::Reference => reference[c.offset],
@@ -123,18 +134,18 @@ pub fn check_inputs(
     Ok(())
 }
 
-/// The first command value that is not finite ([`ControlError::NonFiniteCommand`]).
-pub fn check_command(layout: &ControlLayout, command: &[f64]) -> Result<(), ControlError> {
+/// The first command value that is not finite ([`Refusal::NonFiniteCommand`]).
+pub fn check_command(layout: &ControlLayout, command: &[f64]) -> Result<(), Refusal> {
     first_non_finite(layout, Group::Command, command)
-        .map_or(Ok(()), |(field, index, value)| Err(ControlError::NonFiniteCommand { field, index, value }))
+        .map_or(Ok(()), |(field, index, value)| Err(Refusal::NonFiniteCommand { field, index, value }))
 }
 
-/// The first value of the next state that is not finite ([`ControlError::NonFiniteState`]): a
+/// The first value of the next state that is not finite ([`Refusal::NonFiniteState`]): a
 /// finite but huge measurement (a rate of 1e300) can overflow a signal or a filter while the
 /// command stays finite; committing it would poison every later tick.
-pub fn check_state(layout: &ControlLayout, state: &[f64]) -> Result<(), ControlError> {
+pub fn check_state(layout: &ControlLayout, state: &[f64]) -> Result<(), Refusal> {
     first_non_finite(layout, Group::State, state)
-        .map_or(Ok(()), |(field, index, value)| Err(ControlError::NonFiniteState { field, index, value }))
+        .map_or(Ok(()), |(field, index, value)| Err(Refusal::NonFiniteState { field, index, value }))
 }
 
 /// The slot, index and value of the first non-finite value of `values` (group `g`).
@@ -156,7 +167,9 @@ pub fn safe_command(layout: &ControlLayout) -> Vec<f64> {
     vec![0.0; layout.len(Group::Command)]
 }
 
-/// Why a controller tick was refused; the state is unchanged and [`safe_command`] applies.
+/// Why the generic controller refused a call: a slice of the wrong length (its interface is
+/// flat; the generated controller's is fixed-size arrays), or a refusal of the tick itself, the
+/// runtime's type. On either the state is unchanged and [`safe_command`] applies.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum ControlError {
@@ -169,52 +182,15 @@ pub enum ControlError {
         /// The layout's.
         expected: usize,
     },
-    /// An input value is NaN or infinite.
-    NonFinite {
-        /// Measurement or reference.
-        group: Group,
-        /// The slot.
-        field: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// A pressure or coordinate is outside its valid range.
-    OutOfRange {
-        /// Measurement.
-        group: Group,
-        /// The slot.
-        field: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-        /// Smallest valid value.
-        min: f64,
-        /// Largest valid value.
-        max: f64,
-    },
-    /// The tick computed a command value that is not finite (an input too large for `f64`, or
-    /// a singular Cartesian Jacobian without damping).
-    NonFiniteCommand {
-        /// The command slot.
-        field: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// The tick computed a next-state value that is not finite (an input too large for
-    /// `f64`); the state is kept as it was.
-    NonFiniteState {
-        /// The state slot.
-        field: &'static str,
-        /// Index in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
+    /// The fail-safe rule refused the tick: an input not finite or out of range, or a command
+    /// or next state that would not be finite.
+    Refused(Refusal),
+}
+
+impl From<Refusal> for ControlError {
+    fn from(e: Refusal) -> Self {
+        ControlError::Refused(e)
+    }
 }
 
 fn group_name(g: Group) -> &'static str {
@@ -228,28 +204,21 @@ fn group_name(g: Group) -> &'static str {
 }
 
 impl fmt::Display for ControlError {
-    /// The runtime's words ([`vdcgen_runtime::control`]), which the generated controller's
-    /// errors print too.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        use vdcgen_runtime::control as words;
-        match *self {
+        match self {
             ControlError::Length { group, got, expected } => {
-                write!(f, "the {} has {got} values, the controller needs {expected}", group_name(group))
+                write!(f, "the {} has {got} values, the controller needs {expected}", group_name(*group))
             }
-            ControlError::NonFinite { group, field, index, value } => {
-                words::write_non_finite(f, group_name(group), field, index, value)
-            }
-            ControlError::OutOfRange { group, field, index, value, min, max } => {
-                words::write_out_of_range(f, group_name(group), field, index, value, [min, max])
-            }
-            ControlError::NonFiniteCommand { field, index, value } => {
-                words::write_non_finite_command(f, field, index, value)
-            }
-            ControlError::NonFiniteState { field, index, value } => {
-                words::write_non_finite_state(f, field, index, value)
-            }
+            ControlError::Refused(e) => e.fmt(f),
         }
     }
 }
 
-impl std::error::Error for ControlError {}
+impl std::error::Error for ControlError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ControlError::Refused(e) => Some(e),
+            ControlError::Length { .. } => None,
+        }
+    }
+}

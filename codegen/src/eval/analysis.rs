@@ -173,7 +173,10 @@ impl Evaluator {
             for (k, c) in cols.iter().enumerate() {
                 let at = |i: usize| (b * 6 + i) * VDC_PARAMETERS + k;
                 if let Some(i) = c.to_array().iter().position(|v| !v.is_finite()) {
-                    return Err(EvalError::NonFiniteResult { what: "vdc_regressor", index: at(i) });
+                    return Err(EvalError::from(super::DomainError::NonFiniteResult {
+                        what: "vdc_regressor",
+                        index: at(i),
+                    }));
                 }
             }
         }
@@ -214,7 +217,7 @@ impl Evaluator {
 /// A result that is not a number is an error, never an answer.
 fn check_result(what: &'static str, v: &[f64]) -> Result<(), EvalError> {
     match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(EvalError::NonFiniteResult { what, index }),
+        Some(index) => Err(EvalError::from(super::DomainError::NonFiniteResult { what, index })),
         None => Ok(()),
     }
 }
@@ -222,9 +225,10 @@ fn check_result(what: &'static str, v: &[f64]) -> Result<(), EvalError> {
 /// [`check_result`] of a matrix, the index row-major (as the generated code's nested arrays).
 fn check_matrix(what: &'static str, m: &DMatrix<f64>) -> Result<(), EvalError> {
     match m.as_slice().iter().position(|x| !x.is_finite()) {
-        Some(p) => {
-            Err(EvalError::NonFiniteResult { what, index: (p % m.nrows()) * m.ncols() + p / m.nrows() })
-        }
+        Some(p) => Err(EvalError::from(super::DomainError::NonFiniteResult {
+            what,
+            index: (p % m.nrows()) * m.ncols() + p / m.nrows(),
+        })),
         None => Ok(()),
     }
 }

@@ -143,7 +143,7 @@ impl GenericController {
             checks::check_command(l, &self.command).and_then(|()| checks::check_state(l, &self.next))
         {
             self.command.fill(0.0);
-            return Err(e);
+            return Err(e.into());
         }
         std::mem::swap(&mut self.state, &mut self.next);
         Ok(&self.command)

@@ -544,10 +544,8 @@ impl Plant {
             self.outputs.theta_ddot[j] = self.rhs[r];
         }
         if let Some(k) = self.outputs.theta_ddot.iter().position(|v| !v.is_finite()) {
-            return Err(EngineError::Generic(vdcgen_codegen::eval::EvalError::NonFiniteResult {
-                what: "theta_ddot",
-                index: k,
-            }));
+            let e = vdcgen_codegen::eval::DomainError::NonFiniteResult { what: "theta_ddot", index: k };
+            return Err(EngineError::Generic(e.into()));
         }
         Ok(())
     }

@@ -3,10 +3,11 @@
 use super::common::rng::SplitMix64;
 use super::common::{all_models, coordinate_ranges};
 use super::{get, joint_reference, measurement, put, states};
-use vdcgen_codegen::control::checks::ControlError;
+use vdcgen_codegen::control::checks::{ControlError, Refusal};
 use vdcgen_codegen::control::layout::{Group, Mode};
 use vdcgen_codegen::control::step::{self, ControlScratch, StepInput, StepOutput};
 use vdcgen_codegen::eval::control::GenericController;
+use vdcgen_runtime::ControlGroup;
 
 /// Bit-identical slices.
 fn same(a: &[f64], b: &[f64]) -> bool {
@@ -42,7 +43,10 @@ fn bad_inputs_give_the_safe_command() {
             t
         });
         let e = refuse(&mut c, &m, &good_r);
-        assert!(matches!(e, ControlError::NonFinite { field: "theta", index: 0, .. }), "{e}");
+        assert!(
+            matches!(e, ControlError::Refused(Refusal::NonFinite { field: "theta", index: 0, .. })),
+            "{e}"
+        );
         // Negative control: the unchecked step lets the NaN through.
         let mut scratch = ControlScratch::new(c.plan());
         let (mut next, mut cmd) = (c.state().to_vec(), vec![0.0; l.len(Group::Command)]);
@@ -56,14 +60,20 @@ fn bad_inputs_give_the_safe_command() {
         t[0] = ranges[0].1 + 1e-3;
         put(&l, Group::Measurement, &mut m, "theta", &t);
         let e = refuse(&mut c, &m, &good_r);
-        assert!(matches!(e, ControlError::OutOfRange { field: "theta", index: 0, .. }), "{e}");
+        assert!(
+            matches!(e, ControlError::Refused(Refusal::OutOfRange { field: "theta", index: 0, .. })),
+            "{e}"
+        );
         if let Some(h) = model.hydraulics.filter(|_| l.hydraulic > 0) {
             let mut m = good_m.clone();
             let mut p = get(&l, Group::Measurement, &good_m, "pressure_b").to_vec();
             p[l.hydraulic - 1] = 2.0 * h.supply_pressure * (1.0 + 1e-9);
             put(&l, Group::Measurement, &mut m, "pressure_b", &p);
             let e = refuse(&mut c, &m, &good_r);
-            assert!(matches!(e, ControlError::OutOfRange { field: "pressure_b", .. }), "{e}");
+            assert!(
+                matches!(e, ControlError::Refused(Refusal::OutOfRange { field: "pressure_b", .. })),
+                "{e}"
+            );
             assert!(e.to_string().contains("pressure_b"), "{e}");
             put(&l, Group::Measurement, &mut m, "pressure_b", &[-1.0; 1].repeat(l.hydraulic));
             refuse(&mut c, &m, &good_r);
@@ -71,7 +81,10 @@ fn bad_inputs_give_the_safe_command() {
         let mut r = good_r.clone();
         r[l.len(Group::Reference) - 1] = f64::INFINITY;
         let e = refuse(&mut c, &good_m, &r);
-        assert!(matches!(e, ControlError::NonFinite { group: Group::Reference, .. }), "{e}");
+        assert!(
+            matches!(e, ControlError::Refused(Refusal::NonFinite { group: ControlGroup::Reference, .. })),
+            "{e}"
+        );
 
         // The model functions' rule and slack: twice the slack beyond either end of the first
         // coordinate's range is refused, naming the range itself; half the slack beyond is
@@ -84,14 +97,14 @@ fn bad_inputs_give_the_safe_command() {
             t[0] = end + dir * 2.0 * slack;
             put(&l, Group::Measurement, &mut m, "theta", &t);
             let e = refuse(&mut c, &m, &good_r);
-            let want = ControlError::OutOfRange {
-                group: Group::Measurement,
+            let want = ControlError::Refused(Refusal::OutOfRange {
+                group: ControlGroup::Measurement,
                 field: "theta",
                 index: 0,
                 value: t[0],
                 min: lo,
                 max: hi,
-            };
+            });
             assert_eq!(e, want, "{}", named.name);
         }
         for (end, dir) in [(lo, -1.0), (hi, 1.0)] {
@@ -100,7 +113,11 @@ fn bad_inputs_give_the_safe_command() {
             t[0] = end + dir * 0.5 * slack;
             put(&l, Group::Measurement, &mut m, "theta", &t);
             if let Err(e) = c.step(&m, &good_r) {
-                assert!(!matches!(e, ControlError::OutOfRange { field: "theta", .. }), "{}: {e}", named.name);
+                assert!(
+                    !matches!(e, ControlError::Refused(Refusal::OutOfRange { field: "theta", .. })),
+                    "{}: {e}",
+                    named.name
+                );
             }
         }
 

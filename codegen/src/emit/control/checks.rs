@@ -31,9 +31,9 @@ fn value_of(
     Ok(quote!(#p.#f #sub))
 }
 
-/// The generated `ControlGroup` variant of a group.
+/// The generated `ControlGroup` variant of a group ([`checks::control_group`]).
 fn group_variant(g: Group) -> Ident {
-    format_ident!("{}", format!("{g:?}"))
+    format_ident!("{}", format!("{:?}", checks::control_group(g)))
 }
 
 /// The fail-safe checks of [`checks::input_checks`] on the raw measurement and reference, in
