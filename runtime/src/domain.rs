@@ -511,6 +511,31 @@ mod tests {
         assert!(e.to_string().starts_with("cylinder `?` stroke 1.000000 m is outside [0, NaN] m"));
     }
 
+    /// `map_names` converts the names and nothing else: every variant reads the same with
+    /// `String` names, and a renamed cylinder changes the text exactly where its name was.
+    #[test]
+    fn names_convert_and_nothing_else() {
+        let errors = [
+            WORDS.stroke(1, 0.45, &[0.0, -0.5]),
+            WORDS.branch(0, -0.01),
+            WORDS.singular(1, 1e-7),
+            WORDS.coordinate(0, 45.0),
+            DomainError::NonFinite { what: "theta", index: 2, value: f64::NAN },
+            DomainError::NonFiniteResult { what: "mass_matrix", index: 4 },
+            DomainError::TooLarge { what: "wrench", index: 1, value: 1e300, result: "actuator_forces" },
+        ];
+        for e in errors {
+            let owned: DomainError<f64, String> = e.map_names(String::from);
+            assert_eq!(owned.to_string(), e.to_string());
+            // Every other field kept: renamed, the text changes exactly where a name was.
+            let renamed = owned.map_names(|s| s.replace("lift", "boom"));
+            assert_eq!(renamed.to_string(), e.to_string().replace("lift", "boom"));
+        }
+        // Negative control: a renamed cylinder does show in the message.
+        let e = WORDS.branch(0, -0.01).map_names(|_| "boom");
+        assert!(e.to_string().starts_with("cylinder `boom`"), "{e}");
+    }
+
     /// The unit hints: degrees beyond a full turn, millimetres from 10 m; negative controls
     /// either side of each threshold.
     #[test]
