@@ -3,7 +3,7 @@
 //! against the generic evaluator (which finds code-generation bugs without compiling).
 //!
 //! The generated code and the evaluator run the same recursion, so this does not check the
-//! physics (tests/physics.rs does); it checks that tracing, simplification, pruning and
+//! physics (tests/all/physics/ does); it checks that tracing, simplification, pruning and
 //! emission change nothing.
 
 use vdcgen::codegen::model::Model;
