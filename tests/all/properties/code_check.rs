@@ -17,11 +17,7 @@ pub(super) fn check_code(code: &str, model: &Model) -> Result<(), String> {
     if let Some(problem) = lits.problem {
         return Err(problem);
     }
-    let mut outside = code.to_string();
-    lits.strings.sort_by_key(|s| std::cmp::Reverse(s.len()));
-    for s in &lits.strings {
-        outside = outside.replace(s.as_str(), "\"\"");
-    }
+    let outside = outside_literals(code, &lits.strings);
     if outside.contains("__vdcgen_comment") {
         return Err("a comment marker of the emitter is left".into());
     }
@@ -91,6 +87,33 @@ pub(super) fn check_code(code: &str, model: &Model) -> Result<(), String> {
     let mut bindings = Bindings::default();
     bindings.visit_file(&file);
     bindings.problem.map_or(Ok(()), Err)
+}
+
+/// `code` with every occurrence of the literal texts `literals` replaced by `""`, longest first
+/// where several start at one place, in one pass from the left (every literal text starts with
+/// a quote, so only the quotes are candidates).
+fn outside_literals(code: &str, literals: &[String]) -> String {
+    let mut seen = HashSet::new();
+    let mut texts: Vec<&str> = literals.iter().map(String::as_str).filter(|s| seen.insert(*s)).collect();
+    texts.sort_by_key(|s| std::cmp::Reverse(s.len()));
+    let mut out = String::with_capacity(code.len());
+    let mut rest = code;
+    while let Some(at) = rest.find(['"', '\'']) {
+        out.push_str(&rest[..at]);
+        let tail = &rest[at..];
+        match texts.iter().find(|t| tail.starts_with(**t)) {
+            Some(t) => {
+                out.push_str("\"\"");
+                rest = &tail[t.len()..];
+            }
+            None => {
+                out.push_str(&tail[..1]);
+                rest = &tail[1..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Every string literal's source text (for the text-level checks), and the first float literal
