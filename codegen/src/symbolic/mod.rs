@@ -93,7 +93,8 @@ impl Node {
 #[derive(Debug, Clone, Default)]
 pub struct Graph {
     nodes: Vec<Node>,
-    index: HashMap<Node, u32>,
+    /// Looked up and filled, never iterated: the hasher cannot change the graph.
+    index: HashMap<Node, u32, foldhash::fast::FixedState>,
     /// The names and values of [`Node::Named`] literals.
     names: Vec<(String, f64)>,
 }
