@@ -1,5 +1,5 @@
 //! Criterion benchmarks: the generic evaluator against the generated code of the default model,
-//! on the same seeded pseudo-random states (`cargo bench --bench engines`).
+//! on the same seeded pseudo-random states (`cargo bench -p vdcgen-benches`).
 //! `vdcgen bench` measures the same comparison without criterion, in one process.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
@@ -13,7 +13,7 @@ mod models;
 
 fn bench(c: &mut Criterion) {
     let model =
-        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).expect("default model loads");
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/../model.yaml")).expect("default model loads");
     let states = sampling::states(&model, 256, 0x5eed, Spread::default());
     let mut group = c.benchmark_group("iha-manipulator");
     let mut run = |name: &str, e: &mut dyn Engine, forces_only: bool| {
