@@ -247,16 +247,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::symbolic::{trace, Sym};
 
-    /// A small linear congruential generator, so the random states are the same on every run.
-    pub(crate) struct Rng(pub u64);
-
-    impl Rng {
-        /// Uniform in `[lo, hi)`.
-        pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
+    pub(crate) use crate::rng::Rng;
 
     pub(crate) const SUPPLY: f64 = 190e5;
     pub(crate) const RETURN: f64 = 10e5;
@@ -292,11 +283,11 @@ pub(crate) mod tests {
 
     /// A random cylinder state: stroke inside its range, rate, pressures in [pR, pS].
     pub(crate) fn state(rng: &mut Rng, c: &Chambers<f64>) -> (f64, f64, Pressures<f64>) {
-        let x = rng.uniform(0.0, c.stroke);
-        let xdot = rng.uniform(-0.5, 0.5);
+        let x = rng.range(0.0, c.stroke);
+        let xdot = rng.range(-0.5, 0.5);
         let p = Pressures {
-            a: rng.uniform(RETURN, SUPPLY),
-            b: rng.uniform(RETURN, SUPPLY),
+            a: rng.range(RETURN, SUPPLY),
+            b: rng.range(RETURN, SUPPLY),
             supply: SUPPLY,
             ret: RETURN,
         };
@@ -331,13 +322,13 @@ pub(crate) mod tests {
     /// > 1e-6) on every sample.
     #[test]
     fn flow_regressor_matches_the_continuity_equations() {
-        let mut rng = Rng(1);
+        let mut rng = Rng::new(1);
         let (mut worst, mut control) = (0.0f64, f64::INFINITY);
         for (c, valve) in published() {
             for _ in 0..2000 {
                 let (x, xdot, p) = state(&mut rng, &c);
-                let u = rng.uniform(-1.0, 1.0);
-                let oil = Oil { bulk_modulus: BETA, leakage: rng.uniform(1e-12, 1e-11) };
+                let u = rng.range(-1.0, 1.0);
+                let oil = Oil { bulk_modulus: BETA, leakage: rng.range(1e-12, 1e-11) };
                 let q = orifice_flows(&valve, u, &p);
                 let theta_d = [1.0 / BETA, c.piston_area, c.annulus_area, oil.leakage];
                 let force_rate = |oil: &Oil<f64>| {
@@ -362,13 +353,13 @@ pub(crate) mod tests {
     /// control: θ_v in another order (cp1 ↔ cn1, cp2 ↔ cn2) misses by up to 1.6 (checked > 1e-3).
     #[test]
     fn valve_regressor_matches_the_orifice_flows() {
-        let mut rng = Rng(2);
+        let mut rng = Rng::new(2);
         let (mut worst, mut control) = (0.0f64, 0.0f64);
         for (c, nominal) in published() {
             for _ in 0..2000 {
                 let (x, _, p) = state(&mut rng, &c);
-                let u = rng.uniform(-1.0, 1.0);
-                let valve = nominal.map(|v| v * rng.uniform(0.5, 1.5));
+                let u = rng.range(-1.0, 1.0);
+                let valve = nominal.map(|v| v * rng.range(0.5, 1.5));
                 let want = flow_term(&c, orifice_flows(&valve, u, &p), x);
                 let y = valve_regressor(&c, u, x, &p);
                 let scale = want.abs().max(1e-300);
@@ -388,15 +379,15 @@ pub(crate) mod tests {
     /// 0.1 (checked > 1e-3) on states whose two denominators differ by 10 %.
     #[test]
     fn valve_command_inverts_the_valve_map() {
-        let mut rng = Rng(3);
+        let mut rng = Rng::new(3);
         let (mut worst, mut control, mut unsaturated) = (0.0f64, f64::INFINITY, 0);
         for (c, nominal) in published() {
             for _ in 0..4000 {
                 let (x, _, p) = state(&mut rng, &c);
-                let valve = nominal.map(|v| v * rng.uniform(0.7, 1.4));
+                let valve = nominal.map(|v| v * rng.range(0.7, 1.4));
                 let [ha, hb] = effective_lengths(&c, x);
                 let reach = valve[0] * (SUPPLY - RETURN).sqrt() * (1.0 / ha + 1.0 / hb);
-                let y_r = rng.uniform(-0.5, 0.5) * reach;
+                let y_r = rng.range(-0.5, 0.5) * reach;
                 let u = valve_command(&c, &valve, y_r, x, &p);
                 assert!(u.is_finite() && (u > 0.0) == (y_r > 0.0));
                 if u.abs() > 1.0 {
@@ -466,12 +457,12 @@ pub(crate) mod tests {
     #[test]
     fn steady_sliding_friction() {
         let f = FrictionConstants::PUBLISHED;
-        let mut rng = Rng(4);
+        let mut rng = Rng::new(4);
         let mut worst = 0.0f64;
         for _ in 0..200 {
-            let xdot = rng.uniform(0.01, 0.45) * if rng.uniform(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
-            let theta = [0; 7].map(|_| rng.uniform(0.0, 5000.0));
-            let force = rng.uniform(-5e4, 5e4);
+            let xdot = rng.range(0.01, 0.45) * if rng.range(0.0, 1.0) < 0.5 { -1.0 } else { 1.0 };
+            let theta = [0; 7].map(|_| rng.range(0.0, 5000.0));
+            let force = rng.range(-5e4, 5e4);
             let [z, w] = converge(&f, xdot, 20_000);
             let got = dot(&friction_regressor(&f, xdot, z, w, force), &theta);
             let l = 1.0 / (1.0 + (3e4 * xdot.abs()).powi(3));
@@ -516,9 +507,9 @@ pub(crate) mod tests {
     #[test]
     fn friction_state_stays_finite() {
         let f = FrictionConstants::PUBLISHED;
-        let mut rng = Rng(5);
+        let mut rng = Rng::new(5);
         for _ in 0..1000 {
-            let (xdot, z, w) = (rng.uniform(-0.5, 0.5), rng.uniform(-5e-4, 5e-4), rng.uniform(0.0, 1.0));
+            let (xdot, z, w) = (rng.range(-0.5, 0.5), rng.range(-5e-4, 5e-4), rng.range(0.0, 1.0));
             let euler = z + 1e-3 * (xdot - xdot.abs() * z / 5e-4);
             assert_eq!(friction_update(&f, xdot, z, w, 1e-3)[0], euler);
         }
@@ -576,7 +567,7 @@ pub(crate) mod tests {
             all(&cs, &valve.map(lit), &fs, &std::array::from_fn(|k| Sym::input(k as u32)))
         })
         .unwrap();
-        let mut rng = Rng(6);
+        let mut rng = Rng::new(6);
         let mut values = Vec::new();
         let mut previous: Option<Vec<f64>> = None;
         for n in 0..2000 {
@@ -587,17 +578,9 @@ pub(crate) mod tests {
             if n % 15 == 0 {
                 p.b = RETURN;
             }
-            let y_r = rng.uniform(-0.3, 0.3) * if n % 7 == 0 { 0.0 } else { 1.0 };
-            let inputs = [
-                y_r,
-                x,
-                xdot,
-                p.a,
-                p.b,
-                rng.uniform(-6e-4, 6e-4),
-                rng.uniform(0.0, 0.01),
-                rng.uniform(-1e7, 1e7),
-            ];
+            let y_r = rng.range(-0.3, 0.3) * if n % 7 == 0 { 0.0 } else { 1.0 };
+            let inputs =
+                [y_r, x, xdot, p.a, p.b, rng.range(-6e-4, 6e-4), rng.range(0.0, 0.01), rng.range(-1e7, 1e7)];
             let want = all(&c, &valve, &f, &inputs);
             graph.eval_into(&inputs, &mut values);
             let got: Vec<f64> = outputs.iter().map(|s| values[s.id() as usize]).collect();

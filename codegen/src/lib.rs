@@ -4,7 +4,8 @@
 //!
 //! The modules are layers that import only downward (`tests/layers.rs` checks it): the leaves
 //! [`scalar`], [`ident`], [`domain_rule`] (the domain's tolerances and tests) and
-//! [`inertial`] (a body's parameter lists); the numbers [`dual`], [`spatial`], [`symbolic`];
+//! [`inertial`] (a body's parameter lists), [`source`] (the bounded file reader) and [`rng`]
+//! (the one seeded random generator); the numbers [`dual`], [`spatial`], [`symbolic`];
 //! [`model`] (the file → the resolved model); [`vdc`] and [`hydraulics`] (the recursion and the
 //! cylinders over any scalar); [`control`]; [`eval`] and [`trace`] (the recursion in `f64` and on
 //! symbols); [`emit`]; and [`harness`] (text → model → code → graph vs evaluator).
@@ -32,6 +33,7 @@ pub mod ident;
 pub mod inertial;
 pub mod limits;
 pub mod model;
+pub mod rng;
 pub mod scalar;
 pub mod source;
 pub mod spatial;

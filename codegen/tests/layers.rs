@@ -2,7 +2,7 @@
 //!
 //! | layer | modules | holds |
 //! | --- | --- | --- |
-//! | 0 | `scalar`, `ident`, `domain_rule`, `inertial`, `source` | leaves: the scalar trait, identifiers, the domain's tolerances and messages, a body's parameter lists, the bounded file reader |
+//! | 0 | `scalar`, `ident`, `domain_rule`, `inertial`, `source`, `rng` | leaves: the scalar trait, identifiers, the domain's tolerances and messages, a body's parameter lists, the bounded file reader, the seeded random generator |
 //! | 1 | `dual`, `spatial`, `symbolic` | numbers and spatial algebra over [`Scalar`](vdcgen_codegen::scalar::Scalar) |
 //! | 2 | `model` | the model file → the resolved model |
 //! | 3 | `vdc`, `hydraulics`, `limits` | the recursion and the cylinder model over any scalar, the sizes of model the generator accepts |
@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 
 /// The layers, lowest first.
 const LAYERS: [&[&str]; 8] = [
-    &["scalar", "ident", "domain_rule", "inertial", "source"],
+    &["scalar", "ident", "domain_rule", "inertial", "source", "rng"],
     &["dual", "spatial", "symbolic"],
     &["model"],
     &["vdc", "hydraulics", "limits"],

@@ -15,9 +15,9 @@
 //! Every check runs on the default model and every test model, at 200 seeded random states
 //! each, and has a negative control showing it fails on a small error.
 
-use crate::common::rng::SplitMix64;
 use crate::common::{all_models, inertia, shrunk_ranges, NamedModel};
 use nalgebra::DMatrix;
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::eval::Evaluator;
 use vdcgen_codegen::model::Model;
 
@@ -33,10 +33,10 @@ struct State {
 
 fn states(model: &Model, seed: u64) -> Vec<State> {
     let ranges = shrunk_ranges(model, 0.05);
-    let mut rng = SplitMix64::new(seed);
+    let mut rng = Rng::new(seed);
     (0..STATES)
         .map(|_| State {
-            theta: ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect(),
+            theta: ranges.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect(),
             theta_dot: ranges.iter().map(|_| rng.symmetric(1.0)).collect(),
             theta_ddot: ranges.iter().map(|_| rng.symmetric(2.0)).collect(),
             wrench: std::array::from_fn(|k| rng.symmetric(if k < 3 { 2000.0 } else { 1000.0 })),
@@ -275,7 +275,7 @@ const REGRESSOR_TOL: f64 = 1e-13;
 /// A copy of `model` with every body's mass, centre of mass and inertia changed by a few
 /// percent (inertia kept positive definite: scaled and given a positive diagonal shift).
 fn perturb(model: &Model, seed: u64) -> Model {
-    let mut rng = SplitMix64::new(seed ^ 0xBEEF);
+    let mut rng = Rng::new(seed ^ 0xBEEF);
     let mut m = model.clone();
     for b in &mut m.bodies {
         b.mass *= 1.0 + rng.symmetric(0.1);

@@ -197,8 +197,9 @@ fn adapt_all<S: Scalar, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hydraulics::tests::{published, Rng, BETA, RETURN, SUPPLY};
+    use crate::hydraulics::tests::{published, BETA, RETURN, SUPPLY};
     use crate::hydraulics::{chamber_rates, orifice_flows, Oil};
+    use crate::rng::Rng;
     use crate::symbolic::{trace, Sym};
 
     const LEAKAGE: f64 = 1e-12;
@@ -232,7 +233,7 @@ mod tests {
 
     /// A random running controller state around the true parameters.
     fn running_state(rng: &mut Rng, c: &Chambers<f64>, valve: [f64; 4]) -> CylinderState<f64> {
-        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi);
+        let mut r = |lo: f64, hi: f64| rng.range(lo, hi);
         let f1 = r(-2e4, 2e4);
         let (f2, y1) = (f1 + r(-50.0, 50.0), r(-3e4, 3e4));
         CylinderState {
@@ -252,10 +253,10 @@ mod tests {
     /// serve without saturating.
     fn random_input(rng: &mut Rng, c: &Chambers<f64>) -> ActuatorInput<f64> {
         let (x, _, pressures) = crate::hydraulics::tests::state(rng, c);
-        let xdot = rng.uniform(-0.05, 0.05);
+        let xdot = rng.range(-0.05, 0.05);
         ActuatorInput {
-            required_force: piston_force(c, pressures.a, pressures.b) + rng.uniform(-2e4, 2e4),
-            required_rate: xdot + rng.uniform(-0.05, 0.05),
+            required_force: piston_force(c, pressures.a, pressures.b) + rng.range(-2e4, 2e4),
+            required_rate: xdot + rng.range(-0.05, 0.05),
             stroke: x,
             rate: xdot,
             pressures,
@@ -305,7 +306,7 @@ mod tests {
         let (k, valve) = lift();
         let c = &k.chambers;
         let g = gains(0.0);
-        let mut rng = Rng(21);
+        let mut rng = Rng::new(21);
         let (mut worst, mut control, mut used) = (0.0f64, f64::INFINITY, 0);
         for _ in 0..3000 {
             let input = random_input(&mut rng, c);
@@ -349,13 +350,13 @@ mod tests {
         let (k, valve) = lift();
         let c = &k.chambers;
         let g = gains(1.0);
-        let mut rng = Rng(22);
+        let mut rng = Rng::new(22);
         let (mut worst, mut control, mut used) = (0.0f64, 0.0f64, 0);
         for _ in 0..3000 {
             let input = random_input(&mut rng, c);
             let mut state = running_state(&mut rng, c, valve);
-            state.hydraulic = true_hydraulic(c).map(|v| v * rng.uniform(0.8, 1.2));
-            state.valve = valve.map(|v| v * rng.uniform(0.8, 1.2));
+            state.hydraulic = true_hydraulic(c).map(|v| v * rng.range(0.8, 1.2));
+            state.valve = valve.map(|v| v * rng.range(0.8, 1.2));
             let used_valve = state.valve;
             let (u, required) = tick(&k, &g, &input, &mut state);
             if u.abs() >= 1.0 {
@@ -388,10 +389,10 @@ mod tests {
     fn compensation_off_passes_the_required_force() {
         let (k, valve) = lift();
         let mut g = gains(1.0);
-        let mut rng = Rng(23);
+        let mut rng = Rng::new(23);
         for _ in 0..1000 {
             let mut input = random_input(&mut rng, &k.chambers);
-            input.rate = rng.uniform(0.01, 0.3);
+            input.rate = rng.range(0.01, 0.3);
             let initial = running_state(&mut rng, &k.chambers, valve);
             g.friction_compensation = 0.0;
             let mut state = initial;
@@ -413,7 +414,7 @@ mod tests {
     fn a_fresh_controller_starts_at_rest() {
         let (k, valve) = lift();
         let g = gains(1.0);
-        let mut rng = Rng(24);
+        let mut rng = Rng::new(24);
         for _ in 0..500 {
             let mut input = random_input(&mut rng, &k.chambers);
             let garbage = running_state(&mut rng, &k.chambers, valve);
@@ -439,7 +440,7 @@ mod tests {
     #[test]
     fn the_valve_estimate_is_delayed_one_sample() {
         let (k, valve) = lift();
-        let mut rng = Rng(25);
+        let mut rng = Rng::new(25);
         for _ in 0..200 {
             let input = random_input(&mut rng, &k.chambers);
             let initial = running_state(&mut rng, &k.chambers, valve);
@@ -467,7 +468,7 @@ mod tests {
     #[test]
     fn command_is_bounded_and_finite() {
         let (k, valve) = lift();
-        let mut rng = Rng(26);
+        let mut rng = Rng::new(26);
         let mut g = gains(1.0);
         // The published bounds (vdc-control.md §4), so the estimates stay physical.
         let h = true_hydraulic(&k.chambers);
@@ -479,11 +480,11 @@ mod tests {
         g.friction.upper = [6000.0, 6000.0, 1000.0, 6000.0, 6000.0, 1000.0, 1000.0];
         let special = [0.0, RETURN, SUPPLY, 2.0 * SUPPLY];
         let pick = |rng: &mut Rng, lo: f64, hi: f64| {
-            let r = rng.uniform(0.0, 1.0);
+            let r = rng.range(0.0, 1.0);
             if r < 0.4 {
                 special[(r * 10.0) as usize % 4]
             } else {
-                rng.uniform(lo, hi)
+                rng.range(lo, hi)
             }
         };
         let mut state = running_state(&mut rng, &k.chambers, valve);
@@ -497,10 +498,10 @@ mod tests {
                 ret: pick(&mut rng, 0.0, SUPPLY),
             };
             let input = ActuatorInput {
-                required_force: scale * rng.uniform(-1e5, 1e5),
-                required_rate: scale * rng.uniform(-5.0, 5.0),
-                stroke: rng.uniform(-0.1, k.chambers.stroke + 0.1),
-                rate: scale.min(1.0) * rng.uniform(-5.0, 5.0),
+                required_force: scale * rng.range(-1e5, 1e5),
+                required_rate: scale * rng.range(-5.0, 5.0),
+                stroke: rng.range(-0.1, k.chambers.stroke + 0.1),
+                rate: scale.min(1.0) * rng.range(-5.0, 5.0),
                 pressures,
                 started: if n % 50 == 0 { 0.0 } else { 1.0 },
             };
@@ -615,7 +616,7 @@ mod tests {
         };
         let (graph, outputs) = run_traced(g.position_gain);
         let (other, other_outputs) = run_traced(2.0 * g.position_gain);
-        let mut rng = Rng(27);
+        let mut rng = Rng::new(27);
         let mut state = running_state(&mut rng, &k.chambers, valve);
         let (mut values, mut other_values) = (Vec::new(), Vec::new());
         let mut differed = false;

@@ -33,16 +33,16 @@ mod tests {
 
     const HALF: f64 = 0.5e-3;
 
-    fn rnd(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    /// Uniform in [−1, 1).
+    fn rnd(rng: &mut crate::rng::Rng) -> f64 {
+        rng.symmetric(1.0)
     }
 
     /// The projection never leaves its bounds: random and extreme signals (huge, infinite, NaN),
     /// rates and bounds, 200 000 steps. Negative control: the unclamped trapezoid does leave them.
     #[test]
     fn stays_in_bounds_for_any_signal() {
-        let mut seed = 11u64;
+        let mut seed = crate::rng::Rng::new(11);
         let extremes = [0.0, 1e300, -1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN, f64::MIN_POSITIVE];
         let (mut escaped, mut steps) = (0, 0);
         for _ in 0..200 {
@@ -69,7 +69,7 @@ mod tests {
     /// 1e-12 does not.
     #[test]
     fn rate_zero_freezes() {
-        let mut seed = 5u64;
+        let mut seed = crate::rng::Rng::new(5);
         let mut estimate = 0.3;
         let mut moved = 0.3;
         for _ in 0..1000 {

@@ -174,12 +174,11 @@ mod tests {
     #[test]
     fn passthrough_is_the_identity() {
         let mut state = [3.0, -7.0, 1e30, -2e-300];
-        let mut seed = 0x5eed_u64;
+        let mut rng = crate::rng::Rng::new(0x5eed);
         for _ in 0..1000 {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             // A random sign, mantissa and decimal exponent in [−300, 300).
-            let mantissa = (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
-            let x = mantissa * 10f64.powi((seed % 600) as i32 - 300);
+            let mantissa = rng.symmetric(1.0);
+            let x = mantissa * 10f64.powi((rng.next_u64() % 600) as i32 - 300);
             assert_eq!(step(&PASSTHROUGH, &mut state, x).to_bits(), x.to_bits(), "{x:e}");
         }
         let mut s = rest(0.0);

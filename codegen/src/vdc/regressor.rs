@@ -151,13 +151,13 @@ pub fn vdc_body_regressors<S: Scalar>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hydraulics::tests::Rng;
     use crate::inertial::{standard_parameters, vdc_parameters};
+    use crate::rng::Rng;
     use nalgebra::Matrix3;
 
     /// The tests' one seeded generator (the LCG of the hydraulics tests), uniform in ±1.
     fn rnd(seed: &mut Rng) -> f64 {
-        seed.uniform(-1.0, 1.0)
+        seed.range(-1.0, 1.0)
     }
     fn v3(seed: &mut Rng) -> Vector3<f64> {
         Vector3::new(rnd(seed), rnd(seed), rnd(seed))
@@ -178,7 +178,7 @@ mod tests {
     /// two share no code (the net force works about the centre of mass).
     #[test]
     fn standard_columns_give_the_net_force() {
-        let mut s = Rng(7);
+        let mut s = Rng::new(7);
         let mut worst: f64 = 0.0;
         for _ in 0..200 {
             let (m, c, i) = body(&mut s);
@@ -199,7 +199,7 @@ mod tests {
     /// §5's identity `Y_A θ_A = M V̇_r + C(ω) V_r + G` with ω ≠ ω_r.
     #[test]
     fn vdc_columns_give_the_required_net_force() {
-        let mut s = Rng(11);
+        let mut s = Rng::new(11);
         let mut worst: f64 = 0.0;
         for _ in 0..200 {
             let (m, c, i) = body(&mut s);

@@ -1,7 +1,8 @@
 //! Test support: an independent world-frame rigid-body formulation of a vdcgen model
-//! ([`world`]), the time-jet arithmetic it differentiates with ([`jet`]), and a deterministic
-//! random generator ([`rng`]), and an allocation counter ([`alloc`]). `models.rs` (beside this
-//! module) wraps the generated code of every test model in engines.
+//! ([`world`]), the time-jet arithmetic it differentiates with ([`jet`]) and an allocation
+//! counter ([`alloc`]); the random states come from vdcgen's one generator,
+//! `vdcgen::sampling::Rng`. `models.rs` (beside this module) wraps the generated code of every
+//! test model in engines.
 //!
 //! Nothing here calls `vdcgen_codegen::vdc`, `vdcgen_codegen::spatial` or `Mechanism`: only the
 //! resolved [`Model`] data is read, so an error in the recursion cannot be mirrored here.
@@ -9,7 +10,6 @@
 pub mod alloc;
 pub mod inertia;
 pub mod jet;
-pub mod rng;
 pub mod world;
 
 use vdcgen_codegen::model::Model;

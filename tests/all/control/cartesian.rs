@@ -1,10 +1,10 @@
 //! Cartesian mode: the Jacobian, the required rates, and θ̈_r through the whole controller.
 
 use super::common::all_models;
-use super::common::rng::SplitMix64;
 use super::required::frozen;
 use super::{get, measurement, put, rel, states};
 use nalgebra::{DMatrix, Vector3};
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::eval::control::GenericController;
 use vdcgen_codegen::model::Model;
@@ -35,7 +35,7 @@ fn cartesian_reference(l: &ControlLayout, x: &[f64; 3], v: &[f64; 3], a: &[f64; 
 }
 
 /// A random Cartesian target near `p`.
-fn target(rng: &mut SplitMix64, p: &Vector3<f64>) -> [[f64; 3]; 3] {
+fn target(rng: &mut Rng, p: &Vector3<f64>) -> [[f64; 3]; 3] {
     let mut r = |a: f64| std::array::from_fn(|_| rng.symmetric(a));
     let d: [f64; 3] = r(0.01);
     [[p.x + d[0], p.y + d[1], p.z + d[2]], r(0.3), r(1.0)]
@@ -92,7 +92,7 @@ fn jacobian_and_required_rates() {
         let ee = mech.end_effector;
         let parent = mech.frames[ee].parent.expect("the end effector has a parent");
         let offset = mech.frames[ee].translation.norm() > 1e-3;
-        let mut rng = SplitMix64::new(33);
+        let mut rng = Rng::new(33);
         let mut c = controller(model, [true, true, false], 0.05);
         let n = model.coordinates.len();
         let (mut model_neg_j, mut model_neg_u, mut used, mut model_j) = (0.0f64, 0.0f64, 0, 0.0f64);
@@ -183,7 +183,7 @@ fn required_acceleration_is_the_time_derivative_of_the_required_rate() {
         let mut ws = Workspace::new(&mech);
         let mut c = controller(model, [true, true, false], 0.05);
         let l = c.layout().clone();
-        let mut rng = SplitMix64::new(44);
+        let mut rng = Rng::new(44);
         let mut model_neg = 0.0f64;
         for s in states(model, 13).iter().take(20) {
             let p = position(&mech, &mut ws, &s.theta, mech.end_effector);

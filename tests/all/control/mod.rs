@@ -24,8 +24,8 @@ mod safety;
 use crate::common;
 use crate::common::alloc::allocations;
 
-use common::rng::SplitMix64;
 use common::{all_models, shrunk_ranges, NamedModel};
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::eval::control::GenericController;
 use vdcgen_codegen::eval::Evaluator;
@@ -93,9 +93,9 @@ pub struct State {
 
 pub fn states(model: &Model, seed: u64) -> Vec<State> {
     let ranges = shrunk_ranges(model, 0.05);
-    let mut rng = SplitMix64::new(seed);
+    let mut rng = Rng::new(seed);
     let mut state = || {
-        let theta = ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect();
+        let theta = ranges.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect();
         let mut draw = |a: f64| ranges.iter().map(|_| rng.symmetric(a)).collect();
         let (theta_dot, theta_ddot) = (draw(1.0), draw(2.0));
         State { theta, theta_dot, theta_ddot }

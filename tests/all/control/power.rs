@@ -1,9 +1,9 @@
 //! The virtual power flows `p_A = (V_r − V)ᵀ(F_r − F)` telescope along the chain.
 
 use super::common::all_models;
-use super::common::rng::SplitMix64;
 use super::required::frozen;
 use super::{joint_reference, measurement, states};
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::control::layout::Mode;
 use vdcgen_codegen::control::power::{power_flows, PowerScratch};
 use vdcgen_codegen::model::Joint;
@@ -29,7 +29,7 @@ fn power_flows_telescope() {
         let mut c = frozen(model, Mode::Joint, "", &[]);
         let l = c.layout().clone();
         let mut ps = PowerScratch::new(c.plan());
-        let mut rng = SplitMix64::new(77);
+        let mut rng = Rng::new(77);
         let mut model_neg = 0.0f64;
         for s in states(model, 14).iter().take(40) {
             c.reset();

@@ -2,9 +2,9 @@
 //! time of `V_r` computed by plain `f64` passes (no dual numbers).
 
 use super::common::all_models;
-use super::common::rng::SplitMix64;
 use super::{exact_controller, get, joint_reference, measurement, put, rel, states};
 use nalgebra::Vector3;
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::eval::control::GenericController;
 use vdcgen_codegen::model::{Model, RequiredAcceleration};
@@ -56,7 +56,7 @@ fn motion_rel(a: &Motion<f64>, b: &Motion<f64>, floor: f64) -> f64 {
 }
 
 /// A desired motion near the measured one.
-fn desired(rng: &mut SplitMix64, theta: &[f64]) -> [Vec<f64>; 3] {
+fn desired(rng: &mut Rng, theta: &[f64]) -> [Vec<f64>; 3] {
     [
         theta.iter().map(|x| x + rng.symmetric(0.02)).collect(),
         theta.iter().map(|_| rng.symmetric(1.0)).collect(),
@@ -79,7 +79,7 @@ fn required_net_forces_and_accelerations() {
         let (mut c, l, mech, mut ws) = setup(model);
         let lambda = get(&l, Group::Config, c.config(), "joint_gain").to_vec();
         let gain = get(&l, Group::Config, c.config(), "body_gain").to_vec();
-        let mut rng = SplitMix64::new(21);
+        let mut rng = Rng::new(21);
         let (mut model_neg_f, mut model_neg_a) = (0.0f64, 0.0f64);
         for s in states(model, 9).iter().take(60) {
             c.reset();
@@ -162,7 +162,7 @@ fn required_velocities_are_the_plain_recursion_at_the_required_rates() {
     for named in all_models() {
         let model = &named.model;
         let (mut c, l, mech, mut ws) = setup(model);
-        let mut rng = SplitMix64::new(5);
+        let mut rng = Rng::new(5);
         for s in states(model, 10).iter().take(20) {
             c.reset();
             let [td, tdd, tddd] = desired(&mut rng, &s.theta);

@@ -1,8 +1,8 @@
 //! The fail-safe rule and the projection of the estimates.
 
-use super::common::rng::SplitMix64;
 use super::common::{all_models, coordinate_ranges};
 use super::{get, joint_reference, measurement, put, states};
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::control::checks::{ControlError, Refusal};
 use vdcgen_codegen::control::layout::{Group, Mode};
 use vdcgen_codegen::control::step::{self, ControlScratch, StepInput, StepOutput};
@@ -122,13 +122,13 @@ fn bad_inputs_give_the_safe_command() {
         }
 
         // Random garbage.
-        let mut rng = SplitMix64::new(99);
+        let mut rng = Rng::new(99);
         let junk = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300, 1e30, 0.0];
         let (mut ok, mut refused) = (0, 0);
         for _ in 0..300 {
             let (mut m, mut r) = (good_m.clone(), good_r.clone());
             for v in m.iter_mut().chain(r.iter_mut()) {
-                if rng.unit() < 0.1 {
+                if rng.next_f64() < 0.1 {
                     *v = junk[(rng.next_u64() % junk.len() as u64) as usize];
                 }
             }
@@ -166,17 +166,17 @@ fn estimates_never_leave_their_bounds() {
         }
         let mut c = c.with_values(config).expect("config");
         let ranges = coordinate_ranges(model);
-        let mut rng = SplitMix64::new(1234);
+        let mut rng = Rng::new(1234);
         let (mut escapes, mut ticks) = (0usize, 0usize);
         for s in states(model, 4).iter().take(4) {
             c.reset();
             for _ in 0..250 {
-                let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect();
+                let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect();
                 let theta_dot: Vec<f64> = theta.iter().map(|_| rng.symmetric(3.0)).collect();
                 let desired: Vec<f64> = theta.iter().map(|x| x + rng.symmetric(0.2)).collect();
                 let mut m = measurement(&l, model, &theta, &theta_dot);
                 if let Some(h) = model.hydraulics.filter(|_| l.hydraulic > 0) {
-                    let p: Vec<f64> = (0..l.hydraulic).map(|_| rng.uniform(0.0, h.supply_pressure)).collect();
+                    let p: Vec<f64> = (0..l.hydraulic).map(|_| rng.range(0.0, h.supply_pressure)).collect();
                     put(&l, Group::Measurement, &mut m, "pressure_a", &p);
                 }
                 let r = joint_reference(&l, &desired, &s.theta_dot, &s.theta_ddot);

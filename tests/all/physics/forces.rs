@@ -44,7 +44,7 @@ fn random_states_forces_match_virtual_power() {
         let mut summary = Vec::new();
         let mut total = 0;
         for g in &groups {
-            let mut rng = SplitMix64::new(g.seed);
+            let mut rng = Rng::new(g.seed);
             let (mut worst, mut worst_torque) = (0.0f64, 0.0f64);
             // Per state, max_c |f_c − f_static,c| / max_c |f_static,c|: how much the motion
             // matters; the same over the drive torques.
@@ -139,7 +139,7 @@ fn static_forces_match_potential_gradient() {
         let model = &named.model;
         let ranges = shrunk_ranges(model, RANGE_SHRINK);
         let mut ev = Evaluator::new(model.clone());
-        let mut rng = SplitMix64::new(0x57A7_1C00);
+        let mut rng = Rng::new(0x57A7_1C00);
         let (mut worst, mut worst_raw, mut worst_step) = (0.0f64, 0.0f64, 0.0f64);
         let states = if named.is_default() { 40 } else { 20 };
         for i in 0..states {

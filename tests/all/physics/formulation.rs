@@ -13,7 +13,7 @@ fn jets_match_finite_differences_of_the_configuration() {
     for named in all_models() {
         let model = &named.model;
         let ranges = shrunk_ranges(model, RANGE_SHRINK);
-        let mut rng = SplitMix64::new(0x7E75_0000);
+        let mut rng = Rng::new(0x7E75_0000);
         let h = 1e-3;
         let mut worst = 0.0f64;
         for _ in 0..10 {
@@ -294,7 +294,7 @@ fn comparisons_resolve_small_model_errors() {
             ));
         }
         let ranges = shrunk_ranges(truth, RANGE_SHRINK);
-        let mut rng = SplitMix64::new(0xC0_47_01);
+        let mut rng = Rng::new(0xC0_47_01);
         let states: Vec<State> = (0..12)
             .map(|i| {
                 let (rate, accel) = [(1.0, 2.0), (4.0, 0.0), (0.0, 30.0)][i % 3];

@@ -32,14 +32,14 @@
 //! moments and out-of-plane products of inertia do no virtual work on its cylinders; the
 //! three-structure test model rotates about non-parallel axes, where they do.
 //!
-//! All random states come from a seeded SplitMix64, so failures reproduce exactly.
+//! All random states come from a seeded Rng, so failures reproduce exactly.
 
 use crate::common::jet::Jet;
-use crate::common::rng::SplitMix64;
 use crate::common::world::{self, Actuator, Configuration, CLOSURE_TOLERANCE};
 use crate::common::{all_models, coordinate_ranges, rel_err, rel_err_vec, shrunk_ranges};
 use nalgebra::Vector3;
 use std::f64::consts::TAU;
+use vdcgen::sampling::Rng;
 use vdcgen_codegen::eval::Evaluator;
 use vdcgen_codegen::model::{CoordinateKind, Joint, Model, MotionKind, Sinusoid};
 
@@ -96,8 +96,8 @@ struct State {
 
 /// A random state: `θ` uniform in `ranges`, `θ̇ ∈ ±rate`, `θ̈ ∈ ±accel` per coordinate, and
 /// optionally a wrench with forces in ±2 kN and moments in ±1 kN·m.
-fn random_state(rng: &mut SplitMix64, ranges: &[(f64, f64)], rate: f64, accel: f64, wrench: bool) -> State {
-    let theta = ranges.iter().map(|&(lo, hi)| rng.uniform(lo, hi)).collect();
+fn random_state(rng: &mut Rng, ranges: &[(f64, f64)], rate: f64, accel: f64, wrench: bool) -> State {
+    let theta = ranges.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect();
     let theta_dot = ranges.iter().map(|_| rng.symmetric(rate)).collect();
     let theta_ddot = ranges.iter().map(|_| rng.symmetric(accel)).collect();
     let mut w = [0.0; 6];

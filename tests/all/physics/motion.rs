@@ -25,7 +25,7 @@ fn kinematics_match_world_formulation() {
         let (name, model) = (&named.name, &named.model);
         let ranges = shrunk_ranges(model, RANGE_SHRINK);
         let mut ev = Evaluator::new(model.clone());
-        let mut rng = SplitMix64::new(0x00C1_05E5);
+        let mut rng = Rng::new(0x00C1_05E5);
         let (mut pose_err, mut motion_err, mut var_err, mut closure_worst) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         let states = if named.is_default() { 60 } else { 30 };
         for i in 0..states {
@@ -128,7 +128,7 @@ fn base_reaction_balances_momentum_rates() {
         let base = model.frames.iter().position(|f| f.parent.is_none()).expect("base frame");
         assert_eq!(base, 0, "{name}: the base is frame 0");
         let mut ev = Evaluator::new(model.clone());
-        let mut rng = SplitMix64::new(0xBA5E_0000);
+        let mut rng = Rng::new(0xBA5E_0000);
         let mut worst = 0.0f64;
         let states = if named.is_default() { 60 } else { 30 };
         for i in 0..states {

@@ -27,14 +27,12 @@ fn passive(model: &Model) -> PlantOptions {
     PlantOptions { friction: false, ..PlantOptions::published(model) }
 }
 
-/// 200 states `(θ, θ̇)` spread uniformly over the coordinate ranges, rates in ±0.5 (an LCG
-/// from `seed`).
-fn random_states(model: &Model, mut seed: u64) -> Vec<(Vec<f64>, Vec<f64>)> {
+/// 200 states `(θ, θ̇)` spread uniformly over the coordinate ranges, rates in ±0.5 (drawn from
+/// `seed`).
+fn random_states(model: &Model, seed: u64) -> Vec<(Vec<f64>, Vec<f64>)> {
     let ranges = model.coordinate_ranges();
-    let mut uniform = |lo: f64, hi: f64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut rng = vdcgen::sampling::Rng::new(seed);
+    let mut uniform = |lo: f64, hi: f64| rng.range(lo, hi);
     (0..200)
         .map(|_| {
             let theta: Vec<f64> = ranges.iter().map(|&(lo, hi)| uniform(lo, hi)).collect();
