@@ -14,6 +14,7 @@ mod cylinders;
 pub mod error;
 pub mod expr;
 mod fingerprint;
+pub mod four_bar;
 mod frames;
 mod joint_damping;
 mod locate;
@@ -236,33 +237,76 @@ pub struct RevoluteSegment {
     pub q_tip: VarId,
     /// `xi`, the cylinder stroke.
     pub stroke: VarId,
+    /// The four-bar linkage the triangle turns, when it turns a rocker rather than the link
+    /// whose angle is the coordinate. Then `offset` and `sign` give the output joint's angle,
+    /// `joint` is the rocker's frame and `q` the rocker angle.
+    pub four_bar: Option<FourBarLinkage>,
+}
+
+/// A four-bar linkage after a revolute segment's triangle ([`four_bar`]): the numbers in the
+/// base frame `Bc`'s axes and the linkage's frames and variables.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourBarLinkage {
+    /// The output joint `J` in `Bc` axes, m.
+    pub output_joint: [f64; 2],
+    /// The output pin `C` in the output frame's axes, m.
+    pub output_pin: [f64; 2],
+    /// Shared pin to output pin, m.
+    pub coupler_length: f64,
+    /// +1 or −1 ([`four_bar::FourBarGeometry::branch`]).
+    pub branch: f64,
+    /// The output joint frame, child of `Bc`, turned by `q = offset + sign·θ`.
+    pub output_frame: FrameId,
+    /// The coupler's frame at the shared pin, child of the rocker, turned by `ψ`.
+    pub coupler_frame: FrameId,
+    /// The output joint's angle `q`.
+    pub q_output: VarId,
+    /// `ψ`, the coupler's angle to the rocker.
+    pub q_coupler: VarId,
 }
 
 impl RevoluteSegment {
-    /// The model joint angle `q = offset + sign·θ` at the encoder angle θ.
+    /// The triangle's joint angle at the encoder angle θ: `q = offset + sign·θ`, or for a
+    /// four-bar the rocker angle the linkage closes at (NaN where it cannot close).
     pub fn joint_angle(&self, theta: f64) -> f64 {
-        self.triangle().joint_angle(theta)
+        match &self.four_bar {
+            None => self.triangle().joint_angle(theta),
+            Some(_) => self.close_four_bar(theta).map_or(f64::NAN, |c| c.rocker.pos),
+        }
     }
 
     /// The cylinder's stroke at the encoder angle θ, from the triangle's law of cosines
-    /// (seed eq. 1): `x = √(L² + Lt² + 2 L Lt cos q) − x0`.
+    /// (seed eq. 1): `x = √(L² + Lt² + 2 L Lt cos q) − x0`, `q` the [`Self::joint_angle`].
     pub fn stroke_at(&self, theta: f64) -> f64 {
-        self.triangle().stroke_at(theta)
+        self.rocker_triangle().stroke_at(self.joint_angle(theta))
     }
 
-    /// The assembly branch at the encoder angle θ: the sign of `sin q` (+1 or −1). A valid
-    /// configuration is on the branch of home; crossing it passes a flat, singular triangle.
+    /// The assembly branch at the encoder angle θ: the sign of `sin q` (+1 or −1), `q` the
+    /// [`Self::joint_angle`]. A valid configuration is on the branch of home; crossing it passes
+    /// a flat, singular triangle.
     pub fn branch(&self, theta: f64) -> f64 {
-        self.triangle().branch(theta)
+        self.rocker_triangle().branch(self.joint_angle(theta))
     }
 
     /// The encoder angles over which the stroke stays inside `[0, stroke]`, on the assembly
     /// branch (the sign of `sin q`) and the turn of `q` of the angle `near` (usually home).
     ///
     /// Where the triangle cannot reach a stroke end, that end of the range is the flat
-    /// triangle (`q` a multiple of π) instead.
+    /// triangle (`q` a multiple of π) instead. For a four-bar, the interval around `near` over
+    /// which, besides, the linkage closes away from both dead centres
+    /// ([`four_bar::valid_interval`]).
     pub fn stroke_range(&self, stroke: f64, near: f64) -> (f64, f64) {
-        self.triangle().stroke_range(stroke, near)
+        let Some(fb) = &self.four_bar else {
+            return self.triangle().stroke_range(stroke, near);
+        };
+        four_bar::stroke_range(&fb.geometry(self), &self.triangle(), stroke, near)
+    }
+
+    /// The four-bar closed at θ (at rest), when the segment has one and it closes.
+    pub fn close_four_bar(&self, theta: f64) -> Option<four_bar::Closed<f64>> {
+        let fb = self.four_bar.as_ref()?;
+        let c = four_bar::close(&fb.geometry(self), self.offset + self.sign * theta, 0.0, 0.0);
+        (c.chord2 >= 0.0).then_some(c)
     }
 
     /// The segment's triangle as numbers (what the validator checked).
@@ -273,6 +317,26 @@ impl RevoluteSegment {
             pivot_to_joint: self.pivot_to_joint,
             joint_to_tip: self.joint_to_tip,
             dead_length: self.dead_length,
+        }
+    }
+
+    /// The triangle as a function of its own joint angle (`offset` 0, `sign` 1): the segment's
+    /// triangle without a four-bar, the rocker's with one.
+    fn rocker_triangle(&self) -> triangle::Triangle {
+        triangle::Triangle { offset: 0.0, sign: 1.0, ..self.triangle() }
+    }
+}
+
+impl FourBarLinkage {
+    /// The linkage's numbers, with the rocker of segment `r`.
+    pub fn geometry(&self, r: &RevoluteSegment) -> four_bar::FourBarGeometry<f64> {
+        four_bar::FourBarGeometry {
+            pivot_to_hinge: r.pivot_to_joint,
+            rocker_length: r.joint_to_tip,
+            output_joint: self.output_joint,
+            output_pin: self.output_pin,
+            coupler_length: self.coupler_length,
+            branch: self.branch,
         }
     }
 }

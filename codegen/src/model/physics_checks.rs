@@ -4,10 +4,11 @@
 
 use super::context::Ctx;
 use super::error::ModelError;
+use super::four_bar::{self, FourBarGeometry};
 use super::show::{angle, interval, shown};
 use super::triangle::Triangle;
 use super::{intersect, CoordinateKind};
-use crate::domain_rule::{COORDINATE_TOLERANCE, FLAT_SIN, STROKE_TOLERANCE};
+use crate::domain_rule::{COORDINATE_TOLERANCE, FLAT_SIN, SINGULAR_SIN, STROKE_TOLERANCE};
 use nalgebra::Matrix3;
 use std::f64::consts::PI;
 
@@ -136,6 +137,108 @@ pub(super) fn check_triangle(ctx: &mut Ctx, seg: &Triangle, t: &SegmentCheck) ->
             .expected("a range over which sin q keeps one sign"),
         );
         ok = false;
+    }
+    ok.then(|| intersect(feasible, range))
+}
+
+/// Checks a four-bar segment: that at home the linkage closes, away from both dead centres, with
+/// the stroke inside `[0, stroke]` and the rocker's triangle not flat; that the declared range
+/// stays where all of that holds ([`four_bar::stroke_range`], scanned from home); returns the
+/// coordinate's range (that interval ∩ the declared one) when everything holds. `tri`'s offset
+/// and sign are the output joint's.
+pub(super) fn check_four_bar(
+    ctx: &mut Ctx,
+    tri: &Triangle,
+    g: &FourBarGeometry<f64>,
+    t: &SegmentCheck,
+) -> Option<(f64, f64)> {
+    let SegmentCheck { path: p, cylinder, stroke: s, home, range } = *t;
+    let feasible = four_bar::stroke_range(g, tri, s, home);
+    if feasible.0 >= feasible.1 {
+        let c = four_bar::close(g, tri.joint_angle(home), 0.0, 0.0);
+        let rocker = Triangle { offset: 0.0, sign: 1.0, ..*tri };
+        let why = if c.chord2.is_nan() || c.chord2 < 0.0 {
+            let pin = [g.output_joint[0] + c.crank[0] - g.pivot_to_hinge, g.output_joint[1] + c.crank[1]];
+            let d = pin[0].hypot(pin[1]);
+            let (lr, lc) = (g.rocker_length, g.coupler_length);
+            format!(
+                "the four-bar of cylinder `{}` cannot close: the output pin is {d:.4} m from the rocker hinge, \
+                 outside [|Lr − lc|, Lr + lc] = [{:.4}, {:.4}] m",
+                shown(cylinder),
+                (lr - lc).abs(),
+                lr + lc
+            )
+        } else if c.coupler.sin.abs() < SINGULAR_SIN {
+            format!(
+                "the rocker and the coupler of cylinder `{}` are aligned (a dead centre)",
+                shown(cylinder)
+            )
+        } else if (c.crank_lever / c.crank[0].hypot(c.crank[1])).abs() < SINGULAR_SIN {
+            format!(
+                "the coupler of cylinder `{}` is aligned with the output crank (a dead centre: no lever on the \
+                 output link)",
+                shown(cylinder)
+            )
+        } else if c.rocker.sin.abs() < FLAT_SIN {
+            format!(
+                "the triangle of cylinder `{}` is flat: the cylinder has no lever arm on the rocker",
+                shown(cylinder)
+            )
+        } else {
+            format!(
+                "cylinder `{}` would be at stroke {:.4} m, outside its stroke [0, {s}] m",
+                shown(cylinder),
+                rocker.stroke_at(c.rocker.pos)
+            )
+        };
+        ctx.error(
+            ModelError::at(format!("{p}.home"), format!("at home θ = {} {why}", angle(home))).expected(
+                "a home angle (with output_joint, output_pin, coupler_length and branch) where the linkage closes \
+                 away from its dead centres with the stroke inside the cylinder",
+            ),
+        );
+        return None;
+    }
+    let Some((lo, hi)) = range else {
+        return Some(feasible);
+    };
+    let mut ok = true;
+    if !(lo - COORDINATE_TOLERANCE..=hi + COORDINATE_TOLERANCE).contains(&home) {
+        ctx.error(
+            ModelError::at(
+                format!("{p}.range"),
+                format!(
+                    "home θ = {} is outside the declared range {}",
+                    angle(home),
+                    interval(CoordinateKind::Angle, (lo, hi))
+                ),
+            )
+            .expected("a range that contains home"),
+        );
+        ok = false;
+    }
+    for (k, end, bad) in
+        [(0, lo, lo < feasible.0 - COORDINATE_TOLERANCE), (1, hi, hi > feasible.1 + COORDINATE_TOLERANCE)]
+    {
+        if bad {
+            ctx.error(
+                ModelError::at(
+                    format!("{p}.range[{k}]"),
+                    format!(
+                        "θ = {} is outside the angles where the four-bar of cylinder `{}` works, {}",
+                        angle(end),
+                        shown(cylinder),
+                        interval(CoordinateKind::Angle, feasible)
+                    ),
+                )
+                .expected(format!(
+                    "a range inside {}: there the linkage closes away from its dead centres and the stroke stays \
+                     inside the cylinder",
+                    interval(CoordinateKind::Angle, feasible)
+                )),
+            );
+            ok = false;
+        }
     }
     ok.then(|| intersect(feasible, range))
 }

@@ -327,6 +327,41 @@ pub struct Revolute {
     pub cylinder: String,
     /// Names of the segment's frames.
     pub frames: RevoluteFrames,
+    /// Optional: the triangle turns a passive rocker (its `joint` frame, `joint_to_tip` long)
+    /// and a coupler carries the rocker's pin to the output link, whose joint angle is then the
+    /// coordinate (`joint_angle`, `home` and `range` are the output link's).
+    #[serde(default)]
+    pub four_bar: Option<FourBar>,
+}
+
+/// A four-bar linkage after a cylinder triangle: pivot `Bc` – rocker hinge – shared pin (the
+/// rod tip, the rocker's end and the coupler's start) – output pin – output joint.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FourBar {
+    /// The output link's joint `J` in the base frame's axes `[x, y]`, m (the base frame's x axis
+    /// points at the rocker hinge).
+    pub output_joint: [Num; 2],
+    /// The coupler's pin `C` on the output link, in the output joint frame's axes `[x, y]`, m.
+    pub output_pin: [Num; 2],
+    /// Shared pin to output pin, m.
+    pub coupler_length: Num,
+    /// The assembly branch: +1 when the shared pin lies to the left of the line from the rocker
+    /// hinge to the output pin (counter-clockwise about z), −1 to the right.
+    pub branch: Num,
+    /// Names of the linkage's new frames.
+    pub frames: FourBarFrames,
+}
+
+/// Frame names of a four-bar linkage.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FourBarFrames {
+    /// New frame of the coupler at the shared pin, x axis towards the output pin.
+    pub coupler: String,
+    /// New frame at the output joint, rotated by `q = offset + sign·θ` from the base frame's
+    /// axes.
+    pub output: String,
 }
 
 /// A directly driven revolute joint: a new frame on `mount`, rotated by `Rz(q)` about its z

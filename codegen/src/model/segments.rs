@@ -10,15 +10,16 @@ use super::context::Ctx;
 use super::coordinates::Coordinates;
 use super::cylinders::Cylinders;
 use super::error::ModelError;
+use super::four_bar::FourBarGeometry;
 use super::frames::{Decl, Declarations, Parent, Placed};
 use super::names::NameSet;
-use super::physics_checks::{check_stroke, check_triangle, SegmentCheck};
+use super::physics_checks::{check_four_bar, check_stroke, check_triangle, SegmentCheck};
 use super::schema;
 use super::show::shown;
 use super::triangle::Triangle;
 use super::{
-    Coordinate, CoordinateKind, DriveSegment, FrameId, Joint, PrismaticSegment, RevoluteSegment, Structure,
-    VarId,
+    Coordinate, CoordinateKind, DriveSegment, FourBarLinkage, FrameId, Joint, PrismaticSegment,
+    RevoluteSegment, Structure, VarId,
 };
 use crate::domain_rule::COORDINATE_TOLERANCE;
 use nalgebra::{Matrix3, Vector3};
@@ -56,6 +57,20 @@ struct RevolutePlan {
     q_cylinder: VarId,
     q_tip: VarId,
     stroke: VarId,
+    four_bar: Option<FourBarPlan>,
+}
+
+/// A four-bar linkage as read.
+struct FourBarPlan {
+    output_joint: [f64; 2],
+    output_pin: [f64; 2],
+    coupler_length: f64,
+    branch: f64,
+    frames: schema::FourBarFrames,
+    /// `structures[i].revolute.four_bar.frames`.
+    path: String,
+    q_output: VarId,
+    q_coupler: VarId,
 }
 
 /// A prismatic segment as read.
@@ -228,6 +243,31 @@ impl SegmentReader<'_> {
             self.coordinates.next_var(),
             self.coordinates.next_var(),
         );
+        let four_bar = r.four_bar.as_ref().map(|fb| {
+            let fp = format!("{p}.four_bar");
+            let pair = |ctx: &mut Ctx, v: &[schema::Num; 2], field: &str| {
+                [ctx.num(&v[0], &format!("{fp}.{field}[0]")), ctx.num(&v[1], &format!("{fp}.{field}[1]"))]
+            };
+            let output_joint = pair(ctx, &fb.output_joint, "output_joint");
+            let output_pin = pair(ctx, &fb.output_pin, "output_pin");
+            let coupler_length = ctx.positive(&fb.coupler_length, &format!("{fp}.coupler_length"), "length");
+            let branch = ctx.num(&fb.branch, &format!("{fp}.branch"));
+            if branch.is_finite() && branch != 1.0 && branch != -1.0 {
+                ctx.error(ModelError::at(format!("{fp}.branch"), format!("branch is {branch}")).expected(
+                    "1 (the shared pin left of the line from the rocker hinge to the output pin) or -1",
+                ));
+            }
+            FourBarPlan {
+                output_joint,
+                output_pin,
+                coupler_length,
+                branch,
+                frames: fb.frames.clone(),
+                path: format!("{fp}.frames"),
+                q_output: self.coordinates.next_var(),
+                q_coupler: self.coordinates.next_var(),
+            }
+        });
         let t = &triangle;
         let numbers_ok = [t.offset, t.pivot_to_joint, t.joint_to_tip, dead_length, rod_offset, home]
             .iter()
@@ -236,12 +276,29 @@ impl SegmentReader<'_> {
             && t.joint_to_tip > 0.0
             && dead_length > 0.0
             && (sign == 1.0 || sign == -1.0);
+        let four_bar_ok = four_bar.as_ref().is_none_or(|fb| {
+            fb.output_joint.iter().chain(&fb.output_pin).all(|v| v.is_finite())
+                && fb.coupler_length > 0.0
+                && (fb.branch == 1.0 || fb.branch == -1.0)
+        });
         let feasible = match cylinder.map(|c| &self.cylinders.list[c]) {
-            Some(c) if numbers_ok && c.stroke > 0.0 => check_triangle(
-                ctx,
-                t,
-                &SegmentCheck { path: p, cylinder: &c.name, stroke: c.stroke, home, range },
-            ),
+            Some(c) if numbers_ok && four_bar_ok && c.stroke > 0.0 => {
+                let check = SegmentCheck { path: p, cylinder: &c.name, stroke: c.stroke, home, range };
+                match &four_bar {
+                    None => check_triangle(ctx, t, &check),
+                    Some(fb) => {
+                        let geometry = FourBarGeometry {
+                            pivot_to_hinge: t.pivot_to_joint,
+                            rocker_length: t.joint_to_tip,
+                            output_joint: fb.output_joint,
+                            output_pin: fb.output_pin,
+                            coupler_length: fb.coupler_length,
+                            branch: fb.branch,
+                        };
+                        check_four_bar(ctx, t, &geometry, &check)
+                    }
+                }
+            }
             _ => None,
         };
         let coordinate = self.coordinates.push(
@@ -251,10 +308,14 @@ impl SegmentReader<'_> {
 
         let fr = &r.frames;
         let fp = format!("{p}.frames");
+        let mut own = vec![&fr.joint, &fr.tip, &fr.cylinder, &fr.rod];
+        if let Some(fb) = &four_bar {
+            own.extend([&fb.frames.coupler, &fb.frames.output]);
+        }
         let on_base = mount(
             ctx,
             &fr.base,
-            &[&fr.joint, &fr.tip, &fr.cylinder, &fr.rod],
+            &own,
             format!("{fp}.base"),
             format!("structure `{}` is mounted on frame", shown(structure)),
             ModelError::at(
@@ -274,16 +335,57 @@ impl SegmentReader<'_> {
         };
         let along_x = |x: f64| Vector3::new(x, 0.0, 0.0);
         let id = Matrix3::identity();
-        let decls = [
-            (&fr.joint, on_base.clone(), along_x(t.pivot_to_joint), Joint::Revolute(q), "joint"),
-            (&fr.tip, internal(&fr.joint, "tip"), along_x(t.joint_to_tip), Joint::Fixed, "tip"),
-            (&fr.cylinder, on_base, Vector3::zeros(), Joint::Revolute(q_cylinder), "cylinder"),
-            (&fr.rod, internal(&fr.cylinder, "rod"), along_x(rod_offset), Joint::Prismatic(stroke), "rod"),
+        let mut decls = vec![
+            (
+                &fr.joint,
+                on_base.clone(),
+                along_x(t.pivot_to_joint),
+                Joint::Revolute(q),
+                format!("{fp}.joint"),
+            ),
+            (&fr.tip, internal(&fr.joint, "tip"), along_x(t.joint_to_tip), Joint::Fixed, format!("{fp}.tip")),
+            (
+                &fr.cylinder,
+                on_base.clone(),
+                Vector3::zeros(),
+                Joint::Revolute(q_cylinder),
+                format!("{fp}.cylinder"),
+            ),
+            (
+                &fr.rod,
+                internal(&fr.cylinder, "rod"),
+                along_x(rod_offset),
+                Joint::Prismatic(stroke),
+                format!("{fp}.rod"),
+            ),
         ];
-        for (name, parent, translation, joint, field) in decls {
-            let path = format!("{fp}.{field}");
-            // The triangle's lengths keep their names through `vdc::Mechanism` (TrianglePaths).
-            let translation_names = Default::default();
+        // The triangle's and the coupler's lengths keep their names through `vdc::Mechanism`
+        // (TrianglePaths); the output joint's are named here.
+        let mut names: Vec<[Option<String>; 3]> = vec![Default::default(); decls.len()];
+        // The linkage's frames: the output joint on the base frame, the coupler on the rocker at
+        // the shared pin (both with the identity as constant rotation, like the triangle's).
+        if let Some(fb) = &four_bar {
+            let [jx, jy] = fb.output_joint;
+            decls.push((
+                &fb.frames.output,
+                on_base,
+                Vector3::new(jx, jy, 0.0),
+                Joint::Revolute(fb.q_output),
+                format!("{}.output", fb.path),
+            ));
+            let joint_names =
+                |i: usize| ctx.named_fields.get(&format!("{p}.four_bar.output_joint[{i}]")).cloned();
+            names.push([joint_names(0), joint_names(1), None]);
+            names.push(Default::default());
+            decls.push((
+                &fb.frames.coupler,
+                internal(&fr.joint, "joint"),
+                along_x(t.joint_to_tip),
+                Joint::Revolute(fb.q_coupler),
+                format!("{}.coupler", fb.path),
+            ));
+        }
+        for ((name, parent, translation, joint, path), translation_names) in decls.into_iter().zip(names) {
             self.frames.push(Decl {
                 name: name.clone(),
                 parent,
@@ -305,6 +407,7 @@ impl SegmentReader<'_> {
             q_cylinder,
             q_tip,
             stroke,
+            four_bar,
         }
     }
 
@@ -398,6 +501,23 @@ impl StructurePlan {
         let rod_frame = segment_frame(ctx, frames, &fr.rod, fp, "rod");
         let prismatic: Vec<Option<PrismaticSegment>> =
             self.prismatic.into_iter().map(|m| m.link(ctx, frames)).collect();
+        let four_bar = match r.four_bar {
+            None => None,
+            Some(fb) => {
+                let output = segment_frame(ctx, frames, &fb.frames.output, &fb.path, "output");
+                let coupler = segment_frame(ctx, frames, &fb.frames.coupler, &fb.path, "coupler");
+                Some(FourBarLinkage {
+                    output_joint: fb.output_joint,
+                    output_pin: fb.output_pin,
+                    coupler_length: fb.coupler_length,
+                    branch: fb.branch,
+                    output_frame: output?,
+                    coupler_frame: coupler?,
+                    q_output: fb.q_output,
+                    q_coupler: fb.q_coupler,
+                })
+            }
+        };
         let t = r.triangle;
         let revolute = RevoluteSegment {
             coordinate: r.coordinate,
@@ -417,6 +537,7 @@ impl StructurePlan {
             q_cylinder: r.q_cylinder,
             q_tip: r.q_tip,
             stroke: r.stroke,
+            four_bar,
         };
         Some(Structure {
             name: self.name,

@@ -8,18 +8,37 @@
 //! `p` instead of the seed's `−acos(…)` (eqs. 2–3) gives the same angle on the seed's branch
 //! (`sin qi < 0`), works on the other branch too, and needs no acos: `cos qi1 = px/|p|`,
 //! `sin qi1 = py/|p|`. The rates (eqs. 5–7) and accelerations follow by differentiating `p`.
+//!
+//! A triangle that turns a four-bar's rocker closes the linkage first
+//! ([`crate::model::four_bar::close`]): the output link's angle gives the rocker's, on which the
+//! triangle then closes as on any link angle.
 
 use super::{Input, JointState, Mechanism, Workspace};
+use crate::model::four_bar;
 use crate::scalar::Scalar;
 
 /// Fills the joint variables and cylinder strokes from the coordinates.
 pub fn close_loops<S: Scalar>(mech: &Mechanism<S>, input: &Input<'_, S>, ws: &mut Workspace<S>) {
-    for t in &mech.triangles {
+    for (i, t) in mech.triangles.iter().enumerate() {
         let k = t.coordinate;
-        // q = offset + sign·θ (eqs. 4, 30 in the model's convention).
+        // q = offset + sign·θ (eqs. 4, 30 in the model's convention): the link's angle, or with a
+        // four-bar the output link's, whose closed linkage gives the rocker angle the triangle
+        // turns.
         let q = t.offset + t.sign * input.theta[k];
         let (qd, qdd) = (t.sign * input.theta_dot[k], t.sign * input.theta_ddot[k]);
-        let (c, s) = (q.cos(), q.sin());
+        let (q, qd, qdd, c, s) = match &t.four_bar {
+            None => (q, qd, qdd, q.cos(), q.sin()),
+            Some(fb) => {
+                let closed = four_bar::close(&fb.geometry, q, qd, qdd);
+                ws.vars[fb.q_output.0] = JointState { pos: q, vel: qd, acc: qdd, cos: q.cos(), sin: q.sin() };
+                let a = closed.coupler;
+                ws.vars[fb.q_coupler.0] =
+                    JointState { pos: a.pos, vel: a.vel, acc: a.acc, cos: a.cos, sin: a.sin };
+                ws.four_bar[i] = closed;
+                let r = closed.rocker;
+                (r.pos, r.vel, r.acc, r.cos, r.sin)
+            }
+        };
         let (l, lt) = (t.pivot_to_joint, t.joint_to_tip);
 
         // The tip in Bci and its derivatives.

@@ -1,6 +1,7 @@
 //! Net forces of the bodies and the force recursion from the end effector to the base.
 
 use super::{Mechanism, Workspace};
+use crate::model::four_bar;
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion};
 use nalgebra::Vector3;
@@ -51,6 +52,40 @@ pub fn net_forces<S: Scalar>(mech: &Mechanism<S>, ws: &mut Workspace<S>, require
     }
 }
 
+/// A four-bar's second loop, cut at the output pin `C`: the output link pulls the coupler there
+/// with `g = (gx, gy)` in coupler axes, found from the two pins' moment balances about z
+/// ([`four_bar::coupler_force`]); `g` is taken off the coupler (and, through its hinge, off the
+/// rocker, the frame `rocker`) and put on the output link, so that the rocker's moment the
+/// triangle then balances includes the coupler's pull. As with the triangle, every frame outside
+/// the loop keeps its tree sum: the pull is internal to the structure.
+fn four_bar_pull<S: Scalar>(fb: &super::FourBarData<S>, k: usize, rocker: usize, ws: &mut Workspace<S>) {
+    let zero = S::zero();
+    let closed = ws.four_bar[k];
+    let lc = fb.geometry.coupler_length;
+    let (m_coupler, m_output) = (ws.force[fb.coupler_frame].ang.z, ws.force[fb.output_frame].ang.z);
+    let [gx, gy] = four_bar::coupler_force(lc, &closed, m_coupler, m_output);
+    ws.coupler[k] = [gx, gy];
+
+    // Off the coupler at C = (lc, 0, 0) in its axes, and through its hinge off the rocker.
+    let kf = fb.coupler_frame;
+    let pull = Force { lin: Vector3::new(gx, gy, zero), ang: Vector3::new(zero, zero, lc * gy) };
+    ws.force[kf] = ws.force[kf] - pull;
+    let up = pull.to_parent(&ws.rot[kf], &ws.trans[kf]);
+    ws.force[rocker] = ws.force[rocker] - up;
+
+    // On the output link at its pin c: g in base axes (rotated by γ), then in the output
+    // frame's (by −q).
+    let (cg, sg) = (four_bar::gamma_cos(&closed), four_bar::gamma_sin(&closed));
+    let (bx, by) = (gx * cg - gy * sg, gx * sg + gy * cg);
+    let out = ws.vars[fb.q_output.0];
+    let (ox, oy) = (out.cos * bx + out.sin * by, out.cos * by - out.sin * bx);
+    let [cx, cy] = fb.geometry.output_pin;
+    let on_output =
+        Force { lin: Vector3::new(ox, oy, zero), ang: Vector3::new(zero, zero, cx * oy - cy * ox) };
+    let jf = fb.output_frame;
+    ws.force[jf] = ws.force[jf] + on_output;
+}
+
 /// The force recursion: `ᴬF = ᴬF* + Σ_children ᴬU_C ᶜF` from the end effector (where the
 /// wrench enters, as `ᴾ³²F = ᴾ³²F* + ᴾ³²U_D22 ᴰ²²F` in the seed) down to the base, then the
 /// cylinder forces.
@@ -84,6 +119,9 @@ pub fn backward<S: Scalar>(mech: &Mechanism<S>, wrench: Force<S>, ws: &mut Works
 
     let zero = S::zero();
     for (k, t) in mech.triangles.iter().enumerate() {
+        if let Some(fb) = &t.four_bar {
+            four_bar_pull(fb, k, t.joint, ws);
+        }
         let tip = ws.vars[t.q_tip.0];
         let d = ws.length[t.cylinder];
         let m_cyl = ws.force[t.cylinder_frame].ang.z;

@@ -19,6 +19,7 @@ pub mod dynamics;
 pub mod kinematics;
 pub mod regressor;
 
+use crate::model::four_bar::{Closed, FourBarGeometry};
 use crate::model::{Joint, Model, RevoluteSegment, VarId};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Motion};
@@ -87,6 +88,24 @@ pub struct TriangleData<S: Scalar> {
     pub stroke: VarId,
     /// The assembly branch of home, the sign of `sin qi` (a domain check, not arithmetic).
     pub branch: f64,
+    /// The four-bar linkage the triangle turns, if any: then `offset` and `sign` give the output
+    /// joint's angle, `joint` is the rocker's frame and `q` the rocker angle.
+    pub four_bar: Option<FourBarData<S>>,
+}
+
+/// A four-bar linkage's constants in the scalar type ([`crate::model::four_bar`]).
+#[derive(Debug, Clone)]
+pub struct FourBarData<S: Scalar> {
+    /// The linkage's lengths in the triangle's base frame.
+    pub geometry: FourBarGeometry<S>,
+    /// The output joint's frame.
+    pub output_frame: usize,
+    /// The coupler's frame (a child of the rocker's, at the shared pin).
+    pub coupler_frame: usize,
+    /// The output joint's angle.
+    pub q_output: VarId,
+    /// The coupler's angle to the rocker.
+    pub q_coupler: VarId,
 }
 
 /// A prismatic segment's indices.
@@ -166,6 +185,9 @@ impl<S: Scalar> Mechanism<S> {
             translation_x[r.joint.0] = Some(&p.pivot_to_joint);
             translation_x[r.tip.0] = Some(&p.joint_to_tip);
             translation_x[r.rod_frame.0] = Some(&p.rod_offset);
+            if let Some(fb) = &r.four_bar {
+                translation_x[fb.coupler_frame.0] = Some(&p.joint_to_tip);
+            }
         }
         let frames = model
             .frames
@@ -225,6 +247,28 @@ impl<S: Scalar> Mechanism<S> {
                     q_tip: r.q_tip,
                     stroke: r.stroke,
                     branch: r.branch(model.coordinates[r.coordinate].home),
+                    four_bar: r.four_bar.as_ref().map(|fb| {
+                        let pair = |field: &str, v: [f64; 2]| {
+                            [0, 1].map(|i| named(&format!("{}.four_bar.{field}[{i}]", p.segment), v[i]))
+                        };
+                        FourBarData {
+                            geometry: FourBarGeometry {
+                                pivot_to_hinge: named(&p.pivot_to_joint, r.pivot_to_joint),
+                                rocker_length: named(&p.joint_to_tip, r.joint_to_tip),
+                                output_joint: pair("output_joint", fb.output_joint),
+                                output_pin: pair("output_pin", fb.output_pin),
+                                coupler_length: named(
+                                    &format!("{}.four_bar.coupler_length", p.segment),
+                                    fb.coupler_length,
+                                ),
+                                branch: lit(fb.branch),
+                            },
+                            output_frame: fb.output_frame.0,
+                            coupler_frame: fb.coupler_frame.0,
+                            q_output: fb.q_output,
+                            q_coupler: fb.q_coupler,
+                        }
+                    }),
                 }
             })
             .collect();
@@ -271,6 +315,8 @@ impl<S: Scalar> Mechanism<S> {
 /// Where a triangle's lengths are written in the model file (the field paths of
 /// [`Model::named_fields`]): the numbers the generated code names after the model's constants.
 struct TrianglePaths {
+    /// `structures[k].revolute`.
+    segment: String,
     pivot_to_joint: String,
     joint_to_tip: String,
     dead_length: String,
@@ -282,6 +328,7 @@ impl TrianglePaths {
     fn new(k: usize, r: &RevoluteSegment) -> Self {
         let (p, c) = (format!("structures[{k}].revolute"), format!("cylinders[{}]", r.cylinder));
         TrianglePaths {
+            segment: p.clone(),
             pivot_to_joint: format!("{p}.pivot_to_joint"),
             joint_to_tip: format!("{p}.joint_to_tip"),
             dead_length: format!("{c}.dead_length"),
@@ -398,6 +445,12 @@ pub struct Workspace<S: Scalar> {
     pub length: Vec<S>,
     /// The moment balances of every triangle, in [`Mechanism::triangles`] order.
     pub balance: Vec<Balance<S>>,
+    /// The closed four-bar of every triangle that turns one (unused for the others), in
+    /// [`Mechanism::triangles`] order.
+    pub four_bar: Vec<Closed<S>>,
+    /// The force `(gx, gy)` the output link exerts on the coupler at the output pin, in coupler
+    /// axes, of every triangle that turns a four-bar (zero for the others).
+    pub coupler: Vec<[S; 2]>,
 }
 
 impl<S: Scalar> Workspace<S> {
@@ -420,8 +473,17 @@ impl<S: Scalar> Workspace<S> {
             stroke: vec![JointState::zero(); mech.cylinder_count],
             length: vec![S::zero(); mech.cylinder_count],
             balance: vec![Balance::zero(); mech.triangles.len()],
+            four_bar: vec![closed_zero(); mech.triangles.len()],
+            coupler: vec![[S::zero(); 2]; mech.triangles.len()],
         }
     }
+}
+
+/// A placeholder [`Closed`] (a four-bar at rest with every number zero).
+fn closed_zero<S: Scalar>() -> Closed<S> {
+    let z = S::zero();
+    let angle = crate::model::four_bar::Angle { pos: z, vel: z, acc: z, cos: S::one(), sin: z };
+    Closed { rocker: angle, coupler: angle, crank: [z; 2], crank_lever: z, chord2: z }
 }
 
 /// Runs the whole recursion: closure, kinematics, net forces, force recursion.
