@@ -104,15 +104,25 @@ fn power_flows_telescope() {
                     model_neg = model_neg.max((p[a] - own - (sum + joints) - closure[a]).abs() / scale);
                 }
             }
-            // Closure forces act only at tips and rod frames and their powers cancel per triangle.
+            // Closure forces act only at tips and rod frames (and a four-bar's coupler and output
+            // frames, where its second loop is cut) and their powers cancel per loop.
+            let cut = |t: &vdcgen_codegen::vdc::TriangleData<f64>| {
+                t.four_bar.as_ref().map(|fb| [fb.coupler_frame, fb.output_frame])
+            };
             for (a, &e) in closure.iter().enumerate() {
-                let at_closure = mech.triangles.iter().any(|t| t.tip == a || t.rod_frame == a);
+                let at_closure = mech
+                    .triangles
+                    .iter()
+                    .any(|t| t.tip == a || t.rod_frame == a || cut(t).is_some_and(|c| c.contains(&a)));
                 if !at_closure {
                     worst_c = worst_c.max(e.abs() / scale);
                 }
             }
             for t in &mech.triangles {
                 worst_c = worst_c.max((closure[t.tip] + closure[t.rod_frame]).abs() / scale);
+                if let Some([k, j]) = cut(t) {
+                    worst_c = worst_c.max((closure[k] + closure[j]).abs() / scale);
+                }
             }
             // The total: bodies' virtual power = actuators'.
             let bodies: f64 = (0..nf).map(|a| dot(&dv(a), &dstar[a])).sum();
