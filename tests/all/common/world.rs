@@ -10,6 +10,13 @@
 //!   `base → cylinder → rod → [x0 − lc0, 0, 0]`), unknowns the cylinder angle and the stroke. No
 //!   law of cosines, no closed-form angle. The rod-to-tip angle comes from the rotation closure
 //!   `Rz(q_tip) = R_rodᵀ R_tip`.
+//! * **Four-bar.** Where a triangle turns a rocker ([`RevoluteSegment::four_bar`]), the
+//!   coordinate gives the output joint's angle `q_output = offset + sign·θ` instead, and the
+//!   second loop is closed first, as numerically: Gauss–Newton on the mismatch between the two
+//!   paths from the triangle base to the output pin (`base → rocker → coupler → [lc, 0, 0]` and
+//!   `base → output → [cx, cy, 0]`), unknowns the rocker angle and the coupler angle, started
+//!   from a scan over the rocker angle on the model's branch. No circle intersection, nothing of
+//!   `model::four_bar`. The triangle then closes on that rocker angle as above.
 //! * **Motion.** Everything is evaluated on [`Jet`]s in time, the coordinates following
 //!   `θ(t) = θ0 + θ̇ t + ½ θ̈ t²` through `t = 0`, and the Newton iteration runs on jets until the
 //!   value and both derivative parts have converged. Velocities and accelerations are then
@@ -89,6 +96,9 @@ pub struct Closure {
     pub rotation_residual: f64,
     /// Pivot-to-tip cylinder length `x0 + x`, m.
     pub length: f64,
+    /// For a four-bar, `|output-pin mismatch|` with its rate and acceleration norms (m, m/s,
+    /// m/s²), the linkage closed before the triangle.
+    pub linkage: Option<[f64; 3]>,
 }
 
 /// A solved configuration: every joint variable and every frame's world pose, as jets.
@@ -216,101 +226,222 @@ fn wrap(a: f64) -> f64 {
     }
 }
 
-/// Closes one triangle: Gauss–Newton on jets for `(q_cylinder, x)`, then `q_tip`.
+/// Gauss–Newton on jets for the two unknowns `ids` from `start`, on the 3-vector mismatch
+/// `residual` (zero where the loop closes).
 ///
-/// The Jacobian (3×2: the mismatch is a 3-vector, the triangle is planar) is taken at the
-/// current value by seeding unit derivatives on the two unknowns with every other variable held
-/// constant; the update `δ = (JᵀJ)⁻¹Jᵀ r` is applied to each jet part separately. Once the value
-/// has converged the rate and acceleration parts are linear in their own updates, so they
-/// converge in one or two further steps; the loop ends only when every part's step is at
-/// rounding level.
+/// The Jacobian (3×2) is taken at the current value by seeding unit derivatives on the two
+/// unknowns with every other variable held constant; the update `δ = (JᵀJ)⁻¹Jᵀ r` is applied to
+/// each jet part separately. Once the value has converged the rate and acceleration parts are
+/// linear in their own updates, so they converge in one or two further steps; the loop ends only
+/// when every part's step is at rounding level. Returns the unknowns and the iteration count
+/// (the unknowns are left set in `vars`), or why it failed.
+fn gauss_newton(
+    vars: &mut [Option<Jet>],
+    ids: [usize; 2],
+    start: [Jet; 2],
+    residual: &dyn Fn(&[Option<Jet>]) -> V3,
+) -> Result<([Jet; 2], usize), String> {
+    let mut u = start;
+    for iteration in 1..=MAX_ITERATIONS {
+        vars[ids[0]] = Some(u[0]);
+        vars[ids[1]] = Some(u[1]);
+        let r = residual(vars);
+        // Jacobian columns at the current value.
+        let mut cols = [Vector3::zeros(); 2];
+        for (k, col) in cols.iter_mut().enumerate() {
+            let mut seeded: Vec<Option<Jet>> = vars.iter().map(|v| v.map(Jet::value_only)).collect();
+            seeded[ids[k]] = Some(Jet::new(u[k].v, 1.0, 0.0));
+            *col = residual(&seeded).rate();
+        }
+        let jtj = Matrix2::new(
+            cols[0].dot(&cols[0]),
+            cols[0].dot(&cols[1]),
+            cols[1].dot(&cols[0]),
+            cols[1].dot(&cols[1]),
+        );
+        let Some(inv) = jtj.try_inverse() else {
+            return Err("singular closure Jacobian".to_string());
+        };
+        let mut converged = true;
+        for part in 0..3 {
+            let rk = r.part(part);
+            let step = inv * Vector2::new(cols[0].dot(&rk), cols[1].dot(&rk));
+            for k in 0..2 {
+                let old = u[k].part(part);
+                let new = old - step[k];
+                if !new.is_finite() {
+                    return Err("Newton diverged".to_string());
+                }
+                if step[k].abs() > 1e-14 * (1.0 + old.abs()) {
+                    converged = false;
+                }
+                u[k].set_part(part, new);
+            }
+        }
+        if converged {
+            vars[ids[0]] = Some(u[0]);
+            vars[ids[1]] = Some(u[1]);
+            return Ok((u, iteration));
+        }
+    }
+    Err(format!("no convergence in {MAX_ITERATIONS} iterations"))
+}
+
+/// Closes one triangle: Gauss–Newton on jets ([`gauss_newton`]) for `(q_cylinder, x)`, then
+/// `q_tip`.
 ///
 /// Starting angles are tried in turn: the polar description of the tip has a mirror solution
 /// `(q + π, −length)`, and only a positive cylinder length is physical.
-fn close_triangle(model: &Model, structure: usize, vars: &mut [Option<Jet>]) -> Result<Closure, String> {
+fn close_triangle(
+    model: &Model,
+    structure: usize,
+    vars: &mut [Option<Jet>],
+    linkage: Option<[f64; 3]>,
+) -> Result<Closure, String> {
     let seg = &model.structures[structure].revolute;
     let cyl = &model.cylinders[seg.cylinder];
     let (iq, ix) = (seg.q_cylinder.0, seg.stroke.0);
+    let residual = |v: &[Option<Jet>]| closure_residual(model, seg, v);
     let mut last_err = String::new();
-    'starts: for start in [0.0, FRAC_PI_2, PI, -FRAC_PI_2] {
-        let mut u = [Jet::constant(start), Jet::constant(0.5 * cyl.stroke)];
-        for iteration in 1..=MAX_ITERATIONS {
-            vars[iq] = Some(u[0]);
-            vars[ix] = Some(u[1]);
-            let r = closure_residual(model, seg, vars);
-            // Jacobian columns at the current value.
-            let mut cols = [Vector3::zeros(); 2];
-            for (k, col) in cols.iter_mut().enumerate() {
-                let mut seeded: Vec<Option<Jet>> = vars.iter().map(|v| v.map(Jet::value_only)).collect();
-                let id = [iq, ix][k];
-                seeded[id] = Some(Jet::new(u[k].v, 1.0, 0.0));
-                *col = closure_residual(model, seg, &seeded).rate();
-            }
-            let jtj = Matrix2::new(
-                cols[0].dot(&cols[0]),
-                cols[0].dot(&cols[1]),
-                cols[1].dot(&cols[0]),
-                cols[1].dot(&cols[1]),
-            );
-            let Some(inv) = jtj.try_inverse() else {
-                last_err = format!("singular closure Jacobian at start {start}");
-                continue 'starts;
-            };
-            let mut converged = true;
-            for part in 0..3 {
-                let rk = r.part(part);
-                let step = inv * Vector2::new(cols[0].dot(&rk), cols[1].dot(&rk));
-                for k in 0..2 {
-                    let old = u[k].part(part);
-                    let new = old - step[k];
-                    if !new.is_finite() {
-                        last_err = format!("Newton diverged from start {start}");
-                        continue 'starts;
-                    }
-                    if step[k].abs() > 1e-14 * (1.0 + old.abs()) {
-                        converged = false;
-                    }
-                    u[k].set_part(part, new);
-                }
-            }
-            if !converged {
+    for start in [0.0, FRAC_PI_2, PI, -FRAC_PI_2] {
+        let begin = [Jet::constant(start), Jet::constant(0.5 * cyl.stroke)];
+        let (mut u, iterations) = match gauss_newton(vars, [iq, ix], begin, &residual) {
+            Ok(found) => found,
+            Err(e) => {
+                last_err = format!("{e} from start {start}");
                 continue;
             }
-            u[0].v = wrap(u[0].v);
-            vars[iq] = Some(u[0]);
-            vars[ix] = Some(u[1]);
-            let r = closure_residual(model, seg, vars);
-            let length = seg.dead_length + u[1].v;
-            if r.value().norm() >= CLOSURE_TOLERANCE {
-                last_err = format!("residual {:.3e} m from start {start}", r.value().norm());
-                continue 'starts;
-            }
-            if length <= 0.0 {
-                last_err = format!("mirror solution (length {length:.6} m) from start {start}");
-                continue 'starts;
-            }
-            // Rotation closure: the tip frame seen from the rod frame is Rz(q_tip).
-            let (r_rod, _) = pose_in(model, vars, seg.base, seg.rod_frame);
-            let (r_tip, _) = pose_in(model, vars, seg.base, seg.tip);
-            let rel = r_rod.transpose() * r_tip;
-            let q_tip = Jet::atan2(rel.0[1][0], rel.0[0][0]);
-            let rotation_residual = (rel.value() - M3::rz(q_tip).value()).norm();
-            vars[seg.q_tip.0] = Some(q_tip);
-            return Ok(Closure {
-                structure,
-                iterations: iteration,
-                residual: r.value().norm(),
-                residual_rate: r.rate().norm(),
-                residual_accel: r.accel().norm(),
-                rotation_residual,
-                length,
-            });
+        };
+        u[0].v = wrap(u[0].v);
+        vars[iq] = Some(u[0]);
+        vars[ix] = Some(u[1]);
+        let r = closure_residual(model, seg, vars);
+        let length = seg.dead_length + u[1].v;
+        if r.value().norm() >= CLOSURE_TOLERANCE {
+            last_err = format!("residual {:.3e} m from start {start}", r.value().norm());
+            continue;
         }
-        last_err = format!("no convergence in {MAX_ITERATIONS} iterations from start {start}");
+        if length <= 0.0 {
+            last_err = format!("mirror solution (length {length:.6} m) from start {start}");
+            continue;
+        }
+        // Rotation closure: the tip frame seen from the rod frame is Rz(q_tip).
+        let (r_rod, _) = pose_in(model, vars, seg.base, seg.rod_frame);
+        let (r_tip, _) = pose_in(model, vars, seg.base, seg.tip);
+        let rel = r_rod.transpose() * r_tip;
+        let q_tip = Jet::atan2(rel.0[1][0], rel.0[0][0]);
+        let rotation_residual = (rel.value() - M3::rz(q_tip).value()).norm();
+        vars[seg.q_tip.0] = Some(q_tip);
+        return Ok(Closure {
+            structure,
+            iterations,
+            residual: r.value().norm(),
+            residual_rate: r.rate().norm(),
+            residual_accel: r.accel().norm(),
+            rotation_residual,
+            length,
+            linkage,
+        });
     }
     vars[iq] = None;
     vars[ix] = None;
     Err(format!("structure `{}`: loop does not close: {last_err}", model.structures[structure].name))
+}
+
+/// Output-pin mismatch of a four-bar between its two paths from the triangle base `Bc`: the
+/// coupler's end `p_coupler + R_coupler [lc, 0, 0]` (path `Bc → rocker → coupler`) less the
+/// output pin `p_output + R_output [cx, cy, 0]` (path `Bc → output`).
+fn linkage_residual(model: &Model, seg: &RevoluteSegment, vars: &[Option<Jet>]) -> V3 {
+    let fb = seg.four_bar.as_ref().expect("a four-bar segment");
+    let (r_k, p_k) = pose_in(model, vars, seg.base, fb.coupler_frame);
+    let (r_o, p_o) = pose_in(model, vars, seg.base, fb.output_frame);
+    let end = V3::along_x(Jet::constant(fb.coupler_length));
+    let pin = V3::constant(&Vector3::new(fb.output_pin[0], fb.output_pin[1], 0.0));
+    (p_k + r_k * end) - (p_o + r_o * pin)
+}
+
+/// Number of rocker angles the four-bar's starting scan tries over one turn.
+const LINKAGE_SCAN: usize = 720;
+
+/// Closes a four-bar on its output joint angle (already in `vars`): Gauss–Newton on jets
+/// ([`gauss_newton`]) on [`linkage_residual`] for the rocker angle `q` and the coupler angle
+/// `ψ`. Returns the closed residual's value, rate and acceleration norms.
+///
+/// The start: the rocker angle is scanned over a turn for where the shared pin `P` (the coupler
+/// frame's origin, from the frame chain) is at the coupler's length from the output pin `C`; of
+/// the two such angles (the circles about the rocker hinge `R` and about `C` meet twice) the
+/// one whose `P` lies on the model's side of `R → C` (left for branch +1, right for −1) is
+/// refined, with `ψ` started at the direction of `C` seen from `P` in the coupler's axes at
+/// `ψ = 0`. Both intersections are always on opposite sides of `R → C`, so the scan needs no
+/// earlier state. The solution's side is checked again after the solve.
+fn close_linkage(model: &Model, structure: usize, vars: &mut [Option<Jet>]) -> Result<[f64; 3], String> {
+    let seg = &model.structures[structure].revolute;
+    let fb = seg.four_bar.as_ref().expect("a four-bar segment");
+    let name = &model.structures[structure].name;
+    let (iq, ik) = (seg.q.0, fb.q_coupler.0);
+    let consts: Vec<Option<Jet>> = vars.iter().map(|v| v.map(Jet::value_only)).collect();
+    // The output pin C and the rocker hinge R in Bc, values only.
+    let pin_c = {
+        let (r_o, p_o) = pose_in(model, &consts, seg.base, fb.output_frame);
+        (p_o + r_o * V3::constant(&Vector3::new(fb.output_pin[0], fb.output_pin[1], 0.0))).value()
+    };
+    let mut probe = consts.clone();
+    probe[iq] = Some(Jet::constant(0.0));
+    probe[ik] = Some(Jet::constant(0.0));
+    let hinge = pose_in(model, &probe, seg.base, seg.joint).1.value();
+    // (side of R → C, |C − P| − lc) at rocker angle φ, ψ = 0.
+    let at = |phi: f64| {
+        let mut v = probe.clone();
+        v[iq] = Some(Jet::constant(phi));
+        let p = pose_in(model, &v, seg.base, fb.coupler_frame).1.value();
+        let side = (pin_c - hinge).cross(&(p - hinge)).z;
+        (side, (pin_c - p).norm() - fb.coupler_length)
+    };
+    let step = 2.0 * PI / LINKAGE_SCAN as f64;
+    let mut start = None;
+    let mut prev = at(-PI);
+    for k in 1..=LINKAGE_SCAN {
+        let phi = -PI + step * k as f64;
+        let here = at(phi);
+        if prev.1 * here.1 <= 0.0 && prev.1 != here.1 {
+            // Linear interpolation inside the bracket.
+            let guess = phi - step * here.1 / (here.1 - prev.1);
+            if at(guess).0 * fb.branch > 0.0 {
+                start = Some(guess);
+                break;
+            }
+        }
+        prev = here;
+    }
+    let Some(phi0) = start else {
+        return Err(format!(
+            "structure `{name}`: four-bar does not close (no rocker angle on branch {})",
+            fb.branch
+        ));
+    };
+    let psi0 = {
+        let mut v = probe.clone();
+        v[iq] = Some(Jet::constant(phi0));
+        let (r_k, p_k) = pose_in(model, &v, seg.base, fb.coupler_frame);
+        let local = r_k.value().transpose() * (pin_c - p_k.value());
+        local.y.atan2(local.x)
+    };
+    let residual = |v: &[Option<Jet>]| linkage_residual(model, seg, v);
+    let (mut u, _) = gauss_newton(vars, [iq, ik], [Jet::constant(phi0), Jet::constant(psi0)], &residual)
+        .map_err(|e| format!("structure `{name}`: four-bar does not close: {e}"))?;
+    u[0].v = wrap(u[0].v);
+    u[1].v = wrap(u[1].v);
+    vars[iq] = Some(u[0]);
+    vars[ik] = Some(u[1]);
+    let r = linkage_residual(model, seg, vars);
+    if r.value().norm() >= CLOSURE_TOLERANCE {
+        return Err(format!("structure `{name}`: four-bar residual {:.3e} m", r.value().norm()));
+    }
+    let side = at(u[0].v).0;
+    if side * fb.branch <= 0.0 {
+        return Err(format!("structure `{name}`: four-bar closed on the wrong branch (side {side:e})"));
+    }
+    Ok([r.value().norm(), r.rate().norm(), r.accel().norm()])
 }
 
 /// Solves the configuration for coordinate jets `theta` (one per model coordinate).
@@ -322,7 +453,12 @@ pub fn solve(model: &Model, theta: &[Jet]) -> Result<Configuration, String> {
     }
     for s in &model.structures {
         let r = &s.revolute;
-        vars[r.q.0] = Some(Jet::constant(r.offset) + theta[r.coordinate] * r.sign);
+        // The link angle the coordinate gives: the triangle's own, or a four-bar's output joint.
+        let q = Jet::constant(r.offset) + theta[r.coordinate] * r.sign;
+        match &r.four_bar {
+            None => vars[r.q.0] = Some(q),
+            Some(fb) => vars[fb.q_output.0] = Some(q),
+        }
         for p in &s.prismatic {
             // The stroke variable is the coordinate itself.
             vars[p.stroke.0] = Some(theta[p.coordinate]);
@@ -330,7 +466,11 @@ pub fn solve(model: &Model, theta: &[Jet]) -> Result<Configuration, String> {
     }
     let mut closures = Vec::with_capacity(model.structures.len());
     for i in 0..model.structures.len() {
-        closures.push(close_triangle(model, i, &mut vars)?);
+        let linkage = match model.structures[i].revolute.four_bar {
+            None => None,
+            Some(_) => Some(close_linkage(model, i, &mut vars)?),
+        };
+        closures.push(close_triangle(model, i, &mut vars, linkage)?);
     }
     let n = model.frames.len();
     let (mut rot, mut pos) = (Vec::with_capacity(n), Vec::with_capacity(n));

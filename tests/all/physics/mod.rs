@@ -45,6 +45,7 @@ use vdcgen_codegen::model::{CoordinateKind, Joint, Model, MotionKind, Sinusoid};
 
 mod forces;
 mod formulation;
+mod linkage;
 mod motion;
 mod power;
 

@@ -17,7 +17,8 @@ fn angle_diff(a: f64, b: f64) -> f64 {
 /// (`v_f = Rᵀṗ`, `ω_f = Rᵀω`, `acc.lin = Rᵀp̈ − ω_f × v_f`, `acc.ang = Rᵀω̇`), every joint
 /// variable (position, rate, acceleration; angles modulo 2π) and every stroke, against the
 /// numeric closure on jets. Also checks the closure itself: residual below 1e-12 m, derivative
-/// residuals at rounding level, rotation closure, positive cylinder lengths.
+/// residuals at rounding level, rotation closure, positive cylinder lengths, and a four-bar's
+/// output-pin residual with its derivatives at the same levels.
 #[test]
 fn kinematics_match_world_formulation() {
     let mut failures = Vec::new();
@@ -43,6 +44,9 @@ fn kinematics_match_world_formulation() {
                     || c.residual_accel > 1e-11 * scale
                     || c.rotation_residual > 1e-12
                     || c.length <= 0.0
+                    || c.linkage.is_some_and(|[r, rd, rdd]| {
+                        r >= CLOSURE_TOLERANCE || rd > 1e-12 * scale || rdd > 1e-11 * scale
+                    })
                 {
                     failures.push(format!("{name} state {i}: closure {c:?}"));
                 }
