@@ -144,13 +144,22 @@ impl Plant {
         let mut maps = vec![None; nc];
         for s in &model.structures {
             let r = &s.revolute;
-            maps[r.cylinder] = Some(StrokeMap::Triangle {
-                coordinate: r.coordinate,
-                offset: r.offset,
-                sign: r.sign,
-                l: r.pivot_to_joint,
-                lt: r.joint_to_tip,
-                x0: r.dead_length,
+            maps[r.cylinder] = Some(match &r.four_bar {
+                None => StrokeMap::Triangle {
+                    coordinate: r.coordinate,
+                    offset: r.offset,
+                    sign: r.sign,
+                    l: r.pivot_to_joint,
+                    lt: r.joint_to_tip,
+                    x0: r.dead_length,
+                },
+                Some(fb) => StrokeMap::FourBar {
+                    coordinate: r.coordinate,
+                    offset: r.offset,
+                    sign: r.sign,
+                    x0: r.dead_length,
+                    linkage: fb.geometry(r),
+                },
             });
             for p in &s.prismatic {
                 maps[p.cylinder] = Some(StrokeMap::Prismatic { coordinate: p.coordinate });
