@@ -211,11 +211,21 @@ bodies:
     mass: 55
     com: [0.55, 0, 0]
     inertia: [[0.2035, 0, 0], [0, 5.6475833, 0], [0, 0, 5.6475833]]
-  - name: bucket_rod              # Ø70 mm rod with piston, 1.59 m
+  - name: bucket_rod               # Ø70 mm rod with piston, 1.2 m
     frame: B43
-    mass: 30
-    com: [0.80, 0, 0]
-    inertia: [[0.018375, 0, 0], [0, 6.3294375, 0], [0, 0, 6.3294375]]
+    mass: 26
+    com: [0.60, 0, 0]
+    inertia: [[0.016, 0, 0], [0, 3.13, 0], [0, 0, 3.13]]
+  - name: side_links              # the rocker: two plates 0.46 × 0.12 × 0.03 m with bosses
+    frame: rocker3
+    mass: 38
+    com: [0.23, 0, 0]
+    inertia: [[0.09, 0, 0], [0, 0.72, 0], [0, 0, 0.72]]
+  - name: h_link                  # the coupler, 0.52 m
+    frame: hlink3
+    mass: 45
+    com: [0.26, 0.02, 0]
+    inertia: [[0.11, 0, 0], [0, 1.05, 0], [0, 0, 1.05]]
   - name: bucket                  # 0.6 m³ bucket, 1.3 × 0.8 × 0.9 m, shell behind the teeth line
     frame: bucket_axes
     mass: 480

@@ -8,9 +8,9 @@ use nalgebra::{DMatrix, DVector};
 /// Step of the central differences of positions, rad.
 const STEP: f64 = 1e-6;
 /// Static cylinder forces against virtual work, `|a − b| ≤ TOL·max(|b|, 1 N)`: about three times
-/// the worst measured (3.1e-9, excavator_linkage; 2.2e-9, model.yaml), which is the rounding of
+/// the worst measured (3.7e-9, excavator_linkage; 2.2e-9, model.yaml), which is the rounding of
 /// the central differences at 1 µrad, `ε|V|/h` against forces of 1e4–1e5 N. The controls
-/// disagree by 2.4e-2 (output pin moved 1 cm) and 7.1e-3 (bucket mass +1 %).
+/// disagree by 2.4e-2 (output pin moved 1 cm) and 5.3e-3 (bucket mass +1 %).
 const STATIC_TOL: f64 = 1e-8;
 
 /// The test model with the bucket four-bar, as text (for the variants of the controls).
