@@ -15,8 +15,9 @@ use vdcgen::engine::control::{
     ControlEngine, ControlEngineError, Exercise, GeneratedControlEngine, GenericControlEngine,
 };
 
-use vdcgen_test_models::{excavator, forestry_crane};
+use vdcgen_test_models::{excavator, excavator_linkage, forestry_crane};
 vdcgen::generated_control_engine!(ExcavatorControl, excavator);
+vdcgen::generated_control_engine!(ExcavatorLinkageControl, excavator_linkage);
 vdcgen::generated_control_engine!(ForestryCraneControl, forestry_crane);
 
 fn load(path: &str) -> Model {
@@ -134,6 +135,14 @@ fn generated_controller_equals_generic_on_the_default_model() {
 fn generated_controller_equals_generic_on_the_excavator() {
     let model = load("tests/models/excavator.yaml");
     compare_all(&model, &|mode| Box::new(ExcavatorControl::for_model(&model, mode).unwrap()));
+}
+
+/// The bucket turned through a four-bar linkage: the linkage's closure and the second loop's
+/// cut at the output pin, traced.
+#[test]
+fn generated_controller_equals_generic_on_the_four_bar_excavator() {
+    let model = load("tests/models/excavator_linkage.yaml");
+    compare_all(&model, &|mode| Box::new(ExcavatorLinkageControl::for_model(&model, mode).unwrap()));
 }
 
 #[test]
