@@ -144,6 +144,12 @@ impl Geometry {
         let telescopes: usize = model.structures.iter().map(|s| s.prismatic.len()).sum();
         let mut names: BTreeMap<usize, String> = BTreeMap::new();
         for st in &model.structures {
+            // A four-bar's cylinder turns a rocker; the structure's link is the output link.
+            if let Some(fb) = &st.revolute.four_bar {
+                names.insert(group[fb.output_frame.0], format!("{} link", st.name));
+                names.insert(group[st.revolute.joint.0], format!("{} rocker", st.name));
+                names.insert(group[fb.coupler_frame.0], format!("{} coupler", st.name));
+            }
             names.entry(group[st.revolute.joint.0]).or_insert_with(|| format!("{} link", st.name));
             for (j, p) in st.prismatic.iter().enumerate() {
                 names.entry(group[p.rod_frame.0]).or_insert_with(|| match (telescopes, st.prismatic.len()) {
@@ -182,6 +188,24 @@ impl Geometry {
                 _ => {}
             }
         }
+        // A four-bar's coupler (shared pin to output pin) and its output link's arm (output
+        // joint to output pin): world points, the output pin being no frame.
+        let mut bars: Vec<(usize, [f64; 2], [f64; 2])> = Vec::new();
+        for st in &model.structures {
+            if let Some(fb) = &st.revolute.four_bar {
+                let (o, c) = (fb.output_frame.0, fb.coupler_frame.0);
+                let pin = world(o, [fb.output_pin[0], fb.output_pin[1], 0.0]);
+                bars.push((o, xy(o), [pin[0], pin[1]]));
+                let end = along_x(c, fb.coupler_length);
+                bars.push((c, xy(c), [end[0], end[1]]));
+            }
+        }
+        let new_link = |g: usize| Link {
+            name: names.get(&g).cloned().unwrap_or_else(|| format!("link of {}", model.frames[g].name)),
+            frames: Vec::new(),
+            bodies: Vec::new(),
+            points: Vec::new(),
+        };
         let mut seen = std::collections::BTreeSet::new();
         let mut links: BTreeMap<usize, Link> = BTreeMap::new();
         let mut base_points: Vec<[f64; 2]> = vec![xy(base_frame)];
@@ -194,13 +218,13 @@ impl Geometry {
                 base_points.extend([xy(a), xy(b)]);
                 continue;
             }
-            let link = links.entry(g).or_insert_with(|| Link {
-                name: names.get(&g).cloned().unwrap_or_else(|| format!("link of {}", model.frames[g].name)),
-                frames: Vec::new(),
-                bodies: Vec::new(),
-                points: Vec::new(),
-            });
+            let link = links.entry(g).or_insert_with(|| new_link(g));
             link.points.extend([xy(a), xy(b)]);
+        }
+        for (f, a, b) in bars {
+            let g = group[f];
+            let link = links.entry(g).or_insert_with(|| new_link(g));
+            link.points.extend([a, b]);
         }
         for (i, &g) in group.iter().enumerate() {
             if let Some(link) = links.get_mut(&g) {
@@ -585,12 +609,29 @@ mod tests {
             let geo = Geometry::collect(&model, &pos, &rot);
             let name = &model.name;
             let telescopes: usize = model.structures.iter().map(|s| s.prismatic.len()).sum();
+            let link_named = |n: String| {
+                geo.links.iter().find(|l| l.name == n).unwrap_or_else(|| panic!("{name}: no link {n}"))
+            };
             for st in &model.structures {
-                let link = geo.links.iter().find(|l| l.name == format!("{} link", st.name));
-                let link = link.unwrap_or_else(|| panic!("{name}: no link for structure {}", st.name));
-                assert!(
-                    link.frames.contains(&st.revolute.joint.0) && link.frames.contains(&st.revolute.tip.0)
-                );
+                let r = &st.revolute;
+                // The link the cylinder turns: the structure's, or a four-bar's rocker.
+                let turned = match &r.four_bar {
+                    None => link_named(format!("{} link", st.name)),
+                    Some(fb) => {
+                        let output = link_named(format!("{} link", st.name));
+                        assert!(output.frames.contains(&fb.output_frame.0), "{name}");
+                        assert!(link_named(format!("{} coupler", st.name))
+                            .frames
+                            .contains(&fb.coupler_frame.0));
+                        // The drawn loop closes: the coupler ends at the output pin.
+                        let (o, c) = (&output.points, &link_named(format!("{} coupler", st.name)).points);
+                        let gap =
+                            (0..2).map(|k| (o[o.len() - 1][k] - c[c.len() - 1][k]).abs()).fold(0.0, f64::max);
+                        assert!(gap < 1e-9, "{name}: the coupler misses the output pin by {gap} m");
+                        link_named(format!("{} rocker", st.name))
+                    }
+                };
+                assert!(turned.frames.contains(&r.joint.0) && turned.frames.contains(&r.tip.0), "{name}");
                 // A telescope whose rod frame carries more frames is a link of its own (a
                 // telescope with nothing on it is drawn as its cylinder only).
                 for p in &st.prismatic {
