@@ -22,7 +22,7 @@ const RUNTIME_VARIANTS: [(&str, &str); 2] = [
 /// The test models whose generated code includes the VDC controller (tests/all/generated_control.rs
 /// compares it with the generic one): full hydraulics, and drives. The others leave it out: it
 /// triples a model's code and its compile time (7.5 s of debug build per model, measured).
-const CONTROLLED: [&str; 3] = ["excavator", "excavator_linkage", "forestry_crane"];
+const CONTROLLED: [&str; 3] = ["excavator", "excavator_full", "forestry_crane"];
 
 /// The f32 models with the controller (tests/all/f32.rs runs it against the f64 one).
 const CONTROLLED_F32: [&str; 1] = ["excavator"];

@@ -594,4 +594,84 @@ pub(crate) mod tests {
             previous = Some(got);
         }
     }
+
+    /// `count` identical cylinders with connected chambers, summed one by one, against the one
+    /// cylinder `Cylinder::grouped` makes of them: each cylinder carries `F/n` of the group's
+    /// force `F` and `1/n` of its flows, slides at the group's speed with the same bristle and
+    /// speed states, and sees the group's pressures. The group's friction (every column of the
+    /// §3.4 regressor times θ_f) and its chamber pressure rates agree with the sums to 6.1e-16
+    /// relative (measured, of the value or of its terms' size where they cancel); tolerance
+    /// 4e-15. Negative control: without `δ/n` the friction misses by 0.22 (pair) and 2.0e-2
+    /// (three) relative.
+    #[test]
+    fn a_group_of_cylinders_is_the_sum_of_its_members() {
+        use crate::model::controller::Friction;
+        let friction = Friction {
+            parameters: [900.0, 700.0, 120.0, 2.5e3, 2.0e3, 0.4, 0.3],
+            bristle: Friction::BRISTLE,
+            standstill: Friction::STANDSTILL,
+            softening: 1e-3,
+            viscous_scale: Friction::VISCOUS_SCALE,
+            standstill_filter: Friction::STANDSTILL_FILTER,
+        };
+        let one = Cylinder {
+            name: "boom".into(),
+            count: 1,
+            bore: 0.105,
+            rod: 0.075,
+            stroke: 1.2,
+            hose_volumes: Some([2e-3, 2.5e-3]),
+            valve_nominal_flow: Some(3e-3),
+            leakage: Some(2e-13),
+            friction: Some(friction),
+        };
+        let constants = |f: &Friction| FrictionConstants {
+            bristle: f.bristle,
+            standstill: f.standstill,
+            softening: f.softening,
+            viscous_scale: f.viscous_scale,
+            standstill_filter: f.standstill_filter,
+        };
+        let friction_force = |c: &Cylinder, xdot: f64, z: f64, w: f64, force: f64| {
+            let f = c.friction.as_ref().unwrap();
+            dot(&friction_regressor(&constants(f), xdot, z, w, force), &f.parameters)
+        };
+        let rates = |c: &Cylinder, q: [f64; 2], x: f64, xdot: f64, pa: f64, pb: f64| {
+            let oil = Oil { bulk_modulus: BETA, leakage: c.leakage.unwrap() };
+            chamber_rates(&Chambers::from_cylinder(c).unwrap(), &oil, q, x, xdot, pa, pb)
+        };
+        // Relative to the value, or to a size of its terms where they cancel to less.
+        let rel = |a: f64, b: f64, floor: f64| (a - b).abs() / a.abs().max(b.abs()).max(floor);
+        let mut rng = Rng::new(21);
+        for n in [2u32, 3] {
+            let group = Cylinder { count: n, ..one.clone() }.grouped();
+            let nf = f64::from(n);
+            let (mut worst, mut control) = (0.0f64, 0.0f64);
+            let mut wrong = group.clone();
+            wrong.friction.as_mut().unwrap().softening = one.friction.unwrap().softening;
+            for _ in 0..500 {
+                let (xdot, z) = (rng.range(-0.3, 0.3), rng.range(-6e-4, 6e-4));
+                let (w, force) = (rng.range(0.0, 0.01), rng.range(-4e5, 4e5));
+                let members = nf * friction_force(&one, xdot, z, w, force / nf);
+                let coulomb = nf * one.friction.unwrap().parameters[0];
+                worst = worst.max(rel(friction_force(&group, xdot, z, w, force), members, coulomb));
+                control = control.max(rel(friction_force(&wrong, xdot, z, w, force), members, coulomb));
+                let (x, pa, pb) = (rng.range(0.0, 1.2), rng.range(RETURN, SUPPLY), rng.range(RETURN, SUPPLY));
+                let q = [rng.range(-3e-3, 3e-3), rng.range(-3e-3, 3e-3)];
+                let each = rates(&one, q.map(|v| v / nf), x, xdot, pa, pb);
+                let all = rates(&group, q, x, xdot, pa, pb);
+                // The rates' terms (flow, piston speed, leakage) cancel: relative to their sizes.
+                let leak = group.leakage.unwrap() * (pa - pb).abs();
+                let va = group.hose_volumes.unwrap()[0] + group.piston_area() * x;
+                let vb = group.hose_volumes.unwrap()[1] + group.annulus_area() * (group.stroke - x);
+                let size_a = BETA * (q[0].abs() + group.piston_area() * xdot.abs() + leak) / va;
+                let size_b = BETA * (q[1].abs() + group.annulus_area() * xdot.abs() + leak) / vb;
+                worst = worst.max(rel(all[0], each[0], size_a)).max(rel(all[1], each[1], size_b));
+            }
+            eprintln!("{n} cylinders: worst {worst:e}, negative control {control:e}");
+            assert!(worst < 4e-15, "{n} cylinders: {worst:e}");
+            assert!(control > 1e-3, "{n} cylinders: negative control {control:e}");
+            assert_eq!(group.force_of_each(nf * 1234.5), 1234.5);
+        }
+    }
 }

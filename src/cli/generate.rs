@@ -112,8 +112,10 @@ pub fn check(a: CheckArgs) -> Result<(), Failure> {
         }
     }
     for c in &model.cylinders {
+        let (pair, areas) =
+            if c.count > 1 { (format!("{} × ", c.count), " together") } else { (String::new(), "") };
         outln!(
-            "  cylinder {:<10} bore {:.0} mm, rod {:.0} mm, stroke {:.0} mm, areas A {:.1} cm², B {:.1} cm²",
+            "  cylinder {:<10} {pair}bore {:.0} mm, rod {:.0} mm, stroke {:.0} mm, areas{areas} A {:.1} cm², B {:.1} cm²",
             c.name,
             c.bore * 1e3,
             c.rod * 1e3,

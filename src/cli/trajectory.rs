@@ -5,7 +5,7 @@ use super::{engine, Failure};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use vdcgen::codegen::model::{Model, MotionKind};
+use vdcgen::codegen::model::{Cylinder, Model, MotionKind};
 use vdcgen::engine::Engine;
 use vdcgen::output::AtomicFile;
 use vdcgen::reference::CartesianPath;
@@ -266,6 +266,12 @@ fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::
     for c in &model.cylinders {
         head.push(format!("force_{}_N", c.name));
     }
+    // A group of identical cylinders: the force of each, beside the group's.
+    let groups: Vec<(usize, &Cylinder)> =
+        model.cylinders.iter().enumerate().filter(|(_, c)| c.count > 1).collect();
+    for (_, c) in &groups {
+        head.push(format!("force_{}_each_N", c.name));
+    }
     for d in &model.drives {
         head.push(format!("torque_{}_Nm", d.name));
     }
@@ -282,6 +288,7 @@ fn write_csv(path: &Path, model: &Model, r: &Results, engine: &str) -> std::io::
             .chain(r.row(&r.strokes, i).iter().copied())
             .chain(r.row(&r.rates, i).iter().copied())
             .chain(r.row(&r.forces, i).iter().copied())
+            .chain(groups.iter().map(|(k, c)| c.force_of_each(r.row(&r.forces, i)[*k])))
             .chain(r.torques[i * model.drives.len()..(i + 1) * model.drives.len()].iter().copied())
             .chain(r.base[i].iter().copied())
             .map(|v| format!("{}", if v == 0.0 { 0.0 } else { v }))
@@ -446,8 +453,13 @@ fn summary(model: &Model, r: &Results, engine: &str, csv: &Path, png: Option<&Pa
         let (i, peak) =
             f.iter().copied().enumerate().max_by(|a, b| a.1.abs().total_cmp(&b.1.abs())).unwrap_or((0, 0.0));
         let (lo, hi) = f.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+        let each = if c.count > 1 {
+            format!(", {:.2} kN in each of {}", c.force_of_each(peak) / 1e3, c.count)
+        } else {
+            String::new()
+        };
         outln!(
-            "    {:<10} {:>9.2} kN at t = {:.3} s   (range {:.2} … {:.2} kN)",
+            "    {:<10} {:>9.2} kN at t = {:.3} s   (range {:.2} … {:.2} kN{each})",
             c.name,
             peak / 1e3,
             r.motion.time[i],

@@ -625,3 +625,30 @@ fn control_with_exact_parameters_gives_evals_forces() {
         }
     }
 }
+
+/// A cylinder pair's force is reported for the pair (`force_<c>_N`, what the joint needs) and
+/// for each cylinder (`force_<c>_each_N`, what one cylinder's bore and pressure must give):
+/// half of it, on every row; a single cylinder gets no such column. The summary says both.
+#[test]
+fn a_cylinder_pair_reports_the_force_of_each() {
+    let dir = scratch("pair");
+    let out = dir.join("forces.csv");
+    let args = ["trajectory", "--model", "tests/models/excavator_full.yaml", "--duration", "0.5"];
+    let o = vdcgen(&[&args[..], &["-o", out.to_str().unwrap(), "--no-plot"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("kN in each of 2)"), "{}", stdout(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n);
+    let (pair, each) = (col("force_boom_N").unwrap(), col("force_boom_each_N").unwrap());
+    assert_eq!(col("force_arm_each_N"), None);
+    let mut rows = 0;
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert!(v[pair].abs() > 1e4 && v[each] == v[pair] / 2.0, "{line}");
+        rows += 1;
+    }
+    assert_eq!(rows, 501);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -15,9 +15,9 @@ use vdcgen::engine::control::{
     ControlEngine, ControlEngineError, Exercise, GeneratedControlEngine, GenericControlEngine,
 };
 
-use vdcgen_test_models::{excavator, excavator_linkage, forestry_crane};
+use vdcgen_test_models::{excavator, excavator_full, forestry_crane};
 vdcgen::generated_control_engine!(ExcavatorControl, excavator);
-vdcgen::generated_control_engine!(ExcavatorLinkageControl, excavator_linkage);
+vdcgen::generated_control_engine!(ExcavatorFullControl, excavator_full);
 vdcgen::generated_control_engine!(ForestryCraneControl, forestry_crane);
 
 fn load(path: &str) -> Model {
@@ -141,8 +141,8 @@ fn generated_controller_equals_generic_on_the_excavator() {
 /// cut at the output pin, traced.
 #[test]
 fn generated_controller_equals_generic_on_the_four_bar_excavator() {
-    let model = load("tests/models/excavator_linkage.yaml");
-    compare_all(&model, &|mode| Box::new(ExcavatorLinkageControl::for_model(&model, mode).unwrap()));
+    let model = load("tests/models/excavator_full.yaml");
+    compare_all(&model, &|mode| Box::new(ExcavatorFullControl::for_model(&model, mode).unwrap()));
 }
 
 #[test]

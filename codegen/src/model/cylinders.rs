@@ -9,6 +9,10 @@ use super::show::shown;
 use super::suggest::one_of;
 use super::{Cylinder, Hydraulics};
 
+/// Most identical cylinders one entry may group: excavators and loaders pair two, the largest
+/// mining shovels three; beyond eight a number is more likely a slip than a machine.
+const MAX_COUNT: u32 = 8;
+
 /// The cylinders as read, and the segments that claimed them so far.
 pub(super) struct Cylinders {
     /// The cylinders in model order.
@@ -83,16 +87,34 @@ impl Cylinders {
                 .friction
                 .as_ref()
                 .map(|f| super::controller::read::friction(ctx, f, &format!("{p}.friction")));
-            list.push(Cylinder {
-                name: c.name.clone(),
-                bore,
-                rod,
-                stroke,
-                hose_volumes,
-                valve_nominal_flow,
-                leakage,
-                friction,
-            });
+            let count = match c.count {
+                None => 1,
+                Some(n @ 1..=MAX_COUNT) => n,
+                Some(n) => {
+                    ctx.error(
+                        ModelError::at(
+                            format!("{p}.count"),
+                            format!("count {n} is not a number of cylinders"),
+                        )
+                        .expected(format!("1 to {MAX_COUNT} identical cylinders on one valve")),
+                    );
+                    1
+                }
+            };
+            list.push(
+                Cylinder {
+                    name: c.name.clone(),
+                    count,
+                    bore,
+                    rod,
+                    stroke,
+                    hose_volumes,
+                    valve_nominal_flow,
+                    leakage,
+                    friction,
+                }
+                .grouped(),
+            );
         }
         Cylinders { list, dead_lengths, rod_offsets, uses: vec![Vec::new(); file.len()], unknown: false }
     }

@@ -59,6 +59,23 @@ pub(super) fn fingerprint(m: &Model) -> u64 {
             h.n(p.coordinate);
             h.n(p.cylinder);
         }
+        // Only when declared, so that models without linkages keep their fingerprints.
+        if let Some(fb) = &r.four_bar {
+            h.bytes(b"four_bar");
+            fb.output_joint.iter().chain(&fb.output_pin).for_each(|&v| h.f(v));
+            [fb.coupler_length, fb.branch].iter().for_each(|&v| h.f(v));
+            [fb.output_frame.0, fb.coupler_frame.0, fb.q_output.0, fb.q_coupler.0]
+                .iter()
+                .for_each(|&v| h.n(v));
+        }
+    }
+    // Only when more than one, so that models of single cylinders keep their fingerprints.
+    for (i, c) in m.cylinders.iter().enumerate() {
+        if c.count > 1 {
+            h.bytes(b"count");
+            h.n(i);
+            h.n(c.count as usize);
+        }
     }
     for c in &m.coordinates {
         h.s(&c.name);

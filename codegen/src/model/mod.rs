@@ -111,24 +111,35 @@ pub struct BodyNames {
     pub com: [Option<String>; 3],
 }
 
-/// A linear hydraulic cylinder.
+/// A linear hydraulic cylinder, or [`Cylinder::count`] identical ones acting together.
+///
+/// A pair (or more) sits side by side on the same pin axes, on one valve, its A chambers
+/// connected and its B chambers connected: equal pressures, so equal forces, and the recursion
+/// sees one actuator whose force is their sum. `bore`, `rod` and `stroke` are one cylinder's;
+/// the areas and the plant data (`hose_volumes`, `leakage`, `friction`) are the group's
+/// (converted from the model file's per-cylinder values by `Cylinder::grouped`), so that every
+/// hydraulic equation of the plant and the controller reads the group as one cylinder.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Cylinder {
     /// Name of the cylinder.
     pub name: String,
+    /// How many identical cylinders act together (1 for a single cylinder).
+    pub count: u32,
     /// Piston diameter, m.
     pub bore: f64,
     /// Rod diameter, m.
     pub rod: f64,
     /// Stroke, m.
     pub stroke: f64,
-    /// Hose volumes of the A and B sides, m³, when given.
+    /// Hose volumes of the A and B sides, m³, when given (of all `count` cylinders).
     pub hose_volumes: Option<[f64; 2]>,
-    /// Valve nominal flow, m³/s, when given.
+    /// Valve nominal flow, m³/s, when given (the one valve's).
     pub valve_nominal_flow: Option<f64>,
-    /// Internal leakage coefficient c_l, m³/(s·Pa), when given (vdc-control.md §3.3).
+    /// Internal leakage coefficient c_l, m³/(s·Pa), when given (vdc-control.md §3.3; of all
+    /// `count` cylinders).
     pub leakage: Option<f64>,
-    /// The cylinder's friction (plant data, vdc-control.md §3.4), when given.
+    /// The friction (plant data, vdc-control.md §3.4), when given: of all `count` cylinders,
+    /// as a function of their summed force.
     pub friction: Option<Friction>,
 }
 
@@ -165,14 +176,39 @@ pub struct Sinusoid {
 }
 
 impl Cylinder {
-    /// Piston-side (A chamber) area, m².
+    /// Piston-side (A chamber) area, m², of all `count` cylinders.
     pub fn piston_area(&self) -> f64 {
-        std::f64::consts::FRAC_PI_4 * self.bore * self.bore
+        f64::from(self.count) * std::f64::consts::FRAC_PI_4 * self.bore * self.bore
     }
 
-    /// Rod-side (B chamber, annulus) area, m².
+    /// Rod-side (B chamber, annulus) area, m², of all `count` cylinders.
     pub fn annulus_area(&self) -> f64 {
-        std::f64::consts::FRAC_PI_4 * (self.bore * self.bore - self.rod * self.rod)
+        f64::from(self.count) * std::f64::consts::FRAC_PI_4 * (self.bore * self.bore - self.rod * self.rod)
+    }
+
+    /// The force of each of the `count` cylinders, N, given the force of all of them (the
+    /// recursion's actuator force): equal pressures in connected chambers give equal forces.
+    pub fn force_of_each(&self, total: f64) -> f64 {
+        total / f64::from(self.count)
+    }
+
+    /// `count` identical cylinders as one, from one cylinder's plant data: hose volumes and
+    /// leakage add up; of the friction (vdc-control.md §3.4) the Coulomb, bristle and viscous
+    /// terms add up (each cylinder slides at the same speed with the same bristle state), and
+    /// the static term `F_S·φ_f(F)`, `φ_f(F) = F/(1 + δ|F|)`, of each cylinder's force `F/n`
+    /// sums to `n F_S (F/n)/(1 + δ|F|/n) = F_S·F/(1 + (δ/n)|F|)`: `F_S` stays, `δ` becomes `δ/n`.
+    pub(crate) fn grouped(mut self) -> Cylinder {
+        let n = f64::from(self.count);
+        self.hose_volumes = self.hose_volumes.map(|v| v.map(|x| n * x));
+        self.leakage = self.leakage.map(|c| n * c);
+        if let Some(f) = &mut self.friction {
+            // θ_f = [F_C+, F_C−, k0, b+, b−, F_S+, F_S−].
+            for p in &mut f.parameters[..5] {
+                *p *= n;
+            }
+            f.softening /= n;
+        }
+        self
     }
 }
 

@@ -267,6 +267,11 @@ pub struct Cylinder {
     pub rod: Num,
     /// Usable stroke, m: the stroke coordinate stays in `[0, stroke]`.
     pub stroke: Num,
+    /// Identical cylinders side by side on the same pins' axis, on one valve with their
+    /// chambers connected (an excavator's twin boom cylinders): 1 (default) to 8. Every other
+    /// field describes one of them.
+    #[serde(default)]
+    pub count: Option<u32>,
     /// Pivot to rod-tip pivot distance at zero stroke, m (`x_i0` of the seed); only for a
     /// cylinder in a revolute segment's triangle.
     #[serde(default)]

@@ -58,6 +58,7 @@ fn known_columns(model: &Model) -> Vec<(String, Column)> {
             format!("stroke_{}_m", c.name),
             format!("stroke_rate_{}_m_per_s", c.name),
             format!("force_{}_N", c.name),
+            format!("force_{}_each_N", c.name),
             format!("pressure_a_{}_Pa", c.name),
             format!("pressure_b_{}_Pa", c.name),
             format!("valve_{}", c.name),

@@ -8,14 +8,14 @@ use nalgebra::{DMatrix, DVector};
 /// Step of the central differences of positions, rad.
 const STEP: f64 = 1e-6;
 /// Static cylinder forces against virtual work, `|a − b| ≤ TOL·max(|b|, 1 N)`: about three times
-/// the worst measured (3.7e-9, excavator_linkage; 2.2e-9, model.yaml), which is the rounding of
+/// the worst measured (3.7e-9, excavator_full; 2.2e-9, model.yaml), which is the rounding of
 /// the central differences at 1 µrad, `ε|V|/h` against forces of 1e4–1e5 N. The controls
 /// disagree by 2.4e-2 (output pin moved 1 cm) and 5.3e-3 (bucket mass +1 %).
 const STATIC_TOL: f64 = 1e-8;
 
 /// The test model with the bucket four-bar, as text (for the variants of the controls).
 fn linkage_text() -> String {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/excavator_linkage.yaml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/excavator_full.yaml");
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
@@ -37,19 +37,24 @@ fn spread_states(model: &Model) -> Vec<Vec<f64>> {
     out
 }
 
-/// The cylinder forces that hold `model` at rest at `theta` by virtual work, from positions
-/// alone: `Σ_c f_c ∂x_c/∂θ_j = ∂V/∂θ_j` for every coordinate `j`, with `V` the gravity potential
-/// of all bodies and `x_c` the strokes of `world::solve` on constant jets (values only, no rate
-/// read), both differentiated by central differences at [`STEP`].
+/// The cylinder forces and drive torques that hold `model` at rest at `theta` by virtual work,
+/// from positions alone: `Σ_c f_c ∂x_c/∂θ_j + Σ_d τ_d ∂q_d/∂θ_j = ∂V/∂θ_j` for every coordinate
+/// `j`, with `V` the gravity potential of all bodies and `x_c` the strokes of `world::solve` on
+/// constant jets (values only, no rate read), both differentiated by central differences at
+/// [`STEP`], and `q_d = offset + sign·θ` a drive's joint angle.
 fn virtual_work_forces(model: &Model, theta: &[f64]) -> Vec<f64> {
     let (n, nc) = (model.coordinates.len(), model.cylinders.len());
+    let nd = model.drives.len();
     let at = |th: &[f64]| {
         let jets: Vec<Jet> = th.iter().map(|&v| Jet::constant(v)).collect();
         let cfg = world::solve(model, &jets).unwrap_or_else(|e| panic!("{}: {e} at {th:?}", model.name));
         let strokes: Vec<f64> = (0..nc).map(|c| cfg.stroke(model, c).v).collect();
         (cfg.potential_energy(model), strokes)
     };
-    let (mut gains, mut dv) = (DMatrix::zeros(n, nc), DVector::zeros(n));
+    let (mut gains, mut dv) = (DMatrix::zeros(n, nc + nd), DVector::zeros(n));
+    for (d, drive) in model.drives.iter().enumerate() {
+        gains[(drive.coordinate, nc + d)] = drive.sign;
+    }
     for j in 0..n {
         let mut th = theta.to_vec();
         th[j] = theta[j] + STEP;
@@ -70,7 +75,7 @@ fn virtual_work_forces(model: &Model, theta: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The worst relative disagreement, over `states`, between the Evaluator's cylinder forces of
+/// The worst relative disagreement, over `states`, between the Evaluator's actuator outputs of
 /// `model` at rest (zero rates, zero wrench) and [`virtual_work_forces`] of `positions` (the same
 /// model, or a variant of it for a control).
 fn worst_disagreement(model: &Model, positions: &Model, states: &[Vec<f64>]) -> f64 {
@@ -83,10 +88,11 @@ fn worst_disagreement(model: &Model, positions: &Model, states: &[Vec<f64>]) -> 
             theta_ddot: zeros(model),
             wrench: [0.0; 6],
         };
-        let got = evaluate(&mut ev, &s).to_vec();
+        let got = outputs(&mut ev, &s);
         let want = virtual_work_forces(positions, theta);
         for (a, b) in got.iter().zip(&want) {
             worst = worst.max(rel_err(*a, *b, 1.0));
+            assert_eq!(got.len(), want.len());
         }
     }
     worst
@@ -101,22 +107,21 @@ fn worst_disagreement(model: &Model, positions: &Model, states: &[Vec<f64>]) -> 
 /// no velocity, no force and no moment balance — the coupler's pull and the triangle's force
 /// balance that the Evaluator computes never appear.
 ///
-/// On the four-bar model (`excavator_linkage`) and on `model.yaml` (triangles only). Negative
+/// On the four-bar model (`excavator_full`) and on `model.yaml` (triangles only). Negative
 /// controls on the four-bar model, the positions taken from a variant: the coupler's output pin
 /// moved 1 cm (the YAML text edited and loaded again), and the bucket's mass 1 % higher; each
 /// must disagree by far more than the tolerance.
 #[test]
 fn static_equilibrium_by_virtual_work_from_positions() {
     let text = linkage_text();
-    let linkage = Model::from_str_named(&text, "excavator_linkage.yaml").expect("excavator_linkage loads");
+    let linkage = Model::from_str_named(&text, "excavator_full.yaml").expect("excavator_full loads");
     assert!(
         linkage.structures.iter().any(|s| s.revolute.four_bar.is_some()),
-        "excavator_linkage has no four-bar"
+        "excavator_full has no four-bar"
     );
     let default = crate::common::default_model();
     let mut measured = Vec::new();
-    for (name, model) in [("excavator_linkage", &linkage), ("model.yaml", &default)] {
-        assert!(model.drives.is_empty(), "{name}: the test balances cylinders only");
+    for (name, model) in [("excavator_full", &linkage), ("model.yaml", &default)] {
         let worst = worst_disagreement(model, model, &spread_states(model));
         println!("{name}: static forces against virtual work, worst relative {worst:.2e}");
         assert!(worst <= STATIC_TOL, "{name}: static forces disagree with virtual work by {worst:.3e}");

@@ -10,6 +10,7 @@ use vdcgen::simulate::{
 };
 
 mod output;
+mod pairs;
 mod plant;
 mod tracking;
 

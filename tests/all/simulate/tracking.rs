@@ -301,38 +301,42 @@ fn forestry_crane_tracks_its_joint_demo() {
     assert!(!good(&s) && s.coordinate_error_rms[slew] > 15e-3, "negative control (2) {s:?}");
 }
 
-/// The excavator whose bucket cylinder turns the bucket through a four-bar linkage tracks its
-/// joint demo under VDC with exact parameters: the controller's bucket-cylinder force comes
-/// from the recursion's second loop cut at the output pin, the plant's stroke and passive rates
-/// from the linkage's closure, and the two meet only through the simulated hydraulics. The
-/// plant's power balance (hydraulic power in against kinetic and potential energy and losses)
-/// closes along the run, an account the controller's recursion has no part in.
+/// The full excavator (slew drive, twin boom cylinders, the bucket turned through a four-bar
+/// linkage) tracks its joint demo under VDC with exact parameters: the controller's
+/// bucket-cylinder force comes from the recursion's second loop cut at the output pin, the
+/// plant's stroke and passive rates from the linkage's closure, and the two meet only through
+/// the simulated hydraulics. The plant's power balance (hydraulic power in against kinetic and
+/// potential energy and losses) closes along the run, an account the controller's recursion has
+/// no part in.
 ///
-/// Measured over 1.5 s (θ1, θ2, θ3 RMS): 12.2, 26.5, 12.7 mrad, no valve saturated, power
-/// balance 1.1e-12; the triangle excavator (tests/models/excavator.yaml, the same boom and arm,
-/// no linkage, 500 kg less) 10.4, 13.6, 8.0 mrad under the same options. Negative control: with
-/// the valves closed the bucket falls away from its demo (398 mrad RMS).
+/// Measured over 1.5 s (θs, θ1, θ2, θ3 RMS): 1.8, 12.2, 26.5, 12.8 mrad, no valve saturated,
+/// power balance 1.1e-12; the triangle excavator (tests/models/excavator.yaml, the same boom and
+/// arm, no slew, no linkage, 500 kg less payload) 10.4, 13.6, 8.0 mrad of θ1–θ3 under the same
+/// options. Negative control: with the valves closed the bucket falls away from its demo (398
+/// mrad RMS).
 #[test]
 fn four_bar_excavator_tracks_its_joint_demo() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/excavator_linkage.yaml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/excavator_full.yaml");
     let model = Model::from_path(path).unwrap();
     let run = |controller| {
         let mut o = LoopOptions::published(&model, Motion::Joint);
         (o.duration, o.controller, o.uncertainty) = (1.5, controller, Uncertainty::None);
         closed_loop::run(&model, &o, &mut |_, _| Ok(())).unwrap()
     };
-    let bound = [15e-3, 32e-3, 16e-3];
+    let index = |name: &str| model.coordinates.iter().position(|c| c.name == name).unwrap();
+    let bound = [("theta_s", 2e-3), ("theta1", 15e-3), ("theta2", 32e-3), ("theta3", 16e-3)];
     let vdc = run(ControllerKind::Vdc);
     eprintln!(
         "vdc: rms {:?}, saturated {}, power {:e}",
         vdc.coordinate_error_rms, vdc.valve_saturated_fraction, vdc.power_balance_error
     );
-    for (j, (e, b)) in vdc.coordinate_error_rms.iter().zip(bound).enumerate() {
-        assert!(*e < b, "coordinate {j}: {e} ≥ {b}");
+    for (name, b) in bound {
+        let e = vdc.coordinate_error_rms[index(name)];
+        assert!(e < b, "{name}: {e} ≥ {b}");
     }
     assert_eq!(vdc.valve_saturated_fraction, 0.0);
     assert!(vdc.power_balance_error < 1e-11, "{}", vdc.power_balance_error);
     let none = run(ControllerKind::None);
     eprintln!("valves closed: rms {:?}", none.coordinate_error_rms);
-    assert!(none.coordinate_error_rms[2] > 10.0 * bound[2], "negative control {none:?}");
+    assert!(none.coordinate_error_rms[index("theta3")] > 10.0 * bound[3].1, "negative control {none:?}");
 }

@@ -1,16 +1,20 @@
-# vdcgen test model: a 13-tonne EXCAVATOR whose bucket is turned through a FOUR-BAR LINKAGE, as
-# on the machine: boom (structure 1) and arm (structure 2) in cylinder triangles, the bucket
-# (structure 3) by a cylinder that pushes the pin shared by a rocker (the side links, hinged on
-# the arm) and a coupler (the H-link) that turns the bucket about its hinge; a payload in the
-# bucket. On a fixed upper carriage.
+# vdcgen test model: a FULL 13-tonne EXCAVATOR as the machine is built: the upper carriage
+# slewed by a drive about the world vertical; the boom (structure 1) lifted by TWIN CYLINDERS
+# side by side on one valve; the arm (structure 2) in a cylinder triangle; the bucket
+# (structure 3) turned through a FOUR-BAR LINKAGE: its cylinder pushes the pin shared by a rocker
+# (the side links, hinged on the arm) and a coupler (the H-link) that turns the bucket about its
+# hinge; a payload in the bucket.
 #
-# Why it exists: the four-bar segment with realistic proportions. The boom and arm are those of
-# excavator.yaml; the linkage gives the bucket about 160° between the stroke ends, with the
-# cylinder's lever on the bucket (dL/dθ3) falling from 0.44 m near θ3 = −50° to 0.07 m near
-# −170°, which no single triangle can reproduce. Extending the bucket cylinder opens the bucket
-# (θ3 falls). The numbers are invented but sized like a 13 t crawler excavator.
-#   - The boom's two cylinders are one equivalent cylinder of the same areas (as in
-#     excavator.yaml).
+# Why it exists: the four-bar segment and a cylinder pair with realistic proportions, in 3D.
+#   - The linkage gives the bucket about 160° between the stroke ends, with the cylinder's lever
+#     on the bucket (dL/dθ3) falling from 0.44 m near θ3 = −50° to 0.07 m near −170°, which no
+#     single triangle can reproduce. Extending the bucket cylinder opens the bucket (θ3 falls).
+#   - The boom cylinders are `count: 2`: each entry field is one cylinder's (Ø105/75 mm, 2 L of
+#     hose per chamber), the recursion sees the pair's summed force, `vdcgen run` reports each.
+#   - The slew's axis is the world vertical through the turntable, so gravity does no work on
+#     it: its torque at rest is zero and only motion (the boom's reach swung round) loads it.
+# The boom and arm are those of excavator.yaml. The numbers are invented but sized like a 13 t
+# crawler excavator.
 #
 # Units: m, rad, kg, kg·m², m/s², Pa, m³, m³/s, Hz. World: x forward, y up (gravity −y),
 # z lateral. Revolute joints turn about local z.
@@ -22,10 +26,10 @@
 # J3 to the teeth, at θ3 from the arm axis). The structure's base frame Bc3 sits at P3 with x
 # towards R (turned beta3 from the arm axis); in it J3 is at (j3x, j3y).
 
-name: excavator-13t-bucket-linkage
+name: excavator-13t-full
 description: >
-  Test model with realistic excavator proportions: boom and arm of a 13 t crawler excavator in
-  cylinder triangles, the bucket turned through a four-bar linkage, a payload in the bucket.
+  Test model of a whole 13 t crawler excavator: slew drive, boom on twin cylinders, arm in a
+  cylinder triangle, bucket turned through a four-bar linkage, a payload in the bucket.
 
 constants:
   p1x: 1.00                       # boom cylinder pivot P1, carriage axes
@@ -65,17 +69,29 @@ constants:
 gravity: [0, -9.8066, 0]
 
 base:
-  frame: carriage                 # upper carriage, on the swing axis at the turntable
-  translation: [0, 1.05, 0]
+  frame: undercarriage            # the tracks, on the ground under the swing axis
+  translation: [0, 0, 0]
+
+drives:
+  - name: slew                    # swing motor and reduction on the turntable
+    coordinate: theta_s
+    home: 0
+    range: [-180 * deg, 180 * deg]
+    mount:                        # the turntable, z axis turned to the world vertical
+      parent: undercarriage
+      translation: [0, 1.05, 0]
+      rotation: { x: -90 * deg }
+    frame: turntable
 
 cylinders:
-  - name: boom                    # the pair 2 × Ø105/75 mm as one cylinder of the same areas
-    bore: sqrt(2) * 0.105
-    rod: sqrt(2) * 0.075
+  - name: boom                    # two Ø105/75 mm cylinders side by side on one valve
+    count: 2
+    bore: 0.105
+    rod: 0.075
     stroke: 1.2
     dead_length: 1.55             # pin to pin at zero stroke
     rod_offset: 0.16              # pivot to piston at zero stroke
-    hose_volumes: [4e-3, 4e-3]
+    hose_volumes: [2e-3, 2e-3]    # each cylinder's
     valve_nominal_flow: 200e-3 / 60   # 200 L/min at 35 bar
   - name: arm
     bore: 0.115
@@ -140,6 +156,10 @@ structures:
         frames: { coupler: hlink3, output: bucket_axes }
 
 frames:
+  # The upper carriage: the world axes turned about the vertical, Rx(−90°)·Rz(θs)·Rx(90°).
+  - name: carriage
+    parent: turntable
+    rotation: { x: 90 * deg }
   # Structure 1's pivot P1 on the carriage, x towards J1.
   - name: Bc1
     parent: carriage
@@ -247,7 +267,8 @@ hydraulics:
   valve_bandwidth: 20
   valve_damping: 0.7
 
-reference_motion:                 # a digging pass: boom down and up, arm in, bucket curl
+reference_motion:                 # a digging pass: boom down and up, arm in, bucket curl, swing
+  - { coordinate: theta_s, amplitude: 15 * deg, frequency: 0.1, kind: velocity }
   - { coordinate: theta1, amplitude: 15 * deg, frequency: 0.1 }
   - { coordinate: theta2, amplitude: 25 * deg, frequency: 0.15 }
   - { coordinate: theta3, amplitude: 30 * deg, frequency: 0.2 }
