@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 /// Step of the central differences of positions, rad.
 const STEP: f64 = 1e-6;
 /// Static cylinder forces against virtual work, `|a − b| ≤ TOL·max(|b|, 1 N)`: about three times
-/// the worst measured (3.7e-9, excavator_full; 2.2e-9, model.yaml), which is the rounding of
+/// the worst measured (3.7e-9, excavator_full; 3.0e-9, linkage_crane; 2.2e-9, model.yaml), which is the rounding of
 /// the central differences at 1 µrad, `ε|V|/h` against forces of 1e4–1e5 N. The controls
 /// disagree by 2.4e-2 (output pin moved 1 cm) and 5.3e-3 (bucket mass +1 %).
 const STATIC_TOL: f64 = 1e-8;
@@ -107,7 +107,8 @@ fn worst_disagreement(model: &Model, positions: &Model, states: &[Vec<f64>]) -> 
 /// no velocity, no force and no moment balance — the coupler's pull and the triangle's force
 /// balance that the Evaluator computes never appear.
 ///
-/// On the four-bar model (`excavator_full`) and on `model.yaml` (triangles only). Negative
+/// On the four-bar models (`excavator_full`, with a slew drive and a cylinder pair;
+/// `linkage_crane`, with a telescope on the output link) and on `model.yaml` (triangles only). Negative
 /// controls on the four-bar model, the positions taken from a variant: the coupler's output pin
 /// moved 1 cm (the YAML text edited and loaded again), and the bucket's mass 1 % higher; each
 /// must disagree by far more than the tolerance.
@@ -120,8 +121,10 @@ fn static_equilibrium_by_virtual_work_from_positions() {
         "excavator_full has no four-bar"
     );
     let default = crate::common::default_model();
+    let crane_path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/linkage_crane.yaml");
+    let crane = Model::from_path(crane_path).expect("linkage_crane loads");
     let mut measured = Vec::new();
-    for (name, model) in [("excavator_full", &linkage), ("model.yaml", &default)] {
+    for (name, model) in [("excavator_full", &linkage), ("linkage_crane", &crane), ("model.yaml", &default)] {
         let worst = worst_disagreement(model, model, &spread_states(model));
         println!("{name}: static forces against virtual work, worst relative {worst:.2e}");
         assert!(worst <= STATIC_TOL, "{name}: static forces disagree with virtual work by {worst:.3e}");

@@ -340,3 +340,34 @@ fn four_bar_excavator_tracks_its_joint_demo() {
     eprintln!("valves closed: rms {:?}", none.coordinate_error_rms);
     assert!(none.coordinate_error_rms[index("theta3")] > 10.0 * bound[3].1, "negative control {none:?}");
 }
+
+/// The linkage loader crane (the outer boom turned through a four-bar, a telescope on the
+/// outer boom) tracks its joint demo under VDC with exact parameters; its power balance closes.
+///
+/// Measured over 1.5 s (RMS): θ1 1.44 mrad, θ2 0.91 mrad, x3 0.22 mm, no valve saturated,
+/// power balance 4.8e-15. Negative control: with the valves closed the crane falls away from
+/// its demo (θ2 62.7 mrad RMS).
+#[test]
+fn linkage_crane_tracks_its_joint_demo() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/linkage_crane.yaml");
+    let model = Model::from_path(path).unwrap();
+    let run = |controller| {
+        let mut o = LoopOptions::published(&model, Motion::Joint);
+        (o.duration, o.controller, o.uncertainty) = (1.5, controller, Uncertainty::None);
+        closed_loop::run(&model, &o, &mut |_, _| Ok(())).unwrap()
+    };
+    let bound = [1.8e-3, 1.2e-3, 0.3e-3];
+    let vdc = run(ControllerKind::Vdc);
+    eprintln!(
+        "vdc: rms {:?}, saturated {}, power {:e}",
+        vdc.coordinate_error_rms, vdc.valve_saturated_fraction, vdc.power_balance_error
+    );
+    for (j, (e, b)) in vdc.coordinate_error_rms.iter().zip(bound).enumerate() {
+        assert!(*e < b, "coordinate {j}: {e} ≥ {b}");
+    }
+    assert_eq!(vdc.valve_saturated_fraction, 0.0);
+    assert!(vdc.power_balance_error < 5e-14, "{}", vdc.power_balance_error);
+    let none = run(ControllerKind::None);
+    eprintln!("valves closed: rms {:?}", none.coordinate_error_rms);
+    assert!(none.coordinate_error_rms[1] > 10.0 * bound[1], "negative control {none:?}");
+}
