@@ -162,7 +162,7 @@ fn closes_like(g: &FourBarGeometry<f64>, q: f64, home: &Closed<f64>) -> Option<C
 }
 
 /// The interval of the coordinate around `near` (usually home) where the linkage closes away
-/// from both dead centres on `near`'s side of each ([`closes_like`]), the rocker angle keeps the
+/// from both dead centres on `near`'s side of each (`closes_like`), the rocker angle keeps the
 /// sign of its sine at `near` (the triangle's assembly branch, flat at `|sin| <` [`FLAT_SIN`])
 /// and `stroke_ok(rocker angle)` holds; `q(θ)` is the output joint's angle. Scanned outward in
 /// steps of 1 mrad for at most half a turn each way (the first step that fails ends the interval),
