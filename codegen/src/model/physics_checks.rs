@@ -92,21 +92,7 @@ pub(super) fn check_triangle(ctx: &mut Ctx, seg: &Triangle, t: &SegmentCheck) ->
     let Some((lo, hi)) = range else {
         return Some(feasible);
     };
-    let mut ok = true;
-    if !(lo - COORDINATE_TOLERANCE..=hi + COORDINATE_TOLERANCE).contains(&home) {
-        ctx.error(
-            ModelError::at(
-                format!("{p}.range"),
-                format!(
-                    "home θ = {} is outside the declared range {}",
-                    angle(home),
-                    interval(CoordinateKind::Angle, (lo, hi))
-                ),
-            )
-            .expected("a range that contains home"),
-        );
-        ok = false;
-    }
+    let mut ok = home_in_range(ctx, p, home, (lo, hi));
     for (k, end, which) in [(0, lo, "minimum"), (1, hi, "maximum")] {
         let x = seg.stroke_at(end);
         if !stroke_ok(x) {
@@ -202,21 +188,7 @@ pub(super) fn check_four_bar(
     let Some((lo, hi)) = range else {
         return Some(feasible);
     };
-    let mut ok = true;
-    if !(lo - COORDINATE_TOLERANCE..=hi + COORDINATE_TOLERANCE).contains(&home) {
-        ctx.error(
-            ModelError::at(
-                format!("{p}.range"),
-                format!(
-                    "home θ = {} is outside the declared range {}",
-                    angle(home),
-                    interval(CoordinateKind::Angle, (lo, hi))
-                ),
-            )
-            .expected("a range that contains home"),
-        );
-        ok = false;
-    }
+    let mut ok = home_in_range(ctx, p, home, (lo, hi));
     for (k, end, bad) in
         [(0, lo, lo < feasible.0 - COORDINATE_TOLERANCE), (1, hi, hi > feasible.1 + COORDINATE_TOLERANCE)]
     {
@@ -342,4 +314,23 @@ pub(super) fn check_inertia(m: &Matrix3<f64>, path: &str, ctx: &mut Ctx) {
             .expected("each principal moment at most the sum of the other two (no real body has these)"),
         );
     }
+}
+
+/// Whether the declared range `(lo, hi)` of the angle at `p` contains home; reports when not.
+fn home_in_range(ctx: &mut Ctx, p: &str, home: f64, (lo, hi): (f64, f64)) -> bool {
+    if (lo - COORDINATE_TOLERANCE..=hi + COORDINATE_TOLERANCE).contains(&home) {
+        return true;
+    }
+    ctx.error(
+        ModelError::at(
+            format!("{p}.range"),
+            format!(
+                "home θ = {} is outside the declared range {}",
+                angle(home),
+                interval(CoordinateKind::Angle, (lo, hi))
+            ),
+        )
+        .expected("a range that contains home"),
+    );
+    false
 }

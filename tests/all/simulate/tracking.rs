@@ -301,6 +301,13 @@ fn forestry_crane_tracks_its_joint_demo() {
     assert!(!good(&s) && s.coordinate_error_rms[slew] > 15e-3, "negative control (2) {s:?}");
 }
 
+/// `duration` s of `model`'s joint demo under `controller`, exact parameters, no noise.
+fn exact_joint_demo(model: &Model, controller: ControllerKind, duration: f64) -> closed_loop::Summary {
+    let mut o = LoopOptions::published(model, Motion::Joint);
+    (o.duration, o.controller, o.uncertainty) = (duration, controller, Uncertainty::None);
+    closed_loop::run(model, &o, &mut |_, _| Ok(())).unwrap()
+}
+
 /// The full excavator (slew drive, twin boom cylinders, the bucket turned through a four-bar
 /// linkage) tracks its joint demo under VDC with exact parameters: the controller's
 /// bucket-cylinder force comes from the recursion's second loop cut at the output pin, the
@@ -318,11 +325,7 @@ fn forestry_crane_tracks_its_joint_demo() {
 fn four_bar_excavator_tracks_its_joint_demo() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/excavator_full.yaml");
     let model = Model::from_path(path).unwrap();
-    let run = |controller| {
-        let mut o = LoopOptions::published(&model, Motion::Joint);
-        (o.duration, o.controller, o.uncertainty) = (1.5, controller, Uncertainty::None);
-        closed_loop::run(&model, &o, &mut |_, _| Ok(())).unwrap()
-    };
+    let run = |controller| exact_joint_demo(&model, controller, 1.5);
     let index = |name: &str| model.coordinates.iter().position(|c| c.name == name).unwrap();
     let bound = [("theta_s", 2e-3), ("theta1", 15e-3), ("theta2", 32e-3), ("theta3", 16e-3)];
     let vdc = run(ControllerKind::Vdc);
@@ -351,11 +354,7 @@ fn four_bar_excavator_tracks_its_joint_demo() {
 fn linkage_crane_tracks_its_joint_demo() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/models/linkage_crane.yaml");
     let model = Model::from_path(path).unwrap();
-    let run = |controller| {
-        let mut o = LoopOptions::published(&model, Motion::Joint);
-        (o.duration, o.controller, o.uncertainty) = (1.5, controller, Uncertainty::None);
-        closed_loop::run(&model, &o, &mut |_, _| Ok(())).unwrap()
-    };
+    let run = |controller| exact_joint_demo(&model, controller, 1.5);
     let bound = [1.8e-3, 1.2e-3, 0.3e-3];
     let vdc = run(ControllerKind::Vdc);
     eprintln!(
