@@ -13,8 +13,9 @@ mod spikes;
 
 pub(crate) use read::show;
 pub use read::{
-    read_csv, read_csv_file, unit_suffix, Delimiter, MotionError, ReadOptions, MAX_ANGLE_ACCELERATION,
-    MAX_LENGTH_ACCELERATION, MAX_MOTION_BYTES, MAX_SAMPLES, MAX_TIME, MIN_RELATIVE_TIME_STEP, MIN_TIME_STEP,
+    read_csv, read_csv_file, read_csv_file_keeping, unit_suffix, Delimiter, Kept, MotionError, ReadOptions,
+    MAX_ANGLE_ACCELERATION, MAX_LENGTH_ACCELERATION, MAX_MOTION_BYTES, MAX_SAMPLES, MAX_TIME,
+    MIN_RELATIVE_TIME_STEP, MIN_TIME_STEP,
 };
 pub use spikes::{Spike, SPIKE_FACTOR, SPIKE_FLOOR};
 

@@ -85,6 +85,17 @@ pub struct FrictionConstants<S> {
 }
 
 impl FrictionConstants<f64> {
+    /// The constants of a cylinder's friction data.
+    pub fn of(f: &crate::model::controller::Friction) -> Self {
+        FrictionConstants {
+            bristle: f.bristle,
+            standstill: f.standstill,
+            softening: f.softening,
+            viscous_scale: f.viscous_scale,
+            standstill_filter: f.standstill_filter,
+        }
+    }
+
     /// The published constants (vdc-control.md §4): z_ss 5e-4 m, δ1 3e4 s/m, δ 1 N⁻¹, φ_v 5,
     /// filter 10 s⁻¹.
     pub const PUBLISHED: Self = FrictionConstants {

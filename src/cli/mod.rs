@@ -16,6 +16,7 @@ mod control;
 mod eval;
 mod forward;
 mod generate;
+mod identify;
 mod plausible;
 mod report;
 mod simulate;
@@ -60,6 +61,8 @@ enum Command {
     Draw(DrawArgs),
     /// Closed-loop simulation: the hydraulic plant under a controller along a motion.
     Simulate(simulate::Args),
+    /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
+    Identify(identify::Args),
 }
 
 /// Arguments of `vdcgen draw`.
@@ -129,6 +132,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Trajectory(a)) => trajectory::run(a, false),
         Some(Command::Draw(a)) => draw(a),
         Some(Command::Simulate(a)) => simulate::run(a),
+        Some(Command::Identify(a)) => identify::run(a),
     }
 }
 

@@ -162,10 +162,36 @@ fn number(field: &str, delimiter: Delimiter) -> Option<f64> {
 /// The file is streamed: only the samples are kept (memory proportional to them, not to the
 /// file, and bounded by [`MAX_SAMPLES`]); comment and blank lines are dropped as they are read.
 pub fn read_csv_file(path: &Path, model: &Model, options: &ReadOptions) -> Result<Sampled, MotionError> {
+    read_csv_file_keeping(path, model, options, &[], false).map(|(m, _)| m)
+}
+
+/// The columns of a motion file other than time and the coordinates that a reader asked
+/// [`read_csv_file_keeping`] for: per sample, one value per name asked (NaN where the file has
+/// no such column), and which names the file has.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kept {
+    /// Per name asked, whether the header has it.
+    pub present: Vec<bool>,
+    /// Per sample, per name asked.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// [`read_csv_file`], keeping also the columns named in `keep` (each must be a column a motion
+/// file may have besides time and the coordinates, such as `pressure_a_lift_Pa`; one the file
+/// lacks reads as NaN). With `other_columns`, columns the model does not know are ignored (a
+/// log carries more signals than vdcgen reads) instead of refused.
+pub fn read_csv_file_keeping(
+    path: &Path,
+    model: &Model,
+    options: &ReadOptions,
+    keep: &[String],
+    other_columns: bool,
+) -> Result<(Sampled, Kept), MotionError> {
     let file = crate::codegen::source::BoundedReader::open(path, MAX_MOTION_BYTES)
         .map_err(|e| MotionError::Read(e.to_string()))?;
     let name = path.display().to_string();
-    parse(std::io::BufReader::with_capacity(1 << 16, file), &name, model, options).map_err(|e| match e {
+    let input = std::io::BufReader::with_capacity(1 << 16, file);
+    parse(input, &name, model, options, keep, other_columns).map_err(|e| match e {
         // A read error (past the limit, not UTF-8, an I/O error) names the file.
         MotionError::Read(reason) => MotionError::Read(format!("{name}: {reason}")),
         other => other,
@@ -305,7 +331,7 @@ pub fn read_csv(
     model: &Model,
     options: &ReadOptions,
 ) -> Result<Sampled, MotionError> {
-    parse(text.as_bytes(), file, model, options)
+    parse(text.as_bytes(), file, model, options, &[], false).map(|(m, _)| m)
 }
 
 /// [`read_csv`] of a stream ([`read_csv_file`] streams a file through it).
@@ -314,7 +340,9 @@ fn parse<R: std::io::BufRead>(
     file: &str,
     model: &Model,
     options: &ReadOptions,
-) -> Result<Sampled, MotionError> {
+    keep: &[String],
+    other_columns: bool,
+) -> Result<(Sampled, Kept), MotionError> {
     let line_err =
         |line: u64, message: String| MotionError::Line { file: file.into(), line: line as usize, message };
     let read_err = |e: std::io::Error| MotionError::Read(e.to_string());
@@ -354,11 +382,12 @@ fn parse<R: std::io::BufRead>(
     };
     let fields: Vec<&str> = header.iter().collect();
     let hline = line_of(&header);
-    let columns = read_header(&fields, model, delimiter).map_err(|problems| MotionError::Header {
-        file: file.into(),
-        line: hline as usize,
-        problems,
-    })?;
+    let columns = read_header(&fields, model, delimiter, other_columns)
+        .map_err(|problems| MotionError::Header { file: file.into(), line: hline as usize, problems })?;
+    // Per header field, the index of the kept name it is.
+    let kept_at: Vec<Option<usize>> = fields.iter().map(|f| keep.iter().position(|k| k == f)).collect();
+    let present: Vec<bool> = (0..keep.len()).map(|k| kept_at.contains(&Some(k))).collect();
+    let mut kept = Vec::new();
     let nq = model.coordinates.len();
     let has = |order: usize| -> Vec<bool> {
         (0..nq).map(|k| columns.contains(&Column::Coordinate { k, order })).collect()
@@ -388,11 +417,13 @@ fn parse<R: std::io::BufRead>(
         }
         let mut t = f64::NAN;
         let mut row = [vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]];
+        let mut kept_row = vec![f64::NAN; keep.len()];
         for (j, (field, col)) in r.iter().zip(&columns).enumerate() {
-            let target = match *col {
-                Column::Time => &mut t,
-                Column::Coordinate { k, order } => &mut row[order][k],
-                Column::Output => continue,
+            let target = match (*col, kept_at[j]) {
+                (Column::Time, _) => &mut t,
+                (Column::Coordinate { k, order }, _) => &mut row[order][k],
+                (Column::Output, Some(k)) => &mut kept_row[k],
+                (Column::Output, None) => continue,
             };
             let name = clip(fields[j]);
             let v = number(field, delimiter).ok_or_else(|| {
@@ -439,6 +470,9 @@ fn parse<R: std::io::BufRead>(
         }
         time.push(t);
         lines.push(line as u32);
+        if !keep.is_empty() {
+            kept.push(kept_row);
+        }
         for (v, r) in values.iter_mut().zip(row) {
             v.push(r);
         }
@@ -487,7 +521,7 @@ fn parse<R: std::io::BufRead>(
     } else {
         Derivatives::Mixed { window: options.window, coordinates: sources }
     };
-    Ok(Sampled { time, theta, theta_dot, theta_ddot, derivatives })
+    Ok((Sampled { time, theta, theta_dot, theta_ddot, derivatives }, Kept { present, values: kept }))
 }
 
 #[cfg(test)]

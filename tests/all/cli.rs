@@ -652,3 +652,45 @@ fn a_cylinder_pair_reports_the_force_of_each() {
     assert_eq!(rows, 501);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `vdcgen identify --weigh --json` reads `vdcgen simulate -o`'s CSV as a log (its columns for
+/// bodies the weighing's model lacks ignored) and prints the documented keys; a log held still
+/// weighs the mass and leaves the centre of mass undetermined.
+#[test]
+fn identify_weighs_a_simulated_log() {
+    let dir = scratch("identify");
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("model.yaml")).unwrap();
+    let at = text.find("\nend_effector: D22").unwrap();
+    let load = "\n  - name: load\n    frame: D22\n    mass: 150\n    com: [0, 0, 0]\n    inertia: [[0, 0, 0], [0, 0, 0], [0, 0, 0]]\n";
+    let truth = dir.join("truth.yaml");
+    std::fs::write(&truth, format!("{}{load}{}", &text[..at], &text[at..])).unwrap();
+    let csv = dir.join("log.csv");
+    let (truth, csv) = (truth.to_str().unwrap(), csv.to_str().unwrap());
+    let o = vdcgen(&["simulate", "--model", truth, "--motion", "joint", "--duration", "3", "-o", csv]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = vdcgen(&["identify", "--log", csv, "--weigh", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    for key in ["payload_mass_kg", "payload_mass_sigma_kg", "residual_rms_N", "condition_number"] {
+        assert!(v[key].is_f64(), "{key}: {v}");
+    }
+    assert_eq!(v["payload_com_m"].as_array().map(Vec::len), Some(3), "{v}");
+    let mass = v["payload_mass_kg"].as_f64().unwrap();
+    assert!((mass - 150.0).abs() < 1e-3, "{v}");
+    // Held still at home: the forces give the mass; of the centre of mass only its component
+    // across gravity, a mix of x and y here, so no component alone.
+    let still = dir.join("still.csv");
+    let mut rows = String::from("t,theta1,theta2,x3,force_lift_N,force_tilt_N,force_extension_N\n");
+    for i in 0..50 {
+        let t = f64::from(i) * 0.01;
+        rows += &format!("{t},0.7853981633974483,-1.5707963267948966,0.5,57433.4,34391.1,-3996.8\n");
+    }
+    std::fs::write(&still, rows).unwrap();
+    let o = vdcgen(&["identify", "--log", still.to_str().unwrap(), "--weigh", "--smooth", "11", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["payload_mass_kg"].as_f64().is_some_and(|m| m > 0.0), "{v}");
+    let undetermined = v["payload_com_m"].as_array().unwrap().iter().filter(|c| c.is_null()).count();
+    assert_eq!(undetermined, 3, "{v}");
+    std::fs::remove_dir_all(&dir).ok();
+}

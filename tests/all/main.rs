@@ -15,6 +15,7 @@ mod docs;
 mod f32;
 mod generated;
 mod generated_control;
+mod identify;
 mod model_errors;
 mod physics;
 mod properties;

@@ -170,16 +170,8 @@ impl Plant {
             let missing = |field| PlantError::Incomplete { name: c.name.clone(), field };
             let chambers = Chambers::from_cylinder(c).ok_or_else(|| missing("hose_volumes"))?;
             let valve = hydraulics::valve_coefficients(c, &h).ok_or_else(|| missing("valve_nominal_flow"))?;
-            let friction = c.friction.filter(|_| options.friction).map(|f| {
-                let k = FrictionConstants {
-                    bristle: f.bristle,
-                    standstill: f.standstill,
-                    softening: f.softening,
-                    viscous_scale: f.viscous_scale,
-                    standstill_filter: f.standstill_filter,
-                };
-                (k, f.parameters)
-            });
+            let friction =
+                c.friction.filter(|_| options.friction).map(|f| (FrictionConstants::of(&f), f.parameters));
             cylinders.push(CylinderData {
                 chambers,
                 valve,

@@ -91,6 +91,7 @@ pub(super) fn read_header(
     fields: &[&str],
     model: &Model,
     delimiter: Delimiter,
+    other_columns: bool,
 ) -> Result<Vec<Column>, Vec<String>> {
     let known = known_columns(model);
     let names: Vec<&str> = known.iter().map(|(n, _)| n.as_str()).collect();
@@ -123,6 +124,8 @@ pub(super) fn read_header(
                 unshown += 1;
                 columns.push(Column::Output);
             }
+            // A log's other signals, when the reader ignores them.
+            None if other_columns && !name.is_empty() => columns.push(Column::Output),
             None if name.is_empty() => {
                 problems.push(format!("column {} has no name", j + 1));
                 columns.push(Column::Output);

@@ -1,0 +1,118 @@
+//! `vdcgen identify --weigh`: the payload at the end effector from a log of encoders and
+//! chamber pressures ([`vdcgen::identify`]).
+
+use super::{engine, Failure};
+use std::path::PathBuf;
+use vdcgen::identify::{self, ForceSource, WeighOptions};
+use vdcgen::trajectory::{Delimiter, ReadOptions};
+
+/// Arguments of `vdcgen identify`.
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: super::args::ModelArg,
+    #[command(flatten)]
+    engine: super::args::EngineArg,
+    /// The log: a CSV with `t`, every coordinate (rates and accelerations optional), per
+    /// cylinder `pressure_a_<c>_Pa` and `pressure_b_<c>_Pa` (or `force_<c>_N`), per drive
+    /// `torque_<d>_Nm`; `vdcgen simulate -o`'s CSV is one.
+    #[arg(long)]
+    log: PathBuf,
+    /// Field separator of the log: `,`, `;` or `tab` [default: detected].
+    #[arg(long, value_name = "SEP")]
+    delimiter: Option<Delimiter>,
+    /// Samples in the smoothing differentiator's window (for rates and accelerations the log
+    /// does not give): 161 at 1 kHz, 0.16 s, keeps the published encoders' noise (σ 1e-4 rad)
+    /// out of the accelerations.
+    #[arg(long, default_value_t = 161)]
+    smooth: usize,
+    /// Weigh the payload at the end effector: its mass and centre of mass (in the end
+    /// effector's frame), everything else from the model file.
+    #[arg(long, required = true)]
+    weigh: bool,
+    /// Read `vdcgen simulate --noise`'s CSV as the sensors saw it: its `_measured` encoders
+    /// (differentiated) and pressures.
+    #[arg(long)]
+    measured: bool,
+    /// Take the piston forces as they are (without the model's cylinder friction).
+    #[arg(long)]
+    no_friction: bool,
+    /// How long the residuals stay correlated, s (the standard deviations' Newey–West lag).
+    #[arg(long, default_value_t = 0.25, value_parser = super::args::number)]
+    correlation_time: f64,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `vdcgen identify`.
+pub fn run(a: Args) -> Result<(), Failure> {
+    let model = a.model.load()?.model;
+    if a.smooth < 3 {
+        return Err(Failure::usage(format!("--smooth {} is too small: at least 3 samples", a.smooth)));
+    }
+    if !(a.correlation_time.is_finite() && a.correlation_time >= 0.0) {
+        return Err(Failure::usage(format!(
+            "--correlation-time {} is not a duration: expected seconds ≥ 0",
+            a.correlation_time
+        )));
+    }
+    let options = ReadOptions { window: a.smooth, delimiter: a.delimiter };
+    let log = identify::read_log(&a.log, &model, &options, a.measured).map_err(Failure::usage)?;
+    let mut e = engine(&model, a.engine.engine)?;
+    let start = std::time::Instant::now();
+    let w = identify::weigh(
+        &model,
+        e.as_mut(),
+        &log,
+        WeighOptions { friction: !a.no_friction, correlation_time: a.correlation_time },
+    )
+    .map_err(|err| Failure::Domain(err.to_string()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    if a.json {
+        let v = serde_json::json!({
+            "model": model.name,
+            "engine": e.name(),
+            "samples": w.samples,
+            "payload_mass_kg": w.mass,
+            "payload_mass_sigma_kg": w.mass_sigma,
+            "payload_com_m": w.com,
+            "payload_com_sigma_m": w.com_sigma,
+            "residual_rms_N": w.residual_rms,
+            "condition_number": w.condition_number,
+            "seconds": seconds,
+        });
+        outln!("{v}");
+        return Ok(());
+    }
+    let ee = &model.frames[model.end_effector.0].name;
+    outln!("model `{}`: {} samples of {}, {} engine", model.name, w.samples, a.log.display(), e.name());
+    let how: Vec<String> = model
+        .cylinders
+        .iter()
+        .zip(&log.sources)
+        .map(|(c, s)| {
+            let s = match s {
+                ForceSource::Pressures if a.no_friction => "pressures, friction not subtracted",
+                ForceSource::Pressures => "pressures less the model's friction",
+                ForceSource::PressuresNoFriction => "pressures (the model has no friction)",
+                ForceSource::Logged => "the logged force",
+            };
+            format!("{} from {s}", c.name)
+        })
+        .collect();
+    outln!("  forces: {}", how.join("; "));
+    outln!("  payload mass {:.2} kg ± {:.2} kg (1σ)", w.mass, w.mass_sigma);
+    let mm = |k: usize| match w.com[k].is_nan() {
+        true => "not determined by this log".to_string(),
+        false => format!("{:.1} ± {:.1} mm", w.com[k] * 1e3, w.com_sigma[k] * 1e3),
+    };
+    outln!("  centre of mass in `{ee}` axes: x {}, y {}, z {}", mm(0), mm(1), mm(2));
+    outln!(
+        "  residual RMS {:.1} N, condition number {:.3e}, weighed in {:.1} ms",
+        w.residual_rms,
+        w.condition_number,
+        seconds * 1e3
+    );
+    Ok(())
+}

@@ -1,0 +1,150 @@
+//! Load weighing (`vdcgen::identify::weigh`) on simulated truth: the plant is a second model
+//! file (`docs/examples/iha_200kg_load.yaml`), model.yaml with a 200 kg load the weighing's
+//! model does not know, 10 cm ahead of and 5 cm below the end effector `D22`; the log is the closed loop's along the joint demo. The
+//! plant integrates the forward dynamics of the loaded crane and its hydraulics; the weighing
+//! runs the unloaded model's inverse dynamics and its wrench map on the logged encoders and
+//! pressures: the two share the recursion's code but not its direction, and nothing of the
+//! load.
+
+use std::fmt::Write as _;
+use vdcgen::codegen::model::Model;
+use vdcgen::engine::GenericEngine;
+use vdcgen::identify::{self, WeighOptions, Weighed};
+use vdcgen::simulate::closed_loop::{self, LoopOptions, Motion, Uncertainty};
+use vdcgen::trajectory::ReadOptions;
+
+const LOAD: (f64, [f64; 2]) = (200.0, [0.10, -0.05]);
+
+fn model_text() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
+}
+
+/// The weighing guide's example plant, `docs/examples/iha_200kg_load.yaml`: model.yaml with a
+/// 200 kg point load at [`LOAD`]'s centre of mass.
+const EXAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/examples/iha_200kg_load.yaml");
+
+/// The example's lines that are not model.yaml's: its header comment and the load's body.
+fn example_parts() -> (String, String, String) {
+    let text = std::fs::read_to_string(EXAMPLE).unwrap();
+    let header_end = text.find("# vdcgen model:").expect("model.yaml's first line");
+    let body_at = text.find("\n  - name: unknown_load").expect("the load's body");
+    let body_end = text.find("\nend_effector: D22").expect("model.yaml's end effector");
+    (text[..header_end].to_string(), text[body_at..body_end].to_string(), text)
+}
+
+/// The example plant with the load's mass `mass`.
+fn loaded(mass: f64) -> Model {
+    let (_, body, text) = example_parts();
+    let text = text.replace(&body, &body.replace("mass: 200\n", &format!("mass: {mass}\n")));
+    Model::from_str_named(&text, EXAMPLE).unwrap()
+}
+
+/// The example is model.yaml and the load: nothing else drifts.
+#[test]
+fn the_weighing_example_is_model_yaml_with_a_load() {
+    let (header, body, text) = example_parts();
+    assert_eq!(text.replacen(&header, "", 1).replacen(&body, "", 1), model_text());
+    let load = loaded(LOAD.0).bodies.pop().unwrap();
+    assert_eq!((load.name.as_str(), load.mass), ("unknown_load", LOAD.0));
+    assert_eq!([load.com.x, load.com.y, load.com.z], [LOAD.1[0], LOAD.1[1], 0.0]);
+}
+
+/// `duration` s of the joint demo on `plant` under VDC, written as a log of what a machine's
+/// logger records: time, the encoders and the chamber pressures, measured (with the published
+/// noise) or true; or, with `all`, the closed loop's whole CSV (true rates and accelerations
+/// included).
+fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathBuf {
+    let mut o = LoopOptions::published(plant, Motion::Joint);
+    (o.duration, o.noise, o.uncertainty) = (duration, noise, Uncertainty::None);
+    let names = closed_loop::columns(plant, noise);
+    let mut pick: Vec<(String, usize)> = Vec::new();
+    let col = |n: &str| names.iter().position(|c| c == n).unwrap_or_else(|| panic!("no column {n}"));
+    if all {
+        pick = names.iter().enumerate().map(|(i, n)| (n.clone(), i)).collect();
+    } else {
+        let m = if noise { "_measured" } else { "" };
+        pick.push(("t".into(), 0));
+        for (c, u) in [("theta1", "rad"), ("theta2", "rad"), ("x3", "m")] {
+            pick.push((c.into(), col(&format!("{c}{m}_{u}"))));
+        }
+        for c in &plant.cylinders {
+            for side in ["a", "b"] {
+                pick.push((
+                    format!("pressure_{side}_{}_Pa", c.name),
+                    col(&format!("pressure_{side}{m}_{}_Pa", c.name)),
+                ));
+            }
+        }
+    }
+    let mut text = pick.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(",") + "\n";
+    closed_loop::run(plant, &o, &mut |row, _| {
+        let fields: Vec<String> = pick.iter().map(|(_, i)| format!("{}", row[*i])).collect();
+        writeln!(text, "{}", fields.join(",")).unwrap();
+        Ok(())
+    })
+    .unwrap();
+    let path = std::env::temp_dir().join(format!(
+        "vdcgen-identify-{}-{}-{noise}-{all}-{duration}.csv",
+        std::process::id(),
+        plant.bodies.last().map_or(0.0, |b| b.mass)
+    ));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn weigh(model: &Model, path: &std::path::Path, window: usize) -> Weighed {
+    let l = identify::read_log(path, model, &ReadOptions::window(window), false).unwrap();
+    let mut e = GenericEngine::new(model.clone());
+    identify::weigh(model, &mut e, &l, WeighOptions::default()).unwrap()
+}
+
+/// A noise-free log with the closed loop's true rates and accelerations (`vdcgen simulate
+/// -o`'s CSV as it is): the weighing gives the load back to 7.7e-8 of its mass and 6.4e-7 m of
+/// its centre of mass (measured; what is left is the friction states' integration, per sample
+/// here and within the plant's step there). Tolerances 1e-6 and 1e-5 m.
+#[test]
+fn weighing_a_noise_free_log_gives_the_load_back() {
+    let model = Model::from_str_named(&model_text(), "model.yaml").unwrap();
+    let path = log(&loaded(LOAD.0), 5.0, false, true);
+    let w = weigh(&model, &path, 11);
+    std::fs::remove_file(&path).ok();
+    eprintln!("{w:?}");
+    assert!((w.mass - LOAD.0).abs() < 1e-6 * LOAD.0, "{w:?}");
+    for k in 0..2 {
+        assert!((w.com[k] - LOAD.1[k]).abs() < 1e-5, "{w:?}");
+    }
+    assert!(w.com[2].is_nan(), "a planar crane's load across its plane is not felt: {w:?}");
+}
+
+/// 30 s of the joint demo with the published sensor noise (encoders σ 1e-4 rad or m, pressures
+/// 0.22 bar), rates and accelerations differentiated over 161 samples: the mass within 1 % of
+/// the truth and within 2σ, the centre of mass within 2σ. Measured: 200.15 ± 0.26 kg, x 94.1 ±
+/// 10.2 mm, y −48.4 ± 17.3 mm. Negative controls: the lift cylinder's bore 1 % larger in the
+/// weighing's model (245.5 kg), and 10 s of a 250 kg load (249.1 kg), each miss the 200 kg by more than 1 % and 2σ.
+#[test]
+fn weighing_a_noisy_log_finds_the_load_within_its_sigma() {
+    let text = model_text();
+    let model = Model::from_str_named(&text, "model.yaml").unwrap();
+    let path = log(&loaded(LOAD.0), 30.0, true, false);
+    let w = weigh(&model, &path, 161);
+    eprintln!("{w:?}");
+    let good = |w: &Weighed| (w.mass - LOAD.0).abs() < (0.01 * LOAD.0).min(2.0 * w.mass_sigma);
+    assert!(good(&w), "{w:?}");
+    for k in 0..2 {
+        assert!((w.com[k] - LOAD.1[k]).abs() < 2.0 * w.com_sigma[k], "{w:?}");
+    }
+    // (a) A wrong cylinder area.
+    let (bore, wider) = ("    bore: 0.080                      # piston diameter", "    bore: 0.0808");
+    assert_eq!(text.matches(bore).count(), 1, "model.yaml's lift bore");
+    let wrong = Model::from_str_named(&text.replacen(bore, wider, 1), "wider.yaml").unwrap();
+    let a = weigh(&wrong, &path, 161);
+    eprintln!("wrong area: {a:?}");
+    assert!(!good(&a), "negative control (a): {a:?}");
+    std::fs::remove_file(&path).ok();
+    // (b) A log of another load.
+    let other = log(&loaded(250.0), 10.0, true, false);
+    let b = weigh(&model, &other, 161);
+    std::fs::remove_file(&other).ok();
+    eprintln!("another load: {b:?}");
+    assert!(!good(&b), "negative control (b): {b:?}");
+}
