@@ -72,6 +72,20 @@ def test_analyses_equal_the_cli(model):
     np.testing.assert_array_equal(r["matrix"], want["regressor"])
 
 
+def test_linkage_and_pair_model_equals_the_cli():
+    # The full excavator: a slew drive, twin boom cylinders (count: 2) and the bucket on a
+    # four-bar linkage, through the package as through the program.
+    path = ROOT / "tests" / "models" / "excavator_full.yaml"
+    excavator = vdcgen.Model(path)
+    theta, td, tdd = (x[0] for x in states(excavator, 1, seed=3))
+    fmt = lambda v: ",".join(repr(float(x)) for x in v)  # noqa: E731
+    want = cli_eval(theta, "--engine", "generic", "--theta-dot", fmt(td), "--theta-ddot", fmt(tdd),
+                    "--derivatives", model=path)
+    assert excavator.evaluate(theta, td, tdd, derivatives=True) == want
+    assert len(want["actuator_forces"]) == 3 and len(want["actuator_torques"]) == 1
+    assert excavator.evaluate(theta + 0.01, td, tdd)["actuator_forces"] != want["actuator_forces"]
+
+
 def test_batched_equals_single_state(model):
     theta, td, tdd = states(model, 50)
     wrench = np.tile([10.0, -20.0, 30.0, 1.0, 2.0, -3.0], (50, 1))
