@@ -383,6 +383,9 @@ const CASES: &[(&str, &str, usize, &str)] = &[
     ("joint_damping_errors.yaml", "joint damping must not be negative, found -0.1", 84, "joint_damping.default"),
     ("joint_damping_errors.yaml", "non-finite result (inf)", 86, "joint_damping.coordinates.theta1"),
     ("joint_damping_errors.yaml", "joint damping must not be negative, found -5", 87, "joint_damping.coordinates.x2"),
+    // Cylinder groups and linkages.
+    ("cylinder_count_zero.yaml", "count 0 is outside 1 to 8", 20, "cylinders[0].count"),
+    ("four_bar_cannot_close.yaml", "the four-bar of cylinder `lift` cannot close", 33, "structures[0].revolute.home"),
     ("joint_damping_errors.yaml", "no coordinate named `thta1`", 88, "joint_damping.coordinates.thta1"),
 ];
 

@@ -94,7 +94,7 @@ impl Cylinders {
                     ctx.error(
                         ModelError::at(
                             format!("{p}.count"),
-                            format!("count {n} is not a number of cylinders"),
+                            format!("count {n} is outside 1 to {MAX_COUNT}"),
                         )
                         .expected(format!("1 to {MAX_COUNT} identical cylinders on one valve")),
                     );
