@@ -98,14 +98,14 @@ fn weigh(model: &Model, path: &std::path::Path, window: usize) -> Weighed {
     identify::weigh(model, &mut e, &l, WeighOptions::default()).unwrap()
 }
 
-/// A noise-free log with the closed loop's true rates and accelerations (`vdcgen simulate
-/// -o`'s CSV as it is): the weighing gives the load back to 7.7e-8 of its mass and 6.4e-7 m of
+/// 3 s of a noise-free log with the closed loop's true rates and accelerations (`vdcgen simulate
+/// -o`'s CSV as it is): the weighing gives the load back to 1.0e-7 of its mass and 2.3e-6 m of
 /// its centre of mass (measured; what is left is the friction states' integration, per sample
 /// here and within the plant's step there). Tolerances 1e-6 and 1e-5 m.
 #[test]
 fn weighing_a_noise_free_log_gives_the_load_back() {
     let model = Model::from_str_named(&model_text(), "model.yaml").unwrap();
-    let path = log(&loaded(LOAD.0), 5.0, false, true);
+    let path = log(&loaded(LOAD.0), 3.0, false, true);
     let w = weigh(&model, &path, 11);
     std::fs::remove_file(&path).ok();
     eprintln!("{w:?}");
@@ -120,7 +120,7 @@ fn weighing_a_noise_free_log_gives_the_load_back() {
 /// 0.22 bar), rates and accelerations differentiated over 161 samples: the mass within 1 % of
 /// the truth and within 2σ, the centre of mass within 2σ. Measured: 200.15 ± 0.26 kg, x 94.1 ±
 /// 10.2 mm, y −48.4 ± 17.3 mm. Negative controls: the lift cylinder's bore 1 % larger in the
-/// weighing's model (245.5 kg), and 10 s of a 250 kg load (249.1 kg), each miss the 200 kg by more than 1 % and 2σ.
+/// weighing's model (245.5 kg), and 5 s of a 250 kg load (245.9 ± 1.9 kg), each miss the 200 kg by more than 1 % and 2σ.
 #[test]
 fn weighing_a_noisy_log_finds_the_load_within_its_sigma() {
     let text = model_text();
@@ -142,7 +142,7 @@ fn weighing_a_noisy_log_finds_the_load_within_its_sigma() {
     assert!(!good(&a), "negative control (a): {a:?}");
     std::fs::remove_file(&path).ok();
     // (b) A log of another load.
-    let other = log(&loaded(250.0), 10.0, true, false);
+    let other = log(&loaded(250.0), 5.0, true, false);
     let b = weigh(&model, &other, 161);
     std::fs::remove_file(&other).ok();
     eprintln!("another load: {b:?}");
