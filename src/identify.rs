@@ -212,8 +212,9 @@ pub struct Weighed {
     /// [`WeighOptions::correlation_time`]).
     pub mass_sigma: f64,
     /// Centre of mass in the end-effector frame's axes, m; NaN for a component the log does not
-    /// determine (one no actuator feels, such as a planar machine's across its plane; or, held
-    /// still, the one along gravity).
+    /// determine by itself: one no actuator feels (a planar machine's across its plane), or one
+    /// that the undetermined direction mixes in (held still, the centre of mass along gravity
+    /// is not determined: every axis gravity's direction has a share of).
     pub com: [f64; 3],
     /// Their standard deviations, m (first order in the estimate's covariance); NaN where the
     /// component is undetermined.
