@@ -12,7 +12,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen::codegen::inertial::STANDARD_PARAMETER_NAMES;
 use vdcgen::codegen::model::{CoordinateKind, Model};
@@ -79,10 +79,25 @@ struct Inner {
     parameters: Vec<f64>,
 }
 
-/// Takes a lock; a panic in another call (caught by PyO3 as an exception) leaves the engine
-/// usable: every call overwrites the scratch space it reads.
+/// Takes a lock where the GIL is released; a panic in another call (caught by PyO3 as an
+/// exception) leaves the engine usable: every call overwrites the scratch space it reads.
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Takes a lock while holding the GIL, without ever waiting for it with the GIL held: the
+/// holder may itself be waiting for the GIL (a call that builds Python objects under the lock
+/// can run a finalizer, and the interpreter hands the GIL to another thread there), and a
+/// thread blocked on the lock with the GIL would wait for it forever. So the lock is tried, and
+/// while it is taken the GIL is released for a moment, as often as needed.
+fn lock_gil<'a, T>(py: Python<'_>, m: &'a Mutex<T>) -> MutexGuard<'a, T> {
+    loop {
+        match m.try_lock() {
+            Ok(g) => return g,
+            Err(TryLockError::Poisoned(p)) => return p.into_inner(),
+            Err(TryLockError::WouldBlock) => py.allow_threads(std::thread::yield_now),
+        }
+    }
 }
 
 /// A model error as Python shows it: `ModelError: <message>`, without the command line's
@@ -217,8 +232,8 @@ impl _Engine {
 
     /// `"generic"` or `"generated"`.
     #[getter]
-    fn engine(&self) -> &'static str {
-        lock(&self.inner).engine.name()
+    fn engine(&self, py: Python<'_>) -> &'static str {
+        lock_gil(py, &self.inner).engine.name()
     }
 
     /// The model's name.
@@ -256,7 +271,7 @@ impl _Engine {
     /// The runtime parameters in force.
     #[getter]
     fn parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &lock(&self.inner).parameters)
+        PyArray1::from_slice(py, &lock_gil(py, &self.inner).parameters)
     }
 
     /// The model file's values of the runtime parameters.
@@ -267,7 +282,7 @@ impl _Engine {
 
     /// Sets the runtime parameters (every later evaluation uses them); on an error (a
     /// `DomainError`: a wrong length, a value that is not finite) the old ones stay.
-    fn set_parameters(&self, values: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    fn set_parameters(&self, py: Python<'_>, values: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let v = values.as_slice()?;
         // Both engines then refuse the same values (the generated one checks them only when a
         // state is evaluated).
@@ -275,7 +290,7 @@ impl _Engine {
             let name = self.model.parameter_names().get(i).cloned().unwrap_or_default();
             return Err(DomainError::new_err(format!("parameters[{i}] ({name}) is not finite ({})", v[i])));
         }
-        let mut inner = lock(&self.inner);
+        let mut inner = lock_gil(py, &self.inner);
         inner.engine.set_parameters(v).map_err(domain_error)?;
         inner.parameters.clear();
         inner.parameters.extend_from_slice(v);
@@ -424,7 +439,7 @@ impl _Engine {
         regressor: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = self.one(theta, theta_dot, theta_ddot, wrench)?;
-        let mut inner = lock(&self.inner);
+        let mut inner = lock_gil(py, &self.inner);
         let e = &mut inner.engine;
         e.evaluate(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         if derivatives {
@@ -493,7 +508,7 @@ impl _Engine {
         wrench: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = self.one(theta, theta_dot, theta_ddot, wrench)?;
-        let mut inner = lock(&self.inner);
+        let mut inner = lock_gil(py, &self.inner);
         let e = &mut inner.engine;
         e.evaluate_derivatives(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         let n = self.zeros.len();
@@ -518,7 +533,7 @@ impl _Engine {
         wrench: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let s = self.one(theta, theta_dot, theta_ddot, wrench)?;
-        let mut inner = lock(&self.inner);
+        let mut inner = lock_gil(py, &self.inner);
         let e = &mut inner.engine;
         e.evaluate_regressor(&s.theta, &s.theta_dot, &s.theta_ddot, &s.wrench).map_err(domain_error)?;
         let d = PyDict::new(py);
@@ -611,7 +626,7 @@ impl _Engine {
 
     /// The VDC controller of this model in `mode` (`"joint"` or `"cartesian"`), of this engine's kind.
     #[pyo3(signature = (mode="joint"))]
-    fn controller(&self, mode: &str) -> PyResult<_Controller> {
+    fn controller(&self, py: Python<'_>, mode: &str) -> PyResult<_Controller> {
         let mode = match mode {
             "joint" => Mode::Joint,
             "cartesian" => Mode::Cartesian,
@@ -621,7 +636,7 @@ impl _Engine {
                 )))
             }
         };
-        let generated = lock(&self.inner).engine.name() == "generated";
+        let generated = lock_gil(py, &self.inner).engine.name() == "generated";
         let engine: Box<dyn ControlEngine + Send + Sync> = if generated {
             Box::new(GeneratedControlEngine::for_model(&self.model, mode).map_err(domain_error)?)
         } else {
@@ -702,25 +717,25 @@ impl _Controller {
         measurement: PyReadonlyArray1<'py, f64>,
         reference: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut inner = lock(&self.inner);
+        let mut inner = lock_gil(py, &self.inner);
         let c = inner.engine.step(measurement.as_slice()?, reference.as_slice()?).map_err(domain_error)?;
         Ok(PyArray1::from_slice(py, c))
     }
 
     /// The controller state after the last successful tick.
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, lock(&self.inner).engine.state())
+        PyArray1::from_slice(py, lock_gil(py, &self.inner).engine.state())
     }
 
     /// Back to a fresh controller.
-    fn reset(&self) {
-        lock(&self.inner).engine.reset();
+    fn reset(&self, py: Python<'_>) {
+        lock_gil(py, &self.inner).engine.reset();
     }
 
     /// The configuration in force: slot name → value (a float, or an array of the slot's shape).
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let inner = lock(&self.inner);
+        let inner = lock_gil(py, &self.inner);
         for s in self.layout.slots(Group::Config) {
             let v = &inner.config[s.range()];
             if s.dims.is_empty() {
@@ -736,7 +751,8 @@ impl _Controller {
     /// all), checks the whole configuration, and resets the controller to it. On an error (a
     /// `ConfigError`) nothing changes.
     fn configure(&self, values: &Bound<'_, PyDict>) -> PyResult<()> {
-        let mut inner = lock(&self.inner);
+        let py = values.py();
+        let mut inner = lock_gil(py, &self.inner);
         let mut next = inner.config.clone();
         for (k, v) in values.iter() {
             let name: String = k.extract()?;

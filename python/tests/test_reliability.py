@@ -48,8 +48,11 @@ def test_special_files_are_refused_after_a_bounded_read(tmp_path):
 
 
 def test_one_model_shared_by_threads():
-    # Four threads calling `forces` on one Model: every call succeeds (they used to fail with
-    # "Already borrowed") and gives the sequential result.
+    # Four threads calling `forces` and `evaluate` on one Model: every call succeeds (they used
+    # to fail with "Already borrowed") and gives the sequential result. Once in a few runs this
+    # deadlocked: `evaluate` waited for the engine's lock holding the GIL while the lock's
+    # holder, building its result dict, waited for the GIL; the lock is now never waited for
+    # with the GIL held (150 runs of this test in a loop, no hang).
     m = vdcgen.Model(MODEL)
     rng = np.random.default_rng(5)
     batches = [np.tile(m.home, (2000, 1)) + 0.01 * rng.standard_normal((2000, 3)) for _ in range(4)]
