@@ -96,6 +96,17 @@ impl FrictionConstants<f64> {
         }
     }
 
+    /// The same constants in another scalar type (`Sym::lit` for a traced graph).
+    pub fn map<T>(self, f: impl Fn(f64) -> T) -> FrictionConstants<T> {
+        FrictionConstants {
+            bristle: f(self.bristle),
+            standstill: f(self.standstill),
+            softening: f(self.softening),
+            viscous_scale: f(self.viscous_scale),
+            standstill_filter: f(self.standstill_filter),
+        }
+    }
+
     /// The published constants (vdc-control.md §4): z_ss 5e-4 m, δ1 3e4 s/m, δ 1 N⁻¹, φ_v 5,
     /// filter 10 s⁻¹.
     pub const PUBLISHED: Self = FrictionConstants {
@@ -568,13 +579,7 @@ pub(crate) mod tests {
                 hose_volumes: c.hose_volumes.map(lit),
                 stroke: lit(c.stroke),
             };
-            let fs = FrictionConstants {
-                bristle: lit(f.bristle),
-                standstill: lit(f.standstill),
-                softening: lit(f.softening),
-                viscous_scale: lit(f.viscous_scale),
-                standstill_filter: lit(f.standstill_filter),
-            };
+            let fs = f.map(lit);
             all(&cs, &valve.map(lit), &fs, &std::array::from_fn(|k| Sym::input(k as u32)))
         })
         .unwrap();
@@ -636,16 +641,9 @@ pub(crate) mod tests {
             leakage: Some(2e-13),
             friction: Some(friction),
         };
-        let constants = |f: &Friction| FrictionConstants {
-            bristle: f.bristle,
-            standstill: f.standstill,
-            softening: f.softening,
-            viscous_scale: f.viscous_scale,
-            standstill_filter: f.standstill_filter,
-        };
         let friction_force = |c: &Cylinder, xdot: f64, z: f64, w: f64, force: f64| {
             let f = c.friction.as_ref().unwrap();
-            dot(&friction_regressor(&constants(f), xdot, z, w, force), &f.parameters)
+            dot(&friction_regressor(&FrictionConstants::of(f), xdot, z, w, force), &f.parameters)
         };
         let rates = |c: &Cylinder, q: [f64; 2], x: f64, xdot: f64, pa: f64, pb: f64| {
             let oil = Oil { bulk_modulus: BETA, leakage: c.leakage.unwrap() };

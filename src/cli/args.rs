@@ -33,3 +33,12 @@ pub fn number(s: &str) -> Result<f64, String> {
     let t = s.trim();
     t.parse::<f64>().map_err(|_| format!("`{t}` is not a number"))
 }
+
+/// The smoothing differentiator's window of `--smooth`: an odd number of samples, at least 3
+/// (the local fit is centred on its sample).
+pub fn smooth_window(n: usize) -> Result<usize, Failure> {
+    if n < 3 || n.is_multiple_of(2) {
+        return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
+    }
+    Ok(n)
+}

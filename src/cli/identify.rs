@@ -48,16 +48,13 @@ pub struct Args {
 /// Runs `vdcgen identify`.
 pub fn run(a: Args) -> Result<(), Failure> {
     let model = a.model.load()?.model;
-    if a.smooth < 3 {
-        return Err(Failure::usage(format!("--smooth {} is too small: at least 3 samples", a.smooth)));
-    }
     if !(a.correlation_time.is_finite() && a.correlation_time >= 0.0) {
         return Err(Failure::usage(format!(
             "--correlation-time {} is not a duration: expected seconds ≥ 0",
             a.correlation_time
         )));
     }
-    let options = ReadOptions { window: a.smooth, delimiter: a.delimiter };
+    let options = ReadOptions { window: super::args::smooth_window(a.smooth)?, delimiter: a.delimiter };
     let log = identify::read_log(&a.log, &model, &options, a.measured).map_err(Failure::usage)?;
     let mut e = engine(&model, a.engine.engine)?;
     let start = std::time::Instant::now();

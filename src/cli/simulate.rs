@@ -103,10 +103,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
                     "--motion {file}: expected `joint`, `cartesian` or a CSV file (no file {file})"
                 )));
             }
-            if a.smooth < 3 || a.smooth.is_multiple_of(2) {
-                return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
-            }
-            let options = vdcgen::trajectory::ReadOptions::window(a.smooth);
+            let options = vdcgen::trajectory::ReadOptions::window(super::args::smooth_window(a.smooth)?);
             Motion::Samples(
                 vdcgen::trajectory::read_csv_file(path, &model, &options).map_err(Failure::usage)?,
             )

@@ -106,10 +106,7 @@ impl Results {
 
 fn motion(model: &Model, a: &Args) -> Result<Sampled, Failure> {
     if let Some(p) = &a.input {
-        if a.smooth < 3 || a.smooth.is_multiple_of(2) {
-            return Err(Failure::usage("--smooth must be an odd number of samples, at least 3"));
-        }
-        let options = ReadOptions { window: a.smooth, delimiter: a.delimiter };
+        let options = ReadOptions { window: super::args::smooth_window(a.smooth)?, delimiter: a.delimiter };
         let m = trajectory::read_csv_file(p, model, &options).map_err(Failure::usage)?;
         warn_spikes(model, &m, &p.display().to_string());
         return Ok(m);

@@ -117,17 +117,13 @@ impl<S: Scalar> ControlPlan<S> {
         let layout = ControlLayout::new(model, mode);
         // The friction model's constants: the cylinder's, or the published ones (its estimate
         // is then zero and compensation off).
-        let p = FrictionConstants::PUBLISHED;
-        let published = [p.bristle, p.standstill, p.softening, p.viscous_scale, p.standstill_filter];
         let cylinders = model.cylinders[..layout.hydraulic]
             .iter()
             .filter_map(|c| {
-                let f = c.friction.map_or(published, |f| {
-                    [f.bristle, f.standstill, f.softening, f.viscous_scale, f.standstill_filter]
-                });
-                let [bristle, standstill, softening, viscous_scale, standstill_filter] = f.map(S::lit);
-                let friction =
-                    FrictionConstants { bristle, standstill, softening, viscous_scale, standstill_filter };
+                let friction = c
+                    .friction
+                    .map_or(FrictionConstants::PUBLISHED, |f| FrictionConstants::of(&f))
+                    .map(S::lit);
                 Some(CylinderConstants { chambers: Chambers::from_cylinder(c)?, friction })
             })
             .collect();
