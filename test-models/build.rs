@@ -27,6 +27,12 @@ const CONTROLLED: [&str; 3] = ["excavator", "excavator_full", "forestry_crane"];
 /// The f32 models with the controller (tests/all/f32.rs runs it against the f64 one).
 const CONTROLLED_F32: [&str; 1] = ["excavator"];
 
+/// Model files outside `tests/models/` whose generated code a test runs as a plant, without the
+/// controller and outside [`for_each_test_model!`]'s list: module name and path from the
+/// workspace root. The weighing's loaded crane (tests/all/identify.rs simulates 30 s of it;
+/// the generic evaluator took most of that test's time).
+const PLANTS: [(&str, &str); 1] = [("iha_200kg_load", "docs/examples/iha_200kg_load.yaml")];
+
 /// The mass of model.yaml's `lift_link_1` and the one of `f32_iha_perturbed` (1 % heavier).
 const PERTURBED_MASS: (&str, &str) = ("mass: 25.52660174", "mass: 25.78186776");
 
@@ -73,6 +79,16 @@ fn main() {
         }
         module_item(&mut modules, &single, &file, &format!("The generated code of `{rel}` in f32."));
         let _ = write!(f32_models, "({single}, {module}, {rel:?}), ");
+    }
+
+    for (module, rel) in PLANTS {
+        let path = root.join(rel);
+        println!("cargo:rerun-if-changed={}", path.display());
+        let file = format!("{module}.rs");
+        if let Err(e) = vdcgen_codegen::emit::Config::new().file_name(&file).controller(false).compile(&path, &out) {
+            fail(&format!("cannot generate {}:\n{e}", path.display()));
+        }
+        module_item(&mut modules, module, &file, &format!("The generated code of `{rel}` (no controller)."));
     }
 
     let default = root.join("model.yaml");

@@ -354,11 +354,49 @@ fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
 /// What receives each tick's CSV row and the controller's state ([`run`]).
 pub type RowSink<'a> = dyn FnMut(&[f64], &[f64]) -> std::io::Result<()> + 'a;
 
+/// Where a closed loop takes its engines from: the plant's (also the one that reports the TCP)
+/// and the controller's, each made for the run's model.
+#[derive(Clone, Copy)]
+pub struct Engines {
+    /// The model functions the plant integrates.
+    pub plant: fn(&Model) -> Box<dyn Engine>,
+    /// The controller, in the run's mode.
+    pub controller: fn(&Model, Mode) -> Box<dyn ControlEngine>,
+}
+
+impl Engines {
+    /// The generated engines compiled into this library when they were built from the model
+    /// (`vdcgen-generated`'s, recognised by the model's fingerprint), the generic evaluator
+    /// and controller otherwise: what [`run`] and `vdcgen simulate` use.
+    pub const COMPILED_IN: Engines = Engines {
+        plant: |m| match GeneratedEngine::for_model(m) {
+            Ok(e) => Box::new(e),
+            Err(_) => Box::new(GenericEngine::new(m.clone())),
+        },
+        controller: |m, mode| match GeneratedControlEngine::for_model(m, mode) {
+            Ok(e) => Box::new(e),
+            Err(_) => Box::new(GenericControlEngine::new(m, mode)),
+        },
+    };
+}
+
 /// Runs the closed loop, handing every tick's CSV row (in [`columns`] order) and the
 /// controller's state after the tick (its `ControlLayout` [`Group::State`] order; empty without
 /// a controller) to `row`. On an error the rows so far have been handed over (so a streamed
-/// CSV keeps them) and the error says when and why the run stopped.
+/// CSV keeps them) and the error says when and why the run stopped. The engines are
+/// [`Engines::COMPILED_IN`]; [`run_with`] takes others (the generated code of another model).
 pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Result<Summary, LoopError> {
+    run_with(model, options, Engines::COMPILED_IN, row)
+}
+
+/// [`run`] on the given engines. Every engine must be `model`'s (a generated engine made with
+/// its `for_model`, which checks the fingerprint): the loop cannot tell another model's.
+pub fn run_with(
+    model: &Model,
+    options: &LoopOptions,
+    engines: Engines,
+    row: &mut RowSink<'_>,
+) -> Result<Summary, LoopError> {
     let start = std::time::Instant::now();
     check(model, options)?;
     let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
@@ -387,29 +425,20 @@ pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Resul
     let mut controller: Option<Box<dyn ControlEngine>> = match options.controller {
         ControllerKind::None => None,
         _ => {
-            let mut c: Box<dyn ControlEngine> = match GeneratedControlEngine::for_model(model, mode) {
-                Ok(e) => Box::new(e),
-                Err(_) => Box::new(GenericControlEngine::new(model, mode)),
-            };
+            let mut c = (engines.controller)(model, mode);
             let time = 0.0;
             c.set_config(&layout.config_values_of(&spec))
                 .map_err(|source| LoopError::Controller { time, source })?;
             Some(c)
         }
     };
-    let engine = |m: &Model| -> Box<dyn Engine> {
-        match GeneratedEngine::for_model(m) {
-            Ok(e) => Box::new(e),
-            Err(_) => Box::new(GenericEngine::new(m.clone())),
-        }
-    };
-    let mut plant = Plant::new(model, engine(model), options.plant.clone())?;
+    let mut plant = Plant::new(model, (engines.plant)(model), options.plant.clone())?;
     let home = model.home();
     let (pa, pb) = plant.rest_pressures(&home)?;
     let x0 = plant.initial_state(&home, &pa, &pb)?;
     let mut sim = Simulator::new(plant, x0, options.plant_step)?;
     let l = sim.plant().layout();
-    let mut tcp_engine = engine(model);
+    let mut tcp_engine = (engines.plant)(model);
     let ee = model.end_effector.0;
     let (supply, ret) = sim.plant().supply_return();
     let config = layout.config_values_of(&spec);

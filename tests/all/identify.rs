@@ -8,12 +8,25 @@
 
 use std::fmt::Write as _;
 use vdcgen::codegen::model::Model;
-use vdcgen::engine::GenericEngine;
 use vdcgen::identify::{self, WeighOptions, Weighed};
-use vdcgen::simulate::closed_loop::{self, LoopOptions, Motion, Uncertainty};
+use vdcgen::simulate::closed_loop::{self, Engines, LoopOptions, Motion, Uncertainty};
 use vdcgen::trajectory::ReadOptions;
 
 const LOAD: (f64, [f64; 2]) = (200.0, [0.10, -0.05]);
+
+// The example plant's generated model functions (vdcgen-test-models compiles the example file).
+use vdcgen_test_models::iha_200kg_load;
+vdcgen::generated_engine!(LoadedEngine, iha_200kg_load);
+
+/// The plant's engines: the example's generated code for the example itself (its fingerprint
+/// decides), the generic evaluator for the negative controls' other loads.
+const ENGINES: Engines = Engines {
+    plant: |m| match LoadedEngine::for_model(m) {
+        Ok(e) => Box::new(e),
+        Err(_) => (Engines::COMPILED_IN.plant)(m),
+    },
+    controller: Engines::COMPILED_IN.controller,
+};
 
 fn model_text() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
@@ -47,6 +60,8 @@ fn the_weighing_example_is_model_yaml_with_a_load() {
     let load = loaded(LOAD.0).bodies.pop().unwrap();
     assert_eq!((load.name.as_str(), load.mass), ("unknown_load", LOAD.0));
     assert_eq!([load.com.x, load.com.y, load.com.z], [LOAD.1[0], LOAD.1[1], 0.0]);
+    assert!(LoadedEngine::for_model(&loaded(LOAD.0)).is_ok(), "the logs' plant runs the example's generated code");
+    assert!(LoadedEngine::for_model(&loaded(250.0)).is_err(), "another load is another model");
 }
 
 /// `duration` s of the joint demo on `plant` under VDC, written as a log of what a machine's
@@ -77,7 +92,7 @@ fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathB
         }
     }
     let mut text = pick.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(",") + "\n";
-    closed_loop::run(plant, &o, &mut |row, _| {
+    closed_loop::run_with(plant, &o, ENGINES, &mut |row, _| {
         let fields: Vec<String> = pick.iter().map(|(_, i)| format!("{}", row[*i])).collect();
         writeln!(text, "{}", fields.join(",")).unwrap();
         Ok(())
@@ -94,8 +109,9 @@ fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathB
 
 fn weigh(model: &Model, path: &std::path::Path, window: usize) -> Weighed {
     let l = identify::read_log(path, model, &ReadOptions::window(window), false).unwrap();
-    let mut e = GenericEngine::new(model.clone());
-    identify::weigh(model, &mut e, &l, WeighOptions::default()).unwrap()
+    // model.yaml's generated code, or the generic evaluator for another model.
+    let mut e = (Engines::COMPILED_IN.plant)(model);
+    identify::weigh(model, e.as_mut(), &l, WeighOptions::default()).unwrap()
 }
 
 /// 3 s of a noise-free log with the closed loop's true rates and accelerations (`vdcgen simulate
