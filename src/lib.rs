@@ -11,6 +11,7 @@
 //!   bookkeeping, for closed-loop simulation.
 //! - [`sampling`] (seeded random states), [`trajectory`] (motions with their derivatives) and
 //!   [`draw`] (an SVG sketch of a manipulator): plain Rust on the model, no further dependency.
+//! - [`export`]: the model in other tools' formats (MuJoCo's MJCF).
 //! - [`output`]: output files written whole or not at all (a temporary, then a rename).
 //! - `plot` (feature `plot`): PNG figures of forces and strokes (plotters, image, DejaVu Sans).
 //!
@@ -22,6 +23,7 @@
 pub mod control_config;
 pub mod draw;
 pub mod engine;
+pub mod export;
 pub mod identify;
 pub mod output;
 #[cfg(feature = "plot")]

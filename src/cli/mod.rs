@@ -14,6 +14,7 @@ mod args;
 mod bench;
 mod control;
 mod eval;
+mod export;
 mod forward;
 mod generate;
 mod identify;
@@ -61,6 +62,9 @@ enum Command {
     Draw(DrawArgs),
     /// Closed-loop simulation: the hydraulic plant under a controller along a motion.
     Simulate(simulate::Args),
+    /// Export the model to another tool's format: `export mjcf` (MuJoCo).
+    #[command(subcommand)]
+    Export(export::Args),
     /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
     Identify(identify::Args),
 }
@@ -133,6 +137,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Draw(a)) => draw(a),
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Identify(a)) => identify::run(a),
+        Some(Command::Export(a)) => export::run(a),
     }
 }
 
