@@ -16,6 +16,7 @@ mod f32;
 mod generated;
 mod generated_control;
 mod identify;
+mod mjcf;
 mod model_errors;
 mod physics;
 mod properties;
