@@ -68,5 +68,6 @@ mod documentation {
         Design = "../docs/design.md";
         GeneratedCrate = "../docs/generated-crate.md";
         Scale = "../docs/scale.md";
+        Mujoco = "../docs/mujoco.md";
     }
 }

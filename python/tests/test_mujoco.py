@@ -13,7 +13,11 @@ import subprocess
 import numpy as np
 import pytest
 
-mujoco = pytest.importorskip("mujoco")
+# .ci/run sets VDCGEN_REQUIRE_MUJOCO: there a missing package is a failure, not a skip.
+if os.environ.get("VDCGEN_REQUIRE_MUJOCO"):
+    import mujoco
+else:
+    mujoco = pytest.importorskip("mujoco")
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 MODEL = ROOT / "model.yaml"

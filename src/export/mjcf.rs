@@ -241,12 +241,12 @@ impl<'a> Writer<'a> {
         }
         for (i, f) in m.frames.iter().enumerate() {
             let role = self.roles[i];
-            let fits = match (f.joint, role) {
-                (Joint::Fixed, None) => true,
-                (Joint::Revolute(_), Some(Role::Coordinate { .. } | Role::Passive { .. })) => true,
-                (Joint::Prismatic(_), Some(Role::Stroke | Role::Telescope { .. })) => true,
-                _ => false,
-            };
+            let fits = matches!(
+                (f.joint, role),
+                (Joint::Fixed, None)
+                    | (Joint::Revolute(_), Some(Role::Coordinate { .. } | Role::Passive { .. }))
+                    | (Joint::Prismatic(_), Some(Role::Stroke | Role::Telescope { .. }))
+            );
             if !fits {
                 return Err(ExportError::Unsupported(format!(
                     "frame `{}` has a {} joint that is not a drive's, a cylinder triangle's, a four-bar's \

@@ -115,6 +115,10 @@ const NOT_RUN_HERE: &[(&str, &str)] = &[
     ),
     ("cargo doc", ".ci/run builds the documentation with warnings denied"),
     ("cargo bench", "criterion timings; benches/ compiles under `cargo clippy --all-targets`"),
+    (
+        "python -m mujoco.viewer",
+        "opens a window; python/tests/test_mujoco.py loads the same export in MuJoCo (.ci/run)",
+    ),
 ];
 
 fn vdcgen(args: &[&str]) -> Output {
