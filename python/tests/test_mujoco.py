@@ -69,8 +69,12 @@ class Crane:
         return self.d.qpos[self.qpos].copy()
 
     def tcp(self):
+        """The end effector's origin in vdcgen's world frame W (the body `vdcgen.world`, turned
+        in MuJoCo's world so that gravity points along −z)."""
         mujoco.mj_kinematics(self.m, self.d)
-        return self.d.site_xpos[self.m.site(self.end_effector).id].copy()
+        w = self.m.body("vdcgen.world").id
+        rot = self.d.xmat[w].reshape(3, 3)
+        return rot.T @ (self.d.site_xpos[self.m.site(self.end_effector).id] - self.d.xpos[w])
 
     def equality_violation(self):
         eq = self.d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY

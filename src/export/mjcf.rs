@@ -3,6 +3,8 @@
 //! The model's frame tree is already a spanning tree of the mechanism (every cylinder triangle
 //! and four-bar is cut at its rod tip and its output pin), so it maps one to one:
 //!
+//! - vdcgen's world frame W is the jointless body `vdcgen.world`, turned so that gravity points
+//!   along MuJoCo's −z (MuJoCo's viewer takes z as up);
 //! - every frame becomes a `<body>` placed at its **home** pose relative to its parent (from
 //!   the generic evaluator's kinematics at home, not a second copy of them), with a `<site>` of
 //!   the same name at its origin;
@@ -160,6 +162,8 @@ struct Writer<'a> {
     cylinder_joint: Vec<Option<String>>,
     /// Joints in the order written (MuJoCo's `qpos` order).
     joints: Vec<JointOut>,
+    /// The rotation from vdcgen's world frame W to MuJoCo's world ([`up_rotation`]).
+    up: Matrix3<f64>,
 }
 
 impl<'a> Writer<'a> {
@@ -200,6 +204,7 @@ impl<'a> Writer<'a> {
             geoms: vec![String::new(); n],
             cylinder_joint: vec![None; model.cylinders.len()],
             joints: Vec::new(),
+            up: up_rotation(&model.gravity),
         };
         w.assign_roles()?;
         w.check_masses()?;
@@ -391,7 +396,7 @@ impl<'a> Writer<'a> {
             "  <option timestep=\"{}\" integrator=\"{}\" gravity=\"{}\"/>",
             nums(&[o.timestep]),
             o.integrator.mjcf(),
-            nums(m.gravity.as_slice())
+            nums((self.up * m.gravity).as_slice())
         );
         x.push_str("  <default>\n    <joint damping=\"0\" armature=\"0\" frictionloss=\"0\"/>\n");
         x.push_str("    <geom contype=\"0\" conaffinity=\"0\" group=\"1\"/>\n");
@@ -402,11 +407,21 @@ impl<'a> Writer<'a> {
         x.push_str("  </default>\n");
         x.push_str("  <worldbody>\n");
         x.push_str("    <light pos=\"0 0 10\" dir=\"0 0 -1\" directional=\"true\"/>\n");
+        // A floor under the lowest frame at home, for the viewer only.
+        let floor = self.world_pos.iter().map(|p| (self.up * p).z).fold(0.0, f64::min);
+        let _ = writeln!(
+            x,
+            "    <geom name=\"vdcgen.floor\" type=\"plane\" pos=\"0 0 {}\" size=\"10 10 0.1\" rgba=\"0.55 0.6 0.55 1\"/>",
+            nums(&[floor])
+        );
+        // vdcgen's world frame W, turned so that gravity points along MuJoCo's −z (the
+        // viewer's up is z): every frame's body is inside it.
+        let _ = writeln!(x, "    <body name=\"vdcgen.world\" quat=\"{}\">", nums(&quaternion(&self.up)));
         let roots: Vec<usize> = (0..m.frames.len()).filter(|&i| m.frames[i].parent.is_none()).collect();
         for r in roots {
-            self.body(&mut x, r, 2)?;
+            self.body(&mut x, r, 3)?;
         }
-        x.push_str("  </worldbody>\n");
+        x.push_str("    </body>\n  </worldbody>\n");
         self.equalities(&mut x)?;
         self.actuators(&mut x)?;
         let homes: Vec<f64> = self.joints.iter().map(|j| j.home).collect();
@@ -603,6 +618,20 @@ fn inertia(i: &Matrix3<f64>) -> String {
     }
     let moments: Vec<f64> = eig.eigenvalues.iter().map(|&v| v.max(0.0)).collect();
     format!("quat=\"{}\" diaginertia=\"{}\"", nums(&quaternion(&axes)), nums(&moments))
+}
+
+/// The smallest rotation that turns the direction of `gravity` (in W) into MuJoCo's −z, whose
+/// viewer and conventions take z as up (the identity without gravity).
+fn up_rotation(gravity: &Vector3<f64>) -> Matrix3<f64> {
+    let down = -Vector3::z();
+    let Some(g) = gravity.try_normalize(0.0) else {
+        return Matrix3::identity();
+    };
+    match Rotation3::rotation_between(&g, &down) {
+        Some(r) => r.into_inner(),
+        // Gravity along +z: half a turn about x.
+        None => Rotation3::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI).into_inner(),
+    }
 }
 
 /// Radius of the links' capsules, m.

@@ -76,7 +76,21 @@ fn the_export_of_every_accepted_model_holds_the_model() {
 
         // One body per frame and one per model body, with the model's mass exactly.
         let bodies = all("body");
-        assert_eq!(bodies.len(), model.frames.len() + model.bodies.len(), "{}", path.display());
+        // And W, as `vdcgen.world`, turned so that gravity points along −z.
+        assert_eq!(bodies.len(), 1 + model.frames.len() + model.bodies.len(), "{}", path.display());
+        let w = bodies.iter().find(|b| b.attribute("name") == Some("vdcgen.world")).unwrap();
+        let q = numbers(w.attribute("quat").unwrap());
+        let up = UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+        let g = numbers(
+            doc.descendants().find(|n| n.has_tag_name("option")).unwrap().attribute("gravity").unwrap(),
+        );
+        let want = up * model.gravity;
+        // Measured: at most 2.4e-15 m/s² over the models (rounding of the quaternion).
+        assert!(
+            (Vector3::new(g[0], g[1], g[2]) - want).norm() < 1e-13
+                && want.x.abs() + want.y.abs() < 1e-12 * want.norm() + 1e-300,
+            "{g:?}"
+        );
         for f in &model.frames {
             assert!(bodies.iter().any(|b| b.attribute("name") == Some(f.name.as_str())), "frame {}", f.name);
         }
