@@ -171,7 +171,10 @@ def follow(m, header, data, model, seconds=0.5, sign=1.0, every=0.01):
     error and the largest closure violation."""
     c = Crane(m)
     n = len(c.coordinates)
-    cols = [header.index(h) for h in header if h.startswith(("force_", "torque_"))]
+    # The actuators' columns in vdcgen's order: cylinder forces (of a `count: n` group its total;
+    # `force_{name}_each_N` is one cylinder's), then drive torques.
+    cols = [i for i, h in enumerate(header) if h.startswith(("force_", "torque_")) and not h.endswith("_each_N")]
+    assert len(cols) == m.nu, (header, m.nu)
     t, theta, forces = data[:, 0], data[:, 1 : 1 + n], data[:, cols]
     names = [h.removesuffix("_rad").removesuffix("_m") for h in header[1 : 1 + n]]
     assert names == c.coordinates, (names, c.coordinates)
@@ -194,19 +197,36 @@ def follow(m, header, data, model, seconds=0.5, sign=1.0, every=0.01):
     return tcp_error, coordinate_error, violation
 
 
-def test_mujoco_follows_vdcgens_motion_under_its_forces(tmp_path):
+@pytest.mark.parametrize("model", [p for p in MODELS if p.name not in REFUSED], ids=lambda p: p.name)
+def test_mujoco_follows_vdcgens_motion_under_its_forces(model, tmp_path):
+    header, data = trajectory(model, tmp_path, 0.6)
+    tcp, theta, violation = follow(export(model, tmp_path), header, data, model)
+    # Measured over 0.5 s of each model's reference motion: TCP within 2.0e-7 m (model.yaml
+    # 4.1e-8 m), coordinates within 4.3e-7 (rad, m), closures violated by at most 5.2e-8 m (the
+    # task asked for 1 mm at the TCP).
+    assert tcp < 2e-6 and theta < 5e-6 and violation < 5e-7, (tcp, theta, violation)
+
+
+def test_a_wrong_model_or_wrong_forces_do_not_follow(tmp_path):
     header, data = trajectory(MODEL, tmp_path, 0.6)
-    m = export(MODEL, tmp_path)
-    tcp, theta, violation = follow(m, header, data, MODEL)
-    # Measured over 0.5 s: TCP within 4.1e-8 m, coordinates within 4.3e-7 (rad, m), closures
-    # violated by at most 5.2e-8 m (the task asked for 1 mm at the TCP).
-    assert tcp < 5e-7 and theta < 5e-6 and violation < 5e-7, (tcp, theta, violation)
     # Negative controls: a 10 % heavier end object (measured: 0.13 m off after 0.5 s), forces of
     # the wrong sign (measured: 28 mm off after 0.05 s).
     m = export(MODEL, tmp_path)
     heavier(m, "end_object")
     tcp, _, _ = follow(m, header, data, MODEL)
     assert tcp > 1e-2, tcp
-    m = export(MODEL, tmp_path)
-    tcp, _, _ = follow(m, header, data, MODEL, seconds=0.05, sign=-1.0)
+    tcp, _, _ = follow(export(MODEL, tmp_path), header, data, MODEL, seconds=0.05, sign=-1.0)
     assert tcp > 1e-3, tcp
+
+
+def test_a_drive_turned_the_wrong_way_does_not_follow(tmp_path):
+    # The forestry crane's rotator counts the other way (sign −1, so its motor's gear is −1):
+    # with the gear flipped the rotator's coordinate is off by 0.16 rad after 0.5 s (measured;
+    # the slew's flipped: 0.12 rad, its TCP 0.34 m), against 4.3e-7 exported as is.
+    model = ROOT / "tests" / "models" / "forestry_crane.yaml"
+    header, data = trajectory(model, tmp_path, 0.6)
+    for drive in ["rotator", "slew"]:
+        m = export(model, tmp_path)
+        m.actuator_gear[m.actuator(drive).id][0] *= -1
+        _, theta, _ = follow(m, header, data, model)
+        assert theta > 1e-2, (drive, theta)
