@@ -22,6 +22,7 @@
 pub mod control_config;
 pub mod draw;
 pub mod engine;
+pub mod fmu;
 pub mod identify;
 pub mod output;
 #[cfg(feature = "plot")]

@@ -11,17 +11,15 @@
 //! The feed-forward controller ([`ControllerKind::Feedforward`]) is the same controller fed the
 //! desired motion instead of the measured one, so nothing of the plant's motion reaches it.
 
-use super::integrator::Simulator;
-use super::plant::{Plant, PlantError, PlantOptions};
-use crate::engine::control::{
-    ControlEngine, ControlEngineError, GeneratedControlEngine, GenericControlEngine,
-};
-use crate::engine::{Engine, GeneratedEngine, GenericEngine};
-use crate::reference::{joint_reference, CartesianPath, ReferenceError};
+use super::plant::{PlantError, PlantOptions};
+use crate::engine::control::ControlEngineError;
+use crate::reference::ReferenceError;
 use crate::trajectory::{unit_suffix, Sampled};
-use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::inertial::VDC_PARAMETERS;
 use vdcgen_codegen::model::{ControllerSpec, Model};
+
+mod stepper;
+pub use stepper::ClosedLoop;
 
 /// Which controller closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -240,7 +238,7 @@ pub struct Summary {
 /// per body its mass, per hydraulic cylinder `1/β`, `c_l`, the four valve coefficients and the
 /// friction's Coulomb and viscous parameters (vdc-control.md §2.4, §2.6: θ̂_A[0], θ̂_d[0, 3],
 /// θ̂_v, θ̂_f[0, 1, 3, 4]).
-fn estimate_columns(model: &Model) -> Vec<(String, &'static str, usize)> {
+pub fn estimate_columns(model: &Model) -> Vec<(String, &'static str, usize)> {
     let mut c = Vec::new();
     for (b, body) in model.bodies.iter().enumerate() {
         c.push((format!("mass_estimate_{}_kg", body.name), "body", VDC_PARAMETERS * b));
@@ -322,8 +320,10 @@ pub const ENCODER_SIGMA: f64 = 1e-4;
 /// Published pressure noise σ, Pa (vdc-control.md §3.6: power 5e5 at 1 ms).
 pub const PRESSURE_SIGMA: f64 = 2.24e4;
 
-/// The controller's configuration for a run.
-fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
+/// The controller's configuration for a run: the model's, or exact parameters, with the
+/// input filter only under noise, adaptation as asked and zero gains for the feed-forward
+/// controller (the FMU's controller takes its configuration from here too).
+pub fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
     let mut s = match (o.uncertainty, o.controller) {
         (Uncertainty::Published, ControllerKind::Vdc) => model.controller.clone(),
         _ => {
@@ -355,280 +355,19 @@ fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
 pub type RowSink<'a> = dyn FnMut(&[f64], &[f64]) -> std::io::Result<()> + 'a;
 
 /// Runs the closed loop, handing every tick's CSV row (in [`columns`] order) and the
-/// controller's state after the tick (its `ControlLayout` [`Group::State`] order; empty without
-/// a controller) to `row`. On an error the rows so far have been handed over (so a streamed
+/// controller's state after the tick (its `ControlLayout`
+/// [`Group::State`](vdcgen_codegen::control::layout::Group::State) order; empty without a
+/// controller) to `row`. On an error the rows so far have been handed over (so a streamed
 /// CSV keeps them) and the error says when and why the run stopped.
+///
+/// The run is [`ClosedLoop`]'s ticks, one after the other: the FMU of `vdcgen export fmu`
+/// steps the same loop one communication step at a time.
 pub fn run(model: &Model, options: &LoopOptions, row: &mut RowSink<'_>) -> Result<Summary, LoopError> {
-    let start = std::time::Instant::now();
-    check(model, options)?;
-    let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
-    let mode = match options.motion {
-        Motion::Joint | Motion::Samples(_) => Mode::Joint,
-        Motion::Cartesian => Mode::Cartesian,
-    };
-    if let Motion::Samples(m) = &options.motion {
-        if m.time.is_empty() || m.theta.iter().chain(&m.theta_dot).chain(&m.theta_ddot).any(|r| r.len() != n)
-        {
-            return Err(LoopError::BadSamples(n));
-        }
+    let mut closed = ClosedLoop::new(model, options)?;
+    for _ in 0..closed.ticks() {
+        closed.observe()?;
+        row(closed.row(), closed.controller_state())?;
+        closed.advance()?;
     }
-    let path = match options.motion {
-        Motion::Cartesian => Some(
-            CartesianPath::of_model(model)?
-                .ok_or_else(|| LoopError::NoCartesianMotion(model.name.clone()))?,
-        ),
-        Motion::Joint | Motion::Samples(_) => None,
-    };
-    let layout = ControlLayout::new(model, mode);
-    if options.controller != ControllerKind::None && layout.hydraulic != nc {
-        return Err(LoopError::NoHydraulicControl(model.name.clone()));
-    }
-    let spec = controller_spec(model, options);
-    let mut controller: Option<Box<dyn ControlEngine>> = match options.controller {
-        ControllerKind::None => None,
-        _ => {
-            let mut c: Box<dyn ControlEngine> = match GeneratedControlEngine::for_model(model, mode) {
-                Ok(e) => Box::new(e),
-                Err(_) => Box::new(GenericControlEngine::new(model, mode)),
-            };
-            let time = 0.0;
-            c.set_config(&layout.config_values_of(&spec))
-                .map_err(|source| LoopError::Controller { time, source })?;
-            Some(c)
-        }
-    };
-    let engine = |m: &Model| -> Box<dyn Engine> {
-        match GeneratedEngine::for_model(m) {
-            Ok(e) => Box::new(e),
-            Err(_) => Box::new(GenericEngine::new(m.clone())),
-        }
-    };
-    let mut plant = Plant::new(model, engine(model), options.plant.clone())?;
-    let home = model.home();
-    let (pa, pb) = plant.rest_pressures(&home)?;
-    let x0 = plant.initial_state(&home, &pa, &pb)?;
-    let mut sim = Simulator::new(plant, x0, options.plant_step)?;
-    let l = sim.plant().layout();
-    let mut tcp_engine = engine(model);
-    let ee = model.end_effector.0;
-    let (supply, ret) = sim.plant().supply_return();
-    let config = layout.config_values_of(&spec);
-
-    let mut measurement = vec![0.0; layout.len(Group::Measurement)];
-    let mut reference = vec![0.0; layout.len(Group::Reference)];
-    let r = |g, name: &str| layout.range(g, name);
-    let (m_theta, m_theta_dot, m_measured) = (
-        r(Group::Measurement, "theta"),
-        r(Group::Measurement, "theta_dot"),
-        r(Group::Measurement, "theta_dot_measured"),
-    );
-    let (m_pa, m_pb, m_ps, m_pr) = (
-        r(Group::Measurement, "pressure_a"),
-        r(Group::Measurement, "pressure_b"),
-        r(Group::Measurement, "supply_pressure"),
-        r(Group::Measurement, "return_pressure"),
-    );
-    let (c_valve, c_torque) = (r(Group::Command, "valve"), r(Group::Command, "drive_torque"));
-    let bounds: Vec<_> = ["body", "hydraulic", "valve", "friction"]
-        .iter()
-        .map(|p| {
-            (
-                r(Group::State, &format!("{p}_estimate")),
-                r(Group::Config, &format!("{p}_lower")),
-                r(Group::Config, &format!("{p}_upper")),
-            )
-        })
-        .collect();
-
-    let t_s = model.controller.sample_time;
-    let ticks = (options.duration / t_s).round() as usize;
-    let mut rng = crate::sampling::Rng::new(options.seed);
-    let (mut desired, mut desired_dot, mut desired_ddot) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut valve = vec![0.0; nc];
-    let mut torque = vec![0.0; nd];
-    let mut values = Vec::with_capacity(columns(model, options.noise).len());
-    let mut s = Summary { estimates_within_bounds: true, ..Summary::default() };
-    let (mut sq_tcp, mut sq) = (0.0, vec![0.0; n]);
-    let mut maxes = vec![0.0f64; n];
-    let mut saturated = 0usize;
-    let zeros = vec![0.0; n];
-    let mut measured_theta = vec![0.0; n];
-    let mut measured_rate = vec![f64::NAN; n];
-    let mut measured_pressure = vec![[0.0; 2]; nc];
-    let (mut accel, mut force) = (vec![0.0; n], vec![0.0; nc]);
-    let feedforward = options.controller == ControllerKind::Feedforward;
-    // The feed-forward controller's own motion (Cartesian mode): θ and θ̇ integrated from its
-    // required rates.
-    let (mut ff_theta, mut ff_rate) = (home.clone(), vec![0.0; n]);
-    let c_rate = r(Group::Command, "theta_dot");
-    let history = r(Group::State, "theta_history").start;
-    let started_slot = r(Group::State, "started").start;
-    // The reference's slots, looked up once (by name they cost a search per tick).
-    let reference_slots = match mode {
-        Mode::Cartesian => ["position", "velocity", "acceleration"],
-        Mode::Joint => ["theta", "theta_dot", "theta_ddot"],
-    }
-    .map(|name| r(Group::Reference, name));
-    let mut back2 = vec![0.0; n];
-    let estimates: Vec<usize> = estimate_columns(model)
-        .iter()
-        .map(|(_, part, i)| r(Group::State, &format!("{part}_estimate")).start + i)
-        .collect();
-    for k in 0..ticks {
-        let time = k as f64 * t_s;
-        {
-            let o = sim.observe()?;
-            accel.copy_from_slice(&o.theta_ddot);
-            force.copy_from_slice(&o.force);
-        }
-        let x = sim.state();
-        let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
-        // Reference.
-        let tcp_desired = match &path {
-            Some(p) => {
-                let (pos, vel, acc) = p.at(time);
-                reference[reference_slots[0].clone()].copy_from_slice(&pos);
-                reference[reference_slots[1].clone()].copy_from_slice(&vel);
-                reference[reference_slots[2].clone()].copy_from_slice(&acc);
-                desired.fill(f64::NAN);
-                pos
-            }
-            None => {
-                match &options.motion {
-                    Motion::Samples(m) => {
-                        interpolate(m, time, &mut desired, &mut desired_dot, &mut desired_ddot)
-                    }
-                    _ => joint_reference(model, time, &mut desired, &mut desired_dot, &mut desired_ddot)?,
-                }
-                reference[reference_slots[0].clone()].copy_from_slice(&desired);
-                reference[reference_slots[1].clone()].copy_from_slice(&desired_dot);
-                reference[reference_slots[2].clone()].copy_from_slice(&desired_ddot);
-                ff_theta.copy_from_slice(&desired);
-                ff_rate.copy_from_slice(&desired_dot);
-                tcp_engine
-                    .evaluate(&desired, &zeros, &zeros, &[0.0; 6])
-                    .map_err(|source| LoopError::Desired { time, source })?;
-                tcp_engine.position(ee)
-            }
-        };
-        // Measurement (vdc-control.md §1 item 1, §3.6).
-        for (j, m) in measured_theta.iter_mut().enumerate() {
-            *m = theta[j] + if options.noise { ENCODER_SIGMA * gaussian(&mut rng) } else { 0.0 };
-        }
-        let mut noisy = |p: f64| p + if options.noise { PRESSURE_SIGMA * gaussian(&mut rng) } else { 0.0 };
-        for (i, m) in measured_pressure.iter_mut().enumerate() {
-            *m = [noisy(x[l.pa().start + i]), noisy(x[l.pb().start + i])];
-        }
-        for (i, m) in measured_pressure.iter().enumerate().take(m_pa.len()) {
-            measurement[m_pa.start + i] = m[0];
-            measurement[m_pb.start + i] = m[1];
-        }
-        if !m_ps.is_empty() {
-            measurement[m_ps.start] = noisy(supply);
-            measurement[m_pr.start] = noisy(ret);
-        }
-        if feedforward {
-            measurement[m_theta.clone()].copy_from_slice(&ff_theta);
-            measurement[m_theta_dot.clone()].copy_from_slice(&ff_rate);
-        } else {
-            measurement[m_theta.clone()].copy_from_slice(&measured_theta);
-            measurement[m_theta_dot.clone()].copy_from_slice(theta_dot);
-        }
-        if !m_measured.is_empty() {
-            measurement[m_measured.start] = if options.noise && !feedforward { 0.0 } else { 1.0 };
-        }
-        // Controller.
-        let state = if let Some(c) = controller.as_mut() {
-            let started = c.state()[started_slot] > 0.0;
-            for (j, b) in back2.iter_mut().enumerate() {
-                *b = c.state()[history + 2 * j + 1];
-            }
-            let command =
-                c.step(&measurement, &reference).map_err(|source| LoopError::Controller { time, source })?;
-            valve.copy_from_slice(&command[c_valve.clone()]);
-            torque.copy_from_slice(&command[c_torque.clone()]);
-            if path.is_some() && feedforward {
-                // Forward Euler of the feed-forward motion: θ[k+1] = θ[k] + T θ̇_r[k].
-                ff_rate.copy_from_slice(&command[c_rate.clone()]);
-                for (t, v) in ff_theta.iter_mut().zip(&ff_rate) {
-                    *t += t_s * v;
-                }
-            }
-            let state = c.state();
-            if options.noise && !feedforward {
-                // θ̇ as the controller got it (§2.1): its filtered θ, two samples apart.
-                for (j, m) in measured_rate.iter_mut().enumerate() {
-                    let y = state[history + 2 * j];
-                    *m = if started { (y - back2[j]) / (2.0 * t_s) } else { 0.0 };
-                }
-            }
-            for (e, lo, hi) in &bounds {
-                for (i, v) in state[e.clone()].iter().enumerate() {
-                    let (a, b) = (config[lo.start + i], config[hi.start + i]);
-                    if *v < a.min(b) - 1e-12 * a.abs().max(b.abs())
-                        || *v > a.max(b) + 1e-12 * a.abs().max(b.abs())
-                    {
-                        s.estimates_within_bounds = false;
-                    }
-                }
-            }
-            state
-        } else {
-            &[][..]
-        };
-        saturated += valve.iter().filter(|u| u.abs() >= 1.0).count();
-        if nd > 0 {
-            // θ̈ with the torques just commanded (the row's `torque_*`); the cylinders' forces
-            // depend on the state only.
-            accel.copy_from_slice(&sim.observe_with_torques(&torque)?.theta_ddot);
-        }
-        let x = sim.state();
-        let (theta, theta_dot) = (&x[l.theta()], &x[l.theta_dot()]);
-        // The row.
-        tcp_engine
-            .evaluate(theta, theta_dot, &zeros, &[0.0; 6])
-            .map_err(|source| LoopError::Engine { time, source })?;
-        let tcp = tcp_engine.position(ee);
-        values.clear();
-        values.push(time);
-        for j in 0..n {
-            values.extend([theta[j], theta_dot[j], accel[j]]);
-            if options.noise {
-                values.extend([measured_theta[j], measured_rate[j]]);
-            }
-            values.push(desired[j]);
-        }
-        for i in 0..nc {
-            values.extend([force[i], x[l.pa().start + i], x[l.pb().start + i]]);
-            if options.noise {
-                values.extend(measured_pressure[i]);
-            }
-            values.extend([valve[i], x[l.spool().start + i]]);
-        }
-        values.extend(&torque);
-        values.extend(tcp);
-        values.extend(tcp_desired);
-        values.extend(estimates.iter().map(|&e| state.get(e).copied().unwrap_or(f64::NAN)));
-        row(&values, state)?;
-        // Errors.
-        let d2: f64 = tcp.iter().zip(&tcp_desired).map(|(a, b)| (a - b) * (a - b)).sum();
-        sq_tcp += d2;
-        s.tcp_error_max_mm = s.tcp_error_max_mm.max(d2.sqrt() * 1e3);
-        for j in 0..n {
-            let e = theta[j] - desired[j];
-            sq[j] += e * e;
-            maxes[j] = maxes[j].max(e.abs());
-        }
-        sim.tick(&valve, &torque)?;
-        s.ticks = k + 1;
-    }
-    let count = s.ticks.max(1) as f64;
-    s.duration = s.ticks as f64 * t_s;
-    s.tcp_error_rms_mm = (sq_tcp / count).sqrt() * 1e3;
-    s.coordinate_error_rms = sq.iter().map(|v| (v / count).sqrt()).collect();
-    s.coordinate_error_max = if path.is_some() { vec![f64::NAN; n] } else { maxes };
-    s.valve_saturated_fraction = saturated as f64 / (count * nc.max(1) as f64);
-    s.power_balance_error = sim.balance(model)?.relative_error();
-    s.real_time_factor = s.duration / start.elapsed().as_secs_f64();
-    Ok(s)
+    closed.finish()
 }

@@ -1,0 +1,155 @@
+//! The controller FMU: the generated VDC controller of `vdcgen simulate`, fed measurements and
+//! a reference (the model's demonstration motion or the reference inputs).
+
+use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
+use vdcgen::codegen::model::Model;
+use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine};
+use vdcgen::fmu::Settings;
+use vdcgen::reference::{joint_reference, CartesianPath};
+use vdcgen::simulate::closed_loop::{controller_spec, estimate_columns};
+
+/// A controller run. Its command at a communication point depends on the inputs there (a
+/// sampled controller with direct feedthrough): it is computed when an output is read, from the
+/// controller's state at the point's start (kept, so that new inputs at the same point
+/// recompute it), and committed by `fmi2DoStep`.
+pub struct ControllerRun {
+    model: Model,
+    engine: GeneratedControlEngine,
+    /// The controller before the current point's tick, while that tick is computed.
+    before: Option<GeneratedControlEngine>,
+    mode: Mode,
+    path: Option<CartesianPath>,
+    demo: bool,
+    layout: ControlLayout,
+    estimates: Vec<usize>,
+    measurement: Vec<f64>,
+    reference: Vec<f64>,
+    desired: [Vec<f64>; 3],
+    /// The tick at the current communication point.
+    k: usize,
+    t_s: f64,
+}
+
+impl ControllerRun {
+    /// The controller of `vdcgen simulate` configured as the settings say (mode, adaptation,
+    /// gains), fresh.
+    pub fn new(s: &Settings) -> Result<ControllerRun, String> {
+        let model = &s.model;
+        let mode = if s.options.motion == vdcgen::simulate::closed_loop::Motion::Cartesian {
+            Mode::Cartesian
+        } else {
+            Mode::Joint
+        };
+        let layout = ControlLayout::new(model, mode);
+        if layout.hydraulic != model.cylinders.len() {
+            return Err(format!("model `{}` has no controller data for its cylinders (hydraulics incomplete)", model.name));
+        }
+        let mut engine = GeneratedControlEngine::for_model(model, mode).map_err(|e| e.to_string())?;
+        engine.set_config(&layout.config_values_of(&controller_spec(model, &s.options))).map_err(|e| e.to_string())?;
+        let path = match mode {
+            Mode::Cartesian if s.demo_reference => Some(
+                CartesianPath::of_model(model)
+                    .map_err(|e| e.to_string())?
+                    .ok_or_else(|| format!("model `{}` has no `cartesian_motion:`", model.name))?,
+            ),
+            _ => None,
+        };
+        let estimates = estimate_columns(model)
+            .iter()
+            .map(|(_, part, i)| layout.range(Group::State, &format!("{part}_estimate")).start + i)
+            .collect();
+        let n = model.coordinates.len();
+        Ok(ControllerRun {
+            engine,
+            before: None,
+            mode,
+            path,
+            demo: s.demo_reference,
+            measurement: vec![0.0; layout.len(Group::Measurement)],
+            reference: vec![0.0; layout.len(Group::Reference)],
+            layout,
+            estimates,
+            desired: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            k: 0,
+            t_s: model.controller.sample_time,
+            model: model.clone(),
+        })
+    }
+
+    /// The command and estimates at the current point for `inputs` ([`vdcgen::fmu::variables`]'
+    /// controller order), into `out`; the tick stays uncommitted until [`ControllerRun::commit`].
+    pub fn outputs(&mut self, inputs: &[f64], out: &mut [f64]) -> Result<(), String> {
+        let (n, nc) = (self.model.coordinates.len(), self.model.cylinders.len());
+        let time = self.k as f64 * self.t_s;
+        // The same measurement as the closed loop's without noise: exact θ̇, flag "measured".
+        let r = |g, name: &str| self.layout.range(g, name);
+        let m = &mut self.measurement;
+        m[r(Group::Measurement, "theta")].copy_from_slice(&inputs[..n]);
+        m[r(Group::Measurement, "theta_dot")].copy_from_slice(&inputs[n..2 * n]);
+        m[r(Group::Measurement, "pressure_a")].copy_from_slice(&inputs[2 * n..2 * n + nc]);
+        m[r(Group::Measurement, "pressure_b")].copy_from_slice(&inputs[2 * n + nc..2 * n + 2 * nc]);
+        let p = 2 * n + 2 * nc;
+        for (name, v) in [("supply_pressure", inputs[p]), ("return_pressure", inputs[p + 1])] {
+            if let Some(slot) = r(Group::Measurement, name).next() {
+                m[slot] = v;
+            }
+        }
+        if let Some(slot) = r(Group::Measurement, "theta_dot_measured").next() {
+            m[slot] = 1.0;
+        }
+        let joint = &inputs[p + 2..p + 2 + 3 * n];
+        let cartesian = &inputs[p + 2 + 3 * n..p + 2 + 3 * n + 9];
+        let names = match self.mode {
+            Mode::Cartesian => ["position", "velocity", "acceleration"],
+            Mode::Joint => ["theta", "theta_dot", "theta_ddot"],
+        };
+        for (order, name) in names.iter().enumerate() {
+            let slot = r(Group::Reference, name);
+            let value: Vec<f64> = match (self.mode, self.demo) {
+                (Mode::Cartesian, true) => {
+                    let (pos, vel, acc) = self.path.as_ref().map_or(([0.0; 3], [0.0; 3], [0.0; 3]), |p| p.at(time));
+                    [pos, vel, acc][order].to_vec()
+                }
+                (Mode::Joint, true) => {
+                    if order == 0 {
+                        let [a, b, c] = &mut self.desired;
+                        joint_reference(&self.model, time, a, b, c).map_err(|e| e.to_string())?;
+                    }
+                    self.desired[order].clone()
+                }
+                (Mode::Cartesian, false) => cartesian[3 * order..3 * order + 3].to_vec(),
+                (Mode::Joint, false) => joint[n * order..n * (order + 1)].to_vec(),
+            };
+            self.reference[slot].copy_from_slice(&value);
+        }
+        // A second read at the same point starts again from the point's state.
+        match &self.before {
+            Some(b) => self.engine = b.clone(),
+            None => self.before = Some(self.engine.clone()),
+        }
+        let command = self
+            .engine
+            .step(&self.measurement, &self.reference)
+            .map_err(|e| format!("at t = {time:.4} s the controller stopped: {e}"))?;
+        let (valve, torque) = (r(Group::Command, "valve"), r(Group::Command, "drive_torque"));
+        let mut k = 0;
+        for &v in command[valve].iter().chain(&command[torque]) {
+            out[k] = v;
+            k += 1;
+        }
+        let state = self.engine.state();
+        for &e in &self.estimates {
+            out[k] = state[e];
+            k += 1;
+        }
+        Ok(())
+    }
+
+    /// Commits the current point's tick (computed by [`ControllerRun::outputs`]) and moves to
+    /// the next point.
+    pub fn commit(&mut self) {
+        self.before = None;
+        self.k += 1;
+    }
+}
+
