@@ -218,7 +218,9 @@ pub fn variables(model: &Model, kind: Kind) -> Variables {
     }
     if kind != Kind::Plant {
         let c = &model.controller;
-        p.boolean("cartesian", true, "Cartesian mode (the model's Cartesian demo); false: joint mode");
+        // On when the model has a Cartesian demo, as `vdcgen simulate --motion cartesian`.
+        let path = crate::reference::CartesianPath::of_model(model).ok().flatten().is_some();
+        p.boolean("cartesian", path, "Cartesian mode (the model's Cartesian demo); false: joint mode");
         p.boolean("adaptation", c.adapt, "the controller's parameter adaptation on");
         for (k, g) in model.coordinates.iter().zip(&c.joint_gain) {
             p.real(format!("joint_gain_{}", k.name), *g, "joint-mode gain λ, 1/s");

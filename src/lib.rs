@@ -67,5 +67,6 @@ mod documentation {
         Design = "../docs/design.md";
         GeneratedCrate = "../docs/generated-crate.md";
         Scale = "../docs/scale.md";
+        Fmu = "../docs/fmu.md";
     }
 }

@@ -14,6 +14,7 @@ mod args;
 mod bench;
 mod control;
 mod eval;
+mod export;
 mod forward;
 mod generate;
 mod identify;
@@ -63,6 +64,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
     Identify(identify::Args),
+    /// Export the model: `fmu` (an FMI 2.0 co-simulation FMU).
+    Export(export::Args),
 }
 
 /// Arguments of `vdcgen draw`.
@@ -133,6 +136,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Draw(a)) => draw(a),
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Identify(a)) => identify::run(a),
+        Some(Command::Export(a)) => export::run(a),
     }
 }
 

@@ -128,6 +128,12 @@ pub fn model_description(model: &Model, kind: Kind) -> String {
             let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, first + k + 1);
         }
         let _ = writeln!(x, "    </Outputs>");
+        // Every output is computed at initialization (initial="calculated", the default).
+        let _ = writeln!(x, "    <InitialUnknowns>");
+        for k in 0..vars.outputs.len() {
+            let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, first + k + 1);
+        }
+        let _ = writeln!(x, "    </InitialUnknowns>");
     }
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");

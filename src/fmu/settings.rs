@@ -23,7 +23,7 @@ pub struct Settings {
 pub fn configure(model: &Model, kind: Kind, values: &[f64], duration: f64) -> Settings {
     let vars = variables(model, kind);
     let mut m = model.clone();
-    let (mut cartesian, mut adapt, mut demo) = (true, model.controller.adapt, true);
+    let (mut cartesian, mut adapt, mut demo) = (false, model.controller.adapt, true);
     let on = |v: f64| v != 0.0;
     for (v, &x) in vars.parameters.iter().zip(values) {
         let name = v.name.as_str();

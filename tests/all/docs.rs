@@ -115,6 +115,10 @@ const NOT_RUN_HERE: &[(&str, &str)] = &[
     ),
     ("cargo doc", ".ci/run builds the documentation with warnings denied"),
     ("cargo bench", "criterion timings; benches/ compiles under `cargo clippy --all-targets`"),
+    (
+        "vdcgen export fmu",
+        "a release build of the FMU's binary (minutes); .ci/run exports the three FMUs and python/tests/test_fmu.py checks them",
+    ),
 ];
 
 fn vdcgen(args: &[&str]) -> Output {

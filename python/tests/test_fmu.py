@@ -1,0 +1,206 @@
+"""The FMUs of `vdcgen export fmu`, checked with FMPy (a tool that shares no code with vdcgen):
+each passes `fmpy.validate_fmu`; the closed-loop FMU over 5 s at a 1 ms communication step
+reproduces `vdcgen simulate --duration 5 -o sim.csv` row by row; the plant FMU and the
+controller FMU, connected by a small master loop here, reproduce the same run; a changed
+parameter and a shifted step are caught (the comparison can fail); a step past the model's
+domain is `fmi2Error` with the message through the logger.
+
+`.ci/run` exports the three FMUs of model.yaml into VDCGEN_FMU_DIR (closed-loop.fmu, plant.fmu,
+controller.fmu) and runs this file with VDCGEN_BIN; without them the tests are skipped."""
+
+import csv
+import ctypes
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy.validation import validate_fmu  # noqa: E402
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE  # noqa: E402
+from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MODEL = ROOT / "model.yaml"
+FMU_DIR = os.environ.get("VDCGEN_FMU_DIR")
+BIN = os.environ.get("VDCGEN_BIN")
+pytestmark = pytest.mark.skipif(
+    not (FMU_DIR and BIN), reason="VDCGEN_FMU_DIR and VDCGEN_BIN not set (.ci/run sets them)")
+
+DURATION = 5.0
+STEP = 1e-3
+TICKS = 5000
+
+# The agreement measured on 2026-12-25 (x86_64 Linux): the FMUs reproduce `vdcgen simulate`
+# bit for bit (largest relative difference 0 over every column and row), the same code running
+# the same operations in the same order. The tolerance is that: exact equality.
+TOLERANCE = 0.0
+
+
+def fmu(kind):
+    return str(pathlib.Path(FMU_DIR) / f"{kind}.fmu")
+
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    """`vdcgen simulate --duration 5 -o sim.csv`: the header and the rows (float() reads Rust's
+    shortest round-trip digits back exactly)."""
+    out = tmp_path_factory.mktemp("sim") / "sim.csv"
+    subprocess.run([BIN, "simulate", "--model", str(MODEL), "--duration", str(DURATION), "-o", str(out)],
+                   check=True, capture_output=True)
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    assert data.shape[0] == TICKS
+    return header, data
+
+
+def largest_relative(a, b):
+    """The largest |a − b| / max(|a|, |b|) over all entries (0 where both are 0; NaN = NaN)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    both_nan = np.isnan(a) & np.isnan(b)
+    scale = np.maximum(np.abs(a), np.abs(b))
+    diff = np.where(both_nan | (a == b), 0.0, np.abs(a - b) / np.where(scale > 0, scale, 1.0))
+    diff = np.where(np.isnan(diff), np.inf, diff)
+    return float(diff.max())
+
+
+def output_names(path):
+    md = fmpy.read_model_description(path)
+    return [v.name for v in md.modelVariables if v.causality == "output"]
+
+
+@pytest.mark.parametrize("kind", ["closed-loop", "plant", "controller"])
+def test_validate(kind):
+    assert validate_fmu(fmu(kind)) == []
+
+
+def closed_loop(start_values=None):
+    names = output_names(fmu("closed-loop"))
+    result = fmpy.simulate_fmu(fmu("closed-loop"), stop_time=DURATION, step_size=STEP, output_interval=STEP,
+                               output=names, start_values=start_values or {})
+    return names, result
+
+
+def test_closed_loop_reproduces_simulate(simulated):
+    header, data = simulated
+    names, result = closed_loop()
+    assert names == header[1:]
+    # FMPy records t = 0 and every communication point after it: the CSV's tick k is row k.
+    assert np.allclose(result["time"][:TICKS], data[:, 0], rtol=0, atol=1e-12)
+    fmu_rows = np.column_stack([result[n][:TICKS] for n in names])
+    worst = largest_relative(fmu_rows, data[:, 1:])
+    print(f"closed-loop FMU against vdcgen simulate: largest relative difference {worst:.3e}")
+    assert worst <= TOLERANCE
+
+
+def test_negative_controls(simulated):
+    """A supply pressure 0.1 % lower, and the right run compared one tick late, both fail."""
+    header, data = simulated
+    names, result = closed_loop({"supply_pressure_Pa": 190e5 * 0.999})
+    fmu_rows = np.column_stack([result[n][:TICKS] for n in names])
+    assert largest_relative(fmu_rows, data[:, 1:]) > 1e-6
+    names, result = closed_loop()
+    shifted = np.column_stack([result[n][1:TICKS + 1] for n in names])
+    assert largest_relative(shifted, data[:, 1:]) > 1e-6
+
+
+class Logged:
+    """FMI callbacks whose logger keeps every message (through FMPy's proxy, which formats the
+    variadic call)."""
+
+    def __init__(self):
+        from fmpy import calloc, free
+        from fmpy.logging import addLoggerProxy
+        self.messages = []
+
+        def logger(env, name, status, category, message):
+            self.messages.append((status, message.decode()))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(self.callbacks))
+
+
+def slave(kind, tmp_path, logged=None):
+    path = fmu(kind)
+    md = fmpy.read_model_description(path)
+    unzipped = fmpy.extract(path, unzipdir=str(tmp_path / kind))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=kind)
+    s.instantiate(callbacks=logged.callbacks if logged else None)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    return s, refs, md
+
+
+def test_plant_and_controller_reproduce_simulate(simulated, tmp_path):
+    """The master of vdcgen simulate's loop: at each tick the plant's state goes to the
+    controller, its valve commands back to the plant, then both step 1 ms."""
+    header, data = simulated
+    plant, pr, pmd = slave("plant", tmp_path)
+    ctrl, cr, cmd = slave("controller", tmp_path)
+    for s in (plant, ctrl):
+        s.setupExperiment(startTime=0.0, stopTime=DURATION)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+    p_out = [v.name for v in pmd.modelVariables if v.causality == "output"]
+    c_in = [v.name for v in cmd.modelVariables if v.causality == "input" and v.name in p_out]
+    c_out = [v.name for v in cmd.modelVariables if v.causality == "output"]
+    p_in = [v.name for v in pmd.modelVariables if v.causality == "input"]
+    assert set(p_in) <= set(c_out) and {"theta1_rad", "pressure_a_lift_Pa"} <= set(c_in)
+    rows = []
+    for k in range(TICKS):
+        y = plant.getReal([pr[n] for n in p_out])
+        measured = dict(zip(p_out, y))
+        ctrl.setReal([cr[n] for n in c_in], [measured[n] for n in c_in])
+        u = ctrl.getReal([cr[n] for n in c_out])
+        command = dict(zip(c_out, u))
+        plant.setReal([pr[n] for n in p_in], [command[n] for n in p_in])
+        rows.append(y + u)
+        plant.doStep(k * STEP, STEP)
+        ctrl.doStep(k * STEP, STEP)
+    for s in (plant, ctrl):
+        s.terminate()
+        s.freeInstance()
+    names = p_out + c_out
+    cols = [header.index(n) for n in names]
+    worst = largest_relative(np.array(rows), data[:, cols])
+    print(f"plant + controller FMUs against vdcgen simulate: largest relative difference {worst:.3e} "
+          f"over {len(names)} columns")
+    assert worst <= TOLERANCE
+    # The negative control: the same comparison one tick late fails.
+    assert largest_relative(np.array(rows)[1:], data[:-1, cols]) > 1e-6
+
+
+def test_step_past_the_domain(tmp_path):
+    """A measured θ2 far outside the crane's range: the controller's step is fmi2Error and the
+    logger got the engine's message."""
+    logged = Logged()
+    ctrl, cr, _ = slave("controller", tmp_path, logged)
+    ctrl.setupExperiment(startTime=0.0)
+    ctrl.enterInitializationMode()
+    ctrl.exitInitializationMode()
+    ctrl.doStep(0.0, STEP)
+    ctrl.setReal([cr["theta2_rad"]], [3.0])
+    with pytest.raises(FMICallException) as e:
+        ctrl.doStep(STEP, STEP)
+    assert e.value.status == 3  # fmi2Error
+    errors = [m for status, m in logged.messages if status == 3]
+    print("logged:", errors)
+    assert errors and "theta[1] = 3 is outside" in errors[-1]
+    ctrl.freeInstance()
+    # The control: the same steps with θ2 in range succeed.
+    ok = Logged()
+    ctrl, cr, _ = slave("controller", tmp_path / "ok", ok)
+    ctrl.setupExperiment(startTime=0.0)
+    ctrl.enterInitializationMode()
+    ctrl.exitInitializationMode()
+    ctrl.doStep(0.0, STEP)
+    ctrl.doStep(STEP, STEP)
+    assert not [m for status, m in ok.messages if status == 3]
+    ctrl.freeInstance()
