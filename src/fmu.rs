@@ -237,7 +237,11 @@ pub fn variables(model: &Model, kind: Kind) -> Variables {
         }
     }
     if kind == Kind::Controller {
-        p.boolean("demo_reference", true, "the model's demonstration motion as the reference; false: the inputs");
+        p.boolean(
+            "demo_reference",
+            true,
+            "the model's demonstration motion as the reference; false: the inputs",
+        );
     }
     let mut i = List { model, causality: Causality::Input, out: Vec::new() };
     let mut o = List { model, causality: Causality::Output, out: Vec::new() };

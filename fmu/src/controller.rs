@@ -42,10 +42,15 @@ impl ControllerRun {
         };
         let layout = ControlLayout::new(model, mode);
         if layout.hydraulic != model.cylinders.len() {
-            return Err(format!("model `{}` has no controller data for its cylinders (hydraulics incomplete)", model.name));
+            return Err(format!(
+                "model `{}` has no controller data for its cylinders (hydraulics incomplete)",
+                model.name
+            ));
         }
         let mut engine = GeneratedControlEngine::for_model(model, mode).map_err(|e| e.to_string())?;
-        engine.set_config(&layout.config_values_of(&controller_spec(model, &s.options))).map_err(|e| e.to_string())?;
+        engine
+            .set_config(&layout.config_values_of(&controller_spec(model, &s.options)))
+            .map_err(|e| e.to_string())?;
         let path = match mode {
             Mode::Cartesian if s.demo_reference => Some(
                 CartesianPath::of_model(model)
@@ -107,7 +112,8 @@ impl ControllerRun {
             let slot = r(Group::Reference, name);
             let value: Vec<f64> = match (self.mode, self.demo) {
                 (Mode::Cartesian, true) => {
-                    let (pos, vel, acc) = self.path.as_ref().map_or(([0.0; 3], [0.0; 3], [0.0; 3]), |p| p.at(time));
+                    let (pos, vel, acc) =
+                        self.path.as_ref().map_or(([0.0; 3], [0.0; 3], [0.0; 3]), |p| p.at(time));
                     [pos, vel, acc][order].to_vec()
                 }
                 (Mode::Joint, true) => {
@@ -152,4 +158,3 @@ impl ControllerRun {
         self.k += 1;
     }
 }
-

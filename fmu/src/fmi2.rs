@@ -44,9 +44,7 @@ pub enum Status {
 pub const CO_SIMULATION: c_int = 1;
 
 /// `fmi2CallbackLogger`: `printf`-style, so the message always goes through `"%s"`.
-pub type Logger = Option<
-    unsafe extern "C" fn(Environment, FmiString, Status, FmiString, FmiString, ...),
->;
+pub type Logger = Option<unsafe extern "C" fn(Environment, FmiString, Status, FmiString, FmiString, ...)>;
 
 /// `fmi2CallbackFunctions`.
 #[repr(C)]

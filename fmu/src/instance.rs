@@ -26,7 +26,7 @@ pub enum Phase {
 /// The run an instance steps, by kind.
 pub enum Run {
     /// The plant.
-    Plant(PlantRun),
+    Plant(Box<PlantRun>),
     /// The controller.
     Controller(Box<ControllerRun>),
     /// The closed loop.
@@ -63,7 +63,13 @@ pub struct Instance {
 
 impl Instance {
     /// A fresh instance of `kind` on `model`, every variable at its start value.
-    pub fn new(name: CString, callbacks: CallbackFunctions, logging: bool, kind: Kind, model: Model) -> Instance {
+    pub fn new(
+        name: CString,
+        callbacks: CallbackFunctions,
+        logging: bool,
+        kind: Kind,
+        model: Model,
+    ) -> Instance {
         let vars = variables(&model, kind);
         let values = vars.all().map(|v| v.start).collect();
         Instance {
@@ -127,7 +133,9 @@ impl Instance {
             {
                 Err(format!("`{name}` is a fixed parameter: it can be set only before initialization ends"))
             }
-            Some((_, name)) if !value.is_finite() => Err(format!("`{name}` = {value}: expected a finite number")),
+            Some((_, name)) if !value.is_finite() => {
+                Err(format!("`{name}` = {value}: expected a finite number"))
+            }
             Some((Causality::Input, _)) => {
                 self.values[vr] = value;
                 self.stale = true;
@@ -151,7 +159,8 @@ impl Instance {
         let duration = self.stop.filter(|&d| d > 0.0 && d <= longest).unwrap_or(longest);
         let s = configure(&self.model, self.kind, &self.values[..np], duration);
         if let Some(h) = s.model.hydraulics {
-            if !(h.supply_pressure > h.return_pressure) {
+            // Set values are finite (`Instance::set`).
+            if h.supply_pressure <= h.return_pressure {
                 return Err(format!(
                     "supply_pressure_Pa = {} Pa: expected more than the return pressure, {} Pa",
                     h.supply_pressure, h.return_pressure
@@ -159,7 +168,7 @@ impl Instance {
             }
         }
         self.run = Some(match self.kind {
-            Kind::Plant => Run::Plant(PlantRun::new(&s.model)?),
+            Kind::Plant => Run::Plant(Box::new(PlantRun::new(&s.model)?)),
             Kind::Controller => Run::Controller(Box::new(ControllerRun::new(&s)?)),
             Kind::ClosedLoop => {
                 Run::Closed(Box::new(ClosedLoop::new(&s.model, &s.options).map_err(|e| e.to_string())?))
@@ -237,7 +246,14 @@ pub fn log_to(callbacks: &CallbackFunctions, name: &CStr, status: Status, messag
         let text = CString::new(message.split('\0').next().unwrap_or_default()).unwrap_or_default();
         // SAFETY: the master's logger, with a NUL-terminated format "%s" and one string.
         unsafe {
-            logger(callbacks.component_environment, name.as_ptr(), status, category.as_ptr(), c"%s".as_ptr(), text.as_ptr())
+            logger(
+                callbacks.component_environment,
+                name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                text.as_ptr(),
+            )
         };
     }
 }

@@ -47,7 +47,8 @@ unsafe fn with(c: Component, f: impl FnOnce(&mut Instance) -> Status) -> Status 
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(s) => s,
         Err(_) => {
-            let _ = catch_unwind(AssertUnwindSafe(|| inst.fail("internal error (a panic in the FMU, caught)")));
+            let _ =
+                catch_unwind(AssertUnwindSafe(|| inst.fail("internal error (a panic in the FMU, caught)")));
             Status::Error
         }
     }
@@ -120,7 +121,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
     match made {
         Ok(Ok(inst)) => Box::into_raw(Box::new(inst)) as Component,
         Ok(Err(msg)) => {
-            let _ = catch_unwind(AssertUnwindSafe(|| instance::log_to(&callbacks, &name, Status::Error, &msg)));
+            let _ =
+                catch_unwind(AssertUnwindSafe(|| instance::log_to(&callbacks, &name, Status::Error, &msg)));
             std::ptr::null_mut()
         }
         Err(_) => std::ptr::null_mut(),
@@ -318,7 +320,13 @@ unsafe fn each(
 ///
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`]; `vr` and `value` point to `n` elements.
-unsafe fn get(c: Component, vr: *const ValueReference, n: usize, ty: Type, mut put: impl FnMut(usize, f64)) -> Status {
+unsafe fn get(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    ty: Type,
+    mut put: impl FnMut(usize, f64),
+) -> Status {
     // SAFETY: by the contract.
     unsafe {
         with(c, |i| {
@@ -340,7 +348,12 @@ unsafe fn get(c: Component, vr: *const ValueReference, n: usize, ty: Type, mut p
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`]; `vr` and `value` point to `n` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: Component, vr: *const ValueReference, n: usize, value: *mut Real) -> Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *mut Real,
+) -> Status {
     if n > 0 && value.is_null() {
         return Status::Error;
     }
@@ -371,7 +384,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`]; `vr` and `value` point to `n` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: Component, vr: *const ValueReference, n: usize, value: *const Real) -> Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Component,
+    vr: *const ValueReference,
+    n: usize,
+    value: *const Real,
+) -> Status {
     if n > 0 && value.is_null() {
         return Status::Error;
     }
@@ -394,7 +412,11 @@ pub unsafe extern "C" fn fmi2SetBoolean(
         return Status::Error;
     }
     // SAFETY: by the contract.
-    unsafe { with(c, |i| each(i, vr, n, Type::Boolean, |i, k, v| i.set(v, f64::from(u8::from(*value.add(k) != 0))))) }
+    unsafe {
+        with(c, |i| {
+            each(i, vr, n, Type::Boolean, |i, k, v| i.set(v, f64::from(u8::from(*value.add(k) != 0))))
+        })
+    }
 }
 
 /// Logs that the FMU has no variable of a type and fails unless nothing was asked.
@@ -404,13 +426,7 @@ pub unsafe extern "C" fn fmi2SetBoolean(
 unsafe fn none_of(c: Component, n: usize, what: &str) -> Status {
     // SAFETY: by the contract.
     unsafe {
-        with(c, |i| {
-            if n == 0 {
-                Status::Ok
-            } else {
-                i.fail(&format!("this FMU has no {what} variables"))
-            }
-        })
+        with(c, |i| if n == 0 { Status::Ok } else { i.fail(&format!("this FMU has no {what} variables")) })
     }
 }
 
@@ -419,7 +435,12 @@ unsafe fn none_of(c: Component, n: usize, what: &str) -> Status {
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: Component, _vr: *const ValueReference, n: usize, _v: *mut Integer) -> Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Component,
+    _vr: *const ValueReference,
+    n: usize,
+    _v: *mut Integer,
+) -> Status {
     // SAFETY: by the contract.
     unsafe { none_of(c, n, "Integer") }
 }
@@ -429,7 +450,12 @@ pub unsafe extern "C" fn fmi2GetInteger(c: Component, _vr: *const ValueReference
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: Component, _vr: *const ValueReference, n: usize, _v: *const Integer) -> Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Component,
+    _vr: *const ValueReference,
+    n: usize,
+    _v: *const Integer,
+) -> Status {
     // SAFETY: by the contract.
     unsafe { none_of(c, n, "Integer") }
 }
@@ -439,7 +465,12 @@ pub unsafe extern "C" fn fmi2SetInteger(c: Component, _vr: *const ValueReference
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: Component, _vr: *const ValueReference, n: usize, _v: *mut FmiString) -> Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: Component,
+    _vr: *const ValueReference,
+    n: usize,
+    _v: *mut FmiString,
+) -> Status {
     // SAFETY: by the contract.
     unsafe { none_of(c, n, "String") }
 }
@@ -449,7 +480,12 @@ pub unsafe extern "C" fn fmi2GetString(c: Component, _vr: *const ValueReference,
 /// # Safety
 /// `c` as for [`fmi2FreeInstance`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: Component, _vr: *const ValueReference, n: usize, _v: *const FmiString) -> Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: Component,
+    _vr: *const ValueReference,
+    n: usize,
+    _v: *const FmiString,
+) -> Status {
     // SAFETY: by the contract.
     unsafe { none_of(c, n, "String") }
 }

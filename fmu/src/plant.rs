@@ -19,7 +19,8 @@ impl PlantRun {
     /// The plant of `vdcgen simulate` (its published options) on `model`, at rest at home.
     pub fn new(model: &Model) -> Result<PlantRun, String> {
         let engine = GeneratedEngine::for_model(model).map_err(|e| e.to_string())?;
-        let mut plant = Plant::new(model, Box::new(engine), PlantOptions::published(model)).map_err(|e| e.to_string())?;
+        let mut plant =
+            Plant::new(model, Box::new(engine), PlantOptions::published(model)).map_err(|e| e.to_string())?;
         let home = model.home();
         let (pa, pb) = plant.rest_pressures(&home).map_err(|e| e.to_string())?;
         let x0 = plant.initial_state(&home, &pa, &pb).map_err(|e| e.to_string())?;

@@ -82,8 +82,11 @@ fn fmu(a: FmuArgs) -> Result<(), Failure> {
     super::refuse_input(&a.output, loaded.path.as_deref())?;
     let model = loaded.model;
     // The closed loop of `vdcgen simulate` must be possible: hydraulics and controller data.
-    let motion =
-        if vdcgen::reference::CartesianPath::of_model(&model).ok().flatten().is_some() { Motion::Cartesian } else { Motion::Joint };
+    let motion = if vdcgen::reference::CartesianPath::of_model(&model).ok().flatten().is_some() {
+        Motion::Cartesian
+    } else {
+        Motion::Joint
+    };
     let mut options = LoopOptions::published(&model, motion);
     options.duration = model.controller.sample_time;
     ClosedLoop::new(&model, &options)
@@ -98,9 +101,12 @@ fn fmu(a: FmuArgs) -> Result<(), Failure> {
     }
     let target = a.target_dir.unwrap_or_else(|| source.join("target").join("fmu"));
     let binary = build(&source, &target, &model, loaded.path.as_deref())?;
-    let so = std::fs::read(&binary).map_err(|e| Failure::usage(format!("cannot read {}: {e}", binary.display())))?;
+    let so = std::fs::read(&binary)
+        .map_err(|e| Failure::usage(format!("cannot read {}: {e}", binary.display())))?;
     let text = match &loaded.path {
-        Some(p) => std::fs::read(p).map_err(|e| Failure::usage(format!("cannot read {}: {e}", p.display())))?,
+        Some(p) => {
+            std::fs::read(p).map_err(|e| Failure::usage(format!("cannot read {}: {e}", p.display())))?
+        }
         None => vdcgen::generated::MODEL_SOURCE.as_bytes().to_vec(),
     };
     let zip = archive(&model, kind, &so, &text)
@@ -126,7 +132,9 @@ fn fmu(a: FmuArgs) -> Result<(), Failure> {
 fn build(source: &Path, target: &Path, model: &Model, path: Option<&Path>) -> Result<PathBuf, Failure> {
     let fail = |what: String| Failure::usage(what);
     let text = match path {
-        Some(p) => std::fs::read_to_string(p).map_err(|e| fail(format!("cannot read {}: {e}", p.display())))?,
+        Some(p) => {
+            std::fs::read_to_string(p).map_err(|e| fail(format!("cannot read {}: {e}", p.display())))?
+        }
         None => vdcgen::generated::MODEL_SOURCE.to_string(),
     };
     let default = std::fs::read_to_string(source.join("generated").join("model.yaml")).ok();
@@ -141,7 +149,9 @@ fn build(source: &Path, target: &Path, model: &Model, path: Option<&Path>) -> Re
         cmd.env_remove("VDCGEN_MODEL");
     } else {
         let file = match path {
-            Some(p) => std::fs::canonicalize(p).map_err(|e| fail(format!("cannot read {}: {e}", p.display())))?,
+            Some(p) => {
+                std::fs::canonicalize(p).map_err(|e| fail(format!("cannot read {}: {e}", p.display())))?
+            }
             None => {
                 // The compiled-in model, differing from the source tree's: its text to a file.
                 let f = target.join("compiled-in-model.yaml");
@@ -159,11 +169,13 @@ fn build(source: &Path, target: &Path, model: &Model, path: Option<&Path>) -> Re
         model.name,
         target.display()
     );
-    let status = cmd
-        .status()
-        .map_err(|e| fail(format!("cannot run {}: {e} (cargo builds the FMU's binary)", Path::new(&cargo).display())))?;
+    let status = cmd.status().map_err(|e| {
+        fail(format!("cannot run {}: {e} (cargo builds the FMU's binary)", Path::new(&cargo).display()))
+    })?;
     if !status.success() {
-        return Err(fail(format!("cargo build of the FMU's binary failed ({status}); its messages are above")));
+        return Err(fail(format!(
+            "cargo build of the FMU's binary failed ({status}); its messages are above"
+        )));
     }
     let so = target.join("release").join("libvdcgen_fmu.so");
     if !so.is_file() {

@@ -154,3 +154,69 @@ fn fmt_real(v: f64) -> String {
         "0".into()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmu::unit_of;
+
+    fn model() -> Model {
+        Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).expect("model.yaml")
+    }
+
+    #[test]
+    fn escape_replaces_the_special_characters_and_drops_controls() {
+        assert_eq!(escape("a<b&\"c'\u{1}>\td"), "a&lt;b&amp;&quot;c&apos;&gt;\td");
+        // The control: plain text is unchanged.
+        assert_eq!(escape("theta1_rad"), "theta1_rad");
+    }
+
+    #[test]
+    fn every_variable_is_declared_once_with_its_value_reference() {
+        let m = model();
+        for kind in Kind::ALL {
+            let xml = model_description(&m, kind);
+            let vars = variables(&m, kind);
+            assert_eq!(xml.matches("<ScalarVariable ").count(), vars.len());
+            for (vr, v) in vars.all().enumerate() {
+                let decl = format!(r#"<ScalarVariable name="{}" valueReference="{vr}""#, v.name);
+                assert_eq!(xml.matches(&decl).count(), 1, "{}: {decl}", kind.name());
+            }
+            // Every output in ModelStructure, by its 1-based index.
+            let first = vars.parameters.len() + vars.inputs.len();
+            let last = format!(r#"<Unknown index="{}"/>"#, first + vars.outputs.len());
+            assert_eq!(xml.matches(&last).count(), 2, "Outputs and InitialUnknowns");
+            assert!(!xml.contains(&format!(r#"<Unknown index="{}"/>"#, first + vars.outputs.len() + 1)));
+        }
+        // The closed loop's outputs are the CSV's columns but time.
+        let columns = crate::simulate::closed_loop::columns(&m, false);
+        let names: Vec<String> =
+            variables(&m, Kind::ClosedLoop).outputs.into_iter().map(|v| v.name).collect();
+        assert_eq!(names, columns[1..]);
+    }
+
+    #[test]
+    fn every_column_has_its_unit() {
+        let m = model();
+        for c in crate::simulate::closed_loop::columns(&m, true) {
+            let dimensionless = m
+                .cylinders
+                .iter()
+                .any(|k| c == format!("valve_{}", k.name) || c == format!("spool_{}", k.name));
+            assert_eq!(unit_of(&m, &c).is_none(), dimensionless, "{c}");
+        }
+        assert_eq!(unit_of(&m, "valve_cp1_estimate_lift_m3_per_s_sqrt_Pa"), Some("m3/(s.Pa0.5)"));
+        assert_eq!(unit_of(&m, "inverse_bulk_modulus_estimate_lift_per_Pa"), Some("1/Pa"));
+        assert_eq!(unit_of(&m, "viscous_pos_estimate_lift_N_s_per_m"), Some("N.s/m"));
+    }
+
+    #[test]
+    fn the_guids_differ_by_kind_and_model() {
+        let m = model();
+        let g: Vec<String> = Kind::ALL.iter().map(|&k| guid(&m, k)).collect();
+        assert!(g[0] != g[1] && g[1] != g[2] && g[0] != g[2]);
+        let mut other = m.clone();
+        other.fingerprint ^= 1;
+        assert_ne!(guid(&other, Kind::Plant), g[0]);
+    }
+}

@@ -397,8 +397,8 @@ impl ClosedLoop {
         let d2: f64 = tcp.iter().zip(&tcp_desired).map(|(a, b)| (a - b) * (a - b)).sum();
         self.sq_tcp += d2;
         self.summary.tcp_error_max_mm = self.summary.tcp_error_max_mm.max(d2.sqrt() * 1e3);
-        for j in 0..n {
-            let e = theta[j] - self.desired[j];
+        for (j, t) in theta.iter().enumerate() {
+            let e = t - self.desired[j];
             self.sq[j] += e * e;
             self.maxes[j] = self.maxes[j].max(e.abs());
         }
