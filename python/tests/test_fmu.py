@@ -204,3 +204,37 @@ def test_step_past_the_domain(tmp_path):
     ctrl.doStep(STEP, STEP)
     assert not [m for status, m in ok.messages if status == 3]
     ctrl.freeInstance()
+
+
+def run_plant_open(tmp_path, supply, ticks):
+    """The plant FMU with the extension's valve wide open from rest: the steps taken, and the
+    logger's error messages."""
+    logged = Logged()
+    plant, pr, _ = slave("plant", tmp_path, logged)
+    plant.setupExperiment(startTime=0.0)
+    plant.enterInitializationMode()
+    plant.setReal([pr["supply_pressure_Pa"]], [supply])
+    plant.exitInitializationMode()
+    plant.setReal([pr["valve_extension"]], [1.0])
+    taken, status = 0, 0
+    for k in range(ticks):
+        try:
+            plant.doStep(k * STEP, STEP)
+        except FMICallException as e:
+            status = e.status
+            break
+        taken += 1
+    plant.freeInstance()
+    return taken, status, [m for s, m in logged.messages if s == 3]
+
+
+def test_plant_step_past_the_domain(tmp_path):
+    """At 20 000 bar (the end stops cannot hold the piston) the telescope runs past its stroke
+    end: that step is fmi2Error with the plant's message; at the published 190 bar the same
+    0.5 s of steps succeed (the control)."""
+    taken, status, errors = run_plant_open(tmp_path / "high", 2e9, 500)
+    print("logged:", errors)
+    assert taken < 500 and status == 3
+    assert errors and "the plant left the model's domain" in errors[-1] and "`x3`" in errors[-1]
+    taken, status, errors = run_plant_open(tmp_path / "published", 190e5, 500)
+    assert (taken, status, errors) == (500, 0, [])

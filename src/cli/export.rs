@@ -164,8 +164,8 @@ fn build(source: &Path, target: &Path, model: &Model, path: Option<&Path>) -> Re
         cmd.env("VDCGEN_MODEL", file);
     }
     eprintln!(
-        "building the FMU's binary for model `{}`: cargo build --release -p vdcgen-fmu in {} (a release build of the \
-         generated code: minutes the first time)",
+        "building the FMU's binary for model `{}`: cargo build --release --lib -p vdcgen -p vdcgen-fmu in {} (a \
+         release build of the generated code: minutes the first time)",
         model.name,
         target.display()
     );

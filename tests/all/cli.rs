@@ -694,3 +694,22 @@ fn identify_weighs_a_simulated_log() {
     assert_eq!(undetermined, 3, "{v}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `vdcgen export fmu` without a source tree to build from stops before building, naming the
+/// directory it looked in and the option to give (the build itself runs in `.ci/run`, whose
+/// FMUs `python/tests/test_fmu.py` checks).
+#[test]
+fn export_fmu_without_a_source_tree_says_where_it_looked() {
+    let out = scratch("export-fmu").join("crane.fmu");
+    let out = out.to_str().expect("a UTF-8 path");
+    let o = vdcgen(&["export", "fmu", "--model", "model.yaml", "-o", out, "--source", "no/such/tree"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no vdcgen source tree at no/such/tree"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--source"), "{}", stderr(&o));
+    assert!(!Path::new(out).exists());
+    // The control: an unknown kind is a different error (clap's), so the message above is the
+    // source tree's.
+    let o = vdcgen(&["export", "fmu", "--kind", "valve", "-o", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!stderr(&o).contains("source tree"), "{}", stderr(&o));
+}
