@@ -236,8 +236,8 @@ pub struct Summary {
 
 /// The controller's estimates in the CSV: `(column, part, index within the part's block)`,
 /// per body its mass, per hydraulic cylinder `1/β`, `c_l`, the four valve coefficients and the
-/// friction's Coulomb and viscous parameters (vdc-control.md §2.4, §2.6: θ̂_A[0], θ̂_d[0, 3],
-/// θ̂_v, θ̂_f[0, 1, 3, 4]).
+/// friction's Coulomb and viscous parameters (vdc-control.md §2.4, §2.6: `θ̂_A[0]`,
+/// `θ̂_d[0, 3]`, `θ̂_v`, `θ̂_f[0, 1, 3, 4]`).
 pub fn estimate_columns(model: &Model) -> Vec<(String, &'static str, usize)> {
     let mut c = Vec::new();
     for (b, body) in model.bodies.iter().enumerate() {
