@@ -295,3 +295,29 @@ def test_plant_step_past_the_domain(tmp_path):
     assert errors and "the plant left the model's domain" in errors[-1] and "`x3`" in errors[-1]
     taken, status, errors = run_plant_open(tmp_path / "published", 190e5, 500)
     assert (taken, status, errors) == (500, 0, [])
+
+
+def test_misuse_is_refused_with_a_message(tmp_path):
+    """Another model's GUID refuses to instantiate, and a step that is not a whole number of
+    sample times is fmi2Error, each with its reason logged; the controls (the FMU's own GUID, a
+    step of two sample times) succeed."""
+    path = fmu("plant")
+    md = fmpy.read_model_description(path)
+    unzipped = fmpy.extract(path, unzipdir=str(tmp_path / "plant"))
+    logged = Logged()
+    wrong = FMU2Slave(guid="{00000000-0000-0000-8000-000000000000}", unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="wrong")
+    with pytest.raises(Exception):
+        wrong.instantiate(callbacks=logged.callbacks)
+    assert any("is not one of this binary's" in m for s, m in logged.messages if s == 3), logged.messages
+    logged = Logged()
+    plant, _, _ = slave("plant", tmp_path / "own", logged)
+    plant.setupExperiment(startTime=0.0)
+    plant.enterInitializationMode()
+    plant.exitInitializationMode()
+    plant.doStep(0.0, 2 * STEP)
+    with pytest.raises(FMICallException):
+        plant.doStep(2 * STEP, 1.5 * STEP)
+    errors = [m for s, m in logged.messages if s == 3]
+    assert len(errors) == 1 and "whole number of controller periods" in errors[0]
+    plant.freeInstance()
