@@ -24,6 +24,7 @@ pub mod control_config;
 pub mod draw;
 pub mod engine;
 pub mod export;
+pub mod fmu;
 pub mod identify;
 pub mod output;
 #[cfg(feature = "plot")]
@@ -69,5 +70,6 @@ mod documentation {
         GeneratedCrate = "../docs/generated-crate.md";
         Scale = "../docs/scale.md";
         Mujoco = "../docs/mujoco.md";
+        Fmu = "../docs/fmu.md";
     }
 }

@@ -85,7 +85,9 @@ fn main() {
         let path = root.join(rel);
         println!("cargo:rerun-if-changed={}", path.display());
         let file = format!("{module}.rs");
-        if let Err(e) = vdcgen_codegen::emit::Config::new().file_name(&file).controller(false).compile(&path, &out) {
+        if let Err(e) =
+            vdcgen_codegen::emit::Config::new().file_name(&file).controller(false).compile(&path, &out)
+        {
             fail(&format!("cannot generate {}:\n{e}", path.display()));
         }
         module_item(&mut modules, module, &file, &format!("The generated code of `{rel}` (no controller)."));

@@ -62,11 +62,11 @@ enum Command {
     Draw(DrawArgs),
     /// Closed-loop simulation: the hydraulic plant under a controller along a motion.
     Simulate(simulate::Args),
-    /// Export the model to another tool's format: `export mjcf` (MuJoCo).
-    #[command(subcommand)]
-    Export(export::Args),
     /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
     Identify(identify::Args),
+    /// Export the model to another tool's format: `mjcf` (MuJoCo), `fmu` (an FMI 2.0
+    /// co-simulation FMU).
+    Export(export::Args),
 }
 
 /// Arguments of `vdcgen draw`.

@@ -119,6 +119,10 @@ const NOT_RUN_HERE: &[(&str, &str)] = &[
         "python -m mujoco.viewer",
         "opens a window; python/tests/test_mujoco.py loads the same export in MuJoCo (.ci/run)",
     ),
+    (
+        "vdcgen export fmu",
+        "a release build of the FMU's binary (minutes); .ci/run exports the three FMUs and python/tests/test_fmu.py checks them",
+    ),
 ];
 
 fn vdcgen(args: &[&str]) -> Output {

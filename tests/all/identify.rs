@@ -60,7 +60,10 @@ fn the_weighing_example_is_model_yaml_with_a_load() {
     let load = loaded(LOAD.0).bodies.pop().unwrap();
     assert_eq!((load.name.as_str(), load.mass), ("unknown_load", LOAD.0));
     assert_eq!([load.com.x, load.com.y, load.com.z], [LOAD.1[0], LOAD.1[1], 0.0]);
-    assert!(LoadedEngine::for_model(&loaded(LOAD.0)).is_ok(), "the logs' plant runs the example's generated code");
+    assert!(
+        LoadedEngine::for_model(&loaded(LOAD.0)).is_ok(),
+        "the logs' plant runs the example's generated code"
+    );
     assert!(LoadedEngine::for_model(&loaded(250.0)).is_err(), "another load is another model");
 }
 

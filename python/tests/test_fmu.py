@@ -1,0 +1,323 @@
+"""The FMUs of `vdcgen export fmu`, checked with FMPy (a tool that shares no code with vdcgen):
+each passes `fmpy.validate_fmu`; the closed-loop FMU over 5 s at a 1 ms communication step
+reproduces `vdcgen simulate --duration 5 -o sim.csv` row by row; the plant FMU and the
+controller FMU, connected by a small master loop here, reproduce the same run, and the joint
+demo given to the controller as reference inputs reproduces `--motion joint`; a changed
+parameter and a shifted step are caught (the comparison can fail); a step past the model's
+domain is `fmi2Error` with the message through the logger.
+
+`.ci/run` exports the three FMUs of model.yaml into VDCGEN_FMU_DIR (closed-loop.fmu, plant.fmu,
+controller.fmu) and runs this file with VDCGEN_BIN; without them the tests are skipped."""
+
+import csv
+import ctypes
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+fmpy = pytest.importorskip("fmpy")
+from fmpy.validation import validate_fmu  # noqa: E402
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE  # noqa: E402
+from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE  # noqa: E402
+from fmpy.fmi1 import FMICallException  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MODEL = ROOT / "model.yaml"
+FMU_DIR = os.environ.get("VDCGEN_FMU_DIR")
+BIN = os.environ.get("VDCGEN_BIN")
+pytestmark = pytest.mark.skipif(
+    not (FMU_DIR and BIN), reason="VDCGEN_FMU_DIR and VDCGEN_BIN not set (.ci/run sets them)")
+
+DURATION = 5.0
+STEP = 1e-3
+TICKS = 5000
+
+# The agreement measured on 2026-12-25 (x86_64 Linux): the FMUs reproduce `vdcgen simulate`
+# bit for bit (largest relative difference 0 over every column and row), the same code running
+# the same operations in the same order. The tolerance is that: exact equality.
+TOLERANCE = 0.0
+
+
+def fmu(kind):
+    return str(pathlib.Path(FMU_DIR) / f"{kind}.fmu")
+
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    """`vdcgen simulate --duration 5 -o sim.csv`: the header and the rows (float() reads Rust's
+    shortest round-trip digits back exactly)."""
+    out = tmp_path_factory.mktemp("sim") / "sim.csv"
+    subprocess.run([BIN, "simulate", "--model", str(MODEL), "--duration", str(DURATION), "-o", str(out)],
+                   check=True, capture_output=True)
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    assert data.shape[0] == TICKS
+    return header, data
+
+
+def largest_relative(a, b):
+    """The largest |a − b| / max(|a|, |b|) over all entries (0 where both are 0; NaN = NaN)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    both_nan = np.isnan(a) & np.isnan(b)
+    scale = np.maximum(np.abs(a), np.abs(b))
+    diff = np.where(both_nan | (a == b), 0.0, np.abs(a - b) / np.where(scale > 0, scale, 1.0))
+    diff = np.where(np.isnan(diff), np.inf, diff)
+    return float(diff.max())
+
+
+def output_names(path):
+    md = fmpy.read_model_description(path)
+    return [v.name for v in md.modelVariables if v.causality == "output"]
+
+
+@pytest.mark.parametrize("kind", ["closed-loop", "plant", "controller"])
+def test_validate(kind):
+    assert validate_fmu(fmu(kind)) == []
+
+
+def closed_loop(start_values=None):
+    names = output_names(fmu("closed-loop"))
+    result = fmpy.simulate_fmu(fmu("closed-loop"), stop_time=DURATION, step_size=STEP, output_interval=STEP,
+                               output=names, start_values=start_values or {})
+    return names, result
+
+
+def test_closed_loop_reproduces_simulate(simulated):
+    header, data = simulated
+    names, result = closed_loop()
+    assert names == header[1:]
+    # FMPy records t = 0 and every communication point after it: the CSV's tick k is row k.
+    assert np.allclose(result["time"][:TICKS], data[:, 0], rtol=0, atol=1e-12)
+    fmu_rows = np.column_stack([result[n][:TICKS] for n in names])
+    worst = largest_relative(fmu_rows, data[:, 1:])
+    print(f"closed-loop FMU against vdcgen simulate: largest relative difference {worst:.3e}")
+    assert worst <= TOLERANCE
+
+
+def test_negative_controls(simulated):
+    """A supply pressure 0.1 % lower, and the right run compared one tick late, both fail."""
+    header, data = simulated
+    names, result = closed_loop({"supply_pressure_Pa": 190e5 * 0.999})
+    fmu_rows = np.column_stack([result[n][:TICKS] for n in names])
+    assert largest_relative(fmu_rows, data[:, 1:]) > 1e-6
+    names, result = closed_loop()
+    shifted = np.column_stack([result[n][1:TICKS + 1] for n in names])
+    assert largest_relative(shifted, data[:, 1:]) > 1e-6
+
+
+class Logged:
+    """FMI callbacks whose logger keeps every message (through FMPy's proxy, which formats the
+    variadic call)."""
+
+    def __init__(self):
+        from fmpy import calloc, free
+        from fmpy.logging import addLoggerProxy
+        self.messages = []
+
+        def logger(env, name, status, category, message):
+            self.messages.append((status, message.decode()))
+
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(self.callbacks))
+
+
+def slave(kind, tmp_path, logged=None):
+    path = fmu(kind)
+    md = fmpy.read_model_description(path)
+    unzipped = fmpy.extract(path, unzipdir=str(tmp_path / kind))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=kind)
+    s.instantiate(callbacks=logged.callbacks if logged else None)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    return s, refs, md
+
+
+def master(tmp_path, parameters=None, reference=None):
+    """The master of vdcgen simulate's loop: at each tick the plant's state goes to the
+    controller (and `reference(t)`'s inputs, when given), its valve commands back to the plant,
+    then both step 1 ms. The output names and the rows of plant and controller outputs."""
+    plant, pr, pmd = slave("plant", tmp_path)
+    ctrl, cr, cmd = slave("controller", tmp_path)
+    for s in (plant, ctrl):
+        s.setupExperiment(startTime=0.0, stopTime=DURATION)
+        s.enterInitializationMode()
+    for name, value in (parameters or {}).items():
+        ctrl.setBoolean([cr[name]], [value])
+    for s in (plant, ctrl):
+        s.exitInitializationMode()
+    p_out = [v.name for v in pmd.modelVariables if v.causality == "output"]
+    c_in = [v.name for v in cmd.modelVariables if v.causality == "input" and v.name in p_out]
+    c_out = [v.name for v in cmd.modelVariables if v.causality == "output"]
+    p_in = [v.name for v in pmd.modelVariables if v.causality == "input"]
+    assert set(p_in) <= set(c_out) and {"theta1_rad", "pressure_a_lift_Pa"} <= set(c_in)
+    rows = []
+    for k in range(TICKS):
+        y = plant.getReal([pr[n] for n in p_out])
+        measured = dict(zip(p_out, y))
+        ctrl.setReal([cr[n] for n in c_in], [measured[n] for n in c_in])
+        if reference:
+            desired = reference(k * STEP)
+            ctrl.setReal([cr[n] for n in desired], list(desired.values()))
+        u = ctrl.getReal([cr[n] for n in c_out])
+        command = dict(zip(c_out, u))
+        plant.setReal([pr[n] for n in p_in], [command[n] for n in p_in])
+        rows.append(y + u)
+        plant.doStep(k * STEP, STEP)
+        ctrl.doStep(k * STEP, STEP)
+    for s in (plant, ctrl):
+        s.terminate()
+        s.freeInstance()
+    return p_out + c_out, np.array(rows)
+
+
+def test_plant_and_controller_reproduce_simulate(simulated, tmp_path):
+    header, data = simulated
+    names, rows = master(tmp_path)
+    cols = [header.index(n) for n in names]
+    worst = largest_relative(rows, data[:, cols])
+    print(f"plant + controller FMUs against vdcgen simulate: largest relative difference {worst:.3e} "
+          f"over {len(names)} columns")
+    assert worst <= TOLERANCE
+    # The negative control: the same comparison one tick late fails.
+    assert largest_relative(rows[1:], data[:-1, cols]) > 1e-6
+
+
+# model.yaml's `reference_motion:`, written out here: desired velocities A sin(2πft) from home,
+# so θ_d = home + (A/ω)(1 − cos ωt), θ̇_d = A sin ωt, θ̈_d = Aω cos ωt (coordinate, A, f).
+JOINT_DEMO = [("theta1", np.radians(10), 0.15, "rad"), ("theta2", np.radians(15), 0.25, "rad"),
+              ("x3", 0.1, 0.20, "m")]
+
+
+def test_controller_follows_a_reference_given_as_inputs(tmp_path):
+    """The controller in joint mode fed the joint demo through its reference inputs
+    (`demo_reference` off), computed here from the model file's sines, runs as `vdcgen simulate
+    --motion joint`; the demo built in (`demo_reference` on) agrees bit for bit."""
+    out = tmp_path / "joint.csv"
+    subprocess.run([BIN, "simulate", "--model", str(MODEL), "--motion", "joint", "--duration", str(DURATION),
+                    "-o", str(out)], check=True, capture_output=True)
+    with open(out, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    md = fmpy.read_model_description(fmu("controller"))
+    home = {v.name: float(v.start) for v in md.modelVariables if v.name.endswith("_desired_rad")
+            or v.name.endswith("_desired_m")}
+
+    def reference(t):
+        r = {}
+        for c, a, f, u in JOINT_DEMO:
+            w = 2 * np.pi * f
+            r[f"{c}_desired_{u}"] = home[f"{c}_desired_{u}"] + a / w * (1 - np.cos(w * t))
+            r[f"{c}_desired_dot_{u}_per_s"] = a * np.sin(w * t)
+            r[f"{c}_desired_ddot_{u}_per_s2"] = a * w * np.cos(w * t)
+        return r
+
+    names, given = master(tmp_path / "given", {"cartesian": False, "demo_reference": False}, reference)
+    cols = [header.index(n) for n in names]
+    worst = largest_relative(given, data[:, cols])
+    # Measured 2026-12-25: 2.8e-9 relative at most (numpy's cos and sin against libm's differ
+    # by an ulp here and there, and 5000 ticks of closed loop carry it on); the tolerance is
+    # that with a margin of 3.6.
+    print(f"reference as inputs against vdcgen simulate --motion joint: largest relative difference {worst:.3e}")
+    assert worst <= 1e-8
+    names, built_in = master(tmp_path / "demo", {"cartesian": False})
+    assert largest_relative(built_in, data[:, cols]) <= TOLERANCE
+    # The negative control: the reference 1 ms late is caught.
+    names, late = master(tmp_path / "late", {"cartesian": False, "demo_reference": False},
+                         lambda t: reference(t - STEP))
+    assert largest_relative(late, data[:, cols]) > 1e-6
+
+
+def test_step_past_the_domain(tmp_path):
+    """A measured θ2 far outside the crane's range: the controller's step is fmi2Error and the
+    logger got the engine's message."""
+    logged = Logged()
+    ctrl, cr, _ = slave("controller", tmp_path, logged)
+    ctrl.setupExperiment(startTime=0.0)
+    ctrl.enterInitializationMode()
+    ctrl.exitInitializationMode()
+    ctrl.doStep(0.0, STEP)
+    ctrl.setReal([cr["theta2_rad"]], [3.0])
+    with pytest.raises(FMICallException) as e:
+        ctrl.doStep(STEP, STEP)
+    assert e.value.status == 3  # fmi2Error
+    errors = [m for status, m in logged.messages if status == 3]
+    print("logged:", errors)
+    assert errors and "theta[1] = 3 is outside" in errors[-1]
+    ctrl.freeInstance()
+    # The control: the same steps with θ2 in range succeed.
+    ok = Logged()
+    ctrl, cr, _ = slave("controller", tmp_path / "ok", ok)
+    ctrl.setupExperiment(startTime=0.0)
+    ctrl.enterInitializationMode()
+    ctrl.exitInitializationMode()
+    ctrl.doStep(0.0, STEP)
+    ctrl.doStep(STEP, STEP)
+    assert not [m for status, m in ok.messages if status == 3]
+    ctrl.freeInstance()
+
+
+def run_plant_open(tmp_path, supply, ticks):
+    """The plant FMU with the extension's valve wide open from rest: the steps taken, and the
+    logger's error messages."""
+    logged = Logged()
+    plant, pr, _ = slave("plant", tmp_path, logged)
+    plant.setupExperiment(startTime=0.0)
+    plant.enterInitializationMode()
+    plant.setReal([pr["supply_pressure_Pa"]], [supply])
+    plant.exitInitializationMode()
+    plant.setReal([pr["valve_extension"]], [1.0])
+    taken, status = 0, 0
+    for k in range(ticks):
+        try:
+            plant.doStep(k * STEP, STEP)
+        except FMICallException as e:
+            status = e.status
+            break
+        taken += 1
+    plant.freeInstance()
+    return taken, status, [m for s, m in logged.messages if s == 3]
+
+
+def test_plant_step_past_the_domain(tmp_path):
+    """At 20 000 bar (the end stops cannot hold the piston) the telescope runs past its stroke
+    end: that step is fmi2Error with the plant's message; at the published 190 bar the same
+    0.5 s of steps succeed (the control)."""
+    taken, status, errors = run_plant_open(tmp_path / "high", 2e9, 500)
+    print("logged:", errors)
+    assert taken < 500 and status == 3
+    assert errors and "the plant left the model's domain" in errors[-1] and "`x3`" in errors[-1]
+    taken, status, errors = run_plant_open(tmp_path / "published", 190e5, 500)
+    assert (taken, status, errors) == (500, 0, [])
+
+
+def test_misuse_is_refused_with_a_message(tmp_path):
+    """Another model's GUID refuses to instantiate, and a step that is not a whole number of
+    sample times is fmi2Error, each with its reason logged; the controls (the FMU's own GUID, a
+    step of two sample times) succeed."""
+    path = fmu("plant")
+    md = fmpy.read_model_description(path)
+    unzipped = fmpy.extract(path, unzipdir=str(tmp_path / "plant"))
+    logged = Logged()
+    wrong = FMU2Slave(guid="{00000000-0000-0000-8000-000000000000}", unzipDirectory=unzipped,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="wrong")
+    with pytest.raises(Exception):
+        wrong.instantiate(callbacks=logged.callbacks)
+    assert any("is not one of this binary's" in m for s, m in logged.messages if s == 3), logged.messages
+    logged = Logged()
+    plant, _, _ = slave("plant", tmp_path / "own", logged)
+    plant.setupExperiment(startTime=0.0)
+    plant.enterInitializationMode()
+    plant.exitInitializationMode()
+    plant.doStep(0.0, 2 * STEP)
+    with pytest.raises(FMICallException):
+        plant.doStep(2 * STEP, 1.5 * STEP)
+    errors = [m for s, m in logged.messages if s == 3]
+    assert len(errors) == 1 and "whole number of controller periods" in errors[0]
+    plant.freeInstance()
