@@ -24,7 +24,6 @@ pub mod control_config;
 pub mod draw;
 pub mod engine;
 pub mod export;
-pub mod fmu;
 pub mod identify;
 pub mod output;
 #[cfg(feature = "plot")]

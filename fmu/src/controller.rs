@@ -4,7 +4,7 @@
 use vdcgen::codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen::codegen::model::Model;
 use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine};
-use vdcgen::fmu::Settings;
+use vdcgen::export::fmu::Settings;
 use vdcgen::reference::{joint_reference, CartesianPath};
 use vdcgen::simulate::closed_loop::{controller_spec, estimate_columns};
 
@@ -81,7 +81,7 @@ impl ControllerRun {
         })
     }
 
-    /// The command and estimates at the current point for `inputs` ([`vdcgen::fmu::variables`]'
+    /// The command and estimates at the current point for `inputs` ([`vdcgen::export::fmu::variables`]'
     /// controller order), into `out`; the tick stays uncommitted until [`ControllerRun::commit`].
     pub fn outputs(&mut self, inputs: &[f64], out: &mut [f64]) -> Result<(), String> {
         let (n, nc) = (self.model.coordinates.len(), self.model.cylinders.len());

@@ -5,7 +5,7 @@ use crate::fmi2::{CallbackFunctions, Status};
 use crate::plant::PlantRun;
 use std::ffi::{CStr, CString};
 use vdcgen::codegen::model::Model;
-use vdcgen::fmu::{configure, variables, Causality, Kind, Type, Variables};
+use vdcgen::export::fmu::{configure, variables, Causality, Kind, Type, Variables};
 use vdcgen::simulate::closed_loop::{ClosedLoop, MAX_PLANT_STEPS};
 
 /// Where an instance is in FMI 2.0's co-simulation state machine.

@@ -2,11 +2,11 @@
 //! the closed loop of `vdcgen simulate` for the model the crate was built for (`VDCGEN_MODEL`,
 //! as for `vdcgen-generated`), behind the FMI 2.0 C functions.
 //!
-//! One binary serves the three kinds of FMU ([`vdcgen::fmu::Kind`]): `fmi2Instantiate` picks
-//! the kind by the GUID of the FMU's `modelDescription.xml` ([`vdcgen::fmu::guid`]), so
+//! One binary serves the three kinds of FMU ([`vdcgen::export::fmu::Kind`]): `fmi2Instantiate` picks
+//! the kind by the GUID of the FMU's `modelDescription.xml` ([`vdcgen::export::fmu::guid`]), so
 //! `vdcgen export fmu` builds it once and copies it into each FMU under the kind's
 //! `modelIdentifier`. The variables and their value references are those of
-//! [`vdcgen::fmu::variables`], the same list the program writes into the XML.
+//! [`vdcgen::export::fmu::variables`], the same list the program writes into the XML.
 //!
 //! Every function catches a panic and returns `fmi2Error` (or a null instance): none crosses
 //! the C boundary. An error (a step past the model's domain, a bad value reference, a call out
@@ -27,7 +27,7 @@ use instance::{Instance, Phase};
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use vdcgen::codegen::model::Model;
-use vdcgen::fmu::{guid, Kind, Type};
+use vdcgen::export::fmu::{guid, Kind, Type};
 
 /// The compiled-in model (the one `vdcgen-generated` was generated from).
 fn compiled_model() -> Result<Model, String> {

@@ -35,7 +35,7 @@ impl PlantRun {
         })
     }
 
-    /// The outputs at the current state ([`vdcgen::fmu::variables`]' plant order) for the
+    /// The outputs at the current state ([`vdcgen::export::fmu::variables`]' plant order) for the
     /// inputs `inputs` (valves, then torques: θ̈ depends on the torques), as the closed loop
     /// observes its plant before each tick.
     pub fn outputs(&mut self, inputs: &[f64], out: &mut [f64]) -> Result<(), String> {

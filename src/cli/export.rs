@@ -8,8 +8,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use vdcgen::codegen::model::Model;
+use vdcgen::export::fmu::Kind;
 use vdcgen::export::mjcf;
-use vdcgen::fmu::Kind;
 use vdcgen::simulate::closed_loop::{ClosedLoop, LoopOptions, Motion};
 
 /// Arguments of `vdcgen export`.
@@ -159,7 +159,7 @@ fn fmu(a: FmuArgs) -> Result<(), Failure> {
         a.output.display(),
         kind.name(),
         model.name,
-        vdcgen::fmu::variables(&model, kind).len()
+        vdcgen::export::fmu::variables(&model, kind).len()
     );
     Ok(())
 }
@@ -233,7 +233,7 @@ fn archive(model: &Model, kind: Kind, so: &[u8], text: &[u8]) -> zip::result::Zi
     let mut w = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let deflated = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     w.start_file("modelDescription.xml", deflated)?;
-    w.write_all(vdcgen::fmu::model_description(model, kind).as_bytes())?;
+    w.write_all(vdcgen::export::fmu::model_description(model, kind).as_bytes())?;
     w.add_directory("binaries/", deflated)?;
     w.add_directory("binaries/linux64/", deflated)?;
     let executable = deflated.unix_permissions(0o755);

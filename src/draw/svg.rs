@@ -1,6 +1,8 @@
 //! The SVG text of a drawing: colours, fonts and elements around what `geometry.rs` computes.
 //! Every text from the model or the title is XML-escaped; every coordinate has two decimals.
 
+// Text for XML content and attribute values: the exports' one rule.
+use crate::export::xml::attr as esc;
 use std::fmt::Write as _;
 
 use super::geometry::{
@@ -470,21 +472,6 @@ fn points_attr(pts: &[P2]) -> String {
     pts.iter().map(|p| format!("{},{}", num(p[0]), num(p[1]))).collect::<Vec<_>>().join(" ")
 }
 
-/// Escapes text for XML content and attribute values.
-fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            _ => out.push(c),
-        }
-    }
-    out
-}
 #[cfg(test)]
 mod tests {
     use super::*;

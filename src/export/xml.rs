@@ -1,4 +1,4 @@
-//! The little XML the exports write: attribute values escaped, names checked, numbers spelled
+//! The little XML the exports (and `vdcgen draw`'s SVG) write: attribute values escaped, names checked, numbers spelled
 //! so that they read back as the same `f64`.
 
 use vdcgen_codegen::ident;
@@ -6,7 +6,7 @@ use vdcgen_codegen::ident;
 /// `text` as the inside of a double-quoted XML attribute value: the five markup characters as
 /// entities, and every control character (a newline or a tab would be normalized to a space by
 /// an XML parser) as a character reference, so the value reads back exactly.
-pub(crate) fn attr(text: &str) -> String {
+pub fn attr(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {

@@ -4,25 +4,7 @@ use super::{variables, Causality, Kind, Type};
 use crate::codegen::model::Model;
 use std::fmt::Write;
 
-/// `text` with the five XML special characters as entities (`&amp;`, `&lt;`, `&gt;`,
-/// `&quot;`, `&apos;`) and every control character but tab, newline and carriage return
-/// dropped (XML 1.0 cannot hold them at all), for an attribute value.
-pub fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for ch in text.chars() {
-        match ch {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\t' | '\n' | '\r' => out.push(ch),
-            c if c.is_control() => {}
-            c => out.push(c),
-        }
-    }
-    out
-}
+use crate::export::xml::attr as escape;
 
 /// The FMU's GUID: the model's fingerprint (which changes with every number of the model) and
 /// the kind, in the 8-4-4-4-12 hex form. The binary of `vdcgen export fmu` holds all three
@@ -158,17 +140,10 @@ fn fmt_real(v: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmu::unit_of;
+    use crate::export::fmu::unit_of;
 
     fn model() -> Model {
         Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).expect("model.yaml")
-    }
-
-    #[test]
-    fn escape_replaces_the_special_characters_and_drops_controls() {
-        assert_eq!(escape("a<b&\"c'\u{1}>\td"), "a&lt;b&amp;&quot;c&apos;&gt;\td");
-        // The control: plain text is unchanged.
-        assert_eq!(escape("theta1_rad"), "theta1_rad");
     }
 
     #[test]

@@ -7,11 +7,11 @@
 //! the parameters, then the inputs, then the outputs, from 0, in the orders documented on
 //! [`variables`]. The names are the CSV columns of `vdcgen simulate -o`; the model's names in
 //! them are identifiers by the model file's name rule, and every text put into the XML is
-//! escaped all the same ([`escape`]).
+//! escaped all the same ([`attr`](crate::export::xml::attr)).
 //!
 //! ```
 //! use vdcgen::codegen::model::Model;
-//! use vdcgen::fmu::{model_description, variables, Kind};
+//! use vdcgen::export::fmu::{model_description, variables, Kind};
 //!
 //! let model = Model::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap();
 //! let v = variables(&model, Kind::Plant);
@@ -22,7 +22,7 @@
 mod description;
 mod settings;
 
-pub use description::{escape, guid, model_description};
+pub use description::{guid, model_description};
 pub use settings::{configure, Settings};
 
 use crate::codegen::model::Model;
