@@ -37,6 +37,13 @@ impl AtomicFile {
         &self.target
     }
 
+    /// Writes what is buffered and waits until the temporary's data is on disk (a long
+    /// writer's way to spread the work of [`AtomicFile::commit`]'s sync over its run).
+    pub fn sync_data(&mut self) -> io::Result<()> {
+        self.writer.flush()?;
+        self.writer.get_ref().as_file().sync_data()
+    }
+
     /// Flushes, syncs and renames the temporary over the target.
     pub fn commit(self) -> io::Result<()> {
         let tmp = self.writer.into_inner().map_err(io::IntoInnerError::into_error)?;

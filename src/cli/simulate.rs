@@ -372,9 +372,10 @@ impl Figure {
 ///
 /// Rows are gathered in batches of [`CsvWriter::BATCH`]; a full batch goes over a bounded
 /// channel to the writer thread, which formats it (`ryu`: shortest round-trip digits, as
-/// `Display` gives them, about three times faster) into one reused line buffer, writes it and
-/// sends the emptied batch back for reuse: after the first few batches nothing allocates, and
-/// at most `DEPTH + 2` batches exist, so memory stays flat in the duration.
+/// `Display` gives them, about three times faster) into one reused text buffer, sends the
+/// emptied batch back for reuse and writes the text: after the first few batches nothing
+/// allocates, and at most `DEPTH + 2` batches exist, so memory stays flat in the duration
+/// (about 5 MB at the model's 75 columns).
 struct CsvWriter {
     batch: Vec<f64>,
     width: usize,
@@ -386,23 +387,29 @@ struct CsvWriter {
 impl CsvWriter {
     /// Rows per batch.
     const BATCH: usize = 256;
-    /// Full batches in flight.
-    const DEPTH: usize = 4;
+    /// Full batches in flight: enough for the simulation to run on while the writer waits
+    /// for the disk (a sync of [`CsvWriter::SYNC_BYTES`]).
+    const DEPTH: usize = 32;
+    /// Bytes written between syncs.
+    const SYNC_BYTES: usize = 8 << 20;
 
     fn new(mut out: AtomicFile, width: usize) -> Self {
         let (full, rows) = std::sync::mpsc::sync_channel::<Vec<f64>>(Self::DEPTH);
         let (recycle, empty) = std::sync::mpsc::channel::<Vec<f64>>();
         let thread = std::thread::spawn(move || -> std::io::Result<AtomicFile> {
             let mut digits = ryu::Buffer::new();
-            let mut line = Vec::with_capacity(32 * width);
+            // A batch's text, formatted whole and written in one call (not line by line
+            // through the file's buffer: one copy of 40 MB less in a 30 s run).
+            let mut text = Vec::with_capacity(Self::BATCH * 24 * width);
+            let mut unsynced = 0usize;
             for mut batch in rows {
+                text.clear();
                 for row in batch.chunks(width.max(1)) {
-                    line.clear();
                     for (i, &v) in row.iter().enumerate() {
                         if i > 0 {
-                            line.push(b',');
+                            text.push(b',');
                         }
-                        line.extend_from_slice(if v.is_finite() {
+                        text.extend_from_slice(if v.is_finite() {
                             digits.format_finite(v).as_bytes()
                         } else if v.is_nan() {
                             b"NaN"
@@ -412,12 +419,19 @@ impl CsvWriter {
                             b"-inf"
                         });
                     }
-                    line.push(b'\n');
-                    out.write_all(&line)?;
+                    text.push(b'\n');
                 }
                 batch.clear();
                 // The simulation may have finished and dropped its end: then nobody reuses it.
                 let _ = recycle.send(batch);
+                out.write_all(&text)?;
+                unsynced += text.len();
+                if unsynced >= Self::SYNC_BYTES {
+                    // To disk while the simulation runs: the sync before the rename then has
+                    // only the tail to write (it was a third of a 30 s run's wall time).
+                    out.sync_data()?;
+                    unsynced = 0;
+                }
             }
             out.flush()?;
             Ok(out)

@@ -51,6 +51,8 @@ pub struct Simulator {
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
     xdot: Vec<f64>,
+    /// The stroke rates of the last RK4 step's first stage (at the step's start).
+    k1_stroke_rate: Vec<f64>,
     substeps: usize,
     step: f64,
     time: f64,
@@ -71,6 +73,7 @@ impl Simulator {
             k: [vec![0.0; len], vec![0.0; len], vec![0.0; len], vec![0.0; len]],
             tmp: vec![0.0; len],
             xdot: vec![0.0; l.cylinders],
+            k1_stroke_rate: vec![0.0; l.cylinders],
             substeps: n as usize,
             step: t / n,
             x: x0.clone(),
@@ -114,10 +117,14 @@ impl Simulator {
     /// integrate `T/h` RK4 steps, advance the friction states.
     pub fn tick(&mut self, valve: &[f64], torques: &[f64]) -> Result<(), PlantError> {
         self.plant.command(valve, torques)?;
-        self.plant.stroke_rates(&self.x, &mut self.xdot);
         for s in 0..self.substeps {
             let tau = s as f64 * self.step;
             self.rk4(tau).map_err(|source| PlantError::Domain { time: self.time + tau, source })?;
+            if s == 0 {
+                // The stroke rates at the period's start: the first stage's, evaluated there
+                // ([`Plant::stroke_rates`] computes the same products, so the same bits).
+                self.xdot.copy_from_slice(&self.k1_stroke_rate);
+            }
         }
         self.plant.advance_friction(&self.xdot);
         self.time += self.plant.options().sample_time;
@@ -129,6 +136,7 @@ impl Simulator {
         let h = self.step;
         let [k1, k2, k3, k4] = &mut self.k;
         self.plant.rates(tau, &self.x, k1)?;
+        self.k1_stroke_rate.copy_from_slice(&self.plant.outputs().stroke_rate);
         for ((t, &x), &k) in self.tmp.iter_mut().zip(&self.x).zip(k1.iter()) {
             *t = x + 0.5 * h * k;
         }

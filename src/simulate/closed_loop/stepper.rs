@@ -14,6 +14,10 @@ use std::ops::Range;
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::model::Model;
 
+/// An estimate group's state slots and each estimate's admissible interval: the configured
+/// bounds widened by 1e-12 of their magnitude (fixed for the run, so computed once).
+type EstimateBounds = (Range<usize>, Vec<(f64, f64)>);
+
 /// A closed-loop run in progress: the plant, the controller and the reference of
 /// [`super::run`], stepped by the caller.
 ///
@@ -33,7 +37,6 @@ pub struct ClosedLoop {
     ee: usize,
     supply: f64,
     ret: f64,
-    config: Vec<f64>,
     measurement: Vec<f64>,
     reference: Vec<f64>,
     m_theta: Range<usize>,
@@ -46,7 +49,7 @@ pub struct ClosedLoop {
     c_valve: Range<usize>,
     c_torque: Range<usize>,
     c_rate: Range<usize>,
-    bounds: Vec<(Range<usize>, Range<usize>, Range<usize>)>,
+    bounds: Vec<EstimateBounds>,
     history: usize,
     started_slot: usize,
     reference_slots: [Range<usize>; 3],
@@ -139,14 +142,21 @@ impl ClosedLoop {
         let sim = Simulator::new(plant, x0, options.plant_step)?;
         let (supply, ret) = sim.plant().supply_return();
         let r = |g, name: &str| layout.range(g, name);
+        let config = layout.config_values_of(&spec);
         let bounds = ["body", "hydraulic", "valve", "friction"]
             .iter()
             .map(|p| {
-                (
-                    r(Group::State, &format!("{p}_estimate")),
-                    r(Group::Config, &format!("{p}_lower")),
-                    r(Group::Config, &format!("{p}_upper")),
-                )
+                let (lo, hi) =
+                    (r(Group::Config, &format!("{p}_lower")), r(Group::Config, &format!("{p}_upper")));
+                let limits = config[lo]
+                    .iter()
+                    .zip(&config[hi])
+                    .map(|(&a, &b)| {
+                        let slack = 1e-12 * a.abs().max(b.abs());
+                        (a.min(b) - slack, a.max(b) + slack)
+                    })
+                    .collect();
+                (r(Group::State, &format!("{p}_estimate")), limits)
             })
             .collect();
         // The reference's slots, looked up once (by name they cost a search per tick).
@@ -170,7 +180,6 @@ impl ClosedLoop {
             ee: model.end_effector.0,
             supply,
             ret,
-            config: layout.config_values_of(&spec),
             measurement: vec![0.0; layout.len(Group::Measurement)],
             reference: vec![0.0; layout.len(Group::Reference)],
             m_theta: r(Group::Measurement, "theta"),
@@ -353,12 +362,9 @@ impl ClosedLoop {
                     *m = if started { (y - self.back2[j]) / (2.0 * t_s) } else { 0.0 };
                 }
             }
-            for (e, lo, hi) in &self.bounds {
-                for (i, v) in state[e.clone()].iter().enumerate() {
-                    let (a, b) = (self.config[lo.start + i], self.config[hi.start + i]);
-                    if *v < a.min(b) - 1e-12 * a.abs().max(b.abs())
-                        || *v > a.max(b) + 1e-12 * a.abs().max(b.abs())
-                    {
+            for (e, limits) in &self.bounds {
+                for (v, &(lo, hi)) in state[e.clone()].iter().zip(limits) {
+                    if *v < lo || *v > hi {
                         self.summary.estimates_within_bounds = false;
                     }
                 }

@@ -95,6 +95,12 @@ pub struct Plant {
     /// Friction states `[z, w]` per cylinder.
     friction_state: Vec<[f64; 2]>,
     outputs: Outputs,
+    /// The bits of the last successful `forward_dynamics` call's θ, θ̇ and actuator forces
+    /// (empty: none yet), whose θ̈ is in [`Outputs::theta_ddot`]. A tick's first RK4 stage
+    /// evaluates the state the tick's observation just did, and its forces (pressures, spool,
+    /// friction states) do not depend on the new command: the same inputs, so the same θ̈ to
+    /// the bit, without a second forward dynamics (one of five per tick).
+    dynamics_key: Vec<u64>,
 }
 
 impl std::fmt::Debug for Plant {
@@ -240,6 +246,7 @@ impl Plant {
             torque: vec![0.0; drives],
             friction_state: vec![[0.0; 2]; nc],
             outputs,
+            dynamics_key: Vec::with_capacity(2 * n + nc + drives),
         })
     }
 
@@ -489,14 +496,25 @@ impl Plant {
         }
         if self.full {
             self.constrained_accelerations(theta, theta_dot, &wrench)?;
-        } else {
+        } else if !self.same_dynamics_inputs(theta, theta_dot) {
+            self.dynamics_key.clear();
             let a = self.engine.forward_dynamics(theta, theta_dot, &self.actuators, &wrench)?;
             self.outputs.theta_ddot.copy_from_slice(a);
+            let bits = theta.iter().chain(theta_dot).chain(&self.actuators).map(|v| v.to_bits());
+            self.dynamics_key.extend(bits);
         }
         dx[n..2 * n].copy_from_slice(&self.outputs.theta_ddot);
         let w0 = l.work(Work::HydraulicIn);
         dx[w0..w0 + WORK_COUNT].copy_from_slice(&work);
         Ok(())
+    }
+
+    /// Whether θ, θ̇ and the actuator forces are, bit for bit, those of the last successful
+    /// `forward_dynamics` (a pure function of them: its θ̈ still holds).
+    fn same_dynamics_inputs(&self, theta: &[f64], theta_dot: &[f64]) -> bool {
+        let now = theta.iter().chain(theta_dot).chain(&self.actuators);
+        self.dynamics_key.len() == theta.len() + theta_dot.len() + self.actuators.len()
+            && now.zip(&self.dynamics_key).all(|(v, &k)| v.to_bits() == k)
     }
 
     /// The joint damping's generalized force into [`Outputs::damping`]: a damped joint with
