@@ -108,25 +108,27 @@ impl ControllerRun {
             Mode::Cartesian => ["position", "velocity", "acceleration"],
             Mode::Joint => ["theta", "theta_dot", "theta_ddot"],
         };
+        // The reference written in place: nothing is allocated per tick.
+        let demo_path = match (self.mode, self.demo) {
+            (Mode::Cartesian, true) => {
+                let (pos, vel, acc) =
+                    self.path.as_ref().map_or(([0.0; 3], [0.0; 3], [0.0; 3]), |p| p.at(time));
+                Some([pos, vel, acc])
+            }
+            _ => None,
+        };
+        if let (Mode::Joint, true) = (self.mode, self.demo) {
+            let [a, b, c] = &mut self.desired;
+            joint_reference(&self.model, time, a, b, c).map_err(|e| e.to_string())?;
+        }
         for (order, name) in names.iter().enumerate() {
-            let slot = r(Group::Reference, name);
-            let value: Vec<f64> = match (self.mode, self.demo) {
-                (Mode::Cartesian, true) => {
-                    let (pos, vel, acc) =
-                        self.path.as_ref().map_or(([0.0; 3], [0.0; 3], [0.0; 3]), |p| p.at(time));
-                    [pos, vel, acc][order].to_vec()
-                }
-                (Mode::Joint, true) => {
-                    if order == 0 {
-                        let [a, b, c] = &mut self.desired;
-                        joint_reference(&self.model, time, a, b, c).map_err(|e| e.to_string())?;
-                    }
-                    self.desired[order].clone()
-                }
-                (Mode::Cartesian, false) => cartesian[3 * order..3 * order + 3].to_vec(),
-                (Mode::Joint, false) => joint[n * order..n * (order + 1)].to_vec(),
-            };
-            self.reference[slot].copy_from_slice(&value);
+            let slot = &mut self.reference[self.layout.range(Group::Reference, name)];
+            match (self.mode, &demo_path) {
+                (Mode::Cartesian, Some(demo)) => slot.copy_from_slice(&demo[order]),
+                (Mode::Joint, _) if self.demo => slot.copy_from_slice(&self.desired[order]),
+                (Mode::Cartesian, _) => slot.copy_from_slice(&cartesian[3 * order..3 * order + 3]),
+                (Mode::Joint, _) => slot.copy_from_slice(&joint[n * order..n * (order + 1)]),
+            }
         }
         // A second read at the same point starts again from the point's state.
         match &self.before {
