@@ -6,7 +6,15 @@ use vdcgen::codegen::model::Model;
 use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine};
 use vdcgen::export::fmu::Settings;
 use vdcgen::reference::{joint_reference, CartesianPath};
-use vdcgen::simulate::closed_loop::{controller_spec, estimate_columns};
+use vdcgen::simulate::closed_loop::{controller_spec, estimate_columns, MeasurementSlots};
+
+/// A [`ControllerRun`]'s state ([`ControllerRun::snapshot`]).
+#[derive(Clone)]
+pub struct ControllerSnapshot {
+    engine: GeneratedControlEngine,
+    before: Option<GeneratedControlEngine>,
+    k: usize,
+}
 
 /// A controller run. Its command at a communication point depends on the inputs there (a
 /// sampled controller with direct feedthrough): it is computed when an output is read, from the
@@ -23,6 +31,7 @@ pub struct ControllerRun {
     layout: ControlLayout,
     estimates: Vec<usize>,
     measurement: Vec<f64>,
+    slots: MeasurementSlots,
     reference: Vec<f64>,
     desired: [Vec<f64>; 3],
     /// The tick at the current communication point.
@@ -71,6 +80,7 @@ impl ControllerRun {
             path,
             demo: s.demo_reference,
             measurement: vec![0.0; layout.len(Group::Measurement)],
+            slots: MeasurementSlots::new(&layout),
             reference: vec![0.0; layout.len(Group::Reference)],
             layout,
             estimates,
@@ -88,20 +98,16 @@ impl ControllerRun {
         let time = self.k as f64 * self.t_s;
         // The same measurement as the closed loop's without noise: exact θ̇, flag "measured".
         let r = |g, name: &str| self.layout.range(g, name);
-        let m = &mut self.measurement;
-        m[r(Group::Measurement, "theta")].copy_from_slice(&inputs[..n]);
-        m[r(Group::Measurement, "theta_dot")].copy_from_slice(&inputs[n..2 * n]);
-        m[r(Group::Measurement, "pressure_a")].copy_from_slice(&inputs[2 * n..2 * n + nc]);
-        m[r(Group::Measurement, "pressure_b")].copy_from_slice(&inputs[2 * n + nc..2 * n + 2 * nc]);
         let p = 2 * n + 2 * nc;
-        for (name, v) in [("supply_pressure", inputs[p]), ("return_pressure", inputs[p + 1])] {
-            if let Some(slot) = r(Group::Measurement, name).next() {
-                m[slot] = v;
-            }
-        }
-        if let Some(slot) = r(Group::Measurement, "theta_dot_measured").next() {
-            m[slot] = 1.0;
-        }
+        self.slots.write(
+            &mut self.measurement,
+            &inputs[..n],
+            &inputs[n..2 * n],
+            &inputs[2 * n..2 * n + nc],
+            &inputs[2 * n + nc..p],
+            (inputs[p], inputs[p + 1]),
+            true,
+        );
         let joint = &inputs[p + 2..p + 2 + 3 * n];
         let cartesian = &inputs[p + 2 + 3 * n..p + 2 + 3 * n + 9];
         let names = match self.mode {
@@ -151,6 +157,19 @@ impl ControllerRun {
             k += 1;
         }
         Ok(())
+    }
+
+    /// The controller's state at the current point: the engine (generated, so cloneable: its
+    /// state is plain data), the one before the point's uncommitted tick, and the tick.
+    pub fn snapshot(&self) -> ControllerSnapshot {
+        ControllerSnapshot { engine: self.engine.clone(), before: self.before.clone(), k: self.k }
+    }
+
+    /// Back to the point of `s` (a snapshot of this run).
+    pub fn restore(&mut self, s: &ControllerSnapshot) {
+        self.engine.clone_from(&s.engine);
+        self.before.clone_from(&s.before);
+        self.k = s.k;
     }
 
     /// Commits the current point's tick (computed by [`ControllerRun::outputs`]) and moves to

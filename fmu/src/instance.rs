@@ -1,12 +1,13 @@
 //! One FMU instance: its kind, its variables' values, its phase and the run it steps.
 
+use crate::closed::ClosedRun;
 use crate::controller::ControllerRun;
 use crate::fmi2::{CallbackFunctions, Status};
 use crate::plant::PlantRun;
 use std::ffi::{CStr, CString};
 use vdcgen::codegen::model::Model;
 use vdcgen::export::fmu::{configure, variables, Causality, Kind, Type, Variables};
-use vdcgen::simulate::closed_loop::{ClosedLoop, MAX_PLANT_STEPS};
+use vdcgen::simulate::closed_loop::MAX_PLANT_STEPS;
 
 /// Where an instance is in FMI 2.0's co-simulation state machine.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,7 +31,7 @@ pub enum Run {
     /// The controller.
     Controller(Box<ControllerRun>),
     /// The closed loop.
-    Closed(Box<ClosedLoop>),
+    Closed(Box<ClosedRun>),
 }
 
 /// An FMU instance (the `fmi2Component`).
@@ -167,16 +168,32 @@ impl Instance {
                 ));
             }
         }
-        self.run = Some(match self.kind {
-            Kind::Plant => Run::Plant(Box::new(PlantRun::new(&s.model)?)),
-            Kind::Controller => Run::Controller(Box::new(ControllerRun::new(&s)?)),
-            Kind::ClosedLoop => {
-                Run::Closed(Box::new(ClosedLoop::new(&s.model, &s.options).map_err(|e| e.to_string())?))
-            }
-        });
+        // The plant's masses (runtime bodies) must be positive: the parameters are finite.
+        let masses = self.vars.parameters.iter().zip(&self.values[..np]);
+        if let Some((v, m)) = masses.filter(|(v, _)| v.name.starts_with("mass_")).find(|(_, &m)| m <= 0.0) {
+            return Err(format!("{} = {m} kg: expected a positive mass", v.name));
+        }
+        self.run = Some(self.build()?);
         self.tick = 0;
         self.stale = true;
         self.refresh()
+    }
+
+    /// A fresh run of the parameters' values, at time 0.
+    pub fn build(&self) -> Result<Run, String> {
+        let np = self.vars.parameters.len();
+        let t_s = self.model.controller.sample_time;
+        // `vdcgen simulate`'s step limit (an hour at 1 kHz) unless the stop time is longer.
+        let longest = MAX_PLANT_STEPS * t_s;
+        let duration = self.stop.filter(|&d| d > 0.0 && d <= longest).unwrap_or(longest);
+        let s = configure(&self.model, self.kind, &self.values[..np], duration);
+        Ok(match self.kind {
+            Kind::Plant => {
+                Run::Plant(Box::new(PlantRun::new(&s.model, s.options.plant_parameters.as_deref())?))
+            }
+            Kind::Controller => Run::Controller(Box::new(ControllerRun::new(&s)?)),
+            Kind::ClosedLoop => Run::Closed(Box::new(ClosedRun::new(&s)?)),
+        })
     }
 
     /// Computes the outputs at the current point if inputs changed since they were.
@@ -189,10 +206,7 @@ impl Instance {
         match self.run.as_mut() {
             Some(Run::Plant(p)) => p.outputs(inputs, outputs)?,
             Some(Run::Controller(c)) => c.outputs(inputs, outputs)?,
-            Some(Run::Closed(c)) => {
-                c.observe().map_err(|e| e.to_string())?;
-                outputs.copy_from_slice(&c.row()[1..]);
-            }
+            Some(Run::Closed(c)) => c.outputs(inputs, outputs)?,
             None => return Ok(()),
         }
         self.stale = false;
@@ -224,7 +238,7 @@ impl Instance {
             match self.run.as_mut() {
                 Some(Run::Plant(p)) => p.tick(inputs)?,
                 Some(Run::Controller(c)) => c.commit(),
-                Some(Run::Closed(c)) => c.advance().map_err(|e| e.to_string())?,
+                Some(Run::Closed(c)) => c.tick()?,
                 None => return Err("fmi2DoStep before fmi2ExitInitializationMode".into()),
             }
             self.tick += 1;

@@ -11,13 +11,16 @@
 //! Every function catches a panic and returns `fmi2Error` (or a null instance): none crosses
 //! the C boundary. An error (a step past the model's domain, a bad value reference, a call out
 //! of order) goes to the master's logger with its message and returns `fmi2Error`.
-//! Saving and restoring the FMU's state is not supported (`canGetAndSetFMUstate="false"`):
-//! those functions, the derivatives and the asynchronous-step status return `fmi2Error`.
+//! The FMU's state can be saved and restored (`fmi2GetFMUstate`, `fmi2SetFMUstate`,
+//! `fmi2FreeFMUstate`; [`state`]), not serialized; the serialization, the derivatives and the
+//! asynchronous-step status return `fmi2Error`.
 
+mod closed;
 mod controller;
 mod fmi2;
 mod instance;
 mod plant;
+mod state;
 
 use fmi2::{
     Boolean, Byte, CallbackFunctions, Component, Environment, FmiString, FmuState, Integer, Real, Status,
@@ -490,6 +493,73 @@ pub unsafe extern "C" fn fmi2SetString(
     unsafe { none_of(c, n, "String") }
 }
 
+/// `fmi2GetFMUstate`: a copy of the instance's whole state into `*s` (a new one when `*s` is
+/// null, else the one the master passes back, overwritten).
+///
+/// # Safety
+/// `c` as for [`fmi2FreeInstance`]; `s` points to null or to a state from this function not
+/// yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, s: *mut FmuState) -> Status {
+    // SAFETY: by the contract.
+    unsafe {
+        with(c, |i| {
+            if s.is_null() {
+                return i.fail("fmi2GetFMUstate: a null pointer for the state");
+            }
+            let saved = i.save();
+            let old = *s as *mut state::InstanceState;
+            if old.is_null() {
+                *s = Box::into_raw(Box::new(saved)) as FmuState;
+            } else {
+                *old = saved;
+            }
+            Status::Ok
+        })
+    }
+}
+
+/// `fmi2SetFMUstate`: the instance back to a state from [`fmi2GetFMUstate`].
+///
+/// # Safety
+/// `c` as for [`fmi2FreeInstance`]; `s` is null or a state from [`fmi2GetFMUstate`] of this
+/// FMU not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, s: FmuState) -> Status {
+    // SAFETY: by the contract.
+    unsafe {
+        with(c, |i| {
+            if s.is_null() {
+                return i.fail("fmi2SetFMUstate: a null state");
+            }
+            match i.load(&*(s as *const state::InstanceState)) {
+                Ok(()) => Status::Ok,
+                Err(e) => i.fail(&format!("fmi2SetFMUstate: {e}")),
+            }
+        })
+    }
+}
+
+/// `fmi2FreeFMUstate`: frees a state from [`fmi2GetFMUstate`] and nulls `*s` (a null `*s` is
+/// nothing to free).
+///
+/// # Safety
+/// `c` as for [`fmi2FreeInstance`]; `s` is null or points to null or to a state from
+/// [`fmi2GetFMUstate`] not yet freed.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> Status {
+    // SAFETY: by the contract.
+    unsafe {
+        with(c, |_| {
+            if !s.is_null() && !(*s).is_null() {
+                drop(Box::from_raw(*s as *mut state::InstanceState));
+                *s = std::ptr::null_mut();
+            }
+            Status::Ok
+        })
+    }
+}
+
 /// Fails with "not supported" (`canGetAndSetFMUstate`, derivatives, asynchronous steps).
 ///
 /// # Safety
@@ -520,9 +590,6 @@ macro_rules! unsupported {
 }
 
 unsupported! {
-    fmi2GetFMUstate(s: *mut FmuState);
-    fmi2SetFMUstate(s: FmuState);
-    fmi2FreeFMUstate(s: *mut FmuState);
     fmi2SerializedFMUstateSize(s: FmuState, size: *mut usize);
     fmi2SerializeFMUstate(s: FmuState, bytes: *mut Byte, size: usize);
     fmi2DeSerializeFMUstate(bytes: *const Byte, size: usize, s: *mut FmuState);

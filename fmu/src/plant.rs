@@ -3,7 +3,7 @@
 
 use vdcgen::codegen::model::Model;
 use vdcgen::engine::{Engine, GeneratedEngine};
-use vdcgen::simulate::{Plant, PlantOptions, Simulator};
+use vdcgen::simulate::{Plant, PlantOptions, Simulator, SimulatorSnapshot};
 
 /// A plant run: the simulator at rest at home, and the engine that places the end effector.
 pub struct PlantRun {
@@ -16,9 +16,17 @@ pub struct PlantRun {
 }
 
 impl PlantRun {
-    /// The plant of `vdcgen simulate` (its published options) on `model`, at rest at home.
-    pub fn new(model: &Model) -> Result<PlantRun, String> {
-        let engine = GeneratedEngine::for_model(model).map_err(|e| e.to_string())?;
+    /// The plant of `vdcgen simulate` (its published options) on `model`, at rest at home,
+    /// with the runtime bodies' `parameters` (the model's when `None`) in both engines.
+    pub fn new(model: &Model, parameters: Option<&[f64]>) -> Result<PlantRun, String> {
+        let made = || -> Result<GeneratedEngine, String> {
+            let mut e = GeneratedEngine::for_model(model).map_err(|e| e.to_string())?;
+            if let Some(p) = parameters {
+                e.set_parameters(p).map_err(|e| format!("the runtime bodies' parameters: {e}"))?;
+            }
+            Ok(e)
+        };
+        let engine = made()?;
         let mut plant =
             Plant::new(model, Box::new(engine), PlantOptions::published(model)).map_err(|e| e.to_string())?;
         let home = model.home();
@@ -27,7 +35,7 @@ impl PlantRun {
         let sim = Simulator::new(plant, x0, model.controller.sample_time).map_err(|e| e.to_string())?;
         Ok(PlantRun {
             sim,
-            tcp: GeneratedEngine::for_model(model).map_err(|e| e.to_string())?,
+            tcp: made()?,
             ee: model.end_effector.0,
             zeros: vec![0.0; model.coordinates.len()],
             valve: vec![0.0; model.cylinders.len()],
@@ -77,6 +85,16 @@ impl PlantRun {
             put(v);
         }
         Ok(())
+    }
+
+    /// The plant's state at the current point (the inputs are the instance's values).
+    pub fn snapshot(&self) -> SimulatorSnapshot {
+        self.sim.snapshot()
+    }
+
+    /// Back to the point of `s` (a snapshot of this run).
+    pub fn restore(&mut self, s: &SimulatorSnapshot) -> Result<(), String> {
+        self.sim.restore(s).map_err(|e| e.to_string())
     }
 
     /// One controller period under the inputs (valves, then torques).

@@ -2,9 +2,11 @@
 each passes `fmpy.validate_fmu`; the closed-loop FMU over 5 s at a 1 ms communication step
 reproduces `vdcgen simulate --duration 5 -o sim.csv` row by row; the plant FMU and the
 controller FMU, connected by a small master loop here, reproduce the same run, and the joint
-demo given to the controller as reference inputs reproduces `--motion joint`; a changed
+demo given to the controller, or to the closed loop, as reference inputs reproduces `--motion
+joint`; a state saved with fmi2GetFMUstate and restored runs again bit for bit; a changed
 parameter and a shifted step are caught (the comparison can fail); a step past the model's
-domain is `fmi2Error` with the message through the logger.
+domain is `fmi2Error` with the message through the logger. test_fmu_payload.py checks the
+payload parameters of a model with runtime parameters.
 
 `.ci/run` exports the three FMUs of model.yaml into VDCGEN_FMU_DIR (closed-loop.fmu, plant.fmu,
 controller.fmu) and runs this file with VDCGEN_BIN; without them the tests are skipped."""
@@ -86,14 +88,21 @@ def closed_loop(start_values=None):
     return names, result
 
 
+def is_desired_position(name):
+    """The CSV's desired positions, which the closed-loop FMU has as reference inputs."""
+    return name.endswith("_desired_rad") or name.endswith("_desired_m") or (
+        name.startswith("tcp_desired_") and name.count("_") == 3)
+
+
 def test_closed_loop_reproduces_simulate(simulated):
     header, data = simulated
     names, result = closed_loop()
-    assert names == header[1:]
+    assert names == [h for h in header[1:] if not is_desired_position(h)]
+    cols = [header.index(n) for n in names]
     # FMPy records t = 0 and every communication point after it: the CSV's tick k is row k.
     assert np.allclose(result["time"][:TICKS], data[:, 0], rtol=0, atol=1e-12)
     fmu_rows = np.column_stack([result[n][:TICKS] for n in names])
-    worst = largest_relative(fmu_rows, data[:, 1:])
+    worst = largest_relative(fmu_rows, data[:, cols])
     print(f"closed-loop FMU against vdcgen simulate: largest relative difference {worst:.3e}")
     assert worst <= TOLERANCE
 
@@ -102,11 +111,12 @@ def test_negative_controls(simulated):
     """A supply pressure 0.1 % lower, and the right run compared one tick late, both fail."""
     header, data = simulated
     names, result = closed_loop({"supply_pressure_Pa": 190e5 * 0.999})
+    cols = [header.index(n) for n in names]
     fmu_rows = np.column_stack([result[n][:TICKS] for n in names])
-    assert largest_relative(fmu_rows, data[:, 1:]) > 1e-6
+    assert largest_relative(fmu_rows, data[:, cols]) > 1e-6
     names, result = closed_loop()
     shifted = np.column_stack([result[n][1:TICKS + 1] for n in names])
-    assert largest_relative(shifted, data[:, 1:]) > 1e-6
+    assert largest_relative(shifted, data[:, cols]) > 1e-6
 
 
 class Logged:
@@ -195,17 +205,20 @@ JOINT_DEMO = [("theta1", np.radians(10), 0.15, "rad"), ("theta2", np.radians(15)
               ("x3", 0.1, 0.20, "m")]
 
 
-def test_controller_follows_a_reference_given_as_inputs(tmp_path):
-    """The controller in joint mode fed the joint demo through its reference inputs
-    (`demo_reference` off), computed here from the model file's sines, runs as `vdcgen simulate
-    --motion joint`; the demo built in (`demo_reference` on) agrees bit for bit."""
-    out = tmp_path / "joint.csv"
+@pytest.fixture(scope="module")
+def joint_simulated(tmp_path_factory):
+    """`vdcgen simulate --motion joint --duration 5 -o joint.csv`: the header and the rows."""
+    out = tmp_path_factory.mktemp("joint") / "joint.csv"
     subprocess.run([BIN, "simulate", "--model", str(MODEL), "--motion", "joint", "--duration", str(DURATION),
                     "-o", str(out)], check=True, capture_output=True)
     with open(out, newline="") as f:
         rows = list(csv.reader(f))
-    header, data = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
-    md = fmpy.read_model_description(fmu("controller"))
+    return rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+
+
+def joint_demo(kind):
+    """model.yaml's joint demo as the reference inputs of the FMU `kind`: a function of t."""
+    md = fmpy.read_model_description(fmu(kind))
     home = {v.name: float(v.start) for v in md.modelVariables if v.name.endswith("_desired_rad")
             or v.name.endswith("_desired_m")}
 
@@ -217,6 +230,15 @@ def test_controller_follows_a_reference_given_as_inputs(tmp_path):
             r[f"{c}_desired_dot_{u}_per_s"] = a * np.sin(w * t)
             r[f"{c}_desired_ddot_{u}_per_s2"] = a * w * np.cos(w * t)
         return r
+    return reference
+
+
+def test_controller_follows_a_reference_given_as_inputs(tmp_path, joint_simulated):
+    """The controller in joint mode fed the joint demo through its reference inputs
+    (`demo_reference` off), computed here from the model file's sines, runs as `vdcgen simulate
+    --motion joint`; the demo built in (`demo_reference` on) agrees bit for bit."""
+    header, data = joint_simulated
+    reference = joint_demo("controller")
 
     names, given = master(tmp_path / "given", {"cartesian": False, "demo_reference": False}, reference)
     cols = [header.index(n) for n in names]
@@ -321,3 +343,89 @@ def test_misuse_is_refused_with_a_message(tmp_path):
     errors = [m for s, m in logged.messages if s == 3]
     assert len(errors) == 1 and "whole number of controller periods" in errors[0]
     plant.freeInstance()
+
+
+def stepping(kind, tmp_path, booleans=None):
+    """An initialized slave of `kind` (Boolean parameters set), its value references and
+    output names."""
+    s, refs, md = slave(kind, tmp_path)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    for name, value in (booleans or {}).items():
+        s.setBoolean([refs[name]], [value])
+    s.exitInitializationMode()
+    return s, refs, [v.name for v in md.modelVariables if v.causality == "output"]
+
+
+def steps(s, refs, outs, k0, k1, inputs=None):
+    """Points k0 … k1 − 1: at each, the inputs `inputs(t)` set, the outputs read, one step; the
+    rows read."""
+    rows = []
+    for k in range(k0, k1):
+        if inputs:
+            given = inputs(k * STEP)
+            s.setReal([refs[n] for n in given], list(given.values()))
+        rows.append(s.getReal([refs[n] for n in outs]))
+        s.doStep(k * STEP, STEP)
+    return np.array(rows)
+
+
+# Inputs that keep each kind busy: the plant's lift valve swept, the controller fed its
+# resting measurement (its reference, the demo, moves), the closed loop none.
+STATE_INPUTS = {
+    "plant": lambda t: {"valve_lift": 0.4 * np.sin(2 * np.pi * t), "valve_extension": 0.2},
+    "controller": None,
+    "closed-loop": None,
+}
+
+
+@pytest.mark.parametrize("kind", ["closed-loop", "plant", "controller"])
+def test_state_saved_and_restored(kind, tmp_path):
+    """Run to 0.3 s, save the state, run to 0.6 s recording every output, restore, run to 0.6 s
+    again: the same rows bit for bit. The negative control: the next 0.3 s without restoring
+    differ from the recorded ones."""
+    s, refs, outs = stepping(kind, tmp_path)
+    inputs = STATE_INPUTS[kind]
+    steps(s, refs, outs, 0, 300, inputs)
+    state = s.getFMUstate()
+    first = steps(s, refs, outs, 300, 600, inputs)
+    s.setFMUstate(state)
+    again = steps(s, refs, outs, 300, 600, inputs)
+    # Restored twice from one state: the state is kept, not consumed.
+    s.setFMUstate(state)
+    twice = steps(s, refs, outs, 300, 600, inputs)
+    s.freeFMUstate(state)
+    later = steps(s, refs, outs, 600, 900, inputs)
+    s.terminate()
+    s.freeInstance()
+    print(f"{kind}: restored run against the first, largest relative difference "
+          f"{largest_relative(again, first):.3e}; not restored {largest_relative(later, first):.3e}")
+    assert largest_relative(again, first) == 0.0 and largest_relative(twice, first) == 0.0
+    assert largest_relative(later, first) > 1e-6
+
+
+def test_closed_loop_follows_a_reference_given_as_inputs(tmp_path, joint_simulated):
+    """The closed-loop FMU in joint mode fed the joint demo through its reference inputs
+    (`demo_reference` off), computed here from the model file's sines, runs as `vdcgen simulate
+    --motion joint`; the demo built in agrees bit for bit; the reference 1 ms late is caught."""
+    header, data = joint_simulated
+    reference = joint_demo("closed-loop")
+
+    def run(name, booleans, inputs):
+        s, refs, outs = stepping("closed-loop", tmp_path / name, booleans)
+        rows = steps(s, refs, outs, 0, TICKS, inputs)
+        s.terminate()
+        s.freeInstance()
+        return outs, rows
+
+    outs, given = run("given", {"cartesian": False, "demo_reference": False}, reference)
+    cols = [header.index(n) for n in outs]
+    worst = largest_relative(given, data[:, cols])
+    # Measured 2026-12-25: 2.8e-9 relative at most, as for the controller FMU fed the same way
+    # (numpy's sines against libm's, carried on by the loop); the tolerance 1e-8.
+    print(f"closed loop, reference as inputs, against vdcgen simulate --motion joint: {worst:.3e}")
+    assert worst <= 1e-8
+    _, built_in = run("demo", {"cartesian": False}, None)
+    assert largest_relative(built_in, data[:, cols]) <= TOLERANCE
+    _, late = run("late", {"cartesian": False, "demo_reference": False}, lambda t: reference(t - STEP))
+    assert largest_relative(late, data[:, cols]) > 1e-6

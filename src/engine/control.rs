@@ -108,6 +108,10 @@ pub trait ControlEngine {
     /// The state after the last successful tick ([`Group::State`] order; θ̂ of every body
     /// included).
     fn state(&self) -> &[f64];
+    /// Resumes from `state` (a copy of [`ControlEngine::state`] taken earlier, same
+    /// configuration): the next tick runs as it would have after that tick. Nothing is
+    /// allocated.
+    fn set_state(&mut self, state: &[f64]) -> Result<(), ControlEngineError>;
 }
 
 /// The generic controller behind [`ControlEngine`].
@@ -156,6 +160,10 @@ impl ControlEngine for GenericControlEngine {
 
     fn state(&self) -> &[f64] {
         self.controller.state()
+    }
+
+    fn set_state(&mut self, state: &[f64]) -> Result<(), ControlEngineError> {
+        Ok(self.controller.set_state(state)?)
     }
 }
 
@@ -447,6 +455,23 @@ macro_rules! generated_control_engine {
 
             fn state(&self) -> &[f64] {
                 &self.state
+            }
+
+            fn set_state(
+                &mut self,
+                state: &[f64],
+            ) -> Result<(), $crate::engine::control::ControlEngineError> {
+                let values: &[f64; $m::ControllerState::LEN] =
+                    state.try_into().map_err(|_| $crate::engine::control::ControlEngineError::Length {
+                        what: "state",
+                        got: state.len(),
+                        expected: $m::ControllerState::LEN,
+                    })?;
+                let resumed = $m::ControllerState::from_flat(values);
+                let config = *self.controller.config();
+                self.controller = $m::Controller::with_state(&config, &resumed);
+                self.state = *values;
+                Ok(())
             }
         }
     };

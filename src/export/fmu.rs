@@ -142,7 +142,8 @@ pub fn unit_of(model: &Model, column: &str) -> Option<&'static str> {
         return None;
     }
     // Longest first: `_per_Pa` before `_Pa`, `_N_s_per_m` before `_m` and `_N`.
-    const UNITS: [(&str, &str); 15] = [
+    const UNITS: [(&str, &str); 16] = [
+        ("_kg_m2", "kg.m2"),
         ("_m3_per_s_sqrt_Pa", "m3/(s.Pa0.5)"),
         ("_m3_per_s_Pa", "m3/(s.Pa)"),
         ("_N_s_per_m", "N.s/m"),
@@ -191,30 +192,33 @@ impl List<'_> {
 /// The variables of `kind` for `model`, in these orders (n coordinates, c cylinders, d drives;
 /// names as in `vdcgen simulate -o`'s CSV):
 ///
-/// - Parameters. Plant and closed loop: `supply_pressure_Pa`. Controller and closed loop:
+/// - Parameters. Plant and closed loop: `supply_pressure_Pa`, then per runtime body of the
+///   model its inertial parameters ([`body_parameters`]). Controller and closed loop:
 ///   `cartesian` (Boolean: the Cartesian mode and, in the closed loop, the model's Cartesian
 ///   demo, as `vdcgen simulate`'s default; false: joint mode and the model's joint motion),
 ///   `adaptation` (Boolean), `joint_gain_<c>` ×n (λ, 1/s), `cartesian_gain_{x,y,z}` (λ_X…, 1/s),
-///   `position_gain_<cyl>` ×c (k_x), `force_gain_<cyl>` ×c (k_f). Controller:
-///   `demo_reference` (Boolean: the model's demonstration motion as the reference; false: the
-///   reference inputs).
+///   `position_gain_<cyl>` ×c (k_x), `force_gain_<cyl>` ×c (k_f), `demo_reference` (Boolean:
+///   the model's demonstration motion as the reference; false: the reference inputs).
 /// - Inputs. Plant: `valve_<cyl>` ×c, `torque_<drive>_Nm` ×d. Controller: `<c>_rad` ×n,
 ///   `<c>_dot_rad_per_s` ×n, `pressure_a_<cyl>_Pa` ×c, `pressure_b_<cyl>_Pa` ×c,
 ///   `supply_pressure_Pa`, `return_pressure_Pa`, the joint reference `<c>_desired_rad`,
 ///   `<c>_desired_dot_rad_per_s`, `<c>_desired_ddot_rad_per_s2` (×n each), the Cartesian one
 ///   `tcp_desired_{x,y,z}_m`, `tcp_desired_dot_{x,y,z}_m_per_s`,
-///   `tcp_desired_ddot_{x,y,z}_m_per_s2`. Closed loop: none.
+///   `tcp_desired_ddot_{x,y,z}_m_per_s2`. Closed loop: the same reference inputs.
 /// - Outputs. Plant: per coordinate `<c>_rad`, `<c>_dot_rad_per_s`, `<c>_ddot_rad_per_s2`; per
 ///   cylinder `force_<cyl>_N`, `pressure_a_<cyl>_Pa`, `pressure_b_<cyl>_Pa`, `spool_<cyl>`;
 ///   `tcp_{x,y,z}_m`. Controller: `valve_<cyl>` ×c, `torque_<drive>_Nm` ×d, then the estimates
 ///   of the CSV (`mass_estimate_<body>_kg`, …). Closed loop: every column of the CSV but
-///   `time_s`, in its order.
+///   `time_s` and the desired positions (its inputs), in its order ([`closed_loop_outputs`]).
 pub fn variables(model: &Model, kind: Kind) -> Variables {
     let mut p = List { model, causality: Causality::Parameter, out: Vec::new() };
     let hydraulics = model.hydraulics;
     if kind != Kind::Controller {
         let ps = hydraulics.map_or(0.0, |h| h.supply_pressure);
         p.real("supply_pressure_Pa".into(), ps, "supply pressure of the plant's valves");
+        for (name, start, what) in body_parameters(model) {
+            p.real(name, start, what);
+        }
     }
     if kind != Kind::Plant {
         let c = &model.controller;
@@ -236,7 +240,7 @@ pub fn variables(model: &Model, kind: Kind) -> Variables {
             p.real(format!("force_gain_{}", cyl.name), cc.force_gain, "force feedback gain k_f");
         }
     }
-    if kind == Kind::Controller {
+    if kind != Kind::Plant {
         p.boolean(
             "demo_reference",
             true,
@@ -286,21 +290,7 @@ pub fn variables(model: &Model, kind: Kind) -> Variables {
             }
             i.real("supply_pressure_Pa".into(), ps, "measured supply pressure");
             i.real("return_pressure_Pa".into(), pr, "measured return pressure");
-            for (order, what) in [(0, ""), (1, "_dot"), (2, "_ddot")] {
-                for (k, h) in model.coordinates.iter().zip(&home) {
-                    let start = if order == 0 { *h } else { 0.0 };
-                    let name = format!("{}_desired{what}_{}", k.name, unit(k, order));
-                    i.real(name, start, "joint reference (when demo_reference is false, joint mode)");
-                }
-            }
-            let tcp = home_tcp(model);
-            for (what, u) in [("", "m"), ("_dot", "m_per_s"), ("_ddot", "m_per_s2")] {
-                for (j, a) in ["x", "y", "z"].iter().enumerate() {
-                    let start = if what.is_empty() { tcp[j] } else { 0.0 };
-                    let name = format!("tcp_desired{what}_{a}_{u}");
-                    i.real(name, start, "Cartesian reference (when demo_reference is false, Cartesian mode)");
-                }
-            }
+            reference_inputs(model, &mut i);
             for c in &model.cylinders {
                 o.real(format!("valve_{}", c.name), 0.0, "valve command, −1 … 1");
             }
@@ -314,13 +304,92 @@ pub fn variables(model: &Model, kind: Kind) -> Variables {
             }
         }
         Kind::ClosedLoop => {
-            for c in crate::simulate::closed_loop::columns(model, false).into_iter().skip(1) {
-                o.real(c, 0.0, "as the CSV column of vdcgen simulate -o");
+            reference_inputs(model, &mut i);
+            let columns = crate::simulate::closed_loop::columns(model, false);
+            for k in closed_loop_outputs(model) {
+                o.real(columns[k].clone(), 0.0, "as the CSV column of vdcgen simulate -o");
             }
         }
     }
     Variables { parameters: p.out, inputs: i.out, outputs: o.out }
 }
+
+/// The reference inputs of the controller and the closed loop, read when `demo_reference` is
+/// false: the joint reference `<c>_desired_rad`, `<c>_desired_dot_rad_per_s`,
+/// `<c>_desired_ddot_rad_per_s2` (×n each; joint mode), then the Cartesian one
+/// `tcp_desired_{x,y,z}_m`, `tcp_desired_dot_{x,y,z}_m_per_s`, `tcp_desired_ddot_{x,y,z}_m_per_s2`
+/// (Cartesian mode); positions start at home, rates and accelerations at 0.
+fn reference_inputs(model: &Model, i: &mut List<'_>) {
+    let home = model.home();
+    for (order, what) in [(0, ""), (1, "_dot"), (2, "_ddot")] {
+        for (k, h) in model.coordinates.iter().zip(&home) {
+            let start = if order == 0 { *h } else { 0.0 };
+            let name = format!("{}_desired{what}_{}", k.name, unit_suffix(k.kind, order));
+            i.real(name, start, "joint reference (when demo_reference is false, joint mode)");
+        }
+    }
+    let tcp = home_tcp(model);
+    for (what, u) in [("", "m"), ("_dot", "m_per_s"), ("_ddot", "m_per_s2")] {
+        for (j, a) in AXES.iter().enumerate() {
+            let start = if what.is_empty() { tcp[j] } else { 0.0 };
+            let name = format!("tcp_desired{what}_{a}_{u}");
+            i.real(name, start, "Cartesian reference (when demo_reference is false, Cartesian mode)");
+        }
+    }
+}
+
+/// The closed-loop FMU's outputs, as indices into a row of `vdcgen simulate -o`'s CSV
+/// ([`crate::simulate::closed_loop::columns`] without noise): every column but `time_s` and the
+/// desired positions `<c>_desired_rad` and `tcp_desired_{x,y,z}_m`, which are the FMU's
+/// reference inputs of the same names (an FMU's names are unique).
+pub fn closed_loop_outputs(model: &Model) -> Vec<usize> {
+    let columns = crate::simulate::closed_loop::columns(model, false);
+    let desired: Vec<String> = model
+        .coordinates
+        .iter()
+        .map(|k| format!("{}_desired_{}", k.name, unit_suffix(k.kind, 0)))
+        .chain(AXES.iter().map(|a| format!("tcp_desired_{a}_m")))
+        .collect();
+    (1..columns.len()).filter(|&k| !desired.contains(&columns[k])).collect()
+}
+
+/// The plant's inertial parameters of every runtime body of the model (its
+/// `runtime_parameters:`), as FMU parameters: name, start value (the model file's) and
+/// description. Per body `mass_<body>_kg`, `com_<body>_{x,y,z}_m` (the centre of mass in the
+/// body's frame) and `inertia_<body>_{xx,yy,zz,xy,xz,yz}_kg_m2` (about the centre of mass, in
+/// the body's axes; symmetric). [`configure`] maps them back onto
+/// [`crate::simulate::closed_loop::LoopOptions::plant_parameters`].
+pub fn body_parameters(model: &Model) -> Vec<(String, f64, &'static str)> {
+    let mut v = Vec::new();
+    for &k in &model.runtime_bodies {
+        let b = &model.bodies[k];
+        let n = &b.name;
+        v.push((format!("mass_{n}_kg"), b.mass, "the plant's mass of this runtime body (the payload)"));
+        for (i, a) in AXES.iter().enumerate() {
+            v.push((
+                format!("com_{n}_{a}_m"),
+                b.com[i],
+                "the plant's centre of mass of this body, in its frame",
+            ));
+        }
+        for (r, c) in INERTIA_ENTRIES {
+            let name = format!("inertia_{n}_{}{}_kg_m2", AXES[r], AXES[c]);
+            v.push((
+                name,
+                b.inertia[(r, c)],
+                "the plant's inertia of this body about its centre of mass (symmetric)",
+            ));
+        }
+    }
+    v
+}
+
+/// The axes of a body's frame, in the runtime parameters' order.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// The inertia entries an FMU parameter sets, `(row, column)`: the diagonal, then the upper
+/// triangle (each also sets its mirror).
+const INERTIA_ENTRIES: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
 
 /// The end effector's position at home (the Cartesian reference inputs' start).
 fn home_tcp(model: &Model) -> [f64; 3] {

@@ -23,7 +23,7 @@ use vdcgen_codegen::inertial::VDC_PARAMETERS;
 use vdcgen_codegen::model::{ControllerSpec, Model};
 
 mod stepper;
-pub use stepper::ClosedLoop;
+pub use stepper::{ClosedLoop, LoopSnapshot, MeasurementSlots};
 
 /// Which controller closes the loop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,6 +103,11 @@ pub struct LoopOptions {
     pub plant: PlantOptions,
     /// The plant step, s (must divide the sample time).
     pub plant_step: f64,
+    /// The plant's runtime parameters (the model's `runtime_parameters`, 13 per runtime body
+    /// in [`Model::parameter_names`] order: mass, centre of mass, inertia by rows), set on the
+    /// plant's engines: a plant whose load differs from the model file's (a payload) under a
+    /// controller that keeps the model's estimates. `None`: the model's values.
+    pub plant_parameters: Option<Vec<f64>>,
 }
 
 impl LoopOptions {
@@ -119,6 +124,7 @@ impl LoopOptions {
             uncertainty: Uncertainty::Published,
             plant: PlantOptions::published(model),
             plant_step: model.controller.sample_time,
+            plant_parameters: None,
         }
     }
 }
@@ -203,6 +209,33 @@ pub enum LoopError {
         /// What the engine reported.
         source: crate::engine::EngineError,
     },
+    /// The plant's runtime parameters are not 13 finite numbers per runtime body.
+    #[error(
+        "plant_parameters: {got} values given, expected {expected} finite numbers (13 per runtime body of the \
+         model's `runtime_parameters:`, in the order of its parameter names): {why}"
+    )]
+    PlantParameters {
+        /// How many were given.
+        got: usize,
+        /// How many the model has.
+        expected: usize,
+        /// What is wrong with them.
+        why: String,
+    },
+    /// A reference given to [`ClosedLoop::set_reference`] has the wrong length.
+    #[error("the reference has {got} values per order, expected {expected} (the coordinates in joint mode, x, y, z in Cartesian mode)")]
+    BadReference {
+        /// Values given.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+    },
+    /// A reference given to [`ClosedLoop::set_reference`] is not finite.
+    #[error("the reference has the value {0}: expected finite numbers")]
+    NonFiniteReference(f64),
+    /// A snapshot restored into another run than its own ([`ClosedLoop::restore`]).
+    #[error("the snapshot is of another run ({0} differ): restore a snapshot into the run it was taken of")]
+    Snapshot(&'static str),
     /// The end-effector position could not be evaluated.
     #[error("at t = {time:.4} s: {source}")]
     Engine {

@@ -11,7 +11,7 @@
 //! them with the closed-form energies of the mechanism (kinetic `½ θ̇ᵀ M θ̇`, potential from the
 //! bodies' centres of mass) and of the compressed oil.
 
-use super::plant::{Outputs, Plant, PlantError, Work, WORK_COUNT};
+use super::plant::{Outputs, Plant, PlantError, PlantSnapshot, Work, WORK_COUNT};
 use crate::engine::{Engine, EngineError};
 use vdcgen_codegen::model::Model;
 
@@ -203,6 +203,54 @@ impl Simulator {
                 - w(Work::Compression)
                 - w(Work::Piston),
         })
+    }
+}
+
+/// A simulator's state as data ([`Simulator::snapshot`]): the continuous state, the initial
+/// one (the energy balance's reference), the time and the plant's discrete state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatorSnapshot {
+    x: Vec<f64>,
+    x0: Vec<f64>,
+    time: f64,
+    plant: PlantSnapshot,
+}
+
+impl Simulator {
+    /// The state now (allocates the snapshot).
+    pub fn snapshot(&self) -> SimulatorSnapshot {
+        SimulatorSnapshot {
+            x: self.x.clone(),
+            x0: self.x0.clone(),
+            time: self.time,
+            plant: self.plant.snapshot(),
+        }
+    }
+
+    /// The state now, into a snapshot of this simulator (no allocation).
+    pub fn save_into(&self, s: &mut SimulatorSnapshot) {
+        s.x.clone_from(&self.x);
+        s.x0.clone_from(&self.x0);
+        s.time = self.time;
+        self.plant.save_into(&mut s.plant);
+    }
+
+    /// Back to the state of `s` (a snapshot of a simulator of the same model and step): the
+    /// steps that follow are, bit for bit, those that followed the snapshot. Nothing is
+    /// allocated.
+    pub fn restore(&mut self, s: &SimulatorSnapshot) -> Result<(), PlantError> {
+        if s.x.len() != self.x.len() || s.x0.len() != self.x0.len() {
+            return Err(PlantError::Length {
+                what: "snapshot's state",
+                got: s.x.len(),
+                expected: self.x.len(),
+            });
+        }
+        self.plant.restore(&s.plant)?;
+        self.x.copy_from_slice(&s.x);
+        self.x0.copy_from_slice(&s.x0);
+        self.time = s.time;
+        Ok(())
     }
 }
 

@@ -26,5 +26,7 @@ pub mod figure;
 pub mod integrator;
 pub mod plant;
 
-pub use integrator::{mechanical_energy, Balance, Simulator};
-pub use plant::{EndStops, Hold, Layout, Outputs, Plant, PlantError, PlantOptions, PressureLimit, Work};
+pub use integrator::{mechanical_energy, Balance, Simulator, SimulatorSnapshot};
+pub use plant::{
+    EndStops, Hold, Layout, Outputs, Plant, PlantError, PlantOptions, PlantSnapshot, PressureLimit, Work,
+};

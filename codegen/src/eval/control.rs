@@ -76,6 +76,18 @@ impl GenericController {
         &self.state
     }
 
+    /// Resumes from `state` (a copy of [`GenericController::state`], same configuration): the
+    /// next tick runs as it would have after the tick that left it. Nothing is allocated.
+    pub fn set_state(&mut self, state: &[f64]) -> Result<(), ControlError> {
+        let expected = self.state.len();
+        if state.len() != expected {
+            return Err(ControlError::Length { group: Group::State, got: state.len(), expected });
+        }
+        self.state.copy_from_slice(state);
+        self.next.copy_from_slice(state);
+        Ok(())
+    }
+
     /// The body estimates θ̂_A (13 per body, model order) of the state.
     pub fn estimates(&self) -> &[f64] {
         &self.state[self.plan.layout.range(Group::State, "body_estimate")]

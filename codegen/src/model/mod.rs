@@ -493,6 +493,27 @@ impl Model {
         v
     }
 
+    /// The inverse of [`Model::default_parameters`]: the model with `values` (13 per runtime
+    /// body, in [`Model::parameter_names`] order) written into its runtime bodies' mass, centre
+    /// of mass and inertia, for what reads the bodies' data rather than an engine (the closed
+    /// loop's potential energy of a plant run with other parameters). The fingerprint is kept:
+    /// runtime parameters are inputs of the generated code, not part of it. `None` when
+    /// `values` does not hold 13 per runtime body.
+    pub fn with_parameters(&self, values: &[f64]) -> Option<Model> {
+        if values.len() != PARAMETERS_PER_BODY * self.runtime_bodies.len() {
+            return None;
+        }
+        let mut m = self.clone();
+        for (&k, p) in self.runtime_bodies.iter().zip(values.chunks_exact(PARAMETERS_PER_BODY)) {
+            let b = &mut m.bodies[k];
+            b.mass = p[0];
+            b.com = Vector3::new(p[1], p[2], p[3]);
+            // By rows, as `default_parameters` writes them (the transpose's column order).
+            b.inertia = Matrix3::new(p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12]);
+        }
+        Some(m)
+    }
+
     /// Names of the runtime parameters, in [`Model::default_parameters`] order.
     pub fn parameter_names(&self) -> Vec<String> {
         let mut v = Vec::new();

@@ -14,6 +14,11 @@ use std::ops::Range;
 use vdcgen_codegen::control::layout::{ControlLayout, Group, Mode};
 use vdcgen_codegen::model::Model;
 
+mod measurement;
+mod snapshot;
+pub use measurement::MeasurementSlots;
+pub use snapshot::LoopSnapshot;
+
 /// An estimate group's state slots and each estimate's admissible interval: the configured
 /// bounds widened by 1e-12 of their magnitude (fixed for the run, so computed once).
 type EstimateBounds = (Range<usize>, Vec<(f64, f64)>);
@@ -27,6 +32,8 @@ type EstimateBounds = (Range<usize>, Vec<(f64, f64)>);
 /// computed. [`ClosedLoop::finish`] gives the summary of the ticks observed.
 pub struct ClosedLoop {
     model: Model,
+    /// The model with the plant's runtime parameters written in (its energy balance).
+    plant_model: Model,
     motion: Motion,
     noise: bool,
     feedforward: bool,
@@ -39,13 +46,7 @@ pub struct ClosedLoop {
     ret: f64,
     measurement: Vec<f64>,
     reference: Vec<f64>,
-    m_theta: Range<usize>,
-    m_theta_dot: Range<usize>,
-    m_measured: Range<usize>,
-    m_pa: Range<usize>,
-    m_pb: Range<usize>,
-    m_ps: Range<usize>,
-    m_pr: Range<usize>,
+    slots: MeasurementSlots,
     c_valve: Range<usize>,
     c_torque: Range<usize>,
     c_rate: Range<usize>,
@@ -60,13 +61,18 @@ pub struct ClosedLoop {
     desired: Vec<f64>,
     desired_dot: Vec<f64>,
     desired_ddot: Vec<f64>,
+    /// Whether the reference is the caller's ([`ClosedLoop::set_reference`]) instead of the
+    /// motion's: in joint mode `desired*`, in Cartesian mode `given_path`.
+    given: bool,
+    given_path: [[f64; 3]; 3],
     valve: Vec<f64>,
     torque: Vec<f64>,
     values: Vec<f64>,
     zeros: Vec<f64>,
     measured_theta: Vec<f64>,
     measured_rate: Vec<f64>,
-    measured_pressure: Vec<[f64; 2]>,
+    measured_pa: Vec<f64>,
+    measured_pb: Vec<f64>,
     accel: Vec<f64>,
     force: Vec<f64>,
     ff_theta: Vec<f64>,
@@ -135,7 +141,21 @@ impl ClosedLoop {
                 Some(c)
             }
         };
-        let mut plant = Plant::new(model, (engines.plant)(model), options.plant.clone())?;
+        // The plant's engines carry the run's runtime parameters (the controller keeps the
+        // model's own estimates); the energy balance reads the same bodies.
+        let (mut plant_engine, mut tcp_engine) = ((engines.plant)(model), (engines.plant)(model));
+        let mut plant_model = None;
+        if let Some(p) = &options.plant_parameters {
+            let expected = vdcgen_codegen::model::PARAMETERS_PER_BODY * model.runtime_bodies.len();
+            let bad = |why: String| LoopError::PlantParameters { got: p.len(), expected, why };
+            if let Some(k) = p.iter().position(|v| !v.is_finite()) {
+                return Err(bad(format!("value {k} is {}", p[k])));
+            }
+            plant_engine.set_parameters(p).map_err(|e| bad(e.to_string()))?;
+            tcp_engine.set_parameters(p).map_err(|e| bad(e.to_string()))?;
+            plant_model = model.with_parameters(p);
+        }
+        let mut plant = Plant::new(model, plant_engine, options.plant.clone())?;
         let home = model.home();
         let (pa, pb) = plant.rest_pressures(&home)?;
         let x0 = plant.initial_state(&home, &pa, &pb)?;
@@ -176,19 +196,13 @@ impl ClosedLoop {
             path,
             controller,
             sim,
-            tcp_engine: (engines.plant)(model),
+            tcp_engine,
             ee: model.end_effector.0,
             supply,
             ret,
             measurement: vec![0.0; layout.len(Group::Measurement)],
+            slots: MeasurementSlots::new(&layout),
             reference: vec![0.0; layout.len(Group::Reference)],
-            m_theta: r(Group::Measurement, "theta"),
-            m_theta_dot: r(Group::Measurement, "theta_dot"),
-            m_measured: r(Group::Measurement, "theta_dot_measured"),
-            m_pa: r(Group::Measurement, "pressure_a"),
-            m_pb: r(Group::Measurement, "pressure_b"),
-            m_ps: r(Group::Measurement, "supply_pressure"),
-            m_pr: r(Group::Measurement, "return_pressure"),
             c_valve: r(Group::Command, "valve"),
             c_torque: r(Group::Command, "drive_torque"),
             c_rate: r(Group::Command, "theta_dot"),
@@ -203,13 +217,16 @@ impl ClosedLoop {
             desired: vec![0.0; n],
             desired_dot: vec![0.0; n],
             desired_ddot: vec![0.0; n],
+            given: false,
+            given_path: [[0.0; 3]; 3],
             valve: vec![0.0; nc],
             torque: vec![0.0; nd],
             values: Vec::with_capacity(super::columns(model, options.noise).len()),
             zeros: vec![0.0; n],
             measured_theta: vec![0.0; n],
             measured_rate: vec![f64::NAN; n],
-            measured_pressure: vec![[0.0; 2]; nc],
+            measured_pa: vec![0.0; nc],
+            measured_pb: vec![0.0; nc],
             accel: vec![0.0; n],
             force: vec![0.0; nc],
             // The feed-forward controller's own motion (Cartesian mode): θ and θ̇ integrated
@@ -225,6 +242,7 @@ impl ClosedLoop {
             maxes: vec![0.0; n],
             saturated: 0,
             start,
+            plant_model: plant_model.unwrap_or_else(|| model.clone()),
             model: model.clone(),
         })
     }
@@ -254,6 +272,36 @@ impl ClosedLoop {
         self.controller.as_ref().map_or(&[][..], |c| c.state())
     }
 
+    /// Whether the current tick was observed (and not yet advanced over).
+    pub fn observed(&self) -> bool {
+        self.observed
+    }
+
+    /// Replaces the motion's reference by `reference` from the next observation on: the desired
+    /// position, velocity and acceleration, each n values (joint mode: θ_d, θ̇_d, θ̈_d) or 3
+    /// (Cartesian mode: the end effector's in world axes). Held until the next call; the
+    /// tick already observed keeps its reference. Nothing is allocated.
+    pub fn set_reference(&mut self, reference: [&[f64]; 3]) -> Result<(), LoopError> {
+        let want = if self.path.is_some() { 3 } else { self.desired.len() };
+        if let Some(r) = reference.iter().find(|r| r.len() != want) {
+            return Err(LoopError::BadReference { got: r.len(), expected: want });
+        }
+        if let Some(v) = reference.iter().flat_map(|r| r.iter()).find(|v| !v.is_finite()) {
+            return Err(LoopError::NonFiniteReference(*v));
+        }
+        if self.path.is_some() {
+            for (g, r) in self.given_path.iter_mut().zip(reference) {
+                g.copy_from_slice(r);
+            }
+        } else {
+            self.desired.copy_from_slice(reference[0]);
+            self.desired_dot.copy_from_slice(reference[1]);
+            self.desired_ddot.copy_from_slice(reference[2]);
+        }
+        self.given = true;
+        Ok(())
+    }
+
     /// Observes tick `k` at time `k T`: measures the plant, evaluates the reference, runs the
     /// controller (its command is held over the next period) and fills the tick's row and the
     /// summary's sums. Observing a tick twice is a no-op: the controller runs once per tick.
@@ -275,7 +323,10 @@ impl ClosedLoop {
         // Reference.
         let tcp_desired = match &self.path {
             Some(p) => {
-                let (pos, vel, acc) = p.at(time);
+                let (pos, vel, acc) = match self.given {
+                    true => (self.given_path[0], self.given_path[1], self.given_path[2]),
+                    false => p.at(time),
+                };
                 self.reference[s0].copy_from_slice(&pos);
                 self.reference[s1].copy_from_slice(&vel);
                 self.reference[s2].copy_from_slice(&acc);
@@ -284,6 +335,8 @@ impl ClosedLoop {
             }
             None => {
                 match &self.motion {
+                    // The caller's reference is in `desired*` already.
+                    _ if self.given => {}
                     Motion::Samples(m) => {
                         interpolate(m, time, &mut self.desired, &mut self.desired_dot, &mut self.desired_ddot)
                     }
@@ -306,35 +359,36 @@ impl ClosedLoop {
                 self.tcp_engine.position(self.ee)
             }
         };
-        // Measurement (vdc-control.md §1 item 1, §3.6).
+        // Measurement (vdc-control.md §1 item 1, §3.6): the draws in the published order,
+        // encoders, then each cylinder's two chambers, then supply and return.
         let noise = self.noise;
         let rng = &mut self.rng;
         for (j, m) in self.measured_theta.iter_mut().enumerate() {
             *m = theta[j] + if noise { ENCODER_SIGMA * gaussian(rng) } else { 0.0 };
         }
         let mut noisy = |p: f64| p + if noise { PRESSURE_SIGMA * gaussian(rng) } else { 0.0 };
-        for (i, m) in self.measured_pressure.iter_mut().enumerate() {
-            *m = [noisy(x[l.pa().start + i]), noisy(x[l.pb().start + i])];
+        for (i, (a, b)) in self.measured_pa.iter_mut().zip(&mut self.measured_pb).enumerate() {
+            (*a, *b) = (noisy(x[l.pa().start + i]), noisy(x[l.pb().start + i]));
         }
-        for (i, m) in self.measured_pressure.iter().enumerate().take(self.m_pa.len()) {
-            self.measurement[self.m_pa.start + i] = m[0];
-            self.measurement[self.m_pb.start + i] = m[1];
-        }
-        if !self.m_ps.is_empty() {
-            self.measurement[self.m_ps.start] = noisy(self.supply);
-            self.measurement[self.m_pr.start] = noisy(self.ret);
-        }
-        let feedforward = self.feedforward;
-        if feedforward {
-            self.measurement[self.m_theta.clone()].copy_from_slice(&self.ff_theta);
-            self.measurement[self.m_theta_dot.clone()].copy_from_slice(&self.ff_rate);
+        let supply_return = if self.slots.has_supply() {
+            (noisy(self.supply), noisy(self.ret))
         } else {
-            self.measurement[self.m_theta.clone()].copy_from_slice(&self.measured_theta);
-            self.measurement[self.m_theta_dot.clone()].copy_from_slice(theta_dot);
-        }
-        if !self.m_measured.is_empty() {
-            self.measurement[self.m_measured.start] = if noise && !feedforward { 0.0 } else { 1.0 };
-        }
+            (self.supply, self.ret)
+        };
+        let feedforward = self.feedforward;
+        let (measured, rate) = match feedforward {
+            true => (&self.ff_theta, &self.ff_rate[..]),
+            false => (&self.measured_theta, theta_dot),
+        };
+        self.slots.write(
+            &mut self.measurement,
+            measured,
+            rate,
+            &self.measured_pa,
+            &self.measured_pb,
+            supply_return,
+            !(noise && !feedforward),
+        );
         // Controller.
         let (history, t_s) = (self.history, self.t_s);
         let state = if let Some(c) = self.controller.as_mut() {
@@ -399,7 +453,7 @@ impl ClosedLoop {
         for i in 0..nc {
             values.extend([self.force[i], x[l.pa().start + i], x[l.pb().start + i]]);
             if noise {
-                values.extend(self.measured_pressure[i]);
+                values.extend([self.measured_pa[i], self.measured_pb[i]]);
             }
             values.extend([self.valve[i], x[l.spool().start + i]]);
         }
@@ -441,7 +495,7 @@ impl ClosedLoop {
         s.coordinate_error_rms = self.sq.iter().map(|v| (v / count).sqrt()).collect();
         s.coordinate_error_max = if self.path.is_some() { vec![f64::NAN; n] } else { self.maxes.clone() };
         s.valve_saturated_fraction = self.saturated as f64 / (count * self.valve.len().max(1) as f64);
-        s.power_balance_error = self.sim.balance(&self.model)?.relative_error();
+        s.power_balance_error = self.sim.balance(&self.plant_model)?.relative_error();
         s.real_time_factor = s.duration / self.start.elapsed().as_secs_f64();
         Ok(self.summary)
     }

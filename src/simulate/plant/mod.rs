@@ -20,11 +20,13 @@ mod cylinder;
 mod error;
 mod layout;
 mod options;
+mod snapshot;
 
 use cylinder::{CylinderData, StrokeMap};
 pub use error::PlantError;
 pub use layout::{Layout, Work, WORK_COUNT};
 pub use options::{EndStops, Hold, PlantOptions, PressureLimit};
+pub use snapshot::PlantSnapshot;
 
 use crate::engine::{Engine, EngineError};
 use nalgebra::DMatrix;

@@ -11,6 +11,7 @@ use vdcgen::simulate::{
 
 mod output;
 mod pairs;
+mod payload;
 mod plant;
 mod tracking;
 

@@ -32,7 +32,7 @@ fn run(text: &str) -> (Model, Vec<Vec<f64>>) {
 
 /// The largest difference of two runs over every column, relative to the column's largest
 /// magnitude.
-fn difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+pub(super) fn difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
     assert_eq!(a.len(), b.len());
     let mut worst = 0.0f64;
     for c in 0..a[0].len() {
