@@ -163,11 +163,32 @@ mod tests {
             assert_eq!(xml.matches(&last).count(), 2, "Outputs and InitialUnknowns");
             assert!(!xml.contains(&format!(r#"<Unknown index="{}"/>"#, first + vars.outputs.len() + 1)));
         }
-        // The closed loop's outputs are the CSV's columns but time.
+        // The closed loop's outputs are the CSV's columns but time and the desired positions,
+        // which are its inputs with the controller's reference inputs' names.
         let columns = crate::simulate::closed_loop::columns(&m, false);
-        let names: Vec<String> =
-            variables(&m, Kind::ClosedLoop).outputs.into_iter().map(|v| v.name).collect();
-        assert_eq!(names, columns[1..]);
+        let closed = variables(&m, Kind::ClosedLoop);
+        let names: Vec<&str> = closed.outputs.iter().map(|v| v.name.as_str()).collect();
+        let desired = ["theta1_desired_rad", "theta2_desired_rad", "x3_desired_m"];
+        let tcp = ["tcp_desired_x_m", "tcp_desired_y_m", "tcp_desired_z_m"];
+        let expected: Vec<&str> = columns[1..]
+            .iter()
+            .map(String::as_str)
+            .filter(|c| !desired.contains(c) && !tcp.contains(c))
+            .collect();
+        assert_eq!(names, expected);
+        assert_eq!(names.len() + 6, columns.len() - 1, "the six desired positions are left out");
+        let controller = variables(&m, Kind::Controller);
+        let reference = &controller.inputs[controller.inputs.len() - closed.inputs.len()..];
+        assert_eq!(closed.inputs, reference);
+        assert!(desired.iter().chain(&tcp).all(|d| closed.inputs.iter().any(|v| v.name == *d)));
+        // No name twice in any FMU.
+        for kind in Kind::ALL {
+            let mut all: Vec<String> = variables(&m, kind).all().map(|v| v.name.clone()).collect();
+            let n = all.len();
+            all.sort();
+            all.dedup();
+            assert_eq!(all.len(), n, "{}", kind.name());
+        }
     }
 
     #[test]

@@ -13,6 +13,7 @@ mod output;
 mod pairs;
 mod payload;
 mod plant;
+mod snapshot;
 mod tracking;
 
 fn model() -> Model {
