@@ -429,3 +429,29 @@ def test_closed_loop_follows_a_reference_given_as_inputs(tmp_path, joint_simulat
     assert largest_relative(built_in, data[:, cols]) <= TOLERANCE
     _, late = run("late", {"cartesian": False, "demo_reference": False}, lambda t: reference(t - STEP))
     assert largest_relative(late, data[:, cols]) > 1e-6
+
+
+def test_state_restored_after_reset(tmp_path):
+    """A state saved while stepping and restored after fmi2Reset (no run left: it is built
+    again from the saved parameters) goes on as it did, bit for bit; with a parameter changed
+    before the reset, the saved one is back. The control: stepping the reset FMU from 0 after
+    initialization again is another run."""
+    s, refs, outs = stepping("closed-loop", tmp_path, {"cartesian": False})
+    steps(s, refs, outs, 0, 300)
+    state = s.getFMUstate()
+    first = steps(s, refs, outs, 300, 600)
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([refs["supply_pressure_Pa"]], [150e5])
+    s.setFMUstate(state)
+    again = steps(s, refs, outs, 300, 600)
+    s.reset()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    fresh = steps(s, refs, outs, 0, 300)
+    s.freeFMUstate(state)
+    s.freeInstance()
+    assert largest_relative(again, first) == 0.0
+    assert largest_relative(fresh, first) > 1e-6
