@@ -387,7 +387,8 @@ impl ClosedLoop {
             &self.measured_pa,
             &self.measured_pb,
             supply_return,
-            !(noise && !feedforward),
+            // θ̇ is exact unless the noisy θ is differenced (the feed-forward controller gets its own).
+            !noise || feedforward,
         );
         // Controller.
         let (history, t_s) = (self.history, self.t_s);

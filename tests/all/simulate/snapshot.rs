@@ -64,7 +64,7 @@ fn a_snapshot_of_another_run_is_refused() {
     let mut o = LoopOptions::published(&other, Motion::Joint);
     o.duration = 1.0;
     let mut c = ClosedLoop::new(&other, &o).unwrap();
-    let e = c.restore(&saved).err().expect("refused");
+    let e = c.restore(&saved).expect_err("refused");
     assert!(e.to_string().contains("the snapshot is of another run"), "{e}");
 }
 
