@@ -455,3 +455,25 @@ def test_state_restored_after_reset(tmp_path):
     s.freeInstance()
     assert largest_relative(again, first) == 0.0
     assert largest_relative(fresh, first) > 1e-6
+
+
+def test_state_of_another_fmu_is_refused(tmp_path):
+    """The plant's state given to the controller is fmi2Error with the reason logged, and the
+    controller's own state (the control) is taken."""
+    plant, _, _ = stepping("plant", tmp_path / "p")
+    foreign = plant.getFMUstate()
+    logged = Logged()
+    ctrl, _, _ = slave("controller", tmp_path / "c", logged)
+    ctrl.setupExperiment(startTime=0.0)
+    ctrl.enterInitializationMode()
+    ctrl.exitInitializationMode()
+    own = ctrl.getFMUstate()
+    ctrl.setFMUstate(own)
+    with pytest.raises(FMICallException):
+        ctrl.setFMUstate(foreign)
+    errors = [m for s, m in logged.messages if s == 3]
+    assert len(errors) == 1 and "it belongs to another FMU" in errors[0], errors
+    ctrl.freeFMUstate(own)
+    ctrl.freeInstance()
+    plant.freeFMUstate(foreign)
+    plant.freeInstance()
