@@ -12,6 +12,12 @@ impl Rng {
         Rng(seed)
     }
 
+    /// The generator's state: [`Rng::new`] of it goes on with the same draws (a saved
+    /// simulation's noise).
+    pub fn state(&self) -> u64 {
+        self.0
+    }
+
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);

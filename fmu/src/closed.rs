@@ -4,6 +4,7 @@
 use vdcgen::codegen::control::layout::Mode;
 use vdcgen::export::fmu::{closed_loop_outputs, Settings};
 use vdcgen::simulate::closed_loop::{ClosedLoop, LoopSnapshot, Motion};
+use vdcgen::simulate::words::Words;
 
 /// A closed-loop run. With the reference inputs, the tick at a communication point depends on
 /// them: the loop's state before the point's tick is kept, so that inputs set again at the same
@@ -24,6 +25,20 @@ pub struct ClosedRun {
 pub struct ClosedSnapshot {
     run: LoopSnapshot,
     before: LoopSnapshot,
+}
+
+impl ClosedSnapshot {
+    /// Appends the snapshot as words.
+    pub fn write(&self, out: &mut Vec<u64>) {
+        self.run.write(out);
+        self.before.write(out);
+    }
+
+    /// Reads words written by [`ClosedSnapshot::write`] into this snapshot (of the same run).
+    pub fn read(&mut self, w: &mut Words<'_>) -> Result<(), String> {
+        self.run.read(w).map_err(|e| e.to_string())?;
+        self.before.read(w).map_err(|e| e.to_string())
+    }
 }
 
 impl ClosedRun {

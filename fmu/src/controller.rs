@@ -7,6 +7,7 @@ use vdcgen::engine::control::{ControlEngine, GeneratedControlEngine};
 use vdcgen::export::fmu::Settings;
 use vdcgen::reference::{joint_reference, CartesianPath};
 use vdcgen::simulate::closed_loop::{controller_spec, estimate_columns, MeasurementSlots};
+use vdcgen::simulate::words::{put_slice, Words};
 
 /// A [`ControllerRun`]'s state ([`ControllerRun::snapshot`]).
 #[derive(Clone)]
@@ -170,6 +171,38 @@ impl ControllerRun {
         self.engine.clone_from(&s.engine);
         self.before.clone_from(&s.before);
         self.k = s.k;
+    }
+
+    /// Appends the snapshot as words (the controller states, the one before the point's tick
+    /// when there is one, and the tick).
+    pub fn write(s: &ControllerSnapshot, out: &mut Vec<u64>) {
+        put_slice(out, s.engine.state());
+        match &s.before {
+            Some(b) => {
+                out.push(1);
+                put_slice(out, b.state());
+            }
+            None => out.push(0),
+        }
+        out.push(s.k as u64);
+    }
+
+    /// Reads words written by [`ControllerRun::write`] into `s` (a snapshot of this run).
+    pub fn read(s: &mut ControllerSnapshot, w: &mut Words<'_>) -> Result<(), String> {
+        let mut state = s.engine.state().to_vec();
+        w.slice(&mut state).map_err(|e| e.to_string())?;
+        s.engine.set_state(&state).map_err(|e| e.to_string())?;
+        s.before = match w.flag().map_err(|e| e.to_string())? {
+            true => {
+                w.slice(&mut state).map_err(|e| e.to_string())?;
+                let mut b = s.engine.clone();
+                b.set_state(&state).map_err(|e| e.to_string())?;
+                Some(b)
+            }
+            false => None,
+        };
+        s.k = w.word().map_err(|e| e.to_string())? as usize;
+        Ok(())
     }
 
     /// Commits the current point's tick (computed by [`ControllerRun::outputs`]) and moves to

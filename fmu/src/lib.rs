@@ -12,8 +12,8 @@
 //! the C boundary. An error (a step past the model's domain, a bad value reference, a call out
 //! of order) goes to the master's logger with its message and returns `fmi2Error`.
 //! The FMU's state can be saved and restored (`fmi2GetFMUstate`, `fmi2SetFMUstate`,
-//! `fmi2FreeFMUstate`; [`state`]), not serialized; the serialization, the derivatives and the
-//! asynchronous-step status return `fmi2Error`.
+//! `fmi2FreeFMUstate`; [`state`]) and serialized (`fmi2SerializeFMUstate`, …); the
+//! derivatives and the asynchronous-step status return `fmi2Error`.
 
 mod closed;
 mod controller;
@@ -560,6 +560,92 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, s: *mut FmuState) -> Sta
     }
 }
 
+/// `fmi2SerializedFMUstateSize`: the bytes [`fmi2SerializeFMUstate`] writes for `s`.
+///
+/// # Safety
+/// `c` as for [`fmi2FreeInstance`]; `s` a state from [`fmi2GetFMUstate`] not yet freed; `size`
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Component, s: FmuState, size: *mut usize) -> Status {
+    // SAFETY: by the contract.
+    unsafe {
+        with(c, |i| {
+            if s.is_null() || size.is_null() {
+                return i.fail("fmi2SerializedFMUstateSize: a null state or size");
+            }
+            *size = i.serialize(&*(s as *const state::InstanceState)).len();
+            Status::Ok
+        })
+    }
+}
+
+/// `fmi2SerializeFMUstate`: `s` into `size` bytes (the size of
+/// [`fmi2SerializedFMUstateSize`]).
+///
+/// # Safety
+/// `c` as for [`fmi2FreeInstance`]; `s` a state from [`fmi2GetFMUstate`] not yet freed; `bytes`
+/// points to `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Component,
+    s: FmuState,
+    bytes: *mut Byte,
+    size: usize,
+) -> Status {
+    // SAFETY: by the contract.
+    unsafe {
+        with(c, |i| {
+            if s.is_null() || bytes.is_null() {
+                return i.fail("fmi2SerializeFMUstate: a null state or buffer");
+            }
+            let data = i.serialize(&*(s as *const state::InstanceState));
+            if data.len() != size {
+                return i.fail(&format!(
+                    "fmi2SerializeFMUstate: a buffer of {size} bytes, the state has {} (fmi2SerializedFMUstateSize)",
+                    data.len()
+                ));
+            }
+            std::ptr::copy_nonoverlapping(data.as_ptr(), bytes as *mut u8, size);
+            Status::Ok
+        })
+    }
+}
+
+/// `fmi2DeSerializeFMUstate`: a state from `size` bytes of [`fmi2SerializeFMUstate`] of this
+/// FMU, into `*s` (a new one when `*s` is null, else overwritten).
+///
+/// # Safety
+/// `c` as for [`fmi2FreeInstance`]; `bytes` points to `size` bytes; `s` as for
+/// [`fmi2GetFMUstate`].
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Component,
+    bytes: *const Byte,
+    size: usize,
+    s: *mut FmuState,
+) -> Status {
+    // SAFETY: by the contract.
+    unsafe {
+        with(c, |i| {
+            if s.is_null() || (bytes.is_null() && size > 0) {
+                return i.fail("fmi2DeSerializeFMUstate: a null state pointer or buffer");
+            }
+            let data = if size == 0 { &[][..] } else { std::slice::from_raw_parts(bytes as *const u8, size) };
+            let read = match i.deserialize(data) {
+                Ok(r) => r,
+                Err(e) => return i.fail(&format!("fmi2DeSerializeFMUstate: {e}")),
+            };
+            let old = *s as *mut state::InstanceState;
+            if old.is_null() {
+                *s = Box::into_raw(Box::new(read)) as FmuState;
+            } else {
+                *old = read;
+            }
+            Status::Ok
+        })
+    }
+}
+
 /// Fails with "not supported" (`canGetAndSetFMUstate`, derivatives, asynchronous steps).
 ///
 /// # Safety
@@ -590,9 +676,6 @@ macro_rules! unsupported {
 }
 
 unsupported! {
-    fmi2SerializedFMUstateSize(s: FmuState, size: *mut usize);
-    fmi2SerializeFMUstate(s: FmuState, bytes: *mut Byte, size: usize);
-    fmi2DeSerializeFMUstate(bytes: *const Byte, size: usize, s: *mut FmuState);
     fmi2GetDirectionalDerivative(u: *const ValueReference, nu: usize, z: *const ValueReference, nz: usize, du: *const Real, dz: *mut Real);
     fmi2SetRealInputDerivatives(vr: *const ValueReference, n: usize, order: *const Integer, value: *const Real);
     fmi2GetRealOutputDerivatives(vr: *const ValueReference, n: usize, order: *const Integer, value: *mut Real);

@@ -6,8 +6,10 @@
 //! allocates; restoring into the run it was taken of does not.
 
 use crate::closed::ClosedSnapshot;
+use crate::controller::ControllerRun;
 use crate::controller::ControllerSnapshot;
 use crate::instance::{Instance, Phase, Run};
+use vdcgen::simulate::words::{put_slice, Words};
 use vdcgen::simulate::SimulatorSnapshot;
 
 /// The run's part of a saved state, by kind.
@@ -30,11 +32,7 @@ pub struct InstanceState {
 impl Instance {
     /// The instance's state now.
     pub fn save(&self) -> InstanceState {
-        let run = self.run.as_ref().map(|r| match r {
-            Run::Plant(p) => RunState::Plant(p.snapshot()),
-            Run::Controller(c) => RunState::Controller(Box::new(c.snapshot())),
-            Run::Closed(c) => RunState::Closed(Box::new(c.snapshot())),
-        });
+        let run = self.run.as_ref().map(run_state);
         InstanceState {
             values: self.values.clone(),
             phase: self.phase,
@@ -79,5 +77,100 @@ impl Instance {
         self.tick = s.tick;
         self.stale = s.stale;
         Ok(())
+    }
+}
+
+/// The state of a run.
+fn run_state(r: &Run) -> RunState {
+    match r {
+        Run::Plant(p) => RunState::Plant(p.snapshot()),
+        Run::Controller(c) => RunState::Controller(Box::new(c.snapshot())),
+        Run::Closed(c) => RunState::Closed(Box::new(c.snapshot())),
+    }
+}
+
+/// The first word of a serialized state: `vdcgen` and the format, 1.
+const MAGIC: u64 = 0x7664_6367_656e_0001;
+
+const PHASES: [Phase; 5] =
+    [Phase::Instantiated, Phase::Initialization, Phase::Stepping, Phase::Terminated, Phase::Failed];
+
+impl Instance {
+    /// `s` as bytes (`fmi2SerializeFMUstate`): 64-bit little-endian words, numbers by their
+    /// bits ([`vdcgen::simulate::words`]).
+    pub fn serialize(&self, s: &InstanceState) -> Vec<u8> {
+        let kind = vdcgen::export::fmu::Kind::ALL.iter().position(|&k| k == self.kind).unwrap_or(0);
+        let mut w = vec![MAGIC, kind as u64];
+        put_slice(&mut w, &s.values);
+        w.push(PHASES.iter().position(|&p| p == s.phase).unwrap_or(0) as u64);
+        match s.stop {
+            Some(t) => w.extend([1, t.to_bits()]),
+            None => w.push(0),
+        }
+        w.extend([s.tick as u64, u64::from(s.stale)]);
+        match &s.run {
+            None => w.push(0),
+            Some(RunState::Plant(x)) => {
+                w.push(1);
+                x.write(&mut w);
+            }
+            Some(RunState::Controller(x)) => {
+                w.push(2);
+                ControllerRun::write(x, &mut w);
+            }
+            Some(RunState::Closed(x)) => {
+                w.push(3);
+                x.write(&mut w);
+            }
+        }
+        w.iter().flat_map(|x| x.to_le_bytes()).collect()
+    }
+
+    /// A state from bytes of [`Instance::serialize`] (`fmi2DeSerializeFMUstate`) of this FMU:
+    /// read into a state of a run built from the serialized parameters, which gives every
+    /// length to check.
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Result<InstanceState, String> {
+        if bytes.len() % 8 != 0 {
+            return Err(format!(
+                "{} bytes: a serialized state of this FMU is whole 8-byte words",
+                bytes.len()
+            ));
+        }
+        let words: Vec<u64> =
+            bytes.chunks_exact(8).map(|c| u64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect();
+        let mut r = Words::new(&words);
+        let e = |e: vdcgen::simulate::words::WordsError| e.to_string();
+        let kind = vdcgen::export::fmu::Kind::ALL.iter().position(|&k| k == self.kind).unwrap_or(0);
+        if r.word().map_err(e)? != MAGIC || r.word().map_err(e)? != kind as u64 {
+            return Err("the bytes are not a serialized state of this kind of FMU".into());
+        }
+        let mut values = vec![0.0; self.values.len()];
+        r.slice(&mut values).map_err(e)?;
+        let phase = *PHASES.get(r.word().map_err(e)? as usize).ok_or("an unknown phase")?;
+        let stop = if r.flag().map_err(e)? { Some(r.number().map_err(e)?) } else { None };
+        let tick = r.word().map_err(e)? as usize;
+        let stale = r.flag().map_err(e)?;
+        let run = match r.word().map_err(e)? {
+            0 => None,
+            tag => {
+                // A run of the serialized parameters, whose state the words fill.
+                let (own_values, own_stop) = (std::mem::replace(&mut self.values, values.clone()), self.stop);
+                self.stop = stop;
+                let built = self.build();
+                (self.values, self.stop) = (own_values, own_stop);
+                let mut state = run_state(&built?);
+                match (&mut state, tag) {
+                    (RunState::Plant(x), 1) => x.read(&mut r).map_err(e)?,
+                    (RunState::Controller(x), 2) => ControllerRun::read(x, &mut r)?,
+                    (RunState::Closed(x), 3) => x.read(&mut r)?,
+                    _ => return Err("the serialized state is of another kind of FMU".into()),
+                }
+                Some(state)
+            }
+        };
+        if !r.finished() {
+            return Err("the serialized state has more data than this FMU's".into());
+        }
+        Ok(InstanceState { values, phase, stop, tick, stale, run })
     }
 }

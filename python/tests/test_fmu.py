@@ -3,7 +3,8 @@ each passes `fmpy.validate_fmu`; the closed-loop FMU over 5 s at a 1 ms communic
 reproduces `vdcgen simulate --duration 5 -o sim.csv` row by row; the plant FMU and the
 controller FMU, connected by a small master loop here, reproduce the same run, and the joint
 demo given to the controller, or to the closed loop, as reference inputs reproduces `--motion
-joint`; a state saved with fmi2GetFMUstate and restored runs again bit for bit; a changed
+joint`; a state saved with fmi2GetFMUstate (or serialized to bytes) and restored runs again
+bit for bit; a changed
 parameter and a shifted step are caught (the comparison can fail); a step past the model's
 domain is `fmi2Error` with the message through the logger. test_fmu_payload.py checks the
 payload parameters of a model with runtime parameters.
@@ -394,6 +395,25 @@ def test_state_saved_and_restored(kind, tmp_path):
     # Restored twice from one state: the state is kept, not consumed.
     s.setFMUstate(state)
     twice = steps(s, refs, outs, 300, 600, inputs)
+    # Serialized to bytes and read back (in another instance too, fresh, before initialization).
+    data = s.serializeFMUstate(state)
+    s.freeFMUstate(state)
+    state = s.deSerializeFMUstate(data)
+    s.setFMUstate(state)
+    serialized = steps(s, refs, outs, 300, 600, inputs)
+    logged = Logged()
+    other, other_refs, _ = slave(kind, tmp_path / "other", logged)
+    other.setupExperiment(startTime=0.0)
+    moved = other.deSerializeFMUstate(data)
+    other.setFMUstate(moved)
+    elsewhere = steps(other, other_refs, outs, 300, 600, inputs)
+    other.freeFMUstate(moved)
+    with pytest.raises(FMICallException):
+        other.deSerializeFMUstate(data[:-8])
+    errors = [m for st, m in logged.messages if st == 3]
+    assert len(errors) == 1 and "does not fit this FMU" in errors[0], errors
+    other.freeInstance()
+    assert largest_relative(serialized, first) == 0.0 and largest_relative(elsewhere, first) == 0.0
     s.freeFMUstate(state)
     later = steps(s, refs, outs, 600, 900, inputs)
     s.terminate()

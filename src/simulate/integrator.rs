@@ -12,6 +12,7 @@
 //! bodies' centres of mass) and of the compressed oil.
 
 use super::plant::{Outputs, Plant, PlantError, PlantSnapshot, Work, WORK_COUNT};
+use super::words::{put, put_slice, Words, WordsError};
 use crate::engine::{Engine, EngineError};
 use vdcgen_codegen::model::Model;
 
@@ -251,6 +252,25 @@ impl Simulator {
         self.x0.copy_from_slice(&s.x0);
         self.time = s.time;
         Ok(())
+    }
+}
+
+impl SimulatorSnapshot {
+    /// Appends the snapshot as words ([`crate::simulate::words`]).
+    pub fn write(&self, out: &mut Vec<u64>) {
+        put_slice(out, &self.x);
+        put_slice(out, &self.x0);
+        put(out, self.time);
+        self.plant.write(out);
+    }
+
+    /// Reads words written by [`SimulatorSnapshot::write`] into this snapshot (of the same
+    /// simulator).
+    pub fn read(&mut self, w: &mut Words<'_>) -> Result<(), WordsError> {
+        w.slice(&mut self.x)?;
+        w.slice(&mut self.x0)?;
+        self.time = w.number()?;
+        self.plant.read(w)
     }
 }
 

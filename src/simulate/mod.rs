@@ -25,6 +25,7 @@ pub mod closed_loop;
 pub mod figure;
 pub mod integrator;
 pub mod plant;
+pub mod words;
 
 pub use integrator::{mechanical_energy, Balance, Simulator, SimulatorSnapshot};
 pub use plant::{

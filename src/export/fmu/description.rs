@@ -42,12 +42,12 @@ pub fn model_description(model: &Model, kind: Kind) -> String {
         escape(&format!("{} of model `{}` (vdcgen, virtual decomposition control)", kind.name(), model.name)),
         env!("CARGO_PKG_VERSION"),
     );
-    // The FMU saves and restores its whole state in memory (fmi2GetFMUstate), does not
-    // serialize it, keeps no history, and needs a fixed step: a whole number of controller
+    // The FMU saves and restores its whole state (fmi2GetFMUstate), also as bytes
+    // (fmi2SerializeFMUstate), keeps no history, and needs a fixed step: a whole number of controller
     // periods.
     let _ = writeln!(
         x,
-        r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>"#
+        r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#
     );
     if !units.is_empty() {
         let _ = writeln!(x, "  <UnitDefinitions>");

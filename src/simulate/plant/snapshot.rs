@@ -3,6 +3,7 @@
 //! scratch buffers.
 
 use super::{Plant, PlantError};
+use crate::simulate::words::{put_slice, Words, WordsError};
 
 /// The plant's discrete state: the held valve command samples, the held drive torques and the
 /// friction states (per cylinder `[previous, current]`, per drive, per cylinder `[z, w]`).
@@ -49,5 +50,21 @@ impl Plant {
         self.friction_state.copy_from_slice(&s.friction_state);
         self.dynamics_key.clear();
         Ok(())
+    }
+}
+
+impl PlantSnapshot {
+    /// Appends the snapshot as words ([`crate::simulate::words`]).
+    pub fn write(&self, out: &mut Vec<u64>) {
+        put_slice(out, self.command.as_flattened());
+        put_slice(out, &self.torque);
+        put_slice(out, self.friction_state.as_flattened());
+    }
+
+    /// Reads words written by [`PlantSnapshot::write`] into this snapshot (of the same plant).
+    pub fn read(&mut self, w: &mut Words<'_>) -> Result<(), WordsError> {
+        w.slice(self.command.as_flattened_mut())?;
+        w.slice(&mut self.torque)?;
+        w.slice(self.friction_state.as_flattened_mut())
     }
 }

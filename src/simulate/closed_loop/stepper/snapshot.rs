@@ -9,6 +9,7 @@
 use super::{ClosedLoop, LoopError, Summary};
 use crate::sampling::Rng;
 use crate::simulate::integrator::SimulatorSnapshot;
+use crate::simulate::words::{put, put_slice, Words, WordsError};
 
 /// The state of a [`ClosedLoop`] at one point of its run ([`ClosedLoop::snapshot`]).
 #[derive(Debug, Clone)]
@@ -116,6 +117,76 @@ impl ClosedLoop {
         self.summary.clone_from(&s.summary);
         self.sq.copy_from_slice(&s.sq);
         self.maxes.copy_from_slice(&s.maxes);
+        Ok(())
+    }
+}
+
+impl LoopSnapshot {
+    /// Appends the snapshot as words ([`crate::simulate::words`]).
+    pub fn write(&self, out: &mut Vec<u64>) {
+        self.sim.write(out);
+        put_slice(out, &self.controller);
+        out.extend([self.rng.state(), self.k as u64, u64::from(self.observed)]);
+        for v in [&self.valve, &self.torque, &self.values, &self.measured_rate] {
+            put_slice(out, v);
+        }
+        for v in &self.desired {
+            put_slice(out, v);
+        }
+        out.push(u64::from(self.given));
+        put_slice(out, self.given_path.as_flattened());
+        put_slice(out, &self.ff_theta);
+        put_slice(out, &self.ff_rate);
+        let s = &self.summary;
+        for v in [s.tcp_error_rms_mm, s.tcp_error_max_mm, s.valve_saturated_fraction] {
+            put(out, v);
+        }
+        put_slice(out, &s.coordinate_error_rms);
+        put_slice(out, &s.coordinate_error_max);
+        out.push(u64::from(s.estimates_within_bounds));
+        for v in [s.power_balance_error, s.real_time_factor, s.duration] {
+            put(out, v);
+        }
+        out.push(s.ticks as u64);
+        put(out, self.sq_tcp);
+        put_slice(out, &self.sq);
+        put_slice(out, &self.maxes);
+        out.push(self.saturated as u64);
+    }
+
+    /// Reads words written by [`LoopSnapshot::write`] into this snapshot (of the same run).
+    pub fn read(&mut self, w: &mut Words<'_>) -> Result<(), WordsError> {
+        self.sim.read(w)?;
+        w.slice(&mut self.controller)?;
+        self.rng = Rng::new(w.word()?);
+        self.k = w.word()? as usize;
+        self.observed = w.flag()?;
+        w.slice(&mut self.valve)?;
+        w.slice(&mut self.torque)?;
+        w.vec(&mut self.values)?;
+        w.slice(&mut self.measured_rate)?;
+        for v in &mut self.desired {
+            w.slice(v)?;
+        }
+        self.given = w.flag()?;
+        w.slice(self.given_path.as_flattened_mut())?;
+        w.slice(&mut self.ff_theta)?;
+        w.slice(&mut self.ff_rate)?;
+        let s = &mut self.summary;
+        s.tcp_error_rms_mm = w.number()?;
+        s.tcp_error_max_mm = w.number()?;
+        s.valve_saturated_fraction = w.number()?;
+        w.vec(&mut s.coordinate_error_rms)?;
+        w.vec(&mut s.coordinate_error_max)?;
+        s.estimates_within_bounds = w.flag()?;
+        s.power_balance_error = w.number()?;
+        s.real_time_factor = w.number()?;
+        s.duration = w.number()?;
+        s.ticks = w.word()? as usize;
+        self.sq_tcp = w.number()?;
+        w.slice(&mut self.sq)?;
+        w.slice(&mut self.maxes)?;
+        self.saturated = w.word()? as usize;
         Ok(())
     }
 }
