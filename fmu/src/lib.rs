@@ -12,7 +12,7 @@
 //! the C boundary. An error (a step past the model's domain, a bad value reference, a call out
 //! of order) goes to the master's logger with its message and returns `fmi2Error`.
 //! The FMU's state can be saved and restored (`fmi2GetFMUstate`, `fmi2SetFMUstate`,
-//! `fmi2FreeFMUstate`; [`state`]) and serialized (`fmi2SerializeFMUstate`, …); the
+//! `fmi2FreeFMUstate`; the `state` module) and serialized (`fmi2SerializeFMUstate`, …); the
 //! derivatives and the asynchronous-step status return `fmi2Error`.
 
 mod closed;

@@ -130,7 +130,7 @@ impl Instance {
     /// read into a state of a run built from the serialized parameters, which gives every
     /// length to check.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<InstanceState, String> {
-        if bytes.len() % 8 != 0 {
+        if !bytes.len().is_multiple_of(8) {
             return Err(format!(
                 "{} bytes: a serialized state of this FMU is whole 8-byte words",
                 bytes.len()
