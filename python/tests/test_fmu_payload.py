@@ -6,9 +6,9 @@ controller does not know the payload: in the edited file its initial estimates a
 that body are pinned, as factors, to the unedited model's values, so both controllers start
 alike. The negative control: the FMU without the parameter set (the model's mass) differs.
 
-`.ci/run` exports that model's closed-loop FMU as payload-closed-loop.fmu into VDCGEN_FMU_DIR
-(the model file it was built from is in the FMU, resources/model.yaml); without it the test is
-skipped, unless VDCGEN_REQUIRE_PAYLOAD_FMU is set."""
+`.ci/run` (its last section) exports that model's closed-loop FMU as payload-closed-loop.fmu into
+VDCGEN_FMU_DIR (the model file it was built from is in the FMU, resources/model.yaml) and sets
+VDCGEN_REQUIRE_PAYLOAD_FMU; without the FMU the test is skipped, unless that is set."""
 
 import csv
 import os
