@@ -21,6 +21,7 @@ mod identify;
 mod plausible;
 mod report;
 mod simulate;
+mod sweep;
 mod trajectory;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -62,6 +63,9 @@ enum Command {
     Draw(DrawArgs),
     /// Closed-loop simulation: the hydraulic plant under a controller along a motion.
     Simulate(simulate::Args),
+    /// Many closed-loop simulations of one model across the cores: a grid or a random sample
+    /// of payloads, noise seeds, uncertainties, gains and motions, one summary row per run.
+    Sweep(sweep::Args),
     /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
     Identify(identify::Args),
     /// Export the model to another tool's format: `mjcf` (MuJoCo), `fmu` (an FMI 2.0
@@ -136,6 +140,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Trajectory(a)) => trajectory::run(a, false),
         Some(Command::Draw(a)) => draw(a),
         Some(Command::Simulate(a)) => simulate::run(a),
+        Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Identify(a)) => identify::run(a),
         Some(Command::Export(a)) => export::run(a),
     }

@@ -7,7 +7,9 @@ use std::io::Write;
 use std::path::PathBuf;
 use vdcgen::codegen::model::Model;
 use vdcgen::output::AtomicFile;
-use vdcgen::simulate::closed_loop::{self, ControllerKind, LoopOptions, Motion, Uncertainty};
+use vdcgen::simulate::closed_loop::{
+    self, ControllerKind, Engines, LoopOptions, Motion, Prepared, Settings, Uncertainty,
+};
 use vdcgen::simulate::figure::{self, Panel};
 
 /// The controller closing the loop.
@@ -66,6 +68,13 @@ pub struct Args {
     /// Where the controller's estimates start.
     #[arg(long, value_enum, default_value = "published")]
     uncertainty: UncertaintyArg,
+    /// Seed of the sensor noise (with --noise).
+    #[arg(long, default_value_t = 23341)]
+    seed: u64,
+    /// A payload at the end effector, kg: a point mass in the plant only (the controller keeps
+    /// the model's masses).
+    #[arg(long, default_value_t = 0.0, value_parser = super::args::number)]
+    payload: f64,
     /// Plant step, s; must divide the controller's sample time (default: the sample time, the
     /// step-size study's choice).
     #[arg(long)]
@@ -109,39 +118,31 @@ pub fn run(a: Args) -> Result<(), Failure> {
             )
         }
     };
-    let mut o = LoopOptions::published(&model, motion);
-    o.duration = match a.duration {
-        Some(d) if d > 0.0 && d.is_finite() => d,
+    let mut settings = Settings::new(motion);
+    settings.duration = match a.duration {
+        Some(d) if d > 0.0 && d.is_finite() => Some(d),
         Some(d) => {
             return Err(Failure::usage(format!("--duration {d}: expected a positive number of seconds")))
         }
-        None => match &o.motion {
-            Motion::Cartesian => vdcgen::reference::CartesianPath::of_model(&model)
-                .ok()
-                .flatten()
-                .map_or(30.0, |p| p.duration()),
-            Motion::Samples(m) => m.time.last().copied().unwrap_or(0.0).max(model.controller.sample_time),
-            Motion::Joint => 30.0,
-        },
+        None => None,
     };
-    o.controller = match a.controller {
+    settings.controller = match a.controller {
         ControllerArg::Vdc => ControllerKind::Vdc,
         ControllerArg::Feedforward => ControllerKind::Feedforward,
         ControllerArg::None => ControllerKind::None,
     };
-    o.adaptation = !a.no_adaptation;
-    o.noise = a.noise;
-    o.uncertainty = match a.uncertainty {
+    settings.adaptation = !a.no_adaptation;
+    settings.noise = a.noise;
+    settings.seed = a.seed;
+    settings.uncertainty = match a.uncertainty {
         UncertaintyArg::Published => Uncertainty::Published,
         UncertaintyArg::None => Uncertainty::None,
     };
-    if a.damping {
-        o.plant.model_damping(&model).map_err(Failure::usage)?;
-    }
-    if let Some(h) = a.plant_step {
-        o.plant_step = h;
-    }
+    settings.damping = a.damping;
+    settings.plant_step = a.plant_step;
+    settings.payload_kg = a.payload;
     // Checked before any output is opened: a usage error (exit 2), not a stopped run.
+    let Prepared { model, plant, options: o } = settings.prepare(&model).map_err(Failure::usage)?;
     let ticks = closed_loop::check(&model, &o).map_err(Failure::usage)?;
     let columns = closed_loop::columns(&model, o.noise);
     let start = std::time::Instant::now();
@@ -171,7 +172,7 @@ pub fn run(a: Args) -> Result<(), Failure> {
             None => Ok(()),
         }
     };
-    let result = closed_loop::run(&model, &o, &mut sink);
+    let result = closed_loop::run_plant(&model, &plant, &o, Engines::COMPILED_IN, &mut sink);
     if let Some(w) = file.take() {
         let p = a.output.as_deref().unwrap_or(std::path::Path::new("the CSV"));
         w.finish().map_err(|e| Failure::usage(format!("cannot write {}: {e}", p.display())))?;

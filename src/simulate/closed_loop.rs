@@ -22,7 +22,9 @@ use vdcgen_codegen::control::layout::Mode;
 use vdcgen_codegen::inertial::VDC_PARAMETERS;
 use vdcgen_codegen::model::{ControllerSpec, Model};
 
+mod settings;
 mod stepper;
+pub use settings::{default_duration, Gain, Prepared, Settings, SettingsError, PAYLOAD_BODY};
 pub use stepper::ClosedLoop;
 
 /// Which controller closes the loop.
@@ -44,12 +46,16 @@ pub enum ControllerKind {
 }
 
 /// Where the controller's estimates start.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Uncertainty {
     /// The model's `controller:` initial estimates (the published uncertainty factors).
     Published,
     /// Every estimate at the model's true value (friction compensation stays on).
     None,
+    /// Every estimate's distance from the true value the published one's times this factor:
+    /// `θ̂(0) = θ + s (θ̂_published(0) − θ)`, clamped into the estimate's bounds (1: the
+    /// published estimates, 0: the true values as [`Uncertainty::None`], 2: twice as far off).
+    Scaled(f64),
 }
 
 /// The motion to track.
@@ -192,6 +198,9 @@ pub enum LoopError {
         /// What is wrong.
         why: String,
     },
+    /// The plant's model has other coordinates, cylinders or drives than the controller's.
+    #[error("the plant's model `{0}` has other coordinates, cylinders or drives than the controller's")]
+    PlantMismatch(String),
     /// The sink failed (e.g. the CSV file could not be written).
     #[error("cannot write the output: {0}")]
     Io(#[from] std::io::Error),
@@ -328,15 +337,28 @@ pub const PRESSURE_SIGMA: f64 = 2.24e4;
 /// input filter only under noise, adaptation as asked and zero gains for the feed-forward
 /// controller (the FMU's controller takes its configuration from here too).
 pub fn controller_spec(model: &Model, o: &LoopOptions) -> ControllerSpec {
+    let exact = || {
+        let mut s = model.controller.with_exact_parameters(model);
+        for (c, cyl) in s.cylinders.iter_mut().zip(&model.cylinders) {
+            c.friction_compensation = cyl.friction.is_some();
+        }
+        s
+    };
     let mut s = match (o.uncertainty, o.controller) {
         (Uncertainty::Published, ControllerKind::Vdc) => model.controller.clone(),
-        _ => {
-            let mut s = model.controller.with_exact_parameters(model);
-            for (c, cyl) in s.cylinders.iter_mut().zip(&model.cylinders) {
-                c.friction_compensation = cyl.friction.is_some();
+        (Uncertainty::Scaled(f), ControllerKind::Vdc) => {
+            let (mut s, e) = (model.controller.clone(), exact());
+            for (b, t) in s.bodies.iter_mut().zip(&e.bodies) {
+                b.parameters = b.parameters.scaled_from(&t.parameters, f);
+            }
+            for (c, t) in s.cylinders.iter_mut().zip(&e.cylinders) {
+                c.hydraulic = c.hydraulic.scaled_from(&t.hydraulic, f);
+                c.valve = c.valve.scaled_from(&t.valve, f);
+                c.friction = c.friction.scaled_from(&t.friction, f);
             }
             s
         }
+        _ => exact(),
     };
     if !o.noise {
         s.input_filter = None;
@@ -404,7 +426,19 @@ pub fn run_with(
     engines: Engines,
     row: &mut RowSink<'_>,
 ) -> Result<Summary, LoopError> {
-    let mut closed = ClosedLoop::with_engines(model, options, engines)?;
+    run_plant(model, model, options, engines, row)
+}
+
+/// [`run_with`] on a plant whose model is `plant` (see [`ClosedLoop::with_plant`]): the runs
+/// of [`super::sweep`] with a payload.
+pub fn run_plant(
+    model: &Model,
+    plant: &Model,
+    options: &LoopOptions,
+    engines: Engines,
+    row: &mut RowSink<'_>,
+) -> Result<Summary, LoopError> {
+    let mut closed = ClosedLoop::with_plant(model, plant, options, engines)?;
     for _ in 0..closed.ticks() {
         closed.observe()?;
         row(closed.row(), closed.controller_state())?;

@@ -25,6 +25,7 @@ pub mod closed_loop;
 pub mod figure;
 pub mod integrator;
 pub mod plant;
+pub mod sweep;
 
 pub use integrator::{mechanical_energy, Balance, Simulator};
 pub use plant::{EndStops, Hold, Layout, Outputs, Plant, PlantError, PlantOptions, PressureLimit, Work};

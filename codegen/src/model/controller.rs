@@ -137,6 +137,17 @@ impl<const N: usize> Adaptive<N> {
         }
         a
     }
+
+    /// The uncertainty of `self`'s initial estimate scaled by `factor` about `truth`'s (the
+    /// same estimate starting at the true values): `θ̂(0) = θ + factor (θ̂_self(0) − θ)`,
+    /// clamped into `self`'s bounds (factor 1: `self`; 0: `truth`'s initial values).
+    pub fn scaled_from(&self, truth: &Self, factor: f64) -> Self {
+        let mut values = [0.0; N];
+        for (k, v) in values.iter_mut().enumerate() {
+            *v = truth.initial[k] + factor * (self.initial[k] - truth.initial[k]);
+        }
+        self.starting_at(&values)
+    }
 }
 
 /// `x` limited to `[lo, hi]`, without `f64::clamp`'s panic on NaN or unordered bounds (the

@@ -553,6 +553,24 @@ impl Model {
         &self.frames[id.0]
     }
 
+    /// The same model with a point mass of `mass` kg at the origin of frame `frame` (a
+    /// payload held at the end effector, say): one more body, of no inertia about its centre,
+    /// and a new fingerprint, so no generated code of the model matches it (the generic
+    /// evaluator computes it). The controller's data are left as they were.
+    pub fn with_point_mass(&self, name: &str, frame: FrameId, mass: f64) -> Model {
+        let mut m = self.clone();
+        m.bodies.push(Body {
+            name: name.to_string(),
+            frame,
+            mass,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+            names: BodyNames::default(),
+        });
+        m.fingerprint = fingerprint::fingerprint(&m);
+        m
+    }
+
     /// Home configuration, one value per coordinate.
     pub fn home(&self) -> Vec<f64> {
         self.coordinates.iter().map(|c| c.home).collect()

@@ -27,6 +27,8 @@ type EstimateBounds = (Range<usize>, Vec<(f64, f64)>);
 /// computed. [`ClosedLoop::finish`] gives the summary of the ticks observed.
 pub struct ClosedLoop {
     model: Model,
+    /// The plant's model (`model` unless the plant carries what the controller does not know).
+    plant_model: Model,
     motion: Motion,
     noise: bool,
     feedforward: bool,
@@ -99,6 +101,19 @@ impl ClosedLoop {
         options: &LoopOptions,
         engines: Engines,
     ) -> Result<ClosedLoop, LoopError> {
+        Self::with_plant(model, model, options, engines)
+    }
+
+    /// [`ClosedLoop::with_engines`] with a plant whose model is `plant` (`model` with a
+    /// payload, [`Model::with_point_mass`]), the controller, the reference and the TCP on
+    /// `model`: what the controller does not know is in `plant` only. `plant` must have
+    /// `model`'s coordinates and cylinders; its engine is `engines.plant(plant)`.
+    pub fn with_plant(
+        model: &Model,
+        plant: &Model,
+        options: &LoopOptions,
+        engines: Engines,
+    ) -> Result<ClosedLoop, LoopError> {
         let start = std::time::Instant::now();
         let ticks = check(model, options)?;
         let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
@@ -135,7 +150,11 @@ impl ClosedLoop {
                 Some(c)
             }
         };
-        let mut plant = Plant::new(model, (engines.plant)(model), options.plant.clone())?;
+        if plant.coordinates.len() != n || plant.cylinders.len() != nc || plant.drives.len() != nd {
+            return Err(LoopError::PlantMismatch(plant.name.clone()));
+        }
+        let plant_model = plant.clone();
+        let mut plant = Plant::new(plant, (engines.plant)(plant), options.plant.clone())?;
         let home = model.home();
         let (pa, pb) = plant.rest_pressures(&home)?;
         let x0 = plant.initial_state(&home, &pa, &pb)?;
@@ -226,6 +245,7 @@ impl ClosedLoop {
             saturated: 0,
             start,
             model: model.clone(),
+            plant_model,
         })
     }
 
@@ -441,7 +461,7 @@ impl ClosedLoop {
         s.coordinate_error_rms = self.sq.iter().map(|v| (v / count).sqrt()).collect();
         s.coordinate_error_max = if self.path.is_some() { vec![f64::NAN; n] } else { self.maxes.clone() };
         s.valve_saturated_fraction = self.saturated as f64 / (count * self.valve.len().max(1) as f64);
-        s.power_balance_error = self.sim.balance(&self.model)?.relative_error();
+        s.power_balance_error = self.sim.balance(&self.plant_model)?.relative_error();
         s.real_time_factor = s.duration / self.start.elapsed().as_secs_f64();
         Ok(self.summary)
     }
