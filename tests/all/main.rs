@@ -23,6 +23,7 @@ mod properties;
 mod reference;
 mod reliability;
 mod simulate;
+mod sweep;
 
 /// Every allocation of the test binary is counted per thread ([`common::alloc`]), so the tests
 /// that show an evaluation allocates nothing can read the count.
