@@ -22,6 +22,7 @@ use vdcgen::engine::{Engine, EngineError, GeneratedEngine, GenericEngine};
 
 mod config;
 mod simulate;
+mod sweep;
 
 create_exception!(
     _native,
@@ -771,6 +772,9 @@ impl _Controller {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<_Engine>()?;
     m.add_class::<_Controller>()?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::_sweep_size, m)?)?;
     m.add("ModelError", m.py().get_type::<ModelError>())?;
     m.add("DomainError", m.py().get_type::<DomainError>())?;
     m.add("ConfigError", m.py().get_type::<ConfigError>())?;

@@ -22,7 +22,9 @@ import numpy as np
 
 from ._native import ConfigError, DomainError, ModelError, ShapeError, _Controller, _Engine
 
-__all__ = ["Model", "Controller", "ModelError", "DomainError", "ShapeError", "ConfigError", "generated"]
+from ._sweep import sweep
+
+__all__ = ["Model", "Controller", "ModelError", "DomainError", "ShapeError", "ConfigError", "generated", "sweep"]
 
 
 def _rows(x, width, what):

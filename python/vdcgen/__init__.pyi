@@ -123,3 +123,11 @@ class Model:
     ) -> Dict[str, Any]: ...
 
 generated: Model
+
+def sweep(
+    model: Union[str, "os.PathLike[str]"],
+    sweep: Union[str, "os.PathLike[str]", Dict[str, Any]],
+    *,
+    jobs: Optional[int] = None,
+    client: Optional[Any] = None,
+) -> List[Dict[str, Any]]: ...
