@@ -85,18 +85,19 @@ impl Sweep {
         self.varied.iter().map(|(n, _)| n.as_str())
     }
 
-    /// Run `index`'s values of the varied quantities (panics if `index >= len()`).
-    pub fn values(&self, index: usize) -> &[Value] {
-        &self.runs[index]
+    /// Run `index`'s values of the varied quantities (`None` past the last run).
+    pub fn values(&self, index: usize) -> Option<&[Value]> {
+        self.runs.get(index).map(Vec::as_slice)
     }
 
-    /// Run `index`'s settings: the shared ones with its values applied.
-    pub fn settings(&self, index: usize) -> Settings {
+    /// Run `index`'s settings: the shared ones with its values applied (`None` past the last
+    /// run).
+    pub fn settings(&self, index: usize) -> Option<Settings> {
         let mut s = self.base.clone();
-        for ((_, q), v) in self.varied.iter().zip(&self.runs[index]) {
+        for ((_, q), v) in self.varied.iter().zip(self.runs.get(index)?) {
             apply(&mut s, *q, v, &self.motions);
         }
-        s
+        Some(s)
     }
 
     /// Runs run `index` on the engines compiled into this library ([`Engines::COMPILED_IN`]:
@@ -104,14 +105,16 @@ impl Sweep {
     /// with a payload). A run that fails, or panics, is a row with the reason.
     pub fn run_one(&self, model: &Model, index: usize) -> Row {
         let run = || -> Result<closed_loop::Summary, String> {
-            let p = self.settings(index).prepare(model).map_err(|e| e.to_string())?;
+            let settings =
+                self.settings(index).ok_or_else(|| format!("run {index}: the sweep has {} runs", self.len()))?;
+            let p = settings.prepare(model).map_err(|e| e.to_string())?;
             closed_loop::run_plant(&p.model, &p.plant, &p.options, Engines::COMPILED_IN, &mut |_, _| Ok(()))
                 .map_err(|e| e.to_string())
         };
         // A bug in one run must not lose the sweep: its row says so.
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run))
             .unwrap_or_else(|_| Err("internal error: the run panicked".to_string()));
-        Row { index, values: self.runs[index].clone(), outcome }
+        Row { index, values: self.values(index).unwrap_or_default().to_vec(), outcome }
     }
 
     /// Runs every run on `jobs` threads (at least 1) and hands the rows to `on_row` on the

@@ -171,7 +171,7 @@ fn the_uncertainty_factor_scales_between_none_and_published() {
     let r: Vec<Summary> = rows(&s, &m, 2).into_iter().map(|r| r.outcome.unwrap()).collect();
     assert!(same(&r[0], &r[1]) && same(&r[2], &r[3]));
     assert!(!same(&r[0], &r[2]) && !same(&r[4], &r[0]) && !same(&r[4], &r[2]));
-    assert_eq!(s.settings(4).uncertainty, Uncertainty::Scaled(0.5));
+    assert_eq!(s.settings(4).unwrap().uncertainty, Uncertainty::Scaled(0.5));
 }
 
 /// Gains set by name reach the controller (the row changes) and are the model's gains.
@@ -180,12 +180,12 @@ fn a_gain_is_set_on_the_controller() {
     let m = model();
     let s = sweep("motion: joint\nduration: 0.2\ngrid:\n  joint_gain_theta1: [3, 6]\n", &m);
     let r = rows(&s, &m, 1);
-    let p = s.settings(1).prepare(&m).unwrap();
+    let p = s.settings(1).unwrap().prepare(&m).unwrap();
     assert_eq!(p.model.controller.joint_gain[0], 6.0);
     assert_eq!(m.controller.joint_gain[0], 3.0, "model.yaml's published λ");
     assert!(same(
         r[0].outcome.as_ref().unwrap(),
-        &closed_loop::run(&m, &s.settings(0).prepare(&m).unwrap().options, &mut |_, _| Ok(())).unwrap()
+        &closed_loop::run(&m, &s.settings(0).unwrap().prepare(&m).unwrap().options, &mut |_, _| Ok(())).unwrap()
     ));
     assert!(!same(r[0].outcome.as_ref().unwrap(), r[1].outcome.as_ref().unwrap()));
 }
@@ -202,7 +202,7 @@ fn a_random_sample_is_seeded_and_in_its_ranges() {
         )
     };
     let (a, b, c) = (sweep(&text(7), &m), sweep(&text(7), &m), sweep(&text(8), &m));
-    let all = |s: &Sweep| (0..s.len()).map(|i| s.values(i).to_vec()).collect::<Vec<_>>();
+    let all = |s: &Sweep| (0..s.len()).map(|i| s.values(i).unwrap().to_vec()).collect::<Vec<_>>();
     assert_eq!(all(&a), all(&b));
     assert_ne!(all(&a), all(&c));
     let mut seen = std::collections::BTreeSet::new();

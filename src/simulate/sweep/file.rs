@@ -323,9 +323,9 @@ impl Reader<'_> {
         for (name, v) in self.map(vary, "random.vary")? {
             let field = format!("random.vary.{name}");
             let q = self.quantity(&name, &field)?;
-            let draw = if let Some(l) = v.as_sequence() {
+            let draw = if v.as_sequence().is_some() {
                 let mut values = Vec::new();
-                for (i, x) in self.list(v, &field)?.iter().enumerate().take(l.len()) {
+                for (i, x) in self.list(v, &field)?.iter().enumerate() {
                     values.push(self.value(q, x, &format!("{field}[{i}]"))?);
                 }
                 Draw::Pick(values)
