@@ -105,8 +105,9 @@ impl Sweep {
     /// with a payload). A run that fails, or panics, is a row with the reason.
     pub fn run_one(&self, model: &Model, index: usize) -> Row {
         let run = || -> Result<closed_loop::Summary, String> {
-            let settings =
-                self.settings(index).ok_or_else(|| format!("run {index}: the sweep has {} runs", self.len()))?;
+            let settings = self
+                .settings(index)
+                .ok_or_else(|| format!("run {index}: the sweep has {} runs", self.len()))?;
             let p = settings.prepare(model).map_err(|e| e.to_string())?;
             closed_loop::run_plant(&p.model, &p.plant, &p.options, Engines::COMPILED_IN, &mut |_, _| Ok(()))
                 .map_err(|e| e.to_string())

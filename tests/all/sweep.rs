@@ -185,7 +185,8 @@ fn a_gain_is_set_on_the_controller() {
     assert_eq!(m.controller.joint_gain[0], 3.0, "model.yaml's published λ");
     assert!(same(
         r[0].outcome.as_ref().unwrap(),
-        &closed_loop::run(&m, &s.settings(0).unwrap().prepare(&m).unwrap().options, &mut |_, _| Ok(())).unwrap()
+        &closed_loop::run(&m, &s.settings(0).unwrap().prepare(&m).unwrap().options, &mut |_, _| Ok(()))
+            .unwrap()
     ));
     assert!(!same(r[0].outcome.as_ref().unwrap(), r[1].outcome.as_ref().unwrap()));
 }

@@ -112,9 +112,15 @@ pub enum SettingsError {
     /// `damping` on a model without `joint_damping:`.
     #[error(transparent)]
     Damping(PlantError),
-    /// The duration or plant step ([`check`]).
+    /// The duration or plant step ([`check`]); boxed, a rare and large error.
     #[error(transparent)]
-    Loop(#[from] LoopError),
+    Loop(Box<LoopError>),
+}
+
+impl From<LoopError> for SettingsError {
+    fn from(e: LoopError) -> Self {
+        SettingsError::Loop(Box::new(e))
+    }
 }
 
 impl Settings {
