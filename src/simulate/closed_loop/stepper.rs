@@ -32,7 +32,8 @@ type EstimateBounds = (Range<usize>, Vec<(f64, f64)>);
 /// computed. [`ClosedLoop::finish`] gives the summary of the ticks observed.
 pub struct ClosedLoop {
     model: Model,
-    /// The model with the plant's runtime parameters written in (its energy balance).
+    /// The plant's model (`model` unless the plant carries what the controller does not know),
+    /// with the run's runtime parameters written in (its energy balance).
     plant_model: Model,
     motion: Motion,
     noise: bool,
@@ -105,6 +106,19 @@ impl ClosedLoop {
         options: &LoopOptions,
         engines: Engines,
     ) -> Result<ClosedLoop, LoopError> {
+        Self::with_plant(model, model, options, engines)
+    }
+
+    /// [`ClosedLoop::with_engines`] with a plant whose model is `plant` (`model` with a
+    /// payload, [`Model::with_point_mass`]), the controller, the reference and the TCP on
+    /// `model`: what the controller does not know is in `plant` only. `plant` must have
+    /// `model`'s coordinates and cylinders; its engine is `engines.plant(plant)`.
+    pub fn with_plant(
+        model: &Model,
+        plant: &Model,
+        options: &LoopOptions,
+        engines: Engines,
+    ) -> Result<ClosedLoop, LoopError> {
         let start = std::time::Instant::now();
         let ticks = check(model, options)?;
         let (n, nc, nd) = (model.coordinates.len(), model.cylinders.len(), model.drives.len());
@@ -141,21 +155,30 @@ impl ClosedLoop {
                 Some(c)
             }
         };
+        if plant.coordinates.len() != n || plant.cylinders.len() != nc || plant.drives.len() != nd {
+            return Err(LoopError::PlantMismatch(plant.name.clone()));
+        }
         // The plant's engines carry the run's runtime parameters (the controller keeps the
         // model's own estimates); the energy balance reads the same bodies.
-        let (mut plant_engine, mut tcp_engine) = ((engines.plant)(model), (engines.plant)(model));
-        let mut plant_model = None;
+        let (mut plant_engine, mut tcp_engine) = ((engines.plant)(plant), (engines.plant)(model));
+        let mut plant_model = plant.clone();
         if let Some(p) = &options.plant_parameters {
-            let expected = vdcgen_codegen::model::PARAMETERS_PER_BODY * model.runtime_bodies.len();
+            let expected = vdcgen_codegen::model::PARAMETERS_PER_BODY * plant.runtime_bodies.len();
             let bad = |why: String| LoopError::PlantParameters { got: p.len(), expected, why };
             if let Some(k) = p.iter().position(|v| !v.is_finite()) {
                 return Err(bad(format!("value {k} is {}", p[k])));
             }
             plant_engine.set_parameters(p).map_err(|e| bad(e.to_string()))?;
-            tcp_engine.set_parameters(p).map_err(|e| bad(e.to_string()))?;
-            plant_model = model.with_parameters(p);
+            // The TCP's engine is the controller's model's: only its positions are read, which
+            // no inertial parameter changes; it takes them where it has the same bodies.
+            if plant.runtime_bodies == model.runtime_bodies {
+                tcp_engine.set_parameters(p).map_err(|e| bad(e.to_string()))?;
+            }
+            if let Some(m) = plant.with_parameters(p) {
+                plant_model = m;
+            }
         }
-        let mut plant = Plant::new(model, plant_engine, options.plant.clone())?;
+        let mut plant = Plant::new(plant, plant_engine, options.plant.clone())?;
         let home = model.home();
         let (pa, pb) = plant.rest_pressures(&home)?;
         let x0 = plant.initial_state(&home, &pa, &pb)?;
@@ -242,8 +265,8 @@ impl ClosedLoop {
             maxes: vec![0.0; n],
             saturated: 0,
             start,
-            plant_model: plant_model.unwrap_or_else(|| model.clone()),
             model: model.clone(),
+            plant_model,
         })
     }
 
