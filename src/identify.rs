@@ -31,6 +31,9 @@ use crate::trajectory::{
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use std::path::Path;
 
+mod covariance;
+pub mod full;
+
 /// Why a log cannot be weighed.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -63,6 +66,17 @@ pub enum IdentifyError {
     Undetermined {
         /// The condition number of the least-squares problem.
         condition: f64,
+    },
+    /// The log does not excite one of the parameters a full identification estimates.
+    #[error(
+        "the log does not determine `{parameter}` (condition number {condition:.3e}): it needs a \
+         motion that moves every joint both ways, fast and slow"
+    )]
+    Unexcited {
+        /// The condition number of the least squares (unit columns).
+        condition: f64,
+        /// The parameter with the largest share of the least excited direction.
+        parameter: String,
     },
 }
 

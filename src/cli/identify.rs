@@ -3,7 +3,7 @@
 
 use super::{engine, Failure};
 use std::path::PathBuf;
-use vdcgen::identify::{self, ForceSource, WeighOptions};
+use vdcgen::identify::{self, full, ForceSource, WeighOptions};
 use vdcgen::trajectory::{Delimiter, ReadOptions};
 
 /// Arguments of `vdcgen identify`.
@@ -28,8 +28,20 @@ pub struct Args {
     smooth: usize,
     /// Weigh the payload at the end effector: its mass and centre of mass (in the end
     /// effector's frame), everything else from the model file.
-    #[arg(long, required = true)]
+    #[arg(long, required_unless_present = "full", conflicts_with = "full")]
     weigh: bool,
+    /// Identify the base parameters of every body's inertia (the combinations the actuators
+    /// feel) and each cylinder's Coulomb and viscous friction in both directions.
+    #[arg(long)]
+    full: bool,
+    /// With `--full`: a second log, not used in the fit, whose actuator outputs the identified
+    /// parameters predict (the error's RMS is printed).
+    #[arg(long, requires = "full", value_name = "LOG")]
+    validate: Option<PathBuf>,
+    /// With `--full`: the largest condition number kept; directions the log excites less are
+    /// left at the model file's values (their parameters' σ print as NaN).
+    #[arg(long, default_value_t = 1e3, value_parser = super::args::number, requires = "full")]
+    max_condition: f64,
     /// Read `vdcgen simulate --noise`'s CSV as the sensors saw it: its `_measured` encoders
     /// (differentiated) and pressures.
     #[arg(long)]
@@ -57,6 +69,9 @@ pub fn run(a: Args) -> Result<(), Failure> {
     let options = ReadOptions { window: super::args::smooth_window(a.smooth)?, delimiter: a.delimiter };
     let log = identify::read_log(&a.log, &model, &options, a.measured).map_err(Failure::usage)?;
     let mut e = engine(&model, a.engine.engine)?;
+    if a.full {
+        return full(&a, &model, e.as_mut(), &log, &options);
+    }
     let start = std::time::Instant::now();
     let w = identify::weigh(
         &model,
@@ -111,5 +126,104 @@ pub fn run(a: Args) -> Result<(), Failure> {
         w.condition_number,
         seconds * 1e3
     );
+    Ok(())
+}
+
+/// `vdcgen identify --full`.
+fn full(
+    a: &Args,
+    model: &vdcgen::codegen::model::Model,
+    e: &mut dyn vdcgen::engine::Engine,
+    log: &identify::Log,
+    options: &ReadOptions,
+) -> Result<(), Failure> {
+    let start = std::time::Instant::now();
+    if !(a.max_condition.is_finite() && a.max_condition >= 1.0) {
+        return Err(Failure::usage(format!("--max-condition {}: expected a number ≥ 1", a.max_condition)));
+    }
+    let o = full::FullOptions {
+        correlation_time: a.correlation_time,
+        max_condition: a.max_condition,
+        ..full::FullOptions::default()
+    };
+    let id = full::identify(model, e, log, o).map_err(|err| Failure::Domain(err.to_string()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    let validation = match &a.validate {
+        Some(path) => {
+            let other = identify::read_log(path, model, options, a.measured).map_err(Failure::usage)?;
+            Some(full::predict(model, e, &other, &id).map_err(|err| Failure::Domain(err.to_string()))?)
+        }
+        None => None,
+    };
+    let names = id.base.names();
+    let cylinder = |k: usize| model.cylinders[k].name.as_str();
+    if a.json {
+        let friction: Vec<serde_json::Value> = id
+            .friction
+            .iter()
+            .map(|f| {
+                serde_json::json!({
+                    "cylinder": cylinder(f.cylinder),
+                    "coulomb_N": f.coulomb,
+                    "coulomb_sigma_N": f.coulomb_sigma,
+                    "viscous_N_s_per_m": f.viscous,
+                    "viscous_sigma_N_s_per_m": f.viscous_sigma,
+                })
+            })
+            .collect();
+        let mut v = serde_json::json!({
+            "model": model.name,
+            "engine": e.name(),
+            "samples": id.samples,
+            "base_parameter_names": names,
+            "base_parameters": id.values,
+            "base_parameter_sigmas": id.sigmas,
+            "base_parameters_of_the_model": id.base.values(e.regressor_parameters()),
+            "friction": friction,
+            "condition_number": id.condition_number,
+            "residual_rms_N": id.residual_rms,
+            "seconds": seconds,
+        });
+        if let Some(p) = &validation {
+            v["validation_error_rms_N"] = serde_json::json!(p.error_rms);
+            v["validation_output_rms_N"] = serde_json::json!(p.output_rms);
+            v["validation_relative_error"] = serde_json::json!(p.relative());
+        }
+        outln!("{v}");
+        return Ok(());
+    }
+    outln!("model `{}`: {} samples of {}, {} engine", model.name, id.samples, a.log.display(), e.name());
+    let nominal = id.base.values(e.regressor_parameters());
+    outln!("  {} base parameters (identified ± 1σ; the model file's value):", names.len());
+    for (k, n) in names.iter().enumerate() {
+        outln!("    {:>14.6} ± {:<12.3e} (model {:>12.6})  {n}", id.values[k], id.sigmas[k], nominal[k]);
+    }
+    for f in &id.friction {
+        outln!(
+            "  friction of `{}`: Coulomb {:.1} ± {:.1} N extending, {:.1} ± {:.1} N retracting; viscous {:.1} ± {:.1}, {:.1} ± {:.1} N·s/m",
+            cylinder(f.cylinder),
+            f.coulomb[0],
+            f.coulomb_sigma[0],
+            f.coulomb[1],
+            f.coulomb_sigma[1],
+            f.viscous[0],
+            f.viscous_sigma[0],
+            f.viscous[1],
+            f.viscous_sigma[1]
+        );
+    }
+    outln!(
+        "  residual RMS {:.1} N, condition number {:.3e} (unit columns), identified in {:.1} ms",
+        id.residual_rms,
+        id.condition_number,
+        seconds * 1e3
+    );
+    if let (Some(p), Some(path)) = (&validation, &a.validate) {
+        outln!(
+            "  predicting {}: error RMS {:.2} % of the outputs' RMS",
+            path.display(),
+            100.0 * p.relative()
+        );
+    }
     Ok(())
 }

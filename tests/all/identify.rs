@@ -28,7 +28,7 @@ const ENGINES: Engines = Engines {
     controller: Engines::COMPILED_IN.controller,
 };
 
-fn model_text() -> String {
+pub(super) fn model_text() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/model.yaml")).unwrap()
 }
 
@@ -46,7 +46,7 @@ fn example_parts() -> (String, String, String) {
 }
 
 /// The example plant with the load's mass `mass`.
-fn loaded(mass: f64) -> Model {
+pub(super) fn loaded(mass: f64) -> Model {
     let (_, body, text) = example_parts();
     let text = text.replace(&body, &body.replace("mass: 200\n", &format!("mass: {mass}\n")));
     Model::from_str_named(&text, EXAMPLE).unwrap()
@@ -72,7 +72,23 @@ fn the_weighing_example_is_model_yaml_with_a_load() {
 /// noise) or true; or, with `all`, the closed loop's whole CSV (true rates and accelerations
 /// included).
 fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathBuf {
-    let mut o = LoopOptions::published(plant, Motion::Joint);
+    log_of(plant, Motion::Joint, duration, noise, all)
+}
+
+/// [`log`] of another motion.
+pub(super) fn log_of(
+    plant: &Model,
+    motion: Motion,
+    duration: f64,
+    noise: bool,
+    all: bool,
+) -> std::path::PathBuf {
+    let tag = match motion {
+        Motion::Joint => "joint",
+        Motion::Cartesian => "cartesian",
+        Motion::Samples(_) => "samples",
+    };
+    let mut o = LoopOptions::published(plant, motion);
     (o.duration, o.noise, o.uncertainty) = (duration, noise, Uncertainty::None);
     let names = closed_loop::columns(plant, noise);
     let mut pick: Vec<(String, usize)> = Vec::new();
@@ -102,7 +118,7 @@ fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathB
     })
     .unwrap();
     let path = std::env::temp_dir().join(format!(
-        "vdcgen-identify-{}-{}-{noise}-{all}-{duration}.csv",
+        "vdcgen-identify-{}-{}-{noise}-{all}-{duration}-{tag}.csv",
         std::process::id(),
         plant.bodies.last().map_or(0.0, |b| b.mass)
     ));

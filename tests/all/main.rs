@@ -16,6 +16,7 @@ mod f32;
 mod generated;
 mod generated_control;
 mod identify;
+mod identify_full;
 mod mjcf;
 mod model_errors;
 mod physics;
