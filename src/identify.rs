@@ -32,6 +32,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use std::path::Path;
 
 mod covariance;
+pub mod excite;
 pub mod full;
 
 /// Why a log cannot be weighed.
@@ -67,6 +68,9 @@ pub enum IdentifyError {
         /// The condition number of the least-squares problem.
         condition: f64,
     },
+    /// An excitation motion's options are inconsistent.
+    #[error("vdcgen excite: {0}")]
+    Excitation(String),
     /// The log does not excite one of the parameters a full identification estimates.
     #[error(
         "the log does not determine `{parameter}` (condition number {condition:.3e}): it needs a \

@@ -14,6 +14,7 @@ mod args;
 mod bench;
 mod control;
 mod eval;
+mod excite;
 mod export;
 mod forward;
 mod generate;
@@ -62,8 +63,12 @@ enum Command {
     Draw(DrawArgs),
     /// Closed-loop simulation: the hydraulic plant under a controller along a motion.
     Simulate(simulate::Args),
-    /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
+    /// Identify from a log of encoders and pressures: `--weigh` the payload at the end
+    /// effector, or `--full`: every body's base parameters and the cylinders' friction.
     Identify(identify::Args),
+    /// An excitation motion for identification: a Fourier series per coordinate that
+    /// minimizes the condition number of the identification's regressor.
+    Excite(excite::Args),
     /// Export the model to another tool's format: `mjcf` (MuJoCo), `fmu` (an FMI 2.0
     /// co-simulation FMU).
     Export(export::Args),
@@ -137,6 +142,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Draw(a)) => draw(a),
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Identify(a)) => identify::run(a),
+        Some(Command::Excite(a)) => excite::run(a),
         Some(Command::Export(a)) => export::run(a),
     }
 }

@@ -31,7 +31,7 @@ use crate::sampling::{self, Spread};
 use nalgebra::{DMatrix, DVector};
 
 /// The friction parameters identified per cylinder: indices into `θ_f` (F_C+, F_C−, b+, b−).
-const IDENTIFIED_FRICTION: [usize; 4] = [0, 1, 3, 4];
+pub(super) const IDENTIFIED_FRICTION: [usize; 4] = [0, 1, 3, 4];
 
 /// A column of the structural regressor counts as dependent on the ones before it when less
 /// than this share of its unit norm is left after projecting them out. Measured on the IHA
@@ -314,15 +314,7 @@ pub fn identify(
         yy += y * y;
         rows += 1;
     })?;
-    // Unit columns: D A D with D = diag(1/√A_kk), but each friction pair (Coulomb ±, viscous
-    // ±) scaled by the larger of its two columns: a direction the log hardly moves the
-    // cylinder in must show as weakly excited, not be blown up to a unit column.
-    let mut d = DVector::from_iterator(q, (0..q).map(|k| a[(k, k)].max(0.0).sqrt()));
-    for pair in (base.len()..q).step_by(2) {
-        let larger = d[pair].max(d[pair + 1]);
-        (d[pair], d[pair + 1]) = (larger, larger);
-    }
-    let d = d.map(|n| if n > 0.0 { 1.0 / n } else { 0.0 });
+    let d = unit_scaling(&a, base.len());
     let scaled = DMatrix::from_fn(q, q, |r, c| a[(r, c)] * d[r] * d[c]);
     // The prior: the model file's values, kept along the directions the log does not excite.
     let prior = DVector::from_iterator(
@@ -397,6 +389,35 @@ pub fn identify(
         residual_rms: (rss / rows.max(1) as f64).sqrt(),
         samples,
     })
+}
+
+/// The scaling `D` that gives the normal matrix `a` (base parameters first, then per
+/// cylinder its four friction columns) unit columns, `D a D`, but each friction pair (Coulomb
+/// ±, viscous ±) scaled by the larger of its two columns: a direction the log hardly moves the
+/// cylinder in must show as weakly excited, not be blown up to a unit column. A column that is
+/// all zero gets 0.
+pub(super) fn unit_scaling(a: &DMatrix<f64>, base: usize) -> DVector<f64> {
+    let q = a.nrows();
+    let mut d = DVector::from_iterator(q, (0..q).map(|k| a[(k, k)].max(0.0).sqrt()));
+    for pair in (base..q).step_by(2) {
+        let larger = d[pair].max(d[pair + 1]);
+        (d[pair], d[pair + 1]) = (larger, larger);
+    }
+    d.map(|n| if n > 0.0 { 1.0 / n } else { 0.0 })
+}
+
+/// The condition number of the normal matrix `a` in [`unit_scaling`]'s columns:
+/// `√(λ_max/λ_min)`, infinite where a direction is not excited at all.
+pub(super) fn scaled_condition(a: &DMatrix<f64>, base: usize) -> f64 {
+    let d = unit_scaling(a, base);
+    let scaled = DMatrix::from_fn(a.nrows(), a.ncols(), |r, c| a[(r, c)] * d[r] * d[c]);
+    let e = scaled.symmetric_eigenvalues();
+    let (largest, smallest) = (e.max(), e.min());
+    if smallest > 0.0 {
+        (largest / smallest).sqrt()
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// How well an identification predicts a log.

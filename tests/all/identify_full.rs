@@ -154,3 +154,74 @@ fn a_noisy_log_of_the_loaded_crane_predicts_another_motion() {
     eprintln!("the model file's parameters: {:.2} %", 100.0 * q.relative());
     assert!(q.relative() > 0.05, "negative control: {q:?}");
 }
+
+/// `vdcgen excite`'s motion (one 10 s period between 2 s ramps, 150 candidates): from home at
+/// rest back to home at rest; inside every coordinate's range; each cylinder's stroke rate
+/// (the engine's, along the motion: not the coordinate-space bound the search used) within
+/// half its valve's nominal flow over its piston area, the accelerations within the limit;
+/// rates and accelerations those of the positions' central differences (measured 1.5e-6 of
+/// their peaks away from the ramps' ends; tolerance 1e-5); a condition number below the model's sines' (infinite over
+/// 14 s) and below the search's start (negative control of the search: with no candidates it
+/// stays there; measured 8.8e6 against 7.0e7); and
+/// the closed loop tracks it with the valves never saturated.
+#[test]
+fn the_excitation_motion_is_feasible_and_better_conditioned() {
+    use vdcgen::identify::excite::{excite, ExciteOptions};
+    let model = Model::from_str_named(&model_text(), "model.yaml").unwrap();
+    let mut e = (Engines::COMPILED_IN.plant)(&model);
+    let o = ExciteOptions { duration: 14.0, iterations: 150, ..ExciteOptions::of(&model) };
+    let x = excite(&model, e.as_mut(), o).unwrap();
+    let start = excite(&model, e.as_mut(), ExciteOptions { iterations: 0, ..o }).unwrap();
+    eprintln!(
+        "condition {:.3e}, start {:.3e}, sines {:.3e}",
+        x.condition_number, start.condition_number, x.reference_condition_number
+    );
+    assert!(x.condition_number < x.reference_condition_number);
+    assert!(x.condition_number < start.condition_number);
+    let m = &x.motion;
+    let (home, n) = (model.home(), model.coordinates.len());
+    let last = m.time.len() - 1;
+    for i in [0, last] {
+        assert_eq!(m.theta[i], home, "at home");
+        assert!(m.theta_dot[i].iter().chain(&m.theta_ddot[i]).all(|v| v.abs() < 1e-12), "at rest");
+    }
+    let ranges = model.coordinate_ranges();
+    let dt = m.time[1] - m.time[0];
+    let (mut fd_rate, mut fd_accel, mut peak_rate, mut peak_accel) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for i in 0..m.time.len() {
+        for j in 0..n {
+            assert!(ranges[j].0 < m.theta[i][j] && m.theta[i][j] < ranges[j].1);
+            assert!(m.theta_ddot[i][j].abs() <= o.max_acceleration);
+            peak_rate = peak_rate.max(m.theta_dot[i][j].abs());
+            peak_accel = peak_accel.max(m.theta_ddot[i][j].abs());
+            // Away from the ramps' ends, where the window's third derivative jumps (the second
+            // difference across a jump in jerk is off by about the jump times dt/6).
+            let junction = [o.ramp, o.duration - o.ramp].iter().any(|t| (m.time[i] - t).abs() < 1.5 * dt);
+            if i > 0 && i < last && !junction {
+                let d1 = (m.theta[i + 1][j] - m.theta[i - 1][j]) / (2.0 * dt);
+                let d2 = (m.theta[i + 1][j] - 2.0 * m.theta[i][j] + m.theta[i - 1][j]) / (dt * dt);
+                fd_rate = fd_rate.max((d1 - m.theta_dot[i][j]).abs());
+                fd_accel = fd_accel.max((d2 - m.theta_ddot[i][j]).abs());
+            }
+        }
+        if i % 50 == 0 {
+            e.evaluate(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &[0.0; 6]).unwrap();
+            for (c, v) in model.cylinders.iter().zip(e.stroke_rates()) {
+                let limit = 0.5 * c.valve_nominal_flow.unwrap() / c.piston_area();
+                assert!(v.abs() <= limit, "{}: {v} m/s > {limit}", c.name);
+            }
+        }
+    }
+    eprintln!(
+        "finite differences: rates {:e}, accelerations {:e}",
+        fd_rate / peak_rate,
+        fd_accel / peak_accel
+    );
+    assert!(fd_rate < 1e-5 * peak_rate && fd_accel < 1e-5 * peak_accel);
+    let mut options =
+        vdcgen::simulate::closed_loop::LoopOptions::published(&model, Motion::Samples(m.clone()));
+    options.duration = o.duration;
+    let summary = vdcgen::simulate::closed_loop::run(&model, &options, &mut |_, _| Ok(())).unwrap();
+    eprintln!("{summary:?}");
+    assert_eq!(summary.valve_saturated_fraction, 0.0);
+}
