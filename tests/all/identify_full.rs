@@ -179,7 +179,7 @@ fn the_excitation_motion_is_feasible_and_better_conditioned() {
     assert!(x.condition_number < x.reference_condition_number);
     assert!(x.condition_number < start.condition_number);
     let m = &x.motion;
-    let (home, n) = (model.home(), model.coordinates.len());
+    let home = model.home();
     let last = m.time.len() - 1;
     for i in [0, last] {
         assert_eq!(m.theta[i], home, "at home");
@@ -189,8 +189,8 @@ fn the_excitation_motion_is_feasible_and_better_conditioned() {
     let dt = m.time[1] - m.time[0];
     let (mut fd_rate, mut fd_accel, mut peak_rate, mut peak_accel) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for i in 0..m.time.len() {
-        for j in 0..n {
-            assert!(ranges[j].0 < m.theta[i][j] && m.theta[i][j] < ranges[j].1);
+        for (j, &(lo, hi)) in ranges.iter().enumerate() {
+            assert!(lo < m.theta[i][j] && m.theta[i][j] < hi);
             assert!(m.theta_ddot[i][j].abs() <= o.max_acceleration);
             peak_rate = peak_rate.max(m.theta_dot[i][j].abs());
             peak_accel = peak_accel.max(m.theta_ddot[i][j].abs());
