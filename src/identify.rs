@@ -31,6 +31,7 @@ use crate::trajectory::{
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use std::path::Path;
 
+pub mod consistent;
 mod covariance;
 pub mod excite;
 pub mod full;

@@ -171,6 +171,15 @@ fn full(
                 })
             })
             .collect();
+        let bodies: Vec<serde_json::Value> = model
+            .bodies
+            .iter()
+            .zip(id.standard.chunks(10))
+            .map(|(b, p)| {
+                let (mass, com, inertia) = vdcgen::identify::consistent::body_of(p);
+                serde_json::json!({ "body": b.name, "mass_kg": mass, "com_m": com, "inertia_kg_m2": inertia })
+            })
+            .collect();
         let mut v = serde_json::json!({
             "model": model.name,
             "engine": e.name(),
@@ -180,6 +189,7 @@ fn full(
             "base_parameter_sigmas": id.sigmas,
             "base_parameters_of_the_model": id.base.values(e.regressor_parameters()),
             "friction": friction,
+            "consistent_bodies": bodies,
             "condition_number": id.condition_number,
             "residual_rms_N": id.residual_rms,
             "seconds": seconds,

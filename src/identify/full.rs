@@ -211,6 +211,10 @@ pub struct FrictionEstimate {
 /// A full identification's result.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Identified {
+    /// A physically consistent set of every body's ten standard parameters (model order)
+    /// whose base parameters fit the log as the identified ones do, nearest the model file's
+    /// along what the log does not tell ([`super::consistent`]).
+    pub standard: Vec<f64>,
     /// The base parameters (their combinations of the standard parameters).
     pub base: BaseParameters,
     /// Their identified values (SI: kg, kg·m, kg·m²).
@@ -380,7 +384,26 @@ pub fn identify(
             }
         })
         .collect();
+    // The base parameters' information: the inverse of their covariance (the sandwich, over
+    // the directions the log determines; friction held at its estimate).
+    // A noise-free log's covariance vanishes: each σ is taken at least 1e-6 of the largest
+    // base parameter, so that the fit is honoured to that and the problem stays well posed.
+    let information = {
+        let e = cov.view((0, 0), (nb, nb)).into_owned().symmetric_eigen();
+        let largest = e.eigenvalues.amax();
+        let floor = (1e-6 * estimate.rows(0, nb).amax()).powi(2);
+        let mut info = DMatrix::<f64>::zeros(nb, nb);
+        for (k, &l) in e.eigenvalues.iter().enumerate() {
+            if l > 1e-12 * largest || largest == 0.0 {
+                let v = e.eigenvectors.column(k);
+                info.ger(1.0 / l.max(floor), &v, &v, 1.0);
+            }
+        }
+        info
+    };
+    let standard = consistent_set(model, engine, &base, &information, &estimate.rows(0, nb).into_owned())?;
     Ok(Identified {
+        standard,
         values: estimate.iter().take(nb).copied().collect(),
         sigmas: (0..nb).map(sigma).collect(),
         base,
@@ -418,6 +441,40 @@ pub(super) fn scaled_condition(a: &DMatrix<f64>, base: usize) -> f64 {
     } else {
         f64::INFINITY
     }
+}
+
+/// The prior's standard deviation of every standard parameter, in its body's mass (kg; kg·m
+/// and kg·m² as for a body of 1 m): weak, since an unknown load changes the bodies' share of
+/// the base parameters by their own size. Measured on the 200 kg crane's noisy Cartesian log:
+/// the consistent set predicts the joint demo to 3.6 % with 1, 2.4 % with 3, 1.46 % with 10
+/// (the least squares' own 1.50 %), and 5.9 % with 100, where the data's weak directions are
+/// left to their noise.
+const PRIOR_SPREAD: f64 = 10.0;
+
+/// [`super::consistent::consistent`] for an identification: `K` from the base parameters'
+/// terms, `H` the inverse of their covariance, and the model file's parameters as a prior with
+/// a standard deviation of [`PRIOR_SPREAD`].
+fn consistent_set(
+    model: &Model,
+    engine: &mut dyn Engine,
+    base: &BaseParameters,
+    information: &DMatrix<f64>,
+    estimate: &DVector<f64>,
+) -> Result<Vec<f64>, IdentifyError> {
+    let p = STANDARD_PARAMETERS * model.bodies.len();
+    let mut k = DMatrix::<f64>::zeros(base.len(), p);
+    for (j, terms) in base.terms.iter().enumerate() {
+        for &(c, coefficient) in terms {
+            k[(j, c)] = coefficient;
+        }
+    }
+    let prior = DVector::from_column_slice(engine.regressor_parameters());
+    // In kg, kg·m and kg·m², a body's mass times 1 m or 1 m² is numerically its mass.
+    let weights = DVector::from_fn(p, |i, _| {
+        let sigma = PRIOR_SPREAD * model.bodies[i / STANDARD_PARAMETERS].mass.max(1.0);
+        1.0 / (sigma * sigma)
+    });
+    super::consistent::consistent(&k, information, estimate, &prior, &weights)
 }
 
 /// How well an identification predicts a log.

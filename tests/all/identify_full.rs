@@ -153,6 +153,47 @@ fn a_noisy_log_of_the_loaded_crane_predicts_another_motion() {
     let q = predict(&model, &other, &nominal);
     eprintln!("the model file's parameters: {:.2} %", 100.0 * q.relative());
     assert!(q.relative() > 0.05, "negative control: {q:?}");
+    // The consistent set: every body physical, checked on the inertia about the centre of
+    // mass (not the pseudo-inertia the set was made with), and its base parameters predicting
+    // the other motion as well as the least squares' own (measured 1.46 %; tolerance 2 %).
+    for (b, p) in model.bodies.iter().zip(id.standard.chunks(10)) {
+        assert!(physical(p), "{}: {p:?}", b.name);
+    }
+    let mut projected = id.clone();
+    projected.values = id.base.values(&id.standard);
+    let c = predict(&model, &other, &projected);
+    eprintln!("the consistent set predicts {:.3} %", 100.0 * c.relative());
+    assert!(c.relative() < 0.02, "{c:?}");
+}
+
+/// A body's standard parameters are physical: positive mass, and an inertia about the centre
+/// of mass whose principal moments are ≥ 0 and satisfy the triangle inequalities (to 1e-9 of
+/// the largest moment, rounding).
+fn physical(p: &[f64]) -> bool {
+    let (m, _, i) = vdcgen::identify::consistent::body_of(p);
+    let e = nalgebra::Matrix3::from_fn(|r, c| i[r][c]).symmetric_eigenvalues();
+    let slack = 1e-9 * e.amax().max(1e-12);
+    m >= 0.0
+        && e.iter().all(|&l| l >= -slack)
+        && (0..3).all(|k| e[k] <= e[(k + 1) % 3] + e[(k + 2) % 3] + slack)
+}
+
+/// The physical check catches what it must (negative controls): a negative mass, a negative
+/// principal moment, a violated triangle inequality; and passes every body of model.yaml.
+#[test]
+fn the_physical_check_can_fail() {
+    let model = Model::from_str_named(&model_text(), "model.yaml").unwrap();
+    let e = (Engines::COMPILED_IN.plant)(&model);
+    let pi = e.regressor_parameters().to_vec();
+    assert!(pi.chunks(10).all(physical));
+    let body = |m: f64, i: [f64; 3]| {
+        let c = nalgebra::Vector3::new(0.1, 0.2, 0.0);
+        vdcgen::codegen::inertial::standard_parameters(m, &c, &nalgebra::Matrix3::from_diagonal(&i.into()))
+    };
+    assert!(physical(&body(2.0, [1.0, 1.0, 1.5])));
+    assert!(!physical(&body(-2.0, [1.0, 1.0, 1.5])), "negative mass");
+    assert!(!physical(&body(2.0, [1.0, -0.1, 1.0])), "negative moment");
+    assert!(!physical(&body(2.0, [1.0, 1.0, 3.0])), "triangle inequality");
 }
 
 /// `vdcgen excite`'s motion (one 10 s period between 2 s ramps, 150 candidates): from home at
