@@ -14,6 +14,7 @@ mod args;
 mod bench;
 mod control;
 mod eval;
+mod excite;
 mod export;
 mod forward;
 mod generate;
@@ -66,8 +67,12 @@ enum Command {
     /// Many closed-loop simulations of one model across the cores: a grid or a random sample
     /// of payloads, noise seeds, uncertainties, gains and motions, one summary row per run.
     Sweep(sweep::Args),
-    /// Identify from a log of encoders and pressures: `--weigh` the payload at the end effector.
+    /// Identify from a log of encoders and pressures: `--weigh` the payload at the end
+    /// effector, or `--full`: every body's base parameters and the cylinders' friction.
     Identify(identify::Args),
+    /// An excitation motion for identification: a Fourier series per coordinate that
+    /// minimizes the condition number of the identification's regressor.
+    Excite(excite::Args),
     /// Export the model to another tool's format: `mjcf` (MuJoCo), `fmu` (an FMI 2.0
     /// co-simulation FMU).
     Export(export::Args),
@@ -142,6 +147,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Simulate(a)) => simulate::run(a),
         Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Identify(a)) => identify::run(a),
+        Some(Command::Excite(a)) => excite::run(a),
         Some(Command::Export(a)) => export::run(a),
     }
 }
