@@ -26,6 +26,7 @@ pub use description::{guid, model_description};
 pub use settings::{configure, Settings};
 
 use crate::codegen::model::Model;
+use crate::simulate::closed_loop::Gain;
 use crate::trajectory::unit_suffix;
 
 /// What an FMU simulates.
@@ -226,18 +227,8 @@ pub fn variables(model: &Model, kind: Kind) -> Variables {
         let path = crate::reference::CartesianPath::of_model(model).ok().flatten().is_some();
         p.boolean("cartesian", path, "Cartesian mode (the model's Cartesian demo); false: joint mode");
         p.boolean("adaptation", c.adapt, "the controller's parameter adaptation on");
-        for (k, g) in model.coordinates.iter().zip(&c.joint_gain) {
-            p.real(format!("joint_gain_{}", k.name), *g, "joint-mode gain λ, 1/s");
-        }
-        for (a, g) in ["x", "y", "z"].iter().zip(c.cartesian.gain) {
-            p.real(format!("cartesian_gain_{a}"), g, "Cartesian-mode gain λ of this world axis, 1/s");
-        }
-        let controlled = model.cylinders.iter().zip(&c.cylinders);
-        for (cyl, cc) in controlled.clone() {
-            p.real(format!("position_gain_{}", cyl.name), cc.position_gain, "position feedback gain k_x");
-        }
-        for (cyl, cc) in controlled {
-            p.real(format!("force_gain_{}", cyl.name), cc.force_gain, "force feedback gain k_f");
+        for g in Gain::all(model) {
+            p.real(g.name(model), g.value(model), g.description());
         }
     }
     if kind != Kind::Plant {

@@ -12,28 +12,34 @@ use nalgebra::DMatrix;
 /// the lag-by-lag O(n L q²) (for 30 s at 1 kHz and a lag of 0.25 s, 250 times fewer operations).
 pub fn newey_west(scores: &[f64], q: usize, lags: usize) -> DMatrix<f64> {
     let n = scores.len().checked_div(q).unwrap_or(0);
-    // c_t = Σ_{s = t − L}^{t} g_s, then h_t = Σ_{u = t}^{t + L} c_u: each (t, s) pair with
-    // |t − s| ≤ L counted L + 1 − |t − s| times.
-    let mut c = vec![0.0; n * q];
+    // c_u = Σ_{s = u − L}^{u} g_s for u up to n − 1 + L (past the last sample too, so that
+    // the pairs near the end keep their count), then h_t = Σ_{u = t}^{t + L} c_u: each (t, s)
+    // pair with |t − s| ≤ L counted L + 1 − |t − s| times.
+    let m = n + lags;
+    let mut c = vec![0.0; m * q];
     let mut run = vec![0.0; q];
-    for t in 0..n {
+    for u in 0..m {
         for k in 0..q {
-            run[k] += scores[t * q + k];
-            if t > lags {
-                run[k] -= scores[(t - lags - 1) * q + k];
+            if u < n {
+                run[k] += scores[u * q + k];
             }
-            c[t * q + k] = run[k];
+            if u > lags {
+                run[k] -= scores[(u - lags - 1) * q + k];
+            }
+            c[u * q + k] = run[k];
         }
     }
     let mut h = vec![0.0; n * q];
     run.iter_mut().for_each(|r| *r = 0.0);
-    for t in (0..n).rev() {
+    for u in (0..m).rev() {
         for k in 0..q {
-            run[k] += c[t * q + k];
-            if t + lags + 1 < n {
-                run[k] -= c[(t + lags + 1) * q + k];
+            run[k] += c[u * q + k];
+            if u + lags + 1 < m {
+                run[k] -= c[(u + lags + 1) * q + k];
             }
-            h[t * q + k] = run[k];
+            if u < n {
+                h[u * q + k] = run[k];
+            }
         }
     }
     let scale = 1.0 / (lags + 1) as f64;
@@ -55,8 +61,9 @@ mod tests {
     use super::*;
     use crate::sampling::Rng;
 
-    /// The running sums against the lag-by-lag definition, on random scores: equal to 1e-13
-    /// relative (measured 2e-16 … 4e-16); a wrong weight (1 − l/L) is caught.
+    /// The running sums against the lag-by-lag definition, on random scores, lags beyond the
+    /// samples too: equal to 1e-13 relative (measured 7e-16 at L = 1 to 1.9e-14 at L = 200, the
+    /// running sums' cancellation); a wrong weight (1 − l/L) is caught.
     #[test]
     fn equals_the_lag_by_lag_sum() {
         let (n, q) = (97, 3);
@@ -84,7 +91,11 @@ mod tests {
             let fast = newey_west(&g, q, lags);
             let slow = direct(lags.min(n - 1), (lags + 1) as f64);
             let scale = slow.norm();
-            assert!((&fast - &slow).norm() < 1e-13 * scale, "L = {lags}: {fast} vs {slow}");
+            assert!(
+                (&fast - &slow).norm() < 1e-13 * scale,
+                "L = {lags}: {:e} of {scale}",
+                (&fast - &slow).norm()
+            );
             if (2..n - 1).contains(&lags) {
                 let wrong = direct(lags, lags as f64);
                 assert!((&fast - &wrong).norm() > 1e-6 * scale, "negative control at L = {lags}");

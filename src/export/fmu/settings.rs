@@ -2,7 +2,7 @@
 
 use super::{variables, Kind};
 use crate::codegen::model::Model;
-use crate::simulate::closed_loop::{LoopOptions, Motion};
+use crate::simulate::closed_loop::{Gain, LoopOptions, Motion};
 
 /// What the parameters of an FMU set, beyond the model.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,9 +30,6 @@ pub fn configure(model: &Model, kind: Kind, values: &[f64], duration: f64) -> Se
     let on = |v: f64| v != 0.0;
     for (v, &x) in vars.parameters.iter().zip(values) {
         let name = v.name.as_str();
-        let index = |prefix: &str, names: &[&str]| {
-            name.strip_prefix(prefix).and_then(|rest| names.iter().position(|n| *n == rest))
-        };
         match name {
             "supply_pressure_Pa" => {
                 if let Some(h) = m.hydraulics.as_mut() {
@@ -43,19 +40,11 @@ pub fn configure(model: &Model, kind: Kind, values: &[f64], duration: f64) -> Se
             "adaptation" => adapt = on(x),
             "demo_reference" => demo = on(x),
             _ => {
-                let coordinates: Vec<&str> = model.coordinates.iter().map(|c| c.name.as_str()).collect();
-                let cylinders: Vec<&str> = model.cylinders.iter().map(|c| c.name.as_str()).collect();
                 if let Some((slot, mirror)) = body_parameter(name, &bodies) {
                     plant[slot] = x;
                     plant[mirror] = x;
-                } else if let Some(j) = index("joint_gain_", &coordinates) {
-                    m.controller.joint_gain[j] = x;
-                } else if let Some(a) = index("cartesian_gain_", &["x", "y", "z"]) {
-                    m.controller.cartesian.gain[a] = x;
-                } else if let Some(i) = index("position_gain_", &cylinders) {
-                    m.controller.cylinders[i].position_gain = x;
-                } else if let Some(i) = index("force_gain_", &cylinders) {
-                    m.controller.cylinders[i].force_gain = x;
+                } else if let Some(g) = Gain::parse(model, name) {
+                    g.set(&mut m, x);
                 }
             }
         }

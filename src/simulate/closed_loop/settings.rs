@@ -38,6 +38,49 @@ impl Gain {
             .or_else(|| find("force_gain_", cylinders()).map(Gain::Force))
     }
 
+    /// Every gain of `model`, in the FMU's parameter order: λ per coordinate, per Cartesian
+    /// axis, then k_x per controlled cylinder, then k_f.
+    pub fn all(model: &Model) -> Vec<Gain> {
+        let (n, nc) = (model.coordinates.len(), model.controller.cylinders.len().min(model.cylinders.len()));
+        (0..n)
+            .map(Gain::Joint)
+            .chain((0..3).map(Gain::Cartesian))
+            .chain((0..nc).map(Gain::Position))
+            .chain((0..nc).map(Gain::Force))
+            .collect()
+    }
+
+    /// The gain's name on `model` (what [`Gain::parse`] reads).
+    pub fn name(self, model: &Model) -> String {
+        match self {
+            Gain::Joint(j) => format!("joint_gain_{}", model.coordinates[j].name),
+            Gain::Cartesian(a) => format!("cartesian_gain_{}", ["x", "y", "z"][a]),
+            Gain::Position(i) => format!("position_gain_{}", model.cylinders[i].name),
+            Gain::Force(i) => format!("force_gain_{}", model.cylinders[i].name),
+        }
+    }
+
+    /// The gain's value in `model`'s controller data.
+    pub fn value(self, model: &Model) -> f64 {
+        let c = &model.controller;
+        match self {
+            Gain::Joint(j) => c.joint_gain[j],
+            Gain::Cartesian(a) => c.cartesian.gain[a],
+            Gain::Position(i) => c.cylinders[i].position_gain,
+            Gain::Force(i) => c.cylinders[i].force_gain,
+        }
+    }
+
+    /// What the gain is, in words (the FMU's parameter descriptions).
+    pub fn description(self) -> &'static str {
+        match self {
+            Gain::Joint(_) => "joint-mode gain λ, 1/s",
+            Gain::Cartesian(_) => "Cartesian-mode gain λ of this world axis, 1/s",
+            Gain::Position(_) => "position feedback gain k_x",
+            Gain::Force(_) => "force feedback gain k_f",
+        }
+    }
+
     /// Sets the gain on `model`'s controller data (run-time values of the generated
     /// controller: the fingerprint stays, the generated code still matches).
     pub fn set(self, model: &mut Model, value: f64) {
