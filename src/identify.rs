@@ -22,13 +22,13 @@
 //! (`force_<c>_N`, which `vdcgen simulate` writes) as it is.
 
 use crate::codegen::hydraulics::{dot, friction_regressor, friction_update, FrictionConstants};
-use crate::codegen::inertial::standard_parameters;
 use crate::codegen::model::Model;
 use crate::engine::{Engine, EngineError};
 use crate::trajectory::{
     read_csv_file_keeping, smooth_derivatives, unit_suffix, Derivatives, MotionError, ReadOptions, Sampled,
 };
-use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix4, Vector4};
+use vdcgen_runtime::weigh::{self, EndEffector, Estimate, PayloadMotion, Weigher, WeigherOptions};
 use std::path::Path;
 
 /// Why a log cannot be weighed.
@@ -54,6 +54,9 @@ pub enum IdentifyError {
         /// The engine's refusal.
         source: EngineError,
     },
+    /// The online weigher refused an option or an input.
+    #[error("{0}")]
+    Weigher(weigh::WeighError),
     /// The log does not determine the payload's mass (no actuator carries a load that
     /// changes with it).
     #[error(
@@ -243,9 +246,9 @@ struct Normal {
 struct Sample {
     b: Vec<[f64; 6]>,
     y: Vec<f64>,
-    accel: Vector3<f64>,
-    omega: Vector3<f64>,
-    alpha: Vector3<f64>,
+    accel: [f64; 3],
+    omega: [f64; 3],
+    alpha: [f64; 3],
 }
 
 /// A direction of the least squares counts as undetermined below this share of the largest
@@ -257,18 +260,18 @@ const UNDETERMINED: f64 = 1e-12;
 /// forces of 1e5 N, small enough to stay in the linear model's validity (it is exactly affine).
 const WRENCH_UNIT: f64 = 1e3;
 
-/// Weighs the payload of `log` on `model` (which must not contain it), with `engine` (of
-/// `model`: generic or generated).
-pub fn weigh(
+/// What the weighing reads of each sample of `log`: the engine's evaluation without the
+/// payload, the wrench map, the residual less the model's friction.
+fn samples(
     model: &Model,
     engine: &mut dyn Engine,
     log: &Log,
     options: WeighOptions,
-) -> Result<Weighed, IdentifyError> {
+) -> Result<Vec<Sample>, IdentifyError> {
     let m = &log.motion;
     let nc = model.cylinders.len();
     let ee = model.end_effector.0;
-    let gravity = model.gravity;
+    let gravity = [model.gravity.x, model.gravity.y, model.gravity.z];
     let friction: Vec<Option<(FrictionConstants<f64>, [f64; 7])>> = model
         .cylinders
         .iter()
@@ -288,23 +291,10 @@ pub fn weigh(
         engine.evaluate(th, td, tdd, &[0.0; 6]).map_err(at)?;
         let a0 =
             engine.actuator_forces().iter().chain(engine.actuator_torques()).copied().collect::<Vec<_>>();
-        let (v, dv) = (engine.velocity(ee), engine.acceleration(ee));
-        let rot = Matrix3::from_fn(|r, c| engine.rotation(ee)[r][c]);
         let rates = engine.stroke_rates().to_vec();
-        let (lin, omega) = (Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]));
-        let alpha = Vector3::new(dv[3], dv[4], dv[5]);
-        // The frame's velocity coordinates are in its own axes: d/dt of them is Rᵀ a − ω × v.
-        let accel = Vector3::new(dv[0], dv[1], dv[2]) + omega.cross(&lin) - rot.transpose() * gravity;
+        let (accel, omega, alpha) = end_effector(engine, ee, gravity).kinematics();
         let mut b = vec![[0.0; 6]; a0.len()];
-        for k in 0..6 {
-            let mut w = [0.0; 6];
-            w[k] = WRENCH_UNIT;
-            engine.evaluate_forces(th, td, tdd, &w).map_err(at)?;
-            let out = engine.actuator_forces().iter().chain(engine.actuator_torques());
-            for (row, (x, x0)) in b.iter_mut().zip(out.zip(&a0)) {
-                row[k] = (x - x0) / WRENCH_UNIT;
-            }
-        }
+        wrench_map(engine, th, td, tdd, &a0, &mut b).map_err(at)?;
         let mut y: Vec<f64> = log.actuators[i].iter().zip(&a0).map(|(f, a)| f - a).collect();
         for (j, f) in friction.iter().enumerate() {
             if let Some((k, theta_f)) = f {
@@ -317,6 +307,38 @@ pub fn weigh(
         }
         samples.push(Sample { b, y, accel, omega, alpha });
     }
+    Ok(samples)
+}
+
+/// The online weigher ([`Weigher`]) run along `log` as a controller would run it, one update
+/// per sample with the same rows as [`weigh`]: per sample its time and the estimate after it.
+pub fn weigh_online(
+    model: &Model,
+    engine: &mut dyn Engine,
+    log: &Log,
+    options: WeighOptions,
+    weigher: WeigherOptions,
+) -> Result<Vec<(f64, Estimate)>, IdentifyError> {
+    let samples = samples(model, engine, log, options)?;
+    let mut w = Weigher::new(weigher).map_err(IdentifyError::Weigher)?;
+    let mut out = Vec::with_capacity(samples.len());
+    for (s, t) in samples.iter().zip(&log.motion.time) {
+        let e = w.update_motion(s.accel, s.omega, s.alpha, &s.b, &s.y).map_err(IdentifyError::Weigher)?;
+        out.push((*t, *e));
+    }
+    Ok(out)
+}
+
+/// Weighs the payload of `log` on `model` (which must not contain it), with `engine` (of
+/// `model`: generic or generated).
+pub fn weigh(
+    model: &Model,
+    engine: &mut dyn Engine,
+    log: &Log,
+    options: WeighOptions,
+) -> Result<Weighed, IdentifyError> {
+    let m = &log.motion;
+    let samples = samples(model, engine, log, options)?;
     // (m, h) from I_o = 0, then I_o from the estimate, twice.
     let mut estimate = Vector4::<f64>::zeros();
     let mut normal = Normal::default();
@@ -428,12 +450,10 @@ impl Solved {
     }
 }
 
-/// `I_o = m (|c|² E − c cᵀ)`, the point mass's inertia about the end effector's origin, of an
-/// estimate `(m, h)`.
+/// `I_o` of an estimate `(m, h)` ([`weigh::point_inertia`]).
 fn point_inertia(estimate: &Vector4<f64>) -> Matrix3<f64> {
-    let c = estimate.fixed_rows::<3>(1) / mass_or_one(estimate[0]);
-    let p = standard_parameters(estimate[0].max(0.0), &c, &Matrix3::zeros());
-    Matrix3::new(p[4], p[5], p[7], p[5], p[6], p[8], p[7], p[8], p[9])
+    let i = weigh::point_inertia(&[estimate[0], estimate[1], estimate[2], estimate[3]]);
+    Matrix3::from_fn(|r, c| i[r][c])
 }
 
 /// Adds one sample's rows to the normal equations.
@@ -446,30 +466,52 @@ fn accumulate(n: &mut Normal, s: &Sample, io: &Matrix3<f64>) {
     });
 }
 
-/// `m`, or 1 where it is not positive (the centre of mass of no mass is taken at the origin).
-fn mass_or_one(m: f64) -> f64 {
-    if m > 0.0 {
-        m
-    } else {
-        1.0
-    }
-}
-
 /// Calls `f(x, target)` for each actuator row of a sample: `target = y − B w_I = B W (m, h) =
 /// xᵀ (m, h)`, with `W` the wrench's map from `(m, h)` and `w_I = [0; I_o α + ω × (I_o ω)]` the
 /// point mass's rotational part at the current `I_o`.
 fn for_each_row(s: &Sample, io: &Matrix3<f64>, mut f: impl FnMut(Vector4<f64>, f64)) {
-    let (a, w, al) = (s.accel, s.omega, s.alpha);
-    // h ↦ α × h + ω × (ω × h), as a matrix.
-    let cross = |v: Vector3<f64>| Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
-    let force_h = cross(al) + cross(w) * cross(w);
-    // h ↦ h × (a_o − g) = −(a_o − g) × h.
-    let moment_h = -cross(a);
-    let rot = io * al + w.cross(&(io * w));
+    let io = [[io[(0, 0)], io[(0, 1)], io[(0, 2)]], [io[(1, 0)], io[(1, 1)], io[(1, 2)]], [
+        io[(2, 0)],
+        io[(2, 1)],
+        io[(2, 2)],
+    ]];
+    let motion = PayloadMotion::new(s.accel, s.omega, s.alpha, &io);
     for (row, y) in s.b.iter().zip(&s.y) {
-        let bf = Vector3::new(row[0], row[1], row[2]);
-        let bm = Vector3::new(row[3], row[4], row[5]);
-        let xh = force_h.transpose() * bf + moment_h.transpose() * bm;
-        f(Vector4::new(bf.dot(&a), xh.x, xh.y, xh.z), y - bm.dot(&rot));
+        let (x, target) = motion.row(row, *y);
+        f(Vector4::from(x), target);
     }
+}
+
+/// The end effector's motion of the engine's last evaluation, as the weighing reads it.
+pub fn end_effector(engine: &dyn Engine, ee: usize, gravity: [f64; 3]) -> EndEffector {
+    EndEffector {
+        velocity: engine.velocity(ee),
+        acceleration: engine.acceleration(ee),
+        rotation: engine.rotation(ee),
+        gravity,
+    }
+}
+
+/// The wrench-to-actuator map `B` at a state (one row per actuator: cylinders, then drives;
+/// `[f; m]` columns in the end effector's axes), from six force evaluations with unit wrenches
+/// beside `a0`, the actuator outputs at no wrench. The outputs are exactly affine in the
+/// wrench, so the differences are `B`'s columns to rounding.
+pub fn wrench_map(
+    engine: &mut dyn Engine,
+    theta: &[f64],
+    theta_dot: &[f64],
+    theta_ddot: &[f64],
+    a0: &[f64],
+    b: &mut [[f64; 6]],
+) -> Result<(), EngineError> {
+    for k in 0..6 {
+        let mut w = [0.0; 6];
+        w[k] = WRENCH_UNIT;
+        engine.evaluate_forces(theta, theta_dot, theta_ddot, &w)?;
+        let out = engine.actuator_forces().iter().chain(engine.actuator_torques());
+        for (row, (x, x0)) in b.iter_mut().zip(out.zip(a0)) {
+            row[k] = (x - x0) / WRENCH_UNIT;
+        }
+    }
+    Ok(())
 }

@@ -31,6 +31,7 @@ pub mod config;
 pub mod control;
 pub mod domain;
 pub mod math;
+pub mod weigh;
 mod real;
 
 pub use control::{ControlError, ControlGroup};

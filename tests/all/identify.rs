@@ -9,6 +9,7 @@
 use std::fmt::Write as _;
 use vdcgen::codegen::model::Model;
 use vdcgen::identify::{self, WeighOptions, Weighed};
+use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 use vdcgen::simulate::closed_loop::{self, Engines, LoopOptions, Motion, Uncertainty};
 use vdcgen::trajectory::ReadOptions;
 
@@ -72,7 +73,13 @@ fn the_weighing_example_is_model_yaml_with_a_load() {
 /// noise) or true; or, with `all`, the closed loop's whole CSV (true rates and accelerations
 /// included).
 fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathBuf {
-    let mut o = LoopOptions::published(plant, Motion::Joint);
+    log_of(plant, Motion::Joint, duration, noise, all)
+}
+
+/// [`log`] along `motion`.
+fn log_of(plant: &Model, motion: Motion, duration: f64, noise: bool, all: bool) -> std::path::PathBuf {
+    let cartesian = matches!(motion, Motion::Cartesian);
+    let mut o = LoopOptions::published(plant, motion);
     (o.duration, o.noise, o.uncertainty) = (duration, noise, Uncertainty::None);
     let names = closed_loop::columns(plant, noise);
     let mut pick: Vec<(String, usize)> = Vec::new();
@@ -102,7 +109,7 @@ fn log(plant: &Model, duration: f64, noise: bool, all: bool) -> std::path::PathB
     })
     .unwrap();
     let path = std::env::temp_dir().join(format!(
-        "vdcgen-identify-{}-{}-{noise}-{all}-{duration}.csv",
+        "vdcgen-identify-{}-{}-{noise}-{all}-{duration}-{cartesian}.csv",
         std::process::id(),
         plant.bodies.last().map_or(0.0, |b| b.mass)
     ));
@@ -166,4 +173,57 @@ fn weighing_a_noisy_log_finds_the_load_within_its_sigma() {
     std::fs::remove_file(&other).ok();
     eprintln!("another load: {b:?}");
     assert!(!good(&b), "negative control (b): {b:?}");
+}
+
+fn weigh_online(model: &Model, path: &std::path::Path, window: usize) -> Vec<(f64, Estimate)> {
+    let l = identify::read_log(path, model, &ReadOptions::window(window), true).unwrap();
+    let mut e = (Engines::COMPILED_IN.plant)(model);
+    identify::weigh_online(model, e.as_mut(), &l, WeighOptions::default(), WeigherOptions::default()).unwrap()
+}
+
+/// The online weigher (`vdcgen_runtime::weigh::Weigher`, default options: 10 s memory) along
+/// 30 s of the Cartesian demo with the published sensor noise, read as the sensors saw it (the
+/// encoders differentiated over 161 samples): from 5 s of motion on within 2 % of the load and
+/// its ±2σ band holding the truth, mass and centre of mass. Measured (2026-12-25): 200.16 ±
+/// 2.35 kg at 5 s, 199.5 to 200.7 kg from then on, 200.08 ± 1.44 kg at 30 s, centre of mass
+/// (95.9 ± 30.4, −47.2 ± 25.9) mm; the σ is about three times the error seen (the correlation
+/// count 250 is a cautious one). At the end it is 0.10 kg from the batch weighing of the same
+/// log (200.18 ± 0.18 kg), which weighs every sample alike where the weigher forgets: 0.5 kg
+/// allowed. Negative controls: the lift bore 1 % larger in the weigher's model, and a log of a
+/// 250 kg load, each leave the band.
+#[test]
+fn the_online_weigher_finds_the_load_as_the_crane_moves() {
+    let text = model_text();
+    let model = Model::from_str_named(&text, "model.yaml").unwrap();
+    let path = log_of(&loaded(LOAD.0), Motion::Cartesian, 30.0, true, false);
+    let online = weigh_online(&model, &path, 161);
+    let inside = |e: &Estimate| (e.mass - LOAD.0).abs() < (0.02 * LOAD.0).min(2.0 * e.mass_sigma);
+    let after = |series: &[(f64, Estimate)], t0: f64| series.iter().filter(|(t, _)| *t >= t0).count();
+    assert!(after(&online, 5.0) > 20_000, "the log is 30 s at 1 kHz");
+    for (t, e) in online.iter().filter(|(t, _)| *t >= 5.0) {
+        assert!(inside(e), "t = {t} s: {e:?}");
+        for k in 0..2 {
+            assert!((e.com[k] - LOAD.1[k]).abs() < 2.0 * e.com_sigma[k], "t = {t} s: {e:?}");
+        }
+        assert!(e.com[2].is_nan(), "a planar crane does not feel the load across its plane: {e:?}");
+    }
+    let end = online.last().unwrap().1;
+    let l = identify::read_log(&path, &model, &ReadOptions::window(161), true).unwrap();
+    let mut eng = (Engines::COMPILED_IN.plant)(&model);
+    let batch = identify::weigh(&model, eng.as_mut(), &l, WeighOptions::default()).unwrap();
+    eprintln!("online at the end {end:?}\nbatch {batch:?}");
+    assert!((end.mass - batch.mass).abs() < 0.5, "{end:?} against {batch:?}");
+    // (a) A wrong cylinder area in the weigher's model.
+    let (bore, wider) = ("    bore: 0.080                      # piston diameter", "    bore: 0.0808");
+    let wrong = Model::from_str_named(&text.replacen(bore, wider, 1), "wider.yaml").unwrap();
+    let a = weigh_online(&wrong, &path, 161).last().unwrap().1;
+    std::fs::remove_file(&path).ok();
+    eprintln!("wrong area: {a:?}");
+    assert!(!inside(&a), "negative control (a): {a:?}");
+    // (b) A log of another load.
+    let other = log_of(&loaded(250.0), Motion::Cartesian, 10.0, true, false);
+    let b = weigh_online(&model, &other, 161).last().unwrap().1;
+    std::fs::remove_file(&other).ok();
+    eprintln!("another load: {b:?}");
+    assert!(!inside(&b), "negative control (b): {b:?}");
 }
