@@ -79,6 +79,45 @@ fn bench(c: &mut Criterion) {
     group.bench_function("direct/evaluate_into_unchecked", |b| {
         b.iter(|| vdcgen::generated::evaluate_into_unchecked(black_box(next()), black_box(&mut out)))
     });
+    // The online weigher: the estimator's update alone on precomputed rows, and the generated
+    // crate's whole tick (one evaluation, six force evaluations for `B`, the update).
+    {
+        use vdcgen_runtime::weigh::{EndEffector, Weigher, WeigherOptions};
+        let g = vdcgen::generated::GRAVITY;
+        let ticks: Vec<(EndEffector, [[f64; 6]; 3], [f64; 3])> = direct
+            .iter()
+            .map(|s| {
+                vdcgen::generated::evaluate_into(s, &mut out).expect("sampled states are in the domain");
+                let ee = vdcgen::generated::END_EFFECTOR;
+                let e = EndEffector {
+                    velocity: out.velocity[ee],
+                    acceleration: out.acceleration[ee],
+                    rotation: out.rotation[ee],
+                    gravity: g,
+                };
+                let b = std::array::from_fn(|i| std::array::from_fn(|k| ((i * 6 + k) as f64).sin()));
+                (e, b, out.actuator_forces.map(|f| f * 0.01))
+            })
+            .collect();
+        let mut w = Weigher::new(WeigherOptions::default()).expect("default options");
+        let mut k = 0;
+        group.bench_function("runtime/weigher_update", |b| {
+            b.iter(|| {
+                k = (k + 1) % ticks.len();
+                let (e, rows, y) = &ticks[k];
+                black_box(w.update(black_box(e), black_box(rows), black_box(y)).map(|p| p[0]).ok())
+            })
+        });
+        let mut w = vdcgen::generated::Weigher::new(WeigherOptions::default()).expect("default options");
+        let mut k = 0;
+        group.bench_function("direct/weigher_tick", |b| {
+            b.iter(|| {
+                k = (k + 1) % direct.len();
+                let f = ticks[k].2.map(|y| y * 100.0 + 500.0);
+                black_box(w.update(black_box(&direct[k]), black_box(&f)).map(|p| p[0]).ok())
+            })
+        });
+    }
     // The controller: one joint-mode tick of the exercise (moving reference, noisy measurement,
     // every body adapting, every actuator), generic and generated (the user's `Controller`).
     {

@@ -323,8 +323,8 @@ pub fn weigh_online(
     let mut w = Weigher::new(weigher).map_err(IdentifyError::Weigher)?;
     let mut out = Vec::with_capacity(samples.len());
     for (s, t) in samples.iter().zip(&log.motion.time) {
-        let e = w.update_motion(s.accel, s.omega, s.alpha, &s.b, &s.y).map_err(IdentifyError::Weigher)?;
-        out.push((*t, *e));
+        w.update_motion(s.accel, s.omega, s.alpha, &s.b, &s.y).map_err(IdentifyError::Weigher)?;
+        out.push((*t, w.estimate()));
     }
     Ok(out)
 }

@@ -26,6 +26,7 @@ pub mod engine;
 pub mod export;
 pub mod identify;
 pub mod output;
+pub mod payload;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;

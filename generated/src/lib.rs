@@ -27,6 +27,10 @@
 
 include!(concat!(env!("OUT_DIR"), "/model.rs"));
 
+// The online payload weigher (`Weigher`): the model's functions and the runtime's estimator.
+#[cfg(feature = "weigher")]
+include!("weigher.rs");
+
 /// The model file this crate was generated from, as written (the `vdcgen` program reads it
 /// when it is given no model file and finds no `model.yaml`).
 pub const MODEL_SOURCE: &str = include_str!(concat!(env!("OUT_DIR"), "/model.yaml"));

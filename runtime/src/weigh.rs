@@ -77,8 +77,7 @@ impl fmt::Display for WeighError {
     }
 }
 
-#[cfg(any(feature = "std", test))]
-impl std::error::Error for WeighError {}
+impl core::error::Error for WeighError {}
 
 type V3 = [f64; 3];
 type M3 = [[f64; 3]; 3];
@@ -242,8 +241,18 @@ pub struct Weigher {
     /// Forgotten count of rows.
     rows: f64,
     prior: f64,
-    estimate: Estimate,
+    /// `(m, h)`, solved at every update.
+    parameters: [f64; 4],
+    updates: u64,
+    /// Whether the estimate was determined enough for its `I_o` at the last check.
+    determined: bool,
 }
+
+/// Every how many updates the weigher checks whether its estimate is determined enough to use
+/// its `I_o` ([`Weigher::inertia`]): the check needs the covariance, a 4 × 4 inverse, which
+/// would be most of an update's time if done every tick; 0.064 s at 1 kHz is far quicker than
+/// the estimate settles.
+const CHECK_EVERY: u64 = 64;
 
 impl Weigher {
     /// A weigher that knows nothing yet.
@@ -259,8 +268,17 @@ impl Weigher {
         check("prior_sigma", o.prior_sigma, o.prior_sigma > 0.0 && o.prior_sigma.is_finite(), positive)?;
         check("prior_noise", o.prior_noise, o.prior_noise > 0.0 && o.prior_noise.is_finite(), positive)?;
         let prior = (o.prior_noise / o.prior_sigma) * (o.prior_noise / o.prior_sigma);
-        let estimate = Estimate { com: [f64::NAN; 3], com_sigma: [f64::NAN; 3], ..Estimate::default() };
-        Ok(Weigher { options, info: [[0.0; 4]; 4], rhs: [0.0; 4], yy: 0.0, rows: 0.0, prior, estimate })
+        Ok(Weigher {
+            options,
+            info: [[0.0; 4]; 4],
+            rhs: [0.0; 4],
+            yy: 0.0,
+            rows: 0.0,
+            prior,
+            parameters: [0.0; 4],
+            updates: 0,
+            determined: false,
+        })
     }
 
     /// Starts over (a new load).
@@ -273,8 +291,9 @@ impl Weigher {
     /// One tick: the end effector's motion, the wrench-to-actuator map `B` (one row per
     /// actuator, `[f; m]` columns) and per actuator `y = f − a₀`, the measured output less the
     /// model's at the same motion without the payload. A non-finite input is refused and
-    /// leaves the weigher as it was.
-    pub fn update(&mut self, ee: &EndEffector, b: &[[f64; 6]], y: &[f64]) -> Result<&Estimate, WeighError> {
+    /// leaves the weigher as it was. Returns `(m, h)`; [`Weigher::estimate`] gives them with
+    /// their standard deviations.
+    pub fn update(&mut self, ee: &EndEffector, b: &[[f64; 6]], y: &[f64]) -> Result<[f64; 4], WeighError> {
         if b.len() != y.len() {
             return Err(WeighError::Length { rows: b.len(), targets: y.len() });
         }
@@ -299,7 +318,7 @@ impl Weigher {
         alpha: [f64; 3],
         b: &[[f64; 6]],
         y: &[f64],
-    ) -> Result<&Estimate, WeighError> {
+    ) -> Result<[f64; 4], WeighError> {
         if b.len() != y.len() {
             return Err(WeighError::Length { rows: b.len(), targets: y.len() });
         }
@@ -332,9 +351,14 @@ impl Weigher {
             self.yy += t * t;
             self.rows += 1.0;
         }
-        self.estimate.updates += 1;
-        self.solve();
-        Ok(&self.estimate)
+        self.updates += 1;
+        self.parameters = self.solve();
+        if self.updates % CHECK_EVERY == 0 {
+            let e = self.estimate();
+            let com_known = e.com_sigma.iter().all(|s| s.is_nan() || *s < 0.05);
+            self.determined = e.mass > 0.0 && e.mass_sigma < 0.05 * e.mass && com_known;
+        }
+        Ok(self.parameters)
     }
 
     /// `I_o` of the current estimate once it is determined (mass within 5 % and the centre of
@@ -342,23 +366,15 @@ impl Weigher {
     /// wild early estimate (a still crane determines `h` along gravity poorly) would feed back
     /// into the estimate and diverge (measured: within 0.3 s on the 200 kg Cartesian log).
     fn inertia(&self) -> [[f64; 3]; 3] {
-        let e = &self.estimate;
-        let com_known = e.com_sigma.iter().all(|s| s.is_nan() || *s < 0.05);
-        if e.mass > 0.0 && e.mass_sigma < 0.05 * e.mass && com_known {
-            point_inertia(&e.parameters)
+        if self.determined {
+            point_inertia(&self.parameters)
         } else {
             [[0.0; 3]; 3]
         }
     }
 
-    /// The latest estimate.
-    pub fn estimate(&self) -> Estimate {
-        self.estimate
-    }
-
-    /// Solves `(A + A₀) p = b` by Cholesky (the lower triangle of `info` is kept) and fills the
-    /// estimate and its covariance.
-    fn solve(&mut self) {
+    /// The Cholesky factor `L` of `A + A₀` (the lower triangle of `info` is kept).
+    fn cholesky(&self) -> [[f64; 4]; 4] {
         let mut l = [[0.0f64; 4]; 4];
         for r in 0..4 {
             for c in 0..=r {
@@ -369,6 +385,29 @@ impl Weigher {
                 l[r][c] = if r == c { s.max(f64::MIN_POSITIVE).sqrt() } else { s / l[c][c] };
             }
         }
+        l
+    }
+
+    /// `(A + A₀)⁻¹ b` by forward and back substitution.
+    fn solve(&self) -> [f64; 4] {
+        let l = self.cholesky();
+        let mut z = [0.0f64; 4];
+        for r in 0..4 {
+            let s: f64 = (0..r).map(|k| l[r][k] * z[k]).sum();
+            z[r] = (self.rhs[r] - s) / l[r][r];
+        }
+        let mut p = [0.0f64; 4];
+        for r in (0..4).rev() {
+            let s: f64 = (r + 1..4).map(|k| l[k][r] * p[k]).sum();
+            p[r] = (z[r] - s) / l[r][r];
+        }
+        p
+    }
+
+    /// The estimate after the last update with its standard deviations (a 4 × 4 inverse: call
+    /// it when the numbers are wanted, not necessarily every tick).
+    pub fn estimate(&self) -> Estimate {
+        let l = self.cholesky();
         // L⁻¹ (lower triangular), then (A + A₀)⁻¹ = L⁻ᵀ L⁻¹.
         let mut li = [[0.0f64; 4]; 4];
         for r in 0..4 {
@@ -380,7 +419,7 @@ impl Weigher {
         }
         let inv: [[f64; 4]; 4] =
             core::array::from_fn(|r| core::array::from_fn(|c| (r.max(c)..4).map(|k| li[k][r] * li[k][c]).sum()));
-        let p: [f64; 4] = core::array::from_fn(|r| (0..4).map(|c| inv[r][c] * self.rhs[c]).sum());
+        let p = self.parameters;
         // Residual sum of squares of the data (the prior's term left out): yᵀy − 2 pᵀb + pᵀ A p.
         let mut pap = 0.0;
         for r in 0..4 {
@@ -392,8 +431,7 @@ impl Weigher {
         let dof = self.rows - 4.0;
         let s2 = if dof > 0.0 { rss / dof } else { f64::NAN };
         let scale = s2 * self.options.correlation;
-        let e = &mut self.estimate;
-        e.parameters = p;
+        let mut e = Estimate { updates: self.updates, parameters: p, ..Estimate::default() };
         e.mass = p[0];
         e.mass_sigma = (scale * inv[0][0]).max(0.0).sqrt();
         e.residual_sigma = s2.sqrt();
@@ -410,6 +448,7 @@ impl Weigher {
                 (f64::NAN, f64::NAN)
             };
         }
+        e
     }
 }
 
@@ -472,7 +511,7 @@ mod tests {
         let e = w.update(&ee, &[[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]], &[f64::NAN]).unwrap_err();
         assert_eq!(e, WeighError::NonFinite { what: "y", index: 0 });
         assert_eq!(w.update(&ee, &[[0.0; 6]], &[]).unwrap_err(), WeighError::Length { rows: 1, targets: 0 });
-        assert!(before.info == w.info && before.estimate.updates == w.estimate.updates);
+        assert!(before == w);
         let o = WeigherOptions { forgetting: 1.5, ..WeigherOptions::default() };
         assert!(Weigher::new(o).unwrap_err().to_string().contains("forgetting"));
     }

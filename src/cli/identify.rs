@@ -3,7 +3,9 @@
 
 use super::{engine, Failure};
 use std::path::PathBuf;
-use vdcgen::identify::{self, ForceSource, WeighOptions};
+use vdcgen::identify::{self, ForceSource, WeighOptions, Weighed};
+use vdcgen::simulate::figure::Panel;
+use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 use vdcgen::trajectory::{Delimiter, ReadOptions};
 
 /// Arguments of `vdcgen identify`.
@@ -40,6 +42,14 @@ pub struct Args {
     /// How long the residuals stay correlated, s (the standard deviations' Newey–West lag).
     #[arg(long, default_value_t = 0.25, value_parser = super::args::number)]
     correlation_time: f64,
+    /// Write the model file with the weighed payload added (a point mass on the end effector's
+    /// frame, appended to `bodies:`; the rest of the file as it is, comments included).
+    #[arg(short, long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Draw the online weigher's estimate with its ±2σ band against time, beside the batch
+    /// estimate, as a PNG.
+    #[arg(long, value_name = "PNG")]
+    plot: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -47,7 +57,8 @@ pub struct Args {
 
 /// Runs `vdcgen identify`.
 pub fn run(a: Args) -> Result<(), Failure> {
-    let model = a.model.load()?.model;
+    let loaded = a.model.load()?;
+    let model = loaded.model;
     if !(a.correlation_time.is_finite() && a.correlation_time >= 0.0) {
         return Err(Failure::usage(format!(
             "--correlation-time {} is not a duration: expected seconds ≥ 0",
@@ -66,6 +77,25 @@ pub fn run(a: Args) -> Result<(), Failure> {
     )
     .map_err(|err| Failure::Domain(err.to_string()))?;
     let seconds = start.elapsed().as_secs_f64();
+    if let Some(out) = &a.output {
+        let text = match &loaded.path {
+            Some(p) => std::fs::read_to_string(p)
+                .map_err(|err| Failure::usage(format!("cannot read {}: {err}", p.display())))?,
+            None => vdcgen::generated::MODEL_SOURCE.to_string(),
+        };
+        let written = vdcgen::payload::with_payload(&text, &model, &loaded.origin, w.mass, w.com)
+            .map_err(|err| Failure::Domain(err.to_string()))?;
+        vdcgen::output::write_atomic(out, written.as_bytes())
+            .map_err(|err| Failure::usage(format!("cannot write {}: {err}", out.display())))?;
+    }
+    if let Some(png) = &a.plot {
+        let options = WeighOptions { friction: !a.no_friction, correlation_time: a.correlation_time };
+        let online = identify::weigh_online(&model, e.as_mut(), &log, options, WeigherOptions::default())
+            .map_err(|err| Failure::Domain(err.to_string()))?;
+        let title = format!("{}: weighing {}", model.name, a.log.display());
+        vdcgen::simulate::figure::write_png(png, &title, &online_time(&online), &online_panels(&online, &w))
+            .map_err(Failure::usage)?;
+    }
     if a.json {
         let v = serde_json::json!({
             "model": model.name,
@@ -112,4 +142,63 @@ pub fn run(a: Args) -> Result<(), Failure> {
         seconds * 1e3
     );
     Ok(())
+}
+
+/// Every how many samples the figure takes a point: at most about 3000 per series.
+fn plot_step(n: usize) -> usize {
+    n.div_ceil(3000).max(1)
+}
+
+fn online_time(online: &[(f64, Estimate)]) -> Vec<f64> {
+    online.iter().step_by(plot_step(online.len())).map(|(t, _)| *t).collect()
+}
+
+/// The mass and the determined components of the centre of mass: the online estimate, its ±2σ
+/// band and the batch estimate. The first instants, while the band is wider than the batch
+/// value's size (the weigher has seen too little), are left out so that the scale shows the
+/// rest.
+fn online_panels(online: &[(f64, Estimate)], batch: &Weighed) -> Vec<Panel> {
+    let step = plot_step(online.len());
+    let pick = |f: &dyn Fn(&Estimate) -> (f64, f64), scale: f64, size: f64| {
+        let (mut v, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
+        for (_, e) in online.iter().step_by(step) {
+            let (x, s) = f(e);
+            let shown = 2.0 * s < size;
+            let nan = f64::NAN;
+            v.push(if shown { x * scale } else { nan });
+            lo.push(if shown { (x - 2.0 * s) * scale } else { nan });
+            hi.push(if shown { (x + 2.0 * s) * scale } else { nan });
+        }
+        (v, lo, hi)
+    };
+    let n = online.len().div_ceil(step);
+    let mut panels = Vec::new();
+    let (v, lo, hi) = pick(&|e| (e.mass, e.mass_sigma), 1.0, batch.mass.abs());
+    panels.push(Panel {
+        caption: "payload mass".into(),
+        y_label: "Mass [kg]".into(),
+        series: vec![
+            ("online".into(), v),
+            ("online − 2σ".into(), lo),
+            ("online + 2σ".into(), hi),
+            ("batch".into(), vec![batch.mass; n]),
+        ],
+    });
+    for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+        if batch.com[k].is_nan() {
+            continue;
+        }
+        let (v, lo, hi) = pick(&|e| (e.com[k], e.com_sigma[k]), 1e3, 0.5);
+        panels.push(Panel {
+            caption: format!("centre of mass, {axis}"),
+            y_label: format!("c_{axis} [mm]"),
+            series: vec![
+                ("online".into(), v),
+                ("online − 2σ".into(), lo),
+                ("online + 2σ".into(), hi),
+                ("batch".into(), vec![batch.com[k] * 1e3; n]),
+            ],
+        });
+    }
+    panels
 }

@@ -19,6 +19,12 @@ pub const DRIVES: usize = 0;
 pub const DRIVE_NAMES: [&str; 0] = [];
 /// Number of frames.
 pub const FRAMES: usize = 14;
+/// Index of the end-effector frame in `FRAME_NAMES`: `State::wrench` acts there, and
+/// the online weigher reads its motion.
+pub const END_EFFECTOR: usize = 13;
+/// Gravity, world axes, m/s².
+#[allow(clippy::approx_constant, clippy::pedantic)]
+pub const GRAVITY: [f64; 3] = [0.0, -9.8066, 0.0];
 /// Coordinate names, in state order.
 pub const COORDINATE_NAMES: [&str; 3] = ["theta1", "theta2", "x3"];
 /// Cylinder names, in force order.

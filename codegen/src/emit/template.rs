@@ -171,6 +171,8 @@ fn items(
     let piston = lits(m.cylinders.iter().map(|c| c.piston_area()).collect())?;
     let annulus = lits(m.cylinders.iter().map(|c| c.annulus_area()).collect())?;
     let home = lits(m.home())?;
+    let gravity = lits(m.gravity.iter().copied().collect())?;
+    let ee_l = Literal::usize_unsuffixed(m.end_effector.0);
     let np_l = Literal::usize_unsuffixed(m.default_parameters().len());
     let nd_l = Literal::usize_unsuffixed(m.drives.len());
     let drive_names = strs(m.drives.iter().map(|d| &d.name).collect());
@@ -231,6 +233,12 @@ fn items(
         pub const DRIVE_NAMES: [&str; #nd_l] = #drive_names;
         /// Number of frames.
         pub const FRAMES: usize = #nf_l;
+        /// Index of the end-effector frame in `FRAME_NAMES`: `State::wrench` acts there, and
+        /// the online weigher reads its motion.
+        pub const END_EFFECTOR: usize = #ee_l;
+        /// Gravity, world axes, m/s².
+        #allow
+        pub const GRAVITY: [f64; 3] = #gravity;
         /// Coordinate names, in state order.
         pub const COORDINATE_NAMES: [&str; #n_l] = #coord_names;
         /// Cylinder names, in force order.
