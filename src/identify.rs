@@ -28,8 +28,8 @@ use crate::trajectory::{
     read_csv_file_keeping, smooth_derivatives, unit_suffix, Derivatives, MotionError, ReadOptions, Sampled,
 };
 use nalgebra::{Matrix3, Matrix4, Vector4};
-use vdcgen_runtime::weigh::{self, EndEffector, Estimate, PayloadMotion, Weigher, WeigherOptions};
 use std::path::Path;
+use vdcgen_runtime::weigh::{self, EndEffector, Estimate, PayloadMotion, Weigher, WeigherOptions};
 
 /// Why a log cannot be weighed.
 #[derive(Debug, thiserror::Error)]
@@ -470,11 +470,11 @@ fn accumulate(n: &mut Normal, s: &Sample, io: &Matrix3<f64>) {
 /// xᵀ (m, h)`, with `W` the wrench's map from `(m, h)` and `w_I = [0; I_o α + ω × (I_o ω)]` the
 /// point mass's rotational part at the current `I_o`.
 fn for_each_row(s: &Sample, io: &Matrix3<f64>, mut f: impl FnMut(Vector4<f64>, f64)) {
-    let io = [[io[(0, 0)], io[(0, 1)], io[(0, 2)]], [io[(1, 0)], io[(1, 1)], io[(1, 2)]], [
-        io[(2, 0)],
-        io[(2, 1)],
-        io[(2, 2)],
-    ]];
+    let io = [
+        [io[(0, 0)], io[(0, 1)], io[(0, 2)]],
+        [io[(1, 0)], io[(1, 1)], io[(1, 2)]],
+        [io[(2, 0)], io[(2, 1)], io[(2, 2)]],
+    ];
     let motion = PayloadMotion::new(s.accel, s.omega, s.alpha, &io);
     for (row, y) in s.b.iter().zip(&s.y) {
         let (x, target) = motion.row(row, *y);

@@ -71,5 +71,6 @@ mod documentation {
         Scale = "../docs/scale.md";
         Mujoco = "../docs/mujoco.md";
         Fmu = "../docs/fmu.md";
+        Weighing = "../docs/weighing.md";
     }
 }

@@ -103,12 +103,8 @@ pub fn with_payload(
     let name = body_name(model);
     let frame = &model.frames[model.end_effector.0].name;
     let (item, key) = (" ".repeat(indent), " ".repeat(indent + 2));
-    let undetermined: Vec<&str> = ["x", "y", "z"]
-        .iter()
-        .zip(&com)
-        .filter(|(_, c)| c.is_nan())
-        .map(|(n, _)| *n)
-        .collect();
+    let undetermined: Vec<&str> =
+        ["x", "y", "z"].iter().zip(&com).filter(|(_, c)| c.is_nan()).map(|(n, _)| *n).collect();
     let known = com.map(|c| if c.is_nan() { 0.0 } else { c });
     let mut body = format!(
         "\n{item}# weighed by `vdcgen identify --weigh`: a point mass at the end effector\n\
@@ -142,17 +138,34 @@ fn check_read_back(
     let differs = |message: String| PayloadFileError::ReadBack { file: file.to_string(), message };
     let added: Option<Body> = back.bodies.pop();
     let Some(b) = added else { return Err(differs("no bodies".into())) };
-    if b.name != name || b.frame != model.end_effector || b.mass != mass || b.com != nalgebra::Vector3::from(com) {
+    if b.name != name
+        || b.frame != model.end_effector
+        || b.mass != mass
+        || b.com != nalgebra::Vector3::from(com)
+    {
         return Err(differs(format!("the last body is {b:?}")));
     }
-    // The fingerprint covers the new body; the warnings' lines below it moved.
-    if back.warnings.len() != model.warnings.len() {
-        return Err(differs(format!("{} warnings, the input has {}", back.warnings.len(), model.warnings.len())));
-    }
-    back.fingerprint = model.fingerprint;
-    back.warnings.clone_from(&model.warnings);
-    if back != *model {
-        return Err(differs("the rest of the model changed".into()));
+    // The rest as it was: what the file describes (the fingerprint, the warnings' lines and
+    // the controller's per-body data follow from the new body and are not compared).
+    let m = model;
+    let same = [
+        ("name", back.name == m.name),
+        ("gravity", back.gravity == m.gravity),
+        ("frames", back.frames == m.frames),
+        ("bodies", back.bodies == m.bodies),
+        ("cylinders", back.cylinders == m.cylinders),
+        ("drives", back.drives == m.drives),
+        ("structures", back.structures == m.structures),
+        ("coordinates", back.coordinates == m.coordinates),
+        ("end_effector", back.end_effector == m.end_effector),
+        ("hydraulics", back.hydraulics == m.hydraulics),
+        ("reference_motion", back.reference_motion == m.reference_motion),
+        ("cartesian_motion", back.cartesian_motion == m.cartesian_motion),
+        ("joint_damping", back.joint_damping == m.joint_damping),
+        ("warnings", back.warnings.len() == m.warnings.len()),
+    ];
+    if let Some((field, _)) = same.iter().find(|(_, ok)| !ok) {
+        return Err(differs(format!("its `{field}` changed")));
     }
     Ok(())
 }

@@ -86,6 +86,12 @@
 // threads but must not be used by two at once; separate handles are independent.
 typedef struct VdcgenController VdcgenController;
 
+// An online payload weigher on the compiled-in model. Opaque: made by
+// [`vdcgen_weigher_new`](crate::vdcgen_weigher_new), released by
+// [`vdcgen_weigher_free`](crate::vdcgen_weigher_free). A handle may move between threads but
+// must not be used by two at once.
+typedef struct VdcgenWeigher VdcgenWeigher;
+
 // One tick's measurement (SI units: rad or m, Pa). The arrays are read during the call only.
 typedef struct VdcgenMeasurement {
   // Coordinates θ: `coordinates` values.
@@ -179,6 +185,23 @@ typedef struct VdcgenSolutionLayout {
   // Total length (= `VdcgenModelInfo::solution_len`).
   size_t len;
 } VdcgenSolutionLayout;
+
+// The weigher's estimate: the payload's mass and centre of mass (end-effector axes) with their
+// standard deviations; NaN for a component the motion has not determined.
+typedef struct VdcgenWeighEstimate {
+  // Mass, kg.
+  double mass;
+  // Its standard deviation, kg.
+  double mass_sigma;
+  // Centre of mass, m.
+  double com[3];
+  // Their standard deviations, m.
+  double com_sigma[3];
+  // The residual standard deviation over the memory, N.
+  double residual_sigma;
+  // Updates so far.
+  uint64_t updates;
+} VdcgenWeighEstimate;
 
 #ifdef __cplusplus
 extern "C" {
@@ -471,6 +494,46 @@ int32_t vdcgen_vdc_parameters(double *out,
 int32_t vdcgen_error_message(int32_t code,
                              char *buf,
                              size_t len);
+
+// A weigher with forgetting factor `forgetting` (in (0, 1]; 0: the default, 1 − 1e-4, a 10 s
+// memory at 1 kHz) and residual correlation `correlation` updates (≥ 1; 0: the default, 250).
+// Writes the handle to `*out` (NULL on failure).
+//
+// # Safety
+// `out` is NULL or valid for one write.
+int32_t vdcgen_weigher_new(double forgetting, double correlation, struct VdcgenWeigher **out);
+
+// Releases a weigher (NULL: nothing happens).
+//
+// # Safety
+// `weigher` is NULL or a live handle, not used afterwards.
+void vdcgen_weigher_free(struct VdcgenWeigher *weigher);
+
+// Back to a weigher that knows nothing (a new load).
+//
+// # Safety
+// `weigher` is NULL or a live handle.
+int32_t vdcgen_weigher_reset(struct VdcgenWeigher *weigher);
+
+// One tick: the measured coordinates `theta`, rates `theta_dot`, accelerations `theta_ddot`
+// (`coordinates` values each) and the actuators' outputs on the mechanism `actuators`
+// (`cylinders` forces, the piston force less friction, N, then the drives' torques). A refused
+// tick leaves the estimate as it was.
+//
+// # Safety
+// `weigher` is NULL or a live handle; the arrays are NULL or valid for their lengths.
+int32_t vdcgen_weigher_update(struct VdcgenWeigher *weigher,
+                              const double *theta,
+                              const double *theta_dot,
+                              const double *theta_ddot,
+                              const double *actuators);
+
+// Writes the estimate after the last update to `*out`.
+//
+// # Safety
+// `weigher` is NULL or a live handle; `out` is NULL or valid for one write.
+int32_t vdcgen_weigher_estimate(const struct VdcgenWeigher *weigher,
+                                struct VdcgenWeighEstimate *out);
 
 #ifdef __cplusplus
 }  // extern "C"

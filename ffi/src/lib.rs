@@ -1,6 +1,6 @@
 //! The C ABI of the compiled-in model ([`vdcgen_generated`]): cylinder forces, the full
 //! evaluation, derivatives, forward dynamics (each also with runtime parameters), the
-//! identification regressor and the VDC controller, as `extern "C"` functions
+//! identification regressor, the VDC controller and the online payload weigher, as `extern "C"` functions
 //! for C, C++, PLC runtimes and Simulink (header: `include/vdcgen.h`, made by cbindgen).
 //!
 //! The ABI does not depend on the model: every array is a `double*` whose length the caller
@@ -25,8 +25,10 @@ mod control;
 mod dynamics;
 mod regressor;
 mod status;
+mod weigher;
 
 pub use control::*;
 pub use dynamics::*;
 pub use regressor::*;
 pub use status::*;
+pub use weigher::*;

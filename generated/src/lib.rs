@@ -18,7 +18,8 @@
 //!
 //! The features choose the function families (all on by default): the model functions
 //! (`cylinder_forces`, `evaluate`, `drive_torques`) always, `analysis` (`derivatives`,
-//! `forward_dynamics`, `regressor`), `controller` (the VDC `Controller`).
+//! `forward_dynamics`, `regressor`), `controller` (the VDC `Controller`), `weigher` (the online
+//! payload `Weigher`, docs/weighing.md).
 #![cfg_attr(feature = "analysis", doc = include_str!("analysis.md"))]
 #![cfg_attr(feature = "controller", doc = include_str!("controller.md"))]
 #![no_std]

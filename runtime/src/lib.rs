@@ -31,8 +31,8 @@ pub mod config;
 pub mod control;
 pub mod domain;
 pub mod math;
-pub mod weigh;
 mod real;
+pub mod weigh;
 
 pub use control::{ControlError, ControlGroup};
 pub use domain::DomainError;

@@ -229,7 +229,7 @@ pub struct Estimate {
 /// information form: `A ← λ A + Σ x xᵀ`, `b ← λ b + Σ x t` per update, the estimate the solution
 /// of `(A + A₀) p = b` with the prior's `A₀`. It is the covariance-form RLS's estimate, written
 /// so that a direction no row excites keeps the prior's weight instead of its covariance
-/// growing by `1/λ` every tick without bound (covariance wind-up); and a 4 × 4 Cholesky per
+/// growing by `1/λ` every tick without bound (covariance wind-up); and a 4 × 4 `L D Lᵀ` solve per
 /// tick is as cheap as the covariance form's rank-one updates. The covariance is `s² (A + A₀)⁻¹
 /// · correlation`, `s²` the forgotten mean square residual. Fixed size, no allocation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -263,7 +263,12 @@ impl Weigher {
         };
         let o = options;
         check("forgetting", o.forgetting, o.forgetting > 0.0 && o.forgetting <= 1.0, "a factor in (0, 1]")?;
-        check("correlation", o.correlation, o.correlation >= 1.0 && o.correlation.is_finite(), "a count ≥ 1")?;
+        check(
+            "correlation",
+            o.correlation,
+            o.correlation >= 1.0 && o.correlation.is_finite(),
+            "a count ≥ 1",
+        )?;
         let positive = "a finite number > 0";
         check("prior_sigma", o.prior_sigma, o.prior_sigma > 0.0 && o.prior_sigma.is_finite(), positive)?;
         check("prior_noise", o.prior_noise, o.prior_noise > 0.0 && o.prior_noise.is_finite(), positive)?;
@@ -322,7 +327,9 @@ impl Weigher {
         if b.len() != y.len() {
             return Err(WeighError::Length { rows: b.len(), targets: y.len() });
         }
-        for (what, v) in [("acceleration", &accel), ("angular velocity", &omega), ("angular acceleration", &alpha)] {
+        for (what, v) in
+            [("acceleration", &accel), ("angular velocity", &omega), ("angular acceleration", &alpha)]
+        {
             if let Some(index) = v.iter().position(|x| !x.is_finite()) {
                 return Err(WeighError::NonFinite { what, index });
             }
@@ -373,33 +380,45 @@ impl Weigher {
         }
     }
 
-    /// The Cholesky factor `L` of `A + A₀` (the lower triangle of `info` is kept).
-    fn cholesky(&self) -> [[f64; 4]; 4] {
+    /// `A + A₀ = L D Lᵀ` (the lower triangle of `info` is kept): `L` unit lower triangular and
+    /// `1/D`. No square root, unlike Cholesky's: libm's is a software one in `no_std` builds,
+    /// four of them were most of an update (measured).
+    fn factor(&self) -> ([[f64; 4]; 4], [f64; 4]) {
         let mut l = [[0.0f64; 4]; 4];
+        let mut d = [0.0f64; 4];
+        let mut inv_d = [0.0f64; 4];
         for r in 0..4 {
-            for c in 0..=r {
-                let mut s = self.info[r][c] + if r == c { self.prior } else { 0.0 };
+            for c in 0..r {
+                let mut s = self.info[r][c];
                 for k in 0..c {
-                    s -= l[r][k] * l[c][k];
+                    s -= l[r][k] * l[c][k] * d[k];
                 }
-                l[r][c] = if r == c { s.max(f64::MIN_POSITIVE).sqrt() } else { s / l[c][c] };
+                l[r][c] = s * inv_d[c];
             }
+            let mut s = self.info[r][r] + self.prior;
+            for k in 0..r {
+                s -= l[r][k] * l[r][k] * d[k];
+            }
+            // The prior keeps every pivot positive but for rounding in a nearly dependent row.
+            d[r] = s.max(f64::MIN_POSITIVE);
+            inv_d[r] = 1.0 / d[r];
+            l[r][r] = 1.0;
         }
-        l
+        (l, inv_d)
     }
 
     /// `(A + A₀)⁻¹ b` by forward and back substitution.
     fn solve(&self) -> [f64; 4] {
-        let l = self.cholesky();
+        let (l, inv_d) = self.factor();
         let mut z = [0.0f64; 4];
         for r in 0..4 {
             let s: f64 = (0..r).map(|k| l[r][k] * z[k]).sum();
-            z[r] = (self.rhs[r] - s) / l[r][r];
+            z[r] = self.rhs[r] - s;
         }
         let mut p = [0.0f64; 4];
         for r in (0..4).rev() {
             let s: f64 = (r + 1..4).map(|k| l[k][r] * p[k]).sum();
-            p[r] = (z[r] - s) / l[r][r];
+            p[r] = z[r] * inv_d[r] - s;
         }
         p
     }
@@ -407,18 +426,18 @@ impl Weigher {
     /// The estimate after the last update with its standard deviations (a 4 × 4 inverse: call
     /// it when the numbers are wanted, not necessarily every tick).
     pub fn estimate(&self) -> Estimate {
-        let l = self.cholesky();
-        // L⁻¹ (lower triangular), then (A + A₀)⁻¹ = L⁻ᵀ L⁻¹.
+        let (l, inv_d) = self.factor();
+        // L⁻¹ (unit lower triangular), then (A + A₀)⁻¹ = L⁻ᵀ D⁻¹ L⁻¹.
         let mut li = [[0.0f64; 4]; 4];
         for r in 0..4 {
-            li[r][r] = 1.0 / l[r][r];
+            li[r][r] = 1.0;
             for c in 0..r {
-                let s: f64 = (c..r).map(|k| l[r][k] * li[k][c]).sum();
-                li[r][c] = -s / l[r][r];
+                li[r][c] = -(c..r).map(|k| l[r][k] * li[k][c]).sum::<f64>();
             }
         }
-        let inv: [[f64; 4]; 4] =
-            core::array::from_fn(|r| core::array::from_fn(|c| (r.max(c)..4).map(|k| li[k][r] * li[k][c]).sum()));
+        let inv: [[f64; 4]; 4] = core::array::from_fn(|r| {
+            core::array::from_fn(|c| (r.max(c)..4).map(|k| li[k][r] * li[k][c] * inv_d[k]).sum())
+        });
         let p = self.parameters;
         // Residual sum of squares of the data (the prior's term left out): yᵀy − 2 pᵀb + pᵀ A p.
         let mut pap = 0.0;

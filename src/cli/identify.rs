@@ -5,8 +5,8 @@ use super::{engine, Failure};
 use std::path::PathBuf;
 use vdcgen::identify::{self, ForceSource, WeighOptions, Weighed};
 use vdcgen::simulate::figure::Panel;
-use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 use vdcgen::trajectory::{Delimiter, ReadOptions};
+use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 
 /// Arguments of `vdcgen identify`.
 #[derive(clap::Args)]

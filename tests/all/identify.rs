@@ -9,9 +9,9 @@
 use std::fmt::Write as _;
 use vdcgen::codegen::model::Model;
 use vdcgen::identify::{self, WeighOptions, Weighed};
-use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 use vdcgen::simulate::closed_loop::{self, Engines, LoopOptions, Motion, Uncertainty};
 use vdcgen::trajectory::ReadOptions;
+use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 
 const LOAD: (f64, [f64; 2]) = (200.0, [0.10, -0.05]);
 
@@ -227,4 +227,87 @@ fn the_online_weigher_finds_the_load_as_the_crane_moves() {
     std::fs::remove_file(&other).ok();
     eprintln!("another load: {b:?}");
     assert!(!inside(&b), "negative control (b): {b:?}");
+}
+
+/// `vdcgen identify --weigh -o identified.yaml --plot weigh.png` on 3 s of the noise-free log:
+/// the written file is model.yaml's text with one body added (nothing else changed, comments
+/// kept), every other command takes it, its forces along the log are the truth model's
+/// (measured: 5.8e-8 of the largest force, 89.8 kN; 3e-7 allowed) where model.yaml's miss by the
+/// load's (the negative control: 0.26), and weighing the same log against it finds no load left
+/// (measured 5.5e-4 ± 1.3e-3 kg; 2e-3 kg allowed).
+#[test]
+fn the_identified_model_file_carries_the_weighed_load() {
+    use vdcgen::engine::{Engine, GenericEngine};
+    let dir = std::env::temp_dir().join(format!("vdcgen-identified-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = log(&loaded(LOAD.0), 3.0, false, true);
+    let (out, png) = (dir.join("identified.yaml"), dir.join("weigh.png"));
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let (o, p, l) = (out.to_str().unwrap(), png.to_str().unwrap(), path.to_str().unwrap());
+    run(&[
+        "identify",
+        "--model",
+        "model.yaml",
+        "--log",
+        l,
+        "--weigh",
+        "--smooth",
+        "11",
+        "-o",
+        o,
+        "--plot",
+        p,
+    ]);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"), "the plot is a PNG");
+    // model.yaml's text as it was, and the payload's block after its last body.
+    let text = std::fs::read_to_string(&out).unwrap();
+    let original = model_text();
+    let start = text.find("\n\n  # weighed by").expect("the payload's block") + 1;
+    let last = "    inertia: [[0, 0, 0], [0, 0, 0], [0, 0, 0]]\n";
+    let end = start + text[start..].find(last).expect("the payload's inertia") + last.len();
+    eprintln!("the payload's block:\n{}", &text[start..end]);
+    assert!(text[start..end].contains("- name: weighed_payload\n    frame: D22\n"));
+    assert_eq!(format!("{}{}", &text[..start], &text[end..]), original, "the rest of the file kept");
+    for args in [
+        vec!["check", "--model", o],
+        vec!["eval", "--model", o, "--theta", "0.7853981633974483,-1.5707963267948966,0.5"],
+        vec!["simulate", "--model", o, "--duration", "0.05", "-o", dir.join("s.csv").to_str().unwrap()],
+    ] {
+        run(&args);
+    }
+    let identified = Model::from_path(&out).unwrap();
+    let unloaded = Model::from_str_named(&original, "model.yaml").unwrap();
+    let log_read = identify::read_log(&path, &unloaded, &ReadOptions::window(11), false).unwrap();
+    let m = &log_read.motion;
+    let forces = |model: &Model| -> Vec<f64> {
+        let mut e = GenericEngine::new(model.clone());
+        let mut out = Vec::new();
+        for i in (0..m.time.len()).step_by(50) {
+            e.evaluate_forces(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &[0.0; 6]).unwrap();
+            out.extend_from_slice(e.actuator_forces());
+        }
+        out
+    };
+    let truth = forces(&loaded(LOAD.0));
+    let largest = truth.iter().fold(0.0f64, |a, f| a.max(f.abs()));
+    let gap = |model: &Model| {
+        forces(model).iter().zip(&truth).fold(0.0f64, |a, (f, t)| a.max((f - t).abs())) / largest
+    };
+    let (ours, none) = (gap(&identified), gap(&unloaded));
+    eprintln!("forces against the truth: identified {ours:.2e}, model.yaml {none:.2e} of {largest:.0} N");
+    assert!(ours < 3e-7, "{ours:e}");
+    assert!(none > 1e-3, "negative control: {none:e}");
+    let again = weigh(&identified, &path, 11);
+    eprintln!("weighed again: {again:?}");
+    assert!(again.mass.abs() < 2e-3, "{again:?}");
+    std::fs::remove_file(&path).ok();
+    std::fs::remove_dir_all(&dir).ok();
 }
