@@ -67,6 +67,8 @@ impl Weigher {
             *a = f64::from(*x);
         }
         let mut b = [[0.0f64; 6]; CYLINDERS + DRIVES];
+        // Column k of B: the wrench's k-th component set, the others zero.
+        #[allow(clippy::needless_range_loop)]
         for k in 0..6 {
             let mut w = s;
             w.wrench[k] = WRENCH_UNIT as _;

@@ -129,7 +129,8 @@ impl EndEffector {
 /// effector's origin, of an estimate `(m, h)`; zero for `m ≤ 0` (no mass, no inertia).
 pub fn point_inertia(estimate: &[f64; 4]) -> M3 {
     let m = estimate[0];
-    if !(m > 0.0) {
+    // NaN counts as no mass too.
+    if m.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
         return [[0.0; 3]; 3];
     }
     let h = [estimate[1], estimate[2], estimate[3]];
@@ -360,7 +361,7 @@ impl Weigher {
         }
         self.updates += 1;
         self.parameters = self.solve();
-        if self.updates % CHECK_EVERY == 0 {
+        if self.updates.is_multiple_of(CHECK_EVERY) {
             let e = self.estimate();
             let com_known = e.com_sigma.iter().all(|s| s.is_nan() || *s < 0.05);
             self.determined = e.mass > 0.0 && e.mass_sigma < 0.05 * e.mass && com_known;
@@ -431,6 +432,8 @@ impl Weigher {
         let mut li = [[0.0f64; 4]; 4];
         for r in 0..4 {
             li[r][r] = 1.0;
+            // Row r of L⁻¹ from the rows above it (index loops: two rows of one array).
+            #[allow(clippy::needless_range_loop)]
             for c in 0..r {
                 li[r][c] = -(c..r).map(|k| l[r][k] * li[k][c]).sum::<f64>();
             }
@@ -452,8 +455,8 @@ impl Weigher {
         let scale = s2 * self.options.correlation;
         let mut e = Estimate { updates: self.updates, parameters: p, ..Estimate::default() };
         e.mass = p[0];
-        e.mass_sigma = (scale * inv[0][0]).max(0.0).sqrt();
-        e.residual_sigma = s2.sqrt();
+        e.mass_sigma = Math::sqrt((scale * inv[0][0]).max(0.0));
+        e.residual_sigma = Math::sqrt(s2);
         let largest = (0..4).map(|k| self.info[k][k]).fold(0.0, f64::max);
         for k in 0..3 {
             // A component no row has excited (its information a rounding's share of the
@@ -462,7 +465,7 @@ impl Weigher {
             let c = p[k + 1] / p[0];
             let var = inv[k + 1][k + 1] - 2.0 * c * inv[0][k + 1] + c * c * inv[0][0];
             (e.com[k], e.com_sigma[k]) = if felt && p[0] > 0.0 {
-                (c, (scale * var).max(0.0).sqrt() / p[0])
+                (c, Math::sqrt((scale * var).max(0.0)) / p[0])
             } else {
                 (f64::NAN, f64::NAN)
             };
@@ -511,8 +514,8 @@ mod tests {
         }
         let e = wg.estimate();
         assert!((e.mass - m).abs() < 1e-6 * m, "{e:?}");
-        for k in 0..3 {
-            assert!((e.com[k] - c[k]).abs() < 1e-6, "{e:?}");
+        for (k, ck) in c.iter().enumerate() {
+            assert!((e.com[k] - ck).abs() < 1e-6, "{e:?}");
         }
         let mut off = Weigher::new(short).unwrap();
         let y_off = y.map(|v| v * 1.01);
