@@ -2,7 +2,7 @@
 //! crate that includes one adds exactly one dependency (the split of prost and prost-build):
 //! the error types [`DomainError`] and [`ControlError`] with their messages, the finiteness
 //! checks around the generated functions, one helper per choice ([`abs`], [`max`], [`min`],
-//! [`clamp`], [`select`]) and the [`math`] functions.
+//! [`clamp`], [`select`]), the [`math`] functions and the online payload weigher ([`weigh`]).
 //!
 //! `no_std`, no allocation, no `unsafe`. The helpers are generic and `#[inline]`: generated code
 //! calls them hundreds of times per function, and a call that is not inlined costs more than

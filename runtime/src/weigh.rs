@@ -19,15 +19,19 @@
 //! let mut w = Weigher::new(WeigherOptions::default()).unwrap();
 //! // At rest, gravity −z in the end effector's axes; one actuator that carries the wrench's z
 //! // force and its moment about y: a 50 kg load 0.2 m along x.
-//! let ee = EndEffector { gravity: [0.0, 0.0, -9.81], ..EndEffector::default() };
+//! let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+//! let ee = EndEffector { rotation: identity, gravity: [0.0, 0.0, -9.81], ..EndEffector::default() };
 //! let b = [[0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]];
 //! let y = [50.0 * 9.81, -50.0 * 0.2 * 9.81];
 //! for _ in 0..100 {
 //!     w.update(&ee, &b, &y).unwrap();
 //! }
 //! let e = w.estimate();
-//! assert!((e.mass - 50.0).abs() < 1e-6);
-//! assert!((e.com[0] - 0.2).abs() < 1e-6);
+//! // The weak prior at zero pulls by about 1e-6 of the values after so few updates.
+//! assert!((e.mass - 50.0).abs() < 1e-3, "{e:?}");
+//! assert!((e.com[0] - 0.2).abs() < 1e-5, "{e:?}");
+//! // No row feels h along y or z: not determined.
+//! assert!(e.com[1].is_nan() && e.com[2].is_nan());
 //! ```
 
 use crate::math::Math;

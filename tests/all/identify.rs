@@ -311,3 +311,50 @@ fn the_identified_model_file_carries_the_weighed_load() {
     std::fs::remove_file(&path).ok();
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The generated crate's `Weigher` (the model's functions called directly, `END_EFFECTOR`,
+/// `GRAVITY`) gives what the runtime's estimator gives on the rows the weighing builds through
+/// the `Engine` trait, along 3 s of the loaded crane's log: the same numbers to 1e-9 kg
+/// (measured: equal to the bit). The actuators are the log's piston forces with their friction
+/// (233 kg, not the load: the point here is the plumbing, the physics is the tests above).
+/// Negative control: the same rows with the actuators 1 % off give another mass (242 kg).
+#[test]
+fn the_generated_weigher_is_the_runtime_weigher_on_the_model_functions() {
+    use vdcgen::engine::{Engine, GeneratedEngine};
+    use vdcgen::generated as g;
+    use vdcgen_runtime::weigh::Weigher;
+    let model = Model::from_str_named(&model_text(), "model.yaml").unwrap();
+    let path = log(&loaded(LOAD.0), 3.0, false, true);
+    let l = identify::read_log(&path, &model, &ReadOptions::window(11), false).unwrap();
+    std::fs::remove_file(&path).ok();
+    let m = &l.motion;
+    let mut generated = g::Weigher::new(WeigherOptions::default()).unwrap();
+    let mut runtime = Weigher::new(WeigherOptions::default()).unwrap();
+    let mut off = Weigher::new(WeigherOptions::default()).unwrap();
+    let mut e = GeneratedEngine::new();
+    let gravity = [model.gravity.x, model.gravity.y, model.gravity.z];
+    for i in 0..m.time.len() {
+        let (th, td, tdd) = (&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i]);
+        let state = g::State {
+            theta: th.as_slice().try_into().unwrap(),
+            theta_dot: td.as_slice().try_into().unwrap(),
+            theta_ddot: tdd.as_slice().try_into().unwrap(),
+            ..Default::default()
+        };
+        let f: [f64; g::CYLINDERS] = l.actuators[i].as_slice().try_into().unwrap();
+        generated.update(&state, &f).unwrap();
+        e.evaluate(th, td, tdd, &[0.0; 6]).unwrap();
+        let a0 = e.actuator_forces().to_vec();
+        let ee = identify::end_effector(&e, model.end_effector.0, gravity);
+        let mut b = vec![[0.0; 6]; a0.len()];
+        identify::wrench_map(&mut e, th, td, tdd, &a0, &mut b).unwrap();
+        let y: Vec<f64> = f.iter().zip(&a0).map(|(f, a)| f - a).collect();
+        runtime.update(&ee, &b, &y).unwrap();
+        let y_off: Vec<f64> = f.iter().zip(&a0).map(|(f, a)| 1.01 * f - a).collect();
+        off.update(&ee, &b, &y_off).unwrap();
+    }
+    let (a, b, c) = (generated.estimate(), runtime.estimate(), off.estimate());
+    eprintln!("generated {a:?}\nruntime {b:?}\noff {c:?}");
+    assert!((a.mass - b.mass).abs() < 1e-9 && (a.com[0] - b.com[0]).abs() < 1e-12, "{a:?} against {b:?}");
+    assert!((c.mass - b.mass).abs() > 1.0, "negative control: {c:?}");
+}
