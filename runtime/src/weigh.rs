@@ -386,8 +386,9 @@ impl Weigher {
     }
 
     /// `A + A₀ = L D Lᵀ` (the lower triangle of `info` is kept): `L` unit lower triangular and
-    /// `1/D`. No square root, unlike Cholesky's: libm's is a software one in `no_std` builds,
-    /// four of them were most of an update (measured).
+    /// `1/D`. No square root, unlike Cholesky's (libm's is a software one in `no_std` builds):
+    /// an update took 396 ns with Cholesky, 254 ns with this (criterion, 2026-12-25, the same
+    /// loaded 2-core VM, one `cylinder_forces` 267 and 264 ns beside them).
     fn factor(&self) -> ([[f64; 4]; 4], [f64; 4]) {
         let mut l = [[0.0f64; 4]; 4];
         let mut d = [0.0f64; 4];
