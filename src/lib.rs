@@ -26,6 +26,7 @@ pub mod engine;
 pub mod export;
 pub mod identify;
 pub mod output;
+pub mod payload;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
@@ -70,5 +71,6 @@ mod documentation {
         Scale = "../docs/scale.md";
         Mujoco = "../docs/mujoco.md";
         Fmu = "../docs/fmu.md";
+        Weighing = "../docs/weighing.md";
     }
 }

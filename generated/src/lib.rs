@@ -18,7 +18,8 @@
 //!
 //! The features choose the function families (all on by default): the model functions
 //! (`cylinder_forces`, `evaluate`, `drive_torques`) always, `analysis` (`derivatives`,
-//! `forward_dynamics`, `regressor`), `controller` (the VDC `Controller`).
+//! `forward_dynamics`, `regressor`), `controller` (the VDC `Controller`), `weigher` (the online
+//! payload `Weigher`, docs/weighing.md).
 #![cfg_attr(feature = "analysis", doc = include_str!("analysis.md"))]
 #![cfg_attr(feature = "controller", doc = include_str!("controller.md"))]
 #![no_std]
@@ -26,6 +27,10 @@
 #![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/model.rs"));
+
+// The online payload weigher (`Weigher`): the model's functions and the runtime's estimator.
+#[cfg(feature = "weigher")]
+include!("weigher.rs");
 
 /// The model file this crate was generated from, as written (the `vdcgen` program reads it
 /// when it is given no model file and finds no `model.yaml`).

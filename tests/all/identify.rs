@@ -11,6 +11,7 @@ use vdcgen::codegen::model::Model;
 use vdcgen::identify::{self, WeighOptions, Weighed};
 use vdcgen::simulate::closed_loop::{self, Engines, LoopOptions, Motion, Uncertainty};
 use vdcgen::trajectory::ReadOptions;
+use vdcgen_runtime::weigh::{Estimate, WeigherOptions};
 
 const LOAD: (f64, [f64; 2]) = (200.0, [0.10, -0.05]);
 
@@ -182,4 +183,188 @@ fn weighing_a_noisy_log_finds_the_load_within_its_sigma() {
     std::fs::remove_file(&other).ok();
     eprintln!("another load: {b:?}");
     assert!(!good(&b), "negative control (b): {b:?}");
+}
+
+fn weigh_online(model: &Model, path: &std::path::Path, window: usize) -> Vec<(f64, Estimate)> {
+    // The log's columns are the sensors' (`log_of` writes the measured values under the plain names).
+    let l = identify::read_log(path, model, &ReadOptions::window(window), false).unwrap();
+    let mut e = (Engines::COMPILED_IN.plant)(model);
+    identify::weigh_online(model, e.as_mut(), &l, WeighOptions::default(), WeigherOptions::default()).unwrap()
+}
+
+/// The online weigher (`vdcgen_runtime::weigh::Weigher`, default options: 10 s memory) along
+/// 30 s of the Cartesian demo with the published sensor noise, read as the sensors saw it (the
+/// encoders differentiated over 161 samples): from 5 s of motion on within 2 % of the load and
+/// its ±2σ band holding the truth, mass and centre of mass. Measured (2026-12-25): 200.10 ±
+/// 1.41 kg at 30 s, centre of mass (94.7 ± 29.3, −45.8 ± 24.5) mm; the σ is a few times the
+/// error seen (the correlation count 250 is a cautious one). At the end it is 0.08 kg from the
+/// batch weighing of the same log (200.18 ± 0.18 kg), which weighs every sample alike where the
+/// weigher forgets: 0.5 kg
+/// allowed. Negative controls: the lift bore 1 % larger in the weigher's model (240.3 ± 2.1 kg),
+/// and 10 s of a 250 kg load (250.3 ± 2.2 kg), each leave the band.
+#[test]
+fn the_online_weigher_finds_the_load_as_the_crane_moves() {
+    let text = model_text();
+    let model = Model::from_str_named(&text, "model.yaml").unwrap();
+    let path = log_of(&loaded(LOAD.0), Motion::Cartesian, 30.0, true, false);
+    let online = weigh_online(&model, &path, 161);
+    let inside = |e: &Estimate| (e.mass - LOAD.0).abs() < (0.02 * LOAD.0).min(2.0 * e.mass_sigma);
+    let after = |series: &[(f64, Estimate)], t0: f64| series.iter().filter(|(t, _)| *t >= t0).count();
+    assert!(after(&online, 5.0) > 20_000, "the log is 30 s at 1 kHz");
+    for (t, e) in online.iter().filter(|(t, _)| *t >= 5.0) {
+        assert!(inside(e), "t = {t} s: {e:?}");
+        for k in 0..2 {
+            assert!((e.com[k] - LOAD.1[k]).abs() < 2.0 * e.com_sigma[k], "t = {t} s: {e:?}");
+        }
+        assert!(e.com[2].is_nan(), "a planar crane does not feel the load across its plane: {e:?}");
+    }
+    let end = online.last().unwrap().1;
+    let l = identify::read_log(&path, &model, &ReadOptions::window(161), false).unwrap();
+    let mut eng = (Engines::COMPILED_IN.plant)(&model);
+    let batch = identify::weigh(&model, eng.as_mut(), &l, WeighOptions::default()).unwrap();
+    eprintln!("online at the end {end:?}\nbatch {batch:?}");
+    assert!((end.mass - batch.mass).abs() < 0.5, "{end:?} against {batch:?}");
+    // (a) A wrong cylinder area in the weigher's model.
+    let (bore, wider) = ("    bore: 0.080                      # piston diameter", "    bore: 0.0808");
+    let wrong = Model::from_str_named(&text.replacen(bore, wider, 1), "wider.yaml").unwrap();
+    let a = weigh_online(&wrong, &path, 161).last().unwrap().1;
+    std::fs::remove_file(&path).ok();
+    eprintln!("wrong area: {a:?}");
+    assert!(!inside(&a), "negative control (a): {a:?}");
+    // (b) A log of another load.
+    let other = log_of(&loaded(250.0), Motion::Cartesian, 10.0, true, false);
+    let b = weigh_online(&model, &other, 161).last().unwrap().1;
+    std::fs::remove_file(&other).ok();
+    eprintln!("another load: {b:?}");
+    assert!(!inside(&b), "negative control (b): {b:?}");
+}
+
+/// `vdcgen identify --weigh -o identified.yaml --plot weigh.png` on 3 s of the noise-free log:
+/// the written file is model.yaml's text with one body added (nothing else changed, comments
+/// kept), every other command takes it, its forces along the log are the truth model's
+/// (measured: 5.8e-8 of the largest force, 89.8 kN; 3e-7 allowed) where model.yaml's miss by the
+/// load's (the negative control: 0.26), and weighing the same log against it finds no load left
+/// (measured 5.5e-4 ± 1.3e-3 kg; 2e-3 kg allowed).
+#[test]
+fn the_identified_model_file_carries_the_weighed_load() {
+    use vdcgen::engine::{Engine, GenericEngine};
+    let dir = std::env::temp_dir().join(format!("vdcgen-identified-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = log(&loaded(LOAD.0), 3.0, false, true);
+    let (out, png) = (dir.join("identified.yaml"), dir.join("weigh.png"));
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_vdcgen"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let (o, p, l) = (out.to_str().unwrap(), png.to_str().unwrap(), path.to_str().unwrap());
+    run(&[
+        "identify",
+        "--model",
+        "model.yaml",
+        "--log",
+        l,
+        "--weigh",
+        "--smooth",
+        "11",
+        "-o",
+        o,
+        "--plot",
+        p,
+    ]);
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"), "the plot is a PNG");
+    // model.yaml's text as it was, and the payload's block after its last body.
+    let text = std::fs::read_to_string(&out).unwrap();
+    let original = model_text();
+    let start = text.find("\n\n  # weighed by").expect("the payload's block") + 1;
+    let last = "    inertia: [[0, 0, 0], [0, 0, 0], [0, 0, 0]]\n";
+    let end = start + text[start..].find(last).expect("the payload's inertia") + last.len();
+    eprintln!("the payload's block:\n{}", &text[start..end]);
+    assert!(text[start..end].contains("- name: weighed_payload\n    frame: D22\n"));
+    assert_eq!(format!("{}{}", &text[..start], &text[end..]), original, "the rest of the file kept");
+    for args in [
+        vec!["check", "--model", o],
+        vec!["eval", "--model", o, "--theta", "0.7853981633974483,-1.5707963267948966,0.5"],
+        vec!["simulate", "--model", o, "--duration", "0.05", "-o", dir.join("s.csv").to_str().unwrap()],
+    ] {
+        run(&args);
+    }
+    let identified = Model::from_path(&out).unwrap();
+    let unloaded = Model::from_str_named(&original, "model.yaml").unwrap();
+    let log_read = identify::read_log(&path, &unloaded, &ReadOptions::window(11), false).unwrap();
+    let m = &log_read.motion;
+    let forces = |model: &Model| -> Vec<f64> {
+        let mut e = GenericEngine::new(model.clone());
+        let mut out = Vec::new();
+        for i in (0..m.time.len()).step_by(50) {
+            e.evaluate_forces(&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i], &[0.0; 6]).unwrap();
+            out.extend_from_slice(e.actuator_forces());
+        }
+        out
+    };
+    let truth = forces(&loaded(LOAD.0));
+    let largest = truth.iter().fold(0.0f64, |a, f| a.max(f.abs()));
+    let gap = |model: &Model| {
+        forces(model).iter().zip(&truth).fold(0.0f64, |a, (f, t)| a.max((f - t).abs())) / largest
+    };
+    let (ours, none) = (gap(&identified), gap(&unloaded));
+    eprintln!("forces against the truth: identified {ours:.2e}, model.yaml {none:.2e} of {largest:.0} N");
+    assert!(ours < 3e-7, "{ours:e}");
+    assert!(none > 1e-3, "negative control: {none:e}");
+    let again = weigh(&identified, &path, 11);
+    eprintln!("weighed again: {again:?}");
+    assert!(again.mass.abs() < 2e-3, "{again:?}");
+    std::fs::remove_file(&path).ok();
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The generated crate's `Weigher` (the model's functions called directly, `END_EFFECTOR`,
+/// `GRAVITY`) gives what the runtime's estimator gives on the rows the weighing builds through
+/// the `Engine` trait, along 3 s of the loaded crane's log: the same numbers to 1e-9 kg
+/// (measured: equal to the bit). The actuators are the log's piston forces with their friction
+/// (233 kg, not the load: the point here is the plumbing, the physics is the tests above).
+/// Negative control: the same rows with the actuators 1 % off give another mass (242 kg).
+#[test]
+fn the_generated_weigher_is_the_runtime_weigher_on_the_model_functions() {
+    use vdcgen::engine::{Engine, GeneratedEngine};
+    use vdcgen::generated as g;
+    use vdcgen_runtime::weigh::Weigher;
+    let model = Model::from_str_named(&model_text(), "model.yaml").unwrap();
+    let path = log(&loaded(LOAD.0), 3.0, false, true);
+    let l = identify::read_log(&path, &model, &ReadOptions::window(11), false).unwrap();
+    std::fs::remove_file(&path).ok();
+    let m = &l.motion;
+    let mut generated = g::Weigher::new(WeigherOptions::default()).unwrap();
+    let mut runtime = Weigher::new(WeigherOptions::default()).unwrap();
+    let mut off = Weigher::new(WeigherOptions::default()).unwrap();
+    let mut e = GeneratedEngine::new();
+    let gravity = [model.gravity.x, model.gravity.y, model.gravity.z];
+    for i in 0..m.time.len() {
+        let (th, td, tdd) = (&m.theta[i], &m.theta_dot[i], &m.theta_ddot[i]);
+        let state = g::State {
+            theta: th.as_slice().try_into().unwrap(),
+            theta_dot: td.as_slice().try_into().unwrap(),
+            theta_ddot: tdd.as_slice().try_into().unwrap(),
+            ..Default::default()
+        };
+        let f: [f64; g::CYLINDERS] = l.actuators[i].as_slice().try_into().unwrap();
+        generated.update(&state, &f).unwrap();
+        e.evaluate(th, td, tdd, &[0.0; 6]).unwrap();
+        let a0 = e.actuator_forces().to_vec();
+        let ee = identify::end_effector(&e, model.end_effector.0, gravity);
+        let mut b = vec![[0.0; 6]; a0.len()];
+        identify::wrench_map(&mut e, th, td, tdd, &a0, &mut b).unwrap();
+        let y: Vec<f64> = f.iter().zip(&a0).map(|(f, a)| f - a).collect();
+        runtime.update(&ee, &b, &y).unwrap();
+        let y_off: Vec<f64> = f.iter().zip(&a0).map(|(f, a)| 1.01 * f - a).collect();
+        off.update(&ee, &b, &y_off).unwrap();
+    }
+    let (a, b, c) = (generated.estimate(), runtime.estimate(), off.estimate());
+    eprintln!("generated {a:?}\nruntime {b:?}\noff {c:?}");
+    assert!((a.mass - b.mass).abs() < 1e-9 && (a.com[0] - b.com[0]).abs() < 1e-12, "{a:?} against {b:?}");
+    assert!((c.mass - b.mass).abs() > 1.0, "negative control: {c:?}");
 }
