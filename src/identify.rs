@@ -11,7 +11,7 @@
 //! velocity and acceleration, `g` gravity, all in its axes, and `I_o = m (|c|² E − c cᵀ)` the
 //! point mass's inertia about the origin (Newton–Euler of the payload about the frame's
 //! origin). The actuator outputs are affine in the wrench, `a = a₀ + B w`, so the payload's
-//! `(m, h)` enter linearly but for `I_o`: [`weigh`] solves the linear least squares in
+//! `(m, h)` enter linearly but for `I_o`: [`weigh()`] solves the linear least squares in
 //! `(m, h)` with `I_o` taken from the previous estimate, three times from `I_o = 0` (the
 //! rotational term is a small share of a slowly moving payload's load, and each pass shrinks
 //! its error by about that share).
@@ -209,7 +209,7 @@ pub fn read_log(
     Ok(Log { motion, actuators, sources })
 }
 
-/// Options of [`weigh`].
+/// Options of [`weigh()`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeighOptions {
     /// Subtract the model's friction from the piston forces of the cylinders that have it.
@@ -330,7 +330,7 @@ fn samples(
 }
 
 /// The online weigher ([`Weigher`]) run along `log` as a controller would run it, one update
-/// per sample with the same rows as [`weigh`]: per sample its time and the estimate after it.
+/// per sample with the same rows as [`weigh()`]: per sample its time and the estimate after it.
 pub fn weigh_online(
     model: &Model,
     engine: &mut dyn Engine,
