@@ -294,7 +294,7 @@ def test_stubs_cover_the_api():
             if not name.startswith("_"):
                 assert re.search(rf"def {name}\(", stubs), f"{cls.__name__}.{name} is not in the stubs"
     for name in vdcgen.__all__:
-        assert re.search(rf"^(class )?{name}\b", stubs, re.M), name
+        assert re.search(rf"^(class |def )?{name}\b", stubs, re.M), name
 
 
 def test_closed_loop_example(tmp_path):
